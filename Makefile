@@ -1,0 +1,29 @@
+# skinlab developer commands. The first target that needs it creates .venv and installs the
+# project (editable, with the test tools) into it; later runs reuse it until pyproject.toml changes.
+PYTHON ?= python3
+VENV ?= .venv
+PY := $(VENV)/bin/python
+STAMP := $(VENV)/.skinlab-installed
+LAB_FLAGS := $(if $(filter 0,$(shell id -u)),--allow-root,)
+
+.PHONY: install lab test bench figures clean
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -e ".[test]"
+	touch $(STAMP)
+
+install: $(STAMP)  ## create .venv and install skinlab with its test tools
+
+lab: $(STAMP)  ## open JupyterLab on notebooks/
+	$(VENV)/bin/jupyter lab --notebook-dir=notebooks $(LAB_FLAGS)
+
+test: $(STAMP)  ## run the whole test suite (unit, property, notebooks, browser, packaging)
+	$(PY) -m pytest $(PYTEST_ARGS)
+
+bench: $(STAMP)  ## run the speed benchmarks
+	for script in benchmarks/bench_*.py; do $(PY) $$script || exit 1; done
+
+clean:
+	rm -rf $(VENV) dist build test-artifacts .pytest_cache .hypothesis

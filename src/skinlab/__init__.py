@@ -1,0 +1,27 @@
+"""skinlab: learn and demonstrate skeletal animation with linear blend skinning on the GPU.
+
+The flat names below are the public API; see ``docs/conventions.md`` for the conventions
+(w-first Hamilton quaternions, right-handed Y-up, column vectors, bones along ``(0, 1, 0)``).
+"""
+
+from . import complex2d, quaternion
+from ._version import __version__
+from .binding import Binding, bind, point_segment_distance
+from .mesh import Mesh, compute_normals
+from .skeleton import Pose, Skeleton
+from .skinning import skin, skin_reference
+
+__all__ = [
+    "__version__",
+    "complex2d",
+    "quaternion",
+    "Skeleton",
+    "Pose",
+    "Mesh",
+    "compute_normals",
+    "Binding",
+    "bind",
+    "point_segment_distance",
+    "skin",
+    "skin_reference",
+]
