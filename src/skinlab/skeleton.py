@@ -482,6 +482,6 @@ class Skeleton:
 
 
 def _line_of_bone(text: str, bone: int) -> int:
-    starts = [m.start() for m in re.finditer(r'[{,]\s*"name"\s*:', text)]
+    starts = [m.start(1) for m in re.finditer(r'[{,]\s*("name")\s*:', text)]
     position = starts[bone] if bone < len(starts) else len(text)
     return text.count("\n", 0, position) + 1

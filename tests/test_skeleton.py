@@ -1,0 +1,230 @@
+import json
+
+import numpy as np
+import pytest
+
+import skinlab
+from skinlab import quaternion as Q
+
+
+def z_rotation(angle):
+    return Q.from_axis_angle([0.0, 0.0, 1.0], angle)
+
+
+def planar_chain(alpha, beta, gamma, lengths=(1.0, 0.8, 0.5)):
+    sk = skinlab.Skeleton()
+    sk.add_bone("a", length=lengths[0], rotation=z_rotation(alpha))
+    sk.add_bone("b", parent="a", length=lengths[1], rotation=z_rotation(beta))
+    sk.add_bone("c", parent="b", length=lengths[2], rotation=z_rotation(gamma))
+    return sk
+
+
+def test_planar_chain_matches_hand_computation():
+    alpha, beta, gamma = 0.3, -0.7, 1.1
+    lengths = (1.0, 0.8, 0.5)
+    pose = planar_chain(alpha, beta, gamma, lengths).forward_kinematics()
+    # In 2D, a bone at absolute angle phi from +Y points along (-sin phi, cos phi).
+    absolute = np.cumsum([alpha, beta, gamma])
+    steps = np.stack([-np.sin(absolute), np.cos(absolute), np.zeros(3)], axis=1) * np.array(lengths)[:, None]
+    np.testing.assert_allclose(pose.tails, np.cumsum(steps, axis=0), atol=1e-12)
+    np.testing.assert_allclose(pose.heads[1:], pose.tails[:-1])
+    np.testing.assert_allclose(pose.heads[0], 0.0)
+
+
+def test_changing_one_joint_moves_only_its_subtree_2d():
+    before = planar_chain(0.3, -0.7, 1.1).forward_kinematics()
+    after = planar_chain(0.3, 0.4, 1.1).forward_kinematics()
+    np.testing.assert_allclose(after.tails[0], before.tails[0])
+    assert not np.allclose(after.tails[1], before.tails[1])
+    # Figure 5: the relative angle gamma is unchanged, so the last bone keeps its angle to its parent.
+    d_b, d_c = (after.tails[1:] - after.heads[1:])
+    cos_gamma = np.dot(d_b, d_c) / np.linalg.norm(d_b) / np.linalg.norm(d_c)
+    assert np.isclose(np.arccos(cos_gamma), 1.1)
+
+
+def test_three_dimensional_chain_against_matrices():
+    rng = np.random.default_rng(5)
+    rotations = Q.normalize(rng.normal(size=(4, 4)))
+    lengths = rng.uniform(0.5, 2.0, size=4)
+    sk = skinlab.Skeleton(root_position=(1.0, 2.0, 3.0))
+    sk.add_bone("root", length=lengths[0], rotation=rotations[0])
+    sk.add_bone("left", parent="root", length=lengths[1], rotation=rotations[1])
+    sk.add_bone("right", parent="root", length=lengths[2], rotation=rotations[2])
+    sk.add_bone("tip", parent="left", length=lengths[3], rotation=rotations[3])
+    pose = sk.forward_kinematics()
+    R = Q.to_matrix(rotations)
+    up = np.array([0.0, 1.0, 0.0])
+    world = {"root": R[0], "left": R[0] @ R[1], "right": R[0] @ R[2], "tip": R[0] @ R[1] @ R[3]}
+    root_tail = np.array([1.0, 2.0, 3.0]) + world["root"] @ up * lengths[0]
+    left_tail = root_tail + world["left"] @ up * lengths[1]
+    np.testing.assert_allclose(pose.tails[sk.index("left")], left_tail, atol=1e-12)
+    np.testing.assert_allclose(pose.tails[sk.index("right")], root_tail + world["right"] @ up * lengths[2], atol=1e-12)
+    np.testing.assert_allclose(pose.tails[sk.index("tip")], left_tail + world["tip"] @ up * lengths[3], atol=1e-12)
+    np.testing.assert_allclose(Q.to_matrix(pose.orientations[sk.index("tip")]), world["tip"], atol=1e-12)
+    # Figure 6: rotating "left" moves "tip" but not "right".
+    sk.set_rotation("left", Q.multiply(rotations[1], Q.from_axis_angle([1, 0, 0], 0.5)))
+    moved = sk.forward_kinematics()
+    np.testing.assert_allclose(moved.tails[sk.index("right")], pose.tails[sk.index("right")], atol=1e-12)
+    assert not np.allclose(moved.tails[sk.index("tip")], pose.tails[sk.index("tip")])
+    np.testing.assert_allclose(moved.lengths, lengths)
+
+
+def test_root_position_argument_overrides_default():
+    sk = planar_chain(0, 0, 0)
+    pose = sk.forward_kinematics(root_position=(5.0, 0.0, 0.0))
+    np.testing.assert_allclose(pose.tails[-1], [5.0, 2.3, 0.0])
+
+
+def test_editing_bones():
+    sk = planar_chain(0.1, 0.2, 0.3)
+    sk.add_bone("c2", parent="b", length=0.4)
+    assert sk.children("b") == ("c", "c2")
+    assert sk.parent("c2") == "b" and sk.parent("a") is None
+    assert sk.remove_bone("b") == ("b", "c", "c2")
+    assert sk.names == ("a",) and sk.parents == (-1,)
+    sk.set_length("a", 3.0)
+    np.testing.assert_allclose(sk.forward_kinematics().lengths, [3.0])
+    sk.set_rotation("a", [2.0, 0.0, 0.0, 0.0])
+    np.testing.assert_allclose(sk.rotation("a"), Q.identity())
+
+
+def test_set_parent_reorders_topologically_and_rejects_cycles():
+    sk = skinlab.Skeleton()
+    sk.add_bone("root")
+    sk.add_bone("x", parent="root")
+    sk.add_bone("y", parent="root")
+    sk.add_bone("z", parent="y")
+    sk.set_parent("y", "x")
+    assert all(p < i for i, p in enumerate(sk.parents))
+    assert sk.subtree("x") == ("x", "y", "z")
+    with pytest.raises(ValueError, match="would create a cycle"):
+        sk.set_parent("x", "z")
+    with pytest.raises(ValueError, match="is the root"):
+        sk.set_parent("root", "z")
+
+
+def test_copy_is_independent():
+    sk = planar_chain(0.1, 0.2, 0.3)
+    other = sk.copy()
+    other.set_rotation("a", z_rotation(1.0))
+    other.set_length("b", 2.0)
+    np.testing.assert_allclose(sk.rotation("a"), z_rotation(0.1))
+    assert sk.length("b") == 0.8
+
+
+def test_set_rotations_all_at_once():
+    sk = planar_chain(0, 0, 0)
+    rotations = Q.normalize(np.random.default_rng(6).normal(size=(3, 4)))
+    sk.set_rotations(3 * rotations)
+    np.testing.assert_allclose(sk.rotations, rotations)
+    with pytest.raises(ValueError, match="rotations: expected 3 rotations"):
+        sk.set_rotations(rotations[:2])
+
+
+@pytest.mark.parametrize(
+    ("edit", "error", "message"),
+    [
+        (lambda s: s.add_bone("a", parent="c"), ValueError, "name: duplicate bone name 'a'"),
+        (lambda s: s.add_bone("new"), ValueError, "parent: the skeleton already has a root"),
+        (lambda s: s.add_bone("new", parent="missing"), ValueError, "parent: no bone called 'missing'"),
+        (lambda s: s.add_bone("", parent="a"), ValueError, "name: bone names must be non-empty"),
+        (lambda s: s.add_bone(None, parent="a"), TypeError, "name: bone names are strings"),
+        (lambda s: s.add_bone("new", parent="a", length=0.0), ValueError, "length: bone length must be positive"),
+        (lambda s: s.add_bone("new", parent="a", length=float("nan")), ValueError, "length: bone length must be positive"),
+        (lambda s: s.add_bone("new", parent="a", rotation=[0, 0, 0, 0]), ValueError, "rotation: zero quaternion"),
+        (lambda s: s.add_bone("new", parent="a", rotation=[np.nan, 0, 0, 1]), ValueError, "rotation: contains NaN"),
+        (lambda s: s.set_rotation("a", [1, 0, 0]), ValueError, r"q: expected shape \(\.\.\., 4\)"),
+        (lambda s: s.set_length("zz", 1.0), KeyError, "no bone called 'zz'"),
+        (lambda s: s.remove_bone("zz"), KeyError, "no bone called 'zz'"),
+    ],
+)
+def test_bad_edits(edit, error, message):
+    with pytest.raises(error, match=message):
+        edit(planar_chain(0.1, 0.2, 0.3))
+
+
+def test_empty_skeleton_has_no_pose():
+    with pytest.raises(ValueError, match="has no bones"):
+        skinlab.Skeleton().forward_kinematics()
+
+
+def test_save_load_round_trip(tmp_path):
+    sk = planar_chain(0.1, 0.2, 0.3)
+    sk.root_position = (0.5, 1.0, -2.0)
+    sk.set_parent("c", "a")
+    path = sk.save(tmp_path / "chain.json")
+    loaded = skinlab.Skeleton.load(path)
+    assert loaded.names == sk.names and loaded.parents == sk.parents
+    np.testing.assert_array_equal(loaded.rotations, sk.rotations)
+    np.testing.assert_array_equal(loaded.lengths, sk.lengths)
+    np.testing.assert_array_equal(loaded.root_position, sk.root_position)
+    data = json.loads(path.read_text())
+    assert data["format"] == "skinlab-skeleton" and data["version"] == 1
+    assert list(tmp_path.iterdir()) == [path]
+
+
+def write(tmp_path, data):
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(data, indent=2) if not isinstance(data, str) else data)
+    return path
+
+
+def good_data():
+    return planar_chain(0.1, 0.2, 0.3).to_dict()
+
+
+def test_load_rejects_malformed_json_with_line(tmp_path):
+    path = write(tmp_path, '{\n  "format": "skinlab-skeleton",\n  "version": 1,\n  oops\n}')
+    with pytest.raises(ValueError, match=r"bad\.json, line 4: malformed JSON"):
+        skinlab.Skeleton.load(path)
+
+
+def test_load_rejects_unknown_version(tmp_path):
+    data = good_data()
+    data["version"] = 99
+    with pytest.raises(ValueError, match="unknown skeleton format version 99"):
+        skinlab.Skeleton.load(write(tmp_path, data))
+
+
+def test_load_rejects_cycles_naming_the_bone_and_line(tmp_path):
+    data = good_data()
+    data["bones"].append({"name": "p", "parent": "q", "length": 1.0, "rotation": [1, 0, 0, 0]})
+    data["bones"].append({"name": "q", "parent": "p", "length": 1.0, "rotation": [1, 0, 0, 0]})
+    path = write(tmp_path, data)
+    line = next(i for i, text in enumerate(path.read_text().splitlines(), 1) if '"name": "p"' in text)
+    with pytest.raises(ValueError, match=rf"line {line}: bone 'p' is part of a parent cycle"):
+        skinlab.Skeleton.load(path)
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (lambda d: d["bones"][1].update(parent=None), "exactly one root"),
+        (lambda d: d["bones"][2].update(name="b"), "duplicate bone name 'b'"),
+        (lambda d: d["bones"][2].update(parent="ghost"), "parent 'ghost', which does not exist"),
+        (lambda d: d["bones"][1].update(length=-1), "bone 'b': length: bone length must be positive"),
+        (lambda d: d["bones"][1].update(rotation=[0, 0, 0, 0]), "bone 'b': rotation: zero quaternion"),
+        (lambda d: d["bones"][1].pop("length"), r"bone 'b' lacks \['length'\]"),
+        (lambda d: d.update(format="something"), "not a skinlab skeleton file"),
+        (lambda d: d.update(bones=[]), "'bones' must be a non-empty list"),
+    ],
+)
+def test_load_rejects_bad_content(tmp_path, change, message):
+    data = good_data()
+    change(data)
+    with pytest.raises(ValueError, match=message):
+        skinlab.Skeleton.load(write(tmp_path, data))
+
+
+def test_interrupted_save_keeps_the_previous_file(tmp_path, monkeypatch):
+    path = planar_chain(0.1, 0.2, 0.3).save(tmp_path / "s.json")
+    before = path.read_text()
+
+    def crash(*args, **kwargs):
+        raise OSError("disk full")
+
+    monkeypatch.setattr("os.replace", crash)
+    with pytest.raises(OSError, match="disk full"):
+        planar_chain(1, 1, 1).save(path)
+    assert path.read_text() == before
+    assert [p.name for p in tmp_path.iterdir()] == ["s.json"]

@@ -1,0 +1,96 @@
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import skinlab
+from skinlab import quaternion as Q
+from strategies import random_mesh_around, random_pose, random_skeleton, random_unit_quaternions
+
+
+def matrix_skinning(binding, pose):
+    """Independent check: 4x4 homogeneous matrices, bone-from-rest composed with pose-from-bone."""
+    def homogeneous(q, t):
+        m = np.zeros((len(q), 4, 4))
+        m[:, :3, :3] = Q.to_matrix(q)
+        m[:, :3, 3] = t
+        m[:, 3, 3] = 1.0
+        return m
+
+    rest = homogeneous(binding.bind_pose.orientations, binding.bind_pose.heads)
+    posed = homogeneous(pose.orientations, pose.heads)
+    skinning = posed @ np.linalg.inv(rest)
+    p = np.concatenate([binding.mesh.positions, np.ones((binding.n_vertices, 1))], axis=1)
+    out = np.zeros((binding.n_vertices, 3))
+    normals = np.zeros((binding.n_vertices, 3))
+    for i in range(binding.bones_per_vertex):
+        m = skinning[binding.bone_indices[:, i]]
+        w = binding.weights[:, i, None]
+        out += w * np.einsum("nij,nj->ni", m, p)[:, :3]
+        normals += w * np.einsum("nij,nj->ni", m[:, :3, :3], binding.mesh.normals)
+    return out, normals / np.linalg.norm(normals, axis=1, keepdims=True)
+
+
+@pytest.fixture(scope="module")
+def scene():
+    rng = np.random.default_rng(13)
+    skeleton = random_skeleton(rng, 10)
+    return skeleton, random_mesh_around(rng, skeleton, 800)
+
+
+@pytest.mark.parametrize("k", [1, 2, 3, 4])
+def test_bind_pose_reproduces_the_mesh(scene, k):
+    skeleton, mesh = scene
+    binding = skinlab.bind(mesh, skeleton, bones_per_vertex=k)
+    for method in (skinlab.skin, skinlab.skin_reference):
+        positions, normals = method(binding, skeleton.forward_kinematics())
+        np.testing.assert_allclose(positions, mesh.positions, atol=1e-9)
+        np.testing.assert_allclose(normals, mesh.normals, atol=1e-9)
+
+
+@pytest.mark.parametrize("k", [1, 2, 3, 4])
+def test_fast_skin_equals_reference_and_matrix_form(scene, k):
+    skeleton, mesh = scene
+    binding = skinlab.bind(mesh, skeleton, bones_per_vertex=k, exponent=1.0)
+    rng = np.random.default_rng(14 + k)
+    for _ in range(3):
+        _, pose = random_pose(rng, skeleton)
+        fast = skinlab.skin(binding, pose)
+        reference = skinlab.skin_reference(binding, pose)
+        matrices = matrix_skinning(binding, pose)
+        for a, b, c in zip(fast, reference, matrices):
+            np.testing.assert_allclose(a, b, atol=1e-10)
+            np.testing.assert_allclose(a, c, atol=1e-9)
+        np.testing.assert_allclose(np.linalg.norm(fast[1], axis=1), 1.0)
+
+
+@settings(deadline=None, max_examples=20)
+@given(st.integers(0, 2**32 - 1))
+def test_rigid_motion_of_the_skeleton_moves_the_mesh_rigidly(seed):
+    rng = np.random.default_rng(seed)
+    skeleton = random_skeleton(rng, 6)
+    mesh = random_mesh_around(rng, skeleton, 150)
+    binding = skinlab.bind(mesh, skeleton)
+    extra = random_unit_quaternions(rng, 1)[0]
+    moved = skeleton.copy()
+    moved.set_rotation("bone0", Q.multiply(extra, skeleton.rotation("bone0")))
+    shift = rng.normal(size=3)
+    positions, normals = skinlab.skin(binding, moved.forward_kinematics(skeleton.root_position + shift))
+    root = skeleton.root_position
+    np.testing.assert_allclose(positions, Q.rotate(mesh.positions - root, extra) + root + shift, atol=1e-9)
+    np.testing.assert_allclose(normals, Q.rotate(mesh.normals, extra), atol=1e-9)
+
+
+def test_pose_of_another_skeleton_is_rejected(scene):
+    skeleton, mesh = scene
+    binding = skinlab.bind(mesh, skeleton)
+    other = skeleton.copy()
+    other.remove_bone("bone9")
+    with pytest.raises(ValueError, match="pose: its bones .* differ from the bound skeleton"):
+        skinlab.skin(binding, other.forward_kinematics())
+    with pytest.raises(TypeError, match="pose: expected a skinlab.Pose"):
+        skinlab.skin(binding, skeleton)
+    with pytest.raises(TypeError, match="binding: expected a skinlab.Binding"):
+        skinlab.skin_reference(mesh, skeleton.forward_kinematics())
+    with pytest.raises(ValueError, match="method: unknown skinning method 'magic'"):
+        skinlab.skin(binding, skeleton.forward_kinematics(), method="magic")
