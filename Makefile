@@ -22,7 +22,8 @@ lab: $(STAMP)  ## open JupyterLab on notebooks/
 test: $(STAMP)  ## run the whole test suite (unit, property, notebooks, browser, packaging)
 	$(PY) -m pytest $(PYTEST_ARGS)
 
-bench: $(STAMP)  ## run the speed benchmarks
+bench: $(STAMP)  ## run the speed benchmarks (installs the optional libigl comparison)
+	$(PY) -m pip install --quiet -e ".[test,bench]"
 	for script in benchmarks/bench_*.py; do $(PY) $$script || exit 1; done
 
 clean:

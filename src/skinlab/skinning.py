@@ -37,8 +37,14 @@ def _check(binding, pose) -> None:
 
 
 def _normalized(v: np.ndarray) -> np.ndarray:
-    length = np.sqrt(np.einsum("ij,ij->i", v, v))[:, None]
-    return np.divide(v, length, out=np.tile([0.0, 1.0, 0.0], (v.shape[0], 1)), where=length > 1e-300)
+    """Unit rows; a zero row (weights cancelling exactly) falls back to ``(0, 1, 0)``."""
+    length = np.sqrt(np.einsum("ij,ij->i", v, v))
+    zero = length < 1e-300
+    if zero.any():
+        v = v.copy()
+        v[zero] = (0.0, 1.0, 0.0)
+        length[zero] = 1.0
+    return v / length[:, None]
 
 
 def skin_reference(binding: Binding, pose: Pose):

@@ -1,0 +1,116 @@
+"""CPU skinning and binding speed (issue: numpy core).
+
+Run: ``make bench`` or ``.venv/bin/python benchmarks/bench_skinning.py``.
+
+Prints medians of repeated runs, 4 bones per vertex, on the procedural humanoid, and in the same
+run the ratio against the plain reference implementation (``skin_reference``) and, when libigl is
+installed (``pip install libigl``), against libigl's ``lbs_matrix`` approach (dense ``M @ T``,
+positions only) on the same data.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+import skinlab
+from skinlab import models
+from skinlab import quaternion as Q
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _timing import median_ms, verdict  # noqa: E402
+
+TARGETS_MS = {12_000: 1.5, 100_000: 12.0, 1_000_000: 150.0}
+BIND_TARGET_S = 0.5
+
+
+def tiled(binding: skinlab.Binding, copies: int) -> skinlab.Binding:
+    """The same binding repeated ``copies`` times (a large mesh with identical statistics)."""
+    mesh = binding.mesh
+    n = mesh.n_vertices
+    triangles = np.concatenate([mesh.triangles + i * n for i in range(copies)])
+    big = skinlab.Mesh(np.tile(mesh.positions, (copies, 1)), triangles, np.tile(mesh.normals, (copies, 1)))
+    return skinlab.Binding(
+        big,
+        binding.bind_pose,
+        np.tile(binding.bone_indices, (copies, 1)),
+        np.tile(binding.weights, (copies, 1)),
+        np.tile(binding.local_positions, (copies, 1, 1)),
+        np.tile(binding.local_normals, (copies, 1, 1)),
+        binding.bones_per_vertex,
+        binding.exponent,
+    )
+
+
+def random_pose(skeleton: skinlab.Skeleton, seed: int = 0) -> skinlab.Pose:
+    rng = np.random.default_rng(seed)
+    posed = skeleton.copy()
+    bends = Q.from_axis_angle(rng.normal(size=(skeleton.n_bones, 3)), rng.uniform(-0.6, 0.6, skeleton.n_bones))
+    posed.set_rotations(Q.multiply(skeleton.rotations, bends))
+    return posed.forward_kinematics()
+
+
+def igl_setup(binding: skinlab.Binding, pose: skinlab.Pose):
+    """libigl's formulation: M = lbs_matrix(V, W) (n x 4m, dense) and T stacking each bone's affine."""
+    import igl
+
+    n, m = binding.n_vertices, binding.n_bones
+    dense_weights = np.zeros((n, m))
+    np.put_along_axis(dense_weights, binding.bone_indices.astype(np.int64), binding.weights, axis=1)
+    M = igl.lbs_matrix(binding.mesh.positions, dense_weights)
+    rest = Q.to_matrix(binding.bind_pose.orientations)
+    posed = Q.to_matrix(pose.orientations)
+    R = posed @ np.swapaxes(rest, 1, 2)
+    t = pose.heads - np.einsum("bij,bj->bi", R, binding.bind_pose.heads)
+    affine = np.concatenate([R, t[:, :, None]], axis=2)
+    T = np.concatenate([np.swapaxes(a, 0, 1) for a in affine], axis=0)
+    return M, T
+
+
+def main() -> None:
+    try:
+        import igl  # noqa: F401
+
+        have_igl = True
+    except ImportError:
+        have_igl = False
+    mesh, skeleton = models.humanoid(12_000)
+    bind_ms = median_ms(lambda: skinlab.bind(mesh, skeleton, bones_per_vertex=4), repeats=5, warmup=1)
+    binding12 = skinlab.bind(mesh, skeleton, bones_per_vertex=4)
+    mesh100, skeleton100 = models.humanoid(100_000)
+    binding100 = skinlab.bind(mesh100, skeleton100, bones_per_vertex=4)
+    cases = {12_000: (binding12, skeleton), 100_000: (binding100, skeleton100), 1_000_000: (tiled(binding100, 10), skeleton100)}
+    print(f"skinlab {skinlab.__version__} CPU skinning benchmark: humanoid, {skeleton.n_bones} bones, 4 bones per vertex")
+    print(f"bind() of the {mesh.n_vertices}-vertex humanoid: {bind_ms / 1e3:.3f} s  (target <= {BIND_TARGET_S} s: {verdict(bind_ms / 1e3, BIND_TARGET_S)})")
+    print()
+    header = f"{'vertices':>10} | {'skin() ms':>9} | {'target':>6} | {'':>4} | {'reference ms':>12} | {'speed-up':>8}"
+    if have_igl:
+        header += f" | {'libigl M@T ms':>13} | {'vs libigl':>9}"
+    print(header)
+    print("-" * len(header))
+    for target, (binding, bound_skeleton) in cases.items():
+        pose = random_pose(bound_skeleton, seed=target)
+        repeats = 5 if target >= 1_000_000 else 15
+        fast = median_ms(lambda: skinlab.skin(binding, pose), repeats=repeats)
+        reference = median_ms(lambda: skinlab.skin_reference(binding, pose), repeats=3, warmup=1)
+        row = (
+            f"{binding.n_vertices:>10,} | {fast:>9.2f} | {TARGETS_MS[target]:>6.1f} | {verdict(fast, TARGETS_MS[target]):>4} | "
+            f"{reference:>12.1f} | {reference / fast:>7.1f}x"
+        )
+        if have_igl:
+            M, T = igl_setup(binding, pose)
+            np.testing.assert_allclose(M @ T, skinlab.skin(binding, pose)[0], atol=1e-9)
+            igl_ms = median_ms(lambda: M @ T, repeats=repeats)
+            row += f" | {igl_ms:>13.2f} | {igl_ms / fast:>8.1f}x"
+            del M
+        print(row)
+    print()
+    print("skin() computes positions and unit normals; the libigl column is positions only.")
+    if not have_igl:
+        print("libigl not installed: `pip install libigl` adds its lbs_matrix comparison.")
+
+
+if __name__ == "__main__":
+    main()
