@@ -1,0 +1,546 @@
+import json
+import math
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import skinlab
+from skinlab import models
+from skinlab import quaternion as Q
+from skinlab.animation import SkeletonAnimation, helix_twist, walk_cycle, wave
+from strategies import random_skeleton, random_unit_quaternions
+
+Z = [0.0, 0.0, 1.0]
+
+
+def rotation_angle(q):
+    """Angle of a rotation in [0, pi], whatever the sign of q."""
+    return 2.0 * np.arccos(np.clip(np.abs(Q.normalize(q)[..., 0]), 0.0, 1.0))
+
+
+def angle_between(p, q):
+    """Angle of the rotation taking p to q, in [0, pi]."""
+    return rotation_angle(Q.multiply(Q.conjugate(p), q))
+
+
+def two_bone_skeleton():
+    skeleton = skinlab.Skeleton()
+    skeleton.add_bone("a", length=1.0)
+    skeleton.add_bone("b", parent="a", length=0.5)
+    return skeleton
+
+
+def stick_humanoid():
+    """A humanoid skeleton with the model's bone names, arms 30 degrees below horizontal and
+    legs 6 degrees apart (as models.humanoid), built independently from head/tail points."""
+    points = {
+        "hips": (None, (0, 0.95, 0), (0, 1.04, 0)),
+        "spine": ("hips", None, (0, 1.22, 0)),
+        "chest": ("spine", None, (0, 1.42, 0)),
+        "neck": ("chest", None, (0, 1.54, 0)),
+        "head": ("neck", None, (0, 1.75, 0)),
+    }
+    arm = np.array([math.cos(math.radians(30)), -math.sin(math.radians(30)), 0.0])
+    leg = np.array([math.sin(math.radians(6)), -math.cos(math.radians(6)), 0.0])
+    for side, sign in (("_l", 1.0), ("_r", -1.0)):
+        flip = np.array([sign, 1.0, 1.0])
+        shoulder = np.array([0.165, 1.405, 0.0])
+        hip = np.array([0.09, 0.9, 0.0])
+        ankle = hip + 0.82 * leg
+        points[f"clavicle{side}"] = ("chest", None, shoulder * flip)
+        points[f"upper_arm{side}"] = (f"clavicle{side}", None, (shoulder + 0.28 * arm) * flip)
+        points[f"forearm{side}"] = (f"upper_arm{side}", None, (shoulder + 0.54 * arm) * flip)
+        points[f"hand{side}"] = (f"forearm{side}", None, (shoulder + 0.64 * arm) * flip)
+        points[f"pelvis{side}"] = ("hips", None, hip * flip)
+        points[f"thigh{side}"] = (f"pelvis{side}", None, (hip + 0.42 * leg) * flip)
+        points[f"shin{side}"] = (f"thigh{side}", None, ankle * flip)
+        points[f"foot{side}"] = (f"shin{side}", None, (np.array([ankle[0], 0.03, 0.125])) * flip)
+    skeleton = skinlab.Skeleton((0.0, 0.95, 0.0))
+    world, tails = {}, {}
+    for name, (parent, head, tail) in points.items():
+        head = np.asarray(head, float) if parent is None else tails[parent]
+        tail = np.asarray(tail, float)
+        orientation = Q.from_two_vectors([0.0, 1.0, 0.0], tail - head)
+        relative = orientation if parent is None else Q.multiply(Q.conjugate(world[parent]), orientation)
+        skeleton.add_bone(name, parent, float(np.linalg.norm(tail - head)), relative)
+        world[name] = orientation
+        tails[name] = tail
+    return skeleton
+
+
+@pytest.fixture
+def simple():
+    """Bone 'b' turns 0 -> 90 -> 0 degrees about Z at t = 0, 1, 2; bone 'a' stays still."""
+    animation = SkeletonAnimation(["a", "b"])
+    rest = Q.identity()
+    animation.add_key_rotations(0.0, [rest, rest])
+    animation.add_key_rotations(1.0, [rest, Q.from_axis_angle(Z, np.pi / 2)])
+    animation.add_key_rotations(2.0, [rest, rest])
+    return animation
+
+
+# ------------------------------------------------------------------ keys and sampling
+def test_add_key_records_the_skeletons_rotations():
+    rng = np.random.default_rng(1)
+    skeleton = random_skeleton(rng, 6)
+    animation = SkeletonAnimation.for_skeleton(skeleton)
+    animation.add_key(0.5, skeleton)
+    assert animation.names == skeleton.names
+    assert animation.n_keys == 1
+    np.testing.assert_allclose(animation.rotations[0], skeleton.rotations)
+    np.testing.assert_allclose(animation.sample(123.0), skeleton.rotations)
+
+
+def test_keys_stay_sorted_and_properties(simple):
+    simple.add_key_rotations(0.5, [Q.identity(), Q.from_axis_angle(Z, 0.1)])
+    np.testing.assert_array_equal(simple.times, [0.0, 0.5, 1.0, 2.0])
+    assert simple.n_keys == 4
+    assert simple.n_bones == 2
+    assert simple.duration == 2.0
+    simple.loop_gap = 0.5
+    assert simple.duration == 2.5
+    simple.remove_key(0.5)
+    np.testing.assert_array_equal(simple.times, [0.0, 1.0, 2.0])
+    assert "3 keys" in repr(simple)
+
+
+def test_duplicate_time_raises_unless_replace(simple):
+    new = [Q.identity(), Q.from_axis_angle(Z, 0.3)]
+    with pytest.raises(ValueError, match="time: a key already exists at 1.0"):
+        simple.add_key_rotations(1.0, new)
+    with pytest.raises(ValueError, match="replace=True"):
+        simple.add_key_rotations(1.0 + 1e-12, new)
+    simple.add_key_rotations(1.0, new, replace=True)
+    assert simple.n_keys == 3
+    np.testing.assert_allclose(simple.sample(1.0)[1], new[1])
+
+
+def test_sampling_hits_the_keys_and_interpolates(simple):
+    for interpolation in ("slerp", "nlerp", "linear"):
+        for k, t in enumerate(simple.times):
+            np.testing.assert_allclose(simple.sample(t, loop=False, interpolation=interpolation), simple.rotations[k], atol=1e-12)
+        halfway = simple.sample(0.5, interpolation=interpolation)
+        np.testing.assert_allclose(halfway[1], Q.from_axis_angle(Z, np.pi / 4), atol=1e-12)
+        np.testing.assert_allclose(halfway[0], Q.identity())
+
+
+def test_clamped_sampling_holds_the_end_keys(simple):
+    simple.remove_key(0.0)
+    np.testing.assert_allclose(simple.sample(0.0, loop=False), simple.rotations[0])
+    np.testing.assert_allclose(simple.sample(-5.0, loop=False), simple.rotations[0])
+    np.testing.assert_allclose(simple.sample(7.0, loop=False), simple.rotations[-1])
+
+
+def test_loop_with_closing_key_repeats_every_duration(simple):
+    assert simple.loop_gap == 0.0
+    for t in (0.0, 0.3, 1.0, 1.7):
+        for cycle in (-2, 1, 3):
+            np.testing.assert_allclose(simple.sample(t + cycle * simple.duration), simple.sample(t), atol=1e-9)
+
+
+def test_loop_gap_blends_the_last_key_into_the_first():
+    animation = SkeletonAnimation(["a"], loop_gap=1.0)
+    animation.add_key_rotations(0.0, [Q.identity()])
+    animation.add_key_rotations(1.0, [Q.from_axis_angle(Z, np.pi / 2)])
+    assert animation.duration == 2.0
+    np.testing.assert_allclose(animation.sample(1.5)[0], Q.from_axis_angle(Z, np.pi / 4), atol=1e-12)
+    np.testing.assert_allclose(animation.sample(2.0)[0], Q.identity(), atol=1e-12)
+    np.testing.assert_allclose(animation.sample(1.5, loop=False)[0], Q.from_axis_angle(Z, np.pi / 2))
+
+
+def test_array_of_times_gives_one_pose_per_time(simple):
+    times = np.linspace(-1.0, 5.0, 12).reshape(3, 4)
+    out = simple.sample(times)
+    assert out.shape == (3, 4, 2, 4)
+    for index in np.ndindex(times.shape):
+        np.testing.assert_allclose(out[index], simple.sample(float(times[index])), atol=1e-12)
+
+
+def test_single_key_is_constant():
+    animation = SkeletonAnimation(["a"], loop_gap=0.5)
+    q = Q.from_axis_angle(Z, 1.0)
+    animation.add_key_rotations(2.0, [q])
+    for loop in (True, False):
+        np.testing.assert_allclose(animation.sample(-3.0, loop=loop)[0], q)
+        np.testing.assert_allclose(animation.sample(9.0, loop=loop)[0], q)
+
+
+def test_slerp_turns_at_constant_speed_and_nlerp_does_not():
+    animation = SkeletonAnimation(["a"])
+    animation.add_key_rotations(0.0, [Q.identity()])
+    animation.add_key_rotations(1.0, [Q.from_axis_angle([1.0, 2.0, 2.0], np.radians(160.0))])
+    t = np.linspace(0.0, 1.0, 21)
+    slerp = angle_between(Q.identity(), animation.sample(t, loop=False)[:, 0])
+    np.testing.assert_allclose(slerp, np.radians(160.0) * t, atol=1e-9)
+    nlerp = angle_between(Q.identity(), animation.sample(t, loop=False, interpolation="nlerp")[:, 0])
+    np.testing.assert_allclose(nlerp[[0, 10, 20]], np.radians([0.0, 80.0, 160.0]), atol=1e-9)
+    assert np.max(np.abs(nlerp - slerp)) > np.radians(4.0)  # 5.5 degrees off at a quarter
+
+
+def test_linear_takes_the_long_way_when_signs_differ():
+    animation = SkeletonAnimation(["a"])
+    animation.add_key_rotations(0.0, [Q.identity()])
+    animation.add_key_rotations(1.0, [-Q.from_axis_angle(Z, np.pi / 2)])  # same rotation as +q
+    short = animation.sample(0.5, loop=False)[0]
+    for interpolation in ("slerp", "nlerp"):
+        np.testing.assert_allclose(animation.sample(0.5, loop=False, interpolation=interpolation)[0], short)
+    np.testing.assert_allclose(rotation_angle(short), np.pi / 4)
+    long_way = animation.sample(0.5, loop=False, interpolation="linear")[0]
+    np.testing.assert_allclose(rotation_angle(long_way), np.pi - np.pi / 4)
+
+
+def test_linear_falls_back_to_the_earlier_key_where_the_blend_is_zero():
+    animation = SkeletonAnimation(["a"])
+    q = Q.from_axis_angle(Z, 0.4)
+    animation.add_key_rotations(0.0, [q])
+    animation.add_key_rotations(1.0, [-q])
+    np.testing.assert_allclose(animation.sample(0.5, loop=False, interpolation="linear")[0], q)
+    np.testing.assert_allclose(np.abs(animation.sample(0.5, loop=False)[0]), np.abs(q))
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n_keys=st.integers(1, 6), gap=st.floats(0.0, 2.0))
+def test_sampling_properties(seed, n_keys, gap):
+    rng = np.random.default_rng(seed)
+    times = np.cumsum(rng.uniform(0.1, 1.0, n_keys)) - 0.05
+    keys = random_unit_quaternions(rng, n_keys * 3).reshape(n_keys, 3, 4)
+    animation = SkeletonAnimation(["x", "y", "z"], gap, times, keys)
+    for k, t in enumerate(times):
+        for interpolation in ("slerp", "nlerp"):
+            np.testing.assert_allclose(np.abs(np.sum(animation.sample(t, loop=False, interpolation=interpolation) * keys[k], axis=-1)), 1.0, atol=1e-9)
+    t = rng.uniform(-10.0, 10.0, 7)
+    out = animation.sample(t)
+    np.testing.assert_allclose(np.linalg.norm(out, axis=-1), 1.0, atol=1e-12)
+    np.testing.assert_allclose(animation.sample(t + 3 * animation.duration), out, atol=1e-7)
+    if n_keys > 1:
+        for k in range(n_keys - 1):  # slerp stays on the arc: angles from both ends add up
+            mid = animation.sample(0.5 * (times[k] + times[k + 1]), loop=False)
+            total = angle_between(keys[k], keys[k + 1])
+            np.testing.assert_allclose(angle_between(keys[k], mid) + angle_between(mid, keys[k + 1]), total, atol=1e-7)
+
+
+# --------------------------------------------------------------------------- applying
+def test_apply_sets_rotations_by_name_and_phase():
+    skeleton = two_bone_skeleton()
+    animation = SkeletonAnimation(["b", "a"], loop_gap=1.0)  # other order than the skeleton
+    animation.add_key_rotations(0.0, [Q.identity(), Q.identity()])
+    animation.add_key_rotations(1.0, [Q.from_axis_angle(Z, np.pi / 2), Q.from_axis_angle(Z, 0.2)])
+    animation.apply(skeleton, 1.0)
+    np.testing.assert_allclose(skeleton.rotation("b"), Q.from_axis_angle(Z, np.pi / 2), atol=1e-12)
+    np.testing.assert_allclose(skeleton.rotation("a"), Q.from_axis_angle(Z, 0.2), atol=1e-12)
+    other = two_bone_skeleton()
+    animation.apply(other, 0.5, phase=0.25)  # 0.5 s + a quarter of the 2 s cycle
+    np.testing.assert_allclose(other.rotation("b"), Q.from_axis_angle(Z, np.pi / 2), atol=1e-12)
+    animation.add_key(3.0, other)
+    np.testing.assert_allclose(animation.rotations[-1], [other.rotation("b"), other.rotation("a")])
+
+
+def test_several_skeletons_share_one_animation_at_their_phases():
+    rng = np.random.default_rng(5)
+    skeleton = random_skeleton(rng, 5)
+    animation = SkeletonAnimation(skeleton.names, 0.5, [0.0, 0.5, 1.0], random_unit_quaternions(rng, 15).reshape(3, 5, 4))
+    crowd = [skeleton.copy() for _ in range(4)]
+    for k, member in enumerate(crowd):
+        animation.apply(member, 0.3, phase=k / 4)
+    for k, member in enumerate(crowd):
+        np.testing.assert_allclose(member.rotations, animation.sample(0.3 + k / 4 * animation.duration), atol=1e-12)
+    assert not np.allclose(crowd[0].rotations, crowd[1].rotations)
+
+
+def test_mismatched_skeletons_are_rejected():
+    animation = SkeletonAnimation(["a", "c"])
+    with pytest.raises(ValueError, match=r"skeleton: its bones do not match.*missing \['c'\].*\['b'\]"):
+        animation.add_key(0.0, two_bone_skeleton())
+    animation.add_key_rotations(0.0, [Q.identity()] * 2)
+    with pytest.raises(ValueError, match="skeleton: its bones do not match"):
+        animation.apply(two_bone_skeleton(), 0.0)
+    with pytest.raises(TypeError, match="skeleton: expected a skinlab.Skeleton"):
+        animation.apply("a", 0.0)
+
+
+# ------------------------------------------------------------------------- bad input
+@pytest.mark.parametrize(
+    "time, error, message",
+    [
+        (-0.1, ValueError, "time: key times must not be negative"),
+        (float("nan"), ValueError, "time: must be a finite number"),
+        (float("inf"), ValueError, "time: must be a finite number"),
+        ("1", TypeError, "time: expected a number of seconds"),
+        (True, TypeError, "time: expected a number of seconds"),
+    ],
+)
+def test_bad_key_times(time, error, message):
+    animation = SkeletonAnimation(["a"])
+    with pytest.raises(error, match=message):
+        animation.add_key_rotations(time, [Q.identity()])
+
+
+@pytest.mark.parametrize(
+    "rotations, message",
+    [
+        ([[1.0, 0.0, 0.0, 0.0]], "rotations: expected 2 rotations"),
+        ([[1.0, 0.0, 0.0, 0.0]] * 3, "rotations: expected 2 rotations"),
+        ([[1.0, 0.0, 0.0], [1.0, 0.0, 0.0]], r"rotations: expected shape \(\.\.\., 4\)"),
+        ([[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]], "rotations: the quaternion of bone 1 is zero"),
+        ([[1.0, 0.0, 0.0, 0.0], [np.nan, 0.0, 0.0, 1.0]], "rotations: contains NaN"),
+    ],
+)
+def test_bad_key_rotations(rotations, message):
+    animation = SkeletonAnimation(["a", "b"])
+    with pytest.raises(ValueError, match=message):
+        animation.add_key_rotations(0.0, rotations)
+    assert animation.n_keys == 0
+
+
+def test_bad_constructor_arguments():
+    with pytest.raises(TypeError, match="names: expected a sequence of bone names, got a single string"):
+        SkeletonAnimation("ab")
+    with pytest.raises(ValueError, match=r"names: duplicate bone names \['a'\]"):
+        SkeletonAnimation(["a", "b", "a"])
+    with pytest.raises(ValueError, match="names: an animation needs at least one bone"):
+        SkeletonAnimation([])
+    with pytest.raises(ValueError, match="names: bone names are non-empty strings"):
+        SkeletonAnimation(["a", ""])
+    with pytest.raises(ValueError, match="loop_gap: must be a finite number of seconds >= 0"):
+        SkeletonAnimation(["a"], loop_gap=-1.0)
+    with pytest.raises(TypeError, match="loop_gap: expected a number"):
+        SkeletonAnimation(["a"], loop_gap="1")
+    keys = np.tile(Q.identity(), (3, 1, 1))
+    with pytest.raises(ValueError, match="times: unsorted key times 2.0 and 1.0 at keys 1 and 2"):
+        SkeletonAnimation(["a"], 0.0, [0.0, 2.0, 1.0], keys)
+    with pytest.raises(ValueError, match="times: duplicate key times 1.0 and 1.0"):
+        SkeletonAnimation(["a"], 0.0, [0.0, 1.0, 1.0], keys)
+    with pytest.raises(ValueError, match="times: key times must not be negative"):
+        SkeletonAnimation(["a"], 0.0, [-1.0, 1.0, 2.0], keys)
+    with pytest.raises(ValueError, match=r"rotations: expected shape \(3, 2, 4\)"):
+        SkeletonAnimation(["a", "b"], 0.0, [0.0, 1.0, 2.0], keys)
+    with pytest.raises(ValueError, match="times: give both times and rotations"):
+        SkeletonAnimation(["a"], 0.0, [0.0])
+
+
+def test_bad_sampling_arguments(simple):
+    with pytest.raises(ValueError, match="interpolation: unknown method 'cubic'"):
+        simple.sample(0.0, interpolation="cubic")
+    with pytest.raises(ValueError, match="time: contains NaN"):
+        simple.sample(float("nan"))
+    with pytest.raises(ValueError, match="animation: has no keys yet"):
+        SkeletonAnimation(["a"]).sample(0.0)
+    with pytest.raises(ValueError, match="phase: must be finite"):
+        simple.apply(two_bone_skeleton(), 0.0, phase=float("inf"))
+    with pytest.raises(TypeError, match="phase: expected a number"):
+        simple.apply(two_bone_skeleton(), 0.0, phase="half")
+    with pytest.raises(ValueError, match=r"time: no key at 0.25 s; the keys are at \[0.0, 1.0, 2.0\]"):
+        simple.remove_key(0.25)
+
+
+# ------------------------------------------------------------------------------ files
+def test_save_load_round_trip(tmp_path):
+    rng = np.random.default_rng(9)
+    skeleton = random_skeleton(rng, 7)
+    animation = SkeletonAnimation(skeleton.names, 0.375, [0.0, 0.1, 0.7], random_unit_quaternions(rng, 21).reshape(3, 7, 4))
+    path = animation.save(tmp_path / "walk.json")
+    assert [p.name for p in tmp_path.iterdir()] == ["walk.json"]
+    data = json.loads(path.read_text())
+    assert (data["format"], data["version"]) == ("skinlab-animation", 1)
+    assert data["bones"] == list(skeleton.names)
+    assert set(data["keys"][0]["rotations"]) == set(skeleton.names)
+    loaded = SkeletonAnimation.load(path)
+    assert loaded.names == animation.names
+    assert loaded.loop_gap == animation.loop_gap
+    np.testing.assert_array_equal(loaded.times, animation.times)
+    np.testing.assert_array_equal(loaded.rotations, animation.rotations)
+    empty = SkeletonAnimation(["only"]).save(tmp_path / "empty.json")
+    assert SkeletonAnimation.load(empty).n_keys == 0
+
+
+def test_saving_replaces_the_file_atomically(tmp_path):
+    path = tmp_path / "a.json"
+    path.write_text("old")
+    animation = SkeletonAnimation(["a"])
+    animation.add_key_rotations(0.0, [Q.identity()])
+    animation.save(path)
+    assert SkeletonAnimation.load(path).n_keys == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.json"]
+
+
+def _valid_text():
+    animation = SkeletonAnimation(["hips", "knee"], loop_gap=0.5)
+    animation.add_key_rotations(0.0, [Q.identity(), Q.identity()])
+    animation.add_key_rotations(1.0, [Q.identity(), Q.from_axis_angle(Z, 0.5)])
+    return animation.to_json()
+
+
+def _line(text, fragment, occurrence=1):
+    position = -1
+    for _ in range(occurrence):
+        position = text.index(fragment, position + 1)
+    return text.count("\n", 0, position) + 1
+
+
+@pytest.mark.parametrize(
+    "edit, message",
+    [
+        (lambda t: t.replace('"version": 1', '"version": 2'), r"unknown animation format version 2"),
+        (lambda t: t.replace("skinlab-animation", "skinlab-skeleton"), "not a skinlab animation file"),
+        (lambda t: t.replace('"loop_gap": 0.5,', ""), r"missing fields \['loop_gap'\]"),
+        (lambda t: t.replace('"loop_gap": 0.5', '"loop_gap": -0.5'), "loop_gap: must be a finite number"),
+        (lambda t: t.replace('"bones": ["hips", "knee"]', '"bones": ["hips", "hips"]'), "duplicate bone names"),
+        (lambda t: "[1, 2]", "expected a JSON object at the top level"),
+    ],
+)
+def test_bad_files_name_the_file(tmp_path, edit, message):
+    path = tmp_path / "bad.json"
+    path.write_text(edit(_valid_text()))
+    with pytest.raises(ValueError, match=message) as info:
+        SkeletonAnimation.load(path)
+    assert str(path) in str(info.value)
+
+
+@pytest.mark.parametrize(
+    "edit, message, line_of",
+    [
+        (lambda t: t.replace('"time": 1.0', '"time": 0.0'), "key 1 time 0.0 duplicates the previous key's 0.0", ('"time"', 2)),
+        (lambda t: t.replace('"time": 0.0', '"time": 2.0'), "key 1 time 1.0 comes before the previous key's 2.0", ('"time"', 2)),
+        (lambda t: t.replace('"time": 1.0', '"time": -1.0'), "key 1 time: key times must not be negative", ('"time"', 2)),
+        (lambda t: t.replace('"time": 1.0', '"time": NaN'), "key 1 time: must be a finite number", ('"time"', 2)),
+        (lambda t: t.replace('"time": 1.0', '"time": "soon"'), "key 1 time: expected a number of seconds", ('"time"', 2)),
+        (lambda t: t.replace('"knee": [1.0, 0.0, 0.0, 0.0]', '"knee": [0.0, 0.0, 0.0, 0.0]'), "bone 'knee': rotation is the zero", ('"knee": [0', 1)),
+        (lambda t: t.replace('"knee": [1.0, 0.0, 0.0, 0.0]', '"knee": [NaN, 0.0, 0.0, 1.0]'), "bone 'knee': rotation contains NaN", ('"knee": [N', 1)),
+        (lambda t: t.replace('"knee": [1.0, 0.0, 0.0, 0.0]', '"knee": [1.0, 0.0]'), "bone 'knee': rotation must be a list of 4 numbers", ('"knee": [1.0, 0.0]', 1)),
+        (lambda t: t.replace('"knee": [1.0, 0.0, 0.0, 0.0]', '"elbow": [1.0, 0.0, 0.0, 0.0]'), r"key 0 has rotations for unknown bones \['elbow'\]", ('"elbow"', 1)),
+        (lambda t: t.replace(',\n        "knee": [1.0, 0.0, 0.0, 0.0]', ""), r"key 0 lacks rotations for bones \['knee'\]", ('"time"', 1)),
+        (lambda t: t.replace('"time": 1.0,', '"time": 1.0, "speed": 2,'), "key 1 must be an object with exactly 'time' and 'rotations'", ('"time"', 2)),
+    ],
+)
+def test_bad_keys_name_the_file_and_line(tmp_path, edit, message, line_of):
+    text = edit(_valid_text())
+    assert text != _valid_text()
+    path = tmp_path / "bad.json"
+    path.write_text(text)
+    with pytest.raises(ValueError, match=message) as info:
+        SkeletonAnimation.load(path)
+    assert f"{path}, line {_line(text, *line_of)}:" in str(info.value)
+
+
+def test_malformed_json_names_the_line(tmp_path):
+    path = tmp_path / "bad.json"
+    text = _valid_text().replace('"time": 1.0,', '"time": 1.0')
+    path.write_text(text)
+    line = _line(text, '"rotations"', 2)
+    with pytest.raises(ValueError, match="malformed JSON") as info:
+        SkeletonAnimation.load(path)
+    assert str(info.value).startswith(f"{path}, line {line}: ")
+
+
+# --------------------------------------------------------------------------- examples
+@pytest.fixture(params=["stick", "model"], scope="module")
+def humanoid_skeleton(request):
+    """The test's own stick humanoid and skinlab.models.humanoid's skeleton."""
+    return stick_humanoid() if request.param == "stick" else models.humanoid()[1]
+
+
+def world_tails(skeleton):
+    pose = skeleton.forward_kinematics()
+    return {name: pose.tails[i] for i, name in enumerate(pose.names)}
+
+
+def test_walk_cycle_alternates_legs_and_counter_swings_arms(humanoid_skeleton):
+    skeleton = humanoid_skeleton.copy()
+    walk = walk_cycle(skeleton)
+    assert walk.duration == pytest.approx(1.0)
+    assert walk.n_keys == 8
+    rest = skeleton.copy()
+    feet, hands = {}, {}
+    for t in (0.25, 0.75):
+        walk.apply(skeleton, t)
+        tails = world_tails(skeleton)
+        feet[t] = {side: tails[f"shin{side}"][2] for side in ("_l", "_r")}
+        hands[t] = {side: tails[f"forearm{side}"][2] for side in ("_l", "_r")}
+    # Left foot forward (+Z) while the right is back, then the other way round.
+    assert feet[0.25]["_l"] > 0.2 > -0.2 > feet[0.25]["_r"]
+    assert feet[0.75]["_r"] > 0.2 > -0.2 > feet[0.75]["_l"]
+    # Each arm swings opposite to the leg on its side.
+    assert hands[0.25]["_r"] > hands[0.25]["_l"] + 0.2
+    assert hands[0.75]["_l"] > hands[0.75]["_r"] + 0.2
+    # The hands hang below the shoulders; bones that are not animated keep their rest rotation.
+    assert max(world_tails(skeleton)[f"hand{s}"][1] for s in ("_l", "_r")) < 1.0
+    for name in ("head", "neck", "hand_l", "clavicle_r", "spine"):
+        np.testing.assert_allclose(skeleton.rotation(name), rest.rotation(name), atol=1e-12)
+    # Bone lengths never change: the knee stays 0.42 below the hip joint.
+    pose = skeleton.forward_kinematics()
+    np.testing.assert_allclose(pose.lengths, rest.forward_kinematics().lengths)
+
+
+def test_walk_composes_with_the_rest_rotations():
+    """Same walk in world terms, whatever the skeleton's rest rolls about the bone axes."""
+    skeleton = stick_humanoid()
+    rolled = stick_humanoid()
+    rng = np.random.default_rng(3)
+    rolls = Q.from_axis_angle([0.0, 1.0, 0.0], rng.uniform(-np.pi, np.pi, rolled.n_bones))
+    world = Q.multiply(rolled.forward_kinematics().orientations, rolls)
+    parents = np.array(rolled.parents)
+    relative = np.where((parents < 0)[:, None], world, Q.multiply(Q.conjugate(world[np.maximum(parents, 0)]), world))
+    rolled.set_rotations(relative)
+    np.testing.assert_allclose(rolled.forward_kinematics().tails, skeleton.forward_kinematics().tails, atol=1e-12)
+    for t in np.linspace(0, 1, 5):
+        walk_cycle(skeleton).apply(skeleton, t)
+        walk_cycle(rolled).apply(rolled, t)
+        np.testing.assert_allclose(rolled.forward_kinematics().tails, skeleton.forward_kinematics().tails, atol=1e-9)
+
+
+def test_wave_raises_the_right_arm_and_waves_the_forearm(humanoid_skeleton):
+    skeleton = humanoid_skeleton.copy()
+    animation = wave(skeleton)
+    head_top = world_tails(skeleton)["head"][1]
+    wrists = []
+    for t in np.linspace(0.0, 1.0, 8, endpoint=False):
+        animation.apply(skeleton, t)
+        tails = world_tails(skeleton)
+        assert tails["forearm_r"][1] > head_top - 0.1
+        assert tails["upper_arm_r"][1] > tails["clavicle_r"][1]
+        assert tails["forearm_l"][1] < 1.0
+        wrists.append(tails["forearm_r"][0])
+    assert np.ptp(wrists) > 0.15  # the hand moves side to side
+
+
+def test_helix_twist_turns_each_bone_about_its_axis():
+    mesh, skeleton = models.helix(turns=1.0, n_bones=6, samples_per_turn=8, segments=4)
+    rest_rotation = Q.from_axis_angle([1.0, 0.0, 0.0], 0.3)
+    skeleton.set_rotation("bone2", rest_rotation)
+    animation = helix_twist(skeleton, duration=2.0, twist=np.pi)
+    assert animation.duration == pytest.approx(2.0)
+    np.testing.assert_allclose(animation.sample(0.0), skeleton.rotations, atol=1e-12)
+    quarter = animation.sample(0.5)
+    offsets = Q.multiply(Q.conjugate(skeleton.rotations), quarter)
+    np.testing.assert_allclose(offsets, np.tile(Q.from_axis_angle([0.0, 1.0, 0.0], np.pi / 6), (6, 1)), atol=1e-12)
+
+
+def test_examples_check_their_arguments():
+    with pytest.raises(ValueError, match=r"skeleton: walk_cycle needs the humanoid's bones.*missing \['hips'"):
+        walk_cycle(two_bone_skeleton())
+    with pytest.raises(ValueError, match="skeleton: wave needs the humanoid's bones"):
+        wave(two_bone_skeleton())
+    with pytest.raises(TypeError, match="skeleton: expected a skinlab.Skeleton"):
+        helix_twist(None)
+    with pytest.raises(ValueError, match="duration: expected a positive finite number"):
+        helix_twist(two_bone_skeleton(), duration=0.0)
+    with pytest.raises(ValueError, match="n_keys: a looping animation needs at least 2 keys"):
+        walk_cycle(stick_humanoid(), n_keys=1)
+    with pytest.raises(TypeError, match="n_keys: expected an integer"):
+        wave(stick_humanoid(), n_keys=2.5)
+    with pytest.raises(ValueError, match="twist: expected a finite number"):
+        helix_twist(two_bone_skeleton(), twist=float("nan"))
+
+
+def test_the_documented_example_is_what_save_writes():
+    doc = (Path(__file__).parents[1] / "docs" / "file_formats.md").read_text(encoding="utf-8")
+    example = re.search(r"## Animation files.*?```json\n(.*?)```", doc, re.S).group(1)
+    animation = SkeletonAnimation(["hips", "knee"], loop_gap=0.5)
+    animation.add_key_rotations(0.0, [Q.identity(), Q.identity()])
+    animation.add_key_rotations(1.0, [Q.identity(), Q.from_axis_angle(Z, 0.5)])
+    assert animation.to_json() == example
+    assert SkeletonAnimation.from_dict(json.loads(example)).n_keys == 2
