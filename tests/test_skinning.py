@@ -94,3 +94,15 @@ def test_pose_of_another_skeleton_is_rejected(scene):
         skinlab.skin_reference(mesh, skeleton.forward_kinematics())
     with pytest.raises(ValueError, match="method: unknown skinning method 'magic'"):
         skinlab.skin(binding, skeleton.forward_kinematics(), method="magic")
+
+
+def test_dqs_method_dispatches_to_dual_quaternion_skinning(scene):
+    skeleton, mesh = scene
+    binding = skinlab.bind(mesh, skeleton)
+    _, pose = random_pose(np.random.default_rng(21), skeleton)
+    for a, b in zip(skinlab.skin(binding, pose, method="dqs"), skinlab.skin_dqs(binding, pose)):
+        np.testing.assert_array_equal(a, b)
+    other = skeleton.copy()
+    other.remove_bone("bone9")
+    with pytest.raises(ValueError, match="differ from the bound skeleton"):
+        skinlab.skin(binding, other.forward_kinematics(), method="dqs")

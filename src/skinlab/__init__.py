@@ -4,16 +4,21 @@ The flat names below are the public API; see ``docs/conventions.md`` for the con
 (w-first Hamilton quaternions, right-handed Y-up, column vectors, bones along ``(0, 1, 0)``).
 """
 
-from . import complex2d, quaternion
+from . import animation, artifacts, complex2d, dqs, quaternion
 from ._version import __version__
+from .animation import SkeletonAnimation, helix_twist, walk_cycle, wave
 from .binding import Binding, bind, point_segment_distance
+from .dqs import skin_dqs
 from .mesh import Mesh, compute_normals
 from .skeleton import Pose, Skeleton
 from .skinning import skin, skin_reference
 
 __all__ = [
     "__version__",
+    "animation",
+    "artifacts",
     "complex2d",
+    "dqs",
     "quaternion",
     "Skeleton",
     "Pose",
@@ -24,4 +29,9 @@ __all__ = [
     "point_segment_distance",
     "skin",
     "skin_reference",
+    "skin_dqs",
+    "SkeletonAnimation",
+    "walk_cycle",
+    "wave",
+    "helix_twist",
 ]

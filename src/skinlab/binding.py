@@ -17,7 +17,7 @@ from ._validation import as_float_array
 from .mesh import Mesh
 from .skeleton import Pose, Skeleton
 
-__all__ = ["Binding", "bind", "point_segment_distance", "MAX_BONES_PER_VERTEX"]
+__all__ = ["Binding", "bind", "check_pose", "point_segment_distance", "MAX_BONES_PER_VERTEX"]
 
 MAX_BONES_PER_VERTEX = 4
 """The shader takes at most 4 influences per vertex, as in the thesis."""
@@ -147,6 +147,27 @@ class Binding:
             np.concatenate([self.weights, np.zeros((n, extra))], axis=1),
             np.concatenate([self.local_positions, np.zeros((n, extra, 3))], axis=1),
             np.concatenate([self.local_normals, np.tile([0.0, 1.0, 0.0], (n, extra, 1))], axis=1),
+        )
+
+
+def check_pose(binding, pose) -> None:
+    """Check that ``pose`` can deform ``binding``: the right types and the same bones.
+
+    Raises
+    ------
+    TypeError
+        If ``binding`` is not a :class:`Binding` or ``pose`` not a :class:`Pose`.
+    ValueError
+        If the pose's bones differ from the bound skeleton's (bones edited after binding).
+    """
+    if not isinstance(binding, Binding):
+        raise TypeError(f"binding: expected a skinlab.Binding, got {type(binding).__name__}")
+    if not isinstance(pose, Pose):
+        raise TypeError(f"pose: expected a skinlab.Pose (from Skeleton.forward_kinematics()), got {type(pose).__name__}")
+    if pose.names != binding.names:
+        raise ValueError(
+            f"pose: its bones {list(pose.names)[:5]}... ({pose.n_bones}) differ from the bound "
+            f"skeleton's {list(binding.names)[:5]}... ({binding.n_bones}); bind again after editing bones"
         )
 
 

@@ -30,7 +30,7 @@ import numpy as np
 
 from . import quaternion as quat
 from ._validation import as_float_array
-from .binding import Binding
+from .binding import Binding, check_pose
 from .skeleton import Pose
 
 __all__ = [
@@ -250,13 +250,6 @@ def _blend(bone_dqs: np.ndarray, indices: np.ndarray, weights: np.ndarray) -> np
     return blended
 
 
-def _check(binding, pose) -> None:
-    if not isinstance(binding, Binding):
-        raise TypeError(f"binding: expected a skinlab.Binding, got {type(binding).__name__}")
-    if not isinstance(pose, Pose):
-        raise TypeError(f"pose: expected a skinlab.Pose (from Skeleton.forward_kinematics()), got {type(pose).__name__}")
-
-
 def skin_dqs(binding: Binding, pose: Pose):
     """Deform the bound mesh into ``pose`` with dual quaternion skinning.
 
@@ -281,7 +274,7 @@ def skin_dqs(binding: Binding, pose: Pose):
     bulges slightly at strongly bent joints instead). Vectorised over vertices: about 35 ms for
     160,000 vertices with 4 influences, roughly 3.5 times :func:`skinlab.skin`'s sparse product.
     """
-    _check(binding, pose)
+    check_pose(binding, pose)
     bones = bone_dual_quaternions(binding.bind_pose, pose)
     w, x, y, z, dw, dx, dy, dz = _blend(bones, binding.bone_indices, binding.weights).T
     scale = 1.0 / np.sqrt(w * w + x * x + y * y + z * z)

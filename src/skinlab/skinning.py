@@ -16,24 +16,13 @@ import numpy as np
 import scipy.sparse
 
 from . import quaternion as quat
-from .binding import Binding
+from .binding import Binding, check_pose
+from .dqs import skin_dqs
 from .skeleton import Pose
 
 __all__ = ["skin", "skin_reference", "SKINNING_METHODS"]
 
-SKINNING_METHODS = ("lbs",)
-
-
-def _check(binding, pose) -> None:
-    if not isinstance(binding, Binding):
-        raise TypeError(f"binding: expected a skinlab.Binding, got {type(binding).__name__}")
-    if not isinstance(pose, Pose):
-        raise TypeError(f"pose: expected a skinlab.Pose (from Skeleton.forward_kinematics()), got {type(pose).__name__}")
-    if pose.names != binding.names:
-        raise ValueError(
-            f"pose: its bones {list(pose.names)[:5]}... ({pose.n_bones}) differ from the bound "
-            f"skeleton's {list(binding.names)[:5]}... ({binding.n_bones}); bind again after editing bones"
-        )
+SKINNING_METHODS = ("lbs", "dqs")
 
 
 def _normalized(v: np.ndarray) -> np.ndarray:
@@ -62,7 +51,7 @@ def skin_reference(binding: Binding, pose: Pose):
     normals : numpy.ndarray, shape (n, 3)
         Unit length.
     """
-    _check(binding, pose)
+    check_pose(binding, pose)
     positions = np.zeros((binding.n_vertices, 3))
     normals = np.zeros((binding.n_vertices, 3))
     for i in range(binding.bones_per_vertex):
@@ -119,7 +108,9 @@ def skin(binding: Binding, pose: Pose, method: str = "lbs"):
     pose : Pose
         Forward kinematics of the bound skeleton (same bones, any rotations).
     method : str
-        ``"lbs"``: linear blend skinning, as the thesis's shader.
+        ``"lbs"``: linear blend skinning, as the thesis's shader; ``"dqs"``: dual quaternion
+        skinning (Kavan et al. 2007, :func:`skinlab.dqs.skin_dqs`), which keeps volume at
+        twisted and bent joints.
 
     Returns
     -------
@@ -129,12 +120,14 @@ def skin(binding: Binding, pose: Pose, method: str = "lbs"):
 
     Notes
     -----
-    Equal to :func:`skin_reference` (to rounding); about 10x faster because the per-vertex sums
+    For ``"lbs"``, equal to :func:`skin_reference` (to rounding); about 10x faster because the per-vertex sums
     are one sparse product, prepared on the first call and cached on the binding.
     """
     if method not in SKINNING_METHODS:
         raise ValueError(f"method: unknown skinning method {method!r}; choose one of {SKINNING_METHODS}")
-    _check(binding, pose)
+    check_pose(binding, pose)
+    if method == "dqs":
+        return skin_dqs(binding, pose)
     n = binding.n_vertices
     result = _skinning_matrix(binding) @ _bone_transforms(pose)
     return result[:n], _normalized(result[n:])
