@@ -228,3 +228,17 @@ def test_interrupted_save_keeps_the_previous_file(tmp_path, monkeypatch):
         planar_chain(1, 1, 1).save(path)
     assert path.read_text() == before
     assert [p.name for p in tmp_path.iterdir()] == ["s.json"]
+
+
+def test_documented_example_is_what_save_writes():
+    import re
+    from pathlib import Path
+
+    text = (Path(__file__).parents[1] / "docs" / "file_formats.md").read_text()
+    section = text.split("## Skeleton files", 1)[1]
+    example = json.loads(re.search(r"```json\n(.*?)```", section, re.S).group(1))
+    skeleton = skinlab.Skeleton.from_dict(example)
+    expected = skinlab.Skeleton()
+    expected.add_bone("upper_arm")
+    expected.add_bone("forearm", parent="upper_arm", length=0.8, rotation=Q.from_axis_angle([0, 0, 1], 0.5))
+    assert skeleton.to_dict() == expected.to_dict() == example
