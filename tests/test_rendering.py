@@ -1,0 +1,558 @@
+"""The GLSL skinning shader and the offscreen renderer (issue 3).
+
+GPU results are compared with the numpy core; images are checked with numpy (coverage,
+centring, where a pose change shows up, colours). The ``renderer`` fixture (conftest.py) is
+one 256 x 256 MSAA renderer per module that must leave no GL error behind.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import threading
+import venv
+import zipfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+import skinlab
+from skinlab import models
+from skinlab import quaternion as quat
+from skinlab.rendering import (
+    GL_INSTALL_HINT,
+    MAX_BONES,
+    WEIGHT_RAMP,
+    Camera,
+    Renderer,
+    bone_colors,
+    encode_image,
+    load_shader,
+    save_figure_image,
+    save_png,
+    shader_dir,
+    weight_colors,
+)
+
+ROOT = Path(__file__).resolve().parents[1]
+WHITE = np.array([255, 255, 255])
+
+
+@pytest.fixture(scope="module")
+def humanoid():
+    """The default humanoid and its skeleton, bound with 4 bones per vertex."""
+    mesh, skeleton = models.humanoid()
+    return skinlab.bind(mesh, skeleton), skeleton
+
+
+@pytest.fixture(scope="module")
+def tube():
+    mesh, skeleton = models.tube(n_bones=3)
+    return skinlab.bind(mesh, skeleton), skeleton
+
+
+def random_pose(skeleton: skinlab.Skeleton, rng: np.random.Generator, spread: float = 0.8) -> skinlab.Pose:
+    posed = skeleton.copy()
+    axes = rng.normal(size=(skeleton.n_bones, 3))
+    bends = quat.from_axis_angle(axes, rng.uniform(-spread, spread, skeleton.n_bones))
+    posed.set_rotations(quat.multiply(posed.rotations, bends))
+    return posed.forward_kinematics(root_position=rng.normal(scale=0.2, size=3))
+
+
+def bent(skeleton: skinlab.Skeleton, bone: str, angle: float, axis=(0.0, 0.0, 1.0)) -> skinlab.Pose:
+    posed = skeleton.copy()
+    posed.set_rotation(bone, quat.multiply(posed.rotation(bone), quat.from_axis_angle(axis, angle)))
+    return posed.forward_kinematics()
+
+
+def foreground(image: np.ndarray) -> np.ndarray:
+    """Pixels that differ from the white background, (h, w) bool."""
+    return np.any(image[..., :3] != WHITE, axis=-1)
+
+
+def dark_pixels(image: np.ndarray) -> int:
+    return int(np.sum(image[..., :3].max(axis=-1) < 90))
+
+
+def partly_covered(image: np.ndarray) -> int:
+    """Pixels with an alpha strictly between 0 and 255 (antialiased edges)."""
+    return int(np.sum((image[..., 3] > 0) & (image[..., 3] < 255)))
+
+
+def dilated(mask: np.ndarray, pixels: int) -> np.ndarray:
+    """``mask`` grown by ``pixels`` in every direction (square neighbourhood)."""
+    padded = np.pad(mask, pixels)
+    h, w = mask.shape
+    grown = np.zeros_like(mask)
+    for dy in range(2 * pixels + 1):
+        for dx in range(2 * pixels + 1):
+            grown |= padded[dy : dy + h, dx : dx + w]
+    return grown
+
+
+# ----------------------------------------------------------------------- shaders
+def test_every_shader_file_opens_with_its_thesis_section():
+    files = sorted(p for p in Path(shader_dir()).iterdir() if p.suffix in (".glsl", ".vert", ".frag"))
+    assert {p.name for p in files} >= {"quaternion.glsl", "skinning.glsl", "skin.vert", "skin_feedback.vert",
+                                       "mesh.vert", "overlay.vert", "surface.frag"}
+    for path in files:
+        first = path.read_text(encoding="utf-8").splitlines()[0]
+        assert first.startswith(f"// {path.name} -- ")
+        assert "thesis" in path.read_text(encoding="utf-8").split("\n\n")[0]
+
+
+def test_skinning_shader_is_written_the_thesis_way():
+    source = load_shader("skin.vert")
+    assert "uniform vec4 boneRotation[MAX_BONES];" in source
+    assert "uniform vec3 bonePosition[MAX_BONES];" in source
+    assert "vec3 rotateVector(vec3 v, vec4 q)" in source
+    assert "#include" not in source
+    lines = source.splitlines()
+    assert lines.index(f"#define MAX_BONES {MAX_BONES}") == next(
+        i for i, line in enumerate(lines) if line.startswith("#version")) + 1
+
+
+def test_drawing_and_feedback_shaders_share_one_skinning_function():
+    skinning = (Path(shader_dir()) / "skinning.glsl").read_text(encoding="utf-8")
+    for name in ("skin.vert", "skin_feedback.vert"):
+        raw = (Path(shader_dir()) / name).read_text(encoding="utf-8")
+        assert '#include "skinning.glsl"' in raw
+        assert "void skinVertex" not in raw
+        assert load_shader(name).count("void skinVertex(") == 1
+    assert "void skinVertex(" in skinning
+
+
+def test_uniform_arrays_hold_max_bones(renderer):
+    def lengths(ctx):
+        from skinlab.rendering import load_shader as load
+
+        program = ctx.program(vertex_shader=load("skin_feedback.vert"), varyings=["out_position", "out_normal"])
+        result = (program["boneRotation"].array_length, program["bonePosition"].array_length)
+        program.release()
+        return result
+
+    assert renderer.run_in_context(lengths) == (MAX_BONES, MAX_BONES)
+
+
+def test_unknown_shader_file_is_a_clear_error():
+    with pytest.raises(FileNotFoundError, match="nope.vert"):
+        load_shader("nope.vert")
+
+
+# ------------------------------------------------------------ GPU == numpy skinning
+@pytest.mark.parametrize("bones_per_vertex", [1, 2, 3, 4])
+def test_skin_on_gpu_equals_skin(renderer, humanoid, bones_per_vertex):
+    _, skeleton = humanoid
+    binding = skinlab.bind(humanoid[0].mesh, skeleton, bones_per_vertex=bones_per_vertex)
+    rng = np.random.default_rng(bones_per_vertex)
+    for _ in range(3):
+        pose = random_pose(skeleton, rng)
+        gpu_positions, gpu_normals = renderer.skin_on_gpu(binding, pose)
+        positions, normals = skinlab.skin(binding, pose)
+        assert gpu_positions.dtype == np.float64 and gpu_positions.shape == positions.shape
+        assert np.max(np.abs(gpu_positions - positions)) < 1e-5
+        assert np.max(np.abs(gpu_normals - normals)) < 1e-4
+
+
+def test_skin_on_gpu_in_bind_pose_gives_the_mesh_back(renderer, tube):
+    binding, _ = tube
+    positions, normals = renderer.skin_on_gpu(binding)
+    assert np.max(np.abs(positions - binding.mesh.positions)) < 1e-5
+    assert np.max(np.abs(normals - binding.mesh.normals)) < 1e-4
+
+
+def test_skin_on_gpu_checks_its_arguments(renderer, tube, humanoid):
+    binding, skeleton = tube
+    with pytest.raises(TypeError, match="Binding"):
+        renderer.skin_on_gpu(binding.mesh, skeleton.forward_kinematics())
+    with pytest.raises(ValueError, match="differ from the bound skeleton"):
+        renderer.skin_on_gpu(binding, humanoid[1].forward_kinematics())
+    with pytest.raises(ValueError, match="method"):
+        renderer.skin_on_gpu(binding, method="quaternions")
+
+
+def test_more_bones_than_the_shader_holds_is_a_clear_error(renderer):
+    mesh, _ = models.tube(n_bones=2)
+    chain = skinlab.Skeleton()
+    parent = None
+    for i in range(MAX_BONES + 1):
+        chain.add_bone(f"b{i}", parent=parent, length=2.0 / (MAX_BONES + 1))
+        parent = f"b{i}"
+    binding = skinlab.bind(mesh, chain)
+    message = f"at most MAX_BONES = {MAX_BONES} bones .* has {MAX_BONES + 1} bones"
+    with pytest.raises(ValueError, match=message):
+        renderer.render(binding)
+    with pytest.raises(ValueError, match=message):
+        renderer.skin_on_gpu(binding)
+    assert foreground(renderer.render(chain)).any()
+
+
+# ------------------------------------------------------------------------ images
+def test_rest_pose_image_is_not_empty_and_centred(renderer, humanoid):
+    binding, _ = humanoid
+    image = renderer.render(binding, camera=renderer.camera_for(binding, azimuth=0.0, elevation=0.0))
+    assert image.shape == (256, 256, 4) and image.dtype == np.uint8
+    mask = foreground(image)
+    assert 0.08 < mask.mean() < 0.6
+    rows, cols = np.nonzero(mask)
+    assert abs(cols.mean() - 128) < 6
+    assert abs(0.5 * (rows.min() + rows.max()) - 128) < 12
+    assert np.all(image[..., 3] == 255)
+    assert not mask[0].any() and not mask[-1].any() and not mask[:, 0].any() and not mask[:, -1].any()
+
+
+def test_a_pose_change_changes_pixels_only_around_the_moved_limb(renderer, humanoid):
+    binding, skeleton = humanoid
+    camera = renderer.camera_for(binding, azimuth=0.0, elevation=0.0)
+    rest = skeleton.forward_kinematics()
+    pose = bent(skeleton, "forearm_l", 0.9)
+    before = renderer.render(binding, rest, camera=camera)
+    after = renderer.render(binding, pose, camera=camera)
+    changed = np.any(before != after, axis=-1)
+    assert changed.sum() > 200
+
+    old, _ = skinlab.skin(binding, rest)
+    new, _ = skinlab.skin(binding, pose)
+    moved = np.linalg.norm(new - old, axis=1) > 1e-9
+    pixels = np.concatenate([camera.project(old[moved], 256, 256), camera.project(new[moved], 256, 256)])
+    low, high = np.floor(pixels.min(axis=0)) - 3, np.ceil(pixels.max(axis=0)) + 3
+    rows, cols = np.nonzero(changed)
+    assert cols.min() >= low[0] and cols.max() <= high[0]
+    assert rows.min() >= low[1] and rows.max() <= high[1]
+    assert high[0] < 128 or low[0] > 128  # the limb is on one side of the body only
+
+
+def palette_labels(image: np.ndarray, n_bones: int, within: float | None = None) -> np.ndarray:
+    """Per foreground pixel: the bone whose palette colour is nearest (-1 if farther than ``within``)."""
+    palette = bone_colors(n_bones) * 255.0
+    distance = np.linalg.norm(image[foreground(image)][:, None, :3].astype(float) - palette[None], axis=2)
+    labels = np.argmin(distance, axis=1)
+    if within is not None:
+        labels[distance.min(axis=1) > within] = -1
+    return labels
+
+
+def test_influence_view_shows_one_colour_per_owning_bone(renderer, tube):
+    binding, _ = tube
+    image = renderer.render(binding, camera=renderer.camera_for(binding, azimuth=0.0, elevation=0.0), lighting=False)
+    counts = np.bincount(palette_labels(image, binding.n_bones), minlength=binding.n_bones)
+    shown = set(np.nonzero(counts > 0.05 * counts.sum())[0].tolist())
+    owners = set(np.unique(binding.bone_indices[:, 0]).tolist())
+    assert owners == {0, 1, 2}
+    assert shown == owners
+
+
+def test_humanoid_influence_zones_show_every_owning_bone(humanoid):
+    mesh, skeleton = humanoid[0].mesh, humanoid[1]
+    binding = skinlab.bind(mesh, skeleton, bones_per_vertex=1)
+    counts = np.zeros(binding.n_bones, dtype=np.int64)
+    with Renderer(512, 512) as big:
+        for azimuth in (0.0, 180.0):
+            image = big.render(binding, camera=big.camera_for(binding, azimuth=azimuth, elevation=0.0), lighting=False)
+            labels = palette_labels(image, binding.n_bones, within=2.0)
+            counts += np.bincount(labels[labels >= 0], minlength=binding.n_bones)
+    owned = np.bincount(binding.bone_indices[:, 0], minlength=binding.n_bones)
+    assert set(np.nonzero(owned >= 50)[0].tolist()) <= set(np.nonzero(counts >= 20)[0].tolist())
+    assert set(np.nonzero(counts)[0].tolist()) <= set(np.nonzero(owned)[0].tolist())
+
+
+def test_weight_view_is_a_heat_map_of_one_bone(renderer, tube):
+    binding, _ = tube
+    camera = renderer.camera_for(binding, azimuth=0.0, elevation=0.0)
+    image = renderer.render(binding, camera=camera, color=("weight", "bone2"), lighting=False)
+    facing = binding.mesh.normals @ camera.basis[2] > 0.95
+    columns, rows = np.floor(camera.project(binding.mesh.positions[facing], 256, 256)).astype(int).T
+    expected = weight_colors(binding.bone_weights("bone2")[facing]) * 255.0
+    error = np.abs(image[rows, columns, :3] - expected)
+    assert facing.sum() > 50
+    assert np.median(error) < 3.0 and np.percentile(error, 90) < 12.0
+    assert np.array_equal(renderer.render(binding, camera=camera, color=("weight", 2), lighting=False), image)
+    with pytest.raises(KeyError, match="elbow"):
+        renderer.render(binding, color=("weight", "elbow"))
+
+
+def test_weight_colors_match_the_ramp():
+    assert np.allclose(weight_colors([0.0, 0.25, 1.0]), WEIGHT_RAMP[[0, 1, 4]])
+    assert np.allclose(weight_colors(0.125), 0.5 * (WEIGHT_RAMP[0] + WEIGHT_RAMP[1]))
+    colors = bone_colors(MAX_BONES)
+    assert colors.shape == (MAX_BONES, 3) and len(np.unique(np.round(colors, 3), axis=0)) == MAX_BONES
+
+
+def test_wireframe_and_bones_overlays_add_pixels(renderer, humanoid):
+    binding, _ = humanoid
+    camera = renderer.camera_for(binding)
+    plain = renderer.render(binding, camera=camera)
+    wire = renderer.render(binding, camera=camera, wireframe=True)
+    assert dark_pixels(wire) > dark_pixels(plain) + 500
+    assert not np.any(foreground(wire) & ~dilated(foreground(plain), 2))  # lines stay on the mesh
+    for style in (True, "lines"):
+        bones = renderer.render(binding, camera=camera, show_bones=style)
+        assert np.sum(np.any(bones != plain, axis=-1)) > 300
+    axes = renderer.render(binding, camera=camera, show_axes=True)
+    assert np.sum(np.any(axes != plain, axis=-1)) > 50
+
+
+def test_wireframe_alone_shows_the_edges(renderer):
+    binding = skinlab.bind(*models.tube(n_bones=2, rings_per_bone=3, segments=10))
+    surface = foreground(renderer.render(binding))
+    only = renderer.render(binding, wireframe="only")
+    lines = foreground(only)
+    assert 0.2 * surface.sum() < lines.sum() < 0.9 * surface.sum()
+    assert not np.any(lines & ~dilated(surface, 2))
+    colored = renderer.render(binding, wireframe="only", color=(1.0, 0.0, 0.0))
+    assert np.all(colored[lines][:, 0] >= colored[lines][:, 1])
+
+
+def test_plain_and_rgb_colours(renderer, tube):
+    binding, _ = tube
+    plain = renderer.render(binding, color="plain", lighting=False)
+    assert np.median(plain[foreground(plain)][:, :3], axis=0).tolist() == [204, 194, 184]
+    red = renderer.render(binding, color=(1.0, 0.0, 0.0), lighting=False)
+    inside = foreground(red)
+    assert np.median(red[inside][:, 0]) == 255 and np.median(red[inside][:, 1]) == 0
+    with pytest.raises(ValueError, match="colour mode"):
+        renderer.render(binding, color="rainbow")
+
+
+def test_transparent_background(renderer, tube):
+    binding, _ = tube
+    image = renderer.render(binding, background=(1.0, 1.0, 1.0, 0.0))
+    assert image[0, 0, 3] == 0
+    opaque = image[..., 3] == 255
+    assert opaque.sum() > 1000
+    edge = (image[..., 3] > 0) & ~opaque
+    assert edge.sum() > 20  # antialiased silhouette
+    assert np.array_equal(image[opaque], renderer.render(binding)[opaque])
+
+
+def test_antialias_false_draws_one_sample_per_pixel(renderer, tube):
+    binding, _ = tube
+    smooth = renderer.render(binding, background=(1, 1, 1, 0))
+    sharp = renderer.render(binding, background=(1, 1, 1, 0), antialias=False)
+    assert partly_covered(sharp) == 0 and partly_covered(smooth) > 50
+    opaque = sharp[..., 3] == 255
+    assert not np.any(opaque & ~dilated(smooth[..., 3] > 0, 1))
+    assert abs(int(opaque.sum()) - int(np.sum(smooth[..., 3] > 127))) < 0.05 * opaque.sum()
+
+
+def test_mesh_and_bare_skeleton_render(renderer, tube):
+    binding, skeleton = tube
+    mesh_image = renderer.render(binding.mesh)
+    assert foreground(mesh_image).mean() > 0.05
+    assert np.array_equal(mesh_image, renderer.render(binding.mesh, color="plain"))
+    with pytest.raises(ValueError, match="needs a Binding"):
+        renderer.render(binding.mesh, color=("weight", 0))
+    bones = renderer.render(skeleton)
+    assert foreground(bones).mean() > 0.005
+    assert np.array_equal(bones, renderer.render(skeleton.forward_kinematics()))
+
+
+def test_rendering_from_another_thread_gives_the_same_image(renderer, humanoid):
+    binding, skeleton = humanoid
+    pose = random_pose(skeleton, np.random.default_rng(7), spread=0.4)
+    here = renderer.render(binding, pose, show_bones=True)
+    there = {}
+    worker = threading.Thread(target=lambda: there.update(image=renderer.render(binding, pose, show_bones=True)))
+    worker.start()
+    worker.join()
+    assert np.array_equal(here, there["image"])
+    assert foreground(here).any()
+
+
+def test_repeated_renders_of_one_binding_upload_it_once(renderer, tube):
+    binding, skeleton = tube
+    renderer.render(binding)
+    uploads = renderer.cache_info()["uploads"]
+    rng = np.random.default_rng(3)
+    for _ in range(4):
+        renderer.render(binding, random_pose(skeleton, rng))
+        renderer.skin_on_gpu(binding, random_pose(skeleton, rng))
+    assert renderer.cache_info()["uploads"] == uploads
+
+
+def test_gpu_buffers_are_released_with_their_binding(renderer, tube):
+    binding, _ = tube
+    copy = skinlab.bind(binding.mesh.copy(), tube[1])
+    renderer.render(copy)
+    entries = renderer.cache_info()["entries"]
+    del copy
+    assert renderer.cache_info()["entries"] == entries - 1
+
+
+def test_render_checks_its_arguments(renderer, tube):
+    binding, _ = tube
+    with pytest.raises(ValueError, match="method"):
+        renderer.render(binding, method="dqs")
+    with pytest.raises(ValueError, match="wireframe"):
+        renderer.render(binding, wireframe="yes")
+    with pytest.raises(ValueError, match="show_bones"):
+        renderer.render(binding, show_bones="sticks")
+    with pytest.raises(TypeError, match="camera"):
+        renderer.render(binding, camera=(0, 0, 3))
+    with pytest.raises(ValueError, match="background"):
+        renderer.render(binding, background=(2, 0, 0))
+    with pytest.raises(TypeError, match="Pose or Skeleton"):
+        renderer.render(binding, pose="rest")
+
+
+def test_gl_errors_are_raised(renderer):
+    with pytest.raises(RuntimeError, match="GL_INVALID_ENUM"):
+        renderer.run_in_context(lambda ctx: ctx.enable_direct(0x1234))
+
+
+def test_missing_opengl_names_the_packages(monkeypatch):
+    import moderngl
+
+    def no_gl(**kwargs):
+        raise moderngl.Error("libEGL.so: cannot open shared object file")
+
+    monkeypatch.setattr(moderngl, "create_standalone_context", no_gl)
+    with pytest.raises(RuntimeError) as error:
+        Renderer(32, 32)
+    for package in ("libegl1", "libgl1", "libegl-mesa0", "libgl1-mesa-dri"):
+        assert package in str(error.value)
+    assert GL_INSTALL_HINT in str(error.value)
+
+
+def test_close_and_context_manager(tube):
+    binding, _ = tube
+    with Renderer(64, 48, samples=0) as small:
+        assert small.render(binding).shape == (48, 64, 4)
+        assert set(small.info) == {"GL_VENDOR", "GL_RENDERER", "GL_VERSION"}
+    assert small.closed
+    with pytest.raises(RuntimeError, match="closed"):
+        small.render(binding)
+    small.close()
+
+
+def test_renderer_arguments():
+    with pytest.raises(TypeError, match="width"):
+        Renderer(width=12.5)
+    with pytest.raises(ValueError, match="samples"):
+        Renderer(16, 16, samples=64)
+
+
+# ------------------------------------------------------------------------ camera
+def test_camera_looks_at_its_target():
+    camera = Camera(azimuth=35.0, elevation=20.0, distance=3.0, target=(1.0, 2.0, 3.0))
+    right, up, back = camera.basis
+    assert np.allclose(np.cross(right, up), back)
+    assert np.allclose(camera.eye, camera.target + 3.0 * back)
+    assert np.allclose(camera.project([[1.0, 2.0, 3.0]], 200, 100), [[100.0, 50.0]])
+    above = camera.project([[1.0, 2.0, 3.0] + 0.1 * up], 200, 100)[0]
+    assert above[1] < 50.0
+    assert np.allclose(Camera(azimuth=0, elevation=0, distance=2).eye, [0.0, 0.0, 2.0])
+    assert np.allclose(Camera(azimuth=90, elevation=0, distance=2).eye, [2.0, 0.0, 0.0])
+    with pytest.raises(ValueError, match="distance"):
+        Camera(distance=0)
+    with pytest.raises(ValueError, match="fov"):
+        Camera(fov=180)
+
+
+@pytest.mark.parametrize("fit", ["box", "sphere"])
+def test_camera_frame_fits_the_box(fit):
+    lower, upper = np.array([-1.0, 0.0, -0.2]), np.array([1.0, 1.8, 0.2])
+    camera = Camera.frame(lower, upper, azimuth=30.0, elevation=15.0, aspect=1.5, fit=fit)
+    corners = np.array([[x, y, z] for x in (-1.0, 1.0) for y in (0.0, 1.8) for z in (-0.2, 0.2)])
+    pixels = camera.project(corners, 300, 200)
+    assert np.all(pixels >= 0) and np.all(pixels <= [300, 200])
+    near, far = camera.clip_range
+    depth = (corners - camera.eye) @ -camera.basis[2]
+    assert near < depth.min() and depth.max() < far
+    if fit == "box":  # tight: some corner lies on the margin's edge
+        inset = (1 - 1 / 1.1) / 2 * np.array([300.0, 200.0])
+        edges = np.concatenate([pixels.min(axis=0) - inset, [300.0, 200.0] - inset - pixels.max(axis=0)])
+        assert np.isclose(edges.min(), 0.0, atol=1e-6)
+
+
+def test_camera_orbit():
+    camera = Camera(azimuth=170.0, elevation=80.0).orbit(20.0, 30.0)
+    assert np.isclose(camera.azimuth, -170.0) and camera.elevation == 89.0
+
+
+# ----------------------------------------------------------------------- files
+def test_save_png_round_trips(tmp_path, renderer, tube):
+    image = renderer.render(tube[0], background=(1, 1, 1, 0))
+    path = save_png(image, tmp_path / "frame.png")
+    assert np.array_equal(np.asarray(Image.open(path)), image)
+    assert [p.name for p in tmp_path.iterdir()] == ["frame.png"]
+    with pytest.raises(TypeError, match="uint8"):
+        save_png(image.astype(float), tmp_path / "bad.png")
+    with pytest.raises(FileNotFoundError):
+        save_png(image, tmp_path / "missing" / "frame.png")
+
+
+@pytest.mark.parametrize("suffix", [".png", ".jpg", ".pdf", ".svg"])
+def test_save_figure_image(tmp_path, renderer, tube, suffix):
+    image = renderer.render(tube[0], background=(1, 1, 1, 0))
+    path = save_figure_image(image, tmp_path / f"figure{suffix}", dpi=300)
+    assert path.stat().st_size > 1000
+    if suffix in (".png", ".jpg"):
+        with Image.open(path) as saved:
+            assert saved.size == (256, 256)
+            assert round(saved.info["dpi"][0]) == 300
+    if suffix == ".jpg":
+        assert np.asarray(Image.open(path))[0, 0].tolist() == [255, 255, 255]
+    with pytest.raises(ValueError, match="unsupported"):
+        save_figure_image(image, tmp_path / "figure.bmp")
+
+
+def test_encode_image():
+    image = np.zeros((4, 6, 4), np.uint8)
+    assert encode_image(image).startswith(b"\x89PNG")
+    assert encode_image(image, "jpeg").startswith(b"\xff\xd8")
+    with pytest.raises(ValueError, match="format"):
+        encode_image(image, "gif")
+
+
+# ------------------------------------------------------------------ packaging
+@pytest.mark.slow
+def test_the_wheel_ships_the_shaders_and_renders_outside_the_checkout(tmp_path):
+    dist = tmp_path / "dist"
+    command = [sys.executable, "-m", "build", "--wheel", "--outdir", str(dist), str(ROOT)]
+    try:
+        import hatchling  # noqa: F401
+
+        command.insert(4, "--no-isolation")
+    except ImportError:
+        pass
+    subprocess.run(command, check=True, capture_output=True, cwd=tmp_path)
+    (wheel,) = dist.glob("skinlab-*.whl")
+    with zipfile.ZipFile(wheel) as archive:
+        names = set(archive.namelist())
+    shipped = {p.name for p in Path(shader_dir()).iterdir()}
+    assert {f"skinlab/shaders/{name}" for name in shipped} <= names
+
+    env_dir = tmp_path / "venv"
+    venv.create(env_dir, with_pip=False)
+    python = env_dir / "bin" / "python"
+    site = subprocess.run([str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+                          check=True, capture_output=True, text=True).stdout.strip()
+    project_site = next(p for p in sys.path if p.endswith("site-packages") and Path(p, "numpy").is_dir())
+    Path(site, "project_dependencies.pth").write_text(project_site + "\n", encoding="utf-8")
+    clean_env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
+    before = subprocess.run([str(python), "-c", "import skinlab"], check=False, capture_output=True, text=True,
+                            cwd=tmp_path, env=clean_env)
+    assert before.returncode != 0 and "No module named 'skinlab'" in before.stderr
+
+    subprocess.run([sys.executable, "-m", "pip", "--python", str(python), "install", "--no-deps", "--quiet",
+                    str(wheel)], check=True, capture_output=True, cwd=tmp_path, env=clean_env)
+    script = (
+        "import numpy as np, skinlab, skinlab.rendering as r\n"
+        "from skinlab import models\n"
+        f"if not str(r.shader_dir()).startswith({site!r}):\n"
+        "    raise SystemExit(f'shaders loaded from {r.shader_dir()}')\n"
+        "mesh, skeleton = models.tube()\n"
+        "with r.Renderer(64, 64) as renderer:\n"
+        "    image = renderer.render(skinlab.bind(mesh, skeleton), show_bones=True)\n"
+        "assert image.shape == (64, 64, 4) and (image[..., :3] < 250).any()\n"
+        "print('rendered', r.__file__)\n"
+    )
+    after = subprocess.run([str(python), "-c", script], check=False, capture_output=True, text=True, cwd=tmp_path,
+                           env=clean_env)
+    if after.returncode:
+        pytest.fail(after.stderr)
+    assert "rendered " + site in after.stdout
