@@ -838,6 +838,10 @@ class Renderer:
     collected), so re-rendering the same binding in new poses only uploads the bone uniforms.
     Edit a binding's arrays in place only with :meth:`clear_cache` afterwards.
 
+    A closed mesh wound counter-clockwise seen from outside (every edge shared by two
+    triangles in opposite directions, positive volume) is drawn with back-face culling, which
+    makes frames ~3x faster on llvmpipe; other meshes are drawn two-sided.
+
     Examples
     --------
     >>> with Renderer(256, 256) as renderer:                       # doctest: +SKIP
