@@ -92,7 +92,7 @@ def test_any_union_of_balls_polygonises_to_closed_manifolds(centres, radii):
 
 @pytest.mark.parametrize("target", [60, 400, 1500])
 def test_decimation_keeps_topology_orientation_and_hits_the_target(target):
-    axis, x, y, z = grid(0.08)
+    axis, x, y, z = grid(0.12)
     torus = np.sqrt((np.sqrt(x**2 + y**2) - 0.9) ** 2 + z**2) - 0.35
     positions, triangles = marching_tetrahedra(torus, axis, axis, axis)
     before = volume(positions, triangles)

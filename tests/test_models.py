@@ -12,7 +12,9 @@ from hypothesis import strategies as st
 import skinlab
 from skinlab import models
 
-HUMANOID_TARGETS = [500, 547, 2501, 11735, 12000, 23470, 46940, 70410, 100000]
+HUMANOID_TARGETS = [500, 547, 2501, 11735, 12000, 18529, 23470, 46940, 70410, 100000]
+"""The thesis's model sizes and the ends of the range; at 18529 the first grid gives a
+surface with a tunnel through a finger, so the model must retry with another grid."""
 SIDE_BONES = ("clavicle", "upper_arm", "forearm", "hand", "pelvis", "thigh", "shin", "foot")
 CENTRE_BONES = ("hips", "spine", "chest", "neck", "head")
 

@@ -599,25 +599,33 @@ def _crossings(values) -> int:
     return total
 
 
-def _spacing_for(body, wanted):
-    """Grid spacing whose surface has between ``wanted`` and 10 % more vertices.
+def _surface(body, wanted):
+    """Marching-tetrahedra surface with from 3 % fewer to 12 % more than ``wanted`` vertices.
 
-    Starts from a fit of this body's count, ``n(h) ~ 7.7 / h**2 + 58 / h``, and corrects
-    with ``n ~ 1 / h**2``.
+    The grid spacing starts from a fit of this body's count, ``n(h) ~ 7.7 / h**2 + 58 / h``,
+    and is corrected with ``n ~ 1 / h**2``. Rarely, a thin part (a finger) falls between
+    grid nodes so that the surface gets a tunnel; then the spacing is nudged by 0.7 % and
+    the surface made again, so the result is always a topological sphere.
+
+    Returns
+    -------
+    positions : ndarray, shape (n, 3)
+        On the surface offset outwards by ``offset``.
+    triangles : ndarray, shape (2 n - 4, 3)
+    offset, spacing : float
     """
     spacing = (58.0 + math.sqrt(58.0**2 + 4.0 * wanted * 7.7)) / (2.0 * wanted)
-    best = None
-    for _ in range(8):
+    for _ in range(12):
         values, axes, offset = _sample(body, spacing)
         count = _crossings(values)
-        if count >= wanted and (best is None or count < best[0]):
-            best = (count, values, axes, offset, spacing)
-        if wanted <= count <= 1.1 * wanted:
-            break
-        spacing *= math.sqrt(count / (1.05 * wanted))
-    if best is None:
-        raise RuntimeError(f"humanoid: could not reach {wanted} vertices")
-    return best[1:]
+        if not 0.97 * wanted <= count <= 1.12 * wanted:
+            spacing *= math.sqrt(count / wanted)
+            continue
+        positions, triangles = marching_tetrahedra(values, *axes)
+        if len(triangles) == 2 * len(positions) - 4:
+            return positions, triangles, offset, spacing
+        spacing *= 0.993
+    raise RuntimeError(f"humanoid: found no grid giving a closed genus-0 surface of about {wanted} vertices")
 
 
 def _relax(body, positions, triangles, slack, iterations):
@@ -652,8 +660,7 @@ def _distance_to_segments(points, heads, tails):
 def _humanoid(target_vertices):
     bones, parts = _humanoid_design()
     body = _Body(parts)
-    values, axes, offset, spacing = _spacing_for(body, max(int(math.ceil(1.06 * target_vertices)), _MT_MINIMUM))
-    positions, triangles = marching_tetrahedra(values, *axes)
+    positions, triangles, offset, spacing = _surface(body, max(int(math.ceil(1.06 * target_vertices)), _MT_MINIMUM))
     positions = _relax(body, positions, triangles, offset + 3.0 * spacing, 5)
     heads = np.array([bone[2] for bone in bones])
     tails = np.array([bone[3] for bone in bones])
@@ -713,6 +720,8 @@ def humanoid(target_vertices=12000):
 
     Notes
     -----
-    About 0.5 s for 12,000 vertices and 6 s for 100,000 on a 2-core machine, the first time.
+    The first call for a size takes about 0.35 s at 12,000 vertices, 3.5 s at 100,000 and
+    0.8 s at 500 (small bodies are decimated from an 8,000-vertex surface, because coarser
+    grids lose the fingers) on a 2-core machine; repeated calls come from the cache.
     """
     return _fresh(_humanoid(_check_int(target_vertices, "target_vertices", 500, 100_000)))
