@@ -1,0 +1,151 @@
+"""Every notebook in notebooks/ is committed clean and executes headless with its exercises solved.
+
+Conventions the course notebooks follow (see notebooks/00_start_here.ipynb):
+
+* cells tagged ``exercise`` hold the stub a student fills in; run as committed they must report
+  "○ not attempted yet";
+* cells tagged ``solution`` hold the reference solution and its check, which must print ✓;
+* a cell tagged ``export`` writes the notebook's figures to ``notebooks/figures/``.
+
+Each notebook runs once per test session in a fresh ``python3`` kernel (nbclient), with the working
+directory set to ``notebooks/`` as in JupyterLab and MPLBACKEND=Agg.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import time
+from pathlib import Path
+
+import nbformat
+import pytest
+from nbclient import NotebookClient
+from nbclient.exceptions import CellExecutionError
+
+NOTEBOOK_DIR = Path(__file__).resolve().parents[1] / "notebooks"
+NOTEBOOKS = sorted(NOTEBOOK_DIR.glob("*.ipynb"))
+IDS = [p.stem for p in NOTEBOOKS]
+CELL_TIMEOUT = 300
+NOTEBOOK_BUDGET = 120.0
+WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
+WARNING = re.compile(r"\b\w*Warning\b:")
+
+_RUNS: dict[Path, tuple] = {}
+
+
+def _run(path: Path):
+    """Execute ``path`` once (cached): returns (notebook, seconds, start time) or raises the failure."""
+    if path not in _RUNS:
+        nb = nbformat.read(path, as_version=4)
+        client = NotebookClient(nb, timeout=CELL_TIMEOUT, kernel_name="python3",
+                                resources={"metadata": {"path": str(NOTEBOOK_DIR)}})
+        env = dict(os.environ, MPLBACKEND="Agg")
+        started = time.time()
+        try:
+            client.execute(env=env)
+        except CellExecutionError as error:
+            _RUNS[path] = (None, error, started)
+        else:
+            _RUNS[path] = (nb, time.time() - started, started)
+    nb, result, started = _RUNS[path]
+    if nb is None:
+        pytest.fail(f"{path.name} failed to execute:\n{result}", pytrace=False)
+    return nb, result, started
+
+
+def _text(cell) -> str:
+    parts = []
+    for output in cell.get("outputs", []):
+        if output.output_type == "stream":
+            parts.append(output.text)
+        elif output.output_type in ("execute_result", "display_data"):
+            parts.append(output.get("data", {}).get("text/plain", ""))
+    return "".join(parts)
+
+
+def _tagged(nb, tag: str) -> list:
+    return [c for c in nb.cells if tag in c.get("metadata", {}).get("tags", [])]
+
+
+def _outputs(nb):
+    for cell in nb.cells:
+        yield from cell.get("outputs", [])
+
+
+def test_the_course_notebooks_exist():
+    names = {p.name for p in NOTEBOOKS}
+    for expected in ("00_start_here.ipynb", "01_complex_numbers.ipynb", "02_quaternions.ipynb",
+                     "03_bone_chains.ipynb"):
+        assert expected in names
+
+
+# ------------------------------------------------------------------ as committed
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_committed_notebook_is_clean(path):
+    nb = nbformat.read(path, as_version=4)
+    nbformat.validate(nb)
+    assert re.fullmatch(r"\d\d_[a-z0-9_]+\.ipynb", path.name), "notebooks are named NN_topic.ipynb"
+    assert nb.metadata.get("kernelspec", {}).get("name") == "python3"
+    assert "widgets" not in nb.metadata, "saved widget state: clear it before committing"
+    for index, cell in enumerate(nb.cells):
+        if cell.cell_type == "code":
+            assert cell.outputs == [], f"{path.name} cell {index} has outputs: clear them before committing"
+            assert cell.execution_count is None, f"{path.name} cell {index} has an execution count"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_notebook_has_goals_exercises_and_export(path):
+    nb = nbformat.read(path, as_version=4)
+    first = nb.cells[0]
+    assert first.cell_type == "markdown" and first.source.startswith("# ")
+    assert "learning goals" in first.source.lower(), "the first cell states the learning goals"
+    exercises_, solutions = _tagged(nb, "exercise"), _tagged(nb, "solution")
+    assert len(exercises_) >= 2 and len(solutions) >= len(exercises_), "two or more exercises, each with a solution"
+    for cell in solutions:
+        assert cell.source.lstrip().startswith("# Solution"), "solution cells say so in their first line"
+    assert len(_tagged(nb, "export")) == 1, "one cell tagged 'export' writes the notebook's figures"
+
+
+# ------------------------------------------------------------------- executed
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_notebook_executes_in_budget(path):
+    _, seconds, _ = _run(path)
+    assert seconds < NOTEBOOK_BUDGET, f"{path.name} took {seconds:.0f} s (budget {NOTEBOOK_BUDGET:.0f} s)"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_stubs_are_unattempted_and_solutions_pass(path):
+    nb, _, _ = _run(path)
+    for cell in _tagged(nb, "exercise"):
+        text = _text(cell)
+        assert "not attempted yet" in text and "✗" not in text, f"stub cell should be unattempted:\n{cell.source}"
+    for cell in _tagged(nb, "solution"):
+        text = _text(cell)
+        assert "✓" in text and "✗" not in text and "○" not in text, f"solution failed its check:\n{text}"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_notebook_shows_a_live_widget(path):
+    nb, _, _ = _run(path)
+    views = [o for o in _outputs(nb) if WIDGET_VIEW in o.get("data", {})]
+    assert views, f"{path.name} displays no ipywidgets widget"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_notebook_is_warning_free(path):
+    nb, _, _ = _run(path)
+    for output in _outputs(nb):
+        if output.output_type == "stream" and output.name == "stderr":
+            assert not WARNING.search(output.text), f"{path.name} printed a warning:\n{output.text}"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_notebook_exports_its_figures(path):
+    _, _, started = _run(path)
+    prefix = path.name[:3]
+    written = [p for p in (NOTEBOOK_DIR / "figures").glob(f"{prefix}*") if p.stat().st_mtime >= started - 1]
+    suffixes = {p.suffix for p in written}
+    assert {".png", ".svg", ".pdf"} <= suffixes, f"{path.name} exported {sorted(p.name for p in written)}"
+    for png in (p for p in written if p.suffix == ".png"):
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
