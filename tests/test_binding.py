@@ -111,6 +111,8 @@ def test_bones_per_vertex_capped_at_bone_count():
         ({"exponent": -1.0}, ValueError, "exponent: must be a positive"),
         ({"exponent": float("nan")}, ValueError, "exponent: must be a positive"),
         ({"exponent": "two"}, TypeError, "exponent: expected a positive number"),
+        ({"exponent": "2"}, TypeError, "exponent: expected a positive number"),
+        ({"exponent": True}, TypeError, "exponent: expected a positive number"),
     ],
 )
 def test_bad_bind_arguments(kwargs, error, message):

@@ -242,3 +242,11 @@ def test_documented_example_is_what_save_writes():
     expected.add_bone("upper_arm")
     expected.add_bone("forearm", parent="upper_arm", length=0.8, rotation=Q.from_axis_angle([0, 0, 1], 0.5))
     assert skeleton.to_dict() == expected.to_dict() == example
+
+
+def test_skeleton_owns_its_root_position():
+    root = np.array([1.0, 2.0, 3.0])
+    sk = skinlab.Skeleton(root_position=root)
+    sk.add_bone("a")
+    root[:] = 0.0
+    np.testing.assert_array_equal(sk.forward_kinematics().heads[0], [1.0, 2.0, 3.0])

@@ -4,7 +4,7 @@ The flat names below are the public API; see ``docs/conventions.md`` for the con
 (w-first Hamilton quaternions, right-handed Y-up, column vectors, bones along ``(0, 1, 0)``).
 """
 
-from . import animation, artifacts, complex2d, dqs, quaternion
+from . import animation, artifacts, complex2d, dqs, exercises, figures, models, quaternion
 from ._version import __version__
 from .animation import SkeletonAnimation, helix_twist, walk_cycle, wave
 from .binding import Binding, bind, point_segment_distance
@@ -19,6 +19,9 @@ __all__ = [
     "artifacts",
     "complex2d",
     "dqs",
+    "exercises",
+    "figures",
+    "models",
     "quaternion",
     "Skeleton",
     "Pose",

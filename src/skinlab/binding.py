@@ -22,9 +22,6 @@ __all__ = ["Binding", "bind", "check_pose", "point_segment_distance", "MAX_BONES
 MAX_BONES_PER_VERTEX = 4
 """The shader takes at most 4 influences per vertex, as in the thesis."""
 
-_CHUNK = 65536
-
-
 def point_segment_distance(points, heads, tails) -> np.ndarray:
     """Distance from each point to each segment.
 
@@ -48,11 +45,11 @@ def point_segment_distance(points, heads, tails) -> np.ndarray:
     length2 = np.sum(axis * axis, axis=1)
     inverse = np.divide(1.0, length2, out=np.zeros_like(length2), where=length2 > 0)
     out = np.empty((points.shape[0], heads.shape[0]))
-    for start in range(0, points.shape[0], _CHUNK):
-        rel = points[start : start + _CHUNK, None, :] - heads[None, :, :]
-        s = np.clip(np.einsum("nbk,bk->nb", rel, axis) * inverse, 0.0, 1.0)
-        closest = rel - s[..., None] * axis[None]
-        out[start : start + _CHUNK] = np.sqrt(np.einsum("nbk,nbk->nb", closest, closest))
+    for b in range(heads.shape[0]):
+        rel = points - heads[b]
+        s = np.clip((rel @ axis[b]) * inverse[b], 0.0, 1.0)
+        rel -= s[:, None] * axis[b]
+        out[:, b] = np.sqrt(np.einsum("nk,nk->n", rel, rel))
     return out
 
 
@@ -180,10 +177,9 @@ def _check_bones_per_vertex(bones_per_vertex) -> int:
 
 
 def _check_exponent(exponent) -> float:
-    try:
-        value = float(exponent)
-    except (TypeError, ValueError):
-        raise TypeError(f"exponent: expected a positive number, got {exponent!r}") from None
+    if isinstance(exponent, bool) or not isinstance(exponent, (int, float, np.integer, np.floating)):
+        raise TypeError(f"exponent: expected a positive number, got {exponent!r}")
+    value = float(exponent)
     if not np.isfinite(value) or value <= 0:
         raise ValueError(f"exponent: must be a positive finite number, got {exponent!r}")
     return value

@@ -82,14 +82,14 @@ class Mesh:
         if raw.size and not np.issubdtype(raw.dtype, np.integer):
             if not np.all(np.isfinite(raw.astype(np.float64))) or np.any(raw != np.round(raw)):
                 raise ValueError("triangles: indices must be whole numbers")
-        tris = raw.astype(np.int64)
+        tris = raw.astype(np.int64, copy=True)
         if tris.size and (tris.min() < 0 or tris.max() >= positions.shape[0]):
             bad = int(np.argmax(np.any((tris < 0) | (tris >= positions.shape[0]), axis=1)))
             raise ValueError(
                 f"triangles: index out of range in triangle {bad} {tris[bad].tolist()}; "
                 f"valid vertex indices are 0..{positions.shape[0] - 1}"
             )
-        self.positions = positions
+        self.positions = positions.copy()
         self.triangles = tris
         if normals is None:
             self.normals = compute_normals(positions, tris)

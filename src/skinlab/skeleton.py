@@ -111,7 +111,7 @@ class Skeleton:
 
     @root_position.setter
     def root_position(self, value) -> None:
-        self._root_position = as_float_array(value, "root_position", last_dim=3, ndim=1)
+        self._root_position = as_float_array(value, "root_position", last_dim=3, ndim=1).copy()
 
     @property
     def names(self) -> tuple:
@@ -336,7 +336,7 @@ class Skeleton:
 
     # -------------------------------------------------------------- kinematics
     def forward_kinematics(self, root_position=None) -> Pose:
-        """World heads, tails and orientations of all bones (thesis section 6).
+        """World heads, tails and orientations of all bones (thesis sections 3.3 and 3.5.1).
 
         Parameters
         ----------
@@ -371,13 +371,13 @@ class Skeleton:
         return {
             "format": SKELETON_FORMAT,
             "version": SKELETON_VERSION,
-            "root_position": [float(x) for x in self._root_position],
+            "root_position": [float(x) + 0.0 for x in self._root_position],
             "bones": [
                 {
                     "name": name,
                     "parent": None if p < 0 else self._names[p],
                     "length": length,
-                    "rotation": [float(x) for x in rotation],
+                    "rotation": [float(x) + 0.0 for x in rotation],
                 }
                 for name, p, length, rotation in zip(self._names, self._parents, self._lengths, self._rotations)
             ],
