@@ -493,7 +493,7 @@ def _chain_points_2d_reference(angles, lengths):
 
 
 def _tail_position_reference(skeleton, name):
-    """Tail of bone ``name``, walking the chain from the root (thesis section 6)."""
+    """Tail of bone ``name``, walking the chain from the root (thesis sections 3.3 and 3.5.1)."""
     return skeleton.forward_kinematics().tails[skeleton.index(name)]
 
 

@@ -2,7 +2,7 @@
 
 A skeleton is a tree of bones. Each bone has a name, a length and a rotation relative to its
 parent (a w-first unit quaternion). In its own frame a bone points along ``(0, 1, 0)``. Forward
-kinematics walks the tree once from the root (thesis section 6)::
+kinematics walks the tree once from the root (thesis sections 3.3 and 3.5.1)::
 
     orientation = parent orientation * relative rotation
     tail        = head + rotate((0, 1, 0), orientation) * length
