@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import os
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -29,7 +30,7 @@ from skinlab import quaternion as Q
 from skinlab.rendering import Renderer
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _timing import median_ms, verdict  # noqa: E402
+from _timing import verdict  # noqa: E402
 
 THESIS = [  # model, vertices, triangles, ms per frame skinned, fps (thesis section 4.3)
     ("reduced (2)", 547, 1_362, 13, 77),
@@ -72,21 +73,37 @@ def poses(skeleton: skinlab.Skeleton, count: int = 8, seed: int = 0) -> list:
     return result
 
 
-def frame_ms(renderer: Renderer, obj, pose_list, repeats: int = 30, **kwargs) -> float:
-    """Median ms of ``renderer.render`` cycling through ``pose_list`` (None: no pose)."""
+def timed(function, repeats: int, warmup: int) -> tuple:
+    """``(median, best)`` wall time of ``function()`` in ms; the best shows how much of the
+    median is other processes sharing the CPU."""
+    for _ in range(warmup):
+        function()
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        function()
+        times.append(time.perf_counter() - start)
+    return float(np.median(times) * 1e3), float(np.min(times) * 1e3)
+
+
+def frame_ms(renderer: Renderer, obj, pose_list, repeats: int = 30, **kwargs) -> tuple:
+    """``(median, best)`` ms of ``renderer.render`` cycling through ``pose_list`` (None: no pose)."""
     calls = iter(range(10**9))
     camera = renderer.camera_for(obj)
 
     def one():
         renderer.render(obj, pose_list[next(calls) % len(pose_list)] if pose_list else None, camera=camera, **kwargs)
 
-    return median_ms(one, repeats=repeats, warmup=3)
+    return timed(one, repeats, warmup=3)
 
 
-def skin_ms(renderer: Renderer, binding, pose_list, repeats: int = 30) -> float:
+def skin_ms(renderer: Renderer, binding, pose_list, repeats: int = 30) -> tuple:
     calls = iter(range(10**9))
-    return median_ms(lambda: renderer.skin_on_gpu(binding, pose_list[next(calls) % len(pose_list)]),
-                     repeats=repeats, warmup=2)
+    return timed(lambda: renderer.skin_on_gpu(binding, pose_list[next(calls) % len(pose_list)]), repeats, warmup=2)
+
+
+def load() -> str:
+    return "load average %.2f" % os.getloadavg()[0] if hasattr(os, "getloadavg") else "load unknown"
 
 
 def main() -> None:
@@ -101,7 +118,7 @@ def main() -> None:
     with Renderer(512, 512, samples=4) as renderer:
         info = renderer.info
         print(f"skinlab {skinlab.__version__} GPU benchmark on {info['GL_RENDERER']} ({info['GL_VERSION']}), "
-              f"{os.cpu_count()} CPU cores; humanoid with {skeleton.n_bones} bones, 4 bones per vertex")
+              f"{os.cpu_count()} CPU cores ({load()}); humanoid with {skeleton.n_bones} bones, 4 bones per vertex")
         print("median of repeated calls, read-back included; default colours (influence view), lit;")
         print("'4x MSAA' is the default, 'none' is render(..., antialias=False)")
         print()
@@ -117,12 +134,13 @@ def main() -> None:
                              frame_ms(renderer, binding100, pose_list100, repeats=15, antialias=antialias), 50.0))
         rows.append(("skin_on_gpu", binding12, "-", "-", skin_ms(renderer, binding12, pose_list), 1.0))
         rows.append(("skin_on_gpu", million, "-", "-", skin_ms(renderer, million, pose_list, repeats=10), 60.0))
-        header = f"{'what':<12} | {'vertices':>9} | {'image':<9} | {'antialias':<9} | {'ms':>7} | {'target':>6} |"
+        header = (f"{'what':<12} | {'vertices':>9} | {'image':<9} | {'antialias':<9} | {'median ms':>9} | "
+                  f"{'best ms':>7} | {'target':>6} |")
         print(header)
         print("-" * len(header))
-        for what, binding, image, antialias, ms, target in rows:
-            print(f"{what:<12} | {binding.n_vertices:>9,} | {image:<9} | {antialias:<9} | {ms:>7.2f} | "
-                  f"{target:>6.1f} | {verdict(ms, target)}")
+        for what, binding, image, antialias, (ms, best), target in rows:
+            print(f"{what:<12} | {binding.n_vertices:>9,} | {image:<9} | {antialias:<9} | {ms:>9.2f} | "
+                  f"{best:>7.2f} | {target:>6.1f} | {verdict(ms, target)}")
         renderer.clear_cache()
         del million
 
@@ -141,15 +159,16 @@ def main() -> None:
     with Renderer(width, height, samples=0) as renderer:
         for name, vertices, thesis_triangles, thesis_ms, thesis_fps in THESIS:
             binding = originals.get(vertices) or tiled(originals[11_735], vertices // 11_735)
-            static = frame_ms(renderer, binding.mesh, None, color="plain")
-            skinned = frame_ms(renderer, binding, pose_list, color="plain")
+            static, _ = frame_ms(renderer, binding.mesh, None, color="plain")
+            skinned, _ = frame_ms(renderer, binding, pose_list, color="plain")
             print(f"{name:<12} | {binding.n_vertices:>8,} | {binding.mesh.n_triangles:>9,} | {thesis_ms:>9} | "
                   f"{thesis_fps:>4} | {static:>9.2f} | {skinned:>10.2f} | {1e3 / skinned:>5.0f} | "
                   f"{thesis_ms / skinned:>7.1f}x")
             renderer.clear_cache()
     print()
     print("The thesis's frame times include ~8 ms of its UI and housekeeping; its triangle counts")
-    print("differ slightly from the procedural humanoid's.")
+    print("differ slightly from the procedural humanoid's. Medians; other processes on the same")
+    print(f"cores inflate them ({load()} at the end).")
 
 
 if __name__ == "__main__":
