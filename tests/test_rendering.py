@@ -534,9 +534,12 @@ def test_the_wheel_ships_the_shaders_and_renders_outside_the_checkout(tmp_path):
     project_site = next(p for p in sys.path if p.endswith("site-packages") and Path(p, "numpy").is_dir())
     Path(site, "project_dependencies.pth").write_text(project_site + "\n", encoding="utf-8")
     clean_env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
-    before = subprocess.run([str(python), "-c", "import skinlab"], check=False, capture_output=True, text=True,
-                            cwd=tmp_path, env=clean_env)
-    assert before.returncode != 0 and "No module named 'skinlab'" in before.stderr
+    # An editable install leaves site-packages/skinlab/shaders (hatchling copies force-included
+    # files), a namespace package without code: the real package must still be missing here.
+    before = subprocess.run([str(python), "-c", "import skinlab.rendering"], check=False, capture_output=True,
+                            text=True, cwd=tmp_path, env=clean_env)
+    assert before.returncode != 0
+    assert "No module named 'skinlab" in before.stderr
 
     subprocess.run([sys.executable, "-m", "pip", "--python", str(python), "install", "--no-deps", "--quiet",
                     str(wheel)], check=True, capture_output=True, cwd=tmp_path, env=clean_env)

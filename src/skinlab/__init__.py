@@ -4,12 +4,14 @@ The flat names below are the public API; see ``docs/conventions.md`` for the con
 (w-first Hamilton quaternions, right-handed Y-up, column vectors, bones along ``(0, 1, 0)``).
 """
 
-from . import animation, artifacts, complex2d, dqs, exercises, figures, models, quaternion
+from . import animation, artifacts, complex2d, dqs, exercises, figures, models, quaternion, rendering
 from ._version import __version__
 from .animation import SkeletonAnimation, helix_twist, walk_cycle, wave
 from .binding import Binding, bind, point_segment_distance
 from .dqs import skin_dqs
+from .camera import Camera
 from .mesh import Mesh, compute_normals
+from .rendering import Renderer, bone_colors, save_figure_image, save_png
 from .skeleton import Pose, Skeleton
 from .skinning import skin, skin_reference
 
@@ -23,6 +25,7 @@ __all__ = [
     "figures",
     "models",
     "quaternion",
+    "rendering",
     "Skeleton",
     "Pose",
     "Mesh",
@@ -37,4 +40,9 @@ __all__ = [
     "walk_cycle",
     "wave",
     "helix_twist",
+    "Renderer",
+    "Camera",
+    "save_png",
+    "save_figure_image",
+    "bone_colors",
 ]
