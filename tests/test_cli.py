@@ -1,0 +1,263 @@
+"""The ``skinlab`` command: figures, render, doctor, and clear errors on bad arguments."""
+
+from __future__ import annotations
+
+import io
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+import skinlab
+from skinlab import figures, models
+from skinlab.__main__ import FIGURE_MODULES, ProgressBar, main
+
+MAGIC = {".png": b"\x89PNG\r\n\x1a\n", ".pdf": b"%PDF"}
+FILE = re.compile(r"[\w.-]+\.(?:png|svg|pdf)")
+
+
+def _check_not_blank(path: Path) -> None:
+    pixels = np.asarray(Image.open(path).convert("RGB"), dtype=np.float64)
+    assert pixels.std() > 5.0, f"{path.name} looks blank"
+    colours = np.unique(pixels.reshape(-1, 3)[::7], axis=0)
+    assert len(colours) > 20, f"{path.name} has only {len(colours)} colours"
+
+
+def _check_format(path: Path) -> None:
+    data = path.read_bytes()
+    assert len(data) > 500, f"{path.name} is (nearly) empty"
+    if path.suffix == ".svg":
+        head = data[:400].decode("utf-8", "replace")
+        assert "<svg" in data[:2000].decode("utf-8", "replace") and head.startswith("<?xml")
+    else:
+        assert data.startswith(MAGIC[path.suffix]), f"{path.name} is not a {path.suffix} file"
+
+
+# -------------------------------------------------------------------------- figures
+@pytest.fixture(scope="module")
+def figures_run(tmp_path_factory):
+    """``python -m skinlab figures`` once, all formats, low dpi: (folder, stdout, stderr, seconds)."""
+    out = tmp_path_factory.mktemp("figures")
+    result = subprocess.run([sys.executable, "-m", "skinlab", "figures", "--out", str(out), "--dpi", "60"],
+                            capture_output=True, text=True, timeout=600, check=False)
+    return out, result
+
+
+def test_figures_command_succeeds_with_a_progress_bar(figures_run):
+    _, result = figures_run
+    assert result.returncode == 0, result.stderr
+    total = len(_registered())
+    assert f"{total}/{total}" in result.stderr
+
+
+def _registered() -> dict:
+    for module in FIGURE_MODULES:
+        __import__(module)
+    return figures.FIGURES
+
+
+def test_figures_command_writes_every_listed_file(figures_run):
+    out, result = figures_run
+    listed = FILE.findall(result.stdout)
+    registry = _registered()
+    assert {Path(name).stem for name in listed} == set(registry)
+    assert len(listed) == 3 * len(registry)
+    assert sorted(p.name for p in out.iterdir()) == sorted(listed)
+    for name in listed:
+        _check_format(out / name)
+    for png in out.glob("*.png"):
+        _check_not_blank(png)
+
+
+def test_figures_index_names_thesis_figures_and_captions(figures_run):
+    _, result = figures_run
+    for name, spec in _registered().items():
+        line = next(line for line in result.stdout.splitlines() if line.startswith(name + " "))
+        if spec.thesis_figure:
+            assert f"fig. {spec.thesis_figure}" in line
+        assert spec.caption.split()[0] in line
+
+
+def test_every_thesis_figure_that_can_be_reproduced_is_registered():
+    numbers = {spec.thesis_figure for spec in _registered().values()}
+    assert {1, 5, 6, 7, 8, 11, *range(13, 23)} <= numbers
+
+
+def test_figures_only_and_format(tmp_path, capsys):
+    assert main(["figures", "--out", str(tmp_path), "--only", "chain_2d,blend_collapse", "--format", "svg",
+                 "--dpi", "50"]) == 0
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["blend_collapse.svg", "chain_2d.svg"]
+    captured = capsys.readouterr()
+    assert "Wrote 2 files for 2 figures" in captured.out
+    assert "2/2" in captured.err
+
+
+def test_figures_list(capsys):
+    assert main(["figures", "--list"]) == 0
+    listed = capsys.readouterr().out
+    assert "lbs_vs_dqs" in listed and "fig. 11" in listed and "speed" in listed
+
+
+def test_a_failing_figure_is_reported_and_the_rest_written(tmp_path, monkeypatch, capsys):
+    def broken():
+        raise RuntimeError("this figure is broken")
+
+    _registered()
+    monkeypatch.setitem(figures.FIGURES, "broken", figures.FigureSpec(broken, "A broken figure", None))
+    assert main(["figures", "--out", str(tmp_path), "--only", "broken,chain_2d", "--format", "png", "--dpi", "40"]) == 1
+    assert [p.name for p in tmp_path.iterdir()] == ["chain_2d.png"]
+    captured = capsys.readouterr()
+    assert "broken failed: RuntimeError: this figure is broken" in captured.err
+    assert "FAILED" in captured.err
+
+
+# --------------------------------------------------------------------------- render
+def _render(tmp_path, *arguments, name="out.png") -> np.ndarray:
+    path = tmp_path / name
+    assert main(["render", *arguments, "--out", str(path)]) == 0
+    return np.asarray(Image.open(path))
+
+
+def test_render_writes_a_non_blank_png(tmp_path, capsys):
+    image = _render(tmp_path, "--model", "tube", "--size", "160x120")
+    assert image.shape == (120, 160, 4)
+    assert image[..., :3].std() > 5.0
+    assert capsys.readouterr().out.strip().endswith("out.png")
+
+
+def test_render_a_humanoid_walking_with_bones(tmp_path):
+    rest = _render(tmp_path, "--vertices", "600", "--size", "120x160", name="rest.png")
+    walking = _render(tmp_path, "--vertices", "600", "--size", "120x160", "--animation", "walk", "--time", "0.25",
+                      "--bones", "--color", "weight:thigh_l", name="walk.png")
+    assert walking.shape == rest.shape == (160, 120, 4)
+    assert np.abs(walking.astype(int) - rest.astype(int)).mean() > 1.0
+
+
+def test_render_from_pose_and_animation_files(tmp_path):
+    _, skeleton = models.helix()
+    animation = skinlab.helix_twist(skeleton)
+    animation.save(tmp_path / "twist.json")
+    animation.apply(skeleton, 0.5)
+    skeleton.save(tmp_path / "pose.json")
+    from_pose = _render(tmp_path, "--model", "helix", "--size", "96x96", "--pose", str(tmp_path / "pose.json"),
+                        name="a.png")
+    from_file = _render(tmp_path, "--model", "helix", "--size", "96x96", "--animation", str(tmp_path / "twist.json"),
+                        "--time", "0.5", name="b.png")
+    built_in = _render(tmp_path, "--model", "helix", "--size", "96x96", "--animation", "twist", "--time", "0.5",
+                       name="c.png")
+    assert from_pose[..., :3].std() > 5.0
+    assert np.abs(from_pose.astype(int) - from_file.astype(int)).max() <= 2
+    assert np.abs(from_file.astype(int) - built_in.astype(int)).max() <= 2
+
+
+def test_render_dual_quaternion_skinning(tmp_path, capsys):
+    image = _render(tmp_path, "--model", "tube", "--size", "96x128", "--method", "dqs", "--wireframe")
+    assert image[..., :3].std() > 5.0
+    capsys.readouterr()
+
+
+def test_python_dash_m_and_the_console_script(tmp_path):
+    script = Path(sys.executable).parent / "skinlab"
+    out = tmp_path / "tube.png"
+    result = subprocess.run([str(script), "render", "--model", "tube", "--size", "64x64", "--out", str(out)],
+                            capture_output=True, text=True, timeout=120, check=False)
+    assert result.returncode == 0, result.stderr
+    assert out.read_bytes().startswith(MAGIC[".png"])
+    bad = subprocess.run([sys.executable, "-m", "skinlab", "render", "--model", "blob", "--out", str(out)],
+                         capture_output=True, text=True, timeout=120, check=False)
+    assert bad.returncode == 2
+    assert "invalid choice: 'blob'" in bad.stderr
+
+
+# ---------------------------------------------------------------------------- errors
+def _bad_files(tmp_path):
+    broken = tmp_path / "broken.json"
+    broken.write_text("{ not json")
+    return broken
+
+
+@pytest.mark.parametrize("arguments, message", [
+    (["render", "--model", "blob"], "invalid choice"),
+    (["render", "--model", "tube", "--vertices", "900"], "--vertices applies to --model humanoid only"),
+    (["render", "--vertices", "12"], "target_vertices"),
+    (["render", "--vertices", "many"], "invalid int value"),
+    (["render", "--pose", "{missing}"], "--pose: cannot read"),
+    (["render", "--pose", "{broken}"], "malformed JSON"),
+    (["render", "--animation", "dance"], "neither one of walk, wave, twist"),
+    (["render", "--model", "tube", "--animation", "walk"], "made for the humanoid"),
+    (["render", "--time", "1.0"], "--time needs --animation"),
+    (["render", "--pose", "{broken}", "--animation", "walk"], "not allowed with argument"),
+    (["render", "--color", "weight:nose"], "no bone called 'nose'"),
+    (["render", "--color", "rainbow"], "expected influence, plain or weight:BONE"),
+    (["render", "--size", "800"], "expected WIDTHxHEIGHT"),
+    (["render", "--size", "8x8"], "16..8192"),
+    (["render", "--method", "spline"], "invalid choice"),
+    (["render", "--samples", "-1"], "--samples"),
+    (["render", "--out", "{missing_folder}"], "does not exist"),
+    (["render", "--out", "{wrong_suffix}"], "expected a file ending in"),
+    (["render"], "--out FILE.png is required"),
+    (["figures"], "--out DIR is required"),
+    (["figures", "--out", "{tmp}", "--only", "nope"], "no figures called nope"),
+    (["figures", "--out", "{tmp}", "--format", "gif"], "--format"),
+    (["figures", "--out", "{tmp}", "--dpi", "5"], "10..1200"),
+    (["figures", "--out", "{broken}"], "is not a folder"),
+    (["paint"], "invalid choice"),
+])
+def test_bad_arguments_exit_with_a_message(tmp_path, capsys, arguments, message):
+    broken = _bad_files(tmp_path)
+    names = {"missing": tmp_path / "missing.json", "broken": broken, "missing_folder": tmp_path / "no" / "x.png",
+             "wrong_suffix": tmp_path / "x.gif", "tmp": tmp_path / "out"}
+    arguments = [a.format(**names) for a in arguments]
+    if "--out" not in arguments and arguments[0] == "render" and message != "--out FILE.png is required":
+        arguments += ["--out", str(tmp_path / "x.png")]
+    with pytest.raises(SystemExit) as exit_info:
+        main(arguments)
+    assert exit_info.value.code == 2
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "x.png").exists()
+
+
+def test_no_command_prints_help_and_fails(capsys):
+    assert main([]) == 2
+    assert "figures" in capsys.readouterr().err
+
+
+def test_doctor_prints_the_report(capsys):
+    assert main(["doctor"]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("skinlab doctor")
+    assert "OpenGL" in out
+
+
+# ---------------------------------------------------------------------- progress bar
+class _Terminal(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_progress_bar_lines_in_a_log():
+    stream = io.StringIO()
+    bar = ProgressBar(4, stream=stream, width=8)
+    for name in "abcd":
+        bar.start(name)
+        bar.advance(name, "0.1 s")
+    bar.close()
+    lines = stream.getvalue().splitlines()
+    assert lines == ["[##------] 1/4 a (0.1 s)", "[####----] 2/4 b (0.1 s)", "[######--] 3/4 c (0.1 s)",
+                     "[########] 4/4 d (0.1 s)"]
+
+
+def test_progress_bar_redraws_one_line_on_a_terminal():
+    stream = _Terminal()
+    bar = ProgressBar(2, stream=stream, width=4)
+    bar.start("first")
+    bar.advance("first")
+    bar.advance("second")
+    bar.close()
+    text = stream.getvalue()
+    assert text.count("\n") == 1 and text.endswith("\n")
+    assert "\r" in text and "[####] 2/2 second" in text

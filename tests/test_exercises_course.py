@@ -1,0 +1,73 @@
+"""The checkers of notebooks 06-08: references pass, wrong answers fail with a hint, never raise."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from skinlab import exercises, exercises_course
+from skinlab import quaternion as quat
+
+NAMES = ("key_segment", "slerp", "lbs_twist_point", "split_twist", "align_hemisphere", "fit_line", "max_vertices")
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_the_reference_passes_and_is_registered(name, capsys):
+    checker = getattr(exercises_course, f"check_{name}")
+    assert checker(getattr(exercises_course, f"{name}_reference")) is True
+    assert "✓" in capsys.readouterr().out
+    assert exercises.EXERCISES[name].checker is checker
+    assert exercises.EXERCISES[name].notebook in ("06", "07", "08")
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_a_stub_is_not_attempted(name, capsys):
+    def stub(*args):
+        ...
+
+    assert getattr(exercises_course, f"check_{name}")(stub) is False
+    assert "not attempted yet" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_a_crashing_function_is_reported(name, capsys):
+    def crash(*args):
+        raise ZeroDivisionError("oops")
+
+    assert getattr(exercises_course, f"check_{name}")(crash) is False
+    assert "✗" in capsys.readouterr().out
+
+
+WRONG = {
+    "key_segment": (lambda times, t: (0, (t - times[0]) / (times[-1] - times[0])), "interval"),
+    "slerp": (lambda q0, q1, u: (lambda b: b / np.linalg.norm(b))((1 - u) * q0 + u * q1), "negate q1"),
+    "lbs_twist_point": (lambda v, a, w: exercises_course.lbs_twist_point_reference(v, a, 1 - w), "1 - w"),
+    "split_twist": (lambda a, n: np.tile(quat.from_axis_angle([0, 1, 0], a), (n, 1)), "angle / n"),
+    "align_hemisphere": (lambda r, q: q if q[0] >= 0 else -q, "reference · q"),
+    "fit_line": (lambda x, y: tuple(np.polyfit(x, y, 1)), "intercept first"),
+    "max_vertices": (lambda f, p, fps: (1 / fps - f) / p, "1000 / fps"),
+}
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_a_common_mistake_gets_a_hint(name, capsys):
+    wrong, hint = WRONG[name]
+    assert getattr(exercises_course, f"check_{name}")(wrong) is False
+    out = capsys.readouterr().out
+    assert "✗" in out and "hint:" in out and hint in out
+
+
+def test_references():
+    assert exercises_course.key_segment_reference(np.array([0.0, 3.0]), 1.42) == (0, pytest.approx(1.42 / 3))
+    assert exercises_course.key_segment_reference(np.array([0.0, 1.0, 2.0]), 5.0) == (1, 1.0)
+    p = exercises_course.lbs_twist_point_reference(np.array([1.0, 0.0, 0.0]), math.pi, 0.5)
+    assert np.allclose(p, 0.0)
+    assert exercises_course.max_vertices_reference(20.0, 0.001, 60.0) == 0
+    assert exercises_course.max_vertices_reference(8.0, 0.0008, 60.0) == 10833
+
+
+def test_checkers_reject_something_that_is_not_a_function():
+    with pytest.raises(TypeError):
+        exercises_course.check_slerp(3)

@@ -1,0 +1,233 @@
+"""skinlab.media: frames of animations and crowds, GIF and MP4 export."""
+
+from __future__ import annotations
+
+import math
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+from PIL import Image
+
+import skinlab
+from skinlab import media, models
+from skinlab import quaternion as quat
+
+
+def _frames(n=5, height=24, width=32, channels=4):
+    frames = []
+    for k in range(n):
+        frame = np.zeros((height, width, channels), dtype=np.uint8)
+        frame[..., 0] = 40 * k
+        frame[: height // 2, : (k + 1) * width // (n + 1), 1] = 200
+        frame[..., -1] = 255
+        frames.append(frame)
+    return frames
+
+
+# ----------------------------------------------------------------------------- GIF
+def test_save_gif_writes_an_animated_gif_with_every_frame(tmp_path):
+    path = media.save_gif(_frames(5), tmp_path / "anim.gif", fps=10)
+    assert path == tmp_path / "anim.gif"
+    with Image.open(path) as gif:
+        assert gif.format == "GIF" and gif.is_animated
+        assert gif.n_frames == 5
+        assert gif.size == (32, 24)
+        assert gif.info["loop"] == 0
+        assert gif.info["duration"] == 100
+        gif.seek(4)
+        last = np.asarray(gif.convert("RGB"))
+    assert abs(int(last[-1, -1, 0]) - 160) <= 8
+    assert [p.name for p in tmp_path.iterdir()] == ["anim.gif"]
+
+
+def test_save_gif_composites_transparency_over_the_background(tmp_path):
+    frame = np.zeros((8, 8, 4), dtype=np.uint8)
+    frame[:4, :, :3] = (255, 0, 0)
+    frame[:4, :, 3] = 255
+    path = media.save_gif([frame, frame[::-1].copy()], tmp_path / "a.gif", background=(0.0, 0.0, 1.0))
+    with Image.open(path) as gif:
+        first = np.asarray(gif.convert("RGB"))
+    assert tuple(first[0, 0]) == (255, 0, 0)
+    assert tuple(first[-1, 0]) == (0, 0, 255)
+
+
+def test_save_gif_accepts_rgb_frames_and_a_loop_count(tmp_path):
+    path = media.save_gif(_frames(3, channels=3), tmp_path / "rgb.gif", fps=25, loop=2)
+    with Image.open(path) as gif:
+        assert gif.n_frames == 3 and gif.info["loop"] == 2 and gif.info["duration"] == 40
+
+
+@pytest.mark.parametrize("frames, kwargs, error, message", [
+    ([], {}, ValueError, "at least one frame"),
+    (np.zeros((4, 4, 3), np.uint8), {}, TypeError, "single image"),
+    ([np.zeros((4, 4, 3))], {}, TypeError, "uint8"),
+    ([np.zeros((4, 4), np.uint8)], {}, ValueError, "shape"),
+    ([np.zeros((4, 4, 3), np.uint8), np.zeros((4, 5, 3), np.uint8)], {}, ValueError, "differs"),
+    ([np.zeros((4, 4, 3), np.uint8)], {"fps": 0}, ValueError, "fps"),
+    ([np.zeros((4, 4, 3), np.uint8)], {"loop": -1}, ValueError, "loop"),
+    ([np.zeros((4, 4, 3), np.uint8)], {"background": (2, 0, 0)}, ValueError, "background"),
+])
+def test_save_gif_rejects_bad_input(tmp_path, frames, kwargs, error, message):
+    with pytest.raises(error, match=message):
+        media.save_gif(frames, tmp_path / "bad.gif", **kwargs)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_save_gif_checks_the_path(tmp_path):
+    with pytest.raises(ValueError, match=".gif"):
+        media.save_gif(_frames(2), tmp_path / "anim.png")
+    with pytest.raises(FileNotFoundError):
+        media.save_gif(_frames(2), tmp_path / "missing" / "anim.gif")
+
+
+# ----------------------------------------------------------------------------- MP4
+def test_no_encoder_is_reported(monkeypatch, tmp_path):
+    monkeypatch.setattr(media.shutil, "which", lambda name: None)
+    monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)
+    assert media.mp4_encoder() is None
+    assert "unavailable" in media.encoder_status()
+    with pytest.raises(RuntimeError, match="MP4 export unavailable"):
+        media.save_mp4(_frames(2), tmp_path / "a.mp4")
+    assert list(tmp_path.iterdir()) == []
+
+
+def _fake_ffmpeg(tmp_path, fail=False):
+    script = tmp_path / "ffmpeg"
+    script.write_text(textwrap.dedent(f"""\
+        #!{sys.executable}
+        import sys
+        args = sys.argv[1:]
+        if "-encoders" in args:
+            print(" V....D libx264              H.264")
+            sys.exit(0)
+        data = sys.stdin.buffer.read()
+        if {fail}:
+            sys.stderr.write("boom: cannot encode")
+            sys.exit(1)
+        size = args[args.index("-s") + 1]
+        codec = args[args.index("-c:v") + 1]
+        with open(args[-1], "wb") as out:
+            out.write(f"ftyp {{len(data)}} {{size}} {{codec}} {{args[args.index('-r') + 1]}}".encode())
+        """))
+    script.chmod(0o755)
+    return str(script)
+
+
+def test_save_mp4_pipes_raw_frames_to_ffmpeg(tmp_path):
+    encoder = _fake_ffmpeg(tmp_path)
+    out = tmp_path / "video"
+    out.mkdir()
+    path = media.save_mp4(_frames(3, height=5, width=7), out / "a.mp4", fps=12, encoder=encoder)
+    assert path.read_text() == f"ftyp {3 * 6 * 8 * 3} 8x6 libx264 12"
+    assert [p.name for p in out.iterdir()] == ["a.mp4"]
+
+
+def test_save_mp4_reports_ffmpeg_errors_and_leaves_nothing(tmp_path):
+    encoder = _fake_ffmpeg(tmp_path, fail=True)
+    out = tmp_path / "video"
+    out.mkdir()
+    with pytest.raises(RuntimeError, match="boom: cannot encode"):
+        media.save_mp4(_frames(2), out / "a.mp4", encoder=encoder)
+    assert list(out.iterdir()) == []
+
+
+@pytest.mark.skipif(media.mp4_encoder() is None, reason="no ffmpeg on this machine (MP4 export is optional)")
+def test_save_mp4_with_the_real_encoder(tmp_path):
+    path = media.save_mp4(_frames(6, height=31, width=40), tmp_path / "a.mp4")
+    assert path.read_bytes()[4:8] == b"ftyp"
+
+
+# ------------------------------------------------------------------------ rendering
+@pytest.fixture(scope="module")
+def tube():
+    mesh, skeleton = models.tube()
+    return skinlab.bind(mesh, skeleton), skeleton
+
+
+def _twisted(skeleton, degrees):
+    posed = skeleton.copy()
+    posed.set_rotation("bone1", quat.from_axis_angle([0, 1, 0], math.radians(degrees)))
+    return posed.forward_kinematics()
+
+
+def _drawn(image) -> int:
+    """Pixels that are not (nearly) white."""
+    return int(np.count_nonzero(np.any(image[..., :3] < 250, axis=-1)))
+
+
+def test_animation_frames_render_every_time(renderer, tube):
+    binding, skeleton = tube
+    animation = skinlab.SkeletonAnimation.for_skeleton(skeleton, loop_gap=1.0)
+    animation.add_key(0.0, skeleton)
+    bent = skeleton.copy()
+    bent.set_rotation("bone1", quat.from_axis_angle([0, 0, 1], math.radians(90)))
+    animation.add_key(1.0, bent)
+    frames = media.animation_frames(renderer, binding, skeleton, animation, [0.0, 0.5, 1.0], color="plain")
+    assert len(frames) == 3
+    assert all(f.shape == (256, 256, 4) and f.dtype == np.uint8 for f in frames)
+    assert np.abs(frames[0].astype(int) - frames[2].astype(int)).mean() > 1.0
+    assert np.allclose(skeleton.rotations[1], quat.identity())
+
+
+def test_render_crowd_draws_every_character(renderer, tube):
+    binding, skeleton = tube
+    twist = skinlab.helix_twist(skeleton, twist=math.pi)
+    one = media.render_crowd(renderer, binding, skeleton, twist, 0.3, [0.0])
+    three = media.render_crowd(renderer, binding, skeleton, twist, 0.3, [0.0, 1 / 3, 2 / 3])
+    assert one.shape == three.shape == (256, 256, 4)
+    assert _drawn(three) > 2 * _drawn(one)
+    with pytest.raises(ValueError, match="offsets"):
+        media.render_crowd(renderer, binding, skeleton, twist, 0.0, [0.0, 0.5], offsets=np.zeros((3, 3)))
+    with pytest.raises(TypeError, match="SkeletonAnimation"):
+        media.render_crowd(renderer, binding, skeleton, "walk", 0.0, [0.0])
+
+
+def test_crowd_offsets_are_a_centred_row():
+    binding = skinlab.bind(*models.tube())
+    offsets = media.crowd_offsets(binding, 4, spacing=1.0)
+    assert offsets.shape == (4, 3)
+    assert np.allclose(offsets[:, 0], [-1.5, -0.5, 0.5, 1.5])
+    assert np.allclose(offsets[:, 2], [0.0, -0.35, 0.0, -0.35])
+    with pytest.raises(ValueError):
+        media.crowd_offsets(binding, 0)
+
+
+@pytest.mark.parametrize("method", ["lbs", "dqs"])
+def test_render_skinned_draws_both_methods(renderer, tube, method):
+    binding, skeleton = tube
+    image = media.render_skinned(renderer, binding, _twisted(skeleton, 180), method=method, show_bones=True,
+                                 color=("weight", "bone1"))
+    assert image.shape == (256, 256, 4) and image[..., :3].std() > 5.0
+
+
+def test_render_skinned_shows_the_candy_wrapper_only_with_lbs(renderer, tube):
+    binding, skeleton = tube
+    pose = _twisted(skeleton, 180)
+    lbs, dqs = (media.render_skinned(renderer, binding, pose, method=m) for m in ("lbs", "dqs"))
+    assert _drawn(dqs[128:129]) > 2 * _drawn(lbs[128:129])
+
+
+def test_crop_to_content_cuts_the_empty_border():
+    image = np.full((40, 50, 4), 255, dtype=np.uint8)
+    image[10:20, 5:15] = 0
+    assert media.crop_to_content(image, margin=2).shape == (14, 14, 4)
+    other = np.full_like(image, 255)
+    other[30:35, 40:45] = 0
+    both = media.crop_to_content([image, other], margin=0)
+    assert [b.shape for b in both] == [(25, 40, 4), (25, 40, 4)]
+    blank = np.full((5, 5, 3), 7, dtype=np.uint8)
+    assert media.crop_to_content(blank) is blank
+    with pytest.raises(ValueError):
+        media.crop_to_content([image, blank])
+
+
+def test_side_by_side_centres_images():
+    a = np.zeros((4, 3, 3), dtype=np.uint8)
+    b = np.full((2, 5, 3), 9, dtype=np.uint8)
+    row = media.side_by_side([a, b], gap=1)
+    assert row.shape == (4, 9, 3)
+    assert np.all(row[1:3, 4:] == 9) and np.all(row[0, 4:] == 255)
+    with pytest.raises(ValueError):
+        media.side_by_side([])
