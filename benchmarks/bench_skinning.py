@@ -18,6 +18,7 @@ import numpy as np
 import skinlab
 from skinlab import models
 from skinlab import quaternion as Q
+from skinlab.skinning import _rest_to_pose
 
 sys.path.insert(0, str(Path(__file__).parent))
 from _timing import median_ms, verdict  # noqa: E402
@@ -60,12 +61,9 @@ def igl_setup(binding: skinlab.Binding, pose: skinlab.Pose):
     dense_weights = np.zeros((n, m))
     np.put_along_axis(dense_weights, binding.bone_indices.astype(np.int64), binding.weights, axis=1)
     M = igl.lbs_matrix(binding.mesh.positions, dense_weights)
-    rest = Q.to_matrix(binding.bind_pose.orientations)
-    posed = Q.to_matrix(pose.orientations)
-    R = posed @ np.swapaxes(rest, 1, 2)
-    t = pose.heads - np.einsum("bij,bj->bi", R, binding.bind_pose.heads)
-    affine = np.concatenate([R, t[:, :, None]], axis=2)
-    T = np.concatenate([np.swapaxes(a, 0, 1) for a in affine], axis=0)
+    affine = _rest_to_pose(binding, pose)
+    rotation, translation = affine[:, :9].reshape(m, 3, 3), affine[:, 9:]
+    T = np.concatenate([np.concatenate([r.T, t[None]], axis=0) for r, t in zip(rotation, translation)], axis=0)
     return M, T
 
 

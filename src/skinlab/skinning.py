@@ -6,8 +6,10 @@ For each vertex with influences ``i`` (bone ``b_i``, weight ``w_i``, bone-local 
     p = Σ_i w_i (rotate(p_i, q_{b_i}) + t_{b_i})
     n = normalize(Σ_i w_i rotate(n_i, q_{b_i}))
 
-:func:`skin_reference` is that formula written out; :func:`skin` computes the same numbers
-fast, as one sparse matrix product prepared once per binding.
+:func:`skin_reference` is that formula written out. :func:`skin` computes the same numbers
+fast: since ``rotate(p_i, q) + t`` is an affine map of the rest position, it first blends each
+vertex's bone matrices (one sparse product of the weights with the bones' rest-to-pose affine
+maps), then applies the blended 3x4 matrix to the rest position and its rotation to the normal.
 """
 
 from __future__ import annotations
@@ -64,38 +66,40 @@ def skin_reference(binding: Binding, pose: Pose):
     return positions, _normalized(normals)
 
 
-def _skinning_matrix(binding: Binding):
-    """Sparse ``(2n, 4b)`` matrix M with ``[positions; normals] = M @ T(pose)``.
+_CHUNK = 131072
 
-    Row ``v`` holds, for each bone ``b`` of vertex ``v``, ``Σ w_i p_i`` (3 columns) and ``Σ w_i``
-    (the translation column); row ``n + v`` holds ``Σ w_i n_i``. ``T`` stacks each bone's
-    ``[R_b^T; t_b^T]`` (4 x 3).
+
+def _weight_chunks(binding: Binding) -> list:
+    """Row blocks of the sparse ``(n, b)`` weight matrix W, cached on the binding.
+
+    Blocks of 131,072 vertices keep each block's blended matrices in cache.
     """
-    matrix = binding._cache.get("lbs_matrix")
-    if matrix is None:
+    chunks = binding._cache.get("lbs_weight_chunks")
+    if chunks is None:
         n, k = binding.weights.shape
-        columns = 4 * binding.bone_indices.astype(np.int64)
-        w = binding.weights
-        pos_rows = np.repeat(np.arange(n), 4 * k)
-        pos_cols = (columns[:, :, None] + np.arange(4)).reshape(-1)
-        pos_vals = np.concatenate([w[..., None] * binding.local_positions, w[..., None]], axis=2).reshape(-1)
-        nrm_rows = np.repeat(np.arange(n, 2 * n), 3 * k)
-        nrm_cols = (columns[:, :, None] + np.arange(3)).reshape(-1)
-        nrm_vals = (w[..., None] * binding.local_normals).reshape(-1)
-        matrix = scipy.sparse.csr_matrix(
-            (np.concatenate([pos_vals, nrm_vals]), (np.concatenate([pos_rows, nrm_rows]), np.concatenate([pos_cols, nrm_cols]))),
-            shape=(2 * n, 4 * binding.n_bones),
-        )
-        matrix.sum_duplicates()
-        binding._cache["lbs_matrix"] = matrix
-    return matrix
+        chunks = []
+        for start in range(0, n, _CHUNK):
+            stop = min(n, start + _CHUNK)
+            rows = stop - start
+            weights = scipy.sparse.csr_matrix(
+                (binding.weights[start:stop].ravel(), binding.bone_indices[start:stop].ravel(), np.arange(0, rows * k + 1, k)),
+                shape=(rows, binding.n_bones),
+            )
+            chunks.append((start, stop, weights))
+        binding._cache["lbs_weight_chunks"] = chunks
+    return chunks
 
 
-def _bone_transforms(pose: Pose) -> np.ndarray:
-    transforms = np.empty((pose.n_bones, 4, 3))
-    transforms[:, :3, :] = np.swapaxes(quat.to_matrix(pose.orientations), -1, -2)
-    transforms[:, 3, :] = pose.heads
-    return transforms.reshape(-1, 3)
+def _rest_to_pose(binding: Binding, pose: Pose) -> np.ndarray:
+    """Each bone's rest-to-pose affine map, flattened: ``(b, 12)`` = row-major R (9), then t (3).
+
+    ``R = R_pose R_bind^T`` and ``t = head_pose - R head_bind``, so that
+    ``R p + t == rotate(rotate(p - head_bind, conj(q_bind)), q_pose) + head_pose``.
+    """
+    bind_pose = binding.bind_pose
+    rotation = quat.to_matrix(pose.orientations) @ np.swapaxes(quat.to_matrix(bind_pose.orientations), 1, 2)
+    translation = pose.heads - np.einsum("bij,bj->bi", rotation, bind_pose.heads)
+    return np.concatenate([rotation.reshape(-1, 9), translation], axis=1)
 
 
 def skin(binding: Binding, pose: Pose, method: str = "lbs"):
@@ -120,14 +124,23 @@ def skin(binding: Binding, pose: Pose, method: str = "lbs"):
 
     Notes
     -----
-    For ``"lbs"``, equal to :func:`skin_reference` (to rounding); about 10x faster because the per-vertex sums
-    are one sparse product, prepared on the first call and cached on the binding.
+    For ``"lbs"``, equal to :func:`skin_reference` (to rounding) and 10-30x faster: the
+    per-vertex blend of bone matrices is a sparse product whose weight matrix is built on the
+    first call and cached on the binding.
     """
     if method not in SKINNING_METHODS:
         raise ValueError(f"method: unknown skinning method {method!r}; choose one of {SKINNING_METHODS}")
     check_pose(binding, pose)
     if method == "dqs":
         return skin_dqs(binding, pose)
-    n = binding.n_vertices
-    result = _skinning_matrix(binding) @ _bone_transforms(pose)
-    return result[:n], _normalized(result[n:])
+    affine = _rest_to_pose(binding, pose)
+    rest_positions = binding.mesh.positions
+    rest_normals = binding.mesh.normals
+    positions = np.empty_like(rest_positions)
+    normals = np.empty_like(rest_normals)
+    for start, stop, weights in _weight_chunks(binding):
+        blended = weights @ affine
+        rotation = blended[:, :9].reshape(-1, 3, 3)
+        np.add(np.einsum("nij,nj->ni", rotation, rest_positions[start:stop]), blended[:, 9:], out=positions[start:stop])
+        normals[start:stop] = np.einsum("nij,nj->ni", rotation, rest_normals[start:stop])
+    return positions, _normalized(normals)
