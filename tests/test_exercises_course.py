@@ -40,15 +40,34 @@ def test_a_crashing_function_is_reported(name, capsys):
     assert "✗" in capsys.readouterr().out
 
 
+def _unflipped_slerp(q0, q1, u):
+    """slerp without the shorter-arc flip: the long way round when q0 . q1 < 0."""
+    omega = math.acos(np.clip(q0 @ q1, -1.0, 1.0))
+    if math.sin(omega) < 1e-9:
+        return q0
+    return (math.sin((1 - u) * omega) * q0 + math.sin(u * omega) * q1) / math.sin(omega)
+
+
+def _nlerp(q0, q1, u):
+    q1 = -q1 if q0 @ q1 < 0 else q1
+    blend = (1 - u) * q0 + u * q1
+    return blend / np.linalg.norm(blend)
+
+
 WRONG = {
     "key_segment": (lambda times, t: (0, (t - times[0]) / (times[-1] - times[0])), "interval"),
-    "slerp": (lambda q0, q1, u: (lambda b: b / np.linalg.norm(b))((1 - u) * q0 + u * q1), "negate q1"),
+    "slerp": (lambda q0, q1, u: _unflipped_slerp(q0, q1, u), "negate q1"),
     "lbs_twist_point": (lambda v, a, w: exercises_course.lbs_twist_point_reference(v, a, 1 - w), "1 - w"),
     "split_twist": (lambda a, n: np.tile(quat.from_axis_angle([0, 1, 0], a), (n, 1)), "angle / n"),
     "align_hemisphere": (lambda r, q: q if q[0] >= 0 else -q, "reference · q"),
     "fit_line": (lambda x, y: tuple(np.polyfit(x, y, 1)), "intercept first"),
     "max_vertices": (lambda f, p, fps: (1 / fps - f) / p, "1000 / fps"),
 }
+
+
+def test_nlerp_is_not_slerp(capsys):
+    assert exercises_course.check_slerp(_nlerp) is False
+    assert "that is nlerp" in capsys.readouterr().out
 
 
 @pytest.mark.parametrize("name", NAMES)

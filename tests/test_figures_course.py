@@ -76,7 +76,8 @@ def test_interpolation_curves():
 def test_helper_joint_sweep():
     lbs = figures_course.helper_joint_sweep([0.0, 180.0])
     assert lbs.single[0] == pytest.approx(1.0) and lbs.split[0] == pytest.approx(1.0)
-    assert lbs.single[1] < 0.1 < 0.6 < lbs.split[1]
+    assert lbs.single[1] < 0.1
+    assert lbs.split[1] > 0.6
     dqs = figures_course.helper_joint_sweep([180.0], method="dqs")
     assert dqs.single[0] > 0.95
     assert np.allclose(lbs.degrees, [0.0, 180.0])

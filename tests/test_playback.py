@@ -50,6 +50,7 @@ def test_record_keys_and_play_them_back(panel):
     halfway = panel.rotations_at(0.5)[1]
     assert np.allclose(halfway, skinlab.quaternion.from_axis_angle([0, 0, 1], np.radians(45)))
     assert "animation at 0.50 s (slerp)" in panel.keys.value
+    assert panel.image.format == "png" and panel.status.value.startswith("recorded")
     rest = panel.rotations_at(2.0)[1]
     assert np.allclose(rest, [1, 0, 0, 0])
 

@@ -163,7 +163,12 @@ def check_slerp(slerp, n_cases: int = 25, seed: int = 62, verbose: bool = True) 
 
     def long_way(args, expected, got):
         q0, q1, u = args
-        if q0 @ q1 < 0:
+        dot = float(q0 @ q1)
+        if dot >= 0:
+            return None
+        omega = math.acos(max(dot, -1.0))
+        unflipped = (math.sin((1 - u) * omega) * q0 + math.sin(u * omega) * q1) / math.sin(omega)
+        if _agree(got, unflipped):
             return ("q0 · q1 < 0: negate q1 first (q and -q are the same rotation), else slerp turns the long "
                     "way round")
         return None
@@ -333,7 +338,7 @@ def check_align_hemisphere(align_hemisphere, n_cases: int = 20, seed: int = 73, 
     cases = (fixed + [(_random_unit_quaternion(rng), _random_unit_quaternion(rng)) for _ in range(n)])[:n]
 
     def scalar_sign(args, expected, got):
-        reference, q = args
+        _, q = args
         if _agree(got, q if q[0] >= 0 else -q):
             return "compare with the reference quaternion (the sign of reference · q), not the sign of q's scalar part"
         return None

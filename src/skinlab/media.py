@@ -139,7 +139,7 @@ def save_gif(frames, path, fps: float = 12.0, loop: int = 0, background=(1.0, 1.
               for frame in frames]
     buffer = io.BytesIO()
     images[0].save(buffer, format="GIF", save_all=True, append_images=images[1:],
-                   duration=max(20, int(round(1000.0 / fps))), loop=int(loop), disposal=1)
+                   duration=max(20, round(1000.0 / fps)), loop=int(loop), disposal=1)
     return atomic_write_bytes(path, buffer.getvalue())
 
 

@@ -133,14 +133,15 @@ class TimelinePanel:
         self._build_widgets(interpolation, loop)
         self._worker = LatestValueWorker(self._draw, on_idle=self._sharpen, on_error=self._report_error,
                                          name=f"skinlab-{name}")
-        self._draw(self._state(), False)
+        self._draw(self._state())
+        self._sharpen()
         self.controls.observe(self._pose_moved)
         self.camera_controls.observe(self.update)
 
     # ------------------------------------------------------------------ widgets
     def _build_widgets(self, interpolation: str, loop: bool) -> None:
-        n_frames = max(1, int(round(self.length * self.fps)))
-        self.play = w.Play(value=0, min=0, max=n_frames - 1, step=1, interval=int(round(1000 / self.fps)),
+        n_frames = max(1, round(self.length * self.fps))
+        self.play = w.Play(value=0, min=0, max=n_frames - 1, step=1, interval=round(1000 / self.fps),
                            repeat=True, description="play")
         self.time_slider = w.FloatSlider(value=0.0, min=0.0, max=self.length, step=1.0 / self.fps,
                                          description="time (s)", readout_format=".2f", continuous_update=True,
@@ -210,7 +211,7 @@ class TimelinePanel:
             return
         self._syncing = True
         try:
-            self.play.value = min(int(round(self.time_slider.value * self.fps)), self.play.max)
+            self.play.value = min(round(self.time_slider.value * self.fps), self.play.max)
         finally:
             self._syncing = False
         self._show_animation()
@@ -326,11 +327,12 @@ class TimelinePanel:
         return self.renderer.render(self.binding, self.controls.pose_for(state["rotations"]), state["camera"],
                                     **self._display)
 
-    def _draw(self, state: dict, hurry: bool) -> None:
+    def _draw(self, state: dict) -> None:
+        """Draw on the worker thread; a quick JPEG now, :meth:`_sharpen` sends the PNG once idle."""
         frame = self.render(state)
         with self._frame_lock:
             self._frame = frame
-        self._send(frame, "jpeg" if hurry else "png")
+        self._send(frame, "jpeg")
         self.keys.value = f"{self._keys_html()}<br>showing {html.escape(state['label'])}"
 
     def _send(self, frame: np.ndarray, fmt: str) -> None:
@@ -401,7 +403,7 @@ class FramePlayer:
         self._encoded = [encode_image(frame, "png") for frame in frames]
         self._labels = labels
         height, width = frames[0].shape[:2]
-        self.play = w.Play(value=0, min=0, max=len(frames) - 1, interval=int(round(1000 / fps)), repeat=True)
+        self.play = w.Play(value=0, min=0, max=len(frames) - 1, interval=round(1000 / fps), repeat=True)
         self.slider = w.IntSlider(value=0, min=0, max=len(frames) - 1, description="frame")
         w.jslink((self.play, "value"), (self.slider, "value"))
         self.image = w.Image(value=self._encoded[0], format="png",
