@@ -7,12 +7,23 @@ import tempfile
 from pathlib import Path
 
 
+def _default_mode() -> int:
+    """Permissions a plain ``open(path, "w")`` would give a new file (0o666 less the umask)."""
+    umask = os.umask(0)
+    os.umask(umask)
+    return 0o666 & ~umask
+
+
+_NEW_FILE_MODE = _default_mode()
+
+
 def atomic_write_bytes(path, data: bytes) -> Path:
     """Write ``data`` to ``path`` atomically.
 
     The bytes go to a temporary file in the same folder, which is flushed, synced and then
     renamed over ``path`` with :func:`os.replace`. If anything fails before the rename, the
-    previous file (if any) is untouched and the temporary file is removed.
+    previous file (if any) is untouched and the temporary file is removed. The new file keeps
+    the permissions of the file it replaces; a new file gets the usual ``0o666`` less the umask.
 
     Parameters
     ----------
@@ -30,8 +41,10 @@ def atomic_write_bytes(path, data: bytes) -> Path:
     folder = path.parent if str(path.parent) else Path(".")
     if not folder.is_dir():
         raise FileNotFoundError(f"path: folder {str(folder)!r} does not exist")
+    mode = path.stat().st_mode & 0o7777 if path.exists() else _NEW_FILE_MODE
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
     try:
+        os.fchmod(fd, mode)
         with os.fdopen(fd, "wb") as handle:
             handle.write(data)
             handle.flush()

@@ -1,0 +1,28 @@
+import os
+import stat
+
+import pytest
+
+from skinlab._io import atomic_write_bytes, atomic_write_text
+
+
+def test_new_files_get_the_umask_default(tmp_path):
+    path = atomic_write_text(tmp_path / "a.txt", "hello")
+    plain = tmp_path / "plain.txt"
+    plain.write_text("hello")
+    assert stat.S_IMODE(path.stat().st_mode) == stat.S_IMODE(plain.stat().st_mode)
+    assert path.read_text() == "hello"
+
+
+def test_replacing_keeps_the_old_permissions(tmp_path):
+    path = tmp_path / "b.bin"
+    path.write_bytes(b"old")
+    os.chmod(path, 0o640)
+    atomic_write_bytes(path, b"new")
+    assert stat.S_IMODE(path.stat().st_mode) == 0o640
+    assert path.read_bytes() == b"new"
+
+
+def test_missing_folder_is_named(tmp_path):
+    with pytest.raises(FileNotFoundError, match="does not exist"):
+        atomic_write_text(tmp_path / "nope" / "c.txt", "x")
