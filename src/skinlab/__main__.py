@@ -25,6 +25,8 @@ import textwrap
 import time
 from pathlib import Path
 
+from ._version import __version__
+
 __all__ = ["main", "build_parser", "FIGURE_MODULES", "ProgressBar"]
 
 FIGURE_MODULES = ("skinlab.figures", "skinlab.figures_binding", "skinlab.figures_course")
@@ -113,6 +115,7 @@ def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``skinlab`` command (subcommands figures, render, doctor)."""
     parser = argparse.ArgumentParser(prog="skinlab", description="skinlab: skeletal animation and skinning, "
                                      "from the command line.")
+    parser.add_argument("--version", action="version", version=f"skinlab {__version__}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
 
     figures = commands.add_parser("figures", help="regenerate every registered figure into a folder",

@@ -1,0 +1,155 @@
+"""Packaging and Binder: the sdist, the wheel built from it, and binder/'s environment."""
+
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tarfile
+import tomllib
+import venv
+import zipfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+CLEAN_ENV = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME", "VIRTUAL_ENV")}
+
+
+def requirement_names(lines):
+    names = {}
+    for line in lines:
+        line = line.split("#", 1)[0].strip()
+        if line:
+            name = re.match(r"[A-Za-z0-9_.\-]+", line).group(0).lower().replace("_", "-")
+            names[name] = line.replace(" ", "")
+    return names
+
+
+def fresh_venv(path, with_pip=False, see_project_packages=False):
+    """A new virtual environment; optionally seeing this environment's installed dependencies."""
+    venv.create(path, with_pip=with_pip)
+    python = path / "bin" / "python"
+    if see_project_packages:
+        site = subprocess.run([str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+                              check=True, capture_output=True, text=True).stdout.strip()
+        project_site = next(p for p in sys.path if p.endswith("site-packages") and Path(p, "numpy").is_dir())
+        Path(site, "project_dependencies.pth").write_text(project_site + "\n", encoding="utf-8")
+    return python
+
+
+def run(command, env=None, **kwargs):
+    result = subprocess.run([str(c) for c in command], capture_output=True, text=True, env=env or CLEAN_ENV, **kwargs)
+    if result.returncode:
+        pytest.fail(f"{' '.join(map(str, command))} failed:\n{result.stdout[-3000:]}\n{result.stderr[-3000:]}")
+    return result
+
+
+@pytest.fixture(scope="module")
+def dists(tmp_path_factory):
+    """sdist, and the wheel that `python -m build` makes from that sdist."""
+    out = tmp_path_factory.mktemp("dist")
+    run([sys.executable, "-m", "build", "--outdir", out, ROOT], cwd=out)
+    (sdist,) = out.glob("skinlab-*.tar.gz")
+    (wheel,) = out.glob("skinlab-*.whl")
+    return sdist, wheel
+
+
+@pytest.mark.slow
+def test_sdist_and_wheel_ship_shaders_models_and_notebooks(dists):
+    sdist, wheel = dists
+    shaders = sorted(p.name for p in (ROOT / "shaders").glob("*") if p.is_file())
+    assert shaders
+    with tarfile.open(sdist) as archive:
+        sdist_names = {name.split("/", 1)[1] for name in archive.getnames() if "/" in name}
+    for name in shaders:
+        assert f"shaders/{name}" in sdist_names
+    notebooks = sorted(p.name for p in (ROOT / "notebooks").glob("*.ipynb"))
+    assert {f"notebooks/{name}" for name in notebooks} <= sdist_names
+    assert {"src/skinlab/models.py", "pyproject.toml", "README.md", "binder/requirements.txt"} <= sdist_names
+    with zipfile.ZipFile(wheel) as archive:
+        wheel_names = set(archive.namelist())
+    assert {f"skinlab/shaders/{name}" for name in shaders} <= wheel_names
+    assert {"skinlab/models.py", "skinlab/__main__.py", "skinlab/_isosurface.py"} <= wheel_names
+    entry_points = next(n for n in wheel_names if n.endswith("entry_points.txt"))
+    with zipfile.ZipFile(wheel) as archive:
+        assert "skinlab = skinlab.__main__:main" in archive.read(entry_points).decode()
+
+
+@pytest.mark.slow
+def test_wheel_from_sdist_runs_outside_the_checkout(dists, tmp_path):
+    _, wheel = dists
+    python = fresh_venv(tmp_path / "venv", see_project_packages=True)
+    run([sys.executable, "-m", "pip", "--python", python, "install", "--no-deps", "--quiet", wheel], cwd=tmp_path)
+    script = (
+        "import skinlab, skinlab.rendering as r\n"
+        "print(skinlab.__version__, skinlab.__file__, r.shader_dir())\n"
+        "mesh, skeleton = skinlab.models.humanoid(600)\n"
+        "with skinlab.Renderer(96, 96) as renderer:\n"
+        "    image = renderer.render(skinlab.bind(mesh, skeleton), show_bones=True)\n"
+        "assert (image[..., :3] < 200).sum() > 300\n"
+    )
+    out = run([python, "-c", script], cwd=tmp_path).stdout
+    version, module, shaders = out.split()
+    import skinlab
+
+    assert version == skinlab.__version__
+    assert str(tmp_path) in module and str(tmp_path) in shaders
+    doctor = run([tmp_path / "venv" / "bin" / "skinlab", "doctor"], cwd=tmp_path).stdout
+    assert f"skinlab     {skinlab.__version__}" in doctor and "OpenGL      ok" in doctor
+
+
+def test_version_is_reported_and_in_the_changelog():
+    import skinlab
+
+    assert re.fullmatch(r"\d+\.\d+\.\d+", skinlab.__version__)
+    assert f"## {skinlab.__version__}" in (ROOT / "CHANGELOG.md").read_text()
+    result = run([sys.executable, "-m", "skinlab", "--version"])
+    assert skinlab.__version__ in result.stdout
+
+
+def test_binder_requirements_match_the_package_dependencies():
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]
+    declared = requirement_names(project["dependencies"])
+    binder = requirement_names((ROOT / "binder" / "requirements.txt").read_text().splitlines())
+    assert binder == declared
+
+
+def test_binder_apt_packages_are_the_headless_egl_stack():
+    packages = [line.strip() for line in (ROOT / "binder" / "apt.txt").read_text().splitlines() if line.strip()]
+    assert packages == ["libegl1", "libgl1", "libegl-mesa0", "libgl1-mesa-dri"]
+    assert "libgl1-mesa-glx" not in packages
+    if shutil.which("apt-cache") is None:
+        pytest.skip("apt-cache is not available to check the package names")
+    for name in packages:
+        policy = subprocess.run(["apt-cache", "policy", name], capture_output=True, text=True).stdout
+        candidate = re.search(r"Candidate:\s*(\S+)", policy)
+        assert candidate is not None and candidate.group(1) != "(none)"
+
+
+def test_binder_post_build_installs_the_repository():
+    script = (ROOT / "binder" / "postBuild").read_text()
+    assert os.access(ROOT / "binder" / "postBuild", os.X_OK)
+    assert "pip install --no-deps ." in script
+
+
+@pytest.mark.slow
+def test_binder_environment_alone_runs_notebook_05(tmp_path):
+    """A fresh venv from binder/requirements.txt plus binder/postBuild executes notebook 05."""
+    python = fresh_venv(tmp_path / "venv", with_pip=True)
+    bin_dir = python.parent
+    run([python, "-m", "pip", "install", "--quiet", "-r", ROOT / "binder" / "requirements.txt"], cwd=tmp_path)
+    repo = tmp_path / "repo"
+    shutil.copytree(ROOT, repo, ignore=shutil.ignore_patterns(".venv", ".git", "dist", "build", "figures", "test-artifacts", "*.egg-info", "__pycache__"))
+    env = dict(CLEAN_ENV, PATH=f"{bin_dir}{os.pathsep}{CLEAN_ENV['PATH']}")
+    run(["bash", "binder/postBuild"], cwd=repo, env=env)
+    notebook = repo / "notebooks" / "05_the_shader.ipynb"
+    run([bin_dir / "jupyter", "nbconvert", "--to", "notebook", "--execute", "--ExecutePreprocessor.timeout=600",
+         "--output", tmp_path / "executed.ipynb", notebook], cwd=repo / "notebooks")
+    import nbformat
+
+    executed = nbformat.read(tmp_path / "executed.ipynb", as_version=4)
+    errors = [o for c in executed.cells for o in c.get("outputs", []) if o.get("output_type") == "error"]
+    assert errors == []
+    assert sum(bool(c.get("outputs")) for c in executed.cells if c.cell_type == "code") > 5
