@@ -438,8 +438,21 @@ def _register_pose(name: str):
         return pose_figure(name, n_vertices, wire_vertices, azimuth, elevation)
 
     figure.__name__ = figure.__qualname__ = f"pose_{name}"
-    figure.__doc__ = (f"The humanoid {description}, in wireframe and solid (thesis figure {number}).\n\n"
-                      "Parameters: as :func:`pose_figure`.")
+    figure.__doc__ = f"""The humanoid {description}, in wireframe and solid (thesis figure {number}).
+
+    Parameters
+    ----------
+    n_vertices, wire_vertices : int
+        Sizes of the solid and the wireframe humanoid, see :func:`pose_figure`.
+    azimuth : float, optional
+        Degrees about the vertical; default {HUMANOID_POSES[name][2]:g}.
+    elevation : float
+        Degrees above the horizontal.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
     return register(f"pose_{name}", f"Pose of the humanoid: {description}; wireframe and solid",
                     thesis_figure=number)(figure)
 

@@ -228,7 +228,13 @@ class TimelinePanel:
         return float(self.time_slider.value)
 
     def set_time(self, time: float) -> None:
-        """Move the timeline to ``time`` seconds and show the animation there."""
+        """Move the timeline to ``time`` and show the animation there (once it has keys).
+
+        Parameters
+        ----------
+        time : float
+            Seconds, within ``0 .. length`` (the slider clamps other values).
+        """
         self.time_slider.value = float(time)
 
     @property
@@ -242,10 +248,15 @@ class TimelinePanel:
             self.animation.loop_gap = max(self.length - (times[-1] - times[0]), 0.0)
 
     def record_key(self, time: float | None = None) -> None:
-        """Store the sliders' pose as the key at ``time`` (default the current time), replacing one there.
+        """Store the sliders' pose as the key at ``time``, replacing a key already there.
 
         For an animation the panel created, the last key then blends back into the first at
         the end of the timeline (``loop_gap`` is set so that one cycle is the timeline's length).
+
+        Parameters
+        ----------
+        time : float, optional
+            Seconds; default the current time.
         """
         time = self.time if time is None else float(time)
         self.animation.add_key(time, self.controls.posed_skeleton(), replace=True)
@@ -254,7 +265,18 @@ class TimelinePanel:
         self.status.value = f"recorded the key at {time:.2f} s"
 
     def delete_key(self, time: float | None = None) -> None:
-        """Remove the key at ``time`` (default the current time)."""
+        """Remove the key at ``time``.
+
+        Parameters
+        ----------
+        time : float, optional
+            Seconds; default the current time.
+
+        Raises
+        ------
+        ValueError
+            If there is no key at that time (the buttons show it in :attr:`status`).
+        """
         time = self.time if time is None else float(time)
         self.animation.remove_key(time)
         self._closing_gap()
@@ -299,6 +321,11 @@ class TimelinePanel:
     # ---------------------------------------------------------------- drawing
     def rotations_at(self, time: float) -> np.ndarray:
         """Relative rotations of every bone at ``time`` with the panel's interpolation and looping.
+
+        Parameters
+        ----------
+        time : float
+            Seconds.
 
         Returns
         -------
@@ -418,7 +445,13 @@ class FramePlayer:
         return len(self._encoded)
 
     def show(self, index: int) -> None:
-        """Show frame ``index`` (0-based)."""
+        """Show one frame.
+
+        Parameters
+        ----------
+        index : int
+            0-based frame number.
+        """
         index = int(index)
         if not 0 <= index < self.n_frames:
             raise IndexError(f"index: expected 0..{self.n_frames - 1}, got {index}")
