@@ -261,3 +261,10 @@ def test_progress_bar_redraws_one_line_on_a_terminal():
     text = stream.getvalue()
     assert text.count("\n") == 1 and text.endswith("\n")
     assert "\r" in text and "[####] 2/2 second" in text
+
+
+def test_version(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["--version"])
+    assert exit_info.value.code == 0
+    assert capsys.readouterr().out.strip() == f"skinlab {skinlab.__version__}"

@@ -105,7 +105,7 @@ def test_speed_plot_of_given_rows_does_not_measure():
     labels = [line.get_label() for line in lines]
     assert any("thesis: frame" in label for label in labels)
     assert any("(64 x 48)" in label for label in labels)
-    assert len([label for label in labels if label.startswith("here:")]) == 4
+    assert len([label for label in labels if label.startswith("here:")]) == len(speed.SPEED_METHODS)
 
 
 def test_humanoid_binding_is_cached_and_hands_out_fresh_skeletons():

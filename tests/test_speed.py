@@ -65,10 +65,19 @@ def test_measure_speed_returns_sane_rows():
     assert first.thesis is speed.THESIS_TABLE[0] and second.thesis is None
     assert first.size == (64, 48)
     for row in rows:
-        assert set(row.timings) == set(speed.SPEED_METHODS)
-        for method in speed.SPEED_METHODS:
+        assert set(row.timings) == set(speed.available_methods())
+        for method in speed.available_methods():
             assert math.isfinite(row.ms(method)) and 0 < row.ms(method) < 10_000
             assert len(row.timings[method].seconds) == 2
+
+
+def test_available_methods_follow_the_shaders():
+    from skinlab.rendering import GPU_SKINNING_METHODS
+
+    methods = speed.available_methods()
+    assert methods[:4] == ("numpy_lbs", "numpy_dqs", "gpu_skin", "gpu_frame")
+    assert ("gpu_frame_dqs" in methods) == ("dqs" in GPU_SKINNING_METHODS)
+    assert set(methods) <= set(speed.SPEED_METHODS) and set(speed.METHOD_LABELS) == set(speed.SPEED_METHODS)
 
 
 def test_measure_speed_of_chosen_methods():

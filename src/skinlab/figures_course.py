@@ -850,12 +850,13 @@ def speed_plot(rows=None, repeats: int = 3, vertex_counts=speed.THESIS_VERTEX_CO
     ax.plot(x, [row.ms - speed.THESIS_OVERHEAD_MS for row in thesis], ":s", color=PALETTE["muted"], ms=4,
             label="thesis: frame minus ~8 ms UI")
     styles = {"gpu_frame": (PALETTE["c1"], "-o"), "gpu_skin": (PALETTE["quaternion_fixed"], "--o"),
+              "gpu_frame_dqs": (PALETTE["product"], "-D"), "gpu_skin_dqs": (PALETTE["product"], ":D"),
               "numpy_lbs": (PALETTE["highlight"], "-^"), "numpy_dqs": (PALETTE["c2"], "--^")}
     mine = [row.vertices for row in rows]
     for method, (color, style) in styles.items():
         if any(method in row.timings for row in rows):
             label = f"here: {speed.METHOD_LABELS[method]}"
-            if method == "gpu_frame" and rows:
+            if method.startswith("gpu_frame") and rows:
                 label += f" ({rows[0].size[0]} x {rows[0].size[1]})"
             ax.plot(mine, [row.ms(method) for row in rows], style, color=color, ms=4, label=label)
     ax.set_xscale("log")

@@ -8,7 +8,7 @@ were 2, 4 and 6 copies of the original (their vertex and triangle counts are exa
 multiples of it).
 
 :func:`measure_speed` times the same vertex counts here, with :func:`skinlab.models.humanoid`
-of exactly those sizes, in four ways (:data:`SPEED_METHODS`):
+of exactly those sizes, in up to six ways (:data:`SPEED_METHODS`):
 
 ``"numpy_lbs"``
     :func:`skinlab.skin` with linear blend skinning (one sparse matrix product).
@@ -20,6 +20,9 @@ of exactly those sizes, in four ways (:data:`SPEED_METHODS`):
 ``"gpu_frame"``
     :meth:`skinlab.rendering.Renderer.render`: a whole frame (bone upload, skinning in the
     vertex shader, shading, reading the image back into numpy) at the thesis's 1680 x 1050.
+``"gpu_skin_dqs"``, ``"gpu_frame_dqs"``
+    The same two with the dual quaternion skinning shader, where the renderer has one
+    (``"dqs"`` in :data:`skinlab.rendering.GPU_SKINNING_METHODS`).
 
 Every time is the median of several calls (timings on a shared machine are noisy; the
 medians are what the tables and plots show), each call with another pose of a walk so
@@ -48,6 +51,7 @@ __all__ = [
     "THESIS_SIZE",
     "SPEED_METHODS",
     "METHOD_LABELS",
+    "available_methods",
     "Timing",
     "time_call",
     "SpeedRow",
@@ -104,7 +108,7 @@ THESIS_OVERHEAD_MS = 8.0
 THESIS_SIZE = (1680, 1050)
 """The thesis's screen size in pixels, ``(width, height)``."""
 
-SPEED_METHODS = ("numpy_lbs", "numpy_dqs", "gpu_skin", "gpu_frame")
+SPEED_METHODS = ("numpy_lbs", "numpy_dqs", "gpu_skin", "gpu_frame", "gpu_skin_dqs", "gpu_frame_dqs")
 """What :func:`measure_speed` can time; see the module documentation."""
 
 METHOD_LABELS = {
@@ -112,6 +116,8 @@ METHOD_LABELS = {
     "numpy_dqs": "numpy skin(), DQS",
     "gpu_skin": "shader skinning only (transform feedback)",
     "gpu_frame": "shader frame incl. readback",
+    "gpu_skin_dqs": "DQS shader skinning only",
+    "gpu_frame_dqs": "DQS shader frame incl. readback",
 }
 """Human-readable names of :data:`SPEED_METHODS`, for tables and legends."""
 
@@ -123,7 +129,22 @@ def _check_count(value, name: str, low: int = 1) -> int:
     return int(value)
 
 
+def available_methods() -> tuple:
+    """The :data:`SPEED_METHODS` this installation can time (the DQS shader ones need its shader).
+
+    Returns
+    -------
+    tuple of str
+    """
+    from .rendering import GPU_SKINNING_METHODS
+
+    shader_dqs = ("gpu_skin_dqs", "gpu_frame_dqs")
+    return tuple(m for m in SPEED_METHODS if m not in shader_dqs or "dqs" in GPU_SKINNING_METHODS)
+
+
 def _check_methods(methods) -> tuple:
+    if methods is None:
+        return available_methods()
     if isinstance(methods, str):
         methods = (methods,)
     methods = tuple(methods)
@@ -262,7 +283,7 @@ def speed_binding(n_vertices: int) -> tuple:
     return binding, poses
 
 
-def measure_speed(vertex_counts=THESIS_VERTEX_COUNTS, repeats: int = 3, methods=SPEED_METHODS,
+def measure_speed(vertex_counts=THESIS_VERTEX_COUNTS, repeats: int = 3, methods=None,
                   size=THESIS_SIZE, samples: int = 0, renderer=None, progress=None) -> list:
     """Time skinning on this machine for several model sizes.
 
@@ -273,8 +294,9 @@ def measure_speed(vertex_counts=THESIS_VERTEX_COUNTS, repeats: int = 3, methods=
     repeats : int
         Timed calls per method and size (each after one untimed warm-up call). 3 is quick
         and rough; 20 or more for numbers to quote.
-    methods : sequence of str
-        Which of :data:`SPEED_METHODS` to time.
+    methods : sequence of str, optional
+        Which of :data:`SPEED_METHODS` to time; default all that :func:`available_methods`
+        lists.
     size : tuple of int
         ``(width, height)`` of the rendered frames; default the thesis's 1680 x 1050.
     samples : int
@@ -329,6 +351,8 @@ def _measure_one(binding: Binding, poses, repeats, methods, renderer, thesis_row
         "numpy_dqs": lambda pose: skin(binding, pose, method="dqs"),
         "gpu_skin": lambda pose: renderer.skin_on_gpu(binding, pose),
         "gpu_frame": lambda pose: renderer.render(binding, pose, color="plain"),
+        "gpu_skin_dqs": lambda pose: renderer.skin_on_gpu(binding, pose, method="dqs"),
+        "gpu_frame_dqs": lambda pose: renderer.render(binding, pose, color="plain", method="dqs"),
     }
     timings = {m: time_call(calls[m], repeats=repeats, warmup=1, arguments=poses) for m in methods}
     frame_size = (renderer.width, renderer.height) if renderer is not None else tuple(size)
@@ -383,9 +407,11 @@ def comparison_table(rows) -> str:
     """
     rows = list(rows)
     methods = _columns(rows)
-    short = {"numpy_lbs": "numpy LBS", "numpy_dqs": "numpy DQS", "gpu_skin": "GPU skin", "gpu_frame": "GPU frame"}
+    short = {"numpy_lbs": "numpy LBS", "numpy_dqs": "numpy DQS", "gpu_skin": "GPU skin", "gpu_frame": "GPU frame",
+             "gpu_skin_dqs": "GPU skin DQS", "gpu_frame_dqs": "GPU frame DQS"}
+    widths = {m: max(13, len(short[m]) + 3) for m in methods}
     header = f"{'vertices':>8}  {'triangles':>9}  {'thesis ms':>9}  {'fps':>4}  " + "  ".join(
-        f"{short[m] + ' ms':>13}" for m in methods)
+        f"{short[m] + ' ms':>{widths[m]}}" for m in methods)
     if "gpu_frame" in methods:
         header += f"  {'frame fps':>9}"
     lines = [header, "-" * len(header)]
@@ -393,7 +419,7 @@ def comparison_table(rows) -> str:
         thesis = row.thesis
         line = (f"{row.vertices:>8}  {row.triangles:>9}  "
                 + (f"{thesis.ms:>9.0f}  {thesis.fps:>4.0f}  " if thesis else f"{'':>9}  {'':>4}  ")
-                + "  ".join(f"{row.ms(m):>13.2f}" for m in methods))
+                + "  ".join(f"{row.ms(m):>{widths[m]}.2f}" for m in methods))
         if "gpu_frame" in methods:
             line += f"  {1e3 / row.ms('gpu_frame'):>9.0f}"
         lines.append(line)
