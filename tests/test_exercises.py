@@ -154,7 +154,8 @@ def test_typical_mistake_gets_a_hint(name, mistake, hint, capsys):
     out = capsys.readouterr().out
     assert out.startswith(f"✗ {name}: case ")
     assert "expected:" in out and "got:" in out
-    assert hint in out.split("hint:", 1)[-1], out
+    if not (hint in out.split("hint:", 1)[-1]):
+        pytest.fail(out)
 
 
 def test_wrong_shape_is_explained(capsys):

@@ -57,7 +57,8 @@ def test_figure_is_labelled_and_captioned(name):
     assert isinstance(fig, Figure)
     assert fig.axes
     for ax in fig.axes:
-        assert all(label.strip() for label in _labels(ax)), f"{name}: unlabelled axis in {ax}"
+        if not (all(label.strip() for label in _labels(ax))):
+            pytest.fail(f"{name}: unlabelled axis in {ax}")
         assert ax.get_title().strip() or len(fig.axes) == 1
     assert " ".join(fig.get_suptitle().split()) == " ".join(figures.FIGURES[name].caption.split())
 
@@ -67,7 +68,8 @@ def test_figure_png_is_not_blank(name, tmp_path):
     (png,) = figures.export(_draw(name), tmp_path / name, formats=("png",), dpi=60)
     pixels = np.asarray(Image.open(png).convert("RGB"), dtype=np.float64)
     non_white = np.mean(np.any(pixels < 240, axis=-1))
-    assert 0.01 < non_white < 0.9, f"{name}: {non_white:.1%} of pixels are not white"
+    if not (0.01 < non_white < 0.9):
+        pytest.fail(f"{name}: {non_white:.1%} of pixels are not white")
     assert len(np.unique(pixels.reshape(-1, 3), axis=0)) > 20
     assert pixels[..., 2].std() > 10
 

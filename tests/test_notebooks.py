@@ -85,13 +85,17 @@ def test_the_course_notebooks_exist():
 def test_committed_notebook_is_clean(path):
     nb = nbformat.read(path, as_version=4)
     nbformat.validate(nb)
-    assert re.fullmatch(r"\d\d_[a-z0-9_]+\.ipynb", path.name), "notebooks are named NN_topic.ipynb"
+    if not (re.fullmatch(r"\d\d_[a-z0-9_]+\.ipynb", path.name)):
+        pytest.fail("notebooks are named NN_topic.ipynb")
     assert nb.metadata.get("kernelspec", {}).get("name") == "python3"
-    assert "widgets" not in nb.metadata, "saved widget state: clear it before committing"
+    if not ("widgets" not in nb.metadata):
+        pytest.fail("saved widget state: clear it before committing")
     for index, cell in enumerate(nb.cells):
         if cell.cell_type == "code":
-            assert cell.outputs == [], f"{path.name} cell {index} has outputs: clear them before committing"
-            assert cell.execution_count is None, f"{path.name} cell {index} has an execution count"
+            if not (cell.outputs == []):
+                pytest.fail(f"{path.name} cell {index} has outputs: clear them before committing")
+            if not (cell.execution_count is None):
+                pytest.fail(f"{path.name} cell {index} has an execution count")
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
@@ -99,19 +103,24 @@ def test_notebook_has_goals_exercises_and_export(path):
     nb = nbformat.read(path, as_version=4)
     first = nb.cells[0]
     assert first.cell_type == "markdown" and first.source.startswith("# ")
-    assert "learning goals" in first.source.lower(), "the first cell states the learning goals"
+    if not ("learning goals" in first.source.lower()):
+        pytest.fail("the first cell states the learning goals")
     exercises_, solutions = _tagged(nb, "exercise"), _tagged(nb, "solution")
-    assert len(exercises_) >= 2 and len(solutions) >= len(exercises_), "two or more exercises, each with a solution"
+    if not (len(exercises_) >= 2 and len(solutions) >= len(exercises_)):
+        pytest.fail("two or more exercises, each with a solution")
     for cell in solutions:
-        assert cell.source.lstrip().startswith("# Solution"), "solution cells say so in their first line"
-    assert len(_tagged(nb, "export")) == 1, "one cell tagged 'export' writes the notebook's figures"
+        if not (cell.source.lstrip().startswith("# Solution")):
+            pytest.fail("solution cells say so in their first line")
+    if not (len(_tagged(nb, "export")) == 1):
+        pytest.fail("one cell tagged 'export' writes the notebook's figures")
 
 
 # ------------------------------------------------------------------- executed
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
 def test_notebook_executes_in_budget(path):
     _, seconds, _ = _run(path)
-    assert seconds < NOTEBOOK_BUDGET, f"{path.name} took {seconds:.0f} s (budget {NOTEBOOK_BUDGET:.0f} s)"
+    if not (seconds < NOTEBOOK_BUDGET):
+        pytest.fail(f"{path.name} took {seconds:.0f} s (budget {NOTEBOOK_BUDGET:.0f} s)")
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
@@ -119,17 +128,20 @@ def test_stubs_are_unattempted_and_solutions_pass(path):
     nb, _, _ = _run(path)
     for cell in _tagged(nb, "exercise"):
         text = _text(cell)
-        assert "not attempted yet" in text and "✗" not in text, f"stub cell should be unattempted:\n{cell.source}"
+        if not ("not attempted yet" in text and "✗" not in text):
+            pytest.fail(f"stub cell should be unattempted:\n{cell.source}")
     for cell in _tagged(nb, "solution"):
         text = _text(cell)
-        assert "✓" in text and "✗" not in text and "○" not in text, f"solution failed its check:\n{text}"
+        if not ("✓" in text and "✗" not in text and "○" not in text):
+            pytest.fail(f"solution failed its check:\n{text}")
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
 def test_notebook_shows_a_live_widget(path):
     nb, _, _ = _run(path)
     views = [o for o in _outputs(nb) if WIDGET_VIEW in o.get("data", {})]
-    assert views, f"{path.name} displays no ipywidgets widget"
+    if not (views):
+        pytest.fail(f"{path.name} displays no ipywidgets widget")
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
@@ -137,7 +149,8 @@ def test_notebook_is_warning_free(path):
     nb, _, _ = _run(path)
     for output in _outputs(nb):
         if output.output_type == "stream" and output.name == "stderr":
-            assert not WARNING.search(output.text), f"{path.name} printed a warning:\n{output.text}"
+            if not (not WARNING.search(output.text)):
+                pytest.fail(f"{path.name} printed a warning:\n{output.text}")
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
@@ -146,6 +159,7 @@ def test_notebook_exports_its_figures(path):
     prefix = path.name[:3]
     written = [p for p in (NOTEBOOK_DIR / "figures").glob(f"{prefix}*") if p.stat().st_mtime >= started - 1]
     suffixes = {p.suffix for p in written}
-    assert {".png", ".svg", ".pdf"} <= suffixes, f"{path.name} exported {sorted(p.name for p in written)}"
+    if not ({".png", ".svg", ".pdf"} <= suffixes):
+        pytest.fail(f"{path.name} exported {sorted(p.name for p in written)}")
     for png in (p for p in written if p.suffix == ".png"):
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
