@@ -1,0 +1,56 @@
+"""Interactive Jupyter widgets: pose sliders, binding controls, comparisons, a three.js view.
+
+Panels (each displays itself when it is the last expression of a cell):
+
+- :class:`PosePanel`: joint sliders (bend X, bend Z, twist, composed as quaternions
+  ``rest * bend * twist``), camera sliders and the rendered, skinned mesh;
+- :class:`BindingPanel`: the same plus the falloff exponent, bones per vertex, colour mode,
+  wireframe and skeleton toggles, rebinding on change (bindings cached);
+- :class:`ComparisonPanel`: 1, 2, 3 and 4 bones per vertex side by side (thesis Fig. 8);
+- :class:`~skinlab.threeview.ThreeView`: pythreejs scene of the mesh and skeleton, orbitable
+  with the mouse, following the same sliders;
+- :class:`FigurePanel`: a matplotlib figure redrawn from sliders, exported as PNG/SVG/PDF.
+
+Every panel has an "export" button that saves what it shows and says where. Rendering runs
+on one worker thread per panel where the newest slider values win
+(:class:`LatestValueWorker`); OpenGL runs on the renderer's own thread.
+"""
+
+from ._worker import LatestValueWorker
+from .controls import (
+    COLOR_MODES,
+    BindingCache,
+    BindingControls,
+    CameraControls,
+    PoseControls,
+    format_quaternion,
+    joint_rotation,
+)
+from .panels import BindingPanel, ComparisonPanel, FigurePanel, PosePanel, next_free_path, shared_renderer
+
+__all__ = [
+    "LatestValueWorker",
+    "COLOR_MODES",
+    "BindingCache",
+    "BindingControls",
+    "CameraControls",
+    "PoseControls",
+    "format_quaternion",
+    "joint_rotation",
+    "PosePanel",
+    "BindingPanel",
+    "ComparisonPanel",
+    "FigurePanel",
+    "ThreeView",
+    "next_free_path",
+    "shared_renderer",
+]
+
+
+def __getattr__(name):
+    # skinlab.threeview imports this package, so ThreeView is loaded on first access.
+    if name == "ThreeView":
+        from ..threeview import ThreeView
+
+        return ThreeView
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

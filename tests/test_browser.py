@@ -1,0 +1,300 @@
+"""Notebook 04 in a real JupyterLab, driven by headless Chromium (issue 4).
+
+The only test where widget callbacks run where they do for a student: JupyterLab >= 4.4 with
+ipykernel 7 calls them on kernel subshell threads, so an OpenGL call outside the renderer's own
+thread would show up here as black or missing frames. The test starts JupyterLab on a free
+port with a random token on a copy of the notebooks, runs every cell of notebook 04, moves the
+falloff exponent and a joint slider with the keyboard, checks the pixels of the rendered image
+and of the pythreejs canvas, and measures how long a slider step takes to reach the screen.
+
+Screenshots go to ``test-artifacts/browser/``. Needs Debian's ``/usr/bin/chromium``
+(``apt-get install chromium``; Playwright never downloads a browser here): without it the test
+is skipped, unless the environment variable ``CI`` is set, in which case it fails.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import os
+import secrets
+import shutil
+import socket
+import statistics
+import subprocess
+import sys
+import time
+import urllib.error
+import urllib.request
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from PIL import Image
+
+pytestmark = pytest.mark.browser
+
+ROOT = Path(__file__).resolve().parents[1]
+ARTIFACTS = ROOT / "test-artifacts" / "browser"
+CHROMIUM = Path("/usr/bin/chromium")
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--enable-unsafe-swiftshader",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+NOTEBOOK = "04_binding_weights.ipynb"
+PANEL = ".skinlab-binding-panel"
+LATENCY_STEPS = 15
+LATENCY_TARGET_MS = 80.0
+"""The goal for the median slider-step-to-new-image time (issue 4); printed and saved."""
+LATENCY_LIMIT_MS = float(os.environ.get("SKINLAB_LATENCY_LIMIT_MS", "250"))
+"""The median that fails the test: frames queueing up or stalling take far longer than this,
+while a busy shared machine can slow an honest step past the 80 ms goal. Set the environment
+variable ``SKINLAB_LATENCY_LIMIT_MS=80`` to enforce the goal on a quiet machine."""
+
+
+def _require_chromium() -> None:
+    if CHROMIUM.is_file():
+        return
+    message = f"{CHROMIUM} is missing: install Debian's Chromium (apt-get install -y chromium)"
+    if os.environ.get("CI"):
+        pytest.fail(message + " (CI is set, so the browser test may not be skipped)")
+    pytest.skip(message)
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _decode(png: bytes) -> np.ndarray:
+    return np.array(Image.open(io.BytesIO(png)).convert("RGB"))
+
+
+def _drawn_fraction(image: np.ndarray) -> float:
+    """Fraction of pixels that are not (near) white background."""
+    return float(np.mean(np.any(image < 240, axis=-1)))
+
+
+def _black_fraction(image: np.ndarray) -> float:
+    return float(np.mean(np.all(image < 16, axis=-1)))
+
+
+def _changed_fraction(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.mean(np.any(np.abs(a.astype(int) - b.astype(int)) > 24, axis=-1)))
+
+
+def _assert_a_real_frame(image: np.ndarray, what: str) -> None:
+    drawn, black = _drawn_fraction(image), _black_fraction(image)
+    if drawn <= 0.03:
+        pytest.fail(f"{what}: only {drawn:.1%} of the pixels show anything (blank frame)")
+    if black >= 0.2:
+        pytest.fail(f"{what}: {black:.1%} of the pixels are black (a GL call outside the GL thread?)")
+
+
+@pytest.fixture(scope="module")
+def lab(tmp_path_factory):
+    """JupyterLab on a free port with a random token, serving a copy of notebooks/."""
+    _require_chromium()
+    base = tmp_path_factory.mktemp("lab")
+    notebooks = base / "notebooks"
+    shutil.copytree(ROOT / "notebooks", notebooks, ignore=shutil.ignore_patterns("figures", ".ipynb_checkpoints"))
+    port, token = _free_port(), secrets.token_hex(16)
+    env = dict(os.environ, JUPYTER_CONFIG_DIR=str(base / "config"), JUPYTER_RUNTIME_DIR=str(base / "runtime"),
+               JUPYTER_DATA_DIR=str(base / "data"), PYTHONUNBUFFERED="1")
+    command = [sys.executable, "-m", "jupyterlab", "--no-browser", "--allow-root", f"--port={port}",
+               "--ServerApp.ip=127.0.0.1", f"--ServerApp.token={token}", f"--notebook-dir={notebooks}",
+               f"--LabApp.workspaces_dir={base / 'workspaces'}", f"--LabApp.user_settings_dir={base / 'settings'}"]
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    log = open(ARTIFACTS / "jupyterlab.log", "wb")
+    server = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, env=env, cwd=base)
+    url = f"http://127.0.0.1:{port}"
+    try:
+        deadline = time.monotonic() + 90
+        while True:
+            try:
+                with urllib.request.urlopen(f"{url}/api/status?token={token}", timeout=2) as response:
+                    json.load(response)
+                break
+            except (urllib.error.URLError, ConnectionError, TimeoutError):
+                if server.poll() is not None or time.monotonic() > deadline:
+                    raise RuntimeError(f"JupyterLab did not start; see {ARTIFACTS / 'jupyterlab.log'}") from None
+                time.sleep(0.3)
+        yield {"url": url, "token": token, "notebooks": notebooks}
+    finally:
+        server.terminate()
+        try:
+            server.wait(20)
+        except subprocess.TimeoutExpired:
+            server.kill()
+            server.wait(10)
+        log.close()
+
+
+@pytest.fixture(scope="module")
+def lab_page(lab, tmp_path_factory):
+    """A fresh headless Chromium (own user data dir) with notebook 04 open and all cells run."""
+    from playwright.sync_api import sync_playwright
+
+    problems = []
+    with sync_playwright() as playwright:
+        context = playwright.chromium.launch_persistent_context(
+            str(tmp_path_factory.mktemp("chromium-profile")), executable_path=str(CHROMIUM), headless=True,
+            args=CHROMIUM_ARGS, viewport={"width": 1600, "height": 1200})
+        try:
+            page = context.pages[0] if context.pages else context.new_page()
+            page.on("console", lambda m: problems.append(f"console {m.type}: {m.text}") if m.type == "error" else None)
+            page.on("pageerror", lambda e: problems.append(f"page error: {e}"))
+            page.goto(f"{lab['url']}/lab/tree/{NOTEBOOK}?token={lab['token']}&reset")
+            page.get_by_text("Python 3 (ipykernel) | Idle").first.wait_for(timeout=120_000)
+            no_news = page.get_by_role("button", name="No", exact=True)
+            if no_news.count():
+                no_news.first.click()
+            _run_all_cells(page)
+            # the export cell is the last code cell: its output says where the panel's image went
+            page.locator(".jp-OutputArea-output", has_text="figures/04_binding_panel.png").first.wait_for(
+                timeout=240_000)
+            page.get_by_text("Python 3 (ipykernel) | Idle").first.wait_for(timeout=120_000)
+            page.screenshot(path=ARTIFACTS / "04_after_run_all.png")
+            yield SimpleNamespace(page=page, problems=problems)
+        finally:
+            context.close()
+
+
+def _run_all_cells(page, attempts: int = 3) -> None:
+    """Run > Run All Cells, until a code cell shows that it is running or has run."""
+    started = """() => [...document.querySelectorAll('.jp-CodeCell .jp-InputPrompt')]
+                          .some(p => /\\[(\\*|\\d+)\\]/.test(p.textContent))"""
+    for _ in range(attempts):
+        page.locator(".jp-NotebookPanel .jp-Notebook").first.click(position={"x": 5, "y": 5})
+        page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click()
+        page.locator(".lm-Menu-itemLabel", has_text="Run All Cells").first.click()
+        deadline = time.monotonic() + 20
+        while time.monotonic() < deadline:
+            if page.evaluate(started):
+                return
+            page.wait_for_timeout(200)
+    raise AssertionError(f"Run All Cells did not start the notebook after {attempts} attempts")
+
+
+def _screenshot(locator, name: str) -> np.ndarray:
+    locator.scroll_into_view_if_needed()
+    png = locator.screenshot(path=ARTIFACTS / name, animations="disabled")
+    return _decode(png)
+
+
+def _install_frame_clock(page, image) -> None:
+    """Record, in page time, every key press and every time the panel's <img> loads a new frame."""
+    image.evaluate("""img => {
+        const clock = window.__skinlab = {loads: [], keys: []};
+        img.addEventListener("load", () => clock.loads.push(performance.now()));
+        document.addEventListener("keydown", () => clock.keys.push(performance.now()), true);
+    }""")
+
+
+def _step(page, handle, key: str = "ArrowRight", timeout: float = 15_000) -> float:
+    """Press ``key`` on a slider handle; return ms from the key press to the next new frame."""
+    seen = page.evaluate("() => window.__skinlab.loads.length")
+    handle.press(key)
+    page.wait_for_function(f"() => window.__skinlab.loads.length > {seen}", timeout=timeout)
+    return page.evaluate("""() => {
+        const clock = window.__skinlab, key = clock.keys[clock.keys.length - 1];
+        return clock.loads.find(t => t > key) - key;
+    }""")
+
+
+def _settle(page, quiet_ms: int = 600, timeout: float = 15.0) -> None:
+    """Wait until no new frame has arrived for ``quiet_ms`` (the sharp PNG after a drag included)."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if page.evaluate(f"() => {{ const l = window.__skinlab.loads; return !l.length || "
+                         f"performance.now() - l[l.length - 1] > {quiet_ms}; }}"):
+            return
+        page.wait_for_timeout(100)
+
+
+def test_sliders_in_jupyterlab_update_the_image_and_the_3d_view(lab_page):
+    page = lab_page.page
+    panel = page.locator(PANEL).first
+    image = panel.locator("img.skinlab-pose-image").first
+    canvas = page.locator(".skinlab-three-canvas canvas").first
+    image.scroll_into_view_if_needed()
+    page.wait_for_function("img => img.complete && img.naturalWidth > 0", arg=image.element_handle(), timeout=30_000)
+    _install_frame_clock(page, image)
+    first = _screenshot(image, "04_image_initial.png")
+    _assert_a_real_frame(first, "initial image")
+    canvas_first = _screenshot(canvas, "04_threejs_initial.png")
+    if _drawn_fraction(canvas_first) <= 0.03:
+        pytest.fail("the pythreejs canvas shows nothing")
+
+    exponent = panel.locator(".skinlab-exponent .noUi-handle").first
+    readout = panel.locator(".skinlab-exponent .widget-readout").first
+    before_text = readout.inner_text()
+    for _ in range(6):  # 2 -> 2 ** -0.5: the influence zones smear along the limbs
+        _step(page, exponent, "ArrowLeft")
+    _settle(page)
+    assert readout.inner_text() != before_text
+    rebound = _screenshot(image, "04_image_exponent_moved.png")
+    _assert_a_real_frame(rebound, "image after the exponent moved")
+    if _changed_fraction(first, rebound) <= 0.005:
+        pytest.fail("moving the exponent did not change the image")
+
+    joint = panel.locator(".skinlab-joint-thigh_l-bend_x .noUi-handle").first
+    joint.scroll_into_view_if_needed()
+    for _ in range(20):
+        _step(page, joint)
+    _settle(page)
+    image.scroll_into_view_if_needed()
+    posed = _screenshot(image, "04_image_joint_moved.png")
+    _assert_a_real_frame(posed, "image after the joint slider moved")
+    if _changed_fraction(rebound, posed) <= 0.005:
+        pytest.fail("moving the joint slider did not change the image")
+    page.wait_for_timeout(500)
+    canvas_posed = _screenshot(canvas, "04_threejs_joint_moved.png")
+    if _drawn_fraction(canvas_posed) <= 0.03:
+        pytest.fail("the pythreejs canvas went blank")
+    if _changed_fraction(canvas_first, canvas_posed) <= 0.002:
+        pytest.fail("the pythreejs view did not follow the sliders")
+
+    page.screenshot(path=ARTIFACTS / "04_full_page.png", full_page=False)
+    assert lab_page.problems == []
+
+
+def test_slider_step_latency_at_12000_vertices(lab_page):
+    """Median time from a key press on a joint slider to the new frame on screen."""
+    page = lab_page.page
+    panel = page.locator(PANEL).first
+    image = panel.locator("img.skinlab-pose-image").first
+    joint = panel.locator(".skinlab-joint-shin_l-bend_x .noUi-handle").first
+    joint.scroll_into_view_if_needed()
+    _settle(page)
+    single = []
+    for _ in range(LATENCY_STEPS):
+        single.append(_step(page, joint))
+        _settle(page, quiet_ms=350)
+    dragged = []
+    for _ in range(LATENCY_STEPS):
+        dragged.append(_step(page, joint, "ArrowLeft"))
+        page.wait_for_timeout(40)
+    _settle(page)
+    image.scroll_into_view_if_needed()
+    _assert_a_real_frame(_screenshot(image, "04_image_after_latency_run.png"), "image after the latency run")
+    single_ms, dragged_ms = statistics.median(single), statistics.median(dragged)
+    load = os.getloadavg()[0]
+    report = (f"slider step -> new image at 12,000 vertices, median of {LATENCY_STEPS} steps: "
+              f"{single_ms:.0f} ms for single steps, {dragged_ms:.0f} ms while dragging "
+              f"(goal {LATENCY_TARGET_MS:.0f} ms, limit {LATENCY_LIMIT_MS:.0f} ms; load average {load:.1f} "
+              f"on {os.cpu_count()} cores)\nsingle steps (ms): {[round(x) for x in single]}\n"
+              f"dragging (ms): {[round(x) for x in dragged]}")
+    print(report)
+    (ARTIFACTS / "latency.txt").write_text(report + "\n")
+    if max(single_ms, dragged_ms) > LATENCY_LIMIT_MS:
+        pytest.fail(report)
+    assert lab_page.problems == []
