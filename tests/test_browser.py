@@ -201,13 +201,17 @@ def _install_frame_clock(page, image) -> None:
 
 def _step(page, handle, key: str = "ArrowRight", timeout: float = 15_000) -> float:
     """Press ``key`` on a slider handle; return ms from the key press to the next new frame."""
-    seen = page.evaluate("() => window.__skinlab.loads.length")
+    pressed = page.evaluate("() => window.__skinlab.keys.length")
     handle.press(key)
-    page.wait_for_function(f"() => window.__skinlab.loads.length > {seen}", timeout=timeout)
-    return page.evaluate("""() => {
-        const clock = window.__skinlab, key = clock.keys[clock.keys.length - 1];
+    arrived = f"""() => {{
+        const clock = window.__skinlab;
+        return clock.keys.length > {pressed} && clock.loads.some(t => t > clock.keys[{pressed}]);
+    }}"""
+    page.wait_for_function(arrived, timeout=timeout)
+    return page.evaluate(f"""() => {{
+        const clock = window.__skinlab, key = clock.keys[{pressed}];
         return clock.loads.find(t => t > key) - key;
-    }""")
+    }}""")
 
 
 def _settle(page, quiet_ms: int = 600, timeout: float = 15.0) -> None:

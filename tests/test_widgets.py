@@ -18,7 +18,7 @@ from matplotlib.figure import Figure
 from PIL import Image
 
 import skinlab
-from skinlab import exercises, exercises_binding, figures, figures_binding, models
+from skinlab import exercises, exercises_binding, figures, figures_binding, models, widgets
 from skinlab import quaternion as quat
 from skinlab.camera import Camera
 from skinlab.threeview import ThreeView, apply_xyzw, bone_transform, camera_from_eye, influence_colors
@@ -513,7 +513,9 @@ def test_three_view_bones_use_quaternions(tube, tube_binding, tmp_path):
             assert tuple(bone.rotation[:3]) == (0.0, 0.0, 0.0)
         positions, normals = skinlab.skin(tube_binding, pose)
         np.testing.assert_allclose(view.mesh.geometry.attributes["position"].array, positions, atol=1e-6)
-        np.testing.assert_allclose(view.mesh.geometry.attributes["normal"].array, normals, atol=1e-6)
+        packed = view.mesh.geometry.attributes["normal"]
+        assert packed.normalized and packed.array.dtype == np.int8
+        np.testing.assert_allclose(packed.array / 127.0, normals, atol=0.5 / 127 + 1e-12)
         colors = view.mesh.geometry.attributes["color"].array
         np.testing.assert_allclose(colors, influence_colors(tube_binding))
         assert view.last_error is None
@@ -541,6 +543,45 @@ def test_three_view_follows_a_binding_panel(tube, renderer, tmp_path):
         assert coverage(decode(path.read_bytes())) > 0.02
     finally:
         view.close()
+        panel.close()
+
+
+def test_three_view_camera_looks_at_the_model_centre(tube, tube_binding, tmp_path):
+    mesh, skeleton = tube
+    view = ThreeView(tube_binding, skeleton, export_dir=tmp_path)
+    try:
+        lower, upper = mesh.bounds()
+        centre = 0.5 * (lower + upper)
+        np.testing.assert_allclose(view.model.position, -centre)
+        assert tuple(view.orbit.target) == (0.0, 0.0, 0.0)
+        forward = apply_xyzw(np.array([0.0, 0.0, -1.0]), np.asarray(view.camera.quaternion))
+        to_centre = -np.asarray(view.camera.position) / np.linalg.norm(view.camera.position)
+        np.testing.assert_allclose(forward, to_centre, atol=1e-9)
+        camera = view.view_camera()
+        np.testing.assert_allclose(camera.target, centre, atol=1e-12)
+        np.testing.assert_allclose(camera.eye, np.asarray(view.camera.position) + centre, atol=1e-9)
+    finally:
+        view.close()
+
+
+def test_default_panels_move_without_msaa_and_rest_with_it(tube, tube_binding, tmp_path):
+    _, skeleton = tube
+    panel = PosePanel(tube_binding, skeleton, bones=["bone1"], width=160, height=120, export_dir=tmp_path,
+                      idle_delay=0.3)
+    quick_frames = []
+    panel.image.observe(lambda change: quick_frames.append(decode(change["new"])) if panel.image.format == "jpeg"
+                        else None, names="value")
+    try:
+        assert (panel.renderer.samples, panel.quick_renderer.samples) == (4, 0)
+        assert panel.renderer is widgets.shared_renderer(160, 120)
+        panel.controls.set_angles("bone1", bend_z=70.0)
+        assert panel.wait(10)
+        assert panel.image.format == "png"
+        assert np.array_equal(decode(panel.image.value), panel.render()[0])
+        quick = panel.render(quick=True)[0]
+        assert not np.array_equal(quick, panel.render()[0])
+        assert np.abs(quick_frames[-1].astype(int) - quick[..., :3].astype(int)).mean() < 4.0
+    finally:
         panel.close()
 
 

@@ -149,6 +149,11 @@ def _bone_geometry() -> p3.BufferGeometry:
     })
 
 
+def _packed_normals(normals: np.ndarray) -> np.ndarray:
+    """Unit normals (n, 3) as int8 for a normalized attribute: a quarter of the bytes of float32."""
+    return np.clip(np.rint(normals * 127.0), -127, 127).astype(np.int8)
+
+
 def _hex(rgb) -> str:
     return "#" + "".join(f"{int(round(255 * float(np.clip(c, 0.0, 1.0)))):02x}" for c in rgb)
 
@@ -186,7 +191,8 @@ class ThreeView(_Panel):
         The mesh and the bones, shifted so that the model's centre is the origin; positions
         inside it are skinlab's world coordinates.
     mesh : pythreejs.Mesh
-        The skinned mesh; its geometry's ``position`` and ``normal`` attributes follow the pose.
+        The skinned mesh; its geometry's ``position`` (float32) and ``normal`` (int8, normalized:
+        ``normal / 127``) attributes follow the pose.
     bone_objects : list of pythreejs.Mesh
         One per bone, in skeleton order; ``quaternion`` is the bone's world orientation
         ``(x, y, z, w)``.
@@ -232,7 +238,7 @@ class ThreeView(_Panel):
         positions, normals = skin(binding, pose)
         triangles = binding.mesh.triangles.astype(np.uint32).ravel()
         self._position = p3.BufferAttribute(positions.astype(np.float32), normalized=False)
-        self._normal = p3.BufferAttribute(normals.astype(np.float32), normalized=False)
+        self._normal = p3.BufferAttribute(_packed_normals(normals), normalized=True)
         self._color = p3.BufferAttribute(influence_colors(binding), normalized=False)
         geometry = p3.BufferGeometry(index=p3.BufferAttribute(triangles, normalized=False),
                                      attributes={"position": self._position, "normal": self._normal,
@@ -304,7 +310,7 @@ class ThreeView(_Panel):
         positions, normals = skin(binding, pose)
         with self._lock:
             self._position.array = positions.astype(np.float32)
-            self._normal.array = normals.astype(np.float32)
+            self._normal.array = _packed_normals(normals)
             if binding is not self._sent_binding:
                 self._color.array = influence_colors(binding)
                 self._sent_binding = binding
