@@ -2,9 +2,12 @@
 // section 7): per vertex 4 bone-local positions, 4 bone-local normals, 4 bone indices and
 // 4 weights in, one world position and normal out. Also colours the vertex for teaching:
 // the influence zones (section 3.2, Fig. 7) or a heat map of one bone's weight.
+// Compiled with SKINNING_DQS defined it skins with dual quaternions instead (skinning_dqs.glsl):
+// per vertex the rest position and normal, the same 4 bone indices and 4 weights.
 #version 330 core
 
 #include "skinning.glsl"
+#include "skinning_dqs.glsl"
 
 const int COLOR_INFLUENCE = 0;  // every bone its own colour, blended by the weights
 const int COLOR_WEIGHT = 1;     // heat map of the weight of bone `weightBone`
@@ -18,8 +21,13 @@ uniform vec3 boneColor[MAX_BONES];
 uniform int weightBone;
 uniform vec3 weightRamp[5];     // colours at weight 0, 1/4, 1/2, 3/4, 1
 
+#ifdef SKINNING_DQS
+in vec3 in_position;     // rest (bind pose) position, world space
+in vec3 in_normal;       // rest normal
+#else
 in mat4x3 in_positions;  // p_0 .. p_3, one per column
 in mat4x3 in_normals;    // n_0 .. n_3
+#endif
 in ivec4 in_bones;
 in vec4 in_weights;
 
@@ -36,7 +44,11 @@ vec3 heat(float w)
 
 void main()
 {
+#ifdef SKINNING_DQS
+    skinVertexDqs(in_position, in_normal, in_bones, in_weights, v_position, v_normal);
+#else
     skinVertex(in_positions, in_normals, in_bones, in_weights, v_position, v_normal);
+#endif
     gl_Position = m_proj * m_view * vec4(v_position, 1.0);
 
     if (colorMode == COLOR_INFLUENCE) {

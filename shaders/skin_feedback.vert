@@ -1,12 +1,19 @@
 // skin_feedback.vert -- the thesis's skinning (sections 3.4, 3.5.2; digest section 7) run
 // with transform feedback: the skinned positions and normals are captured and read back, so
-// skinlab.Renderer.skin_on_gpu can be compared with the numpy skinlab.skin.
+// skinlab.Renderer.skin_on_gpu can be compared with the numpy skinlab.skin. With SKINNING_DQS
+// defined it runs the dual quaternion skinning of skinning_dqs.glsl, as skin.vert does.
 #version 330 core
 
 #include "skinning.glsl"
+#include "skinning_dqs.glsl"
 
+#ifdef SKINNING_DQS
+in vec3 in_position;
+in vec3 in_normal;
+#else
 in mat4x3 in_positions;
 in mat4x3 in_normals;
+#endif
 in ivec4 in_bones;
 in vec4 in_weights;
 
@@ -15,5 +22,9 @@ out vec3 out_normal;
 
 void main()
 {
+#ifdef SKINNING_DQS
+    skinVertexDqs(in_position, in_normal, in_bones, in_weights, out_position, out_normal);
+#else
     skinVertex(in_positions, in_normals, in_bones, in_weights, out_position, out_normal);
+#endif
 }

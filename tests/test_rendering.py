@@ -22,8 +22,10 @@ from PIL import Image
 import skinlab
 from skinlab import models
 from skinlab import quaternion as quat
+from skinlab.dqs import bone_dual_quaternions, dual_quaternion_apply
 from skinlab.rendering import (
     GL_INSTALL_HINT,
+    GPU_SKINNING_METHODS,
     MAX_BONES,
     WEIGHT_RAMP,
     Camera,
@@ -96,8 +98,8 @@ def dilated(mask: np.ndarray, pixels: int) -> np.ndarray:
 # ----------------------------------------------------------------------- shaders
 def test_every_shader_file_opens_with_its_thesis_section():
     files = sorted(p for p in Path(shader_dir()).iterdir() if p.suffix in (".glsl", ".vert", ".frag"))
-    assert {p.name for p in files} >= {"quaternion.glsl", "skinning.glsl", "skin.vert", "skin_feedback.vert",
-                                       "mesh.vert", "overlay.vert", "surface.frag"}
+    assert {p.name for p in files} >= {"quaternion.glsl", "skinning.glsl", "skinning_dqs.glsl", "skin.vert",
+                                       "skin_feedback.vert", "mesh.vert", "overlay.vert", "surface.frag"}
     for path in files:
         first = path.read_text(encoding="utf-8").splitlines()[0]
         assert first.startswith(f"// {path.name} -- ")
@@ -157,9 +159,10 @@ def test_skin_on_gpu_equals_skin(renderer, humanoid, bones_per_vertex):
         assert np.max(np.abs(gpu_normals - normals)) < 1e-4
 
 
-def test_skin_on_gpu_in_bind_pose_gives_the_mesh_back(renderer, tube):
+@pytest.mark.parametrize("method", GPU_SKINNING_METHODS)
+def test_skin_on_gpu_in_bind_pose_gives_the_mesh_back(renderer, tube, method):
     binding, _ = tube
-    positions, normals = renderer.skin_on_gpu(binding)
+    positions, normals = renderer.skin_on_gpu(binding, method=method)
     assert np.max(np.abs(positions - binding.mesh.positions)) < 1e-5
     assert np.max(np.abs(normals - binding.mesh.normals)) < 1e-4
 
@@ -187,6 +190,10 @@ def test_more_bones_than_the_shader_holds_is_a_clear_error(renderer):
         renderer.render(binding)
     with pytest.raises(ValueError, match=message):
         renderer.skin_on_gpu(binding)
+    for call in (renderer.render, renderer.skin_on_gpu):
+        with pytest.raises(ValueError, match=message) as error:
+            call(binding, method="dqs")
+        assert f"boneReal[{MAX_BONES}] and boneDual[{MAX_BONES}]" in str(error.value)
     assert foreground(renderer.render(chain)).any()
 
 
@@ -363,14 +370,18 @@ def test_rendering_from_another_thread_gives_the_same_image(renderer, humanoid):
 
 
 def test_repeated_renders_of_one_binding_upload_it_once(renderer, tube):
-    binding, skeleton = tube
+    skeleton = tube[1]
+    binding = skinlab.bind(tube[0].mesh, skeleton)
     renderer.render(binding)
     uploads = renderer.cache_info()["uploads"]
+    renderer.render(binding, method="dqs")
+    assert renderer.cache_info()["uploads"] == uploads + 1  # the dual quaternion layout, once
     rng = np.random.default_rng(3)
     for _ in range(4):
-        renderer.render(binding, random_pose(skeleton, rng))
-        renderer.skin_on_gpu(binding, random_pose(skeleton, rng))
-    assert renderer.cache_info()["uploads"] == uploads
+        for method in GPU_SKINNING_METHODS:
+            renderer.render(binding, random_pose(skeleton, rng), method=method)
+            renderer.skin_on_gpu(binding, random_pose(skeleton, rng), method=method)
+    assert renderer.cache_info()["uploads"] == uploads + 1
 
 
 def test_gpu_buffers_are_released_with_their_binding(renderer, tube):
@@ -384,8 +395,6 @@ def test_gpu_buffers_are_released_with_their_binding(renderer, tube):
 
 def test_render_checks_its_arguments(renderer, tube):
     binding, _ = tube
-    with pytest.raises(ValueError, match="method"):
-        renderer.render(binding, method="dqs")
     with pytest.raises(ValueError, match="wireframe"):
         renderer.render(binding, wireframe="yes")
     with pytest.raises(ValueError, match="show_bones"):
@@ -559,3 +568,108 @@ def test_the_wheel_ships_the_shaders_and_renders_outside_the_checkout(tmp_path):
     if after.returncode:
         pytest.fail(after.stderr)
     assert "rendered " + site in after.stdout
+
+
+# ------------------------------------------------------- dual quaternion skinning
+@pytest.fixture(scope="module")
+def small_humanoid():
+    """A 2,000-vertex humanoid and its skeleton (unbound)."""
+    return models.humanoid(2000)
+
+
+def twisted(skeleton: skinlab.Skeleton, bone: str, angle: float) -> skinlab.Pose:
+    """``bone`` rotated by ``angle`` about its own axis (local Y)."""
+    return bent(skeleton, bone, angle, axis=(0.0, 1.0, 0.0))
+
+
+def test_dqs_shader_reuses_the_quaternion_functions():
+    folder = Path(shader_dir())
+    raw = (folder / "skinning_dqs.glsl").read_text(encoding="utf-8")
+    assert '#include "quaternion.glsl"' in raw
+    assert "vec4 multiplyQuaternions(" not in raw and "vec3 rotateVector(" not in raw
+    assert "uniform vec4 boneReal[MAX_BONES];" in raw and "uniform vec4 boneDual[MAX_BONES];" in raw
+    assert "Kavan" in raw and "section 4.2" in raw and "section 9" in raw
+    for name in ("skin.vert", "skin_feedback.vert"):
+        assert '#include "skinning_dqs.glsl"' in (folder / name).read_text(encoding="utf-8")
+        source = load_shader(name, {"SKINNING_DQS": 1})
+        assert source.count("void skinVertexDqs(") == 1
+        assert source.count("vec3 rotateVector(") == 1
+        assert "#define SKINNING_DQS 1" in source
+
+
+def test_dqs_uniform_arrays_hold_max_bones(renderer):
+    def lengths(ctx):
+        from skinlab.rendering import load_shader as load
+
+        program = ctx.program(vertex_shader=load("skin_feedback.vert", {"SKINNING_DQS": 1}),
+                              varyings=["out_position", "out_normal"])
+        result = (program["boneReal"].array_length, program["boneDual"].array_length)
+        program.release()
+        return result
+
+    assert renderer.run_in_context(lengths) == (MAX_BONES, MAX_BONES)
+
+
+@pytest.mark.parametrize("bones_per_vertex", [1, 2, 3, 4])
+def test_skin_on_gpu_dqs_equals_numpy_dqs(renderer, small_humanoid, bones_per_vertex):
+    mesh, skeleton = small_humanoid
+    binding = skinlab.bind(mesh, skeleton, bones_per_vertex=bones_per_vertex)
+    rng = np.random.default_rng(100 + bones_per_vertex)
+    poses = [random_pose(skeleton, rng, spread=1.2) for _ in range(3)]
+    poses.append(twisted(skeleton, "forearm_l", np.radians(250.0)))
+    for pose in poses:
+        gpu_positions, gpu_normals = renderer.skin_on_gpu(binding, pose, method="dqs")
+        positions, normals = skinlab.skin(binding, pose, method="dqs")
+        assert gpu_positions.dtype == np.float64 and gpu_positions.shape == positions.shape
+        assert np.max(np.abs(gpu_positions - positions)) < 1e-5
+        assert np.max(np.abs(gpu_normals - normals)) < 1e-4
+
+
+def test_skin_on_gpu_dqs_flips_antipodal_bones_into_one_hemisphere(renderer, small_humanoid):
+    mesh, skeleton = small_humanoid
+    binding = skinlab.bind(mesh, skeleton, bones_per_vertex=4)
+    pose = twisted(skeleton, "forearm_l", np.radians(250.0))
+    bones = bone_dual_quaternions(binding.bind_pose, pose)
+    indices, weights = binding.bone_indices, binding.weights
+    dots = np.sum(bones[indices, :4] * bones[indices[:, :1], :4], axis=2)
+    mixed = np.any((dots < -0.5) & (weights > 0.05), axis=1)  # q and -q of nearby rotations meet here
+    assert mixed.sum() >= 20
+
+    unchecked = np.einsum("nk,nkd->nd", weights, bones[indices])  # the blend without the check
+    naive = dual_quaternion_apply(unchecked[mixed], binding.mesh.positions[mixed])
+    positions, normals = skinlab.skin(binding, pose, method="dqs")
+    assert np.max(np.linalg.norm(naive - positions[mixed], axis=1)) > 0.01
+    gpu_positions, gpu_normals = renderer.skin_on_gpu(binding, pose, method="dqs")
+    assert np.max(np.abs(gpu_positions - positions)) < 1e-5
+    assert np.max(np.abs(gpu_normals - normals)) < 1e-4
+
+
+def silhouette_width(image: np.ndarray, row: int) -> int:
+    """Pixels from the leftmost to the rightmost non-background pixel of one image row."""
+    columns = np.nonzero(foreground(image)[row])[0]
+    return int(columns[-1] - columns[0] + 1) if columns.size else 0
+
+
+def test_dqs_render_keeps_a_twisted_tube_thick_where_lbs_collapses(renderer):
+    mesh, skeleton = models.tube(n_bones=2, radius=0.25)
+    binding = skinlab.bind(mesh, skeleton)
+    camera = renderer.camera_for(binding, azimuth=0.0, elevation=0.0)  # looks along -Z, across the tube
+    joint = skeleton.forward_kinematics().heads[1]
+    row = int(camera.project(joint[None], 256, 256)[0, 1])
+    edges = camera.project(joint + np.array([[-0.25, 0.0, 0.0], [0.25, 0.0, 0.0]]), 256, 256)[:, 0]
+    pose = twisted(skeleton, "bone1", np.pi)
+    rest = silhouette_width(renderer.render(binding, color="plain", camera=camera), row)
+    lbs = silhouette_width(renderer.render(binding, pose, color="plain", camera=camera, method="lbs"), row)
+    dqs = silhouette_width(renderer.render(binding, pose, color="plain", camera=camera, method="dqs"), row)
+    assert abs(rest - (edges[1] - edges[0])) <= 3
+    assert dqs >= 0.8 * rest
+    assert lbs <= 0.2 * rest
+
+
+def test_unknown_skinning_method_names_the_choices(renderer, tube):
+    binding, _ = tube
+    choices = r"unknown skinning method 'magic' .* \('lbs', 'dqs'\)"
+    with pytest.raises(ValueError, match=choices):
+        renderer.render(binding, method="magic")
+    with pytest.raises(ValueError, match=choices):
+        renderer.skin_on_gpu(binding, method="magic")

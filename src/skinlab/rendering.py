@@ -3,8 +3,9 @@
 :class:`Renderer` draws a :class:`~skinlab.Binding` in a pose, an unbound :class:`~skinlab.Mesh`
 or a bare skeleton into a numpy image, with the GLSL shaders in the top-level ``shaders/``
 folder (shipped in the wheel as ``skinlab/shaders``). The skinning itself happens on the GPU,
-in ``skinning.glsl``, exactly as the numpy :func:`skinlab.skin`; :meth:`Renderer.skin_on_gpu`
-reads the GPU's result back with transform feedback to prove it.
+in ``skinning.glsl`` (linear blend skinning, ``method="lbs"``) or ``skinning_dqs.glsl`` (dual
+quaternion skinning, ``method="dqs"``), exactly as the numpy :func:`skinlab.skin`;
+:meth:`Renderer.skin_on_gpu` reads the GPU's result back with transform feedback to prove it.
 
 All OpenGL work runs on one thread that the renderer owns: an OpenGL context is current on
 one thread only, and JupyterLab >= 4.4 runs widget callbacks on other (subshell) threads. The
@@ -34,6 +35,7 @@ from . import quaternion as quat
 from ._io import atomic_write_bytes
 from .binding import Binding
 from .camera import Camera
+from .dqs import bone_dual_quaternions
 from .mesh import Mesh
 from .skeleton import Pose, Skeleton
 
@@ -55,12 +57,16 @@ __all__ = [
 
 MAX_BONES = 64
 """Size of the shader's uniform arrays ``boneRotation[MAX_BONES]`` and
-``bonePosition[MAX_BONES]``: the most bones a skinned mesh may have. Uploading 64 bones is
-64 * 7 floats per frame; OpenGL 3.3 guarantees room for many more uniforms, the limit only
-keeps the per-frame upload small, as the thesis argues (section 3.1)."""
+``bonePosition[MAX_BONES]`` (``boneReal[MAX_BONES]`` and ``boneDual[MAX_BONES]`` for dual
+quaternion skinning): the most bones a skinned mesh may have. Uploading 64 bones is 64 * 7
+floats per frame (64 * 8 for dual quaternions); OpenGL 3.3 guarantees room for many more
+uniforms, the limit only keeps the per-frame upload small, as the thesis argues (section 3.1)."""
 
-GPU_SKINNING_METHODS = ("lbs",)
-"""Skinning methods the shaders implement: ``"lbs"``, linear blend skinning."""
+GPU_SKINNING_METHODS = ("lbs", "dqs")
+"""Skinning methods the shaders implement: ``"lbs"``, linear blend skinning
+(``skinning.glsl``), and ``"dqs"``, dual quaternion skinning (``skinning_dqs.glsl``)."""
+
+_BONE_ARRAYS = {"lbs": ("boneRotation", "bonePosition"), "dqs": ("boneReal", "boneDual")}
 
 GL_INSTALL_HINT = (
     "On Debian/Ubuntu install the OpenGL libraries (Mesa works without a GPU): "
@@ -256,9 +262,8 @@ class _Surface:
     """What to draw of a mesh, prepared on the caller's thread."""
 
     source: object                 # the Binding or Mesh whose buffers are cached
-    skinned: bool
-    rotations: np.ndarray | None   # (MAX_BONES, 4) float32, w-first
-    positions: np.ndarray | None   # (MAX_BONES, 3) float32
+    method: str | None             # skinning method of a Binding, None for a Mesh
+    bones: tuple | None            # the method's two bone uniform arrays, float32 (see _BONE_ARRAYS)
     color_mode: int
     color: tuple
     weight_bone: int
@@ -285,28 +290,33 @@ class _Frame:
 
 
 class _Entry:
-    """GPU buffers of one Binding or Mesh."""
+    """GPU buffers of one Binding or Mesh.
 
-    def __init__(self, ref, fingerprint, n_vertices, closed, buffers, vao, feedback_vao=None):
+    ``vertex_arrays[method]`` is the (drawing, transform feedback) pair of vertex arrays for
+    one skinning method, ``vertex_arrays[None]`` a Mesh's (drawing, None); a Binding's
+    vertex data for a method is uploaded when that method is first used.
+    """
+
+    def __init__(self, ref, fingerprint, n_vertices, closed, index_buffer):
         self.ref = ref
         self.fingerprint = fingerprint
         self.n_vertices = n_vertices
         self.closed = closed
-        self.buffers = buffers
-        self.vao = vao
-        self.feedback_vao = feedback_vao
+        self.index_buffer = index_buffer
+        self.buffers: list = []
+        self.vertex_arrays: dict = {}
         self.feedback_out: list = []
 
     def release(self) -> None:
-        for obj in (self.vao, self.feedback_vao, *self.feedback_out, *self.buffers):
-            if obj is not None:
-                obj.release()
+        vaos = [vao for pair in self.vertex_arrays.values() for vao in pair if vao is not None]
+        for obj in (*vaos, *self.feedback_out, *self.buffers, self.index_buffer):
+            obj.release()
 
 
 def _fingerprint(source) -> tuple:
     if isinstance(source, Binding):
         arrays = (source.mesh.triangles, source.bone_indices, source.weights, source.local_positions,
-                  source.local_normals)
+                  source.local_normals, source.mesh.positions, source.mesh.normals)
         return (id(source.mesh),) + tuple((id(a), a.shape) for a in arrays)
     return tuple((id(a), a.shape) for a in (source.positions, source.triangles, source.normals))
 
@@ -351,6 +361,24 @@ def _skin_vertex_data(binding: Binding) -> np.ndarray:
     return data
 
 
+def _dqs_vertex_data(binding: Binding) -> np.ndarray:
+    """Interleaved GPU layout of dual quaternion skinning, (n, 14) float32: rest position,
+    rest normal, 4 indices, 4 weights."""
+    indices, weights, _, _ = binding.padded(4)
+    data = np.empty((binding.n_vertices, 14), dtype=np.float32)
+    data[:, 0:3] = binding.mesh.positions
+    data[:, 3:6] = binding.mesh.normals
+    data.view(np.int32)[:, 6:10] = indices
+    data[:, 10:14] = weights
+    return data
+
+
+_VERTEX_LAYOUTS = {
+    "lbs": (_skin_vertex_data, "12f 12f 4i 4f", ("in_positions", "in_normals", "in_bones", "in_weights")),
+    "dqs": (_dqs_vertex_data, "3f 3f 4i 4f", ("in_position", "in_normal", "in_bones", "in_weights")),
+}
+
+
 class _GLState:
     """The context and everything made with it; lives on, and is used only by, the GL thread."""
 
@@ -386,14 +414,18 @@ class _GLState:
         self.dead: list = []
         self.uploads = 0
         surface = load_shader("surface.frag")
-        self.skin_program = ctx.program(vertex_shader=load_shader("skin.vert"), fragment_shader=surface)
+        self.skin_programs, self.feedback_programs = {}, {}
+        for method in GPU_SKINNING_METHODS:
+            defines = {"SKINNING_DQS": 1} if method == "dqs" else None
+            program = ctx.program(vertex_shader=load_shader("skin.vert", defines), fragment_shader=surface)
+            program["boneColor"].write(bone_colors(MAX_BONES).astype(np.float32).tobytes())
+            program["weightRamp"].write(WEIGHT_RAMP.astype(np.float32).tobytes())
+            self.skin_programs[method] = program
+            self.feedback_programs[method] = ctx.program(vertex_shader=load_shader("skin_feedback.vert", defines),
+                                                         varyings=["out_position", "out_normal"],
+                                                         varyings_capture_mode="separate")
         self.mesh_program = ctx.program(vertex_shader=load_shader("mesh.vert"), fragment_shader=surface)
         self.overlay_program = ctx.program(vertex_shader=load_shader("overlay.vert"), fragment_shader=surface)
-        self.feedback_program = ctx.program(vertex_shader=load_shader("skin_feedback.vert"),
-                                            varyings=["out_position", "out_normal"],
-                                            varyings_capture_mode="separate")
-        self.skin_program["boneColor"].write(bone_colors(MAX_BONES).astype(np.float32).tobytes())
-        self.skin_program["weightRamp"].write(WEIGHT_RAMP.astype(np.float32).tobytes())
         # Frames are read from `color`. `single_fbo` draws into it directly (no antialiasing);
         # `msaa_fbo` draws multisampled and is resolved into `resolve_fbo`, which has no depth
         # buffer: moderngl's copy_framebuffer would blit the depth samples too, which doubles
@@ -459,27 +491,44 @@ class _GLState:
         ref = weakref.ref(source, dead.append)
         entry = self._upload(source, ref, fingerprint)
         self.cache[key] = entry
-        self.uploads += 1
         return entry
 
     def _upload(self, source, ref, fingerprint) -> _Entry:
         ctx = self.ctx
         mesh = source.mesh if isinstance(source, Binding) else source
         ibo = ctx.buffer(_gpu_triangles(mesh.triangles).tobytes())
-        closed = _is_closed_outward(mesh.positions, mesh.triangles)
-        if isinstance(source, Binding):
-            vbo = ctx.buffer(_skin_vertex_data(source).tobytes())
-            layout = [(vbo, "12f 12f 4i 4f", "in_positions", "in_normals", "in_bones", "in_weights")]
-            vao = ctx.vertex_array(self.skin_program, layout, index_buffer=ibo, index_element_size=4)
-            feedback_vao = ctx.vertex_array(self.feedback_program, layout)
-        else:
+        entry = _Entry(ref, fingerprint, mesh.n_vertices, _is_closed_outward(mesh.positions, mesh.triangles), ibo)
+        if not isinstance(source, Binding):
             data = np.concatenate([mesh.positions, mesh.normals], axis=1).astype(np.float32)
             vbo = ctx.buffer(data.tobytes())
-            vao = ctx.vertex_array(self.mesh_program, [(vbo, "3f 3f", "in_position", "in_normal")],
-                                   index_buffer=ibo, index_element_size=4)
-            feedback_vao = None
+            entry.buffers.append(vbo)
+            entry.vertex_arrays[None] = (
+                ctx.vertex_array(self.mesh_program, [(vbo, "3f 3f", "in_position", "in_normal")],
+                                 index_buffer=ibo, index_element_size=4),
+                None,
+            )
+            self.uploads += 1
         self.check("uploading a mesh")
-        return _Entry(ref, fingerprint, mesh.n_vertices, closed, [vbo, ibo], vao, feedback_vao)
+        return entry
+
+    def vertex_arrays(self, source, method: str | None):
+        """The cached entry of ``source`` and its (drawing, feedback) vertex arrays for ``method``,
+        uploading the method's vertex data on first use."""
+        entry = self.entry(source)
+        pair = entry.vertex_arrays.get(method)
+        if pair is None:
+            ctx = self.ctx
+            vertex_data, layout, names = _VERTEX_LAYOUTS[method]
+            vbo = ctx.buffer(vertex_data(source).tobytes())
+            entry.buffers.append(vbo)
+            content = [(vbo, layout, *names)]
+            pair = (ctx.vertex_array(self.skin_programs[method], content, index_buffer=entry.index_buffer,
+                                     index_element_size=4),
+                    ctx.vertex_array(self.feedback_programs[method], content))
+            entry.vertex_arrays[method] = pair
+            self.uploads += 1
+            self.check(f"uploading a binding's {method} vertex data")
+        return entry, pair
 
     @staticmethod
     def _set(program, name: str, value) -> None:
@@ -497,9 +546,10 @@ class _GLState:
         self._set(program, "keyDirection", frame.key)
         self._set(program, "fillDirection", frame.fill)
 
-    def _bones(self, program, rotations: np.ndarray, positions: np.ndarray) -> None:
-        program["boneRotation"].write(rotations.tobytes())
-        program["bonePosition"].write(positions.tobytes())
+    @staticmethod
+    def _bones(program, method: str, bones: tuple) -> None:
+        for name, array in zip(_BONE_ARRAYS[method], bones, strict=True):
+            program[name].write(array.tobytes())
 
     # ------------------------------------------------------------------- frames
     def render(self, frame: _Frame) -> np.ndarray:
@@ -518,11 +568,12 @@ class _GLState:
         ctx.polygon_offset = (0.0, 0.0)
         surface = frame.surface
         if surface is not None:
-            entry = self.entry(surface.source)
-            program = self.skin_program if surface.skinned else self.mesh_program
+            entry, (vao, _) = self.vertex_arrays(surface.source, surface.method)
+            skinned = surface.method is not None
+            program = self.skin_programs[surface.method] if skinned else self.mesh_program
             self._camera_uniforms(program, frame)
-            if surface.skinned:
-                self._bones(program, surface.rotations, surface.positions)
+            if skinned:
+                self._bones(program, surface.method, surface.bones)
                 program["colorMode"].value = surface.color_mode
                 program["weightBone"].value = surface.weight_bone
             if frame.draw_surface and entry.closed:
@@ -531,10 +582,10 @@ class _GLState:
                 program["color"].value = surface.color
                 program["lit"].value = int(frame.lighting)
                 ctx.polygon_offset = (1.0, 1.0) if frame.wireframe else (0.0, 0.0)
-                entry.vao.render(mgl.TRIANGLES)
+                vao.render(mgl.TRIANGLES)
                 ctx.polygon_offset = (0.0, 0.0)
             if frame.wireframe:
-                if frame.draw_surface and surface.skinned:
+                if frame.draw_surface and skinned:
                     program["colorMode"].value = _COLOR_UNIFORM
                 program["color"].value = surface.wire_color
                 program["lit"].value = 0
@@ -542,7 +593,7 @@ class _GLState:
                 ctx.blend_func = (mgl.SRC_ALPHA, mgl.ONE_MINUS_SRC_ALPHA, mgl.ONE, mgl.ONE_MINUS_SRC_ALPHA)
                 ctx.depth_func = "<="
                 ctx.wireframe = True
-                entry.vao.render(mgl.TRIANGLES)
+                vao.render(mgl.TRIANGLES)
                 ctx.wireframe = False
                 ctx.disable(mgl.BLEND)
                 ctx.depth_func = "<"
@@ -587,16 +638,16 @@ class _GLState:
             ctx.depth_func = "<"
             ctx.disable(mgl.BLEND)
 
-    def skin(self, binding: Binding, rotations: np.ndarray, positions: np.ndarray):
-        entry = self.entry(binding)
+    def skin(self, binding: Binding, method: str, bones: tuple):
+        entry, (_, feedback_vao) = self.vertex_arrays(binding, method)
         n = entry.n_vertices
         if not entry.feedback_out:
             entry.feedback_out = [self.ctx.buffer(reserve=n * 12), self.ctx.buffer(reserve=n * 12)]
-        self._bones(self.feedback_program, rotations, positions)
+        self._bones(self.feedback_programs[method], method, bones)
         # On a surfaceless EGL context transform feedback writes zeros unless a framebuffer
         # is bound, so bind one although nothing is drawn.
         self.resolve_fbo.use()
-        entry.feedback_vao.transform(entry.feedback_out, self.moderngl.POINTS, vertices=n)
+        feedback_vao.transform(entry.feedback_out, self.moderngl.POINTS, vertices=n)
         captured = (np.empty((n, 3), dtype=np.float32), np.empty((n, 3), dtype=np.float32))
         for buffer, array in zip(entry.feedback_out, captured, strict=True):
             buffer.read_into(array)
@@ -713,11 +764,12 @@ def _positive_int(value, name: str) -> int:
     return int(value)
 
 
-def _check_bone_count(n: int) -> None:
+def _check_bone_count(n: int, method: str) -> None:
     if n > MAX_BONES:
+        first, second = _BONE_ARRAYS[method]
         raise ValueError(
             f"the skinning shader holds at most MAX_BONES = {MAX_BONES} bones (uniform arrays "
-            f"boneRotation[{MAX_BONES}] and bonePosition[{MAX_BONES}]), but this skeleton has {n} bones"
+            f"{first}[{MAX_BONES}] and {second}[{MAX_BONES}]), but this skeleton has {n} bones"
         )
 
 
@@ -763,12 +815,25 @@ def _framing_sphere(binding: Binding):
     return centre, radius
 
 
-def _bone_uniforms(pose: Pose):
+def _bone_uniforms(binding: Binding, pose: Pose, method: str) -> tuple:
+    """The two bone uniform arrays of ``method`` (:data:`_BONE_ARRAYS`), float32, padded to
+    :data:`MAX_BONES` with identity transforms.
+
+    ``"lbs"``: world orientations ``(MAX_BONES, 4)`` (w-first) and heads ``(MAX_BONES, 3)``;
+    ``"dqs"``: the real and dual parts ``(MAX_BONES, 4)`` each of
+    :func:`skinlab.dqs.bone_dual_quaternions`.
+    """
+    n = pose.n_bones
+    if method == "dqs":
+        dual_quaternions = np.zeros((MAX_BONES, 8), dtype=np.float32)
+        dual_quaternions[:, 0] = 1.0
+        dual_quaternions[:n] = bone_dual_quaternions(binding.bind_pose, pose)
+        return np.ascontiguousarray(dual_quaternions[:, :4]), np.ascontiguousarray(dual_quaternions[:, 4:])
     rotations = np.zeros((MAX_BONES, 4), dtype=np.float32)
     positions = np.zeros((MAX_BONES, 3), dtype=np.float32)
     rotations[:, 0] = 1.0
-    rotations[: pose.n_bones] = quat.normalize(pose.orientations)
-    positions[: pose.n_bones] = pose.heads
+    rotations[:n] = quat.normalize(pose.orientations)
+    positions[:n] = pose.heads
     return rotations, positions
 
 
@@ -926,7 +991,8 @@ class Renderer:
         return self._call(self._state.run, fn)
 
     def cache_info(self) -> dict:
-        """``{"entries": GPU meshes held, "uploads": meshes uploaded so far}``."""
+        """``{"entries": GPU meshes held, "uploads": vertex data uploaded so far}`` (one upload per
+        Mesh, and per Binding and skinning method on its first use)."""
         return self._call(self._state.stats)
 
     def clear_cache(self) -> None:
@@ -1013,8 +1079,12 @@ class Renderer:
             True uses the renderer's MSAA samples; False draws one sample per pixel, which
             is 2-4x faster on a software rasteriser (llvmpipe): use it for frames during an
             interaction and antialias the final one.
-        method : str
-            Skinning method; the shaders implement ``"lbs"``.
+        method : {"lbs", "dqs"}
+            How a Binding is skinned on the GPU (:data:`GPU_SKINNING_METHODS`): ``"lbs"``,
+            linear blend skinning as in the thesis (``skinning.glsl``), or ``"dqs"``, dual
+            quaternion skinning (``skinning_dqs.glsl``; Kavan et al. 2007), which keeps a
+            twisted limb's thickness. The same as ``skinlab.skin(binding, pose, method=...)``.
+            Ignored for a Mesh or a Skeleton.
 
         Returns
         -------
@@ -1033,15 +1103,14 @@ class Renderer:
         surface = None
         overlay_pose = None
         if binding is not None:
-            _check_bone_count(binding.n_bones)
+            _check_bone_count(binding.n_bones, method)
             posed = _binding_pose(binding, pose)
             mode, rgba, bone = _color_spec(color, binding)
-            rotations, positions = _bone_uniforms(posed)
-            surface = _Surface(binding, True, rotations, positions, mode, rgba, bone, _WIRE_COLOR)
+            surface = _Surface(binding, method, _bone_uniforms(binding, posed, method), mode, rgba, bone, _WIRE_COLOR)
             overlay_pose = posed if show_bones else None
         elif isinstance(obj, Mesh):
             mode, rgba, bone = _color_spec(color, None)
-            surface = _Surface(obj, False, None, None, mode, rgba, bone, _WIRE_COLOR)
+            surface = _Surface(obj, None, None, mode, rgba, bone, _WIRE_COLOR)
         else:
             overlay_pose = _as_pose(obj if pose is None else pose, "obj")
             show_bones = show_bones or "octahedral"
@@ -1095,29 +1164,30 @@ class Renderer:
 
     # ----------------------------------------------------------- GPU skinning
     def skin_on_gpu(self, binding: Binding, pose=None, method: str = "lbs"):
-        """Skin on the GPU with the drawing shader's ``skinVertex`` and read the result back.
+        """Skin on the GPU with the drawing shader's skinning function and read the result back.
 
         Parameters
         ----------
         binding : Binding
         pose : Pose or Skeleton, optional
             None = the bind pose.
-        method : str
-            ``"lbs"``.
+        method : {"lbs", "dqs"}
+            ``"lbs"`` runs ``skinVertex`` (``skinning.glsl``), ``"dqs"`` runs
+            ``skinVertexDqs`` (``skinning_dqs.glsl``).
 
         Returns
         -------
         positions : numpy.ndarray, shape (n, 3), float64
         normals : numpy.ndarray, shape (n, 3), float64
             Computed in float32 on the GPU by transform feedback; equal to
-            :func:`skinlab.skin` to float32 rounding.
+            ``skinlab.skin(binding, pose, method=method)`` to float32 rounding.
         """
         _check_method(method)
         if not isinstance(binding, Binding):
             raise TypeError(f"binding: expected a skinlab.Binding, got {type(binding).__name__}")
-        _check_bone_count(binding.n_bones)
-        rotations, positions = _bone_uniforms(_binding_pose(binding, pose))
-        captured = self._call(self._state.skin, binding, rotations, positions)
+        _check_bone_count(binding.n_bones, method)
+        bones = _bone_uniforms(binding, _binding_pose(binding, pose), method)
+        captured = self._call(self._state.skin, binding, method, bones)
         return captured[0].astype(np.float64), captured[1].astype(np.float64)
 
 
