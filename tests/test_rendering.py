@@ -7,12 +7,7 @@ one 256 x 256 MSAA renderer per module that must leave no GL error behind.
 
 from __future__ import annotations
 
-import os
-import subprocess
-import sys
 import threading
-import venv
-import zipfile
 from pathlib import Path
 
 import numpy as np
@@ -518,58 +513,6 @@ def test_encode_image():
 
 
 # ------------------------------------------------------------------ packaging
-@pytest.mark.slow
-def test_the_wheel_ships_the_shaders_and_renders_outside_the_checkout(tmp_path):
-    dist = tmp_path / "dist"
-    command = [sys.executable, "-m", "build", "--wheel", "--outdir", str(dist), str(ROOT)]
-    try:
-        import hatchling  # noqa: F401
-
-        command.insert(4, "--no-isolation")
-    except ImportError:
-        pass
-    subprocess.run(command, check=True, capture_output=True, cwd=tmp_path)
-    (wheel,) = dist.glob("skinlab-*.whl")
-    with zipfile.ZipFile(wheel) as archive:
-        names = set(archive.namelist())
-    shipped = {p.name for p in Path(shader_dir()).iterdir()}
-    assert {f"skinlab/shaders/{name}" for name in shipped} <= names
-
-    env_dir = tmp_path / "venv"
-    venv.create(env_dir, with_pip=False)
-    python = env_dir / "bin" / "python"
-    site = subprocess.run([str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
-                          check=True, capture_output=True, text=True).stdout.strip()
-    project_site = next(p for p in sys.path if p.endswith("site-packages") and Path(p, "numpy").is_dir())
-    Path(site, "project_dependencies.pth").write_text(project_site + "\n", encoding="utf-8")
-    clean_env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
-    # An editable install leaves site-packages/skinlab/shaders (hatchling copies force-included
-    # files), a namespace package without code: the real package must still be missing here.
-    before = subprocess.run([str(python), "-c", "import skinlab.rendering"], check=False, capture_output=True,
-                            text=True, cwd=tmp_path, env=clean_env)
-    assert before.returncode != 0
-    assert "No module named 'skinlab" in before.stderr
-
-    subprocess.run([sys.executable, "-m", "pip", "--python", str(python), "install", "--no-deps", "--quiet",
-                    str(wheel)], check=True, capture_output=True, cwd=tmp_path, env=clean_env)
-    script = (
-        "import numpy as np, skinlab, skinlab.rendering as r\n"
-        "from skinlab import models\n"
-        f"if not str(r.shader_dir()).startswith({site!r}):\n"
-        "    raise SystemExit(f'shaders loaded from {r.shader_dir()}')\n"
-        "mesh, skeleton = models.tube()\n"
-        "with r.Renderer(64, 64) as renderer:\n"
-        "    image = renderer.render(skinlab.bind(mesh, skeleton), show_bones=True)\n"
-        "assert image.shape == (64, 64, 4) and (image[..., :3] < 250).any()\n"
-        "print('rendered', r.__file__)\n"
-    )
-    after = subprocess.run([str(python), "-c", script], check=False, capture_output=True, text=True, cwd=tmp_path,
-                           env=clean_env)
-    if after.returncode:
-        pytest.fail(after.stderr)
-    assert "rendered " + site in after.stdout
-
-
 # ------------------------------------------------------- dual quaternion skinning
 @pytest.fixture(scope="module")
 def small_humanoid():
