@@ -106,6 +106,9 @@ def lab(tmp_path_factory):
     base = tmp_path_factory.mktemp("lab")
     notebooks = base / "notebooks"
     shutil.copytree(ROOT / "notebooks", notebooks, ignore=shutil.ignore_patterns("figures", ".ipynb_checkpoints"))
+    notification = base / "settings" / "@jupyterlab" / "apputils-extension" / "notification.jupyterlab-settings"
+    notification.parent.mkdir(parents=True)
+    notification.write_text(json.dumps({"fetchNews": "false"}))  # no "get Jupyter news?" toast over the widgets
     port, token = _free_port(), secrets.token_hex(16)
     env = dict(os.environ, JUPYTER_CONFIG_DIR=str(base / "config"), JUPYTER_RUNTIME_DIR=str(base / "runtime"),
                JUPYTER_DATA_DIR=str(base / "data"), PYTHONUNBUFFERED="1")
@@ -154,9 +157,6 @@ def lab_page(lab, tmp_path_factory):
             page.on("pageerror", lambda e: problems.append(f"page error: {e}"))
             page.goto(f"{lab['url']}/lab/tree/{NOTEBOOK}?token={lab['token']}&reset")
             page.get_by_text("Python 3 (ipykernel) | Idle").first.wait_for(timeout=120_000)
-            no_news = page.get_by_role("button", name="No", exact=True)
-            if no_news.count():
-                no_news.first.click()
             _run_all_cells(page)
             # the export cell is the last code cell: its output says where the panel's image went
             page.locator(".jp-OutputArea-output", has_text="figures/04_binding_panel.png").first.wait_for(
