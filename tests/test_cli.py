@@ -22,19 +22,21 @@ FILE = re.compile(r"[\w.-]+\.(?:png|svg|pdf)")
 
 def _check_not_blank(path: Path) -> None:
     pixels = np.asarray(Image.open(path).convert("RGB"), dtype=np.float64)
-    assert pixels.std() > 5.0, f"{path.name} looks blank"
     colours = np.unique(pixels.reshape(-1, 3)[::7], axis=0)
-    assert len(colours) > 20, f"{path.name} has only {len(colours)} colours"
+    if pixels.std() <= 5.0 or len(colours) <= 20:
+        pytest.fail(f"{path.name} looks blank: pixel std {pixels.std():.1f}, {len(colours)} colours")
 
 
 def _check_format(path: Path) -> None:
     data = path.read_bytes()
-    assert len(data) > 500, f"{path.name} is (nearly) empty"
+    if len(data) <= 500:
+        pytest.fail(f"{path.name} is (nearly) empty: {len(data)} bytes")
     if path.suffix == ".svg":
-        head = data[:400].decode("utf-8", "replace")
-        assert "<svg" in data[:2000].decode("utf-8", "replace") and head.startswith("<?xml")
-    else:
-        assert data.startswith(MAGIC[path.suffix]), f"{path.name} is not a {path.suffix} file"
+        text = data[:2000].decode("utf-8", "replace")
+        assert text.startswith("<?xml")
+        assert "<svg" in text
+    elif not data.startswith(MAGIC[path.suffix]):
+        pytest.fail(f"{path.name} is not a {path.suffix} file: it starts with {data[:8]!r}")
 
 
 # -------------------------------------------------------------------------- figures
@@ -49,7 +51,8 @@ def figures_run(tmp_path_factory):
 
 def test_figures_command_succeeds_with_a_progress_bar(figures_run):
     _, result = figures_run
-    assert result.returncode == 0, result.stderr
+    if result.returncode != 0:
+        pytest.fail(f"skinlab figures exited with {result.returncode}:\n{result.stderr}")
     total = len(_registered())
     assert f"{total}/{total}" in result.stderr
 
@@ -165,7 +168,8 @@ def test_python_dash_m_and_the_console_script(tmp_path):
     out = tmp_path / "tube.png"
     result = subprocess.run([str(script), "render", "--model", "tube", "--size", "64x64", "--out", str(out)],
                             capture_output=True, text=True, timeout=120, check=False)
-    assert result.returncode == 0, result.stderr
+    if result.returncode != 0:
+        pytest.fail(f"skinlab render exited with {result.returncode}:\n{result.stderr}")
     assert out.read_bytes().startswith(MAGIC[".png"])
     bad = subprocess.run([sys.executable, "-m", "skinlab", "render", "--model", "blob", "--out", str(out)],
                          capture_output=True, text=True, timeout=120, check=False)

@@ -53,7 +53,9 @@ def test_every_pose_moves_the_humanoid(humanoid_skeleton):
     for name in figures_course.HUMANOID_POSES:
         posed = figures_course.humanoid_pose(humanoid_skeleton, name)
         assert posed.names == humanoid_skeleton.names
-        assert np.abs(posed.forward_kinematics().tails - rest).max() > 0.1, name
+        moved = np.abs(posed.forward_kinematics().tails - rest).max()
+        if moved <= 0.1:
+            pytest.fail(f"pose {name!r} moves no joint by more than {moved:.3f}")
     with pytest.raises(ValueError, match="poses are"):
         figures_course.humanoid_pose(humanoid_skeleton, "moonwalk")
 
