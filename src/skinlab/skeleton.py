@@ -335,6 +335,14 @@ class Skeleton:
         return other
 
     # -------------------------------------------------------------- kinematics
+    def _levels(self) -> list:
+        """Bone indices grouped by depth in the tree (root first), as integer arrays."""
+        depth = []
+        for p in self._parents:
+            depth.append(0 if p < 0 else depth[p] + 1)
+        depth = np.array(depth)
+        return [np.flatnonzero(depth == d) for d in range(depth.max() + 1)]
+
     def forward_kinematics(self, root_position=None) -> Pose:
         """World heads, tails and orientations of all bones (thesis sections 3.3 and 3.5.1).
 
@@ -352,17 +360,23 @@ class Skeleton:
             raise ValueError("skeleton: has no bones; add a root bone first")
         root = self._root_position if root_position is None else as_float_array(root_position, "root_position", last_dim=3, ndim=1)
         n = self.n_bones
+        parents = np.array(self._parents)
+        rotations = np.array(self._rotations)
+        lengths = np.array(self._lengths)[:, None]
         heads = np.empty((n, 3))
         tails = np.empty((n, 3))
         orientations = np.empty((n, 4))
-        for i, p in enumerate(self._parents):
-            if p < 0:
-                heads[i] = root
-                orientations[i] = self._rotations[i]
-            else:
-                heads[i] = tails[p]
-                orientations[i] = quat.normalize(quat.multiply(orientations[p], self._rotations[i]))
-            tails[i] = heads[i] + quat.rotate(BONE_DIRECTION, orientations[i]) * self._lengths[i]
+        levels = self._levels()
+        (root_bone,) = levels[0]
+        orientations[root_bone] = rotations[root_bone]
+        heads[root_bone] = root
+        tails[root_bone] = root + quat.rotate(BONE_DIRECTION, rotations[root_bone]) * lengths[root_bone]
+        # One tree level at a time: every bone of a level has its parent in the level before.
+        for level in levels[1:]:
+            parent = parents[level]
+            orientations[level] = quat.normalize(quat.multiply(orientations[parent], rotations[level]))
+            heads[level] = tails[parent]
+            tails[level] = heads[level] + quat.rotate(BONE_DIRECTION, orientations[level]) * lengths[level]
         return Pose(self.names, self.parents, heads, tails, orientations)
 
     # -------------------------------------------------------------------- files
