@@ -26,5 +26,8 @@ bench: $(STAMP)  ## run the speed benchmarks (installs the optional libigl compa
 	$(PY) -m pip install --quiet -e ".[test,bench]"
 	for script in benchmarks/bench_*.py; do $(PY) $$script || exit 1; done
 
+figures: $(STAMP)  ## regenerate every figure into figures/ (PNG, SVG, PDF)
+	$(VENV)/bin/skinlab figures --out figures/
+
 clean:
 	rm -rf $(VENV) dist build test-artifacts .pytest_cache .hypothesis

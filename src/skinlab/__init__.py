@@ -2,9 +2,27 @@
 
 The flat names below are the public API; see ``docs/conventions.md`` for the conventions
 (w-first Hamilton quaternions, right-handed Y-up, column vectors, bones along ``(0, 1, 0)``).
+The interactive pieces, which need ipywidgets and pythreejs, are imported explicitly:
+``from skinlab import widgets, threeview, playback``.
 """
 
-from . import animation, artifacts, complex2d, dqs, exercises, figures, models, quaternion, rendering
+from . import (
+    animation,
+    artifacts,
+    complex2d,
+    dqs,
+    exercises,
+    exercises_binding,
+    exercises_course,
+    figures,
+    figures_binding,
+    figures_course,
+    media,
+    models,
+    quaternion,
+    rendering,
+    speed,
+)
 from ._version import __version__
 from .animation import SkeletonAnimation, helix_twist, walk_cycle, wave
 from .binding import Binding, bind, point_segment_distance
@@ -22,10 +40,16 @@ __all__ = [
     "complex2d",
     "dqs",
     "exercises",
+    "exercises_binding",
+    "exercises_course",
     "figures",
+    "figures_binding",
+    "figures_course",
+    "media",
     "models",
     "quaternion",
     "rendering",
+    "speed",
     "Skeleton",
     "Pose",
     "Mesh",
