@@ -1,10 +1,12 @@
-"""Shared timing helpers for the benchmarks: medians of repeated runs, never single shots."""
+"""Shared helpers for the benchmarks: medians of repeated runs (never single shots), big bindings."""
 
 from __future__ import annotations
 
 import time
 
 import numpy as np
+
+import skinlab
 
 
 def median_ms(function, repeats: int = 15, warmup: int = 2) -> float:
@@ -22,3 +24,21 @@ def median_ms(function, repeats: int = 15, warmup: int = 2) -> float:
 def verdict(value: float, limit: float) -> str:
     """``ok`` or ``OVER`` against a target, for the printed tables."""
     return "ok" if value <= limit else "OVER"
+
+
+def tiled(binding: skinlab.Binding, copies: int) -> skinlab.Binding:
+    """The same binding repeated ``copies`` times (a large mesh with identical statistics)."""
+    mesh = binding.mesh
+    n = mesh.n_vertices
+    triangles = np.concatenate([mesh.triangles + i * n for i in range(copies)])
+    big = skinlab.Mesh(np.tile(mesh.positions, (copies, 1)), triangles, np.tile(mesh.normals, (copies, 1)))
+    return skinlab.Binding(
+        big,
+        binding.bind_pose,
+        np.tile(binding.bone_indices, (copies, 1)),
+        np.tile(binding.weights, (copies, 1)),
+        np.tile(binding.local_positions, (copies, 1, 1)),
+        np.tile(binding.local_normals, (copies, 1, 1)),
+        binding.bones_per_vertex,
+        binding.exponent,
+    )

@@ -30,7 +30,7 @@ from skinlab import quaternion as Q
 from skinlab.rendering import Renderer
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _timing import verdict  # noqa: E402
+from _timing import tiled, verdict  # noqa: E402
 
 THESIS = [  # model, vertices, triangles, ms per frame skinned, fps (thesis section 4.3)
     ("reduced (2)", 547, 1_362, 13, 77),
@@ -41,24 +41,6 @@ THESIS = [  # model, vertices, triangles, ms per frame skinned, fps (thesis sect
     ("sextuple", 70_410, 137_826, 63, 16),
 ]
 THESIS_SIZE = (1680, 1050)
-
-
-def tiled(binding: skinlab.Binding, copies: int) -> skinlab.Binding:
-    """The same binding repeated ``copies`` times (a large mesh with identical statistics)."""
-    mesh = binding.mesh
-    n = mesh.n_vertices
-    triangles = np.concatenate([mesh.triangles + i * n for i in range(copies)])
-    big = skinlab.Mesh(np.tile(mesh.positions, (copies, 1)), triangles, np.tile(mesh.normals, (copies, 1)))
-    return skinlab.Binding(
-        big,
-        binding.bind_pose,
-        np.tile(binding.bone_indices, (copies, 1)),
-        np.tile(binding.weights, (copies, 1)),
-        np.tile(binding.local_positions, (copies, 1, 1)),
-        np.tile(binding.local_normals, (copies, 1, 1)),
-        binding.bones_per_vertex,
-        binding.exponent,
-    )
 
 
 def poses(skeleton: skinlab.Skeleton, count: int = 8, seed: int = 0) -> list:

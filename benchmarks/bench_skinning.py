@@ -21,28 +21,10 @@ from skinlab import quaternion as Q
 from skinlab.skinning import _rest_to_pose
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _timing import median_ms, verdict  # noqa: E402
+from _timing import median_ms, tiled, verdict  # noqa: E402
 
 TARGETS_MS = {12_000: 1.5, 100_000: 12.0, 1_000_000: 150.0}
 BIND_TARGET_S = 0.5
-
-
-def tiled(binding: skinlab.Binding, copies: int) -> skinlab.Binding:
-    """The same binding repeated ``copies`` times (a large mesh with identical statistics)."""
-    mesh = binding.mesh
-    n = mesh.n_vertices
-    triangles = np.concatenate([mesh.triangles + i * n for i in range(copies)])
-    big = skinlab.Mesh(np.tile(mesh.positions, (copies, 1)), triangles, np.tile(mesh.normals, (copies, 1)))
-    return skinlab.Binding(
-        big,
-        binding.bind_pose,
-        np.tile(binding.bone_indices, (copies, 1)),
-        np.tile(binding.weights, (copies, 1)),
-        np.tile(binding.local_positions, (copies, 1, 1)),
-        np.tile(binding.local_normals, (copies, 1, 1)),
-        binding.bones_per_vertex,
-        binding.exponent,
-    )
 
 
 def random_pose(skeleton: skinlab.Skeleton, seed: int = 0) -> skinlab.Pose:
