@@ -28,18 +28,11 @@ import skinlab
 from skinlab import models
 from skinlab import quaternion as Q
 from skinlab.rendering import Renderer
+from skinlab.speed import THESIS_TABLE
 
 sys.path.insert(0, str(Path(__file__).parent))
 from _timing import tiled, verdict  # noqa: E402
 
-THESIS = [  # model, vertices, triangles, ms per frame skinned, fps (thesis section 4.3)
-    ("reduced (2)", 547, 1_362, 13, 77),
-    ("reduced (1)", 2_501, 5_539, 16, 63),
-    ("original", 11_735, 22_971, 18, 56),
-    ("double", 23_470, 45_942, 27, 37),
-    ("quadruple", 46_940, 91_884, 45, 22),
-    ("sextuple", 70_410, 137_826, 63, 16),
-]
 THESIS_SIZE = (1680, 1050)
 
 
@@ -139,7 +132,7 @@ def main() -> None:
     print(header)
     print("-" * len(header))
     with Renderer(width, height, samples=0) as renderer:
-        for name, vertices, thesis_triangles, thesis_ms, thesis_fps in THESIS:
+        for name, vertices, thesis_triangles, thesis_ms, thesis_fps in THESIS_TABLE:
             binding = originals.get(vertices) or tiled(originals[11_735], vertices // 11_735)
             static, _ = frame_ms(renderer, binding.mesh, None, color="plain")
             skinned, _ = frame_ms(renderer, binding, pose_list, color="plain")
