@@ -132,13 +132,13 @@ def main() -> None:
     print(header)
     print("-" * len(header))
     with Renderer(width, height, samples=0) as renderer:
-        for name, vertices, thesis_triangles, thesis_ms, thesis_fps in THESIS_TABLE:
-            binding = originals.get(vertices) or tiled(originals[11_735], vertices // 11_735)
+        for row in THESIS_TABLE:
+            binding = originals.get(row.vertices) or tiled(originals[11_735], row.vertices // 11_735)
             static, _ = frame_ms(renderer, binding.mesh, None, color="plain")
             skinned, _ = frame_ms(renderer, binding, pose_list, color="plain")
-            print(f"{name:<12} | {binding.n_vertices:>8,} | {binding.mesh.n_triangles:>9,} | {thesis_ms:>9} | "
-                  f"{thesis_fps:>4} | {static:>9.2f} | {skinned:>10.2f} | {1e3 / skinned:>5.0f} | "
-                  f"{thesis_ms / skinned:>7.1f}x")
+            print(f"{row.model:<12} | {binding.n_vertices:>8,} | {binding.mesh.n_triangles:>9,} | {row.ms:>9.0f} | "
+                  f"{row.fps:>4.0f} | {static:>9.2f} | {skinned:>10.2f} | {1e3 / skinned:>5.0f} | "
+                  f"{row.ms / skinned:>7.1f}x")
             renderer.clear_cache()
     print()
     print("The thesis's frame times include ~8 ms of its UI and housekeeping; its triangle counts")
