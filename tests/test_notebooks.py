@@ -17,6 +17,7 @@ import os
 import re
 import time
 from pathlib import Path
+from queue import Empty
 
 import nbformat
 import pytest
@@ -24,6 +25,7 @@ from nbclient import NotebookClient
 from nbclient.exceptions import CellExecutionError
 
 NOTEBOOK_DIR = Path(__file__).resolve().parents[1] / "notebooks"
+ARTIFACTS = Path(__file__).resolve().parents[1] / "test-artifacts"
 NOTEBOOKS = sorted(NOTEBOOK_DIR.glob("*.ipynb"))
 IDS = [p.stem for p in NOTEBOOKS]
 CELL_TIMEOUT = 300
@@ -34,11 +36,38 @@ WARNING = re.compile(r"\b\w*Warning\b:")
 _RUNS: dict[Path, tuple] = {}
 
 
+class _SlicedPollingClient(NotebookClient):
+    """nbclient that polls the shell channel in 1 s slices.
+
+    With ipykernel 7, a reply that has already arrived is sometimes only returned when the
+    whole per-cell timeout expires (jupyter/nbclient#312, PR #311), which stalled a notebook
+    with widgets for exactly 300 s. Re-polling in short slices up to the same deadline sees it.
+    """
+
+    async def async_start_new_kernel_client(self):
+        client = await super().async_start_new_kernel_client()
+        channel = client.shell_channel
+        get_msg = channel.get_msg
+
+        async def sliced_get_msg(timeout=None):
+            deadline = None if timeout is None else time.monotonic() + timeout
+            while True:
+                remaining = 1.0 if deadline is None else min(1.0, max(0.0, deadline - time.monotonic()))
+                try:
+                    return await get_msg(timeout=remaining)
+                except Empty:
+                    if deadline is not None and time.monotonic() >= deadline:
+                        raise
+
+        channel.get_msg = sliced_get_msg
+        return client
+
+
 def _run(path: Path):
     """Execute ``path`` once (cached): returns (notebook, seconds, start time) or raises the failure."""
     if path not in _RUNS:
         nb = nbformat.read(path, as_version=4)
-        client = NotebookClient(nb, timeout=CELL_TIMEOUT, kernel_name="python3",
+        client = _SlicedPollingClient(nb, timeout=CELL_TIMEOUT, kernel_name="python3",
                                 resources={"metadata": {"path": str(NOTEBOOK_DIR)}})
         env = dict(os.environ, MPLBACKEND="Agg")
         started = time.time()
@@ -48,10 +77,28 @@ def _run(path: Path):
             _RUNS[path] = (None, error, started)
         else:
             _RUNS[path] = (nb, time.time() - started, started)
+            _write_timing(path, nb, time.time() - started)
     nb, result, started = _RUNS[path]
     if nb is None:
         pytest.fail(f"{path.name} failed to execute:\n{result}", pytrace=False)
     return nb, result, started
+
+
+def _write_timing(path: Path, nb, seconds: float) -> None:
+    """Per-cell times (from nbclient's recorded timestamps) under test-artifacts/notebooks/."""
+    from datetime import datetime
+
+    rows = []
+    for index, cell in enumerate(nb.cells):
+        stamps = cell.get("metadata", {}).get("execution", {})
+        if "iopub.status.busy" in stamps and "iopub.status.idle" in stamps:
+            busy, idle = (datetime.fromisoformat(stamps[k].replace("Z", "+00:00")) for k in ("iopub.status.busy", "iopub.status.idle"))
+            rows.append(((idle - busy).total_seconds(), index, cell.source.splitlines()[0][:60] if cell.source else ""))
+    folder = ARTIFACTS / "notebooks"
+    folder.mkdir(parents=True, exist_ok=True)
+    lines = [f"{path.name}: {seconds:.1f} s in all, cells busy {sum(r[0] for r in rows):.1f} s"]
+    lines += [f"{t:8.2f} s  cell {i}: {first}" for t, i, first in sorted(rows, reverse=True)[:8]]
+    (folder / f"{path.stem}.timing.txt").write_text("\n".join(lines) + "\n")
 
 
 def _text(cell) -> str:
