@@ -17,12 +17,11 @@ import os
 import re
 import time
 from pathlib import Path
-from queue import Empty
 
 import nbformat
 import pytest
-from nbclient import NotebookClient
 from nbclient.exceptions import CellExecutionError
+from notebook_client import SlicedPollingClient
 
 NOTEBOOK_DIR = Path(__file__).resolve().parents[1] / "notebooks"
 ARTIFACTS = Path(__file__).resolve().parents[1] / "test-artifacts"
@@ -36,38 +35,11 @@ WARNING = re.compile(r"\b\w*Warning\b:")
 _RUNS: dict[Path, tuple] = {}
 
 
-class _SlicedPollingClient(NotebookClient):
-    """nbclient that polls the shell channel in 1 s slices.
-
-    With ipykernel 7, a reply that has already arrived is sometimes only returned when the
-    whole per-cell timeout expires (jupyter/nbclient#312, PR #311), which stalled a notebook
-    with widgets for exactly 300 s. Re-polling in short slices up to the same deadline sees it.
-    """
-
-    async def async_start_new_kernel_client(self):
-        client = await super().async_start_new_kernel_client()
-        channel = client.shell_channel
-        get_msg = channel.get_msg
-
-        async def sliced_get_msg(timeout=None):
-            deadline = None if timeout is None else time.monotonic() + timeout
-            while True:
-                remaining = 1.0 if deadline is None else min(1.0, max(0.0, deadline - time.monotonic()))
-                try:
-                    return await get_msg(timeout=remaining)
-                except Empty:
-                    if deadline is not None and time.monotonic() >= deadline:
-                        raise
-
-        channel.get_msg = sliced_get_msg
-        return client
-
-
 def _run(path: Path):
     """Execute ``path`` once (cached): returns (notebook, seconds, start time) or raises the failure."""
     if path not in _RUNS:
         nb = nbformat.read(path, as_version=4)
-        client = _SlicedPollingClient(nb, timeout=CELL_TIMEOUT, kernel_name="python3",
+        client = SlicedPollingClient(nb, timeout=CELL_TIMEOUT, kernel_name="python3",
                                 resources={"metadata": {"path": str(NOTEBOOK_DIR)}})
         env = dict(os.environ, MPLBACKEND="Agg")
         started = time.time()

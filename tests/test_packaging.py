@@ -6,12 +6,12 @@ import shutil
 import subprocess
 import sys
 import tarfile
-import tomllib
 import venv
 import zipfile
 from pathlib import Path
 
 import pytest
+import tomllib
 
 ROOT = Path(__file__).resolve().parents[1]
 CLEAN_ENV = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME", "VIRTUAL_ENV")}
@@ -136,7 +136,10 @@ def test_binder_post_build_installs_the_repository():
 
 @pytest.mark.slow
 def test_binder_environment_alone_runs_notebook_05(tmp_path):
-    """A fresh venv from binder/requirements.txt plus binder/postBuild executes notebook 05."""
+    """A fresh venv from binder/requirements.txt plus binder/postBuild executes notebook 05.
+
+    nbclient comes with JupyterLab's own dependencies; the client is the suite's shared one.
+    """
     python = fresh_venv(tmp_path / "venv", with_pip=True)
     bin_dir = python.parent
     run([python, "-m", "pip", "install", "--quiet", "-r", ROOT / "binder" / "requirements.txt"], cwd=tmp_path)
@@ -145,8 +148,8 @@ def test_binder_environment_alone_runs_notebook_05(tmp_path):
     env = dict(CLEAN_ENV, PATH=f"{bin_dir}{os.pathsep}{CLEAN_ENV['PATH']}")
     run(["bash", "binder/postBuild"], cwd=repo, env=env)
     notebook = repo / "notebooks" / "05_the_shader.ipynb"
-    run([bin_dir / "jupyter", "nbconvert", "--to", "notebook", "--execute", "--ExecutePreprocessor.timeout=600",
-         "--output", tmp_path / "executed.ipynb", notebook], cwd=repo / "notebooks")
+    run([python, ROOT / "tests" / "notebook_client.py", notebook, tmp_path / "executed.ipynb"],
+        cwd=repo / "notebooks", env=dict(env, MPLBACKEND="Agg"))
     import nbformat
 
     executed = nbformat.read(tmp_path / "executed.ipynb", as_version=4)
