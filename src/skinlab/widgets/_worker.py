@@ -143,10 +143,14 @@ class LatestValueWorker:
                             self._idle_due = time.monotonic() + self._idle_delay
                     self._cond.notify_all()
 
+    def _nothing_left(self) -> bool:
+        """Nothing pending, running or due; call with ``self._cond`` held."""
+        return self._pending is _NOTHING and self._busy is None and self._idle_due is None
+
     def idle(self) -> bool:
         """True when nothing is pending, running or due (the output is final)."""
         with self._cond:
-            return self._pending is _NOTHING and self._busy is None and self._idle_due is None
+            return self._nothing_left()
 
     def wait(self, timeout: float = 30.0) -> bool:
         """Block until the latest request is done, including the ``on_idle`` follow-up.
@@ -162,10 +166,7 @@ class LatestValueWorker:
             True if idle, False on timeout.
         """
         with self._cond:
-            return self._cond.wait_for(
-                lambda: self._closed or (self._pending is _NOTHING and self._busy is None and self._idle_due is None),
-                timeout,
-            )
+            return self._cond.wait_for(lambda: self._closed or self._nothing_left(), timeout)
 
     def wait_drawn(self, timeout: float = 30.0) -> bool:
         """Block until the latest request has run (without waiting for ``on_idle``).
