@@ -17,7 +17,7 @@ from ._validation import as_float_array
 from .mesh import Mesh
 from .skeleton import Pose, Skeleton
 
-__all__ = ["Binding", "bind", "check_pose", "point_segment_distance", "MAX_BONES_PER_VERTEX"]
+__all__ = ["Binding", "bind", "check_pose", "check_pose_matches", "point_segment_distance", "MAX_BONES_PER_VERTEX"]
 
 MAX_BONES_PER_VERTEX = 4
 """The shader takes at most 4 influences per vertex, as in the thesis."""
@@ -147,6 +147,27 @@ class Binding:
         )
 
 
+def check_pose_matches(bind_pose, pose) -> None:
+    """Check that ``pose`` is a :class:`Pose` of the same bones as ``bind_pose``.
+
+    Raises
+    ------
+    TypeError
+        If either is not a :class:`Pose`.
+    ValueError
+        If the pose's bones differ from the bound skeleton's (bones edited after binding).
+    """
+    if not isinstance(bind_pose, Pose):
+        raise TypeError(f"bind_pose: expected a skinlab.Pose, got {type(bind_pose).__name__}")
+    if not isinstance(pose, Pose):
+        raise TypeError(f"pose: expected a skinlab.Pose (from Skeleton.forward_kinematics()), got {type(pose).__name__}")
+    if pose.names != bind_pose.names:
+        raise ValueError(
+            f"pose: its bones {list(pose.names)[:5]}... ({pose.n_bones}) differ from the bound "
+            f"skeleton's {list(bind_pose.names)[:5]}... ({bind_pose.n_bones}); bind again after editing bones"
+        )
+
+
 def check_pose(binding, pose) -> None:
     """Check that ``pose`` can deform ``binding``: the right types and the same bones.
 
@@ -159,13 +180,7 @@ def check_pose(binding, pose) -> None:
     """
     if not isinstance(binding, Binding):
         raise TypeError(f"binding: expected a skinlab.Binding, got {type(binding).__name__}")
-    if not isinstance(pose, Pose):
-        raise TypeError(f"pose: expected a skinlab.Pose (from Skeleton.forward_kinematics()), got {type(pose).__name__}")
-    if pose.names != binding.names:
-        raise ValueError(
-            f"pose: its bones {list(pose.names)[:5]}... ({pose.n_bones}) differ from the bound "
-            f"skeleton's {list(binding.names)[:5]}... ({binding.n_bones}); bind again after editing bones"
-        )
+    check_pose_matches(binding.bind_pose, pose)
 
 
 def _check_bones_per_vertex(bones_per_vertex) -> int:

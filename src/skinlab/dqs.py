@@ -30,7 +30,7 @@ import numpy as np
 
 from . import quaternion as quat
 from ._validation import as_float_array
-from .binding import Binding, check_pose
+from .binding import Binding, check_pose, check_pose_matches
 from .skeleton import Pose
 
 __all__ = [
@@ -193,15 +193,7 @@ def bone_dual_quaternions(bind_pose: Pose, pose: Pose) -> np.ndarray:
         ``t_b = h_pose - rotate(h_bind, r_b)``, packed as ``[r, (1/2) (0, t) r]``. This is the
         per-bone uniform a dual quaternion shader needs (two ``vec4`` per bone).
     """
-    if not isinstance(bind_pose, Pose):
-        raise TypeError(f"bind_pose: expected a skinlab.Pose, got {type(bind_pose).__name__}")
-    if not isinstance(pose, Pose):
-        raise TypeError(f"pose: expected a skinlab.Pose (from Skeleton.forward_kinematics()), got {type(pose).__name__}")
-    if pose.names != bind_pose.names:
-        raise ValueError(
-            f"pose: its bones {list(pose.names)[:5]}... ({pose.n_bones}) differ from the bound "
-            f"skeleton's {list(bind_pose.names)[:5]}... ({bind_pose.n_bones}); bind again after editing bones"
-        )
+    check_pose_matches(bind_pose, pose)
     rotation = quat.normalize(quat.multiply(pose.orientations, quat.conjugate(bind_pose.orientations)), "pose.orientations")
     translation = pose.heads - _rotate_unit(bind_pose.heads, rotation)
     return dual_quaternion_from_rotation_translation(rotation, translation)
