@@ -12,13 +12,14 @@ from skinlab import quaternion as quat
 
 OWN = ("radians", "normalize", "complex_product", "rotate_polygon", "quaternion_product", "rotate_vector",
        "chain_points_2d", "tail_position", "point_segment_distance", "binding_weights", "skin_vertex")
+ALL = list(exercises.EXERCISES)  # with those of exercises_binding and exercises_course: one engine, one wording
 
 
 def _reference(name):
     return exercises.reference(name)
 
 
-@pytest.mark.parametrize("name", OWN)
+@pytest.mark.parametrize("name", ALL)
 def test_reference_passes_its_checker(name, capsys):
     assert exercises.check(name, _reference(name)) is True
     out = capsys.readouterr().out
@@ -32,7 +33,7 @@ def test_every_registered_exercise_is_complete(name):
     assert exercise.notebook.isdigit() and len(exercise.notebook) == 2 and exercise.task.strip()
 
 
-@pytest.mark.parametrize("name", OWN)
+@pytest.mark.parametrize("name", ALL)
 def test_unattempted_stub_is_reported_not_failed(name, capsys):
     def stub(*args):
         ...
@@ -41,7 +42,7 @@ def test_unattempted_stub_is_reported_not_failed(name, capsys):
     assert capsys.readouterr().out.startswith(f"○ {name}: not attempted yet")
 
 
-@pytest.mark.parametrize("name", OWN)
+@pytest.mark.parametrize("name", ALL)
 def test_not_implemented_is_reported_not_raised(name, capsys):
     def stub(*args):
         raise NotImplementedError
@@ -50,7 +51,7 @@ def test_not_implemented_is_reported_not_raised(name, capsys):
     assert "not attempted yet" in capsys.readouterr().out
 
 
-@pytest.mark.parametrize("name", OWN)
+@pytest.mark.parametrize("name", ALL)
 def test_student_exception_is_explained_not_raised(name, capsys):
     def broken(*args):
         raise ZeroDivisionError("oops")
@@ -61,13 +62,13 @@ def test_student_exception_is_explained_not_raised(name, capsys):
     assert " = " in out
 
 
-@pytest.mark.parametrize("name", OWN)
+@pytest.mark.parametrize("name", ALL)
 def test_not_a_function_raises_type_error(name):
     with pytest.raises(TypeError, match="expected your function itself"):
         exercises.check(name, 42)
 
 
-@pytest.mark.parametrize("name", OWN)
+@pytest.mark.parametrize("name", ALL)
 def test_quiet_mode_prints_nothing(name, capsys):
     assert exercises.check(name, _reference(name), verbose=False) is True
     assert exercises.check(name, lambda *args: None, verbose=False) is False
@@ -182,10 +183,12 @@ def test_nan_result_fails(capsys):
     assert "differs from the reference" in capsys.readouterr().out
 
 
-def test_case_options_are_checked():
-    with pytest.raises(ValueError, match="n_cases"):
-        exercises.check_radians(_reference("radians"), n_cases=0)
-    assert exercises.check_radians(_reference("radians"), n_cases=3, seed=99, verbose=False)
+@pytest.mark.parametrize("name", ALL)
+def test_case_options_are_checked(name):
+    for bad in (0, -1, 2.5, True):
+        with pytest.raises(ValueError, match="n_cases"):
+            exercises.check(name, _reference(name), n_cases=bad)
+    assert exercises.check(name, _reference(name), n_cases=3, seed=99, verbose=False)
 
 
 def test_unknown_exercise_names_the_known_ones():

@@ -24,16 +24,15 @@ whether the package, the widgets and the OpenGL renderer work on this machine.
 
 from __future__ import annotations
 
-import copy
 import importlib
 import platform
 from importlib import metadata
-from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 
 from . import quaternion as quat
+from ._checking import EXERCISES, Exercise, agree, case_options, make_cases, random_unit_quaternion, register, run
 from ._version import __version__
 from .skeleton import Skeleton
 
@@ -56,39 +55,6 @@ __all__ = [
     "check_setup",
 ]
 
-_RTOL = 1e-7
-_ATOL = 1e-9
-
-
-@dataclass(frozen=True)
-class Exercise:
-    """One exercise.
-
-    Attributes
-    ----------
-    name : str
-        The function name the notebook asks for.
-    notebook : str
-        Notebook that poses it, e.g. ``"01"``.
-    task : str
-        One-line statement.
-    reference : callable
-        A reference solution.
-    checker : callable
-        ``checker(function) -> bool``.
-    """
-
-    name: str
-    notebook: str
-    task: str
-    reference: Callable
-    checker: Callable
-
-
-EXERCISES: dict[str, Exercise] = {}
-"""All exercises, name -> :class:`Exercise`, in course order."""
-
-
 def reference(name: str) -> Callable:
     """The reference solution of exercise ``name`` (see :data:`EXERCISES`)."""
     try:
@@ -106,121 +72,6 @@ def check(name: str, function: Callable, **options) -> bool:
     return exercise.checker(function, **options)
 
 
-# ------------------------------------------------------------------------ engine
-class _Mismatch(Exception):
-    """Raised inside the engine when a result has the wrong kind or shape."""
-
-
-def _show(value) -> str:
-    if isinstance(value, Skeleton):
-        return f"Skeleton with bones {list(value.names)}"
-    if isinstance(value, np.ndarray):
-        if value.dtype.kind == "f":
-            value = np.round(value, 4) + 0.0
-        with np.printoptions(precision=4, suppress=True, threshold=40):
-            text = np.array2string(value, separator=", ")
-        return text if value.ndim < 2 else "\n      " + text.replace("\n", "\n      ")
-    if isinstance(value, (float, np.floating)):
-        return f"{float(value):.6g}"
-    if isinstance(value, tuple):
-        return "(" + ", ".join(_show(v) for v in value) + ")"
-    return repr(value)
-
-
-def _as_result(got, shape: tuple) -> np.ndarray:
-    if isinstance(got, (list, tuple)) or np.isscalar(got) or isinstance(got, np.ndarray):
-        array = np.asarray(got)
-    else:
-        raise _Mismatch(f"expected numbers of shape {shape}, but your function returned a {type(got).__name__}")
-    if np.iscomplexobj(array):
-        raise _Mismatch("your function returned complex numbers; return the real coordinates "
-                        "(e.g. np.stack([w.real, w.imag], axis=-1) or (w.real, w.imag))")
-    if array.dtype == object or not np.issubdtype(array.dtype, np.number):
-        raise _Mismatch(f"expected numbers, got an array of {array.dtype}")
-    array = array.astype(np.float64)
-    if array.shape != shape:
-        raise _Mismatch(f"expected shape {shape}, got shape {array.shape}")
-    return array
-
-
-def _agree(a, b) -> bool:
-    return bool(np.allclose(a, b, rtol=_RTOL, atol=_ATOL))
-
-
-def _show_inputs(say, arg_names, args) -> None:
-    for arg_name, value in zip(arg_names, args):
-        say(f"   {arg_name} = {_show(value)}")
-
-
-def _run(name: str, function, cases, reference_fn, shape_of, arg_names, hints=(), verbose: bool = True) -> bool:
-    """Compare ``function`` with ``reference_fn`` on ``cases`` (tuples of arguments); print the verdict.
-
-    ``shape_of(expected)`` gives the required result shape, ``arg_names`` name the arguments in
-    the report; each hint is ``hint(args, expected, got) -> str or None`` for a recognisable mistake.
-    """
-    if not callable(function):
-        raise TypeError(f"check_{name}: expected your function itself, got {type(function).__name__}; "
-                        f"write check_{name}({name}) without calling it")
-    say = print if verbose else (lambda *a, **k: None)
-    worst = 0.0
-    for number, args in enumerate(cases, start=1):
-        expected = np.asarray(reference_fn(*copy.deepcopy(args)), dtype=np.float64)
-        try:
-            got = function(*copy.deepcopy(args))
-        except NotImplementedError:
-            say(f"○ {name}: not attempted yet (your function raises NotImplementedError). "
-                "Write its body and run again.")
-            return False
-        except Exception as exc:  # a student's bug is reported, never raised
-            say(f"✗ {name}: case {number} raised {type(exc).__name__}: {exc}")
-            _show_inputs(say, arg_names, args)
-            return False
-        if got is None or got is Ellipsis:
-            say(f"○ {name}: not attempted yet (your function returned None). Replace the `...` with your code "
-                "and don't forget `return`.")
-            return False
-        try:
-            result = _as_result(got, shape_of(expected))
-        except _Mismatch as problem:
-            say(f"✗ {name}: case {number}: {problem}")
-            _show_inputs(say, arg_names, args)
-            say(f"   expected: {_show(expected)}")
-            return False
-        if not np.all(np.isfinite(result)) or not _agree(result, expected):
-            say(f"✗ {name}: case {number} of {len(cases)} differs from the reference")
-            _show_inputs(say, arg_names, args)
-            say(f"   expected: {_show(expected)}")
-            say(f"   got:      {_show(result)}")
-            for hint in hints:
-                message = hint(args, expected, result)
-                if message:
-                    say(f"   hint: {message}")
-                    break
-            return False
-        worst = max(worst, float(np.max(np.abs(result - expected), initial=0.0)))
-    say(f"✓ {name}: all {len(cases)} cases agree with the reference (largest difference {worst:.2g}).")
-    return True
-
-
-def _register(name: str, notebook: str, task: str, reference_fn: Callable):
-    def decorator(checker: Callable) -> Callable:
-        EXERCISES[name] = Exercise(name, notebook, task, reference_fn, checker)
-        return checker
-
-    return decorator
-
-
-def _cases_option(n_cases, seed):
-    if isinstance(n_cases, bool) or not isinstance(n_cases, (int, np.integer)) or n_cases < 1:
-        raise ValueError(f"n_cases: expected a positive int, got {n_cases!r}")
-    return int(n_cases), np.random.default_rng(seed)
-
-
-def _random_unit_quaternion(rng) -> np.ndarray:
-    q = rng.normal(size=4)
-    return q / np.linalg.norm(q)
-
-
 # ------------------------------------------------------------- 00 warm-up
 def _radians_reference(degrees):
     """Degrees to radians: ``degrees * π / 180``."""
@@ -232,7 +83,7 @@ def _normalize_reference(v):
     return v / np.sqrt(np.sum(v * v))
 
 
-@_register("radians", "00", "convert an angle from degrees to radians", _radians_reference)
+@register("radians", "00", "convert an angle from degrees to radians", _radians_reference)
 def check_radians(radians, n_cases: int = 20, seed: int = 10, verbose: bool = True) -> bool:
     """Check ``radians(degrees) -> float``, the warm-up exercise of the first notebook.
 
@@ -247,16 +98,15 @@ def check_radians(radians, n_cases: int = 20, seed: int = 10, verbose: bool = Tr
     -------
     bool
     """
-    n, rng = _cases_option(n_cases, seed)
-    cases = ([(180.0,), (90.0,), (-45.0,)] + [(float(rng.uniform(-720, 720)),) for _ in range(n)])[:n]
+    cases = make_cases(n_cases, seed, [(180.0,), (90.0,), (-45.0,)], lambda rng: (float(rng.uniform(-720, 720)),))
 
     def upside_down(args, expected, got):
-        return "you multiplied by 180/π; radians = degrees · π / 180" if _agree(got, args[0] * 180 / np.pi) else None
+        return "you multiplied by 180/π; radians = degrees · π / 180" if agree(got, args[0] * 180 / np.pi) else None
 
-    return _run("radians", radians, cases, _radians_reference, lambda e: (), ("degrees",), (upside_down,), verbose)
+    return run("radians", radians, cases, _radians_reference, ("degrees",), (upside_down,), verbose)
 
 
-@_register("normalize", "00", "scale a vector to length 1", _normalize_reference)
+@register("normalize", "00", "scale a vector to length 1", _normalize_reference)
 def check_normalize(normalize, n_cases: int = 20, seed: int = 11, verbose: bool = True) -> bool:
     """Check ``normalize(v) -> v / |v|`` for vectors of 2, 3 and 4 components.
 
@@ -271,22 +121,20 @@ def check_normalize(normalize, n_cases: int = 20, seed: int = 11, verbose: bool 
     -------
     bool
     """
-    n, rng = _cases_option(n_cases, seed)
-    cases = ([(np.array([3.0, 4.0]),), (np.array([0.0, 0.0, 2.0]),)]
-             + [(rng.normal(size=int(rng.integers(2, 5))),) for _ in range(n)])[:n]
+    cases = make_cases(n_cases, seed, [(np.array([3.0, 4.0]),), (np.array([0.0, 0.0, 2.0]),)],
+                       lambda rng: (rng.normal(size=int(rng.integers(2, 5))),))
 
     def squared(args, expected, got):
         v = args[0]
-        return "divide by the length sqrt(v·v), not by v·v" if _agree(got, v / (v @ v)) else None
+        return "divide by the length sqrt(v·v), not by v·v" if agree(got, v / (v @ v)) else None
 
     def by_sum(args, expected, got):
         v = args[0]
-        if _agree(got, v / np.sum(v)) or _agree(got, v / np.sum(np.abs(v))):
+        if agree(got, v / np.sum(v)) or agree(got, v / np.sum(np.abs(v))):
             return "the length is sqrt(x² + y² + ...), not the sum of the components"
         return None
 
-    return _run("normalize", normalize, cases, _normalize_reference, lambda e: e.shape, ("v",),
-                (squared, by_sum), verbose)
+    return run("normalize", normalize, cases, _normalize_reference, ("v",), (squared, by_sum), verbose)
 
 
 # ---------------------------------------------------------- 01 complex numbers
@@ -302,7 +150,7 @@ def _rotate_polygon_reference(points, phi):
     return np.stack([w.real, w.imag], axis=1)
 
 
-@_register("complex_product", "01", "(a + bi)(c + di) as (real, imag), from the formula", _complex_product_reference)
+@register("complex_product", "01", "(a + bi)(c + di) as (real, imag), from the formula", _complex_product_reference)
 def check_complex_product(complex_product, n_cases: int = 25, seed: int = 1, verbose: bool = True) -> bool:
     """Check ``complex_product(a, b, c, d) -> (real, imag)`` of ``(a + bi)(c + di)``.
 
@@ -322,30 +170,29 @@ def check_complex_product(complex_product, n_cases: int = 25, seed: int = 1, ver
     bool
         True if every case agrees with the reference.
     """
-    n, rng = _cases_option(n_cases, seed)
     fixed = [(1.0, 0.0, 1.0, 0.0), (0.0, 1.0, 0.0, 1.0), (2.0, 3.0, 4.0, -5.0)]
-    cases = (fixed + [tuple(float(x) for x in rng.uniform(-3, 3, 4)) for _ in range(n)])[:n]
+    cases = make_cases(n_cases, seed, fixed, lambda rng: tuple(float(x) for x in rng.uniform(-3, 3, 4)))
 
     def sign_of_bd(args, expected, got):
         a, b, c, d = args
-        if _agree(got, (a * c + b * d, a * d + b * c)):
+        if agree(got, (a * c + b * d, a * d + b * c)):
             return "the real part is ac − bd, because i·i = i² = −1"
         return None
 
     def swapped(args, expected, got):
-        return "you returned (imag, real); return (real, imag)" if _agree(got[::-1], expected) else None
+        return "you returned (imag, real); return (real, imag)" if agree(got[::-1], expected) else None
 
     def imaginary_sign(args, expected, got):
         a, b, c, d = args
-        if _agree(got, (a * c - b * d, a * d - b * c)):
+        if agree(got, (a * c - b * d, a * d - b * c)):
             return "the imaginary part is ad + bc (both terms positive)"
         return None
 
-    return _run("complex_product", complex_product, cases, _complex_product_reference, lambda e: (2,),
-                ("a", "b", "c", "d"), (sign_of_bd, swapped, imaginary_sign), verbose)
+    return run("complex_product", complex_product, cases, _complex_product_reference,
+               ("a", "b", "c", "d"), (sign_of_bd, swapped, imaginary_sign), verbose)
 
 
-@_register("rotate_polygon", "01", "rotate (n, 2) points by φ with complex multiplication", _rotate_polygon_reference)
+@register("rotate_polygon", "01", "rotate (n, 2) points by φ with complex multiplication", _rotate_polygon_reference)
 def check_rotate_polygon(rotate_polygon, n_cases: int = 20, seed: int = 2, verbose: bool = True) -> bool:
     """Check ``rotate_polygon(points, phi) -> rotated``: points (n, 2) rotated by ``phi`` about 0.
 
@@ -360,29 +207,28 @@ def check_rotate_polygon(rotate_polygon, n_cases: int = 20, seed: int = 2, verbo
     -------
     bool
     """
-    n, rng = _cases_option(n_cases, seed)
     square = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
     fixed = [(square, np.pi / 2), (np.array([[2.0, 1.0], [0.5, -1.0], [0.0, 0.0]]), np.pi / 6)]
-    cases = (fixed + [(rng.uniform(-2, 2, (int(rng.integers(3, 8)), 2)), float(rng.uniform(-np.pi, np.pi)))
-                      for _ in range(n)])[:n]
+    cases = make_cases(n_cases, seed, fixed, lambda rng: (rng.uniform(-2, 2, (int(rng.integers(3, 8)), 2)),
+                                                          float(rng.uniform(-np.pi, np.pi))))
 
     def clockwise(args, expected, got):
         points, phi = args
-        if _agree(got, _rotate_polygon_reference(points, -phi)):
+        if agree(got, _rotate_polygon_reference(points, -phi)):
             return "you rotated by −φ (clockwise); multiply by cos φ + i sin φ, not by its conjugate"
         return None
 
     def degrees(args, expected, got):
         points, phi = args
-        if _agree(got, _rotate_polygon_reference(points, np.radians(phi))):
+        if agree(got, _rotate_polygon_reference(points, np.radians(phi))):
             return "φ is already in radians; don't convert it"
         return None
 
     def unchanged(args, expected, got):
-        return "the points came back unchanged" if _agree(got, args[0]) else None
+        return "the points came back unchanged" if agree(got, args[0]) else None
 
-    return _run("rotate_polygon", rotate_polygon, cases, _rotate_polygon_reference, lambda e: e.shape,
-                ("points", "phi"), (clockwise, degrees, unchanged), verbose)
+    return run("rotate_polygon", rotate_polygon, cases, _rotate_polygon_reference,
+               ("points", "phi"), (clockwise, degrees, unchanged), verbose)
 
 
 # --------------------------------------------------------------- 02 quaternions
@@ -400,8 +246,8 @@ def _rotate_vector_reference(v, q):
     return w[1:]
 
 
-@_register("quaternion_product", "02", "the Hamilton product p q in the vector form (eq. 3)",
-           _quaternion_product_reference)
+@register("quaternion_product", "02", "the Hamilton product p q in the vector form (eq. 3)",
+          _quaternion_product_reference)
 def check_quaternion_product(quaternion_product, n_cases: int = 25, seed: int = 3, verbose: bool = True) -> bool:
     """Check ``quaternion_product(p, q) -> (4,)``, the Hamilton product ``p q`` (w-first).
 
@@ -416,35 +262,34 @@ def check_quaternion_product(quaternion_product, n_cases: int = 25, seed: int = 
     -------
     bool
     """
-    n, rng = _cases_option(n_cases, seed)
     unit = np.eye(4)
     fixed = [(unit[1], unit[2]), (unit[2], unit[1]), (unit[0], unit[3])]
-    cases = (fixed + [(rng.normal(size=4), rng.normal(size=4)) for _ in range(n)])[:n]
+    cases = make_cases(n_cases, seed, fixed, lambda rng: (rng.normal(size=4), rng.normal(size=4)))
 
     def reversed_order(args, expected, got):
         p, q = args
-        if _agree(got, _quaternion_product_reference(q, p)):
+        if agree(got, _quaternion_product_reference(q, p)):
             return "you computed q p instead of p q: the cross product v1 × v2 changes sign when the order flips"
         return None
 
     def no_cross(args, expected, got):
         p, q = args
-        if _agree(got[1:], p[0] * q[1:] + q[0] * p[1:]):
+        if agree(got[1:], p[0] * q[1:] + q[0] * p[1:]):
             return "the vector part needs the cross product term v1 × v2 too"
         return None
 
     def dot_sign(args, expected, got):
         p, q = args
-        if _agree(got[0], p[0] * q[0] + p[1:] @ q[1:]):
+        if agree(got[0], p[0] * q[0] + p[1:] @ q[1:]):
             return "the scalar part is s1 s2 − v1·v2 (minus: i² = j² = k² = −1)"
         return None
 
-    return _run("quaternion_product", quaternion_product, cases, _quaternion_product_reference, lambda e: (4,),
-                ("p", "q"), (reversed_order, no_cross, dot_sign), verbose)
+    return run("quaternion_product", quaternion_product, cases, _quaternion_product_reference,
+               ("p", "q"), (reversed_order, no_cross, dot_sign), verbose)
 
 
-@_register("rotate_vector", "02", "rotate a 3-vector by a unit quaternion with q (0, v) q* (eq. 4)",
-           _rotate_vector_reference)
+@register("rotate_vector", "02", "rotate a 3-vector by a unit quaternion with q (0, v) q* (eq. 4)",
+          _rotate_vector_reference)
 def check_rotate_vector(rotate_vector, n_cases: int = 25, seed: int = 4, verbose: bool = True) -> bool:
     """Check ``rotate_vector(v, q) -> (3,)``: the vector part of ``q (0, v) q*``.
 
@@ -459,28 +304,27 @@ def check_rotate_vector(rotate_vector, n_cases: int = 25, seed: int = 4, verbose
     -------
     bool
     """
-    n, rng = _cases_option(n_cases, seed)
     fixed = [(np.array([1.0, 0.0, 0.0]), quat.from_axis_angle((0, 0, 1), np.pi / 2)),
              (np.array([0.0, 1.0, 0.0]), quat.from_axis_angle((1, 0, 0), np.pi / 3))]
-    cases = (fixed + [(rng.normal(size=3), _random_unit_quaternion(rng)) for _ in range(n)])[:n]
+    cases = make_cases(n_cases, seed, fixed, lambda rng: (rng.normal(size=3), random_unit_quaternion(rng)))
 
     def inverse(args, expected, got):
         v, q = args
-        if _agree(got, _rotate_vector_reference(v, q * np.array([1.0, -1.0, -1.0, -1.0]))):
+        if agree(got, _rotate_vector_reference(v, q * np.array([1.0, -1.0, -1.0, -1.0]))):
             return "you rotated the wrong way (q* v q is the inverse rotation); compute q (0, v) q*"
         return None
 
     def half(args, expected, got):
         v, q = args
-        if _agree(got, _quaternion_product_reference(q, np.concatenate([[0.0], v]))[1:]):
+        if agree(got, _quaternion_product_reference(q, np.concatenate([[0.0], v]))[1:]):
             return "q (0, v) is only half of it; multiply by the conjugate q* on the right as well"
         return None
 
     def unchanged_vector(args, expected, got):
-        return "the vector came back unchanged" if _agree(got, args[0]) else None
+        return "the vector came back unchanged" if agree(got, args[0]) else None
 
-    return _run("rotate_vector", rotate_vector, cases, _rotate_vector_reference, lambda e: (3,),
-                ("v", "q"), (inverse, half, unchanged_vector), verbose)
+    return run("rotate_vector", rotate_vector, cases, _rotate_vector_reference,
+               ("v", "q"), (inverse, half, unchanged_vector), verbose)
 
 
 # -------------------------------------------------------------- 03 bone chains
@@ -497,7 +341,7 @@ def _tail_position_reference(skeleton, name):
     return skeleton.forward_kinematics().tails[skeleton.index(name)]
 
 
-@_register("chain_points_2d", "03", "joint positions of a 2D chain of relative angles", _chain_points_2d_reference)
+@register("chain_points_2d", "03", "joint positions of a 2D chain of relative angles", _chain_points_2d_reference)
 def check_chain_points_2d(chain_points_2d, n_cases: int = 20, seed: int = 5, verbose: bool = True) -> bool:
     """Check ``chain_points_2d(angles, lengths) -> (n + 1, 2)``: forward kinematics in the plane.
 
@@ -516,7 +360,7 @@ def check_chain_points_2d(chain_points_2d, n_cases: int = 20, seed: int = 5, ver
     -------
     bool
     """
-    n, rng = _cases_option(n_cases, seed)
+    n, rng = case_options(n_cases, seed)
     fixed = [(np.zeros(3), np.ones(3)), (np.array([np.pi / 2, 0.0]), np.array([1.0, 2.0])),
              (np.array([0.0, np.pi / 2, -np.pi / 2]), np.array([1.0, 1.0, 0.5]))]
     cases = (fixed + [(rng.uniform(-1.5, 1.5, k), rng.uniform(0.2, 2.0, k))
@@ -526,19 +370,19 @@ def check_chain_points_2d(chain_points_2d, n_cases: int = 20, seed: int = 5, ver
         angles, lengths = args
         directions = 1j * np.exp(1j * angles)
         points = np.concatenate([[0.0], np.cumsum(lengths * directions)])
-        if _agree(got, np.stack([points.real, points.imag], axis=1)):
+        if agree(got, np.stack([points.real, points.imag], axis=1)):
             return "each angle is relative to the parent bone: add them up (np.cumsum) to get the absolute angle"
         return None
 
     def from_x(args, expected, got):
         angles, lengths = args
         points = np.concatenate([[0.0], np.cumsum(lengths * np.exp(1j * np.cumsum(angles)))])
-        if _agree(got, np.stack([points.real, points.imag], axis=1)):
+        if agree(got, np.stack([points.real, points.imag], axis=1)):
             return "bones point along (0, 1) at rest, not (1, 0): the direction is i · e^{iθ} = (−sin θ, cos θ)"
         return None
 
-    return _run("chain_points_2d", chain_points_2d, cases, _chain_points_2d_reference, lambda e: e.shape,
-                ("angles", "lengths"), (absolute, from_x), verbose)
+    return run("chain_points_2d", chain_points_2d, cases, _chain_points_2d_reference,
+               ("angles", "lengths"), (absolute, from_x), verbose)
 
 
 def _random_skeleton(rng, n_bones: int) -> Skeleton:
@@ -547,12 +391,12 @@ def _random_skeleton(rng, n_bones: int) -> Skeleton:
     for i in range(n_bones):
         name = f"b{i}"
         parent = None if i == 0 else names[int(rng.integers(0, i))]
-        skeleton.add_bone(name, parent, float(rng.uniform(0.3, 1.5)), _random_unit_quaternion(rng))
+        skeleton.add_bone(name, parent, float(rng.uniform(0.3, 1.5)), random_unit_quaternion(rng))
         names.append(name)
     return skeleton
 
 
-@_register("tail_position", "03", "the tail of one bone from relative rotations and lengths", _tail_position_reference)
+@register("tail_position", "03", "the tail of one bone from relative rotations and lengths", _tail_position_reference)
 def check_tail_position(tail_position, n_cases: int = 15, seed: int = 6, verbose: bool = True) -> bool:
     """Check ``tail_position(skeleton, name) -> (3,)`` without ``forward_kinematics``.
 
@@ -571,11 +415,11 @@ def check_tail_position(tail_position, n_cases: int = 15, seed: int = 6, verbose
     -------
     bool
     """
-    n, rng = _cases_option(n_cases, seed)
-    cases = []
-    for _ in range(n):
+    def random_case(rng):
         skeleton = _random_skeleton(rng, int(rng.integers(1, 7)))
-        cases.append((skeleton, skeleton.names[int(rng.integers(0, skeleton.n_bones))]))
+        return skeleton, skeleton.names[int(rng.integers(0, skeleton.n_bones))]
+
+    cases = make_cases(n_cases, seed, (), random_case)
 
     def chain_of(skeleton, name):
         chain = [name]
@@ -591,24 +435,23 @@ def check_tail_position(tail_position, n_cases: int = 15, seed: int = 6, verbose
         return position
 
     def wrong_order(args, expected, got):
-        if _agree(got, walk(*args, lambda parent, own: quat.multiply(own, parent))):
+        if agree(got, walk(*args, lambda parent, own: quat.multiply(own, parent))):
             return "compose parent * relative (quat.multiply(parent, own)), not the other way round"
         return None
 
     def own_rotation_only(args, expected, got):
-        if _agree(got, walk(*args, lambda parent, own: own)):
+        if agree(got, walk(*args, lambda parent, own: own)):
             return "a bone's rotation is relative to its parent: multiply the parent's orientation by it"
         return None
 
     def no_root_position(args, expected, got):
         skeleton, name = args
-        if _agree(got, expected - skeleton.root_position):
+        if agree(got, expected - skeleton.root_position):
             return "start from skeleton.root_position, not from the origin"
         return None
 
-    return _run("tail_position", tail_position, cases, _tail_position_reference, lambda e: (3,),
-                ("skeleton", "name"),
-                (wrong_order, own_rotation_only, no_root_position), verbose)
+    return run("tail_position", tail_position, cases, _tail_position_reference, ("skeleton", "name"),
+               (wrong_order, own_rotation_only, no_root_position), verbose)
 
 
 # ------------------------------------------------------------ 04 binding weights
@@ -630,8 +473,8 @@ def _binding_weights_reference(distances, exponent):
     return weights / weights.sum()
 
 
-@_register("point_segment_distance", "04", "distance from a point to a bone's segment [B, E]",
-           _point_segment_distance_reference)
+@register("point_segment_distance", "04", "distance from a point to a bone's segment [B, E]",
+          _point_segment_distance_reference)
 def check_point_segment_distance(point_segment_distance, n_cases: int = 25, seed: int = 7,
                                  verbose: bool = True) -> bool:
     """Check ``point_segment_distance(point, head, tail) -> float`` (all inputs shape (3,)).
@@ -647,29 +490,28 @@ def check_point_segment_distance(point_segment_distance, n_cases: int = 25, seed
     -------
     bool
     """
-    n, rng = _cases_option(n_cases, seed)
     origin, up = np.zeros(3), np.array([0.0, 1.0, 0.0])
     fixed = [(np.array([1.0, 0.5, 0.0]), origin, up), (np.array([0.0, 3.0, 0.0]), origin, up),
              (np.array([0.0, -2.0, 1.0]), origin, up)]
-    cases = (fixed + [tuple(rng.normal(size=(3, 3))) for _ in range(n)])[:n]
+    cases = make_cases(n_cases, seed, fixed, lambda rng: tuple(rng.normal(size=(3, 3))))
 
     def unclamped(args, expected, got):
         point, head, tail = args
         axis = tail - head
         s = (point - head) @ axis / (axis @ axis)
-        if _agree(got, np.linalg.norm(point - (head + s * axis))):
+        if agree(got, np.linalg.norm(point - (head + s * axis))):
             return "that is the distance to the infinite line; clamp the projection parameter to [0, 1]"
         return None
 
     def head_only(args, expected, got):
         point, head, _ = args
-        return "that is the distance to the head B only" if _agree(got, np.linalg.norm(point - head)) else None
+        return "that is the distance to the head B only" if agree(got, np.linalg.norm(point - head)) else None
 
-    return _run("point_segment_distance", point_segment_distance, cases, _point_segment_distance_reference,
-                lambda e: (), ("point", "head", "tail"), (unclamped, head_only), verbose)
+    return run("point_segment_distance", point_segment_distance, cases, _point_segment_distance_reference,
+               ("point", "head", "tail"), (unclamped, head_only), verbose)
 
 
-@_register("binding_weights", "04", "inverse-distance weights normalised to sum to 1", _binding_weights_reference)
+@register("binding_weights", "04", "inverse-distance weights normalised to sum to 1", _binding_weights_reference)
 def check_binding_weights(binding_weights, n_cases: int = 25, seed: int = 8, verbose: bool = True) -> bool:
     """Check ``binding_weights(distances, exponent) -> (k,)``: ``1 / d**exponent`` normalised.
 
@@ -684,26 +526,25 @@ def check_binding_weights(binding_weights, n_cases: int = 25, seed: int = 8, ver
     -------
     bool
     """
-    n, rng = _cases_option(n_cases, seed)
     fixed = [(np.array([1.0, 1.0]), 2.0), (np.array([1.0, 2.0, 4.0]), 2.0), (np.array([0.5, 1.5]), 1.0)]
-    cases = (fixed + [(rng.uniform(0.05, 3.0, int(rng.integers(1, 5))), float(rng.choice([0.5, 1.0, 2.0, 4.0])))
-                      for _ in range(n)])[:n]
+    cases = make_cases(n_cases, seed, fixed, lambda rng: (rng.uniform(0.05, 3.0, int(rng.integers(1, 5))),
+                                                          float(rng.choice([0.5, 1.0, 2.0, 4.0]))))
 
     def not_normalised(args, expected, got):
         distances, exponent = args
-        if _agree(got, distances ** -exponent):
+        if agree(got, distances ** -exponent):
             return "divide by the sum so the weights add up to 1"
         return None
 
     def not_inverse(args, expected, got):
         distances, exponent = args
         w = distances ** exponent
-        if _agree(got, w / w.sum()):
+        if agree(got, w / w.sum()):
             return "nearer bones must weigh more: use 1 / d**exponent, not d**exponent"
         return None
 
-    return _run("binding_weights", binding_weights, cases, _binding_weights_reference, lambda e: e.shape,
-                ("distances", "exponent"), (not_normalised, not_inverse), verbose)
+    return run("binding_weights", binding_weights, cases, _binding_weights_reference,
+               ("distances", "exponent"), (not_normalised, not_inverse), verbose)
 
 
 # ------------------------------------------------------------------ 05 the shader
@@ -713,7 +554,7 @@ def _skin_vertex_reference(local_positions, weights, heads, orientations):
     return weights @ moved
 
 
-@_register("skin_vertex", "05", "linear blend skinning of one vertex", _skin_vertex_reference)
+@register("skin_vertex", "05", "linear blend skinning of one vertex", _skin_vertex_reference)
 def check_skin_vertex(skin_vertex, n_cases: int = 20, seed: int = 9, verbose: bool = True) -> bool:
     """Check ``skin_vertex(local_positions, weights, heads, orientations) -> (3,)``.
 
@@ -730,28 +571,28 @@ def check_skin_vertex(skin_vertex, n_cases: int = 20, seed: int = 9, verbose: bo
     -------
     bool
     """
-    n, rng = _cases_option(n_cases, seed)
-    cases = []
-    for _ in range(n):
+    def random_case(rng):
         k = int(rng.integers(1, 5))
         weights = rng.uniform(0.1, 1.0, k)
-        cases.append((rng.normal(size=(k, 3)), weights / weights.sum(), rng.normal(size=(k, 3)),
-                      np.array([_random_unit_quaternion(rng) for _ in range(k)])))
+        return (rng.normal(size=(k, 3)), weights / weights.sum(), rng.normal(size=(k, 3)),
+                np.array([random_unit_quaternion(rng) for _ in range(k)]))
+
+    cases = make_cases(n_cases, seed, (), random_case)
 
     def no_translation(args, expected, got):
         p, w, t, q = args
-        return "add the bone's head t_i after rotating" if _agree(got, w @ quat.rotate(p, q)) else None
+        return "add the bone's head t_i after rotating" if agree(got, w @ quat.rotate(p, q)) else None
 
     def unweighted(args, expected, got):
         p, w, t, q = args
         moved = quat.rotate(p, q) + t
-        if _agree(got, moved.sum(axis=0)) or _agree(got, moved.mean(axis=0)):
+        if agree(got, moved.sum(axis=0)) or agree(got, moved.mean(axis=0)):
             return "multiply each bone's result by its weight w_i before adding"
         return None
 
-    return _run("skin_vertex", skin_vertex, cases, _skin_vertex_reference, lambda e: (3,),
-                ("local_positions", "weights", "heads", "orientations"),
-                (no_translation, unweighted), verbose)
+    return run("skin_vertex", skin_vertex, cases, _skin_vertex_reference,
+               ("local_positions", "weights", "heads", "orientations"),
+               (no_translation, unweighted), verbose)
 
 
 # --------------------------------------------------------------------- set-up check

@@ -19,13 +19,12 @@ True
 
 from __future__ import annotations
 
-import copy
 from typing import Callable
 
 import numpy as np
 
 from . import quaternion as quat
-from .exercises import EXERCISES, Exercise
+from ._checking import call, check_callable, make_cases, printer, register
 from .skeleton import Pose, Skeleton
 
 __all__ = [
@@ -79,33 +78,6 @@ def pack_bone_uniforms_reference(pose: Pose, max_bones: int):
     return rotations, positions
 
 
-def _say(verbose: bool):
-    return print if verbose else (lambda *args, **kwargs: None)
-
-
-def _check_callable(name: str, function) -> None:
-    if not callable(function):
-        raise TypeError(f"check_{name}: expected your function itself, got {type(function).__name__}; "
-                        f"write check_{name}({name}) without calling it")
-
-
-def _call(name: str, function, args, say):
-    """``(ok, result)``: ok False when the function is unfinished or raised (already reported)."""
-    try:
-        result = function(*copy.deepcopy(args))
-    except NotImplementedError:
-        say(f"○ {name}: not attempted yet (your function raises NotImplementedError). Write its body and run again.")
-        return False, None
-    except Exception as exc:  # a student's bug is reported, never raised
-        say(f"✗ {name}: raised {type(exc).__name__}: {exc}")
-        return False, None
-    if result is None or result is Ellipsis:
-        say(f"○ {name}: not attempted yet (your function returned None). Replace the `...` with your code "
-            "and don't forget `return`.")
-        return False, None
-    return True, result
-
-
 def _rows(array) -> str:
     values = np.round(np.asarray(array, dtype=np.float64), 4) + 0.0
     with np.printoptions(precision=4, suppress=True):
@@ -122,6 +94,7 @@ def _random_skeleton(rng, n_bones: int) -> Skeleton:
 
 
 # ------------------------------------------------------------- 04: nearest bones
+@register("nearest_bones", "04", "indices of the k nearest bones, nearest first", nearest_bones_reference)
 def check_nearest_bones(nearest_bones: Callable, n_cases: int = 20, seed: int = 21, verbose: bool = True) -> bool:
     """Check ``nearest_bones(distances, k) -> (k,)``: indices of the k nearest bones, nearest first.
 
@@ -141,27 +114,28 @@ def check_nearest_bones(nearest_bones: Callable, n_cases: int = 20, seed: int = 
     bool
     """
     name = "nearest_bones"
-    _check_callable(name, nearest_bones)
-    say = _say(verbose)
-    rng = np.random.default_rng(seed)
-    cases = [(np.array([0.3, 0.1, 0.7, 0.2]), 2), (np.array([2.0, 1.0]), 2)]
-    while len(cases) < n_cases:
+    check_callable(name, nearest_bones)
+    say = printer(verbose)
+
+    def random_case(rng):
         b = int(rng.integers(1, 12))
-        cases.append((rng.uniform(0.01, 3.0, b), int(rng.integers(1, min(b, 4) + 1))))
-    for number, (distances, k) in enumerate(cases[:n_cases], start=1):
+        return rng.uniform(0.01, 3.0, b), int(rng.integers(1, min(b, 4) + 1))
+
+    cases = make_cases(n_cases, seed, [(np.array([0.3, 0.1, 0.7, 0.2]), 2), (np.array([2.0, 1.0]), 2)], random_case)
+    for number, (distances, k) in enumerate(cases, start=1):
         expected = nearest_bones_reference(distances, k)
-        ok, got = _call(name, nearest_bones, (distances, k), say)
+        inputs = f"   distances = {np.round(distances, 4).tolist()}, k = {k}"
+        ok, got = call(name, nearest_bones, (distances, k), number, say, [inputs])
         if not ok:
-            say(f"   distances = {np.round(distances, 4).tolist()}, k = {k}")
             return False
         got = np.asarray(got)
         if got.shape != (k,) or not np.issubdtype(got.dtype, np.number):
             say(f"✗ {name}: case {number}: expected {k} bone indices (shape ({k},)), got shape {got.shape}")
-            say(f"   distances = {np.round(distances, 4).tolist()}, k = {k}")
+            say(inputs)
             return False
         if not np.array_equal(got, expected):
-            say(f"✗ {name}: case {number} of {n_cases} differs from the reference")
-            say(f"   distances = {np.round(distances, 4).tolist()}, k = {k}")
+            say(f"✗ {name}: case {number} of {len(cases)} differs from the reference")
+            say(inputs)
             say(f"   expected: {expected.tolist()}")
             say(f"   got:      {got.tolist()}")
             if np.array_equal(np.sort(got), np.sort(expected)):
@@ -171,11 +145,13 @@ def check_nearest_bones(nearest_bones: Callable, n_cases: int = 20, seed: int = 
             elif np.array_equal(got, np.argsort(distances)[::-1][:k]):
                 say("   hint: those are the farthest bones; argsort sorts ascending")
             return False
-    say(f"✓ {name}: all {n_cases} cases agree with the reference.")
+    say(f"✓ {name}: all {len(cases)} cases agree with the reference.")
     return True
 
 
 # ------------------------------------------------------- 05: uniform upload
+@register("pack_bone_uniforms", "05", "the float32 arrays uploaded to boneRotation[] and bonePosition[]",
+          pack_bone_uniforms_reference)
 def check_pack_bone_uniforms(pack_bone_uniforms: Callable, n_cases: int = 10, seed: int = 22,
                              verbose: bool = True) -> bool:
     """Check ``pack_bone_uniforms(pose, max_bones) -> (rotations, positions)``.
@@ -196,18 +172,20 @@ def check_pack_bone_uniforms(pack_bone_uniforms: Callable, n_cases: int = 10, se
     bool
     """
     name = "pack_bone_uniforms"
-    _check_callable(name, pack_bone_uniforms)
-    say = _say(verbose)
-    rng = np.random.default_rng(seed)
-    for number in range(1, n_cases + 1):
+    check_callable(name, pack_bone_uniforms)
+    say = printer(verbose)
+
+    def random_case(rng):
         skeleton = _random_skeleton(rng, int(rng.integers(1, 7)))
+        return skeleton, skeleton.n_bones + int(rng.integers(0, 5))
+
+    cases = make_cases(n_cases, seed, (), random_case)
+    for number, (skeleton, max_bones) in enumerate(cases, start=1):
         pose = skeleton.forward_kinematics()
-        max_bones = skeleton.n_bones + int(rng.integers(0, 5))
         expected = pack_bone_uniforms_reference(pose, max_bones)
-        ok, got = _call(name, pack_bone_uniforms, (pose, max_bones), say)
         where = f"   case {number}: a skeleton of {skeleton.n_bones} bones, max_bones = {max_bones}"
+        ok, got = call(name, pack_bone_uniforms, (pose, max_bones), number, say, [where])
         if not ok:
-            say(where)
             return False
         if not isinstance(got, (tuple, list)) or len(got) != 2:
             say(f"✗ {name}: return two arrays, (rotations, positions); got {type(got).__name__}")
@@ -239,12 +217,6 @@ def check_pack_bone_uniforms(pack_bone_uniforms: Callable, n_cases: int = 10, se
                 elif np.allclose(array[:n], pose.tails, atol=1e-6):
                     say("   hint: the shader adds the bone's head B (pose.heads), not its tail")
                 return False
-    say(f"✓ {name}: all {n_cases} cases agree with the reference.")
+    say(f"✓ {name}: all {len(cases)} cases agree with the reference.")
     return True
 
-
-EXERCISES["nearest_bones"] = Exercise("nearest_bones", "04", "indices of the k nearest bones, nearest first",
-                                      nearest_bones_reference, check_nearest_bones)
-EXERCISES["pack_bone_uniforms"] = Exercise("pack_bone_uniforms", "05",
-                                           "the float32 arrays uploaded to boneRotation[] and bonePosition[]",
-                                           pack_bone_uniforms_reference, check_pack_bone_uniforms)

@@ -25,7 +25,7 @@ import math
 import numpy as np
 
 from . import quaternion as quat
-from .exercises import _agree, _cases_option, _random_unit_quaternion, _register, _run
+from ._checking import agree, make_cases, random_unit_quaternion, register, run
 from .speed import fit_line as _fit_line
 
 __all__ = [
@@ -91,7 +91,7 @@ def slerp_reference(q0, q1, u):
     return quat.slerp(q0, q1, u)
 
 
-@_register("key_segment", "06", "the key interval containing a time and the fraction into it", key_segment_reference)
+@register("key_segment", "06", "the key interval containing a time and the fraction into it", key_segment_reference)
 def check_key_segment(key_segment, n_cases: int = 20, seed: int = 61, verbose: bool = True) -> bool:
     """Check ``key_segment(times, t) -> (i, u)``.
 
@@ -110,14 +110,14 @@ def check_key_segment(key_segment, n_cases: int = 20, seed: int = 61, verbose: b
     -------
     bool
     """
-    n, rng = _cases_option(n_cases, seed)
     fixed = [(np.array([0.0, 3.0]), 1.42), (np.array([0.0, 0.5, 1.0, 2.0]), 0.75), (np.array([0.0, 0.5, 1.0, 2.0]), 0.5),
              (np.array([0.0, 1.0, 2.0]), 2.0), (np.array([1.0, 2.0]), 0.5)]
-    random = []
-    for _ in range(n):
+
+    def random_case(rng):
         times = np.cumsum(rng.uniform(0.1, 1.0, int(rng.integers(2, 7))))
-        random.append((times, float(rng.uniform(times[0], times[-1]))))
-    cases = (fixed + random)[:n]
+        return times, float(rng.uniform(times[0], times[-1]))
+
+    cases = make_cases(n_cases, seed, fixed, random_case)
 
     def not_clamped(args, expected, got):
         times, t = args
@@ -127,20 +127,20 @@ def check_key_segment(key_segment, n_cases: int = 20, seed: int = 61, verbose: b
 
     def whole_span(args, expected, got):
         times, t = args
-        if _agree(got[1], (t - times[0]) / (times[-1] - times[0])):
+        if agree(got[1], (t - times[0]) / (times[-1] - times[0])):
             return "u is the fraction of the interval [times[i], times[i + 1]], not of the whole animation"
         return None
 
     def off_by_one(args, expected, got):
-        if _agree(got[0], expected[0] + 1) or _agree(got[0], expected[0] - 1):
+        if agree(got[0], expected[0] + 1) or agree(got[0], expected[0] - 1):
             return "i is the key at or before t: np.searchsorted(times, t, side='right') - 1"
         return None
 
-    return _run("key_segment", key_segment, cases, key_segment_reference, lambda e: (2,), ("times", "t"),
-                (not_clamped, whole_span, off_by_one), verbose)
+    return run("key_segment", key_segment, cases, key_segment_reference, ("times", "t"),
+               (not_clamped, whole_span, off_by_one), verbose)
 
 
-@_register("slerp", "06", "spherical linear interpolation of two unit quaternions, shorter arc", slerp_reference)
+@register("slerp", "06", "spherical linear interpolation of two unit quaternions, shorter arc", slerp_reference)
 def check_slerp(slerp, n_cases: int = 25, seed: int = 62, verbose: bool = True) -> bool:
     """Check ``slerp(q0, q1, u) -> (4,)`` against :func:`skinlab.quaternion.slerp`.
 
@@ -155,11 +155,10 @@ def check_slerp(slerp, n_cases: int = 25, seed: int = 62, verbose: bool = True) 
     -------
     bool
     """
-    n, rng = _cases_option(n_cases, seed)
     z90 = quat.from_axis_angle([0, 0, 1], math.pi / 2)
     fixed = [(quat.identity(), z90, 0.5), (quat.identity(), -z90, 0.5), (quat.identity(), z90, 1.0)]
-    cases = (fixed + [(_random_unit_quaternion(rng), _random_unit_quaternion(rng), float(rng.uniform(0, 1)))
-                      for _ in range(n)])[:n]
+    cases = make_cases(n_cases, seed, fixed, lambda rng: (random_unit_quaternion(rng), random_unit_quaternion(rng),
+                                                          float(rng.uniform(0, 1))))
 
     def long_way(args, expected, got):
         q0, q1, u = args
@@ -168,7 +167,7 @@ def check_slerp(slerp, n_cases: int = 25, seed: int = 62, verbose: bool = True) 
             return None
         omega = math.acos(max(dot, -1.0))
         unflipped = (math.sin((1 - u) * omega) * q0 + math.sin(u * omega) * q1) / math.sin(omega)
-        if _agree(got, unflipped):
+        if agree(got, unflipped):
             return ("q0 · q1 < 0: negate q1 first (q and -q are the same rotation), else slerp turns the long "
                     "way round")
         return None
@@ -177,11 +176,11 @@ def check_slerp(slerp, n_cases: int = 25, seed: int = 62, verbose: bool = True) 
         q0, q1, u = args
         q1 = -q1 if q0 @ q1 < 0 else q1
         blend = (1 - u) * q0 + u * q1
-        if _agree(got, blend / np.linalg.norm(blend)):
+        if agree(got, blend / np.linalg.norm(blend)):
             return "that is nlerp (normalised linear blend); slerp weights by sin((1 - u) Ω) and sin(u Ω) / sin Ω"
         return None
 
-    return _run("slerp", slerp, cases, slerp_reference, lambda e: (4,), ("q0", "q1", "u"), (long_way, lerp), verbose)
+    return run("slerp", slerp, cases, slerp_reference, ("q0", "q1", "u"), (long_way, lerp), verbose)
 
 
 # --------------------------------------------------------------------- 07 artifacts
@@ -245,7 +244,7 @@ def align_hemisphere_reference(reference, q):
     return q if reference @ q >= 0 else -q
 
 
-@_register("lbs_twist_point", "07", "a point blended by a still parent and a twisted child", lbs_twist_point_reference)
+@register("lbs_twist_point", "07", "a point blended by a still parent and a twisted child", lbs_twist_point_reference)
 def check_lbs_twist_point(lbs_twist_point, n_cases: int = 20, seed: int = 71, verbose: bool = True) -> bool:
     """Check ``lbs_twist_point(v, angle, w) -> (3,)``.
 
@@ -260,29 +259,28 @@ def check_lbs_twist_point(lbs_twist_point, n_cases: int = 20, seed: int = 71, ve
     -------
     bool
     """
-    n, rng = _cases_option(n_cases, seed)
     fixed = [(np.array([1.0, 0.0, 0.0]), math.pi, 0.5), (np.array([0.0, 0.2, 1.0]), math.pi / 2, 0.5),
              (np.array([0.3, 0.0, 0.4]), 1.0, 0.25)]
-    cases = (fixed + [(rng.normal(size=3), float(rng.uniform(-math.pi, math.pi)), float(rng.uniform(0, 1)))
-                      for _ in range(n)])[:n]
+    cases = make_cases(n_cases, seed, fixed, lambda rng: (rng.normal(size=3), float(rng.uniform(-math.pi, math.pi)),
+                                                          float(rng.uniform(0, 1))))
 
     def swapped(args, expected, got):
         v, angle, w = args
-        if _agree(got, lbs_twist_point_reference(v, angle, 1.0 - w)):
+        if agree(got, lbs_twist_point_reference(v, angle, 1.0 - w)):
             return "w is the twisted child's weight; the parent (which leaves v where it is) gets 1 - w"
         return None
 
     def degrees(args, expected, got):
         v, angle, w = args
-        if _agree(got, lbs_twist_point_reference(v, math.radians(angle), w)):
+        if agree(got, lbs_twist_point_reference(v, math.radians(angle), w)):
             return "the angle is already in radians"
         return None
 
-    return _run("lbs_twist_point", lbs_twist_point, cases, lbs_twist_point_reference, lambda e: (3,),
-                ("v", "angle", "w"), (swapped, degrees), verbose)
+    return run("lbs_twist_point", lbs_twist_point, cases, lbs_twist_point_reference,
+               ("v", "angle", "w"), (swapped, degrees), verbose)
 
 
-@_register("split_twist", "07", "a twist split evenly over n helper joints", split_twist_reference)
+@register("split_twist", "07", "a twist split evenly over n helper joints", split_twist_reference)
 def check_split_twist(split_twist, n_cases: int = 12, seed: int = 72, verbose: bool = True) -> bool:
     """Check ``split_twist(angle, n) -> (n, 4)``.
 
@@ -297,27 +295,27 @@ def check_split_twist(split_twist, n_cases: int = 12, seed: int = 72, verbose: b
     -------
     bool
     """
-    count, rng = _cases_option(n_cases, seed)
     fixed = [(math.pi, 2), (math.pi, 1), (math.pi, 3)]
-    cases = (fixed + [(float(rng.uniform(-2 * math.pi, 2 * math.pi)), int(rng.integers(1, 6))) for _ in range(count)])[:count]
+    cases = make_cases(n_cases, seed, fixed, lambda rng: (float(rng.uniform(-2 * math.pi, 2 * math.pi)),
+                                                          int(rng.integers(1, 6))))
 
     def whole_angle(args, expected, got):
         angle, n = args
-        if _agree(got, split_twist_reference(angle * n, n)):
+        if agree(got, split_twist_reference(angle * n, n)):
             return "each joint turns by angle / n relative to its parent, so that the n twists add up to angle"
         return None
 
     def half_angle(args, expected, got):
         angle, n = args
-        if _agree(got, split_twist_reference(2 * angle, n)):
+        if agree(got, split_twist_reference(2 * angle, n)):
             return "from_axis_angle takes the rotation angle itself; it halves it inside (cos(θ/2), sin(θ/2) axis)"
         return None
 
-    return _run("split_twist", split_twist, cases, split_twist_reference, lambda e: e.shape, ("angle", "n"),
-                (whole_angle, half_angle), verbose)
+    return run("split_twist", split_twist, cases, split_twist_reference, ("angle", "n"),
+               (whole_angle, half_angle), verbose)
 
 
-@_register("align_hemisphere", "07", "flip a quaternion into the reference's hemisphere", align_hemisphere_reference)
+@register("align_hemisphere", "07", "flip a quaternion into the reference's hemisphere", align_hemisphere_reference)
 def check_align_hemisphere(align_hemisphere, n_cases: int = 20, seed: int = 73, verbose: bool = True) -> bool:
     """Check ``align_hemisphere(reference, q) -> (4,)``.
 
@@ -332,19 +330,18 @@ def check_align_hemisphere(align_hemisphere, n_cases: int = 20, seed: int = 73, 
     -------
     bool
     """
-    n, rng = _cases_option(n_cases, seed)
     z90 = quat.from_axis_angle([0, 0, 1], math.pi / 2)
     fixed = [(quat.identity(), -z90), (quat.identity(), z90)]
-    cases = (fixed + [(_random_unit_quaternion(rng), _random_unit_quaternion(rng)) for _ in range(n)])[:n]
+    cases = make_cases(n_cases, seed, fixed, lambda rng: (random_unit_quaternion(rng), random_unit_quaternion(rng)))
 
     def scalar_sign(args, expected, got):
         _, q = args
-        if _agree(got, q if q[0] >= 0 else -q):
+        if agree(got, q if q[0] >= 0 else -q):
             return "compare with the reference quaternion (the sign of reference · q), not the sign of q's scalar part"
         return None
 
-    return _run("align_hemisphere", align_hemisphere, cases, align_hemisphere_reference, lambda e: (4,),
-                ("reference", "q"), (scalar_sign,), verbose)
+    return run("align_hemisphere", align_hemisphere, cases, align_hemisphere_reference,
+               ("reference", "q"), (scalar_sign,), verbose)
 
 
 # ------------------------------------------------------------------------- 08 speed
@@ -381,7 +378,7 @@ def max_vertices_reference(fixed_ms, per_vertex_ms, fps):
     return max(0, math.floor((1000.0 / fps - fixed_ms) / per_vertex_ms))
 
 
-@_register("fit_line", "08", "a least-squares line through (vertices, ms)", fit_line_reference)
+@register("fit_line", "08", "a least-squares line through (vertices, ms)", fit_line_reference)
 def check_fit_line(fit_line, n_cases: int = 12, seed: int = 81, verbose: bool = True) -> bool:
     """Check ``fit_line(vertices, ms) -> (fixed, per_vertex)``.
 
@@ -396,23 +393,23 @@ def check_fit_line(fit_line, n_cases: int = 12, seed: int = 81, verbose: bool = 
     -------
     bool
     """
-    n, rng = _cases_option(n_cases, seed)
     thesis_x = np.array([547.0, 2501.0, 11735.0, 23470.0, 46940.0, 70410.0])
     fixed = [(thesis_x, np.array([13.0, 16.0, 18.0, 27.0, 45.0, 63.0])), (np.array([0.0, 1.0]), np.array([1.0, 3.0]))]
-    random = []
-    for _ in range(n):
+
+    def random_case(rng):
         x = np.sort(rng.uniform(500, 100_000, int(rng.integers(3, 8))))
-        random.append((x, rng.uniform(1, 10) + rng.uniform(1e-4, 1e-3) * x + rng.normal(0, 0.5, len(x))))
-    cases = (fixed + random)[:n]
+        return x, rng.uniform(1, 10) + rng.uniform(1e-4, 1e-3) * x + rng.normal(0, 0.5, len(x))
+
+    cases = make_cases(n_cases, seed, fixed, random_case)
 
     def swapped(args, expected, got):
-        return "return (fixed, per_vertex): the intercept first, then the slope" if _agree(got[::-1], expected) else None
+        return "return (fixed, per_vertex): the intercept first, then the slope" if agree(got[::-1], expected) else None
 
-    return _run("fit_line", fit_line, cases, fit_line_reference, lambda e: (2,), ("vertices", "ms"),
-                (swapped,), verbose)
+    return run("fit_line", fit_line, cases, fit_line_reference, ("vertices", "ms"),
+               (swapped,), verbose)
 
 
-@_register("max_vertices", "08", "the largest model that still renders at a frame rate", max_vertices_reference)
+@register("max_vertices", "08", "the largest model that still renders at a frame rate", max_vertices_reference)
 def check_max_vertices(max_vertices, n_cases: int = 12, seed: int = 82, verbose: bool = True) -> bool:
     """Check ``max_vertices(fixed_ms, per_vertex_ms, fps) -> int``.
 
@@ -427,10 +424,9 @@ def check_max_vertices(max_vertices, n_cases: int = 12, seed: int = 82, verbose:
     -------
     bool
     """
-    n, rng = _cases_option(n_cases, seed)
     fixed = [(8.0, 0.0008, 60.0), (9.0, 0.00035, 30.0), (20.0, 0.001, 60.0)]
-    cases = (fixed + [(float(rng.uniform(0, 15)), float(rng.uniform(1e-4, 2e-3)), float(rng.choice([24, 30, 60, 120])))
-                      for _ in range(n)])[:n]
+    cases = make_cases(n_cases, seed, fixed, lambda rng: (float(rng.uniform(0, 15)), float(rng.uniform(1e-4, 2e-3)),
+                                                          float(rng.choice([24, 30, 60, 120]))))
 
     def negative(args, expected, got):
         return "if the fixed cost alone exceeds the frame budget no model fits: return 0" if got < 0 else None
@@ -441,5 +437,5 @@ def check_max_vertices(max_vertices, n_cases: int = 12, seed: int = 82, verbose:
             return "the frame budget in milliseconds is 1000 / fps"
         return None
 
-    return _run("max_vertices", max_vertices, cases, max_vertices_reference, lambda e: (), ("fixed_ms", "per_vertex_ms", "fps"),
-                (budget, negative), verbose)
+    return run("max_vertices", max_vertices, cases, max_vertices_reference, ("fixed_ms", "per_vertex_ms", "fps"),
+               (budget, negative), verbose)
