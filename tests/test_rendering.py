@@ -149,7 +149,8 @@ def test_skin_on_gpu_equals_skin(renderer, humanoid, bones_per_vertex):
         pose = random_pose(skeleton, rng)
         gpu_positions, gpu_normals = renderer.skin_on_gpu(binding, pose)
         positions, normals = skinlab.skin(binding, pose)
-        assert gpu_positions.dtype == np.float64 and gpu_positions.shape == positions.shape
+        assert gpu_positions.dtype == np.float32 and gpu_positions.shape == positions.shape
+        assert gpu_normals.dtype == np.float32 and gpu_normals.shape == normals.shape
         assert np.max(np.abs(gpu_positions - positions)) < 1e-5
         assert np.max(np.abs(gpu_normals - normals)) < 1e-4
 
@@ -563,7 +564,8 @@ def test_skin_on_gpu_dqs_equals_numpy_dqs(renderer, small_humanoid, bones_per_ve
     for pose in poses:
         gpu_positions, gpu_normals = renderer.skin_on_gpu(binding, pose, method="dqs")
         positions, normals = skinlab.skin(binding, pose, method="dqs")
-        assert gpu_positions.dtype == np.float64 and gpu_positions.shape == positions.shape
+        assert gpu_positions.dtype == np.float32 and gpu_positions.shape == positions.shape
+        assert gpu_normals.dtype == np.float32 and gpu_normals.shape == normals.shape
         assert np.max(np.abs(gpu_positions - positions)) < 1e-5
         assert np.max(np.abs(gpu_normals - normals)) < 1e-4
 

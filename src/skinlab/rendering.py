@@ -648,11 +648,11 @@ class _GLState:
         # is bound, so bind one although nothing is drawn.
         self.resolve_fbo.use()
         feedback_vao.transform(entry.feedback_out, self.moderngl.POINTS, vertices=n)
-        captured = (np.empty((n, 3), dtype=np.float32), np.empty((n, 3), dtype=np.float32))
+        captured = np.empty((2, n, 3), dtype=np.float32)
         for buffer, array in zip(entry.feedback_out, captured, strict=True):
             buffer.read_into(array)
         self.check("skinning with transform feedback")
-        return captured
+        return captured[0], captured[1]
 
 
 # ------------------------------------------------------------------- overlay shapes
@@ -1177,18 +1177,19 @@ class Renderer:
 
         Returns
         -------
-        positions : numpy.ndarray, shape (n, 3), float64
-        normals : numpy.ndarray, shape (n, 3), float64
-            Computed in float32 on the GPU by transform feedback; equal to
-            ``skinlab.skin(binding, pose, method=method)`` to float32 rounding.
+        positions : numpy.ndarray, shape (n, 3), float32
+        normals : numpy.ndarray, shape (n, 3), float32
+            x, y, z world coordinates exactly as the GPU computed them by transform
+            feedback, in float32 (the conventions: float32 on the GPU, float64 in the numpy
+            references); equal to ``skinlab.skin(binding, pose, method=method)`` to float32
+            rounding. Cast with ``.astype(np.float64)`` before accumulating further maths.
         """
         _check_method(method)
         if not isinstance(binding, Binding):
             raise TypeError(f"binding: expected a skinlab.Binding, got {type(binding).__name__}")
         _check_bone_count(binding.n_bones, method)
         bones = _bone_uniforms(binding, _binding_pose(binding, pose), method)
-        captured = self._call(self._state.skin, binding, method, bones)
-        return captured[0].astype(np.float64), captured[1].astype(np.float64)
+        return self._call(self._state.skin, binding, method, bones)
 
 
 def _shutdown(worker: _GLThread, state: _GLState) -> None:
