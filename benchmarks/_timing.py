@@ -9,8 +9,9 @@ import numpy as np
 import skinlab
 
 
-def median_ms(function, repeats: int = 15, warmup: int = 2) -> float:
-    """Median wall time of ``function()`` in milliseconds over ``repeats`` runs after ``warmup``."""
+def timed(function, repeats: int = 15, warmup: int = 2) -> tuple[float, float]:
+    """``(median, best)`` wall time of ``function()`` in milliseconds over ``repeats`` runs
+    after ``warmup``; the best shows how much of the median is other processes sharing the CPU."""
     for _ in range(warmup):
         function()
     times = []
@@ -18,7 +19,12 @@ def median_ms(function, repeats: int = 15, warmup: int = 2) -> float:
         start = time.perf_counter()
         function()
         times.append(time.perf_counter() - start)
-    return float(np.median(times) * 1e3)
+    return float(np.median(times) * 1e3), float(np.min(times) * 1e3)
+
+
+def median_ms(function, repeats: int = 15, warmup: int = 2) -> float:
+    """Median wall time of ``function()`` in milliseconds over ``repeats`` runs after ``warmup``."""
+    return timed(function, repeats, warmup)[0]
 
 
 def verdict(value: float, limit: float) -> str:

@@ -13,6 +13,14 @@ antialiasing; its "double", "quadruple" and "sextuple" models repeat the origina
 here the 11,735-vertex humanoid's binding is repeated (the copies drawn in place) and the
 thesis's table is repeated at its own resolution and without antialiasing, static (the rest
 mesh, no skinning) and skinned.
+
+This machine's speed drifts from run to run (a shared virtual machine), so the same process
+also times the issue's reference, a "simple test shader" in a bare moderngl context (no
+skinlab): the rest mesh drawn with a transform-only vertex shader and a constant colour at
+512x512 without antialiasing, and a pass-through transform feedback of the vertex positions
+(the issue measured about 6 ms and 0.5 ms). Every row prints its ratio to the reference. The
+reference also times what 4x MSAA costs with nothing drawn (clear, resolve, read back), the
+floor under every antialiased frame.
 """
 
 from __future__ import annotations
@@ -22,6 +30,7 @@ import sys
 import time
 from pathlib import Path
 
+import moderngl
 import numpy as np
 
 import skinlab
@@ -31,9 +40,27 @@ from skinlab.rendering import Renderer
 from skinlab.speed import THESIS_TABLE
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _timing import tiled, verdict  # noqa: E402
+from _timing import tiled, timed, verdict  # noqa: E402
 
 THESIS_SIZE = (1680, 1050)
+# The issue's "simple test shader" figures on this machine (ms): a frame of the 12,000-vertex
+# humanoid at 512x512, and its transform feedback.
+ISSUE_REFERENCE_MS = {"frame": 6.0, "feedback": 0.5}
+
+_SIMPLE_VERTEX = """#version 330 core
+uniform mat4 m_mvp;
+in vec3 in_position;
+void main() { gl_Position = m_mvp * vec4(in_position, 1.0); }
+"""
+_SIMPLE_FRAGMENT = """#version 330 core
+out vec4 f_color;
+void main() { f_color = vec4(0.8, 0.5, 0.3, 1.0); }
+"""
+_PASS_THROUGH = """#version 330 core
+in vec3 in_position;
+out vec3 out_position;
+void main() { out_position = in_position; }
+"""
 
 
 def poses(skeleton: skinlab.Skeleton, count: int = 8, seed: int = 0) -> list:
@@ -48,17 +75,85 @@ def poses(skeleton: skinlab.Skeleton, count: int = 8, seed: int = 0) -> list:
     return result
 
 
-def timed(function, repeats: int, warmup: int) -> tuple:
-    """``(median, best)`` wall time of ``function()`` in ms; the best shows how much of the
-    median is other processes sharing the CPU."""
-    for _ in range(warmup):
-        function()
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return float(np.median(times) * 1e3), float(np.min(times) * 1e3)
+class SimpleShaderReference:
+    """The issue's reference measurement, in a bare moderngl context on the calling thread.
+
+    Parameters
+    ----------
+    mesh : skinlab.Mesh
+        Drawn in its rest pose: ``positions`` (n, 3) and ``triangles`` (m, 3).
+    camera : skinlab.Camera
+        The view of the skinlab frames it is compared with.
+    size : tuple of int
+        Framebuffer (width, height), one sample per pixel.
+    """
+
+    def __init__(self, mesh: skinlab.Mesh, camera: skinlab.Camera, size: tuple = (512, 512)):
+        self.ctx = moderngl.create_standalone_context(backend="egl")
+        ctx = self.ctx
+        self.size = size
+        self.fbo = ctx.framebuffer(color_attachments=[ctx.renderbuffer(size, 4)],
+                                   depth_attachment=ctx.depth_renderbuffer(size))
+        program = ctx.program(vertex_shader=_SIMPLE_VERTEX, fragment_shader=_SIMPLE_FRAGMENT)
+        mvp = camera.projection_matrix(size[0] / size[1]) @ camera.view_matrix()
+        program["m_mvp"].write(mvp.T.astype(np.float32).tobytes())
+        self.vbo = ctx.buffer(mesh.positions.astype(np.float32).tobytes())
+        self.ibo = ctx.buffer(mesh.triangles.astype(np.int32).tobytes())
+        self.draw_vao = ctx.vertex_array(program, [(self.vbo, "3f", "in_position")], index_buffer=self.ibo,
+                                         index_element_size=4)
+        feedback = ctx.program(vertex_shader=_PASS_THROUGH, varyings=["out_position"])
+        self.feedback_vao = ctx.vertex_array(feedback, [(self.vbo, "3f", "in_position")])
+        self.n = mesh.n_vertices
+        self.captured = ctx.buffer(reserve=12 * self.n)
+
+    def frame(self) -> np.ndarray:
+        """Clear, draw, read back: (height, width, 4) uint8."""
+        self.fbo.use()
+        self.fbo.clear(1.0, 1.0, 1.0, 1.0, depth=1.0)
+        self.ctx.enable_only(moderngl.DEPTH_TEST)
+        self.draw_vao.render(moderngl.TRIANGLES)
+        image = np.empty((self.size[1], self.size[0], 4), dtype=np.uint8)
+        self.fbo.read_into(image, components=4, alignment=1)
+        return image
+
+    def feedback(self) -> np.ndarray:
+        """Pass the positions through transform feedback and read them back: (n, 3) float32."""
+        self.fbo.use()
+        self.feedback_vao.transform(self.captured, moderngl.POINTS, vertices=self.n)
+        positions = np.empty((self.n, 3), dtype=np.float32)
+        self.captured.read_into(positions)
+        return positions
+
+    def measure(self) -> dict:
+        """Median ms of :meth:`frame` and :meth:`feedback` (keys "frame", "feedback")."""
+        return {"frame": timed(self.frame, 40, 5)[0], "feedback": timed(self.feedback, 200, 20)[0]}
+
+    def msaa_floor_ms(self, size: tuple, samples: int = 4) -> float:
+        """Median ms of an empty multisampled frame of ``size`` (width, height): clear colour
+        and depth, resolve into one sample per pixel, read back."""
+        ctx = self.ctx
+        msaa = ctx.framebuffer(color_attachments=[ctx.renderbuffer(size, 4, samples=samples)],
+                               depth_attachment=ctx.depth_renderbuffer(size, samples=samples))
+        resolved = ctx.framebuffer(color_attachments=[ctx.renderbuffer(size, 4)])
+        image = np.empty((size[1], size[0], 4), dtype=np.uint8)
+
+        def empty_frame():
+            msaa.use()
+            msaa.clear(1.0, 1.0, 1.0, 1.0, depth=1.0)
+            ctx.copy_framebuffer(resolved, msaa)
+            resolved.read_into(image, components=4, alignment=1)
+
+        try:
+            return timed(empty_frame, 30, 3)[0]
+        finally:
+            for framebuffer in (msaa, resolved):
+                for attachment in (*framebuffer.color_attachments, framebuffer.depth_attachment):
+                    if attachment is not None:
+                        attachment.release()
+                framebuffer.release()
+
+    def release(self) -> None:
+        self.ctx.release()
 
 
 def frame_ms(renderer: Renderer, obj, pose_list, repeats: int = 30, **kwargs) -> tuple:
@@ -91,34 +186,52 @@ def main() -> None:
     pose_list100 = poses(skeleton100)
 
     with Renderer(512, 512, samples=4) as renderer:
+        reference = SimpleShaderReference(mesh12, renderer.camera_for(binding12))
+        before = reference.measure()
         info = renderer.info
         print(f"skinlab {skinlab.__version__} GPU benchmark on {info['GL_RENDERER']} ({info['GL_VERSION']}), "
               f"{os.cpu_count()} CPU cores ({load()}); humanoid with {skeleton.n_bones} bones, 4 bones per vertex")
         print("median of repeated calls, read-back included; default colours (influence view), lit;")
-        print("'4x MSAA' is the default, 'none' is render(..., antialias=False)")
+        print("'4x MSAA' is the default, 'none' is render(..., antialias=False) (the widgets' frames while a")
+        print("slider moves)")
         print()
         rows = []
         with Renderer(1024, 1024, samples=4) as large:
             for antialias in (True, False):
                 label = "4x MSAA" if antialias else "none"
                 rows.append(("render", binding12, "512x512", label,
-                             frame_ms(renderer, binding12, pose_list, antialias=antialias), 8.0))
+                             frame_ms(renderer, binding12, pose_list, antialias=antialias), 8.0, "frame"))
                 rows.append(("render", binding12, "1024x1024", label,
-                             frame_ms(large, binding12, pose_list, antialias=antialias), 12.0))
+                             frame_ms(large, binding12, pose_list, antialias=antialias), 12.0, "frame"))
                 rows.append(("render", binding100, "512x512", label,
-                             frame_ms(renderer, binding100, pose_list100, repeats=15, antialias=antialias), 50.0))
-        rows.append(("skin_on_gpu", binding12, "-", "-", skin_ms(renderer, binding12, pose_list), 1.0))
-        rows.append(("skin_on_gpu", million, "-", "-", skin_ms(renderer, million, pose_list, repeats=10), 60.0))
-        header = (f"{'what':<12} | {'vertices':>9} | {'image':<9} | {'antialias':<9} | {'median ms':>9} | "
-                  f"{'best ms':>7} | {'target':>6} |")
-        print(header)
-        print("-" * len(header))
-        for what, binding, image, antialias, (ms, best), target in rows:
-            print(f"{what:<12} | {binding.n_vertices:>9,} | {image:<9} | {antialias:<9} | {ms:>9.2f} | "
-                  f"{best:>7.2f} | {target:>6.1f} | {verdict(ms, target)}")
+                             frame_ms(renderer, binding100, pose_list100, repeats=15, antialias=antialias), 50.0,
+                             "frame"))
+        rows.append(("skin_on_gpu", binding12, "-", "-", skin_ms(renderer, binding12, pose_list, repeats=200), 1.0,
+                     "feedback"))
+        rows.append(("skin_on_gpu", million, "-", "-", skin_ms(renderer, million, pose_list, repeats=15), 60.0,
+                     "feedback"))
         renderer.clear_cache()
         del million
-
+        after = reference.measure()
+        floors = {size: reference.msaa_floor_ms((size, size)) for size in (512, 1024)}
+        reference.release()
+    today = {key: 0.5 * (before[key] + after[key]) for key in before}
+    print(f"reference, the issue's simple test shader (bare moderngl, 12,000 vertices, median ms before / after "
+          f"the rows):")
+    print(f"  frame 512x512, no antialiasing: {before['frame']:.2f} / {after['frame']:.2f} "
+          f"(issue: about {ISSUE_REFERENCE_MS['frame']:.0f}); transform feedback: {before['feedback']:.2f} / "
+          f"{after['feedback']:.2f} (issue: about {ISSUE_REFERENCE_MS['feedback']:.1f})")
+    print(f"  an empty 4x MSAA frame (clear, resolve, read back): {floors[512]:.2f} at 512x512, "
+          f"{floors[1024]:.2f} at 1024x1024")
+    print("'x ref' is the median over the mean reference of its kind (frame or transform feedback)")
+    print()
+    header = (f"{'what':<12} | {'vertices':>9} | {'image':<9} | {'antialias':<9} | {'median ms':>9} | "
+              f"{'best ms':>7} | {'x ref':>6} | {'target':>6} |")
+    print(header)
+    print("-" * len(header))
+    for what, binding, image, antialias, (ms, best), target, kind in rows:
+        print(f"{what:<12} | {binding.n_vertices:>9,} | {image:<9} | {antialias:<9} | {ms:>9.2f} | "
+              f"{best:>7.2f} | {ms / today[kind]:>6.2f} | {target:>6.1f} | {verdict(ms, target)}")
     print()
     width, height = THESIS_SIZE
     print(f"The thesis's table (section 4.3: Radeon HD 2400, {width}x{height}, no antialiasing, skinned) beside")

@@ -1,0 +1,63 @@
+"""The benchmarks' own reference measurement draws and captures what it claims to.
+
+The benchmarks are run by hand (``make bench``), not timed here; these tests only check that
+the simple-shader reference in ``benchmarks/bench_render.py`` is a real frame and a real
+transform feedback, so its ratios compare like with like.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import skinlab
+from skinlab import models
+
+BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
+
+
+@pytest.fixture(scope="module")
+def bench_render():
+    sys.path.insert(0, str(BENCHMARKS))
+    try:
+        import bench_render
+
+        yield bench_render
+    finally:
+        sys.path.remove(str(BENCHMARKS))
+
+
+@pytest.fixture(scope="module")
+def reference(bench_render, gl_renderer):
+    mesh, skeleton = models.humanoid(2_000)
+    binding = skinlab.bind(mesh, skeleton)
+    measured = bench_render.SimpleShaderReference(mesh, gl_renderer.camera_for(binding), size=(128, 128))
+    yield mesh, measured
+    measured.release()
+
+
+def test_reference_frame_draws_the_mesh_in_the_middle(reference):
+    _, measured = reference
+    image = measured.frame()
+    assert image.shape == (128, 128, 4) and image.dtype == np.uint8
+    drawn = np.any(image[..., :3] != 255, axis=-1)
+    assert 0.05 < drawn.mean() < 0.6
+    rows, columns = np.nonzero(drawn)
+    assert abs(rows.mean() - 64) < 16 and abs(columns.mean() - 64) < 16
+    assert measured.ctx.error == "GL_NO_ERROR"
+
+
+def test_reference_feedback_passes_the_positions_through(reference):
+    mesh, measured = reference
+    captured = measured.feedback()
+    np.testing.assert_array_equal(captured, mesh.positions.astype(np.float32))
+    assert measured.ctx.error == "GL_NO_ERROR"
+
+
+def test_reference_msaa_floor_is_a_positive_time(reference):
+    _, measured = reference
+    assert measured.msaa_floor_ms((64, 64)) > 0.0
+    assert measured.ctx.error == "GL_NO_ERROR"
