@@ -256,6 +256,28 @@ def _show_image(ax, image: np.ndarray, title: str | None = None) -> None:
         ax.set_title(title)
 
 
+def _image_row(images, titles, height: float):
+    """A figure of renders side by side, cropped alike (:func:`skinlab.media.crop_to_content`).
+
+    Parameters
+    ----------
+    images : sequence of numpy.ndarray, each shape (height, width, 4)
+        RGBA renders of one size, left to right.
+    titles : sequence of str
+        One title for each image.
+    height : float
+        Figure height in inches; the width is 6.4.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    fig, axes = new_figure(1, len(images), width=6.4, height=height)
+    for ax, image, title in zip(np.atleast_1d(axes), media.crop_to_content(images), titles):
+        _show_image(ax, image, title)
+    return fig
+
+
 def _camera_for_points(points: np.ndarray, render, azimuth: float, elevation: float, margin: float = 1.15) -> Camera:
     return Camera.frame(points.min(axis=0), points.max(axis=0), azimuth=azimuth, elevation=elevation,
                         aspect=render.width / render.height, margin=margin)
@@ -348,12 +370,9 @@ def humanoid_bound(n_vertices: int = FIGURE_VERTICES):
     """
     binding, _ = humanoid_binding(n_vertices)
     render = renderer(680, 560)
-    fig, axes = new_figure(1, 2, width=6.4, height=3.4)
     images = [render.render(binding, camera=render.camera_for(binding, azimuth=azimuth, elevation=5.0), background=_CLEAR)
               for azimuth in (15.0, 195.0)]
-    for ax, image, title in zip(axes, media.crop_to_content(images), ("front", "back")):
-        _show_image(ax, image, title)
-    return fig
+    return _image_row(images, ("front", "back"), height=3.4)
 
 
 @register("humanoid_posing", "Editing rotations after binding: the left forearm's weights on the rest pose, "
@@ -376,15 +395,12 @@ def humanoid_posing(n_vertices: int = FIGURE_VERTICES):
                       {"neck": (_Y, 25.0)})
     render = renderer(680, 560)
     camera = render.camera_for(binding, azimuth=20.0, elevation=8.0)
-    fig, (left, right) = new_figure(1, 2, width=6.4, height=3.4)
-    rest, moved = media.crop_to_content([
+    images = [
         render.render(binding, camera=camera, color=("weight", "forearm_l"), show_bones=True, background=_CLEAR),
         render.render(binding, posed.forward_kinematics(), camera=camera, color="influence", show_bones=True,
                       background=_CLEAR),
-    ])
-    _show_image(left, rest, "weight of forearm_l (rest pose)")
-    _show_image(right, moved, "posed: bones and mesh")
-    return fig
+    ]
+    return _image_row(images, ("weight of forearm_l (rest pose)", "posed: bones and mesh"), height=3.4)
 
 
 # ---------------------------------------------------------- thesis figures 15 to 22
@@ -420,14 +436,13 @@ def pose_figure(name: str, n_vertices: int = FIGURE_VERTICES, wire_vertices: int
     render = renderer()
     positions, _ = skin(binding, pose)
     camera = _camera_for_points(positions, render, azimuth, elevation)
-    fig, (left, right) = new_figure(1, 2, width=6.4, height=4.8)
-    wire, solid = media.crop_to_content([
+    images = [
         render.render(wire_binding, pose, camera=camera, color="plain", wireframe="only", background=_CLEAR),
         render.render(binding, pose, camera=camera, color="influence", background=_CLEAR),
-    ])
-    _show_image(left, wire, f"wireframe ({wire_binding.n_vertices:,} vertices)")
-    _show_image(right, solid, f"solid, influence zones ({binding.n_vertices:,} vertices)")
-    return fig
+    ]
+    titles = (f"wireframe ({wire_binding.n_vertices:,} vertices)",
+              f"solid, influence zones ({binding.n_vertices:,} vertices)")
+    return _image_row(images, titles, height=4.8)
 
 
 def _register_pose(name: str):
@@ -487,14 +502,14 @@ def helix_animation(times=(0.0, 0.25, 0.5, 1.5)):
     camera = render.camera_for(binding, azimuth=10.0, elevation=12.0)
     frames = media.animation_frames(render, binding, skeleton, animation, times, camera=camera,
                                     background=_CLEAR)
-    fig, axes = new_figure(1, len(frames), width=6.4, height=4.2)
     posed = skeleton.copy()
-    for ax, frame, time in zip(np.atleast_1d(axes), media.crop_to_content(frames), times):
+    titles = []
+    for time in times:
         animation.apply(posed, time)
         top = posed.forward_kinematics().orientations[-1]
         top_twist = math.degrees(2.0 * math.atan2(float(top[2]), float(top[0])))
-        _show_image(ax, frame, f"t = {time:g} s\ntop turned {top_twist:+.0f}°")
-    return fig
+        titles.append(f"t = {time:g} s\ntop turned {top_twist:+.0f}°")
+    return _image_row(frames, titles, height=4.2)
 
 
 # ----------------------------------------------------------------------- artifacts
