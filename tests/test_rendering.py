@@ -298,6 +298,29 @@ def test_wireframe_and_bones_overlays_add_pixels(renderer, humanoid):
     assert np.sum(np.any(axes != plain, axis=-1)) > 50
 
 
+def test_joint_spheres_keep_one_sphere_per_joint_the_largest():
+    from skinlab.rendering import _joint_spheres
+
+    chain = skinlab.Skeleton()
+    chain.add_bone("a", length=1.0)
+    chain.add_bone("b", parent="a", length=0.5)
+    chain.add_bone("c", parent="b", length=2.0)
+    chain.add_bone("side", parent="a", length=0.25, rotation=quat.from_axis_angle([0.0, 0.0, 1.0], 1.0))
+    pose = chain.forward_kinematics()
+    centres, radius = _joint_spheres(pose.heads, pose.tails, pose.lengths)
+    # Independently: every head and tail with its radius, grouped by distance.
+    points = np.concatenate([pose.heads, pose.tails])
+    radii = np.concatenate([0.07 * pose.lengths, 0.05 * pose.lengths])
+    expected = {}
+    for point, r in zip(points, radii):
+        key = next((k for k in expected if np.linalg.norm(np.array(k) - point) < 1e-9), tuple(point))
+        expected[key] = max(expected.get(key, 0.0), r)
+    assert len(centres) == len(expected) == 5  # 4 bones, 8 ends, 5 joints
+    for key, r in expected.items():
+        match = np.flatnonzero(np.linalg.norm(centres - np.array(key), axis=1) < 1e-9)
+        assert len(match) == 1 and radius[match[0]] == pytest.approx(r)
+
+
 def test_wireframe_alone_shows_the_edges(renderer):
     binding = skinlab.bind(*models.tube(n_bones=2, rings_per_bone=3, segments=10))
     surface = foreground(renderer.render(binding))

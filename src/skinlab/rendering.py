@@ -705,6 +705,24 @@ def _rgba(colors: np.ndarray, count: int, alpha: float = 1.0) -> np.ndarray:
     return np.repeat(rgba, count, axis=0)
 
 
+def _joint_spheres(heads: np.ndarray, tails: np.ndarray, lengths: np.ndarray):
+    """Joint markers of bones with ``heads`` and ``tails`` (b, 3) and ``lengths`` (b,): a sphere
+    of radius 0.07 * length at every head and 0.05 * length at every tail, one per joint.
+
+    Where a child's head meets its parent's tail the two spheres are concentric, so only the
+    larger one can show: the others are dropped (a chain of b bones draws about b + 1 spheres,
+    not 2b). Returns centres (j, 3) and radii (j,).
+    """
+    centres = np.concatenate([heads, tails])
+    radius = np.concatenate([0.07 * lengths, 0.05 * lengths])
+    scale = max(float(np.max(np.abs(centres))), 1.0)
+    keys = np.round(centres / (1e-9 * scale)).astype(np.int64)
+    _, first, group = np.unique(keys, axis=0, return_index=True, return_inverse=True)
+    largest = np.zeros(len(first))
+    np.maximum.at(largest, group.reshape(-1), radius)
+    return centres[first], largest
+
+
 def _bone_overlay(pose: Pose, colors: np.ndarray, style: str, axes: bool):
     """Overlay geometry of a pose: (triangles (k, 10), lines (l, 10)) float64."""
     lengths = pose.lengths
@@ -714,12 +732,11 @@ def _bone_overlay(pose: Pose, colors: np.ndarray, style: str, axes: bool):
     b = len(lengths)
     triangles, lines = [], []
     if b:
-        radius = np.concatenate([0.07 * lengths, 0.05 * lengths])
-        centres = np.concatenate([heads, tails])
+        centres, radius = _joint_spheres(heads, tails, lengths)
         corners = centres[:, None, :] + radius[:, None, None] * _SPHERE[None]
         normals = np.broadcast_to(_SPHERE, corners.shape)
         triangles.append(np.concatenate([corners.reshape(-1, 3), normals.reshape(-1, 3),
-                                         _rgba(np.tile(_JOINT_COLOR, (2 * b, 1)), len(_SPHERE))], axis=1))
+                                         _rgba(np.tile(_JOINT_COLOR, (len(centres), 1)), len(_SPHERE))], axis=1))
         if style == "octahedral":
             k = len(_OCTAHEDRON_TRIANGLES)
             local = _OCTAHEDRON_TRIANGLES[None, :, :3] * lengths[:, None, None]
