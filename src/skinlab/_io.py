@@ -1,7 +1,8 @@
-"""Atomic file writes: a crash never leaves a user's file half-written."""
+"""Files: atomic writes (a crash never leaves a user's file half-written) and JSON reads naming the bad line."""
 
 from __future__ import annotations
 
+import json
 import os
 import tempfile
 from pathlib import Path
@@ -60,3 +61,30 @@ def atomic_write_bytes(path, data: bytes) -> Path:
 def atomic_write_text(path, text: str) -> Path:
     """Write ``text`` (UTF-8) to ``path`` atomically; see :func:`atomic_write_bytes`."""
     return atomic_write_bytes(path, text.encode("utf-8"))
+
+
+def read_json(path) -> tuple[object, str]:
+    """Read a UTF-8 JSON file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+
+    Returns
+    -------
+    data : object
+        The parsed JSON.
+    text : str
+        The file's text, for error messages that name a line.
+
+    Raises
+    ------
+    ValueError
+        Malformed JSON: ``"<path>, line <n>: malformed JSON (<reason>)"``.
+    """
+    path = Path(path)
+    text = path.read_text(encoding="utf-8")
+    try:
+        return json.loads(text), text
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{path}, line {exc.lineno}: malformed JSON ({exc.msg})") from None

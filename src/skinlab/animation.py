@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from . import quaternion as quat
-from ._io import atomic_write_text
+from ._io import atomic_write_text, read_json
 from ._validation import as_float_array
 from .skeleton import BONE_DIRECTION, Skeleton
 
@@ -531,13 +531,8 @@ class SkeletonAnimation:
             unknown or missing bones, bad quaternions; the message names the file and, where
             it can, the line.
         """
-        path = Path(path)
-        text = path.read_text(encoding="utf-8")
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise ValueError(f"{path}, line {exc.lineno}: malformed JSON ({exc.msg})") from None
-        return cls.from_dict(data, str(path), text)
+        data, text = read_json(path)
+        return cls.from_dict(data, str(Path(path)), text)
 
 
 def _line_of(text: str, key: int, bone=None) -> int:

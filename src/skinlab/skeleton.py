@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from . import quaternion as quat
-from ._io import atomic_write_text
+from ._io import atomic_write_text, read_json
 from ._validation import as_float_array
 
 __all__ = ["Skeleton", "Pose", "BONE_DIRECTION", "SKELETON_FORMAT", "SKELETON_VERSION"]
@@ -486,13 +486,8 @@ class Skeleton:
             Malformed JSON, an unknown format version, bad bones, cycles or several roots;
             the message names the file and, where it can, the line.
         """
-        path = Path(path)
-        text = path.read_text(encoding="utf-8")
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise ValueError(f"{path}, line {exc.lineno}: malformed JSON ({exc.msg})") from None
-        return cls.from_dict(data, str(path), text)
+        data, text = read_json(path)
+        return cls.from_dict(data, str(Path(path)), text)
 
 
 def _line_of_bone(text: str, bone: int) -> int:
