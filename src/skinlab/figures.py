@@ -368,6 +368,22 @@ def _plane_axes(ax, limit: float, xlabel="Re", ylabel="Im") -> None:
     ax.set_ylabel(ylabel)
 
 
+def _polygon_plane(points: np.ndarray):
+    """A figure of the complex plane with the polygon ``points`` (n, 2) drawn as the original.
+
+    Returns
+    -------
+    fig : matplotlib.figure.Figure
+    ax : matplotlib.axes.Axes
+        Square, with room for the polygon turned about the origin.
+    """
+    limit = 1.25 * max(1.0, float(np.max(np.linalg.norm(points, axis=1))))
+    fig, ax = new_figure(width=5.2, height=5.0)
+    _plane_axes(ax, limit, "x (Re)", "y (Im)")
+    ax.add_patch(Polygon(points, closed=True, fc=PALETTE["light"], ec=PALETTE["muted"], lw=1.2, label="original"))
+    return fig, ax
+
+
 def _default_shape() -> np.ndarray:
     """A small asymmetric "flag" polygon, shape (n, 2), so rotations are easy to read."""
     return np.array([[0.0, 0.0], [0.1, 0.0], [0.1, 0.55], [0.8, 0.72], [0.1, 0.95], [0.0, 0.95]])
@@ -470,10 +486,7 @@ def rotation_2d(phi=math.pi / 3, shape=None) -> Figure:
     by_complex = complex2d.rotate(points, phi)
     by_matrix = points @ complex2d.rotation_matrix(phi).T
     difference = float(np.max(np.abs(by_complex - by_matrix)))
-    limit = 1.25 * max(1.0, float(np.max(np.linalg.norm(points, axis=1))))
-    fig, ax = new_figure(width=5.2, height=5.0)
-    _plane_axes(ax, limit, "x (Re)", "y (Im)")
-    ax.add_patch(Polygon(points, closed=True, fc=PALETTE["light"], ec=PALETTE["muted"], lw=1.2, label="original"))
+    fig, ax = _polygon_plane(points)
     ax.add_patch(Polygon(by_complex, closed=True, fc=PALETTE["c1"], ec=PALETTE["c1"], alpha=0.55,
                          label="z · (cos φ + i sin φ)"))
     ax.add_patch(Polygon(by_matrix, closed=True, fill=False, ec=PALETTE["highlight"], ls="--", lw=1.8,
@@ -511,10 +524,7 @@ def composition_2d(alpha=math.pi / 6, beta=math.pi / 3, shape=None) -> Figure:
     both = complex2d.rotate(first, beta)
     direct = complex2d.rotate(points, alpha + beta)
     difference = float(np.max(np.abs(both - direct)))
-    limit = 1.25 * max(1.0, float(np.max(np.linalg.norm(points, axis=1))))
-    fig, ax = new_figure(width=5.2, height=5.0)
-    _plane_axes(ax, limit, "x (Re)", "y (Im)")
-    ax.add_patch(Polygon(points, closed=True, fc=PALETTE["light"], ec=PALETTE["muted"], lw=1.2, label="original"))
+    fig, ax = _polygon_plane(points)
     ax.add_patch(Polygon(first, closed=True, fc=PALETTE["c2"], ec=PALETTE["c2"], alpha=0.45, label="after α"))
     ax.add_patch(Polygon(both, closed=True, fc=PALETTE["product"], ec=PALETTE["product"], alpha=0.55,
                          label="after α, then β"))
