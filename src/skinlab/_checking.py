@@ -58,14 +58,8 @@ def register(name: str, notebook: str, task: str, reference: Callable) -> Callab
 
     Parameters
     ----------
-    name : str
-        The function name the notebook asks for.
-    notebook : str
-        Notebook that poses it, e.g. ``"01"``.
-    task : str
-        One-line statement.
-    reference : callable
-        The reference solution.
+    name, notebook, task, reference
+        As in :class:`Exercise`.
 
     Returns
     -------
