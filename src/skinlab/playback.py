@@ -24,7 +24,7 @@ from .animation import INTERPOLATIONS, SkeletonAnimation
 from .binding import Binding
 from .rendering import encode_image, save_figure_image
 from .skeleton import Skeleton
-from .widgets import CameraControls, LatestValueWorker, PoseControls, next_free_path, shared_renderer
+from .widgets import CameraControls, LatestValueWorker, PoseControls, export_path, shared_renderer
 
 __all__ = ["TimelinePanel", "FramePlayer"]
 
@@ -296,7 +296,7 @@ class TimelinePanel:
         -------
         pathlib.Path
         """
-        path = next_free_path(self.export_dir, self.name, ".json") if path is None else Path(path).resolve()
+        path = export_path(path, self.export_dir, self.name, ".json")
         self.animation.save(path)
         self.status.value = f"saved <code>{html.escape(str(path))}</code>"
         return path
@@ -313,7 +313,7 @@ class TimelinePanel:
         -------
         pathlib.Path
         """
-        path = next_free_path(self.export_dir, self.name, ".png") if path is None else Path(path).resolve()
+        path = export_path(path, self.export_dir, self.name, ".png")
         save_figure_image(self.frame(), path, dpi=100)
         self.status.value = f"saved <code>{html.escape(str(path))}</code>"
         return path

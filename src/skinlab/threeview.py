@@ -25,7 +25,7 @@ from .rendering import bone_colors
 from .skeleton import Pose
 from .skinning import skin
 from .widgets.controls import PoseControls
-from .widgets.panels import PosePanel, _Panel, next_free_path, shared_renderer
+from .widgets.panels import PosePanel, _Panel, export_path, shared_renderer
 
 __all__ = ["ThreeView", "bone_transform", "apply_xyzw", "influence_colors", "camera_from_eye"]
 
@@ -346,7 +346,7 @@ class ThreeView(_Panel):
         renderer = shared_renderer(*self._size)
         image = renderer.render(binding, self.controls.pose(), self.view_camera(), color="influence",
                                 show_bones=bool(self.show_bones.value))
-        path = next_free_path(self.export_dir, self.name, ".png") if path is None else Path(path).resolve()
+        path = export_path(path, self.export_dir, self.name, ".png")
         path.parent.mkdir(parents=True, exist_ok=True)
         save_png(image, path)
         self._announce([path])

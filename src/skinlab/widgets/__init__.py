@@ -26,7 +26,7 @@ from .controls import (
     format_quaternion,
     joint_rotation,
 )
-from .panels import BindingPanel, ComparisonPanel, FigurePanel, PosePanel, next_free_path, shared_renderer
+from .panels import BindingPanel, ComparisonPanel, FigurePanel, PosePanel, export_path, next_free_path, shared_renderer
 
 __all__ = [
     "LatestValueWorker",
@@ -42,6 +42,7 @@ __all__ = [
     "ComparisonPanel",
     "FigurePanel",
     "ThreeView",
+    "export_path",
     "next_free_path",
     "shared_renderer",
 ]

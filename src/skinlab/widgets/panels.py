@@ -83,6 +83,24 @@ def next_free_path(folder, stem: str, suffix: str) -> Path:
     return folder / f"{stem}-{number:03d}{suffix}"
 
 
+def export_path(path, folder, stem: str, suffix: str) -> Path:
+    """Where an export button writes: ``path`` made absolute, or when None the next free
+    ``folder/stem-NNN.suffix`` (:func:`next_free_path`).
+
+    Parameters
+    ----------
+    path : str or os.PathLike or None
+    folder, stem, suffix
+        As in :func:`next_free_path`.
+
+    Returns
+    -------
+    pathlib.Path
+        Absolute.
+    """
+    return next_free_path(folder, stem, suffix) if path is None else Path(path).resolve()
+
+
 def _focused(camera, binding: Binding, focus):
     """``camera`` aimed at ``focus``: None (unchanged), a bone name (its head) or a point (3,)."""
     if focus is None:
@@ -307,7 +325,7 @@ class _ImagePanel(_Panel):
             The absolute path written (also shown in the panel's status line).
         """
         image = self.frame()
-        path = next_free_path(self.export_dir, self.name, ".png") if path is None else Path(path).resolve()
+        path = export_path(path, self.export_dir, self.name, ".png")
         path.parent.mkdir(parents=True, exist_ok=True)
         save_figure_image(image, path, dpi=100)
         self._announce([path])
