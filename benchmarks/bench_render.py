@@ -36,8 +36,8 @@ import numpy as np
 import skinlab
 from skinlab import models
 from skinlab import quaternion as Q
-from skinlab.rendering import Renderer
-from skinlab.speed import THESIS_TABLE
+from skinlab.render.renderer import Renderer
+from skinlab.course.speed import THESIS_TABLE
 
 sys.path.insert(0, str(Path(__file__).parent))
 from _timing import tiled, timed, verdict  # noqa: E402

@@ -18,7 +18,7 @@ import numpy as np
 import skinlab
 from skinlab import models
 from skinlab import quaternion as Q
-from skinlab.skinning import _rest_to_pose
+from skinlab.core.skinning import _rest_to_pose
 
 sys.path.insert(0, str(Path(__file__).parent))
 from _timing import median_ms, tiled, verdict  # noqa: E402

@@ -9,7 +9,7 @@ import pytest
 @pytest.fixture(scope="module")
 def gl_renderer():
     """One offscreen Renderer per test module (creating a context costs ~50 ms)."""
-    from skinlab.rendering import Renderer
+    from skinlab.render.renderer import Renderer
 
     with Renderer(256, 256, samples=4) as renderer:
         yield renderer

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 import skinlab
 from skinlab import models
 from skinlab import quaternion as Q
-from skinlab.animation import SkeletonAnimation, helix_twist, walk_cycle, wave
+from skinlab.core.animation import SkeletonAnimation, helix_twist, walk_cycle, wave
 from strategies import random_skeleton, random_unit_quaternions
 
 Z = [0.0, 0.0, 1.0]

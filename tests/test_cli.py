@@ -13,8 +13,9 @@ import pytest
 from PIL import Image
 
 import skinlab
-from skinlab import figures, models
-from skinlab.__main__ import FIGURE_MODULES, ProgressBar, main
+from skinlab.course import figures
+from skinlab import models
+from skinlab.cli import FIGURE_MODULES, ProgressBar, main
 
 MAGIC = {".png": b"\x89PNG\r\n\x1a\n", ".pdf": b"%PDF"}
 FILE = re.compile(r"[\w.-]+\.(?:png|svg|pdf)")

@@ -1,7 +1,7 @@
 import json
 
 import skinlab
-from skinlab import doctor
+from skinlab.cli import doctor
 
 
 def test_report_names_versions_gl_and_extensions():

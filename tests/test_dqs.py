@@ -5,7 +5,7 @@ from hypothesis import given, settings
 import skinlab
 from skinlab import dqs, models
 from skinlab import quaternion as Q
-from skinlab.skeleton import Pose
+from skinlab.core.skeleton import Pose
 from strategies import random_mesh_around, random_pose, random_skeleton, random_unit_quaternions, unit_quaternions, vectors
 
 Y = [0.0, 1.0, 0.0]

@@ -1,4 +1,4 @@
-"""skinlab.exercises: references pass, typical mistakes get the right hint, checkers never raise."""
+"""skinlab.course.exercises: references pass, typical mistakes get the right hint, checkers never raise."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import sys
 import numpy as np
 import pytest
 
-from skinlab import exercises
+from skinlab.course import exercises
 from skinlab import quaternion as quat
 
 OWN = ("radians", "normalize", "complex_product", "rotate_polygon", "quaternion_product", "rotate_vector",
@@ -206,6 +206,6 @@ def test_check_setup_reports_without_raising(capsys):
 
 
 def test_check_setup_survives_a_missing_renderer(monkeypatch):
-    monkeypatch.setitem(sys.modules, "skinlab.rendering", None)
+    monkeypatch.setitem(sys.modules, "skinlab.render.renderer", None)
     report = exercises.check_setup(verbose=False)
-    assert report["rendering"].startswith("unavailable: skinlab.rendering cannot be imported")
+    assert report["rendering"].startswith("unavailable: skinlab.render.renderer cannot be imported")

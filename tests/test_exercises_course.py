@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from skinlab import exercises, exercises_course
+from skinlab.course import exercises, exercises_course
 from skinlab import quaternion as quat
 
 NAMES = ("key_segment", "slerp", "lbs_twist_point", "split_twist", "align_hemisphere", "fit_line", "max_vertices")

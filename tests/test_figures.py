@@ -1,4 +1,4 @@
-"""skinlab.figures: every figure is styled and labelled, export writes real files, the drift numbers."""
+"""skinlab.course.figures: every figure is styled and labelled, export writes real files, the drift numbers."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ import pytest
 from matplotlib.figure import Figure
 from PIL import Image
 
-from skinlab import exercises, figures
+from skinlab.course import exercises, figures
 from skinlab import quaternion as quat
 
 OWN_FIGURES = {

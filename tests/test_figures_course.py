@@ -1,4 +1,4 @@
-"""skinlab.figures_course: poses, experiments and the registered figures of notebooks 06-08.
+"""skinlab.course.figures_course: poses, experiments and the registered figures of notebooks 06-08.
 
 Every registered figure is drawn and checked for blankness by tests/test_cli.py (the figures
 command); these tests check the data behind them.
@@ -13,7 +13,8 @@ import pytest
 from matplotlib.figure import Figure
 
 import skinlab
-from skinlab import figures, figures_course, models, speed
+from skinlab.course import figures, figures_course, speed
+from skinlab import models
 from skinlab import quaternion as quat
 
 THESIS_NUMBERS = {"lbs_vs_dqs": 11, "humanoid_bound": 13, "humanoid_posing": 14, "pose_walk": 15, "pose_wave": 16,

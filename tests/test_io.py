@@ -3,7 +3,7 @@ import stat
 
 import pytest
 
-from skinlab._io import atomic_write_bytes, atomic_write_text
+from skinlab.core._io import atomic_write_bytes, atomic_write_text
 
 
 def test_new_files_get_the_umask_default(tmp_path):

@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from skinlab._isosurface import decimate, marching_tetrahedra, neighbour_mean, vertex_adjacency
+from skinlab.models._isosurface import decimate, marching_tetrahedra, neighbour_mean, vertex_adjacency
 
 
 def check_closed_oriented_manifold(positions, triangles):

@@ -1,4 +1,4 @@
-"""skinlab.media: frames of animations and crowds, GIF and MP4 export."""
+"""skinlab.render.media: frames of animations and crowds, GIF and MP4 export."""
 
 from __future__ import annotations
 
@@ -11,7 +11,8 @@ import pytest
 from PIL import Image
 
 import skinlab
-from skinlab import media, models
+from skinlab.render import media
+from skinlab import models
 from skinlab import quaternion as quat
 
 

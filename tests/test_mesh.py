@@ -43,8 +43,8 @@ def test_given_normals_are_normalised():
 def test_obj_round_trip(tmp_path):
     positions, triangles, _ = cube()
     mesh = skinlab.Mesh(positions * 1.23456789, triangles)
-    path = mesh.save_obj(tmp_path / "cube.obj")
-    loaded = skinlab.Mesh.load_obj(path)
+    path = skinlab.save_obj(mesh, tmp_path / "cube.obj")
+    loaded = skinlab.load_obj(path)
     np.testing.assert_allclose(loaded.positions, mesh.positions, rtol=1e-8)
     np.testing.assert_array_equal(loaded.triangles, mesh.triangles)
     np.testing.assert_allclose(loaded.normals, mesh.normals, atol=1e-8)
@@ -57,13 +57,13 @@ def test_obj_quads_and_ngons_are_triangulated(tmp_path):
     text += "\nf " + " ".join(str(i - 8) for i in quads[5]) + "\n"
     path = tmp_path / "quads.obj"
     path.write_text(text)
-    mesh = skinlab.Mesh.load_obj(path)
+    mesh = skinlab.load_obj(path)
     assert mesh.n_triangles == 12
     np.testing.assert_array_equal(mesh.triangles, cube()[1])
     pentagon = tmp_path / "pentagon.obj"
     angles = np.linspace(0, 2 * np.pi, 6)[:-1]
     pentagon.write_text("".join(f"v {np.cos(a)} {np.sin(a)} 0\n" for a in angles) + "f 1 2 3 4 5\n")
-    assert skinlab.Mesh.load_obj(pentagon).n_triangles == 3
+    assert skinlab.load_obj(pentagon).n_triangles == 3
 
 
 @pytest.mark.parametrize(
@@ -82,14 +82,14 @@ def test_malformed_obj_names_file_and_line(tmp_path, body, line, message):
     path = tmp_path / "bad.obj"
     path.write_text(body)
     with pytest.raises(ValueError, match=rf"bad\.obj, line {line}: .*{message}"):
-        skinlab.Mesh.load_obj(path)
+        skinlab.load_obj(path)
 
 
 def test_obj_without_faces(tmp_path):
     path = tmp_path / "empty.obj"
     path.write_text("v 0 0 0\n")
     with pytest.raises(ValueError, match="no faces"):
-        skinlab.Mesh.load_obj(path)
+        skinlab.load_obj(path)
 
 
 @pytest.mark.parametrize(

@@ -374,7 +374,7 @@ def test_humanoid_surface_is_smooth(body):
 
 def test_humanoid_is_deterministic():
     mesh, skeleton = models.humanoid(547)
-    fresh_mesh, fresh_skeleton = models._humanoid.__wrapped__(547)
+    fresh_mesh, fresh_skeleton = models.shapes._humanoid.__wrapped__(547)
     np.testing.assert_array_equal(mesh.positions, fresh_mesh.positions)
     np.testing.assert_array_equal(mesh.triangles, fresh_mesh.triangles)
     np.testing.assert_array_equal(skeleton.rotations, fresh_skeleton.rotations)

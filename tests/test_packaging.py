@@ -74,7 +74,7 @@ def test_sdist_and_wheel_ship_shaders_models_and_notebooks(dists):
     assert {"skinlab/models.py", "skinlab/__main__.py", "skinlab/_isosurface.py"} <= wheel_names
     entry_points = next(n for n in wheel_names if n.endswith("entry_points.txt"))
     with zipfile.ZipFile(wheel) as archive:
-        assert "skinlab = skinlab.__main__:main" in archive.read(entry_points).decode()
+        assert "skinlab = skinlab.cli:main" in archive.read(entry_points).decode()
 
 
 @pytest.mark.slow
@@ -83,7 +83,7 @@ def test_wheel_from_sdist_runs_outside_the_checkout(dists, tmp_path):
     python = fresh_venv(tmp_path / "venv", see_project_packages=True)
     run([sys.executable, "-m", "pip", "--python", python, "install", "--no-deps", "--quiet", wheel], cwd=tmp_path)
     script = (
-        "import skinlab, skinlab.rendering as r\n"
+        "import skinlab, skinlab.render.renderer as r\n"
         "print(skinlab.__version__, skinlab.__file__, r.shader_dir())\n"
         "mesh, skeleton = skinlab.models.humanoid(600)\n"
         "with skinlab.Renderer(96, 96) as renderer:\n"

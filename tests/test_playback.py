@@ -1,4 +1,4 @@
-"""skinlab.playback: the timeline panel (record keys, play) and the frame player."""
+"""skinlab.ui.timeline: the timeline panel (record keys, play) and the frame player."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ import pytest
 
 import skinlab
 from skinlab import models
-from skinlab.playback import FramePlayer, TimelinePanel
+from skinlab.ui.timeline import FramePlayer, TimelinePanel
 
 
 @pytest.fixture

@@ -17,8 +17,8 @@ from PIL import Image
 import skinlab
 from skinlab import models
 from skinlab import quaternion as quat
-from skinlab.dqs import bone_dual_quaternions, dual_quaternion_apply
-from skinlab.rendering import (
+from skinlab.core.dual_quaternion import bone_dual_quaternions, dual_quaternion_apply
+from skinlab.render.renderer import (
     GL_INSTALL_HINT,
     GPU_SKINNING_METHODS,
     MAX_BONES,
@@ -124,7 +124,7 @@ def test_drawing_and_feedback_shaders_share_one_skinning_function():
 
 def test_uniform_arrays_hold_max_bones(renderer):
     def lengths(ctx):
-        from skinlab.rendering import load_shader as load
+        from skinlab.render.renderer import load_shader as load
 
         program = ctx.program(vertex_shader=load("skin_feedback.vert"), varyings=["out_position", "out_normal"])
         result = (program["boneRotation"].array_length, program["bonePosition"].array_length)
@@ -299,7 +299,7 @@ def test_wireframe_and_bones_overlays_add_pixels(renderer, humanoid):
 
 
 def test_joint_spheres_keep_one_sphere_per_joint_the_largest():
-    from skinlab.rendering import _joint_spheres
+    from skinlab.render.renderer import _joint_spheres
 
     chain = skinlab.Skeleton()
     chain.add_bone("a", length=1.0)
@@ -566,7 +566,7 @@ def test_dqs_shader_reuses_the_quaternion_functions():
 
 def test_dqs_uniform_arrays_hold_max_bones(renderer):
     def lengths(ctx):
-        from skinlab.rendering import load_shader as load
+        from skinlab.render.renderer import load_shader as load
 
         program = ctx.program(vertex_shader=load("skin_feedback.vert", {"SKINNING_DQS": 1}),
                               varyings=["out_position", "out_normal"])

@@ -1,4 +1,4 @@
-"""skinlab.speed: the thesis's table, timing helpers and the measurement (no timing assertions)."""
+"""skinlab.course.speed: the thesis's table, timing helpers and the measurement (no timing assertions)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from skinlab import speed
+from skinlab.course import speed
 
 
 def test_the_thesis_table_is_consistent():
@@ -72,7 +72,7 @@ def test_measure_speed_returns_sane_rows():
 
 
 def test_available_methods_follow_the_shaders():
-    from skinlab.rendering import GPU_SKINNING_METHODS
+    from skinlab.render.renderer import GPU_SKINNING_METHODS
 
     methods = speed.available_methods()
     assert methods[:4] == ("numpy_lbs", "numpy_dqs", "gpu_skin", "gpu_frame")

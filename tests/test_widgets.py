@@ -18,11 +18,13 @@ from matplotlib.figure import Figure
 from PIL import Image
 
 import skinlab
-from skinlab import exercises, exercises_binding, figures, figures_binding, models, widgets
+from skinlab.course import exercises, exercises_binding, figures, figures_binding
+from skinlab import joint_rotation, models
+from skinlab import ui as widgets
 from skinlab import quaternion as quat
-from skinlab.camera import Camera
-from skinlab.threeview import ThreeView, apply_xyzw, bone_transform, camera_from_eye, influence_colors
-from skinlab.widgets import (
+from skinlab.render.camera import Camera
+from skinlab.ui.threeview import ThreeView, apply_xyzw, bone_transform, camera_from_eye, influence_colors
+from skinlab.ui import (
     BindingCache,
     BindingControls,
     BindingPanel,
@@ -33,7 +35,6 @@ from skinlab.widgets import (
     PoseControls,
     PosePanel,
     format_quaternion,
-    joint_rotation,
     next_free_path,
 )
 
@@ -573,7 +574,7 @@ def test_default_panels_move_without_msaa_and_rest_with_it(tube, tube_binding, t
                         else None, names="value")
     try:
         assert (panel.renderer.samples, panel.quick_renderer.samples) == (4, 0)
-        assert panel.renderer is widgets.shared_renderer(160, 120)
+        assert panel.renderer is skinlab.shared_renderer(160, 120)
         panel.controls.set_angles("bone1", bend_z=70.0)
         assert panel.wait(10)
         assert panel.image.format == "png"

@@ -1,37 +1,49 @@
 """skinlab: learn and demonstrate skeletal animation with linear blend skinning on the GPU.
 
-The flat names below are the public API; see ``docs/conventions.md`` for the conventions
-(w-first Hamilton quaternions, right-handed Y-up, column vectors, bones along ``(0, 1, 0)``).
-The interactive pieces, which need ipywidgets and pythreejs, are imported explicitly:
-``from skinlab import widgets, threeview, playback``.
+The flat names below are the public API; ``docs/conventions.md`` gives the conventions
+(w-first Hamilton quaternions, right-handed Y-up, column vectors, bones along ``(0, 1, 0)``)
+and ``docs/architecture.md`` the layers. ``import skinlab`` loads the numpy core only
+(numpy and scipy); the renderer (moderngl), the widgets (ipywidgets, pythreejs) and the
+course (matplotlib) load on first use of one of their names, as ``skinlab.Renderer``,
+``skinlab.ui`` or ``skinlab.course`` do.
 """
 
-from . import (
-    animation,
-    artifacts,
-    complex2d,
-    dqs,
-    exercises,
-    exercises_binding,
-    exercises_course,
-    figures,
-    figures_binding,
-    figures_course,
-    media,
-    models,
-    quaternion,
-    rendering,
-    speed,
-)
-from ._version import __version__
-from .animation import SkeletonAnimation, helix_twist, walk_cycle, wave
-from .binding import Binding, bind, point_segment_distance
-from .dqs import skin_dqs
-from .camera import Camera
-from .mesh import Mesh, compute_normals
-from .rendering import Renderer, bone_colors, save_figure_image, save_png
-from .skeleton import Pose, Skeleton
-from .skinning import skin, skin_reference
+from __future__ import annotations
+
+import importlib
+
+from skinlab import models
+from skinlab._version import __version__
+from skinlab.core import animation, artifacts, complex2d, quaternion
+from skinlab.core import dual_quaternion as dqs
+from skinlab.core.animation import SkeletonAnimation, helix_twist, walk_cycle, wave
+from skinlab.core.binding import Binding, bind, point_segment_distance
+from skinlab.core.mesh import Mesh, compute_normals
+from skinlab.core.posing import joint_rotation
+from skinlab.core.skeleton import Pose, Skeleton
+from skinlab.core.skinning import SKINNING_METHODS, skin, skin_dqs, skin_reference
+from skinlab.formats.obj import load_obj, save_obj
+
+_LAZY_NAMES = {
+    "Renderer": "skinlab.render.renderer",
+    "Camera": "skinlab.render.camera",
+    "save_png": "skinlab.render.renderer",
+    "save_figure_image": "skinlab.render.renderer",
+    "bone_colors": "skinlab.render.renderer",
+    "shared_renderer": "skinlab.render.pool",
+}
+"""Public names loaded on first access, with the module that defines each."""
+
+_LAZY_MODULES = {
+    "core": "skinlab.core",
+    "formats": "skinlab.formats",
+    "render": "skinlab.render",
+    "ui": "skinlab.ui",
+    "course": "skinlab.course",
+    "cli": "skinlab.cli",
+    "media": "skinlab.render.media",
+}
+"""Subpackages and modules loaded on first access as ``skinlab.<name>``."""
 
 __all__ = [
     "__version__",
@@ -39,34 +51,41 @@ __all__ = [
     "artifacts",
     "complex2d",
     "dqs",
-    "exercises",
-    "exercises_binding",
-    "exercises_course",
-    "figures",
-    "figures_binding",
-    "figures_course",
-    "media",
     "models",
     "quaternion",
-    "rendering",
-    "speed",
     "Skeleton",
     "Pose",
     "Mesh",
     "compute_normals",
+    "load_obj",
+    "save_obj",
     "Binding",
     "bind",
     "point_segment_distance",
+    "joint_rotation",
     "skin",
     "skin_reference",
     "skin_dqs",
+    "SKINNING_METHODS",
     "SkeletonAnimation",
     "walk_cycle",
     "wave",
     "helix_twist",
-    "Renderer",
-    "Camera",
-    "save_png",
-    "save_figure_image",
-    "bone_colors",
+    *_LAZY_NAMES,
+    *_LAZY_MODULES,
 ]
+
+
+def __getattr__(name: str):
+    if name in _LAZY_NAMES:
+        value = getattr(importlib.import_module(_LAZY_NAMES[name]), name)
+    elif name in _LAZY_MODULES:
+        value = importlib.import_module(_LAZY_MODULES[name])
+    else:
+        raise AttributeError(f"module 'skinlab' has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -1,0 +1,355 @@
+"""The ``skinlab`` command (also ``python -m skinlab``).
+
+``skinlab figures --out DIR [--format png,svg,pdf] [--dpi 300] [--only NAME,...] [--list]``
+    Regenerates every registered figure (:data:`skinlab.figures.FIGURES`) without a browser,
+    with a progress bar on stderr, and prints an index of the files written.
+``skinlab render --model humanoid|tube|helix [--vertices N] [--pose SKELETON.json]
+[--animation walk|wave|twist|FILE.json --time T] [--color influence|plain|weight:BONE]
+[--method lbs|dqs] [--size 800x600] [--wireframe] [--bones] --out FILE.png``
+    Renders one image offscreen.
+``skinlab doctor``
+    Prints :func:`skinlab.doctor.report`: versions, OpenGL, widget extensions.
+
+Bad arguments, unknown models or bones and unreadable files end with a message and exit
+status 2; a figure that fails to draw makes ``figures`` exit with status 1 after the rest
+are written.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import re
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+from skinlab._version import __version__
+
+__all__ = ["main", "build_parser", "FIGURE_MODULES", "ProgressBar"]
+
+FIGURE_MODULES = ("skinlab.course.figures", "skinlab.course.figures_binding", "skinlab.course.figures_course")
+"""Modules whose import registers figures in :data:`skinlab.figures.FIGURES`."""
+
+_FORMATS = ("png", "svg", "pdf")
+_MODELS = ("humanoid", "tube", "helix")
+_BUILT_IN_ANIMATIONS = ("walk", "wave", "twist")
+_IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".pdf", ".svg")
+
+
+# ----------------------------------------------------------------------- progress
+class ProgressBar:
+    """A text progress bar on a stream (stderr by default).
+
+    On a terminal it redraws one line (``[#####-----] 5/10 name``); otherwise (a log, a
+    pipe) it prints one line per step.
+
+    Parameters
+    ----------
+    total : int
+        Number of steps.
+    stream : file-like, optional
+        Default ``sys.stderr``.
+    width : int
+        Characters of the bar.
+    """
+
+    def __init__(self, total: int, stream=None, width: int = 28):
+        self.total = max(int(total), 1)
+        self.stream = sys.stderr if stream is None else stream
+        self.width = int(width)
+        self.done = 0
+        self._tty = bool(getattr(self.stream, "isatty", lambda: False)())
+
+    def _bar(self) -> str:
+        filled = round(self.width * self.done / self.total)
+        return "[" + "#" * filled + "-" * (self.width - filled) + f"] {self.done}/{self.total}"
+
+    def start(self, label: str) -> None:
+        """Announce the step about to run."""
+        if self._tty:
+            self.stream.write(f"\r\033[K{self._bar()} {label} ...")
+            self.stream.flush()
+
+    def advance(self, label: str, note: str = "") -> None:
+        """Count one step as done."""
+        self.done += 1
+        line = f"{self._bar()} {label}" + (f" ({note})" if note else "")
+        self.stream.write(f"\r\033[K{line}" if self._tty else line + "\n")
+        self.stream.flush()
+
+    def close(self) -> None:
+        """End the bar's line."""
+        if self._tty:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+# ------------------------------------------------------------------------ parsing
+def _comma_list(text: str) -> list:
+    return [item.strip() for item in text.split(",") if item.strip()]
+
+
+def _size(text: str):
+    match = re.fullmatch(r"\s*(\d+)\s*[xX]\s*(\d+)\s*", text)
+    if not match:
+        raise argparse.ArgumentTypeError(f"expected WIDTHxHEIGHT in pixels, e.g. 800x600, got {text!r}")
+    width, height = int(match[1]), int(match[2])
+    if not (16 <= width <= 8192 and 16 <= height <= 8192):
+        raise argparse.ArgumentTypeError(f"width and height must be 16..8192 pixels, got {width}x{height}")
+    return width, height
+
+
+def _dpi(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if not 10 <= value <= 1200:
+        raise argparse.ArgumentTypeError(f"must be 10..1200, got {value}")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``skinlab`` command (subcommands figures, render, doctor)."""
+    parser = argparse.ArgumentParser(prog="skinlab", description="skinlab: skeletal animation and skinning, "
+                                     "from the command line.")
+    parser.add_argument("--version", action="version", version=f"skinlab {__version__}")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    figures = commands.add_parser("figures", help="regenerate every registered figure into a folder",
+                                  description="Draw the registered figures (the thesis's figures and the course's "
+                                  "plots) and save them; no browser needed.")
+    figures.add_argument("--out", type=Path, help="output folder (created if missing)")
+    figures.add_argument("--format", default="png,svg,pdf", help="comma-separated formats: png, svg, pdf "
+                         "(default all three)")
+    figures.add_argument("--dpi", type=_dpi, default=300, help="resolution of PNG files (default 300)")
+    figures.add_argument("--only", help="comma-separated figure names (see --list); default all")
+    figures.add_argument("--list", action="store_true", help="list the registered figures and exit")
+    figures.set_defaults(command_parser=figures)
+
+    render = commands.add_parser("render", help="render one image of a model",
+                                 description="Render a model, bound to its skeleton, in a pose, offscreen.")
+    render.add_argument("--model", choices=_MODELS, default="humanoid", help="which model (default humanoid)")
+    render.add_argument("--vertices", type=int, help="vertices of the humanoid, 500..100000 (default 12000)")
+    posing = render.add_mutually_exclusive_group()
+    posing.add_argument("--pose", type=Path, metavar="SKELETON.json",
+                        help="a skeleton file (Skeleton.save) whose rotations pose the model")
+    posing.add_argument("--animation", metavar="walk|wave|twist|FILE.json",
+                        help="a built-in animation (walk, wave: humanoid; twist: any) or an animation file")
+    render.add_argument("--time", type=float, help="seconds into the animation (default 0)")
+    render.add_argument("--color", default="influence", metavar="influence|plain|weight:BONE",
+                        help="influence zones (default), plain clay, or one bone's weight")
+    render.add_argument("--method", choices=("lbs", "dqs"), default="lbs",
+                        help="linear blend (default) or dual quaternion skinning")
+    render.add_argument("--size", type=_size, default=(800, 600), metavar="WxH", help="image size (default 800x600)")
+    render.add_argument("--azimuth", type=float, default=20.0, help="view direction about Y in degrees")
+    render.add_argument("--elevation", type=float, default=10.0, help="view elevation in degrees")
+    render.add_argument("--samples", type=int, default=4, help="MSAA samples (default 4; 0 for none)")
+    render.add_argument("--wireframe", action="store_true", help="draw the triangle edges")
+    render.add_argument("--bones", action="store_true", help="draw the skeleton through the mesh")
+    render.add_argument("--out", type=Path, help="output image: .png (or .jpg, .pdf, .svg)")
+    render.set_defaults(command_parser=render)
+
+    commands.add_parser("doctor", help="check the installation (versions, OpenGL, widget extensions)",
+                        description="Print versions, the OpenGL renderer and the widget extensions' state.")
+    return parser
+
+
+# ------------------------------------------------------------------------ figures
+def _load_figures():
+    for module in FIGURE_MODULES:
+        importlib.import_module(module)
+    from skinlab.course import figures
+
+    return figures
+
+
+def _figures_command(args, parser) -> int:
+    figures = _load_figures()
+    registry = figures.FIGURES
+    if args.list:
+        for name, spec in registry.items():
+            number = f"fig. {spec.thesis_figure}" if spec.thesis_figure else "-"
+            print(f"{name:<24} {number:<8} {spec.caption}")
+        return 0
+    if args.out is None:
+        parser.error("--out DIR is required (the folder to write the figures to)")
+    formats = _comma_list(args.format)
+    unknown = [f for f in formats if f not in _FORMATS]
+    if unknown or not formats:
+        parser.error(f"--format: choose from {', '.join(_FORMATS)}; got {args.format!r}")
+    names = list(registry) if args.only is None else _comma_list(args.only)
+    missing = [n for n in names if n not in registry]
+    if missing or not names:
+        parser.error(f"--only: no figures called {', '.join(missing) or repr(args.only)}; "
+                     f"registered are {', '.join(registry)}")
+    out = args.out
+    if out.exists() and not out.is_dir():
+        parser.error(f"--out: {str(out)!r} exists and is not a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        parser.error(f"--out: cannot create {str(out)!r}: {exc}")
+    progress = ProgressBar(len(names))
+    written, failed = {}, {}
+    for name in names:
+        progress.start(name)
+        started = time.perf_counter()
+        try:
+            written[name] = figures.export(registry[name].function(), out / name, formats, args.dpi)
+        except Exception as exc:  # report and keep going: one broken figure must not cost the others
+            failed[name] = f"{type(exc).__name__}: {exc}"
+            progress.advance(name, "FAILED")
+        else:
+            progress.advance(name, f"{time.perf_counter() - started:.1f} s")
+    progress.close()
+    _print_index(registry, written, out)
+    for name, error in failed.items():
+        print(f"skinlab figures: error: {name} failed: {error}", file=sys.stderr)
+    return 1 if failed else 0
+
+
+def _print_index(registry, written: dict, out: Path) -> None:
+    print(f"Wrote {sum(len(files) for files in written.values())} files for {len(written)} figures to {out}:")
+    print(f"{'figure':<24} {'thesis':<7} caption / files")
+    for name, files in written.items():
+        spec = registry[name]
+        number = f"fig. {spec.thesis_figure}" if spec.thesis_figure else "-"
+        caption = textwrap.fill(spec.caption, 90, initial_indent=" " * 33, subsequent_indent=" " * 33).lstrip()
+        print(f"{name:<24} {number:<7} {caption}")
+        print(" " * 33 + ", ".join(Path(f).name for f in files))
+
+
+# ------------------------------------------------------------------------- render
+def _model(args, parser):
+    from skinlab.models import shapes as models
+
+    if args.vertices is not None and args.model != "humanoid":
+        parser.error("--vertices applies to --model humanoid only")
+    try:
+        if args.model == "humanoid":
+            return models.humanoid(12000 if args.vertices is None else args.vertices)
+        return models.tube() if args.model == "tube" else models.helix()
+    except ValueError as exc:
+        parser.error(f"--vertices: {exc}")
+
+
+def _posed(args, parser, skeleton):
+    from skinlab.core.animation import SkeletonAnimation, helix_twist, walk_cycle, wave
+    from skinlab.core.skeleton import Skeleton
+
+    if args.time is not None and args.animation is None:
+        parser.error("--time needs --animation")
+    if args.pose is not None:
+        try:
+            loaded = Skeleton.load(args.pose)
+        except (OSError, ValueError) as exc:
+            parser.error(f"--pose: cannot read {str(args.pose)!r}: {exc}")
+        if sorted(loaded.names) != sorted(skeleton.names):
+            parser.error(f"--pose: the skeleton in {str(args.pose)!r} has other bones than the {args.model}'s "
+                         f"({loaded.n_bones} vs {skeleton.n_bones}); save a pose of this model's skeleton")
+        posed = skeleton.copy()
+        for name in skeleton.names:
+            posed.set_rotation(name, loaded.rotation(name))
+        return posed
+    if args.animation is None:
+        return skeleton
+    if args.animation in _BUILT_IN_ANIMATIONS:
+        if args.animation != "twist" and args.model != "humanoid":
+            parser.error(f"--animation {args.animation} is made for the humanoid; use --model humanoid or twist")
+        make = {"walk": walk_cycle, "wave": wave, "twist": helix_twist}[args.animation]
+        animation = make(skeleton)
+    else:
+        try:
+            animation = SkeletonAnimation.load(args.animation)
+        except (OSError, ValueError) as exc:
+            parser.error(f"--animation: {args.animation!r} is neither one of {', '.join(_BUILT_IN_ANIMATIONS)} "
+                         f"nor a readable animation file: {exc}")
+        if sorted(animation.names) != sorted(skeleton.names):
+            parser.error(f"--animation: {args.animation!r} animates other bones than the {args.model}'s")
+        if animation.n_keys == 0:
+            parser.error(f"--animation: {args.animation!r} has no keys")
+    posed = skeleton.copy()
+    animation.apply(posed, 0.0 if args.time is None else args.time)
+    return posed
+
+
+def _color(args, parser, skeleton):
+    if args.color in ("influence", "plain"):
+        return args.color
+    if args.color.startswith("weight:"):
+        bone = args.color.split(":", 1)[1]
+        if bone not in skeleton.names:
+            parser.error(f"--color: no bone called {bone!r}; the {args.model}'s bones are {', '.join(skeleton.names)}")
+        return ("weight", bone)
+    parser.error(f"--color: expected influence, plain or weight:BONE, got {args.color!r}")
+
+
+def _render_command(args, parser) -> int:
+    if args.out is None:
+        parser.error("--out FILE.png is required")
+    if args.out.suffix.lower() not in _IMAGE_SUFFIXES:
+        parser.error(f"--out: expected a file ending in {', '.join(_IMAGE_SUFFIXES)}, got {str(args.out)!r}")
+    folder = args.out.parent if str(args.out.parent) else Path(".")
+    if not folder.is_dir():
+        parser.error(f"--out: folder {str(folder)!r} does not exist")
+    if args.samples < 0:
+        parser.error(f"--samples: must be >= 0, got {args.samples}")
+    from skinlab.render import media
+    from skinlab.core.binding import bind
+    from skinlab.render.renderer import GPU_SKINNING_METHODS, Renderer, save_figure_image
+
+    mesh, skeleton = _model(args, parser)
+    posed = _posed(args, parser, skeleton)
+    color = _color(args, parser, skeleton)
+    binding = bind(mesh, skeleton)
+    if args.method not in GPU_SKINNING_METHODS and (color != "plain" or args.bones):
+        print(f"note: the shaders implement {', '.join(GPU_SKINNING_METHODS)} only; {args.method.upper()} is skinned "
+              "in numpy and drawn plain, without weights or bones", file=sys.stderr)
+    width, height = args.size
+    try:
+        renderer = Renderer(width, height, samples=args.samples)
+    except RuntimeError as exc:
+        print(f"skinlab render: error: {exc}", file=sys.stderr)
+        return 1
+    with renderer:
+        camera = renderer.camera_for(binding, azimuth=args.azimuth, elevation=args.elevation)
+        image = media.render_skinned(renderer, binding, posed.forward_kinematics(), method=args.method,
+                                     camera=camera, color=color, wireframe=args.wireframe, show_bones=args.bones)
+    path = save_figure_image(image, args.out, dpi=100)
+    print(path)
+    return 0
+
+
+# --------------------------------------------------------------------------- main
+def main(argv=None) -> int:
+    """Run the ``skinlab`` command.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        Arguments without the program name; default ``sys.argv[1:]``.
+
+    Returns
+    -------
+    int
+        Exit status: 0 success, 1 a figure or the renderer failed, 2 bad arguments (argparse
+        exits with 2 itself, via ``SystemExit``).
+    """
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help(sys.stderr)
+        return 2
+    if args.command == "figures":
+        return _figures_command(args, args.command_parser)
+    if args.command == "render":
+        return _render_command(args, args.command_parser)
+    from skinlab.cli import doctor
+
+    print(doctor.report())
+    return 0
+
+

@@ -1,0 +1,281 @@
+"""Binding a mesh to a skeleton: weights from distances to bones (thesis section 3.2).
+
+For every vertex, the distance to each bone's segment ``[B, E]`` in the bind pose is measured;
+the ``k`` nearest bones get weights proportional to ``1 / d**exponent``, normalised to sum to 1.
+The vertex position and normal are then re-expressed in the frame of each of its bones:
+``local = rotate(p - B, conjugate(orientation))``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from skinlab.core import quaternion as quat
+from skinlab.core.validation import as_float_array
+from skinlab.core.mesh import Mesh
+from skinlab.core.skeleton import Pose, Skeleton
+
+__all__ = ["Binding", "bind", "check_pose", "check_pose_matches", "point_segment_distance", "MAX_BONES_PER_VERTEX"]
+
+MAX_BONES_PER_VERTEX = 4
+"""The shader takes at most 4 influences per vertex, as in the thesis."""
+
+def point_segment_distance(points, heads, tails) -> np.ndarray:
+    """Distance from each point to each segment.
+
+    Parameters
+    ----------
+    points : array_like, shape (n, 3)
+    heads, tails : array_like, shape (b, 3)
+        Segment end points ``B`` and ``E``. A zero-length segment is a point.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, b)
+        ``min over s in [0, 1] of |p - (B + s (E - B))|``.
+    """
+    points = as_float_array(points, "points", last_dim=3, ndim=2)
+    heads = as_float_array(heads, "heads", last_dim=3, ndim=2)
+    tails = as_float_array(tails, "tails", last_dim=3, ndim=2)
+    if heads.shape != tails.shape:
+        raise ValueError(f"tails: shape {tails.shape} does not match heads {heads.shape}")
+    axis = tails - heads
+    length2 = np.sum(axis * axis, axis=1)
+    inverse = np.divide(1.0, length2, out=np.zeros_like(length2), where=length2 > 0)
+    out = np.empty((points.shape[0], heads.shape[0]))
+    for b in range(heads.shape[0]):
+        rel = points - heads[b]
+        s = np.clip((rel @ axis[b]) * inverse[b], 0.0, 1.0)
+        rel -= s[:, None] * axis[b]
+        out[:, b] = np.sqrt(np.einsum("nk,nk->n", rel, rel))
+    return out
+
+
+@dataclass(eq=False)
+class Binding:
+    """A mesh bound to a skeleton: up to 4 bones, weights and bone-local copies per vertex.
+
+    Attributes
+    ----------
+    mesh : Mesh
+        The rest-pose mesh that was bound (n vertices).
+    bind_pose : Pose
+        The skeleton's forward kinematics at binding time.
+    bone_indices : numpy.ndarray of int32, shape (n, k)
+        Bones influencing each vertex, nearest first.
+    weights : numpy.ndarray, shape (n, k)
+        Non-negative, each row sums to 1, in descending order.
+    local_positions : numpy.ndarray, shape (n, k, 3)
+        ``rotate(p - B_bone, conjugate(orientation_bone))`` for each influence.
+    local_normals : numpy.ndarray, shape (n, k, 3)
+        ``rotate(normal, conjugate(orientation_bone))`` for each influence.
+    bones_per_vertex : int
+        ``k``: the requested count, capped at the number of bones.
+    exponent : float
+        The falloff exponent used.
+    """
+
+    mesh: Mesh
+    bind_pose: Pose
+    bone_indices: np.ndarray
+    weights: np.ndarray
+    local_positions: np.ndarray
+    local_normals: np.ndarray
+    bones_per_vertex: int
+    exponent: float
+    _cache: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def names(self) -> tuple:
+        """Bone names, in skeleton order."""
+        return self.bind_pose.names
+
+    @property
+    def n_bones(self) -> int:
+        """Number of bones of the bound skeleton."""
+        return self.bind_pose.n_bones
+
+    @property
+    def n_vertices(self) -> int:
+        """Number of vertices."""
+        return self.mesh.n_vertices
+
+    def bone_weights(self, bone) -> np.ndarray:
+        """Weight of one bone at every vertex.
+
+        Parameters
+        ----------
+        bone : str or int
+            Bone name or index.
+
+        Returns
+        -------
+        numpy.ndarray, shape (n,)
+            0 where the bone is not among the vertex's influences.
+        """
+        index = self.bind_pose.index(bone) if isinstance(bone, str) else int(bone)
+        if not 0 <= index < self.n_bones:
+            raise ValueError(f"bone: index {index} out of range 0..{self.n_bones - 1}")
+        return np.sum(np.where(self.bone_indices == index, self.weights, 0.0), axis=1)
+
+    def dominant_bones(self) -> np.ndarray:
+        """Index of the bone with the largest weight at each vertex, shape (n,)."""
+        return self.bone_indices[:, 0].copy()
+
+    def padded(self, k: int = MAX_BONES_PER_VERTEX):
+        """The binding widened to ``k`` influences with zero-weight padding (GPU layout).
+
+        Returns
+        -------
+        bone_indices : numpy.ndarray of int32, shape (n, k)
+        weights : numpy.ndarray, shape (n, k)
+        local_positions : numpy.ndarray, shape (n, k, 3)
+        local_normals : numpy.ndarray, shape (n, k, 3)
+        """
+        have = self.bones_per_vertex
+        if k < have:
+            raise ValueError(f"k: binding has {have} bones per vertex, cannot pad to {k}")
+        n = self.n_vertices
+        extra = k - have
+        return (
+            np.concatenate([self.bone_indices, np.zeros((n, extra), np.int32)], axis=1),
+            np.concatenate([self.weights, np.zeros((n, extra))], axis=1),
+            np.concatenate([self.local_positions, np.zeros((n, extra, 3))], axis=1),
+            np.concatenate([self.local_normals, np.tile([0.0, 1.0, 0.0], (n, extra, 1))], axis=1),
+        )
+
+
+def check_pose_matches(bind_pose, pose) -> None:
+    """Check that ``pose`` is a :class:`Pose` of the same bones as ``bind_pose``.
+
+    Raises
+    ------
+    TypeError
+        If either is not a :class:`Pose`.
+    ValueError
+        If the pose's bones differ from the bound skeleton's (bones edited after binding).
+    """
+    if not isinstance(bind_pose, Pose):
+        raise TypeError(f"bind_pose: expected a skinlab.Pose, got {type(bind_pose).__name__}")
+    if not isinstance(pose, Pose):
+        raise TypeError(f"pose: expected a skinlab.Pose (from Skeleton.forward_kinematics()), got {type(pose).__name__}")
+    if pose.names != bind_pose.names:
+        raise ValueError(
+            f"pose: its bones {list(pose.names)[:5]}... ({pose.n_bones}) differ from the bound "
+            f"skeleton's {list(bind_pose.names)[:5]}... ({bind_pose.n_bones}); bind again after editing bones"
+        )
+
+
+def check_pose(binding, pose) -> None:
+    """Check that ``pose`` can deform ``binding``: the right types and the same bones.
+
+    Raises
+    ------
+    TypeError
+        If ``binding`` is not a :class:`Binding` or ``pose`` not a :class:`Pose`.
+    ValueError
+        If the pose's bones differ from the bound skeleton's (bones edited after binding).
+    """
+    if not isinstance(binding, Binding):
+        raise TypeError(f"binding: expected a skinlab.Binding, got {type(binding).__name__}")
+    check_pose_matches(binding.bind_pose, pose)
+
+
+def _check_bones_per_vertex(bones_per_vertex) -> int:
+    if isinstance(bones_per_vertex, bool) or not isinstance(bones_per_vertex, (int, np.integer)):
+        raise TypeError(f"bones_per_vertex: expected an integer 1..4, got {bones_per_vertex!r}")
+    if not 1 <= bones_per_vertex <= MAX_BONES_PER_VERTEX:
+        raise ValueError(f"bones_per_vertex: must be 1 to {MAX_BONES_PER_VERTEX}, got {bones_per_vertex}")
+    return int(bones_per_vertex)
+
+
+def _check_exponent(exponent) -> float:
+    if isinstance(exponent, bool) or not isinstance(exponent, (int, float, np.integer, np.floating)):
+        raise TypeError(f"exponent: expected a positive number, got {exponent!r}")
+    value = float(exponent)
+    if not np.isfinite(value) or value <= 0:
+        raise ValueError(f"exponent: must be a positive finite number, got {exponent!r}")
+    return value
+
+
+def weights_from_distances(distances, bones_per_vertex: int, exponent: float, on_bone: float = 0.0):
+    """Nearest-``k`` inverse-distance weights.
+
+    Parameters
+    ----------
+    distances : numpy.ndarray, shape (n, b)
+        Vertex-to-bone distances.
+    bones_per_vertex : int
+        ``k`` (capped at ``b``).
+    exponent : float
+        Weight ``∝ 1 / d**exponent``.
+    on_bone : float
+        Distances at or below this count as "on the bone": such a vertex gets weight 1 on that
+        bone (shared equally if it lies on several bones, e.g. exactly at a joint).
+
+    Returns
+    -------
+    indices : numpy.ndarray of int32, shape (n, k)
+    weights : numpy.ndarray, shape (n, k)
+        Rows sum to 1, descending.
+    """
+    n, b = distances.shape
+    k = min(bones_per_vertex, b)
+    if k < b:
+        nearest = np.argpartition(distances, k - 1, axis=1)[:, :k]
+    else:
+        nearest = np.broadcast_to(np.arange(b), (n, b)).copy()
+    near = np.take_along_axis(distances, nearest, axis=1)
+    order = np.argsort(near, axis=1, kind="stable")
+    nearest = np.take_along_axis(nearest, order, axis=1)
+    near = np.take_along_axis(near, order, axis=1)
+    closest = near[:, :1]
+    touching = near <= on_bone
+    ratio = np.divide(closest, near, out=np.zeros_like(near), where=near > 0)
+    weights = np.where(touching.any(axis=1, keepdims=True), touching.astype(np.float64), ratio**exponent)
+    weights /= weights.sum(axis=1, keepdims=True)
+    return nearest.astype(np.int32), weights
+
+
+def bind(mesh: Mesh, skeleton: Skeleton, bones_per_vertex: int = 4, exponent: float = 2.0) -> Binding:
+    """Bind a rest-pose mesh to a skeleton in its current pose (thesis section 3.2).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The mesh in the rest (bind) pose, n vertices.
+    skeleton : Skeleton
+        Its current rotations are the bind pose.
+    bones_per_vertex : int
+        1 to 4 influences per vertex (capped at the number of bones).
+    exponent : float
+        Falloff: weight ``∝ 1 / d**exponent`` (the thesis uses 2; also tried 1 and 0.5).
+
+    Returns
+    -------
+    Binding
+        ``bone_indices (n, k)``, ``weights (n, k)``, ``local_positions (n, k, 3)``,
+        ``local_normals (n, k, 3)``.
+
+    Notes
+    -----
+    A vertex closer than ``1e-9`` times the mesh's bounding-box diagonal to a bone is on it and
+    gets weight 1 there (never a division by zero).
+    """
+    if not isinstance(mesh, Mesh):
+        raise TypeError(f"mesh: expected a skinlab.Mesh, got {type(mesh).__name__}")
+    if not isinstance(skeleton, Skeleton):
+        raise TypeError(f"skeleton: expected a skinlab.Skeleton, got {type(skeleton).__name__}")
+    k = _check_bones_per_vertex(bones_per_vertex)
+    exponent = _check_exponent(exponent)
+    pose = skeleton.forward_kinematics()
+    distances = point_segment_distance(mesh.positions, pose.heads, pose.tails)
+    lower, upper = mesh.bounds()
+    tolerance = 1e-9 * max(float(np.linalg.norm(upper - lower)), 1e-300)
+    indices, weights = weights_from_distances(distances, k, exponent, tolerance)
+    inverse = quat.conjugate(pose.orientations)[indices]
+    local_positions = quat.rotate(mesh.positions[:, None, :] - pose.heads[indices], inverse)
+    local_normals = quat.rotate(np.broadcast_to(mesh.normals[:, None, :], local_positions.shape), inverse)
+    return Binding(mesh, pose, indices, weights, local_positions, local_normals, indices.shape[1], exponent)

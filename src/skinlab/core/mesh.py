@@ -1,0 +1,127 @@
+"""Triangle meshes: positions, triangles and normals (OBJ files: :mod:`skinlab.formats.obj`).
+
+A mesh holds ``positions (n, 3)`` float64, ``triangles (m, 3)`` int64 vertex indices with
+counter-clockwise (outward) winding, and unit ``normals (n, 3)``.
+"""
+
+from __future__ import annotations
+
+
+import numpy as np
+
+from skinlab.core.validation import as_float_array
+
+__all__ = ["Mesh", "compute_normals"]
+
+_FALLBACK_NORMAL = np.array([0.0, 1.0, 0.0])
+
+
+def compute_normals(positions, triangles) -> np.ndarray:
+    """Area-weighted vertex normals.
+
+    Each triangle adds its (unnormalised) cross product, whose length is twice its area, to its
+    three vertices; the sums are normalised. A vertex that no triangle with non-zero area uses
+    gets the fallback normal ``(0, 1, 0)``.
+
+    Parameters
+    ----------
+    positions : array_like, shape (n, 3)
+    triangles : array_like of int, shape (m, 3)
+        Counter-clockwise seen from outside.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, 3)
+        Unit normals.
+    """
+    positions = np.asarray(positions, dtype=np.float64)
+    triangles = np.asarray(triangles, dtype=np.int64)
+    a, b, c = (positions[triangles[:, k]] for k in range(3))
+    face = np.cross(b - a, c - a)
+    normals = np.zeros_like(positions)
+    for k in range(3):
+        np.add.at(normals, triangles[:, k], face)
+    length = np.linalg.norm(normals, axis=1, keepdims=True)
+    empty = length[:, 0] < 1e-300
+    normals = np.divide(normals, length, out=np.zeros_like(normals), where=~empty[:, None])
+    normals[empty] = _FALLBACK_NORMAL
+    return normals
+
+
+class Mesh:
+    """An indexed triangle mesh.
+
+    Parameters
+    ----------
+    positions : array_like, shape (n, 3)
+        Vertex positions ``(x, y, z)``; finite.
+    triangles : array_like of int, shape (m, 3)
+        Vertex indices, each in ``0 .. n-1``, counter-clockwise seen from outside.
+    normals : array_like, shape (n, 3), optional
+        Vertex normals; normalised here. Computed with :func:`compute_normals` when omitted.
+
+    Attributes
+    ----------
+    positions : numpy.ndarray, shape (n, 3), float64
+    triangles : numpy.ndarray, shape (m, 3), int64
+    normals : numpy.ndarray, shape (n, 3), float64, unit length
+    """
+
+    def __init__(self, positions, triangles, normals=None):
+        positions = as_float_array(positions, "positions", last_dim=3, ndim=2)
+        if positions.shape[0] == 0:
+            raise ValueError("positions: a mesh needs at least one vertex")
+        try:
+            raw = np.asarray(triangles)
+        except (TypeError, ValueError) as exc:
+            raise TypeError("triangles: expected an integer array of shape (m, 3)") from exc
+        if raw.ndim != 2 or raw.shape[1] != 3:
+            raise ValueError(f"triangles: expected shape (m, 3), got shape {raw.shape}")
+        if raw.size and not np.issubdtype(raw.dtype, np.integer):
+            if not np.all(np.isfinite(raw.astype(np.float64))) or np.any(raw != np.round(raw)):
+                raise ValueError("triangles: indices must be whole numbers")
+        tris = raw.astype(np.int64, copy=True)
+        if tris.size and (tris.min() < 0 or tris.max() >= positions.shape[0]):
+            bad = int(np.argmax(np.any((tris < 0) | (tris >= positions.shape[0]), axis=1)))
+            raise ValueError(
+                f"triangles: index out of range in triangle {bad} {tris[bad].tolist()}; "
+                f"valid vertex indices are 0..{positions.shape[0] - 1}"
+            )
+        self.positions = positions.copy()
+        self.triangles = tris
+        if normals is None:
+            self.normals = compute_normals(positions, tris)
+        else:
+            normals = as_float_array(normals, "normals", last_dim=3, ndim=2)
+            if normals.shape != positions.shape:
+                raise ValueError(f"normals: expected shape {positions.shape} (one per vertex), got {normals.shape}")
+            length = np.linalg.norm(normals, axis=1, keepdims=True)
+            if np.any(length < 1e-12):
+                raise ValueError(f"normals: zero-length normal at vertex {int(np.argmin(length))}")
+            self.normals = normals / length
+
+    @property
+    def n_vertices(self) -> int:
+        """Number of vertices n."""
+        return self.positions.shape[0]
+
+    @property
+    def n_triangles(self) -> int:
+        """Number of triangles m."""
+        return self.triangles.shape[0]
+
+    def bounds(self):
+        """Axis-aligned bounding box.
+
+        Returns
+        -------
+        lower, upper : numpy.ndarray, shape (3,)
+        """
+        return self.positions.min(axis=0), self.positions.max(axis=0)
+
+    def copy(self) -> "Mesh":
+        """An independent copy."""
+        return Mesh(self.positions.copy(), self.triangles.copy(), self.normals.copy())
+
+    def __repr__(self) -> str:
+        return f"Mesh({self.n_vertices} vertices, {self.n_triangles} triangles)"

@@ -1,0 +1,416 @@
+"""Unit quaternions as rotations, w-first like the thesis (section 2.2).
+
+A quaternion ``q = s + x i + y j + z k`` is stored as a float64 array ``(..., 4)`` in the order
+``(s, x, y, z)``: scalar first, then the vector part. Products are Hamilton products
+(``ij = k``). Every function broadcasts over leading axes. Functions that interpret a quaternion
+as a rotation (:func:`rotate`, :func:`to_matrix`, :func:`to_axis_angle`, :func:`slerp`,
+:func:`nlerp`) normalise their input first, so a slightly drifted quaternion still rotates without
+scaling; zero, NaN or infinite quaternions raise :class:`ValueError`.
+
+three.js and pythreejs store ``(x, y, z, w)``: convert with :func:`to_xyzw` / :func:`from_xyzw`
+at that edge only. See ``docs/conventions.md``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from skinlab.core.validation import as_float_array
+
+__all__ = [
+    "identity",
+    "multiply",
+    "multiply_vector_form",
+    "conjugate",
+    "norm",
+    "normalize",
+    "from_axis_angle",
+    "to_axis_angle",
+    "from_two_vectors",
+    "rotate",
+    "to_matrix",
+    "from_matrix",
+    "slerp",
+    "nlerp",
+    "to_xyzw",
+    "from_xyzw",
+]
+
+_ZERO_NORM = 1e-12
+
+
+def _as_quaternion(q, name: str = "q") -> np.ndarray:
+    return as_float_array(q, name, last_dim=4)
+
+
+def identity() -> np.ndarray:
+    """The identity rotation.
+
+    Returns
+    -------
+    numpy.ndarray, shape (4,)
+        ``(1, 0, 0, 0)`` as ``(s, x, y, z)``.
+    """
+    return np.array([1.0, 0.0, 0.0, 0.0])
+
+
+def multiply(p, q) -> np.ndarray:
+    """Hamilton product ``p q`` in component form (thesis eq. 2).
+
+    Parameters
+    ----------
+    p, q : array_like, shape (..., 4)
+        Quaternions ``(s, x, y, z)``; any norm. Leading axes broadcast.
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 4)
+        The product. Applied to a vector, ``p q`` rotates by ``q`` first, then by ``p``.
+    """
+    p = _as_quaternion(p, "p")
+    q = _as_quaternion(q, "q")
+    u0, u1, u2, u3 = np.moveaxis(p, -1, 0)
+    v0, v1, v2, v3 = np.moveaxis(q, -1, 0)
+    return np.stack(
+        [
+            u0 * v0 - u1 * v1 - u2 * v2 - u3 * v3,
+            u0 * v1 + u1 * v0 + u2 * v3 - u3 * v2,
+            u0 * v2 + u2 * v0 + u3 * v1 - u1 * v3,
+            u0 * v3 + u3 * v0 + u1 * v2 - u2 * v1,
+        ],
+        axis=-1,
+    )
+
+
+def multiply_vector_form(p, q) -> np.ndarray:
+    """Hamilton product in the scalar-vector form the shader uses (thesis eq. 3).
+
+    ``(s1, v1)(s2, v2) = (s1 s2 - v1 . v2,  s1 v2 + s2 v1 + v1 x v2)``. Equal to :func:`multiply`.
+
+    Parameters
+    ----------
+    p, q : array_like, shape (..., 4)
+        Quaternions ``(s, x, y, z)``.
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 4)
+        The product ``p q``.
+    """
+    p = _as_quaternion(p, "p")
+    q = _as_quaternion(q, "q")
+    s1, v1 = p[..., 0], p[..., 1:]
+    s2, v2 = q[..., 0], q[..., 1:]
+    scalar = s1 * s2 - np.sum(v1 * v2, axis=-1)
+    vector = s1[..., None] * v2 + s2[..., None] * v1 + np.cross(v1, v2)
+    return np.concatenate([scalar[..., None], vector], axis=-1)
+
+
+def conjugate(q) -> np.ndarray:
+    """Conjugate ``q* = (s, -v)``; for a unit quaternion, the inverse rotation.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 4)
+    """
+    q = _as_quaternion(q)
+    return q * np.array([1.0, -1.0, -1.0, -1.0])
+
+
+def norm(q) -> np.ndarray:
+    """Euclidean norm ``|q| = sqrt(s² + x² + y² + z²)``.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+
+    Returns
+    -------
+    numpy.ndarray, shape (...)
+    """
+    return np.linalg.norm(_as_quaternion(q), axis=-1)
+
+
+def normalize(q, name: str = "q") -> np.ndarray:
+    """Scale ``q`` to unit length.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+    name : str
+        Argument name used in the error message.
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 4)
+        ``q / |q|``.
+
+    Raises
+    ------
+    ValueError
+        If any quaternion is zero (norm below 1e-12), NaN or infinite.
+    """
+    q = _as_quaternion(q, name)
+    n = np.linalg.norm(q, axis=-1, keepdims=True)
+    if np.any(n < _ZERO_NORM):
+        raise ValueError(f"{name}: zero quaternion has no rotation (norm {float(np.min(n)):.3g})")
+    return q / n
+
+
+def _unit_axis(axis, name: str = "axis") -> np.ndarray:
+    axis = as_float_array(axis, name, last_dim=3)
+    n = np.linalg.norm(axis, axis=-1, keepdims=True)
+    if np.any(n < _ZERO_NORM):
+        raise ValueError(f"{name}: zero-length rotation axis")
+    return axis / n
+
+
+def from_axis_angle(axis, angle) -> np.ndarray:
+    """Rotation by ``angle`` radians about ``axis`` (right-hand rule).
+
+    Parameters
+    ----------
+    axis : array_like, shape (..., 3)
+        Rotation axis ``(x, y, z)``; normalised here, must not be zero.
+    angle : array_like, shape (...)
+        Angle in radians. Broadcasts with ``axis[..., 0]``.
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 4)
+        ``(cos(angle/2), sin(angle/2) * axis)``.
+    """
+    axis = _unit_axis(axis)
+    angle = as_float_array(angle, "angle")
+    lead = np.broadcast_shapes(axis.shape[:-1], angle.shape)
+    half = 0.5 * np.broadcast_to(angle, lead)[..., None]
+    vector = np.sin(half) * np.broadcast_to(axis, lead + (3,))
+    return np.concatenate([np.cos(half), vector], axis=-1)
+
+
+def to_axis_angle(q):
+    """Axis and angle of the rotation ``q``.
+
+    The angle is ``2 arccos(s)`` of the normalised quaternion (computed as
+    ``2 atan2(|v|, s)``, the same value with better precision near 0), in ``[0, 2π]``.
+    For the identity the axis is arbitrary; skinlab returns the bone direction ``(0, 1, 0)``.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+
+    Returns
+    -------
+    axis : numpy.ndarray, shape (..., 3)
+        Unit axis.
+    angle : numpy.ndarray, shape (...)
+        Angle in radians.
+    """
+    q = normalize(q)
+    v = q[..., 1:]
+    sin_half = np.linalg.norm(v, axis=-1)
+    angle = 2.0 * np.arctan2(sin_half, q[..., 0])
+    safe = sin_half > 1e-15
+    axis = np.where(safe[..., None], v / np.where(safe, sin_half, 1.0)[..., None], [0.0, 1.0, 0.0])
+    return axis, angle
+
+
+def from_two_vectors(a, b) -> np.ndarray:
+    """Shortest-arc rotation that turns direction ``a`` into direction ``b``.
+
+    Parameters
+    ----------
+    a, b : array_like, shape (..., 3)
+        Non-zero vectors; only their directions matter.
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 4)
+        Unit quaternion ``q`` with ``rotate(a/|a|, q) == b/|b|``. For opposite vectors the
+        rotation is by π about an axis perpendicular to ``a``.
+    """
+    a = _unit_axis(a, "a")
+    b = _unit_axis(b, "b")
+    a, b = np.broadcast_arrays(a, b)
+    cross = np.cross(a, b)
+    dot = np.sum(a * b, axis=-1)
+    q = np.concatenate([(1.0 + dot)[..., None], cross], axis=-1)
+    opposite = (1.0 + dot) < 1e-12
+    if np.any(opposite):
+        helper = np.where(np.abs(a[..., :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
+        perpendicular = np.cross(a, helper)
+        perpendicular /= np.linalg.norm(perpendicular, axis=-1, keepdims=True)
+        flipped = np.concatenate([np.zeros_like(dot)[..., None], perpendicular], axis=-1)
+        q = np.where(opposite[..., None], flipped, q)
+    return normalize(q)
+
+
+def rotate(v, q) -> np.ndarray:
+    """Rotate vectors by quaternions: the vector part of ``q (0, v) q*`` (thesis eq. 4).
+
+    Parameters
+    ----------
+    v : array_like, shape (..., 3)
+        Vectors ``(x, y, z)``.
+    q : array_like, shape (..., 4)
+        Rotations ``(s, x, y, z)``; normalised first. Leading axes broadcast with ``v``.
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 3)
+    """
+    v = as_float_array(v, "v", last_dim=3)
+    q = normalize(q)
+    pure = np.concatenate([np.zeros(v.shape[:-1] + (1,)), v], axis=-1)
+    return multiply(multiply(q, pure), conjugate(q))[..., 1:]
+
+
+def to_matrix(q) -> np.ndarray:
+    """Rotation matrix of ``q``, acting on column vectors: ``rotate(v, q) == R @ v``.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 3, 3)
+    """
+    s, x, y, z = np.moveaxis(normalize(q), -1, 0)
+    return np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - s * z), 2 * (x * z + s * y)], axis=-1),
+            np.stack([2 * (x * y + s * z), 1 - 2 * (x * x + z * z), 2 * (y * z - s * x)], axis=-1),
+            np.stack([2 * (x * z - s * y), 2 * (y * z + s * x), 1 - 2 * (x * x + y * y)], axis=-1),
+        ],
+        axis=-2,
+    )
+
+
+def from_matrix(R, tolerance: float = 1e-6) -> np.ndarray:
+    """Unit quaternion of a rotation matrix (Shepperd's method).
+
+    Parameters
+    ----------
+    R : array_like, shape (..., 3, 3)
+        Proper rotation matrices for column vectors.
+    tolerance : float
+        Allowed deviation of ``R^T R`` from the identity and of ``det R`` from 1.
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 4)
+        ``(s, x, y, z)`` with ``s >= 0``.
+
+    Raises
+    ------
+    ValueError
+        If a matrix is not orthonormal or is a reflection.
+    """
+    R = as_float_array(R, "R")
+    if R.ndim < 2 or R.shape[-2:] != (3, 3):
+        raise ValueError(f"R: expected shape (..., 3, 3), got shape {R.shape}")
+    gram = np.swapaxes(R, -1, -2) @ R
+    if np.any(np.abs(gram - np.eye(3)) > tolerance) or np.any(np.abs(np.linalg.det(R) - 1.0) > tolerance):
+        raise ValueError("R: not a rotation matrix (must be orthonormal with determinant +1)")
+    trace = np.trace(R, axis1=-2, axis2=-1)
+    diagonal = np.diagonal(R, axis1=-2, axis2=-1)
+    candidates = np.stack(
+        [
+            np.stack([1 + trace, R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0], R[..., 1, 0] - R[..., 0, 1]], -1),
+            np.stack([R[..., 2, 1] - R[..., 1, 2], 1 + 2 * diagonal[..., 0] - trace, R[..., 0, 1] + R[..., 1, 0], R[..., 0, 2] + R[..., 2, 0]], -1),
+            np.stack([R[..., 0, 2] - R[..., 2, 0], R[..., 0, 1] + R[..., 1, 0], 1 + 2 * diagonal[..., 1] - trace, R[..., 1, 2] + R[..., 2, 1]], -1),
+            np.stack([R[..., 1, 0] - R[..., 0, 1], R[..., 0, 2] + R[..., 2, 0], R[..., 1, 2] + R[..., 2, 1], 1 + 2 * diagonal[..., 2] - trace], -1),
+        ],
+        axis=-2,
+    )
+    best = np.argmax(np.concatenate([trace[..., None], diagonal], axis=-1), axis=-1)
+    q = np.take_along_axis(candidates, best[..., None, None], axis=-2)[..., 0, :]
+    q = normalize(q)
+    return np.where(q[..., :1] < 0, -q, q)
+
+
+def _shortest(q0, q1):
+    q0 = normalize(q0, "q0")
+    q1 = normalize(q1, "q1")
+    dot = np.sum(q0 * q1, axis=-1, keepdims=True)
+    return q0, np.where(dot < 0, -q1, q1), np.abs(dot)
+
+
+def nlerp(q0, q1, t) -> np.ndarray:
+    """Normalised linear interpolation along the shorter arc.
+
+    Parameters
+    ----------
+    q0, q1 : array_like, shape (..., 4)
+        End rotations; ``q1`` is negated where ``q0 . q1 < 0`` (same rotation, shorter path).
+    t : array_like, shape (...)
+        Interpolation parameter, 0 gives ``q0`` and 1 gives ``q1``.
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 4)
+        ``normalize((1 - t) q0 + t q1)``. Same path as :func:`slerp`, not at constant speed.
+    """
+    q0, q1, _ = _shortest(q0, q1)
+    t = as_float_array(t, "t")[..., None]
+    return normalize((1.0 - t) * q0 + t * q1)
+
+
+def slerp(q0, q1, t) -> np.ndarray:
+    """Spherical linear interpolation along the shorter arc, at constant angular speed.
+
+    Parameters
+    ----------
+    q0, q1 : array_like, shape (..., 4)
+        End rotations.
+    t : array_like, shape (...)
+        Interpolation parameter in [0, 1] (values outside extrapolate along the great circle).
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 4)
+        ``(sin((1-t)θ) q0 + sin(tθ) q1) / sin θ`` with ``cos θ = |q0 . q1|``; falls back to
+        :func:`nlerp` when the two are closer than 1e-6 rad.
+    """
+    q0, q1, dot = _shortest(q0, q1)
+    t = as_float_array(t, "t")[..., None]
+    theta = np.arccos(np.clip(dot, -1.0, 1.0))
+    sin_theta = np.sin(theta)
+    close = sin_theta < 1e-6
+    safe = np.where(close, 1.0, sin_theta)
+    a = np.where(close, 1.0 - t, np.sin((1.0 - t) * theta) / safe)
+    b = np.where(close, t, np.sin(t * theta) / safe)
+    return normalize(a * q0 + b * q1)
+
+
+def to_xyzw(q) -> np.ndarray:
+    """Reorder w-first ``(s, x, y, z)`` to three.js's ``(x, y, z, w)``.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 4)
+    """
+    return np.roll(_as_quaternion(q), -1, axis=-1)
+
+
+def from_xyzw(q) -> np.ndarray:
+    """Reorder three.js's ``(x, y, z, w)`` to skinlab's w-first ``(s, x, y, z)``.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 4)
+    """
+    return np.roll(_as_quaternion(q), 1, axis=-1)

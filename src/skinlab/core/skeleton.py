@@ -1,0 +1,496 @@
+"""Bones, skeletons and forward kinematics (thesis sections 3.1 and 3.3).
+
+A skeleton is a tree of bones. Each bone has a name, a length and a rotation relative to its
+parent (a w-first unit quaternion). In its own frame a bone points along ``(0, 1, 0)``. Forward
+kinematics walks the tree once from the root (thesis sections 3.3 and 3.5.1)::
+
+    orientation = parent orientation * relative rotation
+    tail        = head + rotate((0, 1, 0), orientation) * length
+    child head  = parent tail
+
+Bones are kept in topological order: a parent always has a smaller index than its children.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from skinlab.core import quaternion as quat
+from skinlab.core._io import atomic_write_text, read_json
+from skinlab.core.validation import as_float_array
+
+__all__ = ["Skeleton", "Pose", "BONE_DIRECTION", "SKELETON_FORMAT", "SKELETON_VERSION"]
+
+BONE_DIRECTION = np.array([0.0, 1.0, 0.0])
+"""A bone's rest direction in its own frame, ``(0, 1, 0)`` ("up")."""
+
+SKELETON_FORMAT = "skinlab-skeleton"
+SKELETON_VERSION = 1
+
+
+@dataclass(frozen=True, eq=False)
+class Pose:
+    """World-space result of forward kinematics.
+
+    Attributes
+    ----------
+    names : tuple of str, length n
+        Bone names, in the skeleton's (topological) order.
+    parents : tuple of int, length n
+        Parent index of each bone, -1 for the root.
+    heads : numpy.ndarray, shape (n, 3)
+        Begin point B of each bone.
+    tails : numpy.ndarray, shape (n, 3)
+        End point E of each bone.
+    orientations : numpy.ndarray, shape (n, 4)
+        World orientation of each bone, w-first ``(s, x, y, z)``: it turns ``(0, 1, 0)`` into
+        the bone's direction.
+    """
+
+    names: tuple
+    parents: tuple
+    heads: np.ndarray
+    tails: np.ndarray
+    orientations: np.ndarray
+
+    @property
+    def n_bones(self) -> int:
+        """Number of bones."""
+        return len(self.names)
+
+    @property
+    def lengths(self) -> np.ndarray:
+        """Bone lengths, shape (n,)."""
+        return np.linalg.norm(self.tails - self.heads, axis=-1)
+
+    def index(self, name: str) -> int:
+        """Index of the bone called ``name``."""
+        try:
+            return self.names.index(name)
+        except ValueError:
+            raise KeyError(f"name: no bone called {name!r}; bones are {list(self.names)}") from None
+
+
+class Skeleton:
+    """A tree of named bones with lengths and rotations relative to their parents.
+
+    Parameters
+    ----------
+    root_position : array_like, shape (3,)
+        Where the root bone begins; used by :meth:`forward_kinematics` by default.
+
+    Examples
+    --------
+    >>> import skinlab
+    >>> sk = skinlab.Skeleton()
+    >>> sk.add_bone("upper_arm", length=1.0)
+    0
+    >>> sk.add_bone("forearm", parent="upper_arm", length=0.8)
+    1
+    >>> sk.forward_kinematics().tails[1]
+    array([0. , 1.8, 0. ])
+    """
+
+    def __init__(self, root_position=(0.0, 0.0, 0.0)):
+        self.root_position = root_position
+        self._names: list[str] = []
+        self._parents: list[int] = []
+        self._lengths: list[float] = []
+        self._rotations: list[np.ndarray] = []
+
+    # ----------------------------------------------------------------- properties
+    @property
+    def root_position(self) -> np.ndarray:
+        """Begin point of the root bone, shape (3,)."""
+        return self._root_position.copy()
+
+    @root_position.setter
+    def root_position(self, value) -> None:
+        self._root_position = as_float_array(value, "root_position", last_dim=3, ndim=1).copy()
+
+    @property
+    def names(self) -> tuple:
+        """Bone names in topological order."""
+        return tuple(self._names)
+
+    @property
+    def parents(self) -> tuple:
+        """Parent index of each bone, -1 for the root."""
+        return tuple(self._parents)
+
+    @property
+    def lengths(self) -> np.ndarray:
+        """Bone lengths, shape (n,)."""
+        return np.array(self._lengths, dtype=np.float64)
+
+    @property
+    def rotations(self) -> np.ndarray:
+        """Rotations relative to the parents, shape (n, 4), w-first (a copy)."""
+        if not self._rotations:
+            return np.zeros((0, 4))
+        return np.array(self._rotations)
+
+    @property
+    def n_bones(self) -> int:
+        """Number of bones."""
+        return len(self._names)
+
+    def __len__(self) -> int:
+        return len(self._names)
+
+    def __repr__(self) -> str:
+        return f"Skeleton({self.n_bones} bones: {', '.join(self._names[:6])}{', ...' if self.n_bones > 6 else ''})"
+
+    def index(self, name: str) -> int:
+        """Index of the bone called ``name``; :class:`KeyError` names the known bones."""
+        if not isinstance(name, str):
+            raise TypeError(f"name: bone names are strings, got {type(name).__name__}")
+        try:
+            return self._names.index(name)
+        except ValueError:
+            raise KeyError(f"name: no bone called {name!r}; bones are {self._names}") from None
+
+    def children(self, name: str) -> tuple:
+        """Names of the direct children of bone ``name``."""
+        i = self.index(name)
+        return tuple(n for n, p in zip(self._names, self._parents) if p == i)
+
+    def parent(self, name: str):
+        """Name of the parent of bone ``name``, or ``None`` for the root."""
+        p = self._parents[self.index(name)]
+        return None if p < 0 else self._names[p]
+
+    def subtree(self, name: str) -> tuple:
+        """Names of ``name`` and all its descendants, in topological order."""
+        inside = {self.index(name)}
+        for i, p in enumerate(self._parents):
+            if p in inside:
+                inside.add(i)
+        return tuple(self._names[i] for i in sorted(inside))
+
+    def length(self, name: str) -> float:
+        """Length of bone ``name``."""
+        return self._lengths[self.index(name)]
+
+    def rotation(self, name: str) -> np.ndarray:
+        """Rotation of bone ``name`` relative to its parent, shape (4,), w-first."""
+        return self._rotations[self.index(name)].copy()
+
+    # ------------------------------------------------------------------- editing
+    @staticmethod
+    def _check_name(name) -> str:
+        if not isinstance(name, str):
+            raise TypeError(f"name: bone names are strings, got {type(name).__name__}")
+        if not name.strip() or name != name.strip():
+            raise ValueError(f"name: bone names must be non-empty without surrounding spaces, got {name!r}")
+        return name
+
+    @staticmethod
+    def _check_length(length) -> float:
+        try:
+            value = float(length)
+        except (TypeError, ValueError):
+            raise TypeError(f"length: expected a number, got {type(length).__name__}") from None
+        if not np.isfinite(value) or value <= 0:
+            raise ValueError(f"length: bone length must be positive and finite, got {length!r}")
+        return value
+
+    @staticmethod
+    def _check_rotation(rotation) -> np.ndarray:
+        if rotation is None:
+            return quat.identity()
+        return quat.normalize(as_float_array(rotation, "rotation", last_dim=4, ndim=1), "rotation")
+
+    def add_bone(self, name: str, parent: str | None = None, length: float = 1.0, rotation=None) -> int:
+        """Add a bone and return its index.
+
+        Parameters
+        ----------
+        name : str
+            Unique, non-empty name.
+        parent : str, optional
+            Name of an existing bone. ``None`` makes the root; a skeleton has exactly one.
+        length : float
+            Positive length.
+        rotation : array_like, shape (4,), optional
+            Rotation relative to the parent, w-first; normalised here. Default identity: the
+            bone continues in its parent's direction (the root points along ``(0, 1, 0)``).
+
+        Returns
+        -------
+        int
+            Index of the new bone (bones are appended, so parents come first).
+        """
+        name = self._check_name(name)
+        if name in self._names:
+            raise ValueError(f"name: duplicate bone name {name!r}")
+        length = self._check_length(length)
+        rotation = self._check_rotation(rotation)
+        if parent is None:
+            if -1 in self._parents:
+                root = self._names[self._parents.index(-1)]
+                raise ValueError(f"parent: the skeleton already has a root bone {root!r}; give {name!r} a parent")
+            parent_index = -1
+        else:
+            if not isinstance(parent, str):
+                raise TypeError(f"parent: expected a bone name, got {type(parent).__name__}")
+            if parent not in self._names:
+                raise ValueError(f"parent: no bone called {parent!r}; bones are {self._names}")
+            parent_index = self._names.index(parent)
+        self._names.append(name)
+        self._parents.append(parent_index)
+        self._lengths.append(length)
+        self._rotations.append(rotation)
+        return len(self._names) - 1
+
+    def remove_bone(self, name: str) -> tuple:
+        """Remove bone ``name`` and its whole subtree.
+
+        Returns
+        -------
+        tuple of str
+            The names removed. The remaining bones keep their order; indices are compacted.
+        """
+        removed = self.subtree(name)
+        keep = [i for i, n in enumerate(self._names) if n not in removed]
+        new_index = {old: new for new, old in enumerate(keep)}
+        self._parents = [new_index.get(self._parents[i], -1) for i in keep]
+        self._names = [self._names[i] for i in keep]
+        self._lengths = [self._lengths[i] for i in keep]
+        self._rotations = [self._rotations[i] for i in keep]
+        return removed
+
+    def set_parent(self, name: str, parent: str) -> None:
+        """Re-attach bone ``name`` (with its subtree) under ``parent``.
+
+        Raises
+        ------
+        ValueError
+            If ``parent`` is ``name`` itself or one of its descendants (a cycle), or ``name``
+            is the root.
+        """
+        i = self.index(name)
+        j = self.index(parent)
+        if self._parents[i] < 0:
+            raise ValueError(f"name: {name!r} is the root and cannot get a parent")
+        if parent in self.subtree(name):
+            raise ValueError(f"parent: making {parent!r} the parent of {name!r} would create a cycle")
+        self._parents[i] = j
+        self._reorder()
+
+    def _reorder(self) -> None:
+        order: list[int] = []
+        pending = [i for i, p in enumerate(self._parents) if p < 0]
+        while pending:
+            i = pending.pop(0)
+            order.append(i)
+            pending.extend(c for c, p in enumerate(self._parents) if p == i)
+        new_index = {old: new for new, old in enumerate(order)}
+        self._parents = [new_index[self._parents[i]] if self._parents[i] >= 0 else -1 for i in order]
+        self._names = [self._names[i] for i in order]
+        self._lengths = [self._lengths[i] for i in order]
+        self._rotations = [self._rotations[i] for i in order]
+
+    def set_rotation(self, name: str, q) -> None:
+        """Set the rotation of bone ``name`` relative to its parent.
+
+        Parameters
+        ----------
+        name : str
+        q : array_like, shape (4,)
+            w-first quaternion; normalised here (zero or NaN raise ``ValueError``).
+        """
+        i = self.index(name)
+        self._rotations[i] = quat.normalize(as_float_array(q, "q", last_dim=4, ndim=1), "q")
+
+    def set_rotations(self, rotations) -> None:
+        """Set every bone's relative rotation at once (used by animations).
+
+        Parameters
+        ----------
+        rotations : array_like, shape (n_bones, 4)
+            w-first quaternions in bone order; normalised here.
+        """
+        rotations = as_float_array(rotations, "rotations", last_dim=4, ndim=2)
+        if rotations.shape[0] != self.n_bones:
+            raise ValueError(f"rotations: expected {self.n_bones} rotations (one per bone), got {rotations.shape[0]}")
+        self._rotations = list(quat.normalize(rotations, "rotations"))
+
+    def set_length(self, name: str, length: float) -> None:
+        """Set the (positive) length of bone ``name``."""
+        self._lengths[self.index(name)] = self._check_length(length)
+
+    def copy(self) -> "Skeleton":
+        """An independent copy."""
+        other = Skeleton(self._root_position)
+        other._names = list(self._names)
+        other._parents = list(self._parents)
+        other._lengths = list(self._lengths)
+        other._rotations = [r.copy() for r in self._rotations]
+        return other
+
+    # -------------------------------------------------------------- kinematics
+    def _levels(self) -> list:
+        """Bone indices grouped by depth in the tree (root first), as integer arrays."""
+        depth = []
+        for p in self._parents:
+            depth.append(0 if p < 0 else depth[p] + 1)
+        depth = np.array(depth)
+        return [np.flatnonzero(depth == d) for d in range(depth.max() + 1)]
+
+    def forward_kinematics(self, root_position=None) -> Pose:
+        """World heads, tails and orientations of all bones (thesis sections 3.3 and 3.5.1).
+
+        Parameters
+        ----------
+        root_position : array_like, shape (3,), optional
+            Where the root begins; default :attr:`root_position`.
+
+        Returns
+        -------
+        Pose
+            ``heads (n, 3)``, ``tails (n, 3)``, ``orientations (n, 4)``.
+        """
+        if self.n_bones == 0:
+            raise ValueError("skeleton: has no bones; add a root bone first")
+        root = self._root_position if root_position is None else as_float_array(root_position, "root_position", last_dim=3, ndim=1)
+        n = self.n_bones
+        parents = np.array(self._parents)
+        rotations = np.array(self._rotations)
+        lengths = np.array(self._lengths)[:, None]
+        heads = np.empty((n, 3))
+        tails = np.empty((n, 3))
+        orientations = np.empty((n, 4))
+        levels = self._levels()
+        (root_bone,) = levels[0]
+        orientations[root_bone] = rotations[root_bone]
+        heads[root_bone] = root
+        tails[root_bone] = root + quat.rotate(BONE_DIRECTION, rotations[root_bone]) * lengths[root_bone]
+        # One tree level at a time: every bone of a level has its parent in the level before.
+        for level in levels[1:]:
+            parent = parents[level]
+            orientations[level] = quat.normalize(quat.multiply(orientations[parent], rotations[level]))
+            heads[level] = tails[parent]
+            tails[level] = heads[level] + quat.rotate(BONE_DIRECTION, orientations[level]) * lengths[level]
+        return Pose(self.names, self.parents, heads, tails, orientations)
+
+    # -------------------------------------------------------------------- files
+    def to_dict(self) -> dict:
+        """The JSON-ready description written by :meth:`save` (format version 1)."""
+        return {
+            "format": SKELETON_FORMAT,
+            "version": SKELETON_VERSION,
+            "root_position": [float(x) + 0.0 for x in self._root_position],
+            "bones": [
+                {
+                    "name": name,
+                    "parent": None if p < 0 else self._names[p],
+                    "length": length,
+                    "rotation": [float(x) + 0.0 for x in rotation],
+                }
+                for name, p, length, rotation in zip(self._names, self._parents, self._lengths, self._rotations)
+            ],
+        }
+
+    def save(self, path) -> Path:
+        """Write the skeleton as JSON, atomically (temporary file, then rename).
+
+        The format (``docs/file_formats.md``)::
+
+            {"format": "skinlab-skeleton", "version": 1, "root_position": [x, y, z],
+             "bones": [{"name": str, "parent": str | null, "length": float,
+                        "rotation": [s, x, y, z]}, ...]}
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+
+        Returns
+        -------
+        pathlib.Path
+        """
+        return atomic_write_text(path, json.dumps(self.to_dict(), indent=2) + "\n")
+
+    @classmethod
+    def from_dict(cls, data: dict, source: str = "skeleton data", text: str | None = None) -> "Skeleton":
+        """Build a skeleton from :meth:`to_dict` output; errors name ``source`` and the line."""
+
+        def fail(message, bone=None):
+            where = source
+            if bone is not None and text is not None:
+                where = f"{source}, line {_line_of_bone(text, bone)}"
+            raise ValueError(f"{where}: {message}")
+
+        if not isinstance(data, dict):
+            fail("expected a JSON object at the top level")
+        if data.get("format") != SKELETON_FORMAT:
+            fail(f"not a skinlab skeleton file (format is {data.get('format')!r}, expected {SKELETON_FORMAT!r})")
+        if data.get("version") != SKELETON_VERSION:
+            fail(f"unknown skeleton format version {data.get('version')!r}; this skinlab reads version {SKELETON_VERSION}")
+        bones = data.get("bones")
+        if not isinstance(bones, list) or not bones:
+            fail("'bones' must be a non-empty list")
+        try:
+            skeleton = cls(data.get("root_position", (0.0, 0.0, 0.0)))
+        except (TypeError, ValueError) as exc:
+            fail(str(exc))
+        entries = []
+        for k, bone in enumerate(bones):
+            if not isinstance(bone, dict) or "name" not in bone:
+                fail(f"bone {k} has no name", k)
+            missing = {"parent", "length", "rotation"} - set(bone)
+            if missing:
+                fail(f"bone {bone['name']!r} lacks {sorted(missing)}", k)
+            entries.append(bone)
+        names = [b["name"] for b in entries]
+        by_name = {}
+        for k, name in enumerate(names):
+            if name in by_name:
+                fail(f"duplicate bone name {name!r}", k)
+            by_name[name] = k
+        roots = [k for k, b in enumerate(entries) if b["parent"] is None]
+        if len(roots) != 1:
+            fail(f"a skeleton needs exactly one root (a bone with parent null), found {len(roots)}")
+        for k, b in enumerate(entries):
+            if b["parent"] is not None and b["parent"] not in by_name:
+                fail(f"bone {b['name']!r} has parent {b['parent']!r}, which does not exist", k)
+        order, placed, pending = [], set(), [roots[0]]
+        while pending:
+            k = pending.pop(0)
+            order.append(k)
+            placed.add(names[k])
+            pending.extend(c for c, b in enumerate(entries) if b["parent"] == names[k])
+        if len(order) != len(entries):
+            stray = next(k for k in range(len(entries)) if names[k] not in placed)
+            fail(f"bone {names[stray]!r} is part of a parent cycle (not connected to the root)", stray)
+        for k in order:
+            b = entries[k]
+            try:
+                skeleton.add_bone(b["name"], b["parent"], b["length"], b["rotation"])
+            except (TypeError, ValueError) as exc:
+                fail(f"bone {b['name']!r}: {exc}", k)
+        return skeleton
+
+    @classmethod
+    def load(cls, path) -> "Skeleton":
+        """Read a skeleton written by :meth:`save`.
+
+        Raises
+        ------
+        ValueError
+            Malformed JSON, an unknown format version, bad bones, cycles or several roots;
+            the message names the file and, where it can, the line.
+        """
+        data, text = read_json(path)
+        return cls.from_dict(data, str(Path(path)), text)
+
+
+def _line_of_bone(text: str, bone: int) -> int:
+    starts = [m.start(1) for m in re.finditer(r'[{,]\s*("name")\s*:', text)]
+    position = starts[bone] if bone < len(starts) else len(text)
+    return text.count("\n", 0, position) + 1

@@ -1,0 +1,284 @@
+"""The engine shared by the exercise checkers of :mod:`skinlab.exercises`,
+:mod:`skinlab.exercises_binding` and :mod:`skinlab.exercises_course`.
+
+A checker registers itself with :func:`register`, builds its seeded cases with
+:func:`make_cases` and, when its results are numbers compared with a tolerance, hands them
+to :func:`run`, which prints the verdict. Checkers with their own comparison use the pieces
+:func:`printer`, :func:`check_callable` and :func:`call`, so that every checker rejects a
+non-function, reports an unfinished function and explains a crash in the same words.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from skinlab.core.skeleton import Skeleton
+
+RTOL = 1e-7
+"""Relative tolerance of :func:`agree`."""
+ATOL = 1e-9
+"""Absolute tolerance of :func:`agree`."""
+
+
+@dataclass(frozen=True)
+class Exercise:
+    """One exercise.
+
+    Attributes
+    ----------
+    name : str
+        The function name the notebook asks for.
+    notebook : str
+        Notebook that poses it, e.g. ``"01"``.
+    task : str
+        One-line statement.
+    reference : callable
+        A reference solution.
+    checker : callable
+        ``checker(function) -> bool``.
+    """
+
+    name: str
+    notebook: str
+    task: str
+    reference: Callable
+    checker: Callable
+
+
+EXERCISES: dict[str, Exercise] = {}
+"""All exercises, name -> :class:`Exercise`, in course order."""
+
+
+def register(name: str, notebook: str, task: str, reference: Callable) -> Callable:
+    """Decorator that adds a checker to :data:`EXERCISES` as exercise ``name``.
+
+    Parameters
+    ----------
+    name, notebook, task, reference
+        As in :class:`Exercise`.
+
+    Returns
+    -------
+    callable
+        ``decorator(checker) -> checker``.
+    """
+    def decorator(checker: Callable) -> Callable:
+        EXERCISES[name] = Exercise(name, notebook, task, reference, checker)
+        return checker
+
+    return decorator
+
+
+class Mismatch(Exception):
+    """Raised by :func:`as_result` when a result has the wrong kind or shape."""
+
+
+def agree(a, b) -> bool:
+    """Whether ``a`` and ``b`` are equal within :data:`RTOL` and :data:`ATOL` (element-wise)."""
+    return bool(np.allclose(a, b, rtol=RTOL, atol=ATOL))
+
+
+def show(value) -> str:
+    """``value`` as a student reads it in a report: arrays rounded to 4 decimals, skeletons by bone."""
+    if isinstance(value, Skeleton):
+        return f"Skeleton with bones {list(value.names)}"
+    if isinstance(value, np.ndarray):
+        if value.dtype.kind == "f":
+            value = np.round(value, 4) + 0.0
+        with np.printoptions(precision=4, suppress=True, threshold=40):
+            text = np.array2string(value, separator=", ")
+        return text if value.ndim < 2 else "\n      " + text.replace("\n", "\n      ")
+    if isinstance(value, (float, np.floating)):
+        return f"{float(value):.6g}"
+    if isinstance(value, tuple):
+        return "(" + ", ".join(show(v) for v in value) + ")"
+    return repr(value)
+
+
+def as_result(got, shape: tuple) -> np.ndarray:
+    """A student's result as a float64 array of ``shape``; :class:`Mismatch` says why it is not one."""
+    if isinstance(got, (list, tuple)) or np.isscalar(got) or isinstance(got, np.ndarray):
+        array = np.asarray(got)
+    else:
+        raise Mismatch(f"expected numbers of shape {shape}, but your function returned a {type(got).__name__}")
+    if np.iscomplexobj(array):
+        raise Mismatch("your function returned complex numbers; return the real coordinates "
+                       "(e.g. np.stack([w.real, w.imag], axis=-1) or (w.real, w.imag))")
+    if array.dtype == object or not np.issubdtype(array.dtype, np.number):
+        raise Mismatch(f"expected numbers, got an array of {array.dtype}")
+    array = array.astype(np.float64)
+    if array.shape != shape:
+        raise Mismatch(f"expected shape {shape}, got shape {array.shape}")
+    return array
+
+
+def printer(verbose: bool) -> Callable:
+    """``print`` if ``verbose``, else a function that prints nothing."""
+    return print if verbose else (lambda *args, **kwargs: None)
+
+
+def check_callable(name: str, function) -> None:
+    """Raise :class:`TypeError` unless ``function`` (given to ``check_<name>``) can be called."""
+    if not callable(function):
+        raise TypeError(f"check_{name}: expected your function itself, got {type(function).__name__}; "
+                        f"write check_{name}({name}) without calling it")
+
+
+def call(name: str, function: Callable, args: tuple, number: int, say: Callable,
+         inputs: Sequence[str]) -> tuple[bool, object]:
+    """Call ``function`` on a deep copy of ``args`` (case ``number``), reporting what stops it.
+
+    Parameters
+    ----------
+    name : str
+        The exercise, as the report names it.
+    function : callable
+        The student's function.
+    args : tuple
+        The case's arguments; the function gets its own copy, so it cannot spoil them.
+    number : int
+        The case's number (from 1) in the report.
+    say : callable
+        Prints a line (see :func:`printer`).
+    inputs : sequence of str
+        Lines that describe the case's inputs, printed after a crash.
+
+    Returns
+    -------
+    ok : bool
+        False if the function raised :class:`NotImplementedError`, returned ``None`` or
+        ``...`` (reported "not attempted yet") or raised anything else (reported with the
+        case); never raises itself.
+    result : object
+        What the function returned, ``None`` when not ``ok``.
+    """
+    try:
+        result = function(*copy.deepcopy(args))
+    except NotImplementedError:
+        say(f"○ {name}: not attempted yet (your function raises NotImplementedError). "
+            "Write its body and run again.")
+        return False, None
+    except Exception as exc:  # a student's bug is reported, never raised
+        say(f"✗ {name}: case {number} raised {type(exc).__name__}: {exc}")
+        for line in inputs:
+            say(line)
+        return False, None
+    if result is None or result is Ellipsis:
+        say(f"○ {name}: not attempted yet (your function returned None). Replace the `...` with your code "
+            "and don't forget `return`.")
+        return False, None
+    return True, result
+
+
+def case_options(n_cases, seed) -> tuple[int, np.random.Generator]:
+    """Check a checker's ``n_cases`` (a positive int) and make the generator of its ``seed``.
+
+    Returns
+    -------
+    n : int
+    rng : numpy.random.Generator
+    """
+    if isinstance(n_cases, bool) or not isinstance(n_cases, (int, np.integer)) or n_cases < 1:
+        raise ValueError(f"n_cases: expected a positive int, got {n_cases!r}")
+    return int(n_cases), np.random.default_rng(seed)
+
+
+def make_cases(n_cases, seed, fixed, random_case: Callable) -> list[tuple]:
+    """A checker's ``n_cases`` cases: the ``fixed`` ones first, then random ones.
+
+    Parameters
+    ----------
+    n_cases : int
+        How many cases (positive; :class:`ValueError` otherwise).
+    seed : int
+        Seed of the random cases, so that every run checks the same ones.
+    fixed : sequence of tuple
+        Cases (tuples of arguments) that always come first.
+    random_case : callable
+        ``random_case(rng) -> tuple``, one random case.
+
+    Returns
+    -------
+    list of tuple
+        ``fixed`` followed by random cases, cut to ``n_cases``; the random ones are drawn in
+        order from ``numpy.random.default_rng(seed)``.
+    """
+    n, rng = case_options(n_cases, seed)
+    return (list(fixed) + [random_case(rng) for _ in range(n)])[:n]
+
+
+def random_unit_quaternion(rng: np.random.Generator) -> np.ndarray:
+    """A random unit quaternion, shape (4,), w-first (uniform over rotations)."""
+    q = rng.normal(size=4)
+    return q / np.linalg.norm(q)
+
+
+def input_lines(arg_names, args) -> list[str]:
+    """The report's lines ``name = value``, one for each argument of a case."""
+    return [f"   {arg_name} = {show(value)}" for arg_name, value in zip(arg_names, args)]
+
+
+def run(name: str, function, cases, reference: Callable, arg_names, hints=(), verbose: bool = True) -> bool:
+    """Compare ``function`` with ``reference`` on ``cases`` and print the verdict.
+
+    A result must have the shape of the reference's and agree with it (:func:`agree`).
+
+    Parameters
+    ----------
+    name : str
+        The exercise, as the report names it.
+    function : callable
+        The student's function; :class:`TypeError` if it is not callable.
+    cases : sequence of tuple
+        The arguments of each case.
+    reference : callable
+        The reference solution.
+    arg_names : sequence of str
+        Names of the arguments in the report.
+    hints : sequence of callable
+        ``hint(args, expected, got) -> str or None`` recognises a common mistake; the first
+        that answers is printed under a differing case.
+    verbose : bool
+        Print the verdict.
+
+    Returns
+    -------
+    bool
+        True if every case agrees with the reference.
+    """
+    check_callable(name, function)
+    say = printer(verbose)
+    worst = 0.0
+    for number, args in enumerate(cases, start=1):
+        expected = np.asarray(reference(*copy.deepcopy(args)), dtype=np.float64)
+        inputs = input_lines(arg_names, args)
+        ok, got = call(name, function, args, number, say, inputs)
+        if not ok:
+            return False
+        try:
+            result = as_result(got, expected.shape)
+        except Mismatch as problem:
+            say(f"✗ {name}: case {number}: {problem}")
+            for line in inputs:
+                say(line)
+            say(f"   expected: {show(expected)}")
+            return False
+        if not np.all(np.isfinite(result)) or not agree(result, expected):
+            say(f"✗ {name}: case {number} of {len(cases)} differs from the reference")
+            for line in inputs:
+                say(line)
+            say(f"   expected: {show(expected)}")
+            say(f"   got:      {show(result)}")
+            for hint in hints:
+                message = hint(args, expected, result)
+                if message:
+                    say(f"   hint: {message}")
+                    break
+            return False
+        worst = max(worst, float(np.max(np.abs(result - expected), initial=0.0)))
+    say(f"✓ {name}: all {len(cases)} cases agree with the reference (largest difference {worst:.2g}).")
+    return True

@@ -1,0 +1,453 @@
+"""How fast is skinning? The thesis's speed table (section 4.3) and this machine's numbers.
+
+The thesis measured its program on a 2007 PC (:data:`THESIS_MACHINE`) with its character at
+six sizes, from 547 to 70,410 vertices (:data:`THESIS_TABLE`). Its times are whole frames at
+1680 x 1050 without antialiasing, about 8 ms of which were the user interface and
+housekeeping (:data:`THESIS_OVERHEAD_MS`). The "double", "quadruple" and "sextuple" models
+were 2, 4 and 6 copies of the original (their vertex and triangle counts are exact
+multiples of it).
+
+:func:`measure_speed` times the same vertex counts here, with :func:`skinlab.models.humanoid`
+of exactly those sizes, in up to six ways (:data:`SPEED_METHODS`):
+
+``"numpy_lbs"``
+    :func:`skinlab.skin` with linear blend skinning (one sparse matrix product).
+``"numpy_dqs"``
+    :func:`skinlab.skin` with dual quaternion skinning.
+``"gpu_skin"``
+    :meth:`skinlab.rendering.Renderer.skin_on_gpu`: the shader's skinning alone, read back by
+    transform feedback (no drawing).
+``"gpu_frame"``
+    :meth:`skinlab.rendering.Renderer.render`: a whole frame (bone upload, skinning in the
+    vertex shader, shading, reading the image back into numpy) at the thesis's 1680 x 1050.
+``"gpu_skin_dqs"``, ``"gpu_frame_dqs"``
+    The same two with the dual quaternion skinning shader, where the renderer has one
+    (``"dqs"`` in :data:`skinlab.rendering.GPU_SKINNING_METHODS`).
+
+Every time is the median of several calls (timings on a shared machine are noisy; the
+medians are what the tables and plots show), each call with another pose of a walk so
+nothing is cached between calls.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from skinlab.core.animation import walk_cycle
+from skinlab.core.binding import Binding, bind
+from skinlab.core.skinning import skin
+
+__all__ = [
+    "ThesisRow",
+    "THESIS_TABLE",
+    "THESIS_VERTEX_COUNTS",
+    "THESIS_MACHINE",
+    "THESIS_OVERHEAD_MS",
+    "THESIS_SIZE",
+    "SPEED_METHODS",
+    "METHOD_LABELS",
+    "available_methods",
+    "Timing",
+    "time_call",
+    "SpeedRow",
+    "speed_binding",
+    "measure_speed",
+    "fit_line",
+    "comparison_table",
+    "comparison_markdown",
+]
+
+
+@dataclass(frozen=True)
+class ThesisRow:
+    """One row of the thesis's speed table.
+
+    Attributes
+    ----------
+    model : str
+        The thesis's name of the model.
+    vertices, triangles : int
+    ms : float
+        Milliseconds per frame, skinned, including about 8 ms of user interface.
+    fps : float
+        Frames per second.
+    """
+
+    model: str
+    vertices: int
+    triangles: int
+    ms: float
+    fps: float
+
+
+THESIS_TABLE = (
+    ThesisRow("reduced (2)", 547, 1362, 13.0, 77.0),
+    ThesisRow("reduced (1)", 2501, 5539, 16.0, 63.0),
+    ThesisRow("original", 11735, 22971, 18.0, 56.0),
+    ThesisRow("double", 23470, 45942, 27.0, 37.0),
+    ThesisRow("quadruple", 46940, 91884, 45.0, 22.0),
+    ThesisRow("sextuple", 70410, 137826, 63.0, 16.0),
+)
+"""The thesis's table (section 4.3): frame times of the skinned model at six sizes."""
+
+THESIS_VERTEX_COUNTS = tuple(row.vertices for row in THESIS_TABLE)
+"""``(547, 2501, 11735, 23470, 46940, 70410)``."""
+
+THESIS_MACHINE = ("Windows XP, Core2 Duo E6550 2.33 GHz, 2 GB DDR2, ATI Radeon HD 2400 "
+                  "(512 MB, 40 shader processors), 1680 x 1050 without antialiasing")
+"""The computer the thesis measured on."""
+
+THESIS_OVERHEAD_MS = 8.0
+"""Milliseconds per frame the thesis's program spent on its user interface and housekeeping."""
+
+THESIS_SIZE = (1680, 1050)
+"""The thesis's screen size in pixels, ``(width, height)``."""
+
+SPEED_METHODS = ("numpy_lbs", "numpy_dqs", "gpu_skin", "gpu_frame", "gpu_skin_dqs", "gpu_frame_dqs")
+"""What :func:`measure_speed` can time; see the module documentation."""
+
+METHOD_LABELS = {
+    "numpy_lbs": "numpy skin(), LBS",
+    "numpy_dqs": "numpy skin(), DQS",
+    "gpu_skin": "shader skinning only (transform feedback)",
+    "gpu_frame": "shader frame incl. readback",
+    "gpu_skin_dqs": "DQS shader skinning only",
+    "gpu_frame_dqs": "DQS shader frame incl. readback",
+}
+"""Human-readable names of :data:`SPEED_METHODS`, for tables and legends."""
+
+
+# ---------------------------------------------------------------------- arguments
+def _check_count(value, name: str, low: int = 1) -> int:
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
+        raise ValueError(f"{name}: expected an integer >= {low}, got {value!r}")
+    return int(value)
+
+
+def available_methods() -> tuple:
+    """The :data:`SPEED_METHODS` this installation can time (the DQS shader ones need its shader).
+
+    Returns
+    -------
+    tuple of str
+    """
+    from skinlab.render.renderer import GPU_SKINNING_METHODS
+
+    shader_dqs = ("gpu_skin_dqs", "gpu_frame_dqs")
+    return tuple(m for m in SPEED_METHODS if m not in shader_dqs or "dqs" in GPU_SKINNING_METHODS)
+
+
+def _check_methods(methods) -> tuple:
+    if methods is None:
+        return available_methods()
+    if isinstance(methods, str):
+        methods = (methods,)
+    methods = tuple(methods)
+    unknown = [m for m in methods if m not in SPEED_METHODS]
+    if unknown or not methods:
+        raise ValueError(f"methods: choose from {SPEED_METHODS}, got {list(methods)}")
+    return methods
+
+
+# ------------------------------------------------------------------------- timing
+@dataclass(frozen=True, eq=False)
+class Timing:
+    """Wall-clock times of repeated calls.
+
+    Attributes
+    ----------
+    seconds : numpy.ndarray, shape (repeats,)
+        One entry per timed call, in seconds.
+    """
+
+    seconds: np.ndarray
+
+    @property
+    def median_ms(self) -> float:
+        """Median time per call in milliseconds."""
+        return float(np.median(self.seconds) * 1e3)
+
+    @property
+    def min_ms(self) -> float:
+        """Fastest call in milliseconds."""
+        return float(np.min(self.seconds) * 1e3)
+
+    @property
+    def fps(self) -> float:
+        """Calls per second at the median time (``1000 / median_ms``)."""
+        return 1e3 / self.median_ms if self.median_ms > 0 else math.inf
+
+    def __repr__(self) -> str:
+        return f"Timing(median {self.median_ms:.3g} ms, min {self.min_ms:.3g} ms, {len(self.seconds)} calls)"
+
+
+def time_call(function, repeats: int = 5, warmup: int = 1, arguments=None) -> Timing:
+    """Time ``function`` over several calls with :func:`time.perf_counter`.
+
+    Parameters
+    ----------
+    function : callable
+        Called as ``function()``, or ``function(a)`` for each ``a`` of ``arguments``.
+    repeats : int
+        Timed calls (>= 1).
+    warmup : int
+        Untimed calls first (>= 0): the first call of many functions prepares caches
+        (sparse matrices, GPU buffers, compiled shaders).
+    arguments : sequence, optional
+        One argument per call, used in turn (cycled), so that successive calls differ.
+
+    Returns
+    -------
+    Timing
+    """
+    if not callable(function):
+        raise TypeError(f"function: expected a callable, got {type(function).__name__}")
+    repeats = _check_count(repeats, "repeats")
+    warmup = _check_count(warmup, "warmup", low=0)
+    arguments = None if arguments is None else list(arguments)
+    if arguments is not None and not arguments:
+        raise ValueError("arguments: give at least one argument, or None")
+
+    def call(k):
+        if arguments is None:
+            return function()
+        return function(arguments[k % len(arguments)])
+
+    for k in range(warmup):
+        call(k)
+    seconds = np.empty(repeats)
+    for k in range(repeats):
+        start = time.perf_counter()
+        call(warmup + k)
+        seconds[k] = time.perf_counter() - start
+    return Timing(seconds)
+
+
+@dataclass(frozen=True, eq=False)
+class SpeedRow:
+    """This machine's times for one model size.
+
+    Attributes
+    ----------
+    vertices, triangles : int
+        Size of the model measured.
+    timings : dict
+        Method name (of :data:`SPEED_METHODS`) -> :class:`Timing`.
+    size : tuple of int
+        ``(width, height)`` of the rendered frames.
+    thesis : ThesisRow or None
+        The thesis's row with the same vertex count, if there is one.
+    """
+
+    vertices: int
+    triangles: int
+    timings: dict = field(default_factory=dict)
+    size: tuple = THESIS_SIZE
+    thesis: ThesisRow | None = None
+
+    def ms(self, method: str) -> float:
+        """Median milliseconds of ``method`` (NaN if it was not measured)."""
+        timing = self.timings.get(method)
+        return timing.median_ms if timing is not None else math.nan
+
+
+def speed_binding(n_vertices: int) -> tuple:
+    """The humanoid with ``n_vertices`` vertices, bound, and poses of a walk to time it with.
+
+    Parameters
+    ----------
+    n_vertices : int
+        500 to 100,000 (:func:`skinlab.models.humanoid`).
+
+    Returns
+    -------
+    binding : Binding
+        4 bones per vertex, falloff exponent 2 (the thesis's choice).
+    poses : list of Pose
+        8 poses evenly spaced over one walk cycle.
+    """
+    from skinlab.models import shapes as models
+
+    mesh, skeleton = models.humanoid(_check_count(n_vertices, "n_vertices"))
+    binding = bind(mesh, skeleton)
+    walk = walk_cycle(skeleton)
+    poses = []
+    for k in range(8):
+        walk.apply(skeleton, k / 8.0)
+        poses.append(skeleton.forward_kinematics())
+    return binding, poses
+
+
+def measure_speed(vertex_counts=THESIS_VERTEX_COUNTS, repeats: int = 3, methods=None,
+                  size=THESIS_SIZE, samples: int = 0, renderer=None, progress=None) -> list:
+    """Time skinning on this machine for several model sizes.
+
+    Parameters
+    ----------
+    vertex_counts : sequence of int
+        Model sizes (each 500 to 100,000); default the thesis's six.
+    repeats : int
+        Timed calls per method and size (each after one untimed warm-up call). 3 is quick
+        and rough; 20 or more for numbers to quote.
+    methods : sequence of str, optional
+        Which of :data:`SPEED_METHODS` to time; default all that :func:`available_methods`
+        lists.
+    size : tuple of int
+        ``(width, height)`` of the rendered frames; default the thesis's 1680 x 1050.
+    samples : int
+        MSAA samples of the frames; default 0, as the thesis (no antialiasing).
+    renderer : Renderer, optional
+        Used for the GPU methods (its own size and samples then apply); default a new
+        renderer of ``size`` and ``samples``, closed afterwards.
+    progress : callable, optional
+        Called as ``progress(n_vertices)`` before each size is measured.
+
+    Returns
+    -------
+    list of SpeedRow
+        One per vertex count, in the given order.
+
+    Raises
+    ------
+    RuntimeError
+        If a GPU method is asked for and no OpenGL context can be made (see ``skinlab
+        doctor``).
+    """
+    counts = [_check_count(n, "vertex_counts", low=500) for n in vertex_counts]
+    if not counts:
+        raise ValueError("vertex_counts: give at least one model size")
+    repeats = _check_count(repeats, "repeats")
+    methods = _check_methods(methods)
+    if progress is not None and not callable(progress):
+        raise TypeError(f"progress: expected a callable or None, got {type(progress).__name__}")
+    own_renderer = renderer is None and any(m.startswith("gpu") for m in methods)
+    if own_renderer:
+        from skinlab.render.renderer import Renderer
+
+        width, height = size
+        renderer = Renderer(width, height, samples=samples)
+    thesis = {row.vertices: row for row in THESIS_TABLE}
+    rows = []
+    try:
+        for n in counts:
+            if progress is not None:
+                progress(n)
+            binding, poses = speed_binding(n)
+            rows.append(_measure_one(binding, poses, repeats, methods, renderer, thesis.get(n), size))
+    finally:
+        if own_renderer:
+            renderer.close()
+    return rows
+
+
+def _measure_one(binding: Binding, poses, repeats, methods, renderer, thesis_row, size) -> SpeedRow:
+    calls = {
+        "numpy_lbs": lambda pose: skin(binding, pose),
+        "numpy_dqs": lambda pose: skin(binding, pose, method="dqs"),
+        "gpu_skin": lambda pose: renderer.skin_on_gpu(binding, pose),
+        "gpu_frame": lambda pose: renderer.render(binding, pose, color="plain"),
+        "gpu_skin_dqs": lambda pose: renderer.skin_on_gpu(binding, pose, method="dqs"),
+        "gpu_frame_dqs": lambda pose: renderer.render(binding, pose, color="plain", method="dqs"),
+    }
+    timings = {m: time_call(calls[m], repeats=repeats, warmup=1, arguments=poses) for m in methods}
+    frame_size = (renderer.width, renderer.height) if renderer is not None else tuple(size)
+    return SpeedRow(binding.n_vertices, binding.mesh.n_triangles, timings, frame_size, thesis_row)
+
+
+# ------------------------------------------------------------------------ analysis
+def fit_line(vertices, ms):
+    """Least-squares line ``ms = fixed + per_vertex * vertices``.
+
+    Parameters
+    ----------
+    vertices : array_like, shape (k,)
+        Model sizes, at least two different ones.
+    ms : array_like, shape (k,)
+        Times in milliseconds.
+
+    Returns
+    -------
+    fixed : float
+        Milliseconds at zero vertices (per-frame cost independent of the model).
+    per_vertex : float
+        Milliseconds per vertex.
+    """
+    x = np.asarray(vertices, dtype=np.float64)
+    y = np.asarray(ms, dtype=np.float64)
+    if x.ndim != 1 or x.shape != y.shape:
+        raise ValueError(f"vertices, ms: expected two 1-D arrays of the same length, got shapes {x.shape} and {y.shape}")
+    if len(np.unique(x)) < 2:
+        raise ValueError("vertices: a line needs at least two different model sizes")
+    per_vertex, fixed = np.polyfit(x, y, 1)
+    return float(fixed), float(per_vertex)
+
+
+def _columns(rows) -> list:
+    return [m for m in SPEED_METHODS if any(m in row.timings for row in rows)]
+
+
+def comparison_table(rows) -> str:
+    """The thesis's table next to this machine's medians, as plain text.
+
+    Parameters
+    ----------
+    rows : sequence of SpeedRow
+        From :func:`measure_speed`.
+
+    Returns
+    -------
+    str
+        One line per row: vertices, the thesis's ms and fps, then this machine's median ms of
+        every measured method (and the fps of a shader frame).
+    """
+    rows = list(rows)
+    methods = _columns(rows)
+    short = {"numpy_lbs": "numpy LBS", "numpy_dqs": "numpy DQS", "gpu_skin": "GPU skin", "gpu_frame": "GPU frame",
+             "gpu_skin_dqs": "GPU skin DQS", "gpu_frame_dqs": "GPU frame DQS"}
+    widths = {m: max(13, len(short[m]) + 3) for m in methods}
+    header = f"{'vertices':>8}  {'triangles':>9}  {'thesis ms':>9}  {'fps':>4}  " + "  ".join(
+        f"{short[m] + ' ms':>{widths[m]}}" for m in methods)
+    if "gpu_frame" in methods:
+        header += f"  {'frame fps':>9}"
+    lines = [header, "-" * len(header)]
+    for row in rows:
+        thesis = row.thesis
+        line = (f"{row.vertices:>8}  {row.triangles:>9}  "
+                + (f"{thesis.ms:>9.0f}  {thesis.fps:>4.0f}  " if thesis else f"{'':>9}  {'':>4}  ")
+                + "  ".join(f"{row.ms(m):>{widths[m]}.2f}" for m in methods))
+        if "gpu_frame" in methods:
+            line += f"  {1e3 / row.ms('gpu_frame'):>9.0f}"
+        lines.append(line)
+    if rows:
+        width, height = rows[0].size
+        lines.append(f"(frames here {width} x {height}; the thesis's times are whole frames incl. ~8 ms of UI, on {THESIS_MACHINE})")
+    return "\n".join(lines)
+
+
+def comparison_markdown(rows) -> str:
+    """:func:`comparison_table` as a Markdown table (for ``IPython.display.Markdown``).
+
+    Parameters
+    ----------
+    rows : sequence of SpeedRow
+
+    Returns
+    -------
+    str
+    """
+    rows = list(rows)
+    methods = _columns(rows)
+    header = ["model (thesis)", "vertices", "thesis ms", "thesis fps", *(METHOD_LABELS[m] + " ms" for m in methods)]
+    lines = ["| " + " | ".join(header) + " |", "|" + "|".join(["---"] + ["---:"] * (len(header) - 1)) + "|"]
+    for row in rows:
+        thesis = row.thesis
+        cells = [thesis.model if thesis else "", f"{row.vertices:,}",
+                 f"{thesis.ms:.0f}" if thesis else "", f"{thesis.fps:.0f}" if thesis else "",
+                 *(f"{row.ms(m):.2f}" for m in methods)]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)

@@ -1,0 +1,502 @@
+"""Rendered frames of animations and crowds, exported as animated GIF or MP4.
+
+Frames are numpy ``(height, width, 3 or 4)`` uint8 arrays, top row first, as
+:meth:`skinlab.rendering.Renderer.render` returns them.
+
+* :func:`animation_frames` renders a :class:`~skinlab.SkeletonAnimation` playing on a bound
+  mesh; :func:`render_crowd` renders several characters sharing one animation, each at its own
+  phase, in one scene (thesis section 2.2: one animation drives many characters);
+  :func:`render_skinned` draws a binding with linear blend or dual quaternion skinning (on
+  the GPU when the shaders implement the method, else skinned in numpy and drawn as a mesh).
+* :func:`save_gif` writes an animated GIF with Pillow; :func:`save_mp4` an H.264 MP4 through
+  ``ffmpeg``, when one is installed (:func:`mp4_encoder`; skinlab does not depend on one).
+  Both write atomically: a temporary file in the same folder, renamed when complete.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import numbers
+import os
+import shutil
+import subprocess
+import tempfile
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+from skinlab.core._io import atomic_write_bytes
+from skinlab.core.animation import SkeletonAnimation
+from skinlab.core.binding import Binding
+from skinlab.render.camera import Camera
+from skinlab.core.mesh import Mesh
+from skinlab.core.skeleton import Skeleton
+from skinlab.core.skinning import skin
+
+__all__ = [
+    "mp4_encoder",
+    "encoder_status",
+    "save_gif",
+    "save_mp4",
+    "animation_frames",
+    "render_crowd",
+    "crowd_offsets",
+    "render_skinned",
+    "crop_to_content",
+    "side_by_side",
+]
+
+
+# ------------------------------------------------------------------------- checks
+def _check_frames(frames) -> list:
+    """A non-empty list of same-shape (h, w, 3|4) uint8 arrays."""
+    if isinstance(frames, np.ndarray) and frames.ndim == 3:
+        raise TypeError("frames: expected a sequence of images, got a single image; wrap it in a list")
+    frames = [np.asarray(frame) for frame in frames]
+    if not frames:
+        raise ValueError("frames: need at least one frame")
+    first = frames[0]
+    for k, frame in enumerate(frames):
+        if frame.dtype != np.uint8:
+            raise TypeError(f"frames[{k}]: expected a uint8 image, got dtype {frame.dtype}")
+        if frame.ndim != 3 or frame.shape[2] not in (3, 4) or 0 in frame.shape:
+            raise ValueError(f"frames[{k}]: expected shape (height, width, 3 or 4), got {frame.shape}")
+        if frame.shape[:2] != first.shape[:2]:
+            raise ValueError(f"frames[{k}]: size {frame.shape[:2]} differs from the first frame's {first.shape[:2]}")
+    return frames
+
+
+def _check_fps(fps) -> float:
+    if isinstance(fps, bool) or not isinstance(fps, numbers.Real) or not math.isfinite(fps) or not 0 < fps <= 100:
+        raise ValueError(f"fps: expected frames per second in (0, 100], got {fps!r}")
+    return float(fps)
+
+
+def _background_rgb(background) -> np.ndarray:
+    rgb = np.asarray(background, dtype=np.float64).reshape(-1)
+    if rgb.size not in (3, 4) or not np.all((rgb >= 0) & (rgb <= 1)):
+        raise ValueError(f"background: expected an RGB(A) colour with components in 0..1, got {background!r}")
+    return rgb[:3]
+
+
+def _opaque(frame: np.ndarray, background: np.ndarray) -> np.ndarray:
+    """RGB uint8: an RGBA frame composited over ``background`` (RGB in 0..1)."""
+    if frame.shape[2] == 3:
+        return frame
+    alpha = frame[..., 3:4].astype(np.float64) / 255.0
+    rgb = frame[..., :3] * alpha + 255.0 * background * (1.0 - alpha)
+    return np.rint(rgb).astype(np.uint8)
+
+
+def _output_path(path, suffixes) -> Path:
+    path = Path(path)
+    if path.suffix.lower() not in suffixes:
+        raise ValueError(f"path: expected a file name ending in {' or '.join(suffixes)}, got {str(path)!r}")
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        raise FileNotFoundError(f"path: folder {str(folder)!r} does not exist")
+    return path
+
+
+# --------------------------------------------------------------------------- GIF
+def save_gif(frames, path, fps: float = 12.0, loop: int = 0, background=(1.0, 1.0, 1.0)) -> Path:
+    """Write frames as an animated GIF (Pillow), atomically.
+
+    Parameters
+    ----------
+    frames : sequence of numpy.ndarray, each shape (h, w, 3) or (h, w, 4), uint8
+        All the same size. RGBA frames are composited over ``background`` (GIF has no
+        partial transparency).
+    path : str or os.PathLike
+        A ``.gif`` file in an existing folder.
+    fps : float
+        Frames per second, in (0, 100]. GIF stores delays in hundredths of a second, so the
+        played rate is rounded to that.
+    loop : int
+        0 repeats forever; any other value is stored as the GIF's loop count.
+    background : tuple
+        RGB in 0..1 behind transparent pixels.
+
+    Returns
+    -------
+    pathlib.Path
+
+    Notes
+    -----
+    Each frame gets its own 256-colour palette. Pillow merges consecutive identical frames
+    into one (adding their delays), so a still stretch of an animation becomes one longer
+    frame; the playing time stays the same.
+    """
+    frames = _check_frames(frames)
+    fps = _check_fps(fps)
+    if isinstance(loop, bool) or not isinstance(loop, numbers.Integral) or loop < 0:
+        raise ValueError(f"loop: expected an integer >= 0 (0 = forever), got {loop!r}")
+    path = _output_path(path, (".gif",))
+    rgb = _background_rgb(background)
+    images = [Image.fromarray(_opaque(frame, rgb)).quantize(colors=256, method=Image.Quantize.MEDIANCUT)
+              for frame in frames]
+    buffer = io.BytesIO()
+    images[0].save(buffer, format="GIF", save_all=True, append_images=images[1:],
+                   duration=max(20, round(1000.0 / fps)), loop=int(loop), disposal=1)
+    return atomic_write_bytes(path, buffer.getvalue())
+
+
+# --------------------------------------------------------------------------- MP4
+def mp4_encoder():
+    """The ``ffmpeg`` executable to encode MP4 with, or None if there is none.
+
+    Looks for ``ffmpeg`` on ``PATH`` first, then for the binary of the ``imageio-ffmpeg``
+    package if it is installed (skinlab depends on neither).
+
+    Returns
+    -------
+    str or None
+        Path of the executable.
+    """
+    found = shutil.which("ffmpeg")
+    if found:
+        return found
+    try:
+        import imageio_ffmpeg
+    except ImportError:
+        return None
+    try:
+        return imageio_ffmpeg.get_ffmpeg_exe()
+    except RuntimeError:
+        return None
+
+
+def encoder_status() -> str:
+    """One sentence saying whether MP4 export works here, and how to enable it if not."""
+    encoder = mp4_encoder()
+    if encoder:
+        return f"MP4 export available: ffmpeg at {encoder}"
+    return ("MP4 export unavailable: no ffmpeg on PATH and no imageio-ffmpeg package "
+            "(install one, e.g. `apt-get install ffmpeg` or `pip install imageio-ffmpeg`); GIF export works without it")
+
+
+def _video_codec(encoder: str) -> list:
+    listing = subprocess.run([encoder, "-hide_banner", "-encoders"], capture_output=True, text=True, check=False)
+    if "libx264" in listing.stdout:
+        return ["-c:v", "libx264", "-preset", "medium", "-crf", "20"]
+    return ["-c:v", "mpeg4", "-q:v", "3"]
+
+
+def save_mp4(frames, path, fps: float = 24.0, background=(1.0, 1.0, 1.0), encoder: str | None = None) -> Path:
+    """Write frames as an MP4 video with ``ffmpeg``, atomically.
+
+    Parameters
+    ----------
+    frames : sequence of numpy.ndarray, each shape (h, w, 3) or (h, w, 4), uint8
+        All the same size; RGBA is composited over ``background``. An odd width or height is
+        padded by one pixel of ``background`` (the yuv420p pixel format needs even sizes).
+    path : str or os.PathLike
+        An ``.mp4`` file in an existing folder.
+    fps : float
+        Frames per second, in (0, 100].
+    background : tuple
+        RGB in 0..1.
+    encoder : str, optional
+        The ``ffmpeg`` executable; default :func:`mp4_encoder`.
+
+    Returns
+    -------
+    pathlib.Path
+
+    Raises
+    ------
+    RuntimeError
+        If there is no encoder (the message says how to get one) or ``ffmpeg`` fails (the
+        message quotes its error output).
+    """
+    frames = _check_frames(frames)
+    fps = _check_fps(fps)
+    path = _output_path(path, (".mp4",))
+    rgb = _background_rgb(background)
+    encoder = mp4_encoder() if encoder is None else str(encoder)
+    if not encoder:
+        raise RuntimeError(encoder_status())
+    height, width = frames[0].shape[:2]
+    padded_h, padded_w = height + height % 2, width + width % 2
+    canvas = np.empty((padded_h, padded_w, 3), dtype=np.uint8)
+    canvas[...] = np.rint(255.0 * rgb).astype(np.uint8)
+    raw = bytearray()
+    for frame in frames:
+        canvas[:height, :width] = _opaque(frame, rgb)
+        raw += canvas.tobytes()
+    folder = path.parent if str(path.parent) else Path(".")
+    fd, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".mp4", dir=folder)
+    os.close(fd)
+    try:
+        command = [encoder, "-y", "-hide_banner", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgb24",
+                   "-s", f"{padded_w}x{padded_h}", "-r", f"{fps:g}", "-i", "-", *_video_codec(encoder),
+                   "-pix_fmt", "yuv420p", "-movflags", "+faststart", "-f", "mp4", temporary]
+        result = subprocess.run(command, input=bytes(raw), capture_output=True, check=False)
+        if result.returncode != 0 or os.path.getsize(temporary) == 0:
+            message = result.stderr.decode("utf-8", "replace").strip() or f"exit status {result.returncode}"
+            raise RuntimeError(f"ffmpeg could not write {path}: {message}")
+        os.replace(temporary, path)
+    finally:
+        if os.path.exists(temporary):
+            os.unlink(temporary)
+    return path
+
+
+# ---------------------------------------------------------------------- rendering
+def _check_types(binding, skeleton, animation) -> None:
+    if not isinstance(binding, Binding):
+        raise TypeError(f"binding: expected a skinlab.Binding, got {type(binding).__name__}")
+    if not isinstance(skeleton, Skeleton):
+        raise TypeError(f"skeleton: expected a skinlab.Skeleton, got {type(skeleton).__name__}")
+    if not isinstance(animation, SkeletonAnimation):
+        raise TypeError(f"animation: expected a skinlab.SkeletonAnimation, got {type(animation).__name__}")
+
+
+def animation_frames(renderer, binding: Binding, skeleton: Skeleton, animation: SkeletonAnimation, times,
+                     phase: float = 0.0, interpolation: str = "slerp", loop: bool = True,
+                     camera: Camera | None = None, **options) -> list:
+    """Render an animation playing on a bound mesh, one frame per time.
+
+    Parameters
+    ----------
+    renderer : Renderer
+    binding : Binding
+        The mesh bound to ``skeleton``.
+    skeleton : Skeleton
+        The bound skeleton (not modified; a copy is posed).
+    animation : SkeletonAnimation
+        With the skeleton's bone names.
+    times : array_like, shape (n,)
+        Seconds.
+    phase, interpolation, loop
+        As in :meth:`SkeletonAnimation.apply`.
+    camera : Camera, optional
+        One camera for all frames; default :meth:`Renderer.camera_for` the binding.
+    **options
+        Passed to :meth:`Renderer.render` (``color``, ``wireframe``, ``show_bones``, ...).
+
+    Returns
+    -------
+    list of numpy.ndarray, each shape (height, width, 4), uint8
+    """
+    _check_types(binding, skeleton, animation)
+    times = np.asarray(times, dtype=np.float64).reshape(-1)
+    camera = renderer.camera_for(binding) if camera is None else camera
+    posed = skeleton.copy()
+    frames = []
+    for time in times:
+        animation.apply(posed, float(time), phase=phase, loop=loop, interpolation=interpolation)
+        frames.append(renderer.render(binding, posed.forward_kinematics(), camera=camera, **options))
+    return frames
+
+
+def crowd_offsets(binding: Binding, count: int, spacing: float | None = None, stagger: float = 0.35) -> np.ndarray:
+    """Positions of ``count`` characters in a row along X, every other one set back.
+
+    Parameters
+    ----------
+    binding : Binding
+        The character; its rest mesh's width sets the default spacing.
+    count : int
+        Number of characters (>= 1).
+    spacing : float, optional
+        Distance between neighbours along X; default 0.75 of the mesh's width.
+    stagger : float
+        Every second character stands this fraction of the spacing further back (-Z).
+
+    Returns
+    -------
+    numpy.ndarray, shape (count, 3)
+        Offsets added to the skeleton's root position, centred on X = 0.
+    """
+    if isinstance(count, bool) or not isinstance(count, numbers.Integral) or count < 1:
+        raise ValueError(f"count: expected an integer >= 1, got {count!r}")
+    lower, upper = binding.mesh.bounds()
+    spacing = 0.75 * float(upper[0] - lower[0]) if spacing is None else float(spacing)
+    if not (math.isfinite(spacing) and spacing > 0):
+        raise ValueError(f"spacing: expected a positive distance, got {spacing!r}")
+    offsets = np.zeros((int(count), 3))
+    offsets[:, 0] = (np.arange(count) - 0.5 * (count - 1)) * spacing
+    offsets[1::2, 2] = -float(stagger) * spacing
+    return offsets
+
+
+def render_crowd(renderer, binding: Binding, skeleton: Skeleton, animation: SkeletonAnimation, time: float,
+                 phases, offsets=None, camera: Camera | None = None, background=(1.0, 1.0, 1.0, 1.0),
+                 interpolation: str = "slerp", **options) -> np.ndarray:
+    """Several characters sharing one animation, each at its own phase, in one image.
+
+    Each character is the same binding, skinned on the GPU with its own copy of the skeleton
+    (posed by ``animation.apply(copy, time, phase)``) and its root moved by its offset. They
+    are rendered one by one on a transparent background with one camera and composited from
+    the farthest to the nearest.
+
+    Parameters
+    ----------
+    renderer : Renderer
+    binding : Binding
+    skeleton : Skeleton
+        The bound skeleton (not modified).
+    animation : SkeletonAnimation
+    time : float
+        Seconds.
+    phases : array_like, shape (m,)
+        Each character's phase, a fraction of the cycle (e.g. ``k / m``).
+    offsets : array_like, shape (m, 3), optional
+        Each character's root offset; default :func:`crowd_offsets`.
+    camera : Camera, optional
+        Default: frames the whole crowd's rest meshes, seen from slightly above and aside.
+    background : tuple
+        RGB(A) in 0..1 of the final image.
+    interpolation : str
+        As in :meth:`SkeletonAnimation.sample`.
+    **options
+        Passed to :meth:`Renderer.render` (``color``, ``wireframe``, ...).
+
+    Returns
+    -------
+    numpy.ndarray, shape (height, width, 4), uint8
+    """
+    _check_types(binding, skeleton, animation)
+    phases = np.asarray(phases, dtype=np.float64).reshape(-1)
+    if phases.size == 0 or not np.all(np.isfinite(phases)):
+        raise ValueError("phases: expected one finite phase per character")
+    offsets = crowd_offsets(binding, len(phases)) if offsets is None else np.asarray(offsets, dtype=np.float64)
+    if offsets.shape != (len(phases), 3):
+        raise ValueError(f"offsets: expected shape ({len(phases)}, 3), one per phase, got {offsets.shape}")
+    if camera is None:
+        lower, upper = binding.mesh.bounds()
+        camera = Camera.frame(lower + offsets.min(axis=0), upper + offsets.max(axis=0), azimuth=15.0, elevation=12.0,
+                              aspect=renderer.width / renderer.height, margin=1.05)
+    order = np.argsort(-np.linalg.norm(offsets + skeleton.root_position - camera.eye, axis=1))
+    clear = np.asarray(background, dtype=np.float64).reshape(-1)
+    canvas = np.empty((renderer.height, renderer.width, 4))
+    canvas[...] = np.append(clear[:3], clear[3] if clear.size == 4 else 1.0) * 255.0
+    posed = skeleton.copy()
+    for k in order:
+        animation.apply(posed, float(time), phase=float(phases[k]), interpolation=interpolation)
+        pose = posed.forward_kinematics(root_position=skeleton.root_position + offsets[k])
+        layer = renderer.render(binding, pose, camera=camera, background=(0.0, 0.0, 0.0, 0.0), **options)
+        alpha = layer[..., 3:4] / 255.0
+        canvas[..., :3] = layer[..., :3] * alpha + canvas[..., :3] * (1.0 - alpha)
+        canvas[..., 3:] = 255.0 * alpha + canvas[..., 3:] * (1.0 - alpha)
+    return np.rint(canvas).astype(np.uint8)
+
+
+def render_skinned(renderer, binding: Binding, pose, method: str = "lbs", camera: Camera | None = None,
+                   color="plain", **options) -> np.ndarray:
+    """Draw a binding in a pose with linear blend or dual quaternion skinning.
+
+    When the shaders implement ``method`` (:data:`skinlab.rendering.GPU_SKINNING_METHODS`) the
+    GPU skins the mesh; otherwise :func:`skinlab.skin` does it in numpy and the deformed
+    positions and normals are drawn as a plain :class:`~skinlab.Mesh` (which has no weights,
+    so ``"influence"`` and ``("weight", bone)`` colours draw as plain clay and bones are not
+    overlaid).
+
+    Parameters
+    ----------
+    renderer : Renderer
+    binding : Binding
+    pose : Pose
+        Forward kinematics of the bound skeleton.
+    method : {"lbs", "dqs"}
+    camera : Camera, optional
+        Default :meth:`Renderer.camera_for` the binding (the same for both methods).
+    color : str or tuple
+        As in :meth:`Renderer.render`; default ``"plain"`` (shape is what differs).
+    **options
+        Passed to :meth:`Renderer.render`.
+
+    Returns
+    -------
+    numpy.ndarray, shape (height, width, 4), uint8
+    """
+    from skinlab.render.renderer import GPU_SKINNING_METHODS
+
+    if not isinstance(binding, Binding):
+        raise TypeError(f"binding: expected a skinlab.Binding, got {type(binding).__name__}")
+    camera = renderer.camera_for(binding) if camera is None else camera
+    if method in GPU_SKINNING_METHODS:
+        return renderer.render(binding, pose, camera=camera, color=color, method=method, **options)
+    positions, normals = skin(binding, pose, method=method)
+    options.pop("show_bones", None)
+    if isinstance(color, tuple) and len(color) == 2 and color[0] == "weight":
+        color = "plain"
+    mesh = Mesh(positions, binding.mesh.triangles, normals)
+    return renderer.render(mesh, camera=camera, color=color, **options)
+
+
+# ------------------------------------------------------------------ image layout
+def _content_box(image: np.ndarray):
+    differs = np.any(image != image[0, 0], axis=2)
+    rows, cols = np.nonzero(differs.any(axis=1))[0], np.nonzero(differs.any(axis=0))[0]
+    if rows.size == 0:
+        return None
+    return rows[0], rows[-1] + 1, cols[0], cols[-1] + 1
+
+
+def crop_to_content(images, margin: int = 6):
+    """Cut away the empty border: everything that looks like the top-left pixel.
+
+    Parameters
+    ----------
+    images : numpy.ndarray, shape (h, w, c), uint8, or a sequence of them
+        Several images (all the same size) are cut by one box, the union of their contents,
+        so that images drawn with one camera keep a common scale and position.
+    margin : int
+        Pixels of border kept around the content.
+
+    Returns
+    -------
+    numpy.ndarray, shape (h', w', c), uint8, or a list of them
+        As given (one image or a list); an image that is all background is returned whole.
+    """
+    single = isinstance(images, np.ndarray) and images.ndim == 3
+    stack = [np.asarray(image) for image in ([images] if single else images)]
+    if not stack or any(image.ndim != 3 or image.shape != stack[0].shape for image in stack):
+        raise ValueError("images: expected one (h, w, c) image or several of the same shape")
+    boxes = [box for box in map(_content_box, stack) if box is not None]
+    if boxes:
+        height, width = stack[0].shape[:2]
+        top = max(min(b[0] for b in boxes) - margin, 0)
+        bottom = min(max(b[1] for b in boxes) + margin, height)
+        left = max(min(b[2] for b in boxes) - margin, 0)
+        right = min(max(b[3] for b in boxes) + margin, width)
+        stack = [image[top:bottom, left:right] for image in stack]
+    return stack[0] if single else stack
+
+
+def side_by_side(images, gap: int = 0, background=(255, 255, 255, 255)) -> np.ndarray:
+    """Images next to each other, vertically centred, on one canvas.
+
+    Parameters
+    ----------
+    images : sequence of numpy.ndarray, each shape (h_i, w_i, c), uint8
+        All with the same number of channels ``c`` (3 or 4).
+    gap : int
+        Pixels between neighbours.
+    background : tuple of int
+        Fill colour, ``c`` components in 0..255.
+
+    Returns
+    -------
+    numpy.ndarray, shape (max h_i, sum w_i + gaps, c), uint8
+    """
+    images = [np.asarray(image) for image in images]
+    if not images:
+        raise ValueError("images: need at least one image")
+    channels = images[0].shape[2]
+    height = max(image.shape[0] for image in images)
+    width = sum(image.shape[1] for image in images) + gap * (len(images) - 1)
+    canvas = np.empty((height, width, channels), dtype=np.uint8)
+    canvas[...] = np.asarray(background[:channels], dtype=np.uint8)
+    x = 0
+    for image in images:
+        if image.shape[2] != channels:
+            raise ValueError("images: all images need the same number of channels")
+        top = (height - image.shape[0]) // 2
+        canvas[top:top + image.shape[0], x:x + image.shape[1]] = image
+        x += image.shape[1] + gap
+    return canvas

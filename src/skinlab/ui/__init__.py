@@ -1,0 +1,43 @@
+"""Interactive Jupyter widgets: pose sliders, binding controls, comparisons, a three.js view.
+
+Panels (each displays itself when it is the last expression of a cell):
+
+- :class:`PosePanel`: joint sliders (bend X, bend Z, twist, composed as quaternions
+  ``rest * bend * twist``), camera sliders and the rendered, skinned mesh;
+- :class:`BindingPanel`: the same plus the falloff exponent, bones per vertex, colour mode,
+  wireframe and skeleton toggles, rebinding on change (bindings cached);
+- :class:`ComparisonPanel`: 1, 2, 3 and 4 bones per vertex side by side (thesis Fig. 8);
+- :class:`~skinlab.threeview.ThreeView`: pythreejs scene of the mesh and skeleton, orbitable
+  with the mouse, following the same sliders;
+- :class:`FigurePanel`: a matplotlib figure redrawn from sliders, exported as PNG/SVG/PDF.
+
+Every panel has an "export" button that saves what it shows and says where. Rendering runs
+on one worker thread per panel where the newest slider values win
+(:class:`LatestValueWorker`); OpenGL runs on the renderer's own thread.
+"""
+
+from skinlab.ui._worker import LatestValueWorker
+from skinlab.ui.controls import COLOR_MODES, BindingCache, BindingControls, CameraControls, PoseControls, format_quaternion
+from skinlab.ui.panels import BindingPanel, ComparisonPanel, FigurePanel, Panel, PosePanel, export_path, next_free_path
+from skinlab.ui.threeview import ThreeView
+from skinlab.ui.timeline import FramePlayer, TimelinePanel
+
+__all__ = [
+    "LatestValueWorker",
+    "COLOR_MODES",
+    "BindingCache",
+    "BindingControls",
+    "CameraControls",
+    "PoseControls",
+    "format_quaternion",
+    "PosePanel",
+    "BindingPanel",
+    "ComparisonPanel",
+    "FigurePanel",
+    "Panel",
+    "TimelinePanel",
+    "FramePlayer",
+    "ThreeView",
+    "export_path",
+    "next_free_path",
+]

@@ -1,0 +1,640 @@
+"""Interactive panels: the posed, skinned mesh rendered offscreen into an ``ipywidgets.Image``.
+
+Every panel renders on its own :class:`~skinlab.widgets.LatestValueWorker` thread, so a
+dragged slider never queues frames: while one frame is drawn, newer slider values replace
+older ones. The OpenGL work itself runs on the :class:`~skinlab.rendering.Renderer`'s own
+thread (JupyterLab >= 4.4 calls widget callbacks on kernel subshell threads, where no OpenGL
+context is current). Frames are sent as JPEG while a slider moves and replaced by a PNG once
+it rests for ``idle_delay`` seconds.
+"""
+
+from __future__ import annotations
+
+import html
+import io
+import threading
+from dataclasses import replace
+from pathlib import Path
+
+import ipywidgets as w
+import numpy as np
+
+from skinlab.core.binding import Binding
+from skinlab.core.mesh import Mesh
+from skinlab.render.renderer import Renderer, encode_image, save_figure_image
+from skinlab.core.skeleton import Skeleton
+from skinlab.render.pool import shared_renderer
+from skinlab.ui._worker import LatestValueWorker
+from skinlab.ui.controls import BindingCache, BindingControls, CameraControls, PoseControls
+
+__all__ = ["PosePanel", "BindingPanel", "ComparisonPanel", "FigurePanel", "next_free_path",
+           "encode_frame"]
+
+_JPEG_QUALITY = 85
+
+
+def next_free_path(folder, stem: str, suffix: str) -> Path:
+    """``folder/stem-001.suffix``, or the first number not yet taken.
+
+    Parameters
+    ----------
+    folder : str or os.PathLike
+        Created if missing.
+    stem : str
+        File name without number and suffix.
+    suffix : str
+        With the dot, e.g. ``".png"``.
+
+    Returns
+    -------
+    pathlib.Path
+        Absolute.
+    """
+    folder = Path(folder).resolve()
+    folder.mkdir(parents=True, exist_ok=True)
+    number = 1
+    while (folder / f"{stem}-{number:03d}{suffix}").exists():
+        number += 1
+    return folder / f"{stem}-{number:03d}{suffix}"
+
+
+def export_path(path, folder, stem: str, suffix: str) -> Path:
+    """Where an export button writes: ``path`` made absolute, or when None the next free
+    ``folder/stem-NNN.suffix`` (:func:`next_free_path`).
+
+    Parameters
+    ----------
+    path : str or os.PathLike or None
+    folder, stem, suffix
+        As in :func:`next_free_path`.
+
+    Returns
+    -------
+    pathlib.Path
+        Absolute.
+    """
+    return next_free_path(folder, stem, suffix) if path is None else Path(path).resolve()
+
+
+def _focused(camera, binding: Binding, focus):
+    """``camera`` aimed at ``focus``: None (unchanged), a bone name (its head) or a point (3,)."""
+    if focus is None:
+        return camera
+    if isinstance(focus, str):
+        point = binding.bind_pose.heads[binding.bind_pose.index(focus)]
+    else:
+        point = np.asarray(focus, dtype=np.float64).reshape(3)
+    return replace(camera, target=point)
+
+
+def encode_frame(frame: np.ndarray, fmt: str) -> bytes:
+    """Encode a rendered frame for an ``ipywidgets.Image``, fast.
+
+    Parameters
+    ----------
+    frame : numpy.ndarray, shape (h, w, 4), uint8
+        RGBA.
+    fmt : {"jpeg", "png"}
+        JPEG (quality 85, an opaque frame's RGB, else composited over white) for frames on the
+        move; PNG (RGBA, lightest compression) for the sharp frame at rest.
+
+    Returns
+    -------
+    bytes
+    """
+    from PIL import Image
+
+    buffer = io.BytesIO()
+    if fmt == "png":
+        Image.fromarray(frame).save(buffer, format="PNG", compress_level=1)
+        return buffer.getvalue()
+    if fmt != "jpeg":
+        raise ValueError(f"fmt: expected 'jpeg' or 'png', got {fmt!r}")
+    if frame.shape[-1] == 4 and frame[..., 3].min() < 255:
+        return encode_image(frame, "jpeg", quality=_JPEG_QUALITY)
+    Image.fromarray(np.ascontiguousarray(frame[..., :3])).save(buffer, format="JPEG", quality=_JPEG_QUALITY)
+    return buffer.getvalue()
+
+
+def _error_html(text: str) -> str:
+    return f"<span style='color:#b00020'>{html.escape(text)}</span>"
+
+
+class Panel:
+    """Worker thread, status line and export button shared by every panel.
+
+    Subclasses implement ``_state()`` (a snapshot of the widget values, taken on the thread
+    of the callback), ``_draw(state)`` (runs on the worker) and ``export(path)``, and set
+    ``self.widget``; those with ``_sharpens = True`` also ``_sharpen()``, run when the
+    sliders have rested for ``idle_delay`` seconds.
+    """
+
+    _sharpens = False
+
+    def __init__(self, *, name: str, export_dir, idle_delay: float):
+        if not isinstance(name, str) or not name or any(c in name for c in "/\\"):
+            raise ValueError(f"name: expected a file-name-safe string, got {name!r}")
+        self.name = name
+        self.export_dir = Path(export_dir)
+        self.status = w.HTML("", layout=w.Layout(min_width="200px"))
+        self.export_button = w.Button(description="export", icon="download",
+                                      tooltip="save the current image to a file", layout=w.Layout(width="100px"))
+        self.export_button.on_click(self._export_clicked)
+        self.widget = None
+        self._worker = LatestValueWorker(self._draw, on_idle=self._sharpen if self._sharpens else None,
+                                         idle_delay=idle_delay, on_error=self._report_error, name=f"skinlab-{name}")
+
+    # -------------------------------------------------------------- updating
+    def update(self, *_ignored) -> None:
+        """Schedule a redraw with the current widget values (latest value wins)."""
+        if not self._worker.closed:
+            self._worker.submit(self._state())
+
+    def wait(self, timeout: float = 30.0) -> bool:
+        """Block until the latest values are drawn and the final (sharp) frame is shown.
+
+        Returns
+        -------
+        bool
+            False on timeout.
+        """
+        return self._worker.wait(timeout)
+
+    @property
+    def render_count(self) -> int:
+        """Frames drawn so far by the worker (coalesced updates are not drawn)."""
+        return self._worker.runs
+
+    @property
+    def request_count(self) -> int:
+        """Redraws requested so far."""
+        return self._worker.submitted
+
+    @property
+    def last_error(self):
+        """The last exception raised while drawing, or None."""
+        return self._worker.last_error
+
+    def _report_error(self, exc: BaseException, text: str) -> None:
+        self.status.value = _error_html(f"{type(exc).__name__}: {exc}")
+
+    def _export_clicked(self, _button) -> None:
+        try:
+            self.export()
+        except Exception as exc:  # shown to the user in the panel, not lost in a log
+            self.status.value = _error_html(f"export failed: {type(exc).__name__}: {exc}")
+
+    def _announce(self, paths) -> None:
+        listing = ", ".join(f"<code>{html.escape(str(p))}</code>" for p in paths)
+        self.status.value = f"saved {listing}"
+
+    def close(self) -> None:
+        """Stop the worker thread and close the panel's top-level widget."""
+        self._worker.close()
+        if self.widget is not None:
+            self.widget.close()
+
+    def _repr_mimebundle_(self, **kwargs):
+        return self.widget._repr_mimebundle_(**kwargs)
+
+
+class _ImagePanel(Panel):
+    """A panel showing one or more rendered frames in ``ipywidgets.Image`` widgets.
+
+    While sliders move, the worker renders each new state without antialiasing and sends it as
+    JPEG (about 1 ms to encode, a tenth of the bytes of a PNG), so a slider step reaches the
+    screen quickly; once the sliders rest for ``idle_delay`` seconds the state is rendered
+    again with MSAA and sent as a lossless PNG.
+    """
+
+    _sharpens = True
+
+    def __init__(self, n_images: int, renderer, width: int, height: int, **kwargs):
+        if renderer is None:
+            self.renderer = shared_renderer(width, height)
+            self.quick_renderer = shared_renderer(width, height, samples=0)
+        else:
+            self.renderer = self.quick_renderer = renderer
+        width, height = self.renderer.width, self.renderer.height
+        super().__init__(**kwargs)
+        self.images = [w.Image(format="png", layout=w.Layout(width=f"{width}px", height=f"{height}px"))
+                       for _ in range(n_images)]
+        for image in self.images:
+            image.add_class("skinlab-image")
+        self._frames: list = []
+        self._frame_lock = threading.Lock()
+        self._last_state = None
+        self.shown_format = "png"
+
+    @property
+    def image(self) -> w.Image:
+        """The (first) image widget."""
+        return self.images[0]
+
+    @property
+    def frames(self) -> list:
+        """The frames on show: list of ``(height, width, 4)`` uint8 RGBA arrays."""
+        with self._frame_lock:
+            return list(self._frames)
+
+    def frame(self) -> np.ndarray:
+        """The image on show as one ``(height, total width, 4)`` uint8 array (frames side by side)."""
+        frames = self.frames
+        if not frames:
+            raise RuntimeError("nothing has been drawn yet")
+        return np.concatenate(frames, axis=1)
+
+    def render(self, state: dict | None = None, quick: bool = False) -> list:
+        """Render the frames of a state directly, bypassing the worker.
+
+        Parameters
+        ----------
+        state : dict, optional
+            Default: the current widget values.
+        quick : bool
+            Use the renderer without antialiasing (what the panel shows while sliders move).
+
+        Returns
+        -------
+        list of numpy.ndarray, each shape (height, width, 4), uint8
+        """
+        state = self._state() if state is None else state
+        return self._render_frames(state, self.quick_renderer if quick else self.renderer)
+
+    def _draw(self, state: dict) -> None:
+        frames = self._render_frames(state, self.quick_renderer)
+        self._last_state = state
+        self._show(frames, "jpeg")
+
+    def _show(self, frames: list, fmt: str) -> None:
+        with self._frame_lock:
+            self._frames = list(frames)
+        for widget, frame in zip(self.images, frames):
+            data = encode_frame(frame, fmt)
+            with widget.hold_sync():
+                widget.format = fmt
+                widget.value = data
+        self.shown_format = fmt
+
+    def _sharpen(self) -> None:
+        if self._last_state is None or self.shown_format == "png":
+            return
+        if self.quick_renderer is self.renderer:
+            frames = self.frames
+        else:
+            frames = self._render_frames(self._last_state, self.renderer)
+        self._show(frames, "png")
+
+    def export(self, path=None) -> Path:
+        """Save the image on show.
+
+        Parameters
+        ----------
+        path : str or os.PathLike, optional
+            ``.png`` (default), ``.jpg``, ``.pdf`` or ``.svg``; default the next free
+            ``<export_dir>/<name>-NNN.png``.
+
+        Returns
+        -------
+        pathlib.Path
+            The absolute path written (also shown in the panel's status line).
+        """
+        image = self.frame()
+        path = export_path(path, self.export_dir, self.name, ".png")
+        path.parent.mkdir(parents=True, exist_ok=True)
+        save_figure_image(image, path, dpi=100)
+        self._announce([path])
+        return path
+
+
+class PosePanel(_ImagePanel):
+    """Joint sliders, camera sliders and the bound mesh rendered in that pose.
+
+    Parameters
+    ----------
+    binding : Binding
+        The mesh bound to ``skeleton``.
+    skeleton : Skeleton, optional
+        The bound skeleton in its bind pose; not needed when ``controls`` is given.
+    bones : sequence of str, optional
+        Bones with sliders (default all); ignored when ``controls`` is given.
+    controls : PoseControls, optional
+        Share the pose sliders of another panel.
+    camera : CameraControls, optional
+        Share camera sliders, or set their start values (e.g. ``CameraControls(azimuth=60)``).
+    focus : str or array_like, optional
+        Aim the camera at this bone's head (in the bind pose) or at this point (3,), instead of
+        the middle of the mesh; zoom in with the camera sliders.
+    renderer : Renderer, optional
+        Default :func:`shared_renderer` of size ``width x height`` with 4x MSAA for the sharp
+        frame at rest, and one without MSAA (:attr:`quick_renderer`) for frames on the move.
+        A given renderer is used for both.
+    width, height : int
+        Image size in pixels (taken from ``renderer`` when given).
+    color : str or tuple
+        ``"influence"``, ``("weight", bone)`` or ``"plain"``.
+    wireframe, show_bones, show_axes : bool
+        Drawing options, see :meth:`Renderer.render`.
+    export_dir : str or os.PathLike
+        Where the export button saves (``<name>-NNN.png``).
+    name : str
+        File name stem of exports.
+    idle_delay : float
+        Seconds without slider movement after which the JPEG frame is replaced by a PNG.
+
+    Attributes
+    ----------
+    controls : PoseControls
+    camera_controls : CameraControls
+    renderer, quick_renderer : Renderer
+        Sharp (at rest) and quick (while sliders move) renderers; the same when one was given.
+    image : ipywidgets.Image
+    status : ipywidgets.HTML
+        The export status line (the saved path) or an error.
+    export_button : ipywidgets.Button
+    widget : ipywidgets.Box
+        The whole panel; the panel displays as this widget.
+    """
+
+    def __init__(self, binding: Binding, skeleton: Skeleton | None = None, *, bones=None, controls=None,
+                 camera=None, focus=None, renderer=None, width: int = 480, height: int = 400, color="influence",
+                 wireframe: bool = False, show_bones: bool = True, show_axes: bool = False,
+                 background=(1.0, 1.0, 1.0, 1.0), export_dir="figures", name: str = "pose",
+                 idle_delay: float = 0.25):
+        if not isinstance(binding, Binding):
+            raise TypeError(f"binding: expected a skinlab.Binding, got {type(binding).__name__}")
+        self._binding = binding
+        self._setup(binding, skeleton, bones, controls, camera, focus, renderer, width, height,
+                    export_dir, name, idle_delay)
+        self._display = {"color": color, "wireframe": wireframe, "show_bones": show_bones}
+        self._show_axes = bool(show_axes)
+        self._background = background
+        self._finish([])
+
+    def _setup(self, binding, skeleton, bones, controls, camera, focus, renderer, width, height,
+               export_dir, name, idle_delay) -> None:
+        if controls is None:
+            if skeleton is None:
+                raise ValueError("skeleton: pass the bound skeleton (or shared pose controls)")
+            controls = PoseControls(skeleton, bones)
+        elif not isinstance(controls, PoseControls):
+            raise TypeError(f"controls: expected PoseControls, got {type(controls).__name__}")
+        if controls.skeleton.names != binding.names:
+            raise ValueError("controls: their skeleton's bones differ from the binding's; bind this skeleton")
+        self.controls = controls
+        self.camera_controls = CameraControls() if camera is None else camera
+        super().__init__(1, renderer, width, height, name=name, export_dir=export_dir, idle_delay=idle_delay)
+        self._base_camera = _focused(self.renderer.camera_for(binding), binding, focus)
+
+    def _finish(self, extra_controls: list) -> None:
+        self.image.add_class("skinlab-pose-image")
+        left = w.VBox([self.image, w.HBox([self.export_button, self.status])])
+        right = w.VBox([*extra_controls, self.controls.widget, self.camera_controls.widget])
+        self.widget = w.HBox([left, right], layout=w.Layout(align_items="flex-start"))
+        self.widget.add_class("skinlab-panel")
+        self._show(self.render(), "png")
+        self.controls.observe(self.update)
+        self.camera_controls.observe(self.update)
+
+    # ------------------------------------------------------------------ state
+    def current_binding(self) -> Binding:
+        """The binding drawn now."""
+        return self._binding
+
+    def camera(self):
+        """The camera of the current camera slider values (:class:`skinlab.camera.Camera`)."""
+        return self.camera_controls.camera(self._base_camera)
+
+    def _display_options(self) -> dict:
+        return dict(self._display)
+
+    def _state(self) -> dict:
+        return {"rotations": self.controls.rotations(), "camera": self.camera(), **self._display_options()}
+
+    def _binding_for(self, state: dict) -> Binding:
+        return self._binding
+
+    def _render_frames(self, state: dict, renderer) -> list:
+        return [renderer.render(
+            self._binding_for(state), self.controls.pose_for(state["rotations"]), state["camera"],
+            color=state["color"], wireframe=state["wireframe"], show_bones=state["show_bones"],
+            show_axes=self._show_axes, background=self._background,
+        )]
+
+
+class BindingPanel(PosePanel):
+    """A :class:`PosePanel` that also rebinds: falloff exponent, bones per vertex, colours.
+
+    Bindings are cached by ``(bones_per_vertex, exponent)`` (:class:`BindingCache`), so moving
+    the exponent slider back and forth on a 12,000-vertex mesh stays interactive.
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The rest-pose mesh.
+    skeleton : Skeleton
+        In its bind pose.
+    bones : sequence of str, optional
+        Bones with pose sliders (default all).
+    exponent, bones_per_vertex, color, wireframe, show_bones
+        Initial binding and display options (:class:`BindingControls`).
+    controls, camera, focus, renderer, width, height, show_axes, background, export_dir, name, idle_delay
+        As for :class:`PosePanel`.
+    cache : BindingCache, optional
+        Share bindings with other panels of the same mesh.
+
+    Attributes
+    ----------
+    binding_controls : BindingControls
+    cache : BindingCache
+    """
+
+    def __init__(self, mesh: Mesh, skeleton: Skeleton, *, bones=None, exponent: float = 2.0,
+                 bones_per_vertex: int = 4, color="influence", wireframe: bool = False, show_bones: bool = True,
+                 controls=None, camera=None, focus=None, cache=None, renderer=None, width: int = 480,
+                 height: int = 400, show_axes: bool = False, background=(1.0, 1.0, 1.0, 1.0),
+                 export_dir="figures", name: str = "binding", idle_delay: float = 0.25):
+        self.cache = BindingCache(mesh, skeleton) if cache is None else cache
+        self.binding_controls = BindingControls(skeleton.names, exponent=exponent, bones_per_vertex=bones_per_vertex,
+                                                color=color, wireframe=wireframe, show_bones=show_bones)
+        first = self.cache.get(bones_per_vertex, exponent)
+        self._setup(first, skeleton, bones, controls, camera, focus, renderer, width, height, export_dir, name,
+                    idle_delay)
+        self._show_axes = bool(show_axes)
+        self._background = background
+        self._finish([self.binding_controls.widget])
+        self.widget.add_class("skinlab-binding-panel")
+        self.binding_controls.observe(self.update)
+
+    def current_binding(self) -> Binding:
+        """The binding of the current exponent and bones-per-vertex values."""
+        options = self.binding_controls.options()
+        return self.cache.get(options["bones_per_vertex"], options["exponent"])
+
+    def _display_options(self) -> dict:
+        return self.binding_controls.options()
+
+    def _binding_for(self, state: dict) -> Binding:
+        return self.cache.get(state["bones_per_vertex"], state["exponent"])
+
+
+class ComparisonPanel(_ImagePanel):
+    """The same pose skinned with 1, 2, 3 and 4 bones per vertex, side by side (thesis Fig. 8).
+
+    Parameters
+    ----------
+    mesh : Mesh
+        The rest-pose mesh.
+    skeleton : Skeleton
+        In its bind pose.
+    bones : sequence of str, optional
+        Bones with pose sliders.
+    exponent : float
+        Initial falloff exponent (one slider for all four bindings).
+    color, wireframe, show_bones
+        Initial display options.
+    controls, camera, cache, renderer
+        Share pose sliders, camera sliders, bindings or a renderer with other panels.
+    focus : str or array_like, optional
+        Aim the camera at this bone's head or point (see :class:`PosePanel`).
+    width, height : int
+        Size of each of the four images.
+    export_dir, name, idle_delay
+        As for :class:`PosePanel`; the export is the four images side by side.
+
+    Attributes
+    ----------
+    images : list of ipywidgets.Image
+        One per bones-per-vertex count, 1 to 4.
+    controls : PoseControls
+    camera_controls : CameraControls
+    binding_controls : BindingControls
+        Its bones-per-vertex selector is not shown (all four are).
+    """
+
+    COUNTS = (1, 2, 3, 4)
+
+    def __init__(self, mesh: Mesh, skeleton: Skeleton, *, bones=None, exponent: float = 2.0, color="influence",
+                 wireframe: bool = False, show_bones: bool = False, controls=None, camera=None, focus=None,
+                 cache=None, renderer=None, width: int = 240, height: int = 320, export_dir="figures",
+                 name: str = "bones_per_vertex", idle_delay: float = 0.25):
+        self.cache = BindingCache(mesh, skeleton) if cache is None else cache
+        self.controls = PoseControls(skeleton, bones) if controls is None else controls
+        if self.controls.skeleton.names != skeleton.names:
+            raise ValueError("controls: their skeleton's bones differ from skeleton's")
+        self.camera_controls = CameraControls() if camera is None else camera
+        self.binding_controls = BindingControls(skeleton.names, exponent=exponent, color=color,
+                                                wireframe=wireframe, show_bones=show_bones)
+        super().__init__(len(self.COUNTS), renderer, width, height, name=name, export_dir=export_dir,
+                         idle_delay=idle_delay)
+        reference = self.cache.get(4, exponent)
+        self._base_camera = _focused(self.renderer.camera_for(reference), reference, focus)
+        columns = [w.VBox([w.HTML(f"<b>{k} bone{'s' if k > 1 else ''} per vertex</b>"), image])
+                   for k, image in zip(self.COUNTS, self.images)]
+        b = self.binding_controls
+        options = w.VBox([w.HTML("<b>Binding</b>"), b.exponent, b.color, b.weight_bone, w.HBox([b.wireframe, b.show_bones])])
+        self.widget = w.VBox([
+            w.HBox(columns),
+            w.HBox([self.export_button, self.status]),
+            w.HBox([self.controls.widget, w.VBox([options, self.camera_controls.widget])]),
+        ])
+        self.widget.add_class("skinlab-comparison-panel")
+        self._show(self.render(), "png")
+        for group in (self.controls, self.camera_controls, self.binding_controls):
+            group.observe(self.update)
+
+    def camera(self):
+        """The camera of the current camera slider values."""
+        return self.camera_controls.camera(self._base_camera)
+
+    def _state(self) -> dict:
+        return {"rotations": self.controls.rotations(), "camera": self.camera(), **self.binding_controls.options()}
+
+    def bindings(self, exponent: float | None = None) -> list:
+        """The four bindings (1 to 4 bones per vertex) for ``exponent`` (default the slider's)."""
+        exponent = float(self.binding_controls.exponent.value) if exponent is None else exponent
+        return [self.cache.get(k, exponent) for k in self.COUNTS]
+
+    def _render_frames(self, state: dict, renderer) -> list:
+        pose = self.controls.pose_for(state["rotations"])
+        return [renderer.render(binding, pose, state["camera"], color=state["color"],
+                                wireframe=state["wireframe"], show_bones=state["show_bones"])
+                for binding in self.bindings(state["exponent"])]
+
+
+class FigurePanel(Panel):
+    """A matplotlib figure redrawn whenever one of its argument widgets changes.
+
+    Parameters
+    ----------
+    function : callable
+        ``function(**arguments) -> matplotlib.figure.Figure``.
+    arguments : dict
+        ``{argument name: ipywidget}``; the widgets' values are passed as keyword arguments.
+    formats : sequence of str
+        Export formats, any of ``"png"``, ``"svg"``, ``"pdf"``.
+    dpi : int
+        Resolution of the on-screen PNG and the exported PNG.
+    export_dir, name, idle_delay
+        As for :class:`PosePanel`.
+
+    Attributes
+    ----------
+    image : ipywidgets.Image
+    figure : matplotlib.figure.Figure
+        The figure on show.
+    """
+
+    def __init__(self, function, arguments: dict, *, formats=("png", "svg", "pdf"), dpi: int = 100,
+                 export_dir="figures", name: str = "figure", idle_delay: float = 0.25):
+        if not callable(function):
+            raise TypeError(f"function: expected a callable, got {type(function).__name__}")
+        super().__init__(name=name, export_dir=export_dir, idle_delay=idle_delay)
+        self._function = function
+        self.arguments = dict(arguments)
+        self.formats = tuple(formats)
+        self.dpi = int(dpi)
+        self.figure = None
+        self._figure_lock = threading.Lock()
+        self.image = w.Image(format="png")
+        self.image.add_class("skinlab-image")
+        self.export_button.tooltip = f"save the figure as {', '.join(self.formats).upper()}"
+        self.widget = w.VBox([w.HBox(list(self.arguments.values())), self.image,
+                              w.HBox([self.export_button, self.status])])
+        self._draw(self._state())
+        for widget in self.arguments.values():
+            widget.observe(self.update, names="value")
+
+    def _state(self) -> dict:
+        return {name: widget.value for name, widget in self.arguments.items()}
+
+    def _draw(self, state: dict) -> None:
+        figure = self._function(**state)
+        buffer = io.BytesIO()
+        figure.savefig(buffer, format="png", dpi=self.dpi)
+        with self._figure_lock:
+            self.figure = figure
+        self.image.value = buffer.getvalue()
+
+    def export(self, path_stem=None) -> list:
+        """Save the figure on show in every format of :attr:`formats`.
+
+        Parameters
+        ----------
+        path_stem : str or os.PathLike, optional
+            Path without suffix; default the next free ``<export_dir>/<name>-NNN``.
+
+        Returns
+        -------
+        list of pathlib.Path
+            Absolute paths written (also shown in the status line).
+        """
+        from skinlab.course.figures import export
+
+        with self._figure_lock:
+            figure = self.figure
+        if path_stem is None:
+            path_stem = next_free_path(self.export_dir, self.name, f".{self.formats[0]}").with_suffix("")
+        paths = [Path(p).resolve() for p in export(figure, path_stem, self.formats, dpi=self.dpi)]
+        self._announce(paths)
+        return paths
