@@ -19,7 +19,9 @@ install: $(STAMP)  ## create .venv and install skinlab with its test tools
 lab: $(STAMP)  ## open JupyterLab on notebooks/
 	$(VENV)/bin/jupyter lab --notebook-dir=notebooks $(LAB_FLAGS)
 
-test: $(STAMP)  ## run the whole test suite (unit, property, notebooks, browser, packaging)
+test: $(STAMP)  ## lint, check formatting, then run the whole test suite (unit, property, notebooks, browser, packaging)
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
 	$(PY) -m pytest $(PYTEST_ARGS)
 
 bench: $(STAMP)  ## run the speed benchmarks (installs the optional libigl comparison)

@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import os
 import sys
-import time
 from pathlib import Path
 
 import moderngl
@@ -36,8 +35,8 @@ import numpy as np
 import skinlab
 from skinlab import models
 from skinlab import quaternion as Q
-from skinlab.render.renderer import Renderer
 from skinlab.course.speed import THESIS_TABLE
+from skinlab.render.renderer import Renderer
 
 sys.path.insert(0, str(Path(__file__).parent))
 from _timing import tiled, timed, verdict  # noqa: E402
@@ -92,15 +91,17 @@ class SimpleShaderReference:
         self.ctx = moderngl.create_standalone_context(backend="egl")
         ctx = self.ctx
         self.size = size
-        self.fbo = ctx.framebuffer(color_attachments=[ctx.renderbuffer(size, 4)],
-                                   depth_attachment=ctx.depth_renderbuffer(size))
+        self.fbo = ctx.framebuffer(
+            color_attachments=[ctx.renderbuffer(size, 4)], depth_attachment=ctx.depth_renderbuffer(size)
+        )
         program = ctx.program(vertex_shader=_SIMPLE_VERTEX, fragment_shader=_SIMPLE_FRAGMENT)
         mvp = camera.projection_matrix(size[0] / size[1]) @ camera.view_matrix()
         program["m_mvp"].write(mvp.T.astype(np.float32).tobytes())
         self.vbo = ctx.buffer(mesh.positions.astype(np.float32).tobytes())
         self.ibo = ctx.buffer(mesh.triangles.astype(np.int32).tobytes())
-        self.draw_vao = ctx.vertex_array(program, [(self.vbo, "3f", "in_position")], index_buffer=self.ibo,
-                                         index_element_size=4)
+        self.draw_vao = ctx.vertex_array(
+            program, [(self.vbo, "3f", "in_position")], index_buffer=self.ibo, index_element_size=4
+        )
         feedback = ctx.program(vertex_shader=_PASS_THROUGH, varyings=["out_position"])
         self.feedback_vao = ctx.vertex_array(feedback, [(self.vbo, "3f", "in_position")])
         self.n = mesh.n_vertices
@@ -132,8 +133,10 @@ class SimpleShaderReference:
         """Median ms of an empty multisampled frame of ``size`` (width, height): clear colour
         and depth, resolve into one sample per pixel, read back."""
         ctx = self.ctx
-        msaa = ctx.framebuffer(color_attachments=[ctx.renderbuffer(size, 4, samples=samples)],
-                               depth_attachment=ctx.depth_renderbuffer(size, samples=samples))
+        msaa = ctx.framebuffer(
+            color_attachments=[ctx.renderbuffer(size, 4, samples=samples)],
+            depth_attachment=ctx.depth_renderbuffer(size, samples=samples),
+        )
         resolved = ctx.framebuffer(color_attachments=[ctx.renderbuffer(size, 4)])
         image = np.empty((size[1], size[0], 4), dtype=np.uint8)
 
@@ -173,7 +176,7 @@ def skin_ms(renderer: Renderer, binding, pose_list, repeats: int = 30) -> tuple:
 
 
 def load() -> str:
-    return "load average %.2f" % os.getloadavg()[0] if hasattr(os, "getloadavg") else "load unknown"
+    return f"load average {os.getloadavg()[0]:.2f}" if hasattr(os, "getloadavg") else "load unknown"
 
 
 def main() -> None:
@@ -189,8 +192,10 @@ def main() -> None:
         reference = SimpleShaderReference(mesh12, renderer.camera_for(binding12))
         before = reference.measure()
         info = renderer.info
-        print(f"skinlab {skinlab.__version__} GPU benchmark on {info['GL_RENDERER']} ({info['GL_VERSION']}), "
-              f"{os.cpu_count()} CPU cores ({load()}); humanoid with {skeleton.n_bones} bones, 4 bones per vertex")
+        print(
+            f"skinlab {skinlab.__version__} GPU benchmark on {info['GL_RENDERER']} ({info['GL_VERSION']}), "
+            f"{os.cpu_count()} CPU cores ({load()}); humanoid with {skeleton.n_bones} bones, 4 bones per vertex"
+        )
         print("median of repeated calls, read-back included; default colours (influence view), lit;")
         print("'4x MSAA' is the default, 'none' is render(..., antialias=False) (the widgets' frames while a")
         print("slider moves)")
@@ -199,39 +204,76 @@ def main() -> None:
         with Renderer(1024, 1024, samples=4) as large:
             for antialias in (True, False):
                 label = "4x MSAA" if antialias else "none"
-                rows.append(("render", binding12, "512x512", label,
-                             frame_ms(renderer, binding12, pose_list, antialias=antialias), 8.0, "frame"))
-                rows.append(("render", binding12, "1024x1024", label,
-                             frame_ms(large, binding12, pose_list, antialias=antialias), 12.0, "frame"))
-                rows.append(("render", binding100, "512x512", label,
-                             frame_ms(renderer, binding100, pose_list100, repeats=15, antialias=antialias), 50.0,
-                             "frame"))
-        rows.append(("skin_on_gpu", binding12, "-", "-", skin_ms(renderer, binding12, pose_list, repeats=200), 1.0,
-                     "feedback"))
-        rows.append(("skin_on_gpu", million, "-", "-", skin_ms(renderer, million, pose_list, repeats=15), 60.0,
-                     "feedback"))
+                rows.append(
+                    (
+                        "render",
+                        binding12,
+                        "512x512",
+                        label,
+                        frame_ms(renderer, binding12, pose_list, antialias=antialias),
+                        8.0,
+                        "frame",
+                    )
+                )
+                rows.append(
+                    (
+                        "render",
+                        binding12,
+                        "1024x1024",
+                        label,
+                        frame_ms(large, binding12, pose_list, antialias=antialias),
+                        12.0,
+                        "frame",
+                    )
+                )
+                rows.append(
+                    (
+                        "render",
+                        binding100,
+                        "512x512",
+                        label,
+                        frame_ms(renderer, binding100, pose_list100, repeats=15, antialias=antialias),
+                        50.0,
+                        "frame",
+                    )
+                )
+        rows.append(
+            ("skin_on_gpu", binding12, "-", "-", skin_ms(renderer, binding12, pose_list, repeats=200), 1.0, "feedback")
+        )
+        rows.append(
+            ("skin_on_gpu", million, "-", "-", skin_ms(renderer, million, pose_list, repeats=15), 60.0, "feedback")
+        )
         renderer.clear_cache()
         del million
         after = reference.measure()
         floors = {size: reference.msaa_floor_ms((size, size)) for size in (512, 1024)}
         reference.release()
     today = {key: 0.5 * (before[key] + after[key]) for key in before}
-    print(f"reference, the issue's simple test shader (bare moderngl, 12,000 vertices, median ms before / after "
-          f"the rows):")
-    print(f"  frame 512x512, no antialiasing: {before['frame']:.2f} / {after['frame']:.2f} "
-          f"(issue: about {ISSUE_REFERENCE_MS['frame']:.0f}); transform feedback: {before['feedback']:.2f} / "
-          f"{after['feedback']:.2f} (issue: about {ISSUE_REFERENCE_MS['feedback']:.1f})")
-    print(f"  an empty 4x MSAA frame (clear, resolve, read back): {floors[512]:.2f} at 512x512, "
-          f"{floors[1024]:.2f} at 1024x1024")
+    print(
+        "reference, the issue's simple test shader (bare moderngl, 12,000 vertices, median ms before / after the rows):"
+    )
+    print(
+        f"  frame 512x512, no antialiasing: {before['frame']:.2f} / {after['frame']:.2f} "
+        f"(issue: about {ISSUE_REFERENCE_MS['frame']:.0f}); transform feedback: {before['feedback']:.2f} / "
+        f"{after['feedback']:.2f} (issue: about {ISSUE_REFERENCE_MS['feedback']:.1f})"
+    )
+    print(
+        f"  an empty 4x MSAA frame (clear, resolve, read back): {floors[512]:.2f} at 512x512, "
+        f"{floors[1024]:.2f} at 1024x1024"
+    )
     print("'x ref' is the median over the mean reference of its kind (frame or transform feedback)")
     print()
-    header = (f"{'what':<12} | {'vertices':>9} | {'image':<9} | {'antialias':<9} | {'median ms':>9} | "
-              f"{'best ms':>7} | {'x ref':>6} | {'target':>6} |")
+    header = (
+        f"{'what':<12} | {'vertices':>9} | {'image':<9} | {'antialias':<9} | {'median ms':>9} | "
+        f"{'best ms':>7} | {'x ref':>6} | {'target':>6} |"
+    )
     print(header)
     print("-" * len(header))
     for what, binding, image, antialias, (ms, best), target, kind in rows:
-        print(f"{what:<12} | {binding.n_vertices:>9,} | {image:<9} | {antialias:<9} | {ms:>9.2f} | "
-              f"{best:>7.2f} | {ms / today[kind]:>6.2f} | {target:>6.1f} | {verdict(ms, target)}")
+        print(
+            f"{what:<12} | {binding.n_vertices:>9,} | {image:<9} | {antialias:<9} | {ms:>9.2f} | "
+            f"{best:>7.2f} | {ms / today[kind]:>6.2f} | {target:>6.1f} | {verdict(ms, target)}"
+        )
     print()
     width, height = THESIS_SIZE
     print(f"The thesis's table (section 4.3: Radeon HD 2400, {width}x{height}, no antialiasing, skinned) beside")
@@ -240,8 +282,10 @@ def main() -> None:
     print()
     originals = {n: skinlab.bind(*models.humanoid(n)) for n in (547, 2_501)}
     originals[11_735] = skinlab.bind(*models.humanoid(11_735))
-    header = (f"{'model':<12} | {'vertices':>8} | {'triangles':>9} | {'thesis ms':>9} | {'fps':>4} | "
-              f"{'static ms':>9} | {'skinned ms':>10} | {'fps':>5} | {'speed-up':>8}")
+    header = (
+        f"{'model':<12} | {'vertices':>8} | {'triangles':>9} | {'thesis ms':>9} | {'fps':>4} | "
+        f"{'static ms':>9} | {'skinned ms':>10} | {'fps':>5} | {'speed-up':>8}"
+    )
     print(header)
     print("-" * len(header))
     with Renderer(width, height, samples=0) as renderer:
@@ -249,9 +293,11 @@ def main() -> None:
             binding = originals.get(row.vertices) or tiled(originals[11_735], row.vertices // 11_735)
             static, _ = frame_ms(renderer, binding.mesh, None, color="plain")
             skinned, _ = frame_ms(renderer, binding, pose_list, color="plain")
-            print(f"{row.model:<12} | {binding.n_vertices:>8,} | {binding.mesh.n_triangles:>9,} | {row.ms:>9.0f} | "
-                  f"{row.fps:>4.0f} | {static:>9.2f} | {skinned:>10.2f} | {1e3 / skinned:>5.0f} | "
-                  f"{row.ms / skinned:>7.1f}x")
+            print(
+                f"{row.model:<12} | {binding.n_vertices:>8,} | {binding.mesh.n_triangles:>9,} | {row.ms:>9.0f} | "
+                f"{row.fps:>4.0f} | {static:>9.2f} | {skinned:>10.2f} | {1e3 / skinned:>5.0f} | "
+                f"{row.ms / skinned:>7.1f}x"
+            )
             renderer.clear_cache()
     print()
     print("The thesis's frame times include ~8 ms of its UI and housekeeping; its triangle counts")

@@ -61,9 +61,18 @@ def main() -> None:
     binding12 = skinlab.bind(mesh, skeleton, bones_per_vertex=4)
     mesh100, skeleton100 = models.humanoid(100_000)
     binding100 = skinlab.bind(mesh100, skeleton100, bones_per_vertex=4)
-    cases = {12_000: (binding12, skeleton), 100_000: (binding100, skeleton100), 1_000_000: (tiled(binding100, 10), skeleton100)}
-    print(f"skinlab {skinlab.__version__} CPU skinning benchmark: humanoid, {skeleton.n_bones} bones, 4 bones per vertex")
-    print(f"bind() of the {mesh.n_vertices}-vertex humanoid: {bind_ms / 1e3:.3f} s  (target <= {BIND_TARGET_S} s: {verdict(bind_ms / 1e3, BIND_TARGET_S)})")
+    cases = {
+        12_000: (binding12, skeleton),
+        100_000: (binding100, skeleton100),
+        1_000_000: (tiled(binding100, 10), skeleton100),
+    }
+    print(
+        f"skinlab {skinlab.__version__} CPU skinning benchmark: humanoid, {skeleton.n_bones} bones, 4 bones per vertex"
+    )
+    print(
+        f"bind() of the {mesh.n_vertices}-vertex humanoid: {bind_ms / 1e3:.3f} s  "
+        f"(target <= {BIND_TARGET_S} s: {verdict(bind_ms / 1e3, BIND_TARGET_S)})"
+    )
     print()
     header = f"{'vertices':>10} | {'skin() ms':>9} | {'target':>6} | {'':>4} | {'reference ms':>12} | {'speed-up':>8}"
     if have_igl:
@@ -76,7 +85,8 @@ def main() -> None:
         fast = median_ms(lambda: skinlab.skin(binding, pose), repeats=repeats)
         reference = median_ms(lambda: skinlab.skin_reference(binding, pose), repeats=3, warmup=1)
         row = (
-            f"{binding.n_vertices:>10,} | {fast:>9.2f} | {TARGETS_MS[target]:>6.1f} | {verdict(fast, TARGETS_MS[target]):>4} | "
+            f"{binding.n_vertices:>10,} | {fast:>9.2f} | {TARGETS_MS[target]:>6.1f} | "
+            f"{verdict(fast, TARGETS_MS[target]):>4} | "
             f"{reference:>12.1f} | {reference / fast:>7.1f}x"
         )
         if have_igl:

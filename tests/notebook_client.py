@@ -43,8 +43,9 @@ class SlicedPollingClient(NotebookClient):
 def main(notebook: str, output: str) -> None:
     """Execute ``notebook`` in its own folder with the ``python3`` kernel and save ``output``."""
     nb = nbformat.read(notebook, as_version=4)
-    SlicedPollingClient(nb, timeout=600, kernel_name="python3",
-                        resources={"metadata": {"path": str(Path(notebook).parent)}}).execute()
+    SlicedPollingClient(
+        nb, timeout=600, kernel_name="python3", resources={"metadata": {"path": str(Path(notebook).parent)}}
+    ).execute()
     nbformat.write(nb, output)
 
 

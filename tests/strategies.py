@@ -26,7 +26,9 @@ def random_skeleton(rng, n_bones=12):
     skeleton.add_bone("bone0", length=rng.uniform(0.3, 1.0), rotation=random_unit_quaternions(rng, 1)[0])
     for i in range(1, n_bones):
         parent = f"bone{rng.integers(0, i)}"
-        skeleton.add_bone(f"bone{i}", parent=parent, length=rng.uniform(0.3, 1.0), rotation=random_unit_quaternions(rng, 1)[0])
+        skeleton.add_bone(
+            f"bone{i}", parent=parent, length=rng.uniform(0.3, 1.0), rotation=random_unit_quaternions(rng, 1)[0]
+        )
     return skeleton
 
 

@@ -122,7 +122,9 @@ def test_duplicate_time_raises_unless_replace(simple):
 def test_sampling_hits_the_keys_and_interpolates(simple):
     for interpolation in ("slerp", "nlerp", "linear"):
         for k, t in enumerate(simple.times):
-            np.testing.assert_allclose(simple.sample(t, loop=False, interpolation=interpolation), simple.rotations[k], atol=1e-12)
+            np.testing.assert_allclose(
+                simple.sample(t, loop=False, interpolation=interpolation), simple.rotations[k], atol=1e-12
+            )
         halfway = simple.sample(0.5, interpolation=interpolation)
         np.testing.assert_allclose(halfway[1], Q.from_axis_angle(Z, np.pi / 4), atol=1e-12)
         np.testing.assert_allclose(halfway[0], Q.identity())
@@ -211,7 +213,11 @@ def test_sampling_properties(seed, n_keys, gap):
     animation = SkeletonAnimation(["x", "y", "z"], gap, times, keys)
     for k, t in enumerate(times):
         for interpolation in ("slerp", "nlerp"):
-            np.testing.assert_allclose(np.abs(np.sum(animation.sample(t, loop=False, interpolation=interpolation) * keys[k], axis=-1)), 1.0, atol=1e-9)
+            np.testing.assert_allclose(
+                np.abs(np.sum(animation.sample(t, loop=False, interpolation=interpolation) * keys[k], axis=-1)),
+                1.0,
+                atol=1e-9,
+            )
     t = rng.uniform(-10.0, 10.0, 7)
     out = animation.sample(t)
     np.testing.assert_allclose(np.linalg.norm(out, axis=-1), 1.0, atol=1e-12)
@@ -242,7 +248,9 @@ def test_apply_sets_rotations_by_name_and_phase():
 def test_several_skeletons_share_one_animation_at_their_phases():
     rng = np.random.default_rng(5)
     skeleton = random_skeleton(rng, 5)
-    animation = SkeletonAnimation(skeleton.names, 0.5, [0.0, 0.5, 1.0], random_unit_quaternions(rng, 15).reshape(3, 5, 4))
+    animation = SkeletonAnimation(
+        skeleton.names, 0.5, [0.0, 0.5, 1.0], random_unit_quaternions(rng, 15).reshape(3, 5, 4)
+    )
     crowd = [skeleton.copy() for _ in range(4)]
     for k, member in enumerate(crowd):
         animation.apply(member, 0.3, phase=k / 4)
@@ -341,7 +349,9 @@ def test_bad_sampling_arguments(simple):
 def test_save_load_round_trip(tmp_path):
     rng = np.random.default_rng(9)
     skeleton = random_skeleton(rng, 7)
-    animation = SkeletonAnimation(skeleton.names, 0.375, [0.0, 0.1, 0.7], random_unit_quaternions(rng, 21).reshape(3, 7, 4))
+    animation = SkeletonAnimation(
+        skeleton.names, 0.375, [0.0, 0.1, 0.7], random_unit_quaternions(rng, 21).reshape(3, 7, 4)
+    )
     path = animation.save(tmp_path / "walk.json")
     assert [p.name for p in tmp_path.iterdir()] == ["walk.json"]
     data = json.loads(path.read_text())
@@ -403,17 +413,57 @@ def test_bad_files_name_the_file(tmp_path, edit, message):
 @pytest.mark.parametrize(
     "edit, message, line_of",
     [
-        (lambda t: t.replace('"time": 1.0', '"time": 0.0'), "key 1 time 0.0 duplicates the previous key's 0.0", ('"time"', 2)),
-        (lambda t: t.replace('"time": 0.0', '"time": 2.0'), "key 1 time 1.0 comes before the previous key's 2.0", ('"time"', 2)),
-        (lambda t: t.replace('"time": 1.0', '"time": -1.0'), "key 1 time: key times must not be negative", ('"time"', 2)),
+        (
+            lambda t: t.replace('"time": 1.0', '"time": 0.0'),
+            "key 1 time 0.0 duplicates the previous key's 0.0",
+            ('"time"', 2),
+        ),
+        (
+            lambda t: t.replace('"time": 0.0', '"time": 2.0'),
+            "key 1 time 1.0 comes before the previous key's 2.0",
+            ('"time"', 2),
+        ),
+        (
+            lambda t: t.replace('"time": 1.0', '"time": -1.0'),
+            "key 1 time: key times must not be negative",
+            ('"time"', 2),
+        ),
         (lambda t: t.replace('"time": 1.0', '"time": NaN'), "key 1 time: must be a finite number", ('"time"', 2)),
-        (lambda t: t.replace('"time": 1.0', '"time": "soon"'), "key 1 time: expected a number of seconds", ('"time"', 2)),
-        (lambda t: t.replace('"knee": [1.0, 0.0, 0.0, 0.0]', '"knee": [0.0, 0.0, 0.0, 0.0]'), "bone 'knee': rotation is the zero", ('"knee": [0', 1)),
-        (lambda t: t.replace('"knee": [1.0, 0.0, 0.0, 0.0]', '"knee": [NaN, 0.0, 0.0, 1.0]'), "bone 'knee': rotation contains NaN", ('"knee": [N', 1)),
-        (lambda t: t.replace('"knee": [1.0, 0.0, 0.0, 0.0]', '"knee": [1.0, 0.0]'), "bone 'knee': rotation must be a list of 4 numbers", ('"knee": [1.0, 0.0]', 1)),
-        (lambda t: t.replace('"knee": [1.0, 0.0, 0.0, 0.0]', '"elbow": [1.0, 0.0, 0.0, 0.0]'), r"key 0 has rotations for unknown bones \['elbow'\]", ('"elbow"', 1)),
-        (lambda t: t.replace(',\n        "knee": [1.0, 0.0, 0.0, 0.0]', ""), r"key 0 lacks rotations for bones \['knee'\]", ('"time"', 1)),
-        (lambda t: t.replace('"time": 1.0,', '"time": 1.0, "speed": 2,'), "key 1 must be an object with exactly 'time' and 'rotations'", ('"time"', 2)),
+        (
+            lambda t: t.replace('"time": 1.0', '"time": "soon"'),
+            "key 1 time: expected a number of seconds",
+            ('"time"', 2),
+        ),
+        (
+            lambda t: t.replace('"knee": [1.0, 0.0, 0.0, 0.0]', '"knee": [0.0, 0.0, 0.0, 0.0]'),
+            "bone 'knee': rotation is the zero",
+            ('"knee": [0', 1),
+        ),
+        (
+            lambda t: t.replace('"knee": [1.0, 0.0, 0.0, 0.0]', '"knee": [NaN, 0.0, 0.0, 1.0]'),
+            "bone 'knee': rotation contains NaN",
+            ('"knee": [N', 1),
+        ),
+        (
+            lambda t: t.replace('"knee": [1.0, 0.0, 0.0, 0.0]', '"knee": [1.0, 0.0]'),
+            "bone 'knee': rotation must be a list of 4 numbers",
+            ('"knee": [1.0, 0.0]', 1),
+        ),
+        (
+            lambda t: t.replace('"knee": [1.0, 0.0, 0.0, 0.0]', '"elbow": [1.0, 0.0, 0.0, 0.0]'),
+            r"key 0 has rotations for unknown bones \['elbow'\]",
+            ('"elbow"', 1),
+        ),
+        (
+            lambda t: t.replace(',\n        "knee": [1.0, 0.0, 0.0, 0.0]', ""),
+            r"key 0 lacks rotations for bones \['knee'\]",
+            ('"time"', 1),
+        ),
+        (
+            lambda t: t.replace('"time": 1.0,', '"time": 1.0, "speed": 2,'),
+            "key 1 must be an object with exactly 'time' and 'rotations'",
+            ('"time"', 2),
+        ),
     ],
 )
 def test_bad_keys_name_the_file_and_line(tmp_path, edit, message, line_of):

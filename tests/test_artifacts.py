@@ -24,7 +24,12 @@ def uv_sphere(radius=1.0, n_lat=24, n_lon=48):
     theta = np.linspace(0.0, np.pi, n_lat + 1)[1:-1]
     phi = 2.0 * np.pi * np.arange(n_lon) / n_lon
     rings = radius * np.stack(
-        [np.sin(theta)[:, None] * np.cos(phi), np.cos(theta)[:, None] * np.ones_like(phi), np.sin(theta)[:, None] * np.sin(phi)], -1
+        [
+            np.sin(theta)[:, None] * np.cos(phi),
+            np.cos(theta)[:, None] * np.ones_like(phi),
+            np.sin(theta)[:, None] * np.sin(phi),
+        ],
+        -1,
     ).reshape(-1, 3)
     positions = np.concatenate([[[0.0, radius, 0.0]], rings, [[0.0, -radius, 0.0]]])
     triangles = []
@@ -109,6 +114,7 @@ def test_the_section_around_the_origin_is_measured():
     up = [0.0, 1.0, 0.0]
     loops = artifacts.cross_section_loops(positions, triangles, [0.0, 0.7, 0.0], up)
     assert len(loops) == 2
+
     def area(origin):
         return artifacts.cross_section_area(positions, triangles, origin, up)
 
@@ -126,9 +132,13 @@ def test_measurements_do_not_depend_on_placement(q, shift, height):
     mesh, _ = models.tube(segments=12, rings_per_bone=3)
     reference_area = artifacts.cross_section_area(mesh.positions, mesh.triangles, [0.0, height, 0.0], [0.2, 1.0, 0.1])
     moved = Q.rotate(mesh.positions, q) + shift
-    area = artifacts.cross_section_area(moved, mesh.triangles, Q.rotate([0.0, height, 0.0], q) + shift, Q.rotate([0.2, 1.0, 0.1], q))
+    area = artifacts.cross_section_area(
+        moved, mesh.triangles, Q.rotate([0.0, height, 0.0], q) + shift, Q.rotate([0.2, 1.0, 0.1], q)
+    )
     assert area == pytest.approx(reference_area, rel=1e-9)
-    assert artifacts.mesh_volume(moved, mesh.triangles) == pytest.approx(artifacts.mesh_volume(mesh.positions, mesh.triangles), rel=1e-9)
+    assert artifacts.mesh_volume(moved, mesh.triangles) == pytest.approx(
+        artifacts.mesh_volume(mesh.positions, mesh.triangles), rel=1e-9
+    )
 
 
 def test_section_and_volume_check_their_arguments():

@@ -78,7 +78,9 @@ def test_local_positions_rebuild_the_mesh():
         bone = binding.bone_indices[:, i]
         rebuilt = Q.rotate(binding.local_positions[:, i], pose.orientations[bone]) + pose.heads[bone]
         np.testing.assert_allclose(rebuilt, mesh.positions, atol=1e-12)
-        np.testing.assert_allclose(Q.rotate(binding.local_normals[:, i], pose.orientations[bone]), mesh.normals, atol=1e-12)
+        np.testing.assert_allclose(
+            Q.rotate(binding.local_normals[:, i], pose.orientations[bone]), mesh.normals, atol=1e-12
+        )
 
 
 def test_bone_weights_and_padding():

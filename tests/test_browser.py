@@ -111,11 +111,26 @@ def lab(tmp_path_factory):
     notification.parent.mkdir(parents=True)
     notification.write_text(json.dumps({"fetchNews": "false"}))  # no "get Jupyter news?" toast over the widgets
     port, token = _free_port(), secrets.token_hex(16)
-    env = dict(os.environ, JUPYTER_CONFIG_DIR=str(base / "config"), JUPYTER_RUNTIME_DIR=str(base / "runtime"),
-               JUPYTER_DATA_DIR=str(base / "data"), PYTHONUNBUFFERED="1")
-    command = [sys.executable, "-m", "jupyterlab", "--no-browser", "--allow-root", f"--port={port}",
-               "--ServerApp.ip=127.0.0.1", f"--ServerApp.token={token}", f"--notebook-dir={notebooks}",
-               f"--LabApp.workspaces_dir={base / 'workspaces'}", f"--LabApp.user_settings_dir={base / 'settings'}"]
+    env = dict(
+        os.environ,
+        JUPYTER_CONFIG_DIR=str(base / "config"),
+        JUPYTER_RUNTIME_DIR=str(base / "runtime"),
+        JUPYTER_DATA_DIR=str(base / "data"),
+        PYTHONUNBUFFERED="1",
+    )
+    command = [
+        sys.executable,
+        "-m",
+        "jupyterlab",
+        "--no-browser",
+        "--allow-root",
+        f"--port={port}",
+        "--ServerApp.ip=127.0.0.1",
+        f"--ServerApp.token={token}",
+        f"--notebook-dir={notebooks}",
+        f"--LabApp.workspaces_dir={base / 'workspaces'}",
+        f"--LabApp.user_settings_dir={base / 'settings'}",
+    ]
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
     log = open(ARTIFACTS / "jupyterlab.log", "wb")
     server = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT, env=env, cwd=base)
@@ -150,8 +165,12 @@ def lab_page(lab, tmp_path_factory):
     problems = []
     with sync_playwright() as playwright:
         context = playwright.chromium.launch_persistent_context(
-            str(tmp_path_factory.mktemp("chromium-profile")), executable_path=str(CHROMIUM), headless=True,
-            args=CHROMIUM_ARGS, viewport={"width": 1600, "height": 1200})
+            str(tmp_path_factory.mktemp("chromium-profile")),
+            executable_path=str(CHROMIUM),
+            headless=True,
+            args=CHROMIUM_ARGS,
+            viewport={"width": 1600, "height": 1200},
+        )
         try:
             page = context.pages[0] if context.pages else context.new_page()
             page.on("console", lambda m: problems.append(f"console {m.type}: {m.text}") if m.type == "error" else None)
@@ -161,7 +180,8 @@ def lab_page(lab, tmp_path_factory):
             _run_all_cells(page)
             # the export cell is the last code cell: its output says where the panel's image went
             page.locator(".jp-OutputArea-output", has_text="figures/04_binding_panel.png").first.wait_for(
-                timeout=240_000)
+                timeout=240_000
+            )
             page.get_by_text("Python 3 (ipykernel) | Idle").first.wait_for(timeout=120_000)
             page.screenshot(path=ARTIFACTS / "04_after_run_all.png")
             yield SimpleNamespace(page=page, problems=problems)
@@ -219,8 +239,10 @@ def _settle(page, quiet_ms: int = 600, timeout: float = 15.0) -> None:
     """Wait until no new frame has arrived for ``quiet_ms`` (the sharp PNG after a drag included)."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
-        if page.evaluate(f"() => {{ const l = window.__skinlab.loads; return !l.length || "
-                         f"performance.now() - l[l.length - 1] > {quiet_ms}; }}"):
+        if page.evaluate(
+            f"() => {{ const l = window.__skinlab.loads; return !l.length || "
+            f"performance.now() - l[l.length - 1] > {quiet_ms}; }}"
+        ):
             return
         page.wait_for_timeout(100)
 
@@ -293,11 +315,13 @@ def test_slider_step_latency_at_12000_vertices(lab_page):
     _assert_a_real_frame(_screenshot(image, "04_image_after_latency_run.png"), "image after the latency run")
     single_ms, dragged_ms = statistics.median(single), statistics.median(dragged)
     load = os.getloadavg()[0]
-    report = (f"slider step -> new image at 12,000 vertices, median of {LATENCY_STEPS} steps: "
-              f"{single_ms:.0f} ms for single steps, {dragged_ms:.0f} ms while dragging "
-              f"(goal {LATENCY_TARGET_MS:.0f} ms, limit {LATENCY_LIMIT_MS:.0f} ms; load average {load:.1f} "
-              f"on {os.cpu_count()} cores)\nsingle steps (ms): {[round(x) for x in single]}\n"
-              f"dragging (ms): {[round(x) for x in dragged]}")
+    report = (
+        f"slider step -> new image at 12,000 vertices, median of {LATENCY_STEPS} steps: "
+        f"{single_ms:.0f} ms for single steps, {dragged_ms:.0f} ms while dragging "
+        f"(goal {LATENCY_TARGET_MS:.0f} ms, limit {LATENCY_LIMIT_MS:.0f} ms; load average {load:.1f} "
+        f"on {os.cpu_count()} cores)\nsingle steps (ms): {[round(x) for x in single]}\n"
+        f"dragging (ms): {[round(x) for x in dragged]}"
+    )
     print(report)
     (ARTIFACTS / "latency.txt").write_text(report + "\n")
     if max(single_ms, dragged_ms) > LATENCY_LIMIT_MS:

@@ -13,9 +13,9 @@ import pytest
 from PIL import Image
 
 import skinlab
-from skinlab.course import figures
 from skinlab import models
 from skinlab.cli import FIGURE_MODULES, ProgressBar, main
+from skinlab.course import figures
 
 MAGIC = {".png": b"\x89PNG\r\n\x1a\n", ".pdf": b"%PDF"}
 FILE = re.compile(r"[\w.-]+\.(?:png|svg|pdf)")
@@ -45,8 +45,13 @@ def _check_format(path: Path) -> None:
 def figures_run(tmp_path_factory):
     """``python -m skinlab figures`` once, all formats, low dpi: (folder, stdout, stderr, seconds)."""
     out = tmp_path_factory.mktemp("figures")
-    result = subprocess.run([sys.executable, "-m", "skinlab", "figures", "--out", str(out), "--dpi", "60"],
-                            capture_output=True, text=True, timeout=600, check=False)
+    result = subprocess.run(
+        [sys.executable, "-m", "skinlab", "figures", "--out", str(out), "--dpi", "60"],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        check=False,
+    )
     return out, result
 
 
@@ -92,8 +97,10 @@ def test_every_thesis_figure_that_can_be_reproduced_is_registered():
 
 
 def test_figures_only_and_format(tmp_path, capsys):
-    assert main(["figures", "--out", str(tmp_path), "--only", "chain_2d,blend_collapse", "--format", "svg",
-                 "--dpi", "50"]) == 0
+    assert (
+        main(["figures", "--out", str(tmp_path), "--only", "chain_2d,blend_collapse", "--format", "svg", "--dpi", "50"])
+        == 0
+    )
     assert sorted(p.name for p in tmp_path.iterdir()) == ["blend_collapse.svg", "chain_2d.svg"]
     captured = capsys.readouterr()
     assert "Wrote 2 files for 2 figures" in captured.out
@@ -135,8 +142,21 @@ def test_render_writes_a_non_blank_png(tmp_path, capsys):
 
 def test_render_a_humanoid_walking_with_bones(tmp_path):
     rest = _render(tmp_path, "--vertices", "600", "--size", "120x160", name="rest.png")
-    walking = _render(tmp_path, "--vertices", "600", "--size", "120x160", "--animation", "walk", "--time", "0.25",
-                      "--bones", "--color", "weight:thigh_l", name="walk.png")
+    walking = _render(
+        tmp_path,
+        "--vertices",
+        "600",
+        "--size",
+        "120x160",
+        "--animation",
+        "walk",
+        "--time",
+        "0.25",
+        "--bones",
+        "--color",
+        "weight:thigh_l",
+        name="walk.png",
+    )
     assert walking.shape == rest.shape == (160, 120, 4)
     assert np.abs(walking.astype(int) - rest.astype(int)).mean() > 1.0
 
@@ -147,12 +167,24 @@ def test_render_from_pose_and_animation_files(tmp_path):
     animation.save(tmp_path / "twist.json")
     animation.apply(skeleton, 0.5)
     skeleton.save(tmp_path / "pose.json")
-    from_pose = _render(tmp_path, "--model", "helix", "--size", "96x96", "--pose", str(tmp_path / "pose.json"),
-                        name="a.png")
-    from_file = _render(tmp_path, "--model", "helix", "--size", "96x96", "--animation", str(tmp_path / "twist.json"),
-                        "--time", "0.5", name="b.png")
-    built_in = _render(tmp_path, "--model", "helix", "--size", "96x96", "--animation", "twist", "--time", "0.5",
-                       name="c.png")
+    from_pose = _render(
+        tmp_path, "--model", "helix", "--size", "96x96", "--pose", str(tmp_path / "pose.json"), name="a.png"
+    )
+    from_file = _render(
+        tmp_path,
+        "--model",
+        "helix",
+        "--size",
+        "96x96",
+        "--animation",
+        str(tmp_path / "twist.json"),
+        "--time",
+        "0.5",
+        name="b.png",
+    )
+    built_in = _render(
+        tmp_path, "--model", "helix", "--size", "96x96", "--animation", "twist", "--time", "0.5", name="c.png"
+    )
     assert from_pose[..., :3].std() > 5.0
     assert np.abs(from_pose.astype(int) - from_file.astype(int)).max() <= 2
     assert np.abs(from_file.astype(int) - built_in.astype(int)).max() <= 2
@@ -167,13 +199,23 @@ def test_render_dual_quaternion_skinning(tmp_path, capsys):
 def test_python_dash_m_and_the_console_script(tmp_path):
     script = Path(sys.executable).parent / "skinlab"
     out = tmp_path / "tube.png"
-    result = subprocess.run([str(script), "render", "--model", "tube", "--size", "64x64", "--out", str(out)],
-                            capture_output=True, text=True, timeout=120, check=False)
+    result = subprocess.run(
+        [str(script), "render", "--model", "tube", "--size", "64x64", "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
     if result.returncode != 0:
         pytest.fail(f"skinlab render exited with {result.returncode}:\n{result.stderr}")
     assert out.read_bytes().startswith(MAGIC[".png"])
-    bad = subprocess.run([sys.executable, "-m", "skinlab", "render", "--model", "blob", "--out", str(out)],
-                         capture_output=True, text=True, timeout=120, check=False)
+    bad = subprocess.run(
+        [sys.executable, "-m", "skinlab", "render", "--model", "blob", "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
     assert bad.returncode == 2
     assert "invalid choice: 'blob'" in bad.stderr
 
@@ -185,37 +227,45 @@ def _bad_files(tmp_path):
     return broken
 
 
-@pytest.mark.parametrize("arguments, message", [
-    (["render", "--model", "blob"], "invalid choice"),
-    (["render", "--model", "tube", "--vertices", "900"], "--vertices applies to --model humanoid only"),
-    (["render", "--vertices", "12"], "target_vertices"),
-    (["render", "--vertices", "many"], "invalid int value"),
-    (["render", "--pose", "{missing}"], "--pose: cannot read"),
-    (["render", "--pose", "{broken}"], "malformed JSON"),
-    (["render", "--animation", "dance"], "neither one of walk, wave, twist"),
-    (["render", "--model", "tube", "--animation", "walk"], "made for the humanoid"),
-    (["render", "--time", "1.0"], "--time needs --animation"),
-    (["render", "--pose", "{broken}", "--animation", "walk"], "not allowed with argument"),
-    (["render", "--color", "weight:nose"], "no bone called 'nose'"),
-    (["render", "--color", "rainbow"], "expected influence, plain or weight:BONE"),
-    (["render", "--size", "800"], "expected WIDTHxHEIGHT"),
-    (["render", "--size", "8x8"], "16..8192"),
-    (["render", "--method", "spline"], "invalid choice"),
-    (["render", "--samples", "-1"], "--samples"),
-    (["render", "--out", "{missing_folder}"], "does not exist"),
-    (["render", "--out", "{wrong_suffix}"], "expected a file ending in"),
-    (["render"], "--out FILE.png is required"),
-    (["figures"], "--out DIR is required"),
-    (["figures", "--out", "{tmp}", "--only", "nope"], "no figures called nope"),
-    (["figures", "--out", "{tmp}", "--format", "gif"], "--format"),
-    (["figures", "--out", "{tmp}", "--dpi", "5"], "10..1200"),
-    (["figures", "--out", "{broken}"], "is not a folder"),
-    (["paint"], "invalid choice"),
-])
+@pytest.mark.parametrize(
+    "arguments, message",
+    [
+        (["render", "--model", "blob"], "invalid choice"),
+        (["render", "--model", "tube", "--vertices", "900"], "--vertices applies to --model humanoid only"),
+        (["render", "--vertices", "12"], "target_vertices"),
+        (["render", "--vertices", "many"], "invalid int value"),
+        (["render", "--pose", "{missing}"], "--pose: cannot read"),
+        (["render", "--pose", "{broken}"], "malformed JSON"),
+        (["render", "--animation", "dance"], "neither one of walk, wave, twist"),
+        (["render", "--model", "tube", "--animation", "walk"], "made for the humanoid"),
+        (["render", "--time", "1.0"], "--time needs --animation"),
+        (["render", "--pose", "{broken}", "--animation", "walk"], "not allowed with argument"),
+        (["render", "--color", "weight:nose"], "no bone called 'nose'"),
+        (["render", "--color", "rainbow"], "expected influence, plain or weight:BONE"),
+        (["render", "--size", "800"], "expected WIDTHxHEIGHT"),
+        (["render", "--size", "8x8"], "16..8192"),
+        (["render", "--method", "spline"], "invalid choice"),
+        (["render", "--samples", "-1"], "--samples"),
+        (["render", "--out", "{missing_folder}"], "does not exist"),
+        (["render", "--out", "{wrong_suffix}"], "expected a file ending in"),
+        (["render"], "--out FILE.png is required"),
+        (["figures"], "--out DIR is required"),
+        (["figures", "--out", "{tmp}", "--only", "nope"], "no figures called nope"),
+        (["figures", "--out", "{tmp}", "--format", "gif"], "--format"),
+        (["figures", "--out", "{tmp}", "--dpi", "5"], "10..1200"),
+        (["figures", "--out", "{broken}"], "is not a folder"),
+        (["paint"], "invalid choice"),
+    ],
+)
 def test_bad_arguments_exit_with_a_message(tmp_path, capsys, arguments, message):
     broken = _bad_files(tmp_path)
-    names = {"missing": tmp_path / "missing.json", "broken": broken, "missing_folder": tmp_path / "no" / "x.png",
-             "wrong_suffix": tmp_path / "x.gif", "tmp": tmp_path / "out"}
+    names = {
+        "missing": tmp_path / "missing.json",
+        "broken": broken,
+        "missing_folder": tmp_path / "no" / "x.png",
+        "wrong_suffix": tmp_path / "x.gif",
+        "tmp": tmp_path / "out",
+    }
     arguments = [a.format(**names) for a in arguments]
     if "--out" not in arguments and arguments[0] == "render" and message != "--out FILE.png is required":
         arguments += ["--out", str(tmp_path / "x.png")]
@@ -252,8 +302,12 @@ def test_progress_bar_lines_in_a_log():
         bar.advance(name, "0.1 s")
     bar.close()
     lines = stream.getvalue().splitlines()
-    assert lines == ["[##------] 1/4 a (0.1 s)", "[####----] 2/4 b (0.1 s)", "[######--] 3/4 c (0.1 s)",
-                     "[########] 4/4 d (0.1 s)"]
+    assert lines == [
+        "[##------] 1/4 a (0.1 s)",
+        "[####----] 2/4 b (0.1 s)",
+        "[######--] 3/4 c (0.1 s)",
+        "[########] 4/4 d (0.1 s)",
+    ]
 
 
 def test_progress_bar_redraws_one_line_on_a_terminal():

@@ -26,6 +26,8 @@ def test_missing_gl_gives_the_install_hint(monkeypatch):
 
 def test_disabled_extension_is_reported(tmp_path, monkeypatch):
     (tmp_path / "labconfig").mkdir()
-    (tmp_path / "labconfig" / "page_config.json").write_text(json.dumps({"disabledExtensions": {"jupyter-threejs": True}}))
+    (tmp_path / "labconfig" / "page_config.json").write_text(
+        json.dumps({"disabledExtensions": {"jupyter-threejs": True}})
+    )
     monkeypatch.setenv("JUPYTER_CONFIG_DIR", str(tmp_path))
     assert doctor.widget_extensions()["jupyter-threejs"] == "disabled"

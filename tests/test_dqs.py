@@ -6,7 +6,14 @@ import skinlab
 from skinlab import dqs, models
 from skinlab import quaternion as Q
 from skinlab.core.skeleton import Pose
-from strategies import random_mesh_around, random_pose, random_skeleton, random_unit_quaternions, unit_quaternions, vectors
+from strategies import (
+    random_mesh_around,
+    random_pose,
+    random_skeleton,
+    random_unit_quaternions,
+    unit_quaternions,
+    vectors,
+)
 
 Y = [0.0, 1.0, 0.0]
 
@@ -57,7 +64,9 @@ def test_dual_quaternion_product_composes(q1, t1, q2, t2, p):
     a = dqs.dual_quaternion_from_rotation_translation(q1, t1)
     b = dqs.dual_quaternion_from_rotation_translation(q2, t2)
     both = dqs.dual_quaternion_multiply(a, b)
-    np.testing.assert_allclose(dqs.dual_quaternion_apply(both, p), dqs.dual_quaternion_apply(a, dqs.dual_quaternion_apply(b, p)), atol=1e-8)
+    np.testing.assert_allclose(
+        dqs.dual_quaternion_apply(both, p), dqs.dual_quaternion_apply(a, dqs.dual_quaternion_apply(b, p)), atol=1e-8
+    )
 
 
 def test_helpers_broadcast_and_check_input():
@@ -140,7 +149,9 @@ def test_rigid_motion_of_the_skeleton_moves_the_mesh_rigidly(scene):
     np.testing.assert_allclose(after_normals, Q.rotate(before_normals, extra), atol=1e-9)
     first, second = rng.integers(0, mesh.n_vertices, size=(2, 2000))
     np.testing.assert_allclose(
-        np.linalg.norm(after[first] - after[second], axis=1), np.linalg.norm(before[first] - before[second], axis=1), atol=1e-9
+        np.linalg.norm(after[first] - after[second], axis=1),
+        np.linalg.norm(before[first] - before[second], axis=1),
+        atol=1e-9,
     )
 
 
@@ -153,7 +164,9 @@ def test_antipodal_quaternions_give_the_same_result(scene):
     flipped = Pose(pose.names, pose.parents, pose.heads, pose.tails, pose.orientations * flip)
     np.testing.assert_allclose(dqs.skin_dqs(binding, flipped)[0], dqs.skin_dqs(binding, pose)[0], atol=1e-12)
     bind_pose = binding.bind_pose
-    binding.bind_pose = Pose(bind_pose.names, bind_pose.parents, bind_pose.heads, bind_pose.tails, -bind_pose.orientations)
+    binding.bind_pose = Pose(
+        bind_pose.names, bind_pose.parents, bind_pose.heads, bind_pose.tails, -bind_pose.orientations
+    )
     try:
         np.testing.assert_allclose(dqs.skin_dqs(binding, pose)[0], dqs.skin_dqs(binding, flipped)[0], atol=1e-12)
     finally:
@@ -174,7 +187,9 @@ def test_a_half_turn_twist_does_not_collapse_the_tube(tube):
 def test_twist_keeps_every_vertex_at_its_distance_from_the_axis(tube, angle):
     mesh, skeleton, binding = tube
     positions, normals = dqs.skin_dqs(binding, twisted(skeleton, angle))
-    np.testing.assert_allclose(np.linalg.norm(positions[:, [0, 2]], axis=1), np.linalg.norm(mesh.positions[:, [0, 2]], axis=1), atol=1e-12)
+    np.testing.assert_allclose(
+        np.linalg.norm(positions[:, [0, 2]], axis=1), np.linalg.norm(mesh.positions[:, [0, 2]], axis=1), atol=1e-12
+    )
     np.testing.assert_allclose(positions[:, 1], mesh.positions[:, 1], atol=1e-12)
     np.testing.assert_allclose(np.linalg.norm(normals, axis=1), 1.0)
 

@@ -7,11 +7,22 @@ import sys
 import numpy as np
 import pytest
 
-from skinlab.course import exercises
 from skinlab import quaternion as quat
+from skinlab.course import exercises
 
-OWN = ("radians", "normalize", "complex_product", "rotate_polygon", "quaternion_product", "rotate_vector",
-       "chain_points_2d", "tail_position", "point_segment_distance", "binding_weights", "skin_vertex")
+OWN = (
+    "radians",
+    "normalize",
+    "complex_product",
+    "rotate_polygon",
+    "quaternion_product",
+    "rotate_vector",
+    "chain_points_2d",
+    "tail_position",
+    "point_segment_distance",
+    "binding_weights",
+    "skin_vertex",
+)
 ALL = list(exercises.EXERCISES)  # with those of exercises_binding and exercises_course: one engine, one wording
 
 
@@ -35,8 +46,7 @@ def test_every_registered_exercise_is_complete(name):
 
 @pytest.mark.parametrize("name", ALL)
 def test_unattempted_stub_is_reported_not_failed(name, capsys):
-    def stub(*args):
-        ...
+    def stub(*args): ...
 
     assert exercises.check(name, stub) is False
     assert capsys.readouterr().out.startswith(f"○ {name}: not attempted yet")
@@ -106,22 +116,32 @@ def _mistakes():
         ("rotate_polygon", lambda p, phi: ref("rotate_polygon")(p, np.radians(phi)), "already in radians"),
         ("rotate_polygon", lambda p, phi: p, "unchanged"),
         ("quaternion_product", lambda p, q: ref("quaternion_product")(q, p), "q p instead of p q"),
-        ("quaternion_product", lambda p, q: np.concatenate([[p[0] * q[0] - p[1:] @ q[1:]],
-                                                             p[0] * q[1:] + q[0] * p[1:]]), "cross product"),
-        ("quaternion_product", lambda p, q: ref("quaternion_product")(p, q) * [-1, 1, 1, 1] + [2 * p[0] * q[0], 0, 0, 0],
-         "s1 s2 − v1·v2"),
+        (
+            "quaternion_product",
+            lambda p, q: np.concatenate([[p[0] * q[0] - p[1:] @ q[1:]], p[0] * q[1:] + q[0] * p[1:]]),
+            "cross product",
+        ),
+        (
+            "quaternion_product",
+            lambda p, q: ref("quaternion_product")(p, q) * [-1, 1, 1, 1] + [2 * p[0] * q[0], 0, 0, 0],
+            "s1 s2 − v1·v2",
+        ),
         ("rotate_vector", lambda v, q: ref("rotate_vector")(v, q * conj), "inverse rotation"),
         ("rotate_vector", lambda v, q: quat.multiply(q, np.concatenate([[0.0], v]))[1:], "conjugate q*"),
         ("rotate_vector", lambda v, q: v, "unchanged"),
-        ("chain_points_2d", lambda a, l: ref("chain_points_2d")(np.diff(np.concatenate([[0], a])), l), "np.cumsum"),
-        ("chain_points_2d", lambda a, l: _from_x(a, l), "not (1, 0)"),
+        (
+            "chain_points_2d",
+            lambda a, lengths: ref("chain_points_2d")(np.diff(np.concatenate([[0], a])), lengths),
+            "np.cumsum",
+        ),
+        ("chain_points_2d", lambda a, lengths: _from_x(a, lengths), "not (1, 0)"),
         ("tail_position", lambda sk, name: _walk(sk, name, lambda p, o: quat.multiply(o, p)), "parent * relative"),
         ("tail_position", lambda sk, name: _walk(sk, name, lambda p, o: o), "relative to its parent"),
         ("tail_position", lambda sk, name: ref("tail_position")(sk, name) - sk.root_position, "root_position"),
         ("point_segment_distance", lambda p, h, t: _line_distance(p, h, t), "clamp"),
         ("point_segment_distance", lambda p, h, t: np.linalg.norm(p - h), "head B only"),
-        ("binding_weights", lambda d, e: d ** -e, "divide by the sum"),
-        ("binding_weights", lambda d, e: d ** e / np.sum(d ** e), "nearer bones"),
+        ("binding_weights", lambda d, e: d**-e, "divide by the sum"),
+        ("binding_weights", lambda d, e: d**e / np.sum(d**e), "nearer bones"),
         ("skin_vertex", lambda p, w, t, q: w @ quat.rotate(p, q), "head t_i"),
         ("skin_vertex", lambda p, w, t, q: (quat.rotate(p, q) + t).mean(axis=0), "weight w_i"),
     ]
@@ -155,12 +175,12 @@ def test_typical_mistake_gets_a_hint(name, mistake, hint, capsys):
     out = capsys.readouterr().out
     assert out.startswith(f"✗ {name}: case ")
     assert "expected:" in out and "got:" in out
-    if not (hint in out.split("hint:", 1)[-1]):
+    if hint not in out.split("hint:", 1)[-1]:
         pytest.fail(out)
 
 
 def test_wrong_shape_is_explained(capsys):
-    assert exercises.check_chain_points_2d(lambda a, l: np.zeros((len(a), 2))) is False
+    assert exercises.check_chain_points_2d(lambda a, lengths: np.zeros((len(a), 2))) is False
     out = capsys.readouterr().out
     assert "expected shape (4, 2), got shape (3, 2)" in out
 

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from skinlab.course import exercises, exercises_course
 from skinlab import quaternion as quat
+from skinlab.course import exercises, exercises_course
 
 NAMES = ("key_segment", "slerp", "lbs_twist_point", "split_twist", "align_hemisphere", "fit_line", "max_vertices")
 
@@ -24,8 +24,7 @@ def test_the_reference_passes_and_is_registered(name, capsys):
 
 @pytest.mark.parametrize("name", NAMES)
 def test_a_stub_is_not_attempted(name, capsys):
-    def stub(*args):
-        ...
+    def stub(*args): ...
 
     assert getattr(exercises_course, f"check_{name}")(stub) is False
     assert "not attempted yet" in capsys.readouterr().out

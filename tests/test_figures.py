@@ -13,8 +13,8 @@ import pytest
 from matplotlib.figure import Figure
 from PIL import Image
 
-from skinlab.course import exercises, figures
 from skinlab import quaternion as quat
+from skinlab.course import exercises, figures
 
 OWN_FIGURES = {
     "complex_plane": 1,
@@ -240,8 +240,12 @@ def test_drift_is_deterministic():
 
 @pytest.mark.parametrize(
     ("arguments", "error"),
-    [({"n_steps": 0}, ValueError), ({"n_steps": 1.5}, TypeError), ({"dtype": np.int32}, ValueError),
-     ({"step_angle": math.nan}, ValueError)],
+    [
+        ({"n_steps": 0}, ValueError),
+        ({"n_steps": 1.5}, TypeError),
+        ({"dtype": np.int32}, ValueError),
+        ({"step_angle": math.nan}, ValueError),
+    ],
 )
 def test_drift_rejects_bad_arguments(arguments, error):
     with pytest.raises(error):
@@ -297,8 +301,12 @@ def test_changing_alpha_keeps_the_other_relative_angles():
 
 @pytest.mark.parametrize(
     ("arguments", "error"),
-    [(([],), ValueError), (([0.1, 0.2], [1.0]), ValueError), (([0.1], None, ["a", "b"]), ValueError),
-     (([math.inf],), ValueError)],
+    [
+        (([],), ValueError),
+        (([0.1, 0.2], [1.0]), ValueError),
+        (([0.1], None, ["a", "b"]), ValueError),
+        (([math.inf],), ValueError),
+    ],
 )
 def test_planar_chain_rejects_bad_input(arguments, error):
     with pytest.raises(error):

@@ -13,20 +13,36 @@ import pytest
 from matplotlib.figure import Figure
 
 import skinlab
-from skinlab.course import figures, figures_course, speed
 from skinlab import models
 from skinlab import quaternion as quat
+from skinlab.course import figures, figures_course, speed
 
-THESIS_NUMBERS = {"lbs_vs_dqs": 11, "humanoid_bound": 13, "humanoid_posing": 14, "pose_walk": 15, "pose_wave": 16,
-                  "pose_cheer": 17, "pose_squat": 18, "pose_reach": 19, "pose_kick": 20, "pose_side_bend": 21,
-                  "helix_animation": 22}
+THESIS_NUMBERS = {
+    "lbs_vs_dqs": 11,
+    "humanoid_bound": 13,
+    "humanoid_posing": 14,
+    "pose_walk": 15,
+    "pose_wave": 16,
+    "pose_cheer": 17,
+    "pose_squat": 18,
+    "pose_reach": 19,
+    "pose_kick": 20,
+    "pose_side_bend": 21,
+    "helix_animation": 22,
+}
 
 
 def test_the_course_figures_are_registered_with_their_thesis_numbers():
     for name, number in THESIS_NUMBERS.items():
         assert figures.FIGURES[name].thesis_figure == number
-    for name in ("artifact_sweeps_tube", "artifact_sweeps_arm", "blend_collapse", "helper_joint",
-                 "interpolation_angle", "speed"):
+    for name in (
+        "artifact_sweeps_tube",
+        "artifact_sweeps_arm",
+        "blend_collapse",
+        "helper_joint",
+        "interpolation_angle",
+        "speed",
+    ):
         assert name in figures.FIGURES
     assert figures.FIGURES["pose_kick"].function.__name__ == "pose_kick"
 

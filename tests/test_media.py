@@ -11,9 +11,9 @@ import pytest
 from PIL import Image
 
 import skinlab
-from skinlab.render import media
 from skinlab import models
 from skinlab import quaternion as quat
+from skinlab.render import media
 
 
 def _frames(n=5, height=24, width=32, channels=4):
@@ -60,16 +60,19 @@ def test_save_gif_accepts_rgb_frames_and_a_loop_count(tmp_path):
         assert gif.n_frames == 3 and gif.info["loop"] == 2 and gif.info["duration"] == 40
 
 
-@pytest.mark.parametrize("frames, kwargs, error, message", [
-    ([], {}, ValueError, "at least one frame"),
-    (np.zeros((4, 4, 3), np.uint8), {}, TypeError, "single image"),
-    ([np.zeros((4, 4, 3))], {}, TypeError, "uint8"),
-    ([np.zeros((4, 4), np.uint8)], {}, ValueError, "shape"),
-    ([np.zeros((4, 4, 3), np.uint8), np.zeros((4, 5, 3), np.uint8)], {}, ValueError, "differs"),
-    ([np.zeros((4, 4, 3), np.uint8)], {"fps": 0}, ValueError, "fps"),
-    ([np.zeros((4, 4, 3), np.uint8)], {"loop": -1}, ValueError, "loop"),
-    ([np.zeros((4, 4, 3), np.uint8)], {"background": (2, 0, 0)}, ValueError, "background"),
-])
+@pytest.mark.parametrize(
+    "frames, kwargs, error, message",
+    [
+        ([], {}, ValueError, "at least one frame"),
+        (np.zeros((4, 4, 3), np.uint8), {}, TypeError, "single image"),
+        ([np.zeros((4, 4, 3))], {}, TypeError, "uint8"),
+        ([np.zeros((4, 4), np.uint8)], {}, ValueError, "shape"),
+        ([np.zeros((4, 4, 3), np.uint8), np.zeros((4, 5, 3), np.uint8)], {}, ValueError, "differs"),
+        ([np.zeros((4, 4, 3), np.uint8)], {"fps": 0}, ValueError, "fps"),
+        ([np.zeros((4, 4, 3), np.uint8)], {"loop": -1}, ValueError, "loop"),
+        ([np.zeros((4, 4, 3), np.uint8)], {"background": (2, 0, 0)}, ValueError, "background"),
+    ],
+)
 def test_save_gif_rejects_bad_input(tmp_path, frames, kwargs, error, message):
     with pytest.raises(error, match=message):
         media.save_gif(frames, tmp_path / "bad.gif", **kwargs)
@@ -96,7 +99,8 @@ def test_no_encoder_is_reported(monkeypatch, tmp_path):
 
 def _fake_ffmpeg(tmp_path, fail=False):
     script = tmp_path / "ffmpeg"
-    script.write_text(textwrap.dedent(f"""\
+    script.write_text(
+        textwrap.dedent(f"""\
         #!{sys.executable}
         import sys
         args = sys.argv[1:]
@@ -111,7 +115,8 @@ def _fake_ffmpeg(tmp_path, fail=False):
         codec = args[args.index("-c:v") + 1]
         with open(args[-1], "wb") as out:
             out.write(f"ftyp {{len(data)}} {{size}} {{codec}} {{args[args.index('-r') + 1]}}".encode())
-        """))
+        """)
+    )
     script.chmod(0o755)
     return str(script)
 
@@ -198,8 +203,9 @@ def test_crowd_offsets_are_a_centred_row():
 @pytest.mark.parametrize("method", ["lbs", "dqs"])
 def test_render_skinned_draws_both_methods(renderer, tube, method):
     binding, skeleton = tube
-    image = media.render_skinned(renderer, binding, _twisted(skeleton, 180), method=method, show_bones=True,
-                                 color=("weight", "bone1"))
+    image = media.render_skinned(
+        renderer, binding, _twisted(skeleton, 180), method=method, show_bones=True, color=("weight", "bone1")
+    )
     assert image.shape == (256, 256, 4) and image[..., :3].std() > 5.0
 
 

@@ -52,7 +52,9 @@ def test_obj_round_trip(tmp_path):
 
 def test_obj_quads_and_ngons_are_triangulated(tmp_path):
     positions, _, quads = cube()
-    text = "\n".join(["# cube", "o cube", "mtllib x.mtl"] + [f"v {x} {y} {z}" for x, y, z in positions] + ["vt 0 0", "s off"])
+    text = "\n".join(
+        ["# cube", "o cube", "mtllib x.mtl"] + [f"v {x} {y} {z}" for x, y, z in positions] + ["vt 0 0", "s off"]
+    )
     text += "\n" + "\n".join("f " + " ".join(f"{i + 1}/1" for i in quad) for quad in quads[:5])
     text += "\nf " + " ".join(str(i - 8) for i in quads[5]) + "\n"
     path = tmp_path / "quads.obj"

@@ -68,7 +68,12 @@ def winding_numbers(points, mesh):
         u, v, w = a - q, b - q, c - q
         lu, lv, lw = (np.linalg.norm(x, axis=1) for x in (u, v, w))
         det = np.einsum("ij,ij->i", u, np.cross(v, w))
-        den = lu * lv * lw + np.einsum("ij,ij->i", u, v) * lw + np.einsum("ij,ij->i", v, w) * lu + np.einsum("ij,ij->i", w, u) * lv
+        den = (
+            lu * lv * lw
+            + np.einsum("ij,ij->i", u, v) * lw
+            + np.einsum("ij,ij->i", v, w) * lu
+            + np.einsum("ij,ij->i", w, u) * lv
+        )
         result.append(np.arctan2(det, den).sum() / (2.0 * np.pi))
     return np.array(result)
 
@@ -108,7 +113,9 @@ def test_tube_is_a_closed_cylinder_over_a_chain(n_bones):
     np.testing.assert_array_equal(skeleton.root_position, [0.0, 0.0, 0.0])
     pose = skeleton.forward_kinematics()
     expected = np.linspace(0.0, 2.0, n_bones + 1)
-    np.testing.assert_allclose(pose.heads, np.column_stack([0 * expected[:-1], expected[:-1], 0 * expected[:-1]]), atol=1e-12)
+    np.testing.assert_allclose(
+        pose.heads, np.column_stack([0 * expected[:-1], expected[:-1], 0 * expected[:-1]]), atol=1e-12
+    )
     np.testing.assert_allclose(pose.tails[:, 1], expected[1:], atol=1e-12)
     np.testing.assert_allclose(pose.tails[:, [0, 2]], 0.0, atol=1e-12)
 

@@ -21,6 +21,7 @@ from pathlib import Path
 import nbformat
 import pytest
 from nbclient.exceptions import CellExecutionError
+
 from notebook_client import SlicedPollingClient
 
 NOTEBOOK_DIR = Path(__file__).resolve().parents[1] / "notebooks"
@@ -39,8 +40,9 @@ def _run(path: Path):
     """Execute ``path`` once (cached): returns (notebook, seconds, start time) or raises the failure."""
     if path not in _RUNS:
         nb = nbformat.read(path, as_version=4)
-        client = SlicedPollingClient(nb, timeout=CELL_TIMEOUT, kernel_name="python3",
-                                resources={"metadata": {"path": str(NOTEBOOK_DIR)}})
+        client = SlicedPollingClient(
+            nb, timeout=CELL_TIMEOUT, kernel_name="python3", resources={"metadata": {"path": str(NOTEBOOK_DIR)}}
+        )
         env = dict(os.environ, MPLBACKEND="Agg")
         started = time.time()
         try:
@@ -64,7 +66,10 @@ def _write_timing(path: Path, nb, seconds: float) -> None:
     for index, cell in enumerate(nb.cells):
         stamps = cell.get("metadata", {}).get("execution", {})
         if "iopub.status.busy" in stamps and "iopub.status.idle" in stamps:
-            busy, idle = (datetime.fromisoformat(stamps[k].replace("Z", "+00:00")) for k in ("iopub.status.busy", "iopub.status.idle"))
+            busy, idle = (
+                datetime.fromisoformat(stamps[k].replace("Z", "+00:00"))
+                for k in ("iopub.status.busy", "iopub.status.idle")
+            )
             rows.append(((idle - busy).total_seconds(), index, cell.source.splitlines()[0][:60] if cell.source else ""))
     folder = ARTIFACTS / "notebooks"
     folder.mkdir(parents=True, exist_ok=True)
@@ -94,8 +99,7 @@ def _outputs(nb):
 
 def test_the_course_notebooks_exist():
     names = {p.name for p in NOTEBOOKS}
-    for expected in ("00_start_here.ipynb", "01_complex_numbers.ipynb", "02_quaternions.ipynb",
-                     "03_bone_chains.ipynb"):
+    for expected in ("00_start_here.ipynb", "01_complex_numbers.ipynb", "02_quaternions.ipynb", "03_bone_chains.ipynb"):
         assert expected in names
 
 
@@ -113,7 +117,7 @@ def test_committed_notebook_is_clean(path):
         if cell.cell_type == "code":
             if not (cell.outputs == []):
                 pytest.fail(f"{path.name} cell {index} has outputs: clear them before committing")
-            if not (cell.execution_count is None):
+            if cell.execution_count is not None:
                 pytest.fail(f"{path.name} cell {index} has an execution count")
 
 
@@ -122,7 +126,7 @@ def test_notebook_has_goals_exercises_and_export(path):
     nb = nbformat.read(path, as_version=4)
     first = nb.cells[0]
     assert first.cell_type == "markdown" and first.source.startswith("# ")
-    if not ("learning goals" in first.source.lower()):
+    if "learning goals" not in first.source.lower():
         pytest.fail("the first cell states the learning goals")
     exercises_, solutions = _tagged(nb, "exercise"), _tagged(nb, "solution")
     if not (len(exercises_) >= 2 and len(solutions) >= len(exercises_)):

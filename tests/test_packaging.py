@@ -32,8 +32,12 @@ def fresh_venv(path, with_pip=False, see_project_packages=False):
     venv.create(path, with_pip=with_pip)
     python = path / "bin" / "python"
     if see_project_packages:
-        site = subprocess.run([str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
-                              check=True, capture_output=True, text=True).stdout.strip()
+        site = subprocess.run(
+            [str(python), "-c", "import sysconfig; print(sysconfig.get_paths()['purelib'])"],
+            check=True,
+            capture_output=True,
+            text=True,
+        ).stdout.strip()
         project_site = next(p for p in sys.path if p.endswith("site-packages") and Path(p, "numpy").is_dir())
         Path(site, "project_dependencies.pth").write_text(project_site + "\n", encoding="utf-8")
     return python
@@ -144,12 +148,21 @@ def test_binder_environment_alone_runs_notebook_05(tmp_path):
     bin_dir = python.parent
     run([python, "-m", "pip", "install", "--quiet", "-r", ROOT / "binder" / "requirements.txt"], cwd=tmp_path)
     repo = tmp_path / "repo"
-    shutil.copytree(ROOT, repo, ignore=shutil.ignore_patterns(".venv", ".git", "dist", "build", "figures", "test-artifacts", "*.egg-info", "__pycache__"))
+    shutil.copytree(
+        ROOT,
+        repo,
+        ignore=shutil.ignore_patterns(
+            ".venv", ".git", "dist", "build", "figures", "test-artifacts", "*.egg-info", "__pycache__"
+        ),
+    )
     env = dict(CLEAN_ENV, PATH=f"{bin_dir}{os.pathsep}{CLEAN_ENV['PATH']}")
     run(["bash", "binder/postBuild"], cwd=repo, env=env)
     notebook = repo / "notebooks" / "05_the_shader.ipynb"
-    run([python, ROOT / "tests" / "notebook_client.py", notebook, tmp_path / "executed.ipynb"],
-        cwd=repo / "notebooks", env=dict(env, MPLBACKEND="Agg"))
+    run(
+        [python, ROOT / "tests" / "notebook_client.py", notebook, tmp_path / "executed.ipynb"],
+        cwd=repo / "notebooks",
+        env=dict(env, MPLBACKEND="Agg"),
+    )
     import nbformat
 
     executed = nbformat.read(tmp_path / "executed.ipynb", as_version=4)

@@ -21,8 +21,9 @@ def tube():
 @pytest.fixture
 def panel(renderer, tube, tmp_path):
     binding, skeleton = tube
-    panel = TimelinePanel(binding, skeleton, bones=["bone1"], length=2.0, fps=10, renderer=renderer,
-                          export_dir=tmp_path)
+    panel = TimelinePanel(
+        binding, skeleton, bones=["bone1"], length=2.0, fps=10, renderer=renderer, export_dir=tmp_path
+    )
     yield panel
     panel.close()
 

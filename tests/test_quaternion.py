@@ -154,7 +154,11 @@ def test_from_two_vectors():
     rng = np.random.default_rng(3)
     a, b = rng.normal(size=(2, 20, 3))
     q = Q.from_two_vectors(a, b)
-    np.testing.assert_allclose(Q.rotate(a / np.linalg.norm(a, axis=1, keepdims=True), q), b / np.linalg.norm(b, axis=1, keepdims=True), atol=1e-12)
+    np.testing.assert_allclose(
+        Q.rotate(a / np.linalg.norm(a, axis=1, keepdims=True), q),
+        b / np.linalg.norm(b, axis=1, keepdims=True),
+        atol=1e-12,
+    )
     flipped = Q.from_two_vectors([0, 1, 0], [0, -1, 0])
     np.testing.assert_allclose(Q.rotate([0, 1, 0], flipped), [0, -1, 0], atol=1e-12)
 

@@ -22,7 +22,9 @@ def test_python_example_runs(tmp_path, monkeypatch):
 
 
 def test_cli_examples_run(tmp_path):
-    lines = [line.split("#", 1)[0].strip() for line in README.splitlines() if line.startswith(".venv/bin/skinlab render")]
+    lines = [
+        line.split("#", 1)[0].strip() for line in README.splitlines() if line.startswith(".venv/bin/skinlab render")
+    ]
     assert lines
     for line in lines:
         arguments = line.split()[1:]

@@ -93,8 +93,16 @@ def dilated(mask: np.ndarray, pixels: int) -> np.ndarray:
 # ----------------------------------------------------------------------- shaders
 def test_every_shader_file_opens_with_its_thesis_section():
     files = sorted(p for p in Path(shader_dir()).iterdir() if p.suffix in (".glsl", ".vert", ".frag"))
-    assert {p.name for p in files} >= {"quaternion.glsl", "skinning.glsl", "skinning_dqs.glsl", "skin.vert",
-                                       "skin_feedback.vert", "mesh.vert", "overlay.vert", "surface.frag"}
+    assert {p.name for p in files} >= {
+        "quaternion.glsl",
+        "skinning.glsl",
+        "skinning_dqs.glsl",
+        "skin.vert",
+        "skin_feedback.vert",
+        "mesh.vert",
+        "overlay.vert",
+        "surface.frag",
+    }
     for path in files:
         first = path.read_text(encoding="utf-8").splitlines()[0]
         assert first.startswith(f"// {path.name} -- ")
@@ -108,8 +116,10 @@ def test_skinning_shader_is_written_the_thesis_way():
     assert "vec3 rotateVector(vec3 v, vec4 q)" in source
     assert "#include" not in source
     lines = source.splitlines()
-    assert lines.index(f"#define MAX_BONES {MAX_BONES}") == next(
-        i for i, line in enumerate(lines) if line.startswith("#version")) + 1
+    assert (
+        lines.index(f"#define MAX_BONES {MAX_BONES}")
+        == next(i for i, line in enumerate(lines) if line.startswith("#version")) + 1
+    )
 
 
 def test_drawing_and_feedback_shaders_share_one_skinning_function():
@@ -568,8 +578,9 @@ def test_dqs_uniform_arrays_hold_max_bones(renderer):
     def lengths(ctx):
         from skinlab.render.renderer import load_shader as load
 
-        program = ctx.program(vertex_shader=load("skin_feedback.vert", {"SKINNING_DQS": 1}),
-                              varyings=["out_position", "out_normal"])
+        program = ctx.program(
+            vertex_shader=load("skin_feedback.vert", {"SKINNING_DQS": 1}), varyings=["out_position", "out_normal"]
+        )
         result = (program["boneReal"].array_length, program["boneDual"].array_length)
         program.release()
         return result

@@ -37,7 +37,7 @@ def test_changing_one_joint_moves_only_its_subtree_2d():
     np.testing.assert_allclose(after.tails[0], before.tails[0])
     assert not np.allclose(after.tails[1], before.tails[1])
     # Figure 5: the relative angle gamma is unchanged, so the last bone keeps its angle to its parent.
-    d_b, d_c = (after.tails[1:] - after.heads[1:])
+    d_b, d_c = after.tails[1:] - after.heads[1:]
     cos_gamma = np.dot(d_b, d_c) / np.linalg.norm(d_b) / np.linalg.norm(d_c)
     assert np.isclose(np.arccos(cos_gamma), 1.1)
 
@@ -130,7 +130,11 @@ def test_set_rotations_all_at_once():
         (lambda s: s.add_bone("", parent="a"), ValueError, "name: bone names must be non-empty"),
         (lambda s: s.add_bone(None, parent="a"), TypeError, "name: bone names are strings"),
         (lambda s: s.add_bone("new", parent="a", length=0.0), ValueError, "length: bone length must be positive"),
-        (lambda s: s.add_bone("new", parent="a", length=float("nan")), ValueError, "length: bone length must be positive"),
+        (
+            lambda s: s.add_bone("new", parent="a", length=float("nan")),
+            ValueError,
+            "length: bone length must be positive",
+        ),
         (lambda s: s.add_bone("new", parent="a", rotation=[0, 0, 0, 0]), ValueError, "rotation: zero quaternion"),
         (lambda s: s.add_bone("new", parent="a", rotation=[np.nan, 0, 0, 1]), ValueError, "rotation: contains NaN"),
         (lambda s: s.set_rotation("a", [1, 0, 0]), ValueError, r"q: expected shape \(\.\.\., 4\)"),

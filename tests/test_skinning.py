@@ -10,6 +10,7 @@ from strategies import random_mesh_around, random_pose, random_skeleton, random_
 
 def matrix_skinning(binding, pose):
     """Independent check: 4x4 homogeneous matrices, bone-from-rest composed with pose-from-bone."""
+
     def homogeneous(q, t):
         m = np.zeros((len(q), 4, 4))
         m[:, :3, :3] = Q.to_matrix(q)

@@ -37,13 +37,16 @@ def test_time_call_without_arguments():
     assert len(calls) == 3 and len(timing.seconds) == 3
 
 
-@pytest.mark.parametrize("kwargs, error", [
-    ({"function": 3}, TypeError),
-    ({"function": print, "repeats": 0}, ValueError),
-    ({"function": print, "warmup": -1}, ValueError),
-    ({"function": print, "repeats": 2.5}, ValueError),
-    ({"function": print, "arguments": []}, ValueError),
-])
+@pytest.mark.parametrize(
+    "kwargs, error",
+    [
+        ({"function": 3}, TypeError),
+        ({"function": print, "repeats": 0}, ValueError),
+        ({"function": print, "warmup": -1}, ValueError),
+        ({"function": print, "repeats": 2.5}, ValueError),
+        ({"function": print, "arguments": []}, ValueError),
+    ],
+)
 def test_time_call_rejects_bad_arguments(kwargs, error):
     with pytest.raises(error):
         speed.time_call(**kwargs)
@@ -86,13 +89,16 @@ def test_measure_speed_of_chosen_methods():
     assert math.isnan(row.ms("gpu_frame"))
 
 
-@pytest.mark.parametrize("kwargs", [
-    {"vertex_counts": ()},
-    {"vertex_counts": (100,)},
-    {"repeats": 0},
-    {"methods": ("numpy_lbs", "abacus")},
-    {"methods": ()},
-])
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {"vertex_counts": ()},
+        {"vertex_counts": (100,)},
+        {"repeats": 0},
+        {"methods": ("numpy_lbs", "abacus")},
+        {"methods": ()},
+    ],
+)
 def test_measure_speed_rejects_bad_arguments(kwargs):
     with pytest.raises(ValueError):
         speed.measure_speed(**{"vertex_counts": (547,), **kwargs})

@@ -18,12 +18,10 @@ from matplotlib.figure import Figure
 from PIL import Image
 
 import skinlab
-from skinlab.course import exercises, exercises_binding, figures, figures_binding
 from skinlab import joint_rotation, models
-from skinlab import ui as widgets
 from skinlab import quaternion as quat
+from skinlab.course import exercises, exercises_binding, figures, figures_binding
 from skinlab.render.camera import Camera
-from skinlab.ui.threeview import ThreeView, apply_xyzw, bone_transform, camera_from_eye, influence_colors
 from skinlab.ui import (
     BindingCache,
     BindingControls,
@@ -37,6 +35,7 @@ from skinlab.ui import (
     format_quaternion,
     next_free_path,
 )
+from skinlab.ui.threeview import ThreeView, apply_xyzw, bone_transform, camera_from_eye, influence_colors
 
 X, Y, Z = np.eye(3)
 
@@ -94,8 +93,9 @@ def humanoid():
 @pytest.fixture
 def panel(tube, tube_binding, renderer, tmp_path):
     mesh, skeleton = tube
-    p = PosePanel(tube_binding, skeleton, bones=["bone1", "bone2"], renderer=renderer, export_dir=tmp_path,
-                  idle_delay=0.05)
+    p = PosePanel(
+        tube_binding, skeleton, bones=["bone1", "bone2"], renderer=renderer, export_dir=tmp_path, idle_delay=0.05
+    )
     yield p
     p.close()
 
@@ -178,8 +178,9 @@ def test_worker_coalesces_to_the_latest_state():
 
 def test_worker_sharpens_once_the_requests_rest():
     log = []
-    worker = LatestValueWorker(lambda s: (log.append(("run", s)), time.sleep(0.02)),
-                               on_idle=lambda: log.append(("idle",)), idle_delay=0.2)
+    worker = LatestValueWorker(
+        lambda s: (log.append(("run", s)), time.sleep(0.02)), on_idle=lambda: log.append(("idle",)), idle_delay=0.2
+    )
     try:
         worker.submit("first")
         assert worker.wait(5)
@@ -249,8 +250,13 @@ def test_latest_value_wins_and_final_frame_is_exact(tube, tube_binding, renderer
         assert 1 <= renders <= 12
         assert panel.render_count == renders
         assert slow.threads == {"MainThread", "skinlab-pose"}
-        direct = renderer.render(tube_binding, panel.controls.pose_for(panel.controls.rotations()),
-                                 panel.camera(), color="influence", show_bones=True)
+        direct = renderer.render(
+            tube_binding,
+            panel.controls.pose_for(panel.controls.rotations()),
+            panel.camera(),
+            color="influence",
+            show_bones=True,
+        )
         assert np.array_equal(decode(panel.image.value), direct)
     finally:
         panel.close()
@@ -259,8 +265,7 @@ def test_latest_value_wins_and_final_frame_is_exact(tube, tube_binding, renderer
 def test_dragging_sends_jpeg_then_png(tube, tube_binding, renderer, tmp_path):
     _, skeleton = tube
     formats = []
-    panel = PosePanel(tube_binding, skeleton, bones=["bone1"], renderer=renderer, export_dir=tmp_path,
-                      idle_delay=0.3)
+    panel = PosePanel(tube_binding, skeleton, bones=["bone1"], renderer=renderer, export_dir=tmp_path, idle_delay=0.3)
     panel.image.observe(lambda change: formats.append(panel.image.format), names="value")
     try:
         slider = panel.controls.sliders["bone1"]["bend_x"]
@@ -283,9 +288,11 @@ def test_callbacks_from_other_threads(panel):
         for v in values:
             slider.value = float(v)
 
-    threads = [threading.Thread(target=drag, args=(sliders["bone1"]["bend_x"], range(0, 50, 2))),
-               threading.Thread(target=drag, args=(sliders["bone2"]["twist"], range(0, -90, -3))),
-               threading.Thread(target=drag, args=(panel.camera_controls.azimuth, range(20, 60, 2)))]
+    threads = [
+        threading.Thread(target=drag, args=(sliders["bone1"]["bend_x"], range(0, 50, 2))),
+        threading.Thread(target=drag, args=(sliders["bone2"]["twist"], range(0, -90, -3))),
+        threading.Thread(target=drag, args=(panel.camera_controls.azimuth, range(20, 60, 2))),
+    ]
     for t in threads:
         t.start()
     for t in threads:
@@ -362,7 +369,7 @@ def test_render_errors_appear_in_the_status_line(panel):
 def test_binding_controls_ranges_and_colour_spec():
     controls = BindingControls(["a", "b"], exponent=2.0)
     assert controls.exponent.min == -2 and controls.exponent.max == 3 and controls.exponent.base == 2
-    assert 2.0 ** controls.exponent.min == 0.25 and 2.0 ** controls.exponent.max == 8.0
+    assert 2.0**controls.exponent.min == 0.25 and 2.0**controls.exponent.max == 8.0
     stops = 2.0 ** np.arange(controls.exponent.min, controls.exponent.max + 1e-9, controls.exponent.step)
     for thesis_exponent in (0.5, 1.0, 2.0):
         assert thesis_exponent in stops
@@ -406,8 +413,9 @@ def test_binding_panel_rebinds_and_recolours(tube, renderer, tmp_path):
         panel.binding_controls.weight_bone.value = "bone2"
         assert panel.wait(10)
         heat = decode(panel.image.value)
-        reference = renderer.render(panel.current_binding(), panel.controls.pose(), panel.camera(),
-                                    color=("weight", "bone2"), show_bones=True)
+        reference = renderer.render(
+            panel.current_binding(), panel.controls.pose(), panel.camera(), color=("weight", "bone2"), show_bones=True
+        )
         assert np.array_equal(heat, reference)
         panel.binding_controls.wireframe.value = True
         panel.binding_controls.show_bones.value = False
@@ -421,8 +429,9 @@ def test_binding_panel_rebinds_and_recolours(tube, renderer, tmp_path):
 def test_rebinding_the_12k_humanoid_stays_interactive(humanoid, tmp_path):
     mesh, skeleton = humanoid
     assert mesh.n_vertices == 12000
-    panel = BindingPanel(mesh, skeleton, bones=["forearm_l", "shin_l"], width=320, height=320,
-                         export_dir=tmp_path, idle_delay=0.05)
+    panel = BindingPanel(
+        mesh, skeleton, bones=["forearm_l", "shin_l"], width=320, height=320, export_dir=tmp_path, idle_delay=0.05
+    )
     try:
         exponent = panel.binding_controls.exponent
         timings = {}
@@ -447,8 +456,9 @@ def test_rebinding_the_12k_humanoid_stays_interactive(humanoid, tmp_path):
 # ------------------------------------------------------------ comparison panel
 def test_comparison_panel_shows_one_to_four_bones(tube, renderer, tmp_path):
     mesh, skeleton = tube
-    panel = ComparisonPanel(mesh, skeleton, bones=["bone1"], renderer=renderer, export_dir=tmp_path,
-                            idle_delay=0.05, wireframe=False)
+    panel = ComparisonPanel(
+        mesh, skeleton, bones=["bone1"], renderer=renderer, export_dir=tmp_path, idle_delay=0.05, wireframe=False
+    )
     try:
         assert len(panel.images) == 4
         panel.controls.set_angles("bone1", bend_z=90.0)
@@ -472,8 +482,9 @@ def test_panels_share_one_set_of_pose_sliders(tube, tube_binding, renderer, tmp_
     controls = PoseControls(skeleton, bones=["bone1"])
     camera = CameraControls()
     pose_panel = PosePanel(tube_binding, controls=controls, camera=camera, renderer=renderer, export_dir=tmp_path)
-    comparison = ComparisonPanel(mesh, skeleton, controls=controls, camera=camera, renderer=renderer,
-                                 export_dir=tmp_path)
+    comparison = ComparisonPanel(
+        mesh, skeleton, controls=controls, camera=camera, renderer=renderer, export_dir=tmp_path
+    )
     try:
         before = [decode(pose_panel.image.value), decode(comparison.images[3].value)]
         controls.set_angles("bone1", bend_x=75.0)
@@ -567,11 +578,14 @@ def test_three_view_camera_looks_at_the_model_centre(tube, tube_binding, tmp_pat
 
 def test_default_panels_move_without_msaa_and_rest_with_it(tube, tube_binding, tmp_path):
     _, skeleton = tube
-    panel = PosePanel(tube_binding, skeleton, bones=["bone1"], width=160, height=120, export_dir=tmp_path,
-                      idle_delay=0.3)
+    panel = PosePanel(
+        tube_binding, skeleton, bones=["bone1"], width=160, height=120, export_dir=tmp_path, idle_delay=0.3
+    )
     quick_frames = []
-    panel.image.observe(lambda change: quick_frames.append(decode(change["new"])) if panel.image.format == "jpeg"
-                        else None, names="value")
+    panel.image.observe(
+        lambda change: quick_frames.append(decode(change["new"])) if panel.image.format == "jpeg" else None,
+        names="value",
+    )
     try:
         assert (panel.renderer.samples, panel.quick_renderer.samples) == (4, 0)
         assert panel.renderer is skinlab.shared_renderer(160, 120)
@@ -598,8 +612,13 @@ def test_camera_from_eye_inverts_the_orbit_camera():
 def test_figure_panel_redraws_and_exports_three_formats(tmp_path):
     import ipywidgets as w
 
-    panel = FigurePanel(figures_binding.falloff_exponents, {"offset": w.FloatSlider(value=0.25, min=0.05, max=1.0)},
-                        name="falloff", export_dir=tmp_path, idle_delay=0.05)
+    panel = FigurePanel(
+        figures_binding.falloff_exponents,
+        {"offset": w.FloatSlider(value=0.25, min=0.05, max=1.0)},
+        name="falloff",
+        export_dir=tmp_path,
+        idle_delay=0.05,
+    )
     try:
         first = decode(panel.image.value)
         panel.arguments["offset"].value = 0.8
@@ -628,8 +647,10 @@ def test_one_bone_per_vertex_folds_and_four_do_not():
     posed = skeleton.copy()
     posed.set_rotation("b1", joint_rotation(skeleton.rotation("b1"), bend_z=90.0))
     pose = posed.forward_kinematics()
-    folded = {k: figures_binding.folded_triangles(skinlab.skin(skinlab.bind(mesh, skeleton, k), pose)[0],
-                                                  mesh.triangles) for k in (1, 2, 4)}
+    folded = {
+        k: figures_binding.folded_triangles(skinlab.skin(skinlab.bind(mesh, skeleton, k), pose)[0], mesh.triangles)
+        for k in (1, 2, 4)
+    }
     assert folded[1] > 0
     assert folded[2] == 0 and folded[4] == 0
     assert figures_binding.folded_triangles(mesh.positions, mesh.triangles) == 0

@@ -113,36 +113,56 @@ def _dpi(text: str) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of the ``skinlab`` command (subcommands figures, render, doctor)."""
-    parser = argparse.ArgumentParser(prog="skinlab", description="skinlab: skeletal animation and skinning, "
-                                     "from the command line.")
+    parser = argparse.ArgumentParser(
+        prog="skinlab", description="skinlab: skeletal animation and skinning, from the command line."
+    )
     parser.add_argument("--version", action="version", version=f"skinlab {__version__}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
 
-    figures = commands.add_parser("figures", help="regenerate every registered figure into a folder",
-                                  description="Draw the registered figures (the thesis's figures and the course's "
-                                  "plots) and save them; no browser needed.")
+    figures = commands.add_parser(
+        "figures",
+        help="regenerate every registered figure into a folder",
+        description="Draw the registered figures (the thesis's figures and the course's "
+        "plots) and save them; no browser needed.",
+    )
     figures.add_argument("--out", type=Path, help="output folder (created if missing)")
-    figures.add_argument("--format", default="png,svg,pdf", help="comma-separated formats: png, svg, pdf "
-                         "(default all three)")
+    figures.add_argument(
+        "--format", default="png,svg,pdf", help="comma-separated formats: png, svg, pdf (default all three)"
+    )
     figures.add_argument("--dpi", type=_dpi, default=300, help="resolution of PNG files (default 300)")
     figures.add_argument("--only", help="comma-separated figure names (see --list); default all")
     figures.add_argument("--list", action="store_true", help="list the registered figures and exit")
     figures.set_defaults(command_parser=figures)
 
-    render = commands.add_parser("render", help="render one image of a model",
-                                 description="Render a model, bound to its skeleton, in a pose, offscreen.")
+    render = commands.add_parser(
+        "render",
+        help="render one image of a model",
+        description="Render a model, bound to its skeleton, in a pose, offscreen.",
+    )
     render.add_argument("--model", choices=_MODELS, default="humanoid", help="which model (default humanoid)")
     render.add_argument("--vertices", type=int, help="vertices of the humanoid, 500..100000 (default 12000)")
     posing = render.add_mutually_exclusive_group()
-    posing.add_argument("--pose", type=Path, metavar="SKELETON.json",
-                        help="a skeleton file (Skeleton.save) whose rotations pose the model")
-    posing.add_argument("--animation", metavar="walk|wave|twist|FILE.json",
-                        help="a built-in animation (walk, wave: humanoid; twist: any) or an animation file")
+    posing.add_argument(
+        "--pose",
+        type=Path,
+        metavar="SKELETON.json",
+        help="a skeleton file (Skeleton.save) whose rotations pose the model",
+    )
+    posing.add_argument(
+        "--animation",
+        metavar="walk|wave|twist|FILE.json",
+        help="a built-in animation (walk, wave: humanoid; twist: any) or an animation file",
+    )
     render.add_argument("--time", type=float, help="seconds into the animation (default 0)")
-    render.add_argument("--color", default="influence", metavar="influence|plain|weight:BONE",
-                        help="influence zones (default), plain clay, or one bone's weight")
-    render.add_argument("--method", choices=("lbs", "dqs"), default="lbs",
-                        help="linear blend (default) or dual quaternion skinning")
+    render.add_argument(
+        "--color",
+        default="influence",
+        metavar="influence|plain|weight:BONE",
+        help="influence zones (default), plain clay, or one bone's weight",
+    )
+    render.add_argument(
+        "--method", choices=("lbs", "dqs"), default="lbs", help="linear blend (default) or dual quaternion skinning"
+    )
     render.add_argument("--size", type=_size, default=(800, 600), metavar="WxH", help="image size (default 800x600)")
     render.add_argument("--azimuth", type=float, default=20.0, help="view direction about Y in degrees")
     render.add_argument("--elevation", type=float, default=10.0, help="view elevation in degrees")
@@ -152,8 +172,11 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--out", type=Path, help="output image: .png (or .jpg, .pdf, .svg)")
     render.set_defaults(command_parser=render)
 
-    commands.add_parser("doctor", help="check the installation (versions, OpenGL, widget extensions)",
-                        description="Print versions, the OpenGL renderer and the widget extensions' state.")
+    commands.add_parser(
+        "doctor",
+        help="check the installation (versions, OpenGL, widget extensions)",
+        description="Print versions, the OpenGL renderer and the widget extensions' state.",
+    )
     return parser
 
 
@@ -183,8 +206,9 @@ def _figures_command(args, parser) -> int:
     names = list(registry) if args.only is None else _comma_list(args.only)
     missing = [n for n in names if n not in registry]
     if missing or not names:
-        parser.error(f"--only: no figures called {', '.join(missing) or repr(args.only)}; "
-                     f"registered are {', '.join(registry)}")
+        parser.error(
+            f"--only: no figures called {', '.join(missing) or repr(args.only)}; registered are {', '.join(registry)}"
+        )
     out = args.out
     if out.exists() and not out.is_dir():
         parser.error(f"--out: {str(out)!r} exists and is not a folder")
@@ -248,8 +272,10 @@ def _posed(args, parser, skeleton):
         except (OSError, ValueError) as exc:
             parser.error(f"--pose: cannot read {str(args.pose)!r}: {exc}")
         if sorted(loaded.names) != sorted(skeleton.names):
-            parser.error(f"--pose: the skeleton in {str(args.pose)!r} has other bones than the {args.model}'s "
-                         f"({loaded.n_bones} vs {skeleton.n_bones}); save a pose of this model's skeleton")
+            parser.error(
+                f"--pose: the skeleton in {str(args.pose)!r} has other bones than the {args.model}'s "
+                f"({loaded.n_bones} vs {skeleton.n_bones}); save a pose of this model's skeleton"
+            )
         posed = skeleton.copy()
         for name in skeleton.names:
             posed.set_rotation(name, loaded.rotation(name))
@@ -265,8 +291,10 @@ def _posed(args, parser, skeleton):
         try:
             animation = SkeletonAnimation.load(args.animation)
         except (OSError, ValueError) as exc:
-            parser.error(f"--animation: {args.animation!r} is neither one of {', '.join(_BUILT_IN_ANIMATIONS)} "
-                         f"nor a readable animation file: {exc}")
+            parser.error(
+                f"--animation: {args.animation!r} is neither one of {', '.join(_BUILT_IN_ANIMATIONS)} "
+                f"nor a readable animation file: {exc}"
+            )
         if sorted(animation.names) != sorted(skeleton.names):
             parser.error(f"--animation: {args.animation!r} animates other bones than the {args.model}'s")
         if animation.n_keys == 0:
@@ -297,8 +325,8 @@ def _render_command(args, parser) -> int:
         parser.error(f"--out: folder {str(folder)!r} does not exist")
     if args.samples < 0:
         parser.error(f"--samples: must be >= 0, got {args.samples}")
-    from skinlab.render import media
     from skinlab.core.binding import bind
+    from skinlab.render import media
     from skinlab.render.renderer import GPU_SKINNING_METHODS, Renderer, save_figure_image
 
     mesh, skeleton = _model(args, parser)
@@ -306,8 +334,11 @@ def _render_command(args, parser) -> int:
     color = _color(args, parser, skeleton)
     binding = bind(mesh, skeleton)
     if args.method not in GPU_SKINNING_METHODS and (color != "plain" or args.bones):
-        print(f"note: the shaders implement {', '.join(GPU_SKINNING_METHODS)} only; {args.method.upper()} is skinned "
-              "in numpy and drawn plain, without weights or bones", file=sys.stderr)
+        print(
+            f"note: the shaders implement {', '.join(GPU_SKINNING_METHODS)} only; {args.method.upper()} is skinned "
+            "in numpy and drawn plain, without weights or bones",
+            file=sys.stderr,
+        )
     width, height = args.size
     try:
         renderer = Renderer(width, height, samples=args.samples)
@@ -316,8 +347,16 @@ def _render_command(args, parser) -> int:
         return 1
     with renderer:
         camera = renderer.camera_for(binding, azimuth=args.azimuth, elevation=args.elevation)
-        image = media.render_skinned(renderer, binding, posed.forward_kinematics(), method=args.method,
-                                     camera=camera, color=color, wireframe=args.wireframe, show_bones=args.bones)
+        image = media.render_skinned(
+            renderer,
+            binding,
+            posed.forward_kinematics(),
+            method=args.method,
+            camera=camera,
+            color=color,
+            wireframe=args.wireframe,
+            show_bones=args.bones,
+        )
     path = save_figure_image(image, args.out, dpi=100)
     print(path)
     return 0
@@ -351,5 +390,3 @@ def main(argv=None) -> int:
 
     print(doctor.report())
     return 0
-
-

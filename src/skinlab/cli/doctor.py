@@ -10,9 +10,23 @@ from pathlib import Path
 
 __all__ = ["report", "gl_info", "widget_extensions"]
 
-_PACKAGES = ("skinlab", "numpy", "scipy", "matplotlib", "moderngl", "glcontext", "pillow", "ipywidgets", "pythreejs", "jupyterlab", "ipykernel")
+_PACKAGES = (
+    "skinlab",
+    "numpy",
+    "scipy",
+    "matplotlib",
+    "moderngl",
+    "glcontext",
+    "pillow",
+    "ipywidgets",
+    "pythreejs",
+    "jupyterlab",
+    "ipykernel",
+)
 _EXTENSIONS = {"@jupyter-widgets/jupyterlab-manager": "ipywidgets", "jupyter-threejs": "pythreejs"}
-_GL_HELP = "install the headless OpenGL stack: on Debian/Ubuntu `apt-get install libegl1 libgl1 libegl-mesa0 libgl1-mesa-dri`"
+_GL_HELP = (
+    "install the headless OpenGL stack: on Debian/Ubuntu `apt-get install libegl1 libgl1 libegl-mesa0 libgl1-mesa-dri`"
+)
 
 
 def _version(name: str) -> str:

@@ -33,8 +33,8 @@ import numpy as np
 
 from skinlab.core import quaternion as quat
 from skinlab.core._io import atomic_write_text, read_json
-from skinlab.core.validation import as_float_array
 from skinlab.core.skeleton import BONE_DIRECTION, Skeleton
+from skinlab.core.validation import as_float_array
 
 __all__ = [
     "SkeletonAnimation",
@@ -178,10 +178,12 @@ class SkeletonAnimation:
                 "times must be strictly increasing"
             )
         self._times = times.copy()
-        self._rotations = np.array([_check_unit_rotations(r, len(names), f"rotations[{k}]") for k, r in enumerate(rotations)]).reshape(rotations.shape)
+        self._rotations = np.array(
+            [_check_unit_rotations(r, len(names), f"rotations[{k}]") for k, r in enumerate(rotations)]
+        ).reshape(rotations.shape)
 
     @classmethod
-    def for_skeleton(cls, skeleton: Skeleton, loop_gap: float = 0.0) -> "SkeletonAnimation":
+    def for_skeleton(cls, skeleton: Skeleton, loop_gap: float = 0.0) -> SkeletonAnimation:
         """An empty animation for the bones of ``skeleton`` (in its order).
 
         Parameters
@@ -275,7 +277,8 @@ class SkeletonAnimation:
         if existing is not None:
             if not replace:
                 raise ValueError(
-                    f"time: a key already exists at {float(self._times[existing])!r} s; pass replace=True to overwrite it"
+                    f"time: a key already exists at {float(self._times[existing])!r} s; "
+                    "pass replace=True to overwrite it"
                 )
             self._rotations[existing] = rotations
             return
@@ -368,7 +371,9 @@ class SkeletonAnimation:
         length = np.linalg.norm(blend, axis=-1, keepdims=True)
         return np.where(length > _ZERO_NORM, blend / np.where(length > _ZERO_NORM, length, 1.0), q0)
 
-    def apply(self, skeleton: Skeleton, time, phase: float = 0.0, loop: bool = True, interpolation: str = "slerp") -> None:
+    def apply(
+        self, skeleton: Skeleton, time, phase: float = 0.0, loop: bool = True, interpolation: str = "slerp"
+    ) -> None:
         """Set the rotations of ``skeleton`` to the animation at ``time``.
 
         Parameters
@@ -453,7 +458,7 @@ class SkeletonAnimation:
         return atomic_write_text(path, self.to_json())
 
     @classmethod
-    def from_dict(cls, data, source: str = "animation data", text: str | None = None) -> "SkeletonAnimation":
+    def from_dict(cls, data, source: str = "animation data", text: str | None = None) -> SkeletonAnimation:
         """Build an animation from :meth:`to_dict` output.
 
         Errors are ``ValueError`` naming ``source`` and, when ``text`` (the JSON text) is
@@ -471,7 +476,10 @@ class SkeletonAnimation:
         if data.get("format") != ANIMATION_FORMAT:
             fail(f"not a skinlab animation file (format is {data.get('format')!r}, expected {ANIMATION_FORMAT!r})")
         if data.get("version") != ANIMATION_VERSION:
-            fail(f"unknown animation format version {data.get('version')!r}; this skinlab reads version {ANIMATION_VERSION}")
+            fail(
+                f"unknown animation format version {data.get('version')!r}; "
+                f"this skinlab reads version {ANIMATION_VERSION}"
+            )
         missing = sorted({"bones", "loop_gap", "keys"} - set(data))
         if missing:
             fail(f"missing fields {missing}")
@@ -494,7 +502,11 @@ class SkeletonAnimation:
                 fail(str(exc), k)
             if previous is not None and time <= previous + TIME_TOLERANCE:
                 problem = "duplicates" if abs(time - previous) <= TIME_TOLERANCE else "comes before"
-                fail(f"key {k} time {time!r} {problem} the previous key's {previous!r}; times must be strictly increasing", k)
+                fail(
+                    f"key {k} time {time!r} {problem} the previous key's {previous!r}; "
+                    "times must be strictly increasing",
+                    k,
+                )
             previous = time
             rotations = key["rotations"]
             if not isinstance(rotations, dict):
@@ -512,7 +524,9 @@ class SkeletonAnimation:
                     or len(q) != 4
                     or not all(isinstance(x, numbers.Real) and not isinstance(x, bool) for x in q)
                 ):
-                    fail(f"key {k} bone {name!r}: rotation must be a list of 4 numbers [s, x, y, z], got {q!r}", k, name)
+                    fail(
+                        f"key {k} bone {name!r}: rotation must be a list of 4 numbers [s, x, y, z], got {q!r}", k, name
+                    )
                 if not all(math.isfinite(x) for x in q):
                     fail(f"key {k} bone {name!r}: rotation contains NaN or infinite values", k, name)
                 if math.sqrt(sum(x * x for x in q)) < _ZERO_NORM:
@@ -521,7 +535,7 @@ class SkeletonAnimation:
         return animation
 
     @classmethod
-    def load(cls, path) -> "SkeletonAnimation":
+    def load(cls, path) -> SkeletonAnimation:
         """Read an animation written by :meth:`save`.
 
         Raises
@@ -600,7 +614,9 @@ def _require_bones(skeleton: Skeleton, names, what: str) -> None:
         raise ValueError(f"skeleton: {what} needs the humanoid's bones (skinlab.models.humanoid); missing {missing}")
 
 
-_HUMANOID_LIMBS = [f"{part}{side}" for side in ("_l", "_r") for part in ("upper_arm", "forearm", "thigh", "shin", "foot")]
+_HUMANOID_LIMBS = [
+    f"{part}{side}" for side in ("_l", "_r") for part in ("upper_arm", "forearm", "thigh", "shin", "foot")
+]
 
 
 def _check_keys(n_keys) -> int:
@@ -623,7 +639,9 @@ def _turned(axis, angle, vector) -> np.ndarray:
     return quat.rotate(vector, quat.from_axis_angle(axis, angle))
 
 
-def walk_cycle(skeleton: Skeleton, duration: float = 1.0, n_keys: int = 8, stride: float = math.radians(25.0)) -> SkeletonAnimation:
+def walk_cycle(
+    skeleton: Skeleton, duration: float = 1.0, n_keys: int = 8, stride: float = math.radians(25.0)
+) -> SkeletonAnimation:
     """A looping walk for the humanoid: legs alternate, arms swing against them.
 
     Over one cycle the left thigh swings ``stride * sin(2 pi t / duration)`` forward and the
@@ -659,7 +677,10 @@ def walk_cycle(skeleton: Skeleton, duration: float = 1.0, n_keys: int = 8, strid
     up, left, forward = rig.frame()
     swing_axis = -left
     i = skeleton.index
-    hang = {side: -math.cos(math.radians(20.0)) * up + sign * math.sin(math.radians(20.0)) * left for side, sign in (("_l", 1), ("_r", -1))}
+    hang = {
+        side: -math.cos(math.radians(20.0)) * up + sign * math.sin(math.radians(20.0)) * left
+        for side, sign in (("_l", 1), ("_r", -1))
+    }
     animation = SkeletonAnimation(skeleton.names, loop_gap=duration / n_keys)
     for k in range(n_keys):
         s = 2.0 * math.pi * k / n_keys
@@ -680,7 +701,9 @@ def walk_cycle(skeleton: Skeleton, duration: float = 1.0, n_keys: int = 8, strid
     return animation
 
 
-def wave(skeleton: Skeleton, duration: float = 1.0, n_keys: int = 8, amplitude: float = math.radians(25.0)) -> SkeletonAnimation:
+def wave(
+    skeleton: Skeleton, duration: float = 1.0, n_keys: int = 8, amplitude: float = math.radians(25.0)
+) -> SkeletonAnimation:
     """A looping wave for the humanoid: the right arm raised, the forearm waving.
 
     The right upper arm points out to the side and 30 degrees up; the forearm points up and
@@ -727,7 +750,9 @@ def wave(skeleton: Skeleton, duration: float = 1.0, n_keys: int = 8, amplitude: 
     return animation
 
 
-def helix_twist(skeleton: Skeleton, duration: float = 2.0, n_keys: int = 8, twist: float = math.pi) -> SkeletonAnimation:
+def helix_twist(
+    skeleton: Skeleton, duration: float = 2.0, n_keys: int = 8, twist: float = math.pi
+) -> SkeletonAnimation:
     """A looping twist of a bone chain about the bones' own axes (the thesis's figure 22).
 
     Every bone turns about its own axis ``(0, 1, 0)`` by ``(twist / n_bones) * sin(2 pi t /

@@ -30,12 +30,12 @@ import scipy.sparse
 import scipy.sparse.csgraph
 
 from skinlab.core import quaternion as quat
-from skinlab.core.validation import as_float_array
 from skinlab.core.binding import Binding, bind
 from skinlab.core.dual_quaternion import skin_dqs
 from skinlab.core.mesh import Mesh
 from skinlab.core.skeleton import BONE_DIRECTION, Skeleton
 from skinlab.core.skinning import skin
+from skinlab.core.validation import as_float_array
 
 __all__ = [
     "SweepResult",
@@ -217,7 +217,9 @@ def _loop_area_and_distance(loop2d: np.ndarray):
     inside = bool(np.count_nonzero(straddles & (crossing_x > 0)) % 2)
     edge = np.stack([xn - x, yn - y], axis=1)
     length2 = np.einsum("ij,ij->i", edge, edge)
-    s = np.clip(np.divide(-np.einsum("ij,ij->i", loop2d, edge), length2, out=np.zeros_like(length2), where=length2 > 0), 0, 1)
+    s = np.clip(
+        np.divide(-np.einsum("ij,ij->i", loop2d, edge), length2, out=np.zeros_like(length2), where=length2 > 0), 0, 1
+    )
     closest = loop2d + s[:, None] * edge
     return area, inside, float(np.min(np.linalg.norm(closest, axis=1)))
 
@@ -458,7 +460,9 @@ def twist_sweep(mesh, skeleton, bone, angles, method="lbs", bones_per_vertex=4, 
     return _sweep("twist", mesh, skeleton, bone, angles, method, bones_per_vertex, exponent, BONE_DIRECTION)
 
 
-def bend_sweep(mesh, skeleton, bone, angles, method="lbs", axis=(0.0, 0.0, 1.0), bones_per_vertex=4, exponent=2.0) -> SweepResult:
+def bend_sweep(
+    mesh, skeleton, bone, angles, method="lbs", axis=(0.0, 0.0, 1.0), bones_per_vertex=4, exponent=2.0
+) -> SweepResult:
     """Bend ``bone`` away from its parent's direction through ``angles`` and measure its head's joint.
 
     Each angle sets the bone's rotation to ``rest_rotation * from_axis_angle(axis, angle)``,

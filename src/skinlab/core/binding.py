@@ -13,14 +13,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from skinlab.core import quaternion as quat
-from skinlab.core.validation import as_float_array
 from skinlab.core.mesh import Mesh
 from skinlab.core.skeleton import Pose, Skeleton
+from skinlab.core.validation import as_float_array
 
 __all__ = ["Binding", "bind", "check_pose", "check_pose_matches", "point_segment_distance", "MAX_BONES_PER_VERTEX"]
 
 MAX_BONES_PER_VERTEX = 4
 """The shader takes at most 4 influences per vertex, as in the thesis."""
+
 
 def point_segment_distance(points, heads, tails) -> np.ndarray:
     """Distance from each point to each segment.
@@ -160,7 +161,9 @@ def check_pose_matches(bind_pose, pose) -> None:
     if not isinstance(bind_pose, Pose):
         raise TypeError(f"bind_pose: expected a skinlab.Pose, got {type(bind_pose).__name__}")
     if not isinstance(pose, Pose):
-        raise TypeError(f"pose: expected a skinlab.Pose (from Skeleton.forward_kinematics()), got {type(pose).__name__}")
+        raise TypeError(
+            f"pose: expected a skinlab.Pose (from Skeleton.forward_kinematics()), got {type(pose).__name__}"
+        )
     if pose.names != bind_pose.names:
         raise ValueError(
             f"pose: its bones {list(pose.names)[:5]}... ({pose.n_bones}) differ from the bound "

@@ -29,9 +29,9 @@ from __future__ import annotations
 import numpy as np
 
 from skinlab.core import quaternion as quat
-from skinlab.core.validation import as_float_array
 from skinlab.core.binding import Binding, check_pose, check_pose_matches
 from skinlab.core.skeleton import Pose
+from skinlab.core.validation import as_float_array
 
 __all__ = [
     "skin_dqs",
@@ -194,7 +194,9 @@ def bone_dual_quaternions(bind_pose: Pose, pose: Pose) -> np.ndarray:
         per-bone uniform a dual quaternion shader needs (two ``vec4`` per bone).
     """
     check_pose_matches(bind_pose, pose)
-    rotation = quat.normalize(quat.multiply(pose.orientations, quat.conjugate(bind_pose.orientations)), "pose.orientations")
+    rotation = quat.normalize(
+        quat.multiply(pose.orientations, quat.conjugate(bind_pose.orientations)), "pose.orientations"
+    )
     translation = pose.heads - _rotate_unit(bind_pose.heads, rotation)
     return dual_quaternion_from_rotation_translation(rotation, translation)
 
@@ -272,7 +274,8 @@ def skin_dqs(binding: Binding, pose: Pose):
     scale = 1.0 / np.sqrt(w * w + x * x + y * y + z * z)
     w, x, y, z, dw, dx, dy, dz = (c * scale for c in (w, x, y, z, dw, dx, dy, dz))
     translation = 2.0 * np.stack(
-        [w * dx - dw * x + y * dz - z * dy, w * dy - dw * y + z * dx - x * dz, w * dz - dw * z + x * dy - y * dx], axis=1
+        [w * dx - dw * x + y * dz - z * dy, w * dy - dw * y + z * dx - x * dz, w * dz - dw * z + x * dy - y * dx],
+        axis=1,
     )
     rows = (
         (1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)),

@@ -6,7 +6,6 @@ counter-clockwise (outward) winding, and unit ``normals (n, 3)``.
 
 from __future__ import annotations
 
-
 import numpy as np
 
 from skinlab.core.validation import as_float_array
@@ -119,7 +118,7 @@ class Mesh:
         """
         return self.positions.min(axis=0), self.positions.max(axis=0)
 
-    def copy(self) -> "Mesh":
+    def copy(self) -> Mesh:
         """An independent copy."""
         return Mesh(self.positions.copy(), self.triangles.copy(), self.normals.copy())
 

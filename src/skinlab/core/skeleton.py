@@ -325,7 +325,7 @@ class Skeleton:
         """Set the (positive) length of bone ``name``."""
         self._lengths[self.index(name)] = self._check_length(length)
 
-    def copy(self) -> "Skeleton":
+    def copy(self) -> Skeleton:
         """An independent copy."""
         other = Skeleton(self._root_position)
         other._names = list(self._names)
@@ -358,7 +358,11 @@ class Skeleton:
         """
         if self.n_bones == 0:
             raise ValueError("skeleton: has no bones; add a root bone first")
-        root = self._root_position if root_position is None else as_float_array(root_position, "root_position", last_dim=3, ndim=1)
+        root = (
+            self._root_position
+            if root_position is None
+            else as_float_array(root_position, "root_position", last_dim=3, ndim=1)
+        )
         n = self.n_bones
         parents = np.array(self._parents)
         rotations = np.array(self._rotations)
@@ -417,7 +421,7 @@ class Skeleton:
         return atomic_write_text(path, json.dumps(self.to_dict(), indent=2) + "\n")
 
     @classmethod
-    def from_dict(cls, data: dict, source: str = "skeleton data", text: str | None = None) -> "Skeleton":
+    def from_dict(cls, data: dict, source: str = "skeleton data", text: str | None = None) -> Skeleton:
         """Build a skeleton from :meth:`to_dict` output; errors name ``source`` and the line."""
 
         def fail(message, bone=None):
@@ -431,7 +435,10 @@ class Skeleton:
         if data.get("format") != SKELETON_FORMAT:
             fail(f"not a skinlab skeleton file (format is {data.get('format')!r}, expected {SKELETON_FORMAT!r})")
         if data.get("version") != SKELETON_VERSION:
-            fail(f"unknown skeleton format version {data.get('version')!r}; this skinlab reads version {SKELETON_VERSION}")
+            fail(
+                f"unknown skeleton format version {data.get('version')!r}; "
+                f"this skinlab reads version {SKELETON_VERSION}"
+            )
         bones = data.get("bones")
         if not isinstance(bones, list) or not bones:
             fail("'bones' must be a non-empty list")
@@ -477,7 +484,7 @@ class Skeleton:
         return skeleton
 
     @classmethod
-    def load(cls, path) -> "Skeleton":
+    def load(cls, path) -> Skeleton:
         """Read a skeleton written by :meth:`save`.
 
         Raises

@@ -82,7 +82,11 @@ def _weight_chunks(binding: Binding) -> list:
             stop = min(n, start + _CHUNK)
             rows = stop - start
             weights = scipy.sparse.csr_matrix(
-                (binding.weights[start:stop].ravel(), binding.bone_indices[start:stop].ravel(), np.arange(0, rows * k + 1, k)),
+                (
+                    binding.weights[start:stop].ravel(),
+                    binding.bone_indices[start:stop].ravel(),
+                    np.arange(0, rows * k + 1, k),
+                ),
                 shape=(rows, binding.n_bones),
             )
             chunks.append((start, stop, weights))

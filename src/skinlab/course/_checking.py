@@ -66,6 +66,7 @@ def register(name: str, notebook: str, task: str, reference: Callable) -> Callab
     callable
         ``decorator(checker) -> checker``.
     """
+
     def decorator(checker: Callable) -> Callable:
         EXERCISES[name] = Exercise(name, notebook, task, reference, checker)
         return checker
@@ -106,8 +107,10 @@ def as_result(got, shape: tuple) -> np.ndarray:
     else:
         raise Mismatch(f"expected numbers of shape {shape}, but your function returned a {type(got).__name__}")
     if np.iscomplexobj(array):
-        raise Mismatch("your function returned complex numbers; return the real coordinates "
-                       "(e.g. np.stack([w.real, w.imag], axis=-1) or (w.real, w.imag))")
+        raise Mismatch(
+            "your function returned complex numbers; return the real coordinates "
+            "(e.g. np.stack([w.real, w.imag], axis=-1) or (w.real, w.imag))"
+        )
     if array.dtype == object or not np.issubdtype(array.dtype, np.number):
         raise Mismatch(f"expected numbers, got an array of {array.dtype}")
     array = array.astype(np.float64)
@@ -124,12 +127,15 @@ def printer(verbose: bool) -> Callable:
 def check_callable(name: str, function) -> None:
     """Raise :class:`TypeError` unless ``function`` (given to ``check_<name>``) can be called."""
     if not callable(function):
-        raise TypeError(f"check_{name}: expected your function itself, got {type(function).__name__}; "
-                        f"write check_{name}({name}) without calling it")
+        raise TypeError(
+            f"check_{name}: expected your function itself, got {type(function).__name__}; "
+            f"write check_{name}({name}) without calling it"
+        )
 
 
-def call(name: str, function: Callable, args: tuple, number: int, say: Callable,
-         inputs: Sequence[str]) -> tuple[bool, object]:
+def call(
+    name: str, function: Callable, args: tuple, number: int, say: Callable, inputs: Sequence[str]
+) -> tuple[bool, object]:
     """Call ``function`` on a deep copy of ``args`` (case ``number``), reporting what stops it.
 
     Parameters
@@ -159,8 +165,7 @@ def call(name: str, function: Callable, args: tuple, number: int, say: Callable,
     try:
         result = function(*copy.deepcopy(args))
     except NotImplementedError:
-        say(f"○ {name}: not attempted yet (your function raises NotImplementedError). "
-            "Write its body and run again.")
+        say(f"○ {name}: not attempted yet (your function raises NotImplementedError). Write its body and run again.")
         return False, None
     except Exception as exc:  # a student's bug is reported, never raised
         say(f"✗ {name}: case {number} raised {type(exc).__name__}: {exc}")
@@ -168,8 +173,10 @@ def call(name: str, function: Callable, args: tuple, number: int, say: Callable,
             say(line)
         return False, None
     if result is None or result is Ellipsis:
-        say(f"○ {name}: not attempted yet (your function returned None). Replace the `...` with your code "
-            "and don't forget `return`.")
+        say(
+            f"○ {name}: not attempted yet (your function returned None). Replace the `...` with your code "
+            "and don't forget `return`."
+        )
         return False, None
     return True, result
 

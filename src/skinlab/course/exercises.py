@@ -26,15 +26,24 @@ from __future__ import annotations
 
 import importlib
 import platform
+from collections.abc import Callable
 from importlib import metadata
-from typing import Callable
 
 import numpy as np
 
-from skinlab.core import quaternion as quat
-from skinlab.course._checking import EXERCISES, Exercise, agree, case_options, make_cases, random_unit_quaternion, register, run
 from skinlab._version import __version__
+from skinlab.core import quaternion as quat
 from skinlab.core.skeleton import Skeleton
+from skinlab.course._checking import (
+    EXERCISES,
+    Exercise,
+    agree,
+    case_options,
+    make_cases,
+    random_unit_quaternion,
+    register,
+    run,
+)
 
 __all__ = [
     "Exercise",
@@ -54,6 +63,7 @@ __all__ = [
     "check_skin_vertex",
     "check_setup",
 ]
+
 
 def reference(name: str) -> Callable:
     """The reference solution of exercise ``name`` (see :data:`EXERCISES`)."""
@@ -121,8 +131,12 @@ def check_normalize(normalize, n_cases: int = 20, seed: int = 11, verbose: bool 
     -------
     bool
     """
-    cases = make_cases(n_cases, seed, [(np.array([3.0, 4.0]),), (np.array([0.0, 0.0, 2.0]),)],
-                       lambda rng: (rng.normal(size=int(rng.integers(2, 5))),))
+    cases = make_cases(
+        n_cases,
+        seed,
+        [(np.array([3.0, 4.0]),), (np.array([0.0, 0.0, 2.0]),)],
+        lambda rng: (rng.normal(size=int(rng.integers(2, 5))),),
+    )
 
     def squared(args, expected, got):
         v = args[0]
@@ -188,8 +202,15 @@ def check_complex_product(complex_product, n_cases: int = 25, seed: int = 1, ver
             return "the imaginary part is ad + bc (both terms positive)"
         return None
 
-    return run("complex_product", complex_product, cases, _complex_product_reference,
-               ("a", "b", "c", "d"), (sign_of_bd, swapped, imaginary_sign), verbose)
+    return run(
+        "complex_product",
+        complex_product,
+        cases,
+        _complex_product_reference,
+        ("a", "b", "c", "d"),
+        (sign_of_bd, swapped, imaginary_sign),
+        verbose,
+    )
 
 
 @register("rotate_polygon", "01", "rotate (n, 2) points by φ with complex multiplication", _rotate_polygon_reference)
@@ -209,8 +230,12 @@ def check_rotate_polygon(rotate_polygon, n_cases: int = 20, seed: int = 2, verbo
     """
     square = np.array([[1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]])
     fixed = [(square, np.pi / 2), (np.array([[2.0, 1.0], [0.5, -1.0], [0.0, 0.0]]), np.pi / 6)]
-    cases = make_cases(n_cases, seed, fixed, lambda rng: (rng.uniform(-2, 2, (int(rng.integers(3, 8)), 2)),
-                                                          float(rng.uniform(-np.pi, np.pi))))
+    cases = make_cases(
+        n_cases,
+        seed,
+        fixed,
+        lambda rng: (rng.uniform(-2, 2, (int(rng.integers(3, 8)), 2)), float(rng.uniform(-np.pi, np.pi))),
+    )
 
     def clockwise(args, expected, got):
         points, phi = args
@@ -227,8 +252,15 @@ def check_rotate_polygon(rotate_polygon, n_cases: int = 20, seed: int = 2, verbo
     def unchanged(args, expected, got):
         return "the points came back unchanged" if agree(got, args[0]) else None
 
-    return run("rotate_polygon", rotate_polygon, cases, _rotate_polygon_reference,
-               ("points", "phi"), (clockwise, degrees, unchanged), verbose)
+    return run(
+        "rotate_polygon",
+        rotate_polygon,
+        cases,
+        _rotate_polygon_reference,
+        ("points", "phi"),
+        (clockwise, degrees, unchanged),
+        verbose,
+    )
 
 
 # --------------------------------------------------------------- 02 quaternions
@@ -241,13 +273,15 @@ def _quaternion_product_reference(p, q):
 
 def _rotate_vector_reference(v, q):
     """Thesis eq. 4: the vector part of ``q (0, v) q*``."""
-    w = _quaternion_product_reference(_quaternion_product_reference(q, np.concatenate([[0.0], v])),
-                                      q * np.array([1.0, -1.0, -1.0, -1.0]))
+    w = _quaternion_product_reference(
+        _quaternion_product_reference(q, np.concatenate([[0.0], v])), q * np.array([1.0, -1.0, -1.0, -1.0])
+    )
     return w[1:]
 
 
-@register("quaternion_product", "02", "the Hamilton product p q in the vector form (eq. 3)",
-          _quaternion_product_reference)
+@register(
+    "quaternion_product", "02", "the Hamilton product p q in the vector form (eq. 3)", _quaternion_product_reference
+)
 def check_quaternion_product(quaternion_product, n_cases: int = 25, seed: int = 3, verbose: bool = True) -> bool:
     """Check ``quaternion_product(p, q) -> (4,)``, the Hamilton product ``p q`` (w-first).
 
@@ -284,12 +318,20 @@ def check_quaternion_product(quaternion_product, n_cases: int = 25, seed: int = 
             return "the scalar part is s1 s2 − v1·v2 (minus: i² = j² = k² = −1)"
         return None
 
-    return run("quaternion_product", quaternion_product, cases, _quaternion_product_reference,
-               ("p", "q"), (reversed_order, no_cross, dot_sign), verbose)
+    return run(
+        "quaternion_product",
+        quaternion_product,
+        cases,
+        _quaternion_product_reference,
+        ("p", "q"),
+        (reversed_order, no_cross, dot_sign),
+        verbose,
+    )
 
 
-@register("rotate_vector", "02", "rotate a 3-vector by a unit quaternion with q (0, v) q* (eq. 4)",
-          _rotate_vector_reference)
+@register(
+    "rotate_vector", "02", "rotate a 3-vector by a unit quaternion with q (0, v) q* (eq. 4)", _rotate_vector_reference
+)
 def check_rotate_vector(rotate_vector, n_cases: int = 25, seed: int = 4, verbose: bool = True) -> bool:
     """Check ``rotate_vector(v, q) -> (3,)``: the vector part of ``q (0, v) q*``.
 
@@ -304,8 +346,10 @@ def check_rotate_vector(rotate_vector, n_cases: int = 25, seed: int = 4, verbose
     -------
     bool
     """
-    fixed = [(np.array([1.0, 0.0, 0.0]), quat.from_axis_angle((0, 0, 1), np.pi / 2)),
-             (np.array([0.0, 1.0, 0.0]), quat.from_axis_angle((1, 0, 0), np.pi / 3))]
+    fixed = [
+        (np.array([1.0, 0.0, 0.0]), quat.from_axis_angle((0, 0, 1), np.pi / 2)),
+        (np.array([0.0, 1.0, 0.0]), quat.from_axis_angle((1, 0, 0), np.pi / 3)),
+    ]
     cases = make_cases(n_cases, seed, fixed, lambda rng: (rng.normal(size=3), random_unit_quaternion(rng)))
 
     def inverse(args, expected, got):
@@ -323,8 +367,15 @@ def check_rotate_vector(rotate_vector, n_cases: int = 25, seed: int = 4, verbose
     def unchanged_vector(args, expected, got):
         return "the vector came back unchanged" if agree(got, args[0]) else None
 
-    return run("rotate_vector", rotate_vector, cases, _rotate_vector_reference,
-               ("v", "q"), (inverse, half, unchanged_vector), verbose)
+    return run(
+        "rotate_vector",
+        rotate_vector,
+        cases,
+        _rotate_vector_reference,
+        ("v", "q"),
+        (inverse, half, unchanged_vector),
+        verbose,
+    )
 
 
 # -------------------------------------------------------------- 03 bone chains
@@ -361,10 +412,12 @@ def check_chain_points_2d(chain_points_2d, n_cases: int = 20, seed: int = 5, ver
     bool
     """
     n, rng = case_options(n_cases, seed)
-    fixed = [(np.zeros(3), np.ones(3)), (np.array([np.pi / 2, 0.0]), np.array([1.0, 2.0])),
-             (np.array([0.0, np.pi / 2, -np.pi / 2]), np.array([1.0, 1.0, 0.5]))]
-    cases = (fixed + [(rng.uniform(-1.5, 1.5, k), rng.uniform(0.2, 2.0, k))
-                      for k in rng.integers(1, 7, size=n)])[:n]
+    fixed = [
+        (np.zeros(3), np.ones(3)),
+        (np.array([np.pi / 2, 0.0]), np.array([1.0, 2.0])),
+        (np.array([0.0, np.pi / 2, -np.pi / 2]), np.array([1.0, 1.0, 0.5])),
+    ]
+    cases = (fixed + [(rng.uniform(-1.5, 1.5, k), rng.uniform(0.2, 2.0, k)) for k in rng.integers(1, 7, size=n)])[:n]
 
     def absolute(args, expected, got):
         angles, lengths = args
@@ -381,8 +434,15 @@ def check_chain_points_2d(chain_points_2d, n_cases: int = 20, seed: int = 5, ver
             return "bones point along (0, 1) at rest, not (1, 0): the direction is i · e^{iθ} = (−sin θ, cos θ)"
         return None
 
-    return run("chain_points_2d", chain_points_2d, cases, _chain_points_2d_reference,
-               ("angles", "lengths"), (absolute, from_x), verbose)
+    return run(
+        "chain_points_2d",
+        chain_points_2d,
+        cases,
+        _chain_points_2d_reference,
+        ("angles", "lengths"),
+        (absolute, from_x),
+        verbose,
+    )
 
 
 def _random_skeleton(rng, n_bones: int) -> Skeleton:
@@ -415,6 +475,7 @@ def check_tail_position(tail_position, n_cases: int = 15, seed: int = 6, verbose
     -------
     bool
     """
+
     def random_case(rng):
         skeleton = _random_skeleton(rng, int(rng.integers(1, 7)))
         return skeleton, skeleton.names[int(rng.integers(0, skeleton.n_bones))]
@@ -450,8 +511,15 @@ def check_tail_position(tail_position, n_cases: int = 15, seed: int = 6, verbose
             return "start from skeleton.root_position, not from the origin"
         return None
 
-    return run("tail_position", tail_position, cases, _tail_position_reference, ("skeleton", "name"),
-               (wrong_order, own_rotation_only, no_root_position), verbose)
+    return run(
+        "tail_position",
+        tail_position,
+        cases,
+        _tail_position_reference,
+        ("skeleton", "name"),
+        (wrong_order, own_rotation_only, no_root_position),
+        verbose,
+    )
 
 
 # ------------------------------------------------------------ 04 binding weights
@@ -469,14 +537,19 @@ def _binding_weights_reference(distances, exponent):
     if np.any(distances == 0):
         weights = (distances == 0).astype(np.float64)
     else:
-        weights = distances ** -exponent
+        weights = distances**-exponent
     return weights / weights.sum()
 
 
-@register("point_segment_distance", "04", "distance from a point to a bone's segment [B, E]",
-          _point_segment_distance_reference)
-def check_point_segment_distance(point_segment_distance, n_cases: int = 25, seed: int = 7,
-                                 verbose: bool = True) -> bool:
+@register(
+    "point_segment_distance",
+    "04",
+    "distance from a point to a bone's segment [B, E]",
+    _point_segment_distance_reference,
+)
+def check_point_segment_distance(
+    point_segment_distance, n_cases: int = 25, seed: int = 7, verbose: bool = True
+) -> bool:
     """Check ``point_segment_distance(point, head, tail) -> float`` (all inputs shape (3,)).
 
     Parameters
@@ -491,8 +564,11 @@ def check_point_segment_distance(point_segment_distance, n_cases: int = 25, seed
     bool
     """
     origin, up = np.zeros(3), np.array([0.0, 1.0, 0.0])
-    fixed = [(np.array([1.0, 0.5, 0.0]), origin, up), (np.array([0.0, 3.0, 0.0]), origin, up),
-             (np.array([0.0, -2.0, 1.0]), origin, up)]
+    fixed = [
+        (np.array([1.0, 0.5, 0.0]), origin, up),
+        (np.array([0.0, 3.0, 0.0]), origin, up),
+        (np.array([0.0, -2.0, 1.0]), origin, up),
+    ]
     cases = make_cases(n_cases, seed, fixed, lambda rng: tuple(rng.normal(size=(3, 3))))
 
     def unclamped(args, expected, got):
@@ -507,8 +583,15 @@ def check_point_segment_distance(point_segment_distance, n_cases: int = 25, seed
         point, head, _ = args
         return "that is the distance to the head B only" if agree(got, np.linalg.norm(point - head)) else None
 
-    return run("point_segment_distance", point_segment_distance, cases, _point_segment_distance_reference,
-               ("point", "head", "tail"), (unclamped, head_only), verbose)
+    return run(
+        "point_segment_distance",
+        point_segment_distance,
+        cases,
+        _point_segment_distance_reference,
+        ("point", "head", "tail"),
+        (unclamped, head_only),
+        verbose,
+    )
 
 
 @register("binding_weights", "04", "inverse-distance weights normalised to sum to 1", _binding_weights_reference)
@@ -527,24 +610,35 @@ def check_binding_weights(binding_weights, n_cases: int = 25, seed: int = 8, ver
     bool
     """
     fixed = [(np.array([1.0, 1.0]), 2.0), (np.array([1.0, 2.0, 4.0]), 2.0), (np.array([0.5, 1.5]), 1.0)]
-    cases = make_cases(n_cases, seed, fixed, lambda rng: (rng.uniform(0.05, 3.0, int(rng.integers(1, 5))),
-                                                          float(rng.choice([0.5, 1.0, 2.0, 4.0]))))
+    cases = make_cases(
+        n_cases,
+        seed,
+        fixed,
+        lambda rng: (rng.uniform(0.05, 3.0, int(rng.integers(1, 5))), float(rng.choice([0.5, 1.0, 2.0, 4.0]))),
+    )
 
     def not_normalised(args, expected, got):
         distances, exponent = args
-        if agree(got, distances ** -exponent):
+        if agree(got, distances**-exponent):
             return "divide by the sum so the weights add up to 1"
         return None
 
     def not_inverse(args, expected, got):
         distances, exponent = args
-        w = distances ** exponent
+        w = distances**exponent
         if agree(got, w / w.sum()):
             return "nearer bones must weigh more: use 1 / d**exponent, not d**exponent"
         return None
 
-    return run("binding_weights", binding_weights, cases, _binding_weights_reference,
-               ("distances", "exponent"), (not_normalised, not_inverse), verbose)
+    return run(
+        "binding_weights",
+        binding_weights,
+        cases,
+        _binding_weights_reference,
+        ("distances", "exponent"),
+        (not_normalised, not_inverse),
+        verbose,
+    )
 
 
 # ------------------------------------------------------------------ 05 the shader
@@ -571,11 +665,16 @@ def check_skin_vertex(skin_vertex, n_cases: int = 20, seed: int = 9, verbose: bo
     -------
     bool
     """
+
     def random_case(rng):
         k = int(rng.integers(1, 5))
         weights = rng.uniform(0.1, 1.0, k)
-        return (rng.normal(size=(k, 3)), weights / weights.sum(), rng.normal(size=(k, 3)),
-                np.array([random_unit_quaternion(rng) for _ in range(k)]))
+        return (
+            rng.normal(size=(k, 3)),
+            weights / weights.sum(),
+            rng.normal(size=(k, 3)),
+            np.array([random_unit_quaternion(rng) for _ in range(k)]),
+        )
 
     cases = make_cases(n_cases, seed, (), random_case)
 
@@ -590,9 +689,15 @@ def check_skin_vertex(skin_vertex, n_cases: int = 20, seed: int = 9, verbose: bo
             return "multiply each bone's result by its weight w_i before adding"
         return None
 
-    return run("skin_vertex", skin_vertex, cases, _skin_vertex_reference,
-               ("local_positions", "weights", "heads", "orientations"),
-               (no_translation, unweighted), verbose)
+    return run(
+        "skin_vertex",
+        skin_vertex,
+        cases,
+        _skin_vertex_reference,
+        ("local_positions", "weights", "heads", "orientations"),
+        (no_translation, unweighted),
+        verbose,
+    )
 
 
 # --------------------------------------------------------------------- set-up check

@@ -19,13 +19,13 @@ True
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 
 from skinlab.core import quaternion as quat
-from skinlab.course._checking import call, check_callable, make_cases, printer, register
 from skinlab.core.skeleton import Pose, Skeleton
+from skinlab.course._checking import call, check_callable, make_cases, printer, register
 
 __all__ = [
     "check_nearest_bones",
@@ -150,10 +150,15 @@ def check_nearest_bones(nearest_bones: Callable, n_cases: int = 20, seed: int = 
 
 
 # ------------------------------------------------------- 05: uniform upload
-@register("pack_bone_uniforms", "05", "the float32 arrays uploaded to boneRotation[] and bonePosition[]",
-          pack_bone_uniforms_reference)
-def check_pack_bone_uniforms(pack_bone_uniforms: Callable, n_cases: int = 10, seed: int = 22,
-                             verbose: bool = True) -> bool:
+@register(
+    "pack_bone_uniforms",
+    "05",
+    "the float32 arrays uploaded to boneRotation[] and bonePosition[]",
+    pack_bone_uniforms_reference,
+)
+def check_pack_bone_uniforms(
+    pack_bone_uniforms: Callable, n_cases: int = 10, seed: int = 22, verbose: bool = True
+) -> bool:
     """Check ``pack_bone_uniforms(pose, max_bones) -> (rotations, positions)``.
 
     The expected result is :func:`pack_bone_uniforms_reference`: float32 arrays of shape
@@ -193,8 +198,10 @@ def check_pack_bone_uniforms(pack_bone_uniforms: Callable, n_cases: int = 10, se
         for label, array, reference in zip(("rotations", "positions"), got, expected):
             array = np.asarray(array)
             if array.shape != reference.shape:
-                say(f"✗ {name}: {label} should have shape {reference.shape} (one row per uniform slot), "
-                    f"got {array.shape}")
+                say(
+                    f"✗ {name}: {label} should have shape {reference.shape} (one row per uniform slot), "
+                    f"got {array.shape}"
+                )
                 say(where)
                 return False
             if array.dtype != np.float32:
@@ -210,8 +217,10 @@ def check_pack_bone_uniforms(pack_bone_uniforms: Callable, n_cases: int = 10, se
                     if np.allclose(array[:n], quat.to_xyzw(pose.orientations), atol=1e-6):
                         say("   hint: the shader expects w first (s, x, y, z); to_xyzw is for three.js only")
                     elif np.allclose(array[:n], quat.normalize(skeleton.rotations), atol=1e-6):
-                        say("   hint: upload the world orientations (pose.orientations), not the rotations "
-                            "relative to the parents")
+                        say(
+                            "   hint: upload the world orientations (pose.orientations), not the rotations "
+                            "relative to the parents"
+                        )
                     elif np.allclose(array[:n], reference[:n], atol=1e-6):
                         say("   hint: fill the unused slots with the identity (1, 0, 0, 0), not zeros")
                 elif np.allclose(array[:n], pose.tails, atol=1e-6):
@@ -219,4 +228,3 @@ def check_pack_bone_uniforms(pack_bone_uniforms: Callable, n_cases: int = 10, se
                 return False
     say(f"✓ {name}: all {len(cases)} cases agree with the reference.")
     return True
-

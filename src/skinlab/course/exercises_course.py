@@ -110,8 +110,13 @@ def check_key_segment(key_segment, n_cases: int = 20, seed: int = 61, verbose: b
     -------
     bool
     """
-    fixed = [(np.array([0.0, 3.0]), 1.42), (np.array([0.0, 0.5, 1.0, 2.0]), 0.75), (np.array([0.0, 0.5, 1.0, 2.0]), 0.5),
-             (np.array([0.0, 1.0, 2.0]), 2.0), (np.array([1.0, 2.0]), 0.5)]
+    fixed = [
+        (np.array([0.0, 3.0]), 1.42),
+        (np.array([0.0, 0.5, 1.0, 2.0]), 0.75),
+        (np.array([0.0, 0.5, 1.0, 2.0]), 0.5),
+        (np.array([0.0, 1.0, 2.0]), 2.0),
+        (np.array([1.0, 2.0]), 0.5),
+    ]
 
     def random_case(rng):
         times = np.cumsum(rng.uniform(0.1, 1.0, int(rng.integers(2, 7))))
@@ -136,8 +141,15 @@ def check_key_segment(key_segment, n_cases: int = 20, seed: int = 61, verbose: b
             return "i is the key at or before t: np.searchsorted(times, t, side='right') - 1"
         return None
 
-    return run("key_segment", key_segment, cases, key_segment_reference, ("times", "t"),
-               (not_clamped, whole_span, off_by_one), verbose)
+    return run(
+        "key_segment",
+        key_segment,
+        cases,
+        key_segment_reference,
+        ("times", "t"),
+        (not_clamped, whole_span, off_by_one),
+        verbose,
+    )
 
 
 @register("slerp", "06", "spherical linear interpolation of two unit quaternions, shorter arc", slerp_reference)
@@ -157,8 +169,12 @@ def check_slerp(slerp, n_cases: int = 25, seed: int = 62, verbose: bool = True) 
     """
     z90 = quat.from_axis_angle([0, 0, 1], math.pi / 2)
     fixed = [(quat.identity(), z90, 0.5), (quat.identity(), -z90, 0.5), (quat.identity(), z90, 1.0)]
-    cases = make_cases(n_cases, seed, fixed, lambda rng: (random_unit_quaternion(rng), random_unit_quaternion(rng),
-                                                          float(rng.uniform(0, 1))))
+    cases = make_cases(
+        n_cases,
+        seed,
+        fixed,
+        lambda rng: (random_unit_quaternion(rng), random_unit_quaternion(rng), float(rng.uniform(0, 1))),
+    )
 
     def long_way(args, expected, got):
         q0, q1, u = args
@@ -168,8 +184,7 @@ def check_slerp(slerp, n_cases: int = 25, seed: int = 62, verbose: bool = True) 
         omega = math.acos(max(dot, -1.0))
         unflipped = (math.sin((1 - u) * omega) * q0 + math.sin(u * omega) * q1) / math.sin(omega)
         if agree(got, unflipped):
-            return ("q0 · q1 < 0: negate q1 first (q and -q are the same rotation), else slerp turns the long "
-                    "way round")
+            return "q0 · q1 < 0: negate q1 first (q and -q are the same rotation), else slerp turns the long way round"
         return None
 
     def lerp(args, expected, got):
@@ -259,10 +274,17 @@ def check_lbs_twist_point(lbs_twist_point, n_cases: int = 20, seed: int = 71, ve
     -------
     bool
     """
-    fixed = [(np.array([1.0, 0.0, 0.0]), math.pi, 0.5), (np.array([0.0, 0.2, 1.0]), math.pi / 2, 0.5),
-             (np.array([0.3, 0.0, 0.4]), 1.0, 0.25)]
-    cases = make_cases(n_cases, seed, fixed, lambda rng: (rng.normal(size=3), float(rng.uniform(-math.pi, math.pi)),
-                                                          float(rng.uniform(0, 1))))
+    fixed = [
+        (np.array([1.0, 0.0, 0.0]), math.pi, 0.5),
+        (np.array([0.0, 0.2, 1.0]), math.pi / 2, 0.5),
+        (np.array([0.3, 0.0, 0.4]), 1.0, 0.25),
+    ]
+    cases = make_cases(
+        n_cases,
+        seed,
+        fixed,
+        lambda rng: (rng.normal(size=3), float(rng.uniform(-math.pi, math.pi)), float(rng.uniform(0, 1))),
+    )
 
     def swapped(args, expected, got):
         v, angle, w = args
@@ -276,8 +298,15 @@ def check_lbs_twist_point(lbs_twist_point, n_cases: int = 20, seed: int = 71, ve
             return "the angle is already in radians"
         return None
 
-    return run("lbs_twist_point", lbs_twist_point, cases, lbs_twist_point_reference,
-               ("v", "angle", "w"), (swapped, degrees), verbose)
+    return run(
+        "lbs_twist_point",
+        lbs_twist_point,
+        cases,
+        lbs_twist_point_reference,
+        ("v", "angle", "w"),
+        (swapped, degrees),
+        verbose,
+    )
 
 
 @register("split_twist", "07", "a twist split evenly over n helper joints", split_twist_reference)
@@ -296,8 +325,9 @@ def check_split_twist(split_twist, n_cases: int = 12, seed: int = 72, verbose: b
     bool
     """
     fixed = [(math.pi, 2), (math.pi, 1), (math.pi, 3)]
-    cases = make_cases(n_cases, seed, fixed, lambda rng: (float(rng.uniform(-2 * math.pi, 2 * math.pi)),
-                                                          int(rng.integers(1, 6))))
+    cases = make_cases(
+        n_cases, seed, fixed, lambda rng: (float(rng.uniform(-2 * math.pi, 2 * math.pi)), int(rng.integers(1, 6)))
+    )
 
     def whole_angle(args, expected, got):
         angle, n = args
@@ -311,8 +341,9 @@ def check_split_twist(split_twist, n_cases: int = 12, seed: int = 72, verbose: b
             return "from_axis_angle takes the rotation angle itself; it halves it inside (cos(θ/2), sin(θ/2) axis)"
         return None
 
-    return run("split_twist", split_twist, cases, split_twist_reference, ("angle", "n"),
-               (whole_angle, half_angle), verbose)
+    return run(
+        "split_twist", split_twist, cases, split_twist_reference, ("angle", "n"), (whole_angle, half_angle), verbose
+    )
 
 
 @register("align_hemisphere", "07", "flip a quaternion into the reference's hemisphere", align_hemisphere_reference)
@@ -340,8 +371,15 @@ def check_align_hemisphere(align_hemisphere, n_cases: int = 20, seed: int = 73, 
             return "compare with the reference quaternion (the sign of reference · q), not the sign of q's scalar part"
         return None
 
-    return run("align_hemisphere", align_hemisphere, cases, align_hemisphere_reference,
-               ("reference", "q"), (scalar_sign,), verbose)
+    return run(
+        "align_hemisphere",
+        align_hemisphere,
+        cases,
+        align_hemisphere_reference,
+        ("reference", "q"),
+        (scalar_sign,),
+        verbose,
+    )
 
 
 # ------------------------------------------------------------------------- 08 speed
@@ -405,8 +443,7 @@ def check_fit_line(fit_line, n_cases: int = 12, seed: int = 81, verbose: bool = 
     def swapped(args, expected, got):
         return "return (fixed, per_vertex): the intercept first, then the slope" if agree(got[::-1], expected) else None
 
-    return run("fit_line", fit_line, cases, fit_line_reference, ("vertices", "ms"),
-               (swapped,), verbose)
+    return run("fit_line", fit_line, cases, fit_line_reference, ("vertices", "ms"), (swapped,), verbose)
 
 
 @register("max_vertices", "08", "the largest model that still renders at a frame rate", max_vertices_reference)
@@ -425,8 +462,12 @@ def check_max_vertices(max_vertices, n_cases: int = 12, seed: int = 82, verbose:
     bool
     """
     fixed = [(8.0, 0.0008, 60.0), (9.0, 0.00035, 30.0), (20.0, 0.001, 60.0)]
-    cases = make_cases(n_cases, seed, fixed, lambda rng: (float(rng.uniform(0, 15)), float(rng.uniform(1e-4, 2e-3)),
-                                                          float(rng.choice([24, 30, 60, 120]))))
+    cases = make_cases(
+        n_cases,
+        seed,
+        fixed,
+        lambda rng: (float(rng.uniform(0, 15)), float(rng.uniform(1e-4, 2e-3)), float(rng.choice([24, 30, 60, 120]))),
+    )
 
     def negative(args, expected, got):
         return "if the fixed cost alone exceeds the frame budget no model fits: return 0" if got < 0 else None
@@ -437,5 +478,12 @@ def check_max_vertices(max_vertices, n_cases: int = 12, seed: int = 82, verbose:
             return "the frame budget in milliseconds is 1000 / fps"
         return None
 
-    return run("max_vertices", max_vertices, cases, max_vertices_reference, ("fixed_ms", "per_vertex_ms", "fps"),
-               (budget, negative), verbose)
+    return run(
+        "max_vertices",
+        max_vertices,
+        cases,
+        max_vertices_reference,
+        ("fixed_ms", "per_vertex_ms", "fps"),
+        (budget, negative),
+        verbose,
+    )

@@ -28,10 +28,11 @@ import io
 import math
 import textwrap
 import timeit
+from collections.abc import Callable
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, NamedTuple
+from typing import NamedTuple
 
 import matplotlib
 import numpy as np
@@ -140,8 +141,15 @@ def styled(function: Callable) -> Callable:
     return wrapper
 
 
-def new_figure(nrows: int = 1, ncols: int = 1, *, width: float = 6.4, height: float = 4.0,
-               projection: str | None = None, caption: str | None = None):
+def new_figure(
+    nrows: int = 1,
+    ncols: int = 1,
+    *,
+    width: float = 6.4,
+    height: float = 4.0,
+    projection: str | None = None,
+    caption: str | None = None,
+):
     """A styled, constrained-layout figure with a grid of axes.
 
     Call it inside :func:`style` (registered and :func:`styled` functions are).
@@ -223,7 +231,9 @@ def register(name: str, caption: str, thesis_figure: int | None = None) -> Calla
             with style():
                 fig = function(*args, **kwargs)
                 if not isinstance(fig, Figure):
-                    raise TypeError(f"{name}: figure functions must return a matplotlib Figure, got {type(fig).__name__}")
+                    raise TypeError(
+                        f"{name}: figure functions must return a matplotlib Figure, got {type(fig).__name__}"
+                    )
                 fig.suptitle(textwrap.fill(caption, max(30, int(10.5 * fig.get_figwidth()))))
             return fig
 
@@ -334,9 +344,12 @@ def _finite_float(value, name: str) -> float:
 
 
 def _arrow(ax, start, end, color, label=None, width=2.0) -> None:
-    ax.annotate("", xy=end, xytext=start,
-                arrowprops={"arrowstyle": "-|>", "color": color, "lw": width, "shrinkA": 0, "shrinkB": 0,
-                            "mutation_scale": 14})
+    ax.annotate(
+        "",
+        xy=end,
+        xytext=start,
+        arrowprops={"arrowstyle": "-|>", "color": color, "lw": width, "shrinkA": 0, "shrinkB": 0, "mutation_scale": 14},
+    )
     if label:
         ax.plot([], [], color=color, label=label)
 
@@ -349,8 +362,9 @@ def _angle_arc(ax, center, radius, start_deg, end_deg, color, label=None, label_
     if label:
         mid = math.radians(0.5 * (lo + hi))
         r = label_radius if label_radius is not None else 1.35 * radius
-        ax.text(center[0] + r * math.cos(mid), center[1] + r * math.sin(mid), label, color=color,
-                ha="center", va="center")
+        ax.text(
+            center[0] + r * math.cos(mid), center[1] + r * math.sin(mid), label, color=color, ha="center", va="center"
+        )
 
 
 def _rays(ax, points) -> None:
@@ -399,8 +413,11 @@ def _check_shape(shape) -> np.ndarray:
 
 
 # ------------------------------------------------------------- 2D rotation figures
-@register("complex_plane", "Complex numbers in the Gaussian plane: c, then c1 and c2, then their product c1 c2",
-          thesis_figure=1)
+@register(
+    "complex_plane",
+    "Complex numbers in the Gaussian plane: c, then c1 and c2, then their product c1 c2",
+    thesis_figure=1,
+)
 def complex_plane(c1=1.1 + 0.45j, c2=complex(math.cos(0.9), math.sin(0.9))) -> Figure:
     """Thesis figure 1: a number in the Gaussian plane, ``c1`` and ``c2``, and ``c1 c2``.
 
@@ -440,8 +457,14 @@ def complex_plane(c1=1.1 + 0.45j, c2=complex(math.cos(0.9), math.sin(0.9))) -> F
     left.text(c1.real, -0.09 * limit, f"a = {c1.real:.2f}", ha="center", va="top")
     left.text(-0.03 * limit, c1.imag, f"b = {c1.imag:.2f}", ha="right", va="center")
     normal = np.array([-c1.imag, c1.real]) / max(r1, 1e-12)
-    left.text(*(0.5 * np.array([c1.real, c1.imag]) + 0.08 * limit * normal), f"r = {r1:.2f}", color=PALETTE["c1"],
-              ha="center", va="center", rotation=math.degrees(a))
+    left.text(
+        *(0.5 * np.array([c1.real, c1.imag]) + 0.08 * limit * normal),
+        f"r = {r1:.2f}",
+        color=PALETTE["c1"],
+        ha="center",
+        va="center",
+        rotation=math.degrees(a),
+    )
     _angle_arc(left, (0, 0), 0.3, 0, math.degrees(a), PALETTE["c1"], "α")
     left.set_title(f"c = a + bi = r (cos α + i sin α)\nr = {r1:.2f}, α = {math.degrees(a):.0f}°")
 
@@ -450,7 +473,9 @@ def complex_plane(c1=1.1 + 0.45j, c2=complex(math.cos(0.9), math.sin(0.9))) -> F
     _arrow(middle, (0, 0), (c2.real, c2.imag), PALETTE["c2"], f"c2 = {c2.real:.2f} {c2.imag:+.2f}i")
     _angle_arc(middle, (0, 0), 0.3, 0, math.degrees(a), PALETTE["c1"], "α")
     _angle_arc(middle, (0, 0), 0.5, 0, math.degrees(b), PALETTE["c2"], "β")
-    middle.set_title(f"c1 = r1 (cos α + i sin α), c2 = r2 (cos β + i sin β)\nr2 = |c2| = {r2:.2f}, β = {math.degrees(b):.0f}°")
+    middle.set_title(
+        f"c1 = r1 (cos α + i sin α), c2 = r2 (cos β + i sin β)\nr2 = |c2| = {r2:.2f}, β = {math.degrees(b):.0f}°"
+    )
     middle.legend(loc="lower left")
 
     right = axes[2]
@@ -459,8 +484,9 @@ def complex_plane(c1=1.1 + 0.45j, c2=complex(math.cos(0.9), math.sin(0.9))) -> F
     _arrow(right, (0, 0), (product.real, product.imag), PALETTE["product"], "c1 c2", width=2.6)
     _angle_arc(right, (0, 0), 0.7 * min(r1, abs(product)), math.degrees(a), math.degrees(a + b), PALETTE["c2"], "β")
     _angle_arc(right, (0, 0), 0.25, 0, math.degrees(a), PALETTE["c1"], "α")
-    right.set_title(f"c1 c2 = r1 r2 (cos(α + β) + i sin(α + β))\n|c1 c2| = {abs(product):.2f}, "
-                    f"α + β = {math.degrees(a + b):.0f}°")
+    right.set_title(
+        f"c1 c2 = r1 r2 (cos(α + β) + i sin(α + β))\n|c1 c2| = {abs(product):.2f}, α + β = {math.degrees(a + b):.0f}°"
+    )
     right.legend(loc="lower left")
     return fig
 
@@ -487,10 +513,12 @@ def rotation_2d(phi=math.pi / 3, shape=None) -> Figure:
     by_matrix = points @ complex2d.rotation_matrix(phi).T
     difference = float(np.max(np.abs(by_complex - by_matrix)))
     fig, ax = _polygon_plane(points)
-    ax.add_patch(Polygon(by_complex, closed=True, fc=PALETTE["c1"], ec=PALETTE["c1"], alpha=0.55,
-                         label="z · (cos φ + i sin φ)"))
-    ax.add_patch(Polygon(by_matrix, closed=True, fill=False, ec=PALETTE["highlight"], ls="--", lw=1.8,
-                         label="R(φ) @ v"))
+    ax.add_patch(
+        Polygon(by_complex, closed=True, fc=PALETTE["c1"], ec=PALETTE["c1"], alpha=0.55, label="z · (cos φ + i sin φ)")
+    )
+    ax.add_patch(
+        Polygon(by_matrix, closed=True, fill=False, ec=PALETTE["highlight"], ls="--", lw=1.8, label="R(φ) @ v")
+    )
     tip = int(np.argmax(np.linalg.norm(points, axis=1)))
     _rays(ax, [points[tip], by_complex[tip]])
     radius = 0.35 * np.linalg.norm(points[tip])
@@ -526,17 +554,28 @@ def composition_2d(alpha=math.pi / 6, beta=math.pi / 3, shape=None) -> Figure:
     difference = float(np.max(np.abs(both - direct)))
     fig, ax = _polygon_plane(points)
     ax.add_patch(Polygon(first, closed=True, fc=PALETTE["c2"], ec=PALETTE["c2"], alpha=0.45, label="after α"))
-    ax.add_patch(Polygon(both, closed=True, fc=PALETTE["product"], ec=PALETTE["product"], alpha=0.55,
-                         label="after α, then β"))
-    ax.add_patch(Polygon(direct, closed=True, fill=False, ec=PALETTE["highlight"], ls="--", lw=1.8,
-                         label="one rotation by α + β"))
+    ax.add_patch(
+        Polygon(both, closed=True, fc=PALETTE["product"], ec=PALETTE["product"], alpha=0.55, label="after α, then β")
+    )
+    ax.add_patch(
+        Polygon(
+            direct, closed=True, fill=False, ec=PALETTE["highlight"], ls="--", lw=1.8, label="one rotation by α + β"
+        )
+    )
     tip = int(np.argmax(np.linalg.norm(points, axis=1)))
     _rays(ax, [points[tip], first[tip], both[tip]])
     radius = np.linalg.norm(points[tip])
     start = math.degrees(math.atan2(points[tip, 1], points[tip, 0]))
     _angle_arc(ax, (0, 0), 0.3 * radius, start, start + math.degrees(alpha), PALETTE["c2"], "α")
-    _angle_arc(ax, (0, 0), 0.5 * radius, start + math.degrees(alpha), start + math.degrees(alpha + beta),
-               PALETTE["product"], "β")
+    _angle_arc(
+        ax,
+        (0, 0),
+        0.5 * radius,
+        start + math.degrees(alpha),
+        start + math.degrees(alpha + beta),
+        PALETTE["product"],
+        "β",
+    )
     ax.legend(loc="lower left")
     ax.set_title(f"α = {math.degrees(alpha):.0f}°, β = {math.degrees(beta):.0f}°, difference {difference:.1e}")
     return fig
@@ -546,8 +585,17 @@ def composition_2d(alpha=math.pi / 6, beta=math.pi / 3, shape=None) -> Figure:
 def _bone_solid(length: float = 1.0, width: float = 0.14):
     """Octahedral "bone" along +y like a modelling program draws it: (6, 3) corners, 8 faces."""
     w = width * length
-    corners = np.array([[0, 0, 0], [w, 0.2 * length, 0], [0, 0.2 * length, w], [-w, 0.2 * length, 0],
-                        [0, 0.2 * length, -w], [0, length, 0]], dtype=np.float64)
+    corners = np.array(
+        [
+            [0, 0, 0],
+            [w, 0.2 * length, 0],
+            [0, 0.2 * length, w],
+            [-w, 0.2 * length, 0],
+            [0, 0.2 * length, -w],
+            [0, length, 0],
+        ],
+        dtype=np.float64,
+    )
     faces = [(0, 1, 2), (0, 2, 3), (0, 3, 4), (0, 4, 1), (5, 2, 1), (5, 3, 2), (5, 4, 3), (5, 1, 4)]
     return corners, faces
 
@@ -563,7 +611,9 @@ def _axes_3d(ax, limit: float, centre=(0.0, 0.0, 0.0)) -> None:
     ax.set_zlabel("z")
 
 
-@register("quaternion_rotation_3d", "A bone rotated by the unit quaternion q = (cos θ/2, sin θ/2 · axis) with v' = q v q*")
+@register(
+    "quaternion_rotation_3d", "A bone rotated by the unit quaternion q = (cos θ/2, sin θ/2 · axis) with v' = q v q*"
+)
 def quaternion_rotation_3d(axis=(1.0, -0.5, 1.0), angle=math.radians(80)) -> Figure:
     """A bone-shaped solid rotated about ``axis`` by ``angle`` with :func:`skinlab.quaternion.rotate`.
 
@@ -593,10 +643,24 @@ def quaternion_rotation_3d(axis=(1.0, -0.5, 1.0), angle=math.radians(80)) -> Fig
     for name, direction in zip("xyz", np.eye(3)):
         ax.plot(*np.stack([np.zeros(3), 0.9 * direction]).T, color=PALETTE[name], lw=1.2)
         ax.text(*(0.98 * direction), name, color=PALETTE[name])
-    ax.add_collection3d(Poly3DCollection([corners[list(f)] for f in faces], facecolors=PALETTE["light"],
-                                         edgecolors=PALETTE["muted"], alpha=0.35, linewidths=0.6))
-    ax.add_collection3d(Poly3DCollection([rotated[list(f)] for f in faces], facecolors=side_colours,
-                                         edgecolors=PALETTE["joint"], alpha=0.9, linewidths=0.6))
+    ax.add_collection3d(
+        Poly3DCollection(
+            [corners[list(f)] for f in faces],
+            facecolors=PALETTE["light"],
+            edgecolors=PALETTE["muted"],
+            alpha=0.35,
+            linewidths=0.6,
+        )
+    )
+    ax.add_collection3d(
+        Poly3DCollection(
+            [rotated[list(f)] for f in faces],
+            facecolors=side_colours,
+            edgecolors=PALETTE["joint"],
+            alpha=0.9,
+            linewidths=0.6,
+        )
+    )
     ax.plot(*np.stack([-1.05 * unit_axis, 1.05 * unit_axis]).T, ls="--", color=PALETTE["axis"], lw=1.8)
     ax.text(*(1.08 * unit_axis), "axis", color=PALETTE["axis"])
     s, x, y, z = q
@@ -644,8 +708,10 @@ class DriftResult:
         """The values after the last step: method -> {metric: value}."""
         out = {}
         for method in DRIFT_METHODS:
-            row = {"length_error": float(self.length_error[method][-1]),
-                   "direction_error": float(self.direction_error[method][-1])}
+            row = {
+                "length_error": float(self.length_error[method][-1]),
+                "direction_error": float(self.direction_error[method][-1]),
+            }
             if method in self.norm_error:
                 row["norm_error"] = float(self.norm_error[method][-1])
             else:
@@ -687,8 +753,14 @@ def _angle_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.arctan2(cross, np.sum(a * b, axis=-1))
 
 
-def rotation_drift(n_steps: int = 10_000, step_angle: float = 0.05, n_trials: int = 16, seed: int = 0,
-                   n_samples: int = 120, dtype=np.float32) -> DriftResult:
+def rotation_drift(
+    n_steps: int = 10_000,
+    step_angle: float = 0.05,
+    n_trials: int = 16,
+    seed: int = 0,
+    n_samples: int = 120,
+    dtype=np.float32,
+) -> DriftResult:
     """Measure rounding drift when many small rotations are composed, as quaternions and as matrices.
 
     Each trial draws ``n_steps`` random rotations by 0.5 to 1.5 times ``step_angle`` about random
@@ -740,8 +812,9 @@ def rotation_drift(n_steps: int = 10_000, step_angle: float = 0.05, n_trials: in
     orthogonality_error = {m: np.empty(len(samples)) for m in DRIFT_METHODS[2:]}
     eye = np.eye(3)
 
-    all_dq64 = quat.from_axis_angle(rng.normal(size=(n_steps, n_trials, 3)),
-                                    step_angle * rng.uniform(0.5, 1.5, size=(n_steps, n_trials)))
+    all_dq64 = quat.from_axis_angle(
+        rng.normal(size=(n_steps, n_trials, 3)), step_angle * rng.uniform(0.5, 1.5, size=(n_steps, n_trials))
+    )
     all_dq = all_dq64.astype(dtype)
     all_dR = quat.to_matrix(all_dq64).astype(dtype)
     for step in range(1, n_steps + 1):
@@ -768,8 +841,9 @@ def rotation_drift(n_steps: int = 10_000, step_angle: float = 0.05, n_trials: in
             bone = R64[..., :, 1]
             metrics["length"][method][k] = np.mean(np.abs(np.linalg.norm(bone, axis=-1) - 1.0))
             metrics["direction"][method][k] = np.mean(_angle_between(bone, exact_dir))
-    return DriftResult(samples, norm_error, orthogonality_error, metrics["length"], metrics["direction"],
-                       dtype, n_trials)
+    return DriftResult(
+        samples, norm_error, orthogonality_error, metrics["length"], metrics["direction"], dtype, n_trials
+    )
 
 
 def _positive_int_arg(value, name: str, low: int, high: int) -> int:
@@ -809,8 +883,12 @@ def quaternion_drift(result: DriftResult | None = None, **experiment) -> Figure:
         raise TypeError("quaternion_drift: pass either a result or experiment arguments, not both")
     if not isinstance(result, DriftResult):
         raise TypeError(f"result: expected a DriftResult from rotation_drift(), got {type(result).__name__}")
-    colours = dict(zip(DRIFT_METHODS, (PALETTE["quaternion"], PALETTE["quaternion_fixed"], PALETTE["matrix"],
-                                        PALETTE["matrix_fixed"])))
+    colours = dict(
+        zip(
+            DRIFT_METHODS,
+            (PALETTE["quaternion"], PALETTE["quaternion_fixed"], PALETTE["matrix"], PALETTE["matrix_fixed"]),
+        )
+    )
     styles = dict(zip(DRIFT_METHODS, ("-", "--", "-", "--")))
     fig, axes = new_figure(2, 2, width=10.0, height=7.2)
     n = result.steps
@@ -862,8 +940,10 @@ class CostReport:
     def __str__(self) -> str:
         lines = [f"{'':12}{'floats/bone':>12}{'bytes/bone':>12}{'flops to fix':>14}{'ns to fix':>11}"]
         for name in ("quaternion", "matrix"):
-            lines.append(f"{name:12}{self.floats[name]:>12}{4 * self.floats[name]:>12}{self.flops[name]:>14}"
-                         f"{1e9 * self.seconds[name]:>11.1f}")
+            lines.append(
+                f"{name:12}{self.floats[name]:>12}{4 * self.floats[name]:>12}{self.flops[name]:>14}"
+                f"{1e9 * self.seconds[name]:>11.1f}"
+            )
         ratio = self.seconds["matrix"] / self.seconds["quaternion"]
         lines.append(f"(numpy float32, batches of {self.n_rotations}; Gram-Schmidt took {ratio:.1f}x as long)")
         return "\n".join(lines)
@@ -903,8 +983,12 @@ def renormalisation_cost(n_rotations: int = 100_000, repeats: int = 5, seed: int
         "quaternion": min(timer_q.repeat(repeats, 1)) / n_rotations,
         "matrix": min(timer_R.repeat(repeats, 1)) / n_rotations,
     }
-    return CostReport({"quaternion": 4, "matrix": 9},
-                      {"quaternion": _NORMALISE_FLOPS, "matrix": _GRAM_SCHMIDT_FLOPS}, seconds, n_rotations)
+    return CostReport(
+        {"quaternion": 4, "matrix": 9},
+        {"quaternion": _NORMALISE_FLOPS, "matrix": _GRAM_SCHMIDT_FLOPS},
+        seconds,
+        n_rotations,
+    )
 
 
 # ------------------------------------------------------------------- bone chains
@@ -954,8 +1038,9 @@ def _bone_outline_2d(head: np.ndarray, tail: np.ndarray, width: float = 0.09) ->
     return np.array([head, waist + side, tail, waist - side])
 
 
-def draw_chain_2d(ax, skeleton_or_pose, color=None, alpha: float = 1.0, labels: bool = True,
-                  angle_labels=None, highlight=()) -> Pose:
+def draw_chain_2d(
+    ax, skeleton_or_pose, color=None, alpha: float = 1.0, labels: bool = True, angle_labels=None, highlight=()
+) -> Pose:
     """Draw a planar chain (its x-y projection) into ``ax``: bones as kites, joints as dots.
 
     Parameters
@@ -994,8 +1079,7 @@ def draw_chain_2d(ax, skeleton_or_pose, color=None, alpha: float = 1.0, labels: 
         if labels:
             d = tails[i] - heads[i]
             normal = np.array([d[1], -d[0]]) / max(np.linalg.norm(d), 1e-12)
-            ax.text(*(heads[i] + 0.6 * d + 0.2 * scale * normal), name, ha="center", va="center", color=c,
-                    alpha=alpha)
+            ax.text(*(heads[i] + 0.6 * d + 0.2 * scale * normal), name, ha="center", va="center", color=c, alpha=alpha)
         p = pose.parents[i]
         if name in angle_labels:
             if p < 0:
@@ -1004,8 +1088,9 @@ def draw_chain_2d(ax, skeleton_or_pose, color=None, alpha: float = 1.0, labels: 
                 parent_dir = tails[p] - heads[p]
             own_dir = tails[i] - heads[i]
             start = math.degrees(math.atan2(parent_dir[1], parent_dir[0]))
-            turn = math.degrees(math.atan2(parent_dir[0] * own_dir[1] - parent_dir[1] * own_dir[0],
-                                           float(parent_dir @ own_dir)))
+            turn = math.degrees(
+                math.atan2(parent_dir[0] * own_dir[1] - parent_dir[1] * own_dir[0], float(parent_dir @ own_dir))
+            )
             ext = heads[i] + 0.45 * scale * parent_dir / np.linalg.norm(parent_dir)
             ax.plot(*np.stack([heads[i], ext]).T, ls="--", lw=1, color=PALETTE["muted"], alpha=alpha)
             _angle_arc(ax, heads[i], 0.3 * scale, start, start + turn, c, angle_labels[name], 0.42 * scale)
@@ -1053,8 +1138,9 @@ def chain_2d(angles=(0.0, 0.5, -0.7, 0.6), lengths=None, title: str | None = Non
     return fig
 
 
-@register("relative_angles_2d", "Skeleton as relative angles in 2D: only α changes, β and γ stay the same",
-          thesis_figure=5)
+@register(
+    "relative_angles_2d", "Skeleton as relative angles in 2D: only α changes, β and γ stay the same", thesis_figure=5
+)
 def relative_angles_2d(alpha_before=0.35, alpha_after=1.1, beta=-0.7, gamma=0.55, root_angle=-0.25) -> Figure:
     """Thesis figure 5: the chain root, k0, k1, k2 before and after changing only ``α``.
 
@@ -1076,8 +1162,16 @@ def relative_angles_2d(alpha_before=0.35, alpha_after=1.1, beta=-0.7, gamma=0.55
     matplotlib.figure.Figure
         Two axes; the right one also shows the left pose as a faint ghost.
     """
-    values = [_finite_float(v, n) for v, n in ((alpha_before, "alpha_before"), (alpha_after, "alpha_after"),
-                                                (beta, "beta"), (gamma, "gamma"), (root_angle, "root_angle"))]
+    values = [
+        _finite_float(v, n)
+        for v, n in (
+            (alpha_before, "alpha_before"),
+            (alpha_after, "alpha_after"),
+            (beta, "beta"),
+            (gamma, "gamma"),
+            (root_angle, "root_angle"),
+        )
+    ]
     alpha_before, alpha_after, beta, gamma, root_angle = values
     before = planar_chain([root_angle, alpha_before, beta, gamma]).forward_kinematics()
     after = planar_chain([root_angle, alpha_after, beta, gamma]).forward_kinematics()
@@ -1088,8 +1182,9 @@ def relative_angles_2d(alpha_before=0.35, alpha_after=1.1, beta=-0.7, gamma=0.55
     draw_chain_2d(axes[1], after, angle_labels=labels, highlight=("k0",))
     for ax in axes:
         _chain_limits(ax, [before, after])
-    axes[0].set_title(f"before: α = {math.degrees(alpha_before):.0f}°, β = {math.degrees(beta):.0f}°, "
-                      f"γ = {math.degrees(gamma):.0f}°")
+    axes[0].set_title(
+        f"before: α = {math.degrees(alpha_before):.0f}°, β = {math.degrees(beta):.0f}°, γ = {math.degrees(gamma):.0f}°"
+    )
     axes[1].set_title(f"after: α = {math.degrees(alpha_after):.0f}°, β and γ unchanged")
     return fig
 
@@ -1169,8 +1264,11 @@ def skeleton_3d(skeleton: Skeleton | None = None, title: str | None = None, high
     return fig
 
 
-@register("relative_angles_3d", "Skeleton as relative rotations in 3D: only the rotation between root and k0 changes",
-          thesis_figure=6)
+@register(
+    "relative_angles_3d",
+    "Skeleton as relative rotations in 3D: only the rotation between root and k0 changes",
+    thesis_figure=6,
+)
 def relative_angles_3d(angle_before=0.4, angle_after=1.2, axis=(1.0, 0.0, 0.4)) -> Figure:
     """Thesis figure 6: a 3D chain before and after changing only k0's rotation relative to the root.
 

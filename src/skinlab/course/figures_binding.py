@@ -21,14 +21,14 @@ import math
 import numpy as np
 from matplotlib.collections import PolyCollection
 
-from skinlab.course import figures
 from skinlab.core import quaternion as quat
 from skinlab.core.binding import Binding, bind, point_segment_distance, weights_from_distances
 from skinlab.core.mesh import Mesh
-from skinlab.render.renderer import bone_colors
+from skinlab.core.posing import joint_rotation
 from skinlab.core.skeleton import Pose, Skeleton
 from skinlab.core.skinning import skin
-from skinlab.core.posing import joint_rotation
+from skinlab.course import figures
+from skinlab.render.renderer import bone_colors
 
 __all__ = [
     "upper_body_2d",
@@ -72,8 +72,7 @@ def upper_body_2d() -> Skeleton:
     return skeleton
 
 
-def strip_2d(n_bones: int = 4, length: float = 1.0, width: float = 0.5, columns_per_bone: int = 8,
-             rows: int = 5):
+def strip_2d(n_bones: int = 4, length: float = 1.0, width: float = 0.5, columns_per_bone: int = 8, rows: int = 5):
     """A flat strip of triangles along +X around a chain of bones (for bending experiments).
 
     Parameters
@@ -120,14 +119,16 @@ def _draw_bones(ax, pose: Pose, colors) -> None:
     for i, name in enumerate(pose.names):
         head, tail = pose.heads[i, :2], pose.tails[i, :2]
         ax.plot(*np.stack([head, tail]).T, color="black", lw=4.5, solid_capstyle="round", zorder=4)
-        ax.plot(*np.stack([head, tail]).T, color=colors[i], lw=3.0, solid_capstyle="round", zorder=5,
-                label=name)
+        ax.plot(*np.stack([head, tail]).T, color=colors[i], lw=3.0, solid_capstyle="round", zorder=5, label=name)
         ax.plot(*head, "o", color="black", ms=4, zorder=6)
 
 
 # ------------------------------------------------------------------------ fig 7
-@figures.register("influence_zones", "Nearest bones k1..k4 of a vertex at distances d1..d4 (left) and "
-                  "the influence zones they give every point (right)", thesis_figure=7)
+@figures.register(
+    "influence_zones",
+    "Nearest bones k1..k4 of a vertex at distances d1..d4 (left) and the influence zones they give every point (right)",
+    thesis_figure=7,
+)
 def influence_zones(exponent: float = 2.0, bones_per_vertex: int = 4, point=(0.3, 0.6), resolution: int = 220):
     """Thesis figure 7: a point's nearest bones and the influence zones of a planar skeleton.
 
@@ -163,16 +164,39 @@ def influence_zones(exponent: float = 2.0, bones_per_vertex: int = 4, point=(0.3
         middle = 0.5 * (p + closest)[:2]
         direction = (closest - p)[:2] / max(float(np.linalg.norm((closest - p)[:2])), 1e-12)
         normal = 9.0 * np.array([-direction[1], direction[0]])
-        left.annotate(f"d{rank}", middle, xytext=tuple(normal), textcoords="offset points", color="black",
-                      fontsize=9, ha="center", va="center")
+        left.annotate(
+            f"d{rank}",
+            middle,
+            xytext=tuple(normal),
+            textcoords="offset points",
+            color="black",
+            fontsize=9,
+            ha="center",
+            va="center",
+        )
         lines.append(f"k{rank} {pose.names[bone]}: d{rank} {distances[bone]:.2f}, w{rank} {weights[0, rank - 1]:.2f}")
     _draw_bones(left, pose, colors)
     fig.legend(*left.get_legend_handles_labels(), loc="outside lower center", ncol=pose.n_bones, fontsize=8)
     left.plot(*p[:2], "o", color=figures.PALETTE["highlight"], ms=8, zorder=8)
-    left.annotate("vertex", p[:2], xytext=(8, -6), textcoords="offset points", ha="left", va="top",
-                  color=figures.PALETTE["highlight"])
-    left.text(0.02, 0.98, "\n".join(lines), transform=left.transAxes, fontsize=8, va="top", ha="left",
-              bbox={"fc": "white", "ec": "0.8", "alpha": 0.9})
+    left.annotate(
+        "vertex",
+        p[:2],
+        xytext=(8, -6),
+        textcoords="offset points",
+        ha="left",
+        va="top",
+        color=figures.PALETTE["highlight"],
+    )
+    left.text(
+        0.02,
+        0.98,
+        "\n".join(lines),
+        transform=left.transAxes,
+        fontsize=8,
+        va="top",
+        ha="left",
+        bbox={"fc": "white", "ec": "0.8", "alpha": 0.9},
+    )
     left.set_title(f"the {len(order)} nearest bones, w ∝ 1/d^{exponent:g}")
 
     lo = np.minimum(pose.heads.min(axis=0), pose.tails.min(axis=0))[:2] - 0.35
@@ -196,14 +220,20 @@ def influence_zones(exponent: float = 2.0, bones_per_vertex: int = 4, point=(0.3
         ax.grid(False)
     right.imshow(rgb, origin="lower", extent=(lo[0], hi[0], lo[1], hi[1]), interpolation="bilinear")
     _draw_bones(right, pose, colors)
-    right.set_title(f"influence zones: colours blended by the weights (k = {int(bones_per_vertex)}),\n"
-                    "dark lines: where the nearest bone changes", fontsize=9)
+    right.set_title(
+        f"influence zones: colours blended by the weights (k = {int(bones_per_vertex)}),\n"
+        "dark lines: where the nearest bone changes",
+        fontsize=9,
+    )
     return fig
 
 
 # --------------------------------------------------------------------- falloff
-@figures.register("falloff_exponents", "Weight of the first bone along a line across the joint of two "
-                  "bones, for falloff exponents 0.5, 1, 2 (the thesis's three) and 4")
+@figures.register(
+    "falloff_exponents",
+    "Weight of the first bone along a line across the joint of two "
+    "bones, for falloff exponents 0.5, 1, 2 (the thesis's three) and 4",
+)
 def falloff_exponents(exponents=(0.5, 1.0, 2.0, 4.0), offset: float = 0.25):
     """A bone's weight across a joint for several falloff exponents.
 
@@ -261,8 +291,12 @@ def folded_triangles(positions, triangles) -> int:
     return int(np.count_nonzero(area <= 0))
 
 
-@figures.register("bones_per_vertex", "One, two, three and four bones per vertex at a joint bent by "
-                  "90 degrees: one bone tears and folds, more bones blend", thesis_figure=8)
+@figures.register(
+    "bones_per_vertex",
+    "One, two, three and four bones per vertex at a joint bent by "
+    "90 degrees: one bone tears and folds, more bones blend",
+    thesis_figure=8,
+)
 def bones_per_vertex(angle: float = 90.0, exponent: float = 2.0, joint: str = "b1"):
     """Thesis figure 8: the same bend skinned with 1, 2, 3 and 4 bones per vertex.
 
@@ -294,14 +328,18 @@ def bones_per_vertex(angle: float = 90.0, exponent: float = 2.0, joint: str = "b
         positions, _ = skin(binding, pose)
         rgb = _influence_rgb(binding.bone_indices, binding.weights, skeleton.n_bones)
         faces = positions[mesh.triangles][:, :, :2]
-        collection = PolyCollection(faces, facecolors=rgb[mesh.triangles].mean(axis=1), edgecolors="0.15",
-                                    linewidths=0.3, alpha=0.85)
+        collection = PolyCollection(
+            faces, facecolors=rgb[mesh.triangles].mean(axis=1), edgecolors="0.15", linewidths=0.3, alpha=0.85
+        )
         ax.add_collection(collection)
         _draw_bones(ax, pose, colors)
         stretch = np.linalg.norm(positions[edges[:, 0]] - positions[edges[:, 1]], axis=1) / rest_length
-        ax.set_title(f"{k} bone{'s' if k > 1 else ''} per vertex\n"
-                     f"folded triangles: {folded_triangles(positions, mesh.triangles)}, "
-                     f"max stretch ×{stretch.max():.2f}", fontsize=9)
+        ax.set_title(
+            f"{k} bone{'s' if k > 1 else ''} per vertex\n"
+            f"folded triangles: {folded_triangles(positions, mesh.triangles)}, "
+            f"max stretch ×{stretch.max():.2f}",
+            fontsize=9,
+        )
         ax.set_aspect("equal")
         ax.set_axis_off()
         everything = np.concatenate([positions[:, :2], pose.tails[:, :2], pose.heads[:, :2]])
@@ -386,8 +424,13 @@ def cross_influence(binding: Binding, vertices, bones, threshold: float = 0.01) 
     return int(np.count_nonzero(total[vertices] > threshold))
 
 
-def leg_crosstalk_data(angles=(0.0, 3.0, 6.0, 9.0), target_vertices: int = 6000, threshold: float = 0.05,
-                       exponent: float = 2.0, kick: float = 60.0) -> dict:
+def leg_crosstalk_data(
+    angles=(0.0, 3.0, 6.0, 9.0),
+    target_vertices: int = 6000,
+    threshold: float = 0.05,
+    exponent: float = 2.0,
+    kick: float = 60.0,
+) -> dict:
     """Measure the left-calf/right-calf problem for rest poses with the legs closed by ``angles``.
 
     For each angle the humanoid is re-posed with both thighs turned inwards (:func:`close_legs`),
@@ -422,8 +465,14 @@ def leg_crosstalk_data(angles=(0.0, 3.0, 6.0, 9.0), target_vertices: int = 6000,
     mesh, skeleton = humanoid(target_vertices)
     left = leg_vertices(bind(mesh, skeleton), "_l")
     right_bones = [f"{b}_r" for b in LEG_BONES]
-    result = {"angles": np.asarray(angles, dtype=np.float64), "n_left": int(len(left)),
-              "bound": [], "mean_weight": [], "max_shift": [], "mean_shift": []}
+    result = {
+        "angles": np.asarray(angles, dtype=np.float64),
+        "n_left": int(len(left)),
+        "bound": [],
+        "mean_weight": [],
+        "max_shift": [],
+        "mean_shift": [],
+    }
     for angle in angles:
         rest_mesh, rest_skeleton = close_legs(mesh, skeleton, angle) if angle else (mesh, skeleton)
         binding = bind(rest_mesh, rest_skeleton, exponent=exponent)
@@ -441,11 +490,15 @@ def leg_crosstalk_data(angles=(0.0, 3.0, 6.0, 9.0), target_vertices: int = 6000,
     return result
 
 
-@figures.register("leg_crosstalk", "The left-calf/right-calf problem: left-leg vertices bound to right-leg "
-                  "bones, and how far they move when the right leg kicks, for rest poses with the legs "
-                  "apart (0°) or closer together")
-def leg_crosstalk(angles=(0.0, 3.0, 6.0, 9.0), target_vertices: int = 6000, threshold: float = 0.05,
-                  kick: float = 60.0):
+@figures.register(
+    "leg_crosstalk",
+    "The left-calf/right-calf problem: left-leg vertices bound to right-leg "
+    "bones, and how far they move when the right leg kicks, for rest poses with the legs "
+    "apart (0°) or closer together",
+)
+def leg_crosstalk(
+    angles=(0.0, 3.0, 6.0, 9.0), target_vertices: int = 6000, threshold: float = 0.05, kick: float = 60.0
+):
     """Bar charts of :func:`leg_crosstalk_data`.
 
     Parameters

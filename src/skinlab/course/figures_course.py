@@ -32,17 +32,16 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import MultipleLocator
 
 from skinlab.core import artifacts
-from skinlab.course import figures
-from skinlab.render import media
-from skinlab.models import shapes as models
-from skinlab.course import speed
 from skinlab.core import quaternion as quat
 from skinlab.core.animation import SkeletonAnimation, helix_twist, walk_cycle, wave
 from skinlab.core.binding import Binding, bind
-from skinlab.render.camera import Camera
-from skinlab.course.figures import PALETTE, new_figure, register
 from skinlab.core.skeleton import BONE_DIRECTION, Skeleton
 from skinlab.core.skinning import skin
+from skinlab.course import figures, speed
+from skinlab.course.figures import PALETTE, new_figure, register
+from skinlab.models import shapes as models
+from skinlab.render import media
+from skinlab.render.camera import Camera
 
 __all__ = [
     "FIGURE_VERTICES",
@@ -225,32 +224,63 @@ def humanoid_pose(skeleton: Skeleton, name: str) -> Skeleton:
         animation.apply(posed, 0.25 * animation.duration)
         return posed
     if name == "cheer":
-        return aim_bones(skeleton, _mirror({"upper_arm_l": (0.45, 1.0, 0.1), "forearm_l": (0.2, 1.0, 0.25)}),
-                         {"head": (_X, -12.0)})
+        return aim_bones(
+            skeleton, _mirror({"upper_arm_l": (0.45, 1.0, 0.1), "forearm_l": (0.2, 1.0, 0.25)}), {"head": (_X, -12.0)}
+        )
     if name == "squat":
-        posed = aim_bones(skeleton, _mirror({
-            "thigh_l": (0.25, -0.2, 1.0), "shin_l": (0.1, -1.0, -0.25), "foot_l": (0.1, -0.35, 1.0),
-            "upper_arm_l": (0.25, 0.05, 1.0), "forearm_l": (0.05, 0.1, 1.0),
-        }), {"hips": (_X, 25.0), "neck": (_X, -20.0)})
+        posed = aim_bones(
+            skeleton,
+            _mirror(
+                {
+                    "thigh_l": (0.25, -0.2, 1.0),
+                    "shin_l": (0.1, -1.0, -0.25),
+                    "foot_l": (0.1, -0.35, 1.0),
+                    "upper_arm_l": (0.25, 0.05, 1.0),
+                    "forearm_l": (0.05, 0.1, 1.0),
+                }
+            ),
+            {"hips": (_X, 25.0), "neck": (_X, -20.0)},
+        )
         posed.root_position = skeleton.root_position - [0.0, 0.36, 0.0]
         return posed
     if name == "reach":
-        return aim_bones(skeleton, {
-            "upper_arm_r": (-0.15, 0.35, 1.0), "forearm_r": (-0.05, 0.4, 1.0),
-            "upper_arm_l": (0.35, -1.0, -0.05), "forearm_l": (0.3, -1.0, 0.25),
-            "thigh_r": (-0.1, -1.0, -0.2),
-        }, {"chest": (_Y, 25.0), "spine": (_X, 10.0)})
+        return aim_bones(
+            skeleton,
+            {
+                "upper_arm_r": (-0.15, 0.35, 1.0),
+                "forearm_r": (-0.05, 0.4, 1.0),
+                "upper_arm_l": (0.35, -1.0, -0.05),
+                "forearm_l": (0.3, -1.0, 0.25),
+                "thigh_r": (-0.1, -1.0, -0.2),
+            },
+            {"chest": (_Y, 25.0), "spine": (_X, 10.0)},
+        )
     if name == "kick":
-        return aim_bones(skeleton, {
-            "thigh_r": (-0.1, -0.3, 1.0), "shin_r": (-0.1, -0.1, 1.0), "foot_r": (-0.05, 0.6, 0.8),
-            "thigh_l": (0.08, -1.0, -0.1), "shin_l": (0.05, -1.0, -0.05),
-            "upper_arm_l": (1.0, 0.15, -0.2), "forearm_l": (1.0, 0.25, -0.1),
-            "upper_arm_r": (-1.0, 0.15, -0.2), "forearm_r": (-1.0, 0.25, -0.1),
-        }, {"hips": (_X, -10.0)})
-    return aim_bones(skeleton, {
-        "upper_arm_l": (-0.05, 1.0, 0.05), "forearm_l": (-0.75, 0.65, 0.05),
-        "upper_arm_r": (-0.35, -1.0, 0.05), "forearm_r": (-0.1, -1.0, 0.3),
-    }, {"spine": (_Z, 14.0), "chest": (_Z, 14.0), "neck": (_Z, -10.0)})
+        return aim_bones(
+            skeleton,
+            {
+                "thigh_r": (-0.1, -0.3, 1.0),
+                "shin_r": (-0.1, -0.1, 1.0),
+                "foot_r": (-0.05, 0.6, 0.8),
+                "thigh_l": (0.08, -1.0, -0.1),
+                "shin_l": (0.05, -1.0, -0.05),
+                "upper_arm_l": (1.0, 0.15, -0.2),
+                "forearm_l": (1.0, 0.25, -0.1),
+                "upper_arm_r": (-1.0, 0.15, -0.2),
+                "forearm_r": (-1.0, 0.25, -0.1),
+            },
+            {"hips": (_X, -10.0)},
+        )
+    return aim_bones(
+        skeleton,
+        {
+            "upper_arm_l": (-0.05, 1.0, 0.05),
+            "forearm_l": (-0.75, 0.65, 0.05),
+            "upper_arm_r": (-0.35, -1.0, 0.05),
+            "forearm_r": (-0.1, -1.0, 0.3),
+        },
+        {"spine": (_Z, 14.0), "chest": (_Z, 14.0), "neck": (_Z, -10.0)},
+    )
 
 
 def _show_image(ax, image: np.ndarray, title: str | None = None) -> None:
@@ -283,8 +313,14 @@ def _image_row(images, titles, height: float):
 
 
 def _camera_for_points(points: np.ndarray, render, azimuth: float, elevation: float, margin: float = 1.15) -> Camera:
-    return Camera.frame(points.min(axis=0), points.max(axis=0), azimuth=azimuth, elevation=elevation,
-                        aspect=render.width / render.height, margin=margin)
+    return Camera.frame(
+        points.min(axis=0),
+        points.max(axis=0),
+        azimuth=azimuth,
+        elevation=elevation,
+        aspect=render.width / render.height,
+        margin=margin,
+    )
 
 
 _CLEAR = (1.0, 1.0, 1.0, 0.0)
@@ -302,8 +338,12 @@ def _arm_points(binding: Binding, positions: np.ndarray) -> np.ndarray:
     return positions[np.isin(binding.dominant_bones(), bones)]
 
 
-@register("lbs_vs_dqs", "Flattening at a bent joint and the candy wrapper at a 180 degree twist: "
-          "linear blend skinning (top) against dual quaternion skinning (bottom)", thesis_figure=11)
+@register(
+    "lbs_vs_dqs",
+    "Flattening at a bent joint and the candy wrapper at a 180 degree twist: "
+    "linear blend skinning (top) against dual quaternion skinning (bottom)",
+    thesis_figure=11,
+)
 def lbs_vs_dqs(bend_degrees: float = 120.0, twist_degrees: float = 180.0):
     """The tube and the humanoid's arm, bent and twisted, with LBS and with DQS.
 
@@ -344,8 +384,12 @@ def lbs_vs_dqs(bend_degrees: float = 120.0, twist_degrees: float = 180.0):
             skinned = [_arm_points(binding, positions) for positions in skinned]
         points = np.concatenate(skinned)
         camera = _camera_for_points(points, render, azimuth, 12.0)
-        images = [media.render_skinned(render, binding, pose, method=method, camera=camera, color="plain",
-                                       wireframe=True, background=_CLEAR) for method in ("lbs", "dqs")]
+        images = [
+            media.render_skinned(
+                render, binding, pose, method=method, camera=camera, color="plain", wireframe=True, background=_CLEAR
+            )
+            for method in ("lbs", "dqs")
+        ]
         for row, (method, image) in enumerate(zip(("lbs", "dqs"), media.crop_to_content(images))):
             if kind == "twist":
                 result = artifacts.twist_sweep(binding, skeleton, bone, [angle], method=method)
@@ -353,14 +397,20 @@ def lbs_vs_dqs(bend_degrees: float = 120.0, twist_degrees: float = 180.0):
                 result = artifacts.bend_sweep(binding, skeleton, bone, [angle], method=method, axis=axis)
             ax = axes[row, column]
             _show_image(ax, image)
-            ax.set_title(f"{_METHOD_NAMES[method]}: {label} {math.degrees(angle):.0f}°\n"
-                         f"min radius {result.radius_ratio[0]:.2f} × rest", fontsize=8.5)
+            ax.set_title(
+                f"{_METHOD_NAMES[method]}: {label} {math.degrees(angle):.0f}°\n"
+                f"min radius {result.radius_ratio[0]:.2f} × rest",
+                fontsize=8.5,
+            )
     return fig
 
 
 # --------------------------------------------------------- thesis figures 13 and 14
-@register("humanoid_bound", "After binding: every vertex coloured by the influence zones of its bones, "
-          "front and back", thesis_figure=13)
+@register(
+    "humanoid_bound",
+    "After binding: every vertex coloured by the influence zones of its bones, front and back",
+    thesis_figure=13,
+)
 def humanoid_bound(n_vertices: int = FIGURE_VERTICES):
     """The bound humanoid in its rest pose, influence colours, seen from the front and the back.
 
@@ -374,13 +424,19 @@ def humanoid_bound(n_vertices: int = FIGURE_VERTICES):
     """
     binding, _ = humanoid_binding(n_vertices)
     render = renderer(680, 560)
-    images = [render.render(binding, camera=render.camera_for(binding, azimuth=azimuth, elevation=5.0), background=_CLEAR)
-              for azimuth in (15.0, 195.0)]
+    images = [
+        render.render(binding, camera=render.camera_for(binding, azimuth=azimuth, elevation=5.0), background=_CLEAR)
+        for azimuth in (15.0, 195.0)
+    ]
     return _image_row(images, ("front", "back"), height=3.4)
 
 
-@register("humanoid_posing", "Editing rotations after binding: the left forearm's weights on the rest pose, "
-          "then the skeleton posed and the mesh following it", thesis_figure=14)
+@register(
+    "humanoid_posing",
+    "Editing rotations after binding: the left forearm's weights on the rest pose, "
+    "then the skeleton posed and the mesh following it",
+    thesis_figure=14,
+)
 def humanoid_posing(n_vertices: int = FIGURE_VERTICES):
     """The forearm's weight heat map in the rest pose, and a posed humanoid with its bones.
 
@@ -393,24 +449,38 @@ def humanoid_posing(n_vertices: int = FIGURE_VERTICES):
     matplotlib.figure.Figure
     """
     binding, skeleton = humanoid_binding(n_vertices)
-    posed = aim_bones(skeleton, {"upper_arm_l": (1.0, 0.5, 0.35), "forearm_l": (0.1, 1.0, 0.3),
-                                 "upper_arm_r": (-0.4, -1.0, 0.2), "forearm_r": (-0.1, -0.6, 1.0),
-                                 "thigh_l": (0.1, -0.8, 0.6), "shin_l": (0.1, -1.0, -0.1)},
-                      {"neck": (_Y, 25.0)})
+    posed = aim_bones(
+        skeleton,
+        {
+            "upper_arm_l": (1.0, 0.5, 0.35),
+            "forearm_l": (0.1, 1.0, 0.3),
+            "upper_arm_r": (-0.4, -1.0, 0.2),
+            "forearm_r": (-0.1, -0.6, 1.0),
+            "thigh_l": (0.1, -0.8, 0.6),
+            "shin_l": (0.1, -1.0, -0.1),
+        },
+        {"neck": (_Y, 25.0)},
+    )
     render = renderer(680, 560)
     camera = render.camera_for(binding, azimuth=20.0, elevation=8.0)
     images = [
         render.render(binding, camera=camera, color=("weight", "forearm_l"), show_bones=True, background=_CLEAR),
-        render.render(binding, posed.forward_kinematics(), camera=camera, color="influence", show_bones=True,
-                      background=_CLEAR),
+        render.render(
+            binding, posed.forward_kinematics(), camera=camera, color="influence", show_bones=True, background=_CLEAR
+        ),
     ]
     return _image_row(images, ("weight of forearm_l (rest pose)", "posed: bones and mesh"), height=3.4)
 
 
 # ---------------------------------------------------------- thesis figures 15 to 22
 @figures.styled
-def pose_figure(name: str, n_vertices: int = FIGURE_VERTICES, wire_vertices: int = 2501, azimuth: float | None = None,
-                elevation: float = 8.0):
+def pose_figure(
+    name: str,
+    n_vertices: int = FIGURE_VERTICES,
+    wire_vertices: int = 2501,
+    azimuth: float | None = None,
+    elevation: float = 8.0,
+):
     """One humanoid pose side by side in wireframe and solid (influence colours).
 
     Parameters
@@ -444,16 +514,22 @@ def pose_figure(name: str, n_vertices: int = FIGURE_VERTICES, wire_vertices: int
         render.render(wire_binding, pose, camera=camera, color="plain", wireframe="only", background=_CLEAR),
         render.render(binding, pose, camera=camera, color="influence", background=_CLEAR),
     ]
-    titles = (f"wireframe ({wire_binding.n_vertices:,} vertices)",
-              f"solid, influence zones ({binding.n_vertices:,} vertices)")
+    titles = (
+        f"wireframe ({wire_binding.n_vertices:,} vertices)",
+        f"solid, influence zones ({binding.n_vertices:,} vertices)",
+    )
     return _image_row(images, titles, height=4.8)
 
 
 def _register_pose(name: str):
     description, number, _ = HUMANOID_POSES[name]
 
-    def figure(n_vertices: int = FIGURE_VERTICES, wire_vertices: int = 2501, azimuth: float | None = None,
-               elevation: float = 8.0):
+    def figure(
+        n_vertices: int = FIGURE_VERTICES,
+        wire_vertices: int = 2501,
+        azimuth: float | None = None,
+        elevation: float = 8.0,
+    ):
         return pose_figure(name, n_vertices, wire_vertices, azimuth, elevation)
 
     figure.__name__ = figure.__qualname__ = f"pose_{name}"
@@ -472,8 +548,9 @@ def _register_pose(name: str):
     -------
     matplotlib.figure.Figure
     """
-    return register(f"pose_{name}", f"Pose of the humanoid: {description}; wireframe and solid",
-                    thesis_figure=number)(figure)
+    return register(f"pose_{name}", f"Pose of the humanoid: {description}; wireframe and solid", thesis_figure=number)(
+        figure
+    )
 
 
 pose_walk = _register_pose("walk")
@@ -485,8 +562,12 @@ pose_kick = _register_pose("kick")
 pose_side_bend = _register_pose("side_bend")
 
 
-@register("helix_animation", "Skinning is not only for characters: the DNA double helix twisted by a chain "
-          "of 12 bones, at four times of its animation", thesis_figure=22)
+@register(
+    "helix_animation",
+    "Skinning is not only for characters: the DNA double helix twisted by a chain "
+    "of 12 bones, at four times of its animation",
+    thesis_figure=22,
+)
 def helix_animation(times=(0.0, 0.25, 0.5, 1.5)):
     """Four frames of :func:`skinlab.helix_twist` on :func:`skinlab.models.helix`.
 
@@ -504,8 +585,7 @@ def helix_animation(times=(0.0, 0.25, 0.5, 1.5)):
     animation = helix_twist(skeleton)
     render = renderer(360, 720)
     camera = render.camera_for(binding, azimuth=10.0, elevation=12.0)
-    frames = media.animation_frames(render, binding, skeleton, animation, times, camera=camera,
-                                    background=_CLEAR)
+    frames = media.animation_frames(render, binding, skeleton, animation, times, camera=camera, background=_CLEAR)
     posed = skeleton.copy()
     titles = []
     for time in times:
@@ -570,19 +650,34 @@ def plot_sweeps(results: dict, fig=None):
         fig, axes = new_figure(2, 3, width=7.2, height=4.8)
     else:
         axes = fig.subplots(2, 3)
-    quantities = (("area_ratio", "cross-section area / rest"), ("radius_ratio", "min radius / rest"),
-                  ("volume_ratio", "volume / rest"))
+    quantities = (
+        ("area_ratio", "cross-section area / rest"),
+        ("radius_ratio", "min radius / rest"),
+        ("volume_ratio", "volume / rest"),
+    )
     for row, kind in enumerate(("twist", "bend")):
         for column, (attribute, label) in enumerate(quantities):
             ax = axes[row, column]
             for method in artifacts.SWEEP_METHODS:
                 result = results[kind, method]
-                ax.plot(result.degrees, getattr(result, attribute), color=_METHOD_COLORS[method],
-                        marker="o", markersize=3, label=_METHOD_NAMES[method])
+                ax.plot(
+                    result.degrees,
+                    getattr(result, attribute),
+                    color=_METHOD_COLORS[method],
+                    marker="o",
+                    markersize=3,
+                    label=_METHOD_NAMES[method],
+                )
             if kind == "twist" and attribute == "radius_ratio":
                 degrees = results[kind, "lbs"].degrees
-                ax.plot(degrees, np.abs(np.cos(np.radians(degrees) / 2)), color=PALETTE["muted"], ls=":",
-                        lw=1.5, label="|cos(θ/2)|")
+                ax.plot(
+                    degrees,
+                    np.abs(np.cos(np.radians(degrees) / 2)),
+                    color=PALETTE["muted"],
+                    ls=":",
+                    lw=1.5,
+                    label="|cos(θ/2)|",
+                )
             ax.set_ylim(-0.03, 1.08)
             ax.xaxis.set_major_locator(MultipleLocator(45))
             ax.set_xlabel(f"{kind} angle θ (degrees)")
@@ -591,8 +686,11 @@ def plot_sweeps(results: dict, fig=None):
     return fig
 
 
-@register("artifact_sweeps_tube", "Twisting (top) and bending (bottom) the tube's joint: linear blend "
-          "skinning loses area, radius and volume, dual quaternion skinning keeps them")
+@register(
+    "artifact_sweeps_tube",
+    "Twisting (top) and bending (bottom) the tube's joint: linear blend "
+    "skinning loses area, radius and volume, dual quaternion skinning keeps them",
+)
 def artifact_sweeps_tube():
     """:func:`plot_sweeps` of :func:`sweep_data` for the tube.
 
@@ -603,8 +701,11 @@ def artifact_sweeps_tube():
     return plot_sweeps(sweep_data("tube"))
 
 
-@register("artifact_sweeps_arm", "Twisting (top) and bending (bottom) the humanoid's left elbow: "
-          "the same losses as the tube's with LBS, none with DQS")
+@register(
+    "artifact_sweeps_arm",
+    "Twisting (top) and bending (bottom) the humanoid's left elbow: "
+    "the same losses as the tube's with LBS, none with DQS",
+)
 def artifact_sweeps_arm():
     """:func:`plot_sweeps` of :func:`sweep_data` for the humanoid's arm.
 
@@ -615,8 +716,11 @@ def artifact_sweeps_arm():
     return plot_sweeps(sweep_data("arm"))
 
 
-@register("blend_collapse", "Why blending rotated vectors collapses: halfway between a point and its "
-          "rotation by θ lies at distance |cos(θ/2)| from the axis, 0 at 180 degrees")
+@register(
+    "blend_collapse",
+    "Why blending rotated vectors collapses: halfway between a point and its "
+    "rotation by θ lies at distance |cos(θ/2)| from the axis, 0 at 180 degrees",
+)
 def blend_collapse(angles_degrees=(0.0, 60.0, 120.0, 180.0), n_points: int = 24):
     """A ring of a twisted joint seen along the bone, blended half-and-half by LBS.
 
@@ -644,15 +748,37 @@ def blend_collapse(angles_degrees=(0.0, 60.0, 120.0, 180.0), n_points: int = 24)
         turned = ring * np.exp(1j * math.radians(degrees))
         blended = (ring + turned) / 2
         k = n_points // 8
-        ax.plot([ring[k].real, turned[k].real], [ring[k].imag, turned[k].imag], color=PALETTE["joint"], lw=0.8,
-                marker="o", ms=4, zorder=3)
+        ax.plot(
+            [ring[k].real, turned[k].real],
+            [ring[k].imag, turned[k].imag],
+            color=PALETTE["joint"],
+            lw=0.8,
+            marker="o",
+            ms=4,
+            zorder=3,
+        )
         ax.plot(blended[k].real, blended[k].imag, "*", color=PALETTE["joint"], ms=9, zorder=4)
         handles = [
-            ax.plot(ring.real, ring.imag, "o", color=PALETTE["muted"], ms=5.5, mfc="none", mew=1.0,
-                    label="v (parent's position)")[0],
+            ax.plot(
+                ring.real,
+                ring.imag,
+                "o",
+                color=PALETTE["muted"],
+                ms=5.5,
+                mfc="none",
+                mew=1.0,
+                label="v (parent's position)",
+            )[0],
             ax.plot(turned.real, turned.imag, "o", color=PALETTE["c2"], ms=2.5, label="R(θ) v (twisted bone's)")[0],
-            ax.plot(np.append(blended.real, blended.real[0]), np.append(blended.imag, blended.imag[0]), "-o",
-                    color=PALETTE["highlight"], ms=3, lw=1.2, label="LBS with weights ½, ½: (v + R(θ) v) / 2")[0],
+            ax.plot(
+                np.append(blended.real, blended.real[0]),
+                np.append(blended.imag, blended.imag[0]),
+                "-o",
+                color=PALETTE["highlight"],
+                ms=3,
+                lw=1.2,
+                label="LBS with weights ½, ½: (v + R(θ) v) / 2",
+            )[0],
         ]
         ax.set_aspect("equal")
         ax.set_xlim(-1.15, 1.15)
@@ -661,8 +787,11 @@ def blend_collapse(angles_degrees=(0.0, 60.0, 120.0, 180.0), n_points: int = 24)
         ax.set_title(f"θ = {degrees:.0f}°\nradius {abs(math.cos(math.radians(degrees) / 2)):.2f}")
     curve = fig.add_subplot(grid[1, :])
     theta = np.linspace(0.0, 360.0, 361)
-    handles.append(curve.plot(theta, np.abs(np.cos(np.radians(theta) / 2)), color=PALETTE["highlight"],
-                              ls="--", label="|cos(θ/2)|")[0])
+    handles.append(
+        curve.plot(
+            theta, np.abs(np.cos(np.radians(theta) / 2)), color=PALETTE["highlight"], ls="--", label="|cos(θ/2)|"
+        )[0]
+    )
     curve.set_xlabel("twist θ (degrees)")
     curve.set_ylabel("blended radius / radius")
     curve.xaxis.set_major_locator(MultipleLocator(45))
@@ -745,8 +874,11 @@ def helper_joint_sweep(angles_degrees=None, method: str = "lbs") -> HelperJointR
     return HelperJointResult(np.radians(degrees), method, np.array(single), np.array(split))
 
 
-@register("helper_joint", "The remedy the thesis cites: a helper joint splits a twist over two joints, "
-          "so 180 degrees becomes two 90 degree twists and the limb keeps two thirds of its radius")
+@register(
+    "helper_joint",
+    "The remedy the thesis cites: a helper joint splits a twist over two joints, "
+    "so 180 degrees becomes two 90 degree twists and the limb keeps two thirds of its radius",
+)
 def helper_joint(result: HelperJointResult | None = None):
     """Smallest joint radius against the total twist, one joint against a helper joint.
 
@@ -799,8 +931,7 @@ def interpolation_curves(angle_degrees: float = 160.0, axis=(0.3, 1.0, 0.2), n_s
         from the first key in degrees, ``2 arccos(q0 . q(t))`` (0..360), shape (n_samples,).
     """
     q1 = quat.from_axis_angle(_unit(axis), math.radians(angle_degrees))
-    animation = SkeletonAnimation(["bone"], loop_gap=0.0, times=[0.0, 1.0],
-                                  rotations=[[quat.identity()], [-q1]])
+    animation = SkeletonAnimation(["bone"], loop_gap=0.0, times=[0.0, 1.0], rotations=[[quat.identity()], [-q1]])
     time = np.linspace(0.0, 1.0, n_samples)
     curves = {"time": time}
     for interpolation in ("slerp", "nlerp", "linear"):
@@ -809,8 +940,11 @@ def interpolation_curves(angle_degrees: float = 160.0, axis=(0.3, 1.0, 0.2), n_s
     return curves
 
 
-@register("interpolation_angle", "Between two keys: slerp turns at constant speed, nlerp on the same path "
-          "but faster mid-way, linear-then-normalise takes the long way round when q1 is stored as -q1")
+@register(
+    "interpolation_angle",
+    "Between two keys: slerp turns at constant speed, nlerp on the same path "
+    "but faster mid-way, linear-then-normalise takes the long way round when q1 is stored as -q1",
+)
 def interpolation_angle(angle_degrees: float = 160.0):
     """The angle from the first key (left) and the angular speed (right) over time.
 
@@ -826,8 +960,11 @@ def interpolation_angle(angle_degrees: float = 160.0):
     curves = interpolation_curves(angle_degrees)
     time = curves["time"]
     fig, (left, right) = new_figure(1, 2, width=7.2, height=3.4)
-    styles = {"slerp": (PALETTE["c1"], "-", "slerp"), "nlerp": (PALETTE["c2"], "--", "nlerp"),
-              "linear": (PALETTE["highlight"], "-.", "linear, then normalise")}
+    styles = {
+        "slerp": (PALETTE["c1"], "-", "slerp"),
+        "nlerp": (PALETTE["c2"], "--", "nlerp"),
+        "linear": (PALETTE["highlight"], "-.", "linear, then normalise"),
+    }
     for name, (color, ls, label) in styles.items():
         left.plot(time, curves[name], color=color, ls=ls, label=label)
         right.plot(time[1:-1], np.gradient(curves[name], time)[1:-1], color=color, ls=ls, label=label)
@@ -844,8 +981,10 @@ def interpolation_angle(angle_degrees: float = 160.0):
 
 
 # -------------------------------------------------------------------------- speed
-@register("speed", "Time per frame against model size: the thesis's 2007 PC against this machine, "
-          "numpy skinning against the shader")
+@register(
+    "speed",
+    "Time per frame against model size: the thesis's 2007 PC against this machine, numpy skinning against the shader",
+)
 def speed_plot(rows=None, repeats: int = 3, vertex_counts=speed.THESIS_VERTEX_COUNTS):
     """The thesis's frame times and this machine's medians against the vertex count (log-log).
 
@@ -866,11 +1005,22 @@ def speed_plot(rows=None, repeats: int = 3, vertex_counts=speed.THESIS_VERTEX_CO
     thesis = speed.THESIS_TABLE
     x = [row.vertices for row in thesis]
     ax.plot(x, [row.ms for row in thesis], "-s", color="black", label="thesis: frame (HD 2400, incl. ~8 ms UI)")
-    ax.plot(x, [row.ms - speed.THESIS_OVERHEAD_MS for row in thesis], ":s", color=PALETTE["muted"], ms=4,
-            label="thesis: frame minus ~8 ms UI")
-    styles = {"gpu_frame": (PALETTE["c1"], "-o"), "gpu_skin": (PALETTE["quaternion_fixed"], "--o"),
-              "gpu_frame_dqs": (PALETTE["product"], "-D"), "gpu_skin_dqs": (PALETTE["product"], ":D"),
-              "numpy_lbs": (PALETTE["highlight"], "-^"), "numpy_dqs": (PALETTE["c2"], "--^")}
+    ax.plot(
+        x,
+        [row.ms - speed.THESIS_OVERHEAD_MS for row in thesis],
+        ":s",
+        color=PALETTE["muted"],
+        ms=4,
+        label="thesis: frame minus ~8 ms UI",
+    )
+    styles = {
+        "gpu_frame": (PALETTE["c1"], "-o"),
+        "gpu_skin": (PALETTE["quaternion_fixed"], "--o"),
+        "gpu_frame_dqs": (PALETTE["product"], "-D"),
+        "gpu_skin_dqs": (PALETTE["product"], ":D"),
+        "numpy_lbs": (PALETTE["highlight"], "-^"),
+        "numpy_dqs": (PALETTE["c2"], "--^"),
+    }
     mine = [row.vertices for row in rows]
     for method, (color, style) in styles.items():
         if any(method in row.timings for row in rows):
@@ -886,7 +1036,13 @@ def speed_plot(rows=None, repeats: int = 3, vertex_counts=speed.THESIS_VERTEX_CO
     ax.set_xlabel("vertices")
     ax.set_ylabel("milliseconds (median)")
     ax.axhline(1000.0 / 60.0, color=PALETTE["light"], lw=1)
-    ax.annotate("60 fps", (ticks[-1], 1000.0 / 60.0), textcoords="offset points", xytext=(-30, 3), fontsize=8,
-                color=PALETTE["muted"])
+    ax.annotate(
+        "60 fps",
+        (ticks[-1], 1000.0 / 60.0),
+        textcoords="offset points",
+        xytext=(-30, 3),
+        fontsize=8,
+        color=PALETTE["muted"],
+    )
     fig.legend(loc="outside lower center", ncols=2, fontsize=7.5)
     return fig

@@ -98,8 +98,10 @@ THESIS_TABLE = (
 THESIS_VERTEX_COUNTS = tuple(row.vertices for row in THESIS_TABLE)
 """``(547, 2501, 11735, 23470, 46940, 70410)``."""
 
-THESIS_MACHINE = ("Windows XP, Core2 Duo E6550 2.33 GHz, 2 GB DDR2, ATI Radeon HD 2400 "
-                  "(512 MB, 40 shader processors), 1680 x 1050 without antialiasing")
+THESIS_MACHINE = (
+    "Windows XP, Core2 Duo E6550 2.33 GHz, 2 GB DDR2, ATI Radeon HD 2400 "
+    "(512 MB, 40 shader processors), 1680 x 1050 without antialiasing"
+)
 """The computer the thesis measured on."""
 
 THESIS_OVERHEAD_MS = 8.0
@@ -283,8 +285,15 @@ def speed_binding(n_vertices: int) -> tuple:
     return binding, poses
 
 
-def measure_speed(vertex_counts=THESIS_VERTEX_COUNTS, repeats: int = 3, methods=None,
-                  size=THESIS_SIZE, samples: int = 0, renderer=None, progress=None) -> list:
+def measure_speed(
+    vertex_counts=THESIS_VERTEX_COUNTS,
+    repeats: int = 3,
+    methods=None,
+    size=THESIS_SIZE,
+    samples: int = 0,
+    renderer=None,
+    progress=None,
+) -> list:
     """Time skinning on this machine for several model sizes.
 
     Parameters
@@ -380,7 +389,9 @@ def fit_line(vertices, ms):
     x = np.asarray(vertices, dtype=np.float64)
     y = np.asarray(ms, dtype=np.float64)
     if x.ndim != 1 or x.shape != y.shape:
-        raise ValueError(f"vertices, ms: expected two 1-D arrays of the same length, got shapes {x.shape} and {y.shape}")
+        raise ValueError(
+            f"vertices, ms: expected two 1-D arrays of the same length, got shapes {x.shape} and {y.shape}"
+        )
     if len(np.unique(x)) < 2:
         raise ValueError("vertices: a line needs at least two different model sizes")
     per_vertex, fixed = np.polyfit(x, y, 1)
@@ -407,25 +418,37 @@ def comparison_table(rows) -> str:
     """
     rows = list(rows)
     methods = _columns(rows)
-    short = {"numpy_lbs": "numpy LBS", "numpy_dqs": "numpy DQS", "gpu_skin": "GPU skin", "gpu_frame": "GPU frame",
-             "gpu_skin_dqs": "GPU skin DQS", "gpu_frame_dqs": "GPU frame DQS"}
+    short = {
+        "numpy_lbs": "numpy LBS",
+        "numpy_dqs": "numpy DQS",
+        "gpu_skin": "GPU skin",
+        "gpu_frame": "GPU frame",
+        "gpu_skin_dqs": "GPU skin DQS",
+        "gpu_frame_dqs": "GPU frame DQS",
+    }
     widths = {m: max(13, len(short[m]) + 3) for m in methods}
     header = f"{'vertices':>8}  {'triangles':>9}  {'thesis ms':>9}  {'fps':>4}  " + "  ".join(
-        f"{short[m] + ' ms':>{widths[m]}}" for m in methods)
+        f"{short[m] + ' ms':>{widths[m]}}" for m in methods
+    )
     if "gpu_frame" in methods:
         header += f"  {'frame fps':>9}"
     lines = [header, "-" * len(header)]
     for row in rows:
         thesis = row.thesis
-        line = (f"{row.vertices:>8}  {row.triangles:>9}  "
-                + (f"{thesis.ms:>9.0f}  {thesis.fps:>4.0f}  " if thesis else f"{'':>9}  {'':>4}  ")
-                + "  ".join(f"{row.ms(m):>{widths[m]}.2f}" for m in methods))
+        line = (
+            f"{row.vertices:>8}  {row.triangles:>9}  "
+            + (f"{thesis.ms:>9.0f}  {thesis.fps:>4.0f}  " if thesis else f"{'':>9}  {'':>4}  ")
+            + "  ".join(f"{row.ms(m):>{widths[m]}.2f}" for m in methods)
+        )
         if "gpu_frame" in methods:
             line += f"  {1e3 / row.ms('gpu_frame'):>9.0f}"
         lines.append(line)
     if rows:
         width, height = rows[0].size
-        lines.append(f"(frames here {width} x {height}; the thesis's times are whole frames incl. ~8 ms of UI, on {THESIS_MACHINE})")
+        lines.append(
+            f"(frames here {width} x {height}; the thesis's times are whole frames "
+            f"incl. ~8 ms of UI, on {THESIS_MACHINE})"
+        )
     return "\n".join(lines)
 
 
@@ -446,8 +469,12 @@ def comparison_markdown(rows) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "|".join(["---"] + ["---:"] * (len(header) - 1)) + "|"]
     for row in rows:
         thesis = row.thesis
-        cells = [thesis.model if thesis else "", f"{row.vertices:,}",
-                 f"{thesis.ms:.0f}" if thesis else "", f"{thesis.fps:.0f}" if thesis else "",
-                 *(f"{row.ms(m):.2f}" for m in methods)]
+        cells = [
+            thesis.model if thesis else "",
+            f"{row.vertices:,}",
+            f"{thesis.ms:.0f}" if thesis else "",
+            f"{thesis.fps:.0f}" if thesis else "",
+            *(f"{row.ms(m):.2f}" for m in methods),
+        ]
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)

@@ -186,9 +186,7 @@ def vertex_adjacency(triangles: np.ndarray, n_vertices: int) -> tuple[np.ndarray
     return offsets, edges[:, 1]
 
 
-def neighbour_mean(
-    positions: np.ndarray, offsets: np.ndarray, neighbours: np.ndarray
-) -> np.ndarray:
+def neighbour_mean(positions: np.ndarray, offsets: np.ndarray, neighbours: np.ndarray) -> np.ndarray:
     """Mean position of every vertex's neighbours (the umbrella operator's target).
 
     Parameters
@@ -270,9 +268,16 @@ def _quadric_error(q, p):
     """``p^T A p + 2 b.p + c`` for quadrics ``q`` (..., 10) (upper triangle of the 4x4)."""
     x, y, z = p[..., 0], p[..., 1], p[..., 2]
     return (
-        q[..., 0] * x * x + 2 * q[..., 1] * x * y + 2 * q[..., 2] * x * z + 2 * q[..., 3] * x
-        + q[..., 4] * y * y + 2 * q[..., 5] * y * z + 2 * q[..., 6] * y
-        + q[..., 7] * z * z + 2 * q[..., 8] * z + q[..., 9]
+        q[..., 0] * x * x
+        + 2 * q[..., 1] * x * y
+        + 2 * q[..., 2] * x * z
+        + 2 * q[..., 3] * x
+        + q[..., 4] * y * y
+        + 2 * q[..., 5] * y * z
+        + 2 * q[..., 6] * y
+        + q[..., 7] * z * z
+        + 2 * q[..., 8] * z
+        + q[..., 9]
     )
 
 
@@ -280,9 +285,16 @@ def _point_error(q, p):
     """:func:`_quadric_error` of one quadric (list of 10) at one point (list of 3)."""
     x, y, z = p
     return (
-        q[0] * x * x + 2 * q[1] * x * y + 2 * q[2] * x * z + 2 * q[3] * x
-        + q[4] * y * y + 2 * q[5] * y * z + 2 * q[6] * y
-        + q[7] * z * z + 2 * q[8] * z + q[9]
+        q[0] * x * x
+        + 2 * q[1] * x * y
+        + 2 * q[2] * x * z
+        + 2 * q[3] * x
+        + q[4] * y * y
+        + 2 * q[5] * y * z
+        + 2 * q[6] * y
+        + q[7] * z * z
+        + 2 * q[8] * z
+        + q[9]
     )
 
 

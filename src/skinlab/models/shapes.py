@@ -25,9 +25,9 @@ import numbers
 import numpy as np
 
 from skinlab.core import quaternion as quat
-from skinlab.models._isosurface import decimate, marching_tetrahedra, neighbour_mean, vertex_adjacency
 from skinlab.core.mesh import Mesh
 from skinlab.core.skeleton import Skeleton
+from skinlab.models._isosurface import decimate, marching_tetrahedra, neighbour_mean, vertex_adjacency
 
 __all__ = ["tube", "humanoid", "helix", "HUMANOID_SIDES", "HUMANOID_FINGERS"]
 
@@ -215,7 +215,9 @@ def _helix(turns, n_bones, height, radius, strand_radius, rungs_per_turn, rung_r
     for phase in (0.0, np.pi):
         theta = omega * t + phase
         centre = np.stack([radius * np.cos(theta), height * t, radius * np.sin(theta)], -1)
-        tangent = np.stack([-radius * omega * np.sin(theta), np.full_like(t, height), radius * omega * np.cos(theta)], -1)
+        tangent = np.stack(
+            [-radius * omega * np.sin(theta), np.full_like(t, height), radius * omega * np.cos(theta)], -1
+        )
         tangent /= np.linalg.norm(tangent, axis=1, keepdims=True)
         inward = np.stack([-np.cos(theta), np.zeros_like(t), -np.sin(theta)], -1)
         binormal = np.cross(tangent, inward)
@@ -350,7 +352,11 @@ class _RoundCone:
         px, py, pz = x - self.a[0], y - self.a[1], z - self.a[2]
         along = px * ba[0] + py * ba[1] + pz * ba[2]
         beyond = along - self.l2
-        x2 = (px * self.l2 - ba[0] * along) ** 2 + (py * self.l2 - ba[1] * along) ** 2 + (pz * self.l2 - ba[2] * along) ** 2
+        x2 = (
+            (px * self.l2 - ba[0] * along) ** 2
+            + (py * self.l2 - ba[1] * along) ** 2
+            + (pz * self.l2 - ba[2] * along) ** 2
+        )
         y2 = along * along * self.l2
         z2 = beyond * beyond * self.l2
         k = math.copysign(1.0, self.rr) * self.rr * self.rr * x2
@@ -358,7 +364,9 @@ class _RoundCone:
         side = (np.sqrt(x2 * self.a2 * inv) + along * self.rr) * inv - self.r1
         near_b = np.sqrt(x2 + z2) * inv - self.r2
         near_a = np.sqrt(x2 + y2) * inv - self.r1
-        return np.where(np.sign(beyond) * self.a2 * z2 > k, near_b, np.where(np.sign(along) * self.a2 * y2 < k, near_a, side))
+        return np.where(
+            np.sign(beyond) * self.a2 * z2 > k, near_b, np.where(np.sign(along) * self.a2 * y2 < k, near_a, side)
+        )
 
 
 class _Ellipsoid:
@@ -419,7 +427,9 @@ class _Body:
             stop = [np.searchsorted(c, high[a] + reach) for a, c in enumerate(axes)]
             block = field[start[0] : stop[0], start[1] : stop[1], start[2] : stop[2]]
             d = primitive.distance(
-                xs[start[0] : stop[0], None, None], ys[None, start[1] : stop[1], None], zs[None, None, start[2] : stop[2]]
+                xs[start[0] : stop[0], None, None],
+                ys[None, start[1] : stop[1], None],
+                zs[None, None, start[2] : stop[2]],
             )
             block[...] = _smooth_min(block, d, blend)
         return field
@@ -583,8 +593,16 @@ def _sample(body, spacing):
     pad = offset + 3.0 * spacing
     half = int(math.ceil((max(-body.lower[0], body.upper[0]) + pad) / spacing))
     xs = spacing * np.arange(-half, half + 1)
-    ys = body.lower[1] - pad + spacing * np.arange(int(math.ceil((body.upper[1] - body.lower[1] + 2 * pad) / spacing)) + 1)
-    zs = body.lower[2] - pad + spacing * np.arange(int(math.ceil((body.upper[2] - body.lower[2] + 2 * pad) / spacing)) + 1)
+    ys = (
+        body.lower[1]
+        - pad
+        + spacing * np.arange(int(math.ceil((body.upper[1] - body.lower[1] + 2 * pad) / spacing)) + 1)
+    )
+    zs = (
+        body.lower[2]
+        - pad
+        + spacing * np.arange(int(math.ceil((body.upper[2] - body.lower[2] + 2 * pad) / spacing)) + 1)
+    )
     values = body.grid(xs, ys, zs, offset + spacing) - offset
     return values, (xs, ys, zs), offset
 

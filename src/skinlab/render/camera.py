@@ -173,8 +173,17 @@ class Camera:
 
     # ---------------------------------------------------------------- framing
     @classmethod
-    def frame(cls, bounds_min, bounds_max, azimuth: float = 20.0, elevation: float = 10.0,
-              fov: float = 35.0, aspect: float = 1.0, margin: float = 1.1, fit: str = "box") -> Camera:
+    def frame(
+        cls,
+        bounds_min,
+        bounds_max,
+        azimuth: float = 20.0,
+        elevation: float = 10.0,
+        fov: float = 35.0,
+        aspect: float = 1.0,
+        margin: float = 1.1,
+        fit: str = "box",
+    ) -> Camera:
         """A camera that looks at the centre of a box and fits the whole box in view.
 
         Parameters
@@ -215,22 +224,36 @@ class Camera:
             lower, upper, radius = centre - 0.5, centre + 0.5, math.sqrt(0.75)
         camera = cls(azimuth=azimuth, elevation=elevation, distance=1.0, target=centre, fov=fov)
         right, up, back = camera.basis
-        corners = np.array([[x, y, z] for x in (lower[0], upper[0]) for y in (lower[1], upper[1])
-                            for z in (lower[2], upper[2])]) - centre
+        corners = (
+            np.array(
+                [[x, y, z] for x in (lower[0], upper[0]) for y in (lower[1], upper[1]) for z in (lower[2], upper[2])]
+            )
+            - centre
+        )
         if fit == "sphere":
-            return cls.frame_sphere(centre, radius, azimuth=azimuth, elevation=elevation, fov=fov,
-                                    aspect=aspect, margin=margin)
+            return cls.frame_sphere(
+                centre, radius, azimuth=azimuth, elevation=elevation, fov=fov, aspect=aspect, margin=margin
+            )
         tan_v = math.tan(math.radians(camera.fov) / 2.0) / margin
         tan_h = tan_v * aspect
         depth = corners @ back
         needed = np.maximum(np.abs(corners @ right) / tan_h, np.abs(corners @ up) / tan_v) + depth
         distance = max(float(needed.max()), float(depth.max()) + 1e-3 * radius)
-        return replace(camera, distance=distance, near=max(distance - 2.0 * radius, distance / 50.0),
-                       far=distance + 3.0 * radius)
+        return replace(
+            camera, distance=distance, near=max(distance - 2.0 * radius, distance / 50.0), far=distance + 3.0 * radius
+        )
 
     @classmethod
-    def frame_sphere(cls, center, radius: float, azimuth: float = 20.0, elevation: float = 10.0,
-                     fov: float = 35.0, aspect: float = 1.0, margin: float = 1.1) -> Camera:
+    def frame_sphere(
+        cls,
+        center,
+        radius: float,
+        azimuth: float = 20.0,
+        elevation: float = 10.0,
+        fov: float = 35.0,
+        aspect: float = 1.0,
+        margin: float = 1.1,
+    ) -> Camera:
         """A camera that looks at the centre of a sphere and fits the sphere in view.
 
         Parameters
@@ -254,5 +277,6 @@ class Camera:
         camera = cls(azimuth=azimuth, elevation=elevation, distance=1.0, target=center, fov=fov)
         tan_half = math.tan(math.radians(camera.fov) / 2.0) * min(1.0, _finite(aspect, "aspect"))
         distance = margin * radius / math.sin(math.atan(tan_half))
-        return replace(camera, distance=distance, near=max(distance - 2.0 * radius, distance / 50.0),
-                       far=distance + 3.0 * radius)
+        return replace(
+            camera, distance=distance, near=max(distance - 2.0 * radius, distance / 50.0), far=distance + 3.0 * radius
+        )

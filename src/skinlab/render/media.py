@@ -30,10 +30,10 @@ from PIL import Image
 from skinlab.core._io import atomic_write_bytes
 from skinlab.core.animation import SkeletonAnimation
 from skinlab.core.binding import Binding
-from skinlab.render.camera import Camera
 from skinlab.core.mesh import Mesh
 from skinlab.core.skeleton import Skeleton
 from skinlab.core.skinning import skin
+from skinlab.render.camera import Camera
 
 __all__ = [
     "mp4_encoder",
@@ -135,11 +135,19 @@ def save_gif(frames, path, fps: float = 12.0, loop: int = 0, background=(1.0, 1.
         raise ValueError(f"loop: expected an integer >= 0 (0 = forever), got {loop!r}")
     path = _output_path(path, (".gif",))
     rgb = _background_rgb(background)
-    images = [Image.fromarray(_opaque(frame, rgb)).quantize(colors=256, method=Image.Quantize.MEDIANCUT)
-              for frame in frames]
+    images = [
+        Image.fromarray(_opaque(frame, rgb)).quantize(colors=256, method=Image.Quantize.MEDIANCUT) for frame in frames
+    ]
     buffer = io.BytesIO()
-    images[0].save(buffer, format="GIF", save_all=True, append_images=images[1:],
-                   duration=max(20, round(1000.0 / fps)), loop=int(loop), disposal=1)
+    images[0].save(
+        buffer,
+        format="GIF",
+        save_all=True,
+        append_images=images[1:],
+        duration=max(20, round(1000.0 / fps)),
+        loop=int(loop),
+        disposal=1,
+    )
     return atomic_write_bytes(path, buffer.getvalue())
 
 
@@ -173,8 +181,10 @@ def encoder_status() -> str:
     encoder = mp4_encoder()
     if encoder:
         return f"MP4 export available: ffmpeg at {encoder}"
-    return ("MP4 export unavailable: no ffmpeg on PATH and no imageio-ffmpeg package "
-            "(install one, e.g. `apt-get install ffmpeg` or `pip install imageio-ffmpeg`); GIF export works without it")
+    return (
+        "MP4 export unavailable: no ffmpeg on PATH and no imageio-ffmpeg package "
+        "(install one, e.g. `apt-get install ffmpeg` or `pip install imageio-ffmpeg`); GIF export works without it"
+    )
 
 
 def _video_codec(encoder: str) -> list:
@@ -230,9 +240,31 @@ def save_mp4(frames, path, fps: float = 24.0, background=(1.0, 1.0, 1.0), encode
     fd, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".mp4", dir=folder)
     os.close(fd)
     try:
-        command = [encoder, "-y", "-hide_banner", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgb24",
-                   "-s", f"{padded_w}x{padded_h}", "-r", f"{fps:g}", "-i", "-", *_video_codec(encoder),
-                   "-pix_fmt", "yuv420p", "-movflags", "+faststart", "-f", "mp4", temporary]
+        command = [
+            encoder,
+            "-y",
+            "-hide_banner",
+            "-loglevel",
+            "error",
+            "-f",
+            "rawvideo",
+            "-pix_fmt",
+            "rgb24",
+            "-s",
+            f"{padded_w}x{padded_h}",
+            "-r",
+            f"{fps:g}",
+            "-i",
+            "-",
+            *_video_codec(encoder),
+            "-pix_fmt",
+            "yuv420p",
+            "-movflags",
+            "+faststart",
+            "-f",
+            "mp4",
+            temporary,
+        ]
         result = subprocess.run(command, input=bytes(raw), capture_output=True, check=False)
         if result.returncode != 0 or os.path.getsize(temporary) == 0:
             message = result.stderr.decode("utf-8", "replace").strip() or f"exit status {result.returncode}"
@@ -254,9 +286,18 @@ def _check_types(binding, skeleton, animation) -> None:
         raise TypeError(f"animation: expected a skinlab.SkeletonAnimation, got {type(animation).__name__}")
 
 
-def animation_frames(renderer, binding: Binding, skeleton: Skeleton, animation: SkeletonAnimation, times,
-                     phase: float = 0.0, interpolation: str = "slerp", loop: bool = True,
-                     camera: Camera | None = None, **options) -> list:
+def animation_frames(
+    renderer,
+    binding: Binding,
+    skeleton: Skeleton,
+    animation: SkeletonAnimation,
+    times,
+    phase: float = 0.0,
+    interpolation: str = "slerp",
+    loop: bool = True,
+    camera: Camera | None = None,
+    **options,
+) -> list:
     """Render an animation playing on a bound mesh, one frame per time.
 
     Parameters
@@ -323,9 +364,19 @@ def crowd_offsets(binding: Binding, count: int, spacing: float | None = None, st
     return offsets
 
 
-def render_crowd(renderer, binding: Binding, skeleton: Skeleton, animation: SkeletonAnimation, time: float,
-                 phases, offsets=None, camera: Camera | None = None, background=(1.0, 1.0, 1.0, 1.0),
-                 interpolation: str = "slerp", **options) -> np.ndarray:
+def render_crowd(
+    renderer,
+    binding: Binding,
+    skeleton: Skeleton,
+    animation: SkeletonAnimation,
+    time: float,
+    phases,
+    offsets=None,
+    camera: Camera | None = None,
+    background=(1.0, 1.0, 1.0, 1.0),
+    interpolation: str = "slerp",
+    **options,
+) -> np.ndarray:
     """Several characters sharing one animation, each at its own phase, in one image.
 
     Each character is the same binding, skinned on the GPU with its own copy of the skeleton
@@ -368,8 +419,14 @@ def render_crowd(renderer, binding: Binding, skeleton: Skeleton, animation: Skel
         raise ValueError(f"offsets: expected shape ({len(phases)}, 3), one per phase, got {offsets.shape}")
     if camera is None:
         lower, upper = binding.mesh.bounds()
-        camera = Camera.frame(lower + offsets.min(axis=0), upper + offsets.max(axis=0), azimuth=15.0, elevation=12.0,
-                              aspect=renderer.width / renderer.height, margin=1.05)
+        camera = Camera.frame(
+            lower + offsets.min(axis=0),
+            upper + offsets.max(axis=0),
+            azimuth=15.0,
+            elevation=12.0,
+            aspect=renderer.width / renderer.height,
+            margin=1.05,
+        )
     order = np.argsort(-np.linalg.norm(offsets + skeleton.root_position - camera.eye, axis=1))
     clear = np.asarray(background, dtype=np.float64).reshape(-1)
     canvas = np.empty((renderer.height, renderer.width, 4))
@@ -385,8 +442,9 @@ def render_crowd(renderer, binding: Binding, skeleton: Skeleton, animation: Skel
     return np.rint(canvas).astype(np.uint8)
 
 
-def render_skinned(renderer, binding: Binding, pose, method: str = "lbs", camera: Camera | None = None,
-                   color="plain", **options) -> np.ndarray:
+def render_skinned(
+    renderer, binding: Binding, pose, method: str = "lbs", camera: Camera | None = None, color="plain", **options
+) -> np.ndarray:
     """Draw a binding in a pose with linear blend or dual quaternion skinning.
 
     When the shaders implement ``method`` (:data:`skinlab.rendering.GPU_SKINNING_METHODS`) the
@@ -497,6 +555,6 @@ def side_by_side(images, gap: int = 0, background=(255, 255, 255, 255)) -> np.nd
         if image.shape[2] != channels:
             raise ValueError("images: all images need the same number of channels")
         top = (height - image.shape[0]) // 2
-        canvas[top:top + image.shape[0], x:x + image.shape[1]] = image
+        canvas[top : top + image.shape[0], x : x + image.shape[1]] = image
         x += image.shape[1] + gap
     return canvas

@@ -34,10 +34,10 @@ import numpy as np
 from skinlab.core import quaternion as quat
 from skinlab.core._io import atomic_write_bytes
 from skinlab.core.binding import Binding
-from skinlab.render.camera import Camera
 from skinlab.core.dual_quaternion import bone_dual_quaternions
 from skinlab.core.mesh import Mesh
 from skinlab.core.skeleton import Pose, Skeleton
+from skinlab.render.camera import Camera
 
 __all__ = [
     "GL_INSTALL_HINT",
@@ -73,23 +73,43 @@ GL_INSTALL_HINT = (
     "sudo apt-get install libegl1 libgl1 libegl-mesa0 libgl1-mesa-dri"
 )
 
-WEIGHT_RAMP = np.array([
-    [0.16, 0.23, 0.62],
-    [0.16, 0.62, 0.82],
-    [0.33, 0.76, 0.38],
-    [0.98, 0.81, 0.26],
-    [0.86, 0.22, 0.17],
-])
+WEIGHT_RAMP = np.array(
+    [
+        [0.16, 0.23, 0.62],
+        [0.16, 0.62, 0.82],
+        [0.33, 0.76, 0.38],
+        [0.98, 0.81, 0.26],
+        [0.86, 0.22, 0.17],
+    ]
+)
 """Heat-map colours (sRGB in 0..1, shape (5, 3)) at weights 0, 1/4, 1/2, 3/4 and 1,
 interpolated linearly in between: blue (no influence) to red (full influence)."""
 
-_BASE_PALETTE = np.array([
-    [0x4E, 0x79, 0xA7], [0xF2, 0x8E, 0x2B], [0x59, 0xA1, 0x4F], [0xE1, 0x57, 0x59],
-    [0xB0, 0x7A, 0xA1], [0xED, 0xC9, 0x48], [0x49, 0x98, 0x94], [0xFF, 0x9D, 0x9A],
-    [0x9D, 0x76, 0x60], [0xA0, 0xCB, 0xE8], [0xFF, 0xBE, 0x7D], [0x8C, 0xD1, 0x7D],
-    [0xD3, 0x72, 0x95], [0xB6, 0x99, 0x2D], [0x86, 0xBC, 0xB6], [0xD4, 0xA6, 0xC8],
-    [0xF1, 0xCE, 0x63], [0xD7, 0xB5, 0xA6],
-]) / 255.0
+_BASE_PALETTE = (
+    np.array(
+        [
+            [0x4E, 0x79, 0xA7],
+            [0xF2, 0x8E, 0x2B],
+            [0x59, 0xA1, 0x4F],
+            [0xE1, 0x57, 0x59],
+            [0xB0, 0x7A, 0xA1],
+            [0xED, 0xC9, 0x48],
+            [0x49, 0x98, 0x94],
+            [0xFF, 0x9D, 0x9A],
+            [0x9D, 0x76, 0x60],
+            [0xA0, 0xCB, 0xE8],
+            [0xFF, 0xBE, 0x7D],
+            [0x8C, 0xD1, 0x7D],
+            [0xD3, 0x72, 0x95],
+            [0xB6, 0x99, 0x2D],
+            [0x86, 0xBC, 0xB6],
+            [0xD4, 0xA6, 0xC8],
+            [0xF1, 0xCE, 0x63],
+            [0xD7, 0xB5, 0xA6],
+        ]
+    )
+    / 255.0
+)
 
 _PLAIN_COLOR = (0.80, 0.76, 0.72, 1.0)
 _WIRE_COLOR = (0.08, 0.09, 0.12, 0.3)
@@ -216,7 +236,7 @@ def load_shader(name: str, defines: dict | None = None) -> str:
     match = _VERSION.search(source)
     if match is None:
         raise ValueError(f"shader {name!r} has no #version line")
-    return source[: match.end()] + block + source[match.end():]
+    return source[: match.end()] + block + source[match.end() :]
 
 
 # ----------------------------------------------------------------------- GL thread
@@ -261,9 +281,9 @@ class _GLThread:
 class _Surface:
     """What to draw of a mesh, prepared on the caller's thread."""
 
-    source: object                 # the Binding or Mesh whose buffers are cached
-    method: str | None             # skinning method of a Binding, None for a Mesh
-    bones: tuple | None            # the method's two bone uniform arrays, float32 (see _BONE_ARRAYS)
+    source: object  # the Binding or Mesh whose buffers are cached
+    method: str | None  # skinning method of a Binding, None for a Mesh
+    bones: tuple | None  # the method's two bone uniform arrays, float32 (see _BONE_ARRAYS)
     color_mode: int
     color: tuple
     weight_bone: int
@@ -276,15 +296,15 @@ class _Frame:
     draw_surface: bool
     wireframe: bool
     lighting: bool
-    triangles: np.ndarray          # (k, 10) float32 overlay triangles: position, normal, rgba
-    lines: np.ndarray              # (l, 10) float32 overlay line vertices
+    triangles: np.ndarray  # (k, 10) float32 overlay triangles: position, normal, rgba
+    lines: np.ndarray  # (l, 10) float32 overlay line vertices
     overlay_depth: float
     view: np.ndarray
     projection: np.ndarray
     eye: np.ndarray
     key: np.ndarray
     fill: np.ndarray
-    clear: tuple                   # premultiplied background
+    clear: tuple  # premultiplied background
     unpremultiply: bool
     antialias: bool
 
@@ -315,8 +335,15 @@ class _Entry:
 
 def _fingerprint(source) -> tuple:
     if isinstance(source, Binding):
-        arrays = (source.mesh.triangles, source.bone_indices, source.weights, source.local_positions,
-                  source.local_normals, source.mesh.positions, source.mesh.normals)
+        arrays = (
+            source.mesh.triangles,
+            source.bone_indices,
+            source.weights,
+            source.local_positions,
+            source.local_normals,
+            source.mesh.positions,
+            source.mesh.normals,
+        )
         return (id(source.mesh),) + tuple((id(a), a.shape) for a in arrays)
     return tuple((id(a), a.shape) for a in (source.positions, source.triangles, source.normals))
 
@@ -421,9 +448,11 @@ class _GLState:
             program["boneColor"].write(bone_colors(MAX_BONES).astype(np.float32).tobytes())
             program["weightRamp"].write(WEIGHT_RAMP.astype(np.float32).tobytes())
             self.skin_programs[method] = program
-            self.feedback_programs[method] = ctx.program(vertex_shader=load_shader("skin_feedback.vert", defines),
-                                                         varyings=["out_position", "out_normal"],
-                                                         varyings_capture_mode="separate")
+            self.feedback_programs[method] = ctx.program(
+                vertex_shader=load_shader("skin_feedback.vert", defines),
+                varyings=["out_position", "out_normal"],
+                varyings_capture_mode="separate",
+            )
         self.mesh_program = ctx.program(vertex_shader=load_shader("mesh.vert"), fragment_shader=surface)
         self.overlay_program = ctx.program(vertex_shader=load_shader("overlay.vert"), fragment_shader=surface)
         # Frames are read from `color`. `single_fbo` draws into it directly (no antialiasing);
@@ -431,8 +460,9 @@ class _GLState:
         # buffer: moderngl's copy_framebuffer would blit the depth samples too, which doubles
         # the resolve time on llvmpipe.
         color = ctx.renderbuffer((width, height), 4)
-        self.single_fbo = ctx.framebuffer(color_attachments=[color],
-                                          depth_attachment=ctx.depth_renderbuffer((width, height)))
+        self.single_fbo = ctx.framebuffer(
+            color_attachments=[color], depth_attachment=ctx.depth_renderbuffer((width, height))
+        )
         self.resolve_fbo = ctx.framebuffer(color_attachments=[color])
         self.msaa_fbo = None
         if samples > 1:
@@ -442,7 +472,8 @@ class _GLState:
             )
         self.overlay_buffer = ctx.buffer(reserve=40 * 4096, dynamic=True)
         self.overlay_vao = ctx.vertex_array(
-            self.overlay_program, [(self.overlay_buffer, "3f 3f 4f", "in_position", "in_normal", "in_color")])
+            self.overlay_program, [(self.overlay_buffer, "3f 3f 4f", "in_position", "in_normal", "in_color")]
+        )
 
     # ------------------------------------------------------------------ helpers
     def check(self, what: str) -> None:
@@ -503,8 +534,12 @@ class _GLState:
             vbo = ctx.buffer(data.tobytes())
             entry.buffers.append(vbo)
             entry.vertex_arrays[None] = (
-                ctx.vertex_array(self.mesh_program, [(vbo, "3f 3f", "in_position", "in_normal")],
-                                 index_buffer=ibo, index_element_size=4),
+                ctx.vertex_array(
+                    self.mesh_program,
+                    [(vbo, "3f 3f", "in_position", "in_normal")],
+                    index_buffer=ibo,
+                    index_element_size=4,
+                ),
                 None,
             )
             self.uploads += 1
@@ -522,9 +557,12 @@ class _GLState:
             vbo = ctx.buffer(vertex_data(source).tobytes())
             entry.buffers.append(vbo)
             content = [(vbo, layout, *names)]
-            pair = (ctx.vertex_array(self.skin_programs[method], content, index_buffer=entry.index_buffer,
-                                     index_element_size=4),
-                    ctx.vertex_array(self.feedback_programs[method], content))
+            pair = (
+                ctx.vertex_array(
+                    self.skin_programs[method], content, index_buffer=entry.index_buffer, index_element_size=4
+                ),
+                ctx.vertex_array(self.feedback_programs[method], content),
+            )
             entry.vertex_arrays[method] = pair
             self.uploads += 1
             self.check(f"uploading a binding's {method} vertex data")
@@ -672,25 +710,59 @@ def _octahedron() -> tuple[np.ndarray, np.ndarray]:
     normals[outward] *= -1
     normals /= np.linalg.norm(normals, axis=1, keepdims=True)
     edges = [(head, r) for r in ring] + [(tail, r) for r in ring] + [(ring[i], ring[(i + 1) % 4]) for i in range(4)]
-    return (np.concatenate([triangles.reshape(-1, 3), np.repeat(normals, 3, axis=0)], axis=1),
-            np.array(edges).reshape(-1, 3))
+    return (
+        np.concatenate([triangles.reshape(-1, 3), np.repeat(normals, 3, axis=0)], axis=1),
+        np.array(edges).reshape(-1, 3),
+    )
 
 
 def _icosphere(subdivisions: int = 1) -> np.ndarray:
     """Unit sphere as flat-listed triangle corners, shape (k, 3) (also its normals)."""
     t = (1.0 + math.sqrt(5.0)) / 2.0
-    vertices = [np.array(v, dtype=float) for v in [
-        (-1, t, 0), (1, t, 0), (-1, -t, 0), (1, -t, 0), (0, -1, t), (0, 1, t),
-        (0, -1, -t), (0, 1, -t), (t, 0, -1), (t, 0, 1), (-t, 0, -1), (-t, 0, 1)]]
-    faces = [(0, 11, 5), (0, 5, 1), (0, 1, 7), (0, 7, 10), (0, 10, 11), (1, 5, 9), (5, 11, 4),
-             (11, 10, 2), (10, 7, 6), (7, 1, 8), (3, 9, 4), (3, 4, 2), (3, 2, 6), (3, 6, 8),
-             (3, 8, 9), (4, 9, 5), (2, 4, 11), (6, 2, 10), (8, 6, 7), (9, 8, 1)]
+    vertices = [
+        np.array(v, dtype=float)
+        for v in [
+            (-1, t, 0),
+            (1, t, 0),
+            (-1, -t, 0),
+            (1, -t, 0),
+            (0, -1, t),
+            (0, 1, t),
+            (0, -1, -t),
+            (0, 1, -t),
+            (t, 0, -1),
+            (t, 0, 1),
+            (-t, 0, -1),
+            (-t, 0, 1),
+        ]
+    ]
+    faces = [
+        (0, 11, 5),
+        (0, 5, 1),
+        (0, 1, 7),
+        (0, 7, 10),
+        (0, 10, 11),
+        (1, 5, 9),
+        (5, 11, 4),
+        (11, 10, 2),
+        (10, 7, 6),
+        (7, 1, 8),
+        (3, 9, 4),
+        (3, 4, 2),
+        (3, 2, 6),
+        (3, 6, 8),
+        (3, 8, 9),
+        (4, 9, 5),
+        (2, 4, 11),
+        (6, 2, 10),
+        (8, 6, 7),
+        (9, 8, 1),
+    ]
     triangles = np.array([[vertices[i] for i in f] for f in faces])
     for _ in range(subdivisions):
         a, b, c = triangles[:, 0], triangles[:, 1], triangles[:, 2]
         ab, bc, ca = (a + b) / 2, (b + c) / 2, (c + a) / 2
-        triangles = np.concatenate([np.stack(f, axis=1) for f in
-                                    ((a, ab, ca), (b, bc, ab), (c, ca, bc), (ab, bc, ca))])
+        triangles = np.concatenate([np.stack(f, axis=1) for f in ((a, ab, ca), (b, bc, ab), (c, ca, bc), (ab, bc, ca))])
     corners = triangles.reshape(-1, 3)
     return corners / np.linalg.norm(corners, axis=1, keepdims=True)
 
@@ -735,21 +807,32 @@ def _bone_overlay(pose: Pose, colors: np.ndarray, style: str, axes: bool):
         centres, radius = _joint_spheres(heads, tails, lengths)
         corners = centres[:, None, :] + radius[:, None, None] * _SPHERE[None]
         normals = np.broadcast_to(_SPHERE, corners.shape)
-        triangles.append(np.concatenate([corners.reshape(-1, 3), normals.reshape(-1, 3),
-                                         _rgba(np.tile(_JOINT_COLOR, (len(centres), 1)), len(_SPHERE))], axis=1))
+        triangles.append(
+            np.concatenate(
+                [
+                    corners.reshape(-1, 3),
+                    normals.reshape(-1, 3),
+                    _rgba(np.tile(_JOINT_COLOR, (len(centres), 1)), len(_SPHERE)),
+                ],
+                axis=1,
+            )
+        )
         if style == "octahedral":
             k = len(_OCTAHEDRON_TRIANGLES)
             local = _OCTAHEDRON_TRIANGLES[None, :, :3] * lengths[:, None, None]
             qs = np.repeat(q[:, None, :], k, axis=1)
             points = heads[:, None, :] + quat.rotate(local, qs)
             normals = quat.rotate(np.broadcast_to(_OCTAHEDRON_TRIANGLES[None, :, 3:], local.shape), qs)
-            triangles.append(np.concatenate([points.reshape(-1, 3), normals.reshape(-1, 3),
-                                             _rgba(colors, k)], axis=1))
+            triangles.append(np.concatenate([points.reshape(-1, 3), normals.reshape(-1, 3), _rgba(colors, k)], axis=1))
             e = len(_OCTAHEDRON_EDGES)
-            edges = heads[:, None, :] + quat.rotate(_OCTAHEDRON_EDGES[None] * lengths[:, None, None],
-                                                    np.repeat(q[:, None, :], e, axis=1))
-            lines.append(np.concatenate([edges.reshape(-1, 3), np.zeros((b * e, 3)),
-                                         _rgba(np.tile(_EDGE_COLOR, (b, 1)), e, 0.8)], axis=1))
+            edges = heads[:, None, :] + quat.rotate(
+                _OCTAHEDRON_EDGES[None] * lengths[:, None, None], np.repeat(q[:, None, :], e, axis=1)
+            )
+            lines.append(
+                np.concatenate(
+                    [edges.reshape(-1, 3), np.zeros((b * e, 3)), _rgba(np.tile(_EDGE_COLOR, (b, 1)), e, 0.8)], axis=1
+                )
+            )
         else:
             segments = np.stack([heads, tails], axis=1).reshape(-1, 3)
             lines.append(np.concatenate([segments, np.zeros((2 * b, 3)), _rgba(colors, 2)], axis=1))
@@ -759,8 +842,9 @@ def _bone_overlay(pose: Pose, colors: np.ndarray, style: str, axes: bool):
             starts = np.repeat(heads[:, None, :], 3, axis=1)
             segments = np.stack([starts, ends], axis=2).reshape(-1, 3)
             colours = np.repeat(np.tile(_AXIS_COLORS, (b, 1)), 2, axis=0)
-            lines.append(np.concatenate([segments, np.zeros((len(segments), 3)), colours,
-                                         np.ones((len(segments), 1))], axis=1))
+            lines.append(
+                np.concatenate([segments, np.zeros((len(segments), 3)), colours, np.ones((len(segments), 1))], axis=1)
+            )
     return _stack(triangles), _stack(lines)
 
 
@@ -792,7 +876,9 @@ def _check_bone_count(n: int, method: str) -> None:
 
 def _check_method(method) -> None:
     if method not in GPU_SKINNING_METHODS:
-        raise ValueError(f"method: unknown skinning method {method!r} for the GPU; choose one of {GPU_SKINNING_METHODS}")
+        raise ValueError(
+            f"method: unknown skinning method {method!r} for the GPU; choose one of {GPU_SKINNING_METHODS}"
+        )
 
 
 def _as_pose(pose, what: str = "pose") -> Pose:
@@ -861,7 +947,9 @@ def _color_spec(color, binding: Binding | None):
             return (_COLOR_INFLUENCE, _PLAIN_COLOR, -1) if binding is not None else (_COLOR_UNIFORM, _PLAIN_COLOR, -1)
         if color == "plain":
             return _COLOR_UNIFORM, _PLAIN_COLOR, -1
-        raise ValueError(f"color: unknown colour mode {color!r}; use 'influence', 'plain', ('weight', bone) or an RGB tuple")
+        raise ValueError(
+            f"color: unknown colour mode {color!r}; use 'influence', 'plain', ('weight', bone) or an RGB tuple"
+        )
     if isinstance(color, tuple) and len(color) == 2 and color[0] == "weight":
         if binding is None:
             raise ValueError("color: ('weight', bone) needs a Binding; a bare mesh has no weights")
@@ -1017,8 +1105,9 @@ class Renderer:
         self._call(self._state.clear_cache)
 
     # ----------------------------------------------------------------- cameras
-    def camera_for(self, obj, azimuth: float = 20.0, elevation: float = 10.0, fov: float = 35.0,
-                   margin: float | None = None) -> Camera:
+    def camera_for(
+        self, obj, azimuth: float = 20.0, elevation: float = 10.0, fov: float = 35.0, margin: float | None = None
+    ) -> Camera:
         """The camera :meth:`render` uses when ``camera`` is None, for this image size.
 
         Parameters
@@ -1040,8 +1129,15 @@ class Renderer:
         aspect = self._width / self._height
         if isinstance(obj, Binding):
             centre, radius = _framing_sphere(obj)
-            return Camera.frame_sphere(centre, radius, azimuth=azimuth, elevation=elevation, fov=fov,
-                                       aspect=aspect, margin=1.2 if margin is None else margin)
+            return Camera.frame_sphere(
+                centre,
+                radius,
+                azimuth=azimuth,
+                elevation=elevation,
+                fov=fov,
+                aspect=aspect,
+                margin=1.2 if margin is None else margin,
+            )
         if isinstance(obj, Mesh):
             lower, upper = obj.bounds()
         else:
@@ -1052,13 +1148,31 @@ class Renderer:
             lower, upper = joints.min(axis=0), joints.max(axis=0)
             pad = 0.1 * max(float(np.max(upper - lower)), 1e-6)
             lower, upper = lower - pad, upper + pad
-        return Camera.frame(lower, upper, azimuth=azimuth, elevation=elevation, fov=fov,
-                            aspect=aspect, margin=1.1 if margin is None else margin)
+        return Camera.frame(
+            lower,
+            upper,
+            azimuth=azimuth,
+            elevation=elevation,
+            fov=fov,
+            aspect=aspect,
+            margin=1.1 if margin is None else margin,
+        )
 
     # ------------------------------------------------------------------ render
-    def render(self, obj, pose=None, camera: Camera | None = None, color="influence", wireframe=False,
-               show_bones=False, show_axes: bool = False, background=(1.0, 1.0, 1.0, 1.0),
-               lighting: bool = True, antialias: bool = True, method: str = "lbs") -> np.ndarray:
+    def render(
+        self,
+        obj,
+        pose=None,
+        camera: Camera | None = None,
+        color="influence",
+        wireframe=False,
+        show_bones=False,
+        show_axes: bool = False,
+        background=(1.0, 1.0, 1.0, 1.0),
+        lighting: bool = True,
+        antialias: bool = True,
+        method: str = "lbs",
+    ) -> np.ndarray:
         """Draw a skinned mesh, a mesh or a skeleton.
 
         Parameters
@@ -1144,8 +1258,9 @@ class Renderer:
             raise TypeError(f"camera: expected a skinlab.Camera, got {type(camera).__name__}")
         triangles, lines = np.zeros((0, 10)), np.zeros((0, 10))
         if overlay_pose is not None:
-            triangles, lines = _bone_overlay(overlay_pose, self._bone_palette(overlay_pose, mode, bone),
-                                             show_bones, show_axes)
+            triangles, lines = _bone_overlay(
+                overlay_pose, self._bone_palette(overlay_pose, mode, bone), show_bones, show_axes
+            )
         if show_axes:
             lines = np.concatenate([lines, _world_axes(0.12 * camera.distance)])
         right, up, back = camera.basis

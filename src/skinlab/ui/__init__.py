@@ -17,7 +17,14 @@ on one worker thread per panel where the newest slider values win
 """
 
 from skinlab.ui._worker import LatestValueWorker
-from skinlab.ui.controls import COLOR_MODES, BindingCache, BindingControls, CameraControls, PoseControls, format_quaternion
+from skinlab.ui.controls import (
+    COLOR_MODES,
+    BindingCache,
+    BindingControls,
+    CameraControls,
+    PoseControls,
+    format_quaternion,
+)
 from skinlab.ui.panels import BindingPanel, ComparisonPanel, FigurePanel, Panel, PosePanel, export_path, next_free_path
 from skinlab.ui.threeview import ThreeView
 from skinlab.ui.timeline import FramePlayer, TimelinePanel

@@ -52,8 +52,9 @@ class LatestValueWorker:
     kernel subshell threads in JupyterLab >= 4.4, or a user's thread).
     """
 
-    def __init__(self, function, *, on_idle=None, idle_delay: float = 0.25, on_error=None,
-                 name: str = "skinlab-widget"):
+    def __init__(
+        self, function, *, on_idle=None, idle_delay: float = 0.25, on_error=None, name: str = "skinlab-widget"
+    ):
         if not callable(function):
             raise TypeError(f"function: expected a callable, got {type(function).__name__}")
         if on_idle is not None and not callable(on_idle):
@@ -183,7 +184,8 @@ class LatestValueWorker:
         """
         with self._cond:
             return self._cond.wait_for(
-                lambda: self._closed or (self._pending is _NOTHING and self._busy != "run"), timeout)
+                lambda: self._closed or (self._pending is _NOTHING and self._busy != "run"), timeout
+            )
 
     def close(self, timeout: float = 5.0) -> None:
         """Stop the thread after the run in progress (idempotent); pending requests are dropped."""

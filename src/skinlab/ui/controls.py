@@ -8,7 +8,6 @@ observe the same group: one set of pose sliders drives the rendered image, the c
 
 from __future__ import annotations
 
-import math
 import threading
 from collections import OrderedDict
 from dataclasses import replace
@@ -16,12 +15,11 @@ from dataclasses import replace
 import ipywidgets as w
 import numpy as np
 
-from skinlab.core import quaternion as quat
-from skinlab.core.posing import bend_twist, joint_rotation
 from skinlab.core.binding import Binding, bind
-from skinlab.render.camera import Camera
 from skinlab.core.mesh import Mesh
+from skinlab.core.posing import bend_twist, joint_rotation
 from skinlab.core.skeleton import Pose, Skeleton
+from skinlab.render.camera import Camera
 
 __all__ = [
     "format_quaternion",
@@ -140,9 +138,15 @@ class PoseControls(_Observable):
         for bone in bones:
             group = {
                 angle: w.FloatSlider(
-                    value=0.0, min=-limit, max=limit, step=step, description=_ANGLE_LABELS[angle],
-                    continuous_update=True, readout_format=".0f",
-                    layout=w.Layout(width="330px"), style={"description_width": "56px"},
+                    value=0.0,
+                    min=-limit,
+                    max=limit,
+                    step=step,
+                    description=_ANGLE_LABELS[angle],
+                    continuous_update=True,
+                    readout_format=".0f",
+                    layout=w.Layout(width="330px"),
+                    style={"description_width": "56px"},
                 )
                 for angle in _ANGLES
             }
@@ -153,13 +157,18 @@ class PoseControls(_Observable):
             self.sliders[bone] = group
             self.readouts[bone] = w.HTML(self._readout_html(bone), layout=w.Layout(width="330px"))
             title = w.HTML(f"<b>{bone}</b>")
-            rows.append(w.VBox([title, *group.values(), self.readouts[bone]],
-                               layout=w.Layout(border="1px solid #ddd", padding="2px 4px", margin="2px 0",
-                                               flex="0 0 auto")))
+            rows.append(
+                w.VBox(
+                    [title, *group.values(), self.readouts[bone]],
+                    layout=w.Layout(border="1px solid #ddd", padding="2px 4px", margin="2px 0", flex="0 0 auto"),
+                )
+            )
         self.reset_button = w.Button(description="reset pose", icon="undo", tooltip="all joint sliders back to 0")
         self.reset_button.on_click(lambda _: self.reset())
         box = w.VBox(rows, layout=w.Layout(max_height="440px", overflow="hidden auto", width="360px"))
-        self.widget = w.VBox([w.HTML("<b>Pose</b> (degrees; q = rest · bend · twist, w first)"), box, self.reset_button])
+        self.widget = w.VBox(
+            [w.HTML("<b>Pose</b> (degrees; q = rest · bend · twist, w first)"), box, self.reset_button]
+        )
 
     # ----------------------------------------------------------------- values
     @property
@@ -289,12 +298,39 @@ class CameraControls(_Observable):
         super().__init__()
         style = {"description_width": "70px"}
         layout = w.Layout(width="330px")
-        self.azimuth = w.FloatSlider(value=azimuth, min=-180, max=180, step=1, description="azimuth",
-                                     continuous_update=True, readout_format=".0f", style=style, layout=layout)
-        self.elevation = w.FloatSlider(value=elevation, min=-89, max=89, step=1, description="elevation",
-                                       continuous_update=True, readout_format=".0f", style=style, layout=layout)
-        self.zoom = w.FloatSlider(value=zoom, min=0.5, max=4.0, step=0.05, description="zoom",
-                                  continuous_update=True, readout_format=".2f", style=style, layout=layout)
+        self.azimuth = w.FloatSlider(
+            value=azimuth,
+            min=-180,
+            max=180,
+            step=1,
+            description="azimuth",
+            continuous_update=True,
+            readout_format=".0f",
+            style=style,
+            layout=layout,
+        )
+        self.elevation = w.FloatSlider(
+            value=elevation,
+            min=-89,
+            max=89,
+            step=1,
+            description="elevation",
+            continuous_update=True,
+            readout_format=".0f",
+            style=style,
+            layout=layout,
+        )
+        self.zoom = w.FloatSlider(
+            value=zoom,
+            min=0.5,
+            max=4.0,
+            step=0.05,
+            description="zoom",
+            continuous_update=True,
+            readout_format=".2f",
+            style=style,
+            layout=layout,
+        )
         for slider in (self.azimuth, self.elevation, self.zoom):
             slider.observe(self._notify, names="value")
         self.widget = w.VBox([w.HTML("<b>Camera</b>"), self.azimuth, self.elevation, self.zoom])
@@ -312,8 +348,14 @@ class CameraControls(_Observable):
         Camera
             Near and far planes are derived from the new distance.
         """
-        return replace(base, azimuth=float(self.azimuth.value), elevation=float(self.elevation.value),
-                       distance=base.distance / float(self.zoom.value), near=None, far=None)
+        return replace(
+            base,
+            azimuth=float(self.azimuth.value),
+            elevation=float(self.elevation.value),
+            distance=base.distance / float(self.zoom.value),
+            near=None,
+            far=None,
+        )
 
 
 class BindingControls(_Observable):
@@ -347,35 +389,75 @@ class BindingControls(_Observable):
     widget : ipywidgets.VBox
     """
 
-    def __init__(self, bone_names, *, exponent: float = 2.0, bones_per_vertex: int = 4, color="influence",
-                 wireframe: bool = False, show_bones: bool = True):
+    def __init__(
+        self,
+        bone_names,
+        *,
+        exponent: float = 2.0,
+        bones_per_vertex: int = 4,
+        color="influence",
+        wireframe: bool = False,
+        show_bones: bool = True,
+    ):
         super().__init__()
         names = tuple(bone_names)
         if not names:
             raise ValueError("bone_names: needs at least one bone")
         mode, bone = _split_color(color, names)
         style = {"description_width": "110px"}
-        self.exponent = w.FloatLogSlider(value=float(exponent), base=2.0, min=-2.0, max=3.0, step=0.25,
-                                         description="falloff exponent", continuous_update=True,
-                                         readout_format=".3g", style=style, layout=w.Layout(width="330px"))
-        self.bones_per_vertex = w.ToggleButtons(options=[("1", 1), ("2", 2), ("3", 3), ("4", 4)],
-                                                value=int(bones_per_vertex), description="bones/vertex",
-                                                style={"description_width": "110px", "button_width": "40px"})
-        self.color = w.Dropdown(options=[("influence zones", "influence"), ("one bone's weight", "weight"),
-                                         ("plain", "plain")], value=mode, description="colour", style=style,
-                                layout=w.Layout(width="330px"))
-        self.weight_bone = w.Dropdown(options=names, value=bone, description="weight of", style=style,
-                                      disabled=mode != "weight", layout=w.Layout(width="330px"))
-        self.wireframe = w.Checkbox(value=bool(wireframe), description="wireframe", indent=False,
-                                    layout=w.Layout(width="110px"))
-        self.show_bones = w.Checkbox(value=bool(show_bones), description="skeleton", indent=False,
-                                     layout=w.Layout(width="110px"))
+        self.exponent = w.FloatLogSlider(
+            value=float(exponent),
+            base=2.0,
+            min=-2.0,
+            max=3.0,
+            step=0.25,
+            description="falloff exponent",
+            continuous_update=True,
+            readout_format=".3g",
+            style=style,
+            layout=w.Layout(width="330px"),
+        )
+        self.bones_per_vertex = w.ToggleButtons(
+            options=[("1", 1), ("2", 2), ("3", 3), ("4", 4)],
+            value=int(bones_per_vertex),
+            description="bones/vertex",
+            style={"description_width": "110px", "button_width": "40px"},
+        )
+        self.color = w.Dropdown(
+            options=[("influence zones", "influence"), ("one bone's weight", "weight"), ("plain", "plain")],
+            value=mode,
+            description="colour",
+            style=style,
+            layout=w.Layout(width="330px"),
+        )
+        self.weight_bone = w.Dropdown(
+            options=names,
+            value=bone,
+            description="weight of",
+            style=style,
+            disabled=mode != "weight",
+            layout=w.Layout(width="330px"),
+        )
+        self.wireframe = w.Checkbox(
+            value=bool(wireframe), description="wireframe", indent=False, layout=w.Layout(width="110px")
+        )
+        self.show_bones = w.Checkbox(
+            value=bool(show_bones), description="skeleton", indent=False, layout=w.Layout(width="110px")
+        )
         self.exponent.add_class("skinlab-exponent")
         self.color.observe(self._color_changed, names="value")
         for widget in (self.exponent, self.bones_per_vertex, self.weight_bone, self.wireframe, self.show_bones):
             widget.observe(self._notify, names="value")
-        self.widget = w.VBox([w.HTML("<b>Binding</b>"), self.exponent, self.bones_per_vertex, self.color,
-                              self.weight_bone, w.HBox([self.wireframe, self.show_bones])])
+        self.widget = w.VBox(
+            [
+                w.HTML("<b>Binding</b>"),
+                self.exponent,
+                self.bones_per_vertex,
+                self.color,
+                self.weight_bone,
+                w.HBox([self.wireframe, self.show_bones]),
+            ]
+        )
 
     def _color_changed(self, change) -> None:
         self.weight_bone.disabled = change["new"] != "weight"

@@ -21,14 +21,13 @@ import numpy as np
 
 from skinlab.core.binding import Binding
 from skinlab.core.mesh import Mesh
-from skinlab.render.renderer import Renderer, encode_image, save_figure_image
 from skinlab.core.skeleton import Skeleton
 from skinlab.render.pool import shared_renderer
+from skinlab.render.renderer import encode_image, save_figure_image
 from skinlab.ui._worker import LatestValueWorker
 from skinlab.ui.controls import BindingCache, BindingControls, CameraControls, PoseControls
 
-__all__ = ["PosePanel", "BindingPanel", "ComparisonPanel", "FigurePanel", "next_free_path",
-           "encode_frame"]
+__all__ = ["PosePanel", "BindingPanel", "ComparisonPanel", "FigurePanel", "next_free_path", "encode_frame"]
 
 _JPEG_QUALITY = 85
 
@@ -137,12 +136,21 @@ class Panel:
         self.name = name
         self.export_dir = Path(export_dir)
         self.status = w.HTML("", layout=w.Layout(min_width="200px"))
-        self.export_button = w.Button(description="export", icon="download",
-                                      tooltip="save the current image to a file", layout=w.Layout(width="100px"))
+        self.export_button = w.Button(
+            description="export",
+            icon="download",
+            tooltip="save the current image to a file",
+            layout=w.Layout(width="100px"),
+        )
         self.export_button.on_click(self._export_clicked)
         self.widget = None
-        self._worker = LatestValueWorker(self._draw, on_idle=self._sharpen if self._sharpens else None,
-                                         idle_delay=idle_delay, on_error=self._report_error, name=f"skinlab-{name}")
+        self._worker = LatestValueWorker(
+            self._draw,
+            on_idle=self._sharpen if self._sharpens else None,
+            idle_delay=idle_delay,
+            on_error=self._report_error,
+            name=f"skinlab-{name}",
+        )
 
     # -------------------------------------------------------------- updating
     def update(self, *_ignored) -> None:
@@ -217,8 +225,9 @@ class _ImagePanel(Panel):
             self.renderer = self.quick_renderer = renderer
         width, height = self.renderer.width, self.renderer.height
         super().__init__(**kwargs)
-        self.images = [w.Image(format="png", layout=w.Layout(width=f"{width}px", height=f"{height}px"))
-                       for _ in range(n_images)]
+        self.images = [
+            w.Image(format="png", layout=w.Layout(width=f"{width}px", height=f"{height}px")) for _ in range(n_images)
+        ]
         for image in self.images:
             image.add_class("skinlab-image")
         self._frames: list = []
@@ -356,23 +365,41 @@ class PosePanel(_ImagePanel):
         The whole panel; the panel displays as this widget.
     """
 
-    def __init__(self, binding: Binding, skeleton: Skeleton | None = None, *, bones=None, controls=None,
-                 camera=None, focus=None, renderer=None, width: int = 480, height: int = 400, color="influence",
-                 wireframe: bool = False, show_bones: bool = True, show_axes: bool = False,
-                 background=(1.0, 1.0, 1.0, 1.0), export_dir="figures", name: str = "pose",
-                 idle_delay: float = 0.25):
+    def __init__(
+        self,
+        binding: Binding,
+        skeleton: Skeleton | None = None,
+        *,
+        bones=None,
+        controls=None,
+        camera=None,
+        focus=None,
+        renderer=None,
+        width: int = 480,
+        height: int = 400,
+        color="influence",
+        wireframe: bool = False,
+        show_bones: bool = True,
+        show_axes: bool = False,
+        background=(1.0, 1.0, 1.0, 1.0),
+        export_dir="figures",
+        name: str = "pose",
+        idle_delay: float = 0.25,
+    ):
         if not isinstance(binding, Binding):
             raise TypeError(f"binding: expected a skinlab.Binding, got {type(binding).__name__}")
         self._binding = binding
-        self._setup(binding, skeleton, bones, controls, camera, focus, renderer, width, height,
-                    export_dir, name, idle_delay)
+        self._setup(
+            binding, skeleton, bones, controls, camera, focus, renderer, width, height, export_dir, name, idle_delay
+        )
         self._display = {"color": color, "wireframe": wireframe, "show_bones": show_bones}
         self._show_axes = bool(show_axes)
         self._background = background
         self._finish([])
 
-    def _setup(self, binding, skeleton, bones, controls, camera, focus, renderer, width, height,
-               export_dir, name, idle_delay) -> None:
+    def _setup(
+        self, binding, skeleton, bones, controls, camera, focus, renderer, width, height, export_dir, name, idle_delay
+    ) -> None:
         if controls is None:
             if skeleton is None:
                 raise ValueError("skeleton: pass the bound skeleton (or shared pose controls)")
@@ -415,11 +442,18 @@ class PosePanel(_ImagePanel):
         return self._binding
 
     def _render_frames(self, state: dict, renderer) -> list:
-        return [renderer.render(
-            self._binding_for(state), self.controls.pose_for(state["rotations"]), state["camera"],
-            color=state["color"], wireframe=state["wireframe"], show_bones=state["show_bones"],
-            show_axes=self._show_axes, background=self._background,
-        )]
+        return [
+            renderer.render(
+                self._binding_for(state),
+                self.controls.pose_for(state["rotations"]),
+                state["camera"],
+                color=state["color"],
+                wireframe=state["wireframe"],
+                show_bones=state["show_bones"],
+                show_axes=self._show_axes,
+                background=self._background,
+            )
+        ]
 
 
 class BindingPanel(PosePanel):
@@ -449,17 +483,43 @@ class BindingPanel(PosePanel):
     cache : BindingCache
     """
 
-    def __init__(self, mesh: Mesh, skeleton: Skeleton, *, bones=None, exponent: float = 2.0,
-                 bones_per_vertex: int = 4, color="influence", wireframe: bool = False, show_bones: bool = True,
-                 controls=None, camera=None, focus=None, cache=None, renderer=None, width: int = 480,
-                 height: int = 400, show_axes: bool = False, background=(1.0, 1.0, 1.0, 1.0),
-                 export_dir="figures", name: str = "binding", idle_delay: float = 0.25):
+    def __init__(
+        self,
+        mesh: Mesh,
+        skeleton: Skeleton,
+        *,
+        bones=None,
+        exponent: float = 2.0,
+        bones_per_vertex: int = 4,
+        color="influence",
+        wireframe: bool = False,
+        show_bones: bool = True,
+        controls=None,
+        camera=None,
+        focus=None,
+        cache=None,
+        renderer=None,
+        width: int = 480,
+        height: int = 400,
+        show_axes: bool = False,
+        background=(1.0, 1.0, 1.0, 1.0),
+        export_dir="figures",
+        name: str = "binding",
+        idle_delay: float = 0.25,
+    ):
         self.cache = BindingCache(mesh, skeleton) if cache is None else cache
-        self.binding_controls = BindingControls(skeleton.names, exponent=exponent, bones_per_vertex=bones_per_vertex,
-                                                color=color, wireframe=wireframe, show_bones=show_bones)
+        self.binding_controls = BindingControls(
+            skeleton.names,
+            exponent=exponent,
+            bones_per_vertex=bones_per_vertex,
+            color=color,
+            wireframe=wireframe,
+            show_bones=show_bones,
+        )
         first = self.cache.get(bones_per_vertex, exponent)
-        self._setup(first, skeleton, bones, controls, camera, focus, renderer, width, height, export_dir, name,
-                    idle_delay)
+        self._setup(
+            first, skeleton, bones, controls, camera, focus, renderer, width, height, export_dir, name, idle_delay
+        )
         self._show_axes = bool(show_axes)
         self._background = background
         self._finish([self.binding_controls.widget])
@@ -514,30 +574,55 @@ class ComparisonPanel(_ImagePanel):
 
     COUNTS = (1, 2, 3, 4)
 
-    def __init__(self, mesh: Mesh, skeleton: Skeleton, *, bones=None, exponent: float = 2.0, color="influence",
-                 wireframe: bool = False, show_bones: bool = False, controls=None, camera=None, focus=None,
-                 cache=None, renderer=None, width: int = 240, height: int = 320, export_dir="figures",
-                 name: str = "bones_per_vertex", idle_delay: float = 0.25):
+    def __init__(
+        self,
+        mesh: Mesh,
+        skeleton: Skeleton,
+        *,
+        bones=None,
+        exponent: float = 2.0,
+        color="influence",
+        wireframe: bool = False,
+        show_bones: bool = False,
+        controls=None,
+        camera=None,
+        focus=None,
+        cache=None,
+        renderer=None,
+        width: int = 240,
+        height: int = 320,
+        export_dir="figures",
+        name: str = "bones_per_vertex",
+        idle_delay: float = 0.25,
+    ):
         self.cache = BindingCache(mesh, skeleton) if cache is None else cache
         self.controls = PoseControls(skeleton, bones) if controls is None else controls
         if self.controls.skeleton.names != skeleton.names:
             raise ValueError("controls: their skeleton's bones differ from skeleton's")
         self.camera_controls = CameraControls() if camera is None else camera
-        self.binding_controls = BindingControls(skeleton.names, exponent=exponent, color=color,
-                                                wireframe=wireframe, show_bones=show_bones)
-        super().__init__(len(self.COUNTS), renderer, width, height, name=name, export_dir=export_dir,
-                         idle_delay=idle_delay)
+        self.binding_controls = BindingControls(
+            skeleton.names, exponent=exponent, color=color, wireframe=wireframe, show_bones=show_bones
+        )
+        super().__init__(
+            len(self.COUNTS), renderer, width, height, name=name, export_dir=export_dir, idle_delay=idle_delay
+        )
         reference = self.cache.get(4, exponent)
         self._base_camera = _focused(self.renderer.camera_for(reference), reference, focus)
-        columns = [w.VBox([w.HTML(f"<b>{k} bone{'s' if k > 1 else ''} per vertex</b>"), image])
-                   for k, image in zip(self.COUNTS, self.images)]
+        columns = [
+            w.VBox([w.HTML(f"<b>{k} bone{'s' if k > 1 else ''} per vertex</b>"), image])
+            for k, image in zip(self.COUNTS, self.images)
+        ]
         b = self.binding_controls
-        options = w.VBox([w.HTML("<b>Binding</b>"), b.exponent, b.color, b.weight_bone, w.HBox([b.wireframe, b.show_bones])])
-        self.widget = w.VBox([
-            w.HBox(columns),
-            w.HBox([self.export_button, self.status]),
-            w.HBox([self.controls.widget, w.VBox([options, self.camera_controls.widget])]),
-        ])
+        options = w.VBox(
+            [w.HTML("<b>Binding</b>"), b.exponent, b.color, b.weight_bone, w.HBox([b.wireframe, b.show_bones])]
+        )
+        self.widget = w.VBox(
+            [
+                w.HBox(columns),
+                w.HBox([self.export_button, self.status]),
+                w.HBox([self.controls.widget, w.VBox([options, self.camera_controls.widget])]),
+            ]
+        )
         self.widget.add_class("skinlab-comparison-panel")
         self._show(self.render(), "png")
         for group in (self.controls, self.camera_controls, self.binding_controls):
@@ -557,9 +642,17 @@ class ComparisonPanel(_ImagePanel):
 
     def _render_frames(self, state: dict, renderer) -> list:
         pose = self.controls.pose_for(state["rotations"])
-        return [renderer.render(binding, pose, state["camera"], color=state["color"],
-                                wireframe=state["wireframe"], show_bones=state["show_bones"])
-                for binding in self.bindings(state["exponent"])]
+        return [
+            renderer.render(
+                binding,
+                pose,
+                state["camera"],
+                color=state["color"],
+                wireframe=state["wireframe"],
+                show_bones=state["show_bones"],
+            )
+            for binding in self.bindings(state["exponent"])
+        ]
 
 
 class FigurePanel(Panel):
@@ -585,8 +678,17 @@ class FigurePanel(Panel):
         The figure on show.
     """
 
-    def __init__(self, function, arguments: dict, *, formats=("png", "svg", "pdf"), dpi: int = 100,
-                 export_dir="figures", name: str = "figure", idle_delay: float = 0.25):
+    def __init__(
+        self,
+        function,
+        arguments: dict,
+        *,
+        formats=("png", "svg", "pdf"),
+        dpi: int = 100,
+        export_dir="figures",
+        name: str = "figure",
+        idle_delay: float = 0.25,
+    ):
         if not callable(function):
             raise TypeError(f"function: expected a callable, got {type(function).__name__}")
         super().__init__(name=name, export_dir=export_dir, idle_delay=idle_delay)
@@ -599,8 +701,9 @@ class FigurePanel(Panel):
         self.image = w.Image(format="png")
         self.image.add_class("skinlab-image")
         self.export_button.tooltip = f"save the figure as {', '.join(self.formats).upper()}"
-        self.widget = w.VBox([w.HBox(list(self.arguments.values())), self.image,
-                              w.HBox([self.export_button, self.status])])
+        self.widget = w.VBox(
+            [w.HBox(list(self.arguments.values())), self.image, w.HBox([self.export_button, self.status])]
+        )
         self._draw(self._state())
         for widget in self.arguments.values():
             widget.observe(self.update, names="value")

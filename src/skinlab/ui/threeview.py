@@ -20,13 +20,13 @@ import pythreejs as p3
 
 from skinlab.core import quaternion as quat
 from skinlab.core.binding import Binding
-from skinlab.render.camera import Camera
-from skinlab.render.renderer import bone_colors
 from skinlab.core.skeleton import Pose
 from skinlab.core.skinning import skin
-from skinlab.ui.controls import PoseControls
+from skinlab.render.camera import Camera
 from skinlab.render.pool import shared_renderer
-from skinlab.ui.panels import PosePanel, Panel, export_path
+from skinlab.render.renderer import bone_colors
+from skinlab.ui.controls import PoseControls
+from skinlab.ui.panels import Panel, PosePanel, export_path
 
 __all__ = ["ThreeView", "bone_transform", "apply_xyzw", "influence_colors", "camera_from_eye"]
 
@@ -53,9 +53,11 @@ def bone_transform(pose: Pose, index: int):
     """
     length = float(np.linalg.norm(pose.tails[index] - pose.heads[index]))
     size = max(length, 1e-6)
-    return (tuple(float(v) for v in pose.heads[index]),
-            tuple(float(v) for v in quat.to_xyzw(quat.normalize(pose.orientations[index]))),
-            (size, size, size))
+    return (
+        tuple(float(v) for v in pose.heads[index]),
+        tuple(float(v) for v in quat.to_xyzw(quat.normalize(pose.orientations[index]))),
+        (size, size, size),
+    )
 
 
 def apply_xyzw(v, q_xyzw) -> np.ndarray:
@@ -82,11 +84,14 @@ def apply_xyzw(v, q_xyzw) -> np.ndarray:
     iy = qw * y + qz * x - qx * z
     iz = qw * z + qx * y - qy * x
     iw = -qx * x - qy * y - qz * z
-    return np.stack([
-        ix * qw + iw * -qx + iy * -qz - iz * -qy,
-        iy * qw + iw * -qy + iz * -qx - ix * -qz,
-        iz * qw + iw * -qz + ix * -qy - iy * -qx,
-    ], axis=-1)
+    return np.stack(
+        [
+            ix * qw + iw * -qx + iy * -qz - iz * -qy,
+            iy * qw + iw * -qy + iz * -qx - ix * -qz,
+            iz * qw + iw * -qz + ix * -qy - iy * -qx,
+        ],
+        axis=-1,
+    )
 
 
 def influence_colors(binding: Binding) -> np.ndarray:
@@ -128,14 +133,21 @@ def camera_from_eye(eye, target, fov: float = 35.0) -> Camera:
     back = offset / distance
     elevation = math.degrees(math.asin(float(np.clip(back[1], -1.0, 1.0))))
     azimuth = math.degrees(math.atan2(back[0], back[2]))
-    return Camera(azimuth=azimuth, elevation=float(np.clip(elevation, -89.0, 89.0)), distance=distance,
-                  target=target, fov=fov)
+    return Camera(
+        azimuth=azimuth, elevation=float(np.clip(elevation, -89.0, 89.0)), distance=distance, target=target, fov=fov
+    )
 
 
 def _bone_geometry() -> p3.BufferGeometry:
     """A unit octahedral bone along +Y (head at 0, tail at (0, 1, 0)), flat-shaded."""
-    ring = np.array([[_BONE_WIDTH, _BONE_WIDTH, 0.0], [0.0, _BONE_WIDTH, -_BONE_WIDTH],
-                     [-_BONE_WIDTH, _BONE_WIDTH, 0.0], [0.0, _BONE_WIDTH, _BONE_WIDTH]])
+    ring = np.array(
+        [
+            [_BONE_WIDTH, _BONE_WIDTH, 0.0],
+            [0.0, _BONE_WIDTH, -_BONE_WIDTH],
+            [-_BONE_WIDTH, _BONE_WIDTH, 0.0],
+            [0.0, _BONE_WIDTH, _BONE_WIDTH],
+        ]
+    )
     head, tail = np.zeros(3), np.array([0.0, 1.0, 0.0])
     faces = []
     for i in range(4):
@@ -144,10 +156,12 @@ def _bone_geometry() -> p3.BufferGeometry:
     corners = np.array(faces)
     normals = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
     normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-    return p3.BufferGeometry(attributes={
-        "position": p3.BufferAttribute(corners.reshape(-1, 3).astype(np.float32), normalized=False),
-        "normal": p3.BufferAttribute(np.repeat(normals, 3, axis=0).astype(np.float32), normalized=False),
-    })
+    return p3.BufferGeometry(
+        attributes={
+            "position": p3.BufferAttribute(corners.reshape(-1, 3).astype(np.float32), normalized=False),
+            "normal": p3.BufferAttribute(np.repeat(normals, 3, axis=0).astype(np.float32), normalized=False),
+        }
+    )
 
 
 def _packed_normals(normals: np.ndarray) -> np.ndarray:
@@ -200,9 +214,21 @@ class ThreeView(Panel):
     widget : ipywidgets.VBox
     """
 
-    def __init__(self, source, skeleton=None, *, controls=None, bones=None, width: int = 480, height: int = 400,
-                 show_bones: bool = True, fov: float = 35.0, export_dir="figures", name: str = "three",
-                 idle_delay: float = 0.25):
+    def __init__(
+        self,
+        source,
+        skeleton=None,
+        *,
+        controls=None,
+        bones=None,
+        width: int = 480,
+        height: int = 400,
+        show_bones: bool = True,
+        fov: float = 35.0,
+        export_dir="figures",
+        name: str = "three",
+        idle_delay: float = 0.25,
+    ):
         self._panel = source if isinstance(source, PosePanel) else None
         if self._panel is not None:
             controls = self._panel.controls if controls is None else controls
@@ -241,9 +267,10 @@ class ThreeView(Panel):
         self._position = p3.BufferAttribute(positions.astype(np.float32), normalized=False)
         self._normal = p3.BufferAttribute(_packed_normals(normals), normalized=True)
         self._color = p3.BufferAttribute(influence_colors(binding), normalized=False)
-        geometry = p3.BufferGeometry(index=p3.BufferAttribute(triangles, normalized=False),
-                                     attributes={"position": self._position, "normal": self._normal,
-                                                 "color": self._color})
+        geometry = p3.BufferGeometry(
+            index=p3.BufferAttribute(triangles, normalized=False),
+            attributes={"position": self._position, "normal": self._normal, "color": self._color},
+        )
         material = p3.MeshLambertMaterial(vertexColors="VertexColors", side="DoubleSide")
         self.mesh = p3.Mesh(geometry, material)
         self._sent_binding = binding
@@ -252,8 +279,15 @@ class ThreeView(Panel):
         for i, rgb in enumerate(bone_colors(pose.n_bones)):
             position, quaternion, scale = bone_transform(pose, i)
             bone_material = p3.MeshLambertMaterial(color=_hex(rgb), depthTest=False, transparent=True, opacity=0.9)
-            bone = p3.Mesh(shape, bone_material, position=position, quaternion=quaternion, scale=scale,
-                           renderOrder=1, visible=bool(show_bones))
+            bone = p3.Mesh(
+                shape,
+                bone_material,
+                position=position,
+                quaternion=quaternion,
+                scale=scale,
+                renderOrder=1,
+                visible=bool(show_bones),
+            )
             self.bone_objects.append(bone)
             self._sent_bones[i] = (position, quaternion)
         lower, upper = binding.mesh.bounds()
@@ -268,21 +302,31 @@ class ThreeView(Panel):
         # The camera looks along its local -Z: its orientation is the basis (right, up, back),
         # set as a quaternion (OrbitControls only aims the camera at the target after a drag).
         looking = quat.from_matrix(np.stack(start.basis, axis=1))
-        self.camera = p3.PerspectiveCamera(position=tuple(float(v) for v in start.eye), up=(0.0, 1.0, 0.0),
-                                           quaternion=tuple(float(v) for v in quat.to_xyzw(looking)),
-                                           fov=self._fov, aspect=width / height, near=distance / 50.0,
-                                           far=distance * 20.0)
+        self.camera = p3.PerspectiveCamera(
+            position=tuple(float(v) for v in start.eye),
+            up=(0.0, 1.0, 0.0),
+            quaternion=tuple(float(v) for v in quat.to_xyzw(looking)),
+            fov=self._fov,
+            aspect=width / height,
+            near=distance / 50.0,
+            far=distance * 20.0,
+        )
         self.orbit = p3.OrbitControls(controlling=self.camera)
         self.model = p3.Group(children=[self.mesh, *self.bone_objects], position=tuple(float(-v) for v in centre))
         # Hemisphere and ambient light only: pythreejs's directional and point lights carry a
         # shadow camera whose first state message fails in the browser ("Error setting state").
-        self.scene = p3.Scene(children=[
-            self.model, self.camera,
-            p3.HemisphereLight(color="#ffffff", groundColor="#343442", intensity=1.0),
-            p3.AmbientLight(color="white", intensity=0.15),
-        ], background="#ffffff")
-        self.renderer = p3.Renderer(camera=self.camera, scene=self.scene, controls=[self.orbit],
-                                    width=width, height=height, antialias=True)
+        self.scene = p3.Scene(
+            children=[
+                self.model,
+                self.camera,
+                p3.HemisphereLight(color="#ffffff", groundColor="#343442", intensity=1.0),
+                p3.AmbientLight(color="white", intensity=0.15),
+            ],
+            background="#ffffff",
+        )
+        self.renderer = p3.Renderer(
+            camera=self.camera, scene=self.scene, controls=[self.orbit], width=width, height=height, antialias=True
+        )
         self.renderer.add_class("skinlab-three-canvas")
 
     def _toggle_bones(self, change) -> None:
@@ -325,8 +369,9 @@ class ThreeView(Panel):
 
     def view_camera(self) -> Camera:
         """The three.js view point (as last synced from the browser) as a skinlab Camera."""
-        return camera_from_eye(np.asarray(self.camera.position) + self._centre,
-                               np.asarray(self.orbit.target) + self._centre, fov=self._fov)
+        return camera_from_eye(
+            np.asarray(self.camera.position) + self._centre, np.asarray(self.orbit.target) + self._centre, fov=self._fov
+        )
 
     def export(self, path=None) -> Path:
         """Render the current pose from the three.js view point offscreen and save it as PNG.
@@ -345,8 +390,9 @@ class ThreeView(Panel):
 
         binding = self.current_binding()
         renderer = shared_renderer(*self._size)
-        image = renderer.render(binding, self.controls.pose(), self.view_camera(), color="influence",
-                                show_bones=bool(self.show_bones.value))
+        image = renderer.render(
+            binding, self.controls.pose(), self.view_camera(), color="influence", show_bones=bool(self.show_bones.value)
+        )
         path = export_path(path, self.export_dir, self.name, ".png")
         path.parent.mkdir(parents=True, exist_ok=True)
         save_png(image, path)

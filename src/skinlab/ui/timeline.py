@@ -22,9 +22,9 @@ import numpy as np
 
 from skinlab.core.animation import INTERPOLATIONS, SkeletonAnimation
 from skinlab.core.binding import Binding
-from skinlab.render.renderer import encode_image, save_figure_image
 from skinlab.core.skeleton import Skeleton
 from skinlab.render.pool import shared_renderer
+from skinlab.render.renderer import encode_image, save_figure_image
 from skinlab.ui._worker import LatestValueWorker
 from skinlab.ui.controls import CameraControls, PoseControls
 from skinlab.ui.panels import export_path
@@ -94,10 +94,26 @@ class TimelinePanel:
         The whole panel (the panel displays as this).
     """
 
-    def __init__(self, binding: Binding, skeleton: Skeleton, animation: SkeletonAnimation | None = None, *,
-                 bones=None, length: float | None = None, fps: float = 12.0, interpolation: str = "slerp",
-                 loop: bool = True, renderer=None, width: int = 480, height: int = 400, color="influence",
-                 wireframe: bool = False, show_bones: bool = True, export_dir="figures", name: str = "timeline"):
+    def __init__(
+        self,
+        binding: Binding,
+        skeleton: Skeleton,
+        animation: SkeletonAnimation | None = None,
+        *,
+        bones=None,
+        length: float | None = None,
+        fps: float = 12.0,
+        interpolation: str = "slerp",
+        loop: bool = True,
+        renderer=None,
+        width: int = 480,
+        height: int = 400,
+        color="influence",
+        wireframe: bool = False,
+        show_bones: bool = True,
+        export_dir="figures",
+        name: str = "timeline",
+    ):
         if not isinstance(binding, Binding):
             raise TypeError(f"binding: expected a skinlab.Binding, got {type(binding).__name__}")
         if not isinstance(skeleton, Skeleton):
@@ -134,8 +150,9 @@ class TimelinePanel:
         self._frame = None
         self._frame_lock = threading.Lock()
         self._build_widgets(interpolation, loop)
-        self._worker = LatestValueWorker(self._draw, on_idle=self._sharpen, on_error=self._report_error,
-                                         name=f"skinlab-{name}")
+        self._worker = LatestValueWorker(
+            self._draw, on_idle=self._sharpen, on_error=self._report_error, name=f"skinlab-{name}"
+        )
         self._draw(self._state())
         self._sharpen()
         self.controls.observe(self._pose_moved)
@@ -144,17 +161,30 @@ class TimelinePanel:
     # ------------------------------------------------------------------ widgets
     def _build_widgets(self, interpolation: str, loop: bool) -> None:
         n_frames = max(1, round(self.length * self.fps))
-        self.play = w.Play(value=0, min=0, max=n_frames - 1, step=1, interval=round(1000 / self.fps),
-                           repeat=True, description="play")
-        self.time_slider = w.FloatSlider(value=0.0, min=0.0, max=self.length, step=1.0 / self.fps,
-                                         description="time (s)", readout_format=".2f", continuous_update=True,
-                                         layout=w.Layout(width="360px"))
+        self.play = w.Play(
+            value=0, min=0, max=n_frames - 1, step=1, interval=round(1000 / self.fps), repeat=True, description="play"
+        )
+        self.time_slider = w.FloatSlider(
+            value=0.0,
+            min=0.0,
+            max=self.length,
+            step=1.0 / self.fps,
+            description="time (s)",
+            readout_format=".2f",
+            continuous_update=True,
+            layout=w.Layout(width="360px"),
+        )
         self.play.observe(self._play_moved, names="value")
         self.time_slider.observe(self._time_moved, names="value")
-        self.record_button = w.Button(description="record key", icon="circle", button_style="danger",
-                                      tooltip="store the slider pose as the key at the current time")
-        self.delete_button = w.Button(description="delete key", icon="trash",
-                                      tooltip="remove the key at the current time")
+        self.record_button = w.Button(
+            description="record key",
+            icon="circle",
+            button_style="danger",
+            tooltip="store the slider pose as the key at the current time",
+        )
+        self.delete_button = w.Button(
+            description="delete key", icon="trash", tooltip="remove the key at the current time"
+        )
         self.save_button = w.Button(description="save", icon="save", tooltip="save the animation as JSON")
         self.export_button = w.Button(description="export", icon="download", tooltip="save the image as PNG")
         self.record_button.on_click(lambda _: self._safely(self.record_key))
@@ -169,11 +199,13 @@ class TimelinePanel:
         self.status = w.HTML("")
         width, height = self.renderer.width, self.renderer.height
         self.image = w.Image(format="png", layout=w.Layout(width=f"{width}px", height=f"{height}px"))
-        timeline = w.VBox([
-            w.HBox([self.play, self.time_slider]),
-            w.HBox([self.record_button, self.delete_button, self.interpolation, self.loop]),
-            self.keys,
-        ])
+        timeline = w.VBox(
+            [
+                w.HBox([self.play, self.time_slider]),
+                w.HBox([self.record_button, self.delete_button, self.interpolation, self.loop]),
+                self.keys,
+            ]
+        )
         left = w.VBox([self.image, timeline, w.HBox([self.save_button, self.export_button]), self.status])
         right = w.VBox([self.controls.widget, self.camera_controls.widget])
         self.widget = w.HBox([left, right], layout=w.Layout(align_items="flex-start"))
@@ -342,9 +374,15 @@ class TimelinePanel:
     def _state(self) -> dict:
         animated = self._showing == "animation" and self.animation.n_keys > 0
         rotations = self.rotations_at(self.time) if animated else self.controls.rotations()
-        return {"rotations": rotations, "camera": self.camera_controls.camera(self._base_camera),
-                "label": (f"animation at {self.time:.2f} s ({self.interpolation.value})" if animated
-                          else "the slider pose (record it as a key)")}
+        return {
+            "rotations": rotations,
+            "camera": self.camera_controls.camera(self._base_camera),
+            "label": (
+                f"animation at {self.time:.2f} s ({self.interpolation.value})"
+                if animated
+                else "the slider pose (record it as a key)"
+            ),
+        }
 
     def render(self, state: dict | None = None) -> np.ndarray:
         """Render a state (default the current one) directly, bypassing the worker thread.
@@ -354,8 +392,9 @@ class TimelinePanel:
         numpy.ndarray, shape (height, width, 4), uint8
         """
         state = self._state() if state is None else state
-        return self.renderer.render(self.binding, self.controls.pose_for(state["rotations"]), state["camera"],
-                                    **self._display)
+        return self.renderer.render(
+            self.binding, self.controls.pose_for(state["rotations"]), state["camera"], **self._display
+        )
 
     def _draw(self, state: dict) -> None:
         """Draw on the worker thread; a quick JPEG now, :meth:`_sharpen` sends the PNG once idle."""
@@ -436,8 +475,9 @@ class FramePlayer:
         self.play = w.Play(value=0, min=0, max=len(frames) - 1, interval=round(1000 / fps), repeat=True)
         self.slider = w.IntSlider(value=0, min=0, max=len(frames) - 1, description="frame")
         w.jslink((self.play, "value"), (self.slider, "value"))
-        self.image = w.Image(value=self._encoded[0], format="png",
-                             layout=w.Layout(width=f"{width}px", height=f"{height}px"))
+        self.image = w.Image(
+            value=self._encoded[0], format="png", layout=w.Layout(width=f"{width}px", height=f"{height}px")
+        )
         self.caption = w.HTML(html.escape(labels[0]))
         self.slider.observe(lambda change: self.show(change["new"]), names="value")
         self.widget = w.VBox([self.image, w.HBox([self.play, self.slider, self.caption])])
