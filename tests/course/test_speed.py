@@ -68,19 +68,37 @@ def test_measure_speed_returns_sane_rows():
     assert first.thesis is speed.THESIS_TABLE[0] and second.thesis is None
     assert first.size == (64, 48)
     for row in rows:
-        assert set(row.timings) == set(speed.available_methods())
-        for method in speed.available_methods():
+        assert tuple(row.timings) == speed.SPEED_METHODS
+        for method in speed.SPEED_METHODS:
             assert math.isfinite(row.ms(method)) and 0 < row.ms(method) < 10_000
             assert len(row.timings[method].seconds) == 2
 
 
-def test_available_methods_follow_the_shaders():
-    from skinlab.render.renderer import GPU_SKINNING_METHODS
+class _RecordingRenderer:
+    """Stands in for a Renderer: records how each GPU method is asked to skin or draw."""
 
-    methods = speed.available_methods()
-    assert methods[:4] == ("numpy_lbs", "numpy_dqs", "gpu_skin", "gpu_frame")
-    assert ("gpu_frame_dqs" in methods) == ("dqs" in GPU_SKINNING_METHODS)
-    assert set(methods) <= set(speed.SPEED_METHODS) and set(speed.METHOD_LABELS) == set(speed.SPEED_METHODS)
+    width, height = 64, 48
+
+    def __init__(self):
+        self.calls = []
+
+    def skin_on_gpu(self, binding, pose, method="lbs"):
+        self.calls.append(("skin", method))
+
+    def render(self, binding, pose, color="plain", method="lbs"):
+        self.calls.append(("frame", method))
+
+
+def test_each_gpu_method_runs_its_own_shader():
+    gpu_methods = [m for m in speed.SPEED_METHODS if m.startswith("gpu")]
+    expected = {"gpu_skin": ("skin", "lbs"), "gpu_frame": ("frame", "lbs")}
+    expected |= {"gpu_skin_dqs": ("skin", "dqs"), "gpu_frame_dqs": ("frame", "dqs")}
+    assert sorted(gpu_methods) == sorted(expected)
+    for method in gpu_methods:
+        renderer = _RecordingRenderer()
+        speed.measure_speed((547,), repeats=2, methods=method, renderer=renderer)
+        assert renderer.calls == [expected[method]] * 3
+    assert set(speed.METHOD_LABELS) == set(speed.SPEED_METHODS)
 
 
 def test_measure_speed_of_chosen_methods():

@@ -26,6 +26,7 @@ import time
 from pathlib import Path
 
 from skinlab._version import __version__
+from skinlab.core.skinning import SKINNING_METHODS
 
 __all__ = ["main", "build_parser", "FIGURE_MODULES", "ProgressBar"]
 
@@ -161,7 +162,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="influence zones (default), plain clay, or one bone's weight",
     )
     render.add_argument(
-        "--method", choices=("lbs", "dqs"), default="lbs", help="linear blend (default) or dual quaternion skinning"
+        "--method", choices=SKINNING_METHODS, default="lbs", help="linear blend (default) or dual quaternion skinning"
     )
     render.add_argument("--size", type=_size, default=(800, 600), metavar="WxH", help="image size (default 800x600)")
     render.add_argument("--azimuth", type=float, default=20.0, help="view direction about Y in degrees")
@@ -327,18 +328,12 @@ def _render_command(args, parser) -> int:
         parser.error(f"--samples: must be >= 0, got {args.samples}")
     from skinlab.core.binding import bind
     from skinlab.render import media
-    from skinlab.render.renderer import GPU_SKINNING_METHODS, Renderer, save_figure_image
+    from skinlab.render.renderer import Renderer, save_figure_image
 
     mesh, skeleton = _model(args, parser)
     posed = _posed(args, parser, skeleton)
     color = _color(args, parser, skeleton)
     binding = bind(mesh, skeleton)
-    if args.method not in GPU_SKINNING_METHODS and (color != "plain" or args.bones):
-        print(
-            f"note: the shaders implement {', '.join(GPU_SKINNING_METHODS)} only; {args.method.upper()} is skinned "
-            "in numpy and drawn plain, without weights or bones",
-            file=sys.stderr,
-        )
     width, height = args.size
     try:
         renderer = Renderer(width, height, samples=args.samples)

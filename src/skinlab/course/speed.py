@@ -15,14 +15,13 @@ of exactly those sizes, in up to six ways (:data:`SPEED_METHODS`):
 ``"numpy_dqs"``
     :func:`skinlab.skin` with dual quaternion skinning.
 ``"gpu_skin"``
-    :meth:`skinlab.rendering.Renderer.skin_on_gpu`: the shader's skinning alone, read back by
+    :meth:`skinlab.Renderer.skin_on_gpu`: the shader's skinning alone, read back by
     transform feedback (no drawing).
 ``"gpu_frame"``
-    :meth:`skinlab.rendering.Renderer.render`: a whole frame (bone upload, skinning in the
+    :meth:`skinlab.Renderer.render`: a whole frame (bone upload, skinning in the
     vertex shader, shading, reading the image back into numpy) at the thesis's 1680 x 1050.
 ``"gpu_skin_dqs"``, ``"gpu_frame_dqs"``
-    The same two with the dual quaternion skinning shader, where the renderer has one
-    (``"dqs"`` in :data:`skinlab.rendering.GPU_SKINNING_METHODS`).
+    The same two with the dual quaternion skinning shader.
 
 Every time is the median of several calls (timings on a shared machine are noisy; the
 medians are what the tables and plots show), each call with another pose of a walk so
@@ -51,7 +50,6 @@ __all__ = [
     "THESIS_SIZE",
     "SPEED_METHODS",
     "METHOD_LABELS",
-    "available_methods",
     "Timing",
     "time_call",
     "SpeedRow",
@@ -131,22 +129,9 @@ def _check_count(value, name: str, low: int = 1) -> int:
     return int(value)
 
 
-def available_methods() -> tuple:
-    """The :data:`SPEED_METHODS` this installation can time (the DQS shader ones need its shader).
-
-    Returns
-    -------
-    tuple of str
-    """
-    from skinlab.render.renderer import GPU_SKINNING_METHODS
-
-    shader_dqs = ("gpu_skin_dqs", "gpu_frame_dqs")
-    return tuple(m for m in SPEED_METHODS if m not in shader_dqs or "dqs" in GPU_SKINNING_METHODS)
-
-
 def _check_methods(methods) -> tuple:
     if methods is None:
-        return available_methods()
+        return SPEED_METHODS
     if isinstance(methods, str):
         methods = (methods,)
     methods = tuple(methods)
@@ -304,8 +289,7 @@ def measure_speed(
         Timed calls per method and size (each after one untimed warm-up call). 3 is quick
         and rough; 20 or more for numbers to quote.
     methods : sequence of str, optional
-        Which of :data:`SPEED_METHODS` to time; default all that :func:`available_methods`
-        lists.
+        Which of :data:`SPEED_METHODS` to time; default all of them.
     size : tuple of int
         ``(width, height)`` of the rendered frames; default the thesis's 1680 x 1050.
     samples : int
