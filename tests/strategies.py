@@ -48,3 +48,11 @@ def random_pose(rng, skeleton):
     posed = skeleton.copy()
     posed.set_rotations(random_unit_quaternions(rng, skeleton.n_bones))
     return posed, posed.forward_kinematics()
+
+
+def cube():
+    """The unit cube: positions (8, 3), triangles (12, 3) wound outwards, and its six quads."""
+    positions = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], dtype=float)
+    quads = [[0, 1, 3, 2], [4, 6, 7, 5], [0, 4, 5, 1], [2, 3, 7, 6], [0, 2, 6, 4], [1, 5, 7, 3]]
+    triangles = [t for a, b, c, d in quads for t in ([a, b, c], [a, c, d])]
+    return positions, np.array(triangles), quads

@@ -238,7 +238,7 @@ def test_documented_example_is_what_save_writes():
     import re
     from pathlib import Path
 
-    text = (Path(__file__).parents[1] / "docs" / "file_formats.md").read_text()
+    text = (Path(__file__).parents[2] / "docs" / "file_formats.md").read_text()
     section = text.split("## Skeleton files", 1)[1]
     example = json.loads(re.search(r"```json\n(.*?)```", section, re.S).group(1))
     skeleton = skinlab.Skeleton.from_dict(example)

@@ -587,7 +587,7 @@ def test_examples_check_their_arguments():
 
 
 def test_the_documented_example_is_what_save_writes():
-    doc = (Path(__file__).parents[1] / "docs" / "file_formats.md").read_text(encoding="utf-8")
+    doc = (Path(__file__).parents[2] / "docs" / "file_formats.md").read_text(encoding="utf-8")
     example = re.search(r"## Animation files.*?```json\n(.*?)```", doc, re.S).group(1)
     animation = SkeletonAnimation(["hips", "knee"], loop_gap=0.5)
     animation.add_key_rotations(0.0, [Q.identity(), Q.identity()])
