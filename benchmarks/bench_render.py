@@ -25,6 +25,7 @@ floor under every antialiased frame.
 
 from __future__ import annotations
 
+import contextlib
 import os
 import sys
 from pathlib import Path
@@ -129,31 +130,40 @@ class SimpleShaderReference:
         """Median ms of :meth:`frame` and :meth:`feedback` (keys "frame", "feedback")."""
         return {"frame": timed(self.frame, 40, 5)[0], "feedback": timed(self.feedback, 200, 20)[0]}
 
-    def msaa_floor_ms(self, size: tuple, samples: int = 4) -> float:
-        """Median ms of an empty multisampled frame of ``size`` (width, height): clear colour
-        and depth, resolve into one sample per pixel, read back."""
+    @contextlib.contextmanager
+    def empty_frame(self, size: tuple, samples: int = 4):
+        """An empty multisampled frame of ``size`` (width, height), as a callable.
+
+        Yields ``(draw, image)``: ``draw()`` clears colour and depth, resolves into one sample
+        per pixel and reads the result back into ``image`` ((height, width, 4) uint8).
+        """
         ctx = self.ctx
         msaa = ctx.framebuffer(
             color_attachments=[ctx.renderbuffer(size, 4, samples=samples)],
             depth_attachment=ctx.depth_renderbuffer(size, samples=samples),
         )
         resolved = ctx.framebuffer(color_attachments=[ctx.renderbuffer(size, 4)])
-        image = np.empty((size[1], size[0], 4), dtype=np.uint8)
+        image = np.zeros((size[1], size[0], 4), dtype=np.uint8)
 
-        def empty_frame():
+        def draw():
             msaa.use()
             msaa.clear(1.0, 1.0, 1.0, 1.0, depth=1.0)
             ctx.copy_framebuffer(resolved, msaa)
             resolved.read_into(image, components=4, alignment=1)
 
         try:
-            return timed(empty_frame, 30, 3)[0]
+            yield draw, image
         finally:
             for framebuffer in (msaa, resolved):
                 for attachment in (*framebuffer.color_attachments, framebuffer.depth_attachment):
                     if attachment is not None:
                         attachment.release()
                 framebuffer.release()
+
+    def msaa_floor_ms(self, size: tuple, samples: int = 4) -> float:
+        """Median ms of :meth:`empty_frame`: the cost of a frame with nothing drawn."""
+        with self.empty_frame(size, samples) as (draw, _):
+            return timed(draw, 30, 3)[0]
 
     def release(self) -> None:
         self.ctx.release()

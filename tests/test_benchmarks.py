@@ -57,7 +57,10 @@ def test_reference_feedback_passes_the_positions_through(reference):
     assert measured.ctx.error == "GL_NO_ERROR"
 
 
-def test_reference_msaa_floor_is_a_positive_time(reference):
+def test_msaa_floor_frame_is_a_resolved_empty_multisampled_frame(reference):
     _, measured = reference
-    assert measured.msaa_floor_ms((64, 64)) > 0.0
+    with measured.empty_frame((64, 48), samples=4) as (draw, image):
+        draw()
+        assert image.shape == (48, 64, 4)
+        np.testing.assert_array_equal(image, 255)
     assert measured.ctx.error == "GL_NO_ERROR"
