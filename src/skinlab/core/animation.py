@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from skinlab.core import quaternion as quat
-from skinlab.core._io import atomic_write_text, read_json
+from skinlab.core._io import JsonSource, atomic_write_text, read_json
 from skinlab.core.skeleton import BONE_DIRECTION, Skeleton
 from skinlab.core.validation import as_float_array
 
@@ -464,59 +464,47 @@ class SkeletonAnimation:
         Errors are ``ValueError`` naming ``source`` and, when ``text`` (the JSON text) is
         given, the line of the offending key or bone.
         """
-
-        def fail(message, key=None, bone=None):
-            where = source
-            if text is not None and key is not None:
-                where = f"{source}, line {_line_of(text, key, bone)}"
-            raise ValueError(f"{where}: {message}")
-
-        if not isinstance(data, dict):
-            fail("expected a JSON object at the top level")
-        if data.get("format") != ANIMATION_FORMAT:
-            fail(f"not a skinlab animation file (format is {data.get('format')!r}, expected {ANIMATION_FORMAT!r})")
-        if data.get("version") != ANIMATION_VERSION:
-            fail(
-                f"unknown animation format version {data.get('version')!r}; "
-                f"this skinlab reads version {ANIMATION_VERSION}"
-            )
+        doc = JsonSource(source, text)
+        doc.check_header(data, ANIMATION_FORMAT, ANIMATION_VERSION, "animation")
         missing = sorted({"bones", "loop_gap", "keys"} - set(data))
         if missing:
-            fail(f"missing fields {missing}")
+            doc.fail(f"missing fields {missing}")
         bones, keys = data["bones"], data["keys"]
         if not isinstance(bones, list):
-            fail("'bones' must be a list of bone names")
+            doc.fail("'bones' must be a list of bone names")
         if not isinstance(keys, list):
-            fail("'keys' must be a list of keys")
+            doc.fail("'keys' must be a list of keys")
         try:
             animation = cls(bones, data["loop_gap"])
         except (TypeError, ValueError) as exc:
-            fail(str(exc))
+            doc.fail(str(exc))
         previous = None
         for k, key in enumerate(keys):
             if not isinstance(key, dict) or set(key) != {"time", "rotations"}:
-                fail(f"key {k} must be an object with exactly 'time' and 'rotations'", k)
+                doc.fail(f"key {k} must be an object with exactly 'time' and 'rotations'", _key_offset(doc, k))
             try:
                 time = _check_time(key["time"], f"key {k} time")
             except (TypeError, ValueError) as exc:
-                fail(str(exc), k)
+                doc.fail(str(exc), _key_offset(doc, k))
             if previous is not None and time <= previous + TIME_TOLERANCE:
                 problem = "duplicates" if abs(time - previous) <= TIME_TOLERANCE else "comes before"
-                fail(
+                doc.fail(
                     f"key {k} time {time!r} {problem} the previous key's {previous!r}; "
                     "times must be strictly increasing",
-                    k,
+                    _key_offset(doc, k),
                 )
             previous = time
             rotations = key["rotations"]
             if not isinstance(rotations, dict):
-                fail(f"key {k} 'rotations' must be an object mapping bone names to [s, x, y, z]", k)
+                doc.fail(
+                    f"key {k} 'rotations' must be an object mapping bone names to [s, x, y, z]", _key_offset(doc, k)
+                )
             unknown = [name for name in rotations if name not in animation._index]
             if unknown:
-                fail(f"key {k} has rotations for unknown bones {unknown}", k, unknown[0])
+                doc.fail(f"key {k} has rotations for unknown bones {unknown}", _key_offset(doc, k, unknown[0]))
             absent = [name for name in animation.names if name not in rotations]
             if absent:
-                fail(f"key {k} lacks rotations for bones {absent}", k)
+                doc.fail(f"key {k} lacks rotations for bones {absent}", _key_offset(doc, k))
             for name in animation.names:
                 q = rotations[name]
                 if (
@@ -524,13 +512,16 @@ class SkeletonAnimation:
                     or len(q) != 4
                     or not all(isinstance(x, numbers.Real) and not isinstance(x, bool) for x in q)
                 ):
-                    fail(
-                        f"key {k} bone {name!r}: rotation must be a list of 4 numbers [s, x, y, z], got {q!r}", k, name
+                    doc.fail(
+                        f"key {k} bone {name!r}: rotation must be a list of 4 numbers [s, x, y, z], got {q!r}",
+                        _key_offset(doc, k, name),
                     )
                 if not all(math.isfinite(x) for x in q):
-                    fail(f"key {k} bone {name!r}: rotation contains NaN or infinite values", k, name)
+                    doc.fail(
+                        f"key {k} bone {name!r}: rotation contains NaN or infinite values", _key_offset(doc, k, name)
+                    )
                 if math.sqrt(sum(x * x for x in q)) < _ZERO_NORM:
-                    fail(f"key {k} bone {name!r}: rotation is the zero quaternion", k, name)
+                    doc.fail(f"key {k} bone {name!r}: rotation is the zero quaternion", _key_offset(doc, k, name))
             animation.add_key_rotations(time, [rotations[name] for name in animation.names])
         return animation
 
@@ -549,16 +540,13 @@ class SkeletonAnimation:
         return cls.from_dict(data, str(Path(path)), text)
 
 
-def _line_of(text: str, key: int, bone=None) -> int:
-    """1-based line of key ``key`` (its ``"time"`` field) or of ``bone`` within it."""
-    keys_start = text.find('"keys"')
-    starts = [m.start() for m in re.finditer(r'"time"\s*:', text[max(keys_start, 0) :])]
-    position = max(keys_start, 0) + starts[key] if key < len(starts) else len(text)
-    if bone is not None:
-        found = re.compile(re.escape(json.dumps(bone)) + r"\s*:").search(text, position)
-        if found is not None:
-            position = found.start()
-    return text.count("\n", 0, position) + 1
+def _key_offset(doc: JsonSource, key: int, bone: str | None = None) -> int | None:
+    """Offset in ``doc`` of key ``key`` (its ``"time"`` field) or of ``bone``'s rotation within it."""
+    offset = doc.find(r'"time"\s*:', key, doc.find(r'"keys"'))
+    if bone is None:
+        return offset
+    found = doc.find(re.escape(json.dumps(bone)) + r"\s*:", 0, offset)
+    return offset if found is None else found
 
 
 # ------------------------------------------------------------------------- examples

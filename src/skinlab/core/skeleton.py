@@ -14,14 +14,13 @@ Bones are kept in topological order: a parent always has a smaller index than it
 from __future__ import annotations
 
 import json
-import re
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from skinlab.core import quaternion as quat
-from skinlab.core._io import atomic_write_text, read_json
+from skinlab.core._io import JsonSource, atomic_write_text, read_json
 from skinlab.core.validation import as_float_array
 
 __all__ = ["Skeleton", "Pose", "BONE_DIRECTION", "SKELETON_FORMAT", "SKELETON_VERSION"]
@@ -31,6 +30,9 @@ BONE_DIRECTION = np.array([0.0, 1.0, 0.0])
 
 SKELETON_FORMAT = "skinlab-skeleton"
 SKELETON_VERSION = 1
+
+_BONE_NAME = r'[{,]\s*("name")\s*:'
+"""Where a bone's entry names it in a skeleton file (its k-th match is bone k)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -423,49 +425,37 @@ class Skeleton:
     @classmethod
     def from_dict(cls, data: dict, source: str = "skeleton data", text: str | None = None) -> Skeleton:
         """Build a skeleton from :meth:`to_dict` output; errors name ``source`` and the line."""
-
-        def fail(message, bone=None):
-            where = source
-            if bone is not None and text is not None:
-                where = f"{source}, line {_line_of_bone(text, bone)}"
-            raise ValueError(f"{where}: {message}")
-
-        if not isinstance(data, dict):
-            fail("expected a JSON object at the top level")
-        if data.get("format") != SKELETON_FORMAT:
-            fail(f"not a skinlab skeleton file (format is {data.get('format')!r}, expected {SKELETON_FORMAT!r})")
-        if data.get("version") != SKELETON_VERSION:
-            fail(
-                f"unknown skeleton format version {data.get('version')!r}; "
-                f"this skinlab reads version {SKELETON_VERSION}"
-            )
+        doc = JsonSource(source, text)
+        doc.check_header(data, SKELETON_FORMAT, SKELETON_VERSION, "skeleton")
         bones = data.get("bones")
         if not isinstance(bones, list) or not bones:
-            fail("'bones' must be a non-empty list")
+            doc.fail("'bones' must be a non-empty list")
         try:
             skeleton = cls(data.get("root_position", (0.0, 0.0, 0.0)))
         except (TypeError, ValueError) as exc:
-            fail(str(exc))
+            doc.fail(str(exc))
         entries = []
         for k, bone in enumerate(bones):
             if not isinstance(bone, dict) or "name" not in bone:
-                fail(f"bone {k} has no name", k)
+                doc.fail(f"bone {k} has no name", doc.find(_BONE_NAME, k))
             missing = {"parent", "length", "rotation"} - set(bone)
             if missing:
-                fail(f"bone {bone['name']!r} lacks {sorted(missing)}", k)
+                doc.fail(f"bone {bone['name']!r} lacks {sorted(missing)}", doc.find(_BONE_NAME, k))
             entries.append(bone)
         names = [b["name"] for b in entries]
         by_name = {}
         for k, name in enumerate(names):
             if name in by_name:
-                fail(f"duplicate bone name {name!r}", k)
+                doc.fail(f"duplicate bone name {name!r}", doc.find(_BONE_NAME, k))
             by_name[name] = k
         roots = [k for k, b in enumerate(entries) if b["parent"] is None]
         if len(roots) != 1:
-            fail(f"a skeleton needs exactly one root (a bone with parent null), found {len(roots)}")
+            doc.fail(f"a skeleton needs exactly one root (a bone with parent null), found {len(roots)}")
         for k, b in enumerate(entries):
             if b["parent"] is not None and b["parent"] not in by_name:
-                fail(f"bone {b['name']!r} has parent {b['parent']!r}, which does not exist", k)
+                doc.fail(
+                    f"bone {b['name']!r} has parent {b['parent']!r}, which does not exist", doc.find(_BONE_NAME, k)
+                )
         order, placed, pending = [], set(), [roots[0]]
         while pending:
             k = pending.pop(0)
@@ -474,13 +464,16 @@ class Skeleton:
             pending.extend(c for c, b in enumerate(entries) if b["parent"] == names[k])
         if len(order) != len(entries):
             stray = next(k for k in range(len(entries)) if names[k] not in placed)
-            fail(f"bone {names[stray]!r} is part of a parent cycle (not connected to the root)", stray)
+            doc.fail(
+                f"bone {names[stray]!r} is part of a parent cycle (not connected to the root)",
+                doc.find(_BONE_NAME, stray),
+            )
         for k in order:
             b = entries[k]
             try:
                 skeleton.add_bone(b["name"], b["parent"], b["length"], b["rotation"])
             except (TypeError, ValueError) as exc:
-                fail(f"bone {b['name']!r}: {exc}", k)
+                doc.fail(f"bone {b['name']!r}: {exc}", doc.find(_BONE_NAME, k))
         return skeleton
 
     @classmethod
@@ -495,9 +488,3 @@ class Skeleton:
         """
         data, text = read_json(path)
         return cls.from_dict(data, str(Path(path)), text)
-
-
-def _line_of_bone(text: str, bone: int) -> int:
-    starts = [m.start(1) for m in re.finditer(r'[{,]\s*("name")\s*:', text)]
-    position = starts[bone] if bone < len(starts) else len(text)
-    return text.count("\n", 0, position) + 1
