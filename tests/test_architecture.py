@@ -24,7 +24,7 @@ def _fresh(code: str) -> object:
 
 def test_import_linter_contracts_hold():
     lint = Path(sys.executable).with_name("lint-imports")
-    result = subprocess.run([str(lint), "--config", str(ROOT / "pyproject.toml")], capture_output=True, text=True)
+    result = subprocess.run([str(lint), str(ROOT / "pyproject.toml")], capture_output=True, text=True)
     if result.returncode != 0:
         pytest.fail(result.stdout + result.stderr)
     assert re.search(r"Contracts: (\d+) kept, 0 broken", result.stdout)
