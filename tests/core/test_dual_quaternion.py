@@ -1,3 +1,5 @@
+import dataclasses
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -164,13 +166,11 @@ def test_antipodal_quaternions_give_the_same_result(scene):
     flipped = Pose(pose.names, pose.parents, pose.heads, pose.tails, pose.orientations * flip)
     np.testing.assert_allclose(dqs.skin_dqs(binding, flipped)[0], dqs.skin_dqs(binding, pose)[0], atol=1e-12)
     bind_pose = binding.bind_pose
-    binding.bind_pose = Pose(
-        bind_pose.names, bind_pose.parents, bind_pose.heads, bind_pose.tails, -bind_pose.orientations
+    flipped_bind = dataclasses.replace(
+        binding,
+        bind_pose=Pose(bind_pose.names, bind_pose.parents, bind_pose.heads, bind_pose.tails, -bind_pose.orientations),
     )
-    try:
-        np.testing.assert_allclose(dqs.skin_dqs(binding, pose)[0], dqs.skin_dqs(binding, flipped)[0], atol=1e-12)
-    finally:
-        binding.bind_pose = bind_pose
+    np.testing.assert_allclose(dqs.skin_dqs(flipped_bind, pose)[0], dqs.skin_dqs(binding, flipped)[0], atol=1e-12)
 
 
 def test_a_half_turn_twist_does_not_collapse_the_tube(tube):

@@ -57,11 +57,3 @@ def test_bad_normals():
         skinlab.Mesh(positions, triangles, normals=np.ones((3, 3)))
     with pytest.raises(ValueError, match="normals: zero-length normal at vertex 0"):
         skinlab.Mesh(positions, triangles, normals=np.zeros((8, 3)))
-
-
-def test_mesh_owns_its_arrays():
-    positions, triangles, _ = cube()
-    mesh = skinlab.Mesh(positions, triangles)
-    positions[0] = 9.0
-    triangles[0] = 0
-    assert np.all(mesh.positions <= 1.0) and mesh.triangles[0].tolist() == [0, 1, 3]

@@ -389,13 +389,13 @@ def test_humanoid_is_deterministic():
 
 
 @pytest.mark.parametrize("make", [lambda: models.humanoid(2501), lambda: models.tube(), lambda: models.helix()])
-def test_returned_models_are_fresh_copies(make):
+def test_returned_models_cannot_change_later_results(make):
     mesh, skeleton = make()
     positions, triangles = mesh.positions.copy(), mesh.triangles.copy()
     rotations, root = skeleton.rotations, skeleton.root_position
-    mesh.positions[:] = 0.0
-    mesh.triangles[:] = 0
-    mesh.normals[:] = 0.0
+    for array in (mesh.positions, mesh.triangles, mesh.normals):
+        with pytest.raises(ValueError, match="read-only"):
+            array[:] = 0
     skeleton.set_rotation(skeleton.names[-1], [0.0, 1.0, 0.0, 0.0])
     skeleton.add_bone("extra", parent=skeleton.names[0])
     skeleton.root_position = (5.0, 5.0, 5.0)

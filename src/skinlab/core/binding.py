@@ -8,19 +8,32 @@ The vertex position and normal are then re-expressed in the frame of each of its
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import functools
+from dataclasses import dataclass
 
 import numpy as np
+import scipy.sparse
 
 from skinlab.core import quaternion as quat
 from skinlab.core.mesh import Mesh
 from skinlab.core.skeleton import Pose, Skeleton
-from skinlab.core.validation import as_float_array
+from skinlab.core.validation import as_float_array, frozen_copy
 
-__all__ = ["Binding", "bind", "check_pose", "check_pose_matches", "point_segment_distance", "MAX_BONES_PER_VERTEX"]
+__all__ = [
+    "Binding",
+    "bind",
+    "check_pose",
+    "check_pose_matches",
+    "point_segment_distance",
+    "MAX_BONES_PER_VERTEX",
+    "WEIGHT_BLOCK_ROWS",
+]
 
 MAX_BONES_PER_VERTEX = 4
 """The shader takes at most 4 influences per vertex, as in the thesis."""
+
+WEIGHT_BLOCK_ROWS = 131072
+"""Vertices per row block of :attr:`Binding.weight_blocks` (each block's blended matrices stay in cache)."""
 
 
 def point_segment_distance(points, heads, tails) -> np.ndarray:
@@ -54,9 +67,13 @@ def point_segment_distance(points, heads, tails) -> np.ndarray:
     return out
 
 
-@dataclass(eq=False)
+@dataclass(frozen=True, eq=False)
 class Binding:
     """A mesh bound to a skeleton: up to 4 bones, weights and bone-local copies per vertex.
+
+    Immutable: the arrays are copied in on construction and read-only (``flags.writeable =
+    False``; writing raises ``ValueError``), so quantities derived from them, such as
+    :attr:`weight_blocks`, are computed once and never go stale. Bind again for other weights.
 
     Attributes
     ----------
@@ -86,7 +103,44 @@ class Binding:
     local_normals: np.ndarray
     bones_per_vertex: int
     exponent: float
-    _cache: dict = field(default_factory=dict, repr=False)
+
+    def __post_init__(self):
+        for name, dtype in (
+            ("bone_indices", np.int32),
+            ("weights", np.float64),
+            ("local_positions", np.float64),
+            ("local_normals", np.float64),
+        ):
+            object.__setattr__(self, name, frozen_copy(getattr(self, name), dtype))
+
+    @functools.cached_property
+    def weight_blocks(self) -> tuple:
+        """Row blocks of the sparse ``(n, b)`` weight matrix ``W`` (``W[v, bone]`` = that bone's weight at ``v``).
+
+        Computed on first use and kept (the binding never changes); :func:`skinlab.skin` blends
+        the bones' matrices with one sparse product per block.
+
+        Returns
+        -------
+        tuple of (int, int, scipy.sparse.csr_matrix)
+            ``(start, stop, W[start:stop])`` for consecutive blocks of at most
+            :data:`WEIGHT_BLOCK_ROWS` vertices, each of shape ``(stop - start, n_bones)``.
+        """
+        n, k = self.weights.shape
+        blocks = []
+        for start in range(0, n, WEIGHT_BLOCK_ROWS):
+            stop = min(n, start + WEIGHT_BLOCK_ROWS)
+            rows = stop - start
+            matrix = scipy.sparse.csr_matrix(
+                (
+                    self.weights[start:stop].ravel(),
+                    self.bone_indices[start:stop].ravel(),
+                    np.arange(0, rows * k + 1, k),
+                ),
+                shape=(rows, self.n_bones),
+            )
+            blocks.append((start, stop, matrix))
+        return tuple(blocks)
 
     @property
     def names(self) -> tuple:

@@ -1,14 +1,16 @@
 """Triangle meshes: positions, triangles and normals (OBJ files: :mod:`skinlab.formats.obj`).
 
 A mesh holds ``positions (n, 3)`` float64, ``triangles (m, 3)`` int64 vertex indices with
-counter-clockwise (outward) winding, and unit ``normals (n, 3)``.
+counter-clockwise (outward) winding, and unit ``normals (n, 3)``. A mesh never changes: its
+arrays are read-only copies (``flags.writeable = False``), so anything computed from a mesh
+(a binding, a GPU buffer) stays valid for as long as the mesh lives.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from skinlab.core.validation import as_float_array
+from skinlab.core.validation import as_float_array, frozen_copy
 
 __all__ = ["Mesh", "compute_normals"]
 
@@ -48,7 +50,7 @@ def compute_normals(positions, triangles) -> np.ndarray:
 
 
 class Mesh:
-    """An indexed triangle mesh.
+    """An indexed triangle mesh, immutable.
 
     Parameters
     ----------
@@ -59,11 +61,9 @@ class Mesh:
     normals : array_like, shape (n, 3), optional
         Vertex normals; normalised here. Computed with :func:`compute_normals` when omitted.
 
-    Attributes
-    ----------
-    positions : numpy.ndarray, shape (n, 3), float64
-    triangles : numpy.ndarray, shape (m, 3), int64
-    normals : numpy.ndarray, shape (n, 3), float64, unit length
+    The arrays are copied in, so editing the caller's arrays later does not change the mesh,
+    and they are read-only: writing into them raises ``ValueError``. For a changed mesh, build a
+    new one (``Mesh(mesh.positions * 2, mesh.triangles)``).
     """
 
     def __init__(self, positions, triangles, normals=None):
@@ -86,10 +86,10 @@ class Mesh:
                 f"triangles: index out of range in triangle {bad} {tris[bad].tolist()}; "
                 f"valid vertex indices are 0..{positions.shape[0] - 1}"
             )
-        self.positions = positions.copy()
-        self.triangles = tris
+        self._positions = frozen_copy(positions)
+        self._triangles = frozen_copy(tris)
         if normals is None:
-            self.normals = compute_normals(positions, tris)
+            self._normals = frozen_copy(compute_normals(positions, tris))
         else:
             normals = as_float_array(normals, "normals", last_dim=3, ndim=2)
             if normals.shape != positions.shape:
@@ -97,7 +97,22 @@ class Mesh:
             length = np.linalg.norm(normals, axis=1, keepdims=True)
             if np.any(length < 1e-12):
                 raise ValueError(f"normals: zero-length normal at vertex {int(np.argmin(length))}")
-            self.normals = normals / length
+            self._normals = frozen_copy(normals / length)
+
+    @property
+    def positions(self) -> np.ndarray:
+        """Vertex positions ``(x, y, z)``, shape (n, 3), float64, read-only."""
+        return self._positions
+
+    @property
+    def triangles(self) -> np.ndarray:
+        """Vertex indices of each triangle, counter-clockwise from outside, shape (m, 3), int64, read-only."""
+        return self._triangles
+
+    @property
+    def normals(self) -> np.ndarray:
+        """Unit vertex normals, shape (n, 3), float64, read-only."""
+        return self._normals
 
     @property
     def n_vertices(self) -> int:
@@ -119,8 +134,8 @@ class Mesh:
         return self.positions.min(axis=0), self.positions.max(axis=0)
 
     def copy(self) -> Mesh:
-        """An independent copy."""
-        return Mesh(self.positions.copy(), self.triangles.copy(), self.normals.copy())
+        """An equal mesh with arrays of its own."""
+        return Mesh(self._positions, self._triangles, self._normals)
 
     def __repr__(self) -> str:
         return f"Mesh({self.n_vertices} vertices, {self.n_triangles} triangles)"

@@ -21,7 +21,7 @@ import numpy as np
 
 from skinlab.core import quaternion as quat
 from skinlab.core._io import JsonSource, atomic_write_text, read_json
-from skinlab.core.validation import as_float_array
+from skinlab.core.validation import as_float_array, frozen_copy
 
 __all__ = ["Skeleton", "Pose", "BONE_DIRECTION", "SKELETON_FORMAT", "SKELETON_VERSION"]
 
@@ -37,7 +37,11 @@ _BONE_NAME = r'[{,]\s*("name")\s*:'
 
 @dataclass(frozen=True, eq=False)
 class Pose:
-    """World-space result of forward kinematics.
+    """World-space result of forward kinematics, immutable.
+
+    The arrays are copied in on construction and read-only (``flags.writeable = False``):
+    writing into them raises ``ValueError``. For another pose, pose the skeleton and call
+    :meth:`Skeleton.forward_kinematics` again, or build a new ``Pose``.
 
     Attributes
     ----------
@@ -59,6 +63,12 @@ class Pose:
     heads: np.ndarray
     tails: np.ndarray
     orientations: np.ndarray
+
+    def __post_init__(self):
+        object.__setattr__(self, "names", tuple(self.names))
+        object.__setattr__(self, "parents", tuple(self.parents))
+        for name in ("heads", "tails", "orientations"):
+            object.__setattr__(self, name, frozen_copy(getattr(self, name), np.float64))
 
     @property
     def n_bones(self) -> int:

@@ -15,7 +15,6 @@ maps), then applies the blended 3x4 matrix to the rest position and its rotation
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse
 
 from skinlab.core import quaternion as quat
 from skinlab.core.binding import Binding, check_pose
@@ -66,34 +65,6 @@ def skin_reference(binding: Binding, pose: Pose):
     return positions, _normalized(normals)
 
 
-_CHUNK = 131072
-
-
-def _weight_chunks(binding: Binding) -> list:
-    """Row blocks of the sparse ``(n, b)`` weight matrix W, cached on the binding.
-
-    Blocks of 131,072 vertices keep each block's blended matrices in cache.
-    """
-    chunks = binding._cache.get("lbs_weight_chunks")
-    if chunks is None:
-        n, k = binding.weights.shape
-        chunks = []
-        for start in range(0, n, _CHUNK):
-            stop = min(n, start + _CHUNK)
-            rows = stop - start
-            weights = scipy.sparse.csr_matrix(
-                (
-                    binding.weights[start:stop].ravel(),
-                    binding.bone_indices[start:stop].ravel(),
-                    np.arange(0, rows * k + 1, k),
-                ),
-                shape=(rows, binding.n_bones),
-            )
-            chunks.append((start, stop, weights))
-        binding._cache["lbs_weight_chunks"] = chunks
-    return chunks
-
-
 def _rest_to_pose(binding: Binding, pose: Pose) -> np.ndarray:
     """Each bone's rest-to-pose affine map, flattened: ``(b, 12)`` = row-major R (9), then t (3).
 
@@ -129,8 +100,8 @@ def skin(binding: Binding, pose: Pose, method: str = "lbs"):
     Notes
     -----
     For ``"lbs"``, equal to :func:`skin_reference` (to rounding) and 10-30x faster: the
-    per-vertex blend of bone matrices is a sparse product whose weight matrix is built on the
-    first call and cached on the binding.
+    per-vertex blend of bone matrices is a sparse product with :attr:`Binding.weight_blocks`,
+    built on the first call and kept by the (immutable) binding.
     """
     if method not in SKINNING_METHODS:
         raise ValueError(f"method: unknown skinning method {method!r}; choose one of {SKINNING_METHODS}")
@@ -142,7 +113,7 @@ def skin(binding: Binding, pose: Pose, method: str = "lbs"):
     rest_normals = binding.mesh.normals
     positions = np.empty_like(rest_positions)
     normals = np.empty_like(rest_normals)
-    for start, stop, weights in _weight_chunks(binding):
+    for start, stop, weights in binding.weight_blocks:
         blended = weights @ affine
         rotation = blended[:, :9].reshape(-1, 3, 3)
         np.add(np.einsum("nij,nj->ni", rotation, rest_positions[start:stop]), blended[:, 9:], out=positions[start:stop])

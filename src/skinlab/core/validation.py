@@ -13,7 +13,16 @@ from collections.abc import Iterable
 
 import numpy as np
 
-__all__ = ["as_float_array", "check_int", "check_real", "check_choice", "check_instance", "check_fps", "MAX_FPS"]
+__all__ = [
+    "as_float_array",
+    "frozen_copy",
+    "check_int",
+    "check_real",
+    "check_choice",
+    "check_instance",
+    "check_fps",
+    "MAX_FPS",
+]
 
 MAX_FPS = 100.0
 """Highest frame rate any player, GIF or video writer accepts (frames per second)."""
@@ -57,6 +66,25 @@ def as_float_array(value, name: str, last_dim: int | None = None, ndim: int | No
         bad = np.argwhere(~np.isfinite(array))[0]
         raise ValueError(f"{name}: contains NaN or infinite values (first at index {tuple(int(i) for i in bad)})")
     return array
+
+
+def frozen_copy(array, dtype=None) -> np.ndarray:
+    """A read-only copy of ``array``: the caller's array stays writeable and the copy never changes.
+
+    Parameters
+    ----------
+    array : array_like
+    dtype : numpy.dtype, optional
+        Convert to this type; default: keep ``array``'s.
+
+    Returns
+    -------
+    numpy.ndarray
+        A new array with ``flags.writeable = False``; writing into it raises ``ValueError``.
+    """
+    copy = np.array(array, dtype=dtype, copy=True)
+    copy.flags.writeable = False
+    return copy
 
 
 def check_int(value, name: str, low: int | None = None, high: int | None = None) -> int:

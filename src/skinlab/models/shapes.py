@@ -2,8 +2,8 @@
 
 Every function returns ``(Mesh, Skeleton)`` in the bind (rest) pose, generated from code
 alone: nothing is downloaded and every call with the same arguments returns the same
-numbers. Results are cached; each call hands out fresh copies, so editing a returned mesh
-or skeleton never changes later results.
+numbers. Results are cached: meshes are immutable and shared, and each call hands out a
+fresh copy of the skeleton, so posing a returned skeleton never changes later results.
 
 Coordinates follow skinlab's conventions: right-handed, Y up, units roughly metres.
 
@@ -59,8 +59,9 @@ def _check_positive(value, name: str) -> float:
 
 
 def _fresh(cached):
+    """The cached (immutable) mesh and a copy of the cached skeleton, which callers may edit."""
     mesh, skeleton = cached
-    return mesh.copy(), skeleton.copy()
+    return mesh, skeleton.copy()
 
 
 # ------------------------------------------------------------------------- skeletons
@@ -702,7 +703,8 @@ def humanoid(target_vertices=12000):
     follows the thesis's advice (section 3.2): arms spread 30 degrees below horizontal,
     legs 6 degrees apart and mitten hands with the thumb apart, so that nearest-bone binding
     does not tie a left-calf vertex to the right calf. The same arguments always give the
-    same mesh (results are cached; each call returns fresh copies).
+    same mesh (results are cached; each call returns the shared immutable mesh and a fresh
+    skeleton).
 
     Skeleton (43 bones, every head and tail inside the body; the root's head is
     ``root_position = (0, 0.95, 0)``)::
