@@ -6,8 +6,14 @@
 // per vertex the rest position and normal, the same 4 bone indices and 4 weights.
 #version 330 core
 
-#include "skinning.glsl"
+// quaternion.glsl first: the loader includes a file once, so it must not first appear inside
+// one #ifdef branch. Only the chosen method's skinning file is compiled.
+#include "quaternion.glsl"
+#ifdef SKINNING_DQS
 #include "skinning_dqs.glsl"
+#else
+#include "skinning.glsl"
+#endif
 
 const int COLOR_INFLUENCE = 0;  // every bone its own colour, blended by the weights
 const int COLOR_WEIGHT = 1;     // heat map of the weight of bone `weightBone`

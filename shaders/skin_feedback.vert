@@ -4,8 +4,14 @@
 // defined it runs the dual quaternion skinning of skinning_dqs.glsl, as skin.vert does.
 #version 330 core
 
-#include "skinning.glsl"
+// quaternion.glsl first: the loader includes a file once, so it must not first appear inside
+// one #ifdef branch. Only the chosen method's skinning file is compiled.
+#include "quaternion.glsl"
+#ifdef SKINNING_DQS
 #include "skinning_dqs.glsl"
+#else
+#include "skinning.glsl"
+#endif
 
 #ifdef SKINNING_DQS
 in vec3 in_position;

@@ -1,15 +1,15 @@
 // skinning_dqs.glsl -- dual quaternion skinning (Kavan, Collins, Zara and O'Sullivan 2007),
 // the fix for the candy-wrapper collapse that the thesis lists among linear blend skinning's
 // weaknesses (thesis section 4.2; digest SUMMARY.md section 9). Include file: no #version.
-// The same blend as the numpy skinlab.dqs.skin_dqs; shared by skin.vert (drawing) and
-// skin_feedback.vert (transform feedback) when they are compiled with SKINNING_DQS defined.
-// MAX_BONES is defined by the loader from skinlab.rendering.MAX_BONES.
+// The same blend as the numpy skinlab.core.dual_quaternion.skin_dqs; shared by skin.vert
+// (drawing) and skin_feedback.vert (transform feedback) when compiled with SKINNING_DQS defined.
+// MAX_BONES is defined by the loader from skinlab.render.uniforms.MAX_BONES.
 
 #include "quaternion.glsl"
 
 // Every bone's rigid rest-to-pose motion "rotate by r, then translate by t" as the unit dual
-// quaternion r + e (1/2) (0, t) r (skinlab.dqs.bone_dual_quaternions): two quaternions per
-// bone, scalar first in .x like every quaternion in skinlab's GLSL.
+// quaternion r + e (1/2) (0, t) r (skinlab.render.uniforms.pack_dqs): two quaternions per bone,
+// scalar first in .x like every quaternion in skinlab's GLSL.
 uniform vec4 boneReal[MAX_BONES];  // r
 uniform vec4 boneDual[MAX_BONES];  // (1/2) (0, t) r
 

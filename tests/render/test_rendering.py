@@ -18,21 +18,14 @@ import skinlab
 from skinlab import models
 from skinlab import quaternion as quat
 from skinlab.core.dual_quaternion import bone_dual_quaternions, dual_quaternion_apply
-from skinlab.render.renderer import (
-    GL_INSTALL_HINT,
-    GPU_SKINNING_METHODS,
-    MAX_BONES,
-    WEIGHT_RAMP,
-    Camera,
-    Renderer,
-    bone_colors,
-    encode_image,
-    load_shader,
-    save_figure_image,
-    save_png,
-    shader_dir,
-    weight_colors,
-)
+from skinlab.core.skinning import SKINNING_METHODS
+from skinlab.render.camera import Camera
+from skinlab.render.colors import WEIGHT_RAMP, bone_colors, weight_colors
+from skinlab.render.images import encode_image, save_figure_image, save_png
+from skinlab.render.probe import GL_INSTALL_HINT
+from skinlab.render.renderer import Renderer
+from skinlab.render.shaders import load_shader, shader_dir
+from skinlab.render.uniforms import MAX_BONES
 
 ROOT = Path(__file__).resolve().parents[1]
 WHITE = np.array([255, 255, 255])
@@ -134,7 +127,7 @@ def test_drawing_and_feedback_shaders_share_one_skinning_function():
 
 def test_uniform_arrays_hold_max_bones(renderer):
     def lengths(ctx):
-        from skinlab.render.renderer import load_shader as load
+        from skinlab.render.shaders import load_shader as load
 
         program = ctx.program(vertex_shader=load("skin_feedback.vert"), varyings=["out_position", "out_normal"])
         result = (program["boneRotation"].array_length, program["bonePosition"].array_length)
@@ -165,7 +158,7 @@ def test_skin_on_gpu_equals_skin(renderer, humanoid, bones_per_vertex):
         assert np.max(np.abs(gpu_normals - normals)) < 1e-4
 
 
-@pytest.mark.parametrize("method", GPU_SKINNING_METHODS)
+@pytest.mark.parametrize("method", SKINNING_METHODS)
 def test_skin_on_gpu_in_bind_pose_gives_the_mesh_back(renderer, tube, method):
     binding, _ = tube
     positions, normals = renderer.skin_on_gpu(binding, method=method)
@@ -309,7 +302,7 @@ def test_wireframe_and_bones_overlays_add_pixels(renderer, humanoid):
 
 
 def test_joint_spheres_keep_one_sphere_per_joint_the_largest():
-    from skinlab.render.renderer import _joint_spheres
+    from skinlab.render.overlay import joint_spheres
 
     chain = skinlab.Skeleton()
     chain.add_bone("a", length=1.0)
@@ -317,7 +310,7 @@ def test_joint_spheres_keep_one_sphere_per_joint_the_largest():
     chain.add_bone("c", parent="b", length=2.0)
     chain.add_bone("side", parent="a", length=0.25, rotation=quat.from_axis_angle([0.0, 0.0, 1.0], 1.0))
     pose = chain.forward_kinematics()
-    centres, radius = _joint_spheres(pose.heads, pose.tails, pose.lengths)
+    centres, radius = joint_spheres(pose.heads, pose.tails, pose.lengths)
     # Independently: every head and tail with its radius, grouped by distance.
     points = np.concatenate([pose.heads, pose.tails])
     radii = np.concatenate([0.07 * pose.lengths, 0.05 * pose.lengths])
@@ -407,7 +400,7 @@ def test_repeated_renders_of_one_binding_upload_it_once(renderer, tube):
     assert renderer.cache_info()["uploads"] == uploads + 1  # the dual quaternion layout, once
     rng = np.random.default_rng(3)
     for _ in range(4):
-        for method in GPU_SKINNING_METHODS:
+        for method in SKINNING_METHODS:
             renderer.render(binding, random_pose(skeleton, rng), method=method)
             renderer.skin_on_gpu(binding, random_pose(skeleton, rng), method=method)
     assert renderer.cache_info()["uploads"] == uploads + 1
@@ -576,7 +569,7 @@ def test_dqs_shader_reuses_the_quaternion_functions():
 
 def test_dqs_uniform_arrays_hold_max_bones(renderer):
     def lengths(ctx):
-        from skinlab.render.renderer import load_shader as load
+        from skinlab.render.shaders import load_shader as load
 
         program = ctx.program(
             vertex_shader=load("skin_feedback.vert", {"SKINNING_DQS": 1}), varyings=["out_position", "out_normal"]

@@ -24,9 +24,6 @@ _PACKAGES = (
     "ipykernel",
 )
 _EXTENSIONS = {"@jupyter-widgets/jupyterlab-manager": "ipywidgets", "jupyter-threejs": "pythreejs"}
-_GL_HELP = (
-    "install the headless OpenGL stack: on Debian/Ubuntu `apt-get install libegl1 libgl1 libegl-mesa0 libgl1-mesa-dri`"
-)
 
 
 def _version(name: str) -> str:
@@ -37,29 +34,19 @@ def _version(name: str) -> str:
 
 
 def gl_info() -> dict:
-    """Try to create the renderer's standalone OpenGL context and describe it.
+    """Create the renderer's own OpenGL context (:func:`skinlab.render.probe.probe`) and describe it.
 
     Returns
     -------
     dict
-        ``ok`` (bool) and either ``renderer``, ``version``, ``vendor`` or ``error`` and ``help``.
+        ``ok`` (bool) and either ``renderer``, ``version``, ``vendor`` (and ``max_samples``)
+        or ``error`` and ``help`` (:data:`skinlab.render.probe.GL_INSTALL_HINT`). The context is
+        made exactly as :class:`~skinlab.Renderer` makes it, with OpenGL 3.3 required, so
+        ``ok`` means a renderer can be created.
     """
-    try:
-        import moderngl
+    from skinlab.render.probe import probe
 
-        kwargs = {"backend": "egl"} if sys.platform.startswith("linux") else {}
-        ctx = moderngl.create_standalone_context(**kwargs)
-    except Exception as exc:  # any failure to get a context is the answer here
-        return {"ok": False, "error": f"{type(exc).__name__}: {exc}", "help": _GL_HELP}
-    try:
-        return {
-            "ok": True,
-            "renderer": ctx.info["GL_RENDERER"],
-            "version": ctx.info["GL_VERSION"],
-            "vendor": ctx.info["GL_VENDOR"],
-        }
-    finally:
-        ctx.release()
+    return probe()
 
 
 def widget_extensions() -> dict:

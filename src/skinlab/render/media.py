@@ -1,13 +1,13 @@
 """Rendered frames of animations and crowds, exported as animated GIF or MP4.
 
 Frames are numpy ``(height, width, 3 or 4)`` uint8 arrays, top row first, as
-:meth:`skinlab.rendering.Renderer.render` returns them.
+:meth:`skinlab.render.renderer.Renderer.render` returns them.
 
 * :func:`animation_frames` renders a :class:`~skinlab.SkeletonAnimation` playing on a bound
   mesh; :func:`render_crowd` renders several characters sharing one animation, each at its own
   phase, in one scene (thesis section 2.2: one animation drives many characters);
-  :func:`render_skinned` draws a binding with linear blend or dual quaternion skinning (on
-  the GPU when the shaders implement the method, else skinned in numpy and drawn as a mesh).
+  :func:`render_skinned` draws a binding skinned on the GPU with linear blend or dual
+  quaternion skinning.
 * :func:`save_gif` writes an animated GIF with Pillow; :func:`save_mp4` an H.264 MP4 through
   ``ffmpeg``, when one is installed (:func:`mp4_encoder`; skinlab does not depend on one).
   Both write atomically: a temporary file in the same folder, renamed when complete.
@@ -16,8 +16,6 @@ Frames are numpy ``(height, width, 3 or 4)`` uint8 arrays, top row first, as
 from __future__ import annotations
 
 import io
-import math
-import numbers
 import os
 import shutil
 import subprocess
@@ -30,9 +28,8 @@ from PIL import Image
 from skinlab.core._io import atomic_write_bytes
 from skinlab.core.animation import SkeletonAnimation
 from skinlab.core.binding import Binding
-from skinlab.core.mesh import Mesh
 from skinlab.core.skeleton import Skeleton
-from skinlab.core.skinning import skin
+from skinlab.core.validation import as_float_array, check_fps, check_instance, check_int, check_real
 from skinlab.render.camera import Camera
 
 __all__ = [
@@ -68,14 +65,8 @@ def _check_frames(frames) -> list:
     return frames
 
 
-def _check_fps(fps) -> float:
-    if isinstance(fps, bool) or not isinstance(fps, numbers.Real) or not math.isfinite(fps) or not 0 < fps <= 100:
-        raise ValueError(f"fps: expected frames per second in (0, 100], got {fps!r}")
-    return float(fps)
-
-
 def _background_rgb(background) -> np.ndarray:
-    rgb = np.asarray(background, dtype=np.float64).reshape(-1)
+    rgb = as_float_array(background, "background").reshape(-1)
     if rgb.size not in (3, 4) or not np.all((rgb >= 0) & (rgb <= 1)):
         raise ValueError(f"background: expected an RGB(A) colour with components in 0..1, got {background!r}")
     return rgb[:3]
@@ -112,7 +103,7 @@ def save_gif(frames, path, fps: float = 12.0, loop: int = 0, background=(1.0, 1.
     path : str or os.PathLike
         A ``.gif`` file in an existing folder.
     fps : float
-        Frames per second, in (0, 100]. GIF stores delays in hundredths of a second, so the
+        Frames per second, in (0, MAX_FPS] (:data:`skinlab.core.validation.MAX_FPS`). GIF stores delays in hundredths of a second, so the
         played rate is rounded to that.
     loop : int
         0 repeats forever; any other value is stored as the GIF's loop count.
@@ -130,9 +121,8 @@ def save_gif(frames, path, fps: float = 12.0, loop: int = 0, background=(1.0, 1.
     frame; the playing time stays the same.
     """
     frames = _check_frames(frames)
-    fps = _check_fps(fps)
-    if isinstance(loop, bool) or not isinstance(loop, numbers.Integral) or loop < 0:
-        raise ValueError(f"loop: expected an integer >= 0 (0 = forever), got {loop!r}")
+    fps = check_fps(fps)
+    loop = check_int(loop, "loop", low=0)
     path = _output_path(path, (".gif",))
     rgb = _background_rgb(background)
     images = [
@@ -145,7 +135,7 @@ def save_gif(frames, path, fps: float = 12.0, loop: int = 0, background=(1.0, 1.
         save_all=True,
         append_images=images[1:],
         duration=max(20, round(1000.0 / fps)),
-        loop=int(loop),
+        loop=loop,
         disposal=1,
     )
     return atomic_write_bytes(path, buffer.getvalue())
@@ -205,7 +195,7 @@ def save_mp4(frames, path, fps: float = 24.0, background=(1.0, 1.0, 1.0), encode
     path : str or os.PathLike
         An ``.mp4`` file in an existing folder.
     fps : float
-        Frames per second, in (0, 100].
+        Frames per second, in (0, MAX_FPS] (:data:`skinlab.core.validation.MAX_FPS`).
     background : tuple
         RGB in 0..1.
     encoder : str, optional
@@ -222,7 +212,7 @@ def save_mp4(frames, path, fps: float = 24.0, background=(1.0, 1.0, 1.0), encode
         message quotes its error output).
     """
     frames = _check_frames(frames)
-    fps = _check_fps(fps)
+    fps = check_fps(fps)
     path = _output_path(path, (".mp4",))
     rgb = _background_rgb(background)
     encoder = mp4_encoder() if encoder is None else str(encoder)
@@ -278,12 +268,9 @@ def save_mp4(frames, path, fps: float = 24.0, background=(1.0, 1.0, 1.0), encode
 
 # ---------------------------------------------------------------------- rendering
 def _check_types(binding, skeleton, animation) -> None:
-    if not isinstance(binding, Binding):
-        raise TypeError(f"binding: expected a skinlab.Binding, got {type(binding).__name__}")
-    if not isinstance(skeleton, Skeleton):
-        raise TypeError(f"skeleton: expected a skinlab.Skeleton, got {type(skeleton).__name__}")
-    if not isinstance(animation, SkeletonAnimation):
-        raise TypeError(f"animation: expected a skinlab.SkeletonAnimation, got {type(animation).__name__}")
+    check_instance(binding, "binding", Binding)
+    check_instance(skeleton, "skeleton", Skeleton)
+    check_instance(animation, "animation", SkeletonAnimation)
 
 
 def animation_frames(
@@ -323,7 +310,7 @@ def animation_frames(
     list of numpy.ndarray, each shape (height, width, 4), uint8
     """
     _check_types(binding, skeleton, animation)
-    times = np.asarray(times, dtype=np.float64).reshape(-1)
+    times = as_float_array(times, "times").reshape(-1)
     camera = renderer.camera_for(binding) if camera is None else camera
     posed = skeleton.copy()
     frames = []
@@ -352,15 +339,13 @@ def crowd_offsets(binding: Binding, count: int, spacing: float | None = None, st
     numpy.ndarray, shape (count, 3)
         Offsets added to the skeleton's root position, centred on X = 0.
     """
-    if isinstance(count, bool) or not isinstance(count, numbers.Integral) or count < 1:
-        raise ValueError(f"count: expected an integer >= 1, got {count!r}")
+    count = check_int(count, "count", low=1)
+    stagger = check_real(stagger, "stagger")
     lower, upper = binding.mesh.bounds()
-    spacing = 0.75 * float(upper[0] - lower[0]) if spacing is None else float(spacing)
-    if not (math.isfinite(spacing) and spacing > 0):
-        raise ValueError(f"spacing: expected a positive distance, got {spacing!r}")
-    offsets = np.zeros((int(count), 3))
+    spacing = 0.75 * float(upper[0] - lower[0]) if spacing is None else check_real(spacing, "spacing", positive=True)
+    offsets = np.zeros((count, 3))
     offsets[:, 0] = (np.arange(count) - 0.5 * (count - 1)) * spacing
-    offsets[1::2, 2] = -float(stagger) * spacing
+    offsets[1::2, 2] = -stagger * spacing
     return offsets
 
 
@@ -411,10 +396,10 @@ def render_crowd(
     numpy.ndarray, shape (height, width, 4), uint8
     """
     _check_types(binding, skeleton, animation)
-    phases = np.asarray(phases, dtype=np.float64).reshape(-1)
-    if phases.size == 0 or not np.all(np.isfinite(phases)):
+    phases = as_float_array(phases, "phases").reshape(-1)
+    if phases.size == 0:
         raise ValueError("phases: expected one finite phase per character")
-    offsets = crowd_offsets(binding, len(phases)) if offsets is None else np.asarray(offsets, dtype=np.float64)
+    offsets = crowd_offsets(binding, len(phases)) if offsets is None else as_float_array(offsets, "offsets")
     if offsets.shape != (len(phases), 3):
         raise ValueError(f"offsets: expected shape ({len(phases)}, 3), one per phase, got {offsets.shape}")
     if camera is None:
@@ -428,7 +413,7 @@ def render_crowd(
             margin=1.05,
         )
     order = np.argsort(-np.linalg.norm(offsets + skeleton.root_position - camera.eye, axis=1))
-    clear = np.asarray(background, dtype=np.float64).reshape(-1)
+    clear = as_float_array(background, "background").reshape(-1)
     canvas = np.empty((renderer.height, renderer.width, 4))
     canvas[...] = np.append(clear[:3], clear[3] if clear.size == 4 else 1.0) * 255.0
     posed = skeleton.copy()
@@ -445,13 +430,7 @@ def render_crowd(
 def render_skinned(
     renderer, binding: Binding, pose, method: str = "lbs", camera: Camera | None = None, color="plain", **options
 ) -> np.ndarray:
-    """Draw a binding in a pose with linear blend or dual quaternion skinning.
-
-    When the shaders implement ``method`` (:data:`skinlab.rendering.GPU_SKINNING_METHODS`) the
-    GPU skins the mesh; otherwise :func:`skinlab.skin` does it in numpy and the deformed
-    positions and normals are drawn as a plain :class:`~skinlab.Mesh` (which has no weights,
-    so ``"influence"`` and ``("weight", bone)`` colours draw as plain clay and bones are not
-    overlaid).
+    """Draw a binding in a pose, skinned on the GPU with linear blend or dual quaternion skinning.
 
     Parameters
     ----------
@@ -460,6 +439,7 @@ def render_skinned(
     pose : Pose
         Forward kinematics of the bound skeleton.
     method : {"lbs", "dqs"}
+        One of :data:`skinlab.SKINNING_METHODS` (the shaders implement every one).
     camera : Camera, optional
         Default :meth:`Renderer.camera_for` the binding (the same for both methods).
     color : str or tuple
@@ -471,19 +451,9 @@ def render_skinned(
     -------
     numpy.ndarray, shape (height, width, 4), uint8
     """
-    from skinlab.render.renderer import GPU_SKINNING_METHODS
-
-    if not isinstance(binding, Binding):
-        raise TypeError(f"binding: expected a skinlab.Binding, got {type(binding).__name__}")
+    check_instance(binding, "binding", Binding)
     camera = renderer.camera_for(binding) if camera is None else camera
-    if method in GPU_SKINNING_METHODS:
-        return renderer.render(binding, pose, camera=camera, color=color, method=method, **options)
-    positions, normals = skin(binding, pose, method=method)
-    options.pop("show_bones", None)
-    if isinstance(color, tuple) and len(color) == 2 and color[0] == "weight":
-        color = "plain"
-    mesh = Mesh(positions, binding.mesh.triangles, normals)
-    return renderer.render(mesh, camera=camera, color=color, **options)
+    return renderer.render(binding, pose, camera=camera, color=color, method=method, **options)
 
 
 # ------------------------------------------------------------------ image layout
@@ -511,6 +481,7 @@ def crop_to_content(images, margin: int = 6):
     numpy.ndarray, shape (h', w', c), uint8, or a list of them
         As given (one image or a list); an image that is all background is returned whole.
     """
+    margin = check_int(margin, "margin", low=0)
     single = isinstance(images, np.ndarray) and images.ndim == 3
     stack = [np.asarray(image) for image in ([images] if single else images)]
     if not stack or any(image.ndim != 3 or image.shape != stack[0].shape for image in stack):
@@ -542,6 +513,7 @@ def side_by_side(images, gap: int = 0, background=(255, 255, 255, 255)) -> np.nd
     -------
     numpy.ndarray, shape (max h_i, sum w_i + gaps, c), uint8
     """
+    gap = check_int(gap, "gap", low=0)
     images = [np.asarray(image) for image in images]
     if not images:
         raise ValueError("images: need at least one image")

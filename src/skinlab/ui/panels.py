@@ -22,8 +22,8 @@ import numpy as np
 from skinlab.core.binding import Binding
 from skinlab.core.mesh import Mesh
 from skinlab.core.skeleton import Skeleton
+from skinlab.render.images import encode_image, export_figure, save_figure_image
 from skinlab.render.pool import shared_renderer
-from skinlab.render.renderer import encode_image, save_figure_image
 from skinlab.ui._worker import LatestValueWorker
 from skinlab.ui.controls import BindingCache, BindingControls, CameraControls, PoseControls
 
@@ -732,12 +732,10 @@ class FigurePanel(Panel):
         list of pathlib.Path
             Absolute paths written (also shown in the status line).
         """
-        from skinlab.course.figures import export
-
         with self._figure_lock:
             figure = self.figure
         if path_stem is None:
             path_stem = next_free_path(self.export_dir, self.name, f".{self.formats[0]}").with_suffix("")
-        paths = [Path(p).resolve() for p in export(figure, path_stem, self.formats, dpi=self.dpi)]
+        paths = [Path(p).resolve() for p in export_figure(figure, path_stem, self.formats, dpi=self.dpi)]
         self._announce(paths)
         return paths

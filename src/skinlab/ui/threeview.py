@@ -23,8 +23,9 @@ from skinlab.core.binding import Binding
 from skinlab.core.skeleton import Pose
 from skinlab.core.skinning import skin
 from skinlab.render.camera import Camera
+from skinlab.render.colors import bone_colors
+from skinlab.render.images import save_png
 from skinlab.render.pool import shared_renderer
-from skinlab.render.renderer import bone_colors
 from skinlab.ui.controls import PoseControls
 from skinlab.ui.panels import Panel, PosePanel, export_path
 
@@ -386,8 +387,6 @@ class ThreeView(Panel):
         pathlib.Path
             Absolute path (also shown in the status line).
         """
-        from skinlab.render.renderer import save_png
-
         binding = self.current_binding()
         renderer = shared_renderer(*self._size)
         image = renderer.render(

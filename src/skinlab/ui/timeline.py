@@ -12,8 +12,6 @@
 from __future__ import annotations
 
 import html
-import math
-import numbers
 import threading
 from pathlib import Path
 
@@ -23,8 +21,9 @@ import numpy as np
 from skinlab.core.animation import INTERPOLATIONS, SkeletonAnimation
 from skinlab.core.binding import Binding
 from skinlab.core.skeleton import Skeleton
+from skinlab.core.validation import check_choice, check_fps, check_instance, check_int, check_real
+from skinlab.render.images import encode_image, save_figure_image
 from skinlab.render.pool import shared_renderer
-from skinlab.render.renderer import encode_image, save_figure_image
 from skinlab.ui._worker import LatestValueWorker
 from skinlab.ui.controls import CameraControls, PoseControls
 from skinlab.ui.panels import export_path
@@ -32,12 +31,6 @@ from skinlab.ui.panels import export_path
 __all__ = ["TimelinePanel", "FramePlayer"]
 
 _JPEG_QUALITY = 85
-
-
-def _check_fps(fps) -> float:
-    if isinstance(fps, bool) or not isinstance(fps, numbers.Real) or not (0 < fps <= 60):
-        raise ValueError(f"fps: expected frames per second in (0, 60], got {fps!r}")
-    return float(fps)
 
 
 class TimelinePanel:
@@ -57,7 +50,8 @@ class TimelinePanel:
     length : float, optional
         Seconds on the timeline; default the animation's cycle, or 2 s for a new one.
     fps : float
-        Frames per second of playback (the time slider's step is ``1 / fps``).
+        Frames per second of playback, in (0, MAX_FPS] (:data:`skinlab.core.validation.MAX_FPS`);
+        the time slider's step is ``1 / fps``.
     interpolation : {"slerp", "nlerp", "linear"}
         Initial interpolation between keys.
     loop : bool
@@ -114,28 +108,22 @@ class TimelinePanel:
         export_dir="figures",
         name: str = "timeline",
     ):
-        if not isinstance(binding, Binding):
-            raise TypeError(f"binding: expected a skinlab.Binding, got {type(binding).__name__}")
-        if not isinstance(skeleton, Skeleton):
-            raise TypeError(f"skeleton: expected a skinlab.Skeleton, got {type(skeleton).__name__}")
+        check_instance(binding, "binding", Binding)
+        check_instance(skeleton, "skeleton", Skeleton)
         if skeleton.names != binding.names:
             raise ValueError("skeleton: its bones differ from the binding's; pass the skeleton that was bound")
-        if interpolation not in INTERPOLATIONS:
-            raise ValueError(f"interpolation: expected one of {INTERPOLATIONS}, got {interpolation!r}")
+        check_choice(interpolation, "interpolation", INTERPOLATIONS)
         self._own_animation = animation is None
         if animation is None:
             animation = SkeletonAnimation.for_skeleton(skeleton)
-        elif not isinstance(animation, SkeletonAnimation):
-            raise TypeError(f"animation: expected a skinlab.SkeletonAnimation, got {type(animation).__name__}")
+        check_instance(animation, "animation", SkeletonAnimation)
         if set(animation.names) != set(skeleton.names):
             raise ValueError("animation: its bones differ from the skeleton's; make it for this skeleton")
         self.animation = animation
         if length is None:
             length = animation.duration if animation.duration > 0 else 2.0
-        if isinstance(length, bool) or not isinstance(length, numbers.Real) or not (0 < length < math.inf):
-            raise ValueError(f"length: expected a positive number of seconds, got {length!r}")
-        self.length = float(length)
-        self.fps = _check_fps(fps)
+        self.length = check_real(length, "length", positive=True)
+        self.fps = check_fps(fps)
         self.binding = binding
         self._skeleton = skeleton.copy()
         self._display = {"color": color, "wireframe": wireframe, "show_bones": show_bones}
@@ -447,7 +435,7 @@ class FramePlayer:
     frames : sequence of numpy.ndarray, each shape (h, w, 3) or (h, w, 4), uint8
         Encoded to PNG once, here.
     fps : float
-        Playback rate.
+        Playback rate in frames per second, in (0, MAX_FPS].
     labels : sequence of str, optional
         A caption per frame (e.g. its time).
 
@@ -465,7 +453,7 @@ class FramePlayer:
         frames = [np.asarray(frame) for frame in frames]
         if not frames:
             raise ValueError("frames: need at least one frame")
-        fps = _check_fps(fps)
+        fps = check_fps(fps)
         labels = [""] * len(frames) if labels is None else [str(label) for label in labels]
         if len(labels) != len(frames):
             raise ValueError(f"labels: expected {len(frames)} labels (one per frame), got {len(labels)}")
@@ -495,7 +483,7 @@ class FramePlayer:
         index : int
             0-based frame number.
         """
-        index = int(index)
+        index = check_int(index, "index")
         if not 0 <= index < self.n_frames:
             raise IndexError(f"index: expected 0..{self.n_frames - 1}, got {index}")
         self.image.value = self._encoded[index]

@@ -1,0 +1,620 @@
+"""The OpenGL side of the renderer: its thread, the context's state, GPU buffers and layouts.
+
+An OpenGL context is current on one thread only, and JupyterLab >= 4.4 runs widget callbacks
+on other (subshell) threads, so everything here runs on one :class:`GLThread` per renderer.
+:class:`~skinlab.render.renderer.Renderer` prepares a :class:`Frame` on the caller's thread
+(numpy only) and hands it to :meth:`GLState.render` on the GL thread.
+"""
+
+from __future__ import annotations
+
+import queue
+import threading
+import weakref
+from concurrent.futures import Future
+from contextlib import contextmanager
+from dataclasses import dataclass
+
+import numpy as np
+
+from skinlab.core.binding import Binding
+from skinlab.core.skinning import SKINNING_METHODS
+from skinlab.render.colors import WEIGHT_RAMP, bone_colors
+from skinlab.render.probe import create_context
+from skinlab.render.shaders import compile_program
+from skinlab.render.uniforms import BONE_ARRAYS, MAX_BONES
+
+__all__ = ["COLOR_INFLUENCE", "COLOR_UNIFORM", "COLOR_WEIGHT", "Frame", "GLState", "GLThread", "Surface"]
+
+COLOR_INFLUENCE, COLOR_WEIGHT, COLOR_UNIFORM = 0, 1, 2
+"""The ``colorMode`` values of ``skin.vert``: blended bone colours, one bone's weight, one colour."""
+
+_BLEND_ALPHA = ("SRC_ALPHA", "ONE_MINUS_SRC_ALPHA", "ONE", "ONE_MINUS_SRC_ALPHA")
+_OVERLAY_BYTES = 40 * 4096  # initial overlay buffer; it grows (orphan) when a frame needs more
+
+
+# ----------------------------------------------------------------------- GL thread
+class GLThread:
+    """One thread that runs submitted callables in order (it owns the OpenGL context).
+
+    Parameters
+    ----------
+    name : str
+        The thread's name.
+    """
+
+    def __init__(self, name: str):
+        self._queue: queue.SimpleQueue = queue.SimpleQueue()
+        self._thread = threading.Thread(target=self._loop, name=name, daemon=True)
+        self._thread.start()
+
+    def _loop(self) -> None:
+        while True:
+            item = self._queue.get()
+            if item is None:
+                return
+            future, fn, args = item
+            if future.set_running_or_notify_cancel():
+                try:
+                    future.set_result(fn(*args))
+                except BaseException as exc:
+                    future.set_exception(exc)
+
+    def call(self, fn, *args):
+        """Run ``fn(*args)`` on the thread, wait, and return its result or raise its error.
+
+        Parameters
+        ----------
+        fn : callable
+        *args
+            Its arguments.
+
+        Returns
+        -------
+        object
+            What ``fn`` returned. Called from the GL thread itself, ``fn`` runs at once.
+        """
+        if threading.get_ident() == self._thread.ident:
+            return fn(*args)
+        if not self._thread.is_alive():
+            raise RuntimeError("skinlab's OpenGL thread has stopped")
+        future: Future = Future()
+        self._queue.put((future, fn, args))
+        return future.result()
+
+    def stop(self) -> None:
+        """Let the thread finish after the calls already queued (waits up to 10 s for it)."""
+        self._queue.put(None)
+        if threading.get_ident() != self._thread.ident:
+            self._thread.join(timeout=10)
+
+
+# ------------------------------------------------------------------ scene requests
+@dataclass
+class Surface:
+    """What to draw of a mesh, prepared on the caller's thread.
+
+    Attributes
+    ----------
+    source : Binding or Mesh
+        Whose GPU buffers are used (uploaded on first use, then cached).
+    method : {"lbs", "dqs"} or None
+        Skinning method of a Binding; None for a Mesh.
+    bones : tuple of numpy.ndarray or None
+        The method's two float32 bone uniform arrays (:data:`BONE_ARRAYS`), shape
+        (MAX_BONES, 4) and (MAX_BONES, 3) or (MAX_BONES, 4).
+    color_mode : int
+        :data:`COLOR_INFLUENCE`, :data:`COLOR_WEIGHT` or :data:`COLOR_UNIFORM`.
+    color : tuple of float
+        RGBA in 0..1 of :data:`COLOR_UNIFORM`.
+    weight_bone : int
+        The bone of :data:`COLOR_WEIGHT` (-1 otherwise).
+    wire_color : tuple of float
+        RGBA of the wireframe.
+    """
+
+    source: object
+    method: str | None
+    bones: tuple | None
+    color_mode: int
+    color: tuple
+    weight_bone: int
+    wire_color: tuple
+
+
+@dataclass
+class Frame:
+    """Everything one image needs, prepared on the caller's thread (numpy only).
+
+    Attributes
+    ----------
+    surface : Surface or None
+        The mesh to draw, if any.
+    draw_surface, wireframe, lighting, antialias : bool
+        Draw the filled triangles, their edges, shade them, use the MSAA framebuffer.
+    triangles : numpy.ndarray, shape (k, 10)
+        Overlay triangles: position, normal, RGBA (:mod:`skinlab.render.overlay`).
+    lines : numpy.ndarray, shape (l, 10)
+        Overlay line vertices, in pairs.
+    overlay_depth : float
+        Fraction of the depth range the overlay keeps (< 1 draws it through the mesh).
+    view, projection : numpy.ndarray, shape (4, 4)
+        Camera matrices (column vectors); the projection is flipped upside down.
+    eye, key, fill : numpy.ndarray, shape (3,)
+        The camera position and unit directions towards the two lights, world space.
+    clear : tuple of float
+        Background RGBA, premultiplied.
+    unpremultiply : bool
+        Divide the read pixels by their alpha (a transparent background).
+    """
+
+    surface: Surface | None
+    draw_surface: bool
+    wireframe: bool
+    lighting: bool
+    triangles: np.ndarray
+    lines: np.ndarray
+    overlay_depth: float
+    view: np.ndarray
+    projection: np.ndarray
+    eye: np.ndarray
+    key: np.ndarray
+    fill: np.ndarray
+    clear: tuple
+    unpremultiply: bool
+    antialias: bool
+
+
+# -------------------------------------------------------------------- GPU buffers
+class _Entry:
+    """GPU buffers of one Binding or Mesh.
+
+    ``vertex_arrays[method]`` is the (drawing, transform feedback) pair of vertex arrays for
+    one skinning method, ``vertex_arrays[None]`` a Mesh's (drawing, None); a Binding's
+    vertex data for a method is uploaded when that method is first used.
+    """
+
+    def __init__(self, ref, fingerprint, n_vertices, closed, index_buffer):
+        self.ref = ref
+        self.fingerprint = fingerprint
+        self.n_vertices = n_vertices
+        self.closed = closed
+        self.index_buffer = index_buffer
+        self.buffers: list = []
+        self.vertex_arrays: dict = {}
+        self.feedback_out: list = []
+
+    def release(self) -> None:
+        vaos = [vao for pair in self.vertex_arrays.values() for vao in pair if vao is not None]
+        for obj in (*vaos, *self.feedback_out, *self.buffers, self.index_buffer):
+            obj.release()
+
+
+def _fingerprint(source) -> tuple:
+    if isinstance(source, Binding):
+        arrays = (
+            source.mesh.triangles,
+            source.bone_indices,
+            source.weights,
+            source.local_positions,
+            source.local_normals,
+            source.mesh.positions,
+            source.mesh.normals,
+        )
+        return (id(source.mesh),) + tuple((id(a), a.shape) for a in arrays)
+    return tuple((id(a), a.shape) for a in (source.positions, source.triangles, source.normals))
+
+
+def _gpu_triangles(triangles: np.ndarray) -> np.ndarray:
+    """The triangles reordered by their smallest vertex index, as int32.
+
+    llvmpipe shades the vertices of an indexed draw through a small cache of recent indices;
+    neighbouring triangles that share vertices then hit it (4x fewer vertex shader runs on
+    the humanoid). The order does not change the image.
+    """
+    order = np.argsort(triangles.min(axis=1), kind="stable")
+    return np.ascontiguousarray(triangles[order], dtype=np.int32)
+
+
+def _is_closed_outward(positions: np.ndarray, triangles: np.ndarray) -> bool:
+    """True if every edge is shared by exactly two triangles in opposite directions and the
+    enclosed volume is positive (counter-clockwise seen from outside): back faces are then
+    never visible and can be culled."""
+    if len(triangles) == 0:
+        return False
+    n = np.int64(positions.shape[0])
+    a, b = triangles[:, [0, 1, 2]].reshape(-1), triangles[:, [1, 2, 0]].reshape(-1)
+    forward = np.sort(a * n + b)
+    if np.any(forward[1:] == forward[:-1]):
+        return False
+    if not np.array_equal(forward, np.sort(b * n + a)):
+        return False
+    p0, p1, p2 = (positions[triangles[:, k]] for k in range(3))
+    return float(np.einsum("ij,ij->", p0, np.cross(p1, p2))) > 0.0
+
+
+def _lbs_vertex_data(binding: Binding) -> np.ndarray:
+    """Interleaved GPU layout, (n, 32) float32: 4 local positions, 4 normals, 4 indices, 4 weights."""
+    indices, weights, positions, normals = binding.padded(4)
+    n = binding.n_vertices
+    data = np.empty((n, 32), dtype=np.float32)
+    data[:, 0:12] = positions.reshape(n, 12)
+    data[:, 12:24] = normals.reshape(n, 12)
+    data.view(np.int32)[:, 24:28] = indices
+    data[:, 28:32] = weights
+    return data
+
+
+def _dqs_vertex_data(binding: Binding) -> np.ndarray:
+    """Interleaved GPU layout of dual quaternion skinning, (n, 14) float32: rest position,
+    rest normal, 4 indices, 4 weights."""
+    indices, weights, _, _ = binding.padded(4)
+    data = np.empty((binding.n_vertices, 14), dtype=np.float32)
+    data[:, 0:3] = binding.mesh.positions
+    data[:, 3:6] = binding.mesh.normals
+    data.view(np.int32)[:, 6:10] = indices
+    data[:, 10:14] = weights
+    return data
+
+
+_VERTEX_LAYOUTS = {
+    "lbs": (_lbs_vertex_data, "12f 12f 4i 4f", ("in_positions", "in_normals", "in_bones", "in_weights")),
+    "dqs": (_dqs_vertex_data, "3f 3f 4i 4f", ("in_position", "in_normal", "in_bones", "in_weights")),
+}
+
+
+# ---------------------------------------------------------------------- GL state
+class _Switches:
+    """The GL state switches of a frame; each is changed only inside :meth:`scoped`.
+
+    :meth:`reset` sets the frame's base state: depth test on with ``<``, no culling, no
+    blending (its function set to straight alpha over), filled polygons without offset, lines
+    one pixel wide. skinlab's GL code never toggles these by hand.
+    """
+
+    BASE = {
+        "cull": False,
+        "blend": False,
+        "depth_func": "<",
+        "polygon_offset": (0.0, 0.0),
+        "wireframe": False,
+        "line_width": 1.0,
+    }
+
+    def __init__(self, ctx, moderngl):
+        self.ctx, self.moderngl = ctx, moderngl
+        self.current: dict = {}
+
+    def reset(self) -> None:
+        ctx, mgl = self.ctx, self.moderngl
+        ctx.enable_only(mgl.DEPTH_TEST)
+        # The projection is flipped upside down (see Renderer.render), which turns the
+        # counter-clockwise front faces clockwise on screen.
+        ctx.front_face = "cw"
+        ctx.cull_face = "back"
+        ctx.blend_func = tuple(getattr(mgl, name) for name in _BLEND_ALPHA)
+        self.current = {}
+        self._apply(self.BASE)
+
+    @contextmanager
+    def scoped(self, **changes):
+        """Set the given switches (``cull``, ``blend``, ``depth_func``, ``polygon_offset``,
+        ``wireframe``, ``line_width``) for the ``with`` block, then restore their previous values."""
+        saved = {key: self.current[key] for key in changes}
+        self._apply(changes)
+        try:
+            yield
+        finally:
+            self._apply(saved)
+
+    def _apply(self, values: dict) -> None:
+        ctx, mgl = self.ctx, self.moderngl
+        for key, value in values.items():
+            if key == "cull":
+                (ctx.enable if value else ctx.disable)(mgl.CULL_FACE)
+            elif key == "blend":
+                (ctx.enable if value else ctx.disable)(mgl.BLEND)
+            elif key in ("depth_func", "polygon_offset", "wireframe", "line_width"):
+                setattr(ctx, key, value)
+            else:
+                raise KeyError(f"unknown GL switch {key!r}")
+            self.current[key] = value
+
+
+class GLState:
+    """The context and everything made with it; lives on, and is used only by, the GL thread.
+
+    Parameters
+    ----------
+    width, height : int
+        Framebuffer size in pixels.
+    samples : int
+        MSAA samples (0 or 1: no multisampled framebuffer).
+    backend : str, optional
+        moderngl standalone backend (:func:`skinlab.render.probe.create_context`).
+    """
+
+    def __init__(self, width: int, height: int, samples: int, backend: str | None):
+        import moderngl
+
+        self.moderngl = moderngl
+        self.ctx = create_context(backend)
+        try:
+            self._setup(width, height, samples)
+        except BaseException:
+            self.ctx.release()
+            raise
+        self.check("creating the renderer")
+
+    def _setup(self, width: int, height: int, samples: int) -> None:
+        ctx = self.ctx
+        if samples > ctx.max_samples:
+            raise ValueError(f"samples: this OpenGL supports at most {ctx.max_samples} MSAA samples, got {samples}")
+        self.width, self.height = width, height
+        self.switches = _Switches(ctx, self.moderngl)
+        self.cache: dict[int, _Entry] = {}
+        self.dead: list = []
+        self.uploads = 0
+        self.skin_programs, self.feedback_programs = {}, {}
+        for method in SKINNING_METHODS:
+            defines = {"SKINNING_DQS": 1} if method == "dqs" else None
+            program = compile_program(ctx, "skin.vert", "surface.frag", defines)
+            program["boneColor"].write(bone_colors(MAX_BONES).astype(np.float32).tobytes())
+            program["weightRamp"].write(WEIGHT_RAMP.astype(np.float32).tobytes())
+            self.skin_programs[method] = program
+            self.feedback_programs[method] = compile_program(
+                ctx, "skin_feedback.vert", defines=defines, varyings=("out_position", "out_normal")
+            )
+        self.mesh_program = compile_program(ctx, "mesh.vert", "surface.frag")
+        self.overlay_program = compile_program(ctx, "overlay.vert", "surface.frag")
+        # Frames are read from `color`. `single_fbo` draws into it directly (no antialiasing);
+        # `msaa_fbo` draws multisampled and is resolved into `resolve_fbo`, which has no depth
+        # buffer: moderngl's copy_framebuffer would blit the depth samples too, which doubles
+        # the resolve time on llvmpipe.
+        color = ctx.renderbuffer((width, height), 4)
+        self.single_fbo = ctx.framebuffer(
+            color_attachments=[color], depth_attachment=ctx.depth_renderbuffer((width, height))
+        )
+        self.resolve_fbo = ctx.framebuffer(color_attachments=[color])
+        self.msaa_fbo = None
+        if samples > 1:
+            self.msaa_fbo = ctx.framebuffer(
+                color_attachments=[ctx.renderbuffer((width, height), 4, samples=samples)],
+                depth_attachment=ctx.depth_renderbuffer((width, height), samples=samples),
+            )
+        self.overlay_buffer = ctx.buffer(reserve=_OVERLAY_BYTES, dynamic=True)
+        self.overlay_vao = ctx.vertex_array(
+            self.overlay_program, [(self.overlay_buffer, "3f 3f 4f", "in_position", "in_normal", "in_color")]
+        )
+
+    # ------------------------------------------------------------------ helpers
+    def check(self, what: str) -> None:
+        """Raise RuntimeError naming ``what`` if the context's GL error flag is set."""
+        error = self.ctx.error
+        if error != "GL_NO_ERROR":
+            raise RuntimeError(f"OpenGL error {error} while {what}")
+
+    def clear_cache(self) -> None:
+        """Release the GPU buffers of every cached Binding and Mesh."""
+        for entry in self.cache.values():
+            entry.release()
+        self.cache.clear()
+
+    def release(self) -> None:
+        """Release the buffers and the context."""
+        self.clear_cache()
+        self.ctx.release()
+
+    def run(self, fn):
+        """``fn(ctx)``, then raise if it left a GL error behind."""
+        result = fn(self.ctx)
+        self.check("running a run_in_context callable")
+        return result
+
+    def stats(self) -> dict:
+        """``{"entries": cached sources, "uploads": vertex data uploads so far}``."""
+        self.collect()
+        return {"entries": len(self.cache), "uploads": self.uploads}
+
+    def collect(self) -> None:
+        """Release the buffers of Bindings and Meshes that were garbage collected."""
+        while self.dead:
+            ref = self.dead.pop()
+            for key, entry in list(self.cache.items()):
+                if entry.ref is ref:
+                    entry.release()
+                    del self.cache[key]
+
+    def entry(self, source) -> _Entry:
+        """The cached GPU buffers of a Binding or Mesh, uploading its triangles on first use."""
+        self.collect()
+        key = id(source)
+        fingerprint = _fingerprint(source)
+        entry = self.cache.get(key)
+        if entry is not None and entry.ref() is source and entry.fingerprint == fingerprint:
+            return entry
+        if entry is not None:
+            entry.release()
+            del self.cache[key]
+        entry = self._upload(source, weakref.ref(source, self.dead.append), fingerprint)
+        self.cache[key] = entry
+        return entry
+
+    def _upload(self, source, ref, fingerprint) -> _Entry:
+        ctx = self.ctx
+        mesh = source.mesh if isinstance(source, Binding) else source
+        ibo = ctx.buffer(_gpu_triangles(mesh.triangles).tobytes())
+        entry = _Entry(ref, fingerprint, mesh.n_vertices, _is_closed_outward(mesh.positions, mesh.triangles), ibo)
+        if not isinstance(source, Binding):
+            data = np.concatenate([mesh.positions, mesh.normals], axis=1).astype(np.float32)
+            vbo = ctx.buffer(data.tobytes())
+            entry.buffers.append(vbo)
+            vao = ctx.vertex_array(
+                self.mesh_program, [(vbo, "3f 3f", "in_position", "in_normal")], index_buffer=ibo, index_element_size=4
+            )
+            entry.vertex_arrays[None] = (vao, None)
+            self.uploads += 1
+        self.check("uploading a mesh")
+        return entry
+
+    def vertex_arrays(self, source, method: str | None):
+        """The cached entry of ``source`` and its (drawing, feedback) vertex arrays for ``method``,
+        uploading the method's vertex data on first use."""
+        entry = self.entry(source)
+        pair = entry.vertex_arrays.get(method)
+        if pair is None:
+            ctx = self.ctx
+            vertex_data, layout, names = _VERTEX_LAYOUTS[method]
+            vbo = ctx.buffer(vertex_data(source).tobytes())
+            entry.buffers.append(vbo)
+            content = [(vbo, layout, *names)]
+            pair = (
+                ctx.vertex_array(
+                    self.skin_programs[method], content, index_buffer=entry.index_buffer, index_element_size=4
+                ),
+                ctx.vertex_array(self.feedback_programs[method], content),
+            )
+            entry.vertex_arrays[method] = pair
+            self.uploads += 1
+            self.check(f"uploading a binding's {method} vertex data")
+        return entry, pair
+
+    @staticmethod
+    def _set(program, name: str, value) -> None:
+        uniform = program.get(name, None)
+        if uniform is not None:
+            if isinstance(value, np.ndarray):
+                uniform.write(value.astype(np.float32).tobytes())
+            else:
+                uniform.value = value
+
+    def _camera_uniforms(self, program, frame: Frame) -> None:
+        self._set(program, "m_view", frame.view.T.copy())
+        self._set(program, "m_proj", frame.projection.T.copy())
+        self._set(program, "eyePosition", frame.eye)
+        self._set(program, "keyDirection", frame.key)
+        self._set(program, "fillDirection", frame.fill)
+
+    @staticmethod
+    def _bones(program, method: str, bones: tuple) -> None:
+        for name, array in zip(BONE_ARRAYS[method], bones, strict=True):
+            program[name].write(array.tobytes())
+
+    # ------------------------------------------------------------------- frames
+    def render(self, frame: Frame) -> np.ndarray:
+        """Draw ``frame`` and read it back.
+
+        Parameters
+        ----------
+        frame : Frame
+
+        Returns
+        -------
+        numpy.ndarray, shape (height, width, 4), uint8
+            RGBA, top row first, straight alpha.
+        """
+        fbo = self.msaa_fbo if frame.antialias and self.msaa_fbo is not None else self.single_fbo
+        fbo.use()
+        fbo.clear(*frame.clear, depth=1.0)
+        self.switches.reset()
+        if frame.surface is not None:
+            self._draw_mesh(frame)
+        self._draw_overlay(frame)
+        return self._read(fbo, frame)
+
+    def _draw_mesh(self, frame: Frame) -> None:
+        surface = frame.surface
+        entry, (vao, _) = self.vertex_arrays(surface.source, surface.method)
+        program = self.mesh_program if surface.method is None else self.skin_programs[surface.method]
+        self._camera_uniforms(program, frame)
+        if surface.method is not None:
+            self._bones(program, surface.method, surface.bones)
+            program["colorMode"].value = surface.color_mode
+            program["weightBone"].value = surface.weight_bone
+        if frame.draw_surface:
+            with self.switches.scoped(cull=entry.closed):
+                self._draw_surface(program, vao, frame)
+                if frame.wireframe:
+                    self._draw_wireframe(program, vao, surface, over_surface=True)
+        elif frame.wireframe:
+            self._draw_wireframe(program, vao, surface, over_surface=False)
+
+    def _draw_surface(self, program, vao, frame: Frame) -> None:
+        """The filled triangles, pushed back a little when a wireframe goes over them."""
+        program["color"].value = frame.surface.color
+        program["lit"].value = int(frame.lighting)
+        with self.switches.scoped(polygon_offset=(1.0, 1.0) if frame.wireframe else (0.0, 0.0)):
+            vao.render(self.moderngl.TRIANGLES)
+
+    def _draw_wireframe(self, program, vao, surface: Surface, over_surface: bool) -> None:
+        """The triangle edges, blended and unlit: over a surface in its wire colour, alone in
+        the surface's colour mode (uniform colours use the wire colour)."""
+        if over_surface and surface.method is not None:
+            program["colorMode"].value = COLOR_UNIFORM
+        program["color"].value = surface.wire_color
+        program["lit"].value = 0
+        with self.switches.scoped(blend=True, depth_func="<=", wireframe=True):
+            vao.render(self.moderngl.TRIANGLES)
+
+    def _draw_overlay(self, frame: Frame) -> None:
+        n_triangles, n_lines = len(frame.triangles), len(frame.lines)
+        if n_triangles + n_lines == 0:
+            return
+        data = np.concatenate([frame.triangles, frame.lines]).astype(np.float32)
+        if data.nbytes > self.overlay_buffer.size:
+            self.overlay_buffer.orphan(2 * data.nbytes)
+        self.overlay_buffer.write(data.tobytes())
+        program = self.overlay_program
+        self._camera_uniforms(program, frame)
+        program["overlayDepth"].value = frame.overlay_depth
+        if n_triangles:
+            program["lit"].value = 1
+            with self.switches.scoped(polygon_offset=(1.0, 1.0)):
+                self.overlay_vao.render(self.moderngl.TRIANGLES, vertices=n_triangles, first=0)
+        if n_lines:
+            program["lit"].value = 0
+            width = max(1.0, 2.0 * self.height / 512.0)
+            with self.switches.scoped(blend=True, depth_func="<=", line_width=width):
+                self.overlay_vao.render(self.moderngl.LINES, vertices=n_lines, first=n_triangles)
+
+    def _read(self, fbo, frame: Frame) -> np.ndarray:
+        """Resolve the multisampled framebuffer, read the pixels, undo premultiplied alpha."""
+        if fbo is self.msaa_fbo:
+            self.ctx.copy_framebuffer(self.resolve_fbo, fbo)
+        image = np.empty((self.height, self.width, 4), dtype=np.uint8)
+        self.resolve_fbo.read_into(image, components=4, alignment=1)
+        self.check("rendering a frame")
+        if frame.unpremultiply:
+            alpha = image[..., 3:4].astype(np.float32)
+            rgb = image[..., :3] * (255.0 / np.maximum(alpha, 1.0))
+            image[..., :3] = np.clip(np.rint(rgb), 0, 255).astype(np.uint8)
+        return image
+
+    def skin(self, binding: Binding, method: str, bones: tuple):
+        """Skin ``binding`` with the feedback program of ``method`` and read the result back.
+
+        Parameters
+        ----------
+        binding : Binding
+        method : {"lbs", "dqs"}
+        bones : tuple of numpy.ndarray
+            The method's packed bone uniforms (:mod:`skinlab.render.uniforms`).
+
+        Returns
+        -------
+        positions, normals : numpy.ndarray, shape (n, 3), float32
+        """
+        entry, (_, feedback_vao) = self.vertex_arrays(binding, method)
+        n = entry.n_vertices
+        if not entry.feedback_out:
+            entry.feedback_out = [self.ctx.buffer(reserve=n * 12), self.ctx.buffer(reserve=n * 12)]
+        self._bones(self.feedback_programs[method], method, bones)
+        # On a surfaceless EGL context transform feedback writes zeros unless a framebuffer
+        # is bound, so bind one although nothing is drawn.
+        self.resolve_fbo.use()
+        feedback_vao.transform(entry.feedback_out, self.moderngl.POINTS, vertices=n)
+        captured = np.empty((2, n, 3), dtype=np.float32)
+        for buffer, array in zip(entry.feedback_out, captured, strict=True):
+            buffer.read_into(array)
+        self.check("skinning with transform feedback")
+        return captured[0], captured[1]
