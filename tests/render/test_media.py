@@ -13,7 +13,9 @@ from PIL import Image
 import skinlab
 from skinlab import models
 from skinlab import quaternion as quat
+from skinlab.core.validation import MAX_FPS
 from skinlab.render import media
+from skinlab.render.colors import weight_colors
 
 
 def _frames(n=5, height=24, width=32, channels=4):
@@ -69,7 +71,10 @@ def test_save_gif_accepts_rgb_frames_and_a_loop_count(tmp_path):
         ([np.zeros((4, 4), np.uint8)], {}, ValueError, "shape"),
         ([np.zeros((4, 4, 3), np.uint8), np.zeros((4, 5, 3), np.uint8)], {}, ValueError, "differs"),
         ([np.zeros((4, 4, 3), np.uint8)], {"fps": 0}, ValueError, "fps"),
+        ([np.zeros((4, 4, 3), np.uint8)], {"fps": MAX_FPS * 1.01}, ValueError, "fps"),
+        ([np.zeros((4, 4, 3), np.uint8)], {"fps": "12"}, TypeError, "fps"),
         ([np.zeros((4, 4, 3), np.uint8)], {"loop": -1}, ValueError, "loop"),
+        ([np.zeros((4, 4, 3), np.uint8)], {"loop": 1.5}, TypeError, "loop"),
         ([np.zeros((4, 4, 3), np.uint8)], {"background": (2, 0, 0)}, ValueError, "background"),
     ],
 )
@@ -170,10 +175,21 @@ def test_animation_frames_render_every_time(renderer, tube):
     bent = skeleton.copy()
     bent.set_rotation("bone1", quat.from_axis_angle([0, 0, 1], math.radians(90)))
     animation.add_key(1.0, bent)
-    frames = media.animation_frames(renderer, binding, skeleton, animation, [0.0, 0.5, 1.0], color="plain")
+    camera = renderer.camera_for(binding)
+    times = [0.0, 0.5, 1.0]
+    frames = media.animation_frames(renderer, binding, skeleton, animation, times, color="plain", camera=camera)
     assert len(frames) == 3
     assert all(f.shape == (256, 256, 4) and f.dtype == np.uint8 for f in frames)
-    assert np.abs(frames[0].astype(int) - frames[2].astype(int)).mean() > 1.0
+    # The first and last frames differ, and only where the bent limb moves (bone1 and bone2).
+    changed = np.any(frames[0] != frames[2], axis=-1)
+    assert changed.sum() > 500
+    rest, _ = skinlab.skin(binding, skeleton.forward_kinematics())
+    posed, _ = skinlab.skin(binding, bent.forward_kinematics())
+    moved = np.linalg.norm(posed - rest, axis=1) > 1e-9
+    pixels = np.concatenate([camera.project(rest[moved], 256, 256), camera.project(posed[moved], 256, 256)])
+    rows, cols = np.nonzero(changed)
+    low, high = pixels.min(axis=0) - 3, pixels.max(axis=0) + 3
+    assert cols.min() >= low[0] and cols.max() <= high[0] and rows.min() >= low[1] and rows.max() <= high[1]
     assert np.allclose(skeleton.rotations[1], quat.identity())
 
 
@@ -196,17 +212,35 @@ def test_crowd_offsets_are_a_centred_row():
     assert offsets.shape == (4, 3)
     assert np.allclose(offsets[:, 0], [-1.5, -0.5, 0.5, 1.5])
     assert np.allclose(offsets[:, 2], [0.0, -0.35, 0.0, -0.35])
-    with pytest.raises(ValueError):
+    with pytest.raises(ValueError, match="count"):
         media.crowd_offsets(binding, 0)
+    with pytest.raises(TypeError, match="count"):
+        media.crowd_offsets(binding, 2.0)
 
 
 @pytest.mark.parametrize("method", ["lbs", "dqs"])
-def test_render_skinned_draws_both_methods(renderer, tube, method):
+def test_render_skinned_draws_the_mesh_skinned_by_the_method_with_its_weights(renderer, tube, method):
     binding, skeleton = tube
+    pose = _twisted(skeleton, 180)
+    camera = renderer.camera_for(binding)
     image = media.render_skinned(
-        renderer, binding, _twisted(skeleton, 180), method=method, show_bones=True, color=("weight", "bone1")
+        renderer, binding, pose, method=method, camera=camera, color=("weight", "bone1"), lighting=False
     )
-    assert image.shape == (256, 256, 4) and image[..., :3].std() > 5.0
+    # Independently: where numpy's skinning by the same method puts the vertices.
+    positions, normals = skinlab.skin(binding, pose, method=method)
+    pixels = camera.project(positions, 256, 256)
+    drawn = np.any(image[..., :3] != 255, axis=-1)
+    rows, cols = np.nonzero(drawn)
+    low, high = pixels.min(axis=0) - 2, pixels.max(axis=0) + 2
+    assert cols.min() >= low[0] and cols.max() <= high[0] and rows.min() >= low[1] and rows.max() <= high[1]
+    towards = np.sum(normals * (camera.eye - positions), axis=1) / np.linalg.norm(camera.eye - positions, axis=1)
+    facing = towards > 0.5
+    column, row = np.floor(pixels[facing]).astype(int).T
+    assert np.mean(drawn[row, column]) > 0.95
+    # The colour at each facing vertex is the heat map of its weight of bone1.
+    expected = weight_colors(binding.bone_weights("bone1")[facing]) * 255.0
+    error = np.abs(image[row, column, :3] - expected)
+    assert np.median(error) < 4.0 and np.percentile(error, 90) < 20.0
 
 
 def test_render_skinned_shows_the_candy_wrapper_only_with_lbs(renderer, tube):

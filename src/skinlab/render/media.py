@@ -103,8 +103,8 @@ def save_gif(frames, path, fps: float = 12.0, loop: int = 0, background=(1.0, 1.
     path : str or os.PathLike
         A ``.gif`` file in an existing folder.
     fps : float
-        Frames per second, in (0, MAX_FPS] (:data:`skinlab.core.validation.MAX_FPS`). GIF stores delays in hundredths of a second, so the
-        played rate is rounded to that.
+        Frames per second, in (0, MAX_FPS] (:data:`skinlab.core.validation.MAX_FPS`). GIF
+        stores delays in hundredths of a second, so the played rate is rounded to that.
     loop : int
         0 repeats forever; any other value is stored as the GIF's loop count.
     background : tuple
