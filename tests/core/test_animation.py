@@ -266,7 +266,7 @@ def test_mismatched_skeletons_are_rejected():
     animation.add_key_rotations(0.0, [Q.identity()] * 2)
     with pytest.raises(ValueError, match="skeleton: its bones do not match"):
         animation.apply(two_bone_skeleton(), 0.0)
-    with pytest.raises(TypeError, match="skeleton: expected a skinlab.Skeleton"):
+    with pytest.raises(TypeError, match="skeleton: expected Skeleton, got"):
         animation.apply("a", 0.0)
 
 
@@ -274,11 +274,11 @@ def test_mismatched_skeletons_are_rejected():
 @pytest.mark.parametrize(
     "time, error, message",
     [
-        (-0.1, ValueError, "time: key times must not be negative"),
-        (float("nan"), ValueError, "time: must be a finite number"),
-        (float("inf"), ValueError, "time: must be a finite number"),
-        ("1", TypeError, "time: expected a number of seconds"),
-        (True, TypeError, "time: expected a number of seconds"),
+        (-0.1, ValueError, "time: expected at least 0.0, got -0.1"),
+        (float("nan"), ValueError, "time: expected a finite number"),
+        (float("inf"), ValueError, "time: expected a finite number"),
+        ("1", TypeError, "time: expected a number, got str"),
+        (True, TypeError, "time: expected a number, got bool"),
     ],
 )
 def test_bad_key_times(time, error, message):
@@ -313,7 +313,7 @@ def test_bad_constructor_arguments():
         SkeletonAnimation([])
     with pytest.raises(ValueError, match="names: bone names are non-empty strings"):
         SkeletonAnimation(["a", ""])
-    with pytest.raises(ValueError, match="loop_gap: must be a finite number of seconds >= 0"):
+    with pytest.raises(ValueError, match="loop_gap: expected at least 0.0, got -1.0"):
         SkeletonAnimation(["a"], loop_gap=-1.0)
     with pytest.raises(TypeError, match="loop_gap: expected a number"):
         SkeletonAnimation(["a"], loop_gap="1")
@@ -331,13 +331,15 @@ def test_bad_constructor_arguments():
 
 
 def test_bad_sampling_arguments(simple):
-    with pytest.raises(ValueError, match="interpolation: unknown method 'cubic'"):
+    with pytest.raises(ValueError, match="interpolation: expected one of 'slerp', 'nlerp', 'linear', got 'cubic'"):
         simple.sample(0.0, interpolation="cubic")
+    with pytest.raises(TypeError, match="interpolation: expected one of .*, got NoneType"):
+        simple.sample(0.0, interpolation=None)
     with pytest.raises(ValueError, match="time: contains NaN"):
         simple.sample(float("nan"))
     with pytest.raises(ValueError, match="animation: has no keys yet"):
         SkeletonAnimation(["a"]).sample(0.0)
-    with pytest.raises(ValueError, match="phase: must be finite"):
+    with pytest.raises(ValueError, match="phase: expected a finite number"):
         simple.apply(two_bone_skeleton(), 0.0, phase=float("inf"))
     with pytest.raises(TypeError, match="phase: expected a number"):
         simple.apply(two_bone_skeleton(), 0.0, phase="half")
@@ -397,7 +399,7 @@ def _line(text, fragment, occurrence=1):
         (lambda t: t.replace('"version": 1', '"version": 2'), r"unknown animation format version 2"),
         (lambda t: t.replace("skinlab-animation", "skinlab-skeleton"), "not a skinlab animation file"),
         (lambda t: t.replace('"loop_gap": 0.5,', ""), r"missing fields \['loop_gap'\]"),
-        (lambda t: t.replace('"loop_gap": 0.5', '"loop_gap": -0.5'), "loop_gap: must be a finite number"),
+        (lambda t: t.replace('"loop_gap": 0.5', '"loop_gap": -0.5'), "loop_gap: expected at least 0.0"),
         (lambda t: t.replace('"bones": ["hips", "knee"]', '"bones": ["hips", "hips"]'), "duplicate bone names"),
         (lambda t: "[1, 2]", "expected a JSON object at the top level"),
     ],
@@ -425,13 +427,13 @@ def test_bad_files_name_the_file(tmp_path, edit, message):
         ),
         (
             lambda t: t.replace('"time": 1.0', '"time": -1.0'),
-            "key 1 time: key times must not be negative",
+            "key 1 time: expected at least 0.0",
             ('"time"', 2),
         ),
-        (lambda t: t.replace('"time": 1.0', '"time": NaN'), "key 1 time: must be a finite number", ('"time"', 2)),
+        (lambda t: t.replace('"time": 1.0', '"time": NaN'), "key 1 time: expected a finite number", ('"time"', 2)),
         (
             lambda t: t.replace('"time": 1.0', '"time": "soon"'),
-            "key 1 time: expected a number of seconds",
+            "key 1 time: expected a number",
             ('"time"', 2),
         ),
         (
@@ -574,11 +576,11 @@ def test_examples_check_their_arguments():
         walk_cycle(two_bone_skeleton())
     with pytest.raises(ValueError, match="skeleton: wave needs the humanoid's bones"):
         wave(two_bone_skeleton())
-    with pytest.raises(TypeError, match="skeleton: expected a skinlab.Skeleton"):
+    with pytest.raises(TypeError, match="skeleton: expected Skeleton, got"):
         helix_twist(None)
-    with pytest.raises(ValueError, match="duration: expected a positive finite number"):
+    with pytest.raises(ValueError, match="duration: expected a positive number, got 0"):
         helix_twist(two_bone_skeleton(), duration=0.0)
-    with pytest.raises(ValueError, match="n_keys: a looping animation needs at least 2 keys"):
+    with pytest.raises(ValueError, match="n_keys: expected at least 2, got 1"):
         walk_cycle(stick_humanoid(), n_keys=1)
     with pytest.raises(TypeError, match="n_keys: expected an integer"):
         wave(stick_humanoid(), n_keys=2.5)

@@ -214,11 +214,11 @@ def test_sweeps_check_their_arguments(tube):
     mesh, skeleton, binding = tube
     with pytest.raises(ValueError, match="bone: 'bone0' is the root"):
         artifacts.twist_sweep(mesh, skeleton, "bone0", ANGLES)
-    with pytest.raises(ValueError, match="bone: no bone called 'elbow'"):
+    with pytest.raises(ValueError, match="bone: expected one of 'bone0', 'bone1', got 'elbow'"):
         artifacts.twist_sweep(mesh, skeleton, "elbow", ANGLES)
-    with pytest.raises(TypeError, match="bone: expected a bone name"):
+    with pytest.raises(TypeError, match="bone: expected one of .*, got int"):
         artifacts.twist_sweep(mesh, skeleton, 1, ANGLES)
-    with pytest.raises(ValueError, match="method: unknown skinning method 'matrix'"):
+    with pytest.raises(ValueError, match="method: expected one of 'lbs', 'dqs', got 'matrix'"):
         artifacts.twist_sweep(mesh, skeleton, "bone1", ANGLES, method="matrix")
     with pytest.raises(ValueError, match="angles: expected a non-empty 1-D array"):
         artifacts.twist_sweep(mesh, skeleton, "bone1", [])
@@ -228,9 +228,9 @@ def test_sweeps_check_their_arguments(tube):
         artifacts.bend_sweep(mesh, skeleton, "bone1", ANGLES)
     with pytest.raises(ValueError, match="axis: must not be parallel to the bone"):
         artifacts.bend_sweep(mesh, skeleton, "bone1", ANGLES[:2], axis=(0.0, 2.0, 0.0))
-    with pytest.raises(TypeError, match="mesh: expected a skinlab.Mesh or a skinlab.Binding"):
+    with pytest.raises(TypeError, match="mesh: expected Mesh or Binding, got"):
         artifacts.twist_sweep(mesh.positions, skeleton, "bone1", ANGLES)
-    with pytest.raises(TypeError, match="skeleton: expected a skinlab.Skeleton"):
+    with pytest.raises(TypeError, match="skeleton: expected Skeleton, got NoneType"):
         artifacts.twist_sweep(mesh, None, "bone1", ANGLES)
     _, three = models.tube(n_bones=3)
     with pytest.raises(ValueError, match="mesh: the binding was made for a skeleton with other bones"):

@@ -106,15 +106,15 @@ def test_bones_per_vertex_capped_at_bone_count():
 @pytest.mark.parametrize(
     ("kwargs", "error", "message"),
     [
-        ({"bones_per_vertex": 0}, ValueError, "bones_per_vertex: must be 1 to 4, got 0"),
-        ({"bones_per_vertex": 5}, ValueError, "bones_per_vertex: must be 1 to 4, got 5"),
+        ({"bones_per_vertex": 0}, ValueError, "bones_per_vertex: expected at least 1, got 0"),
+        ({"bones_per_vertex": 5}, ValueError, "bones_per_vertex: expected at most 4, got 5"),
         ({"bones_per_vertex": 2.0}, TypeError, "bones_per_vertex: expected an integer"),
-        ({"exponent": 0}, ValueError, "exponent: must be a positive finite number"),
-        ({"exponent": -1.0}, ValueError, "exponent: must be a positive"),
-        ({"exponent": float("nan")}, ValueError, "exponent: must be a positive"),
-        ({"exponent": "two"}, TypeError, "exponent: expected a positive number"),
-        ({"exponent": "2"}, TypeError, "exponent: expected a positive number"),
-        ({"exponent": True}, TypeError, "exponent: expected a positive number"),
+        ({"exponent": 0}, ValueError, "exponent: expected a positive number, got 0"),
+        ({"exponent": -1.0}, ValueError, "exponent: expected a positive number, got -1"),
+        ({"exponent": float("nan")}, ValueError, "exponent: expected a finite number"),
+        ({"exponent": "two"}, TypeError, "exponent: expected a number, got str"),
+        ({"exponent": "2"}, TypeError, "exponent: expected a number, got str"),
+        ({"exponent": True}, TypeError, "exponent: expected a number, got bool"),
     ],
 )
 def test_bad_bind_arguments(kwargs, error, message):
@@ -127,7 +127,9 @@ def test_bad_bind_arguments(kwargs, error, message):
 def test_bind_type_errors():
     rng = np.random.default_rng(12)
     skeleton = random_skeleton(rng, 3)
-    with pytest.raises(TypeError, match="mesh: expected a skinlab.Mesh"):
+    with pytest.raises(
+        TypeError, match=r"mesh: expected Mesh \(from skinlab.load_obj or skinlab.models\), got ndarray"
+    ):
         skinlab.bind(np.zeros((3, 3)), skeleton)
-    with pytest.raises(TypeError, match="skeleton: expected a skinlab.Skeleton"):
+    with pytest.raises(TypeError, match="skeleton: expected Skeleton, got str"):
         skinlab.bind(random_mesh_around(rng, skeleton, 10), "skeleton")

@@ -197,9 +197,9 @@ def test_twist_keeps_every_vertex_at_its_distance_from_the_axis(tube, angle):
 def test_skin_dqs_checks_its_arguments(scene, tube):
     skeleton, mesh = scene
     binding = skinlab.bind(mesh, skeleton)
-    with pytest.raises(TypeError, match="binding: expected a skinlab.Binding"):
+    with pytest.raises(TypeError, match="binding: expected Binding, got Mesh"):
         dqs.skin_dqs(mesh, skeleton.forward_kinematics())
-    with pytest.raises(TypeError, match="pose: expected a skinlab.Pose"):
+    with pytest.raises(TypeError, match=r"pose: expected Pose \(from Skeleton.forward_kinematics\(\)\), got Skeleton"):
         dqs.skin_dqs(binding, skeleton)
     with pytest.raises(ValueError, match="pose: its bones"):
         dqs.skin_dqs(binding, tube[1].forward_kinematics())

@@ -89,9 +89,9 @@ def test_pose_of_another_skeleton_is_rejected(scene):
     other.remove_bone("bone9")
     with pytest.raises(ValueError, match="pose: its bones .* differ from the bound skeleton"):
         skinlab.skin(binding, other.forward_kinematics())
-    with pytest.raises(TypeError, match="pose: expected a skinlab.Pose"):
+    with pytest.raises(TypeError, match=r"pose: expected Pose \(from Skeleton.forward_kinematics\(\)\), got Skeleton"):
         skinlab.skin(binding, skeleton)
-    with pytest.raises(TypeError, match="binding: expected a skinlab.Binding"):
+    with pytest.raises(TypeError, match="binding: expected Binding, got Mesh"):
         skinlab.skin_reference(mesh, skeleton.forward_kinematics())
     with pytest.raises(ValueError, match="method: unknown skinning method 'magic'"):
         skinlab.skin(binding, skeleton.forward_kinematics(), method="magic")

@@ -142,23 +142,23 @@ def test_tube_any_valid_arguments_give_a_closed_manifold(n_bones, length, radius
 
 
 @pytest.mark.parametrize(
-    "kwargs, argument",
+    "kwargs, argument, error",
     [
-        ({"n_bones": 1}, "n_bones"),
-        ({"n_bones": 4}, "n_bones"),
-        ({"n_bones": 2.0}, "n_bones"),
-        ({"n_bones": True}, "n_bones"),
-        ({"length": 0.0}, "length"),
-        ({"length": float("nan")}, "length"),
-        ({"radius": -0.1}, "radius"),
-        ({"radius": float("inf")}, "radius"),
-        ({"radius": "thick"}, "radius"),
-        ({"rings_per_bone": 0}, "rings_per_bone"),
-        ({"segments": 2}, "segments"),
+        ({"n_bones": 1}, "n_bones", ValueError),
+        ({"n_bones": 4}, "n_bones", ValueError),
+        ({"n_bones": 2.0}, "n_bones", TypeError),
+        ({"n_bones": True}, "n_bones", TypeError),
+        ({"length": 0.0}, "length", ValueError),
+        ({"length": float("nan")}, "length", ValueError),
+        ({"radius": -0.1}, "radius", ValueError),
+        ({"radius": float("inf")}, "radius", ValueError),
+        ({"radius": "thick"}, "radius", TypeError),
+        ({"rings_per_bone": 0}, "rings_per_bone", ValueError),
+        ({"segments": 2}, "segments", ValueError),
     ],
 )
-def test_tube_rejects_bad_arguments(kwargs, argument):
-    with pytest.raises(ValueError, match=argument):
+def test_tube_rejects_bad_arguments(kwargs, argument, error):
+    with pytest.raises(error, match=f"^{argument}: "):
         models.tube(**kwargs)
 
 
@@ -220,23 +220,23 @@ def test_twisting_the_chain_twists_the_helix():
 
 
 @pytest.mark.parametrize(
-    "kwargs, argument",
+    "kwargs, argument, error",
     [
-        ({"turns": 0}, "turns"),
-        ({"turns": 51}, "turns"),
-        ({"n_bones": 0}, "n_bones"),
-        ({"n_bones": 3.5}, "n_bones"),
-        ({"height": -1}, "height"),
-        ({"radius": 0}, "radius"),
-        ({"strand_radius": 0.6}, "strand_radius"),
-        ({"rung_radius": 0.1}, "rung_radius"),
-        ({"rungs_per_turn": 0}, "rungs_per_turn"),
-        ({"segments": 2}, "segments"),
-        ({"samples_per_turn": 3}, "samples_per_turn"),
+        ({"turns": 0}, "turns", ValueError),
+        ({"turns": 51}, "turns", ValueError),
+        ({"n_bones": 0}, "n_bones", ValueError),
+        ({"n_bones": 3.5}, "n_bones", TypeError),
+        ({"height": -1}, "height", ValueError),
+        ({"radius": 0}, "radius", ValueError),
+        ({"strand_radius": 0.6}, "strand_radius", ValueError),
+        ({"rung_radius": 0.1}, "rung_radius", ValueError),
+        ({"rungs_per_turn": 0}, "rungs_per_turn", ValueError),
+        ({"segments": 2}, "segments", ValueError),
+        ({"samples_per_turn": 3}, "samples_per_turn", ValueError),
     ],
 )
-def test_helix_rejects_bad_arguments(kwargs, argument):
-    with pytest.raises(ValueError, match=argument):
+def test_helix_rejects_bad_arguments(kwargs, argument, error):
+    with pytest.raises(error, match=f"^{argument}: "):
         models.helix(**kwargs)
 
 
@@ -418,9 +418,13 @@ def test_bind_pose_local_frames_follow_the_bones(body):
     assert np.all(forward[limbs, 2] > 0.4)
 
 
-@pytest.mark.parametrize("target", [499, 100001, 0, -5, 12000.0, "12000", None, True, 2.5])
-def test_humanoid_rejects_bad_targets(target):
-    with pytest.raises(ValueError, match="target_vertices"):
+@pytest.mark.parametrize(
+    ("target", "error"),
+    [(499, ValueError), (100001, ValueError), (0, ValueError), (-5, ValueError)]
+    + [(target, TypeError) for target in (12000.0, "12000", None, True, 2.5)],
+)
+def test_humanoid_rejects_bad_targets(target, error):
+    with pytest.raises(error, match="^target_vertices: "):
         models.humanoid(target)
 
 

@@ -34,7 +34,7 @@ import numpy as np
 from skinlab.core import quaternion as quat
 from skinlab.core._io import JsonSource, atomic_write_text, read_json
 from skinlab.core.skeleton import BONE_DIRECTION, Skeleton
-from skinlab.core.validation import as_float_array
+from skinlab.core.validation import as_float_array, check_choice, check_instance, check_int, check_real
 
 __all__ = [
     "SkeletonAnimation",
@@ -60,26 +60,6 @@ _ZERO_NORM = 1e-12
 
 
 # --------------------------------------------------------------------------- checks
-def _check_time(time, name: str = "time") -> float:
-    if isinstance(time, bool) or not isinstance(time, numbers.Real):
-        raise TypeError(f"{name}: expected a number of seconds, got {type(time).__name__} {time!r}")
-    value = float(time)
-    if not math.isfinite(value):
-        raise ValueError(f"{name}: must be a finite number of seconds, got {time!r}")
-    if value < 0:
-        raise ValueError(f"{name}: key times must not be negative, got {time!r}")
-    return value
-
-
-def _check_loop_gap(loop_gap) -> float:
-    if isinstance(loop_gap, bool) or not isinstance(loop_gap, numbers.Real):
-        raise TypeError(f"loop_gap: expected a number of seconds, got {type(loop_gap).__name__} {loop_gap!r}")
-    value = float(loop_gap)
-    if not math.isfinite(value) or value < 0:
-        raise ValueError(f"loop_gap: must be a finite number of seconds >= 0, got {loop_gap!r}")
-    return value
-
-
 def _check_unit_rotations(rotations, n_bones: int, name: str = "rotations") -> np.ndarray:
     rotations = as_float_array(rotations, name, last_dim=4, ndim=2)
     if rotations.shape[0] != n_bones:
@@ -88,18 +68,6 @@ def _check_unit_rotations(rotations, n_bones: int, name: str = "rotations") -> n
     if np.any(norms < _ZERO_NORM):
         raise ValueError(f"{name}: the quaternion of bone {int(np.argmin(norms))} is zero and has no rotation")
     return rotations / norms[:, None]
-
-
-def _check_interpolation(interpolation) -> str:
-    if interpolation not in INTERPOLATIONS:
-        raise ValueError(f"interpolation: unknown method {interpolation!r}; choose one of {INTERPOLATIONS}")
-    return interpolation
-
-
-def _check_skeleton(skeleton, name: str = "skeleton") -> Skeleton:
-    if not isinstance(skeleton, Skeleton):
-        raise TypeError(f"{name}: expected a skinlab.Skeleton, got {type(skeleton).__name__}")
-    return skeleton
 
 
 # ------------------------------------------------------------------------ animation
@@ -192,7 +160,7 @@ class SkeletonAnimation:
         loop_gap : float
             See :class:`SkeletonAnimation`.
         """
-        return cls(_check_skeleton(skeleton).names, loop_gap)
+        return cls(check_instance(skeleton, "skeleton", Skeleton).names, loop_gap)
 
     # ------------------------------------------------------------------ properties
     @property
@@ -227,7 +195,7 @@ class SkeletonAnimation:
 
     @loop_gap.setter
     def loop_gap(self, value) -> None:
-        self._loop_gap = _check_loop_gap(value)
+        self._loop_gap = check_real(value, "loop_gap", low=0.0)
 
     @property
     def duration(self) -> float:
@@ -271,7 +239,7 @@ class SkeletonAnimation:
             If a key already exists at ``time`` (within :data:`TIME_TOLERANCE`): replace it
             when True, raise ``ValueError`` when False.
         """
-        time = _check_time(time)
+        time = check_real(time, "time", low=0.0)
         rotations = _check_unit_rotations(rotations, self.n_bones)
         existing = self._key_index(time)
         if existing is not None:
@@ -298,7 +266,7 @@ class SkeletonAnimation:
         replace : bool
             Overwrite an existing key at ``time`` instead of raising ``ValueError``.
         """
-        order = self._order_for(_check_skeleton(skeleton))
+        order = self._order_for(check_instance(skeleton, "skeleton", Skeleton))
         self.add_key_rotations(time, skeleton.rotations[order], replace=replace)
 
     def remove_key(self, time) -> None:
@@ -309,7 +277,7 @@ class SkeletonAnimation:
         ValueError
             If there is no key at ``time``; the message lists the key times.
         """
-        value = _check_time(time)
+        value = check_real(time, "time", low=0.0)
         k = self._key_index(value)
         if k is None:
             raise ValueError(f"time: no key at {time!r} s; the keys are at {self._times.tolist()}")
@@ -348,7 +316,7 @@ class SkeletonAnimation:
         """
         if self.n_keys == 0:
             raise ValueError("animation: has no keys yet; add one with add_key or add_key_rotations")
-        interpolation = _check_interpolation(interpolation)
+        interpolation = check_choice(interpolation, "interpolation", INTERPOLATIONS)
         t = as_float_array(time, "time")
         times, keys = self._times, self._rotations
         if self.n_keys == 1:
@@ -389,14 +357,9 @@ class SkeletonAnimation:
         loop, interpolation
             As in :meth:`sample`.
         """
-        order = self._order_for(_check_skeleton(skeleton))
-        if isinstance(phase, bool) or not isinstance(phase, numbers.Real):
-            raise TypeError(f"phase: expected a number (a fraction of the cycle), got {type(phase).__name__} {phase!r}")
-        if not math.isfinite(phase):
-            raise ValueError(f"phase: must be finite, got {phase!r}")
-        if isinstance(time, bool) or not isinstance(time, numbers.Real):
-            raise TypeError(f"time: expected a number of seconds, got {type(time).__name__} {time!r}")
-        sampled = self.sample(float(time) + float(phase) * self.duration, loop=loop, interpolation=interpolation)
+        order = self._order_for(check_instance(skeleton, "skeleton", Skeleton))
+        phase, time = check_real(phase, "phase"), check_real(time, "time")
+        sampled = self.sample(time + phase * self.duration, loop=loop, interpolation=interpolation)
         rotations = np.empty_like(sampled)
         rotations[order] = sampled
         skeleton.set_rotations(rotations)
@@ -483,7 +446,7 @@ class SkeletonAnimation:
             if not isinstance(key, dict) or set(key) != {"time", "rotations"}:
                 doc.fail(f"key {k} must be an object with exactly 'time' and 'rotations'", _key_offset(doc, k))
             try:
-                time = _check_time(key["time"], f"key {k} time")
+                time = check_real(key["time"], f"key {k} time", low=0.0)
             except (TypeError, ValueError) as exc:
                 doc.fail(str(exc), _key_offset(doc, k))
             if previous is not None and time <= previous + TIME_TOLERANCE:
@@ -607,22 +570,6 @@ _HUMANOID_LIMBS = [
 ]
 
 
-def _check_keys(n_keys) -> int:
-    if isinstance(n_keys, bool) or not isinstance(n_keys, numbers.Integral):
-        raise TypeError(f"n_keys: expected an integer, got {type(n_keys).__name__} {n_keys!r}")
-    if n_keys < 2:
-        raise ValueError(f"n_keys: a looping animation needs at least 2 keys, got {n_keys}")
-    return int(n_keys)
-
-
-def _check_real(value, name: str, positive: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise TypeError(f"{name}: expected a number, got {type(value).__name__} {value!r}")
-    if not math.isfinite(value) or (positive and value <= 0):
-        raise ValueError(f"{name}: expected a {'positive ' if positive else ''}finite number, got {value!r}")
-    return float(value)
-
-
 def _turned(axis, angle, vector) -> np.ndarray:
     return quat.rotate(vector, quat.from_axis_angle(axis, angle))
 
@@ -657,10 +604,10 @@ def walk_cycle(
         Keys at ``k * duration / n_keys``, ``loop_gap = duration / n_keys``, so
         :attr:`~SkeletonAnimation.duration` equals ``duration``.
     """
-    skeleton = _check_skeleton(skeleton)
+    skeleton = check_instance(skeleton, "skeleton", Skeleton)
     _require_bones(skeleton, ["hips", "chest", *_HUMANOID_LIMBS], "walk_cycle")
-    duration, n_keys = _check_real(duration, "duration", positive=True), _check_keys(n_keys)
-    stride = _check_real(stride, "stride")
+    duration, n_keys = check_real(duration, "duration", positive=True), check_int(n_keys, "n_keys", low=2)
+    stride = check_real(stride, "stride")
     rig = _Rig(skeleton)
     up, left, forward = rig.frame()
     swing_axis = -left
@@ -715,10 +662,10 @@ def wave(
     SkeletonAnimation
         ``loop_gap = duration / n_keys``, cycle length ``duration``.
     """
-    skeleton = _check_skeleton(skeleton)
+    skeleton = check_instance(skeleton, "skeleton", Skeleton)
     _require_bones(skeleton, ["hips", "chest", *_HUMANOID_LIMBS], "wave")
-    duration, n_keys = _check_real(duration, "duration", positive=True), _check_keys(n_keys)
-    amplitude = _check_real(amplitude, "amplitude")
+    duration, n_keys = check_real(duration, "duration", positive=True), check_int(n_keys, "n_keys", low=2)
+    amplitude = check_real(amplitude, "amplitude")
     rig = _Rig(skeleton)
     up, left, forward = rig.frame()
     right = -left
@@ -764,9 +711,9 @@ def helix_twist(
     SkeletonAnimation
         ``loop_gap = duration / n_keys``, cycle length ``duration``.
     """
-    skeleton = _check_skeleton(skeleton)
-    duration, n_keys = _check_real(duration, "duration", positive=True), _check_keys(n_keys)
-    twist = _check_real(twist, "twist")
+    skeleton = check_instance(skeleton, "skeleton", Skeleton)
+    duration, n_keys = check_real(duration, "duration", positive=True), check_int(n_keys, "n_keys", low=2)
+    twist = check_real(twist, "twist")
     rest = skeleton.rotations
     animation = SkeletonAnimation(skeleton.names, loop_gap=duration / n_keys)
     for k in range(n_keys):

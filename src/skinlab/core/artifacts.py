@@ -35,7 +35,7 @@ from skinlab.core.dual_quaternion import skin_dqs
 from skinlab.core.mesh import Mesh
 from skinlab.core.skeleton import BONE_DIRECTION, Skeleton
 from skinlab.core.skinning import skin
-from skinlab.core.validation import as_float_array
+from skinlab.core.validation import as_float_array, check_choice, check_instance
 
 __all__ = [
     "SweepResult",
@@ -332,27 +332,16 @@ class SweepResult:
         return "\n".join(lines)
 
 
-def _check_method(method) -> str:
-    if method not in SWEEP_METHODS:
-        raise ValueError(f"method: unknown skinning method {method!r}; choose one of {SWEEP_METHODS}")
-    return method
-
-
 def _prepare(mesh, skeleton, bone, bones_per_vertex, exponent):
-    if not isinstance(skeleton, Skeleton):
-        raise TypeError(f"skeleton: expected a skinlab.Skeleton, got {type(skeleton).__name__}")
+    check_instance(skeleton, "skeleton", Skeleton)
+    check_instance(mesh, "mesh", (Mesh, Binding))
     if isinstance(mesh, Binding):
         binding = mesh
         if binding.names != skeleton.names:
             raise ValueError("mesh: the binding was made for a skeleton with other bones than skeleton's")
-    elif isinstance(mesh, Mesh):
-        binding = bind(mesh, skeleton, bones_per_vertex=bones_per_vertex, exponent=exponent)
     else:
-        raise TypeError(f"mesh: expected a skinlab.Mesh or a skinlab.Binding, got {type(mesh).__name__}")
-    if not isinstance(bone, str):
-        raise TypeError(f"bone: expected a bone name, got {type(bone).__name__}")
-    if bone not in skeleton.names:
-        raise ValueError(f"bone: no bone called {bone!r}; bones are {list(skeleton.names)}")
+        binding = bind(mesh, skeleton, bones_per_vertex=bones_per_vertex, exponent=exponent)
+    check_choice(bone, "bone", skeleton.names)
     index = skeleton.index(bone)
     if skeleton.parents[index] < 0:
         raise ValueError(f"bone: {bone!r} is the root; the joint measured is at a bone's head, which needs a parent")
@@ -396,7 +385,7 @@ def _measure(positions, triangles, pose, index, ring):
 
 
 def _sweep(kind, mesh, skeleton, bone, angles, method, bones_per_vertex, exponent, offset_axis):
-    method = _check_method(method)
+    method = check_choice(method, "method", SWEEP_METHODS)
     angles = _check_angles(angles)
     binding, index = _prepare(mesh, skeleton, bone, bones_per_vertex, exponent)
     if kind == "bend" and np.any(np.abs(angles) >= math.pi - 1e-6):

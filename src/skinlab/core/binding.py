@@ -17,7 +17,7 @@ import scipy.sparse
 from skinlab.core import quaternion as quat
 from skinlab.core.mesh import Mesh
 from skinlab.core.skeleton import Pose, Skeleton
-from skinlab.core.validation import as_float_array, frozen_copy
+from skinlab.core.validation import as_float_array, check_instance, check_int, check_real, frozen_copy
 
 __all__ = [
     "Binding",
@@ -212,12 +212,8 @@ def check_pose_matches(bind_pose, pose) -> None:
     ValueError
         If the pose's bones differ from the bound skeleton's (bones edited after binding).
     """
-    if not isinstance(bind_pose, Pose):
-        raise TypeError(f"bind_pose: expected a skinlab.Pose, got {type(bind_pose).__name__}")
-    if not isinstance(pose, Pose):
-        raise TypeError(
-            f"pose: expected a skinlab.Pose (from Skeleton.forward_kinematics()), got {type(pose).__name__}"
-        )
+    check_instance(bind_pose, "bind_pose", Pose)
+    check_instance(pose, "pose", Pose, hint="from Skeleton.forward_kinematics()")
     if pose.names != bind_pose.names:
         raise ValueError(
             f"pose: its bones {list(pose.names)[:5]}... ({pose.n_bones}) differ from the bound "
@@ -235,26 +231,8 @@ def check_pose(binding, pose) -> None:
     ValueError
         If the pose's bones differ from the bound skeleton's (bones edited after binding).
     """
-    if not isinstance(binding, Binding):
-        raise TypeError(f"binding: expected a skinlab.Binding, got {type(binding).__name__}")
+    check_instance(binding, "binding", Binding)
     check_pose_matches(binding.bind_pose, pose)
-
-
-def _check_bones_per_vertex(bones_per_vertex) -> int:
-    if isinstance(bones_per_vertex, bool) or not isinstance(bones_per_vertex, (int, np.integer)):
-        raise TypeError(f"bones_per_vertex: expected an integer 1..4, got {bones_per_vertex!r}")
-    if not 1 <= bones_per_vertex <= MAX_BONES_PER_VERTEX:
-        raise ValueError(f"bones_per_vertex: must be 1 to {MAX_BONES_PER_VERTEX}, got {bones_per_vertex}")
-    return int(bones_per_vertex)
-
-
-def _check_exponent(exponent) -> float:
-    if isinstance(exponent, bool) or not isinstance(exponent, (int, float, np.integer, np.floating)):
-        raise TypeError(f"exponent: expected a positive number, got {exponent!r}")
-    value = float(exponent)
-    if not np.isfinite(value) or value <= 0:
-        raise ValueError(f"exponent: must be a positive finite number, got {exponent!r}")
-    return value
 
 
 def weights_from_distances(distances, bones_per_vertex: int, exponent: float, on_bone: float = 0.0):
@@ -321,12 +299,10 @@ def bind(mesh: Mesh, skeleton: Skeleton, bones_per_vertex: int = 4, exponent: fl
     A vertex closer than ``1e-9`` times the mesh's bounding-box diagonal to a bone is on it and
     gets weight 1 there (never a division by zero).
     """
-    if not isinstance(mesh, Mesh):
-        raise TypeError(f"mesh: expected a skinlab.Mesh, got {type(mesh).__name__}")
-    if not isinstance(skeleton, Skeleton):
-        raise TypeError(f"skeleton: expected a skinlab.Skeleton, got {type(skeleton).__name__}")
-    k = _check_bones_per_vertex(bones_per_vertex)
-    exponent = _check_exponent(exponent)
+    check_instance(mesh, "mesh", Mesh, hint="from skinlab.load_obj or skinlab.models")
+    check_instance(skeleton, "skeleton", Skeleton)
+    k = check_int(bones_per_vertex, "bones_per_vertex", 1, MAX_BONES_PER_VERTEX)
+    exponent = check_real(exponent, "exponent", positive=True)
     pose = skeleton.forward_kinematics()
     distances = point_segment_distance(mesh.positions, pose.heads, pose.tails)
     lower, upper = mesh.bounds()

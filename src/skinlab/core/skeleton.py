@@ -21,7 +21,7 @@ import numpy as np
 
 from skinlab.core import quaternion as quat
 from skinlab.core._io import JsonSource, atomic_write_text, read_json
-from skinlab.core.validation import as_float_array, frozen_copy
+from skinlab.core.validation import as_float_array, check_real, frozen_copy
 
 __all__ = ["Skeleton", "Pose", "BONE_DIRECTION", "SKELETON_FORMAT", "SKELETON_VERSION"]
 
@@ -203,16 +203,6 @@ class Skeleton:
         return name
 
     @staticmethod
-    def _check_length(length) -> float:
-        try:
-            value = float(length)
-        except (TypeError, ValueError):
-            raise TypeError(f"length: expected a number, got {type(length).__name__}") from None
-        if not np.isfinite(value) or value <= 0:
-            raise ValueError(f"length: bone length must be positive and finite, got {length!r}")
-        return value
-
-    @staticmethod
     def _check_rotation(rotation) -> np.ndarray:
         if rotation is None:
             return quat.identity()
@@ -241,7 +231,7 @@ class Skeleton:
         name = self._check_name(name)
         if name in self._names:
             raise ValueError(f"name: duplicate bone name {name!r}")
-        length = self._check_length(length)
+        length = check_real(length, "length", positive=True)
         rotation = self._check_rotation(rotation)
         if parent is None:
             if -1 in self._parents:
@@ -335,7 +325,7 @@ class Skeleton:
 
     def set_length(self, name: str, length: float) -> None:
         """Set the (positive) length of bone ``name``."""
-        self._lengths[self.index(name)] = self._check_length(length)
+        self._lengths[self.index(name)] = check_real(length, "length", positive=True)
 
     def copy(self) -> Skeleton:
         """An independent copy."""

@@ -183,7 +183,7 @@ def check_choice(value, name: str, choices: Iterable[str]) -> str:
     return value
 
 
-def check_instance(value, name: str, kind: type | tuple[type, ...]):
+def check_instance(value, name: str, kind: type | tuple[type, ...], hint: str = ""):
     """``value`` itself, after checking that it is an instance of ``kind``.
 
     Parameters
@@ -192,6 +192,9 @@ def check_instance(value, name: str, kind: type | tuple[type, ...]):
     name : str
         Argument name used in error messages.
     kind : type or tuple of type
+    hint : str, optional
+        Where such a value comes from, added to the message in parentheses (for example
+        ``"from Skeleton.forward_kinematics()"``).
 
     Returns
     -------
@@ -205,7 +208,7 @@ def check_instance(value, name: str, kind: type | tuple[type, ...]):
     """
     if not isinstance(value, kind):
         kinds = kind if isinstance(kind, tuple) else (kind,)
-        expected = " or ".join(k.__name__ for k in kinds)
+        expected = " or ".join(k.__name__ for k in kinds) + (f" ({hint})" if hint else "")
         raise TypeError(f"{name}: expected {expected}, got {type(value).__name__}")
     return value
 

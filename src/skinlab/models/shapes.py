@@ -20,13 +20,13 @@ from __future__ import annotations
 
 import functools
 import math
-import numbers
 
 import numpy as np
 
 from skinlab.core import quaternion as quat
 from skinlab.core.mesh import Mesh
 from skinlab.core.skeleton import Skeleton
+from skinlab.core.validation import check_int, check_real
 from skinlab.models._isosurface import decimate, marching_tetrahedra, neighbour_mean, vertex_adjacency
 
 __all__ = ["tube", "humanoid", "helix", "HUMANOID_SIDES", "HUMANOID_FINGERS"]
@@ -38,24 +38,6 @@ character faces +Z with Y up), ``_r`` its right, at -X."""
 HUMANOID_FINGERS = ("thumb", "index", "middle", "ring", "pinky")
 """Digits of each humanoid hand. ``<digit>1`` is the metacarpal (inside the palm, from the
 hand bone's tail to the knuckle), ``<digit>2`` the finger itself."""
-
-
-# --------------------------------------------------------------------------- arguments
-def _check_int(value, name: str, low: int, high: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
-        raise ValueError(f"{name}: expected an integer from {low} to {high}, got {type(value).__name__} {value!r}")
-    if not low <= value <= high:
-        raise ValueError(f"{name}: must be between {low} and {high}, got {value}")
-    return int(value)
-
-
-def _check_positive(value, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ValueError(f"{name}: expected a positive number, got {type(value).__name__} {value!r}")
-    value = float(value)
-    if not math.isfinite(value) or value <= 0:
-        raise ValueError(f"{name}: must be positive and finite, got {value!r}")
-    return value
 
 
 def _fresh(cached):
@@ -195,11 +177,11 @@ def tube(n_bones=2, length=2.0, radius=0.25, rings_per_bone=16, segments=24):
     """
     return _fresh(
         _tube(
-            _check_int(n_bones, "n_bones", 2, 3),
-            _check_positive(length, "length"),
-            _check_positive(radius, "radius"),
-            _check_int(rings_per_bone, "rings_per_bone", 1, 1000),
-            _check_int(segments, "segments", 3, 1000),
+            check_int(n_bones, "n_bones", 2, 3),
+            check_real(length, "length", positive=True),
+            check_real(radius, "radius", positive=True),
+            check_int(rings_per_bone, "rings_per_bone", 1, 1000),
+            check_int(segments, "segments", 3, 1000),
         )
     )
 
@@ -300,27 +282,25 @@ def helix(
     ValueError
         A bad argument (wrong type, out of range, not finite); the message names it.
     """
-    turns = _check_positive(turns, "turns")
-    if turns > 50:
-        raise ValueError(f"turns: must be at most 50, got {turns!r}")
-    radius = _check_positive(radius, "radius")
-    strand_radius = _check_positive(strand_radius, "strand_radius")
+    turns = check_real(turns, "turns", high=50, positive=True)
+    radius = check_real(radius, "radius", positive=True)
+    strand_radius = check_real(strand_radius, "strand_radius", positive=True)
     if strand_radius >= radius:
         raise ValueError(f"strand_radius: must be smaller than radius ({radius!r}), got {strand_radius!r}")
-    rung_radius = _check_positive(rung_radius, "rung_radius")
+    rung_radius = check_real(rung_radius, "rung_radius", positive=True)
     if rung_radius > strand_radius:
         raise ValueError(f"rung_radius: must not exceed strand_radius ({strand_radius!r}), got {rung_radius!r}")
     return _fresh(
         _helix(
             turns,
-            _check_int(n_bones, "n_bones", 1, 200),
-            _check_positive(height, "height"),
+            check_int(n_bones, "n_bones", 1, 200),
+            check_real(height, "height", positive=True),
             radius,
             strand_radius,
-            _check_int(rungs_per_turn, "rungs_per_turn", 1, 100),
+            check_int(rungs_per_turn, "rungs_per_turn", 1, 100),
             rung_radius,
-            _check_int(segments, "segments", 3, 256),
-            _check_int(samples_per_turn, "samples_per_turn", 4, 1000),
+            check_int(segments, "segments", 3, 256),
+            check_int(samples_per_turn, "samples_per_turn", 4, 1000),
         )
     )
 
@@ -744,4 +724,4 @@ def humanoid(target_vertices=12000):
     0.8 s at 500 (small bodies are decimated from an 8,000-vertex surface, because coarser
     grids lose the fingers) on a 2-core machine; repeated calls come from the cache.
     """
-    return _fresh(_humanoid(_check_int(target_vertices, "target_vertices", 500, 100_000)))
+    return _fresh(_humanoid(check_int(target_vertices, "target_vertices", 500, 100_000)))
