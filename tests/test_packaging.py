@@ -71,11 +71,14 @@ def test_sdist_and_wheel_ship_shaders_models_and_notebooks(dists):
         assert f"shaders/{name}" in sdist_names
     notebooks = sorted(p.name for p in (ROOT / "notebooks").glob("*.ipynb"))
     assert {f"notebooks/{name}" for name in notebooks} <= sdist_names
-    assert {"src/skinlab/models.py", "pyproject.toml", "README.md", "binder/requirements.txt"} <= sdist_names
+    assert {"src/skinlab/models/shapes.py", "pyproject.toml", "README.md", "binder/requirements.txt"} <= sdist_names
     with zipfile.ZipFile(wheel) as archive:
         wheel_names = set(archive.namelist())
     assert {f"skinlab/shaders/{name}" for name in shaders} <= wheel_names
-    assert {"skinlab/models.py", "skinlab/__main__.py", "skinlab/_isosurface.py"} <= wheel_names
+    layers = {
+        f"skinlab/{layer}/__init__.py" for layer in ("core", "models", "formats", "render", "ui", "course", "cli")
+    }
+    assert layers | {"skinlab/__main__.py", "skinlab/models/_isosurface.py"} <= wheel_names
     entry_points = next(n for n in wheel_names if n.endswith("entry_points.txt"))
     with zipfile.ZipFile(wheel) as archive:
         assert "skinlab = skinlab.cli:main" in archive.read(entry_points).decode()
