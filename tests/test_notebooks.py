@@ -97,10 +97,17 @@ def _outputs(nb):
         yield from cell.get("outputs", [])
 
 
-def test_the_course_notebooks_exist():
-    names = {p.name for p in NOTEBOOKS}
-    for expected in ("00_start_here.ipynb", "01_complex_numbers.ipynb", "02_quaternions.ipynb", "03_bone_chains.ipynb"):
-        assert expected in names
+def test_notebooks_are_numbered_in_order_and_check_their_own_exercises():
+    from skinlab.course.registry import EXERCISES
+
+    assert [p.name[:2] for p in NOTEBOOKS] == [f"{i:02d}" for i in range(len(NOTEBOOKS))]
+    assert {e.notebook for e in EXERCISES.values()} == {p.name[:2] for p in NOTEBOOKS}
+    for path in NOTEBOOKS:
+        code = "\n".join(c.source for c in nbformat.read(path, as_version=4).cells if c.cell_type == "code")
+        checked = set(re.findall(r"\.check_(\w+)\(", code)) - {"setup"}
+        own = {name for name, e in EXERCISES.items() if e.notebook == path.name[:2]}
+        if checked != own:
+            pytest.fail(f"{path.name} checks {sorted(checked)}, its exercises are {sorted(own)}")
 
 
 # ------------------------------------------------------------------ as committed

@@ -14,8 +14,9 @@ from PIL import Image
 
 import skinlab
 from skinlab import models
-from skinlab.cli import FIGURE_MODULES, ProgressBar, main
-from skinlab.course import figures
+from skinlab.cli import ProgressBar, main
+from skinlab.course import registry
+from skinlab.course._style import FigureSpec
 
 MAGIC = {".png": b"\x89PNG\r\n\x1a\n", ".pdf": b"%PDF"}
 FILE = re.compile(r"[\w.-]+\.(?:png|svg|pdf)")
@@ -59,22 +60,15 @@ def test_figures_command_succeeds_with_a_progress_bar(figures_run):
     _, result = figures_run
     if result.returncode != 0:
         pytest.fail(f"skinlab figures exited with {result.returncode}:\n{result.stderr}")
-    total = len(_registered())
+    total = len(registry.FIGURES)
     assert f"{total}/{total}" in result.stderr
-
-
-def _registered() -> dict:
-    for module in FIGURE_MODULES:
-        __import__(module)
-    return figures.FIGURES
 
 
 def test_figures_command_writes_every_listed_file(figures_run):
     out, result = figures_run
     listed = FILE.findall(result.stdout)
-    registry = _registered()
-    assert {Path(name).stem for name in listed} == set(registry)
-    assert len(listed) == 3 * len(registry)
+    assert {Path(name).stem for name in listed} == set(registry.FIGURES)
+    assert len(listed) == 3 * len(registry.FIGURES)
     assert sorted(p.name for p in out.iterdir()) == sorted(listed)
     for name in listed:
         _check_format(out / name)
@@ -84,7 +78,7 @@ def test_figures_command_writes_every_listed_file(figures_run):
 
 def test_figures_index_names_thesis_figures_and_captions(figures_run):
     _, result = figures_run
-    for name, spec in _registered().items():
+    for name, spec in registry.FIGURES.items():
         line = next(line for line in result.stdout.splitlines() if line.startswith(name + " "))
         if spec.thesis_figure:
             assert f"fig. {spec.thesis_figure}" in line
@@ -92,7 +86,7 @@ def test_figures_index_names_thesis_figures_and_captions(figures_run):
 
 
 def test_every_thesis_figure_that_can_be_reproduced_is_registered():
-    numbers = {spec.thesis_figure for spec in _registered().values()}
+    numbers = {spec.thesis_figure for spec in registry.FIGURES.values()}
     assert {1, 5, 6, 7, 8, 11, *range(13, 23)} <= numbers
 
 
@@ -117,8 +111,7 @@ def test_a_failing_figure_is_reported_and_the_rest_written(tmp_path, monkeypatch
     def broken():
         raise RuntimeError("this figure is broken")
 
-    _registered()
-    monkeypatch.setitem(figures.FIGURES, "broken", figures.FigureSpec(broken, "A broken figure", None))
+    monkeypatch.setitem(registry.FIGURES, "broken", FigureSpec("broken", broken, "A broken figure", None))
     assert main(["figures", "--out", str(tmp_path), "--only", "broken,chain_2d", "--format", "png", "--dpi", "40"]) == 1
     assert [p.name for p in tmp_path.iterdir()] == ["chain_2d.png"]
     captured = capsys.readouterr()
@@ -133,11 +126,34 @@ def _render(tmp_path, *arguments, name="out.png") -> np.ndarray:
     return np.asarray(Image.open(path))
 
 
-def test_render_writes_a_non_blank_png(tmp_path, capsys):
+def _silhouette(image: np.ndarray) -> np.ndarray:
+    """Pixels that differ from the background (the colour of the top-left corner)."""
+    rgb = image[..., :3].astype(int)
+    return np.abs(rgb - rgb[0, 0]).sum(axis=-1) > 30
+
+
+def test_render_draws_the_model_in_the_middle_of_the_image(tmp_path, capsys):
     image = _render(tmp_path, "--model", "tube", "--size", "160x120")
     assert image.shape == (120, 160, 4)
-    assert image[..., :3].std() > 5.0
     assert capsys.readouterr().out.strip().endswith("out.png")
+    mask = _silhouette(image)
+    rows, columns = np.nonzero(mask)
+    assert 0.03 < mask.mean() < 0.5  # an upright tube, framed by the camera: a column of the image
+    assert abs(columns.mean() - 80) < 8 and abs(rows.mean() - 60) < 8
+    assert rows.max() - rows.min() > 0.6 * 120  # framed to the image's height
+    assert columns.max() - columns.min() < rows.max() - rows.min()  # taller than wide, as the tube
+
+
+def test_render_bones_draw_over_the_model(tmp_path):
+    plain = _render(tmp_path, "--model", "tube", "--size", "160x120", "--color", "plain", name="plain.png")
+    bones = _render(tmp_path, "--model", "tube", "--size", "160x120", "--color", "plain", "--bones", name="bones.png")
+    changed = np.abs(plain.astype(int) - bones.astype(int))[..., :3].sum(axis=-1) > 30
+    rows, columns = np.nonzero(_silhouette(plain))
+    assert changed.sum() > 50
+    changed_rows, changed_columns = np.nonzero(changed)
+    margin = 3  # the joint spheres at the ends may show a pixel or two past the mesh
+    assert rows.min() - margin <= changed_rows.min() and changed_rows.max() <= rows.max() + margin
+    assert columns.min() - margin <= changed_columns.min() and changed_columns.max() <= columns.max() + margin
 
 
 def test_render_a_humanoid_walking_with_bones(tmp_path):

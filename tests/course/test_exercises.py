@@ -1,45 +1,36 @@
-"""skinlab.course.exercises: references pass, typical mistakes get the right hint, checkers never raise."""
+"""The exercise checkers of every chapter: references pass, mistakes get hints, checkers never raise."""
 
 from __future__ import annotations
 
+import importlib
 import sys
 
 import numpy as np
 import pytest
 
+import skinlab
+from skinlab import models
 from skinlab import quaternion as quat
-from skinlab.course import exercises
+from skinlab.core.posing import planar_chain
+from skinlab.course import bone_chains, complex_numbers, registry, start
 
-OWN = (
-    "radians",
-    "normalize",
-    "complex_product",
-    "rotate_polygon",
-    "quaternion_product",
-    "rotate_vector",
-    "chain_points_2d",
-    "tail_position",
-    "point_segment_distance",
-    "binding_weights",
-    "skin_vertex",
-)
-ALL = list(exercises.EXERCISES)  # with those of exercises_binding and exercises_course: one engine, one wording
+ALL = list(registry.EXERCISES)  # every chapter's exercises: one engine, one wording
 
 
 def _reference(name):
-    return exercises.reference(name)
+    return registry.reference(name)
 
 
 @pytest.mark.parametrize("name", ALL)
 def test_reference_passes_its_checker(name, capsys):
-    assert exercises.check(name, _reference(name)) is True
+    assert registry.check(name, _reference(name)) is True
     out = capsys.readouterr().out
     assert out.startswith(f"✓ {name}: all ") and "✗" not in out
 
 
-@pytest.mark.parametrize("name", list(exercises.EXERCISES))
+@pytest.mark.parametrize("name", list(registry.EXERCISES))
 def test_every_registered_exercise_is_complete(name):
-    exercise = exercises.EXERCISES[name]
+    exercise = registry.EXERCISES[name]
     assert exercise.name == name and callable(exercise.reference) and callable(exercise.checker)
     assert exercise.notebook.isdigit() and len(exercise.notebook) == 2 and exercise.task.strip()
 
@@ -48,7 +39,7 @@ def test_every_registered_exercise_is_complete(name):
 def test_unattempted_stub_is_reported_not_failed(name, capsys):
     def stub(*args): ...
 
-    assert exercises.check(name, stub) is False
+    assert registry.check(name, stub) is False
     assert capsys.readouterr().out.startswith(f"○ {name}: not attempted yet")
 
 
@@ -57,7 +48,7 @@ def test_not_implemented_is_reported_not_raised(name, capsys):
     def stub(*args):
         raise NotImplementedError
 
-    assert exercises.check(name, stub) is False
+    assert registry.check(name, stub) is False
     assert "not attempted yet" in capsys.readouterr().out
 
 
@@ -66,7 +57,7 @@ def test_student_exception_is_explained_not_raised(name, capsys):
     def broken(*args):
         raise ZeroDivisionError("oops")
 
-    assert exercises.check(name, broken) is False
+    assert registry.check(name, broken) is False
     out = capsys.readouterr().out
     assert out.startswith(f"✗ {name}: case 1 raised ZeroDivisionError: oops")
     assert " = " in out
@@ -75,13 +66,13 @@ def test_student_exception_is_explained_not_raised(name, capsys):
 @pytest.mark.parametrize("name", ALL)
 def test_not_a_function_raises_type_error(name):
     with pytest.raises(TypeError, match="expected your function itself"):
-        exercises.check(name, 42)
+        registry.check(name, 42)
 
 
 @pytest.mark.parametrize("name", ALL)
 def test_quiet_mode_prints_nothing(name, capsys):
-    assert exercises.check(name, _reference(name), verbose=False) is True
-    assert exercises.check(name, lambda *args: None, verbose=False) is False
+    assert registry.check(name, _reference(name), verbose=False) is True
+    assert registry.check(name, lambda *args: None, verbose=False) is False
     assert capsys.readouterr().out == ""
 
 
@@ -91,14 +82,14 @@ def test_checkers_give_students_their_own_copies(capsys):
         points[:] = np.nan
         return result
 
-    assert exercises.check_rotate_polygon(vandal) is True
+    assert complex_numbers.check_rotate_polygon(vandal) is True
 
 
 def test_checks_are_deterministic(capsys):
     wrong = lambda a, b, c, d: (a * c, b * d)  # noqa: E731
-    exercises.check_complex_product(wrong)
+    complex_numbers.check_complex_product(wrong)
     first = capsys.readouterr().out
-    exercises.check_complex_product(wrong)
+    complex_numbers.check_complex_product(wrong)
     assert capsys.readouterr().out == first
 
 
@@ -171,7 +162,7 @@ def _line_distance(point, head, tail):
 
 @pytest.mark.parametrize(("name", "mistake", "hint"), _mistakes(), ids=lambda v: v if isinstance(v, str) else "")
 def test_typical_mistake_gets_a_hint(name, mistake, hint, capsys):
-    assert exercises.check(name, mistake) is False
+    assert registry.check(name, mistake) is False
     out = capsys.readouterr().out
     assert out.startswith(f"✗ {name}: case ")
     assert "expected:" in out and "got:" in out
@@ -180,7 +171,7 @@ def test_typical_mistake_gets_a_hint(name, mistake, hint, capsys):
 
 
 def test_wrong_shape_is_explained(capsys):
-    assert exercises.check_chain_points_2d(lambda a, lengths: np.zeros((len(a), 2))) is False
+    assert bone_chains.check_chain_points_2d(lambda a, lengths: np.zeros((len(a), 2))) is False
     out = capsys.readouterr().out
     assert "expected shape (4, 2), got shape (3, 2)" in out
 
@@ -189,43 +180,141 @@ def test_complex_result_is_explained(capsys):
     def complex_points(points, phi):
         return (points[:, 0] + 1j * points[:, 1]) * np.exp(1j * phi)
 
-    assert exercises.check_rotate_polygon(complex_points) is False
+    assert complex_numbers.check_rotate_polygon(complex_points) is False
     assert "returned complex numbers" in capsys.readouterr().out
 
 
 def test_non_numeric_result_is_explained(capsys):
-    assert exercises.check_radians(lambda d: "3.14") is False
+    assert start.check_radians(lambda d: "3.14") is False
     assert "expected numbers" in capsys.readouterr().out
 
 
 def test_nan_result_fails(capsys):
-    assert exercises.check_radians(lambda d: np.nan) is False
+    assert start.check_radians(lambda d: np.nan) is False
     assert "differs from the reference" in capsys.readouterr().out
 
 
 @pytest.mark.parametrize("name", ALL)
 def test_case_options_are_checked(name):
-    for bad in (0, -1, 2.5, True):
-        with pytest.raises(ValueError, match="n_cases"):
-            exercises.check(name, _reference(name), n_cases=bad)
-    assert exercises.check(name, _reference(name), n_cases=3, seed=99, verbose=False)
+    for bad, error in ((0, ValueError), (-1, ValueError), (2.5, TypeError), (True, TypeError)):
+        with pytest.raises(error, match="n_cases"):
+            registry.check(name, _reference(name), n_cases=bad)
+    assert registry.check(name, _reference(name), n_cases=3, seed=99, verbose=False)
 
 
 def test_unknown_exercise_names_the_known_ones():
     with pytest.raises(KeyError, match="complex_product"):
-        exercises.reference("no_such_exercise")
+        registry.reference("no_such_exercise")
     with pytest.raises(KeyError, match="no exercise called"):
-        exercises.check("no_such_exercise", print)
+        registry.check("no_such_exercise", print)
 
 
 def test_check_setup_reports_without_raising(capsys):
-    report = exercises.check_setup()
+    report = start.check_setup()
     assert {"skinlab", "python", "numpy", "matplotlib", "ipywidgets", "rendering"} <= set(report)
     assert report["rendering"].startswith(("ok:", "unavailable:"))
     assert "rendering:" in capsys.readouterr().out
 
 
 def test_check_setup_survives_a_missing_renderer(monkeypatch):
-    monkeypatch.setitem(sys.modules, "skinlab.render.renderer", None)
-    report = exercises.check_setup(verbose=False)
-    assert report["rendering"].startswith("unavailable: skinlab.render.renderer cannot be imported")
+    monkeypatch.setitem(sys.modules, "skinlab.render.probe", None)
+    report = start.check_setup(verbose=False)
+    assert report["rendering"].startswith("unavailable: skinlab.render.probe cannot be imported")
+
+
+def test_check_setup_reports_the_renderers_own_probe(monkeypatch):
+    probe = importlib.import_module("skinlab.render.probe")  # the module: skinlab.render.probe is also its function
+    failed = {"ok": False, "error": "RuntimeError: no display", "help": probe.GL_INSTALL_HINT}
+    monkeypatch.setattr(probe, "probe", lambda backend=None: failed)
+    report = start.check_setup(verbose=False)
+    assert report["rendering"] == f"unavailable: no OpenGL context (RuntimeError: no display). {probe.GL_INSTALL_HINT}"
+    working = {"ok": True, "vendor": "Mesa", "renderer": "llvmpipe", "version": "4.5", "max_samples": 4}
+    monkeypatch.setattr(probe, "probe", lambda backend=None: working)
+    assert start.check_setup(verbose=False)["rendering"] == "ok: llvmpipe 4.5"
+
+
+# ------------------------------------------- references against independent package code
+def _random_unit_quaternions(rng, n):
+    q = rng.normal(size=(n, 4))
+    return q / np.linalg.norm(q, axis=1, keepdims=True)
+
+
+def test_simple_references_match_numpy_and_python():
+    rng = np.random.default_rng(101)
+    for degrees in rng.uniform(-720, 720, 10):
+        assert registry.reference("radians")(degrees) == pytest.approx(np.radians(degrees))
+    for v in rng.normal(size=(10, 3)):
+        assert np.allclose(registry.reference("normalize")(v), v / np.linalg.norm(v))
+    for a, b, c, d in rng.normal(size=(10, 4)):
+        product = complex(a, b) * complex(c, d)
+        assert np.allclose(registry.reference("complex_product")(a, b, c, d), (product.real, product.imag))
+    points, phi = rng.normal(size=(7, 2)), 0.83
+    rotation = np.array([[np.cos(phi), -np.sin(phi)], [np.sin(phi), np.cos(phi)]])
+    assert np.allclose(registry.reference("rotate_polygon")(points, phi), points @ rotation.T)
+
+
+def test_quaternion_references_match_the_quaternion_module():
+    rng = np.random.default_rng(102)
+    p, q = _random_unit_quaternions(rng, 10), _random_unit_quaternions(rng, 10)
+    for a, b, v in zip(p, q, rng.normal(size=(10, 3))):
+        assert np.allclose(registry.reference("quaternion_product")(a, b), quat.multiply(a, b))
+        assert np.allclose(registry.reference("rotate_vector")(v, b), quat.to_matrix(b) @ v)
+
+
+def test_point_segment_distance_reference_matches_the_package():
+    rng = np.random.default_rng(103)
+    points, heads, tails = rng.normal(size=(3, 40, 3)) * 2.0
+    tails[:5] = heads[:5]  # zero-length bones too
+    expected = [
+        skinlab.point_segment_distance(p[None], h[None], t[None])[0, 0] for p, h, t in zip(points, heads, tails)
+    ]
+    got = [registry.reference("point_segment_distance")(p, h, t) for p, h, t in zip(points, heads, tails)]
+    assert np.allclose(got, expected, rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("exponent", [1.0, 2.0, 3.5])
+def test_binding_weights_reference_matches_bind(exponent):
+    mesh, skeleton = models.tube()
+    binding = skinlab.bind(mesh, skeleton, bones_per_vertex=skeleton.n_bones, exponent=exponent)
+    pose = skeleton.forward_kinematics()
+    distances = skinlab.point_segment_distance(mesh.positions, pose.heads, pose.tails)
+    bone_indices, weights = binding.padded(skeleton.n_bones)[:2]
+    checked = 0
+    for vertex in range(mesh.n_vertices):
+        d = distances[vertex, bone_indices[vertex]]
+        if np.min(d) < 1e-9:
+            continue  # on a bone: the package's weight 1 there, the formula divides by zero
+        assert np.allclose(registry.reference("binding_weights")(d, exponent), weights[vertex], atol=1e-12)
+        checked += 1
+    assert checked > mesh.n_vertices // 2
+
+
+def test_chain_and_tail_references_match_forward_kinematics():
+    rng = np.random.default_rng(104)
+    angles, lengths = rng.uniform(-2, 2, 5), rng.uniform(0.3, 1.5, 5)
+    pose = planar_chain(angles, lengths).forward_kinematics()
+    joints = np.concatenate([pose.heads[:1], pose.tails])[:, :2]
+    assert np.allclose(registry.reference("chain_points_2d")(angles, lengths), joints)
+    for n_bones in (1, 3, 6):
+        skeleton = bone_chains._random_skeleton(rng, n_bones)
+        tails = skeleton.forward_kinematics().tails
+        for index, name in enumerate(skeleton.names):
+            assert np.allclose(registry.reference("tail_position")(skeleton, name), tails[index])
+
+
+def test_skin_vertex_reference_matches_skin():
+    mesh, skeleton = models.tube()
+    binding = skinlab.bind(mesh, skeleton)
+    posed = skeleton.copy()
+    posed.set_rotation(
+        skeleton.names[-1], skinlab.joint_rotation(skeleton.rotation(skeleton.names[-1]), 50.0, 20.0, 70.0)
+    )
+    pose = posed.forward_kinematics()
+    positions = skinlab.skin(binding, pose)[0]
+    bone_indices, weights, local_positions, _ = binding.padded(4)
+    for vertex in np.random.default_rng(105).choice(mesh.n_vertices, 30, replace=False):
+        bones = bone_indices[vertex]
+        got = registry.reference("skin_vertex")(
+            local_positions[vertex], weights[vertex], pose.heads[bones], pose.orientations[bones]
+        )
+        assert np.allclose(got, positions[vertex], atol=1e-12)

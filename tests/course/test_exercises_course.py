@@ -8,25 +8,25 @@ import numpy as np
 import pytest
 
 from skinlab import quaternion as quat
-from skinlab.course import exercises, exercises_course
+from skinlab.course import artifacts, keyframes, registry, speed
 
 NAMES = ("key_segment", "slerp", "lbs_twist_point", "split_twist", "align_hemisphere", "fit_line", "max_vertices")
 
 
 @pytest.mark.parametrize("name", NAMES)
 def test_the_reference_passes_and_is_registered(name, capsys):
-    checker = getattr(exercises_course, f"check_{name}")
-    assert checker(getattr(exercises_course, f"{name}_reference")) is True
+    checker = registry.EXERCISES[name].checker
+    assert checker(registry.EXERCISES[name].reference) is True
     assert "✓" in capsys.readouterr().out
-    assert exercises.EXERCISES[name].checker is checker
-    assert exercises.EXERCISES[name].notebook in ("06", "07", "08")
+    assert registry.EXERCISES[name].checker is checker
+    assert registry.EXERCISES[name].notebook in ("06", "07", "08")
 
 
 @pytest.mark.parametrize("name", NAMES)
 def test_a_stub_is_not_attempted(name, capsys):
     def stub(*args): ...
 
-    assert getattr(exercises_course, f"check_{name}")(stub) is False
+    assert registry.EXERCISES[name].checker(stub) is False
     assert "not attempted yet" in capsys.readouterr().out
 
 
@@ -35,7 +35,7 @@ def test_a_crashing_function_is_reported(name, capsys):
     def crash(*args):
         raise ZeroDivisionError("oops")
 
-    assert getattr(exercises_course, f"check_{name}")(crash) is False
+    assert registry.EXERCISES[name].checker(crash) is False
     assert "✗" in capsys.readouterr().out
 
 
@@ -56,7 +56,7 @@ def _nlerp(q0, q1, u):
 WRONG = {
     "key_segment": (lambda times, t: (0, (t - times[0]) / (times[-1] - times[0])), "interval"),
     "slerp": (lambda q0, q1, u: _unflipped_slerp(q0, q1, u), "negate q1"),
-    "lbs_twist_point": (lambda v, a, w: exercises_course.lbs_twist_point_reference(v, a, 1 - w), "1 - w"),
+    "lbs_twist_point": (lambda v, a, w: artifacts.lbs_twist_point_reference(v, a, 1 - w), "1 - w"),
     "split_twist": (lambda a, n: np.tile(quat.from_axis_angle([0, 1, 0], a), (n, 1)), "angle / n"),
     "align_hemisphere": (lambda r, q: q if q[0] >= 0 else -q, "reference · q"),
     "fit_line": (lambda x, y: tuple(np.polyfit(x, y, 1)), "intercept first"),
@@ -65,27 +65,27 @@ WRONG = {
 
 
 def test_nlerp_is_not_slerp(capsys):
-    assert exercises_course.check_slerp(_nlerp) is False
+    assert keyframes.check_slerp(_nlerp) is False
     assert "that is nlerp" in capsys.readouterr().out
 
 
 @pytest.mark.parametrize("name", NAMES)
 def test_a_common_mistake_gets_a_hint(name, capsys):
     wrong, hint = WRONG[name]
-    assert getattr(exercises_course, f"check_{name}")(wrong) is False
+    assert registry.EXERCISES[name].checker(wrong) is False
     out = capsys.readouterr().out
     assert "✗" in out and "hint:" in out and hint in out
 
 
 def test_references():
-    assert exercises_course.key_segment_reference(np.array([0.0, 3.0]), 1.42) == (0, pytest.approx(1.42 / 3))
-    assert exercises_course.key_segment_reference(np.array([0.0, 1.0, 2.0]), 5.0) == (1, 1.0)
-    p = exercises_course.lbs_twist_point_reference(np.array([1.0, 0.0, 0.0]), math.pi, 0.5)
+    assert keyframes.key_segment_reference(np.array([0.0, 3.0]), 1.42) == (0, pytest.approx(1.42 / 3))
+    assert keyframes.key_segment_reference(np.array([0.0, 1.0, 2.0]), 5.0) == (1, 1.0)
+    p = artifacts.lbs_twist_point_reference(np.array([1.0, 0.0, 0.0]), math.pi, 0.5)
     assert np.allclose(p, 0.0)
-    assert exercises_course.max_vertices_reference(20.0, 0.001, 60.0) == 0
-    assert exercises_course.max_vertices_reference(8.0, 0.0008, 60.0) == 10833
+    assert speed.max_vertices_reference(20.0, 0.001, 60.0) == 0
+    assert speed.max_vertices_reference(8.0, 0.0008, 60.0) == 10833
 
 
 def test_checkers_reject_something_that_is_not_a_function():
     with pytest.raises(TypeError):
-        exercises_course.check_slerp(3)
+        keyframes.check_slerp(3)

@@ -1,7 +1,8 @@
-"""skinlab.course.figures: every figure is styled and labelled, export writes real files, the drift numbers."""
+"""Figures of notebooks 01-03 and the figure framework (_style, the registry): style, labels, export, drift."""
 
 from __future__ import annotations
 
+import importlib
 import io
 import math
 import os
@@ -14,7 +15,9 @@ from matplotlib.figure import Figure
 from PIL import Image
 
 from skinlab import quaternion as quat
-from skinlab.course import exercises, figures
+from skinlab.core.posing import planar_chain
+from skinlab.course import bone_chains, complex_numbers, quaternions, registry
+from skinlab.course._style import FigureSpec, export, export_many, figure, new_figure
 
 OWN_FIGURES = {
     "complex_plane": 1,
@@ -32,7 +35,7 @@ FAST_ARGUMENTS = {"quaternion_drift": {"n_steps": 300, "n_trials": 4}}
 
 
 def _draw(name: str) -> Figure:
-    return figures.FIGURES[name].function(**FAST_ARGUMENTS.get(name, {}))
+    return registry.FIGURES[name].function(**FAST_ARGUMENTS.get(name, {}))
 
 
 def _labels(ax) -> list[str]:
@@ -44,11 +47,11 @@ def _labels(ax) -> list[str]:
 
 @pytest.mark.parametrize("name", sorted(OWN_FIGURES))
 def test_registered_with_thesis_number(name):
-    spec = figures.FIGURES[name]
+    spec = registry.FIGURES[name]
     assert spec.thesis_figure == OWN_FIGURES[name]
     assert spec.caption.strip()
-    function, caption, number = spec
-    assert callable(function) and caption == spec.caption and number == spec.thesis_figure
+    spec_name, function, caption, number = spec
+    assert spec_name == name and callable(function) and caption == spec.caption and number == spec.thesis_figure
 
 
 @pytest.mark.parametrize("name", sorted(OWN_FIGURES))
@@ -60,12 +63,12 @@ def test_figure_is_labelled_and_captioned(name):
         if not (all(label.strip() for label in _labels(ax))):
             pytest.fail(f"{name}: unlabelled axis in {ax}")
         assert ax.get_title().strip() or len(fig.axes) == 1
-    assert " ".join(fig.get_suptitle().split()) == " ".join(figures.FIGURES[name].caption.split())
+    assert " ".join(fig.get_suptitle().split()) == " ".join(registry.FIGURES[name].caption.split())
 
 
 @pytest.mark.parametrize("name", sorted(OWN_FIGURES))
 def test_figure_png_is_not_blank(name, tmp_path):
-    (png,) = figures.export(_draw(name), tmp_path / name, formats=("png",), dpi=60)
+    (png,) = export(_draw(name), tmp_path / name, formats=("png",), dpi=60)
     pixels = np.asarray(Image.open(png).convert("RGB"), dtype=np.float64)
     non_white = np.mean(np.any(pixels < 240, axis=-1))
     if not (0.01 < non_white < 0.9):
@@ -75,15 +78,15 @@ def test_figure_png_is_not_blank(name, tmp_path):
 
 
 def test_registered_figures_use_the_house_style():
-    fig = figures.complex_plane()
+    fig = complex_numbers.complex_plane()
     texts = [t for ax in fig.axes for t in ax.texts]
     assert texts and all(t.get_fontfamily() == ["DejaVu Sans"] for t in texts)
     assert all(not ax.spines["top"].get_visible() for ax in fig.axes)
 
 
 def test_export_writes_every_format(tmp_path):
-    fig = figures.rotation_2d(0.5)
-    paths = figures.export(fig, tmp_path / "new" / "folder" / "rotation", dpi=80)
+    fig = complex_numbers.rotation_2d(0.5)
+    paths = export(fig, tmp_path / "new" / "folder" / "rotation", dpi=80)
     assert [p.name for p in paths] == ["rotation.png", "rotation.svg", "rotation.pdf"]
     png, svg, pdf = (p.read_bytes() for p in paths)
     assert png.startswith(b"\x89PNG\r\n\x1a\n") and len(png) > 1000
@@ -94,15 +97,15 @@ def test_export_writes_every_format(tmp_path):
 
 
 def test_export_is_reproducible(tmp_path):
-    first = [p.read_bytes() for p in figures.export(figures.composition_2d(), tmp_path / "a")]
-    second = [p.read_bytes() for p in figures.export(figures.composition_2d(), tmp_path / "b")]
+    first = [p.read_bytes() for p in export(complex_numbers.composition_2d(), tmp_path / "a")]
+    second = [p.read_bytes() for p in export(complex_numbers.composition_2d(), tmp_path / "b")]
     assert first == second
 
 
 def test_export_overwrites_atomically(tmp_path):
     stem = tmp_path / "fig"
-    figures.export(figures.rotation_2d(0.1), stem, formats=("svg",))
-    figures.export(figures.rotation_2d(1.0), stem, formats=("svg",))
+    export(complex_numbers.rotation_2d(0.1), stem, formats=("svg",))
+    export(complex_numbers.rotation_2d(1.0), stem, formats=("svg",))
     assert [p.name for p in tmp_path.iterdir()] == ["fig.svg"]
 
 
@@ -112,50 +115,48 @@ def test_export_overwrites_atomically(tmp_path):
         ({"formats": ("jpg",)}, ValueError),
         ({"formats": ()}, ValueError),
         ({"dpi": 0}, ValueError),
-        ({"dpi": 72.5}, ValueError),
+        ({"dpi": 72.5}, TypeError),
     ],
 )
 def test_export_rejects_bad_options(tmp_path, arguments, error):
     with pytest.raises(error):
-        figures.export(figures.rotation_2d(), tmp_path / "x", **arguments)
+        export(complex_numbers.rotation_2d(), tmp_path / "x", **arguments)
 
 
 def test_export_rejects_non_figures(tmp_path):
-    with pytest.raises(TypeError, match="matplotlib Figure"):
-        figures.export("not a figure", tmp_path / "x")
+    with pytest.raises(TypeError, match="fig: expected Figure"):
+        export("not a figure", tmp_path / "x")
+
+
+def test_the_course_exports_with_the_renderers_exporter():
+    assert export is importlib.import_module("skinlab.render.images").export_figure
 
 
 def test_export_all_uses_registry_names(tmp_path):
-    written = figures.export_all(tmp_path, names=["complex_plane", "relative_angles_2d"], formats=("png",), dpi=50)
+    written = registry.export_all(tmp_path, names=["complex_plane", "relative_angles_2d"], formats=("png",), dpi=50)
     assert sorted(written) == ["complex_plane", "relative_angles_2d"]
     assert (tmp_path / "complex_plane.png").stat().st_size > 0
     with pytest.raises(KeyError, match="no figures called"):
-        figures.export_all(tmp_path, names=["nonexistent"])
+        registry.export_all(tmp_path, names=["nonexistent"])
 
 
-def test_register_extends_the_registry(monkeypatch):
-    monkeypatch.setattr(figures, "FIGURES", dict(figures.FIGURES))
+def test_the_figure_decorator_attaches_a_spec_and_registers_nothing():
+    before = dict(registry.FIGURES)
 
-    @figures.register("test_only_figure", "A figure added by another module", thesis_figure=13)
+    @figure("test_only_figure", "A figure declared by another module", thesis_figure=13)
     def test_only_figure(height=1.0):
-        fig, ax = figures.new_figure()
+        fig, ax = new_figure()
         ax.plot([0, 1], [0, height])
         ax.set_xlabel("x")
         ax.set_ylabel("y")
         return fig
 
-    spec = figures.FIGURES["test_only_figure"]
-    assert spec.thesis_figure == 13 and spec.function is test_only_figure
+    spec = test_only_figure.figure_spec
+    assert spec == FigureSpec("test_only_figure", test_only_figure, "A figure declared by another module", 13)
     fig = test_only_figure(2.0)
-    assert fig.get_suptitle() == "A figure added by another module"
+    assert fig.get_suptitle() == "A figure declared by another module"
     assert test_only_figure.__name__ == "test_only_figure"
-
-    @figures.register("test_only_figure", "re-registering the same function (a module reload)")
-    def test_only_figure(height=1.0):  # noqa: F811
-        return figures.new_figure()[0]
-
-    with pytest.raises(ValueError, match="already registered"):
-        figures.register("complex_plane", "a different function")(lambda: figures.new_figure()[0])
+    assert registry.FIGURES == before
 
 
 @pytest.mark.parametrize(
@@ -164,24 +165,39 @@ def test_register_extends_the_registry(monkeypatch):
         (("bad name", "caption"), ValueError),
         (("name", ""), ValueError),
         (("name", "caption", 0), ValueError),
-        (("name", "caption", "7"), ValueError),
+        (("name", "caption", "7"), TypeError),
+        ((7, "caption"), TypeError),
     ],
 )
-def test_register_rejects_bad_entries(arguments, error):
+def test_figure_decorator_rejects_bad_entries(arguments, error):
     with pytest.raises(error):
-        figures.register(*arguments)
+        figure(*arguments)
 
 
-def test_registered_function_must_return_a_figure(monkeypatch):
-    monkeypatch.setattr(figures, "FIGURES", dict(figures.FIGURES))
-    broken = figures.register("test_broken", "returns nothing")(lambda: None)
+def test_a_figure_function_must_return_a_figure():
+    broken = figure("test_broken", "returns nothing")(lambda: None)
     with pytest.raises(TypeError, match="must return a matplotlib Figure"):
         broken()
 
 
+def test_export_many_writes_each_figure_and_prints_the_paths(tmp_path, capsys):
+    figures = {"01_a": complex_numbers.rotation_2d(0.2), "01_b": complex_numbers.composition_2d()}
+    written = export_many(figures, tmp_path / "out", formats=("png", "svg"), dpi=40)
+    assert list(written) == ["01_a", "01_b"]
+    expected = [tmp_path / "out" / f"{stem}.{fmt}" for stem in figures for fmt in ("png", "svg")]
+    assert [path for paths in written.values() for path in paths] == expected
+    assert capsys.readouterr().out.split() == [str(path) for path in expected]
+    assert export_many([("01_c", complex_numbers.rotation_2d())], tmp_path, formats="pdf", verbose=False)
+    assert capsys.readouterr().out == ""
+    with pytest.raises(ValueError, match="without folders"):
+        export_many({"sub/name": complex_numbers.rotation_2d()}, tmp_path)
+    with pytest.raises(TypeError):
+        export_many({"name": "not a figure"}, tmp_path)
+
+
 def test_every_registry_entry_is_well_formed():
-    for name, spec in figures.FIGURES.items():
-        assert isinstance(spec, figures.FigureSpec)
+    for name, spec in registry.FIGURES.items():
+        assert isinstance(spec, FigureSpec)
         assert name.isidentifier() and callable(spec.function) and spec.caption.strip()
         assert spec.thesis_figure is None or (isinstance(spec.thesis_figure, int) and spec.thesis_figure >= 1)
 
@@ -189,7 +205,7 @@ def test_every_registry_entry_is_well_formed():
 # ---------------------------------------------------------------------------- drift
 @pytest.fixture(scope="module")
 def drift():
-    return figures.rotation_drift(n_steps=2000, n_trials=8, seed=0)
+    return quaternions.rotation_drift(n_steps=2000, n_trials=8, seed=0)
 
 
 def test_renormalised_quaternion_stays_at_float32_precision(drift):
@@ -211,7 +227,7 @@ def test_gram_schmidt_also_fixes_the_matrix(drift):
 
 
 def test_renormalising_does_not_fix_the_direction_error(drift):
-    for method in figures.DRIFT_METHODS:
+    for method in quaternions.DRIFT_METHODS:
         error = drift.direction_error[method]
         assert error[-1] > 10 * error[0]
 
@@ -220,7 +236,7 @@ def test_drift_result_shapes_and_final(drift):
     n = drift.steps.shape
     assert drift.steps[0] == 1 and drift.steps[-1] == 2000 and np.all(np.diff(drift.steps) > 0)
     for table in (drift.length_error, drift.direction_error):
-        assert set(table) == set(figures.DRIFT_METHODS)
+        assert set(table) == set(quaternions.DRIFT_METHODS)
         assert all(v.shape == n for v in table.values())
     final = drift.final()
     assert final["quaternion"]["norm_error"] == drift.norm_error["quaternion"][-1]
@@ -228,13 +244,13 @@ def test_drift_result_shapes_and_final(drift):
 
 
 def test_float64_drift_is_negligible():
-    result = figures.rotation_drift(n_steps=200, n_trials=4, dtype=np.float64)
+    result = quaternions.rotation_drift(n_steps=200, n_trials=4, dtype=np.float64)
     assert max(v["length_error"] for v in result.final().values()) < 1e-13
 
 
 def test_drift_is_deterministic():
-    a = figures.rotation_drift(n_steps=50, n_trials=2, seed=3)
-    b = figures.rotation_drift(n_steps=50, n_trials=2, seed=3)
+    a = quaternions.rotation_drift(n_steps=50, n_trials=2, seed=3)
+    b = quaternions.rotation_drift(n_steps=50, n_trials=2, seed=3)
     assert np.array_equal(a.norm_error["quaternion"], b.norm_error["quaternion"])
 
 
@@ -249,19 +265,19 @@ def test_drift_is_deterministic():
 )
 def test_drift_rejects_bad_arguments(arguments, error):
     with pytest.raises(error):
-        figures.rotation_drift(**arguments)
+        quaternions.rotation_drift(**arguments)
 
 
 def test_drift_figure_takes_a_result_or_arguments(drift):
-    assert len(figures.quaternion_drift(drift).axes) == 4
+    assert len(quaternions.quaternion_drift(drift).axes) == 4
     with pytest.raises(TypeError, match="either a result"):
-        figures.quaternion_drift(drift, n_steps=10)
+        quaternions.quaternion_drift(drift, n_steps=10)
     with pytest.raises(TypeError, match="DriftResult"):
-        figures.quaternion_drift({"steps": []})
+        quaternions.quaternion_drift({"steps": []})
 
 
 def test_renormalisation_cost_report():
-    report = figures.renormalisation_cost(n_rotations=2000, repeats=2)
+    report = quaternions.renormalisation_cost(n_rotations=2000, repeats=2)
     assert report.floats == {"quaternion": 4, "matrix": 9}
     assert report.flops["quaternion"] < report.flops["matrix"]
     assert all(s > 0 for s in report.seconds.values())
@@ -272,7 +288,7 @@ def test_renormalisation_cost_report():
 def test_gram_schmidt_returns_a_rotation():
     rng = np.random.default_rng(0)
     noisy = quat.to_matrix(quat.normalize(rng.normal(size=(50, 4)))) + 1e-3 * rng.normal(size=(50, 3, 3))
-    fixed = figures._gram_schmidt(noisy)
+    fixed = quaternions._gram_schmidt(noisy)
     assert np.allclose(np.swapaxes(fixed, -1, -2) @ fixed, np.eye(3), atol=1e-12)
     assert np.allclose(np.linalg.det(fixed), 1.0)
 
@@ -281,16 +297,16 @@ def test_gram_schmidt_returns_a_rotation():
 def test_planar_chain_matches_the_complex_number_formula():
     angles = np.array([0.3, -0.5, 1.1, 0.2])
     lengths = np.array([1.0, 0.5, 2.0, 0.7])
-    pose = figures.planar_chain(angles, lengths).forward_kinematics()
-    expected = exercises.reference("chain_points_2d")(angles, lengths)
+    pose = planar_chain(angles, lengths).forward_kinematics()
+    expected = registry.reference("chain_points_2d")(angles, lengths)
     assert np.allclose(pose.tails[:, :2], expected[1:])
     assert np.allclose(pose.heads[0], 0.0) and np.allclose(pose.tails[:, 2], 0.0)
     assert pose.names == ("root", "k0", "k1", "k2")
 
 
 def test_changing_alpha_keeps_the_other_relative_angles():
-    before = figures.planar_chain([0.2, 0.3, -0.4, 0.5])
-    after = figures.planar_chain([0.2, 1.0, -0.4, 0.5])
+    before = planar_chain([0.2, 0.3, -0.4, 0.5])
+    after = planar_chain([0.2, 1.0, -0.4, 0.5])
     for name in ("root", "k1", "k2"):
         assert np.allclose(before.rotation(name), after.rotation(name))
     moved = after.forward_kinematics()
@@ -310,22 +326,22 @@ def test_changing_alpha_keeps_the_other_relative_angles():
 )
 def test_planar_chain_rejects_bad_input(arguments, error):
     with pytest.raises(error):
-        figures.planar_chain(*arguments)
+        planar_chain(*arguments)
 
 
 def test_figure_functions_check_their_arguments():
     with pytest.raises(TypeError):
-        figures.complex_plane("one", 1j)
+        complex_numbers.complex_plane("one", 1j)
     with pytest.raises(ValueError):
-        figures.rotation_2d(math.nan)
+        complex_numbers.rotation_2d(math.nan)
     with pytest.raises(ValueError):
-        figures.rotation_2d(0.3, shape=[[0, 0], [1, 1]])
+        complex_numbers.rotation_2d(0.3, shape=[[0, 0], [1, 1]])
     with pytest.raises(TypeError):
-        figures.skeleton_3d("not a skeleton")
+        bone_chains.skeleton_3d("not a skeleton")
     with pytest.raises(ValueError):
-        figures.quaternion_rotation_3d((0, 0, 0), 1.0)
+        quaternions.quaternion_rotation_3d((0, 0, 0), 1.0)
 
 
 def test_complex_plane_shows_the_product_angle():
-    fig = figures.complex_plane(1.0 + 0j, 1j)
+    fig = complex_numbers.complex_plane(1.0 + 0j, 1j)
     assert "α + β = 90°" in fig.axes[2].get_title()

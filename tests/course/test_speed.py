@@ -43,7 +43,7 @@ def test_time_call_without_arguments():
         ({"function": 3}, TypeError),
         ({"function": print, "repeats": 0}, ValueError),
         ({"function": print, "warmup": -1}, ValueError),
-        ({"function": print, "repeats": 2.5}, ValueError),
+        ({"function": print, "repeats": 2.5}, TypeError),
         ({"function": print, "arguments": []}, ValueError),
     ],
 )

@@ -1,14 +1,14 @@
 """The ``skinlab`` command (also ``python -m skinlab``).
 
 ``skinlab figures --out DIR [--format png,svg,pdf] [--dpi 300] [--only NAME,...] [--list]``
-    Regenerates every registered figure (:data:`skinlab.figures.FIGURES`) without a browser,
+    Regenerates every course figure (:data:`skinlab.course.registry.FIGURES`) without a browser,
     with a progress bar on stderr, and prints an index of the files written.
 ``skinlab render --model humanoid|tube|helix [--vertices N] [--pose SKELETON.json]
 [--animation walk|wave|twist|FILE.json --time T] [--color influence|plain|weight:BONE]
 [--method lbs|dqs] [--size 800x600] [--wireframe] [--bones] --out FILE.png``
     Renders one image offscreen.
 ``skinlab doctor``
-    Prints :func:`skinlab.doctor.report`: versions, OpenGL, widget extensions.
+    Prints :func:`skinlab.cli.doctor.report`: versions, OpenGL, widget extensions.
 
 Bad arguments, unknown models or bones and unreadable files end with a message and exit
 status 2; a figure that fails to draw makes ``figures`` exit with status 1 after the rest
@@ -18,7 +18,6 @@ are written.
 from __future__ import annotations
 
 import argparse
-import importlib
 import re
 import sys
 import textwrap
@@ -28,10 +27,7 @@ from pathlib import Path
 from skinlab._version import __version__
 from skinlab.core.skinning import SKINNING_METHODS
 
-__all__ = ["main", "build_parser", "FIGURE_MODULES", "ProgressBar"]
-
-FIGURE_MODULES = ("skinlab.course.figures", "skinlab.course.figures_binding", "skinlab.course.figures_course")
-"""Modules whose import registers figures in :data:`skinlab.figures.FIGURES`."""
+__all__ = ["main", "build_parser", "ProgressBar"]
 
 _FORMATS = ("png", "svg", "pdf")
 _MODELS = ("humanoid", "tube", "helix")
@@ -182,17 +178,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 # ------------------------------------------------------------------------ figures
-def _load_figures():
-    for module in FIGURE_MODULES:
-        importlib.import_module(module)
-    from skinlab.course import figures
-
-    return figures
-
-
 def _figures_command(args, parser) -> int:
-    figures = _load_figures()
-    registry = figures.FIGURES
+    from skinlab.course._style import export
+    from skinlab.course.registry import FIGURES as registry
+
     if args.list:
         for name, spec in registry.items():
             number = f"fig. {spec.thesis_figure}" if spec.thesis_figure else "-"
@@ -223,7 +212,7 @@ def _figures_command(args, parser) -> int:
         progress.start(name)
         started = time.perf_counter()
         try:
-            written[name] = figures.export(registry[name].function(), out / name, formats, args.dpi)
+            written[name] = export(registry[name].function(), out / name, formats, args.dpi)
         except Exception as exc:  # report and keep going: one broken figure must not cost the others
             failed[name] = f"{type(exc).__name__}: {exc}"
             progress.advance(name, "FAILED")

@@ -1,6 +1,15 @@
-"""The course: each notebook's figures, exercises and experiments, and their registries.
+"""The course: one module per notebook, holding that notebook's figures, exercises and experiments.
 
-Imports every layer below it (core, models, formats, render, ui). The figure framework and
-style live in :mod:`skinlab.course.figures`, the exercise engine in
-:mod:`skinlab.course._checking`.
+``start`` (00), ``complex_numbers`` (01), ``quaternions`` (02), ``bone_chains`` (03),
+``binding_weights`` (04), ``shader`` (05), ``keyframes`` (06), ``artifacts`` (07) and
+``speed`` (08); ``gallery`` holds the thesis's figures 13 to 22, which no notebook draws.
+:mod:`skinlab.course.registry` lists every figure and exercise explicitly; the figure
+framework (style, palette, the ``figure`` decorator, ``export``, ``export_many``) is
+:mod:`skinlab.course._style`, the exercise engine :mod:`skinlab.course._checking`.
+
+Imports every layer below it (core, models, formats, render, ui).
 """
+
+from skinlab.course._style import export, export_many
+
+__all__ = ["export", "export_many"]

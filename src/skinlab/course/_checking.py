@@ -1,7 +1,7 @@
-"""The engine shared by the exercise checkers of :mod:`skinlab.exercises`,
-:mod:`skinlab.exercises_binding` and :mod:`skinlab.exercises_course`.
+"""The engine shared by the exercise checkers of the chapter modules (``check_<exercise>``).
 
-A checker registers itself with :func:`register`, builds its seeded cases with
+A checker is marked with the :func:`exercise` decorator (listed, by hand, in
+:data:`skinlab.course.registry.EXERCISE_CHECKERS`), builds its seeded cases with
 :func:`make_cases` and, when its results are numbers compared with a tolerance, hands them
 to :func:`run`, which prints the verdict. Checkers with their own comparison use the pieces
 :func:`printer`, :func:`check_callable` and :func:`call`, so that every checker rejects a
@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from skinlab.core.skeleton import Skeleton
+from skinlab.core.validation import check_int
 
 RTOL = 1e-7
 """Relative tolerance of :func:`agree`."""
@@ -49,12 +50,11 @@ class Exercise:
     checker: Callable
 
 
-EXERCISES: dict[str, Exercise] = {}
-"""All exercises, name -> :class:`Exercise`, in course order."""
+def exercise(name: str, notebook: str, task: str, reference: Callable) -> Callable:
+    """Decorator marking a checker as exercise ``name``: attaches an :class:`Exercise`.
 
-
-def register(name: str, notebook: str, task: str, reference: Callable) -> Callable:
-    """Decorator that adds a checker to :data:`EXERCISES` as exercise ``name``.
+    The decorator registers nothing: it sets ``checker.exercise``, and the checker is listed
+    in :data:`skinlab.course.registry.EXERCISE_CHECKERS`.
 
     Parameters
     ----------
@@ -68,7 +68,7 @@ def register(name: str, notebook: str, task: str, reference: Callable) -> Callab
     """
 
     def decorator(checker: Callable) -> Callable:
-        EXERCISES[name] = Exercise(name, notebook, task, reference, checker)
+        checker.exercise = Exercise(name, notebook, task, reference, checker)
         return checker
 
     return decorator
@@ -189,9 +189,7 @@ def case_options(n_cases, seed) -> tuple[int, np.random.Generator]:
     n : int
     rng : numpy.random.Generator
     """
-    if isinstance(n_cases, bool) or not isinstance(n_cases, (int, np.integer)) or n_cases < 1:
-        raise ValueError(f"n_cases: expected a positive int, got {n_cases!r}")
-    return int(n_cases), np.random.default_rng(seed)
+    return check_int(n_cases, "n_cases", low=1), np.random.default_rng(seed)
 
 
 def make_cases(n_cases, seed, fixed, random_case: Callable) -> list[tuple]:
@@ -200,7 +198,7 @@ def make_cases(n_cases, seed, fixed, random_case: Callable) -> list[tuple]:
     Parameters
     ----------
     n_cases : int
-        How many cases (positive; :class:`ValueError` otherwise).
+        How many cases, 1 or more (:class:`TypeError` for a non-integer, :class:`ValueError` below 1).
     seed : int
         Seed of the random cases, so that every run checks the same ones.
     fixed : sequence of tuple

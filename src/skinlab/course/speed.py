@@ -31,7 +31,6 @@ nothing is cached between calls.
 from __future__ import annotations
 
 import math
-import numbers
 import time
 from dataclasses import dataclass, field
 
@@ -40,6 +39,9 @@ import numpy as np
 from skinlab.core.animation import walk_cycle
 from skinlab.core.binding import Binding, bind
 from skinlab.core.skinning import skin
+from skinlab.core.validation import check_int
+from skinlab.course._checking import agree, exercise, make_cases, run
+from skinlab.course._style import PALETTE, figure, new_figure
 
 __all__ = [
     "ThesisRow",
@@ -123,12 +125,6 @@ METHOD_LABELS = {
 
 
 # ---------------------------------------------------------------------- arguments
-def _check_count(value, name: str, low: int = 1) -> int:
-    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < low:
-        raise ValueError(f"{name}: expected an integer >= {low}, got {value!r}")
-    return int(value)
-
-
 def _check_methods(methods) -> tuple:
     if methods is None:
         return SPEED_METHODS
@@ -194,8 +190,8 @@ def time_call(function, repeats: int = 5, warmup: int = 1, arguments=None) -> Ti
     """
     if not callable(function):
         raise TypeError(f"function: expected a callable, got {type(function).__name__}")
-    repeats = _check_count(repeats, "repeats")
-    warmup = _check_count(warmup, "warmup", low=0)
+    repeats = check_int(repeats, "repeats", low=1)
+    warmup = check_int(warmup, "warmup", low=0)
     arguments = None if arguments is None else list(arguments)
     if arguments is not None and not arguments:
         raise ValueError("arguments: give at least one argument, or None")
@@ -260,7 +256,7 @@ def speed_binding(n_vertices: int) -> tuple:
     """
     from skinlab.models import shapes as models
 
-    mesh, skeleton = models.humanoid(_check_count(n_vertices, "n_vertices"))
+    mesh, skeleton = models.humanoid(check_int(n_vertices, "n_vertices", low=1))
     binding = bind(mesh, skeleton)
     walk = walk_cycle(skeleton)
     poses = []
@@ -311,10 +307,10 @@ def measure_speed(
         If a GPU method is asked for and no OpenGL context can be made (see ``skinlab
         doctor``).
     """
-    counts = [_check_count(n, "vertex_counts", low=500) for n in vertex_counts]
+    counts = [check_int(n, "vertex_counts", low=500) for n in vertex_counts]
     if not counts:
         raise ValueError("vertex_counts: give at least one model size")
-    repeats = _check_count(repeats, "repeats")
+    repeats = check_int(repeats, "repeats", low=1)
     methods = _check_methods(methods)
     if progress is not None and not callable(progress):
         raise TypeError(f"progress: expected a callable or None, got {type(progress).__name__}")
@@ -462,3 +458,176 @@ def comparison_markdown(rows) -> str:
         ]
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
+
+
+@figure(
+    "speed",
+    "Time per frame against model size: the thesis's 2007 PC against this machine, numpy skinning against the shader",
+)
+def speed_plot(rows=None, repeats: int = 3, vertex_counts=THESIS_VERTEX_COUNTS):
+    """The thesis's frame times and this machine's medians against the vertex count (log-log).
+
+    Parameters
+    ----------
+    rows : sequence of SpeedRow, optional
+        From :func:`skinlab.measure_speed`; default: measured now with ``repeats``
+        and ``vertex_counts`` (about 10 s for the thesis's six sizes).
+    repeats : int
+    vertex_counts : sequence of int
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    rows = measure_speed(vertex_counts, repeats=repeats) if rows is None else list(rows)
+    fig, ax = new_figure(width=6.4, height=5.0)
+    thesis = THESIS_TABLE
+    x = [row.vertices for row in thesis]
+    ax.plot(x, [row.ms for row in thesis], "-s", color="black", label="thesis: frame (HD 2400, incl. ~8 ms UI)")
+    ax.plot(
+        x,
+        [row.ms - THESIS_OVERHEAD_MS for row in thesis],
+        ":s",
+        color=PALETTE["muted"],
+        ms=4,
+        label="thesis: frame minus ~8 ms UI",
+    )
+    styles = {
+        "gpu_frame": (PALETTE["c1"], "-o"),
+        "gpu_skin": (PALETTE["quaternion_fixed"], "--o"),
+        "gpu_frame_dqs": (PALETTE["product"], "-D"),
+        "gpu_skin_dqs": (PALETTE["product"], ":D"),
+        "numpy_lbs": (PALETTE["highlight"], "-^"),
+        "numpy_dqs": (PALETTE["c2"], "--^"),
+    }
+    mine = [row.vertices for row in rows]
+    for method, (color, style) in styles.items():
+        if any(method in row.timings for row in rows):
+            label = f"here: {METHOD_LABELS[method]}"
+            if method.startswith("gpu_frame") and rows:
+                label += f" ({rows[0].size[0]} x {rows[0].size[1]})"
+            ax.plot(mine, [row.ms(method) for row in rows], style, color=color, ms=4, label=label)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ticks = sorted(set(x) | set(mine))
+    ax.set_xticks(ticks, [f"{n:,}" for n in ticks], rotation=30, fontsize=8)
+    ax.minorticks_off()
+    ax.set_xlabel("vertices")
+    ax.set_ylabel("milliseconds (median)")
+    ax.axhline(1000.0 / 60.0, color=PALETTE["light"], lw=1)
+    ax.annotate(
+        "60 fps",
+        (ticks[-1], 1000.0 / 60.0),
+        textcoords="offset points",
+        xytext=(-30, 3),
+        fontsize=8,
+        color=PALETTE["muted"],
+    )
+    fig.legend(loc="outside lower center", ncols=2, fontsize=7.5)
+    return fig
+
+
+def fit_line_reference(vertices, ms):
+    """Least-squares line ``ms = fixed + per_vertex * vertices`` (:func:`skinlab.speed.fit_line`).
+
+    Parameters
+    ----------
+    vertices, ms : numpy.ndarray, shape (k,)
+
+    Returns
+    -------
+    (float, float)
+        ``(fixed, per_vertex)``.
+    """
+    return fit_line(vertices, ms)
+
+
+def max_vertices_reference(fixed_ms, per_vertex_ms, fps):
+    """The largest model that still renders at ``fps`` under the cost model ``fixed + per_vertex n``.
+
+    Parameters
+    ----------
+    fixed_ms, per_vertex_ms : float
+        Milliseconds per frame, and per vertex (> 0).
+    fps : float
+        Wanted frames per second.
+
+    Returns
+    -------
+    int
+        ``floor((1000 / fps - fixed_ms) / per_vertex_ms)``, or 0 if even an empty frame is too slow.
+    """
+    return max(0, math.floor((1000.0 / fps - fixed_ms) / per_vertex_ms))
+
+
+@exercise("fit_line", "08", "a least-squares line through (vertices, ms)", fit_line_reference)
+def check_fit_line(fit_line, n_cases: int = 12, seed: int = 81, verbose: bool = True) -> bool:
+    """Check ``fit_line(vertices, ms) -> (fixed, per_vertex)``.
+
+    Parameters
+    ----------
+    fit_line : callable
+        Your function.
+    n_cases, seed, verbose
+        As in :func:`check_key_segment`.
+
+    Returns
+    -------
+    bool
+    """
+    thesis_x = np.array([547.0, 2501.0, 11735.0, 23470.0, 46940.0, 70410.0])
+    fixed = [(thesis_x, np.array([13.0, 16.0, 18.0, 27.0, 45.0, 63.0])), (np.array([0.0, 1.0]), np.array([1.0, 3.0]))]
+
+    def random_case(rng):
+        x = np.sort(rng.uniform(500, 100_000, int(rng.integers(3, 8))))
+        return x, rng.uniform(1, 10) + rng.uniform(1e-4, 1e-3) * x + rng.normal(0, 0.5, len(x))
+
+    cases = make_cases(n_cases, seed, fixed, random_case)
+
+    def swapped(args, expected, got):
+        return "return (fixed, per_vertex): the intercept first, then the slope" if agree(got[::-1], expected) else None
+
+    return run("fit_line", fit_line, cases, fit_line_reference, ("vertices", "ms"), (swapped,), verbose)
+
+
+@exercise("max_vertices", "08", "the largest model that still renders at a frame rate", max_vertices_reference)
+def check_max_vertices(max_vertices, n_cases: int = 12, seed: int = 82, verbose: bool = True) -> bool:
+    """Check ``max_vertices(fixed_ms, per_vertex_ms, fps) -> int``.
+
+    Parameters
+    ----------
+    max_vertices : callable
+        Your function.
+    n_cases, seed, verbose
+        As in :func:`check_key_segment`.
+
+    Returns
+    -------
+    bool
+    """
+    fixed = [(8.0, 0.0008, 60.0), (9.0, 0.00035, 30.0), (20.0, 0.001, 60.0)]
+    cases = make_cases(
+        n_cases,
+        seed,
+        fixed,
+        lambda rng: (float(rng.uniform(0, 15)), float(rng.uniform(1e-4, 2e-3)), float(rng.choice([24, 30, 60, 120]))),
+    )
+
+    def negative(args, expected, got):
+        return "if the fixed cost alone exceeds the frame budget no model fits: return 0" if got < 0 else None
+
+    def budget(args, expected, got):
+        fixed_ms, per_vertex_ms, fps = args
+        if abs(got - (1.0 / fps - fixed_ms) / per_vertex_ms) < 1:
+            return "the frame budget in milliseconds is 1000 / fps"
+        return None
+
+    return run(
+        "max_vertices",
+        max_vertices,
+        cases,
+        max_vertices_reference,
+        ("fixed_ms", "per_vertex_ms", "fps"),
+        (budget, negative),
+        verbose,
+    )

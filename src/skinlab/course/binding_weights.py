@@ -1,25 +1,18 @@
-"""Figures and experiments of binding (thesis section 3.2): figures 7 and 8, falloff, legs.
+"""Notebook 04, binding weights (thesis section 3.2): influence zones, falloff, the legs' crosstalk.
 
-Registered in :data:`skinlab.figures.FIGURES`:
-
-- ``influence_zones`` (thesis Fig. 7): a point's nearest bones at distances d1..d4, and the
-  influence zones of a planar skeleton;
-- ``falloff_exponents``: a bone's weight across a joint for the falloff exponents 0.5, 1, 2
-  (the three the thesis tried) and 4;
-- ``bones_per_vertex`` (thesis Fig. 8): a strip bent at a joint, skinned with 1, 2, 3 and 4
-  bones per vertex;
-- ``leg_crosstalk``: how many left-leg vertices the right leg moves, legs apart vs together.
-
-The helpers :func:`close_legs`, :func:`leg_vertices` and :func:`cross_influence` are the
-experiment behind the last figure (the left-calf/right-calf problem).
+Figures ``influence_zones`` (thesis figure 7), ``falloff_exponents`` and ``leg_crosstalk``;
+the crosstalk experiment :func:`close_legs`, :func:`leg_vertices`, :func:`cross_influence`
+and :func:`leg_crosstalk_data`; the planar test skeletons :func:`upper_body_2d` and
+:func:`strip_2d`; exercises ``point_segment_distance``, ``binding_weights`` and
+``nearest_bones``.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
-from matplotlib.collections import PolyCollection
 
 from skinlab.core import quaternion as quat
 from skinlab.core.binding import Binding, bind, point_segment_distance, weights_from_distances
@@ -27,31 +20,17 @@ from skinlab.core.mesh import Mesh
 from skinlab.core.posing import joint_rotation
 from skinlab.core.skeleton import Pose, Skeleton
 from skinlab.core.skinning import skin
-from skinlab.course import figures
-from skinlab.render.renderer import bone_colors
-
-__all__ = [
-    "upper_body_2d",
-    "strip_2d",
-    "influence_zones",
-    "falloff_exponents",
-    "bones_per_vertex",
-    "folded_triangles",
-    "close_legs",
-    "leg_vertices",
-    "cross_influence",
-    "leg_crosstalk_data",
-    "leg_crosstalk",
-    "LEG_BONES",
-]
+from skinlab.course._checking import agree, call, check_callable, exercise, make_cases, printer, run
+from skinlab.course._style import PALETTE, figure, new_figure
+from skinlab.render.colors import bone_colors
 
 _Z = np.array([0.0, 0.0, 1.0])
+
 
 LEG_BONES = ("thigh", "shin", "foot", "toe")
 """The humanoid's leg bones, without the side suffix ``_l`` / ``_r``."""
 
 
-# ------------------------------------------------------------------ test objects
 def upper_body_2d() -> Skeleton:
     """A planar stick figure of 6 bones in the x-y plane (spine, neck, two arms of two bones).
 
@@ -110,12 +89,17 @@ def strip_2d(n_bones: int = 4, length: float = 1.0, width: float = 0.5, columns_
     return Mesh(positions, triangles, np.tile(_Z, (len(positions), 1))), skeleton
 
 
-def _influence_rgb(bone_indices: np.ndarray, weights: np.ndarray, n_bones: int) -> np.ndarray:
+def influence_rgb(bone_indices: np.ndarray, weights: np.ndarray, n_bones: int) -> np.ndarray:
+    """Colour of each vertex, shape (n, 3): its bones' colours (:func:`bone_colors`) blended by weight.
+
+    ``bone_indices`` and ``weights`` have shape (n, k), as :meth:`Binding.padded` gives them.
+    """
     palette = bone_colors(n_bones)
     return np.einsum("nk,nkc->nc", weights, palette[bone_indices])
 
 
-def _draw_bones(ax, pose: Pose, colors) -> None:
+def draw_bones(ax, pose: Pose, colors) -> None:
+    """Draw a planar pose's bones as outlined segments in ``colors`` (one per bone), heads as dots."""
     for i, name in enumerate(pose.names):
         head, tail = pose.heads[i, :2], pose.tails[i, :2]
         ax.plot(*np.stack([head, tail]).T, color="black", lw=4.5, solid_capstyle="round", zorder=4)
@@ -123,8 +107,7 @@ def _draw_bones(ax, pose: Pose, colors) -> None:
         ax.plot(*head, "o", color="black", ms=4, zorder=6)
 
 
-# ------------------------------------------------------------------------ fig 7
-@figures.register(
+@figure(
     "influence_zones",
     "Nearest bones k1..k4 of a vertex at distances d1..d4 (left) and the influence zones they give every point (right)",
     thesis_figure=7,
@@ -150,7 +133,7 @@ def influence_zones(exponent: float = 2.0, bones_per_vertex: int = 4, point=(0.3
     skeleton = upper_body_2d()
     pose = skeleton.forward_kinematics()
     colors = bone_colors(pose.n_bones)
-    fig, (left, right) = figures.new_figure(1, 2, width=10.0, height=4.6)
+    fig, (left, right) = new_figure(1, 2, width=10.0, height=4.6)
     p = np.array([point[0], point[1], 0.0])
     distances = point_segment_distance(p[None], pose.heads, pose.tails)[0]
     order = np.argsort(distances)[: max(1, min(int(bones_per_vertex), pose.n_bones))]
@@ -175,9 +158,9 @@ def influence_zones(exponent: float = 2.0, bones_per_vertex: int = 4, point=(0.3
             va="center",
         )
         lines.append(f"k{rank} {pose.names[bone]}: d{rank} {distances[bone]:.2f}, w{rank} {weights[0, rank - 1]:.2f}")
-    _draw_bones(left, pose, colors)
+    draw_bones(left, pose, colors)
     fig.legend(*left.get_legend_handles_labels(), loc="outside lower center", ncol=pose.n_bones, fontsize=8)
-    left.plot(*p[:2], "o", color=figures.PALETTE["highlight"], ms=8, zorder=8)
+    left.plot(*p[:2], "o", color=PALETTE["highlight"], ms=8, zorder=8)
     left.annotate(
         "vertex",
         p[:2],
@@ -185,7 +168,7 @@ def influence_zones(exponent: float = 2.0, bones_per_vertex: int = 4, point=(0.3
         textcoords="offset points",
         ha="left",
         va="top",
-        color=figures.PALETTE["highlight"],
+        color=PALETTE["highlight"],
     )
     left.text(
         0.02,
@@ -207,7 +190,7 @@ def influence_zones(exponent: float = 2.0, bones_per_vertex: int = 4, point=(0.3
     grid = np.stack([gx.ravel(), gy.ravel(), np.zeros(gx.size)], axis=1)
     d = point_segment_distance(grid, pose.heads, pose.tails)
     indices, w = weights_from_distances(d, int(bones_per_vertex), exponent)
-    rgb = _influence_rgb(indices, w, pose.n_bones).reshape(ny, nx, 3)
+    rgb = influence_rgb(indices, w, pose.n_bones).reshape(ny, nx, 3)
     dominant = indices[:, 0].reshape(ny, nx)
     border = np.zeros_like(dominant, dtype=bool)
     border[1:, :] |= dominant[1:, :] != dominant[:-1, :]
@@ -219,7 +202,7 @@ def influence_zones(exponent: float = 2.0, bones_per_vertex: int = 4, point=(0.3
         ax.set_aspect("equal")
         ax.grid(False)
     right.imshow(rgb, origin="lower", extent=(lo[0], hi[0], lo[1], hi[1]), interpolation="bilinear")
-    _draw_bones(right, pose, colors)
+    draw_bones(right, pose, colors)
     right.set_title(
         f"influence zones: colours blended by the weights (k = {int(bones_per_vertex)}),\n"
         "dark lines: where the nearest bone changes",
@@ -228,8 +211,7 @@ def influence_zones(exponent: float = 2.0, bones_per_vertex: int = 4, point=(0.3
     return fig
 
 
-# --------------------------------------------------------------------- falloff
-@figures.register(
+@figure(
     "falloff_exponents",
     "Weight of the first bone along a line across the joint of two "
     "bones, for falloff exponents 0.5, 1, 2 (the thesis's three) and 4",
@@ -255,13 +237,13 @@ def falloff_exponents(exponents=(0.5, 1.0, 2.0, 4.0), offset: float = 0.25):
     x = np.linspace(0.0, 2.0, 401)
     points = np.stack([x, np.full_like(x, offset), np.zeros_like(x)], axis=1)
     d = point_segment_distance(points, pose.heads, pose.tails)
-    fig, ax = figures.new_figure(width=6.4, height=3.8)
+    fig, ax = new_figure(width=6.4, height=3.8)
     for exponent in exponents:
         indices, weights = weights_from_distances(d, 2, float(exponent))
         first = np.sum(np.where(indices == 0, weights, 0.0), axis=1)
         ax.plot(x, first, label=f"exponent {float(exponent):g}")
-    ax.axvline(1.0, color=figures.PALETTE["muted"], ls=":", lw=1)
-    ax.text(1.02, 0.95, "joint", color=figures.PALETTE["muted"])
+    ax.axvline(1.0, color=PALETTE["muted"], ls=":", lw=1)
+    ax.text(1.02, 0.95, "joint", color=PALETTE["muted"])
     ax.set_xlabel(f"x along the bones (points {offset:g} above them)")
     ax.set_ylabel("weight of bone b0")
     ax.set_ylim(-0.03, 1.03)
@@ -269,86 +251,6 @@ def falloff_exponents(exponents=(0.5, 1.0, 2.0, 4.0), offset: float = 0.25):
     return fig
 
 
-# ------------------------------------------------------------------------ fig 8
-def folded_triangles(positions, triangles) -> int:
-    """Triangles of a planar mesh whose orientation flipped (pushed into one another).
-
-    Parameters
-    ----------
-    positions : array_like, shape (n, 2) or (n, 3)
-        Only x and y are used.
-    triangles : array_like of int, shape (m, 3)
-
-    Returns
-    -------
-    int
-        Number of triangles with a non-positive signed area in the x-y plane.
-    """
-    p = np.asarray(positions, dtype=np.float64)[:, :2]
-    t = np.asarray(triangles)
-    a, b, c = p[t[:, 0]], p[t[:, 1]], p[t[:, 2]]
-    area = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
-    return int(np.count_nonzero(area <= 0))
-
-
-@figures.register(
-    "bones_per_vertex",
-    "One, two, three and four bones per vertex at a joint bent by "
-    "90 degrees: one bone tears and folds, more bones blend",
-    thesis_figure=8,
-)
-def bones_per_vertex(angle: float = 90.0, exponent: float = 2.0, joint: str = "b1"):
-    """Thesis figure 8: the same bend skinned with 1, 2, 3 and 4 bones per vertex.
-
-    Parameters
-    ----------
-    angle : float
-        Bend of ``joint`` in degrees (counter-clockwise).
-    exponent : float
-        Falloff exponent of the binding.
-    joint : str
-        Bone of :func:`strip_2d` that is bent relative to its parent.
-
-    Returns
-    -------
-    matplotlib.figure.Figure
-        One panel per count, triangles coloured by the influence zones, with the number of
-        folded (flipped) triangles and the largest edge stretch.
-    """
-    mesh, skeleton = strip_2d(n_bones=4, columns_per_bone=10, rows=6)
-    posed = skeleton.copy()
-    posed.set_rotation(joint, joint_rotation(skeleton.rotation(joint), bend_z=angle))
-    pose = posed.forward_kinematics()
-    colors = bone_colors(skeleton.n_bones)
-    edges = np.concatenate([mesh.triangles[:, [0, 1]], mesh.triangles[:, [1, 2]], mesh.triangles[:, [2, 0]]])
-    rest_length = np.linalg.norm(mesh.positions[edges[:, 0]] - mesh.positions[edges[:, 1]], axis=1)
-    fig, axes = figures.new_figure(1, 4, width=12.0, height=3.9)
-    for k, ax in zip((1, 2, 3, 4), axes):
-        binding = bind(mesh, skeleton, bones_per_vertex=k, exponent=exponent)
-        positions, _ = skin(binding, pose)
-        rgb = _influence_rgb(binding.bone_indices, binding.weights, skeleton.n_bones)
-        faces = positions[mesh.triangles][:, :, :2]
-        collection = PolyCollection(
-            faces, facecolors=rgb[mesh.triangles].mean(axis=1), edgecolors="0.15", linewidths=0.3, alpha=0.85
-        )
-        ax.add_collection(collection)
-        _draw_bones(ax, pose, colors)
-        stretch = np.linalg.norm(positions[edges[:, 0]] - positions[edges[:, 1]], axis=1) / rest_length
-        ax.set_title(
-            f"{k} bone{'s' if k > 1 else ''} per vertex\n"
-            f"folded triangles: {folded_triangles(positions, mesh.triangles)}, "
-            f"max stretch ×{stretch.max():.2f}",
-            fontsize=9,
-        )
-        ax.set_aspect("equal")
-        ax.set_axis_off()
-        everything = np.concatenate([positions[:, :2], pose.tails[:, :2], pose.heads[:, :2]])
-        ax.set_xlim(everything[:, 0].min() - 0.2, everything[:, 0].max() + 0.2)
-        ax.set_ylim(everything[:, 1].min() - 0.2, everything[:, 1].max() + 0.2)
-    return fig
-
-
-# -------------------------------------------------------------- the legs problem
 def close_legs(mesh: Mesh, skeleton: Skeleton, angle: float = 8.0, side_suffixes=("_l", "_r")):
     """A new rest pose of the humanoid with each thigh turned ``angle`` degrees towards the other.
 
@@ -490,7 +392,7 @@ def leg_crosstalk_data(
     return result
 
 
-@figures.register(
+@figure(
     "leg_crosstalk",
     "The left-calf/right-calf problem: left-leg vertices bound to right-leg "
     "bones, and how far they move when the right leg kicks, for rest poses with the legs "
@@ -511,18 +413,208 @@ def leg_crosstalk(
     matplotlib.figure.Figure
     """
     data = leg_crosstalk_data(angles, target_vertices, threshold, kick=kick)
-    fig, (left, right) = figures.new_figure(1, 2, width=10.0, height=3.8)
+    fig, (left, right) = new_figure(1, 2, width=10.0, height=3.8)
     labels = [f"{a:g}°" for a in data["angles"]]
-    bars = left.bar(labels, data["bound"], color=figures.PALETTE["highlight"])
+    bars = left.bar(labels, data["bound"], color=PALETTE["highlight"])
     left.bar_label(bars, [f"{c}" for c in data["bound"]])
     left.set_ylabel(f"left-leg vertices with\nright-leg weight > {threshold:g}")
     left.set_title(f"of {data['n_left']} left-leg vertices (4 bones per vertex)", fontsize=9)
-    bars = right.bar(labels, 100 * data["max_shift"], color=figures.PALETTE["c1"], label="largest")
+    bars = right.bar(labels, 100 * data["max_shift"], color=PALETTE["c1"], label="largest")
     right.bar_label(bars, [f"{100 * v:.1f}" for v in data["max_shift"]])
-    right.plot(labels, 100 * data["mean_shift"], "o-", color=figures.PALETTE["c2"], label="mean")
+    right.plot(labels, 100 * data["mean_shift"], "o-", color=PALETTE["c2"], label="mean")
     right.set_ylabel("left-leg movement (cm)")
     right.set_title(f"the right thigh kicks {kick:g}° forward; the left leg should stay still", fontsize=9)
     right.legend(loc="upper left")
     for ax in (left, right):
         ax.set_xlabel("each thigh turned inwards before binding")
     return fig
+
+
+def _point_segment_distance_reference(point, head, tail):
+    """Distance from ``point`` to the segment ``[head, tail]``: clamp the projection to [0, 1]."""
+    axis = tail - head
+    length2 = axis @ axis
+    s = 0.0 if length2 == 0 else float(np.clip((point - head) @ axis / length2, 0.0, 1.0))
+    return float(np.linalg.norm(point - (head + s * axis)))
+
+
+def _binding_weights_reference(distances, exponent):
+    """Weights ``∝ 1 / d**exponent``, normalised to sum to 1 (a zero distance takes all the weight)."""
+    distances = np.asarray(distances, dtype=np.float64)
+    if np.any(distances == 0):
+        weights = (distances == 0).astype(np.float64)
+    else:
+        weights = distances**-exponent
+    return weights / weights.sum()
+
+
+@exercise(
+    "point_segment_distance",
+    "04",
+    "distance from a point to a bone's segment [B, E]",
+    _point_segment_distance_reference,
+)
+def check_point_segment_distance(
+    point_segment_distance, n_cases: int = 25, seed: int = 7, verbose: bool = True
+) -> bool:
+    """Check ``point_segment_distance(point, head, tail) -> float`` (all inputs shape (3,)).
+
+    Parameters
+    ----------
+    point_segment_distance : callable
+        Your function.
+    n_cases, seed, verbose
+        As in :func:`check_complex_product`.
+
+    Returns
+    -------
+    bool
+    """
+    origin, up = np.zeros(3), np.array([0.0, 1.0, 0.0])
+    fixed = [
+        (np.array([1.0, 0.5, 0.0]), origin, up),
+        (np.array([0.0, 3.0, 0.0]), origin, up),
+        (np.array([0.0, -2.0, 1.0]), origin, up),
+    ]
+    cases = make_cases(n_cases, seed, fixed, lambda rng: tuple(rng.normal(size=(3, 3))))
+
+    def unclamped(args, expected, got):
+        point, head, tail = args
+        axis = tail - head
+        s = (point - head) @ axis / (axis @ axis)
+        if agree(got, np.linalg.norm(point - (head + s * axis))):
+            return "that is the distance to the infinite line; clamp the projection parameter to [0, 1]"
+        return None
+
+    def head_only(args, expected, got):
+        point, head, _ = args
+        return "that is the distance to the head B only" if agree(got, np.linalg.norm(point - head)) else None
+
+    return run(
+        "point_segment_distance",
+        point_segment_distance,
+        cases,
+        _point_segment_distance_reference,
+        ("point", "head", "tail"),
+        (unclamped, head_only),
+        verbose,
+    )
+
+
+@exercise("binding_weights", "04", "inverse-distance weights normalised to sum to 1", _binding_weights_reference)
+def check_binding_weights(binding_weights, n_cases: int = 25, seed: int = 8, verbose: bool = True) -> bool:
+    """Check ``binding_weights(distances, exponent) -> (k,)``: ``1 / d**exponent`` normalised.
+
+    Parameters
+    ----------
+    binding_weights : callable
+        Your function: positive distances of shape (k,) and an exponent in, shape (k,) out.
+    n_cases, seed, verbose
+        As in :func:`check_complex_product`.
+
+    Returns
+    -------
+    bool
+    """
+    fixed = [(np.array([1.0, 1.0]), 2.0), (np.array([1.0, 2.0, 4.0]), 2.0), (np.array([0.5, 1.5]), 1.0)]
+    cases = make_cases(
+        n_cases,
+        seed,
+        fixed,
+        lambda rng: (rng.uniform(0.05, 3.0, int(rng.integers(1, 5))), float(rng.choice([0.5, 1.0, 2.0, 4.0]))),
+    )
+
+    def not_normalised(args, expected, got):
+        distances, exponent = args
+        if agree(got, distances**-exponent):
+            return "divide by the sum so the weights add up to 1"
+        return None
+
+    def not_inverse(args, expected, got):
+        distances, exponent = args
+        w = distances**exponent
+        if agree(got, w / w.sum()):
+            return "nearer bones must weigh more: use 1 / d**exponent, not d**exponent"
+        return None
+
+    return run(
+        "binding_weights",
+        binding_weights,
+        cases,
+        _binding_weights_reference,
+        ("distances", "exponent"),
+        (not_normalised, not_inverse),
+        verbose,
+    )
+
+
+def nearest_bones_reference(distances, k):
+    """Indices of the ``k`` smallest distances, nearest first.
+
+    Parameters
+    ----------
+    distances : numpy.ndarray, shape (b,)
+        Distances from one vertex to each bone.
+    k : int
+        1 <= k <= b.
+
+    Returns
+    -------
+    numpy.ndarray of int, shape (k,)
+    """
+    return np.argsort(np.asarray(distances), kind="stable")[: int(k)]
+
+
+@exercise("nearest_bones", "04", "indices of the k nearest bones, nearest first", nearest_bones_reference)
+def check_nearest_bones(nearest_bones: Callable, n_cases: int = 20, seed: int = 21, verbose: bool = True) -> bool:
+    """Check ``nearest_bones(distances, k) -> (k,)``: indices of the k nearest bones, nearest first.
+
+    Parameters
+    ----------
+    nearest_bones : callable
+        Your function: ``distances`` shape (b,) (one vertex to each bone) and ``k`` in.
+    n_cases : int
+        Random cases.
+    seed : int
+        Seed of the cases (the same every run).
+    verbose : bool
+        Print the verdict.
+
+    Returns
+    -------
+    bool
+    """
+    name = "nearest_bones"
+    check_callable(name, nearest_bones)
+    say = printer(verbose)
+
+    def random_case(rng):
+        b = int(rng.integers(1, 12))
+        return rng.uniform(0.01, 3.0, b), int(rng.integers(1, min(b, 4) + 1))
+
+    cases = make_cases(n_cases, seed, [(np.array([0.3, 0.1, 0.7, 0.2]), 2), (np.array([2.0, 1.0]), 2)], random_case)
+    for number, (distances, k) in enumerate(cases, start=1):
+        expected = nearest_bones_reference(distances, k)
+        inputs = f"   distances = {np.round(distances, 4).tolist()}, k = {k}"
+        ok, got = call(name, nearest_bones, (distances, k), number, say, [inputs])
+        if not ok:
+            return False
+        got = np.asarray(got)
+        if got.shape != (k,) or not np.issubdtype(got.dtype, np.number):
+            say(f"✗ {name}: case {number}: expected {k} bone indices (shape ({k},)), got shape {got.shape}")
+            say(inputs)
+            return False
+        if not np.array_equal(got, expected):
+            say(f"✗ {name}: case {number} of {len(cases)} differs from the reference")
+            say(inputs)
+            say(f"   expected: {expected.tolist()}")
+            say(f"   got:      {got.tolist()}")
+            if np.array_equal(np.sort(got), np.sort(expected)):
+                say("   hint: the right bones in the wrong order; sort them nearest first")
+            elif np.allclose(got, np.sort(distances)[:k]):
+                say("   hint: those are the distances; return the bone indices (np.argsort)")
+            elif np.array_equal(got, np.argsort(distances)[::-1][:k]):
+                say("   hint: those are the farthest bones; argsort sorts ascending")
+            return False
+    say(f"✓ {name}: all {len(cases)} cases agree with the reference.")
+    return True

@@ -1,0 +1,157 @@
+"""The course's figures and exercises, listed explicitly.
+
+:data:`FIGURE_FUNCTIONS` and :data:`EXERCISE_CHECKERS` are written out by hand; importing a
+chapter module adds nothing to them. :data:`FIGURES` and :data:`EXERCISES` index the same
+entries by name (from the :class:`~skinlab.course._style.FigureSpec` and
+:class:`~skinlab.course._checking.Exercise` their decorators attach). ``skinlab figures`` and
+:func:`export_all` draw the figures in the order of :data:`FIGURE_FUNCTIONS`.
+
+A new figure or exercise is decorated in its chapter module and added here.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+from skinlab.course import (
+    artifacts,
+    binding_weights,
+    bone_chains,
+    complex_numbers,
+    gallery,
+    keyframes,
+    quaternions,
+    shader,
+    speed,
+    start,
+)
+from skinlab.course._checking import Exercise
+from skinlab.course._style import FigureSpec, export
+from skinlab.render.images import FIGURE_FORMATS
+
+__all__ = ["FIGURE_FUNCTIONS", "EXERCISE_CHECKERS", "FIGURES", "EXERCISES", "reference", "check", "export_all"]
+
+FIGURE_FUNCTIONS = (
+    complex_numbers.complex_plane,
+    complex_numbers.rotation_2d,
+    complex_numbers.composition_2d,
+    quaternions.quaternion_rotation_3d,
+    quaternions.quaternion_drift,
+    bone_chains.chain_2d,
+    bone_chains.relative_angles_2d,
+    bone_chains.skeleton_3d,
+    bone_chains.relative_angles_3d,
+    binding_weights.influence_zones,
+    binding_weights.falloff_exponents,
+    shader.bones_per_vertex,
+    binding_weights.leg_crosstalk,
+    artifacts.lbs_vs_dqs,
+    gallery.humanoid_bound,
+    gallery.humanoid_posing,
+    gallery.pose_walk,
+    gallery.pose_wave,
+    gallery.pose_cheer,
+    gallery.pose_squat,
+    gallery.pose_reach,
+    gallery.pose_kick,
+    gallery.pose_side_bend,
+    gallery.helix_animation,
+    artifacts.artifact_sweeps_tube,
+    artifacts.artifact_sweeps_arm,
+    artifacts.blend_collapse,
+    artifacts.helper_joint,
+    keyframes.interpolation_angle,
+    speed.speed_plot,
+)
+"""Every course figure, in the order ``skinlab figures`` lists and draws them (the order of the
+first edition's list: by notebook, with the thesis figures 8 and 11-22 where they were first
+drawn)."""
+
+EXERCISE_CHECKERS = (
+    start.check_radians,
+    start.check_normalize,
+    complex_numbers.check_complex_product,
+    complex_numbers.check_rotate_polygon,
+    quaternions.check_quaternion_product,
+    quaternions.check_rotate_vector,
+    bone_chains.check_chain_points_2d,
+    bone_chains.check_tail_position,
+    binding_weights.check_point_segment_distance,
+    binding_weights.check_binding_weights,
+    binding_weights.check_nearest_bones,
+    shader.check_pack_bone_uniforms,
+    shader.check_skin_vertex,
+    keyframes.check_key_segment,
+    keyframes.check_slerp,
+    artifacts.check_lbs_twist_point,
+    artifacts.check_split_twist,
+    artifacts.check_align_hemisphere,
+    speed.check_fit_line,
+    speed.check_max_vertices,
+)
+"""Every exercise checker, in notebook order (the order the notebooks pose them)."""
+
+
+def _by_name(functions, attribute: str) -> dict:
+    entries = {}
+    for function in functions:
+        entry = getattr(function, attribute)
+        if entry.name in entries:
+            raise ValueError(f"{attribute}: two entries are called {entry.name!r}")
+        entries[entry.name] = entry
+    return entries
+
+
+FIGURES: dict[str, FigureSpec] = _by_name(FIGURE_FUNCTIONS, "figure_spec")
+"""Name -> :class:`~skinlab.course._style.FigureSpec`, in the order of :data:`FIGURE_FUNCTIONS`."""
+
+EXERCISES: dict[str, Exercise] = _by_name(EXERCISE_CHECKERS, "exercise")
+"""Name -> :class:`~skinlab.course._checking.Exercise`, in the order of :data:`EXERCISE_CHECKERS`."""
+
+
+def _exercise(name: str) -> Exercise:
+    try:
+        return EXERCISES[name]
+    except KeyError:
+        raise KeyError(f"name: no exercise called {name!r}; exercises are {list(EXERCISES)}") from None
+
+
+def reference(name: str) -> Callable:
+    """The reference solution of exercise ``name`` (see :data:`EXERCISES`)."""
+    return _exercise(name).reference
+
+
+def check(name: str, function: Callable, **options) -> bool:
+    """Run the checker of exercise ``name`` on ``function``; see the chapters' ``check_*`` functions."""
+    return _exercise(name).checker(function, **options)
+
+
+def export_all(folder, names=None, formats=FIGURE_FORMATS, dpi: int = 150) -> dict[str, list[Path]]:
+    """Draw figures with their default arguments and export each to ``folder``.
+
+    Parameters
+    ----------
+    folder : str or os.PathLike
+        Output folder (created if missing); files are ``folder/<name>.<format>``.
+    names : iterable of str, optional
+        Figure names; default all of :data:`FIGURES`.
+    formats, dpi
+        As in :func:`skinlab.course._style.export`.
+
+    Returns
+    -------
+    dict
+        name -> list of written paths.
+
+    Raises
+    ------
+    KeyError
+        A name is not in :data:`FIGURES`.
+    """
+    names = list(FIGURES) if names is None else list(names)
+    missing = [n for n in names if n not in FIGURES]
+    if missing:
+        raise KeyError(f"names: no figures called {missing}; the figures are {list(FIGURES)}")
+    folder = Path(folder)
+    return {name: export(FIGURES[name].function(), folder / name, formats, dpi) for name in names}

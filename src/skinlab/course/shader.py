@@ -1,0 +1,287 @@
+"""Notebook 05, the shader: bones per vertex (thesis figure 8), the bone uniforms, one skinned vertex.
+
+Figure ``bones_per_vertex`` with its fold counter :func:`folded_triangles`; exercises
+``pack_bone_uniforms`` (the reference is :func:`skinlab.render.uniforms.pack_lbs`, the
+packer the renderer uploads) and ``skin_vertex``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+from matplotlib.collections import PolyCollection
+
+from skinlab.core import quaternion as quat
+from skinlab.core.binding import bind
+from skinlab.core.posing import joint_rotation
+from skinlab.core.skeleton import Pose, Skeleton
+from skinlab.core.skinning import skin
+from skinlab.course._checking import (
+    agree,
+    call,
+    check_callable,
+    exercise,
+    make_cases,
+    printer,
+    random_unit_quaternion,
+    run,
+)
+from skinlab.course._style import figure, new_figure
+from skinlab.course.binding_weights import draw_bones, influence_rgb, strip_2d
+from skinlab.render.colors import bone_colors
+from skinlab.render.uniforms import pack_lbs
+
+
+def folded_triangles(positions, triangles) -> int:
+    """Triangles of a planar mesh whose orientation flipped (pushed into one another).
+
+    Parameters
+    ----------
+    positions : array_like, shape (n, 2) or (n, 3)
+        Only x and y are used.
+    triangles : array_like of int, shape (m, 3)
+
+    Returns
+    -------
+    int
+        Number of triangles with a non-positive signed area in the x-y plane.
+    """
+    p = np.asarray(positions, dtype=np.float64)[:, :2]
+    t = np.asarray(triangles)
+    a, b, c = p[t[:, 0]], p[t[:, 1]], p[t[:, 2]]
+    area = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    return int(np.count_nonzero(area <= 0))
+
+
+@figure(
+    "bones_per_vertex",
+    "One, two, three and four bones per vertex at a joint bent by "
+    "90 degrees: one bone tears and folds, more bones blend",
+    thesis_figure=8,
+)
+def bones_per_vertex(angle: float = 90.0, exponent: float = 2.0, joint: str = "b1"):
+    """Thesis figure 8: the same bend skinned with 1, 2, 3 and 4 bones per vertex.
+
+    Parameters
+    ----------
+    angle : float
+        Bend of ``joint`` in degrees (counter-clockwise).
+    exponent : float
+        Falloff exponent of the binding.
+    joint : str
+        Bone of :func:`strip_2d` that is bent relative to its parent.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One panel per count, triangles coloured by the influence zones, with the number of
+        folded (flipped) triangles and the largest edge stretch.
+    """
+    mesh, skeleton = strip_2d(n_bones=4, columns_per_bone=10, rows=6)
+    posed = skeleton.copy()
+    posed.set_rotation(joint, joint_rotation(skeleton.rotation(joint), bend_z=angle))
+    pose = posed.forward_kinematics()
+    colors = bone_colors(skeleton.n_bones)
+    edges = np.concatenate([mesh.triangles[:, [0, 1]], mesh.triangles[:, [1, 2]], mesh.triangles[:, [2, 0]]])
+    rest_length = np.linalg.norm(mesh.positions[edges[:, 0]] - mesh.positions[edges[:, 1]], axis=1)
+    fig, axes = new_figure(1, 4, width=12.0, height=3.9)
+    for k, ax in zip((1, 2, 3, 4), axes):
+        binding = bind(mesh, skeleton, bones_per_vertex=k, exponent=exponent)
+        positions, _ = skin(binding, pose)
+        rgb = influence_rgb(binding.bone_indices, binding.weights, skeleton.n_bones)
+        faces = positions[mesh.triangles][:, :, :2]
+        collection = PolyCollection(
+            faces, facecolors=rgb[mesh.triangles].mean(axis=1), edgecolors="0.15", linewidths=0.3, alpha=0.85
+        )
+        ax.add_collection(collection)
+        draw_bones(ax, pose, colors)
+        stretch = np.linalg.norm(positions[edges[:, 0]] - positions[edges[:, 1]], axis=1) / rest_length
+        ax.set_title(
+            f"{k} bone{'s' if k > 1 else ''} per vertex\n"
+            f"folded triangles: {folded_triangles(positions, mesh.triangles)}, "
+            f"max stretch ×{stretch.max():.2f}",
+            fontsize=9,
+        )
+        ax.set_aspect("equal")
+        ax.set_axis_off()
+        everything = np.concatenate([positions[:, :2], pose.tails[:, :2], pose.heads[:, :2]])
+        ax.set_xlim(everything[:, 0].min() - 0.2, everything[:, 0].max() + 0.2)
+        ax.set_ylim(everything[:, 1].min() - 0.2, everything[:, 1].max() + 0.2)
+    return fig
+
+
+def pack_bone_uniforms_reference(pose: Pose, max_bones: int):
+    """The arrays uploaded to the shader's ``boneRotation[]`` and ``bonePosition[]`` uniforms.
+
+    The renderer's own packer, :func:`skinlab.render.uniforms.pack_lbs`.
+
+    Parameters
+    ----------
+    pose : Pose
+        Forward kinematics of the skeleton (n bones).
+    max_bones : int
+        Length of the uniform arrays (>= n).
+
+    Returns
+    -------
+    rotations : numpy.ndarray of float32, shape (max_bones, 4)
+        World orientations, w-first ``(s, x, y, z)`` as the shader reads them (scalar in
+        ``.x``); unused slots hold the identity ``(1, 0, 0, 0)``.
+    positions : numpy.ndarray of float32, shape (max_bones, 3)
+        Bone heads; unused slots zero.
+    """
+    return pack_lbs(pose, max_bones)
+
+
+def _rows(array) -> str:
+    values = np.round(np.asarray(array, dtype=np.float64), 4) + 0.0
+    with np.printoptions(precision=4, suppress=True):
+        return "\n      " + np.array2string(values, separator=", ").replace("\n", "\n      ")
+
+
+def _random_skeleton(rng, n_bones: int) -> Skeleton:
+    skeleton = Skeleton(rng.normal(size=3))
+    for i in range(n_bones):
+        parent = None if i == 0 else f"bone{int(rng.integers(0, i))}"
+        q = rng.normal(size=4)
+        skeleton.add_bone(f"bone{i}", parent, float(rng.uniform(0.3, 1.5)), q / np.linalg.norm(q))
+    return skeleton
+
+
+@exercise(
+    "pack_bone_uniforms",
+    "05",
+    "the float32 arrays uploaded to boneRotation[] and bonePosition[]",
+    pack_bone_uniforms_reference,
+)
+def check_pack_bone_uniforms(
+    pack_bone_uniforms: Callable, n_cases: int = 10, seed: int = 22, verbose: bool = True
+) -> bool:
+    """Check ``pack_bone_uniforms(pose, max_bones) -> (rotations, positions)``.
+
+    The expected result is :func:`pack_bone_uniforms_reference`: float32 arrays of shape
+    ``(max_bones, 4)`` (world orientations, w-first, identity padding) and ``(max_bones, 3)``
+    (bone heads, zero padding).
+
+    Parameters
+    ----------
+    pack_bone_uniforms : callable
+        Your function.
+    n_cases, seed, verbose
+        As in :func:`check_nearest_bones`.
+
+    Returns
+    -------
+    bool
+    """
+    name = "pack_bone_uniforms"
+    check_callable(name, pack_bone_uniforms)
+    say = printer(verbose)
+
+    def random_case(rng):
+        skeleton = _random_skeleton(rng, int(rng.integers(1, 7)))
+        return skeleton, skeleton.n_bones + int(rng.integers(0, 5))
+
+    cases = make_cases(n_cases, seed, (), random_case)
+    for number, (skeleton, max_bones) in enumerate(cases, start=1):
+        pose = skeleton.forward_kinematics()
+        expected = pack_bone_uniforms_reference(pose, max_bones)
+        where = f"   case {number}: a skeleton of {skeleton.n_bones} bones, max_bones = {max_bones}"
+        ok, got = call(name, pack_bone_uniforms, (pose, max_bones), number, say, [where])
+        if not ok:
+            return False
+        if not isinstance(got, (tuple, list)) or len(got) != 2:
+            say(f"✗ {name}: return two arrays, (rotations, positions); got {type(got).__name__}")
+            return False
+        for label, array, reference in zip(("rotations", "positions"), got, expected):
+            array = np.asarray(array)
+            if array.shape != reference.shape:
+                say(
+                    f"✗ {name}: {label} should have shape {reference.shape} (one row per uniform slot), "
+                    f"got {array.shape}"
+                )
+                say(where)
+                return False
+            if array.dtype != np.float32:
+                say(f"✗ {name}: {label} should be float32 (the GPU's float), got {array.dtype}")
+                return False
+            if not np.allclose(array, reference, atol=1e-6):
+                say(f"✗ {name}: {label} differ from the reference")
+                say(where)
+                say(f"   expected:{_rows(reference)}")
+                say(f"   got:{_rows(array)}")
+                n = pose.n_bones
+                if label == "rotations":
+                    if np.allclose(array[:n], quat.to_xyzw(pose.orientations), atol=1e-6):
+                        say("   hint: the shader expects w first (s, x, y, z); to_xyzw is for three.js only")
+                    elif np.allclose(array[:n], quat.normalize(skeleton.rotations), atol=1e-6):
+                        say(
+                            "   hint: upload the world orientations (pose.orientations), not the rotations "
+                            "relative to the parents"
+                        )
+                    elif np.allclose(array[:n], reference[:n], atol=1e-6):
+                        say("   hint: fill the unused slots with the identity (1, 0, 0, 0), not zeros")
+                elif np.allclose(array[:n], pose.tails, atol=1e-6):
+                    say("   hint: the shader adds the bone's head B (pose.heads), not its tail")
+                return False
+    say(f"✓ {name}: all {len(cases)} cases agree with the reference.")
+    return True
+
+
+def _skin_vertex_reference(local_positions, weights, heads, orientations):
+    """``p = Σ_i w_i (rotate(p_i, q_i) + t_i)`` for one vertex with k influences."""
+    moved = quat.rotate(local_positions, orientations) + heads
+    return weights @ moved
+
+
+@exercise("skin_vertex", "05", "linear blend skinning of one vertex", _skin_vertex_reference)
+def check_skin_vertex(skin_vertex, n_cases: int = 20, seed: int = 9, verbose: bool = True) -> bool:
+    """Check ``skin_vertex(local_positions, weights, heads, orientations) -> (3,)``.
+
+    Parameters
+    ----------
+    skin_vertex : callable
+        Your function: ``local_positions`` (k, 3) in each bone's frame, ``weights`` (k,) summing
+        to 1, the posed bones' ``heads`` (k, 3) and world ``orientations`` (k, 4) w-first in;
+        the skinned position (3,) out.
+    n_cases, seed, verbose
+        As in :func:`check_complex_product`.
+
+    Returns
+    -------
+    bool
+    """
+
+    def random_case(rng):
+        k = int(rng.integers(1, 5))
+        weights = rng.uniform(0.1, 1.0, k)
+        return (
+            rng.normal(size=(k, 3)),
+            weights / weights.sum(),
+            rng.normal(size=(k, 3)),
+            np.array([random_unit_quaternion(rng) for _ in range(k)]),
+        )
+
+    cases = make_cases(n_cases, seed, (), random_case)
+
+    def no_translation(args, expected, got):
+        p, w, t, q = args
+        return "add the bone's head t_i after rotating" if agree(got, w @ quat.rotate(p, q)) else None
+
+    def unweighted(args, expected, got):
+        p, w, t, q = args
+        moved = quat.rotate(p, q) + t
+        if agree(got, moved.sum(axis=0)) or agree(got, moved.mean(axis=0)):
+            return "multiply each bone's result by its weight w_i before adding"
+        return None
+
+    return run(
+        "skin_vertex",
+        skin_vertex,
+        cases,
+        _skin_vertex_reference,
+        ("local_positions", "weights", "heads", "orientations"),
+        (no_translation, unweighted),
+        verbose,
+    )

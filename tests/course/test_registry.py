@@ -1,0 +1,59 @@
+"""skinlab.course.registry: the explicit lists hold every figure and exercise of the chapter modules, once."""
+
+from __future__ import annotations
+
+import importlib
+import pkgutil
+
+import pytest
+
+import skinlab.course
+from skinlab.course import registry
+
+CHAPTERS = ("start", "complex_numbers", "quaternions", "bone_chains", "binding_weights", "shader", "keyframes")
+CHAPTERS += ("artifacts", "speed", "gallery")
+
+
+def _declared(attribute: str) -> set:
+    found = set()
+    for info in pkgutil.iter_modules(skinlab.course.__path__):
+        module = importlib.import_module(f"skinlab.course.{info.name}")
+        for value in vars(module).values():
+            if callable(value) and hasattr(value, attribute):
+                found.add(getattr(value, attribute).name)
+    return found
+
+
+def test_the_chapter_modules_are_the_course_package():
+    public = sorted(
+        info.name for info in pkgutil.iter_modules(skinlab.course.__path__) if not info.name.startswith("_")
+    )
+    assert public == sorted((*CHAPTERS, "registry"))
+
+
+def test_every_decorated_figure_is_listed_once():
+    names = [f.figure_spec.name for f in registry.FIGURE_FUNCTIONS]
+    assert len(names) == len(set(names)) == len(registry.FIGURES)
+    assert set(names) == _declared("figure_spec")
+
+
+def test_every_exercise_checker_is_listed_once_in_notebook_order():
+    names = [c.exercise.name for c in registry.EXERCISE_CHECKERS]
+    assert len(names) == len(set(names)) == len(registry.EXERCISES)
+    assert set(names) == _declared("exercise")
+    notebooks = [registry.EXERCISES[name].notebook for name in names]
+    assert notebooks == sorted(notebooks)
+
+
+def test_each_exercise_checker_lives_in_its_notebooks_chapter():
+    module_of = {f"{number:02d}": chapter for number, chapter in enumerate(CHAPTERS[:9])}
+    for checker in registry.EXERCISE_CHECKERS:
+        exercise = checker.exercise
+        module = importlib.import_module(f"skinlab.course.{module_of[exercise.notebook]}")
+        assert getattr(module, f"check_{exercise.name}") is checker
+
+
+def test_a_duplicate_name_is_refused():
+    first = registry.FIGURE_FUNCTIONS[0]
+    with pytest.raises(ValueError, match="two entries"):
+        registry._by_name((first, first), "figure_spec")
