@@ -7,6 +7,8 @@ one 256 x 256 MSAA renderer per module that must leave no GL error behind.
 
 from __future__ import annotations
 
+import re
+import textwrap
 import threading
 from pathlib import Path
 
@@ -24,7 +26,7 @@ from skinlab.render.colors import WEIGHT_RAMP, bone_colors, weight_colors
 from skinlab.render.images import encode_image, save_figure_image, save_png
 from skinlab.render.probe import GL_INSTALL_HINT
 from skinlab.render.renderer import Renderer
-from skinlab.render.shaders import load_shader, shader_dir
+from skinlab.render.shaders import ShaderError, compile_program, load_shader, load_source, shader_dir
 from skinlab.render.uniforms import MAX_BONES
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -84,22 +86,160 @@ def dilated(mask: np.ndarray, pixels: int) -> np.ndarray:
 
 
 # ----------------------------------------------------------------------- shaders
-def test_every_shader_file_opens_with_its_thesis_section():
-    files = sorted(p for p in Path(shader_dir()).iterdir() if p.suffix in (".glsl", ".vert", ".frag"))
-    assert {p.name for p in files} >= {
-        "quaternion.glsl",
-        "skinning.glsl",
-        "skinning_dqs.glsl",
-        "skin.vert",
-        "skin_feedback.vert",
-        "mesh.vert",
-        "overlay.vert",
-        "surface.frag",
+@pytest.mark.parametrize("defines", [None, {"SKINNING_DQS": 1}])
+def test_every_shader_file_compiles(renderer, defines):
+    folder = Path(shader_dir())
+    vertex = sorted(p.name for p in folder.iterdir() if p.suffix == ".vert")
+    assert {"skin.vert", "skin_feedback.vert", "mesh.vert", "overlay.vert"} <= set(vertex)
+
+    def compile_all(ctx):
+        for name in vertex:
+            if name == "skin_feedback.vert":
+                program = compile_program(ctx, name, defines=defines, varyings=("out_position", "out_normal"))
+            else:
+                program = compile_program(ctx, name, "surface.frag", defines)
+            program.release()
+        return True
+
+    assert renderer.run_in_context(compile_all)
+
+
+def _write(folder: Path, name: str, text: str) -> None:
+    (folder / name).write_text(textwrap.dedent(text).lstrip("\n"), encoding="utf-8")
+
+
+def test_a_compile_error_names_the_included_file_and_its_line(renderer, tmp_path):
+    _write(
+        tmp_path,
+        "main.vert",
+        """
+        // a comment line before the version
+        #version 330 core
+        #include "helpers.glsl"
+        in vec3 in_position;
+        void main() { gl_Position = vec4(helper(in_position), 1.0); }
+        """,
+    )
+    _write(
+        tmp_path,
+        "helpers.glsl",
+        """
+        // helpers.glsl: line 3 is broken
+        vec3 helper(vec3 p) {
+            return p * undefinedScale;
+        }
+        """,
+    )
+    _write(tmp_path, "plain.frag", "#version 330 core\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n")
+
+    def build(ctx):
+        try:
+            compile_program(ctx, "main.vert", "plain.frag", folder=tmp_path)
+        except ShaderError as error:
+            return str(error)
+        return None
+
+    message = renderer.run_in_context(build)
+    assert message is not None and "undefinedScale" in message
+    assert re.search(r"helpers\.glsl:3\(\d+\)", message)
+
+
+def test_a_compile_error_after_an_include_names_the_main_file_and_its_line(renderer, tmp_path):
+    _write(tmp_path, "helpers.glsl", "// one\n// two\nfloat two() { return 2.0; }\n")
+    _write(
+        tmp_path,
+        "main.frag",
+        """
+        #version 330 core
+        #include "helpers.glsl"
+        out vec4 c;
+        void main() {
+            c = vec4(two()) + missing;
+        }
+        """,
+    )
+
+    def build(ctx):
+        try:
+            compile_program(ctx, "mesh.vert", "main.frag", folder=tmp_path)
+        except ShaderError as error:
+            return str(error)
+        return None
+
+    _write(tmp_path, "mesh.vert", (Path(shader_dir()) / "mesh.vert").read_text(encoding="utf-8"))
+    message = renderer.run_in_context(build)
+    assert message is not None and re.search(r"main\.frag:5\(\d+\)", message)
+
+
+def test_line_directives_number_every_file_from_its_own_first_line(tmp_path):
+    _write(tmp_path, "a.glsl", '// a1\n#include "b.glsl"\n// a3\n')
+    _write(tmp_path, "b.glsl", "// b1\n// b2\n")
+    _write(tmp_path, "main.vert", '// m1\n#version 330 core\n#include "a.glsl"\n#include "b.glsl"\n// m5\n')
+    source = load_source("main.vert", folder=tmp_path)
+    assert source.files == {0: "main.vert", 1: "a.glsl", 2: "b.glsl"}
+    # Follow the #line directives as a GLSL compiler does: every line gets (file, line).
+    where, string, line = {}, 0, 1
+    for text in source.text.splitlines():
+        match = re.fullmatch(r"#line (\d+) (\d+)", text)
+        if match:
+            line, string = int(match.group(1)), int(match.group(2))
+            continue
+        if text.startswith("//"):
+            where[text[3:]] = (source.files[string], line)
+        line += 1
+    assert where == {
+        "m1": ("main.vert", 1),
+        "a1": ("a.glsl", 1),
+        "b1": ("b.glsl", 1),
+        "b2": ("b.glsl", 2),
+        "a3": ("a.glsl", 3),
+        "m5": ("main.vert", 5),
     }
-    for path in files:
-        first = path.read_text(encoding="utf-8").splitlines()[0]
-        assert first.startswith(f"// {path.name} -- ")
-        assert "thesis" in path.read_text(encoding="utf-8").split("\n\n")[0]
+    with pytest.raises(ValueError, match="cycle"):
+        _write(tmp_path, "b.glsl", '#include "a.glsl"\n')
+        load_source("main.vert", folder=tmp_path)
+
+
+def test_numbered_error_locations_are_named_where_the_driver_has_no_include_extension(tmp_path):
+    """Without GL_ARB_shading_language_include the #line directives carry numbers, which the
+    raised error maps back to file names (a driver that reports source strings, faked)."""
+    import moderngl
+
+    _write(tmp_path, "main.vert", '#version 330 core\n#include "b.glsl"\nvoid main() {}\n')
+    _write(tmp_path, "b.glsl", "// b\n")
+    _write(tmp_path, "main.frag", "#version 330 core\nvoid main() {}\n")
+    sources = {}
+
+    class NumberingDriver:
+        extensions = frozenset()
+
+        def program(self, **kwargs):
+            sources.update(kwargs)
+            raise moderngl.Error("vertex_shader\n1:1(4): error: a\nfragment_shader\n2:2(7): error: b")
+
+    with pytest.raises(ShaderError) as error:
+        compile_program(NumberingDriver(), "main.vert", "main.frag", folder=tmp_path)
+    assert "b.glsl:1(4): error: a" in str(error.value) and "main.frag:2(7): error: b" in str(error.value)
+    assert "#line 1 1" in sources["vertex_shader"] and "#line 2 2" in sources["fragment_shader"]
+
+
+def test_each_program_compiles_only_its_methods_skinning(renderer):
+    def uniforms(ctx):
+        found = {}
+        for method, defines in (("lbs", None), ("dqs", {"SKINNING_DQS": 1})):
+            program = compile_program(
+                ctx, "skin_feedback.vert", defines=defines, varyings=("out_position", "out_normal")
+            )
+            found[method] = {
+                name for name in ("boneRotation", "bonePosition", "boneReal", "boneDual") if name in program
+            }
+            program.release()
+        return found
+
+    assert renderer.run_in_context(uniforms) == {
+        "lbs": {"boneRotation", "bonePosition"},
+        "dqs": {"boneReal", "boneDual"},
+    }
 
 
 def test_skinning_shader_is_written_the_thesis_way():
@@ -459,11 +599,31 @@ def test_close_and_context_manager(tube):
     small.close()
 
 
-def test_renderer_arguments():
-    with pytest.raises(TypeError, match="width"):
-        Renderer(width=12.5)
-    with pytest.raises(ValueError, match="samples"):
-        Renderer(16, 16, samples=64)
+@pytest.mark.parametrize(
+    "kwargs, error",
+    [
+        ({"width": 12.5}, TypeError),
+        ({"width": "64"}, TypeError),
+        ({"height": True}, TypeError),
+        ({"width": 0}, ValueError),
+        ({"height": 16385}, ValueError),
+        ({"samples": -1}, ValueError),
+        ({"samples": 64}, ValueError),
+    ],
+)
+def test_renderer_arguments(kwargs, error):
+    name = next(iter(kwargs))
+    with pytest.raises(error, match=name):
+        Renderer(**{"width": 16, "height": 16, **kwargs})
+
+
+def test_colour_arguments_raise_type_and_value_errors():
+    with pytest.raises(TypeError, match="n"):
+        bone_colors("3")
+    with pytest.raises(ValueError, match="n"):
+        bone_colors(-1)
+    with pytest.raises(ValueError, match="weights"):
+        weight_colors([0.5, np.nan])
 
 
 # ------------------------------------------------------------------------ camera
@@ -558,7 +718,6 @@ def test_dqs_shader_reuses_the_quaternion_functions():
     assert '#include "quaternion.glsl"' in raw
     assert "vec4 multiplyQuaternions(" not in raw and "vec3 rotateVector(" not in raw
     assert "uniform vec4 boneReal[MAX_BONES];" in raw and "uniform vec4 boneDual[MAX_BONES];" in raw
-    assert "Kavan" in raw and "section 4.2" in raw and "section 9" in raw
     for name in ("skin.vert", "skin_feedback.vert"):
         assert '#include "skinning_dqs.glsl"' in (folder / name).read_text(encoding="utf-8")
         source = load_shader(name, {"SKINNING_DQS": 1})
