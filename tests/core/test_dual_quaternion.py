@@ -107,7 +107,7 @@ def test_blend_uses_the_hemisphere_of_the_first_influence():
 def test_bind_pose_reproduces_the_mesh(scene):
     skeleton, mesh = scene
     binding = skinlab.bind(mesh, skeleton)
-    positions, normals = dqs.skin_dqs(binding, skeleton.forward_kinematics())
+    positions, normals = skinlab.skin_dqs(binding, skeleton.forward_kinematics())
     np.testing.assert_allclose(positions, mesh.positions, atol=1e-12)
     np.testing.assert_allclose(normals, mesh.normals, atol=1e-12)
 
@@ -118,7 +118,7 @@ def test_single_bone_vertices_match_linear_blend_skinning(scene):
     rng = np.random.default_rng(4)
     for _ in range(5):
         _, pose = random_pose(rng, skeleton)
-        positions, normals = dqs.skin_dqs(binding, pose)
+        positions, normals = skinlab.skin_dqs(binding, pose)
         lbs_positions, lbs_normals = skinlab.skin(binding, pose)
         np.testing.assert_allclose(positions, lbs_positions, atol=1e-12)
         np.testing.assert_allclose(normals, lbs_normals, atol=1e-12)
@@ -138,14 +138,14 @@ def test_rigid_motion_of_the_skeleton_moves_the_mesh_rigidly(scene):
     binding = skinlab.bind(mesh, skeleton)
     rng = np.random.default_rng(6)
     posed, pose = random_pose(rng, skeleton)
-    before, before_normals = dqs.skin_dqs(binding, pose)
+    before, before_normals = skinlab.skin_dqs(binding, pose)
     extra = random_unit_quaternions(rng, 1)[0]
     shift = rng.normal(size=3)
     moved = posed.copy()
     root = moved.names[0]
     moved.set_rotation(root, Q.multiply(extra, moved.rotation(root)))
     moved.root_position = posed.root_position + shift
-    after, after_normals = dqs.skin_dqs(binding, moved.forward_kinematics())
+    after, after_normals = skinlab.skin_dqs(binding, moved.forward_kinematics())
     expected = Q.rotate(before - posed.root_position, extra) + posed.root_position + shift
     np.testing.assert_allclose(after, expected, atol=1e-9)
     np.testing.assert_allclose(after_normals, Q.rotate(before_normals, extra), atol=1e-9)
@@ -164,20 +164,22 @@ def test_antipodal_quaternions_give_the_same_result(scene):
     _, pose = random_pose(rng, skeleton)
     flip = np.where(rng.random(pose.n_bones) < 0.5, -1.0, 1.0)[:, None]
     flipped = Pose(pose.names, pose.parents, pose.heads, pose.tails, pose.orientations * flip)
-    np.testing.assert_allclose(dqs.skin_dqs(binding, flipped)[0], dqs.skin_dqs(binding, pose)[0], atol=1e-12)
+    np.testing.assert_allclose(skinlab.skin_dqs(binding, flipped)[0], skinlab.skin_dqs(binding, pose)[0], atol=1e-12)
     bind_pose = binding.bind_pose
     flipped_bind = dataclasses.replace(
         binding,
         bind_pose=Pose(bind_pose.names, bind_pose.parents, bind_pose.heads, bind_pose.tails, -bind_pose.orientations),
     )
-    np.testing.assert_allclose(dqs.skin_dqs(flipped_bind, pose)[0], dqs.skin_dqs(binding, flipped)[0], atol=1e-12)
+    np.testing.assert_allclose(
+        skinlab.skin_dqs(flipped_bind, pose)[0], skinlab.skin_dqs(binding, flipped)[0], atol=1e-12
+    )
 
 
 def test_a_half_turn_twist_does_not_collapse_the_tube(tube):
     mesh, skeleton, binding = tube
     pose = twisted(skeleton, np.pi)
     rest = joint_ring_radius(binding, mesh.positions)
-    dqs_radius = joint_ring_radius(binding, dqs.skin_dqs(binding, pose)[0])
+    dqs_radius = joint_ring_radius(binding, skinlab.skin_dqs(binding, pose)[0])
     lbs_radius = joint_ring_radius(binding, skinlab.skin(binding, pose)[0])
     assert dqs_radius.min() > 0.9 * rest.min()
     assert lbs_radius.max() < 0.2 * rest.min()
@@ -186,7 +188,7 @@ def test_a_half_turn_twist_does_not_collapse_the_tube(tube):
 @pytest.mark.parametrize("angle", np.radians([30.0, 90.0, 150.0, 179.0]))
 def test_twist_keeps_every_vertex_at_its_distance_from_the_axis(tube, angle):
     mesh, skeleton, binding = tube
-    positions, normals = dqs.skin_dqs(binding, twisted(skeleton, angle))
+    positions, normals = skinlab.skin_dqs(binding, twisted(skeleton, angle))
     np.testing.assert_allclose(
         np.linalg.norm(positions[:, [0, 2]], axis=1), np.linalg.norm(mesh.positions[:, [0, 2]], axis=1), atol=1e-12
     )
@@ -198,8 +200,8 @@ def test_skin_dqs_checks_its_arguments(scene, tube):
     skeleton, mesh = scene
     binding = skinlab.bind(mesh, skeleton)
     with pytest.raises(TypeError, match="binding: expected Binding, got Mesh"):
-        dqs.skin_dqs(mesh, skeleton.forward_kinematics())
+        skinlab.skin_dqs(mesh, skeleton.forward_kinematics())
     with pytest.raises(TypeError, match=r"pose: expected Pose \(from Skeleton.forward_kinematics\(\)\), got Skeleton"):
-        dqs.skin_dqs(binding, skeleton)
+        skinlab.skin_dqs(binding, skeleton)
     with pytest.raises(ValueError, match="pose: its bones"):
-        dqs.skin_dqs(binding, tube[1].forward_kinematics())
+        skinlab.skin_dqs(binding, tube[1].forward_kinematics())

@@ -5,6 +5,7 @@ from hypothesis import strategies as st
 
 import skinlab
 from skinlab import quaternion as Q
+from skinlab.core.skinning import skin_dqs, skin_dqs_reference
 from strategies import random_mesh_around, random_pose, random_skeleton, random_unit_quaternions
 
 
@@ -93,8 +94,10 @@ def test_pose_of_another_skeleton_is_rejected(scene):
         skinlab.skin(binding, skeleton)
     with pytest.raises(TypeError, match="binding: expected Binding, got Mesh"):
         skinlab.skin_reference(mesh, skeleton.forward_kinematics())
-    with pytest.raises(ValueError, match="method: unknown skinning method 'magic'"):
+    with pytest.raises(ValueError, match="method: expected one of 'lbs', 'dqs', got 'magic'"):
         skinlab.skin(binding, skeleton.forward_kinematics(), method="magic")
+    with pytest.raises(TypeError, match="method: expected one of 'lbs', 'dqs', got NoneType"):
+        skinlab.skin(binding, skeleton.forward_kinematics(), method=None)
 
 
 def test_dqs_method_dispatches_to_dual_quaternion_skinning(scene):
@@ -107,3 +110,39 @@ def test_dqs_method_dispatches_to_dual_quaternion_skinning(scene):
     other.remove_bone("bone9")
     with pytest.raises(ValueError, match="differ from the bound skeleton"):
         skinlab.skin(binding, other.forward_kinematics(), method="dqs")
+
+
+def dqs_by_hand(binding, pose, vertex):
+    """Independent check of one vertex: rigid bone motions as 4x4 matrices turned into dual
+    quaternions with Q.multiply, blended with the hemisphere check, applied as r p r* + t."""
+    rest = binding.bind_pose
+    total = np.zeros(8)
+    first = None
+    for bone, weight in zip(binding.bone_indices[vertex], binding.weights[vertex]):
+        r = Q.multiply(pose.orientations[bone], Q.conjugate(rest.orientations[bone]))
+        t = pose.heads[bone] - Q.to_matrix(r) @ rest.heads[bone]
+        dq = np.concatenate([r, 0.5 * Q.multiply(np.concatenate([[0.0], t]), r)])
+        first = dq[:4] if first is None else first
+        total += weight * (1.0 if dq[:4] @ first >= 0 else -1.0) * dq
+    real, dual = total[:4] / np.linalg.norm(total[:4]), total[4:] / np.linalg.norm(total[:4])
+    translation = 2.0 * Q.multiply(dual, Q.conjugate(real))[1:]
+    position = Q.to_matrix(real) @ binding.mesh.positions[vertex] + translation
+    return position, Q.to_matrix(real) @ binding.mesh.normals[vertex]
+
+
+@settings(deadline=None, max_examples=25)
+@given(seed=st.integers(0, 2**32 - 1), k=st.integers(2, 4), exponent=st.sampled_from([0.5, 1.0, 2.0, 4.0]))
+def test_fast_dqs_equals_the_composed_reference(seed, k, exponent):
+    rng = np.random.default_rng(seed)
+    skeleton = random_skeleton(rng, int(rng.integers(k, 10)))
+    binding = skinlab.bind(random_mesh_around(rng, skeleton, 120), skeleton, bones_per_vertex=k, exponent=exponent)
+    assert binding.bones_per_vertex == k and np.mean(binding.weights[:, 1] > 0.01) > 0.3
+    _, pose = random_pose(rng, skeleton)
+    fast, reference = skin_dqs(binding, pose), skin_dqs_reference(binding, pose)
+    np.testing.assert_allclose(fast[0], reference[0], atol=1e-10)
+    np.testing.assert_allclose(fast[1], reference[1], atol=1e-10)
+    np.testing.assert_allclose(np.linalg.norm(fast[1], axis=1), 1.0)
+    for vertex in rng.choice(binding.n_vertices, 5, replace=False):
+        position, normal = dqs_by_hand(binding, pose, vertex)
+        np.testing.assert_allclose(reference[0][vertex], position, atol=1e-9)
+        np.testing.assert_allclose(reference[1][vertex], normal, atol=1e-9)

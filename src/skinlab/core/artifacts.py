@@ -31,10 +31,9 @@ import scipy.sparse.csgraph
 
 from skinlab.core import quaternion as quat
 from skinlab.core.binding import Binding, bind
-from skinlab.core.dual_quaternion import skin_dqs
 from skinlab.core.mesh import Mesh
 from skinlab.core.skeleton import BONE_DIRECTION, Skeleton
-from skinlab.core.skinning import skin
+from skinlab.core.skinning import skin, skin_dqs
 from skinlab.core.validation import as_float_array, check_choice, check_instance
 
 __all__ = [

@@ -22,6 +22,9 @@ Per vertex with influences ``i`` (bone ``b_i``, weight ``w_i``)::
     c = Σ_i w_i s_i dq(b_i),   s_i = sign(real(b_i) . real(b_0))   (hemisphere check)
     c = c / |real(c)|
     p' = apply(c, p_rest),   n' = rotate(n_rest, real(c))
+
+This module is the algebra; the skinning itself is :func:`skinlab.core.skinning.skin_dqs`
+(fast) beside :func:`skinlab.core.skinning.skin_dqs_reference` (these functions composed).
 """
 
 from __future__ import annotations
@@ -29,12 +32,11 @@ from __future__ import annotations
 import numpy as np
 
 from skinlab.core import quaternion as quat
-from skinlab.core.binding import Binding, check_pose, check_pose_matches
+from skinlab.core.binding import check_pose_matches
 from skinlab.core.skeleton import Pose
 from skinlab.core.validation import as_float_array
 
 __all__ = [
-    "skin_dqs",
     "bone_dual_quaternions",
     "blend_dual_quaternions",
     "dual_quaternion_from_rotation_translation",
@@ -98,8 +100,21 @@ def dual_quaternion_to_rotation_translation(dq):
         ``2 (dual * conjugate(real))``'s vector part, after normalising.
     """
     dq = dual_quaternion_normalize(dq)
-    real, dual = dq[..., :4], dq[..., 4:]
-    return real, 2.0 * quat.multiply(dual, quat.conjugate(real))[..., 1:]
+    return dq[..., :4], _translation_unit(dq)
+
+
+def _translation_unit(dq: np.ndarray) -> np.ndarray:
+    """Translation ``2 (d r*)``'s vector part of float dual quaternions ``(..., 8)`` with unit real part ``r``.
+
+    Not validated. With ``r = (w, u)`` and ``d = (d0, e)``: ``2 (w e - d0 u + u x e)``, written out
+    per component.
+    """
+    w, x, y, z, d0, ex, ey, ez = np.moveaxis(dq, -1, 0)
+    t = np.empty(dq.shape[:-1] + (3,))
+    t[..., 0] = w * ex - d0 * x + y * ez - z * ey
+    t[..., 1] = w * ey - d0 * y + z * ex - x * ez
+    t[..., 2] = w * ez - d0 * z + x * ey - y * ex
+    return 2.0 * t
 
 
 def dual_quaternion_multiply(a, b) -> np.ndarray:
@@ -166,14 +181,7 @@ def dual_quaternion_apply(dq, points) -> np.ndarray:
     """
     points = as_float_array(points, "points", last_dim=3)
     rotation, translation = dual_quaternion_to_rotation_translation(dq)
-    return _rotate_unit(points, rotation) + translation
-
-
-def _rotate_unit(v: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """``rotate(v, q)`` for unit ``q`` without re-validating: ``v + 2 w (u x v) + 2 u x (u x v)``."""
-    w, u = q[..., :1], q[..., 1:]
-    uv = np.cross(u, v)
-    return v + 2.0 * w * uv + 2.0 * np.cross(u, uv)
+    return quat._rotate_unit(points, rotation) + translation
 
 
 def bone_dual_quaternions(bind_pose: Pose, pose: Pose) -> np.ndarray:
@@ -197,7 +205,7 @@ def bone_dual_quaternions(bind_pose: Pose, pose: Pose) -> np.ndarray:
     rotation = quat.normalize(
         quat.multiply(pose.orientations, quat.conjugate(bind_pose.orientations)), "pose.orientations"
     )
-    translation = pose.heads - _rotate_unit(bind_pose.heads, rotation)
+    translation = pose.heads - quat._rotate_unit(bind_pose.heads, rotation)
     return dual_quaternion_from_rotation_translation(rotation, translation)
 
 
@@ -242,52 +250,3 @@ def _blend(bone_dqs: np.ndarray, indices: np.ndarray, weights: np.ndarray) -> np
     for i in range(1, indices.shape[1]):
         blended += signed[:, i : i + 1] * bone_dqs[indices[:, i]]
     return blended
-
-
-def skin_dqs(binding: Binding, pose: Pose):
-    """Deform the bound mesh into ``pose`` with dual quaternion skinning.
-
-    Parameters
-    ----------
-    binding : Binding
-        From :func:`skinlab.bind`; uses its weights, bone indices, ``bind_pose`` and the rest
-        mesh's positions and normals.
-    pose : Pose
-        Forward kinematics of the bound skeleton (same bones, any rotations).
-
-    Returns
-    -------
-    positions : numpy.ndarray, shape (n, 3)
-    normals : numpy.ndarray, shape (n, 3)
-        Unit length (rotated by the blended rotation only).
-
-    Notes
-    -----
-    Equal to linear blend skinning wherever a vertex has a single bone; rigid motion of the
-    whole skeleton moves the mesh rigidly; a 180 degree twist does not collapse the limb (it
-    bulges slightly at strongly bent joints instead). Vectorised over vertices: about 35 ms for
-    160,000 vertices with 4 influences, roughly 3.5 times :func:`skinlab.skin`'s sparse product.
-    """
-    check_pose(binding, pose)
-    bones = bone_dual_quaternions(binding.bind_pose, pose)
-    w, x, y, z, dw, dx, dy, dz = _blend(bones, binding.bone_indices, binding.weights).T
-    scale = 1.0 / np.sqrt(w * w + x * x + y * y + z * z)
-    w, x, y, z, dw, dx, dy, dz = (c * scale for c in (w, x, y, z, dw, dx, dy, dz))
-    translation = 2.0 * np.stack(
-        [w * dx - dw * x + y * dz - z * dy, w * dy - dw * y + z * dx - x * dz, w * dz - dw * z + x * dy - y * dx],
-        axis=1,
-    )
-    rows = (
-        (1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)),
-        (2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)),
-        (2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)),
-    )
-
-    def rotated(v):
-        vx, vy, vz = v.T
-        return np.stack([a * vx + b * vy + c * vz for a, b, c in rows], axis=1)
-
-    positions = rotated(binding.mesh.positions) + translation
-    normals = rotated(binding.mesh.normals)
-    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-    return positions, normals

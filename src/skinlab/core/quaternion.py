@@ -252,6 +252,9 @@ def from_two_vectors(a, b) -> np.ndarray:
 def rotate(v, q) -> np.ndarray:
     """Rotate vectors by quaternions: the vector part of ``q (0, v) q*`` (thesis eq. 4).
 
+    Computed in the expanded form ``v + 2 w (u x v) + 2 u x (u x v)`` of that product for the
+    normalised ``q = (w, u)`` (two cross products instead of two quaternion products).
+
     Parameters
     ----------
     v : array_like, shape (..., 3)
@@ -263,10 +266,17 @@ def rotate(v, q) -> np.ndarray:
     -------
     numpy.ndarray, shape (..., 3)
     """
-    v = as_float_array(v, "v", last_dim=3)
-    q = normalize(q)
-    pure = np.concatenate([np.zeros(v.shape[:-1] + (1,)), v], axis=-1)
-    return multiply(multiply(q, pure), conjugate(q))[..., 1:]
+    return _rotate_unit(as_float_array(v, "v", last_dim=3), normalize(q))
+
+
+def _rotate_unit(v: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """:func:`rotate` for float arrays ``v (..., 3)`` and unit ``q (..., 4)``, without validating.
+
+    ``q (0, v) q*`` expanded for a unit ``q = (w, u)``: ``v + 2 w (u x v) + 2 u x (u x v)``.
+    """
+    w, u = q[..., :1], q[..., 1:]
+    uv = np.cross(u, v)
+    return v + 2.0 * w * uv + 2.0 * np.cross(u, uv)
 
 
 def to_matrix(q) -> np.ndarray:
@@ -280,15 +290,18 @@ def to_matrix(q) -> np.ndarray:
     -------
     numpy.ndarray, shape (..., 3, 3)
     """
-    s, x, y, z = np.moveaxis(normalize(q), -1, 0)
-    return np.stack(
-        [
-            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - s * z), 2 * (x * z + s * y)], axis=-1),
-            np.stack([2 * (x * y + s * z), 1 - 2 * (x * x + z * z), 2 * (y * z - s * x)], axis=-1),
-            np.stack([2 * (x * z - s * y), 2 * (y * z + s * x), 1 - 2 * (x * x + y * y)], axis=-1),
-        ],
-        axis=-2,
-    )
+    return _to_matrix_unit(normalize(q))
+
+
+def _to_matrix_unit(q: np.ndarray) -> np.ndarray:
+    """:func:`to_matrix` for a float array of unit quaternions ``q (..., 4)``, without validating."""
+    s, x, y, z = np.moveaxis(q, -1, 0)
+    xx, yy, zz, xy, xz, yz, sx, sy, sz = x * x, y * y, z * z, x * y, x * z, y * z, s * x, s * y, s * z
+    R = np.empty(q.shape[:-1] + (3, 3))
+    R[..., 0, 0], R[..., 0, 1], R[..., 0, 2] = 1 - 2 * (yy + zz), 2 * (xy - sz), 2 * (xz + sy)
+    R[..., 1, 0], R[..., 1, 1], R[..., 1, 2] = 2 * (xy + sz), 1 - 2 * (xx + zz), 2 * (yz - sx)
+    R[..., 2, 0], R[..., 2, 1], R[..., 2, 2] = 2 * (xz - sy), 2 * (yz + sx), 1 - 2 * (xx + yy)
+    return R
 
 
 def from_matrix(R, tolerance: float = 1e-6) -> np.ndarray:

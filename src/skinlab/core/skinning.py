@@ -1,4 +1,4 @@
-"""Linear blend skinning on the CPU (thesis section 3.4), the numpy twin of the shader.
+"""Skinning on the CPU, the numpy twins of the shaders: linear blend (thesis section 3.4) and dual quaternion.
 
 For each vertex with influences ``i`` (bone ``b_i``, weight ``w_i``, bone-local position
 ``p_i`` and normal ``n_i``) and the posed bones' heads ``t`` and orientations ``q``::
@@ -10,6 +10,10 @@ For each vertex with influences ``i`` (bone ``b_i``, weight ``w_i``, bone-local 
 fast: since ``rotate(p_i, q) + t`` is an affine map of the rest position, it first blends each
 vertex's bone matrices (one sparse product of the weights with the bones' rest-to-pose affine
 maps), then applies the blended 3x4 matrix to the rest position and its rotation to the normal.
+
+Dual quaternion skinning (Kavan et al. 2007, the formulas in :mod:`skinlab.core.dual_quaternion`)
+likewise has :func:`skin_dqs_reference`, the algebra's functions composed, and :func:`skin_dqs`,
+the same numbers with the blended rotation applied as one 3x3 matrix per vertex.
 """
 
 from __future__ import annotations
@@ -18,10 +22,17 @@ import numpy as np
 
 from skinlab.core import quaternion as quat
 from skinlab.core.binding import Binding, check_pose
-from skinlab.core.dual_quaternion import skin_dqs
+from skinlab.core.dual_quaternion import (
+    _blend,
+    _translation_unit,
+    blend_dual_quaternions,
+    bone_dual_quaternions,
+    dual_quaternion_apply,
+)
 from skinlab.core.skeleton import Pose
+from skinlab.core.validation import check_choice
 
-__all__ = ["skin", "skin_reference", "SKINNING_METHODS"]
+__all__ = ["skin", "skin_reference", "skin_dqs", "skin_dqs_reference", "SKINNING_METHODS"]
 
 SKINNING_METHODS = ("lbs", "dqs")
 
@@ -88,7 +99,7 @@ def skin(binding: Binding, pose: Pose, method: str = "lbs"):
         Forward kinematics of the bound skeleton (same bones, any rotations).
     method : str
         ``"lbs"``: linear blend skinning, as the thesis's shader; ``"dqs"``: dual quaternion
-        skinning (Kavan et al. 2007, :func:`skinlab.dqs.skin_dqs`), which keeps volume at
+        skinning (Kavan et al. 2007, :func:`skin_dqs`), which keeps volume at
         twisted and bent joints.
 
     Returns
@@ -103,8 +114,7 @@ def skin(binding: Binding, pose: Pose, method: str = "lbs"):
     per-vertex blend of bone matrices is a sparse product with :attr:`Binding.weight_blocks`,
     built on the first call and kept by the (immutable) binding.
     """
-    if method not in SKINNING_METHODS:
-        raise ValueError(f"method: unknown skinning method {method!r}; choose one of {SKINNING_METHODS}")
+    check_choice(method, "method", SKINNING_METHODS)
     check_pose(binding, pose)
     if method == "dqs":
         return skin_dqs(binding, pose)
@@ -119,3 +129,67 @@ def skin(binding: Binding, pose: Pose, method: str = "lbs"):
         np.add(np.einsum("nij,nj->ni", rotation, rest_positions[start:stop]), blended[:, 9:], out=positions[start:stop])
         normals[start:stop] = np.einsum("nij,nj->ni", rotation, rest_normals[start:stop])
     return positions, _normalized(normals)
+
+
+def skin_dqs_reference(binding: Binding, pose: Pose):
+    """Dual quaternion skinning written plainly: the dual quaternion functions composed.
+
+    Each bone's rest-to-pose motion (:func:`~skinlab.core.dual_quaternion.bone_dual_quaternions`),
+    blended per vertex with the hemisphere check and normalised
+    (:func:`~skinlab.core.dual_quaternion.blend_dual_quaternions`), applied to the rest position
+    (:func:`~skinlab.core.dual_quaternion.dual_quaternion_apply`); the normal is rotated by the
+    blend's real part.
+
+    Parameters
+    ----------
+    binding : Binding
+    pose : Pose
+        Forward kinematics of the bound skeleton in the wanted pose.
+
+    Returns
+    -------
+    positions : numpy.ndarray, shape (n, 3)
+    normals : numpy.ndarray, shape (n, 3)
+        Unit length.
+    """
+    check_pose(binding, pose)
+    bones = bone_dual_quaternions(binding.bind_pose, pose)
+    blended = blend_dual_quaternions(bones, binding.bone_indices, binding.weights)
+    positions = dual_quaternion_apply(blended, binding.mesh.positions)
+    normals = quat.rotate(binding.mesh.normals, blended[:, :4])
+    return positions, _normalized(normals)
+
+
+def skin_dqs(binding: Binding, pose: Pose):
+    """Deform the bound mesh into ``pose`` with dual quaternion skinning.
+
+    Parameters
+    ----------
+    binding : Binding
+        From :func:`skinlab.bind`; uses its weights, bone indices, ``bind_pose`` and the rest
+        mesh's positions and normals.
+    pose : Pose
+        Forward kinematics of the bound skeleton (same bones, any rotations).
+
+    Returns
+    -------
+    positions : numpy.ndarray, shape (n, 3)
+    normals : numpy.ndarray, shape (n, 3)
+        Unit length (rotated by the blended rotation only).
+
+    Notes
+    -----
+    Equal to :func:`skin_dqs_reference` (to rounding), without re-validating the intermediate
+    arrays: the blend's real part becomes one rotation matrix per vertex
+    (:func:`skinlab.core.quaternion.to_matrix`'s formula), applied to position and normal.
+    Equal to linear blend skinning wherever a vertex has a single bone; rigid motion of the
+    whole skeleton moves the mesh rigidly; a 180 degree twist does not collapse the limb (it
+    bulges slightly at strongly bent joints instead).
+    """
+    check_pose(binding, pose)
+    bones = bone_dual_quaternions(binding.bind_pose, pose)
+    blended = _blend(bones, binding.bone_indices, binding.weights)
+    blended /= np.sqrt(np.einsum("ij,ij->i", blended[:, :4], blended[:, :4]))[:, None]
+    rotation = quat._to_matrix_unit(blended[:, :4])
+    positions = np.einsum("nij,nj->ni", rotation, binding.mesh.positions) + _translation_unit(blended)
+    return positions, _normalized(np.einsum("nij,nj->ni", rotation, binding.mesh.normals))
