@@ -555,6 +555,21 @@ def test_gpu_buffers_are_released_with_their_binding(renderer, tube):
     assert renderer.cache_info()["entries"] == entries - 1
 
 
+def test_the_gpu_cache_cannot_go_stale(renderer, tube):
+    """Buffers are cached per object: a binding cannot change, a new one gets its own buffers."""
+    binding, skeleton = tube
+    with pytest.raises(ValueError, match="read-only"):
+        binding.mesh.positions[:, 0] += 0.5
+    camera = renderer.camera_for(binding)
+    before = renderer.render(binding, camera=camera)
+    moved = skinlab.Mesh(binding.mesh.positions + [0.5, 0.0, 0.0], binding.mesh.triangles, binding.mesh.normals)
+    shifted = renderer.render(skinlab.bind(moved, skeleton), camera=camera)
+    assert np.array_equal(renderer.render(binding, camera=camera), before)
+    columns = np.nonzero(foreground(shifted).any(axis=0))[0]
+    expected = camera.project(moved.positions, 256, 256)[:, 0]
+    assert abs(columns.min() - expected.min()) <= 2 and abs(columns.max() - expected.max()) <= 2
+
+
 def test_render_checks_its_arguments(renderer, tube):
     binding, _ = tube
     with pytest.raises(ValueError, match="wireframe"):

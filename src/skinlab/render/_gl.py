@@ -167,16 +167,16 @@ class Frame:
 
 # -------------------------------------------------------------------- GPU buffers
 class _Entry:
-    """GPU buffers of one Binding or Mesh.
+    """GPU buffers of one Binding or Mesh (immutable: their arrays are read-only, so the
+    buffers never go stale; they are released when the object is garbage collected).
 
     ``vertex_arrays[method]`` is the (drawing, transform feedback) pair of vertex arrays for
     one skinning method, ``vertex_arrays[None]`` a Mesh's (drawing, None); a Binding's
     vertex data for a method is uploaded when that method is first used.
     """
 
-    def __init__(self, ref, fingerprint, n_vertices, closed, index_buffer):
+    def __init__(self, ref, n_vertices, closed, index_buffer):
         self.ref = ref
-        self.fingerprint = fingerprint
         self.n_vertices = n_vertices
         self.closed = closed
         self.index_buffer = index_buffer
@@ -188,21 +188,6 @@ class _Entry:
         vaos = [vao for pair in self.vertex_arrays.values() for vao in pair if vao is not None]
         for obj in (*vaos, *self.feedback_out, *self.buffers, self.index_buffer):
             obj.release()
-
-
-def _fingerprint(source) -> tuple:
-    if isinstance(source, Binding):
-        arrays = (
-            source.mesh.triangles,
-            source.bone_indices,
-            source.weights,
-            source.local_positions,
-            source.local_normals,
-            source.mesh.positions,
-            source.mesh.normals,
-        )
-        return (id(source.mesh),) + tuple((id(a), a.shape) for a in arrays)
-    return tuple((id(a), a.shape) for a in (source.positions, source.triangles, source.normals))
 
 
 def _gpu_triangles(triangles: np.ndarray) -> np.ndarray:
@@ -426,25 +411,28 @@ class GLState:
                     del self.cache[key]
 
     def entry(self, source) -> _Entry:
-        """The cached GPU buffers of a Binding or Mesh, uploading its triangles on first use."""
+        """The cached GPU buffers of a Binding or Mesh, uploading its triangles on first use.
+
+        Keyed on the object's identity, checked through a weak reference (a new object may
+        reuse a collected one's ``id`` before :meth:`collect` has run).
+        """
         self.collect()
         key = id(source)
-        fingerprint = _fingerprint(source)
         entry = self.cache.get(key)
-        if entry is not None and entry.ref() is source and entry.fingerprint == fingerprint:
+        if entry is not None and entry.ref() is source:
             return entry
         if entry is not None:
             entry.release()
             del self.cache[key]
-        entry = self._upload(source, weakref.ref(source, self.dead.append), fingerprint)
+        entry = self._upload(source, weakref.ref(source, self.dead.append))
         self.cache[key] = entry
         return entry
 
-    def _upload(self, source, ref, fingerprint) -> _Entry:
+    def _upload(self, source, ref) -> _Entry:
         ctx = self.ctx
         mesh = source.mesh if isinstance(source, Binding) else source
         ibo = ctx.buffer(_gpu_triangles(mesh.triangles).tobytes())
-        entry = _Entry(ref, fingerprint, mesh.n_vertices, _is_closed_outward(mesh.positions, mesh.triangles), ibo)
+        entry = _Entry(ref, mesh.n_vertices, _is_closed_outward(mesh.positions, mesh.triangles), ibo)
         if not isinstance(source, Binding):
             data = np.concatenate([mesh.positions, mesh.normals], axis=1).astype(np.float32)
             vbo = ctx.buffer(data.tobytes())

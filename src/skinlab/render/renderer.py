@@ -40,7 +40,6 @@ from skinlab.render._gl import (
     GLState,
     GLThread,
     Surface,
-    _fingerprint,
 )
 from skinlab.render.camera import Camera
 from skinlab.render.colors import WEIGHT_RAMP, bone_colors
@@ -138,17 +137,18 @@ _SPHERES_LOCK = threading.Lock()
 
 
 def _framing_sphere(binding: Binding):
-    """Centre (3,) and radius of the sphere :meth:`Renderer.camera_for` frames, cached."""
-    key = _fingerprint(binding)
+    """Centre (3,) and radius of the sphere :meth:`Renderer.camera_for` frames, cached per
+    Binding (immutable, so the sphere never goes stale; the entry goes with the binding)."""
     with _SPHERES_LOCK:
         cached = _SPHERES.get(binding)
-    if cached is not None and cached[0] == key:
-        return cached[1], cached[2]
+    if cached is not None:
+        return cached
     points = np.concatenate([binding.mesh.positions, binding.bind_pose.heads, binding.bind_pose.tails])
     centre = 0.5 * (points.min(axis=0) + points.max(axis=0))
     radius = max(float(np.sqrt(np.max(np.sum((points - centre) ** 2, axis=1)))), 1e-9)
+    centre.flags.writeable = False
     with _SPHERES_LOCK:
-        _SPHERES[binding] = (key, centre, radius)
+        _SPHERES[binding] = (centre, radius)
     return centre, radius
 
 
@@ -189,7 +189,7 @@ class Renderer:
     All OpenGL calls run on a thread this renderer owns, so every method may be called from
     any thread. GPU buffers are kept per Binding or Mesh (released when it is garbage
     collected), so re-rendering the same binding in new poses only uploads the bone uniforms.
-    Edit a binding's arrays in place only with :meth:`clear_cache` afterwards.
+    Bindings and meshes are immutable (read-only arrays), so the buffers cannot go stale.
 
     A closed mesh wound counter-clockwise seen from outside (every edge shared by two
     triangles in opposite directions, positive volume) is drawn with back-face culling, which
@@ -282,7 +282,11 @@ class Renderer:
         return self._call(self._state.stats)
 
     def clear_cache(self) -> None:
-        """Release all cached GPU buffers (after editing a binding's arrays in place)."""
+        """Release every cached GPU buffer now, to free GPU memory (e.g. between very large meshes).
+
+        Not needed for correctness: Bindings and Meshes are immutable, and their buffers are
+        released anyway when they are garbage collected.
+        """
         self._call(self._state.clear_cache)
 
     # ----------------------------------------------------------------- cameras
