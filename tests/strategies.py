@@ -4,32 +4,28 @@ import numpy as np
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
+from skinlab.core.testing import random_skeleton, random_unit_quaternions
+
+__all__ = [
+    "finite",
+    "quaternions",
+    "unit_quaternions",
+    "vectors",
+    "axes",
+    "angles",
+    "random_unit_quaternions",
+    "random_skeleton",
+    "random_mesh_around",
+    "random_pose",
+    "cube",
+]
+
 finite = st.floats(min_value=-10.0, max_value=10.0, allow_nan=False, allow_infinity=False)
 quaternions = arrays(np.float64, 4, elements=finite).filter(lambda q: np.linalg.norm(q) > 1e-3)
 unit_quaternions = quaternions.map(lambda q: q / np.linalg.norm(q))
 vectors = arrays(np.float64, 3, elements=finite)
 axes = vectors.filter(lambda v: np.linalg.norm(v) > 1e-3)
 angles = st.floats(min_value=-2 * np.pi, max_value=2 * np.pi, allow_nan=False)
-
-
-def random_unit_quaternions(rng, n):
-    """``n`` uniformly random unit quaternions, shape (n, 4)."""
-    q = rng.normal(size=(n, 4))
-    return q / np.linalg.norm(q, axis=1, keepdims=True)
-
-
-def random_skeleton(rng, n_bones=12):
-    """A random tree of ``n_bones`` bones with random relative rotations and lengths."""
-    import skinlab
-
-    skeleton = skinlab.Skeleton(root_position=rng.normal(size=3))
-    skeleton.add_bone("bone0", length=rng.uniform(0.3, 1.0), rotation=random_unit_quaternions(rng, 1)[0])
-    for i in range(1, n_bones):
-        parent = f"bone{rng.integers(0, i)}"
-        skeleton.add_bone(
-            f"bone{i}", parent=parent, length=rng.uniform(0.3, 1.0), rotation=random_unit_quaternions(rng, 1)[0]
-        )
-    return skeleton
 
 
 def random_mesh_around(rng, skeleton, n_vertices=600):

@@ -11,5 +11,7 @@ This layer imports numpy and scipy only (checked by the import-linter contracts 
   :mod:`~skinlab.core.skinning` (LBS and DQS, each fast path beside its readable reference);
 - :mod:`~skinlab.core.animation` (key frames), :mod:`~skinlab.core.artifacts` (measured
   flattening and pinching);
-- :mod:`~skinlab.core.validation`: the one set of argument checks every layer uses.
+- :mod:`~skinlab.core.validation`: the one set of argument checks every layer uses;
+- :mod:`~skinlab.core.testing`: seeded random rotations and skeletons and a quaternion
+  comparison, shared by the tests and the course's exercise checks.
 """
