@@ -9,6 +9,8 @@ import pytest
 
 import skinlab
 from skinlab import models
+from skinlab.core.validation import MAX_FPS
+from skinlab.render import media
 from skinlab.ui.timeline import FramePlayer, TimelinePanel
 
 
@@ -115,6 +117,10 @@ def test_the_panel_rejects_mismatched_inputs(renderer, tube):
         TimelinePanel(binding, skeleton, skinlab.SkeletonAnimation(["arm"]), renderer=renderer)
     with pytest.raises(ValueError, match="fps"):
         TimelinePanel(binding, skeleton, fps=0, renderer=renderer)
+    with pytest.raises(TypeError, match="fps"):
+        TimelinePanel(binding, skeleton, fps="24", renderer=renderer)
+    with pytest.raises(TypeError, match="length"):
+        TimelinePanel(binding, skeleton, length="2", renderer=renderer)
     with pytest.raises(ValueError, match="interpolation"):
         TimelinePanel(binding, skeleton, interpolation="cubic", renderer=renderer)
 
@@ -134,3 +140,20 @@ def test_frame_player_swaps_pre_rendered_frames():
         FramePlayer(frames, labels=["a"])
     with pytest.raises(ValueError):
         FramePlayer([])
+
+
+def test_players_and_writers_share_one_frame_rate_limit(tmp_path):
+    """FramePlayer, TimelinePanel and the GIF writer accept the same rates (core.validation.MAX_FPS)."""
+    frames = [np.full((8, 8, 3), value, dtype=np.uint8) for value in (0, 200)]
+    assert FramePlayer(frames, fps=MAX_FPS).play.interval == round(1000 / MAX_FPS)
+    media.save_gif(frames, tmp_path / "fast.gif", fps=MAX_FPS)
+    for write in (
+        lambda fps: FramePlayer(frames, fps=fps),
+        lambda fps: media.save_gif(frames, tmp_path / "x.gif", fps),
+    ):
+        with pytest.raises(ValueError, match="fps"):
+            write(MAX_FPS * 1.01)
+        with pytest.raises(ValueError, match="fps"):
+            write(0)
+        with pytest.raises(TypeError, match="fps"):
+            write("12")

@@ -20,7 +20,6 @@ from PIL import Image
 import skinlab
 from skinlab import joint_rotation, models
 from skinlab import quaternion as quat
-from skinlab.course import exercises, exercises_binding, figures, figures_binding
 from skinlab.render.camera import Camera
 from skinlab.ui import (
     BindingCache,
@@ -609,11 +608,19 @@ def test_camera_from_eye_inverts_the_orbit_camera():
 
 
 # ----------------------------------------------------------------- figures
+def sine_figure(offset: float = 0.25) -> Figure:
+    """A small matplotlib figure that depends on its argument (for the FigurePanel tests)."""
+    figure = Figure(figsize=(3, 2))
+    x = np.linspace(0.0, 6.0, 50)
+    figure.add_subplot().plot(x, np.sin(x + 4.0 * offset))
+    return figure
+
+
 def test_figure_panel_redraws_and_exports_three_formats(tmp_path):
     import ipywidgets as w
 
     panel = FigurePanel(
-        figures_binding.falloff_exponents,
+        sine_figure,
         {"offset": w.FloatSlider(value=0.25, min=0.05, max=1.0)},
         name="falloff",
         export_dir=tmp_path,

@@ -12,6 +12,8 @@ import threading
 import time
 import traceback
 
+from skinlab.core.validation import check_real
+
 __all__ = ["LatestValueWorker"]
 
 _NOTHING = object()
@@ -59,9 +61,7 @@ class LatestValueWorker:
             raise TypeError(f"function: expected a callable, got {type(function).__name__}")
         if on_idle is not None and not callable(on_idle):
             raise TypeError(f"on_idle: expected a callable or None, got {type(on_idle).__name__}")
-        idle_delay = float(idle_delay)
-        if not idle_delay >= 0:
-            raise ValueError(f"idle_delay: must be >= 0 seconds, got {idle_delay}")
+        idle_delay = check_real(idle_delay, "idle_delay", low=0.0)
         self._function = function
         self._on_idle = on_idle
         self._on_error = on_error

@@ -19,6 +19,7 @@ from skinlab.core.binding import Binding, bind
 from skinlab.core.mesh import Mesh
 from skinlab.core.posing import bend_twist, joint_rotation
 from skinlab.core.skeleton import Pose, Skeleton
+from skinlab.core.validation import check_instance, check_int, check_real
 from skinlab.render.camera import Camera
 
 __all__ = [
@@ -111,8 +112,7 @@ class PoseControls(_Observable):
 
     def __init__(self, skeleton: Skeleton, bones=None, *, limit: float = 180.0, step: float = 1.0):
         super().__init__()
-        if not isinstance(skeleton, Skeleton):
-            raise TypeError(f"skeleton: expected a skinlab.Skeleton, got {type(skeleton).__name__}")
+        check_instance(skeleton, "skeleton", Skeleton)
         if skeleton.n_bones == 0:
             raise ValueError("skeleton: has no bones")
         self._skeleton = skeleton.copy()
@@ -129,9 +129,8 @@ class PoseControls(_Observable):
         if not bones:
             raise ValueError("bones: choose at least one bone")
         self.bones = bones
-        limit, step = float(limit), float(step)
-        if not (limit > 0 and step > 0):
-            raise ValueError(f"limit, step: must be positive, got {limit}, {step}")
+        limit = check_real(limit, "limit", positive=True)
+        step = check_real(step, "step", positive=True)
         self.sliders = {}
         self.readouts = {}
         rows = []
@@ -520,15 +519,12 @@ class BindingCache:
     """
 
     def __init__(self, mesh: Mesh, skeleton: Skeleton, maxsize: int = 24):
-        if not isinstance(mesh, Mesh):
-            raise TypeError(f"mesh: expected a skinlab.Mesh, got {type(mesh).__name__}")
-        if not isinstance(skeleton, Skeleton):
-            raise TypeError(f"skeleton: expected a skinlab.Skeleton, got {type(skeleton).__name__}")
-        if int(maxsize) < 1:
-            raise ValueError(f"maxsize: must be >= 1, got {maxsize}")
+        check_instance(mesh, "mesh", Mesh)
+        check_instance(skeleton, "skeleton", Skeleton)
+        maxsize = check_int(maxsize, "maxsize", low=1)
         self.mesh = mesh
         self.skeleton = skeleton.copy()
-        self.maxsize = int(maxsize)
+        self.maxsize = maxsize
         self._bindings: OrderedDict = OrderedDict()
         self._lock = threading.Lock()
         self.hits = 0

@@ -22,6 +22,7 @@ import numpy as np
 from skinlab.core.binding import Binding
 from skinlab.core.mesh import Mesh
 from skinlab.core.skeleton import Skeleton
+from skinlab.core.validation import check_choice, check_instance
 from skinlab.render.images import encode_image, export_figure, save_figure_image
 from skinlab.render.pool import shared_renderer
 from skinlab.ui._worker import LatestValueWorker
@@ -103,12 +104,11 @@ def encode_frame(frame: np.ndarray, fmt: str) -> bytes:
     """
     from PIL import Image
 
+    check_choice(fmt, "fmt", ("jpeg", "png"))
     buffer = io.BytesIO()
     if fmt == "png":
         Image.fromarray(frame).save(buffer, format="PNG", compress_level=1)
         return buffer.getvalue()
-    if fmt != "jpeg":
-        raise ValueError(f"fmt: expected 'jpeg' or 'png', got {fmt!r}")
     if frame.shape[-1] == 4 and frame[..., 3].min() < 255:
         return encode_image(frame, "jpeg", quality=_JPEG_QUALITY)
     Image.fromarray(np.ascontiguousarray(frame[..., :3])).save(buffer, format="JPEG", quality=_JPEG_QUALITY)
@@ -131,7 +131,8 @@ class Panel:
     _sharpens = False
 
     def __init__(self, *, name: str, export_dir, idle_delay: float):
-        if not isinstance(name, str) or not name or any(c in name for c in "/\\"):
+        check_instance(name, "name", str)
+        if not name or any(c in name for c in "/\\"):
             raise ValueError(f"name: expected a file-name-safe string, got {name!r}")
         self.name = name
         self.export_dir = Path(export_dir)
@@ -386,8 +387,7 @@ class PosePanel(_ImagePanel):
         name: str = "pose",
         idle_delay: float = 0.25,
     ):
-        if not isinstance(binding, Binding):
-            raise TypeError(f"binding: expected a skinlab.Binding, got {type(binding).__name__}")
+        check_instance(binding, "binding", Binding)
         self._binding = binding
         self._setup(
             binding, skeleton, bones, controls, camera, focus, renderer, width, height, export_dir, name, idle_delay
@@ -404,8 +404,7 @@ class PosePanel(_ImagePanel):
             if skeleton is None:
                 raise ValueError("skeleton: pass the bound skeleton (or shared pose controls)")
             controls = PoseControls(skeleton, bones)
-        elif not isinstance(controls, PoseControls):
-            raise TypeError(f"controls: expected PoseControls, got {type(controls).__name__}")
+        check_instance(controls, "controls", PoseControls)
         if controls.skeleton.names != binding.names:
             raise ValueError("controls: their skeleton's bones differ from the binding's; bind this skeleton")
         self.controls = controls
