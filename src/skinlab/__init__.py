@@ -21,7 +21,7 @@ from skinlab.core.binding import Binding, bind, point_segment_distance
 from skinlab.core.mesh import Mesh, compute_normals
 from skinlab.core.posing import joint_rotation
 from skinlab.core.skeleton import Pose, Skeleton
-from skinlab.core.skinning import SKINNING_METHODS, skin, skin_dqs, skin_reference
+from skinlab.core.skinning import SKINNING_METHODS, skin, skin_dqs, skin_dqs_reference, skin_reference
 from skinlab.formats.obj import load_obj, save_obj
 
 _LAZY_NAMES = {
@@ -66,6 +66,7 @@ __all__ = [
     "skin",
     "skin_reference",
     "skin_dqs",
+    "skin_dqs_reference",
     "SKINNING_METHODS",
     "SkeletonAnimation",
     "walk_cycle",

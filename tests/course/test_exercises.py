@@ -12,6 +12,7 @@ import skinlab
 from skinlab import models
 from skinlab import quaternion as quat
 from skinlab.core.posing import planar_chain
+from skinlab.core.testing import random_skeleton
 from skinlab.course import bone_chains, complex_numbers, registry, start
 
 ALL = list(registry.EXERCISES)  # every chapter's exercises: one engine, one wording
@@ -296,7 +297,7 @@ def test_chain_and_tail_references_match_forward_kinematics():
     joints = np.concatenate([pose.heads[:1], pose.tails])[:, :2]
     assert np.allclose(registry.reference("chain_points_2d")(angles, lengths), joints)
     for n_bones in (1, 3, 6):
-        skeleton = bone_chains._random_skeleton(rng, n_bones)
+        skeleton = random_skeleton(rng, n_bones)
         tails = skeleton.forward_kinematics().tails
         for index, name in enumerate(skeleton.names):
             assert np.allclose(registry.reference("tail_position")(skeleton, name), tails[index])

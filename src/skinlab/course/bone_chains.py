@@ -17,8 +17,9 @@ from matplotlib.patches import Circle, Polygon
 from skinlab.core import quaternion as quat
 from skinlab.core.posing import planar_chain
 from skinlab.core.skeleton import Pose, Skeleton
+from skinlab.core.testing import random_skeleton
 from skinlab.core.validation import check_real
-from skinlab.course._checking import agree, case_options, exercise, make_cases, random_unit_quaternion, run
+from skinlab.course._checking import agree, case_options, exercise, make_cases, run
 from skinlab.course._style import PALETTE, angle_arc, axes_3d, figure, new_figure
 
 
@@ -367,17 +368,6 @@ def check_chain_points_2d(chain_points_2d, n_cases: int = 20, seed: int = 5, ver
     )
 
 
-def _random_skeleton(rng, n_bones: int) -> Skeleton:
-    skeleton = Skeleton(rng.uniform(-1, 1, 3))
-    names = []
-    for i in range(n_bones):
-        name = f"b{i}"
-        parent = None if i == 0 else names[int(rng.integers(0, i))]
-        skeleton.add_bone(name, parent, float(rng.uniform(0.3, 1.5)), random_unit_quaternion(rng))
-        names.append(name)
-    return skeleton
-
-
 @exercise("tail_position", "03", "the tail of one bone from relative rotations and lengths", _tail_position_reference)
 def check_tail_position(tail_position, n_cases: int = 15, seed: int = 6, verbose: bool = True) -> bool:
     """Check ``tail_position(skeleton, name) -> (3,)`` without ``forward_kinematics``.
@@ -399,7 +389,7 @@ def check_tail_position(tail_position, n_cases: int = 15, seed: int = 6, verbose
     """
 
     def random_case(rng):
-        skeleton = _random_skeleton(rng, int(rng.integers(1, 7)))
+        skeleton = random_skeleton(rng, lengths=(0.3, 1.5), prefix="b", n_bones=int(rng.integers(1, 7)))
         return skeleton, skeleton.names[int(rng.integers(0, skeleton.n_bones))]
 
     cases = make_cases(n_cases, seed, (), random_case)

@@ -15,8 +15,9 @@ from matplotlib.collections import PolyCollection
 from skinlab.core import quaternion as quat
 from skinlab.core.binding import bind
 from skinlab.core.posing import joint_rotation
-from skinlab.core.skeleton import Pose, Skeleton
+from skinlab.core.skeleton import Pose
 from skinlab.core.skinning import skin
+from skinlab.core.testing import random_skeleton
 from skinlab.course._checking import (
     agree,
     call,
@@ -140,15 +141,6 @@ def _rows(array) -> str:
         return "\n      " + np.array2string(values, separator=", ").replace("\n", "\n      ")
 
 
-def _random_skeleton(rng, n_bones: int) -> Skeleton:
-    skeleton = Skeleton(rng.normal(size=3))
-    for i in range(n_bones):
-        parent = None if i == 0 else f"bone{int(rng.integers(0, i))}"
-        q = rng.normal(size=4)
-        skeleton.add_bone(f"bone{i}", parent, float(rng.uniform(0.3, 1.5)), q / np.linalg.norm(q))
-    return skeleton
-
-
 @exercise(
     "pack_bone_uniforms",
     "05",
@@ -180,7 +172,7 @@ def check_pack_bone_uniforms(
     say = printer(verbose)
 
     def random_case(rng):
-        skeleton = _random_skeleton(rng, int(rng.integers(1, 7)))
+        skeleton = random_skeleton(rng, lengths=(0.3, 1.5), prefix="bone", n_bones=int(rng.integers(1, 7)))
         return skeleton, skeleton.n_bones + int(rng.integers(0, 5))
 
     cases = make_cases(n_cases, seed, (), random_case)

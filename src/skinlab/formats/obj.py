@@ -24,11 +24,15 @@ def save_obj(mesh: Mesh, path) -> Path:
 
     Parameters
     ----------
+    mesh : Mesh
+        The mesh to write.
     path : str or os.PathLike
+        Target file; its folder must exist.
 
     Returns
     -------
     pathlib.Path
+        The written file.
     """
     lines = [f"# skinlab mesh: {mesh.n_vertices} vertices, {mesh.n_triangles} triangles"]
     lines += [f"v {x:.9g} {y:.9g} {z:.9g}" for x, y, z in mesh.positions]
