@@ -189,3 +189,45 @@ def test_bad_input_names_the_argument(call, message):
 def test_non_numeric_input_is_a_type_error():
     with pytest.raises(TypeError, match="q: expected an array of numbers"):
         Q.conjugate("not a quaternion")
+
+
+def _axis_matrix(axis, angle):
+    """Independent check: the textbook matrix of a right-handed rotation about x, y or z."""
+    c, s = np.cos(angle), np.sin(angle)
+    i, j = [(1, 2), (2, 0), (0, 1)][axis]
+    R = np.eye(3)
+    R[i, i], R[i, j], R[j, i], R[j, j] = c, -s, s, c
+    return R
+
+
+@given(angles, angles, angles)
+def test_from_euler_is_yaw_pitch_roll_about_y_x_z(yaw, pitch, roll):
+    expected = _axis_matrix(1, yaw) @ _axis_matrix(0, pitch) @ _axis_matrix(2, roll)
+    np.testing.assert_allclose(Q.to_matrix(Q.from_euler(yaw, pitch, roll)), expected, atol=1e-12)
+
+
+@given(unit_quaternions)
+def test_to_euler_round_trips_every_rotation(q):
+    yaw, pitch, roll = Q.to_euler(q)
+    assert -np.pi / 2 <= pitch <= np.pi / 2
+    back = Q.from_euler(yaw, pitch, roll)
+    np.testing.assert_allclose(Q.to_matrix(back), Q.to_matrix(q), atol=1e-6)
+
+
+def test_gimbal_lock_yaw_and_roll_turn_about_one_axis():
+    locked = Q.from_euler(0.7, np.pi / 2, 0.0)
+    np.testing.assert_allclose(Q.to_matrix(Q.from_euler(0.3, np.pi / 2, -0.4)), Q.to_matrix(locked), atol=1e-12)
+    free = Q.from_euler(0.3, np.pi / 3, -0.4)
+    assert not np.allclose(Q.to_matrix(free), Q.to_matrix(Q.from_euler(0.7, np.pi / 3, 0.0)), atol=1e-3)
+    yaw, pitch, roll = Q.to_euler(Q.from_euler(0.3, np.pi / 2, 0.4))
+    assert roll == 0.0
+    assert np.isclose(pitch, np.pi / 2)
+    assert np.isclose(yaw, 0.3 - 0.4)  # at pitch +90° only yaw - roll is determined
+
+
+def test_euler_angles_broadcast_and_are_validated():
+    q = Q.from_euler(np.zeros(5), 0.1, [0.0, 1.0, 2.0, 3.0, 4.0])
+    assert q.shape == (5, 4)
+    assert Q.to_euler(q).shape == (5, 3)
+    with pytest.raises((TypeError, ValueError), match="pitch"):
+        Q.from_euler(0.0, "up", 0.0)

@@ -1,4 +1,4 @@
-"""Unit quaternions as rotations, w-first like the thesis (section 2.2).
+"""Unit quaternions as rotations, w-first like the thesis (section 1.3.2).
 
 A quaternion ``q = s + x i + y j + z k`` is stored as a float64 array ``(..., 4)`` in the order
 ``(s, x, y, z)``: scalar first, then the vector part. Products are Hamilton products
@@ -34,6 +34,8 @@ __all__ = [
     "nlerp",
     "to_xyzw",
     "from_xyzw",
+    "from_euler",
+    "to_euler",
 ]
 
 _ZERO_NORM = 1e-12
@@ -453,3 +455,55 @@ def from_xyzw(q) -> np.ndarray:
     numpy.ndarray, shape (..., 4)
     """
     return np.roll(_as_quaternion(q), 1, axis=-1)
+
+
+def from_euler(yaw, pitch, roll) -> np.ndarray:
+    """Rotation of the Euler angles yaw (about y), pitch (about x) and roll (about z).
+
+    The rotations are applied to column vectors as ``R = R_y(yaw) R_x(pitch) R_z(roll)``:
+    roll first, then pitch, then yaw, each about a fixed world axis (equivalently yaw, pitch,
+    roll about the turning body's own axes; three.js's Euler order ``"YXZ"``). At
+    ``pitch = ±π/2`` yaw and roll turn about the same world axis (gimbal lock).
+
+    Parameters
+    ----------
+    yaw, pitch, roll : array_like, shape (...)
+        Angles in radians (right-hand rule); they broadcast together.
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 4)
+        ``q_y(yaw) q_x(pitch) q_z(roll)``, w-first.
+    """
+    yaw, pitch, roll = (as_float_array(a, name) for a, name in ((yaw, "yaw"), (pitch, "pitch"), (roll, "roll")))
+    axes = np.eye(3)
+    q_yaw = from_axis_angle(axes[1], yaw)
+    q_pitch = from_axis_angle(axes[0], pitch)
+    q_roll = from_axis_angle(axes[2], roll)
+    return multiply(multiply(q_yaw, q_pitch), q_roll)
+
+
+_GIMBAL_LOCK = 1e-9
+
+
+def to_euler(q) -> np.ndarray:
+    """Euler angles ``(yaw, pitch, roll)`` of the rotation ``q``; the inverse of :func:`from_euler`.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+        Rotations, w-first (normalised here).
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 3)
+        ``(yaw, pitch, roll)`` in radians, yaw and roll in ``(-π, π]``, pitch in
+        ``[-π/2, π/2]``. At gimbal lock (``|cos pitch|`` below 1e-9) only yaw and roll together
+        are determined; skinlab then returns ``roll = 0`` and puts the whole turn into yaw.
+    """
+    R = to_matrix(q)
+    pitch = np.arcsin(np.clip(-R[..., 1, 2], -1.0, 1.0))
+    locked = np.hypot(R[..., 1, 0], R[..., 1, 1]) < _GIMBAL_LOCK
+    yaw = np.where(locked, np.arctan2(-R[..., 2, 0], R[..., 0, 0]), np.arctan2(R[..., 0, 2], R[..., 2, 2]))
+    roll = np.where(locked, 0.0, np.arctan2(R[..., 1, 0], R[..., 1, 1]))
+    return np.stack([yaw, pitch, roll], axis=-1)
