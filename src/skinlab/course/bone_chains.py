@@ -3,12 +3,14 @@
 Figures ``chain_2d``, ``relative_angles_2d``, ``skeleton_3d`` and ``relative_angles_3d``
 (the chains are built by :func:`skinlab.core.posing.planar_chain`); drawing helpers
 :func:`draw_chain_2d` and :func:`draw_pose_3d`; exercises ``chain_points_2d`` and
-``tail_position``.
+``tail_position``; the storage arithmetic of thesis section 2.2 (:func:`storage_rates`) and
+its exercise ``animation_bandwidth``.
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -18,7 +20,7 @@ from skinlab.core import quaternion as quat
 from skinlab.core.posing import planar_chain
 from skinlab.core.skeleton import Pose, Skeleton
 from skinlab.core.testing import random_skeleton
-from skinlab.core.validation import check_real
+from skinlab.core.validation import check_int, check_real
 from skinlab.course._checking import agree, case_options, exercise, make_cases, run
 from skinlab.course._style import PALETTE, angle_arc, axes_3d, figure, new_figure
 
@@ -430,5 +432,147 @@ def check_tail_position(tail_position, n_cases: int = 15, seed: int = 6, verbose
         _tail_position_reference,
         ("skeleton", "name"),
         (wrong_order, own_rotation_only, no_root_position),
+        verbose,
+    )
+
+
+# ---------------------------------------------------------------- why skeletons (thesis 2.1-2.2)
+FLOAT_BYTES = 4
+"""Bytes of one 32-bit float (GLfloat), the thesis's number type everywhere (section 3.1)."""
+
+
+@dataclass(frozen=True)
+class StorageRates:
+    """Bytes per second of one animated character, stored three ways (thesis section 2.2).
+
+    Attributes
+    ----------
+    n_vertices, n_bones : int
+        The character's size.
+    fps : float
+        Frames per second played.
+    key_rate : float
+        Key frames per second of the key-frame methods.
+    whole_mesh : float
+        Every vertex's position and normal (6 floats) in every frame.
+    vertex_keys : float
+        Every vertex's position (3 floats) at every key, interpolated in between.
+    bone_keys : float
+        One quaternion (4 floats) per bone and the root's position (3 floats) at every key;
+        lengths and hierarchy are stored once, not per key.
+    """
+
+    n_vertices: int
+    n_bones: int
+    fps: float
+    key_rate: float
+    whole_mesh: float
+    vertex_keys: float
+    bone_keys: float
+
+    def __str__(self) -> str:
+        rows = (
+            (f"whole mesh, every frame ({self.fps:g} fps)", self.whole_mesh),
+            (f"vertex key frames ({self.key_rate:g} keys/s)", self.vertex_keys),
+            (f"bone key frames ({self.key_rate:g} keys/s)", self.bone_keys),
+        )
+        lines = [f"{self.n_vertices:,} vertices, {self.n_bones} bones"]
+        lines += [f"  {name:34} {rate / 1e6:9.4f} MB/s  {rate * 60 / 1e6:9.2f} MB per minute" for name, rate in rows]
+        lines.append(f"  bone keys need {self.vertex_keys / self.bone_keys:,.0f}x less than vertex keys")
+        return "\n".join(lines)
+
+
+def storage_rates(n_vertices: int, n_bones: int, fps: float = 25.0, key_rate: float = 5.0) -> StorageRates:
+    """The storage arithmetic of thesis section 2.2: whole meshes, vertex keys or bone keys.
+
+    Parameters
+    ----------
+    n_vertices, n_bones : int
+        Size of the mesh and of its skeleton.
+    fps : float
+        Frames per second (the thesis's example: 25).
+    key_rate : float
+        Key frames per second for the two key-frame methods.
+
+    Returns
+    -------
+    StorageRates
+        Bytes per second of each method; ``print`` shows MB/s.
+    """
+    n_vertices = check_int(n_vertices, "n_vertices", 1, 10**9)
+    n_bones = check_int(n_bones, "n_bones", 1, 10**6)
+    fps = check_real(fps, "fps", positive=True)
+    key_rate = check_real(key_rate, "key_rate", positive=True)
+    return StorageRates(
+        n_vertices,
+        n_bones,
+        fps,
+        key_rate,
+        whole_mesh=n_vertices * 6 * FLOAT_BYTES * fps,
+        vertex_keys=n_vertices * 3 * FLOAT_BYTES * key_rate,
+        bone_keys=(n_bones * 4 + 3) * FLOAT_BYTES * key_rate,
+    )
+
+
+def _animation_bandwidth_reference(n_vertices, n_bones, fps):
+    """Bytes per second: every vertex's 3 floats per frame, against 4 per bone plus the root's 3."""
+    return np.array([n_vertices * 3 * FLOAT_BYTES * fps, (n_bones * 4 + 3) * FLOAT_BYTES * fps], dtype=np.float64)
+
+
+@exercise(
+    "animation_bandwidth",
+    "03",
+    "bytes per second of vertex positions against bone rotations, every frame (thesis 2.2)",
+    _animation_bandwidth_reference,
+)
+def check_animation_bandwidth(animation_bandwidth, n_cases: int = 12, seed: int = 12, verbose: bool = True) -> bool:
+    """Check ``animation_bandwidth(n_vertices, n_bones, fps) -> (2,)``: bytes per second two ways.
+
+    Element 0: every vertex's position (3 float32) stored for every frame. Element 1: every
+    bone's rotation (a float32 quaternion) and the root's position (3 float32) for every frame.
+
+    Parameters
+    ----------
+    animation_bandwidth : callable
+        Your function: two ints and a float in, two numbers out.
+    n_cases, seed, verbose
+        As in :func:`skinlab.course.complex_numbers.check_complex_product`.
+
+    Returns
+    -------
+    bool
+    """
+    fixed = [(12000, 43, 25.0), (547, 20, 30.0)]
+    cases = make_cases(
+        n_cases,
+        seed,
+        fixed,
+        lambda rng: (int(rng.integers(100, 100_000)), int(rng.integers(2, 200)), float(rng.choice([24.0, 25.0, 60.0]))),
+    )
+
+    def in_floats(args, expected, got):
+        return (
+            "count bytes, not floats: a float32 has 4 bytes" if agree(np.asarray(got) * FLOAT_BYTES, expected) else None
+        )
+
+    def matrices(args, expected, got):
+        n_vertices, n_bones, fps = args
+        if agree(got[1], (n_bones * 9 + 3) * FLOAT_BYTES * fps):
+            return "a bone's rotation is a quaternion: 4 floats, not a 3x3 matrix's 9"
+        return None
+
+    def no_root(args, expected, got):
+        n_vertices, n_bones, fps = args
+        if agree(got[1], n_bones * 4 * FLOAT_BYTES * fps):
+            return "the root also moves: add its position, 3 floats per frame"
+        return None
+
+    return run(
+        "animation_bandwidth",
+        animation_bandwidth,
+        cases,
+        _animation_bandwidth_reference,
+        ("n_vertices", "n_bones", "fps"),
+        (in_floats, matrices, no_root),
         verbose,
     )

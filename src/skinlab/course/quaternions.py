@@ -1,8 +1,11 @@
-"""Notebook 02, quaternions: a bone rotated in 3D, the float32 drift experiment and its cost.
+"""Notebook 02, quaternions: a bone rotated in 3D, the half angle, the double cover, slerp on
+the unit sphere of R^4, Euler angles and gimbal lock, the float32 drift experiment and its cost.
 
-Figures ``quaternion_rotation_3d`` and ``quaternion_drift``; experiments
-:func:`rotation_drift` and :func:`renormalisation_cost`; exercises ``quaternion_product``
-and ``rotate_vector``.
+Figures ``quaternion_rotation_3d``, ``quaternion_drift``, ``sandwich_half_angle``,
+``double_cover``, ``slerp_stereographic`` and ``gimbal_lock``; the belt-trick animation
+:func:`belt_trick_frames`; :func:`gimbal_view`, the figure of
+:class:`skinlab.ui.EulerQuaternionPanel`; experiments :func:`rotation_drift` and
+:func:`renormalisation_cost`; exercises ``quaternion_product`` and ``rotate_vector``.
 """
 
 from __future__ import annotations
@@ -524,3 +527,442 @@ def check_rotate_vector(rotate_vector, n_cases: int = 25, seed: int = 4, verbose
         (inverse, half, unchanged_vector),
         verbose,
     )
+
+
+# ---------------------------------------------------------------- the half angle and the double cover
+def _draw_bone(ax, q, faces_alpha: float = 0.9) -> None:
+    """The bone solid of :func:`quaternion_rotation_3d` rotated by ``q`` (4,), +x faces orange."""
+    corners, faces = _bone_solid()
+    rotated = quat.rotate(corners, q)
+    side_colours = [PALETTE["c2"], PALETTE["c1"], PALETTE["c1"], PALETTE["c2"]] * 2
+    ax.add_collection3d(
+        Poly3DCollection(
+            [rotated[list(f)] for f in faces],
+            facecolors=side_colours,
+            edgecolors=PALETTE["joint"],
+            alpha=faces_alpha,
+            linewidths=0.6,
+        )
+    )
+
+
+def sandwich_steps(angle: float = math.radians(90), axis=(0.0, 1.0, 0.0), v=(1.0, 0.0, 0.0)) -> dict:
+    """The two halves of ``q (0, v) q*`` for ``v`` perpendicular to the axis: each turns it by half.
+
+    Parameters
+    ----------
+    angle : float
+        Rotation angle θ in radians.
+    axis : array_like, shape (3,)
+        Rotation axis ``n`` (normalised here).
+    v : array_like, shape (3,)
+        A vector; its part perpendicular to ``axis`` is used.
+
+    Returns
+    -------
+    dict
+        ``"q"`` (4,) ``(cos θ/2, sin θ/2 n)``; ``"v"`` (3,) the perpendicular vector;
+        ``"left"`` (4,) ``q (0, v)``; ``"sandwich"`` (4,) ``q (0, v) q*``; ``"left_angle"`` and
+        ``"sandwich_angle"`` (radians), how far the vector parts are turned from ``v`` about ``n``.
+    """
+    angle = check_real(angle, "angle")
+    n = quat.normalize(np.concatenate([[0.0], np.asarray(axis, dtype=np.float64)]), "axis")[1:]
+    v = np.asarray(v, dtype=np.float64)
+    v = v - (v @ n) * n
+    if np.linalg.norm(v) < 1e-12:
+        raise ValueError("v: must not be parallel to axis")
+    q = quat.from_axis_angle(n, angle)
+    left = quat.multiply(q, np.concatenate([[0.0], v]))
+    sandwich = quat.multiply(left, quat.conjugate(q))
+
+    def turned(u):
+        return float(np.arctan2(np.cross(v, u) @ n, v @ u))
+
+    return {
+        "q": q,
+        "v": v,
+        "left": left,
+        "sandwich": sandwich,
+        "left_angle": turned(left[1:]),
+        "sandwich_angle": turned(sandwich[1:]),
+    }
+
+
+@figure("sandwich_half_angle", "Why q = (cos θ/2, sin θ/2 n): q (0, v) turns v by θ/2, the q* on the right by θ/2 more")
+def sandwich_half_angle(angle=math.radians(120)) -> Figure:
+    """Top view (down the axis ``n = y``) of ``v``, the vector part of ``q (0, v)`` and of ``q (0, v) q*``.
+
+    Parameters
+    ----------
+    angle : float
+        Rotation angle θ in radians.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One 2D axes in the z-x plane seen from +y; the title gives both turned angles.
+    """
+    steps = sandwich_steps(angle)
+    fig, ax = new_figure(width=5.0, height=5.0)
+    for vector, colour, label in (
+        (steps["v"], PALETTE["muted"], "v"),
+        (steps["left"][1:], PALETTE["c1"], "vector part of q (0, v)"),
+        (steps["sandwich"][1:], PALETTE["c2"], "q (0, v) q*"),
+    ):
+        # seen from +y with x to the right, z points down the page
+        x, z = vector[0], vector[2]
+        ax.annotate("", (x, -z), (0, 0), arrowprops=dict(arrowstyle="-|>", color=colour, lw=2.2))
+        ax.plot([], [], color=colour, lw=2.2, label=label)
+    ax.text(0, 0, " n = y (towards you)", va="bottom", fontsize=9)
+    ax.set_aspect("equal")
+    ax.set_xlim(-1.3, 1.3)
+    ax.set_ylim(-1.3, 1.3)
+    ax.set_xlabel("x")
+    ax.set_ylabel("−z")
+    ax.legend(loc="lower left")
+    ax.set_title(
+        f"θ = {math.degrees(angle):.0f}°: q (0, v) turns v by {math.degrees(steps['left_angle']):.0f}°, "
+        f"the sandwich by {math.degrees(steps['sandwich_angle']):.0f}°"
+    )
+    return fig
+
+
+def belt_rotations(turn: float, untwist: float = 0.0, n_points: int = 25) -> np.ndarray:
+    """Orientations along a belt from a fixed wall (s = 0) to a plate (s = 1), the plate turned by ``turn`` about y.
+
+    With ``untwist = 0`` the belt point at ``s`` is turned by ``s * turn`` about the belt's axis
+    ``y``: its quaternions ``(cos(s turn / 2), sin(s turn / 2) y)`` run along a great circle of
+    the unit quaternions from 1 to ``q(turn)``. For a 720° turn that path is a closed loop
+    (``q(720°) = 1``) and ``untwist`` in [0, 1] shrinks it, through smaller circles on the unit
+    sphere that all start and end at 1, to the constant path: the belt untwists while both
+    ends stay put (the plate's rotation stays the identity). For a 360° turn the path ends at
+    ``-1``, so no deformation with fixed ends exists; ``untwist`` then only tips the axis of
+    the half circle from 1 to -1 (through z): the twist moves but stays.
+
+    Parameters
+    ----------
+    turn : float
+        The plate's rotation angle, radians: ``2π`` (360°) or ``4π`` (720°) for ``untwist > 0``.
+    untwist : float
+        Fraction of the deformation, 0 (the plain twist) to 1.
+    n_points : int
+        Points along the belt.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n_points, 4)
+        Unit quaternions, w-first, from the wall (row 0) to the plate (last row).
+    """
+    turn = check_real(turn, "turn")
+    untwist = check_real(untwist, "untwist")
+    n_points = check_int(n_points, "n_points", 2, 10_000)
+    if not 0.0 <= untwist <= 1.0:
+        raise ValueError(f"untwist: expected a fraction in [0, 1], got {untwist}")
+    s = np.linspace(0.0, 1.0, n_points)[:, None]
+    one, m, n = np.eye(4)[0], np.eye(4)[3], np.eye(4)[2]  # 1, the pure unit z, the belt axis y
+    if untwist == 0.0:
+        return quat.from_axis_angle(n[1:], s[:, 0] * turn)
+    if math.isclose(turn, 4 * math.pi):
+        rho = (1.0 - untwist) * math.pi / 2
+        centre = math.cos(rho) * one + math.sin(rho) * m
+        e1 = math.sin(rho) * one - math.cos(rho) * m
+        circle = np.cos(2 * math.pi * s) * e1 + np.sin(2 * math.pi * s) * n
+        return quat.normalize(math.cos(rho) * centre + math.sin(rho) * circle)
+    if math.isclose(turn, 2 * math.pi):
+        tip = untwist * math.pi / 2
+        axis = math.cos(tip) * n + math.sin(tip) * m
+        return np.cos(math.pi * s) * one + np.sin(math.pi * s) * axis
+    raise ValueError(f"turn: the belt can be deformed only for 360° or 720° (2π or 4π), got {turn:.4g}")
+
+
+def _draw_belt(ax, rotations: np.ndarray, width: float = 0.35) -> None:
+    """A belt along y from 0 to 1: its cross-line at each point is that point's rotated x, patches between."""
+    s = np.linspace(0.0, 1.0, len(rotations))
+    centre = np.stack([np.zeros_like(s), s, np.zeros_like(s)], axis=1)
+    across = 0.5 * width * quat.rotate(np.array([1.0, 0.0, 0.0]), rotations)
+    left, right = centre - across, centre + across
+    faces = [np.array([left[i], right[i], right[i + 1], left[i + 1]]) for i in range(len(s) - 1)]
+    facing = quat.rotate(np.array([0.0, 0.0, 1.0]), rotations)[:-1, 2]
+    colours = [PALETTE["c2"] if f >= 0 else PALETTE["c1"] for f in facing]
+    ax.add_collection3d(Poly3DCollection(faces, facecolors=colours, edgecolors=PALETTE["joint"], linewidths=0.3))
+    plate = np.array([[-1, 0, -1], [1, 0, -1], [1, 0, 1], [-1, 0, 1]], dtype=np.float64) * 0.3
+    plate = quat.rotate(plate, rotations[-1]) + centre[-1]
+    ax.add_collection3d(Poly3DCollection([plate], facecolors=PALETTE["light"], edgecolors=PALETTE["joint"]))
+    wall = np.array([[-0.4, 0, -0.4], [0.4, 0, -0.4], [0.4, 0, 0.4], [-0.4, 0, 0.4]])
+    ax.add_collection3d(Poly3DCollection([wall], facecolors=PALETTE["muted"], alpha=0.5))
+    axes_3d(ax, 0.6, centre=(0.0, 0.5, 0.0))
+
+
+def _belt_title(turn_degrees: float, rotations: np.ndarray) -> str:
+    s, x, y, z = np.round(rotations[-1]) + 0.0
+    return f"plate turned {turn_degrees:.0f}°\nplate q = ({s:.0f}, {x:.0f}, {y:.0f}, {z:.0f})"
+
+
+@figure(
+    "double_cover",
+    "The double cover: q and −q are one rotation; a belt turned 360° stays twisted, one turned 720° untwists",
+)
+def double_cover(untwist: float = 0.5) -> Figure:
+    """Left, ``q(φ) = (cos φ/2, sin φ/2 n)`` against the angle φ; right, belts turned 360° and 720°.
+
+    Parameters
+    ----------
+    untwist : float
+        How far both belts are deformed (see :func:`belt_rotations`), 0 to 1.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        A 2D axes (the scalar part ``s`` and ``sin φ/2``, φ from 0 to 720°)
+        and two 3D axes (the 360° and the 720° belt).
+    """
+    fig = Figure(figsize=(11.0, 4.2))
+    ax = fig.add_subplot(1, 3, 1)
+    phi = np.linspace(0.0, 720.0, 361)
+    ax.plot(phi, np.cos(np.radians(phi) / 2), color=PALETTE["c1"], label="s = cos φ/2")
+    ax.plot(phi, np.sin(np.radians(phi) / 2), color=PALETTE["c2"], label="sin φ/2, with v = sin φ/2 · n")
+    for degrees, text in ((0, "q = 1"), (360, "q = −1\n(same rotation)"), (720, "q = 1")):
+        ax.axvline(degrees, color=PALETTE["muted"], lw=0.8, ls=":")
+        ax.annotate(text, (degrees, np.cos(np.radians(degrees) / 2)), textcoords="offset points", xytext=(4, 6))
+    ax.set_xticks([0, 180, 360, 540, 720])
+    ax.set_xlabel("rotation angle φ about n (°)")
+    ax.set_ylim(-1.35, 1.35)
+    ax.legend(loc="lower left")
+    ax.set_title("one turn of the rotation, half a turn of q")
+    for k, degrees in enumerate((360, 720)):
+        ax3 = fig.add_subplot(1, 3, k + 2, projection="3d")
+        ax3.view_init(elev=18, azim=35, vertical_axis="y")
+        rotations = belt_rotations(math.radians(degrees), untwist)
+        _draw_belt(ax3, rotations)
+        ax3.set_title(_belt_title(degrees, rotations) + f", deformed {untwist:.0%}")
+    return fig
+
+
+def belt_trick_frames(n_frames: int = 48, width: float = 7.0, height: float = 3.8, dpi: int = 72) -> list:
+    """Frames of the belt (plate) trick: both plates turn, then both belts are deformed with fixed ends.
+
+    The first half of the frames turns the plates from 0 to 360° (left) and 720° (right);
+    the second half runs :func:`belt_rotations`' ``untwist`` from 0 to 1 with the plates
+    still: the 720° belt comes out flat, the 360° one keeps its twist.
+
+    Parameters
+    ----------
+    n_frames : int
+        Number of frames, at least 2.
+    width, height : float
+        Frame size in inches.
+    dpi : int
+        Pixels per inch.
+
+    Returns
+    -------
+    list of numpy.ndarray, each shape (height * dpi, width * dpi, 4), uint8
+        RGBA frames for :func:`skinlab.render.media.save_gif`.
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    n_frames = check_int(n_frames, "n_frames", 2, 10_000)
+    turning = n_frames // 2
+    frames = []
+    for k in range(n_frames):
+        fig = Figure(figsize=(width, height), dpi=dpi)
+        canvas = FigureCanvasAgg(fig)
+        for column, degrees in enumerate((360, 720)):
+            ax = fig.add_subplot(1, 2, column + 1, projection="3d")
+            ax.view_init(elev=18, azim=35, vertical_axis="y")
+            if k < turning:
+                done = k / max(turning - 1, 1)
+                rotations = belt_rotations(math.radians(degrees * done), 0.0)
+                title = _belt_title(degrees * done, rotations)
+            else:
+                untwist = (k - turning) / max(n_frames - turning - 1, 1)
+                rotations = belt_rotations(math.radians(degrees), untwist)
+                title = _belt_title(degrees, rotations) + f"\nends fixed, belt moved {untwist:.0%}"
+            _draw_belt(ax, rotations)
+            ax.set_title(title, fontsize=9)
+        canvas.draw()
+        frames.append(np.asarray(canvas.buffer_rgba()).copy())
+    return frames
+
+
+# ---------------------------------------------------------------- slerp on the unit sphere of R^4
+def stereographic(q) -> np.ndarray:
+    """Stereographic projection of unit quaternions to 3D from the pole ``-1``: ``v / (1 + s)``.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+        Unit quaternions ``(s, x, y, z)`` (normalised here), not ``-1`` itself.
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 3)
+        ``1`` goes to the origin, the 180° rotations (``s = 0``) to the unit sphere, ``-q`` to
+        the inversion ``-p / |p|²`` of ``q``'s image ``p``; great circles go to circles or lines.
+    """
+    q = quat.normalize(q)
+    return q[..., 1:] / (1.0 + q[..., :1])
+
+
+@figure(
+    "slerp_stereographic",
+    "Slerp runs along a great circle of the unit quaternions (stereographic projection to 3D, from −1)",
+)
+def slerp_stereographic(q0=None, q1=None, n_steps: int = 9) -> Figure:
+    """The slerp arc from ``q0`` to ``q1`` and the long way to ``-q1``, projected by :func:`stereographic`.
+
+    Parameters
+    ----------
+    q0, q1 : array_like, shape (4,), optional
+        Unit quaternions, w-first; default 100° about x and 120° about (0.3, 1, 0.5).
+    n_steps : int
+        Equal steps of t drawn as dots (slerp, evenly spaced in angle) and as rings (nlerp, the
+        same arc at an uneven speed).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One 3D axes; the unit sphere drawn is the image of the 180° rotations.
+    """
+    q0 = quat.from_axis_angle((1.0, 0.0, 0.0), math.radians(100)) if q0 is None else quat.normalize(q0, "q0")
+    q1 = quat.from_axis_angle((0.3, 1.0, 0.5), math.radians(120)) if q1 is None else quat.normalize(q1, "q1")
+    n_steps = check_int(n_steps, "n_steps", 2, 1000)
+    fig, ax = new_figure(width=6.4, height=6.0, projection="3d")
+    u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 25), np.linspace(0, np.pi, 13))
+    ax.plot_wireframe(
+        np.cos(u) * np.sin(v), np.cos(v), np.sin(u) * np.sin(v), color=PALETTE["light"], lw=0.5, rstride=1, cstride=1
+    )
+    fine = np.linspace(0.0, 1.0, 200)
+    arc = stereographic(quat.slerp(q0, q1, fine))
+    ax.plot(*arc.T, color=PALETTE["c1"], lw=2.2, label="slerp q0 → q1 (the short way)")
+    # the long way: the same great circle on to -q1, cut where it runs off towards the pole -1
+    far = _great_arc(q0, -q1, fine)
+    far = far[np.linalg.norm(far, axis=1) < 2.5]
+    ax.plot(*far.T, color=PALETTE["c2"], lw=1.6, ls="--", label="q0 → −q1 (the long way, same rotations)")
+    t = np.linspace(0.0, 1.0, n_steps)
+    ax.scatter(*stereographic(quat.slerp(q0, q1, t)).T, color=PALETTE["c1"], s=22, label="slerp, equal t")
+    ax.scatter(
+        *stereographic(quat.nlerp(q0, q1, t)).T,
+        facecolors="none",
+        edgecolors=PALETTE["joint"],
+        s=60,
+        label="nlerp, equal t",
+    )
+    for q, name in ((q0, "q0"), (q1, "q1"), (-q1, "−q1"), (quat.identity(), "1 (identity)")):
+        ax.scatter(*stereographic(q), color=PALETTE["joint"], s=8)
+        ax.text(*stereographic(q), f" {name}", fontsize=10)
+    axes_3d(ax, 1.6)
+    ax.legend(loc="upper left", fontsize=8)
+    return fig
+
+
+def _great_arc(q0: np.ndarray, q1: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Stereographic image of the great-circle arc from ``q0`` to ``q1`` without the shortest-path flip."""
+    omega = math.acos(float(np.clip(q0 @ q1, -1.0, 1.0)))
+    points = (np.sin((1 - t) * omega)[:, None] * q0 + np.sin(t * omega)[:, None] * q1) / math.sin(omega)
+    keep = points[:, 0] > -0.999
+    return stereographic(points[keep])
+
+
+# ---------------------------------------------------------------- Euler angles and gimbal lock
+def gimbal_axes(yaw: float, pitch: float, roll: float) -> np.ndarray:
+    """The world axes that the yaw, pitch and roll sliders turn about, at these Euler angles.
+
+    For ``R = R_y(yaw) R_x(pitch) R_z(roll)`` (:func:`skinlab.quaternion.from_euler`), changing
+    yaw turns about ``y``, pitch about ``R_y(yaw) x`` and roll about ``R_y(yaw) R_x(pitch) z``.
+
+    Parameters
+    ----------
+    yaw, pitch, roll : float
+        Radians.
+
+    Returns
+    -------
+    numpy.ndarray, shape (3, 3)
+        Rows: the unit yaw, pitch and roll axes ``(x, y, z)``. At ``pitch = ±90°`` the first
+        and last rows are parallel: gimbal lock.
+    """
+    yaw, pitch = check_real(yaw, "yaw"), check_real(pitch, "pitch")
+    check_real(roll, "roll")
+    q_yaw = quat.from_euler(yaw, 0.0, 0.0)
+    q_pitch = quat.from_euler(yaw, pitch, 0.0)
+    return np.stack(
+        [np.array([0.0, 1.0, 0.0]), quat.rotate([1.0, 0.0, 0.0], q_yaw), quat.rotate([0.0, 0.0, 1.0], q_pitch)]
+    )
+
+
+_GIMBAL_COLOURS = ("y", "x", "z")
+
+
+def gimbal_view(rotation=None, euler=None) -> Figure:
+    """A bone rotated by ``rotation``, and the three axes its Euler sliders turn about.
+
+    The figure :class:`skinlab.ui.EulerQuaternionPanel` shows.
+
+    Parameters
+    ----------
+    rotation : array_like, shape (4,), optional
+        Unit quaternion, w-first; default ``from_euler(*euler)``.
+    euler : array_like, shape (3,), optional
+        ``(yaw, pitch, roll)`` in radians describing the same rotation; default
+        :func:`skinlab.quaternion.to_euler` of ``rotation``.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One 3D axes; the title shows ``q`` and the Euler angles, and says when two axes
+        coincide.
+    """
+    if rotation is None and euler is None:
+        rotation = quat.identity()
+    euler = quat.to_euler(rotation) if euler is None else np.asarray(euler, dtype=np.float64)
+    rotation = quat.from_euler(*euler) if rotation is None else quat.normalize(rotation, "rotation")
+    fig, ax = new_figure(width=5.0, height=5.0, projection="3d")
+    axes_3d(ax, 1.1)
+    _draw_bone(ax, rotation)
+    axes = gimbal_axes(*euler)
+    for axis, name, colour in zip(axes, ("yaw", "pitch", "roll"), _GIMBAL_COLOURS):
+        ax.plot(*np.stack([-axis, axis]).T, color=PALETTE[colour], lw=2.0, ls="--")
+        ax.text(*(1.05 * axis), name, color=PALETTE[colour])
+    locked = abs(float(axes[0] @ axes[2])) > 1.0 - 1e-6
+    s, x, y, z = rotation
+    yaw, pitch, roll = np.degrees(euler)
+    title = f"q = ({s:.2f}, {x:.2f}, {y:.2f}, {z:.2f})\nyaw {yaw:.0f}°, pitch {pitch:.0f}°, roll {roll:.0f}°"
+    if locked:
+        title += "\ngimbal lock: yaw and roll turn about the same axis"
+    ax.set_title(title, fontsize=10)
+    return fig
+
+
+@figure(
+    "gimbal_lock",
+    "Gimbal lock: at pitch 90° the yaw and roll sliders sweep the bone along the same circle",
+)
+def gimbal_lock(free_pitch=math.radians(30)) -> Figure:
+    """Paths of the bone's tip as yaw or roll sweeps a full turn, at ``free_pitch`` and at 90°.
+
+    Parameters
+    ----------
+    free_pitch : float
+        Pitch of the left panel, radians (the right panel is at 90°).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Two 3D axes with the tip paths (yaw swept with roll 0, roll swept with yaw 0) and the
+        bone at yaw = roll = 0.
+    """
+    free_pitch = check_real(free_pitch, "free_pitch")
+    fig, axes = new_figure(1, 2, width=10.0, height=5.0, projection="3d")
+    sweep = np.linspace(-np.pi, np.pi, 121)
+    tip = np.array([0.0, 1.0, 0.0])
+    for ax, pitch in zip(axes, (free_pitch, math.pi / 2)):
+        axes_3d(ax, 1.1)
+        _draw_bone(ax, quat.from_euler(0.0, pitch, 0.0), faces_alpha=0.6)
+        yaw_path = quat.rotate(tip, quat.from_euler(sweep, pitch, 0.0))
+        roll_path = quat.rotate(tip, quat.from_euler(0.0, pitch, sweep))
+        ax.plot(*yaw_path.T, color=PALETTE["y"], lw=3.0, label="sweep yaw")
+        ax.plot(*roll_path.T, color=PALETTE["z"], lw=1.6, ls="--", label="sweep roll")
+        ax.set_title(f"pitch {math.degrees(pitch):.0f}°")
+        ax.legend(loc="upper left")
+    return fig

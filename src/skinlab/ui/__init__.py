@@ -9,7 +9,9 @@ Panels (each displays itself when it is the last expression of a cell):
 - :class:`ComparisonPanel`: 1, 2, 3 and 4 bones per vertex side by side (thesis Fig. 8);
 - :class:`~skinlab.threeview.ThreeView`: pythreejs scene of the mesh and skeleton, orbitable
   with the mouse, following the same sliders;
-- :class:`FigurePanel`: a matplotlib figure redrawn from sliders, exported as PNG/SVG/PDF.
+- :class:`FigurePanel`: a matplotlib figure redrawn from sliders, exported as PNG/SVG/PDF;
+- :class:`EulerQuaternionPanel`: one bone turned by Euler-angle and by quaternion sliders
+  kept in step (gimbal lock).
 
 Every panel has an "export" button that saves what it shows and says where. Rendering runs
 on one worker thread per panel where the newest slider values win
@@ -25,7 +27,16 @@ from skinlab.ui.controls import (
     PoseControls,
     format_quaternion,
 )
-from skinlab.ui.panels import BindingPanel, ComparisonPanel, FigurePanel, Panel, PosePanel, export_path, next_free_path
+from skinlab.ui.panels import (
+    BindingPanel,
+    ComparisonPanel,
+    EulerQuaternionPanel,
+    FigurePanel,
+    Panel,
+    PosePanel,
+    export_path,
+    next_free_path,
+)
 from skinlab.ui.threeview import ThreeView
 from skinlab.ui.timeline import FramePlayer, TimelinePanel
 
@@ -38,6 +49,7 @@ __all__ = [
     "PoseControls",
     "format_quaternion",
     "PosePanel",
+    "EulerQuaternionPanel",
     "BindingPanel",
     "ComparisonPanel",
     "FigurePanel",

@@ -19,6 +19,7 @@ from pathlib import Path
 import ipywidgets as w
 import numpy as np
 
+from skinlab.core import quaternion as quat
 from skinlab.core.binding import Binding
 from skinlab.core.mesh import Mesh
 from skinlab.core.skeleton import Skeleton
@@ -736,5 +737,173 @@ class FigurePanel(Panel):
         if path_stem is None:
             path_stem = next_free_path(self.export_dir, self.name, f".{self.formats[0]}").with_suffix("")
         paths = [Path(p).resolve() for p in export_figure(figure, path_stem, self.formats, dpi=self.dpi)]
+        self._announce(paths)
+        return paths
+
+
+class EulerQuaternionPanel(Panel):
+    """One bone turned by Euler-angle sliders and by quaternion (axis and angle) sliders.
+
+    Moving either set of sliders rotates the bone and sets the other set to the same
+    rotation, so the two agree; the figure shows the bone and the three axes the Euler sliders
+    turn about. At pitch ±90° yaw and roll turn about the same axis (gimbal lock): the Euler
+    sliders then reach only a two-parameter family of rotations, and a small quaternion
+    change can make yaw and roll jump.
+
+    Parameters
+    ----------
+    draw : callable
+        ``draw(rotation, euler) -> matplotlib.figure.Figure`` with ``rotation`` a unit
+        quaternion (4,), w-first, and ``euler`` ``(yaw, pitch, roll)`` in radians (for
+        example :func:`skinlab.course.quaternions.gimbal_view`).
+    yaw, pitch, roll : float
+        Initial Euler angles in degrees: ``R = R_y(yaw) R_x(pitch) R_z(roll)``
+        (:func:`skinlab.quaternion.from_euler`).
+    dpi : int
+        Resolution of the figure on show and of its PNG export.
+    export_dir, name, idle_delay
+        As for :class:`PosePanel`.
+
+    Attributes
+    ----------
+    euler_sliders : dict
+        ``"yaw"``, ``"pitch"``, ``"roll"`` -> ``ipywidgets.FloatSlider`` (degrees).
+    quaternion_sliders : dict
+        ``"azimuth"``, ``"elevation"`` (the axis ``(cos e sin a, sin e, cos e cos a)``) and
+        ``"angle"`` -> ``ipywidgets.FloatSlider`` (degrees).
+    quaternion_text : ipywidgets.HTML
+        The current ``q`` as ``(s, x, y, z)``.
+    """
+
+    def __init__(
+        self,
+        draw,
+        *,
+        yaw: float = 30.0,
+        pitch: float = 20.0,
+        roll: float = 0.0,
+        dpi: int = 90,
+        export_dir="figures",
+        name: str = "euler_quaternion",
+        idle_delay: float = 0.25,
+    ):
+        if not callable(draw):
+            raise TypeError(f"draw: expected a callable, got {type(draw).__name__}")
+        super().__init__(name=name, export_dir=export_dir, idle_delay=idle_delay)
+        self._function = draw
+        self.dpi = int(dpi)
+        self.figure = None
+        self._figure_lock = threading.Lock()
+        self._syncing = False
+        turn = dict(min=-180.0, max=180.0, step=1.0)
+        self.euler_sliders = {
+            "yaw": w.FloatSlider(float(yaw), description="yaw y (°)", **turn),
+            "pitch": w.FloatSlider(float(pitch), min=-90.0, max=90.0, step=1.0, description="pitch x (°)"),
+            "roll": w.FloatSlider(float(roll), description="roll z (°)", **turn),
+        }
+        self.quaternion_sliders = {
+            "azimuth": w.FloatSlider(0.0, description="axis azimuth (°)", **turn),
+            "elevation": w.FloatSlider(0.0, min=-90.0, max=90.0, step=1.0, description="axis elevation (°)"),
+            "angle": w.FloatSlider(0.0, min=0.0, max=360.0, step=1.0, description="angle θ (°)"),
+        }
+        self.quaternion_text = w.HTML()
+        self.image = w.Image(format="png")
+        self.image.add_class("skinlab-image")
+        self.widget = w.VBox(
+            [
+                w.HBox(
+                    [
+                        w.VBox([w.HTML("<b>Euler angles</b>"), *self.euler_sliders.values()]),
+                        w.VBox(
+                            [w.HTML("<b>Quaternion: axis and angle</b>"), *self.quaternion_sliders.values()]
+                            + [self.quaternion_text]
+                        ),
+                    ]
+                ),
+                self.image,
+                w.HBox([self.export_button, self.status]),
+            ]
+        )
+        self._euler_changed()
+        for slider in self.euler_sliders.values():
+            slider.observe(self._euler_changed, names="value")
+        for slider in self.quaternion_sliders.values():
+            slider.observe(self._quaternion_changed, names="value")
+
+    def euler_angles(self) -> np.ndarray:
+        """``(yaw, pitch, roll)`` of the Euler sliders, radians, shape (3,)."""
+        return np.radians([self.euler_sliders[k].value for k in ("yaw", "pitch", "roll")])
+
+    def euler_rotation(self) -> np.ndarray:
+        """The rotation of the Euler sliders, a unit quaternion (4,), w-first."""
+        return quat.from_euler(*self.euler_angles())
+
+    def quaternion_rotation(self) -> np.ndarray:
+        """The rotation of the quaternion sliders, a unit quaternion (4,), w-first."""
+        a, e, angle = np.radians([self.quaternion_sliders[k].value for k in ("azimuth", "elevation", "angle")])
+        axis = [np.cos(e) * np.sin(a), np.sin(e), np.cos(e) * np.cos(a)]
+        return quat.from_axis_angle(axis, angle)
+
+    def _set(self, sliders: dict, values: dict) -> None:
+        self._syncing = True
+        try:
+            for key, value in values.items():
+                sliders[key].value = float(value)
+        finally:
+            self._syncing = False
+
+    def _euler_changed(self, *_ignored) -> None:
+        if self._syncing:
+            return
+        axis, angle = quat.to_axis_angle(self.euler_rotation())
+        azimuth = np.degrees(np.arctan2(axis[0], axis[2]))
+        elevation = np.degrees(np.arcsin(np.clip(axis[1], -1.0, 1.0)))
+        self._set(self.quaternion_sliders, {"azimuth": azimuth, "elevation": elevation, "angle": np.degrees(angle)})
+        self.update()
+
+    def _quaternion_changed(self, *_ignored) -> None:
+        if self._syncing:
+            return
+        yaw, pitch, roll = np.degrees(quat.to_euler(self.quaternion_rotation()))
+        self._set(self.euler_sliders, {"yaw": yaw, "pitch": pitch, "roll": roll})
+        self.update()
+
+    def _state(self) -> dict:
+        return {"rotation": self.euler_rotation(), "euler": self.euler_angles()}
+
+    def update(self, *_ignored) -> None:
+        """Show the current ``q`` and schedule a redraw (latest value wins)."""
+        s, x, y, z = self.euler_rotation()
+        self.quaternion_text.value = f"q = ({s:.3f}, {x:.3f}, {y:.3f}, {z:.3f}) &nbsp; (s, x, y, z)"
+        super().update()
+
+    def _draw(self, state: dict) -> None:
+        figure = self._function(state["rotation"], state["euler"])
+        buffer = io.BytesIO()
+        figure.savefig(buffer, format="png", dpi=self.dpi)
+        with self._figure_lock:
+            self.figure = figure
+        self.image.value = buffer.getvalue()
+
+    def export(self, path_stem=None) -> list:
+        """Save the figure on show as PNG.
+
+        Parameters
+        ----------
+        path_stem : str or os.PathLike, optional
+            Path without suffix; default the next free ``<export_dir>/<name>-NNN``.
+
+        Returns
+        -------
+        list of pathlib.Path
+            Absolute paths written (also shown in the status line).
+        """
+        with self._figure_lock:
+            figure = self.figure
+        if figure is None:
+            raise RuntimeError("nothing has been drawn yet")
+        if path_stem is None:
+            path_stem = next_free_path(self.export_dir, self.name, ".png").with_suffix("")
+        paths = [Path(p).resolve() for p in export_figure(figure, path_stem, ("png",), dpi=self.dpi)]
         self._announce(paths)
         return paths
