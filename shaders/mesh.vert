@@ -1,5 +1,5 @@
 // mesh.vert -- a mesh without skinning: the static model of the thesis's speed comparison
-// (section 4.3; digest section 10) and unbound meshes in their rest pose.
+// (thesis section 4.3) and unbound meshes in their rest pose.
 #version 330 core
 
 uniform mat4 m_proj;

@@ -1,5 +1,5 @@
 // quaternion.glsl -- quaternion rotation in GLSL, as in the thesis's vertex shader
-// (thesis sections 2.2 and 3.5.3; digest section 7). Include file: no #version.
+// (thesis sections 1.3.2 and 3.5.3). Include file: no #version.
 // A quaternion is a vec4 with the scalar part first, in .x: q = (s, v) = (q.x, q.yzw).
 
 // Quaternion product in the vector form (eq. 3):

@@ -1,5 +1,5 @@
-// skin.vert -- the skinning vertex shader of the thesis (sections 3.4, 3.5.2, 3.5.3; digest
-// section 7): per vertex 4 bone-local positions, 4 bone-local normals, 4 bone indices and
+// skin.vert -- the skinning vertex shader of the thesis (sections 3.4, 3.5.2,
+// 3.5.3): per vertex 4 bone-local positions, 4 bone-local normals, 4 bone indices and
 // 4 weights in, one world position and normal out. Also colours the vertex for teaching:
 // the influence zones (section 3.2, Fig. 7) or a heat map of one bone's weight.
 // Compiled with SKINNING_DQS defined it skins with dual quaternions instead (skinning_dqs.glsl):

@@ -1,4 +1,4 @@
-// skin_feedback.vert -- the thesis's skinning (sections 3.4, 3.5.2; digest section 7) run
+// skin_feedback.vert -- the thesis's skinning (thesis sections 3.4, 3.5.2) run
 // with transform feedback: the skinned positions and normals are captured and read back, so
 // skinlab.Renderer.skin_on_gpu can be compared with the numpy skinlab.skin. With SKINNING_DQS
 // defined it runs the dual quaternion skinning of skinning_dqs.glsl, as skin.vert does.

@@ -1,5 +1,5 @@
 // skinning.glsl -- linear blend skinning with quaternions, the core of the thesis's vertex
-// shader (thesis sections 3.4 and 3.5.2; digest section 7). Include file: no #version.
+// shader (thesis sections 3.4 and 3.5.2). Include file: no #version.
 // Shared by skin.vert (drawing) and skin_feedback.vert (transform feedback), so the image and
 // skinlab.Renderer.skin_on_gpu come from the same code.
 // MAX_BONES is defined by the loader from skinlab.render.uniforms.MAX_BONES.

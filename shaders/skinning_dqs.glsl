@@ -1,6 +1,6 @@
 // skinning_dqs.glsl -- dual quaternion skinning (Kavan, Collins, Zara and O'Sullivan 2007),
 // the fix for the candy-wrapper collapse that the thesis lists among linear blend skinning's
-// weaknesses (thesis section 4.2; digest SUMMARY.md section 9). Include file: no #version.
+// weaknesses (thesis section 4.2). Include file: no #version.
 // The same blend as the numpy skinlab.core.dual_quaternion.skin_dqs; shared by skin.vert
 // (drawing) and skin_feedback.vert (transform feedback) when compiled with SKINNING_DQS defined.
 // MAX_BONES is defined by the loader from skinlab.render.uniforms.MAX_BONES.

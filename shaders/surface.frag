@@ -1,6 +1,6 @@
 // surface.frag -- shading for every skinlab image: the thesis interpolates the skinned normal
-// and colour from the vertex shader to the fragments (sections 1 "varying" and 3.4; digest
-// section 7) and lights them per pixel. Soft studio lighting in (approximately) linear colour:
+// and colour from the vertex shader to the fragments (section 1.2 "varying" and
+// section 3.4) and lights them per pixel. Soft studio lighting in (approximately) linear colour:
 // a hemisphere ambient, a wrapped key light, a fill light, a faint rim and a small highlight.
 // Gamma 2 (square in, square root out) and powers by multiplication keep it cheap on a
 // software rasteriser (llvmpipe). `lit` = 0 outputs the interpolated colour unchanged

@@ -1,4 +1,4 @@
-"""Rotation in the Gaussian plane with complex numbers (thesis section 2.1).
+"""Rotation in the Gaussian plane with complex numbers (thesis section 1.3.1).
 
 A 2D vector ``(x, y)`` is the complex number ``x + y i``. Multiplying by a unit complex number
 ``cos φ + i sin φ`` rotates it by ``φ`` about the origin; in polar form the moduli multiply and

@@ -1,5 +1,5 @@
 """Dual quaternion skinning (Kavan, Collins, Žára and O'Sullivan 2007), the fix for the
-candy-wrapper collapse the thesis lists among linear blend skinning's weaknesses (section 9).
+candy-wrapper collapse the thesis lists among linear blend skinning's weaknesses (thesis section 4.2).
 
 Linear blend skinning averages already-transformed positions; at a 180 degree twist two
 opposite rotations average to a point. Dual quaternion skinning averages the bones' rigid
