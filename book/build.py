@@ -58,21 +58,26 @@ def _widget_outputs(model_id: str, state: dict) -> list[dict]:
             return []
         mime = "image/" + values.get("format", "png").replace("jpg", "jpeg")
         return [{"output_type": "display_data", "metadata": {}, "data": {mime: data, "text/plain": "image"}}]
-    if name in ("HTMLModel", "HTMLMathModel") and values.get("value"):
+    if name in ("HTMLModel", "HTMLMathModel", "LabelModel"):
+        if not values.get("value"):
+            return []
         return [{"output_type": "display_data", "metadata": {}, "data": {"text/html": values["value"]}}]
     if "children" in values:
         outputs = []
         for child in values["children"]:
             outputs += _widget_outputs(child.removeprefix("IPY_MODEL_"), state)
         return _merge_controls(outputs)
-    if "value" in values and name not in ("ButtonModel", "PlayModel"):
-        label = values.get("description") or name.removesuffix("Model")
+    if name in ("ButtonModel", "PlayModel"):
+        return []
+    if isinstance(values.get("index"), int) and values.get("_options_labels"):
+        value = values["_options_labels"][values["index"]]  # a Dropdown or ToggleButtons syncs its index
+    elif "value" in values:
         value = values["value"]
-        if "_options_labels" in values and isinstance(value, int) and name.endswith("DropdownModel"):
-            value = values["_options_labels"][value]
-        text = f"{html.escape(str(label))} = {html.escape(str(value))}"
-        return [{"output_type": "display_data", "metadata": {"skinlab_controls": True}, "data": {"text/html": text}}]
-    return []
+    else:
+        return []
+    label = values.get("description") or name.removesuffix("Model")
+    text = f"{html.escape(str(label))} = {html.escape(str(value))}"
+    return [{"output_type": "display_data", "metadata": {"skinlab_controls": True}, "data": {"text/html": text}}]
 
 
 def _merge_controls(outputs: list[dict]) -> list[dict]:
