@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import math
+import os
+import subprocess
 import sys
 import textwrap
 
+import imageio_ffmpeg
 import numpy as np
 import pytest
 from PIL import Image
@@ -92,9 +95,18 @@ def test_save_gif_checks_the_path(tmp_path):
 
 
 # ----------------------------------------------------------------------------- MP4
+def test_the_encoder_is_imageio_ffmpegs_binary():
+    encoder = media.mp4_encoder()
+    assert encoder == imageio_ffmpeg.get_ffmpeg_exe()
+    assert os.access(encoder, os.X_OK)
+    assert encoder in media.encoder_status()
+
+
 def test_no_encoder_is_reported(monkeypatch, tmp_path):
-    monkeypatch.setattr(media.shutil, "which", lambda name: None)
-    monkeypatch.setitem(sys.modules, "imageio_ffmpeg", None)
+    def no_binary():
+        raise RuntimeError("No ffmpeg exe could be found")
+
+    monkeypatch.setattr(imageio_ffmpeg, "get_ffmpeg_exe", no_binary)
     assert media.mp4_encoder() is None
     assert "unavailable" in media.encoder_status()
     with pytest.raises(RuntimeError, match="MP4 export unavailable"):
@@ -144,10 +156,20 @@ def test_save_mp4_reports_ffmpeg_errors_and_leaves_nothing(tmp_path):
     assert list(out.iterdir()) == []
 
 
-@pytest.mark.skipif(media.mp4_encoder() is None, reason="no ffmpeg on this machine (MP4 export is optional)")
 def test_save_mp4_with_the_real_encoder(tmp_path):
-    path = media.save_mp4(_frames(6, height=31, width=40), tmp_path / "a.mp4")
+    frames = _frames(6, height=31, width=40)
+    path = media.save_mp4(frames, tmp_path / "a.mp4", fps=12)
     assert path.read_bytes()[4:8] == b"ftyp"
+    assert [p.name for p in tmp_path.iterdir()] == ["a.mp4"]
+    probe = subprocess.run(
+        [media.mp4_encoder(), "-hide_banner", "-i", str(path), "-f", "rawvideo", "-pix_fmt", "rgb24", "-"],
+        capture_output=True,
+        check=True,
+    )
+    assert "h264" in probe.stderr.decode()
+    assert "40x32" in probe.stderr.decode()  # the odd height padded to even
+    decoded = np.frombuffer(probe.stdout, dtype=np.uint8).reshape(-1, 32, 40, 3)
+    assert len(decoded) == len(frames)
 
 
 # ------------------------------------------------------------------------ rendering

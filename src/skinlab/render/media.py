@@ -9,7 +9,8 @@ Frames are numpy ``(height, width, 3 or 4)`` uint8 arrays, top row first, as
   :func:`render_skinned` draws a binding skinned on the GPU with linear blend or dual
   quaternion skinning.
 * :func:`save_gif` writes an animated GIF with Pillow; :func:`save_mp4` an H.264 MP4 through
-  ``ffmpeg``, when one is installed (:func:`mp4_encoder`; skinlab does not depend on one).
+  the ``ffmpeg`` binary that the ``imageio-ffmpeg`` package (a dependency) ships
+  (:func:`mp4_encoder`).
   Both write atomically: a temporary file in the same folder, renamed when complete.
 """
 
@@ -17,7 +18,6 @@ from __future__ import annotations
 
 import io
 import os
-import shutil
 import subprocess
 import tempfile
 from pathlib import Path
@@ -145,21 +145,18 @@ def save_gif(frames, path, fps: float = 12.0, loop: int = 0, background=(1.0, 1.
 def mp4_encoder():
     """The ``ffmpeg`` executable to encode MP4 with, or None if there is none.
 
-    Looks for ``ffmpeg`` on ``PATH`` first, then for the binary of the ``imageio-ffmpeg``
-    package if it is installed (skinlab depends on neither).
+    The binary shipped in the ``imageio-ffmpeg`` wheel, a dependency of skinlab (or the one
+    named by the environment variable ``IMAGEIO_FFMPEG_EXE``,
+    :func:`imageio_ffmpeg.get_ffmpeg_exe`). None only where the package carries no binary
+    (a platform without a wheel) and no ``ffmpeg`` is installed.
 
     Returns
     -------
     str or None
         Path of the executable.
     """
-    found = shutil.which("ffmpeg")
-    if found:
-        return found
-    try:
-        import imageio_ffmpeg
-    except ImportError:
-        return None
+    import imageio_ffmpeg
+
     try:
         return imageio_ffmpeg.get_ffmpeg_exe()
     except RuntimeError:
@@ -172,8 +169,8 @@ def encoder_status() -> str:
     if encoder:
         return f"MP4 export available: ffmpeg at {encoder}"
     return (
-        "MP4 export unavailable: no ffmpeg on PATH and no imageio-ffmpeg package "
-        "(install one, e.g. `apt-get install ffmpeg` or `pip install imageio-ffmpeg`); GIF export works without it"
+        "MP4 export unavailable: the imageio-ffmpeg package carries no ffmpeg binary for this platform "
+        "(install ffmpeg, e.g. `apt-get install ffmpeg`); GIF export works without it"
     )
 
 
