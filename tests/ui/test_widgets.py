@@ -27,6 +27,7 @@ from skinlab.ui import (
     BindingPanel,
     CameraControls,
     ComparisonPanel,
+    EchoPanel,
     FigurePanel,
     LatestValueWorker,
     PoseControls,
@@ -637,6 +638,30 @@ def test_figure_panel_redraws_and_exports_three_formats(tmp_path):
             assert f"falloff-001.{suffix}" in panel.status.value
     finally:
         panel.close()
+
+
+def test_echo_panel_swaps_the_panels_frame_and_its_mirror_without_drawing(panel):
+    echo = EchoPanel(panel, "bone2")
+    try:
+        frame = decode(echo.image.value)
+        shown = panel.frame()[..., :3]
+        assert frame.shape == shown.shape
+        assert np.abs(frame.astype(int) - shown).mean() < 3  # JPEG of the frame on show
+        drawn, requested = panel.render_count, panel.request_count
+        images = []
+        for angle in (10.0, 20.0):
+            echo.controls.sliders["bone2"]["bend_x"].value = angle
+            assert echo.wait(10)
+            images.append(decode(echo.image.value))
+        assert echo.render_count == 2
+        assert echo.image.format == "jpeg"
+        assert np.abs(images[0].astype(int) - frame[:, ::-1]).mean() < 3
+        assert np.array_equal(images[1], frame)
+        assert (panel.render_count, panel.request_count) == (drawn, requested)
+        assert echo.controls.angles("bone2") == (20.0, 0.0, 0.0)
+        assert panel.controls.angles("bone2") == (0.0, 0.0, 0.0)
+    finally:
+        echo.close()
 
 
 def test_pose_panel_requires_a_matching_skeleton(tube_binding, renderer):

@@ -11,7 +11,8 @@ Panels (each displays itself when it is the last expression of a cell):
   with the mouse, following the same sliders;
 - :class:`FigurePanel`: a matplotlib figure redrawn from sliders, exported as PNG/SVG/PDF;
 - :class:`EulerQuaternionPanel`: one bone turned by Euler-angle and by quaternion sliders
-  kept in step (gimbal lock).
+  kept in step (gimbal lock);
+- :class:`EchoPanel`: a slider that swaps two cached images, the floor of a panel's slider step.
 
 Every panel has an "export" button that saves what it shows and says where. Rendering runs
 on one worker thread per panel where the newest slider values win
@@ -30,6 +31,7 @@ from skinlab.ui.controls import (
 from skinlab.ui.panels import (
     BindingPanel,
     ComparisonPanel,
+    EchoPanel,
     EulerQuaternionPanel,
     FigurePanel,
     Panel,
@@ -53,6 +55,7 @@ __all__ = [
     "BindingPanel",
     "ComparisonPanel",
     "FigurePanel",
+    "EchoPanel",
     "Panel",
     "TimelinePanel",
     "FramePlayer",

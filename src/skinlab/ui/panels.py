@@ -29,7 +29,15 @@ from skinlab.render.pool import shared_renderer
 from skinlab.ui._worker import LatestValueWorker
 from skinlab.ui.controls import BindingCache, BindingControls, CameraControls, PoseControls
 
-__all__ = ["PosePanel", "BindingPanel", "ComparisonPanel", "FigurePanel", "next_free_path", "encode_frame"]
+__all__ = [
+    "PosePanel",
+    "BindingPanel",
+    "ComparisonPanel",
+    "FigurePanel",
+    "EchoPanel",
+    "next_free_path",
+    "encode_frame",
+]
 
 _JPEG_QUALITY = 85
 
@@ -907,3 +915,74 @@ class EulerQuaternionPanel(Panel):
         paths = [Path(p).resolve() for p in export_figure(figure, path_stem, ("png",), dpi=self.dpi)]
         self._announce(paths)
         return paths
+
+
+class EchoPanel:
+    """The floor of a slider step: a joint slider whose image changes without drawing anything.
+
+    A step of its slider takes the path of an image panel's step (the slider's observer, a
+    snapshot of the pose sliders handed to a :class:`LatestValueWorker`, the image value set
+    from the worker thread, the widget message, the browser's decode) but shows, in turn, two
+    JPEG frames encoded once from the followed panel's frame on show (the frame and its
+    mirror image, so every step shows a new image of the same size). What a panel's step
+    takes beyond this panel's is the cost of posing, drawing and encoding.
+
+    Parameters
+    ----------
+    panel : PosePanel
+        The panel to echo; its skeleton and frame on show are used (it needs one drawn).
+    bone : str, optional
+        The bone of the echo's sliders; default the panel's first bone with sliders.
+
+    Attributes
+    ----------
+    controls : PoseControls
+        The echo's own sliders (moving them leaves ``panel`` alone).
+    image : ipywidgets.Image
+    widget : ipywidgets.HBox
+    """
+
+    def __init__(self, panel: PosePanel, bone: str | None = None):
+        check_instance(panel, "panel", PosePanel)
+        frame = panel.frame()
+        bone = panel.controls.bones[0] if bone is None else bone
+        self.controls = PoseControls(panel.controls.skeleton, [bone])
+        self._frames = (encode_frame(frame, "jpeg"), encode_frame(np.ascontiguousarray(frame[:, ::-1]), "jpeg"))
+        self._shown = 0
+        height, width = frame.shape[:2]
+        self.image = w.Image(
+            value=self._frames[0], format="jpeg", layout=w.Layout(width=f"{width}px", height=f"{height}px")
+        )
+        self.image.add_class("skinlab-echo-image")
+        self.widget = w.HBox([self.image, self.controls.widget], layout=w.Layout(align_items="flex-start"))
+        self.widget.add_class("skinlab-echo-panel")
+        self._worker = LatestValueWorker(self._draw, name="skinlab-echo")
+        self.controls.observe(self.update)
+
+    def update(self) -> None:
+        """Schedule the next frame (what a panel's slider observer does)."""
+        if not self._worker.closed:
+            self._worker.submit(self.controls.rotations())
+
+    def _draw(self, _rotations) -> None:
+        self._shown = 1 - self._shown
+        with self.image.hold_sync():
+            self.image.format = "jpeg"
+            self.image.value = self._frames[self._shown]
+
+    @property
+    def render_count(self) -> int:
+        """Frames shown so far by the worker (coalesced updates are not shown)."""
+        return self._worker.runs
+
+    def wait(self, timeout: float = 30.0) -> bool:
+        """Block until the latest slider value is shown; False on timeout."""
+        return self._worker.wait(timeout)
+
+    def close(self) -> None:
+        """Stop the worker thread and close the widget."""
+        self._worker.close()
+        self.widget.close()
+
+    def _repr_mimebundle_(self, **kwargs):
+        return self.widget._repr_mimebundle_(**kwargs)
