@@ -5,7 +5,9 @@ ipykernel 7 calls them on kernel subshell threads, so an OpenGL call outside the
 thread would show up here as black or missing frames. The test starts JupyterLab on a free
 port with a random token on a copy of the notebooks, runs every cell of notebook 04, moves the
 falloff exponent and a joint slider with the keyboard, checks the pixels of the rendered image
-and of the pythreejs canvas, and measures how long a slider step takes to reach the screen.
+and of the pythreejs canvas, and measures how long a slider step takes to reach the screen,
+beside the floor of that path: an :class:`~skinlab.ui.EchoPanel` added in a new cell, whose
+slider swaps two cached images (steps on the two sliders alternate, so both see the same load).
 
 Screenshots go to ``test-artifacts/browser/``. Needs Debian's ``/usr/bin/chromium``
 (``apt-get install chromium``; Playwright never downloads a browser here): without it the test
@@ -51,8 +53,13 @@ CHROMIUM_ARGS = [
 NOTEBOOK = "04_binding_weights.ipynb"
 PANEL = ".skinlab-binding-panel"
 LATENCY_STEPS = 15
+FLOOR_STEPS = 30
+"""Single steps on the panel's joint slider, each after one on the echo's (the floor)."""
 LATENCY_TARGET_MS = 80.0
 """The goal for the median slider-step-to-new-image time (issue 4); printed and saved."""
+OVER_FLOOR_TARGET_MS = 20.0
+"""The goal for the median single step beyond the floor's median (issue 13); printed and saved."""
+ECHO_CELL = "from skinlab.ui import EchoPanel; echo = EchoPanel(panel, 'thigh_l'); echo"
 LATENCY_LIMIT_MS = float(os.environ.get("SKINLAB_LATENCY_LIMIT_MS", "1000"))
 """The median that fails the test: frames queueing up or stalling take seconds, while a busy
 shared machine can slow an honest step well past the 80 ms goal (speed is measured, not
@@ -211,26 +218,28 @@ def _screenshot(locator, name: str) -> np.ndarray:
     return _decode(png)
 
 
-def _install_frame_clock(page, image) -> None:
-    """Record, in page time, every key press and every time the panel's <img> loads a new frame."""
-    image.evaluate("""img => {
-        const clock = window.__skinlab = {loads: [], keys: []};
+def _install_frame_clock(page, image, clock: str = "__skinlab") -> None:
+    """Record, in page time, every key press and every time ``image`` loads a new frame, in
+    ``window[clock]``."""
+    image.evaluate(f"""img => {{
+        const clock = window.{clock} = {{loads: [], keys: []}};
         img.addEventListener("load", () => clock.loads.push(performance.now()));
         document.addEventListener("keydown", () => clock.keys.push(performance.now()), true);
-    }""")
+    }}""")
 
 
-def _step(page, handle, key: str = "ArrowRight", timeout: float = 15_000) -> float:
-    """Press ``key`` on a slider handle; return ms from the key press to the next new frame."""
-    pressed = page.evaluate("() => window.__skinlab.keys.length")
+def _step(page, handle, key: str = "ArrowRight", timeout: float = 15_000, clock: str = "__skinlab") -> float:
+    """Press ``key`` on a slider handle; return ms from the key press to the next new frame of
+    the image that ``window[clock]`` watches."""
+    pressed = page.evaluate(f"() => window.{clock}.keys.length")
     handle.press(key)
     arrived = f"""() => {{
-        const clock = window.__skinlab;
+        const clock = window.{clock};
         return clock.keys.length > {pressed} && clock.loads.some(t => t > clock.keys[{pressed}]);
     }}"""
     page.wait_for_function(arrived, timeout=timeout)
     return page.evaluate(f"""() => {{
-        const clock = window.__skinlab, key = clock.keys[{pressed}];
+        const clock = window.{clock}, key = clock.keys[{pressed}];
         return clock.loads.find(t => t > key) - key;
     }}""")
 
@@ -294,17 +303,46 @@ def test_sliders_in_jupyterlab_update_the_image_and_the_3d_view(lab_page):
     assert lab_page.problems == []
 
 
+def _add_echo_panel(page, after):
+    """A new cell below the cell of ``after`` showing :data:`ECHO_CELL`; returns the echo panel."""
+    cell = page.locator(".jp-Notebook .jp-CodeCell", has=after).first
+    cell.locator(".jp-InputPrompt").first.click()
+    page.keyboard.press("Escape")
+    page.keyboard.press("b")
+    page.keyboard.press("Enter")
+    page.keyboard.insert_text(ECHO_CELL)
+    page.keyboard.press("Shift+Enter")
+    echo = page.locator(".skinlab-echo-panel").first
+    echo.wait_for(timeout=60_000)
+    image = echo.locator("img.skinlab-echo-image").first
+    page.wait_for_function("img => img.complete && img.naturalWidth > 0", arg=image.element_handle(), timeout=30_000)
+    return echo
+
+
+def _spread(times: list) -> str:
+    q1, median, q3 = statistics.quantiles(times, n=4)
+    return f"median {median:.0f} ms (quartiles {q1:.0f}-{q3:.0f} ms)"
+
+
 def test_slider_step_latency_at_12000_vertices(lab_page):
-    """Median time from a key press on a joint slider to the new frame on screen."""
+    """Median time from a key press on a joint slider to the new frame on screen, beside the
+    floor: the same from a key press on an :class:`~skinlab.ui.EchoPanel`'s slider."""
     page = lab_page.page
     panel = page.locator(PANEL).first
     image = panel.locator("img.skinlab-pose-image").first
     joint = panel.locator(".skinlab-joint-shin_l-bend_x .noUi-handle").first
-    joint.scroll_into_view_if_needed()
+    echo = _add_echo_panel(page, panel)
+    echo_joint = echo.locator(".skinlab-joint-thigh_l-bend_x .noUi-handle").first
+    _install_frame_clock(page, image)
+    _install_frame_clock(page, echo.locator("img.skinlab-echo-image").first, "__skinlab_echo")
+    image.evaluate("e => e.scrollIntoView({block: 'start'})")
     _settle(page)
-    single = []
-    for _ in range(LATENCY_STEPS):
-        single.append(_step(page, joint))
+    floor, single = [], []
+    for k in range(FLOOR_STEPS):
+        key = "ArrowRight" if k < FLOOR_STEPS // 2 else "ArrowLeft"
+        floor.append(_step(page, echo_joint, key, clock="__skinlab_echo"))
+        page.wait_for_timeout(150)
+        single.append(_step(page, joint, key))
         _settle(page, quiet_ms=350)
     dragged = []
     for _ in range(LATENCY_STEPS):
@@ -313,13 +351,18 @@ def test_slider_step_latency_at_12000_vertices(lab_page):
     _settle(page)
     image.scroll_into_view_if_needed()
     _assert_a_real_frame(_screenshot(image, "04_image_after_latency_run.png"), "image after the latency run")
-    single_ms, dragged_ms = statistics.median(single), statistics.median(dragged)
-    load = os.getloadavg()[0]
+    floor_ms, single_ms, dragged_ms = (statistics.median(x) for x in (floor, single, dragged))
+    over = [s - f for s, f in zip(single, floor)]
+    load = os.getloadavg()
     report = (
-        f"slider step -> new image at 12,000 vertices, median of {LATENCY_STEPS} steps: "
-        f"{single_ms:.0f} ms for single steps, {dragged_ms:.0f} ms while dragging "
-        f"(goal {LATENCY_TARGET_MS:.0f} ms, limit {LATENCY_LIMIT_MS:.0f} ms; load average {load:.1f} "
-        f"on {os.cpu_count()} cores)\nsingle steps (ms): {[round(x) for x in single]}\n"
+        f"slider step -> new image at 12,000 vertices, {FLOOR_STEPS} single steps each after one of the floor "
+        f"(an EchoPanel swapping two cached images), {LATENCY_STEPS} while dragging; load average "
+        f"{load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f} on {os.cpu_count()} cores\n"
+        f"floor: {_spread(floor)}\nsingle steps: {_spread(single)}, "
+        f"{single_ms - floor_ms:.0f} ms over the floor's median (goal {OVER_FLOOR_TARGET_MS:.0f} ms; "
+        f"per pair of steps: {_spread(over)})\n"
+        f"dragging: {_spread(dragged)} (goal {LATENCY_TARGET_MS:.0f} ms, limit {LATENCY_LIMIT_MS:.0f} ms)\n"
+        f"floor (ms): {[round(x) for x in floor]}\nsingle steps (ms): {[round(x) for x in single]}\n"
         f"dragging (ms): {[round(x) for x in dragged]}"
     )
     print(report)
