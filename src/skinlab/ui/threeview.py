@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import threading
+import time
 from pathlib import Path
 
 import ipywidgets as w
@@ -22,6 +23,7 @@ from skinlab.core import quaternion as quat
 from skinlab.core.binding import Binding
 from skinlab.core.skeleton import Pose
 from skinlab.core.skinning import skin
+from skinlab.core.validation import check_real
 from skinlab.render.camera import Camera
 from skinlab.render.colors import bone_colors
 from skinlab.render.images import save_png
@@ -193,6 +195,12 @@ class ThreeView(Panel):
         Canvas size in pixels.
     show_bones : bool
         Show the skeleton (drawn through the mesh).
+    follow_delay : float
+        Seconds this view waits, after a followed panel has sent its image, before skinning
+        and sending its own update, so the browser shows the image first: the three.js update
+        (0.3 MB of vertex data and a WebGL frame, drawn in software in a headless browser)
+        would otherwise hold the image up, by about 70 ms a slider step in the browser test.
+        While a slider is dragged the view follows a step behind the image.
     export_dir, name, idle_delay
         As for the other panels. Export renders the current three.js viewpoint offscreen.
 
@@ -226,6 +234,7 @@ class ThreeView(Panel):
         height: int = 400,
         show_bones: bool = True,
         fov: float = 35.0,
+        follow_delay: float = 0.1,
         export_dir="figures",
         name: str = "three",
         idle_delay: float = 0.25,
@@ -248,6 +257,7 @@ class ThreeView(Panel):
         self.controls = controls
         self._binding = binding
         self._fov = float(fov)
+        self._follow_delay = check_real(follow_delay, "follow_delay", low=0.0)
         self._size = (int(width), int(height))
         self._sent_binding = None
         self._sent_bones: dict = {}
@@ -348,9 +358,10 @@ class ThreeView(Panel):
 
     def _draw(self, state: dict) -> None:
         if self._panel is not None:
-            # The followed panel's image goes first: a slider step shows up there without
-            # waiting for this view's skinning and its 0.3 MB of vertex data.
+            # The followed panel's image goes first, and reaches the screen before this
+            # view's skinning and its 0.3 MB of vertex data (see follow_delay).
             self._panel._worker.wait_drawn(5.0)
+            time.sleep(self._follow_delay)
         binding = self._binding_for(state)
         pose = self.controls.pose_for(state["rotations"])
         positions, normals = skin(binding, pose)
