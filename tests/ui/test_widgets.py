@@ -558,6 +558,24 @@ def test_three_view_follows_a_binding_panel(tube, renderer, tmp_path):
         panel.close()
 
 
+def test_three_view_sends_its_update_follow_delay_after_the_panels_image(panel, tmp_path):
+    with pytest.raises(ValueError, match="follow_delay"):
+        ThreeView(panel, export_dir=tmp_path, follow_delay=-1.0)
+    view = ThreeView(panel, export_dir=tmp_path, follow_delay=0.4)
+    sent = {}
+    panel.image.observe(lambda _: sent.setdefault("image", time.monotonic()), names="value")
+    view._position.observe(lambda _: sent.setdefault("view", time.monotonic()), names="array")
+    try:
+        panel.controls.sliders["bone1"]["bend_z"].value = 40.0
+        assert view.wait(10) and panel.wait(10)
+        assert sent["view"] - sent["image"] >= 0.4
+        np.testing.assert_allclose(
+            view._position.array, skinlab.skin(panel.current_binding(), panel.controls.pose())[0], atol=1e-5
+        )
+    finally:
+        view.close()
+
+
 def test_three_view_camera_looks_at_the_model_centre(tube, tube_binding, tmp_path):
     mesh, skeleton = tube
     view = ThreeView(tube_binding, skeleton, export_dir=tmp_path)
