@@ -196,11 +196,11 @@ class ThreeView(Panel):
     show_bones : bool
         Show the skeleton (drawn through the mesh).
     follow_delay : float
-        Seconds this view waits, after a followed panel has sent its image, before skinning
-        and sending its own update, so the browser shows the image first: the three.js update
-        (0.3 MB of vertex data and a WebGL frame, drawn in software in a headless browser)
-        would otherwise hold the image up, by about 70 ms a slider step in the browser test.
-        While a slider is dragged the view follows a step behind the image.
+        Seconds the followed panel's slider values must rest, after the panel has sent its
+        image, before this view skins and sends its own update, so the browser shows the
+        image first: the three.js update (0.3 MB of vertex data and a WebGL frame, drawn in
+        software in a headless browser) would otherwise hold the image up, by about 70 ms a
+        slider step in the browser test. While a slider is dragged the view waits for a pause.
     export_dir, name, idle_delay
         As for the other panels. Export renders the current three.js viewpoint offscreen.
 
@@ -359,9 +359,14 @@ class ThreeView(Panel):
     def _draw(self, state: dict) -> None:
         if self._panel is not None:
             # The followed panel's image goes first, and reaches the screen before this
-            # view's skinning and its 0.3 MB of vertex data (see follow_delay).
-            self._panel._worker.wait_drawn(5.0)
-            time.sleep(self._follow_delay)
+            # view's skinning and its 0.3 MB of vertex data: wait until the panel has drawn
+            # and then had no new values for follow_delay.
+            panel = self._panel._worker
+            seen = None
+            while seen != panel.submitted:
+                seen = panel.submitted
+                panel.wait_drawn(5.0)
+                time.sleep(self._follow_delay)
         binding = self._binding_for(state)
         pose = self.controls.pose_for(state["rotations"])
         positions, normals = skin(binding, pose)
