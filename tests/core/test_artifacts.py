@@ -237,6 +237,29 @@ def test_sweeps_check_their_arguments(tube):
         artifacts.twist_sweep(binding, three, "bone1", ANGLES)
 
 
+def test_joint_plane_passes_through_the_head_along_the_bisector(tube):
+    _, skeleton, _ = tube
+    origin, normal = artifacts.joint_plane(skeleton.forward_kinematics(), "bone1")
+    np.testing.assert_allclose(origin, [0.0, 1.0, 0.0])
+    np.testing.assert_allclose(normal, [0.0, 1.0, 0.0])
+    bent = skeleton.copy()
+    bent.set_rotation("bone1", skinlab.joint_rotation(skeleton.rotation("bone1"), bend_z=90.0))
+    origin, normal = artifacts.joint_plane(bent.forward_kinematics(), "bone1")
+    np.testing.assert_allclose(origin, [0.0, 1.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(normal, np.array([-1.0, 1.0, 0.0]) / np.sqrt(2.0), atol=1e-12)
+
+
+def test_joint_plane_checks_its_arguments(tube):
+    _, skeleton, _ = tube
+    pose = skeleton.forward_kinematics()
+    with pytest.raises(ValueError, match="bone: 'bone0' is the root"):
+        artifacts.joint_plane(pose, "bone0")
+    with pytest.raises(TypeError, match="bone: expected one of .*, got int"):
+        artifacts.joint_plane(pose, 1)
+    with pytest.raises(TypeError, match="pose: expected Pose, got Skeleton"):
+        artifacts.joint_plane(skeleton, "bone1")
+
+
 def test_humanoid_forearm_twist_pinches_with_lbs_only():
     mesh, skeleton = models.humanoid()
     binding = skinlab.bind(mesh, skeleton)

@@ -32,7 +32,7 @@ import scipy.sparse.csgraph
 from skinlab.core import quaternion as quat
 from skinlab.core.binding import Binding, bind
 from skinlab.core.mesh import Mesh
-from skinlab.core.skeleton import BONE_DIRECTION, Skeleton
+from skinlab.core.skeleton import BONE_DIRECTION, Pose, Skeleton
 from skinlab.core.skinning import skin, skin_dqs
 from skinlab.core.validation import as_float_array, check_choice, check_instance
 
@@ -42,6 +42,7 @@ __all__ = [
     "twist_sweep",
     "cross_section_area",
     "cross_section_loops",
+    "joint_plane",
     "mesh_volume",
     "SWEEP_METHODS",
 ]
@@ -340,11 +341,16 @@ def _prepare(mesh, skeleton, bone, bones_per_vertex, exponent):
             raise ValueError("mesh: the binding was made for a skeleton with other bones than skeleton's")
     else:
         binding = bind(mesh, skeleton, bones_per_vertex=bones_per_vertex, exponent=exponent)
-    check_choice(bone, "bone", skeleton.names)
-    index = skeleton.index(bone)
-    if skeleton.parents[index] < 0:
+    return binding, _joint_index(skeleton.names, skeleton.parents, bone)
+
+
+def _joint_index(names, parents, bone) -> int:
+    """Index of ``bone``, which must have a parent (the joint is at its head)."""
+    check_choice(bone, "bone", names)
+    index = names.index(bone)
+    if parents[index] < 0:
         raise ValueError(f"bone: {bone!r} is the root; the joint measured is at a bone's head, which needs a parent")
-    return binding, index
+    return index
 
 
 def _check_angles(angles) -> np.ndarray:
@@ -360,6 +366,28 @@ def _joint_frame(pose, index: int):
     outgoing = pose.tails[index] - pose.heads[index]
     bisector = incoming / np.linalg.norm(incoming) + outgoing / np.linalg.norm(outgoing)
     return pose.heads[index], bisector / np.linalg.norm(bisector)
+
+
+def joint_plane(pose: Pose, bone: str) -> tuple[np.ndarray, np.ndarray]:
+    """The plane the measurements cut a joint with: through ``bone``'s head, its normal the
+    bisector of the parent's and the bone's directions.
+
+    Parameters
+    ----------
+    pose : Pose
+        Forward kinematics of the skeleton, in any pose.
+    bone : str
+        A bone with a parent; the joint is at its head.
+
+    Returns
+    -------
+    origin : numpy.ndarray, shape (3,)
+        The bone's head.
+    normal : numpy.ndarray, shape (3,)
+        Unit length. Pass both to :func:`cross_section_area` for the joint's cross-section.
+    """
+    check_instance(pose, "pose", Pose)
+    return _joint_frame(pose, _joint_index(pose.names, pose.parents, bone))
 
 
 def _ring(binding: Binding, skeleton: Skeleton, index: int) -> np.ndarray:
