@@ -7,6 +7,8 @@ Panels (each displays itself when it is the last expression of a cell):
 - :class:`BindingPanel`: the same plus the falloff exponent, bones per vertex, colour mode,
   wireframe and skeleton toggles, rebinding on change (bindings cached);
 - :class:`ComparisonPanel`: 1, 2, 3 and 4 bones per vertex side by side (thesis Fig. 8);
+- :class:`ArtifactPanel`: one joint bent and twisted, linear blend and dual quaternion
+  skinning side by side with their cross-section areas (thesis Fig. 11);
 - :class:`~skinlab.threeview.ThreeView`: pythreejs scene of the mesh and skeleton, orbitable
   with the mouse, following the same sliders;
 - :class:`FigurePanel`: a matplotlib figure redrawn from sliders, exported as PNG/SVG/PDF;
@@ -20,6 +22,7 @@ on one worker thread per panel where the newest slider values win
 """
 
 from skinlab.ui._worker import LatestValueWorker
+from skinlab.ui.artifact_panel import ArtifactPanel
 from skinlab.ui.controls import (
     COLOR_MODES,
     BindingCache,
@@ -54,6 +57,7 @@ __all__ = [
     "EulerQuaternionPanel",
     "BindingPanel",
     "ComparisonPanel",
+    "ArtifactPanel",
     "FigurePanel",
     "EchoPanel",
     "Panel",
