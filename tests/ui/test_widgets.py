@@ -426,7 +426,8 @@ def test_binding_panel_rebinds_and_recolours(tube, renderer, tmp_path):
         panel.close()
 
 
-def test_rebinding_the_12k_humanoid_stays_interactive(humanoid, tmp_path):
+def test_rebinding_the_12k_humanoid_reuses_cached_bindings(humanoid, tmp_path):
+    """Changing the exponent rebinds once per new value and redraws; times are in benchmarks/."""
     mesh, skeleton = humanoid
     assert mesh.n_vertices == 12000
     panel = BindingPanel(
@@ -434,19 +435,20 @@ def test_rebinding_the_12k_humanoid_stays_interactive(humanoid, tmp_path):
     )
     try:
         exponent = panel.binding_controls.exponent
-        timings = {}
-        for label, value in (("new", 1.0), ("new", 0.5), ("cached", 2.0), ("cached", 1.0)):
-            start = time.perf_counter()
+        images, bindings = {}, {}
+        for value in (1.0, 0.5, 2.0, 1.0):
             exponent.value = value
             assert panel.wait(10)
-            timings.setdefault(label, []).append(time.perf_counter() - start - 0.05)
-        assert max(timings["new"]) < 1.0
-        assert max(timings["cached"]) < 0.25
+            images.setdefault(value, decode(panel.image.value))
+            bindings.setdefault(value, []).append(panel.cache.get(4, value))
+        assert panel.cache.misses == 3
         assert panel.cache.hits >= 2
-        start = time.perf_counter()
+        assert bindings[1.0][0] is bindings[1.0][1]
+        np.testing.assert_allclose(bindings[0.5][0].weights.sum(axis=1), 1.0)
+        assert not np.array_equal(images[0.5], images[2.0])
         panel.controls.set_angles("forearm_l", bend_z=-60.0)
         assert panel.wait(10)
-        assert time.perf_counter() - start < 0.5
+        assert not np.array_equal(decode(panel.image.value), images[1.0])
         assert coverage(decode(panel.image.value)) > 0.05
         assert panel.last_error is None
     finally:
