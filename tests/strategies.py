@@ -29,14 +29,20 @@ angles = st.floats(min_value=-2 * np.pi, max_value=2 * np.pi, allow_nan=False)
 
 
 def random_mesh_around(rng, skeleton, n_vertices=600):
-    """Random vertices near the skeleton's bones, with random triangles (for normals)."""
+    """Random vertices near the skeleton's bones, with random triangles (three different vertices each)."""
     import skinlab
 
     pose = skeleton.forward_kinematics()
     bone = rng.integers(0, skeleton.n_bones, size=n_vertices)
     s = rng.uniform(0, 1, size=(n_vertices, 1))
     points = pose.heads[bone] + s * (pose.tails[bone] - pose.heads[bone]) + rng.normal(scale=0.2, size=(n_vertices, 3))
-    return skinlab.Mesh(points, rng.integers(0, n_vertices, size=(2 * n_vertices, 3)))
+    m = 2 * n_vertices
+    first = rng.integers(0, n_vertices, size=m)
+    second = rng.integers(1, n_vertices, size=m)
+    third = rng.integers(1, n_vertices - 1, size=m)
+    third += third >= second
+    triangles = np.stack([first, first + second, first + third], axis=1) % n_vertices
+    return skinlab.Mesh(points, triangles)
 
 
 def random_pose(rng, skeleton):

@@ -1,9 +1,11 @@
 """Binding a mesh to a skeleton: weights from distances to bones (thesis section 3.2).
 
 For every vertex, the distance to each bone's segment ``[B, E]`` in the bind pose is measured;
-the ``k`` nearest bones get weights proportional to ``1 / d**exponent``, normalised to sum to 1.
-The vertex position and normal are then re-expressed in the frame of each of its bones:
-``local = rotate(p - B, conjugate(orientation))``.
+the ``k`` nearest bones get weights proportional to ``1 / d**exponent``, normalised to sum to 1
+(``method="distance"``, the thesis's). ``method="geodesic"`` measures the same distance along
+the body instead of through the air, ``method="heat"`` uses bone heat
+(:mod:`skinlab.core.body_weights`). The vertex position and normal are then re-expressed in
+the frame of each of its bones: ``local = rotate(p - B, conjugate(orientation))``.
 """
 
 from __future__ import annotations
@@ -14,10 +16,19 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse
 
+from skinlab.core import body_weights
 from skinlab.core import quaternion as quat
 from skinlab.core.mesh import Mesh
 from skinlab.core.skeleton import Pose, Skeleton
-from skinlab.core.validation import as_float_array, check_instance, check_int, check_real, frozen_copy
+from skinlab.core.validation import (
+    as_float_array,
+    check_choice,
+    check_instance,
+    check_int,
+    check_real,
+    check_triangles_nondegenerate,
+    frozen_copy,
+)
 
 __all__ = [
     "Binding",
@@ -27,6 +38,7 @@ __all__ = [
     "point_segment_distance",
     "MAX_BONES_PER_VERTEX",
     "WEIGHT_BLOCK_ROWS",
+    "BIND_METHODS",
 ]
 
 MAX_BONES_PER_VERTEX = 4
@@ -34,6 +46,9 @@ MAX_BONES_PER_VERTEX = 4
 
 WEIGHT_BLOCK_ROWS = 131072
 """Vertices per row block of :attr:`Binding.weight_blocks` (each block's blended matrices stay in cache)."""
+
+BIND_METHODS = ("distance", "geodesic", "heat")
+"""Binding methods: the thesis's straight-line distance, the distance along the body, bone heat."""
 
 
 def point_segment_distance(points, heads, tails) -> np.ndarray:
@@ -92,7 +107,9 @@ class Binding:
     bones_per_vertex : int
         ``k``: the requested count, capped at the number of bones.
     exponent : float
-        The falloff exponent used.
+        The falloff exponent used (by ``"distance"`` and ``"geodesic"``; ``"heat"`` has none).
+    method : str
+        One of :data:`BIND_METHODS`.
     """
 
     mesh: Mesh
@@ -103,6 +120,7 @@ class Binding:
     local_normals: np.ndarray
     bones_per_vertex: int
     exponent: float
+    method: str = "distance"
 
     def __post_init__(self):
         for name, dtype in (
@@ -274,19 +292,61 @@ def weights_from_distances(distances, bones_per_vertex: int, exponent: float, on
     return nearest.astype(np.int32), weights
 
 
-def bind(mesh: Mesh, skeleton: Skeleton, bones_per_vertex: int = 4, exponent: float = 2.0) -> Binding:
+def strongest_weights(weights, bones_per_vertex: int):
+    """The ``k`` largest of each vertex's weights, renormalised to sum to 1.
+
+    Parameters
+    ----------
+    weights : numpy.ndarray, shape (n, b)
+        Non-negative weights of every bone at every vertex, each row with a positive sum.
+    bones_per_vertex : int
+        ``k`` (capped at ``b``).
+
+    Returns
+    -------
+    indices : numpy.ndarray of int32, shape (n, k)
+    weights : numpy.ndarray, shape (n, k)
+        Rows sum to 1, descending (ties in bone order).
+    """
+    n, b = weights.shape
+    k = min(bones_per_vertex, b)
+    order = np.argsort(-weights, axis=1, kind="stable")[:, :k]
+    strongest = np.take_along_axis(weights, order, axis=1)
+    return order.astype(np.int32), strongest / strongest.sum(axis=1, keepdims=True)
+
+
+def bind(
+    mesh: Mesh,
+    skeleton: Skeleton,
+    bones_per_vertex: int = 4,
+    exponent: float = 2.0,
+    method: str = "distance",
+    progress=None,
+) -> Binding:
     """Bind a rest-pose mesh to a skeleton in its current pose (thesis section 3.2).
 
     Parameters
     ----------
     mesh : Mesh
-        The mesh in the rest (bind) pose, n vertices.
+        The mesh in the rest (bind) pose, n vertices; finite, no degenerate triangle.
     skeleton : Skeleton
         Its current rotations are the bind pose.
     bones_per_vertex : int
         1 to 4 influences per vertex (capped at the number of bones).
     exponent : float
-        Falloff: weight ``∝ 1 / d**exponent`` (the thesis uses 2; also tried 1 and 0.5).
+        Falloff: weight ``∝ 1 / d**exponent`` (the thesis uses 2; also tried 1 and 0.5). Not
+        used by ``"heat"``, whose falloff is that of the heat equation.
+    method : {"distance", "geodesic", "heat"}
+        ``"distance"``: ``d`` is the straight-line distance to the bone's segment (the
+        thesis's). ``"geodesic"``: ``d`` is measured along the body, straight from the bone to
+        where it is visible and on along the surface
+        (:func:`skinlab.core.body_weights.body_distances`). ``"heat"``: bone heat (Baran and
+        Popović 2007, Blender's "With Automatic Weights";
+        :func:`skinlab.core.body_weights.heat_weights`), the ``k`` largest kept and
+        renormalised.
+    progress : tqdm-like, optional
+        For ``"geodesic"`` and ``"heat"``: an object with ``reset(total=steps)``, called once
+        before the work, and ``update(steps_done)``, called as it goes (a ``tqdm`` bar).
 
     Returns
     -------
@@ -294,21 +354,50 @@ def bind(mesh: Mesh, skeleton: Skeleton, bones_per_vertex: int = 4, exponent: fl
         ``bone_indices (n, k)``, ``weights (n, k)``, ``local_positions (n, k, 3)``,
         ``local_normals (n, k, 3)``.
 
+    Raises
+    ------
+    TypeError
+        ``mesh`` or ``skeleton`` of the wrong type, ``bones_per_vertex`` not an integer,
+        ``exponent`` not a number, ``method`` not a string.
+    ValueError
+        ``bones_per_vertex`` outside 1-4, ``exponent`` not positive, an unknown ``method``,
+        a degenerate triangle (named; NaN positions are refused when the Mesh is made).
+
     Notes
     -----
     A vertex closer than ``1e-9`` times the mesh's bounding-box diagonal to a bone is on it and
-    gets weight 1 there (never a division by zero).
+    gets weight 1 there (never a division by zero). A bone that no vertex is bound to (one
+    outside the mesh, or smaller than its neighbours) is not an error for any method: it gets
+    weight 0 everywhere and moves nothing.
     """
     check_instance(mesh, "mesh", Mesh, hint="from skinlab.load_obj or skinlab.models")
     check_instance(skeleton, "skeleton", Skeleton)
     k = check_int(bones_per_vertex, "bones_per_vertex", 1, MAX_BONES_PER_VERTEX)
     exponent = check_real(exponent, "exponent", positive=True)
+    method = check_choice(method, "method", BIND_METHODS)
+    positions = mesh.positions
+    check_triangles_nondegenerate(positions, mesh.triangles, "mesh")
     pose = skeleton.forward_kinematics()
-    distances = point_segment_distance(mesh.positions, pose.heads, pose.tails)
+    distances = point_segment_distance(positions, pose.heads, pose.tails)
     lower, upper = mesh.bounds()
     tolerance = 1e-9 * max(float(np.linalg.norm(upper - lower)), 1e-300)
-    indices, weights = weights_from_distances(distances, k, exponent, tolerance)
+    if method == "heat":
+        _start(progress, body_weights.heat_steps(pose.n_bones))
+        raw = body_weights.heat_weights(positions, mesh.triangles, pose.heads, pose.tails, distances, progress)
+        indices, weights = strongest_weights(raw, k)
+    else:
+        if method == "geodesic":
+            _start(progress, body_weights.body_distance_steps(pose.n_bones))
+            distances = body_weights.body_distances(
+                positions, mesh.triangles, pose.heads, pose.tails, distances, progress
+            )
+        indices, weights = weights_from_distances(distances, k, exponent, tolerance)
     inverse = quat.conjugate(pose.orientations)[indices]
-    local_positions = quat.rotate(mesh.positions[:, None, :] - pose.heads[indices], inverse)
+    local_positions = quat.rotate(positions[:, None, :] - pose.heads[indices], inverse)
     local_normals = quat.rotate(np.broadcast_to(mesh.normals[:, None, :], local_positions.shape), inverse)
-    return Binding(mesh, pose, indices, weights, local_positions, local_normals, indices.shape[1], exponent)
+    return Binding(mesh, pose, indices, weights, local_positions, local_normals, indices.shape[1], exponent, method)
+
+
+def _start(progress, total: int) -> None:
+    if progress is not None:
+        progress.reset(total=total)

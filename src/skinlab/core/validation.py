@@ -21,6 +21,7 @@ __all__ = [
     "check_choice",
     "check_instance",
     "check_fps",
+    "check_triangles_nondegenerate",
     "MAX_FPS",
 ]
 
@@ -227,6 +228,45 @@ def check_fps(fps, name: str = "fps") -> float:
     float
     """
     return check_real(fps, name, high=MAX_FPS, positive=True)
+
+
+def check_triangles_nondegenerate(positions, triangles, name: str = "mesh", relative_area: float = 1e-12) -> None:
+    """Check that no triangle repeats a vertex or has (nearly) zero area.
+
+    Parameters
+    ----------
+    positions : numpy.ndarray, shape (n, 3)
+        Finite vertex positions.
+    triangles : numpy.ndarray of int, shape (m, 3)
+        Vertex indices in ``0 .. n-1``.
+    name : str
+        Argument name used in error messages.
+    relative_area : float
+        A triangle is degenerate when its area is at most this times the squared diagonal of
+        the bounding box of ``positions``.
+
+    Raises
+    ------
+    ValueError
+        Naming the first degenerate triangle, its vertex indices and its area.
+    """
+    if len(triangles) == 0:
+        return
+    a, b, c = (positions[triangles[:, k]] for k in range(3))
+    area = 0.5 * np.linalg.norm(np.cross(b - a, c - a), axis=1)
+    diagonal2 = float(np.sum(np.ptp(positions, axis=0) ** 2))
+    repeated = (
+        (triangles[:, 0] == triangles[:, 1])
+        | (triangles[:, 1] == triangles[:, 2])
+        | (triangles[:, 2] == triangles[:, 0])
+    )
+    degenerate = repeated | (area <= relative_area * diagonal2)
+    if degenerate.any():
+        bad = int(np.argmax(degenerate))
+        raise ValueError(
+            f"{name}: triangle {bad} {triangles[bad].tolist()} is degenerate (area {area[bad]:.3g}); "
+            f"{int(degenerate.sum())} of {len(triangles)} triangles are: remove them or merge their vertices"
+        )
 
 
 def _check_range(value, name: str, low, high) -> None:
