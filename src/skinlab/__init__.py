@@ -14,10 +14,10 @@ import importlib
 
 from skinlab import models
 from skinlab._version import __version__
-from skinlab.core import animation, artifacts, complex2d, quaternion
+from skinlab.core import animation, artifacts, complex2d, quaternion, weight_quality
 from skinlab.core import dual_quaternion as dqs
 from skinlab.core.animation import SkeletonAnimation, helix_twist, walk_cycle, wave
-from skinlab.core.binding import Binding, bind, point_segment_distance
+from skinlab.core.binding import BIND_METHODS, Binding, bind, point_segment_distance
 from skinlab.core.mesh import Mesh, compute_normals
 from skinlab.core.posing import joint_rotation
 from skinlab.core.skeleton import Pose, Skeleton
@@ -53,6 +53,7 @@ __all__ = [
     "dqs",
     "models",
     "quaternion",
+    "weight_quality",
     "Skeleton",
     "Pose",
     "Mesh",
@@ -61,6 +62,7 @@ __all__ = [
     "save_obj",
     "Binding",
     "bind",
+    "BIND_METHODS",
     "point_segment_distance",
     "joint_rotation",
     "skin",

@@ -288,3 +288,14 @@ def test_progress_reaches_its_total(method):
     bar_ = Counter()
     skinlab.bind(mesh, skeleton, method=method, progress=bar_)
     assert bar_.total >= skeleton.n_bones and bar_.done == bar_.total
+
+
+def test_nearest_visible_bone_found_in_rounds_matches_all_rays():
+    mesh, skeleton, _ = two_separate_legs()
+    pose = skeleton.forward_kinematics()
+    straight = skinlab.point_segment_distance(mesh.positions, pose.heads, pose.tails)
+    visible = body_weights.bone_visibility(mesh.positions, mesh.triangles, pose.heads, pose.tails)
+    expected = np.where(visible, straight, np.inf).min(axis=1)
+    found = body_weights.nearest_visible_distance(mesh.positions, mesh.triangles, pose.heads, pose.tails, straight)
+    np.testing.assert_array_equal(found, expected)
+    assert np.any(expected > straight.min(axis=1))  # some vertex's nearest bone is hidden

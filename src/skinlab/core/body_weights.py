@@ -37,6 +37,7 @@ from embreex.mesh_construction import TriangleMesh
 
 __all__ = [
     "bone_visibility",
+    "nearest_visible_distance",
     "heat_weights",
     "heat_steps",
     "body_distances",
@@ -76,6 +77,27 @@ def closest_points_on_segment(points, head, tail) -> np.ndarray:
     return head + s[:, None] * axis
 
 
+def _scene(positions, triangles):
+    scene = rtcore_scene.EmbreeScene()
+    TriangleMesh(scene=scene, vertices=np.ascontiguousarray(positions[triangles], dtype=np.float32))
+    return scene
+
+
+def _unblocked(scene, origins, ends) -> np.ndarray:
+    """Whether each segment from ``origins`` (k, 3) to ``ends`` (k, 3) crosses no triangle."""
+    rays = ends - origins
+    length = np.linalg.norm(rays, axis=1)
+    directions = np.divide(rays, length[:, None], out=np.zeros_like(rays), where=length[:, None] > 0)
+    directions[length == 0] = (0.0, 1.0, 0.0)
+    hits = scene.run(
+        origins.astype(np.float32),
+        directions.astype(np.float32),
+        dists=(length * (1.0 - _RAY_SHORTENING)).astype(np.float32),
+        query="OCCLUDED",
+    )
+    return (hits == -1) | (length == 0)
+
+
 def bone_visibility(positions, triangles, heads, tails, progress=None) -> np.ndarray:
     """Which bones each vertex sees through the inside of the mesh.
 
@@ -86,7 +108,7 @@ def bone_visibility(positions, triangles, heads, tails, progress=None) -> np.nda
     heads, tails : numpy.ndarray, shape (b, 3)
         The bones' segments in the bind pose.
     progress : tqdm-like, optional
-        Called as ``progress.update(1)`` after each bone.
+        ``progress.update(1)`` is called after each bone.
 
     Returns
     -------
@@ -94,25 +116,50 @@ def bone_visibility(positions, triangles, heads, tails, progress=None) -> np.nda
         ``True`` where the segment from the bone's nearest point to the vertex crosses no
         triangle (a vertex lying on the bone sees it).
     """
-    scene = rtcore_scene.EmbreeScene()
-    TriangleMesh(scene=scene, vertices=np.ascontiguousarray(positions[triangles], dtype=np.float32))
+    scene = _scene(positions, triangles)
     visible = np.empty((len(positions), len(heads)), dtype=bool)
     for bone, (head, tail) in enumerate(zip(heads, tails)):
-        origins = closest_points_on_segment(positions, head, tail)
-        rays = positions - origins
-        length = np.linalg.norm(rays, axis=1)
-        directions = np.divide(rays, length[:, None], out=np.zeros_like(rays), where=length[:, None] > 0)
-        directions[length == 0] = (0.0, 1.0, 0.0)
-        hits = scene.run(
-            origins.astype(np.float32),
-            directions.astype(np.float32),
-            dists=(length * (1.0 - _RAY_SHORTENING)).astype(np.float32),
-            query="OCCLUDED",
-        )
-        visible[:, bone] = (hits == -1) | (length == 0)
+        visible[:, bone] = _unblocked(scene, closest_points_on_segment(positions, head, tail), positions)
         if progress is not None:
             progress.update(1)
     return visible
+
+
+def nearest_visible_distance(positions, triangles, heads, tails, distances) -> np.ndarray:
+    """Distance from each vertex to its nearest visible bone.
+
+    The bones are tried nearest first: one ray per vertex and round, and only for the vertices
+    whose bones so far were all hidden (on the humanoid one round settles 99 % of them).
+
+    Parameters
+    ----------
+    positions : numpy.ndarray, shape (n, 3)
+    triangles : numpy.ndarray of int, shape (m, 3)
+    heads, tails : numpy.ndarray, shape (b, 3)
+    distances : numpy.ndarray, shape (n, b)
+        Straight-line vertex-to-bone distances.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n,)
+        ``inf`` for a vertex that sees no bone.
+    """
+    scene = _scene(positions, triangles)
+    order = np.argsort(distances, axis=1, kind="stable")
+    nearest = np.full(len(positions), np.inf)
+    pending = np.arange(len(positions))
+    for rank in range(distances.shape[1]):
+        if len(pending) == 0:
+            break
+        bone = order[pending, rank]
+        head, axis = heads[bone], tails[bone] - heads[bone]
+        length2 = np.einsum("ij,ij->i", axis, axis)
+        along = np.einsum("ij,ij->i", positions[pending] - head, axis)
+        s = np.clip(np.divide(along, length2, out=np.zeros_like(along), where=length2 > 0), 0.0, 1.0)
+        seen = _unblocked(scene, head + s[:, None] * axis, positions[pending])
+        nearest[pending[seen]] = distances[pending[seen], bone[seen]]
+        pending = pending[~seen]
+    return nearest
 
 
 def _welded(positions, triangles):
@@ -128,19 +175,17 @@ def _components(n: int, triangles) -> np.ndarray:
     return scipy.sparse.csgraph.connected_components(graph, directed=False)[1]
 
 
-def _seen(visible, triangles) -> np.ndarray:
-    """``visible``, with every bone visible on the components where no vertex sees any bone."""
-    labels = _components(len(visible), triangles)
-    blind = np.bincount(labels, weights=visible.any(axis=1), minlength=labels.max() + 1) == 0
-    return visible | blind[labels][:, None]
+def _blind_components(seeing, triangles) -> np.ndarray:
+    """For each vertex, whether no vertex of its connected component sees any bone, shape (n,)."""
+    labels = _components(len(seeing), triangles)
+    return (np.bincount(labels, weights=seeing, minlength=labels.max() + 1) == 0)[labels]
 
 
-def _prepare(positions, triangles, heads, tails, distances, progress):
+def _welded_with_distances(positions, triangles, distances):
     welded, welded_triangles, inverse = _welded(positions, triangles)
     first = np.empty(len(welded), dtype=np.int64)
     first[inverse] = np.arange(len(positions))
-    visible = bone_visibility(welded, welded_triangles, heads, tails, progress)
-    return welded, welded_triangles, inverse, _seen(visible, welded_triangles), distances[first]
+    return welded, welded_triangles, inverse, distances[first]
 
 
 def heat_weights(positions, triangles, heads, tails, distances, progress=None) -> np.ndarray:
@@ -149,8 +194,9 @@ def heat_weights(positions, triangles, heads, tails, distances, progress=None) -
     For each bone ``b``, the weight ``w_b`` is the steady state of heat diffusing over the
     surface from the bone: ``(-Δ + H) w_b = H p_b``, with ``Δ`` the cotangent Laplacian,
     ``H_ii = 1 / d_i**2`` where ``d_i`` is the distance from vertex ``i`` to its nearest
-    *visible* bone (``H_ii = 0`` when it sees none) and ``p_b[i] = 1`` when ``b`` is that bone
-    (shared ``1 / t`` when ``t`` bones are equally near). In the weak form solved here,
+    *visible* bone (:func:`nearest_visible_distance`; ``H_ii = 0`` when it sees none) and
+    ``p_b[i] = 1`` when ``b`` is that bone (shared ``1 / t`` when ``t`` bones are equally near,
+    as at a joint, where they share the nearest point). In the weak form solved here,
     ``(L + M H) w_b = M H p_b`` with ``L`` and the lumped mass matrix ``M`` from
     ``robust_laplacian`` (Sharp and Crane 2020: the intrinsic Delaunay Laplacian, whose weights
     are never negative, so every ``w_b`` lies in ``[0, 1]`` and together they sum to 1 at each
@@ -180,12 +226,17 @@ def heat_weights(positions, triangles, heads, tails, distances, progress=None) -
     used by no triangle. A vertex on a bone (``d_i`` below ``1e-6`` of the bounding-box
     diagonal) counts as being at that distance, which pins its weight to 1 there.
     """
-    welded, welded_triangles, inverse, seen, near = _prepare(positions, triangles, heads, tails, distances, progress)
+    welded, welded_triangles, inverse, near = _welded_with_distances(positions, triangles, distances)
     n, b = near.shape
+    nearest = nearest_visible_distance(welded, welded_triangles, heads, tails, near)
+    blind = _blind_components(np.isfinite(nearest), welded_triangles)
+    nearest[blind] = near[blind].min(axis=1)
+    if progress is not None:
+        progress.update(1)
     floor = 1e-6 * max(float(np.linalg.norm(np.ptp(welded, axis=0))), 1e-300)
-    visible_distance = np.where(seen, np.maximum(near, floor), np.inf)
-    nearest = visible_distance.min(axis=1)
-    nearest_bones = visible_distance <= nearest[:, None] * (1.0 + _TIE)
+    nearest = np.maximum(nearest, floor)
+    nearest_bones = np.maximum(near, floor) <= nearest[:, None] * (1.0 + _TIE)
+    nearest_bones[~nearest_bones.any(axis=1)] = True
     sources = nearest_bones / nearest_bones.sum(axis=1, keepdims=True)
     used = np.zeros(n, dtype=bool)
     used[welded_triangles.reshape(-1)] = True
@@ -216,7 +267,7 @@ def heat_weights(positions, triangles, heads, tails, distances, progress=None) -
 
 def heat_steps(n_bones: int) -> int:
     """Number of progress steps :func:`heat_weights` reports for ``n_bones`` bones."""
-    return n_bones + 1 + -(-n_bones // _SOLVE_CHUNK)
+    return 2 + -(-n_bones // _SOLVE_CHUNK)
 
 
 def body_distances(positions, triangles, heads, tails, distances, progress=None) -> np.ndarray:
@@ -253,8 +304,10 @@ def body_distances(positions, triangles, heads, tails, distances, progress=None)
         At least the straight-line distance; ``inf`` where a bone reaches no vertex of the
         vertex's component.
     """
-    welded, welded_triangles, inverse, seen, near = _prepare(positions, triangles, heads, tails, distances, progress)
+    welded, welded_triangles, inverse, near = _welded_with_distances(positions, triangles, distances)
     n, b = near.shape
+    seen = bone_visibility(welded, welded_triangles, heads, tails, progress)
+    seen |= _blind_components(seen.any(axis=1), welded_triangles)[:, None]
     edges = np.unique(np.sort(welded_triangles[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1), axis=0)
     lengths = np.linalg.norm(welded[edges[:, 0]] - welded[edges[:, 1]], axis=1)
     vertex, bone = np.nonzero(seen)

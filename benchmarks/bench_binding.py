@@ -1,0 +1,82 @@
+"""Binding speed and memory per method (issue 12: weights that follow the body).
+
+Run: ``make bench`` or ``.venv/bin/python benchmarks/bench_binding.py``.
+
+Prints the median of repeated ``skinlab.bind`` calls on the procedural humanoid for each
+method, with the ratio against ``method="distance"`` (the thesis's, measured in the same run
+on the same mesh), and for 100,000 vertices the peak memory of a fresh process that builds the
+humanoid and binds it with bone heat (``ru_maxrss``, which counts the sparse factorisation's C
+allocations too, unlike tracemalloc), against the same process's peak after building the
+humanoid alone.
+"""
+
+from __future__ import annotations
+
+import resource
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import skinlab
+from skinlab import models
+
+sys.path.insert(0, str(Path(__file__).parent))
+from _timing import timed, verdict  # noqa: E402
+
+TARGETS_S = {("heat", 12_000): 1.0, ("geodesic", 12_000): 3.0, ("heat", 100_000): 30.0}
+PEAK_TARGET_MB = 2048.0
+REPEATS = {12_000: 7, 100_000: 3}
+
+_CHILD = """
+import resource, sys, time
+import skinlab
+mesh, skeleton = skinlab.models.humanoid({n})
+before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+start = time.perf_counter()
+skinlab.bind(mesh, skeleton, method="heat")
+seconds = time.perf_counter() - start
+print(before, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, seconds)
+"""
+
+
+def bind_times(n: int) -> dict:
+    mesh, skeleton = models.humanoid(n)
+    repeats = REPEATS[n]
+    return {
+        method: timed(lambda: skinlab.bind(mesh, skeleton, method=method), repeats=repeats, warmup=1)
+        for method in skinlab.BIND_METHODS
+    }
+
+
+def peak_memory(n: int):
+    """(MB after building the humanoid, MB peak after binding it with heat, seconds) in a fresh process."""
+    out = subprocess.run([sys.executable, "-c", _CHILD.format(n=n)], capture_output=True, text=True, check=True)
+    before, peak, seconds = (float(v) for v in out.stdout.split())
+    return before, peak, seconds
+
+
+def main() -> None:
+    print(f"skinlab {skinlab.__version__}: bind(method=...) on the humanoid, median (best) of repeated runs")
+    for n in (12_000, 100_000):
+        times = bind_times(n)
+        base = times["distance"][0]
+        for method, (median, best) in times.items():
+            line = f"  {n:>7} vertices  {method:>8}: {median / 1e3:7.3f} s (best {best / 1e3:.3f})"
+            line += f"  x{median / base:6.1f} distance"
+            target = TARGETS_S.get((method, n))
+            if target is not None:
+                line += f"  target < {target:g} s: {verdict(median / 1e3, target)}"
+            print(line)
+    start = time.perf_counter()
+    before, peak, seconds = peak_memory(100_000)
+    print(
+        f"  100000 vertices heat, fresh process: peak {peak:.0f} MB (humanoid alone {before:.0f} MB, "
+        f"binding adds {peak - before:.0f} MB)  target < {PEAK_TARGET_MB:g} MB: {verdict(peak, PEAK_TARGET_MB)}; "
+        f"bind {seconds:.2f} s, process {time.perf_counter() - start:.1f} s"
+    )
+    print(f"  this process: peak {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,91 @@
+"""Leakage, joint quality and smoothness of bindings, on cases whose answer is known."""
+
+import numpy as np
+import pytest
+from test_body_weights import two_bone_bar, two_separate_legs
+
+import skinlab
+from skinlab import models
+from skinlab.core import weight_quality as wq
+
+
+def test_weight_matrix_places_each_weight_at_its_bone():
+    mesh, skeleton, _ = two_bone_bar()
+    binding = skinlab.bind(mesh, skeleton, bones_per_vertex=2)
+    matrix = wq.weight_matrix(binding)
+    for bone in range(2):
+        np.testing.assert_array_equal(matrix[:, bone], binding.bone_weights(bone))
+
+
+def test_leakage_between_separate_legs():
+    mesh, skeleton, _ = two_separate_legs()
+    straight = skinlab.bind(mesh, skeleton, method="distance")
+    heat = skinlab.bind(mesh, skeleton, method="heat")
+    part, others = ("thigh_l", "shin_l"), ("thigh_r", "shin_r")
+    assert wq.leakage(straight, part, others) > 0.05
+    assert wq.leakage(heat, part, others) < 1e-12
+
+
+def test_leakage_errors():
+    mesh, skeleton, _ = two_bone_bar()
+    skeleton.add_bone("antenna", parent="bone1", length=5.0, rotation=(0.0, 0.0, 0.0, 1.0))
+    binding = skinlab.bind(mesh, skeleton)
+    with pytest.raises(ValueError, match=r"part: no bones called \['knee'\]"):
+        wq.leakage(binding, ["knee"], ["bone1"])
+    with pytest.raises(ValueError, match=r"others: no bones called \['knee'\]"):
+        wq.leakage(binding, ["bone1"], ["knee"])
+    with pytest.raises(ValueError, match=r"part: no vertex has its nearest bone among \['antenna'\]"):
+        wq.leakage(binding, ["antenna"], ["bone1"])
+    with pytest.raises(TypeError, match="binding: expected Binding"):
+        wq.leakage(mesh, ["bone0"], ["bone1"])
+
+
+def test_largest_weight_jump_is_one_across_a_hard_border_and_less_for_heat():
+    mesh, skeleton, _ = two_bone_bar()
+    hard = skinlab.bind(mesh, skeleton, bones_per_vertex=1)
+    assert wq.largest_weight_jump(hard) == 1.0
+    heat = wq.largest_weight_jump(skinlab.bind(mesh, skeleton, method="heat"))
+    # the bar's rings are 0.1 apart; heat changes by at most about a ring's share of the blend
+    assert 0.0 < heat < 0.5
+
+
+def test_largest_weight_jump_of_one_bone_is_zero():
+    skeleton = skinlab.Skeleton()
+    skeleton.add_bone("only")
+    mesh = skinlab.Mesh([[1, 0, 0], [0, 1, 1], [0, 0, 1], [1, 1, 1]], [[0, 1, 2], [0, 3, 1]])
+    assert wq.largest_weight_jump(skinlab.bind(mesh, skeleton)) == 0.0
+
+
+def test_joint_quality_shows_the_candy_wrapper_for_lbs_only():
+    mesh, skeleton = models.tube()
+    binding = skinlab.bind(mesh, skeleton)
+    lbs = wq.joint_quality(binding, skeleton, "bone1", bend=0.0, twist=np.pi, skinning="lbs")
+    dqs = wq.joint_quality(binding, skeleton, "bone1", bend=0.0, twist=np.pi, skinning="dqs")
+    assert lbs.twist_radius < 0.2 and dqs.twist_radius > 0.9
+    assert lbs.bend_volume == pytest.approx(1.0) and lbs.bend_radius == pytest.approx(1.0)
+
+
+@pytest.fixture(scope="module")
+def small_report():
+    mesh, skeleton = models.humanoid(3000)
+    return wq.weight_report(mesh, skeleton)
+
+
+def test_report_heat_and_geodesic_stop_the_calf_leak(small_report):
+    calf = small_report.leaks[("calf_l", ("leg_r",))]
+    assert calf["distance"] > 0.005
+    assert calf["heat"] < calf["distance"] / 10 and calf["geodesic"] < calf["distance"] / 10
+
+
+def test_report_table_lists_every_leak_joint_and_method(small_report):
+    table = small_report.table()
+    for method in skinlab.BIND_METHODS:
+        assert method in table.splitlines()[2]
+    for part, others in wq.LEAKS:
+        assert f"| {part} -> {' + '.join(others)} |" in table
+    for joint, _, _ in wq.JOINTS:
+        assert f"| {joint}, DQS, twist min radius |" in table
+    assert (
+        small_report.joints[("knee", "dqs")]["heat"].twist_radius
+        > small_report.joints[("knee", "lbs")]["heat"].twist_radius
+    )
