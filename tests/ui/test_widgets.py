@@ -394,6 +394,45 @@ def test_binding_cache_memoises_by_k_and_exponent(tube):
     assert (cache.hits, cache.misses) == (1, 4)
 
 
+def test_binding_cache_keys_on_the_method(tube):
+    mesh, skeleton = tube
+    cache = BindingCache(mesh, skeleton)
+    distance, heat = cache.get(4, 2.0), cache.get(4, 2.0, "heat")
+    assert (distance.method, heat.method) == ("distance", "heat")
+    assert not np.array_equal(distance.weights, heat.weights)
+    assert cache.get(4, 0.5, "heat") is heat  # bone heat has no exponent
+    assert cache.get(4, 2.0, "geodesic").method == "geodesic"
+    with pytest.raises(ValueError, match="method: expected one of 'distance', 'geodesic', 'heat', got 'bbw'"):
+        cache.get(4, 2.0, "bbw")
+
+
+def test_binding_controls_method_dropdown_disables_the_exponent_for_heat():
+    controls = BindingControls(["a", "b"], method="geodesic")
+    assert controls.options()["method"] == "geodesic" and not controls.exponent.disabled
+    seen = []
+    controls.observe(lambda: seen.append(controls.options()["method"]))
+    controls.method.value = "heat"
+    assert controls.exponent.disabled and seen == ["heat"]
+    with pytest.raises(ValueError, match="method: expected one of"):
+        BindingControls(["a"], method="nearest")
+
+
+def test_binding_panel_switches_method(tube, renderer, tmp_path):
+    mesh, skeleton = tube
+    panel = BindingPanel(mesh, skeleton, bones=["bone1"], renderer=renderer, export_dir=tmp_path, idle_delay=0.05)
+    try:
+        panel.controls.set_angles("bone1", bend_z=80.0)
+        assert panel.wait(10)
+        distance = decode(panel.image.value)
+        panel.binding_controls.method.value = "heat"
+        assert panel.wait(20)
+        assert panel.current_binding().method == "heat"
+        assert changed_fraction(distance, decode(panel.image.value)) > 0.001
+        assert panel.last_error is None
+    finally:
+        panel.close()
+
+
 def test_binding_panel_rebinds_and_recolours(tube, renderer, tmp_path):
     mesh, skeleton = tube
     panel = BindingPanel(mesh, skeleton, bones=["bone1"], renderer=renderer, export_dir=tmp_path, idle_delay=0.05)

@@ -15,11 +15,11 @@ from dataclasses import replace
 import ipywidgets as w
 import numpy as np
 
-from skinlab.core.binding import Binding, bind
+from skinlab.core.binding import BIND_METHODS, Binding, bind
 from skinlab.core.mesh import Mesh
 from skinlab.core.posing import bend_twist, joint_rotation
 from skinlab.core.skeleton import Pose, Skeleton
-from skinlab.core.validation import check_instance, check_int, check_real
+from skinlab.core.validation import check_choice, check_instance, check_int, check_real
 from skinlab.render.camera import Camera
 
 __all__ = [
@@ -358,12 +358,14 @@ class CameraControls(_Observable):
 
 
 class BindingControls(_Observable):
-    """Binding options (falloff exponent, bones per vertex) and display options.
+    """Binding options (method, falloff exponent, bones per vertex) and display options.
 
     Parameters
     ----------
     bone_names : sequence of str
         For the "one bone's weight" dropdown.
+    method : str
+        Initial binding method, one of :data:`skinlab.BIND_METHODS`.
     exponent : float
         Initial falloff exponent: weight ``∝ 1 / d**exponent``.
     bones_per_vertex : int
@@ -375,6 +377,9 @@ class BindingControls(_Observable):
 
     Attributes
     ----------
+    method : ipywidgets.Dropdown
+        ``"distance"`` (the thesis's), ``"geodesic"`` (along the body) or ``"heat"`` (bone
+        heat); the exponent slider is disabled for ``"heat"``, which has no exponent.
     exponent : ipywidgets.FloatLogSlider
         0.25 to 8 in steps of a quarter power of two; 0.5, 1 and 2 (the thesis's three
         choices) are exact stops.
@@ -392,6 +397,7 @@ class BindingControls(_Observable):
         self,
         bone_names,
         *,
+        method: str = "distance",
         exponent: float = 2.0,
         bones_per_vertex: int = 4,
         color="influence",
@@ -404,6 +410,13 @@ class BindingControls(_Observable):
             raise ValueError("bone_names: needs at least one bone")
         mode, bone = _split_color(color, names)
         style = {"description_width": "110px"}
+        self.method = w.Dropdown(
+            options=[("distance (thesis)", "distance"), ("distance along the body", "geodesic"), ("bone heat", "heat")],
+            value=check_choice(method, "method", BIND_METHODS),
+            description="weights from",
+            style=style,
+            layout=w.Layout(width="330px"),
+        )
         self.exponent = w.FloatLogSlider(
             value=float(exponent),
             base=2.0,
@@ -444,12 +457,15 @@ class BindingControls(_Observable):
             value=bool(show_bones), description="skeleton", indent=False, layout=w.Layout(width="110px")
         )
         self.exponent.add_class("skinlab-exponent")
+        self.exponent.disabled = method == "heat"
+        self.method.observe(self._method_changed, names="value")
         self.color.observe(self._color_changed, names="value")
         for widget in (self.exponent, self.bones_per_vertex, self.weight_bone, self.wireframe, self.show_bones):
             widget.observe(self._notify, names="value")
         self.widget = w.VBox(
             [
                 w.HTML("<b>Binding</b>"),
+                self.method,
                 self.exponent,
                 self.bones_per_vertex,
                 self.color,
@@ -457,6 +473,10 @@ class BindingControls(_Observable):
                 w.HBox([self.wireframe, self.show_bones]),
             ]
         )
+
+    def _method_changed(self, change) -> None:
+        self.exponent.disabled = change["new"] == "heat"
+        self._notify()
 
     def _color_changed(self, change) -> None:
         self.weight_bone.disabled = change["new"] != "weight"
@@ -474,8 +494,9 @@ class BindingControls(_Observable):
         return ("weight", self.weight_bone.value) if mode == "weight" else mode
 
     def options(self) -> dict:
-        """Current values: ``bones_per_vertex``, ``exponent``, ``color``, ``wireframe``, ``show_bones``."""
+        """Current values: ``method``, ``bones_per_vertex``, ``exponent``, ``color``, ``wireframe``, ``show_bones``."""
         return {
+            "method": self.method.value,
             "bones_per_vertex": int(self.bones_per_vertex.value),
             "exponent": float(self.exponent.value),
             "color": self.color_spec(),
@@ -498,10 +519,11 @@ def _split_color(color, names):
 
 
 class BindingCache:
-    """Bindings of one mesh and skeleton, memoised by ``(bones_per_vertex, exponent)``.
+    """Bindings of one mesh and skeleton, memoised by ``(method, bones_per_vertex, exponent)``.
 
-    Rebinding a 12,000-vertex mesh takes a tenth of a second; a slider that returns to a value
-    it had before gets the binding (and the renderer its GPU buffers) back at once.
+    Rebinding a 12,000-vertex mesh takes a tenth of a second by distance and about a second by
+    bone heat; a slider that returns to a value it had before gets the binding (and the
+    renderer its GPU buffers) back at once.
 
     Parameters
     ----------
@@ -531,11 +553,16 @@ class BindingCache:
         self.misses = 0
 
     @staticmethod
-    def key(bones_per_vertex: int, exponent: float) -> tuple:
-        """The cache key: ``(int k, exponent rounded to 9 significant digits)``."""
-        return int(bones_per_vertex), float(f"{float(exponent):.9g}")
+    def key(bones_per_vertex: int, exponent: float, method: str = "distance") -> tuple:
+        """The cache key: ``(method, int k, exponent rounded to 9 significant digits)``.
 
-    def get(self, bones_per_vertex: int = 4, exponent: float = 2.0) -> Binding:
+        Bone heat has no exponent, so all its exponents share one key (exponent 2).
+        """
+        method = check_choice(method, "method", BIND_METHODS)
+        exponent = 2.0 if method == "heat" else float(f"{float(exponent):.9g}")
+        return method, int(bones_per_vertex), exponent
+
+    def get(self, bones_per_vertex: int = 4, exponent: float = 2.0, method: str = "distance") -> Binding:
         """The binding for these options, computed on first use (thread-safe).
 
         Parameters
@@ -544,19 +571,21 @@ class BindingCache:
             1 to 4.
         exponent : float
             Falloff exponent, > 0.
+        method : str
+            One of :data:`skinlab.BIND_METHODS`.
 
         Returns
         -------
         Binding
         """
-        key = self.key(bones_per_vertex, exponent)
+        key = self.key(bones_per_vertex, exponent, method)
         with self._lock:
             binding = self._bindings.get(key)
             if binding is not None:
                 self._bindings.move_to_end(key)
                 self.hits += 1
                 return binding
-            binding = bind(self.mesh, self.skeleton, bones_per_vertex=key[0], exponent=key[1])
+            binding = bind(self.mesh, self.skeleton, bones_per_vertex=key[1], exponent=key[2], method=key[0])
             self.misses += 1
             self._bindings[key] = binding
             while len(self._bindings) > self.maxsize:

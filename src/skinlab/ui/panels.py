@@ -465,10 +465,11 @@ class PosePanel(_ImagePanel):
 
 
 class BindingPanel(PosePanel):
-    """A :class:`PosePanel` that also rebinds: falloff exponent, bones per vertex, colours.
+    """A :class:`PosePanel` that also rebinds: method, falloff exponent, bones per vertex, colours.
 
-    Bindings are cached by ``(bones_per_vertex, exponent)`` (:class:`BindingCache`), so moving
-    the exponent slider back and forth on a 12,000-vertex mesh stays interactive.
+    Bindings are cached by ``(method, bones_per_vertex, exponent)`` (:class:`BindingCache`), so
+    moving the exponent slider back and forth on a 12,000-vertex mesh stays interactive, and
+    switching back to a method already computed is instant.
 
     Parameters
     ----------
@@ -478,7 +479,7 @@ class BindingPanel(PosePanel):
         In its bind pose.
     bones : sequence of str, optional
         Bones with pose sliders (default all).
-    exponent, bones_per_vertex, color, wireframe, show_bones
+    method, exponent, bones_per_vertex, color, wireframe, show_bones
         Initial binding and display options (:class:`BindingControls`).
     controls, camera, focus, renderer, width, height, show_axes, background, export_dir, name, idle_delay
         As for :class:`PosePanel`.
@@ -497,6 +498,7 @@ class BindingPanel(PosePanel):
         skeleton: Skeleton,
         *,
         bones=None,
+        method: str = "distance",
         exponent: float = 2.0,
         bones_per_vertex: int = 4,
         color="influence",
@@ -518,13 +520,14 @@ class BindingPanel(PosePanel):
         self.cache = BindingCache(mesh, skeleton) if cache is None else cache
         self.binding_controls = BindingControls(
             skeleton.names,
+            method=method,
             exponent=exponent,
             bones_per_vertex=bones_per_vertex,
             color=color,
             wireframe=wireframe,
             show_bones=show_bones,
         )
-        first = self.cache.get(bones_per_vertex, exponent)
+        first = self.cache.get(bones_per_vertex, exponent, method)
         self._setup(
             first, skeleton, bones, controls, camera, focus, renderer, width, height, export_dir, name, idle_delay
         )
@@ -535,15 +538,15 @@ class BindingPanel(PosePanel):
         self.binding_controls.observe(self.update)
 
     def current_binding(self) -> Binding:
-        """The binding of the current exponent and bones-per-vertex values."""
+        """The binding of the current method, exponent and bones-per-vertex values."""
         options = self.binding_controls.options()
-        return self.cache.get(options["bones_per_vertex"], options["exponent"])
+        return self.cache.get(options["bones_per_vertex"], options["exponent"], options["method"])
 
     def _display_options(self) -> dict:
         return self.binding_controls.options()
 
     def _binding_for(self, state: dict) -> Binding:
-        return self.cache.get(state["bones_per_vertex"], state["exponent"])
+        return self.cache.get(state["bones_per_vertex"], state["exponent"], state["method"])
 
 
 class ComparisonPanel(_ImagePanel):
