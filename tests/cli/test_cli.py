@@ -212,6 +212,22 @@ def test_render_dual_quaternion_skinning(tmp_path, capsys):
     capsys.readouterr()
 
 
+def test_render_with_bone_heat_weights(tmp_path, capsys):
+    distance = _render(tmp_path, "--model", "tube", "--size", "96x128", "--color", "weight:bone1")
+    heat = _render(tmp_path, "--model", "tube", "--size", "96x128", "--color", "weight:bone1", "--weights", "heat")
+    assert np.abs(distance.astype(int) - heat.astype(int)).max() > 20
+    capsys.readouterr()
+
+
+def test_weights_prints_the_table_for_the_chosen_methods(capsys):
+    assert main(["weights", "--vertices", "1000", "--methods", "distance,heat"]) == 0
+    out = capsys.readouterr().out
+    assert "| part's vertices -> bones of | distance | heat |" in out
+    calf = next(line for line in out.splitlines() if line.startswith("| calf_l -> leg_r |"))
+    distance, heat = (float(cell.strip(" %")) for cell in calf.split("|")[2:4])
+    assert heat < distance
+
+
 def test_python_dash_m_and_the_console_script(tmp_path):
     script = Path(sys.executable).parent / "skinlab"
     out = tmp_path / "tube.png"
@@ -271,6 +287,9 @@ def _bad_files(tmp_path):
         (["figures", "--out", "{tmp}", "--dpi", "5"], "10..1200"),
         (["figures", "--out", "{broken}"], "is not a folder"),
         (["paint"], "invalid choice"),
+        (["render", "--weights", "bbw"], "invalid choice"),
+        (["weights", "--methods", "heat,bbw"], "--methods: unknown ['bbw']"),
+        (["weights", "--vertices", "10"], "--vertices: target_vertices: expected at least 500"),
     ],
 )
 def test_bad_arguments_exit_with_a_message(tmp_path, capsys, arguments, message):

@@ -5,8 +5,14 @@
     with a progress bar on stderr, and prints an index of the files written.
 ``skinlab render --model humanoid|tube|helix [--vertices N] [--pose SKELETON.json]
 [--animation walk|wave|twist|FILE.json --time T] [--color influence|plain|weight:BONE]
-[--method lbs|dqs] [--size 800x600] [--wireframe] [--bones] --out FILE.png``
+[--method lbs|dqs] [--weights distance|geodesic|heat] [--size 800x600] [--wireframe] [--bones]
+--out FILE.png``
     Renders one image offscreen.
+``skinlab weights [--vertices N] [--methods distance,geodesic,heat]``
+    Binds the humanoid with each method and prints the table of
+    :func:`skinlab.core.weight_quality.weight_report` (leakage between limbs, knee and elbow
+    under LBS and DQS, the largest weight jump, seconds to bind), with a progress bar on
+    stderr while a binding takes more than a second.
 ``skinlab doctor``
     Prints :func:`skinlab.cli.doctor.report`: versions, OpenGL, widget extensions.
 
@@ -25,9 +31,10 @@ import time
 from pathlib import Path
 
 from skinlab._version import __version__
+from skinlab.core.binding import BIND_METHODS
 from skinlab.core.skinning import SKINNING_METHODS
 
-__all__ = ["main", "build_parser", "ProgressBar"]
+__all__ = ["main", "build_parser", "ProgressBar", "progress_bar"]
 
 _FORMATS = ("png", "svg", "pdf")
 _MODELS = ("humanoid", "tube", "helix")
@@ -166,8 +173,26 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("--samples", type=int, default=4, help="MSAA samples (default 4; 0 for none)")
     render.add_argument("--wireframe", action="store_true", help="draw the triangle edges")
     render.add_argument("--bones", action="store_true", help="draw the skeleton through the mesh")
+    render.add_argument(
+        "--weights",
+        choices=BIND_METHODS,
+        default="distance",
+        help="binding method: distance (the thesis's, default), geodesic (along the body) or heat (bone heat)",
+    )
     render.add_argument("--out", type=Path, help="output image: .png (or .jpg, .pdf, .svg)")
     render.set_defaults(command_parser=render)
+
+    weights = commands.add_parser(
+        "weights",
+        help="compare the binding methods on the humanoid (leakage, joints, smoothness)",
+        description="Bind the humanoid with each method and print leakage between limbs, the knee "
+        "and elbow under LBS and DQS, the largest weight jump and the binding time.",
+    )
+    weights.add_argument("--vertices", type=int, default=12000, help="vertices of the humanoid (default 12000)")
+    weights.add_argument(
+        "--methods", default=",".join(BIND_METHODS), help="comma-separated binding methods (default all three)"
+    )
+    weights.set_defaults(command_parser=weights)
 
     commands.add_parser(
         "doctor",
@@ -322,7 +347,8 @@ def _render_command(args, parser) -> int:
     mesh, skeleton = _model(args, parser)
     posed = _posed(args, parser, skeleton)
     color = _color(args, parser, skeleton)
-    binding = bind(mesh, skeleton)
+    with progress_bar(f"binding ({args.weights})") as bar:
+        binding = bind(mesh, skeleton, method=args.weights, progress=bar)
     width, height = args.size
     try:
         renderer = Renderer(width, height, samples=args.samples)
@@ -347,6 +373,34 @@ def _render_command(args, parser) -> int:
 
 
 # --------------------------------------------------------------------------- main
+def progress_bar(description: str):
+    """A tqdm bar on stderr that appears only once the work has taken a second.
+
+    Pass it as ``skinlab.bind(..., progress=progress_bar("heat"))``.
+    """
+    from tqdm import tqdm
+
+    return tqdm(desc=description, delay=1.0, leave=False, file=sys.stderr, unit="step")
+
+
+def _weights_command(args, parser) -> int:
+    from skinlab.core.weight_quality import weight_report
+    from skinlab.models import humanoid
+
+    methods = _comma_list(args.methods)
+    unknown = [m for m in methods if m not in BIND_METHODS]
+    if unknown or not methods:
+        parser.error(f"--methods: unknown {unknown}; choose from {', '.join(BIND_METHODS)}")
+    try:
+        mesh, skeleton = humanoid(args.vertices)
+    except (TypeError, ValueError) as exc:
+        parser.error(f"--vertices: {exc}")
+    with progress_bar("binding") as bar:
+        report = weight_report(mesh, skeleton, methods=methods, progress=bar)
+    print(report.table())
+    return 0
+
+
 def main(argv=None) -> int:
     """Run the ``skinlab`` command.
 
@@ -370,6 +424,8 @@ def main(argv=None) -> int:
         return _figures_command(args, args.command_parser)
     if args.command == "render":
         return _render_command(args, args.command_parser)
+    if args.command == "weights":
+        return _weights_command(args, args.command_parser)
     from skinlab.cli import doctor
 
     print(doctor.report())
