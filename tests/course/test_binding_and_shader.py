@@ -92,3 +92,21 @@ def test_uniform_reference_is_what_the_renderer_uploads(tube):
     np.testing.assert_allclose(positions[:3], pose.heads, atol=1e-6)
     np.testing.assert_array_equal(rotations[3:], np.tile([1.0, 0.0, 0.0, 0.0], (5, 1)))
     np.testing.assert_array_equal(positions[3:], 0.0)
+
+
+def test_leakage_data_shows_heat_and_geodesic_closing_the_calf_leak():
+    data = binding_weights.leakage_data(3000)
+    calf = data["leaks"].index("calf_l -> leg_r")
+    assert data["distance"][calf] > 0.005
+    assert data["heat"][calf] < data["distance"][calf] / 10
+    assert data["geodesic"][calf] < data["distance"][calf] / 10
+    assert len(data["heat"]) == len(data["leaks"])
+
+
+def test_binding_methods_figure_titles_each_method(gl_renderer):
+    fig = binding_weights.binding_methods(3000)
+    titles = [ax.get_title() for ax in fig.axes]
+    for method in skinlab.BIND_METHODS:
+        assert binding_weights.METHOD_TITLES[method] in titles
+    means = [float(t.split("mean ")[1].split(" %")[0]) for t in titles if t.startswith("mean ")]
+    assert len(means) == 3 and means[0] > means[1]

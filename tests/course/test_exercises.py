@@ -136,7 +136,25 @@ def _mistakes():
         ("binding_weights", lambda d, e: d**e / np.sum(d**e), "nearer bones"),
         ("skin_vertex", lambda p, w, t, q: w @ quat.rotate(p, q), "head t_i"),
         ("skin_vertex", lambda p, w, t, q: (quat.rotate(p, q) + t).mean(axis=0), "weight w_i"),
+        ("cotangent_weight", lambda p, q, a, b: 2 * ref("cotangent_weight")(p, q, a, b), "half the sum"),
+        ("cotangent_weight", lambda p, q, a, b: 0.5 * (1 / _cot(a, p, q) + 1 / _cot(b, p, q)), "cos / sin"),
+        ("cotangent_weight", lambda p, q, a, b: 0.5 * (_cot(p, q, a) + _cot(p, q, b)), "opposite the edge"),
+        ("heat_jacobi_step", _gauss_seidel_step, "(Jacobi)"),
+        ("heat_jacobi_step", lambda c, m, h, p, w: ref("heat_jacobi_step")(c, 1.0, h, p, w), "by the mass"),
     ]
+
+
+def _cot(apex, u, v):
+    """Cotangent of the angle at apex, from the angle itself (arccos of the normalised dot product)."""
+    e1, e2 = u - apex, v - apex
+    return 1.0 / np.tan(np.arccos(e1 @ e2 / np.linalg.norm(e1) / np.linalg.norm(e2)))
+
+
+def _gauss_seidel_step(cot, mass, heat, source, w):
+    w = np.array(w, dtype=float)
+    for i in range(len(w)):
+        w[i] = (mass[i] * heat[i] * source[i] + cot[i] @ w) / (cot[i].sum() + mass[i] * heat[i])
+    return w
 
 
 def _from_x(angles, lengths):
@@ -319,3 +337,44 @@ def test_skin_vertex_reference_matches_skin():
             local_positions[vertex], weights[vertex], pose.heads[bones], pose.orientations[bones]
         )
         assert np.allclose(got, positions[vertex], atol=1e-12)
+
+
+def test_cotangent_weight_reference_matches_robust_laplacian():
+    # on two acute flat triangles every edge is Delaunay, so the intrinsic Delaunay Laplacian
+    # keeps the mesh as it is: its entry for the shared edge is minus the cotangent weight
+    import robust_laplacian
+
+    rng = np.random.default_rng(105)
+    checked = 0
+    while checked < 20:
+        p, q, a, b = np.concatenate([rng.normal(size=(4, 2)), np.zeros((4, 1))], axis=1)
+        if np.cross(q - p, a - p)[2] * np.cross(q - p, b - p)[2] >= 0:
+            continue  # a and b must lie on opposite sides of the edge
+        angles = [
+            np.arccos(_cos(x, y, z)) for x, y, z in ((a, p, q), (p, q, a), (q, a, p), (b, p, q), (p, q, b), (q, b, p))
+        ]
+        if max(angles) > np.radians(85) or min(angles) < 0.2:
+            continue  # acute triangles: robust_laplacian's tufted cover then flips no edge either
+        laplacian, _ = robust_laplacian.mesh_laplacian(np.array([p, q, a, b]), np.array([[0, 1, 2], [1, 0, 3]]))
+        assert registry.reference("cotangent_weight")(p, q, a, b) == pytest.approx(-laplacian[0, 1], rel=1e-6)
+        checked += 1
+
+
+def _cos(apex, u, v):
+    e1, e2 = u - apex, v - apex
+    return e1 @ e2 / np.linalg.norm(e1) / np.linalg.norm(e2)
+
+
+def test_heat_jacobi_steps_converge_to_the_solved_heat_equation():
+    rng = np.random.default_rng(106)
+    n = 6
+    upper = np.triu(rng.uniform(0.2, 1.0, (n, n)), 1)
+    cot = upper + upper.T
+    mass, heat = rng.uniform(0.5, 1.0, n), rng.uniform(1.0, 5.0, n)
+    source = (np.arange(n) < 3).astype(float)
+    laplacian = np.diag(cot.sum(axis=1)) - cot
+    solved = np.linalg.solve(laplacian + np.diag(mass * heat), mass * heat * source)
+    w = np.zeros(n)
+    for _ in range(500):
+        w = registry.reference("heat_jacobi_step")(cot, mass, heat, source, w)
+    np.testing.assert_allclose(w, solved, atol=1e-10)

@@ -40,19 +40,21 @@ def renderer(width: int = _PANEL[0], height: int = _PANEL[1]):
     return shared_renderer(width, height, samples=4)
 
 
-@functools.lru_cache(maxsize=4)
-def _bound_humanoid(n_vertices: int):
+@functools.lru_cache(maxsize=6)
+def _bound_humanoid(n_vertices: int, method: str):
     mesh, skeleton = models.humanoid(n_vertices)
-    return bind(mesh, skeleton), skeleton
+    return bind(mesh, skeleton, method=method), skeleton
 
 
-def humanoid_binding(n_vertices: int = FIGURE_VERTICES):
-    """The humanoid bound with the thesis's settings (4 bones per vertex, exponent 2), cached.
+def humanoid_binding(n_vertices: int = FIGURE_VERTICES, method: str = "distance"):
+    """The humanoid bound with 4 bones per vertex and exponent 2 (the thesis's settings), cached.
 
     Parameters
     ----------
     n_vertices : int
         500 to 100,000.
+    method : str
+        Binding method (:data:`skinlab.BIND_METHODS`); the thesis's is ``"distance"``.
 
     Returns
     -------
@@ -61,7 +63,7 @@ def humanoid_binding(n_vertices: int = FIGURE_VERTICES):
     skeleton : Skeleton
         A fresh copy of the bound skeleton in its rest pose.
     """
-    binding, skeleton = _bound_humanoid(int(n_vertices))
+    binding, skeleton = _bound_humanoid(int(n_vertices), method)
     return binding, skeleton.copy()
 
 

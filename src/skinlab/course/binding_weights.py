@@ -1,10 +1,12 @@
 """Notebook 04, binding weights (thesis section 3.2): influence zones, falloff, the legs' crosstalk.
 
-Figures ``influence_zones`` (thesis figure 7), ``falloff_exponents`` and ``leg_crosstalk``;
-the crosstalk experiment :func:`close_legs`, :func:`leg_vertices`, :func:`cross_influence`
-and :func:`leg_crosstalk_data`; the planar test skeletons :func:`upper_body_2d` and
-:func:`strip_2d`; exercises ``point_segment_distance``, ``binding_weights`` and
-``nearest_bones``.
+Figures ``influence_zones`` (thesis figure 7), ``falloff_exponents``, ``leg_crosstalk``, and
+for the weights that follow the body ``binding_methods`` (the three methods rendered side by
+side) and ``weight_leakage`` (their leakage between limbs); the crosstalk experiment
+:func:`close_legs`, :func:`leg_vertices`, :func:`cross_influence` and
+:func:`leg_crosstalk_data`; the planar test skeletons :func:`upper_body_2d` and
+:func:`strip_2d`; exercises ``point_segment_distance``, ``binding_weights``,
+``nearest_bones``, ``cotangent_weight`` and ``heat_jacobi_step``.
 """
 
 from __future__ import annotations
@@ -15,13 +17,16 @@ from collections.abc import Callable
 import numpy as np
 
 from skinlab.core import quaternion as quat
-from skinlab.core.binding import Binding, bind, point_segment_distance, weights_from_distances
+from skinlab.core import weight_quality
+from skinlab.core.binding import BIND_METHODS, Binding, bind, point_segment_distance, weights_from_distances
 from skinlab.core.mesh import Mesh
 from skinlab.core.posing import joint_rotation
 from skinlab.core.skeleton import Pose, Skeleton
 from skinlab.core.skinning import skin
 from skinlab.course._checking import agree, call, check_callable, exercise, make_cases, printer, run
+from skinlab.course._rendered import CLEAR, FIGURE_VERTICES, humanoid_binding, renderer, show_image
 from skinlab.course._style import PALETTE, figure, new_figure
+from skinlab.render import media
 from skinlab.render.colors import bone_colors
 
 _Z = np.array([0.0, 0.0, 1.0])
@@ -618,3 +623,276 @@ def check_nearest_bones(nearest_bones: Callable, n_cases: int = 20, seed: int = 
             return False
     say(f"✓ {name}: all {len(cases)} cases agree with the reference.")
     return True
+
+
+# ----------------------------------------------------------------- weights that follow the body
+METHOD_TITLES = {"distance": "distance (thesis)", "geodesic": "along the body", "heat": "bone heat"}
+"""Short titles of the binding methods in the figures."""
+
+
+@figure(
+    "binding_methods",
+    "The humanoid bound three ways: straight-line distance (the thesis's), distance along the "
+    "body and bone heat; top: influence zones, bottom: the inner half of the left leg seen from "
+    "the right, coloured by its weight on the right leg's bones (the leak)",
+)
+def binding_methods(n_vertices: int = FIGURE_VERTICES, leak_scale: float = 0.2):
+    """Influence colours and the left leg's weight on the right leg for each binding method.
+
+    Parameters
+    ----------
+    n_vertices : int
+        Humanoid resolution.
+    leak_scale : float
+        Weight at the top of the bottom row's colour scale.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    render = renderer(360, 520)
+    bindings = [humanoid_binding(n_vertices, method)[0] for method in BIND_METHODS]
+    front = render.camera_for(bindings[0], azimuth=15.0, elevation=5.0)
+    images = media.crop_to_content([render.render(b, camera=front, background=CLEAR) for b in bindings])
+    parts = weight_quality.HUMANOID_PARTS
+    pose = bindings[0].bind_pose
+    positions = bindings[0].mesh.positions
+    nearest = np.argmin(point_segment_distance(positions, pose.heads, pose.tails), axis=1)
+    left_leg = np.isin(nearest, [pose.index(b) for b in parts["leg_l"]])
+    centre = np.median(positions[left_leg, 0])
+    inner = np.flatnonzero(left_leg & (positions[:, 0] < centre))
+    right_leg = [pose.index(b) for b in parts["leg_r"]]
+    fig, axes = new_figure(2, len(bindings), width=6.4, height=7.0)
+    for method, binding, image, top, bottom in zip(BIND_METHODS, bindings, images, axes[0], axes[1]):
+        show_image(top, image, METHOD_TITLES[method])
+        leak = weight_quality.weight_matrix(binding)[inner][:, right_leg].sum(axis=1)
+        order = np.argsort(positions[inner, 0])[::-1]  # the innermost vertices drawn last, on top
+        dots = bottom.scatter(
+            positions[inner[order], 2],
+            positions[inner[order], 1],
+            c=leak[order],
+            s=3,
+            cmap="inferno",
+            vmin=0.0,
+            vmax=leak_scale,
+        )
+        bottom.set_aspect("equal")
+        bottom.set_title(f"mean {100 * leak.mean():.2f} %, max {100 * leak.max():.0f} %", fontsize=8)
+        bottom.set_xticks([])
+        bottom.set_yticks([])
+    fig.colorbar(dots, ax=list(axes[1]), shrink=0.8, label="left-leg weight on right-leg bones")
+    return fig
+
+
+def leakage_data(n_vertices: int = 6000) -> dict:
+    """Leakage of each entry of :data:`skinlab.core.weight_quality.LEAKS` for each method.
+
+    Parameters
+    ----------
+    n_vertices : int
+        Humanoid resolution.
+
+    Returns
+    -------
+    dict
+        ``"leaks"``: the labels ``"part -> others"``; ``method -> numpy.ndarray`` of shares
+        (one per leak) for each of :data:`skinlab.BIND_METHODS`.
+    """
+    parts = weight_quality.HUMANOID_PARTS
+    result = {"leaks": [f"{part} -> {' + '.join(others)}" for part, others in weight_quality.LEAKS]}
+    for method in BIND_METHODS:
+        binding = humanoid_binding(n_vertices, method)[0]
+        result[method] = np.array(
+            [
+                weight_quality.leakage(binding, parts[part], [b for other in others for b in parts[other]])
+                for part, others in weight_quality.LEAKS
+            ]
+        )
+    return result
+
+
+@figure(
+    "weight_leakage",
+    "Leakage between the humanoid's limbs for the three binding methods: the share of a part's "
+    "weight that belongs to the bones of other parts, in the rest pose",
+)
+def weight_leakage(n_vertices: int = 6000):
+    """Grouped bars of :func:`leakage_data`.
+
+    Parameters
+    ----------
+    n_vertices : int
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    data = leakage_data(n_vertices)
+    fig, ax = new_figure(width=7.0, height=3.6)
+    x = np.arange(len(data["leaks"]))
+    width = 0.27
+    for i, (method, colour) in enumerate(zip(BIND_METHODS, (PALETTE["highlight"], PALETTE["c2"], PALETTE["c1"]))):
+        bars = ax.bar(x + (i - 1) * width, 100 * data[method], width, color=colour, label=METHOD_TITLES[method])
+        ax.bar_label(bars, [f"{100 * v:.1f}" for v in data[method]], fontsize=6)
+    ax.set_xticks(x, [label.replace(" -> ", "\n-> ") for label in data["leaks"]], fontsize=7)
+    ax.set_ylabel("leaked weight (%)")
+    ax.legend()
+    return fig
+
+
+def _cot(apex, u, v) -> float:
+    """Cotangent of the angle at ``apex`` of the triangle (apex, u, v): cos / sin from the dot and cross products."""
+    e1, e2 = np.asarray(u) - apex, np.asarray(v) - apex
+    return float(e1 @ e2 / np.linalg.norm(np.cross(e1, e2)))
+
+
+def _cotangent_weight_reference(p, q, a, b):
+    return 0.5 * (_cot(np.asarray(a), p, q) + _cot(np.asarray(b), p, q))
+
+
+def _tetrahedron_pair(rng):
+    while True:
+        p, q, a, b = rng.normal(size=(4, 3))
+        if min(np.linalg.norm(np.cross(q - p, a - p)), np.linalg.norm(np.cross(q - p, b - p))) > 0.2:
+            return p, q, a, b
+
+
+@exercise(
+    "cotangent_weight",
+    "04",
+    "the cotangent weight of the edge [p, q] between triangles (p, q, a) and (q, p, b)",
+    _cotangent_weight_reference,
+)
+def check_cotangent_weight(cotangent_weight, n_cases: int = 25, seed: int = 41, verbose: bool = True) -> bool:
+    """Check ``cotangent_weight(p, q, a, b) -> float``: ``(cot α + cot β) / 2``.
+
+    ``α`` is the angle at ``a`` of the triangle ``(p, q, a)``, ``β`` the angle at ``b`` of
+    ``(q, p, b)``: the weight of the edge ``[p, q]`` in the cotangent Laplacian.
+
+    Parameters
+    ----------
+    cotangent_weight : callable
+        Your function: four points of shape (3,) in, a float out.
+    n_cases, seed, verbose
+        As in :func:`check_point_segment_distance`.
+
+    Returns
+    -------
+    bool
+    """
+    h = math.sqrt(3.0) / 2
+    fixed = [
+        # two equilateral triangles: cot 60° = 1 / sqrt(3)
+        (np.array([0.0, 0, 0]), np.array([1.0, 0, 0]), np.array([0.5, h, 0]), np.array([0.5, -h, 0])),
+        # a unit square split along [p, q]: two right angles, cot 90° = 0
+        (np.array([0.0, 0, 0]), np.array([1.0, 1, 0]), np.array([1.0, 0, 0]), np.array([0.0, 1, 0])),
+    ]
+    cases = make_cases(n_cases, seed, fixed, _tetrahedron_pair)
+
+    def no_half(args, expected, got):
+        return "the weight is half the sum of the two cotangents" if agree(got, 2 * expected) else None
+
+    def tangent(args, expected, got):
+        p, q, a, b = args
+        cotangents = _cot(a, p, q), _cot(b, p, q)
+        if 0.0 in cotangents:
+            return None
+        tangents = 0.5 * (1 / cotangents[0] + 1 / cotangents[1])
+        return "cot = cos / sin, not sin / cos" if agree(got, tangents) else None
+
+    def wrong_corner(args, expected, got):
+        p, q, a, b = args
+        return (
+            "the angles are the ones opposite the edge, at a and b"
+            if agree(got, 0.5 * (_cot(p, q, a) + _cot(p, q, b)))
+            else None
+        )
+
+    return run(
+        "cotangent_weight",
+        cotangent_weight,
+        cases,
+        _cotangent_weight_reference,
+        ("p", "q", "a", "b"),
+        (no_half, tangent, wrong_corner),
+        verbose,
+    )
+
+
+def _heat_jacobi_step_reference(cot, mass, heat, source, w):
+    cot, mass, heat, source, w = (np.asarray(v, dtype=np.float64) for v in (cot, mass, heat, source, w))
+    pull = mass * heat
+    return (pull * source + cot @ w) / (cot.sum(axis=1) + pull)
+
+
+def _heat_case(rng):
+    n = int(rng.integers(3, 8))
+    upper = np.triu(rng.uniform(0.0, 1.5, (n, n)) * (rng.random((n, n)) < 0.7), 1)
+    cot = upper + upper.T
+    heat = rng.uniform(0.0, 20.0, n) * (rng.random(n) < 0.8)
+    heat[cot.sum(axis=1) == 0] += 1.0  # every vertex has a neighbour or heat: the step is defined
+    return (
+        cot,
+        rng.uniform(0.1, 1.0, n),
+        heat,
+        (rng.random(n) < 0.5).astype(float),
+        rng.uniform(0.0, 1.0, n),
+    )
+
+
+@exercise(
+    "heat_jacobi_step",
+    "04",
+    "one Jacobi step of the bone-heat equation (L + M H) w = M H p",
+    _heat_jacobi_step_reference,
+)
+def check_heat_jacobi_step(heat_jacobi_step, n_cases: int = 25, seed: int = 42, verbose: bool = True) -> bool:
+    """Check ``heat_jacobi_step(cot, mass, heat, source, w) -> (n,)``: one Jacobi sweep.
+
+    The system is ``(L + M H) w = M H p`` with ``L_ii = Σ_j cot_ij`` and ``L_ij = -cot_ij``;
+    one Jacobi step computes every new ``w_i`` from the old values of its neighbours:
+    ``w_i ← (m_i h_i p_i + Σ_j cot_ij w_j) / (Σ_j cot_ij + m_i h_i)``.
+
+    Parameters
+    ----------
+    heat_jacobi_step : callable
+        Your function: ``cot`` (n, n) symmetric edge weights (0 where there is no edge, 0 on
+        the diagonal), ``mass`` (n,), ``heat`` (n,) the ``H_ii``, ``source`` (n,) the ``p_i``
+        and the current weights ``w`` (n,) in, the new weights (n,) out.
+    n_cases, seed, verbose
+        As in :func:`check_point_segment_distance`.
+
+    Returns
+    -------
+    bool
+    """
+    chain = np.diag([1.0, 1.0], 1)
+    fixed = [
+        # three vertices in a row, the first on the bone (p = 1), heat only there
+        (chain + chain.T, np.ones(3), np.array([4.0, 0.0, 0.0]), np.array([1.0, 0.0, 0.0]), np.zeros(3)),
+    ]
+    cases = make_cases(n_cases, seed, fixed, _heat_case)
+
+    def gauss_seidel(args, expected, got):
+        cot, mass, heat, source, w = (np.array(v, dtype=float) for v in args)
+        for i in range(len(w)):
+            w[i] = (mass[i] * heat[i] * source[i] + cot[i] @ w) / (cot[i].sum() + mass[i] * heat[i])
+        return "use the old w for every vertex (Jacobi), not the ones already updated" if agree(got, w) else None
+
+    def no_mass(args, expected, got):
+        cot, mass, heat, source, w = args
+        return (
+            "H is multiplied by the mass m_i"
+            if agree(got, _heat_jacobi_step_reference(cot, 1.0, heat, source, w))
+            else None
+        )
+
+    return run(
+        "heat_jacobi_step",
+        heat_jacobi_step,
+        cases,
+        _heat_jacobi_step_reference,
+        ("cot", "mass", "heat", "source", "w"),
+        (gauss_seidel, no_mass),
+        verbose,
+    )
