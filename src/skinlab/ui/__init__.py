@@ -4,8 +4,9 @@ Panels (each displays itself when it is the last expression of a cell):
 
 - :class:`PosePanel`: joint sliders (bend X, bend Z, twist, composed as quaternions
   ``rest * bend * twist``), camera sliders and the rendered, skinned mesh;
-- :class:`BindingPanel`: the same plus the falloff exponent, bones per vertex, colour mode,
-  wireframe and skeleton toggles, rebinding on change (bindings cached);
+- :class:`BindingPanel`: the same plus the binding method (distance, along the body, bone
+  heat), falloff exponent, bones per vertex, colour mode, wireframe and skeleton toggles,
+  rebinding on change (bindings cached; :func:`progress_bar` shows a slow one);
 - :class:`ComparisonPanel`: 1, 2, 3 and 4 bones per vertex side by side (thesis Fig. 8);
 - :class:`ArtifactPanel`: one joint bent and twisted, linear blend and dual quaternion
   skinning side by side with their cross-section areas (thesis Fig. 11);
@@ -30,6 +31,7 @@ from skinlab.ui.controls import (
     CameraControls,
     PoseControls,
     format_quaternion,
+    progress_bar,
 )
 from skinlab.ui.panels import (
     BindingPanel,
@@ -53,6 +55,7 @@ __all__ = [
     "CameraControls",
     "PoseControls",
     "format_quaternion",
+    "progress_bar",
     "PosePanel",
     "EulerQuaternionPanel",
     "BindingPanel",

@@ -23,6 +23,7 @@ from skinlab.core.validation import check_choice, check_instance, check_int, che
 from skinlab.render.camera import Camera
 
 __all__ = [
+    "progress_bar",
     "format_quaternion",
     "PoseControls",
     "CameraControls",
@@ -562,7 +563,7 @@ class BindingCache:
         exponent = 2.0 if method == "heat" else float(f"{float(exponent):.9g}")
         return method, int(bones_per_vertex), exponent
 
-    def get(self, bones_per_vertex: int = 4, exponent: float = 2.0, method: str = "distance") -> Binding:
+    def get(self, bones_per_vertex: int = 4, exponent: float = 2.0, method: str = "distance", progress=None) -> Binding:
         """The binding for these options, computed on first use (thread-safe).
 
         Parameters
@@ -573,6 +574,8 @@ class BindingCache:
             Falloff exponent, > 0.
         method : str
             One of :data:`skinlab.BIND_METHODS`.
+        progress : tqdm-like, optional
+            Shows the binding's progress when it has to be computed (:func:`progress_bar`).
 
         Returns
         -------
@@ -585,7 +588,9 @@ class BindingCache:
                 self._bindings.move_to_end(key)
                 self.hits += 1
                 return binding
-            binding = bind(self.mesh, self.skeleton, bones_per_vertex=key[1], exponent=key[2], method=key[0])
+            binding = bind(
+                self.mesh, self.skeleton, bones_per_vertex=key[1], exponent=key[2], method=key[0], progress=progress
+            )
             self.misses += 1
             self._bindings[key] = binding
             while len(self._bindings) > self.maxsize:
@@ -594,3 +599,23 @@ class BindingCache:
 
     def __len__(self) -> int:
         return len(self._bindings)
+
+
+def progress_bar(description: str = "binding"):
+    """A progress bar for a slow binding: a widget in a notebook, text elsewhere (``tqdm.auto``).
+
+    It appears only once the work has taken a second, and disappears when it is closed; use it
+    as ``with progress_bar("heat") as bar: skinlab.bind(mesh, skeleton, method="heat", progress=bar)``.
+
+    Parameters
+    ----------
+    description : str
+        Label in front of the bar.
+
+    Returns
+    -------
+    tqdm.auto.tqdm
+    """
+    from tqdm.auto import tqdm
+
+    return tqdm(desc=description, delay=1.0, leave=False, unit="step")
