@@ -4,10 +4,10 @@ Run: ``make bench`` or ``.venv/bin/python benchmarks/bench_binding.py``.
 
 Prints the median of repeated ``skinlab.bind`` calls on the procedural humanoid for each
 method, with the ratio against ``method="distance"`` (the thesis's, measured in the same run
-on the same mesh), and for 100,000 vertices the peak memory of a fresh process that builds the
-humanoid and binds it with bone heat (``ru_maxrss``, which counts the sparse factorisation's C
-allocations too, unlike tracemalloc), against the same process's peak after building the
-humanoid alone.
+on the same mesh), and for 100,000 vertices the peak memory of a fresh process that loads the
+humanoid from files (built and saved by this process: building it peaks higher than binding)
+and binds it with bone heat (``ru_maxrss``, which counts the sparse factorisation's C
+allocations too, unlike tracemalloc), against the same process's peak before binding.
 """
 
 from __future__ import annotations
@@ -15,8 +15,11 @@ from __future__ import annotations
 import resource
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
+
+import numpy as np
 
 import skinlab
 from skinlab import models
@@ -30,8 +33,11 @@ REPEATS = {12_000: 7, 100_000: 3}
 
 _CHILD = """
 import resource, sys, time
+import numpy as np
 import skinlab
-mesh, skeleton = skinlab.models.humanoid({n})
+arrays = np.load(sys.argv[1])
+mesh = skinlab.Mesh(arrays["positions"], arrays["triangles"], arrays["normals"])
+skeleton = skinlab.Skeleton.load(sys.argv[2])
 before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 start = time.perf_counter()
 skinlab.bind(mesh, skeleton, method="heat")
@@ -50,8 +56,14 @@ def bind_times(n: int) -> dict:
 
 
 def peak_memory(n: int):
-    """(MB after building the humanoid, MB peak after binding it with heat, seconds) in a fresh process."""
-    out = subprocess.run([sys.executable, "-c", _CHILD.format(n=n)], capture_output=True, text=True, check=True)
+    """(MB after loading the humanoid, MB peak after binding it with heat, seconds) in a fresh process."""
+    mesh, skeleton = models.humanoid(n)
+    with tempfile.TemporaryDirectory() as folder:
+        arrays, bones = Path(folder) / "mesh.npz", Path(folder) / "skeleton.json"
+        np.savez(arrays, positions=mesh.positions, triangles=mesh.triangles, normals=mesh.normals)
+        skeleton.save(bones)
+        command = [sys.executable, "-c", _CHILD, str(arrays), str(bones)]
+        out = subprocess.run(command, capture_output=True, text=True, check=True)
     before, peak, seconds = (float(v) for v in out.stdout.split())
     return before, peak, seconds
 
@@ -71,7 +83,7 @@ def main() -> None:
     start = time.perf_counter()
     before, peak, seconds = peak_memory(100_000)
     print(
-        f"  100000 vertices heat, fresh process: peak {peak:.0f} MB (humanoid alone {before:.0f} MB, "
+        f"  100000 vertices heat, fresh process: peak {peak:.0f} MB (loaded humanoid {before:.0f} MB, "
         f"binding adds {peak - before:.0f} MB)  target < {PEAK_TARGET_MB:g} MB: {verdict(peak, PEAK_TARGET_MB)}; "
         f"bind {seconds:.2f} s, process {time.perf_counter() - start:.1f} s"
     )

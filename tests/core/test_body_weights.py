@@ -299,3 +299,28 @@ def test_nearest_visible_bone_found_in_rounds_matches_all_rays():
     found = body_weights.nearest_visible_distance(mesh.positions, mesh.triangles, pose.heads, pose.tails, straight)
     np.testing.assert_array_equal(found, expected)
     assert np.any(expected > straight.min(axis=1))  # some vertex's nearest bone is hidden
+
+
+def test_heat_ignores_a_nearer_bone_that_is_hidden():
+    # the left bar's own bone runs outside it, beyond its outer side; the right bar's bone is
+    # nearer to much of the left bar but hidden behind the right bar's skin, so it must not heat it
+    gap, radius = 0.02, 0.08
+    x = gap / 2 + radius
+    left = bar(length=1.0, radius=radius, rings=21, sides=16, centre=(x, 0.0, 0.0))
+    right = bar(length=1.0, radius=radius, rings=21, sides=16, centre=(-x, 0.0, 0.0))
+    n = len(left[0])
+    mesh = skinlab.Mesh(np.concatenate([left[0], right[0]]), np.concatenate([left[1], right[1] + n]))
+    skeleton = skinlab.Skeleton(root_position=(-x, 0.95, 0.0))
+    down = skinlab.quaternion.from_axis_angle((0, 0, 1), np.pi)
+    across = skinlab.quaternion.from_axis_angle((0, 0, 1), np.pi / 2)  # from down to +X
+    skeleton.add_bone("shin_r", length=0.9, rotation=down)
+    skeleton.add_bone("bridge", parent="shin_r", length=2 * x + radius + 0.1, rotation=across)
+    up = skinlab.quaternion.conjugate(skinlab.quaternion.multiply(down, across))  # back to the world's +Y
+    skeleton.add_bone("outside_l", parent="bridge", length=0.8, rotation=up)
+    pose = skeleton.forward_kinematics()
+    np.testing.assert_allclose(pose.tails[skeleton.index("outside_l")], [x + radius + 0.1, 0.85, 0.0], atol=1e-9)
+    weights = all_weights(skinlab.bind(mesh, skeleton, method="heat"))
+    middle = (np.arange(len(mesh.positions)) < n) & (np.abs(mesh.positions[:, 1] - 0.5) < 0.2)
+    straight = skinlab.point_segment_distance(mesh.positions, pose.heads, pose.tails)
+    assert np.any(np.argmin(straight[middle], axis=1) == skeleton.index("shin_r"))  # nearer, but hidden
+    assert np.max(weights[middle, skeleton.index("shin_r")]) < 1e-12

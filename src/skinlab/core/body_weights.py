@@ -125,7 +125,16 @@ def bone_visibility(positions, triangles, heads, tails, progress=None) -> np.nda
     return visible
 
 
-def nearest_visible_distance(positions, triangles, heads, tails, distances) -> np.ndarray:
+def _pairs_unblocked(scene, positions, heads, tails, vertex, bone) -> np.ndarray:
+    """Whether vertex ``vertex[i]`` sees bone ``bone[i]``, for each pair ``i``."""
+    head, axis = heads[bone], tails[bone] - heads[bone]
+    length2 = np.einsum("ij,ij->i", axis, axis)
+    along = np.einsum("ij,ij->i", positions[vertex] - head, axis)
+    s = np.clip(np.divide(along, length2, out=np.zeros_like(along), where=length2 > 0), 0.0, 1.0)
+    return _unblocked(scene, head + s[:, None] * axis, positions[vertex])
+
+
+def nearest_visible_distance(positions, triangles, heads, tails, distances, scene=None) -> np.ndarray:
     """Distance from each vertex to its nearest visible bone.
 
     The bones are tried nearest first: one ray per vertex and round, and only for the vertices
@@ -138,13 +147,15 @@ def nearest_visible_distance(positions, triangles, heads, tails, distances) -> n
     heads, tails : numpy.ndarray, shape (b, 3)
     distances : numpy.ndarray, shape (n, b)
         Straight-line vertex-to-bone distances.
+    scene : optional
+        The mesh's Embree scene, when the caller has one already.
 
     Returns
     -------
     numpy.ndarray, shape (n,)
         ``inf`` for a vertex that sees no bone.
     """
-    scene = _scene(positions, triangles)
+    scene = _scene(positions, triangles) if scene is None else scene
     order = np.argsort(distances, axis=1, kind="stable")
     nearest = np.full(len(positions), np.inf)
     pending = np.arange(len(positions))
@@ -152,11 +163,7 @@ def nearest_visible_distance(positions, triangles, heads, tails, distances) -> n
         if len(pending) == 0:
             break
         bone = order[pending, rank]
-        head, axis = heads[bone], tails[bone] - heads[bone]
-        length2 = np.einsum("ij,ij->i", axis, axis)
-        along = np.einsum("ij,ij->i", positions[pending] - head, axis)
-        s = np.clip(np.divide(along, length2, out=np.zeros_like(along), where=length2 > 0), 0.0, 1.0)
-        seen = _unblocked(scene, head + s[:, None] * axis, positions[pending])
+        seen = _pairs_unblocked(scene, positions, heads, tails, pending, bone)
         nearest[pending[seen]] = distances[pending[seen], bone[seen]]
         pending = pending[~seen]
     return nearest
@@ -195,8 +202,8 @@ def heat_weights(positions, triangles, heads, tails, distances, progress=None) -
     surface from the bone: ``(-Δ + H) w_b = H p_b``, with ``Δ`` the cotangent Laplacian,
     ``H_ii = 1 / d_i**2`` where ``d_i`` is the distance from vertex ``i`` to its nearest
     *visible* bone (:func:`nearest_visible_distance`; ``H_ii = 0`` when it sees none) and
-    ``p_b[i] = 1`` when ``b`` is that bone (shared ``1 / t`` when ``t`` bones are equally near,
-    as at a joint, where they share the nearest point). In the weak form solved here,
+    ``p_b[i] = 1`` when ``b`` is that bone (shared ``1 / t`` when ``t`` visible bones are
+    equally near, as at a joint, where they share the nearest point). In the weak form solved here,
     ``(L + M H) w_b = M H p_b`` with ``L`` and the lumped mass matrix ``M`` from
     ``robust_laplacian`` (Sharp and Crane 2020: the intrinsic Delaunay Laplacian, whose weights
     are never negative, so every ``w_b`` lies in ``[0, 1]`` and together they sum to 1 at each
@@ -228,15 +235,22 @@ def heat_weights(positions, triangles, heads, tails, distances, progress=None) -
     """
     welded, welded_triangles, inverse, near = _welded_with_distances(positions, triangles, distances)
     n, b = near.shape
-    nearest = nearest_visible_distance(welded, welded_triangles, heads, tails, near)
+    scene = _scene(welded, welded_triangles)
+    nearest = nearest_visible_distance(welded, welded_triangles, heads, tails, near, scene)
     blind = _blind_components(np.isfinite(nearest), welded_triangles)
     nearest[blind] = near[blind].min(axis=1)
-    if progress is not None:
-        progress.update(1)
     floor = 1e-6 * max(float(np.linalg.norm(np.ptp(welded, axis=0))), 1e-300)
     nearest = np.maximum(nearest, floor)
-    nearest_bones = np.maximum(near, floor) <= nearest[:, None] * (1.0 + _TIE)
+    # the bones as near as the nearest visible one (those nearer were tried first and are
+    # hidden), less the equally near ones that are hidden too
+    gap = np.abs(np.maximum(near, floor) - nearest[:, None])
+    nearest_bones = gap <= nearest[:, None] * _TIE
+    vertex, bone = np.nonzero(nearest_bones & ~blind[:, None])
+    hidden = ~_pairs_unblocked(scene, welded, heads, tails, vertex, bone)
+    nearest_bones[vertex[hidden], bone[hidden]] = False
     nearest_bones[~nearest_bones.any(axis=1)] = True
+    if progress is not None:
+        progress.update(1)
     sources = nearest_bones / nearest_bones.sum(axis=1, keepdims=True)
     used = np.zeros(n, dtype=bool)
     used[welded_triangles.reshape(-1)] = True
