@@ -6,13 +6,14 @@ Prints the median of repeated ``skinlab.bind`` calls on the procedural humanoid 
 method, with the ratio against ``method="distance"`` (the thesis's, measured in the same run
 on the same mesh), and for 100,000 vertices the peak memory of a fresh process that loads the
 humanoid from files (built and saved by this process: building it peaks higher than binding)
-and binds it with bone heat (``ru_maxrss``, which counts the sparse factorisation's C
-allocations too, unlike tracemalloc), against the same process's peak before binding.
+and binds it with bone heat (``VmHWM`` of ``/proc/self/status``, the resident high-water mark,
+which counts the sparse factorisation's C allocations too, unlike tracemalloc, and starts
+afresh with the process, unlike ``ru_maxrss``, which Linux carries over from the parent),
+against the same process's peak before binding.
 """
 
 from __future__ import annotations
 
-import resource
 import subprocess
 import sys
 import tempfile
@@ -32,17 +33,23 @@ PEAK_TARGET_MB = 2048.0
 REPEATS = {12_000: 7, 100_000: 3}
 
 _CHILD = """
-import resource, sys, time
+import sys, time
 import numpy as np
 import skinlab
+
+def peak_mb():
+    with open("/proc/self/status") as status:
+        line = next(line for line in status if line.startswith("VmHWM:"))
+    return int(line.split()[1]) / 1024
+
 arrays = np.load(sys.argv[1])
 mesh = skinlab.Mesh(arrays["positions"], arrays["triangles"], arrays["normals"])
 skeleton = skinlab.Skeleton.load(sys.argv[2])
-before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+before = peak_mb()
 start = time.perf_counter()
 skinlab.bind(mesh, skeleton, method="heat")
 seconds = time.perf_counter() - start
-print(before, resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, seconds)
+print(before, peak_mb(), seconds)
 """
 
 
@@ -87,7 +94,6 @@ def main() -> None:
         f"binding adds {peak - before:.0f} MB)  target < {PEAK_TARGET_MB:g} MB: {verdict(peak, PEAK_TARGET_MB)}; "
         f"bind {seconds:.2f} s, process {time.perf_counter() - start:.1f} s"
     )
-    print(f"  this process: peak {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
 
 
 if __name__ == "__main__":
