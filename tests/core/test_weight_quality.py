@@ -59,10 +59,11 @@ def test_largest_weight_jump_of_one_bone_is_zero():
 def test_joint_quality_shows_the_candy_wrapper_for_lbs_only():
     mesh, skeleton = models.tube()
     binding = skinlab.bind(mesh, skeleton)
-    lbs = wq.joint_quality(binding, skeleton, "bone1", bend=0.0, twist=np.pi, skinning="lbs")
-    dqs = wq.joint_quality(binding, skeleton, "bone1", bend=0.0, twist=np.pi, skinning="dqs")
-    assert lbs.twist_radius < 0.2 and dqs.twist_radius > 0.9
-    assert lbs.bend_volume == pytest.approx(1.0) and lbs.bend_radius == pytest.approx(1.0)
+    lbs = wq.joint_quality(binding, skeleton, "bone1", bends=[0.0], twists=[90.0, 180.0], skinning="lbs")
+    dqs = wq.joint_quality(binding, skeleton, "bone1", bends=[0.0], twists=[90.0, 180.0], skinning="dqs")
+    assert lbs.twists == (90.0, 180.0)
+    assert lbs.twist_radius[1] < 0.2 < lbs.twist_radius[0] and dqs.twist_radius[1] > 0.9
+    assert lbs.bend_volume[0] == pytest.approx(1.0) and lbs.bend_radius[0] == pytest.approx(1.0)
 
 
 @pytest.fixture(scope="module")

@@ -8,9 +8,9 @@ same mesh:
   whose nearest bone in a straight line is one of the limb's bones. The thesis's case is the
   left calf (vertices nearest ``shin_l``) against the right leg.
 * **joint quality** (:func:`joint_quality`): the volume and the joint ring's minimum radius
-  relative to the rest pose, when the knee or elbow bends or twists
-  (:func:`skinlab.core.artifacts.bend_sweep`, :func:`~skinlab.core.artifacts.twist_sweep`),
-  for linear blend and dual quaternion skinning.
+  relative to the rest pose, when the knee or elbow bends or twists through the angles of
+  notebook 07 (:func:`skinlab.core.artifacts.bend_sweep`,
+  :func:`~skinlab.core.artifacts.twist_sweep`), for linear blend and dual quaternion skinning.
 * **smoothness** (:func:`largest_weight_jump`): the largest change of any bone's weight across
   one mesh edge; a hard border between influence zones is a jump of 1.
 
@@ -35,6 +35,7 @@ __all__ = [
     "JOINTS",
     "leakage",
     "joint_quality",
+    "JointQuality",
     "largest_weight_jump",
     "weight_matrix",
     "WeightReport",
@@ -140,30 +141,34 @@ def largest_weight_jump(binding: Binding) -> float:
 
 @dataclass(frozen=True)
 class JointQuality:
-    """Volume and minimum radius at one joint after one bend and one twist.
+    """Volume and minimum radius at one joint over a few bends and twists.
 
     Attributes
     ----------
     joint : str
-        ``"knee"`` or ``"elbow"`` (or the bone's name).
+        The bone whose head is the joint, e.g. ``"shin_l"`` (the knee).
     skinning : str
         ``"lbs"`` or ``"dqs"``.
-    bend_volume, bend_radius : float
-        Volume and joint-ring minimum radius relative to the rest pose after the bend.
-    twist_volume, twist_radius : float
-        The same after the twist.
+    bends, twists : tuple of float
+        The angles, in degrees.
+    bend_volume, bend_radius : tuple of float
+        Volume and joint-ring minimum radius relative to the rest pose after each bend.
+    twist_volume, twist_radius : tuple of float
+        The same after each twist.
     """
 
     joint: str
     skinning: str
-    bend_volume: float
-    bend_radius: float
-    twist_volume: float
-    twist_radius: float
+    bends: tuple
+    twists: tuple
+    bend_volume: tuple
+    bend_radius: tuple
+    twist_volume: tuple
+    twist_radius: tuple
 
 
-def joint_quality(binding: Binding, skeleton, bone: str, bend: float, twist: float, skinning: str) -> JointQuality:
-    """Bend and twist the joint at ``bone``'s head once each and measure it.
+def joint_quality(binding: Binding, skeleton, bone: str, bends, twists, skinning: str) -> JointQuality:
+    """Bend and twist the joint at ``bone``'s head through the given angles and measure it.
 
     Parameters
     ----------
@@ -173,23 +178,26 @@ def joint_quality(binding: Binding, skeleton, bone: str, bend: float, twist: flo
     bone : str
         A bone with a parent: ``"shin_l"`` is the humanoid's left knee, ``"forearm_l"`` its
         left elbow.
-    bend, twist : float
-        Angles in radians: the bend about the bone's own X axis, the twist about its length.
+    bends, twists : sequence of float
+        Angles in degrees: the bends about the bone's own X axis (``|angle| < 180``), the
+        twists about its length.
     skinning : {"lbs", "dqs"}
 
     Returns
     -------
     JointQuality
     """
-    bent = bend_sweep(binding, skeleton, bone, [bend], method=skinning, axis=(1.0, 0.0, 0.0))
-    twisted = twist_sweep(binding, skeleton, bone, [twist], method=skinning)
+    bent = bend_sweep(binding, skeleton, bone, np.radians(bends), method=skinning, axis=(1.0, 0.0, 0.0))
+    twisted = twist_sweep(binding, skeleton, bone, np.radians(twists), method=skinning)
     return JointQuality(
         bone,
         skinning,
-        float(bent.volume_ratio[0]),
-        float(bent.radius_ratio[0]),
-        float(twisted.volume_ratio[0]),
-        float(twisted.radius_ratio[0]),
+        tuple(float(a) for a in bent.degrees),
+        tuple(float(a) for a in twisted.degrees),
+        tuple(float(v) for v in bent.volume_ratio),
+        tuple(float(v) for v in bent.radius_ratio),
+        tuple(float(v) for v in twisted.volume_ratio),
+        tuple(float(v) for v in twisted.radius_ratio),
     )
 
 
@@ -209,8 +217,8 @@ class WeightReport:
         ``(joint, skinning) -> {method: JointQuality}``.
     jumps : dict
         ``method -> largest weight jump across an edge``.
-    bend, twist : float
-        The angles of the joint measurements, in degrees.
+    bends, twists : tuple of float
+        The angles of the joint measurements, in degrees (the knee's bends are backwards).
     """
 
     methods: tuple
@@ -219,8 +227,8 @@ class WeightReport:
     leaks: dict
     joints: dict
     jumps: dict
-    bend: float
-    twist: float
+    bends: tuple
+    twists: tuple
 
     def table(self) -> str:
         """The report as plain-text (Markdown) tables: leakage, joints, smoothness."""
@@ -231,9 +239,11 @@ class WeightReport:
         for (part, others), values in self.leaks.items():
             cells = " | ".join(f"{100 * values[m]:.2f} %" for m in self.methods)
             lines.append(f"| {part} -> {' + '.join(others)} | {cells} |")
+        bends = " / ".join(f"{a:g}" for a in self.bends)
+        twists = " / ".join(f"{a:g}" for a in self.twists)
         lines += [
             "",
-            f"Joints: volume and minimum radius / rest after a {self.bend:g} deg bend and a {self.twist:g} deg twist",
+            f"Joints: volume and minimum radius / rest after bends of {bends} deg and twists of {twists} deg",
             "",
         ]
         lines += ["| joint, skinning, measure | " + head[2:], rule]
@@ -244,7 +254,7 @@ class WeightReport:
                 ("twist volume", "twist_volume"),
                 ("twist min radius", "twist_radius"),
             ):
-                cells = " | ".join(f"{getattr(values[m], field):.3f}" for m in self.methods)
+                cells = " | ".join(" / ".join(f"{v:.2f}" for v in getattr(values[m], field)) for m in self.methods)
                 lines.append(f"| {joint}, {skinning.upper()}, {label} | {cells} |")
         lines += ["", "| smoothness and speed | " + head[2:], rule]
         lines.append(
@@ -260,8 +270,8 @@ def weight_report(
     methods=BIND_METHODS,
     bones_per_vertex: int = 4,
     exponent: float = 2.0,
-    bend: float = 90.0,
-    twist: float = 90.0,
+    bends=(45.0, 90.0, 135.0),
+    twists=(45.0, 90.0, 135.0, 180.0),
     progress=None,
 ) -> WeightReport:
     """Leakage (:data:`LEAKS`), joint quality (:data:`JOINTS`) and smoothness for each method.
@@ -276,9 +286,9 @@ def weight_report(
         Binding methods to compare.
     bones_per_vertex, exponent : int, float
         Binding parameters, the same for every method.
-    bend, twist : float
+    bends, twists : sequence of float
         Degrees the knee and the elbow bend (about the bone's X axis, as notebook 07's
-        ``bend X``) and twist.
+        ``bend X``; the knee backwards) and twist; the default twists are notebook 07's.
     progress : tqdm-like, optional
         Passed on to :func:`skinlab.bind`.
 
@@ -300,8 +310,10 @@ def weight_report(
     for joint, bone, sign in JOINTS:
         for skinning in ("lbs", "dqs"):
             joints[(joint, skinning)] = {
-                m: joint_quality(bindings[m], skeleton, bone, sign * np.radians(bend), np.radians(twist), skinning)
+                m: joint_quality(bindings[m], skeleton, bone, sign * np.asarray(bends, float), twists, skinning)
                 for m in methods
             }
     jumps = {m: largest_weight_jump(bindings[m]) for m in methods}
-    return WeightReport(methods, mesh.n_vertices, seconds, leaks, joints, jumps, float(bend), float(twist))
+    return WeightReport(
+        methods, mesh.n_vertices, seconds, leaks, joints, jumps, tuple(map(float, bends)), tuple(map(float, twists))
+    )
