@@ -324,3 +324,17 @@ def test_heat_ignores_a_nearer_bone_that_is_hidden():
     straight = skinlab.point_segment_distance(mesh.positions, pose.heads, pose.tails)
     assert np.any(np.argmin(straight[middle], axis=1) == skeleton.index("shin_r"))  # nearer, but hidden
     assert np.max(weights[middle, skeleton.index("shin_r")]) < 1e-12
+
+
+@settings(deadline=None, max_examples=15)
+@given(st.integers(0, 2**32 - 1))
+def test_distance_along_the_body_is_the_straight_one_where_the_bone_is_visible(seed):
+    rng = np.random.default_rng(seed)
+    skeleton = random_skeleton(rng, 5)
+    mesh = random_mesh_around(rng, skeleton, 120)
+    pose = skeleton.forward_kinematics()
+    straight = skinlab.point_segment_distance(mesh.positions, pose.heads, pose.tails)
+    along = body_weights.body_distances(mesh.positions, mesh.triangles, pose.heads, pose.tails, straight)
+    visible = body_weights.bone_visibility(mesh.positions, mesh.triangles, pose.heads, pose.tails)
+    assert np.all(along >= straight * (1 - 1e-12))
+    np.testing.assert_allclose(along[visible], straight[visible], rtol=1e-12, atol=1e-12)
