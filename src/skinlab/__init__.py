@@ -14,7 +14,7 @@ import importlib
 
 from skinlab import models
 from skinlab._version import __version__
-from skinlab.core import animation, artifacts, complex2d, quaternion, weight_quality
+from skinlab.core import animation, artifacts, complex2d, ik, quaternion, weight_quality
 from skinlab.core import dual_quaternion as dqs
 from skinlab.core.animation import SkeletonAnimation, helix_twist, walk_cycle, wave
 from skinlab.core.binding import BIND_METHODS, Binding, bind, point_segment_distance
@@ -51,6 +51,7 @@ __all__ = [
     "artifacts",
     "complex2d",
     "dqs",
+    "ik",
     "models",
     "quaternion",
     "weight_quality",

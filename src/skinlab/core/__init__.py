@@ -6,7 +6,8 @@ This layer imports numpy and scipy only (checked by the import-linter contracts 
 - :mod:`~skinlab.core.quaternion`, :mod:`~skinlab.core.dual_quaternion`,
   :mod:`~skinlab.core.complex2d`: the rotation algebras;
 - :mod:`~skinlab.core.skeleton` (bones, forward kinematics, poses),
-  :mod:`~skinlab.core.posing` (joint rotations from bend and twist angles);
+  :mod:`~skinlab.core.posing` (joint rotations from bend and twist angles),
+  :mod:`~skinlab.core.ik` (inverse kinematics with joint limits);
 - :mod:`~skinlab.core.mesh`, :mod:`~skinlab.core.binding` (weights),
   :mod:`~skinlab.core.skinning` (LBS and DQS, each fast path beside its readable reference);
 - :mod:`~skinlab.core.animation` (key frames), :mod:`~skinlab.core.artifacts` (measured

@@ -1,0 +1,233 @@
+"""Inverse kinematics: the solvers against the law of cosines and each other, limits, errors."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import skinlab
+from skinlab.core import ik
+from skinlab.core import quaternion as quat
+from strategies import random_skeleton, random_unit_quaternions, unit_quaternions, vectors
+
+
+@pytest.fixture(scope="module")
+def humanoid():
+    _, skeleton = skinlab.models.humanoid(2000)
+    return skeleton, skinlab.models.humanoid_limits(skeleton)
+
+
+def two_bones(a, b, rotation=None):
+    skeleton = skinlab.Skeleton((0.3, -0.2, 0.1))
+    skeleton.add_bone("upper", length=a, rotation=rotation)
+    skeleton.add_bone("lower", parent="upper", length=b, rotation=quat.from_axis_angle([0, 0, 1], 0.3))
+    return skeleton
+
+
+def tail(skeleton, name):
+    return skeleton.forward_kinematics().tails[skeleton.index(name)]
+
+
+def interior_angle(skeleton):
+    """The angle at the middle joint between the two bones, from forward kinematics."""
+    pose = skeleton.forward_kinematics()
+    back = pose.heads[0] - pose.tails[0]
+    forth = pose.tails[1] - pose.heads[1]
+    return math.acos(np.clip(back @ forth / np.linalg.norm(back) / np.linalg.norm(forth), -1, 1))
+
+
+# ---------------------------------------------------------------- scalar helpers
+@given(unit_quaternions, unit_quaternions, vectors)
+def test_scalar_helpers_agree_with_the_quaternion_module(p, q, v):
+    np.testing.assert_allclose(ik._qmul(tuple(p), tuple(q)), quat.multiply(p, q), atol=1e-12)
+    np.testing.assert_allclose(ik._qrotate(tuple(v), tuple(q)), quat.rotate(v, q), atol=1e-9)
+
+
+@given(vectors, vectors)
+def test_between_turns_a_onto_b(a, b):
+    turn = ik._qbetween(tuple(a), tuple(b))
+    if turn is None:
+        assert (
+            np.linalg.norm(a) < 1e-9
+            or np.linalg.norm(b) < 1e-9
+            or a @ b < -0.999 * np.linalg.norm(a) * np.linalg.norm(b)
+        )
+    else:
+        np.testing.assert_allclose(quat.rotate(a, turn) * np.linalg.norm(b), b * np.linalg.norm(a), atol=1e-6)
+
+
+# ------------------------------------------------------------- two-bone closed form
+@pytest.mark.parametrize("a, b", [(1.0, 1.0), (1.0, 0.6), (0.4, 0.9)])
+@pytest.mark.parametrize("fraction", [0.2, 0.5, 0.9, 0.999])
+def test_two_bone_matches_the_law_of_cosines(a, b, fraction):
+    skeleton = two_bones(a, b)
+    base = skeleton.root_position
+    d = abs(a - b) + fraction * (a + b - abs(a - b))
+    target = base + d * np.array([0.6, 0.0, 0.8])
+    pole = np.array([0.0, 1.0, 0.0])
+    result = ik.solve(skeleton, "lower", target, method="two_bone", pole=pole)
+    assert result.reached and result.iterations == 1
+    np.testing.assert_allclose(tail(skeleton, "lower"), target, atol=1e-9)
+    # closed form: the root's angle from cos A = (a^2 + d^2 - b^2) / (2 a d), in the pole's plane
+    angle_a = math.acos((a * a + d * d - b * b) / (2 * a * d))
+    middle = base + a * (math.cos(angle_a) * np.array([0.6, 0.0, 0.8]) + math.sin(angle_a) * pole)
+    np.testing.assert_allclose(skeleton.forward_kinematics().heads[1], middle, atol=1e-9)
+    assert interior_angle(skeleton) == pytest.approx(math.acos((a * a + b * b - d * d) / (2 * a * b)), abs=1e-9)
+
+
+# ----------------------------------------------------- iterative solvers against it
+@pytest.mark.parametrize("method", ["ccd", "fabrik"])
+def test_iterative_solvers_bend_two_bones_as_the_law_of_cosines_does(method):
+    rng = np.random.default_rng(14)
+    for _ in range(20):
+        a, b = rng.uniform(0.3, 1.0, size=2)
+        skeleton = two_bones(a, b, rotation=random_unit_quaternions(rng, 1)[0])
+        direction = rng.normal(size=3)
+        d = abs(a - b) + rng.uniform(0.05, 0.95) * (a + b - abs(a - b))
+        target = skeleton.root_position + d * direction / np.linalg.norm(direction)
+        result = ik.solve(skeleton, "lower", target, method=method)
+        assert result.reached
+        assert np.linalg.norm(tail(skeleton, "lower") - target) <= 1e-6 * (a + b)
+        expected = math.acos((a * a + b * b - d * d) / (2 * a * b))
+        assert interior_angle(skeleton) == pytest.approx(expected, abs=1e-4)
+
+
+def test_ccd_and_fabrik_reach_the_same_targets_on_random_chains():
+    rng = np.random.default_rng(3)
+    for trial in range(12):
+        skeleton = random_skeleton(rng, n_bones=10)
+        end = skeleton.names[-1]
+        names = ik.chain_bones(skeleton, end)
+        if len(names) < 3:
+            continue
+        reach = skeleton.lengths[[skeleton.index(n) for n in names]].sum()
+        base = skeleton.forward_kinematics().heads[skeleton.index(names[0])]
+        direction = rng.normal(size=3)
+        target = base + rng.uniform(0.2, 0.8) * reach * direction / np.linalg.norm(direction)
+        for method in ("ccd", "fabrik"):
+            solved = skeleton.copy()
+            result = ik.solve(solved, end, target, method=method)
+            assert result.reached, (trial, method, result)
+            assert result.iterations <= ik.DEFAULT_ITERATIONS[method]
+            assert np.linalg.norm(tail(solved, end) - target) <= 1e-6 * reach
+            assert result.error == pytest.approx(np.linalg.norm(tail(solved, end) - target), abs=1e-12)
+            others = [i for i, n in enumerate(skeleton.names) if n not in names]
+            np.testing.assert_array_equal(solved.rotations[others], skeleton.rotations[others])
+
+
+@pytest.mark.parametrize("method", ik.METHODS)
+def test_a_target_out_of_reach_leaves_the_chain_straight_towards_it(method):
+    skeleton = two_bones(0.7, 0.5, rotation=quat.from_axis_angle([1, 0, 0], 1.0))
+    target = skeleton.root_position + np.array([2.0, 1.0, -0.5])
+    result = ik.solve(skeleton, "lower", target, method=method)
+    pose = skeleton.forward_kinematics()
+    towards = (target - pose.heads[0]) / np.linalg.norm(target - pose.heads[0])
+    for k in range(2):
+        np.testing.assert_allclose((pose.tails[k] - pose.heads[k]) / pose.lengths[k], towards, atol=1e-12)
+    assert not result.reached
+    assert result.error == pytest.approx(np.linalg.norm(target - pose.heads[0]) - 1.2)
+
+
+# ------------------------------------------------------------------------ limits
+@given(unit_quaternions, st.floats(-math.pi, 0.0), st.floats(0.0, math.pi))
+def test_hinge_projection_is_a_turn_about_its_axis_within_range(q, low, high):
+    rest = quat.from_axis_angle([0, 0, 1], 0.4)
+    hinge = ik.Hinge((1.0, 0.0, 0.0), low, high, rest)
+    projected = hinge.project(q)
+    angle = hinge.angle(projected)
+    assert low - 1e-9 <= angle <= high + 1e-9
+    expected = quat.multiply(rest, quat.from_axis_angle([1, 0, 0], angle))
+    assert abs(projected @ expected) == pytest.approx(1.0, abs=1e-9)
+    np.testing.assert_allclose(
+        hinge.project(projected) * np.sign(projected @ hinge.project(projected)), projected, atol=1e-9
+    )
+
+
+@given(unit_quaternions, st.floats(0.0, math.pi), st.floats(-math.pi, 0.0), st.floats(0.0, math.pi))
+def test_cone_projection_stays_in_the_cone_and_twist_range(q, angle, twist_low, twist_high):
+    cone = ik.Cone(angle, twist_low, twist_high, quat.from_axis_angle([0, 1, 1], 0.7))
+    swing, twist = cone.swing_twist(cone.project(q))
+    assert swing <= angle + 1e-7
+    assert twist_low - 1e-7 <= twist <= twist_high + 1e-7
+    swing_q, twist_q = quat.from_axis_angle([1, 0, 0], 0.5 * angle), quat.from_axis_angle([0, 1, 0], twist_high)
+    allowed = quat.multiply(cone.rest, quat.multiply(swing_q, twist_q))
+    assert cone.violation(allowed) < 1e-7
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    st.sampled_from([("hand_l", 3), ("forearm_r", 2), ("shin_l", 2), ("foot_r", 3)]),
+    st.sampled_from(ik.METHODS),
+    st.tuples(st.floats(-1.0, 1.0), st.floats(-1.0, 1.0), st.floats(-1.0, 1.0)).filter(
+        lambda v: np.linalg.norm(v) > 0.05
+    ),
+)
+def test_every_solve_respects_the_humanoids_limits(humanoid, chain, method, offset):
+    skeleton, limits = humanoid
+    end, n = chain
+    if method == "two_bone" and n != 2:
+        n = 2
+    solved = skeleton.copy()
+    base = solved.forward_kinematics().heads[solved.index(ik.chain_bones(solved, end, n)[0])]
+    result = ik.solve(solved, end, base + 0.9 * np.array(offset), chain_length=n, method=method, limits=limits)
+    for name in result.bones:
+        assert limits[name].violation(solved.rotation(name)) < 1e-7
+
+
+@pytest.mark.parametrize("method", ["two_bone", "ccd"])
+def test_the_knee_bends_only_the_natural_way_with_limits(humanoid, method):
+    skeleton, limits = humanoid
+    target = np.array([0.15, 0.3, 0.3])
+    solved = skeleton.copy()
+    result = ik.solve(solved, "shin_l", target, chain_length=2, method=method, limits=limits)
+    assert result.reached
+    pose = solved.forward_kinematics()
+    hip, knee, ankle = pose.heads[solved.index("thigh_l")], pose.tails[solved.index("thigh_l")], target
+    # the knee lies in front of (+Z) the hip-to-ankle line: the shin folds backwards
+    line = (ankle - hip) / np.linalg.norm(ankle - hip)
+    off_line = (knee - hip) - ((knee - hip) @ line) * line
+    assert off_line[2] > 0.05
+    assert limits["shin_l"].angle(solved.rotation("shin_l")) < 0
+
+
+def test_without_limits_a_backward_pole_bends_the_knee_backwards(humanoid):
+    skeleton, _ = humanoid
+    solved = skeleton.copy()
+    ik.solve(solved, "shin_l", (0.15, 0.3, 0.3), method="two_bone", pole=(0.0, 0.0, -1.0))
+    knee = solved.forward_kinematics().tails[solved.index("thigh_l")]
+    hip = solved.forward_kinematics().heads[solved.index("thigh_l")]
+    line = (np.array([0.15, 0.3, 0.3]) - hip) / np.linalg.norm(np.array([0.15, 0.3, 0.3]) - hip)
+    assert ((knee - hip) - ((knee - hip) @ line) * line)[2] < -0.05
+    assert ik.Hinge((1, 0, 0), -math.pi, 0.0, skeleton.rotation("shin_l")).angle(solved.rotation("shin_l")) > 0
+
+
+# ------------------------------------------------------------------------ errors
+def test_clear_errors(humanoid):
+    skeleton, _ = humanoid
+    sk = skeleton.copy()
+    base = sk.forward_kinematics().heads[sk.index("upper_arm_l")]
+    with pytest.raises(ValueError, match="target: .* first joint"):
+        ik.solve(sk, "hand_l", base, chain_length=3)
+    with pytest.raises(ValueError, match="target: contains NaN"):
+        ik.solve(sk, "hand_l", (np.nan, 0.0, 0.0), chain_length=3)
+    with pytest.raises(ValueError, match="root: 'thigh_l' is not above 'hand_l'"):
+        ik.solve(sk, "hand_l", (0.5, 1.0, 0.3), root="thigh_l")
+    with pytest.raises(ValueError, match="chain_length: 'hand_l' has only 7 bones"):
+        ik.solve(sk, "hand_l", (0.5, 1.0, 0.3), chain_length=8)
+    with pytest.raises(ValueError, match="method: 'two_bone' needs a chain of exactly 2 bones"):
+        ik.solve(sk, "hand_l", (0.5, 1.0, 0.3), chain_length=3, method="two_bone")
+    with pytest.raises(ValueError, match="pole: only the 'two_bone' solver"):
+        ik.solve(sk, "hand_l", (0.5, 1.0, 0.3), chain_length=3, pole=(0, 0, 1))
+    with pytest.raises(ValueError, match="method: expected one of"):
+        ik.solve(sk, "hand_l", (0.5, 1.0, 0.3), method="jacobian")
+    with pytest.raises(TypeError, match="limits: the limit of 'forearm_l'"):
+        ik.solve(sk, "hand_l", (0.5, 1.0, 0.3), limits={"forearm_l": (0.0, 1.0)})
+    with pytest.raises(TypeError, match="skeleton: expected Skeleton"):
+        ik.solve("arm", "hand_l", (0.5, 1.0, 0.3))
+    with pytest.raises(ValueError, match="low: must not exceed high"):
+        ik.Hinge((1, 0, 0), 1.0, 0.5)
+    with pytest.raises(ValueError, match="axis: the hinge axis must not be zero"):
+        ik.Hinge((0, 0, 0), 0.0, 0.5)
+    np.testing.assert_array_equal(sk.rotations, skeleton.rotations)
