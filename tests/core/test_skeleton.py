@@ -5,6 +5,7 @@ import pytest
 
 import skinlab
 from skinlab import quaternion as Q
+from strategies import random_skeleton
 
 
 def z_rotation(angle):
@@ -67,6 +68,23 @@ def test_three_dimensional_chain_against_matrices():
     np.testing.assert_allclose(moved.tails[sk.index("right")], pose.tails[sk.index("right")], atol=1e-12)
     assert not np.allclose(moved.tails[sk.index("tip")], pose.tails[sk.index("tip")])
     np.testing.assert_allclose(moved.lengths, lengths)
+
+
+def test_path_kinematics_equals_the_rows_of_full_forward_kinematics_on_random_skeletons():
+    rng = np.random.default_rng(7)
+    for _ in range(10):
+        skeleton = random_skeleton(rng, n_bones=int(rng.integers(1, 40)))
+        root = rng.normal(size=3)
+        full = skeleton.forward_kinematics(root_position=root)
+        for name in rng.choice(skeleton.names, size=min(5, skeleton.n_bones), replace=False):
+            path = skeleton.path_kinematics(name, root_position=root)
+            rows = list(skeleton.ancestors(name))
+            assert rows[-1] == skeleton.index(name) and full.parents[rows[0]] == -1
+            assert all(full.parents[child] == parent for parent, child in zip(rows, rows[1:]))
+            assert path.names == tuple(skeleton.names[i] for i in rows)
+            np.testing.assert_allclose(path.heads, full.heads[rows], atol=1e-12)
+            np.testing.assert_allclose(path.tails, full.tails[rows], atol=1e-12)
+            np.testing.assert_allclose(path.orientations, full.orientations[rows], atol=1e-12)
 
 
 def test_root_position_argument_overrides_default():

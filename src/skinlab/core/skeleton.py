@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from skinlab.core import _scalar
 from skinlab.core import quaternion as quat
 from skinlab.core._io import JsonSource, atomic_write_text, read_json
 from skinlab.core.validation import as_float_array, check_real, frozen_copy
@@ -384,6 +385,52 @@ class Skeleton:
             heads[level] = tails[parent]
             tails[level] = heads[level] + quat.rotate(BONE_DIRECTION, orientations[level]) * lengths[level]
         return Pose(self.names, self.parents, heads, tails, orientations)
+
+    def ancestors(self, name: str) -> tuple:
+        """Indices of the bones from the skeleton's root down to ``name`` (root first, ``name`` last)."""
+        path = [self.index(name)]
+        while self._parents[path[-1]] >= 0:
+            path.append(self._parents[path[-1]])
+        return tuple(reversed(path))
+
+    def path_kinematics(self, name: str, root_position=None) -> Pose:
+        """Forward kinematics of ``name`` and its ancestors only: cost proportional to the path.
+
+        The same rule as :meth:`forward_kinematics`, walked down the one path from the root:
+        the orientations bone by bone (each is its parent's times the relative rotation,
+        normalised), then the bone directions and the tails (a running sum from the root's
+        head) in one vectorised step each. Inverse kinematics reads its chain with this.
+
+        Parameters
+        ----------
+        name : str
+            The last bone of the path.
+        root_position : array_like, shape (3,), optional
+            Where the root begins; default :attr:`root_position`.
+
+        Returns
+        -------
+        Pose
+            The path's bones only, root first (``parents`` ``(-1, 0, 1, ...)``):
+            ``heads (m, 3)``, ``tails (m, 3)``, ``orientations (m, 4)``, equal to the rows of
+            :meth:`forward_kinematics` for those bones.
+        """
+        path = self.ancestors(name)
+        root = (
+            self._root_position
+            if root_position is None
+            else as_float_array(root_position, "root_position", last_dim=3, ndim=1)
+        )
+        orientation = tuple(self._rotations[path[0]].tolist())
+        orientations = [orientation]
+        for i in path[1:]:
+            orientation = _scalar.qnormalize(_scalar.qmul(orientation, self._rotations[i].tolist()))
+            orientations.append(orientation)
+        orientations = np.array(orientations)
+        steps = quat.rotate(BONE_DIRECTION, orientations) * np.array([self._lengths[i] for i in path])[:, None]
+        points = np.cumsum(np.vstack([root, steps]), axis=0)
+        parents = tuple(range(-1, len(path) - 1))
+        return Pose(tuple(self._names[i] for i in path), parents, points[:-1], points[1:], orientations)
 
     # -------------------------------------------------------------------- files
     def to_dict(self) -> dict:
