@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import skinlab
-from skinlab.core import ik
+from skinlab.core import _scalar, ik
 from skinlab.core import quaternion as quat
 from strategies import random_skeleton, random_unit_quaternions, unit_quaternions, vectors
 
@@ -41,13 +41,13 @@ def interior_angle(skeleton):
 # ---------------------------------------------------------------- scalar helpers
 @given(unit_quaternions, unit_quaternions, vectors)
 def test_scalar_helpers_agree_with_the_quaternion_module(p, q, v):
-    np.testing.assert_allclose(ik._qmul(tuple(p), tuple(q)), quat.multiply(p, q), atol=1e-12)
-    np.testing.assert_allclose(ik._qrotate(tuple(v), tuple(q)), quat.rotate(v, q), atol=1e-9)
+    np.testing.assert_allclose(_scalar.qmul(tuple(p), tuple(q)), quat.multiply(p, q), atol=1e-12)
+    np.testing.assert_allclose(_scalar.qrotate(tuple(v), tuple(q)), quat.rotate(v, q), atol=1e-9)
 
 
 @given(vectors, vectors)
 def test_between_turns_a_onto_b(a, b):
-    turn = ik._qbetween(tuple(a), tuple(b))
+    turn = _scalar.qbetween(tuple(a), tuple(b))
     if turn is None:
         assert (
             np.linalg.norm(a) < 1e-9
@@ -96,7 +96,7 @@ def test_iterative_solvers_bend_two_bones_as_the_law_of_cosines_does(method):
 
 def test_ccd_and_fabrik_reach_the_same_targets_on_random_chains():
     rng = np.random.default_rng(3)
-    for trial in range(12):
+    for _ in range(12):
         skeleton = random_skeleton(rng, n_bones=10)
         end = skeleton.names[-1]
         names = ik.chain_bones(skeleton, end)
@@ -109,7 +109,7 @@ def test_ccd_and_fabrik_reach_the_same_targets_on_random_chains():
         for method in ("ccd", "fabrik"):
             solved = skeleton.copy()
             result = ik.solve(solved, end, target, method=method)
-            assert result.reached, (trial, method, result)
+            assert result.reached
             assert result.iterations <= ik.DEFAULT_ITERATIONS[method]
             assert np.linalg.norm(tail(solved, end) - target) <= 1e-6 * reach
             assert result.error == pytest.approx(np.linalg.norm(tail(solved, end) - target), abs=1e-12)
@@ -156,6 +156,53 @@ def test_cone_projection_stays_in_the_cone_and_twist_range(q, angle, twist_low, 
     assert cone.violation(allowed) < 1e-7
 
 
+CLEARANCE = math.radians(10.0)
+"""How far the random poses keep from every stop: targets on the very edge of the reachable
+set (a straight elbow at its stop) converge slowly, see the stall rules of ``ik._iterate``."""
+
+
+def random_allowed(rng, limit):
+    """A random rotation within ``limit``, at least CLEARANCE inside it."""
+    if isinstance(limit, ik.Hinge):
+        angle = rng.uniform(limit.low + CLEARANCE, limit.high - CLEARANCE)
+        return quat.multiply(limit.rest, quat.from_axis_angle(limit.axis, angle))
+    heading = rng.uniform(0.0, 2.0 * math.pi)
+    swing = quat.from_axis_angle([math.cos(heading), 0.0, math.sin(heading)], (limit.angle - CLEARANCE) * rng.uniform())
+    twist = quat.from_axis_angle(
+        [0.0, 1.0, 0.0], rng.uniform(limit.twist_low + CLEARANCE, limit.twist_high - CLEARANCE)
+    )
+    return quat.multiply(limit.rest, quat.multiply(swing, twist))
+
+
+LIMBS = [("hand_l", 3), ("forearm_r", 2), ("shin_l", 2), ("foot_l", 3), ("foot_r", 3), ("hand_r", 3)]
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.sampled_from(LIMBS), st.sampled_from(ik.METHODS), st.integers(0, 2**32 - 1), st.booleans())
+def test_targets_reachable_within_the_limits_are_met_and_the_limits_kept(humanoid, limb, method, seed, from_bind_pose):
+    """Targets made by forward kinematics from random limited poses, solved from the bind pose or another one."""
+    skeleton, limits = humanoid
+    end, n = limb
+    if method == "two_bone":
+        end, n = {"hand_l": ("forearm_l", 2), "foot_l": ("shin_l", 2), "foot_r": ("shin_r", 2),
+                  "hand_r": ("forearm_r", 2)}.get(end, (end, n))  # fmt: skip
+    rng = np.random.default_rng(seed)
+    names = ik.chain_bones(skeleton, end, n)
+    posed, start = skeleton.copy(), skeleton.copy()
+    for name in names:
+        posed.set_rotation(name, random_allowed(rng, limits[name]))
+        if not from_bind_pose:
+            start.set_rotation(name, random_allowed(rng, limits[name]))
+    target = tail(posed, end)
+    reach = skeleton.lengths[[skeleton.index(b) for b in names]].sum()
+    result = ik.solve(start, end, target, chain_length=n, method=method, limits=limits)
+    assert result.reached
+    assert result.iterations <= ik.DEFAULT_ITERATIONS[method]
+    assert np.linalg.norm(tail(start, end) - target) <= 1e-6 * reach
+    for name in names:
+        assert limits[name].violation(start.rotation(name)) < 1e-7
+
+
 @settings(max_examples=30, deadline=None)
 @given(
     st.sampled_from([("hand_l", 3), ("forearm_r", 2), ("shin_l", 2), ("foot_r", 3)]),
@@ -165,6 +212,7 @@ def test_cone_projection_stays_in_the_cone_and_twist_range(q, angle, twist_low, 
     ),
 )
 def test_every_solve_respects_the_humanoids_limits(humanoid, chain, method, offset):
+    """Any target, reachable or not."""
     skeleton, limits = humanoid
     end, n = chain
     if method == "two_bone" and n != 2:
@@ -174,6 +222,22 @@ def test_every_solve_respects_the_humanoids_limits(humanoid, chain, method, offs
     result = ik.solve(solved, end, base + 0.9 * np.array(offset), chain_length=n, method=method, limits=limits)
     for name in result.bones:
         assert limits[name].violation(solved.rotation(name)) < 1e-7
+
+
+def test_the_ccd_hinge_step_sets_the_distance_to_the_joint_above_by_the_law_of_cosines(humanoid):
+    """After the knee's step the ankle is as far from the hip as the target is (when the range allows)."""
+    skeleton, limits = humanoid
+    names = ik.chain_bones(skeleton, "shin_l", 2)
+    for distance in (0.3, 0.5, 0.7, 0.81):
+        chain = ik._read_chain(skeleton, names, limits)
+        end = _scalar.sub(chain.points[2], chain.points[1])
+        ik._hinge_to_reach(chain, 1, end, distance)
+        pose_end = np.array(chain.points[1]) + _scalar.qrotate(chain.seg[1], chain.world[1])
+        assert np.linalg.norm(pose_end - np.array(chain.points[0])) == pytest.approx(distance, abs=1e-12)
+        assert limits["shin_l"].violation(chain.rel[1]) < 1e-9
+        # the closed form of the knee's bend for this distance, and the knee folds backwards
+        bend = math.pi - math.acos((0.42**2 + 0.4**2 - distance**2) / (2 * 0.42 * 0.4))
+        assert limits["shin_l"].angle(chain.rel[1]) == pytest.approx(-bend, abs=1e-6)
 
 
 @pytest.mark.parametrize("method", ["two_bone", "ccd"])

@@ -53,8 +53,7 @@ def test_the_ccd_step_is_the_first_step_of_the_package_solver():
     target = np.array([-1.0, 1.5])
     stepped = honest_ccd_step(joints, target, 2)
     chain = ik._read_chain(skeleton, skeleton.names, {})
-    chain.set_world(2, ik._qmul(ik._qbetween(ik._sub(chain.points[-1], chain.points[2]),
-                                             ik._sub((-1.0, 1.5, 0.0), chain.points[2])), chain.world[2]))  # fmt: skip
+    ik._turn(chain, 2, np.subtract(chain.points[-1], chain.points[2]), np.subtract((-1.0, 1.5, 0.0), chain.points[2]))
     np.testing.assert_allclose(np.array(chain.points)[:, :2], stepped, atol=1e-12)
 
 

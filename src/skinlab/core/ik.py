@@ -22,19 +22,36 @@ head is offset from its parent's tail, as long as that offset turns with the par
 every rig format). A target beyond the chain's reach leaves the chain straight, pointing at
 the target.
 
-The inner loops use plain Python floats on 3-vectors and quaternions (tuples): on chains of a
-few bones numpy's per-call cost dominates, so these private helpers are some ten times faster
-than :mod:`skinlab.core.quaternion`, against which the tests check them.
+The inner loops use plain Python floats on 3-vectors and quaternions (tuples, the helpers of
+:mod:`skinlab.core._scalar`): on chains of a few bones numpy's per-call cost dominates. A
+solve reads its chain with :meth:`~skinlab.core.skeleton.Skeleton.path_kinematics` (the
+chain's ancestors only) and updates, after each turn, only the joints the solver looks at next.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+import random
+from dataclasses import dataclass
 
 import numpy as np
 
 from skinlab.core import quaternion as quat
+from skinlab.core._scalar import (
+    TINY,
+    add_scaled,
+    cross,
+    dot,
+    norm,
+    qaxis_angle,
+    qbetween,
+    qconj,
+    qmul,
+    qnormalize,
+    qrotate,
+    sub,
+    wrap,
+)
 from skinlab.core.skeleton import Skeleton
 from skinlab.core.validation import as_float_array, check_choice, check_instance, check_int, check_real
 
@@ -43,95 +60,15 @@ __all__ = ["Hinge", "Cone", "IKResult", "solve", "chain_bones", "METHODS", "DEFA
 METHODS = ("fabrik", "ccd", "two_bone")
 """The solvers :func:`solve` offers."""
 
-DEFAULT_ITERATIONS = {"fabrik": 100, "ccd": 400, "two_bone": 1}
+DEFAULT_ITERATIONS = {"fabrik": 200, "ccd": 400, "two_bone": 1}
 """Most iterations each solver runs unless ``iterations`` is given."""
-
-_TINY = 1e-12
-
-
-# ----------------------------------------------------------- scalar vector helpers
-def _sub(a, b):
-    return (a[0] - b[0], a[1] - b[1], a[2] - b[2])
-
-
-def _add_scaled(a, b, s):
-    return (a[0] + s * b[0], a[1] + s * b[1], a[2] + s * b[2])
-
-
-def _dot(a, b):
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-
-
-def _cross(a, b):
-    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
-
-
-def _norm(a):
-    return math.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
-
-
-def _qmul(p, q):
-    """Hamilton product of two w-first quaternions (tuples)."""
-    pw, px, py, pz = p
-    qw, qx, qy, qz = q
-    return (
-        pw * qw - px * qx - py * qy - pz * qz,
-        pw * qx + px * qw + py * qz - pz * qy,
-        pw * qy - px * qz + py * qw + pz * qx,
-        pw * qz + px * qy - py * qx + pz * qw,
-    )
-
-
-def _qconj(q):
-    return (q[0], -q[1], -q[2], -q[3])
-
-
-def _qnormalize(q):
-    n = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
-    return (q[0] / n, q[1] / n, q[2] / n, q[3] / n)
-
-
-def _qrotate(v, q):
-    """Rotate ``v`` by the unit quaternion ``q``: ``v + 2 w (u x v) + 2 u x (u x v)``."""
-    w, u = q[0], (q[1], q[2], q[3])
-    t = _cross(u, v)
-    t = (2.0 * t[0], 2.0 * t[1], 2.0 * t[2])
-    c = _cross(u, t)
-    return (v[0] + w * t[0] + c[0], v[1] + w * t[1] + c[1], v[2] + w * t[2] + c[2])
-
-
-def _qaxis_angle(axis, angle):
-    s = math.sin(0.5 * angle)
-    return (math.cos(0.5 * angle), s * axis[0], s * axis[1], s * axis[2])
-
-
-def _qbetween(a, b):
-    """Shortest-arc unit quaternion turning direction ``a`` into direction ``b``; ``None`` if undefined.
-
-    Undefined when either vector is (nearly) zero or they point in opposite directions, where
-    no single shortest arc exists.
-    """
-    na, nb = _norm(a), _norm(b)
-    if na < _TINY or nb < _TINY:
-        return None
-    c = _cross(a, b)
-    w = na * nb + _dot(a, b)
-    n = math.sqrt(w * w + _dot(c, c))
-    if w < 1e-12 * na * nb:
-        return None
-    return (w / n, c[0] / n, c[1] / n, c[2] / n)
-
-
-def _wrap(angle):
-    """``angle`` in ``(-pi, pi]``."""
-    return angle - 2.0 * math.pi * math.ceil((angle - math.pi) / (2.0 * math.pi))
 
 
 def _clamp_angle(angle, low, high):
     """The angle of ``[low, high]`` nearest to ``angle`` on the circle (all in radians)."""
     if low <= angle <= high:
         return angle
-    if abs(_wrap(angle - low)) <= abs(_wrap(angle - high)):
+    if abs(wrap(angle - low)) <= abs(wrap(angle - high)):
         return low
     return high
 
@@ -168,7 +105,7 @@ class Hinge:
     def __post_init__(self):
         axis = as_float_array(self.axis, "axis", last_dim=3, ndim=1)
         length = float(np.linalg.norm(axis))
-        if length < _TINY:
+        if length < TINY:
             raise ValueError("axis: the hinge axis must not be zero")
         low = check_real(self.low, "low", low=-math.pi, high=math.pi)
         high = check_real(self.high, "high", low=-math.pi, high=math.pi)
@@ -180,14 +117,25 @@ class Hinge:
         object.__setattr__(self, "rest", _as_rest(self.rest))
 
     def angle(self, rotation) -> float:
-        """The hinge angle of ``rotation`` (its turn about the axis, off-axis parts ignored), radians."""
-        d = _qmul(_qconj(self.rest), tuple(float(x) for x in quat.normalize(rotation, "rotation")))
-        return _wrap(2.0 * math.atan2(_dot(d[1:], self.axis), d[0]))
+        """The hinge angle of ``rotation`` (its turn about the axis, off-axis parts ignored), radians.
+
+        In ``(-pi, pi]``, except ``-pi`` for a half turn when the range ends at ``-pi``.
+        """
+        return self._angle(tuple(float(x) for x in quat.normalize(rotation, "rotation")))
+
+    def _angle(self, q):
+        d = qmul(qconj(self.rest), q)
+        angle = wrap(2.0 * math.atan2(dot(d[1:], self.axis), d[0]))
+        if angle > self.high and angle - 2.0 * math.pi >= self.low - 1e-12:
+            return angle - 2.0 * math.pi
+        return angle
+
+    def _at(self, angle):
+        """The rotation at hinge angle ``angle`` (not clamped), a w-first tuple."""
+        return qmul(self.rest, qaxis_angle(self.axis, angle))
 
     def _project(self, q):
-        d = _qmul(_qconj(self.rest), q)
-        angle = _clamp_angle(_wrap(2.0 * math.atan2(_dot(d[1:], self.axis), d[0])), self.low, self.high)
-        return _qmul(self.rest, _qaxis_angle(self.axis, angle))
+        return self._at(_clamp_angle(self._angle(q), self.low, self.high))
 
     def project(self, rotation) -> np.ndarray:
         """The allowed rotation nearest to ``rotation``: its turn about the axis, clamped to the range.
@@ -245,20 +193,20 @@ class Cone:
 
     def swing_twist(self, rotation) -> tuple[float, float]:
         """The swing angle (in ``[0, pi]``) and the twist angle (in ``(-pi, pi]``) of ``rotation``, radians."""
-        d = _qmul(_qconj(self.rest), tuple(float(x) for x in quat.normalize(rotation, "rotation")))
+        d = qmul(qconj(self.rest), tuple(float(x) for x in quat.normalize(rotation, "rotation")))
         swing, twist = _swing_twist(d)
-        return 2.0 * math.atan2(_norm(swing[1:]), abs(swing[0])), twist
+        return 2.0 * math.atan2(norm(swing[1:]), abs(swing[0])), twist
 
     def _project(self, q):
-        swing, twist = _swing_twist(_qmul(_qconj(self.rest), q))
+        swing, twist = _swing_twist(qmul(qconj(self.rest), q))
         if swing[0] < 0.0:
             swing = (-swing[0], -swing[1], -swing[2], -swing[3])
-        sin_half = _norm(swing[1:])
+        sin_half = norm(swing[1:])
         if 2.0 * math.atan2(sin_half, swing[0]) > self.angle:
             s = math.sin(0.5 * self.angle) / sin_half
             swing = (math.cos(0.5 * self.angle), s * swing[1], s * swing[2], s * swing[3])
         twist = _clamp_angle(twist, self.twist_low, self.twist_high)
-        return _qmul(self.rest, _qmul(swing, _qaxis_angle((0.0, 1.0, 0.0), twist)))
+        return qmul(self.rest, qmul(swing, qaxis_angle((0.0, 1.0, 0.0), twist)))
 
     def project(self, rotation) -> np.ndarray:
         """The allowed rotation nearest to ``rotation``: swing clamped to the cone, twist to its range.
@@ -284,10 +232,10 @@ def _swing_twist(d):
     """``d = swing * twist`` with ``twist`` about Y; returns ``(swing, twist angle in (-pi, pi])``."""
     w, y = d[0], d[2]
     n = math.hypot(w, y)
-    if n < _TINY:
+    if n < TINY:
         return d, 0.0
     twist = (w / n, 0.0, y / n, 0.0)
-    return _qmul(d, _qconj(twist)), _wrap(2.0 * math.atan2(y, w))
+    return qmul(d, qconj(twist)), wrap(2.0 * math.atan2(y, w))
 
 
 def _angle_between(p, q) -> float:
@@ -351,75 +299,80 @@ def chain_bones(skeleton: Skeleton, end: str, chain_length: int | None = None, r
     return tuple(names[i] for i in reversed(path))
 
 
-@dataclass
 class _Chain:
-    """A chain's state during a solve: relative rotations and bone-fixed segment vectors."""
+    """A chain's state during a solve: relative rotations, world orientations and joint points.
 
-    names: tuple
-    base: tuple
-    parent: tuple
-    rel: list
-    seg: list
-    lengths: list
-    limits: list
-    world: list = field(default_factory=list)
-    points: list = field(default_factory=list)
+    ``points[k]`` is bone ``k``'s head and ``points[m]`` the chain's end; ``seg[k]`` is the
+    vector from bone ``k``'s head to the next point in bone ``k``'s own frame (fixed while it
+    turns). The solvers keep ``world`` and ``points`` valid for the joints they read next and
+    call :meth:`update` where a turn moved more.
+    """
 
-    @property
-    def reach(self) -> float:
-        return sum(self.lengths)
+    __slots__ = ("base", "parent", "rel", "seg", "lengths", "limits", "world", "points", "reach")
+
+    def __init__(self, base, parent, rel, seg, limits):
+        self.base, self.parent, self.rel, self.seg, self.limits = base, parent, rel, seg, limits
+        self.lengths = [norm(v) for v in seg]
+        self.reach = sum(self.lengths)
+        self.world = [None] * len(rel)
+        self.points = [base] + [None] * len(rel)
+        self.update()
 
     def update(self, start: int = 0) -> None:
-        """World orientations and joint points of bones ``start`` onwards from the relative rotations."""
-        m = len(self.rel)
-        del self.world[start:], self.points[start + 1 :]
-        if not self.points:
-            self.points.append(self.base)
-        w = self.parent if start == 0 else self.world[start - 1]
-        p = self.points[start]
-        for k in range(start, m):
-            w = _qmul(w, self.rel[k])
-            p = _add_scaled(p, _qrotate(self.seg[k], w), 1.0)
-            self.world.append(w)
-            self.points.append(p)
+        """World orientations and points of bones ``start`` onwards from the relative rotations."""
+        world, points, rel, seg = self.world, self.points, self.rel, self.seg
+        w = self.parent if start == 0 else world[start - 1]
+        p = points[start]
+        for k in range(start, len(rel)):
+            w = qmul(w, rel[k])
+            world[k] = w
+            d = qrotate(seg[k], w)
+            p = (p[0] + d[0], p[1] + d[1], p[2] + d[2])
+            points[k + 1] = p
 
-    def set_world(self, k: int, world) -> None:
-        """Give bone ``k`` the world orientation ``world`` (then its limit), and update what follows."""
-        above = self.parent if k == 0 else self.world[k - 1]
-        rel = _qnormalize(_qmul(_qconj(above), world))
-        if self.limits[k] is not None:
-            rel = self.limits[k]._project(rel)
+    def set_rel(self, k: int, rel) -> None:
+        """Give bone ``k`` the relative rotation ``rel``; updates its orientation and ``points[k + 1]`` only."""
         self.rel[k] = rel
-        self.update(k)
+        w = qmul(self.parent if k == 0 else self.world[k - 1], rel)
+        self.world[k] = w
+        self.points[k + 1] = add_scaled(self.points[k], qrotate(self.seg[k], w), 1.0)
+
+    def allowed(self, k: int, world):
+        """The relative rotation of bone ``k`` nearest to the world orientation ``world`` within its limit."""
+        rel = qnormalize(qmul(qconj(self.parent if k == 0 else self.world[k - 1]), world))
+        limit = self.limits[k]
+        return rel if limit is None else limit._project(rel)
 
     def aim(self, k: int, direction) -> None:
-        """Turn bone ``k`` by the shortest arc so that its segment points along ``direction``."""
-        turn = _qbetween(_sub(self.points[k + 1], self.points[k]), direction)
+        """Turn bone ``k`` by the shortest arc so that its segment points along ``direction`` (then its limit)."""
+        turn = qbetween(sub(self.points[k + 1], self.points[k]), direction)
         if turn is not None:
-            self.set_world(k, _qmul(turn, self.world[k]))
+            self.set_rel(k, self.allowed(k, qmul(turn, self.world[k])))
 
     def error(self, target) -> float:
-        return _norm(_sub(self.points[-1], target))
+        return norm(sub(self.points[-1], target))
 
 
 def _read_chain(skeleton: Skeleton, names: tuple, limits) -> _Chain:
-    pose = skeleton.forward_kinematics()
-    index = [skeleton.index(n) for n in names]
-    parent_index = skeleton.parents[index[0]]
-    parent = (1.0, 0.0, 0.0, 0.0) if parent_index < 0 else tuple(float(x) for x in pose.orientations[parent_index])
-    points = [tuple(float(x) for x in pose.heads[i]) for i in index] + [tuple(float(x) for x in pose.tails[index[-1]])]
-    world = [tuple(float(x) for x in pose.orientations[i]) for i in index]
-    seg = [_qrotate(_sub(points[k + 1], points[k]), _qconj(world[k])) for k in range(len(index))]
-    rel = [tuple(float(x) for x in skeleton.rotation(n)) for n in names]
+    """The chain ``names`` (parent first) as it is posed now, from the kinematics of its ancestors only."""
+    pose = skeleton.path_kinematics(names[-1])
+    m = len(names)
+    orientations = pose.orientations.tolist()
+    heads = pose.heads.tolist()
+    points = heads[-m:] + [pose.tails[-1].tolist()]
+    world = orientations[-m:]
+    parent = (1.0, 0.0, 0.0, 0.0) if len(orientations) == m else tuple(orientations[-m - 1])
+    seg = [qrotate(sub(points[k + 1], points[k]), qconj(world[k])) for k in range(m)]
     chain_limits = [limits.get(n) for n in names]
-    chain = _Chain(names, points[0], parent, rel, seg, [_norm(s) for s in seg], chain_limits)
-    for k, limit in enumerate(chain_limits):
+    rel = []
+    for name, limit in zip(names, chain_limits):
+        q = tuple(skeleton.rotation(name).tolist())
         if isinstance(limit, Hinge):
-            chain.rel[k] = _off_the_stop(limit, chain.rel[k])
+            q = _off_the_stop(limit, q)
         elif limit is not None:
-            chain.rel[k] = limit._project(chain.rel[k])
-    chain.update()
-    return chain
+            q = limit._project(q)
+        rel.append(q)
+    return _Chain(tuple(points[0]), parent, rel, seg, chain_limits)
 
 
 _STOP_CLEARANCE = math.radians(1.0)
@@ -429,16 +382,13 @@ _STOP_CLEARANCE = math.radians(1.0)
 def _off_the_stop(hinge: Hinge, q):
     """``q`` projected onto the hinge, then moved a degree inside the range if it sits at an end.
 
-    A hinge at its end stop (a straight knee) cannot start bending under CCD's or FABRIK's
-    shortest-arc turns when they happen to point past the stop; a slight bend shows the solvers
-    which way the joint folds.
+    A hinge at its end stop (a straight knee) cannot start bending under FABRIK's shortest-arc
+    turns when they happen to point past the stop; a slight bend shows the solvers which way
+    the joint folds.
     """
-    q = hinge._project(q)
-    d = _qmul(_qconj(hinge.rest), q)
-    angle = _wrap(2.0 * math.atan2(_dot(d[1:], hinge.axis), d[0]))
     clearance = min(_STOP_CLEARANCE, 0.5 * (hinge.high - hinge.low))
-    angle = min(max(angle, hinge.low + clearance), hinge.high - clearance)
-    return _qmul(hinge.rest, _qaxis_angle(hinge.axis, angle))
+    angle = _clamp_angle(hinge._angle(q), hinge.low, hinge.high)
+    return hinge._at(min(max(angle, hinge.low + clearance), hinge.high - clearance))
 
 
 def _check_limits(limits, skeleton: Skeleton) -> dict:
@@ -479,67 +429,241 @@ class IKResult:
     bones: tuple
 
 
+_SWIVEL_GRID = 30.0
+"""Degrees between the turns :func:`_swivel_search` tries first."""
+_SWIVEL_HALVINGS = 12
+"""How often :func:`_swivel_search` halves its step around the best turn after the grid."""
+
+
+def _swivel_search(evaluate, good: float) -> float:
+    """The angle on the circle (radians) where ``evaluate`` is least, or the first one where it is ``<= good``.
+
+    ``evaluate(0)`` first, then a grid of :data:`_SWIVEL_GRID` degree steps nearest first,
+    then steps halving around the best angle found: solutions inside joint limits often form
+    a narrow window of swivel angles.
+    """
+    best_angle, best = 0.0, evaluate(0.0)
+    if best <= good:
+        return best_angle
+    step = math.radians(_SWIVEL_GRID)
+    for i in range(1, int(round(180.0 / _SWIVEL_GRID)) + 1):
+        for angle in (i * step, -i * step):
+            value = evaluate(angle)
+            if value < best:
+                best_angle, best = angle, value
+                if value <= good:
+                    return best_angle
+    for _ in range(_SWIVEL_HALVINGS):
+        step *= 0.5
+        for angle in (best_angle - step, best_angle + step):
+            value = evaluate(angle)
+            if value < best:
+                best_angle, best = angle, value
+        if best <= good:
+            break
+    return best_angle
+
+
+def _turn(chain: _Chain, k: int, e, t, search: bool = True):
+    """Turn bone ``k``, within its limit, so that the vector ``e`` it carries comes closest to ``t``.
+
+    ``e`` and ``t`` start at bone ``k``'s head (world space). Free bones take the shortest arc.
+    A hinge takes the exact best angle in its range: the turn about its world axis that
+    brings ``e``'s part normal to the axis onto ``t``'s, clamped. A cone takes the shortest
+    arc when that lies inside it; otherwise the nearest allowed rotation to the shortest arc
+    followed by the best turn about ``t`` (:func:`_swivel_search`: all of these bring ``e`` onto
+    ``t`` before the limit), unless the current rotation is better; without ``search`` just the
+    nearest allowed rotation to the shortest arc. Updates ``world[k]`` and ``points[k + 1]``;
+    returns ``e`` turned.
+    """
+    limit = chain.limits[k]
+    above = chain.parent if k == 0 else chain.world[k - 1]
+    old = chain.world[k]
+    if isinstance(limit, Hinge):
+        rel = _hinge_turn(limit, above, chain.rel[k], e, t)
+    else:
+        turn = qbetween(e, t)
+        if turn is None:
+            return e
+        rel = qnormalize(qmul(qconj(above), qmul(turn, old)))
+        if limit is not None:
+            allowed = limit._project(rel)
+            cut = abs(allowed[0] * rel[0] + allowed[1] * rel[1] + allowed[2] * rel[2] + allowed[3] * rel[3])
+            if search and cut < 1.0 - 1e-12:
+                allowed = _best_in_cone(limit, above, old, chain.rel[k], e, t, turn)
+            rel = allowed
+    chain.set_rel(k, rel)
+    return qrotate(e, qmul(chain.world[k], qconj(old)))
+
+
+def _hinge_turn(hinge: Hinge, above, rel, e, t):
+    axis = qrotate(hinge.axis, qmul(above, hinge.rest))
+    e_normal = add_scaled(e, axis, -dot(e, axis))
+    t_normal = add_scaled(t, axis, -dot(t, axis))
+    if norm(e_normal) < TINY or norm(t_normal) < TINY:
+        return rel
+    delta = math.atan2(dot(axis, cross(e_normal, t_normal)), dot(e_normal, t_normal))
+    return hinge._at(_clamp_angle(wrap(hinge._angle(rel) + delta), hinge.low, hinge.high))
+
+
+def _best_in_cone(cone: Cone, above, old, rel, e, t, turn):
+    """The allowed rotation nearest to the shortest arc turned about ``t`` by the best swivel angle."""
+    axis = qnormalize((0.0,) + tuple(t))[1:]
+    undo, into_parent = qconj(old), qconj(above)
+
+    def candidate(angle):
+        return cone._project(qnormalize(qmul(into_parent, qmul(qaxis_angle(axis, angle), qmul(turn, old)))))
+
+    def error(angle):
+        return norm(sub(qrotate(e, qmul(qmul(above, candidate(angle)), undo)), t))
+
+    best = candidate(_swivel_search(error, 1e-12 * norm(t)))
+    if norm(sub(qrotate(e, qmul(qmul(above, best), undo)), t)) < norm(sub(e, t)):
+        return best
+    return rel
+
+
 def _stretch(chain: _Chain, target) -> None:
     """Point every bone at the target, in order from the root: the chain lies straight."""
     for k in range(len(chain.rel)):
-        chain.aim(k, _sub(target, chain.points[k]))
+        chain.set_rel(k, chain.rel[k])
+        chain.aim(k, sub(target, chain.points[k]))
 
 
 def _fabrik_iteration(chain: _Chain, target) -> None:
     """One backward pass (end dragged to the target) and one forward pass (root pinned back).
 
-    The forward pass turns each bone towards its point of the backward pass; a bone above a
-    hinge is then rolled so that the hinge can bend towards the next point.
+    The forward pass turns each bone, within its limit (:func:`_turn`), towards its point of
+    the backward pass; a bone above a hinge is first rolled so that the hinge can bend towards
+    the next point (a cone cutting the turn takes the nearest allowed rotation, no search).
+    The backward pass knows nothing of the limits, so on a chain with limits
+    the passes are undone when they moved the end away from the target, and a limit-aware CCD
+    sweep (:func:`_ccd_iteration`) follows: the passes make the big moves, the sweep settles
+    the joints against their limits.
     """
+    limited = any(limit is not None for limit in chain.limits)
+    if limited:
+        before, error = list(chain.rel), chain.error(target)
     m = len(chain.rel)
+    points, lengths = chain.points, chain.lengths
     reached = [None] * (m + 1)
     reached[m] = target
     for k in range(m - 1, 0, -1):
-        towards = _sub(chain.points[k], reached[k + 1])
-        n = _norm(towards)
-        reached[k] = _add_scaled(reached[k + 1], towards, chain.lengths[k] / n) if n > _TINY else chain.points[k]
+        towards = sub(points[k], reached[k + 1])
+        n = norm(towards)
+        reached[k] = add_scaled(reached[k + 1], towards, lengths[k] / n) if n > TINY else points[k]
     for k in range(m):
-        chain.aim(k, _sub(reached[k + 1], chain.points[k]))
+        if k:
+            chain.set_rel(k, chain.rel[k])
+        _turn(chain, k, sub(points[k + 1], points[k]), sub(reached[k + 1], points[k]), search=False)
         if k + 1 < m and isinstance(chain.limits[k + 1], Hinge):
             _roll_to_hinge(chain, k, reached[k + 2])
+    if limited:
+        if chain.error(target) > error:
+            chain.rel[:] = before
+            chain.update()
+        _ccd_iteration(chain, target)
 
 
 def _ccd_iteration(chain: _Chain, target) -> None:
-    """Turn each joint, from the end bone up to the root, so that the end points at the target."""
+    """Turn each joint, from the end bone up to the root, so that the end comes closest to the target.
+
+    Only the end is followed while the joints below turn (the joints above do not move); the
+    whole chain is updated once at the end of the iteration.
+    """
+    points, limits = chain.points, chain.limits
+    end = points[-1]
     for k in range(len(chain.rel) - 1, -1, -1):
-        joint = chain.points[k]
-        turn = _qbetween(_sub(chain.points[-1], joint), _sub(target, joint))
-        if turn is not None:
-            chain.set_world(k, _qmul(turn, chain.world[k]))
+        joint = points[k]
+        if k and isinstance(limits[k], Hinge):
+            e = _hinge_to_reach(chain, k, sub(end, joint), norm(sub(target, points[k - 1])))
+        else:
+            e = _turn(chain, k, sub(end, joint), sub(target, joint))
+        end = add_scaled(joint, e, 1.0)
+    chain.update()
 
 
-def _two_bone(chain: _Chain, target, pole) -> None:
-    """Place the middle joint by the law of cosines in the plane of the pole, then aim both bones."""
-    a, b = chain.lengths
-    base = chain.base
-    to_target = _sub(target, base)
-    d = _norm(to_target)
-    u = (to_target[0] / d, to_target[1] / d, to_target[2] / d)
-    d = max(d, abs(a - b))
-    cos_root = max(-1.0, min(1.0, (a * a + d * d - b * b) / (2.0 * a * d)))
+def _hinge_to_reach(chain: _Chain, k: int, e, reach: float):
+    """Bend the hinge of bone ``k`` so that the end is ``reach`` away from the joint above (law of cosines).
+
+    ``e`` runs from bone ``k``'s head to the end. With the parent's segment ``s`` and the
+    hinge's world axis ``a``, the distance from the parent's head to the end is
+    ``|s|² + |e|² + 2 (s·a)(e·a) + 2 |s⊥| |e⊥| cos(beta)`` where ``beta`` is the angle between
+    the parts of ``s`` and ``e`` normal to ``a``: the bend that gives ``reach`` is solved for
+    ``beta`` (the nearer reach when none gives it exactly), and of its two signs the one
+    inside the hinge's range is taken. The parent's turn that follows then points the end at
+    the target: CCD's slow crawl on a nearly straight limb becomes one step. Returns ``e``
+    turned.
+    """
+    hinge = chain.limits[k]
+    above = chain.world[k - 1]
+    old = chain.world[k]
+    axis = qrotate(hinge.axis, qmul(above, hinge.rest))
+    s = sub(chain.points[k], chain.points[k - 1])
+    e_axial, s_axial = dot(e, axis), dot(s, axis)
+    e_normal, s_normal = add_scaled(e, axis, -e_axial), add_scaled(s, axis, -s_axial)
+    product = norm(e_normal) * norm(s_normal)
+    if product < TINY:
+        return e
+    c = (reach * reach - dot(s, s) - dot(e, e) - 2.0 * s_axial * e_axial) / (2.0 * product)
+    wanted = math.acos(max(-1.0, min(1.0, c)))
+    beta = math.atan2(dot(axis, cross(s_normal, e_normal)), dot(s_normal, e_normal))
+    angle = hinge._angle(chain.rel[k])
+    options = [wrap(angle + sign * wanted - beta) for sign in (1.0, -1.0)]
+    clamped = [_clamp_angle(option, hinge.low, hinge.high) for option in options]
+    off = [abs(wrap(a - b)) for a, b in zip(options, clamped)]
+    chain.set_rel(k, hinge._at(clamped[0] if off[0] <= off[1] else clamped[1]))
+    return qrotate(e, qmul(chain.world[k], qconj(old)))
+
+
+def _two_bone(chain: _Chain, target, pole, allowed: float) -> None:
+    """Place the middle joint by the law of cosines, then aim both bones.
+
+    The middle joint goes into the plane of the pole, or with a hinge at the middle joint to
+    the side it bends to (:func:`_natural_side`), or else to the side it is on now. With limits
+    and no pole, if a limit cuts that solution, the middle joint's plane is turned about the
+    root-to-target line (:func:`_swivel_search`) until a solution lies within the limits; the
+    best one is kept otherwise.
+    """
+    to_target = sub(target, chain.base)
+    u = add_scaled((0.0, 0.0, 0.0), to_target, 1.0 / norm(to_target))
     if pole is not None:
         side = pole
     elif isinstance(chain.limits[1], Hinge):
         side = _natural_side(chain)
     else:
-        side = _sub(chain.points[1], base)
-    side = _add_scaled(side, u, -_dot(side, u))
-    if _norm(side) < 1e-9 * a:
+        side = sub(chain.points[1], chain.base)
+    if pole is not None or chain.limits == [None, None]:
+        _two_bone_place(chain, target, u, side)
+        return
+    start = list(chain.rel)
+
+    def error(angle):
+        chain.rel[:] = start
+        chain.update()
+        _two_bone_place(chain, target, u, qrotate(side, qaxis_angle(u, angle)))
+        return chain.error(target)
+
+    error(_swivel_search(error, allowed))
+
+
+def _two_bone_place(chain: _Chain, target, u, side) -> None:
+    a, b = chain.lengths
+    base = chain.base
+    d = max(norm(sub(target, base)), abs(a - b))
+    cos_root = max(-1.0, min(1.0, (a * a + d * d - b * b) / (2.0 * a * d)))
+    side = add_scaled(side, u, -dot(side, u))
+    if norm(side) < 1e-9 * a:
         helper = (1.0, 0.0, 0.0) if abs(u[0]) < 0.9 else (0.0, 1.0, 0.0)
-        side = _cross(u, helper)
-    side_length = _norm(side)
-    side = (side[0] / side_length, side[1] / side_length, side[2] / side_length)
+        side = cross(u, helper)
+    side = add_scaled((0.0, 0.0, 0.0), side, 1.0 / norm(side))
     sin_root = math.sqrt(1.0 - cos_root * cos_root)
-    middle = _add_scaled(_add_scaled(base, u, a * cos_root), side, a * sin_root)
-    chain.aim(0, _sub(middle, base))
+    middle = add_scaled(add_scaled(base, u, a * cos_root), side, a * sin_root)
+    chain.aim(0, sub(middle, base))
     if isinstance(chain.limits[1], Hinge):
         _roll_to_hinge(chain, 0, target)
-    chain.aim(1, _sub(target, chain.points[1]))
+    chain.set_rel(1, chain.rel[1])
+    _turn(chain, 1, sub(chain.points[2], chain.points[1]), sub(target, chain.points[1]))
 
 
 def _natural_side(chain: _Chain):
@@ -550,8 +674,8 @@ def _natural_side(chain: _Chain):
     side of the root-to-target line (a knee that folds the foot back comes forward).
     """
     hinge = chain.limits[1]
-    rest_frame = _qmul(chain.world[0], hinge.rest)
-    fold = _cross(_qrotate(hinge.axis, rest_frame), _qrotate(chain.seg[1], rest_frame))
+    rest_frame = qmul(chain.world[0], hinge.rest)
+    fold = cross(qrotate(hinge.axis, rest_frame), qrotate(chain.seg[1], rest_frame))
     sign = -1.0 if hinge.low + hinge.high > 0.0 else 1.0
     return (sign * fold[0], sign * fold[1], sign * fold[2])
 
@@ -566,25 +690,77 @@ def _roll_to_hinge(chain: _Chain, k: int, goal) -> None:
     humanoid's elbows and knees.
     """
     hinge = chain.limits[k + 1]
-    along = _sub(chain.points[k + 1], chain.points[k])
-    along_length = _norm(along)
-    along = (along[0] / along_length, along[1] / along_length, along[2] / along_length)
-    rest_frame = _qmul(chain.world[k], hinge.rest)
-    rest_direction = _qrotate(chain.seg[k + 1], rest_frame)
-    wanted = _sub(goal, chain.points[k + 1])
-    normal = _cross(rest_direction, wanted)
-    if _norm(normal) < 1e-9 * _norm(wanted):
+    along = sub(chain.points[k + 1], chain.points[k])
+    along = add_scaled((0.0, 0.0, 0.0), along, 1.0 / norm(along))
+    rest_frame = qmul(chain.world[k], hinge.rest)
+    rest_direction = qrotate(chain.seg[k + 1], rest_frame)
+    wanted = sub(goal, chain.points[k + 1])
+    normal = cross(rest_direction, wanted)
+    if norm(normal) < 1e-9 * norm(wanted):
         return
-    bend = math.atan2(_norm(normal), _dot(rest_direction, wanted))
+    bend = math.atan2(norm(normal), dot(rest_direction, wanted))
     if abs(_clamp_angle(bend, hinge.low, hinge.high) - bend) > abs(_clamp_angle(-bend, hinge.low, hinge.high) + bend):
         normal = (-normal[0], -normal[1], -normal[2])
-    axis = _qrotate(hinge.axis, rest_frame)
-    axis = _add_scaled(axis, along, -_dot(axis, along))
-    normal = _add_scaled(normal, along, -_dot(normal, along))
-    if _norm(axis) < _TINY or _norm(normal) < _TINY:
+    axis = qrotate(hinge.axis, rest_frame)
+    axis = add_scaled(axis, along, -dot(axis, along))
+    normal = add_scaled(normal, along, -dot(normal, along))
+    if norm(axis) < TINY or norm(normal) < TINY:
         return
-    roll = math.atan2(_dot(_cross(axis, normal), along), _dot(axis, normal))
-    chain.set_world(k, _qmul(_qaxis_angle(along, roll), chain.world[k]))
+    roll = math.atan2(dot(cross(axis, normal), along), dot(axis, normal))
+    chain.set_rel(k, chain.allowed(k, qmul(qaxis_angle(along, roll), chain.world[k])))
+
+
+_STALL_WINDOW = 5
+"""Iterations over which a limited chain must cut its error by the fraction :data:`_STALL_GAIN`."""
+_STALL_GAIN = 0.5
+
+
+def _iterate(chain: _Chain, target, method: str, iterations: int, allowed: float) -> int:
+    """Run the iterative solver until the end is within ``allowed`` of the target; returns the iterations.
+
+    Limits make the error landscape bumpy: a chain can stall against a limit with the target
+    still out of reach of small turns (a straight knee pointing past its stop, a hip at the
+    edge of its cone). When the error of a chain with limits has not dropped by
+    :data:`_STALL_GAIN` in :data:`_STALL_WINDOW` iterations, FABRIK hands over to CCD sweeps
+    (its backward pass, blind to the limits, leads back to the same place from anywhere), and
+    a stalled CCD makes every limited joint jump to a random allowed rotation (seeded, so a
+    solve is reproducible) and starts over from there. The best pose seen is kept.
+    """
+    step = _fabrik_iteration if method == "fabrik" else _ccd_iteration
+    limited = any(limit is not None for limit in chain.limits)
+    rng = random.Random(14)
+    best_rel, best_error = list(chain.rel), chain.error(target)
+    history = [best_error]
+    done = 0
+    while done < iterations and history[-1] > allowed:
+        step(chain, target)
+        done += 1
+        history.append(chain.error(target))
+        if history[-1] < best_error:
+            best_rel, best_error = list(chain.rel), history[-1]
+        if limited and len(history) > _STALL_WINDOW and history[-1] > (1.0 - _STALL_GAIN) * history[-1 - _STALL_WINDOW]:
+            if step is _fabrik_iteration:
+                step = _ccd_iteration
+            else:
+                _shake(chain, rng)
+            history = [chain.error(target)]
+    if chain.error(target) > best_error:
+        chain.rel[:] = best_rel
+        chain.update()
+    return done
+
+
+def _shake(chain: _Chain, rng: random.Random) -> None:
+    """Give every limited joint of the chain a random rotation within its limit."""
+    for k, limit in enumerate(chain.limits):
+        if isinstance(limit, Hinge):
+            chain.rel[k] = limit._at(rng.uniform(limit.low, limit.high))
+        elif limit is not None:
+            heading = rng.uniform(-math.pi, math.pi)
+            swing = qaxis_angle((math.cos(heading), 0.0, math.sin(heading)), limit.angle * math.sqrt(rng.random()))
+            twist = qaxis_angle((0.0, 1.0, 0.0), rng.uniform(limit.twist_low, limit.twist_high))
+            chain.rel[k] = qmul(limit.rest, qmul(swing, twist))
+    chain.update()
 
 
 def solve(
@@ -670,7 +846,7 @@ def solve(
     iterations = DEFAULT_ITERATIONS[method] if iterations is None else check_int(iterations, "iterations", low=1)
     tolerance = check_real(tolerance, "tolerance", positive=True)
     chain = _read_chain(skeleton, names, _check_limits(limits, skeleton))
-    distance = _norm(_sub(target, chain.base))
+    distance = norm(sub(target, chain.base))
     if distance < 1e-9 * chain.reach:
         raise ValueError(
             f"target: {target} is at the chain's first joint (the head of {names[0]!r}); "
@@ -682,13 +858,10 @@ def solve(
         _stretch(chain, target)
         done = 1
     elif method == "two_bone":
-        _two_bone(chain, target, pole)
+        _two_bone(chain, target, pole, allowed)
         done = 1
     else:
-        step = _fabrik_iteration if method == "fabrik" else _ccd_iteration
-        while done < iterations and chain.error(target) > allowed:
-            step(chain, target)
-            done += 1
+        done = _iterate(chain, target, method, iterations, allowed)
     for name, rel in zip(names, chain.rel):
         skeleton.set_rotation(name, rel)
     error = chain.error(target)
