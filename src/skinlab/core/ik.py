@@ -367,12 +367,16 @@ def _read_chain(skeleton: Skeleton, names: tuple, limits) -> _Chain:
     rel = []
     for name, limit in zip(names, chain_limits):
         q = tuple(skeleton.rotation(name).tolist())
-        if isinstance(limit, Hinge):
-            q = _off_the_stop(limit, q)
-        elif limit is not None:
-            q = limit._project(q)
-        rel.append(q)
+        rel.append(q if limit is None else limit._project(q))
     return _Chain(tuple(points[0]), parent, rel, seg, chain_limits)
+
+
+def _clear_the_stops(chain: _Chain) -> None:
+    """Move every hinge of the chain off its end stops (:func:`_off_the_stop`)."""
+    for k, limit in enumerate(chain.limits):
+        if isinstance(limit, Hinge):
+            chain.rel[k] = _off_the_stop(limit, chain.rel[k])
+    chain.update()
 
 
 _STOP_CLEARANCE = math.radians(1.0)
@@ -415,7 +419,8 @@ class IKResult:
     error : float
         Distance from the chain's end to the target after the solve (world units).
     iterations : int
-        Iterations run (1 for the two-bone solver and for a target out of reach).
+        Iterations run (1 for the two-bone solver and for a target out of reach, 0 when the
+        end was already at the target).
     method : str
         The solver.
     bones : tuple of str
@@ -854,14 +859,16 @@ def solve(
         )
     allowed = tolerance * chain.reach
     done = 0
-    if distance >= chain.reach:
-        _stretch(chain, target)
-        done = 1
-    elif method == "two_bone":
-        _two_bone(chain, target, pole, allowed)
-        done = 1
-    else:
-        done = _iterate(chain, target, method, iterations, allowed)
+    if chain.error(target) > allowed:
+        if distance >= chain.reach:
+            _stretch(chain, target)
+            done = 1
+        elif method == "two_bone":
+            _two_bone(chain, target, pole, allowed)
+            done = 1
+        else:
+            _clear_the_stops(chain)
+            done = _iterate(chain, target, method, iterations, allowed)
     for name, rel in zip(names, chain.rel):
         skeleton.set_rotation(name, rel)
     error = chain.error(target)

@@ -15,7 +15,9 @@ Panels (each displays itself when it is the last expression of a cell):
 - :class:`FigurePanel`: a matplotlib figure redrawn from sliders, exported as PNG/SVG/PDF;
 - :class:`EulerQuaternionPanel`: one bone turned by Euler-angle and by quaternion sliders
   kept in step (gimbal lock);
-- :class:`EchoPanel`: a slider that swaps two cached images, the floor of a panel's slider step.
+- :class:`EchoPanel`: a slider that swaps two cached images, the floor of a panel's slider step;
+- :class:`IKPanel`: the mesh posed by inverse kinematics, a hand or foot following target
+  sliders (:class:`IKControls`: solver, joint limits, iterations and error).
 
 Every panel has an "export" button that saves what it shows and says where. Rendering runs
 on one worker thread per panel where the newest slider values win
@@ -33,6 +35,7 @@ from skinlab.ui.controls import (
     format_quaternion,
     progress_bar,
 )
+from skinlab.ui.ik_panel import IKControls, IKPanel
 from skinlab.ui.panels import (
     BindingPanel,
     ComparisonPanel,
@@ -63,6 +66,8 @@ __all__ = [
     "ArtifactPanel",
     "FigurePanel",
     "EchoPanel",
+    "IKControls",
+    "IKPanel",
     "Panel",
     "TimelinePanel",
     "FramePlayer",
