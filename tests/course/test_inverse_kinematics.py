@@ -1,4 +1,4 @@
-"""Notebook 03b's figures and exercises."""
+"""Notebook 09's figures and exercises."""
 
 import math
 

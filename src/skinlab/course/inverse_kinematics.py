@@ -1,4 +1,4 @@
-"""Notebook 03b, inverse kinematics: its figures and its two checked exercises.
+"""Notebook 09, inverse kinematics: its figures and its two checked exercises.
 
 Figures (registered in :data:`skinlab.course.figures.FIGURES`, drawn by ``skinlab figures``):
 ``ik_two_bone`` (the law-of-cosines construction), ``ik_ccd_steps`` and ``ik_fabrik_steps``
@@ -218,7 +218,7 @@ def _random_planar_case(rng):
     return joints, joints[0] + 1.5 * rng.normal(size=2), int(rng.integers(0, n))
 
 
-@register("ccd_step", "03b", "one CCD turn: rotate joints k+1.. about joint k so the end points at the target",
+@register("ccd_step", "09", "one CCD turn: rotate joints k+1.. about joint k so the end points at the target",
           _ccd_step_reference)  # fmt: skip
 def check_ccd_step(ccd_step, n_cases: int = 20, seed: int = 141, verbose: bool = True) -> bool:
     """Check ``ccd_step(joints, target, k) -> joints`` on planar chains.
@@ -263,7 +263,7 @@ def _knee_angle_reference(thigh, shin, distance):
     return math.pi - math.acos(max(-1.0, min(1.0, cos_c)))
 
 
-@register("knee_angle", "03b", "the knee's bend (pi minus the angle C at the knee) from the law of cosines",
+@register("knee_angle", "09", "the knee's bend (pi minus the angle C at the knee) from the law of cosines",
           _knee_angle_reference)  # fmt: skip
 def check_knee_angle(knee_angle, n_cases: int = 20, seed: int = 142, verbose: bool = True) -> bool:
     """Check ``knee_angle(thigh, shin, distance) -> float``, the bend in radians (0 for a straight leg).
