@@ -1,4 +1,4 @@
-"""Notebook 04 in a real JupyterLab, driven by headless Chromium (issue 4).
+"""Notebooks 04 and 09 in a real JupyterLab, driven by headless Chromium (issues 4 and 14).
 
 The only test where widget callbacks run where they do for a student: JupyterLab >= 4.4 with
 ipykernel 7 calls them on kernel subshell threads, so an OpenGL call outside the renderer's own
@@ -8,6 +8,8 @@ falloff exponent and a joint slider with the keyboard, checks the pixels of the 
 and of the pythreejs canvas, and measures how long a slider step takes to reach the screen,
 beside the floor of that path: an :class:`~skinlab.ui.EchoPanel` added in a new cell, whose
 slider swaps two cached images (steps on the two sliders alternate, so both see the same load).
+Then it runs notebook 09 and slides the inverse-kinematics target of the left hand: the arm
+follows in the rendered image and in the three.js view.
 
 Screenshots go to ``test-artifacts/browser/``. Needs Debian's ``/usr/bin/chromium``
 (``apt-get install chromium``; Playwright never downloads a browser here): without it the test
@@ -28,6 +30,7 @@ import sys
 import time
 import urllib.error
 import urllib.request
+from contextlib import contextmanager
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -52,6 +55,8 @@ CHROMIUM_ARGS = [
 ]
 NOTEBOOK = "04_binding_weights.ipynb"
 PANEL = ".skinlab-binding-panel"
+IK_NOTEBOOK = "09_inverse_kinematics.ipynb"
+IK_PANEL = ".skinlab-ik-panel"
 LATENCY_STEPS = 15
 FLOOR_STEPS = 30
 """Single steps on the panel's joint slider, each after one on the echo's (the floor)."""
@@ -164,15 +169,19 @@ def lab(tmp_path_factory):
         log.close()
 
 
-@pytest.fixture(scope="module")
-def lab_page(lab, tmp_path_factory):
-    """A fresh headless Chromium (own user data dir) with notebook 04 open and all cells run."""
+@contextmanager
+def _notebook_page(lab, profile: Path, notebook: str, finished: str):
+    """A fresh headless Chromium (own user data dir) with ``notebook`` open and all its cells run.
+
+    ``finished`` is text of the last code cell's output (the export cell's), so the page is
+    handed over once the whole notebook has run.
+    """
     from playwright.sync_api import sync_playwright
 
     problems = []
     with sync_playwright() as playwright:
         context = playwright.chromium.launch_persistent_context(
-            str(tmp_path_factory.mktemp("chromium-profile")),
+            str(profile),
             executable_path=str(CHROMIUM),
             headless=True,
             args=CHROMIUM_ARGS,
@@ -182,18 +191,31 @@ def lab_page(lab, tmp_path_factory):
             page = context.pages[0] if context.pages else context.new_page()
             page.on("console", lambda m: problems.append(f"console {m.type}: {m.text}") if m.type == "error" else None)
             page.on("pageerror", lambda e: problems.append(f"page error: {e}"))
-            page.goto(f"{lab['url']}/lab/tree/{NOTEBOOK}?token={lab['token']}&reset")
+            page.goto(f"{lab['url']}/lab/tree/{notebook}?token={lab['token']}&reset")
             page.get_by_text("Python 3 (ipykernel) | Idle").first.wait_for(timeout=120_000)
             _run_all_cells(page)
-            # the export cell is the last code cell: its output says where the panel's image went
-            page.locator(".jp-OutputArea-output", has_text="figures/04_binding_panel.png").first.wait_for(
-                timeout=240_000
-            )
+            page.locator(".jp-OutputArea-output", has_text=finished).first.wait_for(timeout=240_000)
             page.get_by_text("Python 3 (ipykernel) | Idle").first.wait_for(timeout=120_000)
-            page.screenshot(path=ARTIFACTS / "04_after_run_all.png")
+            page.screenshot(path=ARTIFACTS / f"{notebook[:2]}_after_run_all.png")
             yield SimpleNamespace(page=page, problems=problems)
         finally:
             context.close()
+
+
+@pytest.fixture(scope="module")
+def lab_page(lab, tmp_path_factory):
+    """Notebook 04 open and run: its export cell's output says where the panel's image went."""
+    with _notebook_page(
+        lab, tmp_path_factory.mktemp("chromium-profile"), NOTEBOOK, "figures/04_binding_panel.png"
+    ) as p:
+        yield p
+
+
+@pytest.fixture
+def ik_page(lab, tmp_path_factory):
+    """Notebook 09 (inverse kinematics) open and run, in a browser of its own, closed after the test."""
+    with _notebook_page(lab, tmp_path_factory.mktemp("chromium-ik"), IK_NOTEBOOK, "figures/09_ik_knee_limits.pdf") as p:
+        yield p
 
 
 def _run_all_cells(page, attempts: int = 3) -> None:
@@ -370,3 +392,42 @@ def test_slider_step_latency_at_12000_vertices(lab_page):
     if max(single_ms, dragged_ms) > LATENCY_LIMIT_MS:
         pytest.fail(report)
     assert lab_page.problems == []
+
+
+def test_the_arm_follows_an_ik_target_slider(ik_page):
+    """Slide the left hand's target inwards: the left arm (the image's right half) moves, the rest stays."""
+    page = ik_page.page
+    panel = page.locator(IK_PANEL).first
+    image = panel.locator("img.skinlab-pose-image").first
+    canvas = page.locator(".skinlab-three-canvas canvas").first
+    readout = panel.locator(".skinlab-ik-readout").first
+    image.scroll_into_view_if_needed()
+    page.wait_for_function("img => img.complete && img.naturalWidth > 0", arg=image.element_handle(), timeout=30_000)
+    _install_frame_clock(page, image)
+    first = _screenshot(image, "09_image_initial.png")
+    _assert_a_real_frame(first, "initial IK image")
+    canvas_first = _screenshot(canvas, "09_threejs_initial.png")
+    before_text = readout.inner_text()
+    target_x = panel.locator(".skinlab-ik-target-x .noUi-handle").first
+    target_x.scroll_into_view_if_needed()
+    for _ in range(40):  # 0.2 towards the body: the hand comes in, the elbow bends
+        _step(page, target_x, "ArrowLeft")
+    _settle(page)
+    text = readout.inner_text()
+    assert text != before_text and "reached" in text and "not reached" not in text
+    image.scroll_into_view_if_needed()
+    moved = _screenshot(image, "09_image_target_moved.png")
+    _assert_a_real_frame(moved, "IK image after the target moved")
+    changed = np.any(np.abs(moved[..., :3].astype(int) - first[..., :3].astype(int)) > 40, axis=-1)
+    width = changed.shape[1]
+    # the camera looks at the humanoid's front, so its left arm is on the image's right
+    if changed.mean() <= 0.005:
+        pytest.fail("sliding the IK target did not change the image")
+    if changed[:, width // 2 :].sum() <= 0.95 * changed.sum():
+        pytest.fail(f"the image changed away from the left arm: {changed[:, : width // 2].sum()} pixels on the left")
+    page.wait_for_timeout(500)
+    canvas_moved = _screenshot(canvas, "09_threejs_target_moved.png")
+    if _changed_fraction(canvas_first, canvas_moved) <= 0.002:
+        pytest.fail("the pythreejs view did not follow the IK target")
+    page.screenshot(path=ARTIFACTS / "09_full_page.png", full_page=False)
+    assert ik_page.problems == []
