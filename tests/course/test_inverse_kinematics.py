@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 
 from skinlab.core import ik
-from skinlab.course import figures
+from skinlab.core.posing import planar_chain
 from skinlab.course import inverse_kinematics as course
+from skinlab.course import registry
 
 matplotlib.use("Agg")
 
@@ -47,7 +48,7 @@ def test_honest_solutions_pass_and_shortcuts_and_mistakes_fail():
 
 def test_the_ccd_step_is_the_first_step_of_the_package_solver():
     """One planar CCD step turns the end bone's joint as skinlab's 3-D CCD does on its first joint."""
-    skeleton = figures.planar_chain((0.2, 0.4, -0.3), (1.0, 0.8, 0.6))
+    skeleton = planar_chain((0.2, 0.4, -0.3), (1.0, 0.8, 0.6))
     pose = skeleton.forward_kinematics()
     joints = np.vstack([pose.heads[:, :2], pose.tails[-1:, :2]])
     target = np.array([-1.0, 1.5])
@@ -58,7 +59,7 @@ def test_the_ccd_step_is_the_first_step_of_the_package_solver():
 
 
 def test_the_knee_figure_shows_the_knee_in_front_only_with_limits():
-    fig = figures.FIGURES["ik_knee_limits"].function()
+    fig = course.ik_knee_limits()
     left, right = fig.axes
     knee_left = left.lines[0].get_xydata()[1]
     knee_right = right.lines[0].get_xydata()[1]
@@ -71,4 +72,9 @@ def test_the_step_figures_frames_come_closer_to_the_target(method):
     poses = course._solve_frames(method, (0.2, 0.3, 0.3, 0.2), (1.0, 0.8, 0.7, 0.5), target, 5)
     errors = [np.linalg.norm(p.tails[-1] - target) for p in poses]
     assert all(later < earlier for earlier, later in zip(errors, errors[1:]))
-    assert set(course.FIGURES) <= set(figures.FIGURES)
+
+
+def test_the_ik_figures_and_exercises_are_in_the_registry():
+    names = ("ik_two_bone", "ik_ccd_steps", "ik_fabrik_steps", "ik_knee_limits")
+    assert all(registry.FIGURES[name].function is getattr(course, name) for name in names)
+    assert [registry.EXERCISES[name].notebook for name in ("knee_angle", "ccd_step")] == ["09", "09"]

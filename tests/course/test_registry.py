@@ -11,7 +11,8 @@ import skinlab.course
 from skinlab.course import registry
 
 CHAPTERS = ("start", "complex_numbers", "quaternions", "bone_chains", "binding_weights", "shader", "keyframes")
-CHAPTERS += ("artifacts", "speed", "gallery")
+CHAPTERS += ("artifacts", "speed", "inverse_kinematics")
+"""The chapter of each notebook, 00 to 09."""
 
 
 def _declared(attribute: str) -> set:
@@ -28,7 +29,7 @@ def test_the_chapter_modules_are_the_course_package():
     public = sorted(
         info.name for info in pkgutil.iter_modules(skinlab.course.__path__) if not info.name.startswith("_")
     )
-    assert public == sorted((*CHAPTERS, "registry"))
+    assert public == sorted((*CHAPTERS, "gallery", "registry"))
 
 
 def test_every_decorated_figure_is_listed_once():
@@ -46,7 +47,7 @@ def test_every_exercise_checker_is_listed_once_in_notebook_order():
 
 
 def test_each_exercise_checker_lives_in_its_notebooks_chapter():
-    module_of = {f"{number:02d}": chapter for number, chapter in enumerate(CHAPTERS[:9])}
+    module_of = {f"{number:02d}": chapter for number, chapter in enumerate(CHAPTERS)}
     for checker in registry.EXERCISE_CHECKERS:
         exercise = checker.exercise
         module = importlib.import_module(f"skinlab.course.{module_of[exercise.notebook]}")

@@ -1,9 +1,9 @@
 """Notebook 09, inverse kinematics: its figures and its two checked exercises.
 
-Figures (registered in :data:`skinlab.course.figures.FIGURES`, drawn by ``skinlab figures``):
-``ik_two_bone`` (the law-of-cosines construction), ``ik_ccd_steps`` and ``ik_fabrik_steps``
-(the solvers iteration by iteration on a planar chain) and ``ik_knee_limits`` (a leg reaching
-forwards with and without the knee's hinge limit).
+Figures (listed in :data:`skinlab.course.registry.FIGURE_FUNCTIONS`, drawn by ``skinlab
+figures``): ``ik_two_bone`` (the law-of-cosines construction), ``ik_ccd_steps`` and
+``ik_fabrik_steps`` (the solvers iteration by iteration on a planar chain) and
+``ik_knee_limits`` (a leg reaching forwards with and without the knee's hinge limit).
 
 Exercises: ``ccd_step`` (one CCD turn of a planar chain) and ``knee_angle`` (the knee's bend
 from the law of cosines). Their checkers reject a function that calls skinlab's inverse
@@ -19,9 +19,10 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from skinlab.core import ik
-from skinlab.course._checking import check_callable, make_cases, printer, register, run
-from skinlab.course.figures import PALETTE, _chain_limits, draw_chain_2d, new_figure, planar_chain
-from skinlab.course.figures import register as register_figure
+from skinlab.core.posing import planar_chain
+from skinlab.course._checking import check_callable, exercise, make_cases, printer, run
+from skinlab.course._style import PALETTE, figure, new_figure
+from skinlab.course.bone_chains import draw_chain_2d
 
 __all__ = [
     "ik_two_bone",
@@ -30,14 +31,7 @@ __all__ = [
     "ik_knee_limits",
     "check_ccd_step",
     "check_knee_angle",
-    "FIGURES",
-    "EXERCISES",
 ]
-
-FIGURES = ("ik_two_bone", "ik_ccd_steps", "ik_fabrik_steps", "ik_knee_limits")
-"""The figures of this notebook, in the order it shows them."""
-EXERCISES = ("ccd_step", "knee_angle")
-"""The exercises of this notebook, in the order it asks them."""
 
 _PACKAGE_NAMES = {"ik", "solve", "chain_bones", "_ccd_iteration", "_two_bone", "_fabrik_iteration"}
 
@@ -65,6 +59,19 @@ def _rejects_shortcut(name: str, function, say) -> bool:
 
 
 # ------------------------------------------------------------------------ figures
+def _frame(ax, poses, margin: float = 0.35) -> None:
+    """Equal-aspect limits of ``ax`` around every joint of ``poses``, with ``margin``."""
+    points = np.concatenate([np.vstack([p.heads[:, :2], p.tails[:, :2]]) for p in poses])
+    low, high = points.min(axis=0) - margin, points.max(axis=0) + margin
+    half = 0.5 * float(np.max(high - low))
+    centre = 0.5 * (low + high)
+    ax.set_xlim(centre[0] - half, centre[0] + half)
+    ax.set_ylim(centre[1] - half, centre[1] + half)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x")
+    ax.set_ylabel("y (up)")
+
+
 def _solve_frames(method: str, angles, lengths, target, frames: int):
     """Poses of a planar chain after 0, 1, ..., ``frames - 1`` iterations of ``method``."""
     poses = []
@@ -76,7 +83,7 @@ def _solve_frames(method: str, angles, lengths, target, frames: int):
     return poses
 
 
-def _steps_figure(method: str, title: str, frames: int) -> Figure:
+def _steps_figure(method: str, frames: int) -> Figure:
     angles, lengths = (0.2, 0.3, 0.3, 0.2), (1.0, 0.8, 0.7, 0.5)
     target = np.array([-1.6, 1.4, 0.0])
     poses = _solve_frames(method, angles, lengths, target, frames)
@@ -86,14 +93,15 @@ def _steps_figure(method: str, title: str, frames: int) -> Figure:
             draw_chain_2d(ax, poses[n - 1], color=PALETTE["muted"], alpha=0.35, labels=False)
         draw_chain_2d(ax, pose, labels=False)
         ax.plot(*target[:2], marker="x", markersize=10, color=PALETTE["highlight"], mew=2.5)
-        _chain_limits(ax, poses + [pose])
+        _frame(ax, poses)
         error = np.linalg.norm(pose.tails[-1] - target)
-        ax.set_title("start" if n == 0 else f"after {n} iteration{'s' if n > 1 else ''}\nerror {error:.3f}")
-    fig.suptitle(title)
+        ax.set_title(
+            f"start, error {error:.3f}" if n == 0 else f"{n} iteration{'s' if n > 1 else ''}, error {error:.3f}"
+        )
     return fig
 
 
-@register_figure("ik_ccd_steps", "CCD iteration by iteration: each joint, end first, turns the end towards the target")
+@figure("ik_ccd_steps", "CCD iteration by iteration: each joint, end first, turns the end towards the target")
 def ik_ccd_steps(frames: int = 5) -> Figure:
     """A planar four-bone chain after 0 to ``frames - 1`` CCD iterations (the previous pose in grey).
 
@@ -101,12 +109,10 @@ def ik_ccd_steps(frames: int = 5) -> Figure:
     -------
     matplotlib.figure.Figure
     """
-    return _steps_figure("ccd", "Cyclic coordinate descent (CCD)", frames)
+    return _steps_figure("ccd", frames)
 
 
-@register_figure(
-    "ik_fabrik_steps", "FABRIK iteration by iteration: drag the end to the target, pin the root back, repeat"
-)
+@figure("ik_fabrik_steps", "FABRIK iteration by iteration: drag the end to the target, pin the root back, repeat")
 def ik_fabrik_steps(frames: int = 5) -> Figure:
     """A planar four-bone chain after 0 to ``frames - 1`` FABRIK iterations (the previous pose in grey).
 
@@ -114,10 +120,10 @@ def ik_fabrik_steps(frames: int = 5) -> Figure:
     -------
     matplotlib.figure.Figure
     """
-    return _steps_figure("fabrik", "Forward and backward reaching (FABRIK)", frames)
+    return _steps_figure("fabrik", frames)
 
 
-@register_figure("ik_two_bone", "Two bones by the law of cosines: the triangle root, middle joint, target")
+@figure("ik_two_bone", "Two bones by the law of cosines: the triangle root, middle joint, target")
 def ik_two_bone(a: float = 1.0, b: float = 0.8, target=(1.1, 0.9)) -> Figure:
     """The two-bone solution drawn as its triangle, with the angles the law of cosines gives.
 
@@ -155,12 +161,12 @@ def ik_two_bone(a: float = 1.0, b: float = 0.8, target=(1.1, 0.9)) -> Figure:
         textcoords="offset points",
         xytext=(-30, 12),
     )
-    _chain_limits(ax, [pose])
+    _frame(ax, [pose])
     ax.set_title("cos C = (a² + b² - d²) / 2ab,   cos A = (a² + d² - b²) / 2ad")
     return fig
 
 
-@register_figure("ik_knee_limits", "A leg reaching forwards: without limits the knee may bend backwards")
+@figure("ik_knee_limits", "A leg reaching forwards: without limits the knee may bend backwards")
 def ik_knee_limits() -> Figure:
     """The humanoid's left leg (side view, z to the right) solving for a foot target in front.
 
@@ -218,7 +224,7 @@ def _random_planar_case(rng):
     return joints, joints[0] + 1.5 * rng.normal(size=2), int(rng.integers(0, n))
 
 
-@register("ccd_step", "09", "one CCD turn: rotate joints k+1.. about joint k so the end points at the target",
+@exercise("ccd_step", "09", "one CCD turn: rotate joints k+1.. about joint k so the end points at the target",
           _ccd_step_reference)  # fmt: skip
 def check_ccd_step(ccd_step, n_cases: int = 20, seed: int = 141, verbose: bool = True) -> bool:
     """Check ``ccd_step(joints, target, k) -> joints`` on planar chains.
@@ -263,7 +269,7 @@ def _knee_angle_reference(thigh, shin, distance):
     return math.pi - math.acos(max(-1.0, min(1.0, cos_c)))
 
 
-@register("knee_angle", "09", "the knee's bend (pi minus the angle C at the knee) from the law of cosines",
+@exercise("knee_angle", "09", "the knee's bend (pi minus the angle C at the knee) from the law of cosines",
           _knee_angle_reference)  # fmt: skip
 def check_knee_angle(knee_angle, n_cases: int = 20, seed: int = 142, verbose: bool = True) -> bool:
     """Check ``knee_angle(thigh, shin, distance) -> float``, the bend in radians (0 for a straight leg).

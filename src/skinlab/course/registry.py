@@ -20,6 +20,7 @@ from skinlab.course import (
     bone_chains,
     complex_numbers,
     gallery,
+    inverse_kinematics,
     keyframes,
     quaternions,
     shader,
@@ -69,6 +70,10 @@ FIGURE_FUNCTIONS = (
     artifacts.helper_joint,
     keyframes.interpolation_angle,
     speed.speed_plot,
+    inverse_kinematics.ik_two_bone,
+    inverse_kinematics.ik_ccd_steps,
+    inverse_kinematics.ik_fabrik_steps,
+    inverse_kinematics.ik_knee_limits,
 )
 """Every course figure, in the order ``skinlab figures`` lists and draws them (the order of the
 first edition's list: by notebook, with the thesis figures 8 and 11-22 where they were first
@@ -98,6 +103,8 @@ EXERCISE_CHECKERS = (
     artifacts.check_align_hemisphere,
     speed.check_fit_line,
     speed.check_max_vertices,
+    inverse_kinematics.check_knee_angle,
+    inverse_kinematics.check_ccd_step,
 )
 """Every exercise checker, in notebook order (the order the notebooks pose them)."""
 
