@@ -112,7 +112,8 @@ def test_limits_switch_and_solver_choice_reach_the_skeleton(panel, humanoid):
     _, _, limits = humanoid
     controls = panel.controls
     controls.effector.value = "left foot"
-    np.testing.assert_allclose(controls.target(), panel.controls.pose_for(controls.skeleton.rotations).tails[22])
+    bind = controls.skeleton.forward_kinematics()
+    np.testing.assert_allclose(controls.target(), bind.tails[bind.index("foot_l")])
     assert controls.result().iterations == 0 and controls.result().reached
     for method in ("fabrik", "ccd", "two_bone"):
         controls.method.value = method
