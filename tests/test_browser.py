@@ -169,52 +169,59 @@ def lab(tmp_path_factory):
         log.close()
 
 
+@pytest.fixture(scope="module")
+def playwright_driver(lab):
+    """One Playwright driver for the module's browsers (the sync API allows one per thread)."""
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as driver:
+        yield driver
+
+
 @contextmanager
-def _notebook_page(lab, profile: Path, notebook: str, finished: str):
+def _notebook_page(playwright, lab, profile: Path, notebook: str, finished: str):
     """A fresh headless Chromium (own user data dir) with ``notebook`` open and all its cells run.
 
     ``finished`` is text of the last code cell's output (the export cell's), so the page is
     handed over once the whole notebook has run.
     """
-    from playwright.sync_api import sync_playwright
-
     problems = []
-    with sync_playwright() as playwright:
-        context = playwright.chromium.launch_persistent_context(
-            str(profile),
-            executable_path=str(CHROMIUM),
-            headless=True,
-            args=CHROMIUM_ARGS,
-            viewport={"width": 1600, "height": 1200},
-        )
-        try:
-            page = context.pages[0] if context.pages else context.new_page()
-            page.on("console", lambda m: problems.append(f"console {m.type}: {m.text}") if m.type == "error" else None)
-            page.on("pageerror", lambda e: problems.append(f"page error: {e}"))
-            page.goto(f"{lab['url']}/lab/tree/{notebook}?token={lab['token']}&reset")
-            page.get_by_text("Python 3 (ipykernel) | Idle").first.wait_for(timeout=120_000)
-            _run_all_cells(page)
-            page.locator(".jp-OutputArea-output", has_text=finished).first.wait_for(timeout=240_000)
-            page.get_by_text("Python 3 (ipykernel) | Idle").first.wait_for(timeout=120_000)
-            page.screenshot(path=ARTIFACTS / f"{notebook[:2]}_after_run_all.png")
-            yield SimpleNamespace(page=page, problems=problems)
-        finally:
-            context.close()
+    context = playwright.chromium.launch_persistent_context(
+        str(profile),
+        executable_path=str(CHROMIUM),
+        headless=True,
+        args=CHROMIUM_ARGS,
+        viewport={"width": 1600, "height": 1200},
+    )
+    try:
+        page = context.pages[0] if context.pages else context.new_page()
+        page.on("console", lambda m: problems.append(f"console {m.type}: {m.text}") if m.type == "error" else None)
+        page.on("pageerror", lambda e: problems.append(f"page error: {e}"))
+        page.goto(f"{lab['url']}/lab/tree/{notebook}?token={lab['token']}&reset")
+        page.get_by_text("Python 3 (ipykernel) | Idle").first.wait_for(timeout=120_000)
+        _run_all_cells(page)
+        page.locator(".jp-OutputArea-output", has_text=finished).first.wait_for(timeout=240_000)
+        page.get_by_text("Python 3 (ipykernel) | Idle").first.wait_for(timeout=120_000)
+        page.screenshot(path=ARTIFACTS / f"{notebook[:2]}_after_run_all.png")
+        yield SimpleNamespace(page=page, problems=problems)
+    finally:
+        context.close()
 
 
 @pytest.fixture(scope="module")
-def lab_page(lab, tmp_path_factory):
+def lab_page(playwright_driver, lab, tmp_path_factory):
     """Notebook 04 open and run: its export cell's output says where the panel's image went."""
     with _notebook_page(
-        lab, tmp_path_factory.mktemp("chromium-profile"), NOTEBOOK, "figures/04_binding_panel.png"
+        playwright_driver, lab, tmp_path_factory.mktemp("chromium-profile"), NOTEBOOK, "figures/04_binding_panel.png"
     ) as p:
         yield p
 
 
 @pytest.fixture
-def ik_page(lab, tmp_path_factory):
+def ik_page(playwright_driver, lab, tmp_path_factory):
     """Notebook 09 (inverse kinematics) open and run, in a browser of its own, closed after the test."""
-    with _notebook_page(lab, tmp_path_factory.mktemp("chromium-ik"), IK_NOTEBOOK, "figures/09_ik_knee_limits.pdf") as p:
+    profile = tmp_path_factory.mktemp("chromium-ik")
+    with _notebook_page(playwright_driver, lab, profile, IK_NOTEBOOK, "figures/09_ik_knee_limits.pdf") as p:
         yield p
 
 
