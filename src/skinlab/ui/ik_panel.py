@@ -105,7 +105,7 @@ class IKControls(_Observable):
             options=list(ik.METHODS),
             value=check_choice(method, "method", ik.METHODS),
             description="solver",
-            style={"button_width": "80px", **_SLIDER_STYLE},
+            style={"button_width": "92px", **_SLIDER_STYLE},
         )
         self.use_limits = w.Checkbox(
             value=bool(use_limits) and limits is not None,
