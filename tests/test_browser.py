@@ -401,6 +401,13 @@ def test_slider_step_latency_at_12000_vertices(lab_page):
     assert lab_page.problems == []
 
 
+def _solid(mask: np.ndarray) -> np.ndarray:
+    """``mask`` without its one-pixel lines (eroded by a 3x3 cross): a moved limb is a solid
+    region, while a frame caught before its antialiased (PNG) replacement differs only along edges."""
+    inner = mask[1:-1, 1:-1] & mask[:-2, 1:-1] & mask[2:, 1:-1] & mask[1:-1, :-2] & mask[1:-1, 2:]
+    return np.pad(inner, 1)
+
+
 def test_the_arm_follows_an_ik_target_slider(ik_page):
     """Slide the left hand's target inwards: the left arm (the image's right half) moves, the rest stays."""
     page = ik_page.page
@@ -425,7 +432,7 @@ def test_the_arm_follows_an_ik_target_slider(ik_page):
     image.scroll_into_view_if_needed()
     moved = _screenshot(image, "09_image_target_moved.png")
     _assert_a_real_frame(moved, "IK image after the target moved")
-    changed = np.any(np.abs(moved[..., :3].astype(int) - first[..., :3].astype(int)) > 40, axis=-1)
+    changed = _solid(np.any(np.abs(moved[..., :3].astype(int) - first[..., :3].astype(int)) > 40, axis=-1))
     width = changed.shape[1]
     # the camera looks at the humanoid's front, so its left arm is on the image's right
     if changed.mean() <= 0.005:
