@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from matplotlib.figure import Figure
+from twins import twin
 
 import skinlab
 from skinlab import joint_rotation
@@ -52,13 +53,15 @@ def test_closing_the_legs_binds_left_to_right(humanoid):
 
 
 def test_exercise_references_pass_and_mistakes_get_hints(capsys):
-    assert binding_weights.check_nearest_bones(binding_weights.nearest_bones_reference)
-    assert shader.check_pack_bone_uniforms(shader.pack_bone_uniforms_reference)
+    assert binding_weights.check_nearest_bones(binding_weights._nearest_bones_reference)
+    assert shader.check_pack_bone_uniforms(shader._pack_bone_uniforms_reference)
     assert not binding_weights.check_nearest_bones(lambda d, k: np.argsort(d)[::-1][:k])
     assert "farthest" in capsys.readouterr().out
 
+    pack = twin(shader._pack_bone_uniforms_reference)
+
     def w_last(pose, max_bones):
-        rotations, positions = shader.pack_bone_uniforms_reference(pose, max_bones)
+        rotations, positions = pack(pose, max_bones)
         rotations[: pose.n_bones] = quat.to_xyzw(pose.orientations)
         return rotations, positions
 
@@ -67,7 +70,7 @@ def test_exercise_references_pass_and_mistakes_get_hints(capsys):
     assert not shader.check_pack_bone_uniforms(lambda pose, m: None)
     assert "not attempted" in capsys.readouterr().out
     for name in ("nearest_bones", "pack_bone_uniforms"):
-        assert registry.check(name, registry.reference(name), verbose=False)
+        assert registry.EXERCISES[name].checker(registry._reference(name), verbose=False)
 
 
 def test_nearest_bones_reference_matches_a_sort():
@@ -75,7 +78,7 @@ def test_nearest_bones_reference_matches_a_sort():
     for _ in range(20):
         distances = rng.uniform(0.0, 3.0, 9)
         k = int(rng.integers(1, 10))
-        assert sorted(distances[binding_weights.nearest_bones_reference(distances, k)]) == sorted(distances)[:k]
+        assert sorted(distances[binding_weights._nearest_bones_reference(distances, k)]) == sorted(distances)[:k]
 
 
 def test_uniform_reference_is_what_the_renderer_uploads(tube):
@@ -83,7 +86,7 @@ def test_uniform_reference_is_what_the_renderer_uploads(tube):
     skeleton = rest.copy()
     skeleton.set_rotation(rest.names[1], joint_rotation(rest.rotation(rest.names[1]), 40.0, 0.0, 70.0))
     pose = skeleton.forward_kinematics()
-    rotations, positions = shader.pack_bone_uniforms_reference(pose, 8)
+    rotations, positions = shader._pack_bone_uniforms_reference(pose, 8)
     expected_rotations, expected_positions = pack_lbs(pose, 8)
     np.testing.assert_array_equal(rotations, expected_rotations)
     np.testing.assert_array_equal(positions, expected_positions)

@@ -7,6 +7,7 @@ import sys
 
 import numpy as np
 import pytest
+from twins import twin
 
 import skinlab
 from skinlab import models
@@ -19,12 +20,17 @@ ALL = list(registry.EXERCISES)  # every chapter's exercises: one engine, one wor
 
 
 def _reference(name):
-    return registry.reference(name)
+    return registry._reference(name)
+
+
+def _unguarded(name):
+    """The reference as a different function, to build mistakes from (see tests/course/twins.py)."""
+    return twin(_reference(name))
 
 
 @pytest.mark.parametrize("name", ALL)
 def test_reference_passes_its_checker(name, capsys):
-    assert registry.check(name, _reference(name)) is True
+    assert registry.EXERCISES[name].checker(_reference(name)) is True
     out = capsys.readouterr().out
     assert out.startswith(f"✓ {name}: all ") and "✗" not in out
 
@@ -40,7 +46,7 @@ def test_every_registered_exercise_is_complete(name):
 def test_unattempted_stub_is_reported_not_failed(name, capsys):
     def stub(*args): ...
 
-    assert registry.check(name, stub) is False
+    assert registry.EXERCISES[name].checker(stub) is False
     assert capsys.readouterr().out.startswith(f"○ {name}: not attempted yet")
 
 
@@ -49,7 +55,7 @@ def test_not_implemented_is_reported_not_raised(name, capsys):
     def stub(*args):
         raise NotImplementedError
 
-    assert registry.check(name, stub) is False
+    assert registry.EXERCISES[name].checker(stub) is False
     assert "not attempted yet" in capsys.readouterr().out
 
 
@@ -58,7 +64,7 @@ def test_student_exception_is_explained_not_raised(name, capsys):
     def broken(*args):
         raise ZeroDivisionError("oops")
 
-    assert registry.check(name, broken) is False
+    assert registry.EXERCISES[name].checker(broken) is False
     out = capsys.readouterr().out
     assert out.startswith(f"✗ {name}: case 1 raised ZeroDivisionError: oops")
     assert " = " in out
@@ -67,19 +73,19 @@ def test_student_exception_is_explained_not_raised(name, capsys):
 @pytest.mark.parametrize("name", ALL)
 def test_not_a_function_raises_type_error(name):
     with pytest.raises(TypeError, match="expected your function itself"):
-        registry.check(name, 42)
+        registry.EXERCISES[name].checker(42)
 
 
 @pytest.mark.parametrize("name", ALL)
 def test_quiet_mode_prints_nothing(name, capsys):
-    assert registry.check(name, _reference(name), verbose=False) is True
-    assert registry.check(name, lambda *args: None, verbose=False) is False
+    assert registry.EXERCISES[name].checker(_reference(name), verbose=False) is True
+    assert registry.EXERCISES[name].checker(lambda *args: None, verbose=False) is False
     assert capsys.readouterr().out == ""
 
 
 def test_checkers_give_students_their_own_copies(capsys):
     def vandal(points, phi):
-        result = _reference("rotate_polygon")(points.copy(), phi)
+        result = _unguarded("rotate_polygon")(points.copy(), phi)
         points[:] = np.nan
         return result
 
@@ -95,7 +101,8 @@ def test_checks_are_deterministic(capsys):
 
 
 def _mistakes():
-    ref = _reference
+    ref = _unguarded
+    multiply = twin(quat.multiply)
     conj = np.array([1.0, -1.0, -1.0, -1.0])
     return [
         ("radians", lambda d: d * 180 / np.pi, "180/π"),
@@ -119,7 +126,7 @@ def _mistakes():
             "s1 s2 − v1·v2",
         ),
         ("rotate_vector", lambda v, q: ref("rotate_vector")(v, q * conj), "inverse rotation"),
-        ("rotate_vector", lambda v, q: quat.multiply(q, np.concatenate([[0.0], v]))[1:], "conjugate q*"),
+        ("rotate_vector", lambda v, q: multiply(q, np.concatenate([[0.0], v]))[1:], "conjugate q*"),
         ("rotate_vector", lambda v, q: v, "unchanged"),
         (
             "chain_points_2d",
@@ -181,7 +188,7 @@ def _line_distance(point, head, tail):
 
 @pytest.mark.parametrize(("name", "mistake", "hint"), _mistakes(), ids=lambda v: v if isinstance(v, str) else "")
 def test_typical_mistake_gets_a_hint(name, mistake, hint, capsys):
-    assert registry.check(name, mistake) is False
+    assert registry.EXERCISES[name].checker(mistake) is False
     out = capsys.readouterr().out
     assert out.startswith(f"✗ {name}: case ")
     assert "expected:" in out and "got:" in out
@@ -217,15 +224,18 @@ def test_nan_result_fails(capsys):
 def test_case_options_are_checked(name):
     for bad, error in ((0, ValueError), (-1, ValueError), (2.5, TypeError), (True, TypeError)):
         with pytest.raises(error, match="n_cases"):
-            registry.check(name, _reference(name), n_cases=bad)
-    assert registry.check(name, _reference(name), n_cases=3, seed=99, verbose=False)
+            registry.EXERCISES[name].checker(_reference(name), n_cases=bad)
+    assert registry.EXERCISES[name].checker(_reference(name), n_cases=3, seed=99, verbose=False)
 
 
 def test_unknown_exercise_names_the_known_ones():
     with pytest.raises(KeyError, match="complex_product"):
-        registry.reference("no_such_exercise")
-    with pytest.raises(KeyError, match="no exercise called"):
-        registry.check("no_such_exercise", print)
+        registry._reference("no_such_exercise")
+
+
+def test_the_registry_hands_out_no_answers():
+    public = [name for name in dir(registry) if not name.startswith("_")]
+    assert not [name for name in public if "reference" in name or "solution" in name or name == "check"]
 
 
 def test_check_setup_reports_without_raising(capsys):
@@ -261,23 +271,23 @@ def _random_unit_quaternions(rng, n):
 def test_simple_references_match_numpy_and_python():
     rng = np.random.default_rng(101)
     for degrees in rng.uniform(-720, 720, 10):
-        assert registry.reference("radians")(degrees) == pytest.approx(np.radians(degrees))
+        assert registry._reference("radians")(degrees) == pytest.approx(np.radians(degrees))
     for v in rng.normal(size=(10, 3)):
-        assert np.allclose(registry.reference("normalize")(v), v / np.linalg.norm(v))
+        assert np.allclose(registry._reference("normalize")(v), v / np.linalg.norm(v))
     for a, b, c, d in rng.normal(size=(10, 4)):
         product = complex(a, b) * complex(c, d)
-        assert np.allclose(registry.reference("complex_product")(a, b, c, d), (product.real, product.imag))
+        assert np.allclose(registry._reference("complex_product")(a, b, c, d), (product.real, product.imag))
     points, phi = rng.normal(size=(7, 2)), 0.83
     rotation = np.array([[np.cos(phi), -np.sin(phi)], [np.sin(phi), np.cos(phi)]])
-    assert np.allclose(registry.reference("rotate_polygon")(points, phi), points @ rotation.T)
+    assert np.allclose(registry._reference("rotate_polygon")(points, phi), points @ rotation.T)
 
 
 def test_quaternion_references_match_the_quaternion_module():
     rng = np.random.default_rng(102)
     p, q = _random_unit_quaternions(rng, 10), _random_unit_quaternions(rng, 10)
     for a, b, v in zip(p, q, rng.normal(size=(10, 3))):
-        assert np.allclose(registry.reference("quaternion_product")(a, b), quat.multiply(a, b))
-        assert np.allclose(registry.reference("rotate_vector")(v, b), quat.to_matrix(b) @ v)
+        assert np.allclose(registry._reference("quaternion_product")(a, b), quat.multiply(a, b))
+        assert np.allclose(registry._reference("rotate_vector")(v, b), quat.to_matrix(b) @ v)
 
 
 def test_point_segment_distance_reference_matches_the_package():
@@ -287,7 +297,7 @@ def test_point_segment_distance_reference_matches_the_package():
     expected = [
         skinlab.point_segment_distance(p[None], h[None], t[None])[0, 0] for p, h, t in zip(points, heads, tails)
     ]
-    got = [registry.reference("point_segment_distance")(p, h, t) for p, h, t in zip(points, heads, tails)]
+    got = [registry._reference("point_segment_distance")(p, h, t) for p, h, t in zip(points, heads, tails)]
     assert np.allclose(got, expected, rtol=1e-12, atol=1e-12)
 
 
@@ -303,7 +313,7 @@ def test_binding_weights_reference_matches_bind(exponent):
         d = distances[vertex, bone_indices[vertex]]
         if np.min(d) < 1e-9:
             continue  # on a bone: the package's weight 1 there, the formula divides by zero
-        assert np.allclose(registry.reference("binding_weights")(d, exponent), weights[vertex], atol=1e-12)
+        assert np.allclose(registry._reference("binding_weights")(d, exponent), weights[vertex], atol=1e-12)
         checked += 1
     assert checked > mesh.n_vertices // 2
 
@@ -313,12 +323,12 @@ def test_chain_and_tail_references_match_forward_kinematics():
     angles, lengths = rng.uniform(-2, 2, 5), rng.uniform(0.3, 1.5, 5)
     pose = planar_chain(angles, lengths).forward_kinematics()
     joints = np.concatenate([pose.heads[:1], pose.tails])[:, :2]
-    assert np.allclose(registry.reference("chain_points_2d")(angles, lengths), joints)
+    assert np.allclose(registry._reference("chain_points_2d")(angles, lengths), joints)
     for n_bones in (1, 3, 6):
         skeleton = random_skeleton(rng, n_bones)
         tails = skeleton.forward_kinematics().tails
         for index, name in enumerate(skeleton.names):
-            assert np.allclose(registry.reference("tail_position")(skeleton, name), tails[index])
+            assert np.allclose(registry._reference("tail_position")(skeleton, name), tails[index])
 
 
 def test_skin_vertex_reference_matches_skin():
@@ -333,7 +343,7 @@ def test_skin_vertex_reference_matches_skin():
     bone_indices, weights, local_positions, _ = binding.padded(4)
     for vertex in np.random.default_rng(105).choice(mesh.n_vertices, 30, replace=False):
         bones = bone_indices[vertex]
-        got = registry.reference("skin_vertex")(
+        got = registry._reference("skin_vertex")(
             local_positions[vertex], weights[vertex], pose.heads[bones], pose.orientations[bones]
         )
         assert np.allclose(got, positions[vertex], atol=1e-12)

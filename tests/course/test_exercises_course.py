@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from twins import twin
 
 from skinlab import quaternion as quat
 from skinlab.course import artifacts, keyframes, registry, speed
@@ -53,13 +54,16 @@ def _nlerp(q0, q1, u):
     return blend / np.linalg.norm(blend)
 
 
+_LBS_TWIN = twin(artifacts._lbs_twist_point_reference)
+_FIT_TWIN = twin(speed._fit_line_reference)
+
 WRONG = {
     "key_segment": (lambda times, t: (0, (t - times[0]) / (times[-1] - times[0])), "interval"),
     "slerp": (lambda q0, q1, u: _unflipped_slerp(q0, q1, u), "negate q1"),
-    "lbs_twist_point": (lambda v, a, w: artifacts.lbs_twist_point_reference(v, a, 1 - w), "1 - w"),
+    "lbs_twist_point": (lambda v, a, w: _LBS_TWIN(v, a, 1 - w), "1 - w"),
     "split_twist": (lambda a, n: np.tile(quat.from_axis_angle([0, 1, 0], a), (n, 1)), "angle / n"),
     "align_hemisphere": (lambda r, q: q if q[0] >= 0 else -q, "reference · q"),
-    "fit_line": (lambda x, y: tuple(np.polyfit(x, y, 1)), "intercept first"),
+    "fit_line": (lambda x, y: _FIT_TWIN(x, y)[::-1], "intercept first"),
     "max_vertices": (lambda f, p, fps: (1 / fps - f) / p, "1000 / fps"),
 }
 
@@ -78,12 +82,12 @@ def test_a_common_mistake_gets_a_hint(name, capsys):
 
 
 def test_references():
-    assert keyframes.key_segment_reference(np.array([0.0, 3.0]), 1.42) == (0, pytest.approx(1.42 / 3))
-    assert keyframes.key_segment_reference(np.array([0.0, 1.0, 2.0]), 5.0) == (1, 1.0)
-    p = artifacts.lbs_twist_point_reference(np.array([1.0, 0.0, 0.0]), math.pi, 0.5)
+    assert keyframes._key_segment_reference(np.array([0.0, 3.0]), 1.42) == (0, pytest.approx(1.42 / 3))
+    assert keyframes._key_segment_reference(np.array([0.0, 1.0, 2.0]), 5.0) == (1, 1.0)
+    p = artifacts._lbs_twist_point_reference(np.array([1.0, 0.0, 0.0]), math.pi, 0.5)
     assert np.allclose(p, 0.0)
-    assert speed.max_vertices_reference(20.0, 0.001, 60.0) == 0
-    assert speed.max_vertices_reference(8.0, 0.0008, 60.0) == 10833
+    assert speed._max_vertices_reference(20.0, 0.001, 60.0) == 0
+    assert speed._max_vertices_reference(8.0, 0.0008, 60.0) == 10833
 
 
 def test_checkers_reject_something_that_is_not_a_function():

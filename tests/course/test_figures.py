@@ -298,7 +298,7 @@ def test_planar_chain_matches_the_complex_number_formula():
     angles = np.array([0.3, -0.5, 1.1, 0.2])
     lengths = np.array([1.0, 0.5, 2.0, 0.7])
     pose = planar_chain(angles, lengths).forward_kinematics()
-    expected = registry.reference("chain_points_2d")(angles, lengths)
+    expected = registry._reference("chain_points_2d")(angles, lengths)
     assert np.allclose(pose.tails[:, :2], expected[1:])
     assert np.allclose(pose.heads[0], 0.0) and np.allclose(pose.tails[:, 2], 0.0)
     assert pose.names == ("root", "k0", "k1", "k2")

@@ -6,11 +6,35 @@ A checker is marked with the :func:`exercise` decorator (listed, by hand, in
 to :func:`run`, which prints the verdict. Checkers with their own comparison use the pieces
 :func:`printer`, :func:`check_callable` and :func:`call`, so that every checker rejects a
 non-function, reports an unfinished function and explains a crash in the same words.
+
+**Forbidden shortcuts.** Each exercise declares the package functions that would answer it
+(``forbidden``: ``quaternion.rotate`` for "rotate a vector", ``Skeleton.forward_kinematics``
+for "forward kinematics", ``complex`` for "multiply without complex numbers"). The checker
+rejects a solution that uses one of them, with a message naming it, in two ways:
+
+1. *Before running*, it reads the function's code (:func:`forbidden_uses`): every name and
+   attribute its byte code loads, in nested functions, lambdas and comprehensions too, looked
+   up in the function's globals, closure and the builtins; and constants of a forbidden type
+   (``1j`` when ``complex`` is forbidden). This catches a shortcut on a branch no case reaches.
+2. *While running*, every call of the student's function runs under a profile hook
+   (:func:`guarded`, ``sys.setprofile`` on the checking thread only, so widgets running on
+   other threads are not disturbed) that stops the first call of a forbidden function, Python
+   or C, however it was reached: an alias, ``from ... import``, a method, ``getattr``.
+
+The references live in the chapter modules as private functions (``_<name>_reference``);
+the notebooks never see them, and :mod:`skinlab.course.registry` gives them out only to the
+tests. Prediction exercises (``kind="predict"``) are checked values, not functions: a number
+calls nothing, so they declare no forbidden functions.
 """
 
 from __future__ import annotations
 
+import builtins
 import copy
+import functools
+import inspect
+import sys
+import types
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -38,9 +62,14 @@ class Exercise:
     task : str
         One-line statement.
     reference : callable
-        A reference solution.
+        The reference solution (private to the checker and the tests).
     checker : callable
-        ``checker(function) -> bool``.
+        ``checker(answer) -> bool``, guarded against the forbidden functions.
+    kind : str
+        One of :data:`KINDS`.
+    forbidden : tuple of callable
+        What a solution must not use: the exercise's own reference first, then the package
+        functions (and builtins, types) that would answer it.
     """
 
     name: str
@@ -48,28 +77,192 @@ class Exercise:
     task: str
     reference: Callable
     checker: Callable
+    kind: str = "function"
+    forbidden: tuple = ()
 
 
-def exercise(name: str, notebook: str, task: str, reference: Callable) -> Callable:
-    """Decorator marking a checker as exercise ``name``: attaches an :class:`Exercise`.
+KINDS = {
+    "function": "write a Python function",
+    "predict": "predict a number or pick an answer, then run",
+    "derivation": "a derivation step, checked numerically",
+    "glsl": "write GLSL, compiled in skinlab's shader and run on the GPU",
+    "dqs": "dual quaternion skinning blend",
+    "tree": "forward kinematics over a branching tree",
+}
+"""Exercise kinds -> what the student does."""
 
-    The decorator registers nothing: it sets ``checker.exercise``, and the checker is listed
-    in :data:`skinlab.course.registry.EXERCISE_CHECKERS`.
+
+class ForbiddenCall(BaseException):
+    """Raised inside a student's function when it calls a forbidden function.
+
+    A :class:`BaseException`, so that a student's ``except Exception`` cannot swallow it.
+    """
+
+    def __init__(self, target):
+        super().__init__(describe(target))
+        self.target = target
+
+
+def describe(target) -> str:
+    """A forbidden function's full name, e.g. ``skinlab.core.quaternion.rotate``."""
+    module = getattr(target, "__module__", None)
+    name = getattr(target, "__qualname__", None) or getattr(target, "__name__", repr(target))
+    return name if module in (None, "builtins") else f"{module}.{name}"
+
+
+def shortcut_message(name: str, target) -> str:
+    """The verdict on a solution that uses the forbidden function ``target``."""
+    return (
+        f"✗ {name}: your function uses {describe(target)}, the package function this exercise asks you "
+        "to write yourself. Write it from the formula instead."
+    )
+
+
+def _codes(code: types.CodeType):
+    yield code
+    for constant in code.co_consts:
+        if isinstance(constant, types.CodeType):
+            yield from _codes(constant)
+
+
+def _same(a, b) -> bool:
+    return a is b or (
+        getattr(a, "__code__", None) is not None and getattr(a, "__code__", None) is getattr(b, "__code__", 0)
+    )
+
+
+def forbidden_uses(function: Callable, forbidden: Sequence) -> list:
+    """The forbidden functions ``function``'s code refers to, read without running it.
 
     Parameters
     ----------
-    name, notebook, task, reference
+    function : callable
+        A student's function (a non-Python callable has no code to read: ``[]``).
+    forbidden : sequence of callable
+        Functions, methods, builtins or types; a type also forbids constants of that type.
+
+    Returns
+    -------
+    list
+        The entries of ``forbidden`` found, in the order of ``forbidden``: a name the code
+        loads that resolves (in the function's globals, closure or the builtins, or as an
+        attribute of a module or class so resolved, or by its own name for a method) to one,
+        or a constant of a forbidden type.
+    """
+    code = getattr(function, "__code__", None)
+    if code is None:
+        return []
+    scope = dict(vars(builtins))
+    scope.update(getattr(function, "__globals__", {}))
+    for cell_name, cell in zip(code.co_freevars, function.__closure__ or ()):
+        try:
+            scope[cell_name] = cell.cell_contents
+        except ValueError:
+            continue
+    names, constants = set(), []
+    for inner in _codes(code):
+        names.update(inner.co_names)
+        names.update(inner.co_freevars)
+        constants.extend(c for c in inner.co_consts if not isinstance(c, types.CodeType))
+    values = [scope[n] for n in names if n in scope]
+    for _ in range(2):  # module.function and package.module.function
+        values += [getattr(v, n, None) for v in values if isinstance(v, (types.ModuleType, type)) for n in names]
+    found = []
+    for target in forbidden:
+        method = inspect.isfunction(target) and "." in target.__qualname__ and target.__name__ in names
+        typed = isinstance(target, type) and any(type(c) is target for c in constants)
+        if method or typed or any(_same(v, target) for v in values):
+            found.append(target)
+    return found
+
+
+def guarded(function: Callable, forbidden: Sequence) -> Callable:
+    """``function``, made to raise :class:`ForbiddenCall` at its first call of a forbidden function.
+
+    While the returned function runs, ``sys.setprofile`` on the calling thread watches every
+    call: a Python function whose code is a forbidden function's, or a C function that is one,
+    raises :class:`ForbiddenCall`. ``function`` itself is never stopped (an exercise forbids
+    its own reference, which the tests pass in). The previous profile hook is restored
+    afterwards, and other threads are never watched.
+    """
+    if not forbidden:
+        return function
+    codes = {}
+    for target in forbidden:
+        for inner in (target, getattr(target, "__wrapped__", None)):
+            if hasattr(inner, "__code__"):
+                codes[inner.__code__] = target
+    codes.pop(getattr(function, "__code__", None), None)
+    c_functions = [t for t in forbidden if not hasattr(t, "__code__")]
+
+    def watch(frame, event, arg):
+        if event == "call" and frame.f_code in codes:
+            raise ForbiddenCall(codes[frame.f_code])
+        if event == "c_call" and any(arg is t for t in c_functions):
+            raise ForbiddenCall(arg)
+
+    @functools.wraps(function)
+    def run_guarded(*args, **kwargs):
+        previous = sys.getprofile()
+        sys.setprofile(watch)
+        try:
+            return function(*args, **kwargs)
+        finally:
+            sys.setprofile(previous)
+
+    return run_guarded
+
+
+def exercise(
+    name: str, notebook: str, task: str, reference: Callable, kind: str = "function", forbidden: Sequence = ()
+) -> Callable:
+    """Decorator making a checker exercise ``name``: it guards the answer and attaches an :class:`Exercise`.
+
+    The decorated checker first rejects an answer whose code uses a forbidden function
+    (:func:`forbidden_uses`), then runs the checker on the answer :func:`guarded`, and prints
+    :func:`shortcut_message` if a forbidden function is called. Prediction and GLSL answers are
+    not functions: the checker receives them as they are. The decorator registers nothing:
+    the checker is listed in :data:`skinlab.course.registry.EXERCISE_CHECKERS`.
+
+    Parameters
+    ----------
+    name, notebook, task, reference, kind
         As in :class:`Exercise`.
+    forbidden : sequence of callable
+        The package functions (builtins, types) that answer the exercise; the reference is
+        added in front.
 
     Returns
     -------
     callable
-        ``decorator(checker) -> checker``.
+        ``decorator(checker) -> guarded checker``.
     """
+    if kind not in KINDS:
+        raise ValueError(f"kind: expected one of {sorted(KINDS)}, got {kind!r}")
+    forbidden = (reference, *forbidden)
 
     def decorator(checker: Callable) -> Callable:
-        checker.exercise = Exercise(name, notebook, task, reference, checker)
-        return checker
+        signature = inspect.signature(checker)
+
+        @functools.wraps(checker)
+        def checked(answer, *args, **kwargs):
+            options = signature.bind(answer, *args, **kwargs)
+            options.apply_defaults()
+            say = printer(options.arguments.get("verbose", True))
+            if not callable(answer) or not forbidden:
+                return checker(answer, *args, **kwargs)
+            used = [f for f in forbidden_uses(answer, forbidden) if f is not answer]
+            if used:
+                say(shortcut_message(name, used[0]))
+                return False
+            try:
+                return checker(guarded(answer, forbidden), *args, **kwargs)
+            except ForbiddenCall as stopped:
+                say(shortcut_message(name, stopped.target))
+                return False
+
+        checked.exercise = Exercise(name, notebook, task, reference, checked, kind, forbidden)
+        return checked
 
     return decorator
 

@@ -19,8 +19,9 @@ from matplotlib.ticker import MultipleLocator
 from skinlab.core import artifacts
 from skinlab.core import quaternion as quat
 from skinlab.core.binding import Binding, bind
+from skinlab.core.dual_quaternion import blend_dual_quaternions
 from skinlab.core.skeleton import BONE_DIRECTION
-from skinlab.core.skinning import skin
+from skinlab.core.skinning import skin, skin_reference
 from skinlab.course._checking import agree, exercise, make_cases, random_unit_quaternion, run
 from skinlab.course._rendered import CLEAR, camera_for_points, renderer, show_image
 from skinlab.course._style import PALETTE, figure, new_figure, styled
@@ -423,7 +424,7 @@ def helper_joint(result: HelperJointResult | None = None):
 _Y = np.array([0.0, 1.0, 0.0])
 
 
-def lbs_twist_point_reference(v, angle, w):
+def _lbs_twist_point_reference(v, angle, w):
     """Linear blend skinning of a point at a twisting joint.
 
     The parent bone does not move the point; the child bone twists it by ``angle`` about the
@@ -445,7 +446,7 @@ def lbs_twist_point_reference(v, angle, w):
     return (1.0 - w) * v + w * quat.rotate(v, quat.from_axis_angle(_Y, angle))
 
 
-def split_twist_reference(angle, n):
+def _split_twist_reference(angle, n):
     """A twist about the bone axis Y split evenly over ``n`` consecutive joints.
 
     Parameters
@@ -464,7 +465,7 @@ def split_twist_reference(angle, n):
     return np.tile(quat.from_axis_angle(_Y, angle / n), (int(n), 1))
 
 
-def align_hemisphere_reference(reference, q):
+def _align_hemisphere_reference(reference, q):
     """``q`` or ``-q``, whichever lies in the same hemisphere as ``reference``.
 
     Dual quaternion skinning does this to every bone's rotation before blending (the
@@ -483,7 +484,13 @@ def align_hemisphere_reference(reference, q):
     return q if reference @ q >= 0 else -q
 
 
-@exercise("lbs_twist_point", "07", "a point blended by a still parent and a twisted child", lbs_twist_point_reference)
+@exercise(
+    "lbs_twist_point",
+    "07",
+    "a point blended by a still parent and a twisted child",
+    _lbs_twist_point_reference,
+    forbidden=(skin, skin_reference, artifacts.twist_sweep),
+)
 def check_lbs_twist_point(lbs_twist_point, n_cases: int = 20, seed: int = 71, verbose: bool = True) -> bool:
     """Check ``lbs_twist_point(v, angle, w) -> (3,)``.
 
@@ -512,13 +519,13 @@ def check_lbs_twist_point(lbs_twist_point, n_cases: int = 20, seed: int = 71, ve
 
     def swapped(args, expected, got):
         v, angle, w = args
-        if agree(got, lbs_twist_point_reference(v, angle, 1.0 - w)):
+        if agree(got, _lbs_twist_point_reference(v, angle, 1.0 - w)):
             return "w is the twisted child's weight; the parent (which leaves v where it is) gets 1 - w"
         return None
 
     def degrees(args, expected, got):
         v, angle, w = args
-        if agree(got, lbs_twist_point_reference(v, math.radians(angle), w)):
+        if agree(got, _lbs_twist_point_reference(v, math.radians(angle), w)):
             return "the angle is already in radians"
         return None
 
@@ -526,14 +533,19 @@ def check_lbs_twist_point(lbs_twist_point, n_cases: int = 20, seed: int = 71, ve
         "lbs_twist_point",
         lbs_twist_point,
         cases,
-        lbs_twist_point_reference,
+        _lbs_twist_point_reference,
         ("v", "angle", "w"),
         (swapped, degrees),
         verbose,
     )
 
 
-@exercise("split_twist", "07", "a twist split evenly over n helper joints", split_twist_reference)
+@exercise(
+    "split_twist",
+    "07",
+    "a twist split evenly over n helper joints",
+    _split_twist_reference,
+)
 def check_split_twist(split_twist, n_cases: int = 12, seed: int = 72, verbose: bool = True) -> bool:
     """Check ``split_twist(angle, n) -> (n, 4)``.
 
@@ -555,22 +567,28 @@ def check_split_twist(split_twist, n_cases: int = 12, seed: int = 72, verbose: b
 
     def whole_angle(args, expected, got):
         angle, n = args
-        if agree(got, split_twist_reference(angle * n, n)):
+        if agree(got, _split_twist_reference(angle * n, n)):
             return "each joint turns by angle / n relative to its parent, so that the n twists add up to angle"
         return None
 
     def half_angle(args, expected, got):
         angle, n = args
-        if agree(got, split_twist_reference(2 * angle, n)):
+        if agree(got, _split_twist_reference(2 * angle, n)):
             return "from_axis_angle takes the rotation angle itself; it halves it inside (cos(θ/2), sin(θ/2) axis)"
         return None
 
     return run(
-        "split_twist", split_twist, cases, split_twist_reference, ("angle", "n"), (whole_angle, half_angle), verbose
+        "split_twist", split_twist, cases, _split_twist_reference, ("angle", "n"), (whole_angle, half_angle), verbose
     )
 
 
-@exercise("align_hemisphere", "07", "flip a quaternion into the reference's hemisphere", align_hemisphere_reference)
+@exercise(
+    "align_hemisphere",
+    "07",
+    "flip a quaternion into the reference's hemisphere",
+    _align_hemisphere_reference,
+    forbidden=(blend_dual_quaternions, quat.slerp, quat.nlerp),
+)
 def check_align_hemisphere(align_hemisphere, n_cases: int = 20, seed: int = 73, verbose: bool = True) -> bool:
     """Check ``align_hemisphere(reference, q) -> (4,)``.
 
@@ -599,7 +617,7 @@ def check_align_hemisphere(align_hemisphere, n_cases: int = 20, seed: int = 73, 
         "align_hemisphere",
         align_hemisphere,
         cases,
-        align_hemisphere_reference,
+        _align_hemisphere_reference,
         ("reference", "q"),
         (scalar_sign,),
         verbose,

@@ -458,6 +458,7 @@ def _binding_weights_reference(distances, exponent):
     "04",
     "distance from a point to a bone's segment [B, E]",
     _point_segment_distance_reference,
+    forbidden=(point_segment_distance,),
 )
 def check_point_segment_distance(
     point_segment_distance, n_cases: int = 25, seed: int = 7, verbose: bool = True
@@ -506,7 +507,13 @@ def check_point_segment_distance(
     )
 
 
-@exercise("binding_weights", "04", "inverse-distance weights normalised to sum to 1", _binding_weights_reference)
+@exercise(
+    "binding_weights",
+    "04",
+    "inverse-distance weights normalised to sum to 1",
+    _binding_weights_reference,
+    forbidden=(weights_from_distances, bind),
+)
 def check_binding_weights(binding_weights, n_cases: int = 25, seed: int = 8, verbose: bool = True) -> bool:
     """Check ``binding_weights(distances, exponent) -> (k,)``: ``1 / d**exponent`` normalised.
 
@@ -553,7 +560,7 @@ def check_binding_weights(binding_weights, n_cases: int = 25, seed: int = 8, ver
     )
 
 
-def nearest_bones_reference(distances, k):
+def _nearest_bones_reference(distances, k):
     """Indices of the ``k`` smallest distances, nearest first.
 
     Parameters
@@ -570,7 +577,13 @@ def nearest_bones_reference(distances, k):
     return np.argsort(np.asarray(distances), kind="stable")[: int(k)]
 
 
-@exercise("nearest_bones", "04", "indices of the k nearest bones, nearest first", nearest_bones_reference)
+@exercise(
+    "nearest_bones",
+    "04",
+    "indices of the k nearest bones, nearest first",
+    _nearest_bones_reference,
+    forbidden=(weights_from_distances, bind),
+)
 def check_nearest_bones(nearest_bones: Callable, n_cases: int = 20, seed: int = 21, verbose: bool = True) -> bool:
     """Check ``nearest_bones(distances, k) -> (k,)``: indices of the k nearest bones, nearest first.
 
@@ -599,7 +612,7 @@ def check_nearest_bones(nearest_bones: Callable, n_cases: int = 20, seed: int = 
 
     cases = make_cases(n_cases, seed, [(np.array([0.3, 0.1, 0.7, 0.2]), 2), (np.array([2.0, 1.0]), 2)], random_case)
     for number, (distances, k) in enumerate(cases, start=1):
-        expected = nearest_bones_reference(distances, k)
+        expected = _nearest_bones_reference(distances, k)
         inputs = f"   distances = {np.round(distances, 4).tolist()}, k = {k}"
         ok, got = call(name, nearest_bones, (distances, k), number, say, [inputs])
         if not ok:

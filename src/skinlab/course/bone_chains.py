@@ -16,9 +16,10 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Polygon
 
+from skinlab.core import complex2d
 from skinlab.core import quaternion as quat
 from skinlab.core.posing import planar_chain
-from skinlab.core.skeleton import Pose, Skeleton
+from skinlab.core.skeleton import BONE_DIRECTION, Pose, Skeleton
 from skinlab.core.testing import random_skeleton
 from skinlab.core.validation import check_int, check_real
 from skinlab.course._checking import agree, case_options, exercise, make_cases, run
@@ -314,10 +315,23 @@ def _chain_points_2d_reference(angles, lengths):
 
 def _tail_position_reference(skeleton, name):
     """Tail of bone ``name``, walking the chain from the root (thesis sections 3.3 and 3.5.1)."""
-    return skeleton.forward_kinematics().tails[skeleton.index(name)]
+    chain = [skeleton.index(name)]
+    while skeleton.parents[chain[-1]] >= 0:
+        chain.append(skeleton.parents[chain[-1]])
+    position, orientation = np.array(skeleton.root_position, dtype=np.float64), quat.identity()
+    for bone in reversed(chain):
+        orientation = quat.multiply(orientation, skeleton.rotations[bone])
+        position = position + quat.rotate(BONE_DIRECTION, orientation) * skeleton.lengths[bone]
+    return position
 
 
-@exercise("chain_points_2d", "03", "joint positions of a 2D chain of relative angles", _chain_points_2d_reference)
+@exercise(
+    "chain_points_2d",
+    "03",
+    "joint positions of a 2D chain of relative angles",
+    _chain_points_2d_reference,
+    forbidden=(planar_chain, Skeleton.forward_kinematics, complex2d.rotate),
+)
 def check_chain_points_2d(chain_points_2d, n_cases: int = 20, seed: int = 5, verbose: bool = True) -> bool:
     """Check ``chain_points_2d(angles, lengths) -> (n + 1, 2)``: forward kinematics in the plane.
 
@@ -370,7 +384,13 @@ def check_chain_points_2d(chain_points_2d, n_cases: int = 20, seed: int = 5, ver
     )
 
 
-@exercise("tail_position", "03", "the tail of one bone from relative rotations and lengths", _tail_position_reference)
+@exercise(
+    "tail_position",
+    "03",
+    "the tail of one bone from relative rotations and lengths",
+    _tail_position_reference,
+    forbidden=(Skeleton.forward_kinematics,),
+)
 def check_tail_position(tail_position, n_cases: int = 15, seed: int = 6, verbose: bool = True) -> bool:
     """Check ``tail_position(skeleton, name) -> (3,)`` without ``forward_kinematics``.
 

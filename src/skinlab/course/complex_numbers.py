@@ -264,7 +264,13 @@ def _rotate_polygon_reference(points, phi):
     return np.stack([w.real, w.imag], axis=1)
 
 
-@exercise("complex_product", "01", "(a + bi)(c + di) as (real, imag), from the formula", _complex_product_reference)
+@exercise(
+    "complex_product",
+    "01",
+    "(a + bi)(c + di) as (real, imag), from the formula",
+    _complex_product_reference,
+    forbidden=(complex, complex2d.multiply, np.multiply),
+)
 def check_complex_product(complex_product, n_cases: int = 25, seed: int = 1, verbose: bool = True) -> bool:
     """Check ``complex_product(a, b, c, d) -> (real, imag)`` of ``(a + bi)(c + di)``.
 
@@ -313,7 +319,13 @@ def check_complex_product(complex_product, n_cases: int = 25, seed: int = 1, ver
     )
 
 
-@exercise("rotate_polygon", "01", "rotate (n, 2) points by φ with complex multiplication", _rotate_polygon_reference)
+@exercise(
+    "rotate_polygon",
+    "01",
+    "rotate (n, 2) points by φ with complex multiplication",
+    _rotate_polygon_reference,
+    forbidden=(complex2d.rotate, complex2d.rotation_matrix, complex2d.multiply),
+)
 def check_rotate_polygon(rotate_polygon, n_cases: int = 20, seed: int = 2, verbose: bool = True) -> bool:
     """Check ``rotate_polygon(points, phi) -> rotated``: points (n, 2) rotated by ``phi`` about 0.
 

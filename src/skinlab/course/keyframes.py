@@ -90,7 +90,7 @@ def interpolation_angle(angle_degrees: float = 160.0):
     return fig
 
 
-def key_segment_reference(times, t):
+def _key_segment_reference(times, t):
     """The key interval that contains time ``t``, and how far into it ``t`` is.
 
     Parameters
@@ -112,7 +112,7 @@ def key_segment_reference(times, t):
     return i, float(np.clip(u, 0.0, 1.0))
 
 
-def slerp_reference(q0, q1, u):
+def _slerp_reference(q0, q1, u):
     """Spherical linear interpolation along the shorter arc (thesis: keys interpolated).
 
     ``cos Ω = q0 · q1`` (after negating ``q1`` if that is negative: the same rotation, a shorter
@@ -129,10 +129,22 @@ def slerp_reference(q0, q1, u):
     -------
     numpy.ndarray, shape (4,)
     """
-    return quat.slerp(q0, q1, u)
+    dot = float(q0 @ q1)
+    if dot < 0.0:
+        q1, dot = -q1, -dot
+    omega = math.acos(min(dot, 1.0))
+    if math.sin(omega) < 1e-9:
+        return q0.copy()
+    return (math.sin((1.0 - u) * omega) * q0 + math.sin(u * omega) * q1) / math.sin(omega)
 
 
-@exercise("key_segment", "06", "the key interval containing a time and the fraction into it", key_segment_reference)
+@exercise(
+    "key_segment",
+    "06",
+    "the key interval containing a time and the fraction into it",
+    _key_segment_reference,
+    forbidden=(SkeletonAnimation.sample,),
+)
 def check_key_segment(key_segment, n_cases: int = 20, seed: int = 61, verbose: bool = True) -> bool:
     """Check ``key_segment(times, t) -> (i, u)``.
 
@@ -186,14 +198,20 @@ def check_key_segment(key_segment, n_cases: int = 20, seed: int = 61, verbose: b
         "key_segment",
         key_segment,
         cases,
-        key_segment_reference,
+        _key_segment_reference,
         ("times", "t"),
         (not_clamped, whole_span, off_by_one),
         verbose,
     )
 
 
-@exercise("slerp", "06", "spherical linear interpolation of two unit quaternions, shorter arc", slerp_reference)
+@exercise(
+    "slerp",
+    "06",
+    "spherical linear interpolation of two unit quaternions, shorter arc",
+    _slerp_reference,
+    forbidden=(quat.slerp, quat.nlerp),
+)
 def check_slerp(slerp, n_cases: int = 25, seed: int = 62, verbose: bool = True) -> bool:
     """Check ``slerp(q0, q1, u) -> (4,)`` against :func:`skinlab.quaternion.slerp`.
 
@@ -236,4 +254,4 @@ def check_slerp(slerp, n_cases: int = 25, seed: int = 62, verbose: bool = True) 
             return "that is nlerp (normalised linear blend); slerp weights by sin((1 - u) Ω) and sin(u Ω) / sin Ω"
         return None
 
-    return run("slerp", slerp, cases, slerp_reference, ("q0", "q1", "u"), (long_way, lerp), verbose)
+    return run("slerp", slerp, cases, _slerp_reference, ("q0", "q1", "u"), (long_way, lerp), verbose)

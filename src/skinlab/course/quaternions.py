@@ -415,6 +415,17 @@ def renormalisation_cost(n_rotations: int = 100_000, repeats: int = 5, seed: int
     )
 
 
+_ROTATIONS = (
+    quat.rotate,
+    quat._rotate_unit,
+    quat.to_matrix,
+    quat._to_matrix_unit,
+    quat.multiply,
+    quat.multiply_vector_form,
+)
+"""The package functions that rotate a vector (or multiply quaternions) for a student."""
+
+
 def _quaternion_product_reference(p, q):
     """Thesis eq. 3: ``(s1, v1)(s2, v2) = (s1 s2 − v1·v2, s1 v2 + s2 v1 + v1 × v2)``."""
     s1, v1 = p[0], p[1:]
@@ -431,7 +442,11 @@ def _rotate_vector_reference(v, q):
 
 
 @exercise(
-    "quaternion_product", "02", "the Hamilton product p q in the vector form (eq. 3)", _quaternion_product_reference
+    "quaternion_product",
+    "02",
+    "the Hamilton product p q in the vector form (eq. 3)",
+    _quaternion_product_reference,
+    forbidden=(quat.multiply, quat.multiply_vector_form),
 )
 def check_quaternion_product(quaternion_product, n_cases: int = 25, seed: int = 3, verbose: bool = True) -> bool:
     """Check ``quaternion_product(p, q) -> (4,)``, the Hamilton product ``p q`` (w-first).
@@ -481,7 +496,11 @@ def check_quaternion_product(quaternion_product, n_cases: int = 25, seed: int = 
 
 
 @exercise(
-    "rotate_vector", "02", "rotate a 3-vector by a unit quaternion with q (0, v) q* (eq. 4)", _rotate_vector_reference
+    "rotate_vector",
+    "02",
+    "rotate a 3-vector by a unit quaternion with q (0, v) q* (eq. 4)",
+    _rotate_vector_reference,
+    forbidden=_ROTATIONS,
 )
 def check_rotate_vector(rotate_vector, n_cases: int = 25, seed: int = 4, verbose: bool = True) -> bool:
     """Check ``rotate_vector(v, q) -> (3,)``: the vector part of ``q (0, v) q*``.

@@ -6,7 +6,9 @@ entries by name (from the :class:`~skinlab.course._style.FigureSpec` and
 :class:`~skinlab.course._checking.Exercise` their decorators attach). ``skinlab figures`` and
 :func:`export_all` draw the figures in the order of :data:`FIGURE_FUNCTIONS`.
 
-A new figure or exercise is decorated in its chapter module and added here.
+A new figure or exercise is decorated in its chapter module and added here. The registry
+hands out no answers: the references stay with their checkers (``_reference`` is for the
+tests).
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ from skinlab.course._checking import Exercise
 from skinlab.course._style import FigureSpec, export
 from skinlab.render.images import FIGURE_FORMATS
 
-__all__ = ["FIGURE_FUNCTIONS", "EXERCISE_CHECKERS", "FIGURES", "EXERCISES", "reference", "check", "export_all"]
+__all__ = ["FIGURE_FUNCTIONS", "EXERCISE_CHECKERS", "FIGURES", "EXERCISES", "export_all"]
 
 FIGURE_FUNCTIONS = (
     complex_numbers.complex_plane,
@@ -126,21 +128,12 @@ EXERCISES: dict[str, Exercise] = _by_name(EXERCISE_CHECKERS, "exercise")
 """Name -> :class:`~skinlab.course._checking.Exercise`, in the order of :data:`EXERCISE_CHECKERS`."""
 
 
-def _exercise(name: str) -> Exercise:
+def _reference(name: str) -> Callable:
+    """The reference solution of exercise ``name``, for the tests only (the notebooks never get one)."""
     try:
-        return EXERCISES[name]
+        return EXERCISES[name].reference
     except KeyError:
         raise KeyError(f"name: no exercise called {name!r}; exercises are {list(EXERCISES)}") from None
-
-
-def reference(name: str) -> Callable:
-    """The reference solution of exercise ``name`` (see :data:`EXERCISES`)."""
-    return _exercise(name).reference
-
-
-def check(name: str, function: Callable, **options) -> bool:
-    """Run the checker of exercise ``name`` on ``function``; see the chapters' ``check_*`` functions."""
-    return _exercise(name).checker(function, **options)
 
 
 def export_all(folder, names=None, formats=FIGURE_FORMATS, dpi: int = 150) -> dict[str, list[Path]]:

@@ -16,7 +16,7 @@ from skinlab.core import quaternion as quat
 from skinlab.core.binding import bind
 from skinlab.core.posing import joint_rotation
 from skinlab.core.skeleton import Pose
-from skinlab.core.skinning import skin
+from skinlab.core.skinning import skin, skin_reference
 from skinlab.core.testing import random_skeleton
 from skinlab.course._checking import (
     agree,
@@ -31,7 +31,7 @@ from skinlab.course._checking import (
 from skinlab.course._style import figure, new_figure
 from skinlab.course.binding_weights import draw_bones, influence_rgb, strip_2d
 from skinlab.render.colors import bone_colors
-from skinlab.render.uniforms import pack_lbs
+from skinlab.render.uniforms import pack_dqs, pack_lbs
 
 
 def folded_triangles(positions, triangles) -> int:
@@ -112,10 +112,10 @@ def bones_per_vertex(angle: float = 90.0, exponent: float = 2.0, joint: str = "b
     return fig
 
 
-def pack_bone_uniforms_reference(pose: Pose, max_bones: int):
+def _pack_bone_uniforms_reference(pose: Pose, max_bones: int):
     """The arrays uploaded to the shader's ``boneRotation[]`` and ``bonePosition[]`` uniforms.
 
-    The renderer's own packer, :func:`skinlab.render.uniforms.pack_lbs`.
+    What the renderer's own packer, :func:`skinlab.render.uniforms.pack_lbs`, uploads.
 
     Parameters
     ----------
@@ -132,7 +132,11 @@ def pack_bone_uniforms_reference(pose: Pose, max_bones: int):
     positions : numpy.ndarray of float32, shape (max_bones, 3)
         Bone heads; unused slots zero.
     """
-    return pack_lbs(pose, max_bones)
+    rotations = np.tile(np.array([1.0, 0.0, 0.0, 0.0], dtype=np.float32), (max_bones, 1))
+    positions = np.zeros((max_bones, 3), dtype=np.float32)
+    rotations[: pose.n_bones] = pose.orientations
+    positions[: pose.n_bones] = pose.heads
+    return rotations, positions
 
 
 def _rows(array) -> str:
@@ -145,14 +149,15 @@ def _rows(array) -> str:
     "pack_bone_uniforms",
     "05",
     "the float32 arrays uploaded to boneRotation[] and bonePosition[]",
-    pack_bone_uniforms_reference,
+    _pack_bone_uniforms_reference,
+    forbidden=(pack_lbs, pack_dqs),
 )
 def check_pack_bone_uniforms(
     pack_bone_uniforms: Callable, n_cases: int = 10, seed: int = 22, verbose: bool = True
 ) -> bool:
     """Check ``pack_bone_uniforms(pose, max_bones) -> (rotations, positions)``.
 
-    The expected result is :func:`pack_bone_uniforms_reference`: float32 arrays of shape
+    The expected result is :func:`_pack_bone_uniforms_reference`: float32 arrays of shape
     ``(max_bones, 4)`` (world orientations, w-first, identity padding) and ``(max_bones, 3)``
     (bone heads, zero padding).
 
@@ -178,7 +183,7 @@ def check_pack_bone_uniforms(
     cases = make_cases(n_cases, seed, (), random_case)
     for number, (skeleton, max_bones) in enumerate(cases, start=1):
         pose = skeleton.forward_kinematics()
-        expected = pack_bone_uniforms_reference(pose, max_bones)
+        expected = _pack_bone_uniforms_reference(pose, max_bones)
         where = f"   case {number}: a skeleton of {skeleton.n_bones} bones, max_bones = {max_bones}"
         ok, got = call(name, pack_bone_uniforms, (pose, max_bones), number, say, [where])
         if not ok:
@@ -227,7 +232,13 @@ def _skin_vertex_reference(local_positions, weights, heads, orientations):
     return weights @ moved
 
 
-@exercise("skin_vertex", "05", "linear blend skinning of one vertex", _skin_vertex_reference)
+@exercise(
+    "skin_vertex",
+    "05",
+    "linear blend skinning of one vertex",
+    _skin_vertex_reference,
+    forbidden=(skin, skin_reference, bind),
+)
 def check_skin_vertex(skin_vertex, n_cases: int = 20, seed: int = 9, verbose: bool = True) -> bool:
     """Check ``skin_vertex(local_positions, weights, heads, orientations) -> (3,)``.
 

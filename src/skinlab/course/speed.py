@@ -527,7 +527,7 @@ def speed_plot(rows=None, repeats: int = 3, vertex_counts=THESIS_VERTEX_COUNTS):
     return fig
 
 
-def fit_line_reference(vertices, ms):
+def _fit_line_reference(vertices, ms):
     """Least-squares line ``ms = fixed + per_vertex * vertices`` (:func:`skinlab.speed.fit_line`).
 
     Parameters
@@ -539,10 +539,12 @@ def fit_line_reference(vertices, ms):
     (float, float)
         ``(fixed, per_vertex)``.
     """
-    return fit_line(vertices, ms)
+    x, y = np.asarray(vertices, dtype=np.float64), np.asarray(ms, dtype=np.float64)
+    per_vertex = float(np.sum((x - x.mean()) * (y - y.mean())) / np.sum((x - x.mean()) ** 2))
+    return float(y.mean() - per_vertex * x.mean()), per_vertex
 
 
-def max_vertices_reference(fixed_ms, per_vertex_ms, fps):
+def _max_vertices_reference(fixed_ms, per_vertex_ms, fps):
     """The largest model that still renders at ``fps`` under the cost model ``fixed + per_vertex n``.
 
     Parameters
@@ -560,7 +562,13 @@ def max_vertices_reference(fixed_ms, per_vertex_ms, fps):
     return max(0, math.floor((1000.0 / fps - fixed_ms) / per_vertex_ms))
 
 
-@exercise("fit_line", "08", "a least-squares line through (vertices, ms)", fit_line_reference)
+@exercise(
+    "fit_line",
+    "08",
+    "a least-squares line through (vertices, ms)",
+    _fit_line_reference,
+    forbidden=(fit_line, np.polyfit, np.linalg.lstsq, np.linalg.pinv),
+)
 def check_fit_line(fit_line, n_cases: int = 12, seed: int = 81, verbose: bool = True) -> bool:
     """Check ``fit_line(vertices, ms) -> (fixed, per_vertex)``.
 
@@ -587,10 +595,10 @@ def check_fit_line(fit_line, n_cases: int = 12, seed: int = 81, verbose: bool = 
     def swapped(args, expected, got):
         return "return (fixed, per_vertex): the intercept first, then the slope" if agree(got[::-1], expected) else None
 
-    return run("fit_line", fit_line, cases, fit_line_reference, ("vertices", "ms"), (swapped,), verbose)
+    return run("fit_line", fit_line, cases, _fit_line_reference, ("vertices", "ms"), (swapped,), verbose)
 
 
-@exercise("max_vertices", "08", "the largest model that still renders at a frame rate", max_vertices_reference)
+@exercise("max_vertices", "08", "the largest model that still renders at a frame rate", _max_vertices_reference)
 def check_max_vertices(max_vertices, n_cases: int = 12, seed: int = 82, verbose: bool = True) -> bool:
     """Check ``max_vertices(fixed_ms, per_vertex_ms, fps) -> int``.
 
@@ -626,7 +634,7 @@ def check_max_vertices(max_vertices, n_cases: int = 12, seed: int = 82, verbose:
         "max_vertices",
         max_vertices,
         cases,
-        max_vertices_reference,
+        _max_vertices_reference,
         ("fixed_ms", "per_vertex_ms", "fps"),
         (budget, negative),
         verbose,

@@ -9,12 +9,14 @@ on this machine; ``check_radians`` and ``check_normalize`` are the first exercis
 from __future__ import annotations
 
 import importlib
+import math
 import platform
 from importlib import metadata
 
 import numpy as np
 
 from skinlab._version import __version__
+from skinlab.core import quaternion as quat
 from skinlab.course._checking import agree, exercise, make_cases, run
 
 
@@ -28,7 +30,13 @@ def _normalize_reference(v):
     return v / np.sqrt(np.sum(v * v))
 
 
-@exercise("radians", "00", "convert an angle from degrees to radians", _radians_reference)
+@exercise(
+    "radians",
+    "00",
+    "convert an angle from degrees to radians",
+    _radians_reference,
+    forbidden=(np.radians, np.deg2rad, math.radians),
+)
 def check_radians(radians, n_cases: int = 20, seed: int = 10, verbose: bool = True) -> bool:
     """Check ``radians(degrees) -> float``, the warm-up exercise of the first notebook.
 
@@ -51,7 +59,9 @@ def check_radians(radians, n_cases: int = 20, seed: int = 10, verbose: bool = Tr
     return run("radians", radians, cases, _radians_reference, ("degrees",), (upside_down,), verbose)
 
 
-@exercise("normalize", "00", "scale a vector to length 1", _normalize_reference)
+@exercise(
+    "normalize", "00", "scale a vector to length 1", _normalize_reference, forbidden=(np.linalg.norm, quat.normalize)
+)
 def check_normalize(normalize, n_cases: int = 20, seed: int = 11, verbose: bool = True) -> bool:
     """Check ``normalize(v) -> v / |v|`` for vectors of 2, 3 and 4 components.
 

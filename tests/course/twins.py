@@ -1,0 +1,16 @@
+"""Copies of functions that the exercise guard does not recognise, to build wrong answers from.
+
+The guard stops any call of a forbidden function (an exercise's reference, ``quat.multiply``,
+...), so a test's deliberate mistake that is *built from* one would be rejected as a shortcut
+before its mistake is seen. :func:`twin` gives the same function under a new code object.
+"""
+
+from __future__ import annotations
+
+import types
+
+
+def twin(function):
+    """``function`` with its own code object (renamed ``<name>_twin``), same globals and defaults."""
+    code = function.__code__.replace(co_name=f"{function.__name__}_twin")
+    return types.FunctionType(code, function.__globals__, code.co_name, function.__defaults__, function.__closure__)
