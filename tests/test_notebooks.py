@@ -4,7 +4,10 @@ Conventions the course notebooks follow (see notebooks/00_start_here.ipynb):
 
 * cells tagged ``exercise`` hold the stub a student fills in; run as committed they must report
   "○ not attempted yet";
-* cells tagged ``solution`` hold the reference solution and its check, which must print ✓;
+* cells tagged ``solution`` are folded (``"jupyter": {"source_hidden": true}``), hold only the
+  solution under the exercise's own name and its check (a first line ``# Solution``, imports,
+  function definitions, then one ``check_<name>(...)`` call), which must print ✓; nothing else in
+  the notebook defines or uses a ``*_solution`` name;
 * a cell tagged ``export`` writes the notebook's figures to ``notebooks/figures/``.
 
 Each notebook runs once per test session in a fresh ``python3`` kernel (nbclient), with the working
@@ -13,6 +16,7 @@ directory set to ``notebooks/`` as in JupyterLab and MPLBACKEND=Agg.
 
 from __future__ import annotations
 
+import ast
 import os
 import re
 import time
@@ -143,6 +147,37 @@ def test_notebook_has_goals_exercises_and_export(path):
             pytest.fail("solution cells say so in their first line")
     if not (len(_tagged(nb, "export")) == 1):
         pytest.fail("one cell tagged 'export' writes the notebook's figures")
+
+
+def _solution_problems(cell) -> list[str]:
+    """Why a solution cell breaks the rules above ([] if it keeps them)."""
+    problems = []
+    if not cell.get("metadata", {}).get("jupyter", {}).get("source_hidden"):
+        problems.append("it is not folded (jupyter.source_hidden)")
+    body = ast.parse(cell.source).body
+    *definitions, last = body or [None]
+    if not all(isinstance(node, (ast.FunctionDef, ast.Import, ast.ImportFrom, ast.Assign)) for node in definitions):
+        problems.append("it holds more than the solution's definitions")
+    check = last.value if isinstance(last, ast.Expr) and isinstance(last.value, ast.Call) else None
+    called = check.func.attr if check is not None and isinstance(check.func, ast.Attribute) else ""
+    if not called.startswith("check_"):
+        problems.append("its last statement is not the exercise's check_<name>(...) call")
+    defined = {node.name for node in definitions if isinstance(node, ast.FunctionDef)}
+    if called.startswith("check_") and defined and called.removeprefix("check_") not in defined:
+        problems.append(f"it defines {sorted(defined)}, not the exercise's own {called.removeprefix('check_')}")
+    return problems
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
+def test_solution_cells_are_folded_and_hold_only_the_solution(path):
+    nb = nbformat.read(path, as_version=4)
+    for index, cell in enumerate(nb.cells):
+        if "solution" in cell.get("metadata", {}).get("tags", []):
+            problems = _solution_problems(cell)
+            if problems:
+                pytest.fail(f"{path.name} solution cell {index}: {'; '.join(problems)}")
+        if cell.cell_type == "code" and re.search(r"\b\w+_solution\b", cell.source):
+            pytest.fail(f"{path.name} cell {index} names a *_solution function: use the exercise's own name")
 
 
 # ------------------------------------------------------------------- executed
