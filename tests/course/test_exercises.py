@@ -16,7 +16,7 @@ from skinlab.core.posing import planar_chain
 from skinlab.core.testing import random_skeleton
 from skinlab.course import bone_chains, complex_numbers, registry, start
 
-ALL = list(registry.EXERCISES)  # every chapter's exercises: one engine, one wording
+ALL = [name for name, e in registry.EXERCISES.items() if e.kind == "function"]  # one engine, one wording
 
 
 def _reference(name):

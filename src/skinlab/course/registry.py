@@ -98,6 +98,7 @@ EXERCISE_CHECKERS = (
     binding_weights.check_heat_jacobi_step,
     shader.check_pack_bone_uniforms,
     shader.check_skin_vertex,
+    shader.check_rotate_vector_glsl,
     keyframes.check_key_segment,
     keyframes.check_slerp,
     artifacts.check_lbs_twist_point,

@@ -7,6 +7,7 @@ packer the renderer uploads) and ``skin_vertex``.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable
 
 import numpy as np
@@ -18,6 +19,7 @@ from skinlab.core.posing import joint_rotation
 from skinlab.core.skeleton import Pose
 from skinlab.core.skinning import skin, skin_reference
 from skinlab.core.testing import random_skeleton
+from skinlab.core.validation import check_int
 from skinlab.course._checking import (
     agree,
     call,
@@ -27,6 +29,7 @@ from skinlab.course._checking import (
     printer,
     random_unit_quaternion,
     run,
+    show,
 )
 from skinlab.course._style import figure, new_figure
 from skinlab.course.binding_weights import draw_bones, influence_rgb, strip_2d
@@ -288,3 +291,169 @@ def check_skin_vertex(skin_vertex, n_cases: int = 20, seed: int = 9, verbose: bo
         (no_translation, unweighted),
         verbose,
     )
+
+
+_GLSL_NAME = "rotate_vector_glsl"
+_GLSL_FILE = "your_rotateVector.glsl"
+_GLSL_FORBIDDEN = ("multiplyQuaternions",)
+"""skinlab's own GLSL function that the exercise asks the student to do without."""
+
+_GLSL_REFERENCE = """\
+// v' = v + 2 s (u x v) + 2 u x (u x v), for q = (s, u) = (q.x, q.yzw)
+vec3 rotateVector(vec3 v, vec4 q)
+{
+    vec3 uv = cross(q.yzw, v);
+    return v + 2.0 * q.x * uv + 2.0 * cross(q.yzw, uv);
+}
+"""
+
+
+def _rotate_vector_glsl_reference() -> str:
+    """The GLSL source of ``rotateVector`` in the expanded form (no quaternion product)."""
+    return _GLSL_REFERENCE
+
+
+def run_rotate_vector_glsl(source: str, vectors: np.ndarray, quaternions: np.ndarray) -> np.ndarray:
+    """Compile ``source`` as ``rotateVector`` inside skinlab's skinning shader and run it on the GPU.
+
+    The student's text replaces ``quaternion.glsl`` (as the file ``your_rotateVector.glsl``, so
+    compile errors carry its own line numbers); ``skinning.glsl``, ``skin_feedback.vert`` and the
+    other files are skinlab's, loaded by :func:`skinlab.render.shaders.compile_program`. Vertex ``i`` is bound to
+    bone ``i`` alone (weight 1, head at the origin), so transform feedback returns
+    ``rotateVector(vectors[i], quaternions[i])``. Runs on the shared renderer's GL thread.
+
+    Parameters
+    ----------
+    source : str
+        GLSL defining ``vec3 rotateVector(vec3 v, vec4 q)``.
+    vectors : numpy.ndarray, shape (n, 3)
+    quaternions : numpy.ndarray, shape (n, 4)
+        Unit quaternions, w-first (the shader's ``.x``); ``n <= MAX_BONES``.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, 3), float32
+
+    Raises
+    ------
+    skinlab.render.shaders.ShaderError
+        The source does not compile; the message names ``your_rotateVector.glsl:line(column)``.
+    """
+    import tempfile
+    from pathlib import Path
+
+    from skinlab.course._rendered import renderer
+    from skinlab.render.shaders import ShaderError, compile_program, shader_dir
+    from skinlab.render.uniforms import MAX_BONES
+
+    n = len(vectors)
+    data = np.zeros(n, dtype=[("p", "f4", 12), ("nrm", "f4", 12), ("b", "i4", 4), ("w", "f4", 4)])
+    data["p"][:, :3] = vectors
+    data["nrm"][:, :3] = vectors
+    data["b"][:, 0] = np.arange(n)
+    data["w"][:, 0] = 1.0
+    rotations = np.tile(np.array([1.0, 0.0, 0.0, 0.0], dtype=np.float32), (MAX_BONES, 1))
+    rotations[:n] = quaternions
+
+    def on_gl_thread(ctx):
+        with tempfile.TemporaryDirectory() as folder:
+            folder = Path(folder)
+            for file in shader_dir().iterdir():
+                if file.name != "quaternion.glsl":
+                    (folder / file.name).write_text(file.read_text())
+            (folder / "quaternion.glsl").write_text(f'#include "{_GLSL_FILE}"\n')
+            (folder / _GLSL_FILE).write_text(source if source.endswith("\n") else source + "\n")
+            try:
+                program = compile_program(
+                    ctx, "skin_feedback.vert", varyings=("out_position", "out_normal"), folder=folder
+                )
+            except ShaderError:
+                _ = ctx.error  # reading glGetError clears the flag the failed compile left behind
+                raise
+        program["boneRotation"].write(rotations.tobytes())
+        program["bonePosition"].write(np.zeros((MAX_BONES, 3), dtype=np.float32).tobytes())
+        vbo = ctx.buffer(data.tobytes())
+        out = [ctx.buffer(reserve=n * 12), ctx.buffer(reserve=n * 12)]
+        vao = ctx.vertex_array(
+            program, [(vbo, "12f 12f 4i 4f", "in_positions", "in_normals", "in_bones", "in_weights")]
+        )
+        bound, fbo = ctx.fbo, ctx.simple_framebuffer((1, 1))
+        try:
+            fbo.use()  # surfaceless EGL captures zeros unless a framebuffer is bound
+            vao.transform(out, 0, vertices=n)  # 0 = GL_POINTS
+            return np.frombuffer(out[0].read(), dtype=np.float32).reshape(n, 3).copy()
+        finally:
+            # Rebind the framebuffer that was bound; on a fresh context there was none, and this
+            # one stays bound (releasing a bound framebuffer breaks the context's next calls).
+            kept = () if bound is None else (fbo,)
+            if bound is not None:
+                bound.use()
+            for obj in (vao, vbo, *out, *kept, program):
+                obj.release()
+
+    return renderer().run_in_context(on_gl_thread)
+
+
+@exercise(
+    _GLSL_NAME,
+    "05",
+    "rotateVector in GLSL without the quaternion product, run by transform feedback",
+    _rotate_vector_glsl_reference,
+    kind="glsl",
+)
+def check_rotate_vector_glsl(source, n_cases: int = 32, seed: int = 51, verbose: bool = True) -> bool:
+    """Check GLSL ``source`` defining ``vec3 rotateVector(vec3 v, vec4 q)`` on the GPU against numpy.
+
+    Parameters
+    ----------
+    source : str
+        Your GLSL (no ``#version``); it must not call skinlab's ``multiplyQuaternions``.
+    n_cases : int
+        Vectors and quaternions tried (at most ``MAX_BONES``), the first ones fixed.
+    seed : int
+        Seed of the random cases.
+    verbose : bool
+        Print the verdict.
+
+    Returns
+    -------
+    bool
+        True if the GPU's results agree with ``quat.rotate`` to float32 rounding (1e-5).
+    """
+    from skinlab.render.shaders import ShaderError
+    from skinlab.render.uniforms import MAX_BONES
+
+    say = printer(verbose)
+    if not isinstance(source, str):
+        raise TypeError(f"check_{_GLSL_NAME}: expected your GLSL source as a str, got {type(source).__name__}")
+    if source.replace("...", "").strip() == "":
+        say(f"○ {_GLSL_NAME}: not attempted yet (the source is still `...`). Write rotateVector and run again.")
+        return False
+    for name in _GLSL_FORBIDDEN:
+        if re.search(rf"\b{name}\b", source):
+            say(
+                f"✗ {_GLSL_NAME}: your GLSL uses {name}, skinlab's quaternion product; this exercise asks for "
+                "rotateVector without it (the expanded formula)."
+            )
+            return False
+    n = min(check_int(n_cases, "n_cases", low=1), MAX_BONES)
+    rng = np.random.default_rng(seed)
+    vectors = np.concatenate([np.eye(3), rng.normal(size=(max(n - 3, 0), 3))])[:n]
+    quaternions = np.array([random_unit_quaternion(rng) for _ in range(n)])
+    try:
+        got = run_rotate_vector_glsl(source, vectors, quaternions).astype(np.float64)
+    except ShaderError as error:
+        say(f"✗ {_GLSL_NAME}: your GLSL does not compile (lines of {_GLSL_FILE} are yours):\n{error}")
+        return False
+    expected = quat.rotate(vectors, quaternions)
+    worst = float(np.max(np.abs(got - expected)))
+    if not np.all(np.isfinite(got)) or worst > 1e-5:
+        case = int(np.argmax(np.max(np.abs(got - expected), axis=1)))
+        say(f"✗ {_GLSL_NAME}: case {case + 1} of {n} differs from numpy")
+        say(f"   v = {show(vectors[case])}\n   q = {show(quaternions[case])}")
+        say(f"   expected: {show(expected[case])}\n   GPU got:  {show(got[case])}")
+        if np.max(np.abs(got - quat.rotate(vectors, quaternions * [1, -1, -1, -1]))) < 1e-5:
+            say("   hint: that is the inverse rotation: check the sign of the s (u x v) term")
+        return False
+    say(f"✓ {_GLSL_NAME}: the GPU agrees with numpy on all {n} cases (largest difference {worst:.2g}).")
+    return True
