@@ -113,3 +113,14 @@ def test_binding_methods_figure_titles_each_method(gl_renderer):
         assert binding_weights.METHOD_TITLES[method] in titles
     means = [float(t.split("mean ")[1].split(" %")[0]) for t in titles if t.startswith("mean ")]
     assert len(means) == 3 and means[0] > means[1]
+
+
+def test_pack_bone_uniforms_accepts_negated_orientations(capsys):
+    pack = twin(shader._pack_bone_uniforms_reference)
+
+    def negated(pose, max_bones):
+        rotations, positions = pack(pose, max_bones)
+        return -rotations, positions
+
+    assert shader.check_pack_bone_uniforms(negated) is True
+    assert capsys.readouterr().out.startswith("✓ pack_bone_uniforms")

@@ -388,3 +388,12 @@ def test_heat_jacobi_steps_converge_to_the_solved_heat_equation():
     for _ in range(500):
         w = registry.reference("heat_jacobi_step")(cot, mass, heat, source, w)
     np.testing.assert_allclose(w, solved, atol=1e-10)
+
+
+def test_same_rotations_takes_each_quaternion_up_to_its_own_sign():
+    from skinlab.course._checking import same_rotations
+
+    q = quat.from_axis_angle([0.0, 1.0, 0.0], [0.3, 1.2])
+    assert same_rotations(np.stack([q[0], -q[1]]), q)
+    assert not same_rotations(quat.conjugate(q), q)
+    assert not same_rotations(q[:, :3], q[:, :3])

@@ -93,3 +93,34 @@ def test_references():
 def test_checkers_reject_something_that_is_not_a_function():
     with pytest.raises(TypeError):
         keyframes.check_slerp(3)
+
+
+def _negated(function, rows=slice(None)):
+    """``function``'s quaternions with the given rows negated (the same rotations)."""
+
+    def negated(*args):
+        result = np.array(function(*args), dtype=np.float64)
+        result[rows] *= -1.0
+        return result
+
+    return negated
+
+
+_SPLIT_TWIN = twin(artifacts._split_twist_reference)
+_SLERP_TWIN = twin(keyframes._slerp_reference)
+
+
+@pytest.mark.parametrize("rows", [slice(None), slice(0, 1)], ids=["all", "first"])
+def test_split_twist_accepts_the_negated_quaternions(rows, capsys):
+    assert artifacts.check_split_twist(_negated(_SPLIT_TWIN, rows)) is True
+    assert capsys.readouterr().out.startswith("✓ split_twist")
+
+
+def test_slerp_accepts_the_negated_quaternion(capsys):
+    assert keyframes.check_slerp(_negated(_SLERP_TWIN)) is True
+    assert capsys.readouterr().out.startswith("✓ slerp")
+
+
+def test_split_twist_still_rejects_a_different_rotation(capsys):
+    assert artifacts.check_split_twist(lambda a, n: _SPLIT_TWIN(-a, n)) is False
+    assert "differs from the reference" in capsys.readouterr().out

@@ -25,6 +25,10 @@ The references live in the chapter modules as private functions (``_<name>_refer
 the notebooks never see them, and :mod:`skinlab.course.registry` gives them out only to the
 tests. Prediction exercises (``kind="predict"``) are checked values, not functions: a number
 calls nothing, so they declare no forbidden functions.
+
+**Every correct answer passes.** A rotation is a unit quaternion up to sign (``q`` and ``-q``
+are the same rotation): checkers whose answers are rotations compare them with
+:func:`same_rotations`, and prediction checkers compare angles modulo 360°.
 """
 
 from __future__ import annotations
@@ -90,6 +94,9 @@ KINDS = {
     "tree": "forward kinematics over a branching tree",
 }
 """Exercise kinds -> what the student does."""
+
+FUNCTION_KINDS = frozenset({"function", "derivation", "dqs", "tree"})
+"""The kinds whose answer is a Python function (guarded against the forbidden functions)."""
 
 
 class ForbiddenCall(BaseException):
@@ -276,6 +283,27 @@ def agree(a, b) -> bool:
     return bool(np.allclose(a, b, rtol=RTOL, atol=ATOL))
 
 
+def same_rotations(a, b, atol: float = ATOL) -> bool:
+    """Whether the quaternions ``a`` and ``b``, shape (..., 4), w-first, are the same rotations.
+
+    Each quaternion of ``a`` must equal its partner in ``b`` or its negative within
+    :data:`RTOL` and ``atol`` (``q`` and ``-q`` rotate every vector alike); each may take its
+    own sign.
+    """
+    a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
+    if a.shape != b.shape or a.shape[-1:] != (4,):
+        return False
+    close = np.isclose(a, b, rtol=RTOL, atol=atol).all(axis=-1)
+    opposite = np.isclose(a, -b, rtol=RTOL, atol=atol).all(axis=-1)
+    return bool(np.all(close | opposite))
+
+
+def same_angle(a_degrees: float, b_degrees: float, tolerance: float = 0.5) -> bool:
+    """Whether two angles in degrees are equal modulo 360° (within ``tolerance`` degrees)."""
+    difference = (float(a_degrees) - float(b_degrees) + 180.0) % 360.0 - 180.0
+    return abs(difference) <= tolerance
+
+
 def show(value) -> str:
     """``value`` as a student reads it in a report: arrays rounded to 4 decimals, skeletons by bone."""
     if isinstance(value, Skeleton):
@@ -420,10 +448,13 @@ def input_lines(arg_names, args) -> list[str]:
     return [f"   {arg_name} = {show(value)}" for arg_name, value in zip(arg_names, args)]
 
 
-def run(name: str, function, cases, reference: Callable, arg_names, hints=(), verbose: bool = True) -> bool:
+def run(
+    name: str, function, cases, reference: Callable, arg_names, hints=(), verbose: bool = True, same: Callable = agree
+) -> bool:
     """Compare ``function`` with ``reference`` on ``cases`` and print the verdict.
 
-    A result must have the shape of the reference's and agree with it (:func:`agree`).
+    A result must have the shape of the reference's and be the same (``same``, by default
+    :func:`agree`).
 
     Parameters
     ----------
@@ -442,6 +473,8 @@ def run(name: str, function, cases, reference: Callable, arg_names, hints=(), ve
         that answers is printed under a differing case.
     verbose : bool
         Print the verdict.
+    same : callable
+        ``same(result, expected) -> bool``; :func:`same_rotations` for rotation-valued results.
 
     Returns
     -------
@@ -465,7 +498,7 @@ def run(name: str, function, cases, reference: Callable, arg_names, hints=(), ve
                 say(line)
             say(f"   expected: {show(expected)}")
             return False
-        if not np.all(np.isfinite(result)) or not agree(result, expected):
+        if not np.all(np.isfinite(result)) or not same(result, expected):
             say(f"✗ {name}: case {number} of {len(cases)} differs from the reference")
             for line in inputs:
                 say(line)

@@ -22,7 +22,7 @@ from skinlab.core.binding import Binding, bind
 from skinlab.core.dual_quaternion import blend_dual_quaternions
 from skinlab.core.skeleton import BONE_DIRECTION
 from skinlab.core.skinning import skin, skin_reference
-from skinlab.course._checking import agree, exercise, make_cases, random_unit_quaternion, run
+from skinlab.course._checking import agree, exercise, make_cases, random_unit_quaternion, run, same_rotations
 from skinlab.course._rendered import CLEAR, camera_for_points, renderer, show_image
 from skinlab.course._style import PALETTE, figure, new_figure, styled
 from skinlab.models import shapes as models
@@ -460,7 +460,8 @@ def _split_twist_reference(angle, n):
     -------
     numpy.ndarray, shape (n, 4)
         Each joint's rotation relative to its parent: ``angle / n`` about Y, w-first. Their
-        product is the whole twist.
+        product is the whole twist. The checker accepts each row or its negative (the same
+        rotation).
     """
     return np.tile(quat.from_axis_angle(_Y, angle / n), (int(n), 1))
 
@@ -567,18 +568,25 @@ def check_split_twist(split_twist, n_cases: int = 12, seed: int = 72, verbose: b
 
     def whole_angle(args, expected, got):
         angle, n = args
-        if agree(got, _split_twist_reference(angle * n, n)):
+        if same_rotations(got, _split_twist_reference(angle * n, n)):
             return "each joint turns by angle / n relative to its parent, so that the n twists add up to angle"
         return None
 
     def half_angle(args, expected, got):
         angle, n = args
-        if agree(got, _split_twist_reference(2 * angle, n)):
+        if same_rotations(got, _split_twist_reference(2 * angle, n)):
             return "from_axis_angle takes the rotation angle itself; it halves it inside (cos(θ/2), sin(θ/2) axis)"
         return None
 
     return run(
-        "split_twist", split_twist, cases, _split_twist_reference, ("angle", "n"), (whole_angle, half_angle), verbose
+        "split_twist",
+        split_twist,
+        cases,
+        _split_twist_reference,
+        ("angle", "n"),
+        (whole_angle, half_angle),
+        verbose,
+        same=same_rotations,
     )
 
 

@@ -13,7 +13,7 @@ from matplotlib.ticker import MultipleLocator
 
 from skinlab.core import quaternion as quat
 from skinlab.core.animation import SkeletonAnimation
-from skinlab.course._checking import agree, exercise, make_cases, random_unit_quaternion, run
+from skinlab.course._checking import agree, exercise, make_cases, random_unit_quaternion, run, same_rotations
 from skinlab.course._style import PALETTE, figure, new_figure
 
 
@@ -254,4 +254,6 @@ def check_slerp(slerp, n_cases: int = 25, seed: int = 62, verbose: bool = True) 
             return "that is nlerp (normalised linear blend); slerp weights by sin((1 - u) Ω) and sin(u Ω) / sin Ω"
         return None
 
-    return run("slerp", slerp, cases, _slerp_reference, ("q0", "q1", "u"), (long_way, lerp), verbose)
+    return run(
+        "slerp", slerp, cases, _slerp_reference, ("q0", "q1", "u"), (long_way, lerp), verbose, same=same_rotations
+    )

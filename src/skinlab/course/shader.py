@@ -29,6 +29,7 @@ from skinlab.course._checking import (
     printer,
     random_unit_quaternion,
     run,
+    same_rotations,
     show,
 )
 from skinlab.course._style import figure, new_figure
@@ -161,8 +162,8 @@ def check_pack_bone_uniforms(
     """Check ``pack_bone_uniforms(pose, max_bones) -> (rotations, positions)``.
 
     The expected result is :func:`_pack_bone_uniforms_reference`: float32 arrays of shape
-    ``(max_bones, 4)`` (world orientations, w-first, identity padding) and ``(max_bones, 3)``
-    (bone heads, zero padding).
+    ``(max_bones, 4)`` (world orientations, w-first, identity padding; each row or its
+    negative, the same rotation) and ``(max_bones, 3)`` (bone heads, zero padding).
 
     Parameters
     ----------
@@ -206,7 +207,8 @@ def check_pack_bone_uniforms(
             if array.dtype != np.float32:
                 say(f"✗ {name}: {label} should be float32 (the GPU's float), got {array.dtype}")
                 return False
-            if not np.allclose(array, reference, atol=1e-6):
+            same = same_rotations if label == "rotations" else np.allclose
+            if not same(array, reference, atol=1e-6):
                 say(f"✗ {name}: {label} differ from the reference")
                 say(where)
                 say(f"   expected:{_rows(reference)}")
