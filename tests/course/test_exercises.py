@@ -15,8 +15,9 @@ from skinlab import quaternion as quat
 from skinlab.core.posing import planar_chain
 from skinlab.core.testing import random_skeleton
 from skinlab.course import bone_chains, complex_numbers, registry, start
+from skinlab.course._checking import FUNCTION_KINDS
 
-ALL = [name for name, e in registry.EXERCISES.items() if e.kind == "function"]  # one engine, one wording
+ALL = [name for name, e in registry.EXERCISES.items() if e.kind in FUNCTION_KINDS]  # one engine, one wording
 
 
 def _reference(name):

@@ -9,9 +9,9 @@ import pytest
 
 from skinlab.core import quaternion as quat
 from skinlab.course import quaternions, registry
-from skinlab.course._checking import ForbiddenCall, forbidden_uses, guarded
+from skinlab.course._checking import FUNCTION_KINDS, ForbiddenCall, forbidden_uses, guarded
 
-FUNCTIONS = [name for name, e in registry.EXERCISES.items() if e.kind == "function"]
+FUNCTIONS = [name for name, e in registry.EXERCISES.items() if e.kind in FUNCTION_KINDS]
 
 
 def _delegating(target):
@@ -62,7 +62,7 @@ def test_the_honest_reference_still_passes(name, capsys):
 PACKAGE_SHORTCUTS = [
     (name, target)
     for name, e in registry.EXERCISES.items()
-    if e.kind == "function"
+    if e.kind in FUNCTION_KINDS
     for target in e.forbidden[1:]
     if getattr(target, "__module__", "").startswith("skinlab")
 ]

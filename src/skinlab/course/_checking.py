@@ -24,7 +24,7 @@ rejects a solution that uses one of them, with a message naming it, in two ways:
 The references live in the chapter modules as private functions (``_<name>_reference``);
 the notebooks never see them, and :mod:`skinlab.course.registry` gives them out only to the
 tests. Prediction exercises (``kind="predict"``) are checked values, not functions: a number
-calls nothing, so they declare no forbidden functions.
+calls nothing, so they declare no forbidden functions; :func:`check_prediction` prints the verdict.
 
 **Every correct answer passes.** A rotation is a unit quaternion up to sign (``q`` and ``-q``
 are the same rotation): checkers whose answers are rotations compare them with
@@ -513,3 +513,83 @@ def run(
         worst = max(worst, float(np.max(np.abs(result - expected), initial=0.0)))
     say(f"✓ {name}: all {len(cases)} cases agree with the reference (largest difference {worst:.2g}).")
     return True
+
+
+def prediction_number(answer, name: str) -> float:
+    """A predicted number (``answer`` given to ``check_<name>``) as a float; :class:`TypeError` otherwise."""
+    if isinstance(answer, bool) or not isinstance(answer, (int, float, np.integer, np.floating)):
+        raise TypeError(
+            f"check_{name}: expected your prediction as a number, got {type(answer).__name__}; "
+            f"write it in place of the `...`, e.g. {name} = 42"
+        )
+    return float(answer)
+
+
+def prediction_choice(answer, name: str, choices: Sequence[str]) -> str:
+    """A picked answer (``answer`` given to ``check_<name>``): one of ``choices``, case and spaces ignored.
+
+    Raises
+    ------
+    TypeError
+        ``answer`` is not a str.
+    ValueError
+        It is none of ``choices``.
+    """
+    if not isinstance(answer, str):
+        raise TypeError(
+            f"check_{name}: expected your pick as a str, one of {list(choices)}, got {type(answer).__name__}"
+        )
+    picked = {c.lower(): c for c in choices}.get(answer.strip().lower())
+    if picked is None:
+        raise ValueError(f"check_{name}: pick one of {list(choices)}, got {answer!r}")
+    return picked
+
+
+def not_predicted(answer) -> bool:
+    """Whether a prediction is still the stub's ``...`` (or ``None``)."""
+    return answer is None or answer is Ellipsis
+
+
+def check_prediction(name: str, answer, right: bool, hints: Sequence[str | None] = (), verbose: bool = True) -> bool:
+    """Print the verdict on a prediction the checker has already compared (``right``).
+
+    The answer is not shown when the prediction is wrong (the next cell reveals it): the
+    first hint that applies is.
+
+    Parameters
+    ----------
+    name : str
+        The exercise.
+    answer : object
+        The student's prediction, as it is printed.
+    right : bool
+        Whether it is right.
+    hints : sequence of str or None
+        Hints, each ``None`` unless it recognises the mistake; the first one that does is printed.
+    verbose : bool
+        Print the verdict.
+
+    Returns
+    -------
+    bool
+        ``right``.
+    """
+    say = printer(verbose)
+    if right:
+        say(f"✓ {name}: your prediction {show(answer)} is right. Run the next cell to see it happen.")
+        return True
+    say(f"✗ {name}: your prediction {show(answer)} is not it. Think again, change it and run the cell again.")
+    for hint in hints:
+        if hint:
+            say(f"   hint: {hint}")
+            break
+    return False
+
+
+def unpredicted(name: str, verbose: bool) -> bool:
+    """Print that the prediction of ``name`` is still ``...``; returns False."""
+    printer(verbose)(
+        f"○ {name}: not attempted yet (your prediction is still `...`). Write it in place of the `...` "
+        "before you run the cell that shows the answer."
+    )
+    return False

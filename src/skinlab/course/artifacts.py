@@ -3,7 +3,7 @@
 Figures ``lbs_vs_dqs`` (thesis figure 11), ``artifact_sweeps_tube``, ``artifact_sweeps_arm``
 (from :func:`sweep_data`, drawn by :func:`plot_sweeps`), ``blend_collapse`` and
 ``helper_joint`` (from :func:`helper_joint_sweep`); exercises ``lbs_twist_point``,
-``split_twist`` and ``align_hemisphere``.
+``split_twist``, ``align_hemisphere`` and ``dqs_blend`` (blend two dual quaternions and apply).
 """
 
 from __future__ import annotations
@@ -17,11 +17,12 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import MultipleLocator
 
 from skinlab.core import artifacts
+from skinlab.core import dual_quaternion as dq
 from skinlab.core import quaternion as quat
 from skinlab.core.binding import Binding, bind
 from skinlab.core.dual_quaternion import blend_dual_quaternions
 from skinlab.core.skeleton import BONE_DIRECTION
-from skinlab.core.skinning import skin, skin_reference
+from skinlab.core.skinning import skin, skin_dqs, skin_dqs_reference, skin_reference
 from skinlab.course._checking import agree, exercise, make_cases, random_unit_quaternion, run, same_rotations
 from skinlab.course._rendered import CLEAR, camera_for_points, renderer, show_image
 from skinlab.course._style import PALETTE, figure, new_figure, styled
@@ -628,5 +629,130 @@ def check_align_hemisphere(align_hemisphere, n_cases: int = 20, seed: int = 73, 
         _align_hemisphere_reference,
         ("reference", "q"),
         (scalar_sign,),
+        verbose,
+    )
+
+
+def _dqs_blend_reference(dq_a, dq_b, w, p):
+    """Dual quaternion skinning of one point by two bones (Kavan et al. 2007).
+
+    Parameters
+    ----------
+    dq_a, dq_b : numpy.ndarray, shape (8,)
+        Unit dual quaternions ``[r, d]``, both parts w-first: rotate by ``r``, then translate by
+        ``t = 2 (d r*)_vector``.
+    w : float
+        Bone b's weight in [0, 1]; bone a gets ``1 - w``.
+    p : numpy.ndarray, shape (3,)
+        The rest position.
+
+    Returns
+    -------
+    numpy.ndarray, shape (3,)
+        ``dq_b`` negated if its real part lies in the other hemisphere from ``dq_a``'s, the
+        blend ``(1 - w) dq_a + w dq_b`` divided by the norm of its real part, applied to ``p``.
+    """
+    if dq_a[:4] @ dq_b[:4] < 0:
+        dq_b = -dq_b
+    blend = (1.0 - w) * dq_a + w * dq_b
+    blend = blend / np.linalg.norm(blend[:4])
+    real, dual = blend[:4], blend[4:]
+    return quat.rotate(p, real) + 2.0 * quat.multiply(dual, quat.conjugate(real))[1:]
+
+
+def _rigid(angle, axis, translation) -> np.ndarray:
+    return dq.dual_quaternion_from_rotation_translation(quat.from_axis_angle(axis, angle), np.asarray(translation))
+
+
+@exercise(
+    "dqs_blend",
+    "07",
+    "blend two bones' dual quaternions (hemisphere check, normalise) and move a point",
+    _dqs_blend_reference,
+    kind="dqs",
+    forbidden=(
+        blend_dual_quaternions,
+        dq.dual_quaternion_normalize,
+        dq.dual_quaternion_apply,
+        dq.dual_quaternion_to_rotation_translation,
+        skin_dqs,
+        skin_dqs_reference,
+        skin,
+    ),
+)
+def check_dqs_blend(dqs_blend, n_cases: int = 20, seed: int = 74, verbose: bool = True) -> bool:
+    """Check ``dqs_blend(dq_a, dq_b, w, p) -> (3,)``, dual quaternion skinning of one point by two bones.
+
+    The first cases are the candy wrapper (a still bone and a 180° twist, half each) and a
+    bone given as ``-dq`` (the same motion, the other hemisphere).
+
+    Parameters
+    ----------
+    dqs_blend : callable
+        Your function.
+    n_cases, seed, verbose
+        As in :func:`check_key_segment`.
+
+    Returns
+    -------
+    bool
+    """
+    still = _rigid(0.0, _Y, (0.0, 0.0, 0.0))
+    fixed = [
+        (still, _rigid(math.pi, _Y, (0.0, 0.0, 0.0)), 0.5, np.array([1.0, 0.0, 0.0])),
+        (still, -_rigid(1.0, _Y, (0.0, 0.5, 0.0)), 0.5, np.array([0.3, 0.2, 0.0])),
+        (_rigid(0.4, (1, 0, 0), (1.0, 0.0, 0.0)), _rigid(-0.8, (0, 0, 1), (0.0, 2.0, 0.0)), 0.25, np.ones(3)),
+    ]
+
+    def random_case(rng):
+        def motion():
+            return dq.dual_quaternion_from_rotation_translation(random_unit_quaternion(rng), rng.normal(size=3))
+
+        return motion(), motion(), float(rng.uniform(0, 1)), rng.normal(size=3)
+
+    cases = make_cases(n_cases, seed, fixed, random_case)
+
+    def move(d, p):
+        real, dual = d[:4] / np.linalg.norm(d[:4]), d[4:] / np.linalg.norm(d[:4])
+        return quat.rotate(p, real) + 2.0 * quat.multiply(dual, quat.conjugate(real))[1:]
+
+    def no_hemisphere(args, expected, got):
+        a, b, w, p = args
+        blend = (1 - w) * a + w * b
+        if a[:4] @ b[:4] < 0 and np.linalg.norm(blend[:4]) > 1e-9 and agree(got, move(blend, p)):
+            return "dq_a · dq_b < 0 (real parts): negate dq_b first, or q and -q cancel in the blend"
+        return None
+
+    def lbs(args, expected, got):
+        a, b, w, p = args
+        if agree(got, (1 - w) * move(a, p) + w * move(b, p)):
+            return "that is linear blend skinning (blending the moved points); blend the dual quaternions, then move p"
+        return None
+
+    def unnormalised(args, expected, got):
+        a, b, w, p = args
+        b = -b if a[:4] @ b[:4] < 0 else b
+        blend = (1 - w) * a + w * b
+        real, dual = blend[:4], blend[4:]
+        if agree(got, quat.rotate(p, real) + 2.0 * quat.multiply(dual, quat.conjugate(real))[1:]):
+            return "divide the blend by the norm of its real part before applying it: the blend is not unit length"
+        return None
+
+    def translation_order(args, expected, got):
+        a, b, w, p = args
+        b = -b if a[:4] @ b[:4] < 0 else b
+        blend = (1 - w) * a + w * b
+        real, dual = blend[:4] / np.linalg.norm(blend[:4]), blend[4:] / np.linalg.norm(blend[:4])
+        if agree(got, quat.rotate(p, real) + 2.0 * quat.multiply(quat.conjugate(real), dual)[1:]):
+            return "the translation is t = 2 (d r*), the dual part times the conjugate of the real part, in that order"
+        return None
+
+    return run(
+        "dqs_blend",
+        dqs_blend,
+        cases,
+        _dqs_blend_reference,
+        ("dq_a", "dq_b", "w", "p"),
+        (no_hemisphere, lbs, unnormalised, translation_order),
         verbose,
     )

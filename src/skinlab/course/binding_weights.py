@@ -6,7 +6,8 @@ side) and ``weight_leakage`` (their leakage between limbs); the crosstalk experi
 :func:`close_legs`, :func:`leg_vertices`, :func:`cross_influence` and
 :func:`leg_crosstalk_data`; the planar test skeletons :func:`upper_body_2d` and
 :func:`strip_2d`; exercises ``point_segment_distance``, ``binding_weights``,
-``nearest_bones``, ``cotangent_weight`` and ``heat_jacobi_step``.
+``nearest_bones``, ``cotangent_weight`` and ``heat_jacobi_step``, and the prediction
+``winning_bone``.
 """
 
 from __future__ import annotations
@@ -23,7 +24,19 @@ from skinlab.core.mesh import Mesh
 from skinlab.core.posing import joint_rotation
 from skinlab.core.skeleton import Pose, Skeleton
 from skinlab.core.skinning import skin
-from skinlab.course._checking import agree, call, check_callable, exercise, make_cases, printer, run
+from skinlab.course._checking import (
+    agree,
+    call,
+    check_callable,
+    check_prediction,
+    exercise,
+    make_cases,
+    not_predicted,
+    prediction_choice,
+    printer,
+    run,
+    unpredicted,
+)
 from skinlab.course._rendered import CLEAR, FIGURE_VERTICES, humanoid_binding, renderer, show_image
 from skinlab.course._style import PALETTE, figure, new_figure
 from skinlab.render import media
@@ -909,3 +922,61 @@ def check_heat_jacobi_step(heat_jacobi_step, n_cases: int = 25, seed: int = 42, 
         (gauss_seidel, no_mass),
         verbose,
     )
+
+
+WINNING_BONE_SETUP = {
+    "vertex": (0.5, 1.8, 0.0),
+    "bones": {"arm": ((0.0, 0.0, 0.0), (0.0, 2.0, 0.0)), "hand": ((0.0, 2.0, 0.0), (0.0, 2.2, 0.0))},
+}
+"""The prediction ``winning_bone``: one vertex and two bones (name -> (head, tail))."""
+
+
+def _winning_bone_reference():
+    """The bone of :data:`WINNING_BONE_SETUP` with the larger inverse-distance weight: the nearer segment."""
+    vertex = np.array(WINNING_BONE_SETUP["vertex"])
+    distances = {
+        name: _point_segment_distance_reference(vertex, np.array(head), np.array(tail))
+        for name, (head, tail) in WINNING_BONE_SETUP["bones"].items()
+    }
+    return min(distances, key=distances.get)
+
+
+@exercise(
+    "winning_bone",
+    "04",
+    "predict which of two bones gets the larger weight of a vertex",
+    _winning_bone_reference,
+    kind="predict",
+)
+def check_winning_bone(winning_bone, verbose: bool = True) -> bool:
+    """Check the prediction ``winning_bone``: ``"arm"`` or ``"hand"`` (:data:`WINNING_BONE_SETUP`).
+
+    The vertex ``(0.5, 1.8, 0)`` lies beside the long ``arm`` bone from ``(0, 0, 0)`` to
+    ``(0, 2, 0)``, close to the short ``hand`` bone from ``(0, 2, 0)`` to ``(0, 2.2, 0)``.
+
+    Parameters
+    ----------
+    winning_bone : str
+        Your pick, ``"arm"`` or ``"hand"``, or ``...`` while you think.
+    verbose : bool
+        Print the verdict.
+
+    Returns
+    -------
+    bool
+
+    Raises
+    ------
+    TypeError
+        ``winning_bone`` is not a str.
+    ValueError
+        It names neither bone.
+    """
+    if not_predicted(winning_bone):
+        return unpredicted("winning_bone", verbose)
+    picked = prediction_choice(winning_bone, "winning_bone", tuple(WINNING_BONE_SETUP["bones"]))
+    hint = (
+        "the weight falls with the distance to the bone's segment (its nearest point), not to its head or its "
+        "middle: measure both with your point_segment_distance"
+    )
+    return check_prediction("winning_bone", winning_bone, picked == _winning_bone_reference(), (hint,), verbose)

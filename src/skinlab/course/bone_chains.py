@@ -2,9 +2,9 @@
 
 Figures ``chain_2d``, ``relative_angles_2d``, ``skeleton_3d`` and ``relative_angles_3d``
 (the chains are built by :func:`skinlab.core.posing.planar_chain`); drawing helpers
-:func:`draw_chain_2d` and :func:`draw_pose_3d`; exercises ``chain_points_2d`` and
-``tail_position``; the storage arithmetic of thesis section 2.2 (:func:`storage_rates`) and
-its exercise ``animation_bandwidth``.
+:func:`draw_chain_2d` and :func:`draw_pose_3d`; exercises ``chain_points_2d``, ``tail_position``
+and ``tree_tails`` (forward kinematics over a branching tree); the storage arithmetic of
+thesis section 2.2 (:func:`storage_rates`) and its exercise ``animation_bandwidth``.
 """
 
 from __future__ import annotations
@@ -595,4 +595,106 @@ def check_animation_bandwidth(animation_bandwidth, n_cases: int = 12, seed: int 
         ("n_vertices", "n_bones", "fps"),
         (in_floats, matrices, no_root),
         verbose,
+    )
+
+
+def _tree_tails_reference(skeleton):
+    """Every bone's tail, shape (n_bones, 3), walking the tree once from the root.
+
+    The bones are in topological order (a parent before its children), so one pass composes
+    ``orientation[k] = orientation[parent] * rotation[k]`` and puts bone ``k``'s head on its
+    parent's tail (the root's on ``skeleton.root_position``).
+    """
+    parents, rotations, lengths = skeleton.parents, skeleton.rotations, skeleton.lengths
+    orientations = np.empty((len(parents), 4))
+    tails = np.empty((len(parents), 3))
+    for k, parent in enumerate(parents):
+        if parent < 0:
+            orientations[k], head = rotations[k], np.asarray(skeleton.root_position, dtype=np.float64)
+        else:
+            orientations[k], head = quat.multiply(orientations[parent], rotations[k]), tails[parent]
+        tails[k] = head + quat.rotate(BONE_DIRECTION, orientations[k]) * lengths[k]
+    return tails
+
+
+def branching_skeleton() -> Skeleton:
+    """A small branching tree: a spine with two arms and a head, the left arm with a hand.
+
+    Returns
+    -------
+    Skeleton
+        Bones ``spine`` (root at the origin), ``arm_l`` and ``arm_r`` (turned ±80° about z),
+        ``head``, and ``hand_l`` (bent 30° further), w-first rotations.
+    """
+    skeleton = Skeleton()
+    skeleton.add_bone("spine", length=1.0)
+    skeleton.add_bone("arm_l", "spine", 0.7, quat.from_axis_angle((0, 0, 1), math.radians(80)))
+    skeleton.add_bone("arm_r", "spine", 0.7, quat.from_axis_angle((0, 0, 1), math.radians(-80)))
+    skeleton.add_bone("head", "spine", 0.3)
+    skeleton.add_bone("hand_l", "arm_l", 0.25, quat.from_axis_angle((1, 0, 1), math.radians(30)))
+    return skeleton
+
+
+@exercise(
+    "tree_tails",
+    "03",
+    "forward kinematics over a branching tree: every bone's tail in one pass",
+    _tree_tails_reference,
+    kind="tree",
+    forbidden=(Skeleton.forward_kinematics,),
+)
+def check_tree_tails(tree_tails, n_cases: int = 15, seed: int = 7, verbose: bool = True) -> bool:
+    """Check ``tree_tails(skeleton) -> (n_bones, 3)`` without ``forward_kinematics``.
+
+    The skeletons branch (:func:`branching_skeleton` first, then random trees whose bone ``k``
+    hangs from any earlier bone), so following ``skeleton.parents`` matters.
+
+    Parameters
+    ----------
+    tree_tails : callable
+        Your function: a :class:`~skinlab.Skeleton` in, every bone's tail (in the skeleton's
+        bone order) out.
+    n_cases, seed, verbose
+        As in :func:`check_complex_product`.
+
+    Returns
+    -------
+    bool
+    """
+
+    def random_case(rng):
+        return (random_skeleton(rng, lengths=(0.3, 1.5), prefix="b", n_bones=int(rng.integers(2, 9))),)
+
+    cases = make_cases(n_cases, seed, [(branching_skeleton(),)], random_case)
+
+    def walk(skeleton, parents, compose):
+        orientations, tails = [], []
+        for k, parent in enumerate(parents):
+            above = quat.identity() if parent < 0 else orientations[parent]
+            head = skeleton.root_position if parent < 0 else tails[parent]
+            orientations.append(compose(above, skeleton.rotations[k]))
+            tails.append(head + quat.rotate(BONE_DIRECTION, orientations[-1]) * skeleton.lengths[k])
+        return np.array(tails)
+
+    def as_chain(args, expected, got):
+        (skeleton,) = args
+        if agree(got, walk(skeleton, range(-1, skeleton.n_bones - 1), quat.multiply)):
+            return "the tree branches: bone k hangs from skeleton.parents[k], not from bone k - 1"
+        return None
+
+    def wrong_order(args, expected, got):
+        (skeleton,) = args
+        if agree(got, walk(skeleton, skeleton.parents, lambda parent, own: quat.multiply(own, parent))):
+            return "compose parent * relative (quat.multiply(parent, own)), not the other way round"
+        return None
+
+    def heads(args, expected, got):
+        (skeleton,) = args
+        starts = [skeleton.root_position if p < 0 else expected[p] for p in skeleton.parents]
+        if agree(got, np.array(starts)):
+            return "those are the heads; the tail is the head plus rotate((0, 1, 0), orientation) * length"
+        return None
+
+    return run(
+        "tree_tails", tree_tails, cases, _tree_tails_reference, ("skeleton",), (as_chain, wrong_order, heads), verbose
     )

@@ -1,7 +1,7 @@
 """Notebook 01, complex numbers: the complex plane (thesis figure 1), rotation and composition in 2D.
 
 Figures ``complex_plane``, ``rotation_2d`` and ``composition_2d``; exercises
-``complex_product`` and ``rotate_polygon``.
+``complex_product``, ``rotate_polygon`` and the prediction ``product_angle``.
 """
 
 from __future__ import annotations
@@ -14,7 +14,17 @@ from matplotlib.patches import Polygon
 
 from skinlab.core import complex2d
 from skinlab.core.validation import check_real
-from skinlab.course._checking import agree, exercise, make_cases, run
+from skinlab.course._checking import (
+    agree,
+    check_prediction,
+    exercise,
+    make_cases,
+    not_predicted,
+    prediction_number,
+    run,
+    same_angle,
+    unpredicted,
+)
 from skinlab.course._style import PALETTE, angle_arc, figure, new_figure
 
 
@@ -372,4 +382,66 @@ def check_rotate_polygon(rotate_polygon, n_cases: int = 20, seed: int = 2, verbo
         ("points", "phi"),
         (clockwise, degrees, unchanged),
         verbose,
+    )
+
+
+PRODUCT_FACTORS = ((2.0, 150.0), (0.5, 120.0))
+"""The prediction ``product_angle``: ``z1`` and ``z2`` as (length, angle in degrees)."""
+
+
+def _product_angle_reference():
+    """The angle in degrees, in ``[0, 360)``, of ``z1 z2`` for :data:`PRODUCT_FACTORS`."""
+    (r1, a1), (r2, a2) = PRODUCT_FACTORS
+    real, imag = _complex_product_reference(
+        r1 * math.cos(math.radians(a1)),
+        r1 * math.sin(math.radians(a1)),
+        r2 * math.cos(math.radians(a2)),
+        r2 * math.sin(math.radians(a2)),
+    )
+    return math.degrees(math.atan2(imag, real)) % 360.0
+
+
+@exercise(
+    "product_angle",
+    "01",
+    "predict the angle of z1 z2 before multiplying",
+    _product_angle_reference,
+    kind="predict",
+)
+def check_product_angle(product_angle, verbose: bool = True) -> bool:
+    """Check the prediction ``product_angle``: the angle of ``z1 z2`` in degrees.
+
+    ``z1 = 2 (cos 150° + i sin 150°)`` and ``z2 = 0.5 (cos 120° + i sin 120°)``
+    (:data:`PRODUCT_FACTORS`). Any angle equal modulo 360° (270 or -90) within half a degree is
+    right.
+
+    Parameters
+    ----------
+    product_angle : float
+        Your prediction in degrees, or ``...`` while you think.
+    verbose : bool
+        Print the verdict.
+
+    Returns
+    -------
+    bool
+
+    Raises
+    ------
+    TypeError
+        ``product_angle`` is not a number.
+    """
+    if not_predicted(product_angle):
+        return unpredicted("product_angle", verbose)
+    degrees = prediction_number(product_angle, "product_angle")
+    (r1, a1), (r2, a2) = PRODUCT_FACTORS
+    hints = (
+        "multiplying complex numbers adds their angles (and multiplies their lengths)"
+        if same_angle(degrees, a1 - a2) or same_angle(degrees, a1 * a2)
+        else None,
+        "that is the length |z1 z2| = |z1| |z2|; the question asks for the angle" if degrees == r1 * r2 else None,
+        "the angles add up to more than 360° here; an angle and that angle ± 360° are the same direction",
+    )
+    return check_prediction(
+        "product_angle", product_angle, same_angle(degrees, _product_angle_reference()), hints, verbose
     )

@@ -1,7 +1,8 @@
 """Notebook 06, keyframe animation: interpolating between keys.
 
 Figure ``interpolation_angle`` (slerp, nlerp and linear-then-normalise, from
-:func:`interpolation_curves`); exercises ``key_segment`` and ``slerp``.
+:func:`interpolation_curves`); exercises ``key_segment`` and ``slerp``, and the prediction
+``slerp_midpoint``.
 """
 
 from __future__ import annotations
@@ -13,7 +14,19 @@ from matplotlib.ticker import MultipleLocator
 
 from skinlab.core import quaternion as quat
 from skinlab.core.animation import SkeletonAnimation
-from skinlab.course._checking import agree, exercise, make_cases, random_unit_quaternion, run, same_rotations
+from skinlab.course._checking import (
+    agree,
+    check_prediction,
+    exercise,
+    make_cases,
+    not_predicted,
+    prediction_number,
+    random_unit_quaternion,
+    run,
+    same_angle,
+    same_rotations,
+    unpredicted,
+)
 from skinlab.course._style import PALETTE, figure, new_figure
 
 
@@ -257,3 +270,59 @@ def check_slerp(slerp, n_cases: int = 25, seed: int = 62, verbose: bool = True) 
     return run(
         "slerp", slerp, cases, _slerp_reference, ("q0", "q1", "u"), (long_way, lerp), verbose, same=same_rotations
     )
+
+
+SLERP_MIDPOINT_TURN = 300.0
+"""The prediction ``slerp_midpoint``: the second key turns by this many degrees about y (the first is the identity)."""
+
+
+def _slerp_midpoint_reference():
+    """The signed angle in degrees about +y, in ``(-180, 180]``, of the slerp halfway between the two keys."""
+    q1 = quat.from_axis_angle((0, 1, 0), math.radians(SLERP_MIDPOINT_TURN))
+    middle = _slerp_reference(quat.identity(), q1, 0.5)
+    return math.degrees(2.0 * math.atan2(middle[2], middle[0]))
+
+
+@exercise(
+    "slerp_midpoint",
+    "06",
+    "predict the slerp halfway between the identity and a 300° turn",
+    _slerp_midpoint_reference,
+    kind="predict",
+)
+def check_slerp_midpoint(slerp_midpoint, verbose: bool = True) -> bool:
+    """Check the prediction ``slerp_midpoint``: the turn about +y, in degrees, halfway between two keys.
+
+    The keys are the identity and a turn of :data:`SLERP_MIDPOINT_TURN` (300°) about y; the
+    interpolation is the shorter-arc slerp of Exercise 6.2. Counter-clockwise about +y is
+    positive; any angle equal modulo 360° (-30 or 330) within half a degree is right.
+
+    Parameters
+    ----------
+    slerp_midpoint : float
+        Your prediction in degrees, or ``...`` while you think.
+    verbose : bool
+        Print the verdict.
+
+    Returns
+    -------
+    bool
+
+    Raises
+    ------
+    TypeError
+        ``slerp_midpoint`` is not a number.
+    """
+    if not_predicted(slerp_midpoint):
+        return unpredicted("slerp_midpoint", verbose)
+    degrees = prediction_number(slerp_midpoint, "slerp_midpoint")
+    hints = (
+        "that is halfway along the long way round; slerp first negates q1 when q0 · q1 < 0: which turn is "
+        "the same rotation as 300°, and shorter?"
+        if same_angle(degrees, SLERP_MIDPOINT_TURN / 2)
+        else None,
+        "right size, wrong direction: the shorter way to 300° turns clockwise" if same_angle(degrees, 30.0) else None,
+        "a turn of 300° and a turn of 300° - 360° are the same rotation; slerp takes the shorter arc",
+    )
+    right = same_angle(degrees, _slerp_midpoint_reference())
+    return check_prediction("slerp_midpoint", slerp_midpoint, right, hints, verbose)

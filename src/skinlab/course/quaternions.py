@@ -5,7 +5,8 @@ Figures ``quaternion_rotation_3d``, ``quaternion_drift``, ``sandwich_half_angle`
 ``double_cover``, ``slerp_stereographic`` and ``gimbal_lock``; the belt-trick animation
 :func:`belt_trick_frames`; :func:`gimbal_view`, the figure of
 :class:`skinlab.ui.EulerQuaternionPanel`; experiments :func:`rotation_drift` and
-:func:`renormalisation_cost`; exercises ``quaternion_product`` and ``rotate_vector``.
+:func:`renormalisation_cost`; exercises ``quaternion_product`` and ``rotate_vector``, and the derivation step
+``rotation_angle``.
 """
 
 from __future__ import annotations
@@ -985,3 +986,60 @@ def gimbal_lock(free_pitch=math.radians(30)) -> Figure:
         ax.set_title(f"pitch {math.degrees(pitch):.0f}°")
         ax.legend(loc="upper left")
     return fig
+
+
+def _rotation_angle_reference(q):
+    """The angle in ``[0, π]`` by which ``v -> q v q*`` turns, for a unit quaternion ``q`` (4,), w-first.
+
+    ``q = (cos(θ/2), sin(θ/2) n)`` turns by ``θ`` about ``n``; ``-q`` turns by ``2π - θ``
+    about ``-n``, the same rotation, so the angle about the rotation's own axis is
+    ``2 atan2(|v|, |s|)``.
+    """
+    return 2.0 * math.atan2(math.sqrt(q[1] ** 2 + q[2] ** 2 + q[3] ** 2), abs(q[0]))
+
+
+@exercise(
+    "rotation_angle",
+    "02",
+    "the angle q (0, v) q* turns by, derived from q's half angle",
+    _rotation_angle_reference,
+    kind="derivation",
+    forbidden=(quat.to_axis_angle, *_ROTATIONS),
+)
+def check_rotation_angle(rotation_angle, n_cases: int = 25, seed: int = 5, verbose: bool = True) -> bool:
+    """Check ``rotation_angle(q) -> float`` in ``[0, π]``, the angle of the rotation ``v -> q v q*``.
+
+    The cases include ``q`` and ``-q`` (the same rotation, the same angle) and the 180° turns.
+
+    Parameters
+    ----------
+    rotation_angle : callable
+        Your function: a unit quaternion ``(s, x, y, z)`` of shape (4,) in, an angle in radians out.
+    n_cases, seed, verbose
+        As in :func:`check_complex_product`.
+
+    Returns
+    -------
+    bool
+    """
+    z120 = quat.from_axis_angle((0, 0, 1), 2 * math.pi / 3)
+    fixed = [(z120,), (-z120,), (np.array([0.0, 0.0, 0.0, 1.0]),), (quat.identity(),)]
+    cases = make_cases(n_cases, seed, fixed, lambda rng: (random_unit_quaternion(rng),))
+
+    def half(args, expected, got):
+        if agree(got, expected / 2):
+            return "q = (cos(θ/2), sin(θ/2) n) holds the half angle; the sandwich q (0, v) q* turns by twice it"
+        return None
+
+    def sign(args, expected, got):
+        (q,) = args
+        if q[0] < 0 and agree(got, 2 * math.pi - expected):
+            return "q and -q are the same rotation: with s < 0 the angle 2 arccos(s) exceeds π; use |s| (or -q)"
+        return None
+
+    def degrees(args, expected, got):
+        return "return radians, not degrees" if agree(got, math.degrees(expected)) else None
+
+    return run(
+        "rotation_angle", rotation_angle, cases, _rotation_angle_reference, ("q",), (half, sign, degrees), verbose
+    )

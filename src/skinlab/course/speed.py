@@ -40,7 +40,16 @@ from skinlab.core.animation import walk_cycle
 from skinlab.core.binding import Binding, bind
 from skinlab.core.skinning import skin
 from skinlab.core.validation import check_int
-from skinlab.course._checking import agree, exercise, make_cases, run
+from skinlab.course._checking import (
+    agree,
+    check_prediction,
+    exercise,
+    make_cases,
+    not_predicted,
+    prediction_number,
+    run,
+    unpredicted,
+)
 from skinlab.course._style import PALETTE, figure, new_figure
 
 __all__ = [
@@ -639,3 +648,61 @@ def check_max_vertices(max_vertices, n_cases: int = 12, seed: int = 82, verbose:
         (budget, negative),
         verbose,
     )
+
+
+LARGER_MODEL = 140_820
+"""The prediction ``larger_frame_ms``: vertices of a model twice the thesis's largest."""
+
+
+def _larger_frame_ms_reference():
+    """The line fitted to :data:`THESIS_TABLE` at :data:`LARGER_MODEL` vertices, in milliseconds."""
+    fixed, per_vertex = _fit_line_reference([r.vertices for r in THESIS_TABLE], [r.ms for r in THESIS_TABLE])
+    return fixed + per_vertex * LARGER_MODEL
+
+
+@exercise(
+    "larger_frame_ms",
+    "08",
+    "predict the frame time of a twice larger model from the fitted line",
+    _larger_frame_ms_reference,
+    kind="predict",
+)
+def check_larger_frame_ms(larger_frame_ms, verbose: bool = True) -> bool:
+    """Check the prediction ``larger_frame_ms``: the thesis PC's frame time for 140,820 vertices.
+
+    Read off the line fitted to the thesis's table (``fixed + per_vertex * n``, printed in the
+    notebook); within 3 % of :func:`_larger_frame_ms_reference` is right (the printed
+    coefficients are rounded).
+
+    Parameters
+    ----------
+    larger_frame_ms : float
+        Your prediction in milliseconds, or ``...`` while you think.
+    verbose : bool
+        Print the verdict.
+
+    Returns
+    -------
+    bool
+
+    Raises
+    ------
+    TypeError
+        ``larger_frame_ms`` is not a number.
+    """
+    if not_predicted(larger_frame_ms):
+        return unpredicted("larger_frame_ms", verbose)
+    ms = prediction_number(larger_frame_ms, "larger_frame_ms")
+    expected = _larger_frame_ms_reference()
+    fixed, _ = _fit_line_reference([r.vertices for r in THESIS_TABLE], [r.ms for r in THESIS_TABLE])
+    largest = max(THESIS_TABLE, key=lambda r: r.vertices)
+
+    def near(value):
+        return abs(ms - value) <= 0.03 * abs(value)
+
+    hints = (
+        "add the fixed cost: a frame costs fixed + per_vertex * n" if near(expected - fixed) else None,
+        "twice the vertices doubles only the per-vertex part, not the fixed part" if near(2 * largest.ms) else None,
+        "use the line fitted to the thesis's table (the first line printed above), in milliseconds",
+    )
+    return check_prediction("larger_frame_ms", larger_frame_ms, near(expected), hints, verbose)
