@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib
 import pkgutil
+from pathlib import Path
 
 import pytest
 
@@ -13,6 +14,7 @@ from skinlab.course import registry
 CHAPTERS = ("start", "complex_numbers", "quaternions", "bone_chains", "binding_weights", "shader", "keyframes")
 CHAPTERS += ("artifacts", "speed", "inverse_kinematics")
 """The chapter of each notebook, 00 to 09."""
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def _declared(attribute: str) -> set:
@@ -58,3 +60,19 @@ def test_a_duplicate_name_is_refused():
     first = registry.FIGURE_FUNCTIONS[0]
     with pytest.raises(ValueError, match="two entries"):
         registry._by_name((first, first), "figure_spec")
+
+
+def _markdown_of_notebook_00() -> str:
+    import nbformat
+
+    notebook = nbformat.read(ROOT / "notebooks" / "00_start_here.ipynb", as_version=4)
+    return "\n".join(cell.source for cell in notebook.cells if cell.cell_type == "markdown")
+
+
+def test_notebook_00_and_the_readme_list_exactly_the_registered_exercises():
+    table = registry.exercise_table()
+    rows = table.splitlines()[2:]
+    assert [row.split(" | ")[1].strip("`") for row in rows] == list(registry.EXERCISES)
+    for where, text in (("README.md", (ROOT / "README.md").read_text()), ("notebook 00", _markdown_of_notebook_00())):
+        if table not in text:
+            pytest.fail(f"{where}: its exercise table is not registry.exercise_table(); paste the table again")

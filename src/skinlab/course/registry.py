@@ -33,7 +33,7 @@ from skinlab.course._checking import Exercise
 from skinlab.course._style import FigureSpec, export
 from skinlab.render.images import FIGURE_FORMATS
 
-__all__ = ["FIGURE_FUNCTIONS", "EXERCISE_CHECKERS", "FIGURES", "EXERCISES", "export_all"]
+__all__ = ["FIGURE_FUNCTIONS", "EXERCISE_CHECKERS", "FIGURES", "EXERCISES", "exercise_table", "export_all"]
 
 FIGURE_FUNCTIONS = (
     complex_numbers.complex_plane,
@@ -134,6 +134,16 @@ FIGURES: dict[str, FigureSpec] = _by_name(FIGURE_FUNCTIONS, "figure_spec")
 
 EXERCISES: dict[str, Exercise] = _by_name(EXERCISE_CHECKERS, "exercise")
 """Name -> :class:`~skinlab.course._checking.Exercise`, in the order of :data:`EXERCISE_CHECKERS`."""
+
+
+def exercise_table() -> str:
+    """Every exercise as a markdown table: notebook, exercise, kind and task, in :data:`EXERCISES` order.
+
+    Notebook 00 and the README carry this table verbatim (a test compares them).
+    """
+    rows = ["| notebook | exercise | kind | task |", "|---|---|---|---|"]
+    rows += [f"| {e.notebook} | `{e.name}` | {e.kind} | {e.task} |" for e in EXERCISES.values()]
+    return "\n".join(rows)
 
 
 def _reference(name: str) -> Callable:
