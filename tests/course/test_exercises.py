@@ -367,7 +367,7 @@ def test_cotangent_weight_reference_matches_robust_laplacian():
         if max(angles) > np.radians(85) or min(angles) < 0.2:
             continue  # acute triangles: robust_laplacian's tufted cover then flips no edge either
         laplacian, _ = robust_laplacian.mesh_laplacian(np.array([p, q, a, b]), np.array([[0, 1, 2], [1, 0, 3]]))
-        assert registry.reference("cotangent_weight")(p, q, a, b) == pytest.approx(-laplacian[0, 1], rel=1e-6)
+        assert registry._reference("cotangent_weight")(p, q, a, b) == pytest.approx(-laplacian[0, 1], rel=1e-6)
         checked += 1
 
 
@@ -387,7 +387,7 @@ def test_heat_jacobi_steps_converge_to_the_solved_heat_equation():
     solved = np.linalg.solve(laplacian + np.diag(mass * heat), mass * heat * source)
     w = np.zeros(n)
     for _ in range(500):
-        w = registry.reference("heat_jacobi_step")(cot, mass, heat, source, w)
+        w = registry._reference("heat_jacobi_step")(cot, mass, heat, source, w)
     np.testing.assert_allclose(w, solved, atol=1e-10)
 
 

@@ -16,6 +16,7 @@ import math
 from collections.abc import Callable
 
 import numpy as np
+import robust_laplacian
 
 from skinlab.core import quaternion as quat
 from skinlab.core import weight_quality
@@ -788,6 +789,7 @@ def _tetrahedron_pair(rng):
     "04",
     "the cotangent weight of the edge [p, q] between triangles (p, q, a) and (q, p, b)",
     _cotangent_weight_reference,
+    forbidden=(robust_laplacian.mesh_laplacian,),
 )
 def check_cotangent_weight(cotangent_weight, n_cases: int = 25, seed: int = 41, verbose: bool = True) -> bool:
     """Check ``cotangent_weight(p, q, a, b) -> float``: ``(cot α + cot β) / 2``.
