@@ -331,10 +331,12 @@ def test_bad_constructor_arguments():
 
 
 def test_bad_sampling_arguments(simple):
-    with pytest.raises(ValueError, match="interpolation: expected one of 'slerp', 'nlerp', 'linear', got 'cubic'"):
+    with pytest.raises(ValueError, match="interpolation: expected one of 'slerp', 'nlerp', 'linear', 'step', got 'cub"):
         simple.sample(0.0, interpolation="cubic")
-    with pytest.raises(TypeError, match="interpolation: expected one of .*, got NoneType"):
-        simple.sample(0.0, interpolation=None)
+    with pytest.raises(TypeError, match="interpolation: expected one of .*, got int"):
+        simple.sample(0.0, interpolation=3)
+    with pytest.raises(ValueError, match="interpolation: expected one of"):
+        simple.interpolation = "cubic"
     with pytest.raises(ValueError, match="time: contains NaN"):
         simple.sample(float("nan"))
     with pytest.raises(ValueError, match="animation: has no keys yet"):
@@ -396,7 +398,7 @@ def _line(text, fragment, occurrence=1):
 @pytest.mark.parametrize(
     "edit, message",
     [
-        (lambda t: t.replace('"version": 1', '"version": 2'), r"unknown animation format version 2"),
+        (lambda t: t.replace('"version": 1', '"version": 3'), r"unknown animation format version 3"),
         (lambda t: t.replace("skinlab-animation", "skinlab-skeleton"), "not a skinlab animation file"),
         (lambda t: t.replace('"loop_gap": 0.5,', ""), r"missing fields \['loop_gap'\]"),
         (lambda t: t.replace('"loop_gap": 0.5', '"loop_gap": -0.5'), "loop_gap: expected at least 0.0"),
@@ -596,3 +598,78 @@ def test_the_documented_example_is_what_save_writes():
     animation.add_key_rotations(1.0, [Q.identity(), Q.from_axis_angle(Z, 0.5)])
     assert animation.to_json() == example
     assert SkeletonAnimation.from_dict(json.loads(example)).n_keys == 2
+
+
+# ---------------------------------------------------------------- translations, step, version 2
+def _root_motion():
+    skeleton = skinlab.Skeleton()
+    skeleton.add_bone("hips", length=0.0)
+    skeleton.add_bone("spine", parent="hips", offset=[0.0, 0.1, 0.0])
+    turn = Q.from_axis_angle([0, 1, 0], np.pi / 2)
+    animation = SkeletonAnimation(
+        skeleton.names,
+        times=[0.0, 1.0],
+        rotations=[[Q.identity(), Q.identity()], [turn, Q.identity()]],
+        translated=["hips", "spine"],
+        translations=[[[0, 0, 0], [0, 0.1, 0]], [[2, 0, 0], [0, 0.3, 0]]],
+        frame_time=1.0,
+    )
+    return skeleton, animation
+
+
+def test_translations_move_linearly_and_apply_moves_the_root_and_the_offsets():
+    skeleton, animation = _root_motion()
+    np.testing.assert_allclose(animation.sample_translations(0.25, loop=False), [[0.5, 0, 0], [0, 0.15, 0]])
+    animation.apply(skeleton, 0.5, loop=False)
+    pose = skeleton.forward_kinematics()
+    np.testing.assert_allclose(pose.heads, [[1.0, 0, 0], [1.0, 0.2, 0]], atol=1e-15)
+    animation.apply(skeleton, 7.0, loop=False)
+    np.testing.assert_allclose(skeleton.forward_kinematics().heads, [[2.0, 0, 0], [2.0, 0.3, 0]], atol=1e-15)
+
+
+def test_step_interpolation_holds_the_earlier_key():
+    _, animation = _root_motion()
+    animation.interpolation = "step"
+    np.testing.assert_array_equal(animation.sample(0.999, loop=False), animation.rotations[0])
+    np.testing.assert_array_equal(animation.sample_translations(0.999, loop=False), animation.translations[0])
+    np.testing.assert_array_equal(animation.sample(1.0, loop=False), animation.rotations[1])
+
+
+def test_add_key_records_the_translated_bones():
+    skeleton, animation = _root_motion()
+    skeleton.set_translation("hips", [5.0, 0.0, 0.0])
+    animation.add_key(3.0, skeleton)
+    np.testing.assert_array_equal(animation.translations[-1], [[5.0, 0, 0], [0, 0.1, 0]])
+    with pytest.raises(ValueError, match="translations: this animation translates"):
+        animation.add_key_rotations(4.0, animation.rotations[0])
+
+
+def test_translations_round_trip_through_version_2_and_plain_animations_stay_version_1(tmp_path):
+    _, animation = _root_motion()
+    animation.interpolation = "nlerp"
+    path = animation.save(tmp_path / "motion.json")
+    data = json.loads(path.read_text())
+    assert (data["version"], data["translated"], data["frame_time"]) == (2, ["hips", "spine"], 1.0)
+    loaded = SkeletonAnimation.load(path)
+    np.testing.assert_array_equal(loaded.translations, animation.translations)
+    np.testing.assert_allclose(loaded.rotations, animation.rotations, atol=1e-15)
+    assert (loaded.translated, loaded.frame_time, loaded.interpolation) == (("hips", "spine"), 1.0, "nlerp")
+    plain = SkeletonAnimation(["a"], times=[0.0], rotations=[[Q.identity()]])
+    assert json.loads(plain.to_json())["version"] == 1
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (lambda d: d.update(version=1), r"fields \['frame_time', 'interpolation', 'translated'\] need version 2"),
+        (lambda d: d["keys"][1].pop("translations"), "key 1 must be an object with exactly 'time', 'rotations' and"),
+        (lambda d: d["keys"][0]["translations"].pop("spine"), "key 0 'translations' must map exactly the bones"),
+        (lambda d: d["keys"][0]["translations"].update(spine=[0, "x", 0]), "key 0 bone 'spine': translation must be"),
+        (lambda d: d.update(translated=["ghost"]), "translated: names must be distinct bones"),
+    ],
+)
+def test_bad_version_2_files_name_the_problem(edit, message):
+    data = _root_motion()[1].to_dict()
+    edit(data)
+    with pytest.raises(ValueError, match=message):
+        SkeletonAnimation.from_dict(data)

@@ -5,7 +5,7 @@ import pytest
 
 import skinlab
 from skinlab import quaternion as Q
-from strategies import random_skeleton
+from strategies import random_skeleton, random_unit_quaternions
 
 
 def z_rotation(angle):
@@ -147,10 +147,13 @@ def test_set_rotations_all_at_once():
         (lambda s: s.add_bone("new", parent="missing"), ValueError, "parent: no bone called 'missing'"),
         (lambda s: s.add_bone("", parent="a"), ValueError, "name: bone names must be non-empty"),
         (lambda s: s.add_bone(None, parent="a"), TypeError, "name: bone names are strings"),
-        (lambda s: s.add_bone("new", parent="a", length=0.0), ValueError, "length: expected a positive number"),
+        (lambda s: s.add_bone("new", parent="a", length=-0.1), ValueError, "length: expected at least 0.0, got -0.1"),
         (lambda s: s.add_bone("new", parent="a", length=float("nan")), ValueError, "length: expected a finite number"),
         (lambda s: s.add_bone("new", parent="a", length="1.5"), TypeError, "length: expected a number, got str"),
         (lambda s: s.set_length("a", True), TypeError, "length: expected a number, got bool"),
+        (lambda s: s.add_bone("new", offset=[0, 1, 0]), ValueError, "offset: the root"),
+        (lambda s: s.add_bone("new", parent="a", offset=[0, 1]), ValueError, r"offset: expected shape"),
+        (lambda s: s.add_bone("new", parent="a", frame_rotation=[0, 0, 0, 0]), ValueError, "frame_rotation: zero"),
         (lambda s: s.add_bone("new", parent="a", rotation=[0, 0, 0, 0]), ValueError, "rotation: zero quaternion"),
         (lambda s: s.add_bone("new", parent="a", rotation=[np.nan, 0, 0, 1]), ValueError, "rotation: contains NaN"),
         (lambda s: s.set_rotation("a", [1, 0, 0]), ValueError, r"q: expected shape \(\.\.\., 4\)"),
@@ -222,7 +225,7 @@ def test_load_rejects_cycles_naming_the_bone_and_line(tmp_path):
         (lambda d: d["bones"][1].update(parent=None), "exactly one root"),
         (lambda d: d["bones"][2].update(name="b"), "duplicate bone name 'b'"),
         (lambda d: d["bones"][2].update(parent="ghost"), "parent 'ghost', which does not exist"),
-        (lambda d: d["bones"][1].update(length=-1), "bone 'b': length: expected a positive number, got -1"),
+        (lambda d: d["bones"][1].update(length=-1), "bone 'b': length: expected at least 0.0, got -1"),
         (lambda d: d["bones"][1].update(rotation=[0, 0, 0, 0]), "bone 'b': rotation: zero quaternion"),
         (lambda d: d["bones"][1].pop("length"), r"bone 'b' lacks \['length'\]"),
         (lambda d: d.update(format="something"), "not a skinlab skeleton file"),
@@ -270,3 +273,109 @@ def test_skeleton_owns_its_root_position():
     sk.add_bone("a")
     root[:] = 0.0
     np.testing.assert_array_equal(sk.forward_kinematics().heads[0], [1.0, 2.0, 3.0])
+
+
+# ------------------------------------------------------------------ offsets and frame rotations
+def _matrix(rotation, translation):
+    m = np.eye(4)
+    m[:3, :3] = Q.to_matrix(rotation)
+    m[:3, 3] = translation
+    return m
+
+
+def _offset_rig(rng):
+    """A random tree where every other bone has an offset and a frame rotation."""
+    skeleton = skinlab.Skeleton(root_position=rng.normal(size=3))
+    skeleton.add_bone("b0", length=0.7, rotation=random_unit_quaternions(rng, 1)[0], frame_rotation=rng.normal(size=4))
+    for i in range(1, 10):
+        skeleton.add_bone(
+            f"b{i}",
+            parent=f"b{rng.integers(0, i)}",
+            length=0.0 if i == 5 else rng.uniform(0.2, 1.0),
+            rotation=random_unit_quaternions(rng, 1)[0],
+            offset=rng.normal(size=3) if i % 2 else None,
+            frame_rotation=random_unit_quaternions(rng, 1)[0] if i % 3 else None,
+        )
+    return skeleton
+
+
+def test_offsets_and_frame_rotations_match_a_chain_of_4x4_matrices():
+    rng = np.random.default_rng(21)
+    skeleton = _offset_rig(rng)
+    pose = skeleton.forward_kinematics()
+    world = {}
+    for name in skeleton.names:
+        parent = skeleton.parent(name)
+        if parent is None:
+            world[name] = _matrix(skeleton.rotation(name), skeleton.root_position)
+            continue
+        offset = skeleton.offset(name)
+        if offset is None:  # the thesis's rule: the parent's tail, in the parent's joint frame
+            frame = Q.to_matrix(skeleton.frame_rotation(parent))
+            offset = frame @ np.array([0.0, skeleton.length(parent), 0.0])
+        world[name] = world[parent] @ _matrix(Q.identity(), offset) @ _matrix(skeleton.rotation(name), np.zeros(3))
+    for i, name in enumerate(skeleton.names):
+        joint = world[name]
+        bone = joint[:3, :3] @ Q.to_matrix(skeleton.frame_rotation(name))
+        np.testing.assert_allclose(pose.heads[i], joint[:3, 3], atol=1e-12)
+        np.testing.assert_allclose(pose.joint_matrices()[i], joint, atol=1e-12)
+        np.testing.assert_allclose(Q.to_matrix(pose.orientations[i]), bone, atol=1e-12)
+        np.testing.assert_allclose(pose.tails[i], joint[:3, 3] + bone[:, 1] * skeleton.length(name), atol=1e-12)
+
+
+def test_translation_is_the_head_in_the_parents_joint_frame_for_either_rule():
+    rng = np.random.default_rng(5)
+    skeleton = _offset_rig(rng)
+    pose = skeleton.forward_kinematics()
+    for i, name in enumerate(skeleton.names):
+        p = skeleton.parents[i]
+        expected = (
+            pose.heads[i] if p < 0 else Q.rotate(pose.heads[i] - pose.heads[p], Q.conjugate(pose.joint_orientations[p]))
+        )
+        np.testing.assert_allclose(skeleton.translation(name), expected, atol=1e-12)
+
+
+def test_several_children_at_different_offsets_and_a_zero_length_joint():
+    skeleton = skinlab.Skeleton()
+    skeleton.add_bone("hips", length=0.0)
+    skeleton.add_bone("spine", parent="hips", length=1.0, offset=[0, 0, 0])
+    skeleton.add_bone(
+        "thigh_l", parent="hips", length=1.0, offset=[0.2, 0, 0], rotation=Q.from_axis_angle([0, 0, 1], np.pi)
+    )
+    skeleton.add_bone(
+        "thigh_r", parent="hips", length=1.0, offset=[-0.2, 0, 0], rotation=Q.from_axis_angle([0, 0, 1], np.pi)
+    )
+    pose = skeleton.forward_kinematics()
+    np.testing.assert_allclose(pose.heads, [[0, 0, 0], [0, 0, 0], [0.2, 0, 0], [-0.2, 0, 0]], atol=1e-15)
+    np.testing.assert_allclose(pose.tails[2:], [[0.2, -1, 0], [-0.2, -1, 0]], atol=1e-15)
+    assert pose.lengths[0] == 0.0
+
+
+def test_setting_a_translation_moves_the_root_or_a_child():
+    skeleton = skinlab.Skeleton()
+    skeleton.add_bone("root")
+    skeleton.add_bone("child", parent="root")
+    skeleton.set_translation("root", [1, 2, 3])
+    skeleton.set_translation("child", [0, 0, 1])
+    np.testing.assert_allclose(skeleton.forward_kinematics().heads, [[1, 2, 3], [1, 2, 4]])
+
+
+def test_offsets_round_trip_through_version_2_and_plain_skeletons_stay_version_1(tmp_path):
+    skeleton = _offset_rig(np.random.default_rng(8))
+    path = skeleton.save(tmp_path / "rig.json")
+    data = json.loads(path.read_text())
+    assert data["version"] == 2
+    loaded = skinlab.Skeleton.load(path)
+    for field in ("heads", "tails", "orientations", "joint_orientations"):
+        np.testing.assert_allclose(
+            getattr(loaded.forward_kinematics(), field), getattr(skeleton.forward_kinematics(), field), atol=1e-14
+        )
+    _, plain = skinlab.models.tube()
+    assert json.loads(plain.save(tmp_path / "humanoid.json").read_text())["version"] == 1
+
+
+def test_a_version_1_file_with_offsets_is_refused(tmp_path):
+    data = _offset_rig(np.random.default_rng(8)).to_dict()
+    data["version"] = 1
+    with pytest.raises(ValueError, match=r"bone 'b0' has \['frame_rotation'\], which need version 2"):
+        skinlab.Skeleton.from_dict(data)

@@ -149,7 +149,7 @@ class JsonSource:
         where = self.source if at is None or self.text is None else f"{self.source}, line {self.line(at)}"
         raise ValueError(f"{where}: {message}")
 
-    def check_header(self, data, format_name: str, version: int, kind: str) -> dict:
+    def check_header(self, data, format_name: str, version, kind: str) -> dict:
         """Check that ``data`` is a JSON object with the expected ``"format"`` and ``"version"``.
 
         Parameters
@@ -158,8 +158,8 @@ class JsonSource:
             The parsed document.
         format_name : str
             The expected ``"format"`` field, such as ``"skinlab-skeleton"``.
-        version : int
-            The one ``"version"`` this skinlab reads.
+        version : int or tuple of int
+            The ``"version"`` (or the versions) this skinlab reads.
         kind : str
             What the file holds, for messages (``"skeleton"``, ``"animation"``).
 
@@ -177,6 +177,9 @@ class JsonSource:
             self.fail("expected a JSON object at the top level")
         if data.get("format") != format_name:
             self.fail(f"not a skinlab {kind} file (format is {data.get('format')!r}, expected {format_name!r})")
-        if data.get("version") != version or isinstance(data.get("version"), bool):
-            self.fail(f"unknown {kind} format version {data.get('version')!r}; this skinlab reads version {version}")
+        versions = version if isinstance(version, tuple) else (version,)
+        found = data.get("version")
+        if isinstance(found, bool) or found not in versions:
+            readable = f"version {versions[0]}" if len(versions) == 1 else f"versions {versions[0]} to {versions[-1]}"
+            self.fail(f"unknown {kind} format version {found!r}; this skinlab reads {readable}")
         return data

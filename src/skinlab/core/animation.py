@@ -16,6 +16,13 @@ With ``loop_gap = 0`` the last key is a closing key: the cycle jumps from it str
 the first key, which is seamless only if the two keys are equal. Clamped playback
 (``loop=False``) holds the first key before ``times[0]`` and the last key after ``times[-1]``.
 
+Translations
+------------
+Bones named in :attr:`SkeletonAnimation.translated` also get a translation per key: the
+bone's head in its parent's joint frame, world space for the root (root motion from motion
+capture, translation channels of glTF joints; see :meth:`skinlab.Skeleton.set_translation`).
+Translations move linearly between keys (held with ``"step"``), on the same timing.
+
 The example animations :func:`walk_cycle`, :func:`wave` (for :func:`skinlab.models.humanoid`)
 and :func:`helix_twist` (for :func:`skinlab.models.helix`) are built from a skeleton's own rest
 rotations: every key rotation is ``rest_rotation * offset``.
@@ -41,6 +48,7 @@ __all__ = [
     "INTERPOLATIONS",
     "ANIMATION_FORMAT",
     "ANIMATION_VERSION",
+    "ANIMATION_VERSIONS",
     "TIME_TOLERANCE",
     "walk_cycle",
     "wave",
@@ -48,9 +56,15 @@ __all__ = [
 ]
 
 ANIMATION_FORMAT = "skinlab-animation"
-ANIMATION_VERSION = 1
+ANIMATION_VERSION = 2
+"""The version :meth:`SkeletonAnimation.save` writes when the animation has translations, a
+frame time or another default interpolation than slerp; other animations are written as
+version 1, as before."""
 
-INTERPOLATIONS = ("slerp", "nlerp", "linear")
+ANIMATION_VERSIONS = (1, 2)
+"""The animation file versions :meth:`SkeletonAnimation.load` reads."""
+
+INTERPOLATIONS = ("slerp", "nlerp", "linear", "step")
 """Interpolation methods accepted by :meth:`SkeletonAnimation.sample`."""
 
 TIME_TOLERANCE = 1e-9
@@ -70,6 +84,15 @@ def _check_unit_rotations(rotations, n_bones: int, name: str = "rotations") -> n
     return rotations / norms[:, None]
 
 
+def _check_translations(translations, n_translated: int, name: str = "translations") -> np.ndarray:
+    translations = as_float_array(translations, name, last_dim=3, ndim=2)
+    if translations.shape[0] != n_translated:
+        raise ValueError(
+            f"{name}: expected {n_translated} translations (one per translated bone), got {translations.shape[0]}"
+        )
+    return translations
+
+
 # ------------------------------------------------------------------------ animation
 class SkeletonAnimation:
     """Key poses of a skeleton over time, interpolated per bone.
@@ -87,6 +110,16 @@ class SkeletonAnimation:
     rotations : array_like, shape (k, n_bones, 4), optional
         One w-first quaternion per key and bone, relative to the bone's parent (normalised
         here; zero or NaN quaternions raise ``ValueError``).
+    translated : sequence of str
+        The bones (a subset of ``names``) that also have a translation per key.
+    translations : array_like, shape (k, len(translated), 3), optional
+        Their heads in the parent's joint frame per key; required with ``times`` when
+        ``translated`` is not empty.
+    frame_time : float, optional
+        Seconds per frame of a sampled motion (a BVH clip's ``Frame Time``); ``None`` for
+        hand-set keys.
+    interpolation : {"slerp", "nlerp", "linear", "step"}
+        What :meth:`sample` and :meth:`apply` use when not told otherwise.
 
     Examples
     --------
@@ -104,7 +137,17 @@ class SkeletonAnimation:
     array([0.9239, 0.    , 0.    , 0.3827])
     """
 
-    def __init__(self, names, loop_gap: float = 0.0, times=None, rotations=None):
+    def __init__(
+        self,
+        names,
+        loop_gap: float = 0.0,
+        times=None,
+        rotations=None,
+        translated=(),
+        translations=None,
+        frame_time=None,
+        interpolation: str = "slerp",
+    ):
         if isinstance(names, str):
             raise TypeError("names: expected a sequence of bone names, got a single string")
         try:
@@ -122,9 +165,20 @@ class SkeletonAnimation:
         self._names = names
         self._index = {name: i for i, name in enumerate(names)}
         self.loop_gap = loop_gap
+        if isinstance(translated, str):
+            raise TypeError("translated: expected a sequence of bone names, got a single string")
+        self._translated = tuple(translated)
+        strangers = [n for n in self._translated if n not in self._index]
+        if strangers or len(set(self._translated)) != len(self._translated):
+            raise ValueError(f"translated: names must be distinct bones of the animation, got {list(self._translated)}")
+        self._frame_time = None if frame_time is None else check_real(frame_time, "frame_time", positive=True)
+        self._interpolation = check_choice(interpolation, "interpolation", INTERPOLATIONS)
         self._times = np.zeros(0)
         self._rotations = np.zeros((0, len(names), 4))
+        self._translations = np.zeros((0, len(self._translated), 3))
         if times is None and rotations is None:
+            if translations is not None:
+                raise ValueError("translations: give them together with times and rotations")
             return
         if times is None or rotations is None:
             raise ValueError("times: give both times and rotations, or neither")
@@ -149,6 +203,15 @@ class SkeletonAnimation:
         self._rotations = np.array(
             [_check_unit_rotations(r, len(names), f"rotations[{k}]") for k, r in enumerate(rotations)]
         ).reshape(rotations.shape)
+        translations = as_float_array(
+            np.zeros((len(times), 0, 3)) if translations is None else translations, "translations", last_dim=3, ndim=3
+        )
+        if translations.shape[:2] != (len(times), len(self._translated)):
+            raise ValueError(
+                f"translations: expected shape ({len(times)}, {len(self._translated)}, 3) (one per key and "
+                f"translated bone), got {translations.shape}"
+            )
+        self._translations = translations.copy()
 
     @classmethod
     def for_skeleton(cls, skeleton: Skeleton, loop_gap: float = 0.0) -> SkeletonAnimation:
@@ -189,6 +252,30 @@ class SkeletonAnimation:
         return self._rotations.copy()
 
     @property
+    def translated(self) -> tuple:
+        """Names of the bones with a translation per key (may be empty)."""
+        return self._translated
+
+    @property
+    def translations(self) -> np.ndarray:
+        """Key translations, shape (k, len(translated), 3), in the parents' joint frames (a copy)."""
+        return self._translations.copy()
+
+    @property
+    def frame_time(self):
+        """Seconds per frame of a sampled motion (BVH ``Frame Time``), or ``None``."""
+        return self._frame_time
+
+    @property
+    def interpolation(self) -> str:
+        """The interpolation :meth:`sample` and :meth:`apply` use by default."""
+        return self._interpolation
+
+    @interpolation.setter
+    def interpolation(self, value) -> None:
+        self._interpolation = check_choice(value, "interpolation", INTERPOLATIONS)
+
+    @property
     def loop_gap(self) -> float:
         """Seconds over which the last key blends into the first when looping (>= 0)."""
         return self._loop_gap
@@ -225,7 +312,7 @@ class SkeletonAnimation:
             )
         return np.array([names.index(n) for n in self._names])
 
-    def add_key_rotations(self, time, rotations, replace: bool = False) -> None:
+    def add_key_rotations(self, time, rotations, replace: bool = False, translations=None) -> None:
         """Add a key from explicit rotations.
 
         Parameters
@@ -238,9 +325,17 @@ class SkeletonAnimation:
         replace : bool
             If a key already exists at ``time`` (within :data:`TIME_TOLERANCE`): replace it
             when True, raise ``ValueError`` when False.
+        translations : array_like, shape (len(translated), 3), optional
+            The translated bones' heads, in :attr:`translated` order; required when the
+            animation has translated bones.
         """
         time = check_real(time, "time", low=0.0)
         rotations = _check_unit_rotations(rotations, self.n_bones)
+        if translations is None and self._translated:
+            raise ValueError(f"translations: this animation translates {list(self._translated)}; give their heads")
+        translations = _check_translations(
+            np.zeros((0, 3)) if translations is None else translations, len(self._translated)
+        )
         existing = self._key_index(time)
         if existing is not None:
             if not replace:
@@ -249,13 +344,15 @@ class SkeletonAnimation:
                     "pass replace=True to overwrite it"
                 )
             self._rotations[existing] = rotations
+            self._translations[existing] = translations
             return
         k = int(np.searchsorted(self._times, time))
         self._times = np.insert(self._times, k, time)
         self._rotations = np.insert(self._rotations, k, rotations, axis=0)
+        self._translations = np.insert(self._translations, k, translations, axis=0)
 
     def add_key(self, time, skeleton: Skeleton, replace: bool = False) -> None:
-        """Record the current relative rotations of ``skeleton`` as the key at ``time``.
+        """Record the current relative rotations (and translations) of ``skeleton`` as the key at ``time``.
 
         Parameters
         ----------
@@ -267,7 +364,8 @@ class SkeletonAnimation:
             Overwrite an existing key at ``time`` instead of raising ``ValueError``.
         """
         order = self._order_for(check_instance(skeleton, "skeleton", Skeleton))
-        self.add_key_rotations(time, skeleton.rotations[order], replace=replace)
+        translations = [skeleton.translation(name) for name in self._translated] if self._translated else None
+        self.add_key_rotations(time, skeleton.rotations[order], replace=replace, translations=translations)
 
     def remove_key(self, time) -> None:
         """Remove the key at ``time`` (within :data:`TIME_TOLERANCE`).
@@ -283,9 +381,28 @@ class SkeletonAnimation:
             raise ValueError(f"time: no key at {time!r} s; the keys are at {self._times.tolist()}")
         self._times = np.delete(self._times, k)
         self._rotations = np.delete(self._rotations, k, axis=0)
+        self._translations = np.delete(self._translations, k, axis=0)
 
     # -------------------------------------------------------------------- sampling
-    def sample(self, time, loop: bool = True, interpolation: str = "slerp") -> np.ndarray:
+    def _segments(self, time, loop: bool):
+        """Key indices ``k0``, ``k1`` and fractions ``u`` (each shape ``time.shape``) around ``time``."""
+        if self.n_keys == 0:
+            raise ValueError("animation: has no keys yet; add one with add_key or add_key_rotations")
+        t = as_float_array(time, "time")
+        times = self._times
+        if self.n_keys == 1:
+            zero = np.zeros(t.shape, dtype=np.intp)
+            return zero, zero, np.zeros(t.shape)
+        if loop:
+            t = times[0] + np.mod(t - times[0], self.duration)
+            if self._loop_gap > 0:
+                times = np.append(times, times[-1] + self._loop_gap)
+        segment = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2)
+        start, end = times[segment], times[segment + 1]
+        u = np.clip((t - start) / (end - start), 0.0, 1.0)
+        return segment, (segment + 1) % self.n_keys, u
+
+    def sample(self, time, loop: bool = True, interpolation: str | None = None) -> np.ndarray:
         """Interpolated relative rotations at ``time``.
 
         Parameters
@@ -295,9 +412,9 @@ class SkeletonAnimation:
             duration)``; clamping holds the end keys outside ``[times[0], times[-1]]``.
         loop : bool
             Repeat with period :attr:`duration` (True) or clamp (False).
-        interpolation : {"slerp", "nlerp", "linear"}
-            How each bone's rotation moves between two keys ``q0`` and ``q1`` at fraction
-            ``u``:
+        interpolation : {"slerp", "nlerp", "linear", "step"}, optional
+            Default :attr:`interpolation` (slerp unless the animation says otherwise). How
+            each bone's rotation moves between two keys ``q0`` and ``q1`` at fraction ``u``:
 
             * ``"slerp"``: along the shorter great arc at constant angular speed.
             * ``"nlerp"``: ``normalize((1 - u) q0 + u q1')``, where ``q1'`` is ``q1`` or
@@ -308,28 +425,20 @@ class SkeletonAnimation:
               the long way round (more than 180 degrees), and if ``q1 = -q0`` (the same
               rotation!) it spins a full turn; where the blend is exactly zero the earlier
               key is returned. Shown in the notebooks as what not to do.
+            * ``"step"``: hold ``q0`` until the next key (glTF's STEP).
 
         Returns
         -------
         numpy.ndarray, shape (..., n_bones, 4)
             w-first unit quaternions in :attr:`names` order.
         """
-        if self.n_keys == 0:
-            raise ValueError("animation: has no keys yet; add one with add_key or add_key_rotations")
-        interpolation = check_choice(interpolation, "interpolation", INTERPOLATIONS)
-        t = as_float_array(time, "time")
-        times, keys = self._times, self._rotations
-        if self.n_keys == 1:
-            return np.broadcast_to(keys[0], t.shape + keys.shape[1:]).copy()
-        if loop:
-            t = times[0] + np.mod(t - times[0], self.duration)
-            if self._loop_gap > 0:
-                times = np.append(times, times[-1] + self._loop_gap)
-                keys = np.concatenate([keys, keys[:1]])
-        segment = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2)
-        start, end = times[segment], times[segment + 1]
-        u = np.clip((t - start) / (end - start), 0.0, 1.0)
-        q0, q1 = keys[segment], keys[segment + 1]
+        interpolation = check_choice(
+            self._interpolation if interpolation is None else interpolation, "interpolation", INTERPOLATIONS
+        )
+        k0, k1, u = self._segments(time, loop)
+        if interpolation == "step":
+            return self._rotations[np.where(u >= 1.0, k1, k0)]
+        q0, q1 = self._rotations[k0], self._rotations[k1]
         u = np.broadcast_to(u[..., None], q0.shape[:-1])
         if interpolation == "slerp":
             return quat.slerp(q0, q1, u)
@@ -339,10 +448,35 @@ class SkeletonAnimation:
         length = np.linalg.norm(blend, axis=-1, keepdims=True)
         return np.where(length > _ZERO_NORM, blend / np.where(length > _ZERO_NORM, length, 1.0), q0)
 
+    def sample_translations(self, time, loop: bool = True, interpolation: str | None = None) -> np.ndarray:
+        """Interpolated translations of the :attr:`translated` bones at ``time``.
+
+        Parameters
+        ----------
+        time, loop
+            As in :meth:`sample`.
+        interpolation : str, optional
+            ``"step"`` holds the earlier key; every other choice moves linearly.
+
+        Returns
+        -------
+        numpy.ndarray, shape (..., len(translated), 3)
+            Heads in the parents' joint frames (world space for the root), in :attr:`translated` order.
+        """
+        interpolation = check_choice(
+            self._interpolation if interpolation is None else interpolation, "interpolation", INTERPOLATIONS
+        )
+        k0, k1, u = self._segments(time, loop)
+        if interpolation == "step":
+            return self._translations[np.where(u >= 1.0, k1, k0)]
+        t0, t1 = self._translations[k0], self._translations[k1]
+        u = u[..., None, None]
+        return (1.0 - u) * t0 + u * t1
+
     def apply(
-        self, skeleton: Skeleton, time, phase: float = 0.0, loop: bool = True, interpolation: str = "slerp"
+        self, skeleton: Skeleton, time, phase: float = 0.0, loop: bool = True, interpolation: str | None = None
     ) -> None:
-        """Set the rotations of ``skeleton`` to the animation at ``time``.
+        """Set the rotations (and translations) of ``skeleton`` to the animation at ``time``.
 
         Parameters
         ----------
@@ -363,20 +497,43 @@ class SkeletonAnimation:
         rotations = np.empty_like(sampled)
         rotations[order] = sampled
         skeleton.set_rotations(rotations)
+        if self._translated:
+            moved = self.sample_translations(
+                float(time) + float(phase) * self.duration, loop=loop, interpolation=interpolation
+            )
+            for name, translation in zip(self._translated, moved):
+                skeleton.set_translation(name, translation)
 
     # ----------------------------------------------------------------------- files
+    @property
+    def _needs_version_2(self) -> bool:
+        return bool(self._translated) or self._frame_time is not None or self._interpolation != "slerp"
+
     def to_dict(self) -> dict:
-        """The JSON-ready description written by :meth:`save` (format version 1)."""
-        return {
+        """The JSON-ready description written by :meth:`save`.
+
+        Version 1 (as before version 2 existed) unless the animation has translated bones, a
+        frame time or a default interpolation other than slerp; version 2 adds the fields
+        ``"translated"``, ``"frame_time"``, ``"interpolation"`` and, per key, ``"translations"``.
+        """
+        data = {
             "format": ANIMATION_FORMAT,
-            "version": ANIMATION_VERSION,
+            "version": ANIMATION_VERSION if self._needs_version_2 else 1,
             "bones": list(self._names),
             "loop_gap": self._loop_gap,
-            "keys": [
-                {"time": float(t), "rotations": {name: [float(x) for x in q] for name, q in zip(self._names, key)}}
-                for t, key in zip(self._times, self._rotations)
-            ],
         }
+        if self._needs_version_2:
+            data["translated"] = list(self._translated)
+            data["frame_time"] = self._frame_time
+            data["interpolation"] = self._interpolation
+        keys = []
+        for t, key, moved in zip(self._times, self._rotations, self._translations):
+            entry = {"time": float(t), "rotations": {name: [float(x) for x in q] for name, q in zip(self._names, key)}}
+            if self._translated:
+                entry["translations"] = {name: [float(x) for x in v] for name, v in zip(self._translated, moved)}
+            keys.append(entry)
+        data["keys"] = keys
+        return data
 
     def to_json(self) -> str:
         """The text :meth:`save` writes: :meth:`to_dict` with one quaternion per line."""
@@ -388,15 +545,23 @@ class SkeletonAnimation:
             f'  "version": {data["version"]},',
             f'  "bones": {dump(data["bones"])},',
             f'  "loop_gap": {dump(data["loop_gap"])},',
-            '  "keys": [',
         ]
+        lines += [
+            f"  {dump(field)}: {dump(data[field])},"
+            for field in ("translated", "frame_time", "interpolation")
+            if field in data
+        ]
+        lines.append('  "keys": [')
         for k, key in enumerate(data["keys"]):
             lines.append("    {")
             lines.append(f'      "time": {dump(key["time"])},')
-            lines.append('      "rotations": {')
-            entries = [f"        {dump(name)}: {dump(q)}" for name, q in key["rotations"].items()]
-            lines.append(",\n".join(entries))
-            lines.append("      }")
+            for field in ("rotations", "translations"):
+                if field not in key:
+                    continue
+                lines.append(f'      "{field}": {{')
+                entries = [f"        {dump(name)}: {dump(q)}" for name, q in key[field].items()]
+                lines.append(",\n".join(entries))
+                lines.append("      }," if field == "rotations" and "translations" in key else "      }")
             lines.append("    }," if k + 1 < len(data["keys"]) else "    }")
         lines += ["  ]", "}"]
         return "\n".join(lines) + "\n"
@@ -406,9 +571,14 @@ class SkeletonAnimation:
 
         The format (``docs/file_formats.md``)::
 
-            {"format": "skinlab-animation", "version": 1,
+            {"format": "skinlab-animation", "version": 1 or 2,
              "bones": [name, ...], "loop_gap": seconds,
-             "keys": [{"time": seconds, "rotations": {name: [s, x, y, z], ...}}, ...]}
+             "translated": [name, ...], "frame_time": seconds | null, "interpolation": str,
+             "keys": [{"time": seconds, "rotations": {name: [s, x, y, z], ...},
+                       "translations": {name: [x, y, z], ...}}, ...]}
+
+        The fields ``translated``, ``frame_time``, ``interpolation`` and ``translations``
+        exist in version 2 only.
 
         Parameters
         ----------
@@ -428,23 +598,37 @@ class SkeletonAnimation:
         given, the line of the offending key or bone.
         """
         doc = JsonSource(source, text)
-        doc.check_header(data, ANIMATION_FORMAT, ANIMATION_VERSION, "animation")
+        doc.check_header(data, ANIMATION_FORMAT, ANIMATION_VERSIONS, "animation")
         missing = sorted({"bones", "loop_gap", "keys"} - set(data))
         if missing:
             doc.fail(f"missing fields {missing}")
+        newer = sorted({"translated", "frame_time", "interpolation"} & set(data))
+        if newer and data["version"] < 2:
+            doc.fail(f"fields {newer} need version 2")
         bones, keys = data["bones"], data["keys"]
         if not isinstance(bones, list):
             doc.fail("'bones' must be a list of bone names")
         if not isinstance(keys, list):
             doc.fail("'keys' must be a list of keys")
+        translated = data.get("translated", [])
+        if not isinstance(translated, list):
+            doc.fail("'translated' must be a list of bone names")
         try:
-            animation = cls(bones, data["loop_gap"])
+            animation = cls(
+                bones,
+                data["loop_gap"],
+                translated=translated,
+                frame_time=data.get("frame_time"),
+                interpolation=data.get("interpolation", "slerp"),
+            )
         except (TypeError, ValueError) as exc:
             doc.fail(str(exc))
+        fields = {"time", "rotations", "translations"} if translated else {"time", "rotations"}
         previous = None
         for k, key in enumerate(keys):
-            if not isinstance(key, dict) or set(key) != {"time", "rotations"}:
-                doc.fail(f"key {k} must be an object with exactly 'time' and 'rotations'", _key_offset(doc, k))
+            if not isinstance(key, dict) or set(key) != fields:
+                wanted = "'time', 'rotations' and 'translations'" if translated else "'time' and 'rotations'"
+                doc.fail(f"key {k} must be an object with exactly {wanted}", _key_offset(doc, k))
             try:
                 time = check_real(key["time"], f"key {k} time", low=0.0)
             except (TypeError, ValueError) as exc:
@@ -485,7 +669,29 @@ class SkeletonAnimation:
                     )
                 if math.sqrt(sum(x * x for x in q)) < _ZERO_NORM:
                     doc.fail(f"key {k} bone {name!r}: rotation is the zero quaternion", _key_offset(doc, k, name))
-            animation.add_key_rotations(time, [rotations[name] for name in animation.names])
+            moved = None
+            if translated:
+                moved = key["translations"]
+                if not isinstance(moved, dict) or set(moved) != set(translated):
+                    doc.fail(
+                        f"key {k} 'translations' must map exactly the bones {translated} to [x, y, z]",
+                        _key_offset(doc, k),
+                    )
+                for name in translated:
+                    v = moved[name]
+                    if (
+                        not isinstance(v, list)
+                        or len(v) != 3
+                        or not all(
+                            isinstance(x, numbers.Real) and not isinstance(x, bool) and math.isfinite(x) for x in v
+                        )
+                    ):
+                        doc.fail(
+                            f"key {k} bone {name!r}: translation must be a list of 3 finite numbers, got {v!r}",
+                            _key_offset(doc, k, name),
+                        )
+                moved = [moved[name] for name in translated]
+            animation.add_key_rotations(time, [rotations[name] for name in animation.names], translations=moved)
         return animation
 
     @classmethod

@@ -9,6 +9,22 @@ kinematics walks the tree once from the root (thesis sections 3.3 and 3.5.1)::
     child head  = parent tail
 
 Bones are kept in topological order: a parent always has a smaller index than its children.
+
+Imported rigs (BVH, glTF) need two more things per bone, both optional, whose defaults are the
+thesis's rule above:
+
+* an **offset**: the bone's head in its parent's *joint frame* (origin at the parent's head),
+  instead of the parent's tail, so that several children of one joint can sit at different
+  places and a joint can sit at its parent's origin;
+* a **frame rotation** ``f``: the fixed rotation from the bone's joint frame, in which the
+  file gives rotations and offsets, to the bone's own frame, in which it points along
+  ``(0, 1, 0)`` (its tail, drawn towards the child). With it::
+
+      joint orientation = parent joint orientation * relative rotation
+      orientation       = joint orientation * f
+      head              = parent head + rotate(offset, parent joint orientation)
+
+Without a frame rotation the joint frame is the bone's frame (``f`` is the identity).
 """
 
 from __future__ import annotations
@@ -24,13 +40,18 @@ from skinlab.core import quaternion as quat
 from skinlab.core._io import JsonSource, atomic_write_text, read_json
 from skinlab.core.validation import as_float_array, check_real, frozen_copy
 
-__all__ = ["Skeleton", "Pose", "BONE_DIRECTION", "SKELETON_FORMAT", "SKELETON_VERSION"]
+__all__ = ["Skeleton", "Pose", "BONE_DIRECTION", "SKELETON_FORMAT", "SKELETON_VERSION", "SKELETON_VERSIONS"]
 
 BONE_DIRECTION = np.array([0.0, 1.0, 0.0])
 """A bone's rest direction in its own frame, ``(0, 1, 0)`` ("up")."""
 
 SKELETON_FORMAT = "skinlab-skeleton"
-SKELETON_VERSION = 1
+SKELETON_VERSION = 2
+"""The version :meth:`Skeleton.save` writes when a bone has an offset or a frame rotation;
+skeletons without them are written as version 1, byte for byte as before."""
+
+SKELETON_VERSIONS = (1, 2)
+"""The skeleton file versions :meth:`Skeleton.load` reads."""
 
 _BONE_NAME = r'[{,]\s*("name")\s*:'
 """Where a bone's entry names it in a skeleton file (its k-th match is bone k)."""
@@ -57,6 +78,10 @@ class Pose:
     orientations : numpy.ndarray, shape (n, 4)
         World orientation of each bone, w-first ``(s, x, y, z)``: it turns ``(0, 1, 0)`` into
         the bone's direction.
+    joint_orientations : numpy.ndarray, shape (n, 4), optional
+        World orientation of each bone's joint frame (``orientations`` times the inverse of the
+        bone's frame rotation); by default equal to ``orientations``. A joint's world matrix,
+        as glTF and BVH define it, is this rotation with the translation ``heads``.
     """
 
     names: tuple
@@ -64,12 +89,28 @@ class Pose:
     heads: np.ndarray
     tails: np.ndarray
     orientations: np.ndarray
+    joint_orientations: np.ndarray | None = None
+
+    def joint_matrices(self) -> np.ndarray:
+        """World 4x4 matrices of the joint frames, shape (n, 4, 4), for column vectors.
+
+        ``M[:3, :3]`` is the rotation of :attr:`joint_orientations`, ``M[:3, 3]`` the head.
+        """
+        matrices = np.zeros((self.n_bones, 4, 4))
+        matrices[:, :3, :3] = quat.to_matrix(self.joint_orientations)
+        matrices[:, :3, 3] = self.heads
+        matrices[:, 3, 3] = 1.0
+        return matrices
 
     def __post_init__(self):
         object.__setattr__(self, "names", tuple(self.names))
         object.__setattr__(self, "parents", tuple(self.parents))
         for name in ("heads", "tails", "orientations"):
             object.__setattr__(self, name, frozen_copy(getattr(self, name), np.float64))
+        if self.joint_orientations is None:
+            object.__setattr__(self, "joint_orientations", self.orientations)
+        else:
+            object.__setattr__(self, "joint_orientations", frozen_copy(self.joint_orientations, np.float64))
 
     @property
     def n_bones(self) -> int:
@@ -115,6 +156,8 @@ class Skeleton:
         self._parents: list[int] = []
         self._lengths: list[float] = []
         self._rotations: list[np.ndarray] = []
+        self._offsets: list[np.ndarray | None] = []
+        self._frames: list[np.ndarray | None] = []
 
     # ----------------------------------------------------------------- properties
     @property
@@ -194,6 +237,57 @@ class Skeleton:
         """Rotation of bone ``name`` relative to its parent, shape (4,), w-first."""
         return self._rotations[self.index(name)].copy()
 
+    def offset(self, name: str):
+        """Head of bone ``name`` in its parent's joint frame, shape (3,), or ``None``.
+
+        ``None`` (the default) means the thesis's rule: the head is the parent's tail. The root
+        has no offset; its head is :attr:`root_position`.
+        """
+        offset = self._offsets[self.index(name)]
+        return None if offset is None else offset.copy()
+
+    def frame_rotation(self, name: str) -> np.ndarray:
+        """Fixed rotation from bone ``name``'s joint frame to its own frame, shape (4,), w-first.
+
+        The identity (the default) makes the two frames one.
+        """
+        frame = self._frames[self.index(name)]
+        return quat.identity() if frame is None else frame.copy()
+
+    @property
+    def has_offsets(self) -> bool:
+        """Whether any bone has an offset or a frame rotation (an imported, not a thesis, rig)."""
+        return any(o is not None for o in self._offsets) or any(f is not None for f in self._frames)
+
+    def translation(self, name: str) -> np.ndarray:
+        """Head of bone ``name`` in its parent's joint frame, shape (3,), whatever rule placed it.
+
+        The root's is :attr:`root_position`; a bone without an offset sits at its parent's
+        tail, ``rotate((0, length, 0), parent's frame rotation)`` in the parent's joint frame.
+        """
+        i = self.index(name)
+        p = self._parents[i]
+        if p < 0:
+            return self.root_position
+        if self._offsets[i] is not None:
+            return self._offsets[i].copy()
+        return quat.rotate(BONE_DIRECTION * self._lengths[p], self.frame_rotation(self._names[p]))
+
+    def set_translation(self, name: str, translation) -> None:
+        """Move bone ``name``'s head: the root's :attr:`root_position`, any other bone's offset.
+
+        Parameters
+        ----------
+        name : str
+        translation : array_like, shape (3,)
+            In the parent's joint frame (world space for the root).
+        """
+        i = self.index(name)
+        if self._parents[i] < 0:
+            self.root_position = translation
+        else:
+            self._offsets[i] = self._check_offset(translation)
+
     # ------------------------------------------------------------------- editing
     @staticmethod
     def _check_name(name) -> str:
@@ -204,12 +298,34 @@ class Skeleton:
         return name
 
     @staticmethod
+    @staticmethod
+    def _check_offset(offset):
+        if offset is None:
+            return None
+        return as_float_array(offset, "offset", last_dim=3, ndim=1).copy()
+
+    @staticmethod
+    def _check_frame_rotation(frame_rotation):
+        if frame_rotation is None:
+            return None
+        frame = quat.normalize(as_float_array(frame_rotation, "frame_rotation", last_dim=4, ndim=1), "frame_rotation")
+        return None if np.array_equal(frame, quat.identity()) else frame
+
+    @staticmethod
     def _check_rotation(rotation) -> np.ndarray:
         if rotation is None:
             return quat.identity()
         return quat.normalize(as_float_array(rotation, "rotation", last_dim=4, ndim=1), "rotation")
 
-    def add_bone(self, name: str, parent: str | None = None, length: float = 1.0, rotation=None) -> int:
+    def add_bone(
+        self,
+        name: str,
+        parent: str | None = None,
+        length: float = 1.0,
+        rotation=None,
+        offset=None,
+        frame_rotation=None,
+    ) -> int:
         """Add a bone and return its index.
 
         Parameters
@@ -219,10 +335,16 @@ class Skeleton:
         parent : str, optional
             Name of an existing bone. ``None`` makes the root; a skeleton has exactly one.
         length : float
-            Positive length.
+            Length, zero or positive (a zero-length bone is a joint drawn as a point).
         rotation : array_like, shape (4,), optional
             Rotation relative to the parent, w-first; normalised here. Default identity: the
             bone continues in its parent's direction (the root points along ``(0, 1, 0)``).
+        offset : array_like, shape (3,), optional
+            The head in the parent's joint frame; default ``None``, the parent's tail. The
+            root takes none (its head is :attr:`root_position`).
+        frame_rotation : array_like, shape (4,), optional
+            Fixed rotation from the bone's joint frame to its own frame, w-first; default the
+            identity (see the module documentation).
 
         Returns
         -------
@@ -232,8 +354,12 @@ class Skeleton:
         name = self._check_name(name)
         if name in self._names:
             raise ValueError(f"name: duplicate bone name {name!r}")
-        length = check_real(length, "length", positive=True)
+        length = check_real(length, "length", low=0.0)
         rotation = self._check_rotation(rotation)
+        offset = self._check_offset(offset)
+        frame = self._check_frame_rotation(frame_rotation)
+        if parent is None and offset is not None:
+            raise ValueError(f"offset: the root {name!r} takes no offset; set root_position instead")
         if parent is None:
             if -1 in self._parents:
                 root = self._names[self._parents.index(-1)]
@@ -249,6 +375,8 @@ class Skeleton:
         self._parents.append(parent_index)
         self._lengths.append(length)
         self._rotations.append(rotation)
+        self._offsets.append(offset)
+        self._frames.append(frame)
         return len(self._names) - 1
 
     def remove_bone(self, name: str) -> tuple:
@@ -266,6 +394,8 @@ class Skeleton:
         self._names = [self._names[i] for i in keep]
         self._lengths = [self._lengths[i] for i in keep]
         self._rotations = [self._rotations[i] for i in keep]
+        self._offsets = [self._offsets[i] for i in keep]
+        self._frames = [self._frames[i] for i in keep]
         return removed
 
     def set_parent(self, name: str, parent: str) -> None:
@@ -298,6 +428,8 @@ class Skeleton:
         self._names = [self._names[i] for i in order]
         self._lengths = [self._lengths[i] for i in order]
         self._rotations = [self._rotations[i] for i in order]
+        self._offsets = [self._offsets[i] for i in order]
+        self._frames = [self._frames[i] for i in order]
 
     def set_rotation(self, name: str, q) -> None:
         """Set the rotation of bone ``name`` relative to its parent.
@@ -325,8 +457,8 @@ class Skeleton:
         self._rotations = list(quat.normalize(rotations, "rotations"))
 
     def set_length(self, name: str, length: float) -> None:
-        """Set the (positive) length of bone ``name``."""
-        self._lengths[self.index(name)] = check_real(length, "length", positive=True)
+        """Set the (zero or positive) length of bone ``name``."""
+        self._lengths[self.index(name)] = check_real(length, "length", low=0.0)
 
     def copy(self) -> Skeleton:
         """An independent copy."""
@@ -335,6 +467,8 @@ class Skeleton:
         other._parents = list(self._parents)
         other._lengths = list(self._lengths)
         other._rotations = [r.copy() for r in self._rotations]
+        other._offsets = [None if o is None else o.copy() for o in self._offsets]
+        other._frames = [None if f is None else f.copy() for f in self._frames]
         return other
 
     # -------------------------------------------------------------- kinematics
@@ -375,6 +509,8 @@ class Skeleton:
         orientations = np.empty((n, 4))
         levels = self._levels()
         (root_bone,) = levels[0]
+        if self.has_offsets:
+            return self._forward_kinematics_with_offsets(root, levels)
         orientations[root_bone] = rotations[root_bone]
         heads[root_bone] = root
         tails[root_bone] = root + quat.rotate(BONE_DIRECTION, rotations[root_bone]) * lengths[root_bone]
@@ -416,6 +552,17 @@ class Skeleton:
             :meth:`forward_kinematics` for those bones.
         """
         path = self.ancestors(name)
+        names, parents = tuple(self._names[i] for i in path), tuple(range(-1, len(path) - 1))
+        if self.has_offsets:  # offsets and frame rotations: the rows of the full walk
+            full, rows = self.forward_kinematics(root_position), list(path)
+            return Pose(
+                names,
+                parents,
+                full.heads[rows],
+                full.tails[rows],
+                full.orientations[rows],
+                full.joint_orientations[rows],
+            )
         root = (
             self._root_position
             if root_position is None
@@ -429,25 +576,62 @@ class Skeleton:
         orientations = np.array(orientations)
         steps = quat.rotate(BONE_DIRECTION, orientations) * np.array([self._lengths[i] for i in path])[:, None]
         points = np.cumsum(np.vstack([root, steps]), axis=0)
-        parents = tuple(range(-1, len(path) - 1))
-        return Pose(tuple(self._names[i] for i in path), parents, points[:-1], points[1:], orientations)
+        return Pose(names, parents, points[:-1], points[1:], orientations)
+
+    def _forward_kinematics_with_offsets(self, root: np.ndarray, levels: list) -> Pose:
+        """Forward kinematics with offsets and frame rotations (see the module documentation)."""
+        n = self.n_bones
+        parents = np.array(self._parents)
+        rotations = np.array(self._rotations)
+        lengths = np.array(self._lengths)[:, None]
+        frames = np.array([quat.identity() if f is None else f for f in self._frames])
+        has_offset = np.array([o is not None for o in self._offsets])
+        offsets = np.array([np.zeros(3) if o is None else o for o in self._offsets])
+        joints = np.empty((n, 4))
+        orientations = np.empty((n, 4))
+        heads = np.empty((n, 3))
+        tails = np.empty((n, 3))
+        (root_bone,) = levels[0]
+        joints[root_bone] = rotations[root_bone]
+        heads[root_bone] = root
+        for k, level in enumerate(levels):
+            if k:
+                parent = parents[level]
+                joints[level] = quat.normalize(quat.multiply(joints[parent], rotations[level]))
+                placed = heads[parent] + quat.rotate(offsets[level], joints[parent])
+                heads[level] = np.where(has_offset[level, None], placed, tails[parent])
+            orientations[level] = quat.normalize(quat.multiply(joints[level], frames[level]))
+            tails[level] = heads[level] + quat.rotate(BONE_DIRECTION, orientations[level]) * lengths[level]
+        return Pose(self.names, self.parents, heads, tails, orientations, joints)
 
     # -------------------------------------------------------------------- files
     def to_dict(self) -> dict:
-        """The JSON-ready description written by :meth:`save` (format version 1)."""
+        """The JSON-ready description written by :meth:`save`.
+
+        Version 1 when no bone has an offset or a frame rotation (the same text as before
+        version 2 existed), else version 2, whose bones may carry ``"offset"`` and
+        ``"frame_rotation"``.
+        """
+        bones = []
+        for name, p, length, rotation, offset, frame in zip(
+            self._names, self._parents, self._lengths, self._rotations, self._offsets, self._frames
+        ):
+            bone = {
+                "name": name,
+                "parent": None if p < 0 else self._names[p],
+                "length": length,
+                "rotation": [float(x) + 0.0 for x in rotation],
+            }
+            if offset is not None:
+                bone["offset"] = [float(x) + 0.0 for x in offset]
+            if frame is not None:
+                bone["frame_rotation"] = [float(x) + 0.0 for x in frame]
+            bones.append(bone)
         return {
             "format": SKELETON_FORMAT,
-            "version": SKELETON_VERSION,
+            "version": SKELETON_VERSION if self.has_offsets else 1,
             "root_position": [float(x) + 0.0 for x in self._root_position],
-            "bones": [
-                {
-                    "name": name,
-                    "parent": None if p < 0 else self._names[p],
-                    "length": length,
-                    "rotation": [float(x) + 0.0 for x in rotation],
-                }
-                for name, p, length, rotation in zip(self._names, self._parents, self._lengths, self._rotations)
-            ],
+            "bones": bones,
         }
 
     def save(self, path) -> Path:
@@ -455,9 +639,13 @@ class Skeleton:
 
         The format (``docs/file_formats.md``)::
 
-            {"format": "skinlab-skeleton", "version": 1, "root_position": [x, y, z],
+            {"format": "skinlab-skeleton", "version": 1 or 2, "root_position": [x, y, z],
              "bones": [{"name": str, "parent": str | null, "length": float,
-                        "rotation": [s, x, y, z]}, ...]}
+                        "rotation": [s, x, y, z],
+                        "offset": [x, y, z], "frame_rotation": [s, x, y, z]}, ...]}
+
+        ``offset`` and ``frame_rotation`` (version 2 only) are written for the bones that
+        have them.
 
         Parameters
         ----------
@@ -473,7 +661,7 @@ class Skeleton:
     def from_dict(cls, data: dict, source: str = "skeleton data", text: str | None = None) -> Skeleton:
         """Build a skeleton from :meth:`to_dict` output; errors name ``source`` and the line."""
         doc = JsonSource(source, text)
-        doc.check_header(data, SKELETON_FORMAT, SKELETON_VERSION, "skeleton")
+        doc.check_header(data, SKELETON_FORMAT, SKELETON_VERSIONS, "skeleton")
         bones = data.get("bones")
         if not isinstance(bones, list) or not bones:
             doc.fail("'bones' must be a non-empty list")
@@ -488,6 +676,9 @@ class Skeleton:
             missing = {"parent", "length", "rotation"} - set(bone)
             if missing:
                 doc.fail(f"bone {bone['name']!r} lacks {sorted(missing)}", doc.find(_BONE_NAME, k))
+            newer = sorted({"offset", "frame_rotation"} & set(bone))
+            if newer and data["version"] < 2:
+                doc.fail(f"bone {bone['name']!r} has {newer}, which need version 2", doc.find(_BONE_NAME, k))
             entries.append(bone)
         names = [b["name"] for b in entries]
         by_name = {}
@@ -515,10 +706,14 @@ class Skeleton:
                 f"bone {names[stray]!r} is part of a parent cycle (not connected to the root)",
                 doc.find(_BONE_NAME, stray),
             )
+        if all(b["parent"] is None or by_name[b["parent"]] < k for k, b in enumerate(entries)):
+            order = sorted(order)  # parents already come first: keep the file's order
         for k in order:
             b = entries[k]
             try:
-                skeleton.add_bone(b["name"], b["parent"], b["length"], b["rotation"])
+                skeleton.add_bone(
+                    b["name"], b["parent"], b["length"], b["rotation"], b.get("offset"), b.get("frame_rotation")
+                )
             except (TypeError, ValueError) as exc:
                 doc.fail(f"bone {b['name']!r}: {exc}", doc.find(_BONE_NAME, k))
         return skeleton
