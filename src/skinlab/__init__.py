@@ -22,6 +22,7 @@ from skinlab.core.mesh import Mesh, compute_normals
 from skinlab.core.posing import joint_rotation
 from skinlab.core.skeleton import Pose, Skeleton
 from skinlab.core.skinning import SKINNING_METHODS, skin, skin_dqs, skin_dqs_reference, skin_reference
+from skinlab.formats.bvh import load_bvh, save_bvh
 from skinlab.formats.obj import load_obj, save_obj
 
 _LAZY_NAMES = {
@@ -61,6 +62,8 @@ __all__ = [
     "compute_normals",
     "load_obj",
     "save_obj",
+    "load_bvh",
+    "save_bvh",
     "Binding",
     "bind",
     "BIND_METHODS",

@@ -1,0 +1,458 @@
+"""Biovision BVH motion capture: a joint hierarchy with offsets, then one line of channels per frame.
+
+:func:`load_bvh` reads a file into a :class:`~skinlab.Skeleton` (one bone per joint, in file
+order) and a :class:`~skinlab.SkeletonAnimation` (one key per frame); :func:`save_bvh` writes
+them back. The conversions at this edge:
+
+* A joint's ``OFFSET`` is the bone's :meth:`~skinlab.Skeleton.offset` (its head in the parent's
+  joint frame); the root's is the skeleton's ``root_position``. In the rest pose every joint
+  frame is the world's (every rotation is the identity).
+* A joint's rotation channels, in degrees, compose in the order listed: ``Zrotation Xrotation
+  Yrotation`` is ``R = Rz Rx Ry`` (column vectors). They become w-first quaternions.
+* Position channels replace the matching components of the joint's ``OFFSET``; they become the
+  animation's translations of that bone (root motion for the root).
+* Each bone's tail, for drawing, points towards its child (the mean of its children's offsets
+  when it has several, or its ``End Site``); a joint whose children sit at its origin is a
+  zero-length bone. The bone's frame rotation turns ``(0, 1, 0)`` onto that direction.
+* Frame ``k`` is the key at ``k * Frame Time`` seconds; ``animation.frame_time`` keeps the frame
+  time and ``loop_gap`` is one frame.
+
+Errors are ``ValueError`` naming the file and the line: a missing brace, an unknown channel, a
+frame with too few numbers.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from skinlab.core import quaternion as quat
+from skinlab.core._io import atomic_write_text
+from skinlab.core.animation import SkeletonAnimation
+from skinlab.core.skeleton import BONE_DIRECTION, Skeleton
+
+__all__ = ["load_bvh", "save_bvh", "euler_to_quaternion", "quaternion_to_euler", "CHANNELS"]
+
+CHANNELS = ("Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation")
+"""The channel names a BVH file may list for a joint."""
+
+_AXES = {"X": 0, "Y": 1, "Z": 2}
+
+
+# ---------------------------------------------------------------------------- Euler angles
+def euler_to_quaternion(angles, order: str) -> np.ndarray:
+    """Quaternions of Euler angles applied in the order named, as BVH composes them.
+
+    Parameters
+    ----------
+    angles : array_like, shape (..., 3)
+        Angles in radians, the ``k``-th about axis ``order[k]``.
+    order : str
+        Distinct letters from ``X``, ``Y``, ``Z``, e.g. ``"ZXY"`` (a joint may have fewer than
+        three rotation channels); ``angles`` has one angle per letter.
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 4)
+        w-first unit quaternions of ``R = R_order[0] R_order[1] R_order[2]``.
+    """
+    if not isinstance(order, str):
+        raise TypeError(f"order: expected a string such as 'ZXY', got {type(order).__name__}")
+    if not order or len(set(order)) != len(order) or not set(order) <= set("XYZ"):
+        raise ValueError(f"order: expected distinct letters from 'XYZ', got {order!r}")
+    angles = np.asarray(angles, dtype=np.float64)
+    if angles.shape[-1:] != (len(order),):
+        raise ValueError(f"angles: expected shape (..., {len(order)}) for order {order!r}, got {angles.shape}")
+    out = None
+    for k, letter in enumerate(order):
+        half = 0.5 * angles[..., k]
+        q = np.zeros(angles.shape[:-1] + (4,))
+        q[..., 0] = np.cos(half)
+        q[..., 1 + _AXES[letter]] = np.sin(half)
+        out = q if out is None else quat.multiply(out, q)
+    return out
+
+
+def quaternion_to_euler(q, order: str) -> np.ndarray:
+    """Euler angles of rotations, the inverse of :func:`euler_to_quaternion`.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+        w-first quaternions (normalised first).
+    order : str
+        A permutation of ``"XYZ"``.
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 3)
+        Radians; the middle angle is in ``[-pi/2, pi/2]``. At gimbal lock (middle angle
+        ``+-pi/2``) the last angle is 0.
+    """
+    _check_order(order)
+    i, j, k = (_AXES[letter] for letter in order)
+    sign = 1.0 if (j - i) % 3 == 1 else -1.0
+    r = quat.to_matrix(q)
+    middle = np.arcsin(np.clip(sign * r[..., i, k], -1.0, 1.0))
+    locked = np.abs(r[..., i, k]) > 1.0 - 1e-12
+    first = np.where(
+        locked,
+        np.arctan2(sign * r[..., k, j], r[..., j, j]),
+        np.arctan2(-sign * r[..., j, k], r[..., k, k]),
+    )
+    last = np.where(locked, 0.0, np.arctan2(-sign * r[..., i, j], r[..., i, i]))
+    return np.stack([first, middle, last], axis=-1)
+
+
+def _check_order(order) -> None:
+    if not isinstance(order, str):
+        raise TypeError(f"order: expected a string such as 'ZXY', got {type(order).__name__}")
+    if sorted(order) != ["X", "Y", "Z"]:
+        raise ValueError(f"order: expected a permutation of 'XYZ', got {order!r}")
+
+
+# ---------------------------------------------------------------------------------- parsing
+@dataclass
+class _Joint:
+    name: str
+    parent: int
+    offset: np.ndarray
+    channels: list = field(default_factory=list)
+    end_site: np.ndarray | None = None
+
+
+class _Tokens:
+    """The hierarchy's words with their line numbers, read one at a time."""
+
+    def __init__(self, lines, source: str):
+        self.source = source
+        self.words = [(word, number) for number, line in lines for word in line.split()]
+        self.position = 0
+        self.last_line = lines[-1][0] if lines else 1
+
+    def fail(self, message: str, line: int | None = None):
+        raise ValueError(f"{self.source}, line {self.last_line if line is None else line}: {message}")
+
+    def peek(self):
+        return self.words[self.position] if self.position < len(self.words) else (None, self.last_line)
+
+    def next(self, what: str):
+        word, line = self.peek()
+        if word is None:
+            self.fail(f"the file ends where {what} was expected")
+        self.position += 1
+        return word, line
+
+    def expect(self, wanted: str, what: str | None = None) -> int:
+        word, line = self.next(what or repr(wanted))
+        if word != wanted:
+            self.fail(f"expected {what or repr(wanted)}, found {word!r}", line)
+        return line
+
+    def number(self, what: str) -> float:
+        word, line = self.next(what)
+        try:
+            value = float(word)
+        except ValueError:
+            self.fail(f"{what} must be a number, found {word!r}", line)
+        if not math.isfinite(value):
+            self.fail(f"{what} must be finite, found {word!r}", line)
+        return value
+
+    def vector(self, what: str) -> np.ndarray:
+        return np.array([self.number(f"{what} {axis}") for axis in "xyz"])
+
+
+def _parse_joint(tokens: _Tokens, joints: list, parent: int, name_line) -> None:
+    name, line = name_line
+    if name in (j.name for j in joints):
+        tokens.fail(f"duplicate joint name {name!r}", line)
+    index = len(joints)
+    tokens.expect("{", f"'{{' to open joint {name!r}")
+    tokens.expect("OFFSET", f"OFFSET of joint {name!r}")
+    joint = _Joint(name, parent, tokens.vector(f"OFFSET of {name!r}"))
+    joints.append(joint)
+    tokens.expect("CHANNELS", f"CHANNELS of joint {name!r}")
+    word, count_line = tokens.next("the number of channels")
+    if not word.isdigit() or int(word) > len(CHANNELS):
+        tokens.fail(f"CHANNELS of {name!r} needs a count from 0 to {len(CHANNELS)}, found {word!r}", count_line)
+    for _ in range(int(word)):
+        channel, channel_line = tokens.next(f"a channel of {name!r}")
+        if channel not in CHANNELS:
+            tokens.fail(f"unknown channel {channel!r} of joint {name!r}; channels are {list(CHANNELS)}", channel_line)
+        if channel in joint.channels:
+            tokens.fail(f"channel {channel!r} listed twice for joint {name!r}", channel_line)
+        joint.channels.append(channel)
+    while True:
+        word, line = tokens.next(f"'}}' to close joint {name!r}")
+        if word == "}":
+            return
+        if word == "JOINT":
+            _parse_joint(tokens, joints, index, tokens.next("a joint name"))
+        elif word == "End":
+            tokens.expect("Site", "'Site' after 'End'")
+            if joint.end_site is not None:
+                tokens.fail(f"joint {name!r} has a second End Site", line)
+            tokens.expect("{", "'{' to open the End Site")
+            tokens.expect("OFFSET", "OFFSET of the End Site")
+            joint.end_site = tokens.vector(f"End Site OFFSET of {name!r}")
+            tokens.expect("}", "'}' to close the End Site")
+        else:
+            tokens.fail(f"expected JOINT, End Site or '}}' in joint {name!r}, found {word!r}", line)
+
+
+def _parse(text: str, source: str):
+    """Joints, frames (f, channels) and the frame time of a BVH text."""
+    numbered = [(n, line) for n, line in enumerate(text.splitlines(), start=1) if line.strip()]
+    motion = next((k for k, (_, line) in enumerate(numbered) if line.split()[0] == "MOTION"), None)
+    head = numbered if motion is None else numbered[:motion]
+    tokens = _Tokens(head, source)
+    tokens.expect("HIERARCHY", "HIERARCHY at the start of the file")
+    tokens.expect("ROOT", "ROOT")
+    joints: list[_Joint] = []
+    _parse_joint(tokens, joints, -1, tokens.next("the root's name"))
+    word, line = tokens.peek()
+    if word is not None:
+        tokens.fail(f"expected MOTION after the root's closing '}}', found {word!r}", line)
+    if motion is None:
+        tokens.fail("the file has no MOTION section")
+    tail = numbered[motion + 1 :]
+    frame_count, frame_time = _motion_header(tail, source, numbered[motion][0])
+    rows = tail[2:]
+    width = sum(len(j.channels) for j in joints)
+    if len(rows) < frame_count:
+        last = rows[-1][0] if rows else tail[1][0]
+        raise ValueError(f"{source}, line {last}: 'Frames: {frame_count}' but the file has {len(rows)} frames")
+    if len(rows) > frame_count:
+        raise ValueError(f"{source}, line {rows[frame_count][0]}: more frames than 'Frames: {frame_count}'")
+    words = [line.split() for _, line in rows]
+    for (number, _), values in zip(rows, words):
+        if len(values) != width:
+            few = "too few" if len(values) < width else "too many"
+            raise ValueError(f"{source}, line {number}: a frame with {few} numbers ({len(values)}, expected {width})")
+    try:
+        frames = np.array(words, dtype=np.float64).reshape(frame_count, width)
+    except ValueError:
+        for (number, _), values in zip(rows, words):
+            for value in values:
+                try:
+                    float(value)
+                except ValueError:
+                    raise ValueError(f"{source}, line {number}: {value!r} is not a number") from None
+        raise
+    if not np.all(np.isfinite(frames)):
+        bad = int(np.argwhere(~np.isfinite(frames))[0, 0])
+        raise ValueError(f"{source}, line {rows[bad][0]}: the frame has NaN or infinite values")
+    return joints, frames, frame_time
+
+
+def _motion_header(lines, source: str, motion_line: int):
+    def field(k, label):
+        if k >= len(lines):
+            raise ValueError(f"{source}, line {motion_line}: MOTION needs '{label}' on the next lines")
+        number, line = lines[k]
+        stripped = line.strip()
+        if not stripped.startswith(label):
+            raise ValueError(f"{source}, line {number}: expected '{label}', found {stripped!r}")
+        return number, stripped[len(label) :].strip()
+
+    number, value = field(0, "Frames:")
+    if not value.isdigit():
+        raise ValueError(f"{source}, line {number}: 'Frames:' needs a whole number, found {value!r}")
+    count = int(value)
+    number, value = field(1, "Frame Time:")
+    try:
+        frame_time = float(value)
+    except ValueError:
+        raise ValueError(f"{source}, line {number}: 'Frame Time:' needs a number, found {value!r}") from None
+    if not math.isfinite(frame_time) or frame_time <= 0:
+        raise ValueError(f"{source}, line {number}: 'Frame Time:' must be positive, found {value!r}")
+    return count, frame_time
+
+
+# ----------------------------------------------------------------------------------- loading
+def _tail_vector(joints, index: int) -> np.ndarray:
+    children = [j.offset for j in joints if j.parent == index]
+    if children:
+        return np.mean(children, axis=0)
+    if joints[index].end_site is not None:
+        return joints[index].end_site
+    return np.zeros(3)
+
+
+def load_bvh(path, scale: float = 1.0):
+    """Read a BVH motion capture file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    scale : float
+        Multiplies every offset and position (e.g. ``0.01`` for centimetres to metres);
+        default 1, the file's units.
+
+    Returns
+    -------
+    skeleton : Skeleton
+        One bone per joint, in file order, named as in the file, in the rest pose (every
+        rotation the identity); offsets and frame rotations as described in the module
+        documentation.
+    animation : SkeletonAnimation
+        One key per frame at ``k * frame_time``, with :attr:`~SkeletonAnimation.frame_time`
+        set, ``loop_gap`` one frame, and translations for the joints with position channels.
+
+    Raises
+    ------
+    ValueError
+        A malformed file; the message names the file and the line.
+    """
+    if isinstance(scale, bool) or not isinstance(scale, (int, float)):
+        raise TypeError(f"scale: expected a number, got {type(scale).__name__}")
+    if not math.isfinite(scale) or scale <= 0:
+        raise ValueError(f"scale: must be a positive finite number, got {scale!r}")
+    path = Path(path)
+    raw = path.read_bytes()
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError:
+        text = raw.decode("latin-1")
+    joints, frames, frame_time = _parse(text, str(path))
+    skeleton = Skeleton(joints[0].offset * scale)
+    for index, joint in enumerate(joints):
+        tail = _tail_vector(joints, index) * scale
+        length = float(np.linalg.norm(tail))
+        frame = quat.from_two_vectors(BONE_DIRECTION, tail) if length > 0 else None
+        parent = None if joint.parent < 0 else joints[joint.parent].name
+        offset = None if parent is None else joint.offset * scale
+        skeleton.add_bone(joint.name, parent, length, offset=offset, frame_rotation=frame)
+    names = [j.name for j in joints]
+    rotations = np.tile(quat.identity(), (len(frames), len(joints), 1))
+    translated, translations = [], []
+    column = 0
+    for index, joint in enumerate(joints):
+        columns = {channel: column + k for k, channel in enumerate(joint.channels)}
+        column += len(joint.channels)
+        order = "".join(c[0] for c in joint.channels if c.endswith("rotation"))
+        if order:
+            angles = np.radians(frames[:, [columns[f"{axis}rotation"] for axis in order]])
+            rotations[:, index] = euler_to_quaternion(angles, order)
+        if any(c.endswith("position") for c in joint.channels):
+            moved = np.tile(joint.offset, (len(frames), 1))
+            for axis, letter in enumerate("XYZ"):
+                if f"{letter}position" in columns:
+                    moved[:, axis] = frames[:, columns[f"{letter}position"]]
+            translated.append(joint.name)
+            translations.append(moved * scale)
+    animation = SkeletonAnimation(
+        names,
+        loop_gap=frame_time,
+        times=np.arange(len(frames)) * frame_time,
+        rotations=rotations,
+        translated=translated,
+        translations=np.stack(translations, axis=1) if translations else None,
+        frame_time=frame_time,
+    )
+    return skeleton, animation
+
+
+# ------------------------------------------------------------------------------------ saving
+def _number(x: float) -> str:
+    return f"{float(x) + 0.0:.10g}"
+
+
+def save_bvh(path, skeleton: Skeleton, animation: SkeletonAnimation | None = None, order: str = "ZYX") -> Path:
+    """Write a skeleton and its motion as BVH, atomically.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+    skeleton : Skeleton
+        Its joints, in bone order; a joint's ``OFFSET`` is :meth:`Skeleton.translation` (the
+        root's is its ``root_position``); a leaf bone's tail becomes its ``End Site``.
+    animation : SkeletonAnimation, optional
+        One frame per key, so its keys must be evenly spaced (like a loaded clip's); the
+        frame time is :attr:`~SkeletonAnimation.frame_time`, or the key spacing. Without it,
+        one frame of the skeleton's current rotations. Bones the animation translates (and
+        the root, always) get position channels.
+    order : str
+        The rotation channels' order for every joint, a permutation of ``"XYZ"``.
+
+    Returns
+    -------
+    pathlib.Path
+
+    Notes
+    -----
+    BVH has no tails of its own: a bone with children is drawn towards them when read back,
+    whatever its length was.
+    """
+    if not isinstance(skeleton, Skeleton):
+        raise TypeError(f"skeleton: expected a skinlab.Skeleton, got {type(skeleton).__name__}")
+    if animation is not None and not isinstance(animation, SkeletonAnimation):
+        raise TypeError(f"animation: expected a skinlab.SkeletonAnimation, got {type(animation).__name__}")
+    _check_order(order)
+    names, parents = skeleton.names, skeleton.parents
+    if animation is None:
+        rotations = skeleton.rotations[None]
+        translated, translations = (), np.zeros((1, 0, 3))
+        frame_time = 1.0 / 30.0
+    else:
+        if set(animation.names) != set(names):
+            raise ValueError("animation: its bones differ from the skeleton's")
+        order_of = [animation.names.index(n) for n in names]
+        rotations = animation.rotations[:, order_of]
+        translated, translations = animation.translated, animation.translations
+        frame_time = animation.frame_time
+        steps = np.diff(animation.times)
+        if frame_time is None:
+            frame_time = float(steps[0]) if len(steps) else 1.0 / 30.0
+        if len(steps) and not np.allclose(steps, frame_time, rtol=1e-9, atol=1e-12):
+            raise ValueError(
+                f"animation: BVH frames are evenly spaced; the keys are not {frame_time!r} s apart "
+                "(resample the animation first)"
+            )
+    moving = {name: k for k, name in enumerate(translated)}
+    positions = {names[0]}.union(moving)
+    lines = ["HIERARCHY"]
+    visited = []
+
+    def write(index: int, depth: int) -> None:
+        pad = "\t" * depth
+        name = names[index]
+        kind = "ROOT" if parents[index] < 0 else "JOINT"
+        channels = (["Xposition", "Yposition", "Zposition"] if name in positions else []) + [
+            f"{axis}rotation" for axis in order
+        ]
+        visited.append(index)
+        lines.append(f"{pad}{kind} {name}")
+        lines.append(f"{pad}{{")
+        lines.append(f"{pad}\tOFFSET {' '.join(_number(x) for x in skeleton.translation(name))}")
+        lines.append(f"{pad}\tCHANNELS {len(channels)} {' '.join(channels)}")
+        children = [c for c, p in enumerate(parents) if p == index]
+        for child in children:
+            write(child, depth + 1)
+        if not children:
+            end = quat.rotate(BONE_DIRECTION * skeleton.length(name), skeleton.frame_rotation(name))
+            lines.append(f"{pad}\tEnd Site")
+            lines.append(f"{pad}\t{{")
+            lines.append(f"{pad}\t\tOFFSET {' '.join(_number(x) for x in end)}")
+            lines.append(f"{pad}\t}}")
+        lines.append(f"{pad}}}")
+
+    write(0, 0)
+    angles = np.degrees(quaternion_to_euler(rotations, order))
+    columns = []
+    for index in visited:
+        name = names[index]
+        if name in positions:
+            if name in moving:
+                columns.append(translations[:, moving[name]])
+            else:
+                columns.append(np.tile(skeleton.translation(name), (len(rotations), 1)))
+        columns.append(angles[:, index])
+    table = np.concatenate(columns, axis=1)
+    lines += ["MOTION", f"Frames: {len(table)}", f"Frame Time: {_number(frame_time)}"]
+    lines += [" ".join(_number(x) for x in row) for row in table]
+    return atomic_write_text(path, "\n".join(lines) + "\n")

@@ -1,0 +1,244 @@
+"""BVH motion capture reading and writing (skinlab.formats.bvh)."""
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import skinlab
+from skinlab.formats.bvh import euler_to_quaternion, load_bvh, quaternion_to_euler, save_bvh
+from strategies import random_unit_quaternions
+
+DATA = Path(skinlab.__file__).parent / "models" / "data"
+CMU = DATA / "cmu_01_02_first16.bvh"
+EXAMPLE = DATA / "example.bvh"
+ORDERS = ["XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX"]
+
+
+def _axis_matrix(axis, degrees):
+    c, s = np.cos(np.radians(degrees)), np.sin(np.radians(degrees))
+    return {
+        "X": np.array([[1, 0, 0], [0, c, -s], [0, s, c]]),
+        "Y": np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]]),
+        "Z": np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]]),
+    }[axis]
+
+
+def _reference_positions(text):
+    """World joint positions per frame, by 4x4 matrices straight from the BVH text."""
+    words = text.split()
+    joints, stack, k = [], [], 0
+    while words[k] != "MOTION":
+        if words[k] in ("ROOT", "JOINT"):
+            joints.append({"name": words[k + 1], "parent": stack[-1] if stack else -1})
+            k += 2
+        elif words[k] == "End":
+            joints.append({"name": None, "parent": stack[-1]})
+            k += 2
+        elif words[k] == "{":
+            stack.append(len(joints) - 1)
+            k += 1
+        elif words[k] == "}":
+            stack.pop()
+            k += 1
+        elif words[k] == "OFFSET":
+            joints[-1]["offset"] = np.array([float(x) for x in words[k + 1 : k + 4]])
+            k += 4
+        elif words[k] == "CHANNELS":
+            n = int(words[k + 1])
+            joints[-1]["channels"] = words[k + 2 : k + 2 + n]
+            k += 2 + n
+        else:
+            k += 1
+    frames = int(words[k + 2])
+    values = np.array(words[k + 6 :], dtype=float).reshape(frames, -1)
+    out = []
+    for row in values:
+        column, world, positions = 0, [], {}
+        for joint in joints:
+            local = np.eye(4)
+            local[:3, 3] = joint["offset"]
+            for channel in joint.get("channels", []):
+                if channel.endswith("position"):
+                    local[" XYZ".index(channel[0]) - 1, 3] = row[column]
+                column += 1
+            column -= len(joint.get("channels", []))
+            rotation = np.eye(3)
+            for channel in joint.get("channels", []):
+                if channel.endswith("rotation"):
+                    rotation = rotation @ _axis_matrix(channel[0], row[column])
+                column += 1
+            local[:3, :3] = rotation
+            world.append(local if joint["parent"] < 0 else world[joint["parent"]] @ local)
+            if joint["name"] is not None:
+                positions[joint["name"]] = world[-1][:3, 3]
+        out.append(positions)
+    return out
+
+
+@pytest.mark.parametrize("path", [CMU, EXAMPLE], ids=lambda p: p.name)
+def test_joint_positions_match_4x4_matrices_built_from_the_text(path):
+    skeleton, animation = load_bvh(path)
+    expected = _reference_positions(path.read_text())
+    assert animation.n_keys == len(expected)
+    for k, positions in enumerate(expected):
+        animation.apply(skeleton, animation.times[k], loop=False)
+        heads = skeleton.forward_kinematics().heads
+        for name, position in positions.items():
+            np.testing.assert_allclose(heads[skeleton.index(name)], position, atol=1e-9)
+
+
+def test_the_cmu_clip_has_its_header_timing_root_motion_and_zero_length_joints():
+    skeleton, animation = load_bvh(CMU)
+    assert skeleton.n_bones == 31 and skeleton.names[:3] == ("Hips", "LHipJoint", "LeftUpLeg")
+    assert animation.frame_time == 0.0083333 and animation.loop_gap == 0.0083333
+    np.testing.assert_allclose(animation.times[-1], 15 * 0.0083333)
+    assert animation.translated == ("Hips",)
+    pose = skeleton.forward_kinematics()
+    assert pose.lengths[skeleton.index("Hips")] == 0.0  # its three children sit at its origin
+    np.testing.assert_allclose(pose.heads[skeleton.index("LHipJoint")], pose.heads[skeleton.index("Hips")])
+    toe = skeleton.index("LeftToeBase")  # a leaf: its tail is the End Site
+    np.testing.assert_allclose(pose.lengths[toe], 1.18966, rtol=1e-12)
+
+
+def test_scale_multiplies_offsets_lengths_and_root_motion():
+    skeleton, animation = load_bvh(CMU)
+    small, small_animation = load_bvh(CMU, scale=0.01)
+    np.testing.assert_allclose(small.lengths, skeleton.lengths * 0.01)
+    np.testing.assert_allclose(small_animation.translations, animation.translations * 0.01)
+    np.testing.assert_array_equal(small_animation.rotations, animation.rotations)
+
+
+def test_crlf_trailing_spaces_and_short_frame_times_read_alike(tmp_path):
+    text = EXAMPLE.read_text().replace("\r\n", "\n")
+    messy = tmp_path / "messy.bvh"
+    messy.write_bytes("".join(line + "  \r\n" for line in text.split("\n")).replace("0.033333", ".033333").encode())
+    a, anim_a = load_bvh(EXAMPLE)
+    b, anim_b = load_bvh(messy)
+    assert a.names == b.names
+    np.testing.assert_array_equal(anim_a.rotations, anim_b.rotations)
+
+
+@pytest.mark.parametrize("path", [CMU, EXAMPLE], ids=lambda p: p.name)
+def test_save_and_load_again_gives_the_same_motion(tmp_path, path):
+    skeleton, animation = load_bvh(path)
+    again, again_animation = load_bvh(save_bvh(tmp_path / "again.bvh", skeleton, animation, order="ZXY"))
+    assert again.names == skeleton.names and again_animation.translated == animation.translated
+    assert again_animation.frame_time == animation.frame_time
+    for t in animation.times:
+        animation.apply(skeleton, t, loop=False)
+        again_animation.apply(again, t, loop=False)
+        first, second = skeleton.forward_kinematics(), again.forward_kinematics()
+        np.testing.assert_allclose(second.heads, first.heads, atol=1e-6)
+        np.testing.assert_allclose(second.tails, first.tails, atol=1e-6)
+
+
+def test_a_thesis_skeleton_and_its_walk_survive_a_bvh_file(tmp_path):
+    _, skeleton = skinlab.models.humanoid(target_vertices=2000)
+    walk = skinlab.walk_cycle(skeleton)
+    loaded, motion = load_bvh(save_bvh(tmp_path / "walk.bvh", skeleton, walk))
+    assert set(loaded.names) == set(skeleton.names)
+    order = [loaded.index(n) for n in skeleton.names]
+    for t in walk.times:
+        walk.apply(skeleton, t, loop=False)
+        motion.apply(loaded, t, loop=False)
+        expected, got = skeleton.forward_kinematics(), loaded.forward_kinematics()
+        np.testing.assert_allclose(got.heads[order], expected.heads, atol=1e-7)
+        np.testing.assert_allclose(got.tails[order], expected.tails, atol=1e-7)
+
+
+@pytest.mark.parametrize("order", ORDERS)
+def test_euler_angles_compose_as_axis_matrices_and_invert(order):
+    rng = np.random.default_rng(3)
+    angles = rng.uniform(-170, 170, size=(50, 3))
+    angles[:, 1] = rng.uniform(-89, 89, size=50)
+    q = euler_to_quaternion(np.radians(angles), order)
+    for a, quaternion in zip(angles, q):
+        matrix = _axis_matrix(order[0], a[0]) @ _axis_matrix(order[1], a[1]) @ _axis_matrix(order[2], a[2])
+        np.testing.assert_allclose(skinlab.quaternion.to_matrix(quaternion), matrix, atol=1e-12)
+    np.testing.assert_allclose(np.degrees(quaternion_to_euler(q, order)), angles, atol=1e-9)
+    random = random_unit_quaternions(rng, 50)
+    back = euler_to_quaternion(quaternion_to_euler(random, order), order)
+    np.testing.assert_allclose(np.abs(np.sum(back * random, axis=1)), 1.0, atol=1e-12)
+    locked = euler_to_quaternion(np.radians([30.0, 90.0, 40.0]), order)
+    back = euler_to_quaternion(quaternion_to_euler(locked, order), order)
+    np.testing.assert_allclose(abs(back @ locked), 1.0, atol=1e-12)
+
+
+def _replace_line(number, new):
+    def edit(text):
+        lines = text.split("\n")
+        lines[number - 1] = new
+        return "\n".join(lines)
+
+    return edit
+
+
+@pytest.mark.parametrize(
+    ("edit", "line", "message"),
+    [
+        (lambda t: t.replace("\t{\n\t\tOFFSET\t 0.00\t 5.21", "\t\tOFFSET\t 0.00\t 5.21", 1), 9, "expected '{'"),
+        (_replace_line(11, "\t\tCHANNELS 3 Zrotation Xrotation Wrotation"), 11, "unknown channel 'Wrotation'"),
+        (
+            _replace_line(6, "\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation"),
+            8,
+            "unknown channel 'JOINT' of joint 'Hips'",
+        ),
+        (_replace_line(5, "\tOFFSET\t0.00\tzero\t0.00"), 5, "OFFSET of 'Hips' y must be a number"),
+        (_replace_line(8, "\tJOINT Hips"), 8, "duplicate joint name 'Hips'"),
+        (_replace_line(8, "\tBONE Chest"), 8, "expected JOINT, End Site or '}'"),
+        (_replace_line(121, "Frames: 3"), 124, "'Frames: 3' but the file has 2 frames"),
+        (_replace_line(121, "Frames: two"), 121, "'Frames:' needs a whole number"),
+        (_replace_line(122, "Frame Time: 0"), 122, "'Frame Time:' must be positive"),
+    ],
+)
+def test_bad_files_name_the_line(tmp_path, edit, line, message):
+    text = EXAMPLE.read_text().replace("\r\n", "\n")
+    path = tmp_path / "bad.bvh"
+    path.write_text(edit(text))
+    with pytest.raises(ValueError, match=rf"bad\.bvh, line {line}: .*{re.escape(message)}"):
+        load_bvh(path)
+
+
+def test_a_frame_with_too_few_numbers_names_its_line(tmp_path):
+    lines = EXAMPLE.read_text().replace("\r\n", "\n").rstrip("\n").split("\n")
+    lines[-1] = " ".join(lines[-1].split()[:-1])
+    path = tmp_path / "short.bvh"
+    path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(
+        ValueError, match=rf"short\.bvh, line {len(lines)}: a frame with too few numbers \(56, expected 57\)"
+    ):
+        load_bvh(path)
+
+
+def test_wrong_argument_types_raise_type_error(tmp_path):
+    skeleton, animation = load_bvh(EXAMPLE)
+    with pytest.raises(TypeError, match="scale"):
+        load_bvh(EXAMPLE, scale="1")
+    with pytest.raises(TypeError, match="skeleton"):
+        save_bvh(tmp_path / "x.bvh", animation)
+    with pytest.raises(ValueError, match="order"):
+        save_bvh(tmp_path / "x.bvh", skeleton, animation, order="XXY")
+
+
+@settings(max_examples=300, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(data=st.data())
+def test_mutated_files_raise_value_error_or_load(tmp_path, data):
+    text = EXAMPLE.read_text().replace("\r\n", "\n")
+    words = re.split(r"(\s+)", text)
+    for _ in range(data.draw(st.integers(1, 4))):
+        k = data.draw(st.integers(0, len(words) - 1))
+        words[k] = data.draw(
+            st.sampled_from(
+                ["", "{", "}", "JOINT", "End", "Site", "OFFSET", "CHANNELS", "7", "-1", "nan", "1e999", "x"]
+            )
+        )
+    path = tmp_path / "fuzz.bvh"
+    path.write_text("".join(words))
+    try:
+        load_bvh(path)
+    except ValueError as exc:
+        assert "fuzz.bvh" in str(exc)
