@@ -23,6 +23,7 @@ from skinlab.core.posing import joint_rotation
 from skinlab.core.skeleton import Pose, Skeleton
 from skinlab.core.skinning import SKINNING_METHODS, skin, skin_dqs, skin_dqs_reference, skin_reference
 from skinlab.formats.bvh import load_bvh, save_bvh
+from skinlab.formats.gltf import Rig, load_gltf
 from skinlab.formats.obj import load_obj, save_obj
 
 _LAZY_NAMES = {
@@ -64,6 +65,8 @@ __all__ = [
     "save_obj",
     "load_bvh",
     "save_bvh",
+    "load_gltf",
+    "Rig",
     "Binding",
     "bind",
     "BIND_METHODS",

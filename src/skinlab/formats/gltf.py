@@ -1,0 +1,881 @@
+"""glTF 2.0 skinned models: ``.gltf`` (embedded or external buffers) and ``.glb``.
+
+:func:`load_gltf` turns one skin of a file into a :class:`Rig`: the skinned mesh, a
+:class:`~skinlab.Skeleton` with one bone per joint (in ``skin.joints`` order, parents first), a
+:class:`~skinlab.Binding` from ``JOINTS_n``/``WEIGHTS_n`` and the inverse bind matrices, and the
+file's animations as :class:`~skinlab.SkeletonAnimation` objects.
+
+The conversions at this edge (glTF is right-handed, Y up, metres, like skinlab):
+
+* Quaternions are ``(x, y, z, w)`` in the file and w-first ``(w, x, y, z)`` here; matrices are
+  column-major in the file.
+* A joint's node rotation is the bone's rotation, its translation the bone's offset (the head in
+  the parent joint's frame); non-joint nodes between two joints are folded into the child, the
+  transforms of the nodes above the root joint into the root. The skinned mesh node's own
+  transform is ignored, as the specification says.
+* Static uniform scale (an armature scaled 0.01) is folded into the offsets; skinning then gives
+  what the file's scaled joint matrices give. Non-uniform scale on a joint or an ancestor, and
+  animated scale, are refused with an error naming the node and the channel.
+* Each joint's bone, drawn from its head, points towards its children (their mean) or, for a
+  leaf, on in its parent's direction at half the parent's length; a frame rotation turns the
+  joint's frame so that the bone points along ``(0, 1, 0)``.
+* The binding's bind pose is the inverse of the inverse bind matrices (the identity when the
+  skin has none); a vertex's bone-local copy is its inverse bind matrix applied to the rest
+  vertex. Weights are renormalized; more than four influences keep the four largest.
+* Each animation keeps the file's timing: every joint's tracks are evaluated on the union of the
+  animation's key times with their own sampler (STEP, LINEAR with shortest-path slerp,
+  CUBICSPLINE), clamped before their first key and after their last. Played back with slerp
+  (``"step"`` when every sampler is STEP) this is exact for LINEAR and STEP animations; a
+  CUBICSPLINE segment is evaluated at 8 points and slerped between them (exact at those points,
+  an approximation between). A STEP sampler in an animation with LINEAR ones is slerped between
+  the union's times.
+
+Bad files raise ``ValueError`` naming the place in the file (``accessors[3].count``,
+``skins[0].joints[7]``).
+"""
+
+from __future__ import annotations
+
+import base64
+import binascii
+import json
+import math
+import struct
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+from urllib.parse import unquote
+
+import numpy as np
+
+from skinlab.core import quaternion as quat
+from skinlab.core.animation import SkeletonAnimation
+from skinlab.core.binding import MAX_BONES_PER_VERTEX, Binding
+from skinlab.core.mesh import Mesh
+from skinlab.core.skeleton import BONE_DIRECTION, Pose, Skeleton
+
+__all__ = ["Rig", "load_gltf", "GLB_MAGIC"]
+
+GLB_MAGIC = b"glTF"
+_CHUNK_JSON = 0x4E4F534A
+_CHUNK_BIN = 0x004E4942
+_COMPONENTS = {5120: "<i1", 5121: "<u1", 5122: "<i2", 5123: "<u2", 5125: "<u4", 5126: "<f4"}
+_NORMALIZE = {5120: 127.0, 5121: 255.0, 5122: 32767.0, 5123: 65535.0}
+_WIDTH = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
+_CUBIC_STEPS = 8
+"""A CUBICSPLINE segment becomes this many slerped pieces (exact at their ends, close between)."""
+_SCALE_TOLERANCE = 1e-5
+"""Relative spread of a scale's components (or an animated scale's values) still read as uniform/static."""
+
+
+@dataclass(frozen=True, eq=False)
+class Rig:
+    """A skinned model read from a file.
+
+    Attributes
+    ----------
+    mesh : Mesh
+        The skinned mesh in its rest (bind) pose, all triangle primitives merged.
+    skeleton : Skeleton
+        One bone per joint, named by node name, in ``skin.joints`` order (parents first), in the
+        rest pose of the nodes' transforms.
+    binding : Binding
+        ``bone_indices``/``weights`` (up to 4 per vertex, renormalized, descending) and bone-local
+        copies from the inverse bind matrices.
+    animations : dict of str to SkeletonAnimation
+        The file's animations by name (``"animation<i>"`` for unnamed ones).
+    inverse_bind_matrices : numpy.ndarray, shape (n_bones, 4, 4)
+        The skin's inverse bind matrices in bone order, for column vectors (identity when the file
+        has none).
+    joint_nodes : tuple of int
+        The node index of each bone.
+    """
+
+    mesh: Mesh
+    skeleton: Skeleton
+    binding: Binding
+    animations: dict = field(default_factory=dict)
+    inverse_bind_matrices: np.ndarray | None = None
+    joint_nodes: tuple = ()
+
+
+class _File:
+    """A parsed glTF document with its buffers; every lookup names its place when it fails."""
+
+    def __init__(self, path: Path):
+        self.path = path
+        self.source = str(path)
+        raw = path.read_bytes()
+        binary = None
+        if raw[:4] == GLB_MAGIC or path.suffix.lower() == ".glb":
+            text, binary = self._glb(raw)
+        else:
+            try:
+                text = raw.decode("utf-8-sig")
+            except UnicodeDecodeError:
+                self.fail("the file is neither UTF-8 JSON nor a GLB container")
+        try:
+            self.doc = json.loads(text)
+        except json.JSONDecodeError as exc:
+            self.fail(f"line {exc.lineno}: malformed JSON ({exc.msg})")
+        except RecursionError:
+            self.fail("the JSON is nested too deeply")
+        if not isinstance(self.doc, dict):
+            self.fail("the top level must be a JSON object")
+        asset = self.doc.get("asset")
+        version = asset.get("version") if isinstance(asset, dict) else None
+        if not isinstance(version, str) or not version.startswith("2."):
+            self.fail(f"asset.version: this reader reads glTF 2.x, the file says {version!r}")
+        self.binary = binary
+        self._buffers: dict = {}
+        self._accessors: dict = {}
+
+    def fail(self, message: str):
+        raise ValueError(f"{self.source}: {message}")
+
+    def _glb(self, raw: bytes):
+        if len(raw) < 12 or raw[:4] != GLB_MAGIC:
+            self.fail(f"GLB header: magic is {raw[:4]!r}, expected {GLB_MAGIC!r}")
+        version, length = struct.unpack_from("<II", raw, 4)
+        if version != 2:
+            self.fail(f"GLB header: container version {version}, expected 2")
+        if length != len(raw):
+            self.fail(f"GLB header: length says {length} bytes, the file has {len(raw)}")
+        chunks, offset = [], 12
+        while offset < length:
+            if offset + 8 > length:
+                self.fail(f"GLB chunk {len(chunks)}: header truncated at byte {offset}")
+            size, kind = struct.unpack_from("<II", raw, offset)
+            if offset + 8 + size > length:
+                self.fail(f"GLB chunk {len(chunks)}: length {size} runs past the end of the file")
+            chunks.append((kind, raw[offset + 8 : offset + 8 + size]))
+            offset += 8 + size
+        if not chunks or chunks[0][0] != _CHUNK_JSON:
+            self.fail("GLB chunk 0: must be the JSON chunk")
+        binary = next((data for kind, data in chunks[1:] if kind == _CHUNK_BIN), None)
+        try:
+            return chunks[0][1].decode("utf-8"), binary
+        except UnicodeDecodeError:
+            self.fail("GLB chunk 0: the JSON chunk is not UTF-8")
+
+    # ------------------------------------------------------------------ generic lookups
+    def items(self, key: str) -> list:
+        value = self.doc.get(key, [])
+        if not isinstance(value, list):
+            self.fail(f"{key}: must be a list")
+        return value
+
+    def item(self, key: str, index, where: str) -> dict:
+        items = self.items(key)
+        if isinstance(index, bool) or not isinstance(index, int) or not 0 <= index < len(items):
+            self.fail(f"{where}: {index!r} is not an index into {key} (0..{len(items) - 1})")
+        value = items[index]
+        if not isinstance(value, dict):
+            self.fail(f"{key}[{index}]: must be an object")
+        return value
+
+    def integer(self, obj: dict, key: str, where: str, default=None, low: int = 0) -> int:
+        value = obj.get(key, default)
+        if isinstance(value, bool) or not isinstance(value, int) or value < low:
+            self.fail(f"{where}.{key}: expected an integer >= {low}, got {value!r}")
+        return value
+
+    def numbers(self, obj: dict, key: str, where: str, count: int, default) -> np.ndarray:
+        value = obj.get(key, default)
+        if (
+            not isinstance(value, list)
+            or len(value) != count
+            or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in value)
+        ):
+            self.fail(f"{where}.{key}: expected {count} numbers, got {value!r}")
+        array = np.array(value, dtype=np.float64)
+        if not np.all(np.isfinite(array)):
+            self.fail(f"{where}.{key}: contains NaN or infinite values")
+        return array
+
+    # ------------------------------------------------------------------------ buffers
+    def buffer(self, index: int, where: str) -> bytes:
+        if index in self._buffers:
+            return self._buffers[index]
+        buffer = self.item("buffers", index, where)
+        name = f"buffers[{index}]"
+        length = self.integer(buffer, "byteLength", name, low=1)
+        uri = buffer.get("uri")
+        if uri is None:
+            if index != 0 or self.binary is None:
+                self.fail(f"{name}.uri: missing, and only buffer 0 of a GLB may use the BIN chunk")
+            data = self.binary
+        elif not isinstance(uri, str):
+            self.fail(f"{name}.uri: must be a string")
+        elif uri.startswith("data:"):
+            head, _, payload = uri.partition(",")
+            if not head.endswith(";base64"):
+                self.fail(f"{name}.uri: only base64 data URIs are read")
+            try:
+                data = base64.b64decode(payload, validate=True)
+            except (binascii.Error, ValueError):
+                self.fail(f"{name}.uri: the base64 data is malformed")
+        else:
+            target = self.path.parent / unquote(uri)
+            try:
+                data = target.read_bytes()
+            except OSError as exc:
+                self.fail(f"{name}.uri: cannot read {uri!r} ({exc.strerror or exc})")
+        if len(data) < length:
+            self.fail(f"{name}.byteLength: says {length} bytes, the data has {len(data)} (truncated)")
+        self._buffers[index] = data[:length]
+        return self._buffers[index]
+
+    def view(self, index, where: str):
+        """``(bytes, offset, length, stride)`` of buffer view ``index``."""
+        view = self.item("bufferViews", index, where)
+        name = f"bufferViews[{index}]"
+        data = self.buffer(self.integer(view, "buffer", name), f"{name}.buffer")
+        offset = self.integer(view, "byteOffset", name, default=0)
+        length = self.integer(view, "byteLength", name, low=1)
+        if offset + length > len(data):
+            self.fail(f"{name}.byteLength: bytes {offset}..{offset + length} run past buffer's {len(data)} bytes")
+        stride = view.get("byteStride")
+        if stride is not None:
+            stride = self.integer(view, "byteStride", name, low=4)
+            if stride > 252 or stride % 4:
+                self.fail(f"{name}.byteStride: must be a multiple of 4 from 4 to 252, got {stride}")
+        return data, offset, length, stride
+
+    def _read(self, view_index, byte_offset: int, count: int, dtype: str, width: int, where: str, strided=True):
+        data, offset, length, stride = self.view(view_index, f"{where}.bufferView")
+        item = np.dtype(dtype).itemsize
+        element = item * width
+        step = (stride or element) if strided else element
+        if byte_offset % item:
+            self.fail(f"{where}.byteOffset: {byte_offset} is not a multiple of the component size {item}")
+        if step < element:
+            self.fail(f"{where}: the view's byteStride {step} is smaller than an element ({element} bytes)")
+        end = byte_offset + (count - 1) * step + element
+        if end > length:
+            self.fail(f"{where}.count: {count} elements need {end} bytes, the view has {length}")
+        array = np.ndarray((count, width), dtype=dtype, buffer=data, offset=offset + byte_offset, strides=(step, item))
+        return np.array(array)
+
+    def accessor(self, index, where: str) -> np.ndarray:
+        """The values of accessor ``index``, shape (count, width): floats (normalized) or integers."""
+        key = index if isinstance(index, int) and not isinstance(index, bool) else None
+        if key in self._accessors:
+            return self._accessors[key]
+        accessor = self.item("accessors", index, where)
+        name = f"accessors[{index}]"
+        component = accessor.get("componentType")
+        if isinstance(component, bool) or not isinstance(component, int) or component not in _COMPONENTS:
+            self.fail(f"{name}.componentType: {component!r} is not a glTF component type")
+        kind = accessor.get("type")
+        if not isinstance(kind, str) or kind not in _WIDTH:
+            self.fail(f"{name}.type: {kind!r} is not a glTF accessor type")
+        if kind in ("MAT2", "MAT3") and component != 5126:
+            self.fail(f"{name}.type: {kind} with {component} components (column padding) is not read")
+        width = _WIDTH[kind]
+        count = self.integer(accessor, "count", name, low=1)
+        dtype = _COMPONENTS[component]
+        if "bufferView" in accessor:
+            values = self._read(
+                accessor["bufferView"], self.integer(accessor, "byteOffset", name, default=0), count, dtype, width, name
+            )
+        else:
+            values = np.zeros((count, width), dtype=dtype)
+        sparse = accessor.get("sparse")
+        if sparse is not None:
+            values = self._sparse(sparse, values, component, width, f"{name}.sparse")
+        if accessor.get("normalized", False) is True:
+            if component not in _NORMALIZE:
+                self.fail(f"{name}.normalized: only integer components can be normalized")
+            values = np.maximum(values.astype(np.float64) / _NORMALIZE[component], -1.0)
+        elif component == 5126:
+            values = values.astype(np.float64)
+            if not np.all(np.isfinite(values)):
+                row = int(np.argwhere(~np.isfinite(values))[0, 0])
+                self.fail(f"{name}: element {row} is NaN or infinite")
+        values.flags.writeable = False
+        if key is not None:
+            self._accessors[key] = values
+        return values
+
+    def _sparse(self, sparse, values, component: int, width: int, name: str):
+        if not isinstance(sparse, dict):
+            self.fail(f"{name}: must be an object")
+        count = self.integer(sparse, "count", name, low=1)
+        if count > len(values):
+            self.fail(f"{name}.count: {count} is more than the accessor's {len(values)} elements")
+        indices_info, values_info = sparse.get("indices"), sparse.get("values")
+        if not isinstance(indices_info, dict) or not isinstance(values_info, dict):
+            self.fail(f"{name}: needs 'indices' and 'values' objects")
+        index_type = indices_info.get("componentType")
+        if isinstance(index_type, bool) or index_type not in (5121, 5123, 5125):
+            self.fail(f"{name}.indices.componentType: {index_type!r} is not an unsigned integer type")
+        indices = self._read(
+            indices_info.get("bufferView"),
+            self.integer(indices_info, "byteOffset", f"{name}.indices", default=0),
+            count,
+            _COMPONENTS[index_type],
+            1,
+            f"{name}.indices",
+            strided=False,
+        )[:, 0].astype(np.int64)
+        if np.any(np.diff(indices) <= 0):
+            self.fail(f"{name}.indices: must be strictly increasing")
+        if indices[-1] >= len(values):
+            self.fail(f"{name}.indices: index {int(indices[-1])} is past the accessor's {len(values)} elements")
+        replacement = self._read(
+            values_info.get("bufferView"),
+            self.integer(values_info, "byteOffset", f"{name}.values", default=0),
+            count,
+            _COMPONENTS[component],
+            width,
+            f"{name}.values",
+            strided=False,
+        )
+        values = values.copy()
+        values[indices] = replacement
+        return values
+
+
+# ------------------------------------------------------------------------------ transforms
+def _trs_matrix(translation, rotation_xyzw, scale) -> np.ndarray:
+    m = np.eye(4)
+    m[:3, :3] = quat.to_matrix(quat.from_xyzw(rotation_xyzw)) * scale
+    m[:3, 3] = translation
+    return m
+
+
+def _decompose(matrix: np.ndarray, where: str, fail):
+    """``(translation, w-first rotation, uniform scale)`` of an affine matrix; refuses shear and non-uniform scale."""
+    linear = matrix[:3, :3]
+    if np.linalg.det(linear) <= 0:
+        fail(f"{where}: the transform mirrors or collapses space (determinant <= 0)")
+    scales = np.linalg.norm(linear, axis=0)
+    if scales.max() - scales.min() > _SCALE_TOLERANCE * scales.max():
+        fail(f"{where}: non-uniform scale {np.round(scales, 6).tolist()} is not supported (uniform scale only)")
+    scale = float(np.mean(scales))
+    rotation = linear / scale
+    if not np.allclose(rotation.T @ rotation, np.eye(3), atol=1e-4):
+        fail(f"{where}: the transform has shear, which a skeleton cannot hold")
+    return matrix[:3, 3].copy(), quat.from_matrix(rotation, tolerance=1e-3), scale
+
+
+class _Nodes:
+    """Node tree checks and the nodes' rest transforms."""
+
+    def __init__(self, file: _File):
+        self.file = file
+        self.nodes = file.items("nodes")
+        self.parent = {}
+        for i in range(len(self.nodes)):
+            node = file.item("nodes", i, f"nodes[{i}]")
+            children = node.get("children", [])
+            if not isinstance(children, list):
+                file.fail(f"nodes[{i}].children: must be a list")
+            for k, child in enumerate(children):
+                file.item("nodes", child, f"nodes[{i}].children[{k}]")
+                if child in self.parent:
+                    file.fail(f"nodes[{i}].children[{k}]: node {child} already has parent {self.parent[child]}")
+                self.parent[child] = i
+        for i in range(len(self.nodes)):
+            seen, j = {i}, i
+            while j in self.parent:
+                j = self.parent[j]
+                if j in seen:
+                    file.fail(f"nodes[{i}]: its ancestors form a cycle through node {j}")
+                seen.add(j)
+        self._local = {}
+
+    def name(self, i: int) -> str:
+        name = self.nodes[i].get("name")
+        return name.strip() if isinstance(name, str) and name.strip() else f"node{i}"
+
+    def local(self, i: int) -> np.ndarray:
+        if i not in self._local:
+            node, where = self.nodes[i], f"nodes[{i}]"
+            if "matrix" in node:
+                m = self.file.numbers(node, "matrix", where, 16, None).reshape(4, 4).T
+                if not np.allclose(m[3], [0, 0, 0, 1]):
+                    self.file.fail(f"{where}.matrix: the last row must be (0, 0, 0, 1)")
+            else:
+                t = self.file.numbers(node, "translation", where, 3, [0.0, 0.0, 0.0])
+                r = self.file.numbers(node, "rotation", where, 4, [0.0, 0.0, 0.0, 1.0])
+                if np.linalg.norm(r) < 1e-6:
+                    self.file.fail(f"{where}.rotation: the zero quaternion is no rotation")
+                s = self.file.numbers(node, "scale", where, 3, [1.0, 1.0, 1.0])
+                m = _trs_matrix(t, r, s)
+            self._local[i] = m
+        return self._local[i]
+
+    def world(self, i: int) -> np.ndarray:
+        chain = [i]
+        while chain[-1] in self.parent:
+            chain.append(self.parent[chain[-1]])
+        m = np.eye(4)
+        for j in reversed(chain):
+            m = m @ self.local(j)
+        return m
+
+    def between(self, ancestor: int | None, node: int) -> list:
+        """Nodes strictly below ``ancestor`` down to ``node`` (inclusive), top first."""
+        chain = [node]
+        while chain[-1] in self.parent and self.parent[chain[-1]] != ancestor:
+            chain.append(self.parent[chain[-1]])
+        return list(reversed(chain))
+
+
+# --------------------------------------------------------------------------------- loading
+def load_gltf(path, skin: int = 0) -> Rig:
+    """Read one skin of a glTF 2.0 file (``.gltf`` or ``.glb``) with its mesh and animations.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        A ``.gltf`` (buffers embedded as base64 data URIs or in files beside it) or ``.glb``.
+    skin : int
+        Which of the file's skins (``skins[skin]``); its joints become the bones.
+
+    Returns
+    -------
+    Rig
+        ``mesh``, ``skeleton``, ``binding``, ``animations`` (name -> SkeletonAnimation),
+        ``inverse_bind_matrices`` and ``joint_nodes``; see the module documentation for how the
+        file's transforms become skinlab's.
+
+    Raises
+    ------
+    ValueError
+        A malformed file or one skinlab cannot represent; the message names the place in the
+        file (``accessors[3].count``, ``skins[0].joints[7]``).
+    TypeError
+        ``skin`` is not an integer.
+
+    Warns
+    -----
+    UserWarning
+        When vertices have more than four influences: how many vertices changed and by how
+        much (the largest total weight dropped).
+    """
+    if isinstance(skin, bool) or not isinstance(skin, int):
+        raise TypeError(f"skin: expected an integer index, got {type(skin).__name__}")
+    file = _File(Path(path))
+    skins = file.items("skins")
+    if not 0 <= skin < len(skins):
+        file.fail(f"skins: the file has {len(skins)} skins, skin {skin} was asked for")
+    skin_info = file.item("skins", skin, f"skins[{skin}]")
+    where = f"skins[{skin}]"
+    nodes = _Nodes(file)
+    joints = skin_info.get("joints")
+    if not isinstance(joints, list) or not joints:
+        file.fail(f"{where}.joints: must be a non-empty list of node indices")
+    for k, node in enumerate(joints):
+        file.item("nodes", node, f"{where}.joints[{k}]")
+    if len(set(joints)) != len(joints):
+        file.fail(f"{where}.joints: a node is listed twice")
+    skeleton, order, scales = _skeleton(file, nodes, joints, where)
+    ibm = np.tile(np.eye(4), (len(joints), 1, 1))
+    if "inverseBindMatrices" in skin_info:
+        values = file.accessor(skin_info["inverseBindMatrices"], f"{where}.inverseBindMatrices")
+        if values.shape[1] != 16 or len(values) < len(joints):
+            file.fail(f"{where}.inverseBindMatrices: needs a MAT4 accessor with {len(joints)} matrices")
+        ibm = values[: len(joints)].reshape(-1, 4, 4).transpose(0, 2, 1)
+    ibm = ibm[order]
+    mesh, indices, weights = _mesh(file, nodes, skin, len(joints))
+    inverse_order = np.argsort(order)
+    bone_indices = inverse_order[indices].astype(np.int32)
+    binding = _binding(file, mesh, skeleton, ibm, scales, bone_indices, weights, where)
+    animations = _animations(file, nodes, skeleton, [joints[k] for k in order], scales)
+    return Rig(mesh, skeleton, binding, animations, ibm, tuple(joints[k] for k in order))
+
+
+def _skeleton(file: _File, nodes: _Nodes, joints: list, where: str):
+    """The skeleton at the nodes' rest transforms; the bone order; each joint frame's world scale."""
+    joint_set = set(joints)
+
+    def joint_parent(node):
+        j = node
+        while j in nodes.parent:
+            j = nodes.parent[j]
+            if j in joint_set:
+                return j
+        return None
+
+    parents = {node: joint_parent(node) for node in joints}
+    roots = [k for k, node in enumerate(joints) if parents[node] is None]
+    if len(roots) != 1:
+        names = [nodes.name(joints[k]) for k in roots]
+        file.fail(f"{where}.joints: the joints form {len(roots)} trees (roots {names}); skinlab needs one root joint")
+    order: list[int] = []
+    placed: set = set()
+    pending = list(range(len(joints)))
+    while pending:  # skin order, each joint after its parent joint
+        rest = []
+        for k in pending:
+            parent = parents[joints[k]]
+            if parent is None or parent in placed:
+                order.append(k)
+                placed.add(joints[k])
+            else:
+                rest.append(k)
+        pending = rest
+    names, seen = {}, set()
+    for k in order:
+        name = nodes.name(joints[k])
+        base, n = name, 1
+        while name in seen:
+            n += 1
+            name = f"{base}.{n}"
+        seen.add(name)
+        names[joints[k]] = name
+    local = {}  # per joint: (translation, rotation, scale) relative to the parent joint's frame, unscaled
+    scales = {}
+    for k in order:
+        node = joints[k]
+        parent = parents[node]
+        if parent is None:
+            matrix = nodes.world(node)
+            label = f"nodes[{node}] (the root joint, with the nodes above it)"
+        else:
+            matrix = np.eye(4)
+            for j in nodes.between(parent, node):
+                matrix = matrix @ nodes.local(j)
+            label = f"nodes[{node}]"
+        translation, rotation, scale = _decompose(matrix, label, file.fail)
+        parent_scale = 1.0 if parent is None else scales[parent]
+        scales[node] = parent_scale * scale
+        local[node] = (translation * parent_scale, rotation)
+    children = {node: [c for c in joints if parents[c] == node] for node in joints}
+    skeleton = Skeleton(local[joints[order[0]]][0])
+    tails = {}
+    for k in order:
+        node = joints[k]
+        if children[node]:
+            tails[node] = np.mean([local[c][0] for c in children[node]], axis=0)
+        elif parents[node] is not None:
+            parent = parents[node]
+            step = local[node][0]
+            length = float(np.linalg.norm(tails[parent])) * 0.5
+            direction = quat.rotate(step, quat.conjugate(local[node][1]))
+            size = np.linalg.norm(direction)
+            tails[node] = direction / size * length if size > 0 and length > 0 else np.zeros(3)
+        else:
+            tails[node] = np.zeros(3)
+    for k in order:
+        node = joints[k]
+        parent = parents[node]
+        length = float(np.linalg.norm(tails[node]))
+        frame = quat.from_two_vectors(BONE_DIRECTION, tails[node]) if length > 0 else None
+        skeleton.add_bone(
+            names[node],
+            None if parent is None else names[parent],
+            length,
+            rotation=local[node][1],
+            offset=None if parent is None else local[node][0],
+            frame_rotation=frame,
+        )
+    return skeleton, np.array(order), np.array([scales[joints[k]] for k in order])
+
+
+def _mesh(file: _File, nodes: _Nodes, skin: int, n_joints: int):
+    """The merged triangle primitives of the first node using ``skin``, with JOINTS/WEIGHTS."""
+    users = [i for i, node in enumerate(nodes.nodes) if node.get("skin") == skin and "mesh" in node]
+    if not users:
+        file.fail(f"skins[{skin}]: no node with a mesh uses this skin")
+    mesh_index = nodes.nodes[users[0]]["mesh"]
+    mesh = file.item("meshes", mesh_index, f"nodes[{users[0]}].mesh")
+    primitives = mesh.get("primitives")
+    if not isinstance(primitives, list) or not primitives:
+        file.fail(f"meshes[{mesh_index}].primitives: must be a non-empty list")
+    positions, normals, triangles, joints, weights = [], [], [], [], []
+    start = 0
+    for p, primitive in enumerate(primitives):
+        where = f"meshes[{mesh_index}].primitives[{p}]"
+        if not isinstance(primitive, dict):
+            file.fail(f"{where}: must be an object")
+        if primitive.get("mode", 4) != 4:
+            file.fail(f"{where}.mode: {primitive.get('mode')!r}; only triangles (4) are read")
+        attributes = primitive.get("attributes")
+        if not isinstance(attributes, dict) or "POSITION" not in attributes:
+            file.fail(f"{where}.attributes: needs POSITION")
+        position = file.accessor(attributes["POSITION"], f"{where}.attributes.POSITION")
+        if position.shape[1] != 3 or position.dtype != np.float64:
+            file.fail(f"{where}.attributes.POSITION: must be float VEC3")
+        n = len(position)
+        if "NORMAL" in attributes:
+            normal = file.accessor(attributes["NORMAL"], f"{where}.attributes.NORMAL")
+            if normal.shape != (n, 3):
+                file.fail(f"{where}.attributes.NORMAL: must be VEC3 with one per vertex ({n})")
+            normals.append(normal)
+        elif normals:
+            file.fail(f"{where}.attributes: has no NORMAL while earlier primitives do")
+        if "indices" in primitive:
+            index = file.accessor(primitive["indices"], f"{where}.indices")
+            if index.shape[1] != 1 or index.dtype.kind != "u":
+                file.fail(f"{where}.indices: must be an unsigned integer SCALAR accessor")
+            index = index[:, 0].astype(np.int64)
+        else:
+            index = np.arange(n)
+        if len(index) % 3:
+            file.fail(f"{where}.indices: {len(index)} indices are not whole triangles")
+        if len(index) and index.max() >= n:
+            file.fail(f"{where}.indices: index {int(index.max())} is past the {n} vertices")
+        sets = []
+        k = 0
+        while f"JOINTS_{k}" in attributes or f"WEIGHTS_{k}" in attributes:
+            if f"JOINTS_{k}" not in attributes or f"WEIGHTS_{k}" not in attributes:
+                file.fail(f"{where}.attributes: JOINTS_{k} and WEIGHTS_{k} come in pairs")
+            j = file.accessor(attributes[f"JOINTS_{k}"], f"{where}.attributes.JOINTS_{k}")
+            w = file.accessor(attributes[f"WEIGHTS_{k}"], f"{where}.attributes.WEIGHTS_{k}")
+            if j.shape != (n, 4) or j.dtype.kind != "u":
+                file.fail(f"{where}.attributes.JOINTS_{k}: must be unsigned integer VEC4, one per vertex")
+            if w.shape != (n, 4) or w.dtype != np.float64:
+                file.fail(f"{where}.attributes.WEIGHTS_{k}: must be float or normalized VEC4, one per vertex")
+            if j.size and j.max() >= n_joints:
+                row = int(np.argmax(j.max(axis=1)))
+                file.fail(
+                    f"{where}.attributes.JOINTS_{k}: vertex {row} names joint {int(j[row].max())}, "
+                    f"the skin has {n_joints}"
+                )
+            if np.any(w < 0):
+                file.fail(
+                    f"{where}.attributes.WEIGHTS_{k}: vertex {int(np.argwhere(w < 0)[0, 0])} has a negative weight"
+                )
+            sets.append((j.astype(np.int64), w))
+            k += 1
+        if not sets:
+            file.fail(f"{where}.attributes: needs JOINTS_0 and WEIGHTS_0 to be skinned")
+        positions.append(position)
+        triangles.append(index.reshape(-1, 3) + start)
+        joints.append(np.concatenate([s[0] for s in sets], axis=1))
+        weights.append(np.concatenate([s[1] for s in sets], axis=1))
+        start += n
+    width = max(j.shape[1] for j in joints)
+    joints = np.concatenate([np.pad(j, ((0, 0), (0, width - j.shape[1]))) for j in joints])
+    weights = np.concatenate([np.pad(w, ((0, 0), (0, width - w.shape[1]))) for w in weights])
+    positions = np.concatenate(positions)
+    triangles = np.concatenate(triangles) if triangles else np.zeros((0, 3), np.int64)
+    try:
+        mesh = Mesh(positions, triangles, np.concatenate(normals) if normals else None)
+    except ValueError as exc:
+        file.fail(f"meshes[{mesh_index}]: {exc}")
+    indices, weights = _four_largest(file, joints, weights, f"meshes[{mesh_index}]")
+    return mesh, indices, weights
+
+
+def _four_largest(file: _File, joints: np.ndarray, weights: np.ndarray, where: str):
+    """Merge repeated joints, keep the four largest weights per vertex, renormalize, sort descending."""
+    totals = weights.sum(axis=1)
+    if np.any(totals <= 1e-12):
+        file.fail(f"{where}: vertex {int(np.argmax(totals <= 1e-12))} has no weight on any joint")
+    weights = weights / totals[:, None]
+    order = np.argsort(-weights, axis=1, kind="stable")
+    joints = np.take_along_axis(joints, order, axis=1)
+    weights = np.take_along_axis(weights, order, axis=1)
+    k = MAX_BONES_PER_VERTEX
+    if weights.shape[1] > k:
+        dropped = weights[:, k:].sum(axis=1)
+        changed = int(np.count_nonzero(dropped > 0))
+        if changed:
+            warnings.warn(
+                f"{file.source}: {changed} vertices have more than {k} influences; kept the {k} largest "
+                f"and renormalized (the largest weight dropped from one vertex was {dropped.max():.6g})",
+                UserWarning,
+                stacklevel=4,
+            )
+        joints, weights = joints[:, :k], weights[:, :k]
+        weights = weights / weights.sum(axis=1, keepdims=True)
+    if weights.shape[1] < k:
+        pad = k - weights.shape[1]
+        joints = np.pad(joints, ((0, 0), (0, pad)))
+        weights = np.pad(weights, ((0, 0), (0, pad)))
+    return joints, weights
+
+
+def _binding(file, mesh, skeleton, ibm, scales, bone_indices, weights, where) -> Binding:
+    """Bone-local copies from the inverse bind matrices; the bind pose is their inverse."""
+    singular = np.abs(np.linalg.det(ibm)) < 1e-300
+    if np.any(singular):
+        file.fail(f"{where}.inverseBindMatrices[{int(np.argmax(singular))}]: the matrix is singular")
+    bind_world = np.linalg.inv(ibm)
+    heads, joint_rotations = [], []
+    for b in range(len(ibm)):
+        translation, rotation, scale = _decompose(bind_world[b], f"{where}.inverseBindMatrices[{b}]", file.fail)
+        if abs(scale - scales[b]) > _SCALE_TOLERANCE * max(scale, scales[b]):
+            file.fail(
+                f"{where}.inverseBindMatrices[{b}]: binds at scale {scale:.6g}, the joint's nodes are "
+                f"scaled {scales[b]:.6g}"
+            )
+        heads.append(translation)
+        joint_rotations.append(rotation)
+    heads = np.array(heads)
+    joint_rotations = np.array(joint_rotations)
+    frames = np.array([skeleton.frame_rotation(n) for n in skeleton.names])
+    orientations = quat.normalize(quat.multiply(joint_rotations, frames))
+    tails = heads + quat.rotate(BONE_DIRECTION, orientations) * skeleton.lengths[:, None]
+    bind_pose = Pose(skeleton.names, skeleton.parents, heads, tails, orientations, joint_rotations)
+    inverse = quat.conjugate(orientations)[bone_indices]
+    local_positions = quat.rotate(mesh.positions[:, None, :] - heads[bone_indices], inverse)
+    local_normals = quat.rotate(np.broadcast_to(mesh.normals[:, None, :], local_positions.shape), inverse)
+    return Binding(
+        mesh, bind_pose, bone_indices, weights, local_positions, local_normals, MAX_BONES_PER_VERTEX, math.nan
+    )
+
+
+# ------------------------------------------------------------------------------ animations
+def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: list, scales: np.ndarray) -> dict:
+    by_node = {node: b for b, node in enumerate(joint_nodes)}
+    ancestors = set()
+    for node in joint_nodes:
+        j = node
+        while j in nodes.parent:
+            j = nodes.parent[j]
+            ancestors.add(j)
+    ancestors -= set(joint_nodes)
+    result = {}
+    for a, animation in enumerate(file.items("animations")):
+        where = f"animations[{a}]"
+        if not isinstance(animation, dict):
+            file.fail(f"{where}: must be an object")
+        samplers, channels = animation.get("samplers"), animation.get("channels")
+        if not isinstance(samplers, list) or not isinstance(channels, list):
+            file.fail(f"{where}: needs 'samplers' and 'channels' lists")
+        tracks = {}
+        kinds = set()
+        for c, channel in enumerate(channels):
+            at = f"{where}.channels[{c}]"
+            if not isinstance(channel, dict) or not isinstance(channel.get("target"), dict):
+                file.fail(f"{at}: needs a 'target' object")
+            target = channel["target"]
+            path = target.get("path")
+            if path not in ("translation", "rotation", "scale", "weights"):
+                file.fail(f"{at}.target.path: {path!r} is not a glTF animation path")
+            if "node" not in target or path == "weights":
+                continue
+            node = target["node"]
+            file.item("nodes", node, f"{at}.target.node")
+            if node in ancestors:
+                file.fail(f"{at}.target.node: animates {nodes.name(node)!r} above the root joint; not supported")
+            if node not in by_node:
+                continue
+            sampler_index = channel.get("sampler")
+            if isinstance(sampler_index, bool) or not isinstance(sampler_index, int):
+                file.fail(f"{at}.sampler: expected an index into {where}.samplers")
+            if not 0 <= sampler_index < len(samplers) or not isinstance(samplers[sampler_index], dict):
+                file.fail(f"{at}.sampler: {sampler_index} is not an index into {where}.samplers")
+            sampler = samplers[sampler_index]
+            s_where = f"{where}.samplers[{sampler_index}]"
+            interpolation = sampler.get("interpolation", "LINEAR")
+            if interpolation not in ("LINEAR", "STEP", "CUBICSPLINE"):
+                file.fail(f"{s_where}.interpolation: {interpolation!r} is not LINEAR, STEP or CUBICSPLINE")
+            times = file.accessor(sampler.get("input"), f"{s_where}.input")
+            if times.shape[1] != 1 or times.dtype != np.float64:
+                file.fail(f"{s_where}.input: must be a float SCALAR accessor")
+            times = times[:, 0]
+            if np.any(times < 0) or np.any(np.diff(times) <= 0):
+                file.fail(f"{s_where}.input: key times must be >= 0 and strictly increasing")
+            values = file.accessor(sampler.get("output"), f"{s_where}.output").astype(np.float64)
+            width = 4 if path == "rotation" else 3
+            per_key = 3 if interpolation == "CUBICSPLINE" else 1
+            if values.shape != (len(times) * per_key, width):
+                file.fail(
+                    f"{s_where}.output: {path} needs {len(times) * per_key} VEC{width} values for "
+                    f"{len(times)} keys ({interpolation}), got {values.shape[0]} of width {values.shape[1]}"
+                )
+            if path == "scale":
+                rest = file.numbers(nodes.nodes[node], "scale", f"nodes[{node}]", 3, [1.0, 1.0, 1.0])
+                spread = np.abs(values - rest).max() if per_key == 1 else np.abs(values[1::3] - rest).max()
+                if spread > _SCALE_TOLERANCE * max(1.0, np.abs(rest).max()):
+                    file.fail(
+                        f"{at}: animated scale of node {nodes.name(node)!r} (changes by {spread:.3g}) is not supported"
+                    )
+                continue
+            if path == "rotation" and np.any(np.linalg.norm(values if per_key == 1 else values[1::3], axis=1) < 1e-6):
+                file.fail(f"{s_where}.output: a rotation key is the zero quaternion")
+            tracks[(by_node[node], path)] = (times, values, interpolation)
+            kinds.add(interpolation)
+        if not tracks:
+            continue
+        name = animation.get("name")
+        name = name if isinstance(name, str) and name.strip() else f"animation{a}"
+        if name in result:
+            name = f"{name}.{a}"
+        result[name] = _sampled(skeleton, nodes, joint_nodes, scales, tracks, kinds)
+    return result
+
+
+def _sampled(skeleton, nodes, joint_nodes, scales, tracks: dict, kinds: set) -> SkeletonAnimation:
+    """One SkeletonAnimation on the union of the tracks' key times (CUBICSPLINE segments subdivided)."""
+    pieces = [t for t, _, _ in tracks.values()]
+    for key_times, _, interpolation in tracks.values():
+        if interpolation == "CUBICSPLINE" and len(key_times) > 1:
+            u = np.arange(1, _CUBIC_STEPS) / _CUBIC_STEPS
+            pieces.append((key_times[:-1, None] + u * np.diff(key_times)[:, None]).ravel())
+    times = np.unique(np.concatenate(pieces))
+    keep = np.concatenate([[True], np.diff(times) > 1e-9])
+    times = times[keep]
+    n = skeleton.n_bones
+    rest_rotations = skeleton.rotations
+    rotations = np.broadcast_to(rest_rotations, (len(times), n, 4)).copy()
+    translated = sorted({b for b, path in tracks if path == "translation"})
+    translations = np.zeros((len(times), len(translated), 3))
+    parents = skeleton.parents
+    for b, path in tracks:
+        key_times, values, interpolation = tracks[(b, path)]
+        node = joint_nodes[b]
+        parent_node = None if parents[b] < 0 else joint_nodes[parents[b]]
+        above = np.eye(4)
+        for j in nodes.between(parent_node, node)[:-1]:
+            above = above @ nodes.local(j)
+        if parents[b] < 0:
+            above = nodes.world(nodes.parent[node]) if node in nodes.parent else np.eye(4)
+        scale_above = 1.0 if parents[b] < 0 else scales[parents[b]]
+        if path == "rotation":
+            q = _evaluate(key_times, values, interpolation, times, rotation=True)
+            _, turn, _ = _decompose(above, f"nodes[{node}]", nodes.file.fail)
+            rotations[:, b] = quat.normalize(quat.multiply(turn, q))
+        else:
+            t = _evaluate(key_times, values, interpolation, times, rotation=False)
+            moved = t @ above[:3, :3].T + above[:3, 3]
+            translations[:, translated.index(b)] = moved * scale_above
+    if kinds == {"STEP"}:
+        interpolation = "step"
+    else:
+        interpolation = "slerp"
+    return SkeletonAnimation(
+        skeleton.names,
+        loop_gap=0.0,
+        times=times,
+        rotations=rotations,
+        translated=[skeleton.names[b] for b in translated],
+        translations=translations,
+        interpolation=interpolation,
+    )
+
+
+def _evaluate(key_times, values, interpolation: str, times, rotation: bool) -> np.ndarray:
+    """A sampler's values at ``times``, clamped outside its keys (w-first quaternions for rotations)."""
+    if interpolation == "CUBICSPLINE":
+        points = values[1::3]
+    else:
+        points = values
+    if rotation:
+        points = quat.normalize(quat.from_xyzw(points))
+    if len(key_times) == 1:
+        return np.broadcast_to(points[0], (len(times),) + points.shape[1:]).copy()
+    segment = np.clip(np.searchsorted(key_times, times, side="right") - 1, 0, len(key_times) - 2)
+    t0, t1 = key_times[segment], key_times[segment + 1]
+    u = np.clip((times - t0) / (t1 - t0), 0.0, 1.0)
+    if interpolation == "STEP":
+        return points[np.where(u >= 1.0, segment + 1, segment)]
+    if interpolation == "LINEAR":
+        if rotation:
+            return quat.slerp(points[segment], points[segment + 1], u)
+        return points[segment] + u[:, None] * (points[segment + 1] - points[segment])
+    raw = values if not rotation else np.concatenate([values[:, 3:], values[:, :3]], axis=1)
+    v0, b0 = raw[1::3][segment], raw[2::3][segment]
+    a1, v1 = raw[0::3][segment + 1], raw[1::3][segment + 1]
+    dt = (t1 - t0)[:, None]
+    u = u[:, None]
+    u2, u3 = u * u, u * u * u
+    out = (2 * u3 - 3 * u2 + 1) * v0 + (u3 - 2 * u2 + u) * dt * b0 + (-2 * u3 + 3 * u2) * v1 + (u3 - u2) * dt * a1
+    return quat.normalize(out) if rotation else out

@@ -1,0 +1,372 @@
+"""glTF 2.0 skins and animations (skinlab.formats.gltf), checked against gltf_reference."""
+
+import base64
+import copy
+import json
+import re
+import struct
+import warnings
+from pathlib import Path
+
+import gltf_reference as reference
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import skinlab
+from skinlab.formats.gltf import load_gltf
+
+DATA = Path(skinlab.__file__).parent / "models" / "data"
+SAMPLES = ["SimpleSkin.gltf", "RiggedSimple.gltf", "Fox.gltf", "Fox.glb"]
+
+
+def _skinlab_positions(rig, animation=None, t=0.0):
+    skeleton = rig.skeleton.copy()
+    if animation is not None:
+        rig.animations[animation].apply(skeleton, t, loop=False)
+    return skinlab.skin(rig.binding, skeleton.forward_kinematics())[0]
+
+
+def _check_against_reference(path, rig, times=(0.0,)):
+    size = np.ptp(rig.mesh.positions, axis=0).max()
+    np.testing.assert_allclose(_skinlab_positions(rig), reference.skinned_positions(path), atol=1e-6 * size)
+    for a, name in enumerate(rig.animations):
+        for t in times:
+            expected = reference.skinned_positions(path, animation=a, t=t)
+            np.testing.assert_allclose(_skinlab_positions(rig, name, t), expected, atol=1e-6 * size)
+
+
+@pytest.mark.parametrize("name", SAMPLES)
+def test_sample_rigs_skin_as_the_specification_says(name):
+    path = DATA / name
+    rig = load_gltf(path)
+    times = (-1.0, 0.0, 0.05, 0.3, 0.71, 1.9, 2.5, 3.3, 99.0)
+    _check_against_reference(path, rig, times)
+
+
+def test_fox_has_its_joints_animations_and_timing():
+    rig = load_gltf(DATA / "Fox.gltf")
+    assert rig.skeleton.n_bones == 24 and rig.skeleton.names[:3] == ("_rootJoint", "b_Root_00", "b_Hip_01")
+    assert rig.mesh.n_vertices == 1728
+    assert sorted(rig.animations) == ["Run", "Survey", "Walk"]
+    walk = rig.animations["Walk"]
+    np.testing.assert_allclose(walk.times[[0, -1]], [0.0, 0.7083333134651184])
+    assert walk.translated == ("b_Hip_01",)
+    glb = load_gltf(DATA / "Fox.glb")
+    np.testing.assert_array_equal(glb.binding.weights, rig.binding.weights)
+    np.testing.assert_array_equal(glb.animations["Run"].rotations, rig.animations["Run"].rotations)
+
+
+def test_unnamed_joints_and_a_first_key_after_zero():
+    rig = load_gltf(DATA / "RiggedSimple.gltf")
+    assert rig.skeleton.names == ("node2", "node3")
+    animation = rig.animations["animation0"]
+    assert animation.times[0] > 0.04
+    skeleton = rig.skeleton.copy()
+    animation.apply(skeleton, 0.0, loop=False)
+    before = skeleton.forward_kinematics().heads
+    animation.apply(skeleton, animation.times[0], loop=False)
+    np.testing.assert_allclose(skeleton.forward_kinematics().heads, before)
+
+
+def test_bone_local_copies_are_inverse_bind_matrices_applied_to_the_rest_vertex():
+    rig = load_gltf(DATA / "Fox.gltf")
+    binding = rig.binding
+    vertex, influence = 100, 0
+    bone = binding.bone_indices[vertex, influence]
+    joint_space = rig.inverse_bind_matrices[bone] @ np.append(rig.mesh.positions[vertex], 1.0)
+    frame = skinlab.quaternion.conjugate(rig.skeleton.frame_rotation(rig.skeleton.names[bone]))
+    np.testing.assert_allclose(
+        binding.local_positions[vertex, influence], skinlab.quaternion.rotate(joint_space[:3], frame), atol=1e-6
+    )
+
+
+# ------------------------------------------------------------------------ building variants
+def _document(name):
+    return json.loads((DATA / name).read_text())
+
+
+def _add_buffer(doc, data: bytes, stride=None):
+    doc["buffers"].append(
+        {"byteLength": len(data), "uri": "data:application/octet-stream;base64," + base64.b64encode(data).decode()}
+    )
+    view = {"buffer": len(doc["buffers"]) - 1, "byteLength": len(data)}
+    if stride:
+        view["byteStride"] = stride
+    doc["bufferViews"].append(view)
+    return len(doc["bufferViews"]) - 1
+
+
+def _add_accessor(doc, array, component, kind, **extra):
+    array = np.asarray(array)
+    dtype = reference.DTYPES[component]
+    view = _add_buffer(doc, array.astype(dtype).tobytes())
+    doc["accessors"].append(
+        {"bufferView": view, "componentType": component, "count": len(array), "type": kind, **extra}
+    )
+    return len(doc["accessors"]) - 1
+
+
+def _write(tmp_path, doc, name="variant.gltf"):
+    path = tmp_path / name
+    path.write_text(json.dumps(doc))
+    return path
+
+
+def test_external_buffers_read_like_embedded_ones(tmp_path):
+    doc = _document("SimpleSkin.gltf")
+    for k, buffer in enumerate(doc["buffers"]):
+        (tmp_path / f"part {k}.bin").write_bytes(base64.b64decode(buffer["uri"].split(",", 1)[1]))
+        buffer["uri"] = f"part%20{k}.bin"
+    external = load_gltf(_write(tmp_path, doc))
+    embedded = load_gltf(DATA / "SimpleSkin.gltf")
+    np.testing.assert_array_equal(external.binding.local_positions, embedded.binding.local_positions)
+
+
+def test_normalized_integer_weights_and_sparse_positions(tmp_path):
+    doc = _document("SimpleSkin.gltf")
+    path = DATA / "SimpleSkin.gltf"
+    d, buffers = reference.read(path)
+    weights = reference.accessor(d, buffers, 3)
+    quantized = np.round(weights * 255).astype(np.uint8)
+    doc["meshes"][0]["primitives"][0]["attributes"]["WEIGHTS_0"] = _add_accessor(
+        doc, quantized, 5121, "VEC4", normalized=True
+    )
+    indices = _add_buffer(doc, np.array([2, 7], np.uint16).tobytes() + b"\0\0")
+    values = _add_buffer(doc, np.array([[0.2, 0.6, 0.1], [-0.3, 1.7, 0.4]], np.float32).tobytes())
+    doc["accessors"][1]["sparse"] = {
+        "count": 2,
+        "indices": {"bufferView": indices, "componentType": 5123},
+        "values": {"bufferView": values},
+    }
+    variant = _write(tmp_path, doc)
+    rig = load_gltf(variant)
+    np.testing.assert_allclose(rig.mesh.positions[7], [-0.3, 1.7, 0.4], rtol=1e-7)
+    _check_against_reference(variant, rig, (0.5, 2.2, 4.0))
+
+
+def test_byte_stride_interleaved_attributes(tmp_path):
+    doc = _document("SimpleSkin.gltf")
+    d, buffers = reference.read(DATA / "SimpleSkin.gltf")
+    positions = reference.accessor(d, buffers, 1).astype(np.float32)
+    interleaved = np.zeros((len(positions), 5), np.float32)
+    interleaved[:, 1:4] = positions
+    view = _add_buffer(doc, interleaved.tobytes(), stride=20)
+    doc["accessors"].append({"bufferView": view, "byteOffset": 4, "componentType": 5126, "count": 10, "type": "VEC3"})
+    doc["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = len(doc["accessors"]) - 1
+    rig = load_gltf(_write(tmp_path, doc))
+    np.testing.assert_array_equal(rig.mesh.positions, positions)
+
+
+def test_a_skin_without_inverse_bind_matrices(tmp_path):
+    doc = _document("SimpleSkin.gltf")
+    del doc["skins"][0]["inverseBindMatrices"]
+    variant = _write(tmp_path, doc)
+    _check_against_reference(variant, load_gltf(variant), (1.0, 3.0))
+
+
+def test_several_primitives_merge_into_one_mesh(tmp_path):
+    doc = _document("SimpleSkin.gltf")
+    doc["meshes"][0]["primitives"].append(copy.deepcopy(doc["meshes"][0]["primitives"][0]))
+    variant = _write(tmp_path, doc)
+    rig = load_gltf(variant)
+    assert (rig.mesh.n_vertices, rig.mesh.n_triangles) == (20, 16)
+    _check_against_reference(variant, rig, (1.0, 3.0))
+
+
+@pytest.mark.parametrize("mode", ["STEP", "CUBICSPLINE"])
+def test_step_and_cubic_spline_samplers(tmp_path, mode):
+    doc = _document("SimpleSkin.gltf")
+    d, buffers = reference.read(DATA / "SimpleSkin.gltf")
+    sampler = doc["animations"][0]["samplers"][0]
+    sampler["interpolation"] = mode
+    if mode == "CUBICSPLINE":
+        values = reference.accessor(d, buffers, sampler["output"])
+        rng = np.random.default_rng(4)
+        triples = np.stack(
+            [rng.normal(scale=0.3, size=values.shape), values, rng.normal(scale=0.3, size=values.shape)], 1
+        )
+        sampler["output"] = _add_accessor(doc, triples.reshape(-1, 4), 5126, "VEC4")
+    variant = _write(tmp_path, doc)
+    rig = load_gltf(variant)
+    times = reference.accessor(d, buffers, 5)[:, 0]
+    checked = times if mode == "CUBICSPLINE" else np.concatenate([times, times[:-1] + 0.3])
+    if mode == "CUBICSPLINE":  # exact at the 8 evaluated points of each segment
+        checked = np.concatenate([checked, times[:-1] + np.diff(times) * 3 / 8])
+    _check_against_reference(variant, rig, checked)
+    if mode == "CUBICSPLINE":  # and close between them
+        size = np.ptp(rig.mesh.positions, axis=0).max()
+        middle = times[3] + np.diff(times)[3] / 16
+        expected = reference.skinned_positions(variant, animation=0, t=middle)
+        np.testing.assert_allclose(_skinlab_positions(rig, "animation0", middle), expected, atol=1e-2 * size)
+
+
+def test_more_than_four_influences_keep_the_four_largest_with_one_warning(tmp_path):
+    doc = _document("SimpleSkin.gltf")
+    primitive = doc["meshes"][0]["primitives"][0]["attributes"]
+    extra = np.zeros((10, 4))
+    extra[:3] = [0.01, 0.02, 0.03, 0.04]  # vertices 0-2 get five to six influences
+    primitive["JOINTS_1"] = _add_accessor(doc, np.zeros((10, 4)), 5123, "VEC4")
+    primitive["WEIGHTS_1"] = _add_accessor(doc, extra, 5126, "VEC4")
+    d, buffers = reference.read(DATA / "SimpleSkin.gltf")
+    weights = np.concatenate([reference.accessor(d, buffers, 3), extra], axis=1)
+    weights /= weights.sum(axis=1, keepdims=True)
+    ranked = -np.sort(-weights, axis=1)
+    dropped = ranked[:, 4:].sum(axis=1)
+    with pytest.warns(UserWarning) as caught:
+        rig = load_gltf(_write(tmp_path, doc))
+    assert len(caught) == 1
+    assert "3 vertices have more than 4 influences" in str(caught[0].message)
+    assert f"was {dropped.max():.6g})" in str(caught[0].message)
+    np.testing.assert_allclose(rig.binding.weights, ranked[:, :4] / ranked[:, :4].sum(axis=1, keepdims=True))
+
+
+# ---------------------------------------------------------------------------------- errors
+def _set(path_, value):
+    def edit(doc):
+        *parents, last = path_
+        target = doc
+        for key in parents:
+            target = target[key]
+        target[last] = value
+
+    return edit
+
+
+def _truncate_buffer(doc):
+    uri = doc["buffers"][0]["uri"]
+    doc["buffers"][0]["uri"] = uri[: len(uri) - 40]
+
+
+def _nan_weights(doc):
+    d, buffers = reference.read(DATA / "SimpleSkin.gltf")
+    weights = reference.accessor(d, buffers, 3)
+    weights[4, 1] = np.nan
+    doc["meshes"][0]["primitives"][0]["attributes"]["WEIGHTS_0"] = _add_accessor(doc, weights, 5126, "VEC4")
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (_set(["accessors", 1, "count"], 1000), "accessors[1].count: 1000 elements need"),
+        (_set(["skins", 0, "joints", 1], 99), "skins[0].joints[1]: 99 is not an index into nodes"),
+        (_set(["skins", 0, "joints"], [1]), "attributes.JOINTS_0: vertex 0 names joint 1, the skin has 1"),
+        (_set(["meshes", 0, "primitives", 0, "indices"], 42), "meshes[0].primitives[0].indices: 42 is not an index"),
+        (_truncate_buffer, "buffers[0].byteLength: says 168 bytes"),
+        (_set(["buffers", 0, "uri"], "data:application/gltf-buffer;base64,@@@@"), "buffers[0].uri: the base64 data"),
+        (_nan_weights, "is NaN or infinite"),
+        (_set(["nodes", 2, "children"], [1]), "its ancestors form a cycle"),
+        (
+            _set(["nodes", 1, "scale"], [1.0, 2.0, 1.0]),
+            "nodes[1] (the root joint, with the nodes above it): non-uniform",
+        ),
+        (_set(["animations", 0, "channels", 0, "target", "path"], "scale"), "animations[0].samplers[0].output: scale"),
+        (_set(["accessors", 2, "componentType"], 5127), "accessors[2].componentType: 5127"),
+        (_set(["asset", "version"], "1.0"), "asset.version"),
+    ],
+)
+def test_bad_files_name_the_place(tmp_path, edit, message):
+    doc = _document("SimpleSkin.gltf")
+    edit(doc)
+    with pytest.raises(ValueError, match=re.escape(message)):
+        load_gltf(_write(tmp_path, doc))
+
+
+def test_animated_scale_is_refused_naming_the_channel(tmp_path):
+    doc = _document("SimpleSkin.gltf")
+    times = doc["animations"][0]["samplers"][0]["input"]
+    output = _add_accessor(doc, np.linspace([1, 1, 1], [1, 3, 1], 12), 5126, "VEC3")
+    doc["animations"][0]["samplers"].append({"input": times, "output": output})
+    doc["animations"][0]["channels"].append({"sampler": 1, "target": {"node": 2, "path": "scale"}})
+    with pytest.raises(ValueError, match=r"animations\[0\]\.channels\[1\]: animated scale of node 'node2'"):
+        load_gltf(_write(tmp_path, doc))
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (lambda raw: b"glTf" + raw[4:], "GLB header: magic is b'glTf'"),
+        (lambda raw: raw[:8] + struct.pack("<I", len(raw) + 4) + raw[12:], "GLB header: length says"),
+        (lambda raw: raw[: len(raw) - 100], "GLB header: length says"),
+    ],
+)
+def test_bad_glb_containers(tmp_path, edit, message):
+    path = tmp_path / "bad.glb"
+    path.write_bytes(edit((DATA / "Fox.glb").read_bytes()))
+    with pytest.raises(ValueError, match=re.escape(message)):
+        load_gltf(path)
+
+
+def test_wrong_argument_types():
+    with pytest.raises(TypeError, match="skin"):
+        load_gltf(DATA / "SimpleSkin.gltf", skin="0")
+    with pytest.raises(ValueError, match="skins: the file has 1 skins, skin 3"):
+        load_gltf(DATA / "SimpleSkin.gltf", skin=3)
+
+
+# ------------------------------------------------------------------------------------ fuzz
+_VALUES = st.one_of(
+    st.integers(-3, 300),
+    st.sampled_from([None, "", "x", 1e308, -1.5, True, [], {}, [0, 0, 0], "data:;base64,AAAA", "LINEAR", "STEP"]),
+)
+
+
+def _paths(value, prefix=()):
+    if isinstance(value, dict):
+        for key, item in value.items():
+            if key != "uri":
+                yield prefix + (key,)
+            yield from _paths(item, prefix + (key,))
+    elif isinstance(value, list):
+        for k, item in enumerate(value):
+            yield prefix + (k,)
+            yield from _paths(item, prefix + (k,))
+
+
+FUZZED = {name: _document(name) for name in ("SimpleSkin.gltf", "RiggedSimple.gltf")}
+FUZZED_PATHS = {name: list(_paths(doc)) for name, doc in FUZZED.items()}
+
+
+@pytest.mark.parametrize("name", FUZZED)
+@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(data=st.data())
+def test_mutated_files_raise_value_error_or_load(tmp_path, name, data):
+    doc = copy.deepcopy(FUZZED[name])
+    for _ in range(data.draw(st.integers(1, 3))):
+        path = data.draw(st.sampled_from(FUZZED_PATHS[name]))
+        target = doc
+        try:
+            for key in path[:-1]:
+                target = target[key]
+            if data.draw(st.booleans()) and isinstance(target, dict):
+                target.pop(path[-1], None)
+            else:
+                target[path[-1]] = data.draw(_VALUES)
+        except (KeyError, IndexError, TypeError):
+            continue
+    _load_or_value_error(_write(tmp_path, doc, "fuzz.gltf"))
+
+
+@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(
+    flips=st.lists(
+        st.tuples(st.one_of(st.integers(0, 1500), st.integers(0, 162851)), st.integers(0, 255)), min_size=1, max_size=8
+    )
+)
+def test_mutated_glb_bytes_raise_value_error_or_load(tmp_path, flips):
+    raw = bytearray((DATA / "Fox.glb").read_bytes())
+    for position, value in flips:
+        raw[position % len(raw)] = value
+    path = tmp_path / "fuzz.glb"
+    path.write_bytes(bytes(raw))
+    _load_or_value_error(path)
+
+
+def _load_or_value_error(path):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        try:
+            load_gltf(path)
+        except ValueError as exc:
+            assert path.name in str(exc)
