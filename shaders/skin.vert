@@ -3,14 +3,18 @@
 // 4 weights in, one world position and normal out. Also colours the vertex for teaching:
 // the influence zones (section 3.2, Fig. 7) or a heat map of one bone's weight.
 // Compiled with SKINNING_DQS defined it skins with dual quaternions instead (skinning_dqs.glsl):
-// per vertex the rest position and normal, the same 4 bone indices and 4 weights.
+// per vertex the rest position and normal, the same 4 bone indices and 4 weights. With
+// SKINNING_PALETTE defined it blends 4x4 palette matrices (skinning_palette.glsl), from the
+// same rest position and normal.
 #version 330 core
 
 // quaternion.glsl first: the loader includes a file once, so it must not first appear inside
 // one #ifdef branch. Only the chosen method's skinning file is compiled.
 #include "quaternion.glsl"
-#ifdef SKINNING_DQS
+#if defined(SKINNING_DQS)
 #include "skinning_dqs.glsl"
+#elif defined(SKINNING_PALETTE)
+#include "skinning_palette.glsl"
 #else
 #include "skinning.glsl"
 #endif
@@ -27,7 +31,7 @@ uniform vec3 boneColor[MAX_BONES];
 uniform int weightBone;
 uniform vec3 weightRamp[5];     // colours at weight 0, 1/4, 1/2, 3/4, 1
 
-#ifdef SKINNING_DQS
+#if defined(SKINNING_DQS) || defined(SKINNING_PALETTE)
 in vec3 in_position;     // rest (bind pose) position, world space
 in vec3 in_normal;       // rest normal
 #else
@@ -50,8 +54,10 @@ vec3 heat(float w)
 
 void main()
 {
-#ifdef SKINNING_DQS
+#if defined(SKINNING_DQS)
     skinVertexDqs(in_position, in_normal, in_bones, in_weights, v_position, v_normal);
+#elif defined(SKINNING_PALETTE)
+    skinVertexPalette(in_position, in_normal, in_bones, in_weights, v_position, v_normal);
 #else
     skinVertex(in_positions, in_normals, in_bones, in_weights, v_position, v_normal);
 #endif

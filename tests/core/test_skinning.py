@@ -94,9 +94,9 @@ def test_pose_of_another_skeleton_is_rejected(scene):
         skinlab.skin(binding, skeleton)
     with pytest.raises(TypeError, match="binding: expected Binding, got Mesh"):
         skinlab.skin_reference(mesh, skeleton.forward_kinematics())
-    with pytest.raises(ValueError, match="method: expected one of 'lbs', 'dqs', got 'magic'"):
+    with pytest.raises(ValueError, match="method: expected one of 'lbs', 'dqs', 'palette', got 'magic'"):
         skinlab.skin(binding, skeleton.forward_kinematics(), method="magic")
-    with pytest.raises(TypeError, match="method: expected one of 'lbs', 'dqs', got NoneType"):
+    with pytest.raises(TypeError, match="method: expected one of 'lbs', 'dqs', 'palette', got NoneType"):
         skinlab.skin(binding, skeleton.forward_kinematics(), method=None)
 
 
@@ -146,3 +146,34 @@ def test_fast_dqs_equals_the_composed_reference(seed, k, exponent):
         position, normal = dqs_by_hand(binding, pose, vertex)
         np.testing.assert_allclose(reference[0][vertex], position, atol=1e-9)
         np.testing.assert_allclose(reference[1][vertex], normal, atol=1e-9)
+
+
+@pytest.mark.parametrize("k", [1, 2, 4])
+def test_matrix_palette_equals_the_thesis_local_copies(scene, k):
+    skeleton, mesh = scene
+    binding = skinlab.bind(mesh, skeleton, bones_per_vertex=k)
+    rng = np.random.default_rng(40 + k)
+    for _ in range(3):
+        _, pose = random_pose(rng, skeleton)
+        palette = skinlab.skin(binding, pose, method="palette")
+        reference = skinlab.skin_reference(binding, pose)
+        np.testing.assert_allclose(palette[0], reference[0], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(palette[1], reference[1], rtol=0, atol=1e-12)
+
+
+def test_inverse_bind_matrices_turn_the_rest_vertex_into_the_local_copies(scene):
+    skeleton, mesh = scene
+    binding = skinlab.bind(mesh, skeleton)
+    inverse_bind = np.linalg.inv(binding.bind_pose.joint_matrices())
+    rest = np.concatenate([mesh.positions, np.ones((mesh.n_vertices, 1))], axis=1)
+    for i in range(binding.bones_per_vertex):
+        local = np.einsum("nij,nj->ni", inverse_bind[binding.bone_indices[:, i]], rest)[:, :3]
+        np.testing.assert_allclose(local, binding.local_positions[:, i], atol=1e-12)
+
+
+def test_the_palette_of_the_bind_pose_is_the_identity(scene):
+    skeleton, _ = scene
+    pose = skeleton.forward_kinematics()
+    np.testing.assert_allclose(
+        skinlab.core.skinning.bone_palette(pose, pose), np.tile(np.eye(4), (10, 1, 1)), atol=1e-12
+    )

@@ -543,7 +543,7 @@ def test_repeated_renders_of_one_binding_upload_it_once(renderer, tube):
         for method in SKINNING_METHODS:
             renderer.render(binding, random_pose(skeleton, rng), method=method)
             renderer.skin_on_gpu(binding, random_pose(skeleton, rng), method=method)
-    assert renderer.cache_info()["uploads"] == uploads + 1
+    assert renderer.cache_info()["uploads"] == uploads + 2  # and the matrix palette's, once
 
 
 def test_gpu_buffers_are_released_with_their_binding(renderer, tube):
@@ -771,6 +771,32 @@ def test_skin_on_gpu_dqs_equals_numpy_dqs(renderer, small_humanoid, bones_per_ve
         assert np.max(np.abs(gpu_normals - normals)) < 1e-4
 
 
+@pytest.mark.parametrize("bones_per_vertex", [1, 4])
+def test_skin_on_gpu_palette_equals_numpy_palette(renderer, small_humanoid, bones_per_vertex):
+    mesh, skeleton = small_humanoid
+    binding = skinlab.bind(mesh, skeleton, bones_per_vertex=bones_per_vertex)
+    rng = np.random.default_rng(200 + bones_per_vertex)
+    for pose in [random_pose(skeleton, rng, spread=1.2) for _ in range(3)]:
+        gpu_positions, gpu_normals = renderer.skin_on_gpu(binding, pose, method="palette")
+        positions, normals = skinlab.skin(binding, pose, method="palette")
+        assert gpu_positions.dtype == np.float32 and gpu_positions.shape == positions.shape
+        assert np.max(np.abs(gpu_positions - positions)) < 1e-5
+        assert np.max(np.abs(gpu_normals - normals)) < 1e-4
+
+
+def test_an_imported_rig_skins_alike_on_the_gpu_with_every_method(renderer):
+    rig = skinlab.load_gltf(Path(skinlab.__file__).parent / "models" / "data" / "Fox.gltf")
+    skeleton = rig.skeleton.copy()
+    rig.animations["Run"].apply(skeleton, 0.4, loop=False)
+    pose = skeleton.forward_kinematics()
+    size = np.ptp(rig.mesh.positions, axis=0).max()
+    for method in SKINNING_METHODS:
+        gpu_positions, gpu_normals = renderer.skin_on_gpu(rig.binding, pose, method=method)
+        positions, normals = skinlab.skin(rig.binding, pose, method=method)
+        assert np.max(np.abs(gpu_positions - positions)) < 1e-6 * size
+        assert np.max(np.abs(gpu_normals - normals)) < 1e-4
+
+
 def test_skin_on_gpu_dqs_flips_antipodal_bones_into_one_hemisphere(renderer, small_humanoid):
     mesh, skeleton = small_humanoid
     binding = skinlab.bind(mesh, skeleton, bones_per_vertex=4)
@@ -814,7 +840,7 @@ def test_dqs_render_keeps_a_twisted_tube_thick_where_lbs_collapses(renderer):
 
 def test_unknown_skinning_method_names_the_choices(renderer, tube):
     binding, _ = tube
-    choices = r"unknown skinning method 'magic' .* \('lbs', 'dqs'\)"
+    choices = r"unknown skinning method 'magic' .* \('lbs', 'dqs', 'palette'\)"
     with pytest.raises(ValueError, match=choices):
         renderer.render(binding, method="magic")
     with pytest.raises(ValueError, match=choices):

@@ -15,7 +15,7 @@ from skinlab import models
 from skinlab import quaternion as quat
 from skinlab.core.dual_quaternion import dual_quaternion_apply
 from skinlab.render.shaders import compile_program
-from skinlab.render.uniforms import MAX_BONES, pack_dqs, pack_lbs
+from skinlab.render.uniforms import MAX_BONES, pack_dqs, pack_lbs, pack_palette
 
 
 def matrices(q_wxyz: np.ndarray) -> np.ndarray:
@@ -100,7 +100,7 @@ def test_the_packers_check_their_arguments(humanoid):
     assert pack_lbs(pose, skeleton.n_bones)[0].shape == (skeleton.n_bones, 4)
 
 
-@pytest.mark.parametrize("method", ["lbs", "dqs"])
+@pytest.mark.parametrize("method", ["lbs", "dqs", "palette"])
 def test_packed_uniforms_on_the_gpu_skin_as_numpy_does(renderer, humanoid, method):
     """The feedback shader compiled and fed by hand, with nothing but the packer's arrays."""
     binding, skeleton = humanoid
@@ -115,7 +115,10 @@ def test_packed_uniforms_on_the_gpu_skin_as_numpy_does(renderer, humanoid, metho
         data[:, 24:28] = indices.astype(np.int32).view(np.float32)
         layout, names = "12f 12f 4i 4f", ("in_positions", "in_normals", "in_bones", "in_weights")
     else:
-        uniforms = dict(zip(("boneReal", "boneDual"), pack_dqs(pose, binding.bind_pose), strict=True))
+        if method == "dqs":
+            uniforms = dict(zip(("boneReal", "boneDual"), pack_dqs(pose, binding.bind_pose), strict=True))
+        else:
+            uniforms = dict(zip(("bonePalette",), pack_palette(pose, binding.bind_pose), strict=True))
         indices, weights, _, _ = binding.padded(4)
         n = binding.n_vertices
         data = np.concatenate([binding.mesh.positions, binding.mesh.normals, np.zeros((n, 4)), weights], axis=1).astype(
@@ -125,7 +128,7 @@ def test_packed_uniforms_on_the_gpu_skin_as_numpy_does(renderer, humanoid, metho
         layout, names = "3f 3f 4i 4f", ("in_position", "in_normal", "in_bones", "in_weights")
 
     def run(ctx):
-        defines = {"SKINNING_DQS": 1} if method == "dqs" else None
+        defines = {"dqs": {"SKINNING_DQS": 1}, "palette": {"SKINNING_PALETTE": 1}}.get(method)
         program = compile_program(ctx, "skin_feedback.vert", defines=defines, varyings=("out_position", "out_normal"))
         for name, array in uniforms.items():
             program[name].write(array.tobytes())
@@ -146,3 +149,16 @@ def test_packed_uniforms_on_the_gpu_skin_as_numpy_does(renderer, humanoid, metho
     positions, normals = skinlab.skin(binding, pose, method=method)
     assert np.max(np.abs(gpu_positions - positions)) < 1e-5
     assert np.max(np.abs(gpu_normals - normals)) < 1e-4
+
+
+def test_the_palette_is_packed_column_major_and_padded_with_the_identity(humanoid):
+    binding, skeleton = humanoid
+    pose = random_posed(skeleton, 9).forward_kinematics()
+    (palette,) = pack_palette(pose, binding.bind_pose)
+    assert palette.shape == (MAX_BONES, 4, 4) and palette.dtype == np.float32
+    expected = skinlab.core.skinning.bone_palette(binding.bind_pose, pose)
+    n = skeleton.n_bones
+    np.testing.assert_allclose(palette[:n].reshape(n, 16), expected.transpose(0, 2, 1).reshape(n, 16), atol=1e-6)
+    np.testing.assert_array_equal(palette[n:], np.tile(np.eye(4), (MAX_BONES - n, 1, 1)))
+    with pytest.raises(ValueError, match=r"bonePalette\[4\]\), but this skeleton has"):
+        pack_palette(pose, binding.bind_pose, 4)

@@ -11,6 +11,13 @@ fast: since ``rotate(p_i, q) + t`` is an affine map of the rest position, it fir
 vertex's bone matrices (one sparse product of the weights with the bones' rest-to-pose affine
 maps), then applies the blended 3x4 matrix to the rest position and its rotation to the normal.
 
+The **matrix palette** is the same blend in the form every engine and file format uses (glTF's
+``jointMatrix = global(joint) inverseBind``): one 4x4 matrix per bone,
+``M_i = G_i(pose) G_i(bind)^-1`` (:func:`bone_palette`), blended per vertex and applied to the
+rest vertex, ``p = (Σ_i w_i M_{b_i}) (p_rest, 1)``. The thesis's bone-local copy
+``p_i = rotate(p_rest - B_i, conj(q_i))`` is exactly ``G_i(bind)^-1 (p_rest, 1)``, so
+:func:`skin_palette` equals :func:`skin_reference` to rounding.
+
 Dual quaternion skinning (Kavan et al. 2007, the formulas in :mod:`skinlab.core.dual_quaternion`)
 likewise has :func:`skin_dqs_reference`, the algebra's functions composed, and :func:`skin_dqs`,
 the same numbers with the blended rotation applied as one 3x3 matrix per vertex.
@@ -21,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from skinlab.core import quaternion as quat
-from skinlab.core.binding import Binding, check_pose
+from skinlab.core.binding import Binding, check_pose, check_pose_matches
 from skinlab.core.dual_quaternion import (
     _blend,
     _translation_unit,
@@ -32,9 +39,17 @@ from skinlab.core.dual_quaternion import (
 from skinlab.core.skeleton import Pose
 from skinlab.core.validation import check_choice
 
-__all__ = ["skin", "skin_reference", "skin_dqs", "skin_dqs_reference", "SKINNING_METHODS"]
+__all__ = [
+    "skin",
+    "skin_reference",
+    "skin_dqs",
+    "skin_dqs_reference",
+    "skin_palette",
+    "bone_palette",
+    "SKINNING_METHODS",
+]
 
-SKINNING_METHODS = ("lbs", "dqs")
+SKINNING_METHODS = ("lbs", "dqs", "palette")
 
 
 def _normalized(v: np.ndarray) -> np.ndarray:
@@ -100,7 +115,8 @@ def skin(binding: Binding, pose: Pose, method: str = "lbs"):
     method : str
         ``"lbs"``: linear blend skinning, as the thesis's shader; ``"dqs"``: dual quaternion
         skinning (Kavan et al. 2007, :func:`skin_dqs`), which keeps volume at
-        twisted and bent joints.
+        twisted and bent joints; ``"palette"``: linear blend skinning in the matrix palette
+        form (:func:`skin_palette`), the same result as ``"lbs"``.
 
     Returns
     -------
@@ -118,6 +134,8 @@ def skin(binding: Binding, pose: Pose, method: str = "lbs"):
     check_pose(binding, pose)
     if method == "dqs":
         return skin_dqs(binding, pose)
+    if method == "palette":
+        return skin_palette(binding, pose)
     affine = _rest_to_pose(binding, pose)
     rest_positions = binding.mesh.positions
     rest_normals = binding.mesh.normals
@@ -128,6 +146,62 @@ def skin(binding: Binding, pose: Pose, method: str = "lbs"):
         rotation = blended[:, :9].reshape(-1, 3, 3)
         np.add(np.einsum("nij,nj->ni", rotation, rest_positions[start:stop]), blended[:, 9:], out=positions[start:stop])
         normals[start:stop] = np.einsum("nij,nj->ni", rotation, rest_normals[start:stop])
+    return positions, _normalized(normals)
+
+
+def bone_palette(bind_pose: Pose, pose: Pose) -> np.ndarray:
+    """The matrix palette: every bone's bind-to-pose 4x4 matrix ``M_i = G_i(pose) G_i(bind)^-1``.
+
+    Parameters
+    ----------
+    bind_pose : Pose
+        The pose the mesh was bound in (:attr:`Binding.bind_pose`).
+    pose : Pose
+        The same bones in the wanted pose.
+
+    Returns
+    -------
+    numpy.ndarray, shape (b, 4, 4)
+        For column vectors; ``G_i`` is bone ``i``'s joint frame in world space
+        (:meth:`Pose.joint_matrices`), so ``G_i(bind)^-1`` is glTF's inverse bind matrix and
+        ``M_i`` its joint matrix.
+    """
+    check_pose_matches(bind_pose, pose)
+    return pose.joint_matrices() @ np.linalg.inv(bind_pose.joint_matrices())
+
+
+def skin_palette(binding: Binding, pose: Pose):
+    """Linear blend skinning with a matrix palette: ``p = (Σ_i w_i M_{b_i}) (p_rest, 1)``.
+
+    Parameters
+    ----------
+    binding : Binding
+    pose : Pose
+        Forward kinematics of the bound skeleton.
+
+    Returns
+    -------
+    positions : numpy.ndarray, shape (n, 3)
+    normals : numpy.ndarray, shape (n, 3)
+        ``normalize((Σ_i w_i R_{b_i}) n_rest)``, ``R`` the palette's 3x3 part; unit length.
+
+    Notes
+    -----
+    One rest position per vertex instead of four bone-local copies; equal to
+    :func:`skin_reference` to 1e-12. The per-vertex sum of palette matrices is a sparse
+    product with :attr:`Binding.weight_blocks`.
+    """
+    check_pose(binding, pose)
+    palette = bone_palette(binding.bind_pose, pose)[:, :3, :].reshape(-1, 12)
+    rest_positions = binding.mesh.positions
+    rest_normals = binding.mesh.normals
+    positions = np.empty_like(rest_positions)
+    normals = np.empty_like(rest_normals)
+    for start, stop, weights in binding.weight_blocks:
+        blended = (weights @ palette).reshape(-1, 3, 4)
+        linear = blended[:, :, :3]
+        np.add(np.einsum("nij,nj->ni", linear, rest_positions[start:stop]), blended[:, :, 3], out=positions[start:stop])
+        normals[start:stop] = np.einsum("nij,nj->ni", linear, rest_normals[start:stop])
     return positions, _normalized(normals)
 
 

@@ -245,7 +245,13 @@ def _dqs_vertex_data(binding: Binding) -> np.ndarray:
 _VERTEX_LAYOUTS = {
     "lbs": (_lbs_vertex_data, "12f 12f 4i 4f", ("in_positions", "in_normals", "in_bones", "in_weights")),
     "dqs": (_dqs_vertex_data, "3f 3f 4i 4f", ("in_position", "in_normal", "in_bones", "in_weights")),
+    "palette": (_dqs_vertex_data, "3f 3f 4i 4f", ("in_position", "in_normal", "in_bones", "in_weights")),
 }
+"""Per skinning method: the vertex data builder, its layout and attribute names (dual quaternions
+and the matrix palette both read one rest position and normal per vertex)."""
+
+_METHOD_DEFINES = {"dqs": {"SKINNING_DQS": 1}, "palette": {"SKINNING_PALETTE": 1}}
+"""The preprocessor symbols that select each skinning method's GLSL file (none: lbs)."""
 
 
 # ---------------------------------------------------------------------- GL state
@@ -342,7 +348,7 @@ class GLState:
         self.uploads = 0
         self.skin_programs, self.feedback_programs = {}, {}
         for method in SKINNING_METHODS:
-            defines = {"SKINNING_DQS": 1} if method == "dqs" else None
+            defines = _METHOD_DEFINES.get(method)
             program = compile_program(ctx, "skin.vert", "surface.frag", defines)
             program["boneColor"].write(bone_colors(MAX_BONES).astype(np.float32).tobytes())
             program["weightRamp"].write(WEIGHT_RAMP.astype(np.float32).tobytes())

@@ -4,7 +4,8 @@
 or a bare skeleton into a numpy image, with the GLSL shaders in the top-level ``shaders/``
 folder (shipped in the wheel as ``skinlab/shaders``; :mod:`skinlab.render.shaders`). The
 skinning itself happens on the GPU, in ``skinning.glsl`` (linear blend skinning,
-``method="lbs"``) or ``skinning_dqs.glsl`` (dual quaternion skinning, ``method="dqs"``),
+``method="lbs"``), ``skinning_dqs.glsl`` (dual quaternion skinning, ``method="dqs"``) or
+``skinning_palette.glsl`` (linear blend skinning with a mat4 matrix palette, ``method="palette"``),
 exactly as the numpy :func:`skinlab.skin`; :meth:`Renderer.skin_on_gpu` reads the GPU's
 result back with transform feedback to prove it.
 
@@ -46,7 +47,7 @@ from skinlab.render.colors import WEIGHT_RAMP, bone_colors
 from skinlab.render.images import encode_image, save_figure_image, save_png
 from skinlab.render.overlay import bone_overlay, world_axes
 from skinlab.render.shaders import load_shader, shader_dir
-from skinlab.render.uniforms import MAX_BONES, pack_dqs, pack_lbs
+from skinlab.render.uniforms import MAX_BONES, pack_dqs, pack_lbs, pack_palette
 
 # Besides Renderer, the names that lived in this module before it was split: notebooks and
 # other layers still import them from here. Their homes are skinlab.render.{colors, images,
@@ -98,8 +99,12 @@ def _binding_pose(binding: Binding, pose) -> Pose:
 
 
 def _bone_uniforms(binding: Binding, pose: Pose, method: str) -> tuple:
-    """The two bone uniform arrays of ``method`` (:mod:`skinlab.render.uniforms`)."""
-    return pack_dqs(pose, binding.bind_pose) if method == "dqs" else pack_lbs(pose)
+    """The bone uniform arrays of ``method`` (:mod:`skinlab.render.uniforms`)."""
+    if method == "dqs":
+        return pack_dqs(pose, binding.bind_pose)
+    if method == "palette":
+        return pack_palette(pose, binding.bind_pose)
+    return pack_lbs(pose)
 
 
 def _rgba(value, name: str) -> tuple:
@@ -395,12 +400,13 @@ class Renderer:
             True uses the renderer's MSAA samples; False draws one sample per pixel, which
             is 2-4x faster on a software rasteriser (llvmpipe): use it for frames during an
             interaction and antialias the final one.
-        method : {"lbs", "dqs"}
+        method : {"lbs", "dqs", "palette"}
             How a Binding is skinned on the GPU (:data:`skinlab.SKINNING_METHODS`): ``"lbs"``,
             linear blend skinning as in the thesis (``skinning.glsl``), or ``"dqs"``, dual
             quaternion skinning (``skinning_dqs.glsl``; Kavan et al. 2007), which keeps a
-            twisted limb's thickness. The same as ``skinlab.skin(binding, pose, method=...)``.
-            Ignored for a Mesh or a Skeleton.
+            twisted limb's thickness, or ``"palette"``, linear blend skinning from one rest
+            position per vertex and a ``mat4`` per bone (``skinning_palette.glsl``). The same
+            as ``skinlab.skin(binding, pose, method=...)``. Ignored for a Mesh or a Skeleton.
 
         Returns
         -------
@@ -496,7 +502,7 @@ class Renderer:
         binding : Binding
         pose : Pose or Skeleton, optional
             None = the bind pose.
-        method : {"lbs", "dqs"}
+        method : {"lbs", "dqs", "palette"}
             ``"lbs"`` runs ``skinVertex`` (``skinning.glsl``), ``"dqs"`` runs
             ``skinVertexDqs`` (``skinning_dqs.glsl``), with the uniforms of
             :func:`~skinlab.render.uniforms.pack_lbs` or :func:`~skinlab.render.uniforms.pack_dqs`.

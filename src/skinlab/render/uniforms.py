@@ -7,6 +7,8 @@ Every frame uploads one transform per bone, padded to :data:`MAX_BONES` with the
 - dual quaternion skinning (``skinning_dqs.glsl``): ``boneReal[MAX_BONES]`` and
   ``boneDual[MAX_BONES]`` (vec4 each), the real and dual parts of every bone's rest-to-pose
   motion (:func:`skinlab.core.dual_quaternion.bone_dual_quaternions`).
+- the matrix palette (``skinning_palette.glsl``): ``bonePalette[MAX_BONES]`` (mat4, each bone's
+  bind-to-pose matrix :func:`skinlab.core.skinning.bone_palette`, column-major as GLSL reads it).
 
 The arrays are float32, as the GPU reads them.
 """
@@ -18,9 +20,10 @@ import numpy as np
 from skinlab.core import quaternion as quat
 from skinlab.core.dual_quaternion import bone_dual_quaternions
 from skinlab.core.skeleton import Pose
+from skinlab.core.skinning import bone_palette
 from skinlab.core.validation import check_instance, check_int
 
-__all__ = ["BONE_ARRAYS", "MAX_BONES", "pack_dqs", "pack_lbs"]
+__all__ = ["BONE_ARRAYS", "MAX_BONES", "pack_dqs", "pack_lbs", "pack_palette"]
 
 MAX_BONES = 64
 """Size of the shader's uniform arrays ``boneRotation[MAX_BONES]`` and
@@ -29,20 +32,24 @@ quaternion skinning): the most bones a skinned mesh may have. Uploading 64 bones
 floats per frame (64 * 8 for dual quaternions); OpenGL 3.3 guarantees room for many more
 uniforms, the limit only keeps the per-frame upload small, as the thesis argues (section 3.1)."""
 
-BONE_ARRAYS = {"lbs": ("boneRotation", "bonePosition"), "dqs": ("boneReal", "boneDual")}
-"""The names of the two uniform arrays each skinning method's shader reads, in the order
-:func:`pack_lbs` and :func:`pack_dqs` return them."""
+BONE_ARRAYS = {
+    "lbs": ("boneRotation", "bonePosition"),
+    "dqs": ("boneReal", "boneDual"),
+    "palette": ("bonePalette",),
+}
+"""The names of the uniform arrays each skinning method's shader reads, in the order
+:func:`pack_lbs`, :func:`pack_dqs` and :func:`pack_palette` return them."""
 
 
 def _check(pose: Pose, name: str, max_bones, method: str) -> int:
     check_instance(pose, name, Pose)
     max_bones = check_int(max_bones, "max_bones", low=1)
     if pose.n_bones > max_bones:
-        first, second = BONE_ARRAYS[method]
+        arrays = " and ".join(f"{name}[{max_bones}]" for name in BONE_ARRAYS[method])
         limit = "MAX_BONES" if max_bones == MAX_BONES else "max_bones"
         raise ValueError(
             f"the skinning shader holds at most {limit} = {max_bones} bones (uniform arrays "
-            f"{first}[{max_bones}] and {second}[{max_bones}]), but this skeleton has {pose.n_bones} bones"
+            f"{arrays}), but this skeleton has {pose.n_bones} bones"
         )
     return max_bones
 
@@ -116,3 +123,36 @@ def pack_dqs(pose: Pose, bind_pose: Pose, max_bones: int = MAX_BONES) -> tuple[n
     dual_quaternions[:, 0] = 1.0
     dual_quaternions[: pose.n_bones] = bone_dual_quaternions(bind_pose, pose)
     return np.ascontiguousarray(dual_quaternions[:, :4]), np.ascontiguousarray(dual_quaternions[:, 4:])
+
+
+def pack_palette(pose: Pose, bind_pose: Pose, max_bones: int = MAX_BONES) -> tuple[np.ndarray]:
+    """The matrix palette uniform ``bonePalette[]`` of a pose.
+
+    Parameters
+    ----------
+    pose : Pose
+        Forward kinematics of the bound skeleton, with ``b <= max_bones`` bones.
+    bind_pose : Pose
+        The pose the mesh was bound in (:attr:`Binding.bind_pose`), with the same bones.
+    max_bones : int
+        Length of the shader's array.
+
+    Returns
+    -------
+    tuple of one numpy.ndarray, shape (max_bones, 4, 4), float32
+        Entry ``i < b`` is bone ``i``'s bind-to-pose matrix ``M_i = G_i(pose) G_i(bind)^-1``
+        (:func:`skinlab.core.skinning.bone_palette`) **transposed**, so that its bytes are the
+        column-major ``mat4`` GLSL reads; the entries after them are the identity.
+
+    Raises
+    ------
+    TypeError
+        ``pose`` or ``bind_pose`` is not a :class:`~skinlab.Pose`.
+    ValueError
+        The poses' bones differ, or there are more than ``max_bones``.
+    """
+    max_bones = _check(pose, "pose", max_bones, "palette")
+    check_instance(bind_pose, "bind_pose", Pose)
+    palette = np.tile(np.eye(4, dtype=np.float32), (max_bones, 1, 1))
+    palette[: pose.n_bones] = np.swapaxes(bone_palette(bind_pose, pose), 1, 2)
+    return (palette,)

@@ -1,0 +1,22 @@
+// skinning_palette.glsl -- linear blend skinning in the matrix palette form every engine and
+// file format uses (glTF: jointMatrix = global(joint) * inverseBind). Include file: no #version.
+// The same blend as the numpy skinlab.core.skinning.skin_palette; shared by skin.vert (drawing)
+// and skin_feedback.vert (transform feedback) when compiled with SKINNING_PALETTE defined.
+// MAX_BONES is defined by the loader from skinlab.render.uniforms.MAX_BONES.
+
+// Every bone's bind-to-pose matrix M_i = G_i(pose) G_i(bind)^-1 (skinlab.render.uniforms.pack_palette).
+uniform mat4 bonePalette[MAX_BONES];
+
+// One vertex: `position` / `normal` in the rest (bind) pose, world space; `weights` sum to 1.
+// Instead of the thesis's four bone-local copies, one rest position and the blended matrix:
+//   M = sum_i w_i M_i        p = (M (p_rest, 1)).xyz        n = normalize(mat3(M) n_rest)
+void skinVertexPalette(vec3 position, vec3 normal, ivec4 bones, vec4 weights,
+                       out vec3 skinnedPosition, out vec3 skinnedNormal)
+{
+    mat4 blended = mat4(0.0);
+    for (int i = 0; i < 4; ++i) {
+        blended += bonePalette[bones[i]] * weights[i];
+    }
+    skinnedPosition = (blended * vec4(position, 1.0)).xyz;
+    skinnedNormal = normalize(mat3(blended) * normal);
+}
