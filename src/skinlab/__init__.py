@@ -23,7 +23,7 @@ from skinlab.core.posing import joint_rotation
 from skinlab.core.skeleton import Pose, Skeleton
 from skinlab.core.skinning import SKINNING_METHODS, skin, skin_dqs, skin_dqs_reference, skin_reference
 from skinlab.formats.bvh import load_bvh, save_bvh
-from skinlab.formats.gltf import Rig, load_gltf
+from skinlab.formats.gltf import Rig, load_gltf, save_gltf
 from skinlab.formats.obj import load_obj, save_obj
 
 _LAZY_NAMES = {
@@ -66,6 +66,7 @@ __all__ = [
     "load_bvh",
     "save_bvh",
     "load_gltf",
+    "save_gltf",
     "Rig",
     "Binding",
     "bind",

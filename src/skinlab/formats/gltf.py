@@ -32,6 +32,12 @@ The conversions at this edge (glTF is right-handed, Y up, metres, like skinlab):
 
 Bad files raise ``ValueError`` naming the place in the file (``accessors[3].count``,
 ``skins[0].joints[7]``).
+
+:func:`save_gltf` writes the other way: one node per bone (its joint frame: the bone's rotation
+and :meth:`~skinlab.Skeleton.translation`), the skin's inverse bind matrices from the binding's
+bind pose, the mesh with ``JOINTS_0``/``WEIGHTS_0``, and each animation's keys as LINEAR (STEP
+for ``"step"``) samplers; a looping animation's ``loop_gap`` becomes a closing key equal to the
+first. What it writes passes the Khronos validator without errors or warnings.
 """
 
 from __future__ import annotations
@@ -48,13 +54,16 @@ from urllib.parse import unquote
 
 import numpy as np
 
+from skinlab._version import __version__
 from skinlab.core import quaternion as quat
+from skinlab.core._io import atomic_write_bytes
 from skinlab.core.animation import SkeletonAnimation
 from skinlab.core.binding import MAX_BONES_PER_VERTEX, Binding
 from skinlab.core.mesh import Mesh
 from skinlab.core.skeleton import BONE_DIRECTION, Pose, Skeleton
+from skinlab.core.validation import check_instance
 
-__all__ = ["Rig", "load_gltf", "GLB_MAGIC"]
+__all__ = ["Rig", "load_gltf", "save_gltf", "GLB_MAGIC"]
 
 GLB_MAGIC = b"glTF"
 _CHUNK_JSON = 0x4E4F534A
@@ -879,3 +888,189 @@ def _evaluate(key_times, values, interpolation: str, times, rotation: bool) -> n
     u2, u3 = u * u, u * u * u
     out = (2 * u3 - 3 * u2 + 1) * v0 + (u3 - 2 * u2 + u) * dt * b0 + (-2 * u3 + 3 * u2) * v1 + (u3 - u2) * dt * a1
     return quat.normalize(out) if rotation else out
+
+
+# ---------------------------------------------------------------------------------- saving
+class _Writer:
+    """Accumulates one binary buffer with its views and accessors."""
+
+    def __init__(self):
+        self.data = bytearray()
+        self.views: list = []
+        self.accessors: list = []
+
+    def add(self, array: np.ndarray, component: int, kind: str, target: int | None = None, bounds: bool = False):
+        while len(self.data) % 4:
+            self.data.append(0)
+        raw = np.ascontiguousarray(array, dtype=_COMPONENTS[component])
+        view = {"buffer": 0, "byteOffset": len(self.data), "byteLength": raw.nbytes}
+        if target is not None:
+            view["target"] = target
+        self.data.extend(raw.tobytes())
+        self.views.append(view)
+        accessor = {"bufferView": len(self.views) - 1, "componentType": component, "count": len(raw), "type": kind}
+        if bounds:
+            flat = raw.reshape(len(raw), -1)
+            accessor["min"] = [_json_number(x) for x in flat.min(axis=0)]
+            accessor["max"] = [_json_number(x) for x in flat.max(axis=0)]
+        self.accessors.append(accessor)
+        return len(self.accessors) - 1
+
+
+def _json_number(x):
+    return int(x) if np.issubdtype(type(x), np.integer) else float(x)
+
+
+def _unit_float32(q: np.ndarray) -> np.ndarray:
+    q = q.astype(np.float32)
+    return q / np.linalg.norm(q, axis=-1, keepdims=True)
+
+
+def _normalized_weights(weights: np.ndarray) -> np.ndarray:
+    """float32 weights whose rows sum to 1 in float32 (the largest takes the rounding)."""
+    w = weights.astype(np.float32)
+    w[:, 0] = np.float32(1.0) - w[:, 1:].sum(axis=1, dtype=np.float32)
+    return w
+
+
+def save_gltf(path, mesh: Mesh, skeleton: Skeleton, binding: Binding, animations: dict | None = None) -> Path:
+    """Write a skinned mesh, its skeleton and animations as glTF 2.0, atomically.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        ``.glb`` writes the binary container; any other suffix (normally ``.gltf``) JSON with
+        the buffer embedded as a base64 data URI.
+    mesh : Mesh
+        The mesh to write; normally ``binding.mesh`` (the same number of vertices).
+    skeleton : Skeleton
+        The bound skeleton in the pose the file should show (its rotations and translations
+        become the nodes' TRS).
+    binding : Binding
+        Gives ``JOINTS_0``/``WEIGHTS_0`` (padded to 4) and the inverse bind matrices (the
+        inverse of :meth:`Pose.joint_matrices` of its bind pose).
+    animations : dict of str to SkeletonAnimation, optional
+        Written as glTF animations by name; each needs the skeleton's bone names.
+
+    Returns
+    -------
+    pathlib.Path
+
+    Notes
+    -----
+    Every animation is written with LINEAR samplers (shortest-path slerp, as skinlab's
+    ``"slerp"`` and ``"nlerp"`` paths) or STEP for ``"step"``; skinlab's ``"linear"`` (no sign
+    flip) has no glTF equivalent and is written as LINEAR.
+    """
+    check_instance(mesh, "mesh", Mesh)
+    check_instance(skeleton, "skeleton", Skeleton)
+    check_instance(binding, "binding", Binding)
+    if mesh.n_vertices != binding.n_vertices:
+        raise ValueError(f"mesh: has {mesh.n_vertices} vertices, the binding {binding.n_vertices}")
+    if skeleton.names != binding.names:
+        raise ValueError("skeleton: its bones differ from the binding's; bind again after editing bones")
+    animations = {} if animations is None else animations
+    if not isinstance(animations, dict):
+        raise TypeError(f"animations: expected a dict of name to SkeletonAnimation, got {type(animations).__name__}")
+    for name, animation in animations.items():
+        if not isinstance(name, str) or not name:
+            raise TypeError(f"animations: names are non-empty strings, got {name!r}")
+        check_instance(animation, f"animations[{name!r}]", SkeletonAnimation)
+        if set(animation.names) != set(skeleton.names):
+            raise ValueError(f"animations[{name!r}]: its bones differ from the skeleton's")
+    writer = _Writer()
+    n = skeleton.n_bones
+    nodes = []
+    for i, name in enumerate(skeleton.names):
+        node = {
+            "name": name,
+            "rotation": [float(x) for x in _unit_float32(quat.to_xyzw(skeleton.rotation(name)))],
+            "translation": [float(x) for x in skeleton.translation(name)],
+        }
+        children = [c for c, p in enumerate(skeleton.parents) if p == i]
+        if children:
+            node["children"] = children
+        nodes.append(node)
+    nodes.append({"name": "mesh", "mesh": 0, "skin": 0})
+    inverse_bind = np.linalg.inv(binding.bind_pose.joint_matrices()).transpose(0, 2, 1).reshape(n, 16)
+    inverse_bind[:, [3, 7, 11]] = 0.0
+    inverse_bind[:, 15] = 1.0
+    ibm = writer.add(inverse_bind, 5126, "MAT4")
+    indices, weights, _, _ = binding.padded(MAX_BONES_PER_VERTEX)
+    attributes = {
+        "POSITION": writer.add(mesh.positions, 5126, "VEC3", 34962, bounds=True),
+        "NORMAL": writer.add(mesh.normals / np.linalg.norm(mesh.normals, axis=1, keepdims=True), 5126, "VEC3", 34962),
+        "JOINTS_0": writer.add(np.where(weights > 0, indices, 0), 5121 if n <= 256 else 5123, "VEC4", 34962),
+        "WEIGHTS_0": writer.add(_normalized_weights(weights), 5126, "VEC4", 34962),
+    }
+    triangles = mesh.triangles.ravel()
+    primitive = {
+        "attributes": attributes,
+        "indices": writer.add(triangles, 5123 if mesh.n_vertices < 65536 else 5125, "SCALAR", 34963),
+        "mode": 4,
+    }
+    doc = {
+        "asset": {"version": "2.0", "generator": f"skinlab {__version__}"},
+        "scene": 0,
+        "scenes": [{"nodes": [skeleton.parents.index(-1), n]}],
+        "nodes": nodes,
+        "meshes": [{"name": "mesh", "primitives": [primitive]}],
+        "skins": [{"joints": list(range(n)), "inverseBindMatrices": ibm, "skeleton": skeleton.parents.index(-1)}],
+    }
+    if animations:
+        doc["animations"] = [_write_animation(writer, name, a, skeleton) for name, a in animations.items()]
+    doc["accessors"] = writer.accessors
+    doc["bufferViews"] = writer.views
+    while len(writer.data) % 4:
+        writer.data.append(0)
+    data = bytes(writer.data)
+    path = Path(path)
+    if path.suffix.lower() == ".glb":
+        doc["buffers"] = [{"byteLength": len(data)}]
+        text = json.dumps(doc, separators=(",", ":")).encode("utf-8")
+        text += b" " * (-len(text) % 4)
+        body = struct.pack("<II", len(text), _CHUNK_JSON) + text + struct.pack("<II", len(data), _CHUNK_BIN) + data
+        return atomic_write_bytes(path, GLB_MAGIC + struct.pack("<II", 2, 12 + len(body)) + body)
+    uri = "data:application/octet-stream;base64," + base64.b64encode(data).decode("ascii")
+    doc["buffers"] = [{"byteLength": len(data), "uri": uri}]
+    return atomic_write_bytes(path, json.dumps(doc).encode("utf-8"))
+
+
+def _write_animation(writer: _Writer, name: str, animation: SkeletonAnimation, skeleton: Skeleton) -> dict:
+    """One glTF animation: a sampler per bone's rotation and per translated bone's translation."""
+    if animation.n_keys == 0:
+        raise ValueError(f"animations[{name!r}]: has no keys")
+    times = animation.times
+    rotations = animation.rotations
+    translations = animation.translations
+    if animation.loop_gap > 0:
+        times = np.append(times, times[-1] + animation.loop_gap)
+        rotations = np.concatenate([rotations, rotations[:1]])
+        translations = np.concatenate([translations, translations[:1]])
+    rotations = quat.to_xyzw(rotations)
+    # neighbouring keys in one hemisphere, so that the written keys' shortest paths are skinlab's
+    for k in range(1, len(rotations)):
+        flip = np.sum(rotations[k] * rotations[k - 1], axis=-1) < 0
+        rotations[k][flip] *= -1.0
+    interpolation = "STEP" if animation.interpolation == "step" else "LINEAR"
+    time_accessor = writer.add(times.astype(np.float32), 5126, "SCALAR", bounds=True)
+    samplers, channels = [], []
+    for b, bone in enumerate(animation.names):
+        samplers.append(
+            {
+                "input": time_accessor,
+                "output": writer.add(_unit_float32(rotations[:, b]), 5126, "VEC4"),
+                "interpolation": interpolation,
+            }
+        )
+        channels.append({"sampler": len(samplers) - 1, "target": {"node": skeleton.index(bone), "path": "rotation"}})
+    for t, bone in enumerate(animation.translated):
+        samplers.append(
+            {
+                "input": time_accessor,
+                "output": writer.add(translations[:, t], 5126, "VEC3"),
+                "interpolation": interpolation,
+            }
+        )
+        channels.append({"sampler": len(samplers) - 1, "target": {"node": skeleton.index(bone), "path": "translation"}})
+    return {"name": name, "samplers": samplers, "channels": channels}
