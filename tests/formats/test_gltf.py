@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 import skinlab
 from skinlab.formats.gltf import load_gltf
 
-DATA = Path(skinlab.__file__).parent / "models" / "data"
+DATA = Path(skinlab.__file__).parent / "formats" / "data"
 SAMPLES = ["SimpleSkin.gltf", "RiggedSimple.gltf", "Fox.gltf", "Fox.glb"]
 
 
@@ -370,3 +370,16 @@ def _load_or_value_error(path):
             load_gltf(path)
         except ValueError as exc:
             assert path.name in str(exc)
+
+
+def test_every_shipped_sample_loads_and_the_package_data_stays_small():
+    from skinlab.formats.samples import DATA, SAMPLES
+
+    for name in SAMPLES:
+        loaded = skinlab.sample(name)
+        skeleton = loaded.skeleton if isinstance(loaded, skinlab.Rig) else loaded[0]
+        assert skeleton.n_bones >= 2
+    assert sum(f.stat().st_size for f in DATA.iterdir()) < 2_000_000
+    assert all(SAMPLES[name] in (DATA / "LICENSES.md").read_text() for name in SAMPLES)
+    with pytest.raises(ValueError, match="name: expected one of"):
+        skinlab.sample("dragon")

@@ -1,0 +1,60 @@
+"""Small, freely licensed rigs and motion capture shipped in ``skinlab/formats/data``.
+
+:func:`sample` loads one by name; :data:`SAMPLES` lists them with their files. Licences and
+attribution: ``skinlab/formats/data/LICENSES.md`` (CC0, CC-BY 4.0, MIT, the CMU database's
+free licence).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from skinlab.core.validation import check_choice
+from skinlab.formats.bvh import load_bvh
+from skinlab.formats.gltf import load_gltf
+
+__all__ = ["SAMPLES", "DATA", "sample", "sample_path"]
+
+DATA = Path(__file__).parent / "data"
+"""The folder holding the sample files."""
+
+SAMPLES = {
+    "fox": "Fox.glb",
+    "fox_gltf": "Fox.gltf",
+    "rigged_simple": "RiggedSimple.gltf",
+    "simple_skin": "SimpleSkin.gltf",
+    "cmu_01_02": "cmu_01_02_first16.bvh",
+    "bvh_example": "example.bvh",
+}
+"""Sample name -> file: the Khronos Fox (24 joints, Survey/Walk/Run) as GLB and embedded glTF,
+RiggedSimple (2 joints, a node matrix, unnamed joints), SimpleSkin (2 joints, the smallest
+skin), the first 16 frames of CMU subject 01 trial 02 (31 joints, 120 fps) and the classic
+18-joint Biovision sample."""
+
+
+def sample_path(name: str) -> Path:
+    """The file of sample ``name`` (one of :data:`SAMPLES`)."""
+    return DATA / SAMPLES[check_choice(name, "name", SAMPLES)]
+
+
+def sample(name: str, scale: float = 1.0):
+    """Load a shipped sample.
+
+    Parameters
+    ----------
+    name : str
+        One of :data:`SAMPLES`.
+    scale : float
+        For the BVH samples, multiplies offsets and positions (the CMU file is in inches / 0.45;
+        ``scale=0.056444`` gives metres). Ignored for glTF, which is in metres.
+
+    Returns
+    -------
+    Rig or (Skeleton, SkeletonAnimation)
+        :func:`skinlab.load_gltf`'s rig for the glTF samples, :func:`skinlab.load_bvh`'s pair
+        for the BVH ones.
+    """
+    path = sample_path(name)
+    if path.suffix == ".bvh":
+        return load_bvh(path, scale=scale)
+    return load_gltf(path)
