@@ -200,9 +200,11 @@ class SkeletonAnimation:
                 "times must be strictly increasing"
             )
         self._times = times.copy()
-        self._rotations = np.array(
-            [_check_unit_rotations(r, len(names), f"rotations[{k}]") for k, r in enumerate(rotations)]
-        ).reshape(rotations.shape)
+        norms = np.linalg.norm(rotations, axis=2)
+        if np.any(norms < _ZERO_NORM):
+            k, bone = (int(i) for i in np.argwhere(norms < _ZERO_NORM)[0])
+            raise ValueError(f"rotations[{k}]: the quaternion of bone {bone} is zero and has no rotation")
+        self._rotations = rotations / norms[..., None]
         translations = as_float_array(
             np.zeros((len(times), 0, 3)) if translations is None else translations, "translations", last_dim=3, ndim=3
         )

@@ -24,6 +24,7 @@ frame with too few numbers.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -66,12 +67,22 @@ def euler_to_quaternion(angles, order: str) -> np.ndarray:
     angles = np.asarray(angles, dtype=np.float64)
     if angles.shape[-1:] != (len(order),):
         raise ValueError(f"angles: expected shape (..., {len(order)}) for order {order!r}, got {angles.shape}")
+    cos, sin = np.cos(0.5 * angles), np.sin(0.5 * angles)
+    if len(order) == 3:  # q_i q_j q_k in closed form; sign = +1 when (i, j, k) is cyclic
+        i, j, k = (_AXES[letter] for letter in order)
+        sign = 1.0 if (j - i) % 3 == 1 else -1.0
+        (ca, cb, cc), (sa, sb, sc) = np.moveaxis(cos, -1, 0), np.moveaxis(sin, -1, 0)
+        out = np.empty(angles.shape[:-1] + (4,))
+        out[..., 0] = ca * cb * cc - sign * sa * sb * sc
+        out[..., 1 + i] = sa * cb * cc + sign * ca * sb * sc
+        out[..., 1 + j] = ca * sb * cc - sign * sa * cb * sc
+        out[..., 1 + k] = ca * cb * sc + sign * sa * sb * cc
+        return out
     out = None
-    for k, letter in enumerate(order):
-        half = 0.5 * angles[..., k]
+    for n, letter in enumerate(order):
         q = np.zeros(angles.shape[:-1] + (4,))
-        q[..., 0] = np.cos(half)
-        q[..., 1 + _AXES[letter]] = np.sin(half)
+        q[..., 0] = cos[..., n]
+        q[..., 1 + _AXES[letter]] = sin[..., n]
         out = q if out is None else quat.multiply(out, q)
     return out
 
@@ -206,10 +217,10 @@ def _parse_joint(tokens: _Tokens, joints: list, parent: int, name_line) -> None:
 
 def _parse(text: str, source: str):
     """Joints, frames (f, channels) and the frame time of a BVH text."""
-    numbered = [(n, line) for n, line in enumerate(text.splitlines(), start=1) if line.strip()]
-    motion = next((k for k, (_, line) in enumerate(numbered) if line.split()[0] == "MOTION"), None)
-    head = numbered if motion is None else numbered[:motion]
-    tokens = _Tokens(head, source)
+    motion = re.search(r"^[ \t]*MOTION\b", text, re.MULTILINE)
+    head = text if motion is None else text[: motion.start()]
+    numbered = [(n, line) for n, line in enumerate(head.splitlines(), start=1) if line.strip()]
+    tokens = _Tokens(numbered, source)
     tokens.expect("HIERARCHY", "HIERARCHY at the start of the file")
     tokens.expect("ROOT", "ROOT")
     joints: list[_Joint] = []
@@ -219,8 +230,12 @@ def _parse(text: str, source: str):
         tokens.fail(f"expected MOTION after the root's closing '}}', found {word!r}", line)
     if motion is None:
         tokens.fail("the file has no MOTION section")
-    tail = numbered[motion + 1 :]
-    frame_count, frame_time = _motion_header(tail, source, numbered[motion][0])
+    motion_line = head.count("\n") + 1
+    lines = text[motion.end() :].splitlines()
+    if lines and lines[0].strip():
+        raise ValueError(f"{source}, line {motion_line}: MOTION must stand alone on its line")
+    tail = [(motion_line + k, line) for k, line in enumerate(lines) if k and line.strip()]
+    frame_count, frame_time = _motion_header(tail, source, motion_line)
     rows = tail[2:]
     width = sum(len(j.channels) for j in joints)
     if len(rows) < frame_count:
@@ -228,25 +243,33 @@ def _parse(text: str, source: str):
         raise ValueError(f"{source}, line {last}: 'Frames: {frame_count}' but the file has {len(rows)} frames")
     if len(rows) > frame_count:
         raise ValueError(f"{source}, line {rows[frame_count][0]}: more frames than 'Frames: {frame_count}'")
-    words = [line.split() for _, line in rows]
-    for (number, _), values in zip(rows, words):
-        if len(values) != width:
-            few = "too few" if len(values) < width else "too many"
-            raise ValueError(f"{source}, line {number}: a frame with {few} numbers ({len(values)}, expected {width})")
+    if frame_count == 0:
+        raise ValueError(f"{source}, line {tail[0][0]}: 'Frames: 0'; a motion needs at least one frame")
     try:
-        frames = np.array(words, dtype=np.float64).reshape(frame_count, width)
+        frames = np.loadtxt([line for _, line in rows], dtype=np.float64, ndmin=2, comments=None)
     except ValueError:
-        for (number, _), values in zip(rows, words):
-            for value in values:
-                try:
-                    float(value)
-                except ValueError:
-                    raise ValueError(f"{source}, line {number}: {value!r} is not a number") from None
-        raise
+        frames = None
+    if frames is None or frames.shape != (frame_count, width):
+        _locate_bad_frame(rows, width, source)
     if not np.all(np.isfinite(frames)):
         bad = int(np.argwhere(~np.isfinite(frames))[0, 0])
         raise ValueError(f"{source}, line {rows[bad][0]}: the frame has NaN or infinite values")
     return joints, frames, frame_time
+
+
+def _locate_bad_frame(rows, width: int, source: str):
+    """Raise the error that names the first frame line with the wrong count or a non-number."""
+    for number, line in rows:
+        values = line.split()
+        if len(values) != width:
+            few = "too few" if len(values) < width else "too many"
+            raise ValueError(f"{source}, line {number}: a frame with {few} numbers ({len(values)}, expected {width})")
+        for value in values:
+            try:
+                float(value)
+            except ValueError:
+                raise ValueError(f"{source}, line {number}: {value!r} is not a number") from None
+    raise ValueError(f"{source}, line {rows[0][0] if rows else 1}: the frames could not be read")
 
 
 def _motion_header(lines, source: str, motion_line: int):
@@ -331,13 +354,13 @@ def load_bvh(path, scale: float = 1.0):
     rotations = np.tile(quat.identity(), (len(frames), len(joints), 1))
     translated, translations = [], []
     column = 0
+    by_order: dict = {}  # joints with the same rotation order are converted together
     for index, joint in enumerate(joints):
         columns = {channel: column + k for k, channel in enumerate(joint.channels)}
         column += len(joint.channels)
         order = "".join(c[0] for c in joint.channels if c.endswith("rotation"))
         if order:
-            angles = np.radians(frames[:, [columns[f"{axis}rotation"] for axis in order]])
-            rotations[:, index] = euler_to_quaternion(angles, order)
+            by_order.setdefault(order, []).append((index, [columns[f"{axis}rotation"] for axis in order]))
         if any(c.endswith("position") for c in joint.channels):
             moved = np.tile(joint.offset, (len(frames), 1))
             for axis, letter in enumerate("XYZ"):
@@ -345,6 +368,10 @@ def load_bvh(path, scale: float = 1.0):
                     moved[:, axis] = frames[:, columns[f"{letter}position"]]
             translated.append(joint.name)
             translations.append(moved * scale)
+    for order, members in by_order.items():
+        indices = [index for index, _ in members]
+        angles = np.radians(frames[:, [c for _, cs in members for c in cs]]).reshape(len(frames), len(members), -1)
+        rotations[:, indices] = euler_to_quaternion(angles, order)
     animation = SkeletonAnimation(
         names,
         loop_gap=frame_time,

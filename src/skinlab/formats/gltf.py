@@ -354,19 +354,27 @@ def _trs_matrix(translation, rotation_xyzw, scale) -> np.ndarray:
     return m
 
 
-def _decompose(matrix: np.ndarray, where: str, fail):
-    """``(translation, w-first rotation, uniform scale)`` of an affine matrix; refuses shear and non-uniform scale."""
-    linear = matrix[:3, :3]
-    if np.linalg.det(linear) <= 0:
-        fail(f"{where}: the transform mirrors or collapses space (determinant <= 0)")
-    scales = np.linalg.norm(linear, axis=0)
-    if scales.max() - scales.min() > _SCALE_TOLERANCE * scales.max():
-        fail(f"{where}: non-uniform scale {np.round(scales, 6).tolist()} is not supported (uniform scale only)")
-    scale = float(np.mean(scales))
-    rotation = linear / scale
-    if not np.allclose(rotation.T @ rotation, np.eye(3), atol=1e-4):
-        fail(f"{where}: the transform has shear, which a skeleton cannot hold")
-    return matrix[:3, 3].copy(), quat.from_matrix(rotation, tolerance=1e-3), scale
+def _decompose(matrices: np.ndarray, label, fail):
+    """Translations (m, 3), w-first rotations (m, 4) and uniform scales (m,) of affine matrices (m, 4, 4).
+
+    ``label(i)`` names matrix ``i`` in errors; shear, mirroring and non-uniform scale are refused.
+    """
+    linear = matrices[:, :3, :3]
+    determinants = np.linalg.det(linear)
+    if np.any(determinants <= 0):
+        i = int(np.argmax(determinants <= 0))
+        fail(f"{label(i)}: the transform mirrors or collapses space (determinant <= 0)")
+    columns = np.linalg.norm(linear, axis=1)
+    spread = columns.max(axis=1) - columns.min(axis=1)
+    if np.any(spread > _SCALE_TOLERANCE * columns.max(axis=1)):
+        i = int(np.argmax(spread > _SCALE_TOLERANCE * columns.max(axis=1)))
+        fail(f"{label(i)}: non-uniform scale {np.round(columns[i], 6).tolist()} is not supported (uniform scale only)")
+    scales = columns.mean(axis=1)
+    rotations = linear / scales[:, None, None]
+    error = np.abs(np.swapaxes(rotations, 1, 2) @ rotations - np.eye(3)).max(axis=(1, 2))
+    if np.any(error > 1e-4):
+        fail(f"{label(int(np.argmax(error > 1e-4)))}: the transform has shear, which a skeleton cannot hold")
+    return matrices[:, :3, 3].copy(), quat.from_matrix(rotations, tolerance=1e-3), scales
 
 
 class _Nodes:
@@ -538,21 +546,29 @@ def _skeleton(file: _File, nodes: _Nodes, joints: list, where: str):
         names[joints[k]] = name
     local = {}  # per joint: (translation, rotation, scale) relative to the parent joint's frame, unscaled
     scales = {}
+    matrices = []
     for k in order:
         node = joints[k]
         parent = parents[node]
         if parent is None:
-            matrix = nodes.world(node)
-            label = f"nodes[{node}] (the root joint, with the nodes above it)"
+            matrices.append(nodes.world(node))
         else:
             matrix = np.eye(4)
             for j in nodes.between(parent, node):
                 matrix = matrix @ nodes.local(j)
-            label = f"nodes[{node}]"
-        translation, rotation, scale = _decompose(matrix, label, file.fail)
+            matrices.append(matrix)
+
+    def label(i):
+        node = joints[order[i]]
+        return f"nodes[{node}]" + (" (the root joint, with the nodes above it)" if parents[node] is None else "")
+
+    translations, rotations, own_scales = _decompose(np.array(matrices), label, file.fail)
+    for i, k in enumerate(order):
+        node = joints[k]
+        parent = parents[node]
         parent_scale = 1.0 if parent is None else scales[parent]
-        scales[node] = parent_scale * scale
-        local[node] = (translation * parent_scale, rotation)
+        scales[node] = parent_scale * own_scales[i]
+        local[node] = (translations[i] * parent_scale, rotations[i])
     children = {node: [c for c in joints if parents[c] == node] for node in joints}
     skeleton = Skeleton(local[joints[order[0]]][0])
     tails = {}
@@ -706,18 +722,16 @@ def _binding(file, mesh, skeleton, ibm, scales, bone_indices, weights, where) ->
     if np.any(singular):
         file.fail(f"{where}.inverseBindMatrices[{int(np.argmax(singular))}]: the matrix is singular")
     bind_world = np.linalg.inv(ibm)
-    heads, joint_rotations = [], []
-    for b in range(len(ibm)):
-        translation, rotation, scale = _decompose(bind_world[b], f"{where}.inverseBindMatrices[{b}]", file.fail)
-        if abs(scale - scales[b]) > _SCALE_TOLERANCE * max(scale, scales[b]):
-            file.fail(
-                f"{where}.inverseBindMatrices[{b}]: binds at scale {scale:.6g}, the joint's nodes are "
-                f"scaled {scales[b]:.6g}"
-            )
-        heads.append(translation)
-        joint_rotations.append(rotation)
-    heads = np.array(heads)
-    joint_rotations = np.array(joint_rotations)
+    heads, joint_rotations, bind_scales = _decompose(
+        bind_world, lambda b: f"{where}.inverseBindMatrices[{b}]", file.fail
+    )
+    off = np.abs(bind_scales - scales) > _SCALE_TOLERANCE * np.maximum(bind_scales, scales)
+    if np.any(off):
+        b = int(np.argmax(off))
+        file.fail(
+            f"{where}.inverseBindMatrices[{b}]: binds at scale {bind_scales[b]:.6g}, the joint's nodes are "
+            f"scaled {scales[b]:.6g}"
+        )
     frames = np.array([skeleton.frame_rotation(n) for n in skeleton.names])
     orientations = quat.normalize(quat.multiply(joint_rotations, frames))
     tails = heads + quat.rotate(BONE_DIRECTION, orientations) * skeleton.lengths[:, None]
@@ -741,6 +755,7 @@ def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: lis
             ancestors.add(j)
     ancestors -= set(joint_nodes)
     result = {}
+    folds = None
     for a, animation in enumerate(file.items("animations")):
         where = f"animations[{a}]"
         if not isinstance(animation, dict):
@@ -800,7 +815,7 @@ def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: lis
                 continue
             if path == "rotation" and np.any(np.linalg.norm(values if per_key == 1 else values[1::3], axis=1) < 1e-6):
                 file.fail(f"{s_where}.output: a rotation key is the zero quaternion")
-            tracks[(by_node[node], path)] = (times, values, interpolation)
+            tracks[(by_node[node], path)] = (times, values, interpolation, sampler.get("input"))
             kinds.add(interpolation)
         if not tracks:
             continue
@@ -808,14 +823,38 @@ def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: lis
         name = name if isinstance(name, str) and name.strip() else f"animation{a}"
         if name in result:
             name = f"{name}.{a}"
-        result[name] = _sampled(skeleton, nodes, joint_nodes, scales, tracks, kinds)
+        if folds is None:
+            folds = _folds(file, nodes, skeleton, joint_nodes, scales)
+        result[name] = _sampled(tracks, kinds, skeleton, folds)
     return result
 
 
-def _sampled(skeleton, nodes, joint_nodes, scales, tracks: dict, kinds: set) -> SkeletonAnimation:
+def _folds(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: list, scales: np.ndarray) -> list:
+    """Per bone: the fixed transform an animated TRS is composed after (``None`` for none), its
+    rotation, and the scale of the parent joint's frame (the nodes between two joints, or above
+    the root joint, folded in as :func:`_skeleton` folds them)."""
+    parents = skeleton.parents
+    folds = []
+    for b, node in enumerate(joint_nodes):
+        if parents[b] < 0:
+            inner = nodes.between(None, node)[:-1]
+        else:
+            inner = nodes.between(joint_nodes[parents[b]], node)[:-1]
+        if not inner:
+            folds.append((None, None, 1.0 if parents[b] < 0 else scales[parents[b]]))
+            continue
+        above = np.eye(4)
+        for j in inner:
+            above = above @ nodes.local(j)
+        _, turn, _ = _decompose(above[None], lambda i, node=node: f"nodes[{node}]", file.fail)
+        folds.append((above, turn[0], 1.0 if parents[b] < 0 else scales[parents[b]]))
+    return folds
+
+
+def _sampled(tracks: dict, kinds: set, skeleton: Skeleton, folds: list) -> SkeletonAnimation:
     """One SkeletonAnimation on the union of the tracks' key times (CUBICSPLINE segments subdivided)."""
-    pieces = [t for t, _, _ in tracks.values()]
-    for key_times, _, interpolation in tracks.values():
+    pieces = [t for t, _, _, _ in tracks.values()]
+    for key_times, _, interpolation, _ in tracks.values():
         if interpolation == "CUBICSPLINE" and len(key_times) > 1:
             u = np.arange(1, _CUBIC_STEPS) / _CUBIC_STEPS
             pieces.append((key_times[:-1, None] + u * np.diff(key_times)[:, None]).ravel())
@@ -827,25 +866,23 @@ def _sampled(skeleton, nodes, joint_nodes, scales, tracks: dict, kinds: set) -> 
     rotations = np.broadcast_to(rest_rotations, (len(times), n, 4)).copy()
     translated = sorted({b for b, path in tracks if path == "translation"})
     translations = np.zeros((len(times), len(translated), 3))
-    parents = skeleton.parents
-    for b, path in tracks:
-        key_times, values, interpolation = tracks[(b, path)]
-        node = joint_nodes[b]
-        parent_node = None if parents[b] < 0 else joint_nodes[parents[b]]
-        above = np.eye(4)
-        for j in nodes.between(parent_node, node)[:-1]:
-            above = above @ nodes.local(j)
-        if parents[b] < 0:
-            above = nodes.world(nodes.parent[node]) if node in nodes.parent else np.eye(4)
-        scale_above = 1.0 if parents[b] < 0 else scales[parents[b]]
-        if path == "rotation":
-            q = _evaluate(key_times, values, interpolation, times, rotation=True)
-            _, turn, _ = _decompose(above, f"nodes[{node}]", nodes.file.fail)
-            rotations[:, b] = quat.normalize(quat.multiply(turn, q))
-        else:
-            t = _evaluate(key_times, values, interpolation, times, rotation=False)
-            moved = t @ above[:3, :3].T + above[:3, 3]
-            translations[:, translated.index(b)] = moved * scale_above
+    groups: dict = {}  # tracks with one input accessor, sampler kind and path are evaluated together
+    for (b, path), (key_times, values, interpolation, source) in tracks.items():
+        groups.setdefault((source, interpolation, path), (key_times, []))[1].append((b, values))
+    for (_, interpolation, path), (key_times, members) in groups.items():
+        bones = [b for b, _ in members]
+        sampled = _evaluate(
+            key_times, np.stack([v for _, v in members], axis=1), interpolation, times, path == "rotation"
+        )
+        for k, b in enumerate(bones):
+            above, turn, scale_above = folds[b]
+            if path == "rotation":
+                q = sampled[:, k]
+                rotations[:, b] = q if turn is None else quat.normalize(quat.multiply(turn, q))
+            else:
+                t = sampled[:, k]
+                moved = t if above is None else t @ above[:3, :3].T + above[:3, 3]
+                translations[:, translated.index(b)] = moved * scale_above
     if kinds == {"STEP"}:
         interpolation = "step"
     else:
@@ -862,13 +899,16 @@ def _sampled(skeleton, nodes, joint_nodes, scales, tracks: dict, kinds: set) -> 
 
 
 def _evaluate(key_times, values, interpolation: str, times, rotation: bool) -> np.ndarray:
-    """A sampler's values at ``times``, clamped outside its keys (w-first quaternions for rotations)."""
-    if interpolation == "CUBICSPLINE":
-        points = values[1::3]
-    else:
-        points = values
+    """Samplers sharing ``key_times`` evaluated at ``times``, clamped outside their keys.
+
+    ``values`` is (keys or 3 * keys for CUBICSPLINE, m, width): ``m`` tracks at once. Returns
+    (len(times), m, width), rotations as w-first unit quaternions.
+    """
     if rotation:
-        points = quat.normalize(quat.from_xyzw(points))
+        values = np.concatenate([values[..., 3:], values[..., :3]], axis=-1)
+    points = values[1::3] if interpolation == "CUBICSPLINE" else values
+    if rotation:
+        points = points / np.linalg.norm(points, axis=-1, keepdims=True)
     if len(key_times) == 1:
         return np.broadcast_to(points[0], (len(times),) + points.shape[1:]).copy()
     segment = np.clip(np.searchsorted(key_times, times, side="right") - 1, 0, len(key_times) - 2)
@@ -878,16 +918,17 @@ def _evaluate(key_times, values, interpolation: str, times, rotation: bool) -> n
         return points[np.where(u >= 1.0, segment + 1, segment)]
     if interpolation == "LINEAR":
         if rotation:
-            return quat.slerp(points[segment], points[segment + 1], u)
-        return points[segment] + u[:, None] * (points[segment + 1] - points[segment])
-    raw = values if not rotation else np.concatenate([values[:, 3:], values[:, :3]], axis=1)
-    v0, b0 = raw[1::3][segment], raw[2::3][segment]
-    a1, v1 = raw[0::3][segment + 1], raw[1::3][segment + 1]
-    dt = (t1 - t0)[:, None]
-    u = u[:, None]
+            return quat.slerp(
+                points[segment], points[segment + 1], np.broadcast_to(u[:, None], (len(u), points.shape[1]))
+            )
+        return points[segment] + u[:, None, None] * (points[segment + 1] - points[segment])
+    v0, b0 = values[1::3][segment], values[2::3][segment]
+    a1, v1 = values[0::3][segment + 1], values[1::3][segment + 1]
+    dt = (t1 - t0)[:, None, None]
+    u = u[:, None, None]
     u2, u3 = u * u, u * u * u
     out = (2 * u3 - 3 * u2 + 1) * v0 + (u3 - 2 * u2 + u) * dt * b0 + (-2 * u3 + 3 * u2) * v1 + (u3 - u2) * dt * a1
-    return quat.normalize(out) if rotation else out
+    return out / np.linalg.norm(out, axis=-1, keepdims=True) if rotation else out
 
 
 # ---------------------------------------------------------------------------------- saving
