@@ -20,6 +20,7 @@ from skinlab.core.animation import SkeletonAnimation, helix_twist, walk_cycle, w
 from skinlab.core.binding import BIND_METHODS, Binding, bind, point_segment_distance
 from skinlab.core.mesh import Mesh, compute_normals
 from skinlab.core.posing import joint_rotation
+from skinlab.core.retarget import retarget
 from skinlab.core.skeleton import Pose, Skeleton
 from skinlab.core.skinning import SKINNING_METHODS, skin, skin_dqs, skin_dqs_reference, skin_reference
 from skinlab.formats.bvh import load_bvh, save_bvh
@@ -75,6 +76,7 @@ __all__ = [
     "BIND_METHODS",
     "point_segment_distance",
     "joint_rotation",
+    "retarget",
     "skin",
     "skin_reference",
     "skin_dqs",

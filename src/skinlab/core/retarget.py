@@ -1,0 +1,118 @@
+"""Retargeting: a motion of one skeleton played by another, matched bone by bone by name.
+
+For every key and every mapped bone, the source bone's world rotation away from its rest
+orientation, ``D = O_source(t) O_source(rest)^-1``, is applied to the target bone after the
+target's rest pose has been turned onto the source's rest directions::
+
+    C = from_two_vectors(direction_target(rest), direction_source(rest))   (the rest-pose correction)
+    O_target(t) = D C O_target(rest)
+
+so a T-pose clip drives an A-pose character (its arms first lifted onto the T, then moved as the
+clip moves them). Unmapped target bones keep their rest rotation relative to their parent. The
+root's translation follows the source root's, relative to its rest position and scaled by the
+ratio of the two skeletons' leg lengths (the root's height above the lowest joint at rest).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from skinlab.core import quaternion as quat
+from skinlab.core.animation import SkeletonAnimation
+from skinlab.core.skeleton import BONE_DIRECTION, Skeleton
+from skinlab.core.validation import check_instance
+
+__all__ = ["retarget", "leg_length"]
+
+
+def leg_length(skeleton: Skeleton) -> float:
+    """Height of the root's head above the lowest head or tail of the skeleton's current pose."""
+    pose = skeleton.forward_kinematics()
+    lowest = min(pose.heads[:, 1].min(), pose.tails[:, 1].min())
+    return float(pose.heads[skeleton.parents.index(-1), 1] - lowest)
+
+
+def retarget(animation: SkeletonAnimation, source: Skeleton, target: Skeleton, names: dict) -> SkeletonAnimation:
+    """Transfer ``animation`` from ``source`` onto ``target`` by a bone-name map.
+
+    Parameters
+    ----------
+    animation : SkeletonAnimation
+        A motion of ``source`` (its bone names).
+    source : Skeleton
+        In its rest pose (the pose the animation's deltas are measured from).
+    target : Skeleton
+        In its rest pose; the result animates its bones.
+    names : dict of str to str
+        Source bone name -> target bone name, one to one. Target bones not named keep their
+        rest rotations relative to their parents.
+
+    Returns
+    -------
+    SkeletonAnimation
+        Target bone names, the animation's key times, loop gap, frame time and interpolation;
+        a translation track for the target root when the source root moves and is mapped.
+
+    Notes
+    -----
+    Retargeting a skeleton onto itself with the identity map gives back the animation's poses
+    (the same world heads and orientations at every key).
+    """
+    check_instance(animation, "animation", SkeletonAnimation)
+    check_instance(source, "source", Skeleton)
+    check_instance(target, "target", Skeleton)
+    check_instance(names, "names", dict)
+    for source_name, target_name in names.items():
+        source.index(source_name)
+        target.index(target_name)
+    if len(set(names.values())) != len(names):
+        raise ValueError("names: two source bones map to the same target bone")
+    source_rest = source.forward_kinematics()
+    target_rest = target.forward_kinematics()
+    mapped = {target.index(t): source.index(s) for s, t in names.items()}
+    corrections = {}
+    for t, s in mapped.items():
+        if source_rest.lengths[s] > 0 and target_rest.lengths[t] > 0:
+            source_direction = quat.rotate(BONE_DIRECTION, source_rest.orientations[s])
+            target_direction = quat.rotate(BONE_DIRECTION, target_rest.orientations[t])
+            corrections[t] = quat.from_two_vectors(target_direction, source_direction)
+        else:
+            corrections[t] = quat.identity()
+    source_root, target_root = source.parents.index(-1), target.parents.index(-1)
+    root_moves = source.names[source_root] in animation.translated and mapped.get(target_root) == source_root
+    scale = leg_length(target) / leg_length(source) if root_moves else 1.0
+    frames = np.array([target.frame_rotation(name) for name in target.names])
+    posed = source.copy()
+    rotations = np.empty((animation.n_keys, target.n_bones, 4))
+    translations = np.empty((animation.n_keys, 1 if root_moves else 0, 3))
+    rest_rotations = target.rotations
+    parents = target.parents
+    for k, time in enumerate(animation.times):
+        animation.apply(posed, float(time), loop=False)
+        pose = posed.forward_kinematics()
+        joints = np.empty((target.n_bones, 4))
+        for i in range(target.n_bones):
+            p = parents[i]
+            if i in mapped:
+                s = mapped[i]
+                delta = quat.multiply(pose.orientations[s], quat.conjugate(source_rest.orientations[s]))
+                bone = quat.multiply(quat.multiply(delta, corrections[i]), target_rest.orientations[i])
+                joints[i] = quat.normalize(quat.multiply(bone, quat.conjugate(frames[i])))
+            else:
+                above = quat.identity() if p < 0 else joints[p]
+                joints[i] = quat.normalize(quat.multiply(above, rest_rotations[i]))
+            above = quat.identity() if p < 0 else joints[p]
+            rotations[k, i] = quat.normalize(quat.multiply(quat.conjugate(above), joints[i]))
+        if root_moves:
+            moved = pose.heads[source_root] - source_rest.heads[source_root]
+            translations[k, 0] = target_rest.heads[target_root] + scale * moved
+    return SkeletonAnimation(
+        target.names,
+        loop_gap=animation.loop_gap,
+        times=animation.times,
+        rotations=rotations,
+        translated=[target.names[target_root]] if root_moves else [],
+        translations=translations,
+        frame_time=animation.frame_time,
+        interpolation=animation.interpolation,
+    )

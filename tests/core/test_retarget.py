@@ -1,0 +1,91 @@
+"""Retargeting a motion onto another skeleton (skinlab.core.retarget)."""
+
+import numpy as np
+import pytest
+
+import skinlab
+from skinlab import quaternion as Q
+from skinlab.core.retarget import leg_length, retarget
+
+CMU = skinlab.formats.samples.sample_path("cmu_01_02")
+
+
+def _poses(animation, skeleton):
+    posed = skeleton.copy()
+    for t in animation.times:
+        animation.apply(posed, float(t), loop=False)
+        yield posed.forward_kinematics()
+
+
+@pytest.mark.parametrize("which", ["cmu", "humanoid"])
+def test_retargeting_onto_the_same_skeleton_is_the_identity(which):
+    if which == "cmu":
+        skeleton, animation = skinlab.load_bvh(CMU)
+    else:
+        _, skeleton = skinlab.models.humanoid(2000)
+        animation = skinlab.walk_cycle(skeleton)
+    same = retarget(animation, skeleton, skeleton, {n: n for n in skeleton.names})
+    np.testing.assert_array_equal(same.times, animation.times)
+    assert same.translated == animation.translated
+    for expected, got in zip(_poses(animation, skeleton), _poses(same, skeleton)):
+        np.testing.assert_allclose(got.heads, expected.heads, atol=1e-9)
+        np.testing.assert_allclose(np.abs(np.sum(got.orientations * expected.orientations, axis=1)), 1.0, atol=1e-9)
+
+
+def _arm(rest_angle):
+    """A shoulder with an arm pointing sideways (+X) turned down by ``rest_angle`` at rest."""
+    skeleton = skinlab.Skeleton(root_position=(0.0, 1.0, 0.0))
+    skeleton.add_bone("body", length=0.5)
+    sideways = Q.from_axis_angle([0, 0, 1], -np.pi / 2 - rest_angle)
+    skeleton.add_bone("arm", parent="body", length=0.6, rotation=sideways)
+    return skeleton
+
+
+def test_a_t_pose_motion_drives_an_a_pose_skeleton_by_direction():
+    source, target = _arm(0.0), _arm(np.radians(45.0))
+    animation = skinlab.SkeletonAnimation(source.names)
+    for k, down in enumerate(np.radians([0.0, 30.0, 90.0])):
+        posed = source.copy()
+        posed.set_rotation("arm", Q.multiply(source.rotation("arm"), Q.from_axis_angle([0, 0, 1], -down)))
+        animation.add_key(float(k), posed)
+    moved = retarget(animation, source, target, {"body": "body", "arm": "arm"})
+    for a, b in zip(_poses(animation, source), _poses(moved, target)):
+        np.testing.assert_allclose(_arm_direction(b), _arm_direction(a), atol=1e-12)
+
+
+def _arm_direction(pose):
+    return (pose.tails[1] - pose.heads[1]) / np.linalg.norm(pose.tails[1] - pose.heads[1])
+
+
+def test_root_motion_scales_with_leg_length():
+    source, animation = skinlab.load_bvh(CMU)
+    bigger, _ = skinlab.load_bvh(CMU, scale=2.0)
+    moved = retarget(animation, source, bigger, {n: n for n in source.names})
+    np.testing.assert_allclose(leg_length(bigger), 2 * leg_length(source))
+    np.testing.assert_allclose(moved.translations, 2 * animation.translations, atol=1e-9)
+
+
+def test_a_mocap_clip_drives_the_humanoid():
+    source, animation = skinlab.load_bvh(CMU)
+    _, humanoid = skinlab.models.humanoid(2000)
+    names = {
+        "Hips": "hips", "LowerBack": "spine", "Spine1": "chest", "Neck1": "neck", "Head": "head",
+        "LeftUpLeg": "thigh_l", "LeftLeg": "shin_l", "LeftFoot": "foot_l",
+        "RightUpLeg": "thigh_r", "RightLeg": "shin_r", "RightFoot": "foot_r",
+        "LeftArm": "upper_arm_l", "LeftForeArm": "forearm_l", "RightArm": "upper_arm_r", "RightForeArm": "forearm_r",
+    }  # fmt: skip
+    moved = retarget(animation, source, humanoid, names)
+    assert moved.names == humanoid.names and moved.translated == ("hips",)
+    poses = list(_poses(moved, humanoid))
+    assert all(np.all(np.isfinite(p.heads)) for p in poses)
+    np.testing.assert_allclose(np.linalg.norm(moved.rotations, axis=2), 1.0)
+
+
+def test_bad_maps():
+    skeleton, animation = skinlab.load_bvh(CMU)
+    with pytest.raises(KeyError, match="no bone called 'Tail'"):
+        retarget(animation, skeleton, skeleton, {"Tail": "Hips"})
+    with pytest.raises(ValueError, match="two source bones map to the same target bone"):
+        retarget(animation, skeleton, skeleton, {"Hips": "Hips", "LowerBack": "Hips"})
+    with pytest.raises(TypeError, match="names"):
+        retarget(animation, skeleton, skeleton, [("Hips", "Hips")])
