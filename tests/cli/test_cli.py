@@ -18,6 +18,7 @@ from skinlab.cli import ProgressBar, main
 from skinlab.course import registry
 from skinlab.course._style import FigureSpec
 
+DATA = Path(skinlab.__file__).parent / "formats" / "data"
 MAGIC = {".png": b"\x89PNG\r\n\x1a\n", ".pdf": b"%PDF"}
 FILE = re.compile(r"[\w.-]+\.(?:png|svg|pdf)")
 
@@ -228,6 +229,43 @@ def test_weights_prints_the_table_for_the_chosen_methods(capsys):
     assert heat < distance
 
 
+def test_render_a_gltf_model_playing_its_animation(tmp_path):
+    start = _render(tmp_path, "--model", str(DATA / "Fox.glb"), "--animation", "Run", "--size", "160x120")
+    later = _render(
+        tmp_path,
+        "--model",
+        str(DATA / "Fox.glb"),
+        "--animation",
+        "Run",
+        "--time",
+        "0.4",
+        "--size",
+        "160x120",
+        name="b.png",
+    )
+    for image in (start, later):
+        assert 0.03 < _silhouette(image).mean() < 0.6
+    assert np.count_nonzero(_silhouette(start) != _silhouette(later)) > 100  # the legs moved
+
+
+def test_render_a_bvh_clip_draws_its_skeleton(tmp_path):
+    image = _render(tmp_path, "--model", str(DATA / "cmu_01_02_first16.bvh"), "--time", "0.1", "--size", "120x160")
+    rows, columns = np.nonzero(_silhouette(image))
+    assert rows.max() - rows.min() > 0.6 * 160  # an upright figure framed to the image's height
+
+
+def test_convert_a_bvh_clip_onto_the_humanoid_and_add_it_to_a_gltf(tmp_path, capsys):
+    out = tmp_path / "humanoid.glb"
+    assert main(["convert", str(DATA / "cmu_01_02_first16.bvh"), str(out), "--model", "humanoid"]) == 0
+    rig = skinlab.load_gltf(out)
+    # 16 frames and the closing key of the loop (loop_gap: one frame)
+    assert list(rig.animations) == ["cmu_01_02_first16"] and rig.animations["cmu_01_02_first16"].n_keys == 17
+    again = tmp_path / "humanoid_twice.gltf"
+    assert main(["convert", str(out), str(again), "--motion", str(DATA / "cmu_01_02_first16.bvh")]) == 0
+    assert skinlab.load_gltf(again).animations.keys() == rig.animations.keys()
+    assert capsys.readouterr().out.split() == [str(out), str(again)]
+
+
 def test_python_dash_m_and_the_console_script(tmp_path):
     script = Path(sys.executable).parent / "skinlab"
     out = tmp_path / "tube.png"
@@ -249,7 +287,7 @@ def test_python_dash_m_and_the_console_script(tmp_path):
         check=False,
     )
     assert bad.returncode == 2
-    assert "invalid choice: 'blob'" in bad.stderr
+    assert "--model: expected one of humanoid, tube, helix or a .gltf, .glb or .bvh file, got 'blob'" in bad.stderr
 
 
 # ---------------------------------------------------------------------------- errors
@@ -262,7 +300,16 @@ def _bad_files(tmp_path):
 @pytest.mark.parametrize(
     "arguments, message",
     [
-        (["render", "--model", "blob"], "invalid choice"),
+        (["render", "--model", "blob"], "--model: expected one of humanoid, tube, helix or a .gltf"),
+        (["render", "--model", "{missing_rig}"], "--model: no such file"),
+        (["render", "--model", "{fox}", "--animation", "Dance"], "has no animation 'Dance'; it has Survey, Walk, Run"),
+        (["render", "--model", "{fox}", "--time", "1"], "--time needs --animation NAME for a glTF model"),
+        (["render", "--model", "{cmu}", "--animation", "walk"], "a BVH file has one motion"),
+        (["render", "--model", "{broken_rig}"], "cannot read"),
+        (["convert", "{cmu}", "{tmp}/x.glb"], "--model is required for a BVH input"),
+        (["convert", "{cmu}", "{tmp}/x.obj", "--model", "humanoid"], "OUT: expected a .gltf or .glb file"),
+        (["convert", "{fox}", "{tmp}/x.glb", "--motion", "{cmu}"], "share no bone names; give --names MAP.json"),
+        (["convert", "{fox}", "{tmp}/x.glb", "--model", "tube"], "--model applies to a BVH input"),
         (["render", "--model", "tube", "--vertices", "900"], "--vertices applies to --model humanoid only"),
         (["render", "--vertices", "12"], "target_vertices"),
         (["render", "--vertices", "many"], "invalid int value"),
@@ -300,7 +347,12 @@ def test_bad_arguments_exit_with_a_message(tmp_path, capsys, arguments, message)
         "missing_folder": tmp_path / "no" / "x.png",
         "wrong_suffix": tmp_path / "x.gif",
         "tmp": tmp_path / "out",
+        "fox": DATA / "Fox.glb",
+        "cmu": DATA / "cmu_01_02_first16.bvh",
+        "missing_rig": tmp_path / "missing.glb",
+        "broken_rig": broken.with_suffix(".gltf"),
     }
+    broken.with_suffix(".gltf").write_text("{ not json")
     arguments = [a.format(**names) for a in arguments]
     if "--out" not in arguments and arguments[0] == "render" and message != "--out FILE.png is required":
         arguments += ["--out", str(tmp_path / "x.png")]

@@ -3,16 +3,23 @@
 ``skinlab figures --out DIR [--format png,svg,pdf] [--dpi 300] [--only NAME,...] [--list]``
     Regenerates every course figure (:data:`skinlab.course.registry.FIGURES`) without a browser,
     with a progress bar on stderr, and prints an index of the files written.
-``skinlab render --model humanoid|tube|helix [--vertices N] [--pose SKELETON.json]
-[--animation walk|wave|twist|FILE.json --time T] [--color influence|plain|weight:BONE]
-[--method lbs|dqs] [--weights distance|geodesic|heat] [--size 800x600] [--wireframe] [--bones]
---out FILE.png``
-    Renders one image offscreen.
+``skinlab render --model humanoid|tube|helix|FILE.gltf|FILE.glb|FILE.bvh [--vertices N]
+[--pose SKELETON.json] [--animation walk|wave|twist|FILE.json|NAME --time T]
+[--color influence|plain|weight:BONE] [--method lbs|dqs|palette] [--weights distance|geodesic|heat] [--size 800x600]
+[--wireframe] [--bones] --out FILE.png``
+    Renders one image offscreen. A glTF model plays its animation ``NAME`` at the file's time
+    ``T`` (clamped to its keys); a BVH clip draws its skeleton at time ``T``.
 ``skinlab weights [--vertices N] [--methods distance,geodesic,heat]``
     Binds the humanoid with each method and prints the table of
     :func:`skinlab.core.weight_quality.weight_report` (leakage between limbs, knee and elbow
     under LBS and DQS, the largest weight jump, seconds to bind), with a progress bar on
     stderr while a binding takes more than a second.
+``skinlab convert IN OUT [--model MODEL] [--motion FILE] [--names MAP.json]``
+    Writes a glTF (``.gltf`` or ``.glb`` by suffix): a BVH clip retargeted onto ``--model``
+    (built-in names or a glTF file), or a glTF model again, with ``--motion`` (a BVH or glTF
+    file) retargeted onto it as one more animation. ``--names`` maps source to target bones
+    (JSON object); without it, bones of the same name are matched (the CMU clips onto the
+    humanoid with :data:`skinlab.formats.samples.CMU_TO_HUMANOID`).
 ``skinlab doctor``
     Prints :func:`skinlab.cli.doctor.report`: versions, OpenGL, widget extensions.
 
@@ -40,6 +47,7 @@ _FORMATS = ("png", "svg", "pdf")
 _MODELS = ("humanoid", "tube", "helix")
 _BUILT_IN_ANIMATIONS = ("walk", "wave", "twist")
 _IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".pdf", ".svg")
+_RIG_SUFFIXES = (".gltf", ".glb", ".bvh")
 
 
 # ----------------------------------------------------------------------- progress
@@ -143,7 +151,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="render one image of a model",
         description="Render a model, bound to its skeleton, in a pose, offscreen.",
     )
-    render.add_argument("--model", choices=_MODELS, default="humanoid", help="which model (default humanoid)")
+    render.add_argument(
+        "--model",
+        default="humanoid",
+        metavar="humanoid|tube|helix|FILE.gltf|FILE.glb|FILE.bvh",
+        help="a built-in model (default humanoid) or a glTF model or BVH clip",
+    )
     render.add_argument("--vertices", type=int, help="vertices of the humanoid, 500..100000 (default 12000)")
     posing = render.add_mutually_exclusive_group()
     posing.add_argument(
@@ -154,8 +167,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     posing.add_argument(
         "--animation",
-        metavar="walk|wave|twist|FILE.json",
-        help="a built-in animation (walk, wave: humanoid; twist: any) or an animation file",
+        metavar="walk|wave|twist|FILE.json|NAME",
+        help="a built-in animation (walk, wave: humanoid; twist: any), an animation file, or a glTF model's animation",
     )
     render.add_argument("--time", type=float, help="seconds into the animation (default 0)")
     render.add_argument(
@@ -165,7 +178,10 @@ def build_parser() -> argparse.ArgumentParser:
         help="influence zones (default), plain clay, or one bone's weight",
     )
     render.add_argument(
-        "--method", choices=SKINNING_METHODS, default="lbs", help="linear blend (default) or dual quaternion skinning"
+        "--method",
+        choices=SKINNING_METHODS,
+        default="lbs",
+        help="linear blend (default), dual quaternion or matrix palette skinning",
     )
     render.add_argument("--size", type=_size, default=(800, 600), metavar="WxH", help="image size (default 800x600)")
     render.add_argument("--azimuth", type=float, default=20.0, help="view direction about Y in degrees")
@@ -193,6 +209,19 @@ def build_parser() -> argparse.ArgumentParser:
         "--methods", default=",".join(BIND_METHODS), help="comma-separated binding methods (default all three)"
     )
     weights.set_defaults(command_parser=weights)
+
+    convert = commands.add_parser(
+        "convert",
+        help="write a glTF from a BVH clip and a model, or a glTF with another animation",
+        description="Convert to glTF 2.0 (.gltf or .glb): a BVH clip retargeted onto a model, or a glTF model "
+        "with a motion from another file added.",
+    )
+    convert.add_argument("input", type=Path, metavar="IN", help="a .bvh clip or a .gltf/.glb model")
+    convert.add_argument("output", type=Path, metavar="OUT", help="the .gltf or .glb to write")
+    convert.add_argument("--model", metavar="humanoid|tube|helix|FILE.gltf|FILE.glb", help="for a BVH input")
+    convert.add_argument("--motion", type=Path, metavar="FILE.bvh|FILE.gltf", help="for a glTF input")
+    convert.add_argument("--names", type=Path, metavar="MAP.json", help="source bone -> target bone (JSON)")
+    convert.set_defaults(command_parser=convert)
 
     commands.add_parser(
         "doctor",
@@ -262,9 +291,25 @@ def _print_index(registry, written: dict, out: Path) -> None:
 
 
 # ------------------------------------------------------------------------- render
+def _rig_file(value: str, parser, option: str = "--model"):
+    """A glTF Rig or a BVH (skeleton, animation) pair from ``value``, or parser.error."""
+    from skinlab.formats.bvh import load_bvh
+    from skinlab.formats.gltf import load_gltf
+
+    path = Path(value)
+    if not path.is_file():
+        parser.error(f"{option}: no such file {value!r}")
+    try:
+        return load_bvh(path) if path.suffix.lower() == ".bvh" else load_gltf(path)
+    except (OSError, ValueError) as exc:
+        parser.error(f"{option}: cannot read {value!r}: {exc}")
+
+
 def _model(args, parser):
     from skinlab.models import shapes as models
 
+    if args.model not in _MODELS:
+        parser.error(f"--model: expected one of {', '.join(_MODELS)} or a .gltf, .glb or .bvh file, got {args.model!r}")
     if args.vertices is not None and args.model != "humanoid":
         parser.error("--vertices applies to --model humanoid only")
     try:
@@ -344,6 +389,8 @@ def _render_command(args, parser) -> int:
     from skinlab.render import media
     from skinlab.render.renderer import Renderer, save_figure_image
 
+    if Path(args.model).suffix.lower() in _RIG_SUFFIXES:
+        return _render_file(args, parser)
     mesh, skeleton = _model(args, parser)
     posed = _posed(args, parser, skeleton)
     color = _color(args, parser, skeleton)
@@ -369,6 +416,125 @@ def _render_command(args, parser) -> int:
         )
     path = save_figure_image(image, args.out, dpi=100)
     print(path)
+    return 0
+
+
+def _render_file(args, parser) -> int:
+    """``render --model FILE.gltf|FILE.glb|FILE.bvh``: the file's rig (or skeleton) at ``--time``."""
+    from skinlab.core.mesh import Mesh
+    from skinlab.core.skinning import skin
+    from skinlab.formats.gltf import Rig
+    from skinlab.render.renderer import Renderer, save_figure_image
+
+    if args.vertices is not None or args.pose is not None or args.weights != "distance":
+        parser.error("--vertices, --pose and --weights apply to the built-in models only (a file brings its weights)")
+    loaded = _rig_file(args.model, parser)
+    time_ = 0.0 if args.time is None else args.time
+    if isinstance(loaded, Rig):
+        skeleton, binding = loaded.skeleton.copy(), loaded.binding
+        if args.animation is not None:
+            if args.animation not in loaded.animations:
+                names = ", ".join(loaded.animations) or "none"
+                parser.error(f"--animation: {args.model!r} has no animation {args.animation!r}; it has {names}")
+            loaded.animations[args.animation].apply(skeleton, time_, loop=False)
+        elif args.time is not None:
+            parser.error("--time needs --animation NAME for a glTF model")
+    else:
+        skeleton, animation = loaded
+        skeleton = skeleton.copy()
+        if args.animation is not None:
+            parser.error("--animation: a BVH file has one motion; give --time only")
+        animation.apply(skeleton, time_, loop=False)
+        binding = None
+    args.model = Path(args.model).name
+    color = _color(args, parser, skeleton)
+    width, height = args.size
+    try:
+        renderer = Renderer(width, height, samples=args.samples)
+    except RuntimeError as exc:
+        print(f"skinlab render: error: {exc}", file=sys.stderr)
+        return 1
+    with renderer:
+        pose = skeleton.forward_kinematics()
+        if binding is None:
+            camera = renderer.camera_for(pose, azimuth=args.azimuth, elevation=args.elevation)
+            image = renderer.render(pose, camera=camera)
+        else:
+            skinned = Mesh(skin(binding, pose)[0], binding.mesh.triangles)
+            camera = renderer.camera_for(skinned, azimuth=args.azimuth, elevation=args.elevation)
+            image = renderer.render(
+                binding,
+                pose,
+                camera=camera,
+                color=color,
+                method=args.method,
+                wireframe=args.wireframe,
+                show_bones=args.bones,
+            )
+    print(save_figure_image(image, args.out, dpi=100))
+    return 0
+
+
+# ------------------------------------------------------------------------ convert
+def _names_map(args, parser, source, target) -> dict:
+    import json
+
+    from skinlab.formats.samples import CMU_TO_HUMANOID
+
+    if args.names is not None:
+        try:
+            names = json.loads(args.names.read_text(encoding="utf-8"))
+        except (OSError, ValueError) as exc:
+            parser.error(f"--names: cannot read {str(args.names)!r}: {exc}")
+        if not isinstance(names, dict) or not all(isinstance(v, str) for v in names.values()):
+            parser.error("--names: expected a JSON object of source bone name -> target bone name")
+        return names
+    names = {n: n for n in source.names if n in target.names}
+    if not names and set(CMU_TO_HUMANOID) <= set(source.names) and set(CMU_TO_HUMANOID.values()) <= set(target.names):
+        return dict(CMU_TO_HUMANOID)
+    if not names:
+        parser.error("--names: the two skeletons share no bone names; give --names MAP.json")
+    return names
+
+
+def _convert_command(args, parser) -> int:
+    from skinlab.core.binding import bind
+    from skinlab.core.retarget import retarget
+    from skinlab.formats.gltf import Rig, save_gltf
+
+    if args.output.suffix.lower() not in (".gltf", ".glb"):
+        parser.error(f"OUT: expected a .gltf or .glb file, got {str(args.output)!r}")
+    if args.input.suffix.lower() not in _RIG_SUFFIXES:
+        parser.error(f"IN: expected a .bvh, .gltf or .glb file, got {str(args.input)!r}")
+    loaded = _rig_file(str(args.input), parser, "IN")
+    if isinstance(loaded, Rig):
+        if args.model is not None:
+            parser.error("--model applies to a BVH input; a glTF input is its own model")
+        mesh, skeleton, binding, animations = loaded.mesh, loaded.skeleton, loaded.binding, dict(loaded.animations)
+        motions = [] if args.motion is None else [(args.motion.stem, _rig_file(str(args.motion), parser, "--motion"))]
+    else:
+        if args.motion is not None:
+            parser.error("--motion applies to a glTF input; a BVH input is the motion")
+        if args.model is None:
+            parser.error("--model is required for a BVH input (humanoid, tube, helix or a glTF file)")
+        if Path(args.model).suffix.lower() in (".gltf", ".glb"):
+            rig = _rig_file(args.model, parser)
+            mesh, skeleton, binding, animations = rig.mesh, rig.skeleton, rig.binding, {}
+        else:
+            args.vertices = None
+            mesh, skeleton = _model(args, parser)
+            binding, animations = bind(mesh, skeleton), {}
+        motions = [(args.input.stem, loaded)]
+    for name, motion in motions:
+        pairs = motion.animations.items() if isinstance(motion, Rig) else [(name, motion[1])]
+        source = motion.skeleton if isinstance(motion, Rig) else motion[0]
+        names = _names_map(args, parser, source, skeleton)
+        for animation_name, animation in pairs:
+            try:
+                animations[animation_name] = retarget(animation, source, skeleton, names)
+            except (KeyError, ValueError) as exc:
+                parser.error(f"--names: {exc}")
+    print(save_gltf(args.output, mesh, skeleton, binding, animations))
     return 0
 
 
@@ -426,6 +592,8 @@ def main(argv=None) -> int:
         return _render_command(args, args.command_parser)
     if args.command == "weights":
         return _weights_command(args, args.command_parser)
+    if args.command == "convert":
+        return _convert_command(args, args.command_parser)
     from skinlab.cli import doctor
 
     print(doctor.report())

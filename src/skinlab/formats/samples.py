@@ -13,7 +13,7 @@ from skinlab.core.validation import check_choice
 from skinlab.formats.bvh import load_bvh
 from skinlab.formats.gltf import load_gltf
 
-__all__ = ["SAMPLES", "DATA", "sample", "sample_path"]
+__all__ = ["SAMPLES", "DATA", "CMU_TO_HUMANOID", "sample", "sample_path"]
 
 DATA = Path(__file__).parent / "data"
 """The folder holding the sample files."""
@@ -30,6 +30,32 @@ SAMPLES = {
 RiggedSimple (2 joints, a node matrix, unnamed joints), SimpleSkin (2 joints, the smallest
 skin), the first 16 frames of CMU subject 01 trial 02 (31 joints, 120 fps) and the classic
 18-joint Biovision sample."""
+
+
+CMU_TO_HUMANOID = {
+    "Hips": "hips",
+    "LowerBack": "spine",
+    "Spine1": "chest",
+    "Neck1": "neck",
+    "Head": "head",
+    "LeftShoulder": "clavicle_l",
+    "LeftArm": "upper_arm_l",
+    "LeftForeArm": "forearm_l",
+    "LeftHand": "hand_l",
+    "RightShoulder": "clavicle_r",
+    "RightArm": "upper_arm_r",
+    "RightForeArm": "forearm_r",
+    "RightHand": "hand_r",
+    "LeftUpLeg": "thigh_l",
+    "LeftLeg": "shin_l",
+    "LeftFoot": "foot_l",
+    "LeftToeBase": "toe_l",
+    "RightUpLeg": "thigh_r",
+    "RightLeg": "shin_r",
+    "RightFoot": "foot_r",
+    "RightToeBase": "toe_r",
+}
+"""CMU motion capture joint -> :func:`skinlab.models.humanoid` bone, for :func:`skinlab.retarget`."""
 
 
 def sample_path(name: str) -> Path:
