@@ -497,6 +497,14 @@ def _names_map(args, parser, source, target) -> dict:
     return names
 
 
+def _at_first_frame(clip):
+    """A BVH (skeleton, animation) with the skeleton posed at the first frame, the clip's reference pose."""
+    skeleton, animation = clip
+    start = skeleton.copy()
+    animation.apply(start, float(animation.times[0]), loop=False)
+    return start, animation
+
+
 def _convert_command(args, parser) -> int:
     from skinlab.core.binding import bind
     from skinlab.core.retarget import retarget
@@ -511,7 +519,10 @@ def _convert_command(args, parser) -> int:
         if args.model is not None:
             parser.error("--model applies to a BVH input; a glTF input is its own model")
         mesh, skeleton, binding, animations = loaded.mesh, loaded.skeleton, loaded.binding, dict(loaded.animations)
-        motions = [] if args.motion is None else [(args.motion.stem, _rig_file(str(args.motion), parser, "--motion"))]
+        motions = []
+        if args.motion is not None:
+            motion = _rig_file(str(args.motion), parser, "--motion")
+            motions.append((args.motion.stem, motion if isinstance(motion, Rig) else _at_first_frame(motion)))
     else:
         if args.motion is not None:
             parser.error("--motion applies to a glTF input; a BVH input is the motion")
@@ -524,7 +535,7 @@ def _convert_command(args, parser) -> int:
             args.vertices = None
             mesh, skeleton = _model(args, parser)
             binding, animations = bind(mesh, skeleton), {}
-        motions = [(args.input.stem, loaded)]
+        motions = [(args.input.stem, _at_first_frame(loaded))]
     for name, motion in motions:
         pairs = motion.animations.items() if isinstance(motion, Rig) else [(name, motion[1])]
         source = motion.skeleton if isinstance(motion, Rig) else motion[0]

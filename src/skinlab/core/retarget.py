@@ -40,7 +40,9 @@ def retarget(animation: SkeletonAnimation, source: Skeleton, target: Skeleton, n
     animation : SkeletonAnimation
         A motion of ``source`` (its bone names).
     source : Skeleton
-        In its rest pose (the pose the animation's deltas are measured from).
+        In the pose the animation's motion is measured from: its rest pose, or for a motion
+        capture clip whose first frame is a T-pose, the skeleton posed at that frame (the root
+        then moves from where the clip starts).
     target : Skeleton
         In its rest pose; the result animates its bones.
     names : dict of str to str

@@ -25,6 +25,7 @@ from skinlab.course import (
     inverse_kinematics,
     keyframes,
     quaternions,
+    real_rigs,
     shader,
     speed,
     start,
@@ -76,6 +77,7 @@ FIGURE_FUNCTIONS = (
     inverse_kinematics.ik_ccd_steps,
     inverse_kinematics.ik_fabrik_steps,
     inverse_kinematics.ik_knee_limits,
+    real_rigs.rig_skeletons,
 )
 """Every course figure, in the order ``skinlab figures`` lists and draws them (the order of the
 first edition's list: by notebook, with the thesis figures 8 and 11-22 where they were first
@@ -115,6 +117,8 @@ EXERCISE_CHECKERS = (
     speed.check_larger_frame_ms,
     inverse_kinematics.check_knee_angle,
     inverse_kinematics.check_ccd_step,
+    real_rigs.check_joint_matrix,
+    real_rigs.check_decode_accessor,
 )
 """Every exercise checker, in notebook order (the order the notebooks pose them)."""
 
