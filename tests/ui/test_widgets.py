@@ -737,3 +737,23 @@ def test_panel_displays_as_its_widget(panel):
     assert "application/vnd.jupyter.widget-view+json" in bundle
     assert bundle["application/vnd.jupyter.widget-view+json"]["model_id"] == panel.widget.model_id
     assert Path(panel.export_dir).is_dir()
+
+
+def test_three_view_and_pose_sliders_work_on_an_imported_rig(tmp_path):
+    rig = skinlab.sample("fox")
+    view = ThreeView(
+        rig.binding, rig.skeleton, bones=["b_Neck_04", "b_Tail01_012"], export_dir=tmp_path, idle_delay=0.05
+    )
+    try:
+        view.controls.set_angles("b_Tail01_012", bend_x=30.0, twist=20.0)
+        assert view.wait(10)
+        pose = view.controls.pose()
+        assert not np.allclose(pose.tails, rig.skeleton.forward_kinematics().tails)
+        positions, _ = skinlab.skin(rig.binding, pose)  # baked on the CPU: pythreejs cannot set bone inverses
+        np.testing.assert_allclose(view.mesh.geometry.attributes["position"].array, positions, atol=1e-4)
+        for i, bone in enumerate(view.bone_objects):
+            tip = np.asarray(bone.position) + apply_xyzw(np.asarray(bone.scale) * Y, np.asarray(bone.quaternion))
+            np.testing.assert_allclose(tip, pose.tails[i], atol=1e-6)
+        assert view.last_error is None
+    finally:
+        view.close()
