@@ -71,7 +71,8 @@ def euler_to_quaternion(angles, order: str) -> np.ndarray:
     if len(order) == 3:  # q_i q_j q_k in closed form; sign = +1 when (i, j, k) is cyclic
         i, j, k = (_AXES[letter] for letter in order)
         sign = 1.0 if (j - i) % 3 == 1 else -1.0
-        (ca, cb, cc), (sa, sb, sc) = np.moveaxis(cos, -1, 0), np.moveaxis(sin, -1, 0)
+        (ca, cb, cc) = np.ascontiguousarray(np.moveaxis(cos, -1, 0))
+        (sa, sb, sc) = np.ascontiguousarray(np.moveaxis(sin, -1, 0))
         out = np.empty(angles.shape[:-1] + (4,))
         out[..., 0] = ca * cb * cc - sign * sa * sb * sc
         out[..., 1 + i] = sa * cb * cc + sign * ca * sb * sc
@@ -234,19 +235,26 @@ def _parse(text: str, source: str):
     lines = text[motion.end() :].splitlines()
     if lines and lines[0].strip():
         raise ValueError(f"{source}, line {motion_line}: MOTION must stand alone on its line")
-    tail = [(motion_line + k, line) for k, line in enumerate(lines) if k and line.strip()]
-    frame_count, frame_time = _motion_header(tail, source, motion_line)
-    rows = tail[2:]
+    header, k = [], 1
+    while len(header) < 2 and k < len(lines):  # 'Frames:' and 'Frame Time:', blank lines between allowed
+        if lines[k].strip():
+            header.append((motion_line + k, lines[k]))
+        k += 1
+    frame_count, frame_time = _motion_header(header, source, motion_line)
+    end = len(lines)
+    while end > k and not lines[end - 1].strip():  # trailing blank lines
+        end -= 1
+    rows = _NumberedLines(lines, k, end, motion_line)
     width = sum(len(j.channels) for j in joints)
     if len(rows) < frame_count:
-        last = rows[-1][0] if rows else tail[1][0]
+        last = rows[-1][0] if len(rows) else header[1][0]
         raise ValueError(f"{source}, line {last}: 'Frames: {frame_count}' but the file has {len(rows)} frames")
     if len(rows) > frame_count:
         raise ValueError(f"{source}, line {rows[frame_count][0]}: more frames than 'Frames: {frame_count}'")
     if frame_count == 0:
-        raise ValueError(f"{source}, line {tail[0][0]}: 'Frames: 0'; a motion needs at least one frame")
+        raise ValueError(f"{source}, line {header[0][0]}: 'Frames: 0'; a motion needs at least one frame")
     try:
-        frames = np.loadtxt([line for _, line in rows], dtype=np.float64, ndmin=2, comments=None)
+        frames = np.loadtxt(lines[k:end], dtype=np.float64, ndmin=2, comments=None)
     except ValueError:
         frames = None
     if frames is None or frames.shape != (frame_count, width):
@@ -257,10 +265,29 @@ def _parse(text: str, source: str):
     return joints, frames, frame_time
 
 
+class _NumberedLines:
+    """``lines[start:end]`` as ``(line number, text)`` pairs, made only when one is looked at."""
+
+    def __init__(self, lines: list, start: int, end: int, first_number: int):
+        self.lines, self.start, self.end, self.first = lines, start, end, first_number
+
+    def __len__(self) -> int:
+        return self.end - self.start
+
+    def __getitem__(self, k: int):
+        k = k + len(self) if k < 0 else k
+        return self.first + self.start + k, self.lines[self.start + k]
+
+    def __iter__(self):
+        return (self[k] for k in range(len(self)))
+
+
 def _locate_bad_frame(rows, width: int, source: str):
     """Raise the error that names the first frame line with the wrong count or a non-number."""
     for number, line in rows:
         values = line.split()
+        if not values:
+            raise ValueError(f"{source}, line {number}: a blank line among the frames")
         if len(values) != width:
             few = "too few" if len(values) < width else "too many"
             raise ValueError(f"{source}, line {number}: a frame with {few} numbers ({len(values)}, expected {width})")
