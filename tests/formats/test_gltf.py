@@ -114,6 +114,19 @@ def _write(tmp_path, doc, name="variant.gltf"):
     return path
 
 
+def test_the_skinned_mesh_nodes_own_transform_is_ignored(tmp_path):
+    doc = _document("SimpleSkin.gltf")
+    doc["nodes"][0].update(
+        translation=[5.0, -2.0, 1.0], rotation=[0.0, 0.7071068, 0.0, 0.7071068], scale=[3.0, 1.0, 2.0]
+    )
+    moved = load_gltf(_write(tmp_path, doc))
+    plain = load_gltf(DATA / "SimpleSkin.gltf")
+    for t in (0.0, 2.0):
+        np.testing.assert_array_equal(
+            _skinlab_positions(moved, "animation0", t), _skinlab_positions(plain, "animation0", t)
+        )
+
+
 def test_external_buffers_read_like_embedded_ones(tmp_path):
     doc = _document("SimpleSkin.gltf")
     for k, buffer in enumerate(doc["buffers"]):
