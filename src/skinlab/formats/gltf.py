@@ -348,8 +348,15 @@ class _File:
 
 # ------------------------------------------------------------------------------ transforms
 def _trs_matrix(translation, rotation_xyzw, scale) -> np.ndarray:
+    """glTF's ``T * R * S`` for column vectors; ``rotation_xyzw`` normalised here (not zero)."""
+    x, y, z, w = rotation_xyzw / np.sqrt(rotation_xyzw @ rotation_xyzw)
     m = np.eye(4)
-    m[:3, :3] = quat.to_matrix(quat.from_xyzw(rotation_xyzw)) * scale
+    m[:3, :3] = [
+        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
+        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
+        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
+    ]
+    m[:3, :3] *= scale
     m[:3, 3] = translation
     return m
 
@@ -585,11 +592,16 @@ def _skeleton(file: _File, nodes: _Nodes, joints: list, where: str):
             tails[node] = direction / size * length if size > 0 and length > 0 else np.zeros(3)
         else:
             tails[node] = np.zeros(3)
-    for k in order:
+    tail_vectors = np.array([tails[joints[k]] for k in order])
+    lengths = np.linalg.norm(tail_vectors, axis=1)
+    frames = np.tile(quat.identity(), (len(order), 1))
+    if np.any(lengths > 0):
+        frames[lengths > 0] = quat.from_two_vectors(BONE_DIRECTION, tail_vectors[lengths > 0])
+    for i, k in enumerate(order):
         node = joints[k]
         parent = parents[node]
-        length = float(np.linalg.norm(tails[node]))
-        frame = quat.from_two_vectors(BONE_DIRECTION, tails[node]) if length > 0 else None
+        length = float(lengths[i])
+        frame = frames[i] if length > 0 else None
         skeleton.add_bone(
             names[node],
             None if parent is None else names[parent],
