@@ -14,7 +14,10 @@ solvers write the chain's rotations (relative to the parents, w-first, as everyw
 
 Joint limits (:class:`Hinge` for knees and elbows, :class:`Cone` for shoulders and hips)
 are applied to a bone's rotation relative to its parent every time a solver turns it, so
-every solution respects them.
+every solution respects them. Where the solution sits at or next to a stop (a nearly
+straight elbow, a shoulder on the rim of its cone) the turns that a limit cuts make CCD and
+FABRIK crawl; there, and after the two-bone solver, damped least-squares steps on the joints'
+limited parameters with the active stops clamped finish the solve.
 
 The solvers read the chain from world-space joint positions of forward kinematics (each
 bone's head and the end bone's tail), not from bone lengths, so they also work when a child's
@@ -419,8 +422,9 @@ class IKResult:
     error : float
         Distance from the chain's end to the target after the solve (world units).
     iterations : int
-        Iterations run (1 for the two-bone solver and for a target out of reach, 0 when the
-        end was already at the target).
+        Iterations run, the refinement steps near joint stops included (1 for the two-bone
+        solver and for a target at or beyond the chain's reach, refinement included; 0 when
+        the end was already at the target).
     method : str
         The solver.
     bones : tuple of str
@@ -627,8 +631,10 @@ def _two_bone(chain: _Chain, target, pole, allowed: float) -> None:
     The middle joint goes into the plane of the pole, or with a hinge at the middle joint to
     the side it bends to (:func:`_natural_side`), or else to the side it is on now. With limits
     and no pole, if a limit cuts that solution, the middle joint's plane is turned about the
-    root-to-target line (:func:`_swivel_search`) until a solution lies within the limits; the
-    best one is kept otherwise.
+    root-to-target line (:func:`_swivel_search`) until a solution lies within the limits, and
+    that is refined (:func:`_refine`); if it still misses the target (a twist against the
+    wrong stop), the refinement starts again from the solutions on the swivel grid until one
+    reaches it; the best one is kept otherwise.
     """
     to_target = sub(target, chain.base)
     u = add_scaled((0.0, 0.0, 0.0), to_target, 1.0 / norm(to_target))
@@ -649,7 +655,17 @@ def _two_bone(chain: _Chain, target, pole, allowed: float) -> None:
         _two_bone_place(chain, target, u, qrotate(side, qaxis_angle(u, angle)))
         return chain.error(target)
 
-    error(_swivel_search(error, allowed))
+    best_rel, best_error = None, math.inf
+    grid = math.radians(_SWIVEL_GRID)
+    for angle in [_swivel_search(error, allowed)] + [i * grid for i in range(1, round(2.0 * math.pi / grid))]:
+        error(angle)
+        _refine(chain, target, allowed, _REFINE_STEPS)
+        if chain.error(target) < best_error:
+            best_rel, best_error = list(chain.rel), chain.error(target)
+        if best_error <= allowed:
+            break
+    chain.rel[:] = best_rel
+    chain.update()
 
 
 def _two_bone_place(chain: _Chain, target, u, side) -> None:
@@ -715,6 +731,192 @@ def _roll_to_hinge(chain: _Chain, k: int, goal) -> None:
     chain.set_rel(k, chain.allowed(k, qmul(qaxis_angle(along, roll), chain.world[k])))
 
 
+# ------------------------------------------------------------------- refinement
+_REFINE_STEPS = 30
+"""Most damped least-squares steps of :func:`_refine`."""
+_REFINE_DELTA = 1e-7
+"""Finite-difference step (radians) for the refinement's Jacobian."""
+
+
+def _joint_parameters(limit, rel):
+    """The parameters of a joint's rotation: a hinge's angle; a cone's swing vector (x, z) and twist;
+    for a free bone a rotation vector after its rotation when the refinement began (so zero)."""
+    if isinstance(limit, Hinge):
+        return [limit._angle(rel)]
+    if isinstance(limit, Cone):
+        swing, twist = _swing_twist(qmul(qconj(limit.rest), rel))
+        if swing[0] < 0.0:
+            swing = (-swing[0], -swing[1], -swing[2], -swing[3])
+        sin_half = norm(swing[1:])
+        scale = 2.0 * math.atan2(sin_half, swing[0]) / sin_half if sin_half > TINY else 2.0
+        return [scale * swing[1], scale * swing[3], twist]
+    return [0.0, 0.0, 0.0]
+
+
+def _joint_rotation(limit, x, base):
+    """The rotation of a joint from its parameters ``x`` (:func:`_joint_parameters`), w-first."""
+    if isinstance(limit, Hinge):
+        return limit._at(x[0])
+    if isinstance(limit, Cone):
+        vector = (x[0], 0.0, x[1])
+        angle = norm(vector)
+        swing = (
+            (1.0, 0.0, 0.0, 0.0)
+            if angle < TINY
+            else qaxis_angle(add_scaled((0.0, 0.0, 0.0), vector, 1.0 / angle), angle)
+        )
+        return qmul(limit.rest, qmul(swing, qaxis_angle((0.0, 1.0, 0.0), x[2])))
+    angle = norm(x)
+    if angle < TINY:
+        return base
+    return qnormalize(qmul(base, qaxis_angle(add_scaled((0.0, 0.0, 0.0), x, 1.0 / angle), angle)))
+
+
+def _bounded(low, high):
+    return high - low < 2.0 * math.pi - 1e-9
+
+
+def _into_limits(limit, x) -> None:
+    """Move the parameters ``x`` (changed in place) into the joint's limit."""
+    if isinstance(limit, Hinge):
+        if _bounded(limit.low, limit.high):
+            x[0] = min(max(x[0], limit.low), limit.high)
+    elif isinstance(limit, Cone):
+        swing = math.hypot(x[0], x[1])
+        if swing > limit.angle:
+            x[0] *= limit.angle / swing
+            x[1] *= limit.angle / swing
+        if _bounded(limit.twist_low, limit.twist_high):
+            x[2] = min(max(x[2], limit.twist_low), limit.twist_high)
+
+
+def _stops(limit, x, step):
+    """The directions (in the joint's parameters) that ``step`` may not take: the active stops.
+
+    Returns a list of ``(kind, data)``: ``("fix", i)`` holds parameter ``i`` at its bound;
+    ``("tangent", (tx, tz))`` keeps a cone's swing on the rim of the cone.
+    """
+    stops = []
+    if isinstance(limit, Hinge):
+        if _bounded(limit.low, limit.high) and (
+            (x[0] <= limit.low and step[0] < 0.0) or (x[0] >= limit.high and step[0] > 0.0)
+        ):
+            stops.append(("fix", 0))
+    elif isinstance(limit, Cone):
+        swing = math.hypot(x[0], x[1])
+        if swing >= limit.angle - 1e-12 and swing > TINY and x[0] * step[0] + x[1] * step[1] > 0.0:
+            stops.append(("tangent", (-x[1] / swing, x[0] / swing)))
+        if _bounded(limit.twist_low, limit.twist_high) and (
+            (x[2] <= limit.twist_low and step[2] < 0.0) or (x[2] >= limit.twist_high and step[2] > 0.0)
+        ):
+            stops.append(("fix", 2))
+    return stops
+
+
+def _refine(chain: _Chain, target, allowed: float, steps: int) -> int:
+    """Damped least-squares (Levenberg-Marquardt) steps on the joints' limited parameters; returns the steps.
+
+    Near a stop CCD and FABRIK crawl: a turn that the limit cuts moves the end a little less
+    each time. Here every joint is described by its own parameters (a hinge's angle; a cone's
+    swing vector and twist; a free bone's rotation vector), their limits are bounds (a
+    disk for the swing), and each step solves for all of them at once: ``dx = Jᵀ (J Jᵀ + λ I)⁻¹ r``
+    with the Jacobian ``J`` of the end by finite differences and the residual ``r`` from the
+    end to the target. A parameter at its bound that the step would push past it is held
+    there (a swing on the rim of its cone may still slide along the rim) and the step is
+    solved again without it: the active stops are clamped. A step is kept when it brings the
+    end closer (then ``λ`` shrinks), else ``λ`` grows. Stops after ``steps`` steps or when the
+    end is within ``allowed`` of the target.
+    """
+    limits, m = chain.limits, len(chain.rel)
+    bases = list(chain.rel)
+    params = [_joint_parameters(limit, rel) for limit, rel in zip(limits, chain.rel)]
+    sizes = [len(p) for p in params]
+    starts = [sum(sizes[:k]) for k in range(m)]
+    n = sum(sizes)
+    x = np.array([v for p in params for v in p])
+    error = chain.error(target)
+    damping = 1e-3
+    done = 0
+    while done < steps and error > allowed:
+        end = chain.points[-1]
+        residual = np.array(sub(target, end))
+        jacobian = np.empty((3, n))
+        for k in range(m):
+            for i in range(sizes[k]):
+                shifted = x[starts[k] : starts[k] + sizes[k]].tolist()
+                shifted[i] += _REFINE_DELTA
+                chain.rel[k] = _joint_rotation(limits[k], shifted, bases[k])
+                chain.update(k)
+                jacobian[:, starts[k] + i] = np.subtract(chain.points[-1], end) / _REFINE_DELTA
+            chain.rel[k] = _joint_rotation(limits[k], x[starts[k] : starts[k] + sizes[k]].tolist(), bases[k])
+            chain.update(k)
+        scale = max(float(np.einsum("ij,ij", jacobian, jacobian)) / 3.0, TINY)
+        while done < steps:
+            step = _clamped_step(limits, x, starts, sizes, jacobian, residual, damping * scale)
+            trial = x + step
+            rel = []
+            for k in range(m):
+                joint = trial[starts[k] : starts[k] + sizes[k]]
+                joint_list = joint.tolist()
+                _into_limits(limits[k], joint_list)
+                trial[starts[k] : starts[k] + sizes[k]] = joint_list
+                rel.append(_joint_rotation(limits[k], joint_list, bases[k]))
+            before = list(chain.rel)
+            chain.rel[:] = rel
+            chain.update()
+            done += 1
+            trial_error = chain.error(target)
+            if trial_error < error:
+                x, error = trial, trial_error
+                damping = max(0.1 * damping, 1e-12)
+                break
+            chain.rel[:] = before
+            chain.update()
+            damping *= 10.0
+            if damping > 1e8:
+                return done
+    return done
+
+
+def _clamped_step(limits, x, starts, sizes, jacobian, residual, damping):
+    """The damped least-squares step in the parameters ``x`` with the active stops clamped (:func:`_refine`)."""
+    n = len(x)
+    stops = [[] for _ in limits]
+    for _ in range(3):
+        columns = []
+        for k in range(len(limits)):
+            fixed = {i for kind, i in stops[k] if kind == "fix"}
+            tangents = [t for kind, t in stops[k] if kind == "tangent"]
+            for i in range(sizes[k]):
+                if i in fixed or (tangents and i < 2):
+                    continue
+                column = np.zeros(n)
+                column[starts[k] + i] = 1.0
+                columns.append(column)
+            if tangents:
+                column = np.zeros(n)
+                column[starts[k]], column[starts[k] + 1] = tangents[0]
+                columns.append(column)
+        if not columns:
+            return np.zeros(n)
+        directions = np.array(columns).T
+        reduced = jacobian @ directions
+        step = directions @ (reduced.T @ np.linalg.solve(reduced @ reduced.T + damping * np.eye(3), residual))
+        changed = False
+        for k, limit in enumerate(limits):
+            joint = slice(starts[k], starts[k] + sizes[k])
+            for stop in _stops(limit, x[joint].tolist(), step[joint].tolist()):
+                if stop[0] == "fix" and stop not in stops[k]:
+                    stops[k].append(stop)
+                    changed = True
+                elif stop[0] == "tangent" and not any(kind == "tangent" for kind, _ in stops[k]):
+                    stops[k].append(stop)
+                    changed = True
+        if not changed:
+            break
+    return step
+
+
 _STALL_WINDOW = 5
 """Iterations over which a limited chain must cut its error by the fraction :data:`_STALL_GAIN`."""
 _STALL_GAIN = 0.5
@@ -726,10 +928,15 @@ def _iterate(chain: _Chain, target, method: str, iterations: int, allowed: float
     Limits make the error landscape bumpy: a chain can stall against a limit with the target
     still out of reach of small turns (a straight knee pointing past its stop, a hip at the
     edge of its cone). When the error of a chain with limits has not dropped by
-    :data:`_STALL_GAIN` in :data:`_STALL_WINDOW` iterations, FABRIK hands over to CCD sweeps
-    (its backward pass, blind to the limits, leads back to the same place from anywhere), and
-    a stalled CCD makes every limited joint jump to a random allowed rotation (seeded, so a
-    solve is reproducible) and starts over from there. The best pose seen is kept.
+    :data:`_STALL_GAIN` in :data:`_STALL_WINDOW` iterations, damped least-squares steps with
+    the active stops clamped (:func:`_refine`, each counted as an iteration) try to finish
+    from there; if they do not, every limited joint jumps to a random allowed rotation
+    (seeded, so a solve is reproducible) and is refined from there (a solution at the stops
+    may lie in another basin than the one the sweeps keep falling into), and the solve goes
+    on with CCD sweeps (FABRIK's backward pass, blind to the limits, leads back to the same
+    place from anywhere). The best pose seen is kept; on a chain with limits the last
+    :data:`_REFINE_STEPS` iterations (a quarter at most) are kept for refining it when no
+    solution was found before.
     """
     step = _fabrik_iteration if method == "fabrik" else _ccd_iteration
     limited = any(limit is not None for limit in chain.limits)
@@ -737,21 +944,31 @@ def _iterate(chain: _Chain, target, method: str, iterations: int, allowed: float
     best_rel, best_error = list(chain.rel), chain.error(target)
     history = [best_error]
     done = 0
-    while done < iterations and history[-1] > allowed:
+    reserve = min(_REFINE_STEPS, iterations // 4) if limited else 0
+    while done < iterations - reserve and history[-1] > allowed:
         step(chain, target)
         done += 1
         history.append(chain.error(target))
         if history[-1] < best_error:
             best_rel, best_error = list(chain.rel), history[-1]
         if limited and len(history) > _STALL_WINDOW and history[-1] > (1.0 - _STALL_GAIN) * history[-1 - _STALL_WINDOW]:
-            if step is _fabrik_iteration:
-                step = _ccd_iteration
-            else:
-                _shake(chain, rng)
+            for shake in (False, True):
+                if shake:
+                    _shake(chain, rng)
+                done += _refine(chain, target, allowed, min(_REFINE_STEPS, iterations - reserve - done))
+                if chain.error(target) < best_error:
+                    best_rel, best_error = list(chain.rel), chain.error(target)
+                if best_error <= allowed:
+                    break
+            if best_error <= allowed:
+                break
+            step = _ccd_iteration
             history = [chain.error(target)]
     if chain.error(target) > best_error:
         chain.rel[:] = best_rel
         chain.update()
+    if best_error > allowed:
+        done += _refine(chain, target, allowed, iterations - done)
     return done
 
 
@@ -863,8 +1080,11 @@ def solve(
         if distance >= chain.reach:
             _stretch(chain, target)
             done = 1
+            if distance - chain.reach <= allowed:
+                _refine(chain, target, allowed, _REFINE_STEPS)
         elif method == "two_bone":
             _two_bone(chain, target, pole, allowed)
+            _refine(chain, target, allowed, _REFINE_STEPS)
             done = 1
         else:
             _clear_the_stops(chain)
