@@ -156,31 +156,33 @@ def test_cone_projection_stays_in_the_cone_and_twist_range(q, angle, twist_low, 
     assert cone.violation(allowed) < 1e-7
 
 
-CLEARANCE = math.radians(10.0)
-"""How far the random poses keep from every stop: targets on the very edge of the reachable
-set (a straight elbow at its stop) converge slowly, see the stall rules of ``ik._iterate``."""
+def at_or_inside(rng, low, high):
+    """An angle of ``[low, high]``: a third exactly at a stop, a third within 2 degrees of one, a third anywhere."""
+    kind = rng.integers(3)
+    if kind == 2:
+        return rng.uniform(low, high)
+    inside = 0.0 if kind == 0 else rng.uniform(0.0, min(math.radians(2.0), high - low))
+    return low + inside if rng.random() < 0.5 else high - inside
 
 
 def random_allowed(rng, limit):
-    """A random rotation within ``limit``, at least CLEARANCE inside it."""
+    """A random rotation within ``limit``, often at one of its stops or next to it (no clearance)."""
     if isinstance(limit, ik.Hinge):
-        angle = rng.uniform(limit.low + CLEARANCE, limit.high - CLEARANCE)
-        return quat.multiply(limit.rest, quat.from_axis_angle(limit.axis, angle))
+        return quat.multiply(limit.rest, quat.from_axis_angle(limit.axis, at_or_inside(rng, limit.low, limit.high)))
     heading = rng.uniform(0.0, 2.0 * math.pi)
-    swing = quat.from_axis_angle([math.cos(heading), 0.0, math.sin(heading)], (limit.angle - CLEARANCE) * rng.uniform())
-    twist = quat.from_axis_angle(
-        [0.0, 1.0, 0.0], rng.uniform(limit.twist_low + CLEARANCE, limit.twist_high - CLEARANCE)
-    )
+    swing = quat.from_axis_angle([math.cos(heading), 0.0, math.sin(heading)], at_or_inside(rng, 0.0, limit.angle))
+    twist = quat.from_axis_angle([0.0, 1.0, 0.0], at_or_inside(rng, limit.twist_low, limit.twist_high))
     return quat.multiply(limit.rest, quat.multiply(swing, twist))
 
 
 LIMBS = [("hand_l", 3), ("forearm_r", 2), ("shin_l", 2), ("foot_l", 3), ("foot_r", 3), ("hand_r", 3)]
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=120, deadline=None)
 @given(st.sampled_from(LIMBS), st.sampled_from(ik.METHODS), st.integers(0, 2**32 - 1), st.booleans())
 def test_targets_reachable_within_the_limits_are_met_and_the_limits_kept(humanoid, limb, method, seed, from_bind_pose):
-    """Targets made by forward kinematics from random limited poses, solved from the bind pose or another one."""
+    """Targets made by forward kinematics from random limited poses, at and next to the stops too,
+    solved from the bind pose or another one."""
     skeleton, limits = humanoid
     end, n = limb
     if method == "two_bone":
@@ -201,6 +203,42 @@ def test_targets_reachable_within_the_limits_are_met_and_the_limits_kept(humanoi
     assert np.linalg.norm(tail(start, end) - target) <= 1e-6 * reach
     for name in names:
         assert limits[name].violation(start.rotation(name)) < 1e-7
+
+
+def cone_pose(limit, swing_degrees, heading_degrees, twist_degrees):
+    heading = math.radians(heading_degrees)
+    swing = quat.from_axis_angle([math.cos(heading), 0.0, math.sin(heading)], math.radians(swing_degrees))
+    twist = quat.from_axis_angle([0.0, 1.0, 0.0], math.radians(twist_degrees))
+    return quat.multiply(limit.rest, quat.multiply(swing, twist))
+
+
+@pytest.mark.parametrize("method", ["ccd", "fabrik"])
+@pytest.mark.parametrize(
+    "elbow, shoulder, wrist",
+    [
+        (0.0, (110.0, 30.0, 90.0), (0.0, 0.0, 60.0)),  # all straight, the shoulder on its rim: full reach
+        (0.0, (40.0, 200.0, -90.0), (70.0, 120.0, -60.0)),  # every joint at a stop
+        (0.3, (110.0, 75.0, 0.0), (5.0, 10.0, 60.0)),
+        (1.5, (20.0, 300.0, 45.0), (1.0, 90.0, 0.0)),
+        (149.0, (110.0, 160.0, -90.0), (70.0, 0.0, 60.0)),
+    ],
+)
+def test_targets_at_the_stops_are_met(humanoid, method, elbow, shoulder, wrist):
+    """Poses with the elbow at or within two degrees of a stop: CCD and FABRIK crawl there alone."""
+    skeleton, limits = humanoid
+    posed, solved = skeleton.copy(), skeleton.copy()
+    posed.set_rotation("upper_arm_l", cone_pose(limits["upper_arm_l"], *shoulder))
+    hinge = limits["forearm_l"]
+    posed.set_rotation("forearm_l", quat.multiply(hinge.rest, quat.from_axis_angle(hinge.axis, math.radians(elbow))))
+    posed.set_rotation("hand_l", cone_pose(limits["hand_l"], *wrist))
+    target = tail(posed, "hand_l")
+    reach = skeleton.lengths[[skeleton.index(b) for b in ("upper_arm_l", "forearm_l", "hand_l")]].sum()
+    result = ik.solve(solved, "hand_l", target, chain_length=3, method=method, limits=limits)
+    assert result.reached
+    assert result.iterations <= ik.DEFAULT_ITERATIONS[method]
+    assert np.linalg.norm(tail(solved, "hand_l") - target) <= 1e-6 * reach
+    for name in result.bones:
+        assert limits[name].violation(solved.rotation(name)) < 1e-7
 
 
 @settings(max_examples=30, deadline=None)
