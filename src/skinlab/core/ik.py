@@ -22,8 +22,9 @@ limited parameters with the active stops clamped finish the solve.
 The solvers read the chain from world-space joint positions of forward kinematics (each
 bone's head and the end bone's tail), not from bone lengths, so they also work when a child's
 head is offset from its parent's tail, as long as that offset turns with the parent (as in
-every rig format). A target beyond the chain's reach leaves the chain straight, pointing at
-the target.
+every rig format). They turn the bones' joint frames (``Pose.joint_orientations``), in which
+the relative rotations are given, so a bone's frame rotation is carried along. A target
+beyond the chain's reach leaves the chain straight, pointing at the target.
 
 The inner loops use plain Python floats on 3-vectors and quaternions (tuples, the helpers of
 :mod:`skinlab.core._scalar`): on chains of a few bones numpy's per-call cost dominates. A
@@ -360,7 +361,7 @@ def _read_chain(skeleton: Skeleton, names: tuple, limits) -> _Chain:
     """The chain ``names`` (parent first) as it is posed now, from the kinematics of its ancestors only."""
     pose = skeleton.path_kinematics(names[-1])
     m = len(names)
-    orientations = pose.orientations.tolist()
+    orientations = pose.joint_orientations.tolist()
     heads = pose.heads.tolist()
     points = heads[-m:] + [pose.tails[-1].tolist()]
     world = orientations[-m:]
