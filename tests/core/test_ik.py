@@ -117,6 +117,41 @@ def test_ccd_and_fabrik_reach_the_same_targets_on_random_chains():
             np.testing.assert_array_equal(solved.rotations[others], skeleton.rotations[others])
 
 
+def offset_rig(frame_rotations):
+    """Four bones whose heads sit off their parents' tails (offsets in the parents' joint frames)."""
+    rng = np.random.default_rng(11)
+    skeleton = skinlab.Skeleton((0.1, 0.2, -0.3))
+    frames = random_unit_quaternions(rng, 4) if frame_rotations else [None] * 4
+    skeleton.add_bone("b0", length=0.5, frame_rotation=frames[0])
+    for i in range(1, 4):
+        skeleton.add_bone(f"b{i}", f"b{i - 1}", 0.4, random_unit_quaternions(rng, 1)[0],
+                          offset=rng.uniform(-0.3, 0.3, size=3), frame_rotation=frames[i])  # fmt: skip
+    return skeleton
+
+
+@pytest.mark.parametrize("frame_rotations", [False, True])
+@pytest.mark.parametrize("method, n", [("ccd", 3), ("fabrik", 3), ("two_bone", 2), ("ccd", 2), ("fabrik", 2)])
+def test_the_solvers_work_on_a_rig_with_joint_offsets(method, n, frame_rotations):
+    """Targets from forward kinematics of random rotations of the chain, on a rig with offsets."""
+    rng = np.random.default_rng(n)
+    skeleton = offset_rig(frame_rotations)
+    names = ik.chain_bones(skeleton, "b3", n)
+    for _ in range(5):
+        posed = skeleton.copy()
+        for name in names:
+            posed.set_rotation(name, random_unit_quaternions(rng, 1)[0])
+        target = tail(posed, "b3")
+        solved = skeleton.copy()
+        result = ik.solve(solved, "b3", target, chain_length=n, method=method)
+        pose = skeleton.forward_kinematics()
+        first = skeleton.index(names[0])
+        reach = sum(np.linalg.norm(np.r_[pose.heads[first + 1 :], pose.tails[-1:]] - pose.heads[first:], axis=1))
+        assert result.reached
+        assert np.linalg.norm(tail(solved, "b3") - target) <= 1e-6 * reach
+        others = [i for i, name in enumerate(skeleton.names) if name not in names]
+        np.testing.assert_array_equal(solved.rotations[others], skeleton.rotations[others])
+
+
 @pytest.mark.parametrize("method", ik.METHODS)
 def test_a_target_out_of_reach_leaves_the_chain_straight_towards_it(method):
     skeleton = two_bones(0.7, 0.5, rotation=quat.from_axis_angle([1, 0, 0], 1.0))
