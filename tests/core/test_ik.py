@@ -185,7 +185,9 @@ def test_cone_projection_stays_in_the_cone_and_twist_range(q, angle, twist_low, 
     cone = ik.Cone(angle, twist_low, twist_high, quat.from_axis_angle([0, 1, 1], 0.7))
     swing, twist = cone.swing_twist(cone.project(q))
     assert swing <= angle + 1e-7
-    assert twist_low - 1e-7 <= twist <= twist_high + 1e-7
+    # on the circle: a twist of -pi comes back as +pi, the same rotation
+    inside = twist_low <= twist <= twist_high or twist_low <= twist - 2 * math.pi <= twist_high
+    assert inside or min(abs(twist - twist_low), abs(twist - twist_high), abs(twist - 2 * math.pi - twist_low)) < 1e-7
     swing_q, twist_q = quat.from_axis_angle([1, 0, 0], 0.5 * angle), quat.from_axis_angle([0, 1, 0], twist_high)
     allowed = quat.multiply(cone.rest, quat.multiply(swing_q, twist_q))
     assert cone.violation(allowed) < 1e-7
