@@ -20,17 +20,27 @@ import numpy as np
 from skinlab.core.binding import Binding
 from skinlab.core.skinning import SKINNING_METHODS
 from skinlab.render.colors import WEIGHT_RAMP, bone_colors
+from skinlab.render.overlay import INSTANCE_FLOATS, UNIT_MESHES, Overlay
 from skinlab.render.probe import create_context
 from skinlab.render.shaders import compile_program
 from skinlab.render.uniforms import BONE_ARRAYS, MAX_BONES
 
-__all__ = ["COLOR_INFLUENCE", "COLOR_UNIFORM", "COLOR_WEIGHT", "Frame", "GLState", "GLThread", "Surface"]
+__all__ = [
+    "COLOR_INFLUENCE",
+    "COLOR_UNIFORM",
+    "COLOR_WEIGHT",
+    "Frame",
+    "GLState",
+    "GLThread",
+    "Surface",
+    "overlay_vertex_array",
+]
 
 COLOR_INFLUENCE, COLOR_WEIGHT, COLOR_UNIFORM = 0, 1, 2
 """The ``colorMode`` values of ``skin.vert``: blended bone colours, one bone's weight, one colour."""
 
 _BLEND_ALPHA = ("SRC_ALPHA", "ONE_MINUS_SRC_ALPHA", "ONE", "ONE_MINUS_SRC_ALPHA")
-_OVERLAY_BYTES = 40 * 4096  # initial overlay buffer; it grows (orphan) when a frame needs more
+_INSTANCE_BYTES = 4 * INSTANCE_FLOATS * 64  # initial instance buffer per unit mesh; it grows (orphan) when needed
 
 
 # ----------------------------------------------------------------------- GL thread
@@ -132,10 +142,8 @@ class Frame:
         The mesh to draw, if any.
     draw_surface, wireframe, lighting, antialias : bool
         Draw the filled triangles, their edges, shade them, use the MSAA framebuffer.
-    triangles : numpy.ndarray, shape (k, 10)
-        Overlay triangles: position, normal, RGBA (:mod:`skinlab.render.overlay`).
-    lines : numpy.ndarray, shape (l, 10)
-        Overlay line vertices, in pairs.
+    overlay : Overlay
+        Bones, joints and axes: instances of the unit meshes (:mod:`skinlab.render.overlay`).
     overlay_depth : float
         Fraction of the depth range the overlay keeps (< 1 draws it through the mesh).
     view, projection : numpy.ndarray, shape (4, 4)
@@ -152,8 +160,7 @@ class Frame:
     draw_surface: bool
     wireframe: bool
     lighting: bool
-    triangles: np.ndarray
-    lines: np.ndarray
+    overlay: Overlay
     overlay_depth: float
     view: np.ndarray
     projection: np.ndarray
@@ -188,6 +195,51 @@ class _Entry:
         vaos = [vao for pair in self.vertex_arrays.values() for vao in pair if vao is not None]
         for obj in (*vaos, *self.feedback_out, *self.buffers, self.index_buffer):
             obj.release()
+
+
+def overlay_vertex_array(ctx, program, vertices, instances):
+    """A vertex array drawing instances of one of the overlay's unit meshes.
+
+    Parameters
+    ----------
+    ctx : moderngl.Context
+    program : moderngl.Program
+        Compiled from ``overlay.vert``.
+    vertices : moderngl.Buffer
+        The unit mesh's vertices, float32: position, normal, RGBA (10 floats each).
+    instances : moderngl.Buffer
+        Its instances, float32: offset, rotation, scale, RGBA (:data:`~skinlab.render.overlay.INSTANCE_FLOATS`
+        floats each).
+
+    Returns
+    -------
+    moderngl.VertexArray
+    """
+    return ctx.vertex_array(
+        program,
+        [
+            (vertices, "3f 3f 4f", "in_position", "in_normal", "in_color"),
+            (instances, "3f 4f 1f 4f/i", "in_offset", "in_rotation", "in_scale", "in_tint"),
+        ],
+    )
+
+
+class _UnitMesh:
+    """GPU buffers of one overlay unit mesh: its vertices (static), its instances (rewritten
+    every frame) and the vertex array drawing them."""
+
+    def __init__(self, ctx, program, vertices: np.ndarray, lines: bool, moderngl):
+        self.mode = moderngl.LINES if lines else moderngl.TRIANGLES
+        self.vertices = ctx.buffer(vertices.astype(np.float32).tobytes())
+        self.instances = ctx.buffer(reserve=_INSTANCE_BYTES, dynamic=True)
+        self.vao = overlay_vertex_array(ctx, program, self.vertices, self.instances)
+
+    def draw(self, instances: np.ndarray) -> None:
+        """Upload ``instances`` (n, INSTANCE_FLOATS) float32 and draw them."""
+        if instances.nbytes > self.instances.size:
+            self.instances.orphan(2 * instances.nbytes)
+        self.instances.write(instances.tobytes())
+        self.vao.render(self.mode, instances=len(instances))
 
 
 def _gpu_triangles(triangles: np.ndarray) -> np.ndarray:
@@ -373,10 +425,10 @@ class GLState:
                 color_attachments=[ctx.renderbuffer((width, height), 4, samples=samples)],
                 depth_attachment=ctx.depth_renderbuffer((width, height), samples=samples),
             )
-        self.overlay_buffer = ctx.buffer(reserve=_OVERLAY_BYTES, dynamic=True)
-        self.overlay_vao = ctx.vertex_array(
-            self.overlay_program, [(self.overlay_buffer, "3f 3f 4f", "in_position", "in_normal", "in_color")]
-        )
+        self.unit_meshes = {
+            name: _UnitMesh(ctx, self.overlay_program, vertices, lines, self.moderngl)
+            for name, (vertices, lines) in UNIT_MESHES.items()
+        }
 
     # ------------------------------------------------------------------ helpers
     def check(self, what: str) -> None:
@@ -551,25 +603,24 @@ class GLState:
             vao.render(self.moderngl.TRIANGLES)
 
     def _draw_overlay(self, frame: Frame) -> None:
-        n_triangles, n_lines = len(frame.triangles), len(frame.lines)
-        if n_triangles + n_lines == 0:
+        """The overlay's instances: its triangles lit, then its lines blended over them."""
+        overlay = frame.overlay
+        if not (overlay.triangles or overlay.lines):
             return
-        data = np.concatenate([frame.triangles, frame.lines]).astype(np.float32)
-        if data.nbytes > self.overlay_buffer.size:
-            self.overlay_buffer.orphan(2 * data.nbytes)
-        self.overlay_buffer.write(data.tobytes())
         program = self.overlay_program
         self._camera_uniforms(program, frame)
         program["overlayDepth"].value = frame.overlay_depth
-        if n_triangles:
+        if overlay.triangles:
             program["lit"].value = 1
             with self.switches.scoped(polygon_offset=(1.0, 1.0)):
-                self.overlay_vao.render(self.moderngl.TRIANGLES, vertices=n_triangles, first=0)
-        if n_lines:
+                for name, instances in overlay.triangles:
+                    self.unit_meshes[name].draw(instances)
+        if overlay.lines:
             program["lit"].value = 0
             width = max(1.0, 2.0 * self.height / 512.0)
             with self.switches.scoped(blend=True, depth_func="<=", line_width=width):
-                self.overlay_vao.render(self.moderngl.LINES, vertices=n_lines, first=n_triangles)
+                for name, instances in overlay.lines:
+                    self.unit_meshes[name].draw(instances)
 
     def _read(self, fbo, frame: Frame) -> np.ndarray:
         """Resolve the multisampled framebuffer, read the pixels, undo premultiplied alpha."""

@@ -1,28 +1,49 @@
 """World-space overlay geometry: bones (octahedra or lines), joint spheres and axes.
 
-Everything here is numpy on the caller's thread; the GL thread only uploads the result. An
-overlay is a pair ``(triangles, lines)`` of vertex arrays, shape ``(k, 10)`` and ``(l, 10)``,
-float64: per vertex the position (3), normal (3) and RGBA colour (4). Triangles are lit, lines
-are not (their normals are zero).
+The overlay is drawn as instances of a few unit meshes (:data:`UNIT_MESHES`: a sphere, an
+octahedral bone and its edges, a segment, three axes), uploaded once to the GPU. Per frame the
+caller's thread builds, in numpy, one small array of instances per unit mesh (an
+:class:`Overlay`): per instance an offset, a rotation quaternion, a uniform scale and an RGBA
+colour (:data:`INSTANCE_FLOATS` floats). ``overlay.vert`` places every vertex of the unit mesh
+at ``offset + rotate(scale * position, rotation)``, rotates its normal and multiplies its
+colour by the instance's; :func:`instance_vertices` is the same in numpy (the reference the
+tests compare the GPU with).
+
+A unit mesh's vertices are arrays of shape ``(k, 10)``: per vertex the position (3), normal
+(3) and RGBA colour (4). Triangles are lit, lines are not (their normals are zero).
 """
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
 from skinlab.core import quaternion as quat
 from skinlab.core.skeleton import Pose
 
-__all__ = ["AXIS_COLORS", "bone_overlay", "joint_spheres", "world_axes"]
+__all__ = [
+    "AXIS_COLORS",
+    "INSTANCE_FLOATS",
+    "UNIT_MESHES",
+    "Overlay",
+    "bone_overlay",
+    "instance_vertices",
+    "joint_spheres",
+    "world_axes",
+]
 
 AXIS_COLORS = np.array([[0.86, 0.20, 0.18], [0.22, 0.66, 0.26], [0.20, 0.40, 0.86]])
 """X, Y, Z axis colours (red, green, blue; sRGB in 0..1, shape (3, 3))."""
 
+INSTANCE_FLOATS = 12
+"""Floats per instance: offset (3), rotation quaternion (s, x, y, z) (4), scale (1), RGBA (4)."""
+
 _JOINT_COLOR = np.array([0.26, 0.27, 0.31])
 _EDGE_COLOR = np.array([0.12, 0.13, 0.16])
-_EMPTY = np.zeros((0, 10))
+_WHITE = np.ones(4)
+_IDENTITY = np.array([1.0, 0.0, 0.0, 0.0])
 
 
 def _octahedron() -> tuple[np.ndarray, np.ndarray]:
@@ -98,14 +119,87 @@ def _icosphere(subdivisions: int = 1) -> np.ndarray:
     return corners / np.linalg.norm(corners, axis=1, keepdims=True)
 
 
-_OCTAHEDRON_TRIANGLES, _OCTAHEDRON_EDGES = _octahedron()
+def _vertices(positions: np.ndarray, normals: np.ndarray | None = None, colors: np.ndarray | None = None) -> np.ndarray:
+    """A unit mesh's vertex array (k, 10), read-only: zero normals and white unless given."""
+    k = len(positions)
+    normals = np.zeros((k, 3)) if normals is None else normals
+    colors = np.tile(_WHITE, (k, 1)) if colors is None else colors
+    vertices = np.concatenate([positions, normals, colors], axis=1)
+    vertices.flags.writeable = False
+    return vertices
+
+
+_OCTAHEDRON_FACES, _OCTAHEDRON_EDGES = _octahedron()
 _SPHERE = _icosphere(1)
+_AXES = np.stack([np.zeros((3, 3)), np.eye(3)], axis=1).reshape(-1, 3)
+
+UNIT_MESHES = {
+    "sphere": (_vertices(_SPHERE, _SPHERE), False),
+    "octahedron": (_vertices(_OCTAHEDRON_FACES[:, :3], _OCTAHEDRON_FACES[:, 3:]), False),
+    "octahedron_edges": (_vertices(_OCTAHEDRON_EDGES), True),
+    "segment": (_vertices(np.array([[0.0, 0.0, 0.0], [0.0, 1.0, 0.0]])), True),
+    "axes": (
+        _vertices(_AXES, colors=np.concatenate([np.repeat(AXIS_COLORS, 2, axis=0), np.ones((6, 1))], axis=1)),
+        True,
+    ),
+}
+"""The overlay's unit meshes: name -> (vertices (k, 10), True for lines (in pairs) or False for
+triangles). A unit sphere (normals = positions); a bone of length 1 along +Y (head at 0, tail at
+(0, 1, 0)) as an octahedron, its edges, or a segment; the X, Y, Z axes of length 1 in their
+colours. All others are white: their instances give the colour."""
 
 
-def _rgba(colors: np.ndarray, count: int, alpha: float = 1.0) -> np.ndarray:
-    """Repeat per-item colours ``(b, 3)`` for ``count`` vertices each: (b * count, 4)."""
-    rgba = np.concatenate([colors, np.full((len(colors), 1), alpha)], axis=1)
-    return np.repeat(rgba, count, axis=0)
+@dataclass(frozen=True)
+class Overlay:
+    """The overlay of one frame: instances of :data:`UNIT_MESHES`, in drawing order.
+
+    Attributes
+    ----------
+    triangles, lines : tuple of (str, numpy.ndarray)
+        Pairs of a unit mesh's name and its instances, shape (n, :data:`INSTANCE_FLOATS`),
+        float32: offset, rotation (unit quaternion), scale, RGBA. The triangles are drawn
+        first and lit, the lines after them, blended.
+    """
+
+    triangles: tuple = ()
+    lines: tuple = ()
+
+    def __add__(self, other: Overlay) -> Overlay:
+        return Overlay(self.triangles + other.triangles, self.lines + other.lines)
+
+
+def _instances(offsets, rotations, scales, colors, alpha: float = 1.0) -> np.ndarray:
+    """Instance rows (n, INSTANCE_FLOATS), float32; ``colors`` RGB (n, 3) or one RGB (3,)."""
+    n = len(offsets)
+    rgba = np.concatenate([np.broadcast_to(colors, (n, 3)), np.full((n, 1), alpha)], axis=1)
+    rows = np.concatenate([offsets, np.broadcast_to(rotations, (n, 4)), np.reshape(scales, (n, 1)), rgba], axis=1)
+    return rows.astype(np.float32)
+
+
+def instance_vertices(name: str, instances: np.ndarray) -> np.ndarray:
+    """The vertices of instances of a unit mesh, in numpy: what ``overlay.vert`` computes.
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`UNIT_MESHES`.
+    instances : numpy.ndarray, shape (n, INSTANCE_FLOATS)
+        Offset, rotation (unit quaternion), scale, RGBA per instance.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n * k, 10), float64
+        Position ``offset + rotate(scale * p, rotation)``, normal ``rotate(normal, rotation)``
+        and colour (the vertex's times the instance's), instance after instance.
+    """
+    vertices, _ = UNIT_MESHES[name]
+    rows = np.asarray(instances, dtype=np.float64)
+    n, k = len(rows), len(vertices)
+    q = np.repeat(rows[:, None, 3:7], k, axis=1)
+    positions = rows[:, None, 0:3] + quat.rotate(rows[:, 7, None, None] * vertices[None, :, 0:3], q)
+    normals = quat.rotate(np.broadcast_to(vertices[None, :, 3:6], (n, k, 3)), q)
+    colors = vertices[None, :, 6:10] * rows[:, None, 8:12]
+    return np.concatenate([positions, normals, colors], axis=2).reshape(n * k, 10)
 
 
 def joint_spheres(heads: np.ndarray, tails: np.ndarray, lengths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -139,46 +233,8 @@ def joint_spheres(heads: np.ndarray, tails: np.ndarray, lengths: np.ndarray) -> 
     return centres[first], largest
 
 
-def _spheres(centres: np.ndarray, radii: np.ndarray) -> np.ndarray:
-    corners = centres[:, None, :] + radii[:, None, None] * _SPHERE[None]
-    normals = np.broadcast_to(_SPHERE, corners.shape)
-    colors = _rgba(np.tile(_JOINT_COLOR, (len(centres), 1)), len(_SPHERE))
-    return np.concatenate([corners.reshape(-1, 3), normals.reshape(-1, 3), colors], axis=1)
-
-
-def _octahedra(heads, q, lengths, colors) -> tuple[np.ndarray, np.ndarray]:
-    """Octahedral bones: their faces (triangles) and dark edges (lines)."""
-    b, k, e = len(lengths), len(_OCTAHEDRON_TRIANGLES), len(_OCTAHEDRON_EDGES)
-    local = _OCTAHEDRON_TRIANGLES[None, :, :3] * lengths[:, None, None]
-    qs = np.repeat(q[:, None, :], k, axis=1)
-    points = heads[:, None, :] + quat.rotate(local, qs)
-    normals = quat.rotate(np.broadcast_to(_OCTAHEDRON_TRIANGLES[None, :, 3:], local.shape), qs)
-    faces = np.concatenate([points.reshape(-1, 3), normals.reshape(-1, 3), _rgba(colors, k)], axis=1)
-    ends = heads[:, None, :] + quat.rotate(
-        _OCTAHEDRON_EDGES[None] * lengths[:, None, None], np.repeat(q[:, None, :], e, axis=1)
-    )
-    edge_colors = _rgba(np.tile(_EDGE_COLOR, (b, 1)), e, 0.8)
-    edges = np.concatenate([ends.reshape(-1, 3), np.zeros((b * e, 3)), edge_colors], axis=1)
-    return faces, edges
-
-
-def _segments(heads, tails, colors) -> np.ndarray:
-    points = np.stack([heads, tails], axis=1).reshape(-1, 3)
-    return np.concatenate([points, np.zeros((len(points), 3)), _rgba(colors, 2)], axis=1)
-
-
-def _bone_axes(heads, q, lengths) -> np.ndarray:
-    """Every bone's local X, Y, Z axes at its head, 0.3 of its length long."""
-    b = len(lengths)
-    local = np.eye(3)[None] * (0.3 * lengths)[:, None, None]
-    ends = heads[:, None, :] + quat.rotate(local, np.repeat(q[:, None, :], 3, axis=1))
-    starts = np.repeat(heads[:, None, :], 3, axis=1)
-    points = np.stack([starts, ends], axis=2).reshape(-1, 3)
-    return np.concatenate([points, np.zeros((len(points), 3)), _rgba(np.tile(AXIS_COLORS, (b, 1)), 2)], axis=1)
-
-
-def bone_overlay(pose: Pose, colors: np.ndarray, style: str, axes: bool) -> tuple[np.ndarray, np.ndarray]:
-    """The overlay geometry of a pose's bones.
+def bone_overlay(pose: Pose, colors: np.ndarray, style: str, axes: bool) -> Overlay:
+    """The overlay of a pose's bones.
 
     Parameters
     ----------
@@ -190,34 +246,35 @@ def bone_overlay(pose: Pose, colors: np.ndarray, style: str, axes: bool) -> tupl
         Bones as octahedra (with dark edges) or as line segments head to tail; both with
         :func:`joint_spheres`.
     axes : bool
-        Also every bone's local axes at its head (X red, Y green, Z blue).
+        Also every bone's local axes at its head, 0.3 of its length long (X red, Y green,
+        Z blue).
 
     Returns
     -------
-    triangles : numpy.ndarray, shape (k, 10), float64
-    lines : numpy.ndarray, shape (l, 10), float64
-        Vertices: position (3), normal (3), RGBA (4); ``lines`` in pairs.
+    Overlay
+        Triangles: the joint spheres, then the octahedra; lines: the octahedra's edges or the
+        segments, then the axes.
     """
     keep = pose.lengths > 1e-12
-    heads, tails, q = pose.heads[keep], pose.tails[keep], pose.orientations[keep]
-    lengths, colors = pose.lengths[keep], colors[keep]
+    heads, tails, lengths = pose.heads[keep], pose.tails[keep], pose.lengths[keep]
     if not len(lengths):
-        return _EMPTY, _EMPTY
-    triangles = [_spheres(*joint_spheres(heads, tails, lengths))]
-    lines = []
+        return Overlay()
+    q, colors = quat.normalize(pose.orientations[keep]), colors[keep]
+    centres, radii = joint_spheres(heads, tails, lengths)
+    triangles = [("sphere", _instances(centres, _IDENTITY, radii, _JOINT_COLOR))]
+    bones = _instances(heads, q, lengths, colors)
     if style == "octahedral":
-        faces, edges = _octahedra(heads, q, lengths, colors)
-        triangles.append(faces)
-        lines.append(edges)
+        triangles.append(("octahedron", bones))
+        lines = [("octahedron_edges", _instances(heads, q, lengths, _EDGE_COLOR, 0.8))]
     else:
-        lines.append(_segments(heads, tails, colors))
+        lines = [("segment", bones)]
     if axes:
-        lines.append(_bone_axes(heads, q, lengths))
-    return np.concatenate(triangles), np.concatenate(lines)
+        lines.append(("axes", _instances(heads, q, 0.3 * lengths, np.ones(3))))
+    return Overlay(tuple(triangles), tuple(lines))
 
 
-def world_axes(length: float) -> np.ndarray:
-    """The world X, Y, Z axes from the origin, as overlay lines.
+def world_axes(length: float) -> Overlay:
+    """The world X, Y, Z axes from the origin (red X, green Y, blue Z).
 
     Parameters
     ----------
@@ -226,9 +283,7 @@ def world_axes(length: float) -> np.ndarray:
 
     Returns
     -------
-    numpy.ndarray, shape (6, 10), float64
-        Three segments (red X, green Y, blue Z): position, zero normal, RGBA.
+    Overlay
+        One instance of the ``"axes"`` unit mesh.
     """
-    ends = np.eye(3) * length
-    segments = np.stack([np.zeros((3, 3)), ends], axis=1).reshape(-1, 3)
-    return np.concatenate([segments, np.zeros((6, 3)), _rgba(AXIS_COLORS, 2)], axis=1)
+    return Overlay(lines=(("axes", _instances(np.zeros((1, 3)), _IDENTITY, [length], np.ones(3))),))

@@ -45,7 +45,7 @@ from skinlab.render._gl import (
 from skinlab.render.camera import Camera
 from skinlab.render.colors import WEIGHT_RAMP, bone_colors
 from skinlab.render.images import encode_image, save_figure_image, save_png
-from skinlab.render.overlay import bone_overlay, world_axes
+from skinlab.render.overlay import Overlay, bone_overlay, world_axes
 from skinlab.render.shaders import load_shader, shader_dir
 from skinlab.render.uniforms import MAX_BONES, pack_dqs, pack_lbs, pack_palette
 
@@ -425,17 +425,14 @@ class Renderer:
         if camera is None:
             camera = self.camera_for(obj)
         check_instance(camera, "camera", Camera)
-        triangles, lines = self._overlay_request(
-            posed if show_bones else None, mode, bone, show_bones, show_axes, camera
-        )
+        overlay = self._overlay_request(posed if show_bones else None, mode, bone, show_bones, show_axes, camera)
         key, fill = self._lights(camera)
         frame = Frame(
             surface=surface,
             draw_surface=wireframe != "only",
             wireframe=bool(wireframe),
             lighting=bool(lighting),
-            triangles=triangles,
-            lines=lines,
+            overlay=overlay,
             overlay_depth=_OVERLAY_DEPTH if surface is not None else 1.0,
             view=camera.view_matrix(),
             projection=_FLIP_Y @ camera.projection_matrix(self._width / self._height),
@@ -473,16 +470,18 @@ class Renderer:
         return surface, posed, mode, bone
 
     @staticmethod
-    def _overlay_request(pose: Pose | None, mode: int, bone: int, show_bones, show_axes: bool, camera: Camera):
-        """Overlay triangles (k, 10) and lines (l, 10): the bones of ``pose`` (None: none) in
-        the colour mode's palette, and with ``show_axes`` the world axes."""
-        triangles, lines = np.zeros((0, 10)), np.zeros((0, 10))
+    def _overlay_request(
+        pose: Pose | None, mode: int, bone: int, show_bones, show_axes: bool, camera: Camera
+    ) -> Overlay:
+        """The overlay: the bones of ``pose`` (None: none) in the colour mode's palette, and
+        with ``show_axes`` the world axes."""
+        overlay = Overlay()
         if pose is not None:
             style = "lines" if show_bones == "lines" else "octahedral"
-            triangles, lines = bone_overlay(pose, _bone_palette(pose, mode, bone), style, show_axes)
+            overlay = bone_overlay(pose, _bone_palette(pose, mode, bone), style, show_axes)
         if show_axes:
-            lines = np.concatenate([lines, world_axes(0.12 * camera.distance)])
-        return triangles, lines
+            overlay = overlay + world_axes(0.12 * camera.distance)
+        return overlay
 
     @staticmethod
     def _lights(camera: Camera) -> tuple[np.ndarray, np.ndarray]:
