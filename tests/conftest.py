@@ -1,8 +1,14 @@
-"""Shared pytest fixtures."""
+"""Shared pytest fixtures, and hypothesis without per-example deadlines."""
 
 from __future__ import annotations
 
 import pytest
+from hypothesis import settings
+
+# Hypothesis's default 200 ms deadline per example is a timing assertion: on a machine shared
+# with other work it fails examples that are merely slow. Speed is measured in benchmarks/.
+settings.register_profile("skinlab", deadline=None)
+settings.load_profile("skinlab")
 
 
 # ------------------------------------------------------------------------ OpenGL

@@ -602,14 +602,17 @@ def _skeleton(file: _File, nodes: _Nodes, joints: list, where: str):
         parent = parents[node]
         length = float(lengths[i])
         frame = frames[i] if length > 0 else None
-        skeleton.add_bone(
-            names[node],
-            None if parent is None else names[parent],
-            length,
-            rotation=local[node][1],
-            offset=None if parent is None else local[node][0],
-            frame_rotation=frame,
-        )
+        try:
+            skeleton.add_bone(
+                names[node],
+                None if parent is None else names[parent],
+                length,
+                rotation=local[node][1],
+                offset=None if parent is None else local[node][0],
+                frame_rotation=frame,
+            )
+        except ValueError as exc:
+            file.fail(f"nodes[{node}] (joint {k} of {where}): {exc}")
     return skeleton, np.array(order), np.array([scales[joints[k]] for k in order])
 
 
