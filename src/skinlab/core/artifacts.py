@@ -27,7 +27,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse
-import scipy.sparse.csgraph
 
 from skinlab.core import quaternion as quat
 from skinlab.core.binding import Binding, bind
@@ -86,7 +85,9 @@ def _cap_holes(positions: np.ndarray, triangles: np.ndarray):
     if len(boundary) == 0:
         return positions, triangles
     graph = scipy.sparse.coo_matrix((np.ones(len(boundary)), (boundary[:, 0], boundary[:, 1])), shape=(n, n))
-    _, labels = scipy.sparse.csgraph.connected_components(graph, directed=False)
+    from scipy.sparse.csgraph import connected_components  # loaded with the first measurement
+
+    _, labels = connected_components(graph, directed=False)
     hole_of_edge = labels[boundary[:, 0]]
     holes, hole_index = np.unique(hole_of_edge, return_inverse=True)
     centres = np.zeros((len(holes), 3))

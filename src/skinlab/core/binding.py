@@ -16,7 +16,6 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse
 
-from skinlab.core import body_weights
 from skinlab.core import quaternion as quat
 from skinlab.core.mesh import Mesh
 from skinlab.core.skeleton import Pose, Skeleton
@@ -381,6 +380,9 @@ def bind(
     distances = point_segment_distance(positions, pose.heads, pose.tails)
     lower, upper = mesh.bounds()
     tolerance = 1e-9 * max(float(np.linalg.norm(upper - lower)), 1e-300)
+    if method != "distance":
+        # the Laplacian and ray libraries load with the first body-aware binding, not with skinlab
+        from skinlab.core import body_weights
     if method == "heat":
         _start(progress, body_weights.heat_steps(pose.n_bones))
         raw = body_weights.heat_weights(positions, mesh.triangles, pose.heads, pose.tails, distances, progress)
