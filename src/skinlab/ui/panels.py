@@ -666,7 +666,40 @@ class ComparisonPanel(_ImagePanel):
         ]
 
 
-class FigurePanel(Panel):
+class _FigureImagePanel(Panel):
+    """A panel showing a matplotlib figure as a PNG image and exporting the figure on show.
+
+    Subclasses call :meth:`_init_figure` in ``__init__``, draw with :meth:`_show` on the
+    worker and export with :meth:`_export_shown`.
+    """
+
+    def _init_figure(self, dpi: int) -> None:
+        self.dpi = int(dpi)
+        self.figure = None
+        self._figure_lock = threading.Lock()
+        self.image = w.Image(format="png")
+        self.image.add_class("skinlab-image")
+
+    def _show(self, figure) -> None:
+        buffer = io.BytesIO()
+        figure.savefig(buffer, format="png", dpi=self.dpi)
+        with self._figure_lock:
+            self.figure = figure
+        self.image.value = buffer.getvalue()
+
+    def _export_shown(self, path_stem, formats: tuple) -> list:
+        with self._figure_lock:
+            figure = self.figure
+        if figure is None:
+            raise RuntimeError("nothing has been drawn yet")
+        if path_stem is None:
+            path_stem = next_free_path(self.export_dir, self.name, f".{formats[0]}").with_suffix("")
+        paths = [Path(p).resolve() for p in export_figure(figure, path_stem, formats, dpi=self.dpi)]
+        self._announce(paths)
+        return paths
+
+
+class FigurePanel(_FigureImagePanel):
     """A matplotlib figure redrawn whenever one of its argument widgets changes.
 
     Parameters
@@ -706,11 +739,7 @@ class FigurePanel(Panel):
         self._function = function
         self.arguments = dict(arguments)
         self.formats = tuple(formats)
-        self.dpi = int(dpi)
-        self.figure = None
-        self._figure_lock = threading.Lock()
-        self.image = w.Image(format="png")
-        self.image.add_class("skinlab-image")
+        self._init_figure(dpi)
         self.export_button.tooltip = f"save the figure as {', '.join(self.formats).upper()}"
         self.widget = w.VBox(
             [w.HBox(list(self.arguments.values())), self.image, w.HBox([self.export_button, self.status])]
@@ -723,12 +752,7 @@ class FigurePanel(Panel):
         return {name: widget.value for name, widget in self.arguments.items()}
 
     def _draw(self, state: dict) -> None:
-        figure = self._function(**state)
-        buffer = io.BytesIO()
-        figure.savefig(buffer, format="png", dpi=self.dpi)
-        with self._figure_lock:
-            self.figure = figure
-        self.image.value = buffer.getvalue()
+        self._show(self._function(**state))
 
     def export(self, path_stem=None) -> list:
         """Save the figure on show in every format of :attr:`formats`.
@@ -743,16 +767,10 @@ class FigurePanel(Panel):
         list of pathlib.Path
             Absolute paths written (also shown in the status line).
         """
-        with self._figure_lock:
-            figure = self.figure
-        if path_stem is None:
-            path_stem = next_free_path(self.export_dir, self.name, f".{self.formats[0]}").with_suffix("")
-        paths = [Path(p).resolve() for p in export_figure(figure, path_stem, self.formats, dpi=self.dpi)]
-        self._announce(paths)
-        return paths
+        return self._export_shown(path_stem, self.formats)
 
 
-class EulerQuaternionPanel(Panel):
+class EulerQuaternionPanel(_FigureImagePanel):
     """One bone turned by Euler-angle sliders and by quaternion (axis and angle) sliders.
 
     Moving either set of sliders rotates the bone and sets the other set to the same
@@ -802,9 +820,7 @@ class EulerQuaternionPanel(Panel):
             raise TypeError(f"draw: expected a callable, got {type(draw).__name__}")
         super().__init__(name=name, export_dir=export_dir, idle_delay=idle_delay)
         self._function = draw
-        self.dpi = int(dpi)
-        self.figure = None
-        self._figure_lock = threading.Lock()
+        self._init_figure(dpi)
         self._syncing = False
         turn = dict(min=-180.0, max=180.0, step=1.0)
         self.euler_sliders = {
@@ -818,8 +834,6 @@ class EulerQuaternionPanel(Panel):
             "angle": w.FloatSlider(0.0, min=0.0, max=360.0, step=1.0, description="angle θ (°)"),
         }
         self.quaternion_text = w.HTML()
-        self.image = w.Image(format="png")
-        self.image.add_class("skinlab-image")
         self.widget = w.VBox(
             [
                 w.HBox(
@@ -889,12 +903,7 @@ class EulerQuaternionPanel(Panel):
         super().update()
 
     def _draw(self, state: dict) -> None:
-        figure = self._function(state["rotation"], state["euler"])
-        buffer = io.BytesIO()
-        figure.savefig(buffer, format="png", dpi=self.dpi)
-        with self._figure_lock:
-            self.figure = figure
-        self.image.value = buffer.getvalue()
+        self._show(self._function(state["rotation"], state["euler"]))
 
     def export(self, path_stem=None) -> list:
         """Save the figure on show as PNG.
@@ -909,15 +918,7 @@ class EulerQuaternionPanel(Panel):
         list of pathlib.Path
             Absolute paths written (also shown in the status line).
         """
-        with self._figure_lock:
-            figure = self.figure
-        if figure is None:
-            raise RuntimeError("nothing has been drawn yet")
-        if path_stem is None:
-            path_stem = next_free_path(self.export_dir, self.name, ".png").with_suffix("")
-        paths = [Path(p).resolve() for p in export_figure(figure, path_stem, ("png",), dpi=self.dpi)]
-        self._announce(paths)
-        return paths
+        return self._export_shown(path_stem, ("png",))
 
 
 class EchoPanel:
