@@ -4,7 +4,7 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 import skinlab
@@ -215,12 +215,20 @@ def random_allowed(rng, limit):
 LIMBS = [("hand_l", 3), ("forearm_r", 2), ("shin_l", 2), ("foot_l", 3), ("foot_r", 3), ("hand_r", 3)]
 
 
-# Derandomized: fresh seeds find, about once in 20 runs of 120 examples, the one known corner
-# where a solve stops short of 1e-6 of the chain's length (up to 7e-6): a target within 0.002 %
-# of full reach with the shoulder on the rim of its cone, its twist at a stop and the elbow less
-# than 1 degree from straight (reported with issue 14; the solver there is not yet good enough).
-@settings(max_examples=120, deadline=None, derandomize=True)
+# The examples are corners that a sweep over seeds 0-600 found while the solver was mended.
+# Seeds 52 and 485, both hands: the shoulder on the rim of its cone with its twist at or near a
+# stop and the elbow less than 2 degrees from straight, the target within 0.01 % of full reach
+# (FABRIK straightened the elbow against its stop and stopped at 2e-5 of the reach). Seed 145:
+# the shoulder on its rim and twist stop, the elbow at 102 degrees (CCD stopped at 1e-2). Seed
+# 244: a leg with the knee, hip and ankle at or next to their stops (FABRIK, with 200
+# iterations then, stopped at 4e-4).
+@settings(max_examples=120, deadline=None)
 @given(st.sampled_from(LIMBS), st.sampled_from(ik.METHODS), st.integers(0, 2**32 - 1), st.booleans())
+@example(("hand_l", 3), "fabrik", 52, False)
+@example(("hand_r", 3), "fabrik", 52, False)
+@example(("hand_l", 3), "fabrik", 485, True)
+@example(("forearm_r", 2), "ccd", 145, True)
+@example(("foot_r", 3), "fabrik", 244, True)
 def test_targets_reachable_within_the_limits_are_met_and_the_limits_kept(humanoid, limb, method, seed, from_bind_pose):
     """Targets made by forward kinematics from random limited poses, at and next to the stops too,
     solved from the bind pose or another one."""

@@ -64,8 +64,10 @@ __all__ = ["Hinge", "Cone", "IKResult", "solve", "chain_bones", "METHODS", "DEFA
 METHODS = ("fabrik", "ccd", "two_bone")
 """The solvers :func:`solve` offers."""
 
-DEFAULT_ITERATIONS = {"fabrik": 200, "ccd": 400, "two_bone": 1}
-"""Most iterations each solver runs unless ``iterations`` is given."""
+DEFAULT_ITERATIONS = {"fabrik": 400, "ccd": 400, "two_bone": 1}
+"""Most iterations each solver runs unless ``iterations`` is given. Limits can trap a chain (a
+leg with the knee, hip and ankle at their stops): a stalled FABRIK solve goes on with CCD
+sweeps and refined restarts (:func:`_iterate`), so both get the same budget."""
 
 
 def _clamp_angle(angle, low, high):
@@ -734,7 +736,11 @@ def _roll_to_hinge(chain: _Chain, k: int, goal) -> None:
 
 # ------------------------------------------------------------------- refinement
 _REFINE_STEPS = 30
-"""Most damped least-squares steps of :func:`_refine`."""
+"""Damped least-squares steps of :func:`_refine` after a stretch or the two-bone solver, and the
+steps an iterative solve keeps in reserve for refining its best pose."""
+_REFINE_WINDOW = 6
+"""Steps over which :func:`_refine` must cut the error by the fraction :data:`_REFINE_GAIN`."""
+_REFINE_GAIN = 0.2
 _REFINE_DELTA = 1e-7
 """Finite-difference step (radians) for the refinement's Jacobian."""
 
@@ -825,8 +831,12 @@ def _refine(chain: _Chain, target, allowed: float, steps: int) -> int:
     end to the target. A parameter at its bound that the step would push past it is held
     there (a swing on the rim of its cone may still slide along the rim) and the step is
     solved again without it: the active stops are clamped. A step is kept when it brings the
-    end closer (then ``λ`` shrinks), else ``λ`` grows. Stops after ``steps`` steps or when the
-    end is within ``allowed`` of the target.
+    end closer (then ``λ`` shrinks), else ``λ`` grows. Stops after ``steps`` steps, when the
+    end is within ``allowed`` of the target, or when the error has not dropped by
+    :data:`_REFINE_GAIN` in :data:`_REFINE_WINDOW` kept steps (a local minimum, or a stop in the way):
+    a refinement that converges, however slowly (near a straight elbow the end moves with the
+    square of the elbow's angle), may use all the steps it is given; one that has stalled
+    leaves them to the caller.
     """
     limits, m = chain.limits, len(chain.rel)
     bases = list(chain.rel)
@@ -836,9 +846,12 @@ def _refine(chain: _Chain, target, allowed: float, steps: int) -> int:
     n = sum(sizes)
     x = np.array([v for p in params for v in p])
     error = chain.error(target)
+    history = [error]
     damping = 1e-3
     done = 0
     while done < steps and error > allowed:
+        if len(history) > _REFINE_WINDOW and history[-1] > (1.0 - _REFINE_GAIN) * history[-1 - _REFINE_WINDOW]:
+            return done
         end = chain.points[-1]
         residual = np.array(sub(target, end))
         jacobian = np.empty((3, n))
@@ -869,6 +882,7 @@ def _refine(chain: _Chain, target, allowed: float, steps: int) -> int:
             trial_error = chain.error(target)
             if trial_error < error:
                 x, error = trial, trial_error
+                history.append(error)
                 damping = max(0.1 * damping, 1e-12)
                 break
             chain.rel[:] = before
@@ -921,6 +935,9 @@ def _clamped_step(limits, x, starts, sizes, jacobian, residual, damping):
 _STALL_WINDOW = 5
 """Iterations over which a limited chain must cut its error by the fraction :data:`_STALL_GAIN`."""
 _STALL_GAIN = 0.5
+_SHAKE_UNLESS = 0.1
+"""A stalled solve whose refinement cut the error below this fraction goes on with CCD sweeps
+from there instead of jumping to a random pose (:func:`_iterate`)."""
 
 
 def _iterate(chain: _Chain, target, method: str, iterations: int, allowed: float) -> int:
@@ -931,17 +948,25 @@ def _iterate(chain: _Chain, target, method: str, iterations: int, allowed: float
     edge of its cone). When the error of a chain with limits has not dropped by
     :data:`_STALL_GAIN` in :data:`_STALL_WINDOW` iterations, damped least-squares steps with
     the active stops clamped (:func:`_refine`, each counted as an iteration) try to finish
-    from there; if they do not, every limited joint jumps to a random allowed rotation
-    (seeded, so a solve is reproducible) and is refined from there (a solution at the stops
-    may lie in another basin than the one the sweeps keep falling into), and the solve goes
-    on with CCD sweeps (FABRIK's backward pass, blind to the limits, leads back to the same
-    place from anywhere). The best pose seen is kept; on a chain with limits the last
+    from there; if they do not finish, the solve goes on with CCD sweeps. A FABRIK solve's
+    sweeps start from the pose it began in (FABRIK's backward pass, blind to the limits, leads
+    back to the same place from anywhere; near full reach it straightens an elbow against its
+    stop with the shoulder twisted where the elbow cannot bend towards the target, while CCD's
+    one-joint turns keep the bend). A CCD solve's go on from the refined pose if the
+    refinement cut the error below :data:`_SHAKE_UNLESS` of what it was and found a pose
+    better than any before (by :data:`_STALL_GAIN`; else the sweeps would fall back into the
+    basin they stalled in, again and again), else from a pose in
+    which every limited joint has jumped to a random allowed rotation (seeded, so a solve is
+    reproducible) and been refined (a solution at the stops may lie in another basin than the
+    one the sweeps keep falling into). The best pose seen is kept; on a chain with limits the last
     :data:`_REFINE_STEPS` iterations (a quarter at most) are kept for refining it when no
-    solution was found before.
+    solution was found before, and what a stalled refinement leaves of them goes to more
+    random restarts, each refined.
     """
     step = _fabrik_iteration if method == "fabrik" else _ccd_iteration
     limited = any(limit is not None for limit in chain.limits)
     rng = random.Random(14)
+    start = list(chain.rel)
     best_rel, best_error = list(chain.rel), chain.error(target)
     history = [best_error]
     done = 0
@@ -953,10 +978,18 @@ def _iterate(chain: _Chain, target, method: str, iterations: int, allowed: float
         if history[-1] < best_error:
             best_rel, best_error = list(chain.rel), history[-1]
         if limited and len(history) > _STALL_WINDOW and history[-1] > (1.0 - _STALL_GAIN) * history[-1 - _STALL_WINDOW]:
+            stalled, improved = history[-1], False
             for shake in (False, True):
                 if shake:
+                    if step is _fabrik_iteration:
+                        chain.rel[:] = start
+                        chain.update()
+                        break
+                    if improved and chain.error(target) < _SHAKE_UNLESS * stalled:
+                        break
                     _shake(chain, rng)
-                done += _refine(chain, target, allowed, min(_REFINE_STEPS, iterations - reserve - done))
+                done += _refine(chain, target, allowed, iterations - reserve - done)
+                improved = chain.error(target) < (1.0 - _STALL_GAIN) * best_error
                 if chain.error(target) < best_error:
                     best_rel, best_error = list(chain.rel), chain.error(target)
                 if best_error <= allowed:
@@ -970,6 +1003,14 @@ def _iterate(chain: _Chain, target, method: str, iterations: int, allowed: float
         chain.update()
     if best_error > allowed:
         done += _refine(chain, target, allowed, iterations - done)
+        best_rel, best_error = list(chain.rel), chain.error(target)
+        while limited and best_error > allowed and done < iterations:
+            _shake(chain, rng)
+            done += _refine(chain, target, allowed, iterations - done)
+            if chain.error(target) < best_error:
+                best_rel, best_error = list(chain.rel), chain.error(target)
+        chain.rel[:] = best_rel
+        chain.update()
     return done
 
 
