@@ -5,7 +5,7 @@ Run: ``make bench`` or ``.venv/bin/python benchmarks/bench_rigs.py``.
 - Loading the embedded Fox ``.gltf`` and skinning it, against ``json.load`` plus
   ``base64.b64decode`` of the same file (target: within 3x).
 - Loading a 4,000-frame BVH (the CMU clip's header and its 16 frames repeated with noise),
-  against ``numpy.loadtxt`` on its MOTION block (target: within 2x).
+  against ``numpy.loadtxt`` on its MOTION block, the two timed in alternation (target: within 2x).
 - The matrix palette on the CPU at 100k vertices against the thesis's local-copy formula
   (``skin_reference``) and the fast ``lbs`` path (target: no slower than the thesis path), and
   on the GPU (transform feedback) with the bytes per vertex each shader reads.
@@ -17,6 +17,7 @@ import base64
 import json
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
@@ -61,14 +62,33 @@ def long_bvh(folder: Path) -> Path:
     return path
 
 
+def paired_ms(baseline, candidate, repeats: int = 9, warmup: int = 2) -> tuple[float, float, float]:
+    """Medians of ``baseline`` and ``candidate`` timed in alternation, and the median of their
+    per-pair ratios: on a shared machine whose speed drifts, both see the same spell."""
+    for _ in range(warmup):
+        baseline(), candidate()
+    pairs = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        baseline()
+        middle = time.perf_counter()
+        candidate()
+        pairs.append((middle - start, time.perf_counter() - middle))
+    floor, ours = np.array(pairs).T * 1e3
+    return float(np.median(floor)), float(np.median(ours)), float(np.median(ours / floor))
+
+
 def bench_bvh() -> None:
     with tempfile.TemporaryDirectory() as folder:
         path = long_bvh(Path(folder))
-        skip = path.read_text().split("\n").index("MOTION") + 3
-        floor = median_ms(lambda: np.loadtxt(path, skiprows=skip), repeats=7)
-        ours = median_ms(lambda: skinlab.load_bvh(path), repeats=7)
-    ratio = ours / floor
-    print(f"BVH, {FRAMES} frames, 62 channels: loadtxt {floor:7.1f} ms   load_bvh {ours:7.1f} ms   ratio {ratio:.2f}")
+        lines = path.read_text().split("\n")
+        skip = lines.index("MOTION") + 3
+        channels = len(lines[skip].split())
+        floor, ours, ratio = paired_ms(lambda: np.loadtxt(path, skiprows=skip), lambda: skinlab.load_bvh(path))
+    print(
+        f"BVH, {FRAMES} frames, {channels} channels: loadtxt {floor:7.1f} ms   load_bvh {ours:7.1f} ms   "
+        f"ratio {ratio:.2f} (median of alternated pairs)"
+    )
     print(f"          target <= 2x: {verdict(ratio, 2.0)}")
 
 

@@ -214,6 +214,69 @@ def test_a_frame_with_too_few_numbers_names_its_line(tmp_path):
         load_bvh(path)
 
 
+def _long_example(frames):
+    """The example's hierarchy with ``frames`` seeded random frames: the lines, the first frame's
+    line number and the frames' numbers as written."""
+    text = EXAMPLE.read_text().replace("\r\n", "\n")
+    head = text[: text.index("MOTION")]
+    width = len(text.rstrip("\n").split("\n")[-1].split())
+    rows = np.random.default_rng(5).uniform(-90, 90, size=(frames, width))
+    lines = head.split("\n")[:-1] + ["MOTION", f"Frames: {frames}", "Frame Time: 0.01"]
+    first = len(lines) + 1
+    frames = [" ".join(f"{x:.4f}" for x in row) for row in rows]
+    return lines + frames, first, np.array([[float(x) for x in row.split()] for row in frames])
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (lambda row: row[:-1], "a frame with too few numbers (56, expected 57)"),
+        (lambda row: row + ["1.0"], "a frame with too many numbers (58, expected 57)"),
+        (lambda row: row[:3] + ["1.0.0"] + row[4:], "'1.0.0' is not a number"),
+        (lambda row: row[:5] + ["nan"] + row[6:], "the frame has NaN or infinite values"),
+        (lambda row: [], "a blank line among the frames"),
+    ],
+)
+def test_a_bad_frame_deep_in_a_long_file_names_its_own_line(tmp_path, edit, message):
+    lines, first, _ = _long_example(1000)
+    bad = 1 + int(np.random.default_rng(8).integers(100, 900))
+    row = lines[first - 1 + bad].split()
+    lines[first - 1 + bad] = " ".join(edit(row))
+    if message.startswith("a frame with too few"):  # one number moved to the next line: the total still matches
+        lines[first + bad] += " 2.0"
+    path = tmp_path / "long.bvh"
+    path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(ValueError, match=rf"long\.bvh, line {first + bad}: {re.escape(message)}"):
+        load_bvh(path)
+
+
+def test_a_long_file_loads_every_frame_as_its_angles_say(tmp_path):
+    lines, _, rows = _long_example(500)
+    path = tmp_path / "long.bvh"
+    path.write_text("\n".join(lines) + "\n")
+    skeleton, animation = load_bvh(path)
+    assert animation.n_keys == 500
+    np.testing.assert_allclose(animation.translations[:, 0], rows[:, :3], atol=1e-12)
+    order = "ZXY"  # the example's rotation channels
+    rng = np.random.default_rng(9)
+    for k in rng.choice(500, size=5, replace=False):
+        for bone in rng.choice(skeleton.n_bones, size=4, replace=False):
+            a = rows[k, 3 + 3 * bone : 6 + 3 * bone]
+            matrix = _axis_matrix(order[0], a[0]) @ _axis_matrix(order[1], a[1]) @ _axis_matrix(order[2], a[2])
+            np.testing.assert_allclose(skinlab.quaternion.to_matrix(animation.rotations[k, bone]), matrix, atol=1e-12)
+
+
+@pytest.mark.parametrize("order", ["X", "Y", "Z", "XY", "YX", "ZX", "XZ", "YZ", "ZY"])
+def test_joints_with_one_or_two_rotation_channels_compose_as_axis_matrices(order):
+    angles = np.random.default_rng(4).uniform(-170, 170, size=(20, len(order)))
+    q = euler_to_quaternion(np.radians(angles), order)
+    for a, quaternion in zip(angles, q):
+        matrix = np.eye(3)
+        for letter, degrees in zip(order, a):
+            matrix = matrix @ _axis_matrix(letter, degrees)
+        np.testing.assert_allclose(skinlab.quaternion.to_matrix(quaternion), matrix, atol=1e-12)
+
+
 def test_wrong_argument_types_raise_type_error(tmp_path):
     skeleton, animation = load_bvh(EXAMPLE)
     with pytest.raises(TypeError, match="scale"):

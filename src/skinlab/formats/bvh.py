@@ -67,25 +67,38 @@ def euler_to_quaternion(angles, order: str) -> np.ndarray:
     angles = np.asarray(angles, dtype=np.float64)
     if angles.shape[-1:] != (len(order),):
         raise ValueError(f"angles: expected shape (..., {len(order)}) for order {order!r}, got {angles.shape}")
-    cos, sin = np.cos(0.5 * angles), np.sin(0.5 * angles)
-    if len(order) == 3:  # q_i q_j q_k in closed form; sign = +1 when (i, j, k) is cyclic
-        i, j, k = (_AXES[letter] for letter in order)
-        sign = 1.0 if (j - i) % 3 == 1 else -1.0
-        (ca, cb, cc) = np.ascontiguousarray(np.moveaxis(cos, -1, 0))
-        (sa, sb, sc) = np.ascontiguousarray(np.moveaxis(sin, -1, 0))
-        out = np.empty(angles.shape[:-1] + (4,))
-        out[..., 0] = ca * cb * cc - sign * sa * sb * sc
-        out[..., 1 + i] = sa * cb * cc + sign * ca * sb * sc
-        out[..., 1 + j] = ca * sb * cc - sign * sa * cb * sc
-        out[..., 1 + k] = ca * cb * sc + sign * sa * sb * cc
-        return out
-    out = None
-    for n, letter in enumerate(order):
-        q = np.zeros(angles.shape[:-1] + (4,))
-        q[..., 0] = cos[..., n]
-        q[..., 1 + _AXES[letter]] = sin[..., n]
-        out = q if out is None else quat.multiply(out, q)
+    half = 0.5 * angles
+    cos = [np.cos(half[..., n]) for n in range(len(order))]
+    sin = [np.sin(half[..., n]) for n in range(len(order))]
+    out = np.empty(angles.shape[:-1] + (4,))
+    _compose_euler(cos, sin, order, out)
     return out
+
+
+def _compose_euler(cos, sin, order: str, out) -> None:
+    """Write the w-first quaternions ``q_order[0] q_order[1] q_order[2]`` into ``out[..., 0:4]``.
+
+    ``cos[n]`` and ``sin[n]`` are the cosine and sine of the half angle about axis ``order[n]``
+    (arrays that broadcast together); an order of fewer than three letters is completed with
+    the missing axes at angle 0. The product of three axis quaternions in closed form, with
+    ``sign = +1`` when the axes ``(i, j, k)`` are cyclic.
+    """
+    missing = [letter for letter in "XYZ" if letter not in order]
+    cos = list(cos) + [1.0] * len(missing)
+    sin = list(sin) + [0.0] * len(missing)
+    i, j, k = (_AXES[letter] for letter in order + "".join(missing))
+    (ca, cb, cc), (sa, sb, sc) = cos, sin
+    cbcc, sbsc, sbcc, cbsc = cb * cc, sb * sc, sb * cc, cb * sc
+    if (j - i) % 3 == 1:
+        out[..., 0] = ca * cbcc - sa * sbsc
+        out[..., 1 + i] = sa * cbcc + ca * sbsc
+        out[..., 1 + j] = ca * sbcc - sa * cbsc
+        out[..., 1 + k] = ca * cbsc + sa * sbcc
+    else:
+        out[..., 0] = ca * cbcc + sa * sbsc
+        out[..., 1 + i] = sa * cbcc - ca * sbsc
+        out[..., 1 + j] = ca * sbcc + sa * cbsc
+        out[..., 1 + k] = ca * cbsc - sa * sbcc
 
 
 def quaternion_to_euler(q, order: str) -> np.ndarray:
@@ -333,6 +346,33 @@ def _tail_vector(joints, index: int) -> np.ndarray:
     return np.zeros(3)
 
 
+def _rotations(joints, frames: np.ndarray) -> np.ndarray:
+    """The joints' rotations for every frame, shape (f, joints, 4), w-first.
+
+    Joints with the same rotation order are converted together, all frames at once: their
+    angle columns are gathered and halved, and turned into cosines and sines in one call each.
+    """
+    rotations = np.zeros((len(frames), len(joints), 4))
+    by_order: dict = {}
+    column = 0
+    for index, joint in enumerate(joints):
+        order = "".join(c[0] for c in joint.channels if c.endswith("rotation"))
+        columns = [column + k for k, c in enumerate(joint.channels) if c.endswith("rotation")]
+        column += len(joint.channels)
+        if order:
+            by_order.setdefault(order, []).append((index, columns))
+        else:
+            rotations[:, index, 0] = 1.0
+    for order, members in by_order.items():
+        indices = [index for index, _ in members]
+        half = frames[:, [c for _, columns in members for c in columns]] * (np.pi / 360.0)  # (f, joints * axes)
+        cos, sin, step = np.cos(half), np.sin(half), len(order)
+        out = np.empty((len(frames), len(members), 4))
+        _compose_euler([cos[:, n::step] for n in range(step)], [sin[:, n::step] for n in range(step)], order, out)
+        rotations[:, indices] = out
+    return rotations
+
+
 def load_bvh(path, scale: float = 1.0):
     """Read a BVH motion capture file.
 
@@ -370,35 +410,28 @@ def load_bvh(path, scale: float = 1.0):
         text = raw.decode("latin-1")
     joints, frames, frame_time = _parse(text, str(path))
     skeleton = Skeleton(joints[0].offset * scale)
+    tails = np.array([_tail_vector(joints, index) for index in range(len(joints))]) * scale
+    lengths = np.linalg.norm(tails, axis=1)
+    # every bone's frame rotation in one call; a zero-length bone has none
+    frames_of = quat.from_two_vectors(BONE_DIRECTION, np.where(lengths[:, None] > 0, tails, BONE_DIRECTION))
     for index, joint in enumerate(joints):
-        tail = _tail_vector(joints, index) * scale
-        length = float(np.linalg.norm(tail))
-        frame = quat.from_two_vectors(BONE_DIRECTION, tail) if length > 0 else None
+        frame = frames_of[index] if lengths[index] > 0 else None
         parent = None if joint.parent < 0 else joints[joint.parent].name
         offset = None if parent is None else joint.offset * scale
-        skeleton.add_bone(joint.name, parent, length, offset=offset, frame_rotation=frame)
+        skeleton.add_bone(joint.name, parent, float(lengths[index]), offset=offset, frame_rotation=frame)
     names = [j.name for j in joints]
-    rotations = np.tile(quat.identity(), (len(frames), len(joints), 1))
+    rotations = _rotations(joints, frames)
     translated, translations = [], []
     column = 0
-    by_order: dict = {}  # joints with the same rotation order are converted together
-    for index, joint in enumerate(joints):
-        columns = {channel: column + k for k, channel in enumerate(joint.channels)}
-        column += len(joint.channels)
-        order = "".join(c[0] for c in joint.channels if c.endswith("rotation"))
-        if order:
-            by_order.setdefault(order, []).append((index, [columns[f"{axis}rotation"] for axis in order]))
+    for joint in joints:
         if any(c.endswith("position") for c in joint.channels):
             moved = np.tile(joint.offset, (len(frames), 1))
             for axis, letter in enumerate("XYZ"):
-                if f"{letter}position" in columns:
-                    moved[:, axis] = frames[:, columns[f"{letter}position"]]
+                if f"{letter}position" in joint.channels:
+                    moved[:, axis] = frames[:, column + joint.channels.index(f"{letter}position")]
             translated.append(joint.name)
             translations.append(moved * scale)
-    for order, members in by_order.items():
-        indices = [index for index, _ in members]
-        angles = np.radians(frames[:, [c for _, cs in members for c in cs]]).reshape(len(frames), len(members), -1)
-        rotations[:, indices] = euler_to_quaternion(angles, order)
+        column += len(joint.channels)
     animation = SkeletonAnimation(
         names,
         loop_gap=frame_time,
