@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 import skinlab
-from skinlab.formats.samples import sample_path
+from skinlab.models.samples import sample_path
 
 sys.path.insert(0, str(Path(__file__).parent))
 from _timing import median_ms, tiled, verdict  # noqa: E402

@@ -79,6 +79,9 @@ def test_sdist_and_wheel_ship_shaders_models_and_notebooks(dists):
         f"skinlab/{layer}/__init__.py" for layer in ("core", "models", "formats", "render", "ui", "course", "cli")
     }
     assert layers | {"skinlab/__main__.py", "skinlab/models/_isosurface.py"} <= wheel_names
+    data = sorted(p.name for p in (ROOT / "src" / "skinlab" / "models" / "data").iterdir())
+    assert {"LICENSES.md", "Fox.glb"} <= set(data)
+    assert {f"skinlab/models/data/{name}" for name in data} <= wheel_names
     entry_points = next(n for n in wheel_names if n.endswith("entry_points.txt"))
     with zipfile.ZipFile(wheel) as archive:
         assert "skinlab = skinlab.cli:main" in archive.read(entry_points).decode()
@@ -96,6 +99,7 @@ def test_wheel_from_sdist_runs_outside_the_checkout(dists, tmp_path):
         "with skinlab.Renderer(96, 96) as renderer:\n"
         "    image = renderer.render(skinlab.bind(mesh, skeleton), show_bones=True)\n"
         "assert (image[..., :3] < 200).sum() > 300\n"
+        "assert skinlab.models.sample('fox').skeleton.n_bones == 24\n"
     )
     out = run([python, "-c", script], cwd=tmp_path).stdout
     version, module, shaders = out.split()

@@ -26,7 +26,7 @@ from skinlab.core.skinning import SKINNING_METHODS, skin, skin_dqs, skin_dqs_ref
 from skinlab.formats.bvh import load_bvh, save_bvh
 from skinlab.formats.gltf import Rig, load_gltf, save_gltf
 from skinlab.formats.obj import load_obj, save_obj
-from skinlab.formats.samples import sample
+from skinlab.models.samples import sample
 
 _LAZY_NAMES = {
     "Renderer": "skinlab.render.renderer",

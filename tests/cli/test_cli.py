@@ -18,7 +18,7 @@ from skinlab.cli import ProgressBar, main
 from skinlab.course import registry
 from skinlab.course._style import FigureSpec
 
-DATA = Path(skinlab.__file__).parent / "formats" / "data"
+DATA = Path(skinlab.__file__).parent / "models" / "data"
 MAGIC = {".png": b"\x89PNG\r\n\x1a\n", ".pdf": b"%PDF"}
 FILE = re.compile(r"[\w.-]+\.(?:png|svg|pdf)")
 

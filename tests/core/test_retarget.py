@@ -7,7 +7,7 @@ import skinlab
 from skinlab import quaternion as Q
 from skinlab.core.retarget import leg_length, retarget
 
-CMU = skinlab.formats.samples.sample_path("cmu_01_02")
+CMU = skinlab.models.samples.sample_path("cmu_01_02")
 
 
 def _poses(animation, skeleton):

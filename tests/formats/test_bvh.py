@@ -12,7 +12,7 @@ import skinlab
 from skinlab.formats.bvh import euler_to_quaternion, load_bvh, quaternion_to_euler, save_bvh
 from strategies import random_unit_quaternions
 
-DATA = Path(skinlab.__file__).parent / "formats" / "data"
+DATA = Path(skinlab.__file__).parent / "models" / "data"
 CMU = DATA / "cmu_01_02_first16.bvh"
 EXAMPLE = DATA / "example.bvh"
 ORDERS = ["XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX"]

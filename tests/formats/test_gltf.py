@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 import skinlab
 from skinlab.formats.gltf import load_gltf
 
-DATA = Path(skinlab.__file__).parent / "formats" / "data"
+DATA = Path(skinlab.__file__).parent / "models" / "data"
 SAMPLES = ["SimpleSkin.gltf", "RiggedSimple.gltf", "Fox.gltf", "Fox.glb"]
 
 
@@ -386,7 +386,7 @@ def _load_or_value_error(path):
 
 
 def test_every_shipped_sample_loads_and_the_package_data_stays_small():
-    from skinlab.formats.samples import DATA, SAMPLES
+    from skinlab.models.samples import DATA, SAMPLES
 
     for name in SAMPLES:
         loaded = skinlab.sample(name)

@@ -14,7 +14,7 @@ from skinlab.formats.gltf import load_gltf, save_gltf
 
 ROOT = Path(__file__).resolve().parents[2]
 VALIDATOR = ROOT / "tools" / "gltf-validator"
-DATA = Path(skinlab.__file__).parent / "formats" / "data"
+DATA = Path(skinlab.__file__).parent / "models" / "data"
 
 
 def validate(path):

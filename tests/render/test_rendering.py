@@ -869,7 +869,7 @@ def test_skin_on_gpu_palette_equals_numpy_palette(renderer, small_humanoid, bone
 
 
 def test_an_imported_rig_skins_alike_on_the_gpu_with_every_method(renderer):
-    rig = skinlab.load_gltf(Path(skinlab.__file__).parent / "formats" / "data" / "Fox.gltf")
+    rig = skinlab.load_gltf(Path(skinlab.__file__).parent / "models" / "data" / "Fox.gltf")
     skeleton = rig.skeleton.copy()
     rig.animations["Run"].apply(skeleton, 0.4, loop=False)
     pose = skeleton.forward_kinematics()

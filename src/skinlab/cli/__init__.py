@@ -19,7 +19,7 @@
     (built-in names or a glTF file), or a glTF model again, with ``--motion`` (a BVH or glTF
     file) retargeted onto it as one more animation. ``--names`` maps source to target bones
     (JSON object); without it, bones of the same name are matched (the CMU clips onto the
-    humanoid with :data:`skinlab.formats.samples.CMU_TO_HUMANOID`).
+    humanoid with :data:`skinlab.models.samples.CMU_TO_HUMANOID`).
 ``skinlab doctor``
     Prints :func:`skinlab.cli.doctor.report`: versions, OpenGL, widget extensions.
 
@@ -479,7 +479,7 @@ def _render_file(args, parser) -> int:
 def _names_map(args, parser, source, target) -> dict:
     import json
 
-    from skinlab.formats.samples import CMU_TO_HUMANOID
+    from skinlab.models.samples import CMU_TO_HUMANOID
 
     if args.names is not None:
         try:

@@ -12,7 +12,7 @@ import numpy as np
 from skinlab.core import quaternion as quat
 from skinlab.course._checking import agree, exercise, make_cases, run
 from skinlab.course._style import PALETTE, axes_3d, figure, new_figure
-from skinlab.formats.samples import sample
+from skinlab.models.samples import sample
 
 _DTYPES = {5120: "<i1", 5121: "<u1", 5122: "<i2", 5123: "<u2", 5125: "<u4", 5126: "<f4"}
 

@@ -1,12 +1,26 @@
-"""Procedural example models built from code alone: a limb tube, a humanoid, a DNA helix.
+"""Example models: procedural ones built from code (a limb tube, a humanoid, a DNA helix) and shipped rigs and clips.
 
-Each function returns ``(Mesh, Skeleton)`` in the bind pose (see :mod:`skinlab.models.shapes`);
-the isosurface and decimation code they use is :mod:`skinlab.models._isosurface`; the
-humanoid's joint limits for inverse kinematics are :func:`humanoid_limits`. Imports
-the core layer only.
+Each procedural function returns ``(Mesh, Skeleton)`` in the bind pose (see
+:mod:`skinlab.models.shapes`); the isosurface and decimation code they use is
+:mod:`skinlab.models._isosurface`; the humanoid's joint limits for inverse kinematics are
+:func:`humanoid_limits`. :func:`sample` loads the freely licensed rigs and motion capture
+shipped in ``models/data`` (:mod:`skinlab.models.samples`) with the readers of
+:mod:`skinlab.formats`. Imports the core and formats layers only.
 """
 
 from skinlab.models.ik_limits import humanoid_limits
+from skinlab.models.samples import CMU_TO_HUMANOID, SAMPLES, sample, sample_path
 from skinlab.models.shapes import HUMANOID_FINGERS, HUMANOID_SIDES, helix, humanoid, tube
 
-__all__ = ["tube", "humanoid", "helix", "HUMANOID_SIDES", "HUMANOID_FINGERS", "humanoid_limits"]
+__all__ = [
+    "tube",
+    "humanoid",
+    "helix",
+    "HUMANOID_SIDES",
+    "HUMANOID_FINGERS",
+    "humanoid_limits",
+    "sample",
+    "sample_path",
+    "SAMPLES",
+    "CMU_TO_HUMANOID",
+]

@@ -1,8 +1,10 @@
-"""Small, freely licensed rigs and motion capture shipped in ``skinlab/formats/data``.
+"""Small, freely licensed rigs and motion capture shipped in ``skinlab/models/data``.
 
-:func:`sample` loads one by name; :data:`SAMPLES` lists them with their files. Licences and
-attribution: ``skinlab/formats/data/LICENSES.md`` (CC0, CC-BY 4.0, MIT, the CMU database's
-free licence).
+:func:`sample` loads one by name (``skinlab.models.sample``, also ``skinlab.sample``);
+:data:`SAMPLES` lists them with their files. Licences and attribution:
+``skinlab/models/data/LICENSES.md`` (CC0, CC-BY 4.0, MIT, the CMU database's free licence).
+They sit in the models layer, beside the procedural models, above the file readers of
+:mod:`skinlab.formats` that load them.
 """
 
 from __future__ import annotations
