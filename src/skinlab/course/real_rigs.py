@@ -1,8 +1,9 @@
 """Notebook 10, real rigs: glTF skins, inverse bind matrices, the matrix palette, motion capture.
 
-Figure ``rig_skeletons`` (the Fox's joints and the CMU clip's skeleton); exercises
-``joint_matrix`` (glTF's ``jointMatrix = global(joint) inverseBind``) and ``decode_accessor``
-(one accessor's bytes read by hand).
+Figure ``rig_skeletons`` (the Fox's joints and the CMU walk's skeleton); :func:`path_camera`, a
+camera that keeps a skeleton walking across the scene in view; exercises ``joint_matrix``
+(glTF's ``jointMatrix = global(joint) inverseBind``) and ``decode_accessor`` (one accessor's
+bytes read by hand).
 """
 
 from __future__ import annotations
@@ -10,9 +11,13 @@ from __future__ import annotations
 import numpy as np
 
 from skinlab.core import quaternion as quat
+from skinlab.core.animation import SkeletonAnimation
+from skinlab.core.skeleton import Skeleton
+from skinlab.core.validation import as_float_array, check_instance
 from skinlab.course._checking import agree, exercise, make_cases, run
 from skinlab.course._style import PALETTE, axes_3d, figure, new_figure
 from skinlab.models.samples import sample
+from skinlab.render.camera import Camera
 
 _DTYPES = {5120: "<i1", 5121: "<u1", 5122: "<i2", 5123: "<u2", 5125: "<u4", 5126: "<f4"}
 
@@ -29,10 +34,10 @@ def _draw_skeleton(ax, pose, color, title: str) -> None:
 
 @figure(
     "rig_skeletons",
-    "Two real skeletons: the Fox's 24 joints (glTF, walking at 0.3 s) and the CMU clip's 31 joints "
-    "(BVH, frame 12), each bone drawn from its joint towards its child",
+    "Two real skeletons: the Fox's 24 joints (glTF, walking at 0.3 s) and the 31 joints of CMU's "
+    "subject 35 walking (BVH, frame 21, right foot forward), each bone drawn from its joint towards its child",
 )
-def rig_skeletons(fox_time: float = 0.3, mocap_frame: int = 12):
+def rig_skeletons(fox_time: float = 0.3, mocap_frame: int = 21):
     """The Fox (left) and the CMU motion capture skeleton (right), posed by their animations.
 
     Parameters
@@ -40,7 +45,7 @@ def rig_skeletons(fox_time: float = 0.3, mocap_frame: int = 12):
     fox_time : float
         Seconds into the Fox's ``Walk``.
     mocap_frame : int
-        Frame of the CMU clip.
+        Frame of the CMU walk (``skinlab.models.sample("cmu_walk")``; 0 is its T-pose).
 
     Returns
     -------
@@ -49,13 +54,57 @@ def rig_skeletons(fox_time: float = 0.3, mocap_frame: int = 12):
     rig = sample("fox")
     fox = rig.skeleton.copy()
     rig.animations["Walk"].apply(fox, fox_time, loop=False)
-    skeleton, motion = sample("cmu_01_02")
+    skeleton, motion = sample("cmu_walk")
     mocap = skeleton.copy()
     motion.apply(mocap, float(motion.times[min(mocap_frame, motion.n_keys - 1)]), loop=False)
     fig, axes = new_figure(1, 2, width=8.0, height=4.2, projection="3d")
     _draw_skeleton(axes[0], fox.forward_kinematics(), PALETTE["c1"], "Fox (glTF)")
-    _draw_skeleton(axes[1], mocap.forward_kinematics(), PALETTE["c2"], "CMU 01_02 (BVH)")
+    _draw_skeleton(axes[1], mocap.forward_kinematics(), PALETTE["c2"], "CMU 35_01 walk (BVH)")
     return fig
+
+
+def path_camera(
+    renderer, skeleton: Skeleton, animation: SkeletonAnimation, times, azimuth: float = 70.0, elevation: float = 8.0
+) -> Camera:
+    """A camera that keeps a skeleton moving across the scene (a retargeted walk) in view.
+
+    It frames the box of every joint over all of ``times``, widened by a tenth of the
+    skeleton's height on each side for the flesh around the bones.
+
+    Parameters
+    ----------
+    renderer : Renderer
+        The renderer the frames are drawn with (its width / height is the aspect).
+    skeleton : Skeleton
+        The animated skeleton in its rest pose (not modified; a copy is posed).
+    animation : SkeletonAnimation
+        With the skeleton's bone names, translations included.
+    times : array_like, shape (n,)
+        Seconds, played without looping.
+    azimuth, elevation : float
+        Degrees, as in :class:`~skinlab.render.camera.Camera`; the default 70 looks at the
+        humanoid's left side, across a walk along +Z.
+
+    Returns
+    -------
+    Camera
+    """
+    check_instance(skeleton, "skeleton", Skeleton)
+    check_instance(animation, "animation", SkeletonAnimation)
+    times = as_float_array(times, "times").reshape(-1)
+    if len(times) == 0:
+        raise ValueError("times: expected at least one time")
+    posed = skeleton.copy()
+    points = []
+    for t in times:
+        animation.apply(posed, float(t), loop=False)
+        pose = posed.forward_kinematics()
+        points += [pose.heads, pose.tails]
+    points = np.concatenate(points)
+    lower, upper = points.min(axis=0), points.max(axis=0)
+    flesh = 0.1 * float(upper[1] - lower[1])
+    aspect = renderer.width / renderer.height
+    return Camera.frame(lower - flesh, upper + flesh, azimuth=azimuth, elevation=elevation, aspect=aspect)
 
 
 # -------------------------------------------------------------------------------- exercises

@@ -26,12 +26,14 @@ SAMPLES = {
     "rigged_simple": "RiggedSimple.gltf",
     "simple_skin": "SimpleSkin.gltf",
     "cmu_01_02": "cmu_01_02_first16.bvh",
+    "cmu_walk": "cmu_35_01_walk.bvh",
     "bvh_example": "example.bvh",
 }
 """Sample name -> file: the Khronos Fox (24 joints, Survey/Walk/Run) as GLB and embedded glTF,
 RiggedSimple (2 joints, a node matrix, unnamed joints), SimpleSkin (2 joints, the smallest
-skin), the first 16 frames of CMU subject 01 trial 02 (31 joints, 120 fps) and the classic
-18-joint Biovision sample."""
+skin), the first 16 frames of CMU subject 01 trial 02 (31 joints, 120 fps), three seconds of
+CMU subject 35 walking (trial 01: its T-pose frame, then every fourth captured frame, 30 fps)
+and the classic 18-joint Biovision sample."""
 
 
 CMU_TO_HUMANOID = {
