@@ -14,6 +14,7 @@ from strategies import random_unit_quaternions
 
 DATA = Path(skinlab.__file__).parent / "models" / "data"
 CMU = DATA / "cmu_01_02_first16.bvh"
+WALK = DATA / "cmu_35_01_walk.bvh"
 EXAMPLE = DATA / "example.bvh"
 ORDERS = ["XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX"]
 
@@ -79,7 +80,7 @@ def _reference_positions(text):
     return out
 
 
-@pytest.mark.parametrize("path", [CMU, EXAMPLE], ids=lambda p: p.name)
+@pytest.mark.parametrize("path", [CMU, WALK, EXAMPLE], ids=lambda p: p.name)
 def test_joint_positions_match_4x4_matrices_built_from_the_text(path):
     skeleton, animation = load_bvh(path)
     expected = _reference_positions(path.read_text())
