@@ -39,6 +39,17 @@ def test_every_layer_is_named_in_the_layers_contract():
     assert sorted(layers) == packages
 
 
+def test_the_architecture_page_draws_the_layers_in_the_contracts_order():
+    import tomllib
+
+    config = tomllib.loads((ROOT / "pyproject.toml").read_text())
+    layers = config["tool"]["importlinter"]["contracts"][0]["layers"]
+    page = (ROOT / "docs" / "architecture.md").read_text()
+    drawing = page.split("## The layers", 1)[1].split("```", 2)[1]
+    assert [f"skinlab.{line.split()[0]}" for line in drawing.strip().splitlines()] == layers
+    assert layers.index("skinlab.models") < layers.index("skinlab.formats")  # shipped rigs sit above the readers
+
+
 def test_import_skinlab_loads_none_of_the_heavy_packages():
     code = f"import json, sys, skinlab; print(json.dumps([m for m in {HEAVY!r} if m in sys.modules]))"
     assert _fresh(code) == []
