@@ -80,8 +80,8 @@ def _compose_euler(cos, sin, order: str, out) -> None:
 
     ``cos[n]`` and ``sin[n]`` are the cosine and sine of the half angle about axis ``order[n]``
     (arrays that broadcast together); an order of fewer than three letters is completed with
-    the missing axes at angle 0. The product of three axis quaternions in closed form, with
-    ``sign = +1`` when the axes ``(i, j, k)`` are cyclic.
+    the missing axes at angle 0. The product of the three axis quaternions in closed form: the
+    cyclic orders (XYZ, YZX, ZXY) and the others differ only in the signs of the second terms.
     """
     missing = [letter for letter in "XYZ" if letter not in order]
     cos = list(cos) + [1.0] * len(missing)
