@@ -231,3 +231,12 @@ def test_euler_angles_broadcast_and_are_validated():
     assert Q.to_euler(q).shape == (5, 3)
     with pytest.raises((TypeError, ValueError), match="pitch"):
         Q.from_euler(0.0, "up", 0.0)
+
+
+def test_the_left_matrix_product_and_the_componentwise_cross_product_equal_the_reference_forms():
+    rng = np.random.default_rng(21)
+    p, q = rng.normal(size=(2, 50, 4))
+    np.testing.assert_allclose(Q._multiply_unchecked(p, q), Q.multiply(p, q), atol=1e-12)
+    a, b = rng.normal(size=(2, 50, 3))
+    np.testing.assert_allclose(Q._cross(a, b), np.cross(a, b), atol=1e-12)
+    np.testing.assert_allclose(Q._cross(a[0], b), np.cross(a[0], b), atol=1e-12)

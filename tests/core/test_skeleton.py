@@ -1,4 +1,5 @@
 import json
+import re
 
 import numpy as np
 import pytest
@@ -379,3 +380,60 @@ def test_a_version_1_file_with_offsets_is_refused(tmp_path):
     data["version"] = 1
     with pytest.raises(ValueError, match=r"bone 'b0' has \['frame_rotation'\], which need version 2"):
         skinlab.Skeleton.from_dict(data)
+
+
+def test_from_arrays_builds_what_add_bone_builds():
+    rng = np.random.default_rng(31)
+    n = 12
+    parents = [-1] + [int(rng.integers(0, i)) for i in range(1, n)]
+    lengths = rng.uniform(0.0, 1.0, n)
+    rotations = rng.normal(size=(n, 4))
+    offsets = rng.normal(size=(n, 3))
+    frames = rng.normal(size=(n, 4))
+    frames[3] = [2.0, 0.0, 0.0, 0.0]  # the identity once normalised: stored as no frame rotation
+    root = rng.normal(size=3)
+    names = [f"b{i}" for i in range(n)]
+    built = skinlab.Skeleton(root_position=root)
+    for i in range(n):
+        built.add_bone(
+            names[i],
+            None if i == 0 else names[parents[i]],
+            lengths[i],
+            rotations[i],
+            None if i == 0 else offsets[i],
+            frames[i],
+        )
+    fast = skinlab.Skeleton.from_arrays(names, parents, lengths, rotations, offsets, frames, root_position=root)
+    assert fast.to_dict() == built.to_dict()
+    a, b = fast.forward_kinematics(), built.forward_kinematics()
+    np.testing.assert_array_equal(a.heads, b.heads)
+    np.testing.assert_array_equal(a.orientations, b.orientations)
+    plain = skinlab.Skeleton.from_arrays(names[:3], [-1, 0, 1], [1.0, 1.0, 1.0], np.tile([1.0, 0, 0, 0], (3, 1)))
+    np.testing.assert_allclose(plain.forward_kinematics().tails[-1], [0.0, 3.0, 0.0])
+
+
+@pytest.mark.parametrize(
+    ("change", "error", "message"),
+    [
+        ({"names": ["a", "b", "a"]}, ValueError, "names: duplicate bone name 'a'"),
+        ({"names": ["a", " b", "c"]}, ValueError, "name: bone names must be non-empty"),
+        ({"parents": [-1, 0, 2]}, ValueError, "parents: bone 'c' has parent 2, expected an index from 0 to 1"),
+        ({"parents": [0, 0, 1]}, ValueError, "parents: bone 'a' has parent 0, expected -1"),
+        ({"parents": [-1, 0.0, 1]}, TypeError, "parents: bone 'b' has parent 0.0"),
+        ({"lengths": [1.0, -1.0, 1.0]}, ValueError, "lengths: bone 'b' has a negative length"),
+        ({"rotations": [[1, 0, 0, 0], [0, 0, 0, 0], [1, 0, 0, 0]]}, ValueError, "rotations: "),
+        ({"rotations": [[1, 0, 0, 0]]}, ValueError, "rotations: expected 3 rows (one per bone), got 1"),
+        ({"offsets": [[0, 0, 0], [0, np.nan, 0], [0, 0, 0]]}, ValueError, "offsets: contains NaN"),
+    ],
+)
+def test_from_arrays_refuses_bad_bones_naming_them(change, error, message):
+    arguments = {
+        "names": ["a", "b", "c"],
+        "parents": [-1, 0, 1],
+        "lengths": [1.0, 1.0, 1.0],
+        "rotations": np.tile([1.0, 0.0, 0.0, 0.0], (3, 1)),
+        "offsets": np.zeros((3, 3)),
+    }
+    arguments.update(change)
+    with pytest.raises(error, match=re.escape(message)):
+        skinlab.Skeleton.from_arrays(**arguments)

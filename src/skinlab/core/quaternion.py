@@ -84,6 +84,25 @@ def multiply(p, q) -> np.ndarray:
     )
 
 
+_LEFT_INDEX = np.array([[0, 1, 2, 3], [1, 0, 3, 2], [2, 3, 0, 1], [3, 2, 1, 0]])
+_LEFT_SIGN = np.array([[1.0, -1.0, -1.0, -1.0], [1.0, 1.0, -1.0, 1.0], [1.0, 1.0, 1.0, -1.0], [1.0, -1.0, 1.0, 1.0]])
+
+
+def _multiply_unchecked(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """:func:`multiply` for float arrays ``p, q (m, 4)`` without validating, as ``L(p) q``.
+
+    ``L(p)`` is the 4x4 matrix of left multiplication by ``p`` (rows ``(w, -x, -y, -z)``,
+    ``(x, w, -z, y)``, ``(y, z, w, -x)``, ``(z, -y, x, w)``): a few numpy calls for any ``m``,
+    for loops over the levels of a tree where numpy's per-call cost dominates.
+    """
+    return np.matmul(p[:, _LEFT_INDEX] * _LEFT_SIGN, q[:, :, None])[:, :, 0]
+
+
+def _normalize_unchecked(q: np.ndarray) -> np.ndarray:
+    """``q / |q|`` row by row for a float array ``(m, 4)`` of non-zero quaternions, without validating."""
+    return q / np.sqrt(np.einsum("ij,ij->i", q, q))[:, None]
+
+
 def multiply_vector_form(p, q) -> np.ndarray:
     """Hamilton product in the scalar-vector form the shader uses (thesis eq. 3).
 
@@ -277,8 +296,23 @@ def _rotate_unit(v: np.ndarray, q: np.ndarray) -> np.ndarray:
     ``q (0, v) q*`` expanded for a unit ``q = (w, u)``: ``v + 2 w (u x v) + 2 u x (u x v)``.
     """
     w, u = q[..., :1], q[..., 1:]
-    uv = np.cross(u, v)
-    return v + 2.0 * w * uv + 2.0 * np.cross(u, uv)
+    uv = _cross(u, v)
+    return v + 2.0 * w * uv + 2.0 * _cross(u, uv)
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``numpy.cross`` of float arrays ``(..., 3)`` (broadcasting), component by component.
+
+    Three products of differences into one output array: a third of ``numpy.cross``'s time on a
+    few vectors, half of it on a million (it skips ``numpy.cross``'s axis handling and copies).
+    """
+    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
+    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
+    out = np.empty(a.shape if a.shape == b.shape else np.broadcast_shapes(a.shape, b.shape))
+    out[..., 0] = a1 * b2 - a2 * b1
+    out[..., 1] = a2 * b0 - a0 * b2
+    out[..., 2] = a0 * b1 - a1 * b0
+    return out
 
 
 def to_matrix(q) -> np.ndarray:

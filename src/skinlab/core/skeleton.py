@@ -45,6 +45,9 @@ __all__ = ["Skeleton", "Pose", "BONE_DIRECTION", "SKELETON_FORMAT", "SKELETON_VE
 BONE_DIRECTION = np.array([0.0, 1.0, 0.0])
 """A bone's rest direction in its own frame, ``(0, 1, 0)`` ("up")."""
 
+_IDENTITY = np.array([1.0, 0.0, 0.0, 0.0])
+_ZERO = np.zeros(3)
+
 SKELETON_FORMAT = "skinlab-skeleton"
 SKELETON_VERSION = 2
 """The version :meth:`Skeleton.save` writes when a bone has an offset or a frame rotation;
@@ -55,6 +58,14 @@ SKELETON_VERSIONS = (1, 2)
 
 _BONE_NAME = r'[{,]\s*("name")\s*:'
 """Where a bone's entry names it in a skeleton file (its k-th match is bone k)."""
+
+
+def _per_bone(values, name: str, n: int, width: int) -> np.ndarray:
+    """``values`` as a finite float array of shape (n, width), else a ``ValueError`` naming ``name``."""
+    array = as_float_array(values, name, last_dim=width, ndim=2)
+    if array.shape[0] != n:
+        raise ValueError(f"{name}: expected {n} rows (one per bone), got {array.shape[0]}")
+    return array
 
 
 @dataclass(frozen=True, eq=False)
@@ -379,6 +390,92 @@ class Skeleton:
         self._frames.append(frame)
         return len(self._names) - 1
 
+    @classmethod
+    def from_arrays(
+        cls,
+        names,
+        parents,
+        lengths,
+        rotations,
+        offsets=None,
+        frame_rotations=None,
+        root_position=(0.0, 0.0, 0.0),
+    ) -> Skeleton:
+        """A skeleton from per-bone arrays, checked in one pass (the file readers build rigs so).
+
+        The same skeleton as :meth:`add_bone` called bone by bone with these values, at the
+        cost of a few numpy calls instead of a few per bone.
+
+        Parameters
+        ----------
+        names : sequence of str, length n
+            Unique, non-empty bone names.
+        parents : sequence of int, length n
+            Each bone's parent index, smaller than its own (topological order); ``-1`` for the
+            root, which is bone 0 and the only one.
+        lengths : array_like, shape (n,)
+            Zero or positive.
+        rotations : array_like, shape (n, 4)
+            Rotations relative to the parents, w-first; normalised here.
+        offsets : array_like, shape (n, 3), optional
+            Every non-root bone's head in its parent's joint frame (row 0, the root's, is not
+            read: its head is ``root_position``); default the parent's tail for every bone.
+        frame_rotations : array_like, shape (n, 4), optional
+            Joint frame to bone frame, w-first, normalised here; default the identity.
+        root_position : array_like, shape (3,)
+
+        Returns
+        -------
+        Skeleton
+
+        Raises
+        ------
+        TypeError
+            A name is not a string or a parent not an integer.
+        ValueError
+            Duplicate or empty names, parents out of order, more than one root, a negative
+            length, a zero quaternion, NaN or wrong shapes; the message names the argument and,
+            where it is one bone's, the bone.
+        """
+        skeleton = cls(root_position)
+        names = [cls._check_name(name) for name in names]
+        n = len(names)
+        if n == 0:
+            raise ValueError("names: a skeleton needs at least one bone")
+        if len(set(names)) != n:
+            duplicate = next(name for k, name in enumerate(names) if name in names[:k])
+            raise ValueError(f"names: duplicate bone name {duplicate!r}")
+        parents = list(parents)
+        if len(parents) != n:
+            raise ValueError(f"parents: expected {n} parent indices (one per name), got {len(parents)}")
+        for i, p in enumerate(parents):
+            if type(p) is not int and not isinstance(p, np.integer):
+                raise TypeError(f"parents: bone {names[i]!r} has parent {p!r}, expected an integer index")
+            if (i == 0 and p != -1) or (i > 0 and not 0 <= p < i):
+                rule = "-1 (bone 0 is the root)" if i == 0 else f"an index from 0 to {i - 1} (parents come first)"
+                raise ValueError(f"parents: bone {names[i]!r} has parent {p!r}, expected {rule}")
+        lengths = as_float_array(lengths, "lengths", ndim=1)
+        if lengths.shape != (n,):
+            raise ValueError(f"lengths: expected shape ({n},), got {lengths.shape}")
+        if np.any(lengths < 0):
+            raise ValueError(f"lengths: bone {names[int(np.argmax(lengths < 0))]!r} has a negative length")
+        rotations = quat.normalize(_per_bone(rotations, "rotations", n, 4), "rotations")
+        skeleton._names = names
+        skeleton._parents = [int(p) for p in parents]
+        skeleton._lengths = lengths.tolist()
+        skeleton._rotations = list(rotations)
+        if offsets is None:
+            skeleton._offsets = [None] * n
+        else:
+            skeleton._offsets = [None] + list(_per_bone(offsets, "offsets", n, 3)[1:].copy())
+        if frame_rotations is None:
+            skeleton._frames = [None] * n
+        else:
+            frames = quat.normalize(_per_bone(frame_rotations, "frame_rotations", n, 4), "frame_rotations")
+            plain = np.all(frames == _IDENTITY, axis=1)
+            skeleton._frames = [None if identity else f for identity, f in zip(plain.tolist(), frames)]
+        return skeleton
+
     def remove_bone(self, name: str) -> tuple:
         """Remove bone ``name`` and its whole subtree.
 
@@ -500,6 +597,9 @@ class Skeleton:
             if root_position is None
             else as_float_array(root_position, "root_position", last_dim=3, ndim=1)
         )
+        levels = self._levels()
+        if self.has_offsets:
+            return self._forward_kinematics_with_offsets(root, levels)
         n = self.n_bones
         parents = np.array(self._parents)
         rotations = np.array(self._rotations)
@@ -507,10 +607,7 @@ class Skeleton:
         heads = np.empty((n, 3))
         tails = np.empty((n, 3))
         orientations = np.empty((n, 4))
-        levels = self._levels()
         (root_bone,) = levels[0]
-        if self.has_offsets:
-            return self._forward_kinematics_with_offsets(root, levels)
         orientations[root_bone] = rotations[root_bone]
         heads[root_bone] = root
         tails[root_bone] = root + quat.rotate(BONE_DIRECTION, rotations[root_bone]) * lengths[root_bone]
@@ -579,30 +676,31 @@ class Skeleton:
         return Pose(names, parents, points[:-1], points[1:], orientations)
 
     def _forward_kinematics_with_offsets(self, root: np.ndarray, levels: list) -> Pose:
-        """Forward kinematics with offsets and frame rotations (see the module documentation)."""
+        """Forward kinematics with offsets and frame rotations (see the module documentation).
+
+        Only the joint orientations need the walk a level at a time; the bone frames, the steps
+        from each parent's head and the tails are one vectorised step each over all bones.
+        """
         n = self.n_bones
         parents = np.array(self._parents)
         rotations = np.array(self._rotations)
         lengths = np.array(self._lengths)[:, None]
-        frames = np.array([quat.identity() if f is None else f for f in self._frames])
+        frames = np.array([_IDENTITY if f is None else f for f in self._frames])
         has_offset = np.array([o is not None for o in self._offsets])
-        offsets = np.array([np.zeros(3) if o is None else o for o in self._offsets])
-        joints = np.empty((n, 4))
-        orientations = np.empty((n, 4))
+        offsets = np.array([_ZERO if o is None else o for o in self._offsets])
+        joints = rotations.copy()
+        for level in levels[1:]:
+            turned = quat._multiply_unchecked(joints[parents[level]], rotations[level])
+            joints[level] = quat._normalize_unchecked(turned)
+        orientations = quat._normalize_unchecked(quat._multiply_unchecked(joints, frames))
+        along = quat._rotate_unit(BONE_DIRECTION, orientations) * lengths
+        above = np.maximum(parents, 0)
+        steps = np.where(has_offset[:, None], quat._rotate_unit(offsets, joints[above]), along[above])
         heads = np.empty((n, 3))
-        tails = np.empty((n, 3))
-        (root_bone,) = levels[0]
-        joints[root_bone] = rotations[root_bone]
-        heads[root_bone] = root
-        for k, level in enumerate(levels):
-            if k:
-                parent = parents[level]
-                joints[level] = quat.normalize(quat.multiply(joints[parent], rotations[level]))
-                placed = heads[parent] + quat.rotate(offsets[level], joints[parent])
-                heads[level] = np.where(has_offset[level, None], placed, tails[parent])
-            orientations[level] = quat.normalize(quat.multiply(joints[level], frames[level]))
-            tails[level] = heads[level] + quat.rotate(BONE_DIRECTION, orientations[level]) * lengths[level]
-        return Pose(self.names, self.parents, heads, tails, orientations, joints)
+        heads[levels[0]] = root
+        for level in levels[1:]:
+            heads[level] = heads[parents[level]] + steps[level]
+        return Pose(self.names, self.parents, heads, heads + along, orientations, joints)
 
     # -------------------------------------------------------------------- files
     def to_dict(self) -> dict:
