@@ -189,3 +189,23 @@ def skinned_positions(path, skin=0, animation=None, t=0.0):
                     total += w
             out.append((blended / total @ np.append(position, 1.0))[:3])
     return np.array(out)
+
+
+def rest_world_matrices(doc):
+    """Every node's global matrix at rest (no animation): ``global(parent) @ T @ R @ S`` or its matrix."""
+    nodes = doc["nodes"]
+    parent = {c: i for i, node in enumerate(nodes) for c in node.get("children", [])}
+    local = []
+    for node in nodes:
+        if "matrix" in node:
+            local.append(np.array(node["matrix"], float).reshape(4, 4).T)
+            continue
+        m = np.eye(4)
+        m[:3, :3] = matrix_of_quaternion(*node.get("rotation", [0, 0, 0, 1])) * np.array(node.get("scale", [1, 1, 1]))
+        m[:3, 3] = node.get("translation", [0, 0, 0])
+        local.append(m)
+
+    def world(i):
+        return local[i] if i not in parent else world(parent[i]) @ local[i]
+
+    return [world(i) for i in range(len(nodes))]

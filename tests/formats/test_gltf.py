@@ -272,7 +272,7 @@ def _nan_weights(doc):
         (_set(["nodes", 2, "children"], [1]), "its ancestors form a cycle"),
         (
             _set(["nodes", 1, "scale"], [1.0, 2.0, 1.0]),
-            "nodes[1] (the root joint, with the nodes above it): non-uniform",
+            "animations[0].channels[0]: rotates node 'node2' below the uneven scale of node 'node1' (nodes[1])",
         ),
         (_set(["animations", 0, "channels", 0, "target", "path"], "scale"), "animations[0].samplers[0].output: scale"),
         (_set(["accessors", 2, "componentType"], 5127), "accessors[2].componentType: 5127"),
@@ -396,3 +396,116 @@ def test_every_shipped_sample_loads_and_the_package_data_stays_small():
     assert all(SAMPLES[name] in (DATA / "LICENSES.md").read_text() for name in SAMPLES)
     with pytest.raises(ValueError, match="name: expected one of"):
         skinlab.sample("dragon")
+
+
+# ------------------------------------------------------------------------------ static scale
+def _set_inverse_binds(doc, matrices):
+    """Replace skin 0's inverse bind matrices by ``matrices`` (n, 4, 4), column-major in the file."""
+    flat = np.asarray(matrices).transpose(0, 2, 1).reshape(len(matrices), 16)
+    doc["skins"][0]["inverseBindMatrices"] = _add_accessor(doc, flat, 5126, "MAT4")
+
+
+def _bind_at_rest(doc):
+    """Inverse bind matrices that are the inverses of the joints' rest world matrices (what exporters write)."""
+    world = reference.rest_world_matrices(doc)
+    _set_inverse_binds(doc, np.linalg.inv([world[j] for j in doc["skins"][0]["joints"]]))
+
+
+def _armature(doc, **transform):
+    """Put SimpleSkin's root joint under a new node with ``transform`` (TRS or matrix)."""
+    doc["nodes"].append({"name": "armature", "children": [1], **transform})
+    doc["scenes"][0]["nodes"] = [0, len(doc["nodes"]) - 1]
+
+
+def _check_all_methods_against_reference(path, rig, times):
+    _check_against_reference(path, rig, times)
+    skeleton = rig.skeleton.copy()
+    for name in rig.animations:
+        for t in times:
+            rig.animations[name].apply(skeleton, t, loop=False)
+            pose = skeleton.forward_kinematics()
+            np.testing.assert_allclose(
+                skinlab.skin(rig.binding, pose, method="palette")[0], skinlab.skin(rig.binding, pose)[0], atol=1e-9
+            )
+
+
+@pytest.mark.parametrize("bind", ["at the scaled rest", "as before the scale"])
+def test_an_armature_scaled_0_01_skins_as_the_specification_says(tmp_path, bind):
+    doc = _document("SimpleSkin.gltf")
+    _armature(doc, scale=[0.01, 0.01, 0.01], translation=[0.3, 0.0, -0.2])
+    if bind == "at the scaled rest":
+        _bind_at_rest(doc)
+    variant = _write(tmp_path, doc)
+    rig = load_gltf(variant)
+    size = np.ptp(reference.skinned_positions(variant), axis=0).max()
+    assert size < 0.05 if bind == "as before the scale" else size > 0.5  # the spec shrinks an unscaled bind
+    _check_all_methods_against_reference(variant, rig, (0.0, 0.7, 1.9, 3.3, 5.0))
+
+
+def test_a_non_uniform_scale_above_the_root_joint_at_rest_and_under_a_turning_joint(tmp_path):
+    doc = _document("SimpleSkin.gltf")
+    _armature(doc, scale=[1.0, 2.0, 0.5], rotation=[0.0, 0.0, 0.25881905, 0.96592583])
+    animated = _write(tmp_path, doc, "animated.gltf")
+    message = (
+        "animations[0].channels[0]: rotates node 'node2' below the uneven scale of node 'armature' (nodes[3]); "
+        "rigid joints cannot follow the shear"
+    )
+    with pytest.raises(ValueError, match=re.escape(message)):
+        load_gltf(animated)
+    del doc["animations"]
+    still = _write(tmp_path, doc, "still.gltf")
+    rig = load_gltf(still)
+    np.testing.assert_allclose(
+        skinlab.skin(rig.binding, rig.skeleton.forward_kinematics())[0], reference.skinned_positions(still), atol=1e-6
+    )
+
+
+def test_a_matrix_node_with_non_uniform_scale_above_the_root_joint(tmp_path):
+    doc = _document("SimpleSkin.gltf")
+    rng = np.random.default_rng(5)
+    turn = skinlab.quaternion.to_matrix(skinlab.quaternion.normalize(rng.normal(size=4)))
+    matrix = np.eye(4)
+    matrix[:3, :3] = turn @ np.diag([0.5, 1.5, 1.0]) @ turn.T  # a stretch along a tilted axis
+    matrix[:3, 3] = [0.1, -0.4, 0.2]
+    _armature(doc, matrix=matrix.T.ravel().tolist())
+    del doc["animations"]
+    _bind_at_rest(doc)
+    variant = _write(tmp_path, doc)
+    _check_all_methods_against_reference(variant, load_gltf(variant), (0.0,))
+
+
+def test_non_uniform_static_scale_on_a_joint_with_rotations_below_it(tmp_path):
+    doc = _document("Fox.gltf")
+    spine = next(i for i, node in enumerate(doc["nodes"]) if node.get("name") == "b_Spine01_02")
+    doc["nodes"][spine]["scale"] = [1.3, 0.8, 1.1]
+    _bind_at_rest(doc)
+    animated = _write(tmp_path, doc, "animated.gltf")
+    message = "animations[0].channels[0]: rotates node 'b_Head_05' below the uneven scale of node 'b_Spine01_02'"
+    with pytest.raises(ValueError, match=re.escape(message)):
+        load_gltf(animated)
+    del doc["animations"]
+    still = _write(tmp_path, doc, "still.gltf")
+    rig = load_gltf(still)
+    _check_all_methods_against_reference(still, rig, (0.0,))
+    rotated = [c for c in doc["nodes"][spine]["children"] if doc["nodes"][c].get("rotation")]
+    assert rotated  # the joints below the scaled one turn at rest: their frames are sheared, and still exact
+
+
+def test_non_uniform_scale_on_an_animated_leaf_joint_follows_every_animation(tmp_path):
+    doc = _document("Fox.gltf")
+    head = next(i for i, node in enumerate(doc["nodes"]) if node.get("name") == "b_Head_05")
+    doc["nodes"][head]["scale"] = [1.5, 0.7, 1.2]
+    _bind_at_rest(doc)
+    variant = _write(tmp_path, doc)
+    rig = load_gltf(variant)
+    _check_all_methods_against_reference(variant, rig, (0.0, 0.31, 1.2))
+
+
+def test_inverse_binds_at_a_scale_the_nodes_do_not_share_are_refused(tmp_path):
+    doc = _document("SimpleSkin.gltf")
+    d, buffers = reference.read(DATA / "SimpleSkin.gltf")
+    matrices = reference.accessor(d, buffers, 4).reshape(-1, 4, 4).transpose(0, 2, 1)
+    matrices[1] = matrices[1] @ np.diag([1.0, 3.0, 1.0, 1.0])
+    _set_inverse_binds(doc, matrices)
+    with pytest.raises(ValueError, match=re.escape("skins[0].inverseBindMatrices[1]: with its joint's static scale")):
+        load_gltf(_write(tmp_path, doc))

@@ -13,9 +13,15 @@ The conversions at this edge (glTF is right-handed, Y up, metres, like skinlab):
   the parent joint's frame); non-joint nodes between two joints are folded into the child, the
   transforms of the nodes above the root joint into the root. The skinned mesh node's own
   transform is ignored, as the specification says.
-* Static uniform scale (an armature scaled 0.01) is folded into the offsets; skinning then gives
-  what the file's scaled joint matrices give. Non-uniform scale on a joint or an ancestor, and
-  animated scale, are refused with an error naming the node and the channel.
+* Static scale, uniform or not, on joints and on the nodes above the root joint is honoured. Each
+  joint's world matrix in the file is written as a rigid joint frame (the skeleton's) times a
+  static linear map; that map goes into the children's offsets and the bone-local copies, and a
+  stretch the inverse bind matrices leave on every joint alike (an armature scaled 0.01 with
+  unscaled inverse binds) into the mesh, so that ``"lbs"``, ``"dqs"`` and ``"palette"`` all give
+  the specification's positions. An uneven scale above a joint shears that joint's frame as it
+  turns, which rigid joints cannot follow: an animation that rotates such a joint is refused
+  naming the channel, and a skinlab pose that turns it moves it rigidly. Animated scale is
+  refused naming the node and the channel.
 * Each joint's bone, drawn from its head, points towards its children (their mean) or, for a
   leaf, on in its parent's direction at half the parent's length; a frame rotation turns the
   joint's frame so that the bone points along ``(0, 1, 0)``.
@@ -50,6 +56,7 @@ import struct
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NamedTuple
 from urllib.parse import unquote
 
 import numpy as np
@@ -68,13 +75,17 @@ __all__ = ["Rig", "load_gltf", "save_gltf", "GLB_MAGIC"]
 GLB_MAGIC = b"glTF"
 _CHUNK_JSON = 0x4E4F534A
 _CHUNK_BIN = 0x004E4942
-_COMPONENTS = {5120: "<i1", 5121: "<u1", 5122: "<i2", 5123: "<u2", 5125: "<u4", 5126: "<f4"}
+_COMPONENTS = {
+    k: np.dtype(v) for k, v in {5120: "<i1", 5121: "<u1", 5122: "<i2", 5123: "<u2", 5125: "<u4", 5126: "<f4"}.items()
+}
 _NORMALIZE = {5120: 127.0, 5121: 255.0, 5122: 32767.0, 5123: 65535.0}
 _WIDTH = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
 _CUBIC_STEPS = 8
 """A CUBICSPLINE segment becomes this many slerped pieces (exact at their ends, close between)."""
 _SCALE_TOLERANCE = 1e-5
 """Relative spread of a scale's components (or an animated scale's values) still read as uniform/static."""
+_BIND_SCALE_TOLERANCE = 1e-6
+"""How far from the identity the stretch the inverse bind matrices leave may be before the mesh is scaled by it."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -136,8 +147,11 @@ class _File:
         if not isinstance(version, str) or not version.startswith("2."):
             self.fail(f"asset.version: this reader reads glTF 2.x, the file says {version!r}")
         self.binary = binary
+        self._lists: dict = {}
         self._buffers: dict = {}
+        self._views: dict = {}
         self._accessors: dict = {}
+        self._key_times: dict = {}
 
     def fail(self, message: str):
         raise ValueError(f"{self.source}: {message}")
@@ -169,38 +183,43 @@ class _File:
 
     # ------------------------------------------------------------------ generic lookups
     def items(self, key: str) -> list:
+        if key in self._lists:
+            return self._lists[key]
         value = self.doc.get(key, [])
-        if not isinstance(value, list):
+        if type(value) is not list:
             self.fail(f"{key}: must be a list")
+        self._lists[key] = value
         return value
 
     def item(self, key: str, index, where: str) -> dict:
         items = self.items(key)
-        if isinstance(index, bool) or not isinstance(index, int) or not 0 <= index < len(items):
+        if type(index) is not int or not 0 <= index < len(items):
             self.fail(f"{where}: {index!r} is not an index into {key} (0..{len(items) - 1})")
         value = items[index]
-        if not isinstance(value, dict):
+        if type(value) is not dict:
             self.fail(f"{key}[{index}]: must be an object")
         return value
 
     def integer(self, obj: dict, key: str, where: str, default=None, low: int = 0) -> int:
         value = obj.get(key, default)
-        if isinstance(value, bool) or not isinstance(value, int) or value < low:
+        if type(value) is not int or value < low:
             self.fail(f"{where}.{key}: expected an integer >= {low}, got {value!r}")
         return value
 
-    def numbers(self, obj: dict, key: str, where: str, count: int, default) -> np.ndarray:
-        value = obj.get(key, default)
-        if (
-            not isinstance(value, list)
-            or len(value) != count
-            or not all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in value)
-        ):
+    def floats(self, obj: dict, key: str, where: str, count: int, default: tuple) -> tuple:
+        """``obj[key]``, ``count`` finite JSON numbers, as a tuple of floats (``default`` when absent)."""
+        if key not in obj:
+            return default
+        value = obj[key]
+        if type(value) is not list or len(value) != count or any(type(x) not in (float, int) for x in value):
             self.fail(f"{where}.{key}: expected {count} numbers, got {value!r}")
-        array = np.array(value, dtype=np.float64)
-        if not np.all(np.isfinite(array)):
+        try:
+            numbers = tuple(map(float, value))
+        except OverflowError:
+            self.fail(f"{where}.{key}: an integer is too large for a float")
+        if not all(map(math.isfinite, numbers)):
             self.fail(f"{where}.{key}: contains NaN or infinite values")
-        return array
+        return numbers
 
     # ------------------------------------------------------------------------ buffers
     def buffer(self, index: int, where: str) -> bytes:
@@ -214,7 +233,7 @@ class _File:
             if index != 0 or self.binary is None:
                 self.fail(f"{name}.uri: missing, and only buffer 0 of a GLB may use the BIN chunk")
             data = self.binary
-        elif not isinstance(uri, str):
+        elif type(uri) is not str:
             self.fail(f"{name}.uri: must be a string")
         elif uri.startswith("data:"):
             head, _, payload = uri.partition(",")
@@ -232,11 +251,13 @@ class _File:
                 self.fail(f"{name}.uri: cannot read {uri!r} ({exc.strerror or exc})")
         if len(data) < length:
             self.fail(f"{name}.byteLength: says {length} bytes, the data has {len(data)} (truncated)")
-        self._buffers[index] = data[:length]
+        self._buffers[index] = data if len(data) == length else data[:length]
         return self._buffers[index]
 
     def view(self, index, where: str):
-        """``(bytes, offset, length, stride)`` of buffer view ``index``."""
+        """``(bytes, offset, length, stride)`` of buffer view ``index``, checked once."""
+        if type(index) is int and index in self._views:
+            return self._views[index]
         view = self.item("bufferViews", index, where)
         name = f"bufferViews[{index}]"
         data = self.buffer(self.integer(view, "buffer", name), f"{name}.buffer")
@@ -249,11 +270,13 @@ class _File:
             stride = self.integer(view, "byteStride", name, low=4)
             if stride > 252 or stride % 4:
                 self.fail(f"{name}.byteStride: must be a multiple of 4 from 4 to 252, got {stride}")
-        return data, offset, length, stride
+        self._views[index] = data, offset, length, stride
+        return self._views[index]
 
-    def _read(self, view_index, byte_offset: int, count: int, dtype: str, width: int, where: str, strided=True):
+    def _read(self, view_index, byte_offset: int, count: int, dtype, width: int, where: str, strided=True):
+        """A read-only (count, width) view of the buffer's bytes (the view's byteStride when ``strided``)."""
         data, offset, length, stride = self.view(view_index, f"{where}.bufferView")
-        item = np.dtype(dtype).itemsize
+        item = dtype.itemsize
         element = item * width
         step = (stride or element) if strided else element
         if byte_offset % item:
@@ -263,21 +286,20 @@ class _File:
         end = byte_offset + (count - 1) * step + element
         if end > length:
             self.fail(f"{where}.count: {count} elements need {end} bytes, the view has {length}")
-        array = np.ndarray((count, width), dtype=dtype, buffer=data, offset=offset + byte_offset, strides=(step, item))
-        return np.array(array)
+        return np.ndarray((count, width), dtype=dtype, buffer=data, offset=offset + byte_offset, strides=(step, item))
 
     def accessor(self, index, where: str) -> np.ndarray:
-        """The values of accessor ``index``, shape (count, width): floats (normalized) or integers."""
-        key = index if isinstance(index, int) and not isinstance(index, bool) else None
-        if key in self._accessors:
-            return self._accessors[key]
+        """The values of accessor ``index``, shape (count, width), read-only: float64 (float or
+        normalized components) or the file's integers."""
+        if type(index) is int and index in self._accessors:
+            return self._accessors[index]
         accessor = self.item("accessors", index, where)
         name = f"accessors[{index}]"
         component = accessor.get("componentType")
-        if isinstance(component, bool) or not isinstance(component, int) or component not in _COMPONENTS:
+        if type(component) is not int or component not in _COMPONENTS:
             self.fail(f"{name}.componentType: {component!r} is not a glTF component type")
         kind = accessor.get("type")
-        if not isinstance(kind, str) or kind not in _WIDTH:
+        if type(kind) is not str or kind not in _WIDTH:
             self.fail(f"{name}.type: {kind!r} is not a glTF accessor type")
         if kind in ("MAT2", "MAT3") and component != 5126:
             self.fail(f"{name}.type: {kind} with {component} components (column padding) is not read")
@@ -296,28 +318,42 @@ class _File:
         if accessor.get("normalized", False) is True:
             if component not in _NORMALIZE:
                 self.fail(f"{name}.normalized: only integer components can be normalized")
-            values = np.maximum(values.astype(np.float64) / _NORMALIZE[component], -1.0)
+            values = np.maximum(values / _NORMALIZE[component], -1.0)
         elif component == 5126:
             values = values.astype(np.float64)
-            if not np.all(np.isfinite(values)):
+            # float32 values cannot overflow a float64 sum: it is finite exactly when every value is
+            if not math.isfinite(np.add.reduce(values, axis=None)):
                 row = int(np.argwhere(~np.isfinite(values))[0, 0])
                 self.fail(f"{name}: element {row} is NaN or infinite")
         values.flags.writeable = False
-        if key is not None:
-            self._accessors[key] = values
+        self._accessors[index] = values
         return values
 
+    def key_times(self, index, where: str) -> np.ndarray:
+        """A sampler's ``input``: float SCALAR key times, >= 0 and strictly increasing, shape
+        (count,); checked once per accessor. ``where`` names the sampler."""
+        if type(index) is int and index in self._key_times:
+            return self._key_times[index]
+        times = self.accessor(index, f"{where}.input")
+        if times.shape[1] != 1 or times.dtype != np.float64:
+            self.fail(f"{where}.input: must be a float SCALAR accessor")
+        times = times[:, 0]
+        if times[0] < 0 or np.any(times[1:] <= times[:-1]):
+            self.fail(f"{where}.input: key times must be >= 0 and strictly increasing")
+        self._key_times[index] = times
+        return times
+
     def _sparse(self, sparse, values, component: int, width: int, name: str):
-        if not isinstance(sparse, dict):
+        if type(sparse) is not dict:
             self.fail(f"{name}: must be an object")
         count = self.integer(sparse, "count", name, low=1)
         if count > len(values):
             self.fail(f"{name}.count: {count} is more than the accessor's {len(values)} elements")
         indices_info, values_info = sparse.get("indices"), sparse.get("values")
-        if not isinstance(indices_info, dict) or not isinstance(values_info, dict):
+        if type(indices_info) is not dict or type(values_info) is not dict:
             self.fail(f"{name}: needs 'indices' and 'values' objects")
         index_type = indices_info.get("componentType")
-        if isinstance(index_type, bool) or index_type not in (5121, 5123, 5125):
+        if type(index_type) is not int or index_type not in (5121, 5123, 5125):
             self.fail(f"{name}.indices.componentType: {index_type!r} is not an unsigned integer type")
         indices = self._read(
             indices_info.get("bufferView"),
@@ -347,41 +383,19 @@ class _File:
 
 
 # ------------------------------------------------------------------------------ transforms
-def _trs_matrix(translation, rotation_xyzw, scale) -> np.ndarray:
-    """glTF's ``T * R * S`` for column vectors; ``rotation_xyzw`` normalised here (not zero)."""
-    x, y, z, w = rotation_xyzw / np.sqrt(rotation_xyzw @ rotation_xyzw)
-    m = np.eye(4)
-    m[:3, :3] = [
-        [1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
-        [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],
-        [2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)],
-    ]
-    m[:3, :3] *= scale
-    m[:3, 3] = translation
-    return m
+def _polar(linear: np.ndarray):
+    """Right polar decomposition ``L = R U`` of (m, 3, 3) matrices with positive determinants.
 
-
-def _decompose(matrices: np.ndarray, label, fail):
-    """Translations (m, 3), w-first rotations (m, 4) and uniform scales (m,) of affine matrices (m, 4, 4).
-
-    ``label(i)`` names matrix ``i`` in errors; shear, mirroring and non-uniform scale are refused.
+    Returns the rotations ``R`` (m, 3, 3), the symmetric positive definite stretches ``U``
+    (m, 3, 3) and ``U``'s eigenvalues, the singular values of ``L`` (m, 3).
     """
-    linear = matrices[:, :3, :3]
-    determinants = np.linalg.det(linear)
-    if np.any(determinants <= 0):
-        i = int(np.argmax(determinants <= 0))
-        fail(f"{label(i)}: the transform mirrors or collapses space (determinant <= 0)")
-    columns = np.linalg.norm(linear, axis=1)
-    spread = columns.max(axis=1) - columns.min(axis=1)
-    if np.any(spread > _SCALE_TOLERANCE * columns.max(axis=1)):
-        i = int(np.argmax(spread > _SCALE_TOLERANCE * columns.max(axis=1)))
-        fail(f"{label(i)}: non-uniform scale {np.round(columns[i], 6).tolist()} is not supported (uniform scale only)")
-    scales = columns.mean(axis=1)
-    rotations = linear / scales[:, None, None]
-    error = np.abs(np.swapaxes(rotations, 1, 2) @ rotations - np.eye(3)).max(axis=(1, 2))
-    if np.any(error > 1e-4):
-        fail(f"{label(int(np.argmax(error > 1e-4)))}: the transform has shear, which a skeleton cannot hold")
-    return matrices[:, :3, 3].copy(), quat.from_matrix(rotations, tolerance=1e-3), scales
+    w, sigma, vt = np.linalg.svd(linear)
+    return w @ vt, (np.swapaxes(vt, -1, -2) * sigma[..., None, :]) @ vt, sigma
+
+
+def _uniform(sigma: np.ndarray) -> bool:
+    """Whether singular values (3,) are one scale (to :data:`_SCALE_TOLERANCE`)."""
+    return bool(sigma.max() - sigma.min() <= _SCALE_TOLERANCE * sigma.max())
 
 
 class _Nodes:
@@ -389,56 +403,94 @@ class _Nodes:
 
     def __init__(self, file: _File):
         self.file = file
-        self.nodes = file.items("nodes")
-        self.parent = {}
-        for i in range(len(self.nodes)):
-            node = file.item("nodes", i, f"nodes[{i}]")
-            children = node.get("children", [])
-            if not isinstance(children, list):
+        self.nodes = nodes = file.items("nodes")
+        count = len(nodes)
+        parent: dict = {}
+        for i, node in enumerate(nodes):
+            if type(node) is not dict:
+                file.fail(f"nodes[{i}]: must be an object")
+            if "children" not in node:
+                continue
+            children = node["children"]
+            if type(children) is not list:
                 file.fail(f"nodes[{i}].children: must be a list")
             for k, child in enumerate(children):
-                file.item("nodes", child, f"nodes[{i}].children[{k}]")
-                if child in self.parent:
-                    file.fail(f"nodes[{i}].children[{k}]: node {child} already has parent {self.parent[child]}")
-                self.parent[child] = i
-        for i in range(len(self.nodes)):
-            seen, j = {i}, i
-            while j in self.parent:
-                j = self.parent[j]
-                if j in seen:
+                if type(child) is not int or not 0 <= child < count:
+                    file.fail(f"nodes[{i}].children[{k}]: {child!r} is not an index into nodes (0..{count - 1})")
+                if child in parent:
+                    file.fail(f"nodes[{i}].children[{k}]: node {child} already has parent {parent[child]}")
+                parent[child] = i
+        self.parent = parent
+        done: set = set()  # nodes whose ancestors are known to end at a scene root
+        for i in range(count):
+            path, j = [], i
+            while j not in done:
+                if j in path:
                     file.fail(f"nodes[{i}]: its ancestors form a cycle through node {j}")
-                seen.add(j)
-        self._local = {}
+                path.append(j)
+                if j not in parent:
+                    break
+                j = parent[j]
+            done.update(path)
+        self._parts: dict = {}
+        self._local: dict = {}
 
     def name(self, i: int) -> str:
         name = self.nodes[i].get("name")
         return name.strip() if isinstance(name, str) and name.strip() else f"node{i}"
 
+    def parts(self, i: int):
+        """Node ``i``'s rest transform ``T R S`` as ``(t, q, stretch)``.
+
+        ``t`` is a (3,) tuple, ``q`` a w-first unit quaternion tuple, ``stretch`` the (3, 3)
+        matrix ``S`` or ``None`` for the identity: a TRS node's ``diag(scale)``, a matrix node's
+        symmetric factor of its polar decomposition (its ``R`` the rotation factor).
+        """
+        if i in self._parts:
+            return self._parts[i]
+        node, where, file = self.nodes[i], f"nodes[{i}]", self.file
+        if "matrix" in node:
+            m = np.array(file.floats(node, "matrix", where, 16, ())).reshape(4, 4).T
+            if m[3, 0] != 0 or m[3, 1] != 0 or m[3, 2] != 0 or m[3, 3] != 1:
+                file.fail(f"{where}.matrix: the last row must be (0, 0, 0, 1)")
+            determinant = np.linalg.det(m[:3, :3])
+            if not math.isfinite(determinant) or determinant <= 0:
+                file.fail(f"{where}.matrix: mirrors, collapses or overflows space (determinant {determinant:.3g})")
+            rotation, stretch, sigma = _polar(m[:3, :3][None])
+            q = tuple(quat.from_matrix(rotation[0]).tolist())
+            identity = np.abs(sigma - 1.0).max() <= 1e-12
+            parts = (tuple(m[:3, 3].tolist()), q, None if identity else stretch[0])
+        else:
+            t = file.floats(node, "translation", where, 3, (0.0, 0.0, 0.0))
+            x, y, z, w = file.floats(node, "rotation", where, 4, (0.0, 0.0, 0.0, 1.0))
+            size = math.sqrt(x * x + y * y + z * z + w * w)
+            if not size > 1e-6:
+                file.fail(f"{where}.rotation: the zero quaternion is no rotation")
+            if not math.isfinite(size):
+                file.fail(f"{where}.rotation: its length overflows")
+            s = file.floats(node, "scale", where, 3, (1.0, 1.0, 1.0))
+            if not s[0] * s[1] * s[2] > 0:
+                file.fail(f"{where}.scale: {list(s)} mirrors or collapses space")
+            parts = (t, (w / size, x / size, y / size, z / size), None if s == (1.0, 1.0, 1.0) else np.diag(s))
+        self._parts[i] = parts
+        return parts
+
     def local(self, i: int) -> np.ndarray:
+        """Node ``i``'s rest transform as a 4x4 matrix for column vectors."""
         if i not in self._local:
-            node, where = self.nodes[i], f"nodes[{i}]"
-            if "matrix" in node:
-                m = self.file.numbers(node, "matrix", where, 16, None).reshape(4, 4).T
-                if not np.allclose(m[3], [0, 0, 0, 1]):
-                    self.file.fail(f"{where}.matrix: the last row must be (0, 0, 0, 1)")
-            else:
-                t = self.file.numbers(node, "translation", where, 3, [0.0, 0.0, 0.0])
-                r = self.file.numbers(node, "rotation", where, 4, [0.0, 0.0, 0.0, 1.0])
-                if np.linalg.norm(r) < 1e-6:
-                    self.file.fail(f"{where}.rotation: the zero quaternion is no rotation")
-                s = self.file.numbers(node, "scale", where, 3, [1.0, 1.0, 1.0])
-                m = _trs_matrix(t, r, s)
+            t, q, stretch = self.parts(i)
+            m = np.eye(4)
+            m[:3, :3] = quat.to_matrix(np.array(q))
+            if stretch is not None:
+                m[:3, :3] = m[:3, :3] @ stretch
+            m[:3, 3] = t
             self._local[i] = m
         return self._local[i]
 
-    def world(self, i: int) -> np.ndarray:
-        chain = [i]
-        while chain[-1] in self.parent:
-            chain.append(self.parent[chain[-1]])
-        m = np.eye(4)
-        for j in reversed(chain):
-            m = m @ self.local(j)
-        return m
+    def moves(self, i: int) -> bool:
+        """Whether node ``i``'s rest transform is not the identity."""
+        t, q, stretch = self.parts(i)
+        return stretch is not None or t != (0.0, 0.0, 0.0) or q != (1.0, 0.0, 0.0, 0.0)
 
     def between(self, ancestor: int | None, node: int) -> list:
         """Nodes strictly below ``ancestor`` down to ``node`` (inclusive), top first."""
@@ -446,6 +498,31 @@ class _Nodes:
         while chain[-1] in self.parent and self.parent[chain[-1]] != ancestor:
             chain.append(self.parent[chain[-1]])
         return list(reversed(chain))
+
+    def stretched_above(self, node: int) -> str:
+        """The name of the nearest node above ``node`` whose rest transform stretches unevenly."""
+        j = node
+        while j in self.parent:
+            j = self.parent[j]
+            stretch = self.parts(j)[2]
+            if stretch is not None and not _uniform(np.linalg.eigvalsh(stretch)):
+                return f"{self.name(j)!r} (nodes[{j}])"
+        return "a node above it"
+
+
+class _Statics(NamedTuple):
+    """How the file's static scale is held, per bone (see :func:`_skeleton`).
+
+    ``linear[b]`` is the static linear map (3, 3) right of bone ``b``'s rigid joint frame in the
+    file's world matrix, ``None`` for the identity; ``folds[b]`` is ``(fixed, turn)``: the
+    affine 4x4 an animated translation of the joint passes through (``None``: none) and the
+    rotation an animated rotation is turned by (w-first, ``None``: none); ``sheared[b]`` says
+    whether an uneven scale above the joint keeps its rotation from being animated exactly.
+    """
+
+    linear: list
+    folds: list
+    sheared: list
 
 
 # --------------------------------------------------------------------------------- loading
@@ -490,13 +567,13 @@ def load_gltf(path, skin: int = 0) -> Rig:
     where = f"skins[{skin}]"
     nodes = _Nodes(file)
     joints = skin_info.get("joints")
-    if not isinstance(joints, list) or not joints:
+    if type(joints) is not list or not joints:
         file.fail(f"{where}.joints: must be a non-empty list of node indices")
     for k, node in enumerate(joints):
         file.item("nodes", node, f"{where}.joints[{k}]")
     if len(set(joints)) != len(joints):
         file.fail(f"{where}.joints: a node is listed twice")
-    skeleton, order, scales = _skeleton(file, nodes, joints, where)
+    skeleton, order, statics = _skeleton(file, nodes, joints, where)
     ibm = np.tile(np.eye(4), (len(joints), 1, 1))
     if "inverseBindMatrices" in skin_info:
         values = file.accessor(skin_info["inverseBindMatrices"], f"{where}.inverseBindMatrices")
@@ -507,13 +584,26 @@ def load_gltf(path, skin: int = 0) -> Rig:
     mesh, indices, weights = _mesh(file, nodes, skin, len(joints))
     inverse_order = np.argsort(order)
     bone_indices = inverse_order[indices].astype(np.int32)
-    binding = _binding(file, mesh, skeleton, ibm, scales, bone_indices, weights, where)
-    animations = _animations(file, nodes, skeleton, [joints[k] for k in order], scales)
-    return Rig(mesh, skeleton, binding, animations, ibm, tuple(joints[k] for k in order))
+    binding = _binding(file, mesh, skeleton, ibm, statics.linear, bone_indices, weights, where)
+    animations = _animations(file, nodes, skeleton, [joints[k] for k in order], statics)
+    return Rig(binding.mesh, skeleton, binding, animations, ibm, tuple(joints[k] for k in order))
 
 
 def _skeleton(file: _File, nodes: _Nodes, joints: list, where: str):
-    """The skeleton at the nodes' rest transforms; the bone order; each joint frame's world scale."""
+    """The skeleton at the nodes' rest transforms, the bone order and how static scale is held.
+
+    The file's world matrix of joint ``j`` is written ``G_j = F_j A_j``: a rigid joint frame
+    ``F_j`` (the skeleton's) times a static linear map ``A_j``. With ``F_p``, ``A_p`` of the
+    parent joint and the nodes between them (above the root joint, for the root) gathered in
+    ``N`` and the joint's own ``T R S``::
+
+        G_j = F_p A_p N T R S = F_p T(A_p (N t)) (A_p N_linear) R S
+
+    so the bone's offset is ``A_p (N t)`` (exact for any scale), ``A_p N_linear = Rot U``
+    (polar) gives the relative rotation ``Rot R`` and ``A_j = R^T U R S``. Where ``U`` is one
+    scale (no uneven scale above the joint) this holds for any animated ``R``; else the joint
+    is "sheared": only its rest rotation is exact (see :func:`_animations`).
+    """
     joint_set = set(joints)
 
     def joint_parent(node):
@@ -542,7 +632,7 @@ def _skeleton(file: _File, nodes: _Nodes, joints: list, where: str):
             else:
                 rest.append(k)
         pending = rest
-    names, seen = {}, set()
+    names, seen = [], set()
     for k in order:
         name = nodes.name(joints[k])
         base, n = name, 1
@@ -550,70 +640,77 @@ def _skeleton(file: _File, nodes: _Nodes, joints: list, where: str):
             n += 1
             name = f"{base}.{n}"
         seen.add(name)
-        names[joints[k]] = name
-    local = {}  # per joint: (translation, rotation, scale) relative to the parent joint's frame, unscaled
-    scales = {}
-    matrices = []
-    for k in order:
+        names.append(name)
+    n = len(order)
+    bone_of = {joints[k]: b for b, k in enumerate(order)}
+    bone_parents = [-1 if parents[joints[k]] is None else bone_of[parents[joints[k]]] for k in order]
+    rotations = np.empty((n, 4))
+    offsets = np.empty((n, 3))
+    linear: list = [None] * n
+    folds: list = [(None, None)] * n
+    sheared = [False] * n
+    for b, k in enumerate(order):
         node = joints[k]
-        parent = parents[node]
-        if parent is None:
-            matrices.append(nodes.world(node))
-        else:
-            matrix = np.eye(4)
-            for j in nodes.between(parent, node):
-                matrix = matrix @ nodes.local(j)
-            matrices.append(matrix)
+        t, q, stretch = nodes.parts(node)
+        above = None if bone_parents[b] < 0 else linear[bone_parents[b]]
+        chain = [j for j in nodes.between(parents[node], node)[:-1] if nodes.moves(j)]
+        if not chain and above is None:
+            rotations[b], offsets[b] = q, t
+            linear[b] = stretch
+            continue
+        fixed = np.eye(4)
+        for j in chain:
+            fixed = fixed @ nodes.local(j)
+        if above is not None:
+            fixed[:3] = above @ fixed[:3]
+        if not np.isfinite(fixed).all():
+            file.fail(f"nodes[{node}] (joint {k} of {where}): the transforms above it overflow")
+        turn, uneven, sigma = _polar(fixed[:3, :3][None])
+        if not sigma.min() > 0:
+            file.fail(f"nodes[{node}] (joint {k} of {where}): the transforms above it collapse space")
+        turn = quat.from_matrix(turn[0])
+        rotations[b] = quat.multiply(turn, q)
+        offsets[b] = fixed[:3, :3] @ t + fixed[:3, 3]
+        folds[b] = (fixed, turn)
+        sheared[b] = not _uniform(sigma[0])
+        r = quat.to_matrix(np.array(q))
+        linear[b] = r.T @ uneven[0] @ r if stretch is None else r.T @ uneven[0] @ r @ stretch
+    bad = ~(np.isfinite(rotations).all(axis=1) & np.isfinite(offsets).all(axis=1))
+    if bad.any():
+        b = int(np.argmax(bad))
+        file.fail(f"nodes[{joints[order[b]]}] (joint {order[b]} of {where}): its transform overflows")
+    parent_index = np.array(bone_parents)
+    tails = _tails(parent_index, rotations, offsets)
+    lengths = np.sqrt(np.einsum("ij,ij->i", tails, tails))
+    if not np.isfinite(lengths).all():
+        b = int(np.argmax(~np.isfinite(lengths)))
+        file.fail(f"nodes[{joints[order[b]]}] (joint {order[b]} of {where}): its bone's length overflows")
+    frames = np.tile(quat.identity(), (n, 1))
+    drawn = lengths > 0
+    if drawn.any():
+        frames[drawn] = quat.from_two_vectors(BONE_DIRECTION, tails[drawn])
+    skeleton = Skeleton.from_arrays(names, bone_parents, lengths, rotations, offsets, frames, root_position=offsets[0])
+    return skeleton, np.array(order), _Statics(linear, folds, sheared)
 
-    def label(i):
-        node = joints[order[i]]
-        return f"nodes[{node}]" + (" (the root joint, with the nodes above it)" if parents[node] is None else "")
 
-    translations, rotations, own_scales = _decompose(np.array(matrices), label, file.fail)
-    for i, k in enumerate(order):
-        node = joints[k]
-        parent = parents[node]
-        parent_scale = 1.0 if parent is None else scales[parent]
-        scales[node] = parent_scale * own_scales[i]
-        local[node] = (translations[i] * parent_scale, rotations[i])
-    children = {node: [c for c in joints if parents[c] == node] for node in joints}
-    skeleton = Skeleton(local[joints[order[0]]][0])
-    tails = {}
-    for k in order:
-        node = joints[k]
-        if children[node]:
-            tails[node] = np.mean([local[c][0] for c in children[node]], axis=0)
-        elif parents[node] is not None:
-            parent = parents[node]
-            step = local[node][0]
-            length = float(np.linalg.norm(tails[parent])) * 0.5
-            direction = quat.rotate(step, quat.conjugate(local[node][1]))
-            size = np.linalg.norm(direction)
-            tails[node] = direction / size * length if size > 0 and length > 0 else np.zeros(3)
-        else:
-            tails[node] = np.zeros(3)
-    tail_vectors = np.array([tails[joints[k]] for k in order])
-    lengths = np.linalg.norm(tail_vectors, axis=1)
-    frames = np.tile(quat.identity(), (len(order), 1))
-    if np.any(lengths > 0):
-        frames[lengths > 0] = quat.from_two_vectors(BONE_DIRECTION, tail_vectors[lengths > 0])
-    for i, k in enumerate(order):
-        node = joints[k]
-        parent = parents[node]
-        length = float(lengths[i])
-        frame = frames[i] if length > 0 else None
-        try:
-            skeleton.add_bone(
-                names[node],
-                None if parent is None else names[parent],
-                length,
-                rotation=local[node][1],
-                offset=None if parent is None else local[node][0],
-                frame_rotation=frame,
-            )
-        except ValueError as exc:
-            file.fail(f"nodes[{node}] (joint {k} of {where}): {exc}")
-    return skeleton, np.array(order), np.array([scales[joints[k]] for k in order])
+def _tails(parents: np.ndarray, rotations: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+    """Each bone's tail in its joint frame (n, 3): the mean of its children's offsets; for a leaf,
+    on in its parent's direction at half the parent's length (zero for a lone root)."""
+    n = len(parents)
+    children = np.bincount(parents[1:], minlength=n)
+    sums = np.stack([np.bincount(parents[1:], offsets[1:, c], minlength=n) for c in range(3)], axis=1)
+    tails = np.zeros((n, 3))
+    inner = children > 0
+    tails[inner] = sums[inner] / children[inner, None]
+    leaves = ~inner
+    leaves[0] = False
+    if leaves.any():
+        direction = quat.rotate(offsets[leaves], quat.conjugate(rotations[leaves]))
+        size = np.linalg.norm(direction, axis=1)
+        length = 0.5 * np.linalg.norm(tails[parents[leaves]], axis=1)
+        usable = (size > 0) & (length > 0)
+        tails[leaves] = np.where(usable[:, None], direction * (length / np.where(usable, size, 1.0))[:, None], 0.0)
+    return tails
 
 
 def _mesh(file: _File, nodes: _Nodes, skin: int, n_joints: int):
@@ -731,36 +828,59 @@ def _four_largest(file: _File, joints: np.ndarray, weights: np.ndarray, where: s
     return joints, weights
 
 
-def _binding(file, mesh, skeleton, ibm, scales, bone_indices, weights, where) -> Binding:
-    """Bone-local copies from the inverse bind matrices; the bind pose is their inverse."""
-    singular = np.abs(np.linalg.det(ibm)) < 1e-300
-    if np.any(singular):
-        file.fail(f"{where}.inverseBindMatrices[{int(np.argmax(singular))}]: the matrix is singular")
-    bind_world = np.linalg.inv(ibm)
-    heads, joint_rotations, bind_scales = _decompose(
-        bind_world, lambda b: f"{where}.inverseBindMatrices[{b}]", file.fail
-    )
-    off = np.abs(bind_scales - scales) > _SCALE_TOLERANCE * np.maximum(bind_scales, scales)
-    if np.any(off):
-        b = int(np.argmax(off))
+def _binding(file, mesh, skeleton, ibm, linear, bone_indices, weights, where) -> Binding:
+    """The binding: bind pose, bone-local copies and, if the file binds at a static scale, the mesh scaled.
+
+    A vertex bound to joint ``j`` moves as ``G_j(pose) IBM_j v = F_j(pose) C_j v`` with
+    ``C_j = A_j IBM_j`` (:func:`_skeleton`). ``C_j = Rot_j K`` (polar) must leave one stretch
+    ``K`` for every joint (the identity when the file binds at its nodes' scale): the bind pose's
+    joint frames are ``Rot_j``'s inverses, and the mesh is ``K v``, so that both the bone-local
+    copies and the palette's rest vertex give ``F_j(pose) C_j v``.
+    """
+    combined = ibm.copy()
+    for b, a in enumerate(linear):
+        if a is not None:
+            combined[b, :3] = a @ ibm[b, :3]
+    if not np.isfinite(combined).all():
+        b = int(np.argmax(~np.isfinite(combined).all(axis=(1, 2))))
+        file.fail(f"{where}.inverseBindMatrices[{b}]: with its joint's scale the matrix overflows")
+    determinants = np.linalg.det(combined[:, :3, :3])
+    if not np.all(determinants > 1e-300):
+        b = int(np.argmax(~(determinants > 1e-300)))
+        file.fail(f"{where}.inverseBindMatrices[{b}]: the matrix is singular or mirrors space (determinant <= 0)")
+    if np.abs(combined[:, 3] - [0.0, 0.0, 0.0, 1.0]).max() > 1e-6:
+        b = int(np.argmax(np.abs(combined[:, 3] - [0.0, 0.0, 0.0, 1.0]).max(axis=1) > 1e-6))
+        file.fail(f"{where}.inverseBindMatrices[{b}]: the last row must be (0, 0, 0, 1)")
+    rotation, stretch, sigma = _polar(combined[:, :3, :3])
+    spread = np.abs(stretch - stretch[0]).max(axis=(1, 2))
+    if np.any(spread > _SCALE_TOLERANCE * sigma[0].max()):
+        b = int(np.argmax(spread > _SCALE_TOLERANCE * sigma[0].max()))
         file.fail(
-            f"{where}.inverseBindMatrices[{b}]: binds at scale {bind_scales[b]:.6g}, the joint's nodes are "
-            f"scaled {scales[b]:.6g}"
+            f"{where}.inverseBindMatrices[{b}]: with its joint's static scale it binds at scale "
+            f"{np.round(sigma[b], 6).tolist()}, the root joint at {np.round(sigma[0], 6).tolist()}; "
+            "one mesh cannot be bound at two scales"
         )
+    bind_rotation = np.swapaxes(rotation, 1, 2)
+    heads = -(bind_rotation @ combined[:, :3, 3:])[:, :, 0]
+    joint_rotations = quat.from_matrix(bind_rotation)
+    if np.abs(stretch[0] - np.eye(3)).max() > _BIND_SCALE_TOLERANCE:
+        k = stretch[0]
+        normals = mesh.normals @ np.linalg.inv(k)
+        mesh = Mesh(mesh.positions @ k.T, mesh.triangles, normals)
     frames = np.array([skeleton.frame_rotation(n) for n in skeleton.names])
     orientations = quat.normalize(quat.multiply(joint_rotations, frames))
     tails = heads + quat.rotate(BONE_DIRECTION, orientations) * skeleton.lengths[:, None]
     bind_pose = Pose(skeleton.names, skeleton.parents, heads, tails, orientations, joint_rotations)
     inverse = quat.conjugate(orientations)[bone_indices]
-    local_positions = quat.rotate(mesh.positions[:, None, :] - heads[bone_indices], inverse)
-    local_normals = quat.rotate(np.broadcast_to(mesh.normals[:, None, :], local_positions.shape), inverse)
+    local_positions = quat._rotate_unit(mesh.positions[:, None, :] - heads[bone_indices], inverse)
+    local_normals = quat._rotate_unit(np.broadcast_to(mesh.normals[:, None, :], local_positions.shape), inverse)
     return Binding(
         mesh, bind_pose, bone_indices, weights, local_positions, local_normals, MAX_BONES_PER_VERTEX, math.nan
     )
 
 
 # ------------------------------------------------------------------------------ animations
-def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: list, scales: np.ndarray) -> dict:
+def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: list, statics: _Statics) -> dict:
     by_node = {node: b for b, node in enumerate(joint_nodes)}
     ancestors = set()
     for node in joint_nodes:
@@ -770,7 +890,6 @@ def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: lis
             ancestors.add(j)
     ancestors -= set(joint_nodes)
     result = {}
-    folds = None
     for a, animation in enumerate(file.items("animations")):
         where = f"animations[{a}]"
         if not isinstance(animation, dict):
@@ -806,12 +925,7 @@ def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: lis
             interpolation = sampler.get("interpolation", "LINEAR")
             if interpolation not in ("LINEAR", "STEP", "CUBICSPLINE"):
                 file.fail(f"{s_where}.interpolation: {interpolation!r} is not LINEAR, STEP or CUBICSPLINE")
-            times = file.accessor(sampler.get("input"), f"{s_where}.input")
-            if times.shape[1] != 1 or times.dtype != np.float64:
-                file.fail(f"{s_where}.input: must be a float SCALAR accessor")
-            times = times[:, 0]
-            if np.any(times < 0) or np.any(np.diff(times) <= 0):
-                file.fail(f"{s_where}.input: key times must be >= 0 and strictly increasing")
+            times = file.key_times(sampler.get("input"), s_where)
             values = file.accessor(sampler.get("output"), f"{s_where}.output").astype(np.float64)
             width = 4 if path == "rotation" else 3
             per_key = 3 if interpolation == "CUBICSPLINE" else 1
@@ -821,7 +935,7 @@ def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: lis
                     f"{len(times)} keys ({interpolation}), got {values.shape[0]} of width {values.shape[1]}"
                 )
             if path == "scale":
-                rest = file.numbers(nodes.nodes[node], "scale", f"nodes[{node}]", 3, [1.0, 1.0, 1.0])
+                rest = np.array(file.floats(nodes.nodes[node], "scale", f"nodes[{node}]", 3, (1.0, 1.0, 1.0)))
                 spread = np.abs(values - rest).max() if per_key == 1 else np.abs(values[1::3] - rest).max()
                 if spread > _SCALE_TOLERANCE * max(1.0, np.abs(rest).max()):
                     file.fail(
@@ -830,6 +944,14 @@ def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: lis
                 continue
             if path == "rotation" and np.any(np.linalg.norm(values if per_key == 1 else values[1::3], axis=1) < 1e-6):
                 file.fail(f"{s_where}.output: a rotation key is the zero quaternion")
+            if path == "rotation" and statics.sheared[by_node[node]]:
+                if _turns(values, nodes.parts(node)[1], per_key):
+                    file.fail(
+                        f"{at}: rotates node {nodes.name(node)!r} below the uneven scale of node "
+                        f"{nodes.stretched_above(node)}; rigid joints cannot follow the shear that makes "
+                        "(static non-uniform scale is honoured only where nothing below it turns)"
+                    )
+                continue
             tracks[(by_node[node], path)] = (times, values, interpolation, sampler.get("input"))
             kinds.add(interpolation)
         if not tracks:
@@ -838,32 +960,19 @@ def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: lis
         name = name if isinstance(name, str) and name.strip() else f"animation{a}"
         if name in result:
             name = f"{name}.{a}"
-        if folds is None:
-            folds = _folds(file, nodes, skeleton, joint_nodes, scales)
-        result[name] = _sampled(tracks, kinds, skeleton, folds)
+        result[name] = _sampled(tracks, kinds, skeleton, statics.folds)
     return result
 
 
-def _folds(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: list, scales: np.ndarray) -> list:
-    """Per bone: the fixed transform an animated TRS is composed after (``None`` for none), its
-    rotation, and the scale of the parent joint's frame (the nodes between two joints, or above
-    the root joint, folded in as :func:`_skeleton` folds them)."""
-    parents = skeleton.parents
-    folds = []
-    for b, node in enumerate(joint_nodes):
-        if parents[b] < 0:
-            inner = nodes.between(None, node)[:-1]
-        else:
-            inner = nodes.between(joint_nodes[parents[b]], node)[:-1]
-        if not inner:
-            folds.append((None, None, 1.0 if parents[b] < 0 else scales[parents[b]]))
-            continue
-        above = np.eye(4)
-        for j in inner:
-            above = above @ nodes.local(j)
-        _, turn, _ = _decompose(above[None], lambda i, node=node: f"nodes[{node}]", file.fail)
-        folds.append((above, turn[0], 1.0 if parents[b] < 0 else scales[parents[b]]))
-    return folds
+def _turns(values: np.ndarray, rest: tuple, per_key: int) -> bool:
+    """Whether a rotation sampler's output (xyzw keys, or CUBICSPLINE triples) leaves the rest
+    rotation ``rest`` (w-first) by more than rounding."""
+    points = values if per_key == 1 else values[1::3]
+    points = points / np.linalg.norm(points, axis=1, keepdims=True)
+    w, x, y, z = rest
+    if np.max(1.0 - np.abs(points @ np.array([x, y, z, w]))) > 1e-9:
+        return True
+    return per_key == 3 and bool(np.abs(values[0::3]).max() > 1e-9 or np.abs(values[2::3]).max() > 1e-9)
 
 
 def _sampled(tracks: dict, kinds: set, skeleton: Skeleton, folds: list) -> SkeletonAnimation:
@@ -890,14 +999,14 @@ def _sampled(tracks: dict, kinds: set, skeleton: Skeleton, folds: list) -> Skele
             key_times, np.stack([v for _, v in members], axis=1), interpolation, times, path == "rotation"
         )
         for k, b in enumerate(bones):
-            above, turn, scale_above = folds[b]
+            above, turn = folds[b]
             if path == "rotation":
                 q = sampled[:, k]
                 rotations[:, b] = q if turn is None else quat.normalize(quat.multiply(turn, q))
             else:
                 t = sampled[:, k]
                 moved = t if above is None else t @ above[:3, :3].T + above[:3, 3]
-                translations[:, translated.index(b)] = moved * scale_above
+                translations[:, translated.index(b)] = moved
     if kinds == {"STEP"}:
         interpolation = "step"
     else:
