@@ -22,6 +22,23 @@ def timed(function, repeats: int = 15, warmup: int = 2) -> tuple[float, float]:
     return float(np.median(times) * 1e3), float(np.min(times) * 1e3)
 
 
+def cpu_timed(function, repeats: int = 15, warmup: int = 2) -> tuple[float, float]:
+    """``(median, best)`` CPU time of ``function()`` in milliseconds (this process's, ``time.process_time``).
+
+    On a machine shared with busy processes the wall time of a run of a few milliseconds
+    includes the slices the scheduler gave to the others, the more of them the longer the run,
+    so wall-time ratios between a short and a long task grow with the load; CPU time does not.
+    """
+    for _ in range(warmup):
+        function()
+    times = []
+    for _ in range(repeats):
+        start = time.process_time()
+        function()
+        times.append(time.process_time() - start)
+    return float(np.median(times) * 1e3), float(np.min(times) * 1e3)
+
+
 def median_ms(function, repeats: int = 15, warmup: int = 2) -> float:
     """Median wall time of ``function()`` in milliseconds over ``repeats`` runs after ``warmup``."""
     return timed(function, repeats, warmup)[0]

@@ -26,7 +26,7 @@ import skinlab
 from skinlab.models.samples import sample_path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _timing import median_ms, tiled, verdict  # noqa: E402
+from _timing import cpu_timed, median_ms, tiled, timed, verdict  # noqa: E402
 
 FRAMES = 4_000
 
@@ -39,14 +39,58 @@ def bench_gltf() -> None:
             doc = json.load(handle)
         return [base64.b64decode(b["uri"].split(",", 1)[1]) for b in doc["buffers"]]
 
-    def load_and_skin():
-        rig = skinlab.load_gltf(path)
+    def load_and_skin(file=path):
+        rig = skinlab.load_gltf(file)
         return skinlab.skin(rig.binding, rig.skeleton.forward_kinematics())
 
-    floor, ours = median_ms(baseline), median_ms(load_and_skin)
+    with tempfile.TemporaryDirectory() as folder:
+        still = Path(folder) / "fox_without_animations.gltf"
+        doc = json.loads(path.read_text(encoding="utf-8"))
+        del doc["animations"]  # the same buffers: only the 3 animations' 63 channels are not imported
+        still.write_text(json.dumps(doc), encoding="utf-8")
+        tasks = (baseline, load_and_skin, lambda: load_and_skin(still), lambda: array_floor(path))
+        (floor, floor_best), (ours, ours_best), (without, without_best), (arrays, arrays_best) = map(timed, tasks)
+        cpu = [cpu_timed(task)[0] for task in tasks]
     ratio = ours / floor
     print(f"Fox.gltf: json.load + b64decode {floor:7.2f} ms   load_gltf + skin {ours:7.2f} ms   ratio {ratio:5.2f}")
+    print(f"          without the animations' import {without:7.2f} ms   ratio {without / floor:5.2f}")
+    print(f"          array floor (json, base64, accessors, normals, local copies) {arrays:7.2f} ms", end="")
+    print(f"   ratio {arrays / floor:5.2f}")
+    print(
+        f"          best of 15: ratio {ours_best / floor_best:5.2f}, without animations "
+        f"{without_best / floor_best:5.2f}, array floor {arrays_best / floor_best:5.2f}"
+    )
+    print(
+        f"          CPU time (process_time, not the other processes' slices): ratio {cpu[1] / cpu[0]:5.2f}, "
+        f"without animations {cpu[2] / cpu[0]:5.2f}, array floor {cpu[3] / cpu[0]:5.2f}"
+    )
     print(f"          target <= 3x: {verdict(ratio, 3.0)}")
+
+
+def array_floor(path: Path):
+    """The array work any reader of the Fox into skinlab's types does, without checks or Python per element:
+    json and base64, every accessor as one float64 array (a strided view), the mesh's normals (the file has
+    none) and four bone-local positions and normals per vertex (one 3x4 matrix per bone)."""
+    with open(path, encoding="utf-8") as handle:
+        doc = json.load(handle)
+    data = base64.b64decode(doc["buffers"][0]["uri"].split(",", 1)[1])
+    sizes = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT4": 16}
+    kinds = {5126: "<f4", 5123: "<u2", 5121: "<u1"}
+    arrays = []
+    for accessor in doc["accessors"]:
+        view = doc["bufferViews"][accessor["bufferView"]]
+        dtype, width = np.dtype(kinds[accessor["componentType"]]), sizes[accessor["type"]]
+        stride = view.get("byteStride", dtype.itemsize * width)
+        start = view.get("byteOffset", 0) + accessor.get("byteOffset", 0)
+        shape, strides = (accessor["count"], width), (stride, dtype.itemsize)
+        arrays.append(np.ndarray(shape, dtype, data, start, strides).astype(np.float64))
+    positions, joints, weights, inverse_binds = arrays[0], arrays[2].astype(np.intp), arrays[3], arrays[4]
+    mesh = skinlab.Mesh(positions, np.arange(len(positions)).reshape(-1, 3))
+    affine = inverse_binds.reshape(-1, 4, 4).transpose(0, 2, 1)[:, :3]
+    rest = np.concatenate([positions, np.ones((len(positions), 1))], axis=1)
+    local = np.einsum("vkij,vj->vki", affine[joints], rest)
+    normals = np.einsum("vkij,vj->vki", affine[:, :, :3][joints], mesh.normals)
+    return weights, local, normals
 
 
 def long_bvh(folder: Path) -> Path:

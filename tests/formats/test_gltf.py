@@ -509,3 +509,21 @@ def test_inverse_binds_at_a_scale_the_nodes_do_not_share_are_refused(tmp_path):
     _set_inverse_binds(doc, matrices)
     with pytest.raises(ValueError, match=re.escape("skins[0].inverseBindMatrices[1]: with its joint's static scale")):
         load_gltf(_write(tmp_path, doc))
+
+
+def test_accessors_sharing_a_view_are_checked_each_on_its_own_elements(tmp_path):
+    doc = _document("SimpleSkin.gltf")
+    d, buffers = reference.read(DATA / "SimpleSkin.gltf")
+    weights = reference.accessor(d, buffers, 3)
+    spoiled = weights.copy()
+    spoiled[6, 2] = np.nan
+    view = _add_buffer(doc, np.concatenate([weights, spoiled]).astype(np.float32).tobytes())
+    attributes = doc["meshes"][0]["primitives"][0]["attributes"]
+    doc["accessors"].append({"bufferView": view, "componentType": 5126, "count": 10, "type": "VEC4"})
+    attributes["WEIGHTS_0"] = len(doc["accessors"]) - 1
+    rig = load_gltf(_write(tmp_path, doc, "clean.gltf"))
+    np.testing.assert_allclose(rig.binding.weights.sum(axis=1), 1.0)
+    doc["accessors"].append({"bufferView": view, "byteOffset": 160, "componentType": 5126, "count": 10, "type": "VEC4"})
+    attributes["WEIGHTS_0"] = len(doc["accessors"]) - 1
+    with pytest.raises(ValueError, match=re.escape(f"accessors[{len(doc['accessors']) - 1}]: element 6 is NaN")):
+        load_gltf(_write(tmp_path, doc, "spoiled.gltf"))

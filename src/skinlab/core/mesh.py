@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from skinlab.core.quaternion import _cross
 from skinlab.core.validation import as_float_array, frozen_copy
 
 __all__ = ["Mesh", "compute_normals"]
@@ -37,11 +38,12 @@ def compute_normals(positions, triangles) -> np.ndarray:
     """
     positions = np.asarray(positions, dtype=np.float64)
     triangles = np.asarray(triangles, dtype=np.int64)
-    a, b, c = (positions[triangles[:, k]] for k in range(3))
-    face = np.cross(b - a, c - a)
-    normals = np.zeros_like(positions)
-    for k in range(3):
-        np.add.at(normals, triangles[:, k], face)
+    corners = positions[triangles]
+    face = _cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    # one weighted bincount sums each triangle's product into the 3 components of its 3 vertices
+    slots = (triangles[:, :, None] * 3 + np.arange(3)).ravel()
+    spread = np.broadcast_to(face[:, None, :], (len(face), 3, 3)).ravel()
+    normals = np.bincount(slots, spread, minlength=3 * len(positions)).reshape(-1, 3)
     length = np.linalg.norm(normals, axis=1, keepdims=True)
     empty = length[:, 0] < 1e-300
     normals = np.divide(normals, length, out=np.zeros_like(normals), where=~empty[:, None])

@@ -151,6 +151,7 @@ class _File:
         self._buffers: dict = {}
         self._views: dict = {}
         self._accessors: dict = {}
+        self._float_views: dict = {}
         self._key_times: dict = {}
 
     def fail(self, message: str):
@@ -306,28 +307,54 @@ class _File:
         width = _WIDTH[kind]
         count = self.integer(accessor, "count", name, low=1)
         dtype = _COMPONENTS[component]
-        if "bufferView" in accessor:
-            values = self._read(
-                accessor["bufferView"], self.integer(accessor, "byteOffset", name, default=0), count, dtype, width, name
-            )
-        else:
-            values = np.zeros((count, width), dtype=dtype)
         sparse = accessor.get("sparse")
-        if sparse is not None:
-            values = self._sparse(sparse, values, component, width, f"{name}.sparse")
-        if accessor.get("normalized", False) is True:
-            if component not in _NORMALIZE:
-                self.fail(f"{name}.normalized: only integer components can be normalized")
-            values = np.maximum(values / _NORMALIZE[component], -1.0)
-        elif component == 5126:
-            values = values.astype(np.float64)
-            # float32 values cannot overflow a float64 sum: it is finite exactly when every value is
-            if not math.isfinite(np.add.reduce(values, axis=None)):
-                row = int(np.argwhere(~np.isfinite(values))[0, 0])
-                self.fail(f"{name}: element {row} is NaN or infinite")
+        normalized = accessor.get("normalized", False) is True
+        if component == 5126 and sparse is None and not normalized and "bufferView" in accessor:
+            offset = self.integer(accessor, "byteOffset", name, default=0)
+            values = self._float_rows(accessor["bufferView"], offset, count, width, name)
+        else:
+            if "bufferView" in accessor:
+                offset = self.integer(accessor, "byteOffset", name, default=0)
+                values = self._read(accessor["bufferView"], offset, count, dtype, width, name)
+            else:
+                values = np.zeros((count, width), dtype=dtype)
+            if sparse is not None:
+                values = self._sparse(sparse, values, component, width, f"{name}.sparse")
+            if normalized:
+                if component not in _NORMALIZE:
+                    self.fail(f"{name}.normalized: only integer components can be normalized")
+                values = np.maximum(values / _NORMALIZE[component], -1.0)
+            elif component == 5126:
+                values = _finite(values.astype(np.float64), self, name)
         values.flags.writeable = False
         self._accessors[index] = values
         return values
+
+    def _float_rows(self, view_index, byte_offset: int, count: int, width: int, name: str) -> np.ndarray:
+        """Accessor ``name``'s float32 rows (count, width) from buffer view ``view_index``, as float64.
+
+        The view is converted once per element width and phase (``byte_offset`` modulo the
+        stride) and checked for NaN once; each accessor reading it is then a slice (a file's
+        animation samplers share a few views).
+        """
+        _, _, length, stride = self.view(view_index, f"{name}.bufferView")
+        element = 4 * width
+        step = stride or element
+        if byte_offset % 4 or step < element:
+            return _finite(self._read(view_index, byte_offset, count, _COMPONENTS[5126], width, name), self, name)
+        phase, first = byte_offset % step, byte_offset // step
+        key = (view_index, width, phase)
+        if key not in self._float_views:
+            rows = (length - phase - element) // step + 1
+            block = None
+            if rows > 0:
+                block = self._read(view_index, phase, rows, _COMPONENTS[5126], width, name).astype(np.float64)
+            self._float_views[key] = (block, block is not None and math.isfinite(np.add.reduce(block, axis=None)))
+        block, finite = self._float_views[key]
+        if block is None or first + count > len(block):
+            self._read(view_index, byte_offset, count, _COMPONENTS[5126], width, name)  # fails naming the count
+        values = block[first : first + count]
+        return values if finite else _finite(values, self, name)
 
     def key_times(self, index, where: str) -> np.ndarray:
         """A sampler's ``input``: float SCALAR key times, >= 0 and strictly increasing, shape
@@ -380,6 +407,14 @@ class _File:
         values = values.copy()
         values[indices] = replacement
         return values
+
+
+def _finite(values: np.ndarray, file: _File, name: str) -> np.ndarray:
+    """``values`` (float64 from float32) unless one is NaN or infinite: a float32 array cannot
+    overflow a float64 sum, so the sum is finite exactly when every value is."""
+    if not math.isfinite(np.add.reduce(values, axis=None)):
+        file.fail(f"{name}: element {int(np.argwhere(~np.isfinite(values))[0, 0])} is NaN or infinite")
+    return values
 
 
 # ------------------------------------------------------------------------------ transforms
@@ -805,9 +840,10 @@ def _four_largest(file: _File, joints: np.ndarray, weights: np.ndarray, where: s
     if np.any(totals <= 1e-12):
         file.fail(f"{where}: vertex {int(np.argmax(totals <= 1e-12))} has no weight on any joint")
     weights = weights / totals[:, None]
-    order = np.argsort(-weights, axis=1, kind="stable")
-    joints = np.take_along_axis(joints, order, axis=1)
-    weights = np.take_along_axis(weights, order, axis=1)
+    if not np.all(weights[:, :-1] >= weights[:, 1:]):  # exporters mostly write them sorted already
+        order = np.argsort(-weights, axis=1, kind="stable")
+        joints = np.take_along_axis(joints, order, axis=1)
+        weights = np.take_along_axis(weights, order, axis=1)
     k = MAX_BONES_PER_VERTEX
     if weights.shape[1] > k:
         dropped = weights[:, k:].sum(axis=1)
@@ -871,9 +907,11 @@ def _binding(file, mesh, skeleton, ibm, linear, bone_indices, weights, where) ->
     orientations = quat.normalize(quat.multiply(joint_rotations, frames))
     tails = heads + quat.rotate(BONE_DIRECTION, orientations) * skeleton.lengths[:, None]
     bind_pose = Pose(skeleton.names, skeleton.parents, heads, tails, orientations, joint_rotations)
-    inverse = quat.conjugate(orientations)[bone_indices]
-    local_positions = quat._rotate_unit(mesh.positions[:, None, :] - heads[bone_indices], inverse)
-    local_normals = quat._rotate_unit(np.broadcast_to(mesh.normals[:, None, :], local_positions.shape), inverse)
+    to_bone = quat.to_matrix(quat.conjugate(orientations))  # world to each bone's frame, (n, 3, 3)
+    affine = np.concatenate([to_bone, -(to_bone @ heads[:, :, None])], axis=2)
+    rest = np.concatenate([mesh.positions, np.ones((mesh.n_vertices, 1))], axis=1)
+    local_positions = np.einsum("vkij,vj->vki", affine[bone_indices], rest)
+    local_normals = np.einsum("vkij,vj->vki", to_bone[bone_indices], mesh.normals)
     return Binding(
         mesh, bind_pose, bone_indices, weights, local_positions, local_normals, MAX_BONES_PER_VERTEX, math.nan
     )
@@ -926,7 +964,7 @@ def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: lis
             if interpolation not in ("LINEAR", "STEP", "CUBICSPLINE"):
                 file.fail(f"{s_where}.interpolation: {interpolation!r} is not LINEAR, STEP or CUBICSPLINE")
             times = file.key_times(sampler.get("input"), s_where)
-            values = file.accessor(sampler.get("output"), f"{s_where}.output").astype(np.float64)
+            values = np.asarray(file.accessor(sampler.get("output"), f"{s_where}.output"), dtype=np.float64)
             width = 4 if path == "rotation" else 3
             per_key = 3 if interpolation == "CUBICSPLINE" else 1
             if values.shape != (len(times) * per_key, width):
@@ -942,7 +980,8 @@ def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: lis
                         f"{at}: animated scale of node {nodes.name(node)!r} (changes by {spread:.3g}) is not supported"
                     )
                 continue
-            if path == "rotation" and np.any(np.linalg.norm(values if per_key == 1 else values[1::3], axis=1) < 1e-6):
+            keys = values if per_key == 1 else values[1::3]
+            if path == "rotation" and np.einsum("ij,ij->i", keys, keys).min() < 1e-12:
                 file.fail(f"{s_where}.output: a rotation key is the zero quaternion")
             if path == "rotation" and statics.sheared[by_node[node]]:
                 if _turns(values, nodes.parts(node)[1], per_key):
