@@ -169,6 +169,7 @@ class Skeleton:
         self._rotations: list[np.ndarray] = []
         self._offsets: list[np.ndarray | None] = []
         self._frames: list[np.ndarray | None] = []
+        self._level_cache: tuple | None = None
 
     # ----------------------------------------------------------------- properties
     @property
@@ -570,12 +571,21 @@ class Skeleton:
 
     # -------------------------------------------------------------- kinematics
     def _levels(self) -> list:
-        """Bone indices grouped by depth in the tree (root first), as integer arrays."""
+        """Bone indices grouped by depth in the tree (root first), as integer arrays.
+
+        Kept for the tree they were computed for (the parents' tuple), which every edit that
+        moves a bone changes; the arrays are never written to.
+        """
+        key = tuple(self._parents)
+        if self._level_cache is not None and self._level_cache[0] == key:
+            return self._level_cache[1]
         depth = []
         for p in self._parents:
             depth.append(0 if p < 0 else depth[p] + 1)
         depth = np.array(depth)
-        return [np.flatnonzero(depth == d) for d in range(depth.max() + 1)]
+        levels = [np.flatnonzero(depth == d) for d in range(depth.max() + 1)]
+        self._level_cache = (key, levels)
+        return levels
 
     def forward_kinematics(self, root_position=None) -> Pose:
         """World heads, tails and orientations of all bones (thesis sections 3.3 and 3.5.1).

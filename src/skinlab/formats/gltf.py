@@ -80,6 +80,8 @@ _COMPONENTS = {
 }
 _NORMALIZE = {5120: 127.0, 5121: 255.0, 5122: 32767.0, 5123: 65535.0}
 _WIDTH = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
+_NUMBER_TYPES = {int, float}
+"""The Python types of JSON numbers (``bool`` is not one)."""
 _CUBIC_STEPS = 8
 """A CUBICSPLINE segment becomes this many slerped pieces (exact at their ends, close between)."""
 _SCALE_TOLERANCE = 1e-5
@@ -212,7 +214,7 @@ class _File:
         if key not in obj:
             return default
         value = obj[key]
-        if type(value) is not list or len(value) != count or any(type(x) not in (float, int) for x in value):
+        if type(value) is not list or len(value) != count or not set(map(type, value)) <= _NUMBER_TYPES:
             self.fail(f"{where}.{key}: expected {count} numbers, got {value!r}")
         try:
             numbers = tuple(map(float, value))
@@ -822,16 +824,21 @@ def _mesh(file: _File, nodes: _Nodes, skin: int, n_joints: int):
         weights.append(np.concatenate([s[1] for s in sets], axis=1))
         start += n
     width = max(j.shape[1] for j in joints)
-    joints = np.concatenate([np.pad(j, ((0, 0), (0, width - j.shape[1]))) for j in joints])
-    weights = np.concatenate([np.pad(w, ((0, 0), (0, width - w.shape[1]))) for w in weights])
-    positions = np.concatenate(positions)
-    triangles = np.concatenate(triangles) if triangles else np.zeros((0, 3), np.int64)
+    joints = _stacked([np.pad(j, ((0, 0), (0, width - j.shape[1]))) if j.shape[1] < width else j for j in joints])
+    weights = _stacked([np.pad(w, ((0, 0), (0, width - w.shape[1]))) if w.shape[1] < width else w for w in weights])
+    positions = _stacked(positions)
+    triangles = _stacked(triangles)
     try:
         mesh = Mesh(positions, triangles, np.concatenate(normals) if normals else None)
     except ValueError as exc:
         file.fail(f"meshes[{mesh_index}]: {exc}")
     indices, weights = _four_largest(file, joints, weights, f"meshes[{mesh_index}]")
     return mesh, indices, weights
+
+
+def _stacked(arrays: list) -> np.ndarray:
+    """The primitives' arrays one after another (the one array itself for a single primitive)."""
+    return arrays[0] if len(arrays) == 1 else np.concatenate(arrays)
 
 
 def _four_largest(file: _File, joints: np.ndarray, weights: np.ndarray, where: str):
@@ -919,6 +926,8 @@ def _binding(file, mesh, skeleton, ibm, linear, bone_indices, weights, where) ->
 
 # ------------------------------------------------------------------------------ animations
 def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: list, statics: _Statics) -> dict:
+    if not file.items("animations"):
+        return {}
     by_node = {node: b for b, node in enumerate(joint_nodes)}
     ancestors = set()
     for node in joint_nodes:
