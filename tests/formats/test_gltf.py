@@ -440,6 +440,13 @@ def test_an_armature_scaled_0_01_skins_as_the_specification_says(tmp_path, bind)
     size = np.ptp(reference.skinned_positions(variant), axis=0).max()
     assert size < 0.05 if bind == "as before the scale" else size > 0.5  # the spec shrinks an unscaled bind
     _check_all_methods_against_reference(variant, rig, (0.0, 0.7, 1.9, 3.3, 5.0))
+    written = skinlab.save_gltf(tmp_path / "written.glb", rig.mesh, rig.skeleton, rig.binding, rig.animations)
+    for t in (0.7, 3.3):  # the baked rig writes a file without scale that skins the same
+        np.testing.assert_allclose(
+            reference.skinned_positions(written, animation=0, t=t),
+            reference.skinned_positions(variant, animation=0, t=t),
+            atol=1e-6 * size,
+        )
 
 
 def test_a_non_uniform_scale_above_the_root_joint_at_rest_and_under_a_turning_joint(tmp_path):
