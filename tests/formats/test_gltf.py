@@ -534,3 +534,30 @@ def test_accessors_sharing_a_view_are_checked_each_on_its_own_elements(tmp_path)
     attributes["WEIGHTS_0"] = len(doc["accessors"]) - 1
     with pytest.raises(ValueError, match=re.escape(f"accessors[{len(doc['accessors']) - 1}]: element 6 is NaN")):
         load_gltf(_write(tmp_path, doc, "spoiled.gltf"))
+
+
+_SCALES = st.one_of(
+    st.lists(st.sampled_from([1.0, 0.01, 2.0, -1.0, 0.0, 1e-200, 1e308, 3]), min_size=3, max_size=3),
+    st.sampled_from([None, [], [1.0, 1.0], "x", [True, 1, 1]]),
+)
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(data=st.data())
+def test_files_with_random_static_scale_raise_value_error_or_load(tmp_path, data):
+    doc = _document(data.draw(st.sampled_from(["SimpleSkin.gltf", "RiggedSimple.gltf"])))
+    if data.draw(st.booleans()):
+        doc["nodes"].append({"name": "armature", "children": [doc["scenes"][0]["nodes"][-1]]})
+        doc["scenes"][0]["nodes"][-1] = len(doc["nodes"]) - 1
+    for _ in range(data.draw(st.integers(1, 3))):
+        node = doc["nodes"][data.draw(st.integers(0, len(doc["nodes"]) - 1))]
+        if data.draw(st.booleans()):
+            node["scale"] = data.draw(_SCALES)
+        else:
+            for key in ("translation", "rotation", "scale"):
+                node.pop(key, None)
+            entries = data.draw(st.lists(st.sampled_from([0.0, 1.0, 0.5, -2.0, 1e308]), min_size=16, max_size=16))
+            if data.draw(st.booleans()):  # an affine matrix: its last row (column-major 3, 7, 11, 15) is 0 0 0 1
+                entries[3], entries[7], entries[11], entries[15] = 0.0, 0.0, 0.0, 1.0
+            node["matrix"] = entries
+    _load_or_value_error(_write(tmp_path, doc, "scaled.gltf"))

@@ -26,8 +26,9 @@ The conversions at this edge (glTF is right-handed, Y up, metres, like skinlab):
   leaf, on in its parent's direction at half the parent's length; a frame rotation turns the
   joint's frame so that the bone points along ``(0, 1, 0)``.
 * The binding's bind pose is the inverse of the inverse bind matrices (the identity when the
-  skin has none); a vertex's bone-local copy is its inverse bind matrix applied to the rest
-  vertex. Weights are renormalized; more than four influences keep the four largest.
+  skin has none; with static scale, the rigid part of the inverse of the joint's static linear
+  map times its inverse bind matrix); a vertex's bone-local copy is that product applied to the
+  rest vertex. Weights are renormalized; more than four influences keep the four largest.
 * Each animation keeps the file's timing: every joint's tracks are evaluated on the union of the
   animation's key times with their own sampler (STEP, LINEAR with shortest-path slerp,
   CUBICSPLINE), clamped before their first key and after their last. Played back with slerp
@@ -97,7 +98,8 @@ class Rig:
     Attributes
     ----------
     mesh : Mesh
-        The skinned mesh in its rest (bind) pose, all triangle primitives merged.
+        The skinned mesh in its bind pose, all triangle primitives merged: the file's positions
+        (times the stretch the inverse bind matrices leave on every joint alike, if they leave one).
     skeleton : Skeleton
         One bone per joint, named by node name, in ``skin.joints`` order (parents first), in the
         rest pose of the nodes' transforms.
@@ -494,7 +496,10 @@ class _Nodes:
             if not math.isfinite(determinant) or determinant <= 0:
                 file.fail(f"{where}.matrix: mirrors, collapses or overflows space (determinant {determinant:.3g})")
             rotation, stretch, sigma = _polar(m[:3, :3][None])
-            q = tuple(quat.from_matrix(rotation[0]).tolist())
+            try:
+                q = tuple(quat.from_matrix(rotation[0]).tolist())
+            except ValueError:  # the polar factor of a matrix too badly scaled for float64
+                file.fail(f"{where}.matrix: its scale is out of float64's reach")
             identity = np.abs(sigma - 1.0).max() <= 1e-12
             parts = (tuple(m[:3, 3].tolist()), q, None if identity else stretch[0])
         else:
@@ -705,7 +710,10 @@ def _skeleton(file: _File, nodes: _Nodes, joints: list, where: str):
         turn, uneven, sigma = _polar(fixed[:3, :3][None])
         if not sigma.min() > 0:
             file.fail(f"nodes[{node}] (joint {k} of {where}): the transforms above it collapse space")
-        turn = quat.from_matrix(turn[0])
+        try:
+            turn = quat.from_matrix(turn[0])
+        except ValueError:  # the polar factor of a matrix too badly scaled for float64
+            file.fail(f"nodes[{node}] (joint {k} of {where}): the scale above it is out of float64's reach")
         rotations[b] = quat.multiply(turn, q)
         offsets[b] = fixed[:3, :3] @ t + fixed[:3, 3]
         folds[b] = (fixed, turn)
@@ -905,11 +913,16 @@ def _binding(file, mesh, skeleton, ibm, linear, bone_indices, weights, where) ->
         )
     bind_rotation = np.swapaxes(rotation, 1, 2)
     heads = -(bind_rotation @ combined[:, :3, 3:])[:, :, 0]
-    joint_rotations = quat.from_matrix(bind_rotation)
+    try:
+        joint_rotations = quat.from_matrix(bind_rotation)
+    except ValueError:  # the polar factor of a matrix too badly scaled for float64
+        file.fail(f"{where}.inverseBindMatrices: with the joints' static scale they are out of float64's reach")
     if np.abs(stretch[0] - np.eye(3)).max() > _BIND_SCALE_TOLERANCE:
         k = stretch[0]
-        normals = mesh.normals @ np.linalg.inv(k)
-        mesh = Mesh(mesh.positions @ k.T, mesh.triangles, normals)
+        try:
+            mesh = Mesh(mesh.positions @ k.T, mesh.triangles, mesh.normals @ np.linalg.inv(k))
+        except ValueError as exc:
+            file.fail(f"{where}.inverseBindMatrices: the mesh at the scale they bind at: {exc}")
     frames = np.array([skeleton.frame_rotation(n) for n in skeleton.names])
     orientations = quat.normalize(quat.multiply(joint_rotations, frames))
     tails = heads + quat.rotate(BONE_DIRECTION, orientations) * skeleton.lengths[:, None]
@@ -919,6 +932,8 @@ def _binding(file, mesh, skeleton, ibm, linear, bone_indices, weights, where) ->
     rest = np.concatenate([mesh.positions, np.ones((mesh.n_vertices, 1))], axis=1)
     local_positions = np.einsum("vkij,vj->vki", affine[bone_indices], rest)
     local_normals = np.einsum("vkij,vj->vki", to_bone[bone_indices], mesh.normals)
+    if not (np.isfinite(local_positions).all() and np.isfinite(heads).all()):
+        file.fail(f"{where}.inverseBindMatrices: the bone-local copies they give overflow")
     return Binding(
         mesh, bind_pose, bone_indices, weights, local_positions, local_normals, MAX_BONES_PER_VERTEX, math.nan
     )
