@@ -23,19 +23,21 @@ def timed(function, repeats: int = 15, warmup: int = 2) -> tuple[float, float]:
 
 
 def cpu_timed(function, repeats: int = 15, warmup: int = 2) -> tuple[float, float]:
-    """``(median, best)`` CPU time of ``function()`` in milliseconds (this process's, ``time.process_time``).
+    """``(median, best)`` CPU time of ``function()`` in milliseconds, this thread's (``time.thread_time``).
 
     On a machine shared with busy processes the wall time of a run of a few milliseconds
     includes the slices the scheduler gave to the others, the more of them the longer the run,
-    so wall-time ratios between a short and a long task grow with the load; CPU time does not.
+    so wall-time ratios between a short and a long task grow with the load; the calling
+    thread's CPU time does not (nor does it count OpenBLAS threads spinning after a call). For
+    single-threaded work only.
     """
     for _ in range(warmup):
         function()
     times = []
     for _ in range(repeats):
-        start = time.process_time()
+        start = time.thread_time()
         function()
-        times.append(time.process_time() - start)
+        times.append(time.thread_time() - start)
     return float(np.median(times) * 1e3), float(np.min(times) * 1e3)
 
 

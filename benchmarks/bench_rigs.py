@@ -61,7 +61,7 @@ def bench_gltf() -> None:
         f"{without_best / floor_best:5.2f}, array floor {arrays_best / floor_best:5.2f}"
     )
     print(
-        f"          CPU time (process_time, not the other processes' slices): ratio {cpu[1] / cpu[0]:5.2f}, "
+        f"          CPU time (thread_time: not the other processes' slices): ratio {cpu[1] / cpu[0]:5.2f}, "
         f"without animations {cpu[2] / cpu[0]:5.2f}, array floor {cpu[3] / cpu[0]:5.2f}"
     )
     print(f"          target <= 3x: {verdict(ratio, 3.0)}")
