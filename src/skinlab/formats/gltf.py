@@ -743,14 +743,15 @@ def _tails(parents: np.ndarray, rotations: np.ndarray, offsets: np.ndarray) -> n
     on in its parent's direction at half the parent's length (zero for a lone root)."""
     n = len(parents)
     children = np.bincount(parents[1:], minlength=n)
-    sums = np.stack([np.bincount(parents[1:], offsets[1:, c], minlength=n) for c in range(3)], axis=1)
+    slots = (parents[1:, None] * 3 + np.arange(3)).ravel()
+    sums = np.bincount(slots, offsets[1:].ravel(), minlength=3 * n).reshape(n, 3)
     tails = np.zeros((n, 3))
     inner = children > 0
     tails[inner] = sums[inner] / children[inner, None]
     leaves = ~inner
     leaves[0] = False
-    if leaves.any():
-        direction = quat.rotate(offsets[leaves], quat.conjugate(rotations[leaves]))
+    if leaves.any():  # the rotations are unit quaternions: their conjugates undo them
+        direction = quat._rotate_unit(offsets[leaves], rotations[leaves] * [1.0, -1.0, -1.0, -1.0])
         size = np.linalg.norm(direction, axis=1)
         length = 0.5 * np.linalg.norm(tails[parents[leaves]], axis=1)
         usable = (size > 0) & (length > 0)
@@ -924,8 +925,8 @@ def _binding(file, mesh, skeleton, ibm, linear, bone_indices, weights, where) ->
         except ValueError as exc:
             file.fail(f"{where}.inverseBindMatrices: the mesh at the scale they bind at: {exc}")
     frames = np.array([skeleton.frame_rotation(n) for n in skeleton.names])
-    orientations = quat.normalize(quat.multiply(joint_rotations, frames))
-    tails = heads + quat.rotate(BONE_DIRECTION, orientations) * skeleton.lengths[:, None]
+    orientations = quat._normalize_unchecked(quat._multiply_unchecked(joint_rotations, frames))  # unit, finite
+    tails = heads + quat._rotate_unit(BONE_DIRECTION, orientations) * skeleton.lengths[:, None]
     bind_pose = Pose(skeleton.names, skeleton.parents, heads, tails, orientations, joint_rotations)
     to_bone = quat.to_matrix(quat.conjugate(orientations))  # world to each bone's frame, (n, 3, 3)
     affine = np.concatenate([to_bone, -(to_bone @ heads[:, :, None])], axis=2)
