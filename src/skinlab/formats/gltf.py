@@ -17,11 +17,12 @@ The conversions at this edge (glTF is right-handed, Y up, metres, like skinlab):
   joint's world matrix in the file is written as a rigid joint frame (the skeleton's) times a
   static linear map; that map goes into the children's offsets and the bone-local copies, and a
   stretch the inverse bind matrices leave on every joint alike (an armature scaled 0.01 with
-  unscaled inverse binds) into the mesh, so that ``"lbs"``, ``"dqs"`` and ``"palette"`` all give
-  the specification's positions. An uneven scale above a joint shears that joint's frame as it
-  turns, which rigid joints cannot follow: an animation that rotates such a joint is refused
-  naming the channel, and a skinlab pose that turns it moves it rigidly. Animated scale is
-  refused naming the node and the channel.
+  unscaled inverse binds) into the mesh, so that ``"lbs"`` and ``"palette"`` give the
+  specification's positions (``"dqs"`` blends the same joints and bone-local copies its own
+  way). An uneven scale above a joint shears that joint's frame as it turns, which rigid joints
+  cannot follow: an animation that rotates such a joint is refused naming the channel, and a
+  skinlab pose that turns it moves it rigidly. Animated scale is refused naming the node and
+  the channel.
 * Each joint's bone, drawn from its head, points towards its children (their mean) or, for a
   leaf, on in its parent's direction at half the parent's length; a frame rotation turns the
   joint's frame so that the bone points along ``(0, 1, 0)``.
