@@ -398,7 +398,7 @@ def _line(text, fragment, occurrence=1):
 @pytest.mark.parametrize(
     "edit, message",
     [
-        (lambda t: t.replace('"version": 1', '"version": 3'), r"unknown animation format version 3"),
+        (lambda t: t.replace('"version": 1', '"version": 4'), r"unknown animation format version 4"),
         (lambda t: t.replace("skinlab-animation", "skinlab-skeleton"), "not a skinlab animation file"),
         (lambda t: t.replace('"loop_gap": 0.5,', ""), r"missing fields \['loop_gap'\]"),
         (lambda t: t.replace('"loop_gap": 0.5', '"loop_gap": -0.5'), "loop_gap: expected at least 0.0"),

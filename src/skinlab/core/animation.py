@@ -41,6 +41,7 @@ import numpy as np
 from skinlab.core import quaternion as quat
 from skinlab.core._io import JsonSource, atomic_write_text, read_json
 from skinlab.core.skeleton import BONE_DIRECTION, Skeleton
+from skinlab.core.tracks import TIME_TOLERANCE, Track, blend, evaluate
 from skinlab.core.validation import as_float_array, check_choice, check_instance, check_int, check_real
 
 __all__ = [
@@ -50,25 +51,23 @@ __all__ = [
     "ANIMATION_VERSION",
     "ANIMATION_VERSIONS",
     "TIME_TOLERANCE",
+    "Track",
     "walk_cycle",
     "wave",
     "helix_twist",
 ]
 
 ANIMATION_FORMAT = "skinlab-animation"
-ANIMATION_VERSION = 2
-"""The version :meth:`SkeletonAnimation.save` writes when the animation has translations, a
-frame time or another default interpolation than slerp; other animations are written as
-version 1, as before."""
+ANIMATION_VERSION = 3
+"""The newest version :meth:`SkeletonAnimation.save` writes: 3 for tracks with their own key
+times or interpolations (imported from glTF); 2 for key poses with translations, a frame time
+or another default interpolation than slerp; 1, as before, for the other animations."""
 
-ANIMATION_VERSIONS = (1, 2)
+ANIMATION_VERSIONS = (1, 2, 3)
 """The animation file versions :meth:`SkeletonAnimation.load` reads."""
 
 INTERPOLATIONS = ("slerp", "nlerp", "linear", "step")
 """Interpolation methods accepted by :meth:`SkeletonAnimation.sample`."""
-
-TIME_TOLERANCE = 1e-9
-"""Key times closer than this (seconds) are the same key."""
 
 _ZERO_NORM = 1e-12
 
@@ -95,23 +94,24 @@ def _check_translations(translations, n_translated: int, name: str = "translatio
 
 # ------------------------------------------------------------------------ animation
 class SkeletonAnimation:
-    """Key poses of a skeleton over time, interpolated per bone.
+    """Keyframe animation of a skeleton: one track per bone and channel, interpolated per bone.
 
     Parameters
     ----------
     names : sequence of str
-        The bone names, in the order the key rotations are stored. Skeletons that share the
+        The bone names, in the order the rotations are stored. Skeletons that share the
         animation need the same names (in any order).
     loop_gap : float
         Seconds (>= 0) over which the last key blends back into the first when looping; see
         the module documentation.
     times : array_like, shape (k,), optional
-        Key times in seconds, strictly increasing, >= 0. Requires ``rotations``.
+        Key times in seconds, strictly increasing, >= 0, shared by every bone's tracks (key
+        poses). Requires ``rotations``. Tracks with their own times: :meth:`from_tracks`.
     rotations : array_like, shape (k, n_bones, 4), optional
         One w-first quaternion per key and bone, relative to the bone's parent (normalised
         here; zero or NaN quaternions raise ``ValueError``).
     translated : sequence of str
-        The bones (a subset of ``names``) that also have a translation per key.
+        The bones (a subset of ``names``) that also have a translation track.
     translations : array_like, shape (k, len(translated), 3), optional
         Their heads in the parent's joint frame per key; required with ``times`` when
         ``translated`` is not empty.
@@ -119,7 +119,8 @@ class SkeletonAnimation:
         Seconds per frame of a sampled motion (a BVH clip's ``Frame Time``); ``None`` for
         hand-set keys.
     interpolation : {"slerp", "nlerp", "linear", "step"}
-        What :meth:`sample` and :meth:`apply` use when not told otherwise.
+        What :meth:`sample` and :meth:`apply` use for the tracks without an interpolation of
+        their own (all tracks of key poses).
 
     Examples
     --------
@@ -173,9 +174,9 @@ class SkeletonAnimation:
             raise ValueError(f"translated: names must be distinct bones of the animation, got {list(self._translated)}")
         self._frame_time = None if frame_time is None else check_real(frame_time, "frame_time", positive=True)
         self._interpolation = check_choice(interpolation, "interpolation", INTERPOLATIONS)
-        self._times = np.zeros(0)
-        self._rotations = np.zeros((0, len(names), 4))
-        self._translations = np.zeros((0, len(self._translated), 3))
+        self._rotation_tracks: list = []  # one Track per bone once there are keys, none before
+        self._translation_tracks: list = []  # one Track per translated bone
+        self._cache: dict = {}
         if times is None and rotations is None:
             if translations is not None:
                 raise ValueError("translations: give them together with times and rotations")
@@ -199,12 +200,11 @@ class SkeletonAnimation:
                 f"times: {problem} key times {float(times[k])!r} and {float(times[k + 1])!r} at keys {k} and {k + 1}; "
                 "times must be strictly increasing"
             )
-        self._times = times.copy()
         norms = np.linalg.norm(rotations, axis=2)
         if np.any(norms < _ZERO_NORM):
             k, bone = (int(i) for i in np.argwhere(norms < _ZERO_NORM)[0])
             raise ValueError(f"rotations[{k}]: the quaternion of bone {bone} is zero and has no rotation")
-        self._rotations = rotations / norms[..., None]
+        rotations = rotations / norms[..., None]
         translations = as_float_array(
             np.zeros((len(times), 0, 3)) if translations is None else translations, "translations", last_dim=3, ndim=3
         )
@@ -213,7 +213,13 @@ class SkeletonAnimation:
                 f"translations: expected shape ({len(times)}, {len(self._translated)}, 3) (one per key and "
                 f"translated bone), got {translations.shape}"
             )
-        self._translations = translations.copy()
+        if len(times) == 0:
+            return
+        times = times.copy()
+        self._rotation_tracks = [Track._trusted(times, rotations[:, b].copy()) for b in range(len(names))]
+        self._translation_tracks = [
+            Track._trusted(times, translations[:, b].copy()) for b in range(len(self._translated))
+        ]
 
     @classmethod
     def for_skeleton(cls, skeleton: Skeleton, loop_gap: float = 0.0) -> SkeletonAnimation:
@@ -226,6 +232,55 @@ class SkeletonAnimation:
             See :class:`SkeletonAnimation`.
         """
         return cls(check_instance(skeleton, "skeleton", Skeleton).names, loop_gap)
+
+    @classmethod
+    def from_tracks(
+        cls,
+        names,
+        rotations: dict,
+        translations: dict | None = None,
+        loop_gap: float = 0.0,
+        frame_time=None,
+        interpolation: str = "slerp",
+    ) -> SkeletonAnimation:
+        """An animation whose tracks keep their own key times and interpolations (a glTF file's).
+
+        Parameters
+        ----------
+        names : sequence of str
+            The bone names.
+        rotations : dict of str to Track
+            One rotation track per bone of ``names`` (a bone that does not move: one key).
+        translations : dict of str to Track, optional
+            Translation tracks of the bones that move; the dict's order is :attr:`translated`.
+        loop_gap, frame_time, interpolation
+            As in :class:`SkeletonAnimation`; ``interpolation`` is used by the tracks without
+            one of their own.
+
+        Returns
+        -------
+        SkeletonAnimation
+        """
+        check_instance(rotations, "rotations", dict)
+        translations = {} if translations is None else check_instance(translations, "translations", dict)
+        animation = cls(
+            names, loop_gap, translated=list(translations), frame_time=frame_time, interpolation=interpolation
+        )
+        for what, tracks, wanted in (
+            ("rotations", rotations, animation.names),
+            ("translations", translations, animation.translated),
+        ):
+            missing = [n for n in wanted if n not in tracks]
+            unknown = [n for n in tracks if n not in wanted]
+            if missing or unknown:
+                raise ValueError(f"{what}: expected one track per bone; missing {missing}, not bones {unknown}")
+            for name, track in tracks.items():
+                check_instance(track, f"{what}[{name!r}]", Track)
+                if track.kind != what[:-1]:
+                    raise ValueError(f"{what}[{name!r}]: expected a {what[:-1]} track, got a {track.kind} track")
+        animation._rotation_tracks = [rotations[n] for n in animation.names]
+        animation._translation_tracks = [translations[n] for n in animation.translated]
+        return animation
 
     # ------------------------------------------------------------------ properties
     @property
@@ -240,28 +295,72 @@ class SkeletonAnimation:
 
     @property
     def n_keys(self) -> int:
-        """Number of keys."""
-        return len(self._times)
+        """Number of key times (of :attr:`times`)."""
+        return len(self._union())
 
     @property
     def times(self) -> np.ndarray:
-        """Key times in seconds, shape (k,), increasing (a copy)."""
-        return self._times.copy()
+        """Key times in seconds, shape (k,), increasing (a copy): every track's, merged."""
+        return self._union().copy()
+
+    @property
+    def keyed_together(self) -> bool:
+        """True when every track has its keys at :attr:`times` (key poses; an empty animation too)."""
+        if "together" not in self._cache:
+            union = self._union()
+            self._cache["together"] = all(
+                track.times is union or np.array_equal(track.times, union) for track in self._tracks()
+            )
+        return self._cache["together"]
 
     @property
     def rotations(self) -> np.ndarray:
-        """Key rotations, shape (k, n_bones, 4), w-first unit quaternions (a copy)."""
-        return self._rotations.copy()
+        """Rotations at :attr:`times`, shape (k, n_bones, 4), w-first unit quaternions (a copy).
+
+        Every bone's key where it has one; between its keys (tracks with their own times) its
+        interpolated, or before and after them its clamped, value.
+        """
+        if not self._rotation_tracks:
+            return np.zeros((0, self.n_bones, 4))
+        if self.keyed_together:
+            return np.stack([track.points("slerp") for track in self._rotation_tracks], axis=1)
+        return self.sample(self._union(), loop=False)
 
     @property
     def translated(self) -> tuple:
-        """Names of the bones with a translation per key (may be empty)."""
+        """Names of the bones with a translation track (may be empty)."""
         return self._translated
 
     @property
     def translations(self) -> np.ndarray:
-        """Key translations, shape (k, len(translated), 3), in the parents' joint frames (a copy)."""
-        return self._translations.copy()
+        """Translations at :attr:`times`, shape (k, len(translated), 3), in the parents' joint
+        frames (a copy); sampled like :attr:`rotations`."""
+        if not self._rotation_tracks:
+            return np.zeros((0, len(self._translated), 3))
+        if self.keyed_together and self._translation_tracks:
+            return np.stack([track.values for track in self._translation_tracks], axis=1)
+        return self.sample_translations(self._union(), loop=False)
+
+    def rotation_track(self, name: str) -> Track:
+        """The rotation :class:`~skinlab.core.tracks.Track` of bone ``name``.
+
+        Raises
+        ------
+        ValueError
+            For an unknown bone, or an animation without keys.
+        """
+        return self._track(name, self._names, self._rotation_tracks, "rotation")
+
+    def translation_track(self, name: str) -> Track:
+        """The translation :class:`~skinlab.core.tracks.Track` of bone ``name`` (one of :attr:`translated`)."""
+        return self._track(name, self._translated, self._translation_tracks, "translation")
+
+    def _track(self, name, names, tracks, kind) -> Track:
+        if name not in names:
+            raise ValueError(f"name: {name!r} has no {kind} track in this animation; these do: {list(names)}")
+        if not tracks:
+            raise ValueError("animation: has no keys yet; add one with add_key or add_key_rotations")
+        return tracks[names.index(name)]
 
     @property
     def frame_time(self):
@@ -270,7 +369,7 @@ class SkeletonAnimation:
 
     @property
     def interpolation(self) -> str:
-        """The interpolation :meth:`sample` and :meth:`apply` use by default."""
+        """The interpolation :meth:`sample` and :meth:`apply` use for tracks without their own."""
         return self._interpolation
 
     @interpolation.setter
@@ -289,16 +388,42 @@ class SkeletonAnimation:
     @property
     def duration(self) -> float:
         """Length of one loop cycle: ``times[-1] - times[0] + loop_gap`` (0 without keys)."""
-        if self.n_keys == 0:
+        if not self._rotation_tracks:
             return 0.0
-        return float(self._times[-1] - self._times[0]) + self._loop_gap
+        start, end = self._span()
+        return end - start + self._loop_gap
 
     def __repr__(self) -> str:
         return f"SkeletonAnimation({self.n_bones} bones, {self.n_keys} keys, duration {self.duration:g} s)"
 
+    # ---------------------------------------------------------------- bookkeeping
+    def _tracks(self) -> list:
+        return self._rotation_tracks + self._translation_tracks
+
+    def _changed(self) -> None:
+        self._cache.clear()
+
+    def _union(self) -> np.ndarray:
+        """Every track's key times merged (within :data:`TIME_TOLERANCE`), cached."""
+        if "times" not in self._cache:
+            tracks = self._tracks()
+            if not tracks:
+                union = np.zeros(0)
+            elif all(track.times is tracks[0].times for track in tracks):
+                union = tracks[0].times
+            else:
+                union = np.unique(np.concatenate([track.times for track in tracks]))
+                union = union[np.concatenate([[True], np.diff(union) > TIME_TOLERANCE])]
+            self._cache["times"] = union
+        return self._cache["times"]
+
+    def _span(self) -> tuple:
+        union = self._union()
+        return float(union[0]), float(union[-1])
+
     # --------------------------------------------------------------------- editing
     def _key_index(self, time: float):
-        close = np.nonzero(np.abs(self._times - time) <= TIME_TOLERANCE)[0]
+        close = np.nonzero(np.abs(self._union() - time) <= TIME_TOLERANCE)[0]
         return int(close[0]) if close.size else None
 
     def _order_for(self, skeleton: Skeleton) -> np.ndarray:
@@ -315,7 +440,7 @@ class SkeletonAnimation:
         return np.array([names.index(n) for n in self._names])
 
     def add_key_rotations(self, time, rotations, replace: bool = False, translations=None) -> None:
-        """Add a key from explicit rotations.
+        """Add a key from explicit rotations: one key in every track, at ``time``.
 
         Parameters
         ----------
@@ -325,11 +450,17 @@ class SkeletonAnimation:
             One w-first quaternion per bone, in :attr:`names` order, relative to the parent;
             normalised here.
         replace : bool
-            If a key already exists at ``time`` (within :data:`TIME_TOLERANCE`): replace it
-            when True, raise ``ValueError`` when False.
+            If a key already exists at ``time`` (within :data:`TIME_TOLERANCE`) in any track:
+            replace it (and add the key to the tracks without one) when True, raise
+            ``ValueError`` when False.
         translations : array_like, shape (len(translated), 3), optional
             The translated bones' heads, in :attr:`translated` order; required when the
             animation has translated bones.
+
+        Raises
+        ------
+        ValueError
+            Also for an animation with ``"cubic"`` tracks, whose keys need tangents.
         """
         time = check_real(time, "time", low=0.0)
         rotations = _check_unit_rotations(rotations, self.n_bones)
@@ -338,20 +469,47 @@ class SkeletonAnimation:
         translations = _check_translations(
             np.zeros((0, 3)) if translations is None else translations, len(self._translated)
         )
-        existing = self._key_index(time)
-        if existing is not None:
-            if not replace:
-                raise ValueError(
-                    f"time: a key already exists at {float(self._times[existing])!r} s; "
-                    "pass replace=True to overwrite it"
-                )
-            self._rotations[existing] = rotations
-            self._translations[existing] = translations
+        if not self._rotation_tracks:
+            times = np.array([time])
+            self._rotation_tracks = [Track._trusted(times, q[None].copy()) for q in rotations]
+            self._translation_tracks = [Track._trusted(times, v[None].copy()) for v in translations]
+            self._changed()
             return
-        k = int(np.searchsorted(self._times, time))
-        self._times = np.insert(self._times, k, time)
-        self._rotations = np.insert(self._rotations, k, rotations, axis=0)
-        self._translations = np.insert(self._translations, k, translations, axis=0)
+        existing = self._key_index(time)
+        if existing is not None and not replace:
+            raise ValueError(
+                f"time: a key already exists at {float(self._union()[existing])!r} s; pass replace=True to overwrite it"
+            )
+        for kind, names, tracks in self._track_lists():
+            for name, track in zip(names, tracks):
+                if track.interpolation == "cubic":
+                    raise ValueError(
+                        f"time: the {kind} track of {name!r} is cubic and its keys need tangents; "
+                        "build the animation with from_tracks"
+                    )
+        inserted: dict = {}  # tracks that share times keep sharing them
+
+        def with_key(track: Track, value) -> Track:
+            k = track.key_index(time)
+            if k is not None:
+                values = track.values.copy()
+                values[k] = value
+                return Track._trusted(track.times, values, track.interpolation)
+            if id(track.times) not in inserted:
+                k = int(np.searchsorted(track.times, time))
+                inserted[id(track.times)] = (k, np.insert(track.times, k, time))
+            k, times = inserted[id(track.times)]
+            return Track._trusted(times, np.insert(track.values, k, value, axis=0), track.interpolation)
+
+        self._rotation_tracks = [with_key(t, q) for t, q in zip(self._rotation_tracks, rotations)]
+        self._translation_tracks = [with_key(t, v) for t, v in zip(self._translation_tracks, translations)]
+        self._changed()
+
+    def _track_lists(self):
+        return (
+            ("rotation", self._names, self._rotation_tracks),
+            ("translation", self._translated, self._translation_tracks),
+        )
 
     def add_key(self, time, skeleton: Skeleton, replace: bool = False) -> None:
         """Record the current relative rotations (and translations) of ``skeleton`` as the key at ``time``.
@@ -370,39 +528,100 @@ class SkeletonAnimation:
         self.add_key_rotations(time, skeleton.rotations[order], replace=replace, translations=translations)
 
     def remove_key(self, time) -> None:
-        """Remove the key at ``time`` (within :data:`TIME_TOLERANCE`).
+        """Remove the key at ``time`` (within :data:`TIME_TOLERANCE`) from every track that has one.
 
         Raises
         ------
         ValueError
-            If there is no key at ``time``; the message lists the key times.
+            If there is no key at ``time`` (the message lists the key times), or if it is the
+            only key of one track but not of all.
         """
         value = check_real(time, "time", low=0.0)
-        k = self._key_index(value)
-        if k is None:
-            raise ValueError(f"time: no key at {time!r} s; the keys are at {self._times.tolist()}")
-        self._times = np.delete(self._times, k)
-        self._rotations = np.delete(self._rotations, k, axis=0)
-        self._translations = np.delete(self._translations, k, axis=0)
+        if self._key_index(value) is None:
+            raise ValueError(f"time: no key at {time!r} s; the keys are at {self._union().tolist()}")
+        removed: dict = {}
+        lists = []
+        for kind, names, tracks in self._track_lists():
+            kept = []
+            for name, track in zip(names, tracks):
+                k = track.key_index(value)
+                if k is None:
+                    kept.append(track)
+                    continue
+                if track.n_keys == 1:
+                    kept.append(None)
+                    lone = (kind, name)
+                    continue
+                if id(track.times) not in removed:
+                    removed[id(track.times)] = np.delete(track.times, k)
+                arrays = [
+                    None if a is None else np.delete(a, k, axis=0)
+                    for a in (track.values, track.in_tangents, track.out_tangents)
+                ]
+                kept.append(Track._trusted(removed[id(track.times)], arrays[0], track.interpolation, *arrays[1:]))
+            lists.append(kept)
+        emptied = [track is None for kept in lists for track in kept]
+        if any(emptied) and not all(emptied):
+            raise ValueError(f"time: {value!r} s is the only key of the {lone[0]} track of {lone[1]!r}; it stays")
+        self._rotation_tracks, self._translation_tracks = ([], []) if all(emptied) else lists
+        self._changed()
 
     # -------------------------------------------------------------------- sampling
-    def _segments(self, time, loop: bool):
-        """Key indices ``k0``, ``k1`` and fractions ``u`` (each shape ``time.shape``) around ``time``."""
-        if self.n_keys == 0:
+    def _groups(self, kind: str, override):
+        """Tracks evaluated together: those sharing key times and interpolation, stacked."""
+        key = (kind, override or self._interpolation)
+        if key not in self._cache:
+            tracks = self._rotation_tracks if kind == "rotation" else self._translation_tracks
+            found: dict = {}
+            for i, track in enumerate(tracks):
+                method = track.method(override, self._interpolation)
+                found.setdefault((track.times.tobytes(), method), []).append(i)
+            groups = []
+            for (_, method), members in found.items():
+
+                def stacked(field, members=members):
+                    return np.stack([getattr(tracks[i], field) for i in members], axis=1)
+
+                tangents = (stacked("in_tangents"), stacked("out_tangents")) if method == "cubic" else (None, None)
+                values = np.stack([tracks[i].points(method) for i in members], axis=1)
+                groups.append((np.array(members), tracks[members[0]].times, values, *tangents, method))
+            self._cache[key] = groups
+        return self._cache[key]
+
+    def _sampled(self, kind: str, time, loop: bool, interpolation) -> np.ndarray:
+        if not self._rotation_tracks:
             raise ValueError("animation: has no keys yet; add one with add_key or add_key_rotations")
+        override = None if interpolation is None else check_choice(interpolation, "interpolation", INTERPOLATIONS)
         t = as_float_array(time, "time")
-        times = self._times
-        if self.n_keys == 1:
-            zero = np.zeros(t.shape, dtype=np.intp)
-            return zero, zero, np.zeros(t.shape)
-        if loop:
-            t = times[0] + np.mod(t - times[0], self.duration)
+        shape, t = t.shape, t.reshape(-1)
+        start, end = self._span()
+        in_gap = None
+        if loop and self.duration > 0:
+            t = start + np.mod(t - start, self.duration)
             if self._loop_gap > 0:
-                times = np.append(times, times[-1] + self._loop_gap)
-        segment = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2)
-        start, end = times[segment], times[segment + 1]
-        u = np.clip((t - start) / (end - start), 0.0, 1.0)
-        return segment, (segment + 1) % self.n_keys, u
+                in_gap = t > end
+        n_tracks = len(self._names) if kind == "rotation" else len(self._translated)
+        out = np.empty((len(t), n_tracks, 4 if kind == "rotation" else 3))
+        for members, times, values, in_tangents, out_tangents, method in self._groups(kind, override):
+            part = evaluate(times, values, in_tangents, out_tangents, method, t)
+            if in_gap is not None and in_gap.any():
+                n = int(in_gap.sum())
+                u = (t[in_gap] - end) / self._loop_gap
+                if method == "cubic":
+                    gap = np.full(n, self._loop_gap)
+                    part[in_gap] = blend(
+                        _repeat(n, values[-1]),
+                        _repeat(n, values[0]),
+                        u,
+                        method,
+                        _repeat(n, out_tangents[-1]),
+                        _repeat(n, in_tangents[0]),
+                        gap,
+                    )
+                else:
+                    part[in_gap] = blend(_repeat(n, values[-1]), _repeat(n, values[0]), u, method)
+            out[:, members] = part
+        return out.reshape(shape + out.shape[1:])
 
     def sample(self, time, loop: bool = True, interpolation: str | None = None) -> np.ndarray:
         """Interpolated relative rotations at ``time``.
@@ -411,12 +630,14 @@ class SkeletonAnimation:
         ----------
         time : float or array_like, shape (...)
             Seconds, any finite value. Looping maps it into ``[times[0], times[0] +
-            duration)``; clamping holds the end keys outside ``[times[0], times[-1]]``.
+            duration)``; clamping holds every track's end keys outside its own keys.
         loop : bool
             Repeat with period :attr:`duration` (True) or clamp (False).
         interpolation : {"slerp", "nlerp", "linear", "step"}, optional
-            Default :attr:`interpolation` (slerp unless the animation says otherwise). How
-            each bone's rotation moves between two keys ``q0`` and ``q1`` at fraction ``u``:
+            One method for every track, ignoring the tracks' own (a cubic track then moves
+            between its key values without its tangents). Default: each track's own, else
+            :attr:`interpolation` (slerp unless the animation says otherwise). How a bone's
+            rotation moves between two keys ``q0`` and ``q1`` at fraction ``u``:
 
             * ``"slerp"``: along the shorter great arc at constant angular speed.
             * ``"nlerp"``: ``normalize((1 - u) q0 + u q1')``, where ``q1'`` is ``q1`` or
@@ -428,27 +649,14 @@ class SkeletonAnimation:
               rotation!) it spins a full turn; where the blend is exactly zero the earlier
               key is returned. Shown in the notebooks as what not to do.
             * ``"step"``: hold ``q0`` until the next key (glTF's STEP).
+            * a track's own ``"cubic"``: glTF's CUBICSPLINE (:mod:`skinlab.core.tracks`).
 
         Returns
         -------
         numpy.ndarray, shape (..., n_bones, 4)
             w-first unit quaternions in :attr:`names` order.
         """
-        interpolation = check_choice(
-            self._interpolation if interpolation is None else interpolation, "interpolation", INTERPOLATIONS
-        )
-        k0, k1, u = self._segments(time, loop)
-        if interpolation == "step":
-            return self._rotations[np.where(u >= 1.0, k1, k0)]
-        q0, q1 = self._rotations[k0], self._rotations[k1]
-        u = np.broadcast_to(u[..., None], q0.shape[:-1])
-        if interpolation == "slerp":
-            return quat.slerp(q0, q1, u)
-        if interpolation == "nlerp":
-            return quat.nlerp(q0, q1, u)
-        blend = (1.0 - u[..., None]) * q0 + u[..., None] * q1
-        length = np.linalg.norm(blend, axis=-1, keepdims=True)
-        return np.where(length > _ZERO_NORM, blend / np.where(length > _ZERO_NORM, length, 1.0), q0)
+        return self._sampled("rotation", time, loop, interpolation)
 
     def sample_translations(self, time, loop: bool = True, interpolation: str | None = None) -> np.ndarray:
         """Interpolated translations of the :attr:`translated` bones at ``time``.
@@ -458,22 +666,15 @@ class SkeletonAnimation:
         time, loop
             As in :meth:`sample`.
         interpolation : str, optional
-            ``"step"`` holds the earlier key; every other choice moves linearly.
+            As in :meth:`sample`: ``"step"`` holds the earlier key, the other methods move
+            linearly, a track's own ``"cubic"`` along its Hermite spline.
 
         Returns
         -------
         numpy.ndarray, shape (..., len(translated), 3)
             Heads in the parents' joint frames (world space for the root), in :attr:`translated` order.
         """
-        interpolation = check_choice(
-            self._interpolation if interpolation is None else interpolation, "interpolation", INTERPOLATIONS
-        )
-        k0, k1, u = self._segments(time, loop)
-        if interpolation == "step":
-            return self._translations[np.where(u >= 1.0, k1, k0)]
-        t0, t1 = self._translations[k0], self._translations[k1]
-        u = u[..., None, None]
-        return (1.0 - u) * t0 + u * t1
+        return self._sampled("translation", time, loop, interpolation)
 
     def apply(
         self, skeleton: Skeleton, time, phase: float = 0.0, loop: bool = True, interpolation: str | None = None
@@ -495,21 +696,24 @@ class SkeletonAnimation:
         """
         order = self._order_for(check_instance(skeleton, "skeleton", Skeleton))
         phase, time = check_real(phase, "phase"), check_real(time, "time")
-        sampled = self.sample(time + phase * self.duration, loop=loop, interpolation=interpolation)
+        at = time + phase * self.duration
+        sampled = self.sample(at, loop=loop, interpolation=interpolation)
         rotations = np.empty_like(sampled)
         rotations[order] = sampled
         skeleton.set_rotations(rotations)
         if self._translated:
-            moved = self.sample_translations(
-                float(time) + float(phase) * self.duration, loop=loop, interpolation=interpolation
-            )
+            moved = self.sample_translations(at, loop=loop, interpolation=interpolation)
             for name, translation in zip(self._translated, moved):
                 skeleton.set_translation(name, translation)
 
     # ----------------------------------------------------------------------- files
     @property
-    def _needs_version_2(self) -> bool:
-        return bool(self._translated) or self._frame_time is not None or self._interpolation != "slerp"
+    def _file_version(self) -> int:
+        if self._rotation_tracks and (
+            not self.keyed_together or any(track.interpolation is not None for track in self._tracks())
+        ):
+            return 3
+        return 2 if self._translated or self._frame_time is not None or self._interpolation != "slerp" else 1
 
     def to_dict(self) -> dict:
         """The JSON-ready description written by :meth:`save`.
@@ -517,19 +721,32 @@ class SkeletonAnimation:
         Version 1 (as before version 2 existed) unless the animation has translated bones, a
         frame time or a default interpolation other than slerp; version 2 adds the fields
         ``"translated"``, ``"frame_time"``, ``"interpolation"`` and, per key, ``"translations"``.
+        Version 3, for tracks with their own key times or interpolations (a glTF file's), has
+        ``"tracks"`` instead of ``"keys"``: per bone and channel its ``"times"``, ``"values"``,
+        ``"interpolation"`` (``null``: the animation's) and, when cubic, ``"in_tangents"`` and
+        ``"out_tangents"``.
         """
-        data = {
-            "format": ANIMATION_FORMAT,
-            "version": ANIMATION_VERSION if self._needs_version_2 else 1,
-            "bones": list(self._names),
-            "loop_gap": self._loop_gap,
-        }
-        if self._needs_version_2:
+        version = self._file_version
+        data = {"format": ANIMATION_FORMAT, "version": version, "bones": list(self._names), "loop_gap": self._loop_gap}
+        if version >= 2:
             data["translated"] = list(self._translated)
             data["frame_time"] = self._frame_time
             data["interpolation"] = self._interpolation
+        if version == 3:
+            data["tracks"] = []
+            for kind, names, tracks in self._track_lists():
+                for name, track in zip(names, tracks):
+                    entry = {"bone": name, "path": kind, "interpolation": track.interpolation}
+                    entry["times"] = track.times.tolist()
+                    entry["values"] = track.values.tolist()
+                    if track.interpolation == "cubic":
+                        entry["in_tangents"] = track.in_tangents.tolist()
+                        entry["out_tangents"] = track.out_tangents.tolist()
+                    data["tracks"].append(entry)
+            return data
+        rotations, translations = self.rotations, self.translations
         keys = []
-        for t, key, moved in zip(self._times, self._rotations, self._translations):
+        for t, key, moved in zip(self._union(), rotations, translations):
             entry = {"time": float(t), "rotations": {name: [float(x) for x in q] for name, q in zip(self._names, key)}}
             if self._translated:
                 entry["translations"] = {name: [float(x) for x in v] for name, v in zip(self._translated, moved)}
@@ -538,7 +755,7 @@ class SkeletonAnimation:
         return data
 
     def to_json(self) -> str:
-        """The text :meth:`save` writes: :meth:`to_dict` with one quaternion per line."""
+        """The text :meth:`save` writes: :meth:`to_dict` with one quaternion (or vector) per line."""
         data = self.to_dict()
         dump = json.dumps
         lines = [
@@ -553,6 +770,19 @@ class SkeletonAnimation:
             for field in ("translated", "frame_time", "interpolation")
             if field in data
         ]
+        if "tracks" in data:
+            lines.append('  "tracks": [')
+            for k, track in enumerate(data["tracks"]):
+                head = {field: track[field] for field in ("bone", "path", "interpolation")}
+                lines.append(f"    {dump(head)[:-1]},")
+                lines.append(f'     "times": {dump(track["times"])},')
+                arrays = [field for field in ("values", "in_tangents", "out_tangents") if field in track]
+                for field in arrays:
+                    rows = ",\n".join(f"       {dump(row)}" for row in track[field])
+                    lines.append(f'     "{field}": [\n{rows}\n     ]' + ("," if field != arrays[-1] else ""))
+                lines.append("    }," if k + 1 < len(data["tracks"]) else "    }")
+            lines += ["  ]", "}"]
+            return "\n".join(lines) + "\n"
         lines.append('  "keys": [')
         for k, key in enumerate(data["keys"]):
             lines.append("    {")
@@ -573,14 +803,17 @@ class SkeletonAnimation:
 
         The format (``docs/file_formats.md``)::
 
-            {"format": "skinlab-animation", "version": 1 or 2,
+            {"format": "skinlab-animation", "version": 1, 2 or 3,
              "bones": [name, ...], "loop_gap": seconds,
              "translated": [name, ...], "frame_time": seconds | null, "interpolation": str,
              "keys": [{"time": seconds, "rotations": {name: [s, x, y, z], ...},
                        "translations": {name: [x, y, z], ...}}, ...]}
 
         The fields ``translated``, ``frame_time``, ``interpolation`` and ``translations``
-        exist in version 2 only.
+        exist from version 2 on. Version 3 (written only for tracks with their own times or
+        interpolations) replaces ``keys`` by ``"tracks": [{"bone": name, "path": "rotation" |
+        "translation", "interpolation": str | null, "times": [...], "values": [[...], ...],
+        "in_tangents": ..., "out_tangents": ...}, ...]`` (tangents for ``"cubic"`` only).
 
         Parameters
         ----------
@@ -601,17 +834,20 @@ class SkeletonAnimation:
         """
         doc = JsonSource(source, text)
         doc.check_header(data, ANIMATION_FORMAT, ANIMATION_VERSIONS, "animation")
-        missing = sorted({"bones", "loop_gap", "keys"} - set(data))
+        body, other = ("tracks", "keys") if data["version"] >= 3 else ("keys", "tracks")
+        missing = sorted({"bones", "loop_gap", body} - set(data))
         if missing:
             doc.fail(f"missing fields {missing}")
+        if other in data:
+            doc.fail(f"version {data['version']} files have {body!r}, not {other!r}")
         newer = sorted({"translated", "frame_time", "interpolation"} & set(data))
         if newer and data["version"] < 2:
             doc.fail(f"fields {newer} need version 2")
-        bones, keys = data["bones"], data["keys"]
+        bones, keys = data["bones"], data[body]
         if not isinstance(bones, list):
             doc.fail("'bones' must be a list of bone names")
         if not isinstance(keys, list):
-            doc.fail("'keys' must be a list of keys")
+            doc.fail(f"{body!r} must be a list of {body}")
         translated = data.get("translated", [])
         if not isinstance(translated, list):
             doc.fail("'translated' must be a list of bone names")
@@ -625,6 +861,8 @@ class SkeletonAnimation:
             )
         except (TypeError, ValueError) as exc:
             doc.fail(str(exc))
+        if body == "tracks":
+            return _file_tracks(animation, keys, doc)
         fields = {"time", "rotations", "translations"} if translated else {"time", "rotations"}
         previous = None
         for k, key in enumerate(keys):
@@ -709,6 +947,65 @@ class SkeletonAnimation:
         """
         data, text = read_json(path)
         return cls.from_dict(data, str(Path(path)), text)
+
+
+def _repeat(n: int, array: np.ndarray) -> np.ndarray:
+    return np.broadcast_to(array, (n,) + array.shape)
+
+
+def _is_real(x) -> bool:
+    return isinstance(x, numbers.Real) and not isinstance(x, bool) and math.isfinite(x)
+
+
+def _file_tracks(animation: SkeletonAnimation, entries: list, doc: JsonSource) -> SkeletonAnimation:
+    """The tracks of a version 3 file, for an empty ``animation`` with the file's header."""
+    found = {"rotation": {}, "translation": {}}
+    for i, entry in enumerate(entries):
+        at = doc.find(r'"bone"\s*:', i, doc.find(r'"tracks"'))
+        if not isinstance(entry, dict):
+            doc.fail(f"tracks[{i}] must be an object", at)
+        bone, kind, interpolation = entry.get("bone"), entry.get("path"), entry.get("interpolation")
+        where = f"tracks[{i}] ({kind} of {bone!r})"
+        if kind not in found:
+            doc.fail(f"tracks[{i}] 'path' must be 'rotation' or 'translation', got {kind!r}", at)
+        fields = {"bone", "path", "interpolation", "times", "values"}
+        fields |= {"in_tangents", "out_tangents"} if interpolation == "cubic" else set()
+        if set(entry) != fields:
+            doc.fail(f"{where} must have exactly the fields {sorted(fields)}", at)
+        names = animation.names if kind == "rotation" else animation.translated
+        if bone not in names:
+            doc.fail(
+                f"{where}: not one of the {'bones' if kind == 'rotation' else 'translated bones'} {list(names)}", at
+            )
+        if bone in found[kind]:
+            doc.fail(f"{where}: the bone's second {kind} track", at)
+        width = 4 if kind == "rotation" else 3
+        if not isinstance(entry["times"], list) or not all(_is_real(x) for x in entry["times"]):
+            doc.fail(f"{where}: 'times' must be a list of finite numbers", at)
+        for field in sorted(fields - {"bone", "path", "interpolation", "times"}):
+            rows = entry[field]
+            if not isinstance(rows, list) or not all(
+                isinstance(row, list) and len(row) == width and all(_is_real(x) for x in row) for row in rows
+            ):
+                doc.fail(f"{where}: {field!r} must be a list of lists of {width} finite numbers", at)
+        try:
+            found[kind][bone] = Track(
+                entry["times"], entry["values"], interpolation, entry.get("in_tangents"), entry.get("out_tangents")
+            )
+        except (TypeError, ValueError) as exc:
+            doc.fail(f"{where}: {exc}", at)
+    for kind, names in (("rotation", animation.names), ("translation", animation.translated)):
+        missing = [name for name in names if name not in found[kind]]
+        if missing:
+            doc.fail(f"no {kind} tracks for the bones {missing}")
+    return SkeletonAnimation.from_tracks(
+        animation.names,
+        {name: found["rotation"][name] for name in animation.names},
+        {name: found["translation"][name] for name in animation.translated},
+        animation.loop_gap,
+        animation.frame_time,
+        animation.interpolation,
+    )
 
 
 def _key_offset(doc: JsonSource, key: int, bone: str | None = None) -> int | None:

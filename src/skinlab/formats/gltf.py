@@ -30,22 +30,23 @@ The conversions at this edge (glTF is right-handed, Y up, metres, like skinlab):
   skin has none; with static scale, the rigid part of the inverse of the joint's static linear
   map times its inverse bind matrix); a vertex's bone-local copy is that product applied to the
   rest vertex. Weights are renormalized; more than four influences keep the four largest.
-* Each animation keeps the file's timing: every joint's tracks are evaluated on the union of the
-  animation's key times with their own sampler (STEP, LINEAR with shortest-path slerp,
-  CUBICSPLINE), clamped before their first key and after their last. Played back with slerp
-  (``"step"`` when every sampler is STEP) this is exact for LINEAR and STEP animations; a
-  CUBICSPLINE segment is evaluated at 8 points and slerped between them (exact at those points,
-  an approximation between). A STEP sampler in an animation with LINEAR ones is slerped between
-  the union's times.
+* Each animation keeps the file's timing: every joint's rotation and translation channel
+  becomes a :class:`~skinlab.core.tracks.Track` with the channel's own key times, values and
+  interpolation (STEP as ``"step"``, LINEAR as ``"slerp"`` for rotations and ``"linear"`` for
+  translations, CUBICSPLINE as ``"cubic"`` with its in- and out-tangents), so sampling at any
+  time gives what the specification's sampler gives; each track is clamped before its first
+  key and after its last. A joint without a rotation channel keeps its rest rotation.
 
 Bad files raise ``ValueError`` naming the place in the file (``accessors[3].count``,
 ``skins[0].joints[7]``).
 
 :func:`save_gltf` writes the other way: one node per bone (its joint frame: the bone's rotation
 and :meth:`~skinlab.Skeleton.translation`), the skin's inverse bind matrices from the binding's
-bind pose, the mesh with ``JOINTS_0``/``WEIGHTS_0``, and each animation's keys as LINEAR (STEP
-for ``"step"``) samplers; a looping animation's ``loop_gap`` becomes a closing key equal to the
-first. What it writes passes the Khronos validator without errors or warnings.
+bind pose, the mesh with ``JOINTS_0``/``WEIGHTS_0``, and each animation's tracks as samplers
+with their own key times (one input accessor per distinct times): LINEAR, STEP for ``"step"``,
+CUBICSPLINE with the tangents for ``"cubic"``; a looping animation's ``loop_gap`` becomes keys
+that close the cycle (each track held to the last key time, then back to its first value). What
+it writes passes the Khronos validator without errors or warnings.
 """
 
 from __future__ import annotations
@@ -70,6 +71,7 @@ from skinlab.core.animation import SkeletonAnimation
 from skinlab.core.binding import MAX_BONES_PER_VERTEX, Binding
 from skinlab.core.mesh import Mesh
 from skinlab.core.skeleton import BONE_DIRECTION, Pose, Skeleton
+from skinlab.core.tracks import TIME_TOLERANCE, Track
 from skinlab.core.validation import check_instance
 
 __all__ = ["Rig", "load_gltf", "save_gltf", "GLB_MAGIC"]
@@ -84,8 +86,6 @@ _NORMALIZE = {5120: 127.0, 5121: 255.0, 5122: 32767.0, 5123: 65535.0}
 _WIDTH = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
 _NUMBER_TYPES = {int, float}
 """The Python types of JSON numbers (``bool`` is not one)."""
-_CUBIC_STEPS = 8
-"""A CUBICSPLINE segment becomes this many slerped pieces (exact at their ends, close between)."""
 _SCALE_TOLERANCE = 1e-5
 """Relative spread of a scale's components (or an animated scale's values) still read as uniform/static."""
 _BIND_SCALE_TOLERANCE = 1e-6
@@ -1025,7 +1025,7 @@ def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: lis
         name = name if isinstance(name, str) and name.strip() else f"animation{a}"
         if name in result:
             name = f"{name}.{a}"
-        result[name] = _sampled(tracks, kinds, skeleton, statics.folds)
+        result[name] = _tracked(tracks, kinds, skeleton, statics.folds)
     return result
 
 
@@ -1040,84 +1040,37 @@ def _turns(values: np.ndarray, rest: tuple, per_key: int) -> bool:
     return per_key == 3 and bool(np.abs(values[0::3]).max() > 1e-9 or np.abs(values[2::3]).max() > 1e-9)
 
 
-def _sampled(tracks: dict, kinds: set, skeleton: Skeleton, folds: list) -> SkeletonAnimation:
-    """One SkeletonAnimation on the union of the tracks' key times (CUBICSPLINE segments subdivided)."""
-    pieces = [t for t, _, _, _ in tracks.values()]
-    for key_times, _, interpolation, _ in tracks.values():
-        if interpolation == "CUBICSPLINE" and len(key_times) > 1:
-            u = np.arange(1, _CUBIC_STEPS) / _CUBIC_STEPS
-            pieces.append((key_times[:-1, None] + u * np.diff(key_times)[:, None]).ravel())
-    times = np.unique(np.concatenate(pieces))
-    keep = np.concatenate([[True], np.diff(times) > 1e-9])
-    times = times[keep]
-    n = skeleton.n_bones
-    rest_rotations = skeleton.rotations
-    rotations = np.broadcast_to(rest_rotations, (len(times), n, 4)).copy()
-    translated = sorted({b for b, path in tracks if path == "translation"})
-    translations = np.zeros((len(times), len(translated), 3))
-    groups: dict = {}  # tracks with one input accessor, sampler kind and path are evaluated together
-    for (b, path), (key_times, values, interpolation, source) in tracks.items():
-        groups.setdefault((source, interpolation, path), (key_times, []))[1].append((b, values))
-    for (_, interpolation, path), (key_times, members) in groups.items():
-        bones = [b for b, _ in members]
-        sampled = _evaluate(
-            key_times, np.stack([v for _, v in members], axis=1), interpolation, times, path == "rotation"
-        )
-        for k, b in enumerate(bones):
-            above, turn = folds[b]
-            if path == "rotation":
-                q = sampled[:, k]
-                rotations[:, b] = q if turn is None else quat.normalize(quat.multiply(turn, q))
-            else:
-                t = sampled[:, k]
-                moved = t if above is None else t @ above[:3, :3].T + above[:3, 3]
-                translations[:, translated.index(b)] = moved
-    if kinds == {"STEP"}:
-        interpolation = "step"
-    else:
-        interpolation = "slerp"
-    return SkeletonAnimation(
-        skeleton.names,
-        loop_gap=0.0,
-        times=times,
-        rotations=rotations,
-        translated=[skeleton.names[b] for b in translated],
-        translations=translations,
-        interpolation=interpolation,
-    )
+def _tracked(tracks: dict, kinds: set, skeleton: Skeleton, folds: list) -> SkeletonAnimation:
+    """One SkeletonAnimation keeping every channel's own key times, values and interpolation.
 
-
-def _evaluate(key_times, values, interpolation: str, times, rotation: bool) -> np.ndarray:
-    """Samplers sharing ``key_times`` evaluated at ``times``, clamped outside their keys.
-
-    ``values`` is (keys or 3 * keys for CUBICSPLINE, m, width): ``m`` tracks at once. Returns
-    (len(times), m, width), rotations as w-first unit quaternions.
+    A joint without a rotation channel gets a one-key track of its rest rotation at the
+    animation's first key time.
     """
-    if rotation:
-        values = np.concatenate([values[..., 3:], values[..., :3]], axis=-1)
-    points = values[1::3] if interpolation == "CUBICSPLINE" else values
-    if rotation:
-        points = points / np.linalg.norm(points, axis=-1, keepdims=True)
-    if len(key_times) == 1:
-        return np.broadcast_to(points[0], (len(times),) + points.shape[1:]).copy()
-    segment = np.clip(np.searchsorted(key_times, times, side="right") - 1, 0, len(key_times) - 2)
-    t0, t1 = key_times[segment], key_times[segment + 1]
-    u = np.clip((times - t0) / (t1 - t0), 0.0, 1.0)
-    if interpolation == "STEP":
-        return points[np.where(u >= 1.0, segment + 1, segment)]
-    if interpolation == "LINEAR":
-        if rotation:
-            return quat.slerp(
-                points[segment], points[segment + 1], np.broadcast_to(u[:, None], (len(u), points.shape[1]))
-            )
-        return points[segment] + u[:, None, None] * (points[segment + 1] - points[segment])
-    v0, b0 = values[1::3][segment], values[2::3][segment]
-    a1, v1 = values[0::3][segment + 1], values[1::3][segment + 1]
-    dt = (t1 - t0)[:, None, None]
-    u = u[:, None, None]
-    u2, u3 = u * u, u * u * u
-    out = (2 * u3 - 3 * u2 + 1) * v0 + (u3 - 2 * u2 + u) * dt * b0 + (-2 * u3 + 3 * u2) * v1 + (u3 - u2) * dt * a1
-    return out / np.linalg.norm(out, axis=-1, keepdims=True) if rotation else out
+    start = min(float(key_times[0]) for key_times, _, _, _ in tracks.values())
+    rest = skeleton.rotations
+    made = {}
+    for (b, path), (key_times, values, interpolation, _) in tracks.items():
+        above, turn = folds[b]
+        cubic = interpolation == "CUBICSPLINE"
+        parts = [values[0::3], values[1::3], values[2::3]] if cubic else [values]  # (in-tangents,) values(, out)
+        if path == "rotation":
+            parts = [quat.from_xyzw(p) if turn is None else quat.multiply(turn, quat.from_xyzw(p)) for p in parts]
+            method = {"STEP": "step", "LINEAR": "slerp", "CUBICSPLINE": "cubic"}[interpolation]
+        else:
+            parts = [p if above is None else p @ above[:3, :3].T for p in parts]
+            if above is not None:  # the fixed offset moves the values, not the tangents
+                parts[len(parts) // 2] = parts[len(parts) // 2] + above[:3, 3]
+            method = {"STEP": "step", "LINEAR": "linear", "CUBICSPLINE": "cubic"}[interpolation]
+        made[(b, path)] = (
+            Track(key_times, parts[1], method, parts[0], parts[2]) if cubic else Track(key_times, parts[0], method)
+        )
+    rotations = {
+        name: made.get((b, "rotation")) or Track([start], rest[b : b + 1]) for b, name in enumerate(skeleton.names)
+    }
+    translations = {skeleton.names[b]: made[(b, path)] for b, path in sorted(made) if path == "translation"}
+    return SkeletonAnimation.from_tracks(
+        skeleton.names, rotations, translations, interpolation="step" if kinds == {"STEP"} else "slerp"
+    )
 
 
 # ---------------------------------------------------------------------------------- saving
@@ -1188,9 +1141,10 @@ def save_gltf(path, mesh: Mesh, skeleton: Skeleton, binding: Binding, animations
 
     Notes
     -----
-    Every animation is written with LINEAR samplers (shortest-path slerp, as skinlab's
-    ``"slerp"`` and ``"nlerp"`` paths) or STEP for ``"step"``; skinlab's ``"linear"`` (no sign
-    flip) has no glTF equivalent and is written as LINEAR.
+    Every track is written with its own key times: LINEAR samplers for ``"slerp"`` and
+    ``"nlerp"`` (shortest-path slerp in glTF), STEP for ``"step"``, CUBICSPLINE (its values,
+    in- and out-tangents) for ``"cubic"``; skinlab's ``"linear"`` for rotations (no sign flip)
+    has no glTF equivalent and is written as LINEAR.
     """
     check_instance(mesh, "mesh", Mesh)
     check_instance(skeleton, "skeleton", Skeleton)
@@ -1267,40 +1221,64 @@ def save_gltf(path, mesh: Mesh, skeleton: Skeleton, binding: Binding, animations
 
 
 def _write_animation(writer: _Writer, name: str, animation: SkeletonAnimation, skeleton: Skeleton) -> dict:
-    """One glTF animation: a sampler per bone's rotation and per translated bone's translation."""
+    """One glTF animation: a sampler per track, with the track's own times and interpolation."""
     if animation.n_keys == 0:
         raise ValueError(f"animations[{name!r}]: has no keys")
-    times = animation.times
-    rotations = animation.rotations
-    translations = animation.translations
-    if animation.loop_gap > 0:
-        times = np.append(times, times[-1] + animation.loop_gap)
-        rotations = np.concatenate([rotations, rotations[:1]])
-        translations = np.concatenate([translations, translations[:1]])
-    rotations = quat.to_xyzw(rotations)
-    # neighbouring keys in one hemisphere, so that the written keys' shortest paths are skinlab's
-    for k in range(1, len(rotations)):
-        flip = np.sum(rotations[k] * rotations[k - 1], axis=-1) < 0
-        rotations[k][flip] *= -1.0
-    interpolation = "STEP" if animation.interpolation == "step" else "LINEAR"
-    time_accessor = writer.add(times.astype(np.float32), 5126, "SCALAR", bounds=True)
+    end = float(animation.times[-1])
+    inputs: dict = {}  # one time accessor per distinct key times
     samplers, channels = [], []
-    for b, bone in enumerate(animation.names):
-        samplers.append(
-            {
-                "input": time_accessor,
-                "output": writer.add(_unit_float32(rotations[:, b]), 5126, "VEC4"),
-                "interpolation": interpolation,
-            }
-        )
-        channels.append({"sampler": len(samplers) - 1, "target": {"node": skeleton.index(bone), "path": "rotation"}})
-    for t, bone in enumerate(animation.translated):
-        samplers.append(
-            {
-                "input": time_accessor,
-                "output": writer.add(translations[:, t], 5126, "VEC3"),
-                "interpolation": interpolation,
-            }
-        )
-        channels.append({"sampler": len(samplers) - 1, "target": {"node": skeleton.index(bone), "path": "translation"}})
+    for path, bones in (("rotation", animation.names), ("translation", animation.translated)):
+        for bone in bones:
+            track = animation.rotation_track(bone) if path == "rotation" else animation.translation_track(bone)
+            method = track.method(None, animation.interpolation)
+            times, values, in_tangents, out_tangents = _closed(track, end, animation.loop_gap)
+            if path == "rotation":
+                values = quat.to_xyzw(values)
+                if method != "cubic":  # neighbouring keys in one hemisphere: the written shortest paths are skinlab's
+                    for k in range(1, len(values)):
+                        if values[k] @ values[k - 1] < 0:
+                            values[k] = -values[k]
+                    values = _unit_float32(values)
+                else:  # a spline runs through its values as they are, normalised after
+                    in_tangents, out_tangents = quat.to_xyzw(in_tangents), quat.to_xyzw(out_tangents)
+            if method == "cubic":
+                values = np.stack([in_tangents, values, out_tangents], axis=1).reshape(-1, values.shape[1])
+            times = times.astype(np.float32)
+            if times.tobytes() not in inputs:
+                inputs[times.tobytes()] = writer.add(times, 5126, "SCALAR", bounds=True)
+            samplers.append(
+                {
+                    "input": inputs[times.tobytes()],
+                    "output": writer.add(values, 5126, f"VEC{values.shape[1]}"),
+                    "interpolation": {"step": "STEP", "cubic": "CUBICSPLINE"}.get(method, "LINEAR"),
+                }
+            )
+            channels.append({"sampler": len(samplers) - 1, "target": {"node": skeleton.index(bone), "path": path}})
     return {"name": name, "samplers": samplers, "channels": channels}
+
+
+def _closed(track: Track, end: float, gap: float):
+    """A track's times, values and tangents with a looping animation's close written as keys.
+
+    With ``gap > 0`` the track holds its last value until the animation's last key time
+    ``end`` (a flat segment) and returns to its first value at ``end + gap``, as
+    :meth:`SkeletonAnimation.sample` loops; tangents are ``None`` unless the track is cubic.
+    """
+    times, values = track.times, track.values
+    in_tangents, out_tangents = track.in_tangents, track.out_tangents
+    if gap == 0:
+        return times, values, in_tangents, out_tangents
+    hold = times[-1] < end - TIME_TOLERANCE
+    times = np.concatenate([times, [end] if hold else [], [end + gap]])
+    values = np.concatenate([values, *([values[-1:]] if hold else []), values[:1]])
+    if in_tangents is not None:
+        flat = np.zeros_like(values[:1])
+        leaving = out_tangents.copy()
+        if hold:
+            leaving[-1] = 0.0
+            in_tangents = np.concatenate([in_tangents, flat, in_tangents[:1]])
+            out_tangents = np.concatenate([leaving, out_tangents[-1:], flat])
+        else:
+            in_tangents = np.concatenate([in_tangents, in_tangents[:1]])
+            out_tangents = np.concatenate([out_tangents, flat])
+    return times, values, in_tangents, out_tangents
