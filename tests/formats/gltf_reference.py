@@ -100,7 +100,12 @@ def slerp(a, b, u):
 def sample(doc, buffers, sampler, path, t):
     times = accessor(doc, buffers, sampler["input"])[:, 0]
     values = accessor(doc, buffers, sampler["output"])
-    mode = sampler.get("interpolation", "LINEAR")
+    return sample_keys(times, values, sampler.get("interpolation", "LINEAR"), path, t)
+
+
+def sample_keys(times, values, mode, path, t):
+    """The specification's sampler at time ``t``: ``values`` as the file stores them (rotations
+    x, y, z, w; CUBICSPLINE as in-tangent, value, out-tangent per key), clamped outside the keys."""
     if mode == "CUBICSPLINE":
         tangents_in, points, tangents_out = values[0::3], values[1::3], values[2::3]
     else:

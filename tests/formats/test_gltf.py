@@ -204,15 +204,9 @@ def test_step_and_cubic_spline_samplers(tmp_path, mode):
     variant = _write(tmp_path, doc)
     rig = load_gltf(variant)
     times = reference.accessor(d, buffers, 5)[:, 0]
-    checked = times if mode == "CUBICSPLINE" else np.concatenate([times, times[:-1] + 0.3])
-    if mode == "CUBICSPLINE":  # exact at the 8 evaluated points of each segment
-        checked = np.concatenate([checked, times[:-1] + np.diff(times) * 3 / 8])
-    _check_against_reference(variant, rig, checked)
-    if mode == "CUBICSPLINE":  # and close between them
-        size = np.ptp(rig.mesh.positions, axis=0).max()
-        middle = times[3] + np.diff(times)[3] / 16
-        expected = reference.skinned_positions(variant, animation=0, t=middle)
-        np.testing.assert_allclose(_skinlab_positions(rig, "animation0", middle), expected, atol=1e-2 * size)
+    fractions = np.array([0.0, 1 / 16, 3 / 8, 0.5, 0.9])  # exact anywhere in a segment, not only at keys
+    checked = (times[:-1, None] + np.diff(times)[:, None] * fractions).ravel()
+    _check_against_reference(variant, rig, np.concatenate([checked, times[-1:]]))
 
 
 def test_more_than_four_influences_keep_the_four_largest_with_one_warning(tmp_path):

@@ -157,3 +157,17 @@ def test_players_and_writers_share_one_frame_rate_limit(tmp_path):
             write(0)
         with pytest.raises(TypeError, match="fps"):
             write("12")
+
+
+def test_an_imported_animation_plays_with_its_tracks_own_timing(renderer):
+    rig = skinlab.sample("fox")
+    walk = rig.animations["Walk"]
+    panel = TimelinePanel(rig.binding, rig.skeleton, walk, renderer=renderer, loop=False)
+    assert panel.interpolation.value == "own"
+    for t in (0.0, 0.31, 0.7, 5.0):
+        posed = rig.skeleton.copy()
+        walk.apply(posed, t, loop=False)  # the Fox's skeleton has the animation's bone order
+        np.testing.assert_allclose(panel.rotations_at(t), posed.rotations, rtol=0, atol=1e-15)
+    panel.interpolation.value = "step"
+    stepped = walk.sample(0.31, loop=False, interpolation="step")
+    np.testing.assert_allclose(panel.rotations_at(0.31), stepped, rtol=0, atol=1e-15)

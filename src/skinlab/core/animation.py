@@ -314,6 +314,12 @@ class SkeletonAnimation:
         return self._cache["together"]
 
     @property
+    def track_interpolations(self) -> bool:
+        """True when some track has an interpolation of its own (a glTF file's), which
+        :attr:`interpolation` does not override."""
+        return any(track.interpolation is not None for track in self._tracks())
+
+    @property
     def rotations(self) -> np.ndarray:
         """Rotations at :attr:`times`, shape (k, n_bones, 4), w-first unit quaternions (a copy).
 
@@ -709,9 +715,7 @@ class SkeletonAnimation:
     # ----------------------------------------------------------------------- files
     @property
     def _file_version(self) -> int:
-        if self._rotation_tracks and (
-            not self.keyed_together or any(track.interpolation is not None for track in self._tracks())
-        ):
+        if self._rotation_tracks and (not self.keyed_together or self.track_interpolations):
             return 3
         return 2 if self._translated or self._frame_time is not None or self._interpolation != "slerp" else 1
 

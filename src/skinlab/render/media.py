@@ -277,7 +277,7 @@ def animation_frames(
     animation: SkeletonAnimation,
     times,
     phase: float = 0.0,
-    interpolation: str = "slerp",
+    interpolation: str | None = None,
     loop: bool = True,
     camera: Camera | None = None,
     **options,
@@ -296,7 +296,8 @@ def animation_frames(
     times : array_like, shape (n,)
         Seconds.
     phase, interpolation, loop
-        As in :meth:`SkeletonAnimation.apply`.
+        As in :meth:`SkeletonAnimation.apply`; the default interpolation is each track's own
+        (a glTF file's), else the animation's.
     camera : Camera, optional
         One camera for all frames; default :meth:`Renderer.camera_for` the binding.
     **options
@@ -356,7 +357,7 @@ def render_crowd(
     offsets=None,
     camera: Camera | None = None,
     background=(1.0, 1.0, 1.0, 1.0),
-    interpolation: str = "slerp",
+    interpolation: str | None = None,
     **options,
 ) -> np.ndarray:
     """Several characters sharing one animation, each at its own phase, in one image.
@@ -383,8 +384,8 @@ def render_crowd(
         Default: frames the whole crowd's rest meshes, seen from slightly above and aside.
     background : tuple
         RGB(A) in 0..1 of the final image.
-    interpolation : str
-        As in :meth:`SkeletonAnimation.sample`.
+    interpolation : str, optional
+        As in :meth:`SkeletonAnimation.sample` (default each track's own, else the animation's).
     **options
         Passed to :meth:`Renderer.render` (``color``, ``wireframe``, ...).
 

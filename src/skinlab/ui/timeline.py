@@ -2,7 +2,8 @@
 
 * :class:`TimelinePanel`: the pose sliders of :class:`~skinlab.widgets.PoseControls`, an
   ``ipywidgets.Play`` timeline with a time slider, buttons that record (or delete) a key at
-  the current time, the interpolation (slerp, nlerp, linear-then-normalise), looping, saving
+  the current time, the interpolation (the animation's own, or slerp, nlerp,
+  linear-then-normalise, step for every bone), looping, saving
   the animation as JSON, and the rendered, skinned mesh. Moving a pose slider shows the pose
   being edited; moving the time (or pressing play) shows the animation.
 * :class:`FramePlayer`: plays a list of pre-rendered frames (e.g. a crowd, a GIF's frames)
@@ -31,6 +32,8 @@ from skinlab.ui.panels import export_path
 __all__ = ["TimelinePanel", "FramePlayer"]
 
 _JPEG_QUALITY = 85
+_OWN = "own"
+"""The interpolation dropdown's value for the animation's own interpolations."""
 
 
 class TimelinePanel:
@@ -52,8 +55,9 @@ class TimelinePanel:
     fps : float
         Frames per second of playback, in (0, MAX_FPS] (:data:`skinlab.core.validation.MAX_FPS`);
         the time slider's step is ``1 / fps``.
-    interpolation : {"slerp", "nlerp", "linear"}
-        Initial interpolation between keys.
+    interpolation : {"slerp", "nlerp", "linear", "step"}, optional
+        Initial interpolation between keys, for every track; default the animation's own
+        (each track's, as a glTF file has them, else :attr:`SkeletonAnimation.interpolation`).
     loop : bool
         Play in a loop (True) or hold the end keys (False).
     renderer : Renderer, optional
@@ -97,7 +101,7 @@ class TimelinePanel:
         bones=None,
         length: float | None = None,
         fps: float = 12.0,
-        interpolation: str = "slerp",
+        interpolation: str | None = None,
         loop: bool = True,
         renderer=None,
         width: int = 480,
@@ -112,7 +116,8 @@ class TimelinePanel:
         check_instance(skeleton, "skeleton", Skeleton)
         if skeleton.names != binding.names:
             raise ValueError("skeleton: its bones differ from the binding's; pass the skeleton that was bound")
-        check_choice(interpolation, "interpolation", INTERPOLATIONS)
+        if interpolation is not None:
+            check_choice(interpolation, "interpolation", INTERPOLATIONS)
         self._own_animation = animation is None
         if animation is None:
             animation = SkeletonAnimation.for_skeleton(skeleton)
@@ -147,7 +152,7 @@ class TimelinePanel:
         self.camera_controls.observe(self.update)
 
     # ------------------------------------------------------------------ widgets
-    def _build_widgets(self, interpolation: str, loop: bool) -> None:
+    def _build_widgets(self, interpolation: str | None, loop: bool) -> None:
         n_frames = max(1, round(self.length * self.fps))
         self.play = w.Play(
             value=0, min=0, max=n_frames - 1, step=1, interval=round(1000 / self.fps), repeat=True, description="play"
@@ -179,7 +184,11 @@ class TimelinePanel:
         self.delete_button.on_click(lambda _: self._safely(self.delete_key))
         self.save_button.on_click(lambda _: self._safely(self.save))
         self.export_button.on_click(lambda _: self._safely(self.export))
-        self.interpolation = w.Dropdown(options=list(INTERPOLATIONS), value=interpolation, description="between keys")
+        self.interpolation = w.Dropdown(
+            options=[("the animation's own", _OWN)] + [(method, method) for method in INTERPOLATIONS],
+            value=interpolation or _OWN,
+            description="between keys",
+        )
         self.loop = w.Checkbox(value=bool(loop), description="loop", indent=False)
         self.interpolation.observe(self._time_moved, names="value")
         self.loop.observe(self._time_moved, names="value")
@@ -356,8 +365,17 @@ class TimelinePanel:
             In the skeleton's bone order, w-first.
         """
         posed = self._skeleton.copy()
-        self.animation.apply(posed, float(time), loop=bool(self.loop.value), interpolation=self.interpolation.value)
+        chosen = self.interpolation.value
+        self.animation.apply(
+            posed, float(time), loop=bool(self.loop.value), interpolation=None if chosen == _OWN else chosen
+        )
         return posed.rotations
+
+    def _interpolation_label(self) -> str:
+        chosen = self.interpolation.value
+        if chosen != _OWN:
+            return chosen
+        return "each track's own" if self.animation.track_interpolations else self.animation.interpolation
 
     def _state(self) -> dict:
         animated = self._showing == "animation" and self.animation.n_keys > 0
@@ -366,7 +384,7 @@ class TimelinePanel:
             "rotations": rotations,
             "camera": self.camera_controls.camera(self._base_camera),
             "label": (
-                f"animation at {self.time:.2f} s ({self.interpolation.value})"
+                f"animation at {self.time:.2f} s ({self._interpolation_label()})"
                 if animated
                 else "the slider pose (record it as a key)"
             ),

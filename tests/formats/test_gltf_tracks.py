@@ -1,0 +1,215 @@
+"""glTF animations keep every channel's own timing, checked against the specification's sampler.
+
+The Fox gets an animation whose channels each have their own key times: a STEP rotation on one
+joint, a LINEAR one on another and a CUBICSPLINE one on a third, and translations with the
+interpolations the other way round. skinlab's tracks are sampled at many times (before, between
+and after the keys) against ``gltf_reference.sample_keys``, the specification's formulas.
+"""
+
+import json
+
+import gltf_reference as reference
+import numpy as np
+import pytest
+from test_gltf import _add_accessor, _document, _write
+from test_gltf_export import validate
+
+import skinlab
+from skinlab.core.tracks import Track
+from skinlab.formats.gltf import load_gltf, save_gltf
+
+CHANNELS = [  # (joint name, path, interpolation, number of keys, first and last key time)
+    ("b_Spine01_02", "rotation", "STEP", 5, 0.2, 1.2),
+    ("b_RightForeArm_07", "rotation", "LINEAR", 7, 0.0, 2.0),
+    ("b_LeftUpperArm_09", "rotation", "CUBICSPLINE", 4, 0.5, 1.7),
+    ("b_Spine01_02", "translation", "CUBICSPLINE", 5, 0.1, 1.9),
+    ("b_RightForeArm_07", "translation", "STEP", 4, 0.3, 0.9),
+    ("b_LeftUpperArm_09", "translation", "LINEAR", 3, 0.05, 1.4),
+]
+TIMES = np.concatenate([np.linspace(-0.5, 2.5, 241), [0.2, 0.5, 1.2, 1.7, 2.0]])
+
+
+def _channels(doc, seed=11):
+    """(joint, node, path, mode, key times, file values) for CHANNELS; values as a file stores
+    them (x, y, z, w rotations; CUBICSPLINE as in-tangent, value, out-tangent)."""
+    rng = np.random.default_rng(seed)
+    nodes = {node.get("name"): n for n, node in enumerate(doc["nodes"])}
+    made = []
+    for joint, path, mode, n_keys, first, last in CHANNELS:
+        times = np.sort(np.concatenate([[first, last], rng.uniform(first, last, n_keys - 2)]))
+        if path == "rotation":
+            points = rng.normal(size=(n_keys, 4))
+            points /= np.linalg.norm(points, axis=1, keepdims=True)
+        else:
+            points = np.array(doc["nodes"][nodes[joint]]["translation"]) + rng.normal(scale=2.0, size=(n_keys, 3))
+        if mode == "CUBICSPLINE":
+            tangents = rng.normal(scale=0.8, size=(2, *points.shape))
+            values = np.stack([tangents[0], points, tangents[1]], axis=1).reshape(-1, points.shape[1])
+        else:
+            values = points
+        made.append((joint, nodes[joint], path, mode, times.astype(np.float32), values.astype(np.float32)))
+    return made
+
+
+@pytest.fixture(scope="module")
+def timed(tmp_path_factory):
+    """(path, channels, rig) of the Fox with only the generated animation."""
+    doc = _document("Fox.gltf")
+    channels = _channels(doc)
+    samplers, targets = [], []
+    for c, (_, node, path, mode, times, values) in enumerate(channels):
+        time_accessor = _add_accessor(doc, times, 5126, "SCALAR", min=[float(times[0])], max=[float(times[-1])])
+        output = _add_accessor(doc, values, 5126, f"VEC{values.shape[1]}")
+        samplers.append({"input": time_accessor, "output": output, "interpolation": mode})
+        targets.append({"sampler": c, "target": {"node": node, "path": path}})
+    doc["animations"] = [{"name": "timings", "samplers": samplers, "channels": targets}]
+    path = _write(tmp_path_factory.mktemp("timed"), doc, "timed.gltf")
+    return path, channels, load_gltf(path)
+
+
+def _expected(channel, times):
+    """The specification's value of ``channel`` at ``times``, rotations w-first."""
+    _, _, path, mode, key_times, values = channel
+    out = np.array([reference.sample_keys(key_times.astype(float), values.astype(float), mode, path, t) for t in times])
+    return np.roll(out, 1, axis=1) if path == "rotation" else out
+
+
+def _assert_same_rotations(actual, expected, atol):
+    """q and -q are one rotation (save_gltf writes neighbouring LINEAR keys in one hemisphere)."""
+    signs = np.where(np.sum(actual * expected, axis=-1, keepdims=True) < 0, -1.0, 1.0)
+    np.testing.assert_allclose(signs * actual, expected, atol=atol)
+
+
+def _sampled(animation, channel, times, loop=False):
+    name, _, path = channel[:3]
+    if path == "rotation":
+        return animation.sample(times, loop=loop)[:, animation.names.index(name)]
+    return animation.sample_translations(times, loop=loop)[:, animation.translated.index(name)]
+
+
+def test_every_channel_keeps_its_times_values_and_interpolation(timed):
+    _, channels, rig = timed
+    animation = rig.animations["timings"]
+    assert not animation.keyed_together
+    for name, _, path, mode, key_times, _ in channels:
+        track = animation.rotation_track(name) if path == "rotation" else animation.translation_track(name)
+        np.testing.assert_array_equal(track.times, key_times.astype(float))
+        wanted = {"STEP": "step", "CUBICSPLINE": "cubic"}.get(mode, "slerp" if path == "rotation" else "linear")
+        assert track.interpolation == wanted
+    assert animation.translated == ("b_Spine01_02", "b_RightForeArm_07", "b_LeftUpperArm_09")
+    assert animation.rotation_track("b_Head_05").n_keys == 1  # not animated: its rest rotation
+    np.testing.assert_allclose(animation.times[[0, -1]], [0.0, 2.0])
+
+
+def test_every_channel_samples_as_the_specification_says_and_clamps(timed):
+    _, channels, rig = timed
+    animation = rig.animations["timings"]
+    for channel in channels:
+        name, node, path, _, key_times, _ = channel
+        if path == "translation":  # no scale or fold above these joints: the file's numbers
+            np.testing.assert_allclose(
+                rig.skeleton.translation(name), _document("Fox.gltf")["nodes"][node]["translation"]
+            )
+        np.testing.assert_allclose(_sampled(animation, channel, TIMES), _expected(channel, TIMES), atol=1e-6)
+        first, last = float(key_times[0]), float(key_times[-1])
+        ends = _sampled(animation, channel, np.array([first - 5.0, first, last, last + 5.0]))
+        np.testing.assert_array_equal(ends[0], ends[1])
+        np.testing.assert_array_equal(ends[2], ends[3])
+
+
+def test_the_skinned_fox_moves_as_the_specification_says(timed):
+    path, _, rig = timed
+    size = np.ptp(rig.mesh.positions, axis=0).max()
+    for t in (-1.0, 0.15, 0.37, 0.61, 0.95, 1.33, 1.8, 3.0):
+        skeleton = rig.skeleton.copy()
+        rig.animations["timings"].apply(skeleton, t, loop=False)
+        positions = skinlab.skin(rig.binding, skeleton.forward_kinematics())[0]
+        np.testing.assert_allclose(positions, reference.skinned_positions(path, animation=0, t=t), atol=1e-6 * size)
+
+
+def test_looping_repeats_the_cycle_and_clamping_does_not(timed):
+    _, channels, rig = timed
+    animation = rig.animations["timings"]
+    period = animation.duration
+    assert period == pytest.approx(2.0)
+    inside = np.linspace(0.0, 1.99, 50)
+    np.testing.assert_allclose(animation.sample(inside + 3 * period), animation.sample(inside, loop=False), atol=1e-12)
+    np.testing.assert_allclose(
+        animation.sample_translations(inside - period), animation.sample_translations(inside, loop=False), atol=1e-12
+    )
+    late = animation.sample(inside + period, loop=False)
+    np.testing.assert_array_equal(late, np.broadcast_to(late[0], late.shape))
+
+
+def test_save_gltf_writes_each_channel_back_with_its_own_times(tmp_path, timed):
+    _, channels, rig = timed
+    animation = rig.animations["timings"]
+    path = save_gltf(tmp_path / "again.glb", rig.mesh, rig.skeleton, rig.binding, {"timings": animation})
+    issues = validate(path)
+    assert (issues["numErrors"], issues["numWarnings"]) == (0, 0)
+    doc, buffers = reference.read(path)
+    written = doc["animations"][0]
+    modes = {
+        (doc["nodes"][c["target"]["node"]]["name"], c["target"]["path"]): written["samplers"][c["sampler"]]
+        for c in written["channels"]
+    }
+    for name, _, kind, mode, key_times, _ in channels:
+        assert modes[(name, kind)]["interpolation"] == mode
+        np.testing.assert_array_equal(reference.accessor(doc, buffers, modes[(name, kind)]["input"])[:, 0], key_times)
+    again = load_gltf(path).animations["timings"]
+    np.testing.assert_array_equal(again.times, animation.times)
+    _assert_same_rotations(again.sample(TIMES, loop=False), animation.sample(TIMES, loop=False), atol=1e-6)
+    np.testing.assert_allclose(
+        again.sample_translations(TIMES, loop=False), animation.sample_translations(TIMES, loop=False), atol=1e-5
+    )
+
+
+def test_a_loop_gap_is_written_as_keys_that_close_every_track(tmp_path, timed):
+    _, _, rig = timed
+    animation = rig.animations["timings"]
+    looping = skinlab.SkeletonAnimation.from_tracks(
+        animation.names,
+        {name: animation.rotation_track(name) for name in animation.names},
+        {name: animation.translation_track(name) for name in animation.translated},
+        loop_gap=0.4,
+    )
+    path = save_gltf(tmp_path / "loop.gltf", rig.mesh, rig.skeleton, rig.binding, {"loop": looping})
+    assert validate(path)["numErrors"] == 0
+    written = load_gltf(path).animations["loop"]
+    cycle = np.linspace(0.0, 2.39, 97)  # 2.4 itself wraps to 0, but is a float32 hair before the closing key
+    _assert_same_rotations(written.sample(cycle, loop=False), looping.sample(cycle), atol=1e-6)
+    np.testing.assert_allclose(
+        written.sample_translations(cycle, loop=False), looping.sample_translations(cycle), atol=1e-5
+    )
+
+
+def test_json_round_trip_keeps_every_track(tmp_path, timed):
+    _, _, rig = timed
+    animation = rig.animations["timings"]
+    path = animation.save(tmp_path / "timings.json")
+    assert json.loads(path.read_text())["version"] == 3
+    loaded = skinlab.SkeletonAnimation.load(path)
+    for kind, names in (("rotation", animation.names), ("translation", animation.translated)):
+        for name in names:
+            mine, theirs = (getattr(a, f"{kind}_track")(name) for a in (animation, loaded))
+            assert theirs.interpolation == mine.interpolation
+            np.testing.assert_array_equal(theirs.times, mine.times)
+            for field in ("values", "in_tangents", "out_tangents"):  # unit quaternions normalised again
+                if getattr(mine, field) is None:
+                    assert getattr(theirs, field) is None
+                else:
+                    np.testing.assert_allclose(getattr(theirs, field), getattr(mine, field), rtol=0, atol=1e-15)
+    np.testing.assert_allclose(loaded.sample(TIMES), animation.sample(TIMES), rtol=0, atol=1e-14)
+
+
+def test_a_cubic_track_alone_matches_the_hermite_formula_written_as_a_matrix():
+    rng = np.random.default_rng(3)
+    times = np.array([0.0, 0.4, 1.5])
+    values, a, b = rng.normal(size=(3, 3, 3))
+    track = Track(times, values, "cubic", a, b)
+    t = np.linspace(0.4, 1.5, 23)
+    u = (t - 0.4) / 1.1
+    hermite = np.array([[2, -2, 1, 1], [-3, 3, -2, -1], [0, 0, 1, 0], [1, 0, 0, 0]])  # rows: u^3, u^2, u, 1
+    geometry = np.stack([values[1], values[2], 1.1 * b[1], 1.1 * a[2]])
+    expected = np.stack([u**3, u**2, u, np.ones_like(u)], axis=1) @ hermite @ geometry
+    np.testing.assert_allclose(track.sample(t), expected, atol=1e-12)
