@@ -266,6 +266,39 @@ def test_convert_a_bvh_clip_onto_the_humanoid_and_add_it_to_a_gltf(tmp_path, cap
     assert capsys.readouterr().out.split() == [str(out), str(again)]
 
 
+def _tube_with_own_timings(tmp_path):
+    """A tube glTF whose animation 'own' has a cubic rotation on bone1 (keys 0.5..1.5 s) and a
+    stepped one on bone0 (keys 0.2 and 1.0 s)."""
+    from skinlab.core.tracks import Track
+
+    mesh, skeleton = models.tube()
+    turn = [skinlab.quaternion.from_axis_angle([0, 0, 1], a) for a in (0.0, 1.2, -0.4)]
+    rng = np.random.default_rng(2)
+    cubic = Track([0.5, 1.0, 1.5], turn, "cubic", rng.normal(size=(3, 4)), rng.normal(size=(3, 4)))
+    tracks = {"bone0": Track([0.2, 1.0], turn[:2], "step"), "bone1": cubic}
+    animation = skinlab.SkeletonAnimation.from_tracks(skeleton.names, tracks)
+    return skinlab.save_gltf(tmp_path / "timed.gltf", mesh, skeleton, skinlab.bind(mesh, skeleton), {"own": animation})
+
+
+def test_convert_and_render_keep_a_gltfs_own_timings(tmp_path):
+    source = _tube_with_own_timings(tmp_path)
+    out = tmp_path / "converted.glb"
+    assert main(["convert", str(source), str(out)]) == 0
+    before, after = (skinlab.load_gltf(p).animations["own"] for p in (source, out))
+    for name in before.names:
+        mine, theirs = before.rotation_track(name), after.rotation_track(name)
+        assert (theirs.interpolation, theirs.times.tolist()) == (mine.interpolation, mine.times.tolist())
+    times = np.linspace(0.0, 2.0, 41)
+    np.testing.assert_allclose(after.sample(times, loop=False), before.sample(times, loop=False), atol=1e-6)
+    frames = {
+        t: _render(tmp_path, "--model", str(out), "--animation", "own", "--time", t, "--size", "96x96", name=f"{t}.png")
+        for t in ("-1", "0.2", "1.5", "9", "0.8")
+    }
+    np.testing.assert_array_equal(frames["-1"], frames["0.2"])  # held before the first keys
+    np.testing.assert_array_equal(frames["9"], frames["1.5"])  # and after the last ones
+    assert np.any(frames["0.8"] != frames["0.2"])
+
+
 def test_python_dash_m_and_the_console_script(tmp_path):
     script = Path(sys.executable).parent / "skinlab"
     out = tmp_path / "tube.png"

@@ -6,6 +6,7 @@ import pytest
 import skinlab
 from skinlab import quaternion as Q
 from skinlab.core.retarget import leg_length, retarget
+from skinlab.core.tracks import Track
 
 CMU = skinlab.models.samples.sample_path("cmu_01_02")
 
@@ -17,10 +18,26 @@ def _poses(animation, skeleton):
         yield posed.forward_kinematics()
 
 
-@pytest.mark.parametrize("which", ["cmu", "humanoid"])
+def _own_timings():
+    """A chain whose bones and root translation each have their own key times (as glTF files do)."""
+    skeleton = skinlab.Skeleton()
+    skeleton.add_bone("root", length=0.5, rotation=Q.from_axis_angle([0, 0, 1], np.pi))  # a leg: tail below
+    skeleton.add_bone("arm", parent="root", length=0.4, offset=[0.1, 0.5, 0.0])
+    rng = np.random.default_rng(5)
+    rotations = {
+        "root": Track([0.0, 0.4, 1.0], Q.normalize(rng.normal(size=(3, 4))), "step"),
+        "arm": Track([0.3, 0.7], Q.normalize(rng.normal(size=(2, 4)))),
+    }
+    translations = {"root": Track([0.1, 0.9], rng.normal(size=(2, 3)), "linear")}
+    return skeleton, skinlab.SkeletonAnimation.from_tracks(skeleton.names, rotations, translations)
+
+
+@pytest.mark.parametrize("which", ["cmu", "humanoid", "own timings"])
 def test_retargeting_onto_the_same_skeleton_is_the_identity(which):
     if which == "cmu":
         skeleton, animation = skinlab.load_bvh(CMU)
+    elif which == "own timings":  # the result is keyed together at every track's key times
+        skeleton, animation = _own_timings()
     else:
         _, skeleton = skinlab.models.humanoid(2000)
         animation = skinlab.walk_cycle(skeleton)

@@ -1,8 +1,9 @@
 """Retargeting: a motion of one skeleton played by another, matched bone by bone by name.
 
-For every key and every mapped bone, the source bone's world rotation away from its rest
-orientation, ``D = O_source(t) O_source(rest)^-1``, is applied to the target bone after the
-target's rest pose has been turned onto the source's rest directions::
+For every key time (every track's, merged) and every mapped bone, the source bone's world
+rotation away from its rest orientation, ``D = O_source(t) O_source(rest)^-1``, is applied to
+the target bone after the target's rest pose has been turned onto the source's rest
+directions::
 
     C = from_two_vectors(direction_target(rest), direction_source(rest))   (the rest-pose correction)
     O_target(t) = D C O_target(rest)
@@ -52,11 +53,17 @@ def retarget(animation: SkeletonAnimation, source: Skeleton, target: Skeleton, n
     Returns
     -------
     SkeletonAnimation
-        Target bone names, the animation's key times, loop gap, frame time and interpolation;
-        a translation track for the target root when the source root moves and is mapped.
+        Target bone names, keyed together at the animation's key times (:attr:`~SkeletonAnimation.times`:
+        every track's, merged), its loop gap, frame time and interpolation; a translation track
+        for the target root when the source root moves and is mapped.
 
     Notes
     -----
+    A target bone's rotation depends on the source bones above it, so the result is sampled at
+    the merged key times: tracks with their own times (a glTF file's) are exact there, and
+    between them the result moves with the animation's :attr:`~SkeletonAnimation.interpolation`
+    (a cubic track's curve between its keys is not carried over).
+
     Retargeting a skeleton onto itself with the identity map gives back the animation's poses
     (the same world heads and orientations at every key).
     """
