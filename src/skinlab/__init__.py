@@ -23,6 +23,7 @@ from skinlab.core.posing import joint_rotation
 from skinlab.core.retarget import retarget
 from skinlab.core.skeleton import Pose, Skeleton
 from skinlab.core.skinning import SKINNING_METHODS, skin, skin_dqs, skin_dqs_reference, skin_reference
+from skinlab.core.tracks import Track
 from skinlab.formats.bvh import load_bvh, save_bvh
 from skinlab.formats.gltf import Rig, load_gltf, save_gltf
 from skinlab.formats.obj import load_obj, save_obj
@@ -83,6 +84,7 @@ __all__ = [
     "skin_dqs_reference",
     "SKINNING_METHODS",
     "SkeletonAnimation",
+    "Track",
     "walk_cycle",
     "wave",
     "helix_twist",

@@ -203,3 +203,13 @@ def test_version_3_names_the_line_of_the_bad_track(tmp_path):
     line = next(k for k, row in enumerate(text.splitlines(), 1) if '"bone": "b"' in row)
     with pytest.raises(ValueError, match=rf"bad.json, line {line}: tracks\[1\] \(rotation of 'b'\): times: duplicate"):
         SkeletonAnimation.load(path)
+
+
+def test_a_track_copies_its_arrays_in_and_they_are_read_only():
+    times, values = np.array([0.0, 1.0]), np.array([[0.0, 0.0, 0.0], [1.0, 2.0, 3.0]])
+    track = Track(times, values, "linear")
+    times[1], values[1, 0] = 5.0, 9.0  # the caller's arrays stay theirs
+    np.testing.assert_array_equal(track.times, [0.0, 1.0])
+    np.testing.assert_array_equal(track.values[1], [1.0, 2.0, 3.0])
+    with pytest.raises(ValueError, match="read-only"):
+        track.values[0, 0] = 1.0

@@ -1,27 +1,36 @@
 """Keyframe animation of skeletons (thesis sections 3.1 and 4.1).
 
 A :class:`SkeletonAnimation` is kept apart from any skeleton, as in the thesis, so that several
-skeletons with the same bone names can share one animation, each at its own phase. It stores
-keys: a time (seconds) and one relative rotation per bone (w-first unit quaternions
-``(s, x, y, z)``, the same numbers as :attr:`skinlab.Skeleton.rotations`). Bone lengths and the
-hierarchy never change during an animation. Between keys every bone's rotation is interpolated
-on its own (slerp by default).
+skeletons with the same bone names can share one animation, each at its own phase. It holds one
+:class:`~skinlab.core.tracks.Track` per bone with the bone's relative rotations (w-first unit
+quaternions ``(s, x, y, z)``, the same numbers as :attr:`skinlab.Skeleton.rotations`) at its key
+times. Bone lengths and the hierarchy never change during an animation. Between keys every
+bone's rotation is interpolated on its own (slerp by default).
+
+Key poses (the thesis's keys, :meth:`SkeletonAnimation.add_key`, BVH frames) put a key in every
+track at the same time: :attr:`SkeletonAnimation.keyed_together`. An animation imported from
+glTF keeps the file's timing instead: every joint's channels have their own key times and
+interpolation (STEP, LINEAR, CUBICSPLINE), see :meth:`SkeletonAnimation.from_tracks`.
+:attr:`SkeletonAnimation.times` is then every track's key times merged.
 
 Looping
 -------
 The keys span ``times[0] .. times[-1]``. When played in a loop the last key blends back into
 the first over :attr:`SkeletonAnimation.loop_gap` seconds, so one cycle lasts
 ``duration = times[-1] - times[0] + loop_gap`` and the animation repeats with that period.
-With ``loop_gap = 0`` the last key is a closing key: the cycle jumps from it straight back to
-the first key, which is seamless only if the two keys are equal. Clamped playback
-(``loop=False``) holds the first key before ``times[0]`` and the last key after ``times[-1]``.
+Within the cycle each track is clamped to its own keys, and in the gap each blends from its last
+value to its first. With ``loop_gap = 0`` the last key is a closing key: the cycle jumps from it
+straight back to the first key, which is seamless only if the two keys are equal. Clamped
+playback (``loop=False``) holds every track's first key before its first time and its last key
+after its last time.
 
 Translations
 ------------
-Bones named in :attr:`SkeletonAnimation.translated` also get a translation per key: the
-bone's head in its parent's joint frame, world space for the root (root motion from motion
-capture, translation channels of glTF joints; see :meth:`skinlab.Skeleton.set_translation`).
-Translations move linearly between keys (held with ``"step"``), on the same timing.
+Bones named in :attr:`SkeletonAnimation.translated` also have a translation track: the bone's
+head in its parent's joint frame, world space for the root (root motion from motion capture,
+translation channels of glTF joints; see :meth:`skinlab.Skeleton.set_translation`).
+Translations move linearly between keys (held with ``"step"``, along the spline with a cubic
+track).
 
 The example animations :func:`walk_cycle`, :func:`wave` (for :func:`skinlab.models.humanoid`)
 and :func:`helix_twist` (for :func:`skinlab.models.helix`) are built from a skeleton's own rest

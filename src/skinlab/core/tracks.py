@@ -80,7 +80,7 @@ class Track:
     __slots__ = ("_times", "_values", "_interpolation", "_in", "_out")
 
     def __init__(self, times, values, interpolation=None, in_tangents=None, out_tangents=None):
-        times = as_float_array(times, "times", ndim=1)
+        times = as_float_array(times, "times", ndim=1).copy()  # copied: the track's arrays become read-only
         if len(times) == 0:
             raise ValueError("times: a track needs at least one key")
         if np.any(times < 0):
@@ -93,7 +93,7 @@ class Track:
                 f"times: {problem} key times {float(times[k])!r} and {float(times[k + 1])!r} at keys {k} and "
                 f"{k + 1}; times must be strictly increasing"
             )
-        values = as_float_array(values, "values", ndim=2)
+        values = as_float_array(values, "values", ndim=2).copy()
         if values.shape[0] != len(times) or values.shape[1] not in (3, 4):
             raise ValueError(
                 f"values: expected shape ({len(times)}, 4) for rotations or ({len(times)}, 3) for translations "
@@ -115,7 +115,7 @@ class Track:
                 continue
             if given is None:
                 raise ValueError(f"{name}: a 'cubic' track needs in_tangents and out_tangents")
-            given = as_float_array(given, name, ndim=2)
+            given = as_float_array(given, name, ndim=2).copy()
             if given.shape != values.shape:
                 raise ValueError(f"{name}: expected shape {values.shape} (one per key, like values), got {given.shape}")
             tangents.append(given)
@@ -218,31 +218,6 @@ class Track:
         """Index of the key at ``time`` (within :data:`TIME_TOLERANCE`), or ``None``."""
         close = np.nonzero(np.abs(self._times - time) <= TIME_TOLERANCE)[0]
         return int(close[0]) if close.size else None
-
-    def with_key(self, time: float, value: np.ndarray) -> Track:
-        """A copy with ``value`` (checked, normalised) at ``time``, replacing a key there.
-
-        Raises
-        ------
-        ValueError
-            For a cubic track, whose new key would need tangents.
-        """
-        if self._in is not None:
-            raise ValueError("a cubic track's keys carry tangents; build a new Track to change them")
-        values = self._values.copy()
-        k = self.key_index(time)
-        if k is not None:
-            values[k] = value
-            return Track._trusted(self._times, values, self._interpolation)
-        k = int(np.searchsorted(self._times, time))
-        return Track._trusted(np.insert(self._times, k, time), np.insert(values, k, value, axis=0), self._interpolation)
-
-    def without_key(self, k: int):
-        """A copy without key ``k`` (``None`` when it was the only key)."""
-        if self.n_keys == 1:
-            return None
-        keep = [np.delete(a, k, axis=0) if a is not None else None for a in (self._values, self._in, self._out)]
-        return Track._trusted(np.delete(self._times, k), keep[0], self._interpolation, keep[1], keep[2])
 
 
 def _tangent(array):
