@@ -181,7 +181,8 @@ class Track:
     def __repr__(self) -> str:
         span = f"{self._times[0]:g}" if self.n_keys == 1 else f"{self._times[0]:g}..{self._times[-1]:g}"
         how = self._interpolation or "the animation's interpolation"
-        return f"Track({self.kind}, {self.n_keys} keys in {span} s, {how})"
+        keys = f"{self.n_keys} key" + ("s" if self.n_keys != 1 else "")
+        return f"Track({self.kind}, {keys} in {span} s, {how})"
 
     # -------------------------------------------------------------------- sampling
     def sample(self, time, interpolation: str | None = None) -> np.ndarray:
