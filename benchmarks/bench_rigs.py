@@ -6,6 +6,9 @@ Run: ``make bench`` or ``.venv/bin/python benchmarks/bench_rigs.py``.
   ``base64.b64decode`` of the same file (target: within 3x).
 - Loading a 4,000-frame BVH (the CMU clip's header and its 16 frames repeated with noise),
   against ``numpy.loadtxt`` on its MOTION block, the two timed in alternation (target: within 2x).
+- Sampling one pose of an animation (``apply``: every track at one time), the Fox's ``Walk`` (its
+  joints' own tracks) and the 4,000-frame BVH (key poses), against one ``forward_kinematics``
+  of the same skeleton, the step that follows it in every frame.
 - The matrix palette on the CPU at 100k vertices against the thesis's local-copy formula
   (``skin_reference``) and the fast ``lbs`` path (target: no slower than the thesis path), and
   on the GPU (transform feedback) with the bytes per vertex each shader reads.
@@ -136,6 +139,24 @@ def bench_bvh() -> None:
     print(f"          target <= 2x: {verdict(ratio, 2.0)}")
 
 
+def bench_sampling() -> None:
+    rig = skinlab.load_gltf(sample_path("fox_gltf"))
+    with tempfile.TemporaryDirectory() as folder:
+        clip_skeleton, clip = skinlab.load_bvh(long_bvh(Path(folder)))
+    for label, skeleton, animation in (
+        ("Fox Walk", rig.skeleton, rig.animations["Walk"]),
+        ("BVH", clip_skeleton, clip),
+    ):
+        posed = skeleton.copy()
+        times = iter(np.random.default_rng(1).uniform(0.0, animation.duration, 10_000))
+        apply = median_ms(lambda: animation.apply(posed, next(times)), repeats=201)
+        kinematics = median_ms(posed.forward_kinematics, repeats=201)
+        print(
+            f"{label:8s} ({animation.n_bones} bones, {animation.n_keys} key times): apply {apply * 1e3:6.1f} us   "
+            f"forward_kinematics {kinematics * 1e3:6.1f} us   ratio {apply / kinematics:4.2f}"
+        )
+
+
 def bench_palette() -> None:
     mesh, skeleton = skinlab.models.humanoid(12_000)
     small = skinlab.bind(mesh, skeleton)
@@ -163,9 +184,10 @@ def bench_palette() -> None:
 
 
 def main() -> None:
-    """Print the three comparisons."""
+    """Print the four comparisons."""
     bench_gltf()
     bench_bvh()
+    bench_sampling()
     bench_palette()
 
 

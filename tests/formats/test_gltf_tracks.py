@@ -213,3 +213,14 @@ def test_a_cubic_track_alone_matches_the_hermite_formula_written_as_a_matrix():
     geometry = np.stack([values[1], values[2], 1.1 * b[1], 1.1 * a[2]])
     expected = np.stack([u**3, u**2, u, np.ones_like(u)], axis=1) @ hermite @ geometry
     np.testing.assert_allclose(track.sample(t), expected, atol=1e-12)
+
+
+def test_key_times_closer_than_the_tolerance_name_their_sampler(tmp_path):
+    doc = _document("Fox.gltf")
+    sampler = doc["animations"][1]["samplers"][2]
+    count = doc["accessors"][sampler["input"]]["count"]
+    times = np.linspace(0.0, 1.0, count)
+    times[1] = 1e-10  # increasing, as the file's check wants, but the same key for skinlab
+    sampler["input"] = _add_accessor(doc, times, 5126, "SCALAR", min=[0.0], max=[1.0])
+    with pytest.raises(ValueError, match=r"animations\[1\]\.samplers\[2\]: times: duplicate key times 0.0 and 1"):
+        load_gltf(_write(tmp_path, doc))

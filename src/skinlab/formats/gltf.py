@@ -1017,7 +1017,7 @@ def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: lis
                         "(static non-uniform scale is honoured only where nothing below it turns)"
                     )
                 continue
-            tracks[(by_node[node], path)] = (times, values, interpolation, sampler.get("input"))
+            tracks[(by_node[node], path)] = (times, values, interpolation, s_where)
             kinds.add(interpolation)
         if not tracks:
             continue
@@ -1025,7 +1025,7 @@ def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: lis
         name = name if isinstance(name, str) and name.strip() else f"animation{a}"
         if name in result:
             name = f"{name}.{a}"
-        result[name] = _tracked(tracks, kinds, skeleton, statics.folds)
+        result[name] = _tracked(file, tracks, kinds, skeleton, statics.folds)
     return result
 
 
@@ -1040,32 +1040,39 @@ def _turns(values: np.ndarray, rest: tuple, per_key: int) -> bool:
     return per_key == 3 and bool(np.abs(values[0::3]).max() > 1e-9 or np.abs(values[2::3]).max() > 1e-9)
 
 
-def _tracked(tracks: dict, kinds: set, skeleton: Skeleton, folds: list) -> SkeletonAnimation:
+def _tracked(file: _File, tracks: dict, kinds: set, skeleton: Skeleton, folds: list) -> SkeletonAnimation:
     """One SkeletonAnimation keeping every channel's own key times, values and interpolation.
 
     A joint without a rotation channel gets a one-key track of its rest rotation at the
     animation's first key time.
     """
-    start = min(float(key_times[0]) for key_times, _, _, _ in tracks.values())
+    start = np.array([min(float(key_times[0]) for key_times, _, _, _ in tracks.values())])
     rest = skeleton.rotations
     made = {}
-    for (b, path), (key_times, values, interpolation, _) in tracks.items():
+    for (b, path), (key_times, values, interpolation, where) in tracks.items():
         above, turn = folds[b]
         cubic = interpolation == "CUBICSPLINE"
         parts = [values[0::3], values[1::3], values[2::3]] if cubic else [values]  # (in-tangents,) values(, out)
         if path == "rotation":
-            parts = [quat.from_xyzw(p) if turn is None else quat.multiply(turn, quat.from_xyzw(p)) for p in parts]
+            parts = [p[:, [3, 0, 1, 2]] for p in parts]  # x, y, z, w in the file
+            if turn is not None:
+                parts = [quat.multiply(turn, p) for p in parts]
             method = {"STEP": "step", "LINEAR": "slerp", "CUBICSPLINE": "cubic"}[interpolation]
         else:
             parts = [p if above is None else p @ above[:3, :3].T for p in parts]
             if above is not None:  # the fixed offset moves the values, not the tangents
                 parts[len(parts) // 2] = parts[len(parts) // 2] + above[:3, 3]
             method = {"STEP": "step", "LINEAR": "linear", "CUBICSPLINE": "cubic"}[interpolation]
-        made[(b, path)] = (
-            Track(key_times, parts[1], method, parts[0], parts[2]) if cubic else Track(key_times, parts[0], method)
-        )
-    rotations = {
-        name: made.get((b, "rotation")) or Track([start], rest[b : b + 1]) for b, name in enumerate(skeleton.names)
+        try:
+            if cubic:
+                made[(b, path)] = Track(key_times, parts[1], method, parts[0], parts[2])
+            else:
+                made[(b, path)] = Track(key_times, parts[0], method)
+        except ValueError as exc:
+            file.fail(f"{where}: {exc}")
+    rotations = {  # a joint without a channel: its rest rotation (unit already), from the first key on
+        name: made.get((b, "rotation")) or Track._trusted(start, rest[b : b + 1].copy())
+        for b, name in enumerate(skeleton.names)
     }
     translations = {skeleton.names[b]: made[(b, path)] for b, path in sorted(made) if path == "translation"}
     return SkeletonAnimation.from_tracks(
