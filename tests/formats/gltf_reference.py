@@ -110,10 +110,9 @@ def sample_keys(times, values, mode, path, t):
         tangents_in, points, tangents_out = values[0::3], values[1::3], values[2::3]
     else:
         points = values
-    if t <= times[0]:
-        return points[0]
-    if t >= times[-1]:
-        return points[-1]
+    if t <= times[0] or t >= times[-1]:  # clamped; a rotation is a unit quaternion
+        point = points[0] if t <= times[0] else points[-1]
+        return point / np.linalg.norm(point) if path == "rotation" else point
     k = int(np.searchsorted(times, t, side="right")) - 1
     dt = times[k + 1] - times[k]
     u = (t - times[k]) / dt

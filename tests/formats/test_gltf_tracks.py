@@ -11,6 +11,8 @@ import json
 import gltf_reference as reference
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from test_gltf import _add_accessor, _document, _write
 from test_gltf_export import validate
 
@@ -224,3 +226,34 @@ def test_key_times_closer_than_the_tolerance_name_their_sampler(tmp_path):
     sampler["input"] = _add_accessor(doc, times, 5126, "SCALAR", min=[0.0], max=[1.0])
     with pytest.raises(ValueError, match=r"animations\[1\]\.samplers\[2\]: times: duplicate key times 0.0 and 1"):
         load_gltf(_write(tmp_path, doc))
+
+
+@settings(max_examples=80, deadline=None)
+@given(
+    seed=st.integers(0, 2**32 - 1),
+    n_keys=st.integers(1, 6),
+    mode=st.sampled_from(["STEP", "LINEAR", "CUBICSPLINE"]),
+    path=st.sampled_from(["rotation", "translation"]),
+)
+def test_any_channel_samples_as_the_specification_says(seed, n_keys, mode, path):
+    rng = np.random.default_rng(seed)
+    times = np.cumsum(rng.uniform(0.05, 1.0, n_keys))
+    width = 4 if path == "rotation" else 3
+    points = rng.normal(size=(n_keys, width))  # x, y, z, w for rotations, as in a file
+    if path == "rotation" and mode != "CUBICSPLINE":
+        points /= np.linalg.norm(points, axis=1, keepdims=True)
+    a, b = rng.normal(size=(2, n_keys, width))
+    stored = np.stack([a, points, b], axis=1).reshape(-1, width) if mode == "CUBICSPLINE" else points
+
+    def ours(x):
+        return x[:, [3, 0, 1, 2]] if path == "rotation" else x
+
+    method = {"STEP": "step", "CUBICSPLINE": "cubic"}.get(mode, "slerp" if path == "rotation" else "linear")
+    tangents = (ours(a), ours(b)) if mode == "CUBICSPLINE" else (None, None)
+    track = Track(times, ours(points), method, *tangents)
+    t = rng.uniform(times[0] - 1.0, times[-1] + 1.0, 30)
+    expected = ours(np.array([reference.sample_keys(times, stored, mode, path, x) for x in t]))
+    if path == "rotation":  # slerp may end a segment at -q of its key: the same rotation
+        _assert_same_rotations(track.sample(t), expected, atol=1e-9)
+    else:
+        np.testing.assert_allclose(track.sample(t), expected, atol=1e-9)

@@ -284,7 +284,10 @@ def evaluate(times, values, in_tangents, out_tangents, method: str, t) -> np.nda
     numpy.ndarray, shape (n, m, 4) or (n, m, 3)
     """
     if len(times) == 1:
-        return np.broadcast_to(values[0], (len(t),) + values.shape[1:]).copy()
+        value = values[0]
+        if method == "cubic" and value.shape[-1] == 4:  # a spline's rotation values are normalised after
+            value = value / np.linalg.norm(value, axis=-1, keepdims=True)
+        return np.broadcast_to(value, (len(t),) + values.shape[1:]).copy()
     k0 = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2)
     k1 = k0 + 1
     dt = times[k1] - times[k0]
