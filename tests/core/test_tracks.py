@@ -116,6 +116,16 @@ def test_bad_tracks_name_the_argument(arguments, message):
         Track(*arguments)
 
 
+def test_bad_sampling_arguments_name_the_argument():
+    track = Track([0.0, 1.0], [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]])
+    with pytest.raises(ValueError, match="interpolation: expected one of 'slerp', 'nlerp', 'linear', 'step', 'cubic'"):
+        track.sample(0.5, interpolation="bogus")
+    with pytest.raises(ValueError, match="interpolation: 'cubic' needs a track with tangents"):
+        track.sample(0.5, interpolation="cubic")
+    with pytest.raises(ValueError, match="time: contains NaN"):
+        track.sample([0.0, np.nan])
+
+
 def test_bad_track_sets_name_the_bone():
     with pytest.raises(ValueError, match=r"rotations: expected one track per bone; missing \['b'\]"):
         SkeletonAnimation.from_tracks(["a", "b"], {"a": Track([0.0], [_turn(0)])})

@@ -554,8 +554,8 @@ class SkeletonAnimation:
         value = check_real(time, "time", low=0.0)
         if self._key_index(value) is None:
             raise ValueError(f"time: no key at {time!r} s; the keys are at {self._union().tolist()}")
-        removed: dict = {}
-        lists = []
+        removed: dict = {}  # tracks that share times keep sharing them
+        lists, lone = [], []
         for kind, names, tracks in self._track_lists():
             kept = []
             for name, track in zip(names, tracks):
@@ -564,8 +564,7 @@ class SkeletonAnimation:
                     kept.append(track)
                     continue
                 if track.n_keys == 1:
-                    kept.append(None)
-                    lone = (kind, name)
+                    lone.append((kind, name))
                     continue
                 if id(track.times) not in removed:
                     removed[id(track.times)] = np.delete(track.times, k)
@@ -575,10 +574,10 @@ class SkeletonAnimation:
                 ]
                 kept.append(Track._trusted(removed[id(track.times)], arrays[0], track.interpolation, *arrays[1:]))
             lists.append(kept)
-        emptied = [track is None for kept in lists for track in kept]
-        if any(emptied) and not all(emptied):
-            raise ValueError(f"time: {value!r} s is the only key of the {lone[0]} track of {lone[1]!r}; it stays")
-        self._rotation_tracks, self._translation_tracks = ([], []) if all(emptied) else lists
+        if lone and len(lone) < len(self._tracks()):
+            kind, name = lone[0]
+            raise ValueError(f"time: {value!r} s is the only key of the {kind} track of {name!r}; it stays")
+        self._rotation_tracks, self._translation_tracks = ([], []) if lone else lists
         self._changed()
 
     # -------------------------------------------------------------------- sampling

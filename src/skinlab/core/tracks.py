@@ -202,6 +202,8 @@ class Track:
             w-first unit quaternions or translations.
         """
         t = as_float_array(time, "time")
+        if interpolation is not None:
+            check_choice(interpolation, "interpolation", TRACK_INTERPOLATIONS)
         method = self.method(interpolation, "slerp")
         values = self.points(method)[:, None]
         out = evaluate(self._times, values, _tangent(self._in), _tangent(self._out), method, t.ravel())
