@@ -615,8 +615,9 @@ class SkeletonAnimation:
             if self._loop_gap > 0:
                 in_gap = t > end
         n_tracks = len(self._names) if kind == "rotation" else len(self._translated)
-        out = np.empty((len(t), n_tracks, 4 if kind == "rotation" else 3))
-        for members, times, values, in_tangents, out_tangents, method in self._groups(kind, override):
+        groups = self._groups(kind, override)
+        out = None if len(groups) == 1 else np.empty((len(t), n_tracks, 4 if kind == "rotation" else 3))
+        for members, times, values, in_tangents, out_tangents, method in groups:
             part = evaluate(times, values, in_tangents, out_tangents, method, t)
             if in_gap is not None and in_gap.any():
                 n = int(in_gap.sum())
@@ -634,7 +635,10 @@ class SkeletonAnimation:
                     )
                 else:
                     part[in_gap] = blend(_repeat(n, values[-1]), _repeat(n, values[0]), u, method)
-            out[:, members] = part
+            if out is None:  # one group holds every track, in order (key poses)
+                out = part
+            else:
+                out[:, members] = part
         return out.reshape(shape + out.shape[1:])
 
     def sample(self, time, loop: bool = True, interpolation: str | None = None) -> np.ndarray:
