@@ -1070,9 +1070,8 @@ def _tracked(file: _File, tracks: dict, kinds: set, skeleton: Skeleton, folds: l
                 made[(b, path)] = Track(key_times, parts[0], method)
         except ValueError as exc:
             file.fail(f"{where}: {exc}")
-    rotations = {  # a joint without a channel: its rest rotation (unit already), from the first key on
-        name: made.get((b, "rotation")) or Track._trusted(start, rest[b : b + 1].copy())
-        for b, name in enumerate(skeleton.names)
+    rotations = {  # a joint without a channel: its rest rotation, from the first key on
+        name: made.get((b, "rotation")) or Track(start, rest[b : b + 1]) for b, name in enumerate(skeleton.names)
     }
     translations = {skeleton.names[b]: made[(b, path)] for b, path in sorted(made) if path == "translation"}
     return SkeletonAnimation.from_tracks(
