@@ -1,6 +1,8 @@
 """Tracks with their own key times inside SkeletonAnimation (skinlab.core.tracks)."""
 
 import json
+import re
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -223,3 +225,14 @@ def test_a_track_copies_its_arrays_in_and_they_are_read_only():
     np.testing.assert_array_equal(track.values[1], [1.0, 2.0, 3.0])
     with pytest.raises(ValueError, match="read-only"):
         track.values[0, 0] = 1.0
+
+
+def test_the_documented_version_3_track_reads_as_a_track():
+    doc = (Path(__file__).parents[2] / "docs" / "file_formats.md").read_text(encoding="utf-8")
+    entry = json.loads(re.search(r"Version 3 .*?```json\n(.*?)```", doc, re.S).group(1))
+    stepped = Track([0.0], [[1.0, 0.0, 0.0, 0.0]], "step")  # a track's own interpolation: version 3
+    data = SkeletonAnimation.from_tracks([entry["bone"]], {entry["bone"]: stepped}).to_dict()
+    data["tracks"] = [entry]
+    track = SkeletonAnimation.from_dict(data).rotation_track(entry["bone"])
+    assert (track.interpolation, track.n_keys) == ("cubic", 2)
+    np.testing.assert_allclose(track.sample(0.5), Q.normalize(entry["values"][1]))
