@@ -171,3 +171,23 @@ def test_an_imported_animation_plays_with_its_tracks_own_timing(renderer):
     panel.interpolation.value = "step"
     stepped = walk.sample(0.31, loop=False, interpolation="step")
     np.testing.assert_allclose(panel.rotations_at(0.31), stepped, rtol=0, atol=1e-15)
+
+
+def test_the_timeline_draws_an_imported_animations_root_motion(renderer):
+    rig = skinlab.sample("fox")
+    walk = rig.animations["Walk"]
+    assert walk.translated == ("b_Hip_01",)
+    panel = TimelinePanel(rig.binding, rig.skeleton, walk, renderer=renderer, loop=False)
+    panel.set_time(0.3)
+    assert panel.wait() and panel.showing == "animation"
+    posed = rig.skeleton.copy()
+    walk.apply(posed, 0.3, loop=False)
+    np.testing.assert_allclose(panel.skeleton_at(0.3).translation("b_Hip_01"), posed.translation("b_Hip_01"))
+    camera = panel.camera_controls.camera(renderer.camera_for(rig.binding))
+    expected = renderer.render(rig.binding, posed.forward_kinematics(), camera, color="influence", show_bones=True)
+    np.testing.assert_array_equal(panel.render(), expected)
+    still = rig.skeleton.copy()  # the same rotations with the hip at rest differ: the hip's motion is drawn
+    still.set_rotations(posed.rotations)
+    assert np.any(
+        renderer.render(rig.binding, still.forward_kinematics(), camera, color="influence", show_bones=True) != expected
+    )

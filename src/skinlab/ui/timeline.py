@@ -3,9 +3,10 @@
 * :class:`TimelinePanel`: the pose sliders of :class:`~skinlab.widgets.PoseControls`, an
   ``ipywidgets.Play`` timeline with a time slider, buttons that record (or delete) a key at
   the current time, the interpolation (the animation's own, or slerp, nlerp,
-  linear-then-normalise, step for every bone), looping, saving
-  the animation as JSON, and the rendered, skinned mesh. Moving a pose slider shows the pose
-  being edited; moving the time (or pressing play) shows the animation.
+  linear-then-normalise, step for every bone), looping, saving the animation as JSON, and the
+  rendered, skinned mesh (with the translated bones' heads of an imported animation: root
+  motion). Moving a pose slider shows the pose being edited; moving the time (or pressing
+  play) shows the animation.
 * :class:`FramePlayer`: plays a list of pre-rendered frames (e.g. a crowd, a GIF's frames)
   with an ``ipywidgets.Play``; every frame is encoded once, so playback costs nothing.
 """
@@ -351,6 +352,26 @@ class TimelinePanel:
         return path
 
     # ---------------------------------------------------------------- drawing
+    def skeleton_at(self, time: float) -> Skeleton:
+        """A copy of the skeleton posed by the animation at ``time`` (rotations and the
+        translated bones' heads) with the panel's interpolation and looping.
+
+        Parameters
+        ----------
+        time : float
+            Seconds.
+
+        Returns
+        -------
+        Skeleton
+        """
+        posed = self._skeleton.copy()
+        chosen = self.interpolation.value
+        self.animation.apply(
+            posed, float(time), loop=bool(self.loop.value), interpolation=None if chosen == _OWN else chosen
+        )
+        return posed
+
     def rotations_at(self, time: float) -> np.ndarray:
         """Relative rotations of every bone at ``time`` with the panel's interpolation and looping.
 
@@ -364,12 +385,7 @@ class TimelinePanel:
         numpy.ndarray, shape (n_bones, 4)
             In the skeleton's bone order, w-first.
         """
-        posed = self._skeleton.copy()
-        chosen = self.interpolation.value
-        self.animation.apply(
-            posed, float(time), loop=bool(self.loop.value), interpolation=None if chosen == _OWN else chosen
-        )
-        return posed.rotations
+        return self.skeleton_at(time).rotations
 
     def _interpolation_label(self) -> str:
         chosen = self.interpolation.value
@@ -379,9 +395,10 @@ class TimelinePanel:
 
     def _state(self) -> dict:
         animated = self._showing == "animation" and self.animation.n_keys > 0
-        rotations = self.rotations_at(self.time) if animated else self.controls.rotations()
+        posed = self.skeleton_at(self.time) if animated else None
         return {
-            "rotations": rotations,
+            "rotations": posed.rotations if animated else self.controls.rotations(),
+            "translations": {name: posed.translation(name) for name in self.animation.translated} if animated else {},
             "camera": self.camera_controls.camera(self._base_camera),
             "label": (
                 f"animation at {self.time:.2f} s ({self._interpolation_label()})"
@@ -398,9 +415,11 @@ class TimelinePanel:
         numpy.ndarray, shape (height, width, 4), uint8
         """
         state = self._state() if state is None else state
-        return self.renderer.render(
-            self.binding, self.controls.pose_for(state["rotations"]), state["camera"], **self._display
-        )
+        skeleton = self._skeleton.copy()
+        skeleton.set_rotations(state["rotations"])
+        for name, head in state.get("translations", {}).items():  # root motion of an imported animation
+            skeleton.set_translation(name, head)
+        return self.renderer.render(self.binding, skeleton.forward_kinematics(), state["camera"], **self._display)
 
     def _draw(self, state: dict) -> None:
         """Draw on the worker thread; a quick JPEG now, :meth:`_sharpen` sends the PNG once idle."""
