@@ -148,7 +148,7 @@ def test_save_gltf_writes_each_channel_back_with_its_own_times(tmp_path, timed):
     animation = rig.animations["timings"]
     path = save_gltf(tmp_path / "again.glb", rig.mesh, rig.skeleton, rig.binding, {"timings": animation})
     issues = validate(path)
-    assert (issues["numErrors"], issues["numWarnings"]) == (0, 0)
+    assert (issues["numErrors"], issues["numWarnings"], issues["messages"]) == (0, 0, [])
     doc, buffers = reference.read(path)
     written = doc["animations"][0]
     modes = {
@@ -176,7 +176,8 @@ def test_a_loop_gap_is_written_as_keys_that_close_every_track(tmp_path, timed):
         loop_gap=0.4,
     )
     path = save_gltf(tmp_path / "loop.gltf", rig.mesh, rig.skeleton, rig.binding, {"loop": looping})
-    assert validate(path)["numErrors"] == 0
+    issues = validate(path)
+    assert (issues["numErrors"], issues["numWarnings"], issues["messages"]) == (0, 0, [])
     written = load_gltf(path).animations["loop"]
     cycle = np.linspace(0.0, 2.39, 97)  # 2.4 itself wraps to 0, but is a float32 hair before the closing key
     _assert_same_rotations(written.sample(cycle, loop=False), looping.sample(cycle), atol=1e-6)
