@@ -48,6 +48,34 @@ def test_linear_and_step_translations_match_numpy_interp_and_a_search(seed, n_ke
     np.testing.assert_array_equal(Track(times, values, "step").sample(t), held)
 
 
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n_bones=st.integers(1, 6))
+def test_an_animation_samples_every_bone_as_its_track_alone(seed, n_bones):
+    rng = np.random.default_rng(seed)
+    names = [f"bone{i}" for i in range(n_bones)]
+    shared = np.sort(rng.choice(np.arange(1, 40) / 10, 3, replace=False))  # some tracks share their times
+
+    def random_track(width):
+        n = int(rng.integers(1, 5))
+        times = shared if rng.random() < 0.4 else np.sort(rng.choice(np.arange(0, 40) / 10, n, replace=False))
+        method = rng.choice([None, "slerp", "nlerp", "linear", "step", "cubic"])
+        values = rng.normal(size=(len(times), width))
+        tangents = rng.normal(size=(2, len(times), width)) if method == "cubic" else (None, None)
+        return Track(times, values, method, *tangents)
+
+    rotations = {name: random_track(4) for name in names}
+    translations = {name: random_track(3) for name in names if rng.random() < 0.5}
+    animation = SkeletonAnimation.from_tracks(names, rotations, translations, interpolation="nlerp")
+    t = rng.uniform(-1.0, 5.0, 25)
+    for b, name in enumerate(names):
+        alone = rotations[name].sample(t, "nlerp" if rotations[name].interpolation is None else None)
+        np.testing.assert_allclose(animation.sample(t, loop=False)[:, b], alone, atol=1e-12)
+    for k, name in enumerate(translations):
+        np.testing.assert_allclose(
+            animation.sample_translations(t, loop=False)[:, k], translations[name].sample(t), atol=1e-12
+        )
+
+
 def test_each_track_is_clamped_on_its_own_and_the_times_merge():
     animation = _two_timings()
     assert not animation.keyed_together and animation.track_interpolations
