@@ -349,7 +349,7 @@ def test_mutated_files_raise_value_error_or_load(tmp_path, name, data):
             if data.draw(st.booleans()) and isinstance(target, dict):
                 target.pop(path[-1], None)
             else:
-                target[path[-1]] = data.draw(_VALUES)
+                target[path[-1]] = copy.deepcopy(data.draw(_VALUES))  # sampled_from hands out one [] and one {}
         except (KeyError, IndexError, TypeError):
             continue
     _load_or_value_error(_write(tmp_path, doc, "fuzz.gltf"))
