@@ -185,7 +185,7 @@ def ik_knee_limits() -> Figure:
     fig, axes = new_figure(1, 2, width=7.0, height=4.2)
     cases = (
         ("no limits, pole behind", None, (0.0, 0.0, -1.0)),
-        ("humanoid limits: the knee comes forward", limits, None),
+        ("humanoid limits: knee forward", limits, None),
     )
     for ax, (title, chain_limits, pole) in zip(axes.ravel(), cases):
         solved = skeleton.copy()
