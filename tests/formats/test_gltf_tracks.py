@@ -225,7 +225,7 @@ def test_key_times_closer_than_the_tolerance_name_their_sampler(tmp_path):
     times = np.linspace(0.0, 1.0, count)
     times[1] = 1e-10  # increasing, as the file's check wants, but the same key for skinlab
     sampler["input"] = _add_accessor(doc, times, 5126, "SCALAR", min=[0.0], max=[1.0])
-    with pytest.raises(ValueError, match=r"animations\[1\]\.samplers\[2\]: times: duplicate key times 0.0 and 1"):
+    with pytest.raises(ValueError, match=r"animations\[1\]\.samplers\[2\]\.input: .* keys 0 and 1 are 0\.0 and 1\.0+\d*e-10"):
         load_gltf(_write(tmp_path, doc))
 
 

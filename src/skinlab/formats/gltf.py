@@ -370,8 +370,15 @@ class _File:
         if times.shape[1] != 1 or times.dtype != np.float64:
             self.fail(f"{where}.input: must be a float SCALAR accessor")
         times = times[:, 0]
-        if times[0] < 0 or np.any(times[1:] <= times[:-1]):
-            self.fail(f"{where}.input: key times must be >= 0 and strictly increasing")
+        if times[0] < 0:
+            self.fail(f"{where}.input: key times must be >= 0, the first is {float(times[0])!r}")
+        close = times[1:] - times[:-1] <= TIME_TOLERANCE
+        if np.any(close):
+            k = int(np.argmax(close))
+            self.fail(
+                f"{where}.input: key times must increase by more than {TIME_TOLERANCE} s; keys {k} and {k + 1} "
+                f"are {float(times[k])!r} and {float(times[k + 1])!r}"
+            )
         self._key_times[index] = times
         return times
 
@@ -1017,7 +1024,7 @@ def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: lis
                         "(static non-uniform scale is honoured only where nothing below it turns)"
                     )
                 continue
-            tracks[(by_node[node], path)] = (times, values, interpolation, s_where)
+            tracks[(by_node[node], path)] = (times, values, interpolation)
             kinds.add(interpolation)
         if not tracks:
             continue
@@ -1046,10 +1053,10 @@ def _tracked(file: _File, tracks: dict, kinds: set, skeleton: Skeleton, folds: l
     A joint without a rotation channel gets a one-key track of its rest rotation at the
     animation's first key time.
     """
-    start = np.array([min(float(key_times[0]) for key_times, _, _, _ in tracks.values())])
+    start = np.array([min(float(key_times[0]) for key_times, _, _ in tracks.values())])
     rest = skeleton.rotations
     made = {}
-    for (b, path), (key_times, values, interpolation, where) in tracks.items():
+    for (b, path), (key_times, values, interpolation) in tracks.items():
         above, turn = folds[b]
         cubic = interpolation == "CUBICSPLINE"
         parts = [values[0::3], values[1::3], values[2::3]] if cubic else [values]  # (in-tangents,) values(, out)
@@ -1063,13 +1070,13 @@ def _tracked(file: _File, tracks: dict, kinds: set, skeleton: Skeleton, folds: l
             if above is not None:  # the fixed offset moves the values, not the tangents
                 parts[len(parts) // 2] = parts[len(parts) // 2] + above[:3, 3]
             method = {"STEP": "step", "LINEAR": "linear", "CUBICSPLINE": "cubic"}[interpolation]
-        try:
-            if cubic:
-                made[(b, path)] = Track(key_times, parts[1], method, parts[0], parts[2])
-            else:
-                made[(b, path)] = Track(key_times, parts[0], method)
-        except ValueError as exc:
-            file.fail(f"{where}: {exc}")
+        if cubic:  # a cubic rotation's spline runs through the values as given, normalised after
+            made[(b, path)] = Track._trusted(key_times, parts[1], method, parts[0], parts[2])
+        else:
+            values = parts[0]
+            if path == "rotation":
+                values = values / np.linalg.norm(values, axis=1, keepdims=True)
+            made[(b, path)] = Track._trusted(key_times, values, method)
     rotations = {  # a joint without a channel: its rest rotation, from the first key on
         name: made.get((b, "rotation")) or Track(start, rest[b : b + 1]) for b, name in enumerate(skeleton.names)
     }
