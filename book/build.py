@@ -177,8 +177,11 @@ def stage(executed: dict[Path, Path], folder: Path) -> None:
         "",
     ]
     (folder / "index.md").write_text("\n".join(index), encoding="utf-8")
-    toc = [{"file": "index.md"}, *({"file": f"notebooks/{p.name}"} for p in executed), {"file": "glossary.md"}]
-    toc += [{"file": name} for name in DOCS]
+    toc = [
+        {"file": "index.md"},
+        {"title": "Chapters", "children": [{"file": f"notebooks/{p.name}"} for p in executed]},
+        {"title": "Reference", "children": [{"file": "glossary.md"}, *({"file": name} for name in DOCS)]},
+    ]
     config = {
         "version": 1,
         "project": {"title": "skinlab", "toc": toc, "numbering": {"headings": False}},

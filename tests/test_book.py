@@ -1,24 +1,48 @@
-"""The static book (``make book``): every notebook has a page, every page's images exist.
+"""The static book (``make book``): every notebook has a page, every page's images exist, the
+search index covers every page, code cells are highlighted and every internal link resolves.
 
 The build reuses the notebooks that tests/test_notebooks.py executed in this session (its cache),
-so the course runs once; the Jupyter Book build itself takes seconds.
+so the course runs once; the Jupyter Book build itself takes seconds. The search index is queried
+with Node and MiniSearch as the pages load it, and once through the search box in Chromium
+(skipped without Debian's /usr/bin/chromium, failed then when CI is set).
 """
 
 from __future__ import annotations
 
 import base64
 import importlib.util
+import json
 import re
+import subprocess
 from html.parser import HTMLParser
 from pathlib import Path
+from urllib.parse import unquote, urlsplit
 
 import nbformat
 import pytest
 
+from test_browser import CHROMIUM, CHROMIUM_ARGS, _require_chromium
 from test_notebooks import NOTEBOOKS, _run
 
 ROOT = Path(__file__).resolve().parents[1]
 PNG = b"\x89PNG\r\n\x1a\n"
+VOID = {"area", "base", "br", "col", "embed", "hr", "img", "input", "link", "meta", "source", "track", "wbr"}
+SEARCH = """
+import fs from 'node:fs';
+import vm from 'node:vm';
+import { createRequire } from 'node:module';
+const [site, template] = process.argv.slice(1);
+const MiniSearch = createRequire(`${template}/`)('minisearch');
+const page = vm.createContext({});
+page.window = page;
+for (const name of ['search-terms.js', 'search-index.js']) {
+  vm.runInContext(fs.readFileSync(`${site}/${name}`, 'utf8'), page);
+}
+const { options, index } = page.skinlabSearch;
+const engine = MiniSearch.loadJS(index, { ...options, processTerm: page.skinlabSearchTerm });
+const queries = JSON.parse(fs.readFileSync(0, 'utf8'));
+console.log(JSON.stringify(queries.map((query) => engine.search(query).map((hit) => hit.url))));
+"""
 
 
 def _builder():
@@ -29,22 +53,54 @@ def _builder():
 
 
 class _Page(HTMLParser):
+    """A built page: its images, links and element ids, its h1, its code blocks, and the words of
+    its article that the search indexes (not outputs, math or the sidebar)."""
+
     def __init__(self):
         super().__init__()
-        self.images, self.h1, self._in_h1 = [], "", False
+        self.images, self.links, self.ids, self.codes, self.words = [], [], set(), [], []
+        self.h1, self._in_h1, self._open, self._skip, self._code = "", False, [], None, None
 
     def handle_starttag(self, tag, attrs):
+        attrs = dict(attrs)
         if tag == "img":
-            self.images.append(dict(attrs).get("src", ""))
+            self.images.append(attrs.get("src", ""))
+        if tag in ("a", "link") and "href" in attrs:
+            self.links.append(attrs["href"])
+        if tag in ("img", "script") and "src" in attrs:
+            self.links.append(attrs["src"])
+        if "id" in attrs:
+            self.ids.add(attrs["id"])
+        if tag == "code" and self._open and self._open[-1][0] == "pre":
+            self._code = [attrs.get("class", ""), ""]
+            self.codes.append(self._code)
         self._in_h1 = self._in_h1 or tag == "h1"
+        if tag in VOID:
+            return
+        classes = attrs.get("class", "").split()
+        if self._skip is None and ({"outputs", "katex", "math-display"} & set(classes)):
+            self._skip = len(self._open)
+        self._open.append((tag, "article" in [t for t, _ in self._open] or tag == "article"))
 
     def handle_endtag(self, tag):
         if tag == "h1":
             self._in_h1 = False
+        if tag == "code":
+            self._code = None
+        if tag in VOID or not self._open:
+            return
+        while self._open and self._open.pop()[0] != tag:
+            pass
+        if self._skip is not None and len(self._open) <= self._skip:
+            self._skip = None
 
     def handle_data(self, data):
         if self._in_h1:
             self.h1 += data
+        if self._code is not None:
+            self._code[1] += data
+        if self._skip is None and self._open and self._open[-1][1]:
+            self.words += re.findall(r"[A-Za-z]+", data)
 
 
 def _parse(path: Path) -> _Page:
@@ -100,6 +156,108 @@ def test_every_image_of_every_page_exists(site):
                 pytest.fail(f"{name}: {src} is not a PNG")
             checked += 1
     assert checked > len(NOTEBOOKS)
+
+
+def _search(site: Path, queries: list[str]) -> list[list[str]]:
+    """The URLs that the site's search index returns for each query, best first (MiniSearch in Node)."""
+    env = _builder()._jupyter_book_env()
+    command = ["node", "--input-type=module", "-e", SEARCH, str(site), str(ROOT / "book" / "template")]
+    done = subprocess.run(command, input=json.dumps(queries), capture_output=True, text=True, env=env, check=True)
+    return json.loads(done.stdout)
+
+
+def test_the_search_index_holds_a_word_from_every_page(site):
+    pages = _pages(site)
+    words = {name: max(page.words, key=lambda w: (len(w), w)) for name, page in pages.items()}
+    for (name, word), urls in zip(words.items(), _search(site, list(words.values()))):
+        if name not in {url.split("#")[0] for url in urls}:
+            pytest.fail(f"searching {word!r} (from {name}) does not find {name}: {urls[:5]}")
+
+
+def test_the_search_finds_known_terms_in_their_sections(site):
+    queries = {
+        "candy wrapper": "artifacts.html",
+        "gimbal lock": "quaternions.html#euler-angles-and-gimbal-lock",
+        "kvaternion": "glossary.html",  # the glossary's "kvaternión", without its accent
+        "rotateVector": "the-shader.html",
+        "FABRIK": "inverse-kinematics.html",
+    }
+    for (query, expected), urls in zip(queries.items(), _search(site, list(queries))):
+        if not any(url.startswith(expected) for url in urls[:5]):
+            pytest.fail(f"searching {query!r} does not find {expected} in the first five: {urls[:5]}")
+    assert _search(site, ["xylophonequartz"]) == [[]]
+
+
+def test_code_cells_are_highlighted_as_python_and_the_shaders_as_glsl(site):
+    pages = _pages(site)
+    for path in NOTEBOOKS:
+        name = next(n for n, p in pages.items() if _plain(p.h1).startswith(path.name[:2] + " "))
+        python = any("language-python" in classes.split() for classes, _ in pages[name].codes)
+        if not python or '<span class="hljs-keyword">import</span>' not in (site / name).read_text(encoding="utf-8"):
+            pytest.fail(f"{name} ({path.name}) has no code block highlighted as Python")
+    shader = (site / "the-shader.html").read_text(encoding="utf-8")
+    glsl = [text for classes, text in pages["the-shader.html"].codes if "language-glsl" in classes.split()]
+    assert any("uniform vec4 boneRotation[MAX_BONES];" in text for text in glsl)
+    assert '<span class="hljs-type">vec4</span>' in shader
+    assert '<span class="hljs-keyword">def</span>' in shader
+
+
+def test_every_internal_link_resolves(site):
+    pages, checked = _pages(site), 0
+    for name, page in pages.items():
+        for link in page.links:
+            parts = urlsplit(link)
+            if parts.scheme or parts.netloc:
+                continue
+            target = unquote(parts.path) or name
+            if not (site / target).is_file():
+                pytest.fail(f"{name}: {link!r} points at a file that is not in the site")
+            if parts.fragment:
+                ids = pages[target].ids if target in pages else set()
+                if unquote(parts.fragment) not in ids:
+                    pytest.fail(f"{name}: {link!r} points at an id that {target} does not have")
+            checked += 1
+    assert checked > 20 * len(pages)
+
+
+def test_every_page_links_the_table_of_contents_and_its_neighbours(site):
+    pages = _pages(site)
+    order = list(dict.fromkeys(["index.html", *(link for link in pages["index.html"].links if link in pages)]))
+    assert sorted(order) == sorted(pages)
+    for number, name in enumerate(order):
+        text = (site / name).read_text(encoding="utf-8")
+        for neighbour, rel in ((number - 1, "prev"), (number + 1, "next")):
+            if 0 <= neighbour < len(order) and f'href="{order[neighbour]}" rel="{rel}"' not in text:
+                pytest.fail(f"{name} has no {rel} link to {order[neighbour]}")
+        if not set(order[1:]) <= set(pages[name].links):
+            pytest.fail(f"{name}'s sidebar misses {sorted(set(order[1:]) - set(pages[name].links))}")
+
+
+@pytest.mark.browser
+def test_the_search_box_finds_a_term_and_opens_its_section(site):
+    _require_chromium()
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as driver:
+        browser = driver.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
+        try:
+            page = browser.new_page()
+            errors = []
+            page.on("pageerror", lambda error: errors.append(str(error)))
+            page.goto((site / "index.html").as_uri())
+            assert page.locator("#search-results").is_hidden()
+            page.keyboard.press("/")
+            page.keyboard.type("gimbal lock")
+            first = page.locator("#search-results a").first
+            first.wait_for()
+            assert "gimbal" in first.inner_text().lower() and page.locator("#toc").is_hidden()
+            assert page.locator("#search-results mark").count() >= 2
+            page.keyboard.press("Enter")
+            page.wait_for_url("**/quaternions.html#euler-angles-and-gimbal-lock")
+            assert page.locator("#euler-angles-and-gimbal-lock").is_visible()
+            assert errors == []
+        finally:
+            browser.close()
 
 
 def test_glossary_conventions_and_architecture_pages(site):
