@@ -260,6 +260,12 @@ def test_the_search_box_finds_a_term_and_opens_its_section(site):
             browser.close()
 
 
+def test_a_name_that_myst_reads_as_a_citation_stays_as_written(site):
+    # notebook 10 credits the Fox's animation to "@tomkranis"; the book has no bibliography
+    assert "animation CC-BY 4.0 by @tomkranis;" in (site / "real-rigs.html").read_text(encoding="utf-8")
+    assert _search(site, ["tomkranis"])[0][0].startswith("real-rigs.html")
+
+
 def test_glossary_conventions_and_architecture_pages(site):
     titles = {_plain(page.h1): name for name, page in _pages(site).items()}
     glossary = (site / titles["Glossary: English and the thesis's Slovak"]).read_text(encoding="utf-8")

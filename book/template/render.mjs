@@ -90,6 +90,8 @@ const handlers = {
     (child) => raw(child.jupyter_data ? renderOutput(child.jupyter_data) : ''))),
   output: (h, node) => raw(node.jupyter_data ? renderOutput(node.jupyter_data) : ''),
   code: (h, node) => raw(codeBlock(node.value ?? '', node.lang, node.identifier)),
+  // The book has no bibliography, so an "@name" MyST read as a citation is a name (a licence's author): kept as written.
+  cite: (h, node) => raw(`@${escape(node.label)}`),
   math: (h, node) => raw(`<div class="math-display"${node.identifier ? ` id="${escape(node.identifier)}"` : ''}>${node.html ?? escape(node.value)}</div>`),
   inlineMath: (h, node) => raw(node.html ?? `<code>${escape(node.value)}</code>`),
 };
@@ -178,6 +180,7 @@ function plainMath(tex) {
 // A node's text for the index, with its inline math as plainMath; display math and outputs left out.
 function plainText(node) {
   if (node.type === 'inlineMath') return plainMath(node.value ?? '');
+  if (node.type === 'cite') return `@${node.label}`;
   if (node.type === 'outputs' || node.type === 'math' || node.type === 'comment') return '';
   return (node.value ?? '') + (node.children ?? []).map(plainText).join('');
 }
@@ -200,7 +203,7 @@ function searchDocuments(tree, slug, title) {
   };
   const visit = (node) => {
     if (node.type === 'heading' && node.depth <= 3) start(plainText(node), node.identifier);
-    else if (['text', 'inlineCode', 'code', 'inlineMath'].includes(node.type)) current.parts.push(plainText(node));
+    else if (['text', 'inlineCode', 'code', 'inlineMath', 'cite'].includes(node.type)) current.parts.push(plainText(node));
     else if (!['outputs', 'math', 'comment'].includes(node.type)) (node.children ?? []).forEach(visit);
   };
   start(title, null);
