@@ -53,8 +53,9 @@ def _builder():
 
 
 class _Page(HTMLParser):
-    """A built page: its images, links and element ids, its h1, its code blocks, and the words of
-    its article that the search indexes (not outputs, math or the sidebar)."""
+    """A built page: its images, links and element ids, its h1, its code blocks ([class, text,
+    folded in a <details>]), and the words of its article that the search indexes (not outputs,
+    math or the sidebar)."""
 
     def __init__(self):
         super().__init__()
@@ -72,7 +73,7 @@ class _Page(HTMLParser):
         if "id" in attrs:
             self.ids.add(attrs["id"])
         if tag == "code" and self._open and self._open[-1][0] == "pre":
-            self._code = [attrs.get("class", ""), ""]
+            self._code = [attrs.get("class", ""), "", any(t == "details" for t, _ in self._open)]
             self.codes.append(self._code)
         self._in_h1 = self._in_h1 or tag == "h1"
         if tag in VOID:
@@ -87,10 +88,10 @@ class _Page(HTMLParser):
             self._in_h1 = False
         if tag == "code":
             self._code = None
-        if tag in VOID or not self._open:
+        open_tags = [t for t, _ in self._open]
+        if tag in VOID or tag not in open_tags:
             return
-        while self._open and self._open.pop()[0] != tag:
-            pass
+        del self._open[len(open_tags) - 1 - open_tags[::-1].index(tag) :]
         if self._skip is not None and len(self._open) <= self._skip:
             self._skip = None
 
@@ -166,6 +167,20 @@ def _search(site: Path, queries: list[str]) -> list[list[str]]:
     return json.loads(done.stdout)
 
 
+def test_solutions_stay_folded_and_other_code_open(site):
+    pages = _pages(site)
+    for path in NOTEBOOKS:
+        name = next(n for n, p in pages.items() if _plain(p.h1).startswith(path.name[:2] + " "))
+        cells = [c for c in nbformat.read(path, as_version=4).cells if c.cell_type == "code" and c.source.strip()]
+        hidden = [c.source.strip() for c in cells if c.metadata.get("jupyter", {}).get("source_hidden")]
+        folded = [text.strip() for _, text, in_details in pages[name].codes if in_details]
+        if folded != hidden:
+            pytest.fail(f"{name}: {len(folded)} folded code blocks, {len(hidden)} cells hidden in {path.name}")
+        if any(text.strip() in hidden for _, text, in_details in pages[name].codes if not in_details):
+            pytest.fail(f"{name} shows a solution unfolded")
+    assert "<summary>show the solution</summary>" in (site / "keyframe-animation.html").read_text(encoding="utf-8")
+
+
 def test_the_search_index_holds_a_word_from_every_page(site):
     pages = _pages(site)
     words = {name: max(page.words, key=lambda w: (len(w), w)) for name, page in pages.items()}
@@ -192,11 +207,11 @@ def test_code_cells_are_highlighted_as_python_and_the_shaders_as_glsl(site):
     pages = _pages(site)
     for path in NOTEBOOKS:
         name = next(n for n, p in pages.items() if _plain(p.h1).startswith(path.name[:2] + " "))
-        python = any("language-python" in classes.split() for classes, _ in pages[name].codes)
+        python = any("language-python" in classes.split() for classes, _, _ in pages[name].codes)
         if not python or '<span class="hljs-keyword">import</span>' not in (site / name).read_text(encoding="utf-8"):
             pytest.fail(f"{name} ({path.name}) has no code block highlighted as Python")
     shader = (site / "the-shader.html").read_text(encoding="utf-8")
-    glsl = [text for classes, text in pages["the-shader.html"].codes if "language-glsl" in classes.split()]
+    glsl = [text for classes, text, _ in pages["the-shader.html"].codes if "language-glsl" in classes.split()]
     assert any("uniform vec4 boneRotation[MAX_BONES];" in text for text in glsl)
     assert '<span class="hljs-type">vec4</span>' in shader
     assert '<span class="hljs-keyword">def</span>' in shader

@@ -90,6 +90,8 @@ const handlers = {
     (child) => raw(child.jupyter_data ? renderOutput(child.jupyter_data) : ''))),
   output: (h, node) => raw(node.jupyter_data ? renderOutput(node.jupyter_data) : ''),
   code: (h, node) => raw(codeBlock(node.value ?? '', node.lang, node.identifier)),
+  foldedCode: (h, { label, children: [code] }) => raw(
+    `<details><summary>${escape(label)}</summary>${codeBlock(code.value ?? '', code.lang, code.identifier)}</details>`),
   // The book has no bibliography, so an "@name" MyST read as a citation is a name (a licence's author): kept as written.
   cite: (h, node) => raw(`@${escape(node.label)}`),
   math: (h, node) => raw(`<div class="math-display"${node.identifier ? ` id="${escape(node.identifier)}"` : ''}>${node.html ?? escape(node.value)}</div>`),
@@ -110,13 +112,16 @@ function relink(tree, slugs) {
   visit(tree);
 }
 
-// Code cells hidden in JupyterLab (source_hidden, e.g. solutions) stay folded on the page.
+// Code cells folded in JupyterLab (the cell's jupyter.source_hidden, which MyST passes on as the
+// block's data but does not act on; or MyST's hide-input tag) stay folded on the page, the
+// course's solutions as "show the solution". (myst-to-html's own details drop their children.)
 function foldHidden(tree) {
   const visit = (node) => {
+    const folded = node.type === 'block' && node.data?.jupyter?.source_hidden === true;
+    const label = (node.data?.tags ?? []).includes('solution') ? 'show the solution' : 'show the code';
     (node.children ?? []).forEach((child, index) => {
-      if (child.type === 'code' && child.visibility === 'hide') {
-        node.children[index] = { type: 'details', children: [
-          { type: 'summary', children: [{ type: 'text', value: 'show the code' }] }, { ...child, visibility: 'show' }] };
+      if (child.type === 'code' && (child.visibility === 'hide' || folded)) {
+        node.children[index] = { type: 'foldedCode', label, children: [{ ...child, visibility: 'show' }] };
       } else visit(child);
     });
   };
