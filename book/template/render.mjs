@@ -163,6 +163,7 @@ function layout({ title, siteTitle, nav, slug, sections, body, previous, next })
 ${sidebar(nav, slug, sections)}
 </nav>
 <main>
+<a class="to-contents" href="#search">Contents and search ↓</a>
 <article>
 <h1 class="title">${escape(title)}</h1>
 ${body}
