@@ -112,6 +112,35 @@ function relink(tree, slugs) {
   visit(tree);
 }
 
+// "notebook 06" (and "notebooks 04 and 05", each number) in the prose become links to those chapters' pages,
+// found by the number their titles start with ("06 · Keyframe animation"); not in headings,
+// links or code, and not to the page itself.
+const MENTION = /\b([Nn]otebooks? )(\d\d(?:(?:, | and | or )\d\d)*)\b/g;
+function linkMentions(tree, chapters, slug) {
+  const split = (value) => {
+    const parts = [];
+    let at = 0;
+    for (const match of value.matchAll(MENTION)) {
+      for (const number of match[2].matchAll(/\d\d/g)) {
+        const target = chapters.get(number[0]);
+        const end = match.index + match[1].length + number.index + 2;
+        const start = number.index === 0 ? match.index : end - 2;  // the first link takes "notebook " too
+        if (!target || target === slug) continue;
+        parts.push({ type: 'text', value: value.slice(at, start) },
+          { type: 'link', url: `${target}.html`, children: [{ type: 'text', value: value.slice(start, end) }] });
+        at = end;
+      }
+    }
+    return parts.length ? [...parts, { type: 'text', value: value.slice(at) }] : null;
+  };
+  const visit = (node) => {
+    if (['heading', 'link', 'crossReference', 'code', 'inlineCode'].includes(node.type) || !node.children) return;
+    node.children = node.children.flatMap((child) => (child.type === 'text' && split(child.value)) || [child]);
+    node.children.forEach(visit);
+  };
+  visit(tree);
+}
+
 // Code cells folded in JupyterLab (the cell's jupyter.source_hidden, which MyST passes on as the
 // block's data but does not act on; or MyST's hide-input tag) stay folded on the page, the
 // course's solutions as "show the solution". (myst-to-html's own details drop their children.)
@@ -243,11 +272,13 @@ const project = config.projects[0];
 const index = { slug: project.index, title: project.title };
 const pages = [index, ...project.pages.filter((page) => page.slug)];
 const slugs = new Set(pages.map((page) => page.slug));
+const chapters = new Map(pages.map((page) => [/^(\d\d) · /.exec(page.title)?.[1], page.slug]).filter(([number]) => number));
 const search = new MiniSearch({ ...SEARCH_OPTIONS, processTerm: globalThis.skinlabSearchTerm });
 fs.mkdirSync(out, { recursive: true });
 for (const [number, page] of pages.entries()) {
   const data = await fetchJson(`/content/${page.slug}.json`);
   relink(data.mdast, slugs);
+  linkMentions(data.mdast, chapters, page.slug);
   foldHidden(data.mdast);
   const title = data.frontmatter?.title ?? page.title;
   search.addAll(searchDocuments(data.mdast, page.slug, title));
