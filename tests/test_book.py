@@ -235,12 +235,13 @@ def test_every_internal_link_resolves(site):
     assert checked > 20 * len(pages)
 
 
-def test_a_notebook_named_in_the_prose_links_to_its_page(site):
+def test_a_notebook_or_doc_named_in_the_prose_links_to_its_page(site):
     quaternions = (site / "quaternions.html").read_text(encoding="utf-8")
     assert '(<a href="keyframe-animation.html">notebook 06</a> uses it for key frames)' in quaternions
     start = (site / "start-here.html").read_text(encoding="utf-8")
     assert '<a href="binding-weights.html">notebooks 04</a> and <a href="the-shader.html">05</a>' in start
     assert "Notebooks 00–03 need" in start  # not a link to the page itself
+    assert 'full list is in <a href="conventions.html"><code>docs/conventions.md</code></a>.' in quaternions
 
 
 def test_every_page_links_the_table_of_contents_and_its_neighbours(site):

@@ -112,11 +112,11 @@ function relink(tree, slugs) {
   visit(tree);
 }
 
-// "notebook 06" (and "notebooks 04 and 05", each number) in the prose become links to those chapters' pages,
-// found by the number their titles start with ("06 · Keyframe animation"); not in headings,
-// links or code, and not to the page itself.
+// "notebook 06" (and each number of "notebooks 04 and 05") in the prose become links to those
+// chapters' pages, found by the number their titles start with ("06 · Keyframe animation"), and
+// `docs/NAME.md` to the page NAME; not in headings, links or code blocks, and not to the page itself.
 const MENTION = /\b([Nn]otebooks? )(\d\d(?:(?:, | and | or )\d\d)*)\b/g;
-function linkMentions(tree, chapters, slug) {
+function linkMentions(tree, chapters, slugs, slug) {
   const split = (value) => {
     const parts = [];
     let at = 0;
@@ -133,9 +133,14 @@ function linkMentions(tree, chapters, slug) {
     }
     return parts.length ? [...parts, { type: 'text', value: value.slice(at) }] : null;
   };
+  const doc = (node) => {
+    const name = /^docs\/([a-z_-]+)\.md$/.exec(node.value ?? '')?.[1];
+    return name && slugs.has(name) && name !== slug ? [{ type: 'link', url: `${name}.html`, children: [node] }] : null;
+  };
   const visit = (node) => {
     if (['heading', 'link', 'crossReference', 'code', 'inlineCode'].includes(node.type) || !node.children) return;
-    node.children = node.children.flatMap((child) => (child.type === 'text' && split(child.value)) || [child]);
+    node.children = node.children.flatMap((child) =>
+      (child.type === 'text' && split(child.value)) || (child.type === 'inlineCode' && doc(child)) || [child]);
     node.children.forEach(visit);
   };
   visit(tree);
@@ -278,7 +283,7 @@ fs.mkdirSync(out, { recursive: true });
 for (const [number, page] of pages.entries()) {
   const data = await fetchJson(`/content/${page.slug}.json`);
   relink(data.mdast, slugs);
-  linkMentions(data.mdast, chapters, page.slug);
+  linkMentions(data.mdast, chapters, slugs, page.slug);
   foldHidden(data.mdast);
   const title = data.frontmatter?.title ?? page.title;
   search.addAll(searchDocuments(data.mdast, page.slug, title));
