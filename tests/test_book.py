@@ -258,7 +258,7 @@ def test_every_page_links_the_table_of_contents_and_its_neighbours(site):
 
 
 @pytest.mark.browser
-def test_the_search_box_finds_a_term_and_opens_its_section(site):
+def test_the_search_box_finds_terms_and_opens_their_sections(site):
     _require_chromium()
     from playwright.sync_api import sync_playwright
 
@@ -279,6 +279,13 @@ def test_the_search_box_finds_a_term_and_opens_its_section(site):
             page.keyboard.press("Enter")
             page.wait_for_url("**/quaternions.html#euler-angles-and-gimbal-lock")
             assert page.locator("#euler-angles-and-gimbal-lock").is_visible()
+            page.fill("#search", "candy wrapper")
+            page.locator("#search-results a").first.wait_for()
+            second = page.locator("#search-results a").nth(1).get_attribute("href")
+            for key in ("ArrowDown", "ArrowDown", "ArrowDown", "ArrowUp"):
+                page.keyboard.press(key)
+            page.keyboard.press("Enter")
+            page.wait_for_url(f"**/{second}")
             assert errors == []
         finally:
             browser.close()

@@ -92,6 +92,7 @@ const handlers = {
   code: (h, node) => raw(codeBlock(node.value ?? '', node.lang, node.identifier)),
   foldedCode: (h, { label, children: [code] }) => raw(
     `<details><summary>${escape(label)}</summary>${codeBlock(code.value ?? '', code.lang, code.identifier)}</details>`),
+  headingAnchor: (h, node) => raw(`<a class="anchor" href="#${escape(node.id)}" aria-label="Link to this section">#</a>`),
   // The book has no bibliography, so an "@name" MyST read as a citation is a name (a licence's author): kept as written.
   cite: (h, node) => raw(`@${escape(node.label)}`),
   math: (h, node) => raw(`<div class="math-display"${node.identifier ? ` id="${escape(node.identifier)}"` : ''}>${node.html ?? escape(node.value)}</div>`),
@@ -158,6 +159,15 @@ function foldHidden(tree) {
         node.children[index] = { type: 'foldedCode', label, children: [{ ...child, visibility: 'show' }] };
       } else visit(child);
     });
+  };
+  visit(tree);
+}
+
+// Every heading with an id ends in a "#" link to itself, to copy a section's address from.
+function anchorHeadings(tree) {
+  const visit = (node) => {
+    if (node.type === 'heading' && node.identifier) node.children = [...node.children, { type: 'headingAnchor', id: node.identifier }];
+    else (node.children ?? []).forEach(visit);
   };
   visit(tree);
 }
@@ -287,9 +297,11 @@ for (const [number, page] of pages.entries()) {
   foldHidden(data.mdast);
   const title = data.frontmatter?.title ?? page.title;
   search.addAll(searchDocuments(data.mdast, page.slug, title));
+  const pageSections = page === index ? [] : sections(data.mdast);
+  anchorHeadings(data.mdast);
   const body = mystToHtml(data.mdast, { hast: { handlers, allowDangerousHtml: true }, stringifyHtml: { allowDangerousHtml: true } });
   const html = layout({ title, siteTitle: project.title, nav: project.pages, slug: page.slug,
-    sections: page === index ? [] : sections(data.mdast), body, previous: pages[number - 1], next: pages[number + 1] });
+    sections: pageSections, body, previous: pages[number - 1], next: pages[number + 1] });
   fs.writeFileSync(path.join(out, `${page.slug}.html`), html);
 }
 fs.writeFileSync(path.join(out, 'search-index.js'),

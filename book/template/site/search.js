@@ -95,6 +95,15 @@
       update();
     }
   });
+  // Up and down walk the results (and back to the box); Enter on one follows its link.
+  document.addEventListener('keydown', (event) => {
+    if (event.key !== 'ArrowDown' && event.key !== 'ArrowUp') return;
+    const links = [input, ...results.querySelectorAll('a')];
+    const at = links.indexOf(document.activeElement);
+    if (at === -1 || results.hidden) return;
+    event.preventDefault();
+    links[Math.max(0, Math.min(links.length - 1, at + (event.key === 'ArrowDown' ? 1 : -1)))].focus();
+  });
   document.addEventListener('keydown', (event) => {
     if (event.key === '/' && document.activeElement !== input) {
       event.preventDefault();
