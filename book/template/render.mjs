@@ -222,9 +222,12 @@ ${body}
 `;
 }
 
-// Inline math as searchable words: "q\,(0,\mathbf v)\,q^*" becomes "q (0, v) q^*".
+// Inline math as searchable words: "q\,(0,\mathbf v)\,q^*" becomes "q (0,v) q^*" and
+// "\cos(\theta/2)" "cos (theta /2)": layout commands dropped, the others kept by name.
+const LAYOUT = /^(math[a-z]*|operatorname|[dt]?frac|left|right|[bB]ig+[lr]?|text|q?quad|displaystyle)$/;
 function plainMath(tex) {
-  return tex.replace(/\\[,;:! ]/g, ' ').replace(/\\[a-zA-Z]+\s*/g, '').replace(/[{}]/g, '').replace(/\s+/g, ' ').trim();
+  return tex.replace(/\\[,;:! ]/g, ' ').replace(/\\([a-zA-Z]+)\s*/g, (_, name) => (LAYOUT.test(name) ? '' : `${name} `))
+    .replace(/[{}]/g, '').replace(/\s+/g, ' ').trim();
 }
 
 // A node's text for the index, with its inline math as plainMath; display math and outputs left out.
