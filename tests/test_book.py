@@ -286,6 +286,10 @@ def test_the_search_box_finds_terms_and_opens_their_sections(site):
                 page.keyboard.press(key)
             page.keyboard.press("Enter")
             page.wait_for_url(f"**/{second}")
+            page.set_viewport_size({"width": 1280, "height": 560})
+            page.goto((site / "real-rigs.html").as_uri())  # the last chapter: below the sidebar's fold
+            entry = page.locator(".sidebar li.current > a").bounding_box()
+            assert entry["y"] >= 0 and entry["y"] + entry["height"] <= 560
             assert errors == []
         finally:
             browser.close()

@@ -217,6 +217,7 @@ ${body}
 <script src="minisearch.js"></script>
 <script src="search-terms.js"></script>
 <script src="search.js"></script>
+<script src="sidebar.js"></script>
 </body>
 </html>
 `;
