@@ -1,72 +1,165 @@
 """nbgrader grades the course with the notebooks' own checkers (``make assignments``, tools/assignments.py).
 
-Every nbgrader command starts slowly (10-30 s here) and autograding executes the notebook twice
-(a completed copy and the released blank copy), so this test converts and grades one notebook:
-01_complex_numbers, the quickest to run that holds both a function and a prediction exercise
-(two notebooks took three minutes on the shared machine under load; one takes about a minute).
-``make assignments`` converts the whole course, which executes nothing.
+The whole course is converted once per session. The released stubs are compared with the course
+notebooks' own exercise cells (the tool's input, read here without the tool), and one nbgrader
+``autograde`` run, in this process, grades two students for every notebook: one hands in the
+released notebooks completed as a student would (every stub replaced by the solution, the
+predicted values written), the other the blank release. Every graded cell must give the first
+full marks and the second zero, and the totals must be the exercises that
+``skinlab.course.registry.EXERCISES`` lists for the notebook. The autograde run's wall time and
+each notebook's seconds go to ``test-artifacts/assignments.txt``.
 """
 
 from __future__ import annotations
 
+import ast
 import importlib.util
 import json
+import time
 from pathlib import Path
 
+import nbformat
 import pytest
 
 from skinlab.course.registry import EXERCISES
 
 ROOT = Path(__file__).resolve().parents[1]
-GRADED = ("01_complex_numbers",)
+NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
+NAMES = [p.stem for p in NOTEBOOKS]
+ARTIFACTS = ROOT / "test-artifacts"
 
 _spec = importlib.util.spec_from_file_location("assignments", ROOT / "tools" / "assignments.py")
 assignments = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(assignments)
 
 
-@pytest.fixture(scope="module")
-def course(tmp_path_factory):
-    """An nbgrader course directory holding the GRADED assignments."""
-    folder = tmp_path_factory.mktemp("course")
-    assignments.make_assignments(folder, GRADED)
-    return folder
+def _own(name: str) -> list[str]:
+    """The exercises of notebook ``name`` in the registry, in the notebook's order."""
+    return [e.name for e in EXERCISES.values() if e.notebook == name[:2]]
+
+
+def _stubs(path: Path) -> dict[str, str]:
+    """Exercise name -> the course notebook's stub cell (tag ``exercise``), named by its check call."""
+    stubs = {}
+    for cell in nbformat.read(path, as_version=4).cells:
+        if "exercise" in cell.metadata.get("tags", []):
+            check = ast.parse(cell.source).body[-1].value
+            stubs[check.func.attr.removeprefix("check_")] = cell.source
+    return stubs
 
 
 def _cells(path: Path) -> list[dict]:
     return json.loads(path.read_text())["cells"]
 
 
-def _grade_ids(path: Path, kind: str) -> list[str]:
-    return [c["metadata"]["nbgrader"]["grade_id"] for c in _cells(path) if c["metadata"].get("nbgrader", {}).get(kind)]
+def _graded(path: Path, kind: str) -> dict[str, str]:
+    """grade_id -> source of the cells of ``path`` whose nbgrader metadata has ``kind`` set."""
+    return {
+        c["metadata"]["nbgrader"]["grade_id"]: "".join(c["source"])
+        for c in _cells(path)
+        if c["metadata"].get("nbgrader", {}).get(kind)
+    }
 
 
-@pytest.mark.parametrize("name", GRADED)
+@pytest.fixture(scope="module")
+def course(tmp_path_factory):
+    """An nbgrader course directory holding every notebook of the course as an assignment."""
+    folder = tmp_path_factory.mktemp("course")
+    assert assignments.make_assignments(folder) == NAMES
+    return folder
+
+
+def test_every_notebook_has_exercises():
+    assert all(len(_own(name)) >= 2 for name in NAMES)
+    assert sorted(e.name for e in EXERCISES.values()) == sorted(x for name in NAMES for x in _own(name))
+
+
+@pytest.mark.parametrize("name", NAMES)
 def test_each_exercise_has_a_solution_region_and_a_graded_check(course, name):
     source = course / "source" / name / f"{name}.ipynb"
-    own = [e.name for e in EXERCISES.values() if e.notebook == name[:2]]
-    assert _grade_ids(source, "solution") == [f"{e}-answer" for e in own]
-    assert _grade_ids(source, "grade") == [f"{e}-check" for e in own]
-    assert not [c for c in _cells(source) if "exercise" in c["metadata"].get("tags", [])]
+    assert list(_graded(source, "solution")) == [f"{e}-answer" for e in _own(name)]
+    assert list(_graded(source, "grade")) == [f"{e}-check" for e in _own(name)]
+    answers = _graded(source, "solution").values()
+    assert all(a.count(assignments.BEGIN) == 1 == a.count(assignments.END) for a in answers)
+    assert not [c for c in _cells(source) if set(c["metadata"].get("tags", [])) & {"exercise", "solution"}]
 
 
-@pytest.mark.parametrize("name", GRADED)
-def test_the_release_holds_no_solution(course, name):
-    release = course / "release" / name / f"{name}.ipynb"
-    answers = [c for c in _cells(release) if c["metadata"].get("nbgrader", {}).get("solution")]
-    assert answers and all("".join(c["source"]).strip().endswith("raise NotImplementedError()") for c in answers)
-    assert "BEGIN SOLUTION" not in release.read_text()
+def _raises_not_implemented(statement: ast.stmt) -> bool:
+    return ast.dump(statement) == ast.dump(ast.parse("raise NotImplementedError()").body[0])
 
 
-@pytest.mark.parametrize("name", GRADED)
-def test_autograde_gives_a_completed_copy_full_marks_and_the_blank_release_zero(course, name):
-    scores = assignments.autograde(
-        course,
-        name,
-        {
-            "completed": course / "source" / name / f"{name}.ipynb",
-            "blank": course / "release" / name / f"{name}.ipynb",
-        },
-    )
-    exercises = sum(e.notebook == name[:2] for e in EXERCISES.values())
-    assert scores == {"completed": (exercises, exercises), "blank": (0.0, exercises)}
+@pytest.mark.parametrize("exercise", list(EXERCISES), ids=list(EXERCISES))
+def test_the_released_stub_keeps_the_signature_and_docstring(course, exercise):
+    name = next(n for n in NAMES if n[:2] == EXERCISES[exercise].notebook)
+    stub = ast.parse(_stubs(ROOT / "notebooks" / f"{name}.ipynb")[exercise]).body[:-1]
+    released_text = _graded(course / "release" / name / f"{name}.ipynb", "solution")[f"{exercise}-answer"]
+    released = ast.parse(released_text).body
+    assert "# YOUR CODE HERE" in released_text
+    assert assignments.BEGIN not in released_text
+    if isinstance(stub[0], ast.FunctionDef):
+        assert [type(s) for s in released] == [ast.FunctionDef]
+        function, given = released[0], stub[0]
+        assert function.name == given.name == exercise
+        assert ast.dump(function.args) == ast.dump(given.args)
+        assert ast.get_docstring(function, clean=False) == ast.get_docstring(given, clean=False)
+        assert len(function.body) == 2 and _raises_not_implemented(function.body[1])
+    else:
+        assert [ast.dump(s) for s in released[:-1]] == [ast.dump(s) for s in stub]
+        assert _raises_not_implemented(released[-1])
+
+
+def test_a_solution_with_another_signature_is_refused():
+    stub = 'def f(a, b):\n    "Doc."\n    ...\n\n\nchapter.check_f(f)'
+    solution = "# Solution\ndef f(a, c):\n    return a\n\n\nchapter.check_f(f)"
+    with pytest.raises(ValueError, match="the stub's signature"):
+        assignments.answer_source(stub, solution, "test cell 1")
+
+
+def test_a_solution_of_another_exercise_is_refused():
+    stub = 'def f(a):\n    "Doc."\n    ...\n\n\nchapter.check_f(f)'
+    with pytest.raises(ValueError, match="'f', its solution 'g'"):
+        assignments.answer_source(stub, "def g(a):\n    return a\n\n\nchapter.check_g(g)", "test cell 1")
+
+
+@pytest.fixture(scope="module")
+def grades(course):
+    """One autograde run over the completed and the blank copy of every notebook."""
+    completed = course / "completed"
+    completed.mkdir()
+    submissions = {"completed": {}, "blank": {}}
+    for name in NAMES:
+        release, source = (course / kind / name / f"{name}.ipynb" for kind in ("release", "source"))
+        nbformat.write(assignments.completed_notebook(release, source), completed / f"{name}.ipynb")
+        submissions["completed"][name] = completed / f"{name}.ipynb"
+        submissions["blank"][name] = release
+    started = time.perf_counter()
+    graded = assignments.autograde(course, submissions)
+    seconds = time.perf_counter() - started
+    ARTIFACTS.mkdir(exist_ok=True)
+    lines = [f"autograde of {len(NAMES)} notebooks x 2 students: {seconds:.1f} s wall time"]
+    lines += [f"{student:>9} {name}: {r['seconds']:.1f} s" for student in graded for name, r in graded[student].items()]
+    (ARTIFACTS / "assignments.txt").write_text("\n".join(lines) + "\n")
+    return graded
+
+
+def _reports(course: Path, student: str, name: str, expected: dict) -> str:
+    """The outputs of the graded cells whose grade is not ``expected`` in the autograded notebook."""
+    path = course / "autograded" / student / name / f"{name}.ipynb"
+    texts = []
+    for cell in nbformat.read(path, as_version=4).cells:
+        grade_id = cell.metadata.get("nbgrader", {}).get("grade_id")
+        if grade_id in expected:
+            outputs = [o.get("text", "") or "\n".join(o.get("traceback", [])) for o in cell.get("outputs", [])]
+            texts.append(f"{grade_id}:\n" + "".join(outputs))
+    return "\n".join(texts)
+
+
+@pytest.mark.parametrize(("student", "points"), [("completed", 1.0), ("blank", 0.0)])
+@pytest.mark.parametrize("name", NAMES)
+def test_autograde_gives_the_completed_copy_full_marks_and_the_blank_zero(course, grades, name, student, points):
+    result = grades[student][name]
+    expected = {f"{e}-check": (points, 1.0) for e in _own(name)}
+    if result["cells"] != expected:
+        wrong = {k: v for k, v in expected.items() if result["cells"].get(k) != v}
+        pytest.fail(f"{student} {name}: {result['cells']}\n{_reports(course, student, name, wrong)}", pytrace=False)
+    assert (result["score"], result["max_score"]) == (points * len(_own(name)), len(_own(name)))
