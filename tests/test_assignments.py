@@ -136,8 +136,13 @@ def grades(course):
     graded = assignments.autograde(course, submissions)
     seconds = time.perf_counter() - started
     ARTIFACTS.mkdir(exist_ok=True)
-    lines = [f"autograde of {len(NAMES)} notebooks x 2 students: {seconds:.1f} s wall time"]
-    lines += [f"{student:>9} {name}: {r['seconds']:.1f} s" for student in graded for name, r in graded[student].items()]
+    cpu = sum(r["cpu_seconds"] for notebooks in graded.values() for r in notebooks.values())
+    lines = [f"autograde of {len(NAMES)} notebooks x 2 students: {seconds:.1f} s wall time, {cpu:.1f} s of CPU"]
+    lines += [
+        f"{student:>9} {name}: {r['seconds']:5.1f} s, {r['cpu_seconds']:5.1f} s of CPU (this process and the kernel)"
+        for student in graded
+        for name, r in graded[student].items()
+    ]
     (ARTIFACTS / "assignments.txt").write_text("\n".join(lines) + "\n")
     return graded
 

@@ -345,6 +345,15 @@ def _convert(converter, config, coursedir) -> None:
         converter.start()
 
 
+def _cpu_seconds() -> float:
+    """Processor time (user and system) of this process and of its finished children, such as kernels.
+
+    Windows counts no children's time (``os.times``): there it is this process's alone.
+    """
+    times = os.times()
+    return times.user + times.system + times.children_user + times.children_system
+
+
 def make_assignments(out: Path, names=None) -> list[str]:
     """Write the nbgrader course to ``out``: ``source/``, and ``release/`` by nbgrader's ``generate_assignment``.
 
@@ -392,8 +401,10 @@ def autograde(course: Path, submissions: dict) -> dict:
     -------
     dict
         Student id -> assignment -> ``{"cells": {grade_id: (score, max_score)}, "score": float,
-        "max_score": float, "seconds": float}`` from nbgrader's gradebook; ``seconds`` is the
-        wall time nbgrader spent on that notebook (sanitising and executing it).
+        "max_score": float, "seconds": float, "cpu_seconds": float}`` from nbgrader's gradebook;
+        ``seconds`` is the wall time nbgrader spent on that notebook (sanitising and executing
+        it), ``cpu_seconds`` the processor time of this process and of the notebook's kernel in
+        that time (which, unlike the wall time, other work on the machine hardly changes).
     """
     from nbgrader.api import Gradebook
     from nbgrader.converters import Autograde
@@ -402,10 +413,10 @@ def autograde(course: Path, submissions: dict) -> dict:
 
     class TimedAutograde(Autograde):
         def convert_single_notebook(self, notebook_filename):
-            started = time.perf_counter()
+            started, cpu = time.perf_counter(), _cpu_seconds()
             super().convert_single_notebook(notebook_filename)
             path = Path(notebook_filename)
-            seconds[path.parents[1].name, path.parent.name] = time.perf_counter() - started
+            seconds[path.parents[1].name, path.parent.name] = (time.perf_counter() - started, _cpu_seconds() - cpu)
 
     for student, notebooks in submissions.items():
         for assignment, notebook in notebooks.items():
@@ -425,7 +436,8 @@ def autograde(course: Path, submissions: dict) -> dict:
                     "cells": {grade.name: (grade.score, grade.max_score) for grade in graded.grades},
                     "score": graded.score,
                     "max_score": graded.max_score,
-                    "seconds": seconds[student, assignment],
+                    "seconds": seconds[student, assignment][0],
+                    "cpu_seconds": seconds[student, assignment][1],
                 }
     return grades
 
