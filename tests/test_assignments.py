@@ -121,6 +121,24 @@ def test_a_solution_of_another_exercise_is_refused():
         assignments.answer_source(stub, "def g(a):\n    return a\n\n\nchapter.check_g(g)", "test cell 1")
 
 
+def test_a_solution_helper_moves_into_the_body():
+    stub = 'def f(a):\n    "Doc."\n    ...\n\n\nchapter.check_f(f)'
+    solution = "# Solution\nSCALE = 3\n\n\ndef f(a):\n    return SCALE * a\n\n\nchapter.check_f(f)"
+    answer = assignments.answer_source(stub, solution, "test cell 1")
+    (function,) = ast.parse(answer).body
+    assert [type(s) for s in function.body] == [ast.Expr, ast.Assign, ast.Return]
+    scope = {}
+    exec(answer, scope)
+    assert scope["f"](2) == 6 and scope["f"].__doc__ == "Doc."
+
+
+def test_a_helper_that_indenting_would_change_is_refused():
+    stub = 'def f(a):\n    "Doc."\n    ...\n\n\nchapter.check_f(f)'
+    solution = '# Solution\nTEXT = """one\ntwo"""\n\n\ndef f(a):\n    return TEXT\n\n\nchapter.check_f(f)'
+    with pytest.raises(ValueError, match="change when moved into the body of f"):
+        assignments.answer_source(stub, solution, "test cell 1")
+
+
 @pytest.fixture(scope="module")
 def grades(course):
     """One autograde run over the completed and the blank copy of every notebook."""
