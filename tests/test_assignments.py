@@ -121,6 +121,11 @@ def test_a_solution_of_another_exercise_is_refused():
         assignments.answer_source(stub, "def g(a):\n    return a\n\n\nchapter.check_g(g)", "test cell 1")
 
 
+def test_a_stub_without_its_check_call_is_refused():
+    with pytest.raises(ValueError, match=r"test cell 1 \(exercise\): the cell's last statement is not a check_"):
+        assignments.answer_source('def f(a):\n    "Doc."\n    ...\n', "def f(a):\n    return a\n", "test cell 1")
+
+
 def test_a_solution_helper_moves_into_the_body():
     stub = 'def f(a):\n    "Doc."\n    ...\n\n\nchapter.check_f(f)'
     solution = "# Solution\nSCALE = 3\n\n\ndef f(a):\n    return SCALE * a\n\n\nchapter.check_f(f)"

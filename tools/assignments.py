@@ -117,11 +117,10 @@ def _split(source: str, where: str) -> tuple[list[str], list[ast.stmt], str]:
     """
     body = ast.parse(source).body
     check = body[-1].value if body and isinstance(body[-1], ast.Expr) else None
-    if not (isinstance(check, ast.Call) and isinstance(check.func, ast.Attribute)) or not check.func.attr.startswith(
-        "check_"
-    ):
+    called = check.func if isinstance(check, ast.Call) else None
+    if not (isinstance(called, ast.Attribute) and called.attr.startswith("check_")):
         raise ValueError(f"{where}: the cell's last statement is not a check_<name>(...) call")
-    return source.splitlines(), body[:-1], check.func.attr.removeprefix("check_")
+    return source.splitlines(), body[:-1], called.attr.removeprefix("check_")
 
 
 def _text(lines: list[str], first: ast.stmt, last: ast.stmt) -> str:
