@@ -223,9 +223,10 @@ def test_key_times_closer_than_the_tolerance_name_their_sampler(tmp_path):
     sampler = doc["animations"][1]["samplers"][2]
     count = doc["accessors"][sampler["input"]]["count"]
     times = np.linspace(0.0, 1.0, count)
-    times[1] = 1e-10  # increasing, as the file's check wants, but the same key for skinlab
+    times[1] = 1e-10  # increasing, as the glTF specification wants, but the same key for skinlab
     sampler["input"] = _add_accessor(doc, times, 5126, "SCALAR", min=[0.0], max=[1.0])
-    with pytest.raises(ValueError, match=r"animations\[1\]\.samplers\[2\]\.input: .* keys 0 and 1 are 0\.0 and 1\.0+\d*e-10"):
+    where = r"animations\[1\]\.samplers\[2\]\.input"
+    with pytest.raises(ValueError, match=where + r": .* keys 0 and 1 are 0\.0 and 1\.0+\d*e-10"):
         load_gltf(_write(tmp_path, doc))
 
 
