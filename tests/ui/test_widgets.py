@@ -134,6 +134,28 @@ def test_readout_shows_the_composed_quaternion(tube):
     np.testing.assert_allclose(controls.pose().tails, posed.forward_kinematics().tails, atol=1e-12)
 
 
+def test_rotations_follow_every_slider_move_of_every_bone(tube):
+    _, skeleton = tube
+    bones = ["bone1", "bone2"]
+    controls = PoseControls(skeleton, bones=bones)
+    rng = np.random.default_rng(4)
+    for step in range(16):
+        bone = bones[step % 2]
+        if step % 4 == 3:  # a single slider, moved back to where it was two steps ago
+            slider = controls.sliders[bone]["twist"]
+            slider.value = slider.value + 5.0
+            slider.value = slider.value - 5.0
+        else:
+            controls.set_angles(bone, *rng.uniform(-170.0, 170.0, 3).round())
+        rotations = controls.rotations()
+        for name in bones:
+            expected = joint_rotation(skeleton.rotation(name), *controls.angles(name))
+            np.testing.assert_allclose(rotations[skeleton.index(name)], expected, atol=1e-12)
+            np.testing.assert_allclose(controls.rotation(name), expected, atol=1e-12)
+        rotations[:] = 0.0  # the caller's array is a copy
+        np.testing.assert_allclose(quat.norm(controls.rotations()), 1.0)
+
+
 def test_pose_controls_reject_unknown_bones(tube):
     _, skeleton = tube
     with pytest.raises(KeyError, match="nose"):

@@ -118,6 +118,7 @@ class PoseControls(_Observable):
             raise ValueError("skeleton: has no bones")
         self._skeleton = skeleton.copy()
         self._rest = self._skeleton.rotations
+        self._composed: dict = {}
         names = self._skeleton.names
         if bones is None:
             bones = names
@@ -210,7 +211,13 @@ class PoseControls(_Observable):
         """
         if bone not in self.sliders:
             return self.rest_rotation(bone)
-        return joint_rotation(self.rest_rotation(bone), *self.angles(bone))
+        angles = self.angles(bone)
+        composed = self._composed.get(bone)
+        if composed is None or composed[0] != angles:
+            # a slider step moves one bone: the others' rotations are reused, not composed again
+            composed = (angles, joint_rotation(self.rest_rotation(bone), *angles))
+            self._composed[bone] = composed
+        return composed[1].copy()
 
     def rotations(self) -> np.ndarray:
         """Every bone's current rotation relative to its parent, shape (n_bones, 4), w-first."""
@@ -262,7 +269,7 @@ class PoseControls(_Observable):
     def _readout_html(self, bone: str) -> str:
         bend, twist = bend_twist(*self.angles(bone))
         rest = self.rest_rotation(bone)
-        q = joint_rotation(rest, *self.angles(bone))
+        q = self.rotation(bone)
         return (
             "<div style='font-family:monospace;font-size:11px;line-height:1.35'>"
             f"rest&nbsp;&nbsp;{format_quaternion(rest)}<br>"
