@@ -35,6 +35,7 @@ from skinlab.ui import (
     format_quaternion,
     next_free_path,
 )
+from skinlab.ui.panels import encode_frame
 from skinlab.ui.threeview import ThreeView, apply_xyzw, bone_transform, camera_from_eye, influence_colors
 
 X, Y, Z = np.eye(3)
@@ -154,6 +155,15 @@ def test_rotations_follow_every_slider_move_of_every_bone(tube):
             np.testing.assert_allclose(controls.rotation(name), expected, atol=1e-12)
         rotations[:] = 0.0  # the caller's array is a copy
         np.testing.assert_allclose(quat.norm(controls.rotations()), 1.0)
+
+
+def test_jpeg_of_an_opaque_frame_is_libjpegs_jpeg_of_its_rgb_pixels():
+    y, x = np.mgrid[0:40, 0:64]
+    frame = np.stack([4 * x, 6 * y, (x * y) % 256, np.full_like(x, 255)], axis=-1).astype(np.uint8)
+    for image in (frame, frame[:, ::-1]):  # also a view that is not contiguous
+        expected = io.BytesIO()
+        Image.fromarray(np.array(image[..., :3])).save(expected, format="JPEG", quality=85)
+        assert encode_frame(image, "jpeg") == expected.getvalue()
 
 
 def test_pose_controls_reject_unknown_bones(tube):

@@ -120,7 +120,12 @@ def encode_frame(frame: np.ndarray, fmt: str) -> bytes:
         return buffer.getvalue()
     if frame.shape[-1] == 4 and frame[..., 3].min() < 255:
         return encode_image(frame, "jpeg", quality=_JPEG_QUALITY)
-    Image.fromarray(np.ascontiguousarray(frame[..., :3])).save(buffer, format="JPEG", quality=_JPEG_QUALITY)
+    # libjpeg reads the RGBA pixels in place as RGBX (the opaque alpha byte skipped): no RGB copy
+    rgbx = np.ascontiguousarray(frame)
+    height, width = rgbx.shape[:2]
+    Image.frombuffer("RGBX", (width, height), rgbx, "raw", "RGBX", 0, 1).save(
+        buffer, format="JPEG", quality=_JPEG_QUALITY
+    )
     return buffer.getvalue()
 
 
