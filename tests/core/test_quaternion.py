@@ -93,6 +93,13 @@ def test_from_matrix_rejects_non_rotations():
         Q.from_matrix(np.eye(4))
 
 
+def test_private_cross_is_numpys_cross_bit_for_bit():
+    rng = np.random.default_rng(3)
+    for a_shape, b_shape in [((3,), (3,)), ((43, 3), (43, 3)), ((5, 1, 3), (4, 3)), ((100_000, 3), (1, 3))]:
+        a, b = rng.normal(size=a_shape), rng.normal(size=b_shape)
+        np.testing.assert_array_equal(Q._cross(a, b), np.cross(a, b))
+
+
 def test_broadcasting_over_leading_axes():
     rng = np.random.default_rng(2)
     p = random_unit_quaternions(rng, 12).reshape(3, 4, 4)
