@@ -716,6 +716,15 @@ def test_renderer_arguments(kwargs, error):
         Renderer(**{"width": 16, "height": 16, **kwargs})
 
 
+def test_bone_colors_are_computed_once_but_handed_out_as_copies():
+    first = bone_colors(43)
+    first[:] = 0.0
+    again = bone_colors(43)
+    assert again.flags.writeable
+    np.testing.assert_array_equal(again[:18], bone_colors(18))
+    assert np.all(again.max(axis=1) > 0.3)  # no bone is black: the caller's change did not leak
+
+
 def test_colour_arguments_raise_type_and_value_errors():
     with pytest.raises(TypeError, match="n"):
         bone_colors("3")

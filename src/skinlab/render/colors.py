@@ -6,6 +6,8 @@ compute the same colours in numpy, for legends, colour bars and tests.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 from skinlab.core.validation import as_float_array, check_int
@@ -65,14 +67,21 @@ def bone_colors(n: int) -> np.ndarray:
         sRGB in 0..1; bone ``i`` gets row ``i``. The first 18 are hand-picked (Tableau 20
         without the greys), further ones step the hue by the golden angle.
     """
-    n = check_int(n, "n", low=0)
+    return _palette(check_int(n, "n", low=0)).copy()
+
+
+@functools.lru_cache(maxsize=16)
+def _palette(n: int) -> np.ndarray:
+    """:func:`bone_colors`, computed once per ``n`` (every frame with bones shown needs it), read-only."""
     colors = [_BASE_PALETTE[i] for i in range(min(n, len(_BASE_PALETTE)))]
     for i in range(len(_BASE_PALETTE), n):
         hue = (i * 0.618033988749895) % 1.0
         saturation = 0.55 if i % 2 else 0.40
         value = 0.80 if i % 3 else 0.92
         colors.append(_hsv_to_rgb(hue, saturation, value))
-    return np.array(colors, dtype=np.float64).reshape(n, 3)
+    palette = np.array(colors, dtype=np.float64).reshape(n, 3)
+    palette.flags.writeable = False
+    return palette
 
 
 def _hsv_to_rgb(h: float, s: float, v: float) -> np.ndarray:
