@@ -755,6 +755,23 @@ def test_echo_panel_swaps_the_panels_frame_and_its_mirror_without_drawing(panel)
         echo.close()
 
 
+def test_the_echo_sends_jpegs_of_the_frame_a_moving_slider_sends(tube, tube_binding, tmp_path):
+    _, skeleton = tube
+    panel = PosePanel(tube_binding, skeleton, bones=["bone1"], width=96, height=80, export_dir=tmp_path)
+    try:
+        panel.controls.set_angles("bone1", bend_x=50.0)
+        assert panel.wait(20) and panel.shown_format == "png"
+        (quick,) = panel.render(quick=True)
+        assert not np.array_equal(quick, panel.frame())  # the PNG on show is antialiased
+        echo = EchoPanel(panel)
+        try:
+            assert echo.image.value == encode_frame(quick, "jpeg")
+        finally:
+            echo.close()
+    finally:
+        panel.close()
+
+
 def test_pose_panel_requires_a_matching_skeleton(tube_binding, renderer):
     other = skinlab.Skeleton()
     other.add_bone("only")

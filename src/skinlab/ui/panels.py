@@ -932,14 +932,15 @@ class EchoPanel:
     A step of its slider takes the path of an image panel's step (the slider's observer, a
     snapshot of the pose sliders handed to a :class:`LatestValueWorker`, the image value set
     from the worker thread, the widget message, the browser's decode) but shows, in turn, two
-    JPEG frames encoded once from the followed panel's frame on show (the frame and its
-    mirror image, so every step shows a new image of the same size). What a panel's step
+    JPEG frames encoded once from the followed panel's current pose drawn as on the move,
+    without antialiasing (the frame and its mirror image: every step shows a new image of
+    the size, format and about the byte count of the panel's step). What a panel's step
     takes beyond this panel's is the cost of posing, drawing and encoding.
 
     Parameters
     ----------
     panel : PosePanel
-        The panel to echo; its skeleton and frame on show are used (it needs one drawn).
+        The panel to echo; its skeleton and current pose are used.
     bone : str, optional
         The bone of the echo's sliders; default the panel's first bone with sliders.
 
@@ -953,7 +954,7 @@ class EchoPanel:
 
     def __init__(self, panel: PosePanel, bone: str | None = None):
         check_instance(panel, "panel", PosePanel)
-        frame = panel.frame()
+        (frame,) = panel.render(quick=True)
         bone = panel.controls.bones[0] if bone is None else bone
         self.controls = PoseControls(panel.controls.skeleton, [bone])
         self._frames = (encode_frame(frame, "jpeg"), encode_frame(np.ascontiguousarray(frame[:, ::-1]), "jpeg"))
