@@ -229,6 +229,35 @@ def test_worker_sharpens_once_the_requests_rest():
         worker.close()
 
 
+def test_busy_factor_is_the_load_average_per_core_and_at_least_one(monkeypatch):
+    from skinlab.ui import _worker
+
+    monkeypatch.setattr(_worker.os, "cpu_count", lambda: 2)
+    for load, factor in [(10.0, 5.0), (3.0, 1.5), (0.4, 1.0)]:
+        monkeypatch.setattr(_worker.os, "getloadavg", lambda load=load: (load, 0.0, 0.0))
+        assert _worker.busy_factor() == factor
+
+    def unknown():
+        raise OSError("no load average here")
+
+    monkeypatch.setattr(_worker.os, "getloadavg", unknown)
+    assert _worker.busy_factor() == 1.0
+
+
+def test_on_a_busy_machine_the_sharp_frame_waits_longer(monkeypatch):
+    from skinlab.ui import _worker
+
+    monkeypatch.setattr(_worker, "busy_factor", lambda: 6.0)
+    ran, idled = [], []
+    worker = LatestValueWorker(lambda s: ran.append(time.monotonic()), on_idle=lambda: idled.append(time.monotonic()))
+    try:
+        worker.submit("step")
+        assert worker.wait(10)
+        assert idled[0] - ran[0] >= 6.0 * 0.25 - 0.01  # the default idle_delay, stretched
+    finally:
+        worker.close()
+
+
 def test_worker_reports_errors_and_keeps_going():
     errors = []
 

@@ -4,19 +4,41 @@ A slider that is dragged sends many values per second; rendering one frame may t
 than the gap between two values. :class:`LatestValueWorker` keeps a single "pending" slot:
 a new request replaces the one still waiting, so the frame drawn next always shows the latest
 slider values and no backlog builds up while the user drags.
+
+The follow-ups of a frame (the sharp frame after a pause, a 3D view following a panel) wait
+longer on a machine with more runnable threads than cores (:func:`busy_factor`): there the
+browser takes as much longer to show the frame, and a follow-up that overtakes it holds it up.
 """
 
 from __future__ import annotations
 
+import os
 import threading
 import time
 import traceback
 
 from skinlab.core.validation import check_real
 
-__all__ = ["LatestValueWorker"]
+__all__ = ["LatestValueWorker", "busy_factor"]
 
 _NOTHING = object()
+
+
+def busy_factor() -> float:
+    """How many times over the machine's cores are booked: the 1-minute load average per core.
+
+    Returns
+    -------
+    float
+        At least 1 (also where the load average is unknown, e.g. on Windows). A follow-up
+        delay multiplied by it keeps behind its frame in the browser on a busy machine: at a
+        load average of 10 on 2 cores a frame takes about 5 times as long to reach the screen.
+    """
+    try:
+        load = os.getloadavg()[0]
+    except (AttributeError, OSError):
+        return 1.0
+    return max(1.0, load / (os.cpu_count() or 1))
 
 
 class LatestValueWorker:
@@ -31,7 +53,8 @@ class LatestValueWorker:
         when nothing new has arrived: the slider was released, so a quick frame (JPEG) can
         be replaced by a sharp one (PNG).
     idle_delay : float
-        Seconds of quiet after which ``on_idle`` runs.
+        Seconds of quiet after which ``on_idle`` runs, times :func:`busy_factor` (measured
+        after each run).
     on_error : callable, optional
         ``on_error(exception, text)`` for an exception raised by ``function`` or ``on_idle``,
         with the formatted traceback; the worker keeps running. Default: keep it only in
@@ -141,7 +164,7 @@ class LatestValueWorker:
                     if kind == "run":
                         self.runs += 1
                         if self._on_idle is not None:
-                            self._idle_due = time.monotonic() + self._idle_delay
+                            self._idle_due = time.monotonic() + self._idle_delay * busy_factor()
                     self._cond.notify_all()
 
     def _nothing_left(self) -> bool:

@@ -364,7 +364,9 @@ class PosePanel(_ImagePanel):
     name : str
         File name stem of exports.
     idle_delay : float
-        Seconds without slider movement after which the JPEG frame is replaced by a PNG.
+        Seconds without slider movement after which the JPEG frame is replaced by a PNG
+        (longer on a machine with more runnable threads than cores, times
+        :func:`~skinlab.ui._worker.busy_factor`, so that the PNG does not overtake the JPEG).
 
     Attributes
     ----------

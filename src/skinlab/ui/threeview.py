@@ -28,6 +28,7 @@ from skinlab.render.camera import Camera
 from skinlab.render.colors import bone_colors
 from skinlab.render.images import save_png
 from skinlab.render.pool import shared_renderer
+from skinlab.ui._worker import busy_factor
 from skinlab.ui.controls import PoseControls
 from skinlab.ui.panels import Panel, PosePanel, export_path
 
@@ -201,6 +202,8 @@ class ThreeView(Panel):
         image first: the three.js update (0.3 MB of vertex data and a WebGL frame, drawn in
         software in a headless browser) would otherwise hold the image up, by about 70 ms a
         slider step in the browser test. While a slider is dragged the view waits for a pause.
+        On a machine with more runnable threads than cores the wait is longer, times
+        :func:`~skinlab.ui._worker.busy_factor`.
     export_dir, name, idle_delay
         As for the other panels. Export renders the current three.js viewpoint offscreen.
 
@@ -366,7 +369,7 @@ class ThreeView(Panel):
             while seen != panel.submitted:
                 seen = panel.submitted
                 panel.wait_drawn(5.0)
-                time.sleep(self._follow_delay)
+                time.sleep(self._follow_delay * busy_factor())
         binding = self._binding_for(state)
         pose = self.controls.pose_for(state["rotations"])
         positions, normals = skin(binding, pose)
