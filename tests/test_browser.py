@@ -7,7 +7,9 @@ port with a random token on a copy of the notebooks, runs every cell of notebook
 falloff exponent and a joint slider with the keyboard, checks the pixels of the rendered image
 and of the pythreejs canvas, and measures how long a slider step takes to reach the screen,
 beside the floor of that path: an :class:`~skinlab.ui.EchoPanel` added in a new cell, whose
-slider swaps two cached images (steps on the two sliders alternate, so both see the same load).
+slider swaps two cached images (steps on the two sliders alternate, so both see the same load;
+each floor step waits until the panel's previous step has sent its sharp PNG and its 3D view
+update, so that it never competes with them).
 Then it runs notebook 09 and slides the inverse-kinematics target of the left hand: the arm
 follows in the rendered image and in the three.js view.
 
@@ -70,6 +72,10 @@ LATENCY_LIMIT_MS = float(os.environ.get("SKINLAB_LATENCY_LIMIT_MS", "1000"))
 shared machine can slow an honest step well past the 80 ms goal (speed is measured, not
 asserted, on these noisy machines). Set ``SKINLAB_LATENCY_LIMIT_MS=80`` to enforce the goal
 on a quiet machine."""
+OVER_FLOOR_LIMIT_MS = float(os.environ.get("SKINLAB_OVER_FLOOR_LIMIT_MS", "inf"))
+"""The single steps' median beyond the floor's median (measured in the same run) that fails
+the test; not enforced by default, for the same reason. ``SKINLAB_OVER_FLOOR_LIMIT_MS=20``
+enforces issue 13's goal."""
 
 
 def _require_chromium() -> None:
@@ -285,6 +291,20 @@ def _settle(page, quiet_ms: int = 600, timeout: float = 15.0) -> None:
         page.wait_for_timeout(100)
 
 
+def _settle_sharp(page, image, timeout: float = 30.0) -> None:
+    """Wait until ``image`` shows the sharp PNG that follows a step's JPEG, then until no new
+    frame has arrived for a while: the step's follow-ups (the PNG, the 3D view) are over, so
+    they cannot slow down the next measured step."""
+    shown = """async img => { try { return (await (await fetch(img.src)).blob()).type; }
+                              catch (e) { return ""; } }"""
+    deadline = time.monotonic() + timeout
+    while image.evaluate(shown) != "image/png":
+        if time.monotonic() > deadline:
+            raise AssertionError(f"no sharp PNG within {timeout:.0f} s of a slider step")
+        page.wait_for_timeout(100)
+    _settle(page, quiet_ms=350)
+
+
 def test_sliders_in_jupyterlab_update_the_image_and_the_3d_view(lab_page):
     page = lab_page.page
     panel = page.locator(PANEL).first
@@ -372,7 +392,7 @@ def test_slider_step_latency_at_12000_vertices(lab_page):
         floor.append(_step(page, echo_joint, key, clock="__skinlab_echo"))
         page.wait_for_timeout(150)
         single.append(_step(page, joint, key))
-        _settle(page, quiet_ms=350)
+        _settle_sharp(page, image)
     dragged = []
     for _ in range(LATENCY_STEPS):
         dragged.append(_step(page, joint, "ArrowLeft"))
@@ -396,7 +416,7 @@ def test_slider_step_latency_at_12000_vertices(lab_page):
     )
     print(report)
     (ARTIFACTS / "latency.txt").write_text(report + "\n")
-    if max(single_ms, dragged_ms) > LATENCY_LIMIT_MS:
+    if max(single_ms, dragged_ms) > LATENCY_LIMIT_MS or single_ms - floor_ms > OVER_FLOOR_LIMIT_MS:
         pytest.fail(report)
     assert lab_page.problems == []
 
