@@ -13,11 +13,16 @@ Stages (``docs/architecture.md``, "One slider step"): the snapshot of the widget
 callback thread, forward kinematics, the frame request (bone uniforms, overlay geometry,
 lights) on the worker thread, the GL thread's draw and read back (no MSAA while a slider
 moves), the JPEG encoding; then the whole step through the worker as the browser sees it.
+
+Wall times grow with the machine's load (other processes take the cores); the CPU time the
+process spends on a step (all its threads: the worker, the GL thread, llvmpipe's rasterizer
+threads) does not, so it is printed beside them, with the stages' shares of the step.
 """
 
 from __future__ import annotations
 
 import os
+import resource
 import statistics
 import threading
 import time
@@ -30,19 +35,27 @@ from skinlab.ui.panels import encode_frame
 STEPS = 40
 
 
-def _until_shown(image, move) -> float:
-    """ms from ``move()`` (a slider's new value) until ``image.value`` is set."""
+def _cpu_seconds() -> float:
+    """CPU time of this process so far, all threads, user and system."""
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    return usage.ru_utime + usage.ru_stime
+
+
+def _until_shown(image, move, cpu: list) -> float:
+    """ms from ``move()`` (a slider's new value) until ``image.value`` is set; appends the
+    process's CPU ms in that time to ``cpu``."""
     shown = threading.Event()
 
     def seen(_change):
         shown.set()
 
     image.observe(seen, names="value")
-    start = time.perf_counter()
+    start, start_cpu = time.perf_counter(), _cpu_seconds()
     move()
     if not shown.wait(10):
         raise RuntimeError("no new image within 10 s")
     elapsed = (time.perf_counter() - start) * 1e3
+    cpu.append((_cpu_seconds() - start_cpu) * 1e3)
     image.unobserve(seen, names="value")
     return elapsed
 
@@ -61,6 +74,7 @@ def main() -> None:
     echo = EchoPanel(panel, "thigh_l")
     renderer = panel.quick_renderer
     stages: dict[str, list] = {}
+    cpu: dict[str, list] = {"echo": [], "panel": []}
 
     def timed(name, function, *args):
         start = time.perf_counter()
@@ -72,7 +86,11 @@ def main() -> None:
     for k in range(STEPS):
         step = 1.0 if k < STEPS // 2 else -1.0
         timed(
-            "floor: step through the echo's worker", _until_shown, echo.image, lambda: setattr(echoed, "value", k + 1.0)
+            "floor: step through the echo's worker",
+            _until_shown,
+            echo.image,
+            lambda: setattr(echoed, "value", k + 1.0),
+            cpu["echo"],
         )
         time.sleep(0.05)
         timed(
@@ -80,9 +98,13 @@ def main() -> None:
             _until_shown,
             panel.image,
             lambda: setattr(joint, "value", joint.value + step),
+            cpu["panel"],
         )
         if not panel.wait(10):
             raise RuntimeError("the panel did not finish its step within 10 s")
+        panel.controls._quiet += 1  # one bone moved, as in a step, without drawing it
+        joint.value = joint.value + step
+        panel.controls._quiet -= 1
         state = timed("1 snapshot of the widget values", panel._state)
         binding = panel._binding_for(state)
         pose = timed("2 forward kinematics", panel.controls.pose_for, state["rotations"])
@@ -110,6 +132,12 @@ def main() -> None:
         print(f"  {name:<42} {median:6.1f}  ({q1:.1f}-{q3:.1f})")
     whole = statistics.median(stages["step through the panel's worker"])
     print(f"  the panel's step beyond the floor: {whole - floor:.1f} ms")
+    panel_cpu, echo_cpu = (statistics.median(cpu[k]) for k in ("panel", "echo"))
+    print(f"  CPU time of the process per step: the panel's {panel_cpu:.1f} ms, the echo's {echo_cpu:.1f} ms")
+    print("as shares of the panel's step (load-independent): ", end="")
+    parts = [name for name in stages if name[0].isdigit()]
+    print(", ".join(f"{name.split()[0]} {statistics.median(stages[name]) / whole:.2f}" for name in parts), end="")
+    print(f"; their sum {sum(statistics.median(stages[n]) for n in parts) / whole:.2f}, the floor {floor / whole:.2f}")
     echo.close()
     panel.close()
 
