@@ -291,6 +291,17 @@ def _settle(page, quiet_ms: int = 600, timeout: float = 15.0) -> None:
         page.wait_for_timeout(100)
 
 
+def _canvas_after_update(page, canvas, before: np.ndarray, name: str, timeout: float = 20.0) -> np.ndarray:
+    """A screenshot of the three.js ``canvas`` once it differs from ``before`` (the view follows a
+    panel after the panel's frame, later on a busy machine), or the last one after ``timeout`` s."""
+    deadline = time.monotonic() + timeout
+    while True:
+        page.wait_for_timeout(250)
+        shot = _screenshot(canvas, name)
+        if _changed_fraction(before, shot) > 0.002 or time.monotonic() > deadline:
+            return shot
+
+
 def _settle_sharp(page, image, timeout: float = 30.0) -> None:
     """Wait until ``image`` shows the sharp PNG that follows a step's JPEG, then until no new
     frame has arrived for a while: the step's follow-ups (the PNG, the 3D view) are over, so
@@ -341,8 +352,7 @@ def test_sliders_in_jupyterlab_update_the_image_and_the_3d_view(lab_page):
     _assert_a_real_frame(posed, "image after the joint slider moved")
     if _changed_fraction(rebound, posed) <= 0.005:
         pytest.fail("moving the joint slider did not change the image")
-    page.wait_for_timeout(500)
-    canvas_posed = _screenshot(canvas, "04_threejs_joint_moved.png")
+    canvas_posed = _canvas_after_update(page, canvas, canvas_first, "04_threejs_joint_moved.png")
     if _drawn_fraction(canvas_posed) <= 0.03:
         pytest.fail("the pythreejs canvas went blank")
     if _changed_fraction(canvas_first, canvas_posed) <= 0.002:
@@ -459,8 +469,7 @@ def test_the_arm_follows_an_ik_target_slider(ik_page):
         pytest.fail("sliding the IK target did not change the image")
     if changed[:, width // 2 :].sum() <= 0.95 * changed.sum():
         pytest.fail(f"the image changed away from the left arm: {changed[:, : width // 2].sum()} pixels on the left")
-    page.wait_for_timeout(500)
-    canvas_moved = _screenshot(canvas, "09_threejs_target_moved.png")
+    canvas_moved = _canvas_after_update(page, canvas, canvas_first, "09_threejs_target_moved.png")
     if _changed_fraction(canvas_first, canvas_moved) <= 0.002:
         pytest.fail("the pythreejs view did not follow the IK target")
     page.screenshot(path=ARTIFACTS / "09_full_page.png", full_page=False)
