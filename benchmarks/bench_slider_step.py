@@ -134,7 +134,7 @@ def main() -> None:
     print(f"  the panel's step beyond the floor: {whole - floor:.1f} ms")
     panel_cpu, echo_cpu = (statistics.median(cpu[k]) for k in ("panel", "echo"))
     print(f"  CPU time of the process per step: the panel's {panel_cpu:.1f} ms, the echo's {echo_cpu:.1f} ms")
-    print("as shares of the panel's step (load-independent): ", end="")
+    print("as shares of the panel's step: ", end="")
     parts = [name for name in stages if name[0].isdigit()]
     print(", ".join(f"{name.split()[0]} {statistics.median(stages[name]) / whole:.2f}" for name in parts), end="")
     print(f"; their sum {sum(statistics.median(stages[n]) for n in parts) / whole:.2f}, the floor {floor / whole:.2f}")
