@@ -50,7 +50,7 @@ import numpy as np
 from skinlab.core import quaternion as quat
 from skinlab.core._io import JsonSource, atomic_write_text, read_json
 from skinlab.core.skeleton import BONE_DIRECTION, Skeleton
-from skinlab.core.tracks import TIME_TOLERANCE, Track, blend, evaluate
+from skinlab.core.tracks import TIME_TOLERANCE, Track, _check_key_times, blend, evaluate
 from skinlab.core.validation import as_float_array, check_choice, check_instance, check_int, check_real
 
 __all__ = [
@@ -199,16 +199,7 @@ class SkeletonAnimation:
                 f"rotations: expected shape ({len(times)}, {len(names)}, 4) (one quaternion per key and bone), "
                 f"got {rotations.shape}"
             )
-        if np.any(times < 0):
-            raise ValueError(f"times: key times must not be negative, got {float(times[np.argmax(times < 0)])!r}")
-        steps = np.diff(times)
-        if np.any(steps <= TIME_TOLERANCE):
-            k = int(np.argmax(steps <= TIME_TOLERANCE))
-            problem = "duplicate" if abs(steps[k]) <= TIME_TOLERANCE else "unsorted"
-            raise ValueError(
-                f"times: {problem} key times {float(times[k])!r} and {float(times[k + 1])!r} at keys {k} and {k + 1}; "
-                "times must be strictly increasing"
-            )
+        _check_key_times(times)
         norms = np.linalg.norm(rotations, axis=2)
         if np.any(norms < _ZERO_NORM):
             k, bone = (int(i) for i in np.argwhere(norms < _ZERO_NORM)[0])

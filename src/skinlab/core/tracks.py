@@ -47,6 +47,21 @@ TIME_TOLERANCE = 1e-9
 _ZERO_NORM = 1e-12
 
 
+def _check_key_times(times: np.ndarray) -> None:
+    """Raise ``ValueError`` unless key ``times`` (shape (k,), seconds) are >= 0 and increase by
+    more than :data:`TIME_TOLERANCE`; the message names the first keys that do not."""
+    if np.any(times < 0):
+        raise ValueError(f"times: key times must not be negative, got {float(times[np.argmax(times < 0)])!r}")
+    steps = np.diff(times)
+    if np.any(steps <= TIME_TOLERANCE):
+        k = int(np.argmax(steps <= TIME_TOLERANCE))
+        problem = "duplicate" if abs(steps[k]) <= TIME_TOLERANCE else "unsorted"
+        raise ValueError(
+            f"times: {problem} key times {float(times[k])!r} and {float(times[k + 1])!r} at keys {k} and "
+            f"{k + 1}; times must be strictly increasing"
+        )
+
+
 class Track:
     """The keys of one channel (rotation or translation) of one bone.
 
@@ -83,16 +98,7 @@ class Track:
         times = as_float_array(times, "times", ndim=1).copy()  # copied: the track's arrays become read-only
         if len(times) == 0:
             raise ValueError("times: a track needs at least one key")
-        if np.any(times < 0):
-            raise ValueError(f"times: key times must not be negative, got {float(times[np.argmax(times < 0)])!r}")
-        steps = np.diff(times)
-        if np.any(steps <= TIME_TOLERANCE):
-            k = int(np.argmax(steps <= TIME_TOLERANCE))
-            problem = "duplicate" if abs(steps[k]) <= TIME_TOLERANCE else "unsorted"
-            raise ValueError(
-                f"times: {problem} key times {float(times[k])!r} and {float(times[k + 1])!r} at keys {k} and "
-                f"{k + 1}; times must be strictly increasing"
-            )
+        _check_key_times(times)
         values = as_float_array(values, "values", ndim=2).copy()
         if values.shape[0] != len(times) or values.shape[1] not in (3, 4):
             raise ValueError(
