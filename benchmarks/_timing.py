@@ -9,17 +9,22 @@ import numpy as np
 import skinlab
 
 
-def timed(function, repeats: int = 15, warmup: int = 2) -> tuple[float, float]:
-    """``(median, best)`` wall time of ``function()`` in milliseconds over ``repeats`` runs
-    after ``warmup``; the best shows how much of the median is other processes sharing the CPU."""
+def _repeated(function, clock, repeats: int, warmup: int) -> tuple[float, float]:
+    """``(median, best)`` of ``clock()`` differences around ``function()``, in milliseconds."""
     for _ in range(warmup):
         function()
     times = []
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = clock()
         function()
-        times.append(time.perf_counter() - start)
+        times.append(clock() - start)
     return float(np.median(times) * 1e3), float(np.min(times) * 1e3)
+
+
+def timed(function, repeats: int = 15, warmup: int = 2) -> tuple[float, float]:
+    """``(median, best)`` wall time of ``function()`` in milliseconds over ``repeats`` runs
+    after ``warmup``; the best shows how much of the median is other processes sharing the CPU."""
+    return _repeated(function, time.perf_counter, repeats, warmup)
 
 
 def cpu_timed(function, repeats: int = 15, warmup: int = 2) -> tuple[float, float]:
@@ -31,14 +36,23 @@ def cpu_timed(function, repeats: int = 15, warmup: int = 2) -> tuple[float, floa
     thread's CPU time does not (nor does it count OpenBLAS threads spinning after a call). For
     single-threaded work only.
     """
+    return _repeated(function, time.thread_time, repeats, warmup)
+
+
+def paired_ms(baseline, candidate, repeats: int = 9, warmup: int = 2) -> tuple[float, float, float]:
+    """Medians of ``baseline`` and ``candidate`` timed in alternation, and the median of their
+    per-pair ratios: on a shared machine whose speed drifts, both see the same spell."""
     for _ in range(warmup):
-        function()
-    times = []
+        baseline(), candidate()
+    pairs = []
     for _ in range(repeats):
-        start = time.thread_time()
-        function()
-        times.append(time.thread_time() - start)
-    return float(np.median(times) * 1e3), float(np.min(times) * 1e3)
+        start = time.perf_counter()
+        baseline()
+        middle = time.perf_counter()
+        candidate()
+        pairs.append((middle - start, time.perf_counter() - middle))
+    floor, ours = np.array(pairs).T * 1e3
+    return float(np.median(floor)), float(np.median(ours)), float(np.median(ours / floor))
 
 
 def median_ms(function, repeats: int = 15, warmup: int = 2) -> float:

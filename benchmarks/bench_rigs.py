@@ -20,7 +20,6 @@ import base64
 import json
 import sys
 import tempfile
-import time
 from pathlib import Path
 
 import numpy as np
@@ -29,7 +28,7 @@ import skinlab
 from skinlab.models.samples import sample_path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _timing import cpu_timed, median_ms, tiled, timed, verdict  # noqa: E402
+from _timing import cpu_timed, median_ms, paired_ms, tiled, timed, verdict  # noqa: E402
 
 FRAMES = 4_000
 
@@ -107,22 +106,6 @@ def long_bvh(folder: Path) -> Path:
     path = folder / "long.bvh"
     path.write_text(f"{head}MOTION\nFrames: {FRAMES}\nFrame Time: 0.0083333\n{body}\n")
     return path
-
-
-def paired_ms(baseline, candidate, repeats: int = 9, warmup: int = 2) -> tuple[float, float, float]:
-    """Medians of ``baseline`` and ``candidate`` timed in alternation, and the median of their
-    per-pair ratios: on a shared machine whose speed drifts, both see the same spell."""
-    for _ in range(warmup):
-        baseline(), candidate()
-    pairs = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        baseline()
-        middle = time.perf_counter()
-        candidate()
-        pairs.append((middle - start, time.perf_counter() - middle))
-    floor, ours = np.array(pairs).T * 1e3
-    return float(np.median(floor)), float(np.median(ours)), float(np.median(ours / floor))
 
 
 def bench_bvh() -> None:
