@@ -257,17 +257,16 @@ def from_two_vectors(a, b) -> np.ndarray:
     a = _unit_axis(a, "a")
     b = _unit_axis(b, "b")
     a, b = np.broadcast_arrays(a, b)
-    cross = np.cross(a, b)
-    dot = np.sum(a * b, axis=-1)
-    q = np.concatenate([(1.0 + dot)[..., None], cross], axis=-1)
-    opposite = (1.0 + dot) < 1e-12
+    q = np.empty(a.shape[:-1] + (4,))
+    q[..., 0] = 1.0 + np.sum(a * b, axis=-1)
+    q[..., 1:] = _cross(a, b)
+    opposite = q[..., 0] < 1e-12
     if np.any(opposite):
         helper = np.where(np.abs(a[..., :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
-        perpendicular = np.cross(a, helper)
+        perpendicular = _cross(a, helper)
         perpendicular /= np.linalg.norm(perpendicular, axis=-1, keepdims=True)
-        flipped = np.concatenate([np.zeros_like(dot)[..., None], perpendicular], axis=-1)
-        q = np.where(opposite[..., None], flipped, q)
-    return normalize(q)
+        q[opposite] = np.concatenate([np.zeros(perpendicular.shape[:-1] + (1,)), perpendicular], axis=-1)[opposite]
+    return q / np.sqrt(np.sum(q * q, axis=-1, keepdims=True))  # |q| >= 1e-6: no zero quaternion
 
 
 def rotate(v, q) -> np.ndarray:
@@ -366,46 +365,69 @@ def from_matrix(R, tolerance: float = 1e-6) -> np.ndarray:
     gram = np.swapaxes(R, -1, -2) @ R
     if np.any(np.abs(gram - np.eye(3)) > tolerance) or np.any(np.abs(np.linalg.det(R) - 1.0) > tolerance):
         raise ValueError("R: not a rotation matrix (must be orthonormal with determinant +1)")
-    trace = np.trace(R, axis1=-2, axis2=-1)
-    diagonal = np.diagonal(R, axis1=-2, axis2=-1)
-    candidates = np.stack(
+    return _from_matrix_unchecked(R)
+
+
+def _shepperd_maps() -> tuple:
+    """The linear maps of Shepperd's method on ``x = (1, R00, R01, ..., R22)`` (10 numbers).
+
+    ``CANDIDATES @ x`` gives the four candidate quaternions (4 q_k times a unit quaternion
+    each, rows of a 4x4), ``PIVOTS @ x`` the four numbers ``(trace, R00, R11, R22)`` whose
+    largest picks the candidate with the best-conditioned division.
+    """
+
+    def entry(*terms):  # terms: (coefficient, "1" or "ij")
+        row = np.zeros(10)
+        for coefficient, where in terms:
+            row[0 if where == "1" else 1 + 3 * int(where[0]) + int(where[1])] += coefficient
+        return row
+
+    trace = ((1, "00"), (1, "11"), (1, "22"))
+    neg_trace = tuple((-c, w) for c, w in trace)
+    candidates = [
         [
-            np.stack(
-                [1 + trace, R[..., 2, 1] - R[..., 1, 2], R[..., 0, 2] - R[..., 2, 0], R[..., 1, 0] - R[..., 0, 1]], -1
-            ),
-            np.stack(
-                [
-                    R[..., 2, 1] - R[..., 1, 2],
-                    1 + 2 * diagonal[..., 0] - trace,
-                    R[..., 0, 1] + R[..., 1, 0],
-                    R[..., 0, 2] + R[..., 2, 0],
-                ],
-                -1,
-            ),
-            np.stack(
-                [
-                    R[..., 0, 2] - R[..., 2, 0],
-                    R[..., 0, 1] + R[..., 1, 0],
-                    1 + 2 * diagonal[..., 1] - trace,
-                    R[..., 1, 2] + R[..., 2, 1],
-                ],
-                -1,
-            ),
-            np.stack(
-                [
-                    R[..., 1, 0] - R[..., 0, 1],
-                    R[..., 0, 2] + R[..., 2, 0],
-                    R[..., 1, 2] + R[..., 2, 1],
-                    1 + 2 * diagonal[..., 2] - trace,
-                ],
-                -1,
-            ),
+            entry((1, "1"), *trace),
+            entry((1, "21"), (-1, "12")),
+            entry((1, "02"), (-1, "20")),
+            entry((1, "10"), (-1, "01")),
         ],
-        axis=-2,
-    )
-    best = np.argmax(np.concatenate([trace[..., None], diagonal], axis=-1), axis=-1)
+        [
+            entry((1, "21"), (-1, "12")),
+            entry((1, "1"), (2, "00"), *neg_trace),
+            entry((1, "01"), (1, "10")),
+            entry((1, "02"), (1, "20")),
+        ],
+        [
+            entry((1, "02"), (-1, "20")),
+            entry((1, "01"), (1, "10")),
+            entry((1, "1"), (2, "11"), *neg_trace),
+            entry((1, "12"), (1, "21")),
+        ],
+        [
+            entry((1, "10"), (-1, "01")),
+            entry((1, "02"), (1, "20")),
+            entry((1, "12"), (1, "21")),
+            entry((1, "1"), (2, "22"), *neg_trace),
+        ],
+    ]
+    pivots = [entry(*trace), entry((1, "00")), entry((1, "11")), entry((1, "22"))]
+    return np.array(candidates).reshape(16, 10).T.copy(), np.array(pivots).T.copy()
+
+
+_SHEPPERD_CANDIDATES, _SHEPPERD_PIVOTS = _shepperd_maps()
+
+
+def _from_matrix_unchecked(R: np.ndarray) -> np.ndarray:
+    """:func:`from_matrix` for float rotation matrices ``R (..., 3, 3)``, without validating.
+
+    Shepperd's four candidates are one matrix product with :data:`_SHEPPERD_CANDIDATES`; the
+    one whose pivot (``trace`` or a diagonal entry) is largest is normalised, ``s >= 0``.
+    """
+    x = np.concatenate([np.ones(R.shape[:-2] + (1,)), R.reshape(R.shape[:-2] + (9,))], axis=-1)
+    candidates = (x @ _SHEPPERD_CANDIDATES).reshape(R.shape[:-2] + (4, 4))
+    best = np.argmax(x @ _SHEPPERD_PIVOTS, axis=-1)
     q = np.take_along_axis(candidates, best[..., None, None], axis=-2)[..., 0, :]
-    q = normalize(q)
+    q = q / np.sqrt(np.sum(q * q, axis=-1, keepdims=True))
     return np.where(q[..., :1] < 0, -q, q)
 
 
