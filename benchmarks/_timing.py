@@ -76,8 +76,6 @@ def tiled(binding: skinlab.Binding, copies: int) -> skinlab.Binding:
         binding.bind_pose,
         np.tile(binding.bone_indices, (copies, 1)),
         np.tile(binding.weights, (copies, 1)),
-        np.tile(binding.local_positions, (copies, 1, 1)),
-        np.tile(binding.local_normals, (copies, 1, 1)),
         binding.bones_per_vertex,
         binding.exponent,
     )

@@ -99,10 +99,6 @@ class Binding:
         Bones influencing each vertex, nearest first.
     weights : numpy.ndarray, shape (n, k)
         Non-negative, each row sums to 1, in descending order.
-    local_positions : numpy.ndarray, shape (n, k, 3)
-        ``rotate(p - B_bone, conjugate(orientation_bone))`` for each influence.
-    local_normals : numpy.ndarray, shape (n, k, 3)
-        ``rotate(normal, conjugate(orientation_bone))`` for each influence.
     bones_per_vertex : int
         ``k``: the requested count, capped at the number of bones.
     exponent : float
@@ -115,8 +111,6 @@ class Binding:
     bind_pose: Pose
     bone_indices: np.ndarray
     weights: np.ndarray
-    local_positions: np.ndarray
-    local_normals: np.ndarray
     bones_per_vertex: int
     exponent: float
     method: str = "distance"
@@ -125,10 +119,37 @@ class Binding:
         for name, dtype in (
             ("bone_indices", np.int32),
             ("weights", np.float64),
-            ("local_positions", np.float64),
-            ("local_normals", np.float64),
         ):
             object.__setattr__(self, name, frozen_copy(getattr(self, name), dtype))
+
+    @functools.cached_property
+    def local_positions(self) -> np.ndarray:
+        """Each vertex in the frame of each of its bones, shape (n, k, 3), read-only.
+
+        ``rotate(p - B_bone, conjugate(orientation_bone))`` with the bind pose's head ``B`` and
+        orientation (w-first) of bone ``bone_indices[v, i]``: the thesis's bone-local copy, which
+        :func:`skinlab.skin_reference` and the thesis's shader move. Computed on first use and
+        kept; the matrix-palette and fast paths of :func:`skinlab.skin` start from the rest
+        vertex and never need it.
+        """
+        pose = self.bind_pose
+        inverse = quat.conjugate(pose.orientations)[self.bone_indices]
+        local = quat.rotate(self.mesh.positions[:, None, :] - pose.heads[self.bone_indices], inverse)
+        local.flags.writeable = False
+        return local
+
+    @functools.cached_property
+    def local_normals(self) -> np.ndarray:
+        """Each vertex normal in the frame of each of its bones, shape (n, k, 3), read-only.
+
+        ``rotate(normal, conjugate(orientation_bone))`` per influence, as
+        :attr:`local_positions`; computed on first use and kept.
+        """
+        inverse = quat.conjugate(self.bind_pose.orientations)[self.bone_indices]
+        normals = np.broadcast_to(self.mesh.normals[:, None, :], inverse.shape[:2] + (3,))
+        local = quat.rotate(normals, inverse)
+        local.flags.writeable = False
+        return local
 
     @functools.cached_property
     def weight_blocks(self) -> tuple:
@@ -350,8 +371,8 @@ def bind(
     Returns
     -------
     Binding
-        ``bone_indices (n, k)``, ``weights (n, k)``, ``local_positions (n, k, 3)``,
-        ``local_normals (n, k, 3)``.
+        ``bone_indices (n, k)``, ``weights (n, k)``; the bone-local copies
+        ``local_positions (n, k, 3)`` and ``local_normals (n, k, 3)`` follow from them.
 
     Raises
     ------
@@ -394,10 +415,7 @@ def bind(
                 positions, mesh.triangles, pose.heads, pose.tails, distances, progress
             )
         indices, weights = weights_from_distances(distances, k, exponent, tolerance)
-    inverse = quat.conjugate(pose.orientations)[indices]
-    local_positions = quat.rotate(positions[:, None, :] - pose.heads[indices], inverse)
-    local_normals = quat.rotate(np.broadcast_to(mesh.normals[:, None, :], local_positions.shape), inverse)
-    return Binding(mesh, pose, indices, weights, local_positions, local_normals, indices.shape[1], exponent, method)
+    return Binding(mesh, pose, indices, weights, indices.shape[1], exponent, method)
 
 
 def _start(progress, total: int) -> None:

@@ -90,6 +90,13 @@ _SCALE_TOLERANCE = 1e-5
 """Relative spread of a scale's components (or an animated scale's values) still read as uniform/static."""
 _BIND_SCALE_TOLERANCE = 1e-6
 """How far from the identity the stretch the inverse bind matrices leave may be before the mesh is scaled by it."""
+_ROTATION_METHODS = {"STEP": "step", "LINEAR": "slerp", "CUBICSPLINE": "cubic"}
+_TRANSLATION_METHODS = {"STEP": "step", "LINEAR": "linear", "CUBICSPLINE": "cubic"}
+"""The Track interpolation of each glTF sampler interpolation, for rotations and for translations."""
+_ZERO_QUATERNION = 1e-6
+"""A rotation key shorter than this is the zero quaternion (no rotation to normalise to)."""
+_REACH = 1e300
+"""Largest bind-pose joint coordinate read: the bone-local copies ``rotate(p - B, q*)`` stay finite."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -157,6 +164,8 @@ class _File:
         self._views: dict = {}
         self._accessors: dict = {}
         self._float_views: dict = {}
+        self._float_slices: dict = {}
+        self._unit_blocks: dict = {}
         self._key_times: dict = {}
 
     def fail(self, message: str):
@@ -316,7 +325,7 @@ class _File:
         normalized = accessor.get("normalized", False) is True
         if component == 5126 and sparse is None and not normalized and "bufferView" in accessor:
             offset = self.integer(accessor, "byteOffset", name, default=0)
-            values = self._float_rows(accessor["bufferView"], offset, count, width, name)
+            values = self._float_rows(accessor["bufferView"], offset, count, width, name, index)
         else:
             if "bufferView" in accessor:
                 offset = self.integer(accessor, "byteOffset", name, default=0)
@@ -335,12 +344,13 @@ class _File:
         self._accessors[index] = values
         return values
 
-    def _float_rows(self, view_index, byte_offset: int, count: int, width: int, name: str) -> np.ndarray:
-        """Accessor ``name``'s float32 rows (count, width) from buffer view ``view_index``, as float64.
+    def _float_rows(self, view_index, byte_offset: int, count: int, width: int, name: str, index: int) -> np.ndarray:
+        """Accessor ``index`` (``name``): its float32 rows (count, width) from buffer view
+        ``view_index``, as float64.
 
         The view is converted once per element width and phase (``byte_offset`` modulo the
         stride) and checked for NaN once; each accessor reading it is then a slice (a file's
-        animation samplers share a few views).
+        animation samplers share a few views), recorded for :meth:`unit_rotations`.
         """
         _, _, length, stride = self.view(view_index, f"{name}.bufferView")
         element = 4 * width
@@ -359,7 +369,43 @@ class _File:
         if block is None or first + count > len(block):
             self._read(view_index, byte_offset, count, _COMPONENTS[5126], width, name)  # fails naming the count
         values = block[first : first + count]
+        self._float_slices[index] = key, first
         return values if finite else _finite(values, self, name)
+
+    def unit_rotations(self, index, where: str) -> np.ndarray:
+        """A sampler's ``output`` of rotations (glTF x, y, z, w) as w-first unit quaternions,
+        shape (count, 4), read-only; ``where`` names the sampler.
+
+        Rotations read from a float view are reordered and normalised once per view (a file's
+        rotation samplers mostly share one), each sampler's keys then a slice of it.
+
+        Raises
+        ------
+        ValueError
+            The accessor is not VEC4, or a key is the zero quaternion.
+        """
+        values = self.accessor(index, f"{where}.output")
+        if values.shape[1] != 4:
+            self.fail(f"{where}.output: a rotation needs VEC4 values, got width {values.shape[1]}")
+        if index in self._float_slices:
+            key, first = self._float_slices[index]
+            if key not in self._unit_blocks:
+                block = self._float_views[key][0][:, [3, 0, 1, 2]]
+                norms = np.sqrt(np.einsum("ij,ij->i", block, block))
+                zero = norms < _ZERO_QUATERNION
+                block /= np.where(zero, 1.0, norms)[:, None]
+                block.flags.writeable = False
+                self._unit_blocks[key] = block, np.concatenate([[0], np.cumsum(zero)])
+            block, zeros = self._unit_blocks[key]
+            if zeros[first + len(values)] == zeros[first]:
+                return block[first : first + len(values)]
+        quaternions = values[:, [3, 0, 1, 2]]
+        norms = np.sqrt(np.einsum("ij,ij->i", quaternions, quaternions))
+        if norms.min() < _ZERO_QUATERNION:
+            self.fail(f"{where}.output: rotation key {int(np.argmax(norms < _ZERO_QUATERNION))} is the zero quaternion")
+        quaternions /= norms[:, None]
+        quaternions.flags.writeable = False
+        return quaternions
 
     def key_times(self, index, where: str) -> np.ndarray:
         """A sampler's ``input``: float SCALAR key times, >= 0 and strictly increasing, shape
@@ -935,17 +981,11 @@ def _binding(file, mesh, skeleton, ibm, linear, bone_indices, weights, where) ->
     frames = np.array([skeleton.frame_rotation(n) for n in skeleton.names])
     orientations = quat._normalize_unchecked(quat._multiply_unchecked(joint_rotations, frames))  # unit, finite
     tails = heads + quat._rotate_unit(BONE_DIRECTION, orientations) * skeleton.lengths[:, None]
+    reach = np.abs(heads).max()
+    if not reach < _REACH:
+        file.fail(f"{where}.inverseBindMatrices: the joints' bind positions reach {reach:.3g}, beyond {_REACH:g}")
     bind_pose = Pose(skeleton.names, skeleton.parents, heads, tails, orientations, joint_rotations)
-    to_bone = quat.to_matrix(quat.conjugate(orientations))  # world to each bone's frame, (n, 3, 3)
-    affine = np.concatenate([to_bone, -(to_bone @ heads[:, :, None])], axis=2)
-    rest = np.concatenate([mesh.positions, np.ones((mesh.n_vertices, 1))], axis=1)
-    local_positions = np.einsum("vkij,vj->vki", affine[bone_indices], rest)
-    local_normals = np.einsum("vkij,vj->vki", to_bone[bone_indices], mesh.normals)
-    if not (np.isfinite(local_positions).all() and np.isfinite(heads).all()):
-        file.fail(f"{where}.inverseBindMatrices: the bone-local copies they give overflow")
-    return Binding(
-        mesh, bind_pose, bone_indices, weights, local_positions, local_normals, MAX_BONES_PER_VERTEX, math.nan
-    )
+    return Binding(mesh, bind_pose, bone_indices, weights, MAX_BONES_PER_VERTEX, math.nan)
 
 
 # ------------------------------------------------------------------------------ animations
@@ -997,9 +1037,11 @@ def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: lis
             if interpolation not in ("LINEAR", "STEP", "CUBICSPLINE"):
                 file.fail(f"{s_where}.interpolation: {interpolation!r} is not LINEAR, STEP or CUBICSPLINE")
             times = file.key_times(sampler.get("input"), s_where)
-            values = np.asarray(file.accessor(sampler.get("output"), f"{s_where}.output"), dtype=np.float64)
+            values = file.accessor(sampler.get("output"), f"{s_where}.output")
             width = 4 if path == "rotation" else 3
             per_key = 3 if interpolation == "CUBICSPLINE" else 1
+            if values.dtype != np.float64:
+                file.fail(f"{s_where}.output: {path} values must be float (or normalized integers for rotations)")
             if values.shape != (len(times) * per_key, width):
                 file.fail(
                     f"{s_where}.output: {path} needs {len(times) * per_key} VEC{width} values for "
@@ -1013,9 +1055,10 @@ def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: lis
                         f"{at}: animated scale of node {nodes.name(node)!r} (changes by {spread:.3g}) is not supported"
                     )
                 continue
-            keys = values if per_key == 1 else values[1::3]
-            if path == "rotation" and np.einsum("ij,ij->i", keys, keys).min() < 1e-12:
-                file.fail(f"{s_where}.output: a rotation key is the zero quaternion")
+            if path == "rotation" and per_key == 3:
+                keys = values[1::3]
+                if np.einsum("ij,ij->i", keys, keys).min() < _ZERO_QUATERNION**2:
+                    file.fail(f"{s_where}.output: a rotation key is the zero quaternion")
             if path == "rotation" and statics.sheared[by_node[node]]:
                 if _turns(values, nodes.parts(node)[1], per_key):
                     file.fail(
@@ -1024,6 +1067,8 @@ def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: lis
                         "(static non-uniform scale is honoured only where nothing below it turns)"
                     )
                 continue
+            if path == "rotation" and per_key == 1:
+                values = file.unit_rotations(sampler["output"], s_where)
             tracks[(by_node[node], path)] = (times, values, interpolation)
             kinds.add(interpolation)
         if not tracks:
@@ -1050,7 +1095,9 @@ def _turns(values: np.ndarray, rest: tuple, per_key: int) -> bool:
 def _tracked(file: _File, tracks: dict, kinds: set, skeleton: Skeleton, folds: list) -> SkeletonAnimation:
     """One SkeletonAnimation keeping every channel's own key times, values and interpolation.
 
-    A joint without a rotation channel gets a one-key track of its rest rotation at the
+    ``tracks[(bone, path)]`` holds the channel's key times, its values (LINEAR and STEP
+    rotations already w-first and unit, the rest as the file has them) and its interpolation. A
+    joint without a rotation channel gets a one-key track of its rest rotation at the
     animation's first key time.
     """
     start = np.array([min(float(key_times[0]) for key_times, _, _ in tracks.values())])
@@ -1061,24 +1108,25 @@ def _tracked(file: _File, tracks: dict, kinds: set, skeleton: Skeleton, folds: l
         cubic = interpolation == "CUBICSPLINE"
         parts = [values[0::3], values[1::3], values[2::3]] if cubic else [values]  # (in-tangents,) values(, out)
         if path == "rotation":
-            parts = [p[:, [3, 0, 1, 2]] for p in parts]  # x, y, z, w in the file
+            if cubic:
+                parts = [p[:, [3, 0, 1, 2]] for p in parts]  # x, y, z, w in the file
             if turn is not None:
                 parts = [quat.multiply(turn, p) for p in parts]
-            method = {"STEP": "step", "LINEAR": "slerp", "CUBICSPLINE": "cubic"}[interpolation]
+                if not cubic:
+                    parts = [quat._normalize_unchecked(parts[0])]
+            method = _ROTATION_METHODS[interpolation]
         else:
             parts = [p if above is None else p @ above[:3, :3].T for p in parts]
             if above is not None:  # the fixed offset moves the values, not the tangents
                 parts[len(parts) // 2] = parts[len(parts) // 2] + above[:3, 3]
-            method = {"STEP": "step", "LINEAR": "linear", "CUBICSPLINE": "cubic"}[interpolation]
+            method = _TRANSLATION_METHODS[interpolation]
         if cubic:  # a cubic rotation's spline runs through the values as given, normalised after
             made[(b, path)] = Track._trusted(key_times, parts[1], method, parts[0], parts[2])
         else:
-            values = parts[0]
-            if path == "rotation":
-                values = values / np.linalg.norm(values, axis=1, keepdims=True)
-            made[(b, path)] = Track._trusted(key_times, values, method)
-    rotations = {  # a joint without a channel: its rest rotation, from the first key on
-        name: made.get((b, "rotation")) or Track(start, rest[b : b + 1]) for b, name in enumerate(skeleton.names)
+            made[(b, path)] = Track._trusted(key_times, parts[0], method)
+    rotations = {  # a joint without a channel: its rest rotation (unit, a skeleton's), from the first key on
+        name: made.get((b, "rotation")) or Track._trusted(start, rest[b : b + 1])
+        for b, name in enumerate(skeleton.names)
     }
     translations = {skeleton.names[b]: made[(b, path)] for b, path in sorted(made) if path == "translation"}
     return SkeletonAnimation.from_tracks(
