@@ -42,14 +42,16 @@ def compute_normals(positions, triangles) -> np.ndarray:
     face = _cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
     # one weighted bincount sums each triangle's product into the 3 components of its 3 vertices
     # (an empty one counts in integers: hence the cast)
-    slots = (triangles[:, :, None] * 3 + np.arange(3)).ravel()
-    spread = np.broadcast_to(face[:, None, :], (len(face), 3, 3)).ravel()
-    normals = np.bincount(slots, spread, minlength=3 * len(positions)).astype(np.float64, copy=False).reshape(-1, 3)
-    length = np.linalg.norm(normals, axis=1, keepdims=True)
-    empty = length[:, 0] < 1e-300
-    normals = np.divide(normals, length, out=np.zeros_like(normals), where=~empty[:, None])
-    normals[empty] = _FALLBACK_NORMAL
-    return normals
+    slots = (triangles * 3)[:, :, None] + np.arange(3)
+    spread = np.repeat(face, 3, axis=0).ravel()
+    normals = np.bincount(slots.ravel(), spread, minlength=3 * len(positions)).astype(np.float64, copy=False)
+    normals = normals.reshape(-1, 3)
+    length = np.sqrt(np.einsum("ij,ij->i", normals, normals))
+    empty = length < 1e-300
+    if empty.any():
+        normals[empty] = _FALLBACK_NORMAL
+        length[empty] = 1.0
+    return normals / length[:, None]
 
 
 class Mesh:
