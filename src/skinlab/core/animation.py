@@ -172,20 +172,19 @@ class SkeletonAnimation:
         duplicates = sorted({n for n in names if names.count(n) > 1})
         if duplicates:
             raise ValueError(f"names: duplicate bone names {duplicates}")
-        self._names = names
-        self._index = {name: i for i, name in enumerate(names)}
-        self.loop_gap = loop_gap
         if isinstance(translated, str):
             raise TypeError("translated: expected a sequence of bone names, got a single string")
-        self._translated = tuple(translated)
-        strangers = [n for n in self._translated if n not in self._index]
-        if strangers or len(set(self._translated)) != len(self._translated):
-            raise ValueError(f"translated: names must be distinct bones of the animation, got {list(self._translated)}")
-        self._frame_time = None if frame_time is None else check_real(frame_time, "frame_time", positive=True)
-        self._interpolation = check_choice(interpolation, "interpolation", INTERPOLATIONS)
-        self._rotation_tracks: list = []  # one Track per bone once there are keys, none before
-        self._translation_tracks: list = []  # one Track per translated bone
-        self._cache: dict = {}
+        translated = tuple(translated)
+        strangers = [n for n in translated if n not in names]
+        if strangers or len(set(translated)) != len(translated):
+            raise ValueError(f"translated: names must be distinct bones of the animation, got {list(translated)}")
+        self._assign(
+            names,
+            check_real(loop_gap, "loop_gap", low=0.0),
+            translated,
+            None if frame_time is None else check_real(frame_time, "frame_time", positive=True),
+            check_choice(interpolation, "interpolation", INTERPOLATIONS),
+        )
         if times is None and rotations is None:
             if translations is not None:
                 raise ValueError("translations: give them together with times and rotations")
@@ -232,6 +231,31 @@ class SkeletonAnimation:
             See :class:`SkeletonAnimation`.
         """
         return cls(check_instance(skeleton, "skeleton", Skeleton).names, loop_gap)
+
+    def _assign(self, names: tuple, loop_gap: float, translated: tuple, frame_time, interpolation: str) -> None:
+        """Set every attribute of an animation without keys from checked arguments."""
+        self._names = names
+        self._index = {name: i for i, name in enumerate(names)}
+        self._loop_gap = loop_gap
+        self._translated = translated
+        self._frame_time = frame_time
+        self._interpolation = interpolation
+        self._rotation_tracks: list = []  # one Track per bone once there are keys, none before
+        self._translation_tracks: list = []  # one Track per translated bone
+        self._cache: dict = {}
+
+    @classmethod
+    def _trusted(
+        cls, names: tuple, rotations: list, translated: tuple, translations: list, interpolation: str
+    ) -> SkeletonAnimation:
+        """:meth:`from_tracks` without its checks, for a reader that made the tracks itself: distinct
+        bone ``names`` (a skeleton's), one rotation :class:`Track` per bone in their order, the
+        ``translated`` bones' translation tracks in theirs, a valid ``interpolation``."""
+        animation = cls.__new__(cls)
+        animation._assign(names, 0.0, translated, None, interpolation)
+        animation._rotation_tracks = list(rotations)
+        animation._translation_tracks = list(translations)
+        return animation
 
     @classmethod
     def from_tracks(

@@ -1124,13 +1124,16 @@ def _tracked(file: _File, tracks: dict, kinds: set, skeleton: Skeleton, folds: l
             made[(b, path)] = Track._trusted(key_times, parts[1], method, parts[0], parts[2])
         else:
             made[(b, path)] = Track._trusted(key_times, parts[0], method)
-    rotations = {  # a joint without a channel: its rest rotation (unit, a skeleton's), from the first key on
-        name: made.get((b, "rotation")) or Track._trusted(start, rest[b : b + 1])
-        for b, name in enumerate(skeleton.names)
-    }
-    translations = {skeleton.names[b]: made[(b, path)] for b, path in sorted(made) if path == "translation"}
-    return SkeletonAnimation.from_tracks(
-        skeleton.names, rotations, translations, interpolation="step" if kinds == {"STEP"} else "slerp"
+    rotations = [  # a joint without a channel: its rest rotation (unit, a skeleton's), from the first key on
+        made.get((b, "rotation")) or Track._trusted(start, rest[b : b + 1]) for b in range(skeleton.n_bones)
+    ]
+    moved = sorted(b for b, path in made if path == "translation")
+    return SkeletonAnimation._trusted(
+        skeleton.names,
+        rotations,
+        tuple(skeleton.names[b] for b in moved),
+        [made[(b, "translation")] for b in moved],
+        "step" if kinds == {"STEP"} else "slerp",
     )
 
 
