@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 import skinlab
+from skinlab.core.mesh import compute_normals
 from skinlab.models.samples import sample_path
 
 sys.path.insert(0, str(Path(__file__).parent))
@@ -56,7 +57,7 @@ def bench_gltf() -> None:
     ratio = ours / floor
     print(f"Fox.gltf: json.load + b64decode {floor:7.2f} ms   load_gltf + skin {ours:7.2f} ms   ratio {ratio:5.2f}")
     print(f"          without the animations' import {without:7.2f} ms   ratio {without / floor:5.2f}")
-    print(f"          array floor (json, base64, accessors, normals, local copies) {arrays:7.2f} ms", end="")
+    print(f"          array floor (json, base64, accessors, normals, rotations, palette skin) {arrays:7.2f} ms", end="")
     print(f"   ratio {arrays / floor:5.2f}")
     print(
         f"          best of 15: ratio {ours_best / floor_best:5.2f}, without animations "
@@ -70,29 +71,58 @@ def bench_gltf() -> None:
 
 
 def array_floor(path: Path):
-    """The array work any reader of the Fox into skinlab's types does, without checks or Python per element:
-    json and base64, every accessor as one float64 array (a strided view), the mesh's normals (the file has
-    none) and four bone-local positions and normals per vertex (one 3x4 matrix per bone)."""
+    """The array work any reader of the Fox into skinned positions and animation tracks does, done
+    plainly: no checks, no objects, no Python per vertex.
+
+    json and base64; the accessors the load reads (positions, joints, weights, inverse bind
+    matrices, the animations' key times and values) as float64 strided views; the mesh's normals
+    (the file has none); every rotation output reordered to w-first and normalised, once per
+    buffer view, each channel a slice; and the rest pose skinned as glTF's palette (positions
+    and normals blended from the joint matrices). What load_gltf + skin do beyond this is the
+    checks that name a bad file's places, the skeleton's forward kinematics and skinlab's types.
+    """
     with open(path, encoding="utf-8") as handle:
         doc = json.load(handle)
     data = base64.b64decode(doc["buffers"][0]["uri"].split(",", 1)[1])
     sizes = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT4": 16}
     kinds = {5126: "<f4", 5123: "<u2", 5121: "<u1"}
-    arrays = []
-    for accessor in doc["accessors"]:
-        view = doc["bufferViews"][accessor["bufferView"]]
+    accessors, views = doc["accessors"], doc["bufferViews"]
+
+    def read(index):
+        accessor = accessors[index]
+        view = views[accessor["bufferView"]]
         dtype, width = np.dtype(kinds[accessor["componentType"]]), sizes[accessor["type"]]
         stride = view.get("byteStride", dtype.itemsize * width)
         start = view.get("byteOffset", 0) + accessor.get("byteOffset", 0)
-        shape, strides = (accessor["count"], width), (stride, dtype.itemsize)
-        arrays.append(np.ndarray(shape, dtype, data, start, strides).astype(np.float64))
-    positions, joints, weights, inverse_binds = arrays[0], arrays[2].astype(np.intp), arrays[3], arrays[4]
-    mesh = skinlab.Mesh(positions, np.arange(len(positions)).reshape(-1, 3))
-    affine = inverse_binds.reshape(-1, 4, 4).transpose(0, 2, 1)[:, :3]
-    rest = np.concatenate([positions, np.ones((len(positions), 1))], axis=1)
-    local = np.einsum("vkij,vj->vki", affine[joints], rest)
-    normals = np.einsum("vkij,vj->vki", affine[:, :, :3][joints], mesh.normals)
-    return weights, local, normals
+        return np.ndarray((accessor["count"], width), dtype, data, start, (stride, dtype.itemsize))
+
+    attributes = doc["meshes"][0]["primitives"][0]["attributes"]
+    positions = read(attributes["POSITION"]).astype(np.float64)
+    joints = read(attributes["JOINTS_0"]).astype(np.intp)
+    weights = read(attributes["WEIGHTS_0"]).astype(np.float64)
+    inverse_binds = read(doc["skins"][0]["inverseBindMatrices"]).astype(np.float64).reshape(-1, 4, 4)
+    normals = compute_normals(positions, np.arange(len(positions)).reshape(-1, 3))
+    blocks, tracks = {}, []
+    for animation in doc["animations"]:
+        for channel in animation["channels"]:
+            sampler = animation["samplers"][channel["sampler"]]
+            times = read(sampler["input"])[:, 0].astype(np.float64)
+            output = accessors[sampler["output"]]
+            if channel["target"]["path"] != "rotation":
+                tracks.append((times, read(sampler["output"]).astype(np.float64)))
+                continue
+            view = output["bufferView"]
+            if view not in blocks:
+                block = np.frombuffer(data, "<f4", views[view]["byteLength"] // 4, views[view].get("byteOffset", 0))
+                block = block.reshape(-1, 4)[:, [3, 0, 1, 2]].astype(np.float64)
+                blocks[view] = block / np.sqrt(np.einsum("ij,ij->i", block, block))[:, None]
+            first = output.get("byteOffset", 0) // 16
+            tracks.append((times, blocks[view][first : first + output["count"]]))
+    palette = np.linalg.inv(inverse_binds.transpose(0, 2, 1)) @ inverse_binds.transpose(0, 2, 1)  # G(bind) IBM
+    blended = np.einsum("vk,vkij->vij", weights, palette[joints][:, :, :3])
+    skinned = np.einsum("vij,vj->vi", blended[:, :, :3], positions) + blended[:, :, 3]
+    turned = np.einsum("vij,vj->vi", blended[:, :, :3], normals)
+    return skinned, turned / np.sqrt(np.einsum("ij,ij->i", turned, turned))[:, None], tracks
 
 
 def long_bvh(folder: Path) -> Path:
