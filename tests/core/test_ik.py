@@ -221,7 +221,9 @@ LIMBS = [("hand_l", 3), ("forearm_r", 2), ("shin_l", 2), ("foot_l", 3), ("foot_r
 # (FABRIK straightened the elbow against its stop and stopped at 2e-5 of the reach). Seed 145:
 # the shoulder on its rim and twist stop, the elbow at 102 degrees (CCD stopped at 1e-2). Seed
 # 244: a leg with the knee, hip and ankle at or next to their stops (FABRIK, with 200
-# iterations then, stopped at 4e-4).
+# iterations then, stopped at 4e-4). Seed 1722, both hands, from another pose: the shoulder on
+# its rim with its twist at a stop, the elbow 1 degree from straight (770 iterations; the
+# budget of 400 then stopped it at 4e-5 of the reach).
 @settings(max_examples=120, deadline=None)
 @given(st.sampled_from(LIMBS), st.sampled_from(ik.METHODS), st.integers(0, 2**32 - 1), st.booleans())
 @example(("hand_l", 3), "fabrik", 52, False)
@@ -229,6 +231,7 @@ LIMBS = [("hand_l", 3), ("forearm_r", 2), ("shin_l", 2), ("foot_l", 3), ("foot_r
 @example(("hand_l", 3), "fabrik", 485, True)
 @example(("forearm_r", 2), "ccd", 145, True)
 @example(("foot_r", 3), "fabrik", 244, True)
+@example(("hand_l", 3), "ccd", 1722, False)
 def test_targets_reachable_within_the_limits_are_met_and_the_limits_kept(humanoid, limb, method, seed, from_bind_pose):
     """Targets made by forward kinematics from random limited poses, at and next to the stops too,
     solved from the bind pose or another one."""

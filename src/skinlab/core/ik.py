@@ -64,10 +64,12 @@ __all__ = ["Hinge", "Cone", "IKResult", "solve", "chain_bones", "METHODS", "DEFA
 METHODS = ("fabrik", "ccd", "two_bone")
 """The solvers :func:`solve` offers."""
 
-DEFAULT_ITERATIONS = {"fabrik": 400, "ccd": 400, "two_bone": 1}
+DEFAULT_ITERATIONS = {"fabrik": 1000, "ccd": 1000, "two_bone": 1}
 """Most iterations each solver runs unless ``iterations`` is given. Limits can trap a chain (a
 leg with the knee, hip and ankle at their stops): a stalled FABRIK solve goes on with CCD
-sweeps and refined restarts (:func:`_iterate`), so both get the same budget."""
+sweeps and refined restarts (:func:`_iterate`), so both get the same budget. Most solves take
+one iteration; an arm whose shoulder is on the rim of its cone with the elbow about 1 degree
+from straight (the hand within 0.005 % of full reach) takes 550-770, about 0.1 s."""
 
 
 def _clamp_angle(angle, low, high):
