@@ -319,12 +319,16 @@ class _File:
         if kind in ("MAT2", "MAT3") and component != 5126:
             self.fail(f"{name}.type: {kind} with {component} components (column padding) is not read")
         width = _WIDTH[kind]
-        count = self.integer(accessor, "count", name, low=1)
+        count = accessor.get("count")
+        if type(count) is not int or count < 1:
+            self.integer(accessor, "count", name, low=1)  # fails naming it
         dtype = _COMPONENTS[component]
         sparse = accessor.get("sparse")
         normalized = accessor.get("normalized", False) is True
         if component == 5126 and sparse is None and not normalized and "bufferView" in accessor:
-            offset = self.integer(accessor, "byteOffset", name, default=0)
+            offset = accessor.get("byteOffset", 0)
+            if type(offset) is not int or offset < 0:
+                self.integer(accessor, "byteOffset", name, default=0)  # fails naming it
             values = self._float_rows(accessor["bufferView"], offset, count, width, name, index)
         else:
             if "bufferView" in accessor:
@@ -352,7 +356,8 @@ class _File:
         stride) and checked for NaN once; each accessor reading it is then a slice (a file's
         animation samplers share a few views), recorded for :meth:`unit_rotations`.
         """
-        _, _, length, stride = self.view(view_index, f"{name}.bufferView")
+        checked = self._views.get(view_index) if type(view_index) is int else None
+        _, _, length, stride = checked or self.view(view_index, f"{name}.bufferView")
         element = 4 * width
         step = stride or element
         if byte_offset % 4 or step < element:
