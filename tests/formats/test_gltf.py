@@ -371,12 +371,23 @@ def test_mutated_glb_bytes_raise_value_error_or_load(tmp_path, flips):
 
 
 def _load_or_value_error(path):
+    """A mutated file raises a ValueError naming it, or loads into a rig that skins and animates
+    to finite numbers (its bone-local copies, derived on first use, finite too)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         try:
-            load_gltf(path)
+            rig = load_gltf(path)
         except ValueError as exc:
             assert path.name in str(exc)
+            return
+    posed = rig.skeleton.copy()
+    for animation in rig.animations.values():
+        animation.apply(posed, 0.5 * animation.duration, loop=False)
+    for pose in (rig.skeleton.forward_kinematics(), posed.forward_kinematics()):
+        for method in ("lbs", "palette"):
+            positions, normals = skinlab.skin(rig.binding, pose, method=method)
+            assert np.isfinite(positions).all() and np.isfinite(normals).all()
+    assert np.isfinite(rig.binding.local_positions).all() and np.isfinite(rig.binding.local_normals).all()
 
 
 def test_every_shipped_sample_loads_and_the_package_data_stays_small():
