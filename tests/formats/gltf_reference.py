@@ -131,9 +131,8 @@ def sample_keys(times, values, mode, path, t):
     return value / np.linalg.norm(value) if path == "rotation" else value
 
 
-def skinned_positions(path, skin=0, animation=None, t=0.0):
-    """World positions of the skinned mesh's vertices at time ``t`` of ``animation`` (an index)."""
-    doc, buffers = read(path)
+def world_matrices(doc, buffers, animation=None, t=0.0):
+    """Every node's global 4x4 matrix at time ``t`` of ``animation`` (an index; ``None``: at rest)."""
     nodes = doc["nodes"]
     trs = []
     for node in nodes:
@@ -166,13 +165,26 @@ def skinned_positions(path, skin=0, animation=None, t=0.0):
     def world(i):
         return local[i] if i not in parent else world(parent[i]) @ local[i]
 
+    return [world(i) for i in range(len(nodes))]
+
+
+def joint_matrices(doc, buffers, skin=0, animation=None, t=0.0):
+    """The specification's ``jointMatrix = global(joint) @ inverseBind`` of every joint, in skin order."""
+    world = world_matrices(doc, buffers, animation, t)
     skin_info = doc["skins"][skin]
     joints = skin_info["joints"]
     if "inverseBindMatrices" in skin_info:
         inverse_bind = accessor(doc, buffers, skin_info["inverseBindMatrices"]).reshape(-1, 4, 4).transpose(0, 2, 1)
     else:
         inverse_bind = np.tile(np.eye(4), (len(joints), 1, 1))
-    joint_matrices = [world(j) @ inverse_bind[k] for k, j in enumerate(joints)]
+    return [world[j] @ inverse_bind[k] for k, j in enumerate(joints)]
+
+
+def skinned_positions(path, skin=0, animation=None, t=0.0):
+    """World positions of the skinned mesh's vertices at time ``t`` of ``animation`` (an index)."""
+    doc, buffers = read(path)
+    nodes = doc["nodes"]
+    joint_matrices_ = joint_matrices(doc, buffers, skin, animation, t)
     mesh_node = next(n for n in nodes if n.get("skin") == skin and "mesh" in n)
     out = []
     for primitive in doc["meshes"][mesh_node["mesh"]]["primitives"]:
@@ -189,7 +201,7 @@ def skinned_positions(path, skin=0, animation=None, t=0.0):
             total, blended = 0.0, np.zeros((4, 4))
             for ids, weights in sets:
                 for j, w in zip(ids[v], weights[v]):
-                    blended += w * joint_matrices[int(j)]
+                    blended += w * joint_matrices_[int(j)]
                     total += w
             out.append((blended / total @ np.append(position, 1.0))[:3])
     return np.array(out)

@@ -15,6 +15,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import skinlab
+from skinlab.core.skinning import skin_reference
 from skinlab.formats.gltf import load_gltf
 
 DATA = Path(skinlab.__file__).parent / "models" / "data"
@@ -264,10 +265,6 @@ def _nan_weights(doc):
         (_set(["buffers", 0, "uri"], "data:application/gltf-buffer;base64,@@@@"), "buffers[0].uri: the base64 data"),
         (_nan_weights, "is NaN or infinite"),
         (_set(["nodes", 2, "children"], [1]), "its ancestors form a cycle"),
-        (
-            _set(["nodes", 1, "scale"], [1.0, 2.0, 1.0]),
-            "animations[0].channels[0]: rotates node 'node2' below the uneven scale of node 'node1' (nodes[1])",
-        ),
         (_set(["animations", 0, "channels", 0, "target", "path"], "scale"), "animations[0].samplers[0].output: scale"),
         (_set(["accessors", 2, "componentType"], 5127), "accessors[2].componentType: 5127"),
         (_set(["asset", "version"], "1.0"), "asset.version"),
@@ -454,22 +451,55 @@ def test_an_armature_scaled_0_01_skins_as_the_specification_says(tmp_path, bind)
         )
 
 
-def test_a_non_uniform_scale_above_the_root_joint_at_rest_and_under_a_turning_joint(tmp_path):
+def _check_sheared_against_reference(path, rig, times=None):
+    """``"lbs"`` and ``"palette"`` equal the specification's skinning to 1e-9 at every time of every
+    animation (``None``: every fourth key time of each, where the samplers agree exactly) and at
+    rest; the rigid-only methods refuse the sheared poses."""
+    size = max(1.0, np.ptp(rig.mesh.positions, axis=0).max())
+    assert rig.skeleton.has_linear and not rig.binding.bind_pose.rigid
+    cases = [(None, None, 0.0)] + [
+        (a, name, t)
+        for a, name in enumerate(rig.animations)
+        for t in (rig.animations[name].times[::4] if times is None else times)
+    ]
+    for index, name, t in cases:
+        skeleton = rig.skeleton.copy()
+        if name is not None:
+            rig.animations[name].apply(skeleton, t, loop=False)
+        pose = skeleton.forward_kinematics()
+        expected = reference.skinned_positions(path, animation=index, t=t)
+        for method in ("lbs", "palette"):
+            np.testing.assert_allclose(skinlab.skin(rig.binding, pose, method=method)[0], expected, atol=1e-9 * size)
+    for refused in (lambda: skinlab.skin(rig.binding, pose, method="dqs"), lambda: skin_reference(rig.binding, pose)):
+        with pytest.raises(ValueError, match=re.escape("cannot represent; use method=")):
+            refused()
+
+
+def _spec_matrices(path, rig, animation=None, t=0.0):
+    """The specification's global matrix and joint matrix of every joint at time ``t``, in the rig's
+    bone order (``rig.joint_nodes``), from the independent reference."""
+    doc, buffers = reference.read(path)
+    world = reference.world_matrices(doc, buffers, animation, t)
+    joint = reference.joint_matrices(doc, buffers, 0, animation, t)
+    skin_order = doc["skins"][0]["joints"]
+    return np.array([world[j] for j in rig.joint_nodes]), np.array(
+        [joint[skin_order.index(j)] for j in rig.joint_nodes]
+    )
+
+
+def test_a_non_uniform_scale_above_the_root_joint_under_a_turning_joint(tmp_path):
     doc = _document("SimpleSkin.gltf")
     _armature(doc, scale=[1.0, 2.0, 0.5], rotation=[0.0, 0.0, 0.25881905, 0.96592583])
     animated = _write(tmp_path, doc, "animated.gltf")
-    message = (
-        "animations[0].channels[0]: rotates node 'node2' below the uneven scale of node 'armature' (nodes[3]); "
-        "rigid joints cannot follow the shear"
-    )
-    with pytest.raises(ValueError, match=re.escape(message)):
-        load_gltf(animated)
-    del doc["animations"]
-    still = _write(tmp_path, doc, "still.gltf")
-    rig = load_gltf(still)
-    np.testing.assert_allclose(
-        skinlab.skin(rig.binding, rig.skeleton.forward_kinematics())[0], reference.skinned_positions(still), atol=1e-6
-    )
+    rig = load_gltf(animated)
+    times = (0.0, 0.37, 0.7, 1.9, 2.45, 3.3, 5.0)
+    _check_sheared_against_reference(animated, rig, times)
+    for t in times:  # the skeleton's joint matrices are the file's world matrices
+        skeleton = rig.skeleton.copy()
+        rig.animations["animation0"].apply(skeleton, t, loop=False)
+        np.testing.assert_allclose(
+            skeleton.forward_kinematics().joint_matrices(), _spec_matrices(animated, rig, 0, t)[0], atol=1e-12
+        )
 
 
 def test_a_matrix_node_with_non_uniform_scale_above_the_root_joint(tmp_path):
@@ -486,21 +516,70 @@ def test_a_matrix_node_with_non_uniform_scale_above_the_root_joint(tmp_path):
     _check_all_methods_against_reference(variant, load_gltf(variant), (0.0,))
 
 
-def test_non_uniform_static_scale_on_a_joint_with_rotations_below_it(tmp_path):
+@pytest.mark.parametrize("bind", ["at the scaled rest", "as the file had it"])
+def test_non_uniform_static_scale_on_a_joint_with_rotations_below_it(tmp_path, bind):
     doc = _document("Fox.gltf")
     spine = next(i for i, node in enumerate(doc["nodes"]) if node.get("name") == "b_Spine01_02")
     doc["nodes"][spine]["scale"] = [1.3, 0.8, 1.1]
+    if bind == "at the scaled rest":
+        _bind_at_rest(doc)
+    animated = _write(tmp_path, doc, "animated.gltf")
+    rig = load_gltf(animated)
+    head = rig.skeleton.index("b_Head_05")
+    assert rig.skeleton.forward_kinematics().linear is not None
+    turned = rig.animations["Survey"].rotations[:, head]
+    assert np.ptp(turned, axis=0).max() > 0.1  # the head below the scaled spine turns
+    _check_sheared_against_reference(animated, rig)
+
+
+def test_an_uneven_scale_on_a_node_between_two_joints_refuses_only_a_turn_right_below_it(tmp_path):
+    doc = _document("SimpleSkin.gltf")
+    doc["nodes"].append({"name": "between", "scale": [1.0, 1.6, 0.7], "children": [2]})
+    doc["nodes"][1]["children"] = [len(doc["nodes"]) - 1]
     _bind_at_rest(doc)
     animated = _write(tmp_path, doc, "animated.gltf")
-    message = "animations[0].channels[0]: rotates node 'b_Head_05' below the uneven scale of node 'b_Spine01_02'"
+    message = (
+        "animations[0].channels[0]: rotates node 'node2' right below the uneven scale of node 'between' "
+        "(nodes[3]), which is not a joint"
+    )
     with pytest.raises(ValueError, match=re.escape(message)):
         load_gltf(animated)
-    del doc["animations"]
-    still = _write(tmp_path, doc, "still.gltf")
-    rig = load_gltf(still)
-    _check_all_methods_against_reference(still, rig, (0.0,))
-    rotated = [c for c in doc["nodes"][spine]["children"] if doc["nodes"][c].get("rotation")]
-    assert rotated  # the joints below the scaled one turn at rest: their frames are sheared, and still exact
+    doc["animations"][0]["channels"][0]["target"]["node"] = 1  # the same turns, on the joint above the node
+    above = _write(tmp_path, doc, "above.gltf")
+    _check_sheared_against_reference(above, load_gltf(above), (0.0, 0.7, 1.9, 3.3))
+
+
+@pytest.mark.parametrize("name", SAMPLES)
+def test_rigs_without_uneven_scale_stay_rigid(name):
+    rig = load_gltf(DATA / name)
+    assert not rig.skeleton.has_linear and rig.binding.bind_pose.rigid
+    size = np.ptp(rig.mesh.positions, axis=0).max()
+    skeleton = rig.skeleton.copy()
+    for animation in rig.animations.values():
+        animation.apply(skeleton, 0.5 * animation.times[-1], loop=False)
+        pose = skeleton.forward_kinematics()
+        assert pose.linear is None
+        np.testing.assert_allclose(
+            skinlab.skin(rig.binding, pose)[0], skin_reference(rig.binding, pose)[0], atol=1e-9 * size
+        )
+        assert np.isfinite(skinlab.skin(rig.binding, pose, method="dqs")[0]).all()
+
+
+def test_a_sheared_rig_is_refused_by_save_gltf_and_the_gpu_quaternion_shaders(tmp_path):
+    doc = _document("SimpleSkin.gltf")
+    doc["nodes"][1]["scale"] = [1.0, 2.0, 1.0]
+    rig = load_gltf(_write(tmp_path, doc))
+    with pytest.raises(ValueError, match=re.escape("skeleton: has linear maps")):
+        skinlab.save_gltf(tmp_path / "out.glb", rig.mesh, rig.skeleton, rig.binding, rig.animations)
+    from skinlab.render.renderer import _bone_uniforms
+
+    pose = rig.skeleton.forward_kinematics()
+    for method in ("lbs", "dqs"):
+        with pytest.raises(ValueError, match=re.escape(f"the GPU's {method!r} shader (a quaternion per bone) cannot")):
+            _bone_uniforms(rig.binding, pose, method)
+    (palette,) = _bone_uniforms(rig.binding, pose, "palette")  # float32, transposed for GLSL
+    expected = _spec_matrices(tmp_path / "variant.gltf", rig)[1]
+    np.testing.assert_allclose(np.swapaxes(palette[: rig.skeleton.n_bones], 1, 2), expected, atol=1e-6)
 
 
 def test_non_uniform_scale_on_an_animated_leaf_joint_follows_every_animation(tmp_path):

@@ -25,6 +25,19 @@ thesis's rule above:
       head              = parent head + rotate(offset, parent joint orientation)
 
 Without a frame rotation the joint frame is the bone's frame (``f`` is the identity).
+
+A glTF rig with an uneven static scale above a turning joint needs a third: a static **linear
+map** ``L`` (3x3, positive determinant) right of the bone's rotation, so that the joint's world
+matrix ``G`` is an affine map rather than a rigid one. When any bone has one, forward kinematics
+composes the world matrices as glTF does (``G_root = T(root_position) R L``)::
+
+    G_child = G_parent T(offset) R L          (L the identity for a bone without one)
+    head    = G's translation
+    joint orientation = the rotation of G's 3x3 part (its polar factor Q, G = Q U)
+    tail    = G applied to the bone's tail in its joint frame, rotate((0, length, 0), f)
+
+and the :class:`Pose` carries each joint's stretch ``U`` as :attr:`Pose.linear`. Without linear
+maps ``G`` is rigid and this is the rule above, computed as before.
 """
 
 from __future__ import annotations
@@ -49,15 +62,26 @@ _IDENTITY = np.array([1.0, 0.0, 0.0, 0.0])
 _ZERO = np.zeros(3)
 
 SKELETON_FORMAT = "skinlab-skeleton"
-SKELETON_VERSION = 2
-"""The version :meth:`Skeleton.save` writes when a bone has an offset or a frame rotation;
-skeletons without them are written as version 1, byte for byte as before."""
+SKELETON_VERSION = 3
+"""The version :meth:`Skeleton.save` writes when a bone has a linear map; a skeleton without
+them is written as version 2 when a bone has an offset or a frame rotation, else as version 1,
+byte for byte as before."""
 
-SKELETON_VERSIONS = (1, 2)
+SKELETON_VERSIONS = (1, 2, 3)
 """The skeleton file versions :meth:`Skeleton.load` reads."""
 
 _BONE_NAME = r'[{,]\s*("name")\s*:'
 """Where a bone's entry names it in a skeleton file (its k-th match is bone k)."""
+
+
+def _polar(linear: np.ndarray):
+    """Right polar decomposition ``L = Q U`` of (m, 3, 3) matrices with positive determinants.
+
+    Returns the rotations ``Q`` (m, 3, 3), the symmetric positive definite stretches ``U``
+    (m, 3, 3) and ``U``'s eigenvalues, the singular values of ``L`` (m, 3).
+    """
+    w, sigma, vt = np.linalg.svd(linear)
+    return w @ vt, (np.swapaxes(vt, -1, -2) * sigma[..., None, :]) @ vt, sigma
 
 
 def _per_bone(values, name: str, n: int, width: int) -> np.ndarray:
@@ -93,6 +117,11 @@ class Pose:
         World orientation of each bone's joint frame (``orientations`` times the inverse of the
         bone's frame rotation); by default equal to ``orientations``. A joint's world matrix,
         as glTF and BVH define it, is this rotation with the translation ``heads``.
+    linear : numpy.ndarray, shape (n, 3, 3), optional
+        The part of each joint's world matrix that is not rigid: the matrix's 3x3 part is
+        ``to_matrix(joint_orientations) @ linear`` (for column vectors). ``None`` (the default)
+        means the identity for every bone, a rigid pose; forward kinematics of a skeleton with
+        linear maps gives each joint's symmetric stretch (see the module documentation).
     """
 
     names: tuple
@@ -101,14 +130,18 @@ class Pose:
     tails: np.ndarray
     orientations: np.ndarray
     joint_orientations: np.ndarray | None = None
+    linear: np.ndarray | None = None
 
     def joint_matrices(self) -> np.ndarray:
         """World 4x4 matrices of the joint frames, shape (n, 4, 4), for column vectors.
 
-        ``M[:3, :3]`` is the rotation of :attr:`joint_orientations`, ``M[:3, 3]`` the head.
+        ``M[:3, :3]`` is the rotation of :attr:`joint_orientations` (times :attr:`linear` when
+        the pose has it), ``M[:3, 3]`` the head.
         """
         matrices = np.zeros((self.n_bones, 4, 4))
         matrices[:, :3, :3] = quat.to_matrix(self.joint_orientations)
+        if self.linear is not None:
+            matrices[:, :3, :3] = matrices[:, :3, :3] @ self.linear
         matrices[:, :3, 3] = self.heads
         matrices[:, 3, 3] = 1.0
         return matrices
@@ -122,6 +155,16 @@ class Pose:
             object.__setattr__(self, "joint_orientations", self.orientations)
         else:
             object.__setattr__(self, "joint_orientations", frozen_copy(self.joint_orientations, np.float64))
+        if self.linear is not None:
+            linear = frozen_copy(self.linear, np.float64)
+            if linear.shape != (len(self.names), 3, 3):
+                raise ValueError(f"linear: expected shape ({len(self.names)}, 3, 3), got {linear.shape}")
+            object.__setattr__(self, "linear", linear)
+
+    @property
+    def rigid(self) -> bool:
+        """Whether every joint's world matrix is a rotation and a translation (no :attr:`linear`)."""
+        return self.linear is None
 
     @property
     def n_bones(self) -> int:
@@ -169,6 +212,7 @@ class Skeleton:
         self._rotations: list[np.ndarray] = []
         self._offsets: list[np.ndarray | None] = []
         self._frames: list[np.ndarray | None] = []
+        self._linear: list[np.ndarray | None] = []
         self._level_cache: tuple | None = None
 
     # ----------------------------------------------------------------- properties
@@ -266,6 +310,19 @@ class Skeleton:
         frame = self._frames[self.index(name)]
         return quat.identity() if frame is None else frame.copy()
 
+    def linear(self, name: str):
+        """Static linear map right of bone ``name``'s rotation, shape (3, 3), or ``None`` (the identity).
+
+        See the module documentation: with linear maps the joints' world matrices are affine.
+        """
+        linear = self._linear[self.index(name)]
+        return None if linear is None else linear.copy()
+
+    @property
+    def has_linear(self) -> bool:
+        """Whether any bone has a linear map (forward kinematics then gives a non-rigid :class:`Pose`)."""
+        return any(a is not None for a in self._linear)
+
     @property
     def has_offsets(self) -> bool:
         """Whether any bone has an offset or a frame rotation (an imported, not a thesis, rig)."""
@@ -324,6 +381,18 @@ class Skeleton:
         return None if np.array_equal(frame, quat.identity()) else frame
 
     @staticmethod
+    def _check_linear(linear, name: str = "linear"):
+        if linear is None:
+            return None
+        matrix = as_float_array(linear, name, ndim=2)
+        if matrix.shape != (3, 3):
+            raise ValueError(f"{name}: expected a 3x3 matrix, got shape {matrix.shape}")
+        determinant = np.linalg.det(matrix)
+        if not determinant > 0:
+            raise ValueError(f"{name}: must keep orientation and volume (determinant > 0), got {determinant:.3g}")
+        return None if np.array_equal(matrix, np.eye(3)) else matrix.copy()
+
+    @staticmethod
     def _check_rotation(rotation) -> np.ndarray:
         if rotation is None:
             return quat.identity()
@@ -337,6 +406,7 @@ class Skeleton:
         rotation=None,
         offset=None,
         frame_rotation=None,
+        linear=None,
     ) -> int:
         """Add a bone and return its index.
 
@@ -357,6 +427,9 @@ class Skeleton:
         frame_rotation : array_like, shape (4,), optional
             Fixed rotation from the bone's joint frame to its own frame, w-first; default the
             identity (see the module documentation).
+        linear : array_like, shape (3, 3), optional
+            Static linear map right of the bone's rotation, with a positive determinant;
+            default ``None``, the identity (see the module documentation).
 
         Returns
         -------
@@ -370,6 +443,7 @@ class Skeleton:
         rotation = self._check_rotation(rotation)
         offset = self._check_offset(offset)
         frame = self._check_frame_rotation(frame_rotation)
+        linear = self._check_linear(linear)
         if parent is None and offset is not None:
             raise ValueError(f"offset: the root {name!r} takes no offset; set root_position instead")
         if parent is None:
@@ -389,6 +463,7 @@ class Skeleton:
         self._rotations.append(rotation)
         self._offsets.append(offset)
         self._frames.append(frame)
+        self._linear.append(linear)
         return len(self._names) - 1
 
     @classmethod
@@ -401,6 +476,7 @@ class Skeleton:
         offsets=None,
         frame_rotations=None,
         root_position=(0.0, 0.0, 0.0),
+        linear=None,
     ) -> Skeleton:
         """A skeleton from per-bone arrays, checked in one pass (the file readers build rigs so).
 
@@ -424,6 +500,8 @@ class Skeleton:
         frame_rotations : array_like, shape (n, 4), optional
             Joint frame to bone frame, w-first, normalised here; default the identity.
         root_position : array_like, shape (3,)
+        linear : sequence of (array_like of shape (3, 3) or None), length n, optional
+            Each bone's static linear map (``None`` for the identity); default none.
 
         Returns
         -------
@@ -475,6 +553,13 @@ class Skeleton:
             frames = quat.normalize(_per_bone(frame_rotations, "frame_rotations", n, 4), "frame_rotations")
             plain = np.all(frames == _IDENTITY, axis=1)
             skeleton._frames = [None if identity else f for identity, f in zip(plain.tolist(), frames)]
+        if linear is None:
+            skeleton._linear = [None] * n
+        else:
+            linear = list(linear)
+            if len(linear) != n:
+                raise ValueError(f"linear: expected {n} entries (one per bone), got {len(linear)}")
+            skeleton._linear = [cls._check_linear(a, f"linear[{b}]") for b, a in enumerate(linear)]
         return skeleton
 
     def remove_bone(self, name: str) -> tuple:
@@ -494,6 +579,7 @@ class Skeleton:
         self._rotations = [self._rotations[i] for i in keep]
         self._offsets = [self._offsets[i] for i in keep]
         self._frames = [self._frames[i] for i in keep]
+        self._linear = [self._linear[i] for i in keep]
         return removed
 
     def set_parent(self, name: str, parent: str) -> None:
@@ -528,6 +614,7 @@ class Skeleton:
         self._rotations = [self._rotations[i] for i in order]
         self._offsets = [self._offsets[i] for i in order]
         self._frames = [self._frames[i] for i in order]
+        self._linear = [self._linear[i] for i in order]
 
     def set_rotation(self, name: str, q) -> None:
         """Set the rotation of bone ``name`` relative to its parent.
@@ -567,6 +654,7 @@ class Skeleton:
         other._rotations = [r.copy() for r in self._rotations]
         other._offsets = [None if o is None else o.copy() for o in self._offsets]
         other._frames = [None if f is None else f.copy() for f in self._frames]
+        other._linear = [None if a is None else a.copy() for a in self._linear]
         return other
 
     # -------------------------------------------------------------- kinematics
@@ -608,6 +696,8 @@ class Skeleton:
             else as_float_array(root_position, "root_position", last_dim=3, ndim=1)
         )
         levels = self._levels()
+        if self.has_linear:
+            return self._forward_kinematics_affine(root, levels)
         if self.has_offsets:
             return self._forward_kinematics_with_offsets(root, levels)
         n = self.n_bones
@@ -660,7 +750,7 @@ class Skeleton:
         """
         path = self.ancestors(name)
         names, parents = tuple(self._names[i] for i in path), tuple(range(-1, len(path) - 1))
-        if self.has_offsets:  # offsets and frame rotations: the rows of the full walk
+        if self.has_offsets or self.has_linear:  # offsets, frame rotations, linear maps: the rows of the full walk
             full, rows = self.forward_kinematics(root_position), list(path)
             return Pose(
                 names,
@@ -669,6 +759,7 @@ class Skeleton:
                 full.tails[rows],
                 full.orientations[rows],
                 full.joint_orientations[rows],
+                None if full.linear is None else full.linear[rows],
             )
         root = (
             self._root_position
@@ -712,17 +803,44 @@ class Skeleton:
             heads[level] = heads[parents[level]] + steps[level]
         return Pose(self.names, self.parents, heads, heads + along, orientations, joints)
 
+    def _forward_kinematics_affine(self, root: np.ndarray, levels: list) -> Pose:
+        """Forward kinematics with linear maps: the joints' affine world matrices (module documentation)."""
+        n = self.n_bones
+        parents = np.array(self._parents)
+        lengths = np.array(self._lengths)[:, None]
+        frames = np.array([_IDENTITY if f is None else f for f in self._frames])
+        local = quat.to_matrix(np.array(self._rotations))
+        for b, a in enumerate(self._linear):
+            if a is not None:
+                local[b] = local[b] @ a
+        along = quat._rotate_unit(BONE_DIRECTION, frames) * lengths  # each bone's tail in its joint frame
+        steps = np.array([along[max(p, 0)] if o is None else o for o, p in zip(self._offsets, self._parents)])
+        world = np.empty((n, 3, 3))
+        heads = np.empty((n, 3))
+        world[levels[0]] = local[levels[0]]
+        heads[levels[0]] = root
+        for level in levels[1:]:
+            parent = world[parents[level]]
+            heads[level] = heads[parents[level]] + np.einsum("bij,bj->bi", parent, steps[level])
+            world[level] = parent @ local[level]
+        rotation, stretch, _ = _polar(world)
+        joints = quat.from_matrix(rotation)
+        orientations = quat._normalize_unchecked(quat._multiply_unchecked(joints, frames))
+        tails = heads + np.einsum("bij,bj->bi", world, along)
+        return Pose(self.names, self.parents, heads, tails, orientations, joints, stretch)
+
     # -------------------------------------------------------------------- files
     def to_dict(self) -> dict:
         """The JSON-ready description written by :meth:`save`.
 
-        Version 1 when no bone has an offset or a frame rotation (the same text as before
-        version 2 existed), else version 2, whose bones may carry ``"offset"`` and
-        ``"frame_rotation"``.
+        Version 1 when no bone has an offset, a frame rotation or a linear map (the same text as
+        before version 2 existed); version 2, whose bones may carry ``"offset"`` and
+        ``"frame_rotation"``, when no bone has a linear map (the same text as before version 3);
+        else version 3, whose bones may also carry ``"linear"`` (three rows of three).
         """
         bones = []
-        for name, p, length, rotation, offset, frame in zip(
-            self._names, self._parents, self._lengths, self._rotations, self._offsets, self._frames
+        for name, p, length, rotation, offset, frame, linear in zip(
+            self._names, self._parents, self._lengths, self._rotations, self._offsets, self._frames, self._linear
         ):
             bone = {
                 "name": name,
@@ -734,10 +852,12 @@ class Skeleton:
                 bone["offset"] = [float(x) + 0.0 for x in offset]
             if frame is not None:
                 bone["frame_rotation"] = [float(x) + 0.0 for x in frame]
+            if linear is not None:
+                bone["linear"] = [[float(x) + 0.0 for x in row] for row in linear]
             bones.append(bone)
         return {
             "format": SKELETON_FORMAT,
-            "version": SKELETON_VERSION if self.has_offsets else 1,
+            "version": SKELETON_VERSION if self.has_linear else 2 if self.has_offsets else 1,
             "root_position": [float(x) + 0.0 for x in self._root_position],
             "bones": bones,
         }
@@ -747,13 +867,14 @@ class Skeleton:
 
         The format (``docs/file_formats.md``)::
 
-            {"format": "skinlab-skeleton", "version": 1 or 2, "root_position": [x, y, z],
+            {"format": "skinlab-skeleton", "version": 1, 2 or 3, "root_position": [x, y, z],
              "bones": [{"name": str, "parent": str | null, "length": float,
                         "rotation": [s, x, y, z],
-                        "offset": [x, y, z], "frame_rotation": [s, x, y, z]}, ...]}
+                        "offset": [x, y, z], "frame_rotation": [s, x, y, z],
+                        "linear": [[a, b, c], [d, e, f], [g, h, i]]}, ...]}
 
-        ``offset`` and ``frame_rotation`` (version 2 only) are written for the bones that
-        have them.
+        ``offset`` and ``frame_rotation`` (version 2 and later) and ``linear`` (version 3,
+        row-major, for column vectors) are written for the bones that have them.
 
         Parameters
         ----------
@@ -787,6 +908,8 @@ class Skeleton:
             newer = sorted({"offset", "frame_rotation"} & set(bone))
             if newer and data["version"] < 2:
                 doc.fail(f"bone {bone['name']!r} has {newer}, which need version 2", doc.find(_BONE_NAME, k))
+            if "linear" in bone and data["version"] < 3:
+                doc.fail(f"bone {bone['name']!r} has ['linear'], which needs version 3", doc.find(_BONE_NAME, k))
             entries.append(bone)
         names = [b["name"] for b in entries]
         by_name = {}
@@ -820,7 +943,13 @@ class Skeleton:
             b = entries[k]
             try:
                 skeleton.add_bone(
-                    b["name"], b["parent"], b["length"], b["rotation"], b.get("offset"), b.get("frame_rotation")
+                    b["name"],
+                    b["parent"],
+                    b["length"],
+                    b["rotation"],
+                    b.get("offset"),
+                    b.get("frame_rotation"),
+                    b.get("linear"),
                 )
             except (TypeError, ValueError) as exc:
                 doc.fail(f"bone {b['name']!r}: {exc}", doc.find(_BONE_NAME, k))

@@ -21,6 +21,13 @@ rest vertex, ``p = (Σ_i w_i M_{b_i}) (p_rest, 1)``. The thesis's bone-local cop
 Dual quaternion skinning (Kavan et al. 2007, the formulas in :mod:`skinlab.core.dual_quaternion`)
 likewise has :func:`skin_dqs_reference`, the algebra's functions composed, and :func:`skin_dqs`,
 the same numbers with the blended rotation applied as one 3x3 matrix per vertex.
+
+A pose with a linear part (:attr:`Pose.linear`: a glTF rig with an uneven static scale above a
+turning joint) has affine joint matrices. ``"palette"`` and ``"lbs"`` blend those, exactly the
+specification's ``Σ_i w_i G_i(pose) G_i(bind)^-1``; the normals move by the blend's 3x3 part, as
+the palette shader (and most engines) move them, not by its inverse transpose. The bone-local copies
+(:func:`skin_reference`) and dual quaternions (``"dqs"``) hold rigid motions only: they raise
+``ValueError`` for such a pose (:func:`require_rigid`).
 """
 
 from __future__ import annotations
@@ -46,6 +53,7 @@ __all__ = [
     "skin_dqs_reference",
     "skin_palette",
     "bone_palette",
+    "require_rigid",
     "SKINNING_METHODS",
 ]
 
@@ -63,6 +71,31 @@ def _normalized(v: np.ndarray) -> np.ndarray:
     return v / length[:, None]
 
 
+def require_rigid(method: str, bind_pose: Pose, pose: Pose, instead: str = '"palette" or "lbs"') -> None:
+    """Refuse a skinning method that holds rigid bone motions only for a pose with a linear part.
+
+    Parameters
+    ----------
+    method : str
+        The refusing method, named in the message.
+    bind_pose, pose : Pose
+        The binding's bind pose and the wanted pose; either with a :attr:`Pose.linear` is refused.
+    instead : str
+        The methods the message suggests.
+
+    Raises
+    ------
+    ValueError
+        If ``bind_pose`` or ``pose`` is not rigid.
+    """
+    for name, candidate in (("pose", pose), ("binding.bind_pose", bind_pose)):
+        if not candidate.rigid:
+            raise ValueError(
+                f"{name}: has a non-rigid linear part (Pose.linear, the shear of an uneven static scale above "
+                f"a turning joint), which {method} cannot represent; use method={instead}"
+            )
+
+
 def skin_reference(binding: Binding, pose: Pose):
     """Linear blend skinning written plainly, one influence at a time (what the notebooks show).
 
@@ -77,8 +110,14 @@ def skin_reference(binding: Binding, pose: Pose):
     positions : numpy.ndarray, shape (n, 3)
     normals : numpy.ndarray, shape (n, 3)
         Unit length.
+
+    Raises
+    ------
+    ValueError
+        If the pose or the bind pose has a linear part (bone-local copies hold rigid motions).
     """
     check_pose(binding, pose)
+    require_rigid('skin_reference (bone-local copies, method="lbs" of the thesis)', binding.bind_pose, pose)
     positions = np.zeros((binding.n_vertices, 3))
     normals = np.zeros((binding.n_vertices, 3))
     for i in range(binding.bones_per_vertex):
@@ -95,10 +134,15 @@ def _rest_to_pose(binding: Binding, pose: Pose) -> np.ndarray:
     """Each bone's rest-to-pose affine map, flattened: ``(b, 12)`` = row-major R (9), then t (3).
 
     ``R = R_pose R_bind^T`` and ``t = head_pose - R head_bind``, so that
-    ``R p + t == rotate(rotate(p - head_bind, conj(q_bind)), q_pose) + head_pose``.
+    ``R p + t == rotate(rotate(p - head_bind, conj(q_bind)), q_pose) + head_pose``. With a linear
+    part in either pose ``R`` is the joint matrices' ``L_pose L_bind^-1`` (:meth:`Pose.joint_matrices`),
+    the palette's 3x4 rows.
     """
     bind_pose = binding.bind_pose
-    rotation = quat.to_matrix(pose.orientations) @ np.swapaxes(quat.to_matrix(bind_pose.orientations), 1, 2)
+    if pose.rigid and bind_pose.rigid:
+        rotation = quat.to_matrix(pose.orientations) @ np.swapaxes(quat.to_matrix(bind_pose.orientations), 1, 2)
+    else:
+        rotation = pose.joint_matrices()[:, :3, :3] @ np.linalg.inv(bind_pose.joint_matrices()[:, :3, :3])
     translation = pose.heads - np.einsum("bij,bj->bi", rotation, bind_pose.heads)
     return np.concatenate([rotation.reshape(-1, 9), translation], axis=1)
 
@@ -116,7 +160,9 @@ def skin(binding: Binding, pose: Pose, method: str = "lbs"):
         ``"lbs"``: linear blend skinning, as the thesis's shader; ``"dqs"``: dual quaternion
         skinning (Kavan et al. 2007, :func:`skin_dqs`), which keeps volume at
         twisted and bent joints; ``"palette"``: linear blend skinning in the matrix palette
-        form (:func:`skin_palette`), the same result as ``"lbs"``.
+        form (:func:`skin_palette`), the same result as ``"lbs"``. For a pose with a linear
+        part (:attr:`Pose.linear`) ``"lbs"`` and ``"palette"`` blend the affine joint matrices
+        and ``"dqs"`` raises ``ValueError``.
 
     Returns
     -------
@@ -225,8 +271,14 @@ def skin_dqs_reference(binding: Binding, pose: Pose):
     positions : numpy.ndarray, shape (n, 3)
     normals : numpy.ndarray, shape (n, 3)
         Unit length.
+
+    Raises
+    ------
+    ValueError
+        If the pose or the bind pose has a linear part (dual quaternions are rigid motions).
     """
     check_pose(binding, pose)
+    require_rigid('skin_dqs_reference (method="dqs")', binding.bind_pose, pose)
     bones = bone_dual_quaternions(binding.bind_pose, pose)
     blended = blend_dual_quaternions(bones, binding.bone_indices, binding.weights)
     positions = dual_quaternion_apply(blended, binding.mesh.positions)
@@ -259,8 +311,14 @@ def skin_dqs(binding: Binding, pose: Pose):
     Equal to linear blend skinning wherever a vertex has a single bone; rigid motion of the
     whole skeleton moves the mesh rigidly; a 180 degree twist does not collapse the limb (it
     bulges slightly at strongly bent joints instead).
+
+    Raises
+    ------
+    ValueError
+        If the pose or the bind pose has a linear part (dual quaternions are rigid motions).
     """
     check_pose(binding, pose)
+    require_rigid('method="dqs"', binding.bind_pose, pose)
     bones = bone_dual_quaternions(binding.bind_pose, pose)
     blended = _blend(bones, binding.bone_indices, binding.weights)
     blended /= np.sqrt(np.einsum("ij,ij->i", blended[:, :4], blended[:, :4]))[:, None]

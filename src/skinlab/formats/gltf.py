@@ -70,7 +70,7 @@ from skinlab.core._io import atomic_write_bytes
 from skinlab.core.animation import SkeletonAnimation
 from skinlab.core.binding import MAX_BONES_PER_VERTEX, Binding
 from skinlab.core.mesh import Mesh
-from skinlab.core.skeleton import BONE_DIRECTION, Pose, Skeleton
+from skinlab.core.skeleton import BONE_DIRECTION, Pose, Skeleton, _polar
 from skinlab.core.tracks import TIME_TOLERANCE, Track
 from skinlab.core.validation import check_instance
 
@@ -481,16 +481,6 @@ def _finite(values: np.ndarray, file: _File, name: str) -> np.ndarray:
 
 
 # ------------------------------------------------------------------------------ transforms
-def _polar(linear: np.ndarray):
-    """Right polar decomposition ``L = R U`` of (m, 3, 3) matrices with positive determinants.
-
-    Returns the rotations ``R`` (m, 3, 3), the symmetric positive definite stretches ``U``
-    (m, 3, 3) and ``U``'s eigenvalues, the singular values of ``L`` (m, 3).
-    """
-    w, sigma, vt = np.linalg.svd(linear)
-    return w @ vt, (np.swapaxes(vt, -1, -2) * sigma[..., None, :]) @ vt, sigma
-
-
 def _uniform(sigma: np.ndarray) -> bool:
     """Whether singular values (3,) are one scale (to :data:`_SCALE_TOLERANCE`)."""
     return bool(sigma.max() - sigma.min() <= _SCALE_TOLERANCE * sigma.max())
@@ -600,30 +590,31 @@ class _Nodes:
             chain.append(self.parent[chain[-1]])
         return list(reversed(chain))
 
-    def stretched_above(self, node: int) -> str:
-        """The name of the nearest node above ``node`` whose rest transform stretches unevenly."""
-        j = node
-        while j in self.parent:
-            j = self.parent[j]
+    def stretched_between(self, ancestor: int | None, node: int) -> str:
+        """The name of the nearest node between joint ``ancestor`` and ``node`` (``None``: above the
+        root joint) whose rest transform stretches unevenly."""
+        for j in reversed(self.between(ancestor, node)[:-1]):
             stretch = self.parts(j)[2]
             if stretch is not None and not _uniform(np.linalg.eigvalsh(stretch)):
                 return f"{self.name(j)!r} (nodes[{j}])"
-        return "a node above it"
+        return "the nodes above it"
 
 
 class _Statics(NamedTuple):
     """How the file's static scale is held, per bone (see :func:`_skeleton`).
 
-    ``linear[b]`` is the static linear map (3, 3) right of bone ``b``'s rigid joint frame in the
-    file's world matrix, ``None`` for the identity; ``folds[b]`` is ``(fixed, turn)``: the
-    affine 4x4 an animated translation of the joint passes through (``None``: none) and the
-    rotation an animated rotation is turned by (w-first, ``None``: none); ``sheared[b]`` says
-    whether an uneven scale above the joint keeps its rotation from being animated exactly.
+    ``linear[b]`` is the static linear map (3, 3) right of bone ``b``'s joint frame in the file's
+    world matrix, ``None`` for the identity: folded into the rigid skeleton, or, when ``affine``,
+    the skeleton's own linear map. ``folds[b]`` is ``(fixed, turn)``: the affine 4x4 an animated
+    translation of the joint passes through (``None``: none) and the rotation an animated
+    rotation is turned by (w-first, ``None``: none); ``sheared[b]`` says whether an uneven scale
+    above the joint keeps its rotation from being animated exactly.
     """
 
     linear: list
     folds: list
     sheared: list
+    affine: bool
 
 
 # --------------------------------------------------------------------------------- loading
@@ -685,7 +676,7 @@ def load_gltf(path, skin: int = 0) -> Rig:
     mesh, indices, weights = _mesh(file, nodes, skin, len(joints))
     inverse_order = np.argsort(order)
     bone_indices = inverse_order[indices].astype(np.int32)
-    binding = _binding(file, mesh, skeleton, ibm, statics.linear, bone_indices, weights, where)
+    binding = _binding(file, mesh, skeleton, ibm, statics, bone_indices, weights, where)
     animations = _animations(file, nodes, skeleton, [joints[k] for k in order], statics)
     return Rig(binding.mesh, skeleton, binding, animations, ibm, tuple(joints[k] for k in order))
 
@@ -702,8 +693,11 @@ def _skeleton(file: _File, nodes: _Nodes, joints: list, where: str):
 
     so the bone's offset is ``A_p (N t)`` (exact for any scale), ``A_p N_linear = Rot U``
     (polar) gives the relative rotation ``Rot R`` and ``A_j = R^T U R S``. Where ``U`` is one
-    scale (no uneven scale above the joint) this holds for any animated ``R``; else the joint
-    is "sheared": only its rest rotation is exact (see :func:`_animations`).
+    scale (no uneven scale above the joint) this holds for any animated ``R``: the skeleton is
+    rigid, its joints' frames are the ``F_j``. Where an uneven ``U`` sits above a joint (the
+    joint is "sheared"), ``A_j`` would change as ``R`` turns, so the skeleton is built affine
+    instead (:func:`_affine`): every bone keeps its linear map and forward kinematics composes
+    the file's ``G_j`` itself.
     """
     joint_set = set(joints)
 
@@ -783,6 +777,9 @@ def _skeleton(file: _File, nodes: _Nodes, joints: list, where: str):
     if bad.any():
         b = int(np.argmax(bad))
         file.fail(f"nodes[{joints[order[b]]}] (joint {order[b]} of {where}): its transform overflows")
+    affine = any(sheared)
+    if affine:
+        rotations, offsets, linear, folds, sheared = _affine(file, nodes, joints, order, parents, where)
     parent_index = np.array(bone_parents)
     tails = _tails(parent_index, rotations, offsets)
     lengths = np.sqrt(np.einsum("ij,ij->i", tails, tails))
@@ -793,8 +790,59 @@ def _skeleton(file: _File, nodes: _Nodes, joints: list, where: str):
     drawn = lengths > 0
     if drawn.any():
         frames[drawn] = quat.from_two_vectors(BONE_DIRECTION, tails[drawn])
-    skeleton = Skeleton.from_arrays(names, bone_parents, lengths, rotations, offsets, frames, root_position=offsets[0])
-    return skeleton, np.array(order), _Statics(linear, folds, sheared)
+    skeleton = Skeleton.from_arrays(
+        names, bone_parents, lengths, rotations, offsets, frames, offsets[0], linear if affine else None
+    )
+    return skeleton, np.array(order), _Statics(linear, folds, sheared, affine)
+
+
+def _affine(file: _File, nodes: _Nodes, joints: list, order: list, parents: dict, where: str):
+    """Rotations, offsets and linear maps of an affine skeleton whose world matrices are the file's.
+
+    With the nodes between joint ``j`` and its parent joint (above the root joint, for the root)
+    gathered in ``N`` and the joint's own ``T R S``::
+
+        G_j = G_p N T R S = G_p T(N t) N_linear R S,   N_linear = Rot U (polar)
+
+    so the offset, in the parent's affine frame, is ``N t``, the relative rotation ``Rot R`` and
+    the linear map ``R^T U R S``, exact for any animated ``R`` where ``U`` is one scale. An
+    uneven ``U`` (a non-joint node stretching unevenly) is marked sheared: only the rest
+    rotation is exact there (see :func:`_animations`). Returns ``(rotations (n, 4) w-first,
+    offsets (n, 3), linear, folds, sheared)``, the lists as :class:`_Statics` holds them.
+    """
+    n = len(order)
+    rotations = np.empty((n, 4))
+    offsets = np.empty((n, 3))
+    linear: list = [None] * n
+    folds: list = [(None, None)] * n
+    sheared = [False] * n
+    for b, k in enumerate(order):
+        node = joints[k]
+        t, q, stretch = nodes.parts(node)
+        chain = [j for j in nodes.between(parents[node], node)[:-1] if nodes.moves(j)]
+        if not chain:
+            rotations[b], offsets[b], linear[b] = q, t, stretch
+            continue
+        fixed = np.eye(4)
+        for j in chain:
+            fixed = fixed @ nodes.local(j)
+        if not np.isfinite(fixed).all():
+            file.fail(f"nodes[{node}] (joint {k} of {where}): the transforms above it overflow")
+        turn, uneven, sigma = _polar(fixed[:3, :3][None])
+        if not sigma.min() > 0:
+            file.fail(f"nodes[{node}] (joint {k} of {where}): the transforms above it collapse space")
+        try:
+            turn = quat.from_matrix(turn[0])
+        except ValueError:  # the polar factor of a matrix too badly scaled for float64
+            file.fail(f"nodes[{node}] (joint {k} of {where}): the scale above it is out of float64's reach")
+        rotations[b] = quat.multiply(turn, q)
+        offsets[b] = fixed[:3, :3] @ t + fixed[:3, 3]
+        folds[b] = (fixed, turn)
+        sheared[b] = not _uniform(sigma[0])
+        if stretch is not None or np.abs(sigma - 1.0).max() > 1e-12:
+            r = quat.to_matrix(np.array(q))
+            linear[b] = r.T @ uneven[0] @ r if stretch is None else r.T @ uneven[0] @ r @ stretch
+    return rotations, offsets, linear, folds, sheared
 
 
 def _tails(parents: np.ndarray, rotations: np.ndarray, offsets: np.ndarray) -> np.ndarray:
@@ -939,17 +987,22 @@ def _four_largest(file: _File, joints: np.ndarray, weights: np.ndarray, where: s
     return joints, weights
 
 
-def _binding(file, mesh, skeleton, ibm, linear, bone_indices, weights, where) -> Binding:
+def _binding(file, mesh, skeleton, ibm, statics, bone_indices, weights, where) -> Binding:
     """The binding: bind pose, bone-local copies and, if the file binds at a static scale, the mesh scaled.
 
-    A vertex bound to joint ``j`` moves as ``G_j(pose) IBM_j v = F_j(pose) C_j v`` with
-    ``C_j = A_j IBM_j`` (:func:`_skeleton`). ``C_j = Rot_j K`` (polar) must leave one stretch
+    A rigid skeleton: a vertex bound to joint ``j`` moves as ``G_j(pose) IBM_j v = F_j(pose) C_j v``
+    with ``C_j = A_j IBM_j`` (:func:`_skeleton`). ``C_j = Rot_j K`` (polar) must leave one stretch
     ``K`` for every joint (the identity when the file binds at its nodes' scale): the bind pose's
     joint frames are ``Rot_j``'s inverses, and the mesh is ``K v``, so that both the bone-local
     copies and the palette's rest vertex give ``F_j(pose) C_j v``.
+
+    An affine skeleton (``statics.affine``): the bind pose's joint matrices are the inverses of
+    the ``IBM_j`` themselves (their polar factors as joint orientations and :attr:`Pose.linear`),
+    so that the palette is ``G_j(pose) IBM_j`` for any inverse bind matrices; the mesh is the
+    file's. The bone-local copies are of the bind pose's rigid part.
     """
     combined = ibm.copy()
-    for b, a in enumerate(linear):
+    for b, a in enumerate([None] * len(ibm) if statics.affine else statics.linear):
         if a is not None:
             combined[b, :3] = a @ ibm[b, :3]
     if not np.isfinite(combined).all():
@@ -962,6 +1015,8 @@ def _binding(file, mesh, skeleton, ibm, linear, bone_indices, weights, where) ->
     if np.abs(combined[:, 3] - [0.0, 0.0, 0.0, 1.0]).max() > 1e-6:
         b = int(np.argmax(np.abs(combined[:, 3] - [0.0, 0.0, 0.0, 1.0]).max(axis=1) > 1e-6))
         file.fail(f"{where}.inverseBindMatrices[{b}]: the last row must be (0, 0, 0, 1)")
+    if statics.affine:
+        return _affine_binding(file, mesh, skeleton, combined, bone_indices, weights, where)
     rotation, stretch, sigma = _polar(combined[:, :3, :3])
     spread = np.abs(stretch - stretch[0]).max(axis=(1, 2))
     if np.any(spread > _SCALE_TOLERANCE * sigma[0].max()):
@@ -986,10 +1041,37 @@ def _binding(file, mesh, skeleton, ibm, linear, bone_indices, weights, where) ->
     frames = np.array([skeleton.frame_rotation(n) for n in skeleton.names])
     orientations = quat._normalize_unchecked(quat._multiply_unchecked(joint_rotations, frames))  # unit, finite
     tails = heads + quat._rotate_unit(BONE_DIRECTION, orientations) * skeleton.lengths[:, None]
-    reach = np.abs(heads).max()
+    bind_pose = Pose(skeleton.names, skeleton.parents, heads, tails, orientations, joint_rotations)
+    return _bound(file, mesh, bind_pose, bone_indices, weights, where)
+
+
+def _affine_binding(file, mesh, skeleton, ibm, bone_indices, weights, where) -> Binding:
+    """The binding of an affine skeleton: the bind pose's joint matrices are the inverse bind
+    matrices' inverses (``ibm`` (n, 4, 4), checked finite, affine and orientation-keeping)."""
+    bind = np.linalg.inv(ibm)
+    if not np.isfinite(bind).all():
+        b = int(np.argmax(~np.isfinite(bind).all(axis=(1, 2))))
+        file.fail(f"{where}.inverseBindMatrices[{b}]: its inverse overflows")
+    rotation, stretch, _ = _polar(bind[:, :3, :3])
+    try:
+        joint_rotations = quat.from_matrix(rotation)
+    except ValueError:  # the polar factor of a matrix too badly scaled for float64
+        file.fail(f"{where}.inverseBindMatrices: they are out of float64's reach")
+    heads = bind[:, :3, 3]
+    frames = np.array([skeleton.frame_rotation(n) for n in skeleton.names])
+    orientations = quat._normalize_unchecked(quat._multiply_unchecked(joint_rotations, frames))  # unit, finite
+    along = quat._rotate_unit(BONE_DIRECTION, frames) * skeleton.lengths[:, None]  # tails in the joint frames
+    tails = heads + np.einsum("bij,bj->bi", bind[:, :3, :3], along)
+    bind_pose = Pose(skeleton.names, skeleton.parents, heads, tails, orientations, joint_rotations, stretch)
+    return _bound(file, mesh, bind_pose, bone_indices, weights, where)
+
+
+def _bound(file, mesh, bind_pose, bone_indices, weights, where) -> Binding:
+    """The binding of ``mesh`` in ``bind_pose``; its bone-local copies (of the pose's rigid part)
+    follow on first use, finite for joints within :data:`_REACH`."""
+    reach = np.abs(bind_pose.heads).max()
     if not reach < _REACH:
         file.fail(f"{where}.inverseBindMatrices: the joints' bind positions reach {reach:.3g}, beyond {_REACH:g}")
-    bind_pose = Pose(skeleton.names, skeleton.parents, heads, tails, orientations, joint_rotations)
     return Binding(mesh, bind_pose, bone_indices, weights, MAX_BONES_PER_VERTEX, math.nan)
 
 
@@ -1066,10 +1148,12 @@ def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: lis
                     file.fail(f"{s_where}.output: a rotation key is the zero quaternion")
             if path == "rotation" and statics.sheared[by_node[node]]:
                 if _turns(values, nodes.parts(node)[1], per_key):
+                    parent = skeleton.parents[by_node[node]]
                     file.fail(
-                        f"{at}: rotates node {nodes.name(node)!r} below the uneven scale of node "
-                        f"{nodes.stretched_above(node)}; rigid joints cannot follow the shear that makes "
-                        "(static non-uniform scale is honoured only where nothing below it turns)"
+                        f"{at}: rotates node {nodes.name(node)!r} right below the uneven scale of node "
+                        f"{nodes.stretched_between(None if parent < 0 else joint_nodes[parent], node)}, which "
+                        "is not a joint; skinlab cannot follow the shear that makes (an uneven scale is honoured on "
+                        "joints, and on other nodes where the joint right below them does not turn)"
                     )
                 continue
             if path == "rotation" and per_key == 1:
@@ -1208,6 +1292,13 @@ def save_gltf(path, mesh: Mesh, skeleton: Skeleton, binding: Binding, animations
     -------
     pathlib.Path
 
+    Raises
+    ------
+    ValueError
+        The skeleton has linear maps or the binding's bind pose a linear part (a rig loaded from
+        a file with an uneven static scale above a turning joint): a node's TRS cannot hold a
+        general linear map, so such a rig is not written (the file it came from holds it).
+
     Notes
     -----
     Every track is written with its own key times: LINEAR samplers for ``"slerp"`` and
@@ -1222,6 +1313,12 @@ def save_gltf(path, mesh: Mesh, skeleton: Skeleton, binding: Binding, animations
         raise ValueError(f"mesh: has {mesh.n_vertices} vertices, the binding {binding.n_vertices}")
     if skeleton.names != binding.names:
         raise ValueError("skeleton: its bones differ from the binding's; bind again after editing bones")
+    if skeleton.has_linear or not binding.bind_pose.rigid:
+        which = "skeleton: has linear maps" if skeleton.has_linear else "binding: its bind pose has a linear part"
+        raise ValueError(
+            f"{which} (the shear of an uneven static scale above a turning joint), which glTF nodes' "
+            "translation, rotation and scale cannot hold; save_gltf writes rigid rigs only"
+        )
     animations = {} if animations is None else animations
     if not isinstance(animations, dict):
         raise TypeError(f"animations: expected a dict of name to SkeletonAnimation, got {type(animations).__name__}")

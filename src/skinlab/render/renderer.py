@@ -31,7 +31,7 @@ import numpy as np
 from skinlab.core.binding import Binding
 from skinlab.core.mesh import Mesh
 from skinlab.core.skeleton import Pose, Skeleton
-from skinlab.core.skinning import SKINNING_METHODS
+from skinlab.core.skinning import SKINNING_METHODS, require_rigid
 from skinlab.core.validation import as_float_array, check_instance, check_int
 from skinlab.render._gl import (
     COLOR_INFLUENCE,
@@ -99,7 +99,10 @@ def _binding_pose(binding: Binding, pose) -> Pose:
 
 
 def _bone_uniforms(binding: Binding, pose: Pose, method: str) -> tuple:
-    """The bone uniform arrays of ``method`` (:mod:`skinlab.render.uniforms`)."""
+    """The bone uniform arrays of ``method`` (:mod:`skinlab.render.uniforms`); the quaternion
+    shaders (``"lbs"``, ``"dqs"``) refuse a pose with a linear part."""
+    if method != "palette":
+        require_rigid(f"the GPU's {method!r} shader (a quaternion per bone)", binding.bind_pose, pose, '"palette"')
     if method == "dqs":
         return pack_dqs(pose, binding.bind_pose)
     if method == "palette":
