@@ -532,21 +532,20 @@ def test_non_uniform_static_scale_on_a_joint_with_rotations_below_it(tmp_path, b
     _check_sheared_against_reference(animated, rig)
 
 
-def test_an_uneven_scale_on_a_node_between_two_joints_refuses_only_a_turn_right_below_it(tmp_path):
+@pytest.mark.parametrize("turned", ["the joint below", "the joint above"])
+def test_an_uneven_scale_on_a_node_between_two_joints(tmp_path, turned):
     doc = _document("SimpleSkin.gltf")
-    doc["nodes"].append({"name": "between", "scale": [1.0, 1.6, 0.7], "children": [2]})
+    doc["nodes"].append(
+        {"name": "between", "scale": [1.0, 1.6, 0.7], "rotation": [0.0, 0.0, 0.6, 0.8], "children": [2]}
+    )
     doc["nodes"][1]["children"] = [len(doc["nodes"]) - 1]
     _bind_at_rest(doc)
-    animated = _write(tmp_path, doc, "animated.gltf")
-    message = (
-        "animations[0].channels[0]: rotates node 'node2' right below the uneven scale of node 'between' "
-        "(nodes[3]), which is not a joint"
-    )
-    with pytest.raises(ValueError, match=re.escape(message)):
-        load_gltf(animated)
-    doc["animations"][0]["channels"][0]["target"]["node"] = 1  # the same turns, on the joint above the node
-    above = _write(tmp_path, doc, "above.gltf")
-    _check_sheared_against_reference(above, load_gltf(above), (0.0, 0.7, 1.9, 3.3))
+    if turned == "the joint above":
+        doc["animations"][0]["channels"][0]["target"]["node"] = 1
+    variant = _write(tmp_path, doc)
+    rig = load_gltf(variant)
+    assert rig.skeleton.pre_linear("node2") is not None
+    _check_sheared_against_reference(variant, rig, (0.0, 0.7, 1.9, 3.3))
 
 
 @pytest.mark.parametrize("name", SAMPLES)

@@ -26,12 +26,14 @@ thesis's rule above:
 
 Without a frame rotation the joint frame is the bone's frame (``f`` is the identity).
 
-A glTF rig with an uneven static scale above a turning joint needs a third: a static **linear
-map** ``L`` (3x3, positive determinant) right of the bone's rotation, so that the joint's world
-matrix ``G`` is an affine map rather than a rigid one. When any bone has one, forward kinematics
-composes the world matrices as glTF does (``G_root = T(root_position) R L``)::
+A glTF rig with an uneven static scale above a turning joint needs two more, both static 3x3
+maps with positive determinants: a **linear map** ``L`` right of the bone's rotation (the
+node's own scale) and a **pre-linear map** ``P`` left of it (a scale between the joint and its
+parent joint), so that the joint's world matrix ``G`` is an affine map rather than a rigid one.
+When any bone has one, forward kinematics composes the world matrices as glTF does
+(``G_root = T(root_position) P R L``)::
 
-    G_child = G_parent T(offset) R L          (L the identity for a bone without one)
+    G_child = G_parent T(offset) P R L        (P, L the identity for a bone without them)
     head    = G's translation
     joint orientation = the rotation of G's 3x3 part (its polar factor Q, G = Q U)
     tail    = G applied to the bone's tail in its joint frame, rotate((0, length, 0), f)
@@ -213,6 +215,7 @@ class Skeleton:
         self._offsets: list[np.ndarray | None] = []
         self._frames: list[np.ndarray | None] = []
         self._linear: list[np.ndarray | None] = []
+        self._pre: list[np.ndarray | None] = []
         self._level_cache: tuple | None = None
 
     # ----------------------------------------------------------------- properties
@@ -318,10 +321,19 @@ class Skeleton:
         linear = self._linear[self.index(name)]
         return None if linear is None else linear.copy()
 
+    def pre_linear(self, name: str):
+        """Static linear map between bone ``name``'s offset and its rotation, shape (3, 3), or ``None``.
+
+        ``None`` is the identity; see the module documentation.
+        """
+        pre = self._pre[self.index(name)]
+        return None if pre is None else pre.copy()
+
     @property
     def has_linear(self) -> bool:
-        """Whether any bone has a linear map (forward kinematics then gives a non-rigid :class:`Pose`)."""
-        return any(a is not None for a in self._linear)
+        """Whether any bone has a linear or pre-linear map (forward kinematics then gives a
+        non-rigid :class:`Pose`)."""
+        return any(a is not None for a in self._linear) or any(a is not None for a in self._pre)
 
     @property
     def has_offsets(self) -> bool:
@@ -407,6 +419,7 @@ class Skeleton:
         offset=None,
         frame_rotation=None,
         linear=None,
+        pre_linear=None,
     ) -> int:
         """Add a bone and return its index.
 
@@ -430,6 +443,9 @@ class Skeleton:
         linear : array_like, shape (3, 3), optional
             Static linear map right of the bone's rotation, with a positive determinant;
             default ``None``, the identity (see the module documentation).
+        pre_linear : array_like, shape (3, 3), optional
+            Static linear map left of the bone's rotation (after its offset), with a positive
+            determinant; default ``None``, the identity.
 
         Returns
         -------
@@ -444,6 +460,7 @@ class Skeleton:
         offset = self._check_offset(offset)
         frame = self._check_frame_rotation(frame_rotation)
         linear = self._check_linear(linear)
+        pre_linear = self._check_linear(pre_linear, "pre_linear")
         if parent is None and offset is not None:
             raise ValueError(f"offset: the root {name!r} takes no offset; set root_position instead")
         if parent is None:
@@ -464,6 +481,7 @@ class Skeleton:
         self._offsets.append(offset)
         self._frames.append(frame)
         self._linear.append(linear)
+        self._pre.append(pre_linear)
         return len(self._names) - 1
 
     @classmethod
@@ -477,6 +495,7 @@ class Skeleton:
         frame_rotations=None,
         root_position=(0.0, 0.0, 0.0),
         linear=None,
+        pre_linear=None,
     ) -> Skeleton:
         """A skeleton from per-bone arrays, checked in one pass (the file readers build rigs so).
 
@@ -502,6 +521,8 @@ class Skeleton:
         root_position : array_like, shape (3,)
         linear : sequence of (array_like of shape (3, 3) or None), length n, optional
             Each bone's static linear map (``None`` for the identity); default none.
+        pre_linear : sequence of (array_like of shape (3, 3) or None), length n, optional
+            Each bone's static pre-linear map (``None`` for the identity); default none.
 
         Returns
         -------
@@ -553,14 +574,18 @@ class Skeleton:
             frames = quat.normalize(_per_bone(frame_rotations, "frame_rotations", n, 4), "frame_rotations")
             plain = np.all(frames == _IDENTITY, axis=1)
             skeleton._frames = [None if identity else f for identity, f in zip(plain.tolist(), frames)]
-        if linear is None:
-            skeleton._linear = [None] * n
-        else:
-            linear = list(linear)
-            if len(linear) != n:
-                raise ValueError(f"linear: expected {n} entries (one per bone), got {len(linear)}")
-            skeleton._linear = [cls._check_linear(a, f"linear[{b}]") for b, a in enumerate(linear)]
+        skeleton._linear = cls._check_linear_list(linear, "linear", n)
+        skeleton._pre = cls._check_linear_list(pre_linear, "pre_linear", n)
         return skeleton
+
+    @classmethod
+    def _check_linear_list(cls, maps, name: str, n: int) -> list:
+        if maps is None:
+            return [None] * n
+        maps = list(maps)
+        if len(maps) != n:
+            raise ValueError(f"{name}: expected {n} entries (one per bone), got {len(maps)}")
+        return [cls._check_linear(a, f"{name}[{b}]") for b, a in enumerate(maps)]
 
     def remove_bone(self, name: str) -> tuple:
         """Remove bone ``name`` and its whole subtree.
@@ -580,6 +605,7 @@ class Skeleton:
         self._offsets = [self._offsets[i] for i in keep]
         self._frames = [self._frames[i] for i in keep]
         self._linear = [self._linear[i] for i in keep]
+        self._pre = [self._pre[i] for i in keep]
         return removed
 
     def set_parent(self, name: str, parent: str) -> None:
@@ -615,6 +641,7 @@ class Skeleton:
         self._offsets = [self._offsets[i] for i in order]
         self._frames = [self._frames[i] for i in order]
         self._linear = [self._linear[i] for i in order]
+        self._pre = [self._pre[i] for i in order]
 
     def set_rotation(self, name: str, q) -> None:
         """Set the rotation of bone ``name`` relative to its parent.
@@ -655,6 +682,7 @@ class Skeleton:
         other._offsets = [None if o is None else o.copy() for o in self._offsets]
         other._frames = [None if f is None else f.copy() for f in self._frames]
         other._linear = [None if a is None else a.copy() for a in self._linear]
+        other._pre = [None if a is None else a.copy() for a in self._pre]
         return other
 
     # -------------------------------------------------------------- kinematics
@@ -810,9 +838,11 @@ class Skeleton:
         lengths = np.array(self._lengths)[:, None]
         frames = np.array([_IDENTITY if f is None else f for f in self._frames])
         local = quat.to_matrix(np.array(self._rotations))
-        for b, a in enumerate(self._linear):
+        for b, (pre, a) in enumerate(zip(self._pre, self._linear)):
             if a is not None:
                 local[b] = local[b] @ a
+            if pre is not None:
+                local[b] = pre @ local[b]
         along = quat._rotate_unit(BONE_DIRECTION, frames) * lengths  # each bone's tail in its joint frame
         steps = np.array([along[max(p, 0)] if o is None else o for o, p in zip(self._offsets, self._parents)])
         world = np.empty((n, 3, 3))
@@ -833,14 +863,22 @@ class Skeleton:
     def to_dict(self) -> dict:
         """The JSON-ready description written by :meth:`save`.
 
-        Version 1 when no bone has an offset, a frame rotation or a linear map (the same text as
-        before version 2 existed); version 2, whose bones may carry ``"offset"`` and
-        ``"frame_rotation"``, when no bone has a linear map (the same text as before version 3);
-        else version 3, whose bones may also carry ``"linear"`` (three rows of three).
+        Version 1 when no bone has an offset, a frame rotation or a (pre-)linear map (the same
+        text as before version 2 existed); version 2, whose bones may carry ``"offset"`` and
+        ``"frame_rotation"``, when no bone has a (pre-)linear map (the same text as before
+        version 3); else version 3, whose bones may also carry ``"linear"`` and ``"pre_linear"``
+        (three rows of three each).
         """
         bones = []
-        for name, p, length, rotation, offset, frame, linear in zip(
-            self._names, self._parents, self._lengths, self._rotations, self._offsets, self._frames, self._linear
+        for name, p, length, rotation, offset, frame, linear, pre in zip(
+            self._names,
+            self._parents,
+            self._lengths,
+            self._rotations,
+            self._offsets,
+            self._frames,
+            self._linear,
+            self._pre,
         ):
             bone = {
                 "name": name,
@@ -854,6 +892,8 @@ class Skeleton:
                 bone["frame_rotation"] = [float(x) + 0.0 for x in frame]
             if linear is not None:
                 bone["linear"] = [[float(x) + 0.0 for x in row] for row in linear]
+            if pre is not None:
+                bone["pre_linear"] = [[float(x) + 0.0 for x in row] for row in pre]
             bones.append(bone)
         return {
             "format": SKELETON_FORMAT,
@@ -871,10 +911,11 @@ class Skeleton:
              "bones": [{"name": str, "parent": str | null, "length": float,
                         "rotation": [s, x, y, z],
                         "offset": [x, y, z], "frame_rotation": [s, x, y, z],
-                        "linear": [[a, b, c], [d, e, f], [g, h, i]]}, ...]}
+                        "linear": [[a, b, c], [d, e, f], [g, h, i]],
+                        "pre_linear": [[a, b, c], [d, e, f], [g, h, i]]}, ...]}
 
-        ``offset`` and ``frame_rotation`` (version 2 and later) and ``linear`` (version 3,
-        row-major, for column vectors) are written for the bones that have them.
+        ``offset`` and ``frame_rotation`` (version 2 and later), ``linear`` and ``pre_linear``
+        (version 3, row-major, for column vectors) are written for the bones that have them.
 
         Parameters
         ----------
@@ -908,8 +949,9 @@ class Skeleton:
             newer = sorted({"offset", "frame_rotation"} & set(bone))
             if newer and data["version"] < 2:
                 doc.fail(f"bone {bone['name']!r} has {newer}, which need version 2", doc.find(_BONE_NAME, k))
-            if "linear" in bone and data["version"] < 3:
-                doc.fail(f"bone {bone['name']!r} has ['linear'], which needs version 3", doc.find(_BONE_NAME, k))
+            maps = sorted({"linear", "pre_linear"} & set(bone))
+            if maps and data["version"] < 3:
+                doc.fail(f"bone {bone['name']!r} has {maps}, which need version 3", doc.find(_BONE_NAME, k))
             entries.append(bone)
         names = [b["name"] for b in entries]
         by_name = {}
@@ -950,6 +992,7 @@ class Skeleton:
                     b.get("offset"),
                     b.get("frame_rotation"),
                     b.get("linear"),
+                    b.get("pre_linear"),
                 )
             except (TypeError, ValueError) as exc:
                 doc.fail(f"bone {b['name']!r}: {exc}", doc.find(_BONE_NAME, k))

@@ -590,30 +590,19 @@ class _Nodes:
             chain.append(self.parent[chain[-1]])
         return list(reversed(chain))
 
-    def stretched_between(self, ancestor: int | None, node: int) -> str:
-        """The name of the nearest node between joint ``ancestor`` and ``node`` (``None``: above the
-        root joint) whose rest transform stretches unevenly."""
-        for j in reversed(self.between(ancestor, node)[:-1]):
-            stretch = self.parts(j)[2]
-            if stretch is not None and not _uniform(np.linalg.eigvalsh(stretch)):
-                return f"{self.name(j)!r} (nodes[{j}])"
-        return "the nodes above it"
-
 
 class _Statics(NamedTuple):
     """How the file's static scale is held, per bone (see :func:`_skeleton`).
 
-    ``linear[b]`` is the static linear map (3, 3) right of bone ``b``'s joint frame in the file's
-    world matrix, ``None`` for the identity: folded into the rigid skeleton, or, when ``affine``,
-    the skeleton's own linear map. ``folds[b]`` is ``(fixed, turn)``: the affine 4x4 an animated
-    translation of the joint passes through (``None``: none) and the rotation an animated
-    rotation is turned by (w-first, ``None``: none); ``sheared[b]`` says whether an uneven scale
-    above the joint keeps its rotation from being animated exactly.
+    ``linear[b]`` is the static linear map (3, 3) right of bone ``b``'s rigid joint frame in the
+    file's world matrix, ``None`` for the identity, folded into the rigid skeleton (unused when
+    ``affine``: the affine skeleton holds its linear maps itself). ``folds[b]`` is
+    ``(fixed, turn)``: the affine 4x4 an animated translation of the joint passes through
+    (``None``: none) and the rotation an animated rotation is turned by (w-first, ``None``: none).
     """
 
     linear: list
     folds: list
-    sheared: list
     affine: bool
 
 
@@ -778,8 +767,9 @@ def _skeleton(file: _File, nodes: _Nodes, joints: list, where: str):
         b = int(np.argmax(bad))
         file.fail(f"nodes[{joints[order[b]]}] (joint {order[b]} of {where}): its transform overflows")
     affine = any(sheared)
+    pre = None
     if affine:
-        rotations, offsets, linear, folds, sheared = _affine(file, nodes, joints, order, parents, where)
+        rotations, offsets, linear, pre, folds = _affine(file, nodes, joints, order, parents, where)
     parent_index = np.array(bone_parents)
     tails = _tails(parent_index, rotations, offsets)
     lengths = np.sqrt(np.einsum("ij,ij->i", tails, tails))
@@ -790,32 +780,35 @@ def _skeleton(file: _File, nodes: _Nodes, joints: list, where: str):
     drawn = lengths > 0
     if drawn.any():
         frames[drawn] = quat.from_two_vectors(BONE_DIRECTION, tails[drawn])
-    skeleton = Skeleton.from_arrays(
-        names, bone_parents, lengths, rotations, offsets, frames, offsets[0], linear if affine else None
-    )
-    return skeleton, np.array(order), _Statics(linear, folds, sheared, affine)
+    try:
+        skeleton = Skeleton.from_arrays(
+            names, bone_parents, lengths, rotations, offsets, frames, offsets[0], linear if affine else None, pre
+        )
+    except ValueError as exc:  # a (pre-)linear map whose determinant underflows
+        file.fail(f"{where}.joints: a joint's static scale is out of float64's reach ({exc})")
+    return skeleton, np.array(order), _Statics(linear, folds, affine)
 
 
 def _affine(file: _File, nodes: _Nodes, joints: list, order: list, parents: dict, where: str):
-    """Rotations, offsets and linear maps of an affine skeleton whose world matrices are the file's.
+    """Rotations, offsets and (pre-)linear maps of an affine skeleton whose world matrices are the file's.
 
     With the nodes between joint ``j`` and its parent joint (above the root joint, for the root)
     gathered in ``N`` and the joint's own ``T R S``::
 
-        G_j = G_p N T R S = G_p T(N t) N_linear R S,   N_linear = Rot U (polar)
+        G_j = G_p N T R S = G_p T(N t) N_linear R S,   N_linear = Rot U = (Rot U Rot^T) Rot (polar)
 
-    so the offset, in the parent's affine frame, is ``N t``, the relative rotation ``Rot R`` and
-    the linear map ``R^T U R S``, exact for any animated ``R`` where ``U`` is one scale. An
-    uneven ``U`` (a non-joint node stretching unevenly) is marked sheared: only the rest
-    rotation is exact there (see :func:`_animations`). Returns ``(rotations (n, 4) w-first,
-    offsets (n, 3), linear, folds, sheared)``, the lists as :class:`_Statics` holds them.
+    so the offset, in the parent's affine frame, is ``N t``, the relative rotation ``Rot R``,
+    the linear map ``S`` and the pre-linear map ``Rot U Rot^T``, exact for any animated ``R``
+    (``None`` where ``U`` is the identity). Returns ``(rotations (n, 4) w-first, offsets (n, 3),
+    linear, pre_linear, folds)``, the lists with ``None`` for the identity, ``folds`` as
+    :class:`_Statics` holds them.
     """
     n = len(order)
     rotations = np.empty((n, 4))
     offsets = np.empty((n, 3))
     linear: list = [None] * n
+    pre: list = [None] * n
     folds: list = [(None, None)] * n
-    sheared = [False] * n
     for b, k in enumerate(order):
         node = joints[k]
         t, q, stretch = nodes.parts(node)
@@ -828,7 +821,7 @@ def _affine(file: _File, nodes: _Nodes, joints: list, order: list, parents: dict
             fixed = fixed @ nodes.local(j)
         if not np.isfinite(fixed).all():
             file.fail(f"nodes[{node}] (joint {k} of {where}): the transforms above it overflow")
-        turn, uneven, sigma = _polar(fixed[:3, :3][None])
+        turn, _, sigma = _polar(fixed[:3, :3][None])
         if not sigma.min() > 0:
             file.fail(f"nodes[{node}] (joint {k} of {where}): the transforms above it collapse space")
         try:
@@ -838,11 +831,10 @@ def _affine(file: _File, nodes: _Nodes, joints: list, order: list, parents: dict
         rotations[b] = quat.multiply(turn, q)
         offsets[b] = fixed[:3, :3] @ t + fixed[:3, 3]
         folds[b] = (fixed, turn)
-        sheared[b] = not _uniform(sigma[0])
-        if stretch is not None or np.abs(sigma - 1.0).max() > 1e-12:
-            r = quat.to_matrix(np.array(q))
-            linear[b] = r.T @ uneven[0] @ r if stretch is None else r.T @ uneven[0] @ r @ stretch
-    return rotations, offsets, linear, folds, sheared
+        linear[b] = stretch
+        if np.abs(sigma - 1.0).max() > 1e-12:
+            pre[b] = fixed[:3, :3] @ quat.to_matrix(quat.conjugate(turn))  # N_linear Rot^T = Rot U Rot^T
+    return rotations, offsets, linear, pre, folds
 
 
 def _tails(parents: np.ndarray, rotations: np.ndarray, offsets: np.ndarray) -> np.ndarray:
@@ -1146,16 +1138,6 @@ def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: lis
                 keys = values[1::3]
                 if np.einsum("ij,ij->i", keys, keys).min() < _ZERO_QUATERNION**2:
                     file.fail(f"{s_where}.output: a rotation key is the zero quaternion")
-            if path == "rotation" and statics.sheared[by_node[node]]:
-                if _turns(values, nodes.parts(node)[1], per_key):
-                    parent = skeleton.parents[by_node[node]]
-                    file.fail(
-                        f"{at}: rotates node {nodes.name(node)!r} right below the uneven scale of node "
-                        f"{nodes.stretched_between(None if parent < 0 else joint_nodes[parent], node)}, which "
-                        "is not a joint; skinlab cannot follow the shear that makes (an uneven scale is honoured on "
-                        "joints, and on other nodes where the joint right below them does not turn)"
-                    )
-                continue
             if path == "rotation" and per_key == 1:
                 values = file.unit_rotations(sampler["output"], s_where)
             tracks[(by_node[node], path)] = (times, values, interpolation)
@@ -1168,17 +1150,6 @@ def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: lis
             name = f"{name}.{a}"
         result[name] = _tracked(file, tracks, kinds, skeleton, statics.folds)
     return result
-
-
-def _turns(values: np.ndarray, rest: tuple, per_key: int) -> bool:
-    """Whether a rotation sampler's output (xyzw keys, or CUBICSPLINE triples) leaves the rest
-    rotation ``rest`` (w-first) by more than rounding."""
-    points = values if per_key == 1 else values[1::3]
-    points = points / np.linalg.norm(points, axis=1, keepdims=True)
-    w, x, y, z = rest
-    if np.max(1.0 - np.abs(points @ np.array([x, y, z, w]))) > 1e-9:
-        return True
-    return per_key == 3 and bool(np.abs(values[0::3]).max() > 1e-9 or np.abs(values[2::3]).max() > 1e-9)
 
 
 def _tracked(file: _File, tracks: dict, kinds: set, skeleton: Skeleton, folds: list) -> SkeletonAnimation:
