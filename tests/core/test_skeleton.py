@@ -437,3 +437,164 @@ def test_from_arrays_refuses_bad_bones_naming_them(change, error, message):
     arguments.update(change)
     with pytest.raises(error, match=re.escape(message)):
         skinlab.Skeleton.from_arrays(**arguments)
+
+
+# ------------------------------------------------------------------ linear maps (glTF shear)
+def _stretch(rng):
+    """A random orientation-keeping 3x3 map: a tilted uneven stretch with a turn."""
+    turn = Q.to_matrix(Q.normalize(rng.normal(size=4)))
+    return Q.to_matrix(Q.normalize(rng.normal(size=4))) @ turn @ np.diag(rng.uniform(0.5, 1.8, 3)) @ turn.T
+
+
+def _affine_rig(rng):
+    """Four bones with offsets, frame rotations, linear and pre-linear maps, one without an offset."""
+    skeleton = skinlab.Skeleton(rng.normal(size=3))
+    skeleton.add_bone("a", length=0.7, rotation=rng.normal(size=4), linear=_stretch(rng), pre_linear=_stretch(rng))
+    skeleton.add_bone("b", "a", 0.5, rng.normal(size=4), rng.normal(size=3), rng.normal(size=4), _stretch(rng))
+    skeleton.add_bone("c", "b", 0.4, rng.normal(size=4), None, rng.normal(size=4), pre_linear=_stretch(rng))
+    skeleton.add_bone("d", "a", 0.3, rng.normal(size=4), rng.normal(size=3), None, _stretch(rng), _stretch(rng))
+    return skeleton
+
+
+def _world_by_hand(skeleton):
+    """Each bone's world 4x4 composed directly: G = G_parent T(translation) P R L."""
+    world = []
+    for name, parent in zip(skeleton.names, skeleton.parents):
+        local = np.eye(4)
+        pre = skeleton.pre_linear(name)
+        linear = skeleton.linear(name)
+        local[:3, :3] = (
+            (np.eye(3) if pre is None else pre)
+            @ Q.to_matrix(skeleton.rotation(name))
+            @ (np.eye(3) if linear is None else linear)
+        )
+        local[:3, 3] = skeleton.translation(name)
+        world.append(local if parent < 0 else world[parent] @ local)
+    return np.array(world)
+
+
+def test_forward_kinematics_with_linear_maps_composes_the_affine_world_matrices():
+    skeleton = _affine_rig(np.random.default_rng(21))
+    pose = skeleton.forward_kinematics()
+    world = _world_by_hand(skeleton)
+    np.testing.assert_allclose(pose.joint_matrices(), world, atol=1e-12)
+    np.testing.assert_allclose(pose.heads, world[:, :3, 3], atol=1e-12)
+    rotation = Q.to_matrix(pose.joint_orientations)
+    np.testing.assert_allclose(np.swapaxes(rotation, 1, 2) @ rotation, np.tile(np.eye(3), (4, 1, 1)), atol=1e-12)
+    np.testing.assert_allclose(pose.linear, np.swapaxes(pose.linear, 1, 2), atol=1e-12)  # the polar stretch
+    assert np.linalg.eigvalsh(pose.linear).min() > 0
+    frames = [skeleton.frame_rotation(n) for n in skeleton.names]
+    np.testing.assert_allclose(pose.orientations, Q.multiply(pose.joint_orientations, frames), atol=1e-12)
+    tails = [
+        world[b, :3, :3] @ Q.rotate([0, length, 0], f) + world[b, :3, 3]
+        for b, (length, f) in enumerate(zip(skeleton.lengths, frames))
+    ]
+    np.testing.assert_allclose(pose.tails, tails, atol=1e-12)
+    np.testing.assert_allclose(pose.heads[2], pose.tails[1], atol=1e-12)  # "c" has no offset: at b's tail
+    path = skeleton.path_kinematics("c")
+    np.testing.assert_allclose(path.linear, pose.linear[[0, 1, 2]], atol=0)
+    np.testing.assert_allclose(path.joint_matrices(), world[[0, 1, 2]], atol=1e-12)
+
+
+def test_identity_maps_leave_a_skeleton_rigid_and_its_pose_unchanged():
+    rng = np.random.default_rng(22)
+    skeleton = _offset_rig(rng)
+    before = skeleton.forward_kinematics()
+    assert not skeleton.has_linear and before.linear is None and before.rigid
+    same = skinlab.Skeleton(skeleton.root_position)
+    for name, parent in zip(skeleton.names, skeleton.parents):
+        same.add_bone(
+            name,
+            None if parent < 0 else skeleton.names[parent],
+            skeleton.length(name),
+            skeleton.rotation(name),
+            skeleton.offset(name),
+            skeleton.frame_rotation(name),
+            np.eye(3),
+            np.eye(3),
+        )
+    assert not same.has_linear
+    after = same.forward_kinematics()
+    for field in ("heads", "tails", "orientations", "joint_orientations"):
+        np.testing.assert_array_equal(getattr(after, field), getattr(before, field))
+
+
+def test_linear_maps_survive_copy_removal_and_reordering():
+    skeleton = _affine_rig(np.random.default_rng(23))
+    world = _world_by_hand(skeleton)
+    copy = skeleton.copy()
+    np.testing.assert_allclose(copy.forward_kinematics().joint_matrices(), world, atol=1e-12)
+    copy.remove_bone("b")
+    assert copy.names == ("a", "d")
+    np.testing.assert_allclose(copy.forward_kinematics().joint_matrices(), world[[0, 3]], atol=1e-12)
+    np.testing.assert_array_equal(copy.linear("d"), skeleton.linear("d"))
+    np.testing.assert_array_equal(copy.pre_linear("d"), skeleton.pre_linear("d"))
+    moved = skeleton.copy()
+    moved.set_parent("b", "d")  # reorders: b and c now come after d
+    assert moved.names == ("a", "d", "b", "c")
+    np.testing.assert_array_equal(moved.pre_linear("c"), skeleton.pre_linear("c"))
+    np.testing.assert_allclose(moved.forward_kinematics().joint_matrices(), _world_by_hand(moved), atol=1e-12)
+
+
+def test_linear_maps_round_trip_through_version_3(tmp_path):
+    skeleton = _affine_rig(np.random.default_rng(24))
+    path = skeleton.save(tmp_path / "affine.json")
+    data = json.loads(path.read_text())
+    assert data["version"] == 3
+    assert "pre_linear" in data["bones"][0] and "linear" in data["bones"][1] and "linear" not in data["bones"][2]
+    loaded = skinlab.Skeleton.load(path)
+    np.testing.assert_allclose(loaded.forward_kinematics().joint_matrices(), _world_by_hand(skeleton), atol=1e-14)
+    assert json.loads(_offset_rig(np.random.default_rng(8)).save(tmp_path / "rig.json").read_text())["version"] == 2
+    data["version"] = 2
+    with pytest.raises(ValueError, match=re.escape("bone 'a' has ['linear', 'pre_linear'], which need version 3")):
+        skinlab.Skeleton.from_dict(data)
+
+
+@pytest.mark.parametrize(
+    ("value", "message"),
+    [
+        (np.eye(2), "linear: expected a 3x3 matrix, got shape (2, 2)"),
+        (np.diag([1.0, 1.0, -1.0]), "linear: must keep orientation and volume (determinant > 0), got -1"),
+        (np.zeros((3, 3)), "linear: must keep orientation and volume (determinant > 0), got 0"),
+        ([[1, 0, 0], [0, np.nan, 0], [0, 0, 1]], "linear"),
+    ],
+)
+def test_bad_linear_maps_name_the_argument(value, message):
+    skeleton = skinlab.Skeleton()
+    with pytest.raises(ValueError, match=re.escape(message)):
+        skeleton.add_bone("a", linear=value)
+    with pytest.raises(ValueError, match=re.escape(message.replace("linear", "pre_linear", 1))):
+        skeleton.add_bone("a", pre_linear=value)
+    assert skeleton.n_bones == 0
+
+
+def test_from_arrays_takes_linear_maps_one_per_bone():
+    skeleton = _affine_rig(np.random.default_rng(25))
+    args = (
+        skeleton.names,
+        skeleton.parents,
+        skeleton.lengths,
+        skeleton.rotations,
+        [skeleton.translation(n) for n in skeleton.names],
+        [skeleton.frame_rotation(n) for n in skeleton.names],
+        skeleton.root_position,
+    )
+    built = skinlab.Skeleton.from_arrays(
+        *args, [skeleton.linear(n) for n in skeleton.names], [skeleton.pre_linear(n) for n in skeleton.names]
+    )
+    np.testing.assert_allclose(built.forward_kinematics().joint_matrices(), _world_by_hand(skeleton), atol=1e-12)
+    with pytest.raises(ValueError, match=re.escape("pre_linear: expected 4 entries (one per bone), got 1")):
+        skinlab.Skeleton.from_arrays(*args, None, [None])
+    with pytest.raises(ValueError, match=re.escape("linear[2]: must keep orientation")):
+        skinlab.Skeleton.from_arrays(*args, [None, None, -np.eye(3), None])
+
+
+def test_a_pose_checks_its_linear_part():
+    pose = _affine_rig(np.random.default_rng(26)).forward_kinematics()
+    with pytest.raises(ValueError, match=re.escape("linear: expected shape (4, 3, 3), got (3, 3, 3)")):
+        skinlab.Pose(pose.names, pose.parents, pose.heads, pose.tails, pose.orientations, None, pose.linear[:3])
+    rebuilt = skinlab.Pose(pose.names, pose.parents, pose.heads, pose.tails, pose.orientations, None, pose.linear)
+    expected = Q.to_matrix(pose.orientations) @ pose.linear  # joint frames are the bone frames here
+    np.testing.assert_allclose(rebuilt.joint_matrices()[:, :3, :3], expected, atol=0)
+    with pytest.raises(ValueError, match="read-only"):
+        rebuilt.linear[0, 0, 0] = 2.0

@@ -1,3 +1,5 @@
+import re
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -177,3 +179,71 @@ def test_the_palette_of_the_bind_pose_is_the_identity(scene):
     np.testing.assert_allclose(
         skinlab.core.skinning.bone_palette(pose, pose), np.tile(np.eye(4), (10, 1, 1)), atol=1e-12
     )
+
+
+# ------------------------------------------------------------------ poses with a linear part
+def _sheared_scene():
+    """A bound chain whose middle bone carries an uneven scale (its child shears as it turns)."""
+    rng = np.random.default_rng(31)
+    skeleton = skinlab.Skeleton()
+    skeleton.add_bone("a", length=1.0)
+    skeleton.add_bone("b", "a", 1.0, Q.normalize(rng.normal(size=4)), (0.0, 1.0, 0.0), linear=np.diag([1.6, 0.7, 1.2]))
+    skeleton.add_bone(
+        "c", "b", 0.8, Q.normalize(rng.normal(size=4)), (0.1, 1.0, 0.0), pre_linear=np.diag([0.8, 1.3, 1.0])
+    )
+    mesh = random_mesh_around(rng, skeleton, 300)
+    return skeleton, skinlab.bind(mesh, skeleton, bones_per_vertex=3, exponent=1.0), rng
+
+
+def _world_by_hand(skeleton):
+    world = []
+    for name, parent in zip(skeleton.names, skeleton.parents):
+        pre, linear = skeleton.pre_linear(name), skeleton.linear(name)
+        local = np.eye(4)
+        local[:3, :3] = (np.eye(3) if pre is None else pre) @ Q.to_matrix(skeleton.rotation(name))
+        local[:3, :3] = local[:3, :3] @ (np.eye(3) if linear is None else linear)
+        local[:3, 3] = skeleton.translation(name)
+        world.append(local if parent < 0 else world[parent] @ local)
+    return np.array(world)
+
+
+def test_lbs_and_palette_blend_the_affine_joint_matrices():
+    skeleton, binding, rng = _sheared_scene()
+    bind_world = _world_by_hand(skeleton)
+    rest = np.concatenate([binding.mesh.positions, np.ones((binding.n_vertices, 1))], axis=1)
+    for _ in range(4):
+        posed = skeleton.copy()
+        posed.set_rotations(Q.normalize(rng.normal(size=(3, 4))))
+        matrices = _world_by_hand(posed) @ np.linalg.inv(bind_world)  # the spec's joint matrices
+        expected = np.zeros((binding.n_vertices, 3))
+        for i in range(binding.bones_per_vertex):
+            moved = np.einsum("nij,nj->ni", matrices[binding.bone_indices[:, i]], rest)[:, :3]
+            expected += binding.weights[:, i, None] * moved
+        pose = posed.forward_kinematics()
+        assert not pose.rigid
+        for method in ("lbs", "palette"):
+            np.testing.assert_allclose(skinlab.skin(binding, pose, method=method)[0], expected, atol=1e-12)
+        np.testing.assert_allclose(
+            skinlab.skin(binding, pose)[1], skinlab.skin(binding, pose, method="palette")[1], atol=1e-12
+        )
+
+
+def test_rigid_only_methods_refuse_a_pose_with_a_linear_part():
+    skeleton, binding, _ = _sheared_scene()
+    pose = skeleton.forward_kinematics()
+    calls = [
+        ("skin_reference (bone-local copies", lambda: skinlab.skin_reference(binding, pose)),
+        ('which method="dqs" cannot', lambda: skinlab.skin(binding, pose, method="dqs")),
+        ("skin_dqs_reference (method", lambda: skin_dqs_reference(binding, pose)),
+        ('which method="dqs" cannot', lambda: skin_dqs(binding, pose)),
+    ]
+    for name, call in calls:
+        with pytest.raises(ValueError, match=re.escape(name)):
+            call()
+        with pytest.raises(ValueError, match=re.escape("has a non-rigid linear part (Pose.linear")):
+            call()
+        with pytest.raises(ValueError, match=re.escape('cannot represent; use method="palette" or "lbs"')):
+            call()
+    rigid = skinlab.Pose(pose.names, pose.parents, pose.heads, pose.tails, pose.orientations, pose.joint_orientations)
+    with pytest.raises(ValueError, match=r"binding\.bind_pose: has a non-rigid linear part"):
+        skinlab.skin(binding, rigid, method="dqs")
