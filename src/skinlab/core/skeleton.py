@@ -26,7 +26,7 @@ thesis's rule above:
 
 Without a frame rotation the joint frame is the bone's frame (``f`` is the identity).
 
-A glTF rig with an uneven static scale above a turning joint needs two more, both static 3x3
+A glTF rig with an uneven static scale above a joint that turns needs two more, both static 3x3
 maps with positive determinants: a **linear map** ``L`` right of the bone's rotation (the
 node's own scale) and a **pre-linear map** ``P`` left of it (a scale between the joint and its
 parent joint), so that the joint's world matrix ``G`` is an affine map rather than a rigid one.

@@ -23,7 +23,7 @@ likewise has :func:`skin_dqs_reference`, the algebra's functions composed, and :
 the same numbers with the blended rotation applied as one 3x3 matrix per vertex.
 
 A pose with a linear part (:attr:`Pose.linear`: a glTF rig with an uneven static scale above a
-turning joint) has affine joint matrices. ``"palette"`` and ``"lbs"`` blend those, exactly the
+joint) has affine joint matrices. ``"palette"`` and ``"lbs"`` blend those, exactly the
 specification's ``Σ_i w_i G_i(pose) G_i(bind)^-1``; the normals move by the blend's 3x3 part, as
 the palette shader (and most engines) move them, not by its inverse transpose. The bone-local copies
 (:func:`skin_reference`) and dual quaternions (``"dqs"``) hold rigid motions only: they raise
@@ -92,7 +92,7 @@ def require_rigid(method: str, bind_pose: Pose, pose: Pose, instead: str = '"pal
         if not candidate.rigid:
             raise ValueError(
                 f"{name}: has a non-rigid linear part (Pose.linear, the shear of an uneven static scale above "
-                f"a turning joint), which {method} cannot represent; use method={instead}"
+                f"a joint), which {method} cannot represent; use method={instead}"
             )
 
 

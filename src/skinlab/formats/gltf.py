@@ -13,23 +13,31 @@ The conversions at this edge (glTF is right-handed, Y up, metres, like skinlab):
   the parent joint's frame); non-joint nodes between two joints are folded into the child, the
   transforms of the nodes above the root joint into the root. The skinned mesh node's own
   transform is ignored, as the specification says.
-* Static scale, uniform or not, on joints and on the nodes above the root joint is honoured. Each
-  joint's world matrix in the file is written as a rigid joint frame (the skeleton's) times a
-  static linear map; that map goes into the children's offsets and the bone-local copies, and a
-  stretch the inverse bind matrices leave on every joint alike (an armature scaled 0.01 with
-  unscaled inverse binds) into the mesh, so that ``"lbs"`` and ``"palette"`` give the
-  specification's positions (``"dqs"`` blends the same joints and bone-local copies its own
-  way). An uneven scale above a joint shears that joint's frame as it turns, which rigid joints
-  cannot follow: an animation that rotates such a joint is refused naming the channel, and a
-  skinlab pose that turns it moves it rigidly. Animated scale is refused naming the node and
-  the channel.
+* Static scale, uniform or not, on joints and on any node above them is honoured. Where no
+  uneven scale sits above a joint, the skeleton is rigid: each joint's world matrix in the file
+  is written as a rigid joint frame (the skeleton's) times a static linear map; that map goes
+  into the children's offsets and the bone-local copies, and a stretch the inverse bind matrices
+  leave on every joint alike (an armature scaled 0.01 with unscaled inverse binds) into the
+  mesh, so that ``"lbs"`` and ``"palette"`` give the specification's positions (``"dqs"`` blends
+  the same joints and bone-local copies its own way). An uneven scale above a joint shears that
+  joint's frame as it turns, which rigid joints cannot follow; a file with one gives an
+  **affine** skeleton instead: every bone keeps its node's scale as its linear map and the
+  stretch of the non-joint nodes above it as its pre-linear map
+  (:meth:`~skinlab.Skeleton.linear`, :meth:`~skinlab.Skeleton.pre_linear`), forward kinematics
+  gives the file's world matrices (:meth:`~skinlab.Pose.joint_matrices`, with
+  :attr:`~skinlab.Pose.linear`) in every pose, the bind pose's joint matrices are the inverse
+  bind matrices' inverses and the mesh is the file's; ``"lbs"`` and ``"palette"`` then give the
+  specification's positions in every pose, while ``"dqs"``, :func:`~skinlab.skin_reference`,
+  the GPU's quaternion shaders and :func:`save_gltf` refuse it naming the method. Animated scale
+  is refused naming the node and the channel.
 * Each joint's bone, drawn from its head, points towards its children (their mean) or, for a
   leaf, on in its parent's direction at half the parent's length; a frame rotation turns the
   joint's frame so that the bone points along ``(0, 1, 0)``.
 * The binding's bind pose is the inverse of the inverse bind matrices (the identity when the
-  skin has none; with static scale, the rigid part of the inverse of the joint's static linear
-  map times its inverse bind matrix); a vertex's bone-local copy is that product applied to the
-  rest vertex. Weights are renormalized; more than four influences keep the four largest.
+  skin has none; with static scale in a rigid skeleton, the rigid part of the inverse of the
+  joint's static linear map times its inverse bind matrix); a vertex's bone-local copy is that
+  product applied to the rest vertex (in an affine skeleton, the bind pose's rigid part applied
+  to it). Weights are renormalized; more than four influences keep the four largest.
 * Each animation keeps the file's timing: every joint's rotation and translation channel
   becomes a :class:`~skinlab.core.tracks.Track` with the channel's own key times, values and
   interpolation (STEP as ``"step"``, LINEAR as ``"slerp"`` for rotations and ``"linear"`` for
@@ -46,7 +54,9 @@ bind pose, the mesh with ``JOINTS_0``/``WEIGHTS_0``, and each animation's tracks
 with their own key times (one input accessor per distinct times): LINEAR, STEP for ``"step"``,
 CUBICSPLINE with the tangents for ``"cubic"``; a looping animation's ``loop_gap`` becomes keys
 that close the cycle (each track held to the last key time, then back to its first value). What
-it writes passes the Khronos validator without errors or warnings.
+it writes passes the Khronos validator without errors or warnings. It writes rigid rigs only: a
+skeleton with (pre-)linear maps is refused with a ``ValueError`` (a node's TRS cannot hold a
+general linear map).
 """
 
 from __future__ import annotations
@@ -110,7 +120,8 @@ class Rig:
         (times the stretch the inverse bind matrices leave on every joint alike, if they leave one).
     skeleton : Skeleton
         One bone per joint, named by node name, in ``skin.joints`` order (parents first), in the
-        rest pose of the nodes' transforms.
+        rest pose of the nodes' transforms; with linear and pre-linear maps when an uneven
+        static scale sits above a joint (see the module documentation).
     binding : Binding
         ``bone_indices``/``weights`` (up to 4 per vertex, renormalized, descending) and bone-local
         copies from the inverse bind matrices.
@@ -1267,8 +1278,8 @@ def save_gltf(path, mesh: Mesh, skeleton: Skeleton, binding: Binding, animations
     ------
     ValueError
         The skeleton has linear maps or the binding's bind pose a linear part (a rig loaded from
-        a file with an uneven static scale above a turning joint): a node's TRS cannot hold a
-        general linear map, so such a rig is not written (the file it came from holds it).
+        a file with an uneven static scale above a joint): a node's TRS cannot hold a general
+        linear map, so such a rig is not written (the file it came from holds it).
 
     Notes
     -----
@@ -1287,7 +1298,7 @@ def save_gltf(path, mesh: Mesh, skeleton: Skeleton, binding: Binding, animations
     if skeleton.has_linear or not binding.bind_pose.rigid:
         which = "skeleton: has linear maps" if skeleton.has_linear else "binding: its bind pose has a linear part"
         raise ValueError(
-            f"{which} (the shear of an uneven static scale above a turning joint), which glTF nodes' "
+            f"{which} (the shear of an uneven static scale above a joint), which glTF nodes' "
             "translation, rotation and scale cannot hold; save_gltf writes rigid rigs only"
         )
     animations = {} if animations is None else animations
