@@ -773,14 +773,14 @@ def _skeleton(file: _File, nodes: _Nodes, joints: list, where: str):
         sheared[b] = not _uniform(sigma[0])
         r = quat.to_matrix(np.array(q))
         linear[b] = r.T @ uneven[0] @ r if stretch is None else r.T @ uneven[0] @ r @ stretch
-    bad = ~(np.isfinite(rotations).all(axis=1) & np.isfinite(offsets).all(axis=1))
-    if bad.any():
-        b = int(np.argmax(bad))
-        file.fail(f"nodes[{joints[order[b]]}] (joint {order[b]} of {where}): its transform overflows")
     affine = any(sheared)
     pre = None
     if affine:
         rotations, offsets, linear, pre, folds = _affine(file, nodes, joints, order, parents, where)
+    bad = ~(np.isfinite(rotations).all(axis=1) & np.isfinite(offsets).all(axis=1))
+    if bad.any():
+        b = int(np.argmax(bad))
+        file.fail(f"nodes[{joints[order[b]]}] (joint {order[b]} of {where}): its transform overflows")
     parent_index = np.array(bone_parents)
     tails = _tails(parent_index, rotations, offsets)
     lengths = np.sqrt(np.einsum("ij,ij->i", tails, tails))
