@@ -385,3 +385,14 @@ def test_clear_errors(humanoid):
     with pytest.raises(ValueError, match="axis: the hinge axis must not be zero"):
         ik.Hinge((0, 0, 0), 0.0, 0.5)
     np.testing.assert_array_equal(sk.rotations, skeleton.rotations)
+
+
+@pytest.mark.parametrize("method", ["ccd", "fabrik", "two_bone"])
+def test_a_skeleton_with_linear_maps_is_refused(method):
+    skeleton = skinlab.Skeleton()
+    skeleton.add_bone("upper", length=1.0, linear=np.diag([1.0, 2.0, 1.0]))
+    skeleton.add_bone("lower", parent="upper", length=1.0)
+    before = skeleton.rotations
+    with pytest.raises(ValueError, match="skeleton: has linear maps .* inverse kinematics solves rigid chains only"):
+        ik.solve(skeleton, "lower", (1.0, 1.0, 0.0), method=method)
+    np.testing.assert_array_equal(skeleton.rotations, before)

@@ -1082,7 +1082,8 @@ def solve(
         The target has NaN or infinite entries or lies at the chain's first joint; the chain is
         not a chain (``root`` not above ``end``, too long); ``"two_bone"`` on another length;
         a pole with another method or parallel to the root-to-target line is fine (the plane is
-        then chosen from the current pose).
+        then chosen from the current pose). A skeleton with linear maps (an affine skeleton,
+        :meth:`Skeleton.linear`): the solvers move rigid chains only.
     TypeError
         Arguments of the wrong type.
 
@@ -1098,6 +1099,11 @@ def solve(
     (True, array([1., 1., 0.]))
     """
     check_instance(skeleton, "skeleton", Skeleton)
+    if skeleton.has_linear:
+        raise ValueError(
+            "skeleton: has linear maps (an affine skeleton, from a glTF file with an uneven static scale "
+            "above a joint); inverse kinematics solves rigid chains only"
+        )
     method = check_choice(method, "method", METHODS)
     if method == "two_bone" and chain_length is None and root is None:
         chain_length = 2
