@@ -564,6 +564,37 @@ def test_rigs_without_uneven_scale_stay_rigid(name):
         assert np.isfinite(skinlab.skin(rig.binding, pose, method="dqs")[0]).all()
 
 
+def test_a_translation_channel_below_an_uneven_scale_moves_the_joint_as_the_file_does(tmp_path):
+    doc = _document("SimpleSkin.gltf")
+    doc["nodes"].append({"name": "between", "scale": [0.5, 1.0, 2.0], "children": [2]})
+    doc["nodes"][1].update(scale=[1.4, 0.6, 1.0], children=[len(doc["nodes"]) - 1])
+    _bind_at_rest(doc)
+    times = doc["animations"][0]["samplers"][0]["input"]
+    path = np.linspace([0.0, 1.0, 0.0], [0.7, 1.3, -0.4], 12)
+    output = _add_accessor(doc, path, 5126, "VEC3")
+    doc["animations"][0]["samplers"].append({"input": times, "output": output, "interpolation": "LINEAR"})
+    doc["animations"][0]["channels"].append({"sampler": 1, "target": {"node": 2, "path": "translation"}})
+    variant = _write(tmp_path, doc)
+    rig = load_gltf(variant)
+    assert rig.animations["animation0"].translated == ("node2",)
+    _check_sheared_against_reference(variant, rig, (0.0, 0.7, 1.9, 3.3, 5.5))
+
+
+def test_save_gltf_refuses_a_binding_whose_bind_pose_has_a_linear_part(tmp_path):
+    doc = _document("SimpleSkin.gltf")
+    doc["nodes"][1]["scale"] = [1.0, 2.0, 1.0]
+    rig = load_gltf(_write(tmp_path, doc))
+    rigid = skinlab.Skeleton.from_arrays(
+        rig.skeleton.names,
+        rig.skeleton.parents,
+        rig.skeleton.lengths,
+        rig.skeleton.rotations,
+        [rig.skeleton.translation(n) for n in rig.skeleton.names],
+    )
+    with pytest.raises(ValueError, match=re.escape("binding: its bind pose has a linear part")):
+        skinlab.save_gltf(tmp_path / "out.gltf", rig.mesh, rigid, rig.binding)
+
+
 def test_a_sheared_rig_is_refused_by_save_gltf_and_the_gpu_quaternion_shaders(tmp_path):
     doc = _document("SimpleSkin.gltf")
     doc["nodes"][1]["scale"] = [1.0, 2.0, 1.0]
