@@ -306,6 +306,23 @@ def test_skin_on_gpu_in_bind_pose_gives_the_mesh_back(renderer, tube, method):
     assert np.max(np.abs(normals - binding.mesh.normals)) < 1e-4
 
 
+def test_the_gpu_palette_skins_a_sheared_rig_as_the_cpu_and_the_quaternion_shaders_refuse_it(renderer):
+    skeleton = skinlab.Skeleton()
+    skeleton.add_bone("upper", length=1.0, linear=np.diag([1.5, 0.8, 1.2]))
+    skeleton.add_bone("lower", parent="upper", length=1.0, offset=(0.0, 1.0, 0.0))
+    mesh, _ = models.tube(n_bones=2)
+    binding = skinlab.bind(mesh, skeleton)
+    posed = skeleton.copy()
+    posed.set_rotation("lower", quat.from_axis_angle((0.0, 0.0, 1.0), 1.1))
+    pose = posed.forward_kinematics()
+    gpu_positions, _ = renderer.skin_on_gpu(binding, pose, method="palette")
+    positions, _ = skinlab.skin(binding, pose, method="palette")
+    assert np.max(np.abs(gpu_positions - positions)) < 1e-5
+    for method in ("lbs", "dqs"):
+        with pytest.raises(ValueError, match=re.escape(f"the GPU's {method!r} shader (a quaternion per bone) cannot")):
+            renderer.skin_on_gpu(binding, pose, method=method)
+
+
 def test_skin_on_gpu_checks_its_arguments(renderer, tube, humanoid):
     binding, skeleton = tube
     with pytest.raises(TypeError, match="Binding"):
