@@ -65,9 +65,9 @@ _ZERO = np.zeros(3)
 
 SKELETON_FORMAT = "skinlab-skeleton"
 SKELETON_VERSION = 3
-"""The version :meth:`Skeleton.save` writes when a bone has a linear map; a skeleton without
-them is written as version 2 when a bone has an offset or a frame rotation, else as version 1,
-byte for byte as before."""
+"""The version :meth:`Skeleton.save` writes when a bone has a linear or pre-linear map; a
+skeleton without them is written as version 2 when a bone has an offset or a frame rotation,
+else as version 1, byte for byte as before."""
 
 SKELETON_VERSIONS = (1, 2, 3)
 """The skeleton file versions :meth:`Skeleton.load` reads."""
