@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import json
 import re
 import subprocess
 import sys
@@ -246,6 +247,23 @@ def test_render_a_gltf_model_playing_its_animation(tmp_path):
     for image in (start, later):
         assert 0.03 < _silhouette(image).mean() < 0.6
     assert np.count_nonzero(_silhouette(start) != _silhouette(later)) > 100  # the legs moved
+
+
+def test_render_a_sheared_gltf_rig_uses_the_palette_unless_told_and_names_a_method_that_cannot(tmp_path, capsys):
+    doc = json.loads((DATA / "Fox.gltf").read_text(encoding="utf-8"))
+    spine = next(node for node in doc["nodes"] if node.get("name") == "b_Spine01_02")
+    spine["scale"] = [1.0, 1.6, 1.0]  # uneven, with turning joints below it: an affine rig
+    model = tmp_path / "sheared_fox.gltf"
+    model.write_text(json.dumps(doc), encoding="utf-8")
+    arguments = ("--model", str(model), "--animation", "Run", "--time", "0.3", "--size", "160x120")
+    default = _render(tmp_path, *arguments)
+    palette = _render(tmp_path, *arguments, "--method", "palette", name="palette.png")
+    np.testing.assert_array_equal(default, palette)
+    plain = _render(tmp_path, "--model", str(DATA / "Fox.gltf"), *arguments[2:], "--method", "palette", name="p.png")
+    assert np.count_nonzero(_silhouette(default) != _silhouette(plain)) > 100  # the stretched spine shows
+    with pytest.raises(SystemExit):
+        main(["render", *arguments, "--method", "lbs", "--out", str(tmp_path / "lbs.png")])
+    assert "--method lbs: pose: has a non-rigid linear part" in capsys.readouterr().err
 
 
 def test_render_a_bvh_clip_draws_its_skeleton(tmp_path):

@@ -180,8 +180,9 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument(
         "--method",
         choices=SKINNING_METHODS,
-        default="lbs",
-        help="linear blend (default), dual quaternion or matrix palette skinning",
+        default=None,
+        help="linear blend (default), dual quaternion or matrix palette skinning (default for a glTF rig "
+        "with an uneven scale above a turning joint, which only the palette shader can follow)",
     )
     render.add_argument("--size", type=_size, default=(800, 600), metavar="WxH", help="image size (default 800x600)")
     render.add_argument("--azimuth", type=float, default=20.0, help="view direction about Y in degrees")
@@ -408,7 +409,7 @@ def _render_command(args, parser) -> int:
             renderer,
             binding,
             posed.forward_kinematics(),
-            method=args.method,
+            method=args.method or "lbs",
             camera=camera,
             color=color,
             wireframe=args.wireframe,
@@ -462,15 +463,19 @@ def _render_file(args, parser) -> int:
         else:
             skinned = Mesh(skin(binding, pose)[0], binding.mesh.triangles)
             camera = renderer.camera_for(skinned, azimuth=args.azimuth, elevation=args.elevation)
-            image = renderer.render(
-                binding,
-                pose,
-                camera=camera,
-                color=color,
-                method=args.method,
-                wireframe=args.wireframe,
-                show_bones=args.bones,
-            )
+            method = args.method or ("lbs" if pose.rigid else "palette")
+            try:
+                image = renderer.render(
+                    binding,
+                    pose,
+                    camera=camera,
+                    color=color,
+                    method=method,
+                    wireframe=args.wireframe,
+                    show_bones=args.bones,
+                )
+            except ValueError as exc:  # a method that cannot follow the rig's shear
+                parser.error(f"--method {method}: {exc}")
     print(save_figure_image(image, args.out, dpi=100))
     return 0
 
