@@ -753,26 +753,13 @@ def _skeleton(file: _File, nodes: _Nodes, joints: list, where: str):
             rotations[b], offsets[b] = q, t
             linear[b] = stretch
             continue
-        fixed = np.eye(4)
-        for j in chain:
-            fixed = fixed @ nodes.local(j)
-        if above is not None:
-            fixed[:3] = above @ fixed[:3]
-        if not np.isfinite(fixed).all():
-            file.fail(f"nodes[{node}] (joint {k} of {where}): the transforms above it overflow")
-        turn, uneven, sigma = _polar(fixed[:3, :3][None])
-        if not sigma.min() > 0:
-            file.fail(f"nodes[{node}] (joint {k} of {where}): the transforms above it collapse space")
-        try:
-            turn = quat.from_matrix(turn[0])
-        except ValueError:  # the polar factor of a matrix too badly scaled for float64
-            file.fail(f"nodes[{node}] (joint {k} of {where}): the scale above it is out of float64's reach")
+        fixed, turn, uneven, sigma = _folded(file, nodes, chain, above, f"nodes[{node}] (joint {k} of {where})")
         rotations[b] = quat.multiply(turn, q)
         offsets[b] = fixed[:3, :3] @ t + fixed[:3, 3]
         folds[b] = (fixed, turn)
-        sheared[b] = not _uniform(sigma[0])
+        sheared[b] = not _uniform(sigma)
         r = quat.to_matrix(np.array(q))
-        linear[b] = r.T @ uneven[0] @ r if stretch is None else r.T @ uneven[0] @ r @ stretch
+        linear[b] = r.T @ uneven @ r if stretch is None else r.T @ uneven @ r @ stretch
     affine = any(sheared)
     pre = None
     if affine:
@@ -798,6 +785,32 @@ def _skeleton(file: _File, nodes: _Nodes, joints: list, where: str):
     except ValueError as exc:  # a (pre-)linear map whose determinant underflows
         file.fail(f"{where}.joints: a joint's static scale is out of float64's reach ({exc})")
     return skeleton, np.array(order), _Statics(linear, folds, affine)
+
+
+def _folded(file: _File, nodes: _Nodes, chain: list, above, where: str):
+    """The fixed transform of the non-joint nodes ``chain`` between a joint (named by ``where``)
+    and its parent joint, and its polar factors.
+
+    Returns ``(fixed, turn, stretch, sigma)``: the 4x4 affine product of the nodes' local
+    matrices, with the parent's static linear map ``above`` (3, 3) left of it unless ``None``;
+    its 3x3 part's rotation as a w-first quaternion, its symmetric stretch (3, 3) and that
+    stretch's eigenvalues (3,).
+    """
+    fixed = np.eye(4)
+    for j in chain:
+        fixed = fixed @ nodes.local(j)
+    if above is not None:
+        fixed[:3] = above @ fixed[:3]
+    if not np.isfinite(fixed).all():
+        file.fail(f"{where}: the transforms above it overflow")
+    turn, stretch, sigma = _polar(fixed[:3, :3][None])
+    if not sigma.min() > 0:
+        file.fail(f"{where}: the transforms above it collapse space")
+    try:
+        turn = quat.from_matrix(turn[0])
+    except ValueError:  # the polar factor of a matrix too badly scaled for float64
+        file.fail(f"{where}: the scale above it is out of float64's reach")
+    return fixed, turn, stretch[0], sigma[0]
 
 
 def _affine(file: _File, nodes: _Nodes, joints: list, order: list, parents: dict, where: str):
@@ -827,18 +840,7 @@ def _affine(file: _File, nodes: _Nodes, joints: list, order: list, parents: dict
         if not chain:
             rotations[b], offsets[b], linear[b] = q, t, stretch
             continue
-        fixed = np.eye(4)
-        for j in chain:
-            fixed = fixed @ nodes.local(j)
-        if not np.isfinite(fixed).all():
-            file.fail(f"nodes[{node}] (joint {k} of {where}): the transforms above it overflow")
-        turn, _, sigma = _polar(fixed[:3, :3][None])
-        if not sigma.min() > 0:
-            file.fail(f"nodes[{node}] (joint {k} of {where}): the transforms above it collapse space")
-        try:
-            turn = quat.from_matrix(turn[0])
-        except ValueError:  # the polar factor of a matrix too badly scaled for float64
-            file.fail(f"nodes[{node}] (joint {k} of {where}): the scale above it is out of float64's reach")
+        fixed, turn, _, sigma = _folded(file, nodes, chain, None, f"nodes[{node}] (joint {k} of {where})")
         rotations[b] = quat.multiply(turn, q)
         offsets[b] = fixed[:3, :3] @ t + fixed[:3, 3]
         folds[b] = (fixed, turn)
