@@ -321,6 +321,16 @@ def test_the_gpu_palette_skins_a_sheared_rig_as_the_cpu_and_the_quaternion_shade
     for method in ("lbs", "dqs"):
         with pytest.raises(ValueError, match=re.escape(f"the GPU's {method!r} shader (a quaternion per bone) cannot")):
             renderer.skin_on_gpu(binding, pose, method=method)
+    np.testing.assert_array_equal(renderer.skin_on_gpu(binding, pose)[0], gpu_positions)  # the default: palette
+    np.testing.assert_array_equal(
+        renderer.render(binding, pose, show_bones=True),
+        renderer.render(binding, pose, method="palette", show_bones=True),
+    )
+    rigid = models.tube(n_bones=2)
+    rigid_binding = skinlab.bind(*rigid)
+    np.testing.assert_array_equal(  # a rigid rig's default stays the thesis's shader
+        renderer.skin_on_gpu(rigid_binding)[0], renderer.skin_on_gpu(rigid_binding, method="lbs")[0]
+    )
 
 
 def test_skin_on_gpu_checks_its_arguments(renderer, tube, humanoid):

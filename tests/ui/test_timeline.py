@@ -191,3 +191,25 @@ def test_the_timeline_draws_an_imported_animations_root_motion(renderer):
     assert np.any(
         renderer.render(rig.binding, still.forward_kinematics(), camera, color="influence", show_bones=True) != expected
     )
+
+
+def test_the_panel_plays_a_sheared_glTF_rig_with_the_palette_shader(renderer, tmp_path):
+    from skinlab.models.samples import sample_path
+
+    doc = json.loads(sample_path("fox_gltf").read_text(encoding="utf-8"))
+    next(node for node in doc["nodes"] if node.get("name") == "b_Spine01_02")["scale"] = [1.0, 1.6, 1.0]
+    path = tmp_path / "sheared_fox.gltf"
+    path.write_text(json.dumps(doc), encoding="utf-8")
+    rig = skinlab.load_gltf(path)
+    assert rig.skeleton.has_linear  # an affine rig: the quaternion shaders refuse it
+    panel = TimelinePanel(rig.binding, rig.skeleton, rig.animations["Run"], renderer=renderer, export_dir=tmp_path)
+    try:
+        panel.set_time(0.3)
+        posed = rig.skeleton.copy()
+        rig.animations["Run"].apply(posed, 0.3)
+        expected = renderer.render(
+            rig.binding, posed.forward_kinematics(), panel._state()["camera"], method="palette", show_bones=True
+        )
+        np.testing.assert_array_equal(panel.render(), expected)
+    finally:
+        panel.close()

@@ -409,7 +409,7 @@ def _render_command(args, parser) -> int:
             renderer,
             binding,
             posed.forward_kinematics(),
-            method=args.method or "lbs",
+            method=args.method,
             camera=camera,
             color=color,
             wireframe=args.wireframe,
@@ -463,19 +463,18 @@ def _render_file(args, parser) -> int:
         else:
             skinned = Mesh(skin(binding, pose)[0], binding.mesh.triangles)
             camera = renderer.camera_for(skinned, azimuth=args.azimuth, elevation=args.elevation)
-            method = args.method or ("lbs" if pose.rigid else "palette")
             try:
                 image = renderer.render(
                     binding,
                     pose,
                     camera=camera,
                     color=color,
-                    method=method,
+                    method=args.method,
                     wireframe=args.wireframe,
                     show_bones=args.bones,
                 )
             except ValueError as exc:  # a method that cannot follow the rig's shear
-                parser.error(f"--method {method}: {exc}")
+                parser.error(f"--method {args.method}: {exc}")
     print(save_figure_image(image, args.out, dpi=100))
     return 0
 

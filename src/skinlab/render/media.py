@@ -426,7 +426,7 @@ def render_crowd(
 
 
 def render_skinned(
-    renderer, binding: Binding, pose, method: str = "lbs", camera: Camera | None = None, color="plain", **options
+    renderer, binding: Binding, pose, method: str | None = None, camera: Camera | None = None, color="plain", **options
 ) -> np.ndarray:
     """Draw a binding in a pose, skinned on the GPU with linear blend or dual quaternion skinning.
 
@@ -436,8 +436,9 @@ def render_skinned(
     binding : Binding
     pose : Pose
         Forward kinematics of the bound skeleton.
-    method : {"lbs", "dqs"}
-        One of :data:`skinlab.SKINNING_METHODS` (the shaders implement every one).
+    method : {"lbs", "dqs", "palette"}, optional
+        One of :data:`skinlab.SKINNING_METHODS` (the shaders implement every one); default as in
+        :meth:`Renderer.render`.
     camera : Camera, optional
         Default :meth:`Renderer.camera_for` the binding (the same for both methods).
     color : str or tuple

@@ -77,10 +77,18 @@ _BONE_STYLES = (False, True, "octahedral", "lines")
 
 
 # ------------------------------------------------------------------ argument checks
-def _check_method(method) -> str:
-    if method not in SKINNING_METHODS:
+def _check_method(method) -> str | None:
+    if method is not None and method not in SKINNING_METHODS:
         raise ValueError(f"method: unknown skinning method {method!r} for the GPU; choose one of {SKINNING_METHODS}")
     return method
+
+
+def _method_for(method: str | None, binding: Binding, pose: Pose) -> str:
+    """``method``, or for ``None`` the default: ``"lbs"``, the thesis's shader, unless the bind
+    pose or ``pose`` has a linear part (an affine glTF rig), which only ``"palette"`` follows."""
+    if method is not None:
+        return method
+    return "lbs" if binding.bind_pose.rigid and pose.rigid else "palette"
 
 
 def _as_pose(pose, what: str = "pose") -> Pose:
@@ -364,7 +372,7 @@ class Renderer:
         background=(1.0, 1.0, 1.0, 1.0),
         lighting: bool = True,
         antialias: bool = True,
-        method: str = "lbs",
+        method: str | None = None,
     ) -> np.ndarray:
         """Draw a skinned mesh, a mesh or a skeleton.
 
@@ -403,13 +411,15 @@ class Renderer:
             True uses the renderer's MSAA samples; False draws one sample per pixel, which
             is 2-4x faster on a software rasteriser (llvmpipe): use it for frames during an
             interaction and antialias the final one.
-        method : {"lbs", "dqs", "palette"}
+        method : {"lbs", "dqs", "palette"}, optional
             How a Binding is skinned on the GPU (:data:`skinlab.SKINNING_METHODS`): ``"lbs"``,
             linear blend skinning as in the thesis (``skinning.glsl``), or ``"dqs"``, dual
             quaternion skinning (``skinning_dqs.glsl``; Kavan et al. 2007), which keeps a
             twisted limb's thickness, or ``"palette"``, linear blend skinning from one rest
             position per vertex and a ``mat4`` per bone (``skinning_palette.glsl``). The same
-            as ``skinlab.skin(binding, pose, method=...)``. Ignored for a Mesh or a Skeleton.
+            as ``skinlab.skin(binding, pose, method=...)``. Default ``None``: ``"lbs"``, or
+            ``"palette"`` for a pose with a linear part (an affine glTF rig, which the
+            quaternion shaders refuse). Ignored for a Mesh or a Skeleton.
 
         Returns
         -------
@@ -456,6 +466,7 @@ class Renderer:
         if isinstance(obj, Binding):
             posed = _binding_pose(obj, pose)
             mode, rgba, bone = _color_spec(color, obj)
+            method = _method_for(method, obj, posed)
             surface = Surface(obj, method, _bone_uniforms(obj, posed, method), mode, rgba, bone, _WIRE_COLOR)
         elif isinstance(obj, Mesh):
             posed = None
@@ -496,7 +507,7 @@ class Renderer:
         return key / np.linalg.norm(key), fill / np.linalg.norm(fill)
 
     # ----------------------------------------------------------- GPU skinning
-    def skin_on_gpu(self, binding: Binding, pose=None, method: str = "lbs"):
+    def skin_on_gpu(self, binding: Binding, pose=None, method: str | None = None):
         """Skin on the GPU with the drawing shader's skinning function and read the result back.
 
         Parameters
@@ -504,10 +515,13 @@ class Renderer:
         binding : Binding
         pose : Pose or Skeleton, optional
             None = the bind pose.
-        method : {"lbs", "dqs", "palette"}
+        method : {"lbs", "dqs", "palette"}, optional
             ``"lbs"`` runs ``skinVertex`` (``skinning.glsl``), ``"dqs"`` runs
-            ``skinVertexDqs`` (``skinning_dqs.glsl``), with the uniforms of
-            :func:`~skinlab.render.uniforms.pack_lbs` or :func:`~skinlab.render.uniforms.pack_dqs`.
+            ``skinVertexDqs`` (``skinning_dqs.glsl``), ``"palette"`` the ``mat4`` palette
+            (``skinning_palette.glsl``), with the uniforms of
+            :func:`~skinlab.render.uniforms.pack_lbs`, :func:`~skinlab.render.uniforms.pack_dqs`
+            or :func:`~skinlab.render.uniforms.pack_palette`. Default ``None``: as in
+            :meth:`render`.
 
         Returns
         -------
@@ -520,7 +534,9 @@ class Renderer:
         """
         _check_method(method)
         check_instance(binding, "binding", Binding)
-        bones = _bone_uniforms(binding, _binding_pose(binding, pose), method)
+        posed = _binding_pose(binding, pose)
+        method = _method_for(method, binding, posed)
+        bones = _bone_uniforms(binding, posed, method)
         return self._call(self._state.skin, binding, method, bones)
 
 
