@@ -537,7 +537,6 @@ class Skeleton:
             length, a zero quaternion, NaN or wrong shapes; the message names the argument and,
             where it is one bone's, the bone.
         """
-        skeleton = cls(root_position)
         names = [cls._check_name(name) for name in names]
         n = len(names)
         if n == 0:
@@ -560,22 +559,46 @@ class Skeleton:
         if np.any(lengths < 0):
             raise ValueError(f"lengths: bone {names[int(np.argmax(lengths < 0))]!r} has a negative length")
         rotations = quat.normalize(_per_bone(rotations, "rotations", n, 4), "rotations")
+        if offsets is not None:
+            offsets = _per_bone(offsets, "offsets", n, 3)
+        if frame_rotations is not None:
+            frame_rotations = quat.normalize(_per_bone(frame_rotations, "frame_rotations", n, 4), "frame_rotations")
+        return cls._from_checked(
+            names,
+            [int(p) for p in parents],
+            lengths,
+            rotations,
+            offsets,
+            frame_rotations,
+            cls(root_position),
+            cls._check_linear_list(linear, "linear", n),
+            cls._check_linear_list(pre_linear, "pre_linear", n),
+        )
+
+    @classmethod
+    def _from_checked(cls, names, parents, lengths, rotations, offsets, frames, skeleton, linear, pre) -> Skeleton:
+        """:meth:`from_arrays` without its checks, for arrays a reader has checked itself.
+
+        ``names`` a list of n valid unique names, ``parents`` a list of n ints in topological
+        order, ``lengths (n,)`` finite and >= 0, ``rotations (n, 4)`` and ``frames (n, 4)`` unit
+        w-first quaternions (``frames`` or ``offsets (n, 3)`` finite, may be ``None``),
+        ``skeleton`` an empty skeleton at the root position, ``linear`` and ``pre`` lists of n
+        (3, 3) maps or ``None``. The arrays are copied.
+        """
+        n = len(names)
         skeleton._names = names
-        skeleton._parents = [int(p) for p in parents]
+        skeleton._parents = parents
         skeleton._lengths = lengths.tolist()
-        skeleton._rotations = list(rotations)
-        if offsets is None:
-            skeleton._offsets = [None] * n
-        else:
-            skeleton._offsets = [None] + list(_per_bone(offsets, "offsets", n, 3)[1:].copy())
-        if frame_rotations is None:
+        skeleton._rotations = list(np.array(rotations, dtype=np.float64))
+        skeleton._offsets = [None] * n if offsets is None else [None] + list(np.array(offsets[1:], dtype=np.float64))
+        if frames is None:
             skeleton._frames = [None] * n
         else:
-            frames = quat.normalize(_per_bone(frame_rotations, "frame_rotations", n, 4), "frame_rotations")
+            frames = np.array(frames, dtype=np.float64)
             plain = np.all(frames == _IDENTITY, axis=1)
             skeleton._frames = [None if identity else f for identity, f in zip(plain.tolist(), frames)]
-        skeleton._linear = cls._check_linear_list(linear, "linear", n)
-        skeleton._pre = cls._check_linear_list(pre_linear, "pre_linear", n)
+        skeleton._linear = linear
+        skeleton._pre = pre
         return skeleton
 
     @classmethod

@@ -665,7 +665,7 @@ def load_gltf(path, skin: int = 0) -> Rig:
         file.item("nodes", node, f"{where}.joints[{k}]")
     if len(set(joints)) != len(joints):
         file.fail(f"{where}.joints: a node is listed twice")
-    skeleton, order, statics = _skeleton(file, nodes, joints, where)
+    skeleton, order, statics, frames = _skeleton(file, nodes, joints, where)
     ibm = np.tile(np.eye(4), (len(joints), 1, 1))
     if "inverseBindMatrices" in skin_info:
         values = file.accessor(skin_info["inverseBindMatrices"], f"{where}.inverseBindMatrices")
@@ -676,7 +676,7 @@ def load_gltf(path, skin: int = 0) -> Rig:
     mesh, indices, weights = _mesh(file, nodes, skin, len(joints))
     inverse_order = np.argsort(order)
     bone_indices = inverse_order[indices].astype(np.int32)
-    binding = _binding(file, mesh, skeleton, ibm, statics, bone_indices, weights, where)
+    binding = _binding(file, mesh, skeleton, frames, ibm, statics, bone_indices, weights, where)
     animations = _animations(file, nodes, skeleton, [joints[k] for k in order], statics)
     return Rig(binding.mesh, skeleton, binding, animations, ibm, tuple(joints[k] for k in order))
 
@@ -778,13 +778,17 @@ def _skeleton(file: _File, nodes: _Nodes, joints: list, where: str):
     drawn = lengths > 0
     if drawn.any():
         frames[drawn] = quat.from_two_vectors(BONE_DIRECTION, tails[drawn])
-    try:
-        skeleton = Skeleton.from_arrays(
-            names, bone_parents, lengths, rotations, offsets, frames, offsets[0], linear if affine else None, pre
-        )
-    except ValueError as exc:  # a (pre-)linear map whose determinant underflows
-        file.fail(f"{where}.joints: a joint's static scale is out of float64's reach ({exc})")
-    return skeleton, np.array(order), _Statics(linear, folds, affine)
+    maps = [None] * n, [None] * n
+    if affine:
+        try:
+            maps = Skeleton._check_linear_list(linear, "linear", n), Skeleton._check_linear_list(pre, "pre_linear", n)
+        except ValueError as exc:  # a (pre-)linear map whose determinant underflows
+            file.fail(f"{where}.joints: a joint's static scale is out of float64's reach ({exc})")
+    rotations = quat._normalize_unchecked(rotations)  # unit, finite (checked above)
+    skeleton = Skeleton._from_checked(
+        names, bone_parents, lengths, rotations, offsets, frames, Skeleton(offsets[0]), *maps
+    )
+    return skeleton, np.array(order), _Statics(linear, folds, affine), frames
 
 
 def _folded(file: _File, nodes: _Nodes, chain: list, above, where: str):
@@ -992,7 +996,7 @@ def _four_largest(file: _File, joints: np.ndarray, weights: np.ndarray, where: s
     return joints, weights
 
 
-def _binding(file, mesh, skeleton, ibm, statics, bone_indices, weights, where) -> Binding:
+def _binding(file, mesh, skeleton, frames, ibm, statics, bone_indices, weights, where) -> Binding:
     """The binding: bind pose, bone-local copies and, if the file binds at a static scale, the mesh scaled.
 
     A rigid skeleton: a vertex bound to joint ``j`` moves as ``G_j(pose) IBM_j v = F_j(pose) C_j v``
@@ -1021,7 +1025,7 @@ def _binding(file, mesh, skeleton, ibm, statics, bone_indices, weights, where) -
         b = int(np.argmax(np.abs(combined[:, 3] - [0.0, 0.0, 0.0, 1.0]).max(axis=1) > 1e-6))
         file.fail(f"{where}.inverseBindMatrices[{b}]: the last row must be (0, 0, 0, 1)")
     if statics.affine:
-        return _affine_binding(file, mesh, skeleton, combined, bone_indices, weights, where)
+        return _affine_binding(file, mesh, skeleton, frames, combined, bone_indices, weights, where)
     rotation, stretch, sigma = _polar(combined[:, :3, :3])
     spread = np.abs(stretch - stretch[0]).max(axis=(1, 2))
     if np.any(spread > _SCALE_TOLERANCE * sigma[0].max()):
@@ -1043,14 +1047,13 @@ def _binding(file, mesh, skeleton, ibm, statics, bone_indices, weights, where) -
             mesh = Mesh(mesh.positions @ k.T, mesh.triangles, mesh.normals @ np.linalg.inv(k))
         except ValueError as exc:
             file.fail(f"{where}.inverseBindMatrices: the mesh at the scale they bind at: {exc}")
-    frames = np.array([skeleton.frame_rotation(n) for n in skeleton.names])
     orientations = quat._normalize_unchecked(quat._multiply_unchecked(joint_rotations, frames))  # unit, finite
     tails = heads + quat._rotate_unit(BONE_DIRECTION, orientations) * skeleton.lengths[:, None]
     bind_pose = Pose(skeleton.names, skeleton.parents, heads, tails, orientations, joint_rotations)
     return _bound(file, mesh, bind_pose, bone_indices, weights, where)
 
 
-def _affine_binding(file, mesh, skeleton, ibm, bone_indices, weights, where) -> Binding:
+def _affine_binding(file, mesh, skeleton, frames, ibm, bone_indices, weights, where) -> Binding:
     """The binding of an affine skeleton: the bind pose's joint matrices are the inverse bind
     matrices' inverses (``ibm`` (n, 4, 4), checked finite, affine and orientation-keeping)."""
     bind = np.linalg.inv(ibm)
@@ -1063,7 +1066,6 @@ def _affine_binding(file, mesh, skeleton, ibm, bone_indices, weights, where) -> 
     except ValueError:  # the polar factor of a matrix too badly scaled for float64
         file.fail(f"{where}.inverseBindMatrices: they are out of float64's reach")
     heads = bind[:, :3, 3]
-    frames = np.array([skeleton.frame_rotation(n) for n in skeleton.names])
     orientations = quat._normalize_unchecked(quat._multiply_unchecked(joint_rotations, frames))  # unit, finite
     along = quat._rotate_unit(BONE_DIRECTION, frames) * skeleton.lengths[:, None]  # tails in the joint frames
     tails = heads + np.einsum("bij,bj->bi", bind[:, :3, :3], along)
