@@ -622,6 +622,24 @@ def test_non_uniform_scale_on_an_animated_leaf_joint_follows_every_animation(tmp
     _check_all_methods_against_reference(variant, rig, (0.0, 0.31, 1.2))
 
 
+@pytest.mark.parametrize(
+    ("scale", "message"),
+    [
+        ([1.0, 1e9, 1.0], "joint 'node1''s static scale is too uneven for float64 (its axes can differ 1e+09 times"),
+        ([1e300, 2e300, 1e300], "the joints' static scale could carry the skinned mesh to"),
+    ],
+)
+def test_an_uneven_scale_float64_cannot_skin_through_is_refused(tmp_path, scale, message):
+    # the root joint (node 1) stretched unevenly, its child turned by the animation: an affine rig
+    doc = _document("SimpleSkin.gltf")
+    doc["nodes"][1]["scale"] = scale
+    with pytest.raises(ValueError, match=re.escape(f"skins[0].joints: {message}")):
+        load_gltf(_write(tmp_path, doc))
+    doc["nodes"][1]["scale"] = [1.0, 1e7, 1.0]  # within both limits: loads and skins to finite numbers
+    _load_or_value_error(_write(tmp_path, doc, "within.gltf"))
+    assert load_gltf(tmp_path / "within.gltf").skeleton.has_linear
+
+
 def test_inverse_binds_at_a_scale_the_nodes_do_not_share_are_refused(tmp_path):
     doc = _document("SimpleSkin.gltf")
     d, buffers = reference.read(DATA / "SimpleSkin.gltf")

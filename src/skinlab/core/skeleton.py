@@ -399,7 +399,8 @@ class Skeleton:
         matrix = as_float_array(linear, name, ndim=2)
         if matrix.shape != (3, 3):
             raise ValueError(f"{name}: expected a 3x3 matrix, got shape {matrix.shape}")
-        determinant = np.linalg.det(matrix)
+        with np.errstate(over="ignore"):  # a huge map's determinant is +inf: it keeps orientation
+            determinant = np.linalg.det(matrix)
         if not determinant > 0:
             raise ValueError(f"{name}: must keep orientation and volume (determinant > 0), got {determinant:.3g}")
         return None if np.array_equal(matrix, np.eye(3)) else matrix.copy()

@@ -29,7 +29,9 @@ The conversions at this edge (glTF is right-handed, Y up, metres, like skinlab):
   bind matrices' inverses and the mesh is the file's; ``"lbs"`` and ``"palette"`` then give the
   specification's positions in every pose, while ``"dqs"``, :func:`~skinlab.skin_reference`,
   the GPU's quaternion shaders and :func:`save_gltf` refuse it naming the method. Animated scale
-  is refused naming the node and the channel.
+  is refused naming the node and the channel; so is a static scale float64 cannot skin
+  through: world axes that could differ more than 1e8 times, or a skinned vertex that could
+  reach 1e300 in some pose (a bound from the chain's scales, ``skins[i].joints``).
 * Each joint's bone, drawn from its head, points towards its children (their mean) or, for a
   leaf, on in its parent's direction at half the parent's length; a frame rotation turns the
   joint's frame so that the bone points along ``(0, 1, 0)``.
@@ -105,6 +107,8 @@ _TRANSLATION_METHODS = {"STEP": "step", "LINEAR": "linear", "CUBICSPLINE": "cubi
 """The Track interpolation of each glTF sampler interpolation, for rotations and for translations."""
 _ZERO_QUATERNION = 1e-6
 """A rotation key shorter than this is the zero quaternion (no rotation to normalise to)."""
+_UNEVEN = 1e8
+"""Largest ratio of the longest to the shortest axis of an affine skeleton's world matrices (any pose)."""
 _REACH = 1e300
 """Largest bind-pose joint coordinate read: the bone-local copies ``rotate(p - B, q*)`` stay finite."""
 
@@ -1056,6 +1060,7 @@ def _binding(file, mesh, skeleton, frames, ibm, statics, bone_indices, weights, 
 def _affine_binding(file, mesh, skeleton, frames, ibm, bone_indices, weights, where) -> Binding:
     """The binding of an affine skeleton: the bind pose's joint matrices are the inverse bind
     matrices' inverses (``ibm`` (n, 4, 4), checked finite, affine and orientation-keeping)."""
+    _affine_reach(file, mesh, skeleton, ibm, where)
     bind = np.linalg.inv(ibm)
     if not np.isfinite(bind).all():
         b = int(np.argmax(~np.isfinite(bind).all(axis=(1, 2))))
@@ -1073,12 +1078,58 @@ def _affine_binding(file, mesh, skeleton, frames, ibm, bone_indices, weights, wh
     return _bound(file, mesh, bind_pose, bone_indices, weights, where)
 
 
+def _affine_reach(file, mesh, skeleton, ibm, where) -> None:
+    """Refuse an affine skeleton whose static maps could carry a skinned vertex past :data:`_REACH`.
+
+    In any pose joint ``j``'s world linear part is a product of rotations and of its chain's
+    static maps, so its norm is at most ``gain_j``, the product of those maps' spectral norms;
+    its head is at most the parent's plus ``gain_parent |offset|``. A vertex ``v`` bound to it
+    goes to ``G_j IBM_j v``, at most ``gain_j (|IBM_j| |v| + |t_j|) + |head_j|`` from the origin
+    (``ibm`` (n, 4, 4), ``t_j`` its translation).
+    """
+
+    def spread(a) -> tuple:
+        """The spectral norm of a (3, 3) map (``None``: the identity) and its condition number."""
+        if a is None:
+            return 1.0, 1.0
+        sigma = np.linalg.svd(a, compute_uv=False)
+        return float(sigma[0]), float(sigma[0] / sigma[2])
+
+    gain, head, uneven = [], [], []
+    lengths, root = skeleton.lengths, float(np.abs(skeleton.root_position).max())
+    for name, p in zip(skeleton.names, skeleton.parents):
+        (pre, pre_uneven), (linear, linear_uneven) = spread(skeleton.pre_linear(name)), spread(skeleton.linear(name))
+        offset = skeleton.offset(name)
+        step = 0.0 if p < 0 else lengths[p] if offset is None else float(np.linalg.norm(offset))
+        head.append(root if p < 0 else head[p] + gain[p] * step)
+        gain.append((1.0 if p < 0 else gain[p]) * pre * linear)
+        uneven.append((1.0 if p < 0 else uneven[p]) * pre_uneven * linear_uneven)
+        if not uneven[-1] <= _UNEVEN:  # the polar factors of the world matrices would be rounding
+            file.fail(
+                f"{where}.joints: joint {name!r}'s static scale is too uneven for float64 (its axes "
+                f"can differ {uneven[-1]:.3g} times, beyond {_UNEVEN:g})"
+            )
+    size = float(np.abs(mesh.positions).max()) * np.linalg.norm(ibm[:, :3, :3], 2, axis=(1, 2))
+    with np.errstate(over="ignore", invalid="ignore"):
+        reach = (np.array(gain) * (size + np.linalg.norm(ibm[:, :3, 3], axis=1)) + np.array(head)).max()
+    if not reach < _REACH:
+        file.fail(
+            f"{where}.joints: the joints' static scale could carry the skinned mesh to {reach:.3g}, beyond {_REACH:g}"
+        )
+
+
 def _bound(file, mesh, bind_pose, bone_indices, weights, where) -> Binding:
     """The binding of ``mesh`` in ``bind_pose``; its bone-local copies (of the pose's rigid part)
-    follow on first use, finite for joints within :data:`_REACH`."""
+    follow on first use. Joints and vertices within :data:`_REACH` keep them and every skinned
+    position finite."""
     reach = np.abs(bind_pose.heads).max()
     if not reach < _REACH:
         file.fail(f"{where}.inverseBindMatrices: the joints' bind positions reach {reach:.3g}, beyond {_REACH:g}")
+    reach = np.abs(mesh.positions).max()
+    if not reach < _REACH:
+        file.fail(
+            f"{where}.inverseBindMatrices: the mesh at the scale they bind at reaches {reach:.3g}, beyond {_REACH:g}"
+        )
     return Binding(mesh, bind_pose, bone_indices, weights, MAX_BONES_PER_VERTEX, math.nan)
 
 
