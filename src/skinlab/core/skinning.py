@@ -59,6 +59,8 @@ __all__ = [
 
 SKINNING_METHODS = ("lbs", "dqs", "palette")
 
+_CONJUGATE = np.array([1.0, -1.0, -1.0, -1.0])
+
 
 def _normalized(v: np.ndarray) -> np.ndarray:
     """Unit rows; a zero row (weights cancelling exactly) falls back to ``(0, 1, 0)``."""
@@ -133,14 +135,17 @@ def skin_reference(binding: Binding, pose: Pose):
 def _rest_to_pose(binding: Binding, pose: Pose) -> np.ndarray:
     """Each bone's rest-to-pose affine map, flattened: ``(b, 12)`` = row-major R (9), then t (3).
 
-    ``R = R_pose R_bind^T`` and ``t = head_pose - R head_bind``, so that
+    ``R = R_pose R_bind^T`` (the matrix of the one quaternion ``q_pose conj(q_bind)``) and
+    ``t = head_pose - R head_bind``, so that
     ``R p + t == rotate(rotate(p - head_bind, conj(q_bind)), q_pose) + head_pose``. With a linear
     part in either pose ``R`` is the joint matrices' ``L_pose L_bind^-1`` (:meth:`Pose.joint_matrices`),
     the palette's 3x4 rows.
     """
     bind_pose = binding.bind_pose
     if pose.rigid and bind_pose.rigid:
-        rotation = quat.to_matrix(pose.orientations) @ np.swapaxes(quat.to_matrix(bind_pose.orientations), 1, 2)
+        # both poses' orientations are float (n, 4) arrays: the product needs no checks, to_matrix normalises it
+        relative = quat._multiply_unchecked(pose.orientations, bind_pose.orientations * _CONJUGATE)
+        rotation = quat.to_matrix(relative)
     else:
         rotation = pose.joint_matrices()[:, :3, :3] @ np.linalg.inv(bind_pose.joint_matrices()[:, :3, :3])
     translation = pose.heads - np.einsum("bij,bj->bi", rotation, bind_pose.heads)
