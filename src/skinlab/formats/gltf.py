@@ -392,9 +392,10 @@ class _File:
         self._float_slices[index] = key, first
         return values if finite else _finite(values, self, name)
 
-    def unit_rotations(self, index, where: str) -> np.ndarray:
-        """A sampler's ``output`` of rotations (glTF x, y, z, w) as w-first unit quaternions,
-        shape (count, 4), read-only; ``where`` names the sampler.
+    def unit_rotations(self, index: int, values: np.ndarray, where: str) -> np.ndarray:
+        """A sampler's ``output`` of rotations: accessor ``index`` read as ``values`` (count, 4),
+        glTF x, y, z, w, as w-first unit quaternions, shape (count, 4), read-only; ``where``
+        names the sampler.
 
         Rotations read from a float view are reordered and normalised once per view (a file's
         rotation samplers mostly share one), each sampler's keys then a slice of it.
@@ -402,11 +403,8 @@ class _File:
         Raises
         ------
         ValueError
-            The accessor is not VEC4, or a key is the zero quaternion.
+            A key is the zero quaternion.
         """
-        values = self.accessor(index, f"{where}.output")
-        if values.shape[1] != 4:
-            self.fail(f"{where}.output: a rotation needs VEC4 values, got width {values.shape[1]}")
         if index in self._float_slices:
             key, first = self._float_slices[index]
             if key not in self._unit_blocks:
@@ -415,9 +413,9 @@ class _File:
                 zero = norms < _ZERO_QUATERNION
                 block /= np.where(zero, 1.0, norms)[:, None]
                 block.flags.writeable = False
-                self._unit_blocks[key] = block, np.concatenate([[0], np.cumsum(zero)])
-            block, zeros = self._unit_blocks[key]
-            if zeros[first + len(values)] == zeros[first]:
+                self._unit_blocks[key] = block, np.concatenate([[0], np.cumsum(zero)]) if zero.any() else None
+            block, zeros = self._unit_blocks[key]  # zeros: how many zero keys come before each row (None: none)
+            if zeros is None or zeros[first + len(values)] == zeros[first]:
                 return block[first : first + len(values)]
         quaternions = values[:, [3, 0, 1, 2]]
         norms = np.sqrt(np.einsum("ij,ij->i", quaternions, quaternions))
@@ -1145,6 +1143,7 @@ def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: lis
             j = nodes.parent[j]
             ancestors.add(j)
     ancestors -= set(joint_nodes)
+    n_nodes = len(nodes.nodes)
     result = {}
     for a, animation in enumerate(file.items("animations")):
         where = f"animations[{a}]"
@@ -1156,31 +1155,37 @@ def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: lis
         tracks = {}
         kinds = set()
         for c, channel in enumerate(channels):
-            at = f"{where}.channels[{c}]"
-            if not isinstance(channel, dict) or not isinstance(channel.get("target"), dict):
-                file.fail(f"{at}: needs a 'target' object")
-            target = channel["target"]
+            target = channel.get("target") if type(channel) is dict else None
+            if type(target) is not dict:
+                file.fail(f"{where}.channels[{c}]: needs a 'target' object")
             path = target.get("path")
             if path not in ("translation", "rotation", "scale", "weights"):
-                file.fail(f"{at}.target.path: {path!r} is not a glTF animation path")
-            if "node" not in target or path == "weights":
+                file.fail(f"{where}.channels[{c}].target.path: {path!r} is not a glTF animation path")
+            if path == "weights" or "node" not in target:
                 continue
             node = target["node"]
-            file.item("nodes", node, f"{at}.target.node")
+            if type(node) is not int or not 0 <= node < n_nodes:
+                file.item("nodes", node, f"{where}.channels[{c}].target.node")  # fails naming it
             if node in ancestors:
-                file.fail(f"{at}.target.node: animates {nodes.name(node)!r} above the root joint; not supported")
-            if node not in by_node:
+                file.fail(
+                    f"{where}.channels[{c}].target.node: animates {nodes.name(node)!r} above the root joint; "
+                    "not supported"
+                )
+            bone = by_node.get(node)
+            if bone is None:
                 continue
-            sampler_index = channel.get("sampler")
-            if isinstance(sampler_index, bool) or not isinstance(sampler_index, int):
-                file.fail(f"{at}.sampler: expected an index into {where}.samplers")
-            if not 0 <= sampler_index < len(samplers) or not isinstance(samplers[sampler_index], dict):
-                file.fail(f"{at}.sampler: {sampler_index} is not an index into {where}.samplers")
-            sampler = samplers[sampler_index]
-            s_where = f"{where}.samplers[{sampler_index}]"
+            index = channel.get("sampler")
+            if type(index) is not int:
+                file.fail(f"{where}.channels[{c}].sampler: expected an index into {where}.samplers")
+            if not 0 <= index < len(samplers) or type(samplers[index]) is not dict:
+                file.fail(f"{where}.channels[{c}].sampler: {index} is not an index into {where}.samplers")
+            sampler = samplers[index]
             interpolation = sampler.get("interpolation", "LINEAR")
             if interpolation not in ("LINEAR", "STEP", "CUBICSPLINE"):
-                file.fail(f"{s_where}.interpolation: {interpolation!r} is not LINEAR, STEP or CUBICSPLINE")
+                file.fail(
+                    f"{where}.samplers[{index}].interpolation: {interpolation!r} is not LINEAR, STEP or CUBICSPLINE"
+                )
+            s_where = f"{where}.samplers[{index}]"
             times = file.key_times(sampler.get("input"), s_where)
             values = file.accessor(sampler.get("output"), f"{s_where}.output")
             width = 4 if path == "rotation" else 3
@@ -1197,16 +1202,18 @@ def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: lis
                 spread = np.abs(values - rest).max() if per_key == 1 else np.abs(values[1::3] - rest).max()
                 if spread > _SCALE_TOLERANCE * max(1.0, np.abs(rest).max()):
                     file.fail(
-                        f"{at}: animated scale of node {nodes.name(node)!r} (changes by {spread:.3g}) is not supported"
+                        f"{where}.channels[{c}]: animated scale of node {nodes.name(node)!r} "
+                        f"(changes by {spread:.3g}) is not supported"
                     )
                 continue
-            if path == "rotation" and per_key == 3:
-                keys = values[1::3]
-                if np.einsum("ij,ij->i", keys, keys).min() < _ZERO_QUATERNION**2:
-                    file.fail(f"{s_where}.output: a rotation key is the zero quaternion")
-            if path == "rotation" and per_key == 1:
-                values = file.unit_rotations(sampler["output"], s_where)
-            tracks[(by_node[node], path)] = (times, values, interpolation)
+            if path == "rotation":
+                if per_key == 3:
+                    keys = values[1::3]
+                    if np.einsum("ij,ij->i", keys, keys).min() < _ZERO_QUATERNION**2:
+                        file.fail(f"{s_where}.output: a rotation key is the zero quaternion")
+                else:
+                    values = file.unit_rotations(sampler["output"], values, s_where)
+            tracks[(bone, path)] = (times, values, interpolation)
             kinds.add(interpolation)
         if not tracks:
             continue
