@@ -23,6 +23,24 @@ def test_area_weighting_against_hand_computation():
     np.testing.assert_allclose(mesh.normals[3], [0, 1, 0])
 
 
+def test_a_triangle_soup_gets_each_triangles_own_normal():
+    # unshared vertices in order (a glTF primitive without indices), one triangle degenerate
+    rng = np.random.default_rng(7)
+    positions = rng.normal(size=(30, 3))
+    positions[5] = positions[4]
+    triangles = np.arange(30).reshape(10, 3)
+    corners = positions[triangles]
+    face = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    np.testing.assert_array_equal(face[1], 0.0)
+    face[1] = [0.0, 1.0, 0.0]  # the degenerate triangle's vertices get the fallback normal
+    expected = np.repeat(face / np.linalg.norm(face, axis=1, keepdims=True), 3, axis=0)
+    np.testing.assert_allclose(skinlab.compute_normals(positions, triangles), expected, atol=1e-12)
+    shuffled = rng.permutation(10)  # the same triangles listed in another order: the shared-vertex sums
+    np.testing.assert_array_equal(
+        skinlab.compute_normals(positions, triangles[shuffled]), skinlab.compute_normals(positions, triangles)
+    )
+
+
 def test_unused_vertex_gets_fallback_normal():
     mesh = skinlab.Mesh([[0, 0, 0], [1, 0, 0], [0, 1, 0], [5, 5, 5]], [[0, 1, 2]])
     np.testing.assert_allclose(mesh.normals[3], [0, 1, 0])

@@ -38,14 +38,18 @@ def compute_normals(positions, triangles) -> np.ndarray:
     """
     positions = np.asarray(positions, dtype=np.float64)
     triangles = np.asarray(triangles, dtype=np.int64)
-    corners = positions[triangles]
+    # a triangle soup (vertex k in triangle k // 3 only, as glTF's unindexed primitives): each
+    # vertex's sum is its one triangle's product
+    soup = triangles.size == len(positions) and np.array_equal(triangles.ravel(), np.arange(len(positions)))
+    corners = positions.reshape(-1, 3, 3) if soup else positions[triangles]
     face = _cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
-    # one weighted bincount sums each triangle's product into the 3 components of its 3 vertices
-    # (an empty one counts in integers: hence the cast)
-    slots = (triangles * 3)[:, :, None] + np.arange(3)
-    spread = np.repeat(face, 3, axis=0).ravel()
-    normals = np.bincount(slots.ravel(), spread, minlength=3 * len(positions)).astype(np.float64, copy=False)
-    normals = normals.reshape(-1, 3)
+    if soup:
+        normals = np.repeat(face, 3, axis=0)
+    else:  # one weighted bincount sums each triangle's product into the 3 components of its 3 vertices
+        slots = (triangles * 3)[:, :, None] + np.arange(3)
+        spread = np.repeat(face, 3, axis=0).ravel()  # (an empty mesh counts in integers: hence the cast)
+        normals = np.bincount(slots.ravel(), spread, minlength=3 * len(positions)).astype(np.float64, copy=False)
+        normals = normals.reshape(-1, 3)
     length = np.sqrt(np.einsum("ij,ij->i", normals, normals))
     empty = length < 1e-300
     if empty.any():
