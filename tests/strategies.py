@@ -1,5 +1,7 @@
 """Shared hypothesis strategies and seeded helpers for the core tests."""
 
+import json
+
 import numpy as np
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
@@ -58,3 +60,15 @@ def cube():
     quads = [[0, 1, 3, 2], [4, 6, 7, 5], [0, 4, 5, 1], [2, 3, 7, 6], [0, 2, 6, 4], [1, 5, 7, 3]]
     triangles = [t for a, b, c, d in quads for t in ([a, b, c], [a, c, d])]
     return positions, np.array(triangles), quads
+
+
+def sheared_fox(folder, scale=(1.0, 1.6, 1.0)):
+    """The Fox with its spine scaled unevenly (turning joints below it: an affine rig), written
+    into ``folder`` as ``sheared_fox.gltf``; returns the path."""
+    from skinlab.models import sample_path
+
+    doc = json.loads(sample_path("fox_gltf").read_text(encoding="utf-8"))
+    next(node for node in doc["nodes"] if node.get("name") == "b_Spine01_02")["scale"] = list(scale)
+    path = folder / "sheared_fox.gltf"
+    path.write_text(json.dumps(doc), encoding="utf-8")
+    return path

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import io
-import json
 import re
 import subprocess
 import sys
@@ -18,6 +17,7 @@ from skinlab import models
 from skinlab.cli import ProgressBar, main
 from skinlab.course import registry
 from skinlab.course._style import FigureSpec
+from strategies import sheared_fox
 
 DATA = Path(skinlab.__file__).parent / "models" / "data"
 MAGIC = {".png": b"\x89PNG\r\n\x1a\n", ".pdf": b"%PDF"}
@@ -250,11 +250,7 @@ def test_render_a_gltf_model_playing_its_animation(tmp_path):
 
 
 def test_render_a_sheared_gltf_rig_uses_the_palette_unless_told_and_names_a_method_that_cannot(tmp_path, capsys):
-    doc = json.loads((DATA / "Fox.gltf").read_text(encoding="utf-8"))
-    spine = next(node for node in doc["nodes"] if node.get("name") == "b_Spine01_02")
-    spine["scale"] = [1.0, 1.6, 1.0]  # uneven, with turning joints below it: an affine rig
-    model = tmp_path / "sheared_fox.gltf"
-    model.write_text(json.dumps(doc), encoding="utf-8")
+    model = sheared_fox(tmp_path)  # the spine scaled unevenly, turning joints below it: an affine rig
     arguments = ("--model", str(model), "--animation", "Run", "--time", "0.3", "--size", "160x120")
     default = _render(tmp_path, *arguments)
     palette = _render(tmp_path, *arguments, "--method", "palette", name="palette.png")

@@ -11,6 +11,7 @@ from PIL import Image
 import skinlab
 from skinlab import models
 from skinlab.ui import ArtifactPanel
+from strategies import sheared_fox
 
 
 def decode(data: bytes) -> np.ndarray:
@@ -118,3 +119,9 @@ def test_wrong_values_raise_value_error(tube):
     _, three = models.tube(n_bones=3)
     with pytest.raises(ValueError, match="skeleton: its bones differ"):
         ArtifactPanel(binding, three, "bone1")
+
+
+def test_a_sheared_rig_is_refused_naming_the_dqs_image(tmp_path):
+    rig = skinlab.load_gltf(sheared_fox(tmp_path))
+    with pytest.raises(ValueError, match="skeleton: has linear maps .* dual quaternion skinning, blends rigid"):
+        ArtifactPanel(rig.binding, rig.skeleton, "b_LeftForeArm_010")

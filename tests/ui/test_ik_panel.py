@@ -13,6 +13,7 @@ import skinlab
 from skinlab import models
 from skinlab.ui import IKControls, IKPanel, ThreeView
 from skinlab.ui.threeview import bone_transform
+from strategies import sheared_fox
 
 RAISED_HAND = (0.5, 1.3, 0.3)
 """In front of the left shoulder, within the arm's reach and its limits."""
@@ -154,3 +155,14 @@ def test_controls_check_their_arguments(humanoid):
         IKControls(skeleton, {"hand": ("hand_l", 12)})
     controls = IKControls(skeleton)
     assert controls.use_limits.disabled and not controls.use_limits.value
+
+
+def test_a_rig_that_is_not_the_humanoid_needs_its_own_effectors_and_a_rigid_skeleton(tmp_path):
+    rig = skinlab.load_gltf(models.sample_path("fox_gltf"))
+    with pytest.raises(ValueError, match=re.escape("effectors: the default effectors are the humanoid's")):
+        IKControls(rig.skeleton)
+    controls = IKControls(rig.skeleton, {"front paw": ("b_LeftHand_011", 3)})
+    assert controls.effectors == {"front paw": ("b_LeftHand_011", 3)}
+    sheared = skinlab.load_gltf(sheared_fox(tmp_path))
+    with pytest.raises(ValueError, match="skeleton: has linear maps"):
+        IKControls(sheared.skeleton, {"front paw": ("b_LeftHand_011", 3)})

@@ -12,6 +12,7 @@ from skinlab import models
 from skinlab.core.validation import MAX_FPS
 from skinlab.render import media
 from skinlab.ui.timeline import FramePlayer, TimelinePanel
+from strategies import sheared_fox
 
 
 @pytest.fixture
@@ -194,13 +195,7 @@ def test_the_timeline_draws_an_imported_animations_root_motion(renderer):
 
 
 def test_the_panel_plays_a_sheared_glTF_rig_with_the_palette_shader(renderer, tmp_path):
-    from skinlab.models.samples import sample_path
-
-    doc = json.loads(sample_path("fox_gltf").read_text(encoding="utf-8"))
-    next(node for node in doc["nodes"] if node.get("name") == "b_Spine01_02")["scale"] = [1.0, 1.6, 1.0]
-    path = tmp_path / "sheared_fox.gltf"
-    path.write_text(json.dumps(doc), encoding="utf-8")
-    rig = skinlab.load_gltf(path)
+    rig = skinlab.load_gltf(sheared_fox(tmp_path))
     assert rig.skeleton.has_linear  # an affine rig: the quaternion shaders refuse it
     panel = TimelinePanel(rig.binding, rig.skeleton, rig.animations["Run"], renderer=renderer, export_dir=tmp_path)
     try:

@@ -59,7 +59,7 @@ from skinlab.core._scalar import (
 from skinlab.core.skeleton import Skeleton
 from skinlab.core.validation import as_float_array, check_choice, check_instance, check_int, check_real
 
-__all__ = ["Hinge", "Cone", "IKResult", "solve", "chain_bones", "METHODS", "DEFAULT_ITERATIONS"]
+__all__ = ["Hinge", "Cone", "IKResult", "solve", "chain_bones", "require_rigid", "METHODS", "DEFAULT_ITERATIONS"]
 
 METHODS = ("fabrik", "ccd", "two_bone")
 """The solvers :func:`solve` offers."""
@@ -1029,6 +1029,26 @@ def _shake(chain: _Chain, rng: random.Random) -> None:
     chain.update()
 
 
+def require_rigid(skeleton: Skeleton) -> None:
+    """Check that :func:`solve` can move ``skeleton``: a :class:`~skinlab.Skeleton` without
+    linear maps.
+
+    Raises
+    ------
+    TypeError
+        ``skeleton`` is not a Skeleton.
+    ValueError
+        It has linear maps (an affine skeleton, from a glTF file with an uneven static scale
+        above a joint): inverse kinematics solves rigid chains only.
+    """
+    check_instance(skeleton, "skeleton", Skeleton)
+    if skeleton.has_linear:
+        raise ValueError(
+            "skeleton: has linear maps (an affine skeleton, from a glTF file with an uneven static scale "
+            "above a joint); inverse kinematics solves rigid chains only"
+        )
+
+
 def solve(
     skeleton: Skeleton,
     end: str,
@@ -1098,12 +1118,7 @@ def solve(
     >>> result.reached, sk.forward_kinematics().tails[1].round(6) + 0.0
     (True, array([1., 1., 0.]))
     """
-    check_instance(skeleton, "skeleton", Skeleton)
-    if skeleton.has_linear:
-        raise ValueError(
-            "skeleton: has linear maps (an affine skeleton, from a glTF file with an uneven static scale "
-            "above a joint); inverse kinematics solves rigid chains only"
-        )
+    require_rigid(skeleton)
     method = check_choice(method, "method", METHODS)
     if method == "two_bone" and chain_length is None and root is None:
         chain_length = 2

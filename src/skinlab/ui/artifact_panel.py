@@ -34,7 +34,8 @@ class ArtifactPanel(_ImagePanel):
     binding : Binding
         The mesh bound to ``skeleton``.
     skeleton : Skeleton
-        The bound skeleton in its bind pose (copied).
+        The bound skeleton in its bind pose (copied); rigid (no linear maps: DQS cannot follow
+        a shear).
     bone : str
         A bone with a parent: the joint at its head is bent about the bone's Z axis and
         twisted about its own axis (:func:`skinlab.core.posing.joint_rotation`).
@@ -93,6 +94,11 @@ class ArtifactPanel(_ImagePanel):
         check_instance(skeleton, "skeleton", Skeleton)
         if skeleton.names != binding.names:
             raise ValueError("skeleton: its bones differ from the binding's; pass the skeleton that was bound")
+        if skeleton.has_linear:
+            raise ValueError(
+                "skeleton: has linear maps (an affine skeleton, from a glTF file with an uneven static scale "
+                "above a joint); the panel's right image, dual quaternion skinning, blends rigid joints only"
+            )
         bend_z = check_real(bend_z, "bend_z", *_BEND_RANGE)
         twist = check_real(twist, "twist", *_TWIST_RANGE)
         azimuth = check_real(azimuth, "azimuth")

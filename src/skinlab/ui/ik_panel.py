@@ -86,7 +86,13 @@ class IKControls(_Observable):
         effector: str | None = None,
     ):
         super().__init__()
-        check_instance(skeleton, "skeleton", Skeleton)
+        ik.require_rigid(skeleton)
+        if effectors is None and not all(end in skeleton.names for end, _ in HUMANOID_EFFECTORS.values()):
+            raise ValueError(
+                "effectors: the default effectors are the humanoid's hands and feet "
+                f"({', '.join(end for end, _ in HUMANOID_EFFECTORS.values())}), which this skeleton lacks; "
+                "pass effectors={label: (end bone, chain length)}"
+            )
         self._skeleton = skeleton.copy()
         self._bind = self._skeleton.forward_kinematics()
         self.effectors = dict(HUMANOID_EFFECTORS if effectors is None else effectors)
