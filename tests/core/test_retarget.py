@@ -7,6 +7,7 @@ import skinlab
 from skinlab import quaternion as Q
 from skinlab.core.retarget import leg_length, retarget
 from skinlab.core.tracks import Track
+from strategies import sheared_fox
 
 CMU = skinlab.models.samples.sample_path("cmu_01_02")
 
@@ -47,6 +48,23 @@ def test_retargeting_onto_the_same_skeleton_is_the_identity(which):
     for expected, got in zip(_poses(animation, skeleton), _poses(same, skeleton)):
         np.testing.assert_allclose(got.heads, expected.heads, atol=1e-9)
         np.testing.assert_allclose(np.abs(np.sum(got.orientations * expected.orientations, axis=1)), 1.0, atol=1e-9)
+
+
+def test_a_motion_moves_between_a_sheared_rig_and_its_rigid_twin_unchanged(tmp_path):
+    # the spine's uneven scale is a static linear map: it changes neither the joints' rest
+    # rotations nor the bones' offsets, so retargeting either way keeps every joint's rotation
+    plain = skinlab.load_gltf(skinlab.models.sample_path("fox_gltf"))
+    sheared = skinlab.load_gltf(sheared_fox(tmp_path))
+    assert sheared.skeleton.has_linear and not plain.skeleton.has_linear
+    names = {n: n for n in plain.skeleton.names}
+    expected = list(_poses(plain.animations["Run"], plain.skeleton))
+    for source, target in ((sheared, plain), (plain, sheared)):
+        moved = retarget(source.animations["Run"], source.skeleton, target.skeleton, names)
+        for want, got in zip(expected, _poses(moved, target.skeleton)):
+            np.testing.assert_allclose(np.abs(np.sum(got.joint_orientations * want.joint_orientations, axis=1)), 1.0)
+            np.testing.assert_allclose(got.heads[0], want.heads[0], atol=1e-9)
+    stretched = sheared.skeleton.forward_kinematics()  # the target's own shear shows in its pose
+    assert stretched.linear is not None and not np.allclose(stretched.heads, plain.skeleton.forward_kinematics().heads)
 
 
 def _arm(rest_angle):
