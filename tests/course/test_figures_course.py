@@ -18,6 +18,7 @@ from skinlab import quaternion as quat
 from skinlab.core.posing import aim_bones
 from skinlab.course import artifacts, gallery, keyframes, registry, speed
 from skinlab.course._rendered import humanoid_binding
+from strategies import sheared_fox
 
 THESIS_NUMBERS = {
     "lbs_vs_dqs": 11,
@@ -65,6 +66,15 @@ def test_aim_bones_points_bones_and_keeps_the_input(humanoid_skeleton):
     assert np.array_equal(humanoid_skeleton.rotations, before)
     with pytest.raises(ValueError, match="nose"):
         aim_bones(humanoid_skeleton, {"nose": (0, 1, 0)})
+    with pytest.raises(TypeError, match="skeleton: expected Skeleton"):
+        aim_bones("humanoid", {"upper_arm_l": target})
+
+
+def test_aim_bones_refuses_an_affine_skeleton(tmp_path):
+    # a sheared bone's drawn direction is its affine world matrix applied, not its orientation's
+    sheared = skinlab.load_gltf(sheared_fox(tmp_path)).skeleton
+    with pytest.raises(ValueError, match="skeleton: has linear maps .*; aim_bones points bones by their rigid"):
+        aim_bones(sheared, {"b_Head_05": (0, 1, 0)})
 
 
 def test_every_pose_moves_the_humanoid(humanoid_skeleton):

@@ -56,13 +56,16 @@ from skinlab.core._scalar import (
     sub,
     wrap,
 )
-from skinlab.core.skeleton import Skeleton
+from skinlab.core.skeleton import Skeleton, check_rigid_skeleton
 from skinlab.core.validation import as_float_array, check_choice, check_instance, check_int, check_real
 
-__all__ = ["Hinge", "Cone", "IKResult", "solve", "chain_bones", "require_rigid", "METHODS", "DEFAULT_ITERATIONS"]
+__all__ = ["Hinge", "Cone", "IKResult", "solve", "chain_bones", "METHODS", "DEFAULT_ITERATIONS", "RIGID_ONLY"]
 
 METHODS = ("fabrik", "ccd", "two_bone")
 """The solvers :func:`solve` offers."""
+
+RIGID_ONLY = "inverse kinematics solves rigid chains only"
+"""Why :func:`solve` refuses an affine skeleton (:func:`~skinlab.core.skeleton.check_rigid_skeleton`)."""
 
 DEFAULT_ITERATIONS = {"fabrik": 1000, "ccd": 1000, "two_bone": 1}
 """Most iterations each solver runs unless ``iterations`` is given. Limits can trap a chain (a
@@ -1029,26 +1032,6 @@ def _shake(chain: _Chain, rng: random.Random) -> None:
     chain.update()
 
 
-def require_rigid(skeleton: Skeleton) -> None:
-    """Check that :func:`solve` can move ``skeleton``: a :class:`~skinlab.Skeleton` without
-    linear maps.
-
-    Raises
-    ------
-    TypeError
-        ``skeleton`` is not a Skeleton.
-    ValueError
-        It has linear maps (an affine skeleton, from a glTF file with an uneven static scale
-        above a joint): inverse kinematics solves rigid chains only.
-    """
-    check_instance(skeleton, "skeleton", Skeleton)
-    if skeleton.has_linear:
-        raise ValueError(
-            "skeleton: has linear maps (an affine skeleton, from a glTF file with an uneven static scale "
-            "above a joint); inverse kinematics solves rigid chains only"
-        )
-
-
 def solve(
     skeleton: Skeleton,
     end: str,
@@ -1118,7 +1101,8 @@ def solve(
     >>> result.reached, sk.forward_kinematics().tails[1].round(6) + 0.0
     (True, array([1., 1., 0.]))
     """
-    require_rigid(skeleton)
+    check_instance(skeleton, "skeleton", Skeleton)
+    check_rigid_skeleton(skeleton, RIGID_ONLY)
     method = check_choice(method, "method", METHODS)
     if method == "two_bone" and chain_length is None and root is None:
         chain_length = 2

@@ -14,7 +14,8 @@ import math
 import numpy as np
 
 from skinlab.core import quaternion as quat
-from skinlab.core.skeleton import BONE_DIRECTION, Skeleton
+from skinlab.core.skeleton import BONE_DIRECTION, Skeleton, check_rigid_skeleton
+from skinlab.core.validation import check_instance
 
 __all__ = ["joint_rotation", "bend_twist", "planar_chain", "aim_bones"]
 
@@ -125,7 +126,15 @@ def aim_bones(skeleton: Skeleton, aims=None, turns=None) -> Skeleton:
     -------
     Skeleton
         A posed copy.
+
+    Raises
+    ------
+    ValueError
+        An unknown bone, or an affine skeleton (linear maps: a bone's direction is not its
+        orientation's there).
     """
+    check_instance(skeleton, "skeleton", Skeleton)
+    check_rigid_skeleton(skeleton, "aim_bones points bones by their rigid orientations")
     aims, turns = dict(aims or {}), dict(turns or {})
     unknown = sorted(name for name in set(aims) | set(turns) if name not in skeleton.names)
     if unknown:

@@ -55,7 +55,15 @@ from skinlab.core import quaternion as quat
 from skinlab.core._io import JsonSource, atomic_write_text, read_json
 from skinlab.core.validation import as_float_array, check_real, frozen_copy
 
-__all__ = ["Skeleton", "Pose", "BONE_DIRECTION", "SKELETON_FORMAT", "SKELETON_VERSION", "SKELETON_VERSIONS"]
+__all__ = [
+    "Skeleton",
+    "Pose",
+    "check_rigid_skeleton",
+    "BONE_DIRECTION",
+    "SKELETON_FORMAT",
+    "SKELETON_VERSION",
+    "SKELETON_VERSIONS",
+]
 
 BONE_DIRECTION = np.array([0.0, 1.0, 0.0])
 """A bone's rest direction in its own frame, ``(0, 1, 0)`` ("up")."""
@@ -84,6 +92,28 @@ def _polar(linear: np.ndarray):
     """
     w, sigma, vt = np.linalg.svd(linear)
     return w @ vt, (np.swapaxes(vt, -1, -2) * sigma[..., None, :]) @ vt, sigma
+
+
+def check_rigid_skeleton(skeleton: Skeleton, why: str) -> None:
+    """Refuse a skeleton with linear maps (an affine skeleton) for work that moves rigid joints only.
+
+    Parameters
+    ----------
+    skeleton : Skeleton
+    why : str
+        What cannot follow a shear, ending the message (``"inverse kinematics solves rigid
+        chains only"``).
+
+    Raises
+    ------
+    ValueError
+        ``skeleton`` has linear maps: a glTF file's uneven static scale above a joint.
+    """
+    if skeleton.has_linear:
+        raise ValueError(
+            "skeleton: has linear maps (an affine skeleton, from a glTF file with an uneven static scale "
+            f"above a joint); {why}"
+        )
 
 
 def _per_bone(values, name: str, n: int, width: int) -> np.ndarray:

@@ -15,7 +15,7 @@ import ipywidgets as w
 from skinlab.core.artifacts import SWEEP_METHODS, cross_section_area, joint_plane
 from skinlab.core.binding import Binding
 from skinlab.core.posing import joint_rotation
-from skinlab.core.skeleton import Pose, Skeleton
+from skinlab.core.skeleton import Pose, Skeleton, check_rigid_skeleton
 from skinlab.core.skinning import skin
 from skinlab.core.validation import check_instance, check_real
 from skinlab.ui.panels import _ImagePanel
@@ -94,11 +94,7 @@ class ArtifactPanel(_ImagePanel):
         check_instance(skeleton, "skeleton", Skeleton)
         if skeleton.names != binding.names:
             raise ValueError("skeleton: its bones differ from the binding's; pass the skeleton that was bound")
-        if skeleton.has_linear:
-            raise ValueError(
-                "skeleton: has linear maps (an affine skeleton, from a glTF file with an uneven static scale "
-                "above a joint); the panel's right image, dual quaternion skinning, blends rigid joints only"
-            )
+        check_rigid_skeleton(skeleton, "the panel's right image, dual quaternion skinning, blends rigid joints only")
         bend_z = check_real(bend_z, "bend_z", *_BEND_RANGE)
         twist = check_real(twist, "twist", *_TWIST_RANGE)
         azimuth = check_real(azimuth, "azimuth")

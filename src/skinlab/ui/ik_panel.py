@@ -22,7 +22,7 @@ import numpy as np
 
 from skinlab.core import ik
 from skinlab.core.binding import Binding
-from skinlab.core.skeleton import Pose, Skeleton
+from skinlab.core.skeleton import Pose, Skeleton, check_rigid_skeleton
 from skinlab.core.validation import check_choice, check_instance
 from skinlab.ui.controls import CameraControls, _Observable
 from skinlab.ui.panels import PosePanel, _focused, _ImagePanel
@@ -86,7 +86,8 @@ class IKControls(_Observable):
         effector: str | None = None,
     ):
         super().__init__()
-        ik.require_rigid(skeleton)
+        check_instance(skeleton, "skeleton", Skeleton)
+        check_rigid_skeleton(skeleton, ik.RIGID_ONLY)
         if effectors is None and not all(end in skeleton.names for end, _ in HUMANOID_EFFECTORS.values()):
             raise ValueError(
                 "effectors: the default effectors are the humanoid's hands and feet "
