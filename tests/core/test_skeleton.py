@@ -284,14 +284,14 @@ def _matrix(rotation, translation):
     return m
 
 
-def _offset_rig(rng):
-    """A random tree where every other bone has an offset and a frame rotation."""
+def _offset_rig(rng, n_bones=10, chain=False):
+    """A random tree (or a chain) where every other bone has an offset and a frame rotation."""
     skeleton = skinlab.Skeleton(root_position=rng.normal(size=3))
     skeleton.add_bone("b0", length=0.7, rotation=random_unit_quaternions(rng, 1)[0], frame_rotation=rng.normal(size=4))
-    for i in range(1, 10):
+    for i in range(1, n_bones):
         skeleton.add_bone(
             f"b{i}",
-            parent=f"b{rng.integers(0, i)}",
+            parent=f"b{i - 1 if chain else rng.integers(0, i)}",
             length=0.0 if i == 5 else rng.uniform(0.2, 1.0),
             rotation=random_unit_quaternions(rng, 1)[0],
             offset=rng.normal(size=3) if i % 2 else None,
@@ -300,9 +300,11 @@ def _offset_rig(rng):
     return skeleton
 
 
-def test_offsets_and_frame_rotations_match_a_chain_of_4x4_matrices():
-    rng = np.random.default_rng(21)
-    skeleton = _offset_rig(rng)
+@pytest.mark.parametrize(("n_bones", "chain"), [(10, False), (40, False), (2, True), (9, True), (33, True)])
+def test_offsets_and_frame_rotations_match_a_chain_of_4x4_matrices(n_bones, chain):
+    # trees and chains of depths 1 to 32: forward kinematics composes down the tree by doubling
+    rng = np.random.default_rng(21 + n_bones)
+    skeleton = _offset_rig(rng, n_bones, chain)
     pose = skeleton.forward_kinematics()
     world = {}
     for name in skeleton.names:

@@ -746,6 +746,18 @@ class Skeleton:
         Kept for the tree they were computed for (the parents' tuple), which every edit that
         moves a bone changes; the arrays are never written to.
         """
+        return self._tree()[0]
+
+    def _jumps(self) -> list:
+        """Ancestor tables for composing down the tree by doubling, shape (n + 1,) each.
+
+        Table ``k`` maps each bone to its ``2**k``-th ancestor, and to ``n`` (a sentinel row
+        after the bones) past the root; ``ceil(log2(depth + 1))`` tables reach every bone's
+        root. Kept with :meth:`_levels`.
+        """
+        return self._tree()[1]
+
+    def _tree(self) -> tuple:
         key = tuple(self._parents)
         if self._level_cache is not None and self._level_cache[0] == key:
             return self._level_cache[1]
@@ -754,8 +766,14 @@ class Skeleton:
             depth.append(0 if p < 0 else depth[p] + 1)
         depth = np.array(depth)
         levels = [np.flatnonzero(depth == d) for d in range(depth.max() + 1)]
-        self._level_cache = (key, levels)
-        return levels
+        n = len(key)
+        ancestor = np.array([n if p < 0 else p for p in key] + [n])
+        jumps = []
+        while np.any(ancestor[:n] != n):
+            jumps.append(ancestor)
+            ancestor = ancestor[ancestor]
+        self._level_cache = (key, (levels, jumps))
+        return levels, jumps
 
     def forward_kinematics(self, root_position=None) -> Pose:
         """World heads, tails and orientations of all bones (thesis sections 3.3 and 3.5.1).
@@ -871,18 +889,22 @@ class Skeleton:
         frames = np.array([_IDENTITY if f is None else f for f in self._frames])
         has_offset = np.array([o is not None for o in self._offsets])
         offsets = np.array([_ZERO if o is None else o for o in self._offsets])
-        joints = rotations.copy()
-        for level in levels[1:]:
-            turned = quat._multiply_unchecked(joints[parents[level]], rotations[level])
-            joints[level] = quat._normalize_unchecked(turned)
+        # by doubling: after round k each row is the product of its bone's rotations from 2**k
+        # ancestors down (the sentinel row n the identity), after the last its joint orientation
+        joints = np.vstack([rotations, _IDENTITY])
+        jumps = self._jumps()
+        for ancestor in jumps:
+            joints = quat._normalize_unchecked(quat._multiply_unchecked(joints[ancestor], joints))
+        joints = joints[:n]
         orientations = quat._normalize_unchecked(quat._multiply_unchecked(joints, frames))
         along = quat._rotate_unit(BONE_DIRECTION, orientations) * lengths
         above = np.maximum(parents, 0)
-        steps = np.where(has_offset[:, None], quat._rotate_unit(offsets, joints[above]), along[above])
-        heads = np.empty((n, 3))
-        heads[levels[0]] = root
-        for level in levels[1:]:
-            heads[level] = heads[parents[level]] + steps[level]
+        steps = np.zeros((n + 1, 3))  # each head from its parent's, world frame; the root's is root
+        steps[:n] = np.where(has_offset[:, None], quat._rotate_unit(offsets, joints[above]), along[above])
+        steps[levels[0]] = root
+        for ancestor in jumps:
+            steps = steps + steps[ancestor]
+        heads = steps[:n]
         return Pose(self.names, self.parents, heads, heads + along, orientations, joints)
 
     def _forward_kinematics_affine(self, root: np.ndarray, levels: list) -> Pose:
