@@ -108,6 +108,17 @@ class Mesh:
                 raise ValueError(f"normals: zero-length normal at vertex {int(np.argmin(length))}")
             self._normals = frozen_copy(normals / length)
 
+    @classmethod
+    def _from_checked(cls, positions: np.ndarray, triangles: np.ndarray, normals: np.ndarray) -> Mesh:
+        """The mesh of arrays a reader has checked itself, without copying them: float64
+        ``positions (n, 3)``, finite, n >= 1; int64 ``triangles (m, 3)`` in ``0 .. n-1``; float64
+        unit ``normals (n, 3)``. They become read-only."""
+        mesh = cls.__new__(cls)
+        for array in (positions, triangles, normals):
+            array.flags.writeable = False
+        mesh._positions, mesh._triangles, mesh._normals = positions, triangles, normals
+        return mesh
+
     @property
     def positions(self) -> np.ndarray:
         """Vertex positions ``(x, y, z)``, shape (n, 3), float64, read-only."""

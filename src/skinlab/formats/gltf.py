@@ -81,7 +81,7 @@ from skinlab.core import quaternion as quat
 from skinlab.core._io import atomic_write_bytes
 from skinlab.core.animation import SkeletonAnimation
 from skinlab.core.binding import MAX_BONES_PER_VERTEX, Binding
-from skinlab.core.mesh import Mesh
+from skinlab.core.mesh import Mesh, compute_normals
 from skinlab.core.skeleton import BONE_DIRECTION, Pose, Skeleton, _polar
 from skinlab.core.tracks import TIME_TOLERANCE, Track
 from skinlab.core.validation import check_instance
@@ -955,10 +955,14 @@ def _mesh(file: _File, nodes: _Nodes, skin: int, n_joints: int):
     weights = _stacked([np.pad(w, ((0, 0), (0, width - w.shape[1]))) if w.shape[1] < width else w for w in weights])
     positions = _stacked(positions)
     triangles = _stacked(triangles)
-    try:
-        mesh = Mesh(positions, triangles, np.concatenate(normals) if normals else None)
-    except ValueError as exc:
-        file.fail(f"meshes[{mesh_index}]: {exc}")
+    if normals:
+        try:
+            mesh = Mesh(positions, triangles, np.concatenate(normals))
+        except ValueError as exc:  # a zero-length normal
+            file.fail(f"meshes[{mesh_index}]: {exc}")
+    else:  # positions finite (read so), indices in range (checked above), normals unit
+        positions = np.ascontiguousarray(positions)  # (a view of interleaved attributes: copied)
+        mesh = Mesh._from_checked(positions, triangles, compute_normals(positions, triangles))
     indices, weights = _four_largest(file, joints, weights, f"meshes[{mesh_index}]")
     return mesh, indices, weights
 
@@ -1136,10 +1140,10 @@ def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: lis
     if not file.items("animations"):
         return {}
     by_node = {node: b for b, node in enumerate(joint_nodes)}
-    ancestors = set()
+    ancestors = set()  # every node above a joint; a walk up stops where an earlier one went on
     for node in joint_nodes:
         j = node
-        while j in nodes.parent:
+        while j in nodes.parent and nodes.parent[j] not in ancestors:
             j = nodes.parent[j]
             ancestors.add(j)
     ancestors -= set(joint_nodes)
