@@ -83,6 +83,18 @@ def test_bone_local_copies_are_inverse_bind_matrices_applied_to_the_rest_vertex(
     )
 
 
+@pytest.mark.parametrize("name", ["SimpleSkin.gltf", "RiggedSimple.gltf", "Fox.gltf"])
+def test_the_bind_pose_is_the_inverse_of_the_inverse_bind_matrices(name):
+    rig = load_gltf(DATA / name)
+    bind = rig.binding.bind_pose
+    ibm = rig.inverse_bind_matrices
+    size = np.abs(ibm[:, :3, 3]).max() + 1.0
+    np.testing.assert_allclose(np.linalg.inv(bind.joint_matrices()), ibm, atol=1e-6 * size)
+    u, _, vt = np.linalg.svd(ibm[:, :3, :3])  # the rotations the file binds at: polar factors, by SVD
+    expected = skinlab.quaternion.from_matrix(np.swapaxes(u @ vt, 1, 2))
+    np.testing.assert_allclose(np.abs(np.sum(bind.joint_orientations * expected, axis=1)), 1.0, atol=1e-12)
+
+
 # ------------------------------------------------------------------------ building variants
 def _document(name):
     return json.loads((DATA / name).read_text())

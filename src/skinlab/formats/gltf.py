@@ -1032,27 +1032,35 @@ def _binding(file, mesh, skeleton, frames, ibm, statics, bone_indices, weights, 
         file.fail(f"{where}.inverseBindMatrices[{b}]: the last row must be (0, 0, 0, 1)")
     if statics.affine:
         return _affine_binding(file, mesh, skeleton, frames, combined, bone_indices, weights, where)
-    rotation, stretch, sigma = _polar(combined[:, :3, :3])
-    spread = np.abs(stretch - stretch[0]).max(axis=(1, 2))
-    if np.any(spread > _SCALE_TOLERANCE * sigma[0].max()):
-        b = int(np.argmax(spread > _SCALE_TOLERANCE * sigma[0].max()))
-        file.fail(
-            f"{where}.inverseBindMatrices[{b}]: with its joint's static scale it binds at scale "
-            f"{np.round(sigma[b], 6).tolist()}, the root joint at {np.round(sigma[0], 6).tolist()}; "
-            "one mesh cannot be bound at two scales"
-        )
-    bind_rotation = np.swapaxes(rotation, 1, 2)
-    heads = -(bind_rotation @ combined[:, :3, 3:])[:, :, 0]
-    try:
-        joint_rotations = quat.from_matrix(bind_rotation)
-    except ValueError:  # the polar factor of a matrix too badly scaled for float64
-        file.fail(f"{where}.inverseBindMatrices: with the joints' static scale they are out of float64's reach")
-    if np.abs(stretch[0] - np.eye(3)).max() > _BIND_SCALE_TOLERANCE:
-        k = stretch[0]
+    linear = combined[:, :3, :3]
+    gram = np.swapaxes(linear, 1, 2) @ linear
+    if np.abs(gram - np.eye(3)).max() <= 2 * _BIND_SCALE_TOLERANCE:
+        # bound at unit scale, the common case: each matrix is a rotation to the file's rounding,
+        # its stretch (the identity within the tolerance) left out as below
+        bind_rotation = np.swapaxes(linear, 1, 2)
+        joint_rotations = quat._from_matrix_unchecked(bind_rotation)
+    else:
+        rotation, stretch, sigma = _polar(linear)
+        spread = np.abs(stretch - stretch[0]).max(axis=(1, 2))
+        if np.any(spread > _SCALE_TOLERANCE * sigma[0].max()):
+            b = int(np.argmax(spread > _SCALE_TOLERANCE * sigma[0].max()))
+            file.fail(
+                f"{where}.inverseBindMatrices[{b}]: with its joint's static scale it binds at scale "
+                f"{np.round(sigma[b], 6).tolist()}, the root joint at {np.round(sigma[0], 6).tolist()}; "
+                "one mesh cannot be bound at two scales"
+            )
+        bind_rotation = np.swapaxes(rotation, 1, 2)
         try:
-            mesh = Mesh(mesh.positions @ k.T, mesh.triangles, mesh.normals @ np.linalg.inv(k))
-        except ValueError as exc:
-            file.fail(f"{where}.inverseBindMatrices: the mesh at the scale they bind at: {exc}")
+            joint_rotations = quat.from_matrix(bind_rotation)
+        except ValueError:  # the polar factor of a matrix too badly scaled for float64
+            file.fail(f"{where}.inverseBindMatrices: with the joints' static scale they are out of float64's reach")
+        if np.abs(stretch[0] - np.eye(3)).max() > _BIND_SCALE_TOLERANCE:
+            k = stretch[0]
+            try:
+                mesh = Mesh(mesh.positions @ k.T, mesh.triangles, mesh.normals @ np.linalg.inv(k))
+            except ValueError as exc:
+                file.fail(f"{where}.inverseBindMatrices: the mesh at the scale they bind at: {exc}")
+    heads = -(bind_rotation @ combined[:, :3, 3:])[:, :, 0]
     orientations = quat._normalize_unchecked(quat._multiply_unchecked(joint_rotations, frames))  # unit, finite
     tails = heads + quat._rotate_unit(BONE_DIRECTION, orientations) * skeleton.lengths[:, None]
     bind_pose = Pose(skeleton.names, skeleton.parents, heads, tails, orientations, joint_rotations)
