@@ -879,7 +879,8 @@ class Skeleton:
     def _forward_kinematics_with_offsets(self, root: np.ndarray, levels: list) -> Pose:
         """Forward kinematics with offsets and frame rotations (see the module documentation).
 
-        Only the joint orientations need the walk a level at a time; the bone frames, the steps
+        The joint orientations and the heads compose down the tree by doubling (:meth:`_jumps`:
+        ``ceil(log2(depth + 1))`` vectorised rounds over all bones); the bone frames, the steps
         from each parent's head and the tails are one vectorised step each over all bones.
         """
         n = self.n_bones
