@@ -39,20 +39,31 @@ def cpu_timed(function, repeats: int = 15, warmup: int = 2) -> tuple[float, floa
     return _repeated(function, time.thread_time, repeats, warmup)
 
 
+def rounds_ms(tasks, clock=time.perf_counter, repeats: int = 15, warmup: int = 2) -> tuple[list, list]:
+    """``tasks`` timed in rounds, one run of each per round: the median time of each in
+    milliseconds, and the median over the rounds of each one's time over the first's.
+
+    On a shared machine whose speed drifts, every task of a round sees the same spell, so the
+    per-round ratios hold where ratios of separately timed medians swing. ``clock`` is
+    ``time.perf_counter`` (wall) or ``time.thread_time`` (this thread's CPU time).
+    """
+    for _ in range(warmup):
+        for task in tasks:
+            task()
+    times = np.empty((repeats, len(tasks)))
+    for r in range(repeats):
+        for k, task in enumerate(tasks):
+            start = clock()
+            task()
+            times[r, k] = clock() - start
+    return (np.median(times, axis=0) * 1e3).tolist(), np.median(times / times[:, :1], axis=0).tolist()
+
+
 def paired_ms(baseline, candidate, repeats: int = 9, warmup: int = 2) -> tuple[float, float, float]:
     """Medians of ``baseline`` and ``candidate`` timed in alternation, and the median of their
-    per-pair ratios: on a shared machine whose speed drifts, both see the same spell."""
-    for _ in range(warmup):
-        baseline(), candidate()
-    pairs = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        baseline()
-        middle = time.perf_counter()
-        candidate()
-        pairs.append((middle - start, time.perf_counter() - middle))
-    floor, ours = np.array(pairs).T * 1e3
-    return float(np.median(floor)), float(np.median(ours)), float(np.median(ours / floor))
+    per-pair ratios (:func:`rounds_ms` of the two)."""
+    (floor, ours), (_, ratio) = rounds_ms([baseline, candidate], repeats=repeats, warmup=warmup)
+    return floor, ours, ratio
 
 
 def median_ms(function, repeats: int = 15, warmup: int = 2) -> float:

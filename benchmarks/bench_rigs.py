@@ -20,6 +20,7 @@ import base64
 import json
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
@@ -29,7 +30,7 @@ from skinlab.core.mesh import compute_normals
 from skinlab.models.samples import sample_path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from _timing import cpu_timed, median_ms, paired_ms, tiled, timed, verdict  # noqa: E402
+from _timing import median_ms, paired_ms, rounds_ms, tiled, verdict  # noqa: E402
 
 FRAMES = 4_000
 
@@ -51,22 +52,19 @@ def bench_gltf() -> None:
         doc = json.loads(path.read_text(encoding="utf-8"))
         del doc["animations"]  # the same buffers: only the 3 animations' 63 channels are not imported
         still.write_text(json.dumps(doc), encoding="utf-8")
-        tasks = (baseline, load_and_skin, lambda: load_and_skin(still), lambda: array_floor(path))
-        (floor, floor_best), (ours, ours_best), (without, without_best), (arrays, arrays_best) = map(timed, tasks)
-        cpu = [cpu_timed(task)[0] for task in tasks]
-    ratio = ours / floor
+        tasks = [baseline, load_and_skin, lambda: load_and_skin(still), lambda: array_floor(path)]
+        (floor, ours, without, arrays), ratios = rounds_ms(tasks, repeats=41)
+        _, cpu = rounds_ms(tasks, time.thread_time, repeats=41)
+    ratio = ratios[1]
     print(f"Fox.gltf: json.load + b64decode {floor:7.2f} ms   load_gltf + skin {ours:7.2f} ms   ratio {ratio:5.2f}")
-    print(f"          without the animations' import {without:7.2f} ms   ratio {without / floor:5.2f}")
+    print(f"          without the animations' import {without:7.2f} ms   ratio {ratios[2]:5.2f}")
     print(f"          array floor (json, base64, accessors, normals, rotations, palette skin) {arrays:7.2f} ms", end="")
-    print(f"   ratio {arrays / floor:5.2f}")
+    print(f"   ratio {ratios[3]:5.2f}")
     print(
-        f"          best of 15: ratio {ours_best / floor_best:5.2f}, without animations "
-        f"{without_best / floor_best:5.2f}, array floor {arrays_best / floor_best:5.2f}"
+        f"          CPU time (thread_time: not the other processes' slices): ratio {cpu[1]:5.2f}, "
+        f"without animations {cpu[2]:5.2f}, array floor {cpu[3]:5.2f}"
     )
-    print(
-        f"          CPU time (thread_time: not the other processes' slices): ratio {cpu[1] / cpu[0]:5.2f}, "
-        f"without animations {cpu[2] / cpu[0]:5.2f}, array floor {cpu[3] / cpu[0]:5.2f}"
-    )
+    print("          (ratios: medians over 41 rounds of one run of each task, each over the round's baseline)")
     print(f"          target <= 3x: {verdict(ratio, 3.0)}")
 
 

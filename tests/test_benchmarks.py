@@ -64,3 +64,25 @@ def test_msaa_floor_frame_is_a_resolved_empty_multisampled_frame(reference):
         assert image.shape == (48, 64, 4)
         np.testing.assert_array_equal(image, 255)
     assert measured.ctx.error == "GL_NO_ERROR"
+
+
+def test_rounds_take_each_tasks_ratio_within_its_round():
+    # a machine twice as slow in some rounds: the per-round ratios stay 3 and 0.5
+    sys.path.insert(0, str(BENCHMARKS))
+    try:
+        import _timing
+    finally:
+        sys.path.remove(str(BENCHMARKS))
+    fast, slow = [2.0, 6.0, 1.0], [4.0, 12.0, 2.0]
+    durations = iter(fast + slow + fast + slow + slow)
+    now = [0.0]
+
+    def clock():
+        return now[0]
+
+    def task():
+        now[0] += next(durations) / 1e3
+
+    medians, ratios = _timing.rounds_ms([task, task, task], clock, repeats=5, warmup=0)
+    np.testing.assert_allclose(ratios, [1.0, 3.0, 0.5])
+    np.testing.assert_allclose(medians, [4.0, 12.0, 2.0])
