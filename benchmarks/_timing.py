@@ -27,25 +27,15 @@ def timed(function, repeats: int = 15, warmup: int = 2) -> tuple[float, float]:
     return _repeated(function, time.perf_counter, repeats, warmup)
 
 
-def cpu_timed(function, repeats: int = 15, warmup: int = 2) -> tuple[float, float]:
-    """``(median, best)`` CPU time of ``function()`` in milliseconds, this thread's (``time.thread_time``).
-
-    On a machine shared with busy processes the wall time of a run of a few milliseconds
-    includes the slices the scheduler gave to the others, the more of them the longer the run,
-    so wall-time ratios between a short and a long task grow with the load; the calling
-    thread's CPU time does not (nor does it count OpenBLAS threads spinning after a call). For
-    single-threaded work only.
-    """
-    return _repeated(function, time.thread_time, repeats, warmup)
-
-
 def rounds_ms(tasks, clock=time.perf_counter, repeats: int = 15, warmup: int = 2) -> tuple[list, list]:
     """``tasks`` timed in rounds, one run of each per round: the median time of each in
     milliseconds, and the median over the rounds of each one's time over the first's.
 
     On a shared machine whose speed drifts, every task of a round sees the same spell, so the
     per-round ratios hold where ratios of separately timed medians swing. ``clock`` is
-    ``time.perf_counter`` (wall) or ``time.thread_time`` (this thread's CPU time).
+    ``time.perf_counter`` (wall) or ``time.thread_time``: this thread's CPU time, without the
+    slices the scheduler gives other processes (nor OpenBLAS threads spinning after a call);
+    for single-threaded work only.
     """
     for _ in range(warmup):
         for task in tasks:

@@ -85,6 +85,7 @@ def multiply(p, q) -> np.ndarray:
 
 
 _LEFT_INDEX = np.array([[0, 1, 2, 3], [1, 0, 3, 2], [2, 3, 0, 1], [3, 2, 1, 0]])
+_CONJUGATE_SIGN = np.array([1.0, -1.0, -1.0, -1.0])
 _LEFT_SIGN = np.array([[1.0, -1.0, -1.0, -1.0], [1.0, 1.0, -1.0, 1.0], [1.0, 1.0, 1.0, -1.0], [1.0, -1.0, 1.0, 1.0]])
 
 
@@ -138,8 +139,12 @@ def conjugate(q) -> np.ndarray:
     -------
     numpy.ndarray, shape (..., 4)
     """
-    q = _as_quaternion(q)
-    return q * np.array([1.0, -1.0, -1.0, -1.0])
+    return _conjugate_unchecked(_as_quaternion(q))
+
+
+def _conjugate_unchecked(q: np.ndarray) -> np.ndarray:
+    """:func:`conjugate` of a float array ``q (..., 4)``, without validating."""
+    return q * _CONJUGATE_SIGN
 
 
 def norm(q) -> np.ndarray:

@@ -59,8 +59,6 @@ __all__ = [
 
 SKINNING_METHODS = ("lbs", "dqs", "palette")
 
-_CONJUGATE = np.array([1.0, -1.0, -1.0, -1.0])
-
 
 def _normalized(v: np.ndarray) -> np.ndarray:
     """Unit rows; a zero row (weights cancelling exactly) falls back to ``(0, 1, 0)``."""
@@ -144,7 +142,7 @@ def _rest_to_pose(binding: Binding, pose: Pose) -> np.ndarray:
     bind_pose = binding.bind_pose
     if pose.rigid and bind_pose.rigid:
         # both poses' orientations are float (n, 4) arrays: the product needs no checks, to_matrix normalises it
-        relative = quat._multiply_unchecked(pose.orientations, bind_pose.orientations * _CONJUGATE)
+        relative = quat._multiply_unchecked(pose.orientations, quat._conjugate_unchecked(bind_pose.orientations))
         rotation = quat.to_matrix(relative)
     else:
         rotation = pose.joint_matrices()[:, :3, :3] @ np.linalg.inv(bind_pose.joint_matrices()[:, :3, :3])

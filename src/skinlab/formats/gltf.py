@@ -869,7 +869,7 @@ def _tails(parents: np.ndarray, rotations: np.ndarray, offsets: np.ndarray) -> n
     leaves = ~inner
     leaves[0] = False
     if leaves.any():  # the rotations are unit quaternions: their conjugates undo them
-        direction = quat._rotate_unit(offsets[leaves], rotations[leaves] * [1.0, -1.0, -1.0, -1.0])
+        direction = quat._rotate_unit(offsets[leaves], quat._conjugate_unchecked(rotations[leaves]))
         size = np.linalg.norm(direction, axis=1)
         length = 0.5 * np.linalg.norm(tails[parents[leaves]], axis=1)
         usable = (size > 0) & (length > 0)
