@@ -299,6 +299,34 @@ def test_animated_scale_is_refused_naming_the_channel(tmp_path):
         load_gltf(_write(tmp_path, doc))
 
 
+def test_two_channels_for_one_target_are_refused(tmp_path):
+    doc = _document("SimpleSkin.gltf")
+    channel = doc["animations"][0]["channels"][0]
+    doc["animations"][0]["channels"].append(json.loads(json.dumps(channel)))  # the specification forbids a repeat
+    with pytest.raises(ValueError, match=r"animations\[0\]\.channels\[1\]\.target: a second channel for node"):
+        load_gltf(_write(tmp_path, doc))
+
+
+@pytest.mark.parametrize(
+    ("edit", "message"),
+    [
+        (_set(["accessors", 1, "byteOffset"], 2), "accessors[1].byteOffset: 2 is not a multiple of the component size"),
+        (_set(["accessors", 1, "byteOffset"], -4), "accessors[1].byteOffset: expected an integer >= 0, got -4"),
+        (_set(["accessors", 1, "count"], 0), "accessors[1].count: expected an integer >= 1, got 0"),
+        (_set(["accessors", 1, "count"], 2.0), "accessors[1].count: expected an integer >= 1, got 2.0"),
+        (_set(["accessors", 1, "componentType"], 5126.0), "accessors[1].componentType: 5126.0 is not"),
+        (_set(["accessors", 1, "type"], ["VEC3"]), "accessors[1].type: ['VEC3'] is not a glTF accessor type"),
+        (_set(["accessors", 1, "normalized"], True), "accessors[1].normalized: only integer components"),
+        (_set(["accessors", 1, "bufferView"], 9), "accessors[1].bufferView: 9 is not an index into bufferViews"),
+    ],
+)
+def test_bad_float_accessors_name_the_field(tmp_path, edit, message):
+    doc = _document("SimpleSkin.gltf")
+    edit(doc)
+    with pytest.raises(ValueError, match=re.escape(message)):
+        load_gltf(_write(tmp_path, doc))
+
+
 @pytest.mark.parametrize(
     ("edit", "message"),
     [

@@ -102,9 +102,14 @@ _SCALE_TOLERANCE = 1e-5
 """Relative spread of a scale's components (or an animated scale's values) still read as uniform/static."""
 _BIND_SCALE_TOLERANCE = 1e-6
 """How far from the identity the stretch the inverse bind matrices leave may be before the mesh is scaled by it."""
-_ROTATION_METHODS = {"STEP": "step", "LINEAR": "slerp", "CUBICSPLINE": "cubic"}
-_TRANSLATION_METHODS = {"STEP": "step", "LINEAR": "linear", "CUBICSPLINE": "cubic"}
-"""The Track interpolation of each glTF sampler interpolation, for rotations and for translations."""
+_METHODS = {
+    "rotation": {"STEP": "step", "LINEAR": "slerp", "CUBICSPLINE": "cubic"},
+    "translation": {"STEP": "step", "LINEAR": "linear", "CUBICSPLINE": "cubic"},
+    "scale": {"STEP": "step", "LINEAR": "linear", "CUBICSPLINE": "cubic"},
+}
+"""The Track interpolation of each glTF sampler interpolation, by the channel's path."""
+_PATHS = ("translation", "rotation", "scale", "weights")
+"""The glTF animation channel paths."""
 _ZERO_QUATERNION = 1e-6
 """A rotation key shorter than this is the zero quaternion (no rotation to normalise to)."""
 _UNEVEN = 1e8
@@ -321,9 +326,37 @@ class _File:
     def accessor(self, index, where: str) -> np.ndarray:
         """The values of accessor ``index``, shape (count, width), read-only: float64 (float or
         normalized components) or the file's integers."""
-        if type(index) is int and index in self._accessors:
-            return self._accessors[index]
-        accessor = self.item("accessors", index, where)
+        values = self._accessors.get(index) if type(index) is int else None
+        if values is not None:
+            return values
+        accessors = self._lists.get("accessors") or self.items("accessors")
+        accessor = accessors[index] if type(index) is int and 0 <= index < len(accessors) else None
+        if type(accessor) is not dict:
+            self.item("accessors", index, where)  # fails naming it
+        get = accessor.get
+        component, kind, count = get("componentType"), get("type"), get("count")
+        view, offset = get("bufferView"), get("byteOffset", 0)
+        if (  # a plain float accessor, most of a file's: a slice of its view's float64 rows
+            component == 5126
+            and type(component) is int
+            and type(kind) is str
+            and kind in _WIDTH
+            and type(count) is int
+            and count >= 1
+            and type(offset) is int
+            and offset >= 0
+            and view is not None
+            and get("sparse") is None
+            and get("normalized", False) is not True
+        ):
+            values = self._float_rows(view, offset, count, _WIDTH[kind], index)
+        else:
+            values = self._general(accessor, index)
+        self._accessors[index] = values
+        return values
+
+    def _general(self, accessor: dict, index: int) -> np.ndarray:
+        """:meth:`accessor` for accessor ``index`` (``accessor`` its object) of any kind, checked."""
         name = f"accessors[{index}]"
         component = accessor.get("componentType")
         if type(component) is not int or component not in _COMPONENTS:
@@ -334,63 +367,56 @@ class _File:
         if kind in ("MAT2", "MAT3") and component != 5126:
             self.fail(f"{name}.type: {kind} with {component} components (column padding) is not read")
         width = _WIDTH[kind]
-        count = accessor.get("count")
-        if type(count) is not int or count < 1:
-            self.integer(accessor, "count", name, low=1)  # fails naming it
+        count = self.integer(accessor, "count", name, low=1)
         dtype = _COMPONENTS[component]
         sparse = accessor.get("sparse")
         normalized = accessor.get("normalized", False) is True
-        if component == 5126 and sparse is None and not normalized and "bufferView" in accessor:
-            offset = accessor.get("byteOffset", 0)
-            if type(offset) is not int or offset < 0:
-                self.integer(accessor, "byteOffset", name, default=0)  # fails naming it
-            values = self._float_rows(accessor["bufferView"], offset, count, width, name, index)
+        if "bufferView" in accessor:
+            offset = self.integer(accessor, "byteOffset", name, default=0)
+            values = self._read(accessor["bufferView"], offset, count, dtype, width, name)
         else:
-            if "bufferView" in accessor:
-                offset = self.integer(accessor, "byteOffset", name, default=0)
-                values = self._read(accessor["bufferView"], offset, count, dtype, width, name)
-            else:
-                values = np.zeros((count, width), dtype=dtype)
-            if sparse is not None:
-                values = self._sparse(sparse, values, component, width, f"{name}.sparse")
-            if normalized:
-                if component not in _NORMALIZE:
-                    self.fail(f"{name}.normalized: only integer components can be normalized")
-                values = np.maximum(values / _NORMALIZE[component], -1.0)
-            elif component == 5126:
-                values = _finite(values.astype(np.float64), self, name)
+            values = np.zeros((count, width), dtype=dtype)
+        if sparse is not None:
+            values = self._sparse(sparse, values, component, width, f"{name}.sparse")
+        if normalized:
+            if component not in _NORMALIZE:
+                self.fail(f"{name}.normalized: only integer components can be normalized")
+            values = np.maximum(values / _NORMALIZE[component], -1.0)
+        elif component == 5126:
+            values = _finite(values.astype(np.float64), self, name)
         values.flags.writeable = False
-        self._accessors[index] = values
         return values
 
-    def _float_rows(self, view_index, byte_offset: int, count: int, width: int, name: str, index: int) -> np.ndarray:
-        """Accessor ``index`` (``name``): its float32 rows (count, width) from buffer view
-        ``view_index``, as float64.
+    def _float_rows(self, view_index, byte_offset: int, count: int, width: int, index: int) -> np.ndarray:
+        """Accessor ``index``: its float32 rows (count, width) from buffer view ``view_index``, as
+        float64, read-only.
 
         The view is converted once per element width and phase (``byte_offset`` modulo the
         stride) and checked for NaN once; each accessor reading it is then a slice (a file's
         animation samplers share a few views), recorded for :meth:`unit_rotations`.
         """
         checked = self._views.get(view_index) if type(view_index) is int else None
-        _, _, length, stride = checked or self.view(view_index, f"{name}.bufferView")
+        _, _, length, stride = checked or self.view(view_index, f"accessors[{index}].bufferView")
         element = 4 * width
         step = stride or element
         if byte_offset % 4 or step < element:
-            return _finite(self._read(view_index, byte_offset, count, _COMPONENTS[5126], width, name), self, name)
-        phase, first = byte_offset % step, byte_offset // step
+            return self._general(self.doc["accessors"][index], index)  # fails naming the offset or stride
+        first, phase = divmod(byte_offset, step)
         key = (view_index, width, phase)
-        if key not in self._float_views:
+        entry = self._float_views.get(key)
+        if entry is None:
             rows = (length - phase - element) // step + 1
             block = None
             if rows > 0:
-                block = self._read(view_index, phase, rows, _COMPONENTS[5126], width, name).astype(np.float64)
-            self._float_views[key] = (block, block is not None and math.isfinite(np.add.reduce(block, axis=None)))
-        block, finite = self._float_views[key]
-        if block is None or first + count > len(block):
-            self._read(view_index, byte_offset, count, _COMPONENTS[5126], width, name)  # fails naming the count
-        values = block[first : first + count]
+                block = self._read(view_index, phase, rows, _COMPONENTS[5126], width, "").astype(np.float64)
+                block.flags.writeable = False
+            finite = block is not None and math.isfinite(np.add.reduce(block, axis=None))
+            entry = self._float_views[key] = (block, finite)
+        block, finite = entry
+        if not finite or block is None or first + count > len(block):
+            return self._general(self.doc["accessors"][index], index)  # fails naming the count or the element
         self._float_slices[index] = key, first
-        return values if finite else _finite(values, self, name)
+        return block[first : first + count]
 
     def unit_rotations(self, index: int, values: np.ndarray, where: str) -> np.ndarray:
         """A sampler's ``output`` of rotations: accessor ``index`` read as ``values`` (count, 4),
@@ -437,7 +463,7 @@ class _File:
         if times[0] < 0:
             self.fail(f"{where}.input: key times must be >= 0, the first is {float(times[0])!r}")
         close = times[1:] - times[:-1] <= TIME_TOLERANCE
-        if np.any(close):
+        if close.any():
             k = int(np.argmax(close))
             self.fail(
                 f"{where}.input: key times must increase by more than {TIME_TOLERANCE} s; keys {k} and {k + 1} "
@@ -1145,7 +1171,8 @@ def _bound(file, mesh, bind_pose, bone_indices, weights, where) -> Binding:
 
 # ------------------------------------------------------------------------------ animations
 def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: list, statics: _Statics) -> dict:
-    if not file.items("animations"):
+    listed = file.items("animations")
+    if not listed:
         return {}
     by_node = {node: b for b, node in enumerate(joint_nodes)}
     ancestors = set()  # every node above a joint; a walk up stops where an earlier one went on
@@ -1156,52 +1183,61 @@ def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: lis
             ancestors.add(j)
     ancestors -= set(joint_nodes)
     n_nodes = len(nodes.nodes)
+    folds = statics.folds
+    known_times = file._key_times  # input accessor -> its checked key times
     result = {}
-    for a, animation in enumerate(file.items("animations")):
+    for a, animation in enumerate(listed):
         where = f"animations[{a}]"
         if not isinstance(animation, dict):
             file.fail(f"{where}: must be an object")
         samplers, channels = animation.get("samplers"), animation.get("channels")
         if not isinstance(samplers, list) or not isinstance(channels, list):
             file.fail(f"{where}: needs 'samplers' and 'channels' lists")
+        n_samplers = len(samplers)
         tracks = {}
         kinds = set()
+        starts = {}  # input accessor -> key times, of this animation's tracks
         for c, channel in enumerate(channels):
             target = channel.get("target") if type(channel) is dict else None
             if type(target) is not dict:
                 file.fail(f"{where}.channels[{c}]: needs a 'target' object")
             path = target.get("path")
-            if path not in ("translation", "rotation", "scale", "weights"):
+            if path not in _PATHS:
                 file.fail(f"{where}.channels[{c}].target.path: {path!r} is not a glTF animation path")
-            if path == "weights" or "node" not in target:
-                continue
-            node = target["node"]
-            if type(node) is not int or not 0 <= node < n_nodes:
-                file.item("nodes", node, f"{where}.channels[{c}].target.node")  # fails naming it
-            if node in ancestors:
-                file.fail(
-                    f"{where}.channels[{c}].target.node: animates {nodes.name(node)!r} above the root joint; "
-                    "not supported"
-                )
-            bone = by_node.get(node)
-            if bone is None:
+            node = target.get("node")
+            bone = by_node.get(node) if type(node) is int else None
+            if bone is None or path == "weights":  # a joint's node is an index into nodes, below the root
+                if path == "weights" or "node" not in target:
+                    continue
+                if type(node) is not int or not 0 <= node < n_nodes:
+                    file.item("nodes", node, f"{where}.channels[{c}].target.node")  # fails naming it
+                if node in ancestors:
+                    file.fail(
+                        f"{where}.channels[{c}].target.node: animates {nodes.name(node)!r} above the root joint; "
+                        "not supported"
+                    )
                 continue
             index = channel.get("sampler")
-            if type(index) is not int:
-                file.fail(f"{where}.channels[{c}].sampler: expected an index into {where}.samplers")
-            if not 0 <= index < len(samplers) or type(samplers[index]) is not dict:
+            sampler = samplers[index] if type(index) is int and 0 <= index < n_samplers else None
+            if type(sampler) is not dict:
+                if type(index) is not int:
+                    file.fail(f"{where}.channels[{c}].sampler: expected an index into {where}.samplers")
                 file.fail(f"{where}.channels[{c}].sampler: {index} is not an index into {where}.samplers")
-            sampler = samplers[index]
             interpolation = sampler.get("interpolation", "LINEAR")
-            if interpolation not in ("LINEAR", "STEP", "CUBICSPLINE"):
+            method = _METHODS[path].get(interpolation) if type(interpolation) is str else None
+            if method is None:
                 file.fail(
                     f"{where}.samplers[{index}].interpolation: {interpolation!r} is not LINEAR, STEP or CUBICSPLINE"
                 )
             s_where = f"{where}.samplers[{index}]"
-            times = file.key_times(sampler.get("input"), s_where)
-            values = file.accessor(sampler.get("output"), f"{s_where}.output")
+            key_index = sampler.get("input")
+            times = known_times.get(key_index) if type(key_index) is int else None
+            if times is None:
+                times = file.key_times(key_index, s_where)
+            output = sampler.get("output")
+            values = file.accessor(output, f"{s_where}.output")
             width = 4 if path == "rotation" else 3
-            per_key = 3 if interpolation == "CUBICSPLINE" else 1
+            per_key = 3 if method == "cubic" else 1
             if values.dtype != np.float64:
                 file.fail(f"{s_where}.output: {path} values must be float (or normalized integers for rotations)")
             if values.shape != (len(times) * per_key, width):
@@ -1210,22 +1246,25 @@ def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: lis
                     f"{len(times)} keys ({interpolation}), got {values.shape[0]} of width {values.shape[1]}"
                 )
             if path == "scale":
-                rest = np.array(file.floats(nodes.nodes[node], "scale", f"nodes[{node}]", 3, (1.0, 1.0, 1.0)))
-                spread = np.abs(values - rest).max() if per_key == 1 else np.abs(values[1::3] - rest).max()
-                if spread > _SCALE_TOLERANCE * max(1.0, np.abs(rest).max()):
-                    file.fail(
-                        f"{where}.channels[{c}]: animated scale of node {nodes.name(node)!r} "
-                        f"(changes by {spread:.3g}) is not supported"
-                    )
+                _static_scale(file, nodes, node, values[1::3] if per_key == 3 else values, f"{where}.channels[{c}]")
                 continue
-            if path == "rotation":
-                if per_key == 3:
-                    keys = values[1::3]
-                    if np.einsum("ij,ij->i", keys, keys).min() < _ZERO_QUATERNION**2:
-                        file.fail(f"{s_where}.output: a rotation key is the zero quaternion")
-                else:
-                    values = file.unit_rotations(sampler["output"], values, s_where)
-            tracks[(bone, path)] = (times, values, interpolation)
+            if per_key == 3:
+                track = _cubic(file, values, times, path, folds[bone], s_where)
+            elif path == "rotation":
+                turn = folds[bone][1]
+                values = file.unit_rotations(output, values, s_where)
+                if turn is not None:
+                    values = quat._normalize_unchecked(quat.multiply(turn, values))
+                track = Track._trusted(times, values, method)
+            else:
+                fixed = folds[bone][0]
+                if fixed is not None:  # the fixed nodes above the joint move its translation
+                    values = values @ fixed[:3, :3].T + fixed[:3, 3]
+                track = Track._trusted(times, values, method)
+            if (bone, path) in tracks:
+                file.fail(f"{where}.channels[{c}].target: a second channel for node {node}'s {path}")
+            tracks[bone, path] = track
+            starts[key_index] = times
             kinds.add(interpolation)
         if not tracks:
             continue
@@ -1233,51 +1272,57 @@ def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: lis
         name = name if isinstance(name, str) and name.strip() else f"animation{a}"
         if name in result:
             name = f"{name}.{a}"
-        result[name] = _tracked(file, tracks, kinds, skeleton, statics.folds)
+        start = min(float(times[0]) for times in starts.values())
+        result[name] = _tracked(tracks, kinds, start, skeleton)
     return result
 
 
-def _tracked(file: _File, tracks: dict, kinds: set, skeleton: Skeleton, folds: list) -> SkeletonAnimation:
+def _static_scale(file: _File, nodes: _Nodes, node: int, values: np.ndarray, where: str) -> None:
+    """Refuse a scale channel (``where``) of ``node`` whose key ``values`` (k, 3) leave its rest scale."""
+    rest = np.array(file.floats(nodes.nodes[node], "scale", f"nodes[{node}]", 3, (1.0, 1.0, 1.0)))
+    spread = np.abs(values - rest).max()
+    if spread > _SCALE_TOLERANCE * max(1.0, np.abs(rest).max()):
+        file.fail(f"{where}: animated scale of node {nodes.name(node)!r} (changes by {spread:.3g}) is not supported")
+
+
+def _cubic(file: _File, values: np.ndarray, times: np.ndarray, path: str, fold: tuple, where: str) -> Track:
+    """The ``"cubic"`` track of a CUBICSPLINE sampler (``where``): its ``values`` (3k, width) are
+    in-tangent, value and out-tangent per key (rotations x, y, z, w); ``fold`` is the joint's
+    ``(fixed, turn)`` (:class:`_Statics`). A cubic rotation's spline runs through the values as
+    given, normalised after sampling."""
+    parts = [values[0::3], values[1::3], values[2::3]]
+    fixed, turn = fold
+    if path == "rotation":
+        keys = parts[1]
+        if np.einsum("ij,ij->i", keys, keys).min() < _ZERO_QUATERNION**2:
+            file.fail(f"{where}.output: a rotation key is the zero quaternion")
+        parts = [p[:, [3, 0, 1, 2]] for p in parts]
+        if turn is not None:
+            parts = [quat.multiply(turn, p) for p in parts]
+    elif fixed is not None:
+        parts = [p @ fixed[:3, :3].T for p in parts]
+        parts[1] = parts[1] + fixed[:3, 3]  # the fixed offset moves the values, not the tangents
+    return Track._trusted(times, parts[1], "cubic", parts[0], parts[2])
+
+
+def _tracked(tracks: dict, kinds: set, start: float, skeleton: Skeleton) -> SkeletonAnimation:
     """One SkeletonAnimation keeping every channel's own key times, values and interpolation.
 
-    ``tracks[(bone, path)]`` holds the channel's key times, its values (LINEAR and STEP
-    rotations already w-first and unit, the rest as the file has them) and its interpolation. A
-    joint without a rotation channel gets a one-key track of its rest rotation at the
-    animation's first key time.
+    ``tracks[(bone, path)]`` is the channel's :class:`Track` (``path`` ``"rotation"`` or
+    ``"translation"``). A joint without a rotation channel gets a one-key track of its rest
+    rotation at the animation's first key time ``start`` (seconds); ``kinds`` are the samplers'
+    interpolations.
     """
-    start = np.array([min(float(key_times[0]) for key_times, _, _ in tracks.values())])
-    rest = skeleton.rotations
-    made = {}
-    for (b, path), (key_times, values, interpolation) in tracks.items():
-        above, turn = folds[b]
-        cubic = interpolation == "CUBICSPLINE"
-        parts = [values[0::3], values[1::3], values[2::3]] if cubic else [values]  # (in-tangents,) values(, out)
-        if path == "rotation":
-            if cubic:
-                parts = [p[:, [3, 0, 1, 2]] for p in parts]  # x, y, z, w in the file
-            if turn is not None:
-                parts = [quat.multiply(turn, p) for p in parts]
-                if not cubic:
-                    parts = [quat._normalize_unchecked(parts[0])]
-            method = _ROTATION_METHODS[interpolation]
-        else:
-            parts = [p if above is None else p @ above[:3, :3].T for p in parts]
-            if above is not None:  # the fixed offset moves the values, not the tangents
-                parts[len(parts) // 2] = parts[len(parts) // 2] + above[:3, 3]
-            method = _TRANSLATION_METHODS[interpolation]
-        if cubic:  # a cubic rotation's spline runs through the values as given, normalised after
-            made[(b, path)] = Track._trusted(key_times, parts[1], method, parts[0], parts[2])
-        else:
-            made[(b, path)] = Track._trusted(key_times, parts[0], method)
-    rotations = [  # a joint without a channel: its rest rotation (unit, a skeleton's), from the first key on
-        made.get((b, "rotation")) or Track._trusted(start, rest[b : b + 1]) for b in range(skeleton.n_bones)
-    ]
-    moved = sorted(b for b, path in made if path == "translation")
+    rotations = [tracks.get((b, "rotation")) for b in range(skeleton.n_bones)]
+    if None in rotations:  # a joint without a channel: its rest rotation (unit, a skeleton's), from the first key on
+        start, rest = np.array([start]), skeleton.rotations
+        rotations = [track or Track._trusted(start, rest[b : b + 1]) for b, track in enumerate(rotations)]
+    moved = sorted(b for b, path in tracks if path == "translation")
     return SkeletonAnimation._trusted(
         skeleton.names,
         rotations,
         tuple(skeleton.names[b] for b in moved),
-        [made[(b, "translation")] for b in moved],
+        [tracks[(b, "translation")] for b in moved],
         "step" if kinds == {"STEP"} else "slerp",
     )
 
