@@ -299,6 +299,28 @@ def test_animated_scale_is_refused_naming_the_channel(tmp_path):
         load_gltf(_write(tmp_path, doc))
 
 
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ('{"asset": {"version": "2.0"},\n "nodes": [,]}', "line 2: malformed JSON"),
+        ('{"asset": {"version": "2.0"}, "nodes": [{"translation": [NaN, 0, 0]}]}', "line 1: malformed JSON"),
+        ("[" * 5000 + "]" * 5000, "the JSON is nested too deeply"),
+        ("[1, 2]", "the top level must be a JSON object"),
+    ],
+)
+def test_malformed_json_names_the_line(tmp_path, text, message):
+    path = tmp_path / "bad.gltf"
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(ValueError, match=re.escape(f"{path}: {message}")):
+        load_gltf(path)
+
+
+def test_a_byte_order_mark_is_read(tmp_path):
+    path = tmp_path / "bom.gltf"
+    path.write_bytes(b"\xef\xbb\xbf" + (DATA / "SimpleSkin.gltf").read_bytes())
+    np.testing.assert_array_equal(load_gltf(path).mesh.positions, load_gltf(DATA / "SimpleSkin.gltf").mesh.positions)
+
+
 def test_two_channels_for_one_target_are_refused(tmp_path):
     doc = _document("SimpleSkin.gltf")
     channel = doc["animations"][0]["channels"][0]

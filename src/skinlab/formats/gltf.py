@@ -75,6 +75,8 @@ from typing import NamedTuple
 from urllib.parse import unquote
 
 import numpy as np
+import orjson
+import pybase64
 
 from skinlab._version import __version__
 from skinlab.core import quaternion as quat
@@ -167,11 +169,11 @@ class _File:
             except UnicodeDecodeError:
                 self.fail("the file is neither UTF-8 JSON nor a GLB container")
         try:
-            self.doc = json.loads(text)
-        except json.JSONDecodeError as exc:
+            self.doc = orjson.loads(text)
+        except orjson.JSONDecodeError as exc:
+            if exc.msg.startswith("depth limit"):
+                self.fail("the JSON is nested too deeply")
             self.fail(f"line {exc.lineno}: malformed JSON ({exc.msg})")
-        except RecursionError:
-            self.fail("the JSON is nested too deeply")
         if not isinstance(self.doc, dict):
             self.fail("the top level must be a JSON object")
         asset = self.doc.get("asset")
@@ -275,7 +277,7 @@ class _File:
             if not head.endswith(";base64"):
                 self.fail(f"{name}.uri: only base64 data URIs are read")
             try:
-                data = base64.b64decode(payload, validate=True)
+                data = pybase64.b64decode(payload, validate=True)
             except (binascii.Error, ValueError):
                 self.fail(f"{name}.uri: the base64 data is malformed")
         else:
