@@ -247,3 +247,20 @@ def test_the_left_matrix_product_and_the_componentwise_cross_product_equal_the_r
     a, b = rng.normal(size=(2, 50, 3))
     np.testing.assert_allclose(Q._cross(a, b), np.cross(a, b), atol=1e-12)
     np.testing.assert_allclose(Q._cross(a[0], b), np.cross(a[0], b), atol=1e-12)
+
+
+def test_the_rotated_y_axis_is_the_rotation_matrix_second_column():
+    rng = np.random.default_rng(22)
+    q = Q.normalize(rng.normal(size=(50, 4)))
+    np.testing.assert_allclose(Q._rotate_y_unit(q), Q.to_matrix(q)[:, :, 1], atol=1e-12)
+    np.testing.assert_allclose(Q._rotate_y_unit(q), Q.rotate([0.0, 1.0, 0.0], q), atol=1e-12)
+
+
+def test_the_shortest_arc_of_unit_vectors_turns_one_into_the_other():
+    rng = np.random.default_rng(23)
+    b = rng.normal(size=(50, 3))
+    b /= np.linalg.norm(b, axis=1, keepdims=True)
+    b[0] = (0.0, -1.0, 0.0)  # opposite the y axis: half a turn
+    q = Q._from_two_vectors_unit(np.array([0.0, 1.0, 0.0]), b)
+    np.testing.assert_allclose(Q.rotate([0.0, 1.0, 0.0], q), b, atol=1e-12)
+    np.testing.assert_allclose(q, Q.from_two_vectors([0.0, 1.0, 0.0], b * 3.0), atol=1e-12)

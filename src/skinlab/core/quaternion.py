@@ -259,8 +259,12 @@ def from_two_vectors(a, b) -> np.ndarray:
         Unit quaternion ``q`` with ``rotate(a/|a|, q) == b/|b|``. For opposite vectors the
         rotation is by π about an axis perpendicular to ``a``.
     """
-    a = _unit_axis(a, "a")
-    b = _unit_axis(b, "b")
+    return _from_two_vectors_unit(_unit_axis(a, "a"), _unit_axis(b, "b"))
+
+
+def _from_two_vectors_unit(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """:func:`from_two_vectors` for float arrays of unit vectors ``a, b (..., 3)`` (broadcasting),
+    without validating."""
     a, b = np.broadcast_arrays(a, b)
     q = np.empty(a.shape[:-1] + (4,))
     q[..., 0] = 1.0 + np.sum(a * b, axis=-1)
@@ -302,6 +306,17 @@ def _rotate_unit(v: np.ndarray, q: np.ndarray) -> np.ndarray:
     w, u = q[..., :1], q[..., 1:]
     uv = _cross(u, v)
     return v + 2.0 * w * uv + 2.0 * _cross(u, uv)
+
+
+def _rotate_y_unit(q: np.ndarray) -> np.ndarray:
+    """The y axis ``(0, 1, 0)`` rotated by unit quaternions ``q (m, 4)``, shape (m, 3), without
+    validating: the second column of :func:`to_matrix`, ``(2(xy - wz), 1 - 2(x^2 + z^2), 2(yz + wx))``."""
+    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    out = np.empty((len(q), 3))
+    out[:, 0] = 2.0 * (x * y - w * z)
+    out[:, 1] = 1.0 - 2.0 * (x * x + z * z)
+    out[:, 2] = 2.0 * (y * z + w * x)
+    return out
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:

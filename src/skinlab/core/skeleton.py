@@ -765,7 +765,7 @@ class Skeleton:
         for p in self._parents:
             depth.append(0 if p < 0 else depth[p] + 1)
         depth = np.array(depth)
-        levels = [np.flatnonzero(depth == d) for d in range(depth.max() + 1)]
+        levels = np.split(np.argsort(depth, kind="stable"), np.cumsum(np.bincount(depth))[:-1])  # ascending in each
         n = len(key)
         ancestor = np.array([n if p < 0 else p for p in key] + [n])
         jumps = []
@@ -894,11 +894,11 @@ class Skeleton:
         # ancestors down (the sentinel row n the identity), after the last its joint orientation
         joints = np.vstack([rotations, _IDENTITY])
         jumps = self._jumps()
-        for ancestor in jumps:
-            joints = quat._normalize_unchecked(quat._multiply_unchecked(joints[ancestor], joints))
-        joints = joints[:n]
+        for ancestor in jumps:  # (unit to rounding: normalised once, after)
+            joints = quat._multiply_unchecked(joints[ancestor], joints)
+        joints = quat._normalize_unchecked(joints[:n])
         orientations = quat._normalize_unchecked(quat._multiply_unchecked(joints, frames))
-        along = quat._rotate_unit(BONE_DIRECTION, orientations) * lengths
+        along = quat._rotate_y_unit(orientations) * lengths  # BONE_DIRECTION is the y axis
         above = np.maximum(parents, 0)
         steps = np.zeros((n + 1, 3))  # each head from its parent's, world frame; the root's is root
         steps[:n] = np.where(has_offset[:, None], quat._rotate_unit(offsets, joints[above]), along[above])
@@ -920,7 +920,7 @@ class Skeleton:
                 local[b] = local[b] @ a
             if pre is not None:
                 local[b] = pre @ local[b]
-        along = quat._rotate_unit(BONE_DIRECTION, frames) * lengths  # each bone's tail in its joint frame
+        along = quat._rotate_y_unit(frames) * lengths  # each bone's tail in its joint frame (BONE_DIRECTION: y)
         steps = np.array([along[max(p, 0)] if o is None else o for o, p in zip(self._offsets, self._parents)])
         world = np.empty((n, 3, 3))
         heads = np.empty((n, 3))

@@ -141,9 +141,9 @@ def _rest_to_pose(binding: Binding, pose: Pose) -> np.ndarray:
     """
     bind_pose = binding.bind_pose
     if pose.rigid and bind_pose.rigid:
-        # both poses' orientations are float (n, 4) arrays: the product needs no checks, to_matrix normalises it
+        # both poses' orientations are unit float (n, 4) arrays: their product needs no checks
         relative = quat._multiply_unchecked(pose.orientations, quat._conjugate_unchecked(bind_pose.orientations))
-        rotation = quat.to_matrix(relative)
+        rotation = quat._to_matrix_unit(quat._normalize_unchecked(relative))
     else:
         rotation = pose.joint_matrices()[:, :3, :3] @ np.linalg.inv(bind_pose.joint_matrices()[:, :3, :3])
     translation = pose.heads - np.einsum("bij,bj->bi", rotation, bind_pose.heads)

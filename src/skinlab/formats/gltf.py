@@ -804,10 +804,11 @@ def _skeleton(file: _File, nodes: _Nodes, joints: list, where: str):
     if not np.isfinite(lengths).all():
         b = int(np.argmax(~np.isfinite(lengths)))
         file.fail(f"nodes[{joints[order[b]]}] (joint {order[b]} of {where}): its bone's length overflows")
-    frames = np.tile(quat.identity(), (n, 1))
+    frames = np.zeros((n, 4))
+    frames[:, 0] = 1.0  # the identity, for a bone of length zero
     drawn = lengths > 0
-    if drawn.any():
-        frames[drawn] = quat.from_two_vectors(BONE_DIRECTION, tails[drawn])
+    if drawn.any():  # (finite tails, checked above)
+        frames[drawn] = quat._from_two_vectors_unit(BONE_DIRECTION, tails[drawn] / lengths[drawn, None])
     maps = [None] * n, [None] * n
     if affine:
         try:
@@ -1003,10 +1004,10 @@ def _stacked(arrays: list) -> np.ndarray:
 def _four_largest(file: _File, joints: np.ndarray, weights: np.ndarray, where: str):
     """Merge repeated joints, keep the four largest weights per vertex, renormalize, sort descending."""
     totals = weights.sum(axis=1)
-    if np.any(totals <= 1e-12):
+    if (totals <= 1e-12).any():
         file.fail(f"{where}: vertex {int(np.argmax(totals <= 1e-12))} has no weight on any joint")
     weights = weights / totals[:, None]
-    if not np.all(weights[:, :-1] >= weights[:, 1:]):  # exporters mostly write them sorted already
+    if not (weights[:, :-1] >= weights[:, 1:]).all():  # exporters mostly write them sorted already
         order = np.argsort(-weights, axis=1, kind="stable")
         joints = np.take_along_axis(joints, order, axis=1)
         weights = np.take_along_axis(weights, order, axis=1)
@@ -1090,7 +1091,7 @@ def _binding(file, mesh, skeleton, frames, ibm, statics, bone_indices, weights, 
                 file.fail(f"{where}.inverseBindMatrices: the mesh at the scale they bind at: {exc}")
     heads = -(bind_rotation @ combined[:, :3, 3:])[:, :, 0]
     orientations = quat._normalize_unchecked(quat._multiply_unchecked(joint_rotations, frames))  # unit, finite
-    tails = heads + quat._rotate_unit(BONE_DIRECTION, orientations) * skeleton.lengths[:, None]
+    tails = heads + quat._rotate_y_unit(orientations) * skeleton.lengths[:, None]  # along BONE_DIRECTION, y
     bind_pose = Pose(skeleton.names, skeleton.parents, heads, tails, orientations, joint_rotations)
     return _bound(file, mesh, bind_pose, bone_indices, weights, where)
 
@@ -1110,7 +1111,7 @@ def _affine_binding(file, mesh, skeleton, frames, ibm, bone_indices, weights, wh
         file.fail(f"{where}.inverseBindMatrices: they are out of float64's reach")
     heads = bind[:, :3, 3]
     orientations = quat._normalize_unchecked(quat._multiply_unchecked(joint_rotations, frames))  # unit, finite
-    along = quat._rotate_unit(BONE_DIRECTION, frames) * skeleton.lengths[:, None]  # tails in the joint frames
+    along = quat._rotate_y_unit(frames) * skeleton.lengths[:, None]  # tails in the joint frames (y: BONE_DIRECTION)
     tails = heads + np.einsum("bij,bj->bi", bind[:, :3, :3], along)
     bind_pose = Pose(skeleton.names, skeleton.parents, heads, tails, orientations, joint_rotations, stretch)
     return _bound(file, mesh, bind_pose, bone_indices, weights, where)
