@@ -3,7 +3,9 @@
 Run: ``make bench`` or ``.venv/bin/python benchmarks/bench_rigs.py``.
 
 - Loading the embedded Fox ``.gltf`` and skinning it, against ``json.load`` plus
-  ``base64.b64decode`` of the same file (target: within 3x).
+  ``base64.b64decode`` of the same file (target: within 3x); beside it the same parsing with
+  the libraries ``load_gltf`` parses with (``orjson``, ``pybase64``), which take a fifth of that
+  time.
 - Loading a 4,000-frame BVH (the CMU clip's header and its 16 frames repeated with noise),
   against ``numpy.loadtxt`` on its MOTION block, the two timed in alternation (target: within 2x).
 - Sampling one pose of an animation (``apply``: every track at one time), the Fox's ``Walk`` (its
@@ -24,6 +26,8 @@ import time
 from pathlib import Path
 
 import numpy as np
+import orjson
+import pybase64
 
 import skinlab
 from skinlab.core.mesh import compute_normals
@@ -52,8 +56,13 @@ def bench_gltf() -> None:
         doc = json.loads(path.read_text(encoding="utf-8"))
         del doc["animations"]  # the same buffers: only the 3 animations' 63 channels are not imported
         still.write_text(json.dumps(doc), encoding="utf-8")
-        tasks = [baseline, load_and_skin, lambda: load_and_skin(still), lambda: array_floor(path)]
-        (floor, ours, without, arrays), ratios = rounds_ms(tasks, repeats=41)
+
+        def own_parsing():  # what load_gltf parses the same file with
+            doc = orjson.loads(path.read_bytes())
+            return [pybase64.b64decode(b["uri"].split(",", 1)[1], validate=True) for b in doc["buffers"]]
+
+        tasks = [baseline, load_and_skin, lambda: load_and_skin(still), lambda: array_floor(path), own_parsing]
+        (floor, ours, without, arrays, parsing), ratios = rounds_ms(tasks, repeats=41)
         _, cpu = rounds_ms(tasks, time.thread_time, repeats=41)
     ratio = ratios[1]
     print(f"Fox.gltf: json.load + b64decode {floor:7.2f} ms   load_gltf + skin {ours:7.2f} ms   ratio {ratio:5.2f}")
@@ -63,6 +72,10 @@ def bench_gltf() -> None:
     print(
         f"          CPU time (thread_time: not the other processes' slices): ratio {cpu[1]:5.2f}, "
         f"without animations {cpu[2]:5.2f}, array floor {cpu[3]:5.2f}"
+    )
+    print(
+        f"          load_gltf's own parsing (orjson.loads + pybase64.b64decode) {parsing:7.2f} ms"
+        f"   ratio {ratios[4]:5.2f}"
     )
     print("          (ratios: medians over 41 rounds of one run of each task, each over the round's baseline)")
     print(f"          target <= 3x: {verdict(ratio, 3.0)}")

@@ -173,7 +173,7 @@ class Binding:
                 (
                     self.weights[start:stop].ravel(),
                     self.bone_indices[start:stop].ravel(),
-                    np.arange(0, rows * k + 1, k),
+                    np.arange(0, rows * k + 1, k, dtype=np.int32),
                 ),
                 shape=(rows, self.n_bones),
             )

@@ -39,23 +39,28 @@ def compute_normals(positions, triangles) -> np.ndarray:
     positions = np.asarray(positions, dtype=np.float64)
     triangles = np.asarray(triangles, dtype=np.int64)
     # a triangle soup (vertex k in triangle k // 3 only, as glTF's unindexed primitives): each
-    # vertex's sum is its one triangle's product
-    soup = triangles.size == len(positions) and np.array_equal(triangles.ravel(), np.arange(len(positions)))
+    # vertex's sum is its one triangle's product, so its normal is its triangle's
+    soup = triangles.size == len(positions) and bool((triangles.ravel() == np.arange(len(positions))).all())
     corners = positions.reshape(-1, 3, 3) if soup else positions[triangles]
     face = _cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
     if soup:
-        normals = np.repeat(face, 3, axis=0)
-    else:  # one weighted bincount sums each triangle's product into the 3 components of its 3 vertices
-        slots = (triangles * 3)[:, :, None] + np.arange(3)
-        spread = np.repeat(face, 3, axis=0).ravel()  # (an empty mesh counts in integers: hence the cast)
-        normals = np.bincount(slots.ravel(), spread, minlength=3 * len(positions)).astype(np.float64, copy=False)
-        normals = normals.reshape(-1, 3)
-    length = np.sqrt(np.einsum("ij,ij->i", normals, normals))
+        return np.repeat(_unit_rows(face), 3, axis=0)
+    # one weighted bincount sums each triangle's product into the 3 components of its 3 vertices
+    slots = (triangles * 3)[:, :, None] + np.arange(3)
+    spread = np.repeat(face, 3, axis=0).ravel()  # (an empty mesh counts in integers: hence the cast)
+    normals = np.bincount(slots.ravel(), spread, minlength=3 * len(positions)).astype(np.float64, copy=False)
+    return _unit_rows(normals.reshape(-1, 3))
+
+
+def _unit_rows(v: np.ndarray) -> np.ndarray:
+    """The rows of ``v (n, 3)`` normalised; a zero row becomes the fallback normal ``(0, 1, 0)``."""
+    length = np.sqrt(np.einsum("ij,ij->i", v, v))
     empty = length < 1e-300
     if empty.any():
-        normals[empty] = _FALLBACK_NORMAL
+        v = v.copy()
+        v[empty] = _FALLBACK_NORMAL
         length[empty] = 1.0
-    return normals / length[:, None]
+    return v / length[:, None]
 
 
 class Mesh:

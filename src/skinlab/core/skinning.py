@@ -43,6 +43,7 @@ from skinlab.core.dual_quaternion import (
     bone_dual_quaternions,
     dual_quaternion_apply,
 )
+from skinlab.core.mesh import _unit_rows
 from skinlab.core.skeleton import Pose
 from skinlab.core.validation import check_choice
 
@@ -58,17 +59,6 @@ __all__ = [
 ]
 
 SKINNING_METHODS = ("lbs", "dqs", "palette")
-
-
-def _normalized(v: np.ndarray) -> np.ndarray:
-    """Unit rows; a zero row (weights cancelling exactly) falls back to ``(0, 1, 0)``."""
-    length = np.sqrt(np.einsum("ij,ij->i", v, v))
-    zero = length < 1e-300
-    if zero.any():
-        v = v.copy()
-        v[zero] = (0.0, 1.0, 0.0)
-        length[zero] = 1.0
-    return v / length[:, None]
 
 
 def require_rigid(method: str, bind_pose: Pose, pose: Pose, instead: str = '"palette" or "lbs"') -> None:
@@ -127,7 +117,7 @@ def skin_reference(binding: Binding, pose: Pose):
         w = binding.weights[:, i, None]
         positions += w * (quat.rotate(binding.local_positions[:, i], q) + t)
         normals += w * quat.rotate(binding.local_normals[:, i], q)
-    return positions, _normalized(normals)
+    return positions, _unit_rows(normals)
 
 
 def _rest_to_pose(binding: Binding, pose: Pose) -> np.ndarray:
@@ -195,7 +185,7 @@ def skin(binding: Binding, pose: Pose, method: str = "lbs"):
         rotation = blended[:, :9].reshape(-1, 3, 3)
         np.add(np.einsum("nij,nj->ni", rotation, rest_positions[start:stop]), blended[:, 9:], out=positions[start:stop])
         normals[start:stop] = np.einsum("nij,nj->ni", rotation, rest_normals[start:stop])
-    return positions, _normalized(normals)
+    return positions, _unit_rows(normals)
 
 
 def bone_palette(bind_pose: Pose, pose: Pose) -> np.ndarray:
@@ -251,7 +241,7 @@ def skin_palette(binding: Binding, pose: Pose):
         linear = blended[:, :, :3]
         np.add(np.einsum("nij,nj->ni", linear, rest_positions[start:stop]), blended[:, :, 3], out=positions[start:stop])
         normals[start:stop] = np.einsum("nij,nj->ni", linear, rest_normals[start:stop])
-    return positions, _normalized(normals)
+    return positions, _unit_rows(normals)
 
 
 def skin_dqs_reference(binding: Binding, pose: Pose):
@@ -286,7 +276,7 @@ def skin_dqs_reference(binding: Binding, pose: Pose):
     blended = blend_dual_quaternions(bones, binding.bone_indices, binding.weights)
     positions = dual_quaternion_apply(blended, binding.mesh.positions)
     normals = quat.rotate(binding.mesh.normals, blended[:, :4])
-    return positions, _normalized(normals)
+    return positions, _unit_rows(normals)
 
 
 def skin_dqs(binding: Binding, pose: Pose):
@@ -327,4 +317,4 @@ def skin_dqs(binding: Binding, pose: Pose):
     blended /= np.sqrt(np.einsum("ij,ij->i", blended[:, :4], blended[:, :4]))[:, None]
     rotation = quat._to_matrix_unit(blended[:, :4])
     positions = np.einsum("nij,nj->ni", rotation, binding.mesh.positions) + _translation_unit(blended)
-    return positions, _normalized(np.einsum("nij,nj->ni", rotation, binding.mesh.normals))
+    return positions, _unit_rows(np.einsum("nij,nj->ni", rotation, binding.mesh.normals))

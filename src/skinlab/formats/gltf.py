@@ -327,7 +327,13 @@ class _File:
 
     def accessor(self, index, where: str) -> np.ndarray:
         """The values of accessor ``index``, shape (count, width), read-only: float64 (float or
-        normalized components) or the file's integers."""
+        normalized components) or the file's integers.
+
+        A plain float accessor (most of a file's) is a slice of its view's rows converted to
+        float64 once per element width and phase (its ``byteOffset`` modulo the stride) and
+        checked for NaN once (a file's animation samplers share a few views); the slice is
+        recorded for :meth:`unit_rotations`. Any other accessor is read by :meth:`_general`.
+        """
         values = self._accessors.get(index) if type(index) is int else None
         if values is not None:
             return values
@@ -338,7 +344,7 @@ class _File:
         get = accessor.get
         component, kind, count = get("componentType"), get("type"), get("count")
         view, offset = get("bufferView"), get("byteOffset", 0)
-        if (  # a plain float accessor, most of a file's: a slice of its view's float64 rows
+        if not (
             component == 5126
             and type(component) is int
             and type(kind) is str
@@ -351,10 +357,33 @@ class _File:
             and get("sparse") is None
             and get("normalized", False) is not True
         ):
-            values = self._float_rows(view, offset, count, _WIDTH[kind], index)
-        else:
-            values = self._general(accessor, index)
-        self._accessors[index] = values
+            values = self._accessors[index] = self._general(accessor, index)
+            return values
+        checked = self._views.get(view) if type(view) is int else None
+        _, _, length, stride = checked or self.view(view, f"accessors[{index}].bufferView")
+        width = _WIDTH[kind]
+        element = 4 * width
+        step = stride or element
+        if offset % 4 or step < element:
+            return self._general(accessor, index)  # fails naming the offset or the stride
+        first, phase = divmod(offset, step)
+        key = (view, width, phase)
+        entry = self._float_views.get(key)
+        if entry is None:
+            rows = (length - phase - element) // step + 1
+            block = None
+            if rows > 0:
+                block = self._read(view, phase, rows, _COMPONENTS[5126], width, "").astype(np.float64)
+                block.flags.writeable = False
+            finite = block is not None and math.isfinite(np.add.reduce(block, axis=None))
+            entry = self._float_views[key] = (block, finite)
+        block, finite = entry
+        if not finite or block is None or first + count > len(block):
+            # a NaN somewhere in the view (perhaps not in this accessor), or too few rows: read alone
+            values = self._accessors[index] = self._general(accessor, index)
+            return values
+        self._float_slices[index] = key, first
+        values = self._accessors[index] = block[first : first + count]
         return values
 
     def _general(self, accessor: dict, index: int) -> np.ndarray:
@@ -388,37 +417,6 @@ class _File:
             values = _finite(values.astype(np.float64), self, name)
         values.flags.writeable = False
         return values
-
-    def _float_rows(self, view_index, byte_offset: int, count: int, width: int, index: int) -> np.ndarray:
-        """Accessor ``index``: its float32 rows (count, width) from buffer view ``view_index``, as
-        float64, read-only.
-
-        The view is converted once per element width and phase (``byte_offset`` modulo the
-        stride) and checked for NaN once; each accessor reading it is then a slice (a file's
-        animation samplers share a few views), recorded for :meth:`unit_rotations`.
-        """
-        checked = self._views.get(view_index) if type(view_index) is int else None
-        _, _, length, stride = checked or self.view(view_index, f"accessors[{index}].bufferView")
-        element = 4 * width
-        step = stride or element
-        if byte_offset % 4 or step < element:
-            return self._general(self.doc["accessors"][index], index)  # fails naming the offset or stride
-        first, phase = divmod(byte_offset, step)
-        key = (view_index, width, phase)
-        entry = self._float_views.get(key)
-        if entry is None:
-            rows = (length - phase - element) // step + 1
-            block = None
-            if rows > 0:
-                block = self._read(view_index, phase, rows, _COMPONENTS[5126], width, "").astype(np.float64)
-                block.flags.writeable = False
-            finite = block is not None and math.isfinite(np.add.reduce(block, axis=None))
-            entry = self._float_views[key] = (block, finite)
-        block, finite = entry
-        if not finite or block is None or first + count > len(block):
-            return self._general(self.doc["accessors"][index], index)  # fails naming the count or the element
-        self._float_slices[index] = key, first
-        return block[first : first + count]
 
     def unit_rotations(self, index: int, values: np.ndarray, where: str) -> np.ndarray:
         """A sampler's ``output`` of rotations: accessor ``index`` read as ``values`` (count, 4),
@@ -691,8 +689,9 @@ def load_gltf(path, skin: int = 0) -> Rig:
     joints = skin_info.get("joints")
     if type(joints) is not list or not joints:
         file.fail(f"{where}.joints: must be a non-empty list of node indices")
-    for k, node in enumerate(joints):
-        file.item("nodes", node, f"{where}.joints[{k}]")
+    count = len(nodes.nodes)  # (every node an object: checked by _Nodes)
+    for k in [k for k, node in enumerate(joints) if type(node) is not int or not 0 <= node < count][:1]:
+        file.item("nodes", joints[k], f"{where}.joints[{k}]")  # fails naming the first that is not an index
     if len(set(joints)) != len(joints):
         file.fail(f"{where}.joints: a node is listed twice")
     skeleton, order, statics, frames = _skeleton(file, nodes, joints, where)
@@ -778,7 +777,11 @@ def _skeleton(file: _File, nodes: _Nodes, joints: list, where: str):
         node = joints[k]
         t, q, stretch = nodes.parts(node)
         above = None if bone_parents[b] < 0 else linear[bone_parents[b]]
-        chain = [j for j in nodes.between(parents[node], node)[:-1] if nodes.moves(j)]
+        chain = (  # the moving nodes between the joint and its parent joint (none: its node's parent is that joint)
+            []
+            if nodes.parent.get(node) == parents[node]
+            else [j for j in nodes.between(parents[node], node)[:-1] if nodes.moves(j)]
+        )
         if not chain and above is None:
             rotations[b], offsets[b] = q, t
             linear[b] = stretch
@@ -899,8 +902,9 @@ def _tails(parents: np.ndarray, rotations: np.ndarray, offsets: np.ndarray) -> n
     leaves[0] = False
     if leaves.any():  # the rotations are unit quaternions: their conjugates undo them
         direction = quat._rotate_unit(offsets[leaves], quat._conjugate_unchecked(rotations[leaves]))
-        size = np.linalg.norm(direction, axis=1)
-        length = 0.5 * np.linalg.norm(tails[parents[leaves]], axis=1)
+        size = np.sqrt(np.einsum("ij,ij->i", direction, direction))
+        above = tails[parents[leaves]]
+        length = 0.5 * np.sqrt(np.einsum("ij,ij->i", above, above))
         usable = (size > 0) & (length > 0)
         tails[leaves] = np.where(usable[:, None], direction * (length / np.where(usable, size, 1.0))[:, None], 0.0)
     return tails
