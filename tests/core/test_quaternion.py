@@ -256,11 +256,38 @@ def test_the_rotated_y_axis_is_the_rotation_matrix_second_column():
     np.testing.assert_allclose(Q._rotate_y_unit(q), Q.rotate([0.0, 1.0, 0.0], q), atol=1e-12)
 
 
-def test_the_shortest_arc_of_unit_vectors_turns_one_into_the_other():
+def test_the_shortest_arc_from_the_y_axis_is_from_two_vectors():
     rng = np.random.default_rng(23)
     b = rng.normal(size=(50, 3))
     b /= np.linalg.norm(b, axis=1, keepdims=True)
     b[0] = (0.0, -1.0, 0.0)  # opposite the y axis: half a turn
-    q = Q._from_two_vectors_unit(np.array([0.0, 1.0, 0.0]), b)
+    b[1] = (0.0, 1.0, 0.0)  # along it: no turn
+    q = Q._from_y_axis_unit(b)
     np.testing.assert_allclose(Q.rotate([0.0, 1.0, 0.0], q), b, atol=1e-12)
     np.testing.assert_allclose(q, Q.from_two_vectors([0.0, 1.0, 0.0], b * 3.0), atol=1e-12)
+    np.testing.assert_array_equal(q[1], [1.0, 0.0, 0.0, 0.0])
+
+
+@pytest.mark.parametrize("count", [1, 24, 256, 257, 1000])
+def test_both_forms_of_the_rotation_matrix_agree(count):
+    # up to _FEW quaternions the matrix is a product of outer products; beyond, entry by entry
+    rng = np.random.default_rng(count)
+    q = Q.normalize(rng.normal(size=(count, 4)))
+    expected = np.array([Q.to_matrix(one) for one in q])  # one at a time: the entry-by-entry form
+    np.testing.assert_allclose(Q._to_matrix_unit(q), expected, atol=1e-14)
+    np.testing.assert_allclose(
+        Q._to_matrix_unit(q) @ np.swapaxes(Q._to_matrix_unit(q), 1, 2), np.tile(np.eye(3), (count, 1, 1)), atol=1e-14
+    )
+    v = rng.normal(size=(count, 3))
+    np.testing.assert_allclose(np.einsum("nij,nj->ni", Q._to_matrix_unit(q), v), Q.rotate(v, q), atol=1e-12)
+
+
+@pytest.mark.parametrize("count", [3, 256, 257])
+def test_both_forms_of_a_rotation_agree(count):
+    # up to _FEW rows a rotation is the matrix times the vector, beyond it the expanded product
+    rng = np.random.default_rng(100 + count)
+    q = Q.normalize(rng.normal(size=(count, 4)))
+    v = rng.normal(size=(count, 3))
+    one_by_one = np.array([Q._rotate_unit(v[i], q[i]) for i in range(count)])  # (3,) and (4,): the expanded form
+    np.testing.assert_allclose(Q._rotate_unit(v, q), one_by_one, atol=1e-12)
+    np.testing.assert_allclose(Q._rotate_unit(v, q), np.einsum("nij,nj->ni", Q.to_matrix(q), v), atol=1e-12)

@@ -259,12 +259,8 @@ def from_two_vectors(a, b) -> np.ndarray:
         Unit quaternion ``q`` with ``rotate(a/|a|, q) == b/|b|``. For opposite vectors the
         rotation is by π about an axis perpendicular to ``a``.
     """
-    return _from_two_vectors_unit(_unit_axis(a, "a"), _unit_axis(b, "b"))
-
-
-def _from_two_vectors_unit(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """:func:`from_two_vectors` for float arrays of unit vectors ``a, b (..., 3)`` (broadcasting),
-    without validating."""
+    a = _unit_axis(a, "a")
+    b = _unit_axis(b, "b")
     a, b = np.broadcast_arrays(a, b)
     q = np.empty(a.shape[:-1] + (4,))
     q[..., 0] = 1.0 + np.sum(a * b, axis=-1)
@@ -276,6 +272,20 @@ def _from_two_vectors_unit(a: np.ndarray, b: np.ndarray) -> np.ndarray:
         perpendicular /= np.linalg.norm(perpendicular, axis=-1, keepdims=True)
         q[opposite] = np.concatenate([np.zeros(perpendicular.shape[:-1] + (1,)), perpendicular], axis=-1)[opposite]
     return q / np.sqrt(np.sum(q * q, axis=-1, keepdims=True))  # |q| >= 1e-6: no zero quaternion
+
+
+def _from_y_axis_unit(b: np.ndarray) -> np.ndarray:
+    """:func:`from_two_vectors` from the y axis ``(0, 1, 0)`` to unit vectors ``b (m, 3)``, shape
+    (m, 4), without validating: ``(1 + b_y, b_z, 0, -b_x)`` normalised, and half a turn about
+    ``-z`` for ``b`` opposite the axis (the perpendicular :func:`from_two_vectors` picks)."""
+    q = np.zeros((len(b), 4))
+    q[:, 0] = 1.0 + b[:, 1]
+    q[:, 1] = b[:, 2]
+    q[:, 3] = -b[:, 0]
+    opposite = q[:, 0] < 1e-12
+    if opposite.any():
+        q[opposite] = (0.0, 0.0, 0.0, -1.0)
+    return q / np.sqrt(np.einsum("ij,ij->i", q, q))[:, None]
 
 
 def rotate(v, q) -> np.ndarray:
@@ -301,8 +311,12 @@ def rotate(v, q) -> np.ndarray:
 def _rotate_unit(v: np.ndarray, q: np.ndarray) -> np.ndarray:
     """:func:`rotate` for float arrays ``v (..., 3)`` and unit ``q (..., 4)``, without validating.
 
-    ``q (0, v) q*`` expanded for a unit ``q = (w, u)``: ``v + 2 w (u x v) + 2 u x (u x v)``.
+    ``q (0, v) q*`` expanded for a unit ``q = (w, u)``: ``v + 2 w (u x v) + 2 u x (u x v)``; for
+    at most :data:`_FEW` rows of ``v (m, 3)`` and ``q (m, 4)``, their rotation matrices times ``v``
+    (half the numpy calls).
     """
+    if q.ndim == 2 and len(q) <= _FEW and v.shape == (len(q), 3):
+        return (_to_matrix_unit(q) @ v[:, :, None])[:, :, 0]
     w, u = q[..., :1], q[..., 1:]
     uv = _cross(u, v)
     return v + 2.0 * w * uv + 2.0 * _cross(u, uv)
@@ -348,8 +362,45 @@ def to_matrix(q) -> np.ndarray:
     return _to_matrix_unit(normalize(q))
 
 
+def _quadratic_map() -> np.ndarray:
+    """The (16, 9) map from the outer product ``q q^T`` of a unit quaternion (flattened, w-first)
+    to its rotation matrix (flattened, row-major): each entry is a quadratic form of ``q``, the
+    diagonal written ``w^2 + x^2 - y^2 - z^2`` and so on (equal to ``1 - 2 (y^2 + z^2)`` for a unit ``q``)."""
+    w, x, y, z = range(4)
+    entries = [  # R[i][j] as {(a, b): coefficient of q_a q_b}
+        {(w, w): 1, (x, x): 1, (y, y): -1, (z, z): -1},
+        {(x, y): 2, (w, z): -2},
+        {(x, z): 2, (w, y): 2},
+        {(x, y): 2, (w, z): 2},
+        {(w, w): 1, (x, x): -1, (y, y): 1, (z, z): -1},
+        {(y, z): 2, (w, x): -2},
+        {(x, z): 2, (w, y): -2},
+        {(y, z): 2, (w, x): 2},
+        {(w, w): 1, (x, x): -1, (y, y): -1, (z, z): 1},
+    ]
+    quadratic = np.zeros((16, 9))
+    for k, entry in enumerate(entries):
+        for (a, b), coefficient in entry.items():  # split evenly over q_a q_b and q_b q_a
+            quadratic[4 * a + b, k] += coefficient / 2
+            quadratic[4 * b + a, k] += coefficient / 2
+    return quadratic
+
+
+_QUADRATIC = _quadratic_map()
+_FEW = 256
+"""Up to this many quaternions :func:`_to_matrix_unit` uses the outer product (numpy's per-call cost dominates)."""
+
+
 def _to_matrix_unit(q: np.ndarray) -> np.ndarray:
-    """:func:`to_matrix` for a float array of unit quaternions ``q (..., 4)``, without validating."""
+    """:func:`to_matrix` for a float array of unit quaternions ``q (..., 4)``, without validating.
+
+    For at most :data:`_FEW` quaternions in a (m, 4) array, one product of their outer products
+    with :data:`_QUADRATIC` (three numpy calls: a fifth of the time for a skeleton's bones); for
+    more, the nine entries one by one (less memory traffic).
+    """
+    if q.ndim == 2 and len(q) <= _FEW:
+        m = len(q)
+        return ((q[:, :, None] * q[:, None, :]).reshape(m, 16) @ _QUADRATIC).reshape(m, 3, 3)
     s, x, y, z = np.moveaxis(q, -1, 0)
     xx, yy, zz, xy, xz, yz, sx, sy, sz = x * x, y * y, z * z, x * y, x * z, y * z, s * x, s * y, s * z
     R = np.empty(q.shape[:-1] + (3, 3))

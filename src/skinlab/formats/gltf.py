@@ -84,7 +84,7 @@ from skinlab.core._io import atomic_write_bytes
 from skinlab.core.animation import SkeletonAnimation
 from skinlab.core.binding import MAX_BONES_PER_VERTEX, Binding
 from skinlab.core.mesh import Mesh, compute_normals
-from skinlab.core.skeleton import BONE_DIRECTION, Pose, Skeleton, _polar
+from skinlab.core.skeleton import Pose, Skeleton, _polar
 from skinlab.core.tracks import TIME_TOLERANCE, Track
 from skinlab.core.validation import check_instance
 
@@ -768,24 +768,21 @@ def _skeleton(file: _File, nodes: _Nodes, joints: list, where: str):
     n = len(order)
     bone_of = {joints[k]: b for b, k in enumerate(order)}
     bone_parents = [-1 if parents[joints[k]] is None else bone_of[parents[joints[k]]] for k in order]
-    rotations = np.empty((n, 4))
-    offsets = np.empty((n, 3))
-    linear: list = [None] * n
+    parts = [nodes.parts(joints[k]) for k in order]
+    rotations = np.array([q for _, q, _ in parts])  # the joints' own, where no node sits between two
+    offsets = np.array([t for t, _, _ in parts])
+    linear: list = [stretch for _, _, stretch in parts]
     folds: list = [(None, None)] * n
     sheared = [False] * n
     for b, k in enumerate(order):
         node = joints[k]
-        t, q, stretch = nodes.parts(node)
         above = None if bone_parents[b] < 0 else linear[bone_parents[b]]
-        chain = (  # the moving nodes between the joint and its parent joint (none: its node's parent is that joint)
-            []
-            if nodes.parent.get(node) == parents[node]
-            else [j for j in nodes.between(parents[node], node)[:-1] if nodes.moves(j)]
-        )
+        if above is None and nodes.parent.get(node) == parents[node]:
+            continue  # its node's parent is its parent joint's, unscaled: the joint's own transform
+        chain = [j for j in nodes.between(parents[node], node)[:-1] if nodes.moves(j)]
         if not chain and above is None:
-            rotations[b], offsets[b] = q, t
-            linear[b] = stretch
             continue
+        t, q, stretch = parts[b]
         fixed, turn, uneven, sigma = _folded(file, nodes, chain, above, f"nodes[{node}] (joint {k} of {where})")
         rotations[b] = quat.multiply(turn, q)
         offsets[b] = fixed[:3, :3] @ t + fixed[:3, 3]
@@ -811,7 +808,7 @@ def _skeleton(file: _File, nodes: _Nodes, joints: list, where: str):
     frames[:, 0] = 1.0  # the identity, for a bone of length zero
     drawn = lengths > 0
     if drawn.any():  # (finite tails, checked above)
-        frames[drawn] = quat._from_two_vectors_unit(BONE_DIRECTION, tails[drawn] / lengths[drawn, None])
+        frames[drawn] = quat._from_y_axis_unit(tails[drawn] / lengths[drawn, None])  # skeleton.BONE_DIRECTION is y
     maps = [None] * n, [None] * n
     if affine:
         try:
@@ -895,10 +892,8 @@ def _tails(parents: np.ndarray, rotations: np.ndarray, offsets: np.ndarray) -> n
     children = np.bincount(parents[1:], minlength=n)
     slots = (parents[1:, None] * 3 + np.arange(3)).ravel()
     sums = np.bincount(slots, offsets[1:].ravel(), minlength=3 * n).reshape(n, 3)
-    tails = np.zeros((n, 3))
-    inner = children > 0
-    tails[inner] = sums[inner] / children[inner, None]
-    leaves = ~inner
+    tails = sums / np.maximum(children, 1)[:, None]  # (a leaf's sum is zero)
+    leaves = children == 0
     leaves[0] = False
     if leaves.any():  # the rotations are unit quaternions: their conjugates undo them
         direction = quat._rotate_unit(offsets[leaves], quat._conjugate_unchecked(rotations[leaves]))
@@ -1095,7 +1090,7 @@ def _binding(file, mesh, skeleton, frames, ibm, statics, bone_indices, weights, 
                 file.fail(f"{where}.inverseBindMatrices: the mesh at the scale they bind at: {exc}")
     heads = -(bind_rotation @ combined[:, :3, 3:])[:, :, 0]
     orientations = quat._normalize_unchecked(quat._multiply_unchecked(joint_rotations, frames))  # unit, finite
-    tails = heads + quat._rotate_y_unit(orientations) * skeleton.lengths[:, None]  # along BONE_DIRECTION, y
+    tails = heads + quat._rotate_y_unit(orientations) * skeleton.lengths[:, None]  # along skeleton.BONE_DIRECTION, y
     bind_pose = Pose(skeleton.names, skeleton.parents, heads, tails, orientations, joint_rotations)
     return _bound(file, mesh, bind_pose, bone_indices, weights, where)
 
