@@ -52,9 +52,12 @@ def compute_normals(positions, triangles) -> np.ndarray:
     return _unit_rows(normals.reshape(-1, 3))
 
 
+_ONES3 = np.ones(3)
+
+
 def _unit_rows(v: np.ndarray) -> np.ndarray:
     """The rows of ``v (n, 3)`` normalised; a zero row becomes the fallback normal ``(0, 1, 0)``."""
-    length = np.sqrt(np.einsum("ij,ij->i", v, v))
+    length = np.sqrt((v * v) @ _ONES3)  # (a third of einsum's time on thousands of rows)
     empty = length < 1e-300
     if empty.any():
         v = v.copy()

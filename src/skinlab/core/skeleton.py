@@ -764,12 +764,13 @@ class Skeleton:
         depth = []
         for p in self._parents:
             depth.append(0 if p < 0 else depth[p] + 1)
-        depth = np.array(depth)
-        levels = np.split(np.argsort(depth, kind="stable"), np.cumsum(np.bincount(depth))[:-1])  # ascending in each
+        order = np.argsort(np.array(depth), kind="stable")  # by depth, ascending within each
+        ends = np.cumsum(np.bincount(depth)).tolist()
+        levels = [order[start:end] for start, end in zip([0, *ends[:-1]], ends)]
         n = len(key)
         ancestor = np.array([n if p < 0 else p for p in key] + [n])
         jumps = []
-        while np.any(ancestor[:n] != n):
+        for _ in range(max(depth).bit_length()):  # 2**k ancestors up reach past the root: 2**k > depth
             jumps.append(ancestor)
             ancestor = ancestor[ancestor]
         self._level_cache = (key, (levels, jumps))

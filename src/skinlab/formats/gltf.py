@@ -1002,11 +1002,12 @@ def _stacked(arrays: list) -> np.ndarray:
 
 def _four_largest(file: _File, joints: np.ndarray, weights: np.ndarray, where: str):
     """Merge repeated joints, keep the four largest weights per vertex, renormalize, sort descending."""
-    totals = weights.sum(axis=1)
+    totals = weights @ np.ones(weights.shape[1])  # (numpy's sum along a row of four is 6x slower)
     if (totals <= 1e-12).any():
         file.fail(f"{where}: vertex {int(np.argmax(totals <= 1e-12))} has no weight on any joint")
     weights = weights / totals[:, None]
-    if not (weights[:, :-1] >= weights[:, 1:]).all():  # exporters mostly write them sorted already
+    columns = weights.T.copy()  # (comparing along rows of four is 3x slower than along columns)
+    if not (columns[:-1] >= columns[1:]).all():  # exporters mostly write them sorted already
         order = np.argsort(-weights, axis=1, kind="stable")
         joints = np.take_along_axis(joints, order, axis=1)
         weights = np.take_along_axis(weights, order, axis=1)
