@@ -1188,6 +1188,8 @@ def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: lis
     n_nodes = len(nodes.nodes)
     folds = statics.folds
     known_times = file._key_times  # input accessor -> its checked key times
+    n_bones = skeleton.n_bones
+    rest = None  # the skeleton's rotations (n, 4), once one animation needs them
     result = {}
     for a, animation in enumerate(listed):
         where = f"animations[{a}]"
@@ -1197,7 +1199,7 @@ def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: lis
         if not isinstance(samplers, list) or not isinstance(channels, list):
             file.fail(f"{where}: needs 'samplers' and 'channels' lists")
         n_samplers = len(samplers)
-        tracks = {}
+        tracks = {"rotation": [None] * n_bones, "translation": [None] * n_bones}  # path -> each bone's Track
         kinds = set()
         starts = {}  # input accessor -> key times, of this animation's tracks
         for c, channel in enumerate(channels):
@@ -1264,19 +1266,22 @@ def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: lis
                 if fixed is not None:  # the fixed nodes above the joint move its translation
                     values = values @ fixed[:3, :3].T + fixed[:3, 3]
                 track = Track._trusted(times, values, method)
-            if (bone, path) in tracks:
+            if tracks[path][bone] is not None:
                 file.fail(f"{where}.channels[{c}].target: a second channel for node {node}'s {path}")
-            tracks[bone, path] = track
+            tracks[path][bone] = track
             starts[key_index] = times
             kinds.add(interpolation)
-        if not tracks:
+        if not starts:  # no channel of a joint's rotation or translation
             continue
         name = animation.get("name")
         name = name if isinstance(name, str) and name.strip() else f"animation{a}"
         if name in result:
             name = f"{name}.{a}"
         start = min(float(times[0]) for times in starts.values())
-        result[name] = _tracked(tracks, kinds, start, skeleton)
+        if rest is None:
+            rest = skeleton.rotations
+            rest.flags.writeable = False  # (tracks share rows of it)
+        result[name] = _tracked(tracks, kinds, start, rest, skeleton.names)
     return result
 
 
@@ -1308,24 +1313,24 @@ def _cubic(file: _File, values: np.ndarray, times: np.ndarray, path: str, fold: 
     return Track._trusted(times, parts[1], "cubic", parts[0], parts[2])
 
 
-def _tracked(tracks: dict, kinds: set, start: float, skeleton: Skeleton) -> SkeletonAnimation:
+def _tracked(tracks: dict, kinds: set, start: float, rest: np.ndarray, names: tuple) -> SkeletonAnimation:
     """One SkeletonAnimation keeping every channel's own key times, values and interpolation.
 
-    ``tracks[(bone, path)]`` is the channel's :class:`Track` (``path`` ``"rotation"`` or
-    ``"translation"``). A joint without a rotation channel gets a one-key track of its rest
-    rotation at the animation's first key time ``start`` (seconds); ``kinds`` are the samplers'
-    interpolations.
+    ``tracks["rotation"][b]`` and ``tracks["translation"][b]`` are bone ``b``'s :class:`Track`
+    of that path (``None``: no channel). A joint without a rotation channel gets a one-key track
+    of its rest rotation (``rest (n, 4)``, unit, a skeleton's) at the animation's first key time
+    ``start`` (seconds); ``kinds`` are the samplers' interpolations, ``names`` the bones'.
     """
-    rotations = [tracks.get((b, "rotation")) for b in range(skeleton.n_bones)]
-    if None in rotations:  # a joint without a channel: its rest rotation (unit, a skeleton's), from the first key on
-        start, rest = np.array([start]), skeleton.rotations
+    rotations = tracks["rotation"]
+    if None in rotations:
+        start = np.array([start])
         rotations = [track or Track._trusted(start, rest[b : b + 1]) for b, track in enumerate(rotations)]
-    moved = sorted(b for b, path in tracks if path == "translation")
+    moved = [b for b, track in enumerate(tracks["translation"]) if track is not None]
     return SkeletonAnimation._trusted(
-        skeleton.names,
+        names,
         rotations,
-        tuple(skeleton.names[b] for b in moved),
-        [tracks[(b, "translation")] for b in moved],
+        tuple(names[b] for b in moved),
+        [tracks["translation"][b] for b in moved],
         "step" if kinds == {"STEP"} else "slerp",
     )
 
