@@ -390,7 +390,7 @@ def _paths(value, prefix=()):
             yield from _paths(item, prefix + (k,))
 
 
-FUZZED = {name: _document(name) for name in ("SimpleSkin.gltf", "RiggedSimple.gltf")}
+FUZZED = {name: _document(name) for name in ("SimpleSkin.gltf", "RiggedSimple.gltf", "Fox.gltf")}
 FUZZED_PATHS = {name: list(_paths(doc)) for name, doc in FUZZED.items()}
 
 

@@ -1174,6 +1174,15 @@ def _bound(file, mesh, bind_pose, bone_indices, weights, where) -> Binding:
 
 # ------------------------------------------------------------------------------ animations
 def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: list, statics: _Statics) -> dict:
+    """The file's animations of the skin's joints: name -> :class:`SkeletonAnimation`.
+
+    ``joint_nodes[b]`` is bone ``b``'s node. Each channel of a joint's rotation or translation
+    becomes that bone's :class:`Track` as it is read (its values passed through the joint's
+    ``statics.folds``); channels of other nodes below the root joint and of morph weights are
+    skipped, a static scale channel is checked and skipped, and a channel of a node above the
+    root joint, two channels for one node and path, or anything malformed raise ``ValueError``
+    naming the place. An animation without a joint's rotation or translation is left out.
+    """
     listed = file.items("animations")
     if not listed:
         return {}
