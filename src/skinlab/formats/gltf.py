@@ -431,18 +431,21 @@ class _File:
         ValueError
             A key is the zero quaternion.
         """
-        if index in self._float_slices:
-            key, first = self._float_slices[index]
-            if key not in self._unit_blocks:
+        found = self._float_slices.get(index)
+        if found is not None:
+            key, first = found
+            unit = self._unit_blocks.get(key)
+            if unit is None:
                 block = self._float_views[key][0][:, [3, 0, 1, 2]]
                 norms = np.sqrt(np.einsum("ij,ij->i", block, block))
                 zero = norms < _ZERO_QUATERNION
                 block /= np.where(zero, 1.0, norms)[:, None]
                 block.flags.writeable = False
-                self._unit_blocks[key] = block, np.concatenate([[0], np.cumsum(zero)]) if zero.any() else None
-            block, zeros = self._unit_blocks[key]  # zeros: how many zero keys come before each row (None: none)
-            if zeros is None or zeros[first + len(values)] == zeros[first]:
-                return block[first : first + len(values)]
+                unit = self._unit_blocks[key] = block, np.concatenate([[0], np.cumsum(zero)]) if zero.any() else None
+            block, zeros = unit  # zeros: how many zero keys come before each row (None: none)
+            last = first + len(values)
+            if zeros is None or zeros[last] == zeros[first]:
+                return block[first:last]
         quaternions = values[:, [3, 0, 1, 2]]
         norms = np.sqrt(np.einsum("ij,ij->i", quaternions, quaternions))
         if norms.min() < _ZERO_QUATERNION:
@@ -695,13 +698,13 @@ def load_gltf(path, skin: int = 0) -> Rig:
     if len(set(joints)) != len(joints):
         file.fail(f"{where}.joints: a node is listed twice")
     skeleton, order, statics, frames = _skeleton(file, nodes, joints, where)
-    ibm = np.tile(np.eye(4), (len(joints), 1, 1))
     if "inverseBindMatrices" in skin_info:
         values = file.accessor(skin_info["inverseBindMatrices"], f"{where}.inverseBindMatrices")
         if values.shape[1] != 16 or len(values) < len(joints):
             file.fail(f"{where}.inverseBindMatrices: needs a MAT4 accessor with {len(joints)} matrices")
-        ibm = values[: len(joints)].reshape(-1, 4, 4).transpose(0, 2, 1)
-    ibm = ibm[order]
+        ibm = values[: len(joints)].reshape(-1, 4, 4).transpose(0, 2, 1)[order]
+    else:  # the identity: the mesh is bound where the joints' frames are the world's
+        ibm = np.tile(np.eye(4), (len(joints), 1, 1))
     mesh, indices, weights = _mesh(file, nodes, skin, len(joints))
     inverse_order = np.argsort(order)
     bone_indices = inverse_order[indices].astype(np.int32)
