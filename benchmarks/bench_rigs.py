@@ -4,8 +4,8 @@ Run: ``make bench`` or ``.venv/bin/python benchmarks/bench_rigs.py``.
 
 - Loading the embedded Fox ``.gltf`` and skinning it, against ``json.load`` plus
   ``base64.b64decode`` of the same file (target: within 3x); beside it the same parsing with
-  the libraries ``load_gltf`` parses with (``orjson``, ``pybase64``), which take a fifth of that
-  time.
+  the libraries ``load_gltf`` parses with (``orjson``, ``pybase64``), which take under a third of
+  that time.
 - Loading a 4,000-frame BVH (the CMU clip's header and its 16 frames repeated with noise),
   against ``numpy.loadtxt`` on its MOTION block, the two timed in alternation (target: within 2x).
 - Sampling one pose of an animation (``apply``: every track at one time), the Fox's ``Walk`` (its
@@ -58,7 +58,7 @@ def bench_gltf() -> None:
         still.write_text(json.dumps(doc), encoding="utf-8")
 
         def own_parsing():  # what load_gltf parses the same file with
-            doc = orjson.loads(path.read_bytes())
+            doc = orjson.loads(path.read_bytes().decode("utf-8-sig"))
             return [pybase64.b64decode(b["uri"].split(",", 1)[1], validate=True) for b in doc["buffers"]]
 
         tasks = [baseline, load_and_skin, lambda: load_and_skin(still), lambda: array_floor(path), own_parsing]

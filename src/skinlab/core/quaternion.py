@@ -388,7 +388,8 @@ def _quadratic_map() -> np.ndarray:
 
 _QUADRATIC = _quadratic_map()
 _FEW = 256
-"""Up to this many quaternions :func:`_to_matrix_unit` uses the outer product (numpy's per-call cost dominates)."""
+"""Up to this many rows :func:`_to_matrix_unit` and :func:`_rotate_unit` take their few-call forms
+(numpy's per-call cost dominates)."""
 
 
 def _to_matrix_unit(q: np.ndarray) -> np.ndarray:
