@@ -138,14 +138,6 @@ class Track:
     def _trusted(cls, times, values, interpolation=None, in_tangents=None, out_tangents=None) -> Track:
         """A track from arrays already checked (and normalised); they become read-only."""
         track = cls.__new__(cls)
-        if in_tangents is None and out_tangents is None:  # the common case, without _set's loop
-            if times.flags.writeable:
-                times.flags.writeable = False
-            if values.flags.writeable:
-                values.flags.writeable = False
-            track._times, track._values, track._interpolation = times, values, interpolation
-            track._in = track._out = None
-            return track
         track._set(times, values, interpolation, in_tangents, out_tangents)
         return track
 

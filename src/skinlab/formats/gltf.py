@@ -1199,7 +1199,6 @@ def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: lis
     ancestors -= set(joint_nodes)
     n_nodes = len(nodes.nodes)
     folds = statics.folds
-    known_times = file._key_times  # input accessor -> its checked key times
     n_bones = skeleton.n_bones
     rest = None  # the skeleton's rotations (n, 4), once one animation needs them
     result = {}
@@ -1248,9 +1247,7 @@ def _animations(file: _File, nodes: _Nodes, skeleton: Skeleton, joint_nodes: lis
                 )
             s_where = f"{where}.samplers[{index}]"
             key_index = sampler.get("input")
-            times = known_times.get(key_index) if type(key_index) is int else None
-            if times is None:
-                times = file.key_times(key_index, s_where)
+            times = file.key_times(key_index, s_where)
             output = sampler.get("output")
             values = file.accessor(output, f"{s_where}.output")
             width = 4 if path == "rotation" else 3
