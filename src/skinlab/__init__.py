@@ -21,11 +21,12 @@ from skinlab.core.binding import BIND_METHODS, Binding, bind, point_segment_dist
 from skinlab.core.mesh import Mesh, compute_normals
 from skinlab.core.posing import joint_rotation
 from skinlab.core.retarget import retarget
+from skinlab.core.rig import Rig
 from skinlab.core.skeleton import Pose, Skeleton
 from skinlab.core.skinning import SKINNING_METHODS, skin, skin_dqs, skin_dqs_reference, skin_reference
 from skinlab.core.tracks import Track
 from skinlab.formats.bvh import load_bvh, save_bvh
-from skinlab.formats.gltf import Rig, load_gltf, save_gltf
+from skinlab.formats.gltf import load_gltf, save_gltf
 from skinlab.formats.obj import load_obj, save_obj
 from skinlab.models.samples import sample
 

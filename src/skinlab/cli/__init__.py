@@ -423,8 +423,8 @@ def _render_command(args, parser) -> int:
 def _render_file(args, parser) -> int:
     """``render --model FILE.gltf|FILE.glb|FILE.bvh``: the file's rig (or skeleton) at ``--time``."""
     from skinlab.core.mesh import Mesh
+    from skinlab.core.rig import Rig
     from skinlab.core.skinning import skin
-    from skinlab.formats.gltf import Rig
     from skinlab.render.renderer import Renderer, save_figure_image
 
     if args.vertices is not None or args.pose is not None or args.weights != "distance":
@@ -512,7 +512,8 @@ def _at_first_frame(clip):
 def _convert_command(args, parser) -> int:
     from skinlab.core.binding import bind
     from skinlab.core.retarget import retarget
-    from skinlab.formats.gltf import Rig, save_gltf
+    from skinlab.core.rig import Rig
+    from skinlab.formats.gltf import save_gltf
 
     if args.output.suffix.lower() not in (".gltf", ".glb"):
         parser.error(f"OUT: expected a .gltf or .glb file, got {str(args.output)!r}")

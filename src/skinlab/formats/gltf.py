@@ -69,7 +69,6 @@ import json
 import math
 import struct
 import warnings
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import NamedTuple
 from urllib.parse import unquote
@@ -84,6 +83,7 @@ from skinlab.core._io import atomic_write_bytes
 from skinlab.core.animation import SkeletonAnimation
 from skinlab.core.binding import MAX_BONES_PER_VERTEX, Binding
 from skinlab.core.mesh import Mesh, compute_normals
+from skinlab.core.rig import Rig
 from skinlab.core.skeleton import Pose, Skeleton, _polar
 from skinlab.core.tracks import TIME_TOLERANCE, Track
 from skinlab.core.validation import check_instance
@@ -118,39 +118,6 @@ _UNEVEN = 1e8
 """Largest ratio of the longest to the shortest axis of an affine skeleton's world matrices (any pose)."""
 _REACH = 1e300
 """Largest bind-pose joint coordinate read: the bone-local copies ``rotate(p - B, q*)`` stay finite."""
-
-
-@dataclass(frozen=True, eq=False)
-class Rig:
-    """A skinned model read from a file.
-
-    Attributes
-    ----------
-    mesh : Mesh
-        The skinned mesh in its bind pose, all triangle primitives merged: the file's positions
-        (times the stretch the inverse bind matrices leave on every joint alike, if they leave one).
-    skeleton : Skeleton
-        One bone per joint, named by node name, in ``skin.joints`` order (parents first), in the
-        rest pose of the nodes' transforms; with linear and pre-linear maps when an uneven
-        static scale sits above a joint (see the module documentation).
-    binding : Binding
-        ``bone_indices``/``weights`` (up to 4 per vertex, renormalized, descending) and bone-local
-        copies from the inverse bind matrices.
-    animations : dict of str to SkeletonAnimation
-        The file's animations by name (``"animation<i>"`` for unnamed ones).
-    inverse_bind_matrices : numpy.ndarray, shape (n_bones, 4, 4)
-        The skin's inverse bind matrices in bone order, for column vectors (identity when the file
-        has none).
-    joint_nodes : tuple of int
-        The node index of each bone.
-    """
-
-    mesh: Mesh
-    skeleton: Skeleton
-    binding: Binding
-    animations: dict = field(default_factory=dict)
-    inverse_bind_matrices: np.ndarray | None = None
-    joint_nodes: tuple = ()
 
 
 class _File:
