@@ -166,7 +166,8 @@ def bench_bvh() -> None:
 def bench_sampling() -> None:
     rig = skinlab.load_gltf(sample_path("fox_gltf"))
     with tempfile.TemporaryDirectory() as folder:
-        clip_skeleton, clip = skinlab.load_bvh(long_bvh(Path(folder)))
+        clip_rig = skinlab.load_bvh(long_bvh(Path(folder)))
+        clip_skeleton, clip = clip_rig.skeleton, clip_rig.animation
     for label, skeleton, animation in (
         ("Fox Walk", rig.skeleton, rig.animations["Walk"]),
         ("BVH", clip_skeleton, clip),

@@ -25,6 +25,7 @@ from skinlab.core.rig import Rig
 from skinlab.core.skeleton import Pose, Skeleton
 from skinlab.core.skinning import SKINNING_METHODS, skin, skin_dqs, skin_dqs_reference, skin_reference
 from skinlab.core.tracks import Track
+from skinlab.formats import load, save
 from skinlab.formats.bvh import load_bvh, save_bvh
 from skinlab.formats.gltf import load_gltf, save_gltf
 from skinlab.formats.obj import load_obj, save_obj
@@ -65,6 +66,8 @@ __all__ = [
     "Pose",
     "Mesh",
     "compute_normals",
+    "load",
+    "save",
     "load_obj",
     "save_obj",
     "load_bvh",

@@ -334,7 +334,10 @@ def test_python_dash_m_and_the_console_script(tmp_path):
         check=False,
     )
     assert bad.returncode == 2
-    assert "--model: expected one of humanoid, tube, helix or a .gltf, .glb or .bvh file, got 'blob'" in bad.stderr
+    assert (
+        "--model: expected one of humanoid, tube, helix or a .gltf, .glb, .bvh or skeleton .json file, got 'blob'"
+        in bad.stderr
+    )
 
 
 # ---------------------------------------------------------------------------- errors
@@ -354,7 +357,11 @@ def _bad_files(tmp_path):
         (["render", "--model", "{cmu}", "--animation", "walk"], "a BVH file has one motion"),
         (["render", "--model", "{broken_rig}"], "cannot read"),
         (["convert", "{cmu}", "{tmp}/x.glb"], "--model is required for a BVH input"),
-        (["convert", "{cmu}", "{tmp}/x.obj", "--model", "humanoid"], "OUT: expected a .gltf or .glb file"),
+        (["convert", "{cmu}", "{tmp}/x.obj", "--model", "humanoid"], "OUT: rig: an OBJ file holds a mesh only"),
+        (["convert", "{cmu}", "{tmp}/x.fbx", "--model", "humanoid"], "OUT: path: unknown file suffix '.fbx'"),
+        (["convert", "{broken}", "{tmp}/x.glb"], "IN: cannot read"),
+        (["render", "--model", "{fox}", "--pose", "{cmu}"], "apply to the built-in models only"),
+        (["render", "--animation", "{cmu}"], "animates other bones than the humanoid's"),
         (["convert", "{fox}", "{tmp}/x.glb", "--motion", "{cmu}"], "share no bone names; give --names MAP.json"),
         (["convert", "{fox}", "{tmp}/x.glb", "--model", "tube"], "--model applies to a BVH input"),
         (["render", "--model", "tube", "--vertices", "900"], "--vertices applies to --model humanoid only"),

@@ -36,7 +36,8 @@ def _own_timings():
 @pytest.mark.parametrize("which", ["cmu", "humanoid", "own timings"])
 def test_retargeting_onto_the_same_skeleton_is_the_identity(which):
     if which == "cmu":
-        skeleton, animation = skinlab.load_bvh(CMU)
+        rig = skinlab.load_bvh(CMU)
+        skeleton, animation = rig.skeleton, rig.animation
     elif which == "own timings":  # the result is keyed together at every track's key times
         skeleton, animation = _own_timings()
     else:
@@ -93,15 +94,17 @@ def _arm_direction(pose):
 
 
 def test_root_motion_scales_with_leg_length():
-    source, animation = skinlab.load_bvh(CMU)
-    bigger, _ = skinlab.load_bvh(CMU, scale=2.0)
+    rig = skinlab.load_bvh(CMU)
+    source, animation = rig.skeleton, rig.animation
+    bigger = skinlab.load_bvh(CMU, scale=2.0).skeleton
     moved = retarget(animation, source, bigger, {n: n for n in source.names})
     np.testing.assert_allclose(leg_length(bigger), 2 * leg_length(source))
     np.testing.assert_allclose(moved.translations, 2 * animation.translations, atol=1e-9)
 
 
 def test_a_mocap_clip_drives_the_humanoid():
-    source, animation = skinlab.load_bvh(CMU)
+    rig = skinlab.load_bvh(CMU)
+    source, animation = rig.skeleton, rig.animation
     _, humanoid = skinlab.models.humanoid(2000)
     names = {
         "Hips": "hips", "LowerBack": "spine", "Spine1": "chest", "Neck1": "neck", "Head": "head",
@@ -117,7 +120,8 @@ def test_a_mocap_clip_drives_the_humanoid():
 
 
 def test_bad_maps():
-    skeleton, animation = skinlab.load_bvh(CMU)
+    rig = skinlab.load_bvh(CMU)
+    skeleton, animation = rig.skeleton, rig.animation
     with pytest.raises(KeyError, match="no bone called 'Tail'"):
         retarget(animation, skeleton, skeleton, {"Tail": "Hips"})
     with pytest.raises(ValueError, match="two source bones map to the same target bone"):

@@ -13,7 +13,8 @@ from skinlab.models.samples import CMU_TO_HUMANOID
 @pytest.fixture(scope="module")
 def walk_on_humanoid():
     mesh, humanoid = skinlab.models.humanoid(2000)
-    source, walk = skinlab.models.sample("cmu_walk")
+    rig = skinlab.models.sample("cmu_walk")
+    source, walk = rig.skeleton, rig.animation
     t_pose = source.copy()
     walk.apply(t_pose, walk.times[0], loop=False)
     return skinlab.bind(mesh, humanoid), humanoid, skinlab.retarget(walk, t_pose, humanoid, CMU_TO_HUMANOID)

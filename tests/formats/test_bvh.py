@@ -82,7 +82,8 @@ def _reference_positions(text):
 
 @pytest.mark.parametrize("path", [CMU, WALK, EXAMPLE], ids=lambda p: p.name)
 def test_joint_positions_match_4x4_matrices_built_from_the_text(path):
-    skeleton, animation = load_bvh(path)
+    rig = load_bvh(path)
+    skeleton, animation = rig.skeleton, rig.animation
     expected = _reference_positions(path.read_text())
     assert animation.n_keys == len(expected)
     for k, positions in enumerate(expected):
@@ -93,7 +94,8 @@ def test_joint_positions_match_4x4_matrices_built_from_the_text(path):
 
 
 def test_the_cmu_clip_has_its_header_timing_root_motion_and_zero_length_joints():
-    skeleton, animation = load_bvh(CMU)
+    rig = load_bvh(CMU)
+    skeleton, animation = rig.skeleton, rig.animation
     assert skeleton.n_bones == 31 and skeleton.names[:3] == ("Hips", "LHipJoint", "LeftUpLeg")
     assert animation.frame_time == 0.0083333 and animation.loop_gap == 0.0083333
     np.testing.assert_allclose(animation.times[-1], 15 * 0.0083333)
@@ -106,8 +108,10 @@ def test_the_cmu_clip_has_its_header_timing_root_motion_and_zero_length_joints()
 
 
 def test_scale_multiplies_offsets_lengths_and_root_motion():
-    skeleton, animation = load_bvh(CMU)
-    small, small_animation = load_bvh(CMU, scale=0.01)
+    rig = load_bvh(CMU)
+    skeleton, animation = rig.skeleton, rig.animation
+    rig = load_bvh(CMU, scale=0.01)
+    small, small_animation = rig.skeleton, rig.animation
     np.testing.assert_allclose(small.lengths, skeleton.lengths * 0.01)
     np.testing.assert_allclose(small_animation.translations, animation.translations * 0.01)
     np.testing.assert_array_equal(small_animation.rotations, animation.rotations)
@@ -117,16 +121,20 @@ def test_crlf_trailing_spaces_and_short_frame_times_read_alike(tmp_path):
     text = EXAMPLE.read_text().replace("\r\n", "\n")
     messy = tmp_path / "messy.bvh"
     messy.write_bytes("".join(line + "  \r\n" for line in text.split("\n")).replace("0.033333", ".033333").encode())
-    a, anim_a = load_bvh(EXAMPLE)
-    b, anim_b = load_bvh(messy)
+    rig = load_bvh(EXAMPLE)
+    a, anim_a = rig.skeleton, rig.animation
+    rig = load_bvh(messy)
+    b, anim_b = rig.skeleton, rig.animation
     assert a.names == b.names
     np.testing.assert_array_equal(anim_a.rotations, anim_b.rotations)
 
 
 @pytest.mark.parametrize("path", [CMU, EXAMPLE], ids=lambda p: p.name)
 def test_save_and_load_again_gives_the_same_motion(tmp_path, path):
-    skeleton, animation = load_bvh(path)
-    again, again_animation = load_bvh(save_bvh(tmp_path / "again.bvh", skeleton, animation, order="ZXY"))
+    rig = load_bvh(path)
+    skeleton, animation = rig.skeleton, rig.animation
+    rig = load_bvh(save_bvh(tmp_path / "again.bvh", skeleton, animation, order="ZXY"))
+    again, again_animation = rig.skeleton, rig.animation
     assert again.names == skeleton.names and again_animation.translated == animation.translated
     assert again_animation.frame_time == animation.frame_time
     for t in animation.times:
@@ -140,7 +148,8 @@ def test_save_and_load_again_gives_the_same_motion(tmp_path, path):
 def test_a_thesis_skeleton_and_its_walk_survive_a_bvh_file(tmp_path):
     _, skeleton = skinlab.models.humanoid(target_vertices=2000)
     walk = skinlab.walk_cycle(skeleton)
-    loaded, motion = load_bvh(save_bvh(tmp_path / "walk.bvh", skeleton, walk))
+    rig = load_bvh(save_bvh(tmp_path / "walk.bvh", skeleton, walk))
+    loaded, motion = rig.skeleton, rig.animation
     assert set(loaded.names) == set(skeleton.names)
     order = [loaded.index(n) for n in skeleton.names]
     for t in walk.times:
@@ -255,7 +264,8 @@ def test_a_long_file_loads_every_frame_as_its_angles_say(tmp_path):
     lines, _, rows = _long_example(500)
     path = tmp_path / "long.bvh"
     path.write_text("\n".join(lines) + "\n")
-    skeleton, animation = load_bvh(path)
+    rig = load_bvh(path)
+    skeleton, animation = rig.skeleton, rig.animation
     assert animation.n_keys == 500
     np.testing.assert_allclose(animation.translations[:, 0], rows[:, :3], atol=1e-12)
     order = "ZXY"  # the example's rotation channels
@@ -279,7 +289,8 @@ def test_joints_with_one_or_two_rotation_channels_compose_as_axis_matrices(order
 
 
 def test_wrong_argument_types_raise_type_error(tmp_path):
-    skeleton, animation = load_bvh(EXAMPLE)
+    rig = load_bvh(EXAMPLE)
+    skeleton, animation = rig.skeleton, rig.animation
     with pytest.raises(TypeError, match="scale"):
         load_bvh(EXAMPLE, scale="1")
     with pytest.raises(TypeError, match="skeleton"):

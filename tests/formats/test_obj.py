@@ -7,11 +7,17 @@ import skinlab
 from strategies import cube
 
 
+def _mesh(path):
+    rig = skinlab.load(path)
+    assert rig.parts == ("mesh",)
+    return rig.mesh
+
+
 def test_obj_round_trip(tmp_path):
     positions, triangles, _ = cube()
     mesh = skinlab.Mesh(positions * 1.23456789, triangles)
-    path = skinlab.save_obj(mesh, tmp_path / "cube.obj")
-    loaded = skinlab.load_obj(path)
+    path = skinlab.save_obj(tmp_path / "cube.obj", mesh)
+    loaded = skinlab.load(path).mesh
     np.testing.assert_allclose(loaded.positions, mesh.positions, rtol=1e-8)
     np.testing.assert_array_equal(loaded.triangles, mesh.triangles)
     np.testing.assert_allclose(loaded.normals, mesh.normals, atol=1e-8)
@@ -26,13 +32,13 @@ def test_obj_quads_and_ngons_are_triangulated(tmp_path):
     text += "\nf " + " ".join(str(i - 8) for i in quads[5]) + "\n"
     path = tmp_path / "quads.obj"
     path.write_text(text)
-    mesh = skinlab.load_obj(path)
+    mesh = _mesh(path)
     assert mesh.n_triangles == 12
     np.testing.assert_array_equal(mesh.triangles, cube()[1])
     pentagon = tmp_path / "pentagon.obj"
     angles = np.linspace(0, 2 * np.pi, 6)[:-1]
     pentagon.write_text("".join(f"v {np.cos(a)} {np.sin(a)} 0\n" for a in angles) + "f 1 2 3 4 5\n")
-    assert skinlab.load_obj(pentagon).n_triangles == 3
+    assert _mesh(pentagon).n_triangles == 3
 
 
 @pytest.mark.parametrize(
@@ -51,11 +57,28 @@ def test_malformed_obj_names_file_and_line(tmp_path, body, line, message):
     path = tmp_path / "bad.obj"
     path.write_text(body)
     with pytest.raises(ValueError, match=rf"bad\.obj, line {line}: .*{message}"):
-        skinlab.load_obj(path)
+        _mesh(path)
 
 
 def test_obj_without_faces(tmp_path):
     path = tmp_path / "empty.obj"
     path.write_text("v 0 0 0\n")
     with pytest.raises(ValueError, match="no faces"):
-        skinlab.load_obj(path)
+        _mesh(path)
+
+
+def test_the_old_argument_order_and_return_type_still_work_with_a_warning(tmp_path):
+    positions, triangles, _ = cube()
+    mesh = skinlab.Mesh(positions, triangles)
+    with pytest.warns(DeprecationWarning, match=r"save_obj\(path, mesh\)"):
+        path = skinlab.save_obj(mesh, tmp_path / "old.obj")
+    assert path == tmp_path / "old.obj"
+    with pytest.warns(DeprecationWarning, match=r"skinlab.load\(path\).mesh"):
+        loaded = skinlab.load_obj(path)
+    assert isinstance(loaded, skinlab.Mesh)
+    np.testing.assert_array_equal(loaded.triangles, _mesh(path).triangles)
+
+
+def test_save_obj_refuses_what_is_not_a_mesh(tmp_path):
+    with pytest.raises(TypeError, match="mesh: expected Mesh"):
+        skinlab.save_obj(tmp_path / "x.obj", "cube")

@@ -14,12 +14,22 @@ def test_the_samples_are_the_models_layers_and_the_flat_name_is_the_same_functio
     assert samples.DATA.parts[-2:] == ("models", "data")
 
 
-def test_a_gltf_sample_is_a_rig_and_a_bvh_sample_a_skeleton_and_its_motion():
+def test_a_gltf_sample_is_a_rig_and_a_bvh_sample_a_rig_without_a_mesh():
     rig = skinlab.models.sample("simple_skin")
     assert isinstance(rig, skinlab.Rig) and rig.skeleton.n_bones == 2
-    skeleton, motion = skinlab.models.sample("bvh_example")
-    assert isinstance(skeleton, skinlab.Skeleton) and isinstance(motion, skinlab.SkeletonAnimation)
-    assert motion.names == skeleton.names
+    clip = skinlab.models.sample("bvh_example")
+    assert clip.parts == ("skeleton", "animations") and list(clip.animations) == ["example"]
+    assert isinstance(clip.animation, skinlab.SkeletonAnimation) and clip.animation.names == clip.skeleton.names
+    with pytest.warns(DeprecationWarning, match="use rig.skeleton and rig.animation"):
+        skeleton, motion = clip  # the pair sample returned before, for one release
+    assert skeleton is clip.skeleton and motion is clip.animation
+
+
+def test_a_scale_goes_to_the_bvh_reader_and_a_gltf_sample_refuses_one():
+    clip, small = skinlab.models.sample("bvh_example"), skinlab.models.sample("bvh_example", scale=0.5)
+    np.testing.assert_allclose(small.skeleton.lengths, clip.skeleton.lengths * 0.5)
+    with pytest.raises(TypeError, match="scale"):
+        skinlab.models.sample("simple_skin", scale=2.0)
 
 
 def test_an_unknown_sample_name_is_a_value_error_naming_the_argument():
@@ -30,7 +40,8 @@ def test_an_unknown_sample_name_is_a_value_error_naming_the_argument():
 
 
 def _walk():
-    return skinlab.models.sample("cmu_walk")
+    rig = skinlab.models.sample("cmu_walk")
+    return rig.skeleton, rig.animation
 
 
 def test_the_cmu_walk_is_three_seconds_at_30_frames_per_second_after_its_t_pose():
@@ -39,7 +50,7 @@ def test_the_cmu_walk_is_three_seconds_at_30_frames_per_second_after_its_t_pose(
     assert walk.n_keys == 91 and walk.frame_time == 0.0333332  # four of the source's 0.0083333 s frames
     np.testing.assert_allclose(walk.times, np.arange(91) * 0.0333332)
     # frame 0 is the conversion's T-pose, the same rotations as the 16-frame CMU clip's frame 0
-    _, other = skinlab.models.sample("cmu_01_02")
+    other = skinlab.models.sample("cmu_01_02").animation
     np.testing.assert_allclose(np.abs(np.sum(walk.rotations[0] * other.rotations[0], axis=1)), 1.0, atol=1e-12)
     # the captured frames move: the hips travel about 68 file units (3.4 m) forward, along +Z
     hips = walk.translations[:, 0]

@@ -4,18 +4,20 @@
     Regenerates every course figure (:data:`skinlab.course.registry.FIGURES`) without a browser,
     with a progress bar on stderr, and prints an index of the files written.
 ``skinlab render --model humanoid|tube|helix|FILE.gltf|FILE.glb|FILE.bvh [--vertices N]
-[--pose SKELETON.json] [--animation walk|wave|twist|FILE.json|NAME --time T]
+[--pose SKELETON.json|FILE] [--animation walk|wave|twist|FILE.json|NAME --time T]
 [--color influence|plain|weight:BONE] [--method lbs|dqs|palette] [--weights distance|geodesic|heat] [--size 800x600]
 [--wireframe] [--bones] --out FILE.png``
     Renders one image offscreen. A glTF model plays its animation ``NAME`` at the file's time
-    ``T`` (clamped to its keys); a BVH clip draws its skeleton at time ``T``.
+    ``T`` (clamped to its keys); a BVH clip draws its skeleton at time ``T``. Files are read by
+    :func:`skinlab.load` (any suffix of :data:`skinlab.formats.LOADERS`).
 ``skinlab weights [--vertices N] [--methods distance,geodesic,heat]``
     Binds the humanoid with each method and prints the table of
     :func:`skinlab.core.weight_quality.weight_report` (leakage between limbs, knee and elbow
     under LBS and DQS, the largest weight jump, seconds to bind), with a progress bar on
     stderr while a binding takes more than a second.
 ``skinlab convert IN OUT [--model MODEL] [--motion FILE] [--names MAP.json]``
-    Writes a glTF (``.gltf`` or ``.glb`` by suffix): a BVH clip retargeted onto ``--model``
+    Writes a rig with :func:`skinlab.save` (a glTF, ``.gltf`` or ``.glb``, is the format that
+    holds one): a BVH clip retargeted onto ``--model``
     (built-in names or a glTF file), or a glTF model again, with ``--motion`` (a BVH or glTF
     file) retargeted onto it as one more animation. ``--names`` maps source to target bones
     (JSON object); without it, bones of the same name are matched (the CMU clips onto the
@@ -47,7 +49,6 @@ _FORMATS = ("png", "svg", "pdf")
 _MODELS = ("humanoid", "tube", "helix")
 _BUILT_IN_ANIMATIONS = ("walk", "wave", "twist")
 _IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".pdf", ".svg")
-_RIG_SUFFIXES = (".gltf", ".glb", ".bvh")
 
 
 # ----------------------------------------------------------------------- progress
@@ -163,7 +164,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--pose",
         type=Path,
         metavar="SKELETON.json",
-        help="a skeleton file (Skeleton.save) whose rotations pose the model",
+        help="a skeleton file (skinlab.save) whose rotations pose the model",
     )
     posing.add_argument(
         "--animation",
@@ -292,25 +293,38 @@ def _print_index(registry, written: dict, out: Path) -> None:
 
 
 # ------------------------------------------------------------------------- render
-def _rig_file(value: str, parser, option: str = "--model"):
-    """A glTF Rig or a BVH (skeleton, animation) pair from ``value``, or parser.error."""
-    from skinlab.formats.bvh import load_bvh
-    from skinlab.formats.gltf import load_gltf
+def _is_file_name(value: str) -> bool:
+    """Whether ``value`` names a file skinlab reads (its suffix is in the formats' table), not a built-in."""
+    from skinlab.formats import LOADERS
+
+    return Path(value).suffix.lower() in LOADERS
+
+
+def _rig_file(value, parser, option: str = "--model", needs: tuple = ("skeleton",)):
+    """The :class:`~skinlab.Rig` in file ``value`` (:func:`skinlab.load`) with the parts ``needs``, or parser.error."""
+    from skinlab.formats import load
 
     path = Path(value)
     if not path.is_file():
-        parser.error(f"{option}: no such file {value!r}")
+        parser.error(f"{option}: no such file {str(value)!r}")
     try:
-        return load_bvh(path) if path.suffix.lower() == ".bvh" else load_gltf(path)
+        rig = load(path)
     except (OSError, ValueError) as exc:
-        parser.error(f"{option}: cannot read {value!r}: {exc}")
+        parser.error(f"{option}: cannot read {str(value)!r}: {exc}")
+    missing = [part for part in needs if part not in rig.parts]
+    if missing:
+        parser.error(f"{option}: {str(value)!r} has no {' or '.join(missing)}")
+    return rig
 
 
 def _model(args, parser):
     from skinlab.models import shapes as models
 
     if args.model not in _MODELS:
-        parser.error(f"--model: expected one of {', '.join(_MODELS)} or a .gltf, .glb or .bvh file, got {args.model!r}")
+        parser.error(
+            f"--model: expected one of {', '.join(_MODELS)} or a .gltf, .glb, .bvh or skeleton .json file, "
+            f"got {args.model!r}"
+        )
     if args.vertices is not None and args.model != "humanoid":
         parser.error("--vertices applies to --model humanoid only")
     try:
@@ -322,16 +336,18 @@ def _model(args, parser):
 
 
 def _posed(args, parser, skeleton):
-    from skinlab.core.animation import SkeletonAnimation, helix_twist, walk_cycle, wave
-    from skinlab.core.skeleton import Skeleton
+    from skinlab.core.animation import helix_twist, walk_cycle, wave
+    from skinlab.formats import load
 
     if args.time is not None and args.animation is None:
         parser.error("--time needs --animation")
     if args.pose is not None:
         try:
-            loaded = Skeleton.load(args.pose)
+            loaded = load(args.pose).skeleton
         except (OSError, ValueError) as exc:
             parser.error(f"--pose: cannot read {str(args.pose)!r}: {exc}")
+        if loaded is None:
+            parser.error(f"--pose: {str(args.pose)!r} holds no skeleton")
         if sorted(loaded.names) != sorted(skeleton.names):
             parser.error(
                 f"--pose: the skeleton in {str(args.pose)!r} has other bones than the {args.model}'s "
@@ -350,7 +366,7 @@ def _posed(args, parser, skeleton):
         animation = make(skeleton)
     else:
         try:
-            animation = SkeletonAnimation.load(args.animation)
+            animation = load(args.animation).animation
         except (OSError, ValueError) as exc:
             parser.error(
                 f"--animation: {args.animation!r} is neither one of {', '.join(_BUILT_IN_ANIMATIONS)} "
@@ -390,7 +406,7 @@ def _render_command(args, parser) -> int:
     from skinlab.render import media
     from skinlab.render.renderer import Renderer, save_figure_image
 
-    if Path(args.model).suffix.lower() in _RIG_SUFFIXES:
+    if _is_file_name(args.model):
         return _render_file(args, parser)
     mesh, skeleton = _model(args, parser)
     posed = _posed(args, parser, skeleton)
@@ -421,32 +437,15 @@ def _render_command(args, parser) -> int:
 
 
 def _render_file(args, parser) -> int:
-    """``render --model FILE.gltf|FILE.glb|FILE.bvh``: the file's rig (or skeleton) at ``--time``."""
+    """``render --model FILE``: the file's rig (or skeleton) at ``--time``."""
     from skinlab.core.mesh import Mesh
-    from skinlab.core.rig import Rig
     from skinlab.core.skinning import skin
     from skinlab.render.renderer import Renderer, save_figure_image
 
     if args.vertices is not None or args.pose is not None or args.weights != "distance":
         parser.error("--vertices, --pose and --weights apply to the built-in models only (a file brings its weights)")
-    loaded = _rig_file(args.model, parser)
-    time_ = 0.0 if args.time is None else args.time
-    if isinstance(loaded, Rig):
-        skeleton, binding = loaded.skeleton.copy(), loaded.binding
-        if args.animation is not None:
-            if args.animation not in loaded.animations:
-                names = ", ".join(loaded.animations) or "none"
-                parser.error(f"--animation: {args.model!r} has no animation {args.animation!r}; it has {names}")
-            loaded.animations[args.animation].apply(skeleton, time_, loop=False)
-        elif args.time is not None:
-            parser.error("--time needs --animation NAME for a glTF model")
-    else:
-        skeleton, animation = loaded
-        skeleton = skeleton.copy()
-        if args.animation is not None:
-            parser.error("--animation: a BVH file has one motion; give --time only")
-        animation.apply(skeleton, time_, loop=False)
-        binding = None
+    rig = _rig_file(args.model, parser)
+    skeleton, binding = _file_pose(args, parser, rig), rig.binding
     args.model = Path(args.model).name
     color = _color(args, parser, skeleton)
     width, height = args.size
@@ -479,6 +478,23 @@ def _render_file(args, parser) -> int:
     return 0
 
 
+def _file_pose(args, parser, rig):
+    """A copy of ``rig``'s skeleton posed at ``--time`` by its one clip or by its animation ``--animation``."""
+    skeleton, time_ = rig.skeleton.copy(), 0.0 if args.time is None else args.time
+    if rig.binding is None and len(rig.animations) == 1:  # a clip (BVH): its one motion
+        if args.animation is not None:
+            parser.error("--animation: a BVH file has one motion; give --time only")
+        rig.animation.apply(skeleton, time_, loop=False)
+    elif args.animation is not None:
+        if args.animation not in rig.animations:
+            names = ", ".join(rig.animations) or "none"
+            parser.error(f"--animation: {args.model!r} has no animation {args.animation!r}; it has {names}")
+        rig.animations[args.animation].apply(skeleton, time_, loop=False)
+    elif args.time is not None:
+        parser.error("--time needs --animation NAME for a glTF model")
+    return skeleton
+
+
 # ------------------------------------------------------------------------ convert
 def _names_map(args, parser, source, target) -> dict:
     import json
@@ -502,55 +518,62 @@ def _names_map(args, parser, source, target) -> dict:
 
 
 def _at_first_frame(clip):
-    """A BVH (skeleton, animation) with the skeleton posed at the first frame, the clip's reference pose."""
-    skeleton, animation = clip
-    start = skeleton.copy()
-    animation.apply(start, float(animation.times[0]), loop=False)
-    return start, animation
+    """A clip (a rig without a mesh) with its skeleton posed at its first frame, the clip's reference pose."""
+    from skinlab.core.rig import Rig
+
+    start = clip.skeleton.copy()
+    clip.animation.apply(start, float(clip.animation.times[0]), loop=False)
+    return Rig(skeleton=start, animations=clip.animations)
+
+
+def _convert_target(args, parser, clip):
+    """The model a clip is retargeted onto: (mesh, skeleton, binding) of ``--model``."""
+    from skinlab.core.binding import bind
+
+    if args.motion is not None:
+        parser.error("--motion applies to a glTF input; a BVH input is the motion")
+    if args.model is None:
+        parser.error("--model is required for a BVH input (humanoid, tube, helix or a glTF file)")
+    if _is_file_name(args.model):
+        rig = _rig_file(args.model, parser, needs=("mesh", "skeleton", "binding"))
+        return rig.mesh, rig.skeleton, rig.binding
+    args.vertices = None
+    mesh, skeleton = _model(args, parser)
+    return mesh, skeleton, bind(mesh, skeleton)
 
 
 def _convert_command(args, parser) -> int:
-    from skinlab.core.binding import bind
     from skinlab.core.retarget import retarget
     from skinlab.core.rig import Rig
-    from skinlab.formats.gltf import save_gltf
+    from skinlab.formats import SAVERS, save, suffix
 
-    if args.output.suffix.lower() not in (".gltf", ".glb"):
-        parser.error(f"OUT: expected a .gltf or .glb file, got {str(args.output)!r}")
-    if args.input.suffix.lower() not in _RIG_SUFFIXES:
-        parser.error(f"IN: expected a .bvh, .gltf or .glb file, got {str(args.input)!r}")
-    loaded = _rig_file(str(args.input), parser, "IN")
-    if isinstance(loaded, Rig):
+    try:
+        suffix(args.output, SAVERS)
+    except ValueError as exc:
+        parser.error(f"OUT: {exc}")
+    loaded = _rig_file(args.input, parser, "IN")
+    if loaded.mesh is not None:  # a model, with --motion added
         if args.model is not None:
             parser.error("--model applies to a BVH input; a glTF input is its own model")
         mesh, skeleton, binding, animations = loaded.mesh, loaded.skeleton, loaded.binding, dict(loaded.animations)
         motions = []
         if args.motion is not None:
-            motion = _rig_file(str(args.motion), parser, "--motion")
-            motions.append((args.motion.stem, motion if isinstance(motion, Rig) else _at_first_frame(motion)))
-    else:
-        if args.motion is not None:
-            parser.error("--motion applies to a glTF input; a BVH input is the motion")
-        if args.model is None:
-            parser.error("--model is required for a BVH input (humanoid, tube, helix or a glTF file)")
-        if Path(args.model).suffix.lower() in (".gltf", ".glb"):
-            rig = _rig_file(args.model, parser)
-            mesh, skeleton, binding, animations = rig.mesh, rig.skeleton, rig.binding, {}
-        else:
-            args.vertices = None
-            mesh, skeleton = _model(args, parser)
-            binding, animations = bind(mesh, skeleton), {}
-        motions = [(args.input.stem, _at_first_frame(loaded))]
-    for name, motion in motions:
-        pairs = motion.animations.items() if isinstance(motion, Rig) else [(name, motion[1])]
-        source = motion.skeleton if isinstance(motion, Rig) else motion[0]
-        names = _names_map(args, parser, source, skeleton)
-        for animation_name, animation in pairs:
+            motion = _rig_file(args.motion, parser, "--motion")
+            motions.append(motion if motion.mesh is not None else _at_first_frame(motion))
+    else:  # a clip, retargeted onto --model
+        (mesh, skeleton, binding), animations = _convert_target(args, parser, loaded), {}
+        motions = [_at_first_frame(loaded)]
+    for motion in motions:
+        names = _names_map(args, parser, motion.skeleton, skeleton)
+        for animation_name, animation in motion.animations.items():
             try:
-                animations[animation_name] = retarget(animation, source, skeleton, names)
+                animations[animation_name] = retarget(animation, motion.skeleton, skeleton, names)
             except (KeyError, ValueError) as exc:
                 parser.error(f"--names: {exc}")
-    print(save_gltf(args.output, mesh, skeleton, binding, animations))
+    try:
+        print(save(args.output, Rig(mesh, skeleton, binding, animations)))
+    except ValueError as exc:
+        parser.error(f"OUT: {exc}")
     return 0
 
 

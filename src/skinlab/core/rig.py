@@ -1,10 +1,14 @@
-"""A skinned model: a mesh, its skeleton, the binding between them and the animations that move it.
+"""A rig: a mesh, its skeleton, the binding between them and the animations that move it.
 
-Every loader in :mod:`skinlab.formats` returns one; the sample models build them too.
+Every loader returns one (:func:`skinlab.load`): a glTF file fills every part, a BVH clip is a
+rig without a mesh (a skeleton and one animation), an OBJ file one without a skeleton (a mesh
+only), a skinlab skeleton or animation file one with that part only. The sample models build
+them too.
 """
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -18,32 +22,75 @@ __all__ = ["Rig"]
 
 @dataclass(frozen=True, eq=False)
 class Rig:
-    """A skinned model: what every loader returns.
+    """A skinned model, or the parts of one a file holds: what every loader returns.
 
     Attributes
     ----------
-    mesh : Mesh
-        The skinned mesh in its bind pose, all triangle primitives merged: the file's positions
-        (times the stretch the inverse bind matrices leave on every joint alike, if they leave one).
-    skeleton : Skeleton
-        One bone per joint, named by node name, in ``skin.joints`` order (parents first), in the
-        rest pose of the nodes' transforms; with linear and pre-linear maps when an uneven
-        static scale sits above a joint (see the module documentation).
-    binding : Binding
+    mesh : Mesh or None
+        The skinned mesh in its bind pose; for glTF all triangle primitives merged: the file's
+        positions (times the stretch the inverse bind matrices leave on every joint alike, if
+        they leave one). ``None`` for a file without a mesh (BVH, a skeleton or animation file).
+    skeleton : Skeleton or None
+        The bones in their rest pose; for glTF one bone per joint, named by node name, in
+        ``skin.joints`` order (parents first), with linear and pre-linear maps when an uneven
+        static scale sits above a joint (see :mod:`skinlab.formats.gltf`). ``None`` for a file
+        without bones (OBJ, an animation file).
+    binding : Binding or None
         ``bone_indices``/``weights`` (up to 4 per vertex, renormalized, descending) and bone-local
-        copies from the inverse bind matrices.
+        copies from the inverse bind matrices; ``None`` unless the file has both mesh and bones.
     animations : dict of str to SkeletonAnimation
-        The file's animations by name (``"animation<i>"`` for unnamed ones).
-    inverse_bind_matrices : numpy.ndarray, shape (n_bones, 4, 4)
-        The skin's inverse bind matrices in bone order, for column vectors (identity when the file
-        has none).
+        The file's animations by name (glTF: ``"animation<i>"`` for unnamed ones; BVH and
+        animation files: the file's stem).
+    inverse_bind_matrices : numpy.ndarray, shape (n_bones, 4, 4), or None
+        A glTF skin's inverse bind matrices in bone order, for column vectors (identity when the
+        file has none); ``None`` for the other formats.
     joint_nodes : tuple of int
-        The node index of each bone.
+        A glTF file's node index of each bone; empty for the other formats.
+
+    Notes
+    -----
+    For one release a rig without a mesh and with one animation (what :func:`skinlab.load_bvh`
+    returns) also unpacks as the ``(skeleton, animation)`` pair ``load_bvh`` used to return, with
+    a ``DeprecationWarning``; use :attr:`skeleton` and :attr:`animation` instead.
     """
 
-    mesh: Mesh
-    skeleton: Skeleton
-    binding: Binding
+    mesh: Mesh | None = None
+    skeleton: Skeleton | None = None
+    binding: Binding | None = None
     animations: dict = field(default_factory=dict)
     inverse_bind_matrices: np.ndarray | None = None
     joint_nodes: tuple = ()
+
+    @property
+    def parts(self) -> tuple:
+        """The names of the parts the rig has, of ``("mesh", "skeleton", "binding", "animations")``."""
+        return tuple(part for part in ("mesh", "skeleton", "binding") if getattr(self, part) is not None) + (
+            ("animations",) if self.animations else ()
+        )
+
+    @property
+    def animation(self):
+        """The rig's one animation (a BVH clip's motion).
+
+        Raises
+        ------
+        ValueError
+            The rig has no animation or several (the message names them; pick one from
+            :attr:`animations`).
+        """
+        if len(self.animations) != 1:
+            names = ", ".join(repr(name) for name in self.animations) or "none"
+            raise ValueError(f"animation: the rig has {len(self.animations)} animations ({names}), not one")
+        return next(iter(self.animations.values()))
+
+    def __iter__(self):
+        """Deprecated: ``skeleton, animation = rig``, the pair ``load_bvh`` returned before it returned a rig."""
+        if self.mesh is not None or self.skeleton is None or len(self.animations) != 1:
+            raise TypeError("a Rig unpacks only as a BVH clip's (skeleton, animation); use its attributes")
+        warnings.warn(
+            "unpacking a Rig as (skeleton, animation) is deprecated and goes in the next release; "
+            "use rig.skeleton and rig.animation",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return iter((self.skeleton, self.animation))

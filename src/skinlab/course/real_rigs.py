@@ -54,8 +54,8 @@ def rig_skeletons(fox_time: float = 0.3, mocap_frame: int = 21):
     rig = sample("fox")
     fox = rig.skeleton.copy()
     rig.animations["Walk"].apply(fox, fox_time, loop=False)
-    skeleton, motion = sample("cmu_walk")
-    mocap = skeleton.copy()
+    clip = sample("cmu_walk")
+    mocap, motion = clip.skeleton.copy(), clip.animation
     motion.apply(mocap, float(motion.times[min(mocap_frame, motion.n_keys - 1)]), loop=False)
     fig, axes = new_figure(1, 2, width=8.0, height=4.2, projection="3d")
     _draw_skeleton(axes[0], fox.forward_kinematics(), PALETTE["c1"], "Fox (glTF)")

@@ -1,8 +1,10 @@
 """Biovision BVH motion capture: a joint hierarchy with offsets, then one line of channels per frame.
 
-:func:`load_bvh` reads a file into a :class:`~skinlab.Skeleton` (one bone per joint, in file
-order) and a :class:`~skinlab.SkeletonAnimation` (one key per frame); :func:`save_bvh` writes
-them back. The conversions at this edge:
+:func:`load_bvh` reads a file into a :class:`~skinlab.Rig` without a mesh: a
+:class:`~skinlab.Skeleton` (one bone per joint, in file order) and one
+:class:`~skinlab.SkeletonAnimation` (one key per frame, named by the file's stem);
+:func:`save_bvh` writes them back. :data:`LOADERS` and :data:`SAVERS` are this module's entries
+of the suffix table of :mod:`skinlab.formats`. The conversions at this edge:
 
 * A joint's ``OFFSET`` is the bone's :meth:`~skinlab.Skeleton.offset` (its head in the parent's
   joint frame); the root's is the skeleton's ``root_position``. In the rest pose every joint
@@ -33,9 +35,10 @@ import numpy as np
 from skinlab.core import quaternion as quat
 from skinlab.core._io import atomic_write_text
 from skinlab.core.animation import SkeletonAnimation
+from skinlab.core.rig import Rig
 from skinlab.core.skeleton import BONE_DIRECTION, Skeleton
 
-__all__ = ["load_bvh", "save_bvh", "euler_to_quaternion", "quaternion_to_euler", "CHANNELS"]
+__all__ = ["load_bvh", "save_bvh", "euler_to_quaternion", "quaternion_to_euler", "CHANNELS", "LOADERS", "SAVERS"]
 
 CHANNELS = ("Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation")
 """The channel names a BVH file may list for a joint."""
@@ -373,8 +376,8 @@ def _rotations(joints, frames: np.ndarray) -> np.ndarray:
     return rotations
 
 
-def load_bvh(path, scale: float = 1.0):
-    """Read a BVH motion capture file.
+def load_bvh(path, scale: float = 1.0) -> Rig:
+    """Read a BVH motion capture file into a rig without a mesh.
 
     Parameters
     ----------
@@ -385,13 +388,14 @@ def load_bvh(path, scale: float = 1.0):
 
     Returns
     -------
-    skeleton : Skeleton
-        One bone per joint, in file order, named as in the file, in the rest pose (every
-        rotation the identity); offsets and frame rotations as described in the module
-        documentation.
-    animation : SkeletonAnimation
-        One key per frame at ``k * frame_time``, with :attr:`~SkeletonAnimation.frame_time`
+    Rig
+        ``skeleton``: one bone per joint, in file order, named as in the file, in the rest pose
+        (every rotation the identity); offsets and frame rotations as described in the module
+        documentation. ``animations``: one, named by the file's stem (also :attr:`Rig.animation`),
+        with one key per frame at ``k * frame_time``, :attr:`~SkeletonAnimation.frame_time`
         set, ``loop_gap`` one frame, and translations for the joints with position channels.
+        For one release the rig also unpacks as the ``(skeleton, animation)`` pair this
+        function returned before, with a ``DeprecationWarning``.
 
     Raises
     ------
@@ -441,7 +445,7 @@ def load_bvh(path, scale: float = 1.0):
         translations=np.stack(translations, axis=1) if translations else None,
         frame_time=frame_time,
     )
-    return skeleton, animation
+    return Rig(skeleton=skeleton, animations={path.stem: animation})
 
 
 # ------------------------------------------------------------------------------------ saving
@@ -543,3 +547,20 @@ def save_bvh(path, skeleton: Skeleton, animation: SkeletonAnimation | None = Non
     lines += ["MOTION", f"Frames: {len(table)}", f"Frame Time: {_number(frame_time)}"]
     lines += [" ".join(_number(x) for x in row) for row in table]
     return atomic_write_text(path, "\n".join(lines) + "\n")
+
+
+def _save_rig(path, rig: Rig, order: str = "ZYX") -> Path:
+    """Write a rig that is a skeleton and at most one animation as BVH."""
+    if rig.skeleton is None or not set(rig.parts) <= {"skeleton", "animations"} or len(rig.animations) > 1:
+        raise ValueError(
+            f"rig: a BVH file holds a skeleton and at most one animation, and the rig for {str(path)!r} has "
+            f"{list(rig.parts)} ({len(rig.animations)} animations)"
+        )
+    return save_bvh(path, rig.skeleton, next(iter(rig.animations.values()), None), order)
+
+
+LOADERS = {".bvh": load_bvh}
+"""This module's entries of the suffix table (:data:`skinlab.formats.LOADERS`)."""
+
+SAVERS = {".bvh": _save_rig}
+"""This module's entries of the suffix table (:data:`skinlab.formats.SAVERS`)."""

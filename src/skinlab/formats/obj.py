@@ -2,21 +2,26 @@
 
 :func:`save_obj` writes ``v``, ``vn`` and ``f a//a b//b c//c`` records atomically;
 :func:`load_obj` reads what other programs write (see its docstring for the records read).
+:data:`LOADERS` and :data:`SAVERS` are this module's entries of the suffix table of
+:mod:`skinlab.formats`: an OBJ file is a :class:`~skinlab.Rig` with a mesh only.
 """
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import numpy as np
 
 from skinlab.core._io import atomic_write_text
 from skinlab.core.mesh import Mesh, compute_normals
+from skinlab.core.rig import Rig
+from skinlab.core.validation import check_instance
 
-__all__ = ["save_obj", "load_obj"]
+__all__ = ["save_obj", "load_obj", "LOADERS", "SAVERS"]
 
 
-def save_obj(mesh: Mesh, path) -> Path:
+def save_obj(path, mesh: Mesh) -> Path:
     """Write a mesh's positions, normals and triangles as Wavefront OBJ, atomically.
 
     Faces are written as ``f a//a b//b c//c`` (1-based, the normal index equals the vertex
@@ -24,16 +29,29 @@ def save_obj(mesh: Mesh, path) -> Path:
 
     Parameters
     ----------
-    mesh : Mesh
-        The mesh to write.
     path : str or os.PathLike
         Target file; its folder must exist.
+    mesh : Mesh
+        The mesh to write.
 
     Returns
     -------
     pathlib.Path
         The written file.
+
+    Notes
+    -----
+    The old order ``save_obj(mesh, path)`` still works for one release, with a
+    ``DeprecationWarning``.
     """
+    if isinstance(path, Mesh):
+        warnings.warn(
+            "save_obj(mesh, path) is deprecated; every save takes the path first: save_obj(path, mesh)",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        path, mesh = mesh, path
+    check_instance(mesh, "mesh", Mesh)
     lines = [f"# skinlab mesh: {mesh.n_vertices} vertices, {mesh.n_triangles} triangles"]
     lines += [f"v {x:.9g} {y:.9g} {z:.9g}" for x, y, z in mesh.positions]
     lines += [f"vn {x:.9g} {y:.9g} {z:.9g}" for x, y, z in mesh.normals]
@@ -42,7 +60,11 @@ def save_obj(mesh: Mesh, path) -> Path:
 
 
 def load_obj(path) -> Mesh:
-    """Read a Wavefront OBJ file.
+    """Read a Wavefront OBJ file's mesh; deprecated: ``skinlab.load(path).mesh`` is the same mesh.
+
+    ``load_obj`` returns a :class:`~skinlab.Mesh` for one more release, with a
+    ``DeprecationWarning``; in the next it returns a :class:`~skinlab.Rig`, as every loader does
+    (:func:`skinlab.load` returns that rig already).
 
     Reads ``v``, ``vn`` and ``f`` records (``v``, ``v/vt``, ``v//vn``, ``v/vt/vn``; negative
     indices count from the end); quads and n-gons are fan-triangulated; texture coordinates,
@@ -54,6 +76,29 @@ def load_obj(path) -> Mesh:
     ValueError
         A malformed line, naming the file and the line number.
     """
+    warnings.warn(
+        "load_obj returning a Mesh is deprecated (the next release returns a Rig, as every loader does); "
+        "use skinlab.load(path).mesh",
+        DeprecationWarning,
+        stacklevel=2,
+    )
+    return _read_mesh(path)
+
+
+def _load_rig(path) -> Rig:
+    """An OBJ file as a rig with a mesh only."""
+    return Rig(mesh=_read_mesh(path))
+
+
+def _save_rig(path, rig: Rig) -> Path:
+    """Write a rig that is a mesh only as OBJ."""
+    if rig.parts != ("mesh",):
+        raise ValueError(f"rig: an OBJ file holds a mesh only, and the rig for {str(path)!r} has {list(rig.parts)}")
+    return save_obj(path, rig.mesh)
+
+
+def _read_mesh(path) -> Mesh:
+    """The mesh of an OBJ file, read as :func:`load_obj` describes."""
     path = Path(path)
     positions, normals, triangles, corner_normals = [], [], [], []
 
@@ -119,3 +164,10 @@ def load_obj(path) -> Mesh:
         length = np.linalg.norm(sums, axis=1)
         vertex_normals = np.where(length[:, None] > 1e-12, sums, computed)
     return Mesh(positions, triangles, vertex_normals)
+
+
+LOADERS = {".obj": _load_rig}
+"""This module's entries of the suffix table (:data:`skinlab.formats.LOADERS`)."""
+
+SAVERS = {".obj": _save_rig}
+"""This module's entries of the suffix table (:data:`skinlab.formats.SAVERS`)."""

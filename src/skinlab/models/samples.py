@@ -11,9 +11,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from skinlab.core.rig import Rig
 from skinlab.core.validation import check_choice
-from skinlab.formats.bvh import load_bvh
-from skinlab.formats.gltf import load_gltf
+from skinlab.formats import load
 
 __all__ = ["SAMPLES", "DATA", "CMU_TO_HUMANOID", "sample", "sample_path"]
 
@@ -67,8 +67,8 @@ def sample_path(name: str) -> Path:
     return DATA / SAMPLES[check_choice(name, "name", SAMPLES)]
 
 
-def sample(name: str, scale: float = 1.0):
-    """Load a shipped sample.
+def sample(name: str, scale: float = 1.0) -> Rig:
+    """Load a shipped sample, through :func:`skinlab.load`.
 
     Parameters
     ----------
@@ -76,15 +76,15 @@ def sample(name: str, scale: float = 1.0):
         One of :data:`SAMPLES`.
     scale : float
         For the BVH samples, multiplies offsets and positions (the CMU file is in inches / 0.45;
-        ``scale=0.056444`` gives metres). Ignored for glTF, which is in metres.
+        ``scale=0.056444`` gives metres). The glTF samples are in metres and take no scale
+        (another value than 1 is refused).
 
     Returns
     -------
-    Rig or (Skeleton, SkeletonAnimation)
-        :func:`skinlab.load_gltf`'s rig for the glTF samples, :func:`skinlab.load_bvh`'s pair
-        for the BVH ones.
+    Rig
+        The glTF samples' skinned rigs; the BVH samples' clips are rigs without a mesh
+        (:attr:`Rig.skeleton` and :attr:`Rig.animation`). For one release a clip also unpacks as
+        the ``(skeleton, animation)`` pair ``sample`` returned before, with a ``DeprecationWarning``.
     """
     path = sample_path(name)
-    if path.suffix == ".bvh":
-        return load_bvh(path, scale=scale)
-    return load_gltf(path)
+    return load(path) if scale == 1.0 else load(path, scale=scale)
