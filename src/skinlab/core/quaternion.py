@@ -36,6 +36,8 @@ __all__ = [
     "from_xyzw",
     "from_euler",
     "to_euler",
+    "from_euler_angles",
+    "to_euler_angles",
 ]
 
 _ZERO_NORM = 1e-12
@@ -591,7 +593,8 @@ def from_euler(yaw, pitch, roll) -> np.ndarray:
     The rotations are applied to column vectors as ``R = R_y(yaw) R_x(pitch) R_z(roll)``:
     roll first, then pitch, then yaw, each about a fixed world axis (equivalently yaw, pitch,
     roll about the turning body's own axes; three.js's Euler order ``"YXZ"``). At
-    ``pitch = ±π/2`` yaw and roll turn about the same world axis (gimbal lock).
+    ``pitch = ±π/2`` yaw and roll turn about the same world axis (gimbal lock). Other orders:
+    :func:`from_euler_angles`.
 
     Parameters
     ----------
@@ -604,14 +607,7 @@ def from_euler(yaw, pitch, roll) -> np.ndarray:
         ``q_y(yaw) q_x(pitch) q_z(roll)``, w-first.
     """
     yaw, pitch, roll = (as_float_array(a, name) for a, name in ((yaw, "yaw"), (pitch, "pitch"), (roll, "roll")))
-    axes = np.eye(3)
-    q_yaw = from_axis_angle(axes[1], yaw)
-    q_pitch = from_axis_angle(axes[0], pitch)
-    q_roll = from_axis_angle(axes[2], roll)
-    return multiply(multiply(q_yaw, q_pitch), q_roll)
-
-
-_GIMBAL_LOCK = 1e-9
+    return from_euler_angles(np.stack(np.broadcast_arrays(yaw, pitch, roll), axis=-1), "YXZ")
 
 
 def to_euler(q) -> np.ndarray:
@@ -625,13 +621,111 @@ def to_euler(q) -> np.ndarray:
     Returns
     -------
     numpy.ndarray, shape (..., 3)
-        ``(yaw, pitch, roll)`` in radians, yaw and roll in ``(-π, π]``, pitch in
+        ``(yaw, pitch, roll)`` in radians, yaw and roll in ``[-π, π]``, pitch in
         ``[-π/2, π/2]``. At gimbal lock (``|cos pitch|`` below 1e-9) only yaw and roll together
         are determined; skinlab then returns ``roll = 0`` and puts the whole turn into yaw.
     """
+    return to_euler_angles(q, "YXZ")
+
+
+_AXIS_INDEX = {"X": 0, "Y": 1, "Z": 2}
+_GIMBAL_LOCK = 1e-9
+
+
+def _euler_order(order, complete: bool) -> str:
+    """``order`` checked: letters of ``XYZ``, none twice in a row; three of them, two alike only first and last
+    (``complete``), or also one or two (the channels a BVH joint may have)."""
+    if not isinstance(order, str):
+        raise TypeError(f"order: expected a string such as 'ZXY', got {type(order).__name__}")
+    lengths = (3,) if complete else (1, 2, 3)
+    if (
+        len(order) not in lengths
+        or not set(order) <= set("XYZ")
+        or any(a == b for a, b in zip(order, order[1:]))
+        or (len(order) == 3 and order[0] != order[2] and len(set(order)) != 3)
+    ):
+        shapes = "three" if complete else "one to three"
+        raise ValueError(
+            f"order: expected {shapes} letters of 'XYZ' (such as 'ZXY', or 'ZXZ' with the first axis again "
+            f"last), none twice in a row, got {order!r}"
+        )
+    return order
+
+
+def from_euler_angles(angles, order: str) -> np.ndarray:
+    """Rotation of Euler angles about the axes ``order`` names: ``R = R_order[0] R_order[1] R_order[2]``.
+
+    Column vectors: the last axis turns first, about the fixed world axes (equivalently the first
+    axis first, about the turning body's axes). :func:`from_euler` is the order ``"YXZ"``; a BVH
+    joint's rotation channels list theirs (``Zrotation Xrotation Yrotation`` is ``"ZXY"``).
+
+    Parameters
+    ----------
+    angles : array_like, shape (..., len(order))
+        Radians (right-hand rule), the ``k``-th about axis ``order[k]``.
+    order : str
+        Tait-Bryan (``"XYZ"``, ``"YZX"``, ``"ZXY"``, ``"XZY"``, ``"ZYX"``, ``"YXZ"``), proper Euler
+        (``"XYX"``, ``"XZX"``, ``"YXY"``, ``"YZY"``, ``"ZXZ"``, ``"ZYZ"``), or one or two distinct
+        letters (the missing angles are 0).
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 4)
+        The w-first unit quaternions ``q_order[0] q_order[1] q_order[2]``.
+    """
+    order = _euler_order(order, complete=False)
+    angles = as_float_array(angles, "angles")
+    if angles.shape[-1:] != (len(order),):
+        raise ValueError(f"angles: expected shape (..., {len(order)}) for order {order!r}, got {angles.shape}")
+    half = 0.5 * angles
+    turns = np.zeros(angles.shape + (4,))  # turns[..., k, :] is the rotation about axis order[k]
+    turns[..., 0] = np.cos(half)
+    for k, letter in enumerate(order):
+        turns[..., k, 1 + _AXIS_INDEX[letter]] = np.sin(half[..., k])
+    q = turns[..., 0, :]
+    for k in range(1, len(order)):
+        q = multiply(q, turns[..., k, :])
+    return q
+
+
+def to_euler_angles(q, order: str) -> np.ndarray:
+    """Euler angles of the rotation ``q`` about the axes ``order`` names; the inverse of :func:`from_euler_angles`.
+
+    Read off the rotation matrix ``R = R_i(a) R_j(b) R_k(c)`` (``i, j, k`` the axes of ``order``,
+    ``s = +1`` when ``i, j, k`` run cyclically ``X -> Y -> Z``, else ``-1``). Tait-Bryan:
+    ``b = asin(s R[i, k])``, ``a = atan2(-s R[j, k], R[k, k])``, ``c = atan2(-s R[i, j], R[i, i])``.
+    Proper Euler (``k = i``, ``m`` the third axis, ``s`` the sign of ``i, j, m``):
+    ``b = acos(R[i, i])``, ``a = atan2(R[j, i], -s R[m, i])``, ``c = atan2(R[i, j], s R[i, m])``.
+
+    Parameters
+    ----------
+    q : array_like, shape (..., 4)
+        Rotations, w-first (normalised here).
+    order : str
+        One of the six Tait-Bryan or six proper Euler orders of :func:`from_euler_angles`.
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 3)
+        Radians: the first and last in ``[-π, π]``, the middle in ``[-π/2, π/2]`` (Tait-Bryan)
+        or ``[0, π]`` (proper Euler). At gimbal lock (the cosine, or for proper Euler the sine,
+        of the middle angle below 1e-9) only the first and last together are determined; the
+        last is then 0 and the first takes the whole turn.
+    """
+    order = _euler_order(order, complete=True)
+    i, j = _AXIS_INDEX[order[0]], _AXIS_INDEX[order[1]]
+    m = 3 - i - j  # the axis not in order[:2]
+    s = 1.0 if (j - i) % 3 == 1 else -1.0
     R = to_matrix(q)
-    pitch = np.arcsin(np.clip(-R[..., 1, 2], -1.0, 1.0))
-    locked = np.hypot(R[..., 1, 0], R[..., 1, 1]) < _GIMBAL_LOCK
-    yaw = np.where(locked, np.arctan2(-R[..., 2, 0], R[..., 0, 0]), np.arctan2(R[..., 0, 2], R[..., 2, 2]))
-    roll = np.where(locked, 0.0, np.arctan2(R[..., 1, 0], R[..., 1, 1]))
-    return np.stack([yaw, pitch, roll], axis=-1)
+    if order[2] == order[0]:
+        middle = np.arccos(np.clip(R[..., i, i], -1.0, 1.0))
+        locked = np.hypot(R[..., i, j], R[..., i, m]) < _GIMBAL_LOCK
+        first = np.arctan2(R[..., j, i], -s * R[..., m, i])
+        last = np.arctan2(R[..., i, j], s * R[..., i, m])
+    else:
+        middle = np.arcsin(np.clip(s * R[..., i, m], -1.0, 1.0))
+        locked = np.hypot(R[..., i, j], R[..., i, i]) < _GIMBAL_LOCK
+        first = np.arctan2(-s * R[..., j, m], R[..., m, m])
+        last = np.arctan2(-s * R[..., i, j], R[..., i, i])
+    first = np.where(locked, np.arctan2(s * R[..., m, j], R[..., j, j]), first)
+    return np.stack([first, middle, np.where(locked, 0.0, last)], axis=-1)

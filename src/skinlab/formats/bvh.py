@@ -43,99 +43,18 @@ __all__ = ["load_bvh", "save_bvh", "euler_to_quaternion", "quaternion_to_euler",
 CHANNELS = ("Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation")
 """The channel names a BVH file may list for a joint."""
 
-_AXES = {"X": 0, "Y": 1, "Z": 2}
-
-
 # ---------------------------------------------------------------------------- Euler angles
-def euler_to_quaternion(angles, order: str) -> np.ndarray:
-    """Quaternions of Euler angles applied in the order named, as BVH composes them.
+euler_to_quaternion = quat.from_euler_angles
+"""The core's :func:`skinlab.quaternion.from_euler_angles` under its BVH name: the rotation of a
+joint's angles in the order its channels list them."""
 
-    Parameters
-    ----------
-    angles : array_like, shape (..., 3)
-        Angles in radians, the ``k``-th about axis ``order[k]``.
-    order : str
-        Distinct letters from ``X``, ``Y``, ``Z``, e.g. ``"ZXY"`` (a joint may have fewer than
-        three rotation channels); ``angles`` has one angle per letter.
-
-    Returns
-    -------
-    numpy.ndarray, shape (..., 4)
-        w-first unit quaternions of ``R = R_order[0] R_order[1] R_order[2]``.
-    """
-    if not isinstance(order, str):
-        raise TypeError(f"order: expected a string such as 'ZXY', got {type(order).__name__}")
-    if not order or len(set(order)) != len(order) or not set(order) <= set("XYZ"):
-        raise ValueError(f"order: expected distinct letters from 'XYZ', got {order!r}")
-    angles = np.asarray(angles, dtype=np.float64)
-    if angles.shape[-1:] != (len(order),):
-        raise ValueError(f"angles: expected shape (..., {len(order)}) for order {order!r}, got {angles.shape}")
-    half = 0.5 * angles
-    cos = [np.cos(half[..., n]) for n in range(len(order))]
-    sin = [np.sin(half[..., n]) for n in range(len(order))]
-    out = np.empty(angles.shape[:-1] + (4,))
-    _compose_euler(cos, sin, order, out)
-    return out
-
-
-def _compose_euler(cos, sin, order: str, out) -> None:
-    """Write the w-first quaternions ``q_order[0] q_order[1] q_order[2]`` into ``out[..., 0:4]``.
-
-    ``cos[n]`` and ``sin[n]`` are the cosine and sine of the half angle about axis ``order[n]``
-    (arrays that broadcast together); an order of fewer than three letters is completed with
-    the missing axes at angle 0. The product of the three axis quaternions in closed form: the
-    cyclic orders (XYZ, YZX, ZXY) and the others differ only in the signs of the second terms.
-    """
-    missing = [letter for letter in "XYZ" if letter not in order]
-    cos = list(cos) + [1.0] * len(missing)
-    sin = list(sin) + [0.0] * len(missing)
-    i, j, k = (_AXES[letter] for letter in order + "".join(missing))
-    (ca, cb, cc), (sa, sb, sc) = cos, sin
-    cbcc, sbsc, sbcc, cbsc = cb * cc, sb * sc, sb * cc, cb * sc
-    if (j - i) % 3 == 1:
-        out[..., 0] = ca * cbcc - sa * sbsc
-        out[..., 1 + i] = sa * cbcc + ca * sbsc
-        out[..., 1 + j] = ca * sbcc - sa * cbsc
-        out[..., 1 + k] = ca * cbsc + sa * sbcc
-    else:
-        out[..., 0] = ca * cbcc + sa * sbsc
-        out[..., 1 + i] = sa * cbcc - ca * sbsc
-        out[..., 1 + j] = ca * sbcc + sa * cbsc
-        out[..., 1 + k] = ca * cbsc - sa * sbcc
-
-
-def quaternion_to_euler(q, order: str) -> np.ndarray:
-    """Euler angles of rotations, the inverse of :func:`euler_to_quaternion`.
-
-    Parameters
-    ----------
-    q : array_like, shape (..., 4)
-        w-first quaternions (normalised first).
-    order : str
-        A permutation of ``"XYZ"``.
-
-    Returns
-    -------
-    numpy.ndarray, shape (..., 3)
-        Radians; the middle angle is in ``[-pi/2, pi/2]``. At gimbal lock (middle angle
-        ``+-pi/2``) the last angle is 0.
-    """
-    _check_order(order)
-    i, j, k = (_AXES[letter] for letter in order)
-    sign = 1.0 if (j - i) % 3 == 1 else -1.0
-    r = quat.to_matrix(q)
-    middle = np.arcsin(np.clip(sign * r[..., i, k], -1.0, 1.0))
-    locked = np.abs(r[..., i, k]) > 1.0 - 1e-12
-    first = np.where(
-        locked,
-        np.arctan2(sign * r[..., k, j], r[..., j, j]),
-        np.arctan2(-sign * r[..., j, k], r[..., k, k]),
-    )
-    last = np.where(locked, 0.0, np.arctan2(-sign * r[..., i, j], r[..., i, i]))
-    return np.stack([first, middle, last], axis=-1)
+quaternion_to_euler = quat.to_euler_angles
+"""The core's :func:`skinlab.quaternion.to_euler_angles` under its BVH name, the inverse of
+:func:`euler_to_quaternion`."""
 
 
 def _check_order(order) -> None:
+    """A BVH joint lists each rotation channel once: ``order`` must be a permutation of ``XYZ``."""
     if not isinstance(order, str):
         raise TypeError(f"order: expected a string such as 'ZXY', got {type(order).__name__}")
     if sorted(order) != ["X", "Y", "Z"]:
@@ -353,7 +272,8 @@ def _rotations(joints, frames: np.ndarray) -> np.ndarray:
     """The joints' rotations for every frame, shape (f, joints, 4), w-first.
 
     Joints with the same rotation order are converted together, all frames at once: their
-    angle columns are gathered and halved, and turned into cosines and sines in one call each.
+    angle columns are gathered into one (f, joints, axes) array for one
+    :func:`~skinlab.quaternion.from_euler_angles` call.
     """
     rotations = np.zeros((len(frames), len(joints), 4))
     by_order: dict = {}
@@ -368,11 +288,8 @@ def _rotations(joints, frames: np.ndarray) -> np.ndarray:
             rotations[:, index, 0] = 1.0
     for order, members in by_order.items():
         indices = [index for index, _ in members]
-        half = frames[:, [c for _, columns in members for c in columns]] * (np.pi / 360.0)  # (f, joints * axes)
-        cos, sin, step = np.cos(half), np.sin(half), len(order)
-        out = np.empty((len(frames), len(members), 4))
-        _compose_euler([cos[:, n::step] for n in range(step)], [sin[:, n::step] for n in range(step)], order, out)
-        rotations[:, indices] = out
+        angles = np.radians(frames[:, [c for _, columns in members for c in columns]])
+        rotations[:, indices] = quat.from_euler_angles(angles.reshape(len(frames), len(members), len(order)), order)
     return rotations
 
 
