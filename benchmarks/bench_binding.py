@@ -44,7 +44,7 @@ def peak_mb():
 
 arrays = np.load(sys.argv[1])
 mesh = skinlab.Mesh(arrays["positions"], arrays["triangles"], arrays["normals"])
-skeleton = skinlab.Skeleton.load(sys.argv[2])
+skeleton = skinlab.load(sys.argv[2]).skeleton
 before = peak_mb()
 start = time.perf_counter()
 skinlab.bind(mesh, skeleton, method="heat")
@@ -68,7 +68,7 @@ def peak_memory(n: int):
     with tempfile.TemporaryDirectory() as folder:
         arrays, bones = Path(folder) / "mesh.npz", Path(folder) / "skeleton.json"
         np.savez(arrays, positions=mesh.positions, triangles=mesh.triangles, normals=mesh.normals)
-        skeleton.save(bones)
+        skinlab.save(bones, skeleton)
         command = [sys.executable, "-c", _CHILD, str(arrays), str(bones)]
         out = subprocess.run(command, capture_output=True, text=True, check=True)
     before, peak, seconds = (float(v) for v in out.stdout.split())

@@ -182,9 +182,9 @@ def test_render_a_humanoid_walking_with_bones(tmp_path):
 def test_render_from_pose_and_animation_files(tmp_path):
     _, skeleton = models.helix()
     animation = skinlab.helix_twist(skeleton)
-    animation.save(tmp_path / "twist.json")
+    skinlab.save(tmp_path / "twist.json", animation)
     animation.apply(skeleton, 0.5)
-    skeleton.save(tmp_path / "pose.json")
+    skinlab.save(tmp_path / "pose.json", skeleton)
     from_pose = _render(
         tmp_path, "--model", "helix", "--size", "96x96", "--pose", str(tmp_path / "pose.json"), name="a.png"
     )

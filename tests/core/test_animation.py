@@ -12,6 +12,13 @@ import skinlab
 from skinlab import models
 from skinlab import quaternion as Q
 from skinlab.core.animation import SkeletonAnimation, helix_twist, walk_cycle, wave
+from skinlab.formats.skinlab_json import (
+    animation_from_dict,
+    animation_to_dict,
+    animation_to_json,
+    load_animation,
+    save_skinlab_json,
+)
 from strategies import random_skeleton, random_unit_quaternions
 
 Z = [0.0, 0.0, 1.0]
@@ -356,19 +363,19 @@ def test_save_load_round_trip(tmp_path):
     animation = SkeletonAnimation(
         skeleton.names, 0.375, [0.0, 0.1, 0.7], random_unit_quaternions(rng, 21).reshape(3, 7, 4)
     )
-    path = animation.save(tmp_path / "walk.json")
+    path = save_skinlab_json(tmp_path / "walk.json", animation)
     assert [p.name for p in tmp_path.iterdir()] == ["walk.json"]
     data = json.loads(path.read_text())
     assert (data["format"], data["version"]) == ("skinlab-animation", 1)
     assert data["bones"] == list(skeleton.names)
     assert set(data["keys"][0]["rotations"]) == set(skeleton.names)
-    loaded = SkeletonAnimation.load(path)
+    loaded = load_animation(path)
     assert loaded.names == animation.names
     assert loaded.loop_gap == animation.loop_gap
     np.testing.assert_array_equal(loaded.times, animation.times)
     np.testing.assert_array_equal(loaded.rotations, animation.rotations)
-    empty = SkeletonAnimation(["only"]).save(tmp_path / "empty.json")
-    assert SkeletonAnimation.load(empty).n_keys == 0
+    empty = save_skinlab_json(tmp_path / "empty.json", SkeletonAnimation(["only"]))
+    assert load_animation(empty).n_keys == 0
 
 
 def test_saving_replaces_the_file_atomically(tmp_path):
@@ -376,8 +383,8 @@ def test_saving_replaces_the_file_atomically(tmp_path):
     path.write_text("old")
     animation = SkeletonAnimation(["a"])
     animation.add_key_rotations(0.0, [Q.identity()])
-    animation.save(path)
-    assert SkeletonAnimation.load(path).n_keys == 1
+    save_skinlab_json(path, animation)
+    assert load_animation(path).n_keys == 1
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a.json"]
 
 
@@ -385,7 +392,7 @@ def _valid_text():
     animation = SkeletonAnimation(["hips", "knee"], loop_gap=0.5)
     animation.add_key_rotations(0.0, [Q.identity(), Q.identity()])
     animation.add_key_rotations(1.0, [Q.identity(), Q.from_axis_angle(Z, 0.5)])
-    return animation.to_json()
+    return animation_to_json(animation)
 
 
 def _line(text, fragment, occurrence=1):
@@ -410,7 +417,7 @@ def test_bad_files_name_the_file(tmp_path, edit, message):
     path = tmp_path / "bad.json"
     path.write_text(edit(_valid_text()))
     with pytest.raises(ValueError, match=message) as info:
-        SkeletonAnimation.load(path)
+        load_animation(path)
     assert str(path) in str(info.value)
 
 
@@ -476,7 +483,7 @@ def test_bad_keys_name_the_file_and_line(tmp_path, edit, message, line_of):
     path = tmp_path / "bad.json"
     path.write_text(text)
     with pytest.raises(ValueError, match=message) as info:
-        SkeletonAnimation.load(path)
+        load_animation(path)
     assert f"{path}, line {_line(text, *line_of)}:" in str(info.value)
 
 
@@ -486,7 +493,7 @@ def test_malformed_json_names_the_line(tmp_path):
     path.write_text(text)
     line = _line(text, '"rotations"', 2)
     with pytest.raises(ValueError, match="malformed JSON") as info:
-        SkeletonAnimation.load(path)
+        load_animation(path)
     assert str(info.value).startswith(f"{path}, line {line}: ")
 
 
@@ -596,8 +603,8 @@ def test_the_documented_example_is_what_save_writes():
     animation = SkeletonAnimation(["hips", "knee"], loop_gap=0.5)
     animation.add_key_rotations(0.0, [Q.identity(), Q.identity()])
     animation.add_key_rotations(1.0, [Q.identity(), Q.from_axis_angle(Z, 0.5)])
-    assert animation.to_json() == example
-    assert SkeletonAnimation.from_dict(json.loads(example)).n_keys == 2
+    assert animation_to_json(animation) == example
+    assert animation_from_dict(json.loads(example)).n_keys == 2
 
 
 # ---------------------------------------------------------------- translations, step, version 2
@@ -647,15 +654,15 @@ def test_add_key_records_the_translated_bones():
 def test_translations_round_trip_through_version_2_and_plain_animations_stay_version_1(tmp_path):
     _, animation = _root_motion()
     animation.interpolation = "nlerp"
-    path = animation.save(tmp_path / "motion.json")
+    path = save_skinlab_json(tmp_path / "motion.json", animation)
     data = json.loads(path.read_text())
     assert (data["version"], data["translated"], data["frame_time"]) == (2, ["hips", "spine"], 1.0)
-    loaded = SkeletonAnimation.load(path)
+    loaded = load_animation(path)
     np.testing.assert_array_equal(loaded.translations, animation.translations)
     np.testing.assert_allclose(loaded.rotations, animation.rotations, atol=1e-15)
     assert (loaded.translated, loaded.frame_time, loaded.interpolation) == (("hips", "spine"), 1.0, "nlerp")
     plain = SkeletonAnimation(["a"], times=[0.0], rotations=[[Q.identity()]])
-    assert json.loads(plain.to_json())["version"] == 1
+    assert json.loads(animation_to_json(plain))["version"] == 1
 
 
 @pytest.mark.parametrize(
@@ -669,7 +676,7 @@ def test_translations_round_trip_through_version_2_and_plain_animations_stay_ver
     ],
 )
 def test_bad_version_2_files_name_the_problem(edit, message):
-    data = _root_motion()[1].to_dict()
+    data = animation_to_dict(_root_motion()[1])
     edit(data)
     with pytest.raises(ValueError, match=message):
-        SkeletonAnimation.from_dict(data)
+        animation_from_dict(data)

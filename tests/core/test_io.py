@@ -3,7 +3,7 @@ import stat
 
 import pytest
 
-from skinlab.core._io import JsonSource, atomic_write_bytes, atomic_write_text
+from skinlab.core._io import JsonSource, atomic_write_bytes, atomic_write_text, warn_deprecated
 
 
 def test_new_files_get_the_umask_default(tmp_path):
@@ -80,3 +80,14 @@ def test_check_header_refuses_other_formats_and_versions(data, message):
 def test_check_header_returns_a_good_document():
     data = {"format": "skinlab-thing", "version": 1, "x": 2}
     assert JsonSource("f.json").check_header(data, "skinlab-thing", 1, "thing") is data
+
+
+def test_warn_deprecated_points_at_the_caller_of_the_old_function():
+    def old():
+        warn_deprecated("old()", "new()")
+
+    with pytest.warns(
+        DeprecationWarning, match=r"old\(\) is deprecated and goes in the next release; use new\(\)"
+    ) as caught:
+        old()
+    assert caught[0].filename == __file__

@@ -6,6 +6,7 @@ import pytest
 
 import skinlab
 from skinlab import quaternion as Q
+from skinlab.formats.skinlab_json import load_skeleton, save_skinlab_json, skeleton_from_dict, skeleton_to_dict
 from strategies import random_skeleton, random_unit_quaternions
 
 
@@ -176,8 +177,8 @@ def test_save_load_round_trip(tmp_path):
     sk = planar_chain(0.1, 0.2, 0.3)
     sk.root_position = (0.5, 1.0, -2.0)
     sk.set_parent("c", "a")
-    path = sk.save(tmp_path / "chain.json")
-    loaded = skinlab.Skeleton.load(path)
+    path = save_skinlab_json(tmp_path / "chain.json", sk)
+    loaded = load_skeleton(path)
     assert loaded.names == sk.names and loaded.parents == sk.parents
     np.testing.assert_array_equal(loaded.rotations, sk.rotations)
     np.testing.assert_array_equal(loaded.lengths, sk.lengths)
@@ -194,20 +195,20 @@ def write(tmp_path, data):
 
 
 def good_data():
-    return planar_chain(0.1, 0.2, 0.3).to_dict()
+    return skeleton_to_dict(planar_chain(0.1, 0.2, 0.3))
 
 
 def test_load_rejects_malformed_json_with_line(tmp_path):
     path = write(tmp_path, '{\n  "format": "skinlab-skeleton",\n  "version": 1,\n  oops\n}')
     with pytest.raises(ValueError, match=r"bad\.json, line 4: malformed JSON"):
-        skinlab.Skeleton.load(path)
+        load_skeleton(path)
 
 
 def test_load_rejects_unknown_version(tmp_path):
     data = good_data()
     data["version"] = 99
     with pytest.raises(ValueError, match="unknown skeleton format version 99"):
-        skinlab.Skeleton.load(write(tmp_path, data))
+        load_skeleton(write(tmp_path, data))
 
 
 def test_load_rejects_cycles_naming_the_bone_and_line(tmp_path):
@@ -217,7 +218,7 @@ def test_load_rejects_cycles_naming_the_bone_and_line(tmp_path):
     path = write(tmp_path, data)
     line = next(i for i, text in enumerate(path.read_text().splitlines(), 1) if '"name": "p"' in text)
     with pytest.raises(ValueError, match=rf"line {line}: bone 'p' is part of a parent cycle"):
-        skinlab.Skeleton.load(path)
+        load_skeleton(path)
 
 
 @pytest.mark.parametrize(
@@ -237,11 +238,11 @@ def test_load_rejects_bad_content(tmp_path, change, message):
     data = good_data()
     change(data)
     with pytest.raises(ValueError, match=message):
-        skinlab.Skeleton.load(write(tmp_path, data))
+        load_skeleton(write(tmp_path, data))
 
 
 def test_interrupted_save_keeps_the_previous_file(tmp_path, monkeypatch):
-    path = planar_chain(0.1, 0.2, 0.3).save(tmp_path / "s.json")
+    path = save_skinlab_json(tmp_path / "s.json", planar_chain(0.1, 0.2, 0.3))
     before = path.read_text()
 
     def crash(*args, **kwargs):
@@ -249,7 +250,7 @@ def test_interrupted_save_keeps_the_previous_file(tmp_path, monkeypatch):
 
     monkeypatch.setattr("os.replace", crash)
     with pytest.raises(OSError, match="disk full"):
-        planar_chain(1, 1, 1).save(path)
+        save_skinlab_json(path, planar_chain(1, 1, 1))
     assert path.read_text() == before
     assert [p.name for p in tmp_path.iterdir()] == ["s.json"]
 
@@ -261,11 +262,11 @@ def test_documented_example_is_what_save_writes():
     text = (Path(__file__).parents[2] / "docs" / "file_formats.md").read_text()
     section = text.split("## Skeleton files", 1)[1]
     example = json.loads(re.search(r"```json\n(.*?)```", section, re.S).group(1))
-    skeleton = skinlab.Skeleton.from_dict(example)
+    skeleton = skeleton_from_dict(example)
     expected = skinlab.Skeleton()
     expected.add_bone("upper_arm")
     expected.add_bone("forearm", parent="upper_arm", length=0.8, rotation=Q.from_axis_angle([0, 0, 1], 0.5))
-    assert skeleton.to_dict() == expected.to_dict() == example
+    assert skeleton_to_dict(skeleton) == skeleton_to_dict(expected) == example
 
 
 def test_skeleton_owns_its_root_position():
@@ -365,23 +366,23 @@ def test_setting_a_translation_moves_the_root_or_a_child():
 
 def test_offsets_round_trip_through_version_2_and_plain_skeletons_stay_version_1(tmp_path):
     skeleton = _offset_rig(np.random.default_rng(8))
-    path = skeleton.save(tmp_path / "rig.json")
+    path = save_skinlab_json(tmp_path / "rig.json", skeleton)
     data = json.loads(path.read_text())
     assert data["version"] == 2
-    loaded = skinlab.Skeleton.load(path)
+    loaded = load_skeleton(path)
     for field in ("heads", "tails", "orientations", "joint_orientations"):
         np.testing.assert_allclose(
             getattr(loaded.forward_kinematics(), field), getattr(skeleton.forward_kinematics(), field), atol=1e-14
         )
     _, plain = skinlab.models.tube()
-    assert json.loads(plain.save(tmp_path / "humanoid.json").read_text())["version"] == 1
+    assert json.loads(save_skinlab_json(tmp_path / "humanoid.json", plain).read_text())["version"] == 1
 
 
 def test_a_version_1_file_with_offsets_is_refused(tmp_path):
-    data = _offset_rig(np.random.default_rng(8)).to_dict()
+    data = skeleton_to_dict(_offset_rig(np.random.default_rng(8)))
     data["version"] = 1
     with pytest.raises(ValueError, match=r"bone 'b0' has \['frame_rotation'\], which need version 2"):
-        skinlab.Skeleton.from_dict(data)
+        skeleton_from_dict(data)
 
 
 def test_from_arrays_builds_what_add_bone_builds():
@@ -406,7 +407,7 @@ def test_from_arrays_builds_what_add_bone_builds():
             frames[i],
         )
     fast = skinlab.Skeleton.from_arrays(names, parents, lengths, rotations, offsets, frames, root_position=root)
-    assert fast.to_dict() == built.to_dict()
+    assert skeleton_to_dict(fast) == skeleton_to_dict(built)
     a, b = fast.forward_kinematics(), built.forward_kinematics()
     np.testing.assert_array_equal(a.heads, b.heads)
     np.testing.assert_array_equal(a.orientations, b.orientations)
@@ -540,16 +541,21 @@ def test_linear_maps_survive_copy_removal_and_reordering():
 
 def test_linear_maps_round_trip_through_version_3(tmp_path):
     skeleton = _affine_rig(np.random.default_rng(24))
-    path = skeleton.save(tmp_path / "affine.json")
+    path = save_skinlab_json(tmp_path / "affine.json", skeleton)
     data = json.loads(path.read_text())
     assert data["version"] == 3
     assert "pre_linear" in data["bones"][0] and "linear" in data["bones"][1] and "linear" not in data["bones"][2]
-    loaded = skinlab.Skeleton.load(path)
+    loaded = load_skeleton(path)
     np.testing.assert_allclose(loaded.forward_kinematics().joint_matrices(), _world_by_hand(skeleton), atol=1e-14)
-    assert json.loads(_offset_rig(np.random.default_rng(8)).save(tmp_path / "rig.json").read_text())["version"] == 2
+    assert (
+        json.loads(save_skinlab_json(tmp_path / "rig.json", _offset_rig(np.random.default_rng(8))).read_text())[
+            "version"
+        ]
+        == 2
+    )
     data["version"] = 2
     with pytest.raises(ValueError, match=re.escape("bone 'a' has ['linear', 'pre_linear'], which need version 3")):
-        skinlab.Skeleton.from_dict(data)
+        skeleton_from_dict(data)
 
 
 @pytest.mark.parametrize(

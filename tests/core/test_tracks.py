@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 from skinlab import quaternion as Q
 from skinlab.core.animation import SkeletonAnimation
 from skinlab.core.tracks import Track
+from skinlab.formats.skinlab_json import animation_from_dict, animation_to_dict, animation_to_json, load_animation
 
 Z = [0.0, 0.0, 1.0]
 
@@ -204,15 +205,15 @@ OLD_VERSION_2 = """{"format": "skinlab-animation", "version": 2, "bones": ["hips
 def test_files_of_versions_1_and_2_still_load(tmp_path):
     (tmp_path / "v1.json").write_text(OLD_VERSION_1)
     (tmp_path / "v2.json").write_text(OLD_VERSION_2)
-    first = SkeletonAnimation.load(tmp_path / "v1.json")
+    first = load_animation(tmp_path / "v1.json")
     assert first.keyed_together and (first.n_keys, first.loop_gap) == (2, 0.5)
     np.testing.assert_allclose(first.sample(0.5)[1], _turn(0.25), atol=1e-15)  # halfway to the 0.5 rad key
-    assert json.loads(first.to_json())["version"] == 1  # and written back as version 1
-    second = SkeletonAnimation.load(tmp_path / "v2.json")
+    assert json.loads(animation_to_json(first))["version"] == 1  # and written back as version 1
+    second = load_animation(tmp_path / "v2.json")
     assert (second.translated, second.frame_time, second.interpolation) == (("hips",), 0.5, "step")
     np.testing.assert_array_equal(second.sample_translations(0.49, loop=False), [[0.0, 1.0, 0.0]])
     np.testing.assert_array_equal(second.sample(0.5, loop=False)[0], [0.0, 0.0, 1.0, 0.0])
-    assert json.loads(second.to_json())["version"] == 2
+    assert json.loads(animation_to_json(second))["version"] == 2
 
 
 @pytest.mark.parametrize(
@@ -229,20 +230,20 @@ def test_files_of_versions_1_and_2_still_load(tmp_path):
     ],
 )
 def test_bad_version_3_files_name_the_track(edit, message):
-    data = _two_timings().to_dict()
+    data = animation_to_dict(_two_timings())
     assert data["version"] == 3
     edit(data)
     with pytest.raises(ValueError, match=message):
-        SkeletonAnimation.from_dict(data)
+        animation_from_dict(data)
 
 
 def test_version_3_names_the_line_of_the_bad_track(tmp_path):
-    text = _two_timings().to_json().replace("[0.5, 2.0]", "[0.5, 0.5]")  # bone b's key times
+    text = animation_to_json(_two_timings()).replace("[0.5, 2.0]", "[0.5, 0.5]")  # bone b's key times
     path = tmp_path / "bad.json"
     path.write_text(text)
     line = next(k for k, row in enumerate(text.splitlines(), 1) if '"bone": "b"' in row)
     with pytest.raises(ValueError, match=rf"bad.json, line {line}: tracks\[1\] \(rotation of 'b'\): times: duplicate"):
-        SkeletonAnimation.load(path)
+        load_animation(path)
 
 
 def test_a_track_copies_its_arrays_in_and_they_are_read_only():
@@ -259,8 +260,8 @@ def test_the_documented_version_3_track_reads_as_a_track():
     doc = (Path(__file__).parents[2] / "docs" / "file_formats.md").read_text(encoding="utf-8")
     entry = json.loads(re.search(r"Version 3 .*?```json\n(.*?)```", doc, re.S).group(1))
     stepped = Track([0.0], [[1.0, 0.0, 0.0, 0.0]], "step")  # a track's own interpolation: version 3
-    data = SkeletonAnimation.from_tracks([entry["bone"]], {entry["bone"]: stepped}).to_dict()
+    data = animation_to_dict(SkeletonAnimation.from_tracks([entry["bone"]], {entry["bone"]: stepped}))
     data["tracks"] = [entry]
-    track = SkeletonAnimation.from_dict(data).rotation_track(entry["bone"])
+    track = animation_from_dict(data).rotation_track(entry["bone"])
     assert (track.interpolation, track.n_keys) == ("cubic", 2)
     np.testing.assert_allclose(track.sample(0.5), Q.normalize(entry["values"][1]))

@@ -19,6 +19,7 @@ from test_gltf_export import validate
 import skinlab
 from skinlab.core.tracks import Track
 from skinlab.formats.gltf import load_gltf, save_gltf
+from skinlab.formats.skinlab_json import load_animation, save_skinlab_json
 
 CHANNELS = [  # (joint name, path, interpolation, number of keys, first and last key time)
     ("b_Spine01_02", "rotation", "STEP", 5, 0.2, 1.2),
@@ -189,9 +190,9 @@ def test_a_loop_gap_is_written_as_keys_that_close_every_track(tmp_path, timed):
 def test_json_round_trip_keeps_every_track(tmp_path, timed):
     _, _, rig = timed
     animation = rig.animations["timings"]
-    path = animation.save(tmp_path / "timings.json")
+    path = save_skinlab_json(tmp_path / "timings.json", animation)
     assert json.loads(path.read_text())["version"] == 3
-    loaded = skinlab.SkeletonAnimation.load(path)
+    loaded = load_animation(path)
     for kind, names in (("rotation", animation.names), ("translation", animation.translated)):
         for name in names:
             mine, theirs = (getattr(a, f"{kind}_track")(name) for a in (animation, loaded))

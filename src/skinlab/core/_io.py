@@ -1,4 +1,8 @@
-"""Files: atomic writes (a crash never leaves a user's file half-written) and JSON reads naming the bad line."""
+"""Files: atomic writes (a crash never leaves a user's file half-written) and JSON reads naming the bad line.
+
+Also the one ``DeprecationWarning`` helper, for the file methods the core types keep for one
+release after their formats moved to :mod:`skinlab.formats`.
+"""
 
 from __future__ import annotations
 
@@ -6,8 +10,17 @@ import json
 import os
 import re
 import tempfile
+import warnings
 from pathlib import Path
 from typing import NoReturn
+
+
+def warn_deprecated(old: str, new: str, stacklevel: int = 3) -> None:
+    """Warn that ``old`` goes in the next release and ``new`` replaces it (a ``DeprecationWarning``
+    pointing at the caller of the deprecated function)."""
+    warnings.warn(
+        f"{old} is deprecated and goes in the next release; use {new}", DeprecationWarning, stacklevel=stacklevel
+    )
 
 
 def _default_mode() -> int:

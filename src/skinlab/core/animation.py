@@ -39,16 +39,13 @@ rotations: every key rotation is ``rest_rotation * offset``.
 
 from __future__ import annotations
 
-import json
 import math
-import numbers
-import re
 from pathlib import Path
 
 import numpy as np
 
 from skinlab.core import quaternion as quat
-from skinlab.core._io import JsonSource, atomic_write_text, read_json
+from skinlab.core._io import warn_deprecated
 from skinlab.core.skeleton import BONE_DIRECTION, Skeleton
 from skinlab.core.tracks import TIME_TOLERANCE, Track, _check_key_times, blend, evaluate
 from skinlab.core.validation import as_float_array, check_choice, check_instance, check_int, check_real
@@ -68,12 +65,13 @@ __all__ = [
 
 ANIMATION_FORMAT = "skinlab-animation"
 ANIMATION_VERSION = 3
-"""The newest version :meth:`SkeletonAnimation.save` writes: 3 for tracks with their own key
-times or interpolations (imported from glTF); 2 for key poses with translations, a frame time
-or another default interpolation than slerp; 1, as before, for the other animations."""
+"""The newest animation file version (:mod:`skinlab.formats.skinlab_json`): 3 is written for
+tracks with their own key times or interpolations (imported from glTF); 2 for key poses with
+translations, a frame time or another default interpolation than slerp; 1, as before, for the
+other animations."""
 
 ANIMATION_VERSIONS = (1, 2, 3)
-"""The animation file versions :meth:`SkeletonAnimation.load` reads."""
+"""The animation file versions ``skinlab.load`` reads."""
 
 INTERPOLATIONS = ("slerp", "nlerp", "linear", "step")
 """Interpolation methods accepted by :meth:`SkeletonAnimation.sample`."""
@@ -740,312 +738,49 @@ class SkeletonAnimation:
                 skeleton.set_translation(name, translation)
 
     # ----------------------------------------------------------------------- files
-    @property
-    def _file_version(self) -> int:
-        if self._rotation_tracks and (not self.keyed_together or self.track_interpolations):
-            return 3
-        return 2 if self._translated or self._frame_time is not None or self._interpolation != "slerp" else 1
-
+    # Deprecated for one release: animation files are a format (skinlab.formats.skinlab_json),
+    # read and written by skinlab.load/skinlab.save. These shims import that module when called,
+    # the one upward import the layers contract allows (its ignored_imports), until they go.
     def to_dict(self) -> dict:
-        """The JSON-ready description written by :meth:`save`.
+        """Deprecated: ``skinlab.formats.skinlab_json.animation_to_dict(animation)``, the same dict."""
+        from skinlab.formats.skinlab_json import animation_to_dict
 
-        Version 1 (as before version 2 existed) unless the animation has translated bones, a
-        frame time or a default interpolation other than slerp; version 2 adds the fields
-        ``"translated"``, ``"frame_time"``, ``"interpolation"`` and, per key, ``"translations"``.
-        Version 3, for tracks with their own key times or interpolations (a glTF file's), has
-        ``"tracks"`` instead of ``"keys"``: per bone and channel its ``"times"``, ``"values"``,
-        ``"interpolation"`` (``null``: the animation's) and, when cubic, ``"in_tangents"`` and
-        ``"out_tangents"``.
-        """
-        version = self._file_version
-        data = {"format": ANIMATION_FORMAT, "version": version, "bones": list(self._names), "loop_gap": self._loop_gap}
-        if version >= 2:
-            data["translated"] = list(self._translated)
-            data["frame_time"] = self._frame_time
-            data["interpolation"] = self._interpolation
-        if version == 3:
-            data["tracks"] = []
-            for kind, names, tracks in self._track_lists():
-                for name, track in zip(names, tracks):
-                    entry = {"bone": name, "path": kind, "interpolation": track.interpolation}
-                    entry["times"] = track.times.tolist()
-                    entry["values"] = track.values.tolist()
-                    if track.interpolation == "cubic":
-                        entry["in_tangents"] = track.in_tangents.tolist()
-                        entry["out_tangents"] = track.out_tangents.tolist()
-                    data["tracks"].append(entry)
-            return data
-        rotations, translations = self.rotations, self.translations
-        keys = []
-        for t, key, moved in zip(self._union(), rotations, translations):
-            entry = {"time": float(t), "rotations": {name: [float(x) for x in q] for name, q in zip(self._names, key)}}
-            if self._translated:
-                entry["translations"] = {name: [float(x) for x in v] for name, v in zip(self._translated, moved)}
-            keys.append(entry)
-        data["keys"] = keys
-        return data
+        warn_deprecated("SkeletonAnimation.to_dict()", "skinlab.formats.skinlab_json.animation_to_dict(animation)")
+        return animation_to_dict(self)
 
     def to_json(self) -> str:
-        """The text :meth:`save` writes: :meth:`to_dict` with one quaternion (or vector) per line."""
-        data = self.to_dict()
-        dump = json.dumps
-        lines = [
-            "{",
-            f'  "format": {dump(data["format"])},',
-            f'  "version": {data["version"]},',
-            f'  "bones": {dump(data["bones"])},',
-            f'  "loop_gap": {dump(data["loop_gap"])},',
-        ]
-        lines += [
-            f"  {dump(field)}: {dump(data[field])},"
-            for field in ("translated", "frame_time", "interpolation")
-            if field in data
-        ]
-        if "tracks" in data:
-            lines.append('  "tracks": [')
-            for k, track in enumerate(data["tracks"]):
-                head = {field: track[field] for field in ("bone", "path", "interpolation")}
-                lines.append(f"    {dump(head)[:-1]},")
-                lines.append(f'     "times": {dump(track["times"])},')
-                arrays = [field for field in ("values", "in_tangents", "out_tangents") if field in track]
-                for field in arrays:
-                    rows = ",\n".join(f"       {dump(row)}" for row in track[field])
-                    lines.append(f'     "{field}": [\n{rows}\n     ]' + ("," if field != arrays[-1] else ""))
-                lines.append("    }," if k + 1 < len(data["tracks"]) else "    }")
-            lines += ["  ]", "}"]
-            return "\n".join(lines) + "\n"
-        lines.append('  "keys": [')
-        for k, key in enumerate(data["keys"]):
-            lines.append("    {")
-            lines.append(f'      "time": {dump(key["time"])},')
-            for field in ("rotations", "translations"):
-                if field not in key:
-                    continue
-                lines.append(f'      "{field}": {{')
-                entries = [f"        {dump(name)}: {dump(q)}" for name, q in key[field].items()]
-                lines.append(",\n".join(entries))
-                lines.append("      }," if field == "rotations" and "translations" in key else "      }")
-            lines.append("    }," if k + 1 < len(data["keys"]) else "    }")
-        lines += ["  ]", "}"]
-        return "\n".join(lines) + "\n"
+        """Deprecated: ``skinlab.formats.skinlab_json.animation_to_json(animation)``, the same text."""
+        from skinlab.formats.skinlab_json import animation_to_json
+
+        warn_deprecated("SkeletonAnimation.to_json()", "skinlab.formats.skinlab_json.animation_to_json(animation)")
+        return animation_to_json(self)
 
     def save(self, path) -> Path:
-        """Write the animation as JSON, atomically (temporary file, then rename).
+        """Deprecated: ``skinlab.save(path, animation)`` writes the same file (``docs/file_formats.md``)."""
+        from skinlab.formats.skinlab_json import save_skinlab_json
 
-        The format (``docs/file_formats.md``)::
-
-            {"format": "skinlab-animation", "version": 1, 2 or 3,
-             "bones": [name, ...], "loop_gap": seconds,
-             "translated": [name, ...], "frame_time": seconds | null, "interpolation": str,
-             "keys": [{"time": seconds, "rotations": {name: [s, x, y, z], ...},
-                       "translations": {name: [x, y, z], ...}}, ...]}
-
-        The fields ``translated``, ``frame_time``, ``interpolation`` and ``translations``
-        exist from version 2 on. Version 3 (written only for tracks with their own times or
-        interpolations) replaces ``keys`` by ``"tracks": [{"bone": name, "path": "rotation" |
-        "translation", "interpolation": str | null, "times": [...], "values": [[...], ...],
-        "in_tangents": ..., "out_tangents": ...}, ...]`` (tangents for ``"cubic"`` only).
-
-        Parameters
-        ----------
-        path : str or os.PathLike
-
-        Returns
-        -------
-        pathlib.Path
-        """
-        return atomic_write_text(path, self.to_json())
+        warn_deprecated("SkeletonAnimation.save(path)", "skinlab.save(path, animation)")
+        return save_skinlab_json(path, self)
 
     @classmethod
     def from_dict(cls, data, source: str = "animation data", text: str | None = None) -> SkeletonAnimation:
-        """Build an animation from :meth:`to_dict` output.
+        """Deprecated: ``skinlab.formats.skinlab_json.animation_from_dict(data, source, text)``."""
+        from skinlab.formats.skinlab_json import animation_from_dict
 
-        Errors are ``ValueError`` naming ``source`` and, when ``text`` (the JSON text) is
-        given, the line of the offending key or bone.
-        """
-        doc = JsonSource(source, text)
-        doc.check_header(data, ANIMATION_FORMAT, ANIMATION_VERSIONS, "animation")
-        body, other = ("tracks", "keys") if data["version"] >= 3 else ("keys", "tracks")
-        missing = sorted({"bones", "loop_gap", body} - set(data))
-        if missing:
-            doc.fail(f"missing fields {missing}")
-        if other in data:
-            doc.fail(f"version {data['version']} files have {body!r}, not {other!r}")
-        newer = sorted({"translated", "frame_time", "interpolation"} & set(data))
-        if newer and data["version"] < 2:
-            doc.fail(f"fields {newer} need version 2")
-        bones, keys = data["bones"], data[body]
-        if not isinstance(bones, list):
-            doc.fail("'bones' must be a list of bone names")
-        if not isinstance(keys, list):
-            doc.fail(f"{body!r} must be a list of {body}")
-        translated = data.get("translated", [])
-        if not isinstance(translated, list):
-            doc.fail("'translated' must be a list of bone names")
-        try:
-            animation = cls(
-                bones,
-                data["loop_gap"],
-                translated=translated,
-                frame_time=data.get("frame_time"),
-                interpolation=data.get("interpolation", "slerp"),
-            )
-        except (TypeError, ValueError) as exc:
-            doc.fail(str(exc))
-        if body == "tracks":
-            return _file_tracks(animation, keys, doc)
-        fields = {"time", "rotations", "translations"} if translated else {"time", "rotations"}
-        previous = None
-        for k, key in enumerate(keys):
-            if not isinstance(key, dict) or set(key) != fields:
-                wanted = "'time', 'rotations' and 'translations'" if translated else "'time' and 'rotations'"
-                doc.fail(f"key {k} must be an object with exactly {wanted}", _key_offset(doc, k))
-            try:
-                time = check_real(key["time"], f"key {k} time", low=0.0)
-            except (TypeError, ValueError) as exc:
-                doc.fail(str(exc), _key_offset(doc, k))
-            if previous is not None and time <= previous + TIME_TOLERANCE:
-                problem = "duplicates" if abs(time - previous) <= TIME_TOLERANCE else "comes before"
-                doc.fail(
-                    f"key {k} time {time!r} {problem} the previous key's {previous!r}; "
-                    "times must be strictly increasing",
-                    _key_offset(doc, k),
-                )
-            previous = time
-            rotations = key["rotations"]
-            if not isinstance(rotations, dict):
-                doc.fail(
-                    f"key {k} 'rotations' must be an object mapping bone names to [s, x, y, z]", _key_offset(doc, k)
-                )
-            unknown = [name for name in rotations if name not in animation._index]
-            if unknown:
-                doc.fail(f"key {k} has rotations for unknown bones {unknown}", _key_offset(doc, k, unknown[0]))
-            absent = [name for name in animation.names if name not in rotations]
-            if absent:
-                doc.fail(f"key {k} lacks rotations for bones {absent}", _key_offset(doc, k))
-            for name in animation.names:
-                q = rotations[name]
-                if (
-                    not isinstance(q, list)
-                    or len(q) != 4
-                    or not all(isinstance(x, numbers.Real) and not isinstance(x, bool) for x in q)
-                ):
-                    doc.fail(
-                        f"key {k} bone {name!r}: rotation must be a list of 4 numbers [s, x, y, z], got {q!r}",
-                        _key_offset(doc, k, name),
-                    )
-                if not all(math.isfinite(x) for x in q):
-                    doc.fail(
-                        f"key {k} bone {name!r}: rotation contains NaN or infinite values", _key_offset(doc, k, name)
-                    )
-                if math.sqrt(sum(x * x for x in q)) < _ZERO_NORM:
-                    doc.fail(f"key {k} bone {name!r}: rotation is the zero quaternion", _key_offset(doc, k, name))
-            moved = None
-            if translated:
-                moved = key["translations"]
-                if not isinstance(moved, dict) or set(moved) != set(translated):
-                    doc.fail(
-                        f"key {k} 'translations' must map exactly the bones {translated} to [x, y, z]",
-                        _key_offset(doc, k),
-                    )
-                for name in translated:
-                    v = moved[name]
-                    if (
-                        not isinstance(v, list)
-                        or len(v) != 3
-                        or not all(
-                            isinstance(x, numbers.Real) and not isinstance(x, bool) and math.isfinite(x) for x in v
-                        )
-                    ):
-                        doc.fail(
-                            f"key {k} bone {name!r}: translation must be a list of 3 finite numbers, got {v!r}",
-                            _key_offset(doc, k, name),
-                        )
-                moved = [moved[name] for name in translated]
-            animation.add_key_rotations(time, [rotations[name] for name in animation.names], translations=moved)
-        return animation
+        warn_deprecated("SkeletonAnimation.from_dict(data)", "skinlab.formats.skinlab_json.animation_from_dict(data)")
+        return animation_from_dict(data, source, text)
 
     @classmethod
     def load(cls, path) -> SkeletonAnimation:
-        """Read an animation written by :meth:`save`.
+        """Deprecated: ``skinlab.load(path).animation`` reads the same animation, errors naming the file and line."""
+        from skinlab.formats.skinlab_json import load_animation
 
-        Raises
-        ------
-        ValueError
-            Malformed JSON, another format, an unknown version, unsorted or duplicate times,
-            unknown or missing bones, bad quaternions; the message names the file and, where
-            it can, the line.
-        """
-        data, text = read_json(path)
-        return cls.from_dict(data, str(Path(path)), text)
+        warn_deprecated("SkeletonAnimation.load(path)", "skinlab.load(path).animation")
+        return load_animation(path)
 
 
 def _repeat(n: int, array: np.ndarray) -> np.ndarray:
     return np.broadcast_to(array, (n,) + array.shape)
-
-
-def _is_real(x) -> bool:
-    return isinstance(x, numbers.Real) and not isinstance(x, bool) and math.isfinite(x)
-
-
-def _file_tracks(animation: SkeletonAnimation, entries: list, doc: JsonSource) -> SkeletonAnimation:
-    """The tracks of a version 3 file, for an empty ``animation`` with the file's header."""
-    found = {"rotation": {}, "translation": {}}
-    for i, entry in enumerate(entries):
-        at = doc.find(r'"bone"\s*:', i, doc.find(r'"tracks"'))
-        if not isinstance(entry, dict):
-            doc.fail(f"tracks[{i}] must be an object", at)
-        bone, kind, interpolation = entry.get("bone"), entry.get("path"), entry.get("interpolation")
-        where = f"tracks[{i}] ({kind} of {bone!r})"
-        if kind not in found:
-            doc.fail(f"tracks[{i}] 'path' must be 'rotation' or 'translation', got {kind!r}", at)
-        fields = {"bone", "path", "interpolation", "times", "values"}
-        fields |= {"in_tangents", "out_tangents"} if interpolation == "cubic" else set()
-        if set(entry) != fields:
-            doc.fail(f"{where} must have exactly the fields {sorted(fields)}", at)
-        names = animation.names if kind == "rotation" else animation.translated
-        if bone not in names:
-            doc.fail(
-                f"{where}: not one of the {'bones' if kind == 'rotation' else 'translated bones'} {list(names)}", at
-            )
-        if bone in found[kind]:
-            doc.fail(f"{where}: the bone's second {kind} track", at)
-        width = 4 if kind == "rotation" else 3
-        if not isinstance(entry["times"], list) or not all(_is_real(x) for x in entry["times"]):
-            doc.fail(f"{where}: 'times' must be a list of finite numbers", at)
-        for field in sorted(fields - {"bone", "path", "interpolation", "times"}):
-            rows = entry[field]
-            if not isinstance(rows, list) or not all(
-                isinstance(row, list) and len(row) == width and all(_is_real(x) for x in row) for row in rows
-            ):
-                doc.fail(f"{where}: {field!r} must be a list of lists of {width} finite numbers", at)
-        try:
-            found[kind][bone] = Track(
-                entry["times"], entry["values"], interpolation, entry.get("in_tangents"), entry.get("out_tangents")
-            )
-        except (TypeError, ValueError) as exc:
-            doc.fail(f"{where}: {exc}", at)
-    for kind, names in (("rotation", animation.names), ("translation", animation.translated)):
-        missing = [name for name in names if name not in found[kind]]
-        if missing:
-            doc.fail(f"no {kind} tracks for the bones {missing}")
-    return SkeletonAnimation.from_tracks(
-        animation.names,
-        {name: found["rotation"][name] for name in animation.names},
-        {name: found["translation"][name] for name in animation.translated},
-        animation.loop_gap,
-        animation.frame_time,
-        animation.interpolation,
-    )
-
-
-def _key_offset(doc: JsonSource, key: int, bone: str | None = None) -> int | None:
-    """Offset in ``doc`` of key ``key`` (its ``"time"`` field) or of ``bone``'s rotation within it."""
-    offset = doc.find(r'"time"\s*:', key, doc.find(r'"keys"'))
-    if bone is None:
-        return offset
-    found = doc.find(re.escape(json.dumps(bone)) + r"\s*:", 0, offset)
-    return offset if found is None else found
 
 
 # ------------------------------------------------------------------------- examples

@@ -44,7 +44,6 @@ maps ``G`` is rigid and this is the rule above, computed as before.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -52,7 +51,7 @@ import numpy as np
 
 from skinlab.core import _scalar
 from skinlab.core import quaternion as quat
-from skinlab.core._io import JsonSource, atomic_write_text, read_json
+from skinlab.core._io import warn_deprecated
 from skinlab.core.validation import as_float_array, check_real, frozen_copy
 
 __all__ = [
@@ -73,15 +72,12 @@ _ZERO = np.zeros(3)
 
 SKELETON_FORMAT = "skinlab-skeleton"
 SKELETON_VERSION = 3
-"""The version :meth:`Skeleton.save` writes when a bone has a linear or pre-linear map; a
-skeleton without them is written as version 2 when a bone has an offset or a frame rotation,
-else as version 1, byte for byte as before."""
+"""The newest skeleton file version (:mod:`skinlab.formats.skinlab_json`): written when a bone
+has a linear or pre-linear map; a skeleton without them is written as version 2 when a bone has
+an offset or a frame rotation, else as version 1, byte for byte as before."""
 
 SKELETON_VERSIONS = (1, 2, 3)
-"""The skeleton file versions :meth:`Skeleton.load` reads."""
-
-_BONE_NAME = r'[{,]\s*("name")\s*:'
-"""Where a bone's entry names it in a skeleton file (its k-th match is bone k)."""
+"""The skeleton file versions ``skinlab.load`` reads."""
 
 
 def _polar(linear: np.ndarray):
@@ -938,153 +934,35 @@ class Skeleton:
         return Pose(self.names, self.parents, heads, tails, orientations, joints, stretch)
 
     # -------------------------------------------------------------------- files
+    # Deprecated for one release: skeleton files are a format (skinlab.formats.skinlab_json),
+    # read and written by skinlab.load/skinlab.save. These shims import that module when called,
+    # the one upward import the layers contract allows (its ignored_imports), until they go.
     def to_dict(self) -> dict:
-        """The JSON-ready description written by :meth:`save`.
+        """Deprecated: ``skinlab.formats.skinlab_json.skeleton_to_dict(skeleton)``, the same dict."""
+        from skinlab.formats.skinlab_json import skeleton_to_dict
 
-        Version 1 when no bone has an offset, a frame rotation or a (pre-)linear map (the same
-        text as before version 2 existed); version 2, whose bones may carry ``"offset"`` and
-        ``"frame_rotation"``, when no bone has a (pre-)linear map (the same text as before
-        version 3); else version 3, whose bones may also carry ``"linear"`` and ``"pre_linear"``
-        (three rows of three each).
-        """
-        bones = []
-        for name, p, length, rotation, offset, frame, linear, pre in zip(
-            self._names,
-            self._parents,
-            self._lengths,
-            self._rotations,
-            self._offsets,
-            self._frames,
-            self._linear,
-            self._pre,
-        ):
-            bone = {
-                "name": name,
-                "parent": None if p < 0 else self._names[p],
-                "length": length,
-                "rotation": [float(x) + 0.0 for x in rotation],
-            }
-            if offset is not None:
-                bone["offset"] = [float(x) + 0.0 for x in offset]
-            if frame is not None:
-                bone["frame_rotation"] = [float(x) + 0.0 for x in frame]
-            if linear is not None:
-                bone["linear"] = [[float(x) + 0.0 for x in row] for row in linear]
-            if pre is not None:
-                bone["pre_linear"] = [[float(x) + 0.0 for x in row] for row in pre]
-            bones.append(bone)
-        return {
-            "format": SKELETON_FORMAT,
-            "version": SKELETON_VERSION if self.has_linear else 2 if self.has_offsets else 1,
-            "root_position": [float(x) + 0.0 for x in self._root_position],
-            "bones": bones,
-        }
+        warn_deprecated("Skeleton.to_dict()", "skinlab.formats.skinlab_json.skeleton_to_dict(skeleton)")
+        return skeleton_to_dict(self)
 
     def save(self, path) -> Path:
-        """Write the skeleton as JSON, atomically (temporary file, then rename).
+        """Deprecated: ``skinlab.save(path, skeleton)`` writes the same file (``docs/file_formats.md``)."""
+        from skinlab.formats.skinlab_json import save_skinlab_json
 
-        The format (``docs/file_formats.md``)::
-
-            {"format": "skinlab-skeleton", "version": 1, 2 or 3, "root_position": [x, y, z],
-             "bones": [{"name": str, "parent": str | null, "length": float,
-                        "rotation": [s, x, y, z],
-                        "offset": [x, y, z], "frame_rotation": [s, x, y, z],
-                        "linear": [[a, b, c], [d, e, f], [g, h, i]],
-                        "pre_linear": [[a, b, c], [d, e, f], [g, h, i]]}, ...]}
-
-        ``offset`` and ``frame_rotation`` (version 2 and later), ``linear`` and ``pre_linear``
-        (version 3, row-major, for column vectors) are written for the bones that have them.
-
-        Parameters
-        ----------
-        path : str or os.PathLike
-
-        Returns
-        -------
-        pathlib.Path
-        """
-        return atomic_write_text(path, json.dumps(self.to_dict(), indent=2) + "\n")
+        warn_deprecated("Skeleton.save(path)", "skinlab.save(path, skeleton)")
+        return save_skinlab_json(path, self)
 
     @classmethod
     def from_dict(cls, data: dict, source: str = "skeleton data", text: str | None = None) -> Skeleton:
-        """Build a skeleton from :meth:`to_dict` output; errors name ``source`` and the line."""
-        doc = JsonSource(source, text)
-        doc.check_header(data, SKELETON_FORMAT, SKELETON_VERSIONS, "skeleton")
-        bones = data.get("bones")
-        if not isinstance(bones, list) or not bones:
-            doc.fail("'bones' must be a non-empty list")
-        try:
-            skeleton = cls(data.get("root_position", (0.0, 0.0, 0.0)))
-        except (TypeError, ValueError) as exc:
-            doc.fail(str(exc))
-        entries = []
-        for k, bone in enumerate(bones):
-            if not isinstance(bone, dict) or "name" not in bone:
-                doc.fail(f"bone {k} has no name", doc.find(_BONE_NAME, k))
-            missing = {"parent", "length", "rotation"} - set(bone)
-            if missing:
-                doc.fail(f"bone {bone['name']!r} lacks {sorted(missing)}", doc.find(_BONE_NAME, k))
-            newer = sorted({"offset", "frame_rotation"} & set(bone))
-            if newer and data["version"] < 2:
-                doc.fail(f"bone {bone['name']!r} has {newer}, which need version 2", doc.find(_BONE_NAME, k))
-            maps = sorted({"linear", "pre_linear"} & set(bone))
-            if maps and data["version"] < 3:
-                doc.fail(f"bone {bone['name']!r} has {maps}, which need version 3", doc.find(_BONE_NAME, k))
-            entries.append(bone)
-        names = [b["name"] for b in entries]
-        by_name = {}
-        for k, name in enumerate(names):
-            if name in by_name:
-                doc.fail(f"duplicate bone name {name!r}", doc.find(_BONE_NAME, k))
-            by_name[name] = k
-        roots = [k for k, b in enumerate(entries) if b["parent"] is None]
-        if len(roots) != 1:
-            doc.fail(f"a skeleton needs exactly one root (a bone with parent null), found {len(roots)}")
-        for k, b in enumerate(entries):
-            if b["parent"] is not None and b["parent"] not in by_name:
-                doc.fail(
-                    f"bone {b['name']!r} has parent {b['parent']!r}, which does not exist", doc.find(_BONE_NAME, k)
-                )
-        order, placed, pending = [], set(), [roots[0]]
-        while pending:
-            k = pending.pop(0)
-            order.append(k)
-            placed.add(names[k])
-            pending.extend(c for c, b in enumerate(entries) if b["parent"] == names[k])
-        if len(order) != len(entries):
-            stray = next(k for k in range(len(entries)) if names[k] not in placed)
-            doc.fail(
-                f"bone {names[stray]!r} is part of a parent cycle (not connected to the root)",
-                doc.find(_BONE_NAME, stray),
-            )
-        if all(b["parent"] is None or by_name[b["parent"]] < k for k, b in enumerate(entries)):
-            order = sorted(order)  # parents already come first: keep the file's order
-        for k in order:
-            b = entries[k]
-            try:
-                skeleton.add_bone(
-                    b["name"],
-                    b["parent"],
-                    b["length"],
-                    b["rotation"],
-                    b.get("offset"),
-                    b.get("frame_rotation"),
-                    b.get("linear"),
-                    b.get("pre_linear"),
-                )
-            except (TypeError, ValueError) as exc:
-                doc.fail(f"bone {b['name']!r}: {exc}", doc.find(_BONE_NAME, k))
-        return skeleton
+        """Deprecated: ``skinlab.formats.skinlab_json.skeleton_from_dict(data, source, text)``."""
+        from skinlab.formats.skinlab_json import skeleton_from_dict
+
+        warn_deprecated("Skeleton.from_dict(data)", "skinlab.formats.skinlab_json.skeleton_from_dict(data)")
+        return skeleton_from_dict(data, source, text)
 
     @classmethod
     def load(cls, path) -> Skeleton:
-        """Read a skeleton written by :meth:`save`.
+        """Deprecated: ``skinlab.load(path).skeleton`` reads the same skeleton, errors naming the file and line."""
+        from skinlab.formats.skinlab_json import load_skeleton
 
-        Raises
-        ------
-        ValueError
-            Malformed JSON, an unknown format version, bad bones, cycles or several roots;
-            the message names the file and, where it can, the line.
-        """
-        data, text = read_json(path)
-        return cls.from_dict(data, str(Path(path)), text)
+        warn_deprecated("Skeleton.load(path)", "skinlab.load(path).skeleton")
+        return load_skeleton(path)

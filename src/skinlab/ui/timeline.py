@@ -24,6 +24,7 @@ from skinlab.core.animation import INTERPOLATIONS, SkeletonAnimation
 from skinlab.core.binding import Binding
 from skinlab.core.skeleton import Skeleton
 from skinlab.core.validation import check_choice, check_fps, check_instance, check_int, check_real
+from skinlab.formats.skinlab_json import save_skinlab_json
 from skinlab.render.images import encode_image, save_figure_image
 from skinlab.render.pool import shared_renderer
 from skinlab.ui._worker import LatestValueWorker
@@ -318,7 +319,7 @@ class TimelinePanel:
         self.update()
 
     def save(self, path=None) -> Path:
-        """Save the animation as JSON (:meth:`SkeletonAnimation.save`).
+        """Save the animation as a skinlab animation file (JSON, as ``skinlab.save`` writes it).
 
         Parameters
         ----------
@@ -330,7 +331,7 @@ class TimelinePanel:
         pathlib.Path
         """
         path = export_path(path, self.export_dir, self.name, ".json")
-        self.animation.save(path)
+        save_skinlab_json(path, self.animation)
         self.status.value = f"saved <code>{html.escape(str(path))}</code>"
         return path
 
