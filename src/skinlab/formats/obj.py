@@ -97,73 +97,91 @@ def _save_rig(path, rig: Rig) -> Path:
     return save_obj(path, rig.mesh)
 
 
-def _read_mesh(path) -> Mesh:
-    """The mesh of an OBJ file, read as :func:`load_obj` describes."""
-    path = Path(path)
-    positions, normals, triangles, corner_normals = [], [], [], []
+_IGNORED = ("vt", "vp", "o", "g", "s", "usemtl", "mtllib", "l", "p")
+"""Records read past: texture coordinates, groups, materials, smoothing, lines and points."""
 
-    def fail(number, message):
-        raise ValueError(f"{path}, line {number}: {message}")
 
-    def resolve(token, count, number, kind):
+class _Reader:
+    """The records of one OBJ file as they are read, with errors naming its lines."""
+
+    def __init__(self, path: Path):
+        self.path = path
+        self.positions, self.normals, self.triangles, self.corner_normals = [], [], [], []
+
+    def fail(self, number: int, message: str):
+        raise ValueError(f"{self.path}, line {number}: {message}")
+
+    def resolve(self, token: str, count: int, number: int, kind: str) -> int:
+        """The 0-based index of a 1-based (or, negative, counted from the end) ``token``."""
         try:
             index = int(token)
         except ValueError:
-            fail(number, f"bad {kind} index {token!r}")
+            self.fail(number, f"bad {kind} index {token!r}")
         if index == 0 or abs(index) > count:
-            fail(number, f"{kind} index {index} out of range (1..{count} defined so far)")
+            self.fail(number, f"{kind} index {index} out of range (1..{count} defined so far)")
         return index - 1 if index > 0 else count + index
 
-    with path.open(encoding="utf-8") as handle:
-        for number, line in enumerate(handle, start=1):
-            fields = line.split("#", 1)[0].split()
-            if not fields:
-                continue
-            key, values = fields[0], fields[1:]
-            if key in ("v", "vn"):
-                if len(values) < 3 or (key == "vn" and len(values) != 3) or len(values) > 4:
-                    fail(number, f"'{key}' needs 3 numbers, got {len(values)}")
-                try:
-                    xyz = [float(x) for x in values[:3]]
-                except ValueError:
-                    fail(number, f"'{key}' has a value that is not a number: {' '.join(values)}")
-                if not all(np.isfinite(xyz)):
-                    fail(number, f"'{key}' has a NaN or infinite value")
-                (positions if key == "v" else normals).append(xyz)
-            elif key == "f":
-                if len(values) < 3:
-                    fail(number, f"a face needs at least 3 vertices, got {len(values)}")
-                corners, corner_n = [], []
-                for token in values:
-                    parts = token.split("/")
-                    if len(parts) > 3 or not parts[0]:
-                        fail(number, f"bad face vertex {token!r}")
-                    corners.append(resolve(parts[0], len(positions), number, "vertex"))
-                    if len(parts) == 3 and parts[2]:
-                        corner_n.append(resolve(parts[2], len(normals), number, "normal"))
-                for k in range(1, len(corners) - 1):
-                    triangles.append([corners[0], corners[k], corners[k + 1]])
-                if len(corner_n) == len(corners):
-                    corner_normals.extend(zip(corners, corner_n))
-            elif key in ("vt", "vp", "o", "g", "s", "usemtl", "mtllib", "l", "p"):
-                continue
-            else:
-                fail(number, f"unknown record {key!r}")
-    if not positions:
-        raise ValueError(f"{path}: no vertices ('v' lines) found")
-    if not triangles:
-        raise ValueError(f"{path}: no faces ('f' lines) found")
-    positions = np.array(positions)
-    triangles = np.array(triangles, dtype=np.int64)
-    vertex_normals = None
-    if corner_normals:
+    def vector(self, key: str, values: list, number: int) -> None:
+        """A ``v`` (3 numbers, or 4 with a weight) or ``vn`` (3) record."""
+        if len(values) < 3 or (key == "vn" and len(values) != 3) or len(values) > 4:
+            self.fail(number, f"'{key}' needs 3 numbers, got {len(values)}")
+        try:
+            xyz = [float(x) for x in values[:3]]
+        except ValueError:
+            self.fail(number, f"'{key}' has a value that is not a number: {' '.join(values)}")
+        if not all(np.isfinite(xyz)):
+            self.fail(number, f"'{key}' has a NaN or infinite value")
+        (self.positions if key == "v" else self.normals).append(xyz)
+
+    def face(self, values: list, number: int) -> None:
+        """An ``f`` record, fan-triangulated, with its corners' normals when every corner has one."""
+        if len(values) < 3:
+            self.fail(number, f"a face needs at least 3 vertices, got {len(values)}")
+        corners, corner_n = [], []
+        for token in values:
+            parts = token.split("/")
+            if len(parts) > 3 or not parts[0]:
+                self.fail(number, f"bad face vertex {token!r}")
+            corners.append(self.resolve(parts[0], len(self.positions), number, "vertex"))
+            if len(parts) == 3 and parts[2]:
+                corner_n.append(self.resolve(parts[2], len(self.normals), number, "normal"))
+        self.triangles += [[corners[0], corners[k], corners[k + 1]] for k in range(1, len(corners) - 1)]
+        if len(corner_n) == len(corners):
+            self.corner_normals.extend(zip(corners, corner_n))
+
+    def mesh(self) -> Mesh:
+        """The mesh read: ``vn`` normals averaged per vertex, computed where a vertex has none."""
+        if not self.positions:
+            raise ValueError(f"{self.path}: no vertices ('v' lines) found")
+        if not self.triangles:
+            raise ValueError(f"{self.path}: no faces ('f' lines) found")
+        positions = np.array(self.positions)
+        triangles = np.array(self.triangles, dtype=np.int64)
+        if not self.corner_normals:
+            return Mesh(positions, triangles)
         computed = compute_normals(positions, triangles)
         sums = np.zeros_like(positions)
-        pairs = np.array(corner_normals)
-        np.add.at(sums, pairs[:, 0], np.array(normals)[pairs[:, 1]])
+        pairs = np.array(self.corner_normals)
+        np.add.at(sums, pairs[:, 0], np.array(self.normals)[pairs[:, 1]])
         length = np.linalg.norm(sums, axis=1)
-        vertex_normals = np.where(length[:, None] > 1e-12, sums, computed)
-    return Mesh(positions, triangles, vertex_normals)
+        return Mesh(positions, triangles, np.where(length[:, None] > 1e-12, sums, computed))
+
+
+def _read_mesh(path) -> Mesh:
+    """The mesh of an OBJ file, read as :func:`load_obj` describes."""
+    reader = _Reader(Path(path))
+    with reader.path.open(encoding="utf-8") as handle:
+        for number, line in enumerate(handle, start=1):
+            fields = line.split("#", 1)[0].split()
+            if not fields or fields[0] in _IGNORED:
+                continue
+            if fields[0] in ("v", "vn"):
+                reader.vector(fields[0], fields[1:], number)
+            elif fields[0] == "f":
+                reader.face(fields[1:], number)
+            else:
+                reader.fail(number, f"unknown record {fields[0]!r}")
+    return reader.mesh()
 
 
 LOADERS = {".obj": _load_rig}
