@@ -293,6 +293,9 @@ def test_wrong_argument_types_raise_type_error(tmp_path):
     skeleton, animation = rig.skeleton, rig.animation
     with pytest.raises(TypeError, match="scale"):
         load_bvh(EXAMPLE, scale="1")
+    with pytest.raises(ValueError, match="scale: expected a positive number"):
+        load_bvh(EXAMPLE, scale=0)
+    assert load_bvh(EXAMPLE, scale=np.float32(2.0)).skeleton.n_bones == 18  # a numpy number is a number
     with pytest.raises(TypeError, match="skeleton"):
         save_bvh(tmp_path / "x.bvh", animation)
     with pytest.raises(ValueError, match="order"):

@@ -37,6 +37,7 @@ from skinlab.core._io import atomic_write_text
 from skinlab.core.animation import SkeletonAnimation
 from skinlab.core.rig import Rig
 from skinlab.core.skeleton import BONE_DIRECTION, Skeleton
+from skinlab.core.validation import check_real
 
 __all__ = ["load_bvh", "save_bvh", "euler_to_quaternion", "quaternion_to_euler", "CHANNELS", "LOADERS", "SAVERS"]
 
@@ -319,10 +320,7 @@ def load_bvh(path, scale: float = 1.0) -> Rig:
     ValueError
         A malformed file; the message names the file and the line.
     """
-    if isinstance(scale, bool) or not isinstance(scale, (int, float)):
-        raise TypeError(f"scale: expected a number, got {type(scale).__name__}")
-    if not math.isfinite(scale) or scale <= 0:
-        raise ValueError(f"scale: must be a positive finite number, got {scale!r}")
+    scale = check_real(scale, "scale", positive=True)
     path = Path(path)
     raw = path.read_bytes()
     try:
