@@ -14,7 +14,7 @@ import importlib
 
 from skinlab import models
 from skinlab._version import __version__
-from skinlab.core import animation, artifacts, complex2d, ik, quaternion, weight_quality
+from skinlab.core import animation, artifacts, complex2d, ik, quaternion
 from skinlab.core import dual_quaternion as dqs
 from skinlab.core.animation import SkeletonAnimation, helix_twist, walk_cycle, wave
 from skinlab.core.binding import BIND_METHODS, Binding, bind, point_segment_distance
@@ -25,6 +25,7 @@ from skinlab.core.rig import Rig
 from skinlab.core.skeleton import Pose, Skeleton
 from skinlab.core.skinning import SKINNING_METHODS, skin, skin_dqs, skin_dqs_reference, skin_reference
 from skinlab.core.tracks import Track
+from skinlab.core.weights import quality as weight_quality
 from skinlab.formats.bvh import load_bvh, save_bvh
 from skinlab.formats.gltf import load_gltf, save_gltf
 from skinlab.formats.obj import load_obj, save_obj

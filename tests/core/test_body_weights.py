@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import skinlab
-from skinlab.core import body_weights
+from skinlab.core import weights as body_weights
 from strategies import random_mesh_around, random_skeleton
 
 METHODS = ("distance", "geodesic", "heat")

@@ -6,7 +6,7 @@ from test_body_weights import two_bone_bar, two_separate_legs
 
 import skinlab
 from skinlab import models
-from skinlab.core import weight_quality as wq
+from skinlab.core.weights import quality as wq
 
 
 def test_weight_matrix_places_each_weight_at_its_bone():
@@ -69,7 +69,7 @@ def test_joint_quality_shows_the_candy_wrapper_for_lbs_only():
 @pytest.fixture(scope="module")
 def small_report():
     mesh, skeleton = models.humanoid(3000)
-    return wq.weight_report(mesh, skeleton)
+    return wq.weight_report(mesh, skeleton, parts=models.HUMANOID_PARTS)
 
 
 def test_report_heat_and_geodesic_stop_the_calf_leak(small_report):
@@ -82,9 +82,9 @@ def test_report_table_lists_every_leak_joint_and_method(small_report):
     table = small_report.table()
     for method in skinlab.BIND_METHODS:
         assert method in table.splitlines()[2]
-    for part, others in wq.LEAKS:
+    for part, others in models.HUMANOID_PARTS.leaks:
         assert f"| {part} -> {' + '.join(others)} |" in table
-    for joint, _, _ in wq.JOINTS:
+    for joint, _, _ in models.HUMANOID_PARTS.joints:
         assert f"| {joint}, DQS, twist min radius |" in table
     assert (
         small_report.joints[("knee", "dqs")]["heat"].twist_radius

@@ -11,7 +11,7 @@
     ``T`` (clamped to its keys); a BVH clip draws its skeleton at time ``T``.
 ``skinlab weights [--vertices N] [--methods distance,geodesic,heat]``
     Binds the humanoid with each method and prints the table of
-    :func:`skinlab.core.weight_quality.weight_report` (leakage between limbs, knee and elbow
+    :func:`skinlab.core.weights.quality.weight_report` (leakage between limbs, knee and elbow
     under LBS and DQS, the largest weight jump, seconds to bind), with a progress bar on
     stderr while a binding takes more than a second.
 ``skinlab convert IN OUT [--model MODEL] [--motion FILE] [--names MAP.json]``
@@ -566,8 +566,8 @@ def progress_bar(description: str):
 
 
 def _weights_command(args, parser) -> int:
-    from skinlab.core.weight_quality import weight_report
-    from skinlab.models import humanoid
+    from skinlab.core.weights.quality import weight_report
+    from skinlab.models import HUMANOID_PARTS, humanoid
 
     methods = _comma_list(args.methods)
     unknown = [m for m in methods if m not in BIND_METHODS]
@@ -578,7 +578,7 @@ def _weights_command(args, parser) -> int:
     except (TypeError, ValueError) as exc:
         parser.error(f"--vertices: {exc}")
     with progress_bar("binding") as bar:
-        report = weight_report(mesh, skeleton, methods=methods, progress=bar)
+        report = weight_report(mesh, skeleton, methods=methods, progress=bar, parts=HUMANOID_PARTS)
     print(report.table())
     return 0
 

@@ -3,9 +3,10 @@
 For every vertex, the distance to each bone's segment ``[B, E]`` in the bind pose is measured;
 the ``k`` nearest bones get weights proportional to ``1 / d**exponent``, normalised to sum to 1
 (``method="distance"``, the thesis's). ``method="geodesic"`` measures the same distance along
-the body instead of through the air, ``method="heat"`` uses bone heat
-(:mod:`skinlab.core.body_weights`). The vertex position and normal are then re-expressed in
-the frame of each of its bones: ``local = rotate(p - B, conjugate(orientation))``.
+the body instead of through the air, ``method="heat"`` uses bone heat. Each method is an entry
+of :data:`skinlab.core.weights.WEIGHT_METHODS`, and a new method is one more entry there. The
+vertex position and normal are then re-expressed in the frame of each of its bones:
+``local = rotate(p - B, conjugate(orientation))``.
 """
 
 from __future__ import annotations
@@ -20,13 +21,20 @@ from skinlab.core import quaternion as quat
 from skinlab.core.mesh import Mesh
 from skinlab.core.skeleton import Pose, Skeleton
 from skinlab.core.validation import (
-    as_float_array,
     check_choice,
     check_instance,
     check_int,
     check_real,
     check_triangles_nondegenerate,
     frozen_copy,
+)
+from skinlab.core.weights import (
+    WEIGHT_METHODS,
+    BindInput,
+    MethodNames,
+    point_segment_distance,
+    strongest_weights,
+    weights_from_distances,
 )
 
 __all__ = [
@@ -35,6 +43,8 @@ __all__ = [
     "check_pose",
     "check_pose_matches",
     "point_segment_distance",
+    "weights_from_distances",
+    "strongest_weights",
     "MAX_BONES_PER_VERTEX",
     "WEIGHT_BLOCK_ROWS",
     "BIND_METHODS",
@@ -46,39 +56,9 @@ MAX_BONES_PER_VERTEX = 4
 WEIGHT_BLOCK_ROWS = 131072
 """Vertices per row block of :attr:`Binding.weight_blocks` (each block's blended matrices stay in cache)."""
 
-BIND_METHODS = ("distance", "geodesic", "heat")
-"""Binding methods: the thesis's straight-line distance, the distance along the body, bone heat."""
-
-
-def point_segment_distance(points, heads, tails) -> np.ndarray:
-    """Distance from each point to each segment.
-
-    Parameters
-    ----------
-    points : array_like, shape (n, 3)
-    heads, tails : array_like, shape (b, 3)
-        Segment end points ``B`` and ``E``. A zero-length segment is a point.
-
-    Returns
-    -------
-    numpy.ndarray, shape (n, b)
-        ``min over s in [0, 1] of |p - (B + s (E - B))|``.
-    """
-    points = as_float_array(points, "points", last_dim=3, ndim=2)
-    heads = as_float_array(heads, "heads", last_dim=3, ndim=2)
-    tails = as_float_array(tails, "tails", last_dim=3, ndim=2)
-    if heads.shape != tails.shape:
-        raise ValueError(f"tails: shape {tails.shape} does not match heads {heads.shape}")
-    axis = tails - heads
-    length2 = np.sum(axis * axis, axis=1)
-    inverse = np.divide(1.0, length2, out=np.zeros_like(length2), where=length2 > 0)
-    out = np.empty((points.shape[0], heads.shape[0]))
-    for b in range(heads.shape[0]):
-        rel = points - heads[b]
-        s = np.clip((rel @ axis[b]) * inverse[b], 0.0, 1.0)
-        rel -= s[:, None] * axis[b]
-        out[:, b] = np.sqrt(np.einsum("nk,nk->n", rel, rel))
-    return out
+BIND_METHODS = MethodNames()
+"""The names of :data:`~skinlab.core.weights.WEIGHT_METHODS`, in table order (``"distance"``,
+``"geodesic"``, ``"heat"``, and any method added there): a read-only sequence equal to their tuple."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -104,7 +84,7 @@ class Binding:
     exponent : float
         The falloff exponent used (by ``"distance"`` and ``"geodesic"``; ``"heat"`` has none).
     method : str
-        One of :data:`BIND_METHODS`.
+        The key of the :data:`skinlab.core.weights.WEIGHT_METHODS` entry that computed the weights.
     """
 
     mesh: Mesh
@@ -273,68 +253,6 @@ def check_pose(binding, pose) -> None:
     check_pose_matches(binding.bind_pose, pose)
 
 
-def weights_from_distances(distances, bones_per_vertex: int, exponent: float, on_bone: float = 0.0):
-    """Nearest-``k`` inverse-distance weights.
-
-    Parameters
-    ----------
-    distances : numpy.ndarray, shape (n, b)
-        Vertex-to-bone distances.
-    bones_per_vertex : int
-        ``k`` (capped at ``b``).
-    exponent : float
-        Weight ``∝ 1 / d**exponent``.
-    on_bone : float
-        Distances at or below this count as "on the bone": such a vertex gets weight 1 on that
-        bone (shared equally if it lies on several bones, e.g. exactly at a joint).
-
-    Returns
-    -------
-    indices : numpy.ndarray of int32, shape (n, k)
-    weights : numpy.ndarray, shape (n, k)
-        Rows sum to 1, descending.
-    """
-    n, b = distances.shape
-    k = min(bones_per_vertex, b)
-    if k < b:
-        nearest = np.argpartition(distances, k - 1, axis=1)[:, :k]
-    else:
-        nearest = np.broadcast_to(np.arange(b), (n, b)).copy()
-    near = np.take_along_axis(distances, nearest, axis=1)
-    order = np.argsort(near, axis=1, kind="stable")
-    nearest = np.take_along_axis(nearest, order, axis=1)
-    near = np.take_along_axis(near, order, axis=1)
-    closest = near[:, :1]
-    touching = near <= on_bone
-    ratio = np.divide(closest, near, out=np.zeros_like(near), where=near > 0)
-    weights = np.where(touching.any(axis=1, keepdims=True), touching.astype(np.float64), ratio**exponent)
-    weights /= weights.sum(axis=1, keepdims=True)
-    return nearest.astype(np.int32), weights
-
-
-def strongest_weights(weights, bones_per_vertex: int):
-    """The ``k`` largest of each vertex's weights, renormalised to sum to 1.
-
-    Parameters
-    ----------
-    weights : numpy.ndarray, shape (n, b)
-        Non-negative weights of every bone at every vertex, each row with a positive sum.
-    bones_per_vertex : int
-        ``k`` (capped at ``b``).
-
-    Returns
-    -------
-    indices : numpy.ndarray of int32, shape (n, k)
-    weights : numpy.ndarray, shape (n, k)
-        Rows sum to 1, descending (ties in bone order).
-    """
-    n, b = weights.shape
-    k = min(bones_per_vertex, b)
-    order = np.argsort(-weights, axis=1, kind="stable")[:, :k]
-    strongest = np.take_along_axis(weights, order, axis=1)
-    return order.astype(np.int32), strongest / strongest.sum(axis=1, keepdims=True)
-
-
 def bind(
     mesh: Mesh,
     skeleton: Skeleton,
@@ -356,17 +274,19 @@ def bind(
     exponent : float
         Falloff: weight ``∝ 1 / d**exponent`` (the thesis uses 2; also tried 1 and 0.5). Not
         used by ``"heat"``, whose falloff is that of the heat equation.
-    method : {"distance", "geodesic", "heat"}
+    method : str
+        A key of :data:`skinlab.core.weights.WEIGHT_METHODS` (:data:`BIND_METHODS`).
         ``"distance"``: ``d`` is the straight-line distance to the bone's segment (the
         thesis's). ``"geodesic"``: ``d`` is measured along the body, straight from the bone to
         where it is visible and on along the surface
-        (:func:`skinlab.core.body_weights.body_distances`). ``"heat"``: bone heat (Baran and
+        (:func:`skinlab.core.weights.body_distances`). ``"heat"``: bone heat (Baran and
         Popović 2007, Blender's "With Automatic Weights";
-        :func:`skinlab.core.body_weights.heat_weights`), the ``k`` largest kept and
+        :func:`skinlab.core.weights.heat_weights`), the ``k`` largest kept and
         renormalised.
     progress : tqdm-like, optional
-        For ``"geodesic"`` and ``"heat"``: an object with ``reset(total=steps)``, called once
-        before the work, and ``update(steps_done)``, called as it goes (a ``tqdm`` bar).
+        For the methods that report progress (``"geodesic"`` and ``"heat"``): an object with
+        ``reset(total=steps)``, called once before the work, and ``update(steps_done)``, called
+        as it goes (a ``tqdm`` bar).
 
     Returns
     -------
@@ -379,6 +299,8 @@ def bind(
     TypeError
         ``mesh`` or ``skeleton`` of the wrong type, ``bones_per_vertex`` not an integer,
         ``exponent`` not a number, ``method`` not a string.
+    ImportError
+        The method needs an optional library that is not installed (named, with its pip package).
     ValueError
         ``bones_per_vertex`` outside 1-4, ``exponent`` not positive, an unknown ``method``,
         a degenerate triangle (named; NaN positions are refused when the Mesh is made).
@@ -394,30 +316,24 @@ def bind(
     check_instance(skeleton, "skeleton", Skeleton)
     k = check_int(bones_per_vertex, "bones_per_vertex", 1, MAX_BONES_PER_VERTEX)
     exponent = check_real(exponent, "exponent", positive=True)
-    method = check_choice(method, "method", BIND_METHODS)
+    chosen = WEIGHT_METHODS[check_choice(method, "method", WEIGHT_METHODS)]
+    chosen.check_available()
     positions = mesh.positions
     check_triangles_nondegenerate(positions, mesh.triangles, "mesh")
     pose = skeleton.forward_kinematics()
-    distances = point_segment_distance(positions, pose.heads, pose.tails)
     lower, upper = mesh.bounds()
-    tolerance = 1e-9 * max(float(np.linalg.norm(upper - lower)), 1e-300)
-    if method != "distance":
-        # the Laplacian and ray libraries load with the first body-aware binding, not with skinlab
-        from skinlab.core import body_weights
-    if method == "heat":
-        _start(progress, body_weights.heat_steps(pose.n_bones))
-        raw = body_weights.heat_weights(positions, mesh.triangles, pose.heads, pose.tails, distances, progress)
-        indices, weights = strongest_weights(raw, k)
-    else:
-        if method == "geodesic":
-            _start(progress, body_weights.body_distance_steps(pose.n_bones))
-            distances = body_weights.body_distances(
-                positions, mesh.triangles, pose.heads, pose.tails, distances, progress
-            )
-        indices, weights = weights_from_distances(distances, k, exponent, tolerance)
-    return Binding(mesh, pose, indices, weights, indices.shape[1], exponent, method)
-
-
-def _start(progress, total: int) -> None:
-    if progress is not None:
-        progress.reset(total=total)
+    given = BindInput(
+        positions,
+        mesh.triangles,
+        pose.heads,
+        pose.tails,
+        point_segment_distance(positions, pose.heads, pose.tails),
+        k,
+        exponent,
+        on_bone=1e-9 * max(float(np.linalg.norm(upper - lower)), 1e-300),
+        progress=progress,
+    )
+    if progress is not None and chosen.steps is not None:
+        progress.reset(total=chosen.steps(pose.n_bones))
+    indices, weights = chosen.weights(given)
+    return Binding(mesh, pose, indices, weights, indices.shape[1], exponent, chosen.name)

@@ -19,12 +19,12 @@ import numpy as np
 import robust_laplacian
 
 from skinlab.core import quaternion as quat
-from skinlab.core import weight_quality
 from skinlab.core.binding import BIND_METHODS, Binding, bind, point_segment_distance, weights_from_distances
 from skinlab.core.mesh import Mesh
 from skinlab.core.posing import joint_rotation
 from skinlab.core.skeleton import Pose, Skeleton
 from skinlab.core.skinning import skin
+from skinlab.core.weights import quality as weight_quality
 from skinlab.course._checking import (
     agree,
     call,
@@ -40,6 +40,7 @@ from skinlab.course._checking import (
 )
 from skinlab.course._rendered import CLEAR, FIGURE_VERTICES, humanoid_binding, renderer, show_image
 from skinlab.course._style import PALETTE, figure, new_figure
+from skinlab.models import HUMANOID_PARTS
 from skinlab.render import media
 from skinlab.render.colors import bone_colors
 
@@ -681,7 +682,7 @@ def binding_methods(n_vertices: int = FIGURE_VERTICES, leak_scale: float = 0.2):
     bindings = [humanoid_binding(n_vertices, method)[0] for method in BIND_METHODS]
     front = render.camera_for(bindings[0], azimuth=15.0, elevation=5.0)
     images = media.crop_to_content([render.render(b, camera=front, background=CLEAR) for b in bindings])
-    parts = weight_quality.HUMANOID_PARTS
+    parts = HUMANOID_PARTS
     pose = bindings[0].bind_pose
     positions = bindings[0].mesh.positions
     nearest = np.argmin(point_segment_distance(positions, pose.heads, pose.tails), axis=1)
@@ -712,7 +713,7 @@ def binding_methods(n_vertices: int = FIGURE_VERTICES, leak_scale: float = 0.2):
 
 
 def leakage_data(n_vertices: int = 6000) -> dict:
-    """Leakage of each entry of :data:`skinlab.core.weight_quality.LEAKS` for each method.
+    """Leakage of each of the humanoid's leaks (:data:`skinlab.models.HUMANOID_PARTS`) for each method.
 
     Parameters
     ----------
@@ -725,14 +726,14 @@ def leakage_data(n_vertices: int = 6000) -> dict:
         ``"leaks"``: the labels ``"part -> others"``; ``method -> numpy.ndarray`` of shares
         (one per leak) for each of :data:`skinlab.BIND_METHODS`.
     """
-    parts = weight_quality.HUMANOID_PARTS
-    result = {"leaks": [f"{part} -> {' + '.join(others)}" for part, others in weight_quality.LEAKS]}
+    parts = HUMANOID_PARTS
+    result = {"leaks": [f"{part} -> {' + '.join(others)}" for part, others in parts.leaks]}
     for method in BIND_METHODS:
         binding = humanoid_binding(n_vertices, method)[0]
         result[method] = np.array(
             [
                 weight_quality.leakage(binding, parts[part], [b for other in others for b in parts[other]])
-                for part, others in weight_quality.LEAKS
+                for part, others in parts.leaks
             ]
         )
     return result

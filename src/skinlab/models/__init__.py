@@ -10,7 +10,7 @@ shipped in ``models/data`` (:mod:`skinlab.models.samples`) with the readers of
 
 from skinlab.models.ik_limits import humanoid_limits
 from skinlab.models.samples import CMU_TO_HUMANOID, SAMPLES, sample, sample_path
-from skinlab.models.shapes import HUMANOID_FINGERS, HUMANOID_SIDES, helix, humanoid, tube
+from skinlab.models.shapes import HUMANOID_FINGERS, HUMANOID_PARTS, HUMANOID_SIDES, helix, humanoid, tube
 
 __all__ = [
     "tube",
@@ -18,6 +18,7 @@ __all__ = [
     "helix",
     "HUMANOID_SIDES",
     "HUMANOID_FINGERS",
+    "HUMANOID_PARTS",
     "humanoid_limits",
     "sample",
     "sample_path",

@@ -27,9 +27,11 @@ from skinlab.core import quaternion as quat
 from skinlab.core.mesh import Mesh
 from skinlab.core.skeleton import Skeleton
 from skinlab.core.validation import check_int, check_real
+from skinlab.core.weights import point_segment_distance
+from skinlab.core.weights.quality import BodyParts
 from skinlab.models._isosurface import decimate, marching_tetrahedra, neighbour_mean, vertex_adjacency
 
-__all__ = ["tube", "humanoid", "helix", "HUMANOID_SIDES", "HUMANOID_FINGERS"]
+__all__ = ["tube", "humanoid", "helix", "HUMANOID_SIDES", "HUMANOID_FINGERS", "HUMANOID_PARTS"]
 
 HUMANOID_SIDES = ("_l", "_r")
 """Name suffixes of the humanoid's sides: ``_l`` is the character's own left, at +X (the
@@ -38,6 +40,36 @@ character faces +Z with Y up), ``_r`` its right, at -X."""
 HUMANOID_FINGERS = ("thumb", "index", "middle", "ring", "pinky")
 """Digits of each humanoid hand. ``<digit>1`` is the metacarpal (inside the palm, from the
 hand bone's tail to the knuckle), ``<digit>2`` the finger itself."""
+
+HUMANOID_PARTS = BodyParts(
+    bones={
+        "torso": ("hips", "spine", "chest", "neck", "head"),
+        **{
+            f"arm{side}": tuple(
+                f"{bone}{side}"
+                for bone in ("upper_arm", "forearm", "hand", *(f"{d}{i}" for d in HUMANOID_FINGERS for i in (1, 2)))
+            )
+            for side in HUMANOID_SIDES
+        },
+        **{f"leg{side}": tuple(f"{b}{side}" for b in ("thigh", "shin", "foot", "toe")) for side in HUMANOID_SIDES},
+        "calf_l": ("shin_l",),
+    },
+    leaks=(
+        ("calf_l", ("leg_r",)),
+        ("leg_l", ("leg_r",)),
+        ("leg_r", ("leg_l",)),
+        ("arm_l", ("torso",)),
+        ("torso", ("arm_l", "arm_r")),
+        ("arm_l", ("arm_r", "leg_l", "leg_r")),
+    ),
+    joints=(("knee", "shin_l", -1.0), ("elbow", "forearm_l", 1.0)),
+    name="humanoid",
+)
+"""Parts of :func:`humanoid` by their bones (``HUMANOID_PARTS["leg_l"]``), with the leaks and
+joints :func:`skinlab.weight_quality.weight_report` measures on it. The girdle bones
+(``clavicle``, ``pelvis``), which join a limb to the torso inside the shoulder and the hip,
+belong to no part. The thesis's leak is the left calf (``calf_l``, the vertices nearest
+``shin_l``) on the right leg; the knee (``shin_l``'s head) bends backwards, the elbow forwards."""
 
 
 def _fresh(cached):
@@ -644,17 +676,6 @@ def _relax(body, positions, triangles, slack, iterations):
     return p
 
 
-def _distance_to_segments(points, heads, tails):
-    """Distance from each point (n, 3) to the nearest of the segments (b, 3); shape (n,)."""
-    nearest = np.full(len(points), np.inf)
-    for head, tail in zip(heads, tails):
-        along = tail - head
-        rel = points - head
-        s = np.clip(rel @ along / (along @ along), 0.0, 1.0)
-        np.minimum(nearest, np.einsum("ij,ij->i", rel - s[:, None] * along, rel - s[:, None] * along), out=nearest)
-    return np.sqrt(nearest)
-
-
 @functools.lru_cache(maxsize=16)
 def _humanoid(target_vertices):
     bones, parts = _humanoid_design()
@@ -663,7 +684,7 @@ def _humanoid(target_vertices):
     positions = _relax(body, positions, triangles, offset + 3.0 * spacing, 5)
     heads = np.array([bone[2] for bone in bones])
     tails = np.array([bone[3] for bone in bones])
-    thickness = _distance_to_segments(positions, heads, tails)
+    thickness = point_segment_distance(positions, heads, tails).min(axis=1)
     positions, triangles = decimate(positions, triangles, target_vertices, 1.0 / np.maximum(thickness, 0.01) ** 2)
     return Mesh(positions, triangles), _skeleton_from_points(bones[0][2], bones)
 
