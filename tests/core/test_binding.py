@@ -133,3 +133,93 @@ def test_bind_type_errors():
         skinlab.bind(np.zeros((3, 3)), skeleton)
     with pytest.raises(TypeError, match="skeleton: expected Skeleton, got str"):
         skinlab.bind(random_mesh_around(rng, skeleton, 10), "skeleton")
+
+
+def _nearest_bone_only(given):
+    """A toy weight method: weight 1 on the nearest bone in a straight line."""
+    nearest = np.argmin(given.distances, axis=1)
+    return nearest[:, None], np.ones((len(nearest), 1))
+
+
+def test_a_weight_method_is_one_entry_of_the_table(monkeypatch):
+    from skinlab.core.weights import WEIGHT_METHODS, WeightMethod
+
+    monkeypatch.setitem(WEIGHT_METHODS, "nearest", WeightMethod("nearest", _nearest_bone_only, uses_exponent=False))
+    assert skinlab.BIND_METHODS == ("distance", "geodesic", "heat", "nearest") and "nearest" in skinlab.BIND_METHODS
+    rng = np.random.default_rng(21)
+    skeleton = random_skeleton(rng, 5)
+    mesh = random_mesh_around(rng, skeleton, 60)
+    binding = skinlab.bind(mesh, skeleton, bones_per_vertex=3, method="nearest")
+    assert binding.method == "nearest" and binding.bones_per_vertex == 1
+    np.testing.assert_array_equal(binding.weights, 1.0)
+    # independently: the sampled distance to the chosen bone is the smallest sampled distance
+    pose = skeleton.forward_kinematics()
+    sampled = np.array(
+        [[brute_force_distance(p, a, b) for a, b in zip(pose.heads, pose.tails)] for p in mesh.positions]
+    )
+    chosen = sampled[np.arange(len(sampled)), binding.bone_indices[:, 0]]
+    np.testing.assert_allclose(chosen, sampled.min(axis=1), atol=1e-3)
+    # each vertex then moves rigidly with its one bone
+    skeleton.set_rotation(skeleton.names[1], Q.from_axis_angle((1.0, 0.0, 0.0), 0.7))
+    moved = skeleton.forward_kinematics()
+    bone = binding.bone_indices[:, 0]
+    rest = Q.rotate(mesh.positions - pose.heads[bone], Q.conjugate(pose.orientations[bone]))
+    expected = Q.rotate(rest, moved.orientations[bone]) + moved.heads[bone]
+    np.testing.assert_allclose(skinlab.skin(binding, moved)[0], expected, atol=1e-9)
+    monkeypatch.undo()
+    assert skinlab.BIND_METHODS == ("distance", "geodesic", "heat")
+    with pytest.raises(ValueError, match="method"):
+        skinlab.bind(mesh, skeleton, method="nearest")
+
+
+def test_a_dense_weight_method_keeps_the_strongest_bones(monkeypatch):
+    from skinlab.core.weights import WEIGHT_METHODS, WeightMethod
+
+    def inverse_square(given):
+        return 1.0 / np.maximum(given.distances, 1e-12) ** 2
+
+    monkeypatch.setitem(WEIGHT_METHODS, "dense", WeightMethod("dense", inverse_square, dense=True))
+    rng = np.random.default_rng(22)
+    skeleton = random_skeleton(rng, 6)
+    mesh = random_mesh_around(rng, skeleton, 80)
+    dense = skinlab.bind(mesh, skeleton, bones_per_vertex=2, method="dense")
+    # 1 / d**2 of the two nearest bones, renormalised, is the thesis's method with exponent 2
+    thesis = skinlab.bind(mesh, skeleton, bones_per_vertex=2, exponent=2.0)
+    np.testing.assert_array_equal(dense.bone_indices, thesis.bone_indices)
+    np.testing.assert_allclose(dense.weights, thesis.weights, rtol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("result", "message"),
+    [
+        (lambda n: (np.zeros((n, 2), int), np.ones((n, 3))), "indices"),
+        (lambda n: (np.zeros((n - 1, 1), int), np.ones((n - 1, 1))), "n = "),
+        (lambda n: (np.zeros((n, 3), int), np.ones((n, 3)) / 3), "3 bones per vertex, expected 1 to 2"),
+    ],
+)
+def test_a_method_returning_the_wrong_shapes_is_named(monkeypatch, result, message):
+    from skinlab.core.weights import WEIGHT_METHODS, WeightMethod
+
+    monkeypatch.setitem(WEIGHT_METHODS, "broken", WeightMethod("broken", lambda given: result(len(given.positions))))
+    mesh, skeleton = skinlab.models.tube()
+    with pytest.raises(ValueError, match=f"method 'broken'.*{message}"):
+        skinlab.bind(mesh, skeleton, bones_per_vertex=2, method="broken")
+
+
+@settings(deadline=None, max_examples=30)
+@given(st.integers(0, 2**32 - 1))
+def test_closest_points_lie_on_the_segment_at_the_point_segment_distance(seed):
+    from skinlab.core.weights import closest_points_on_segment
+
+    rng = np.random.default_rng(seed)
+    points, heads, tails = rng.normal(size=(3, 40, 3))
+    tails[0] = heads[0]  # a zero-length segment is its head
+    distances = skinlab.point_segment_distance(points, heads, tails)
+    pairs = closest_points_on_segment(points, heads, tails)  # one segment per point
+    np.testing.assert_allclose(np.linalg.norm(points - pairs, axis=1), np.diag(distances), atol=1e-12)
+    for b in (0, 7):
+        one = closest_points_on_segment(points, heads[b], tails[b])  # one segment for every point
+        np.testing.assert_allclose(np.linalg.norm(points - one, axis=1), distances[:, b], atol=1e-12)
+        # on the segment: the two pieces to its ends add up to its length
+        pieces = np.linalg.norm(one - heads[b], axis=1) + np.linalg.norm(tails[b] - one, axis=1)
+        np.testing.assert_allclose(pieces, np.linalg.norm(tails[b] - heads[b]), atol=1e-12)

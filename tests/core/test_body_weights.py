@@ -1,5 +1,9 @@
 """Binding methods that follow the body ("geodesic", "heat") against small cases whose answer is known."""
 
+import importlib
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -338,3 +342,56 @@ def test_distance_along_the_body_is_the_straight_one_where_the_bone_is_visible(s
     visible = body_weights.bone_visibility(mesh.positions, mesh.triangles, pose.heads, pose.tails)
     assert np.all(along >= straight * (1 - 1e-12))
     np.testing.assert_allclose(along[visible], straight[visible], rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("method", "missing", "package"),
+    [
+        ("geodesic", "embreex", "embreex"),
+        ("heat", "embreex", "embreex"),
+        ("heat", "robust_laplacian", "robust-laplacian"),
+    ],
+)
+def test_a_missing_optional_library_is_named_with_the_method(monkeypatch, method, missing, package):
+    monkeypatch.setitem(sys.modules, missing, None)  # import raises ImportError, as when not installed
+    mesh, skeleton, _ = two_bone_bar()
+    with pytest.raises(
+        ImportError, match=rf'bind\(method="{method}"\) needs the {package} package: pip install {package}'
+    ):
+        skinlab.bind(mesh, skeleton, method=method)
+    assert skinlab.bind(mesh, skeleton).method == "distance"
+
+
+def test_skinlab_imports_and_binds_by_distance_without_the_optional_libraries():
+    code = (
+        "import sys\n"
+        "sys.modules['embreex'] = sys.modules['robust_laplacian'] = None\n"
+        "import skinlab\n"
+        "mesh, skeleton = skinlab.models.tube()\n"
+        "print(skinlab.bind(mesh, skeleton).weights.shape)\n"
+        "try:\n"
+        "    skinlab.bind(mesh, skeleton, method='heat')\n"
+        "except ImportError as error:\n"
+        "    print(error)\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    shape, error = out.stdout.splitlines()
+    assert shape.startswith("(") and 'bind(method="heat") needs the embreex package' in error
+
+
+@pytest.mark.parametrize(
+    ("old", "names"),
+    [
+        (
+            "skinlab.core.body_weights",
+            ("heat_weights", "body_distances", "bone_visibility", "closest_points_on_segment"),
+        ),
+        ("skinlab.core.weight_quality", ("weight_report", "leakage", "weight_matrix", "BodyParts")),
+    ],
+)
+def test_the_old_module_paths_warn_and_give_the_same_functions(monkeypatch, old, names):
+    monkeypatch.delitem(sys.modules, old, raising=False)
+    with pytest.warns(DeprecationWarning, match=old.replace(".", r"\.")):
+        module = importlib.import_module(old)
+    new = importlib.import_module("skinlab.core.weights.quality" if "quality" in old else "skinlab.core.weights")
+    assert all(getattr(module, name) is getattr(new, name) for name in names)

@@ -90,3 +90,41 @@ def test_report_table_lists_every_leak_joint_and_method(small_report):
         small_report.joints[("knee", "dqs")]["heat"].twist_radius
         > small_report.joints[("knee", "lbs")]["heat"].twist_radius
     )
+
+
+def test_body_parts_is_a_mapping_of_parts_to_bones_that_checks_its_leaks():
+    parts = wq.BodyParts({"leg_l": ["thigh_l", "shin_l"], "leg_r": ("thigh_r",)}, leaks=[("leg_l", ["leg_r"])])
+    assert dict(parts) == {"leg_l": ("thigh_l", "shin_l"), "leg_r": ("thigh_r",)}
+    assert parts.leaks == (("leg_l", ("leg_r",)),) and parts.joints == ()
+    with pytest.raises(ValueError, match=r"leaks: no parts called \['arm'\]"):
+        wq.BodyParts({"leg_l": ("thigh_l",)}, leaks=[("leg_l", ("arm",))])
+
+
+def test_humanoid_parts_name_only_bones_of_the_humanoid():
+    _, skeleton = models.humanoid(500)
+    parts = models.HUMANOID_PARTS
+    assert {b for bones in parts.values() for b in bones} <= set(skeleton.names)
+    assert {bone for _, bone, _ in parts.joints} <= set(skeleton.names)
+    # every bone but the girdle's belongs to the torso, an arm or a leg
+    limbs = {b for part in ("torso", "arm_l", "arm_r", "leg_l", "leg_r") for b in parts[part]}
+    assert set(skeleton.names) - limbs == {"clavicle_l", "clavicle_r", "pelvis_l", "pelvis_r"}
+
+
+def test_a_report_on_a_body_that_is_not_the_humanoid():
+    mesh, skeleton, _ = two_separate_legs()
+    legs = wq.BodyParts(
+        {"leg_l": ("thigh_l", "shin_l"), "leg_r": ("thigh_r", "shin_r")},
+        leaks=[("leg_l", ("leg_r",))],
+        joints=[("knee", "shin_l", -1.0)],
+        name="pair of legs",
+    )
+    report = wq.weight_report(mesh, skeleton, ("distance", "heat"), bends=(45.0,), twists=(90.0,), parts=legs)
+    straight = skinlab.bind(mesh, skeleton)
+    leak = report.leaks[("leg_l", ("leg_r",))]
+    assert (
+        leak["distance"] == pytest.approx(wq.leakage(straight, legs["leg_l"], legs["leg_r"])) and leak["heat"] < 1e-12
+    )
+    assert set(report.joints) == {("knee", "lbs"), ("knee", "dqs")}
+    assert "vertex pair of legs" in report.table().splitlines()[0]
+    with pytest.raises(TypeError, match="parts"):
+        wq.weight_report(mesh, skeleton, ("distance",), parts=dict(legs))
