@@ -24,6 +24,7 @@ import numpy as np
 
 import skinlab
 from skinlab import models
+from skinlab.core.weights import WEIGHT_METHODS
 
 sys.path.insert(0, str(Path(__file__).parent))
 from _timing import timed, verdict  # noqa: E402
@@ -53,12 +54,25 @@ print(before, peak_mb(), seconds)
 """
 
 
-def bind_times(n: int) -> dict:
+def available_methods() -> list:
+    """The binding methods whose optional libraries are installed; each other one is printed as skipped."""
+    names = []
+    for name, method in WEIGHT_METHODS.items():
+        try:
+            method.check_available()
+        except ImportError as error:
+            print(f"  skipped {name}: {error}")
+            continue
+        names.append(name)
+    return names
+
+
+def bind_times(n: int, methods) -> dict:
     mesh, skeleton = models.humanoid(n)
     repeats = REPEATS[n]
     return {
         method: timed(lambda: skinlab.bind(mesh, skeleton, method=method), repeats=repeats, warmup=1)
-        for method in skinlab.BIND_METHODS
+        for method in methods
     }
 
 
@@ -77,8 +91,9 @@ def peak_memory(n: int):
 
 def main() -> None:
     print(f"skinlab {skinlab.__version__}: bind(method=...) on the humanoid, median (best) of repeated runs")
+    methods = available_methods()
     for n in (12_000, 100_000):
-        times = bind_times(n)
+        times = bind_times(n, methods)
         base = times["distance"][0]
         for method, (median, best) in times.items():
             line = f"  {n:>7} vertices  {method:>8}: {median / 1e3:7.3f} s (best {best / 1e3:.3f})"
@@ -87,6 +102,8 @@ def main() -> None:
             if target is not None:
                 line += f"  target < {target:g} s: {verdict(median / 1e3, target)}"
             print(line)
+    if "heat" not in methods:
+        return
     start = time.perf_counter()
     before, peak, seconds = peak_memory(100_000)
     print(
