@@ -316,7 +316,8 @@ def bind(
     check_instance(skeleton, "skeleton", Skeleton)
     k = check_int(bones_per_vertex, "bones_per_vertex", 1, MAX_BONES_PER_VERTEX)
     exponent = check_real(exponent, "exponent", positive=True)
-    chosen = WEIGHT_METHODS[check_choice(method, "method", WEIGHT_METHODS)]
+    method = check_choice(method, "method", WEIGHT_METHODS)
+    chosen = WEIGHT_METHODS[method]
     chosen.check_available()
     positions = mesh.positions
     check_triangles_nondegenerate(positions, mesh.triangles, "mesh")
@@ -336,4 +337,4 @@ def bind(
     if progress is not None and chosen.steps is not None:
         progress.reset(total=chosen.steps(pose.n_bones))
     indices, weights = chosen.weights(given)
-    return Binding(mesh, pose, indices, weights, indices.shape[1], exponent, chosen.name)
+    return Binding(mesh, pose, indices, weights, indices.shape[1], exponent, method)

@@ -4,7 +4,8 @@ A method is one :class:`WeightMethod` entry of :data:`WEIGHT_METHODS`: its name,
 that computes the weights from a :class:`BindInput`, whether that function returns the
 ``k`` strongest bones per vertex or a dense weight per bone (of which ``bind`` keeps the
 ``k`` largest), whether it uses ``exponent``, how many progress steps it reports and which
-optional libraries it needs.
+optional libraries it needs. ``bind`` computes the straight-line distances for every method,
+checks the method's optional libraries, and checks the shapes of what it returns.
 """
 
 from __future__ import annotations
@@ -62,7 +63,7 @@ class WeightMethod:
     Attributes
     ----------
     name : str
-        The ``method=`` of :func:`skinlab.bind`, and the key of the entry.
+        The ``method=`` of :func:`skinlab.bind`: the key of the entry, named in its errors.
     compute : callable
         ``compute(BindInput) -> (indices, weights)``: int bone indices and weights, both of
         shape ``(n, j)`` with ``1 <= j <= bones_per_vertex``, rows summing to 1 in descending
@@ -71,14 +72,12 @@ class WeightMethod:
         ``compute`` returns ``(n, b)`` weights, of which ``bind`` keeps the ``k`` largest
         (:func:`~skinlab.core.weights.strongest_weights`).
     uses_exponent : bool
-        Whether ``exponent`` changes the result.
+        Whether ``exponent`` changes the result (a user interface can hide it where not).
     steps : callable or None
         ``steps(n_bones) -> int``: the progress steps ``compute`` reports; ``None`` for none.
     requires : tuple of str
         Optional modules ``compute`` imports (keys of
         :data:`skinlab.core.weights._optional.OPTIONAL_PACKAGES`).
-    summary : str
-        One line for a table of methods.
     """
 
     name: str
@@ -87,7 +86,6 @@ class WeightMethod:
     uses_exponent: bool = True
     steps: Callable | None = None
     requires: tuple = ()
-    summary: str = ""
 
     def check_available(self) -> None:
         """Import the optional modules the method needs, or raise an ``ImportError`` naming it and them."""
@@ -140,18 +138,10 @@ def _heat(given: BindInput):
 
 
 WEIGHT_METHODS = {
-    "distance": WeightMethod("distance", _distance, summary="straight-line distance to the bones (the thesis's)"),
-    "geodesic": WeightMethod(
-        "geodesic", _geodesic, steps=body_distance_steps, requires=("embreex",), summary="distance along the body"
-    ),
+    "distance": WeightMethod("distance", _distance),
+    "geodesic": WeightMethod("geodesic", _geodesic, steps=body_distance_steps, requires=("embreex",)),
     "heat": WeightMethod(
-        "heat",
-        _heat,
-        dense=True,
-        uses_exponent=False,
-        steps=heat_steps,
-        requires=("embreex", "robust_laplacian"),
-        summary="bone heat",
+        "heat", _heat, dense=True, uses_exponent=False, steps=heat_steps, requires=("embreex", "robust_laplacian")
     ),
 }
 """The weight methods by name, in the order tables list them. A new method is one entry:
