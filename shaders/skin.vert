@@ -2,22 +2,16 @@
 // 3.5.3): per vertex 4 bone-local positions, 4 bone-local normals, 4 bone indices and
 // 4 weights in, one world position and normal out. Also colours the vertex for teaching:
 // the influence zones (section 3.2, Fig. 7) or a heat map of one bone's weight.
-// Compiled with SKINNING_DQS defined it skins with dual quaternions instead (skinning_dqs.glsl):
-// per vertex the rest position and normal, the same 4 bone indices and 4 weights. With
-// SKINNING_PALETTE defined it blends 4x4 palette matrices (skinning_palette.glsl), from the
-// same rest position and normal.
+// The skinning itself is the method's file: skinning.glsl (the thesis's linear blend
+// skinning), or the file of another method the renderer puts in its place (skinlab.render.methods:
+// dual quaternions in skinning_dqs.glsl, the matrix palette in skinning_palette.glsl). Every
+// such file declares its own vertex inputs besides the bone indices and weights, and defines
+// skinAttributes.
 #version 330 core
 
-// quaternion.glsl first: the loader includes a file once, so it must not first appear inside
-// one #ifdef branch. Only the chosen method's skinning file is compiled.
+// quaternion.glsl first: the loader includes a file once, and every method may use it.
 #include "quaternion.glsl"
-#if defined(SKINNING_DQS)
-#include "skinning_dqs.glsl"
-#elif defined(SKINNING_PALETTE)
-#include "skinning_palette.glsl"
-#else
 #include "skinning.glsl"
-#endif
 
 const int COLOR_INFLUENCE = 0;  // every bone its own colour, blended by the weights
 const int COLOR_WEIGHT = 1;     // heat map of the weight of bone `weightBone`
@@ -31,13 +25,6 @@ uniform vec3 boneColor[MAX_BONES];
 uniform int weightBone;
 uniform vec3 weightRamp[5];     // colours at weight 0, 1/4, 1/2, 3/4, 1
 
-#if defined(SKINNING_DQS) || defined(SKINNING_PALETTE)
-in vec3 in_position;     // rest (bind pose) position, world space
-in vec3 in_normal;       // rest normal
-#else
-in mat4x3 in_positions;  // p_0 .. p_3, one per column
-in mat4x3 in_normals;    // n_0 .. n_3
-#endif
 in ivec4 in_bones;
 in vec4 in_weights;
 
@@ -54,13 +41,7 @@ vec3 heat(float w)
 
 void main()
 {
-#if defined(SKINNING_DQS)
-    skinVertexDqs(in_position, in_normal, in_bones, in_weights, v_position, v_normal);
-#elif defined(SKINNING_PALETTE)
-    skinVertexPalette(in_position, in_normal, in_bones, in_weights, v_position, v_normal);
-#else
-    skinVertex(in_positions, in_normals, in_bones, in_weights, v_position, v_normal);
-#endif
+    skinAttributes(in_bones, in_weights, v_position, v_normal);
     gl_Position = m_proj * m_view * vec4(v_position, 1.0);
 
     if (colorMode == COLOR_INFLUENCE) {

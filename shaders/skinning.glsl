@@ -24,3 +24,14 @@ void skinVertex(mat4x3 positions, mat4x3 normals, ivec4 bones, vec4 weights,
     }
     normal = normalize(normal);
 }
+
+// The vertex inputs of this method and the entry point every skinning method's file defines
+// (skinlab.render.methods): skin.vert and skin_feedback.vert call skinAttributes, and include
+// this file unless the renderer puts another method's file in its place.
+in mat4x3 in_positions;  // p_0 .. p_3, one per column
+in mat4x3 in_normals;    // n_0 .. n_3
+
+void skinAttributes(ivec4 bones, vec4 weights, out vec3 position, out vec3 normal)
+{
+    skinVertex(in_positions, in_normals, bones, weights, position, normal);
+}

@@ -2,7 +2,7 @@
 // the fix for the candy-wrapper collapse that the thesis lists among linear blend skinning's
 // weaknesses (thesis section 4.2). Include file: no #version.
 // The same blend as the numpy skinlab.core.dual_quaternion.skin_dqs; shared by skin.vert
-// (drawing) and skin_feedback.vert (transform feedback) when compiled with SKINNING_DQS defined.
+// (drawing) and skin_feedback.vert (transform feedback), in the place of skinning.glsl.
 // MAX_BONES is defined by the loader from skinlab.render.uniforms.MAX_BONES.
 
 #include "quaternion.glsl"
@@ -37,4 +37,14 @@ void skinVertexDqs(vec3 position, vec3 normal, ivec4 bones, vec4 weights,
     vec3 translation = 2.0 * multiplyQuaternions(dual, vec4(real.x, -real.yzw)).yzw;
     skinnedPosition = rotateVector(position, real) + translation;
     skinnedNormal = normalize(rotateVector(normal, real));
+}
+
+// The vertex inputs of this method and its entry point for skin.vert and skin_feedback.vert
+// (skinlab.render.methods).
+in vec3 in_position;  // rest (bind pose) position, world space
+in vec3 in_normal;    // rest normal
+
+void skinAttributes(ivec4 bones, vec4 weights, out vec3 position, out vec3 normal)
+{
+    skinVertexDqs(in_position, in_normal, bones, weights, position, normal);
 }

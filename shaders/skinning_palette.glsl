@@ -1,7 +1,7 @@
 // skinning_palette.glsl -- linear blend skinning in the matrix palette form every engine and
 // file format uses (glTF: jointMatrix = global(joint) * inverseBind). Include file: no #version.
 // The same blend as the numpy skinlab.core.skinning.skin_palette; shared by skin.vert (drawing)
-// and skin_feedback.vert (transform feedback) when compiled with SKINNING_PALETTE defined.
+// and skin_feedback.vert (transform feedback), in the place of skinning.glsl.
 // MAX_BONES is defined by the loader from skinlab.render.uniforms.MAX_BONES.
 
 // Every bone's bind-to-pose matrix M_i = G_i(pose) G_i(bind)^-1 (skinlab.render.uniforms.pack_palette).
@@ -19,4 +19,14 @@ void skinVertexPalette(vec3 position, vec3 normal, ivec4 bones, vec4 weights,
     }
     skinnedPosition = (blended * vec4(position, 1.0)).xyz;
     skinnedNormal = normalize(mat3(blended) * normal);
+}
+
+// The vertex inputs of this method and its entry point for skin.vert and skin_feedback.vert
+// (skinlab.render.methods).
+in vec3 in_position;  // rest (bind pose) position, world space
+in vec3 in_normal;    // rest normal
+
+void skinAttributes(ivec4 bones, vec4 weights, out vec3 position, out vec3 normal)
+{
+    skinVertexPalette(in_position, in_normal, bones, weights, position, normal);
 }

@@ -86,18 +86,19 @@ def dilated(mask: np.ndarray, pixels: int) -> np.ndarray:
 
 
 # ----------------------------------------------------------------------- shaders
-@pytest.mark.parametrize("defines", [None, {"SKINNING_DQS": 1}])
-def test_every_shader_file_compiles(renderer, defines):
+@pytest.mark.parametrize("skinning", ["skinning.glsl", "skinning_dqs.glsl", "skinning_palette.glsl"])
+def test_every_shader_file_compiles(renderer, skinning):
     folder = Path(shader_dir())
     vertex = sorted(p.name for p in folder.iterdir() if p.suffix == ".vert")
     assert {"skin.vert", "skin_feedback.vert", "mesh.vert", "overlay.vert"} <= set(vertex)
+    includes = {"skinning.glsl": skinning}
 
     def compile_all(ctx):
         for name in vertex:
             if name == "skin_feedback.vert":
-                program = compile_program(ctx, name, defines=defines, varyings=("out_position", "out_normal"))
+                program = compile_program(ctx, name, varyings=("out_position", "out_normal"), includes=includes)
             else:
-                program = compile_program(ctx, name, "surface.frag", defines)
+                program = compile_program(ctx, name, "surface.frag", includes=includes)
             program.release()
         return True
 
@@ -224,22 +225,26 @@ def test_numbered_error_locations_are_named_where_the_driver_has_no_include_exte
 
 
 def test_each_program_compiles_only_its_methods_skinning(renderer):
+    files = {"lbs": "skinning.glsl", "dqs": "skinning_dqs.glsl", "palette": "skinning_palette.glsl"}
+    every = ("boneRotation", "bonePosition", "boneReal", "boneDual", "bonePalette")
+
     def uniforms(ctx):
         found = {}
-        for method, defines in (("lbs", None), ("dqs", {"SKINNING_DQS": 1})):
-            program = compile_program(
-                ctx, "skin_feedback.vert", defines=defines, varyings=("out_position", "out_normal")
-            )
-            found[method] = {
-                name for name in ("boneRotation", "bonePosition", "boneReal", "boneDual") if name in program
-            }
-            program.release()
+        for method, file in files.items():
+            for vertex, fragment, varyings in (
+                ("skin_feedback.vert", None, ("out_position", "out_normal")),
+                ("skin.vert", "surface.frag", ()),
+            ):
+                program = compile_program(ctx, vertex, fragment, varyings=varyings, includes={"skinning.glsl": file})
+                found[method, vertex] = {name for name in every if name in program}
+                program.release()
         return found
 
-    assert renderer.run_in_context(uniforms) == {
-        "lbs": {"boneRotation", "bonePosition"},
-        "dqs": {"boneReal", "boneDual"},
-    }
+    found = renderer.run_in_context(uniforms)
+    for vertex in ("skin_feedback.vert", "skin.vert"):
+        assert found["lbs", vertex] == {"boneRotation", "bonePosition"}
+        assert found["dqs", vertex] == {"boneReal", "boneDual"}
+        assert found["palette", vertex] == {"bonePalette"}
 
 
 def test_skinning_shader_is_written_the_thesis_way():
@@ -854,11 +859,11 @@ def test_dqs_shader_reuses_the_quaternion_functions():
     assert "vec4 multiplyQuaternions(" not in raw and "vec3 rotateVector(" not in raw
     assert "uniform vec4 boneReal[MAX_BONES];" in raw and "uniform vec4 boneDual[MAX_BONES];" in raw
     for name in ("skin.vert", "skin_feedback.vert"):
-        assert '#include "skinning_dqs.glsl"' in (folder / name).read_text(encoding="utf-8")
-        source = load_shader(name, {"SKINNING_DQS": 1})
+        source = load_shader(name, includes={"skinning.glsl": "skinning_dqs.glsl"})
         assert source.count("void skinVertexDqs(") == 1
+        assert source.count("void skinAttributes(") == 1
         assert source.count("vec3 rotateVector(") == 1
-        assert "#define SKINNING_DQS 1" in source
+        assert "void skinVertex(" not in source and "boneRotation" not in source
 
 
 def test_dqs_uniform_arrays_hold_max_bones(renderer):
@@ -866,7 +871,8 @@ def test_dqs_uniform_arrays_hold_max_bones(renderer):
         from skinlab.render.shaders import load_shader as load
 
         program = ctx.program(
-            vertex_shader=load("skin_feedback.vert", {"SKINNING_DQS": 1}), varyings=["out_position", "out_normal"]
+            vertex_shader=load("skin_feedback.vert", includes={"skinning.glsl": "skinning_dqs.glsl"}),
+            varyings=["out_position", "out_normal"],
         )
         result = (program["boneReal"].array_length, program["boneDual"].array_length)
         program.release()

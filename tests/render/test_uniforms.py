@@ -128,8 +128,10 @@ def test_packed_uniforms_on_the_gpu_skin_as_numpy_does(renderer, humanoid, metho
         layout, names = "3f 3f 4i 4f", ("in_position", "in_normal", "in_bones", "in_weights")
 
     def run(ctx):
-        defines = {"dqs": {"SKINNING_DQS": 1}, "palette": {"SKINNING_PALETTE": 1}}.get(method)
-        program = compile_program(ctx, "skin_feedback.vert", defines=defines, varyings=("out_position", "out_normal"))
+        skinning = {"lbs": "skinning.glsl", "dqs": "skinning_dqs.glsl", "palette": "skinning_palette.glsl"}[method]
+        program = compile_program(
+            ctx, "skin_feedback.vert", varyings=("out_position", "out_normal"), includes={"skinning.glsl": skinning}
+        )
         for name, array in uniforms.items():
             program[name].write(array.tobytes())
         vbo = ctx.buffer(data.tobytes())

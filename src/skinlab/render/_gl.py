@@ -18,12 +18,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from skinlab.core.binding import Binding
-from skinlab.core.skinning import SKINNING_METHODS
 from skinlab.render.colors import WEIGHT_RAMP, bone_colors
+from skinlab.render.methods import GpuMethod
 from skinlab.render.overlay import INSTANCE_FLOATS, UNIT_MESHES, Overlay
 from skinlab.render.probe import create_context
-from skinlab.render.shaders import compile_program
-from skinlab.render.uniforms import BONE_ARRAYS, MAX_BONES
+from skinlab.render.shaders import ShaderError, compile_program
+from skinlab.render.uniforms import MAX_BONES
 
 __all__ = [
     "COLOR_INFLUENCE",
@@ -108,11 +108,10 @@ class Surface:
     ----------
     source : Binding or Mesh
         Whose GPU buffers are used (uploaded on first use, then cached).
-    method : {"lbs", "dqs"} or None
-        Skinning method of a Binding; None for a Mesh.
+    method : GpuMethod or None
+        Skinning method of a Binding (:mod:`skinlab.render.methods`); None for a Mesh.
     bones : tuple of numpy.ndarray or None
-        The method's two float32 bone uniform arrays (:data:`BONE_ARRAYS`), shape
-        (MAX_BONES, 4) and (MAX_BONES, 3) or (MAX_BONES, 4).
+        The method's float32 bone uniform arrays, in the order of its ``uniforms``.
     color_mode : int
         :data:`COLOR_INFLUENCE`, :data:`COLOR_WEIGHT` or :data:`COLOR_UNIFORM`.
     color : tuple of float
@@ -124,7 +123,7 @@ class Surface:
     """
 
     source: object
-    method: str | None
+    method: GpuMethod | None
     bones: tuple | None
     color_mode: int
     color: tuple
@@ -178,8 +177,8 @@ class _Entry:
     buffers never go stale; they are released when the object is garbage collected).
 
     ``vertex_arrays[method]`` is the (drawing, transform feedback) pair of vertex arrays for
-    one skinning method, ``vertex_arrays[None]`` a Mesh's (drawing, None); a Binding's
-    vertex data for a method is uploaded when that method is first used.
+    one :class:`~skinlab.render.methods.GpuMethod`, ``vertex_arrays[None]`` a Mesh's (drawing,
+    None); a Binding's vertex data for a method is uploaded when that method is first used.
     """
 
     def __init__(self, ref, n_vertices, closed, index_buffer):
@@ -268,42 +267,6 @@ def _is_closed_outward(positions: np.ndarray, triangles: np.ndarray) -> bool:
         return False
     p0, p1, p2 = (positions[triangles[:, k]] for k in range(3))
     return float(np.einsum("ij,ij->", p0, np.cross(p1, p2))) > 0.0
-
-
-def _lbs_vertex_data(binding: Binding) -> np.ndarray:
-    """Interleaved GPU layout, (n, 32) float32: 4 local positions, 4 normals, 4 indices, 4 weights."""
-    indices, weights, positions, normals = binding.padded(4)
-    n = binding.n_vertices
-    data = np.empty((n, 32), dtype=np.float32)
-    data[:, 0:12] = positions.reshape(n, 12)
-    data[:, 12:24] = normals.reshape(n, 12)
-    data.view(np.int32)[:, 24:28] = indices
-    data[:, 28:32] = weights
-    return data
-
-
-def _dqs_vertex_data(binding: Binding) -> np.ndarray:
-    """Interleaved GPU layout of dual quaternion skinning, (n, 14) float32: rest position,
-    rest normal, 4 indices, 4 weights."""
-    indices, weights, _, _ = binding.padded(4)
-    data = np.empty((binding.n_vertices, 14), dtype=np.float32)
-    data[:, 0:3] = binding.mesh.positions
-    data[:, 3:6] = binding.mesh.normals
-    data.view(np.int32)[:, 6:10] = indices
-    data[:, 10:14] = weights
-    return data
-
-
-_VERTEX_LAYOUTS = {
-    "lbs": (_lbs_vertex_data, "12f 12f 4i 4f", ("in_positions", "in_normals", "in_bones", "in_weights")),
-    "dqs": (_dqs_vertex_data, "3f 3f 4i 4f", ("in_position", "in_normal", "in_bones", "in_weights")),
-    "palette": (_dqs_vertex_data, "3f 3f 4i 4f", ("in_position", "in_normal", "in_bones", "in_weights")),
-}
-"""Per skinning method: the vertex data builder, its layout and attribute names (dual quaternions
-and the matrix palette both read one rest position and normal per vertex)."""
-
-_METHOD_DEFINES = {"dqs": {"SKINNING_DQS": 1}, "palette": {"SKINNING_PALETTE": 1}}
-"""The preprocessor symbols that select each skinning method's GLSL file (none: lbs)."""
 
 
 # ---------------------------------------------------------------------- GL state
@@ -398,16 +361,7 @@ class GLState:
         self.cache: dict[int, _Entry] = {}
         self.dead: list = []
         self.uploads = 0
-        self.skin_programs, self.feedback_programs = {}, {}
-        for method in SKINNING_METHODS:
-            defines = _METHOD_DEFINES.get(method)
-            program = compile_program(ctx, "skin.vert", "surface.frag", defines)
-            program["boneColor"].write(bone_colors(MAX_BONES).astype(np.float32).tobytes())
-            program["weightRamp"].write(WEIGHT_RAMP.astype(np.float32).tobytes())
-            self.skin_programs[method] = program
-            self.feedback_programs[method] = compile_program(
-                ctx, "skin_feedback.vert", defines=defines, varyings=("out_position", "out_normal")
-            )
+        self.method_programs: dict[GpuMethod, tuple] = {}
         self.mesh_program = compile_program(ctx, "mesh.vert", "surface.frag")
         self.overlay_program = compile_program(ctx, "overlay.vert", "surface.frag")
         # Frames are read from `color`. `single_fbo` draws into it directly (no antialiasing);
@@ -503,26 +457,51 @@ class GLState:
         self.check("uploading a mesh")
         return entry
 
-    def vertex_arrays(self, source, method: str | None):
+    def programs(self, method: GpuMethod) -> tuple:
+        """The (drawing, transform feedback) programs of ``method``, compiled on its first use:
+        ``skin.vert`` and ``skin_feedback.vert`` with the method's GLSL file in the place of
+        ``skinning.glsl``."""
+        pair = self.method_programs.get(method)
+        if pair is None:
+            try:
+                drawing = compile_program(self.ctx, "skin.vert", "surface.frag", includes=method.includes)
+                feedback = compile_program(
+                    self.ctx, "skin_feedback.vert", varyings=("out_position", "out_normal"), includes=method.includes
+                )
+            except ShaderError:
+                _ = self.ctx.error  # reading glGetError clears the flag the failed compile left behind
+                raise
+            drawing["boneColor"].write(bone_colors(MAX_BONES).astype(np.float32).tobytes())
+            drawing["weightRamp"].write(WEIGHT_RAMP.astype(np.float32).tobytes())
+            pair = self.method_programs[method] = (drawing, feedback)
+        return pair
+
+    def vertex_arrays(self, source, method: GpuMethod | None):
         """The cached entry of ``source`` and its (drawing, feedback) vertex arrays for ``method``,
         uploading the method's vertex data on first use."""
         entry = self.entry(source)
         pair = entry.vertex_arrays.get(method)
         if pair is None:
             ctx = self.ctx
-            vertex_data, layout, names = _VERTEX_LAYOUTS[method]
-            vbo = ctx.buffer(vertex_data(source).tobytes())
+            drawing, feedback = self.programs(method)
+            unused = [name for name in method.attributes if name not in drawing]
+            if unused:
+                raise ValueError(
+                    f"attributes: the {method.name!r} shader has no active inputs {unused} ({method.glsl} must "
+                    "declare and use every attribute of its layout)"
+                )
+            vbo = ctx.buffer(np.ascontiguousarray(method.vertex_data(source), dtype=np.float32).tobytes())
             entry.buffers.append(vbo)
-            content = [(vbo, layout, *names)]
+            content = [(vbo, method.layout, *method.attributes)]
+            # The feedback program does not colour, so an input only skin.vert uses may be
+            # compiled out of it: skip_errors leaves such inputs unbound (the stride stays).
             pair = (
-                ctx.vertex_array(
-                    self.skin_programs[method], content, index_buffer=entry.index_buffer, index_element_size=4
-                ),
-                ctx.vertex_array(self.feedback_programs[method], content),
+                ctx.vertex_array(drawing, content, index_buffer=entry.index_buffer, index_element_size=4),
+                ctx.vertex_array(feedback, content, skip_errors=True),
             )
             entry.vertex_arrays[method] = pair
             self.uploads += 1
-            self.check(f"uploading a binding's {method} vertex data")
+            self.check(f"uploading a binding's {method.name} vertex data")
         return entry, pair
 
     @staticmethod
@@ -542,9 +521,9 @@ class GLState:
         self._set(program, "fillDirection", frame.fill)
 
     @staticmethod
-    def _bones(program, method: str, bones: tuple) -> None:
-        for name, array in zip(BONE_ARRAYS[method], bones, strict=True):
-            program[name].write(array.tobytes())
+    def _bones(program, method: GpuMethod, bones: tuple) -> None:
+        for name, array in zip(method.uniforms, bones, strict=True):
+            program[name].write(np.ascontiguousarray(array, dtype=np.float32).tobytes())
 
     # ------------------------------------------------------------------- frames
     def render(self, frame: Frame) -> np.ndarray:
@@ -571,7 +550,7 @@ class GLState:
     def _draw_mesh(self, frame: Frame) -> None:
         surface = frame.surface
         entry, (vao, _) = self.vertex_arrays(surface.source, surface.method)
-        program = self.mesh_program if surface.method is None else self.skin_programs[surface.method]
+        program = self.mesh_program if surface.method is None else self.programs(surface.method)[0]
         self._camera_uniforms(program, frame)
         if surface.method is not None:
             self._bones(program, surface.method, surface.bones)
@@ -641,7 +620,7 @@ class GLState:
         Parameters
         ----------
         binding : Binding
-        method : {"lbs", "dqs"}
+        method : GpuMethod
         bones : tuple of numpy.ndarray
             The method's packed bone uniforms (:mod:`skinlab.render.uniforms`).
 
@@ -653,7 +632,7 @@ class GLState:
         n = entry.n_vertices
         if not entry.feedback_out:
             entry.feedback_out = [self.ctx.buffer(reserve=n * 12), self.ctx.buffer(reserve=n * 12)]
-        self._bones(self.feedback_programs[method], method, bones)
+        self._bones(self.programs(method)[1], method, bones)
         # On a surfaceless EGL context transform feedback writes zeros unless a framebuffer
         # is bound, so bind one although nothing is drawn.
         self.resolve_fbo.use()

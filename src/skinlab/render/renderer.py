@@ -7,7 +7,8 @@ skinning itself happens on the GPU, in ``skinning.glsl`` (linear blend skinning,
 ``method="lbs"``), ``skinning_dqs.glsl`` (dual quaternion skinning, ``method="dqs"``) or
 ``skinning_palette.glsl`` (linear blend skinning with a mat4 matrix palette, ``method="palette"``),
 exactly as the numpy :func:`skinlab.skin`; :meth:`Renderer.skin_on_gpu` reads the GPU's
-result back with transform feedback to prove it.
+result back with transform feedback to prove it. Each method is one descriptor in
+:data:`skinlab.render.methods.GPU_METHODS` (its GLSL file, uniforms, packer and vertex layout).
 
 One frame, step by step: :meth:`Renderer.render` checks its arguments and builds, on the
 caller's thread, the surface request (the bone uniforms from :mod:`skinlab.render.uniforms`,
@@ -31,7 +32,7 @@ import numpy as np
 from skinlab.core.binding import Binding
 from skinlab.core.mesh import Mesh
 from skinlab.core.skeleton import Pose, Skeleton
-from skinlab.core.skinning import SKINNING_METHODS, require_rigid
+from skinlab.core.skinning import require_rigid
 from skinlab.core.validation import as_float_array, check_instance, check_int
 from skinlab.render._gl import (
     COLOR_INFLUENCE,
@@ -45,9 +46,10 @@ from skinlab.render._gl import (
 from skinlab.render.camera import Camera
 from skinlab.render.colors import WEIGHT_RAMP, bone_colors
 from skinlab.render.images import encode_image, save_figure_image, save_png
+from skinlab.render.methods import gpu_method
 from skinlab.render.overlay import Overlay, bone_overlay, world_axes
 from skinlab.render.shaders import load_shader, shader_dir
-from skinlab.render.uniforms import MAX_BONES, pack_dqs, pack_lbs, pack_palette
+from skinlab.render.uniforms import MAX_BONES
 
 # Besides Renderer, the names that lived in this module before it was split: notebooks and
 # other layers still import them from here. Their homes are skinlab.render.{colors, images,
@@ -78,9 +80,7 @@ _BONE_STYLES = (False, True, "octahedral", "lines")
 
 # ------------------------------------------------------------------ argument checks
 def _check_method(method) -> str | None:
-    if method is not None and method not in SKINNING_METHODS:
-        raise ValueError(f"method: unknown skinning method {method!r} for the GPU; choose one of {SKINNING_METHODS}")
-    return method
+    return None if method is None else gpu_method(method).name
 
 
 def _method_for(method: str | None, binding: Binding, pose: Pose) -> str:
@@ -107,15 +107,13 @@ def _binding_pose(binding: Binding, pose) -> Pose:
 
 
 def _bone_uniforms(binding: Binding, pose: Pose, method: str) -> tuple:
-    """The bone uniform arrays of ``method`` (:mod:`skinlab.render.uniforms`); the quaternion
-    shaders (``"lbs"``, ``"dqs"``) refuse a pose with a linear part."""
-    if method != "palette":
+    """The bone uniform arrays of ``method``, packed by its descriptor
+    (:data:`~skinlab.render.methods.GPU_METHODS`); the shaders of rigid motions (the quaternions
+    of ``"lbs"``, ``"dqs"``) refuse a pose with a linear part."""
+    gpu = gpu_method(method)
+    if gpu.rigid_only:
         require_rigid(f"the GPU's {method!r} shader (a quaternion per bone)", binding.bind_pose, pose, '"palette"')
-    if method == "dqs":
-        return pack_dqs(pose, binding.bind_pose)
-    if method == "palette":
-        return pack_palette(pose, binding.bind_pose)
-    return pack_lbs(pose)
+    return gpu.pack(pose, binding.bind_pose)
 
 
 def _rgba(value, name: str) -> tuple:
@@ -411,8 +409,9 @@ class Renderer:
             True uses the renderer's MSAA samples; False draws one sample per pixel, which
             is 2-4x faster on a software rasteriser (llvmpipe): use it for frames during an
             interaction and antialias the final one.
-        method : {"lbs", "dqs", "palette"}, optional
-            How a Binding is skinned on the GPU (:data:`skinlab.SKINNING_METHODS`): ``"lbs"``,
+        method : str, optional
+            How a Binding is skinned on the GPU, a name in :data:`skinlab.render.methods.GPU_METHODS`
+            (the same as :data:`skinlab.SKINNING_METHODS`): ``"lbs"``,
             linear blend skinning as in the thesis (``skinning.glsl``), or ``"dqs"``, dual
             quaternion skinning (``skinning_dqs.glsl``; Kavan et al. 2007), which keeps a
             twisted limb's thickness, or ``"palette"``, linear blend skinning from one rest
@@ -467,7 +466,8 @@ class Renderer:
             posed = _binding_pose(obj, pose)
             mode, rgba, bone = _color_spec(color, obj)
             method = _method_for(method, obj, posed)
-            surface = Surface(obj, method, _bone_uniforms(obj, posed, method), mode, rgba, bone, _WIRE_COLOR)
+            bones = _bone_uniforms(obj, posed, method)
+            surface = Surface(obj, gpu_method(method), bones, mode, rgba, bone, _WIRE_COLOR)
         elif isinstance(obj, Mesh):
             posed = None
             mode, rgba, bone = _color_spec(color, None)
@@ -515,9 +515,10 @@ class Renderer:
         binding : Binding
         pose : Pose or Skeleton, optional
             None = the bind pose.
-        method : {"lbs", "dqs", "palette"}, optional
-            ``"lbs"`` runs ``skinVertex`` (``skinning.glsl``), ``"dqs"`` runs
-            ``skinVertexDqs`` (``skinning_dqs.glsl``), ``"palette"`` the ``mat4`` palette
+        method : str, optional
+            A name in :data:`skinlab.render.methods.GPU_METHODS`: ``"lbs"`` runs ``skinVertex``
+            (``skinning.glsl``), ``"dqs"`` runs ``skinVertexDqs`` (``skinning_dqs.glsl``),
+            ``"palette"`` the ``mat4`` palette
             (``skinning_palette.glsl``), with the uniforms of
             :func:`~skinlab.render.uniforms.pack_lbs`, :func:`~skinlab.render.uniforms.pack_dqs`
             or :func:`~skinlab.render.uniforms.pack_palette`. Default ``None``: as in
@@ -537,7 +538,7 @@ class Renderer:
         posed = _binding_pose(binding, pose)
         method = _method_for(method, binding, posed)
         bones = _bone_uniforms(binding, posed, method)
-        return self._call(self._state.skin, binding, method, bones)
+        return self._call(self._state.skin, binding, gpu_method(method), bones)
 
 
 def _bone_palette(pose: Pose, mode: int, bone: int) -> np.ndarray:

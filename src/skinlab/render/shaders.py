@@ -4,6 +4,8 @@ skinlab's shaders live in the top-level ``shaders/`` folder of the checkout, shi
 wheel as ``skinlab/shaders`` (:func:`shader_dir`). :func:`load_shader` expands a file's
 ``#include "file"`` lines and puts ``#line`` directives around every included text, with one
 source-string number per file, so the line numbers a GLSL compiler reports are the files' own.
+``includes`` puts another file in an included file's place: that is how one ``skin.vert`` is
+compiled for every skinning method (:mod:`skinlab.render.methods`).
 :func:`compile_program` compiles a program from such files and rewrites the compiler's
 ``string:line(column)`` locations into ``file:line(column)``. On drivers with
 ``GL_ARB_shading_language_include`` (Mesa has it) the ``#line`` directives carry the file
@@ -12,6 +14,7 @@ names themselves; elsewhere they carry numbers, which the error message maps bac
 
 from __future__ import annotations
 
+import os
 import re
 from dataclasses import dataclass
 from importlib import resources
@@ -71,7 +74,12 @@ def shader_dir():
 
 
 def load_source(
-    name: str, defines: dict | None = None, folder=None, first_string: int = 0, named_lines: bool = False
+    name: str,
+    defines: dict | None = None,
+    folder=None,
+    first_string: int = 0,
+    named_lines: bool = False,
+    includes: dict | None = None,
 ) -> ShaderSource:
     """Expand one shader file into compilable GLSL, numbering every file for ``#line``.
 
@@ -97,6 +105,10 @@ def load_source(
     named_lines : bool
         Write ``#line n "file"`` (needs ``GL_ARB_shading_language_include``, which the
         source then requires) instead of ``#line n k``.
+    includes : dict, optional
+        ``{included name: replacement}``: every ``#include "name"`` reads the replacement
+        instead, a file name in ``folder`` or an ``os.PathLike`` anywhere (named by its full
+        path in ``#line`` and error messages; the files it includes are looked up in ``folder``).
 
     Returns
     -------
@@ -112,35 +124,43 @@ def load_source(
     check_instance(name, "name", str)
     folder = shader_dir() if folder is None else folder
     folder = Path(folder) if isinstance(folder, str) else folder
+    includes = includes or {}
     files: dict[int, str] = {}
     numbers: dict[str, int] = {}
 
     def marker(line: int, file: str) -> str:
         return f'#line {line} "{file}"' if named_lines else f"#line {line} {numbers[file]}"
 
-    def expand(file: str, stack: tuple[str, ...]) -> str:
-        path = folder / file
+    def located(file) -> tuple[str, object]:
+        """(the name ``#line`` and messages use, the path to read) of a file name or path."""
+        if isinstance(file, os.PathLike):
+            label, path, where = os.fspath(file), Path(file), ""
+        else:
+            label, path, where = file, folder / file, f" in {folder}"
         if not path.is_file():
-            raise FileNotFoundError(f"shader {file!r} not found in {folder}")
+            raise FileNotFoundError(f"shader {label!r} not found{where}")
+        return label, path
+
+    def expand(file: str, path, stack: tuple[str, ...]) -> str:
         numbers[file] = first_string + len(files)
         files[numbers[file]] = file
         text = path.read_text(encoding="utf-8")
 
         def include(match: re.Match) -> str:
-            child = match.group(1)
+            child, child_path = located(includes.get(match.group(1), match.group(1)))
             if child in stack or child == file:
                 raise ValueError(f"shader {file!r}: #include {child!r} forms a cycle ({' -> '.join((*stack, file))})")
             if child in numbers:
                 return ""
             line = text.count("\n", 0, match.start()) + 1
-            body = expand(child, (*stack, file))
+            body = expand(child, child_path, (*stack, file))
             if not body.endswith("\n"):
                 body += "\n"
             return f"{marker(1, child)}\n{body}{marker(line + 1, file)}"
 
         return _INCLUDE.sub(include, text)
 
-    source = expand(name, ())
+    source = expand(*located(name), ())
     match = _VERSION.search(source)
     if match is None:
         raise ValueError(f"shader {name!r} has no #version line")
@@ -153,7 +173,7 @@ def load_source(
     return ShaderSource(head + source[match.end() :], files)
 
 
-def load_shader(name: str, defines: dict | None = None, folder=None) -> str:
+def load_shader(name: str, defines: dict | None = None, folder=None, includes: dict | None = None) -> str:
     """GLSL source of one shader file, ready to compile (see :func:`load_source`).
 
     Parameters
@@ -164,6 +184,9 @@ def load_shader(name: str, defines: dict | None = None, folder=None) -> str:
         Extra preprocessor definitions ``{name: value}``.
     folder : str or os.PathLike, optional
         Default :func:`shader_dir`.
+    includes : dict, optional
+        Included files replaced by others (:func:`load_source`), e.g. a skinning method's
+        :attr:`skinlab.render.methods.GpuMethod.includes`.
 
     Returns
     -------
@@ -171,11 +194,17 @@ def load_shader(name: str, defines: dict | None = None, folder=None) -> str:
         The expanded text, with ``#line`` directives numbering the main file 0 and the
         included files 1, 2, ... in the order they are first included.
     """
-    return load_source(name, defines, folder).text
+    return load_source(name, defines, folder, includes=includes).text
 
 
 def compile_program(
-    ctx, vertex: str, fragment: str | None = None, defines: dict | None = None, varyings=(), folder=None
+    ctx,
+    vertex: str,
+    fragment: str | None = None,
+    defines: dict | None = None,
+    varyings=(),
+    folder=None,
+    includes: dict | None = None,
 ):
     """Compile a moderngl program from shader files; compile errors name the real file and line.
 
@@ -193,6 +222,8 @@ def compile_program(
         Outputs captured by transform feedback (captured into separate buffers).
     folder : str or os.PathLike, optional
         Default :func:`shader_dir`.
+    includes : dict, optional
+        Included files replaced by others in both stages (:func:`load_source`).
 
     Returns
     -------
@@ -204,11 +235,13 @@ def compile_program(
         The driver's message with every ``string:line(column)`` written as ``file:line(column)``.
     """
     named = _INCLUDE_EXTENSION in ctx.extensions
-    vertex_source = load_source(vertex, defines, folder, named_lines=named)
+    vertex_source = load_source(vertex, defines, folder, named_lines=named, includes=includes)
     files = dict(vertex_source.files)
     kwargs = {"vertex_shader": vertex_source.text}
     if fragment is not None:
-        fragment_source = load_source(fragment, defines, folder, first_string=len(files), named_lines=named)
+        fragment_source = load_source(
+            fragment, defines, folder, first_string=len(files), named_lines=named, includes=includes
+        )
         files.update(fragment_source.files)
         kwargs["fragment_shader"] = fragment_source.text
     if varyings:

@@ -10,10 +10,13 @@ Every frame uploads one transform per bone, padded to :data:`MAX_BONES` with the
 - the matrix palette (``skinning_palette.glsl``): ``bonePalette[MAX_BONES]`` (mat4, each bone's
   bind-to-pose matrix :func:`skinlab.core.skinning.bone_palette`, column-major as GLSL reads it).
 
-The arrays are float32, as the GPU reads them.
+The arrays are float32, as the GPU reads them. Each method's descriptor in
+:mod:`skinlab.render.methods` names its packer and the uniforms it fills.
 """
 
 from __future__ import annotations
+
+import warnings
 
 import numpy as np
 
@@ -23,7 +26,7 @@ from skinlab.core.skeleton import Pose
 from skinlab.core.skinning import bone_palette
 from skinlab.core.validation import check_instance, check_int
 
-__all__ = ["BONE_ARRAYS", "MAX_BONES", "pack_dqs", "pack_lbs", "pack_palette"]
+__all__ = ["MAX_BONES", "pack_dqs", "pack_lbs", "pack_palette"]
 
 MAX_BONES = 64
 """Size of the shader's uniform arrays ``boneRotation[MAX_BONES]`` and
@@ -32,24 +35,31 @@ quaternion skinning): the most bones a skinned mesh may have. Uploading 64 bones
 floats per frame (64 * 8 for dual quaternions); OpenGL 3.3 guarantees room for many more
 uniforms, the limit only keeps the per-frame upload small, as the thesis argues (section 3.1)."""
 
-BONE_ARRAYS = {
-    "lbs": ("boneRotation", "bonePosition"),
-    "dqs": ("boneReal", "boneDual"),
-    "palette": ("bonePalette",),
-}
-"""The names of the uniform arrays each skinning method's shader reads, in the order
-:func:`pack_lbs`, :func:`pack_dqs` and :func:`pack_palette` return them."""
+
+def __getattr__(name: str):
+    """``BONE_ARRAYS``, deprecated: ``{method: uniform names}`` from :data:`skinlab.render.methods.GPU_METHODS`."""
+    if name == "BONE_ARRAYS":
+        from skinlab.render.methods import GPU_METHODS  # imports this module: looked up on use
+
+        warnings.warn(
+            "skinlab.render.uniforms.BONE_ARRAYS is deprecated: each method's uniform names are "
+            "skinlab.render.methods.GPU_METHODS[name].uniforms",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return {method.name: method.uniforms for method in GPU_METHODS.values()}
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
-def _check(pose: Pose, name: str, max_bones, method: str) -> int:
+def _check(pose: Pose, name: str, max_bones, arrays: tuple) -> int:
     check_instance(pose, name, Pose)
     max_bones = check_int(max_bones, "max_bones", low=1)
     if pose.n_bones > max_bones:
-        arrays = " and ".join(f"{name}[{max_bones}]" for name in BONE_ARRAYS[method])
+        listed = " and ".join(f"{array}[{max_bones}]" for array in arrays)
         limit = "MAX_BONES" if max_bones == MAX_BONES else "max_bones"
         raise ValueError(
             f"the skinning shader holds at most {limit} = {max_bones} bones (uniform arrays "
-            f"{arrays}), but this skeleton has {pose.n_bones} bones"
+            f"{listed}), but this skeleton has {pose.n_bones} bones"
         )
     return max_bones
 
@@ -79,7 +89,7 @@ def pack_lbs(pose: Pose, max_bones: int = MAX_BONES) -> tuple[np.ndarray, np.nda
     ValueError
         The pose has more than ``max_bones`` bones.
     """
-    max_bones = _check(pose, "pose", max_bones, "lbs")
+    max_bones = _check(pose, "pose", max_bones, ("boneRotation", "bonePosition"))
     n = pose.n_bones
     rotations = np.zeros((max_bones, 4), dtype=np.float32)
     positions = np.zeros((max_bones, 3), dtype=np.float32)
@@ -117,7 +127,7 @@ def pack_dqs(pose: Pose, bind_pose: Pose, max_bones: int = MAX_BONES) -> tuple[n
     ValueError
         The poses' bones differ, or there are more than ``max_bones``.
     """
-    max_bones = _check(pose, "pose", max_bones, "dqs")
+    max_bones = _check(pose, "pose", max_bones, ("boneReal", "boneDual"))
     check_instance(bind_pose, "bind_pose", Pose)
     dual_quaternions = np.zeros((max_bones, 8), dtype=np.float32)
     dual_quaternions[:, 0] = 1.0
@@ -151,7 +161,7 @@ def pack_palette(pose: Pose, bind_pose: Pose, max_bones: int = MAX_BONES) -> tup
     ValueError
         The poses' bones differ, or there are more than ``max_bones``.
     """
-    max_bones = _check(pose, "pose", max_bones, "palette")
+    max_bones = _check(pose, "pose", max_bones, ("bonePalette",))
     check_instance(bind_pose, "bind_pose", Pose)
     palette = np.tile(np.eye(4, dtype=np.float32), (max_bones, 1, 1))
     palette[: pose.n_bones] = np.swapaxes(bone_palette(bind_pose, pose), 1, 2)
