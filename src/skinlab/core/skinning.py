@@ -28,9 +28,15 @@ specification's ``Σ_i w_i G_i(pose) G_i(bind)^-1``; the normals move by the ble
 the palette shader (and most engines) move them, not by its inverse transpose. The bone-local copies
 (:func:`skin_reference`) and dual quaternions (``"dqs"``) hold rigid motions only: they raise
 ``ValueError`` for such a pose (:func:`require_rigid`).
+
+:data:`METHODS` is the one table of methods: ``skin(binding, pose, method=name)`` calls the
+:class:`SkinningMethod` of that name, so a new method is one function and one entry.
 """
 
 from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -49,16 +55,17 @@ from skinlab.core.validation import check_choice
 
 __all__ = [
     "skin",
+    "skin_lbs",
     "skin_reference",
     "skin_dqs",
     "skin_dqs_reference",
     "skin_palette",
     "bone_palette",
     "require_rigid",
+    "METHODS",
     "SKINNING_METHODS",
+    "SkinningMethod",
 ]
-
-SKINNING_METHODS = ("lbs", "dqs", "palette")
 
 
 def require_rigid(method: str, bind_pose: Pose, pose: Pose, instead: str = '"palette" or "lbs"') -> None:
@@ -150,12 +157,33 @@ def skin(binding: Binding, pose: Pose, method: str = "lbs"):
     pose : Pose
         Forward kinematics of the bound skeleton (same bones, any rotations).
     method : str
-        ``"lbs"``: linear blend skinning, as the thesis's shader; ``"dqs"``: dual quaternion
-        skinning (Kavan et al. 2007, :func:`skin_dqs`), which keeps volume at
-        twisted and bent joints; ``"palette"``: linear blend skinning in the matrix palette
-        form (:func:`skin_palette`), the same result as ``"lbs"``. For a pose with a linear
-        part (:attr:`Pose.linear`) ``"lbs"`` and ``"palette"`` blend the affine joint matrices
-        and ``"dqs"`` raises ``ValueError``.
+        A name in :data:`METHODS`: ``"lbs"``, linear blend skinning as the thesis's shader
+        (:func:`skin_lbs`); ``"dqs"``, dual quaternion skinning (Kavan et al. 2007,
+        :func:`skin_dqs`), which keeps volume at twisted and bent joints; ``"palette"``, linear
+        blend skinning in the matrix palette form (:func:`skin_palette`), the same result as
+        ``"lbs"``. For a pose with a linear part (:attr:`Pose.linear`) ``"lbs"`` and
+        ``"palette"`` blend the affine joint matrices and ``"dqs"`` raises ``ValueError``.
+
+    Returns
+    -------
+    positions : numpy.ndarray, shape (n, 3)
+    normals : numpy.ndarray, shape (n, 3)
+        Unit length.
+    """
+    check_choice(method, "method", tuple(METHODS))
+    return METHODS[method].skin(binding, pose)
+
+
+def skin_lbs(binding: Binding, pose: Pose):
+    """Linear blend skinning, fast: the bones' rest-to-pose maps blended per vertex.
+
+    Parameters
+    ----------
+    binding : Binding
+        From :func:`skinlab.bind`.
+    pose : Pose
+        Forward kinematics of the bound skeleton; a linear part (:attr:`Pose.linear`) is
+        blended as the affine joint matrices.
 
     Returns
     -------
@@ -165,16 +193,11 @@ def skin(binding: Binding, pose: Pose, method: str = "lbs"):
 
     Notes
     -----
-    For ``"lbs"``, equal to :func:`skin_reference` (to rounding) and 10-30x faster: the
-    per-vertex blend of bone matrices is a sparse product with :attr:`Binding.weight_blocks`,
-    built on the first call and kept by the (immutable) binding.
+    Equal to :func:`skin_reference` (to rounding) and 10-30x faster: the per-vertex blend of
+    bone matrices is a sparse product with :attr:`Binding.weight_blocks`, built on the first
+    call and kept by the (immutable) binding.
     """
-    check_choice(method, "method", SKINNING_METHODS)
     check_pose(binding, pose)
-    if method == "dqs":
-        return skin_dqs(binding, pose)
-    if method == "palette":
-        return skin_palette(binding, pose)
     affine = _rest_to_pose(binding, pose)
     rest_positions = binding.mesh.positions
     rest_normals = binding.mesh.normals
@@ -318,3 +341,44 @@ def skin_dqs(binding: Binding, pose: Pose):
     rotation = quat._to_matrix_unit(blended[:, :4])
     positions = np.einsum("nij,nj->ni", rotation, binding.mesh.positions) + _translation_unit(blended)
     return positions, _unit_rows(np.einsum("nij,nj->ni", rotation, binding.mesh.normals))
+
+
+@dataclass(frozen=True)
+class SkinningMethod:
+    """One CPU skinning method: ``skin(binding, pose, method=name)`` calls :attr:`skin`.
+
+    Attributes
+    ----------
+    name : str
+        The ``method=`` name; a GPU method of the same name
+        (:data:`skinlab.render.methods.GPU_METHODS`) is its shader twin.
+    skin : callable
+        ``skin(binding, pose) -> (positions (n, 3), normals (n, 3))``, checking its arguments.
+    reference : callable
+        The same numbers written plainly, ``reference(binding, pose)``, for rigid poses (what the
+        tests compare :attr:`skin` with).
+    rigid_only : bool
+        Rigid bone motions only: a pose or bind pose with a linear part (:attr:`Pose.linear`)
+        raises ``ValueError``.
+    """
+
+    name: str
+    skin: Callable
+    reference: Callable
+    rigid_only: bool
+
+
+METHODS: dict[str, SkinningMethod] = {
+    method.name: method
+    for method in (
+        SkinningMethod("lbs", skin_lbs, skin_reference, rigid_only=False),
+        SkinningMethod("dqs", skin_dqs, skin_dqs_reference, rigid_only=True),
+        SkinningMethod("palette", skin_palette, skin_reference, rigid_only=False),
+    )
+}
+"""Every CPU skinning method by name, in the order :data:`SKINNING_METHODS` lists them. A new
+method is one entry (or ``METHODS[m.name] = m`` at run time)."""
+
+SKINNING_METHODS = tuple(METHODS)
+"""The names of the built-in skinning methods, ``("lbs", "dqs", "palette")``: the keys of
+:data:`METHODS` when skinlab is imported (``skin`` accepts every current key)."""
