@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 
 import skinlab
 from skinlab import quaternion as Q
-from skinlab.core.skinning import skin_dqs, skin_dqs_reference
+from skinlab.core.skinning import METHODS, SkinningMethod, skin_dqs, skin_dqs_reference
 from strategies import random_mesh_around, random_pose, random_skeleton, random_unit_quaternions
 
 
@@ -247,3 +247,56 @@ def test_rigid_only_methods_refuse_a_pose_with_a_linear_part():
     rigid = skinlab.Pose(pose.names, pose.parents, pose.heads, pose.tails, pose.orientations, pose.joint_orientations)
     with pytest.raises(ValueError, match=r"binding\.bind_pose: has a non-rigid linear part"):
         skinlab.skin(binding, rigid, method="dqs")
+
+
+# ------------------------------------------------------------------ the table of methods
+@pytest.mark.parametrize("name", list(METHODS))
+def test_every_method_equals_its_reference_and_skin_dispatches_to_it(scene, name):
+    skeleton, mesh = scene
+    binding = skinlab.bind(mesh, skeleton, bones_per_vertex=3)
+    method = METHODS[name]
+    for seed in (41, 42):
+        _, pose = random_pose(np.random.default_rng(seed), skeleton)
+        positions, normals = method.skin(binding, pose)
+        expected_positions, expected_normals = method.reference(binding, pose)
+        np.testing.assert_allclose(positions, expected_positions, atol=1e-10)
+        np.testing.assert_allclose(normals, expected_normals, atol=1e-10)
+        for a, b in zip(skinlab.skin(binding, pose, method=name), (positions, normals), strict=True):
+            np.testing.assert_array_equal(a, b)
+
+
+def test_the_table_says_which_methods_refuse_a_pose_with_a_linear_part():
+    skeleton, binding, _ = _sheared_scene()
+    pose = skeleton.forward_kinematics()
+    assert skinlab.SKINNING_METHODS == tuple(METHODS) == ("lbs", "dqs", "palette")
+    for name, method in METHODS.items():
+        if method.rigid_only:
+            with pytest.raises(ValueError, match=re.escape("has a non-rigid linear part")):
+                skinlab.skin(binding, pose, method=name)
+        else:
+            positions, _ = skinlab.skin(binding, pose, method=name)
+            assert np.all(np.isfinite(positions))
+    assert [name for name, method in METHODS.items() if method.rigid_only] == ["dqs"]
+
+
+def test_a_new_cpu_method_is_one_entry(scene, monkeypatch):
+    skeleton, mesh = scene
+    binding = skinlab.bind(mesh, skeleton)
+    _, pose = random_pose(np.random.default_rng(43), skeleton)
+
+    def first_bone(binding, pose):
+        """Every vertex moved rigidly by its first bone alone (written with 4x4 matrices)."""
+        bone = binding.bone_indices[:, 0]
+        matrices = pose.joint_matrices() @ np.linalg.inv(binding.bind_pose.joint_matrices())
+        rest = np.concatenate([binding.mesh.positions, np.ones((binding.n_vertices, 1))], axis=1)
+        moved = np.einsum("nij,nj->ni", matrices[bone], rest)[:, :3]
+        return moved, np.einsum("nij,nj->ni", matrices[bone, :3, :3], binding.mesh.normals)
+
+    monkeypatch.setitem(METHODS, "first", SkinningMethod("first", first_bone, first_bone, rigid_only=False))
+    single = skinlab.bind(mesh, skeleton, bones_per_vertex=1)
+    for a, b in zip(skinlab.skin(single, pose, method="first"), skinlab.skin(single, pose), strict=True):
+        np.testing.assert_allclose(a, b, atol=1e-10)  # one bone per vertex: rigid is the blend
+    assert np.max(np.abs(skinlab.skin(binding, pose, method="first")[0] - skinlab.skin(binding, pose)[0])) > 1e-3
+    monkeypatch.undo()
+    with pytest.raises(ValueError, match="method: expected one of 'lbs', 'dqs', 'palette', got 'first'"):
+        skinlab.skin(binding, pose, method="first")

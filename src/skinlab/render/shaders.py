@@ -30,6 +30,7 @@ _VERSION = re.compile(r"^[ \t]*#version[^\n]*\n", re.MULTILINE)
 _NUMBERED = re.compile(r"\b(\d+):(\d+)\((\d+)\)")
 _NAMED = re.compile(r'"([^"\n]+)":(\d+)\((\d+)\)')
 _INCLUDE_EXTENSION = "GL_ARB_shading_language_include"
+_UNNAMEABLE = re.compile(r"[^\w./]")  # what Mesa refuses in a #line "name" (e.g. '-', ' ')
 
 
 class ShaderError(RuntimeError):
@@ -104,7 +105,9 @@ def load_source(
         the stages of one program disjoint numbers so an error location is unambiguous).
     named_lines : bool
         Write ``#line n "file"`` (needs ``GL_ARB_shading_language_include``, which the
-        source then requires) instead of ``#line n k``.
+        source then requires) instead of ``#line n k`` (Mesa reports every numbered string as
+        0). Characters other than letters, digits, ``_``, ``.`` and ``/`` are written as ``_``
+        there (Mesa refuses e.g. ``-``); :func:`compile_program` maps them back.
     includes : dict, optional
         ``{included name: replacement}``: every ``#include "name"`` reads the replacement
         instead, a file name in ``folder`` or an ``os.PathLike`` anywhere (named by its full
@@ -129,7 +132,7 @@ def load_source(
     numbers: dict[str, int] = {}
 
     def marker(line: int, file: str) -> str:
-        return f'#line {line} "{file}"' if named_lines else f"#line {line} {numbers[file]}"
+        return f'#line {line} "{_line_name(file)}"' if named_lines else f"#line {line} {numbers[file]}"
 
     def located(file) -> tuple[str, object]:
         """(the name ``#line`` and messages use, the path to read) of a file name or path."""
@@ -254,7 +257,13 @@ def compile_program(
         raise ShaderError(_name_files(str(exc), files)) from None
 
 
+def _line_name(file: str) -> str:
+    """``file`` as a ``#line n "name"`` may spell it on Mesa."""
+    return _UNNAMEABLE.sub("_", file)
+
+
 def _name_files(message: str, files: dict) -> str:
     """``message`` with numbered (``3:12(5)``) and quoted (``"a.glsl":12(5)``) locations as ``file:12(5)``."""
-    message = _NAMED.sub(r"\1:\2(\3)", message)
+    named = {_line_name(file): file for file in files.values()}
+    message = _NAMED.sub(lambda m: f"{named.get(m.group(1), m.group(1))}:{m.group(2)}({m.group(3)})", message)
     return _NUMBERED.sub(lambda m: f"{files.get(int(m.group(1)), m.group(1))}:{m.group(2)}({m.group(3)})", message)
