@@ -41,7 +41,7 @@ SKINNING_SLOT = "skinning.glsl"
 _SHARED_ATTRIBUTES = ("in_bones", "in_weights")
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class GpuMethod:
     """One GPU skinning method: its GLSL file, bone uniforms and vertex data.
 
@@ -69,6 +69,11 @@ class GpuMethod:
     rigid_only : bool
         The uniforms hold rigid bone motions only (a quaternion per bone): a pose with a
         linear part (:attr:`skinlab.Pose.linear`) is refused.
+
+    Notes
+    -----
+    Compared and hashed by identity: a renderer keeps its compiled programs and vertex arrays
+    per descriptor object, so an entry replaced by a new descriptor is compiled afresh.
 
     Raises
     ------
