@@ -240,3 +240,10 @@ def test_the_loader_puts_a_file_anywhere_in_an_included_files_place(tmp_path):
     assert "uniform vec4 rigidRotation[MAX_BONES];" in source.text and "boneRotation" not in source.text
     with pytest.raises(FileNotFoundError, match=re.escape(f"shader '{tmp_path / 'none.glsl'}' not found")):
         load_source("skin.vert", includes={"skinning.glsl": tmp_path / "none.glsl"})
+
+
+def test_vertex_data_of_the_wrong_item_size_is_named(renderer, small, rigid, monkeypatch):
+    as_float64 = dataclasses.replace(rigid, vertex_data=lambda binding: rest_vertex_data(binding).astype(np.float64))
+    monkeypatch.setitem(GPU_METHODS, "rigid", as_float64)
+    with pytest.raises(ValueError, match=re.escape("vertex_data: the 'rigid' method needs (2000, k) 4-byte items")):
+        renderer.skin_on_gpu(small[0], method="rigid")

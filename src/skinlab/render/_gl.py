@@ -463,14 +463,19 @@ class GLState:
         ``skinning.glsl``."""
         pair = self.method_programs.get(method)
         if pair is None:
+            stages = (("skin.vert", "surface.frag", ()), ("skin_feedback.vert", None, ("out_position", "out_normal")))
+            compiled = []
             try:
-                drawing = compile_program(self.ctx, "skin.vert", "surface.frag", includes=method.includes)
-                feedback = compile_program(
-                    self.ctx, "skin_feedback.vert", varyings=("out_position", "out_normal"), includes=method.includes
-                )
+                for vertex, fragment, varyings in stages:
+                    compiled.append(
+                        compile_program(self.ctx, vertex, fragment, varyings=varyings, includes=method.includes)
+                    )
             except ShaderError:
                 _ = self.ctx.error  # reading glGetError clears the flag the failed compile left behind
+                for program in compiled:
+                    program.release()
                 raise
+            drawing, feedback = compiled
             drawing["boneColor"].write(bone_colors(MAX_BONES).astype(np.float32).tobytes())
             drawing["weightRamp"].write(WEIGHT_RAMP.astype(np.float32).tobytes())
             pair = self.method_programs[method] = (drawing, feedback)
@@ -490,7 +495,13 @@ class GLState:
                     f"attributes: the {method.name!r} shader has no active inputs {unused} ({method.glsl} must "
                     "declare and use every attribute of its layout)"
                 )
-            vbo = ctx.buffer(np.ascontiguousarray(method.vertex_data(source), dtype=np.float32).tobytes())
+            data = np.ascontiguousarray(method.vertex_data(source))
+            if data.dtype.itemsize != 4 or len(data) != entry.n_vertices:
+                raise ValueError(
+                    f"vertex_data: the {method.name!r} method needs ({entry.n_vertices}, k) 4-byte items, "
+                    f"got {data.shape} {data.dtype}"
+                )
+            vbo = ctx.buffer(data.tobytes())
             entry.buffers.append(vbo)
             content = [(vbo, method.layout, *method.attributes)]
             # The feedback program does not colour, so an input only skin.vert uses may be
