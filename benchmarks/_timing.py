@@ -80,3 +80,27 @@ def tiled(binding: skinlab.Binding, copies: int) -> skinlab.Binding:
         binding.bones_per_vertex,
         binding.exponent,
     )
+
+
+def round_times_ms(
+    tasks, clock=time.perf_counter, repeats: int = 15, warmup: int = 2, settle: float = 0.0
+) -> np.ndarray:
+    """Every round's time of each of ``tasks`` in milliseconds, shape (repeats, len(tasks)), timed
+    as :func:`rounds_ms` times them, for a benchmark that reports the spread of the per-round
+    ratios as well as their median.
+
+    ``settle`` seconds of sleep, untimed, before each task let the worker threads a
+    multi-threaded task leaves spinning (TBB's, OpenBLAS's) go idle, so that they do not take
+    the cores from the task timed after it.
+    """
+    for _ in range(warmup):
+        for task in tasks:
+            task()
+    times = np.empty((repeats, len(tasks)))
+    for r in range(repeats):
+        for k, task in enumerate(tasks):
+            time.sleep(settle)
+            start = clock()
+            task()
+            times[r, k] = (clock() - start) * 1e3
+    return times

@@ -7,6 +7,7 @@ transform feedback, so its ratios compare like with like.
 
 from __future__ import annotations
 
+import importlib.util
 import sys
 from pathlib import Path
 
@@ -86,3 +87,36 @@ def test_rounds_take_each_tasks_ratio_within_its_round():
     medians, ratios = _timing.rounds_ms([task, task, task], clock, repeats=5, warmup=0)
     np.testing.assert_allclose(ratios, [1.0, 3.0, 0.5])
     np.testing.assert_allclose(medians, [4.0, 12.0, 2.0])
+
+
+@pytest.fixture(scope="module")
+def bench_blender():
+    sys.path.insert(0, str(BENCHMARKS))
+    try:
+        import bench_blender
+
+        yield bench_blender
+    finally:
+        sys.path.remove(str(BENCHMARKS))
+
+
+def test_blender_bench_without_bpy_says_why_it_skips(bench_blender, monkeypatch, capsys):
+    if importlib.util.find_spec("bpy") is not None:
+        pytest.skip("bpy is installed here: the benchmark runs instead of skipping")
+    monkeypatch.delenv(bench_blender.BPY_PYTHON, raising=False)
+    bench_blender.main()
+    assert "skipped, no bpy" in capsys.readouterr().out
+
+
+def test_blender_deforms_as_skinlab_and_the_check_catches_another_pose(bench_blender):
+    pytest.importorskip("bpy")
+    mesh, skeleton = models.humanoid(2_000)
+    binding = skinlab.bind(mesh, skeleton, bones_per_vertex=4)
+    rig = bench_blender.BlenderRig(binding)
+    poses = bench_blender.seeded_rotations(skeleton, 2)
+    assert bench_blender.check_same_pose(rig, binding, skeleton, poses) <= bench_blender.TOLERANCE
+    # pose bones given skinlab's relative rotations as they are, not relative to the rest: another pose
+    forgets_the_rest = skeleton.copy()
+    forgets_the_rest.set_rotations(np.tile([1.0, 0.0, 0.0, 0.0], (skeleton.n_bones, 1)))
+    with pytest.raises(RuntimeError, match="does not deform as skinlab does"):
+        bench_blender.check_same_pose(rig, binding, forgets_the_rest, poses)
