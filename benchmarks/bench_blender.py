@@ -224,6 +224,7 @@ def compare(n_vertices: int) -> dict:
         "ms": np.median(wall, axis=0),
         "speedup": np.median(speedups, axis=0),
         "quartiles": np.percentile(speedups[:, 0], [25, 75]),
+        "best speedup": wall[:, 1].min() / wall[:, 0].min(),
         "cpu speedup": np.median(cpu[:, 1] / cpu[:, 0]),
     }
 
@@ -242,6 +243,42 @@ def skip_or_hand_over(error: ImportError) -> None:
     print(f"  then: {BPY_PYTHON}=.venv-bpy/bin/python make bench, or .venv-bpy/bin/python {__file__}")
 
 
+COLUMNS = (
+    ("vertices", 9),
+    ("max |diff|", 10),
+    ("skinlab ms", 10),
+    ("Blender ms", 10),
+    ("+normals ms", 11),
+    ("speed-up", 8),
+    ("quartiles", 11),
+    ("best", 6),
+    ("+normals", 8),
+    ("CPU", 6),
+    (f"target >= {TARGET_SPEEDUP:.0f}x", 0),
+)
+
+
+def table_row(row: dict) -> str:
+    """One printed row of :func:`compare`'s numbers, under :data:`COLUMNS`."""
+    ours, theirs, with_normals = row["ms"]
+    speedup, speedup_normals = row["speedup"]
+    low, high = row["quartiles"]
+    cells = (
+        f"{row['vertices']:,}",
+        f"{row['error']:.1e}",
+        f"{ours:.3f}",
+        f"{theirs:.3f}",
+        f"{with_normals:.3f}",
+        f"{speedup:.2f}x",
+        f"{low:.2f}-{high:.2f}x",
+        f"{row['best speedup']:.2f}x",
+        f"{speedup_normals:.2f}x",
+        f"{row['cpu speedup']:.2f}x",
+        "ok" if speedup >= TARGET_SPEEDUP else "below target",
+    )
+    return " | ".join(f"{cell:>{width}}" for cell, (_, width) in zip(cells, COLUMNS))
+
+
 def main() -> None:
     """Print one row per mesh size, or why the comparison was skipped."""
     try:
@@ -251,29 +288,18 @@ def main() -> None:
         return
     print(
         f"skinlab {skinlab.__version__} FK + skin() against Blender {bpy.app.version_string}'s armature modifier "
-        f"(numpy {np.__version__}): humanoid, 4 bones per vertex, {POSES} seeded poses cycled, wall clock"
+        f"(numpy {np.__version__}): humanoid, 4 bones per vertex, {POSES} seeded poses cycled"
     )
-    header = (
-        f"{'vertices':>9} | {'max |diff|':>10} | {'skinlab ms':>10} | {'Blender ms':>10} | {'+normals ms':>11} | "
-        f"{'speed-up':>8} | {'quartiles':>11} | {'+normals':>8} | {'CPU':>6} | target >= {TARGET_SPEEDUP:.0f}x"
-    )
+    header = " | ".join(f"{name:>{width}}" for name, width in COLUMNS)
     print(header)
     print("-" * len(header))
     for size in SIZES:
-        row = compare(size)
-        ours, theirs, with_normals = row["ms"]
-        speedup, speedup_normals = row["speedup"]
-        low, high = row["quartiles"]
-        verdict = "ok" if speedup >= TARGET_SPEEDUP else "below target"
-        print(
-            f"{row['vertices']:>9,} | {row['error']:>10.1e} | {ours:>10.3f} | {theirs:>10.3f} | "
-            f"{with_normals:>11.3f} | {speedup:>7.2f}x | {low:>4.2f}-{high:<4.2f}x | {speedup_normals:>7.2f}x | "
-            f"{row['cpu speedup']:>5.2f}x | {verdict}"
-        )
+        print(table_row(compare(size)))
     print()
     print("ms: medians of wall time per frame; speed-up: Blender's time over skinlab's, the median of per-round")
-    print("ratios, quartiles beside it; CPU: the same ratio of the process's CPU time (all of Blender's threads),")
-    print("less moved by other processes on the cores than the wall clock, which the target is about.")
+    print("ratios, quartiles beside it; best: the ratio of the fastest frames; CPU: the median ratio of the")
+    print("process's CPU time (all of Blender's threads), less moved by other processes on the cores than the")
+    print("wall clock, which the target (the verdict) is about.")
     print("skinlab computes positions and normals, the Blender column positions only (+normals reads them too).")
 
 
