@@ -45,12 +45,12 @@ maps ``G`` is rigid and this is the rule above, computed as before.
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from skinlab.core import _scalar
 from skinlab.core import quaternion as quat
 from skinlab.core._io import JsonSource, atomic_write_text, read_json
 from skinlab.core.validation import as_float_array, check_real, frozen_copy
@@ -69,7 +69,22 @@ BONE_DIRECTION = np.array([0.0, 1.0, 0.0])
 """A bone's rest direction in its own frame, ``(0, 1, 0)`` ("up")."""
 
 _IDENTITY = np.array([1.0, 0.0, 0.0, 0.0])
-_ZERO = np.zeros(3)
+_ZERO_NORM = 1e-12
+"""Below this norm a quaternion is zero (no rotation), as in :func:`quaternion.normalize`."""
+_LEFT = np.array(
+    [
+        [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]],  # L(1), the identity
+        [[0, -1, 0, 0], [1, 0, 0, 0], [0, 0, 0, -1], [0, 0, 1, 0]],  # L(i)
+        [[0, 0, -1, 0], [0, 0, 0, 1], [1, 0, 0, 0], [0, -1, 0, 0]],  # L(j)
+        [[0, 0, 0, -1], [0, 0, -1, 0], [0, 1, 0, 0], [1, 0, 0, 0]],  # L(k)
+    ],
+    dtype=np.float64,
+).reshape(4, 16)
+"""Left multiplication by each of ``1, i, j, k`` as a 4x4 matrix, flattened.
+
+``L(q)``, the matrix of left multiplication by ``q`` (``L(p) q = p q``), is linear in ``q``:
+``q @ _LEFT`` is ``w L(1) + x L(i) + y L(j) + z L(k)``, rows ``(w, -x, -y, -z)``, ``(x, w, -z, y)``,
+``(y, z, w, -x)``, ``(z, -y, x, w)``. So ``L(p) L(q) = L(p q)``, and ``L(q)``'s first column is ``q``."""
 
 SKELETON_FORMAT = "skinlab-skeleton"
 SKELETON_VERSION = 3
@@ -122,6 +137,99 @@ def _per_bone(values, name: str, n: int, width: int) -> np.ndarray:
     if array.shape[0] != n:
         raise ValueError(f"{name}: expected {n} rows (one per bone), got {array.shape[0]}")
     return array
+
+
+def _maps_or_none(maps, n: int) -> list:
+    """n static maps as float (3, 3) arrays, ``None`` for absent and identity ones (none: ``maps`` is ``None``)."""
+    if maps is None:
+        return [None] * n
+    eye = np.eye(3)
+    return [None if a is None or np.array_equal(a, eye) else np.array(a, dtype=np.float64) for a in maps]
+
+
+def _down_the_tree(values: np.ndarray, jumps: list, compose) -> np.ndarray:
+    """Every bone's row composed with its ancestors' rows, root first: the one tree walk.
+
+    ``values`` holds one row per bone and, last, a sentinel row that ``compose`` keeps as it is
+    (the identity, or zero for a sum). ``jumps[k]`` maps each row to its ``2**k``-th ancestor
+    (the sentinel past the root), so after round ``k`` each row is ``compose`` of the ``2**k``
+    rows from its ancestor down to itself, and after the last round of its whole path from the
+    root. ``compose(above, rows)``: the quaternion product, the matrix product or the sum.
+    """
+    for ancestor in jumps:
+        values = compose(values[ancestor], values)
+    return values
+
+
+@dataclass(frozen=True, eq=False)
+class _Tables:
+    """What :meth:`Skeleton.forward_kinematics` reads besides the rotations (kept until an edit).
+
+    Rows run over the n bones and a sentinel row n (the root's parent).
+    """
+
+    names: tuple
+    parents: tuple
+    jumps: list
+    """(n + 1,) ancestor tables for :func:`_down_the_tree`, ``ceil(log2(depth + 1))`` of them."""
+    vectors: np.ndarray
+    """(2n, 3) each head's step from its parent's head in the parent's joint frame (zero for the
+    root), then each tail's from its head in the bone's joint frame, ``rotate((0, length, 0), f)``."""
+    turned: np.ndarray
+    """(2n,) the joint whose world matrix turns each of ``vectors``: each step's parent (n, the
+    identity sentinel, for the root), each bone's own."""
+    paths: np.ndarray
+    """The rows of ``vectors`` summed into each head (its path's steps from the root) and then
+    each tail (those and its bone), one after another, ``starts (2n,)`` where each begins."""
+    starts: np.ndarray
+    frames: np.ndarray | None
+    """(n, 4) the frame rotations, ``None`` when all are the identity."""
+    pre: np.ndarray | None
+    """(n + 1, 3, 3) the pre-linear maps (identities where absent), ``None`` for a rigid skeleton."""
+    linear: np.ndarray | None
+    """(n + 1, 3, 3) the linear maps, likewise."""
+
+    @classmethod
+    def of(cls, skeleton: Skeleton) -> _Tables:
+        """The tables of ``skeleton``'s bones as they are now."""
+        parents, n = skeleton._parents, len(skeleton._parents)
+        depth = []
+        for p in parents:
+            depth.append(0 if p < 0 else depth[p] + 1)
+        above = np.array([n if p < 0 else p for p in parents] + [n])
+        jumps, ancestor = [], above
+        for _ in range(max(depth).bit_length()):  # 2**k ancestors up reach past the root: 2**k > depth
+            jumps.append(ancestor)
+            ancestor = ancestor[ancestor]
+        frames = None
+        along = np.zeros((n, 3))
+        along[:, 1] = skeleton._lengths  # BONE_DIRECTION * length
+        if any(f is not None for f in skeleton._frames):
+            frames = np.array([_IDENTITY if f is None else f for f in skeleton._frames])
+            along = quat._rotate_unit(along, frames)
+        steps = np.zeros((n, 3))
+        for i, (p, offset) in enumerate(zip(parents, skeleton._offsets)):
+            if p >= 0:
+                steps[i] = along[p] if offset is None else offset
+        paths: list = []  # each bone's path from the root, root first
+        for i, p in enumerate(parents):
+            paths.append([*(paths[p] if p >= 0 else []), i])
+        rows = [*paths, *([*path, n + path[-1]] for path in paths)]
+        starts = np.cumsum([0] + [len(r) for r in rows[:-1]])
+        turned = np.concatenate([above[:n], np.arange(n)])
+        paths = np.concatenate(rows)
+        pre = linear = None
+        if skeleton.has_linear:
+            pre, linear = (
+                np.array([np.eye(3) if a is None else a for a in [*maps, None]])
+                for maps in (skeleton._pre, skeleton._linear)
+            )
+        vectors = np.vstack([steps, along])
+        tables = cls(tuple(skeleton._names), tuple(parents), jumps, vectors, turned, paths, starts, frames, pre, linear)
+        for array in (*jumps, vectors, turned, paths, starts, frames, pre, linear):
+            if array is not None:
+                array.flags.writeable = False
+        return tables
 
 
 @dataclass(frozen=True, eq=False)
@@ -177,6 +285,25 @@ class Pose:
         matrices[:, :3, 3] = self.heads
         matrices[:, 3, 3] = 1.0
         return matrices
+
+    @classmethod
+    def _from_kinematics(cls, names, parents, heads, tails, orientations, joint_orientations, linear) -> Pose:
+        """A pose of arrays forward kinematics has just computed and nothing else holds.
+
+        What the caller promises, so that nothing is copied or checked: ``names`` and ``parents``
+        tuples of n, ``heads`` and ``tails`` float64 (n, 3), ``orientations`` and
+        ``joint_orientations`` unit float64 (n, 4) (``joint_orientations`` may be ``orientations``
+        itself), ``linear`` float64 (n, 3, 3) or ``None``. The arrays are made read-only here.
+        """
+        pose = object.__new__(cls)
+        fields = (names, parents, heads, tails, orientations, joint_orientations, linear)
+        for field, value in zip(
+            ("names", "parents", "heads", "tails", "orientations", "joint_orientations", "linear"), fields
+        ):
+            if isinstance(value, np.ndarray):
+                value.setflags(write=False)
+            object.__setattr__(pose, field, value)
+        return pose
 
     def __post_init__(self):
         object.__setattr__(self, "names", tuple(self.names))
@@ -241,12 +368,12 @@ class Skeleton:
         self._names: list[str] = []
         self._parents: list[int] = []
         self._lengths: list[float] = []
-        self._rotations: list[np.ndarray] = []
+        self._rotations = np.zeros((0, 4))  # (n, 4), the one per-bone value a pose edit writes
         self._offsets: list[np.ndarray | None] = []
         self._frames: list[np.ndarray | None] = []
         self._linear: list[np.ndarray | None] = []
         self._pre: list[np.ndarray | None] = []
-        self._level_cache: tuple | None = None
+        self._kept: _Tables | None = None
 
     # ----------------------------------------------------------------- properties
     @property
@@ -276,9 +403,7 @@ class Skeleton:
     @property
     def rotations(self) -> np.ndarray:
         """Rotations relative to the parents, shape (n, 4), w-first (a copy)."""
-        if not self._rotations:
-            return np.zeros((0, 4))
-        return np.array(self._rotations)
+        return self._rotations.copy()
 
     @property
     def n_bones(self) -> int:
@@ -398,6 +523,7 @@ class Skeleton:
             self.root_position = translation
         else:
             self._offsets[i] = self._check_offset(translation)
+            self._kept = None
 
     # ------------------------------------------------------------------- editing
     @staticmethod
@@ -408,7 +534,6 @@ class Skeleton:
             raise ValueError(f"name: bone names must be non-empty without surrounding spaces, got {name!r}")
         return name
 
-    @staticmethod
     @staticmethod
     def _check_offset(offset):
         if offset is None:
@@ -436,10 +561,15 @@ class Skeleton:
         return None if np.array_equal(matrix, np.eye(3)) else matrix.copy()
 
     @staticmethod
-    def _check_rotation(rotation) -> np.ndarray:
+    def _check_rotation(rotation, name: str = "rotation") -> np.ndarray:
+        """One quaternion, finite and normalised, as :func:`quaternion.normalize` does (in under half its time)."""
         if rotation is None:
             return quat.identity()
-        return quat.normalize(as_float_array(rotation, "rotation", last_dim=4, ndim=1), "rotation")
+        q = as_float_array(rotation, name, last_dim=4, ndim=1)
+        norm = math.sqrt(q @ q)
+        if norm < _ZERO_NORM:
+            raise ValueError(f"{name}: zero quaternion has no rotation (norm {norm:.3g})")
+        return q / norm
 
     def add_bone(
         self,
@@ -492,28 +622,32 @@ class Skeleton:
         frame = self._check_frame_rotation(frame_rotation)
         linear = self._check_linear(linear)
         pre_linear = self._check_linear(pre_linear, "pre_linear")
+        parent_index = self._parent_index(name, parent, offset)
+        self._names.append(name)
+        self._parents.append(parent_index)
+        self._lengths.append(length)
+        self._rotations = np.vstack([self._rotations, rotation])
+        self._offsets.append(offset)
+        self._frames.append(frame)
+        self._linear.append(linear)
+        self._pre.append(pre_linear)
+        self._kept = None
+        return len(self._names) - 1
+
+    def _parent_index(self, name: str, parent, offset) -> int:
+        """The index of the new bone ``name``'s ``parent`` (-1 for the root), checked."""
         if parent is None and offset is not None:
             raise ValueError(f"offset: the root {name!r} takes no offset; set root_position instead")
         if parent is None:
             if -1 in self._parents:
                 root = self._names[self._parents.index(-1)]
                 raise ValueError(f"parent: the skeleton already has a root bone {root!r}; give {name!r} a parent")
-            parent_index = -1
-        else:
-            if not isinstance(parent, str):
-                raise TypeError(f"parent: expected a bone name, got {type(parent).__name__}")
-            if parent not in self._names:
-                raise ValueError(f"parent: no bone called {parent!r}; bones are {self._names}")
-            parent_index = self._names.index(parent)
-        self._names.append(name)
-        self._parents.append(parent_index)
-        self._lengths.append(length)
-        self._rotations.append(rotation)
-        self._offsets.append(offset)
-        self._frames.append(frame)
-        self._linear.append(linear)
-        self._pre.append(pre_linear)
-        return len(self._names) - 1
+            return -1
+        if not isinstance(parent, str):
+            raise TypeError(f"parent: expected a bone name, got {type(parent).__name__}")
+        if parent not in self._names:
+            raise ValueError(f"parent: no bone called {parent!r}; bones are {self._names}")
+        return self._names.index(parent)
 
     @classmethod
     def from_arrays(
@@ -527,6 +661,7 @@ class Skeleton:
         root_position=(0.0, 0.0, 0.0),
         linear=None,
         pre_linear=None,
+        validate: bool = True,
     ) -> Skeleton:
         """A skeleton from per-bone arrays, checked in one pass (the file readers build rigs so).
 
@@ -554,6 +689,15 @@ class Skeleton:
             Each bone's static linear map (``None`` for the identity); default none.
         pre_linear : sequence of (array_like of shape (3, 3) or None), length n, optional
             Each bone's static pre-linear map (``None`` for the identity); default none.
+        validate : bool
+            ``False`` skips every check and normalisation but ``root_position``'s, for arrays the
+            caller has checked itself (a file reader). The caller then promises: ``names`` n
+            unique strings, non-empty without surrounding spaces; ``parents`` n integers,
+            ``-1`` first and each later one an earlier index; ``lengths`` finite and >= 0;
+            ``rotations`` and ``frame_rotations`` unit (to rounding) finite float quaternions;
+            ``offsets`` finite; every (pre-)linear map ``None`` or a finite 3x3 float matrix
+            with a positive determinant. What it breaks of this is undefined behaviour, not an
+            error. The arrays are copied either way.
 
         Returns
         -------
@@ -568,6 +712,31 @@ class Skeleton:
             length, a zero quaternion, NaN or wrong shapes; the message names the argument and,
             where it is one bone's, the bone.
         """
+        if validate:
+            names, parents, lengths, rotations, offsets, frame_rotations = cls._checked_arrays(
+                names, parents, lengths, rotations, offsets, frame_rotations
+            )
+            linear = cls._check_linear_list(linear, "linear", len(names))
+            pre_linear = cls._check_linear_list(pre_linear, "pre_linear", len(names))
+        skeleton = cls(root_position)
+        n = len(names)
+        skeleton._names = list(names)
+        skeleton._parents = [int(p) for p in parents]
+        skeleton._lengths = np.asarray(lengths, dtype=np.float64).tolist()
+        skeleton._rotations = np.array(rotations, dtype=np.float64)
+        skeleton._offsets = [None] * n if offsets is None else [None, *np.array(offsets[1:], dtype=np.float64)]
+        skeleton._frames = [None] * n
+        if frame_rotations is not None:
+            frames = np.array(frame_rotations, dtype=np.float64)
+            plain = np.all(frames == _IDENTITY, axis=1).tolist()
+            skeleton._frames = [None if identity else f for identity, f in zip(plain, frames)]
+        skeleton._linear = _maps_or_none(linear, n)
+        skeleton._pre = _maps_or_none(pre_linear, n)
+        return skeleton
+
+    @classmethod
+    def _checked_arrays(cls, names, parents, lengths, rotations, offsets, frame_rotations) -> tuple:
+        """:meth:`from_arrays`' arguments checked, rotations normalised (the maps are checked apart)."""
         names = [cls._check_name(name) for name in names]
         n = len(names)
         if n == 0:
@@ -594,43 +763,7 @@ class Skeleton:
             offsets = _per_bone(offsets, "offsets", n, 3)
         if frame_rotations is not None:
             frame_rotations = quat.normalize(_per_bone(frame_rotations, "frame_rotations", n, 4), "frame_rotations")
-        return cls._from_checked(
-            names,
-            [int(p) for p in parents],
-            lengths,
-            rotations,
-            offsets,
-            frame_rotations,
-            cls(root_position),
-            cls._check_linear_list(linear, "linear", n),
-            cls._check_linear_list(pre_linear, "pre_linear", n),
-        )
-
-    @classmethod
-    def _from_checked(cls, names, parents, lengths, rotations, offsets, frames, skeleton, linear, pre) -> Skeleton:
-        """:meth:`from_arrays` without its checks, for arrays a reader has checked itself.
-
-        ``names`` a list of n valid unique names, ``parents`` a list of n ints in topological
-        order, ``lengths (n,)`` finite and >= 0, ``rotations (n, 4)`` and ``frames (n, 4)`` unit
-        w-first quaternions (``frames`` or ``offsets (n, 3)`` finite, may be ``None``),
-        ``skeleton`` an empty skeleton at the root position, ``linear`` and ``pre`` lists of n
-        (3, 3) maps or ``None``. The arrays are copied.
-        """
-        n = len(names)
-        skeleton._names = names
-        skeleton._parents = parents
-        skeleton._lengths = lengths.tolist()
-        skeleton._rotations = list(np.array(rotations, dtype=np.float64))
-        skeleton._offsets = [None] * n if offsets is None else [None] + list(np.array(offsets[1:], dtype=np.float64))
-        if frames is None:
-            skeleton._frames = [None] * n
-        else:
-            frames = np.array(frames, dtype=np.float64)
-            plain = np.all(frames == _IDENTITY, axis=1)
-            skeleton._frames = [None if identity else f for identity, f in zip(plain.tolist(), frames)]
-        skeleton._linear = linear
-        skeleton._pre = pre
-        return skeleton
+        return names, parents, lengths, rotations, offsets, frame_rotations
 
     @classmethod
     def _check_linear_list(cls, maps, name: str, n: int) -> list:
@@ -640,6 +773,18 @@ class Skeleton:
         if len(maps) != n:
             raise ValueError(f"{name}: expected {n} entries (one per bone), got {len(maps)}")
         return [cls._check_linear(a, f"{name}[{b}]") for b, a in enumerate(maps)]
+
+    def _keep_only(self, order: list, parents: list) -> None:
+        """Keep the bones ``order`` (old indices), in that order, with the new ``parents``."""
+        self._parents = parents
+        self._names = [self._names[i] for i in order]
+        self._lengths = [self._lengths[i] for i in order]
+        self._rotations = self._rotations[order].reshape(len(order), 4)
+        self._offsets = [self._offsets[i] for i in order]
+        self._frames = [self._frames[i] for i in order]
+        self._linear = [self._linear[i] for i in order]
+        self._pre = [self._pre[i] for i in order]
+        self._kept = None
 
     def remove_bone(self, name: str) -> tuple:
         """Remove bone ``name`` and its whole subtree.
@@ -652,14 +797,7 @@ class Skeleton:
         removed = self.subtree(name)
         keep = [i for i, n in enumerate(self._names) if n not in removed]
         new_index = {old: new for new, old in enumerate(keep)}
-        self._parents = [new_index.get(self._parents[i], -1) for i in keep]
-        self._names = [self._names[i] for i in keep]
-        self._lengths = [self._lengths[i] for i in keep]
-        self._rotations = [self._rotations[i] for i in keep]
-        self._offsets = [self._offsets[i] for i in keep]
-        self._frames = [self._frames[i] for i in keep]
-        self._linear = [self._linear[i] for i in keep]
-        self._pre = [self._pre[i] for i in keep]
+        self._keep_only(keep, [new_index.get(self._parents[i], -1) for i in keep])
         return removed
 
     def set_parent(self, name: str, parent: str) -> None:
@@ -688,14 +826,7 @@ class Skeleton:
             order.append(i)
             pending.extend(c for c, p in enumerate(self._parents) if p == i)
         new_index = {old: new for new, old in enumerate(order)}
-        self._parents = [new_index[self._parents[i]] if self._parents[i] >= 0 else -1 for i in order]
-        self._names = [self._names[i] for i in order]
-        self._lengths = [self._lengths[i] for i in order]
-        self._rotations = [self._rotations[i] for i in order]
-        self._offsets = [self._offsets[i] for i in order]
-        self._frames = [self._frames[i] for i in order]
-        self._linear = [self._linear[i] for i in order]
-        self._pre = [self._pre[i] for i in order]
+        self._keep_only(order, [new_index[self._parents[i]] if self._parents[i] >= 0 else -1 for i in order])
 
     def set_rotation(self, name: str, q) -> None:
         """Set the rotation of bone ``name`` relative to its parent.
@@ -706,8 +837,7 @@ class Skeleton:
         q : array_like, shape (4,)
             w-first quaternion; normalised here (zero or NaN raise ``ValueError``).
         """
-        i = self.index(name)
-        self._rotations[i] = quat.normalize(as_float_array(q, "q", last_dim=4, ndim=1), "q")
+        self._rotations[self.index(name)] = self._check_rotation(q, "q")
 
     def set_rotations(self, rotations) -> None:
         """Set every bone's relative rotation at once (used by animations).
@@ -720,11 +850,12 @@ class Skeleton:
         rotations = as_float_array(rotations, "rotations", last_dim=4, ndim=2)
         if rotations.shape[0] != self.n_bones:
             raise ValueError(f"rotations: expected {self.n_bones} rotations (one per bone), got {rotations.shape[0]}")
-        self._rotations = list(quat.normalize(rotations, "rotations"))
+        self._rotations = quat.normalize(rotations, "rotations")
 
     def set_length(self, name: str, length: float) -> None:
         """Set the (zero or positive) length of bone ``name``."""
         self._lengths[self.index(name)] = check_real(length, "length", low=0.0)
+        self._kept = None
 
     def copy(self) -> Skeleton:
         """An independent copy."""
@@ -732,52 +863,30 @@ class Skeleton:
         other._names = list(self._names)
         other._parents = list(self._parents)
         other._lengths = list(self._lengths)
-        other._rotations = [r.copy() for r in self._rotations]
+        other._rotations = self._rotations.copy()
         other._offsets = [None if o is None else o.copy() for o in self._offsets]
         other._frames = [None if f is None else f.copy() for f in self._frames]
         other._linear = [None if a is None else a.copy() for a in self._linear]
         other._pre = [None if a is None else a.copy() for a in self._pre]
+        other._kept = self._kept  # read-only tables of the same bones
         return other
 
     # -------------------------------------------------------------- kinematics
-    def _levels(self) -> list:
-        """Bone indices grouped by depth in the tree (root first), as integer arrays.
-
-        Kept for the tree they were computed for (the parents' tuple), which every edit that
-        moves a bone changes; the arrays are never written to.
-        """
-        return self._tree()[0]
-
-    def _jumps(self) -> list:
-        """Ancestor tables for composing down the tree by doubling, shape (n + 1,) each.
-
-        Table ``k`` maps each bone to its ``2**k``-th ancestor, and to ``n`` (a sentinel row
-        after the bones) past the root; ``ceil(log2(depth + 1))`` tables reach every bone's
-        root. Kept with :meth:`_levels`.
-        """
-        return self._tree()[1]
-
-    def _tree(self) -> tuple:
-        key = tuple(self._parents)
-        if self._level_cache is not None and self._level_cache[0] == key:
-            return self._level_cache[1]
-        depth = []
-        for p in self._parents:
-            depth.append(0 if p < 0 else depth[p] + 1)
-        order = np.argsort(np.array(depth), kind="stable")  # by depth, ascending within each
-        ends = np.cumsum(np.bincount(depth)).tolist()
-        levels = [order[start:end] for start, end in zip([0, *ends[:-1]], ends)]
-        n = len(key)
-        ancestor = np.array([n if p < 0 else p for p in key] + [n])
-        jumps = []
-        for _ in range(max(depth).bit_length()):  # 2**k ancestors up reach past the root: 2**k > depth
-            jumps.append(ancestor)
-            ancestor = ancestor[ancestor]
-        self._level_cache = (key, (levels, jumps))
-        return levels, jumps
+    def _tables(self) -> _Tables:
+        """What forward kinematics reads besides the rotations, kept until an edit changes it."""
+        if self._kept is None:
+            self._kept = _Tables.of(self)
+        return self._kept
 
     def forward_kinematics(self, root_position=None) -> Pose:
         """World heads, tails and orientations of all bones (thesis sections 3.3 and 3.5.1).
+
+        One walk for every skeleton (the module documentation's rules): each joint's world
+        transform is its parent's times its own, composed down the tree by doubling
+        (``ceil(log2(depth + 1))`` vectorised rounds over all bones); its linear part is a unit
+        quaternion, or a 3x3 matrix where a bone has a (pre-)linear map. Each head is its
+        parent's plus its step turned by the parent's joint, summed down the tree the same way;
+        each tail is its head plus its bone turned by its own joint.
 
         Parameters
         ----------
@@ -787,7 +896,8 @@ class Skeleton:
         Returns
         -------
         Pose
-            ``heads (n, 3)``, ``tails (n, 3)``, ``orientations (n, 4)``.
+            ``heads (n, 3)``, ``tails (n, 3)``, ``orientations (n, 4)``; with linear maps also
+            ``linear (n, 3, 3)``, each joint's stretch.
         """
         if self.n_bones == 0:
             raise ValueError("skeleton: has no bones; add a root bone first")
@@ -796,29 +906,28 @@ class Skeleton:
             if root_position is None
             else as_float_array(root_position, "root_position", last_dim=3, ndim=1)
         )
-        levels = self._levels()
-        if self.has_linear:
-            return self._forward_kinematics_affine(root, levels)
-        if self.has_offsets:
-            return self._forward_kinematics_with_offsets(root, levels)
-        n = self.n_bones
-        parents = np.array(self._parents)
-        rotations = np.array(self._rotations)
-        lengths = np.array(self._lengths)[:, None]
-        heads = np.empty((n, 3))
-        tails = np.empty((n, 3))
-        orientations = np.empty((n, 4))
-        (root_bone,) = levels[0]
-        orientations[root_bone] = rotations[root_bone]
-        heads[root_bone] = root
-        tails[root_bone] = root + quat.rotate(BONE_DIRECTION, rotations[root_bone]) * lengths[root_bone]
-        # One tree level at a time: every bone of a level has its parent in the level before.
-        for level in levels[1:]:
-            parent = parents[level]
-            orientations[level] = quat.normalize(quat.multiply(orientations[parent], rotations[level]))
-            heads[level] = tails[parent]
-            tails[level] = heads[level] + quat.rotate(BONE_DIRECTION, orientations[level]) * lengths[level]
-        return Pose(self.names, self.parents, heads, tails, orientations)
+        tables = self._tables()
+        n = len(tables.names)
+        if tables.linear is None:  # rigid joints: their quaternions compose, as 4x4 left-multiplication matrices
+            left = np.empty((n + 1, 16))  # L(q) for each bone's rotation, then the sentinel row's identity
+            np.matmul(self._rotations, _LEFT, out=left[:n])
+            left[n] = _LEFT[0]
+            joints = _down_the_tree(left.reshape(n + 1, 4, 4), tables.jumps, np.matmul)[:, :, 0]  # unit to rounding
+            world, joints, stretch = quat._to_matrix_unit(joints), joints[:n], None
+        else:  # affine joints: their 3x3 matrices compose
+            rotations = np.vstack([self._rotations, _IDENTITY])  # the sentinel row: the root's parent
+            local = tables.pre @ quat._to_matrix_unit(rotations) @ tables.linear
+            world = _down_the_tree(local, tables.jumps, np.matmul)
+            rotation, stretch, _ = _polar(world[:n])
+            joints = quat.from_matrix(rotation)
+        vectors = np.einsum("nij,nj->ni", world[tables.turned], tables.vectors)  # steps, then bones: world frame
+        vectors[0] = root  # the root's step (zero) from the origin
+        points = np.add.reduceat(vectors[tables.paths], tables.starts)  # each point: its path's vectors summed
+        heads, tails = points[:n], points[n:]
+        orientations = joints
+        if tables.frames is not None:
+            orientations = quat._normalize_unchecked(quat._multiply_unchecked(joints, tables.frames))
+        return Pose._from_kinematics(tables.names, tables.parents, heads, tails, orientations, joints, stretch)
 
     def ancestors(self, name: str) -> tuple:
         """Indices of the bones from the skeleton's root down to ``name`` (root first, ``name`` last)."""
@@ -828,12 +937,11 @@ class Skeleton:
         return tuple(reversed(path))
 
     def path_kinematics(self, name: str, root_position=None) -> Pose:
-        """Forward kinematics of ``name`` and its ancestors only: cost proportional to the path.
+        """Forward kinematics of ``name`` and its ancestors only.
 
-        The same rule as :meth:`forward_kinematics`, walked down the one path from the root:
-        the orientations bone by bone (each is its parent's times the relative rotation,
-        normalised), then the bone directions and the tails (a running sum from the root's
-        head) in one vectorised step each. Inverse kinematics reads its chain with this.
+        The rows of :meth:`forward_kinematics` for those bones (one walk for every question:
+        the whole tree costs a few vectorised rounds, no more than the path). Inverse
+        kinematics reads its chain with this.
 
         Parameters
         ----------
@@ -849,93 +957,19 @@ class Skeleton:
             ``heads (m, 3)``, ``tails (m, 3)``, ``orientations (m, 4)``, equal to the rows of
             :meth:`forward_kinematics` for those bones.
         """
-        path = self.ancestors(name)
-        names, parents = tuple(self._names[i] for i in path), tuple(range(-1, len(path) - 1))
-        if self.has_offsets or self.has_linear:  # offsets, frame rotations, linear maps: the rows of the full walk
-            full, rows = self.forward_kinematics(root_position), list(path)
-            return Pose(
-                names,
-                parents,
-                full.heads[rows],
-                full.tails[rows],
-                full.orientations[rows],
-                full.joint_orientations[rows],
-                None if full.linear is None else full.linear[rows],
-            )
-        root = (
-            self._root_position
-            if root_position is None
-            else as_float_array(root_position, "root_position", last_dim=3, ndim=1)
+        rows = list(self.ancestors(name))
+        full = self.forward_kinematics(root_position)
+        orientations = full.orientations[rows]
+        joints = orientations if full.joint_orientations is full.orientations else full.joint_orientations[rows]
+        return Pose._from_kinematics(
+            tuple(self._names[i] for i in rows),
+            tuple(range(-1, len(rows) - 1)),
+            full.heads[rows],
+            full.tails[rows],
+            orientations,
+            joints,
+            None if full.linear is None else full.linear[rows],
         )
-        orientation = tuple(self._rotations[path[0]].tolist())
-        orientations = [orientation]
-        for i in path[1:]:
-            orientation = _scalar.qnormalize(_scalar.qmul(orientation, self._rotations[i].tolist()))
-            orientations.append(orientation)
-        orientations = np.array(orientations)
-        steps = quat.rotate(BONE_DIRECTION, orientations) * np.array([self._lengths[i] for i in path])[:, None]
-        points = np.cumsum(np.vstack([root, steps]), axis=0)
-        return Pose(names, parents, points[:-1], points[1:], orientations)
-
-    def _forward_kinematics_with_offsets(self, root: np.ndarray, levels: list) -> Pose:
-        """Forward kinematics with offsets and frame rotations (see the module documentation).
-
-        The joint orientations and the heads compose down the tree by doubling (:meth:`_jumps`:
-        ``ceil(log2(depth + 1))`` vectorised rounds over all bones); the bone frames, the steps
-        from each parent's head and the tails are one vectorised step each over all bones.
-        """
-        n = self.n_bones
-        parents = np.array(self._parents)
-        rotations = np.array(self._rotations)
-        lengths = np.array(self._lengths)[:, None]
-        frames = np.array([_IDENTITY if f is None else f for f in self._frames])
-        has_offset = np.array([o is not None for o in self._offsets])
-        offsets = np.array([_ZERO if o is None else o for o in self._offsets])
-        # by doubling: after round k each row is the product of its bone's rotations from 2**k
-        # ancestors down (the sentinel row n the identity), after the last its joint orientation
-        joints = np.vstack([rotations, _IDENTITY])
-        jumps = self._jumps()
-        for ancestor in jumps:  # (unit to rounding: normalised once, after)
-            joints = quat._multiply_unchecked(joints[ancestor], joints)
-        joints = quat._normalize_unchecked(joints[:n])
-        orientations = quat._normalize_unchecked(quat._multiply_unchecked(joints, frames))
-        along = quat._rotate_y_unit(orientations) * lengths  # BONE_DIRECTION is the y axis
-        above = np.maximum(parents, 0)
-        steps = np.zeros((n + 1, 3))  # each head from its parent's, world frame; the root's is root
-        steps[:n] = np.where(has_offset[:, None], quat._rotate_unit(offsets, joints[above]), along[above])
-        steps[levels[0]] = root
-        for ancestor in jumps:
-            steps = steps + steps[ancestor]
-        heads = steps[:n]
-        return Pose(self.names, self.parents, heads, heads + along, orientations, joints)
-
-    def _forward_kinematics_affine(self, root: np.ndarray, levels: list) -> Pose:
-        """Forward kinematics with linear maps: the joints' affine world matrices (module documentation)."""
-        n = self.n_bones
-        parents = np.array(self._parents)
-        lengths = np.array(self._lengths)[:, None]
-        frames = np.array([_IDENTITY if f is None else f for f in self._frames])
-        local = quat.to_matrix(np.array(self._rotations))
-        for b, (pre, a) in enumerate(zip(self._pre, self._linear)):
-            if a is not None:
-                local[b] = local[b] @ a
-            if pre is not None:
-                local[b] = pre @ local[b]
-        along = quat._rotate_y_unit(frames) * lengths  # each bone's tail in its joint frame (BONE_DIRECTION: y)
-        steps = np.array([along[max(p, 0)] if o is None else o for o, p in zip(self._offsets, self._parents)])
-        world = np.empty((n, 3, 3))
-        heads = np.empty((n, 3))
-        world[levels[0]] = local[levels[0]]
-        heads[levels[0]] = root
-        for level in levels[1:]:
-            parent = world[parents[level]]
-            heads[level] = heads[parents[level]] + np.einsum("bij,bj->bi", parent, steps[level])
-            world[level] = parent @ local[level]
-        rotation, stretch, _ = _polar(world)
-        joints = quat.from_matrix(rotation)
-        orientations = quat._normalize_unchecked(quat._multiply_unchecked(joints, frames))
-        tails = heads + np.einsum("bij,bj->bi", world, along)
-        return Pose(self.names, self.parents, heads, tails, orientations, joints, stretch)
 
     # -------------------------------------------------------------------- files
     def to_dict(self) -> dict:

@@ -786,8 +786,8 @@ def _skeleton(file: _File, nodes: _Nodes, joints: list, where: str):
         except ValueError as exc:  # a (pre-)linear map whose determinant underflows
             file.fail(f"{where}.joints: a joint's static scale is out of float64's reach ({exc})")
     rotations = quat._normalize_unchecked(rotations)  # unit, finite (checked above)
-    skeleton = Skeleton._from_checked(
-        names, bone_parents, lengths, rotations, offsets, frames, Skeleton(offsets[0]), *maps
+    skeleton = Skeleton.from_arrays(
+        names, bone_parents, lengths, rotations, offsets, frames, offsets[0], *maps, validate=False
     )
     return skeleton, np.array(order), _Statics(linear, folds, affine), frames
 
