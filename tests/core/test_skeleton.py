@@ -3,9 +3,12 @@ import re
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import skinlab
 from skinlab import quaternion as Q
+from skinlab.core.testing import assert_quaternions_equal
 from strategies import random_skeleton, random_unit_quaternions
 
 
@@ -600,3 +603,186 @@ def test_a_pose_checks_its_linear_part():
     np.testing.assert_allclose(rebuilt.joint_matrices()[:, :3, :3], expected, atol=0)
     with pytest.raises(ValueError, match="read-only"):
         rebuilt.linear[0, 0, 0] = 2.0
+
+
+# ------------------------------------------------------------------ one forward-kinematics walk
+def _random_rig(rng, n_bones, affine):
+    """A random tree whose bones each may have an offset, a frame rotation and (``affine``) maps.
+
+    Returns the skeleton and its bones' raw values, ``(parent, length, rotation, offset, frame,
+    pre, linear)`` with ``None`` for the defaults, as given to ``add_bone``.
+    """
+    skeleton = skinlab.Skeleton(rng.normal(size=3))
+    bones = []
+    for i in range(n_bones):
+        parent = -1 if i == 0 else int(rng.integers(0, i))
+        values = (
+            parent,
+            float(rng.uniform(0.0, 1.5)),
+            Q.normalize(rng.normal(size=4)),
+            rng.normal(size=3) if parent >= 0 and rng.random() < 0.5 else None,
+            Q.normalize(rng.normal(size=4)) if rng.random() < 0.5 else None,
+            _stretch(rng) if affine and rng.random() < 0.4 else None,
+            _stretch(rng) if affine and rng.random() < 0.4 else None,
+        )
+        _, length, rotation, offset, frame, pre, linear = values
+        skeleton.add_bone(f"j{i}", None if i == 0 else f"j{parent}", length, rotation, offset, frame, linear, pre)
+        bones.append(values)
+    return skeleton, bones
+
+
+def _chain_of_4x4(root, bones):
+    """World joint matrices and tails by the glTF rule, one 4x4 product per bone.
+
+    ``G = G_parent T(step) P R L``, the step the offset or else the parent's tail in its joint
+    frame, ``rotate((0, length, 0), frame)``; the tail is ``G`` applied to the bone's own.
+    """
+    eye = np.eye(3)
+    world, tails = [], []
+    for parent, length, rotation, offset, frame, pre, linear in bones:
+        local = np.eye(4)
+        local[:3, :3] = (eye if pre is None else pre) @ Q.to_matrix(rotation) @ (eye if linear is None else linear)
+        if parent < 0:
+            local[:3, 3] = root
+        else:
+            _, above, _, _, above_frame, _, _ = bones[parent]
+            own = Q.rotate([0.0, above, 0.0], Q.identity() if above_frame is None else above_frame)
+            local[:3, 3] = own if offset is None else offset
+        matrix = local if parent < 0 else world[parent] @ local
+        world.append(matrix)
+        bone = Q.rotate([0.0, length, 0.0], Q.identity() if frame is None else frame)
+        tails.append(matrix[:3, :3] @ bone + matrix[:3, 3])
+    return np.array(world), np.array(tails)
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n_bones=st.integers(1, 30), affine=st.booleans())
+def test_forward_kinematics_equals_a_chain_of_4x4_matrices_on_random_trees(seed, n_bones, affine):
+    rng = np.random.default_rng(seed)
+    skeleton, bones = _random_rig(rng, n_bones, affine)
+    pose = skeleton.forward_kinematics()
+    world, tails = _chain_of_4x4(skeleton.root_position, bones)
+    np.testing.assert_allclose(pose.joint_matrices(), world, atol=1e-9)
+    np.testing.assert_allclose(pose.heads, world[:, :3, 3], atol=1e-9)
+    np.testing.assert_allclose(pose.tails, tails, atol=1e-9)
+    assert (pose.linear is None) == (not skeleton.has_linear) == pose.rigid
+    rotation = Q.to_matrix(pose.joint_orientations)  # a rotation, whatever the joint's stretch
+    np.testing.assert_allclose(np.swapaxes(rotation, 1, 2) @ rotation, np.tile(np.eye(3), (n_bones, 1, 1)), atol=1e-9)
+    frames = [Q.identity() if frame is None else frame for *_, frame, _, _ in bones]
+    assert_quaternions_equal(pose.orientations, Q.multiply(pose.joint_orientations, frames), atol=1e-9)
+    np.testing.assert_allclose(np.linalg.norm(pose.orientations, axis=1), 1.0, atol=1e-12)
+
+
+@pytest.mark.parametrize("n_bones", [1, 2, 3, 4, 5, 8, 9, 16, 17, 40])
+def test_forward_kinematics_of_chains_across_the_doubling_rounds(n_bones):
+    # a chain is the deepest tree: depth n - 1 takes ceil(log2(n)) rounds; each count around a power of two
+    rng = np.random.default_rng(n_bones)
+    skeleton = skinlab.Skeleton(rng.normal(size=3))
+    bones = []
+    for i in range(n_bones):
+        values = (i - 1, float(rng.uniform(0.2, 1.0)), Q.normalize(rng.normal(size=4)), None, None, None, None)
+        skeleton.add_bone(f"j{i}", None if i == 0 else f"j{i - 1}", values[1], values[2])
+        bones.append(values)
+    pose = skeleton.forward_kinematics()
+    world, tails = _chain_of_4x4(skeleton.root_position, bones)
+    np.testing.assert_allclose(pose.joint_matrices(), world, atol=1e-12)
+    np.testing.assert_allclose(pose.tails, tails, atol=1e-12)
+    np.testing.assert_allclose(pose.heads[1:], pose.tails[:-1], atol=1e-12)
+
+
+def _rebuilt(skeleton):
+    """The same bones built afresh through the public accessors (no kept tables)."""
+    names = skeleton.names
+    fresh = skinlab.Skeleton(skeleton.root_position)
+    for name, parent in zip(names, skeleton.parents):
+        fresh.add_bone(
+            name,
+            None if parent < 0 else names[parent],
+            skeleton.length(name),
+            skeleton.rotation(name),
+            skeleton.offset(name),
+            skeleton.frame_rotation(name),
+            skeleton.linear(name),
+            skeleton.pre_linear(name),
+        )
+    return fresh
+
+
+def _same_pose(a, b):
+    assert a.names == b.names and a.parents == b.parents
+    for field in ("heads", "tails", "orientations", "joint_orientations"):
+        np.testing.assert_allclose(getattr(a, field), getattr(b, field), atol=1e-12)
+    assert (a.linear is None) == (b.linear is None)
+
+
+@pytest.mark.parametrize("affine", [False, True])
+def test_every_edit_reaches_forward_kinematics(affine):
+    # forward kinematics keeps what it reads besides the rotations until an edit: each edit must show
+    rng = np.random.default_rng(33)
+    skeleton, _ = _random_rig(rng, 12, affine)
+    name = skeleton.names[5]
+    edits = [
+        lambda: skeleton.set_rotation(name, rng.normal(size=4)),
+        lambda: skeleton.set_rotations(rng.normal(size=(skeleton.n_bones, 4))),
+        lambda: skeleton.set_length(skeleton.parent(name), 2.5),
+        lambda: skeleton.set_translation(name, rng.normal(size=3)),
+        lambda: setattr(skeleton, "root_position", rng.normal(size=3)),
+        lambda: skeleton.add_bone("extra", name, 0.6, rng.normal(size=4)),
+        lambda: skeleton.set_parent(
+            name, skeleton.names[-1] if skeleton.names[-1] not in skeleton.subtree(name) else skeleton.names[0]
+        ),
+        lambda: skeleton.remove_bone(skeleton.names[3]),
+    ]
+    for edit in edits:
+        before = skeleton.forward_kinematics()
+        edit()
+        after = skeleton.forward_kinematics()
+        _same_pose(after, _rebuilt(skeleton).forward_kinematics())
+        moved = after.n_bones != before.n_bones or not np.allclose(
+            np.hstack([after.heads, after.tails]), np.hstack([before.heads, before.tails])
+        )
+        assert moved  # (each edit changes the pose: the test would notice a stale table)
+
+
+def test_a_pose_keeps_its_values_when_the_skeleton_moves_on():
+    skeleton, _ = _random_rig(np.random.default_rng(4), 6, affine=False)
+    pose = skeleton.forward_kinematics()
+    kept = {field: getattr(pose, field).copy() for field in ("heads", "tails", "orientations")}
+    skeleton.set_rotation(skeleton.names[0], Q.from_axis_angle([1.0, 0.0, 0.0], 1.0))
+    for field, values in kept.items():
+        np.testing.assert_array_equal(getattr(pose, field), values)
+        assert not getattr(pose, field).flags.writeable
+    with pytest.raises(ValueError):
+        pose.heads[0, 0] = 1.0
+
+
+def test_copies_share_nothing_that_edits_change():
+    skeleton, _ = _random_rig(np.random.default_rng(8), 7, affine=True)
+    copy = skeleton.copy()
+    pose = copy.forward_kinematics()
+    skeleton.set_rotation(skeleton.names[2], Q.from_axis_angle([0.0, 0.0, 1.0], 0.7))
+    skeleton.set_length(skeleton.names[1], 3.0)
+    _same_pose(copy.forward_kinematics(), pose)
+
+
+@pytest.mark.parametrize("affine", [False, True])
+def test_from_arrays_without_validation_builds_what_the_checked_call_builds(affine):
+    rng = np.random.default_rng(15 + affine)
+    skeleton, bones = _random_rig(rng, 9, affine)
+    names, parents = list(skeleton.names), list(skeleton.parents)
+    offsets = np.array([np.zeros(3) if skeleton.offset(n) is None else skeleton.offset(n) for n in names])
+    for k, offset in enumerate(skeleton.offset(n) for n in names):
+        if offset is None and k > 0:
+            offsets[k] = skeleton.translation(names[k])  # every bone placed by an offset
+    frames = np.array([skeleton.frame_rotation(n) for n in names])
+    maps = [np.eye(3) if m is None else m for m in (skeleton.linear(n) for n in names)]  # identity: no map
+    pre = [skeleton.pre_linear(n) for n in names]
+    arguments = (names, parents, skeleton.lengths, skeleton.rotations, offsets, frames, skeleton.root_position)
+    checked = skinlab.Skeleton.from_arrays(*arguments, maps, pre)
+    trusted = skinlab.Skeleton.from_arrays(*arguments, maps, pre, validate=False)
+    offsets[:] = 0.0  # the arrays were copied in
+    _same_pose(trusted.forward_kinematics(), checked.forward_kinematics())
+    _same_pose(trusted.forward_kinematics(), skeleton.forward_kinematics())
+    assert trusted.has_linear == checked.has_linear == skeleton.has_linear
+    assert [trusted.linear(n) is None for n in names] == [skeleton.linear(n) is None for n in names]
+    assert trusted.frame_rotation(names[0]) is not None and trusted.offset(names[0]) is None

@@ -39,7 +39,13 @@ When any bone has one, forward kinematics composes the world matrices as glTF do
     tail    = G applied to the bone's tail in its joint frame, rotate((0, length, 0), f)
 
 and the :class:`Pose` carries each joint's stretch ``U`` as :attr:`Pose.linear`. Without linear
-maps ``G`` is rigid and this is the rule above, computed as before.
+maps ``G`` is rigid and this is the rule above.
+
+All of these are one walk (:meth:`Skeleton.forward_kinematics`): each joint's world transform
+is its parent's times its own, composed down the tree for all bones at once by doubling, its
+3x3 part as a quaternion (rigid joints) or as a matrix (where a bone has a linear map); every
+head is then its parent's head plus its step (the offset, else the parent's bone) turned by the
+parent's joint, and every tail its head plus its bone turned by its own joint.
 """
 
 from __future__ import annotations
