@@ -60,9 +60,9 @@ def sheared_fox() -> skinlab.Skeleton:
     return skeleton
 
 
-def measure(repeats: int = 41) -> dict:
+def measure(repeats: int = 41, n_vertices: int = 12_000) -> dict:
     """Median times (ms) and per-round ratios to ``skin()`` of FK, sheared FK and set_rotation."""
-    binding, skeleton = posed_humanoid()
+    binding, skeleton = posed_humanoid(n_vertices)
     pose = skeleton.forward_kinematics()
     fox = sheared_fox()
     bone, turn = skeleton.names[skeleton.n_bones // 2], Q.from_axis_angle([0.0, 0.0, 1.0], 0.3)

@@ -86,3 +86,16 @@ def test_rounds_take_each_tasks_ratio_within_its_round():
     medians, ratios = _timing.rounds_ms([task, task, task], clock, repeats=5, warmup=0)
     np.testing.assert_allclose(ratios, [1.0, 3.0, 0.5])
     np.testing.assert_allclose(medians, [4.0, 12.0, 2.0])
+
+
+def test_fk_benchmark_times_what_it_names():
+    sys.path.insert(0, str(BENCHMARKS))
+    try:
+        import bench_fk
+    finally:
+        sys.path.remove(str(BENCHMARKS))
+    measured = bench_fk.measure(repeats=2, n_vertices=2_000)
+    assert measured["n_bones"] == 43 and measured["fox_bones"] == 24
+    times = ("skin_ms", "fk_ms", "after_skin_ms", "sheared_fk_ms", "set_rotation_us")
+    assert all(measured[key] > 0 for key in times)
+    assert all(measured[key] > 0 for key in ("fk_share", "after_skin_share", "sheared_share"))
