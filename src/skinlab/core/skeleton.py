@@ -186,7 +186,8 @@ class _Tables:
     identity sentinel, for the root), each bone's own."""
     paths: np.ndarray
     """The rows of ``vectors`` summed into each head (its path's steps from the root) and then
-    each tail (those and its bone), one after another, ``starts (2n,)`` where each begins."""
+    each tail (those and its bone), one after another, ``starts (2n,)`` where each begins: twice
+    the sum of the bones' depths plus 3n entries (about 600 for the humanoid)."""
     starts: np.ndarray
     frames: np.ndarray | None
     """(n, 4) the frame rotations, ``None`` when all are the identity."""
