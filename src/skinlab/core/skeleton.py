@@ -302,14 +302,19 @@ class Pose:
         ``joint_orientations`` unit float64 (n, 4) (``joint_orientations`` may be ``orientations``
         itself), ``linear`` float64 (n, 3, 3) or ``None``. The arrays are made read-only here.
         """
+        for array in (heads, tails, orientations, joint_orientations, linear):
+            if array is not None:
+                array.setflags(write=False)
         pose = object.__new__(cls)
-        fields = (names, parents, heads, tails, orientations, joint_orientations, linear)
-        for field, value in zip(
-            ("names", "parents", "heads", "tails", "orientations", "joint_orientations", "linear"), fields
-        ):
-            if isinstance(value, np.ndarray):
-                value.setflags(write=False)
-            object.__setattr__(pose, field, value)
+        pose.__dict__.update(  # the frozen dataclass's fields, without a __setattr__ call each
+            names=names,
+            parents=parents,
+            heads=heads,
+            tails=tails,
+            orientations=orientations,
+            joint_orientations=joint_orientations,
+            linear=linear,
+        )
         return pose
 
     def __post_init__(self):
