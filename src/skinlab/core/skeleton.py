@@ -44,8 +44,9 @@ maps ``G`` is rigid and this is the rule above.
 All of these are one walk (:meth:`Skeleton.forward_kinematics`): each joint's world transform
 is its parent's times its own, composed down the tree for all bones at once by doubling, its
 3x3 part as a quaternion (rigid joints) or as a matrix (where a bone has a linear map); every
-head is then its parent's head plus its step (the offset, else the parent's bone) turned by the
-parent's joint, and every tail its head plus its bone turned by its own joint.
+head is then the sum of the steps on its path from the root (each the bone's offset, else its
+parent's bone, turned by the parent's joint), and every tail its head plus its bone turned by
+its own joint.
 """
 
 from __future__ import annotations
@@ -896,9 +897,10 @@ class Skeleton:
         One walk for every skeleton (the module documentation's rules): each joint's world
         transform is its parent's times its own, composed down the tree by doubling
         (``ceil(log2(depth + 1))`` vectorised rounds over all bones); its linear part is a unit
-        quaternion, or a 3x3 matrix where a bone has a (pre-)linear map. Each head is its
-        parent's plus its step turned by the parent's joint, summed down the tree the same way;
-        each tail is its head plus its bone turned by its own joint.
+        quaternion, or a 3x3 matrix where a bone has a (pre-)linear map. Each head is then the
+        sum of the steps on its path from the root (a step: the bone's offset, else its parent's
+        bone, turned by the parent's joint), each tail its head plus its bone turned by its own
+        joint.
 
         Parameters
         ----------
