@@ -120,3 +120,16 @@ def test_blender_deforms_as_skinlab_and_the_check_catches_another_pose(bench_ble
     forgets_the_rest.set_rotations(np.tile([1.0, 0.0, 0.0, 0.0], (skeleton.n_bones, 1)))
     with pytest.raises(RuntimeError, match="does not deform as skinlab does"):
         bench_blender.check_same_pose(rig, binding, forgets_the_rest, poses)
+
+
+def test_fk_benchmark_times_what_it_names():
+    sys.path.insert(0, str(BENCHMARKS))
+    try:
+        import bench_fk
+    finally:
+        sys.path.remove(str(BENCHMARKS))
+    measured = bench_fk.measure(repeats=2, n_vertices=2_000)
+    assert measured["n_bones"] == 43 and measured["fox_bones"] == 24
+    times = ("skin_ms", "fk_ms", "after_skin_ms", "sheared_fk_ms", "set_rotation_us")
+    assert all(measured[key] > 0 for key in times)
+    assert all(measured[key] > 0 for key in ("fk_share", "after_skin_share", "sheared_share"))
