@@ -10,6 +10,8 @@ from hypothesis import strategies as st
 import skinlab
 from skinlab.core import _scalar, ik
 from skinlab.core import quaternion as quat
+from skinlab.core.ik.chain import read_chain
+from skinlab.core.ik.turns import hinge_to_reach
 from strategies import random_skeleton, random_unit_quaternions, unit_quaternions, vectors
 
 
@@ -319,9 +321,9 @@ def test_the_ccd_hinge_step_sets_the_distance_to_the_joint_above_by_the_law_of_c
     skeleton, limits = humanoid
     names = ik.chain_bones(skeleton, "shin_l", 2)
     for distance in (0.3, 0.5, 0.7, 0.81):
-        chain = ik._read_chain(skeleton, names, limits)
+        chain = read_chain(skeleton, names, limits)
         end = _scalar.sub(chain.points[2], chain.points[1])
-        ik._hinge_to_reach(chain, 1, end, distance)
+        hinge_to_reach(chain, 1, end, distance)
         pose_end = np.array(chain.points[1]) + _scalar.qrotate(chain.seg[1], chain.world[1])
         assert np.linalg.norm(pose_end - np.array(chain.points[0])) == pytest.approx(distance, abs=1e-12)
         assert limits["shin_l"].violation(chain.rel[1]) < 1e-9

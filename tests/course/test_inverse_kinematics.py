@@ -7,6 +7,8 @@ import numpy as np
 import pytest
 
 from skinlab.core import ik
+from skinlab.core.ik.chain import read_chain
+from skinlab.core.ik.turns import turn
 from skinlab.core.posing import planar_chain
 from skinlab.course import inverse_kinematics as course
 from skinlab.course import registry
@@ -53,8 +55,8 @@ def test_the_ccd_step_is_the_first_step_of_the_package_solver():
     joints = np.vstack([pose.heads[:, :2], pose.tails[-1:, :2]])
     target = np.array([-1.0, 1.5])
     stepped = honest_ccd_step(joints, target, 2)
-    chain = ik._read_chain(skeleton, skeleton.names, {})
-    ik._turn(chain, 2, np.subtract(chain.points[-1], chain.points[2]), np.subtract((-1.0, 1.5, 0.0), chain.points[2]))
+    chain = read_chain(skeleton, skeleton.names, {})
+    turn(chain, 2, np.subtract(chain.points[-1], chain.points[2]), np.subtract((-1.0, 1.5, 0.0), chain.points[2]))
     np.testing.assert_allclose(np.array(chain.points)[:, :2], stepped, atol=1e-12)
 
 

@@ -33,7 +33,15 @@ __all__ = [
     "check_knee_angle",
 ]
 
-_PACKAGE_NAMES = {"ik", "solve", "chain_bones", "_ccd_iteration", "_two_bone", "_fabrik_iteration"}
+_PACKAGE_NAMES = {
+    "ik",
+    "solve",
+    "chain_bones",
+    "ccd_iteration",
+    "two_bone",
+    "fabrik_iteration",
+    "two_bone_within_limits",
+}
 
 
 def _names_used(function) -> set:
