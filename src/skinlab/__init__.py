@@ -16,7 +16,7 @@ from skinlab import models
 from skinlab._version import __version__
 from skinlab.core import animation, artifacts, complex2d, ik, quaternion, weight_quality
 from skinlab.core import dual_quaternion as dqs
-from skinlab.core.animation import SkeletonAnimation, helix_twist, walk_cycle, wave
+from skinlab.core.animation import SkeletonAnimation, helix_twist
 from skinlab.core.binding import BIND_METHODS, Binding, bind, point_segment_distance
 from skinlab.core.mesh import Mesh, compute_normals
 from skinlab.core.posing import joint_rotation
@@ -28,6 +28,7 @@ from skinlab.core.tracks import Track
 from skinlab.formats.bvh import load_bvh, save_bvh
 from skinlab.formats.gltf import load_gltf, save_gltf
 from skinlab.formats.obj import load_obj, save_obj
+from skinlab.models.clips import walk_cycle, wave
 from skinlab.models.samples import sample
 
 _LAZY_NAMES = {

@@ -322,8 +322,9 @@ def _model(args, parser):
 
 
 def _posed(args, parser, skeleton):
-    from skinlab.core.animation import SkeletonAnimation, helix_twist, walk_cycle, wave
+    from skinlab.core.animation import SkeletonAnimation, helix_twist
     from skinlab.core.skeleton import Skeleton
+    from skinlab.models.clips import walk_cycle, wave
 
     if args.time is not None and args.animation is None:
         parser.error("--time needs --animation")

@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from skinlab.core.animation import helix_twist, walk_cycle, wave
+from skinlab.core.animation import helix_twist
 from skinlab.core.binding import bind
 from skinlab.core.posing import aim_bones
 from skinlab.core.skeleton import Skeleton
@@ -21,6 +21,7 @@ from skinlab.core.skinning import skin
 from skinlab.course._rendered import CLEAR, FIGURE_VERTICES, camera_for_points, humanoid_binding, image_row, renderer
 from skinlab.course._style import figure, styled
 from skinlab.models import shapes as models
+from skinlab.models.clips import walk_cycle, wave
 from skinlab.render import media
 
 _X, _Y, _Z = np.eye(3)

@@ -36,7 +36,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from skinlab.core.animation import walk_cycle
 from skinlab.core.binding import Binding, bind
 from skinlab.core.skinning import skin
 from skinlab.core.validation import check_int
@@ -51,6 +50,7 @@ from skinlab.course._checking import (
     unpredicted,
 )
 from skinlab.course._style import PALETTE, figure, new_figure
+from skinlab.models.clips import walk_cycle
 
 __all__ = [
     "ThesisRow",
