@@ -123,17 +123,13 @@ class Chain:
     def set_rel(self, k: int, rel) -> None:
         """Give bone ``k`` the relative rotation ``rel``; updates its orientation and ``points[k + 1]`` only."""
         self.rel[k] = rel
-        w = qmul(self.above(k), rel)
+        w = qmul(self.parent if k == 0 else self.world[k - 1], rel)
         self.world[k] = w
         self.points[k + 1] = add_scaled(self.points[k], qrotate(self.seg[k], w), 1.0)
 
-    def above(self, k: int):
-        """The world orientation of bone ``k``'s parent (w-first)."""
-        return self.parent if k == 0 else self.world[k - 1]
-
     def allowed(self, k: int, world):
         """The relative rotation of bone ``k`` nearest to the world orientation ``world`` within its limit."""
-        rel = qnormalize(qmul(qconj(self.above(k)), world))
+        rel = qnormalize(qmul(qconj(self.parent if k == 0 else self.world[k - 1]), world))
         limit = self.limits[k]
         return rel if limit is None else limit.nearest(rel)
 

@@ -128,9 +128,10 @@ class _Search:
         """Whether the best pose seen is within the tolerance."""
         return self.best_error <= self.allowed
 
-    def keep_if_best(self) -> None:
-        """Remember the chain's pose if it is the best seen."""
-        error = self.error
+    def keep_if_best(self, error: float | None = None) -> None:
+        """Remember the chain's pose if it is the best seen (``error``: its error, if known)."""
+        if error is None:
+            error = self.error
         if error < self.best_error:
             self.best_rel, self.best_error = list(self.chain.rel), error
 
@@ -166,8 +167,8 @@ def iterate(chain: Chain, target, method: str, iterations: int, allowed: float) 
     while search.done < budget and history[-1] > allowed:
         step(chain, target)
         search.done += 1
-        history.append(search.error)
-        search.keep_if_best()
+        history.append(chain.error(target))
+        search.keep_if_best(history[-1])
         if limited and _stalled(history):
             _unstall(search, budget, start if step is fabrik_iteration else None)
             if search.reached:

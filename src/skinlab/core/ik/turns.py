@@ -83,7 +83,7 @@ def turn(chain: Chain, k: int, e, t, search: bool = True):
     returns ``e`` turned.
     """
     limit = chain.limits[k]
-    above = chain.above(k)
+    above = chain.parent if k == 0 else chain.world[k - 1]
     old = chain.world[k]
     if isinstance(limit, Hinge):
         rel = _hinge_turn(limit, above, chain.rel[k], e, t)
