@@ -106,7 +106,7 @@ def main() -> None:
         joint.value = joint.value + step
         panel.controls._quiet -= 1
         state = timed("1 snapshot of the widget values", panel._state)
-        binding = panel._binding_for(state)
+        binding = panel.binding_for(state)
         pose = timed("2 forward kinematics", panel.controls.pose_for, state["rotations"])
         frame = timed(
             "3-5 frame request, GL draw, read back",

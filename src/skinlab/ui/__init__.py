@@ -10,7 +10,7 @@ Panels (each displays itself when it is the last expression of a cell):
 - :class:`ComparisonPanel`: 1, 2, 3 and 4 bones per vertex side by side (thesis Fig. 8);
 - :class:`ArtifactPanel`: one joint bent and twisted, linear blend and dual quaternion
   skinning side by side with their cross-section areas (thesis Fig. 11);
-- :class:`~skinlab.threeview.ThreeView`: pythreejs scene of the mesh and skeleton, orbitable
+- :class:`~skinlab.ui.threeview.ThreeView`: pythreejs scene of the mesh and skeleton, orbitable
   with the mouse, following the same sliders;
 - :class:`FigurePanel`: a matplotlib figure redrawn from sliders, exported as PNG/SVG/PDF;
 - :class:`EulerQuaternionPanel`: one bone turned by Euler-angle and by quaternion sliders
@@ -24,6 +24,7 @@ on one worker thread per panel where the newest slider values win
 (:class:`LatestValueWorker`); OpenGL runs on the renderer's own thread.
 """
 
+from skinlab.ui._base import Panel, export_path, next_free_path
 from skinlab.ui._worker import LatestValueWorker
 from skinlab.ui.artifact_panel import ArtifactPanel
 from skinlab.ui.controls import (
@@ -42,10 +43,7 @@ from skinlab.ui.panels import (
     EchoPanel,
     EulerQuaternionPanel,
     FigurePanel,
-    Panel,
     PosePanel,
-    export_path,
-    next_free_path,
 )
 from skinlab.ui.threeview import ThreeView
 from skinlab.ui.timeline import FramePlayer, TimelinePanel

@@ -18,7 +18,7 @@ from skinlab.core.posing import joint_rotation
 from skinlab.core.skeleton import Pose, Skeleton, check_rigid_skeleton
 from skinlab.core.skinning import skin
 from skinlab.core.validation import check_instance, check_real
-from skinlab.ui.panels import _ImagePanel
+from skinlab.ui._base import ImagePanel
 
 __all__ = ["ArtifactPanel"]
 
@@ -26,7 +26,7 @@ _BEND_RANGE = (0.0, 150.0)
 _TWIST_RANGE = (-180.0, 180.0)
 
 
-class ArtifactPanel(_ImagePanel):
+class ArtifactPanel(ImagePanel):
     """Bend and twist sliders on one joint, the mesh skinned with LBS (left) and DQS (right).
 
     Parameters

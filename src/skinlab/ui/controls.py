@@ -1,7 +1,7 @@
 """Slider groups shared by the panels: joint rotations, the camera, the binding options.
 
 Each group owns its ipywidgets and turns their values into skinlab objects (quaternions,
-:class:`~skinlab.Pose`, :class:`~skinlab.camera.Camera`, binding options). Several panels may
+:class:`~skinlab.Pose`, :class:`~skinlab.render.camera.Camera`, binding options). Several panels may
 observe the same group: one set of pose sliders drives the rendered image, the comparison of
 1 to 4 bones per vertex and the three.js view together.
 """
@@ -18,9 +18,10 @@ import numpy as np
 from skinlab.core.binding import BIND_METHODS, Binding, bind
 from skinlab.core.mesh import Mesh
 from skinlab.core.posing import bend_twist, joint_rotation
-from skinlab.core.skeleton import Pose, Skeleton
+from skinlab.core.skeleton import Skeleton
 from skinlab.core.validation import check_choice, check_instance, check_int, check_real
 from skinlab.render.camera import Camera
+from skinlab.ui._base import Observable, PoseSource
 
 __all__ = [
     "progress_bar",
@@ -57,31 +58,7 @@ def format_quaternion(q, digits: int = 3) -> str:
     return "(" + ", ".join(f"{v:.{digits}f}" for v in np.round(values, digits) + 0.0) + ")"
 
 
-class _Observable:
-    """Callbacks without arguments, called after any value change of a group."""
-
-    def __init__(self):
-        self._callbacks: list = []
-        self._quiet = 0
-
-    def observe(self, callback) -> None:
-        """Call ``callback()`` (no arguments) after every change."""
-        if not callable(callback):
-            raise TypeError(f"callback: expected a callable, got {type(callback).__name__}")
-        self._callbacks.append(callback)
-
-    def unobserve(self, callback) -> None:
-        """Stop calling ``callback``."""
-        self._callbacks = [c for c in self._callbacks if c is not callback]
-
-    def _notify(self, change=None) -> None:
-        if self._quiet:
-            return
-        for callback in list(self._callbacks):
-            callback()
-
-
-class PoseControls(_Observable):
+class PoseControls(PoseSource):
     """Sliders bending and twisting the joints of a skeleton, composed as quaternions.
 
     For every chosen bone three sliders give angles in degrees: bend about the bone's local X
@@ -226,26 +203,6 @@ class PoseControls(_Observable):
             rotations[self._skeleton.index(bone)] = self.rotation(bone)
         return rotations
 
-    def pose_for(self, rotations) -> Pose:
-        """Forward kinematics of the skeleton with the given relative rotations (any thread).
-
-        Parameters
-        ----------
-        rotations : array_like, shape (n_bones, 4)
-            w-first, e.g. from :meth:`rotations`.
-
-        Returns
-        -------
-        Pose
-        """
-        skeleton = self._skeleton.copy()
-        skeleton.set_rotations(rotations)
-        return skeleton.forward_kinematics()
-
-    def pose(self) -> Pose:
-        """Forward kinematics of the current slider values."""
-        return self.pose_for(self.rotations())
-
     def posed_skeleton(self) -> Skeleton:
         """A copy of the skeleton with the current slider rotations set."""
         skeleton = self._skeleton.copy()
@@ -285,13 +242,13 @@ class PoseControls(_Observable):
         self.readouts[bone].value = self._readout_html(bone)
 
 
-class CameraControls(_Observable):
+class CameraControls(Observable):
     """Azimuth, elevation and zoom sliders for an orbit camera.
 
     Parameters
     ----------
     azimuth, elevation : float
-        Degrees (see :class:`skinlab.camera.Camera`).
+        Degrees (see :class:`skinlab.render.camera.Camera`).
     zoom : float
         Magnification; the camera distance is the framing distance divided by ``zoom``.
 
@@ -365,7 +322,7 @@ class CameraControls(_Observable):
         )
 
 
-class BindingControls(_Observable):
+class BindingControls(Observable):
     """Binding options (method, falloff exponent, bones per vertex) and display options.
 
     Parameters
@@ -491,7 +448,7 @@ class BindingControls(_Observable):
         self._notify()
 
     def color_spec(self):
-        """The ``color`` argument for :meth:`skinlab.rendering.Renderer.render`.
+        """The ``color`` argument for :meth:`skinlab.render.renderer.Renderer.render`.
 
         Returns
         -------

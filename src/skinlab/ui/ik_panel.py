@@ -22,10 +22,11 @@ import numpy as np
 
 from skinlab.core import ik
 from skinlab.core.binding import Binding
-from skinlab.core.skeleton import Pose, Skeleton, check_rigid_skeleton
+from skinlab.core.skeleton import Skeleton, check_rigid_skeleton
 from skinlab.core.validation import check_choice, check_instance
-from skinlab.ui.controls import CameraControls, _Observable
-from skinlab.ui.panels import PosePanel, _focused, _ImagePanel
+from skinlab.ui._base import ImagePanel, PoseSource, focused_camera
+from skinlab.ui.controls import CameraControls
+from skinlab.ui.panels import PosePanel
 
 __all__ = ["IKControls", "IKPanel", "HUMANOID_EFFECTORS"]
 
@@ -42,7 +43,7 @@ _SLIDER_LAYOUT = w.Layout(width="330px")
 _SLIDER_STYLE = {"description_width": "70px"}
 
 
-class IKControls(_Observable):
+class IKControls(PoseSource):
     """Target sliders, solver and limits for inverse kinematics on one skeleton.
 
     Parameters
@@ -215,26 +216,6 @@ class IKControls(_Observable):
         """What the solve of the current values did."""
         return self.solve()[1]
 
-    def pose_for(self, rotations) -> Pose:
-        """Forward kinematics of the skeleton with the given relative rotations (any thread).
-
-        Parameters
-        ----------
-        rotations : array_like, shape (n_bones, 4)
-            w-first, e.g. from :meth:`rotations`.
-
-        Returns
-        -------
-        Pose
-        """
-        skeleton = self._skeleton.copy()
-        skeleton.set_rotations(rotations)
-        return skeleton.forward_kinematics()
-
-    def pose(self) -> Pose:
-        """Forward kinematics of the current solution."""
-        return self.pose_for(self.rotations())
-
     def set_target(self, x=None, y=None, z=None) -> None:
         """Move the target sliders (None keeps a value); observers run once."""
         self._quiet += 1
@@ -335,8 +316,8 @@ class IKPanel(PosePanel):
         self._binding = binding
         self.controls = controls
         self.camera_controls = CameraControls() if camera is None else camera
-        _ImagePanel.__init__(self, 1, renderer, width, height, name=name, export_dir=export_dir, idle_delay=idle_delay)
-        self._base_camera = _focused(self.renderer.camera_for(binding), binding, focus)
+        ImagePanel.__init__(self, 1, renderer, width, height, name=name, export_dir=export_dir, idle_delay=idle_delay)
+        self._base_camera = focused_camera(self.renderer.camera_for(binding), binding, focus)
         self._display = {"color": color, "wireframe": wireframe, "show_bones": show_bones}
         self._show_axes = bool(show_axes)
         self._background = background

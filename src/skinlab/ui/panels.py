@@ -1,19 +1,17 @@
 """Interactive panels: the posed, skinned mesh rendered offscreen into an ``ipywidgets.Image``.
 
-Every panel renders on its own :class:`~skinlab.widgets.LatestValueWorker` thread, so a
-dragged slider never queues frames: while one frame is drawn, newer slider values replace
-older ones. The OpenGL work itself runs on the :class:`~skinlab.rendering.Renderer`'s own
-thread (JupyterLab >= 4.4 calls widget callbacks on kernel subshell threads, where no OpenGL
-context is current). Frames are sent as JPEG while a slider moves and replaced by a PNG once
-it rests for ``idle_delay`` seconds.
+Every panel renders on its own :class:`~skinlab.ui.LatestValueWorker` thread, so a dragged
+slider never queues frames: while one frame is drawn, newer slider values replace older ones.
+The OpenGL work itself runs on the :class:`~skinlab.render.renderer.Renderer`'s own thread.
+Frames are sent as JPEG while a slider moves and replaced by a PNG once it rests for
+``idle_delay`` seconds. The panels' bases (the worker, the status line and export button, the
+image frames) are :class:`~skinlab.ui._base.Panel` and :class:`~skinlab.ui._base.ImagePanel`.
 """
 
 from __future__ import annotations
 
-import html
 import io
 import threading
-from dataclasses import replace
 from pathlib import Path
 
 import ipywidgets as w
@@ -23,9 +21,9 @@ from skinlab.core import quaternion as quat
 from skinlab.core.binding import Binding
 from skinlab.core.mesh import Mesh
 from skinlab.core.skeleton import Skeleton
-from skinlab.core.validation import check_choice, check_instance
-from skinlab.render.images import encode_image, export_figure, save_figure_image
-from skinlab.render.pool import shared_renderer
+from skinlab.core.validation import check_instance
+from skinlab.render.images import export_figure
+from skinlab.ui._base import ImagePanel, Panel, encode_frame, focused_camera, next_free_path
 from skinlab.ui._worker import LatestValueWorker
 from skinlab.ui.controls import BindingCache, BindingControls, CameraControls, PoseControls
 
@@ -39,299 +37,8 @@ __all__ = [
     "encode_frame",
 ]
 
-_JPEG_QUALITY = 85
 
-
-def next_free_path(folder, stem: str, suffix: str) -> Path:
-    """``folder/stem-001.suffix``, or the first number not yet taken.
-
-    Parameters
-    ----------
-    folder : str or os.PathLike
-        Created if missing.
-    stem : str
-        File name without number and suffix.
-    suffix : str
-        With the dot, e.g. ``".png"``.
-
-    Returns
-    -------
-    pathlib.Path
-        Absolute.
-    """
-    folder = Path(folder).resolve()
-    folder.mkdir(parents=True, exist_ok=True)
-    number = 1
-    while (folder / f"{stem}-{number:03d}{suffix}").exists():
-        number += 1
-    return folder / f"{stem}-{number:03d}{suffix}"
-
-
-def export_path(path, folder, stem: str, suffix: str) -> Path:
-    """Where an export button writes: ``path`` made absolute, or when None the next free
-    ``folder/stem-NNN.suffix`` (:func:`next_free_path`).
-
-    Parameters
-    ----------
-    path : str or os.PathLike or None
-    folder, stem, suffix
-        As in :func:`next_free_path`.
-
-    Returns
-    -------
-    pathlib.Path
-        Absolute.
-    """
-    return next_free_path(folder, stem, suffix) if path is None else Path(path).resolve()
-
-
-def _focused(camera, binding: Binding, focus):
-    """``camera`` aimed at ``focus``: None (unchanged), a bone name (its head) or a point (3,)."""
-    if focus is None:
-        return camera
-    if isinstance(focus, str):
-        point = binding.bind_pose.heads[binding.bind_pose.index(focus)]
-    else:
-        point = np.asarray(focus, dtype=np.float64).reshape(3)
-    return replace(camera, target=point)
-
-
-def encode_frame(frame: np.ndarray, fmt: str) -> bytes:
-    """Encode a rendered frame for an ``ipywidgets.Image``, fast.
-
-    Parameters
-    ----------
-    frame : numpy.ndarray, shape (h, w, 4), uint8
-        RGBA.
-    fmt : {"jpeg", "png"}
-        JPEG (quality 85, an opaque frame's RGB, else composited over white) for frames on the
-        move; PNG (RGBA, lightest compression) for the sharp frame at rest.
-
-    Returns
-    -------
-    bytes
-    """
-    from PIL import Image
-
-    check_choice(fmt, "fmt", ("jpeg", "png"))
-    buffer = io.BytesIO()
-    if fmt == "png":
-        Image.fromarray(frame).save(buffer, format="PNG", compress_level=1)
-        return buffer.getvalue()
-    if frame.shape[-1] == 4 and frame[..., 3].min() < 255:
-        return encode_image(frame, "jpeg", quality=_JPEG_QUALITY)
-    # libjpeg reads the RGBA pixels in place as RGBX (the opaque alpha byte skipped): no RGB copy
-    rgbx = np.ascontiguousarray(frame)
-    height, width = rgbx.shape[:2]
-    Image.frombuffer("RGBX", (width, height), rgbx, "raw", "RGBX", 0, 1).save(
-        buffer, format="JPEG", quality=_JPEG_QUALITY
-    )
-    return buffer.getvalue()
-
-
-def _error_html(text: str) -> str:
-    return f"<span style='color:#b00020'>{html.escape(text)}</span>"
-
-
-class Panel:
-    """Worker thread, status line and export button shared by every panel.
-
-    Subclasses implement ``_state()`` (a snapshot of the widget values, taken on the thread
-    of the callback), ``_draw(state)`` (runs on the worker) and ``export(path)``, and set
-    ``self.widget``; those with ``_sharpens = True`` also ``_sharpen()``, run when the
-    sliders have rested for ``idle_delay`` seconds.
-    """
-
-    _sharpens = False
-
-    def __init__(self, *, name: str, export_dir, idle_delay: float):
-        check_instance(name, "name", str)
-        if not name or any(c in name for c in "/\\"):
-            raise ValueError(f"name: expected a file-name-safe string, got {name!r}")
-        self.name = name
-        self.export_dir = Path(export_dir)
-        self.status = w.HTML("", layout=w.Layout(min_width="200px"))
-        self.export_button = w.Button(
-            description="export",
-            icon="download",
-            tooltip="save the current image to a file",
-            layout=w.Layout(width="100px"),
-        )
-        self.export_button.on_click(self._export_clicked)
-        self.widget = None
-        self._worker = LatestValueWorker(
-            self._draw,
-            on_idle=self._sharpen if self._sharpens else None,
-            idle_delay=idle_delay,
-            on_error=self._report_error,
-            name=f"skinlab-{name}",
-        )
-
-    # -------------------------------------------------------------- updating
-    def update(self, *_ignored) -> None:
-        """Schedule a redraw with the current widget values (latest value wins)."""
-        if not self._worker.closed:
-            self._worker.submit(self._state())
-
-    def wait(self, timeout: float = 30.0) -> bool:
-        """Block until the latest values are drawn and the final (sharp) frame is shown.
-
-        Returns
-        -------
-        bool
-            False on timeout.
-        """
-        return self._worker.wait(timeout)
-
-    @property
-    def render_count(self) -> int:
-        """Frames drawn so far by the worker (coalesced updates are not drawn)."""
-        return self._worker.runs
-
-    @property
-    def request_count(self) -> int:
-        """Redraws requested so far."""
-        return self._worker.submitted
-
-    @property
-    def last_error(self):
-        """The last exception raised while drawing, or None."""
-        return self._worker.last_error
-
-    def _report_error(self, exc: BaseException, text: str) -> None:
-        self.status.value = _error_html(f"{type(exc).__name__}: {exc}")
-
-    def _export_clicked(self, _button) -> None:
-        try:
-            self.export()
-        except Exception as exc:  # shown to the user in the panel, not lost in a log
-            self.status.value = _error_html(f"export failed: {type(exc).__name__}: {exc}")
-
-    def _announce(self, paths) -> None:
-        listing = ", ".join(f"<code>{html.escape(str(p))}</code>" for p in paths)
-        self.status.value = f"saved {listing}"
-
-    def close(self) -> None:
-        """Stop the worker thread and close the panel's top-level widget."""
-        self._worker.close()
-        if self.widget is not None:
-            self.widget.close()
-
-    def _repr_mimebundle_(self, **kwargs):
-        return self.widget._repr_mimebundle_(**kwargs)
-
-
-class _ImagePanel(Panel):
-    """A panel showing one or more rendered frames in ``ipywidgets.Image`` widgets.
-
-    While sliders move, the worker renders each new state without antialiasing and sends it as
-    JPEG (about 1 ms to encode, a tenth of the bytes of a PNG), so a slider step reaches the
-    screen quickly; once the sliders rest for ``idle_delay`` seconds the state is rendered
-    again with MSAA and sent as a lossless PNG.
-    """
-
-    _sharpens = True
-
-    def __init__(self, n_images: int, renderer, width: int, height: int, **kwargs):
-        if renderer is None:
-            self.renderer = shared_renderer(width, height)
-            self.quick_renderer = shared_renderer(width, height, samples=0)
-        else:
-            self.renderer = self.quick_renderer = renderer
-        width, height = self.renderer.width, self.renderer.height
-        super().__init__(**kwargs)
-        self.images = [
-            w.Image(format="png", layout=w.Layout(width=f"{width}px", height=f"{height}px")) for _ in range(n_images)
-        ]
-        for image in self.images:
-            image.add_class("skinlab-image")
-        self._frames: list = []
-        self._frame_lock = threading.Lock()
-        self._last_state = None
-        self.shown_format = "png"
-
-    @property
-    def image(self) -> w.Image:
-        """The (first) image widget."""
-        return self.images[0]
-
-    @property
-    def frames(self) -> list:
-        """The frames on show: list of ``(height, width, 4)`` uint8 RGBA arrays."""
-        with self._frame_lock:
-            return list(self._frames)
-
-    def frame(self) -> np.ndarray:
-        """The image on show as one ``(height, total width, 4)`` uint8 array (frames side by side)."""
-        frames = self.frames
-        if not frames:
-            raise RuntimeError("nothing has been drawn yet")
-        return np.concatenate(frames, axis=1)
-
-    def render(self, state: dict | None = None, quick: bool = False) -> list:
-        """Render the frames of a state directly, bypassing the worker.
-
-        Parameters
-        ----------
-        state : dict, optional
-            Default: the current widget values.
-        quick : bool
-            Use the renderer without antialiasing (what the panel shows while sliders move).
-
-        Returns
-        -------
-        list of numpy.ndarray, each shape (height, width, 4), uint8
-        """
-        state = self._state() if state is None else state
-        return self._render_frames(state, self.quick_renderer if quick else self.renderer)
-
-    def _draw(self, state: dict) -> None:
-        frames = self._render_frames(state, self.quick_renderer)
-        self._last_state = state
-        self._show(frames, "jpeg")
-
-    def _show(self, frames: list, fmt: str) -> None:
-        with self._frame_lock:
-            self._frames = list(frames)
-        for widget, frame in zip(self.images, frames):
-            data = encode_frame(frame, fmt)
-            with widget.hold_sync():
-                widget.format = fmt
-                widget.value = data
-        self.shown_format = fmt
-
-    def _sharpen(self) -> None:
-        if self._last_state is None or self.shown_format == "png":
-            return
-        if self.quick_renderer is self.renderer:
-            frames = self.frames
-        else:
-            frames = self._render_frames(self._last_state, self.renderer)
-        self._show(frames, "png")
-
-    def export(self, path=None) -> Path:
-        """Save the image on show.
-
-        Parameters
-        ----------
-        path : str or os.PathLike, optional
-            ``.png`` (default), ``.jpg``, ``.pdf`` or ``.svg``; default the next free
-            ``<export_dir>/<name>-NNN.png``.
-
-        Returns
-        -------
-        pathlib.Path
-            The absolute path written (also shown in the panel's status line).
-        """
-        image = self.frame()
-        path = export_path(path, self.export_dir, self.name, ".png")
-        path.parent.mkdir(parents=True, exist_ok=True)
-        save_figure_image(image, path, dpi=100)
-        self._announce([path])
-        return path
-
-
-class PosePanel(_ImagePanel):
+class PosePanel(ImagePanel):
     """Joint sliders, camera sliders and the bound mesh rendered in that pose.
 
     Parameters
@@ -426,7 +133,7 @@ class PosePanel(_ImagePanel):
         self.controls = controls
         self.camera_controls = CameraControls() if camera is None else camera
         super().__init__(1, renderer, width, height, name=name, export_dir=export_dir, idle_delay=idle_delay)
-        self._base_camera = _focused(self.renderer.camera_for(binding), binding, focus)
+        self._base_camera = focused_camera(self.renderer.camera_for(binding), binding, focus)
 
     def _finish(self, extra_controls: list) -> None:
         self.image.add_class("skinlab-pose-image")
@@ -444,22 +151,28 @@ class PosePanel(_ImagePanel):
         return self._binding
 
     def camera(self):
-        """The camera of the current camera slider values (:class:`skinlab.camera.Camera`)."""
+        """The camera of the current camera slider values (:class:`skinlab.render.camera.Camera`)."""
         return self.camera_controls.camera(self._base_camera)
 
-    def _display_options(self) -> dict:
+    def display_options(self) -> dict:
+        """The drawing options of the current widget values: ``color``, ``wireframe``, ``show_bones``.
+
+        A :class:`BindingPanel` gives its binding options instead (:meth:`BindingControls.options`);
+        :meth:`binding_for` reads them back.
+        """
         return dict(self._display)
 
     def _state(self) -> dict:
-        return {"rotations": self.controls.rotations(), "camera": self.camera(), **self._display_options()}
+        return {"rotations": self.controls.rotations(), "camera": self.camera(), **self.display_options()}
 
-    def _binding_for(self, state: dict) -> Binding:
+    def binding_for(self, options: dict) -> Binding:
+        """The binding drawn for ``options`` (a :meth:`display_options` dict, or a state holding one)."""
         return self._binding
 
     def _render_frames(self, state: dict, renderer) -> list:
         return [
             renderer.render(
-                self._binding_for(state),
+                self.binding_for(state),
                 self.controls.pose_for(state["rotations"]),
                 state["camera"],
                 color=state["color"],
@@ -549,14 +262,16 @@ class BindingPanel(PosePanel):
         options = self.binding_controls.options()
         return self.cache.get(options["bones_per_vertex"], options["exponent"], options["method"])
 
-    def _display_options(self) -> dict:
+    def display_options(self) -> dict:
+        """The binding options of the current widget values (:meth:`BindingControls.options`)."""
         return self.binding_controls.options()
 
-    def _binding_for(self, state: dict) -> Binding:
-        return self.cache.get(state["bones_per_vertex"], state["exponent"], state["method"])
+    def binding_for(self, options: dict) -> Binding:
+        """The cached binding of ``options``' ``bones_per_vertex``, ``exponent`` and ``method``."""
+        return self.cache.get(options["bones_per_vertex"], options["exponent"], options["method"])
 
 
-class ComparisonPanel(_ImagePanel):
+class ComparisonPanel(ImagePanel):
     """The same pose skinned with 1, 2, 3 and 4 bones per vertex, side by side (thesis Fig. 8).
 
     Parameters
@@ -625,7 +340,7 @@ class ComparisonPanel(_ImagePanel):
             len(self.COUNTS), renderer, width, height, name=name, export_dir=export_dir, idle_delay=idle_delay
         )
         reference = self.cache.get(4, exponent)
-        self._base_camera = _focused(self.renderer.camera_for(reference), reference, focus)
+        self._base_camera = focused_camera(self.renderer.camera_for(reference), reference, focus)
         columns = [
             w.VBox([w.HTML(f"<b>{k} bone{'s' if k > 1 else ''} per vertex</b>"), image])
             for k, image in zip(self.COUNTS, self.images)

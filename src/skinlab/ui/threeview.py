@@ -28,9 +28,10 @@ from skinlab.render.camera import Camera
 from skinlab.render.colors import bone_colors
 from skinlab.render.images import save_png
 from skinlab.render.pool import shared_renderer
+from skinlab.ui._base import Panel, export_path
 from skinlab.ui._worker import busy_factor
 from skinlab.ui.controls import PoseControls
-from skinlab.ui.panels import Panel, PosePanel, export_path
+from skinlab.ui.panels import PosePanel
 
 __all__ = ["ThreeView", "bone_transform", "apply_xyzw", "influence_colors", "camera_from_eye"]
 
@@ -109,14 +110,14 @@ def influence_colors(binding: Binding) -> np.ndarray:
     -------
     numpy.ndarray, shape (n, 3), float32
         sRGB in 0..1, the same palette as the offscreen renderer
-        (:func:`skinlab.rendering.bone_colors`).
+        (:func:`skinlab.render.colors.bone_colors`).
     """
     palette = bone_colors(binding.n_bones)
     return np.einsum("nk,nkc->nc", binding.weights, palette[binding.bone_indices]).astype(np.float32)
 
 
 def camera_from_eye(eye, target, fov: float = 35.0) -> Camera:
-    """The orbit :class:`~skinlab.camera.Camera` with this eye point and target.
+    """The orbit :class:`~skinlab.render.camera.Camera` with this eye point and target.
 
     Parameters
     ----------
@@ -184,7 +185,7 @@ class ThreeView(Panel):
     ----------
     source : Binding or PosePanel
         A binding (then pass ``skeleton`` or ``controls``), or a panel to follow: the view then
-        uses the panel's pose sliders and, for a :class:`~skinlab.widgets.BindingPanel`, its
+        uses the panel's pose sliders and, for a :class:`~skinlab.ui.BindingPanel`, its
         current binding (exponent, bones per vertex).
     skeleton : Skeleton, optional
         The bound skeleton (for a Binding source without ``controls``).
@@ -353,21 +354,21 @@ class ThreeView(Panel):
         return self._panel.current_binding() if self._panel is not None else self._binding
 
     def _state(self) -> dict:
-        options = self._panel._display_options() if self._panel is not None else None
+        options = self._panel.display_options() if self._panel is not None else None
         return {"rotations": self.controls.rotations(), "options": options}
 
     def _binding_for(self, state: dict) -> Binding:
-        return self._panel._binding_for(state["options"]) if self._panel is not None else self._binding
+        return self._panel.binding_for(state["options"]) if self._panel is not None else self._binding
 
     def _draw(self, state: dict) -> None:
         if self._panel is not None:
             # The followed panel's image goes first, and reaches the screen before this
             # view's skinning and its 0.3 MB of vertex data: wait until the panel has drawn
             # and then had no new values for follow_delay.
-            panel = self._panel._worker
+            panel = self._panel
             seen = None
-            while seen != panel.submitted:
-                seen = panel.submitted
+            while seen != panel.request_count:
+                seen = panel.request_count
                 panel.wait_drawn(5.0)
                 time.sleep(self._follow_delay * busy_factor())
         binding = self._binding_for(state)

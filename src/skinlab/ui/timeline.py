@@ -1,6 +1,6 @@
 """The thesis's timeline (section 4.1, phase 2): pose, record key frames, play them in a loop.
 
-* :class:`TimelinePanel`: the pose sliders of :class:`~skinlab.widgets.PoseControls`, an
+* :class:`TimelinePanel`: the pose sliders of :class:`~skinlab.ui.PoseControls`, an
   ``ipywidgets.Play`` timeline with a time slider, buttons that record (or delete) a key at
   the current time, the interpolation (the animation's own, or slerp, nlerp,
   linear-then-normalise, step for every bone), looping, saving the animation as JSON, and the
@@ -26,13 +26,12 @@ from skinlab.core.skeleton import Skeleton
 from skinlab.core.validation import check_choice, check_fps, check_instance, check_int, check_real
 from skinlab.render.images import encode_image, save_figure_image
 from skinlab.render.pool import shared_renderer
+from skinlab.ui._base import JPEG_QUALITY, export_path
 from skinlab.ui._worker import LatestValueWorker
 from skinlab.ui.controls import CameraControls, PoseControls
-from skinlab.ui.panels import export_path
 
 __all__ = ["TimelinePanel", "FramePlayer"]
 
-_JPEG_QUALITY = 85
 _OWN = "own"
 """The interpolation dropdown's value for the animation's own interpolations."""
 
@@ -62,7 +61,7 @@ class TimelinePanel:
     loop : bool
         Play in a loop (True) or hold the end keys (False).
     renderer : Renderer, optional
-        Default :func:`skinlab.widgets.shared_renderer` of ``width x height``.
+        Default :func:`skinlab.render.pool.shared_renderer` of ``width x height``.
     width, height : int
         Image size.
     color, wireframe, show_bones
@@ -430,7 +429,7 @@ class TimelinePanel:
         self.keys.value = f"{self._keys_html()}<br>showing {html.escape(state['label'])}"
 
     def _send(self, frame: np.ndarray, fmt: str) -> None:
-        data = encode_image(frame, fmt, quality=_JPEG_QUALITY)
+        data = encode_image(frame, fmt, quality=JPEG_QUALITY)
         with self.image.hold_sync():
             self.image.format = fmt
             self.image.value = data
