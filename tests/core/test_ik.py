@@ -195,6 +195,20 @@ def test_cone_projection_stays_in_the_cone_and_twist_range(q, angle, twist_low, 
     assert cone.violation(allowed) < 1e-7
 
 
+@given(unit_quaternions, st.floats(0.0, math.pi), st.floats(-math.pi, 0.0), st.floats(0.0, math.pi))
+def test_hinge_and_cone_measure_a_violation_as_the_angle_to_their_projection(q, angle, low, high):
+    cone_rest = quat.from_axis_angle([1, 0, 0], 0.3)
+    for limit in (ik.Hinge((0.0, 0.6, 0.8), low, high), ik.Cone(angle, low, high, cone_rest)):
+        assert isinstance(limit, ik.JointLimit)
+        projected = limit.project(q)
+        unit = np.asarray(q) / np.linalg.norm(q)
+        expected = 2.0 * math.acos(min(1.0, abs(float(unit @ projected))))
+        assert limit.violation(q) == pytest.approx(expected, abs=1e-12)
+        assert limit.violation(projected) < 1e-6
+        # tuples in, tuples out: nearest() is project() without the checks
+        np.testing.assert_allclose(limit.nearest(tuple(unit)), projected, atol=1e-15)
+
+
 def at_or_inside(rng, low, high):
     """An angle of ``[low, high]``: a third exactly at a stop, a third within 2 degrees of one, a third anywhere."""
     kind = rng.integers(3)

@@ -17,7 +17,7 @@ ancestors only), and after each turn only the joints the solver looks at next ar
 from __future__ import annotations
 
 from skinlab.core._scalar import add_scaled, norm, qbetween, qconj, qmul, qnormalize, qrotate, sub
-from skinlab.core.ik.limits import JointLimit
+from skinlab.core.ik.limits import Cone, Hinge
 from skinlab.core.skeleton import Skeleton
 from skinlab.core.validation import check_instance, check_int
 
@@ -171,13 +171,16 @@ def read_chain(skeleton: Skeleton, names: tuple, limits: dict) -> Chain:
 
 
 def check_limits(limits, skeleton: Skeleton) -> dict:
-    """``limits`` (a dict of bone name -> :class:`~skinlab.core.ik.limits.JointLimit`, or None) checked."""
+    """``limits`` (a dict of bone name -> :class:`~skinlab.core.ik.limits.Hinge` or ``Cone``, or None) checked.
+
+    The solvers know these two kinds (their parameters, :mod:`~skinlab.core.ik.refinement`).
+    """
     if limits is None:
         return {}
     if not isinstance(limits, dict):
         raise TypeError(f"limits: expected a dict of bone name -> Hinge or Cone, got {type(limits).__name__}")
     for name, limit in limits.items():
         skeleton.index(name)
-        if not isinstance(limit, JointLimit):
+        if not isinstance(limit, (Hinge, Cone)):
             raise TypeError(f"limits: the limit of {name!r} must be a Hinge or a Cone, got {type(limit).__name__}")
     return limits
