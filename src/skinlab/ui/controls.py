@@ -58,6 +58,21 @@ def format_quaternion(q, digits: int = 3) -> str:
     return "(" + ", ".join(f"{v:.{digits}f}" for v in np.round(values, digits) + 0.0) + ")"
 
 
+def _checked_bones(bones, names) -> tuple:
+    """``bones`` (None: all of ``names``; one name; or names) as a non-empty tuple of known bone names."""
+    if bones is None:
+        bones = names
+    elif isinstance(bones, str):
+        bones = (bones,)
+    bones = tuple(bones)
+    unknown = [b for b in bones if b not in names]
+    if unknown:
+        raise KeyError(f"bones: no bones called {unknown}; the skeleton has {list(names)}")
+    if not bones:
+        raise ValueError("bones: choose at least one bone")
+    return bones
+
+
 class PoseControls(PoseSource):
     """Sliders bending and twisting the joints of a skeleton, composed as quaternions.
 
@@ -96,56 +111,45 @@ class PoseControls(PoseSource):
         self._skeleton = skeleton.copy()
         self._rest = self._skeleton.rotations
         self._composed: dict = {}
-        names = self._skeleton.names
-        if bones is None:
-            bones = names
-        elif isinstance(bones, str):
-            bones = (bones,)
-        bones = tuple(bones)
-        unknown = [b for b in bones if b not in names]
-        if unknown:
-            raise KeyError(f"bones: no bones called {unknown}; the skeleton has {list(names)}")
-        if not bones:
-            raise ValueError("bones: choose at least one bone")
-        self.bones = bones
+        self.bones = _checked_bones(bones, self._skeleton.names)
         limit = check_real(limit, "limit", positive=True)
         step = check_real(step, "step", positive=True)
         self.sliders = {}
         self.readouts = {}
-        rows = []
-        for bone in bones:
-            group = {
-                angle: w.FloatSlider(
-                    value=0.0,
-                    min=-limit,
-                    max=limit,
-                    step=step,
-                    description=_ANGLE_LABELS[angle],
-                    continuous_update=True,
-                    readout_format=".0f",
-                    layout=w.Layout(width="330px"),
-                    style={"description_width": "56px"},
-                )
-                for angle in _ANGLES
-            }
-            for angle, slider in group.items():
-                slider.observe(lambda change, b=bone: self._changed(b), names="value")
-                slider.add_class("skinlab-joint-slider")
-                slider.add_class(f"skinlab-joint-{bone}-{angle}")
-            self.sliders[bone] = group
-            self.readouts[bone] = w.HTML(self._readout_html(bone), layout=w.Layout(width="330px"))
-            title = w.HTML(f"<b>{bone}</b>")
-            rows.append(
-                w.VBox(
-                    [title, *group.values(), self.readouts[bone]],
-                    layout=w.Layout(border="1px solid #ddd", padding="2px 4px", margin="2px 0", flex="0 0 auto"),
-                )
-            )
+        rows = [self._bone_row(bone, limit, step) for bone in self.bones]
         self.reset_button = w.Button(description="reset pose", icon="undo", tooltip="all joint sliders back to 0")
         self.reset_button.on_click(lambda _: self.reset())
         box = w.VBox(rows, layout=w.Layout(max_height="440px", overflow="hidden auto", width="360px"))
         self.widget = w.VBox(
             [w.HTML("<b>Pose</b> (degrees; q = rest · bend · twist, w first)"), box, self.reset_button]
+        )
+
+    def _bone_row(self, bone: str, limit: float, step: float) -> w.VBox:
+        """One bone's three sliders and its quaternion readout, kept in ``sliders`` and ``readouts``."""
+        group = {
+            angle: w.FloatSlider(
+                value=0.0,
+                min=-limit,
+                max=limit,
+                step=step,
+                description=_ANGLE_LABELS[angle],
+                continuous_update=True,
+                readout_format=".0f",
+                layout=w.Layout(width="330px"),
+                style={"description_width": "56px"},
+            )
+            for angle in _ANGLES
+        }
+        for angle, slider in group.items():
+            slider.observe(lambda change, b=bone: self._changed(b), names="value")
+            slider.add_class("skinlab-joint-slider")
+            slider.add_class(f"skinlab-joint-{bone}-{angle}")
+        self.sliders[bone] = group
+        self.readouts[bone] = w.HTML(self._readout_html(bone), layout=w.Layout(width="330px"))
+        title = w.HTML(f"<b>{bone}</b>")
+        return w.VBox(
+            [title, *group.values(), self.readouts[bone]],
+            layout=w.Layout(border="1px solid #ddd", padding="2px 4px", margin="2px 0", flex="0 0 auto"),
         )
 
     # ----------------------------------------------------------------- values

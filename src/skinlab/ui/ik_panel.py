@@ -22,7 +22,7 @@ import numpy as np
 
 from skinlab.core import ik
 from skinlab.core.binding import Binding
-from skinlab.core.skeleton import Skeleton, check_rigid_skeleton
+from skinlab.core.skeleton import Pose, Skeleton, check_rigid_skeleton
 from skinlab.core.validation import check_choice, check_instance
 from skinlab.ui._base import ImagePanel, PoseSource, focused_camera
 from skinlab.ui.controls import CameraControls
@@ -41,6 +41,45 @@ wrist for a hand; hip, knee and ankle for a foot."""
 
 _SLIDER_LAYOUT = w.Layout(width="330px")
 _SLIDER_STYLE = {"description_width": "70px"}
+
+
+def _checked_effectors(effectors, skeleton: Skeleton) -> dict:
+    """``effectors`` (None: :data:`HUMANOID_EFFECTORS`) checked against ``skeleton``, as a new dict."""
+    if effectors is None and not all(end in skeleton.names for end, _ in HUMANOID_EFFECTORS.values()):
+        raise ValueError(
+            "effectors: the default effectors are the humanoid's hands and feet "
+            f"({', '.join(end for end, _ in HUMANOID_EFFECTORS.values())}), which this skeleton lacks; "
+            "pass effectors={label: (end bone, chain length)}"
+        )
+    effectors = dict(HUMANOID_EFFECTORS if effectors is None else effectors)
+    if not effectors:
+        raise ValueError("effectors: give at least one {label: (end bone, chain length)}")
+    for end, length in effectors.values():
+        ik.chain_bones(skeleton, end, length)
+    return effectors
+
+
+def _target_sliders(bind: Pose) -> tuple:
+    """The x, y and z target sliders, each over the bind pose's joints plus 35 % of their extent."""
+    lower, upper = bind.heads.min(axis=0), bind.heads.max(axis=0)
+    pad = 0.35 * float(np.max(upper - lower))
+    sliders = tuple(
+        w.FloatSlider(
+            min=round(float(lower[i]) - pad, 2),
+            max=round(float(upper[i]) + pad, 2),
+            step=0.005,
+            description=f"target {axis}",
+            continuous_update=True,
+            readout_format=".3f",
+            style=_SLIDER_STYLE,
+            layout=_SLIDER_LAYOUT,
+        )
+        for i, axis in enumerate("xyz")
+    )
+    for axis, slider in zip("xyz", sliders):
+        slider.add_class("skinlab-ik-slider")
+        slider.add_class(f"skinlab-ik-target-{axis}")
+    return sliders
 
 
 class IKControls(PoseSource):
@@ -89,19 +128,9 @@ class IKControls(PoseSource):
         super().__init__()
         check_instance(skeleton, "skeleton", Skeleton)
         check_rigid_skeleton(skeleton, ik.RIGID_ONLY)
-        if effectors is None and not all(end in skeleton.names for end, _ in HUMANOID_EFFECTORS.values()):
-            raise ValueError(
-                "effectors: the default effectors are the humanoid's hands and feet "
-                f"({', '.join(end for end, _ in HUMANOID_EFFECTORS.values())}), which this skeleton lacks; "
-                "pass effectors={label: (end bone, chain length)}"
-            )
+        self.effectors = _checked_effectors(effectors, skeleton)
         self._skeleton = skeleton.copy()
         self._bind = self._skeleton.forward_kinematics()
-        self.effectors = dict(HUMANOID_EFFECTORS if effectors is None else effectors)
-        if not self.effectors:
-            raise ValueError("effectors: give at least one {label: (end bone, chain length)}")
-        for end, length in self.effectors.values():
-            ik.chain_bones(self._skeleton, end, length)
         self.limits = None if limits is None else dict(limits)
         effector = (
             next(iter(self.effectors)) if effector is None else check_choice(effector, "effector", self.effectors)
@@ -121,24 +150,7 @@ class IKControls(PoseSource):
             disabled=limits is None,
             indent=False,
         )
-        lower, upper = self._bind.heads.min(axis=0), self._bind.heads.max(axis=0)
-        pad = 0.35 * float(np.max(upper - lower))
-        self.x, self.y, self.z = (
-            w.FloatSlider(
-                min=round(float(lower[i]) - pad, 2),
-                max=round(float(upper[i]) + pad, 2),
-                step=0.005,
-                description=f"target {axis}",
-                continuous_update=True,
-                readout_format=".3f",
-                style=_SLIDER_STYLE,
-                layout=_SLIDER_LAYOUT,
-            )
-            for i, axis in enumerate("xyz")
-        )
-        for i, slider in enumerate((self.x, self.y, self.z)):
-            slider.add_class("skinlab-ik-slider")
-            slider.add_class(f"skinlab-ik-target-{'xyz'[i]}")
+        self.x, self.y, self.z = _target_sliders(self._bind)
         self.readout = w.HTML(layout=w.Layout(width="330px"))
         self.readout.add_class("skinlab-ik-readout")
         self._lock = threading.Lock()

@@ -289,22 +289,7 @@ class ThreeView(Panel):
         material = p3.MeshLambertMaterial(vertexColors="VertexColors", side="DoubleSide")
         self.mesh = p3.Mesh(geometry, material)
         self._sent_binding = binding
-        shape = _bone_geometry()
-        self.bone_objects = []
-        for i, rgb in enumerate(bone_colors(pose.n_bones)):
-            position, quaternion, scale = bone_transform(pose, i)
-            bone_material = p3.MeshLambertMaterial(color=_hex(rgb), depthTest=False, transparent=True, opacity=0.9)
-            bone = p3.Mesh(
-                shape,
-                bone_material,
-                position=position,
-                quaternion=quaternion,
-                scale=scale,
-                renderOrder=1,
-                visible=bool(show_bones),
-            )
-            self.bone_objects.append(bone)
-            self._sent_bones[i] = (position, quaternion)
+        self._build_bones(pose, show_bones)
         lower, upper = binding.mesh.bounds()
         centre = 0.5 * (lower + upper)
         radius = 0.5 * float(np.linalg.norm(upper - lower))
@@ -343,6 +328,25 @@ class ThreeView(Panel):
             camera=self.camera, scene=self.scene, controls=[self.orbit], width=width, height=height, antialias=True
         )
         self.renderer.add_class("skinlab-three-canvas")
+
+    def _build_bones(self, pose: Pose, show_bones: bool) -> None:
+        """One coloured octahedron per bone, placed by ``pose`` (:attr:`bone_objects`)."""
+        shape = _bone_geometry()
+        self.bone_objects = []
+        for i, rgb in enumerate(bone_colors(pose.n_bones)):
+            position, quaternion, scale = bone_transform(pose, i)
+            bone_material = p3.MeshLambertMaterial(color=_hex(rgb), depthTest=False, transparent=True, opacity=0.9)
+            bone = p3.Mesh(
+                shape,
+                bone_material,
+                position=position,
+                quaternion=quaternion,
+                scale=scale,
+                renderOrder=1,
+                visible=bool(show_bones),
+            )
+            self.bone_objects.append(bone)
+            self._sent_bones[i] = (position, quaternion)
 
     def _toggle_bones(self, change) -> None:
         for bone in self.bone_objects:
