@@ -1,7 +1,7 @@
 """Slider groups shared by the panels: joint rotations, the camera, the binding options.
 
 Each group owns its ipywidgets and turns their values into skinlab objects (quaternions,
-:class:`~skinlab.Pose`, :class:`~skinlab.camera.Camera`, binding options). Several panels may
+:class:`~skinlab.Pose`, :class:`~skinlab.render.camera.Camera`, binding options). Several panels may
 observe the same group: one set of pose sliders drives the rendered image, the comparison of
 1 to 4 bones per vertex and the three.js view together.
 """
@@ -18,9 +18,10 @@ import numpy as np
 from skinlab.core.binding import BIND_METHODS, Binding, bind
 from skinlab.core.mesh import Mesh
 from skinlab.core.posing import bend_twist, joint_rotation
-from skinlab.core.skeleton import Pose, Skeleton
+from skinlab.core.skeleton import Skeleton
 from skinlab.core.validation import check_choice, check_instance, check_int, check_real
 from skinlab.render.camera import Camera
+from skinlab.ui._base import Observable, PoseSource
 
 __all__ = [
     "progress_bar",
@@ -57,31 +58,22 @@ def format_quaternion(q, digits: int = 3) -> str:
     return "(" + ", ".join(f"{v:.{digits}f}" for v in np.round(values, digits) + 0.0) + ")"
 
 
-class _Observable:
-    """Callbacks without arguments, called after any value change of a group."""
-
-    def __init__(self):
-        self._callbacks: list = []
-        self._quiet = 0
-
-    def observe(self, callback) -> None:
-        """Call ``callback()`` (no arguments) after every change."""
-        if not callable(callback):
-            raise TypeError(f"callback: expected a callable, got {type(callback).__name__}")
-        self._callbacks.append(callback)
-
-    def unobserve(self, callback) -> None:
-        """Stop calling ``callback``."""
-        self._callbacks = [c for c in self._callbacks if c is not callback]
-
-    def _notify(self, change=None) -> None:
-        if self._quiet:
-            return
-        for callback in list(self._callbacks):
-            callback()
+def _checked_bones(bones, names) -> tuple:
+    """``bones`` (None: all of ``names``; one name; or names) as a non-empty tuple of known bone names."""
+    if bones is None:
+        bones = names
+    elif isinstance(bones, str):
+        bones = (bones,)
+    bones = tuple(bones)
+    unknown = [b for b in bones if b not in names]
+    if unknown:
+        raise KeyError(f"bones: no bones called {unknown}; the skeleton has {list(names)}")
+    if not bones:
+        raise ValueError("bones: choose at least one bone")
+    return bones
 
 
-class PoseControls(_Observable):
+class PoseControls(PoseSource):
     """Sliders bending and twisting the joints of a skeleton, composed as quaternions.
 
     For every chosen bone three sliders give angles in degrees: bend about the bone's local X
@@ -119,56 +111,45 @@ class PoseControls(_Observable):
         self._skeleton = skeleton.copy()
         self._rest = self._skeleton.rotations
         self._composed: dict = {}
-        names = self._skeleton.names
-        if bones is None:
-            bones = names
-        elif isinstance(bones, str):
-            bones = (bones,)
-        bones = tuple(bones)
-        unknown = [b for b in bones if b not in names]
-        if unknown:
-            raise KeyError(f"bones: no bones called {unknown}; the skeleton has {list(names)}")
-        if not bones:
-            raise ValueError("bones: choose at least one bone")
-        self.bones = bones
+        self.bones = _checked_bones(bones, self._skeleton.names)
         limit = check_real(limit, "limit", positive=True)
         step = check_real(step, "step", positive=True)
         self.sliders = {}
         self.readouts = {}
-        rows = []
-        for bone in bones:
-            group = {
-                angle: w.FloatSlider(
-                    value=0.0,
-                    min=-limit,
-                    max=limit,
-                    step=step,
-                    description=_ANGLE_LABELS[angle],
-                    continuous_update=True,
-                    readout_format=".0f",
-                    layout=w.Layout(width="330px"),
-                    style={"description_width": "56px"},
-                )
-                for angle in _ANGLES
-            }
-            for angle, slider in group.items():
-                slider.observe(lambda change, b=bone: self._changed(b), names="value")
-                slider.add_class("skinlab-joint-slider")
-                slider.add_class(f"skinlab-joint-{bone}-{angle}")
-            self.sliders[bone] = group
-            self.readouts[bone] = w.HTML(self._readout_html(bone), layout=w.Layout(width="330px"))
-            title = w.HTML(f"<b>{bone}</b>")
-            rows.append(
-                w.VBox(
-                    [title, *group.values(), self.readouts[bone]],
-                    layout=w.Layout(border="1px solid #ddd", padding="2px 4px", margin="2px 0", flex="0 0 auto"),
-                )
-            )
+        rows = [self._bone_row(bone, limit, step) for bone in self.bones]
         self.reset_button = w.Button(description="reset pose", icon="undo", tooltip="all joint sliders back to 0")
         self.reset_button.on_click(lambda _: self.reset())
         box = w.VBox(rows, layout=w.Layout(max_height="440px", overflow="hidden auto", width="360px"))
         self.widget = w.VBox(
             [w.HTML("<b>Pose</b> (degrees; q = rest · bend · twist, w first)"), box, self.reset_button]
+        )
+
+    def _bone_row(self, bone: str, limit: float, step: float) -> w.VBox:
+        """One bone's three sliders and its quaternion readout, kept in ``sliders`` and ``readouts``."""
+        group = {
+            angle: w.FloatSlider(
+                value=0.0,
+                min=-limit,
+                max=limit,
+                step=step,
+                description=_ANGLE_LABELS[angle],
+                continuous_update=True,
+                readout_format=".0f",
+                layout=w.Layout(width="330px"),
+                style={"description_width": "56px"},
+            )
+            for angle in _ANGLES
+        }
+        for angle, slider in group.items():
+            slider.observe(lambda change, b=bone: self._changed(b), names="value")
+            slider.add_class("skinlab-joint-slider")
+            slider.add_class(f"skinlab-joint-{bone}-{angle}")
+        self.sliders[bone] = group
+        self.readouts[bone] = w.HTML(self._readout_html(bone), layout=w.Layout(width="330px"))
+        title = w.HTML(f"<b>{bone}</b>")
+        return w.VBox(
+            [title, *group.values(), self.readouts[bone]],
+            layout=w.Layout(border="1px solid #ddd", padding="2px 4px", margin="2px 0", flex="0 0 auto"),
         )
 
     # ----------------------------------------------------------------- values
@@ -226,26 +207,6 @@ class PoseControls(_Observable):
             rotations[self._skeleton.index(bone)] = self.rotation(bone)
         return rotations
 
-    def pose_for(self, rotations) -> Pose:
-        """Forward kinematics of the skeleton with the given relative rotations (any thread).
-
-        Parameters
-        ----------
-        rotations : array_like, shape (n_bones, 4)
-            w-first, e.g. from :meth:`rotations`.
-
-        Returns
-        -------
-        Pose
-        """
-        skeleton = self._skeleton.copy()
-        skeleton.set_rotations(rotations)
-        return skeleton.forward_kinematics()
-
-    def pose(self) -> Pose:
-        """Forward kinematics of the current slider values."""
-        return self.pose_for(self.rotations())
-
     def posed_skeleton(self) -> Skeleton:
         """A copy of the skeleton with the current slider rotations set."""
         skeleton = self._skeleton.copy()
@@ -285,13 +246,13 @@ class PoseControls(_Observable):
         self.readouts[bone].value = self._readout_html(bone)
 
 
-class CameraControls(_Observable):
+class CameraControls(Observable):
     """Azimuth, elevation and zoom sliders for an orbit camera.
 
     Parameters
     ----------
     azimuth, elevation : float
-        Degrees (see :class:`skinlab.camera.Camera`).
+        Degrees (see :class:`skinlab.render.camera.Camera`).
     zoom : float
         Magnification; the camera distance is the framing distance divided by ``zoom``.
 
@@ -365,7 +326,7 @@ class CameraControls(_Observable):
         )
 
 
-class BindingControls(_Observable):
+class BindingControls(Observable):
     """Binding options (method, falloff exponent, bones per vertex) and display options.
 
     Parameters
@@ -491,7 +452,7 @@ class BindingControls(_Observable):
         self._notify()
 
     def color_spec(self):
-        """The ``color`` argument for :meth:`skinlab.rendering.Renderer.render`.
+        """The ``color`` argument for :meth:`skinlab.render.renderer.Renderer.render`.
 
         Returns
         -------
