@@ -556,3 +556,14 @@ def test_bad_version_2_files_name_the_problem(edit, message):
     edit(data)
     with pytest.raises(ValueError, match=message):
         SkeletonAnimation.from_dict(data)
+
+
+def test_the_humanoid_clips_old_path_warns_and_gives_the_moved_functions():
+    from skinlab.core import animation
+    from skinlab.models import clips
+
+    for name in ("walk_cycle", "wave"):
+        with pytest.warns(DeprecationWarning, match=f"skinlab.core.animation.{name} is deprecated"):
+            assert getattr(animation, name) is getattr(clips, name)
+    with pytest.raises(AttributeError, match="no_such_clip"):
+        animation.no_such_clip  # noqa: B018

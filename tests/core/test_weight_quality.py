@@ -128,3 +128,18 @@ def test_a_report_on_a_body_that_is_not_the_humanoid():
     assert "vertex pair of legs" in report.table().splitlines()[0]
     with pytest.raises(TypeError, match="parts"):
         wq.weight_report(mesh, skeleton, ("distance",), parts=dict(legs))
+
+
+def test_the_old_module_gives_the_humanoid_parts_from_models():
+    import importlib
+    import sys
+
+    from skinlab.models import HUMANOID_PARTS
+
+    sys.modules.pop("skinlab.core.weight_quality", None)
+    with pytest.warns(DeprecationWarning, match="skinlab.core.weight_quality is deprecated"):
+        old = importlib.import_module("skinlab.core.weight_quality")
+    assert old.HUMANOID_PARTS is HUMANOID_PARTS
+    assert old.LEAKS == HUMANOID_PARTS.leaks and old.JOINTS == HUMANOID_PARTS.joints
+    with pytest.raises(AttributeError, match="FINGERS_X"):
+        old.FINGERS_X  # noqa: B018

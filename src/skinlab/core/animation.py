@@ -40,10 +40,12 @@ clips, :func:`skinlab.models.walk_cycle` and :func:`skinlab.models.wave`, are in
 
 from __future__ import annotations
 
+import importlib
 import json
 import math
 import numbers
 import re
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -1086,3 +1088,19 @@ def helix_twist(
         offset = quat.from_axis_angle(BONE_DIRECTION, angle)
         animation.add_key_rotations(k * duration / n_keys, quat.multiply(rest, offset))
     return animation
+
+
+_MOVED = {"walk_cycle": "skinlab.models.clips", "wave": "skinlab.models.clips"}
+"""Names that left this module for a layer above it, found there for one release with a warning."""
+
+
+def __getattr__(name: str):
+    """``walk_cycle`` and ``wave``, the humanoid's clips, moved to :mod:`skinlab.models.clips`."""
+    if name not in _MOVED:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    warnings.warn(
+        f"skinlab.core.animation.{name} is deprecated: use skinlab.{name} or {_MOVED[name]}.{name}",
+        DeprecationWarning,
+        stacklevel=2,
+    )
+    return getattr(importlib.import_module(_MOVED[name]), name)

@@ -5,6 +5,7 @@ leaks and joints (``HUMANOID_PARTS``, ``LEAKS``, ``JOINTS``) are model knowledge
 :data:`skinlab.models.HUMANOID_PARTS` (``.leaks``, ``.joints``).
 """
 
+import importlib
 import warnings
 
 from skinlab.core.weights.quality import (
@@ -35,3 +36,15 @@ warnings.warn(
     DeprecationWarning,
     stacklevel=2,
 )
+
+
+_MOVED = {"HUMANOID_PARTS": None, "LEAKS": "leaks", "JOINTS": "joints"}
+"""The humanoid's parts, leaks and joints: :data:`skinlab.models.HUMANOID_PARTS` and its fields."""
+
+
+def __getattr__(name: str):
+    """The humanoid's ``HUMANOID_PARTS``, ``LEAKS`` and ``JOINTS``, now in :mod:`skinlab.models`."""
+    if name not in _MOVED:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    parts = importlib.import_module("skinlab.models").HUMANOID_PARTS
+    return parts if _MOVED[name] is None else getattr(parts, _MOVED[name])
