@@ -10,6 +10,8 @@ from hypothesis import strategies as st
 import skinlab
 from skinlab.core import _scalar, ik
 from skinlab.core import quaternion as quat
+from skinlab.core.ik.chain import read_chain
+from skinlab.core.ik.turns import hinge_to_reach
 from strategies import random_skeleton, random_unit_quaternions, unit_quaternions, vectors
 
 
@@ -193,6 +195,20 @@ def test_cone_projection_stays_in_the_cone_and_twist_range(q, angle, twist_low, 
     assert cone.violation(allowed) < 1e-7
 
 
+@given(unit_quaternions, st.floats(0.0, math.pi), st.floats(-math.pi, 0.0), st.floats(0.0, math.pi))
+def test_hinge_and_cone_measure_a_violation_as_the_angle_to_their_projection(q, angle, low, high):
+    cone_rest = quat.from_axis_angle([1, 0, 0], 0.3)
+    for limit in (ik.Hinge((0.0, 0.6, 0.8), low, high), ik.Cone(angle, low, high, cone_rest)):
+        assert isinstance(limit, ik.JointLimit)
+        projected = limit.project(q)
+        unit = np.asarray(q) / np.linalg.norm(q)
+        expected = 2.0 * math.acos(min(1.0, abs(float(unit @ projected))))
+        assert limit.violation(q) == pytest.approx(expected, abs=1e-12)
+        assert limit.violation(projected) < 1e-6
+        # tuples in, tuples out: nearest() is project() without the checks
+        np.testing.assert_allclose(limit.nearest(tuple(unit)), projected, atol=1e-15)
+
+
 def at_or_inside(rng, low, high):
     """An angle of ``[low, high]``: a third exactly at a stop, a third within 2 degrees of one, a third anywhere."""
     kind = rng.integers(3)
@@ -319,9 +335,9 @@ def test_the_ccd_hinge_step_sets_the_distance_to_the_joint_above_by_the_law_of_c
     skeleton, limits = humanoid
     names = ik.chain_bones(skeleton, "shin_l", 2)
     for distance in (0.3, 0.5, 0.7, 0.81):
-        chain = ik._read_chain(skeleton, names, limits)
+        chain = read_chain(skeleton, names, limits)
         end = _scalar.sub(chain.points[2], chain.points[1])
-        ik._hinge_to_reach(chain, 1, end, distance)
+        hinge_to_reach(chain, 1, end, distance)
         pose_end = np.array(chain.points[1]) + _scalar.qrotate(chain.seg[1], chain.world[1])
         assert np.linalg.norm(pose_end - np.array(chain.points[0])) == pytest.approx(distance, abs=1e-12)
         assert limits["shin_l"].violation(chain.rel[1]) < 1e-9
