@@ -9,6 +9,7 @@ import skinlab
 from skinlab.formats import skinlab_json
 from skinlab.formats.skinlab_json import animation as animation_format
 from skinlab.formats.skinlab_json import skeleton as skeleton_format
+from skinlab.formats.skinlab_json.source import JsonSource
 
 
 def _walk():
@@ -61,9 +62,9 @@ def test_each_step_moves_one_version_and_version_1_means_the_version_2_defaults(
     _, walk = _walk()
     data = skinlab_json.animation_to_dict(walk)
     assert data["version"] == 1
-    two = animation_format._UPGRADES[1](data, skinlab.core._io.JsonSource("walk"))
+    two = animation_format._UPGRADES[1](data, JsonSource("walk"))
     assert two["version"] == 2 and (two["translated"], two["frame_time"], two["interpolation"]) == ([], None, "slerp")
-    three = animation_format._UPGRADES[2](two, skinlab.core._io.JsonSource("walk"))
+    three = animation_format._UPGRADES[2](two, JsonSource("walk"))
     assert three["version"] == 3 and "keys" not in three and len(three["tracks"]) == walk.n_bones
     assert data["version"] == 1 and "tracks" not in data  # the steps copy, they do not edit the document
 

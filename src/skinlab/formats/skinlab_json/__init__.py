@@ -13,12 +13,13 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from skinlab.core._io import JsonSource, atomic_write_text, read_json
+from skinlab.core._io import atomic_write_text
 from skinlab.core.animation import ANIMATION_FORMAT, SkeletonAnimation
 from skinlab.core.rig import Rig
 from skinlab.core.skeleton import SKELETON_FORMAT, Skeleton
 from skinlab.formats.skinlab_json.animation import animation_from_dict, animation_to_dict, animation_to_json
 from skinlab.formats.skinlab_json.skeleton import skeleton_from_dict, skeleton_to_dict
+from skinlab.formats.skinlab_json.source import JsonSource, read_json
 
 __all__ = [
     "load_skinlab_json",

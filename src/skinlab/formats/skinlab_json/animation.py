@@ -21,10 +21,10 @@ import math
 import numbers
 import re
 
-from skinlab.core._io import JsonSource
 from skinlab.core.animation import ANIMATION_FORMAT, ANIMATION_VERSION, ANIMATION_VERSIONS, SkeletonAnimation
 from skinlab.core.tracks import TIME_TOLERANCE, Track
 from skinlab.core.validation import check_real
+from skinlab.formats.skinlab_json.source import JsonSource
 
 __all__ = ["animation_to_dict", "animation_to_json", "animation_from_dict"]
 

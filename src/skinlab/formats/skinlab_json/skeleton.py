@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from skinlab.core._io import JsonSource
 from skinlab.core.skeleton import SKELETON_FORMAT, SKELETON_VERSION, SKELETON_VERSIONS, Skeleton
+from skinlab.formats.skinlab_json.source import JsonSource
 
 __all__ = ["skeleton_to_dict", "skeleton_from_dict"]
 

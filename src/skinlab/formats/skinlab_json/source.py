@@ -1,0 +1,130 @@
+"""Reading a JSON document so that errors name the file and the line of the offending part."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+from typing import NoReturn
+
+__all__ = ["read_json", "JsonSource"]
+
+
+def read_json(path) -> tuple[object, str]:
+    """Read a UTF-8 JSON file.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+
+    Returns
+    -------
+    data : object
+        The parsed JSON.
+    text : str
+        The file's text, for error messages that name a line.
+
+    Raises
+    ------
+    ValueError
+        Malformed JSON: ``"<path>, line <n>: malformed JSON (<reason>)"``.
+    """
+    path = Path(path)
+    text = path.read_text(encoding="utf-8")
+    try:
+        return json.loads(text), text
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{path}, line {exc.lineno}: malformed JSON ({exc.msg})") from None
+
+
+class JsonSource:
+    """Where a parsed JSON document came from, for errors that name the file and the line.
+
+    Parameters
+    ----------
+    source : str
+        The file name (or a description such as ``"skeleton data"``) every message starts with.
+    text : str, optional
+        The document's JSON text. Without it, messages name ``source`` only.
+    """
+
+    def __init__(self, source: str, text: str | None = None):
+        self.source = source
+        self.text = text
+
+    def find(self, pattern: str, n: int = 0, start: int | None = 0) -> int | None:
+        """Character offset of the ``n``-th (0-based) match of the regular expression ``pattern``.
+
+        Parameters
+        ----------
+        pattern : str
+            A regular expression; with a group, the offset is where group 1 starts.
+        n : int
+            Which match, counting from 0.
+        start : int, optional
+            Search from this offset on; ``None`` (an earlier search that found nothing) finds
+            nothing.
+
+        Returns
+        -------
+        int or None
+            ``None`` without text, without ``start`` or with fewer than ``n + 1`` matches.
+        """
+        if self.text is None or start is None:
+            return None
+        for k, match in enumerate(re.compile(pattern).finditer(self.text, start)):
+            if k == n:
+                return match.start(1 if match.re.groups else 0)
+        return None
+
+    def line(self, offset: int) -> int:
+        """1-based line number of character ``offset`` in the text."""
+        return self.text.count("\n", 0, offset) + 1
+
+    def fail(self, message: str, at: int | None = None) -> NoReturn:
+        """Raise ``ValueError("<source>, line <n>: <message>")``.
+
+        Parameters
+        ----------
+        message : str
+        at : int, optional
+            Character offset of the offending part (from :meth:`find`); without it, or without
+            text, the message names the source only.
+        """
+        where = self.source if at is None or self.text is None else f"{self.source}, line {self.line(at)}"
+        raise ValueError(f"{where}: {message}")
+
+    def check_header(self, data, format_name: str, version, kind: str) -> dict:
+        """Check that ``data`` is a JSON object with the expected ``"format"`` and ``"version"``.
+
+        Parameters
+        ----------
+        data : object
+            The parsed document.
+        format_name : str
+            The expected ``"format"`` field, such as ``"skinlab-skeleton"``.
+        version : int or tuple of int
+            The ``"version"`` (or the versions) this skinlab reads.
+        kind : str
+            What the file holds, for messages (``"skeleton"``, ``"animation"``).
+
+        Returns
+        -------
+        dict
+            ``data``.
+
+        Raises
+        ------
+        ValueError
+            Not an object, another format or another version (see :meth:`fail`).
+        """
+        if not isinstance(data, dict):
+            self.fail("expected a JSON object at the top level")
+        if data.get("format") != format_name:
+            self.fail(f"not a skinlab {kind} file (format is {data.get('format')!r}, expected {format_name!r})")
+        versions = version if isinstance(version, tuple) else (version,)
+        found = data.get("version")
+        if isinstance(found, bool) or found not in versions:
+            readable = f"version {versions[0]}" if len(versions) == 1 else f"versions {versions[0]} to {versions[-1]}"
+            self.fail(f"unknown {kind} format version {found!r}; this skinlab reads {readable}")
+        return data
