@@ -75,3 +75,18 @@ def test_bad_normals():
         skinlab.Mesh(positions, triangles, normals=np.ones((3, 3)))
     with pytest.raises(ValueError, match="normals: zero-length normal at vertex 0"):
         skinlab.Mesh(positions, triangles, normals=np.zeros((8, 3)))
+
+
+def test_validate_false_keeps_the_checked_arrays_and_freezes_them():
+    rng = np.random.default_rng(3)
+    positions = rng.normal(size=(12, 3))
+    triangles = rng.integers(0, 12, size=(8, 3)).astype(np.int64)
+    checked = skinlab.Mesh(positions, triangles)
+    trusted = skinlab.Mesh(positions, triangles, validate=False)
+    assert trusted.positions is positions and trusted.triangles is triangles
+    assert not positions.flags.writeable and not triangles.flags.writeable
+    np.testing.assert_allclose(trusted.normals, checked.normals)  # computed as the checked mesh's
+    normals = checked.normals.copy()
+    assert skinlab.Mesh(positions, triangles, normals, validate=False).normals is normals
+    with pytest.raises(ValueError, match="read-only"):
+        trusted.positions[0, 0] = 1.0

@@ -264,3 +264,29 @@ def test_the_documented_version_3_track_reads_as_a_track():
     track = SkeletonAnimation.from_dict(data).rotation_track(entry["bone"])
     assert (track.interpolation, track.n_keys) == ("cubic", 2)
     np.testing.assert_allclose(track.sample(0.5), Q.normalize(entry["values"][1]))
+
+
+def test_validate_false_keeps_the_arrays_and_samples_as_the_checked_track():
+    rng = np.random.default_rng(11)
+    times = np.cumsum(rng.uniform(0.1, 1.0, size=6))
+    values = Q.normalize(rng.normal(size=(6, 4)))
+    checked = Track(times, values, "slerp")
+    trusted = Track(times, values, "slerp", validate=False)
+    assert trusted.times is times and trusted.values is values
+    assert not times.flags.writeable and not values.flags.writeable
+    t = rng.uniform(-1.0, times[-1] + 1.0, size=20)
+    np.testing.assert_allclose(trusted.sample(t), checked.sample(t))
+
+
+def test_from_tracks_without_validation_is_the_checked_animation():
+    rng = np.random.default_rng(12)
+    names = ("root", "arm")
+    rotations = {n: Track(np.cumsum(rng.uniform(0.1, 1, 4)), Q.normalize(rng.normal(size=(4, 4)))) for n in names}
+    translations = {"arm": Track([0.0, 1.0], rng.normal(size=(2, 3)), "linear")}
+    checked = SkeletonAnimation.from_tracks(names, rotations, translations, interpolation="nlerp")
+    trusted = SkeletonAnimation.from_tracks(names, rotations, translations, interpolation="nlerp", validate=False)
+    assert trusted.names == checked.names and trusted.translated == ("arm",)
+    assert trusted.rotation_track("arm") is rotations["arm"]
+    for t in (0.0, 0.4, 1.7, 9.0):
+        np.testing.assert_allclose(trusted.sample(t), checked.sample(t))
+        np.testing.assert_allclose(trusted.sample_translations(t), checked.sample_translations(t))

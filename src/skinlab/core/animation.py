@@ -245,19 +245,6 @@ class SkeletonAnimation:
         self._cache: dict = {}
 
     @classmethod
-    def _trusted(
-        cls, names: tuple, rotations: list, translated: tuple, translations: list, interpolation: str
-    ) -> SkeletonAnimation:
-        """:meth:`from_tracks` without its checks, for a reader that made the tracks itself: distinct
-        bone ``names`` (a skeleton's), one rotation :class:`Track` per bone in their order, the
-        ``translated`` bones' translation tracks in theirs, a valid ``interpolation``."""
-        animation = cls.__new__(cls)
-        animation._assign(names, 0.0, translated, None, interpolation)
-        animation._rotation_tracks = list(rotations)
-        animation._translation_tracks = list(translations)
-        return animation
-
-    @classmethod
     def from_tracks(
         cls,
         names,
@@ -266,6 +253,7 @@ class SkeletonAnimation:
         loop_gap: float = 0.0,
         frame_time=None,
         interpolation: str = "slerp",
+        validate: bool = True,
     ) -> SkeletonAnimation:
         """An animation whose tracks keep their own key times and interpolations (a glTF file's).
 
@@ -280,11 +268,24 @@ class SkeletonAnimation:
         loop_gap, frame_time, interpolation
             As in :class:`SkeletonAnimation`; ``interpolation`` is used by the tracks without
             one of their own.
+        validate : bool
+            ``False`` skips the checks, for tracks a file reader has made itself (as trimesh's
+            ``process=False``). The caller then promises: ``names`` distinct valid bone names
+            (a skeleton's), ``rotations`` one rotation :class:`Track` per name,
+            ``translations`` translation tracks of some of them, ``loop_gap`` a float >= 0,
+            ``frame_time`` ``None`` or a float > 0 and ``interpolation`` one of
+            :data:`INTERPOLATIONS`.
 
         Returns
         -------
         SkeletonAnimation
         """
+        if not validate:
+            animation = cls.__new__(cls)
+            animation._assign(tuple(names), loop_gap, tuple(translations or ()), frame_time, interpolation)
+            animation._rotation_tracks = [rotations[n] for n in animation.names]
+            animation._translation_tracks = [translations[n] for n in animation.translated]
+            return animation
         check_instance(rotations, "rotations", dict)
         translations = {} if translations is None else check_instance(translations, "translations", dict)
         animation = cls(

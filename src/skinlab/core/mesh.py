@@ -77,13 +77,26 @@ class Mesh:
         Vertex indices, each in ``0 .. n-1``, counter-clockwise seen from outside.
     normals : array_like, shape (n, 3), optional
         Vertex normals; normalised here. Computed with :func:`compute_normals` when omitted.
+    validate : bool
+        ``False`` skips the checks and the copies, for arrays a file reader has checked itself
+        (as trimesh's ``process=False``). The caller then promises: ``positions`` a float64
+        array (n, 3), finite, n >= 1; ``triangles`` an int64 array (m, 3) of indices in
+        ``0 .. n-1``; ``normals`` omitted or a float64 array (n, 3) of unit rows. The mesh
+        keeps those very arrays and makes them read-only, so the caller hands them over.
 
-    The arrays are copied in, so editing the caller's arrays later does not change the mesh,
-    and they are read-only: writing into them raises ``ValueError``. For a changed mesh, build a
-    new one (``Mesh(mesh.positions * 2, mesh.triangles)``).
+    Unless ``validate=False``, the arrays are copied in, so editing the caller's arrays later
+    does not change the mesh; they are read-only either way: writing into them raises
+    ``ValueError``. For a changed mesh, build a new one (``Mesh(mesh.positions * 2, mesh.triangles)``).
     """
 
-    def __init__(self, positions, triangles, normals=None):
+    def __init__(self, positions, triangles, normals=None, *, validate: bool = True):
+        if not validate:
+            if normals is None:
+                normals = compute_normals(positions, triangles)
+            for array in (positions, triangles, normals):
+                array.flags.writeable = False
+            self._positions, self._triangles, self._normals = positions, triangles, normals
+            return
         positions = as_float_array(positions, "positions", last_dim=3, ndim=2)
         if positions.shape[0] == 0:
             raise ValueError("positions: a mesh needs at least one vertex")
@@ -115,17 +128,6 @@ class Mesh:
             if np.any(length < 1e-12):
                 raise ValueError(f"normals: zero-length normal at vertex {int(np.argmin(length))}")
             self._normals = frozen_copy(normals / length)
-
-    @classmethod
-    def _from_checked(cls, positions: np.ndarray, triangles: np.ndarray, normals: np.ndarray) -> Mesh:
-        """The mesh of arrays a reader has checked itself, without copying them: float64
-        ``positions (n, 3)``, finite, n >= 1; int64 ``triangles (m, 3)`` in ``0 .. n-1``; float64
-        unit ``normals (n, 3)``. They become read-only."""
-        mesh = cls.__new__(cls)
-        for array in (positions, triangles, normals):
-            array.flags.writeable = False
-        mesh._positions, mesh._triangles, mesh._normals = positions, triangles, normals
-        return mesh
 
     @property
     def positions(self) -> np.ndarray:

@@ -527,6 +527,7 @@ class Skeleton:
         root_position=(0.0, 0.0, 0.0),
         linear=None,
         pre_linear=None,
+        validate: bool = True,
     ) -> Skeleton:
         """A skeleton from per-bone arrays, checked in one pass (the file readers build rigs so).
 
@@ -554,6 +555,13 @@ class Skeleton:
             Each bone's static linear map (``None`` for the identity); default none.
         pre_linear : sequence of (array_like of shape (3, 3) or None), length n, optional
             Each bone's static pre-linear map (``None`` for the identity); default none.
+        validate : bool
+            ``False`` skips every check, for arrays a reader has checked itself. The caller
+            then promises: ``names`` n unique valid names, ``parents`` n ints in topological
+            order (``-1`` first), ``lengths (n,)`` finite and >= 0, ``rotations (n, 4)`` (and
+            ``frame_rotations``) finite unit w-first quaternions, ``offsets (n, 3)`` finite,
+            ``linear``/``pre_linear`` ``None`` or n entries each ``None`` or a (3, 3) float
+            array with a positive determinant, not the identity.
 
         Returns
         -------
@@ -568,6 +576,19 @@ class Skeleton:
             length, a zero quaternion, NaN or wrong shapes; the message names the argument and,
             where it is one bone's, the bone.
         """
+        if not validate:
+            n = len(names)
+            return cls._from_checked(
+                list(names),
+                [int(p) for p in parents],
+                np.asarray(lengths, dtype=np.float64),
+                rotations,
+                offsets,
+                frame_rotations,
+                cls(root_position),
+                [None] * n if linear is None else list(linear),
+                [None] * n if pre_linear is None else list(pre_linear),
+            )
         names = [cls._check_name(name) for name in names]
         n = len(names)
         if n == 0:

@@ -81,6 +81,15 @@ class Track:
     in_tangents, out_tangents : array_like, shape (k, 4) or (k, 3), optional
         The Hermite tangents ``a_k`` and ``b_k`` (value per second, w-first for rotations);
         required for ``"cubic"`` and only allowed with it.
+    validate : bool
+        ``False`` skips the checks, the normalising and the copies, for arrays a file reader
+        has checked itself (as trimesh's ``process=False``). The caller then promises:
+        ``times`` a float64 array (k,), k >= 1, >= 0 and increasing by more than
+        :data:`TIME_TOLERANCE`; ``values`` a float64 array (k, 4) of unit w-first quaternions
+        (any non-zero ones for ``"cubic"``) or (k, 3); ``interpolation`` one of the names
+        above or ``None``; tangents float64 arrays shaped like ``values`` exactly when
+        ``"cubic"``. The track keeps those very arrays and makes them read-only (arrays may be
+        shared between tracks).
 
     Examples
     --------
@@ -94,7 +103,10 @@ class Track:
 
     __slots__ = ("_times", "_values", "_interpolation", "_in", "_out")
 
-    def __init__(self, times, values, interpolation=None, in_tangents=None, out_tangents=None):
+    def __init__(self, times, values, interpolation=None, in_tangents=None, out_tangents=None, *, validate=True):
+        if not validate:
+            self._set(times, values, interpolation, in_tangents, out_tangents)
+            return
         times = as_float_array(times, "times", ndim=1).copy()  # copied: the track's arrays become read-only
         if len(times) == 0:
             raise ValueError("times: a track needs at least one key")
@@ -129,17 +141,15 @@ class Track:
 
     def _set(self, times, values, interpolation, in_tangents, out_tangents) -> None:
         for array in (times, values, in_tangents, out_tangents):
-            if array is not None and array.flags.writeable:  # (setting the flag costs 6x reading it)
+            if array is not None:
                 array.flags.writeable = False
         self._times, self._values, self._interpolation = times, values, interpolation
         self._in, self._out = in_tangents, out_tangents
 
     @classmethod
     def _trusted(cls, times, values, interpolation=None, in_tangents=None, out_tangents=None) -> Track:
-        """A track from arrays already checked (and normalised); they become read-only."""
-        track = cls.__new__(cls)
-        track._set(times, values, interpolation, in_tangents, out_tangents)
-        return track
+        """``Track(..., validate=False)``, as :mod:`skinlab.core.animation` still spells it."""
+        return cls(times, values, interpolation, in_tangents, out_tangents, validate=False)
 
     # ------------------------------------------------------------------ properties
     @property

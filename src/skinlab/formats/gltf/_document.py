@@ -1,0 +1,296 @@
+"""The parsed glTF document: its JSON, its buffers, and its accessors read as arrays.
+
+:class:`Document` reads a ``.gltf`` or ``.glb`` file and hands out the file's parts by kind and
+index through one cache (:meth:`Document.get`), so that a buffer, a buffer view, an accessor or
+a sampler's key times is read and checked once however many channels share it. Every lookup that
+fails raises ``ValueError`` naming the file and the place in it (``accessors[3].count``).
+"""
+
+from __future__ import annotations
+
+import binascii
+import math
+import struct
+from pathlib import Path
+from urllib.parse import unquote
+
+import numpy as np
+import orjson
+import pybase64
+
+from skinlab.core.tracks import TIME_TOLERANCE
+
+__all__ = ["Document", "GLB_MAGIC", "CHUNK_JSON", "CHUNK_BIN", "COMPONENTS"]
+
+GLB_MAGIC = b"glTF"
+CHUNK_JSON = 0x4E4F534A
+CHUNK_BIN = 0x004E4942
+COMPONENTS = {
+    k: np.dtype(v) for k, v in {5120: "<i1", 5121: "<u1", 5122: "<i2", 5123: "<u2", 5125: "<u4", 5126: "<f4"}.items()
+}
+"""The numpy dtype of each glTF ``componentType``."""
+_NORMALIZE = {5120: 127.0, 5121: 255.0, 5122: 32767.0, 5123: 65535.0}
+_WIDTH = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
+_NUMBER_TYPES = {int, float}
+"""The Python types of JSON numbers (``bool`` is not one)."""
+
+
+class Document:
+    """A parsed glTF document with its buffers; every lookup names its place when it fails.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        A ``.gltf`` (UTF-8 JSON) or ``.glb`` (binary container) file.
+    """
+
+    def __init__(self, path: Path):
+        self.path = path
+        self.source = str(path)
+        raw = path.read_bytes()
+        self.binary = None
+        if raw[:4] == GLB_MAGIC or path.suffix.lower() == ".glb":
+            text, self.binary = self._glb(raw)
+        else:
+            try:
+                text = raw.decode("utf-8-sig")
+            except UnicodeDecodeError:
+                self.fail("the file is neither UTF-8 JSON nor a GLB container")
+        try:
+            self.doc = orjson.loads(text)
+        except orjson.JSONDecodeError as exc:
+            if exc.msg.startswith("depth limit"):
+                self.fail("the JSON is nested too deeply")
+            self.fail(f"line {exc.lineno}: malformed JSON ({exc.msg})")
+        if not isinstance(self.doc, dict):
+            self.fail("the top level must be a JSON object")
+        asset = self.doc.get("asset")
+        version = asset.get("version") if isinstance(asset, dict) else None
+        if not isinstance(version, str) or not version.startswith("2."):
+            self.fail(f"asset.version: this reader reads glTF 2.x, the file says {version!r}")
+        self._cache: dict = {}
+
+    def fail(self, message: str):
+        """Raise ``ValueError`` naming the file, then ``message`` (which names the place in it)."""
+        raise ValueError(f"{self.source}: {message}")
+
+    def _glb(self, raw: bytes):
+        if len(raw) < 12 or raw[:4] != GLB_MAGIC:
+            self.fail(f"GLB header: magic is {raw[:4]!r}, expected {GLB_MAGIC!r}")
+        version, length = struct.unpack_from("<II", raw, 4)
+        if version != 2:
+            self.fail(f"GLB header: container version {version}, expected 2")
+        if length != len(raw):
+            self.fail(f"GLB header: length says {length} bytes, the file has {len(raw)}")
+        chunks, offset = [], 12
+        while offset < length:
+            if offset + 8 > length:
+                self.fail(f"GLB chunk {len(chunks)}: header truncated at byte {offset}")
+            size, kind = struct.unpack_from("<II", raw, offset)
+            if offset + 8 + size > length:
+                self.fail(f"GLB chunk {len(chunks)}: length {size} runs past the end of the file")
+            chunks.append((kind, raw[offset + 8 : offset + 8 + size]))
+            offset += 8 + size
+        if not chunks or chunks[0][0] != CHUNK_JSON:
+            self.fail("GLB chunk 0: must be the JSON chunk")
+        binary = next((data for kind, data in chunks[1:] if kind == CHUNK_BIN), None)
+        try:
+            return chunks[0][1].decode("utf-8"), binary
+        except UnicodeDecodeError:
+            self.fail("GLB chunk 0: the JSON chunk is not UTF-8")
+
+    # ------------------------------------------------------------------ generic lookups
+    def get(self, kind: str, index, where: str):
+        """The file's ``kind`` number ``index``, read and checked on first use, then cached.
+
+        ``kind`` is ``"buffer"`` (bytes), ``"view"`` (``(bytes, offset, length, stride)``),
+        ``"accessor"`` (its values: an array (count, width), read-only, float64 for float or
+        normalized components, else the file's integers) or ``"times"`` (accessor ``index``
+        read as a sampler's key times: float, >= 0, strictly increasing, shape (count,)), each
+        read by the method of that name (``_view`` for ``"view"``).
+        ``where`` names the place that refers to it, for the message when ``index`` is not one.
+        """
+        key = (kind, index) if type(index) is int else None
+        if key in self._cache:
+            return self._cache[key]
+        value = getattr(self, f"_{kind}")(index, where)  # self._buffer, self._view, ...
+        if key is not None:
+            self._cache[key] = value
+        return value
+
+    def items(self, key: str) -> list:
+        """The top-level list ``key`` (``[]`` when absent)."""
+        value = self.doc.get(key, [])
+        if type(value) is not list:
+            self.fail(f"{key}: must be a list")
+        return value
+
+    def item(self, key: str, index, where: str) -> dict:
+        """The object ``key[index]``; ``where`` names the place that refers to it."""
+        items = self.items(key)
+        if type(index) is not int or not 0 <= index < len(items):
+            self.fail(f"{where}: {index!r} is not an index into {key} (0..{len(items) - 1})")
+        value = items[index]
+        if type(value) is not dict:
+            self.fail(f"{key}[{index}]: must be an object")
+        return value
+
+    def integer(self, obj: dict, key: str, where: str, default=None, low: int = 0) -> int:
+        """``obj[key]`` (``default`` when absent), an integer >= ``low``."""
+        value = obj.get(key, default)
+        if type(value) is not int or value < low:
+            self.fail(f"{where}.{key}: expected an integer >= {low}, got {value!r}")
+        return value
+
+    def floats(self, obj: dict, key: str, where: str, count: int, default: tuple) -> tuple:
+        """``obj[key]``, ``count`` finite JSON numbers, as a tuple of floats (``default`` when absent)."""
+        if key not in obj:
+            return default
+        value = obj[key]
+        if type(value) is not list or len(value) != count or not set(map(type, value)) <= _NUMBER_TYPES:
+            self.fail(f"{where}.{key}: expected {count} numbers, got {value!r}")
+        try:
+            numbers = tuple(map(float, value))
+        except OverflowError:
+            self.fail(f"{where}.{key}: an integer is too large for a float")
+        if not all(map(math.isfinite, numbers)):
+            self.fail(f"{where}.{key}: contains NaN or infinite values")
+        return numbers
+
+    # ------------------------------------------------------------------ the readers get calls
+    def _buffer(self, index: int, where: str) -> bytes:
+        buffer = self.item("buffers", index, where)
+        name = f"buffers[{index}]"
+        length = self.integer(buffer, "byteLength", name, low=1)
+        uri = buffer.get("uri")
+        if uri is None:
+            if index != 0 or self.binary is None:
+                self.fail(f"{name}.uri: missing, and only buffer 0 of a GLB may use the BIN chunk")
+            data = self.binary
+        elif type(uri) is not str:
+            self.fail(f"{name}.uri: must be a string")
+        elif uri.startswith("data:"):
+            data = self._data_uri(uri, name)
+        else:
+            target = self.path.parent / unquote(uri)
+            try:
+                data = target.read_bytes()
+            except OSError as exc:
+                self.fail(f"{name}.uri: cannot read {uri!r} ({exc.strerror or exc})")
+        if len(data) < length:
+            self.fail(f"{name}.byteLength: says {length} bytes, the data has {len(data)} (truncated)")
+        return data if len(data) == length else data[:length]
+
+    def _data_uri(self, uri: str, name: str) -> bytes:
+        head, _, payload = uri.partition(",")
+        if not head.endswith(";base64"):
+            self.fail(f"{name}.uri: only base64 data URIs are read")
+        try:
+            return pybase64.b64decode(payload, validate=True)
+        except (binascii.Error, ValueError):
+            self.fail(f"{name}.uri: the base64 data is malformed")
+
+    def _view(self, index, where: str):
+        view = self.item("bufferViews", index, where)
+        name = f"bufferViews[{index}]"
+        data = self.get("buffer", self.integer(view, "buffer", name), f"{name}.buffer")
+        offset = self.integer(view, "byteOffset", name, default=0)
+        length = self.integer(view, "byteLength", name, low=1)
+        if offset + length > len(data):
+            self.fail(f"{name}.byteLength: bytes {offset}..{offset + length} run past buffer's {len(data)} bytes")
+        stride = view.get("byteStride")
+        if stride is not None:
+            stride = self.integer(view, "byteStride", name, low=4)
+            if stride > 252 or stride % 4:
+                self.fail(f"{name}.byteStride: must be a multiple of 4 from 4 to 252, got {stride}")
+        return data, offset, length, stride
+
+    def _read(self, view_index, byte_offset: int, count: int, dtype, width: int, where: str, strided=True):
+        """A read-only (count, width) view of the buffer's bytes (the view's byteStride when ``strided``)."""
+        data, offset, length, stride = self.get("view", view_index, f"{where}.bufferView")
+        item = dtype.itemsize
+        element = item * width
+        step = (stride or element) if strided else element
+        if byte_offset % item:
+            self.fail(f"{where}.byteOffset: {byte_offset} is not a multiple of the component size {item}")
+        if step < element:
+            self.fail(f"{where}: the view's byteStride {step} is smaller than an element ({element} bytes)")
+        end = byte_offset + (count - 1) * step + element
+        if end > length:
+            self.fail(f"{where}.count: {count} elements need {end} bytes, the view has {length}")
+        return np.ndarray((count, width), dtype=dtype, buffer=data, offset=offset + byte_offset, strides=(step, item))
+
+    def _accessor(self, index, where: str) -> np.ndarray:
+        accessor = self.item("accessors", index, where)
+        name = f"accessors[{index}]"
+        component = accessor.get("componentType")
+        if type(component) is not int or component not in COMPONENTS:
+            self.fail(f"{name}.componentType: {component!r} is not a glTF component type")
+        kind = accessor.get("type")
+        if type(kind) is not str or kind not in _WIDTH:
+            self.fail(f"{name}.type: {kind!r} is not a glTF accessor type")
+        if kind in ("MAT2", "MAT3") and component != 5126:
+            self.fail(f"{name}.type: {kind} with {component} components (column padding) is not read")
+        width = _WIDTH[kind]
+        count = self.integer(accessor, "count", name, low=1)
+        dtype = COMPONENTS[component]
+        if "bufferView" in accessor:
+            offset = self.integer(accessor, "byteOffset", name, default=0)
+            values = self._read(accessor["bufferView"], offset, count, dtype, width, name)
+        else:
+            values = np.zeros((count, width), dtype=dtype)
+        if accessor.get("sparse") is not None:
+            values = self._sparse(accessor["sparse"], values, component, width, f"{name}.sparse")
+        if accessor.get("normalized", False) is True:
+            if component not in _NORMALIZE:
+                self.fail(f"{name}.normalized: only integer components can be normalized")
+            values = np.maximum(values / _NORMALIZE[component], -1.0)
+        elif component == 5126:
+            values = values.astype(np.float64)
+            if not math.isfinite(np.add.reduce(values, axis=None)):  # (float32 values cannot overflow the sum)
+                self.fail(f"{name}: element {int(np.argwhere(~np.isfinite(values))[0, 0])} is NaN or infinite")
+        values.flags.writeable = False
+        return values
+
+    def _times(self, index, where: str) -> np.ndarray:
+        times = self.get("accessor", index, f"{where}.input")
+        if times.shape[1] != 1 or times.dtype != np.float64:
+            self.fail(f"{where}.input: must be a float SCALAR accessor")
+        times = times[:, 0]
+        if times[0] < 0:
+            self.fail(f"{where}.input: key times must be >= 0, the first is {float(times[0])!r}")
+        close = times[1:] - times[:-1] <= TIME_TOLERANCE
+        if close.any():
+            k = int(np.argmax(close))
+            self.fail(
+                f"{where}.input: key times must increase by more than {TIME_TOLERANCE} s; keys {k} and {k + 1} "
+                f"are {float(times[k])!r} and {float(times[k + 1])!r}"
+            )
+        return times
+
+    def _sparse(self, sparse, values, component: int, width: int, name: str):
+        if type(sparse) is not dict:
+            self.fail(f"{name}: must be an object")
+        count = self.integer(sparse, "count", name, low=1)
+        if count > len(values):
+            self.fail(f"{name}.count: {count} is more than the accessor's {len(values)} elements")
+        indices_info, values_info = sparse.get("indices"), sparse.get("values")
+        if type(indices_info) is not dict or type(values_info) is not dict:
+            self.fail(f"{name}: needs 'indices' and 'values' objects")
+        index_type = indices_info.get("componentType")
+        if type(index_type) is not int or index_type not in (5121, 5123, 5125):
+            self.fail(f"{name}.indices.componentType: {index_type!r} is not an unsigned integer type")
+        indices = self._sparse_part(indices_info, count, COMPONENTS[index_type], 1, f"{name}.indices")
+        indices = indices[:, 0].astype(np.int64)
+        if np.any(np.diff(indices) <= 0):
+            self.fail(f"{name}.indices: must be strictly increasing")
+        if indices[-1] >= len(values):
+            self.fail(f"{name}.indices: index {int(indices[-1])} is past the accessor's {len(values)} elements")
+        values = values.copy()
+        values[indices] = self._sparse_part(values_info, count, COMPONENTS[component], width, f"{name}.values")
+        return values
+
+    def _sparse_part(self, info: dict, count: int, dtype, width: int, where: str) -> np.ndarray:
+        """A sparse accessor's ``indices`` or ``values`` (``info``), tightly packed."""
+        offset = self.integer(info, "byteOffset", where, default=0)
+        return self._read(info.get("bufferView"), offset, count, dtype, width, where, strided=False)
