@@ -38,13 +38,8 @@ def compute_normals(positions, triangles) -> np.ndarray:
     """
     positions = np.asarray(positions, dtype=np.float64)
     triangles = np.asarray(triangles, dtype=np.int64)
-    # a triangle soup (vertex k in triangle k // 3 only, as glTF's unindexed primitives): each
-    # vertex's sum is its one triangle's product, so its normal is its triangle's
-    soup = triangles.size == len(positions) and bool((triangles.ravel() == np.arange(len(positions))).all())
-    corners = positions.reshape(-1, 3, 3) if soup else positions[triangles]
+    corners = positions[triangles]
     face = _cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
-    if soup:
-        return np.repeat(_unit_rows(face), 3, axis=0)
     # one weighted bincount sums each triangle's product into the 3 components of its 3 vertices
     slots = (triangles * 3)[:, :, None] + np.arange(3)
     spread = np.repeat(face, 3, axis=0).ravel()  # (an empty mesh counts in integers: hence the cast)
