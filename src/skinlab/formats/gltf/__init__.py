@@ -59,6 +59,13 @@ that close the cycle (each track held to the last key time, then back to its fir
 it writes passes the Khronos validator without errors or warnings. It writes rigid rigs only: a
 skeleton with (pre-)linear maps is refused with a ``ValueError`` (a node's TRS cannot hold a
 general linear map).
+
+The package, one module per concern (read top to bottom in :func:`load_gltf`'s order):
+:mod:`._document` the file (JSON, buffers, views, accessors and key times behind one
+``get(kind, index)`` cache), :mod:`._nodes` the node tree and the skeleton (joint order, names,
+folded static scale, bone frames), :mod:`._mesh` the skinned primitives and their weights,
+:mod:`._binding` the bind pose from the inverse bind matrices, :mod:`._animation` the channels
+as tracks, and :mod:`._writer` :func:`save_gltf`.
 """
 
 from __future__ import annotations
