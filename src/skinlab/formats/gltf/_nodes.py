@@ -256,9 +256,10 @@ def _unique_names(names: list) -> list:
 
 
 def _fold_static_scale(file: Document, nodes: Nodes, bones: _Joints):
-    """The bones' rotations (n, 4), near unit, and offsets (n, 3) with the static transforms of the nodes
-    between joints and the parent joints' static linear maps folded in (module documentation),
-    and how static scale is held; the affine skeleton's (:func:`_affine`) where a joint is sheared."""
+    """The bones' rotations (n, 4), near unit, and offsets (n, 3) with the static transforms of
+    the nodes between joints and the parent joints' static linear maps folded in (module
+    documentation), and how static scale is held; the affine skeleton's (:func:`_affine`) where
+    a joint is sheared."""
     n = len(bones.nodes)
     parts = [nodes.parts(node) for node in bones.nodes]
     rotations = np.array([q for _, q, _ in parts])  # the joints' own, where no node sits between two
@@ -279,7 +280,7 @@ def _fold_static_scale(file: Document, nodes: Nodes, bones: _Joints):
         rotations[b] = quat.multiply(turn, q)
         offsets[b] = fixed[:3, :3] @ t + fixed[:3, 3]
         folds[b] = (fixed, turn)
-        sheared = sheared or not bool(sigma.max() - sigma.min() <= SCALE_TOLERANCE * sigma.max())
+        sheared = sheared or sigma.max() - sigma.min() > SCALE_TOLERANCE * sigma.max()  # an uneven scale above
         r = quat.to_matrix(np.array(q))
         linear[b] = r.T @ uneven @ r if stretch is None else r.T @ uneven @ r @ stretch
     if sheared:
