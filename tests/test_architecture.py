@@ -110,3 +110,41 @@ def _resolves(dotted: str) -> bool:
             obj = getattr(obj, attribute)
         return True
     return False
+
+
+def _external_imports() -> dict[str, set[str]]:
+    """Layer -> the third-party packages its modules import (grimp, import-linter's graph)."""
+    import grimp
+
+    graph = grimp.build_graph("skinlab", include_external_packages=True)
+    stdlib = set(sys.stdlib_module_names)
+    found = {}
+    for layer in (p.name for p in (ROOT / "src" / "skinlab").iterdir() if (p / "__init__.py").exists()):
+        package = f"skinlab.{layer}"
+        modules = graph.find_descendants(package) | {package}
+        imported = {i for m in modules for i in graph.find_modules_directly_imported_by(m)}
+        found[layer] = {i.split(".")[0] for i in imported if not i.startswith("skinlab")} - stdlib
+    return found
+
+
+def _allowed_imports() -> dict[str, set[str]]:
+    """Layer -> the packages the architecture page's table says it may import."""
+    page = (ROOT / "docs" / "architecture.md").read_text()
+    table = page.split("## What each layer may import", 1)[1].split("\n\n", 2)[1]
+    allowed = {}
+    for row in table.splitlines()[2:]:
+        layer, packages = (cell.strip() for cell in row.strip("|").split("|")[:2])
+        allowed[layer.strip("`")] = set(re.findall(r"`(\w+)`", packages))
+    return allowed
+
+
+def test_each_layer_imports_exactly_the_packages_the_architecture_page_allows():
+    assert _external_imports() == _allowed_imports()
+
+
+def test_the_optional_packages_on_the_architecture_page_are_the_ones_core_loads_on_first_use():
+    from skinlab.core.weights._optional import OPTIONAL_PACKAGES
+
+    page = (ROOT / "docs" / "architecture.md").read_text()
+    row = next(r for r in page.split("## What each layer may import", 1)[1].splitlines() if r.startswith("| `core`"))
+    assert set(re.findall(r"`(\w+)`", row.split("|")[3])) == set(OPTIONAL_PACKAGES)
