@@ -304,87 +304,116 @@ def _collapse(positions, tri, quadric, edges, cost, point, target, exact=True):
     Only vertices of candidate edges may move or vanish; all triangles around them take
     part. Returns ``None`` when ``exact`` and fewer than the needed collapses were allowed.
     """
-    movable = np.zeros(len(positions), dtype=bool)
-    movable[edges.ravel()] = True
-    touched = np.flatnonzero(movable[tri].any(axis=1))
-    involved = np.unique(tri[touched])
-    xyz = dict(zip(involved.tolist(), positions[involved].tolist()))
-    quad = dict(zip(involved.tolist(), quadric[involved].tolist()))
-    faces = dict(zip(touched.tolist(), tri[touched].tolist()))
-    around = {v: set() for v in xyz}
-    for f, corners in faces.items():
-        for v in corners:
-            around[v].add(f)
-    can_move = set(np.flatnonzero(movable).tolist())
-    stamp = dict.fromkeys(xyz, 0)
-    removed = set()
-
-    def neighbours(v):
-        result = set()
-        for f in around[v]:
-            result.update(faces[f])
-        result.discard(v)
-        return result
-
-    def entry(a, b):
-        q = [u + v for u, v in zip(quad[a], quad[b])]
-        pa, pb = xyz[a], xyz[b]
-        mid = [(pa[0] + pb[0]) / 2, (pa[1] + pb[1]) / 2, (pa[2] + pb[2]) / 2]
-        best = min((_point_error(q, p), k, p) for k, p in enumerate((mid, pa, pb)))
-        return (best[0], min(a, b), max(a, b), stamp[a] + stamp[b], best[2])
-
-    def normal(corners, moved, to):
-        p = [to if v in moved else xyz[v] for v in corners]
-        ux, uy, uz = p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]
-        wx, wy, wz = p[2][0] - p[0][0], p[2][1] - p[0][1], p[2][2] - p[0][2]
-        return (uy * wz - uz * wy, uz * wx - ux * wz, ux * wy - uy * wx)
-
+    collapses = _Collapses(positions, tri, quadric, edges)
     heap = list(zip(cost.tolist(), edges[:, 0].tolist(), edges[:, 1].tolist(), [0] * len(edges), point.tolist()))
     heapq.heapify(heap)
     remaining = len(positions)
     while remaining > target and heap:
         _, a, b, key, goal = heapq.heappop(heap)
-        if a in removed or b in removed or stamp[a] + stamp[b] != key:
+        if a in collapses.removed or b in collapses.removed or collapses.stamp(a, b) != key:
             continue
-        shared = [f for f in around[a] if b in faces[f]]
-        if len(shared) != 2 or len(neighbours(a) & neighbours(b)) != 2:
+        shared = collapses.shared_faces(a, b)
+        if shared is None or collapses.flips(a, b, goal, shared):
             continue
+        collapses.merge(a, b, goal, shared)
+        remaining -= 1
+        for entry in collapses.candidates(a):
+            heapq.heappush(heap, entry)
+    if exact and remaining > target:
+        return None
+    return collapses.result()
+
+
+class _Collapses:
+    """The neighbourhood of the candidate edges as dicts, edited collapse by collapse."""
+
+    def __init__(self, positions, tri, quadric, edges):
+        movable = np.zeros(len(positions), dtype=bool)
+        movable[edges.ravel()] = True
+        self.positions, self.tri = positions, tri
+        self.touched = np.flatnonzero(movable[tri].any(axis=1))
+        involved = np.unique(tri[self.touched])
+        self.xyz = dict(zip(involved.tolist(), positions[involved].tolist()))
+        self.quad = dict(zip(involved.tolist(), quadric[involved].tolist()))
+        self.faces = dict(zip(self.touched.tolist(), tri[self.touched].tolist()))
+        self.around = {v: set() for v in self.xyz}
+        for f, corners in self.faces.items():
+            for v in corners:
+                self.around[v].add(f)
+        self.can_move = set(np.flatnonzero(movable).tolist())
+        self.stamps = dict.fromkeys(self.xyz, 0)
+        self.removed = set()
+
+    def stamp(self, a, b):
+        """How often ``a`` and ``b`` have moved: a heap entry with another stamp is stale."""
+        return self.stamps[a] + self.stamps[b]
+
+    def neighbours(self, v):
+        """The vertices sharing a triangle with ``v``."""
+        result = set()
+        for f in self.around[v]:
+            result.update(self.faces[f])
+        result.discard(v)
+        return result
+
+    def shared_faces(self, a, b):
+        """The two triangles of edge ``a b``, or ``None`` where collapsing it breaks the manifold."""
+        shared = [f for f in self.around[a] if b in self.faces[f]]
+        if len(shared) != 2 or len(self.neighbours(a) & self.neighbours(b)) != 2:
+            return None
+        return shared
+
+    def _normal(self, corners, moved, to):
+        p = [to if v in moved else self.xyz[v] for v in corners]
+        ux, uy, uz = p[1][0] - p[0][0], p[1][1] - p[0][1], p[1][2] - p[0][2]
+        wx, wy, wz = p[2][0] - p[0][0], p[2][1] - p[0][1], p[2][2] - p[0][2]
+        return (uy * wz - uz * wy, uz * wx - ux * wz, ux * wy - uy * wx)
+
+    def flips(self, a, b, goal, shared):
+        """Whether moving ``a`` and ``b`` to ``goal`` turns a triangle around them over (or by 78 degrees)."""
         moved = {a, b}
-        flips = False
-        for f in (around[a] | around[b]).difference(shared):
-            before = normal(faces[f], (), None)
-            after = normal(faces[f], moved, goal)
+        for f in (self.around[a] | self.around[b]).difference(shared):
+            before = self._normal(self.faces[f], (), None)
+            after = self._normal(self.faces[f], moved, goal)
             dot = before[0] * after[0] + before[1] * after[1] + before[2] * after[2]
             norm2 = (after[0] ** 2 + after[1] ** 2 + after[2] ** 2) * (before[0] ** 2 + before[1] ** 2 + before[2] ** 2)
             if dot <= 0.0 or dot * dot < 0.04 * norm2:
-                flips = True
-                break
-        if flips:
-            continue
-        for f in shared:
-            for v in faces.pop(f):
-                around[v].discard(f)
-        for f in around.pop(b):
-            faces[f] = [a if v == b else v for v in faces[f]]
-            around[a].add(f)
-        removed.add(b)
-        xyz[a] = list(goal)
-        quad[a] = [u + v for u, v in zip(quad[a], quad[b])]
-        stamp[a] += 1
-        remaining -= 1
-        for n in neighbours(a):
-            if n in can_move:
-                heapq.heappush(heap, entry(a, n))
-    if exact and remaining > target:
-        return None
+                return True
+        return False
 
-    new_positions = positions.copy()
-    for v, p in xyz.items():
-        new_positions[v] = p
-    keep = np.ones(len(positions), dtype=bool)
-    keep[list(removed)] = False
-    untouched = np.ones(len(tri), dtype=bool)
-    untouched[touched] = False
-    out = np.concatenate([tri[untouched], np.array(list(faces.values()), dtype=np.int64).reshape(-1, 3)])
-    new_index = np.cumsum(keep) - 1
-    return new_positions[keep], new_index[out]
+    def merge(self, a, b, goal, shared):
+        """Collapse edge ``a b`` into ``a`` at ``goal``: ``b`` and the two shared triangles go."""
+        for f in shared:
+            for v in self.faces.pop(f):
+                self.around[v].discard(f)
+        for f in self.around.pop(b):
+            self.faces[f] = [a if v == b else v for v in self.faces[f]]
+            self.around[a].add(f)
+        self.removed.add(b)
+        self.xyz[a] = list(goal)
+        self.quad[a] = [u + v for u, v in zip(self.quad[a], self.quad[b])]
+        self.stamps[a] += 1
+
+    def candidates(self, a):
+        """Heap entries for the edges from ``a`` to its movable neighbours, at their cheapest point."""
+        for n in self.neighbours(a):
+            if n in self.can_move:
+                q = [u + v for u, v in zip(self.quad[a], self.quad[n])]
+                pa, pb = self.xyz[a], self.xyz[n]
+                mid = [(pa[0] + pb[0]) / 2, (pa[1] + pb[1]) / 2, (pa[2] + pb[2]) / 2]
+                best = min((_point_error(q, p), k, p) for k, p in enumerate((mid, pa, pb)))
+                yield (best[0], min(a, n), max(a, n), self.stamp(a, n), best[2])
+
+    def result(self):
+        """The decimated ``(positions, triangles)``, vertices renumbered."""
+        new_positions = self.positions.copy()
+        for v, p in self.xyz.items():
+            new_positions[v] = p
+        keep = np.ones(len(self.positions), dtype=bool)
+        keep[list(self.removed)] = False
+        untouched = np.ones(len(self.tri), dtype=bool)
+        untouched[self.touched] = False
+        faces = np.array(list(self.faces.values()), dtype=np.int64).reshape(-1, 3)
+        out = np.concatenate([self.tri[untouched], faces])
+        new_index = np.cumsum(keep) - 1
+        return new_positions[keep], new_index[out]
