@@ -24,27 +24,15 @@ from skinlab.core.binding import Binding
 from skinlab.core.mesh import Mesh
 from skinlab.core.rig import Rig
 from skinlab.core.skeleton import Skeleton
-from skinlab.formats import bvh, obj, skinlab_json
-from skinlab.formats.gltf import load_gltf, save_gltf
+from skinlab.formats import bvh, gltf, obj, skinlab_json
 
 __all__ = ["LOADERS", "SAVERS", "load", "save", "as_rig", "suffix"]
-
-
-def _save_gltf_rig(path, rig: Rig) -> Path:
-    """Write a whole rig (mesh, skeleton, binding, animations) as glTF."""
-    if not {"mesh", "skeleton", "binding"} <= set(rig.parts):
-        raise ValueError(
-            f"rig: a glTF file holds a skinned mesh (mesh, skeleton, binding and animations), and the rig for "
-            f"{str(path)!r} has {list(rig.parts)}"
-        )
-    return save_gltf(path, rig.mesh, rig.skeleton, rig.binding, rig.animations)
 
 
 LOADERS = {
     **obj.LOADERS,
     **bvh.LOADERS,
-    ".gltf": load_gltf,
-    ".glb": load_gltf,
+    **gltf.LOADERS,
     **skinlab_json.LOADERS,
 }
 """Suffix (lower case, with its dot) -> ``load(path, **options) -> Rig``."""
@@ -52,8 +40,7 @@ LOADERS = {
 SAVERS = {
     **obj.SAVERS,
     **bvh.SAVERS,
-    ".gltf": _save_gltf_rig,
-    ".glb": _save_gltf_rig,
+    **gltf.SAVERS,
     **skinlab_json.SAVERS,
 }
 """Suffix (lower case, with its dot) -> ``save(path, rig, **options) -> pathlib.Path``."""

@@ -6,6 +6,8 @@ encoded or a figure exported, not when this package is imported.
 
 - :mod:`~skinlab.render.renderer`: :class:`Renderer` (draw, read back, skin on the GPU);
 - :mod:`~skinlab.render._gl`: its GL thread, the context's state, GPU buffers and layouts;
+- :mod:`~skinlab.render.methods`: the table of GPU skinning methods (:data:`GPU_METHODS`, one
+  :class:`GpuMethod` and one GLSL file each);
 - :mod:`~skinlab.render.uniforms`: the bone uniforms (:func:`pack_lbs`, :func:`pack_dqs`);
 - :mod:`~skinlab.render.shaders`: the shader loader (``#include``, ``#line``);
 - :mod:`~skinlab.render.overlay`: bones, joint spheres and axes drawn over the mesh;
@@ -20,6 +22,7 @@ encoded or a figure exported, not when this package is imported.
 from skinlab.render.camera import Camera
 from skinlab.render.colors import WEIGHT_RAMP, bone_colors, weight_colors
 from skinlab.render.images import encode_image, export_figure, save_figure_image, save_png
+from skinlab.render.methods import GPU_METHODS, GpuMethod, gpu_method
 from skinlab.render.pool import close_all, shared_renderer
 from skinlab.render.probe import GL_INSTALL_HINT, probe
 from skinlab.render.renderer import Renderer
@@ -29,6 +32,9 @@ from skinlab.render.uniforms import MAX_BONES, pack_dqs, pack_lbs
 __all__ = [
     "Camera",
     "Renderer",
+    "GPU_METHODS",
+    "GpuMethod",
+    "gpu_method",
     "shared_renderer",
     "close_all",
     "bone_colors",

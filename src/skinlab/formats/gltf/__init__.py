@@ -83,7 +83,7 @@ from ._mesh import read_mesh
 from ._nodes import Nodes, read_skeleton
 from ._writer import save_gltf
 
-__all__ = ["Rig", "load_gltf", "save_gltf", "GLB_MAGIC"]
+__all__ = ["Rig", "load_gltf", "save_gltf", "GLB_MAGIC", "LOADERS", "SAVERS"]
 
 
 def load_gltf(path, skin: int = 0) -> Rig:
@@ -158,3 +158,20 @@ def _inverse_binds(file: Document, skin_info: dict, n: int, where: str) -> np.nd
     if values.shape[1] != 16 or len(values) < n:
         file.fail(f"{where}.inverseBindMatrices: needs a MAT4 accessor with {n} matrices")
     return values[:n].reshape(-1, 4, 4).transpose(0, 2, 1)
+
+
+def _save_rig(path, rig: Rig) -> Path:
+    """Write a whole rig (mesh, skeleton, binding, animations) as glTF."""
+    if not {"mesh", "skeleton", "binding"} <= set(rig.parts):
+        raise ValueError(
+            f"rig: a glTF file holds a skinned mesh (mesh, skeleton, binding and animations), and the rig for "
+            f"{str(path)!r} has {list(rig.parts)}"
+        )
+    return save_gltf(path, rig.mesh, rig.skeleton, rig.binding, rig.animations)
+
+
+LOADERS = {".gltf": load_gltf, ".glb": load_gltf}
+"""This format's entries of :data:`skinlab.formats.LOADERS`."""
+
+SAVERS = {".gltf": _save_rig, ".glb": _save_rig}
+"""This format's entries of :data:`skinlab.formats.SAVERS`."""
