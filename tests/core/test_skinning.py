@@ -284,12 +284,14 @@ def test_a_new_cpu_method_is_one_entry(scene, monkeypatch):
     binding = skinlab.bind(mesh, skeleton)
     _, pose = random_pose(np.random.default_rng(43), skeleton)
 
-    def first_bone(binding, pose):
+    def first_bone(binding, pose, normals=True):
         """Every vertex moved rigidly by its first bone alone (written with 4x4 matrices)."""
         bone = binding.bone_indices[:, 0]
         matrices = pose.joint_matrices() @ np.linalg.inv(binding.bind_pose.joint_matrices())
         rest = np.concatenate([binding.mesh.positions, np.ones((binding.n_vertices, 1))], axis=1)
         moved = np.einsum("nij,nj->ni", matrices[bone], rest)[:, :3]
+        if not normals:
+            return moved
         return moved, np.einsum("nij,nj->ni", matrices[bone, :3, :3], binding.mesh.normals)
 
     monkeypatch.setitem(METHODS, "first", SkinningMethod("first", first_bone, first_bone, rigid_only=False))
@@ -297,6 +299,59 @@ def test_a_new_cpu_method_is_one_entry(scene, monkeypatch):
     for a, b in zip(skinlab.skin(single, pose, method="first"), skinlab.skin(single, pose), strict=True):
         np.testing.assert_allclose(a, b, atol=1e-10)  # one bone per vertex: rigid is the blend
     assert np.max(np.abs(skinlab.skin(binding, pose, method="first")[0] - skinlab.skin(binding, pose)[0])) > 1e-3
+    alone = skinlab.skin(single, pose, method="first", normals=False)
+    np.testing.assert_array_equal(alone, first_bone(single, pose)[0])
     monkeypatch.undo()
     with pytest.raises(ValueError, match="method: expected one of 'lbs', 'dqs', 'palette', got 'first'"):
         skinlab.skin(binding, pose, method="first")
+
+
+# ------------------------------------------------------------------ positions alone
+@pytest.mark.parametrize("name", list(METHODS))
+def test_positions_alone_are_the_positions_of_the_full_skin(scene, name):
+    skeleton, mesh = scene
+    binding = skinlab.bind(mesh, skeleton, bones_per_vertex=4, exponent=1.0)
+    for seed in (51, 52):
+        _, pose = random_pose(np.random.default_rng(seed), skeleton)
+        alone = skinlab.skin(binding, pose, method=name, normals=False)
+        assert isinstance(alone, np.ndarray) and alone.shape == (binding.n_vertices, 3)
+        np.testing.assert_array_equal(alone, skinlab.skin(binding, pose, method=name)[0])
+        np.testing.assert_array_equal(alone, METHODS[name].skin(binding, pose, normals=False))
+        np.testing.assert_allclose(alone, METHODS[name].reference(binding, pose, normals=False), atol=1e-10)
+        if name != "dqs":  # the linear blends, against the independent 4x4 matrices
+            np.testing.assert_allclose(alone, matrix_skinning(binding, pose)[0], atol=1e-9)
+
+
+@settings(deadline=None, max_examples=20)
+@given(seed=st.integers(0, 2**32 - 1), k=st.integers(1, 4))
+def test_positions_alone_of_lbs_equal_the_bone_local_copies_moved(seed, k):
+    rng = np.random.default_rng(seed)
+    skeleton = random_skeleton(rng, int(rng.integers(k, 9)))
+    binding = skinlab.bind(random_mesh_around(rng, skeleton, 100), skeleton, bones_per_vertex=k)
+    _, pose = random_pose(rng, skeleton)
+    moved = np.zeros((binding.n_vertices, 3))
+    for i in range(binding.bones_per_vertex):
+        bone = binding.bone_indices[:, i]
+        local = binding.local_positions[:, i]
+        moved += binding.weights[:, i, None] * (Q.rotate(local, pose.orientations[bone]) + pose.heads[bone])
+    np.testing.assert_allclose(skinlab.skin(binding, pose, normals=False), moved, atol=1e-10)
+    np.testing.assert_allclose(skinlab.skin_reference(binding, pose, normals=False), moved, atol=1e-12)
+
+
+def test_positions_alone_of_a_pose_with_a_linear_part():
+    skeleton, binding, rng = _sheared_scene()
+    posed = skeleton.copy()
+    posed.set_rotations(Q.normalize(rng.normal(size=(3, 4))))
+    pose = posed.forward_kinematics()
+    for method in ("lbs", "palette"):
+        expected, _ = skinlab.skin(binding, pose, method=method)
+        np.testing.assert_array_equal(skinlab.skin(binding, pose, method=method, normals=False), expected)
+    with pytest.raises(ValueError, match=re.escape("has a non-rigid linear part")):
+        skinlab.skin(binding, pose, method="dqs", normals=False)
+
+
+def test_normals_must_be_a_bool(scene):
+    skeleton, mesh = scene
+    binding = skinlab.bind(mesh, skeleton)
+    with pytest.raises(TypeError, match="normals: expected True or False, got str"):
+        skinlab.skin(binding, skeleton.forward_kinematics(), normals="no")

@@ -52,12 +52,11 @@ def compute_normals(positions, triangles) -> np.ndarray:
     return _unit_rows(normals.reshape(-1, 3))
 
 
-_ONES3 = np.ones(3)
-
-
 def _unit_rows(v: np.ndarray) -> np.ndarray:
     """The rows of ``v (n, 3)`` normalised; a zero row becomes the fallback normal ``(0, 1, 0)``."""
-    length = np.sqrt((v * v) @ _ONES3)  # (a third of einsum's time on thousands of rows)
+    # einsum, not a product with ones: on thousands of rows OpenBLAS's gemv wakes a second thread,
+    # and on a loaded machine waiting for it made skin()'s frame at 12k vertices 3x longer
+    length = np.sqrt(np.einsum("ij,ij->i", v, v))
     empty = length < 1e-300
     if empty.any():
         v = v.copy()

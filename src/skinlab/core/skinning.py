@@ -10,6 +10,8 @@ For each vertex with influences ``i`` (bone ``b_i``, weight ``w_i``, bone-local 
 fast: since ``rotate(p_i, q) + t`` is an affine map of the rest position, it first blends each
 vertex's bone matrices (one sparse product of the weights with the bones' rest-to-pose affine
 maps), then applies the blended 3x4 matrix to the rest position and its rotation to the normal.
+``skin(binding, pose, normals=False)`` returns the positions alone, without the normals' work
+(what Blender's armature modifier computes: it deforms positions, normals come on demand).
 
 The **matrix palette** is the same blend in the form every engine and file format uses (glTF's
 ``jointMatrix = global(joint) inverseBind``): one 4x4 matrix per bone,
@@ -93,7 +95,7 @@ def require_rigid(method: str, bind_pose: Pose, pose: Pose, instead: str = '"pal
             )
 
 
-def skin_reference(binding: Binding, pose: Pose):
+def skin_reference(binding: Binding, pose: Pose, normals: bool = True):
     """Linear blend skinning written plainly, one influence at a time (what the notebooks show).
 
     Parameters
@@ -101,12 +103,15 @@ def skin_reference(binding: Binding, pose: Pose):
     binding : Binding
     pose : Pose
         Forward kinematics of the bound skeleton in the wanted pose.
+    normals : bool
+        ``False``: return the positions alone and skip the normals' work.
 
     Returns
     -------
     positions : numpy.ndarray, shape (n, 3)
+        Alone when ``normals`` is ``False``.
     normals : numpy.ndarray, shape (n, 3)
-        Unit length.
+        Unit length; only when ``normals`` is ``True``.
 
     Raises
     ------
@@ -116,25 +121,26 @@ def skin_reference(binding: Binding, pose: Pose):
     check_pose(binding, pose)
     require_rigid('skin_reference (bone-local copies, method="lbs" of the thesis)', binding.bind_pose, pose)
     positions = np.zeros((binding.n_vertices, 3))
-    normals = np.zeros((binding.n_vertices, 3))
+    blended_normals = np.zeros((binding.n_vertices, 3))
     for i in range(binding.bones_per_vertex):
         bone = binding.bone_indices[:, i]
         q = pose.orientations[bone]
         t = pose.heads[bone]
         w = binding.weights[:, i, None]
         positions += w * (quat.rotate(binding.local_positions[:, i], q) + t)
-        normals += w * quat.rotate(binding.local_normals[:, i], q)
-    return positions, _unit_rows(normals)
+        if normals:
+            blended_normals += w * quat.rotate(binding.local_normals[:, i], q)
+    return (positions, _unit_rows(blended_normals)) if normals else positions
 
 
 def _rest_to_pose(binding: Binding, pose: Pose) -> np.ndarray:
-    """Each bone's rest-to-pose affine map, flattened: ``(b, 12)`` = row-major R (9), then t (3).
+    """Each bone's rest-to-pose affine map ``[R | t]``, shape (b, 3, 4) (for column vectors).
 
     ``R = R_pose R_bind^T`` (the matrix of the one quaternion ``q_pose conj(q_bind)``) and
     ``t = head_pose - R head_bind``, so that
     ``R p + t == rotate(rotate(p - head_bind, conj(q_bind)), q_pose) + head_pose``. With a linear
-    part in either pose ``R`` is the joint matrices' ``L_pose L_bind^-1`` (:meth:`Pose.joint_matrices`),
-    the palette's 3x4 rows.
+    part in either pose ``R`` is the joint matrices' ``L_pose L_bind^-1`` (:meth:`Pose.joint_matrices`):
+    the map is then the palette's 3x4 part.
     """
     bind_pose = binding.bind_pose
     if pose.rigid and bind_pose.rigid:
@@ -144,10 +150,29 @@ def _rest_to_pose(binding: Binding, pose: Pose) -> np.ndarray:
     else:
         rotation = pose.joint_matrices()[:, :3, :3] @ np.linalg.inv(bind_pose.joint_matrices()[:, :3, :3])
     translation = pose.heads - np.einsum("bij,bj->bi", rotation, bind_pose.heads)
-    return np.concatenate([rotation.reshape(-1, 9), translation], axis=1)
+    return np.concatenate([rotation, translation[:, :, None]], axis=2)
 
 
-def skin(binding: Binding, pose: Pose, method: str = "lbs"):
+def _blend_affine(binding: Binding, affine: np.ndarray, normals: bool):
+    """Linear blend skinning with every bone's affine map ``affine (b, 3, 4)``: the maps blended per
+    vertex (a sparse product with :attr:`Binding.weight_blocks`), applied to the rest positions
+    and, with ``normals``, their 3x3 parts to the rest normals (then normalised). Returns the
+    positions, or ``(positions, normals)``."""
+    bones = affine.reshape(-1, 12)
+    rest_positions = binding.mesh.positions
+    rest_normals = binding.mesh.normals
+    positions = np.empty_like(rest_positions)
+    moved_normals = np.empty_like(rest_normals) if normals else None
+    for start, stop, weights in binding.weight_blocks:
+        blended = (weights @ bones).reshape(-1, 3, 4)
+        linear = blended[:, :, :3]
+        np.add(np.einsum("nij,nj->ni", linear, rest_positions[start:stop]), blended[:, :, 3], out=positions[start:stop])
+        if normals:
+            moved_normals[start:stop] = np.einsum("nij,nj->ni", linear, rest_normals[start:stop])
+    return (positions, _unit_rows(moved_normals)) if normals else positions
+
+
+def skin(binding: Binding, pose: Pose, method: str = "lbs", *, normals: bool = True):
     """Deform the bound mesh into ``pose``.
 
     Parameters
@@ -163,18 +188,36 @@ def skin(binding: Binding, pose: Pose, method: str = "lbs"):
         blend skinning in the matrix palette form (:func:`skin_palette`), the same result as
         ``"lbs"``. For a pose with a linear part (:attr:`Pose.linear`) ``"lbs"`` and
         ``"palette"`` blend the affine joint matrices and ``"dqs"`` raises ``ValueError``.
+    normals : bool
+        ``True`` (the default): also the deformed normals. ``False``: the positions alone, and
+        none of the normals' work (about 40 % of ``"lbs"``'s time).
 
     Returns
     -------
     positions : numpy.ndarray, shape (n, 3)
+        Alone (not in a tuple) when ``normals`` is ``False``.
     normals : numpy.ndarray, shape (n, 3)
-        Unit length.
+        Unit length; only when ``normals`` is ``True``.
+
+    Raises
+    ------
+    ValueError
+        If ``method`` is not in :data:`METHODS`, or ``pose`` is not of the bound skeleton.
+    TypeError
+        If ``normals`` is not a bool.
+
+    Examples
+    --------
+    >>> positions, normals = skin(binding, pose)  # doctest: +SKIP
+    >>> positions = skin(binding, pose, normals=False)  # doctest: +SKIP
     """
     check_choice(method, "method", tuple(METHODS))
-    return METHODS[method].skin(binding, pose)
+    if not isinstance(normals, (bool, np.bool_)):
+        raise TypeError(f"normals: expected True or False, got {type(normals).__name__}")
+    return METHODS[method].skin(binding, pose, normals=normals)
 
 
-def skin_lbs(binding: Binding, pose: Pose):
+def skin_lbs(binding: Binding, pose: Pose, normals: bool = True):
     """Linear blend skinning, fast: the bones' rest-to-pose maps blended per vertex.
 
     Parameters
@@ -184,31 +227,26 @@ def skin_lbs(binding: Binding, pose: Pose):
     pose : Pose
         Forward kinematics of the bound skeleton; a linear part (:attr:`Pose.linear`) is
         blended as the affine joint matrices.
+    normals : bool
+        ``False``: return the positions alone and skip the normals' work.
 
     Returns
     -------
     positions : numpy.ndarray, shape (n, 3)
+        Alone when ``normals`` is ``False``.
     normals : numpy.ndarray, shape (n, 3)
-        Unit length.
+        Unit length; only when ``normals`` is ``True``.
 
     Notes
     -----
     Equal to :func:`skin_reference` (to rounding) and 10-30x faster: the per-vertex blend of
     bone matrices is a sparse product with :attr:`Binding.weight_blocks`, built on the first
-    call and kept by the (immutable) binding.
+    call and kept by the (immutable) binding. Of its time at 12,000 vertices about 30 % is that
+    product, 25 % applying the blend to the positions and 40 % moving and normalising the normals,
+    which ``normals=False`` skips.
     """
     check_pose(binding, pose)
-    affine = _rest_to_pose(binding, pose)
-    rest_positions = binding.mesh.positions
-    rest_normals = binding.mesh.normals
-    positions = np.empty_like(rest_positions)
-    normals = np.empty_like(rest_normals)
-    for start, stop, weights in binding.weight_blocks:
-        blended = weights @ affine
-        rotation = blended[:, :9].reshape(-1, 3, 3)
-        np.add(np.einsum("nij,nj->ni", rotation, rest_positions[start:stop]), blended[:, 9:], out=positions[start:stop])
-        normals[start:stop] = np.einsum("nij,nj->ni", rotation, rest_normals[start:stop])
-    return positions, _unit_rows(normals)
+    return _blend_affine(binding, _rest_to_pose(binding, pose), normals)
 
 
 def bone_palette(bind_pose: Pose, pose: Pose) -> np.ndarray:
@@ -232,7 +270,7 @@ def bone_palette(bind_pose: Pose, pose: Pose) -> np.ndarray:
     return pose.joint_matrices() @ np.linalg.inv(bind_pose.joint_matrices())
 
 
-def skin_palette(binding: Binding, pose: Pose):
+def skin_palette(binding: Binding, pose: Pose, normals: bool = True):
     """Linear blend skinning with a matrix palette: ``p = (Σ_i w_i M_{b_i}) (p_rest, 1)``.
 
     Parameters
@@ -240,34 +278,28 @@ def skin_palette(binding: Binding, pose: Pose):
     binding : Binding
     pose : Pose
         Forward kinematics of the bound skeleton.
+    normals : bool
+        ``False``: return the positions alone and skip the normals' work.
 
     Returns
     -------
     positions : numpy.ndarray, shape (n, 3)
+        Alone when ``normals`` is ``False``.
     normals : numpy.ndarray, shape (n, 3)
-        ``normalize((Σ_i w_i R_{b_i}) n_rest)``, ``R`` the palette's 3x3 part; unit length.
+        ``normalize((Σ_i w_i R_{b_i}) n_rest)``, ``R`` the palette's 3x3 part; unit length; only
+        when ``normals`` is ``True``.
 
     Notes
     -----
     One rest position per vertex instead of four bone-local copies; equal to
     :func:`skin_reference` to 1e-12. The per-vertex sum of palette matrices is a sparse
-    product with :attr:`Binding.weight_blocks`.
+    product with :attr:`Binding.weight_blocks` (as :func:`skin_lbs`, with the palette's 3x4 parts).
     """
     check_pose(binding, pose)
-    palette = bone_palette(binding.bind_pose, pose)[:, :3, :].reshape(-1, 12)
-    rest_positions = binding.mesh.positions
-    rest_normals = binding.mesh.normals
-    positions = np.empty_like(rest_positions)
-    normals = np.empty_like(rest_normals)
-    for start, stop, weights in binding.weight_blocks:
-        blended = (weights @ palette).reshape(-1, 3, 4)
-        linear = blended[:, :, :3]
-        np.add(np.einsum("nij,nj->ni", linear, rest_positions[start:stop]), blended[:, :, 3], out=positions[start:stop])
-        normals[start:stop] = np.einsum("nij,nj->ni", linear, rest_normals[start:stop])
-    return positions, _unit_rows(normals)
+    return _blend_affine(binding, bone_palette(binding.bind_pose, pose)[:, :3, :], normals)
 
 
-def skin_dqs_reference(binding: Binding, pose: Pose):
+def skin_dqs_reference(binding: Binding, pose: Pose, normals: bool = True):
     """Dual quaternion skinning written plainly: the dual quaternion functions composed.
 
     Each bone's rest-to-pose motion (:func:`~skinlab.core.dual_quaternion.bone_dual_quaternions`),
@@ -281,12 +313,15 @@ def skin_dqs_reference(binding: Binding, pose: Pose):
     binding : Binding
     pose : Pose
         Forward kinematics of the bound skeleton in the wanted pose.
+    normals : bool
+        ``False``: return the positions alone and skip the normals' work.
 
     Returns
     -------
     positions : numpy.ndarray, shape (n, 3)
+        Alone when ``normals`` is ``False``.
     normals : numpy.ndarray, shape (n, 3)
-        Unit length.
+        Unit length; only when ``normals`` is ``True``.
 
     Raises
     ------
@@ -298,11 +333,12 @@ def skin_dqs_reference(binding: Binding, pose: Pose):
     bones = bone_dual_quaternions(binding.bind_pose, pose)
     blended = blend_dual_quaternions(bones, binding.bone_indices, binding.weights)
     positions = dual_quaternion_apply(blended, binding.mesh.positions)
-    normals = quat.rotate(binding.mesh.normals, blended[:, :4])
-    return positions, _unit_rows(normals)
+    if not normals:
+        return positions
+    return positions, _unit_rows(quat.rotate(binding.mesh.normals, blended[:, :4]))
 
 
-def skin_dqs(binding: Binding, pose: Pose):
+def skin_dqs(binding: Binding, pose: Pose, normals: bool = True):
     """Deform the bound mesh into ``pose`` with dual quaternion skinning.
 
     Parameters
@@ -312,12 +348,15 @@ def skin_dqs(binding: Binding, pose: Pose):
         mesh's positions and normals.
     pose : Pose
         Forward kinematics of the bound skeleton (same bones, any rotations).
+    normals : bool
+        ``False``: return the positions alone and skip the normals' work.
 
     Returns
     -------
     positions : numpy.ndarray, shape (n, 3)
+        Alone when ``normals`` is ``False``.
     normals : numpy.ndarray, shape (n, 3)
-        Unit length (rotated by the blended rotation only).
+        Unit length (rotated by the blended rotation only); only when ``normals`` is ``True``.
 
     Notes
     -----
@@ -340,6 +379,8 @@ def skin_dqs(binding: Binding, pose: Pose):
     blended /= np.sqrt(np.einsum("ij,ij->i", blended[:, :4], blended[:, :4]))[:, None]
     rotation = quat._to_matrix_unit(blended[:, :4])
     positions = np.einsum("nij,nj->ni", rotation, binding.mesh.positions) + _translation_unit(blended)
+    if not normals:
+        return positions
     return positions, _unit_rows(np.einsum("nij,nj->ni", rotation, binding.mesh.normals))
 
 
@@ -353,10 +394,11 @@ class SkinningMethod:
         The ``method=`` name; a GPU method of the same name
         (:data:`skinlab.render.methods.GPU_METHODS`) is its shader twin.
     skin : callable
-        ``skin(binding, pose) -> (positions (n, 3), normals (n, 3))``, checking its arguments.
+        ``skin(binding, pose, normals=True) -> (positions (n, 3), normals (n, 3))``, checking its
+        arguments; with ``normals=False`` it returns the positions alone, skipping the normals' work.
     reference : callable
-        The same numbers written plainly, ``reference(binding, pose)``, for rigid poses (what the
-        tests compare :attr:`skin` with).
+        The same numbers written plainly, ``reference(binding, pose, normals=True)`` as :attr:`skin`,
+        for rigid poses (what the tests compare :attr:`skin` with).
     rigid_only : bool
         Rigid bone motions only: a pose or bind pose with a linear part (:attr:`Pose.linear`)
         raises ``ValueError``.
