@@ -14,19 +14,36 @@ skipped and exits 0.
 
 Both sides run in this one process on the same data: the humanoid at 12,000 and 100,000
 vertices, its distance binding (4 bones per vertex, given to Blender as vertex groups), and
-seeded poses cycled frame by frame, so each frame is a new pose for both. A skinlab frame sets the
-bones' rotations, runs forward kinematics and ``skin()`` (positions and normals). A Blender
-frame sets the pose bones' quaternions, evaluates the depsgraph (the armature modifier) and reads
-the deformed positions (``foreach_get``); a second Blender column also reads the normals,
-which Blender computes on demand. Before timing, every pose's deformed positions from
-Blender must equal skinlab's to ``TOLERANCE``: a comparison of different poses would prove
-nothing.
+seeded poses cycled frame by frame, so each frame is a new pose for both. Before timing, every
+pose's deformed positions from Blender must equal skinlab's to ``TOLERANCE``: a comparison of
+different poses would prove nothing.
 
-The frames are timed in rounds (one frame of each per round, as ``_timing.rounds_ms``), wall
-clock (Blender's modifier is multi-threaded); the speed-up is the median over rounds of
-Blender's time over skinlab's, with its quartiles, which show how much the shared machine
-moved the ratio. A second series takes the same ratio in the process's CPU time (Blender's
-worker threads included), which other processes on the cores move less.
+The same outputs on both sides, in two rows per mesh:
+
+- **positions**: a skinlab frame sets the bones' rotations, runs forward kinematics and
+  ``skin(binding, pose, normals=False)``; a Blender frame sets the pose bones' quaternions,
+  evaluates the depsgraph (the armature modifier) and reads the deformed positions into numpy
+  (``foreach_get``). This is what the armature modifier computes, so this row is issue 21's
+  target: the same work and the same numbers on both sides.
+- **+normals**: skinlab's default ``skin()`` (positions and unit normals) against the same
+  Blender frame that also reads the evaluated mesh's vertex normals, which Blender computes on
+  demand. The normals are not the same numbers: Blender recomputes them from the deformed
+  triangles, skinlab moves the rest normals by each vertex's blended matrix (as its shader
+  does); the header prints how far apart they are (about 3 degrees in the median, 45-60 at the
+  99th percentile, at the creased joints of the bent poses). A renderer needs one or the
+  other, so this row is what a frame with lighting costs on each side.
+
+The floor column is the bare memory traffic of a positions-only frame at that size, timed in
+the same rounds: numpy reading the weights, bone indices and rest positions and writing the
+positions (no arithmetic), the least any skinning of this binding must spend.
+
+The frames are timed in rounds (one of each task per round, as ``_timing.rounds_ms``, with an
+untimed ``SETTLE_S`` sleep before each, so Blender's worker threads go idle instead of taking
+the cores from the next task), twice: on the wall clock, and on the process's CPU time
+(``time.process_time``: all of Blender's threads, and skinlab's one), which other processes
+on the shared cores move less than the wall clock. The speed-up is the median over rounds of
+Blender's time over skinlab's, its quartiles beside it, and the verdict says whether each
+median reaches :data:`TARGET_SPEEDUP`.
 """
 
 from __future__ import annotations
@@ -157,76 +174,108 @@ class BlenderRig:
         matrices = np.array([np.array(bone.matrix_local) for bone in bones])
         return matrices[np.argsort(self._order)]
 
-    def frame(self, quaternions: np.ndarray, normals: bool = False) -> np.ndarray:
+    def frame(self, quaternions: np.ndarray, normals: bool = False):
         """Pose the bones (``quaternions`` (n, 4) in skinlab's bone order, w-first, from
         :func:`blender_quaternions`), evaluate the armature modifier and read the deformed
         positions, shape (n_vertices, 3) float32, a view of a buffer the next frame overwrites;
-        with ``normals`` also read the evaluated mesh's vertex normals."""
+        with ``normals`` also read the evaluated mesh's vertex normals (Blender computes them on
+        demand) and return ``(positions, normals)``."""
         pose = self.armature_object.pose
         pose.bones.foreach_set("rotation_quaternion", quaternions[self._order].astype(np.float32).ravel())
         self.armature_object.update_tag(refresh={"DATA"})
         self._depsgraph.update()
         evaluated = self.mesh_object.evaluated_get(self._depsgraph).data
         evaluated.vertices.foreach_get("co", self._positions)
-        if normals:
-            evaluated.vertex_normals.foreach_get("vector", self._normals)
-        return self._positions.reshape(-1, 3)
+        if not normals:
+            return self._positions.reshape(-1, 3)
+        evaluated.vertex_normals.foreach_get("vector", self._normals)
+        return self._positions.reshape(-1, 3), self._normals.reshape(-1, 3)
 
 
-def check_same_pose(rig: BlenderRig, binding: skinlab.Binding, skeleton: skinlab.Skeleton, poses) -> float:
-    """The largest coordinate difference between Blender's and skinlab's deformed meshes over
-    ``poses`` (each a (n, 4) array of relative rotations); raises ``RuntimeError`` above
+def check_same_pose(rig: BlenderRig, binding: skinlab.Binding, skeleton: skinlab.Skeleton, poses) -> dict:
+    """Compare Blender's and skinlab's deformed meshes over ``poses`` (each a (n, 4) array of
+    relative rotations): the largest coordinate difference (``"error"``) and the median and 99th
+    percentile of the angle between Blender's vertex normals and skinlab's, in degrees
+    (``"normal degrees"``, for the record: they are computed differently). Raises ``RuntimeError`` above
     :data:`TOLERANCE`, or when a pose barely moves the mesh (then the check proves nothing)."""
     rest = skeleton.rotations
     posed = skeleton.copy()
     rest_error = np.abs(rig.rest_matrices() - binding.bind_pose.joint_matrices()).max()
-    worst = 0.0
+    worst, angles = 0.0, []
     for rotations in poses:
         posed.set_rotations(rotations)
-        expected, _ = skinlab.skin(binding, posed.forward_kinematics())
+        expected, normals = skinlab.skin(binding, posed.forward_kinematics())
         moved = np.abs(expected - binding.mesh.positions).max()
-        error = np.abs(rig.frame(blender_quaternions(rest, rotations)) - expected).max()
+        positions, blender_normals = rig.frame(blender_quaternions(rest, rotations), normals=True)
+        error = np.abs(positions - expected).max()
         if error > TOLERANCE or rest_error > TOLERANCE or moved < 1000 * TOLERANCE:
             raise RuntimeError(
                 f"Blender's armature does not deform as skinlab does: rest bones differ by {rest_error:.2e}, "
                 f"positions by {error:.2e} (tolerance {TOLERANCE:.0e}), the pose moves the mesh by {moved:.3f}"
             )
         worst = max(worst, error)
-    return worst
+        cosines = np.einsum("ij,ij->i", normals, blender_normals) / np.linalg.norm(blender_normals, axis=1)
+        angles.append(np.degrees(np.arccos(np.clip(cosines, -1.0, 1.0))))
+    return {"error": worst, "normal degrees": np.percentile(np.concatenate(angles), [50, 99])}
 
 
-def compare(n_vertices: int) -> dict:
-    """Time skinlab's and Blender's frames on the humanoid with ``n_vertices``; the row's numbers."""
+def memory_floor(binding: skinlab.Binding):
+    """A task that only moves a positions-only frame's data: it reads the weights, bone indices
+    and rest positions and writes the positions, with no arithmetic to speak of."""
+    (_, _, weights), *_ = binding.weight_blocks
+    rest = binding.mesh.positions
+    positions = np.empty_like(rest)
+
+    def floor():
+        weights.data.max()
+        weights.indices.max()
+        np.copyto(positions, rest)
+
+    return floor
+
+
+TASKS = ("skinlab positions", "Blender positions", "skinlab +normals", "Blender +normals", "floor")
+
+
+def compare(n_vertices: int, rounds: int | None = None) -> dict:
+    """Time skinlab's and Blender's frames (:data:`TASKS`) on the humanoid with ``n_vertices``,
+    ``rounds`` rounds on the wall clock and as many in CPU time (default :data:`ROUNDS`); the
+    rows' numbers."""
+    rounds = rounds or ROUNDS[n_vertices]
     mesh, skeleton = models.humanoid(n_vertices)
     binding = skinlab.bind(mesh, skeleton, bones_per_vertex=4)
     rig = BlenderRig(binding)
     poses = seeded_rotations(skeleton, POSES, seed=n_vertices)
-    error = check_same_pose(rig, binding, skeleton, poses)
+    checked = check_same_pose(rig, binding, skeleton, poses)
     posed = skeleton.copy()
     skinlab_poses = itertools.cycle(poses)
     blender_poses = itertools.cycle(blender_quaternions(skeleton.rotations, poses))
 
-    def skinlab_frame():
+    def skinlab_frame(normals: bool):
         posed.set_rotations(next(skinlab_poses))
-        skinlab.skin(binding, posed.forward_kinematics())
+        return skinlab.skin(binding, posed.forward_kinematics(), normals=normals)
 
     tasks = [
-        skinlab_frame,
+        lambda: skinlab_frame(normals=False),
         lambda: rig.frame(next(blender_poses)),
+        lambda: skinlab_frame(normals=True),
         lambda: rig.frame(next(blender_poses), normals=True),
+        memory_floor(binding),
     ]
-    wall = round_times_ms(tasks, repeats=ROUNDS[n_vertices], warmup=5, settle=SETTLE_S)
-    cpu = round_times_ms(tasks, time.process_time, repeats=ROUNDS[n_vertices] // 2, warmup=2, settle=SETTLE_S)
-    speedups = wall[:, 1:] / wall[:, :1]
-    return {
-        "vertices": mesh.n_vertices,
-        "error": error,
-        "ms": np.median(wall, axis=0),
-        "speedup": np.median(speedups, axis=0),
-        "quartiles": np.percentile(speedups[:, 0], [25, 75]),
-        "best speedup": wall[:, 1].min() / wall[:, 0].min(),
-        "cpu speedup": np.median(cpu[:, 1] / cpu[:, 0]),
+    times = {
+        "wall": round_times_ms(tasks, repeats=rounds, warmup=5, settle=SETTLE_S),
+        "CPU": round_times_ms(tasks, time.process_time, repeats=rounds, warmup=2, settle=SETTLE_S),
     }
+    row = {"vertices": mesh.n_vertices, **checked}
+    for clock, measured in times.items():
+        row[clock] = {
+            "ms": np.median(measured, axis=0),
+            "speed-up": {
+                outputs: np.percentile(measured[:, theirs] / measured[:, ours], [25, 50, 75])
+                for outputs, (ours, theirs) in (("positions", (0, 1)), ("+normals", (2, 3)))
+            },
+        }
+    return row
 
 
 def skip_or_hand_over(error: ImportError) -> None:
@@ -245,42 +294,50 @@ def skip_or_hand_over(error: ImportError) -> None:
 
 COLUMNS = (
     ("vertices", 9),
-    ("max |diff|", 10),
+    ("outputs", 9),
     ("skinlab ms", 10),
     ("Blender ms", 10),
-    ("+normals ms", 11),
     ("speed-up", 8),
     ("quartiles", 11),
-    ("best", 6),
-    ("+normals", 8),
-    ("CPU", 6),
+    ("CPU ms", 12),
+    ("CPU speed-up", 12),
+    ("quartiles", 11),
+    ("floor ms", 8),
     (f"target >= {TARGET_SPEEDUP:.0f}x", 0),
 )
 
 
-def table_row(row: dict) -> str:
-    """One printed row of :func:`compare`'s numbers, under :data:`COLUMNS`."""
-    ours, theirs, with_normals = row["ms"]
-    speedup, speedup_normals = row["speedup"]
-    low, high = row["quartiles"]
-    cells = (
-        f"{row['vertices']:,}",
-        f"{row['error']:.1e}",
-        f"{ours:.3f}",
-        f"{theirs:.3f}",
-        f"{with_normals:.3f}",
-        f"{speedup:.2f}x",
-        f"{low:.2f}-{high:.2f}x",
-        f"{row['best speedup']:.2f}x",
-        f"{speedup_normals:.2f}x",
-        f"{row['cpu speedup']:.2f}x",
-        "ok" if speedup >= TARGET_SPEEDUP else "below target",
-    )
-    return " | ".join(f"{cell:>{width}}" for cell, (_, width) in zip(cells, COLUMNS))
+def verdict(speedup: float) -> str:
+    """``ok`` or ``below`` against :data:`TARGET_SPEEDUP`."""
+    return "ok" if speedup >= TARGET_SPEEDUP else "below"
+
+
+def table_rows(row: dict) -> list[str]:
+    """The printed rows of :func:`compare`'s numbers, positions and +normals, under :data:`COLUMNS`."""
+    lines = []
+    for outputs, (ours, theirs) in (("positions", (0, 1)), ("+normals", (2, 3))):
+        wall, cpu = row["wall"], row["CPU"]
+        low, speedup, high = wall["speed-up"][outputs]
+        cpu_low, cpu_speedup, cpu_high = cpu["speed-up"][outputs]
+        cells = (
+            f"{row['vertices']:,}",
+            outputs,
+            f"{wall['ms'][ours]:.3f}",
+            f"{wall['ms'][theirs]:.3f}",
+            f"{speedup:.2f}x",
+            f"{low:.2f}-{high:.2f}x",
+            f"{cpu['ms'][ours]:.2f}/{cpu['ms'][theirs]:.2f}",
+            f"{cpu_speedup:.2f}x",
+            f"{cpu_low:.2f}-{cpu_high:.2f}x",
+            f"{wall['ms'][4]:.3f}",
+            f"wall {verdict(speedup)}, CPU {verdict(cpu_speedup)}",
+        )
+        lines.append(" | ".join(f"{cell:>{width}}" for cell, (_, width) in zip(cells, COLUMNS)))
+    return lines
 
 
 def main() -> None:
-    """Print one row per mesh size, or why the comparison was skipped."""
+    """Print two rows per mesh size (positions, +normals), or why the comparison was skipped."""
     try:
         import bpy
     except ImportError as error:
@@ -290,17 +347,24 @@ def main() -> None:
         f"skinlab {skinlab.__version__} FK + skin() against Blender {bpy.app.version_string}'s armature modifier "
         f"(numpy {np.__version__}): humanoid, 4 bones per vertex, {POSES} seeded poses cycled"
     )
+    rows = [compare(size) for size in SIZES]
+    for row in rows:
+        print(
+            f"{row['vertices']:,} vertices: positions equal Blender's to {row['error']:.1e}; normals differ by "
+            "{:.1f} degrees (median), {:.1f} (99th percentile)".format(*row["normal degrees"])
+        )
     header = " | ".join(f"{name:>{width}}" for name, width in COLUMNS)
     print(header)
     print("-" * len(header))
-    for size in SIZES:
-        print(table_row(compare(size)))
+    for row in rows:
+        print("\n".join(table_rows(row)))
     print()
-    print("ms: medians of wall time per frame; speed-up: Blender's time over skinlab's, the median of per-round")
-    print("ratios, quartiles beside it; best: the ratio of the fastest frames; CPU: the median ratio of the")
-    print("process's CPU time (all of Blender's threads), less moved by other processes on the cores than the")
-    print("wall clock, which the target (the verdict) is about.")
-    print("skinlab computes positions and normals, the Blender column positions only (+normals reads them too).")
+    print("ms: medians of wall time per frame (set the pose, FK or the depsgraph, read the outputs); speed-up:")
+    print("Blender's time over skinlab's, the median of per-round ratios, quartiles beside it; CPU: the same in")
+    print("process CPU time (skinlab/Blender ms; all of Blender's threads), which other processes on the cores")
+    print("move less; floor: reading the binding and writing the positions, no arithmetic. positions is the")
+    print("like-for-like row (what the armature modifier computes); +normals is skin()'s default call against")
+    print("Blender also reading the normals it computes on demand.")
 
 
 if __name__ == "__main__":

@@ -1,9 +1,13 @@
 """Import time of skinlab and of its lazily loaded layers, each in a fresh interpreter.
 
 ``import skinlab`` should cost little more than its two dependencies (numpy and scipy's
-sparse matrices); the renderer, the widgets and the course load on first use. Each row is the
-median wall time of a fresh ``python -c`` over several runs, beside the same measurement of
-``import numpy, scipy.sparse`` (the floor) in this run.
+sparse matrices): issue 21's target is at most :data:`TARGET_RATIO` times ``import numpy,
+scipy.sparse`` in the same run. The renderer, the widgets and the course load on first use.
+
+Each statement runs in a fresh ``python -c``, in rounds (one run of every statement per round,
+so a spell of load on the shared machine slows a round's statements alike); a row is the median
+wall time over the rounds and the median of the per-round ratios to the floor,
+``import numpy, scipy.sparse``. The last line is the verdict on the target.
 
 Run: ``.venv/bin/python benchmarks/bench_import.py``.
 """
@@ -13,13 +17,20 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 
-RUNS = 9
+sys.path.insert(0, str(Path(__file__).parent))
+from _timing import verdict  # noqa: E402
 
+RUNS = 9
+TARGET_RATIO = 1.5
+"""``import skinlab`` may take at most this many times ``import numpy, scipy.sparse``."""
+
+FLOOR = "numpy + scipy.sparse (the floor)"
 STATEMENTS = {
-    "numpy + scipy.sparse (the floor)": "import numpy, scipy.sparse",
+    FLOOR: "import numpy, scipy.sparse",
     "import skinlab": "import skinlab",
     "skinlab.Renderer (render layer)": "import skinlab; skinlab.Renderer",
     "import skinlab.ui (ipywidgets, pythreejs)": "import skinlab.ui",
@@ -29,8 +40,8 @@ STATEMENTS = {
 HEAVY = ("ipywidgets", "pythreejs", "matplotlib", "moderngl")
 
 
-def fresh_ms(statement: str) -> tuple[float, list[str]]:
-    """Median ms of ``statement`` in a fresh interpreter, and the heavy packages it loaded."""
+def fresh_run(statement: str) -> tuple[float, list[str]]:
+    """Wall ms of ``statement`` in a fresh interpreter, and the heavy packages it loaded."""
     probe = (
         "import json, sys, time\n"
         "start = time.perf_counter()\n"
@@ -38,22 +49,38 @@ def fresh_ms(statement: str) -> tuple[float, list[str]]:
         "elapsed = time.perf_counter() - start\n"
         f"print(json.dumps([elapsed, [m for m in {HEAVY!r} if m in sys.modules]]))\n"
     )
-    times, loaded = [], []
-    for _ in range(RUNS):
-        out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True).stdout
-        elapsed, loaded = json.loads(out)
-        times.append(elapsed * 1e3)
-    return float(np.median(times)), loaded
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True).stdout
+    elapsed, loaded = json.loads(out)
+    return elapsed * 1e3, loaded
+
+
+def measure(statements: dict = STATEMENTS, runs: int = RUNS) -> dict:
+    """``{name: (median ms, median ratio to the floor, heavy packages loaded)}`` over ``runs``
+    rounds of every statement in a fresh interpreter; ``statements`` must hold :data:`FLOOR`."""
+    times = np.empty((runs, len(statements)))
+    loaded = {}
+    for r in range(runs):
+        for k, (name, statement) in enumerate(statements.items()):
+            times[r, k], loaded[name] = fresh_run(statement)
+    ratios = times / times[:, [list(statements).index(FLOOR)]]
+    return {
+        name: (float(np.median(times[:, k])), float(np.median(ratios[:, k])), loaded[name])
+        for k, name in enumerate(statements)
+    }
 
 
 def main() -> None:
-    """Print one row per statement: median ms, ratio to the numpy + scipy floor, heavy packages."""
-    rows = {name: fresh_ms(statement) for name, statement in STATEMENTS.items()}
-    floor = rows["numpy + scipy.sparse (the floor)"][0]
-    print(f"import times, median of {RUNS} fresh interpreters ({sys.executable})")
+    """Print one row per statement (median ms, ratio to the floor, heavy packages), then the verdict."""
+    rows = measure()
+    print(f"import times, medians of {RUNS} rounds of fresh interpreters ({sys.executable})")
     print(f"{'what':<46} {'ms':>8} {'x floor':>8}  heavy packages loaded")
-    for name, (ms, loaded) in rows.items():
-        print(f"{name:<46} {ms:8.1f} {ms / floor:8.2f}  {', '.join(loaded) or '-'}")
+    for name, (ms, ratio, loaded) in rows.items():
+        print(f"{name:<46} {ms:8.1f} {ratio:8.2f}  {', '.join(loaded) or '-'}")
+    ratio = rows["import skinlab"][1]
+    print(
+        f"import skinlab: {ratio:.2f}x import numpy, scipy.sparse (target <= {TARGET_RATIO}x): "
+        f"{verdict(ratio, TARGET_RATIO)}"
+    )
 
 
 if __name__ == "__main__":

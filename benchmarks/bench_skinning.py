@@ -2,10 +2,11 @@
 
 Run: ``make bench`` or ``.venv/bin/python benchmarks/bench_skinning.py``.
 
-Prints medians of repeated runs, 4 bones per vertex, on the procedural humanoid, and in the same
-run the ratio against the plain reference implementation (``skin_reference``) and, when libigl is
-installed (``pip install libigl``), against libigl's ``lbs_matrix`` approach (dense ``M @ T``,
-positions only) on the same data.
+Prints medians of repeated runs, 4 bones per vertex, on the procedural humanoid: ``skin()``
+(positions and normals, against its target), ``skin(normals=False)`` (positions alone), and in
+the same run the ratio against the plain reference implementation (``skin_reference``) and, when
+libigl is installed (``pip install libigl``), against libigl's ``lbs_matrix`` approach (dense
+``M @ T``) on the same data, positions against positions.
 """
 
 from __future__ import annotations
@@ -44,7 +45,7 @@ def igl_setup(binding: skinlab.Binding, pose: skinlab.Pose):
     np.put_along_axis(dense_weights, binding.bone_indices.astype(np.int64), binding.weights, axis=1)
     M = igl.lbs_matrix(binding.mesh.positions, dense_weights)
     affine = _rest_to_pose(binding, pose)
-    rotation, translation = affine[:, :9].reshape(m, 3, 3), affine[:, 9:]
+    rotation, translation = affine[:, :, :3], affine[:, :, 3]
     T = np.concatenate([np.concatenate([r.T, t[None]], axis=0) for r, t in zip(rotation, translation)], axis=0)
     return M, T
 
@@ -74,7 +75,10 @@ def main() -> None:
         f"(target <= {BIND_TARGET_S} s: {verdict(bind_ms / 1e3, BIND_TARGET_S)})"
     )
     print()
-    header = f"{'vertices':>10} | {'skin() ms':>9} | {'target':>6} | {'':>4} | {'reference ms':>12} | {'speed-up':>8}"
+    header = (
+        f"{'vertices':>10} | {'skin() ms':>9} | {'target':>6} | {'':>4} | {'positions ms':>12} | "
+        f"{'reference ms':>12} | {'speed-up':>8}"
+    )
     if have_igl:
         header += f" | {'libigl M@T ms':>13} | {'vs libigl':>9}"
     print(header)
@@ -83,21 +87,23 @@ def main() -> None:
         pose = random_pose(bound_skeleton, seed=target)
         repeats = 5 if target >= 1_000_000 else 15
         fast = median_ms(lambda: skinlab.skin(binding, pose), repeats=repeats)
+        positions = median_ms(lambda: skinlab.skin(binding, pose, normals=False), repeats=repeats)
         reference = median_ms(lambda: skinlab.skin_reference(binding, pose), repeats=3, warmup=1)
         row = (
             f"{binding.n_vertices:>10,} | {fast:>9.2f} | {TARGETS_MS[target]:>6.1f} | "
-            f"{verdict(fast, TARGETS_MS[target]):>4} | "
+            f"{verdict(fast, TARGETS_MS[target]):>4} | {positions:>12.2f} | "
             f"{reference:>12.1f} | {reference / fast:>7.1f}x"
         )
         if have_igl:
             M, T = igl_setup(binding, pose)
-            np.testing.assert_allclose(M @ T, skinlab.skin(binding, pose)[0], atol=1e-9)
+            np.testing.assert_allclose(M @ T, skinlab.skin(binding, pose, normals=False), atol=1e-9)
             igl_ms = median_ms(lambda: M @ T, repeats=repeats)
-            row += f" | {igl_ms:>13.2f} | {igl_ms / fast:>8.1f}x"
+            row += f" | {igl_ms:>13.2f} | {igl_ms / positions:>8.1f}x"
             del M
         print(row)
     print()
-    print("skin() computes positions and unit normals; the libigl column is positions only.")
+    print("skin() computes positions and unit normals, positions ms skin(normals=False); vs libigl compares")
+    print("libigl's positions with skin(normals=False).")
     if not have_igl:
         print("libigl not installed: `pip install libigl` adds its lbs_matrix comparison.")
 

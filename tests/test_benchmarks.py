@@ -114,12 +114,27 @@ def test_blender_deforms_as_skinlab_and_the_check_catches_another_pose(bench_ble
     binding = skinlab.bind(mesh, skeleton, bones_per_vertex=4)
     rig = bench_blender.BlenderRig(binding)
     poses = bench_blender.seeded_rotations(skeleton, 2)
-    assert bench_blender.check_same_pose(rig, binding, skeleton, poses) <= bench_blender.TOLERANCE
+    checked = bench_blender.check_same_pose(rig, binding, skeleton, poses)
+    assert checked["error"] <= bench_blender.TOLERANCE
+    median, _ = checked["normal degrees"]
+    assert 0.0 < median < 10.0  # computed otherwise, yet mostly normals of the same surface
     # pose bones given skinlab's relative rotations as they are, not relative to the rest: another pose
     forgets_the_rest = skeleton.copy()
     forgets_the_rest.set_rotations(np.tile([1.0, 0.0, 0.0, 0.0], (skeleton.n_bones, 1)))
     with pytest.raises(RuntimeError, match="does not deform as skinlab does"):
         bench_blender.check_same_pose(rig, binding, forgets_the_rest, poses)
+
+
+def test_blender_bench_rows_compare_like_with_like(bench_blender):
+    pytest.importorskip("bpy")
+    row = bench_blender.compare(2_000, rounds=3)
+    for clock in ("wall", "CPU"):
+        assert len(row[clock]["ms"]) == len(bench_blender.TASKS) and np.all(row[clock]["ms"] > 0)
+        for outputs in ("positions", "+normals"):
+            low, median, high = row[clock]["speed-up"][outputs]
+            assert 0 < low <= median <= high
+    lines = bench_blender.table_rows(row)
+    assert len(lines) == 2 and "positions" in lines[0] and "+normals" in lines[1]
 
 
 def test_fk_benchmark_times_what_it_names():
@@ -133,3 +148,24 @@ def test_fk_benchmark_times_what_it_names():
     times = ("skin_ms", "fk_ms", "after_skin_ms", "sheared_fk_ms", "set_rotation_us")
     assert all(measured[key] > 0 for key in times)
     assert all(measured[key] > 0 for key in ("fk_share", "after_skin_share", "sheared_share"))
+
+
+def test_import_bench_takes_ratios_within_rounds_and_gives_a_verdict(monkeypatch, capsys):
+    sys.path.insert(0, str(BENCHMARKS))
+    try:
+        import bench_import
+    finally:
+        sys.path.remove(str(BENCHMARKS))
+    # the machine twice as slow in the second round: the per-round ratios are 1.3 and 1.5
+    durations = iter([10.0, 13.0, 20.0, 30.0])
+    monkeypatch.setattr(bench_import, "fresh_run", lambda statement: (next(durations), []))
+    statements = {bench_import.FLOOR: "import numpy, scipy.sparse", "import skinlab": "import skinlab"}
+    rows = bench_import.measure(statements, runs=2)
+    assert rows[bench_import.FLOOR][:2] == (15.0, 1.0)
+    assert rows["import skinlab"][0] == 21.5 and abs(rows["import skinlab"][1] - 1.4) < 1e-12
+    monkeypatch.setattr(bench_import, "measure", lambda: rows)
+    bench_import.main()
+    assert "import skinlab: 1.40x import numpy, scipy.sparse (target <= 1.5x): ok" in capsys.readouterr().out
+    rows["import skinlab"] = (30.0, 2.0, [])
+    bench_import.main()
+    assert capsys.readouterr().out.rstrip().endswith("(target <= 1.5x): OVER")

@@ -54,9 +54,11 @@ def compute_normals(positions, triangles) -> np.ndarray:
 
 def _unit_rows(v: np.ndarray) -> np.ndarray:
     """The rows of ``v (n, 3)`` normalised; a zero row becomes the fallback normal ``(0, 1, 0)``."""
-    # einsum, not a product with ones: on thousands of rows OpenBLAS's gemv wakes a second thread,
-    # and on a loaded machine waiting for it made skin()'s frame at 12k vertices 3x longer
-    length = np.sqrt(np.einsum("ij,ij->i", v, v))
+    # the squares' columns added, not a product with ones: as fast, but on thousands of rows
+    # numpy 1.26's OpenBLAS runs gemv on a second thread, and on a loaded machine the wait for
+    # it made skin()'s 12k frame 3x longer (einsum and .sum(axis=1) take 3x and 7x as long)
+    squares = v * v
+    length = np.sqrt(squares[:, 0] + squares[:, 1] + squares[:, 2])
     empty = length < 1e-300
     if empty.any():
         v = v.copy()
