@@ -44,6 +44,11 @@ the cores from the next task), twice: on the wall clock, and on the process's CP
 on the shared cores move less than the wall clock. The speed-up is the median over rounds of
 Blender's time over skinlab's, its quartiles beside it, and the verdict says whether each
 median reaches :data:`TARGET_SPEEDUP`.
+
+On the loaded shared machine the sleep also lets other processes take the caches, so both sides
+run cold frames, as in an application that does other work between frames: skinlab's 12k
+positions frame takes about 0.5 ms back to back and 1.0-1.3 ms after the sleep (forward
+kinematics and ``set_rotations`` about 0.45 ms of it), Blender's 2.1-2.3 ms either way.
 """
 
 from __future__ import annotations
@@ -72,6 +77,7 @@ TOLERANCE = 1e-5
 """Largest difference of a deformed coordinate, Blender against skinlab (the humanoid is 1.8 tall;
 Blender computes in float32)."""
 ROUNDS = {12_000: 200, 100_000: 40}
+"""Rounds per clock (wall, then CPU time) at each size."""
 SETTLE_S = 0.005
 """Untimed sleep before each timed frame: Blender's TBB workers go idle instead of spinning on
 the cores the next frame (skinlab's) runs on."""
