@@ -47,12 +47,13 @@ def compute_normals(positions, triangles) -> np.ndarray:
     return _unit_rows(normals.reshape(-1, 3))
 
 
-_ONES3 = np.ones(3)
-
-
 def _unit_rows(v: np.ndarray) -> np.ndarray:
     """The rows of ``v (n, 3)`` normalised; a zero row becomes the fallback normal ``(0, 1, 0)``."""
-    length = np.sqrt((v * v) @ _ONES3)  # (a third of einsum's time on thousands of rows)
+    # the squares' columns added, not a product with ones: as fast, but on thousands of rows
+    # numpy 1.26's OpenBLAS runs gemv on a second thread, and on a loaded machine the wait for
+    # it made skin()'s 12k frame 3x longer (einsum and .sum(axis=1) take 3x and 7x as long)
+    squares = v * v
+    length = np.sqrt(squares[:, 0] + squares[:, 1] + squares[:, 2])
     empty = length < 1e-300
     if empty.any():
         v = v.copy()
