@@ -148,3 +148,9 @@ def test_the_optional_packages_on_the_architecture_page_are_the_ones_core_loads_
     page = (ROOT / "docs" / "architecture.md").read_text()
     row = next(r for r in page.split("## What each layer may import", 1)[1].splitlines() if r.startswith("| `core`"))
     assert set(re.findall(r"`(\w+)`", row.split("|")[3])) == set(OPTIONAL_PACKAGES)
+
+
+def test_import_skinlab_leaves_the_weight_methods_solvers_for_their_first_use():
+    lazy = ("scipy.sparse.csgraph", "scipy.sparse.linalg", "embreex", "robust_laplacian")
+    code = f"import json, sys, skinlab; print(json.dumps([m for m in {lazy!r} if m in sys.modules]))"
+    assert _fresh(code) == []

@@ -10,8 +10,6 @@ triangle keeps its straight-line distances to the bones it sees.
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse
-import scipy.sparse.csgraph
 
 from skinlab.core.weights._visibility import bone_visibility
 from skinlab.core.weights._welding import blind_components, weld_with_distances
@@ -51,6 +49,8 @@ def body_distances(positions, triangles, heads, tails, distances, progress=None)
         At least the straight-line distance; ``inf`` where a bone reaches no vertex of the
         vertex's component.
     """
+    import scipy.sparse.csgraph  # on first use: `import skinlab` does not load it
+
     welded, welded_triangles, inverse, near = weld_with_distances(positions, triangles, distances)
     n, b = near.shape
     seen = bone_visibility(welded, welded_triangles, heads, tails, progress)

@@ -11,8 +11,6 @@ when the weights are first computed.
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse
-import scipy.sparse.linalg
 
 from skinlab.core.weights._optional import optional_module
 from skinlab.core.weights._visibility import nearest_visible_distance, pairs_unblocked, ray_scene
@@ -97,6 +95,8 @@ def _sources(welded, welded_triangles, heads, tails, near):
 
 def _diffuse(welded, welded_triangles, sources, nearest, progress):
     """Solve ``(L + M H) w_b = M H p_b`` for every bone over the vertices used by a triangle."""
+    import scipy.sparse.linalg  # on first use: `import skinlab` does not load it
+
     n, b = sources.shape
     used = np.zeros(n, dtype=bool)
     used[welded_triangles.reshape(-1)] = True

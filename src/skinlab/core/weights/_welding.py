@@ -10,8 +10,6 @@ from its vertices, so that it still gets weights, from its nearest bones.
 from __future__ import annotations
 
 import numpy as np
-import scipy.sparse
-import scipy.sparse.csgraph
 
 
 def weld(positions, triangles):
@@ -31,6 +29,8 @@ def weld_with_distances(positions, triangles, distances):
 
 def components(n: int, triangles) -> np.ndarray:
     """The connected component of each of the ``n`` vertices, shape (n,) of labels from 0."""
+    import scipy.sparse.csgraph  # on first use: `import skinlab` does not load it
+
     edges = triangles[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
     graph = scipy.sparse.coo_matrix((np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n))
     return scipy.sparse.csgraph.connected_components(graph, directed=False)[1]
