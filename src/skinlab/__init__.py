@@ -26,6 +26,7 @@ from skinlab.core.skeleton import Pose, Skeleton
 from skinlab.core.skinning import SKINNING_METHODS, skin, skin_dqs, skin_dqs_reference, skin_reference
 from skinlab.core.tracks import Track
 from skinlab.core.weights import quality as weight_quality
+from skinlab.formats import load, save
 from skinlab.formats.bvh import load_bvh, save_bvh
 from skinlab.formats.gltf import load_gltf, save_gltf
 from skinlab.formats.obj import load_obj, save_obj
@@ -67,6 +68,8 @@ __all__ = [
     "Pose",
     "Mesh",
     "compute_normals",
+    "load",
+    "save",
     "load_obj",
     "save_obj",
     "load_bvh",
