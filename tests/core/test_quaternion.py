@@ -93,13 +93,6 @@ def test_from_matrix_rejects_non_rotations():
         Q.from_matrix(np.eye(4))
 
 
-def test_private_cross_is_numpys_cross_bit_for_bit():
-    rng = np.random.default_rng(3)
-    for a_shape, b_shape in [((3,), (3,)), ((43, 3), (43, 3)), ((5, 1, 3), (4, 3)), ((100_000, 3), (1, 3))]:
-        a, b = rng.normal(size=a_shape), rng.normal(size=b_shape)
-        np.testing.assert_array_equal(Q._cross(a, b), np.cross(a, b))
-
-
 def test_broadcasting_over_leading_axes():
     rng = np.random.default_rng(2)
     p = random_unit_quaternions(rng, 12).reshape(3, 4, 4)
@@ -238,56 +231,3 @@ def test_euler_angles_broadcast_and_are_validated():
     assert Q.to_euler(q).shape == (5, 3)
     with pytest.raises((TypeError, ValueError), match="pitch"):
         Q.from_euler(0.0, "up", 0.0)
-
-
-def test_the_left_matrix_product_and_the_componentwise_cross_product_equal_the_reference_forms():
-    rng = np.random.default_rng(21)
-    p, q = rng.normal(size=(2, 50, 4))
-    np.testing.assert_allclose(Q._multiply_unchecked(p, q), Q.multiply(p, q), atol=1e-12)
-    a, b = rng.normal(size=(2, 50, 3))
-    np.testing.assert_allclose(Q._cross(a, b), np.cross(a, b), atol=1e-12)
-    np.testing.assert_allclose(Q._cross(a[0], b), np.cross(a[0], b), atol=1e-12)
-
-
-def test_the_rotated_y_axis_is_the_rotation_matrix_second_column():
-    rng = np.random.default_rng(22)
-    q = Q.normalize(rng.normal(size=(50, 4)))
-    np.testing.assert_allclose(Q._rotate_y_unit(q), Q.to_matrix(q)[:, :, 1], atol=1e-12)
-    np.testing.assert_allclose(Q._rotate_y_unit(q), Q.rotate([0.0, 1.0, 0.0], q), atol=1e-12)
-
-
-def test_the_shortest_arc_from_the_y_axis_is_from_two_vectors():
-    rng = np.random.default_rng(23)
-    b = rng.normal(size=(50, 3))
-    b /= np.linalg.norm(b, axis=1, keepdims=True)
-    b[0] = (0.0, -1.0, 0.0)  # opposite the y axis: half a turn
-    b[1] = (0.0, 1.0, 0.0)  # along it: no turn
-    q = Q._from_y_axis_unit(b)
-    np.testing.assert_allclose(Q.rotate([0.0, 1.0, 0.0], q), b, atol=1e-12)
-    np.testing.assert_allclose(q, Q.from_two_vectors([0.0, 1.0, 0.0], b * 3.0), atol=1e-12)
-    np.testing.assert_array_equal(q[1], [1.0, 0.0, 0.0, 0.0])
-
-
-@pytest.mark.parametrize("count", [1, 24, 256, 257, 1000])
-def test_both_forms_of_the_rotation_matrix_agree(count):
-    # up to _FEW quaternions the matrix is a product of outer products; beyond, entry by entry
-    rng = np.random.default_rng(count)
-    q = Q.normalize(rng.normal(size=(count, 4)))
-    expected = np.array([Q.to_matrix(one) for one in q])  # one at a time: the entry-by-entry form
-    np.testing.assert_allclose(Q._to_matrix_unit(q), expected, atol=1e-14)
-    np.testing.assert_allclose(
-        Q._to_matrix_unit(q) @ np.swapaxes(Q._to_matrix_unit(q), 1, 2), np.tile(np.eye(3), (count, 1, 1)), atol=1e-14
-    )
-    v = rng.normal(size=(count, 3))
-    np.testing.assert_allclose(np.einsum("nij,nj->ni", Q._to_matrix_unit(q), v), Q.rotate(v, q), atol=1e-12)
-
-
-@pytest.mark.parametrize("count", [3, 256, 257])
-def test_both_forms_of_a_rotation_agree(count):
-    # up to _FEW rows a rotation is the matrix times the vector, beyond it the expanded product
-    rng = np.random.default_rng(100 + count)
-    q = Q.normalize(rng.normal(size=(count, 4)))
-    v = rng.normal(size=(count, 3))
-    one_by_one = np.array([Q._rotate_unit(v[i], q[i]) for i in range(count)])  # (3,) and (4,): the expanded form
-    np.testing.assert_allclose(Q._rotate_unit(v, q), one_by_one, atol=1e-12)
-    np.testing.assert_allclose(Q._rotate_unit(v, q), np.einsum("nij,nj->ni", Q.to_matrix(q), v), atol=1e-12)

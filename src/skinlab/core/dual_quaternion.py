@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from skinlab.core import _kernels as kernels
 from skinlab.core import quaternion as quat
 from skinlab.core.binding import check_pose_matches
 from skinlab.core.skeleton import Pose
@@ -100,21 +101,7 @@ def dual_quaternion_to_rotation_translation(dq):
         ``2 (dual * conjugate(real))``'s vector part, after normalising.
     """
     dq = dual_quaternion_normalize(dq)
-    return dq[..., :4], _translation_unit(dq)
-
-
-def _translation_unit(dq: np.ndarray) -> np.ndarray:
-    """Translation ``2 (d r*)``'s vector part of float dual quaternions ``(..., 8)`` with unit real part ``r``.
-
-    Not validated. With ``r = (w, u)`` and ``d = (d0, e)``: ``2 (w e - d0 u + u x e)``, written out
-    per component.
-    """
-    w, x, y, z, d0, ex, ey, ez = np.moveaxis(dq, -1, 0)
-    t = np.empty(dq.shape[:-1] + (3,))
-    t[..., 0] = w * ex - d0 * x + y * ez - z * ey
-    t[..., 1] = w * ey - d0 * y + z * ex - x * ez
-    t[..., 2] = w * ez - d0 * z + x * ey - y * ex
-    return 2.0 * t
+    return dq[..., :4], kernels.dual_translation(dq)
 
 
 def dual_quaternion_multiply(a, b) -> np.ndarray:
@@ -181,7 +168,7 @@ def dual_quaternion_apply(dq, points) -> np.ndarray:
     """
     points = as_float_array(points, "points", last_dim=3)
     rotation, translation = dual_quaternion_to_rotation_translation(dq)
-    return quat._rotate_unit(points, rotation) + translation
+    return kernels.rotate(points, rotation) + translation
 
 
 def bone_dual_quaternions(bind_pose: Pose, pose: Pose) -> np.ndarray:
@@ -205,7 +192,7 @@ def bone_dual_quaternions(bind_pose: Pose, pose: Pose) -> np.ndarray:
     rotation = quat.normalize(
         quat.multiply(pose.orientations, quat.conjugate(bind_pose.orientations)), "pose.orientations"
     )
-    translation = pose.heads - quat._rotate_unit(bind_pose.heads, rotation)
+    translation = pose.heads - kernels.rotate(bind_pose.heads, rotation)
     return dual_quaternion_from_rotation_translation(rotation, translation)
 
 
@@ -238,15 +225,4 @@ def blend_dual_quaternions(bone_dqs, bone_indices, weights) -> np.ndarray:
         raise TypeError(f"bone_indices: expected integers, got dtype {indices.dtype}")
     if indices.size and (indices.min() < 0 or indices.max() >= len(bone_dqs)):
         raise ValueError(f"bone_indices: values must be bone indices 0..{len(bone_dqs) - 1}")
-    return dual_quaternion_normalize(_blend(bone_dqs, indices, weights))
-
-
-def _blend(bone_dqs: np.ndarray, indices: np.ndarray, weights: np.ndarray) -> np.ndarray:
-    """Unnormalised hemisphere-checked blend; the sign test uses the (b, b) table of real-part dots."""
-    dots = bone_dqs[:, :4] @ bone_dqs[:, :4].T
-    signs = np.where(dots[indices, indices[:, :1]] < 0, -1.0, 1.0)
-    signed = weights * signs
-    blended = signed[:, :1] * bone_dqs[indices[:, 0]]
-    for i in range(1, indices.shape[1]):
-        blended += signed[:, i : i + 1] * bone_dqs[indices[:, i]]
-    return blended
+    return dual_quaternion_normalize(kernels.blend_dual(bone_dqs, indices, weights))

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from skinlab.core.quaternion import _cross
+from skinlab.core import _kernels as kernels
 from skinlab.core.validation import as_float_array, frozen_copy
 
 __all__ = ["Mesh", "compute_normals"]
@@ -39,26 +39,12 @@ def compute_normals(positions, triangles) -> np.ndarray:
     positions = np.asarray(positions, dtype=np.float64)
     triangles = np.asarray(triangles, dtype=np.int64)
     corners = positions[triangles]
-    face = _cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    face = kernels.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
     # one weighted bincount sums each triangle's product into the 3 components of its 3 vertices
     slots = (triangles * 3)[:, :, None] + np.arange(3)
     spread = np.repeat(face, 3, axis=0).ravel()  # (an empty mesh counts in integers: hence the cast)
     normals = np.bincount(slots.ravel(), spread, minlength=3 * len(positions)).astype(np.float64, copy=False)
-    return _unit_rows(normals.reshape(-1, 3))
-
-
-_ONES3 = np.ones(3)
-
-
-def _unit_rows(v: np.ndarray) -> np.ndarray:
-    """The rows of ``v (n, 3)`` normalised; a zero row becomes the fallback normal ``(0, 1, 0)``."""
-    length = np.sqrt((v * v) @ _ONES3)  # (a third of einsum's time on thousands of rows)
-    empty = length < 1e-300
-    if empty.any():
-        v = v.copy()
-        v[empty] = _FALLBACK_NORMAL
-        length[empty] = 1.0
-    return v / length[:, None]
+    return kernels.unit_rows(normals.reshape(-1, 3))
 
 
 class Mesh:

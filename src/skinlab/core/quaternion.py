@@ -9,12 +9,18 @@ scaling; zero, NaN or infinite quaternions raise :class:`ValueError`.
 
 three.js and pythreejs store ``(x, y, z, w)``: convert with :func:`to_xyzw` / :func:`from_xyzw`
 at that edge only. See ``docs/conventions.md``.
+
+The module reads in the course's order: the Hamilton product, the conjugate and the norm, the
+rotation ``q v q*``, axis and angle, the rotation matrix, interpolation (nlerp, slerp), then
+Euler angles. Each function checks its input and then computes the formula it names, some
+through the unchecked kernels the rest of the package shares (:mod:`skinlab.core._kernels`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from skinlab.core import _kernels as kernels
 from skinlab.core.validation import as_float_array
 
 __all__ = [
@@ -86,26 +92,6 @@ def multiply(p, q) -> np.ndarray:
     )
 
 
-_LEFT_INDEX = np.array([[0, 1, 2, 3], [1, 0, 3, 2], [2, 3, 0, 1], [3, 2, 1, 0]])
-_CONJUGATE_SIGN = np.array([1.0, -1.0, -1.0, -1.0])
-_LEFT_SIGN = np.array([[1.0, -1.0, -1.0, -1.0], [1.0, 1.0, -1.0, 1.0], [1.0, 1.0, 1.0, -1.0], [1.0, -1.0, 1.0, 1.0]])
-
-
-def _multiply_unchecked(p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """:func:`multiply` for float arrays ``p, q (m, 4)`` without validating, as ``L(p) q``.
-
-    ``L(p)`` is the 4x4 matrix of left multiplication by ``p`` (rows ``(w, -x, -y, -z)``,
-    ``(x, w, -z, y)``, ``(y, z, w, -x)``, ``(z, -y, x, w)``): a few numpy calls for any ``m``,
-    for loops over the levels of a tree where numpy's per-call cost dominates.
-    """
-    return np.matmul(p[:, _LEFT_INDEX] * _LEFT_SIGN, q[:, :, None])[:, :, 0]
-
-
-def _normalize_unchecked(q: np.ndarray) -> np.ndarray:
-    """``q / |q|`` row by row for a float array ``(m, 4)`` of non-zero quaternions, without validating."""
-    return q / np.sqrt(np.einsum("ij,ij->i", q, q))[:, None]
-
-
 def multiply_vector_form(p, q) -> np.ndarray:
     """Hamilton product in the scalar-vector form the shader uses (thesis eq. 3).
 
@@ -141,12 +127,7 @@ def conjugate(q) -> np.ndarray:
     -------
     numpy.ndarray, shape (..., 4)
     """
-    return _conjugate_unchecked(_as_quaternion(q))
-
-
-def _conjugate_unchecked(q: np.ndarray) -> np.ndarray:
-    """:func:`conjugate` of a float array ``q (..., 4)``, without validating."""
-    return q * _CONJUGATE_SIGN
+    return kernels.conjugate(_as_quaternion(q))
 
 
 def norm(q) -> np.ndarray:
@@ -187,6 +168,26 @@ def normalize(q, name: str = "q") -> np.ndarray:
     if np.any(n < _ZERO_NORM):
         raise ValueError(f"{name}: zero quaternion has no rotation (norm {float(np.min(n)):.3g})")
     return q / n
+
+
+def rotate(v, q) -> np.ndarray:
+    """Rotate vectors by quaternions: the vector part of ``q (0, v) q*`` (thesis eq. 4).
+
+    Computed in the expanded form ``v + 2 w (u x v) + 2 u x (u x v)`` of that product for the
+    normalised ``q = (w, u)`` (two cross products instead of two quaternion products).
+
+    Parameters
+    ----------
+    v : array_like, shape (..., 3)
+        Vectors ``(x, y, z)``.
+    q : array_like, shape (..., 4)
+        Rotations ``(s, x, y, z)``; normalised first. Leading axes broadcast with ``v``.
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 3)
+    """
+    return kernels.rotate(as_float_array(v, "v", last_dim=3), normalize(q))
 
 
 def _unit_axis(axis, name: str = "axis") -> np.ndarray:
@@ -266,88 +267,14 @@ def from_two_vectors(a, b) -> np.ndarray:
     a, b = np.broadcast_arrays(a, b)
     q = np.empty(a.shape[:-1] + (4,))
     q[..., 0] = 1.0 + np.sum(a * b, axis=-1)
-    q[..., 1:] = _cross(a, b)
+    q[..., 1:] = kernels.cross(a, b)
     opposite = q[..., 0] < 1e-12
     if np.any(opposite):
         helper = np.where(np.abs(a[..., :1]) < 0.9, [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
-        perpendicular = _cross(a, helper)
+        perpendicular = kernels.cross(a, helper)
         perpendicular /= np.linalg.norm(perpendicular, axis=-1, keepdims=True)
         q[opposite] = np.concatenate([np.zeros(perpendicular.shape[:-1] + (1,)), perpendicular], axis=-1)[opposite]
     return q / np.sqrt(np.sum(q * q, axis=-1, keepdims=True))  # |q| >= 1e-6: no zero quaternion
-
-
-def _from_y_axis_unit(b: np.ndarray) -> np.ndarray:
-    """:func:`from_two_vectors` from the y axis ``(0, 1, 0)`` to unit vectors ``b (m, 3)``, shape
-    (m, 4), without validating: ``(1 + b_y, b_z, 0, -b_x)`` normalised, and half a turn about
-    ``-z`` for ``b`` opposite the axis (the perpendicular :func:`from_two_vectors` picks)."""
-    q = np.zeros((len(b), 4))
-    q[:, 0] = 1.0 + b[:, 1]
-    q[:, 1] = b[:, 2]
-    q[:, 3] = -b[:, 0]
-    opposite = q[:, 0] < 1e-12
-    if opposite.any():
-        q[opposite] = (0.0, 0.0, 0.0, -1.0)
-    return q / np.sqrt(np.einsum("ij,ij->i", q, q))[:, None]
-
-
-def rotate(v, q) -> np.ndarray:
-    """Rotate vectors by quaternions: the vector part of ``q (0, v) q*`` (thesis eq. 4).
-
-    Computed in the expanded form ``v + 2 w (u x v) + 2 u x (u x v)`` of that product for the
-    normalised ``q = (w, u)`` (two cross products instead of two quaternion products).
-
-    Parameters
-    ----------
-    v : array_like, shape (..., 3)
-        Vectors ``(x, y, z)``.
-    q : array_like, shape (..., 4)
-        Rotations ``(s, x, y, z)``; normalised first. Leading axes broadcast with ``v``.
-
-    Returns
-    -------
-    numpy.ndarray, shape (..., 3)
-    """
-    return _rotate_unit(as_float_array(v, "v", last_dim=3), normalize(q))
-
-
-def _rotate_unit(v: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """:func:`rotate` for float arrays ``v (..., 3)`` and unit ``q (..., 4)``, without validating.
-
-    ``q (0, v) q*`` expanded for a unit ``q = (w, u)``: ``v + 2 w (u x v) + 2 u x (u x v)``; for
-    at most :data:`_FEW` rows of ``v (m, 3)`` and ``q (m, 4)``, their rotation matrices times ``v``
-    (half the numpy calls).
-    """
-    if q.ndim == 2 and len(q) <= _FEW and v.shape == (len(q), 3):
-        return (_to_matrix_unit(q) @ v[:, :, None])[:, :, 0]
-    w, u = q[..., :1], q[..., 1:]
-    uv = _cross(u, v)
-    return v + 2.0 * w * uv + 2.0 * _cross(u, uv)
-
-
-def _rotate_y_unit(q: np.ndarray) -> np.ndarray:
-    """The y axis ``(0, 1, 0)`` rotated by unit quaternions ``q (m, 4)``, shape (m, 3), without
-    validating: the second column of :func:`to_matrix`, ``(2(xy - wz), 1 - 2(x^2 + z^2), 2(yz + wx))``."""
-    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
-    out = np.empty((len(q), 3))
-    out[:, 0] = 2.0 * (x * y - w * z)
-    out[:, 1] = 1.0 - 2.0 * (x * x + z * z)
-    out[:, 2] = 2.0 * (y * z + w * x)
-    return out
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """``numpy.cross`` of float arrays ``(..., 3)`` (broadcasting), component by component.
-
-    Three products of differences into one output array: a third of ``numpy.cross``'s time on a
-    few vectors, half of it on a million (it skips ``numpy.cross``'s axis handling and copies).
-    """
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    out = np.empty(a.shape if a.shape == b.shape else np.broadcast_shapes(a.shape, b.shape))
-    out[..., 0] = a1 * b2 - a2 * b1
-    out[..., 1] = a2 * b0 - a0 * b2
-    out[..., 2] = a0 * b1 - a1 * b0
-    return out
 
 
 def to_matrix(q) -> np.ndarray:
@@ -361,56 +288,7 @@ def to_matrix(q) -> np.ndarray:
     -------
     numpy.ndarray, shape (..., 3, 3)
     """
-    return _to_matrix_unit(normalize(q))
-
-
-def _quadratic_map() -> np.ndarray:
-    """The (16, 9) map from the outer product ``q q^T`` of a unit quaternion (flattened, w-first)
-    to its rotation matrix (flattened, row-major): each entry is a quadratic form of ``q``, the
-    diagonal written ``w^2 + x^2 - y^2 - z^2`` and so on (equal to ``1 - 2 (y^2 + z^2)`` for a unit ``q``)."""
-    w, x, y, z = range(4)
-    entries = [  # R[i][j] as {(a, b): coefficient of q_a q_b}
-        {(w, w): 1, (x, x): 1, (y, y): -1, (z, z): -1},
-        {(x, y): 2, (w, z): -2},
-        {(x, z): 2, (w, y): 2},
-        {(x, y): 2, (w, z): 2},
-        {(w, w): 1, (x, x): -1, (y, y): 1, (z, z): -1},
-        {(y, z): 2, (w, x): -2},
-        {(x, z): 2, (w, y): -2},
-        {(y, z): 2, (w, x): 2},
-        {(w, w): 1, (x, x): -1, (y, y): -1, (z, z): 1},
-    ]
-    quadratic = np.zeros((16, 9))
-    for k, entry in enumerate(entries):
-        for (a, b), coefficient in entry.items():  # split evenly over q_a q_b and q_b q_a
-            quadratic[4 * a + b, k] += coefficient / 2
-            quadratic[4 * b + a, k] += coefficient / 2
-    return quadratic
-
-
-_QUADRATIC = _quadratic_map()
-_FEW = 256
-"""Up to this many rows :func:`_to_matrix_unit` and :func:`_rotate_unit` take their few-call forms
-(numpy's per-call cost dominates)."""
-
-
-def _to_matrix_unit(q: np.ndarray) -> np.ndarray:
-    """:func:`to_matrix` for a float array of unit quaternions ``q (..., 4)``, without validating.
-
-    For at most :data:`_FEW` quaternions in a (m, 4) array, one product of their outer products
-    with :data:`_QUADRATIC` (three numpy calls: a fifth of the time for a skeleton's bones); for
-    more, the nine entries one by one (less memory traffic).
-    """
-    if q.ndim == 2 and len(q) <= _FEW:
-        m = len(q)
-        return ((q[:, :, None] * q[:, None, :]).reshape(m, 16) @ _QUADRATIC).reshape(m, 3, 3)
-    s, x, y, z = np.moveaxis(q, -1, 0)
-    xx, yy, zz, xy, xz, yz, sx, sy, sz = x * x, y * y, z * z, x * y, x * z, y * z, s * x, s * y, s * z
-    R = np.empty(q.shape[:-1] + (3, 3))
-    R[..., 0, 0], R[..., 0, 1], R[..., 0, 2] = 1 - 2 * (yy + zz), 2 * (xy - sz), 2 * (xz + sy)
-    R[..., 1, 0], R[..., 1, 1], R[..., 1, 2] = 2 * (xy + sz), 1 - 2 * (xx + zz), 2 * (yz - sx)
-    R[..., 2, 0], R[..., 2, 1], R[..., 2, 2] = 2 * (xz - sy), 2 * (yz + sx), 1 - 2 * (xx + yy)
-    return R
+    return kernels.to_matrix(normalize(q))
 
 
 def from_matrix(R, tolerance: float = 1e-6) -> np.ndarray:
@@ -439,70 +317,7 @@ def from_matrix(R, tolerance: float = 1e-6) -> np.ndarray:
     gram = np.swapaxes(R, -1, -2) @ R
     if np.any(np.abs(gram - np.eye(3)) > tolerance) or np.any(np.abs(np.linalg.det(R) - 1.0) > tolerance):
         raise ValueError("R: not a rotation matrix (must be orthonormal with determinant +1)")
-    return _from_matrix_unchecked(R)
-
-
-def _shepperd_maps() -> tuple:
-    """The linear maps of Shepperd's method on ``x = (1, R00, R01, ..., R22)`` (10 numbers).
-
-    ``CANDIDATES @ x`` gives the four candidate quaternions (4 q_k times a unit quaternion
-    each, rows of a 4x4), ``PIVOTS @ x`` the four numbers ``(trace, R00, R11, R22)`` whose
-    largest picks the candidate with the best-conditioned division.
-    """
-
-    def entry(*terms):  # terms: (coefficient, "1" or "ij")
-        row = np.zeros(10)
-        for coefficient, where in terms:
-            row[0 if where == "1" else 1 + 3 * int(where[0]) + int(where[1])] += coefficient
-        return row
-
-    trace = ((1, "00"), (1, "11"), (1, "22"))
-    neg_trace = tuple((-c, w) for c, w in trace)
-    candidates = [
-        [
-            entry((1, "1"), *trace),
-            entry((1, "21"), (-1, "12")),
-            entry((1, "02"), (-1, "20")),
-            entry((1, "10"), (-1, "01")),
-        ],
-        [
-            entry((1, "21"), (-1, "12")),
-            entry((1, "1"), (2, "00"), *neg_trace),
-            entry((1, "01"), (1, "10")),
-            entry((1, "02"), (1, "20")),
-        ],
-        [
-            entry((1, "02"), (-1, "20")),
-            entry((1, "01"), (1, "10")),
-            entry((1, "1"), (2, "11"), *neg_trace),
-            entry((1, "12"), (1, "21")),
-        ],
-        [
-            entry((1, "10"), (-1, "01")),
-            entry((1, "02"), (1, "20")),
-            entry((1, "12"), (1, "21")),
-            entry((1, "1"), (2, "22"), *neg_trace),
-        ],
-    ]
-    pivots = [entry(*trace), entry((1, "00")), entry((1, "11")), entry((1, "22"))]
-    return np.array(candidates).reshape(16, 10).T.copy(), np.array(pivots).T.copy()
-
-
-_SHEPPERD_CANDIDATES, _SHEPPERD_PIVOTS = _shepperd_maps()
-
-
-def _from_matrix_unchecked(R: np.ndarray) -> np.ndarray:
-    """:func:`from_matrix` for float rotation matrices ``R (..., 3, 3)``, without validating.
-
-    Shepperd's four candidates are one matrix product with :data:`_SHEPPERD_CANDIDATES`; the
-    one whose pivot (``trace`` or a diagonal entry) is largest is normalised, ``s >= 0``.
-    """
-    x = np.concatenate([np.ones(R.shape[:-2] + (1,)), R.reshape(R.shape[:-2] + (9,))], axis=-1)
-    candidates = (x @ _SHEPPERD_CANDIDATES).reshape(R.shape[:-2] + (4, 4))
-    best = np.argmax(x @ _SHEPPERD_PIVOTS, axis=-1)
-    q = np.take_along_axis(candidates, best[..., None, None], axis=-2)[..., 0, :]
-    q = q / np.sqrt(np.sum(q * q, axis=-1, keepdims=True))
-    return np.where(q[..., :1] < 0, -q, q)
+    return kernels.from_matrix(R)
 
 
 def _shortest(q0, q1):

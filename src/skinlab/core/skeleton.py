@@ -57,6 +57,7 @@ from pathlib import Path
 
 import numpy as np
 
+from skinlab.core import _kernels as kernels
 from skinlab.core import quaternion as quat
 from skinlab.core._io import warn_deprecated
 from skinlab.core.validation import as_float_array, check_real, frozen_copy
@@ -77,21 +78,6 @@ BONE_DIRECTION = np.array([0.0, 1.0, 0.0])
 _IDENTITY = np.array([1.0, 0.0, 0.0, 0.0])
 _ZERO_NORM = 1e-12
 """Below this norm a quaternion is zero (no rotation), as in :func:`quaternion.normalize`."""
-_LEFT = np.array(
-    [
-        [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]],  # L(1), the identity
-        [[0, -1, 0, 0], [1, 0, 0, 0], [0, 0, 0, -1], [0, 0, 1, 0]],  # L(i)
-        [[0, 0, -1, 0], [0, 0, 0, 1], [1, 0, 0, 0], [0, -1, 0, 0]],  # L(j)
-        [[0, 0, 0, -1], [0, 0, -1, 0], [0, 1, 0, 0], [1, 0, 0, 0]],  # L(k)
-    ],
-    dtype=np.float64,
-).reshape(4, 16)
-"""Left multiplication by each of ``1, i, j, k`` as a 4x4 matrix, flattened.
-
-``L(q)``, the matrix of left multiplication by ``q`` (``L(p) q = p q``), is linear in ``q``:
-``q @ _LEFT`` is ``w L(1) + x L(i) + y L(j) + z L(k)``, rows ``(w, -x, -y, -z)``, ``(x, w, -z, y)``,
-``(y, z, w, -x)``, ``(z, -y, x, w)``. So ``L(p) L(q) = L(p q)``, and ``L(q)``'s first column is ``q``."""
-
 SKELETON_FORMAT = "skinlab-skeleton"
 SKELETON_VERSION = 3
 """The newest skeleton file version (:mod:`skinlab.formats.skinlab_json`): written when a bone
@@ -100,16 +86,6 @@ an offset or a frame rotation, else as version 1, byte for byte as before."""
 
 SKELETON_VERSIONS = (1, 2, 3)
 """The skeleton file versions ``skinlab.load`` reads."""
-
-
-def _polar(linear: np.ndarray):
-    """Right polar decomposition ``L = Q U`` of (m, 3, 3) matrices with positive determinants.
-
-    Returns the rotations ``Q`` (m, 3, 3), the symmetric positive definite stretches ``U``
-    (m, 3, 3) and ``U``'s eigenvalues, the singular values of ``L`` (m, 3).
-    """
-    w, sigma, vt = np.linalg.svd(linear)
-    return w @ vt, (np.swapaxes(vt, -1, -2) * sigma[..., None, :]) @ vt, sigma
 
 
 def check_rigid_skeleton(skeleton: Skeleton, why: str) -> None:
@@ -210,7 +186,7 @@ class _Tables:
         along[:, 1] = skeleton._lengths  # BONE_DIRECTION * length
         if any(f is not None for f in skeleton._frames):
             frames = np.array([_IDENTITY if f is None else f for f in skeleton._frames])
-            along = quat._rotate_unit(along, frames)
+            along = kernels.rotate(along, frames)
         steps = np.zeros((n, 3))
         for i, (p, offset) in enumerate(zip(parents, skeleton._offsets)):
             if p >= 0:
@@ -920,15 +896,15 @@ class Skeleton:
         n = len(tables.names)
         if tables.linear is None:  # rigid joints: their quaternions compose, as 4x4 left-multiplication matrices
             left = np.empty((n + 1, 16))  # L(q) for each bone's rotation, then the sentinel row's identity
-            np.matmul(self._rotations, _LEFT, out=left[:n])
-            left[n] = _LEFT[0]
+            np.matmul(self._rotations, kernels.LEFT, out=left[:n])
+            left[n] = kernels.LEFT[0]
             joints = _down_the_tree(left.reshape(n + 1, 4, 4), tables.jumps, np.matmul)[:, :, 0]  # unit to rounding
-            world, joints, stretch = quat._to_matrix_unit(joints), joints[:n], None
+            world, joints, stretch = kernels.to_matrix(joints), joints[:n], None
         else:  # affine joints: their 3x3 matrices compose
             rotations = np.vstack([self._rotations, _IDENTITY])  # the sentinel row: the root's parent
-            local = tables.pre @ quat._to_matrix_unit(rotations) @ tables.linear
+            local = tables.pre @ kernels.to_matrix(rotations) @ tables.linear
             world = _down_the_tree(local, tables.jumps, np.matmul)
-            rotation, stretch, _ = _polar(world[:n])
+            rotation, stretch, _ = kernels.polar(world[:n])
             joints = quat.from_matrix(rotation)
         vectors = np.einsum("nij,nj->ni", world[tables.turned], tables.vectors)  # steps, then bones: world frame
         vectors[0] = root  # the root's step (zero) from the origin
@@ -936,7 +912,7 @@ class Skeleton:
         heads, tails = points[:n], points[n:]
         orientations = joints
         if tables.frames is not None:
-            orientations = quat._normalize_unchecked(quat._multiply_unchecked(joints, tables.frames))
+            orientations = kernels.normalize(kernels.multiply(joints, tables.frames))
         return Pose._from_kinematics(tables.names, tables.parents, heads, tails, orientations, joints, stretch)
 
     def ancestors(self, name: str) -> tuple:

@@ -40,16 +40,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from skinlab.core import _kernels as kernels
 from skinlab.core import quaternion as quat
 from skinlab.core.binding import Binding, check_pose, check_pose_matches
 from skinlab.core.dual_quaternion import (
-    _blend,
-    _translation_unit,
     blend_dual_quaternions,
     bone_dual_quaternions,
     dual_quaternion_apply,
 )
-from skinlab.core.mesh import _unit_rows
 from skinlab.core.skeleton import Pose
 from skinlab.core.validation import check_choice
 
@@ -124,7 +122,7 @@ def skin_reference(binding: Binding, pose: Pose):
         w = binding.weights[:, i, None]
         positions += w * (quat.rotate(binding.local_positions[:, i], q) + t)
         normals += w * quat.rotate(binding.local_normals[:, i], q)
-    return positions, _unit_rows(normals)
+    return positions, kernels.unit_rows(normals)
 
 
 def _rest_to_pose(binding: Binding, pose: Pose) -> np.ndarray:
@@ -139,8 +137,8 @@ def _rest_to_pose(binding: Binding, pose: Pose) -> np.ndarray:
     bind_pose = binding.bind_pose
     if pose.rigid and bind_pose.rigid:
         # both poses' orientations are unit float (n, 4) arrays: their product needs no checks
-        relative = quat._multiply_unchecked(pose.orientations, quat._conjugate_unchecked(bind_pose.orientations))
-        rotation = quat._to_matrix_unit(quat._normalize_unchecked(relative))
+        relative = kernels.multiply(pose.orientations, kernels.conjugate(bind_pose.orientations))
+        rotation = kernels.to_matrix(kernels.normalize(relative))
     else:
         rotation = pose.joint_matrices()[:, :3, :3] @ np.linalg.inv(bind_pose.joint_matrices()[:, :3, :3])
     translation = pose.heads - np.einsum("bij,bj->bi", rotation, bind_pose.heads)
@@ -208,7 +206,7 @@ def skin_lbs(binding: Binding, pose: Pose):
         rotation = blended[:, :9].reshape(-1, 3, 3)
         np.add(np.einsum("nij,nj->ni", rotation, rest_positions[start:stop]), blended[:, 9:], out=positions[start:stop])
         normals[start:stop] = np.einsum("nij,nj->ni", rotation, rest_normals[start:stop])
-    return positions, _unit_rows(normals)
+    return positions, kernels.unit_rows(normals)
 
 
 def bone_palette(bind_pose: Pose, pose: Pose) -> np.ndarray:
@@ -264,7 +262,7 @@ def skin_palette(binding: Binding, pose: Pose):
         linear = blended[:, :, :3]
         np.add(np.einsum("nij,nj->ni", linear, rest_positions[start:stop]), blended[:, :, 3], out=positions[start:stop])
         normals[start:stop] = np.einsum("nij,nj->ni", linear, rest_normals[start:stop])
-    return positions, _unit_rows(normals)
+    return positions, kernels.unit_rows(normals)
 
 
 def skin_dqs_reference(binding: Binding, pose: Pose):
@@ -299,7 +297,7 @@ def skin_dqs_reference(binding: Binding, pose: Pose):
     blended = blend_dual_quaternions(bones, binding.bone_indices, binding.weights)
     positions = dual_quaternion_apply(blended, binding.mesh.positions)
     normals = quat.rotate(binding.mesh.normals, blended[:, :4])
-    return positions, _unit_rows(normals)
+    return positions, kernels.unit_rows(normals)
 
 
 def skin_dqs(binding: Binding, pose: Pose):
@@ -336,11 +334,11 @@ def skin_dqs(binding: Binding, pose: Pose):
     check_pose(binding, pose)
     require_rigid('method="dqs"', binding.bind_pose, pose)
     bones = bone_dual_quaternions(binding.bind_pose, pose)
-    blended = _blend(bones, binding.bone_indices, binding.weights)
+    blended = kernels.blend_dual(bones, binding.bone_indices, binding.weights)
     blended /= np.sqrt(np.einsum("ij,ij->i", blended[:, :4], blended[:, :4]))[:, None]
-    rotation = quat._to_matrix_unit(blended[:, :4])
-    positions = np.einsum("nij,nj->ni", rotation, binding.mesh.positions) + _translation_unit(blended)
-    return positions, _unit_rows(np.einsum("nij,nj->ni", rotation, binding.mesh.normals))
+    rotation = kernels.to_matrix(blended[:, :4])
+    positions = np.einsum("nij,nj->ni", rotation, binding.mesh.positions) + kernels.dual_translation(blended)
+    return positions, kernels.unit_rows(np.einsum("nij,nj->ni", rotation, binding.mesh.normals))
 
 
 @dataclass(frozen=True)

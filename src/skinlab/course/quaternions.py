@@ -19,6 +19,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
+from skinlab.core import _kernels as kernels
 from skinlab.core import quaternion as quat
 from skinlab.core.validation import check_int, check_real
 from skinlab.course._checking import agree, exercise, make_cases, random_unit_quaternion, run
@@ -418,9 +419,9 @@ def renormalisation_cost(n_rotations: int = 100_000, repeats: int = 5, seed: int
 
 _ROTATIONS = (
     quat.rotate,
-    quat._rotate_unit,
+    kernels.rotate,
     quat.to_matrix,
-    quat._to_matrix_unit,
+    kernels.to_matrix,
     quat.multiply,
     quat.multiply_vector_form,
 )

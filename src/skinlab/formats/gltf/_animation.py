@@ -16,6 +16,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from skinlab.core import _kernels as kernels
 from skinlab.core import quaternion as quat
 from skinlab.core.animation import SkeletonAnimation
 from skinlab.core.skeleton import Skeleton
@@ -184,7 +185,7 @@ def _tracks(skin: _Skin, channels: list) -> list:
         if keys.path == "rotation":
             values = next(rotations)
             if turn is not None:
-                values = quat._normalize_unchecked(quat.multiply(turn, values))
+                values = kernels.normalize(quat.multiply(turn, values))
         elif fixed is not None:  # the fixed nodes above the joint move its translation
             values = values @ fixed[:3, :3].T + fixed[:3, 3]
         tracks.append(Track(keys.times, values, keys.method, validate=False))

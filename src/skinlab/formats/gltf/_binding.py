@@ -18,10 +18,11 @@ import math
 
 import numpy as np
 
+from skinlab.core import _kernels as kernels
 from skinlab.core import quaternion as quat
 from skinlab.core.binding import MAX_BONES_PER_VERTEX, Binding
 from skinlab.core.mesh import Mesh
-from skinlab.core.skeleton import Pose, _polar
+from skinlab.core.skeleton import Pose
 
 from ._document import Document
 from ._nodes import SCALE_TOLERANCE, Statics
@@ -80,19 +81,19 @@ def _rigid_bind_pose(file: Document, mesh: Mesh, skeleton, frames, combined, whe
         # bound at unit scale, the common case: each matrix is a rotation to the file's rounding
         # (its stretch, the identity within the tolerance, is left out as in _scaled_bind)
         bind_rotation = np.swapaxes(linear, 1, 2)
-        joint_rotations = quat._from_matrix_unchecked(bind_rotation)
+        joint_rotations = kernels.from_matrix(bind_rotation)
     else:
         bind_rotation, joint_rotations, mesh = _scaled_bind(file, mesh, linear, where)
     heads = -(bind_rotation @ combined[:, :3, 3:])[:, :, 0]
-    orientations = quat._normalize_unchecked(quat._multiply_unchecked(joint_rotations, frames))  # unit, finite
-    tails = heads + quat._rotate_y_unit(orientations) * skeleton.lengths[:, None]  # along skeleton.BONE_DIRECTION, y
+    orientations = kernels.normalize(kernels.multiply(joint_rotations, frames))  # unit, finite
+    tails = heads + kernels.rotate_y(orientations) * skeleton.lengths[:, None]  # along skeleton.BONE_DIRECTION, y
     return Pose(skeleton.names, skeleton.parents, heads, tails, orientations, joint_rotations), mesh
 
 
 def _scaled_bind(file: Document, mesh: Mesh, linear: np.ndarray, where: str):
     """The bind pose's rotations (n, 3, 3) and joint rotations (n, 4) of matrices ``linear``
     (n, 3, 3) that bind at one scale ``K`` (their polar stretch), and the mesh at that scale."""
-    rotation, stretch, sigma = _polar(linear)
+    rotation, stretch, sigma = kernels.polar(linear)
     spread = np.abs(stretch - stretch[0]).max(axis=(1, 2))
     if np.any(spread > SCALE_TOLERANCE * sigma[0].max()):
         b = int(np.argmax(spread > SCALE_TOLERANCE * sigma[0].max()))
@@ -122,14 +123,14 @@ def _affine_bind_pose(file: Document, skeleton, frames, ibm, where: str) -> Pose
     if not np.isfinite(bind).all():
         b = int(np.argmax(~np.isfinite(bind).all(axis=(1, 2))))
         file.fail(f"{where}.inverseBindMatrices[{b}]: its inverse overflows")
-    rotation, stretch, _ = _polar(bind[:, :3, :3])
+    rotation, stretch, _ = kernels.polar(bind[:, :3, :3])
     try:
         joint_rotations = quat.from_matrix(rotation)
     except ValueError:  # the polar factor of a matrix too badly scaled for float64
         file.fail(f"{where}.inverseBindMatrices: they are out of float64's reach")
     heads = bind[:, :3, 3]
-    orientations = quat._normalize_unchecked(quat._multiply_unchecked(joint_rotations, frames))  # unit, finite
-    along = quat._rotate_y_unit(frames) * skeleton.lengths[:, None]  # tails in the joint frames (y: BONE_DIRECTION)
+    orientations = kernels.normalize(kernels.multiply(joint_rotations, frames))  # unit, finite
+    along = kernels.rotate_y(frames) * skeleton.lengths[:, None]  # tails in the joint frames (y: BONE_DIRECTION)
     tails = heads + np.einsum("bij,bj->bi", bind[:, :3, :3], along)
     return Pose(skeleton.names, skeleton.parents, heads, tails, orientations, joint_rotations, stretch)
 

@@ -23,8 +23,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from skinlab.core import _kernels as kernels
 from skinlab.core import quaternion as quat
-from skinlab.core.skeleton import Skeleton, _polar
+from skinlab.core.skeleton import Skeleton
 
 from ._document import Document
 
@@ -95,7 +96,7 @@ class Nodes:
         determinant = np.linalg.det(m[:3, :3])
         if not math.isfinite(determinant) or determinant <= 0:
             file.fail(f"{where}.matrix: mirrors, collapses or overflows space (determinant {determinant:.3g})")
-        rotation, stretch, sigma = _polar(m[:3, :3][None])
+        rotation, stretch, sigma = kernels.polar(m[:3, :3][None])
         try:
             q = tuple(quat.from_matrix(rotation[0]).tolist())
         except ValueError:  # the polar factor of a matrix too badly scaled for float64
@@ -192,7 +193,7 @@ def read_skeleton(file: Document, nodes: Nodes, joints: list, where: str):
     if bad.any():
         file.fail(f"{bones.name(int(np.argmax(bad)))}: its transform overflows")
     lengths, frames = _bone_frames(file, bones, rotations, offsets)
-    rotations = quat._normalize_unchecked(rotations)  # unit, finite (checked above)
+    rotations = kernels.normalize(rotations)  # unit, finite (checked above)
     if not statics.affine:
         skeleton = Skeleton.from_arrays(
             names, bones.parents, lengths, rotations, offsets, frames, offsets[0], validate=False
@@ -304,7 +305,7 @@ def _folded(file: Document, nodes: Nodes, chain: list, above, where: str):
         fixed[:3] = above @ fixed[:3]
     if not np.isfinite(fixed).all():
         file.fail(f"{where}: the transforms above it overflow")
-    turn, stretch, sigma = _polar(fixed[:3, :3][None])
+    turn, stretch, sigma = kernels.polar(fixed[:3, :3][None])
     if not sigma.min() > 0:
         file.fail(f"{where}: the transforms above it collapse space")
     try:
@@ -361,7 +362,7 @@ def _bone_frames(file: Document, bones: _Joints, rotations: np.ndarray, offsets:
     frames[:, 0] = 1.0  # the identity, for a bone of length zero
     drawn = lengths > 0
     if drawn.any():
-        frames[drawn] = quat._from_y_axis_unit(tails[drawn] / lengths[drawn, None])
+        frames[drawn] = kernels.from_y_axis(tails[drawn] / lengths[drawn, None])
     return lengths, frames
 
 
@@ -376,7 +377,7 @@ def _tails(parents: np.ndarray, rotations: np.ndarray, offsets: np.ndarray) -> n
     leaves = children == 0
     leaves[0] = False
     if leaves.any():  # the rotations are unit quaternions: their conjugates undo them
-        direction = quat._rotate_unit(offsets[leaves], quat._conjugate_unchecked(rotations[leaves]))
+        direction = kernels.rotate(offsets[leaves], kernels.conjugate(rotations[leaves]))
         size = np.sqrt(np.einsum("ij,ij->i", direction, direction))
         above = tails[parents[leaves]]
         length = 0.5 * np.sqrt(np.einsum("ij,ij->i", above, above))
