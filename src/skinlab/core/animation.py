@@ -50,7 +50,7 @@ import numpy as np
 from skinlab.core import quaternion as quat
 from skinlab.core._io import warn_deprecated
 from skinlab.core.skeleton import BONE_DIRECTION, Skeleton
-from skinlab.core.tracks import TIME_TOLERANCE, Track, _check_key_times, blend, evaluate
+from skinlab.core.tracks import TIME_TOLERANCE, Track, blend, check_key_times, evaluate
 from skinlab.core.validation import as_float_array, check_choice, check_instance, check_int, check_real
 
 __all__ = [
@@ -197,7 +197,7 @@ class SkeletonAnimation:
                 f"rotations: expected shape ({len(times)}, {len(names)}, 4) (one quaternion per key and bone), "
                 f"got {rotations.shape}"
             )
-        _check_key_times(times)
+        check_key_times(times)
         norms = np.linalg.norm(rotations, axis=2)
         if np.any(norms < _ZERO_NORM):
             k, bone = (int(i) for i in np.argwhere(norms < _ZERO_NORM)[0])
@@ -214,9 +214,9 @@ class SkeletonAnimation:
         if len(times) == 0:
             return
         times = times.copy()
-        self._rotation_tracks = [Track._trusted(times, rotations[:, b].copy()) for b in range(len(names))]
+        self._rotation_tracks = [Track(times, rotations[:, b].copy(), validate=False) for b in range(len(names))]
         self._translation_tracks = [
-            Track._trusted(times, translations[:, b].copy()) for b in range(len(self._translated))
+            Track(times, translations[:, b].copy(), validate=False) for b in range(len(self._translated))
         ]
 
     @classmethod
@@ -501,8 +501,8 @@ class SkeletonAnimation:
         )
         if not self._rotation_tracks:
             times = np.array([time])
-            self._rotation_tracks = [Track._trusted(times, q[None].copy()) for q in rotations]
-            self._translation_tracks = [Track._trusted(times, v[None].copy()) for v in translations]
+            self._rotation_tracks = [Track(times, q[None].copy(), validate=False) for q in rotations]
+            self._translation_tracks = [Track(times, v[None].copy(), validate=False) for v in translations]
             self._changed()
             return
         existing = self._key_index(time)
@@ -524,12 +524,12 @@ class SkeletonAnimation:
             if k is not None:
                 values = track.values.copy()
                 values[k] = value
-                return Track._trusted(track.times, values, track.interpolation)
+                return Track(track.times, values, track.interpolation, validate=False)
             if id(track.times) not in inserted:
                 k = int(np.searchsorted(track.times, time))
                 inserted[id(track.times)] = (k, np.insert(track.times, k, time))
             k, times = inserted[id(track.times)]
-            return Track._trusted(times, np.insert(track.values, k, value, axis=0), track.interpolation)
+            return Track(times, np.insert(track.values, k, value, axis=0), track.interpolation, validate=False)
 
         self._rotation_tracks = [with_key(t, q) for t, q in zip(self._rotation_tracks, rotations)]
         self._translation_tracks = [with_key(t, v) for t, v in zip(self._translation_tracks, translations)]
@@ -587,7 +587,9 @@ class SkeletonAnimation:
                     None if a is None else np.delete(a, k, axis=0)
                     for a in (track.values, track.in_tangents, track.out_tangents)
                 ]
-                kept.append(Track._trusted(removed[id(track.times)], arrays[0], track.interpolation, *arrays[1:]))
+                kept.append(
+                    Track(removed[id(track.times)], arrays[0], track.interpolation, *arrays[1:], validate=False)
+                )
             lists.append(kept)
         if lone and len(lone) < len(self._tracks()):
             kind, name = lone[0]

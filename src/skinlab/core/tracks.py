@@ -36,7 +36,7 @@ import numpy as np
 from skinlab.core import quaternion as quat
 from skinlab.core.validation import as_float_array, check_choice
 
-__all__ = ["Track", "TRACK_INTERPOLATIONS", "TIME_TOLERANCE"]
+__all__ = ["Track", "TRACK_INTERPOLATIONS", "TIME_TOLERANCE", "check_key_times"]
 
 TRACK_INTERPOLATIONS = ("slerp", "nlerp", "linear", "step", "cubic")
 """Interpolations a :class:`Track` may carry (``None``: its animation's)."""
@@ -47,9 +47,19 @@ TIME_TOLERANCE = 1e-9
 _ZERO_NORM = 1e-12
 
 
-def _check_key_times(times: np.ndarray) -> None:
-    """Raise ``ValueError`` unless key ``times`` (shape (k,), seconds) are >= 0 and increase by
-    more than :data:`TIME_TOLERANCE`; the message names the first keys that do not."""
+def check_key_times(times: np.ndarray) -> None:
+    """Raise ``ValueError`` unless key ``times`` are >= 0 and increase by more than :data:`TIME_TOLERANCE`.
+
+    Parameters
+    ----------
+    times : numpy.ndarray, shape (k,)
+        Key times in seconds, float.
+
+    Raises
+    ------
+    ValueError
+        Naming ``times`` and the first keys that are negative, duplicate or unsorted.
+    """
     if np.any(times < 0):
         raise ValueError(f"times: key times must not be negative, got {float(times[np.argmax(times < 0)])!r}")
     steps = np.diff(times)
@@ -110,7 +120,7 @@ class Track:
         times = as_float_array(times, "times", ndim=1).copy()  # copied: the track's arrays become read-only
         if len(times) == 0:
             raise ValueError("times: a track needs at least one key")
-        _check_key_times(times)
+        check_key_times(times)
         values = as_float_array(values, "values", ndim=2).copy()
         if values.shape[0] != len(times) or values.shape[1] not in (3, 4):
             raise ValueError(
@@ -145,11 +155,6 @@ class Track:
                 array.flags.writeable = False
         self._times, self._values, self._interpolation = times, values, interpolation
         self._in, self._out = in_tangents, out_tangents
-
-    @classmethod
-    def _trusted(cls, times, values, interpolation=None, in_tangents=None, out_tangents=None) -> Track:
-        """``Track(..., validate=False)``, as :mod:`skinlab.core.animation` still spells it."""
-        return cls(times, values, interpolation, in_tangents, out_tangents, validate=False)
 
     # ------------------------------------------------------------------ properties
     @property
