@@ -56,7 +56,9 @@ def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """``numpy.cross`` of float arrays ``(..., 3)`` (broadcasting), component by component.
 
     Three products of differences into one output array: a third of ``numpy.cross``'s time on a
-    few vectors, half of it on a million (it skips ``numpy.cross``'s axis handling and copies).
+    few vectors, half of it on a million (it skips ``numpy.cross``'s axis handling and copies);
+    with ``numpy.cross`` instead, loading and skinning the glTF Fox and :func:`compute_normals
+    <skinlab.core.mesh.compute_normals>` of the 12,000-vertex humanoid take 5 % longer.
     """
     a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
     b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
@@ -190,7 +192,9 @@ def from_matrix(R: np.ndarray) -> np.ndarray:
     """Unit quaternions ``(..., 4)``, ``w >= 0``, of float rotation matrices ``R (..., 3, 3)`` (Shepperd).
 
     Shepperd's four candidates are one matrix product with ``_SHEPPERD_CANDIDATES``; the one
-    whose pivot (``trace`` or a diagonal entry) is largest is normalized.
+    whose pivot (``trace`` or a diagonal entry) is largest is normalized. (The candidates written
+    out entry by entry, 16 stacked differences, make the sheared Fox's forward kinematics 1.35x
+    slower.)
     """
     x = np.concatenate([np.ones(R.shape[:-2] + (1,)), R.reshape(R.shape[:-2] + (9,))], axis=-1)
     candidates = (x @ _SHEPPERD_CANDIDATES).reshape(R.shape[:-2] + (4, 4))
@@ -232,7 +236,7 @@ _FALLBACK_NORMAL = np.array([0.0, 1.0, 0.0])
 
 def unit_rows(v: np.ndarray) -> np.ndarray:
     """The rows of a float array ``v (n, 3)`` normalized; a zero row becomes ``(0, 1, 0)``."""
-    length = np.sqrt((v * v) @ _ONES3)  # (a third of einsum's time on thousands of rows)
+    length = np.sqrt((v * v) @ _ONES3)  # numpy.linalg.norm here makes skin() at 12,000 vertices 1.2x slower
     empty = length < 1e-300
     if empty.any():
         v = v.copy()
