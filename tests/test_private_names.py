@@ -135,13 +135,13 @@ def test_no_module_uses_another_modules_private_names():
 
 def test_every_allowed_private_module_exists_and_is_private():
     modules = {module for _, module, _ in _modules()}
+    stale = []
     for key in ALLOWED_MODULES:
         package, _, last = key.rpartition(".")
-        assert _private(last)
-        if last == "_*":
-            assert any(m.startswith(f"{package}._") for m in modules), key
-        else:
-            assert key in modules, key
+        exists = any(m.startswith(f"{package}._") for m in modules) if last == "_*" else key in modules
+        if not (_private(last) and exists):
+            stale.append(key)
+    assert stale == []
 
 
 @pytest.mark.parametrize(
