@@ -88,7 +88,7 @@ def array_floor(path: Path):
 
     json and base64; the accessors the load reads (positions, joints, weights, inverse bind
     matrices, the animations' key times and values) as float64 strided views; the mesh's normals
-    (the file has none); every rotation output reordered to w-first and normalised, once per
+    (the file has none); every rotation output reordered to w-first and normalized, once per
     buffer view, each channel a slice; and the rest pose skinned as glTF's palette (positions
     and normals blended from the joint matrices). What load_gltf + skin do beyond this is the
     checks that name a bad file's places, the skeleton's forward kinematics and skinlab's types.

@@ -183,7 +183,7 @@ def test_a_dense_weight_method_keeps_the_strongest_bones(monkeypatch):
     skeleton = random_skeleton(rng, 6)
     mesh = random_mesh_around(rng, skeleton, 80)
     dense = skinlab.bind(mesh, skeleton, bones_per_vertex=2, method="dense")
-    # 1 / d**2 of the two nearest bones, renormalised, is the thesis's method with exponent 2
+    # 1 / d**2 of the two nearest bones, renormalized, is the thesis's method with exponent 2
     thesis = skinlab.bind(mesh, skeleton, bones_per_vertex=2, exponent=2.0)
     np.testing.assert_array_equal(dense.bone_indices, thesis.bone_indices)
     np.testing.assert_allclose(dense.weights, thesis.weights, rtol=1e-12)

@@ -215,7 +215,7 @@ def test_a_bone_far_from_the_mesh_gets_no_weight(method):
 
 @settings(deadline=None, max_examples=15)
 @given(st.sampled_from(METHODS), st.integers(1, 4), st.integers(0, 2**32 - 1))
-def test_every_method_gives_normalised_descending_weights(method, k, seed):
+def test_every_method_gives_normalized_descending_weights(method, k, seed):
     rng = np.random.default_rng(seed)
     skeleton = random_skeleton(rng, 6)
     binding = skinlab.bind(random_mesh_around(rng, skeleton, 150), skeleton, bones_per_vertex=k, method=method)

@@ -46,7 +46,7 @@ def test_unused_vertex_gets_fallback_normal():
     np.testing.assert_allclose(mesh.normals[3], [0, 1, 0])
 
 
-def test_given_normals_are_normalised():
+def test_given_normals_are_normalized():
     positions, triangles, _ = cube()
     mesh = skinlab.Mesh(positions, triangles, normals=positions - 0.5)
     np.testing.assert_allclose(np.linalg.norm(mesh.normals, axis=1), 1.0)

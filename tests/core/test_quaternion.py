@@ -163,7 +163,7 @@ def test_from_two_vectors():
     np.testing.assert_allclose(Q.rotate([0, 1, 0], flipped), [0, -1, 0], atol=1e-12)
 
 
-def test_rotation_normalises_drifted_input():
+def test_rotation_normalizes_drifted_input():
     q = Q.from_axis_angle([0, 0, 1], np.pi / 2)
     np.testing.assert_allclose(Q.rotate([1, 0, 0], 3 * q), [0, 1, 0], atol=1e-12)
 

@@ -396,7 +396,7 @@ def test_from_arrays_builds_what_add_bone_builds():
     rotations = rng.normal(size=(n, 4))
     offsets = rng.normal(size=(n, 3))
     frames = rng.normal(size=(n, 4))
-    frames[3] = [2.0, 0.0, 0.0, 0.0]  # the identity once normalised: stored as no frame rotation
+    frames[3] = [2.0, 0.0, 0.0, 0.0]  # the identity once normalized: stored as no frame rotation
     root = rng.normal(size=3)
     names = [f"b{i}" for i in range(n)]
     built = skinlab.Skeleton(root_position=root)

@@ -153,7 +153,7 @@ def _mistakes():
 
 
 def _cot(apex, u, v):
-    """Cotangent of the angle at apex, from the angle itself (arccos of the normalised dot product)."""
+    """Cotangent of the angle at apex, from the angle itself (arccos of the normalized dot product)."""
     e1, e2 = u - apex, v - apex
     return 1.0 / np.tan(np.arccos(e1 @ e2 / np.linalg.norm(e1) / np.linalg.norm(e2)))
 

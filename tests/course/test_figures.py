@@ -208,16 +208,16 @@ def drift():
     return quaternions.rotation_drift(n_steps=2000, n_trials=8, seed=0)
 
 
-def test_renormalised_quaternion_stays_at_float32_precision(drift):
-    assert np.max(drift.norm_error["quaternion + normalise"]) < 2e-7
-    assert np.max(drift.length_error["quaternion + normalise"]) < 3e-7
+def test_renormalized_quaternion_stays_at_float32_precision(drift):
+    assert np.max(drift.norm_error["quaternion + normalize"]) < 2e-7
+    assert np.max(drift.length_error["quaternion + normalize"]) < 3e-7
 
 
-def test_unnormalised_representations_drift(drift):
+def test_unnormalized_representations_drift(drift):
     matrix = drift.orthogonality_error["matrix"]
     assert matrix[-1] > 1e-6 and matrix[-1] > 20 * matrix[0]
     raw = drift.norm_error["quaternion"]
-    assert raw[-1] > 2e-7 and raw[-1] > 5 * drift.norm_error["quaternion + normalise"][-1]
+    assert raw[-1] > 2e-7 and raw[-1] > 5 * drift.norm_error["quaternion + normalize"][-1]
     assert drift.length_error["matrix"][-1] > 5e-7
 
 
@@ -226,7 +226,7 @@ def test_gram_schmidt_also_fixes_the_matrix(drift):
     assert np.max(drift.length_error["matrix + Gram-Schmidt"]) < 2e-7
 
 
-def test_renormalising_does_not_fix_the_direction_error(drift):
+def test_renormalizing_does_not_fix_the_direction_error(drift):
     for method in quaternions.DRIFT_METHODS:
         error = drift.direction_error[method]
         assert error[-1] > 10 * error[0]
@@ -276,13 +276,29 @@ def test_drift_figure_takes_a_result_or_arguments(drift):
         quaternions.quaternion_drift({"steps": []})
 
 
-def test_renormalisation_cost_report():
-    report = quaternions.renormalisation_cost(n_rotations=2000, repeats=2)
+def test_renormalization_cost_report():
+    report = quaternions.renormalization_cost(n_rotations=2000, repeats=2)
     assert report.floats == {"quaternion": 4, "matrix": 9}
     assert report.flops["quaternion"] < report.flops["matrix"]
     assert all(s > 0 for s in report.seconds.values())
     text = str(report)
     assert "floats/bone" in text and "quaternion" in text and "Gram-Schmidt" in text
+
+
+def test_the_british_spelling_of_renormalization_cost_still_works_for_one_release():
+    with pytest.warns(DeprecationWarning, match="use renormalization_cost"):
+        report = quaternions.renormalisation_cost(n_rotations=200, repeats=1, seed=3)
+    assert report.floats == quaternions.renormalization_cost(n_rotations=200, repeats=1, seed=3).floats
+    assert report.n_rotations == 200
+
+
+def test_the_old_spelling_of_the_normalized_quaternion_method_still_reads_for_one_release(drift):
+    for errors in (drift.norm_error, drift.length_error, drift.direction_error):
+        with pytest.warns(DeprecationWarning, match="quaternion \\+ normalize"):
+            old = errors["quaternion + normalise"]
+        assert old is errors["quaternion + normalize"]
+    with pytest.raises(KeyError):
+        drift.norm_error["matrix"]
 
 
 def test_gram_schmidt_returns_a_rotation():

@@ -198,7 +198,7 @@ def test_json_round_trip_keeps_every_track(tmp_path, timed):
             mine, theirs = (getattr(a, f"{kind}_track")(name) for a in (animation, loaded))
             assert theirs.interpolation == mine.interpolation
             np.testing.assert_array_equal(theirs.times, mine.times)
-            for field in ("values", "in_tangents", "out_tangents"):  # unit quaternions normalised again
+            for field in ("values", "in_tangents", "out_tangents"):  # unit quaternions normalized again
                 if getattr(mine, field) is None:
                     assert getattr(theirs, field) is None
                 else:

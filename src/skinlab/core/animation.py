@@ -116,7 +116,7 @@ class SkeletonAnimation:
         Key times in seconds, strictly increasing, >= 0, shared by every bone's tracks (key
         poses). Requires ``rotations``. Tracks with their own times: :meth:`from_tracks`.
     rotations : array_like, shape (k, n_bones, 4), optional
-        One w-first quaternion per key and bone, relative to the bone's parent (normalised
+        One w-first quaternion per key and bone, relative to the bone's parent (normalized
         here; zero or NaN quaternions raise ``ValueError``).
     translated : sequence of str
         The bones (a subset of ``names``) that also have a translation track.
@@ -478,7 +478,7 @@ class SkeletonAnimation:
             Key time in seconds, finite and >= 0.
         rotations : array_like, shape (n_bones, 4)
             One w-first quaternion per bone, in :attr:`names` order, relative to the parent;
-            normalised here.
+            normalized here.
         replace : bool
             If a key already exists at ``time`` (within :data:`TIME_TOLERANCE`) in any track:
             replace it (and add the key to the tracks without one) when True, raise

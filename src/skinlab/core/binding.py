@@ -1,7 +1,7 @@
 """Binding a mesh to a skeleton: weights from distances to bones (thesis section 3.2).
 
 For every vertex, the distance to each bone's segment ``[B, E]`` in the bind pose is measured;
-the ``k`` nearest bones get weights proportional to ``1 / d**exponent``, normalised to sum to 1
+the ``k`` nearest bones get weights proportional to ``1 / d**exponent``, normalized to sum to 1
 (``method="distance"``, the thesis's). ``method="geodesic"`` measures the same distance along
 the body instead of through the air, ``method="heat"`` uses bone heat. Each method is an entry
 of :data:`skinlab.core.weights.WEIGHT_METHODS`, and a new method is one more entry there. The
@@ -282,7 +282,7 @@ def bind(
         (:func:`skinlab.core.weights.body_distances`). ``"heat"``: bone heat (Baran and
         Popović 2007, Blender's "With Automatic Weights";
         :func:`skinlab.core.weights.heat_weights`), the ``k`` largest kept and
-        renormalised.
+        renormalized.
     progress : tqdm-like, optional
         For the methods that report progress (``"geodesic"`` and ``"heat"``): an object with
         ``reset(total=steps)``, called once before the work, and ``update(steps_done)``, called

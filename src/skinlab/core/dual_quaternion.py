@@ -3,7 +3,7 @@ candy-wrapper collapse the thesis lists among linear blend skinning's weaknesses
 
 Linear blend skinning averages already-transformed positions; at a 180 degree twist two
 opposite rotations average to a point. Dual quaternion skinning averages the bones' rigid
-transforms instead, as unit dual quaternions, and applies the blended (renormalised)
+transforms instead, as unit dual quaternions, and applies the blended (renormalized)
 transform to the rest vertex, so every vertex moves rigidly and the limb keeps its thickness.
 
 A dual quaternion is stored as a float64 array ``(..., 8)``: the real part
@@ -64,7 +64,7 @@ def dual_quaternion_from_rotation_translation(rotation, translation) -> np.ndarr
     Parameters
     ----------
     rotation : array_like, shape (..., 4)
-        w-first quaternions ``(s, x, y, z)``; normalised here.
+        w-first quaternions ``(s, x, y, z)``; normalized here.
     translation : array_like, shape (..., 3)
         ``(x, y, z)``. Leading axes broadcast with ``rotation``.
 
@@ -86,7 +86,7 @@ def _broadcast(r: np.ndarray, t: np.ndarray):
 
 
 def dual_quaternion_to_rotation_translation(dq):
-    """Rotation and translation of a dual quaternion (normalised first).
+    """Rotation and translation of a dual quaternion (normalized first).
 
     Parameters
     ----------
@@ -98,7 +98,7 @@ def dual_quaternion_to_rotation_translation(dq):
     rotation : numpy.ndarray, shape (..., 4)
         Unit w-first quaternion.
     translation : numpy.ndarray, shape (..., 3)
-        ``2 (dual * conjugate(real))``'s vector part, after normalising.
+        ``2 (dual * conjugate(real))``'s vector part, after normalizing.
     """
     dq = dual_quaternion_normalize(dq)
     return dq[..., :4], kernels.dual_translation(dq)
@@ -152,12 +152,12 @@ def dual_quaternion_normalize(dq) -> np.ndarray:
 
 
 def dual_quaternion_apply(dq, points) -> np.ndarray:
-    """Apply (normalised) dual quaternions to points.
+    """Apply (normalized) dual quaternions to points.
 
     Parameters
     ----------
     dq : array_like, shape (..., 8)
-        Any non-zero real part; normalised first.
+        Any non-zero real part; normalized first.
     points : array_like, shape (..., 3)
         Leading axes broadcast with ``dq``.
 
@@ -207,7 +207,7 @@ def blend_dual_quaternions(bone_dqs, bone_indices, weights) -> np.ndarray:
         Influences of each vertex; column 0 is the reference for the hemisphere check (the
         binding's heaviest bone).
     weights : array_like, shape (n, k)
-        Non-negative; rows need not sum to 1 (the result is normalised).
+        Non-negative; rows need not sum to 1 (the result is normalized).
 
     Returns
     -------

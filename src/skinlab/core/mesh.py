@@ -21,8 +21,8 @@ _FALLBACK_NORMAL = np.array([0.0, 1.0, 0.0])
 def compute_normals(positions, triangles) -> np.ndarray:
     """Area-weighted vertex normals.
 
-    Each triangle adds its (unnormalised) cross product, whose length is twice its area, to its
-    three vertices; the sums are normalised. A vertex that no triangle with non-zero area uses
+    Each triangle adds its (unnormalized) cross product, whose length is twice its area, to its
+    three vertices; the sums are normalized. A vertex that no triangle with non-zero area uses
     gets the fallback normal ``(0, 1, 0)``.
 
     Parameters
@@ -57,7 +57,7 @@ class Mesh:
     triangles : array_like of int, shape (m, 3)
         Vertex indices, each in ``0 .. n-1``, counter-clockwise seen from outside.
     normals : array_like, shape (n, 3), optional
-        Vertex normals; normalised here. Computed with :func:`compute_normals` when omitted.
+        Vertex normals; normalized here. Computed with :func:`compute_normals` when omitted.
     validate : bool
         ``False`` skips the checks and the copies, for arrays a file reader has checked itself
         (as trimesh's ``process=False``). The caller then promises: ``positions`` a float64

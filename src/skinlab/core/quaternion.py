@@ -4,7 +4,7 @@ A quaternion ``q = s + x i + y j + z k`` is stored as a float64 array ``(..., 4)
 ``(s, x, y, z)``: scalar first, then the vector part. Products are Hamilton products
 (``ij = k``). Every function broadcasts over leading axes. Functions that interpret a quaternion
 as a rotation (:func:`rotate`, :func:`to_matrix`, :func:`to_axis_angle`, :func:`slerp`,
-:func:`nlerp`) normalise their input first, so a slightly drifted quaternion still rotates without
+:func:`nlerp`) normalize their input first, so a slightly drifted quaternion still rotates without
 scaling; zero, NaN or infinite quaternions raise :class:`ValueError`.
 
 three.js and pythreejs store ``(x, y, z, w)``: convert with :func:`to_xyzw` / :func:`from_xyzw`
@@ -174,14 +174,14 @@ def rotate(v, q) -> np.ndarray:
     """Rotate vectors by quaternions: the vector part of ``q (0, v) q*`` (thesis eq. 4).
 
     Computed in the expanded form ``v + 2 w (u x v) + 2 u x (u x v)`` of that product for the
-    normalised ``q = (w, u)`` (two cross products instead of two quaternion products).
+    normalized ``q = (w, u)`` (two cross products instead of two quaternion products).
 
     Parameters
     ----------
     v : array_like, shape (..., 3)
         Vectors ``(x, y, z)``.
     q : array_like, shape (..., 4)
-        Rotations ``(s, x, y, z)``; normalised first. Leading axes broadcast with ``v``.
+        Rotations ``(s, x, y, z)``; normalized first. Leading axes broadcast with ``v``.
 
     Returns
     -------
@@ -204,7 +204,7 @@ def from_axis_angle(axis, angle) -> np.ndarray:
     Parameters
     ----------
     axis : array_like, shape (..., 3)
-        Rotation axis ``(x, y, z)``; normalised here, must not be zero.
+        Rotation axis ``(x, y, z)``; normalized here, must not be zero.
     angle : array_like, shape (...)
         Angle in radians. Broadcasts with ``axis[..., 0]``.
 
@@ -224,7 +224,7 @@ def from_axis_angle(axis, angle) -> np.ndarray:
 def to_axis_angle(q):
     """Axis and angle of the rotation ``q``.
 
-    The angle is ``2 arccos(s)`` of the normalised quaternion (computed as
+    The angle is ``2 arccos(s)`` of the normalized quaternion (computed as
     ``2 atan2(|v|, s)``, the same value with better precision near 0), in ``[0, 2π]``.
     For the identity the axis is arbitrary; skinlab returns the bone direction ``(0, 1, 0)``.
 
@@ -328,7 +328,7 @@ def _shortest(q0, q1):
 
 
 def nlerp(q0, q1, t) -> np.ndarray:
-    """Normalised linear interpolation along the shorter arc.
+    """Normalized linear interpolation along the shorter arc.
 
     Parameters
     ----------
@@ -431,7 +431,7 @@ def to_euler(q) -> np.ndarray:
     Parameters
     ----------
     q : array_like, shape (..., 4)
-        Rotations, w-first (normalised here).
+        Rotations, w-first (normalized here).
 
     Returns
     -------
@@ -515,7 +515,7 @@ def to_euler_angles(q, order: str) -> np.ndarray:
     Parameters
     ----------
     q : array_like, shape (..., 4)
-        Rotations, w-first (normalised here).
+        Rotations, w-first (normalized here).
     order : str
         One of the six Tait-Bryan or six proper Euler orders of :func:`from_euler_angles`.
 

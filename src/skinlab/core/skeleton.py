@@ -547,7 +547,7 @@ class Skeleton:
 
     @staticmethod
     def _check_rotation(rotation, name: str = "rotation") -> np.ndarray:
-        """One quaternion, finite and normalised, as :func:`quaternion.normalize` does (in under half its time)."""
+        """One quaternion, finite and normalized, as :func:`quaternion.normalize` does (in under half its time)."""
         if rotation is None:
             return quat.identity()
         q = as_float_array(rotation, name, last_dim=4, ndim=1)
@@ -578,7 +578,7 @@ class Skeleton:
         length : float
             Length, zero or positive (a zero-length bone is a joint drawn as a point).
         rotation : array_like, shape (4,), optional
-            Rotation relative to the parent, w-first; normalised here. Default identity: the
+            Rotation relative to the parent, w-first; normalized here. Default identity: the
             bone continues in its parent's direction (the root points along ``(0, 1, 0)``).
         offset : array_like, shape (3,), optional
             The head in the parent's joint frame; default ``None``, the parent's tail. The
@@ -663,19 +663,19 @@ class Skeleton:
         lengths : array_like, shape (n,)
             Zero or positive.
         rotations : array_like, shape (n, 4)
-            Rotations relative to the parents, w-first; normalised here.
+            Rotations relative to the parents, w-first; normalized here.
         offsets : array_like, shape (n, 3), optional
             Every non-root bone's head in its parent's joint frame (row 0, the root's, is not
             read: its head is ``root_position``); default the parent's tail for every bone.
         frame_rotations : array_like, shape (n, 4), optional
-            Joint frame to bone frame, w-first, normalised here; default the identity.
+            Joint frame to bone frame, w-first, normalized here; default the identity.
         root_position : array_like, shape (3,)
         linear : sequence of (array_like of shape (3, 3) or None), length n, optional
             Each bone's static linear map (``None`` for the identity); default none.
         pre_linear : sequence of (array_like of shape (3, 3) or None), length n, optional
             Each bone's static pre-linear map (``None`` for the identity); default none.
         validate : bool
-            ``False`` skips every check and normalisation but ``root_position``'s, for arrays the
+            ``False`` skips every check and normalization but ``root_position``'s, for arrays the
             caller has checked itself (a file reader). The caller then promises: ``names`` n
             unique strings, non-empty without surrounding spaces; ``parents`` n integers,
             ``-1`` first and each later one an earlier index; ``lengths`` finite and >= 0;
@@ -721,7 +721,7 @@ class Skeleton:
 
     @classmethod
     def _checked_arrays(cls, names, parents, lengths, rotations, offsets, frame_rotations) -> tuple:
-        """:meth:`from_arrays`' arguments checked, rotations normalised (the maps are checked apart)."""
+        """:meth:`from_arrays`' arguments checked, rotations normalized (the maps are checked apart)."""
         names = [cls._check_name(name) for name in names]
         n = len(names)
         if n == 0:
@@ -820,7 +820,7 @@ class Skeleton:
         ----------
         name : str
         q : array_like, shape (4,)
-            w-first quaternion; normalised here (zero or NaN raise ``ValueError``).
+            w-first quaternion; normalized here (zero or NaN raise ``ValueError``).
         """
         self._rotations[self.index(name)] = self._check_rotation(q, "q")
 
@@ -830,7 +830,7 @@ class Skeleton:
         Parameters
         ----------
         rotations : array_like, shape (n_bones, 4)
-            w-first quaternions in bone order; normalised here.
+            w-first quaternions in bone order; normalized here.
         """
         rotations = as_float_array(rotations, "rotations", last_dim=4, ndim=2)
         if rotations.shape[0] != self.n_bones:

@@ -18,7 +18,7 @@ __all__ = ["random_unit_quaternions", "random_skeleton", "assert_quaternions_equ
 def random_unit_quaternions(rng: np.random.Generator, n: int) -> np.ndarray:
     """``n`` random unit quaternions, uniform over rotations.
 
-    Normalised samples of a 4-D standard normal distribution, which are uniform on the unit
+    Normalized samples of a 4-D standard normal distribution, which are uniform on the unit
     sphere of quaternions (and so over rotations, each rotation appearing as ``q`` and ``-q``).
 
     Parameters

@@ -24,7 +24,7 @@ last. Between keys ``k`` and ``k + 1``, at the fraction ``u = (t - t_k) / (t_{k+
       p(u) = (2u^3 - 3u^2 + 1) v_k + (u^3 - 2u^2 + u) dt b_k
              + (-2u^3 + 3u^2) v_{k+1} + (u^3 - u^2) dt a_{k+1},      dt = t_{k+1} - t_k
 
-  normalised afterwards for rotations (the specification's rule). Quaternion tangents are
+  normalized afterwards for rotations (the specification's rule). Quaternion tangents are
   w-first like the values.
 * ``None``: the track follows the interpolation of the animation that holds it.
 """
@@ -81,9 +81,9 @@ class Track:
         Key times in seconds, strictly increasing (further apart than :data:`TIME_TOLERANCE`),
         >= 0; at least one key.
     values : array_like, shape (k, 4) or (k, 3)
-        One w-first quaternion ``(s, x, y, z)`` per key for a rotation track (normalised here,
+        One w-first quaternion ``(s, x, y, z)`` per key for a rotation track (normalized here,
         except for a cubic track, whose spline runs through the values as given and is
-        normalised afterwards, as glTF specifies; zero quaternions raise ``ValueError``), or one
+        normalized afterwards, as glTF specifies; zero quaternions raise ``ValueError``), or one
         ``(x, y, z)`` per key for a translation track.
     interpolation : {"slerp", "nlerp", "linear", "step", "cubic"}, optional
         How the value moves between keys (module documentation); ``None`` follows the
@@ -92,7 +92,7 @@ class Track:
         The Hermite tangents ``a_k`` and ``b_k`` (value per second, w-first for rotations);
         required for ``"cubic"`` and only allowed with it.
     validate : bool
-        ``False`` skips the checks, the normalising and the copies, for arrays a file reader
+        ``False`` skips the checks, the normalizing and the copies, for arrays a file reader
         has checked itself (as trimesh's ``process=False``). The caller then promises:
         ``times`` a float64 array (k,), k >= 1, >= 0 and increasing by more than
         :data:`TIME_TOLERANCE`; ``values`` a float64 array (k, 4) of unit w-first quaternions
@@ -168,7 +168,7 @@ class Track:
         return self._values
 
     def points(self, method: str) -> np.ndarray:
-        """The values ``method`` interpolates: as stored, but normalised for a cubic rotation
+        """The values ``method`` interpolates: as stored, but normalized for a cubic rotation
         track sampled without its spline."""
         if method == "cubic" or self._interpolation != "cubic" or self._values.shape[1] == 3:
             return self._values
@@ -308,7 +308,7 @@ def evaluate(times, values, in_tangents, out_tangents, method: str, t) -> np.nda
     """
     if len(times) == 1:
         value = values[0]
-        if method == "cubic" and value.shape[-1] == 4:  # a spline's rotation values are normalised after
+        if method == "cubic" and value.shape[-1] == 4:  # a spline's rotation values are normalized after
             value = value / np.linalg.norm(value, axis=-1, keepdims=True)
         return np.broadcast_to(value, (len(t),) + values.shape[1:]).copy()
     k0 = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2)

@@ -667,7 +667,7 @@ def _rigid(angle, axis, translation) -> np.ndarray:
 @exercise(
     "dqs_blend",
     "07",
-    "blend two bones' dual quaternions (hemisphere check, normalise) and move a point",
+    "blend two bones' dual quaternions (hemisphere check, normalize) and move a point",
     _dqs_blend_reference,
     kind="dqs",
     forbidden=(
@@ -729,7 +729,7 @@ def check_dqs_blend(dqs_blend, n_cases: int = 20, seed: int = 74, verbose: bool 
             return "that is linear blend skinning (blending the moved points); blend the dual quaternions, then move p"
         return None
 
-    def unnormalised(args, expected, got):
+    def unnormalized(args, expected, got):
         a, b, w, p = args
         b = -b if a[:4] @ b[:4] < 0 else b
         blend = (1 - w) * a + w * b
@@ -753,6 +753,6 @@ def check_dqs_blend(dqs_blend, n_cases: int = 20, seed: int = 74, verbose: bool 
         cases,
         _dqs_blend_reference,
         ("dq_a", "dq_b", "w", "p"),
-        (no_hemisphere, lbs, unnormalised, translation_order),
+        (no_hemisphere, lbs, unnormalized, translation_order),
         verbose,
     )

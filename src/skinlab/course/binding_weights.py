@@ -459,7 +459,7 @@ def _point_segment_distance_reference(point, head, tail):
 
 
 def _binding_weights_reference(distances, exponent):
-    """Weights ``∝ 1 / d**exponent``, normalised to sum to 1 (a zero distance takes all the weight)."""
+    """Weights ``∝ 1 / d**exponent``, normalized to sum to 1 (a zero distance takes all the weight)."""
     distances = np.asarray(distances, dtype=np.float64)
     if np.any(distances == 0):
         weights = (distances == 0).astype(np.float64)
@@ -525,12 +525,12 @@ def check_point_segment_distance(
 @exercise(
     "binding_weights",
     "04",
-    "inverse-distance weights normalised to sum to 1",
+    "inverse-distance weights normalized to sum to 1",
     _binding_weights_reference,
     forbidden=(weights_from_distances, bind),
 )
 def check_binding_weights(binding_weights, n_cases: int = 25, seed: int = 8, verbose: bool = True) -> bool:
-    """Check ``binding_weights(distances, exponent) -> (k,)``: ``1 / d**exponent`` normalised.
+    """Check ``binding_weights(distances, exponent) -> (k,)``: ``1 / d**exponent`` normalized.
 
     Parameters
     ----------
@@ -551,7 +551,7 @@ def check_binding_weights(binding_weights, n_cases: int = 25, seed: int = 8, ver
         lambda rng: (rng.uniform(0.05, 3.0, int(rng.integers(1, 5))), float(rng.choice([0.5, 1.0, 2.0, 4.0]))),
     )
 
-    def not_normalised(args, expected, got):
+    def not_normalized(args, expected, got):
         distances, exponent = args
         if agree(got, distances**-exponent):
             return "divide by the sum so the weights add up to 1"
@@ -570,7 +570,7 @@ def check_binding_weights(binding_weights, n_cases: int = 25, seed: int = 8, ver
         cases,
         _binding_weights_reference,
         ("distances", "exponent"),
-        (not_normalised, not_inverse),
+        (not_normalized, not_inverse),
         verbose,
     )
 

@@ -1,6 +1,6 @@
 """Notebook 06, keyframe animation: interpolating between keys.
 
-Figure ``interpolation_angle`` (slerp, nlerp and linear-then-normalise, from
+Figure ``interpolation_angle`` (slerp, nlerp and linear-then-normalize, from
 :func:`interpolation_curves`); exercises ``key_segment`` and ``slerp``, and the prediction
 ``slerp_midpoint``.
 """
@@ -36,7 +36,7 @@ def interpolation_curves(angle_degrees: float = 160.0, axis=(0.3, 1.0, 0.2), n_s
     One bone, keys at 0 s (identity) and 1 s (``angle_degrees`` about ``axis``, stored as
     ``-q``: the same rotation in the opposite hemisphere, as a key recorded by a program
     might be). :meth:`SkeletonAnimation.sample` then interpolates with slerp, nlerp and
-    linear-then-normalise.
+    linear-then-normalize.
 
     Parameters
     ----------
@@ -66,7 +66,7 @@ def interpolation_curves(angle_degrees: float = 160.0, axis=(0.3, 1.0, 0.2), n_s
 @figure(
     "interpolation_angle",
     "Between two keys: slerp turns at constant speed, nlerp on the same path "
-    "but faster mid-way, linear-then-normalise takes the long way round when q1 is stored as -q1",
+    "but faster mid-way, linear-then-normalize takes the long way round when q1 is stored as -q1",
 )
 def interpolation_angle(angle_degrees: float = 160.0):
     """The angle from the first key (left) and the angular speed (right) over time.
@@ -86,7 +86,7 @@ def interpolation_angle(angle_degrees: float = 160.0):
     styles = {
         "slerp": (PALETTE["c1"], "-", "slerp"),
         "nlerp": (PALETTE["c2"], "--", "nlerp"),
-        "linear": (PALETTE["highlight"], "-.", "linear, then normalise"),
+        "linear": (PALETTE["highlight"], "-.", "linear, then normalize"),
     }
     for name, (color, ls, label) in styles.items():
         left.plot(time, curves[name], color=color, ls=ls, label=label)
@@ -264,7 +264,7 @@ def check_slerp(slerp, n_cases: int = 25, seed: int = 62, verbose: bool = True) 
         q1 = -q1 if q0 @ q1 < 0 else q1
         blend = (1 - u) * q0 + u * q1
         if agree(got, blend / np.linalg.norm(blend)):
-            return "that is nlerp (normalised linear blend); slerp weights by sin((1 - u) Ω) and sin(u Ω) / sin Ω"
+            return "that is nlerp (normalized linear blend); slerp weights by sin((1 - u) Ω) and sin(u Ω) / sin Ω"
         return None
 
     return run(

@@ -5,7 +5,7 @@ Figures ``quaternion_rotation_3d``, ``quaternion_drift``, ``sandwich_half_angle`
 ``double_cover``, ``slerp_stereographic`` and ``gimbal_lock``; the belt-trick animation
 :func:`belt_trick_frames`; :func:`gimbal_view`, the figure of
 :class:`skinlab.ui.EulerQuaternionPanel`; experiments :func:`rotation_drift` and
-:func:`renormalisation_cost`; exercises ``quaternion_product`` and ``rotate_vector``, and the derivation step
+:func:`renormalization_cost`; exercises ``quaternion_product`` and ``rotate_vector``, and the derivation step
 ``rotation_angle``.
 """
 
@@ -21,6 +21,7 @@ from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
 from skinlab.core import _kernels as kernels
 from skinlab.core import quaternion as quat
+from skinlab.core._io import warn_deprecated
 from skinlab.core.validation import check_int, check_real
 from skinlab.course._checking import agree, exercise, make_cases, random_unit_quaternion, run
 from skinlab.course._style import PALETTE, axes_3d, figure, new_figure
@@ -101,7 +102,18 @@ def quaternion_rotation_3d(axis=(1.0, -0.5, 1.0), angle=math.radians(80)) -> Fig
     return fig
 
 
-DRIFT_METHODS = ("quaternion", "quaternion + normalise", "matrix", "matrix + Gram-Schmidt")
+DRIFT_METHODS = ("quaternion", "quaternion + normalize", "matrix", "matrix + Gram-Schmidt")
+
+
+class _MethodErrors(dict):
+    """Method -> errors, where the old spelling of ``"quaternion + normalize"`` still reads for one
+    release (with a ``DeprecationWarning``)."""
+
+    def __missing__(self, key):
+        if key == "quaternion + normalise":
+            warn_deprecated(f"the key {key!r}", repr(DRIFT_METHODS[1]))
+            return self[DRIFT_METHODS[1]]
+        raise KeyError(key)
 
 
 @dataclass(frozen=True, eq=False)
@@ -121,7 +133,7 @@ class DriftResult:
         bone is stretched or shrunk (``q v q*`` scales by ``|q|^2``).
     direction_error : dict
         All methods -> mean angle in radians between the rotated bone direction and the exact
-        (float64) one. Renormalising does not remove this error; it only stops the stretching.
+        (float64) one. Renormalizing does not remove this error; it only stops the stretching.
     dtype : numpy.dtype
         Precision of the composition (float32, like the thesis and the GPU).
     n_trials : int
@@ -163,12 +175,12 @@ def _multiply_keep_dtype(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     return np.concatenate([scalar, s1 * v2 + s2 * v1 + np.cross(v1, v2)], axis=-1)
 
 
-def _normalise_keep_dtype(q: np.ndarray) -> np.ndarray:
+def _normalize_keep_dtype(q: np.ndarray) -> np.ndarray:
     return q / np.sqrt(np.sum(q * q, axis=-1, keepdims=True))
 
 
 def _gram_schmidt(R: np.ndarray) -> np.ndarray:
-    """Re-orthonormalise the columns of ``R`` (..., 3, 3) by classical Gram-Schmidt, in R's dtype."""
+    """Re-orthonormalize the columns of ``R`` (..., 3, 3) by classical Gram-Schmidt, in R's dtype."""
     c0 = R[..., :, 0]
     c0 = c0 / np.sqrt(np.sum(c0 * c0, axis=-1, keepdims=True))
     c1 = R[..., :, 1]
@@ -199,8 +211,8 @@ def rotation_drift(
     axes and
     composes them one after another (``q = q dq`` and ``R = R dR``, like a long bone chain or
     many animation frames) in ``dtype`` arithmetic, four ways: quaternions as they come,
-    quaternions normalised after every product, matrices as they come, and matrices
-    re-orthonormalised by Gram-Schmidt after every product. A float64 quaternion composition is
+    quaternions normalized after every product, matrices as they come, and matrices
+    re-orthonormalized by Gram-Schmidt after every product. A float64 quaternion composition is
     the exact reference.
 
     Parameters
@@ -239,8 +251,10 @@ def rotation_drift(
     R_raw = np.tile(np.eye(3), (n_trials, 1, 1)).astype(dtype)
     R_fixed = R_raw.copy()
     q_exact = np.tile(quat.identity(), (n_trials, 1))
-    metrics = {name: {m: np.empty(len(samples)) for m in DRIFT_METHODS} for name in ("length", "direction")}
-    norm_error = {m: np.empty(len(samples)) for m in DRIFT_METHODS[:2]}
+    metrics = {
+        name: _MethodErrors((m, np.empty(len(samples))) for m in DRIFT_METHODS) for name in ("length", "direction")
+    }
+    norm_error = _MethodErrors((m, np.empty(len(samples))) for m in DRIFT_METHODS[:2])
     orthogonality_error = {m: np.empty(len(samples)) for m in DRIFT_METHODS[2:]}
     eye = np.eye(3)
 
@@ -252,15 +266,15 @@ def rotation_drift(
     for step in range(1, n_steps + 1):
         dq, dR = all_dq[step - 1], all_dR[step - 1]
         q_raw = _multiply_keep_dtype(q_raw, dq)
-        q_fixed = _normalise_keep_dtype(_multiply_keep_dtype(q_fixed, dq))
+        q_fixed = _normalize_keep_dtype(_multiply_keep_dtype(q_fixed, dq))
         R_raw = R_raw @ dR
         R_fixed = _gram_schmidt(R_fixed @ dR)
-        q_exact = _normalise_keep_dtype(_multiply_keep_dtype(q_exact, all_dq64[step - 1]))
+        q_exact = _normalize_keep_dtype(_multiply_keep_dtype(q_exact, all_dq64[step - 1]))
         k = sample_index.get(step)
         if k is None:
             continue
         exact_dir = quat.rotate(up, q_exact)
-        for method, q in (("quaternion", q_raw), ("quaternion + normalise", q_fixed)):
+        for method, q in (("quaternion", q_raw), ("quaternion + normalize", q_fixed)):
             q64 = q.astype(np.float64)
             squared = np.sum(q64 * q64, axis=-1)
             norm_error[method][k] = np.mean(np.abs(np.sqrt(squared) - 1.0))
@@ -285,7 +299,7 @@ def _log_plot(ax, steps, values, label, color, ls="-") -> None:
     ax.loglog(steps, np.maximum(values, _FLOOR), label=label, color=color, ls=ls)
 
 
-@figure("quaternion_drift", "Rounding drift of N composed float32 rotations: renormalising a quaternion is enough")
+@figure("quaternion_drift", "Rounding drift of N composed float32 rotations: renormalizing a quaternion is enough")
 def quaternion_drift(result: DriftResult | None = None, **experiment) -> Figure:
     """Plot :func:`rotation_drift`: norm, orthogonality, bone length and direction errors against N.
 
@@ -329,7 +343,7 @@ def quaternion_drift(result: DriftResult | None = None, **experiment) -> Figure:
         _log_plot(axes[1, 1], n, result.direction_error[method], method, colours[method], styles[method])
     axes[1, 0].set_title("bone stretch: | |rotated (0, 1, 0)| − 1 |")
     axes[1, 0].set_ylabel("relative length error")
-    axes[1, 1].set_title("bone direction error vs float64 (not fixed by renormalising)")
+    axes[1, 1].set_title("bone direction error vs float64 (not fixed by renormalizing)")
     axes[1, 1].set_ylabel("angle error (rad)")
     eps = float(np.finfo(result.dtype).eps)
     for ax in axes.ravel():
@@ -341,17 +355,17 @@ def quaternion_drift(result: DriftResult | None = None, **experiment) -> Figure:
 
 @dataclass(frozen=True)
 class CostReport:
-    """What each representation costs per bone; see :func:`renormalisation_cost`.
+    """What each representation costs per bone; see :func:`renormalization_cost`.
 
     Attributes
     ----------
     floats : dict
         ``{"quaternion": 4, "matrix": 9}`` numbers stored and uploaded per bone per frame.
     flops : dict
-        Arithmetic operations of one renormalisation (quaternion: normalise, 4 squares,
+        Arithmetic operations of one renormalization (quaternion: normalize, 4 squares,
         3 additions, 1 square root, 4 divisions; matrix: classical Gram-Schmidt of 3 columns).
     seconds : dict
-        Measured time per rotation of the numpy float32 renormalisation (best of the repeats).
+        Measured time per rotation of the numpy float32 renormalization (best of the repeats).
     n_rotations : int
         Rotations per timed batch.
     """
@@ -373,14 +387,14 @@ class CostReport:
         return "\n".join(lines)
 
 
-_NORMALISE_FLOPS = 4 + 3 + 1 + 4
+_NORMALIZE_FLOPS = 4 + 3 + 1 + 4
 
 
 _GRAM_SCHMIDT_FLOPS = 9 + (5 + 6 + 9) + (2 * (5 + 6) + 9)
 
 
-def renormalisation_cost(n_rotations: int = 100_000, repeats: int = 5, seed: int = 0) -> CostReport:
-    """Storage and time of fixing drift: normalise a quaternion vs Gram-Schmidt a 3x3 matrix.
+def renormalization_cost(n_rotations: int = 100_000, repeats: int = 5, seed: int = 0) -> CostReport:
+    """Storage and time of fixing drift: normalize a quaternion vs Gram-Schmidt a 3x3 matrix.
 
     Parameters
     ----------
@@ -403,7 +417,7 @@ def renormalisation_cost(n_rotations: int = 100_000, repeats: int = 5, seed: int
     noise = 1e-4 * rng.normal(size=(n_rotations, 4))
     q32 = (q + noise).astype(np.float32)
     R32 = (quat.to_matrix(q) + 1e-4 * rng.normal(size=(n_rotations, 3, 3))).astype(np.float32)
-    timer_q = timeit.Timer(lambda: _normalise_keep_dtype(q32))
+    timer_q = timeit.Timer(lambda: _normalize_keep_dtype(q32))
     timer_R = timeit.Timer(lambda: _gram_schmidt(R32))
     seconds = {
         "quaternion": min(timer_q.repeat(repeats, 1)) / n_rotations,
@@ -411,10 +425,22 @@ def renormalisation_cost(n_rotations: int = 100_000, repeats: int = 5, seed: int
     }
     return CostReport(
         {"quaternion": 4, "matrix": 9},
-        {"quaternion": _NORMALISE_FLOPS, "matrix": _GRAM_SCHMIDT_FLOPS},
+        {"quaternion": _NORMALIZE_FLOPS, "matrix": _GRAM_SCHMIDT_FLOPS},
         seconds,
         n_rotations,
     )
+
+
+def renormalisation_cost(n_rotations: int = 100_000, repeats: int = 5, seed: int = 0) -> CostReport:
+    """Deprecated spelling of :func:`renormalization_cost` (goes in the next release).
+
+    Returns
+    -------
+    CostReport
+        ``renormalization_cost(n_rotations, repeats, seed)``, after a ``DeprecationWarning``.
+    """
+    warn_deprecated("renormalisation_cost", "renormalization_cost")
+    return renormalization_cost(n_rotations, repeats, seed)
 
 
 _ROTATIONS = (
@@ -575,7 +601,7 @@ def sandwich_steps(angle: float = math.radians(90), axis=(0.0, 1.0, 0.0), v=(1.0
     angle : float
         Rotation angle θ in radians.
     axis : array_like, shape (3,)
-        Rotation axis ``n`` (normalised here).
+        Rotation axis ``n`` (normalized here).
     v : array_like, shape (3,)
         A vector; its part perpendicular to ``axis`` is used.
 
@@ -813,7 +839,7 @@ def stereographic(q) -> np.ndarray:
     Parameters
     ----------
     q : array_like, shape (..., 4)
-        Unit quaternions ``(s, x, y, z)`` (normalised here), not ``-1`` itself.
+        Unit quaternions ``(s, x, y, z)`` (normalized here), not ``-1`` itself.
 
     Returns
     -------

@@ -3,7 +3,7 @@
 * :class:`TimelinePanel`: the pose sliders of :class:`~skinlab.ui.PoseControls`, an
   ``ipywidgets.Play`` timeline with a time slider, buttons that record (or delete) a key at
   the current time, the interpolation (the animation's own, or slerp, nlerp,
-  linear-then-normalise, step for every bone), looping, saving the animation as JSON, and the
+  linear-then-normalize, step for every bone), looping, saving the animation as JSON, and the
   rendered, skinned mesh (with the translated bones' heads of an imported animation: root
   motion). Moving a pose slider shows the pose being edited; moving the time (or pressing
   play) shows the animation.

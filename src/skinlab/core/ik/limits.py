@@ -108,7 +108,7 @@ class Hinge(JointLimit):
     Parameters
     ----------
     axis : array_like, shape (3,)
-        Hinge axis ``(x, y, z)`` in the bone's frame; normalised here.
+        Hinge axis ``(x, y, z)`` in the bone's frame; normalized here.
     low, high : float
         Angle range in radians, ``-pi <= low <= high <= pi``.
     rest : array_like, shape (4,), optional

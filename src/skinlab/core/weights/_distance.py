@@ -50,7 +50,7 @@ def weights_from_distances(distances, bones_per_vertex: int, exponent: float, on
 
 
 def strongest_weights(weights, bones_per_vertex: int):
-    """The ``k`` largest of each vertex's weights, renormalised to sum to 1.
+    """The ``k`` largest of each vertex's weights, renormalized to sum to 1.
 
     Parameters
     ----------

@@ -36,7 +36,7 @@ _METHODS = {
 _PATHS = ("translation", "rotation", "scale", "weights")
 """The glTF animation channel paths."""
 _ZERO_QUATERNION = 1e-6
-"""A rotation key shorter than this is the zero quaternion (no rotation to normalise to)."""
+"""A rotation key shorter than this is the zero quaternion (no rotation to normalize to)."""
 
 
 class _Skin(NamedTuple):
@@ -196,7 +196,7 @@ def _unit_rotations(file: Document, channels: list) -> list:
     """The rotation values (k, 4), glTF x, y, z, w, of the :class:`_Keys` ``channels`` as w-first
     unit quaternions (k, 4), one array each.
 
-    They are normalised together, a few numpy calls for the whole animation instead of a few
+    They are normalized together, a few numpy calls for the whole animation instead of a few
     per channel (a third of the Fox's load time when done channel by channel).
     """
     if not channels:
@@ -226,7 +226,7 @@ def _cubic(file: Document, values: np.ndarray, times: np.ndarray, path: str, fol
     """The ``"cubic"`` track of a CUBICSPLINE sampler (``where``): its ``values`` (3k, width) are
     in-tangent, value and out-tangent per key (rotations x, y, z, w); ``fold`` is the joint's
     ``(fixed, turn)`` (:class:`Statics`). A cubic rotation's spline runs through the values as
-    given, normalised after sampling."""
+    given, normalized after sampling."""
     parts = [values[0::3], values[1::3], values[2::3]]
     fixed, turn = fold
     if path == "rotation":

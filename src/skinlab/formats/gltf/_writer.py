@@ -248,7 +248,7 @@ def _sampler_arrays(track: Track, method: str, end: float, gap: float):
                 if values[k] @ values[k - 1] < 0:
                     values[k] = -values[k]
             values = _unit_float32(values)
-        else:  # a spline runs through its values as they are, normalised after
+        else:  # a spline runs through its values as they are, normalized after
             in_tangents, out_tangents = quat.to_xyzw(in_tangents), quat.to_xyzw(out_tangents)
     if method == "cubic":
         values = np.stack([in_tangents, values, out_tangents], axis=1).reshape(-1, values.shape[1])
