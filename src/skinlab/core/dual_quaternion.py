@@ -3,7 +3,7 @@ candy-wrapper collapse the thesis lists among linear blend skinning's weaknesses
 
 Linear blend skinning averages already-transformed positions; at a 180 degree twist two
 opposite rotations average to a point. Dual quaternion skinning averages the bones' rigid
-transforms instead, as unit dual quaternions, and applies the blended (renormalised)
+transforms instead, as unit dual quaternions, and applies the blended (renormalized)
 transform to the rest vertex, so every vertex moves rigidly and the limb keeps its thickness.
 
 A dual quaternion is stored as a float64 array ``(..., 8)``: the real part
@@ -31,6 +31,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from skinlab.core import _kernels as kernels
 from skinlab.core import quaternion as quat
 from skinlab.core.binding import check_pose_matches
 from skinlab.core.skeleton import Pose
@@ -63,7 +64,7 @@ def dual_quaternion_from_rotation_translation(rotation, translation) -> np.ndarr
     Parameters
     ----------
     rotation : array_like, shape (..., 4)
-        w-first quaternions ``(s, x, y, z)``; normalised here.
+        w-first quaternions ``(s, x, y, z)``; normalized here.
     translation : array_like, shape (..., 3)
         ``(x, y, z)``. Leading axes broadcast with ``rotation``.
 
@@ -85,7 +86,7 @@ def _broadcast(r: np.ndarray, t: np.ndarray):
 
 
 def dual_quaternion_to_rotation_translation(dq):
-    """Rotation and translation of a dual quaternion (normalised first).
+    """Rotation and translation of a dual quaternion (normalized first).
 
     Parameters
     ----------
@@ -97,24 +98,10 @@ def dual_quaternion_to_rotation_translation(dq):
     rotation : numpy.ndarray, shape (..., 4)
         Unit w-first quaternion.
     translation : numpy.ndarray, shape (..., 3)
-        ``2 (dual * conjugate(real))``'s vector part, after normalising.
+        ``2 (dual * conjugate(real))``'s vector part, after normalizing.
     """
     dq = dual_quaternion_normalize(dq)
-    return dq[..., :4], _translation_unit(dq)
-
-
-def _translation_unit(dq: np.ndarray) -> np.ndarray:
-    """Translation ``2 (d r*)``'s vector part of float dual quaternions ``(..., 8)`` with unit real part ``r``.
-
-    Not validated. With ``r = (w, u)`` and ``d = (d0, e)``: ``2 (w e - d0 u + u x e)``, written out
-    per component.
-    """
-    w, x, y, z, d0, ex, ey, ez = np.moveaxis(dq, -1, 0)
-    t = np.empty(dq.shape[:-1] + (3,))
-    t[..., 0] = w * ex - d0 * x + y * ez - z * ey
-    t[..., 1] = w * ey - d0 * y + z * ex - x * ez
-    t[..., 2] = w * ez - d0 * z + x * ey - y * ex
-    return 2.0 * t
+    return dq[..., :4], kernels.dual_translation(dq)
 
 
 def dual_quaternion_multiply(a, b) -> np.ndarray:
@@ -165,12 +152,12 @@ def dual_quaternion_normalize(dq) -> np.ndarray:
 
 
 def dual_quaternion_apply(dq, points) -> np.ndarray:
-    """Apply (normalised) dual quaternions to points.
+    """Apply (normalized) dual quaternions to points.
 
     Parameters
     ----------
     dq : array_like, shape (..., 8)
-        Any non-zero real part; normalised first.
+        Any non-zero real part; normalized first.
     points : array_like, shape (..., 3)
         Leading axes broadcast with ``dq``.
 
@@ -181,7 +168,7 @@ def dual_quaternion_apply(dq, points) -> np.ndarray:
     """
     points = as_float_array(points, "points", last_dim=3)
     rotation, translation = dual_quaternion_to_rotation_translation(dq)
-    return quat._rotate_unit(points, rotation) + translation
+    return kernels.rotate(points, rotation) + translation
 
 
 def bone_dual_quaternions(bind_pose: Pose, pose: Pose) -> np.ndarray:
@@ -205,7 +192,7 @@ def bone_dual_quaternions(bind_pose: Pose, pose: Pose) -> np.ndarray:
     rotation = quat.normalize(
         quat.multiply(pose.orientations, quat.conjugate(bind_pose.orientations)), "pose.orientations"
     )
-    translation = pose.heads - quat._rotate_unit(bind_pose.heads, rotation)
+    translation = pose.heads - kernels.rotate(bind_pose.heads, rotation)
     return dual_quaternion_from_rotation_translation(rotation, translation)
 
 
@@ -220,7 +207,7 @@ def blend_dual_quaternions(bone_dqs, bone_indices, weights) -> np.ndarray:
         Influences of each vertex; column 0 is the reference for the hemisphere check (the
         binding's heaviest bone).
     weights : array_like, shape (n, k)
-        Non-negative; rows need not sum to 1 (the result is normalised).
+        Non-negative; rows need not sum to 1 (the result is normalized).
 
     Returns
     -------
@@ -238,15 +225,4 @@ def blend_dual_quaternions(bone_dqs, bone_indices, weights) -> np.ndarray:
         raise TypeError(f"bone_indices: expected integers, got dtype {indices.dtype}")
     if indices.size and (indices.min() < 0 or indices.max() >= len(bone_dqs)):
         raise ValueError(f"bone_indices: values must be bone indices 0..{len(bone_dqs) - 1}")
-    return dual_quaternion_normalize(_blend(bone_dqs, indices, weights))
-
-
-def _blend(bone_dqs: np.ndarray, indices: np.ndarray, weights: np.ndarray) -> np.ndarray:
-    """Unnormalised hemisphere-checked blend; the sign test uses the (b, b) table of real-part dots."""
-    dots = bone_dqs[:, :4] @ bone_dqs[:, :4].T
-    signs = np.where(dots[indices, indices[:, :1]] < 0, -1.0, 1.0)
-    signed = weights * signs
-    blended = signed[:, :1] * bone_dqs[indices[:, 0]]
-    for i in range(1, indices.shape[1]):
-        blended += signed[:, i : i + 1] * bone_dqs[indices[:, i]]
-    return blended
+    return dual_quaternion_normalize(kernels.blend_dual(bone_dqs, indices, weights))

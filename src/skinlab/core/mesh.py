@@ -10,19 +10,17 @@ from __future__ import annotations
 
 import numpy as np
 
-from skinlab.core.quaternion import _cross
+from skinlab.core import _kernels as kernels
 from skinlab.core.validation import as_float_array, frozen_copy
 
 __all__ = ["Mesh", "compute_normals"]
-
-_FALLBACK_NORMAL = np.array([0.0, 1.0, 0.0])
 
 
 def compute_normals(positions, triangles) -> np.ndarray:
     """Area-weighted vertex normals.
 
-    Each triangle adds its (unnormalised) cross product, whose length is twice its area, to its
-    three vertices; the sums are normalised. A vertex that no triangle with non-zero area uses
+    Each triangle adds its (unnormalized) cross product, whose length is twice its area, to its
+    three vertices; the sums are normalized. A vertex that no triangle with non-zero area uses
     gets the fallback normal ``(0, 1, 0)``.
 
     Parameters
@@ -39,27 +37,12 @@ def compute_normals(positions, triangles) -> np.ndarray:
     positions = np.asarray(positions, dtype=np.float64)
     triangles = np.asarray(triangles, dtype=np.int64)
     corners = positions[triangles]
-    face = _cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    face = kernels.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
     # one weighted bincount sums each triangle's product into the 3 components of its 3 vertices
     slots = (triangles * 3)[:, :, None] + np.arange(3)
     spread = np.repeat(face, 3, axis=0).ravel()  # (an empty mesh counts in integers: hence the cast)
     normals = np.bincount(slots.ravel(), spread, minlength=3 * len(positions)).astype(np.float64, copy=False)
-    return _unit_rows(normals.reshape(-1, 3))
-
-
-def _unit_rows(v: np.ndarray) -> np.ndarray:
-    """The rows of ``v (n, 3)`` normalised; a zero row becomes the fallback normal ``(0, 1, 0)``."""
-    # the squares' columns added, not a product with ones: as fast, but on thousands of rows
-    # numpy 1.26's OpenBLAS runs gemv on a second thread, and on a loaded machine the wait for
-    # it made skin()'s 12k frame 3x longer (einsum and .sum(axis=1) take 3x and 7x as long)
-    squares = v * v
-    length = np.sqrt(squares[:, 0] + squares[:, 1] + squares[:, 2])
-    empty = length < 1e-300
-    if empty.any():
-        v = v.copy()
-        v[empty] = _FALLBACK_NORMAL
-        length[empty] = 1.0
-    return v / length[:, None]
+    return kernels.unit_rows(normals.reshape(-1, 3))
 
 
 class Mesh:
@@ -72,7 +55,7 @@ class Mesh:
     triangles : array_like of int, shape (m, 3)
         Vertex indices, each in ``0 .. n-1``, counter-clockwise seen from outside.
     normals : array_like, shape (n, 3), optional
-        Vertex normals; normalised here. Computed with :func:`compute_normals` when omitted.
+        Vertex normals; normalized here. Computed with :func:`compute_normals` when omitted.
     validate : bool
         ``False`` skips the checks and the copies, for arrays a file reader has checked itself
         (as trimesh's ``process=False``). The caller then promises: ``positions`` a float64

@@ -57,6 +57,7 @@ from pathlib import Path
 
 import numpy as np
 
+from skinlab.core import _kernels as kernels
 from skinlab.core import quaternion as quat
 from skinlab.core._io import warn_deprecated
 from skinlab.core.validation import as_float_array, check_real, frozen_copy
@@ -77,21 +78,6 @@ BONE_DIRECTION = np.array([0.0, 1.0, 0.0])
 _IDENTITY = np.array([1.0, 0.0, 0.0, 0.0])
 _ZERO_NORM = 1e-12
 """Below this norm a quaternion is zero (no rotation), as in :func:`quaternion.normalize`."""
-_LEFT = np.array(
-    [
-        [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1]],  # L(1), the identity
-        [[0, -1, 0, 0], [1, 0, 0, 0], [0, 0, 0, -1], [0, 0, 1, 0]],  # L(i)
-        [[0, 0, -1, 0], [0, 0, 0, 1], [1, 0, 0, 0], [0, -1, 0, 0]],  # L(j)
-        [[0, 0, 0, -1], [0, 0, -1, 0], [0, 1, 0, 0], [1, 0, 0, 0]],  # L(k)
-    ],
-    dtype=np.float64,
-).reshape(4, 16)
-"""Left multiplication by each of ``1, i, j, k`` as a 4x4 matrix, flattened.
-
-``L(q)``, the matrix of left multiplication by ``q`` (``L(p) q = p q``), is linear in ``q``:
-``q @ _LEFT`` is ``w L(1) + x L(i) + y L(j) + z L(k)``, rows ``(w, -x, -y, -z)``, ``(x, w, -z, y)``,
-``(y, z, w, -x)``, ``(z, -y, x, w)``. So ``L(p) L(q) = L(p q)``, and ``L(q)``'s first column is ``q``."""
-
 SKELETON_FORMAT = "skinlab-skeleton"
 SKELETON_VERSION = 3
 """The newest skeleton file version (:mod:`skinlab.formats.skinlab_json`): written when a bone
@@ -100,16 +86,6 @@ an offset or a frame rotation, else as version 1, byte for byte as before."""
 
 SKELETON_VERSIONS = (1, 2, 3)
 """The skeleton file versions ``skinlab.load`` reads."""
-
-
-def _polar(linear: np.ndarray):
-    """Right polar decomposition ``L = Q U`` of (m, 3, 3) matrices with positive determinants.
-
-    Returns the rotations ``Q`` (m, 3, 3), the symmetric positive definite stretches ``U``
-    (m, 3, 3) and ``U``'s eigenvalues, the singular values of ``L`` (m, 3).
-    """
-    w, sigma, vt = np.linalg.svd(linear)
-    return w @ vt, (np.swapaxes(vt, -1, -2) * sigma[..., None, :]) @ vt, sigma
 
 
 def check_rigid_skeleton(skeleton: Skeleton, why: str) -> None:
@@ -210,7 +186,7 @@ class _Tables:
         along[:, 1] = skeleton._lengths  # BONE_DIRECTION * length
         if any(f is not None for f in skeleton._frames):
             frames = np.array([_IDENTITY if f is None else f for f in skeleton._frames])
-            along = quat._rotate_unit(along, frames)
+            along = kernels.rotate(along, frames)
         steps = np.zeros((n, 3))
         for i, (p, offset) in enumerate(zip(parents, skeleton._offsets)):
             if p >= 0:
@@ -571,7 +547,7 @@ class Skeleton:
 
     @staticmethod
     def _check_rotation(rotation, name: str = "rotation") -> np.ndarray:
-        """One quaternion, finite and normalised, as :func:`quaternion.normalize` does (in under half its time)."""
+        """One quaternion, finite and normalized, as :func:`quaternion.normalize` does (in under half its time)."""
         if rotation is None:
             return quat.identity()
         q = as_float_array(rotation, name, last_dim=4, ndim=1)
@@ -602,7 +578,7 @@ class Skeleton:
         length : float
             Length, zero or positive (a zero-length bone is a joint drawn as a point).
         rotation : array_like, shape (4,), optional
-            Rotation relative to the parent, w-first; normalised here. Default identity: the
+            Rotation relative to the parent, w-first; normalized here. Default identity: the
             bone continues in its parent's direction (the root points along ``(0, 1, 0)``).
         offset : array_like, shape (3,), optional
             The head in the parent's joint frame; default ``None``, the parent's tail. The
@@ -687,19 +663,19 @@ class Skeleton:
         lengths : array_like, shape (n,)
             Zero or positive.
         rotations : array_like, shape (n, 4)
-            Rotations relative to the parents, w-first; normalised here.
+            Rotations relative to the parents, w-first; normalized here.
         offsets : array_like, shape (n, 3), optional
             Every non-root bone's head in its parent's joint frame (row 0, the root's, is not
             read: its head is ``root_position``); default the parent's tail for every bone.
         frame_rotations : array_like, shape (n, 4), optional
-            Joint frame to bone frame, w-first, normalised here; default the identity.
+            Joint frame to bone frame, w-first, normalized here; default the identity.
         root_position : array_like, shape (3,)
         linear : sequence of (array_like of shape (3, 3) or None), length n, optional
             Each bone's static linear map (``None`` for the identity); default none.
         pre_linear : sequence of (array_like of shape (3, 3) or None), length n, optional
             Each bone's static pre-linear map (``None`` for the identity); default none.
         validate : bool
-            ``False`` skips every check and normalisation but ``root_position``'s, for arrays the
+            ``False`` skips every check and normalization but ``root_position``'s, for arrays the
             caller has checked itself (a file reader). The caller then promises: ``names`` n
             unique strings, non-empty without surrounding spaces; ``parents`` n integers,
             ``-1`` first and each later one an earlier index; ``lengths`` finite and >= 0;
@@ -745,7 +721,7 @@ class Skeleton:
 
     @classmethod
     def _checked_arrays(cls, names, parents, lengths, rotations, offsets, frame_rotations) -> tuple:
-        """:meth:`from_arrays`' arguments checked, rotations normalised (the maps are checked apart)."""
+        """:meth:`from_arrays`' arguments checked, rotations normalized (the maps are checked apart)."""
         names = [cls._check_name(name) for name in names]
         n = len(names)
         if n == 0:
@@ -844,7 +820,7 @@ class Skeleton:
         ----------
         name : str
         q : array_like, shape (4,)
-            w-first quaternion; normalised here (zero or NaN raise ``ValueError``).
+            w-first quaternion; normalized here (zero or NaN raise ``ValueError``).
         """
         self._rotations[self.index(name)] = self._check_rotation(q, "q")
 
@@ -854,7 +830,7 @@ class Skeleton:
         Parameters
         ----------
         rotations : array_like, shape (n_bones, 4)
-            w-first quaternions in bone order; normalised here.
+            w-first quaternions in bone order; normalized here.
         """
         rotations = as_float_array(rotations, "rotations", last_dim=4, ndim=2)
         if rotations.shape[0] != self.n_bones:
@@ -920,15 +896,15 @@ class Skeleton:
         n = len(tables.names)
         if tables.linear is None:  # rigid joints: their quaternions compose, as 4x4 left-multiplication matrices
             left = np.empty((n + 1, 16))  # L(q) for each bone's rotation, then the sentinel row's identity
-            np.matmul(self._rotations, _LEFT, out=left[:n])
-            left[n] = _LEFT[0]
+            np.matmul(self._rotations, kernels.LEFT, out=left[:n])
+            left[n] = kernels.LEFT[0]
             joints = _down_the_tree(left.reshape(n + 1, 4, 4), tables.jumps, np.matmul)[:, :, 0]  # unit to rounding
-            world, joints, stretch = quat._to_matrix_unit(joints), joints[:n], None
+            world, joints, stretch = kernels.to_matrix(joints), joints[:n], None
         else:  # affine joints: their 3x3 matrices compose
             rotations = np.vstack([self._rotations, _IDENTITY])  # the sentinel row: the root's parent
-            local = tables.pre @ quat._to_matrix_unit(rotations) @ tables.linear
+            local = tables.pre @ kernels.to_matrix(rotations) @ tables.linear
             world = _down_the_tree(local, tables.jumps, np.matmul)
-            rotation, stretch, _ = _polar(world[:n])
+            rotation, stretch, _ = kernels.polar(world[:n])
             joints = quat.from_matrix(rotation)
         vectors = np.einsum("nij,nj->ni", world[tables.turned], tables.vectors)  # steps, then bones: world frame
         vectors[0] = root  # the root's step (zero) from the origin
@@ -936,7 +912,7 @@ class Skeleton:
         heads, tails = points[:n], points[n:]
         orientations = joints
         if tables.frames is not None:
-            orientations = quat._normalize_unchecked(quat._multiply_unchecked(joints, tables.frames))
+            orientations = kernels.normalize(kernels.multiply(joints, tables.frames))
         return Pose._from_kinematics(tables.names, tables.parents, heads, tails, orientations, joints, stretch)
 
     def ancestors(self, name: str) -> tuple:

@@ -42,16 +42,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from skinlab.core import _kernels as kernels
 from skinlab.core import quaternion as quat
 from skinlab.core.binding import Binding, check_pose, check_pose_matches
 from skinlab.core.dual_quaternion import (
-    _blend,
-    _translation_unit,
     blend_dual_quaternions,
     bone_dual_quaternions,
     dual_quaternion_apply,
 )
-from skinlab.core.mesh import _unit_rows
 from skinlab.core.skeleton import Pose
 from skinlab.core.validation import check_choice
 
@@ -130,7 +128,7 @@ def skin_reference(binding: Binding, pose: Pose, normals: bool = True):
         positions += w * (quat.rotate(binding.local_positions[:, i], q) + t)
         if normals:
             blended_normals += w * quat.rotate(binding.local_normals[:, i], q)
-    return (positions, _unit_rows(blended_normals)) if normals else positions
+    return (positions, kernels.unit_rows(blended_normals)) if normals else positions
 
 
 def _rest_to_pose(binding: Binding, pose: Pose) -> np.ndarray:
@@ -145,8 +143,8 @@ def _rest_to_pose(binding: Binding, pose: Pose) -> np.ndarray:
     bind_pose = binding.bind_pose
     if pose.rigid and bind_pose.rigid:
         # both poses' orientations are unit float (n, 4) arrays: their product needs no checks
-        relative = quat._multiply_unchecked(pose.orientations, quat._conjugate_unchecked(bind_pose.orientations))
-        rotation = quat._to_matrix_unit(quat._normalize_unchecked(relative))
+        relative = kernels.multiply(pose.orientations, kernels.conjugate(bind_pose.orientations))
+        rotation = kernels.to_matrix(kernels.normalize(relative))
     else:
         rotation = pose.joint_matrices()[:, :3, :3] @ np.linalg.inv(bind_pose.joint_matrices()[:, :3, :3])
     translation = pose.heads - np.einsum("bij,bj->bi", rotation, bind_pose.heads)
@@ -156,7 +154,7 @@ def _rest_to_pose(binding: Binding, pose: Pose) -> np.ndarray:
 def _blend_affine(binding: Binding, affine: np.ndarray, normals: bool):
     """Linear blend skinning with every bone's affine map ``affine (b, 3, 4)``: the maps blended per
     vertex (a sparse product with :attr:`Binding.weight_blocks`), applied to the rest positions
-    and, with ``normals``, their 3x3 parts to the rest normals (then normalised). Returns the
+    and, with ``normals``, their 3x3 parts to the rest normals (then normalized). Returns the
     positions, or ``(positions, normals)``."""
     bones = affine.reshape(-1, 12)
     rest_positions = binding.mesh.positions
@@ -169,7 +167,7 @@ def _blend_affine(binding: Binding, affine: np.ndarray, normals: bool):
         np.add(np.einsum("nij,nj->ni", linear, rest_positions[start:stop]), blended[:, :, 3], out=positions[start:stop])
         if normals:
             moved_normals[start:stop] = np.einsum("nij,nj->ni", linear, rest_normals[start:stop])
-    return (positions, _unit_rows(moved_normals)) if normals else positions
+    return (positions, kernels.unit_rows(moved_normals)) if normals else positions
 
 
 def skin(binding: Binding, pose: Pose, method: str = "lbs", *, normals: bool = True):
@@ -242,7 +240,7 @@ def skin_lbs(binding: Binding, pose: Pose, normals: bool = True):
     Equal to :func:`skin_reference` (to rounding) and 10-30x faster: the per-vertex blend of
     bone matrices is a sparse product with :attr:`Binding.weight_blocks`, built on the first
     call and kept by the (immutable) binding. Of its time at 12,000 vertices about 30 % is that
-    product, 25 % applying the blend to the positions and 40 % moving and normalising the normals,
+    product, 25 % applying the blend to the positions and 40 % moving and normalizing the normals,
     which ``normals=False`` skips.
     """
     check_pose(binding, pose)
@@ -303,7 +301,7 @@ def skin_dqs_reference(binding: Binding, pose: Pose, normals: bool = True):
     """Dual quaternion skinning written plainly: the dual quaternion functions composed.
 
     Each bone's rest-to-pose motion (:func:`~skinlab.core.dual_quaternion.bone_dual_quaternions`),
-    blended per vertex with the hemisphere check and normalised
+    blended per vertex with the hemisphere check and normalized
     (:func:`~skinlab.core.dual_quaternion.blend_dual_quaternions`), applied to the rest position
     (:func:`~skinlab.core.dual_quaternion.dual_quaternion_apply`); the normal is rotated by the
     blend's real part.
@@ -335,7 +333,7 @@ def skin_dqs_reference(binding: Binding, pose: Pose, normals: bool = True):
     positions = dual_quaternion_apply(blended, binding.mesh.positions)
     if not normals:
         return positions
-    return positions, _unit_rows(quat.rotate(binding.mesh.normals, blended[:, :4]))
+    return positions, kernels.unit_rows(quat.rotate(binding.mesh.normals, blended[:, :4]))
 
 
 def skin_dqs(binding: Binding, pose: Pose, normals: bool = True):
@@ -375,13 +373,13 @@ def skin_dqs(binding: Binding, pose: Pose, normals: bool = True):
     check_pose(binding, pose)
     require_rigid('method="dqs"', binding.bind_pose, pose)
     bones = bone_dual_quaternions(binding.bind_pose, pose)
-    blended = _blend(bones, binding.bone_indices, binding.weights)
+    blended = kernels.blend_dual(bones, binding.bone_indices, binding.weights)
     blended /= np.sqrt(np.einsum("ij,ij->i", blended[:, :4], blended[:, :4]))[:, None]
-    rotation = quat._to_matrix_unit(blended[:, :4])
-    positions = np.einsum("nij,nj->ni", rotation, binding.mesh.positions) + _translation_unit(blended)
+    rotation = kernels.to_matrix(blended[:, :4])
+    positions = np.einsum("nij,nj->ni", rotation, binding.mesh.positions) + kernels.dual_translation(blended)
     if not normals:
         return positions
-    return positions, _unit_rows(np.einsum("nij,nj->ni", rotation, binding.mesh.normals))
+    return positions, kernels.unit_rows(np.einsum("nij,nj->ni", rotation, binding.mesh.normals))
 
 
 @dataclass(frozen=True)
