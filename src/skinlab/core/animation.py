@@ -40,6 +40,7 @@ clips, :func:`skinlab.models.walk_cycle` and :func:`skinlab.models.wave`, are in
 
 from __future__ import annotations
 
+import collections
 import importlib
 import math
 import warnings
@@ -157,26 +158,8 @@ class SkeletonAnimation:
         frame_time=None,
         interpolation: str = "slerp",
     ):
-        if isinstance(names, str):
-            raise TypeError("names: expected a sequence of bone names, got a single string")
-        try:
-            names = tuple(names)
-        except TypeError:
-            raise TypeError(f"names: expected a sequence of bone names, got {type(names).__name__}") from None
-        if not names:
-            raise ValueError("names: an animation needs at least one bone")
-        for name in names:
-            if not isinstance(name, str) or not name.strip():
-                raise ValueError(f"names: bone names are non-empty strings, got {name!r}")
-        duplicates = sorted({n for n in names if names.count(n) > 1})
-        if duplicates:
-            raise ValueError(f"names: duplicate bone names {duplicates}")
-        if isinstance(translated, str):
-            raise TypeError("translated: expected a sequence of bone names, got a single string")
-        translated = tuple(translated)
-        strangers = [n for n in translated if n not in names]
-        if strangers or len(set(translated)) != len(translated):
-            raise ValueError(f"translated: names must be distinct bones of the animation, got {list(translated)}")
+        names = _check_names(names)
+        translated = _check_translated(translated, names)
         self._assign(
             names,
             check_real(loop_gap, "loop_gap", low=0.0),
@@ -190,30 +173,9 @@ class SkeletonAnimation:
             return
         if times is None or rotations is None:
             raise ValueError("times: give both times and rotations, or neither")
-        times = as_float_array(times, "times", ndim=1)
-        rotations = as_float_array(rotations, "rotations", last_dim=4, ndim=3)
-        if rotations.shape[:2] != (len(times), len(names)):
-            raise ValueError(
-                f"rotations: expected shape ({len(times)}, {len(names)}, 4) (one quaternion per key and bone), "
-                f"got {rotations.shape}"
-            )
-        check_key_times(times)
-        norms = np.linalg.norm(rotations, axis=2)
-        if np.any(norms < _ZERO_NORM):
-            k, bone = (int(i) for i in np.argwhere(norms < _ZERO_NORM)[0])
-            raise ValueError(f"rotations[{k}]: the quaternion of bone {bone} is zero and has no rotation")
-        rotations = rotations / norms[..., None]
-        translations = as_float_array(
-            np.zeros((len(times), 0, 3)) if translations is None else translations, "translations", last_dim=3, ndim=3
-        )
-        if translations.shape[:2] != (len(times), len(self._translated)):
-            raise ValueError(
-                f"translations: expected shape ({len(times)}, {len(self._translated)}, 3) (one per key and "
-                f"translated bone), got {translations.shape}"
-            )
+        times, rotations, translations = _check_keys(times, rotations, translations, len(names), len(translated))
         if len(times) == 0:
             return
-        times = times.copy()
         self._rotation_tracks = [Track(times, rotations[:, b].copy(), validate=False) for b in range(len(names))]
         self._translation_tracks = [
             Track(times, translations[:, b].copy(), validate=False) for b in range(len(self._translated))
@@ -826,6 +788,62 @@ def helix_twist(
         offset = quat.from_axis_angle(BONE_DIRECTION, angle)
         animation.add_key_rotations(k * duration / n_keys, quat.multiply(rest, offset))
     return animation
+
+
+def _check_names(names) -> tuple:
+    """The animation's bone names as a tuple: a non-empty sequence of distinct non-empty strings."""
+    if isinstance(names, str):
+        raise TypeError("names: expected a sequence of bone names, got a single string")
+    try:
+        names = tuple(names)
+    except TypeError:
+        raise TypeError(f"names: expected a sequence of bone names, got {type(names).__name__}") from None
+    if not names:
+        raise ValueError("names: an animation needs at least one bone")
+    for name in names:
+        if not isinstance(name, str) or not name.strip():
+            raise ValueError(f"names: bone names are non-empty strings, got {name!r}")
+    duplicates = sorted(n for n, count in collections.Counter(names).items() if count > 1)
+    if duplicates:
+        raise ValueError(f"names: duplicate bone names {duplicates}")
+    return names
+
+
+def _check_translated(translated, names: tuple) -> tuple:
+    """The translated bones as a tuple: distinct bones of ``names``."""
+    if isinstance(translated, str):
+        raise TypeError("translated: expected a sequence of bone names, got a single string")
+    translated = tuple(translated)
+    known = set(names)
+    if any(n not in known for n in translated) or len(set(translated)) != len(translated):
+        raise ValueError(f"translated: names must be distinct bones of the animation, got {list(translated)}")
+    return translated
+
+
+def _check_keys(times, rotations, translations, n_bones: int, n_translated: int):
+    """``times (k,)``, unit ``rotations (k, n_bones, 4)`` and ``translations (k, n_translated, 3)``, checked."""
+    times = as_float_array(times, "times", ndim=1)
+    rotations = as_float_array(rotations, "rotations", last_dim=4, ndim=3)
+    if rotations.shape[:2] != (len(times), n_bones):
+        raise ValueError(
+            f"rotations: expected shape ({len(times)}, {n_bones}, 4) (one quaternion per key and bone), "
+            f"got {rotations.shape}"
+        )
+    check_key_times(times)
+    norms = np.linalg.norm(rotations, axis=2)
+    if np.any(norms < _ZERO_NORM):
+        k, bone = (int(i) for i in np.argwhere(norms < _ZERO_NORM)[0])
+        raise ValueError(f"rotations[{k}]: the quaternion of bone {bone} is zero and has no rotation")
+    rotations = rotations / norms[..., None]
+    translations = as_float_array(
+        np.zeros((len(times), 0, 3)) if translations is None else translations, "translations", last_dim=3, ndim=3
+    )
+    if translations.shape[:2] != (len(times), n_translated):
+        raise ValueError(
+            f"translations: expected shape ({len(times)}, {n_translated}, 3) (one per key and "
+            f"translated bone), got {translations.shape}"
+        )
+    return times.copy(), rotations, translations
 
 
 _MOVED = {"walk_cycle": "skinlab.models.clips", "wave": "skinlab.models.clips"}
