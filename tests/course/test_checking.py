@@ -1,21 +1,17 @@
-"""The exercise checkers of every chapter: references pass, mistakes get hints, checkers never raise."""
+"""skinlab.course._checking: every chapter's checkers pass their references, give mistakes
+hints and never raise; the prediction kind."""
 
 from __future__ import annotations
 
-import importlib
-import sys
+import math
 
 import numpy as np
 import pytest
 from twins import twin
 
-import skinlab
-from skinlab import models
 from skinlab import quaternion as quat
-from skinlab.core.posing import planar_chain
-from skinlab.core.testing import random_skeleton
-from skinlab.course import bone_chains, complex_numbers, registry, start
-from skinlab.course._checking import FUNCTION_KINDS
+from skinlab.course import artifacts, bone_chains, complex_numbers, registry, speed, start
+from skinlab.course._checking import FUNCTION_KINDS, KINDS
 
 ALL = [name for name, e in registry.EXERCISES.items() if e.kind in FUNCTION_KINDS]  # one engine, one wording
 
@@ -239,158 +235,6 @@ def test_the_registry_hands_out_no_answers():
     assert not [name for name in public if "reference" in name or "solution" in name or name == "check"]
 
 
-def test_check_setup_reports_without_raising(capsys):
-    report = start.check_setup()
-    assert {"skinlab", "python", "numpy", "matplotlib", "ipywidgets", "rendering"} <= set(report)
-    assert report["rendering"].startswith(("ok:", "unavailable:"))
-    assert "rendering:" in capsys.readouterr().out
-
-
-def test_check_setup_survives_a_missing_renderer(monkeypatch):
-    monkeypatch.setitem(sys.modules, "skinlab.render.probe", None)
-    report = start.check_setup(verbose=False)
-    assert report["rendering"].startswith("unavailable: skinlab.render.probe cannot be imported")
-
-
-def test_check_setup_reports_the_renderers_own_probe(monkeypatch):
-    probe = importlib.import_module("skinlab.render.probe")  # the module: skinlab.render.probe is also its function
-    failed = {"ok": False, "error": "RuntimeError: no display", "help": probe.GL_INSTALL_HINT}
-    monkeypatch.setattr(probe, "probe", lambda backend=None: failed)
-    report = start.check_setup(verbose=False)
-    assert report["rendering"] == f"unavailable: no OpenGL context (RuntimeError: no display). {probe.GL_INSTALL_HINT}"
-    working = {"ok": True, "vendor": "Mesa", "renderer": "llvmpipe", "version": "4.5", "max_samples": 4}
-    monkeypatch.setattr(probe, "probe", lambda backend=None: working)
-    assert start.check_setup(verbose=False)["rendering"] == "ok: llvmpipe 4.5"
-
-
-# ------------------------------------------- references against independent package code
-def _random_unit_quaternions(rng, n):
-    q = rng.normal(size=(n, 4))
-    return q / np.linalg.norm(q, axis=1, keepdims=True)
-
-
-def test_simple_references_match_numpy_and_python():
-    rng = np.random.default_rng(101)
-    for degrees in rng.uniform(-720, 720, 10):
-        assert registry._reference("radians")(degrees) == pytest.approx(np.radians(degrees))
-    for v in rng.normal(size=(10, 3)):
-        assert np.allclose(registry._reference("normalize")(v), v / np.linalg.norm(v))
-    for a, b, c, d in rng.normal(size=(10, 4)):
-        product = complex(a, b) * complex(c, d)
-        assert np.allclose(registry._reference("complex_product")(a, b, c, d), (product.real, product.imag))
-    points, phi = rng.normal(size=(7, 2)), 0.83
-    rotation = np.array([[np.cos(phi), -np.sin(phi)], [np.sin(phi), np.cos(phi)]])
-    assert np.allclose(registry._reference("rotate_polygon")(points, phi), points @ rotation.T)
-
-
-def test_quaternion_references_match_the_quaternion_module():
-    rng = np.random.default_rng(102)
-    p, q = _random_unit_quaternions(rng, 10), _random_unit_quaternions(rng, 10)
-    for a, b, v in zip(p, q, rng.normal(size=(10, 3))):
-        assert np.allclose(registry._reference("quaternion_product")(a, b), quat.multiply(a, b))
-        assert np.allclose(registry._reference("rotate_vector")(v, b), quat.to_matrix(b) @ v)
-
-
-def test_point_segment_distance_reference_matches_the_package():
-    rng = np.random.default_rng(103)
-    points, heads, tails = rng.normal(size=(3, 40, 3)) * 2.0
-    tails[:5] = heads[:5]  # zero-length bones too
-    expected = [
-        skinlab.point_segment_distance(p[None], h[None], t[None])[0, 0] for p, h, t in zip(points, heads, tails)
-    ]
-    got = [registry._reference("point_segment_distance")(p, h, t) for p, h, t in zip(points, heads, tails)]
-    assert np.allclose(got, expected, rtol=1e-12, atol=1e-12)
-
-
-@pytest.mark.parametrize("exponent", [1.0, 2.0, 3.5])
-def test_binding_weights_reference_matches_bind(exponent):
-    mesh, skeleton = models.tube()
-    binding = skinlab.bind(mesh, skeleton, bones_per_vertex=skeleton.n_bones, exponent=exponent)
-    pose = skeleton.forward_kinematics()
-    distances = skinlab.point_segment_distance(mesh.positions, pose.heads, pose.tails)
-    bone_indices, weights = binding.padded(skeleton.n_bones)[:2]
-    checked = 0
-    for vertex in range(mesh.n_vertices):
-        d = distances[vertex, bone_indices[vertex]]
-        if np.min(d) < 1e-9:
-            continue  # on a bone: the package's weight 1 there, the formula divides by zero
-        assert np.allclose(registry._reference("binding_weights")(d, exponent), weights[vertex], atol=1e-12)
-        checked += 1
-    assert checked > mesh.n_vertices // 2
-
-
-def test_chain_and_tail_references_match_forward_kinematics():
-    rng = np.random.default_rng(104)
-    angles, lengths = rng.uniform(-2, 2, 5), rng.uniform(0.3, 1.5, 5)
-    pose = planar_chain(angles, lengths).forward_kinematics()
-    joints = np.concatenate([pose.heads[:1], pose.tails])[:, :2]
-    assert np.allclose(registry._reference("chain_points_2d")(angles, lengths), joints)
-    for n_bones in (1, 3, 6):
-        skeleton = random_skeleton(rng, n_bones)
-        tails = skeleton.forward_kinematics().tails
-        for index, name in enumerate(skeleton.names):
-            assert np.allclose(registry._reference("tail_position")(skeleton, name), tails[index])
-
-
-def test_skin_vertex_reference_matches_skin():
-    mesh, skeleton = models.tube()
-    binding = skinlab.bind(mesh, skeleton)
-    posed = skeleton.copy()
-    posed.set_rotation(
-        skeleton.names[-1], skinlab.joint_rotation(skeleton.rotation(skeleton.names[-1]), 50.0, 20.0, 70.0)
-    )
-    pose = posed.forward_kinematics()
-    positions = skinlab.skin(binding, pose)[0]
-    bone_indices, weights, local_positions, _ = binding.padded(4)
-    for vertex in np.random.default_rng(105).choice(mesh.n_vertices, 30, replace=False):
-        bones = bone_indices[vertex]
-        got = registry._reference("skin_vertex")(
-            local_positions[vertex], weights[vertex], pose.heads[bones], pose.orientations[bones]
-        )
-        assert np.allclose(got, positions[vertex], atol=1e-12)
-
-
-def test_cotangent_weight_reference_matches_robust_laplacian():
-    # on two acute flat triangles every edge is Delaunay, so the intrinsic Delaunay Laplacian
-    # keeps the mesh as it is: its entry for the shared edge is minus the cotangent weight
-    import robust_laplacian
-
-    rng = np.random.default_rng(105)
-    checked = 0
-    while checked < 20:
-        p, q, a, b = np.concatenate([rng.normal(size=(4, 2)), np.zeros((4, 1))], axis=1)
-        if np.cross(q - p, a - p)[2] * np.cross(q - p, b - p)[2] >= 0:
-            continue  # a and b must lie on opposite sides of the edge
-        angles = [
-            np.arccos(_cos(x, y, z)) for x, y, z in ((a, p, q), (p, q, a), (q, a, p), (b, p, q), (p, q, b), (q, b, p))
-        ]
-        if max(angles) > np.radians(85) or min(angles) < 0.2:
-            continue  # acute triangles: robust_laplacian's tufted cover then flips no edge either
-        laplacian, _ = robust_laplacian.mesh_laplacian(np.array([p, q, a, b]), np.array([[0, 1, 2], [1, 0, 3]]))
-        assert registry._reference("cotangent_weight")(p, q, a, b) == pytest.approx(-laplacian[0, 1], rel=1e-6)
-        checked += 1
-
-
-def _cos(apex, u, v):
-    e1, e2 = u - apex, v - apex
-    return e1 @ e2 / np.linalg.norm(e1) / np.linalg.norm(e2)
-
-
-def test_heat_jacobi_steps_converge_to_the_solved_heat_equation():
-    rng = np.random.default_rng(106)
-    n = 6
-    upper = np.triu(rng.uniform(0.2, 1.0, (n, n)), 1)
-    cot = upper + upper.T
-    mass, heat = rng.uniform(0.5, 1.0, n), rng.uniform(1.0, 5.0, n)
-    source = (np.arange(n) < 3).astype(float)
-    laplacian = np.diag(cot.sum(axis=1)) - cot
-    solved = np.linalg.solve(laplacian + np.diag(mass * heat), mass * heat * source)
-    w = np.zeros(n)
-    for _ in range(500):
-        w = registry._reference("heat_jacobi_step")(cot, mass, heat, source, w)
-    np.testing.assert_allclose(w, solved, atol=1e-10)
-
-
 def test_same_rotations_takes_each_quaternion_up_to_its_own_sign():
     from skinlab.course._checking import same_rotations
 
@@ -398,3 +242,131 @@ def test_same_rotations_takes_each_quaternion_up_to_its_own_sign():
     assert same_rotations(np.stack([q[0], -q[1]]), q)
     assert not same_rotations(quat.conjugate(q), q)
     assert not same_rotations(q[:, :3], q[:, :3])
+
+
+NAMES = ("key_segment", "slerp", "lbs_twist_point", "split_twist", "align_hemisphere", "fit_line", "max_vertices")
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_the_reference_passes_and_is_registered(name, capsys):
+    checker = registry.EXERCISES[name].checker
+    assert checker(registry.EXERCISES[name].reference) is True
+    assert "✓" in capsys.readouterr().out
+    assert registry.EXERCISES[name].checker is checker
+    assert registry.EXERCISES[name].notebook in ("06", "07", "08")
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_a_stub_is_not_attempted(name, capsys):
+    def stub(*args): ...
+
+    assert registry.EXERCISES[name].checker(stub) is False
+    assert "not attempted yet" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_a_crashing_function_is_reported(name, capsys):
+    def crash(*args):
+        raise ZeroDivisionError("oops")
+
+    assert registry.EXERCISES[name].checker(crash) is False
+    assert "✗" in capsys.readouterr().out
+
+
+def _unflipped_slerp(q0, q1, u):
+    """slerp without the shorter-arc flip: the long way round when q0 . q1 < 0."""
+    omega = math.acos(np.clip(q0 @ q1, -1.0, 1.0))
+    if math.sin(omega) < 1e-9:
+        return q0
+    return (math.sin((1 - u) * omega) * q0 + math.sin(u * omega) * q1) / math.sin(omega)
+
+
+_LBS_TWIN = twin(artifacts._lbs_twist_point_reference)
+
+
+_FIT_TWIN = twin(speed._fit_line_reference)
+
+
+WRONG = {
+    "key_segment": (lambda times, t: (0, (t - times[0]) / (times[-1] - times[0])), "interval"),
+    "slerp": (lambda q0, q1, u: _unflipped_slerp(q0, q1, u), "negate q1"),
+    "lbs_twist_point": (lambda v, a, w: _LBS_TWIN(v, a, 1 - w), "1 - w"),
+    "split_twist": (lambda a, n: np.tile(quat.from_axis_angle([0, 1, 0], a), (n, 1)), "angle / n"),
+    "align_hemisphere": (lambda r, q: q if q[0] >= 0 else -q, "reference · q"),
+    "fit_line": (lambda x, y: _FIT_TWIN(x, y)[::-1], "intercept first"),
+    "max_vertices": (lambda f, p, fps: (1 / fps - f) / p, "1000 / fps"),
+}
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_a_common_mistake_gets_a_hint(name, capsys):
+    wrong, hint = WRONG[name]
+    assert registry.EXERCISES[name].checker(wrong) is False
+    out = capsys.readouterr().out
+    assert "✗" in out and "hint:" in out and hint in out
+
+
+PREDICTIONS = [name for name, e in registry.EXERCISES.items() if e.kind == "predict"]
+
+
+WRONG_PREDICTIONS = {
+    "product_angle": (30.0, "adds their angles"),
+    "winning_bone": ("hand", "distance to the bone's segment"),
+    "slerp_midpoint": (150.0, "long way round"),
+    "larger_frame_ms": (100.3, "add the fixed cost"),
+}
+"""A common wrong prediction of each prediction exercise, and a piece of the hint it gets."""
+
+
+RIGHT_IN_OTHER_WORDS = {
+    "product_angle": -90.0,
+    "winning_bone": " Arm",
+    "slerp_midpoint": 330.0,
+    "larger_frame_ms": 112.2,
+}
+"""Each prediction's answer written another correct way (another turn, other case, rounded)."""
+
+
+def test_every_notebook_from_01_to_08_has_an_exercise_of_a_new_kind():
+    new = {e.notebook for e in registry.EXERCISES.values() if e.kind != "function"}
+    assert new >= {f"{n:02d}" for n in range(1, 9)}
+    assert {e.kind for e in registry.EXERCISES.values()} == set(KINDS)
+
+
+def test_every_prediction_has_a_wrong_answer_here():
+    assert set(PREDICTIONS) == set(WRONG_PREDICTIONS) == set(RIGHT_IN_OTHER_WORDS)
+
+
+@pytest.mark.parametrize("name", PREDICTIONS)
+def test_the_right_prediction_passes(name, capsys):
+    exercise = registry.EXERCISES[name]
+    assert exercise.checker(exercise.reference()) is True
+    assert capsys.readouterr().out.startswith(f"✓ {name}: your prediction")
+
+
+@pytest.mark.parametrize("name", PREDICTIONS)
+def test_a_right_prediction_written_another_way_passes(name, capsys):
+    assert registry.EXERCISES[name].checker(RIGHT_IN_OTHER_WORDS[name]) is True
+    assert capsys.readouterr().out.startswith(f"✓ {name}")
+
+
+@pytest.mark.parametrize("name", PREDICTIONS)
+def test_a_wrong_prediction_fails_with_a_hint_and_keeps_the_answer_hidden(name, capsys):
+    wrong, hint = WRONG_PREDICTIONS[name]
+    exercise = registry.EXERCISES[name]
+    assert exercise.checker(wrong) is False
+    out = capsys.readouterr().out
+    assert out.startswith(f"✗ {name}: your prediction") and hint in out
+    assert str(exercise.reference()) not in out
+
+
+@pytest.mark.parametrize("name", PREDICTIONS)
+def test_an_unmade_prediction_is_not_attempted(name, capsys):
+    assert registry.EXERCISES[name].checker(...) is False
+    assert capsys.readouterr().out.startswith(f"○ {name}: not attempted yet")
+
+
+@pytest.mark.parametrize("name", PREDICTIONS)
+def test_a_function_is_not_a_prediction(name):
+    with pytest.raises(TypeError, match=f"check_{name}: expected your "):
+        registry.EXERCISES[name].checker(lambda: registry.EXERCISES[name].reference())

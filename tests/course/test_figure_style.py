@@ -1,4 +1,4 @@
-"""Figures of notebooks 01-03 and the figure framework (_style, the registry): style, labels, export, drift."""
+"""skinlab.course._style, the figure framework, on the figures of notebooks 01-03: registry, style, labels, export."""
 
 from __future__ import annotations
 
@@ -14,8 +14,6 @@ import pytest
 from matplotlib.figure import Figure
 from PIL import Image
 
-from skinlab import quaternion as quat
-from skinlab.core.posing import planar_chain
 from skinlab.course import bone_chains, complex_numbers, quaternions, registry
 from skinlab.course._style import FigureSpec, export, export_many, figure, new_figure
 
@@ -202,133 +200,6 @@ def test_every_registry_entry_is_well_formed():
         assert spec.thesis_figure is None or (isinstance(spec.thesis_figure, int) and spec.thesis_figure >= 1)
 
 
-# ---------------------------------------------------------------------------- drift
-@pytest.fixture(scope="module")
-def drift():
-    return quaternions.rotation_drift(n_steps=2000, n_trials=8, seed=0)
-
-
-def test_renormalised_quaternion_stays_at_float32_precision(drift):
-    assert np.max(drift.norm_error["quaternion + normalise"]) < 2e-7
-    assert np.max(drift.length_error["quaternion + normalise"]) < 3e-7
-
-
-def test_unnormalised_representations_drift(drift):
-    matrix = drift.orthogonality_error["matrix"]
-    assert matrix[-1] > 1e-6 and matrix[-1] > 20 * matrix[0]
-    raw = drift.norm_error["quaternion"]
-    assert raw[-1] > 2e-7 and raw[-1] > 5 * drift.norm_error["quaternion + normalise"][-1]
-    assert drift.length_error["matrix"][-1] > 5e-7
-
-
-def test_gram_schmidt_also_fixes_the_matrix(drift):
-    assert np.max(drift.orthogonality_error["matrix + Gram-Schmidt"]) < 5e-7
-    assert np.max(drift.length_error["matrix + Gram-Schmidt"]) < 2e-7
-
-
-def test_renormalising_does_not_fix_the_direction_error(drift):
-    for method in quaternions.DRIFT_METHODS:
-        error = drift.direction_error[method]
-        assert error[-1] > 10 * error[0]
-
-
-def test_drift_result_shapes_and_final(drift):
-    n = drift.steps.shape
-    assert drift.steps[0] == 1 and drift.steps[-1] == 2000 and np.all(np.diff(drift.steps) > 0)
-    for table in (drift.length_error, drift.direction_error):
-        assert set(table) == set(quaternions.DRIFT_METHODS)
-        assert all(v.shape == n for v in table.values())
-    final = drift.final()
-    assert final["quaternion"]["norm_error"] == drift.norm_error["quaternion"][-1]
-    assert "orthogonality_error" in final["matrix"]
-
-
-def test_float64_drift_is_negligible():
-    result = quaternions.rotation_drift(n_steps=200, n_trials=4, dtype=np.float64)
-    assert max(v["length_error"] for v in result.final().values()) < 1e-13
-
-
-def test_drift_is_deterministic():
-    a = quaternions.rotation_drift(n_steps=50, n_trials=2, seed=3)
-    b = quaternions.rotation_drift(n_steps=50, n_trials=2, seed=3)
-    assert np.array_equal(a.norm_error["quaternion"], b.norm_error["quaternion"])
-
-
-@pytest.mark.parametrize(
-    ("arguments", "error"),
-    [
-        ({"n_steps": 0}, ValueError),
-        ({"n_steps": 1.5}, TypeError),
-        ({"dtype": np.int32}, ValueError),
-        ({"step_angle": math.nan}, ValueError),
-    ],
-)
-def test_drift_rejects_bad_arguments(arguments, error):
-    with pytest.raises(error):
-        quaternions.rotation_drift(**arguments)
-
-
-def test_drift_figure_takes_a_result_or_arguments(drift):
-    assert len(quaternions.quaternion_drift(drift).axes) == 4
-    with pytest.raises(TypeError, match="either a result"):
-        quaternions.quaternion_drift(drift, n_steps=10)
-    with pytest.raises(TypeError, match="DriftResult"):
-        quaternions.quaternion_drift({"steps": []})
-
-
-def test_renormalisation_cost_report():
-    report = quaternions.renormalisation_cost(n_rotations=2000, repeats=2)
-    assert report.floats == {"quaternion": 4, "matrix": 9}
-    assert report.flops["quaternion"] < report.flops["matrix"]
-    assert all(s > 0 for s in report.seconds.values())
-    text = str(report)
-    assert "floats/bone" in text and "quaternion" in text and "Gram-Schmidt" in text
-
-
-def test_gram_schmidt_returns_a_rotation():
-    rng = np.random.default_rng(0)
-    noisy = quat.to_matrix(quat.normalize(rng.normal(size=(50, 4)))) + 1e-3 * rng.normal(size=(50, 3, 3))
-    fixed = quaternions._gram_schmidt(noisy)
-    assert np.allclose(np.swapaxes(fixed, -1, -2) @ fixed, np.eye(3), atol=1e-12)
-    assert np.allclose(np.linalg.det(fixed), 1.0)
-
-
-# --------------------------------------------------------------------------- chains
-def test_planar_chain_matches_the_complex_number_formula():
-    angles = np.array([0.3, -0.5, 1.1, 0.2])
-    lengths = np.array([1.0, 0.5, 2.0, 0.7])
-    pose = planar_chain(angles, lengths).forward_kinematics()
-    expected = registry._reference("chain_points_2d")(angles, lengths)
-    assert np.allclose(pose.tails[:, :2], expected[1:])
-    assert np.allclose(pose.heads[0], 0.0) and np.allclose(pose.tails[:, 2], 0.0)
-    assert pose.names == ("root", "k0", "k1", "k2")
-
-
-def test_changing_alpha_keeps_the_other_relative_angles():
-    before = planar_chain([0.2, 0.3, -0.4, 0.5])
-    after = planar_chain([0.2, 1.0, -0.4, 0.5])
-    for name in ("root", "k1", "k2"):
-        assert np.allclose(before.rotation(name), after.rotation(name))
-    moved = after.forward_kinematics()
-    assert np.allclose(moved.tails[0], before.forward_kinematics().tails[0])
-    segment_angles = np.diff(np.unwrap(np.arctan2(*(moved.tails - moved.heads)[:, 1::-1].T)))
-    assert np.allclose(segment_angles[1:], [-0.4, 0.5])
-
-
-@pytest.mark.parametrize(
-    ("arguments", "error"),
-    [
-        (([],), ValueError),
-        (([0.1, 0.2], [1.0]), ValueError),
-        (([0.1], None, ["a", "b"]), ValueError),
-        (([math.inf],), ValueError),
-    ],
-)
-def test_planar_chain_rejects_bad_input(arguments, error):
-    with pytest.raises(error):
-        planar_chain(*arguments)
-
-
 def test_figure_functions_check_their_arguments():
     with pytest.raises(TypeError):
         complex_numbers.complex_plane("one", 1j)
@@ -340,8 +211,3 @@ def test_figure_functions_check_their_arguments():
         bone_chains.skeleton_3d("not a skeleton")
     with pytest.raises(ValueError):
         quaternions.quaternion_rotation_3d((0, 0, 0), 1.0)
-
-
-def test_complex_plane_shows_the_product_angle():
-    fig = complex_numbers.complex_plane(1.0 + 0j, 1j)
-    assert "α + β = 90°" in fig.axes[2].get_title()

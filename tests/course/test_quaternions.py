@@ -1,4 +1,5 @@
-"""Notebook 02's intuition figures (half angle, double cover, slerp on S³, gimbal lock) and 03's storage arithmetic."""
+"""skinlab.course.quaternions (notebook 02): the intuition figures (half angle, double cover,
+slerp on S³, gimbal lock), drift, the exercises."""
 
 from __future__ import annotations
 
@@ -9,7 +10,8 @@ import pytest
 from matplotlib.figure import Figure
 
 from skinlab import quaternion as quat
-from skinlab.course import bone_chains, quaternions, registry
+from skinlab.core.testing import random_unit_quaternions
+from skinlab.course import quaternions, registry
 
 NEW_FIGURES = ("sandwich_half_angle", "double_cover", "slerp_stereographic", "gimbal_lock")
 
@@ -79,23 +81,138 @@ def test_gimbal_axes_coincide_only_at_pitch_90():
     assert "gimbal lock" not in quaternions.gimbal_view(euler=(0.4, 0.3, 0.2)).axes[0].get_title()
 
 
-def test_storage_rates_of_the_course_humanoid():
-    rates = bone_chains.storage_rates(12000, 43, fps=25.0, key_rate=5.0)
-    assert math.isclose(rates.whole_mesh, 12000 * 6 * 4 * 25)  # 7.2 MB/s
-    assert math.isclose(rates.vertex_keys, 12000 * 3 * 4 * 5)
-    assert math.isclose(rates.bone_keys, (43 * 4 + 3) * 4 * 5)
-    assert "MB/s" in str(rates)
-    with pytest.raises(ValueError, match="fps"):
-        bone_chains.storage_rates(10, 2, fps=0.0)
+# ------------------------------------------- references against independent package code
+def _random_unit_quaternions(rng, n):
+    q = rng.normal(size=(n, 4))
+    return q / np.linalg.norm(q, axis=1, keepdims=True)
 
 
-def test_animation_bandwidth_checker_accepts_the_formula_and_explains_mistakes(capsys):
-    def honest(n_vertices, n_bones, fps):
-        return n_vertices * 3 * 4 * fps, (4 * n_bones + 3) * 4 * fps
+def test_quaternion_references_match_the_quaternion_module():
+    rng = np.random.default_rng(102)
+    p, q = _random_unit_quaternions(rng, 10), _random_unit_quaternions(rng, 10)
+    for a, b, v in zip(p, q, rng.normal(size=(10, 3))):
+        assert np.allclose(registry._reference("quaternion_product")(a, b), quat.multiply(a, b))
+        assert np.allclose(registry._reference("rotate_vector")(v, b), quat.to_matrix(b) @ v)
 
-    def matrix_bones(n_vertices, n_bones, fps):
-        return n_vertices * 3 * 4 * fps, (9 * n_bones + 3) * 4 * fps
 
-    assert bone_chains.check_animation_bandwidth(honest)
-    assert not bone_chains.check_animation_bandwidth(matrix_bones)
-    assert "quaternion: 4 floats" in capsys.readouterr().out
+# ---------------------------------------------------------------------------- drift
+@pytest.fixture(scope="module")
+def drift():
+    return quaternions.rotation_drift(n_steps=2000, n_trials=8, seed=0)
+
+
+def test_renormalised_quaternion_stays_at_float32_precision(drift):
+    assert np.max(drift.norm_error["quaternion + normalise"]) < 2e-7
+    assert np.max(drift.length_error["quaternion + normalise"]) < 3e-7
+
+
+def test_unnormalised_representations_drift(drift):
+    matrix = drift.orthogonality_error["matrix"]
+    assert matrix[-1] > 1e-6 and matrix[-1] > 20 * matrix[0]
+    raw = drift.norm_error["quaternion"]
+    assert raw[-1] > 2e-7 and raw[-1] > 5 * drift.norm_error["quaternion + normalise"][-1]
+    assert drift.length_error["matrix"][-1] > 5e-7
+
+
+def test_gram_schmidt_also_fixes_the_matrix(drift):
+    assert np.max(drift.orthogonality_error["matrix + Gram-Schmidt"]) < 5e-7
+    assert np.max(drift.length_error["matrix + Gram-Schmidt"]) < 2e-7
+
+
+def test_renormalising_does_not_fix_the_direction_error(drift):
+    for method in quaternions.DRIFT_METHODS:
+        error = drift.direction_error[method]
+        assert error[-1] > 10 * error[0]
+
+
+def test_drift_result_shapes_and_final(drift):
+    n = drift.steps.shape
+    assert drift.steps[0] == 1 and drift.steps[-1] == 2000 and np.all(np.diff(drift.steps) > 0)
+    for table in (drift.length_error, drift.direction_error):
+        assert set(table) == set(quaternions.DRIFT_METHODS)
+        assert all(v.shape == n for v in table.values())
+    final = drift.final()
+    assert final["quaternion"]["norm_error"] == drift.norm_error["quaternion"][-1]
+    assert "orthogonality_error" in final["matrix"]
+
+
+def test_float64_drift_is_negligible():
+    result = quaternions.rotation_drift(n_steps=200, n_trials=4, dtype=np.float64)
+    assert max(v["length_error"] for v in result.final().values()) < 1e-13
+
+
+def test_drift_is_deterministic():
+    a = quaternions.rotation_drift(n_steps=50, n_trials=2, seed=3)
+    b = quaternions.rotation_drift(n_steps=50, n_trials=2, seed=3)
+    assert np.array_equal(a.norm_error["quaternion"], b.norm_error["quaternion"])
+
+
+@pytest.mark.parametrize(
+    ("arguments", "error"),
+    [
+        ({"n_steps": 0}, ValueError),
+        ({"n_steps": 1.5}, TypeError),
+        ({"dtype": np.int32}, ValueError),
+        ({"step_angle": math.nan}, ValueError),
+    ],
+)
+def test_drift_rejects_bad_arguments(arguments, error):
+    with pytest.raises(error):
+        quaternions.rotation_drift(**arguments)
+
+
+def test_drift_figure_takes_a_result_or_arguments(drift):
+    assert len(quaternions.quaternion_drift(drift).axes) == 4
+    with pytest.raises(TypeError, match="either a result"):
+        quaternions.quaternion_drift(drift, n_steps=10)
+    with pytest.raises(TypeError, match="DriftResult"):
+        quaternions.quaternion_drift({"steps": []})
+
+
+def test_renormalisation_cost_report():
+    report = quaternions.renormalisation_cost(n_rotations=2000, repeats=2)
+    assert report.floats == {"quaternion": 4, "matrix": 9}
+    assert report.flops["quaternion"] < report.flops["matrix"]
+    assert all(s > 0 for s in report.seconds.values())
+    text = str(report)
+    assert "floats/bone" in text and "quaternion" in text and "Gram-Schmidt" in text
+
+
+def test_gram_schmidt_returns_a_rotation():
+    rng = np.random.default_rng(0)
+    noisy = quat.to_matrix(quat.normalize(rng.normal(size=(50, 4)))) + 1e-3 * rng.normal(size=(50, 3, 3))
+    fixed = quaternions._gram_schmidt(noisy)
+    assert np.allclose(np.swapaxes(fixed, -1, -2) @ fixed, np.eye(3), atol=1e-12)
+    assert np.allclose(np.linalg.det(fixed), 1.0)
+
+
+# ---------------------------------------------------------------- derivation (02)
+def test_rotation_angle_is_the_angle_the_sandwich_turns_a_perpendicular_vector_by():
+    for q in random_unit_quaternions(np.random.default_rng(3), 20):
+        axis, _ = quat.to_axis_angle(q)
+        v = np.cross(axis, [0.3, -0.5, 0.8])
+        turned = quat.rotate(v, q)
+        expected = math.acos(np.clip(v @ turned / (v @ v), -1, 1))
+        assert quaternions._rotation_angle_reference(q) == pytest.approx(expected, abs=1e-7)
+        assert quaternions._rotation_angle_reference(-q) == pytest.approx(expected, abs=1e-7)
+
+
+def test_an_honest_arccos_derivation_passes(capsys):
+    def rotation_angle(q):
+        return 2 * np.arccos(min(abs(q[0]), 1.0))
+
+    assert quaternions.check_rotation_angle(rotation_angle) is True
+
+
+@pytest.mark.parametrize(
+    ("wrong", "hint"),
+    [
+        (lambda q: math.atan2(np.linalg.norm(q[1:]), abs(q[0])), "twice it"),
+        (lambda q: 2 * math.acos(np.clip(q[0], -1, 1)), "use |s|"),
+    ],
+    ids=["half angle", "sign of s"],
+)
+def test_rotation_angle_mistakes_get_hints(wrong, hint, capsys):
+    assert quaternions.check_rotation_angle(wrong) is False
+    out = capsys.readouterr().out
+    assert "✗ rotation_angle" in out and hint in out

@@ -156,3 +156,19 @@ def test_comparison_tables_put_the_thesis_next_to_this_machine():
     lines = markdown.splitlines()
     assert lines[0].startswith("| model (thesis) | vertices | thesis ms")
     assert lines[3] == "| original | 11,735 | 18 | 56 | 4.00 | 4.00 |"
+
+
+def test_speed_plot_of_given_rows_does_not_measure():
+    timings = {m: speed.Timing(np.array([0.002, 0.003])) for m in speed.SPEED_METHODS}
+    rows = [speed.SpeedRow(n, 2 * n, timings, (64, 48), None) for n in (600, 1200)]
+    fig = speed.speed_plot(rows)
+    lines = fig.axes[0].get_lines()
+    labels = [line.get_label() for line in lines]
+    assert any("thesis: frame" in label for label in labels)
+    assert any("(64 x 48)" in label for label in labels)
+    assert len([label for label in labels if label.startswith("here:")]) == len(speed.SPEED_METHODS)
+
+
+def test_max_vertices_reference():
+    assert speed._max_vertices_reference(20.0, 0.001, 60.0) == 0
+    assert speed._max_vertices_reference(8.0, 0.0008, 60.0) == 10833

@@ -18,7 +18,7 @@ from matplotlib.figure import Figure
 from PIL import Image
 
 import skinlab
-from skinlab import joint_rotation, models
+from skinlab import joint_rotation
 from skinlab import quaternion as quat
 from skinlab.render.camera import Camera
 from skinlab.ui import (
@@ -72,23 +72,6 @@ class SlowRenderer:
         self.threads.add(threading.current_thread().name)
         time.sleep(self.delay)
         return self._renderer.render(*args, **kwargs)
-
-
-@pytest.fixture(scope="module")
-def tube():
-    mesh, skeleton = models.tube(n_bones=3, rings_per_bone=10, segments=16)
-    return mesh, skeleton
-
-
-@pytest.fixture(scope="module")
-def tube_binding(tube):
-    mesh, skeleton = tube
-    return skinlab.bind(mesh, skeleton)
-
-
-@pytest.fixture(scope="module")
-def humanoid():
-    return models.humanoid(12000)
 
 
 @pytest.fixture
