@@ -1,8 +1,8 @@
 """The static book (``make book``): every notebook has a page, every page's images exist, the
 search index covers every page, code cells are highlighted and every internal link resolves.
 
-The build reuses the notebooks that tests/test_notebooks.py executed in this session (its cache),
-so the course runs once; the Jupyter Book build itself takes seconds. The search index is queried
+The build reuses the notebooks executed once in this session for tests/test_notebooks.py (the
+``executed`` fixture), so the course runs once; the Jupyter Book build itself takes seconds. The search index is queried
 with Node and MiniSearch as the pages load it, and once through the search box in Chromium
 (skipped without Debian's /usr/bin/chromium, failed then when CI is set).
 """
@@ -21,8 +21,10 @@ from urllib.parse import unquote, urlsplit
 import nbformat
 import pytest
 
+from notebook_client import NOTEBOOKS
 from test_browser import CHROMIUM, CHROMIUM_ARGS, _require_chromium
-from test_notebooks import NOTEBOOKS, _run
+
+pytestmark = pytest.mark.integration
 
 ROOT = Path(__file__).resolve().parents[1]
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -111,12 +113,11 @@ def _parse(path: Path) -> _Page:
 
 
 @pytest.fixture(scope="module")
-def site(tmp_path_factory):
-    executed = tmp_path_factory.mktemp("executed")
+def site(tmp_path_factory, executed):
+    folder = tmp_path_factory.mktemp("executed")
     for path in NOTEBOOKS:
-        nb, _, _ = _run(path)
-        nbformat.write(nb, executed / path.name)
-    return _builder().build(tmp_path_factory.mktemp("book"), executed)
+        nbformat.write(executed(path).notebook, folder / path.name)
+    return _builder().build(tmp_path_factory.mktemp("book"), folder)
 
 
 def _plain(title: str) -> str:

@@ -11,75 +11,28 @@ Conventions the course notebooks follow (see notebooks/00_start_here.ipynb):
 * a cell tagged ``export`` writes the notebook's figures to ``notebooks/figures/``.
 
 Each notebook runs once per test session in a fresh ``python3`` kernel (nbclient), with the working
-directory set to ``notebooks/`` as in JupyterLab and MPLBACKEND=Agg.
+directory set to ``notebooks/`` as in JupyterLab and MPLBACKEND=Agg: the ``executed`` fixture
+(tests/conftest.py) starts the runs, two at a time, when the session starts, and
+tests/test_book.py builds the book from the same runs.
 """
 
 from __future__ import annotations
 
 import ast
-import os
 import re
-import time
-from pathlib import Path
 
 import nbformat
 import pytest
-from nbclient.exceptions import CellExecutionError
 
-from notebook_client import SlicedPollingClient
+import notebook_client
 
-NOTEBOOK_DIR = Path(__file__).resolve().parents[1] / "notebooks"
-ARTIFACTS = Path(__file__).resolve().parents[1] / "test-artifacts"
-NOTEBOOKS = sorted(NOTEBOOK_DIR.glob("*.ipynb"))
+pytestmark = pytest.mark.integration
+
+NOTEBOOK_DIR = notebook_client.NOTEBOOK_DIR
+NOTEBOOKS = notebook_client.NOTEBOOKS
 IDS = [p.stem for p in NOTEBOOKS]
-CELL_TIMEOUT = 300
-"""A cell running longer than this has hung; speed itself is measured by benchmarks/, not here."""
 WIDGET_VIEW = "application/vnd.jupyter.widget-view+json"
 WARNING = re.compile(r"\b\w*Warning\b:")
-
-_RUNS: dict[Path, tuple] = {}
-
-
-def _run(path: Path):
-    """Execute ``path`` once (cached): returns (notebook, seconds, start time) or raises the failure."""
-    if path not in _RUNS:
-        nb = nbformat.read(path, as_version=4)
-        client = SlicedPollingClient(
-            nb, timeout=CELL_TIMEOUT, kernel_name="python3", resources={"metadata": {"path": str(NOTEBOOK_DIR)}}
-        )
-        env = dict(os.environ, MPLBACKEND="Agg")
-        started = time.time()
-        try:
-            client.execute(env=env)
-        except CellExecutionError as error:
-            _RUNS[path] = (None, error, started)
-        else:
-            _RUNS[path] = (nb, time.time() - started, started)
-            _write_timing(path, nb, time.time() - started)
-    nb, result, started = _RUNS[path]
-    if nb is None:
-        pytest.fail(f"{path.name} failed to execute:\n{result}", pytrace=False)
-    return nb, result, started
-
-
-def _write_timing(path: Path, nb, seconds: float) -> None:
-    """Per-cell times (from nbclient's recorded timestamps) under test-artifacts/notebooks/."""
-    from datetime import datetime
-
-    rows = []
-    for index, cell in enumerate(nb.cells):
-        stamps = cell.get("metadata", {}).get("execution", {})
-        if "iopub.status.busy" in stamps and "iopub.status.idle" in stamps:
-            busy, idle = (
-                datetime.fromisoformat(stamps[k].replace("Z", "+00:00"))
-                for k in ("iopub.status.busy", "iopub.status.idle")
-            )
-            rows.append(((idle - busy).total_seconds(), index, cell.source.splitlines()[0][:60] if cell.source else ""))
-    folder = ARTIFACTS / "notebooks"
-    folder.mkdir(parents=True, exist_ok=True)
-    lines = [f"{path.name}: {seconds:.1f} s in all, cells busy {sum(r[0] for r in rows):.1f} s"]
-    lines += [f"{t:8.2f} s  cell {i}: {first}" for t, i, first in sorted(rows, reverse=True)[:8]]
-    (folder / f"{path.stem}.timing.txt").write_text("\n".join(lines) + "\n")
 
 
 def _text(cell) -> str:
@@ -182,14 +135,14 @@ def test_solution_cells_are_folded_and_hold_only_the_solution(path):
 
 # ------------------------------------------------------------------- executed
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
-def test_notebook_executes(path):
-    nb, _, _ = _run(path)
+def test_notebook_executes(path, executed):
+    nb = executed(path).notebook
     assert any(cell.get("outputs") for cell in nb.cells if cell.cell_type == "code")
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
-def test_stubs_are_unattempted_and_solutions_pass(path):
-    nb, _, _ = _run(path)
+def test_stubs_are_unattempted_and_solutions_pass(path, executed):
+    nb = executed(path).notebook
     for cell in _tagged(nb, "exercise"):
         text = _text(cell)
         if not ("not attempted yet" in text and "✗" not in text):
@@ -201,16 +154,16 @@ def test_stubs_are_unattempted_and_solutions_pass(path):
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
-def test_notebook_shows_a_live_widget(path):
-    nb, _, _ = _run(path)
+def test_notebook_shows_a_live_widget(path, executed):
+    nb = executed(path).notebook
     views = [o for o in _outputs(nb) if WIDGET_VIEW in o.get("data", {})]
     if not (views):
         pytest.fail(f"{path.name} displays no ipywidgets widget")
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
-def test_notebook_is_warning_free(path):
-    nb, _, _ = _run(path)
+def test_notebook_is_warning_free(path, executed):
+    nb = executed(path).notebook
     for output in _outputs(nb):
         if output.output_type == "stream" and output.name == "stderr":
             if not (not WARNING.search(output.text)):
@@ -218,8 +171,8 @@ def test_notebook_is_warning_free(path):
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=IDS)
-def test_notebook_exports_its_figures(path):
-    _, _, started = _run(path)
+def test_notebook_exports_its_figures(path, executed):
+    started = executed(path).started
     prefix = path.name[:3]
     written = [p for p in (NOTEBOOK_DIR / "figures").glob(f"{prefix}*") if p.stat().st_mtime >= started - 1]
     suffixes = {p.suffix for p in written}
