@@ -5,9 +5,15 @@ notebooks' own exercise cells (the tool's input, read here without the tool), an
 ``autograde`` run, in this process, grades two students for every notebook: one hands in the
 released notebooks completed as a student would (every stub replaced by the solution, the
 predicted values written), the other the blank release. Every graded cell must give the first
-full marks and the second zero, and the totals must be the exercises that
-``skinlab.course.registry.EXERCISES`` lists for the notebook. The autograde run's wall time and
-each notebook's seconds go to ``test-artifacts/assignments.txt``.
+full marks and the second zero, the blank one because its checker reports the stub "not
+attempted yet", and the totals must be the exercises that ``skinlab.course.registry.EXERCISES``
+lists for the notebook. The autograde run's wall time and each notebook's seconds go to
+``test-artifacts/assignments.txt``.
+
+Both students hand in their notebooks without the code cells that the graded cells do not need
+(``notebook_client.needed_cells``: the figures, widgets and demonstrations, which
+tests/test_notebooks.py runs once with the solutions): nbgrader grades the cells it tracks, so
+each handed-in notebook runs its imports, its answer and test cells and the cells they read.
 """
 
 from __future__ import annotations
@@ -21,7 +27,10 @@ from pathlib import Path
 import nbformat
 import pytest
 
+from notebook_client import needed_cells
 from skinlab.course.registry import EXERCISES
+
+pytestmark = pytest.mark.integration
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
@@ -144,17 +153,27 @@ def test_a_helper_that_indenting_would_change_is_refused():
         assignments.answer_source(stub, solution, "test cell 1")
 
 
+def _nbgrader_cell(cell) -> bool:
+    """An answer or test cell: one that nbgrader tracks."""
+    return bool(cell.metadata.get("nbgrader", {}).get("grade_id"))
+
+
 @pytest.fixture(scope="module")
 def grades(course):
-    """One autograde run over the completed and the blank copy of every notebook."""
-    completed = course / "completed"
-    completed.mkdir()
+    """One autograde run over the completed and the blank copy of every notebook, cut to what grading needs."""
     submissions = {"completed": {}, "blank": {}}
+    for student in submissions:
+        (course / student).mkdir()
     for name in NAMES:
         release, source = (course / kind / name / f"{name}.ipynb" for kind in ("release", "source"))
-        nbformat.write(assignments.completed_notebook(release, source), completed / f"{name}.ipynb")
-        submissions["completed"][name] = completed / f"{name}.ipynb"
-        submissions["blank"][name] = release
+        handed_in = {
+            "completed": assignments.completed_notebook(release, source),
+            "blank": nbformat.read(release, as_version=4),
+        }
+        for student, notebook in handed_in.items():
+            path = course / student / f"{name}.ipynb"
+            nbformat.write(needed_cells(notebook, _nbgrader_cell), path)
+            submissions[student][name] = path
     started = time.perf_counter()
     graded = assignments.autograde(course, submissions)
     seconds = time.perf_counter() - started
@@ -170,16 +189,22 @@ def grades(course):
     return graded
 
 
+def _graded_outputs(course: Path, student: str, name: str) -> dict[str, str]:
+    """grade_id -> the text of the outputs (tracebacks included) of each graded cell of the autograded notebook."""
+    path = course / "autograded" / student / name / f"{name}.ipynb"
+    return {
+        cell.metadata.nbgrader.grade_id: "".join(
+            o.get("text", "") or "\n".join(o.get("traceback", [])) for o in cell.get("outputs", [])
+        )
+        for cell in nbformat.read(path, as_version=4).cells
+        if cell.metadata.get("nbgrader", {}).get("grade")
+    }
+
+
 def _reports(course: Path, student: str, name: str, expected: dict) -> str:
     """The outputs of the graded cells whose grade is not ``expected`` in the autograded notebook."""
-    path = course / "autograded" / student / name / f"{name}.ipynb"
-    texts = []
-    for cell in nbformat.read(path, as_version=4).cells:
-        grade_id = cell.metadata.get("nbgrader", {}).get("grade_id")
-        if grade_id in expected:
-            outputs = [o.get("text", "") or "\n".join(o.get("traceback", [])) for o in cell.get("outputs", [])]
-            texts.append(f"{grade_id}:\n" + "".join(outputs))
-    return "\n".join(texts)
+    outputs = _graded_outputs(course, student, name)
+    return "\n".join(f"{grade_id}:\n{outputs.get(grade_id, '(no such cell)')}" for grade_id in expected)
 
 
 @pytest.mark.parametrize(("student", "points"), [("completed", 1.0), ("blank", 0.0)])
@@ -191,3 +216,18 @@ def test_autograde_gives_the_completed_copy_full_marks_and_the_blank_zero(course
         wrong = {k: v for k, v in expected.items() if result["cells"].get(k) != v}
         pytest.fail(f"{student} {name}: {result['cells']}\n{_reports(course, student, name, wrong)}", pytrace=False)
     assert (result["score"], result["max_score"]) == (points * len(_own(name)), len(_own(name)))
+    if student == "blank":
+        other = {k: v for k, v in _graded_outputs(course, student, name).items() if "not attempted yet" not in v}
+        if other:
+            pytest.fail(f"blank {name}: checks failed for another reason than the stub:\n{other}", pytrace=False)
+
+
+def test_the_handed_in_copies_keep_every_graded_cell_and_what_it_reads(course):
+    release = nbformat.read(course / "release" / "04_binding_weights" / "04_binding_weights.ipynb", as_version=4)
+    cut = needed_cells(release, _nbgrader_cell)
+    graded = [c.metadata.nbgrader.grade_id for c in release.cells if _nbgrader_cell(c)]
+    assert [c.metadata.nbgrader.grade_id for c in cut.cells if _nbgrader_cell(c)] == graded
+    sources = [c.source for c in cut.cells if c.cell_type == "code"]
+    assert any("import numpy as np" in s for s in sources)  # the answers read np
+    assert not any("BindingPanel(" in s or "weight_report" in s for s in sources)
+    assert len(sources) < len([c for c in release.cells if c.cell_type == "code"]) - 10
