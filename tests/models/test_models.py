@@ -12,9 +12,21 @@ from hypothesis import strategies as st
 import skinlab
 from skinlab import models
 
-HUMANOID_TARGETS = [500, 547, 2501, 11735, 12000, 18529, 23470, 46940, 70410, 100000]
+HUMANOID_TARGETS = [
+    500,
+    547,
+    2501,
+    11735,
+    12000,
+    18529,
+    23470,
+    46940,
+    70410,
+    pytest.param(100000, marks=pytest.mark.integration),
+]
 """The thesis's model sizes and the ends of the range; at 18529 the first grid gives a
-surface with a tunnel through a finger, so the model must retry with another grid."""
+surface with a tunnel through a finger, so the model must retry with another grid. The
+largest (about 8 s of CPU, a fifth of tests/models) runs in `make test`, not `make check`."""
 SIDE_BONES = ("clavicle", "upper_arm", "forearm", "hand", "pelvis", "thigh", "shin", "foot")
 CENTRE_BONES = ("hips", "spine", "chest", "neck", "head")
 
@@ -380,8 +392,8 @@ def test_humanoid_surface_is_smooth(body):
 
 
 def test_humanoid_is_deterministic():
-    mesh, skeleton = models.humanoid(547)
-    fresh_mesh, fresh_skeleton = models.shapes._humanoid.__wrapped__(547)
+    mesh, skeleton = models.humanoid(2501)
+    fresh_mesh, fresh_skeleton = models.shapes._humanoid.__wrapped__(2501)
     np.testing.assert_array_equal(mesh.positions, fresh_mesh.positions)
     np.testing.assert_array_equal(mesh.triangles, fresh_mesh.triangles)
     np.testing.assert_array_equal(skeleton.rotations, fresh_skeleton.rotations)
