@@ -3,7 +3,9 @@
 The only test where widget callbacks run where they do for a student: JupyterLab >= 4.4 with
 ipykernel 7 calls them on kernel subshell threads, so an OpenGL call outside the renderer's own
 thread would show up here as black or missing frames. The test starts JupyterLab on a free
-port with a random token on a copy of the notebooks, runs every cell of notebook 04, moves the
+port with a random token on a copy of the notebooks in which 04 and 09 keep only the cells that
+their panels and 3D views need (``notebook_client.needed_cells``; every cell of every notebook
+runs once, in tests/test_notebooks.py), runs all cells of notebook 04, moves the
 falloff exponent and a joint slider with the keyboard, checks the pixels of the rendered image
 and of the pythreejs canvas, and measures how long a slider step takes to reach the screen,
 beside the floor of that path: an :class:`~skinlab.ui.EchoPanel` added in a new cell, whose
@@ -36,11 +38,14 @@ from contextlib import contextmanager
 from pathlib import Path
 from types import SimpleNamespace
 
+import nbformat
 import numpy as np
 import pytest
 from PIL import Image
 
-pytestmark = pytest.mark.browser
+from notebook_client import needed_cells
+
+pytestmark = [pytest.mark.browser, pytest.mark.integration]
 
 ROOT = Path(__file__).resolve().parents[1]
 ARTIFACTS = ROOT / "test-artifacts" / "browser"
@@ -59,6 +64,10 @@ NOTEBOOK = "04_binding_weights.ipynb"
 PANEL = ".skinlab-binding-panel"
 IK_NOTEBOOK = "09_inverse_kinematics.ipynb"
 IK_PANEL = ".skinlab-ik-panel"
+SHOWN = {NOTEBOOK: ("BindingPanel(", "ThreeView("), IK_NOTEBOOK: ("IKPanel(", "ThreeView(")}
+"""The notebooks the test opens, and text of the cells (the panels, the 3D views) their copies keep."""
+FINISHED = "skinlab: every cell has run"
+"""Printed by the last cell of each cut copy: the page is handed over once it shows."""
 LATENCY_STEPS = 15
 FLOOR_STEPS = 30
 """Single steps on the panel's joint slider, each after one on the echo's (the floor)."""
@@ -118,6 +127,14 @@ def _assert_a_real_frame(image: np.ndarray, what: str) -> None:
         pytest.fail(f"{what}: {black:.1%} of the pixels are black (a GL call outside the GL thread?)")
 
 
+def _write_cut_copy(source: Path, target: Path, shown: tuple[str, ...]) -> None:
+    """``source`` with only the code cells that its cells holding any of ``shown`` need, then one
+    printing :data:`FINISHED`."""
+    notebook = needed_cells(nbformat.read(source, as_version=4), lambda cell: any(s in cell.source for s in shown))
+    notebook.cells.append(nbformat.v4.new_code_cell(f"print({FINISHED!r})"))
+    nbformat.write(notebook, target)
+
+
 @pytest.fixture(scope="module")
 def lab(tmp_path_factory):
     """JupyterLab on a free port with a random token, serving a copy of notebooks/."""
@@ -125,6 +142,8 @@ def lab(tmp_path_factory):
     base = tmp_path_factory.mktemp("lab")
     notebooks = base / "notebooks"
     shutil.copytree(ROOT / "notebooks", notebooks, ignore=shutil.ignore_patterns("figures", ".ipynb_checkpoints"))
+    for name, shown in SHOWN.items():
+        _write_cut_copy(ROOT / "notebooks" / name, notebooks / name, shown)
     notification = base / "settings" / "@jupyterlab" / "apputils-extension" / "notification.jupyterlab-settings"
     notification.parent.mkdir(parents=True)
     notification.write_text(json.dumps({"fetchNews": "false"}))  # no "get Jupyter news?" toast over the widgets
@@ -185,12 +204,9 @@ def playwright_driver(lab):
 
 
 @contextmanager
-def _notebook_page(playwright, lab, profile: Path, notebook: str, finished: str):
-    """A fresh headless Chromium (own user data dir) with ``notebook`` open and all its cells run.
-
-    ``finished`` is text of the last code cell's output (the export cell's), so the page is
-    handed over once the whole notebook has run.
-    """
+def _notebook_page(playwright, lab, profile: Path, notebook: str):
+    """A fresh headless Chromium (own user data dir) with ``notebook`` open and all its cells run
+    (the page is handed over once the last cell has printed :data:`FINISHED`)."""
     problems = []
     context = playwright.chromium.launch_persistent_context(
         str(profile),
@@ -206,7 +222,7 @@ def _notebook_page(playwright, lab, profile: Path, notebook: str, finished: str)
         page.goto(f"{lab['url']}/lab/tree/{notebook}?token={lab['token']}&reset")
         page.get_by_text("Python 3 (ipykernel) | Idle").first.wait_for(timeout=120_000)
         _run_all_cells(page)
-        page.locator(".jp-OutputArea-output", has_text=finished).first.wait_for(timeout=240_000)
+        page.locator(".jp-OutputArea-output", has_text=FINISHED).first.wait_for(timeout=240_000)
         page.get_by_text("Python 3 (ipykernel) | Idle").first.wait_for(timeout=120_000)
         page.screenshot(path=ARTIFACTS / f"{notebook[:2]}_after_run_all.png")
         yield SimpleNamespace(page=page, problems=problems)
@@ -216,10 +232,8 @@ def _notebook_page(playwright, lab, profile: Path, notebook: str, finished: str)
 
 @pytest.fixture(scope="module")
 def lab_page(playwright_driver, lab, tmp_path_factory):
-    """Notebook 04 open and run: its export cell's output says where the panel's image went."""
-    with _notebook_page(
-        playwright_driver, lab, tmp_path_factory.mktemp("chromium-profile"), NOTEBOOK, "figures/04_binding_panel.png"
-    ) as p:
+    """Notebook 04 open and run."""
+    with _notebook_page(playwright_driver, lab, tmp_path_factory.mktemp("chromium-profile"), NOTEBOOK) as p:
         yield p
 
 
@@ -227,7 +241,7 @@ def lab_page(playwright_driver, lab, tmp_path_factory):
 def ik_page(playwright_driver, lab, tmp_path_factory):
     """Notebook 09 (inverse kinematics) open and run, in a browser of its own, closed after the test."""
     profile = tmp_path_factory.mktemp("chromium-ik")
-    with _notebook_page(playwright_driver, lab, profile, IK_NOTEBOOK, "figures/09_ik_knee_limits.pdf") as p:
+    with _notebook_page(playwright_driver, lab, profile, IK_NOTEBOOK) as p:
         yield p
 
 
