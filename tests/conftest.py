@@ -4,7 +4,8 @@ Tests that execute notebooks, build the book, run a browser or build packages ca
 ``integration`` marker (``make check`` leaves them out; ``make test`` runs everything).
 When a selected test asks for the ``executed`` fixture, every course notebook starts executing,
 two at a time in processes of their own, as soon as collection ends, so that the runs overlap
-the unit tests; each notebook runs once per session (tests/notebook_client.py).
+the unit tests; each notebook runs once per session (tests/notebook_client.py). The packaging
+tests' builds and virtual environment start then too, in one more thread (tests/background.py).
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ from __future__ import annotations
 import pytest
 from hypothesis import settings
 
+import background
 import notebook_client
 import skinlab
 from skinlab import models
@@ -25,18 +27,25 @@ EXECUTED = notebook_client.ROOT / "test-artifacts" / "notebooks"
 """Where the session's executed notebooks and their timings go."""
 
 
+def pytest_collection_modifyitems(items):
+    """The integration tests last, in their files' order: the unit tests run while the notebooks execute."""
+    items.sort(key=lambda item: item.get_closest_marker("integration") is not None)
+
+
 def pytest_collection_finish(session):
-    """Start the notebook runs if a selected test needs them (see the module docstring)."""
+    """Start the notebook runs and the other slow preparations that selected tests need (tests/background.py)."""
     if session.config.option.collectonly:
         return
     if any("executed" in getattr(item, "fixturenames", ()) for item in session.items):
         EXECUTED.mkdir(parents=True, exist_ok=True)
         notebook_client.start(EXECUTED)
+    background.start_for(session.items)
 
 
 def pytest_sessionfinish(session):
-    """Stop the notebook runs (those not started are cancelled)."""
+    """Stop the notebook runs and the preparations (those not started are cancelled)."""
     notebook_client.stop()
+    background.stop()
 
 
 @pytest.fixture(scope="session")

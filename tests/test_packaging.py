@@ -1,17 +1,23 @@
 """Packaging and Binder: the sdist, the wheel built from it, and binder/'s environment."""
 
+import ast
 import os
 import re
 import shutil
 import subprocess
 import sys
 import tarfile
+import tempfile
 import venv
 import zipfile
 from pathlib import Path
 
 import pytest
 import tomllib
+
+import background
+
+pytestmark = pytest.mark.integration
 
 ROOT = Path(__file__).resolve().parents[1]
 CLEAN_ENV = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME", "VIRTUAL_ENV")}
@@ -50,14 +56,22 @@ def run(command, env=None, **kwargs):
     return result
 
 
-@pytest.fixture(scope="module")
-def dists(tmp_path_factory):
-    """sdist, and the wheel that `python -m build` makes from that sdist."""
-    out = tmp_path_factory.mktemp("dist")
+@background.early("dists")
+def build_dists() -> Path:
+    """A new folder holding the sdist and the wheel that `python -m build` makes from that sdist."""
+    out = Path(tempfile.mkdtemp(prefix="skinlab-dist-"))
     run([sys.executable, "-m", "build", "--outdir", out, ROOT], cwd=out)
+    return out
+
+
+@pytest.fixture(scope="module")
+def dists():
+    """sdist, and the wheel built from it (started in the background when collection ends)."""
+    out = background.result("dists")
     (sdist,) = out.glob("skinlab-*.tar.gz")
     (wheel,) = out.glob("skinlab-*.whl")
-    return sdist, wheel
+    yield sdist, wheel
+    shutil.rmtree(out)
 
 
 @pytest.mark.slow
@@ -145,34 +159,106 @@ def test_binder_post_build_installs_the_repository():
     assert "pip install --no-deps ." in script
 
 
-@pytest.mark.slow
-def test_binder_environment_alone_runs_notebook_05(tmp_path):
-    """A fresh venv from binder/requirements.txt plus binder/postBuild executes notebook 05.
+def course_imports() -> list[str]:
+    """Every import statement of the course notebooks' code cells, each once, in order of first use."""
+    import nbformat
 
-    nbclient comes with JupyterLab's own dependencies; the client is the suite's shared one.
-    """
-    python = fresh_venv(tmp_path / "venv", with_pip=True)
-    bin_dir = python.parent
-    run([python, "-m", "pip", "install", "--quiet", "-r", ROOT / "binder" / "requirements.txt"], cwd=tmp_path)
-    repo = tmp_path / "repo"
+    from notebook_client import NOTEBOOKS, python_source
+
+    statements = {}
+    for path in NOTEBOOKS:
+        for cell in nbformat.read(path, as_version=4).cells:
+            if cell.cell_type == "code":
+                for node in ast.parse(python_source(cell.source)).body:
+                    if isinstance(node, (ast.Import, ast.ImportFrom)):
+                        statements.setdefault(ast.unparse(node))
+    return list(statements)
+
+
+SMOKE = """\
+rows = skinlab.course.start.check_setup()
+assert rows["rendering"].startswith("ok"), rows["rendering"]
+mesh, skeleton = skinlab.models.humanoid(600)
+binding = skinlab.bind(mesh, skeleton)
+pose = skeleton.forward_kinematics()
+renderer = Renderer(96, 96)
+gpu, _ = renderer.skin_on_gpu(binding, pose)
+cpu, _ = skinlab.skin(binding, pose)
+assert abs(gpu - cpu).max() < 1e-4
+image = renderer.render(binding, pose, show_bones=True)
+assert (image[..., :3] < 200).sum() > 300
+panel = PosePanel(binding, skeleton, bones=["forearm_l"])
+panel
+"""
+"""The Binder check's second cell, after the course's imports: the setup report, the GPU skinning
+notebook 05 teaches against the CPU's, a frame, and a live panel."""
+
+
+def test_the_smoke_notebook_imports_what_every_notebook_imports():
+    imports = course_imports()
+    assert "import skinlab" in imports and "from skinlab.ui import IKPanel, ThreeView" in imports
+    assert len(imports) == len(set(imports)) > 20
+
+
+@background.early("binder")
+def binder_environment() -> Path:
+    """A new folder holding ``venv`` (binder/requirements.txt installed) and ``repo`` (a copy of the
+    checkout on which binder/postBuild ran, installing skinlab into that venv)."""
+    folder = Path(tempfile.mkdtemp(prefix="skinlab-binder-"))
+    python = fresh_venv(folder / "venv", with_pip=True)
+    run([python, "-m", "pip", "install", "--quiet", "-r", ROOT / "binder" / "requirements.txt"], cwd=folder)
+    repo = folder / "repo"
     shutil.copytree(
         ROOT,
         repo,
         ignore=shutil.ignore_patterns(
-            ".venv", ".git", "dist", "build", "figures", "test-artifacts", "*.egg-info", "__pycache__"
+            ".venv", ".git", "dist", "build", "figures", "test-artifacts", "*.egg-info", "__pycache__", "node_modules"
         ),
     )
-    env = dict(CLEAN_ENV, PATH=f"{bin_dir}{os.pathsep}{CLEAN_ENV['PATH']}")
-    run(["bash", "binder/postBuild"], cwd=repo, env=env)
-    notebook = repo / "notebooks" / "05_the_shader.ipynb"
+    run(["bash", "binder/postBuild"], cwd=repo, env=_binder_env(folder))
+    return folder
+
+
+def _binder_env(folder: Path) -> dict:
+    return dict(CLEAN_ENV, PATH=f"{folder / 'venv' / 'bin'}{os.pathsep}{CLEAN_ENV['PATH']}")
+
+
+@pytest.fixture(scope="module")
+def binder():
+    """The folder of :func:`binder_environment` (started in the background when collection ends)."""
+    folder = background.result("binder")
+    yield folder
+    shutil.rmtree(folder)
+
+
+@pytest.mark.slow
+def test_binder_environment_alone_runs_the_course(binder, tmp_path):
+    """A fresh venv from binder/requirements.txt plus binder/postBuild runs the course's kernel.
+
+    In a notebook executed by the suite's client (nbclient comes with JupyterLab's own
+    dependencies), the kernel imports every module the course notebooks import, reports the
+    setup, skins on the GPU as the CPU does, renders, and shows a live panel (the notebooks
+    themselves run once, in tests/test_notebooks.py).
+    """
+    import nbformat
+
+    python, repo, env = binder / "venv" / "bin" / "python", binder / "repo", _binder_env(binder)
+    smoke = nbformat.v4.new_notebook(metadata={"kernelspec": {"name": "python3", "display_name": "Python 3"}})
+    imports = "%matplotlib inline\nimport skinlab.course.start\n" + "\n".join(course_imports())
+    smoke.cells = [nbformat.v4.new_code_cell(imports), nbformat.v4.new_code_cell(SMOKE)]
+    notebook = repo / "notebooks" / "smoke.ipynb"
+    nbformat.write(smoke, notebook)
     run(
         [python, ROOT / "tests" / "notebook_client.py", notebook, tmp_path / "executed.ipynb"],
         cwd=repo / "notebooks",
         env=dict(env, MPLBACKEND="Agg"),
     )
-    import nbformat
-
     executed = nbformat.read(tmp_path / "executed.ipynb", as_version=4)
     errors = [o for c in executed.cells for o in c.get("outputs", []) if o.get("output_type") == "error"]
     assert errors == []
-    assert sum(bool(c.get("outputs")) for c in executed.cells if c.cell_type == "code") > 5
+    report = "".join(o.get("text", "") for o in executed.cells[1].outputs if o.output_type == "stream")
+    import skinlab
+
+    assert f"skinlab: {skinlab.__version__}" in report and "rendering: ok" in report
+    shown = [o for o in executed.cells[1].outputs if o.output_type == "execute_result"]
+    assert len(shown) == 1 and "application/vnd.jupyter.widget-view+json" in shown[0].data
