@@ -27,8 +27,9 @@ lab: $(STAMP)  ## open JupyterLab on notebooks/
 
 # Two tiers. `make check` is the edit loop (under 2 minutes): lint, formatting and the unit and
 # property tests, without the tests marked `integration` (notebooks, book, assignments, browser,
-# packaging). `make test` is what CI runs (.ci/run): lint, formatting and everything, each
-# notebook executed once (tests/notebook_client.py), under 8 minutes on a 2-core machine.
+# packaging, every figure, the largest models). `make test` is what CI runs (.ci/run): lint,
+# formatting and everything, each notebook executed once (tests/notebook_client.py), under 8
+# minutes on a 2-core machine.
 check: $(STAMP)  ## lint, check formatting, then the unit and property tests (no notebooks, book, browser, packages)
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .

@@ -1,7 +1,8 @@
 """Shared pytest fixtures, hypothesis without per-example deadlines, and the notebook runs.
 
-Tests that execute notebooks, build the book, run a browser or build packages carry the
-``integration`` marker (``make check`` leaves them out; ``make test`` runs everything).
+Tests that execute notebooks, build the book, run a browser, build packages, draw every figure
+or build the largest models carry the ``integration`` marker (``make check`` leaves them out;
+``make test`` runs everything, the integration tests last).
 When a selected test asks for the ``executed`` fixture, every course notebook starts executing,
 two at a time in processes of their own, as soon as collection ends, so that the runs overlap
 the unit tests; each notebook runs once per session (tests/notebook_client.py). The packaging

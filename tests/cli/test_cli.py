@@ -4,14 +4,17 @@ from __future__ import annotations
 
 import io
 import re
+import shutil
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import numpy as np
 import pytest
 from PIL import Image
 
+import background
 import skinlab
 from skinlab import models
 from skinlab.cli import ProgressBar, main
@@ -44,10 +47,14 @@ def _check_format(path: Path) -> None:
 
 
 # -------------------------------------------------------------------------- figures
-@pytest.fixture(scope="module")
-def figures_run(tmp_path_factory):
-    """``python -m skinlab figures`` once, all formats, low dpi: (folder, stdout, stderr, seconds)."""
-    out = tmp_path_factory.mktemp("figures")
+@background.early("figures_run")
+def _draw_every_figure():
+    """``python -m skinlab figures`` into a new folder, all formats, low dpi: (folder, completed process).
+
+    Every registered figure in three formats, about 55 s of CPU: the tests that read it are in the
+    integration tier, and the run starts in the background when collection ends.
+    """
+    out = Path(tempfile.mkdtemp(prefix="skinlab-figures-"))
     result = subprocess.run(
         [sys.executable, "-m", "skinlab", "figures", "--out", str(out), "--dpi", "60"],
         capture_output=True,
@@ -58,6 +65,15 @@ def figures_run(tmp_path_factory):
     return out, result
 
 
+@pytest.fixture(scope="module")
+def figures_run():
+    """The run of :func:`_draw_every_figure`, its folder removed after the module."""
+    out, result = background.result("figures_run")
+    yield out, result
+    shutil.rmtree(out)
+
+
+@pytest.mark.integration
 def test_figures_command_succeeds_with_a_progress_bar(figures_run):
     _, result = figures_run
     if result.returncode != 0:
@@ -66,6 +82,7 @@ def test_figures_command_succeeds_with_a_progress_bar(figures_run):
     assert f"{total}/{total}" in result.stderr
 
 
+@pytest.mark.integration
 def test_figures_command_writes_every_listed_file(figures_run):
     out, result = figures_run
     listed = FILE.findall(result.stdout)
@@ -78,6 +95,7 @@ def test_figures_command_writes_every_listed_file(figures_run):
         _check_not_blank(png)
 
 
+@pytest.mark.integration
 def test_figures_index_names_thesis_figures_and_captions(figures_run):
     _, result = figures_run
     for name, spec in registry.FIGURES.items():

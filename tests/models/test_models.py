@@ -21,12 +21,12 @@ HUMANOID_TARGETS = [
     18529,
     23470,
     46940,
-    70410,
+    pytest.param(70410, marks=pytest.mark.integration),
     pytest.param(100000, marks=pytest.mark.integration),
 ]
 """The thesis's model sizes and the ends of the range; at 18529 the first grid gives a
-surface with a tunnel through a finger, so the model must retry with another grid. The
-largest (about 8 s of CPU, a fifth of tests/models) runs in `make test`, not `make check`."""
+surface with a tunnel through a finger, so the model must retry with another grid. The two
+largest (about 13 s of CPU, a third of tests/models) run in `make test`, not `make check`."""
 SIDE_BONES = ("clavicle", "upper_arm", "forearm", "hand", "pelvis", "thigh", "shin", "foot")
 CENTRE_BONES = ("hips", "spine", "chest", "neck", "head")
 
