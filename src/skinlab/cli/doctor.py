@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import argparse
 import importlib.metadata
 import json
 import platform
 import sys
 from pathlib import Path
 
-__all__ = ["report", "gl_info", "widget_extensions"]
+__all__ = ["report", "gl_info", "widget_extensions", "add_parser", "run"]
 
 _PACKAGES = (
     "skinlab",
@@ -101,3 +102,18 @@ def report() -> str:
         "Widgets not showing: restart JupyterLab after installing, and check the extensions above.",
     ]
     return "\n".join(lines)
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    """Register ``doctor`` with ``subparsers``; return its parser."""
+    return subparsers.add_parser(
+        "doctor",
+        help="check the installation (versions, OpenGL, widget extensions)",
+        description="Print versions, the OpenGL renderer and the widget extensions' state.",
+    )
+
+
+def run(args) -> int:
+    """Print :func:`report`."""
+    print(report())
+    return 0
