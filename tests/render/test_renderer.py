@@ -1,35 +1,31 @@
-"""The GLSL skinning shader and the offscreen renderer (issue 3).
+"""The offscreen Renderer (issue 3): images, colour modes, overlays drawn, GPU skinning, its GL thread and buffers.
 
 GPU results are compared with the numpy core; images are checked with numpy (coverage,
-centring, where a pose change shows up, colours). The ``renderer`` fixture (conftest.py) is
-one 256 x 256 MSAA renderer per module that must leave no GL error behind.
+centring, where a pose change shows up, colours). The ``renderer`` fixture (tests/conftest.py) is
+one 256 x 256 MSAA renderer per module that must leave no GL error behind; ``tube``
+(tests/render/conftest.py) is the three-bone tube, bound.
 """
 
 from __future__ import annotations
 
 import re
-import textwrap
 import threading
 from pathlib import Path
 
 import numpy as np
 import pytest
-from PIL import Image
 
 import skinlab
+from poses import random_pose
 from skinlab import models
 from skinlab import quaternion as quat
 from skinlab.core.dual_quaternion import bone_dual_quaternions, dual_quaternion_apply
 from skinlab.core.skinning import SKINNING_METHODS
-from skinlab.render.camera import Camera
-from skinlab.render.colors import WEIGHT_RAMP, bone_colors, weight_colors
-from skinlab.render.images import encode_image, save_figure_image, save_png
+from skinlab.render.colors import bone_colors, weight_colors
 from skinlab.render.probe import GL_INSTALL_HINT
 from skinlab.render.renderer import Renderer
-from skinlab.render.shaders import ShaderError, compile_program, load_shader, load_source, shader_dir
 from skinlab.render.uniforms import MAX_BONES
 
-ROOT = Path(__file__).resolve().parents[1]
 WHITE = np.array([255, 255, 255])
 
 
@@ -38,20 +34,6 @@ def humanoid():
     """The default humanoid and its skeleton, bound with 4 bones per vertex."""
     mesh, skeleton = models.humanoid()
     return skinlab.bind(mesh, skeleton), skeleton
-
-
-@pytest.fixture(scope="module")
-def tube():
-    mesh, skeleton = models.tube(n_bones=3)
-    return skinlab.bind(mesh, skeleton), skeleton
-
-
-def random_pose(skeleton: skinlab.Skeleton, rng: np.random.Generator, spread: float = 0.8) -> skinlab.Pose:
-    posed = skeleton.copy()
-    axes = rng.normal(size=(skeleton.n_bones, 3))
-    bends = quat.from_axis_angle(axes, rng.uniform(-spread, spread, skeleton.n_bones))
-    posed.set_rotations(quat.multiply(posed.rotations, bends))
-    return posed.forward_kinematics(root_position=rng.normal(scale=0.2, size=3))
 
 
 def bent(skeleton: skinlab.Skeleton, bone: str, angle: float, axis=(0.0, 0.0, 1.0)) -> skinlab.Pose:
@@ -85,209 +67,6 @@ def dilated(mask: np.ndarray, pixels: int) -> np.ndarray:
     return grown
 
 
-# ----------------------------------------------------------------------- shaders
-@pytest.mark.parametrize("skinning", ["skinning.glsl", "skinning_dqs.glsl", "skinning_palette.glsl"])
-def test_every_shader_file_compiles(renderer, skinning):
-    folder = Path(shader_dir())
-    vertex = sorted(p.name for p in folder.iterdir() if p.suffix == ".vert")
-    assert {"skin.vert", "skin_feedback.vert", "mesh.vert", "overlay.vert"} <= set(vertex)
-    includes = {"skinning.glsl": skinning}
-
-    def compile_all(ctx):
-        for name in vertex:
-            if name == "skin_feedback.vert":
-                program = compile_program(ctx, name, varyings=("out_position", "out_normal"), includes=includes)
-            else:
-                program = compile_program(ctx, name, "surface.frag", includes=includes)
-            program.release()
-        return True
-
-    assert renderer.run_in_context(compile_all)
-
-
-def _write(folder: Path, name: str, text: str) -> None:
-    (folder / name).write_text(textwrap.dedent(text).lstrip("\n"), encoding="utf-8")
-
-
-def test_a_compile_error_names_the_included_file_and_its_line(renderer, tmp_path):
-    _write(
-        tmp_path,
-        "main.vert",
-        """
-        // a comment line before the version
-        #version 330 core
-        #include "helpers.glsl"
-        in vec3 in_position;
-        void main() { gl_Position = vec4(helper(in_position), 1.0); }
-        """,
-    )
-    _write(
-        tmp_path,
-        "helpers.glsl",
-        """
-        // helpers.glsl: line 3 is broken
-        vec3 helper(vec3 p) {
-            return p * undefinedScale;
-        }
-        """,
-    )
-    _write(tmp_path, "plain.frag", "#version 330 core\nout vec4 c;\nvoid main() { c = vec4(1.0); }\n")
-
-    def build(ctx):
-        try:
-            compile_program(ctx, "main.vert", "plain.frag", folder=tmp_path)
-        except ShaderError as error:
-            return str(error)
-        return None
-
-    message = renderer.run_in_context(build)
-    assert message is not None and "undefinedScale" in message
-    assert re.search(r"helpers\.glsl:3\(\d+\)", message)
-
-
-def test_a_compile_error_after_an_include_names_the_main_file_and_its_line(renderer, tmp_path):
-    _write(tmp_path, "helpers.glsl", "// one\n// two\nfloat two() { return 2.0; }\n")
-    _write(
-        tmp_path,
-        "main.frag",
-        """
-        #version 330 core
-        #include "helpers.glsl"
-        out vec4 c;
-        void main() {
-            c = vec4(two()) + missing;
-        }
-        """,
-    )
-
-    def build(ctx):
-        try:
-            compile_program(ctx, "mesh.vert", "main.frag", folder=tmp_path)
-        except ShaderError as error:
-            return str(error)
-        return None
-
-    _write(tmp_path, "mesh.vert", (Path(shader_dir()) / "mesh.vert").read_text(encoding="utf-8"))
-    message = renderer.run_in_context(build)
-    assert message is not None and re.search(r"main\.frag:5\(\d+\)", message)
-
-
-def test_line_directives_number_every_file_from_its_own_first_line(tmp_path):
-    _write(tmp_path, "a.glsl", '// a1\n#include "b.glsl"\n// a3\n')
-    _write(tmp_path, "b.glsl", "// b1\n// b2\n")
-    _write(tmp_path, "main.vert", '// m1\n#version 330 core\n#include "a.glsl"\n#include "b.glsl"\n// m5\n')
-    source = load_source("main.vert", folder=tmp_path)
-    assert source.files == {0: "main.vert", 1: "a.glsl", 2: "b.glsl"}
-    # Follow the #line directives as a GLSL compiler does: every line gets (file, line).
-    where, string, line = {}, 0, 1
-    for text in source.text.splitlines():
-        match = re.fullmatch(r"#line (\d+) (\d+)", text)
-        if match:
-            line, string = int(match.group(1)), int(match.group(2))
-            continue
-        if text.startswith("//"):
-            where[text[3:]] = (source.files[string], line)
-        line += 1
-    assert where == {
-        "m1": ("main.vert", 1),
-        "a1": ("a.glsl", 1),
-        "b1": ("b.glsl", 1),
-        "b2": ("b.glsl", 2),
-        "a3": ("a.glsl", 3),
-        "m5": ("main.vert", 5),
-    }
-    with pytest.raises(ValueError, match="cycle"):
-        _write(tmp_path, "b.glsl", '#include "a.glsl"\n')
-        load_source("main.vert", folder=tmp_path)
-
-
-def test_numbered_error_locations_are_named_where_the_driver_has_no_include_extension(tmp_path):
-    """Without GL_ARB_shading_language_include the #line directives carry numbers, which the
-    raised error maps back to file names (a driver that reports source strings, faked)."""
-    import moderngl
-
-    _write(tmp_path, "main.vert", '#version 330 core\n#include "b.glsl"\nvoid main() {}\n')
-    _write(tmp_path, "b.glsl", "// b\n")
-    _write(tmp_path, "main.frag", "#version 330 core\nvoid main() {}\n")
-    sources = {}
-
-    class NumberingDriver:
-        extensions = frozenset()
-
-        def program(self, **kwargs):
-            sources.update(kwargs)
-            raise moderngl.Error("vertex_shader\n1:1(4): error: a\nfragment_shader\n2:2(7): error: b")
-
-    with pytest.raises(ShaderError) as error:
-        compile_program(NumberingDriver(), "main.vert", "main.frag", folder=tmp_path)
-    assert "b.glsl:1(4): error: a" in str(error.value) and "main.frag:2(7): error: b" in str(error.value)
-    assert "#line 1 1" in sources["vertex_shader"] and "#line 2 2" in sources["fragment_shader"]
-
-
-def test_each_program_compiles_only_its_methods_skinning(renderer):
-    files = {"lbs": "skinning.glsl", "dqs": "skinning_dqs.glsl", "palette": "skinning_palette.glsl"}
-    every = ("boneRotation", "bonePosition", "boneReal", "boneDual", "bonePalette")
-
-    def uniforms(ctx):
-        found = {}
-        for method, file in files.items():
-            for vertex, fragment, varyings in (
-                ("skin_feedback.vert", None, ("out_position", "out_normal")),
-                ("skin.vert", "surface.frag", ()),
-            ):
-                program = compile_program(ctx, vertex, fragment, varyings=varyings, includes={"skinning.glsl": file})
-                found[method, vertex] = {name for name in every if name in program}
-                program.release()
-        return found
-
-    found = renderer.run_in_context(uniforms)
-    for vertex in ("skin_feedback.vert", "skin.vert"):
-        assert found["lbs", vertex] == {"boneRotation", "bonePosition"}
-        assert found["dqs", vertex] == {"boneReal", "boneDual"}
-        assert found["palette", vertex] == {"bonePalette"}
-
-
-def test_skinning_shader_is_written_the_thesis_way():
-    source = load_shader("skin.vert")
-    assert "uniform vec4 boneRotation[MAX_BONES];" in source
-    assert "uniform vec3 bonePosition[MAX_BONES];" in source
-    assert "vec3 rotateVector(vec3 v, vec4 q)" in source
-    assert "#include" not in source
-    lines = source.splitlines()
-    assert (
-        lines.index(f"#define MAX_BONES {MAX_BONES}")
-        == next(i for i, line in enumerate(lines) if line.startswith("#version")) + 1
-    )
-
-
-def test_drawing_and_feedback_shaders_share_one_skinning_function():
-    skinning = (Path(shader_dir()) / "skinning.glsl").read_text(encoding="utf-8")
-    for name in ("skin.vert", "skin_feedback.vert"):
-        raw = (Path(shader_dir()) / name).read_text(encoding="utf-8")
-        assert '#include "skinning.glsl"' in raw
-        assert "void skinVertex" not in raw
-        assert load_shader(name).count("void skinVertex(") == 1
-    assert "void skinVertex(" in skinning
-
-
-def test_uniform_arrays_hold_max_bones(renderer):
-    def lengths(ctx):
-        from skinlab.render.shaders import load_shader as load
-
-        program = ctx.program(vertex_shader=load("skin_feedback.vert"), varyings=["out_position", "out_normal"])
-        result = (program["boneRotation"].array_length, program["bonePosition"].array_length)
-        program.release()
-        return result
-
-    assert renderer.run_in_context(lengths) == (MAX_BONES, MAX_BONES)
-
-
-def test_unknown_shader_file_is_a_clear_error():
-    with pytest.raises(FileNotFoundError, match="nope.vert"):
-        load_shader("nope.vert")
-
-
-# ------------------------------------------------------------ GPU == numpy skinning
 @pytest.mark.parametrize("bones_per_vertex", [1, 2, 3, 4])
 def test_skin_on_gpu_equals_skin(renderer, humanoid, bones_per_vertex):
     _, skeleton = humanoid
@@ -368,7 +147,6 @@ def test_more_bones_than_the_shader_holds_is_a_clear_error(renderer):
     assert foreground(renderer.render(chain)).any()
 
 
-# ------------------------------------------------------------------------ images
 def test_rest_pose_image_is_not_empty_and_centred(renderer, humanoid):
     binding, _ = humanoid
     image = renderer.render(binding, camera=renderer.camera_for(binding, azimuth=0.0, elevation=0.0))
@@ -452,13 +230,6 @@ def test_weight_view_is_a_heat_map_of_one_bone(renderer, tube):
         renderer.render(binding, color=("weight", "elbow"))
 
 
-def test_weight_colors_match_the_ramp():
-    assert np.allclose(weight_colors([0.0, 0.25, 1.0]), WEIGHT_RAMP[[0, 1, 4]])
-    assert np.allclose(weight_colors(0.125), 0.5 * (WEIGHT_RAMP[0] + WEIGHT_RAMP[1]))
-    colors = bone_colors(MAX_BONES)
-    assert colors.shape == (MAX_BONES, 3) and len(np.unique(np.round(colors, 3), axis=0)) == MAX_BONES
-
-
 def test_wireframe_and_bones_overlays_add_pixels(renderer, humanoid):
     binding, _ = humanoid
     camera = renderer.camera_for(binding)
@@ -471,113 +242,6 @@ def test_wireframe_and_bones_overlays_add_pixels(renderer, humanoid):
         assert np.sum(np.any(bones != plain, axis=-1)) > 300
     axes = renderer.render(binding, camera=camera, show_axes=True)
     assert np.sum(np.any(axes != plain, axis=-1)) > 50
-
-
-def test_joint_spheres_keep_one_sphere_per_joint_the_largest():
-    from skinlab.render.overlay import joint_spheres
-
-    chain = skinlab.Skeleton()
-    chain.add_bone("a", length=1.0)
-    chain.add_bone("b", parent="a", length=0.5)
-    chain.add_bone("c", parent="b", length=2.0)
-    chain.add_bone("side", parent="a", length=0.25, rotation=quat.from_axis_angle([0.0, 0.0, 1.0], 1.0))
-    pose = chain.forward_kinematics()
-    centres, radius = joint_spheres(pose.heads, pose.tails, pose.lengths)
-    # Independently: every head and tail with its radius, grouped by distance.
-    points = np.concatenate([pose.heads, pose.tails])
-    radii = np.concatenate([0.07 * pose.lengths, 0.05 * pose.lengths])
-    expected = {}
-    for point, r in zip(points, radii):
-        key = next((k for k in expected if np.linalg.norm(np.array(k) - point) < 1e-9), tuple(point))
-        expected[key] = max(expected.get(key, 0.0), r)
-    assert len(centres) == len(expected) == 5  # 4 bones, 8 ends, 5 joints
-    for key, r in expected.items():
-        match = np.flatnonzero(np.linalg.norm(centres - np.array(key), axis=1) < 1e-9)
-        assert len(match) == 1 and radius[match[0]] == pytest.approx(r)
-
-
-def gpu_overlay_vertices(renderer, name: str, instances: np.ndarray) -> np.ndarray:
-    """``overlay.vert`` run on instances of a unit mesh by transform feedback: (n * k, 10)
-    float32, position, normal, colour, in the renderer's own vertex array layout."""
-    import moderngl
-
-    from skinlab.render._gl import overlay_vertex_array
-    from skinlab.render.overlay import UNIT_MESHES
-
-    vertices = UNIT_MESHES[name][0].astype(np.float32)
-    count = len(vertices) * len(instances)
-
-    def feedback(ctx):
-        program = compile_program(ctx, "overlay.vert", varyings=("v_position", "v_normal", "v_color"))
-        for matrix in ("m_view", "m_proj"):
-            if matrix in program:
-                program[matrix].write(np.eye(4, dtype=np.float32).tobytes())
-        vbo, ibo = ctx.buffer(vertices.tobytes()), ctx.buffer(instances.astype(np.float32).tobytes())
-        outs = [ctx.buffer(reserve=count * 4 * width) for width in (3, 3, 4)]  # separate capture
-        vao = overlay_vertex_array(ctx, program, vbo, ibo)
-        # Transform feedback on surfaceless EGL needs a framebuffer bound; the renderer's own
-        # is bound again before this one is released.
-        previous, fbo = ctx.fbo, ctx.simple_framebuffer((1, 1))
-        fbo.use()
-        vao.transform(outs, moderngl.POINTS, vertices=len(vertices), instances=len(instances))
-        previous.use()
-        captured = np.concatenate(
-            [np.frombuffer(out.read(), dtype=np.float32).reshape(count, -1) for out in outs], axis=1
-        )
-        for obj in (vao, *outs, vbo, ibo, fbo, program):
-            obj.release()
-        return captured
-
-    return renderer.run_in_context(feedback)
-
-
-def overlay_pairs(pose: skinlab.Pose) -> list:
-    """Every (unit mesh, instances) pair of both bone styles with axes, and the world axes."""
-    from skinlab.render.overlay import bone_overlay, world_axes
-
-    colors = bone_colors(pose.n_bones)
-    pairs = []
-    for style in ("octahedral", "lines"):
-        overlay = bone_overlay(pose, colors, style, axes=True) + world_axes(0.7)
-        pairs += [*overlay.triangles, *overlay.lines]
-    return pairs
-
-
-def test_instanced_overlay_on_the_gpu_equals_the_numpy_vertices(renderer, humanoid):
-    from skinlab.render.overlay import instance_vertices
-
-    pose = random_pose(humanoid[1], np.random.default_rng(5))
-    pairs = overlay_pairs(pose)
-    assert {name for name, _ in pairs} == {"sphere", "octahedron", "octahedron_edges", "segment", "axes"}
-    for name, instances in pairs:
-        expected = instance_vertices(name, instances)
-        np.testing.assert_allclose(gpu_overlay_vertices(renderer, name, instances), expected, atol=2e-6, err_msg=name)
-
-
-def test_overlay_vertices_are_the_poses_bones_joints_and_axes(humanoid):
-    from skinlab.render.overlay import instance_vertices, joint_spheres
-
-    pose = random_pose(humanoid[1], np.random.default_rng(6))
-    keep = pose.lengths > 1e-12
-    heads, tails, lengths = pose.heads[keep], pose.tails[keep], pose.lengths[keep]
-    pairs = dict(overlay_pairs(pose)[:4])  # octahedral: spheres, octahedra, edges, axes
-    b = len(lengths)
-    octahedra = instance_vertices("octahedron", pairs["octahedron"])[:, :3].reshape(b, -1, 3)
-    # Each octahedron's corners nearest to and farthest from its head are the head and tail.
-    distance = np.linalg.norm(octahedra - heads[:, None], axis=2)
-    np.testing.assert_allclose(octahedra[np.arange(b), distance.argmin(axis=1)], heads, atol=1e-5)
-    np.testing.assert_allclose(octahedra[np.arange(b), distance.argmax(axis=1)], tails, atol=1e-5)
-    centres, radii = joint_spheres(heads, tails, lengths)
-    spheres = instance_vertices("sphere", pairs["sphere"])[:, :3].reshape(len(centres), -1, 3)
-    np.testing.assert_allclose(
-        np.linalg.norm(spheres - centres[:, None], axis=2), radii[:, None] * np.ones((1, spheres.shape[1])), atol=1e-6
-    )
-    # The axes: from each head along the columns of its rotation matrix, 0.3 of its length.
-    axes = instance_vertices("axes", pairs["axes"])[:, :3].reshape(b, 3, 2, 3)
-    matrices = quat.to_matrix(pose.orientations[keep])
-    expected = heads[:, None] + 0.3 * lengths[:, None, None] * np.swapaxes(matrices, 1, 2)
-    np.testing.assert_allclose(axes[:, :, 0], np.broadcast_to(heads[:, None], (b, 3, 3)), atol=1e-5)
-    np.testing.assert_allclose(axes[:, :, 1], expected, atol=1e-5)
 
 
 def test_wireframe_alone_shows_the_edges(renderer):
@@ -748,99 +412,6 @@ def test_renderer_arguments(kwargs, error):
         Renderer(**{"width": 16, "height": 16, **kwargs})
 
 
-def test_bone_colors_are_computed_once_but_handed_out_as_copies():
-    first = bone_colors(43)
-    first[:] = 0.0
-    again = bone_colors(43)
-    assert again.flags.writeable
-    np.testing.assert_array_equal(again[:18], bone_colors(18))
-    assert np.all(again.max(axis=1) > 0.3)  # no bone is black: the caller's change did not leak
-
-
-def test_colour_arguments_raise_type_and_value_errors():
-    with pytest.raises(TypeError, match="n"):
-        bone_colors("3")
-    with pytest.raises(ValueError, match="n"):
-        bone_colors(-1)
-    with pytest.raises(ValueError, match="weights"):
-        weight_colors([0.5, np.nan])
-
-
-# ------------------------------------------------------------------------ camera
-def test_camera_looks_at_its_target():
-    camera = Camera(azimuth=35.0, elevation=20.0, distance=3.0, target=(1.0, 2.0, 3.0))
-    right, up, back = camera.basis
-    assert np.allclose(np.cross(right, up), back)
-    assert np.allclose(camera.eye, camera.target + 3.0 * back)
-    assert np.allclose(camera.project([[1.0, 2.0, 3.0]], 200, 100), [[100.0, 50.0]])
-    above = camera.project([[1.0, 2.0, 3.0] + 0.1 * up], 200, 100)[0]
-    assert above[1] < 50.0
-    assert np.allclose(Camera(azimuth=0, elevation=0, distance=2).eye, [0.0, 0.0, 2.0])
-    assert np.allclose(Camera(azimuth=90, elevation=0, distance=2).eye, [2.0, 0.0, 0.0])
-    with pytest.raises(ValueError, match="distance"):
-        Camera(distance=0)
-    with pytest.raises(ValueError, match="fov"):
-        Camera(fov=180)
-
-
-@pytest.mark.parametrize("fit", ["box", "sphere"])
-def test_camera_frame_fits_the_box(fit):
-    lower, upper = np.array([-1.0, 0.0, -0.2]), np.array([1.0, 1.8, 0.2])
-    camera = Camera.frame(lower, upper, azimuth=30.0, elevation=15.0, aspect=1.5, fit=fit)
-    corners = np.array([[x, y, z] for x in (-1.0, 1.0) for y in (0.0, 1.8) for z in (-0.2, 0.2)])
-    pixels = camera.project(corners, 300, 200)
-    assert np.all(pixels >= 0) and np.all(pixels <= [300, 200])
-    near, far = camera.clip_range
-    depth = (corners - camera.eye) @ -camera.basis[2]
-    assert near < depth.min() and depth.max() < far
-    if fit == "box":  # tight: some corner lies on the margin's edge
-        inset = (1 - 1 / 1.1) / 2 * np.array([300.0, 200.0])
-        edges = np.concatenate([pixels.min(axis=0) - inset, [300.0, 200.0] - inset - pixels.max(axis=0)])
-        assert np.isclose(edges.min(), 0.0, atol=1e-6)
-
-
-def test_camera_orbit():
-    camera = Camera(azimuth=170.0, elevation=80.0).orbit(20.0, 30.0)
-    assert np.isclose(camera.azimuth, -170.0) and camera.elevation == 89.0
-
-
-# ----------------------------------------------------------------------- files
-def test_save_png_round_trips(tmp_path, renderer, tube):
-    image = renderer.render(tube[0], background=(1, 1, 1, 0))
-    path = save_png(image, tmp_path / "frame.png")
-    assert np.array_equal(np.asarray(Image.open(path)), image)
-    assert [p.name for p in tmp_path.iterdir()] == ["frame.png"]
-    with pytest.raises(TypeError, match="uint8"):
-        save_png(image.astype(float), tmp_path / "bad.png")
-    with pytest.raises(FileNotFoundError):
-        save_png(image, tmp_path / "missing" / "frame.png")
-
-
-@pytest.mark.parametrize("suffix", [".png", ".jpg", ".pdf", ".svg"])
-def test_save_figure_image(tmp_path, renderer, tube, suffix):
-    image = renderer.render(tube[0], background=(1, 1, 1, 0))
-    path = save_figure_image(image, tmp_path / f"figure{suffix}", dpi=300)
-    assert path.stat().st_size > 1000
-    if suffix in (".png", ".jpg"):
-        with Image.open(path) as saved:
-            assert saved.size == (256, 256)
-            assert round(saved.info["dpi"][0]) == 300
-    if suffix == ".jpg":
-        assert np.asarray(Image.open(path))[0, 0].tolist() == [255, 255, 255]
-    with pytest.raises(ValueError, match="unsupported"):
-        save_figure_image(image, tmp_path / "figure.bmp")
-
-
-def test_encode_image():
-    image = np.zeros((4, 6, 4), np.uint8)
-    assert encode_image(image).startswith(b"\x89PNG")
-    assert encode_image(image, "jpeg").startswith(b"\xff\xd8")
-    with pytest.raises(ValueError, match="format"):
-        encode_image(image, "gif")
-
-
-# ------------------------------------------------------------------ packaging
-# ------------------------------------------------------- dual quaternion skinning
 @pytest.fixture(scope="module")
 def small_humanoid():
     """A 2,000-vertex humanoid and its skeleton (unbound)."""
@@ -850,35 +421,6 @@ def small_humanoid():
 def twisted(skeleton: skinlab.Skeleton, bone: str, angle: float) -> skinlab.Pose:
     """``bone`` rotated by ``angle`` about its own axis (local Y)."""
     return bent(skeleton, bone, angle, axis=(0.0, 1.0, 0.0))
-
-
-def test_dqs_shader_reuses_the_quaternion_functions():
-    folder = Path(shader_dir())
-    raw = (folder / "skinning_dqs.glsl").read_text(encoding="utf-8")
-    assert '#include "quaternion.glsl"' in raw
-    assert "vec4 multiplyQuaternions(" not in raw and "vec3 rotateVector(" not in raw
-    assert "uniform vec4 boneReal[MAX_BONES];" in raw and "uniform vec4 boneDual[MAX_BONES];" in raw
-    for name in ("skin.vert", "skin_feedback.vert"):
-        source = load_shader(name, includes={"skinning.glsl": "skinning_dqs.glsl"})
-        assert source.count("void skinVertexDqs(") == 1
-        assert source.count("void skinAttributes(") == 1
-        assert source.count("vec3 rotateVector(") == 1
-        assert "void skinVertex(" not in source and "boneRotation" not in source
-
-
-def test_dqs_uniform_arrays_hold_max_bones(renderer):
-    def lengths(ctx):
-        from skinlab.render.shaders import load_shader as load
-
-        program = ctx.program(
-            vertex_shader=load("skin_feedback.vert", includes={"skinning.glsl": "skinning_dqs.glsl"}),
-            varyings=["out_position", "out_normal"],
-        )
-        result = (program["boneReal"].array_length, program["boneDual"].array_length)
-        program.release()
-        return result
-
-    assert renderer.run_in_context(lengths) == (MAX_BONES, MAX_BONES)
 
 
 @pytest.mark.parametrize("bones_per_vertex", [1, 2, 3, 4])
