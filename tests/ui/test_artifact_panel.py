@@ -2,21 +2,14 @@
 
 from __future__ import annotations
 
-import io
-
 import numpy as np
 import pytest
-from PIL import Image
 
 import skinlab
+from pixels import decode
 from skinlab import models
 from skinlab.ui import ArtifactPanel
 from strategies import sheared_fox
-
-
-def decode(data: bytes) -> np.ndarray:
-    """PNG/JPEG bytes -> (h, w, c) uint8."""
-    return np.array(Image.open(io.BytesIO(data)))
 
 
 def row_widths(image: np.ndarray) -> np.ndarray:

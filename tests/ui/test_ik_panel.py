@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import io
 import re
 
 import numpy as np
 import pytest
-from PIL import Image
 
 import skinlab
+from pixels import decode
 from skinlab import models
 from skinlab.ui import IKControls, IKPanel, ThreeView
 from skinlab.ui.threeview import bone_transform
@@ -19,10 +18,6 @@ RAISED_HAND = (0.5, 1.3, 0.3)
 """In front of the left shoulder, within the arm's reach and its limits."""
 HAND_ON_HIP = (0.3, 0.95, 0.12)
 """The left hand lowered to the hip: the arm moves across the image (the camera looks at the front)."""
-
-
-def decode(data: bytes) -> np.ndarray:
-    return np.array(Image.open(io.BytesIO(data)))
 
 
 @pytest.fixture(scope="module")
