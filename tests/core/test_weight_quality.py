@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from test_body_weights import two_bone_bar, two_separate_legs
+from test_weights import two_bone_bar, two_separate_legs
 
 import skinlab
 from skinlab import models

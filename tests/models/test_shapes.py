@@ -1,4 +1,4 @@
-"""Tests of the procedural models: topology, vertex counts, skeletons, caching, bad input."""
+"""The procedural models (models/shapes.py): topology, vertex counts, skeletons, caching, bad input."""
 
 from __future__ import annotations
 
