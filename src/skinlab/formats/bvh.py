@@ -399,69 +399,74 @@ def save_bvh(path, skeleton: Skeleton, animation: SkeletonAnimation | None = Non
     if animation is not None and not isinstance(animation, SkeletonAnimation):
         raise TypeError(f"animation: expected a skinlab.SkeletonAnimation, got {type(animation).__name__}")
     _check_order(order)
-    names, parents = skeleton.names, skeleton.parents
-    if animation is None:
-        rotations = skeleton.rotations[None]
-        translated, translations = (), np.zeros((1, 0, 3))
-        frame_time = 1.0 / 30.0
-    else:
-        if set(animation.names) != set(names):
-            raise ValueError("animation: its bones differ from the skeleton's")
-        order_of = [animation.names.index(n) for n in names]
-        rotations = animation.rotations[:, order_of]
-        translated, translations = animation.translated, animation.translations
-        frame_time = animation.frame_time
-        steps = np.diff(animation.times)
-        if frame_time is None:
-            frame_time = float(steps[0]) if len(steps) else 1.0 / 30.0
-        if len(steps) and not np.allclose(steps, frame_time, rtol=1e-9, atol=1e-12):
-            raise ValueError(
-                f"animation: BVH frames are evenly spaced; the keys are not {frame_time!r} s apart "
-                "(resample the animation first)"
-            )
-    moving = {name: k for k, name in enumerate(translated)}
-    positions = {names[0]}.union(moving)
+    rotations, moving, translations, frame_time = _frames_to_write(skeleton, animation)
+    positioned = {skeleton.names[0]}.union(moving)
     lines = ["HIERARCHY"]
     visited = []
-
-    def write(index: int, depth: int) -> None:
-        pad = "\t" * depth
-        name = names[index]
-        kind = "ROOT" if parents[index] < 0 else "JOINT"
-        channels = (["Xposition", "Yposition", "Zposition"] if name in positions else []) + [
-            f"{axis}rotation" for axis in order
-        ]
-        visited.append(index)
-        lines.append(f"{pad}{kind} {name}")
-        lines.append(f"{pad}{{")
-        lines.append(f"{pad}\tOFFSET {' '.join(_number(x) for x in skeleton.translation(name))}")
-        lines.append(f"{pad}\tCHANNELS {len(channels)} {' '.join(channels)}")
-        children = [c for c, p in enumerate(parents) if p == index]
-        for child in children:
-            write(child, depth + 1)
-        if not children:
-            end = quat.rotate(BONE_DIRECTION * skeleton.length(name), skeleton.frame_rotation(name))
-            lines.append(f"{pad}\tEnd Site")
-            lines.append(f"{pad}\t{{")
-            lines.append(f"{pad}\t\tOFFSET {' '.join(_number(x) for x in end)}")
-            lines.append(f"{pad}\t}}")
-        lines.append(f"{pad}}}")
-
-    write(0, 0)
+    _write_joint(lines, visited, skeleton, 0, 0, positioned, order)
     angles = np.degrees(quaternion_to_euler(rotations, order))
     columns = []
     for index in visited:
-        name = names[index]
-        if name in positions:
-            if name in moving:
-                columns.append(translations[:, moving[name]])
-            else:
-                columns.append(np.tile(skeleton.translation(name), (len(rotations), 1)))
+        name = skeleton.names[index]
+        if name in moving:
+            columns.append(translations[:, moving[name]])
+        elif name in positioned:
+            columns.append(np.tile(skeleton.translation(name), (len(rotations), 1)))
         columns.append(angles[:, index])
     table = np.concatenate(columns, axis=1)
     lines += ["MOTION", f"Frames: {len(table)}", f"Frame Time: {_number(frame_time)}"]
     lines += [" ".join(_number(x) for x in row) for row in table]
     return atomic_write_text(path, "\n".join(lines) + "\n")
+
+
+def _frames_to_write(skeleton: Skeleton, animation: SkeletonAnimation | None):
+    """What :func:`save_bvh` writes per frame: the rotations ``(frames, bones, 4)`` in the
+    skeleton's bone order, ``{translated bone: its column}``, their translations
+    ``(frames, translated, 3)`` and the frame time in seconds."""
+    if animation is None:
+        return skeleton.rotations[None], {}, np.zeros((1, 0, 3)), 1.0 / 30.0
+    if set(animation.names) != set(skeleton.names):
+        raise ValueError("animation: its bones differ from the skeleton's")
+    order_of = [animation.names.index(n) for n in skeleton.names]
+    frame_time = animation.frame_time
+    steps = np.diff(animation.times)
+    if frame_time is None:
+        frame_time = float(steps[0]) if len(steps) else 1.0 / 30.0
+    if len(steps) and not np.allclose(steps, frame_time, rtol=1e-9, atol=1e-12):
+        raise ValueError(
+            f"animation: BVH frames are evenly spaced; the keys are not {frame_time!r} s apart "
+            "(resample the animation first)"
+        )
+    moving = {name: k for k, name in enumerate(animation.translated)}
+    return animation.rotations[:, order_of], moving, animation.translations, frame_time
+
+
+def _write_joint(lines: list, visited: list, skeleton: Skeleton, index: int, depth: int, positioned, order) -> None:
+    """Append joint ``index`` and its subtree to ``lines`` and their indices to ``visited``, depth first.
+
+    ``positioned`` names the joints with position channels; ``order`` is the rotation channels'.
+    """
+    pad = "\t" * depth
+    name = skeleton.names[index]
+    kind = "ROOT" if skeleton.parents[index] < 0 else "JOINT"
+    channels = (["Xposition", "Yposition", "Zposition"] if name in positioned else []) + [
+        f"{axis}rotation" for axis in order
+    ]
+    visited.append(index)
+    lines.append(f"{pad}{kind} {name}")
+    lines.append(f"{pad}{{")
+    lines.append(f"{pad}\tOFFSET {' '.join(_number(x) for x in skeleton.translation(name))}")
+    lines.append(f"{pad}\tCHANNELS {len(channels)} {' '.join(channels)}")
+    children = [c for c, p in enumerate(skeleton.parents) if p == index]
+    for child in children:
+        _write_joint(lines, visited, skeleton, child, depth + 1, positioned, order)
+    if not children:
+        end = quat.rotate(BONE_DIRECTION * skeleton.length(name), skeleton.frame_rotation(name))
+        lines.append(f"{pad}\tEnd Site")
+        lines.append(f"{pad}\t{{")
+        lines.append(f"{pad}\t\tOFFSET {' '.join(_number(x) for x in end)}")
+        lines.append(f"{pad}\t}}")
+    lines.append(f"{pad}}}")
 
 
 def _save_rig(path, rig: Rig, order: str = "ZYX") -> Path:
