@@ -154,68 +154,8 @@ def influence_zones(exponent: float = 2.0, bones_per_vertex: int = 4, point=(0.3
     pose = skeleton.forward_kinematics()
     colors = bone_colors(pose.n_bones)
     fig, (left, right) = new_figure(1, 2, width=10.0, height=4.6)
-    p = np.array([point[0], point[1], 0.0])
-    distances = point_segment_distance(p[None], pose.heads, pose.tails)[0]
-    order = np.argsort(distances)[: max(1, min(int(bones_per_vertex), pose.n_bones))]
-    _, weights = weights_from_distances(distances[None], len(order), exponent)
-    axis = pose.tails - pose.heads
-    lines = []
-    for rank, bone in enumerate(order, start=1):
-        s = np.clip((p - pose.heads[bone]) @ axis[bone] / (axis[bone] @ axis[bone]), 0.0, 1.0)
-        closest = pose.heads[bone] + s * axis[bone]
-        left.plot([p[0], closest[0]], [p[1], closest[1]], ls="--", lw=1.4, color=colors[bone], zorder=3)
-        middle = 0.5 * (p + closest)[:2]
-        direction = (closest - p)[:2] / max(float(np.linalg.norm((closest - p)[:2])), 1e-12)
-        normal = 9.0 * np.array([-direction[1], direction[0]])
-        left.annotate(
-            f"d{rank}",
-            middle,
-            xytext=tuple(normal),
-            textcoords="offset points",
-            color="black",
-            fontsize=9,
-            ha="center",
-            va="center",
-        )
-        lines.append(f"k{rank} {pose.names[bone]}: d{rank} {distances[bone]:.2f}, w{rank} {weights[0, rank - 1]:.2f}")
-    draw_bones(left, pose, colors)
-    fig.legend(*left.get_legend_handles_labels(), loc="outside lower center", ncol=pose.n_bones, fontsize=8)
-    left.plot(*p[:2], "o", color=PALETTE["highlight"], ms=8, zorder=8)
-    left.annotate(
-        "vertex",
-        p[:2],
-        xytext=(8, -6),
-        textcoords="offset points",
-        ha="left",
-        va="top",
-        color=PALETTE["highlight"],
-    )
-    left.text(
-        0.02,
-        0.98,
-        "\n".join(lines),
-        transform=left.transAxes,
-        fontsize=8,
-        va="top",
-        ha="left",
-        bbox={"fc": "white", "ec": "0.8", "alpha": 0.9},
-    )
-    left.set_title(f"the {len(order)} nearest bones, w ∝ 1/d^{exponent:g}")
-
-    lo = np.minimum(pose.heads.min(axis=0), pose.tails.min(axis=0))[:2] - 0.35
-    hi = np.maximum(pose.heads.max(axis=0), pose.tails.max(axis=0))[:2] + 0.35
-    nx = int(resolution)
-    ny = max(2, int(round(nx * (hi[1] - lo[1]) / (hi[0] - lo[0]))))
-    gx, gy = np.meshgrid(np.linspace(lo[0], hi[0], nx), np.linspace(lo[1], hi[1], ny))
-    grid = np.stack([gx.ravel(), gy.ravel(), np.zeros(gx.size)], axis=1)
-    d = point_segment_distance(grid, pose.heads, pose.tails)
-    indices, w = weights_from_distances(d, int(bones_per_vertex), exponent)
-    rgb = influence_rgb(indices, w, pose.n_bones).reshape(ny, nx, 3)
-    dominant = indices[:, 0].reshape(ny, nx)
-    border = np.zeros_like(dominant, dtype=bool)
-    border[1:, :] |= dominant[1:, :] != dominant[:-1, :]
-    border[:, 1:] |= dominant[:, 1:] != dominant[:, :-1]
-    rgb[border] *= 0.35
+    _draw_nearest_bones(left, pose, colors, np.array([point[0], point[1], 0.0]), exponent, bones_per_vertex)
+    lo, hi, rgb = _influence_zone_image(pose, exponent, int(bones_per_vertex), int(resolution))
     for ax in (left, right):
         ax.set_xlim(lo[0], hi[0])
         ax.set_ylim(lo[1], hi[1])
@@ -229,6 +169,88 @@ def influence_zones(exponent: float = 2.0, bones_per_vertex: int = 4, point=(0.3
         fontsize=9,
     )
     return fig
+
+
+def _draw_nearest_bones(ax, pose, colors, p: np.ndarray, exponent: float, bones_per_vertex) -> None:
+    """The left panel of :func:`influence_zones`: vertex ``p`` (shape (3,)), the distances
+    d1..dk to its k nearest bones k1..kk, dashed to the closest point of each, and their weights."""
+    distances = point_segment_distance(p[None], pose.heads, pose.tails)[0]
+    order = np.argsort(distances)[: max(1, min(int(bones_per_vertex), pose.n_bones))]
+    _, weights = weights_from_distances(distances[None], len(order), exponent)
+    lines = []
+    for rank, bone in enumerate(order, start=1):
+        _draw_distance(ax, p, pose.heads[bone], pose.tails[bone], f"d{rank}", colors[bone])
+        lines.append(f"k{rank} {pose.names[bone]}: d{rank} {distances[bone]:.2f}, w{rank} {weights[0, rank - 1]:.2f}")
+    draw_bones(ax, pose, colors)
+    ax.figure.legend(*ax.get_legend_handles_labels(), loc="outside lower center", ncol=pose.n_bones, fontsize=8)
+    ax.plot(*p[:2], "o", color=PALETTE["highlight"], ms=8, zorder=8)
+    ax.annotate(
+        "vertex",
+        p[:2],
+        xytext=(8, -6),
+        textcoords="offset points",
+        ha="left",
+        va="top",
+        color=PALETTE["highlight"],
+    )
+    ax.text(
+        0.02,
+        0.98,
+        "\n".join(lines),
+        transform=ax.transAxes,
+        fontsize=8,
+        va="top",
+        ha="left",
+        bbox={"fc": "white", "ec": "0.8", "alpha": 0.9},
+    )
+    ax.set_title(f"the {len(order)} nearest bones, w ∝ 1/d^{exponent:g}")
+
+
+def _draw_distance(ax, p: np.ndarray, head: np.ndarray, tail: np.ndarray, label: str, color) -> None:
+    """A dashed line from ``p`` to the closest point of the bone ``head``-``tail``, labelled beside its middle."""
+    axis = tail - head
+    s = np.clip((p - head) @ axis / (axis @ axis), 0.0, 1.0)
+    closest = head + s * axis
+    ax.plot([p[0], closest[0]], [p[1], closest[1]], ls="--", lw=1.4, color=color, zorder=3)
+    middle = 0.5 * (p + closest)[:2]
+    direction = (closest - p)[:2] / max(float(np.linalg.norm((closest - p)[:2])), 1e-12)
+    normal = 9.0 * np.array([-direction[1], direction[0]])
+    ax.annotate(
+        label,
+        middle,
+        xytext=tuple(normal),
+        textcoords="offset points",
+        color="black",
+        fontsize=9,
+        ha="center",
+        va="center",
+    )
+
+
+def _influence_zone_image(pose, exponent: float, bones_per_vertex: int, nx: int):
+    """The right panel's image of :func:`influence_zones`: every grid point coloured by its
+    weights, darkened where the nearest bone changes.
+
+    Returns
+    -------
+    lo, hi : numpy.ndarray, shape (2,)
+        Corners (x, y) of the grid, 0.35 beyond the bones.
+    rgb : numpy.ndarray, shape (ny, nx, 3)
+    """
+    lo = np.minimum(pose.heads.min(axis=0), pose.tails.min(axis=0))[:2] - 0.35
+    hi = np.maximum(pose.heads.max(axis=0), pose.tails.max(axis=0))[:2] + 0.35
+    ny = max(2, int(round(nx * (hi[1] - lo[1]) / (hi[0] - lo[0]))))
+    gx, gy = np.meshgrid(np.linspace(lo[0], hi[0], nx), np.linspace(lo[1], hi[1], ny))
+    grid = np.stack([gx.ravel(), gy.ravel(), np.zeros(gx.size)], axis=1)
+    d = point_segment_distance(grid, pose.heads, pose.tails)
+    indices, w = weights_from_distances(d, bones_per_vertex, exponent)
+    rgb = influence_rgb(indices, w, pose.n_bones).reshape(ny, nx, 3)
+    dominant = indices[:, 0].reshape(ny, nx)
+    border = np.zeros_like(dominant, dtype=bool)
+    border[1:, :] |= dominant[1:, :] != dominant[:-1, :]
+    border[:, 1:] |= dominant[:, 1:] != dominant[:, :-1]
+    rgb[border] *= 0.35
+    return lo, hi, rgb
 
 
 @figure(

@@ -49,6 +49,65 @@ HUMANOID_POSES = {
 :func:`humanoid_pose`."""
 
 
+_POSE_AIMS = {
+    "cheer": (
+        _mirror({"upper_arm_l": (0.45, 1.0, 0.1), "forearm_l": (0.2, 1.0, 0.25)}),
+        {"head": (_X, -12.0)},
+    ),
+    "squat": (
+        _mirror(
+            {
+                "thigh_l": (0.25, -0.2, 1.0),
+                "shin_l": (0.1, -1.0, -0.25),
+                "foot_l": (0.1, -0.35, 1.0),
+                "upper_arm_l": (0.25, 0.05, 1.0),
+                "forearm_l": (0.05, 0.1, 1.0),
+            }
+        ),
+        {"hips": (_X, 25.0), "neck": (_X, -20.0)},
+    ),
+    "reach": (
+        {
+            "upper_arm_r": (-0.15, 0.35, 1.0),
+            "forearm_r": (-0.05, 0.4, 1.0),
+            "upper_arm_l": (0.35, -1.0, -0.05),
+            "forearm_l": (0.3, -1.0, 0.25),
+            "thigh_r": (-0.1, -1.0, -0.2),
+        },
+        {"chest": (_Y, 25.0), "spine": (_X, 10.0)},
+    ),
+    "kick": (
+        {
+            "thigh_r": (-0.1, -0.3, 1.0),
+            "shin_r": (-0.1, -0.1, 1.0),
+            "foot_r": (-0.05, 0.6, 0.8),
+            "thigh_l": (0.08, -1.0, -0.1),
+            "shin_l": (0.05, -1.0, -0.05),
+            "upper_arm_l": (1.0, 0.15, -0.2),
+            "forearm_l": (1.0, 0.25, -0.1),
+            "upper_arm_r": (-1.0, 0.15, -0.2),
+            "forearm_r": (-1.0, 0.25, -0.1),
+        },
+        {"hips": (_X, -10.0)},
+    ),
+    "side_bend": (
+        {
+            "upper_arm_l": (-0.05, 1.0, 0.05),
+            "forearm_l": (-0.75, 0.65, 0.05),
+            "upper_arm_r": (-0.35, -1.0, 0.05),
+            "forearm_r": (-0.1, -1.0, 0.3),
+        },
+        {"spine": (_Z, 14.0), "chest": (_Z, 14.0), "neck": (_Z, -10.0)},
+    ),
+}
+"""Pose name -> (world-space aims of bones, twists ``{bone: (axis, degrees)}``) of
+:func:`skinlab.core.posing.aim_bones`, for the poses of :data:`HUMANOID_POSES` that are not a
+frame of an animation."""
+
+_ROOT_DROPS = {"squat": 0.36}
+"""Pose name -> how far (metres) the pose lowers the root."""
+
+
 def humanoid_pose(skeleton: Skeleton, name: str) -> Skeleton:
     """One of the example poses of the humanoid (:data:`HUMANOID_POSES`).
 
@@ -72,64 +131,11 @@ def humanoid_pose(skeleton: Skeleton, name: str) -> Skeleton:
         posed = skeleton.copy()
         animation.apply(posed, 0.25 * animation.duration)
         return posed
-    if name == "cheer":
-        return aim_bones(
-            skeleton, _mirror({"upper_arm_l": (0.45, 1.0, 0.1), "forearm_l": (0.2, 1.0, 0.25)}), {"head": (_X, -12.0)}
-        )
-    if name == "squat":
-        posed = aim_bones(
-            skeleton,
-            _mirror(
-                {
-                    "thigh_l": (0.25, -0.2, 1.0),
-                    "shin_l": (0.1, -1.0, -0.25),
-                    "foot_l": (0.1, -0.35, 1.0),
-                    "upper_arm_l": (0.25, 0.05, 1.0),
-                    "forearm_l": (0.05, 0.1, 1.0),
-                }
-            ),
-            {"hips": (_X, 25.0), "neck": (_X, -20.0)},
-        )
-        posed.root_position = skeleton.root_position - [0.0, 0.36, 0.0]
-        return posed
-    if name == "reach":
-        return aim_bones(
-            skeleton,
-            {
-                "upper_arm_r": (-0.15, 0.35, 1.0),
-                "forearm_r": (-0.05, 0.4, 1.0),
-                "upper_arm_l": (0.35, -1.0, -0.05),
-                "forearm_l": (0.3, -1.0, 0.25),
-                "thigh_r": (-0.1, -1.0, -0.2),
-            },
-            {"chest": (_Y, 25.0), "spine": (_X, 10.0)},
-        )
-    if name == "kick":
-        return aim_bones(
-            skeleton,
-            {
-                "thigh_r": (-0.1, -0.3, 1.0),
-                "shin_r": (-0.1, -0.1, 1.0),
-                "foot_r": (-0.05, 0.6, 0.8),
-                "thigh_l": (0.08, -1.0, -0.1),
-                "shin_l": (0.05, -1.0, -0.05),
-                "upper_arm_l": (1.0, 0.15, -0.2),
-                "forearm_l": (1.0, 0.25, -0.1),
-                "upper_arm_r": (-1.0, 0.15, -0.2),
-                "forearm_r": (-1.0, 0.25, -0.1),
-            },
-            {"hips": (_X, -10.0)},
-        )
-    return aim_bones(
-        skeleton,
-        {
-            "upper_arm_l": (-0.05, 1.0, 0.05),
-            "forearm_l": (-0.75, 0.65, 0.05),
-            "upper_arm_r": (-0.35, -1.0, 0.05),
-            "forearm_r": (-0.1, -1.0, 0.3),
-        },
-        {"spine": (_Z, 14.0), "chest": (_Z, 14.0), "neck": (_Z, -10.0)},
-    )
+    aims, twists = _POSE_AIMS[name]
+    posed = aim_bones(skeleton, aims, twists)
+    if name in _ROOT_DROPS:
+        posed.root_position = skeleton.root_position - [0.0, _ROOT_DROPS[name], 0.0]
+    return posed
 
 
 @figure(

@@ -197,6 +197,41 @@ def _angle_between(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.arctan2(cross, np.sum(a * b, axis=-1))
 
 
+_UP = np.array([0.0, 1.0, 0.0])
+"""The unit bone whose rotated length and direction :func:`rotation_drift` measures."""
+
+
+def _empty_errors(n_samples: int):
+    """The error tables of :func:`rotation_drift`, ``n_samples`` values per method: the length and
+    direction errors of every method (``{"length": ..., "direction": ...}``), the quaternions'
+    norm errors and the matrices' orthogonality errors."""
+    metrics = {name: _MethodErrors((m, np.empty(n_samples)) for m in DRIFT_METHODS) for name in ("length", "direction")}
+    norm_error = _MethodErrors((m, np.empty(n_samples)) for m in DRIFT_METHODS[:2])
+    orthogonality_error = {m: np.empty(n_samples) for m in DRIFT_METHODS[2:]}
+    return metrics, norm_error, orthogonality_error
+
+
+def _record_quaternion_errors(k: int, metrics: dict, norm_error, method: str, q, exact_direction) -> None:
+    """Sample ``k`` of a quaternion method: mean ``| |q| - 1 |``, ``| |q|^2 - 1 |`` (how much
+    ``q v q*`` stretches the bone) and the angle of ``q (0, 1, 0) q*`` from ``exact_direction``."""
+    q64 = q.astype(np.float64)
+    squared = np.sum(q64 * q64, axis=-1)
+    norm_error[k] = np.mean(np.abs(np.sqrt(squared) - 1.0))
+    metrics["length"][method][k] = np.mean(np.abs(squared - 1.0))
+    metrics["direction"][method][k] = np.mean(_angle_between(quat.rotate(_UP, q64), exact_direction))
+
+
+def _record_matrix_errors(k: int, metrics: dict, orthogonality_error, method: str, R, exact_direction) -> None:
+    """Sample ``k`` of a matrix method: mean ``||R^T R - I||``, the stretch of ``R (0, 1, 0)``
+    (its second column) and its angle from ``exact_direction``."""
+    R64 = R.astype(np.float64)
+    gram = np.swapaxes(R64, -1, -2) @ R64 - np.eye(3)
+    orthogonality_error[k] = np.mean(np.linalg.norm(gram, axis=(-2, -1)))
+    bone = R64[..., :, 1]
+    metrics["length"][method][k] = np.mean(np.abs(np.linalg.norm(bone, axis=-1) - 1.0))
+    metrics["direction"][method][k] = np.mean(_angle_between(bone, exact_direction))
+
+
 def rotation_drift(
     n_steps: int = 10_000,
     step_angle: float = 0.05,
@@ -244,19 +279,13 @@ def rotation_drift(
     rng = np.random.default_rng(seed)
     samples = np.unique(np.geomspace(1, n_steps, num=min(n_samples, n_steps)).astype(int))
     sample_index = {int(n): k for k, n in enumerate(samples)}
-    up = np.array([0.0, 1.0, 0.0])
 
     q_raw = np.tile(quat.identity(), (n_trials, 1)).astype(dtype)
     q_fixed = q_raw.copy()
     R_raw = np.tile(np.eye(3), (n_trials, 1, 1)).astype(dtype)
     R_fixed = R_raw.copy()
     q_exact = np.tile(quat.identity(), (n_trials, 1))
-    metrics = {
-        name: _MethodErrors((m, np.empty(len(samples))) for m in DRIFT_METHODS) for name in ("length", "direction")
-    }
-    norm_error = _MethodErrors((m, np.empty(len(samples))) for m in DRIFT_METHODS[:2])
-    orthogonality_error = {m: np.empty(len(samples)) for m in DRIFT_METHODS[2:]}
-    eye = np.eye(3)
+    metrics, norm_error, orthogonality_error = _empty_errors(len(samples))
 
     all_dq64 = quat.from_axis_angle(
         rng.normal(size=(n_steps, n_trials, 3)), step_angle * rng.uniform(0.5, 1.5, size=(n_steps, n_trials))
@@ -273,20 +302,11 @@ def rotation_drift(
         k = sample_index.get(step)
         if k is None:
             continue
-        exact_dir = quat.rotate(up, q_exact)
+        exact_direction = quat.rotate(_UP, q_exact)
         for method, q in (("quaternion", q_raw), ("quaternion + normalize", q_fixed)):
-            q64 = q.astype(np.float64)
-            squared = np.sum(q64 * q64, axis=-1)
-            norm_error[method][k] = np.mean(np.abs(np.sqrt(squared) - 1.0))
-            metrics["length"][method][k] = np.mean(np.abs(squared - 1.0))
-            metrics["direction"][method][k] = np.mean(_angle_between(quat.rotate(up, q64), exact_dir))
+            _record_quaternion_errors(k, metrics, norm_error[method], method, q, exact_direction)
         for method, R in (("matrix", R_raw), ("matrix + Gram-Schmidt", R_fixed)):
-            R64 = R.astype(np.float64)
-            gram = np.swapaxes(R64, -1, -2) @ R64 - eye
-            orthogonality_error[method][k] = np.mean(np.linalg.norm(gram, axis=(-2, -1)))
-            bone = R64[..., :, 1]
-            metrics["length"][method][k] = np.mean(np.abs(np.linalg.norm(bone, axis=-1) - 1.0))
-            metrics["direction"][method][k] = np.mean(_angle_between(bone, exact_dir))
+            _record_matrix_errors(k, metrics, orthogonality_error[method], method, R, exact_direction)
     return DriftResult(
         samples, norm_error, orthogonality_error, metrics["length"], metrics["direction"], dtype, n_trials
     )
