@@ -476,90 +476,24 @@ def _mirror(point):
     return np.array([-point[0], point[1], point[2]])
 
 
+_UP, _FORWARD = np.array([0.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0])
+"""World up and forward (metres, y up, the humanoid faces +z): the bones' roll references."""
+
+
 def _humanoid_design():
     """Joint positions, bones and body primitives of the humanoid (rest pose, metres).
+
+    The torso, then the left arm, hand and leg, each mirrored to the right side (x negated).
 
     Returns
     -------
     bones : list of (name, parent, head, tail, reference)
     parts : list of (primitive, blend)
     """
-    up, forward = np.array([0.0, 1.0, 0.0]), np.array([0.0, 0.0, 1.0])
-    hips_head = np.array([0.0, 0.95, 0.0])
-    hips_tail = np.array([0.0, 1.04, 0.0])
-    spine_tail = np.array([0.0, 1.22, -0.005])
-    chest_tail = np.array([0.0, 1.42, -0.01])
-    neck_tail = np.array([0.0, 1.54, 0.0])
-    head_tail = np.array([0.0, 1.75, 0.01])
-    bones = [
-        ("hips", None, hips_head, hips_tail, forward),
-        ("spine", "hips", hips_tail, spine_tail, forward),
-        ("chest", "spine", spine_tail, chest_tail, forward),
-        ("neck", "chest", chest_tail, neck_tail, forward),
-        ("head", "neck", neck_tail, head_tail, forward),
-    ]
-    parts = [
-        (_Ellipsoid((0.0, 0.93, -0.01), (0.158, 0.125, 0.11)), 0.08),
-        (_Ellipsoid((0.0, 0.83, -0.005), (0.07, 0.06, 0.085)), 0.06),
-        (_Ellipsoid((0.0, 1.11, 0.0), (0.132, 0.15, 0.095)), 0.08),
-        (_Ellipsoid((0.0, 1.3, 0.0), (0.163, 0.15, 0.105)), 0.08),
-        (_RoundCone((0.0, 1.38, -0.015), (0.0, 1.6, 0.005), 0.058, 0.046), 0.05),
-        (_Ellipsoid((0.0, 1.685, 0.015), (0.086, 0.115, 0.1)), 0.04),
-        (_Ellipsoid((0.0, 1.665, 0.105), (0.016, 0.025, 0.02)), 0.012),
-    ]
-
-    arm = np.array([math.cos(math.radians(30.0)), -math.sin(math.radians(30.0)), 0.0])
-    palm = np.cross(arm, forward)
-    shoulder = np.array([0.175, 1.405, -0.01])
-    elbow = shoulder + 0.28 * arm
-    wrist = elbow + 0.26 * arm
-    hand_tail = wrist + 0.035 * arm
-    hip_joint = np.array([0.09, 0.9, 0.0])
-    leg = np.array([math.sin(math.radians(6.0)), -math.cos(math.radians(6.0)), 0.0])
-    knee = hip_joint + 0.42 * leg
-    ankle = knee + 0.40 * leg
-    ball = np.array([ankle[0], 0.03, 0.125])
-    toe_tip = np.array([ankle[0], 0.028, 0.185])
-
-    left = [
-        ("clavicle", "chest", chest_tail, shoulder, forward),
-        ("upper_arm", "clavicle", shoulder, elbow, forward),
-        ("forearm", "upper_arm", elbow, wrist, forward),
-        ("hand", "forearm", wrist, hand_tail, forward),
-    ]
-    left_parts = [
-        (_RoundCone((0.04, 1.395, -0.01), shoulder, 0.06, 0.056), 0.05),
-        (_RoundCone(shoulder, elbow, 0.052, 0.04), 0.06),
-        (_RoundCone(elbow, wrist, 0.04, 0.03), 0.025),
-        (_Ellipsoid(wrist + 0.058 * arm, (0.02, 0.062, 0.046), np.column_stack([palm, arm, forward])), 0.02),
-    ]
-    knuckles = {"index": (0.0275, 0.068), "middle": (0.009, 0.074), "ring": (-0.009, 0.068), "pinky": (-0.0275, 0.055)}
-    for digit, (across, length) in knuckles.items():
-        knuckle = wrist + 0.098 * arm + across * forward
-        left.append((f"{digit}1", "hand", hand_tail, knuckle, forward))
-        left.append((f"{digit}2", f"{digit}1", knuckle, knuckle + 0.7 * length * arm, forward))
-        left_parts.append((_RoundCone(knuckle - 0.03 * arm, knuckle + length * arm, 0.0135, 0.0115), 0.01))
-    thumb_dir = (0.75 * arm + 0.66 * forward - 0.1 * palm) / np.linalg.norm(0.75 * arm + 0.66 * forward - 0.1 * palm)
-    thumb_base = wrist + 0.035 * arm + 0.03 * forward + 0.035 * thumb_dir
-    thumb_tip = thumb_base + 0.05 * thumb_dir
-    left.append(("thumb1", "hand", hand_tail, thumb_base, forward))
-    left.append(("thumb2", "thumb1", thumb_base, thumb_base + 0.03 * thumb_dir, forward))
-    left_parts.append((_RoundCone(wrist + 0.03 * arm + 0.012 * forward, thumb_tip, 0.02, 0.0145), 0.015))
-
-    left += [
-        ("pelvis", "hips", hips_tail, hip_joint, forward),
-        ("thigh", "pelvis", hip_joint, knee, forward),
-        ("shin", "thigh", knee, ankle, forward),
-        ("foot", "shin", ankle, ball, up),
-        ("toe", "foot", ball, toe_tip, up),
-    ]
-    left_parts += [
-        (_RoundCone(hip_joint + (0.0, 0.02, 0.0), knee, 0.078, 0.052), 0.06),
-        (_RoundCone(knee, ankle, 0.052, 0.036), 0.03),
-        (_Ellipsoid(knee + 0.13 * leg + (0.0, 0.0, -0.018), (0.05, 0.11, 0.05)), 0.04),
-        (_RoundCone(np.array([ankle[0], 0.04, -0.03]), np.array([ankle[0], 0.026, 0.19]), 0.04, 0.026), 0.035),
-    ]
-
+    bones, parts, chest_tail, hips_tail = _torso()
+    arm, arm_parts = _left_arm(chest_tail)
+    leg, leg_parts = _left_leg(hips_tail)
+    left, left_parts = arm + leg, arm_parts + leg_parts
     for suffix, flip in (("_l", False), ("_r", True)):
         for name, parent, head, tail, reference in left:
             parent = parent if parent in ("chest", "hips") else parent + suffix
@@ -571,6 +505,110 @@ def _humanoid_design():
             if flip:
                 primitive = _mirrored(primitive)
             parts.append((primitive, blend))
+    return bones, parts
+
+
+def _torso():
+    """Hips, spine, chest, neck and head, with the pelvis, belly, chest, neck, skull and nose.
+
+    Returns
+    -------
+    bones, parts : list
+        As :func:`_humanoid_design`'s.
+    chest_tail, hips_tail : numpy.ndarray, shape (3,)
+        Where the clavicles and the pelvis bones start.
+    """
+    hips_head = np.array([0.0, 0.95, 0.0])
+    hips_tail = np.array([0.0, 1.04, 0.0])
+    spine_tail = np.array([0.0, 1.22, -0.005])
+    chest_tail = np.array([0.0, 1.42, -0.01])
+    neck_tail = np.array([0.0, 1.54, 0.0])
+    head_tail = np.array([0.0, 1.75, 0.01])
+    bones = [
+        ("hips", None, hips_head, hips_tail, _FORWARD),
+        ("spine", "hips", hips_tail, spine_tail, _FORWARD),
+        ("chest", "spine", spine_tail, chest_tail, _FORWARD),
+        ("neck", "chest", chest_tail, neck_tail, _FORWARD),
+        ("head", "neck", neck_tail, head_tail, _FORWARD),
+    ]
+    parts = [
+        (_Ellipsoid((0.0, 0.93, -0.01), (0.158, 0.125, 0.11)), 0.08),
+        (_Ellipsoid((0.0, 0.83, -0.005), (0.07, 0.06, 0.085)), 0.06),
+        (_Ellipsoid((0.0, 1.11, 0.0), (0.132, 0.15, 0.095)), 0.08),
+        (_Ellipsoid((0.0, 1.3, 0.0), (0.163, 0.15, 0.105)), 0.08),
+        (_RoundCone((0.0, 1.38, -0.015), (0.0, 1.6, 0.005), 0.058, 0.046), 0.05),
+        (_Ellipsoid((0.0, 1.685, 0.015), (0.086, 0.115, 0.1)), 0.04),
+        (_Ellipsoid((0.0, 1.665, 0.105), (0.016, 0.025, 0.02)), 0.012),
+    ]
+    return bones, parts, chest_tail, hips_tail
+
+
+def _left_arm(chest_tail: np.ndarray):
+    """Clavicle, upper arm, forearm and hand, hanging 30 degrees below the horizontal, then the
+    fingers (:func:`_left_hand`); bones and parts as :func:`_humanoid_design`'s, unsuffixed."""
+    arm = np.array([math.cos(math.radians(30.0)), -math.sin(math.radians(30.0)), 0.0])
+    palm = np.cross(arm, _FORWARD)
+    shoulder = np.array([0.175, 1.405, -0.01])
+    elbow = shoulder + 0.28 * arm
+    wrist = elbow + 0.26 * arm
+    hand_tail = wrist + 0.035 * arm
+    bones = [
+        ("clavicle", "chest", chest_tail, shoulder, _FORWARD),
+        ("upper_arm", "clavicle", shoulder, elbow, _FORWARD),
+        ("forearm", "upper_arm", elbow, wrist, _FORWARD),
+        ("hand", "forearm", wrist, hand_tail, _FORWARD),
+    ]
+    parts = [
+        (_RoundCone((0.04, 1.395, -0.01), shoulder, 0.06, 0.056), 0.05),
+        (_RoundCone(shoulder, elbow, 0.052, 0.04), 0.06),
+        (_RoundCone(elbow, wrist, 0.04, 0.03), 0.025),
+        (_Ellipsoid(wrist + 0.058 * arm, (0.02, 0.062, 0.046), np.column_stack([palm, arm, _FORWARD])), 0.02),
+    ]
+    fingers, finger_parts = _left_hand(wrist, hand_tail, arm, palm)
+    return bones + fingers, parts + finger_parts
+
+
+def _left_hand(wrist: np.ndarray, hand_tail: np.ndarray, arm: np.ndarray, palm: np.ndarray):
+    """Two bones per finger (index to pinky, then the thumb) from the hand's tail, one part each;
+    ``arm`` is the arm's unit direction and ``palm`` the palm's normal."""
+    bones, parts = [], []
+    knuckles = {"index": (0.0275, 0.068), "middle": (0.009, 0.074), "ring": (-0.009, 0.068), "pinky": (-0.0275, 0.055)}
+    for digit, (across, length) in knuckles.items():
+        knuckle = wrist + 0.098 * arm + across * _FORWARD
+        bones.append((f"{digit}1", "hand", hand_tail, knuckle, _FORWARD))
+        bones.append((f"{digit}2", f"{digit}1", knuckle, knuckle + 0.7 * length * arm, _FORWARD))
+        parts.append((_RoundCone(knuckle - 0.03 * arm, knuckle + length * arm, 0.0135, 0.0115), 0.01))
+    thumb_dir = (0.75 * arm + 0.66 * _FORWARD - 0.1 * palm) / np.linalg.norm(0.75 * arm + 0.66 * _FORWARD - 0.1 * palm)
+    thumb_base = wrist + 0.035 * arm + 0.03 * _FORWARD + 0.035 * thumb_dir
+    thumb_tip = thumb_base + 0.05 * thumb_dir
+    bones.append(("thumb1", "hand", hand_tail, thumb_base, _FORWARD))
+    bones.append(("thumb2", "thumb1", thumb_base, thumb_base + 0.03 * thumb_dir, _FORWARD))
+    parts.append((_RoundCone(wrist + 0.03 * arm + 0.012 * _FORWARD, thumb_tip, 0.02, 0.0145), 0.015))
+    return bones, parts
+
+
+def _left_leg(hips_tail: np.ndarray):
+    """Pelvis, thigh, shin (6 degrees out from vertical), foot and toe, with the thigh, shin,
+    calf and foot; bones and parts as :func:`_humanoid_design`'s, unsuffixed."""
+    hip_joint = np.array([0.09, 0.9, 0.0])
+    leg = np.array([math.sin(math.radians(6.0)), -math.cos(math.radians(6.0)), 0.0])
+    knee = hip_joint + 0.42 * leg
+    ankle = knee + 0.40 * leg
+    ball = np.array([ankle[0], 0.03, 0.125])
+    toe_tip = np.array([ankle[0], 0.028, 0.185])
+    bones = [
+        ("pelvis", "hips", hips_tail, hip_joint, _FORWARD),
+        ("thigh", "pelvis", hip_joint, knee, _FORWARD),
+        ("shin", "thigh", knee, ankle, _FORWARD),
+        ("foot", "shin", ankle, ball, _UP),
+        ("toe", "foot", ball, toe_tip, _UP),
+    ]
+    parts = [
+        (_RoundCone(hip_joint + (0.0, 0.02, 0.0), knee, 0.078, 0.052), 0.06),
+        (_RoundCone(knee, ankle, 0.052, 0.036), 0.03),
+        (_Ellipsoid(knee + 0.13 * leg + (0.0, 0.0, -0.018), (0.05, 0.11, 0.05)), 0.04),
+        (_RoundCone(np.array([ankle[0], 0.04, -0.03]), np.array([ankle[0], 0.026, 0.19]), 0.04, 0.026), 0.035),
+    ]
     return bones, parts
 
 
