@@ -326,6 +326,10 @@ class CameraControls(Observable):
         )
 
 
+_LABEL_STYLE = {"description_width": "110px"}
+"""The binding controls' label column."""
+
+
 class BindingControls(Observable):
     """Binding options (method, falloff exponent, bones per vertex) and display options.
 
@@ -378,53 +382,8 @@ class BindingControls(Observable):
         if not names:
             raise ValueError("bone_names: needs at least one bone")
         mode, bone = _split_color(color, names)
-        style = {"description_width": "110px"}
-        self.method = w.Dropdown(
-            options=[("distance (thesis)", "distance"), ("distance along the body", "geodesic"), ("bone heat", "heat")],
-            value=check_choice(method, "method", BIND_METHODS),
-            description="weights from",
-            style=style,
-            layout=w.Layout(width="330px"),
-        )
-        self.exponent = w.FloatLogSlider(
-            value=float(exponent),
-            base=2.0,
-            min=-2.0,
-            max=3.0,
-            step=0.25,
-            description="falloff exponent",
-            continuous_update=True,
-            readout_format=".3g",
-            style=style,
-            layout=w.Layout(width="330px"),
-        )
-        self.bones_per_vertex = w.ToggleButtons(
-            options=[("1", 1), ("2", 2), ("3", 3), ("4", 4)],
-            value=int(bones_per_vertex),
-            description="bones/vertex",
-            style={"description_width": "110px", "button_width": "40px"},
-        )
-        self.color = w.Dropdown(
-            options=[("influence zones", "influence"), ("one bone's weight", "weight"), ("plain", "plain")],
-            value=mode,
-            description="colour",
-            style=style,
-            layout=w.Layout(width="330px"),
-        )
-        self.weight_bone = w.Dropdown(
-            options=names,
-            value=bone,
-            description="weight of",
-            style=style,
-            disabled=mode != "weight",
-            layout=w.Layout(width="330px"),
-        )
-        self.wireframe = w.Checkbox(
-            value=bool(wireframe), description="wireframe", indent=False, layout=w.Layout(width="110px")
-        )
-        self.show_bones = w.Checkbox(
-            value=bool(show_bones), description="skeleton", indent=False, layout=w.Layout(width="110px")
-        )
+        self._add_weight_widgets(method, exponent, bones_per_vertex)
+        self._add_display_widgets(names, mode, bone, wireframe, show_bones)
         self.exponent.add_class("skinlab-exponent")
         self.exponent.disabled = method == "heat"
         self.method.observe(self._method_changed, names="value")
@@ -441,6 +400,58 @@ class BindingControls(Observable):
                 self.weight_bone,
                 w.HBox([self.wireframe, self.show_bones]),
             ]
+        )
+
+    def _add_weight_widgets(self, method: str, exponent: float, bones_per_vertex: int) -> None:
+        """The binding's own options: :attr:`method`, :attr:`exponent` and :attr:`bones_per_vertex`."""
+        self.method = w.Dropdown(
+            options=[("distance (thesis)", "distance"), ("distance along the body", "geodesic"), ("bone heat", "heat")],
+            value=check_choice(method, "method", BIND_METHODS),
+            description="weights from",
+            style=_LABEL_STYLE,
+            layout=w.Layout(width="330px"),
+        )
+        self.exponent = w.FloatLogSlider(
+            value=float(exponent),
+            base=2.0,
+            min=-2.0,
+            max=3.0,
+            step=0.25,
+            description="falloff exponent",
+            continuous_update=True,
+            readout_format=".3g",
+            style=_LABEL_STYLE,
+            layout=w.Layout(width="330px"),
+        )
+        self.bones_per_vertex = w.ToggleButtons(
+            options=[("1", 1), ("2", 2), ("3", 3), ("4", 4)],
+            value=int(bones_per_vertex),
+            description="bones/vertex",
+            style={**_LABEL_STYLE, "button_width": "40px"},
+        )
+
+    def _add_display_widgets(self, names: tuple, mode: str, bone: str, wireframe: bool, show_bones: bool) -> None:
+        """How the bound mesh is shown: :attr:`color`, :attr:`weight_bone`, :attr:`wireframe`, :attr:`show_bones`."""
+        self.color = w.Dropdown(
+            options=[("influence zones", "influence"), ("one bone's weight", "weight"), ("plain", "plain")],
+            value=mode,
+            description="colour",
+            style=_LABEL_STYLE,
+            layout=w.Layout(width="330px"),
+        )
+        self.weight_bone = w.Dropdown(
+            options=names,
+            value=bone,
+            description="weight of",
+            style=_LABEL_STYLE,
+            disabled=mode != "weight",
+            layout=w.Layout(width="330px"),
+        )
+        self.wireframe = w.Checkbox(
+            value=bool(wireframe), description="wireframe", indent=False, layout=w.Layout(width="110px")
+        )
+        self.show_bones = w.Checkbox(
+            value=bool(show_bones), description="skeleton", indent=False, layout=w.Layout(width="110px")
         )
 
     def _method_changed(self, change) -> None:
