@@ -1,4 +1,8 @@
-"""The glTF reader and writer stay small rooms: no function over 60 lines of code or McCabe 15."""
+"""Small rooms: no function of skinlab is over 60 lines of code or McCabe 15.
+
+Lines of code are a function's lines that are neither blank, a comment, nor its docstring;
+McCabe's number is counted as ruff's C901 counts it (``ruff check`` enforces the same limit).
+"""
 
 import ast
 import textwrap
@@ -6,9 +10,9 @@ from pathlib import Path
 
 import pytest
 
-import skinlab.formats.gltf
+import skinlab
 
-PACKAGE = Path(skinlab.formats.gltf.__file__).parent
+PACKAGE = Path(skinlab.__file__).parent
 MAX_LINES = 60
 MAX_COMPLEXITY = 15
 _BRANCHES = (ast.If, ast.For, ast.AsyncFor, ast.While, ast.ExceptHandler, ast.match_case)
@@ -42,11 +46,21 @@ def _code_lines(function: ast.AST, lines: list) -> int:
 
 
 def _functions(source: str):
+    """``(qualified name, lines of code, McCabe)`` of every function and method in ``source``."""
     tree = ast.parse(source)
     lines = source.splitlines()
-    for node in ast.walk(tree):
-        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
-            yield node.name, _code_lines(node, lines), _complexity(node)
+
+    def visit(node, prefix):
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                yield prefix + child.name, _code_lines(child, lines), _complexity(child)
+                yield from visit(child, f"{prefix}{child.name}.")
+            elif isinstance(child, ast.ClassDef):
+                yield from visit(child, f"{prefix}{child.name}.")
+            else:
+                yield from visit(child, prefix)
+
+    yield from visit(tree, "")
 
 
 def test_the_measures_count_what_they_say():
@@ -72,7 +86,24 @@ def test_the_measures_count_what_they_say():
     assert (name, lines, complexity) == ("f", 10, 1 + 4)  # if, for, except, while
 
 
-@pytest.mark.parametrize("module", sorted(PACKAGE.glob("*.py")), ids=lambda path: path.name)
+def test_functions_are_named_by_their_class_and_enclosing_function():
+    source = textwrap.dedent(
+        """
+        class A:
+            def m(self):
+                def inner():
+                    pass
+        def g():
+            pass
+        """
+    )
+    assert [name for name, _, _ in _functions(source)] == ["A.m", "A.m.inner", "g"]
+
+
+MODULES = sorted(PACKAGE.rglob("*.py"))
+
+
+@pytest.mark.parametrize("module", MODULES, ids=lambda path: path.relative_to(PACKAGE).as_posix())
 def test_no_function_is_over_60_lines_of_code_or_mccabe_15(module):
     too_big = [
         (name, lines, complexity)
