@@ -1,8 +1,9 @@
 """nbgrader grades the course with the notebooks' own checkers (``make assignments``, tools/assignments.py).
 
-The whole course is converted once per session. The released stubs are compared with the course
-notebooks' own exercise cells (the tool's input, read here without the tool), and one nbgrader
-``autograde`` run, in this process, grades two students for every notebook: one hands in the
+The whole course is converted and graded once per session, in a child process that starts when
+collection ends (tests/background.py), so that its kernels overlap the unit tests. The released
+stubs are compared with the course notebooks' own exercise cells (the tool's input, read here
+without the tool), and one nbgrader ``autograde`` run grades two students for every notebook: one hands in the
 released notebooks completed as a student would (every stub replaced by the solution, the
 predicted values written), the other the blank release. Every graded cell must give the first
 full marks and the second zero, the blank one because its checker reports the stub "not
@@ -21,12 +22,17 @@ from __future__ import annotations
 import ast
 import importlib.util
 import json
+import shutil
+import subprocess
+import sys
+import tempfile
 import time
 from pathlib import Path
 
 import nbformat
 import pytest
 
+import background
 from notebook_client import needed_cells
 from skinlab.course.registry import EXERCISES
 
@@ -70,12 +76,49 @@ def _graded(path: Path, kind: str) -> dict[str, str]:
     }
 
 
-@pytest.fixture(scope="module")
-def course(tmp_path_factory):
-    """An nbgrader course directory holding every notebook of the course as an assignment."""
-    folder = tmp_path_factory.mktemp("course")
-    assert assignments.make_assignments(folder) == NAMES
+GRADE = """
+import sys
+from pathlib import Path
+
+sys.path[:0] = sys.argv[2:]
+import test_assignments
+
+test_assignments.grade_course(Path(sys.argv[1]))
+"""
+"""The child process's script: tests/ and tools/ on its path, then :func:`grade_course`."""
+
+
+def grade_course(folder: Path) -> None:
+    """Write the nbgrader course to ``folder``, grade both students, and save ``folder/grades.json``.
+
+    The JSON holds the assignments written (``names``) and the grades (see :func:`_autograde`).
+    """
+    names = assignments.make_assignments(folder)
+    graded = _autograde(folder)
+    (folder / "grades.json").write_text(json.dumps({"names": names, "grades": graded}))
+
+
+@background.early("graded_course")
+def _graded_course() -> Path:
+    """:func:`grade_course` in a child process (warnings are errors, as here) into a new folder.
+
+    It starts in the background when collection ends: its 22 kernels then overlap the unit tests.
+    """
+    folder = Path(tempfile.mkdtemp(prefix="skinlab-course-"))
+    command = [sys.executable, "-W", "error", "-c", GRADE, str(folder), str(ROOT / "tests"), str(ROOT / "tools")]
+    done = subprocess.run(command, cwd=ROOT, capture_output=True, text=True)
+    if done.returncode:
+        raise RuntimeError(f"grading the course failed:\n{done.stdout[-3000:]}\n{done.stderr[-6000:]}")
     return folder
+
+
+@pytest.fixture(scope="module")
+def course():
+    """An nbgrader course directory holding every notebook of the course as an assignment, graded."""
+    folder = background.result("graded_course")
+    assert json.loads((folder / "grades.json").read_text())["names"] == NAMES
+    yield folder
+    shutil.rmtree(folder)
 
 
 def test_every_notebook_has_exercises():
@@ -160,6 +203,15 @@ def _nbgrader_cell(cell) -> bool:
 
 @pytest.fixture(scope="module")
 def grades(course):
+    """The grades of :func:`_autograde`: student -> notebook -> cells, score, max score, seconds."""
+    graded = json.loads((course / "grades.json").read_text())["grades"]
+    for notebooks in graded.values():
+        for result in notebooks.values():
+            result["cells"] = {grade_id: tuple(grade) for grade_id, grade in result["cells"].items()}
+    return graded
+
+
+def _autograde(course: Path) -> dict:
     """One autograde run over the completed and the blank copy of every notebook, cut to what grading needs."""
     submissions = {"completed": {}, "blank": {}}
     for student in submissions:
