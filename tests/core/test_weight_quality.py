@@ -143,3 +143,12 @@ def test_the_old_module_gives_the_humanoid_parts_from_models():
     assert old.LEAKS == HUMANOID_PARTS.leaks and old.JOINTS == HUMANOID_PARTS.joints
     with pytest.raises(AttributeError, match="FINGERS_X"):
         old.FINGERS_X  # noqa: B018
+
+
+def test_a_report_without_parts_warns_and_measures_the_humanoids_parts():
+    mesh, skeleton = models.humanoid(3000)
+    with pytest.warns(DeprecationWarning, match="pass parts=skinlab.models.HUMANOID_PARTS"):
+        old = wq.weight_report(mesh, skeleton, ("distance",), bends=(45.0,), twists=(90.0,))
+    new = wq.weight_report(mesh, skeleton, ("distance",), bends=(45.0,), twists=(90.0,), parts=models.HUMANOID_PARTS)
+    assert old.leaks.keys() == new.leaks.keys() and old.joints.keys() == new.joints.keys()
+    assert all(old.leaks[key] == new.leaks[key] for key in new.leaks)

@@ -21,7 +21,9 @@ notebook 04 quote (``skinlab weights`` prints it for the humanoid).
 
 from __future__ import annotations
 
+import importlib
 import time
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -310,7 +312,7 @@ def weight_report(
     twists=(45.0, 90.0, 135.0, 180.0),
     progress=None,
     *,
-    parts: BodyParts,
+    parts: BodyParts | None = None,
 ) -> WeightReport:
     """Leakage, joint quality and smoothness for each method, on the parts of a body.
 
@@ -331,12 +333,16 @@ def weight_report(
         Passed on to :func:`skinlab.bind`.
     parts : BodyParts
         The body's parts, leaks and joints; :data:`skinlab.models.HUMANOID_PARTS` for
-        :func:`skinlab.models.humanoid`.
+        :func:`skinlab.models.humanoid`. Left out, it is the humanoid's, with a
+        ``DeprecationWarning``: the call without it works for one release (core no longer knows
+        the humanoid).
 
     Returns
     -------
     WeightReport
     """
+    if parts is None:
+        parts = _humanoid_parts()
     check_instance(parts, "parts", BodyParts, hint="e.g. skinlab.models.HUMANOID_PARTS")
     methods = tuple(check_choice(m, "methods", BIND_METHODS) for m in methods)
     seconds, bindings = {}, {}
@@ -367,3 +373,13 @@ def weight_report(
         tuple(map(float, twists)),
         parts.name,
     )
+
+
+def _humanoid_parts() -> BodyParts:
+    """The humanoid's parts for a :func:`weight_report` called without ``parts`` (one release)."""
+    warnings.warn(
+        "weight_report without parts= is deprecated: pass parts=skinlab.models.HUMANOID_PARTS",
+        DeprecationWarning,
+        stacklevel=3,
+    )
+    return importlib.import_module("skinlab.models").HUMANOID_PARTS
