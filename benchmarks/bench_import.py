@@ -9,12 +9,18 @@ so a spell of load on the shared machine slows a round's statements alike); a ro
 wall time over the rounds and the median of the per-round ratios to the floor,
 ``import numpy, scipy.sparse``. The last line is the verdict on the target.
 
+The interpreters may write and read the bytecode cache (``PYTHONDONTWRITEBYTECODE`` is dropped
+from their environment) and one untimed round goes first, so skinlab's modules load from
+``__pycache__`` as numpy's and scipy's do from their install, and as they do for anyone after
+the first import; with the variable set, compiling skinlab's sources every time doubled its cost.
+
 Run: ``.venv/bin/python benchmarks/bench_import.py``.
 """
 
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -39,6 +45,9 @@ STATEMENTS = {
 
 HEAVY = ("ipywidgets", "pythreejs", "matplotlib", "moderngl")
 
+_ENV = {key: value for key, value in os.environ.items() if key != "PYTHONDONTWRITEBYTECODE"}
+"""The interpreters' environment: the bytecode cache on, as it is by default."""
+
 
 def fresh_run(statement: str) -> tuple[float, list[str]]:
     """Wall ms of ``statement`` in a fresh interpreter, and the heavy packages it loaded."""
@@ -49,7 +58,7 @@ def fresh_run(statement: str) -> tuple[float, list[str]]:
         "elapsed = time.perf_counter() - start\n"
         f"print(json.dumps([elapsed, [m for m in {HEAVY!r} if m in sys.modules]]))\n"
     )
-    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True).stdout
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True, env=_ENV).stdout
     elapsed, loaded = json.loads(out)
     return elapsed * 1e3, loaded
 
@@ -57,6 +66,8 @@ def fresh_run(statement: str) -> tuple[float, list[str]]:
 def measure(statements: dict = STATEMENTS, runs: int = RUNS) -> dict:
     """``{name: (median ms, median ratio to the floor, heavy packages loaded)}`` over ``runs``
     rounds of every statement in a fresh interpreter; ``statements`` must hold :data:`FLOOR`."""
+    for statement in statements.values():
+        fresh_run(statement)
     times = np.empty((runs, len(statements)))
     loaded = {}
     for r in range(runs):

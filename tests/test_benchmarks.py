@@ -156,8 +156,9 @@ def test_import_bench_takes_ratios_within_rounds_and_gives_a_verdict(monkeypatch
         import bench_import
     finally:
         sys.path.remove(str(BENCHMARKS))
-    # the machine twice as slow in the second round: the per-round ratios are 1.3 and 1.5
-    durations = iter([10.0, 13.0, 20.0, 30.0])
+    # an untimed warm-up round (99 ms each, left out), then the machine twice as slow in the second
+    # round: the per-round ratios are 1.3 and 1.5
+    durations = iter([99.0, 99.0, 10.0, 13.0, 20.0, 30.0])
     monkeypatch.setattr(bench_import, "fresh_run", lambda statement: (next(durations), []))
     statements = {bench_import.FLOOR: "import numpy, scipy.sparse", "import skinlab": "import skinlab"}
     rows = bench_import.measure(statements, runs=2)

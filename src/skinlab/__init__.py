@@ -14,7 +14,7 @@ import importlib
 
 from skinlab import models
 from skinlab._version import __version__
-from skinlab.core import animation, artifacts, complex2d, ik, quaternion
+from skinlab.core import animation, complex2d, ik, quaternion
 from skinlab.core import dual_quaternion as dqs
 from skinlab.core.animation import SkeletonAnimation, helix_twist
 from skinlab.core.binding import BIND_METHODS, Binding, bind, point_segment_distance
@@ -25,7 +25,6 @@ from skinlab.core.rig import Rig
 from skinlab.core.skeleton import Pose, Skeleton
 from skinlab.core.skinning import SKINNING_METHODS, skin, skin_dqs, skin_dqs_reference, skin_reference
 from skinlab.core.tracks import Track
-from skinlab.core.weights import quality as weight_quality
 from skinlab.formats import load, save
 from skinlab.formats.bvh import load_bvh, save_bvh
 from skinlab.formats.gltf import load_gltf, save_gltf
@@ -44,6 +43,8 @@ _LAZY_NAMES = {
 """Public names loaded on first access, with the module that defines each."""
 
 _LAZY_MODULES = {
+    "artifacts": "skinlab.core.artifacts",
+    "weight_quality": "skinlab.core.weights.quality",
     "core": "skinlab.core",
     "formats": "skinlab.formats",
     "render": "skinlab.render",

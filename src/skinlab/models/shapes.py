@@ -28,7 +28,7 @@ from skinlab.core.mesh import Mesh
 from skinlab.core.skeleton import Skeleton
 from skinlab.core.validation import check_int, check_real
 from skinlab.core.weights import point_segment_distance
-from skinlab.core.weights.quality import BodyParts
+from skinlab.core.weights.parts import BodyParts
 from skinlab.models._isosurface import decimate, marching_tetrahedra, neighbour_mean, vertex_adjacency
 
 __all__ = ["tube", "humanoid", "helix", "HUMANOID_SIDES", "HUMANOID_FINGERS", "HUMANOID_PARTS"]
