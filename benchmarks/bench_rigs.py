@@ -3,9 +3,10 @@
 Run: ``make bench`` or ``.venv/bin/python benchmarks/bench_rigs.py``.
 
 - Loading the embedded Fox ``.gltf`` and skinning it, against ``json.load`` plus
-  ``base64.b64decode`` of the same file (target: within 4x; the reader split into
-  ``formats/gltf/`` gave up the per-view accessor blocks that held it within 3x, about a fifth of
-  the time, for code a student can read); beside it the same parsing with the libraries
+  ``base64.b64decode`` of the same file (target: within 3x, issue 11's; since the reader was split
+  into ``formats/gltf/`` for code a student can read, it gave up the per-view accessor blocks that
+  held it there, and it reads about 4x: the verdict says OVER until the animations' accessors are
+  read as fast again); beside it the same parsing with the libraries
   ``load_gltf`` parses with (``orjson``, ``pybase64``), which take under a third of that time.
 - Loading a 4,000-frame BVH (the CMU clip's header and its 16 frames repeated with noise),
   against ``numpy.loadtxt`` on its MOTION block, the two timed in alternation (target: within 2x).
@@ -79,7 +80,7 @@ def bench_gltf() -> None:
         f"   ratio {ratios[4]:5.2f}"
     )
     print("          (ratios: medians over 41 rounds of one run of each task, each over the round's baseline)")
-    print(f"          target <= 4x: {verdict(ratio, 4.0)}")
+    print(f"          target <= 3x: {verdict(ratio, 3.0)}")
 
 
 def array_floor(path: Path):
