@@ -352,10 +352,8 @@ def test_python_dash_m_and_the_console_script(tmp_path):
         check=False,
     )
     assert bad.returncode == 2
-    assert (
-        "--model: expected one of humanoid, tube, helix or a .gltf, .glb, .bvh or skeleton .json file, got 'blob'"
-        in bad.stderr
-    )
+    assert bad.stderr.startswith("skinlab render: error: --model: expected one of humanoid, tube, helix, a sample (fox")
+    assert bad.stderr.endswith("got 'blob'\n") and bad.stderr.count("\n") == 1
 
 
 # ---------------------------------------------------------------------------- errors
@@ -368,19 +366,19 @@ def _bad_files(tmp_path):
 @pytest.mark.parametrize(
     "arguments, message",
     [
-        (["render", "--model", "blob"], "--model: expected one of humanoid, tube, helix or a .gltf"),
+        (["render", "--model", "blob"], "--model: expected one of humanoid, tube, helix, a sample (fox, "),
         (["render", "--model", "{missing_rig}"], "--model: no such file"),
         (["render", "--model", "{fox}", "--animation", "Dance"], "has no animation 'Dance'; it has Survey, Walk, Run"),
-        (["render", "--model", "{fox}", "--time", "1"], "--time needs --animation NAME for a glTF model"),
-        (["render", "--model", "{cmu}", "--animation", "walk"], "a BVH file has one motion"),
+        (["render", "--model", "{fox}", "--time", "1"], "--time needs --animation NAME; 'Fox.glb' has Survey, Walk, Run"),
+        (["render", "--model", "{cmu}", "--animation", "walk"], "plays the one motion of its BVH file"),
         (["render", "--model", "{broken_rig}"], "cannot read"),
         (["convert", "{cmu}", "{tmp}/x.glb"], "--model is required for a BVH input"),
-        (["convert", "{cmu}", "{tmp}/x.obj", "--model", "humanoid"], "OUT: rig: an OBJ file holds a mesh only"),
+        (["convert", "{cmu}", "{tmp}/x.obj", "--model", "humanoid"], "OUT: a converted rig is written as glTF"),
         (["convert", "{cmu}", "{tmp}/x.fbx", "--model", "humanoid"], "OUT: path: unknown file suffix '.fbx'"),
         (["convert", "{broken}", "{tmp}/x.glb"], "IN: cannot read"),
-        (["render", "--model", "{fox}", "--pose", "{cmu}"], "apply to the built-in models only"),
+        (["render", "--model", "{fox}", "--pose", "{cmu}"], "has other bones than the Fox.glb's"),
         (["render", "--animation", "{cmu}"], "animates other bones than the humanoid's"),
-        (["convert", "{fox}", "{tmp}/x.glb", "--motion", "{cmu}"], "share no bone names; give --names MAP.json"),
+        (["convert", "{fox}", "{tmp}/x.glb", "--motion", "{cmu}"], "give --names MAP.json or one of cmu, mixamo;"),
         (["convert", "{fox}", "{tmp}/x.glb", "--model", "tube"], "--model applies to a BVH input"),
         (["render", "--model", "tube", "--vertices", "900"], "--vertices applies to --model humanoid only"),
         (["render", "--vertices", "12"], "target_vertices"),
@@ -399,7 +397,7 @@ def _bad_files(tmp_path):
         (["render", "--samples", "-1"], "--samples"),
         (["render", "--out", "{missing_folder}"], "does not exist"),
         (["render", "--out", "{wrong_suffix}"], "expected a file ending in"),
-        (["render"], "--out FILE.png is required"),
+        (["render"], "the following arguments are required: --out"),
         (["figures"], "--out DIR is required"),
         (["figures", "--out", "{tmp}", "--only", "nope"], "no figures called nope"),
         (["figures", "--out", "{tmp}", "--format", "gif"], "--format"),
@@ -425,8 +423,9 @@ def test_bad_arguments_exit_with_a_message(tmp_path, capsys, arguments, message)
         "broken_rig": broken.with_suffix(".gltf"),
     }
     broken.with_suffix(".gltf").write_text("{ not json")
+    names["tmp"].mkdir()
     arguments = [a.format(**names) for a in arguments]
-    if "--out" not in arguments and arguments[0] == "render" and message != "--out FILE.png is required":
+    if "--out" not in arguments and arguments[0] == "render" and "required: --out" not in message:
         arguments += ["--out", str(tmp_path / "x.png")]
     with pytest.raises(SystemExit) as exit_info:
         main(arguments)
@@ -455,7 +454,8 @@ class _Terminal(io.StringIO):
 
 def test_progress_bar_lines_in_a_log():
     stream = io.StringIO()
-    bar = ProgressBar(4, stream=stream, width=8)
+    with pytest.warns(DeprecationWarning, match="use tqdm"):
+        bar = ProgressBar(4, stream=stream, width=8)
     for name in "abcd":
         bar.start(name)
         bar.advance(name, "0.1 s")
@@ -471,7 +471,8 @@ def test_progress_bar_lines_in_a_log():
 
 def test_progress_bar_redraws_one_line_on_a_terminal():
     stream = _Terminal()
-    bar = ProgressBar(2, stream=stream, width=4)
+    with pytest.warns(DeprecationWarning, match="use tqdm"):
+        bar = ProgressBar(2, stream=stream, width=4)
     bar.start("first")
     bar.advance("first")
     bar.advance("second")

@@ -9,7 +9,7 @@ import platform
 import sys
 from pathlib import Path
 
-__all__ = ["report", "gl_info", "widget_extensions", "add_parser", "run"]
+__all__ = ["report", "gl_info", "widget_extensions", "optional_parts", "failures", "add_parser", "run"]
 
 _PACKAGES = (
     "skinlab",
@@ -24,6 +24,11 @@ _PACKAGES = (
     "jupyterlab",
     "ipykernel",
 )
+_REQUIRED = ("numpy", "scipy", "matplotlib", "moderngl", "pillow", "ipywidgets", "pythreejs")
+"""The packages of :data:`_PACKAGES` without which skinlab cannot work: a missing one is a failure."""
+_OPTIONAL = {"embreex": "embreex", "robust_laplacian": "robust-laplacian", "DracoPy": "DracoPy"}
+"""Optional module -> its pip package, for :func:`optional_parts`."""
+_OPTIONAL_USERS = {"DracoPy": "Draco-compressed glTF files (pip install skinlab[draco])"}
 _EXTENSIONS = {"@jupyter-widgets/jupyterlab-manager": "ipywidgets", "jupyter-threejs": "pythreejs"}
 
 
@@ -78,16 +83,50 @@ def widget_extensions() -> dict:
     return status
 
 
-def report() -> str:
-    """The full doctor report as text."""
+def optional_parts() -> dict:
+    """Which optional parts are here, and what needs each.
+
+    Returns
+    -------
+    dict
+        Part -> ``(present, text)``: embreex, robust-laplacian (the weight methods whose
+        ``requires`` name them, :data:`skinlab.core.weights.WEIGHT_METHODS`), DracoPy (Draco
+        glTF files) with their versions, and ``MP4 encoder``
+        (:func:`skinlab.render.media.encoder_status`).
+    """
+    import importlib.util
+
+    from skinlab.core.weights import WEIGHT_METHODS
+    from skinlab.render.media import encoder_status, mp4_encoder
+
+    parts = {}
+    for module, package in _OPTIONAL.items():
+        methods = [f'bind(method="{m.name}")' for m in WEIGHT_METHODS.values() if module in m.requires]
+        users = _OPTIONAL_USERS.get(module) or ", ".join(methods) or "nothing"
+        present = importlib.util.find_spec(module) is not None
+        state = _version(package) if present else "not installed"
+        parts[package] = (present, f"{state}: for {users}")
+    parts["MP4 encoder"] = (mp4_encoder() is not None, encoder_status())
+    return parts
+
+
+def failures(gl: dict, versions: dict) -> list:
+    """What fails: OpenGL (``gl``, :func:`gl_info`) and the required packages missing from ``versions``."""
+    found = [] if gl["ok"] else [f"OpenGL: {gl['error']}"]
+    return found + [f"{name} is not installed" for name in _REQUIRED if versions[name] == "not installed"]
+
+
+def _report(gl: dict, versions: dict) -> str:
     lines = ["skinlab doctor", "", f"python      {sys.version.split()[0]} ({platform.platform()})"]
-    lines += [f"{name:<11} {_version(name)}" for name in _PACKAGES]
+    lines += [f"{name:<11} {version}" for name, version in versions.items()]
     lines.append("")
-    gl = gl_info()
     if gl["ok"]:
         lines.append(f"OpenGL      ok: {gl['renderer']} | {gl['version']}")
     else:
         lines += [f"OpenGL      FAILED: {gl['error']}", f"            fix: {gl['help']}"]
+    lines.append("")
+    for name, (present, text) in optional_parts().items():
+        lines.append(f"optional    {name}: {'present' if present else 'absent'}, {text}")
     lines.append("")
     for name, state in widget_extensions().items():
         advice = ""
@@ -101,19 +140,28 @@ def report() -> str:
         "Black frames in widgets: skinlab renders on its own GL thread; update skinlab if you see them.",
         "Widgets not showing: restart JupyterLab after installing, and check the extensions above.",
     ]
+    problems = failures(gl, versions)
+    lines += ["", f"FAILED: {'; '.join(problems)}" if problems else "All required parts work."]
     return "\n".join(lines)
+
+
+def report() -> str:
+    """The full doctor report as text, ending with what failed (or that nothing did)."""
+    return _report(gl_info(), {name: _version(name) for name in _PACKAGES})
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
     """Register ``doctor`` with ``subparsers``; return its parser."""
     return subparsers.add_parser(
         "doctor",
-        help="check the installation (versions, OpenGL, widget extensions)",
-        description="Print versions, the OpenGL renderer and the widget extensions' state.",
+        help="check the installation (versions, OpenGL, optional parts, widget extensions)",
+        description="Print versions, the OpenGL renderer, the optional parts (embreex, robust-laplacian, the MP4 "
+        "encoder, DracoPy) and the widget extensions' state. Exit status 1 when OpenGL or a required package fails.",
     )
 
 
 def run(args) -> int:
-    """Print :func:`report`."""
-    print(report())
-    return 0
+    """Print the report; exit status 1 when OpenGL or a required package fails (:func:`failures`)."""
+    gl, versions = gl_info(), {name: _version(name) for name in _PACKAGES}
+    print(_report(gl, versions))
+    return 1 if failures(gl, versions) else 0

@@ -8,7 +8,7 @@ import textwrap
 import time
 from pathlib import Path
 
-from skinlab.cli._shared import ProgressBar, comma_list
+from skinlab.cli._shared import comma_list, progress_bar
 
 __all__ = ["add_parser", "run"]
 
@@ -82,19 +82,19 @@ def run(args) -> int:
     if args.list:
         return _list(registry)
     formats, names = _checked(args, args.command_parser, registry)
-    progress = ProgressBar(len(names))
     written, failed = {}, {}
-    for name in names:
-        progress.start(name)
-        started = time.perf_counter()
-        try:
-            written[name] = export(registry[name].function(), args.out / name, formats, args.dpi)
-        except Exception as exc:  # report and keep going: one broken figure must not cost the others
-            failed[name] = f"{type(exc).__name__}: {exc}"
-            progress.advance(name, "FAILED")
-        else:
-            progress.advance(name, f"{time.perf_counter() - started:.1f} s")
-    progress.close()
+    with progress_bar("figures", total=len(names), unit="figure", transient=False) as progress:
+        for name in names:
+            progress.set_postfix_str(name)
+            started = time.perf_counter()
+            try:
+                written[name] = export(registry[name].function(), args.out / name, formats, args.dpi)
+            except Exception as exc:  # report and keep going: one broken figure must not cost the others
+                failed[name] = f"{type(exc).__name__}: {exc}"
+                progress.write(f"{name}: FAILED", file=sys.stderr)
+            else:
+                progress.write(f"{name}: {time.perf_counter() - started:.1f} s", file=sys.stderr)
+            progress.update(1)
     _print_index(registry, written, args.out)
     for name, error in failed.items():
         print(f"skinlab figures: error: {name} failed: {error}", file=sys.stderr)

@@ -7,14 +7,15 @@ import re
 import sys
 from pathlib import Path
 
-from skinlab.cli._shared import built_in_model, is_file_name, progress_bar, rig_file
-from skinlab.core.binding import BIND_METHODS
+from skinlab.cli._shared import add_model_arguments, check_output, finite, is_file_name, model_binding, model_rig
 from skinlab.core.skinning import SKINNING_METHODS
 
 __all__ = ["add_parser", "run"]
 
 BUILT_IN_ANIMATIONS = ("walk", "wave", "twist")
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".pdf", ".svg")
+MAX_SAMPLES = 64
+"""The largest ``--samples`` the command takes; the OpenGL driver may allow fewer (llvmpipe: 8)."""
 
 
 def _size(text: str):
@@ -27,20 +28,36 @@ def _size(text: str):
     return width, height
 
 
+EXAMPLES = """\
+examples:
+  skinlab render --model tube --animation twist --time 0.5 --method dqs --out twist.png
+  skinlab render --model fox --animation Walk --time 0.4 --bones --out fox.png
+  skinlab render --model fox --weights heat --color weight:b_Head_05 --out heat.png
+  skinlab render --model body.obj --skeleton walk.bvh --time 1.2 --out body.png
+  skinlab render --model cmu_walk --time 1.0 --out skeleton.png
+"""
+
+
+def _samples(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if not 0 <= value <= MAX_SAMPLES:
+        raise argparse.ArgumentTypeError(f"must be 0..{MAX_SAMPLES}, got {value}")
+    return value
+
+
 def add_parser(subparsers) -> argparse.ArgumentParser:
     """Register ``render`` and its options with ``subparsers``; return its parser."""
     render = subparsers.add_parser(
         "render",
         help="render one image of a model",
         description="Render a model, bound to its skeleton, in a pose, offscreen.",
+        epilog=EXAMPLES,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
-    render.add_argument(
-        "--model",
-        default="humanoid",
-        metavar="humanoid|tube|helix|FILE.gltf|FILE.glb|FILE.bvh",
-        help="a built-in model (default humanoid) or a glTF model or BVH clip",
-    )
-    render.add_argument("--vertices", type=int, help="vertices of the humanoid, 500..100000 (default 12000)")
+    add_model_arguments(render, default="humanoid")
     posing = render.add_mutually_exclusive_group()
     posing.add_argument(
         "--pose",
@@ -53,7 +70,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         metavar="walk|wave|twist|FILE.json|NAME",
         help="a built-in animation (walk, wave: humanoid; twist: any), an animation file, or a glTF model's animation",
     )
-    render.add_argument("--time", type=float, help="seconds into the animation (default 0)")
+    render.add_argument(
+        "--time", type=finite, help="seconds into the animation (default 0); a clip (.bvh) plays its own motion"
+    )
     render.add_argument(
         "--color",
         default="influence",
@@ -68,18 +87,16 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
         "with an uneven scale above a turning joint, which only the palette shader can follow)",
     )
     render.add_argument("--size", type=_size, default=(800, 600), metavar="WxH", help="image size (default 800x600)")
-    render.add_argument("--azimuth", type=float, default=20.0, help="view direction about Y in degrees")
-    render.add_argument("--elevation", type=float, default=10.0, help="view elevation in degrees")
-    render.add_argument("--samples", type=int, default=4, help="MSAA samples (default 4; 0 for none)")
+    render.add_argument("--azimuth", type=finite, default=20.0, help="view direction about Y in degrees")
+    render.add_argument("--elevation", type=finite, default=10.0, help="view elevation in degrees")
+    render.add_argument(
+        "--samples", type=_samples, default=4, help=f"MSAA samples, 0..{MAX_SAMPLES} (default 4; 0 for none)"
+    )
     render.add_argument("--wireframe", action="store_true", help="draw the triangle edges")
     render.add_argument("--bones", action="store_true", help="draw the skeleton through the mesh")
     render.add_argument(
-        "--weights",
-        choices=BIND_METHODS,
-        default="distance",
-        help="binding method: distance (the thesis's, default), geodesic (along the body) or heat (bone heat)",
+        "--out", type=Path, required=True, metavar="FILE.png", help="output image: .png (or .jpg, .pdf, .svg)"
     )
-    render.add_argument("--out", type=Path, help="output image: .png (or .jpg, .pdf, .svg)")
     return render
 
 
@@ -130,34 +147,44 @@ def _animation(args, parser, skeleton):
     return animation
 
 
-def _posed(args, parser, skeleton):
-    """A built-in model's skeleton posed by ``--pose`` or by ``--animation`` at ``--time``."""
-    if args.time is not None and args.animation is None:
-        parser.error("--time needs --animation")
+def _own_motion(args, parser, rig, skeleton) -> bool:
+    """Pose ``skeleton`` by the rig's own animation ``--animation`` (or a clip's one motion); whether it did."""
+    own, clip = rig.animations, rig.binding is None and len(rig.animations) == 1
+    time_ = 0.0 if args.time is None else args.time
+    if clip and args.animation is None:  # a BVH clip, or a mesh with a --skeleton clip: its one motion
+        rig.animation.apply(skeleton, time_, loop=False)
+        return True
+    if clip:
+        parser.error(f"--animation: {args.model!r} plays the one motion of its BVH file; give --time only")
+    if args.animation in own:
+        own[args.animation].apply(skeleton, time_, loop=False)
+        return True
+    if own and args.animation is None and args.time is not None:
+        parser.error(f"--time needs --animation NAME; {args.model!r} has {', '.join(own)}")
+    if (
+        own
+        and args.animation is not None
+        and not (args.animation in BUILT_IN_ANIMATIONS or is_file_name(args.animation))
+    ):
+        parser.error(f"--animation: {args.model!r} has no animation {args.animation!r}; it has {', '.join(own)}")
+    return False
+
+
+def _posed(args, parser, rig):
+    """A copy of the rig's skeleton posed by ``--pose``, by ``--animation`` at ``--time`` or by its own clip."""
+    skeleton = rig.skeleton.copy()
     if args.pose is not None:
+        if args.time is not None:
+            parser.error("--time needs --animation")
         return _pose_file(args, parser, skeleton)
+    if _own_motion(args, parser, rig, skeleton):
+        return skeleton
     if args.animation is None:
+        if args.time is not None:
+            parser.error("--time needs --animation")
         return skeleton
     animation = _animation(args, parser, skeleton)
-    posed = skeleton.copy()
-    animation.apply(posed, 0.0 if args.time is None else args.time)
-    return posed
-
-
-def _file_pose(args, parser, rig):
-    """A copy of ``rig``'s skeleton posed at ``--time`` by its one clip or by its animation ``--animation``."""
-    skeleton, time_ = rig.skeleton.copy(), 0.0 if args.time is None else args.time
-    if rig.binding is None and len(rig.animations) == 1:  # a clip (BVH): its one motion
-        if args.animation is not None:
-            parser.error("--animation: a BVH file has one motion; give --time only")
-        rig.animation.apply(skeleton, time_, loop=False)
-    elif args.animation is not None:
-        if args.animation not in rig.animations:
-            names = ", ".join(rig.animations) or "none"
-            parser.error(f"--animation: {args.model!r} has no animation {args.animation!r}; it has {names}")
-        rig.animations[args.animation].apply(skeleton, time_, loop=False)
-    elif args.time is not None:
-        parser.error("--time needs --animation NAME for a glTF model")
+    animation.apply(skeleton, 0.0 if args.time is None else args.time)
     return skeleton
 
 
@@ -173,99 +200,65 @@ def _color(args, parser, skeleton):
 
 
 # ----------------------------------------------------------------------- drawing
-def _check_output(args, parser) -> None:
-    if args.out is None:
-        parser.error("--out FILE.png is required")
-    if args.out.suffix.lower() not in IMAGE_SUFFIXES:
-        parser.error(f"--out: expected a file ending in {', '.join(IMAGE_SUFFIXES)}, got {str(args.out)!r}")
-    folder = args.out.parent if str(args.out.parent) else Path(".")
-    if not folder.is_dir():
-        parser.error(f"--out: folder {str(folder)!r} does not exist")
-    if args.samples < 0:
-        parser.error(f"--samples: must be >= 0, got {args.samples}")
-
-
-def _renderer(args):
+def _renderer(args, parser):
     """An offscreen Renderer of ``--size``, or None (the reason printed) where OpenGL is missing."""
     from skinlab.render.renderer import Renderer
 
     width, height = args.size
     try:
         return Renderer(width, height, samples=args.samples)
+    except ValueError as exc:  # more samples than this driver has
+        parser.error(f"--samples: {exc}")
     except RuntimeError as exc:
         print(f"skinlab render: error: {exc}", file=sys.stderr)
         return None
 
 
-def run(args) -> int:
-    """Render the image ``args`` describe and print its path; exit status 1 if OpenGL is missing."""
-    parser = args.command_parser
-    _check_output(args, parser)
-    from skinlab.core.binding import bind
-    from skinlab.render import media
-    from skinlab.render.renderer import save_figure_image
+def _draw(args, parser, renderer, binding, skeleton, color):
+    """The image of ``binding`` in the pose of ``skeleton``, framed on the posed mesh."""
+    from skinlab.core.mesh import Mesh
+    from skinlab.core.skinning import skin
 
-    if is_file_name(args.model):
-        return _render_file(args, parser)
-    mesh, skeleton = built_in_model(args, parser)
-    posed = _posed(args, parser, skeleton)
-    color = _color(args, parser, skeleton)
-    with progress_bar(f"binding ({args.weights})") as bar:
-        binding = bind(mesh, skeleton, method=args.weights, progress=bar)
-    renderer = _renderer(args)
-    if renderer is None:
-        return 1
-    with renderer:
-        camera = renderer.camera_for(binding, azimuth=args.azimuth, elevation=args.elevation)
-        image = media.render_skinned(
-            renderer,
+    pose = skeleton.forward_kinematics()
+    skinned = Mesh(skin(binding, pose, normals=False), binding.mesh.triangles)
+    camera = renderer.camera_for(skinned, azimuth=args.azimuth, elevation=args.elevation)
+    try:
+        return renderer.render(
             binding,
-            posed.forward_kinematics(),
-            method=args.method,
+            pose,
             camera=camera,
             color=color,
+            method=args.method,
             wireframe=args.wireframe,
             show_bones=args.bones,
         )
-    path = save_figure_image(image, args.out, dpi=100)
-    print(path)
-    return 0
+    except ValueError as exc:  # a method that cannot follow the rig's shear
+        parser.error(f"--method {args.method}: {exc}")
 
 
-def _render_file(args, parser) -> int:
-    """``render --model FILE``: the file's rig (or skeleton) at ``--time``."""
-    from skinlab.core.mesh import Mesh
-    from skinlab.core.skinning import skin
+def run(args) -> int:
+    """Render the image ``args`` describe and print its path; exit status 1 if OpenGL is missing."""
     from skinlab.render.renderer import save_figure_image
 
-    if args.vertices is not None or args.pose is not None or args.weights != "distance":
-        parser.error("--vertices, --pose and --weights apply to the built-in models only (a file brings its weights)")
-    rig = rig_file(args.model, parser)
-    skeleton, binding = _file_pose(args, parser, rig), rig.binding
-    args.model = Path(args.model).name
+    parser = args.command_parser
+    check_output(args.out, parser, "--out", IMAGE_SUFFIXES)
+    rig, built_in = model_rig(args, parser, args.model)
+    if not built_in:
+        args.model = Path(args.model).name
+    if rig.mesh is None and args.weights is not None:
+        parser.error(f"--weights: {args.model!r} is a skeleton without a mesh; there is nothing to bind")
+    skeleton = _posed(args, parser, rig)
     color = _color(args, parser, skeleton)
-    renderer = _renderer(args)
+    renderer = _renderer(args, parser)
     if renderer is None:
         return 1
     with renderer:
-        pose = skeleton.forward_kinematics()
-        if binding is None:
-            camera = renderer.camera_for(pose, azimuth=args.azimuth, elevation=args.elevation)
-            image = renderer.render(pose, camera=camera)
+        if rig.mesh is None:
+            pose = skeleton.forward_kinematics()
+            image = renderer.render(
+                pose, camera=renderer.camera_for(pose, azimuth=args.azimuth, elevation=args.elevation)
+            )
         else:
-            skinned = Mesh(skin(binding, pose)[0], binding.mesh.triangles)
-            camera = renderer.camera_for(skinned, azimuth=args.azimuth, elevation=args.elevation)
-            try:
-                image = renderer.render(
-                    binding,
-                    pose,
-                    camera=camera,
-                    color=color,
-                    method=args.method,
-                    wireframe=args.wireframe,
-                    show_bones=args.bones,
-                )
-            except ValueError as exc:  # a method that cannot follow the rig's shear
-                parser.error(f"--method {args.method}: {exc}")
+            image = _draw(args, parser, renderer, model_binding(args, parser, rig), skeleton, color)
     print(save_figure_image(image, args.out, dpi=100))
     return 0

@@ -12,9 +12,17 @@ so a T-pose clip drives an A-pose character (its arms first lifted onto the T, t
 clip moves them). Unmapped target bones keep their rest rotation relative to their parent. The
 root's translation follows the source root's, relative to its rest position and scaled by the
 ratio of the two skeletons' leg lengths (the root's height above the lowest joint at rest).
+
+Names are matched exactly or loosely (:func:`bone_key`, :func:`match_bone_names`): case,
+separators, namespace prefixes such as Mixamo's ``mixamorig:`` and the spellings of a side
+(``Left``/``L``/``_l``/``.L``) do not count, so ``mixamorig:LeftForeArm`` matches
+``left_fore_arm`` and ``ForeArm.L``. Maps between differently named skeletons (the CMU clips or
+Mixamo rigs onto the humanoid) are model knowledge and live in :mod:`skinlab.models.bone_maps`.
 """
 
 from __future__ import annotations
+
+import re
 
 import numpy as np
 
@@ -23,7 +31,98 @@ from skinlab.core.animation import SkeletonAnimation
 from skinlab.core.skeleton import BONE_DIRECTION, Skeleton
 from skinlab.core.validation import check_instance
 
-__all__ = ["retarget", "leg_length"]
+__all__ = ["retarget", "leg_length", "bone_key", "match_bone_names", "resolve_names"]
+
+_WORDS = re.compile(r"[A-Z]+(?=[A-Z][a-z])|[A-Z]?[a-z]+|[A-Z]+|[0-9]+")
+_SIDES = {"l": "left", "left": "left", "r": "right", "right": "right"}
+_PREFIXES = ("mixamorig", "bip01", "bip001", "def")
+
+
+def bone_key(name: str) -> str:
+    """A bone name with case, separators, namespace, rig prefix and the spelling of its side removed.
+
+    Parameters
+    ----------
+    name : str
+        A bone name, e.g. ``"mixamorig:LeftForeArm"``, ``"forearm_L"`` or ``"Armature|L_ForeArm"``.
+
+    Returns
+    -------
+    str
+        ``"<side>:<words>"``: the side (``left``, ``right`` or empty) from a word ``L``, ``Left``,
+        ``R`` or ``Right`` anywhere in the name, then the other words lower case and joined
+        (numbers without leading zeros), after the text up to the last ``:`` or ``|`` and a
+        leading ``mixamorig``, ``Bip01``, ``Bip001`` or ``DEF`` word are dropped. All three
+        examples give ``"left:forearm"``.
+    """
+    check_instance(name, "name", str)
+    words = [w.lower() for w in _WORDS.findall(re.split(r"[:|]", name)[-1])]
+    while len(words) > 1 and words[0] in _PREFIXES:
+        words = words[1:]
+    sides = [_SIDES[w] for w in words if w in _SIDES]
+    rest = [str(int(w)) if w.isdigit() else w for w in words if w not in _SIDES]
+    side = sides[0] if len(set(sides)) == 1 and rest else ""
+    if not side:
+        rest = [str(int(w)) if w.isdigit() else w for w in words]
+    return f"{side}:{''.join(rest)}"
+
+
+def _keyed(names) -> dict:
+    """key -> name for the names whose :func:`bone_key` no other name shares."""
+    keys = {}
+    for name in names:
+        keys.setdefault(bone_key(name), []).append(name)
+    return {key: found[0] for key, found in keys.items() if len(found) == 1}
+
+
+def match_bone_names(source_names, target_names) -> dict:
+    """Pair the bones of two skeletons by name: equal names first, then equal :func:`bone_key`.
+
+    Parameters
+    ----------
+    source_names, target_names : sequence of str
+        The bone names of the two skeletons.
+
+    Returns
+    -------
+    dict of str to str
+        Source name -> target name, one to one, in source order; a name whose key two bones of
+        its skeleton share is matched only exactly.
+    """
+    target_names = list(target_names)
+    exact = {name: name for name in source_names if name in target_names}
+    source_keys = _keyed(n for n in source_names if n not in exact)
+    target_keys = _keyed(n for n in target_names if n not in exact.values())
+    loose = {source_keys[k]: target_keys[k] for k in source_keys if k in target_keys}
+    return {name: exact.get(name, loose.get(name)) for name in source_names if name in exact or name in loose}
+
+
+def resolve_names(names: dict, source_names, target_names) -> dict:
+    """A bone map written for other spellings, applied to two skeletons' own names by :func:`bone_key`.
+
+    Parameters
+    ----------
+    names : dict of str to str
+        Source bone -> target bone as a map writes them (``"LeftArm": "upper_arm_l"``).
+    source_names, target_names : sequence of str
+        The skeletons' bone names (``"mixamorig:LeftArm"``, ``"upper_arm_l"``).
+
+    Returns
+    -------
+    dict of str to str
+        The entries whose both bones were found (exactly, or else by a key no other bone of the
+        skeleton shares), in the skeletons' spelling, one to one.
+    """
+    check_instance(names, "names", dict)
+    source_names, target_names = list(source_names), list(target_names)
+    source_keys, target_keys = _keyed(source_names), _keyed(target_names)
+    found = {}
+    for source, target in names.items():
+        s = source if source in source_names else source_keys.get(bone_key(source))
+        t = target if target in target_names else target_keys.get(bone_key(target))
+        if s is not None and t is not None and s not in found and t not in found.values():
+            found[s] = t
+    return found
 
 
 def leg_length(skeleton: Skeleton) -> float:

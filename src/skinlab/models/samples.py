@@ -1,7 +1,9 @@
 """Small, freely licensed rigs and motion capture shipped in ``skinlab/models/data``.
 
 :func:`sample` loads one by name (``skinlab.models.sample``, also ``skinlab.sample``);
-:data:`SAMPLES` lists them with their files. Licences and attribution:
+:data:`SAMPLES` lists them with their files (``skinlab render --model fox`` takes
+these names too). The map of the CMU clips' joints onto the humanoid, :data:`CMU_TO_HUMANOID`,
+is :mod:`skinlab.models.bone_maps`'s. Licences and attribution:
 ``skinlab/models/data/LICENSES.md`` (CC0, CC-BY 4.0, MIT, the CMU database's free licence).
 They sit in the models layer, beside the procedural models, above the file readers of
 :mod:`skinlab.formats` that load them.
@@ -14,6 +16,7 @@ from pathlib import Path
 from skinlab.core.rig import Rig
 from skinlab.core.validation import check_choice
 from skinlab.formats import load
+from skinlab.models.bone_maps import CMU_TO_HUMANOID
 
 __all__ = ["SAMPLES", "DATA", "CMU_TO_HUMANOID", "sample", "sample_path"]
 
@@ -34,32 +37,6 @@ RiggedSimple (2 joints, a node matrix, unnamed joints), SimpleSkin (2 joints, th
 skin), the first 16 frames of CMU subject 01 trial 02 (31 joints, 120 fps), three seconds of
 CMU subject 35 walking (trial 01: its T-pose frame, then every fourth captured frame, 30 fps)
 and the classic 18-joint Biovision sample."""
-
-
-CMU_TO_HUMANOID = {
-    "Hips": "hips",
-    "LowerBack": "spine",
-    "Spine1": "chest",
-    "Neck1": "neck",
-    "Head": "head",
-    "LeftShoulder": "clavicle_l",
-    "LeftArm": "upper_arm_l",
-    "LeftForeArm": "forearm_l",
-    "LeftHand": "hand_l",
-    "RightShoulder": "clavicle_r",
-    "RightArm": "upper_arm_r",
-    "RightForeArm": "forearm_r",
-    "RightHand": "hand_r",
-    "LeftUpLeg": "thigh_l",
-    "LeftLeg": "shin_l",
-    "LeftFoot": "foot_l",
-    "LeftToeBase": "toe_l",
-    "RightUpLeg": "thigh_r",
-    "RightLeg": "shin_r",
-    "RightFoot": "foot_r",
-    "RightToeBase": "toe_r",
-}
-"""CMU motion capture joint -> :func:`skinlab.models.humanoid` bone, for :func:`skinlab.retarget`."""
 
 
 def sample_path(name: str) -> Path:
