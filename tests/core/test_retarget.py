@@ -128,3 +128,18 @@ def test_bad_maps():
         retarget(animation, skeleton, skeleton, {"Hips": "Hips", "LowerBack": "Hips"})
     with pytest.raises(TypeError, match="names"):
         retarget(animation, skeleton, skeleton, [("Hips", "Hips")])
+
+
+def test_a_source_standing_on_its_root_moves_the_target_root_unscaled():
+    """A chain whose root is its lowest joint has no leg length: the root moves as the source's does."""
+    skeleton = skinlab.Skeleton()
+    skeleton.add_bone("root", length=1.0)
+    skeleton.add_bone("top", parent="root", length=1.0)
+    translations = {"root": Track([0.0, 1.0], [[0.0, 0.0, 0.0], [0.5, 0.0, 0.0]], "linear")}
+    still = {name: Track([0.0, 1.0], [Q.identity(), Q.identity()]) for name in skeleton.names}
+    animation = skinlab.SkeletonAnimation.from_tracks(skeleton.names, still, translations)
+    assert leg_length(skeleton) == 0.0
+    moved = retarget(animation, skeleton, skeleton.copy(), {"root": "root", "top": "top"})
+    posed = skeleton.copy()
+    moved.apply(posed, 1.0, loop=False)
+    np.testing.assert_allclose(posed.forward_kinematics().heads[0], [0.5, 0.0, 0.0], atol=1e-12)

@@ -11,7 +11,8 @@ directions::
 so a T-pose clip drives an A-pose character (its arms first lifted onto the T, then moved as the
 clip moves them). Unmapped target bones keep their rest rotation relative to their parent. The
 root's translation follows the source root's, relative to its rest position and scaled by the
-ratio of the two skeletons' leg lengths (the root's height above the lowest joint at rest).
+ratio of the two skeletons' leg lengths (the root's height above the lowest joint at rest; 1
+when the source's root is its lowest joint, as a chain standing on its root).
 
 Names are matched exactly or loosely (:func:`bone_key`, :func:`match_bone_names`): case,
 separators, namespace prefixes such as Mixamo's ``mixamorig:`` and the spellings of a side
@@ -35,7 +36,7 @@ __all__ = ["retarget", "leg_length", "bone_key", "match_bone_names", "resolve_na
 
 _WORDS = re.compile(r"[A-Z]+(?=[A-Z][a-z])|[A-Z]?[a-z]+|[A-Z]+|[0-9]+")
 _SIDES = {"l": "left", "left": "left", "r": "right", "right": "right"}
-_PREFIXES = ("mixamorig", "bip01", "bip001", "def")
+_PREFIX = re.compile(r"^(?i:mixamorig\d*|bip0*1|def|org|mch)(?:[\s_.\-]+|(?=[A-Z0-9]))")
 
 
 def bone_key(name: str) -> str:
@@ -52,13 +53,12 @@ def bone_key(name: str) -> str:
         ``"<side>:<words>"``: the side (``left``, ``right`` or empty) from a word ``L``, ``Left``,
         ``R`` or ``Right`` anywhere in the name, then the other words lower case and joined
         (numbers without leading zeros), after the text up to the last ``:`` or ``|`` and a
-        leading ``mixamorig``, ``Bip01``, ``Bip001`` or ``DEF`` word are dropped. All three
+        leading rig prefix (``mixamorig``, ``Bip01``, ``Bip001``, Rigify's ``DEF-``, ``ORG-``,
+        ``MCH-``) are dropped. All three
         examples give ``"left:forearm"``.
     """
     check_instance(name, "name", str)
-    words = [w.lower() for w in _WORDS.findall(re.split(r"[:|]", name)[-1])]
-    while len(words) > 1 and words[0] in _PREFIXES:
-        words = words[1:]
+    words = [w.lower() for w in _WORDS.findall(_PREFIX.sub("", re.split(r"[:|]", name)[-1]))]
     sides = [_SIDES[w] for w in words if w in _SIDES]
     rest = [str(int(w)) if w.isdigit() else w for w in words if w not in _SIDES]
     side = sides[0] if len(set(sides)) == 1 and rest else ""
@@ -188,7 +188,8 @@ def retarget(animation: SkeletonAnimation, source: Skeleton, target: Skeleton, n
             corrections[t] = quat.identity()
     source_root, target_root = source.parents.index(-1), target.parents.index(-1)
     root_moves = source.names[source_root] in animation.translated and mapped.get(target_root) == source_root
-    scale = leg_length(target) / leg_length(source) if root_moves else 1.0
+    source_legs = leg_length(source) if root_moves else 0.0
+    scale = leg_length(target) / source_legs if source_legs > 0 else 1.0
     frames = np.array([target.frame_rotation(name) for name in target.names])
     posed = source.copy()
     rotations = np.empty((animation.n_keys, target.n_bones, 4))
