@@ -1,8 +1,6 @@
 """The README's examples run as written."""
 
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -21,16 +19,60 @@ def test_python_example_runs(tmp_path, monkeypatch):
     assert (image[..., :3] < 200).any(axis=-1).mean() > 0.02
 
 
-def test_cli_examples_run(tmp_path):
-    lines = [
-        line.split("#", 1)[0].strip() for line in README.splitlines() if line.startswith(".venv/bin/skinlab render")
-    ]
-    assert lines
-    for line in lines:
-        arguments = line.split()[1:]
-        subprocess.run([sys.executable, "-m", "skinlab", *arguments], cwd=tmp_path, check=True, capture_output=True)
-    image = np.asarray(Image.open(tmp_path / "twist.png"))
-    assert image[..., :3].std() > 5
+def _cli_examples() -> list:
+    """The arguments of every ``.venv/bin/skinlab render|convert`` line of the README, comments cut."""
+    lines = [line.split("#", 1)[0].split()[1:] for line in README.splitlines() if line.startswith(".venv/bin/skinlab ")]
+    return [arguments for arguments in lines if arguments[0] in ("render", "convert")]
+
+
+def _image(path) -> np.ndarray:
+    return np.asarray(Image.open(path).convert("RGB")).astype(int)
+
+
+def _changed(a, b) -> int:
+    return int(np.count_nonzero(np.abs(a - b).sum(axis=-1) > 30))
+
+
+def _without(arguments: list, *options) -> list:
+    """``arguments`` without the ``options`` and the value after each."""
+    kept, skip = [], False
+    for argument in arguments:
+        if skip or argument in options:
+            skip = not skip
+            continue
+        kept.append(argument)
+    return kept
+
+
+def test_cli_examples_render_what_they_say(tmp_path, monkeypatch, capsys):
+    """Every README example runs and shows what it says: a pose that is not the rest pose, a rebinding
+    that changes the weights, a clip retargeted onto the humanoid."""
+    import skinlab
+    from skinlab.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    mesh, skeleton = skinlab.models.tube()  # the "body.obj" and "body.bvh" of the example
+    skinlab.save(tmp_path / "body.obj", mesh)
+    skinlab.save(tmp_path / "body.bvh", (skeleton, skinlab.helix_twist(skeleton)))
+    examples = _cli_examples()
+    assert {a[0] for a in examples} == {"render", "convert"}
+    for arguments in examples:
+        if arguments[0] == "convert":
+            assert main(arguments) == 0, arguments
+            rig = skinlab.load(arguments[2])
+            assert rig.skeleton.n_bones == 43 and len(rig.animations) == 1
+            continue
+        small = ["--size", "96x72"]  # the examples' own size would only cost time
+        assert main([*arguments, *small]) == 0, arguments
+        image = _image(arguments[arguments.index("--out") + 1])
+        assert image.std() > 5, arguments
+        if "--time" in arguments:  # the pose shows: the image is not the rest pose's
+            assert main([*_without(arguments, "--time", "--animation", "--out"), *small, "--out", "rest.png"]) == 0
+            assert _changed(image, _image("rest.png")) > 50, arguments
+        if "--weights" in arguments:  # the rebinding shows: other weights than the file's
+            assert main([*_without(arguments, "--weights", "--out"), *small, "--out", "own.png"]) == 0
+            assert _changed(image, _image("own.png")) > 30, arguments
+    capsys.readouterr()
 
 
 def test_quick_start_names_the_make_targets():
