@@ -102,6 +102,34 @@ def test_sdist_and_wheel_ship_shaders_models_and_notebooks(dists):
 
 
 @pytest.mark.slow
+def test_the_wheel_and_sdist_carry_the_licences_the_typing_marker_and_the_project_urls(dists):
+    sdist, wheel = dists
+    with zipfile.ZipFile(wheel) as archive:
+        names = set(archive.namelist())
+        (metadata,) = [n for n in names if n.endswith(".dist-info/METADATA")]
+        text = archive.read(metadata).decode()
+        licence = archive.read(metadata.replace("METADATA", "licenses/LICENSE")).decode()
+    print("the wheel's files:", *sorted(names), sep="\n  ")
+    info = metadata.rsplit("/", 1)[0]
+    assert {
+        f"{info}/licenses/LICENSE",
+        f"{info}/licenses/src/skinlab/models/data/LICENSES.md",
+        "skinlab/models/data/LICENSES.md",
+        "skinlab/py.typed",
+    } <= names
+    assert licence == (ROOT / "LICENSE").read_text() and licence.startswith("MIT License")
+    assert "License-Expression: MIT" in text
+    assert "License-File: LICENSE" in text and "License-File: src/skinlab/models/data/LICENSES.md" in text
+    for label in ("Source", "Issues", "Changelog", "Documentation"):
+        assert re.search(rf"^Project-URL: {label}, https://github\.com/skinlab/skinlab", text, re.M), label
+    assert "Classifier: Typing :: Typed" in text and "Classifier: Programming Language :: Python :: 3.13" in text
+    assert "Requires-Dist: embreex>=2.17; platform_machine != 'aarch64'" in text
+    with tarfile.open(sdist) as archive:
+        sdist_names = {name.split("/", 1)[1] for name in archive.getnames() if "/" in name}
+    assert {"LICENSE", "src/skinlab/py.typed", "src/skinlab/models/data/LICENSES.md"} <= sdist_names
+
+
+@pytest.mark.slow
 def test_wheel_from_sdist_runs_outside_the_checkout(dists, tmp_path):
     _, wheel = dists
     python = fresh_venv(tmp_path / "venv", see_project_packages=True)
@@ -125,11 +153,21 @@ def test_wheel_from_sdist_runs_outside_the_checkout(dists, tmp_path):
     assert f"skinlab     {skinlab.__version__}" in doctor and "OpenGL      ok" in doctor
 
 
+def _version_key(version: str) -> tuple:
+    return tuple(int(part) for part in version.split("."))
+
+
 def test_version_is_reported_and_in_the_changelog():
+    """The version is a release of the CHANGELOG, or the next one while "Unreleased" waits to be cut."""
     import skinlab
 
     assert re.fullmatch(r"\d+\.\d+\.\d+", skinlab.__version__)
-    assert f"## {skinlab.__version__}" in (ROOT / "CHANGELOG.md").read_text()
+    changelog = (ROOT / "CHANGELOG.md").read_text()
+    released = re.findall(r"^## (\d+\.\d+\.\d+) \(\d{4}-\d{2}-\d{2}\)$", changelog, re.M)
+    assert released and released == sorted(released, key=_version_key, reverse=True)  # newest first
+    if f"## {skinlab.__version__} (" not in changelog:  # bumped, the CHANGELOG not cut yet
+        assert "## Unreleased" in changelog
+        assert _version_key(skinlab.__version__) > _version_key(released[0])
     result = run([sys.executable, "-m", "skinlab", "--version"])
     assert skinlab.__version__ in result.stdout
 

@@ -4,9 +4,11 @@ from __future__ import annotations
 
 import math
 import os
+import stat
 import subprocess
 import sys
 import textwrap
+import weakref
 
 import imageio_ffmpeg
 import numpy as np
@@ -129,7 +131,7 @@ def _fake_ffmpeg(tmp_path, fail=False):
             sys.stderr.write("boom: cannot encode")
             sys.exit(1)
         size = args[args.index("-s") + 1]
-        codec = args[args.index("-c:v") + 1]
+        codec = [args[i + 1] for i, a in enumerate(args) if a == "-vcodec"][-1]
         with open(args[-1], "wb") as out:
             out.write(f"ftyp {{len(data)}} {{size}} {{codec}} {{args[args.index('-r') + 1]}}".encode())
         """)
@@ -147,12 +149,65 @@ def test_save_mp4_pipes_raw_frames_to_ffmpeg(tmp_path):
     assert [p.name for p in out.iterdir()] == ["a.mp4"]
 
 
-def test_save_mp4_reports_ffmpeg_errors_and_leaves_nothing(tmp_path):
+def test_save_mp4_reports_ffmpeg_errors_and_leaves_nothing(tmp_path, capfd):
     encoder = _fake_ffmpeg(tmp_path, fail=True)
     out = tmp_path / "video"
     out.mkdir()
-    with pytest.raises(RuntimeError, match="boom: cannot encode"):
+    with pytest.raises(RuntimeError, match="ffmpeg could not write .*a.mp4: it wrote nothing"):
         media.save_mp4(_frames(2), out / "a.mp4", encoder=encoder)
+    assert "boom: cannot encode" in capfd.readouterr().err  # ffmpeg's own message, on stderr
+    assert list(out.iterdir()) == []
+
+
+def test_save_mp4_streams_the_frames_holding_none_it_has_sent(tmp_path):
+    """A generator's frames reach ffmpeg one by one: when frame k is made, frames before k - 1 are gone."""
+    made, alive_when_made = [], []
+
+    def frames():
+        for k in range(6):
+            frame = _frames(6, height=31, width=40)[k]  # made when asked for, as a renderer would
+            alive_when_made.append(sum(ref() is not None for ref in made))
+            made.append(weakref.ref(frame))
+            yield frame
+            del frame
+
+    path = media.save_mp4(frames(), tmp_path / "a.mp4", fps=12)
+    assert len(made) == 6 and max(alive_when_made) <= 2  # the one being sent and, at most, the one before
+    probe = subprocess.run(
+        [media.mp4_encoder(), "-hide_banner", "-i", str(path), "-f", "rawvideo", "-pix_fmt", "rgb24", "-"],
+        capture_output=True,
+        check=True,
+    )
+    assert len(probe.stdout) == 6 * 32 * 40 * 3  # every frame encoded, the odd height padded
+
+
+@pytest.mark.parametrize(
+    "umask, existing, expected", [(0o022, None, 0o644), (0o027, None, 0o640), (0o022, 0o600, 0o600)]
+)
+def test_save_mp4_gives_the_permissions_of_any_new_file(tmp_path, umask, existing, expected):
+    encoder = _fake_ffmpeg(tmp_path)
+    path = tmp_path / "a.mp4"
+    if existing is not None:
+        path.write_bytes(b"old")
+        path.chmod(existing)
+    previous = os.umask(umask)
+    try:
+        media.save_mp4(_frames(2), path, encoder=encoder)
+    finally:
+        os.umask(previous)
+    assert stat.S_IMODE(path.stat().st_mode) == expected
+    assert path.read_text().startswith("ftyp")
+
+
+def test_save_mp4_refuses_a_bad_frame_in_the_stream_and_leaves_nothing(tmp_path):
+    encoder = _fake_ffmpeg(tmp_path)
+    out = tmp_path / "video"
+    out.mkdir()
+    frames = _frames(3) + [np.zeros((5, 5, 4), dtype=np.uint8)]
+    with pytest.raises(ValueError, match=r"frames\[3\]: size \(5, 5\) differs from the first frame's \(24, 32\)"):
+        media.save_mp4(iter(frames), out / "a.mp4", encoder=encoder)
+    with pytest.raises(ValueError, match="need at least one frame"):
+        media.save_mp4(iter([]), out / "a.mp4", encoder=encoder)
     assert list(out.iterdir()) == []
 
 

@@ -10,16 +10,20 @@ Frames are numpy ``(height, width, 3 or 4)`` uint8 arrays, top row first, as
   quaternion skinning.
 * :func:`save_gif` writes an animated GIF with Pillow; :func:`save_mp4` an H.264 MP4 through
   the ``ffmpeg`` binary that the ``imageio-ffmpeg`` package (a dependency) ships
-  (:func:`mp4_encoder`).
-  Both write atomically: a temporary file in the same folder, renamed when complete.
+  (:func:`mp4_encoder`), streaming the frames to it (:func:`imageio_ffmpeg.write_frames`;
+  :func:`iter_animation_frames` renders them one at a time).
+  Both write atomically: a temporary file in the same folder, renamed when complete, with the
+  permissions of any other new file (``0o666`` less the umask).
 """
 
 from __future__ import annotations
 
 import io
+import itertools
 import os
 import subprocess
 import tempfile
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -38,6 +42,7 @@ __all__ = [
     "save_gif",
     "save_mp4",
     "animation_frames",
+    "iter_animation_frames",
     "render_crowd",
     "crowd_offsets",
     "render_skinned",
@@ -47,6 +52,16 @@ __all__ = [
 
 
 # ------------------------------------------------------------------------- checks
+def _check_frame(frame: np.ndarray, k: int, shape=None) -> None:
+    """A (h, w, 3|4) uint8 image, of ``shape[:2]``'s size if given; else TypeError/ValueError naming ``frames[k]``."""
+    if frame.dtype != np.uint8:
+        raise TypeError(f"frames[{k}]: expected a uint8 image, got dtype {frame.dtype}")
+    if frame.ndim != 3 or frame.shape[2] not in (3, 4) or 0 in frame.shape:
+        raise ValueError(f"frames[{k}]: expected shape (height, width, 3 or 4), got {frame.shape}")
+    if shape is not None and frame.shape[:2] != shape[:2]:
+        raise ValueError(f"frames[{k}]: size {frame.shape[:2]} differs from the first frame's {shape[:2]}")
+
+
 def _check_frames(frames) -> list:
     """A non-empty list of same-shape (h, w, 3|4) uint8 arrays."""
     if isinstance(frames, np.ndarray) and frames.ndim == 3:
@@ -54,14 +69,8 @@ def _check_frames(frames) -> list:
     frames = [np.asarray(frame) for frame in frames]
     if not frames:
         raise ValueError("frames: need at least one frame")
-    first = frames[0]
     for k, frame in enumerate(frames):
-        if frame.dtype != np.uint8:
-            raise TypeError(f"frames[{k}]: expected a uint8 image, got dtype {frame.dtype}")
-        if frame.ndim != 3 or frame.shape[2] not in (3, 4) or 0 in frame.shape:
-            raise ValueError(f"frames[{k}]: expected shape (height, width, 3 or 4), got {frame.shape}")
-        if frame.shape[:2] != first.shape[:2]:
-            raise ValueError(f"frames[{k}]: size {frame.shape[:2]} differs from the first frame's {first.shape[:2]}")
+        _check_frame(frame, k, frames[0].shape)
     return frames
 
 
@@ -174,21 +183,64 @@ def encoder_status() -> str:
     )
 
 
-def _video_codec(encoder: str) -> list:
+def _video_codec(encoder: str) -> tuple:
+    """``(codec, output options)``: H.264 (x264, quality 20) where the encoder has it, else MPEG-4."""
     listing = subprocess.run([encoder, "-hide_banner", "-encoders"], capture_output=True, text=True, check=False)
     if "libx264" in listing.stdout:
-        return ["-c:v", "libx264", "-preset", "medium", "-crf", "20"]
-    return ["-c:v", "mpeg4", "-q:v", "3"]
+        return "libx264", ["-preset", "medium", "-crf", "20"]
+    return "mpeg4", ["-q:v", "3"]
+
+
+def _new_file_mode(path: Path) -> int:
+    """The permissions ``path`` keeps when replaced, or a new file's: ``0o666`` less the umask."""
+    if path.exists():
+        return path.stat().st_mode & 0o7777
+    umask = os.umask(0)
+    os.umask(umask)
+    return 0o666 & ~umask
+
+
+_ENCODER_LOCK = threading.Lock()
+
+
+def _start_writer(encoder: str, temporary: str, size: tuple, fps: float):
+    """An :func:`imageio_ffmpeg.write_frames` generator on ``encoder``, started (its ffmpeg running)."""
+    import imageio_ffmpeg
+
+    codec, options = _video_codec(encoder)
+    writer = imageio_ffmpeg.write_frames(
+        temporary,
+        size,
+        fps=fps,
+        codec=codec,
+        quality=None,
+        macro_block_size=1,
+        ffmpeg_log_level="error",
+        output_params=[*options, "-movflags", "+faststart", "-f", "mp4"],
+    )
+    with _ENCODER_LOCK:  # write_frames runs get_ffmpeg_exe(), which reads IMAGEIO_FFMPEG_EXE, when started
+        previous = os.environ.get("IMAGEIO_FFMPEG_EXE")
+        os.environ["IMAGEIO_FFMPEG_EXE"] = encoder
+        try:
+            writer.send(None)
+        finally:
+            if previous is None:
+                del os.environ["IMAGEIO_FFMPEG_EXE"]
+            else:
+                os.environ["IMAGEIO_FFMPEG_EXE"] = previous
+    return writer
 
 
 def save_mp4(frames, path, fps: float = 24.0, background=(1.0, 1.0, 1.0), encoder: str | None = None) -> Path:
-    """Write frames as an MP4 video with ``ffmpeg``, atomically.
+    """Write frames as an MP4 video with ``ffmpeg``, streaming them, atomically.
 
     Parameters
     ----------
-    frames : sequence of numpy.ndarray, each shape (h, w, 3) or (h, w, 4), uint8
+    frames : iterable of numpy.ndarray, each shape (h, w, 3) or (h, w, 4), uint8
         All the same size; RGBA is composited over ``background``. An odd width or height is
-        padded by one pixel of ``background`` (the yuv420p pixel format needs even sizes).
+        padded by one pixel of ``background`` (the yuv420p pixel format needs even sizes). Any
+        iterable: each frame goes to the encoder as it comes (:func:`imageio_ffmpeg.write_frames`),
+        so a generator, e.g. :func:`iter_animation_frames`, is never held in memory whole.
     path : str or os.PathLike
         An ``.mp4`` file in an existing folder.
     fps : float
@@ -205,57 +257,35 @@ def save_mp4(frames, path, fps: float = 24.0, background=(1.0, 1.0, 1.0), encode
     Raises
     ------
     RuntimeError
-        If there is no encoder (the message says how to get one) or ``ffmpeg`` fails (the
-        message quotes its error output).
+        If there is no encoder (the message says how to get one) or ``ffmpeg`` fails (ffmpeg
+        prints its own error on stderr).
+    TypeError, ValueError
+        A frame that is not a uint8 image of the first one's size (named by its index); the
+        file is then not written.
+
+    Notes
+    -----
+    The video goes to a temporary file in the same folder, renamed over ``path`` when ffmpeg
+    has finished, with the permissions a new file gets (``0o666`` less the umask) or those of
+    the file it replaces, as every skinlab save.
     """
-    frames = _check_frames(frames)
     fps = check_fps(fps)
     path = _output_path(path, (".mp4",))
     rgb = _background_rgb(background)
     encoder = mp4_encoder() if encoder is None else str(encoder)
     if not encoder:
         raise RuntimeError(encoder_status())
-    height, width = frames[0].shape[:2]
-    padded_h, padded_w = height + height % 2, width + width % 2
-    canvas = np.empty((padded_h, padded_w, 3), dtype=np.uint8)
-    canvas[...] = np.rint(255.0 * rgb).astype(np.uint8)
-    raw = bytearray()
-    for frame in frames:
-        canvas[:height, :width] = _opaque(frame, rgb)
-        raw += canvas.tobytes()
+    if isinstance(frames, np.ndarray) and frames.ndim == 3:
+        raise TypeError("frames: expected a sequence of images, got a single image; wrap it in a list")
+    mode = _new_file_mode(path)
     folder = path.parent if str(path.parent) else Path(".")
     fd, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".mp4", dir=folder)
     os.close(fd)
     try:
-        command = [
-            encoder,
-            "-y",
-            "-hide_banner",
-            "-loglevel",
-            "error",
-            "-f",
-            "rawvideo",
-            "-pix_fmt",
-            "rgb24",
-            "-s",
-            f"{padded_w}x{padded_h}",
-            "-r",
-            f"{fps:g}",
-            "-i",
-            "-",
-            *_video_codec(encoder),
-            "-pix_fmt",
-            "yuv420p",
-            "-movflags",
-            "+faststart",
-            "-f",
-            "mp4",
-            temporary,
-        ]
-        result = subprocess.run(command, input=bytes(raw), capture_output=True, check=False)
-        if result.returncode != 0 or os.path.getsize(temporary) == 0:
-            message = result.stderr.decode("utf-8", "replace").strip() or f"exit status {result.returncode}"
-            raise RuntimeError(f"ffmpeg could not write {path}: {message}")
+        _encode(iter(frames), path, temporary, fps, rgb, encoder)
+        if os.path.getsize(temporary) == 0:
+            raise RuntimeError(f"ffmpeg could not write {path}: it wrote nothing (its message is on stderr)")
+        os.chmod(temporary, mode)
         os.replace(temporary, path)
     finally:
         if os.path.exists(temporary):
@@ -263,11 +293,63 @@ def save_mp4(frames, path, fps: float = 24.0, background=(1.0, 1.0, 1.0), encode
     return path
 
 
+def _encode(frames, path: Path, temporary: str, fps: float, rgb, encoder: str) -> None:
+    """Send each frame, checked and made opaque and even-sized, to a writer on ``temporary`` (for ``path``)."""
+    first = next(frames, None)
+    if first is None:
+        raise ValueError("frames: need at least one frame")
+    (first,) = _check_frames([first])
+    height, width = first.shape[:2]
+    canvas = np.empty((height + height % 2, width + width % 2, 3), dtype=np.uint8)
+    canvas[...] = np.rint(255.0 * rgb).astype(np.uint8)
+    writer = _start_writer(encoder, temporary, (canvas.shape[1], canvas.shape[0]), fps)
+    try:
+        for k, frame in enumerate(itertools.chain([first], frames)):
+            frame = np.asarray(frame)
+            _check_frame(frame, k, first.shape)
+            canvas[:height, :width] = _opaque(frame, rgb)
+            writer.send(canvas)
+    except OSError as exc:
+        raise RuntimeError(f"ffmpeg could not write {path}: {' '.join(str(exc).split())}") from exc
+    finally:
+        writer.close()
+
+
 # ---------------------------------------------------------------------- rendering
 def _check_types(binding, skeleton, animation) -> None:
     check_instance(binding, "binding", Binding)
     check_instance(skeleton, "skeleton", Skeleton)
     check_instance(animation, "animation", SkeletonAnimation)
+
+
+def iter_animation_frames(
+    renderer,
+    binding: Binding,
+    skeleton: Skeleton,
+    animation: SkeletonAnimation,
+    times,
+    phase: float = 0.0,
+    interpolation: str | None = None,
+    loop: bool = True,
+    camera: Camera | None = None,
+    **options,
+):
+    """Render an animation playing on a bound mesh, one frame per time, as the frames are asked for.
+
+    The parameters are :func:`animation_frames`'s. A generator: ``save_mp4(iter_animation_frames(...),
+    path)`` encodes each frame as it is rendered and holds one at a time.
+
+    Yields
+    ------
+    numpy.ndarray, shape (height, width, 4), uint8
+    """
+    _check_types(binding, skeleton, animation)
+    times = as_float_array(times, "times").reshape(-1)
+    camera = renderer.camera_for(binding) if camera is None else camera
+    posed = skeleton.copy()
+    for time in times:
+        animation.apply(posed, float(time), phase=phase, loop=loop, interpolation=interpolation)
+        yield renderer.render(binding, posed.forward_kinematics(), camera=camera, **options)
 
 
 def animation_frames(
@@ -306,16 +388,14 @@ def animation_frames(
     Returns
     -------
     list of numpy.ndarray, each shape (height, width, 4), uint8
+        All the frames; :func:`iter_animation_frames` yields them one by one.
     """
     _check_types(binding, skeleton, animation)
-    times = as_float_array(times, "times").reshape(-1)
-    camera = renderer.camera_for(binding) if camera is None else camera
-    posed = skeleton.copy()
-    frames = []
-    for time in times:
-        animation.apply(posed, float(time), phase=phase, loop=loop, interpolation=interpolation)
-        frames.append(renderer.render(binding, posed.forward_kinematics(), camera=camera, **options))
-    return frames
+    return list(
+        iter_animation_frames(
+            renderer, binding, skeleton, animation, times, phase, interpolation, loop, camera, **options
+        )
+    )
 
 
 def crowd_offsets(binding: Binding, count: int, spacing: float | None = None, stagger: float = 0.35) -> np.ndarray:
