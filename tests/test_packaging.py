@@ -120,8 +120,9 @@ def test_the_wheel_and_sdist_carry_the_licences_the_typing_marker_and_the_projec
     assert licence == (ROOT / "LICENSE").read_text() and licence.startswith("MIT License")
     assert "License-Expression: MIT" in text
     assert "License-File: LICENSE" in text and "License-File: src/skinlab/models/data/LICENSES.md" in text
-    for label in ("Source", "Issues", "Changelog", "Documentation"):
-        assert re.search(rf"^Project-URL: {label}, https://github\.com/skinlab/skinlab", text, re.M), label
+    urls = dict(re.findall(r"^Project-URL: (\w+), (\S+)$", text, re.M))
+    assert set(urls) == {"Source", "Issues", "Changelog", "Documentation"}
+    assert all(url.startswith("https://github.com/skinlab/skinlab") for url in urls.values())
     assert "Classifier: Typing :: Typed" in text and "Classifier: Programming Language :: Python :: 3.13" in text
     assert "Requires-Dist: embreex>=2.17; platform_machine != 'aarch64'" in text
     with tarfile.open(sdist) as archive:

@@ -46,8 +46,10 @@ def test_every_dependency_installs_or_is_left_out_by_its_marker(platform):
     requirements = {str(r): r for r in TOOL.requirements()}
     for name, cells in _table().items():
         cell = cells[platform]
-        assert re.fullmatch(r"wheel \S+|sdist \S+|-", cell), (name, platform, cell)  # never NONE
-        assert (cell != "-") == TOOL.applies(requirements[name], platform), (name, platform)
+        if not re.fullmatch(r"wheel \S+|sdist \S+|-", cell):  # never NONE
+            pytest.fail(f"{name} on {platform}: {cell}")
+        if (cell != "-") != TOOL.applies(requirements[name], platform):
+            pytest.fail(f"{name} on {platform}: the table says {cell!r}, the marker {requirements[name].marker}")
 
 
 def test_embreex_is_left_out_on_linux_aarch64_only_where_it_has_no_build():

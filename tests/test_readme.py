@@ -58,20 +58,20 @@ def test_cli_examples_render_what_they_say(tmp_path, monkeypatch, capsys):
     assert {a[0] for a in examples} == {"render", "convert"}
     for arguments in examples:
         if arguments[0] == "convert":
-            assert main(arguments) == 0, arguments
+            assert main(arguments) == 0
             rig = skinlab.load(arguments[2])
             assert rig.skeleton.n_bones == 43 and len(rig.animations) == 1
             continue
         small = ["--size", "96x72"]  # the examples' own size would only cost time
-        assert main([*arguments, *small]) == 0, arguments
+        assert main([*arguments, *small]) == 0
         image = _image(arguments[arguments.index("--out") + 1])
-        assert image.std() > 5, arguments
+        assert image.std() > 5
         if "--time" in arguments:  # the pose shows: the image is not the rest pose's
             assert main([*_without(arguments, "--time", "--animation", "--out"), *small, "--out", "rest.png"]) == 0
-            assert _changed(image, _image("rest.png")) > 50, arguments
+            assert _changed(image, _image("rest.png")) > 50
         if "--weights" in arguments:  # the rebinding shows: other weights than the file's
             assert main([*_without(arguments, "--weights", "--out"), *small, "--out", "own.png"]) == 0
-            assert _changed(image, _image("own.png")) > 30, arguments
+            assert _changed(image, _image("own.png")) > 30
     capsys.readouterr()
 
 

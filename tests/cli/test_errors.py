@@ -14,7 +14,8 @@ def _usage_error(capsys, arguments) -> str:
     with pytest.raises(SystemExit) as exit_info:
         main(arguments)
     err = capsys.readouterr().err
-    assert exit_info.value.code == 2, err
+    if exit_info.value.code != 2:
+        pytest.fail(f"exit status {exit_info.value.code}, expected 2: {err}")
     assert err.count("\n") == 1 and "Traceback" not in err
     return err
 
