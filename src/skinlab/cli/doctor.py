@@ -33,6 +33,10 @@ _EXTENSIONS = {"@jupyter-widgets/jupyterlab-manager": "ipywidgets", "jupyter-thr
 
 
 def _version(name: str) -> str:
+    if name == "skinlab":  # the code running, whatever the installed metadata says
+        from skinlab._version import __version__
+
+        return __version__
     try:
         return importlib.metadata.version(name)
     except importlib.metadata.PackageNotFoundError:
