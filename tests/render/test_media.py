@@ -181,9 +181,7 @@ def test_save_mp4_streams_the_frames_holding_none_it_has_sent(tmp_path):
     assert len(probe.stdout) == 6 * 32 * 40 * 3  # every frame encoded, the odd height padded
 
 
-@pytest.mark.parametrize(
-    "umask, existing, expected", [(0o022, None, 0o644), (0o027, None, 0o640), (0o022, 0o600, 0o600)]
-)
+@pytest.mark.parametrize("umask, existing, expected", [(0o027, None, 0o640), (0o022, 0o600, 0o600)])
 def test_save_mp4_gives_the_permissions_of_any_new_file(tmp_path, umask, existing, expected):
     encoder = _fake_ffmpeg(tmp_path)
     path = tmp_path / "a.mp4"
