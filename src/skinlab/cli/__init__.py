@@ -91,6 +91,7 @@ def build_parser() -> argparse.ArgumentParser:
     for command in COMMANDS:
         subparser = command.add_parser(subparsers)
         subparser.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help=argparse.SUPPRESS)
+        subparser.epilog = f"{subparser.epilog}\n{_EPILOG}" if subparser.epilog else _EPILOG
         subparser.set_defaults(command_parser=subparser, run=command.run)
     return parser
 

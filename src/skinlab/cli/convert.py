@@ -17,9 +17,9 @@ binding, animations), the only output ``convert`` has."""
 EXAMPLES = """\
 examples:
   skinlab convert cmu_walk walk.glb --model humanoid
-  skinlab convert cmu_walk fox_walk.glb --model body.obj --skeleton body.json --weights heat
+  skinlab convert cmu_walk body_walk.glb --model body.obj --skeleton body.json --weights heat
+  skinlab convert mixamo_walk.bvh walk.glb --model humanoid --names mixamo
   skinlab convert fox fox_walk.glb --motion my_walk.bvh --names map.json
-  skinlab convert mixamo_clip.glb robot.glb --names mixamo
 """
 
 
