@@ -39,12 +39,15 @@ _LAZY_NAMES = {
     "save_figure_image": "skinlab.render.renderer",
     "bone_colors": "skinlab.render.renderer",
     "shared_renderer": "skinlab.render.pool",
+    "Clip": "skinlab.core.motion",
+    "Mixer": "skinlab.core.motion",
 }
 """Public names loaded on first access, with the module that defines each."""
 
 _LAZY_MODULES = {
     "artifacts": "skinlab.core.artifacts",
     "weight_quality": "skinlab.core.weights.quality",
+    "motion": "skinlab.core.motion",
     "core": "skinlab.core",
     "formats": "skinlab.formats",
     "render": "skinlab.render",
