@@ -11,8 +11,7 @@ from skinlab.core.motion import foot_skate, root_motion
 from skinlab.core.motion.clip import Clip, gait_span, retimed
 from skinlab.core.motion.mixer import Mixer, bone_mask, crossfade_weight
 from skinlab.core.testing import assert_quaternions_equal
-
-CMU_FEET = ("LeftToeBase", "RightToeBase")
+from skinlab.models import CMU_FEET
 
 
 @pytest.fixture(scope="module")

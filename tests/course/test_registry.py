@@ -12,8 +12,8 @@ import skinlab.course
 from skinlab.course import registry
 
 CHAPTERS = ("start", "complex_numbers", "quaternions", "bone_chains", "binding_weights", "shader", "keyframes")
-CHAPTERS += ("artifacts", "speed", "inverse_kinematics", "real_rigs")
-"""The chapter of each notebook, 00 to 10."""
+CHAPTERS += ("artifacts", "speed", "inverse_kinematics", "real_rigs", "blending")
+"""The chapter of each notebook, 00 to 11."""
 ROOT = Path(__file__).resolve().parents[2]
 
 

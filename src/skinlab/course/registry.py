@@ -19,6 +19,7 @@ from pathlib import Path
 from skinlab.course import (
     artifacts,
     binding_weights,
+    blending,
     bone_chains,
     complex_numbers,
     gallery,
@@ -78,6 +79,8 @@ FIGURE_FUNCTIONS = (
     inverse_kinematics.ik_fabrik_steps,
     inverse_kinematics.ik_knee_limits,
     real_rigs.rig_skeletons,
+    blending.velocity_jumps,
+    blending.foot_skate_sync,
 )
 """Every course figure, in the order ``skinlab figures`` lists and draws them (the order of the
 first edition's list: by notebook, with the thesis figures 8 and 11-22 where they were first
@@ -119,6 +122,10 @@ EXERCISE_CHECKERS = (
     inverse_kinematics.check_ccd_step,
     real_rigs.check_joint_matrix,
     real_rigs.check_decode_accessor,
+    blending.check_squad_control,
+    blending.check_crossfade_weights,
+    blending.check_additive_pose,
+    blending.check_phase_time,
 )
 """Every exercise checker, in notebook order (the order the notebooks pose them)."""
 

@@ -9,9 +9,9 @@ shipped in ``models/data`` (:mod:`skinlab.models.samples`) with the readers of
 :mod:`skinlab.formats`. Imports the core and formats layers only.
 """
 
-from skinlab.models.clips import walk_cycle, wave
+from skinlab.models.clips import HUMANOID_FEET, walk_cycle, wave
 from skinlab.models.ik_limits import humanoid_limits
-from skinlab.models.samples import CMU_TO_HUMANOID, SAMPLES, sample, sample_path
+from skinlab.models.samples import CMU_FEET, CMU_TO_HUMANOID, FOX_FEET, SAMPLES, sample, sample_path
 from skinlab.models.shapes import HUMANOID_FINGERS, HUMANOID_PARTS, HUMANOID_SIDES, helix, humanoid, tube
 
 __all__ = [
@@ -28,4 +28,7 @@ __all__ = [
     "sample_path",
     "SAMPLES",
     "CMU_TO_HUMANOID",
+    "CMU_FEET",
+    "FOX_FEET",
+    "HUMANOID_FEET",
 ]

@@ -19,7 +19,7 @@ from skinlab.core.animation import SkeletonAnimation
 from skinlab.core.skeleton import Skeleton
 from skinlab.core.validation import check_instance, check_int, check_real
 
-__all__ = ["walk_cycle", "wave", "HUMANOID_LIMBS"]
+__all__ = ["walk_cycle", "wave", "HUMANOID_LIMBS", "HUMANOID_FEET"]
 
 
 class _KeyRotations:
@@ -78,6 +78,9 @@ HUMANOID_LIMBS = [
     f"{part}{side}" for side in ("_l", "_r") for part in ("upper_arm", "forearm", "thigh", "shin", "foot")
 ]
 """The humanoid's limb bones the clips turn: per side ``upper_arm``, ``forearm``, ``thigh``, ``shin``, ``foot``."""
+
+HUMANOID_FEET = ("toe_l", "toe_r")
+"""The humanoid's bones whose tails (the toe tips) touch the ground, left first (foot contacts, foot skate)."""
 
 
 def _turned(axis, angle, vector) -> np.ndarray:

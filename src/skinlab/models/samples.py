@@ -15,7 +15,7 @@ from skinlab.core.rig import Rig
 from skinlab.core.validation import check_choice
 from skinlab.formats import load
 
-__all__ = ["SAMPLES", "DATA", "CMU_TO_HUMANOID", "sample", "sample_path"]
+__all__ = ["SAMPLES", "DATA", "CMU_TO_HUMANOID", "CMU_FEET", "FOX_FEET", "sample", "sample_path"]
 
 DATA = Path(__file__).parent / "data"
 """The folder holding the sample files."""
@@ -60,6 +60,12 @@ CMU_TO_HUMANOID = {
     "RightToeBase": "toe_r",
 }
 """CMU motion capture joint -> :func:`skinlab.models.humanoid` bone, for :func:`skinlab.retarget`."""
+
+CMU_FEET = ("LeftToeBase", "RightToeBase")
+"""The CMU skeleton's foot bones whose tails (the toes) touch the ground, left first (foot contacts, foot skate)."""
+
+FOX_FEET = ("b_LeftFoot02_018", "b_RightFoot02_022", "b_LeftHand_011", "b_RightHand_08")
+"""The Fox's four feet (hind left, hind right, fore left, fore right), whose tails touch the ground."""
 
 
 def sample_path(name: str) -> Path:

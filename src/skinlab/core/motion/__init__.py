@@ -17,7 +17,6 @@ One small module per idea, each readable on its own:
 from skinlab.core.motion.averaging import average
 from skinlab.core.motion.clip import Clip, gait_span, retimed
 from skinlab.core.motion.curves import hermite, sample_squad
-from skinlab.core.motion.foot_skate import foot_skate
 from skinlab.core.motion.mixer import Mixer, bone_mask, crossfade_weight
 
 __all__ = [
@@ -26,7 +25,6 @@ __all__ = [
     "average",
     "bone_mask",
     "crossfade_weight",
-    "foot_skate",
     "gait_span",
     "hermite",
     "retimed",

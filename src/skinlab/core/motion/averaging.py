@@ -32,18 +32,18 @@ __all__ = ["AVERAGE_METHODS", "POWER_STEPS", "average", "average_error", "power_
 AVERAGE_METHODS = ("markley", "power", "normalized", "geodesic")
 """The names :func:`average` takes (module documentation)."""
 
-POWER_STEPS = 4
+POWER_STEPS = 2
 """Power-iteration steps of ``"power"`` (each one shrinks the error by the eigenvalue ratio)."""
 
 
 def _aligned_sum(q: np.ndarray, w: np.ndarray) -> np.ndarray:
     """``sum_i w_i q_i`` with each ``q_i`` flipped into the hemisphere of the first."""
     signs = np.where(np.sum(q * q[:1], axis=-1) < 0, -1.0, 1.0)
-    return np.einsum("m...,m...i->...i", w * signs, q)
+    return np.sum((w * signs)[..., None] * q, axis=0)
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
-    return v / np.linalg.norm(v, axis=-1, keepdims=True)
+    return v / np.sqrt(np.sum(v * v, axis=-1, keepdims=True))
 
 
 def power_average(q: np.ndarray, w: np.ndarray, steps: int = POWER_STEPS) -> np.ndarray:
@@ -65,7 +65,7 @@ def power_average(q: np.ndarray, w: np.ndarray, steps: int = POWER_STEPS) -> np.
     """
     v = _unit(_aligned_sum(q, w))
     for _ in range(steps):
-        v = _unit(np.einsum("mn,mni->ni", w * np.einsum("mni,ni->mn", q, v), q))
+        v = _unit(np.sum((w * np.sum(q * v, axis=-1))[..., None] * q, axis=0))
     return v
 
 

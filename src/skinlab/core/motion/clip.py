@@ -219,6 +219,8 @@ class Clip:
     # ------------------------------------------------------------------ reading
     def time_at_phase(self, phase) -> np.ndarray:
         """Seconds into the loop at gait ``phase`` (cycles since phase 0, any real)."""
+        if np.ndim(phase) == 0:
+            return (float(phase) / self.cycles) % 1.0 * self.duration
         return np.mod(np.asarray(phase, dtype=float) / self.cycles, 1.0) * self.duration
 
     def _at(self, time):
@@ -226,15 +228,19 @@ class Clip:
         i = np.minimum(np.asarray(x, dtype=int), len(self.heads) - 2)
         return i, x - i
 
+    def pose_at(self, time: float) -> tuple:
+        """Bone rotations (n_bones, 4; w-first, skeleton order, not normalized) and the root's
+        head (3,; ``(0, y, 0)`` with root motion) ``time`` seconds into the loop."""
+        x = (float(time) % self.duration) * self.rate
+        i = min(int(x), len(self.heads) - 2)
+        f = x - i
+        return (1.0 - f) * self.rotations[i] + f * self.rotations[i + 1], (1.0 - f) * self.heads[i] + f * self.heads[
+            i + 1
+        ]
+
     def rotations_at(self, time: float) -> np.ndarray:
         """Bone rotations (w-first, in the skeleton's order, not normalized) ``time`` seconds into the loop."""
-        i, f = self._at(time)
-        return (1.0 - f) * self.rotations[i] + f * self.rotations[i + 1]
-
-    def head_at(self, time: float) -> np.ndarray:
-        """The root's head (3,) ``time`` seconds into the loop (``(0, y, 0)`` with root motion)."""
-        i, f = self._at(time)
-        return (1.0 - f) * self.heads[i] + f * self.heads[i + 1]
+        return self.pose_at(time)[0]
 
     def motion_at(self, time):
         """Root velocity (..., 3) in the heading frame and yaw rate (...) at loop ``time`` (root motion only)."""

@@ -86,6 +86,13 @@ class _Entry:
     def weight(self, t):
         if len(self.knots) == 1:
             return np.full(np.shape(t), self.knots[0][1])
+        if np.ndim(t) == 0:  # one time, as the mixer samples: plain floats
+            out = self.knots[0][1]
+            for (t0, w0), (t1, w1) in zip(self.knots[:-1], self.knots[1:]):
+                if t >= t0:
+                    u = min((t - t0) / (t1 - t0), 1.0)
+                    out = w0 + (w1 - w0) * u * u * (3.0 - 2.0 * u)
+            return out
         out = np.full(np.shape(t), self.knots[0][1], dtype=float)
         for (t0, w0), (t1, w1) in zip(self.knots[:-1], self.knots[1:]):
             inside = np.asarray(t) >= t0
@@ -170,7 +177,7 @@ class Mixer:
         """Base clips' weights at ``t``, normalized to sum 1 (shape (m,) or (m, n) for n times)."""
         w = np.array([entry.weight(t) for entry in self.clips.values()], dtype=float)
         total = w.sum(axis=0)
-        return w / np.where(total > 0, total, 1.0)
+        return w / (total if np.ndim(total) == 0 and total > 0 else np.where(total > 0, total, 1.0))
 
     def _clip_times(self, t, phase):
         entries = list(self.clips.values())
@@ -244,16 +251,20 @@ class Mixer:
         phase = self._on_grid("phase", t) if self.phase_sync else None
         entries = list(self.clips.values())
         taus = self._clip_times(t, phase)
-        q = np.stack([e.clip.rotations_at(tau) for e, tau in zip(entries, taus)] + [self._rest])
-        weights = np.stack([wi * e.mask for wi, e in zip(w, entries)])
+        poses = [e.clip.pose_at(tau) for e, tau in zip(entries, taus)]
+        q = np.stack([p[0] for p in poses])
+        weights = w[:, None] * np.stack([e.mask for e in entries])
         total = weights.sum(axis=0)
-        weights = np.vstack([weights, (total <= 0).astype(float)]) / np.where(total > 0, total, 1.0)
-        rotations = power_average(q, weights, POWER_STEPS)
+        uncovered = total <= 0
+        if uncovered.any():  # bones no clip covers keep the skeleton's rotation
+            q = np.concatenate([q, self._rest[None]])
+            weights, total = np.vstack([weights, uncovered]), total + uncovered
+        rotations = power_average(q, weights / total, POWER_STEPS)
         for entry in self.layers.values():
             amount = entry.weight(t) * entry.mask
             delta = entry.clip.rotations_at(np.mod(t, entry.clip.duration))
             rotations = quat.multiply(rotations, quat.slerp(quat.identity(), delta, amount))
-        head = sum(wi * e.clip.head_at(tau) for wi, e, tau in zip(w, entries, taus))
+        head = sum(wi * p[1] for wi, p in zip(w, poses))
         if self.root_motion:
             turn = root_motion.yaw_rotation(self._on_grid("heading", t))
             root = self.skeleton.parents.index(-1)
