@@ -170,3 +170,19 @@ def test_import_bench_takes_ratios_within_rounds_and_gives_a_verdict(monkeypatch
     rows["import skinlab"] = (30.0, 2.0, [])
     bench_import.main()
     assert capsys.readouterr().out.rstrip().endswith("(target <= 1.5x): OVER")
+
+
+def test_mixer_benchmark_times_what_it_names(humanoid):
+    sys.path.insert(0, str(BENCHMARKS))
+    try:
+        import bench_mixer
+    finally:
+        sys.path.remove(str(BENCHMARKS))
+    skeleton = humanoid[1]
+    mixer = bench_mixer.three_clip_mixer(skeleton)
+    assert list(mixer.clips) == ["walk", "faster", "wave"]
+    rotations, head = mixer.sample(0.4)
+    assert rotations.shape == (43, 4) and head.shape == (3,)
+    measured = bench_mixer.measure(repeats=2, skeleton=skeleton)
+    assert measured["n_bones"] == 43
+    assert all(measured[key] > 0 for key in ("fk_ms", "mix_ms", "mix_ratio", "slerp_ms", "hermite_ms", "squad_ms"))

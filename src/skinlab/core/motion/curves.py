@@ -220,7 +220,7 @@ def squad(q0, q1, s0, s1, u) -> np.ndarray:
     return quat.slerp(quat.slerp(q0, q1, u), quat.slerp(s0, s1, u), 2.0 * u * (1.0 - u))
 
 
-def sample_squad(times, q, t) -> np.ndarray:
+def sample_squad(times, q, t, controls=None) -> np.ndarray:
     """Squad through keys ``q`` at ``times``, evaluated at ``t`` (clamped outside the keys).
 
     Parameters
@@ -231,6 +231,9 @@ def sample_squad(times, q, t) -> np.ndarray:
         ``m`` tracks' key quaternions.
     t : array_like, shape (n,)
         Seconds.
+    controls : array_like, shape (k, m, 4), optional
+        :func:`squad_controls` of ``q``, computed once for many calls; ``q`` must then be
+        :func:`align_hemispheres`-ed already.
 
     Returns
     -------
@@ -239,8 +242,11 @@ def sample_squad(times, q, t) -> np.ndarray:
     """
     times = as_float_array(times, "times", ndim=1)
     t = as_float_array(t, "t", ndim=1)
-    q = align_hemispheres(q)
-    s = squad_controls(q)
+    if controls is None:
+        q = align_hemispheres(q)
+        s = squad_controls(q)
+    else:
+        q, s = np.asarray(q, dtype=float), np.asarray(controls, dtype=float)
     k0 = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2)
     u = np.clip((t - times[k0]) / (times[k0 + 1] - times[k0]), 0.0, 1.0)
     u = np.broadcast_to(u[:, None], (len(t), q.shape[1]))
