@@ -63,6 +63,7 @@ def measure(repeats: int = 301, skeleton=None) -> dict:
     medians, ratios = rounds_ms(tasks, repeats=repeats, warmup=5)
     return {
         "n_bones": skeleton.n_bones,
+        "clips": list(mixer.clips),
         "fk_ms": medians[0],
         "mix_ms": medians[1],
         "mix_ratio": ratios[1],

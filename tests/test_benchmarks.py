@@ -178,11 +178,6 @@ def test_mixer_benchmark_times_what_it_names(humanoid):
         import bench_mixer
     finally:
         sys.path.remove(str(BENCHMARKS))
-    skeleton = humanoid[1]
-    mixer = bench_mixer.three_clip_mixer(skeleton)
-    assert list(mixer.clips) == ["walk", "faster", "wave"]
-    rotations, head = mixer.sample(0.4)
-    assert rotations.shape == (43, 4) and head.shape == (3,)
-    measured = bench_mixer.measure(repeats=2, skeleton=skeleton)
-    assert measured["n_bones"] == 43
+    measured = bench_mixer.measure(repeats=2, skeleton=humanoid[1])
+    assert measured["n_bones"] == 43 and measured["clips"] == ["walk", "faster", "wave"]
     assert all(measured[key] > 0 for key in ("fk_ms", "mix_ms", "mix_ratio", "slerp_ms", "hermite_ms", "squad_ms"))

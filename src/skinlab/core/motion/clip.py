@@ -148,7 +148,7 @@ class Clip:
         times = start + offset + np.arange(n + 1) / self.rate
         self.root = skeleton.parents.index(-1)
         self.rotations, self.heads = self._frames(animation, skeleton, times, looped)
-        points = self._foot_points(skeleton)
+        points = self._foot_points(skeleton) if self.feet else np.zeros((len(times), 0, 3))
         self.stance = foot_skate.stance(points, times, self.height) if self.feet else np.zeros((len(times), 0), bool)
         self.velocity = self.yaw_rate = None
         if root_motion:
