@@ -17,7 +17,9 @@ Panels (each displays itself when it is the last expression of a cell):
   kept in step (gimbal lock);
 - :class:`EchoPanel`: a slider that swaps two cached images, the floor of a panel's slider step;
 - :class:`IKPanel`: the mesh posed by inverse kinematics, a hand or foot following target
-  sliders (:class:`IKControls`: solver, joint limits, iterations and error).
+  sliders (:class:`IKControls`: solver, joint limits, iterations and error);
+- :class:`MixerPanel`: a :class:`~skinlab.core.motion.mixer.Mixer` played on the mesh, with
+  clip weights, a cross-fade button, layers, masks, phase sync and root motion on a timeline.
 
 Every panel has an "export" button that saves what it shows and says where. Rendering runs
 on one worker thread per panel where the newest slider values win
@@ -37,6 +39,7 @@ from skinlab.ui.controls import (
     progress_bar,
 )
 from skinlab.ui.ik_panel import IKControls, IKPanel
+from skinlab.ui.mixer import MixerPanel
 from skinlab.ui.panels import (
     BindingPanel,
     ComparisonPanel,
@@ -66,6 +69,7 @@ __all__ = [
     "EchoPanel",
     "IKControls",
     "IKPanel",
+    "MixerPanel",
     "Panel",
     "TimelinePanel",
     "FramePlayer",
