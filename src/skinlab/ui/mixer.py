@@ -37,6 +37,8 @@ class MixerPanel(ImagePanel):
         the layers; ``"whole body"`` is always offered.
     length : float
         Seconds on the timeline.
+    azimuth : float
+        Degrees about +Y the camera looks from (70: the left side of a character walking along +Z).
     fps : float
         Frames per second of playback.
     renderer, width, height
@@ -53,6 +55,7 @@ class MixerPanel(ImagePanel):
         masks: dict | None = None,
         length: float = 6.0,
         fps: float = 15.0,
+        azimuth: float = 70.0,
         renderer=None,
         width: int = 420,
         height: int = 360,
@@ -66,7 +69,7 @@ class MixerPanel(ImagePanel):
             raise ValueError("mixer: its skeleton's bones differ from the binding's")
         self.masks = {"whole body": np.ones(mixer.skeleton.n_bones), **(masks or {})}
         ImagePanel.__init__(self, 1, renderer, width, height, name=name, export_dir=export_dir, idle_delay=idle_delay)
-        self._camera = self.renderer.camera_for(binding)
+        self._camera = replace(self.renderer.camera_for(binding), azimuth=check_real(azimuth, "azimuth"))
         self._posed = mixer.skeleton.copy()
         self._build(check_real(length, "length", positive=True), check_fps(fps, "fps"))
         self.update()
