@@ -44,8 +44,8 @@ def three_clip_mixer(skeleton) -> Mixer:
 
 def measure(repeats: int = 301, skeleton=None) -> dict:
     """Median times (ms) and per-round ratios: the mix to FK, and each curve's sample to slerp's
-    (on ``skeleton``, default the 3000-vertex humanoid's)."""
-    skeleton = models.humanoid(3000)[1] if skeleton is None else skeleton
+    (on ``skeleton``, default the humanoid's)."""
+    skeleton = models.humanoid_skeleton() if skeleton is None else skeleton
     mixer = three_clip_mixer(skeleton)
     times = iter(np.random.default_rng(0).uniform(0.0, 3.0, 100 * repeats))
     walk = models.walk_cycle(skeleton)

@@ -172,12 +172,12 @@ def test_import_bench_takes_ratios_within_rounds_and_gives_a_verdict(monkeypatch
     assert capsys.readouterr().out.rstrip().endswith("(target <= 1.5x): OVER")
 
 
-def test_mixer_benchmark_times_what_it_names(humanoid):
+def test_mixer_benchmark_times_what_it_names():
     sys.path.insert(0, str(BENCHMARKS))
     try:
         import bench_mixer
     finally:
         sys.path.remove(str(BENCHMARKS))
-    measured = bench_mixer.measure(repeats=2, skeleton=humanoid[1])
+    measured = bench_mixer.measure(repeats=2)
     assert measured["n_bones"] == 43 and measured["clips"] == ["walk", "faster", "wave"]
     assert all(measured[key] > 0 for key in ("fk_ms", "mix_ms", "mix_ratio", "slerp_ms", "hermite_ms", "squad_ms"))

@@ -15,9 +15,9 @@ from skinlab.models import CMU_FEET
 
 
 @pytest.fixture(scope="module")
-def clips(humanoid):
-    """The humanoid's skeleton (conftest's shared model), its walk and a wave of another length."""
-    skeleton = humanoid[1]
+def clips():
+    """The humanoid's skeleton, its walk and a wave of another length."""
+    skeleton = models.humanoid_skeleton()
     return skeleton, models.walk_cycle(skeleton), models.wave(skeleton, duration=0.8)
 
 

@@ -84,16 +84,16 @@ def test_phase_time_reference_lands_where_the_clips_phase_mapping_does():
         np.testing.assert_allclose(t_b - b[0], loop_b.time_at_phase(phase), atol=1e-12)
 
 
-def test_velocity_jump_curves_measure_slerp_far_above_the_c1_curves(humanoid):
-    data = blending.velocity_jump_curves(n_samples=61, skeleton=humanoid[1])
+def test_velocity_jump_curves_measure_slerp_far_above_the_c1_curves():
+    data = blending.velocity_jump_curves(n_samples=61)
     assert {"thigh_l", "shin_r", "upper_arm_l"} <= set(data["moving"])
     slerp, hermite, squad = (np.median(data[f"{n}_jumps"]) for n in ("slerp", "hermite", "squad"))
     assert slerp > 0.5 and hermite < 0.01 and squad < 0.01
 
 
 @pytest.mark.integration  # about 4 s: eight blends of the retargeted CMU walk and the Fox, each posed 270 times
-def test_foot_skate_table_rows_and_the_humanoids_sync_with_root_motion_wins(humanoid):
-    rows = blending.foot_skate_table(humanoid[1])
+def test_foot_skate_table_rows_and_the_humanoids_sync_with_root_motion_wins():
+    rows = blending.foot_skate_table()
     assert len(rows) == 2 * len(blending.BLENDS)
     human = {r["blend"]: r["per_step"] for r in rows if r["model"].startswith("humanoid")}
     assert human["phase-synchronised, root motion"] < 0.5 * human["naive, root motion"]

@@ -443,3 +443,11 @@ def test_humanoid_rejects_bad_targets(target, error):
 def test_humanoid_accepts_numpy_integers():
     mesh, _ = models.humanoid(np.int64(547))
     assert mesh.n_vertices == 547
+
+
+def test_humanoid_skeleton_is_the_humanoids_without_the_mesh():
+    alone, (_, bound) = models.humanoid_skeleton(), models.humanoid(2000)
+    assert alone.names == bound.names and alone.parents == bound.parents
+    np.testing.assert_array_equal(alone.rotations, bound.rotations)
+    np.testing.assert_array_equal(alone.forward_kinematics().tails, bound.forward_kinematics().tails)
+    assert alone is not models.humanoid_skeleton()

@@ -20,7 +20,7 @@ from skinlab.core.motion.mixer import Mixer, crossfade_weight
 from skinlab.core.retarget import retarget
 from skinlab.course._checking import exercise, make_cases, random_unit_quaternion, run, same_rotations
 from skinlab.course._style import PALETTE, figure, new_figure
-from skinlab.models import CMU_TO_HUMANOID, FOX_FEET, HUMANOID_FEET, humanoid, sample, walk_cycle
+from skinlab.models import CMU_TO_HUMANOID, FOX_FEET, HUMANOID_FEET, humanoid_skeleton, sample, walk_cycle
 
 FASTER = 1.4
 """The humanoid's faster walk: the retargeted CMU walk played this many times faster."""
@@ -62,7 +62,7 @@ def velocity_jump_curves(bone: str = "thigh_l", n_samples: int = 241, skeleton=N
     n_samples : int
         Times over one cycle of keys.
     skeleton : Skeleton, optional
-        The humanoid's skeleton in its rest pose; default ``skinlab.models.humanoid(3000)``'s.
+        The humanoid's skeleton in its rest pose; default :func:`skinlab.models.humanoid_skeleton`.
 
     Returns
     -------
@@ -73,7 +73,7 @@ def velocity_jump_curves(bone: str = "thigh_l", n_samples: int = 241, skeleton=N
         (:func:`~skinlab.core.motion.curves.velocity_jumps`) of the bones the walk turns
         (``"moving"``, their names).
     """
-    skeleton = humanoid(3000)[1] if skeleton is None else skeleton
+    skeleton = humanoid_skeleton() if skeleton is None else skeleton
     walk = walk_cycle(skeleton)
     keys, rotations = walk.times, walk.rotations
     spline = curves.hermite(walk)
@@ -133,20 +133,20 @@ def velocity_jumps(bone: str = "thigh_l"):
 
 
 # -------------------------------------------------------------------- foot skate
-def humanoid_walks(skeleton) -> tuple:
+@functools.lru_cache(maxsize=1)
+def humanoid_walks() -> tuple:
     """The CMU walk retargeted onto the humanoid, its :data:`FASTER` copy and their gait spans.
 
-    Parameters
-    ----------
-    skeleton : Skeleton
-        The humanoid in its rest pose.
+    Computed once (retargeting takes a few seconds) and shared: do not add keys to them.
 
     Returns
     -------
     tuple
         ``(walk, fast, span, fast_span)``: two :class:`~skinlab.core.animation.SkeletonAnimation`
-        and their ``(start, end, cycles)`` (:func:`~skinlab.core.motion.clip.gait_span`).
+        for the bones of :func:`skinlab.models.humanoid` and their ``(start, end, cycles)``
+        (:func:`~skinlab.core.motion.clip.gait_span`).
     """
+    skeleton = humanoid_skeleton()
     rig = sample("cmu_walk", scale=CMU_SCALE)
     t_pose = rig.skeleton.copy()
     rig.animation.apply(t_pose, rig.animation.times[0], loop=False)
@@ -181,7 +181,7 @@ def foot_skate_table(skeleton=None) -> tuple:
     Parameters
     ----------
     skeleton : Skeleton, optional
-        The humanoid's skeleton in its rest pose; default ``skinlab.models.humanoid(3000)``'s.
+        The humanoid's skeleton in its rest pose; default :func:`skinlab.models.humanoid_skeleton`.
 
     Returns
     -------
@@ -189,8 +189,8 @@ def foot_skate_table(skeleton=None) -> tuple:
         One row per model and blend of :data:`BLENDS`: ``"model"``, ``"blend"``,
         ``"per_step"`` (body heights), ``"steps"``, ``"slide"`` (the model's units).
     """
-    skeleton = humanoid(3000)[1] if skeleton is None else skeleton
-    walk, fast, span, fast_span = humanoid_walks(skeleton)
+    skeleton = humanoid_skeleton() if skeleton is None else skeleton
+    walk, fast, span, fast_span = humanoid_walks()
     fox = sample("fox")
     models = {
         "humanoid (CMU walk -> 1.4x)": (skeleton, HUMANOID_FEET, walk, fast, span, fast_span),

@@ -12,11 +12,20 @@ shipped in ``models/data`` (:mod:`skinlab.models.samples`) with the readers of
 from skinlab.models.clips import HUMANOID_FEET, walk_cycle, wave
 from skinlab.models.ik_limits import humanoid_limits
 from skinlab.models.samples import CMU_FEET, CMU_TO_HUMANOID, FOX_FEET, SAMPLES, sample, sample_path
-from skinlab.models.shapes import HUMANOID_FINGERS, HUMANOID_PARTS, HUMANOID_SIDES, helix, humanoid, tube
+from skinlab.models.shapes import (
+    HUMANOID_FINGERS,
+    HUMANOID_PARTS,
+    HUMANOID_SIDES,
+    helix,
+    humanoid,
+    humanoid_skeleton,
+    tube,
+)
 
 __all__ = [
     "tube",
     "humanoid",
+    "humanoid_skeleton",
     "helix",
     "HUMANOID_SIDES",
     "HUMANOID_FINGERS",

@@ -31,7 +31,7 @@ from skinlab.core.weights import point_segment_distance
 from skinlab.core.weights.parts import BodyParts
 from skinlab.models._isosurface import decimate, marching_tetrahedra, neighbour_mean, vertex_adjacency
 
-__all__ = ["tube", "humanoid", "helix", "HUMANOID_SIDES", "HUMANOID_FINGERS", "HUMANOID_PARTS"]
+__all__ = ["tube", "humanoid", "humanoid_skeleton", "helix", "HUMANOID_SIDES", "HUMANOID_FINGERS", "HUMANOID_PARTS"]
 
 HUMANOID_SIDES = ("_l", "_r")
 """Name suffixes of the humanoid's sides: ``_l`` is the character's own left, at +X (the
@@ -784,3 +784,19 @@ def humanoid(target_vertices=12000):
     grids lose the fingers) on a 2-core machine; repeated calls come from the cache.
     """
     return _fresh(_humanoid(check_int(target_vertices, "target_vertices", 500, 100_000)))
+
+
+def humanoid_skeleton() -> Skeleton:
+    """The skeleton of :func:`humanoid` alone, in its rest pose, without building the mesh.
+
+    The same bones, lengths and rotations as ``humanoid(n)[1]`` for every ``n`` (the skeleton
+    comes from the body's design, not its surface): for motion work (clips, the mixer, foot
+    contacts) that needs no mesh, in microseconds instead of the mesh's fraction of a second.
+
+    Returns
+    -------
+    Skeleton
+        A fresh skeleton (43 bones; see :func:`humanoid`).
+    """
+    bones, _ = _humanoid_design()
+    return _skeleton_from_points(bones[0][2], bones)

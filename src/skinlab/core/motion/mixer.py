@@ -115,17 +115,33 @@ class Mixer:
 
     def __init__(self, skeleton: Skeleton, phase_sync: bool = True, root_motion: bool = False):
         self.skeleton = check_instance(skeleton, "skeleton", Skeleton).copy()
-        self.phase_sync = bool(phase_sync)
-        self.root_motion = bool(root_motion)
+        self._phase_sync, self._root_motion = bool(phase_sync), bool(root_motion)
         self.clips: dict[str, _Entry] = {}
         self.layers: dict[str, _Entry] = {}
         self._rest = self.skeleton.rotations
         self._grid = None
 
-    def __setattr__(self, name, value):
-        if name in ("phase_sync", "root_motion"):
-            self.__dict__["_grid"] = None
-        super().__setattr__(name, value)
+    @property
+    def phase_sync(self) -> bool:
+        """Whether base clips are read at one gait phase (settable)."""
+        return self._phase_sync
+
+    @phase_sync.setter
+    def phase_sync(self, value: bool) -> None:
+        self._phase_sync, self._grid = bool(value), None
+
+    @property
+    def root_motion(self) -> bool:
+        """Whether the character moves by the clips' blended trajectories (settable)."""
+        return self._root_motion
+
+    @root_motion.setter
+    def root_motion(self, value: bool) -> None:
+        if value and any(entry.clip.velocity is None for entry in self.clips.values()):
+            raise ValueError(
+                "root_motion: every base clip needs root motion; make them with Clip(..., root_motion=True)"
+            )
+        self._root_motion, self._grid = bool(value), None
 
     def _mask(self, mask) -> np.ndarray:
         if mask is None:
