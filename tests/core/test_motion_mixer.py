@@ -7,7 +7,7 @@ import skinlab
 from skinlab import models
 from skinlab import quaternion as Q
 from skinlab.core.animation import SkeletonAnimation
-from skinlab.core.motion import foot_skate, root_motion
+from skinlab.core.motion import curves, foot_skate, root_motion
 from skinlab.core.motion.clip import Clip, gait_span, retimed
 from skinlab.core.motion.mixer import Mixer, bone_mask, crossfade_weight
 from skinlab.core.testing import assert_quaternions_equal
@@ -187,3 +187,19 @@ def test_mixer_arguments_are_checked(clips):
         mixer.crossfade("run", 1.0)
     with pytest.raises(ValueError, match="mask"):
         mixer.add("walk2", Clip(walk, skeleton), mask=np.ones(3))
+
+
+def test_a_clip_samples_its_curve(clips):
+    skeleton, walk, _ = clips
+    times = walk.times
+    squad = Clip(walk, skeleton, curve="squad")
+    hermite = Clip(walk, skeleton, curve="hermite")
+    keys = np.append(times, times[-1] + walk.loop_gap)
+    closed = np.concatenate([walk.rotations, walk.rotations[:1]])
+    for t in (0.07, 0.33, 0.52):
+        assert_quaternions_equal(
+            Q.normalize(squad.rotations_at(t)), curves.sample_squad(keys, closed, [t])[0], atol=1e-3
+        )
+        assert_quaternions_equal(Q.normalize(hermite.rotations_at(t)), curves.hermite(walk).sample(t), atol=1e-3)
+    with pytest.raises(ValueError, match="curve"):
+        Clip(walk, skeleton, curve="cubic")

@@ -4,8 +4,8 @@
 ``[start, end)`` (by default the animation's own cycle; :func:`gait_span` finds whole gait
 cycles between two foot contacts), in the bone order of the mixer's skeleton. The mixer then
 reads it by linear interpolation between neighbouring frames (1/120 s apart, the frames
-aligned to one hemisphere along time), so any curve the animation carries (slerp, a glTF
-cubic track, :func:`~skinlab.core.motion.curves.hermite`) is kept.
+aligned to one hemisphere along time), so the curve the clip was sampled along (the
+animation's own, a glTF cubic track, or ``curve="hermite"`` or ``"squad"``) is kept.
 
 **Phase.** The loop starts where the first foot of ``feet`` comes down (phase 0) and holds
 ``cycles`` gait cycles (that foot's contacts in the loop). :meth:`Clip.time_at_phase` maps a
@@ -25,10 +25,10 @@ import numpy as np
 
 from skinlab.core import quaternion as quat
 from skinlab.core.animation import SkeletonAnimation
-from skinlab.core.motion import foot_skate, root_motion
+from skinlab.core.motion import curves, foot_skate, root_motion
 from skinlab.core.motion.curves import align_hemispheres
 from skinlab.core.skeleton import Skeleton
-from skinlab.core.validation import check_instance, check_real
+from skinlab.core.validation import check_choice, check_instance, check_real
 
 __all__ = ["RATE", "Clip", "gait_span", "retimed"]
 
@@ -132,11 +132,19 @@ class Clip:
         Frames per second.
     root_motion : bool
         Take the root's trajectory out (module documentation).
+    curve : {"slerp", "nlerp", "hermite", "squad"}, optional
+        The rotation curve between the animation's keys (:data:`~skinlab.core.motion.curves.CURVES`);
+        default the animation's own. ``"squad"`` needs keys shared by every track (key poses).
     """
 
-    def __init__(self, animation, skeleton, feet=(), span=None, rate: float = RATE, root_motion: bool = False):
+    def __init__(
+        self, animation, skeleton, feet=(), span=None, rate: float = RATE, root_motion: bool = False, curve=None
+    ):
         check_instance(animation, "animation", SkeletonAnimation)
         check_instance(skeleton, "skeleton", Skeleton)
+        self.curve = None if curve is None else check_choice(curve, "curve", curves.CURVES)
+        if self.curve == "hermite":
+            animation = curves.hermite(animation)
         self.rate = check_real(rate, "rate", positive=True)
         self.feet = tuple(feet)
         self.height = foot_skate.body_height(skeleton)
@@ -169,7 +177,7 @@ class Clip:
     def _frames(self, animation, skeleton, times, looped):
         order = [skeleton.index(name) for name in animation.names]
         rotations = np.tile(skeleton.rotations, (len(times), 1, 1))
-        rotations[:, order] = animation.sample(times, loop=looped)
+        rotations[:, order] = self._rotations(animation, times, looped)
         heads = np.tile(skeleton.root_position, (len(times), 1))
         root_name = skeleton.names[self.root]
         if root_name in animation.translated:
@@ -178,6 +186,21 @@ class Clip:
         if looped:  # the last frame is the first again: a seamless loop
             rotations[-1], heads[-1] = rotations[0], heads[0]
         return align_hemispheres(rotations), heads
+
+    def _rotations(self, animation, times, looped) -> np.ndarray:
+        """The animation's rotations at ``times`` along the clip's curve."""
+        if self.curve in ("slerp", "nlerp"):
+            return animation.sample(times, loop=looped, interpolation=self.curve)
+        if self.curve != "squad":
+            return animation.sample(times, loop=looped)
+        if not animation.keyed_together:
+            raise ValueError("curve: 'squad' needs an animation whose tracks share their key times")
+        keys, q = animation.times, animation.rotations
+        if looped:  # the loop closes on the first key again
+            times = keys[0] + np.mod(times - keys[0], animation.duration)
+            if animation.loop_gap > 0:
+                keys, q = np.append(keys, keys[-1] + animation.loop_gap), np.concatenate([q, q[:1]])
+        return curves.sample_squad(keys, q, times)
 
     def _foot_points(self, skeleton: Skeleton) -> np.ndarray:
         """The feet's world positions in every frame, shape (n + 1, n_feet, 3)."""
