@@ -2,6 +2,8 @@
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import skinlab
 from skinlab import models
@@ -10,7 +12,7 @@ from skinlab.core.animation import SkeletonAnimation
 from skinlab.core.motion import curves, foot_skate, root_motion
 from skinlab.core.motion.clip import Clip, gait_span, retimed
 from skinlab.core.motion.mixer import Mixer, bone_mask, crossfade_weight
-from skinlab.core.testing import assert_quaternions_equal
+from skinlab.core.testing import assert_quaternions_equal, random_unit_quaternions
 from skinlab.models import CMU_FEET
 
 
@@ -173,6 +175,13 @@ def test_a_baked_mix_saves_as_gltf_and_bvh(humanoid, clips, tmp_path):
         expected = skeleton.copy()
         mixer.apply(expected, 0.4)
         np.testing.assert_allclose(posed.forward_kinematics().tails, expected.forward_kinematics().tails, atol=1e-4)
+    # a Hermite walk goes to glTF as CUBICSPLINE samplers and comes back the same curve
+    spline = curves.hermite(walk)
+    path = skinlab.save_gltf(tmp_path / "hermite.glb", mesh, skeleton, binding, {"walk": spline})
+    loaded = skinlab.load(path).animations["walk"]
+    assert loaded.rotation_track("thigh_l").interpolation == "cubic"
+    t = np.linspace(0.0, walk.times[-1], 9)
+    assert_quaternions_equal(loaded.sample(t, loop=False), spline.sample(t, loop=False), atol=1e-6)
 
 
 def test_mixer_arguments_are_checked(clips):
@@ -203,3 +212,20 @@ def test_a_clip_samples_its_curve(clips):
         assert_quaternions_equal(Q.normalize(hermite.rotations_at(t)), curves.hermite(walk).sample(t), atol=1e-3)
     with pytest.raises(ValueError, match="curve"):
         Clip(walk, skeleton, curve="cubic")
+
+
+@settings(max_examples=40, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_split_root_takes_out_exactly_the_heading_and_ground_position(seed):
+    rng = np.random.default_rng(seed)
+    rotations, heads = random_unit_quaternions(rng, 12), rng.normal(size=(12, 3))
+    in_place, ground, positions, headings = root_motion.split_root(rotations, heads)
+    np.testing.assert_allclose(root_motion.yaw(in_place), 0.0, atol=1e-9)
+    np.testing.assert_allclose(ground[:, [0, 2]], 0.0)
+    np.testing.assert_allclose(positions[:, 1], 0.0)
+    # the in-place rotation has no twist about +y: it turns +y's plane only by a swing
+    swing_axis = Q.to_axis_angle(in_place)[0]
+    np.testing.assert_allclose(swing_axis[:, 1], 0.0, atol=1e-9)
+    back_rotations, back_heads = root_motion.join_root(in_place, ground, positions, headings)
+    assert_quaternions_equal(back_rotations, rotations, atol=1e-12)
+    np.testing.assert_allclose(back_heads, heads, atol=1e-12)
