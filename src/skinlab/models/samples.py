@@ -18,7 +18,7 @@ from skinlab.core.validation import check_choice
 from skinlab.formats import load
 from skinlab.models.bone_maps import CMU_TO_HUMANOID
 
-__all__ = ["SAMPLES", "DATA", "CMU_TO_HUMANOID", "sample", "sample_path"]
+__all__ = ["SAMPLES", "DATA", "CMU_TO_HUMANOID", "CMU_FEET", "FOX_FEET", "sample", "sample_path"]
 
 DATA = Path(__file__).parent / "data"
 """The folder holding the sample files."""
@@ -37,6 +37,13 @@ RiggedSimple (2 joints, a node matrix, unnamed joints), SimpleSkin (2 joints, th
 skin), the first 16 frames of CMU subject 01 trial 02 (31 joints, 120 fps), three seconds of
 CMU subject 35 walking (trial 01: its T-pose frame, then every fourth captured frame, 30 fps)
 and the classic 18-joint Biovision sample."""
+
+
+CMU_FEET = ("LeftToeBase", "RightToeBase")
+"""The CMU skeleton's foot bones whose tails (the toes) touch the ground, left first (foot contacts, foot skate)."""
+
+FOX_FEET = ("b_LeftFoot02_018", "b_RightFoot02_022", "b_LeftHand_011", "b_RightHand_08")
+"""The Fox's four feet (hind left, hind right, fore left, fore right), whose tails touch the ground."""
 
 
 def sample_path(name: str) -> Path:
