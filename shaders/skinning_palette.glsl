@@ -9,7 +9,17 @@ uniform mat4 bonePalette[MAX_BONES];
 
 // One vertex: `position` / `normal` in the rest (bind) pose, world space; `weights` sum to 1.
 // Instead of the thesis's four bone-local copies, one rest position and the blended matrix:
-//   M = sum_i w_i M_i        p = (M (p_rest, 1)).xyz        n = normalize(mat3(M) n_rest)
+//   M = sum_i w_i M_i        p = (M (p_rest, 1)).xyz        n = normalize(cofactor(mat3(M)) n_rest)
+// Normals move by the inverse transpose of the blend's 3x3 part A (tangents move by A), taken as
+// its cofactor matrix det(A) A^-T: rows are cross products of A's rows, no inverse needed; the
+// determinant's sign keeps normals outwards (skinlab.core.skinning.normal_matrices).
+mat3 normalMatrix(mat3 a)
+{
+    // a[i] is column i of A; det(A) A^-T has the columns a1 x a2, a2 x a0, a0 x a1
+    mat3 cofactor = mat3(cross(a[1], a[2]), cross(a[2], a[0]), cross(a[0], a[1]));
+    return dot(a[0], cross(a[1], a[2])) < 0.0 ? -cofactor : cofactor;
+}
+
 void skinVertexPalette(vec3 position, vec3 normal, ivec4 bones, vec4 weights,
                        out vec3 skinnedPosition, out vec3 skinnedNormal)
 {
@@ -18,7 +28,7 @@ void skinVertexPalette(vec3 position, vec3 normal, ivec4 bones, vec4 weights,
         blended += bonePalette[bones[i]] * weights[i];
     }
     skinnedPosition = (blended * vec4(position, 1.0)).xyz;
-    skinnedNormal = normalize(mat3(blended) * normal);
+    skinnedNormal = normalize(normalMatrix(mat3(blended)) * normal);
 }
 
 // The vertex inputs of this method and its entry point for skin.vert and skin_feedback.vert

@@ -7,7 +7,7 @@ from hypothesis import strategies as st
 
 import skinlab
 from skinlab import quaternion as Q
-from skinlab.core.skinning import METHODS, SkinningMethod, skin_dqs, skin_dqs_reference
+from skinlab.core.skinning import METHODS, SkinningMethod, skin_dqs, skin_dqs_reference, skin_palette_reference
 from strategies import random_mesh_around, random_pose, random_skeleton, random_unit_quaternions
 
 
@@ -160,7 +160,12 @@ def test_matrix_palette_equals_the_thesis_local_copies(scene, k):
         palette = skinlab.skin(binding, pose, method="palette")
         reference = skinlab.skin_reference(binding, pose)
         np.testing.assert_allclose(palette[0], reference[0], rtol=0, atol=1e-12)
-        np.testing.assert_allclose(palette[1], reference[1], rtol=0, atol=1e-12)
+        # normals: the inverse transpose of the blend, which is the blend itself for one rigid bone
+        if k == 1:
+            np.testing.assert_allclose(palette[1], reference[1], rtol=0, atol=1e-12)
+        else:
+            by_hand = skin_palette_reference(binding, pose)
+            np.testing.assert_allclose(palette[1], by_hand[1], rtol=0, atol=1e-10)
 
 
 def test_inverse_bind_matrices_turn_the_rest_vertex_into_the_local_copies(scene):

@@ -26,8 +26,12 @@ the same numbers with the blended rotation applied as one 3x3 matrix per vertex.
 
 A pose with a linear part (:attr:`Pose.linear`: a glTF rig with an uneven static scale above a
 joint) has affine joint matrices. ``"palette"`` and ``"lbs"`` blend those, exactly the
-specification's ``Σ_i w_i G_i(pose) G_i(bind)^-1``; the normals move by the blend's 3x3 part, as
-the palette shader (and most engines) move them, not by its inverse transpose. The bone-local copies
+specification's ``Σ_i w_i G_i(pose) G_i(bind)^-1``. Normals move by the **inverse transpose** of
+the blend's 3x3 part ``A`` (:func:`normal_matrices`) in ``"palette"`` always and in ``"lbs"`` for
+such a pose: ``A`` itself would tilt them under an uneven scale. For rigid poses ``"lbs"`` keeps
+the thesis's blend of rotated normals, ``A n``; the two differ where the bones' rotations differ
+(at a 90 degree bend by a few degrees), and neither follows the weights' own change along the
+surface. The bone-local copies
 (:func:`skin_reference`) and dual quaternions (``"dqs"``) hold rigid motions only: they raise
 ``ValueError`` for such a pose (:func:`require_rigid`).
 
@@ -60,7 +64,10 @@ __all__ = [
     "skin_dqs",
     "skin_dqs_reference",
     "skin_palette",
+    "skin_palette_reference",
     "bone_palette",
+    "blended_matrices",
+    "normal_matrices",
     "require_rigid",
     "METHODS",
     "SKINNING_METHODS",
@@ -151,11 +158,12 @@ def _rest_to_pose(binding: Binding, pose: Pose) -> np.ndarray:
     return np.concatenate([rotation, translation[:, :, None]], axis=2)
 
 
-def _blend_affine(binding: Binding, affine: np.ndarray, normals: bool):
+def _blend_affine(binding: Binding, affine: np.ndarray, normals: bool, inverse_transpose: bool = False):
     """Linear blend skinning with every bone's affine map ``affine (b, 3, 4)``: the maps blended per
     vertex (a sparse product with :attr:`Binding.weight_blocks`), applied to the rest positions
-    and, with ``normals``, their 3x3 parts to the rest normals (then normalized). Returns the
-    positions, or ``(positions, normals)``."""
+    and, with ``normals``, to the rest normals: by the blend's 3x3 part ``A``, or with
+    ``inverse_transpose`` by its cofactor matrix ``det(A) A^-T`` (then normalized; see
+    :func:`normal_matrices`). Returns the positions, or ``(positions, normals)``."""
     bones = affine.reshape(-1, 12)
     rest_positions = binding.mesh.positions
     rest_normals = binding.mesh.normals
@@ -166,8 +174,55 @@ def _blend_affine(binding: Binding, affine: np.ndarray, normals: bool):
         linear = blended[:, :, :3]
         np.add(np.einsum("nij,nj->ni", linear, rest_positions[start:stop]), blended[:, :, 3], out=positions[start:stop])
         if normals:
-            moved_normals[start:stop] = np.einsum("nij,nj->ni", linear, rest_normals[start:stop])
+            moving = normal_matrices(linear) if inverse_transpose else linear
+            moved_normals[start:stop] = np.einsum("nij,nj->ni", moving, rest_normals[start:stop])
     return (positions, kernels.unit_rows(moved_normals)) if normals else positions
+
+
+def normal_matrices(linear) -> np.ndarray:
+    """The matrices that move normals under the linear maps ``linear``: ``sign(det A) det(A) A^-T``.
+
+    A surface mapped by ``x -> A x`` has its normals mapped by the inverse transpose ``A^-T``
+    (tangents ``u`` move to ``A u``, and ``(A^-T n) . (A u) = n . u = 0``). Up to a positive
+    factor that is the cofactor matrix, whose rows are cross products of ``A``'s rows, which needs
+    no inverse and stays finite where ``A`` is singular; the sign of the determinant keeps normals
+    pointing outwards under a reflection.
+
+    Parameters
+    ----------
+    linear : array_like, shape (..., 3, 3)
+        For column vectors.
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 3, 3)
+        Not normalized: normalize the moved normals.
+    """
+    a = np.asarray(linear, dtype=np.float64)
+    rows = [kernels.cross(a[..., 1, :], a[..., 2, :]), kernels.cross(a[..., 2, :], a[..., 0, :])]
+    rows.append(kernels.cross(a[..., 0, :], a[..., 1, :]))
+    cofactor = np.stack(rows, axis=-2)
+    determinant = np.sum(a[..., 0, :] * rows[0], axis=-1)
+    return np.where(determinant[..., None, None] < 0, -cofactor, cofactor)
+
+
+def blended_matrices(binding: Binding, pose: Pose) -> np.ndarray:
+    """Each vertex's blended skinning matrix ``[A_v | t_v] = sum_i w_i M_{b_i}`` (3x4 parts of the palette).
+
+    Parameters
+    ----------
+    binding : Binding
+    pose : Pose
+        Forward kinematics of the bound skeleton.
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, 3, 4)
+        For column vectors: linear blend skinning moves the rest vertex ``p`` to ``A_v p + t_v``.
+    """
+    check_pose(binding, pose)
+    bones = _rest_to_pose(binding, pose).reshape(-1, 12)
+    return np.concatenate([(weights @ bones).reshape(-1, 3, 4) for _, _, weights in binding.weight_blocks])
 
 
 def skin(binding: Binding, pose: Pose, method: str = "lbs", *, normals: bool = True):
@@ -244,7 +299,8 @@ def skin_lbs(binding: Binding, pose: Pose, normals: bool = True):
     which ``normals=False`` skips.
     """
     check_pose(binding, pose)
-    return _blend_affine(binding, _rest_to_pose(binding, pose), normals)
+    rigid = pose.rigid and binding.bind_pose.rigid
+    return _blend_affine(binding, _rest_to_pose(binding, pose), normals, inverse_transpose=not rigid)
 
 
 def bone_palette(bind_pose: Pose, pose: Pose) -> np.ndarray:
@@ -284,8 +340,9 @@ def skin_palette(binding: Binding, pose: Pose, normals: bool = True):
     positions : numpy.ndarray, shape (n, 3)
         Alone when ``normals`` is ``False``.
     normals : numpy.ndarray, shape (n, 3)
-        ``normalize((Σ_i w_i R_{b_i}) n_rest)``, ``R`` the palette's 3x3 part; unit length; only
-        when ``normals`` is ``True``.
+        ``normalize(A^-T n_rest)`` with ``A = Σ_i w_i R_{b_i}``, ``R`` the palette's 3x3 part
+        (:func:`normal_matrices`: right under scaled joints too); unit length; only when
+        ``normals`` is ``True``.
 
     Notes
     -----
@@ -294,7 +351,24 @@ def skin_palette(binding: Binding, pose: Pose, normals: bool = True):
     product with :attr:`Binding.weight_blocks` (as :func:`skin_lbs`, with the palette's 3x4 parts).
     """
     check_pose(binding, pose)
-    return _blend_affine(binding, bone_palette(binding.bind_pose, pose)[:, :3, :], normals)
+    return _blend_affine(binding, bone_palette(binding.bind_pose, pose)[:, :3, :], normals, inverse_transpose=True)
+
+
+def skin_palette_reference(binding: Binding, pose: Pose, normals: bool = True):
+    """:func:`skin_palette` written plainly: one vertex at a time, ``M = Σ_i w_i M_i``, normals by ``inv(M)^T``.
+
+    Same arguments and returns as :func:`skin_palette`; slow (a Python loop over vertices), for the tests.
+    """
+    check_pose(binding, pose)
+    palette = bone_palette(binding.bind_pose, pose)
+    positions = np.empty((binding.n_vertices, 3))
+    moved = np.empty((binding.n_vertices, 3))
+    for v in range(binding.n_vertices):
+        matrix = sum(w * palette[b] for b, w in zip(binding.bone_indices[v], binding.weights[v]))
+        positions[v] = (matrix @ np.append(binding.mesh.positions[v], 1.0))[:3]
+        normal = np.linalg.inv(matrix[:3, :3]).T @ binding.mesh.normals[v]
+        moved[v] = normal / np.linalg.norm(normal)
+    return (positions, moved) if normals else positions
 
 
 def skin_dqs_reference(binding: Binding, pose: Pose, normals: bool = True):
@@ -413,7 +487,7 @@ METHODS: dict[str, SkinningMethod] = {
     for method in (
         SkinningMethod("lbs", skin_lbs, skin_reference, rigid_only=False),
         SkinningMethod("dqs", skin_dqs, skin_dqs_reference, rigid_only=True),
-        SkinningMethod("palette", skin_palette, skin_reference, rigid_only=False),
+        SkinningMethod("palette", skin_palette, skin_palette_reference, rigid_only=False),
     )
 }
 """Every CPU skinning method by name, in the order :data:`SKINNING_METHODS` lists them. A new
