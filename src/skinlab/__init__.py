@@ -39,6 +39,10 @@ _LAZY_NAMES = {
     "save_figure_image": "skinlab.render.renderer",
     "bone_colors": "skinlab.render.renderer",
     "shared_renderer": "skinlab.render.pool",
+    "DeltaMush": "skinlab.core.delta_mush",
+    "skin_delta_mush": "skinlab.core.delta_mush",
+    "PoseSpaceCorrectives": "skinlab.core.correctives",
+    "sculpted_corrective": "skinlab.core.correctives",
 }
 """Public names loaded on first access, with the module that defines each."""
 

@@ -218,7 +218,7 @@ def test_sweeps_check_their_arguments(tube):
         artifacts.twist_sweep(mesh, skeleton, "elbow", ANGLES)
     with pytest.raises(TypeError, match="bone: expected one of .*, got int"):
         artifacts.twist_sweep(mesh, skeleton, 1, ANGLES)
-    with pytest.raises(ValueError, match="method: expected one of 'lbs', 'dqs', got 'matrix'"):
+    with pytest.raises(ValueError, match="method: expected one of 'lbs', 'dqs', 'delta_mush', got 'matrix'"):
         artifacts.twist_sweep(mesh, skeleton, "bone1", ANGLES, method="matrix")
     with pytest.raises(ValueError, match="angles: expected a non-empty 1-D array"):
         artifacts.twist_sweep(mesh, skeleton, "bone1", [])

@@ -8,7 +8,8 @@ Two artifacts appear at a joint between a bone and its parent:
   vertices at the joint, pulled half by each bone, collapse onto the axis.
 
 :func:`bend_sweep` and :func:`twist_sweep` pose a bone through a list of angles, skin the mesh
-with linear blend skinning (``"lbs"``) or dual quaternion skinning (``"dqs"``), and measure at
+with linear blend skinning (``"lbs"``), dual quaternion skinning (``"dqs"``), delta mush
+(``"delta_mush"``) or any function of the binding and the pose (:data:`DEFORMERS`), and measure at
 each angle
 
 * the **cross-section area** at the joint: the mesh is sliced by the plane through the joint
@@ -30,6 +31,7 @@ import scipy.sparse
 
 from skinlab.core import quaternion as quat
 from skinlab.core.binding import Binding, bind
+from skinlab.core.delta_mush import skin_delta_mush
 from skinlab.core.mesh import Mesh
 from skinlab.core.skeleton import BONE_DIRECTION, Pose, Skeleton
 from skinlab.core.skinning import skin, skin_dqs
@@ -44,10 +46,20 @@ __all__ = [
     "joint_plane",
     "mesh_volume",
     "SWEEP_METHODS",
+    "DEFORMERS",
 ]
 
+DEFORMERS = {
+    "lbs": lambda binding, pose: skin(binding, pose, normals=False),
+    "dqs": lambda binding, pose: skin_dqs(binding, pose, normals=False),
+    "delta_mush": lambda binding, pose: skin_delta_mush(binding, pose, normals=False),
+}
+"""What the sweeps can measure, by name: ``deform(binding, pose) -> positions (n, 3)``. A sweep's
+``method`` is a key here or any such function (e.g. :meth:`skinlab.core.correctives.PoseSpaceCorrectives.skin`
+wrapped as ``lambda binding, pose: correctives.skin(pose)``)."""
+
 SWEEP_METHODS = ("lbs", "dqs")
-"""Skinning methods the sweeps compare."""
+"""The skinning methods the course's sweeps compare side by side (the thesis's pair)."""
 
 
 # --------------------------------------------------------------------------- arguments
@@ -276,7 +288,7 @@ class SweepResult:
     kind : str
         ``"bend"`` or ``"twist"``.
     method : str
-        ``"lbs"`` or ``"dqs"``.
+        The :data:`DEFORMERS` key, or the name of the function that deformed.
     bone : str
         The bone that was rotated; the joint is at its head.
     angles : numpy.ndarray, shape (m,)
@@ -413,23 +425,23 @@ def _measure(positions, triangles, pose, index, ring):
 
 
 def _sweep(kind, mesh, skeleton, bone, angles, method, bones_per_vertex, exponent, offset_axis):
-    method = check_choice(method, "method", SWEEP_METHODS)
+    deform = method if callable(method) else DEFORMERS[check_choice(method, "method", tuple(DEFORMERS))]
+    method = getattr(method, "__name__", "custom") if callable(method) else method
     angles = _check_angles(angles)
     binding, index = _prepare(mesh, skeleton, bone, bones_per_vertex, exponent)
     if kind == "bend" and np.any(np.abs(angles) >= math.pi - 1e-6):
         raise ValueError("angles: a bend of 180 degrees folds the bone back onto its parent; use |angle| < pi")
-    deform = skin if method == "lbs" else skin_dqs
     ring = _ring(binding, skeleton, index)
     triangles = binding.mesh.triangles
     rest_pose = skeleton.forward_kinematics()
-    rest = _measure(deform(binding, rest_pose)[0], triangles, rest_pose, index, ring)
+    rest = _measure(deform(binding, rest_pose), triangles, rest_pose, index, ring)
     posed = skeleton.copy()
     rest_rotation = skeleton.rotations[index]
     rows = []
     for angle in angles:
         posed.set_rotation(bone, quat.multiply(rest_rotation, quat.from_axis_angle(offset_axis, angle)))
         pose = posed.forward_kinematics()
-        rows.append(_measure(deform(binding, pose)[0], triangles, pose, index, ring))
+        rows.append(_measure(deform(binding, pose), triangles, pose, index, ring))
     area, radius, volume = (np.array(column) for column in zip(*rows))
     return SweepResult(kind, method, bone, angles.copy(), area, radius, volume, *rest)
 
@@ -454,8 +466,10 @@ def twist_sweep(mesh, skeleton, bone, angles, method="lbs", bones_per_vertex=4, 
         ``"forearm_l"`` of the humanoid.
     angles : array_like, shape (m,)
         Twist angles in radians.
-    method : {"lbs", "dqs"}
-        Linear blend or dual quaternion skinning.
+    method : str or callable
+        A key of :data:`DEFORMERS`: ``"lbs"`` (linear blend), ``"dqs"`` (dual quaternion) or
+        ``"delta_mush"`` (delta mush over linear blend); or a function
+        ``deform(binding, pose) -> positions (n, 3)``.
     bones_per_vertex : int
     exponent : float
         Binding parameters, see :func:`skinlab.bind`.
@@ -498,7 +512,8 @@ def bend_sweep(
         A bone with a parent.
     angles : array_like, shape (m,)
         Bend angles in radians, ``|angle| < pi``.
-    method : {"lbs", "dqs"}
+    method : str or callable
+        As in :func:`twist_sweep`.
     axis : array_like, shape (3,)
         Hinge axis in the bone's frame; its component along the bone ``(0, 1, 0)`` is
         removed. Default ``(0, 0, 1)``: for the tube, a bend in the XY plane.
