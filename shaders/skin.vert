@@ -47,7 +47,7 @@ void main()
     if (colorMode == COLOR_INFLUENCE) {
         vec3 c = vec3(0.0);
         for (int i = 0; i < 4; ++i) {
-            c += boneColor[in_bones[i]] * in_weights[i];
+            c += boneColor[in_bones[i] % MAX_BONES] * in_weights[i];  // colours repeat past MAX_BONES
         }
         v_color = vec4(c, 1.0);
     } else if (colorMode == COLOR_WEIGHT) {

@@ -2,10 +2,17 @@
 // file format uses (glTF: jointMatrix = global(joint) * inverseBind). Include file: no #version.
 // The same blend as the numpy skinlab.core.skinning.skin_palette; shared by skin.vert (drawing)
 // and skin_feedback.vert (transform feedback), in the place of skinning.glsl.
-// MAX_BONES is defined by the loader from skinlab.render.uniforms.MAX_BONES.
 
-// Every bone's bind-to-pose matrix M_i = G_i(pose) G_i(bind)^-1 (skinlab.render.uniforms.pack_palette).
-uniform mat4 bonePalette[MAX_BONES];
+// Every bone's bind-to-pose matrix M_i = G_i(pose) G_i(bind)^-1 (skinlab.render.uniforms.pack_palette)
+// in a bone texture: row i holds bone i's matrix as four RGBA float texels, its columns. A texture
+// has no MAX_BONES: the palette skins a rig of any size (engines do the same; three.js's boneTexture).
+uniform sampler2D bonePalette;
+
+mat4 paletteMatrix(int bone)
+{
+    return mat4(texelFetch(bonePalette, ivec2(0, bone), 0), texelFetch(bonePalette, ivec2(1, bone), 0),
+                texelFetch(bonePalette, ivec2(2, bone), 0), texelFetch(bonePalette, ivec2(3, bone), 0));
+}
 
 // One vertex: `position` / `normal` in the rest (bind) pose, world space; `weights` sum to 1.
 // Instead of the thesis's four bone-local copies, one rest position and the blended matrix:
@@ -25,7 +32,7 @@ void skinVertexPalette(vec3 position, vec3 normal, ivec4 bones, vec4 weights,
 {
     mat4 blended = mat4(0.0);
     for (int i = 0; i < 4; ++i) {
-        blended += bonePalette[bones[i]] * weights[i];
+        blended += paletteMatrix(bones[i]) * weights[i];
     }
     skinnedPosition = (blended * vec4(position, 1.0)).xyz;
     skinnedNormal = normalize(normalMatrix(mat3(blended)) * normal);

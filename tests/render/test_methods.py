@@ -124,7 +124,8 @@ def test_a_descriptor_names_exactly_the_uniforms_its_shaders_read(renderer, smal
     method = GPU_METHODS[name]
     packed = method.pack(_random_pose(skeleton, 7), binding.bind_pose)
     assert len(packed) == len(method.uniforms)
-    assert all(array.dtype == np.float32 and len(array) == MAX_BONES for array in packed)
+    rows = {u: skeleton.n_bones if u in method.texture_uniforms else MAX_BONES for u in method.uniforms}
+    assert all(array.dtype == np.float32 and len(array) == rows[u] for u, array in zip(method.uniforms, packed))
 
     def read(ctx):
         found = {}
@@ -138,7 +139,7 @@ def test_a_descriptor_names_exactly_the_uniforms_its_shaders_read(renderer, smal
             program.release()
         return found
 
-    expected = {uniform: MAX_BONES for uniform in method.uniforms}
+    expected = {uniform: 1 if uniform in method.texture_uniforms else MAX_BONES for uniform in method.uniforms}
     assert renderer.run_in_context(read) == {"skin.vert": expected, "skin_feedback.vert": expected}
 
 

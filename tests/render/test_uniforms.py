@@ -132,8 +132,14 @@ def test_packed_uniforms_on_the_gpu_skin_as_numpy_does(renderer, humanoid, metho
         program = compile_program(
             ctx, "skin_feedback.vert", varyings=("out_position", "out_normal"), includes={"skinning.glsl": skinning}
         )
+        textures = []
         for name, array in uniforms.items():
-            program[name].write(array.tobytes())
+            if method == "palette":  # the bone texture: a row of four RGBA texels (the columns) per bone
+                textures.append(ctx.texture((4, len(array)), 4, array.tobytes(), dtype="f4"))
+                textures[-1].use(location=0)
+                program[name].value = 0
+            else:
+                program[name].write(array.tobytes())
         vbo = ctx.buffer(data.tobytes())
         vao = ctx.vertex_array(program, [(vbo, layout, *names)])
         out = [ctx.buffer(reserve=n * 12), ctx.buffer(reserve=n * 12)]
@@ -143,7 +149,7 @@ def test_packed_uniforms_on_the_gpu_skin_as_numpy_does(renderer, humanoid, metho
         result = [np.frombuffer(buffer.read(), dtype=np.float32).reshape(n, 3) for buffer in out]
         # The framebuffer stays: releasing the bound one would leave moderngl restoring a
         # deleted framebuffer when the next one is made.
-        for obj in (vao, vbo, *out, program):
+        for obj in (vao, vbo, *out, program, *textures):
             obj.release()
         return result
 
@@ -156,7 +162,9 @@ def test_packed_uniforms_on_the_gpu_skin_as_numpy_does(renderer, humanoid, metho
 def test_the_palette_is_packed_column_major_and_padded_with_the_identity(humanoid):
     binding, skeleton = humanoid
     pose = random_posed(skeleton, 9).forward_kinematics()
-    (palette,) = pack_palette(pose, binding.bind_pose)
+    (texture,) = pack_palette(pose, binding.bind_pose)
+    (palette,) = pack_palette(pose, binding.bind_pose, MAX_BONES)
+    np.testing.assert_array_equal(texture, palette[: skeleton.n_bones])
     assert palette.shape == (MAX_BONES, 4, 4) and palette.dtype == np.float32
     expected = skinlab.core.skinning.bone_palette(binding.bind_pose, pose)
     n = skeleton.n_bones

@@ -362,6 +362,7 @@ class GLState:
         self.dead: list = []
         self.uploads = 0
         self.method_programs: dict[GpuMethod, tuple] = {}
+        self.bone_textures: dict[str, object] = {}
         self.mesh_program = compile_program(ctx, "mesh.vert", "surface.frag")
         self.overlay_program = compile_program(ctx, "overlay.vert", "surface.frag")
         # Frames are read from `color`. `single_fbo` draws into it directly (no antialiasing);
@@ -400,6 +401,9 @@ class GLState:
     def release(self) -> None:
         """Release the buffers and the context."""
         self.clear_cache()
+        for texture in self.bone_textures.values():
+            texture.release()
+        self.bone_textures.clear()
         self.ctx.release()
 
     def run(self, fn):
@@ -531,10 +535,34 @@ class GLState:
         self._set(program, "keyDirection", frame.key)
         self._set(program, "fillDirection", frame.fill)
 
-    @staticmethod
-    def _bones(program, method: GpuMethod, bones: tuple) -> None:
+    def _bones(self, program, method: GpuMethod, bones: tuple) -> None:
+        unit = 0
         for name, array in zip(method.uniforms, bones, strict=True):
-            program[name].write(np.ascontiguousarray(array, dtype=np.float32).tobytes())
+            data = np.ascontiguousarray(array, dtype=np.float32)
+            if name in method.texture_uniforms:
+                self._bone_texture(name, data).use(location=unit)
+                program[name].value = unit
+                unit += 1
+            else:
+                program[name].write(data.tobytes())
+
+    def _bone_texture(self, name: str, data: np.ndarray):
+        """The RGBA float texture ``name``, four texels per row, one row per bone, holding ``data`` (rows, 4, 4)."""
+        rows = len(data)
+        if data.shape[1:] != (4, 4) or not 0 < rows <= self.ctx.info["GL_MAX_TEXTURE_SIZE"]:
+            raise ValueError(
+                f"{name}: a bone texture takes (rows, 4, 4) float32 with 1 to "
+                f"{self.ctx.info['GL_MAX_TEXTURE_SIZE']} rows, got {data.shape}"
+            )
+        texture = self.bone_textures.get(name)
+        if texture is None or texture.size != (4, rows):
+            if texture is not None:
+                texture.release()
+            texture = self.ctx.texture((4, rows), 4, dtype="f4")
+            texture.filter = (self.moderngl.NEAREST, self.moderngl.NEAREST)
+            self.bone_textures[name] = texture
+        texture.write(data.tobytes())
+        return texture
 
     # ------------------------------------------------------------------- frames
     def render(self, frame: Frame) -> np.ndarray:

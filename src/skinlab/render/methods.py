@@ -69,6 +69,13 @@ class GpuMethod:
     rigid_only : bool
         The uniforms hold rigid bone motions only (a quaternion per bone): a pose with a
         linear part (:attr:`skinlab.Pose.linear`) is refused.
+    texture_uniforms : tuple of str
+        The names in :attr:`uniforms` that are ``sampler2D`` bone textures rather than uniform
+        arrays: the renderer writes each one's array, shape (rows, 4, 4) float32, into an RGBA
+        float texture four texels wide and ``rows`` high (texel ``k`` of row ``i`` is column ``k``
+        of bone ``i``'s matrix, as ``texelFetch`` reads it). A texture has no ``MAX_BONES``: a
+        method that keeps its bones there skins any number of them (the bone texture of three.js
+        and most engines).
 
     Notes
     -----
@@ -91,6 +98,7 @@ class GpuMethod:
     layout: str
     attributes: tuple
     rigid_only: bool
+    texture_uniforms: tuple = ()
 
     def __post_init__(self):
         if not isinstance(self.name, str) or not self.name:
@@ -108,6 +116,9 @@ class GpuMethod:
         missing = [name for name in _SHARED_ATTRIBUTES if name not in self.attributes]
         if missing:
             raise ValueError(f"attributes: method {self.name!r} lacks {missing}, which skin.vert colours by")
+        stray = [name for name in self.texture_uniforms if name not in self.uniforms]
+        if stray:
+            raise ValueError(f"texture_uniforms: method {self.name!r} lists {stray}, which are not among its uniforms")
 
     @property
     def includes(self) -> dict:
@@ -186,12 +197,13 @@ GPU_METHODS: dict[str, GpuMethod] = {
             layout=_REST_LAYOUT,
             attributes=_REST_ATTRIBUTES,
             rigid_only=False,
+            texture_uniforms=("bonePalette",),
         ),
     )
 }
 """Every GPU skinning method by name: linear blend skinning with a quaternion and a head per
-bone (the thesis's), dual quaternions, and linear blend skinning with a ``mat4`` palette (which
-alone follows a pose with a linear part)."""
+bone (the thesis's), dual quaternions, and linear blend skinning with a ``mat4`` palette in a
+bone texture (which alone follows a pose with a linear part, and any number of bones)."""
 
 
 def gpu_method(name) -> GpuMethod:

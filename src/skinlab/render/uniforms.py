@@ -7,8 +7,10 @@ Every frame uploads one transform per bone, padded to :data:`MAX_BONES` with the
 - dual quaternion skinning (``skinning_dqs.glsl``): ``boneReal[MAX_BONES]`` and
   ``boneDual[MAX_BONES]`` (vec4 each), the real and dual parts of every bone's rest-to-pose
   motion (:func:`skinlab.core.dual_quaternion.bone_dual_quaternions`).
-- the matrix palette (``skinning_palette.glsl``): ``bonePalette[MAX_BONES]`` (mat4, each bone's
-  bind-to-pose matrix :func:`skinlab.core.skinning.bone_palette`, column-major as GLSL reads it).
+- the matrix palette (``skinning_palette.glsl``): the bone texture ``bonePalette``, one row of
+  four RGBA texels per bone (each bone's bind-to-pose matrix
+  :func:`skinlab.core.skinning.bone_palette`, column by column as GLSL reads it), as long as the
+  skeleton: a texture has no ``MAX_BONES``.
 
 The arrays are float32, as the GPU reads them. Each method's descriptor in
 :mod:`skinlab.render.methods` names its packer and the uniforms it fills.
@@ -31,9 +33,11 @@ __all__ = ["MAX_BONES", "pack_dqs", "pack_lbs", "pack_palette"]
 MAX_BONES = 64
 """Size of the shader's uniform arrays ``boneRotation[MAX_BONES]`` and
 ``bonePosition[MAX_BONES]`` (``boneReal[MAX_BONES]`` and ``boneDual[MAX_BONES]`` for dual
-quaternion skinning): the most bones a skinned mesh may have. Uploading 64 bones is 64 * 7
-floats per frame (64 * 8 for dual quaternions); OpenGL 3.3 guarantees room for many more
-uniforms, the limit only keeps the per-frame upload small, as the thesis argues (section 3.1)."""
+quaternion skinning): the most bones the thesis's and the dual quaternion shaders skin. Uploading
+64 bones is 64 * 7 floats per frame (64 * 8 for dual quaternions); OpenGL 3.3 guarantees room for
+many more uniforms, the limit only keeps the per-frame upload small, as the thesis argues (section
+3.1). The matrix palette keeps its bones in a texture and has no such limit; its influence colours
+repeat after this many bones."""
 
 
 def __getattr__(name: str):
@@ -135,24 +139,26 @@ def pack_dqs(pose: Pose, bind_pose: Pose, max_bones: int = MAX_BONES) -> tuple[n
     return np.ascontiguousarray(dual_quaternions[:, :4]), np.ascontiguousarray(dual_quaternions[:, 4:])
 
 
-def pack_palette(pose: Pose, bind_pose: Pose, max_bones: int = MAX_BONES) -> tuple[np.ndarray]:
-    """The matrix palette uniform ``bonePalette[]`` of a pose.
+def pack_palette(pose: Pose, bind_pose: Pose, max_bones: int | None = None) -> tuple[np.ndarray]:
+    """The matrix palette of a pose, as the bone texture ``bonePalette`` (or a ``mat4`` uniform array) holds it.
 
     Parameters
     ----------
     pose : Pose
-        Forward kinematics of the bound skeleton, with ``b <= max_bones`` bones.
+        Forward kinematics of the bound skeleton, with ``b`` bones.
     bind_pose : Pose
         The pose the mesh was bound in (:attr:`Binding.bind_pose`), with the same bones.
-    max_bones : int
-        Length of the shader's array.
+    max_bones : int, optional
+        ``None`` (the default, the bone texture): one entry per bone. An int: the length of a
+        ``mat4 bonePalette[max_bones]`` uniform array, padded with the identity.
 
     Returns
     -------
-    tuple of one numpy.ndarray, shape (max_bones, 4, 4), float32
+    tuple of one numpy.ndarray, shape (b, 4, 4) or (max_bones, 4, 4), float32
         Entry ``i < b`` is bone ``i``'s bind-to-pose matrix ``M_i = G_i(pose) G_i(bind)^-1``
         (:func:`skinlab.core.skinning.bone_palette`) **transposed**, so that its bytes are the
-        column-major ``mat4`` GLSL reads; the entries after them are the identity.
+        column-major ``mat4`` GLSL reads (texel ``k`` of the texture's row ``i`` is column ``k``);
+        the entries after them are the identity.
 
     Raises
     ------
@@ -161,8 +167,9 @@ def pack_palette(pose: Pose, bind_pose: Pose, max_bones: int = MAX_BONES) -> tup
     ValueError
         The poses' bones differ, or there are more than ``max_bones``.
     """
-    max_bones = _check(pose, "pose", max_bones, ("bonePalette",))
+    rows = pose.n_bones if isinstance(pose, Pose) and max_bones is None else max_bones
+    rows = _check(pose, "pose", rows, ("bonePalette",))
     check_instance(bind_pose, "bind_pose", Pose)
-    palette = np.tile(np.eye(4, dtype=np.float32), (max_bones, 1, 1))
+    palette = np.tile(np.eye(4, dtype=np.float32), (rows, 1, 1))
     palette[: pose.n_bones] = np.swapaxes(bone_palette(bind_pose, pose), 1, 2)
     return (palette,)
