@@ -30,6 +30,7 @@ ALLOWED_MODULES = {
     "skinlab.formats.gltf._*": "the glTF reader and writer's parts behind formats.gltf's load_gltf and save_gltf",
     "skinlab.models._isosurface": "marching tetrahedra and decimation under the sample models' surfaces",
     "skinlab.render._gl": "the moderngl state behind the Renderer, imported only inside render",
+    "skinlab.render._engine": "the compute-shader and instanced-crowd paths the Renderer runs on its GL thread",
     "skinlab.ui._base": "the panels' shared base classes and export helpers",
     "skinlab.ui._worker": "the latest-value worker thread the panels render on",
     "skinlab.course._checking": "the exercise checkers' machinery behind every chapter module",

@@ -179,6 +179,8 @@ class _Entry:
     ``vertex_arrays[method]`` is the (drawing, transform feedback) pair of vertex arrays for
     one :class:`~skinlab.render.methods.GpuMethod`, ``vertex_arrays[None]`` a Mesh's (drawing,
     None); a Binding's vertex data for a method is uploaded when that method is first used.
+    ``extras`` holds the GL objects of other paths (:mod:`skinlab.render._engine`) by name,
+    released with the rest.
     """
 
     def __init__(self, ref, n_vertices, closed, index_buffer):
@@ -189,10 +191,11 @@ class _Entry:
         self.buffers: list = []
         self.vertex_arrays: dict = {}
         self.feedback_out: list = []
+        self.extras: dict = {}
 
     def release(self) -> None:
         vaos = [vao for pair in self.vertex_arrays.values() for vao in pair if vao is not None]
-        for obj in (*vaos, *self.feedback_out, *self.buffers, self.index_buffer):
+        for obj in (*self.extras.values(), *vaos, *self.feedback_out, *self.buffers, self.index_buffer):
             obj.release()
 
 
@@ -363,6 +366,7 @@ class GLState:
         self.uploads = 0
         self.method_programs: dict[GpuMethod, tuple] = {}
         self.bone_textures: dict[str, object] = {}
+        self.programs_by_file: dict[str, object] = {}
         self.mesh_program = compile_program(ctx, "mesh.vert", "surface.frag")
         self.overlay_program = compile_program(ctx, "overlay.vert", "surface.frag")
         # Frames are read from `color`. `single_fbo` draws into it directly (no antialiasing);
@@ -401,9 +405,10 @@ class GLState:
     def release(self) -> None:
         """Release the buffers and the context."""
         self.clear_cache()
-        for texture in self.bone_textures.values():
-            texture.release()
+        for obj in (*self.bone_textures.values(), *self.programs_by_file.values()):
+            obj.release()
         self.bone_textures.clear()
+        self.programs_by_file.clear()
         self.ctx.release()
 
     def run(self, fn):
@@ -528,7 +533,7 @@ class GLState:
             else:
                 uniform.value = value
 
-    def _camera_uniforms(self, program, frame: Frame) -> None:
+    def camera_uniforms(self, program, frame: Frame) -> None:
         self._set(program, "m_view", frame.view.T.copy())
         self._set(program, "m_proj", frame.projection.T.copy())
         self._set(program, "eyePosition", frame.eye)
@@ -540,13 +545,13 @@ class GLState:
         for name, array in zip(method.uniforms, bones, strict=True):
             data = np.ascontiguousarray(array, dtype=np.float32)
             if name in method.texture_uniforms:
-                self._bone_texture(name, data).use(location=unit)
+                self.bone_texture(name, data).use(location=unit)
                 program[name].value = unit
                 unit += 1
             else:
                 program[name].write(data.tobytes())
 
-    def _bone_texture(self, name: str, data: np.ndarray):
+    def bone_texture(self, name: str, data: np.ndarray):
         """The RGBA float texture ``name``, four texels per row, one row per bone, holding ``data`` (rows, 4, 4)."""
         rows = len(data)
         if data.shape[1:] != (4, 4) or not 0 < rows <= self.ctx.info["GL_MAX_TEXTURE_SIZE"]:
@@ -565,12 +570,15 @@ class GLState:
         return texture
 
     # ------------------------------------------------------------------- frames
-    def render(self, frame: Frame) -> np.ndarray:
+    def render(self, frame: Frame, draw=None) -> np.ndarray:
         """Draw ``frame`` and read it back.
 
         Parameters
         ----------
         frame : Frame
+        draw : callable, optional
+            ``draw(frame)`` in place of drawing ``frame.surface`` (another path's mesh:
+            :mod:`skinlab.render._engine`); the overlay is drawn after it either way.
 
         Returns
         -------
@@ -581,16 +589,18 @@ class GLState:
         fbo.use()
         fbo.clear(*frame.clear, depth=1.0)
         self.switches.reset()
-        if frame.surface is not None:
+        if draw is not None:
+            draw(frame)
+        elif frame.surface is not None:
             self._draw_mesh(frame)
         self._draw_overlay(frame)
-        return self._read(fbo, frame)
+        return self.read(fbo, frame)
 
     def _draw_mesh(self, frame: Frame) -> None:
         surface = frame.surface
         entry, (vao, _) = self.vertex_arrays(surface.source, surface.method)
         program = self.mesh_program if surface.method is None else self.programs(surface.method)[0]
-        self._camera_uniforms(program, frame)
+        self.camera_uniforms(program, frame)
         if surface.method is not None:
             self._bones(program, surface.method, surface.bones)
             program["colorMode"].value = surface.color_mode
@@ -626,7 +636,7 @@ class GLState:
         if not (overlay.triangles or overlay.lines):
             return
         program = self.overlay_program
-        self._camera_uniforms(program, frame)
+        self.camera_uniforms(program, frame)
         program["overlayDepth"].value = frame.overlay_depth
         if overlay.triangles:
             program["lit"].value = 1
@@ -640,7 +650,7 @@ class GLState:
                 for name, instances in overlay.lines:
                     self.unit_meshes[name].draw(instances)
 
-    def _read(self, fbo, frame: Frame) -> np.ndarray:
+    def read(self, fbo, frame: Frame) -> np.ndarray:
         """Resolve the multisampled framebuffer, read the pixels, undo premultiplied alpha."""
         if fbo is self.msaa_fbo:
             self.ctx.copy_framebuffer(self.resolve_fbo, fbo)

@@ -34,6 +34,7 @@ from skinlab.core.mesh import Mesh
 from skinlab.core.skeleton import Pose, Skeleton
 from skinlab.core.skinning import require_rigid
 from skinlab.core.validation import as_float_array, check_instance, check_int
+from skinlab.render import _engine
 from skinlab.render._gl import (
     COLOR_INFLUENCE,
     COLOR_UNIFORM,
@@ -49,7 +50,7 @@ from skinlab.render.images import encode_image, save_figure_image, save_png
 from skinlab.render.methods import gpu_method
 from skinlab.render.overlay import Overlay, bone_overlay, world_axes
 from skinlab.render.shaders import load_shader, shader_dir
-from skinlab.render.uniforms import MAX_BONES
+from skinlab.render.uniforms import MAX_BONES, pack_palette
 
 # Besides Renderer, the names that lived in this module before it was split: notebooks and
 # other layers still import them from here. Their homes are skinlab.render.{colors, images,
@@ -438,13 +439,18 @@ class Renderer:
             camera = self.camera_for(obj)
         check_instance(camera, "camera", Camera)
         overlay = self._overlay_request(posed if show_bones else None, mode, bone, show_bones, show_axes, camera)
+        frame = self._frame(surface, camera, clear, antialias, overlay, wireframe=wireframe, lighting=lighting)
+        return self._call(self._state.render, frame)
+
+    def _frame(self, surface, camera: Camera, clear: tuple, antialias, overlay=None, wireframe=False, lighting=True):
+        """The :class:`Frame` of one image: ``surface`` (or None) seen by ``camera`` on ``clear`` (RGBA)."""
         key, fill = self._lights(camera)
-        frame = Frame(
+        return Frame(
             surface=surface,
             draw_surface=wireframe != "only",
             wireframe=bool(wireframe),
             lighting=bool(lighting),
-            overlay=overlay,
+            overlay=Overlay() if overlay is None else overlay,
             overlay_depth=_OVERLAY_DEPTH if surface is not None else 1.0,
             view=camera.view_matrix(),
             projection=_FLIP_Y @ camera.projection_matrix(self._width / self._height),
@@ -455,7 +461,6 @@ class Renderer:
             unpremultiply=clear[3] < 1.0,
             antialias=bool(antialias),
         )
-        return self._call(self._state.render, frame)
 
     @staticmethod
     def _surface_request(obj, pose, color, wireframe, method: str):
@@ -539,6 +544,125 @@ class Renderer:
         method = _method_for(method, binding, posed)
         bones = _bone_uniforms(binding, posed, method)
         return self._call(self._state.skin, binding, gpu_method(method), bones)
+
+    # ------------------------------------------------- the GPU as engines use it
+    def skin_with_compute(self, binding: Binding, pose=None):
+        """Pre-skin with the compute shader (``skin_compute.comp``) and read its buffer back.
+
+        Parameters
+        ----------
+        binding : Binding
+        pose : Pose or Skeleton, optional
+            None = the bind pose.
+
+        Returns
+        -------
+        positions, normals : numpy.ndarray, shape (n, 3), float32
+            The matrix palette's blend (normals by the inverse transpose), equal to
+            ``skinlab.skin(binding, pose, method="palette")`` to float32 rounding.
+        """
+        check_instance(binding, "binding", Binding)
+        (palette,) = pack_palette(_binding_pose(binding, pose), binding.bind_pose)
+        return self._call(_engine.read_pre_skinned, self._state, binding, palette)
+
+    def render_views(
+        self,
+        binding: Binding,
+        pose,
+        cameras,
+        *,
+        pre_skin: bool = True,
+        color=_PLAIN_COLOR,
+        background=(1.0, 1.0, 1.0, 1.0),
+        antialias: bool = True,
+    ) -> list:
+        """Draw one skinned pose from several cameras: skinned once by a compute shader, or in every draw.
+
+        Parameters
+        ----------
+        binding : Binding
+        pose : Pose or Skeleton or None
+            None = the bind pose.
+        cameras : sequence of Camera
+        pre_skin : bool
+            ``True``: ``skin_compute.comp`` skins the vertices once into a buffer that every view
+            draws as a plain mesh. ``False``: the palette's vertex shader skins them in each draw.
+        color, background, antialias
+            An RGB(A) surface colour and the rest as in :meth:`render`.
+
+        Returns
+        -------
+        list of numpy.ndarray, shape (height, width, 4), uint8
+            One image per camera; the two paths give the same images.
+        """
+        check_instance(binding, "binding", Binding)
+        posed = _binding_pose(binding, pose)
+        (palette,) = pack_palette(posed, binding.bind_pose)
+        surface = Surface(
+            binding, gpu_method("palette"), (palette,), COLOR_UNIFORM, _rgba(color, "color"), -1, _WIRE_COLOR
+        )
+        clear = _rgba(background, "background")
+        frames = [self._frame(surface, check_instance(c, "cameras", Camera), clear, antialias) for c in cameras]
+        if not pre_skin:
+            return [self._call(self._state.render, frame) for frame in frames]
+        return self._call(_engine.render_pre_skinned_views, self._state, binding, palette, frames)
+
+    def render_crowd(
+        self,
+        binding: Binding,
+        poses,
+        offsets,
+        camera: Camera | None = None,
+        *,
+        instanced: bool = True,
+        color=_PLAIN_COLOR,
+        background=(1.0, 1.0, 1.0, 1.0),
+        antialias: bool = True,
+    ) -> np.ndarray:
+        """Draw a crowd: the bound mesh once per pose, each moved by its offset, in one draw call or one per character.
+
+        Parameters
+        ----------
+        binding : Binding
+        poses : sequence of Pose or Skeleton
+            One pose per character (e.g. one clip sampled at different phases).
+        offsets : array_like, shape (N, 3)
+            Each character's translation, world space.
+        camera : Camera, optional
+            None frames every character.
+        instanced : bool
+            ``True``: one draw call of N instances (``crowd.vert``, the N palettes in one bone
+            texture). ``False``: N draw calls, each after uploading its own palette.
+        color, background, antialias
+            As in :meth:`render_views`.
+
+        Returns
+        -------
+        numpy.ndarray, shape (height, width, 4), uint8
+            The same image either way.
+        """
+        check_instance(binding, "binding", Binding)
+        offsets = as_float_array(offsets, "offsets", last_dim=3, ndim=2)
+        if len(offsets) != len(poses) or len(poses) == 0:
+            raise ValueError(f"offsets: expected one (3,) offset per pose, got {len(offsets)} for {len(poses)} poses")
+        palettes = np.concatenate(
+            [_moved_palette(binding, _binding_pose(binding, p), o) for p, o in zip(poses, offsets)]
+        )
+        if camera is None:
+            lower, upper = binding.mesh.bounds()
+            camera = Camera.frame(lower + offsets.min(axis=0), upper + offsets.max(axis=0), margin=1.1)
+        check_instance(camera, "camera", Camera)
+        surface = Surface(binding, None, None, COLOR_UNIFORM, _rgba(color, "color"), -1, _WIRE_COLOR)
+        frame = self._frame(surface, camera, _rgba(background, "background"), antialias)
+        return self._call(_engine.render_crowd_frame, self._state, binding, palettes, frame, bool(instanced))
+
+
+def _moved_palette(binding: Binding, pose: Pose, offset: np.ndarray) -> np.ndarray:
+    """The pose's bone-texture palette (b, 4, 4) with the translation ``offset`` baked in (column-major rows)."""
+    (palette,) = pack_palette(pose, binding.bind_pose)
+    translate = np.eye(4, dtype=np.float32)
+    translate[:3, 3] = offset
+    return palette @ translate.T  # (T M)^T = M^T T^T
 
 
 def _bone_palette(pose: Pose, mode: int, bone: int) -> np.ndarray:

@@ -23,7 +23,15 @@ from pathlib import Path
 from skinlab.core.validation import check_instance
 from skinlab.render.uniforms import MAX_BONES
 
-__all__ = ["ShaderError", "ShaderSource", "compile_program", "load_shader", "load_source", "shader_dir"]
+__all__ = [
+    "ShaderError",
+    "ShaderSource",
+    "compile_compute",
+    "compile_program",
+    "load_shader",
+    "load_source",
+    "shader_dir",
+]
 
 _INCLUDE = re.compile(r'^[ \t]*#include[ \t]+"([^"]+)"[ \t]*$', re.MULTILINE)
 _VERSION = re.compile(r"^[ \t]*#version[^\n]*\n", re.MULTILINE)
@@ -255,6 +263,36 @@ def compile_program(
         return ctx.program(**kwargs)
     except moderngl.Error as exc:
         raise ShaderError(_name_files(str(exc), files)) from None
+
+
+def compile_compute(ctx, name: str, defines: dict | None = None, folder=None, includes: dict | None = None):
+    """Compile a moderngl compute shader (OpenGL 4.3) from a file; errors name the real file and line.
+
+    Parameters
+    ----------
+    ctx : moderngl.Context
+        Used on the thread that owns it; needs OpenGL 4.3 (llvmpipe has 4.5).
+    name : str
+        Compute shader file name, e.g. ``"skin_compute.comp"``.
+    defines, folder, includes
+        As in :func:`compile_program`.
+
+    Returns
+    -------
+    moderngl.ComputeShader
+
+    Raises
+    ------
+    ShaderError
+        The driver's message with every ``string:line(column)`` written as ``file:line(column)``.
+    """
+    source = load_source(name, defines, folder, named_lines=_INCLUDE_EXTENSION in ctx.extensions, includes=includes)
+    import moderngl
+
+    try:
+        return ctx.compute_shader(source.text)
+    except moderngl.Error as exc:
+        raise ShaderError(_name_files(str(exc), dict(source.files))) from None
 
 
 def _line_name(file: str) -> str:
