@@ -17,7 +17,9 @@ Panels (each displays itself when it is the last expression of a cell):
   kept in step (gimbal lock);
 - :class:`EchoPanel`: a slider that swaps two cached images, the floor of a panel's slider step;
 - :class:`IKPanel`: the mesh posed by inverse kinematics, a hand or foot following target
-  sliders (:class:`IKControls`: solver, joint limits, iterations and error).
+  sliders (:class:`IKControls`: solver, joint limits, iterations and error);
+- :class:`WeightPaintPanel`: brush strokes on one bone's weights (add, subtract, smooth) around a
+  typed or double-clicked vertex, the weight heat map in a chosen pose and notebook 04's measures.
 
 Every panel has an "export" button that saves what it shows and says where. Rendering runs
 on one worker thread per panel where the newest slider values win
@@ -47,6 +49,7 @@ from skinlab.ui.panels import (
 )
 from skinlab.ui.threeview import ThreeView
 from skinlab.ui.timeline import FramePlayer, TimelinePanel
+from skinlab.ui.weight_paint import WeightPaintPanel
 
 __all__ = [
     "LatestValueWorker",
@@ -70,6 +73,7 @@ __all__ = [
     "TimelinePanel",
     "FramePlayer",
     "ThreeView",
+    "WeightPaintPanel",
     "export_path",
     "next_free_path",
 ]

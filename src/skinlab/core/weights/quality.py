@@ -53,11 +53,13 @@ def weight_matrix(binding: Binding) -> np.ndarray:
     -------
     numpy.ndarray, shape (n, b)
         Row ``i`` holds vertex ``i``'s weights in skeleton bone order (0 for bones that do
-        not influence it); rows sum to 1.
+        not influence it); rows sum to 1. A bone listed twice at a vertex (a glTF file pads its
+        four influences with bone 0 at weight 0) gets the sum of its entries.
     """
     check_instance(binding, "binding", Binding)
     weights = np.zeros((binding.n_vertices, binding.n_bones))
-    np.put_along_axis(weights, binding.bone_indices.astype(np.intp), binding.weights, axis=1)
+    rows = np.broadcast_to(np.arange(binding.n_vertices)[:, None], binding.bone_indices.shape)
+    np.add.at(weights, (rows, binding.bone_indices.astype(np.intp)), binding.weights)
     return weights
 
 
