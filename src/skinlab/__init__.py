@@ -19,6 +19,7 @@ from skinlab.core import dual_quaternion as dqs
 from skinlab.core.animation import SkeletonAnimation, helix_twist
 from skinlab.core.binding import BIND_METHODS, Binding, bind, point_segment_distance
 from skinlab.core.mesh import Mesh, compute_normals
+from skinlab.core.morph import MorphTargets, WeightTrack, apply_morph
 from skinlab.core.posing import joint_rotation
 from skinlab.core.retarget import retarget
 from skinlab.core.rig import Rig
@@ -92,6 +93,9 @@ __all__ = [
     "SKINNING_METHODS",
     "SkeletonAnimation",
     "Track",
+    "MorphTargets",
+    "WeightTrack",
+    "apply_morph",
     "walk_cycle",
     "wave",
     "helix_twist",

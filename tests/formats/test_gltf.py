@@ -702,14 +702,20 @@ def test_an_uneven_scale_float64_cannot_skin_through_is_refused(tmp_path, scale,
     assert load_gltf(tmp_path / "within.gltf").skeleton.has_linear
 
 
-def test_inverse_binds_at_a_scale_the_nodes_do_not_share_are_refused(tmp_path):
+def test_inverse_binds_at_a_scale_the_nodes_do_not_share_skin_as_the_specification_says(tmp_path):
     doc = _document("SimpleSkin.gltf")
     d, buffers = reference.read(DATA / "SimpleSkin.gltf")
     matrices = reference.accessor(d, buffers, 4).reshape(-1, 4, 4).transpose(0, 2, 1)
     matrices[1] = matrices[1] @ np.diag([1.0, 3.0, 1.0, 1.0])
     _set_inverse_binds(doc, matrices)
-    with pytest.raises(ValueError, match=re.escape("skins[0].inverseBindMatrices[1]: with its joint's static scale")):
-        load_gltf(_write(tmp_path, doc))
+    path = _write(tmp_path, doc)
+    rig = load_gltf(path)  # the affine skeleton: its bind pose is the inverse bind matrices' inverses
+    assert not rig.binding.bind_pose.rigid
+    for t in (0.0, 0.7, 1.9, 3.3):
+        skeleton = rig.skeleton.copy()
+        rig.animations["animation0"].apply(skeleton, t, loop=False)
+        expected = reference.skinned_positions(path, animation=0, t=t)
+        np.testing.assert_allclose(skinlab.skin(rig.binding, skeleton.forward_kinematics())[0], expected, atol=1e-9)
 
 
 def test_accessors_sharing_a_view_are_checked_each_on_its_own_elements(tmp_path):

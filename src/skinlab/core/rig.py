@@ -15,6 +15,7 @@ import numpy as np
 
 from skinlab.core.binding import Binding
 from skinlab.core.mesh import Mesh
+from skinlab.core.morph import MorphTargets
 from skinlab.core.skeleton import Skeleton
 
 __all__ = ["Rig"]
@@ -46,6 +47,15 @@ class Rig:
         file has none); ``None`` for the other formats.
     joint_nodes : tuple of int
         A glTF file's node index of each bone; empty for the other formats.
+    morph_targets : MorphTargets or None
+        The mesh's morph targets (glTF), with their default weights and the weights of each
+        animation; applied before skinning with ``skin(..., morph_targets=rig.morph_targets)``.
+        ``None`` when the mesh has none.
+    part_ids : numpy.ndarray of int32, shape (n_vertices,), or None
+        For a mesh merged from several glTF mesh nodes (a body, its eyes, its clothes): the part
+        each vertex came from, an index into :attr:`part_names`. ``None`` for the other formats.
+    part_names : tuple of str
+        The name of each part (the mesh node's name); empty for the other formats.
 
     Notes
     -----
@@ -60,6 +70,9 @@ class Rig:
     animations: dict = field(default_factory=dict)
     inverse_bind_matrices: np.ndarray | None = None
     joint_nodes: tuple = ()
+    morph_targets: MorphTargets | None = None
+    part_ids: np.ndarray | None = None
+    part_names: tuple = ()
 
     @property
     def parts(self) -> tuple:

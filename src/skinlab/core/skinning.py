@@ -37,6 +37,7 @@ the palette shader (and most engines) move them, not by its inverse transpose. T
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -50,8 +51,9 @@ from skinlab.core.dual_quaternion import (
     bone_dual_quaternions,
     dual_quaternion_apply,
 )
+from skinlab.core.morph import MorphTargets
 from skinlab.core.skeleton import Pose
-from skinlab.core.validation import check_choice
+from skinlab.core.validation import as_float_array, check_choice, check_instance
 
 __all__ = [
     "skin",
@@ -170,8 +172,16 @@ def _blend_affine(binding: Binding, affine: np.ndarray, normals: bool):
     return (positions, kernels.unit_rows(moved_normals)) if normals else positions
 
 
-def skin(binding: Binding, pose: Pose, method: str = "lbs", *, normals: bool = True):
-    """Deform the bound mesh into ``pose``.
+def skin(
+    binding: Binding,
+    pose: Pose,
+    method: str = "lbs",
+    *,
+    normals: bool = True,
+    morph_targets: MorphTargets | None = None,
+    morph_weights=None,
+):
+    """Deform the bound mesh into ``pose``, after its morph targets if given (glTF's order).
 
     Parameters
     ----------
@@ -189,6 +199,12 @@ def skin(binding: Binding, pose: Pose, method: str = "lbs", *, normals: bool = T
     normals : bool
         ``True`` (the default): also the deformed normals. ``False``: the positions alone, and
         none of the normals' work (about 40 % of ``"lbs"``'s time).
+    morph_targets : MorphTargets, optional
+        The bound mesh's morph targets (:attr:`skinlab.Rig.morph_targets`): the rest mesh is moved
+        by them (:meth:`MorphTargets.apply`) before it is skinned.
+    morph_weights : array_like, shape (T,), optional
+        The targets' weights (:meth:`MorphTargets.weights` samples an animation's); default
+        the targets' :attr:`~MorphTargets.default_weights`.
 
     Returns
     -------
@@ -212,7 +228,26 @@ def skin(binding: Binding, pose: Pose, method: str = "lbs", *, normals: bool = T
     check_choice(method, "method", tuple(METHODS))
     if not isinstance(normals, (bool, np.bool_)):
         raise TypeError(f"normals: expected True or False, got {type(normals).__name__}")
+    if morph_targets is not None:
+        binding = _morphed(binding, morph_targets, morph_weights)
+    elif morph_weights is not None:
+        raise ValueError("morph_weights: given without morph_targets")
     return METHODS[method].skin(binding, pose, normals=normals)
+
+
+def _morphed(binding: Binding, targets: MorphTargets, weights) -> Binding:
+    """``binding`` with its rest mesh moved by the morph ``targets`` at ``weights`` (the same weights)."""
+    check_instance(binding, "binding", Binding)
+    check_instance(targets, "morph_targets", MorphTargets)
+    weights = targets.default_weights if weights is None else as_float_array(weights, "morph_weights", ndim=1)
+    if weights.shape != (targets.n_targets,):
+        raise ValueError(f"morph_weights: expected shape ({targets.n_targets},), one per target, got {weights.shape}")
+    if not weights.any():
+        return binding
+    morphed = dataclasses.replace(binding, mesh=targets.apply(binding.mesh, weights))
+    # the same bones and weights: the sparse weight blocks (cached on first use) are shared, not rebuilt
+    vars(morphed)["weight_blocks"] = binding.weight_blocks
+    return morphed
 
 
 def skin_lbs(binding: Binding, pose: Pose, normals: bool = True):

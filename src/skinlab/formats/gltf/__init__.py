@@ -74,12 +74,14 @@ from pathlib import Path
 
 import numpy as np
 
+from skinlab.core.morph import MorphTargets
 from skinlab.core.rig import Rig
 
-from ._animation import read_animations
-from ._binding import read_binding
+from ._animation import read_animations, read_weight_animations
+from ._binding import binds_at_one_scale, read_binding
 from ._document import GLB_MAGIC, Document
-from ._mesh import read_mesh
+from ._extensions import check_required
+from ._mesh import read_mesh, read_static_mesh
 from ._nodes import Nodes, read_skeleton
 from ._writer import save_gltf
 
@@ -94,20 +96,25 @@ def load_gltf(path, skin: int = 0) -> Rig:
     path : str or os.PathLike
         A ``.gltf`` (buffers embedded as base64 data URIs or in files beside it) or ``.glb``.
     skin : int
-        Which of the file's skins (``skins[skin]``); its joints become the bones.
+        Which of the file's skins (``skins[skin]``); its joints become the bones. A file without
+        skins loads as a static mesh (every mesh node at its world transform, no skeleton).
 
     Returns
     -------
     Rig
-        ``mesh``, ``skeleton``, ``binding``, ``animations`` (name -> SkeletonAnimation),
-        ``inverse_bind_matrices`` and ``joint_nodes``; see the module documentation for how the
-        file's transforms become skinlab's.
+        ``mesh`` (every mesh node using the skin merged; ``part_ids``/``part_names`` tell them
+        apart), ``skeleton``, ``binding``, ``animations`` (name -> SkeletonAnimation),
+        ``inverse_bind_matrices``, ``joint_nodes`` and ``morph_targets``; see the module
+        documentation for how the file's transforms become skinlab's. Without skins, ``mesh``,
+        ``part_ids``, ``part_names`` and ``morph_targets`` only, ready for :func:`skinlab.bind`.
 
     Raises
     ------
     ValueError
-        A malformed file or one skinlab cannot represent; the message names the place in the
-        file (``accessors[3].count``, ``skins[0].joints[7]``).
+        A malformed file, one that requires an extension skinlab does not read
+        (``extensionsRequired``; a Draco file without DracoPy names ``pip install skinlab[draco]``)
+        or one skinlab cannot represent; the message names the place in the file
+        (``accessors[3].count``, ``skins[0].joints[7]``).
     TypeError
         ``skin`` is not an integer.
 
@@ -115,26 +122,49 @@ def load_gltf(path, skin: int = 0) -> Rig:
     -----
     UserWarning
         When vertices have more than four influences: how many vertices changed and by how
-        much (the largest total weight dropped).
+        much (the largest total weight dropped); when mesh nodes use other skins: which.
     """
     if isinstance(skin, bool) or not isinstance(skin, int):
         raise TypeError(f"skin: expected an integer index, got {type(skin).__name__}")
     file = Document(Path(path))
+    check_required(file)
     skins = file.items("skins")
+    nodes = Nodes(file)
+    if not skins and skin == 0:
+        read = read_static_mesh(file, nodes)
+        morph = _morph_targets(file, read.morph, None)
+        return Rig(read.mesh, morph_targets=morph, part_ids=read.part_ids, part_names=read.part_names)
     if not 0 <= skin < len(skins):
         file.fail(f"skins: the file has {len(skins)} skins, skin {skin} was asked for")
     skin_info = file.item("skins", skin, f"skins[{skin}]")
     where = f"skins[{skin}]"
-    nodes = Nodes(file)
     joints = _joints(file, nodes, skin_info, where)
     skeleton, order, statics, frames = read_skeleton(file, nodes, joints, where)
     ibm = _inverse_binds(file, skin_info, len(joints), where)[order]
-    mesh, indices, weights = read_mesh(file, nodes, skin, len(joints))
-    bone_indices = np.argsort(order)[indices].astype(np.int32)
-    binding = read_binding(file, mesh, skeleton, frames, ibm, statics, bone_indices, weights, where)
+    if not statics.affine and not binds_at_one_scale(file, ibm, statics, where):
+        skeleton, order, statics, frames = read_skeleton(file, nodes, joints, where, affine=True)
+    read = read_mesh(file, nodes, skin, len(joints))
+    bone_indices = np.argsort(order)[read.joints].astype(np.int32)
+    binding, stretch = read_binding(file, read.mesh, skeleton, frames, ibm, statics, bone_indices, read.weights, where)
     joint_nodes = [joints[k] for k in order]
     animations = read_animations(file, nodes, skeleton, joint_nodes, statics)
-    return Rig(binding.mesh, skeleton, binding, animations, ibm, tuple(joint_nodes))
+    morph = _morph_targets(file, read.morph, stretch)
+    return Rig(
+        binding.mesh, skeleton, binding, animations, ibm, tuple(joint_nodes), morph, read.part_ids, read.part_names
+    )
+
+
+def _morph_targets(file: Document, morph, stretch):
+    """The rig's :class:`~skinlab.MorphTargets` of the :class:`._mesh.Morph` read (``None``: none),
+    its offsets at the scale the mesh is bound at (``stretch`` (3, 3), ``None``: as in the file)."""
+    if morph is None:
+        return None
+    positions, normals = morph.positions, morph.normals
+    if stretch is not None:
+        positions = positions @ stretch.T.astype(np.float32)
+        normals = None if normals is None else normals @ np.linalg.inv(stretch).astype(np.float32)
+    animations = read_weight_animations(file, morph.slices)
+    return MorphTargets(positions, normals, tuple(morph.names), morph.defaults, animations)
 
 
 def _joints(file: Document, nodes: Nodes, skin_info: dict, where: str) -> list:

@@ -19,13 +19,14 @@ import numpy as np
 from skinlab.core import _kernels as kernels
 from skinlab.core import quaternion as quat
 from skinlab.core.animation import SkeletonAnimation
+from skinlab.core.morph import WeightTrack
 from skinlab.core.skeleton import Skeleton
 from skinlab.core.tracks import Track
 
 from ._document import Document
 from ._nodes import SCALE_TOLERANCE, Nodes, Statics
 
-__all__ = ["read_animations"]
+__all__ = ["read_animations", "read_weight_animations"]
 
 _METHODS = {
     "rotation": {"STEP": "step", "LINEAR": "slerp", "CUBICSPLINE": "cubic"},
@@ -82,16 +83,68 @@ def read_animations(file: Document, nodes: Nodes, skeleton: Skeleton, joint_node
     rest = skeleton.rotations  # (n, 4): the rotation of a joint without a rotation channel
     rest.flags.writeable = False  # (its one-key tracks share rows of it)
     result = {}
-    for a, animation in enumerate(listed):
+    for a, (animation, name) in enumerate(zip(listed, _names(listed))):
         keys = _channels(skin, animation, f"animations[{a}]")
-        if not keys:  # no channel of a joint's rotation or translation
-            continue
-        name = animation.get("name")
-        name = name if isinstance(name, str) and name.strip() else f"animation{a}"
-        if name in result:
-            name = f"{name}.{a}"
-        result[name] = _animation(keys, _tracks(skin, keys), rest, skeleton.names)
+        if keys:  # a channel of a joint's rotation or translation
+            result[name] = _animation(keys, _tracks(skin, keys), rest, skeleton.names)
     return result
+
+
+def _names(listed: list) -> list:
+    """Each animation's name: its own (``"<name>.<a>"`` for a repeat), else ``"animation<a>"``."""
+    names: list = []
+    for a, animation in enumerate(listed):
+        name = animation.get("name") if isinstance(animation, dict) else None
+        name = name if isinstance(name, str) and name.strip() else f"animation{a}"
+        names.append(f"{name}.{a}" if name in names else name)
+    return names
+
+
+def read_weight_animations(file: Document, slices: dict) -> dict:
+    """The ``weights`` channels of the mesh nodes in ``slices`` (node -> ``(first target, count)``):
+    animation name -> tuple of :class:`~skinlab.WeightTrack`, one per channel."""
+    listed = file.items("animations")
+    result = {}
+    for a, (animation, name) in enumerate(zip(listed, _names(listed))):
+        where = f"animations[{a}]"
+        if not isinstance(animation, dict) or not isinstance(animation.get("channels"), list):
+            file.fail(f"{where}: needs 'samplers' and 'channels' lists")
+        tracks = []
+        for c, channel in enumerate(animation["channels"]):
+            target = channel.get("target") if isinstance(channel, dict) else None
+            if isinstance(target, dict) and target.get("path") == "weights" and target.get("node") in slices:
+                first, count = slices[target["node"]]
+                tracks.append(_weight_track(file, animation, channel, first, count, f"{where}.channels[{c}]"))
+        if tracks:
+            result[name] = tuple(tracks)
+    return result
+
+
+def _weight_track(file: Document, animation: dict, channel: dict, first: int, count: int, where: str):
+    """The :class:`~skinlab.WeightTrack` of a ``weights`` channel of a node with ``count`` targets from ``first``."""
+    samplers, index = animation.get("samplers"), channel.get("sampler")
+    if not isinstance(samplers, list) or type(index) is not int or not 0 <= index < len(samplers):
+        file.fail(f"{where}.sampler: {index!r} is not an index into the animation's samplers")
+    sampler, place = samplers[index], f"{where[: where.rindex('.channels')]}.samplers[{index}]"
+    if not isinstance(sampler, dict):
+        file.fail(f"{place}: must be an object")
+    interpolation = sampler.get("interpolation", "LINEAR")
+    method = {"LINEAR": "linear", "STEP": "step", "CUBICSPLINE": "cubic"}.get(interpolation)
+    if method is None:
+        file.fail(f"{place}.interpolation: {interpolation!r} is not LINEAR, STEP or CUBICSPLINE")
+    times = file.get("times", sampler.get("input"), place)
+    values = file.get("accessor", sampler.get("output"), f"{place}.output")
+    per_key = 3 if method == "cubic" else 1
+    if values.dtype != np.float64 or values.shape != (len(times) * per_key * count, 1):
+        file.fail(
+            f"{place}.output: weights need {len(times) * per_key * count} float SCALAR values ({len(times)} keys x "
+            f"{count} targets, {interpolation}), got {values.shape[0]} of width {values.shape[1]}"
+        )
+    values = values.reshape(len(times), per_key, count)
+    targets = np.arange(first, first + count)
+    if method != "cubic":
+        return WeightTrack(targets, times, values[:, 0], method)
+    return WeightTrack(targets, times, values[:, 1], method, values[:, 0], values[:, 2])
 
 
 def _channels(skin: _Skin, animation, where: str) -> list:

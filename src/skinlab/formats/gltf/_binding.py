@@ -27,7 +27,7 @@ from skinlab.core.skeleton import Pose
 from ._document import Document
 from ._nodes import SCALE_TOLERANCE, Statics
 
-__all__ = ["read_binding"]
+__all__ = ["read_binding", "binds_at_one_scale"]
 
 _BIND_SCALE_TOLERANCE = 1e-6
 """How far from the identity the stretch the inverse bind matrices leave may be before the mesh is scaled by it."""
@@ -38,20 +38,41 @@ _REACH = 1e300
 
 
 def read_binding(file: Document, mesh, skeleton, frames, ibm, statics: Statics, bone_indices, weights, where):
-    """The :class:`~skinlab.Binding` of ``mesh`` to ``skeleton`` (module documentation).
+    """The :class:`~skinlab.Binding` of ``mesh`` to ``skeleton`` (module documentation), and the stretch.
 
     ``frames`` (n, 4) are the bones' frame rotations, ``ibm`` (n, 4, 4) the inverse bind
     matrices in bone order, ``bone_indices`` and ``weights`` (v, 4) each vertex's bones and
-    weights; ``where`` names the skin. If the file binds at a static scale, the binding's mesh
-    is ``mesh`` scaled.
+    weights; ``where`` names the skin. Returns ``(binding, stretch)``: if the file binds a rigid
+    skeleton at a static scale, the binding's mesh is ``mesh`` scaled by ``stretch`` (3, 3),
+    else ``stretch`` is ``None``.
     """
     combined = _combined(file, ibm, statics, where)
+    stretch = None
     if statics.affine:
         _affine_reach(file, mesh, skeleton, combined, where)
         bind_pose = _affine_bind_pose(file, skeleton, frames, combined, where)
     else:
-        bind_pose, mesh = _rigid_bind_pose(file, mesh, skeleton, frames, combined, where)
-    return _bound(file, mesh, bind_pose, bone_indices, weights, where)
+        bind_pose, stretch = _rigid_bind_pose(file, skeleton, frames, combined, where)
+    if stretch is not None:
+        try:
+            mesh = Mesh(mesh.positions @ stretch.T, mesh.triangles, mesh.normals @ np.linalg.inv(stretch))
+        except ValueError as exc:
+            file.fail(f"{where}.inverseBindMatrices: the mesh at the scale they bind at: {exc}")
+    return _bound(file, mesh, bind_pose, bone_indices, weights, where), stretch
+
+
+def binds_at_one_scale(file: Document, ibm: np.ndarray, statics: Statics, where: str) -> bool:
+    """Whether a rigid skeleton's ``C_j = A_j IBM_j`` leave one stretch ``K`` for every joint.
+
+    They do not where the file binds joints at different scales, as when a joint (a leaf, say)
+    has a non-uniform static scale its inverse bind matrix does not undo: the rigid skeleton
+    cannot hold that, the affine one can (its bind pose is the inverse bind matrices' inverses).
+    """
+    linear = _combined(file, ibm, statics, where)[:, :3, :3]
+    if np.abs(np.swapaxes(linear, 1, 2) @ linear - np.eye(3)).max() <= 2 * _BIND_SCALE_TOLERANCE:
+        return True
+    _, stretch, sigma = kernels.polar(linear)
+    return bool(np.abs(stretch - stretch[0]).max() <= SCALE_TOLERANCE * sigma[0].max())
 
 
 def _combined(file: Document, ibm: np.ndarray, statics: Statics, where: str) -> np.ndarray:
@@ -74,46 +95,35 @@ def _combined(file: Document, ibm: np.ndarray, statics: Statics, where: str) -> 
     return combined
 
 
-def _rigid_bind_pose(file: Document, mesh: Mesh, skeleton, frames, combined, where: str):
-    """The bind pose of a rigid skeleton and the mesh at the one scale the ``combined`` matrices bind at."""
+def _rigid_bind_pose(file: Document, skeleton, frames, combined, where: str):
+    """The bind pose of a rigid skeleton and the one stretch (3, 3) the ``combined`` matrices bind
+    at (``None``: unit scale; :func:`binds_at_one_scale` checked there is one)."""
     linear = combined[:, :3, :3]
+    stretch = None
     if np.abs(np.swapaxes(linear, 1, 2) @ linear - np.eye(3)).max() <= 2 * _BIND_SCALE_TOLERANCE:
         # bound at unit scale, the common case: each matrix is a rotation to the file's rounding
         # (its stretch, the identity within the tolerance, is left out as in _scaled_bind)
         bind_rotation = np.swapaxes(linear, 1, 2)
         joint_rotations = kernels.from_matrix(bind_rotation)
     else:
-        bind_rotation, joint_rotations, mesh = _scaled_bind(file, mesh, linear, where)
+        bind_rotation, joint_rotations, stretch = _scaled_bind(file, linear, where)
     heads = -(bind_rotation @ combined[:, :3, 3:])[:, :, 0]
     orientations = kernels.normalize(kernels.multiply(joint_rotations, frames))  # unit, finite
     tails = heads + kernels.rotate_y(orientations) * skeleton.lengths[:, None]  # along skeleton.BONE_DIRECTION, y
-    return Pose(skeleton.names, skeleton.parents, heads, tails, orientations, joint_rotations), mesh
+    return Pose(skeleton.names, skeleton.parents, heads, tails, orientations, joint_rotations), stretch
 
 
-def _scaled_bind(file: Document, mesh: Mesh, linear: np.ndarray, where: str):
+def _scaled_bind(file: Document, linear: np.ndarray, where: str):
     """The bind pose's rotations (n, 3, 3) and joint rotations (n, 4) of matrices ``linear``
-    (n, 3, 3) that bind at one scale ``K`` (their polar stretch), and the mesh at that scale."""
-    rotation, stretch, sigma = kernels.polar(linear)
-    spread = np.abs(stretch - stretch[0]).max(axis=(1, 2))
-    if np.any(spread > SCALE_TOLERANCE * sigma[0].max()):
-        b = int(np.argmax(spread > SCALE_TOLERANCE * sigma[0].max()))
-        file.fail(
-            f"{where}.inverseBindMatrices[{b}]: with its joint's static scale it binds at scale "
-            f"{np.round(sigma[b], 6).tolist()}, the root joint at {np.round(sigma[0], 6).tolist()}; "
-            "one mesh cannot be bound at two scales"
-        )
+    (n, 3, 3) that bind at one scale ``K`` (their polar stretch), and ``K`` (``None``: the identity)."""
+    rotation, stretch, _ = kernels.polar(linear)
     bind_rotation = np.swapaxes(rotation, 1, 2)
     try:
         joint_rotations = quat.from_matrix(bind_rotation)
     except ValueError:  # the polar factor of a matrix too badly scaled for float64
         file.fail(f"{where}.inverseBindMatrices: with the joints' static scale they are out of float64's reach")
-    if np.abs(stretch[0] - np.eye(3)).max() > _BIND_SCALE_TOLERANCE:
-        k = stretch[0]
-        try:
-            mesh = Mesh(mesh.positions @ k.T, mesh.triangles, mesh.normals @ np.linalg.inv(k))
-        except ValueError as exc:
-            file.fail(f"{where}.inverseBindMatrices: the mesh at the scale they bind at: {exc}")
-    return bind_rotation, joint_rotations, mesh
+    k = stretch[0] if np.abs(stretch[0] - np.eye(3)).max() > _BIND_SCALE_TOLERANCE else None
+    return bind_rotation, joint_rotations, k
 
 
 def _affine_bind_pose(file: Document, skeleton, frames, ibm, where: str) -> Pose:

@@ -29,7 +29,7 @@ from skinlab.core.skeleton import Skeleton
 
 from ._document import Document
 
-__all__ = ["Nodes", "Statics", "read_skeleton", "SCALE_TOLERANCE"]
+__all__ = ["Nodes", "Statics", "read_skeleton", "unique_names", "SCALE_TOLERANCE"]
 
 SCALE_TOLERANCE = 1e-5
 """Relative spread of a scale's components (or an animated scale's values) still read as uniform/static."""
@@ -128,6 +128,14 @@ class Nodes:
         m[:3, 3] = t
         return m
 
+    def world(self, i: int) -> np.ndarray:
+        """Node ``i``'s world matrix at rest (4, 4), for column vectors: its ancestors' local matrices times its own."""
+        world = self.local(i)
+        while i in self.parent:
+            i = self.parent[i]
+            world = self.local(i) @ world
+        return world
+
     def moves(self, i: int) -> bool:
         """Whether node ``i``'s rest transform is not the identity."""
         t, q, stretch = self.parts(i)
@@ -178,8 +186,11 @@ class _Joints(NamedTuple):
         return f"nodes[{self.nodes[b]}] (joint {self.skin[b]} of {self.where})"
 
 
-def read_skeleton(file: Document, nodes: Nodes, joints: list, where: str):
+def read_skeleton(file: Document, nodes: Nodes, joints: list, where: str, affine: bool = False):
     """The skeleton of a skin's ``joints`` (node indices) at the nodes' rest transforms.
+
+    ``affine=True`` builds the affine skeleton even where no uneven scale sits above a joint
+    (for inverse bind matrices that bind joints at different scales).
 
     Returns ``(skeleton, order, statics, frames)``: the :class:`~skinlab.Skeleton`, the bone
     order (``order[b]`` the index into ``joints`` of bone ``b``, parents first), how static scale
@@ -187,8 +198,8 @@ def read_skeleton(file: Document, nodes: Nodes, joints: list, where: str):
     the skin (``skins[0]``).
     """
     bones = _joint_order(file, nodes, joints, where)
-    names = _unique_names([nodes.name(node) for node in bones.nodes])
-    rotations, offsets, statics = _fold_static_scale(file, nodes, bones)
+    names = unique_names([nodes.name(node) for node in bones.nodes])
+    rotations, offsets, statics = _affine(file, nodes, bones) if affine else _fold_static_scale(file, nodes, bones)
     bad = ~(np.isfinite(rotations).all(axis=1) & np.isfinite(offsets).all(axis=1))
     if bad.any():
         file.fail(f"{bones.name(int(np.argmax(bad)))}: its transform overflows")
@@ -243,7 +254,7 @@ def _joint_order(file: Document, nodes: Nodes, joints: list, where: str) -> _Joi
     return _Joints([joints[k] for k in order], order, parents, parent_node, where)
 
 
-def _unique_names(names: list) -> list:
+def unique_names(names: list) -> list:
     """``names`` with repeats made unique: the second ``"a"`` becomes ``"a.2"``, the third ``"a.3"``."""
     unique, seen = [], set()
     for name in names:
