@@ -197,7 +197,7 @@ def _save_rig(path, rig: Rig) -> Path:
             f"rig: a glTF file holds a skinned mesh (mesh, skeleton, binding and animations), and the rig for "
             f"{str(path)!r} has {list(rig.parts)}"
         )
-    return save_gltf(path, rig.mesh, rig.skeleton, rig.binding, rig.animations)
+    return save_gltf(path, rig.mesh, rig.skeleton, rig.binding, rig.animations, morph_targets=rig.morph_targets)
 
 
 LOADERS = {".gltf": load_gltf, ".glb": load_gltf}

@@ -22,6 +22,7 @@ from skinlab.core._io import atomic_write_bytes
 from skinlab.core.animation import SkeletonAnimation
 from skinlab.core.binding import MAX_BONES_PER_VERTEX, Binding
 from skinlab.core.mesh import Mesh
+from skinlab.core.morph import MorphTargets
 from skinlab.core.skeleton import Skeleton
 from skinlab.core.tracks import TIME_TOLERANCE, Track
 from skinlab.core.validation import check_instance
@@ -29,6 +30,9 @@ from skinlab.core.validation import check_instance
 from ._document import CHUNK_BIN, CHUNK_JSON, COMPONENTS, GLB_MAGIC
 
 __all__ = ["save_gltf"]
+
+_INTERPOLATIONS = {"step": "STEP", "cubic": "CUBICSPLINE"}
+"""The glTF sampler interpolation of a skinlab one (the others: LINEAR)."""
 
 
 class _Buffer:
@@ -74,7 +78,15 @@ def _normalized_weights(weights: np.ndarray) -> np.ndarray:
     return w
 
 
-def save_gltf(path, mesh: Mesh, skeleton: Skeleton, binding: Binding, animations: dict | None = None) -> Path:
+def save_gltf(
+    path,
+    mesh: Mesh,
+    skeleton: Skeleton,
+    binding: Binding,
+    animations: dict | None = None,
+    *,
+    morph_targets: MorphTargets | None = None,
+) -> Path:
     """Write a skinned mesh, its skeleton and animations as glTF 2.0, atomically.
 
     Parameters
@@ -92,6 +104,11 @@ def save_gltf(path, mesh: Mesh, skeleton: Skeleton, binding: Binding, animations
         inverse of :meth:`Pose.joint_matrices` of its bind pose).
     animations : dict of str to SkeletonAnimation, optional
         Written as glTF animations by name; each needs the skeleton's bone names.
+    morph_targets : MorphTargets, optional
+        The mesh's morph targets (:attr:`skinlab.Rig.morph_targets`), written as the primitive's
+        ``targets`` with ``mesh.weights`` (the default weights) and ``mesh.extras.targetNames``;
+        each of their animations becomes a ``weights`` channel of the mesh node, in the glTF
+        animation of the same name (a new one where ``animations`` has none).
 
     Returns
     -------
@@ -102,7 +119,9 @@ def save_gltf(path, mesh: Mesh, skeleton: Skeleton, binding: Binding, animations
     ValueError
         The skeleton has linear maps or the binding's bind pose a linear part (a rig loaded from
         a file with an uneven static scale above a joint): a node's TRS cannot hold a general
-        linear map, so such a rig is not written (the file it came from holds it).
+        linear map, so such a rig is not written (the file it came from holds it). Or an
+        animation's weight tracks differ in key times and interpolation in a way one glTF
+        ``weights`` channel cannot hold exactly (cubic ones, or linear beside step ones).
 
     Notes
     -----
@@ -111,9 +130,13 @@ def save_gltf(path, mesh: Mesh, skeleton: Skeleton, binding: Binding, animations
     in- and out-tangents) for ``"cubic"``; skinlab's ``"linear"`` for rotations (no sign flip)
     has no glTF equivalent and is written as LINEAR. A looping animation's ``loop_gap`` becomes
     keys that close the cycle (each track held to the last key time, then back to its first
-    value).
+    value). Weight tracks are clamped after their last key, not looped.
     """
     animations = _checked(mesh, skeleton, binding, animations)
+    if morph_targets is not None:
+        check_instance(morph_targets, "morph_targets", MorphTargets)
+        if morph_targets.n_vertices != mesh.n_vertices:
+            raise ValueError(f"morph_targets: move {morph_targets.n_vertices} vertices, the mesh has {mesh.n_vertices}")
     buffer = _Buffer()
     n = skeleton.n_bones
     root = skeleton.parents.index(-1)
@@ -130,8 +153,15 @@ def save_gltf(path, mesh: Mesh, skeleton: Skeleton, binding: Binding, animations
         "meshes": [{"name": "mesh", "primitives": [primitive]}],
         "skins": [{"joints": list(range(n)), "inverseBindMatrices": ibm, "skeleton": root}],
     }
-    if animations:
-        doc["animations"] = [_animation(buffer, name, a, skeleton) for name, a in animations.items()]
+    weights = {}
+    if morph_targets is not None:
+        doc["meshes"][0].update(_targets(buffer, primitive, morph_targets))
+        weights = morph_targets.animations
+    names = list(animations) + [name for name in weights if name not in animations]
+    if names:
+        doc["animations"] = [
+            _animation(buffer, name, animations.get(name), skeleton, (morph_targets, n)) for name in names
+        ]
     doc["accessors"] = buffer.accessors
     doc["bufferViews"] = buffer.views
     return atomic_write_bytes(Path(path), _encoded(doc, buffer, Path(path).suffix.lower() == ".glb"))
@@ -212,29 +242,79 @@ def _encoded(doc: dict, buffer: _Buffer, glb: bool) -> bytes:
     return json.dumps(doc).encode("utf-8")
 
 
-def _animation(buffer: _Buffer, name: str, animation: SkeletonAnimation, skeleton: Skeleton) -> dict:
-    """One glTF animation: a sampler per track, with the track's own times and interpolation."""
+def _targets(buffer: _Buffer, primitive: dict, targets: MorphTargets) -> dict:
+    """Add the morph ``targets`` to ``primitive``; the mesh's ``weights`` and ``extras`` for them."""
+    primitive["targets"] = []
+    for t in range(targets.n_targets):
+        target = {"POSITION": buffer.add(targets.positions[t], 5126, "VEC3", 34962, bounds=True)}
+        if targets.normals is not None:
+            target["NORMAL"] = buffer.add(targets.normals[t], 5126, "VEC3", 34962)
+        primitive["targets"].append(target)
+    return {"weights": [float(w) for w in targets.default_weights], "extras": {"targetNames": list(targets.names)}}
+
+
+def _animation(buffer: _Buffer, name: str, animation, skeleton: Skeleton, morph: tuple) -> dict:
+    """One glTF animation: a sampler per track of ``animation`` (a SkeletonAnimation or ``None``),
+    with the track's own times and interpolation, and one for the weights of ``morph``
+    (``(MorphTargets or None, the mesh node's index)``) if it animates them under ``name``."""
+    inputs: dict = {}  # one time accessor per distinct key times
+    samplers, channels = [], []
+
+    def add(times, values, interpolation, node, path):
+        if times.tobytes() not in inputs:
+            inputs[times.tobytes()] = buffer.add(times, 5126, "SCALAR", bounds=True)
+        kind = "SCALAR" if path == "weights" else f"VEC{values.shape[1]}"
+        samplers.append(
+            {"input": inputs[times.tobytes()], "output": buffer.add(values, 5126, kind), "interpolation": interpolation}
+        )
+        channels.append({"sampler": len(samplers) - 1, "target": {"node": node, "path": path}})
+
+    if animation is not None:
+        _joint_channels(name, animation, skeleton, add)
+    targets, node = morph
+    if targets is not None and name in targets.animations:
+        add(*_weights_arrays(name, targets), node, "weights")
+    return {"name": name, "samplers": samplers, "channels": channels}
+
+
+def _joint_channels(name: str, animation: SkeletonAnimation, skeleton: Skeleton, add) -> None:
+    """``add(times, values, interpolation, node, path)`` each rotation and translation track of ``animation``."""
     if animation.n_keys == 0:
         raise ValueError(f"animations[{name!r}]: has no keys")
     end = float(animation.times[-1])
-    inputs: dict = {}  # one time accessor per distinct key times
-    samplers, channels = [], []
     for path, bones in (("rotation", animation.names), ("translation", animation.translated)):
         for bone in bones:
             track = animation.rotation_track(bone) if path == "rotation" else animation.translation_track(bone)
             method = track.method(None, animation.interpolation)
             times, values = _sampler_arrays(track, method, end, animation.loop_gap)
-            if times.tobytes() not in inputs:
-                inputs[times.tobytes()] = buffer.add(times, 5126, "SCALAR", bounds=True)
-            samplers.append(
-                {
-                    "input": inputs[times.tobytes()],
-                    "output": buffer.add(values, 5126, f"VEC{values.shape[1]}"),
-                    "interpolation": {"step": "STEP", "cubic": "CUBICSPLINE"}.get(method, "LINEAR"),
-                }
-            )
-            channels.append({"sampler": len(samplers) - 1, "target": {"node": skeleton.index(bone), "path": path}})
-    return {"name": name, "samplers": samplers, "channels": channels}
+            add(times, values, _INTERPOLATIONS.get(method, "LINEAR"), skeleton.index(bone), path)
+
+
+def _weights_arrays(name: str, targets: MorphTargets):
+    """The one ``weights`` sampler of the animation ``name``'s weight tracks: ``(times (k,) float32,
+    output (k T, 1) or (3 k T, 1) float32, interpolation)``; targets without a track keep their
+    default weights. Tracks sharing key times and interpolation are written as they are; linear
+    (or step) ones with different key times are sampled at the union of their key times, which
+    holds them exactly."""
+    tracks = targets.animations[name]
+    kinds = {track.interpolation for track in tracks}
+    shared = len(kinds) == 1 and all(np.array_equal(track.times, tracks[0].times) for track in tracks)
+    if not shared and kinds not in ({"linear"}, {"step"}):
+        raise ValueError(
+            f"morph_targets.animations[{name!r}]: weight tracks with different key times and interpolations "
+            f"{sorted(kinds)} cannot be written as one glTF weights channel exactly"
+        )
+    method = kinds.pop()
+    times = tracks[0].times if shared else np.unique(np.concatenate([track.times for track in tracks]))
+    values = np.tile(targets.default_weights, (len(times), 1))
+    tangents = [np.zeros_like(values), np.zeros_like(values)]
+    for track in tracks:
+        values[:, track.targets] = track.values if shared else np.array([track.sample(t) for t in times])
+        if method == "cubic":
+            tangents[0][:, track.targets], tangents[1][:, track.targets] = track.in_tangents, track.out_tangents
+    if method == "cubic":
+        values = np.stack([tangents[0], values, tangents[1]], axis=1)
+    return times.astype(np.float32), values.reshape(-1, 1), _INTERPOLATIONS.get(method, "LINEAR")
 
 
 def _sampler_arrays(track: Track, method: str, end: float, gap: float):

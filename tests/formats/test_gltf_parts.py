@@ -1,0 +1,105 @@
+"""Every mesh node of a skin merged with its part ids; a file without skins as a static mesh.
+
+The expected positions are the specification's, computed here with the independent reader of
+``gltf_reference``: a skinned vertex is ``Σ_k w_k global(joint_k) inverseBind_k v`` (the mesh
+node's own transform ignored), a static vertex ``global(node) v``.
+"""
+
+import re
+
+import gltf_build as build
+import gltf_reference as reference
+import numpy as np
+import pytest
+
+import skinlab
+from skinlab.formats.gltf import load_gltf
+
+
+def _spec_skinned(path, animation=None, t=0.0):
+    """Every skinned mesh node's vertices (node order) as the specification skins them."""
+    doc, buffers = reference.read(path)
+    joint = reference.joint_matrices(doc, buffers, 0, animation, t)
+    out = []
+    for node in (n for n in doc["nodes"] if n.get("skin") == 0 and "mesh" in n):
+        attributes = doc["meshes"][node["mesh"]]["primitives"][0]["attributes"]
+        positions = reference.accessor(doc, buffers, attributes["POSITION"])
+        joints = reference.accessor(doc, buffers, attributes["JOINTS_0"]).astype(int)
+        weights = reference.accessor(doc, buffers, attributes["WEIGHTS_0"])
+        for v, p in enumerate(positions):
+            moved = sum(w * (joint[j] @ np.append(p, 1.0)) for j, w in zip(joints[v], weights[v]) if w)
+            out.append(moved[:3])
+    return np.array(out)
+
+
+def _bent(g):
+    """Add an animation turning the tip joint about z (LINEAR, keys at 0 and 1 s)."""
+    times = g.accessor([[0.0], [1.0]], bounds=True)
+    half = np.sin(0.6)
+    rotations = g.accessor([[0.0, 0.0, 0.0, 1.0], [0.0, 0.0, half, np.cos(0.6)]])
+    channel = {"sampler": 0, "target": {"node": 1, "path": "rotation"}}
+    g.doc["animations"] = [{"name": "bend", "samplers": [{"input": times, "output": rotations}], "channels": [channel]}]
+
+
+def test_every_mesh_node_of_the_skin_is_merged_with_its_part_ids(tmp_path):
+    g, info = build.two_joint_model(eyes=True)
+    _bent(g)
+    path = g.write(tmp_path / "eyes.gltf")
+    rig = load_gltf(path)
+    body, eyes = (len(p) for p in info["positions"])
+    assert rig.mesh.n_vertices == body + eyes
+    assert rig.part_names == ("body", "eyes")
+    np.testing.assert_array_equal(rig.part_ids, [0] * body + [1] * eyes)
+    eye_faces = np.all(rig.part_ids[rig.mesh.triangles] == rig.part_names.index("eyes"), axis=1)
+    np.testing.assert_array_equal(rig.mesh.triangles[eye_faces], info["triangles"][1] + body)  # hide the eyes so
+    for t in (0.0, 0.5, 1.0):
+        skeleton = rig.skeleton.copy()
+        rig.animations["bend"].apply(skeleton, t, loop=False)
+        skinned = skinlab.skin(rig.binding, skeleton.forward_kinematics())[0]
+        np.testing.assert_allclose(skinned, _spec_skinned(path, 0, t), atol=1e-12)
+
+
+def test_mesh_nodes_with_other_skins_are_named_in_a_warning(tmp_path):
+    g, info = build.two_joint_model(eyes=True)
+    g.doc["skins"].append(dict(g.doc["skins"][0]))
+    g.doc["nodes"][3]["skin"] = 1
+    path = g.write(tmp_path / "two_skins.gltf")
+    with pytest.warns(UserWarning, match=re.escape("other skins: nodes[3] 'eyes' (skin 1); load_gltf(skin=...)")):
+        rig = load_gltf(path)
+    assert rig.part_names == ("body",) and rig.mesh.n_vertices == len(info["positions"][0])
+    with pytest.warns(UserWarning, match=re.escape("nodes[2] 'body' (skin 0)")):
+        assert load_gltf(path, skin=1).part_names == ("eyes",)
+
+
+def test_a_file_without_skins_loads_as_a_static_mesh_ready_for_bind(tmp_path):
+    g = build.Gltf()
+    positions, triangles = build.strip()
+    primitive = {
+        "attributes": {"POSITION": g.accessor(positions, bounds=True)},
+        "indices": g.accessor(triangles.reshape(-1, 1), 5123),
+    }
+    g.mesh([primitive], name="plank")
+    s, c = np.sin(0.4), np.cos(0.4)
+    parent = g.node(name="stand", translation=[1.0, 2.0, 3.0], scale=[2.0, 1.0, 1.0], children=[1, 2])
+    g.node(name="left", mesh=0, rotation=[0.0, s, 0.0, c])
+    g.node(name="right", mesh=0, matrix=[1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0.5, 0, 0, 1])
+    g.doc["scenes"][0]["nodes"] = [parent]
+    path = g.write(tmp_path / "static.gltf")
+    rig = load_gltf(path)
+    assert (rig.skeleton, rig.binding, rig.animations) == (None, None, {})
+    assert rig.parts == ("mesh",) and rig.part_names == ("left", "right")
+    doc, buffers = reference.read(path)
+    world = reference.world_matrices(doc, buffers)
+    expected = [(world[node] @ np.c_[positions, np.ones(len(positions))].T).T[:, :3] for node in (1, 2)]
+    np.testing.assert_allclose(rig.mesh.positions, np.concatenate(expected), atol=1e-12)
+    np.testing.assert_array_equal(rig.part_ids, np.repeat([0, 1], len(positions)))
+    mesh, skeleton = skinlab.models.tube()
+    binding = skinlab.bind(rig.mesh, skeleton)  # ready for a skeleton of the user's
+    assert binding.n_vertices == rig.mesh.n_vertices
+
+
+def test_a_file_with_neither_skin_nor_mesh_names_what_is_missing(tmp_path):
+    g = build.Gltf()
+    g.node(name="empty")
+    with pytest.raises(ValueError, match="no node has a mesh"):
+        load_gltf(g.write(tmp_path / "empty.gltf"))
