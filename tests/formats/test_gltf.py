@@ -439,6 +439,9 @@ def _load_or_value_error(path):
         except ValueError as exc:
             assert path.name in str(exc)
             return
+    if rig.skeleton is None:  # a file without skins: a static mesh
+        assert np.isfinite(rig.mesh.positions).all() and np.isfinite(rig.mesh.normals).all()
+        return
     posed = rig.skeleton.copy()
     for animation in rig.animations.values():
         animation.apply(posed, 0.5 * animation.duration, loop=False)

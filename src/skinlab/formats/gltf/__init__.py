@@ -1,9 +1,14 @@
 """glTF 2.0 skinned models: ``.gltf`` (embedded or external buffers) and ``.glb``.
 
-:func:`load_gltf` turns one skin of a file into a :class:`Rig`: the skinned mesh, a
+:func:`load_gltf` turns one skin of a file into a :class:`Rig`: the skinned mesh (every mesh
+node using the skin merged, each a part: :attr:`Rig.part_ids`, :attr:`Rig.part_names`), a
 :class:`~skinlab.Skeleton` with one bone per joint (in ``skin.joints`` order, parents first), a
-:class:`~skinlab.Binding` from ``JOINTS_n``/``WEIGHTS_n`` and the inverse bind matrices, and the
-file's animations as :class:`~skinlab.SkeletonAnimation` objects.
+:class:`~skinlab.Binding` from ``JOINTS_n``/``WEIGHTS_n`` and the inverse bind matrices, the
+file's animations as :class:`~skinlab.SkeletonAnimation` objects and the mesh's morph targets as
+:class:`~skinlab.MorphTargets` (with their ``weights`` channels). A file without skins is a static
+mesh: a rig with the mesh, its parts and morph targets only. A file that requires an extension
+skinlab does not read is refused naming it (:mod:`._extensions`); Draco-compressed primitives are
+decoded with the optional DracoPy (:mod:`._draco`).
 
 The conversions at this edge (glTF is right-handed, Y up, metres, like skinlab):
 
@@ -28,7 +33,9 @@ The conversions at this edge (glTF is right-handed, Y up, metres, like skinlab):
   :attr:`~skinlab.Pose.linear`) in every pose, the bind pose's joint matrices are the inverse
   bind matrices' inverses and the mesh is the file's; ``"lbs"`` and ``"palette"`` then give the
   specification's positions in every pose, while ``"dqs"``, :func:`~skinlab.skin_reference`,
-  the GPU's quaternion shaders and :func:`save_gltf` refuse it naming the method. Animated scale
+  the GPU's quaternion shaders and :func:`save_gltf` refuse it naming the method. Inverse bind
+  matrices that bind the joints of a rigid skeleton at different scales (a leaf joint's
+  non-uniform static scale they do not undo) give the affine skeleton too. Animated scale
   is refused naming the node and the channel; so is a static scale float64 cannot skin
   through: world axes that could differ more than 1e8 times, or a skinned vertex that could
   reach 1e300 in some pose (a bound from the chain's scales, ``skins[i].joints``).
@@ -40,6 +47,10 @@ The conversions at this edge (glTF is right-handed, Y up, metres, like skinlab):
   joint's static linear map times its inverse bind matrix); a vertex's bone-local copy is that
   product applied to the rest vertex (in an affine skeleton, the bind pose's rigid part applied
   to it). Weights are renormalized; more than four influences keep the four largest.
+* Morph targets: a part's offsets are zero on the other parts' vertices; their default weights
+  are ``node.weights``, else ``mesh.weights``, else zeros; names ``mesh.extras.targetNames``. At a
+  static scale the mesh is bound at, the offsets are scaled with it. ``weights`` channels become
+  :class:`~skinlab.WeightTrack` objects under the animation's name.
 * Each animation keeps the file's timing: every joint's rotation and translation channel
   becomes a :class:`~skinlab.core.tracks.Track` with the channel's own key times, values and
   interpolation (STEP as ``"step"``, LINEAR as ``"slerp"`` for rotations and ``"linear"`` for
@@ -62,8 +73,10 @@ general linear map).
 
 The package, one module per concern (read top to bottom in :func:`load_gltf`'s order):
 :mod:`._document` the file (JSON, buffers, views, accessors and key times behind one
-``get(kind, index)`` cache), :mod:`._nodes` the node tree and the skeleton (joint order, names,
-folded static scale, bone frames), :mod:`._mesh` the skinned primitives and their weights,
+``get(kind, index)`` cache), :mod:`._extensions` the check of ``extensionsRequired``,
+:mod:`._nodes` the node tree and the skeleton (joint order, names, folded static scale, bone
+frames), :mod:`._mesh` the mesh nodes' primitives merged with their weights, parts and morph
+targets (:mod:`._draco` for compressed ones),
 :mod:`._binding` the bind pose from the inverse bind matrices, :mod:`._animation` the channels
 as tracks, and :mod:`._writer` :func:`save_gltf`.
 """

@@ -1,10 +1,11 @@
 """The binding of one skin: the bind pose from the inverse bind matrices, and the mesh it binds.
 
 A rigid skeleton: a vertex bound to joint ``j`` moves as ``G_j(pose) IBM_j v = F_j(pose) C_j v``
-with ``C_j = A_j IBM_j`` (:mod:`._nodes`). ``C_j = Rot_j K`` (polar) must leave one stretch ``K``
-for every joint (the identity when the file binds at its nodes' scale): the bind pose's joint
-frames are ``Rot_j``'s inverses, and the mesh is ``K v``, so that both the bone-local copies and
-the palette's rest vertex give ``F_j(pose) C_j v``.
+with ``C_j = A_j IBM_j`` (:mod:`._nodes`). Where ``C_j = Rot_j K`` (polar) leaves one stretch
+``K`` for every joint (the identity when the file binds at its nodes' scale;
+:func:`binds_at_one_scale`), the bind pose's joint frames are ``Rot_j``'s inverses, and the mesh
+is ``K v``, so that both the bone-local copies and the palette's rest vertex give
+``F_j(pose) C_j v``; where it does not, the loader builds the affine skeleton instead.
 
 An affine skeleton: the bind pose's joint matrices are the inverses of the ``IBM_j`` themselves
 (their polar factors as joint orientations and :attr:`~skinlab.Pose.linear`), so that the
