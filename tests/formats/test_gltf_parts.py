@@ -103,3 +103,27 @@ def test_a_file_with_neither_skin_nor_mesh_names_what_is_missing(tmp_path):
     g.node(name="empty")
     with pytest.raises(ValueError, match="no node has a mesh"):
         load_gltf(g.write(tmp_path / "empty.gltf"))
+
+
+def test_many_nodes_sharing_one_morphed_mesh_are_refused_before_allocating(tmp_path):
+    """2,400 nodes of one 8-vertex mesh with one target: merged, 19,200 vertices, but 2,400 targets
+    on all of them would be 46 million offsets (550 MB of float32) from a 200 KB file."""
+    g = build.Gltf()
+    positions, triangles = build.strip()
+    primitive = {
+        "attributes": {"POSITION": g.accessor(positions, bounds=True)},
+        "indices": g.accessor(triangles.reshape(-1, 1), 5123),
+        "targets": [{"POSITION": g.accessor(np.ones_like(positions), bounds=True)}],
+    }
+    g.mesh([primitive])
+    g.doc["nodes"] = [{"mesh": 0, "translation": [float(k), 0.0, 0.0]} for k in range(2400)]
+    g.doc["scenes"][0]["nodes"] = list(range(2400))
+    with pytest.raises(ValueError, match=r"nodes: the 2400 mesh nodes merged hold 46080000 morph target offsets"):
+        load_gltf(g.write(tmp_path / "instanced.gltf"))
+    g.doc["nodes"] = g.doc["nodes"][:10]  # ten of them load, each target on its own node's vertices
+    g.doc["scenes"][0]["nodes"] = list(range(10))
+    rig = load_gltf(g.write(tmp_path / "ten.gltf"))
+    assert rig.morph_targets.positions.shape == (10, 80, 3)
+    moved = rig.morph_targets.apply(rig.mesh, np.eye(10)[3]).positions - rig.mesh.positions
+    np.testing.assert_array_equal(moved[rig.part_ids == 3], 1.0)
+    np.testing.assert_array_equal(moved[rig.part_ids != 3], 0.0)

@@ -34,7 +34,12 @@ from . import _draco as draco
 from ._document import Document
 from ._nodes import Nodes, unique_names
 
-__all__ = ["read_mesh", "read_static_mesh", "MeshRead", "Morph"]
+__all__ = ["read_mesh", "read_static_mesh", "MeshRead", "Morph", "MAX_MERGED_ELEMENTS"]
+
+MAX_MERGED_ELEMENTS = 2**27
+"""Most numbers the merged mesh's positions (3 per vertex) or its morph offsets (3 per target and
+vertex) may hold: many nodes sharing one mesh (or one morph target) would otherwise make a small
+file allocate its product of nodes, vertices and targets. 2**27 float64 numbers are 1 GiB."""
 
 
 class Morph(NamedTuple):
@@ -92,7 +97,7 @@ def read_mesh(file: Document, nodes: Nodes, skin: int, n_joints: int) -> MeshRea
             UserWarning,
             stacklevel=3,
         )
-    pieces = [_node_mesh(file, nodes, i, n_joints) for i in users]
+    pieces = _pieces(file, nodes, users, n_joints)
     read = _merged(file, nodes, users, pieces)
     joints, weights = _four_largest(file, _side_by_side([p.joints for p in pieces]), read.weights, "meshes")
     return read._replace(joints=joints, weights=weights)
@@ -103,8 +108,27 @@ def read_static_mesh(file: Document, nodes: Nodes) -> MeshRead:
     users = [i for i, node in enumerate(nodes.nodes) if "mesh" in node]
     if not users:
         file.fail("nodes: no node has a mesh (the file has neither a skin nor a mesh to load)")
-    pieces = [_moved(_node_mesh(file, nodes, i, None), nodes.world(i)) for i in users]
+    pieces = [_moved(piece, nodes.world(i)) for i, piece in zip(users, _pieces(file, nodes, users, None))]
     return _merged(file, nodes, users, pieces)._replace(weights=None)
+
+
+def _pieces(file: Document, nodes: Nodes, users: list, n_joints) -> list:
+    """The mesh of each node of ``users`` (each mesh read once however many nodes share it), their
+    merged size checked against :data:`MAX_MERGED_ELEMENTS` before anything is merged."""
+    meshes: dict = {}
+    for i in users:
+        if nodes.nodes[i]["mesh"] not in meshes:
+            meshes[nodes.nodes[i]["mesh"]] = _node_mesh(file, nodes, i, n_joints)
+    pieces = [meshes[nodes.nodes[i]["mesh"]] for i in users]
+    vertices = sum(len(p.positions) for p in pieces)
+    offsets = sum(len(p.targets) for p in pieces) * vertices
+    for what, count in (("vertices", vertices), ("morph target offsets (targets x vertices)", offsets)):
+        if 3 * count > MAX_MERGED_ELEMENTS:
+            file.fail(
+                f"nodes: the {len(users)} mesh nodes merged hold {count} {what}, more than the "
+                f"{MAX_MERGED_ELEMENTS // 3} this reader allocates (MAX_MERGED_ELEMENTS)"
+            )
+    return pieces
 
 
 def _merged(file: Document, nodes: Nodes, users: list, pieces: list) -> MeshRead:
