@@ -20,6 +20,7 @@ import numpy as np
 from skinlab.core.binding import Binding
 from skinlab.render.colors import WEIGHT_RAMP, bone_colors
 from skinlab.render.methods import GpuMethod
+from skinlab.render.morph import pack_morph_targets
 from skinlab.render.overlay import INSTANCE_FLOATS, UNIT_MESHES, Overlay
 from skinlab.render.probe import create_context
 from skinlab.render.shaders import ShaderError, compile_program
@@ -120,6 +121,9 @@ class Surface:
         The bone of :data:`COLOR_WEIGHT` (-1 otherwise).
     wire_color : tuple of float
         RGBA of the wireframe.
+    morph : tuple or None
+        ``(MorphTargets, weights (MAX_MORPH_TARGETS,) float32)`` moving the rest vertices first
+        (:mod:`skinlab.render.morph`), or None.
     """
 
     source: object
@@ -129,6 +133,7 @@ class Surface:
     color: tuple
     weight_bone: int
     wire_color: tuple
+    morph: tuple | None = None
 
 
 @dataclass
@@ -197,6 +202,23 @@ class _Entry:
         vaos = [vao for pair in self.vertex_arrays.values() for vao in pair if vao is not None]
         for obj in (*self.extras.values(), *vaos, *self.feedback_out, *self.buffers, self.index_buffer):
             obj.release()
+
+
+_MORPH_UNIT = 7
+"""The texture unit of the morph offsets (the bone textures count up from 0)."""
+
+
+class _MorphTexture:
+    """The offsets texture of one MorphTargets object (kept with it, so a new object is uploaded afresh)."""
+
+    def __init__(self, ctx, targets):
+        self.source = targets
+        self.packed = pack_morph_targets(targets)
+        height, width = self.packed.data.shape[:2]
+        self.texture = ctx.texture((width, height), 4, self.packed.data.tobytes(), dtype="f4")
+
+    def release(self) -> None:
+        self.texture.release()
 
 
 def overlay_vertex_array(ctx, program, vertices, instances):
@@ -551,6 +573,29 @@ class GLState:
             else:
                 program[name].write(data.tobytes())
 
+    def morph_uniforms(self, program, entry: _Entry, morph: tuple | None) -> None:
+        """Point ``morph.glsl``'s uniforms at ``morph``'s offsets (uploaded once per targets object) and weights."""
+        if "morphCount" not in program:
+            if morph is not None:
+                raise ValueError('morph_targets: this skinning method\'s shader has no morph targets; use "palette"')
+            return
+        if morph is None:
+            program["morphCount"].value = 0
+            return
+        targets, weights = morph
+        held = entry.extras.get("morph")
+        if held is None or held.source is not targets:
+            if held is not None:
+                held.release()
+            held = entry.extras["morph"] = _MorphTexture(self.ctx, targets)
+        held.texture.use(location=_MORPH_UNIT)
+        program["morphOffsets"].value = _MORPH_UNIT
+        program["morphCount"].value = targets.n_targets
+        program["morphWidth"].value = held.packed.width
+        program["morphRows"].value = held.packed.rows
+        program["morphNormals"].value = int(held.packed.normals)
+        program["morphWeights"].write(weights.tobytes())
+
     def bone_texture(self, name: str, data: np.ndarray):
         """The RGBA float texture ``name``, four texels per row, one row per bone, holding ``data`` (rows, 4, 4)."""
         rows = len(data)
@@ -603,6 +648,7 @@ class GLState:
         self.camera_uniforms(program, frame)
         if surface.method is not None:
             self._bones(program, surface.method, surface.bones)
+            self.morph_uniforms(program, entry, surface.morph)
             program["colorMode"].value = surface.color_mode
             program["weightBone"].value = surface.weight_bone
         if frame.draw_surface:
@@ -663,7 +709,7 @@ class GLState:
             image[..., :3] = np.clip(np.rint(rgb), 0, 255).astype(np.uint8)
         return image
 
-    def skin(self, binding: Binding, method: str, bones: tuple):
+    def skin(self, binding: Binding, method: str, bones: tuple, morph: tuple | None = None):
         """Skin ``binding`` with the feedback program of ``method`` and read the result back.
 
         Parameters
@@ -672,6 +718,8 @@ class GLState:
         method : GpuMethod
         bones : tuple of numpy.ndarray
             The method's packed bone uniforms (:mod:`skinlab.render.uniforms`).
+        morph : tuple, optional
+            As :attr:`Surface.morph`.
 
         Returns
         -------
@@ -682,6 +730,7 @@ class GLState:
         if not entry.feedback_out:
             entry.feedback_out = [self.ctx.buffer(reserve=n * 12), self.ctx.buffer(reserve=n * 12)]
         self._bones(self.programs(method)[1], method, bones)
+        self.morph_uniforms(self.programs(method)[1], entry, morph)
         # On a surfaceless EGL context transform feedback writes zeros unless a framebuffer
         # is bound, so bind one although nothing is drawn.
         self.resolve_fbo.use()

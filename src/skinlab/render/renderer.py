@@ -31,6 +31,7 @@ import numpy as np
 
 from skinlab.core.binding import Binding
 from skinlab.core.mesh import Mesh
+from skinlab.core.morph import MorphTargets
 from skinlab.core.skeleton import Pose, Skeleton
 from skinlab.core.skinning import require_rigid
 from skinlab.core.validation import as_float_array, check_instance, check_int
@@ -48,6 +49,7 @@ from skinlab.render.camera import Camera
 from skinlab.render.colors import WEIGHT_RAMP, bone_colors
 from skinlab.render.images import encode_image, save_figure_image, save_png
 from skinlab.render.methods import gpu_method
+from skinlab.render.morph import morph_weights
 from skinlab.render.overlay import Overlay, bone_overlay, world_axes
 from skinlab.render.shaders import load_shader, shader_dir
 from skinlab.render.uniforms import MAX_BONES, pack_palette
@@ -84,12 +86,25 @@ def _check_method(method) -> str | None:
     return None if method is None else gpu_method(method).name
 
 
-def _method_for(method: str | None, binding: Binding, pose: Pose) -> str:
+def _method_for(method: str | None, binding: Binding, pose: Pose, morph=None) -> str:
     """``method``, or for ``None`` the default: ``"lbs"``, the thesis's shader, unless the bind
-    pose or ``pose`` has a linear part (an affine glTF rig), which only ``"palette"`` follows."""
+    pose or ``pose`` has a linear part (an affine glTF rig), which only ``"palette"`` follows, or
+    there are morph targets, which only ``"palette"`` applies."""
     if method is not None:
         return method
-    return "lbs" if binding.bind_pose.rigid and pose.rigid else "palette"
+    return "lbs" if binding.bind_pose.rigid and pose.rigid and morph is None else "palette"
+
+
+def _morph_request(obj, targets, weights):
+    """``(MorphTargets, weights (MAX_MORPH_TARGETS,) float32)`` for a Binding with morph targets, else None."""
+    if targets is None:
+        if weights is not None:
+            raise ValueError("morph_weights: given without morph_targets")
+        return None
+    check_instance(targets, "morph_targets", MorphTargets)
+    if not isinstance(obj, Binding) or obj.n_vertices != targets.n_vertices:
+        raise ValueError("morph_targets: they move the vertices of a Binding with as many vertices as they have")
+    return targets, morph_weights(targets, weights)
 
 
 def _as_pose(pose, what: str = "pose") -> Pose:
@@ -372,6 +387,8 @@ class Renderer:
         lighting: bool = True,
         antialias: bool = True,
         method: str | None = None,
+        morph_targets=None,
+        morph_weights=None,
     ) -> np.ndarray:
         """Draw a skinned mesh, a mesh or a skeleton.
 
@@ -419,7 +436,12 @@ class Renderer:
             position per vertex and a ``mat4`` per bone (``skinning_palette.glsl``). The same
             as ``skinlab.skin(binding, pose, method=...)``. Default ``None``: ``"lbs"``, or
             ``"palette"`` for a pose with a linear part (an affine glTF rig, which the
-            quaternion shaders refuse). Ignored for a Mesh or a Skeleton.
+            quaternion shaders refuse) or with morph targets. Ignored for a Mesh or a Skeleton.
+        morph_targets : MorphTargets, optional
+            The bound mesh's morph targets (:attr:`skinlab.Rig.morph_targets`), applied to the rest
+            vertices on the GPU before the bones (``shaders/morph.glsl``; the ``"palette"`` method).
+        morph_weights : array_like, shape (T,), optional
+            Their weights; default the targets' defaults.
 
         Returns
         -------
@@ -432,7 +454,8 @@ class Renderer:
         if show_bones not in _BONE_STYLES:
             raise ValueError(f"show_bones: expected True, False, 'octahedral' or 'lines', got {show_bones!r}")
         clear = _rgba(background, "background")
-        surface, posed, mode, bone = self._surface_request(obj, pose, color, wireframe, method)
+        morph = _morph_request(obj, morph_targets, morph_weights)
+        surface, posed, mode, bone = self._surface_request(obj, pose, color, wireframe, method, morph)
         if surface is None:  # a skeleton always shows its bones
             show_bones = show_bones or True
         if camera is None:
@@ -463,16 +486,16 @@ class Renderer:
         )
 
     @staticmethod
-    def _surface_request(obj, pose, color, wireframe, method: str):
+    def _surface_request(obj, pose, color, wireframe, method: str, morph=None):
         """What to draw of ``obj``: (Surface or None, the pose of its bones or None, colour mode,
         weight bone). A Binding is skinned into ``pose``, a Mesh drawn as it is, a Skeleton or
         Pose has no surface, only bones."""
         if isinstance(obj, Binding):
             posed = _binding_pose(obj, pose)
             mode, rgba, bone = _color_spec(color, obj)
-            method = _method_for(method, obj, posed)
+            method = _method_for(method, obj, posed, morph)
             bones = _bone_uniforms(obj, posed, method)
-            surface = Surface(obj, gpu_method(method), bones, mode, rgba, bone, _WIRE_COLOR)
+            surface = Surface(obj, gpu_method(method), bones, mode, rgba, bone, _WIRE_COLOR, morph)
         elif isinstance(obj, Mesh):
             posed = None
             mode, rgba, bone = _color_spec(color, None)
@@ -512,7 +535,9 @@ class Renderer:
         return key / np.linalg.norm(key), fill / np.linalg.norm(fill)
 
     # ----------------------------------------------------------- GPU skinning
-    def skin_on_gpu(self, binding: Binding, pose=None, method: str | None = None):
+    def skin_on_gpu(
+        self, binding: Binding, pose=None, method: str | None = None, morph_targets=None, morph_weights=None
+    ):
         """Skin on the GPU with the drawing shader's skinning function and read the result back.
 
         Parameters
@@ -528,6 +553,8 @@ class Renderer:
             :func:`~skinlab.render.uniforms.pack_lbs`, :func:`~skinlab.render.uniforms.pack_dqs`
             or :func:`~skinlab.render.uniforms.pack_palette`. Default ``None``: as in
             :meth:`render`.
+        morph_targets, morph_weights
+            As in :meth:`render`: morph targets moved on the GPU first.
 
         Returns
         -------
@@ -541,9 +568,10 @@ class Renderer:
         _check_method(method)
         check_instance(binding, "binding", Binding)
         posed = _binding_pose(binding, pose)
-        method = _method_for(method, binding, posed)
+        morph = _morph_request(binding, morph_targets, morph_weights)
+        method = _method_for(method, binding, posed, morph)
         bones = _bone_uniforms(binding, posed, method)
-        return self._call(self._state.skin, binding, gpu_method(method), bones)
+        return self._call(self._state.skin, binding, gpu_method(method), bones, morph)
 
     # ------------------------------------------------- the GPU as engines use it
     def skin_with_compute(self, binding: Binding, pose=None):

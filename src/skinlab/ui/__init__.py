@@ -18,6 +18,8 @@ Panels (each displays itself when it is the last expression of a cell):
 - :class:`EchoPanel`: a slider that swaps two cached images, the floor of a panel's slider step;
 - :class:`IKPanel`: the mesh posed by inverse kinematics, a hand or foot following target
   sliders (:class:`IKControls`: solver, joint limits, iterations and error);
+- :class:`MorphPanel`: a weight slider per morph target beside the pose sliders, morphed and
+  skinned on the GPU;
 - :class:`WeightPaintPanel`: brush strokes on one bone's weights (add, subtract, smooth) around a
   typed or double-clicked vertex, the weight heat map in a chosen pose and notebook 04's measures.
 
@@ -39,6 +41,7 @@ from skinlab.ui.controls import (
     progress_bar,
 )
 from skinlab.ui.ik_panel import IKControls, IKPanel
+from skinlab.ui.morph_panel import MorphPanel
 from skinlab.ui.panels import (
     BindingPanel,
     ComparisonPanel,
@@ -73,6 +76,7 @@ __all__ = [
     "TimelinePanel",
     "FramePlayer",
     "ThreeView",
+    "MorphPanel",
     "WeightPaintPanel",
     "export_path",
     "next_free_path",
