@@ -35,6 +35,8 @@ ALLOWED_MODULES = {
     "skinlab.course._checking": "the exercise checkers' machinery behind every chapter module",
     "skinlab.course._style": "the figures' shared style (palette, axes, export)",
     "skinlab.course._rendered": "the shared renderer and camera helpers of the course's rendered figures",
+    "skinlab.course.grading._*": "the summative grader's parts (answer extraction, sandbox, codec, toolkit) behind "
+    "course.grading's grade_answer and grade_notebook",
     "skinlab.cli._shared": "the commands' shared helpers (progress bar, model and rig-file arguments)",
 }
 """Private modules whose names are public inside: what the package shares across modules.

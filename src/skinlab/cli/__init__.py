@@ -22,6 +22,12 @@
     file) retargeted onto it as one more animation. ``--names`` maps source to target bones
     (JSON object); without it, bones of the same name are matched (the CMU clips onto the
     humanoid with :data:`skinlab.models.samples.CMU_TO_HUMANOID`).
+``skinlab grade SUBMISSION.ipynb|FOLDER [--json] [--seed N] [--timeout S]``
+    Grades submitted notebooks with :func:`skinlab.course.grading.grade_notebook`: each answer
+    cell alone in a fresh, resource-limited process without skinlab, on hidden cases from a
+    fresh seed; prints per exercise the score, the maximum and a one-line reason (``--json``: a
+    list of objects ``notebook``, ``name``, ``score``, ``max``, ``reason``). Exits 0 whatever the
+    answers; 2 for a missing file or one that is not a notebook.
 ``skinlab doctor``
     Prints :func:`skinlab.cli.doctor.report`: versions, OpenGL, widget extensions.
 
@@ -40,12 +46,12 @@ import argparse
 import sys
 
 from skinlab._version import __version__
-from skinlab.cli import convert, doctor, figures, render, weights
+from skinlab.cli import convert, doctor, figures, grade, render, weights
 from skinlab.cli._shared import ProgressBar, progress_bar
 
 __all__ = ["main", "build_parser", "COMMANDS", "ProgressBar", "progress_bar"]
 
-COMMANDS = (figures, render, weights, convert, doctor)
+COMMANDS = (figures, render, weights, convert, grade, doctor)
 """The command modules, in the order of ``skinlab --help``."""
 
 

@@ -11,6 +11,7 @@ taken for answers, and no other cell runs: the notebook's demos, its imports and
 from __future__ import annotations
 
 import ast
+import json
 import re
 from pathlib import Path
 
@@ -61,32 +62,41 @@ def _checked_name(source: str) -> str | None:
     return name.removeprefix("check_") if name.startswith("check_") else None
 
 
-def answer_cells(notebook) -> list[tuple[str, str]]:
-    """``(exercise name, cell source)`` of every answer cell of ``notebook`` (an nbformat v4 node), in order."""
+def _text(source) -> str:
+    return "".join(source) if isinstance(source, list) else str(source)
+
+
+def answer_cells(notebook: dict) -> list[tuple[str, str]]:
+    """``(exercise name, cell source)`` of every answer cell of ``notebook`` (its JSON, nbformat 4), in order."""
     found = []
-    for cell in notebook.cells:
-        if cell.get("cell_type") != "code":
+    for cell in notebook["cells"]:
+        if not isinstance(cell, dict) or cell.get("cell_type") != "code":
             continue
-        metadata = cell.get("metadata", {})
+        source = _text(cell.get("source", ""))
+        metadata = cell.get("metadata") if isinstance(cell.get("metadata"), dict) else {}
         grade_id = str(metadata.get("nbgrader", {}).get("grade_id", ""))
         tags = metadata.get("tags", [])
         if metadata.get("nbgrader", {}).get("solution") and grade_id.endswith("-answer"):
-            found.append((grade_id.removesuffix("-answer"), cell.source))
+            found.append((grade_id.removesuffix("-answer"), source))
         elif "exercise" in tags and "solution" not in tags:
-            name = _checked_name(cell.source)
+            name = _checked_name(source)
             if name:
-                found.append((name, cell.source))
+                found.append((name, source))
     return found
 
 
-def read_notebook(path):
-    """The notebook at ``path``; :class:`ValueError` naming the file if it is missing or no notebook."""
-    import nbformat
+def read_notebook(path) -> dict:
+    """The notebook at ``path`` as its JSON; :class:`ValueError` naming the file if it is missing or no notebook.
 
+    Read as JSON (nbformat 4: a ``cells`` list), not with nbformat, which the course layer does not import.
+    """
     path = Path(path)
     if not path.is_file():
         raise ValueError(f"{path}: no such file")
     try:
-        return nbformat.read(path, as_version=4)
-    except Exception as error:  # nbformat raises many kinds for a file that is not a notebook
+        notebook = json.loads(path.read_text(encoding="utf-8"))
+    except (UnicodeDecodeError, ValueError) as error:
         raise ValueError(f"{path}: not a Jupyter notebook ({type(error).__name__}: {error})"[:300]) from None
+    if not isinstance(notebook, dict) or not isinstance(notebook.get("cells"), list):
+        raise ValueError(f"{path}: not a Jupyter notebook (no list of cells)")
+    return notebook

@@ -17,7 +17,7 @@ prints cannot pose as replies). Before the answer's code runs it
 
 Every refusal is sent to the grader the moment it happens (a ``forbidden`` line), so an answer
 that catches the exception or tampers with this module afterwards cannot take it back.
-It imports the standard library, numpy and :mod:`._codec` only (from its own folder).
+It imports the standard library, numpy and :mod:`._codec` only (loaded from its own folder by path).
 """
 
 import ast
@@ -32,6 +32,7 @@ _DENIED_EVENTS = (
     "os.mkdir", "os.chmod", "os.chown", "os.symlink", "os.link", "os.truncate", "os.utime", "shutil.",
     "sys.remote_exec", "_posixsubprocess", "pty.", "mmap.",
 )  # fmt: skip
+_COMPLEX = (complex,)  # the type, kept before an exercise that forbids complex replaces the builtin
 _WRITE_FLAGS = os.O_WRONLY | os.O_RDWR | os.O_CREAT | os.O_TRUNC | os.O_APPEND
 
 
@@ -149,7 +150,7 @@ def _load(setup: dict, namespace: dict, refuse):
     first = None
     for statement in tree.body:
         code = compile(ast.Module([statement], []), "<answer>", "exec")
-        if setup["no_complex"] and any(isinstance(c, complex) for c in _constants(code)):
+        if setup["no_complex"] and any(isinstance(c, _COMPLEX) for c in _constants(code)):
             refuse("complex numbers", stop=False)
         try:
             exec(code, namespace)
@@ -193,13 +194,14 @@ def main() -> None:
 
     setup = json.loads(stdin.readline())
     _limit(setup["limits"])
-    sys.path.insert(0, folder)
+    import importlib.util
     import math
 
-    import _codec as codec
     import numpy as np
 
-    sys.path.remove(folder)
+    spec = importlib.util.spec_from_file_location("_codec", os.path.join(folder, "_codec.py"))
+    codec = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(codec)
     namespace = {"__name__": "__answer__", "np": np, "math": math, "quat": _toolkit(setup["toolkit"], folder, np)}
     refuse = _refuser(out)
     _forbid(setup["forbidden"], refuse)

@@ -1,6 +1,6 @@
 """Plain data between the grader and an answer's process: JSON with tagged arrays, bytes and tuples.
 
-Both processes use this module; the answer's process imports it as a top-level module (it
+Both processes use this module; the answer's process loads it by its path (it
 imports nothing but the standard library and numpy, so loading it there loads no skinlab).
 What comes back from an answer's process is untrusted: :func:`decode` builds only numbers,
 strings, lists, tuples, bytes and numeric numpy arrays, never runs code (no pickle) and bounds

@@ -63,7 +63,7 @@ def textual_problem(source: str) -> str | None:
 
 def check_glsl(exercise, source, seed: int, timeout: float) -> tuple[bool, str]:
     """Grade the GLSL answer ``source`` of ``exercise``: (passed, one-line reason)."""
-    from skinlab.course.grading._grade import _complaint
+    from skinlab.course.grading._grade import complaint
 
     if not isinstance(source, str):
         return False, f"expected the GLSL source as a str, got {type(source).__name__}"
@@ -80,4 +80,4 @@ def check_glsl(exercise, source, seed: int, timeout: float) -> tuple[bool, str]:
         return False, f"the shader check timed out after {timeout:g} s"
     except (ValueError, IndexError):
         return False, f"the shader check failed: {(done.stderr.strip().splitlines() or ['no output'])[-1]}"[:300]
-    return result["passed"], "right" if result["passed"] else _complaint(result["report"])
+    return result["passed"], "right" if result["passed"] else complaint(result["report"])

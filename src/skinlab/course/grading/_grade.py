@@ -145,7 +145,8 @@ def _result(reply: dict):
     raise _AnswerError(str(reply.get("error", "the answer failed")))
 
 
-def _complaint(report: str) -> str:
+def complaint(report: str) -> str:
+    """The first line of a checker's report that says what is wrong (✗ or ○), cut to one line."""
     lines = [line.strip() for line in report.splitlines()]
     marked = [line for line in lines if line[:1] in ("✗", "○")]
     return (marked or [line for line in lines if line] or ["the checker rejected the answer"])[0][:300]
@@ -171,7 +172,7 @@ def _function_grade(exercise, box: Sandbox, seed: int, points: float) -> Exercis
     passed, report = _check(checker, answer, seed=seed)
     if passed:
         return ExerciseGrade(exercise.name, float(points), float(points), f"all {len(count)} hidden cases passed")
-    reason = _complaint(report)
+    reason = complaint(report)
     reference_only, total = calls.proxy(student_at=-1)
     _check(checker, reference_only, seed=seed)
     right = 0
@@ -189,7 +190,7 @@ def _value_grade(exercise, value, seed: int, timeout: float, points: float) -> E
     else:
         checker = getattr(exercise.checker, "__wrapped__", exercise.checker)
         passed, report = _check(checker, value)
-        reason = "right" if passed else _complaint(report)
+        reason = "right" if passed else complaint(report)
     return ExerciseGrade(exercise.name, float(points) if passed else 0.0, float(points), reason)
 
 
