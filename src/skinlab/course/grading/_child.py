@@ -13,7 +13,7 @@ prints cannot pose as replies). Before the answer's code runs it
   imports of the blocked packages (skinlab, scipy, ...), new processes, signals, sockets,
   native calls (ctypes), the garbage collector's object lists, file changes, and opening any
   file outside the standard library, the site packages (skinlab's own folder excluded) and its
-  temporary working folder.
+  temporary working folder (and this module's own three files, which a traceback reads).
 
 Every refusal is sent to the grader the moment it happens (a ``forbidden`` line), so an answer
 that catches the exception or tampers with this module afterwards cannot take it back.
@@ -25,6 +25,7 @@ import builtins
 import os
 import resource
 import sys
+import warnings
 
 _DENIED_EVENTS = (
     "os.system", "os.exec", "os.posix_spawn", "os.spawn", "os.fork", "os.forkpty", "os.kill", "os.killpg",
@@ -68,6 +69,8 @@ def _audit_hook(setup: dict, refuse):
     blocked = tuple(setup["blocked"])
     readable, hidden = tuple(setup["readable"]), tuple(setup["hidden"])
     here = os.path.realpath(os.getcwd())
+    folder = os.path.dirname(os.path.realpath(__file__))
+    own = tuple(os.path.join(folder, name) for name in ("_child.py", "_codec.py", "_toolkit.py"))
 
     def hook(event, args):
         if event == "import":
@@ -76,20 +79,20 @@ def _audit_hook(setup: dict, refuse):
                 refuse(f"import {module}", stop=False)
                 raise ImportError(f"{module} cannot be imported when grading")
         elif event == "open":
-            _check_open(args, here, readable, hidden, refuse)
+            _check_open(args, (here, *own), readable, hidden, refuse)
         elif event.startswith(_DENIED_EVENTS):
             refuse(event)
 
     return hook
 
 
-def _check_open(args, here, readable, hidden, refuse) -> None:
+def _check_open(args, free, readable, hidden, refuse) -> None:
     path, mode, flags = args
     if isinstance(path, int):
         return
     real = os.path.realpath(os.fsdecode(path))
     writes = any(c in str(mode or "") for c in "wax+") or bool((flags or 0) & _WRITE_FLAGS)
-    if _inside(real, (here,)):
+    if _inside(real, free[:1]) or (real in free[1:] and not writes):
         return
     if writes or _inside(real, hidden) or not _inside(real, readable):
         refuse(f"open {real}")
@@ -207,6 +210,7 @@ def main() -> None:
     _forbid(setup["forbidden"], refuse)
     sys.addaudithook(_audit_hook(setup, refuse))
     builtins.__dict__.pop("breakpoint", None)
+    warnings.simplefilter("ignore")  # an answer's warnings are no grade, and printing them reads source files
     problem = _load(setup, namespace, refuse)
     _reply(out, _answer(setup, namespace, problem), codec)
     while True:

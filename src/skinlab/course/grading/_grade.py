@@ -63,10 +63,51 @@ class ExerciseGrade:
 
 
 def _homes(target) -> list[list[str]]:
-    found = []
+    """``[module, name]`` where ``target`` sits in builtins, math or numpy (the first found), else ``[]``."""
     for home in _HOMES:
-        found += [[home, name] for name, value in vars(importlib.import_module(home)).items() if value is target]
-    return found[:1]
+        for name, value in vars(importlib.import_module(home)).items():
+            if value is target:
+                return [[home, name]]
+    return []
+
+
+def forbidden_by_prefix(name: str, exercise) -> bool:
+    """Whether the qualified ``name`` is forbidden by ``exercise``'s prefix rules (the longest prefix wins).
+
+    The rules are the exercise's ``forbidden_modules`` and ``allowed`` prefixes, where the
+    registry's :class:`~skinlab.course._checking.Exercise` has them; no rule forbids nothing.
+    """
+    rules = {p: True for p in getattr(exercise, "forbidden_modules", ())}
+    rules.update({p: False for p in getattr(exercise, "allowed", ())})
+    matches = [p for p in rules if name == p or name.startswith(p + ".")]
+    return bool(matches) and rules[max(matches, key=len)]
+
+
+def _module_rule(prefix: str) -> tuple[list[str], list[list[str]]]:
+    """A forbidden prefix outside skinlab: (packages to block, ``[module, name]`` to stub in the answer's process).
+
+    A module numpy itself loads (``numpy.lib.scimath``) cannot be kept from being imported, so
+    its functions are stubbed; another module is blocked; a function of builtins, math or numpy
+    is stubbed. Prefixes into ``sys``, ``threading`` and ``inspect`` (the notebook's tampering
+    rules) are left out: in the answer's process there is nothing for them to reach.
+    """
+    head = prefix.split(".")[0]
+    if head in ("skinlab", "sys", "threading", "inspect"):
+        return [], []
+    try:
+        module = importlib.import_module(prefix)
+    except ImportError:
+        module = None
+    if module is None:
+        owner, _, attribute = prefix.rpartition(".")
+        try:
+            return [], _homes(getattr(importlib.import_module(owner), attribute))
+        except (ImportError, AttributeError, ValueError):
+            return [head], []
+    if head != "numpy":
+        return [prefix], []
+    public = [n for n, v in vars(module).items() if callable(v) and not n.startswith("_")]
+    return [], [[prefix, n] for n in public]
 
 
 def setup(exercise) -> dict:
@@ -76,26 +117,30 @@ def setup(exercise) -> dict:
     -------
     dict
         ``name``; ``value`` (a value exercise); ``toolkit``, the :mod:`._toolkit` functions
-        whose skinlab twin the exercise does not forbid; ``forbidden``, ``[module, name]`` of
-        each forbidden function outside skinlab (builtins, math, numpy), stubbed there;
-        ``no_complex`` (``complex`` is forbidden: complex constants are too); ``blocked``,
-        the packages not importable: :data:`BLOCKED`, the modules of the other forbidden
-        functions, and any module prefix the exercise names as a string.
+        whose skinlab twin the exercise neither lists in ``forbidden`` nor forbids by prefix;
+        ``forbidden``, ``[module, name]`` of each forbidden function outside skinlab
+        (builtins, math, numpy), stubbed there; ``no_complex`` (``complex`` is forbidden:
+        complex constants are too); ``blocked``, the packages not importable: :data:`BLOCKED`
+        and the forbidden modules outside skinlab (:func:`_module_rule`).
     """
     forbidden = tuple(exercise.forbidden)
     blocked, pairs = list(BLOCKED), []
     for target in forbidden:
-        if isinstance(target, str):
-            blocked.append(target)
-            continue
-        module = getattr(target, "__module__", None) or ""
         home = _homes(target)
+        module = getattr(target, "__module__", None) or ""
         if home:
             pairs += home
         elif module and not module.startswith("skinlab"):
             blocked.append(module.split(".")[0])
-    no_toolkit = any(isinstance(t, str) and quat.__name__.startswith(t) for t in forbidden)
-    toolkit = [] if no_toolkit else [n for n in _toolkit.NAMES if not any(getattr(quat, n) is t for t in forbidden)]
+    for prefix in getattr(exercise, "forbidden_modules", ()):
+        more_blocked, more_pairs = _module_rule(prefix)
+        blocked += more_blocked
+        pairs += [pair for pair in more_pairs if pair not in pairs]
+    toolkit = [
+        n
+        for n in _toolkit.NAMES
+        if not any(getattr(quat, n) is t for t in forbidden) and not forbidden_by_prefix(f"{quat.__name__}.{n}", exercise)
+    ]
     return {
         "name": exercise.name,
         "value": exercise.kind in VALUE_KINDS,
@@ -166,7 +211,7 @@ def _check(checker: Callable, answer, **options) -> tuple[bool, str]:
 
 
 def _function_grade(exercise, box: Sandbox, seed: int, points: float) -> ExerciseGrade:
-    checker = getattr(exercise.checker, "__wrapped__", exercise.checker)
+    checker = unguarded(exercise)
     calls = _Calls(box, exercise.reference)
     answer, count = calls.proxy()
     passed, report = _check(checker, answer, seed=seed)
@@ -188,10 +233,14 @@ def _value_grade(exercise, value, seed: int, timeout: float, points: float) -> E
 
         passed, reason = check_glsl(exercise, value, seed, timeout)
     else:
-        checker = getattr(exercise.checker, "__wrapped__", exercise.checker)
-        passed, report = _check(checker, value)
+        passed, report = _check(unguarded(exercise), value)
         reason = "right" if passed else complaint(report)
     return ExerciseGrade(exercise.name, float(points) if passed else 0.0, float(points), reason)
+
+
+def unguarded(exercise) -> Callable:
+    """``exercise``'s checker without the notebook's in-process guard (``Exercise.check`` where the registry has it)."""
+    return getattr(exercise, "check", None) or getattr(exercise.checker, "__wrapped__", exercise.checker)
 
 
 def exercise_named(name: str):
