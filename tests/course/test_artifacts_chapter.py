@@ -47,12 +47,12 @@ _SPLIT_TWIN = twin(artifacts._split_twist_reference)
 
 @pytest.mark.parametrize("rows", [slice(None), slice(0, 1)], ids=["all", "first"])
 def test_split_twist_accepts_the_negated_quaternions(rows, capsys):
-    assert artifacts.check_split_twist(negated(_SPLIT_TWIN, rows)) is True
+    assert artifacts.check_split_twist.exercise.check(negated(_SPLIT_TWIN, rows)) is True
     assert capsys.readouterr().out.startswith("✓ split_twist")
 
 
 def test_split_twist_still_rejects_a_different_rotation(capsys):
-    assert artifacts.check_split_twist(lambda a, n: _SPLIT_TWIN(-a, n)) is False
+    assert artifacts.check_split_twist.exercise.check(lambda a, n: _SPLIT_TWIN(-a, n)) is False
     assert "differs from the reference" in capsys.readouterr().out
 
 

@@ -86,7 +86,7 @@ def test_checkers_give_students_their_own_copies(capsys):
         points[:] = np.nan
         return result
 
-    assert complex_numbers.check_rotate_polygon(vandal) is True
+    assert complex_numbers.check_rotate_polygon.exercise.check(vandal) is True
 
 
 def test_checks_are_deterministic(capsys):
@@ -185,7 +185,8 @@ def _line_distance(point, head, tail):
 
 @pytest.mark.parametrize(("name", "mistake", "hint"), _mistakes(), ids=lambda v: v if isinstance(v, str) else "")
 def test_typical_mistake_gets_a_hint(name, mistake, hint, capsys):
-    assert registry.EXERCISES[name].checker(mistake) is False
+    # the mistakes are built from twins of package functions, so they are checked without the guard
+    assert registry.EXERCISES[name].check(mistake) is False
     out = capsys.readouterr().out
     assert out.startswith(f"✗ {name}: case ")
     assert "expected:" in out and "got:" in out
@@ -301,7 +302,7 @@ WRONG = {
 @pytest.mark.parametrize("name", NAMES)
 def test_a_common_mistake_gets_a_hint(name, capsys):
     wrong, hint = WRONG[name]
-    assert registry.EXERCISES[name].checker(wrong) is False
+    assert registry.EXERCISES[name].check(wrong) is False
     out = capsys.readouterr().out
     assert "✗" in out and "hint:" in out and hint in out
 

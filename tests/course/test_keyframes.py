@@ -34,7 +34,7 @@ _SLERP_TWIN = twin(keyframes._slerp_reference)
 
 
 def test_slerp_accepts_the_negated_quaternion(capsys):
-    assert keyframes.check_slerp(negated(_SLERP_TWIN)) is True
+    assert keyframes.check_slerp.exercise.check(negated(_SLERP_TWIN)) is True
     assert capsys.readouterr().out.startswith("✓ slerp")
 
 

@@ -102,7 +102,7 @@ def test_pack_bone_uniforms_accepts_negated_orientations(capsys):
         rotations, positions = pack(pose, max_bones)
         return -rotations, positions
 
-    assert shader.check_pack_bone_uniforms(negated) is True
+    assert shader.check_pack_bone_uniforms.exercise.check(negated) is True
     assert capsys.readouterr().out.startswith("✓ pack_bone_uniforms")
 
 
@@ -116,7 +116,7 @@ def test_pack_bone_uniforms_reference_passes_and_mistakes_get_hints(capsys):
         rotations[: pose.n_bones] = quat.to_xyzw(pose.orientations)
         return rotations, positions
 
-    assert not shader.check_pack_bone_uniforms(w_last)
+    assert not shader.check_pack_bone_uniforms.exercise.check(w_last)
     assert "w first" in capsys.readouterr().out
     assert not shader.check_pack_bone_uniforms(lambda pose, m: None)
     assert "not attempted" in capsys.readouterr().out

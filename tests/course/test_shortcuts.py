@@ -108,7 +108,8 @@ def test_except_exception_cannot_swallow_the_stop():
         guarded(sneaky, (quat.rotate,))([1.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0])
 
 
-def test_the_guard_watches_only_the_checking_thread_and_restores_the_hook():
+@pytest.mark.filterwarnings("ignore::pytest.PytestUnhandledThreadExceptionWarning")  # the stop ends the thread
+def test_the_guard_watches_threads_started_during_the_call_and_restores_the_hooks():
     seen = []
 
     def elsewhere():
@@ -120,5 +121,6 @@ def test_the_guard_watches_only_the_checking_thread_and_restores_the_hook():
         thread.join()
         return v
 
-    assert guarded(student, (quat.rotate,))([1.0, 0.0, 0.0], None) == [1.0, 0.0, 0.0]
-    assert len(seen) == 1 and sys.getprofile() is None
+    with pytest.raises(ForbiddenCall, match="skinlab.core.quaternion.rotate"):
+        guarded(student, (quat.rotate,))([1.0, 0.0, 0.0], None)
+    assert seen == [] and sys.getprofile() is None and threading.getprofile() is None

@@ -7,28 +7,56 @@ to :func:`run`, which prints the verdict. Checkers with their own comparison use
 :func:`printer`, :func:`check_callable` and :func:`call`, so that every checker rejects a
 non-function, reports an unfinished function and explains a crash in the same words.
 
-**Forbidden shortcuts.** Each exercise declares the package functions that would answer it
-(``forbidden``: ``quaternion.rotate`` for "rotate a vector", ``Skeleton.forward_kinematics``
-for "forward kinematics", ``complex`` for "multiply without complex numbers"). The checker
-rejects a solution that uses one of them, with a message naming it, in two ways:
+**What these checks are.** They help a student learn, in the notebook's own process; they are
+not an exam. Code in that process can always defeat a check in it (replace the checker, call
+it in a loop until it says yes, copy the reference's source). Graded work is checked in
+isolation by ``skinlab grade`` (:mod:`skinlab.course.grading`), which runs each answer in its
+own process and calls these checkers through :attr:`Exercise.check`, the checker without the
+in-process guard.
+
+**Forbidden shortcuts.** Each exercise declares what would answer it for the student:
+
+* ``forbidden``, functions, builtins and types (the exercise's own reference first, then e.g.
+  ``np.radians`` or ``complex``), stopped wherever they are called, even inside package code;
+* ``forbidden_modules``, prefixes of qualified names (``module.qualname``): by default the whole
+  package (:data:`PACKAGE`, its private functions and every chapter's reference too), scipy's
+  rotations (:data:`PEERS`) and the hooks that would switch the guard off or read the checker's
+  frames (:data:`TAMPERING`); an exercise adds its own (``cmath``, ``robust_laplacian``, ...);
+* ``allowed``, prefixes that an exercise's text lets the student use (``quat.multiply`` in
+  Exercise 2.2, the skeleton's accessors in 3.2); the longest matching prefix wins, so
+  ``skinlab.core.skeleton.Skeleton.forward_kinematics`` can stay forbidden inside an allowed
+  ``Skeleton``.
+
+A prefix rule judges the calls the student's code makes: a call made from inside package code
+(an allowed function and what it calls) is the package's business. The checker rejects a
+solution that breaks a rule, with a message naming what it used, in two ways:
 
 1. *Before running*, it reads the function's code (:func:`forbidden_uses`): every name and
    attribute its byte code loads, in nested functions, lambdas and comprehensions too, looked
    up in the function's globals, closure and the builtins; and constants of a forbidden type
    (``1j`` when ``complex`` is forbidden). This catches a shortcut on a branch no case reaches.
 2. *While running*, every call of the student's function runs under a profile hook
-   (:func:`guarded`, ``sys.setprofile`` on the checking thread only, so widgets running on
-   other threads are not disturbed) that stops the first call of a forbidden function, Python
-   or C, however it was reached: an alias, ``from ... import``, a method, ``getattr``.
+   (:func:`guarded`: ``sys.setprofile`` on the checking thread and ``threading.setprofile`` for
+   every thread started during the call) that stops the first forbidden call, Python or C,
+   however it was reached: an alias, ``from ... import``, a method, ``getattr``, a worker
+   thread. A stop is remembered, so catching it (even as ``BaseException``) does not help, and a
+   hook that was switched off counts as a stop.
+
+The expected values are computed after the student's function has returned, in a frame that
+has gone before the next case runs, so reading the checker's frames finds no answer. A checker
+whose module had one of its names replaced (``chapter.run = ...``) refuses to run.
 
 The references live in the chapter modules as private functions (``_<name>_reference``);
 the notebooks never see them, and :mod:`skinlab.course.registry` gives them out only to the
 tests. Prediction exercises (``kind="predict"``) are checked values, not functions: a number
 calls nothing, so they declare no forbidden functions; :func:`check_prediction` prints the verdict.
 
-**Every correct answer passes.** A rotation is a unit quaternion up to sign (``q`` and ``-q``
-are the same rotation): checkers whose answers are rotations compare them with
-:func:`same_rotations`, and prediction checkers compare angles modulo 360°.
+**Every correct answer passes.** Lists and tuples are accepted where arrays are. A float32
+answer is compared at float32 precision (:data:`FLOAT32_RTOL`), and the verdict says so; a
+float64 answer that agrees only to that precision passes too, with a note. A rotation is a unit
+quaternion up to sign (``q`` and ``-q`` are the same rotation): checkers whose answers are
+rotations compare them with :func:`same_rotations`, and prediction checkers compare angles
+modulo 360°.
 """
 
 from __future__ import annotations
@@ -38,6 +66,7 @@ import copy
 import functools
 import inspect
 import sys
+import threading
 import types
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -48,9 +77,41 @@ from skinlab.core.skeleton import Skeleton
 from skinlab.core.validation import check_int
 
 RTOL = 1e-7
-"""Relative tolerance of :func:`agree`."""
+"""Relative tolerance of :func:`agree` for float64 answers."""
 ATOL = 1e-9
-"""Absolute tolerance of :func:`agree`."""
+"""Absolute tolerance of :func:`agree` for float64 answers."""
+FLOAT32_RTOL = 1e-5
+"""Relative tolerance for float32 answers (float32's epsilon is 1.2e-7; a few operations lose more)."""
+FLOAT32_ATOL = 1e-6
+"""Absolute tolerance for float32 answers."""
+
+PACKAGE = ("skinlab",)
+"""Forbidden to every function exercise: the package, private names and chapter references included."""
+PEERS = ("scipy.spatial.transform",)
+"""Forbidden to every function exercise: a peer library that answers the rotation exercises."""
+TAMPERING = (
+    "sys.setprofile",
+    "sys.settrace",
+    "sys._getframe",
+    "sys._current_frames",
+    "threading.setprofile",
+    "threading.settrace",
+    "inspect.currentframe",
+    "inspect.stack",
+    "inspect.trace",
+    "inspect.getouterframes",
+    "inspect.getsource",
+    "inspect.getsourcelines",
+    "gc.get_referrers",
+    "gc.get_objects",
+    "subprocess",
+    "multiprocessing",
+    "posix.system",
+    "posix.fork",
+    "posix.popen",
+)
+"""Forbidden to every function exercise: switching the guard off, reading the checker's frames,
+the references' source, or running the answer in another process."""
 
 
 @dataclass(frozen=True)
@@ -68,12 +129,21 @@ class Exercise:
     reference : callable
         The reference solution (private to the checker and the tests).
     checker : callable
-        ``checker(answer) -> bool``, guarded against the forbidden functions.
+        ``checker(answer, n_cases=..., seed=..., verbose=...) -> bool``, guarded against the
+        forbidden functions: what the notebook calls.
     kind : str
         One of :data:`KINDS`.
     forbidden : tuple of callable
-        What a solution must not use: the exercise's own reference first, then the package
-        functions (and builtins, types) that would answer it.
+        What a solution must not use anywhere: the exercise's own reference first, then the
+        package functions (and builtins, types) that would answer it.
+    forbidden_modules : tuple of str
+        Prefixes of qualified names (``module.qualname``) the student's code must not call
+        (empty for values and GLSL).
+    allowed : tuple of str
+        Prefixes inside ``forbidden_modules`` that the exercise's text lets the student use.
+    check : callable or None
+        The same checker without the in-process guard, for an answer that runs elsewhere (the
+        summative grader's proxy, whose calls run in another process).
     """
 
     name: str
@@ -83,6 +153,9 @@ class Exercise:
     checker: Callable
     kind: str = "function"
     forbidden: tuple = ()
+    forbidden_modules: tuple = ()
+    allowed: tuple = ()
+    check: Callable | None = None
 
 
 KINDS = {
@@ -102,7 +175,8 @@ FUNCTION_KINDS = frozenset({"function", "derivation", "dqs", "tree"})
 class ForbiddenCall(BaseException):
     """Raised inside a student's function when it calls a forbidden function.
 
-    A :class:`BaseException`, so that a student's ``except Exception`` cannot swallow it.
+    A :class:`BaseException`, so that a student's ``except Exception`` cannot swallow it (and
+    :func:`guarded` remembers it, so that ``except BaseException`` cannot either).
     """
 
     def __init__(self, target):
@@ -111,7 +185,9 @@ class ForbiddenCall(BaseException):
 
 
 def describe(target) -> str:
-    """A forbidden function's full name, e.g. ``skinlab.core.quaternion.rotate``."""
+    """A forbidden function's full name, e.g. ``skinlab.core.quaternion.rotate`` (a str is a name already)."""
+    if isinstance(target, str):
+        return target
     module = getattr(target, "__module__", None)
     name = getattr(target, "__qualname__", None) or getattr(target, "__name__", repr(target))
     return name if module in (None, "builtins") else f"{module}.{name}"
@@ -119,10 +195,53 @@ def describe(target) -> str:
 
 def shortcut_message(name: str, target) -> str:
     """The verdict on a solution that uses the forbidden function ``target``."""
+    used = describe(target)
+    if any(used == t or used.startswith(t + ".") or used.startswith(t + " ") for t in TAMPERING):
+        return (
+            f"✗ {name}: your function uses {used}, a way round the check rather than an answer. "
+            "Write the answer from the formula instead."
+        )
     return (
-        f"✗ {name}: your function uses {describe(target)}, the package function this exercise asks you "
-        "to write yourself. Write it from the formula instead."
+        f"✗ {name}: your function uses {used}, the package function this exercise asks you to write "
+        "yourself. Write it from the formula instead."
     )
+
+
+class Rules:
+    """Prefix rules over qualified names: the longest matching prefix decides.
+
+    Parameters
+    ----------
+    forbidden_modules : sequence of str
+        Prefixes whose calls are forbidden.
+    allowed : sequence of str
+        Prefixes whose calls are allowed (they override a shorter forbidden prefix).
+    """
+
+    def __init__(self, forbidden_modules: Sequence[str] = (), allowed: Sequence[str] = ()):
+        self.prefixes = {**{p: True for p in forbidden_modules}, **{p: False for p in allowed}}
+        self._verdicts: dict = {}
+
+    def verdict(self, name: str | None):
+        """True (forbidden), False (allowed) or None (no rule matches ``name``)."""
+        if name is None:
+            return None
+        if name not in self._verdicts:
+            matches = [p for p in self.prefixes if name == p or name.startswith(p + ".")]
+            self._verdicts[name] = self.prefixes[max(matches, key=len)] if matches else None
+        return self._verdicts[name]
+
+
+def qualified_name(target) -> str | None:
+    """``module.qualname`` of a function, method, builtin or class; None if it has none."""
+    if isinstance(target, types.FrameType):
+        module, qualname = target.f_globals.get("__name__"), target.f_code.co_qualname
+    else:
+        module = getattr(target, "__module__", None)
+        qualname = getattr(target, "__qualname__", None)
+    if not isinstance(module, str) or not isinstance(qualname, str):
+        return None
+    return f"{module}.{qualname}"
 
 
 def _codes(code: types.CodeType):
@@ -138,27 +257,9 @@ def _same(a, b) -> bool:
     )
 
 
-def forbidden_uses(function: Callable, forbidden: Sequence) -> list:
-    """The forbidden functions ``function``'s code refers to, read without running it.
-
-    Parameters
-    ----------
-    function : callable
-        A student's function (a non-Python callable has no code to read: ``[]``).
-    forbidden : sequence of callable
-        Functions, methods, builtins or types; a type also forbids constants of that type.
-
-    Returns
-    -------
-    list
-        The entries of ``forbidden`` found, in the order of ``forbidden``: a name the code
-        loads that resolves (in the function's globals, closure or the builtins, or as an
-        attribute of a module or class so resolved, or by its own name for a method) to one,
-        or a constant of a forbidden type.
-    """
-    code = getattr(function, "__code__", None)
-    if code is None:
-        return []
+def _loaded(function: Callable) -> tuple[set, list, list]:
+    """The names ``function``'s code loads, its constants, and the values those names resolve to."""
+    code = function.__code__
     scope = dict(vars(builtins))
     scope.update(getattr(function, "__globals__", {}))
     for cell_name, cell in zip(code.co_freevars, function.__closure__ or ()):
@@ -174,25 +275,103 @@ def forbidden_uses(function: Callable, forbidden: Sequence) -> list:
     values = [scope[n] for n in names if n in scope]
     for _ in range(2):  # module.function and package.module.function
         values += [getattr(v, n, None) for v in values if isinstance(v, (types.ModuleType, type)) for n in names]
+    return names, constants, values
+
+
+def forbidden_uses(function: Callable, forbidden: Sequence, rules: Rules | None = None) -> list:
+    """The forbidden functions ``function``'s code refers to, read without running it.
+
+    Parameters
+    ----------
+    function : callable
+        A student's function, read through any ``functools.wraps`` decorators (a non-Python
+        callable has no code to read: ``[]``).
+    forbidden : sequence of callable
+        Functions, methods, builtins or types; a type also forbids constants of that type.
+    rules : Rules, optional
+        Prefix rules: a function or class the code refers to whose qualified name they forbid
+        is found too.
+
+    Returns
+    -------
+    list
+        The entries of ``forbidden`` found, in the order of ``forbidden``: a name the code
+        loads that resolves (in the function's globals, closure or the builtins, or as an
+        attribute of a module or class so resolved, or by its own name for a method) to one,
+        or a constant of a forbidden type; then the qualified names (str) the rules forbid.
+    """
+    function = inspect.unwrap(function) if callable(function) else function
+    if getattr(function, "__code__", None) is None:
+        return []
+    names, constants, values = _loaded(function)
     found = []
     for target in forbidden:
         method = inspect.isfunction(target) and "." in target.__qualname__ and target.__name__ in names
         typed = isinstance(target, type) and any(type(c) is target for c in constants)
         if method or typed or any(_same(v, target) for v in values):
             found.append(target)
+    if rules is not None:
+        callables = {qualified_name(v) for v in values if callable(v) and not isinstance(v, type)}
+        found += sorted(n for n in callables if n is not None and rules.verdict(n))
     return found
 
 
-def guarded(function: Callable, forbidden: Sequence) -> Callable:
-    """``function``, made to raise :class:`ForbiddenCall` at its first call of a forbidden function.
+class _Watch:
+    """The profile hook of one guarded call: stops and remembers the first forbidden call."""
 
-    While the returned function runs, ``sys.setprofile`` on the calling thread watches every
-    call: a Python function whose code is a forbidden function's, or a C function that is one,
-    raises :class:`ForbiddenCall`. ``function`` itself is never stopped (an exercise forbids
-    its own reference, which the tests pass in). The previous profile hook is restored
-    afterwards, and other threads are never watched.
+    def __init__(self, codes: dict, c_functions: list, rules: Rules | None):
+        self.codes, self.c_functions, self.rules = codes, c_functions, rules
+        self.active, self.stopped = True, None
+        self._inside: dict = {}
+
+    def inside(self, frame) -> bool:
+        """Whether ``frame`` runs package code (code some rule speaks about)."""
+        if frame is None or self.rules is None:
+            return False
+        code = frame.f_code
+        if code not in self._inside:
+            self._inside[code] = self.rules.verdict(qualified_name(frame)) is not None
+        return self._inside[code]
+
+    def stop(self, target):
+        if self.stopped is None:
+            self.stopped = target
+        raise ForbiddenCall(target)
+
+    def __call__(self, frame, event, arg):
+        if not self.active:  # a thread that outlived the guarded call
+            sys.setprofile(None)
+            return
+        if event == "call":
+            code = frame.f_code
+            if code in self.codes:
+                self.stop(self.codes[code])
+            if self.rules is not None and not self.inside(frame.f_back) and self.inside(frame):
+                name = qualified_name(frame)
+                if self.rules.verdict(name):
+                    self.stop(name)
+        elif event == "c_call":
+            if any(arg is t for t in self.c_functions):
+                self.stop(arg)
+            if self.rules is not None and not self.inside(frame):
+                name = qualified_name(arg)
+                if self.rules.verdict(name):
+                    self.stop(name)
+
+
+def guarded(function: Callable, forbidden: Sequence, rules: Rules | None = None) -> Callable:
+    """``function``, made to raise :class:`ForbiddenCall` at its first forbidden call.
+
+    While the returned function runs, ``sys.setprofile`` on the calling thread and
+    ``threading.setprofile`` for the threads started meanwhile watch every call: a Python
+    function whose code is a forbidden function's, or a C function that is one, anywhere; and a
+    call the student's code (not package code) makes to a name that ``rules`` forbid.
+    ``function`` itself is never stopped (an exercise forbids its own reference, which the tests
+    pass in). The first stop is remembered: if the function returns anyway (it caught the
+    :class:`ForbiddenCall`, or a stop happened on another thread), or the hook was switched
+    off, the call raises :class:`ForbiddenCall` when it returns. The previous hooks are restored.
     """
-    if not forbidden:
+    if not forbidden and rules is None:
         return function
     codes = {}
     for target in forbidden:
@@ -202,34 +381,62 @@ def guarded(function: Callable, forbidden: Sequence) -> Callable:
     codes.pop(getattr(function, "__code__", None), None)
     c_functions = [t for t in forbidden if not hasattr(t, "__code__")]
 
-    def watch(frame, event, arg):
-        if event == "call" and frame.f_code in codes:
-            raise ForbiddenCall(codes[frame.f_code])
-        if event == "c_call" and any(arg is t for t in c_functions):
-            raise ForbiddenCall(arg)
-
     @functools.wraps(function)
     def run_guarded(*args, **kwargs):
-        previous = sys.getprofile()
+        watch = _Watch(codes, c_functions, rules)
+        previous, previous_threads = sys.getprofile(), threading.getprofile()
+        threading.setprofile(watch)
         sys.setprofile(watch)
         try:
-            return function(*args, **kwargs)
+            result = function(*args, **kwargs)
+            switched_off = sys.getprofile() is not watch
         finally:
             sys.setprofile(previous)
+            threading.setprofile(previous_threads)
+            watch.active = False
+        if watch.stopped is not None:
+            raise ForbiddenCall(watch.stopped)
+        if switched_off:
+            raise ForbiddenCall("sys.setprofile (the checker's profile hook was switched off)")
+        return result
 
     return run_guarded
 
 
+def _snapshot(function: Callable) -> dict:
+    """The global names ``function``'s code loads, with their values now (to detect a monkeypatch)."""
+    names = set()
+    for inner in _codes(function.__code__):
+        names.update(inner.co_names)
+    scope = function.__globals__
+    return {n: scope[n] for n in names if n in scope}
+
+
+def _replaced(checker: Callable, snapshot: dict) -> list[str]:
+    scope = checker.__globals__
+    engine = [f"{__name__}.{n}" for n, v in _ENGINE.items() if globals().get(n) is not v]
+    return [f"{scope['__name__']}.{n}" for n, v in snapshot.items() if scope.get(n) is not v] + engine
+
+
 def exercise(
-    name: str, notebook: str, task: str, reference: Callable, kind: str = "function", forbidden: Sequence = ()
+    name: str,
+    notebook: str,
+    task: str,
+    reference: Callable,
+    kind: str = "function",
+    forbidden: Sequence = (),
+    forbidden_modules: Sequence[str] = (),
+    allowed: Sequence[str] = (),
 ) -> Callable:
     """Decorator making a checker exercise ``name``: it guards the answer and attaches an :class:`Exercise`.
 
-    The decorated checker first rejects an answer whose code uses a forbidden function
-    (:func:`forbidden_uses`), then runs the checker on the answer :func:`guarded`, and prints
-    :func:`shortcut_message` if a forbidden function is called. Prediction and GLSL answers are
-    not functions: the checker receives them as they are. The decorator registers nothing:
-    the checker is listed in :data:`skinlab.course.registry.EXERCISE_CHECKERS`.
+    The decorated checker first refuses to run if a name its module or this engine had when
+    it was decorated has been replaced, then rejects an answer that is itself a forbidden
+    function or whose code uses one (:func:`forbidden_uses`), then runs the checker on the
+    answer :func:`guarded`, and prints :func:`shortcut_message` if a forbidden function is
+    called. Prediction and GLSL answers are not functions: the checker receives them as they
+    are. The decorator registers nothing: the checker is listed in
+    :data:`skinlab.course.registry.EXERCISE_CHECKERS`.
 
     Parameters
     ----------
@@ -238,6 +445,11 @@ def exercise(
     forbidden : sequence of callable
         The package functions (builtins, types) that answer the exercise; the reference is
         added in front.
+    forbidden_modules : sequence of str
+        Prefixes forbidden besides :data:`PACKAGE`, :data:`PEERS` and :data:`TAMPERING` (which
+        every function kind forbids).
+    allowed : sequence of str
+        Prefixes the exercise's text allows.
 
     Returns
     -------
@@ -247,55 +459,93 @@ def exercise(
     if kind not in KINDS:
         raise ValueError(f"kind: expected one of {sorted(KINDS)}, got {kind!r}")
     forbidden = (reference, *forbidden)
+    if kind in FUNCTION_KINDS:
+        forbidden_modules = (*PACKAGE, *PEERS, *TAMPERING, *forbidden_modules)
+    forbidden_modules, allowed = tuple(forbidden_modules), tuple(allowed)
+    rules = Rules(forbidden_modules, allowed) if forbidden_modules else None
 
     def decorator(checker: Callable) -> Callable:
         signature = inspect.signature(checker)
+        snapshot = _snapshot(checker)
 
         @functools.wraps(checker)
         def checked(answer, *args, **kwargs):
             options = signature.bind(answer, *args, **kwargs)
             options.apply_defaults()
             say = printer(options.arguments.get("verbose", True))
-            if not callable(answer) or not forbidden:
+            replaced = _replaced(checker, snapshot)
+            if replaced:
+                say(
+                    f"✗ {name}: {', '.join(replaced)} was replaced since the course was imported, so this check "
+                    "cannot be trusted. Restart the kernel and run the notebook from the top."
+                )
+                return False
+            if not callable(answer) or kind not in FUNCTION_KINDS:
                 return checker(answer, *args, **kwargs)
-            used = [f for f in forbidden_uses(answer, forbidden) if f is not answer]
+            itself = _itself_forbidden(answer, forbidden, rules)
+            package = _same(inspect.unwrap(answer), reference)  # the tests' reference: package code
+            used = [itself] if itself is not None else forbidden_uses(answer, forbidden[1:], None if package else rules)
             if used:
                 say(shortcut_message(name, used[0]))
                 return False
             try:
-                return checker(guarded(answer, forbidden), *args, **kwargs)
+                return checker(guarded(answer, forbidden, rules), *args, **kwargs)
             except ForbiddenCall as stopped:
                 say(shortcut_message(name, stopped.target))
                 return False
 
-        checked.exercise = Exercise(name, notebook, task, reference, checked, kind, forbidden)
+        checked.exercise = Exercise(
+            name, notebook, task, reference, checked, kind, forbidden, forbidden_modules, allowed, checker
+        )
         return checked
 
     return decorator
+
+
+def _itself_forbidden(answer, forbidden: Sequence, rules: Rules | None):
+    """The forbidden function that ``answer`` is (not the reference, which the tests pass in), or None."""
+    unwrapped = inspect.unwrap(answer)
+    if _same(unwrapped, forbidden[0]):
+        return None
+    for target in forbidden[1:]:
+        if _same(unwrapped, target):
+            return target
+    name = qualified_name(unwrapped)
+    return name if rules is not None and rules.verdict(name) else None
 
 
 class Mismatch(Exception):
     """Raised by :func:`as_result` when a result has the wrong kind or shape."""
 
 
-def agree(a, b) -> bool:
-    """Whether ``a`` and ``b`` are equal within :data:`RTOL` and :data:`ATOL` (element-wise)."""
-    return bool(np.allclose(a, b, rtol=RTOL, atol=ATOL))
+def agree(a, b, rtol: float = RTOL, atol: float = ATOL) -> bool:
+    """Whether ``a`` and ``b`` are equal within ``rtol`` and ``atol`` (element-wise; default float64's)."""
+    return bool(np.allclose(a, b, rtol=rtol, atol=atol))
 
 
-def same_rotations(a, b, atol: float = ATOL) -> bool:
+def same_rotations(a, b, atol: float = ATOL, rtol: float = RTOL) -> bool:
     """Whether the quaternions ``a`` and ``b``, shape (..., 4), w-first, are the same rotations.
 
-    Each quaternion of ``a`` must equal its partner in ``b`` or its negative within
-    :data:`RTOL` and ``atol`` (``q`` and ``-q`` rotate every vector alike); each may take its
-    own sign.
+    Each quaternion of ``a`` must equal its partner in ``b`` or its negative within ``rtol``
+    and ``atol`` (``q`` and ``-q`` rotate every vector alike); each may take its own sign.
     """
     a, b = np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64)
     if a.shape != b.shape or a.shape[-1:] != (4,):
         return False
-    close = np.isclose(a, b, rtol=RTOL, atol=atol).all(axis=-1)
-    opposite = np.isclose(a, -b, rtol=RTOL, atol=atol).all(axis=-1)
+    close = np.isclose(a, b, rtol=rtol, atol=atol).all(axis=-1)
+    opposite = np.isclose(a, -b, rtol=rtol, atol=atol).all(axis=-1)
     return bool(np.all(close | opposite))
+
+
+def is_float32(value) -> bool:
+    """Whether ``value`` (an array, a numpy scalar, or a tuple or list of them) holds float32 or float16 numbers."""
+    if isinstance(value, (list, tuple)):
+        return any(is_float32(v) for v in value)
+    return isinstance(value, (np.ndarray, np.generic)) and value.dtype in (np.float32, np.float16)
+
+
+FLOAT32_NOTE = f"your result is float32, so it was compared at float32 precision (rtol {FLOAT32_RTOL:g})"
+"""The note printed under a verdict on a float32 answer."""
 
 
 def same_angle(a_degrees: float, b_degrees: float, tolerance: float = 0.5) -> bool:
@@ -454,7 +704,9 @@ def run(
     """Compare ``function`` with ``reference`` on ``cases`` and print the verdict.
 
     A result must have the shape of the reference's and be the same (``same``, by default
-    :func:`agree`).
+    :func:`agree`) to float64 precision, or to float32 precision (:data:`FLOAT32_RTOL`, with a
+    note) if it is float32 or agrees only that far. Each case's expected value is computed
+    after the student's function has returned, in :func:`judge`.
 
     Parameters
     ----------
@@ -474,7 +726,8 @@ def run(
     verbose : bool
         Print the verdict.
     same : callable
-        ``same(result, expected) -> bool``; :func:`same_rotations` for rotation-valued results.
+        ``same(result, expected, rtol=..., atol=...) -> bool``; :func:`same_rotations` for
+        rotation-valued results.
 
     Returns
     -------
@@ -483,36 +736,70 @@ def run(
     """
     check_callable(name, function)
     say = printer(verbose)
-    worst = 0.0
+    worst, notes = 0.0, set()
     for number, args in enumerate(cases, start=1):
-        expected = np.asarray(reference(*copy.deepcopy(args)), dtype=np.float64)
         inputs = input_lines(arg_names, args)
         ok, got = call(name, function, args, number, say, inputs)
         if not ok:
             return False
-        try:
-            result = as_result(got, expected.shape)
-        except Mismatch as problem:
-            say(f"✗ {name}: case {number}: {problem}")
-            for line in inputs:
-                say(line)
-            say(f"   expected: {show(expected)}")
+        difference = judge(name, f"case {number} of {len(cases)}", args, got, reference, inputs, hints, same, say)
+        if difference is None:
             return False
-        if not np.all(np.isfinite(result)) or not same(result, expected):
-            say(f"✗ {name}: case {number} of {len(cases)} differs from the reference")
-            for line in inputs:
-                say(line)
-            say(f"   expected: {show(expected)}")
-            say(f"   got:      {show(result)}")
-            for hint in hints:
-                message = hint(args, expected, result)
-                if message:
-                    say(f"   hint: {message}")
-                    break
-            return False
-        worst = max(worst, float(np.max(np.abs(result - expected), initial=0.0)))
+        worst = max(worst, difference[0])
+        notes.update(difference[1:])
+        del got
     say(f"✓ {name}: all {len(cases)} cases agree with the reference (largest difference {worst:.2g}).")
+    for note in sorted(n for n in notes if n):
+        say(f"   note: {note}")
     return True
+
+
+def judge(name: str, where: str, args: tuple, got, reference: Callable, inputs, hints, same, say):
+    """Compare one returned ``got`` with ``reference(*args)``, computed now, and report a difference.
+
+    Returns
+    -------
+    tuple or None
+        ``(largest difference, note)`` if they agree (the note is ``""`` or why the float32
+        tolerance applied), None (after printing why) if they do not.
+    """
+    expected = np.asarray(reference(*copy.deepcopy(args)), dtype=np.float64)
+    try:
+        result = as_result(got, expected.shape)
+    except Mismatch as problem:
+        say(f"✗ {name}: {where.split(' of ')[0]}: {problem}")
+        for line in inputs:
+            say(line)
+        say(f"   expected: {show(expected)}")
+        return None
+    float32 = is_float32(got)
+    finite = bool(np.all(np.isfinite(result)))
+    strict = finite and not float32 and same(result, expected, rtol=RTOL, atol=ATOL)
+    if strict or (finite and same(result, expected, rtol=FLOAT32_RTOL, atol=FLOAT32_ATOL)):
+        note = "" if strict else FLOAT32_NOTE if float32 else FLOAT64_NOTE
+        return float(np.max(np.abs(result - expected), initial=0.0)), note
+    say(f"✗ {name}: {where} differs from the reference")
+    for line in inputs:
+        say(line)
+    say(f"   expected: {show(expected)}")
+    say(f"   got:      {show(result)}")
+    if finite and show(expected) == show(result):
+        say(f"   (they differ by {float(np.max(np.abs(result - expected))):.2g}, beyond the rounding shown)")
+    for hint in hints:
+        message = hint(args, expected, result)
+        if message:
+            say(f"   hint: {message}")
+            break
+    if float32:
+        say(f"   hint: {FLOAT32_NOTE}")
+    return None
+
+
+FLOAT64_NOTE = (
+    f"your result agrees with the reference only to float32 precision (rtol {FLOAT32_RTOL:g}), not to "
+    "float64's: fine for the GPU; did you compute in float32, or near a division by a tiny number?"
+)
+"""The note printed when a float64 answer passes only at float32 precision."""
 
 
 def prediction_number(answer, name: str) -> float:
@@ -593,3 +880,7 @@ def unpredicted(name: str, verbose: bool) -> bool:
         "before you run the cell that shows the answer."
     )
     return False
+
+
+_ENGINE = {n: v for n, v in list(globals().items()) if inspect.isfunction(v) and v.__module__ == __name__}
+"""This module's functions as they were imported: a checker refuses to run if one is replaced."""

@@ -492,6 +492,7 @@ def _align_hemisphere_reference(reference, q):
     "a point blended by a still parent and a twisted child",
     _lbs_twist_point_reference,
     forbidden=(skin, skin_reference, artifacts.twist_sweep),
+    allowed=("skinlab.core.quaternion",),
 )
 def check_lbs_twist_point(lbs_twist_point, n_cases: int = 20, seed: int = 71, verbose: bool = True) -> bool:
     """Check ``lbs_twist_point(v, angle, w) -> (3,)``.
@@ -547,6 +548,7 @@ def check_lbs_twist_point(lbs_twist_point, n_cases: int = 20, seed: int = 71, ve
     "07",
     "a twist split evenly over n helper joints",
     _split_twist_reference,
+    allowed=("skinlab.core.quaternion",),
 )
 def check_split_twist(split_twist, n_cases: int = 12, seed: int = 72, verbose: bool = True) -> bool:
     """Check ``split_twist(angle, n) -> (n, 4)``.
@@ -597,6 +599,7 @@ def check_split_twist(split_twist, n_cases: int = 12, seed: int = 72, verbose: b
     "flip a quaternion into the reference's hemisphere",
     _align_hemisphere_reference,
     forbidden=(blend_dual_quaternions, quat.slerp, quat.nlerp),
+    allowed=("skinlab.core.quaternion",),
 )
 def check_align_hemisphere(align_hemisphere, n_cases: int = 20, seed: int = 73, verbose: bool = True) -> bool:
     """Check ``align_hemisphere(reference, q) -> (4,)``.
@@ -679,6 +682,7 @@ def _rigid(angle, axis, translation) -> np.ndarray:
         skin_dqs_reference,
         skin,
     ),
+    allowed=("skinlab.core.quaternion",),
 )
 def check_dqs_blend(dqs_blend, n_cases: int = 20, seed: int = 74, verbose: bool = True) -> bool:
     """Check ``dqs_blend(dq_a, dq_b, w, p) -> (3,)``, dual quaternion skinning of one point by two bones.

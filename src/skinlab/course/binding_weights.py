@@ -813,6 +813,7 @@ def _tetrahedron_pair(rng):
     "the cotangent weight of the edge [p, q] between triangles (p, q, a) and (q, p, b)",
     _cotangent_weight_reference,
     forbidden=(robust_laplacian.mesh_laplacian,),
+    forbidden_modules=("robust_laplacian",),
 )
 def check_cotangent_weight(cotangent_weight, n_cases: int = 25, seed: int = 41, verbose: bool = True) -> bool:
     """Check ``cotangent_weight(p, q, a, b) -> float``: ``(cot α + cot β) / 2``.

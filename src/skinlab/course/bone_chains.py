@@ -384,12 +384,20 @@ def check_chain_points_2d(chain_points_2d, n_cases: int = 20, seed: int = 5, ver
     )
 
 
+_FORWARD_KINEMATICS = tuple(
+    f"skinlab.core.skeleton.Skeleton.{method}" for method in ("forward_kinematics", "path_kinematics", "_tables")
+)
+"""The skeleton's methods that do forward kinematics (the rest of :class:`Skeleton` is allowed in 3.2 and 3.3)."""
+
+
 @exercise(
     "tail_position",
     "03",
     "the tail of one bone from relative rotations and lengths",
     _tail_position_reference,
     forbidden=(Skeleton.forward_kinematics,),
+    forbidden_modules=_FORWARD_KINEMATICS,
+    allowed=("skinlab.core.quaternion", "skinlab.core.skeleton.Skeleton"),
 )
 def check_tail_position(tail_position, n_cases: int = 15, seed: int = 6, verbose: bool = True) -> bool:
     """Check ``tail_position(skeleton, name) -> (3,)`` without ``forward_kinematics``.
@@ -642,6 +650,8 @@ def branching_skeleton() -> Skeleton:
     _tree_tails_reference,
     kind="tree",
     forbidden=(Skeleton.forward_kinematics,),
+    forbidden_modules=_FORWARD_KINEMATICS,
+    allowed=("skinlab.core.quaternion", "skinlab.core.skeleton.Skeleton"),
 )
 def check_tree_tails(tree_tails, n_cases: int = 15, seed: int = 7, verbose: bool = True) -> bool:
     """Check ``tree_tails(skeleton) -> (n_bones, 3)`` without ``forward_kinematics``.

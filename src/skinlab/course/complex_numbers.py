@@ -279,7 +279,8 @@ def _rotate_polygon_reference(points, phi):
     "01",
     "(a + bi)(c + di) as (real, imag), from the formula",
     _complex_product_reference,
-    forbidden=(complex, complex2d.multiply, np.multiply),
+    forbidden=(complex, np.complex64, np.complex128, np.clongdouble, complex2d.multiply),
+    forbidden_modules=("cmath", "numpy.lib.scimath"),
 )
 def check_complex_product(complex_product, n_cases: int = 25, seed: int = 1, verbose: bool = True) -> bool:
     """Check ``complex_product(a, b, c, d) -> (real, imag)`` of ``(a + bi)(c + di)``.

@@ -7,8 +7,9 @@ figures``): ``ik_two_bone`` (the law-of-cosines construction), ``ik_ccd_steps`` 
 
 Exercises: ``ccd_step`` (one CCD turn of a planar chain) and ``knee_angle`` (the knee's bend
 from the law of cosines). Their checkers reject a function that calls skinlab's inverse
-kinematics (:mod:`skinlab.core.ik`) instead of computing the answer: they read the names the
-function's code uses (``function.__code__.co_names``, nested functions included).
+kinematics (:mod:`skinlab.core.ik`, listed in :data:`_IK`, and the rest of the package)
+instead of computing the answer, both by reading its code and while it runs
+(:mod:`skinlab.course._checking`).
 """
 
 from __future__ import annotations
@@ -19,8 +20,9 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from skinlab.core import ik
+from skinlab.core.ik import solvers
 from skinlab.core.posing import planar_chain
-from skinlab.course._checking import check_callable, exercise, make_cases, printer, run
+from skinlab.course._checking import exercise, make_cases, run
 from skinlab.course._style import PALETTE, figure, new_figure
 from skinlab.course.bone_chains import draw_chain_2d
 
@@ -32,38 +34,6 @@ __all__ = [
     "check_ccd_step",
     "check_knee_angle",
 ]
-
-_PACKAGE_NAMES = {
-    "ik",
-    "solve",
-    "chain_bones",
-    "ccd_iteration",
-    "two_bone",
-    "fabrik_iteration",
-    "two_bone_within_limits",
-}
-
-
-def _names_used(function) -> set:
-    code = getattr(function, "__code__", None)
-    if code is None:
-        return set()
-    names, pending = set(), [code]
-    while pending:
-        code = pending.pop()
-        names.update(code.co_names)
-        pending.extend(c for c in code.co_consts if hasattr(c, "co_names"))
-    return names
-
-
-def _rejects_shortcut(name: str, function, say) -> bool:
-    used = sorted(_names_used(function) & _PACKAGE_NAMES)
-    if used:
-        say(
-            f"✗ {name}: your function uses {', '.join(used)} from skinlab's inverse kinematics; "
-            "the exercise asks you to compute the answer yourself, with numpy and math."
-        )
-    return bool(used)
 
 
 # ------------------------------------------------------------------------ figures
@@ -224,6 +194,10 @@ def _ccd_step_reference(joints, target, k):
     return turned
 
 
+_IK = (ik.solve, ik.two_bone_within_limits, solvers.two_bone, solvers.ccd_iteration, solvers.fabrik_iteration)
+"""skinlab's inverse kinematics, forbidden in both exercises (the rest of the package is too, by prefix)."""
+
+
 def _random_planar_case(rng):
     n = int(rng.integers(2, 6))
     directions = rng.uniform(0.0, 2.0 * np.pi, n)
@@ -233,7 +207,7 @@ def _random_planar_case(rng):
 
 
 @exercise("ccd_step", "09", "one CCD turn: rotate joints k+1.. about joint k so the end points at the target",
-          _ccd_step_reference)  # fmt: skip
+          _ccd_step_reference, forbidden=_IK)  # fmt: skip
 def check_ccd_step(ccd_step, n_cases: int = 20, seed: int = 141, verbose: bool = True) -> bool:
     """Check ``ccd_step(joints, target, k) -> joints`` on planar chains.
 
@@ -254,9 +228,6 @@ def check_ccd_step(ccd_step, n_cases: int = 20, seed: int = 141, verbose: bool =
     -------
     bool
     """
-    check_callable("ccd_step", ccd_step)
-    if _rejects_shortcut("ccd_step", ccd_step, printer(verbose)):
-        return False
     straight = np.array([[0.0, 0.0], [0.0, 1.0], [0.0, 2.0]])
     fixed = [(straight, np.array([1.0, 0.0]), 0), (straight, np.array([1.0, 0.0]), 1),
              (straight, np.array([-1.0, 1.0]), 1)]  # fmt: skip
@@ -278,7 +249,7 @@ def _knee_angle_reference(thigh, shin, distance):
 
 
 @exercise("knee_angle", "09", "the knee's bend (pi minus the angle C at the knee) from the law of cosines",
-          _knee_angle_reference)  # fmt: skip
+          _knee_angle_reference, forbidden=_IK)  # fmt: skip
 def check_knee_angle(knee_angle, n_cases: int = 20, seed: int = 142, verbose: bool = True) -> bool:
     """Check ``knee_angle(thigh, shin, distance) -> float``, the bend in radians (0 for a straight leg).
 
@@ -295,9 +266,6 @@ def check_knee_angle(knee_angle, n_cases: int = 20, seed: int = 142, verbose: bo
     -------
     bool
     """
-    check_callable("knee_angle", knee_angle)
-    if _rejects_shortcut("knee_angle", knee_angle, printer(verbose)):
-        return False
     fixed = [(0.42, 0.40, 0.82), (0.42, 0.40, 0.58), (1.0, 1.0, math.sqrt(2.0))]
 
     def random_case(rng):

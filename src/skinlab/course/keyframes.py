@@ -224,6 +224,7 @@ def check_key_segment(key_segment, n_cases: int = 20, seed: int = 61, verbose: b
     "spherical linear interpolation of two unit quaternions, shorter arc",
     _slerp_reference,
     forbidden=(quat.slerp, quat.nlerp),
+    allowed=("skinlab.core.quaternion.normalize",),
 )
 def check_slerp(slerp, n_cases: int = 25, seed: int = 62, verbose: bool = True) -> bool:
     """Check ``slerp(q0, q1, u) -> (4,)`` against :func:`skinlab.quaternion.slerp`.

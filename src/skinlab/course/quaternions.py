@@ -549,6 +549,7 @@ def check_quaternion_product(quaternion_product, n_cases: int = 25, seed: int = 
     "rotate a 3-vector by a unit quaternion with q (0, v) q* (eq. 4)",
     _rotate_vector_reference,
     forbidden=_ROTATIONS,
+    allowed=("skinlab.core.quaternion.multiply", "skinlab.core.quaternion.conjugate"),
 )
 def check_rotate_vector(rotate_vector, n_cases: int = 25, seed: int = 4, verbose: bool = True) -> bool:
     """Check ``rotate_vector(v, q) -> (3,)``: the vector part of ``q (0, v) q*``.

@@ -155,6 +155,7 @@ def _rows(array) -> str:
     "the float32 arrays uploaded to boneRotation[] and bonePosition[]",
     _pack_bone_uniforms_reference,
     forbidden=(pack_lbs, pack_dqs),
+    allowed=("skinlab.core.skeleton.Pose",),
 )
 def check_pack_bone_uniforms(
     pack_bone_uniforms: Callable, n_cases: int = 10, seed: int = 22, verbose: bool = True
@@ -243,6 +244,7 @@ def _skin_vertex_reference(local_positions, weights, heads, orientations):
     "linear blend skinning of one vertex",
     _skin_vertex_reference,
     forbidden=(skin, skin_reference, bind),
+    allowed=("skinlab.core.quaternion",),
 )
 def check_skin_vertex(skin_vertex, n_cases: int = 20, seed: int = 9, verbose: bool = True) -> bool:
     """Check ``skin_vertex(local_positions, weights, heads, orientations) -> (3,)``.

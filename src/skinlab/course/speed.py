@@ -576,7 +576,7 @@ def _max_vertices_reference(fixed_ms, per_vertex_ms, fps):
     "08",
     "a least-squares line through (vertices, ms)",
     _fit_line_reference,
-    forbidden=(fit_line, np.polyfit, np.linalg.lstsq, np.linalg.pinv),
+    forbidden=(fit_line,),
 )
 def check_fit_line(fit_line, n_cases: int = 12, seed: int = 81, verbose: bool = True) -> bool:
     """Check ``fit_line(vertices, ms) -> (fixed, per_vertex)``.
