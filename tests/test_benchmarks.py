@@ -170,3 +170,16 @@ def test_import_bench_takes_ratios_within_rounds_and_gives_a_verdict(monkeypatch
     rows["import skinlab"] = (30.0, 2.0, [])
     bench_import.main()
     assert capsys.readouterr().out.rstrip().endswith("(target <= 1.5x): OVER")
+
+
+@pytest.mark.integration  # grades notebook 00 (two answers' processes): about 1 s
+def test_bench_grading_completes_the_course_so_that_it_earns_full_marks(tmp_path):
+    sys.path.insert(0, str(BENCHMARKS))
+    try:
+        import bench_grading
+    finally:
+        sys.path.remove(str(BENCHMARKS))
+    paths = bench_grading.completed_course(tmp_path)
+    assert [p.name for p in paths] == sorted(p.name for p in (BENCHMARKS.parent / "notebooks").glob("*.ipynb"))
+    wall, cpu, score, most = bench_grading.grade_timed(paths[0], seed=0)
+    assert score == most == 2 and 0 < cpu < wall + 10

@@ -33,11 +33,13 @@ def test_every_exercise_has_points_by_difficulty():
 
 
 def test_codec_round_trips_plain_data_and_keeps_dtypes():
-    value = (1, 2.5, "arm", None, [np.arange(6, dtype=np.uint16).reshape(2, 3)], b"\x00\x01", np.float32(0.5))
+    grid = np.arange(12, dtype=np.uint16).reshape(3, 4).T  # not C-contiguous
+    value = (1, 2.5, "arm", None, [grid], b"\x00\x01", np.float32(0.5), np.array(3.0))
     back = _codec.loads(_codec.dumps({"x": value}))["x"]
     assert back[:4] == value[:4] and back[5] == value[5]
-    np.testing.assert_array_equal(back[4][0], value[4][0])
-    assert back[4][0].dtype == np.uint16 and back[6].dtype == np.float32
+    np.testing.assert_array_equal(back[4][0], grid)
+    assert back[4][0].dtype == np.uint16 and back[6].dtype == np.float32 and np.shape(back[6]) == ()
+    assert isinstance(back[7], np.ndarray) and back[7].shape == () and back[7] == 3.0
 
 
 @pytest.mark.parametrize(
@@ -90,7 +92,8 @@ def test_runnable_keeps_definitions_and_drops_calls_loops_and_monkeypatches():
 
 def test_setup_offers_only_the_allowed_quaternion_functions_and_stubs_the_rest():
     product = setup(EXERCISES["quaternion_product"])
-    assert "multiply" not in product["toolkit"] and "rotate" in product["toolkit"]
+    assert "multiply" not in product["toolkit"]
+    assert {"multiply", "rotate"} <= set(setup(EXERCISES["tail_position"])["toolkit"])  # 3.2's text allows them
     assert "skinlab" in product["blocked"] and "scipy" in product["blocked"]
     assert ["builtins", "complex"] in setup(EXERCISES["complex_product"])["forbidden"]
     assert setup(EXERCISES["product_angle"])["value"]

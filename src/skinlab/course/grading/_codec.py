@@ -30,12 +30,11 @@ class DecodeError(ValueError):
 def _array(value: np.ndarray) -> dict:
     if value.dtype.kind not in _KINDS or value.dtype.hasobject:
         raise TypeError(f"an array of {value.dtype}")
-    value = np.ascontiguousarray(value)
     return {
         "$": "nd",
         "dtype": value.dtype.str,
         "shape": list(value.shape),
-        "data": base64.b64encode(value.tobytes()).decode("ascii"),
+        "data": base64.b64encode(value.tobytes(order="C")).decode("ascii"),
     }
 
 

@@ -71,16 +71,17 @@ def _homes(target) -> list[list[str]]:
     return []
 
 
-def forbidden_by_prefix(name: str, exercise) -> bool:
-    """Whether the qualified ``name`` is forbidden by ``exercise``'s prefix rules (the longest prefix wins).
+def prefix_verdict(name: str, exercise) -> bool | None:
+    """``exercise``'s prefix rules on the qualified ``name``: True forbidden, False allowed, None no rule.
 
-    The rules are the exercise's ``forbidden_modules`` and ``allowed`` prefixes, where the
-    registry's :class:`~skinlab.course._checking.Exercise` has them; no rule forbids nothing.
+    The rules are the exercise's ``forbidden_modules`` and ``allowed`` prefixes (where the
+    registry's :class:`~skinlab.course._checking.Exercise` has them); the longest matching
+    prefix decides, so an allowed ``skinlab.core.quaternion.multiply`` wins over ``skinlab``.
     """
     rules = {p: True for p in getattr(exercise, "forbidden_modules", ())}
     rules.update({p: False for p in getattr(exercise, "allowed", ())})
     matches = [p for p in rules if name == p or name.startswith(p + ".")]
-    return bool(matches) and rules[max(matches, key=len)]
+    return rules[max(matches, key=len)] if matches else None
 
 
 def _module_rule(prefix: str) -> tuple[list[str], list[list[str]]]:
@@ -101,13 +102,20 @@ def _module_rule(prefix: str) -> tuple[list[str], list[list[str]]]:
     if module is None:
         owner, _, attribute = prefix.rpartition(".")
         try:
-            return [], _homes(getattr(importlib.import_module(owner), attribute))
-        except (ImportError, AttributeError, ValueError):
+            owner_module = importlib.import_module(owner)
+        except (ImportError, ValueError):
             return [head], []
+        return [], _homes(getattr(owner_module, attribute)) if hasattr(owner_module, attribute) else []
     if head != "numpy":
         return [prefix], []
     public = [n for n, v in vars(module).items() if callable(v) and not n.startswith("_")]
     return [], [[prefix, n] for n in public]
+
+
+def _offered(name: str, exercise) -> bool:
+    """Whether the answer's ``quat`` offers ``name``: allowed by a prefix, or neither forbidden by one nor listed."""
+    verdict = prefix_verdict(f"{quat.__name__}.{name}", exercise)
+    return verdict is False or (verdict is None and not any(getattr(quat, name) is t for t in exercise.forbidden))
 
 
 def setup(exercise) -> dict:
@@ -117,7 +125,7 @@ def setup(exercise) -> dict:
     -------
     dict
         ``name``; ``value`` (a value exercise); ``toolkit``, the :mod:`._toolkit` functions
-        whose skinlab twin the exercise neither lists in ``forbidden`` nor forbids by prefix;
+        whose skinlab twin the exercise allows (:func:`_offered`);
         ``forbidden``, ``[module, name]`` of each forbidden function outside skinlab
         (builtins, math, numpy), stubbed there; ``no_complex`` (``complex`` is forbidden:
         complex constants are too); ``blocked``, the packages not importable: :data:`BLOCKED`
@@ -136,11 +144,7 @@ def setup(exercise) -> dict:
         more_blocked, more_pairs = _module_rule(prefix)
         blocked += more_blocked
         pairs += [pair for pair in more_pairs if pair not in pairs]
-    toolkit = [
-        n
-        for n in _toolkit.NAMES
-        if not any(getattr(quat, n) is t for t in forbidden) and not forbidden_by_prefix(f"{quat.__name__}.{n}", exercise)
-    ]
+    toolkit = [n for n in _toolkit.NAMES if _offered(n, exercise)]
     return {
         "name": exercise.name,
         "value": exercise.kind in VALUE_KINDS,
