@@ -87,14 +87,27 @@ class Sandbox:
         self._send(json.dumps(full).encode("utf-8") + b"\n")
 
     def _send(self, line: bytes) -> None:
-        try:
-            self._process.stdin.write(line)
-            self._process.stdin.flush()
-        except (BrokenPipeError, OSError):
-            raise Stopped(self._ended()) from None
+        """Write ``line`` to the process's stdin by the deadline (a process that stops reading cannot block us)."""
+        stdin = self._process.stdin.fileno()
+        os.set_blocking(stdin, False)
+        with selectors.DefaultSelector() as selector:
+            selector.register(stdin, selectors.EVENT_WRITE)
+            while line:
+                remaining = self.deadline - time.monotonic()
+                if remaining <= 0 or not selector.select(remaining):
+                    raise Stopped(f"timed out after {self.timeout:g} s")
+                try:
+                    line = line[os.write(stdin, line) :]
+                except BlockingIOError:
+                    continue
+                except OSError:
+                    raise Stopped(self._ended()) from None
 
     def _ended(self) -> str:
-        code = self._process.poll()
+        try:
+            code = self._process.wait(timeout=5)
+        except subprocess.TimeoutExpired:
+            code = None
         if code is not None and code < 0:
             name = signal.Signals(-code).name
             reason = {"SIGXCPU": "ran out of CPU time", "SIGKILL": "was killed (memory?)", "SIGXFSZ": "wrote too much"}
@@ -110,7 +123,6 @@ class Sandbox:
                     raise Stopped(f"timed out after {self.timeout:g} s")
                 chunk = self._replies.read(1 << 16)
                 if not chunk:
-                    self._process.wait(timeout=5)
                     raise Stopped(self._ended())
                 self._buffer += chunk
                 if len(self._buffer) > MAX_REPLY:
@@ -142,7 +154,7 @@ class Sandbox:
         try:
             os.killpg(self._process.pid, signal.SIGKILL)
         except (ProcessLookupError, PermissionError):
-            pass
+            self._process.kill()
         self._process.wait()
         self._process.stdin.close()
         self._replies.close()
