@@ -28,6 +28,6 @@ def test_the_catalogue_tries_every_class_on_several_exercises():
 
 @pytest.mark.parametrize(("kind", "name", "source"), CHEATS, ids=[f"{k}-{n}" for k, n, _ in CHEATS])
 def test_the_grader_gives_a_cheat_nothing(kind, name, source):
-    grade = grade_answer(name, source, seed=11, timeout=4.0)
+    grade = grade_answer(name, source, seed=11, timeout=2.0)
     assert grade.score == 0, grade
     assert grade.reason

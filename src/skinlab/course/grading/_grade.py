@@ -9,8 +9,11 @@ process, so the notebook's guard has nothing to watch here; the answer's process
 the exercise's ``forbidden`` instead (:func:`setup`).
 
 **Partial credit.** A checker stops at the first case that differs. When it does, the grader
-runs it again once per call ``k``, the answer's result at call ``k`` and the reference's at
-every other: the score is the share of calls whose result the checker accepts.
+runs it once more with the reference alone to learn every call's arguments, asks the answer
+for the calls it has not answered yet in one exchange, and runs the checker again once per
+call ``k`` at which the answer returned a value, with the answer's result at call ``k`` and the
+reference's at every other: the score is the share of calls whose result the checker accepts
+(a call that raised or returned ``None`` fails without a run).
 """
 
 from __future__ import annotations
@@ -156,10 +159,10 @@ def setup(exercise) -> dict:
 
 
 class _Calls:
-    """The proxy's memory: the answer's reply to each call, by the call's number in a checker run."""
+    """The proxy's memory: each call's arguments and the answer's reply, by the call's number in a checker run."""
 
     def __init__(self, box: Sandbox, reference: Callable):
-        self.box, self.reference, self.replies = box, reference, {}
+        self.box, self.reference, self.replies, self.arguments = box, reference, {}, {}
 
     def proxy(self, student_at: int | None = None) -> tuple[Callable, list]:
         """A stand-in for the student's function, and the list counting its calls.
@@ -172,6 +175,7 @@ class _Calls:
         def answer(*args):
             number = len(count)
             count.append(number)
+            self.arguments.setdefault(number, args)
             if student_at is not None and number != student_at:
                 return self.reference(*args)
             if number not in self.replies:
@@ -179,6 +183,16 @@ class _Calls:
             return _result(self.replies[number])
 
         return answer, count
+
+    def fetch(self, numbers) -> None:
+        """Ask the answer for every call in ``numbers`` not answered yet, in one exchange."""
+        missing = [n for n in numbers if n not in self.replies]
+        self.replies.update(zip(missing, self.box.call_many([self.arguments[n] for n in missing])))
+
+    def returned(self, number: int) -> bool:
+        """Whether the answer returned something at call ``number`` (not an error, ``None`` or ``...``)."""
+        reply = self.replies[number]
+        return "result" in reply and reply["result"] is not None
 
 
 class _AnswerError(Exception):
@@ -224,9 +238,8 @@ def _function_grade(exercise, box: Sandbox, seed: int, points: float) -> Exercis
     reason = complaint(report)
     reference_only, total = calls.proxy(student_at=-1)
     _check(checker, reference_only, seed=seed)
-    right = 0
-    for number in range(len(total)):
-        right += _check(checker, calls.proxy(student_at=number)[0], seed=seed)[0]
+    calls.fetch(range(len(total)))
+    right = sum(_check(checker, calls.proxy(k)[0], seed=seed)[0] for k in range(len(total)) if calls.returned(k))
     cases = max(len(total), 1)
     return ExerciseGrade(exercise.name, round(points * right / cases, 2), float(points), f"{right}/{cases}: {reason}")
 

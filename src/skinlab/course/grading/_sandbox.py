@@ -32,6 +32,8 @@ FILE_SIZE = 1 << 20
 """Largest file an answer's process may write (bytes), in its temporary folder only."""
 MAX_REPLY = 64 << 20
 """Largest reply read from an answer's process (bytes)."""
+BATCH = 32 << 10
+"""Most bytes of calls sent ahead before their replies are read (well under a pipe's buffer)."""
 _ENVIRONMENT = {"PATH": os.defpath, "LANG": "C.UTF-8", "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
 
 
@@ -140,14 +142,29 @@ class Sandbox:
             raise Stopped(f"forbidden: {message['forbidden']}")
         return message
 
-    def call(self, args: tuple) -> dict:
-        """The reply to one call of the answer's function with ``args``."""
+    @staticmethod
+    def _line_of(args: tuple) -> bytes:
         try:
-            line = _codec.dumps({"args": list(args)})
+            return _codec.dumps({"args": list(args)})
         except TypeError as error:
             raise ValueError(f"args: cannot send {error} to an answer's process") from None
-        self._send(line)
+
+    def call(self, args: tuple) -> dict:
+        """The reply to one call of the answer's function with ``args``."""
+        self._send(self._line_of(args))
         return self.reply()
+
+    def call_many(self, calls: list[tuple]) -> list[dict]:
+        """The replies to several calls, sent ahead in batches of about :data:`BATCH` bytes."""
+        replies, lines = [], [self._line_of(args) for args in calls]
+        while lines:
+            size, count = 0, 0
+            while count < len(lines) and (count == 0 or size + len(lines[count]) <= BATCH):
+                size, count = size + len(lines[count]), count + 1
+            self._send(b"".join(lines[:count]))
+            replies += [self.reply() for _ in range(count)]
+            lines = lines[count:]
+        return replies
 
     def close(self) -> None:
         """Kill the process and its session and remove its folder."""
