@@ -649,30 +649,35 @@ def check_nearest_bones(nearest_bones: Callable, n_cases: int = 20, seed: int = 
 
     cases = make_cases(n_cases, seed, [(np.array([0.3, 0.1, 0.7, 0.2]), 2), (np.array([2.0, 1.0]), 2)], random_case)
     for number, (distances, k) in enumerate(cases, start=1):
-        expected = _nearest_bones_reference(distances, k)
         inputs = f"   distances = {np.round(distances, 4).tolist()}, k = {k}"
         ok, got = call(name, nearest_bones, (distances, k), number, say, [inputs])
-        if not ok:
-            return False
-        got = np.asarray(got)
-        if got.shape != (k,) or not np.issubdtype(got.dtype, np.number):
-            say(f"✗ {name}: case {number}: expected {k} bone indices (shape ({k},)), got shape {got.shape}")
-            say(inputs)
-            return False
-        if not np.array_equal(got, expected):
-            say(f"✗ {name}: case {number} of {len(cases)} differs from the reference")
-            say(inputs)
-            say(f"   expected: {expected.tolist()}")
-            say(f"   got:      {got.tolist()}")
-            if np.array_equal(np.sort(got), np.sort(expected)):
-                say("   hint: the right bones in the wrong order; sort them nearest first")
-            elif np.allclose(got, np.sort(distances)[:k]):
-                say("   hint: those are the distances; return the bone indices (np.argsort)")
-            elif np.array_equal(got, np.argsort(distances)[::-1][:k]):
-                say("   hint: those are the farthest bones; argsort sorts ascending")
+        if not ok or not _nearest_agree(name, f"case {number} of {len(cases)}", distances, k, got, inputs, say):
             return False
     say(f"✓ {name}: all {len(cases)} cases agree with the reference.")
     return True
+
+
+def _nearest_agree(name: str, where: str, distances, k: int, got, inputs: str, say) -> bool:
+    """Whether ``got`` are the ``k`` nearest bones; the reference is computed now, after the call."""
+    got = np.asarray(got)
+    if got.shape != (k,) or not np.issubdtype(got.dtype, np.number):
+        say(f"✗ {name}: {where.split(' of ')[0]}: expected {k} bone indices (shape ({k},)), got shape {got.shape}")
+        say(inputs)
+        return False
+    expected = _nearest_bones_reference(distances, k)
+    if np.array_equal(got, expected):
+        return True
+    say(f"✗ {name}: {where} differs from the reference")
+    say(inputs)
+    say(f"   expected: {expected.tolist()}")
+    say(f"   got:      {got.tolist()}")
+    if np.array_equal(np.sort(got), np.sort(expected)):
+        say("   hint: the right bones in the wrong order; sort them nearest first")
+    elif np.allclose(got, np.sort(distances)[:k]):
+        say("   hint: those are the distances; return the bone indices (np.argsort)")
+    elif np.array_equal(got, np.argsort(distances)[::-1][:k]):
+        say("   hint: those are the farthest bones; argsort sorts ascending")
+    return False
 
 
 # ----------------------------------------------------------------- weights that follow the body

@@ -22,7 +22,7 @@ from matplotlib.figure import Figure
 from skinlab.core import ik
 from skinlab.core.ik import solvers
 from skinlab.core.posing import planar_chain
-from skinlab.course._checking import exercise, make_cases, run
+from skinlab.course._checking import agree, exercise, make_cases, run
 from skinlab.course._style import PALETTE, figure, new_figure
 from skinlab.course.bone_chains import draw_chain_2d
 
@@ -279,4 +279,13 @@ def check_knee_angle(knee_angle, n_cases: int = 20, seed: int = 142, verbose: bo
 
     cases = make_cases(n_cases, seed, fixed, random_case)
     return run("knee_angle", knee_angle, cases, _knee_angle_reference, ("thigh", "shin", "distance"), (interior,),
-               verbose)  # fmt: skip
+               verbose, same=_same_bend)  # fmt: skip
+
+
+def _same_bend(got, expected, rtol: float, atol: float) -> bool:
+    """Whether two bends in [0, pi] agree, compared by their cosines.
+
+    Near a straight leg ``acos`` magnifies rounding (float32 gives about 3e-4 rad at a bend of 0),
+    while the cosine, which the law of cosines computes, stays accurate.
+    """
+    return bool(np.all(got >= -atol)) and agree(np.cos(got), np.cos(expected), rtol=rtol, atol=atol)

@@ -463,15 +463,8 @@ def renormalisation_cost(n_rotations: int = 100_000, repeats: int = 5, seed: int
     return renormalization_cost(n_rotations, repeats, seed)
 
 
-_ROTATIONS = (
-    quat.rotate,
-    kernels.rotate,
-    quat.to_matrix,
-    kernels.to_matrix,
-    quat.multiply,
-    quat.multiply_vector_form,
-)
-"""The package functions that rotate a vector (or multiply quaternions) for a student."""
+_ROTATIONS = (quat.rotate, kernels.rotate, quat.to_matrix, kernels.to_matrix)
+"""The package functions that rotate a vector for a student (Exercise 2.2 allows the product, ``quat.multiply``)."""
 
 
 def _quaternion_product_reference(p, q):
@@ -1052,7 +1045,7 @@ def _rotation_angle_reference(q):
     "the angle q (0, v) q* turns by, derived from q's half angle",
     _rotation_angle_reference,
     kind="derivation",
-    forbidden=(quat.to_axis_angle, *_ROTATIONS),
+    forbidden=(quat.to_axis_angle, *_ROTATIONS, quat.multiply, quat.multiply_vector_form),
 )
 def check_rotation_angle(rotation_angle, n_cases: int = 25, seed: int = 5, verbose: bool = True) -> bool:
     """Check ``rotation_angle(q) -> float`` in ``[0, π]``, the angle of the rotation ``v -> q v q*``.

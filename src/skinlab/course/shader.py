@@ -188,48 +188,56 @@ def check_pack_bone_uniforms(
     cases = make_cases(n_cases, seed, (), random_case)
     for number, (skeleton, max_bones) in enumerate(cases, start=1):
         pose = skeleton.forward_kinematics()
-        expected = _pack_bone_uniforms_reference(pose, max_bones)
         where = f"   case {number}: a skeleton of {skeleton.n_bones} bones, max_bones = {max_bones}"
         ok, got = call(name, pack_bone_uniforms, (pose, max_bones), number, say, [where])
-        if not ok:
+        if not ok or not _packed_agrees(name, skeleton, pose, max_bones, got, where, say):
             return False
-        if not isinstance(got, (tuple, list)) or len(got) != 2:
-            say(f"✗ {name}: return two arrays, (rotations, positions); got {type(got).__name__}")
-            return False
-        for label, array, reference in zip(("rotations", "positions"), got, expected):
-            array = np.asarray(array)
-            if array.shape != reference.shape:
-                say(
-                    f"✗ {name}: {label} should have shape {reference.shape} (one row per uniform slot), "
-                    f"got {array.shape}"
-                )
-                say(where)
-                return False
-            if array.dtype != np.float32:
-                say(f"✗ {name}: {label} should be float32 (the GPU's float), got {array.dtype}")
-                return False
-            same = same_rotations if label == "rotations" else np.allclose
-            if not same(array, reference, atol=1e-6):
-                say(f"✗ {name}: {label} differ from the reference")
-                say(where)
-                say(f"   expected:{_rows(reference)}")
-                say(f"   got:{_rows(array)}")
-                n = pose.n_bones
-                if label == "rotations":
-                    if np.allclose(array[:n], quat.to_xyzw(pose.orientations), atol=1e-6):
-                        say("   hint: the shader expects w first (s, x, y, z); to_xyzw is for three.js only")
-                    elif np.allclose(array[:n], quat.normalize(skeleton.rotations), atol=1e-6):
-                        say(
-                            "   hint: upload the world orientations (pose.orientations), not the rotations "
-                            "relative to the parents"
-                        )
-                    elif np.allclose(array[:n], reference[:n], atol=1e-6):
-                        say("   hint: fill the unused slots with the identity (1, 0, 0, 0), not zeros")
-                elif np.allclose(array[:n], pose.tails, atol=1e-6):
-                    say("   hint: the shader adds the bone's head B (pose.heads), not its tail")
-                return False
     say(f"✓ {name}: all {len(cases)} cases agree with the reference.")
     return True
+
+
+def _packed_agrees(name: str, skeleton, pose: Pose, max_bones: int, got, where: str, say) -> bool:
+    """Whether ``got`` is the packed uniforms of ``pose``; the reference is computed now, after the call."""
+    if not isinstance(got, (tuple, list)) or len(got) != 2:
+        say(f"✗ {name}: return two arrays, (rotations, positions); got {type(got).__name__}")
+        return False
+    for label, array, reference in zip(("rotations", "positions"), got, _pack_bone_uniforms_reference(pose, max_bones)):
+        array = np.asarray(array)
+        if array.shape != reference.shape:
+            say(f"✗ {name}: {label} should have shape {reference.shape} (one row per uniform slot), got {array.shape}")
+            say(where)
+            return False
+        if array.dtype != np.float32:
+            say(f"✗ {name}: {label} should be float32 (the GPU's float), got {array.dtype}")
+            return False
+        same = same_rotations if label == "rotations" else np.allclose
+        if not same(array, reference, atol=1e-6):
+            say(f"✗ {name}: {label} differ from the reference")
+            say(where)
+            say(f"   expected:{_rows(reference)}")
+            say(f"   got:{_rows(array)}")
+            hint = _packing_hint(label, array, reference, skeleton, pose)
+            if hint:
+                say(f"   hint: {hint}")
+            return False
+    return True
+
+
+def _packing_hint(label: str, array, reference, skeleton, pose: Pose) -> str | None:
+    n = pose.n_bones
+    if label == "positions":
+        return (
+            "the shader adds the bone's head B (pose.heads), not its tail"
+            if np.allclose(array[:n], pose.tails, atol=1e-6)
+            else None
+        )
+    if np.allclose(array[:n], quat.to_xyzw(pose.orientations), atol=1e-6):
+        return "the shader expects w first (s, x, y, z); to_xyzw is for three.js only"
+    if np.allclose(array[:n], quat.normalize(skeleton.rotations), atol=1e-6):
+        return "upload the world orientations (pose.orientations), not the rotations relative to the parents"
+    if np.allclose(array[:n], reference[:n], atol=1e-6):
+        return "fill the unused slots with the identity (1, 0, 0, 0), not zeros"
+    return None
 
 
 def _skin_vertex_reference(local_positions, weights, heads, orientations):
@@ -310,6 +318,34 @@ vec3 rotateVector(vec3 v, vec4 q)
     return v + 2.0 * q.x * uv + 2.0 * cross(q.yzw, uv);
 }
 """
+
+
+_GLSL_COMMENTS_AND_STRINGS = re.compile(r'//[^\n]*|/\*.*?\*/|"(?:\\.|[^"\\])*"', re.DOTALL)
+_GLSL_PRODUCT_SIGNATURE = re.compile(r"\bvec4\s+(\w+)\s*\(\s*(?:in\s+)?vec4\s+\w+\s*,\s*(?:in\s+)?vec4\s+\w+\s*\)")
+
+
+def glsl_quaternion_product(source: str) -> str | None:
+    """How ``source`` uses a quaternion product, or None; comments and string literals are ignored.
+
+    A call of skinlab's ``multiplyQuaternions`` is one, and so is a function of its own
+    defined as ``vec4 name(vec4 a, vec4 b)`` (a renamed copy of the product).
+
+    Parameters
+    ----------
+    source : str
+        GLSL text.
+
+    Returns
+    -------
+    str or None
+        E.g. ``"uses multiplyQuaternions"`` or ``"defines vec4 qmul(vec4, vec4)"``.
+    """
+    code = _GLSL_COMMENTS_AND_STRINGS.sub(" ", source)
+    for name in _GLSL_FORBIDDEN:
+        if re.search(rf"\b{name}\b", code):
+            return f"uses {name}"
+    defined = _GLSL_PRODUCT_SIGNATURE.search(code)
+    return f"defines vec4 {defined.group(1)}(vec4, vec4)" if defined else None
 
 
 def _rotate_vector_glsl_reference() -> str:
@@ -433,13 +469,13 @@ def check_rotate_vector_glsl(source, n_cases: int = 32, seed: int = 51, verbose:
     if source.replace("...", "").strip() == "":
         say(f"○ {_GLSL_NAME}: not attempted yet (the source is still `...`). Write rotateVector and run again.")
         return False
-    for name in _GLSL_FORBIDDEN:
-        if re.search(rf"\b{name}\b", source):
-            say(
-                f"✗ {_GLSL_NAME}: your GLSL uses {name}, skinlab's quaternion product; this exercise asks for "
-                "rotateVector without it (the expanded formula)."
-            )
-            return False
+    product = glsl_quaternion_product(source)
+    if product:
+        say(
+            f"✗ {_GLSL_NAME}: your GLSL {product}, a quaternion product; this exercise asks for "
+            "rotateVector without one (the expanded formula)."
+        )
+        return False
     n = min(check_int(n_cases, "n_cases", low=1), MAX_BONES)
     rng = np.random.default_rng(seed)
     vectors = np.concatenate([np.eye(3), rng.normal(size=(max(n - 3, 0), 3))])[:n]
