@@ -201,9 +201,14 @@ def shortcut_message(name: str, target) -> str:
             f"✗ {name}: your function uses {used}, a way round the check rather than an answer. "
             "Write the answer from the formula instead."
         )
+    if used.startswith(PACKAGE[0]):
+        return (
+            f"✗ {name}: your function uses {used}, the package function this exercise asks you to write "
+            "yourself. Write it from the formula instead."
+        )
     return (
-        f"✗ {name}: your function uses {used}, the package function this exercise asks you to write "
-        "yourself. Write it from the formula instead."
+        f"✗ {name}: your function uses {used}, which would answer this exercise for you. "
+        "Write it from the formula instead."
     )
 
 
