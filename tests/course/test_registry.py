@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib
 import pkgutil
+import re
 from pathlib import Path
 
 import pytest
@@ -76,3 +77,16 @@ def test_notebook_00_and_the_readme_list_exactly_the_registered_exercises():
     for where, text in (("README.md", (ROOT / "README.md").read_text()), ("notebook 00", _markdown_of_notebook_00())):
         if table not in text:
             pytest.fail(f"{where}: its exercise table is not registry.exercise_table(); paste the table again")
+
+
+def test_notebook_00_counts_the_registered_exercises():
+    counted = re.search(r"(\d+) exercises, by notebook", _markdown_of_notebook_00())
+    assert counted is not None and int(counted.group(1)) == len(registry.EXERCISES) == 35
+
+
+def test_notebook_00s_pipeline_table_and_the_course_package_name_every_notebook():
+    notebooks = sorted(p.name[:2] for p in (ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
+    pipeline = _markdown_of_notebook_00().split("The pipeline you will build", 1)[1].split("## ", 1)[0]
+    listed = set(re.findall(r"\b(\d\d)\b", pipeline))
+    assert set(notebooks) - {"00"} <= listed
+    assert all(f"({n})" in skinlab.course.__doc__ for n in notebooks)

@@ -474,10 +474,10 @@ def _quaternion_product_reference(p, q):
     return np.concatenate([[s1 * s2 - v1 @ v2], s1 * v2 + s2 * v1 + np.cross(v1, v2)])
 
 
-def _rotate_vector_reference(v, q):
-    """Thesis eq. 4: the vector part of ``q (0, v) q*``."""
+def _rotate_vector_reference(p, q):
+    """Thesis eq. 4: the vector part of ``q (0, p) q*``."""
     w = _quaternion_product_reference(
-        _quaternion_product_reference(q, np.concatenate([[0.0], v])), q * np.array([1.0, -1.0, -1.0, -1.0])
+        _quaternion_product_reference(q, np.concatenate([[0.0], p])), q * np.array([1.0, -1.0, -1.0, -1.0])
     )
     return w[1:]
 
@@ -539,18 +539,21 @@ def check_quaternion_product(quaternion_product, n_cases: int = 25, seed: int = 
 @exercise(
     "rotate_vector",
     "02",
-    "rotate a 3-vector by a unit quaternion with q (0, v) q* (eq. 4)",
+    "rotate a 3-vector by a unit quaternion with q (0, p) q* (eq. 4)",
     _rotate_vector_reference,
     forbidden=_ROTATIONS,
     allowed=("skinlab.core.quaternion.multiply", "skinlab.core.quaternion.conjugate"),
 )
 def check_rotate_vector(rotate_vector, n_cases: int = 25, seed: int = 4, verbose: bool = True) -> bool:
-    """Check ``rotate_vector(v, q) -> (3,)``: the vector part of ``q (0, v) q*``.
+    """Check ``rotate_vector(p, q) -> (3,)``: the vector part of ``q (0, p) q*``.
+
+    The notebook writes the rotated vector **p** (``v`` is a quaternion's vector part).
+    ``quat.multiply`` and ``quat.conjugate`` are allowed, as the exercise's text says.
 
     Parameters
     ----------
     rotate_vector : callable
-        Your function: ``v`` of shape (3,) and a unit quaternion ``q`` (4,) in, shape (3,) out.
+        Your function: ``p`` of shape (3,) and a unit quaternion ``q`` (4,) in, shape (3,) out.
     n_cases, seed, verbose
         As in :func:`check_complex_product`.
 
@@ -565,15 +568,15 @@ def check_rotate_vector(rotate_vector, n_cases: int = 25, seed: int = 4, verbose
     cases = make_cases(n_cases, seed, fixed, lambda rng: (rng.normal(size=3), random_unit_quaternion(rng)))
 
     def inverse(args, expected, got):
-        v, q = args
-        if agree(got, _rotate_vector_reference(v, q * np.array([1.0, -1.0, -1.0, -1.0]))):
-            return "you rotated the wrong way (q* v q is the inverse rotation); compute q (0, v) q*"
+        p, q = args
+        if agree(got, _rotate_vector_reference(p, q * np.array([1.0, -1.0, -1.0, -1.0]))):
+            return "you rotated the wrong way (q* p q is the inverse rotation); compute q (0, p) q*"
         return None
 
     def half(args, expected, got):
-        v, q = args
-        if agree(got, _quaternion_product_reference(q, np.concatenate([[0.0], v]))[1:]):
-            return "q (0, v) is only half of it; multiply by the conjugate q* on the right as well"
+        p, q = args
+        if agree(got, _quaternion_product_reference(q, np.concatenate([[0.0], p]))[1:]):
+            return "q (0, p) is only half of it; multiply by the conjugate q* on the right as well"
         return None
 
     def unchanged_vector(args, expected, got):
@@ -584,7 +587,7 @@ def check_rotate_vector(rotate_vector, n_cases: int = 25, seed: int = 4, verbose
         rotate_vector,
         cases,
         _rotate_vector_reference,
-        ("v", "q"),
+        ("p", "q"),
         (inverse, half, unchanged_vector),
         verbose,
     )
@@ -1042,7 +1045,7 @@ def _rotation_angle_reference(q):
 @exercise(
     "rotation_angle",
     "02",
-    "the angle q (0, v) q* turns by, derived from q's half angle",
+    "the angle q (0, p) q* turns by, derived from q's half angle",
     _rotation_angle_reference,
     kind="derivation",
     forbidden=(quat.to_axis_angle, *_ROTATIONS, quat.multiply, quat.multiply_vector_form),
@@ -1069,7 +1072,7 @@ def check_rotation_angle(rotation_angle, n_cases: int = 25, seed: int = 5, verbo
 
     def half(args, expected, got):
         if agree(got, expected / 2):
-            return "q = (cos(θ/2), sin(θ/2) n) holds the half angle; the sandwich q (0, v) q* turns by twice it"
+            return "q = (cos(θ/2), sin(θ/2) n) holds the half angle; the sandwich q (0, p) q* turns by twice it"
         return None
 
     def sign(args, expected, got):

@@ -108,7 +108,7 @@ def path_camera(
 
 
 # -------------------------------------------------------------------------------- exercises
-def joint_matrix_reference(global_matrix, inverse_bind):
+def _joint_matrix_reference(global_matrix, inverse_bind):
     """glTF's joint matrix: the joint's world matrix after its inverse bind matrix.
 
     Parameters
@@ -126,7 +126,7 @@ def joint_matrix_reference(global_matrix, inverse_bind):
     return np.asarray(global_matrix) @ np.asarray(inverse_bind)
 
 
-def decode_accessor_reference(data, byte_offset, count, component_type, width, byte_stride):
+def _decode_accessor_reference(data, byte_offset, count, component_type, width, byte_stride):
     """The ``count`` elements of a glTF accessor, read from the bytes of its buffer view.
 
     Parameters
@@ -163,7 +163,10 @@ def _random_rigid(rng) -> np.ndarray:
 
 
 @exercise(
-    "joint_matrix", "10", "glTF's joint matrix from a joint's world matrix and its inverse bind", joint_matrix_reference
+    "joint_matrix",
+    "10",
+    "glTF's joint matrix from a joint's world matrix and its inverse bind",
+    _joint_matrix_reference,
 )
 def check_joint_matrix(joint_matrix, n_cases: int = 12, seed: int = 91, verbose: bool = True) -> bool:
     """Check ``joint_matrix(global_matrix, inverse_bind) -> (4, 4)``.
@@ -205,14 +208,14 @@ def check_joint_matrix(joint_matrix, n_cases: int = 12, seed: int = 91, verbose:
         "joint_matrix",
         joint_matrix,
         cases,
-        joint_matrix_reference,
+        _joint_matrix_reference,
         ("global_matrix", "inverse_bind"),
         (swapped, inverted),
         verbose,
     )
 
 
-@exercise("decode_accessor", "10", "one glTF accessor decoded from its buffer view's bytes", decode_accessor_reference)
+@exercise("decode_accessor", "10", "one glTF accessor decoded from its buffer view's bytes", _decode_accessor_reference)
 def check_decode_accessor(decode_accessor, n_cases: int = 12, seed: int = 92, verbose: bool = True) -> bool:
     """Check ``decode_accessor(data, byte_offset, count, component_type, width, byte_stride)``.
 
@@ -258,7 +261,7 @@ def check_decode_accessor(decode_accessor, n_cases: int = 12, seed: int = 92, ve
 
     def no_stride(args, expected, got):
         data, offset, count, component, width, stride = args
-        if stride and agree(got, decode_accessor_reference(data, offset, count, component, width, 0)):
+        if stride and agree(got, _decode_accessor_reference(data, offset, count, component, width, 0)):
             return "byte_stride is the distance between elements' starts: element k is at byte_offset + k * byte_stride"
         return None
 
@@ -266,7 +269,7 @@ def check_decode_accessor(decode_accessor, n_cases: int = 12, seed: int = 92, ve
         "decode_accessor",
         decode_accessor,
         cases,
-        decode_accessor_reference,
+        _decode_accessor_reference,
         ("data", "byte_offset", "count", "component_type", "width", "byte_stride"),
         (no_stride,),
         verbose,
