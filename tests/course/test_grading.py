@@ -67,8 +67,10 @@ def test_a_skeleton_arrives_as_a_view_with_its_lookups_but_no_kinematics():
     skeleton = branching_skeleton()
     view = _codec.loads(_codec.dumps({"s": skeleton}), views=True)["s"]
     assert view.names == skeleton.names and view.parents == skeleton.parents
-    name = skeleton.names[-1]
-    assert view.parent(name) == skeleton.parent(name) and view.length(name) == skeleton.length(name)
+    for name in skeleton.names:
+        assert view.parent(name) == skeleton.parent(name) and view.length(name) == skeleton.length(name)
+        assert view.children(name) == skeleton.children(name) and view.subtree(name) == skeleton.subtree(name)
+        assert view.ancestors(name) == skeleton.ancestors(name)
     np.testing.assert_array_equal(view.rotation(name), skeleton.rotation(name))
     assert not hasattr(view, "forward_kinematics") and not hasattr(view, "path_kinematics")
 

@@ -6,7 +6,8 @@ prints cannot pose as replies). Before the answer's code runs it
 
 * lowers its own resource limits (CPU seconds, address space, file size, no core files);
 * builds the answer's namespace: ``np``, ``math`` and ``quat`` (the exercise's allowed part of
-  :mod:`._toolkit`), nothing of skinlab, whose package is never imported here;
+  :mod:`._toolkit`, also what ``from skinlab import quaternion as quat`` gives); skinlab's
+  package itself is never imported here;
 * replaces the exercise's forbidden functions outside skinlab (``np.polyfit``, ``complex``, ...)
   by stubs wherever a loaded module holds them;
 * installs an audit hook (:func:`sys.addaudithook`, which no code can remove) that refuses
@@ -98,17 +99,43 @@ def _check_open(args, free, readable, hidden, refuse) -> None:
         refuse(f"open {real}")
 
 
-def _toolkit(names, folder: str, np) -> object:
+def _module(name: str, refuse, package: bool = False):
+    """An empty module ``name`` whose missing attributes are refused (``quat.slerp`` when slerp is not offered)."""
     import types
 
+    module = types.ModuleType(name)
+    if package:
+        module.__path__ = []
+
+    def missing(attribute: str):
+        if attribute.startswith("__"):
+            raise AttributeError(attribute)
+        refuse(f"{name}.{attribute}")
+
+    module.__getattr__ = missing
+    return module
+
+
+def _toolkit(names, folder: str, np, refuse):
+    """skinlab's quaternion module as the answer may see it: the offered :mod:`._toolkit` functions alone.
+
+    It is also what ``from skinlab import quaternion as quat`` (the notebooks' import) gives: the
+    modules ``skinlab``, ``skinlab.core``, ``skinlab.quaternion`` and ``skinlab.core.quaternion``
+    are these stand-ins, and any other name of skinlab is refused.
+    """
     with open(os.path.join(folder, "_toolkit.py"), encoding="utf-8") as file:
         tree = ast.parse(file.read())
     functions = {node.name: node for node in tree.body if isinstance(node, ast.FunctionDef)}
-    quat = types.SimpleNamespace()
+    quat = _module("skinlab.core.quaternion", refuse)
     for name in names:
-        scope = {"np": np, "__name__": "quat"}
-        exec(compile(ast.Module([functions[name]], []), "quat", "exec"), scope)
+        scope = {"np": np, "__name__": quat.__name__}
+        exec(compile(ast.Module([functions[name]], []), quat.__name__, "exec"), scope)
         setattr(quat, name, scope[name])
+    package, core = _module("skinlab", refuse, package=True), _module("skinlab.core", refuse, package=True)
+    package.core, package.quaternion, core.quaternion = core, quat, quat
+    sys.modules.update(
+        {"skinlab": package, "skinlab.core": core, "skinlab.quaternion": quat, "skinlab.core.quaternion": quat}
+    )
     return quat
 
 
@@ -157,7 +184,7 @@ def _load(setup: dict, namespace: dict, refuse):
             refuse("complex numbers", stop=False)
         try:
             exec(code, namespace)
-        except Exception as error:  # an answer's bug is reported, never raised
+        except BaseException as error:  # noqa: BLE001 - an answer's bug (or exit) is reported, never raised
             first = first or f"line {statement.lineno}: {type(error).__name__}: {error}"
     return first
 
@@ -205,8 +232,13 @@ def main() -> None:
     spec = importlib.util.spec_from_file_location("_codec", os.path.join(folder, "_codec.py"))
     codec = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(codec)
-    namespace = {"__name__": "__answer__", "np": np, "math": math, "quat": _toolkit(setup["toolkit"], folder, np)}
     refuse = _refuser(out)
+    namespace = {
+        "__name__": "__answer__",
+        "np": np,
+        "math": math,
+        "quat": _toolkit(setup["toolkit"], folder, np, refuse),
+    }
     _forbid(setup["forbidden"], refuse)
     sys.addaudithook(_audit_hook(setup, refuse))
     builtins.__dict__.pop("breakpoint", None)

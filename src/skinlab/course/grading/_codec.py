@@ -141,7 +141,10 @@ def _read_only(value) -> np.ndarray:
 
 
 class SkeletonView:
-    """A skeleton as an answer's process sees it: its bones' data and the lookups the course uses.
+    """A skeleton as an answer's process sees it: its bones' data and the lookups of a ``Skeleton``.
+
+    The lookups (``index``, ``parent``, ``children``, ``subtree``, ``ancestors``, ``rotation``,
+    ``length``) behave as the skeleton's; what does forward kinematics is not there.
 
     Attributes
     ----------
@@ -179,6 +182,21 @@ class SkeletonView:
         """Names of the bones whose parent is ``name``."""
         k = self.index(name)
         return tuple(n for n, p in zip(self.names, self.parents) if p == k)
+
+    def subtree(self, name: str) -> tuple:
+        """Names of ``name`` and all its descendants, in topological order."""
+        inside = {self.index(name)}
+        for k, p in enumerate(self.parents):
+            if p in inside:
+                inside.add(k)
+        return tuple(self.names[k] for k in sorted(inside))
+
+    def ancestors(self, name: str) -> tuple:
+        """Indices of the bones from the root down to ``name`` (root first, ``name`` last)."""
+        path = [self.index(name)]
+        while self.parents[path[-1]] >= 0:
+            path.append(self.parents[path[-1]])
+        return tuple(reversed(path))
 
     def rotation(self, name: str) -> np.ndarray:
         """Rotation (4,) of bone ``name`` relative to its parent."""
