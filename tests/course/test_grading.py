@@ -128,6 +128,8 @@ def test_a_broken_answer_scores_zero_with_a_reason(source, reason):
 def test_a_prediction_is_graded_on_its_value():
     assert grade_answer("product_angle", "product_angle = -90.0").score == 1
     assert grade_answer("product_angle", "product_angle = 90").score == 0
+    stub = grade_answer("product_angle", "product_angle = ...  # your prediction")
+    assert stub.score == 0 and "not attempted" in stub.reason
 
 
 def test_grade_answer_names_an_unknown_exercise():

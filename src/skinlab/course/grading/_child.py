@@ -202,6 +202,8 @@ def _answer(setup: dict, namespace: dict, problem) -> dict:
     if name not in namespace:
         return {"error": problem or f"NameError: your cell does not define {name}", "type": "NameError"}
     if setup["value"]:
+        if namespace[name] is Ellipsis or namespace[name] is None:
+            return {"error": f"not attempted yet: {name} is still `...`", "type": "NotImplementedError"}
         return {"value": namespace[name]}
     if not callable(namespace[name]):
         return {"error": f"TypeError: {name} is a {type(namespace[name]).__name__}, not a function", "type": "Type"}
