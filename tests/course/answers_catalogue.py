@@ -618,6 +618,34 @@ def fit_line(vertices, ms):
         ),
     ],
     "larger_frame_ms": [("rounded to 112", "larger_frame_ms = 112")],
+    "work_groups": [
+        (
+            "integer arithmetic",
+            "def work_groups(n_vertices, local_size):\n    return (n_vertices + local_size - 1) // local_size\n",
+        ),
+        (
+            "numpy, an int64",
+            """
+import numpy as np
+
+def work_groups(n_vertices, local_size):
+    return np.int64(np.ceil(n_vertices / local_size))
+""",
+        ),
+    ],
+    "crowd_row": [
+        ("a float", "def crowd_row(instance, bone, n_bones):\n    return float(instance * n_bones + bone)\n")
+    ],
+    "morph_texel": [
+        (
+            "a tuple from divmod",
+            """
+def morph_texel(target, vertex, width, rows):
+    row, column = divmod(vertex, width)
+    return column, target * rows + row
+""",
+        ),
+    ],
     "knee_angle": [
         (
             "float32, clamped",
@@ -682,6 +710,46 @@ def ccd_step(joints, target, k):
             "def joint_matrix(global_matrix, inverse_bind):\n"
             "    row = lambda i, j: sum(global_matrix[i][k] * inverse_bind[k][j] for k in range(4))\n"
             "    return [[row(i, j) for j in range(4)] for i in range(4)]\n",
+        ),
+    ],
+    "rbf_weights": [
+        (
+            "float32, by the inverse",
+            """
+import numpy as np
+
+def rbf_weights(example_angles, width, angle):
+    x = np.asarray(example_angles, dtype=np.float32)
+    phi = np.exp(-((x[:, None] - x[None, :]) / np.float32(width)) ** 2)
+    return np.linalg.inv(phi) @ np.exp(-((np.float32(angle) - x) / np.float32(width)) ** 2)
+""",
+        ),
+    ],
+    "smooth_step": [
+        (
+            "a list of lists, loops",
+            """
+def smooth_step(positions, neighbours, step):
+    out = []
+    for v, near in enumerate(neighbours):
+        mean = [sum(positions[u][k] for u in near) / len(near) for k in range(3)]
+        out.append([positions[v][k] + step * (mean[k] - positions[v][k]) for k in range(3)])
+    return out
+""",
+        ),
+    ],
+    "skinned_normal": [
+        (
+            "the cofactor matrix, no inverse",
+            """
+import numpy as np
+
+def skinned_normal(blended, normal):
+    a = np.asarray(blended)
+    cofactor = np.array([np.cross(a[1], a[2]), np.cross(a[2], a[0]), np.cross(a[0], a[1])])
+    moved = np.sign(np.linalg.det(a)) * cofactor @ normal
+    return moved / np.linalg.norm(moved)
+""",
         ),
     ],
     "decode_accessor": [

@@ -13,8 +13,8 @@ import skinlab.course
 from skinlab.course import registry
 
 CHAPTERS = ("start", "complex_numbers", "quaternions", "bone_chains", "binding_weights", "shader", "keyframes")
-CHAPTERS += ("artifacts", "speed", "inverse_kinematics", "real_rigs")
-"""The chapter of each notebook, 00 to 10."""
+CHAPTERS += ("artifacts", "speed", "inverse_kinematics", "real_rigs", "beyond_lbs")
+"""The chapter of each notebook, 00 to 12."""
 ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -32,7 +32,7 @@ def test_the_chapter_modules_are_the_course_package():
     public = sorted(
         info.name for info in pkgutil.iter_modules(skinlab.course.__path__) if not info.name.startswith("_")
     )
-    assert public == sorted((*CHAPTERS, "gallery", "registry"))
+    assert public == sorted((*CHAPTERS, "gallery", "grading", "registry"))
 
 
 def test_every_decorated_figure_is_listed_once():
@@ -81,7 +81,7 @@ def test_notebook_00_and_the_readme_list_exactly_the_registered_exercises():
 
 def test_notebook_00_counts_the_registered_exercises():
     counted = re.search(r"(\d+) exercises, by notebook", _markdown_of_notebook_00())
-    assert counted is not None and int(counted.group(1)) == len(registry.EXERCISES) == 35
+    assert counted is not None and int(counted.group(1)) == len(registry.EXERCISES) == 41
 
 
 def test_notebook_00s_pipeline_table_and_the_course_package_name_every_notebook():

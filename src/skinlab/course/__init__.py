@@ -2,7 +2,7 @@
 
 ``start`` (00), ``complex_numbers`` (01), ``quaternions`` (02), ``bone_chains`` (03),
 ``binding_weights`` (04), ``shader`` (05), ``keyframes`` (06), ``artifacts`` (07), ``speed``
-(08), ``inverse_kinematics`` (09) and ``real_rigs`` (10); ``gallery`` holds the thesis's
+(08), ``inverse_kinematics`` (09), ``real_rigs`` (10) and ``beyond_lbs`` (12); ``gallery`` holds the thesis's
 figures 13 to 22 (the posed humanoid and the helix), which notebook 06 draws.
 :mod:`skinlab.course.registry` lists every figure and exercise explicitly; the figure
 framework (style, palette, the ``figure`` decorator, ``export``, ``export_many``) is

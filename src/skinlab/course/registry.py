@@ -18,6 +18,7 @@ from pathlib import Path
 
 from skinlab.course import (
     artifacts,
+    beyond_lbs,
     binding_weights,
     bone_chains,
     complex_numbers,
@@ -78,6 +79,7 @@ FIGURE_FUNCTIONS = (
     inverse_kinematics.ik_fabrik_steps,
     inverse_kinematics.ik_knee_limits,
     real_rigs.rig_skeletons,
+    beyond_lbs.deformer_measures,
 )
 """Every course figure, in the order ``skinlab figures`` lists and draws them (the order of the
 first edition's list: by notebook, with the thesis figures 8 and 11-22 where they were first
@@ -115,10 +117,16 @@ EXERCISE_CHECKERS = (
     speed.check_fit_line,
     speed.check_max_vertices,
     speed.check_larger_frame_ms,
+    speed.check_work_groups,
+    speed.check_crowd_row,
+    speed.check_morph_texel,
     inverse_kinematics.check_knee_angle,
     inverse_kinematics.check_ccd_step,
     real_rigs.check_joint_matrix,
     real_rigs.check_decode_accessor,
+    beyond_lbs.check_rbf_weights,
+    beyond_lbs.check_smooth_step,
+    beyond_lbs.check_skinned_normal,
 )
 """Every exercise checker, in notebook order (the order the notebooks pose them)."""
 

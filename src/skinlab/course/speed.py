@@ -53,6 +53,10 @@ from skinlab.course._style import PALETTE, figure, new_figure
 from skinlab.models.clips import walk_cycle
 
 __all__ = [
+    "gpu_path_times",
+    "check_work_groups",
+    "check_crowd_row",
+    "check_morph_texel",
     "ThesisRow",
     "THESIS_TABLE",
     "THESIS_VERTEX_COUNTS",
@@ -706,3 +710,182 @@ def check_larger_frame_ms(larger_frame_ms, verbose: bool = True) -> bool:
         "use the line fitted to the thesis's table (the first line printed above), in milliseconds",
     )
     return check_prediction("larger_frame_ms", larger_frame_ms, near(expected), hints, verbose)
+
+
+# ------------------------------------------------------- the GPU as engines use it
+def gpu_path_times(renderer, n_vertices: int = 2000, views: int = 3, crowd: int = 20, repeats: int = 5) -> dict:
+    """Median ms ``{case: (baseline, candidate)}`` of the engine paths on ``renderer`` (no antialiasing).
+
+    The humanoid of ``n_vertices`` (:func:`speed_binding`), ``repeats`` calls each as poses change
+    (:func:`time_call`): ``"1 view"`` and ``f"{views} views"`` compare the vertex shader in every draw
+    with compute pre-skinning once; ``f"crowd of {crowd}"`` one draw per character with one
+    instanced draw.
+    """
+    from skinlab.render.camera import Camera
+
+    binding, poses = speed_binding(n_vertices)
+    cameras = [renderer.camera_for(binding.mesh, azimuth=a) for a in np.linspace(0.0, 240.0, views)]
+    times = {}
+    for label, chosen in (("1 view", cameras[:1]), (f"{views} views", cameras)):
+        times[label] = tuple(
+            time_call(
+                lambda pose, pre=pre, chosen=chosen: renderer.render_views(
+                    binding, pose, chosen, pre_skin=pre, antialias=False
+                ),
+                repeats,
+                arguments=poses,
+            ).median_ms
+            for pre in (False, True)
+        )
+    offsets = np.array([[1.2 * (k % 5), 0.0, -1.2 * (k // 5)] for k in range(crowd)])
+    lower, upper = binding.mesh.bounds()
+    camera = Camera.frame(lower + offsets.min(axis=0), upper + offsets.max(axis=0), elevation=25.0)
+    phases = [[poses[(shift + k) % len(poses)] for k in range(crowd)] for shift in range(len(poses))]
+    times[f"crowd of {crowd}"] = tuple(
+        time_call(
+            lambda chosen, one=one: renderer.render_crowd(
+                binding, chosen, offsets, camera, instanced=one, antialias=False
+            ),
+            repeats,
+            arguments=phases,
+        ).median_ms
+        for one in (False, True)
+    )
+    return times
+
+
+def _work_groups_reference(n_vertices, local_size):
+    """Work groups of ``local_size`` invocations that cover ``n_vertices``: the ceiling of the quotient."""
+    return -(-int(n_vertices) // int(local_size))
+
+
+@exercise(
+    "work_groups",
+    "08",
+    "the work groups a compute shader dispatches to skin every vertex once",
+    _work_groups_reference,
+    forbidden=(math.ceil,),
+)
+def check_work_groups(work_groups, n_cases: int = 12, seed: int = 84, verbose: bool = True) -> bool:
+    """Check ``work_groups(n_vertices, local_size) -> int``.
+
+    Parameters
+    ----------
+    work_groups : callable
+        Your function: a vertex count and the shader's ``local_size_x`` in, the number of work
+        groups to dispatch out (every vertex covered, no group wasted).
+    n_cases, seed, verbose
+        Number of cases (the first ones are fixed), seed of the random ones, print the verdict.
+
+    Returns
+    -------
+    bool
+    """
+    fixed = [(12000, 64), (64, 64), (65, 64), (1, 256)]
+    cases = make_cases(n_cases, seed, fixed, lambda rng: (int(rng.integers(1, 200_000)), int(2 ** rng.integers(4, 10))))
+
+    def floor(args, expected, got):
+        n, size = args
+        if got == n // size and n % size:
+            return "n // local_size leaves the last vertices out: the last group is partly used, round up"
+        return None
+
+    return run(
+        "work_groups", work_groups, cases, _work_groups_reference, ("n_vertices", "local_size"), (floor,), verbose
+    )
+
+
+def _crowd_row_reference(instance, bone, n_bones):
+    """The bone texture's row of ``bone`` in character ``instance`` (palettes one after another)."""
+    return int(instance) * int(n_bones) + int(bone)
+
+
+@exercise(
+    "crowd_row",
+    "08",
+    "the bone texture row an instanced crowd's vertex shader reads for one bone of one character",
+    _crowd_row_reference,
+)
+def check_crowd_row(crowd_row, n_cases: int = 12, seed: int = 85, verbose: bool = True) -> bool:
+    """Check ``crowd_row(instance, bone, n_bones) -> int``.
+
+    Parameters
+    ----------
+    crowd_row : callable
+        Your function: ``gl_InstanceID``, the vertex's bone index and the rig's bone count in, the
+        texture row of that bone's matrix out (instance 0's palette first, then instance 1's, ...).
+    n_cases, seed, verbose
+        As in :func:`check_work_groups`.
+
+    Returns
+    -------
+    bool
+    """
+    fixed = [(0, 5, 43), (2, 0, 43), (3, 7, 24)]
+
+    def random_case(rng):
+        n_bones = int(rng.integers(1, 200))
+        return int(rng.integers(0, 100)), int(rng.integers(0, n_bones)), n_bones
+
+    def swapped(args, expected, got):
+        instance, bone, n_bones = args
+        if got == bone * n_bones + instance and got != expected:
+            return "one character's bones are consecutive rows: instance * n_bones + bone"
+        return None
+
+    cases = make_cases(n_cases, seed, fixed, random_case)
+    return run(
+        "crowd_row", crowd_row, cases, _crowd_row_reference, ("instance", "bone", "n_bones"), (swapped,), verbose
+    )
+
+
+def _morph_texel_reference(target, vertex, width, rows):
+    """The texel ``(x, y)`` of ``target``'s position offset of ``vertex`` in ``morph.glsl``'s layout."""
+    return np.array([int(vertex) % int(width), int(target) * int(rows) + int(vertex) // int(width)])
+
+
+@exercise(
+    "morph_texel",
+    "08",
+    "where a morph target's offset of one vertex sits in the GPU's offsets texture",
+    _morph_texel_reference,
+)
+def check_morph_texel(morph_texel, n_cases: int = 12, seed: int = 86, verbose: bool = True) -> bool:
+    """Check ``morph_texel(target, vertex, width, rows) -> (x, y)``.
+
+    Parameters
+    ----------
+    morph_texel : callable
+        Your function: a target index, a vertex index, the texture's width in texels and the rows
+        each target takes (``ceil(n_vertices / width)``) in; the texel's column and row out.
+    n_cases, seed, verbose
+        As in :func:`check_work_groups`.
+
+    Returns
+    -------
+    bool
+    """
+    fixed = [(0, 5, 4096, 3), (2, 4100, 4096, 2)]
+
+    def random_case(rng):
+        width = int(rng.integers(16, 5000))
+        n_vertices = int(rng.integers(1, 40_000))
+        rows = -(-n_vertices // width)
+        return int(rng.integers(0, 8)), int(rng.integers(0, n_vertices)), width, rows
+
+    def transposed(args, expected, got):
+        target, vertex, width, rows = args
+        if agree(np.asarray(got, dtype=float), expected[::-1].astype(float)):
+            return "(x, y) is (column, row): the column is vertex % width"
+        return None
+
+    cases = make_cases(n_cases, seed, fixed, random_case)
+    return run(
+        "morph_texel",
+        morph_texel,
+        cases,
+        _morph_texel_reference,
+        ("target", "vertex", "width", "rows"),
+        (transposed,),
+        verbose,
+    )

@@ -37,9 +37,15 @@ POINTS = {
     "fit_line": 2,
     "max_vertices": 1,
     "larger_frame_ms": 1,
+    "work_groups": 1,
+    "crowd_row": 1,
+    "morph_texel": 2,
     "knee_angle": 2,
     "ccd_step": 3,
     "joint_matrix": 1,
     "decode_accessor": 3,
+    "rbf_weights": 2,
+    "smooth_step": 2,
+    "skinned_normal": 2,
 }
 """Exercise name -> points (1, 2 or 3)."""
