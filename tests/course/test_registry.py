@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib
 import pkgutil
+import re
 from pathlib import Path
 
 import pytest
@@ -12,8 +13,8 @@ import skinlab.course
 from skinlab.course import registry
 
 CHAPTERS = ("start", "complex_numbers", "quaternions", "bone_chains", "binding_weights", "shader", "keyframes")
-CHAPTERS += ("artifacts", "speed", "inverse_kinematics", "real_rigs", "blending")
-"""The chapter of each notebook, 00 to 11."""
+CHAPTERS += ("artifacts", "speed", "inverse_kinematics", "real_rigs", "blending", "beyond_lbs")
+"""The chapter of each notebook, 00 to 12."""
 ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -31,7 +32,7 @@ def test_the_chapter_modules_are_the_course_package():
     public = sorted(
         info.name for info in pkgutil.iter_modules(skinlab.course.__path__) if not info.name.startswith("_")
     )
-    assert public == sorted((*CHAPTERS, "gallery", "registry"))
+    assert public == sorted((*CHAPTERS, "gallery", "grading", "registry"))
 
 
 def test_every_decorated_figure_is_listed_once():
@@ -76,3 +77,16 @@ def test_notebook_00_and_the_readme_list_exactly_the_registered_exercises():
     for where, text in (("README.md", (ROOT / "README.md").read_text()), ("notebook 00", _markdown_of_notebook_00())):
         if table not in text:
             pytest.fail(f"{where}: its exercise table is not registry.exercise_table(); paste the table again")
+
+
+def test_notebook_00_counts_the_registered_exercises():
+    counted = re.search(r"(\d+) exercises, by notebook", _markdown_of_notebook_00())
+    assert counted is not None and int(counted.group(1)) == len(registry.EXERCISES) == 45
+
+
+def test_notebook_00s_pipeline_table_and_the_course_package_name_every_notebook():
+    notebooks = sorted(p.name[:2] for p in (ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
+    pipeline = _markdown_of_notebook_00().split("The pipeline you will build", 1)[1].split("## ", 1)[0]
+    listed = set(re.findall(r"\b(\d\d)\b", pipeline))
+    assert set(notebooks) - {"00"} <= listed
+    assert all(f"({n})" in skinlab.course.__doc__ for n in notebooks)

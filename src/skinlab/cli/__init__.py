@@ -27,6 +27,12 @@
     (:data:`skinlab.models.bone_maps.BONE_MAPS`: ``cmu``, ``mixamo``) when it pairs more;
     ``--names`` gives a JSON object of source bone -> target bone or a map's name. When
     nothing pairs, the error lists both skeletons' bones.
+``skinlab grade SUBMISSION.ipynb|FOLDER [--json] [--seed N] [--timeout S]``
+    Grades submitted notebooks with :func:`skinlab.course.grading.grade_notebook`: each answer
+    cell alone in a fresh, resource-limited process without skinlab, on hidden cases from a
+    fresh seed; prints per exercise the score, the maximum and a one-line reason (``--json``: a
+    list of objects ``notebook``, ``name``, ``score``, ``max``, ``reason``). Exits 0 whatever the
+    answers; 2 for a missing file or one that is not a notebook.
 ``skinlab doctor``
     Prints :func:`skinlab.cli.doctor.report`: versions, OpenGL, the optional parts, widget
     extensions; exit status 1 when something the package needs fails.
@@ -49,12 +55,12 @@ import argparse
 import sys
 
 from skinlab._version import __version__
-from skinlab.cli import convert, doctor, figures, render, weights
+from skinlab.cli import convert, doctor, figures, grade, render, weights
 from skinlab.cli._shared import ProgressBar, progress_bar
 
 __all__ = ["main", "build_parser", "COMMANDS", "EXIT_STATUS", "ProgressBar", "progress_bar"]
 
-COMMANDS = (figures, render, weights, convert, doctor)
+COMMANDS = (figures, render, weights, convert, grade, doctor)
 """The command modules, in the order of ``skinlab --help``."""
 
 EXIT_STATUS = {

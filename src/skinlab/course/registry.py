@@ -18,6 +18,7 @@ from pathlib import Path
 
 from skinlab.course import (
     artifacts,
+    beyond_lbs,
     binding_weights,
     blending,
     bone_chains,
@@ -81,6 +82,7 @@ FIGURE_FUNCTIONS = (
     real_rigs.rig_skeletons,
     blending.velocity_jumps,
     blending.foot_skate_sync,
+    beyond_lbs.deformer_measures,
 )
 """Every course figure, in the order ``skinlab figures`` lists and draws them (the order of the
 first edition's list: by notebook, with the thesis figures 8 and 11-22 where they were first
@@ -118,6 +120,9 @@ EXERCISE_CHECKERS = (
     speed.check_fit_line,
     speed.check_max_vertices,
     speed.check_larger_frame_ms,
+    speed.check_work_groups,
+    speed.check_crowd_row,
+    speed.check_morph_texel,
     inverse_kinematics.check_knee_angle,
     inverse_kinematics.check_ccd_step,
     real_rigs.check_joint_matrix,
@@ -126,6 +131,9 @@ EXERCISE_CHECKERS = (
     blending.check_crossfade_weights,
     blending.check_additive_pose,
     blending.check_phase_time,
+    beyond_lbs.check_rbf_weights,
+    beyond_lbs.check_smooth_step,
+    beyond_lbs.check_skinned_normal,
 )
 """Every exercise checker, in notebook order (the order the notebooks pose them)."""
 

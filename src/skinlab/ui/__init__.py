@@ -20,6 +20,10 @@ Panels (each displays itself when it is the last expression of a cell):
   sliders (:class:`IKControls`: solver, joint limits, iterations and error);
 - :class:`MixerPanel`: a :class:`~skinlab.core.motion.mixer.Mixer` played on the mesh, with
   clip weights, a cross-fade button, layers, masks, phase sync and root motion on a timeline.
+- :class:`MorphPanel`: a weight slider per morph target beside the pose sliders, morphed and
+  skinned on the GPU;
+- :class:`WeightPaintPanel`: brush strokes on one bone's weights (add, subtract, smooth) around a
+  typed or double-clicked vertex, the weight heat map in a chosen pose and notebook 04's measures.
 
 Every panel has an "export" button that saves what it shows and says where. Rendering runs
 on one worker thread per panel where the newest slider values win
@@ -40,6 +44,7 @@ from skinlab.ui.controls import (
 )
 from skinlab.ui.ik_panel import IKControls, IKPanel
 from skinlab.ui.mixer import MixerPanel
+from skinlab.ui.morph_panel import MorphPanel
 from skinlab.ui.panels import (
     BindingPanel,
     ComparisonPanel,
@@ -50,6 +55,7 @@ from skinlab.ui.panels import (
 )
 from skinlab.ui.threeview import ThreeView
 from skinlab.ui.timeline import FramePlayer, TimelinePanel
+from skinlab.ui.weight_paint import WeightPaintPanel
 
 __all__ = [
     "LatestValueWorker",
@@ -74,6 +80,8 @@ __all__ = [
     "TimelinePanel",
     "FramePlayer",
     "ThreeView",
+    "MorphPanel",
+    "WeightPaintPanel",
     "export_path",
     "next_free_path",
 ]
