@@ -181,6 +181,8 @@ def test_mixer_benchmark_times_what_it_names():
     measured = bench_mixer.measure(repeats=2)
     assert measured["n_bones"] == 43 and measured["clips"] == ["walk", "faster", "wave"]
     assert all(measured[key] > 0 for key in ("fk_ms", "mix_ms", "mix_ratio", "slerp_ms", "hermite_ms", "squad_ms"))
+
+
 @pytest.mark.integration  # grades notebook 00 (two answers' processes): about 1 s
 def test_bench_grading_completes_the_course_so_that_it_earns_full_marks(tmp_path):
     sys.path.insert(0, str(BENCHMARKS))
