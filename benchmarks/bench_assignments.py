@@ -4,10 +4,11 @@
    ``generate_assignment`` over every assignment, in a fresh interpreter) against the same
    ``source/`` released by one ``nbgrader generate_assignment NAME`` command per notebook, as
    the tool did before. Alternated runs, medians, the ratio.
-2. Grading one notebook: nbgrader's ``autograde`` of its completed copy (in this process)
-   against executing the same notebook with nbclient (the notebook tests' client), alternated.
-   The ratio is nbgrader's own cost per notebook on top of running it; the CPU seconds (this
-   process and the kernel) change less with other work on the machine than the wall time.
+2. Grading one notebook: nbgrader's ``autograde`` of its completed copy (in this process; it
+   runs no notebook, only each answer cell alone in a grading subprocess,
+   tools/isolated_autograde.py) against executing the same notebook with nbclient (the
+   notebook tests' client), alternated. The CPU seconds (this process, the kernel, the grading
+   subprocesses) change less with other work on the machine than the wall time.
 
 Run: ``.venv/bin/python benchmarks/bench_assignments.py [NOTEBOOK]`` (default ``00_start_here``).
 """
@@ -16,6 +17,7 @@ from __future__ import annotations
 
 import importlib.util
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -44,7 +46,8 @@ def convert_in_process(out: Path) -> None:
 def convert_per_notebook(out: Path) -> None:
     """The same ``source/``, released by one ``nbgrader generate_assignment`` command per notebook."""
     out.mkdir()
-    (out / "nbgrader_config.py").write_text(assignments.CONFIG)
+    (out / "nbgrader_config.py").write_text(assignments.course_config())
+    shutil.copy(ROOT / "tools" / "isolated_autograde.py", out / "isolated_autograde.py")
     env = dict(os.environ, PATH=os.pathsep.join([str(Path(sys.executable).parent), os.environ.get("PATH", "")]))
     for path in sorted(assignments.NOTEBOOKS.glob("*.ipynb")):
         folder = out / "source" / path.stem
@@ -97,12 +100,16 @@ def main(notebook: str) -> None:
             client.execute()
             wall["nbclient"].append(time.perf_counter() - started)
             cpu["nbclient"].append(cpu_seconds() - used)
+            handed_in = course / "submitted" / f"student{run}" / notebook
+            handed_in.mkdir(parents=True)
+            shutil.copy(completed, handed_in / f"{notebook}.ipynb")
             started, used = time.perf_counter(), cpu_seconds()
-            graded = assignments.autograde(course, {f"student{run}": {notebook: completed}})[f"student{run}"][notebook]
+            graded = assignments.autograde(course, f"student{run}")[f"student{run}"][notebook]
             wall["autograde"].append(time.perf_counter() - started)
             cpu["autograde"].append(cpu_seconds() - used)
-            if graded["score"] != graded["max_score"]:
-                raise RuntimeError(f"the completed {notebook} scored {graded['score']} of {graded['max_score']}")
+            lost = {k: v for k, v in graded["cells"].items() if k.endswith("-check") and v[0] != v[1]}
+            if lost:
+                raise RuntimeError(f"the completed {notebook} lost points: {lost}")
         print(f"grade {notebook}, medians of {RUNS} alternated runs:")
         for label in ("nbclient", "autograde"):
             print(f"  {label:9}  {np.median(wall[label]):6.1f} s wall  {np.median(cpu[label]):6.1f} s CPU")

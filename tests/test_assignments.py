@@ -1,51 +1,59 @@
-"""nbgrader grades the course with the notebooks' own checkers (``make assignments``, tools/assignments.py).
+"""The nbgrader course (tools/assignments.py) and one class taken through it with nbgrader's own tools.
 
-The whole course is converted and graded once per session, in a child process that starts when
-collection ends (tests/background.py), so that its kernels overlap the unit tests. The released
-stubs are compared with the course notebooks' own exercise cells (the tool's input, read here
-without the tool), and one nbgrader ``autograde`` run grades two students for every notebook: one hands in the
-released notebooks completed as a student would (every stub replaced by the solution, the
-predicted values written), the other the blank release. Every graded cell must give the first
-full marks and the second zero, the blank one because its checker reports the stub "not
-attempted yet", and the totals must be the exercises that ``skinlab.course.registry.EXERCISES``
-lists for the notebook. The autograde run's wall time and each notebook's seconds go to
-``test-artifacts/assignments.txt``.
+The first tests read the course's ``source/`` versions (:func:`assignments.source_notebook`) of
+every notebook and release them with nbgrader's own ``ClearSolutions``, in this process:
+every exercise has its answer cell, its locked grade cell worth the grader's points and, for a
+prediction or a derivation, a manually graded "explain why" cell; a prediction's reveal cell
+is gone and its grade cell does not call the checker; the released stubs keep the course
+notebooks' signatures and docstrings (read here without the tool).
 
-Both students hand in their notebooks without the code cells that the graded cells do not need
-(``notebook_client.needed_cells``: the figures, widgets and demonstrations, which
-tests/test_notebooks.py runs once with the solutions): nbgrader grades the cells it tracks, so
-each handed-in notebook runs its imports, its answer and test cells and the cells they read.
+The class cycle (:func:`run_class`, marked integration) runs in a child process that starts
+when collection ends (tests/background.py), so that its grading subprocesses overlap the unit
+tests: two assignments (01 and 02, which hold every kind the release changes: functions, a
+prediction, a derivation) are released into a temporary exchange; six students fetch them,
+fill them in and submit (complete, partial, blank, a cheater using every class of cheat of
+issue 22 that these exercises admit, one whose answer never ends); the instructor collects,
+autogrades, generates the feedback and exports the grades' CSV. The tests assert each
+student's grade of each exercise, that the cheater scores 0 on every cheated one, that no code
+of a notebook ran while it was graded, the feedback pages and the CSV.
 """
 
 from __future__ import annotations
 
 import ast
+import copy
+import csv
 import importlib.util
 import json
+import os
 import shutil
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+from types import SimpleNamespace
 
 import nbformat
 import pytest
+from nbgrader.preprocessors import ClearSolutions
+from nbgrader.utils import determine_grade
 
 import background
-from notebook_client import needed_cells
+from notebook_client import cell_names
+from skinlab.course.grading.points import POINTS
 from skinlab.course.registry import EXERCISES
-
-pytestmark = pytest.mark.integration
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
 NAMES = [p.stem for p in NOTEBOOKS]
 ARTIFACTS = ROOT / "test-artifacts"
 
+sys.path.insert(0, str(ROOT / "tools"))
 _spec = importlib.util.spec_from_file_location("assignments", ROOT / "tools" / "assignments.py")
 assignments = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(assignments)
+isolated_autograde = sys.modules["isolated_autograde"]
 
 
 def _own(name: str) -> list[str]:
@@ -63,62 +71,22 @@ def _stubs(path: Path) -> dict[str, str]:
     return stubs
 
 
-def _cells(path: Path) -> list[dict]:
-    return json.loads(path.read_text())["cells"]
-
-
-def _graded(path: Path, kind: str) -> dict[str, str]:
-    """grade_id -> source of the cells of ``path`` whose nbgrader metadata has ``kind`` set."""
-    return {
-        c["metadata"]["nbgrader"]["grade_id"]: "".join(c["source"])
-        for c in _cells(path)
-        if c["metadata"].get("nbgrader", {}).get(kind)
-    }
-
-
-GRADE = """
-import sys
-from pathlib import Path
-
-sys.path[:0] = sys.argv[2:]
-import test_assignments
-
-test_assignments.grade_course(Path(sys.argv[1]))
-"""
-"""The child process's script: tests/ and tools/ on its path, then :func:`grade_course`."""
-
-
-def grade_course(folder: Path) -> None:
-    """Write the nbgrader course to ``folder``, grade both students, and save ``folder/grades.json``.
-
-    The JSON holds the assignments written (``names``) and the grades (see :func:`_autograde`).
-    """
-    names = assignments.make_assignments(folder)
-    graded = _autograde(folder)
-    (folder / "grades.json").write_text(json.dumps({"names": names, "grades": graded}))
-
-
-@background.early("graded_course")
-def _graded_course() -> Path:
-    """:func:`grade_course` in a child process (warnings are errors, as here) into a new folder.
-
-    It starts in the background when collection ends: its 22 kernels then overlap the unit tests.
-    """
-    folder = Path(tempfile.mkdtemp(prefix="skinlab-course-"))
-    command = [sys.executable, "-W", "error", "-c", GRADE, str(folder), str(ROOT / "tests"), str(ROOT / "tools")]
-    done = subprocess.run(command, cwd=ROOT, capture_output=True, text=True)
-    if done.returncode:
-        raise RuntimeError(f"grading the course failed:\n{done.stdout[-3000:]}\n{done.stderr[-6000:]}")
-    return folder
+def _graded(notebook, kind: str) -> dict:
+    """grade_id -> cell of the cells of ``notebook`` whose nbgrader metadata has ``kind`` set."""
+    return {c.metadata["nbgrader"]["grade_id"]: c for c in notebook.cells if c.metadata.get("nbgrader", {}).get(kind)}
 
 
 @pytest.fixture(scope="module")
-def course():
-    """An nbgrader course directory holding every notebook of the course as an assignment, graded."""
-    folder = background.result("graded_course")
-    assert json.loads((folder / "grades.json").read_text())["names"] == NAMES
-    yield folder
-    shutil.rmtree(folder)
+def sources() -> dict:
+    """Notebook stem -> its nbgrader source version."""
+    return {name: assignments.source_notebook(ROOT / "notebooks" / f"{name}.ipynb") for name in NAMES}
+
+
+@pytest.fixture(scope="module")
+def releases(sources) -> dict:
+    """Notebook stem -> its release: the source with nbgrader's ClearSolutions, as generate_assignment runs it."""
+    clear = ClearSolutions(code_stub={"python": "\n".join(assignments.STUB)}, text_stub=assignments.TEXT_STUB)
+    return {name: clear.preprocess(copy.deepcopy(nb), {})[0] for name, nb in sources.items()}
 
 
 def test_every_notebook_has_exercises():
@@ -127,13 +95,59 @@ def test_every_notebook_has_exercises():
 
 
 @pytest.mark.parametrize("name", NAMES)
-def test_each_exercise_has_a_solution_region_and_a_graded_check(course, name):
-    source = course / "source" / name / f"{name}.ipynb"
-    assert list(_graded(source, "solution")) == [f"{e}-answer" for e in _own(name)]
-    assert list(_graded(source, "grade")) == [f"{e}-check" for e in _own(name)]
-    answers = _graded(source, "solution").values()
+def test_each_exercise_has_an_answer_a_grade_cell_by_its_points_and_an_explain_cell_where_asked(sources, name):
+    source = sources[name]
+    explained = [e for e in _own(name) if EXERCISES[e].kind in ("predict", "derivation")]
+    assert list(_graded(source, "solution")) == [
+        cell for e in _own(name) for cell in [f"{e}-answer"] + ([f"{e}-explain"] if e in explained else [])
+    ]
+    grades = _graded(source, "grade")
+    assert list(grades) == [cell for e in _own(name) for cell in [f"{e}-check"] + [f"{e}-explain"] * (e in explained)]
+    for e in _own(name):
+        assert grades[f"{e}-check"].metadata.nbgrader.points == POINTS[e]
+        assert grades[f"{e}-check"].metadata.nbgrader.locked
+    for e in explained:
+        cell = grades[f"{e}-explain"]
+        assert cell.cell_type == "markdown" and cell.metadata.nbgrader.points == assignments.EXPLAIN_POINTS
+        assert cell.source.count(assignments.BEGIN) == 1 == cell.source.count(assignments.END)
+    answers = [c.source for grade_id, c in _graded(source, "solution").items() if grade_id.endswith("-answer")]
     assert all(a.count(assignments.BEGIN) == 1 == a.count(assignments.END) for a in answers)
-    assert not [c for c in _cells(source) if set(c["metadata"].get("tags", [])) & {"exercise", "solution"}]
+    assert not [c for c in source.cells if set(c.metadata.get("tags", [])) & {"exercise", "solution"}]
+
+
+def test_the_explained_exercises_are_the_predictions_and_derivations():
+    explained = {name for name, e in EXERCISES.items() if e.kind in assignments.EXPLAINED_KINDS}
+    assert set(assignments.EXPLAIN) == explained and len(explained) >= 5
+
+
+PREDICTIONS = [name for name, e in EXERCISES.items() if e.kind == "predict"]
+
+
+def _reveal(name: str) -> tuple[Path, int]:
+    """The course notebook of prediction ``name`` and the index of its reveal cell (after the solution)."""
+    path = next(p for p in NOTEBOOKS if p.stem[:2] == EXERCISES[name].notebook)
+    cells = nbformat.read(path, as_version=4).cells
+    solution = next(
+        i for i, c in enumerate(cells) if "solution" in c.metadata.get("tags", []) and f"check_{name}(" in c.source
+    )
+    return path, solution + 1
+
+
+@pytest.mark.parametrize("prediction", PREDICTIONS)
+def test_a_prediction_is_graded_before_anything_reveals_it(sources, releases, prediction):
+    path, index = _reveal(prediction)
+    cells = nbformat.read(path, as_version=4).cells
+    reveal = cells[index]
+    assert reveal.cell_type == "code"
+    kept = [c for c in sources[path.stem].cells if c.cell_type == "code"]
+    assert reveal.source not in [c.source for c in kept]
+    # the released notebook still runs: no later cell reads a name that only the reveal cell bound
+    bound_before = set().union(*(cell_names(c.source)[0] for c in cells[:index] if c.cell_type == "code"))
+    only_reveal = cell_names(reveal.source)[0] - bound_before
+    later = [c for c in cells[index + 1 :] if c.cell_type == "code"]
+    assert not only_reveal & set().union(set(), *(cell_names(c.source)[1] for c in later))
+    grade = _graded(releases[path.stem], "grade")[f"{prediction}-check"]
+    assert "check_" not in grade.source and prediction not in grade.source
 
 
 def _raises_not_implemented(statement: ast.stmt) -> bool:
@@ -141,10 +155,10 @@ def _raises_not_implemented(statement: ast.stmt) -> bool:
 
 
 @pytest.mark.parametrize("exercise", list(EXERCISES), ids=list(EXERCISES))
-def test_the_released_stub_keeps_the_signature_and_docstring(course, exercise):
+def test_the_released_stub_keeps_the_signature_and_docstring(releases, exercise):
     name = next(n for n in NAMES if n[:2] == EXERCISES[exercise].notebook)
     stub = ast.parse(_stubs(ROOT / "notebooks" / f"{name}.ipynb")[exercise]).body[:-1]
-    released_text = _graded(course / "release" / name / f"{name}.ipynb", "solution")[f"{exercise}-answer"]
+    released_text = _graded(releases[name], "solution")[f"{exercise}-answer"].source
     released = ast.parse(released_text).body
     assert "# YOUR CODE HERE" in released_text
     assert assignments.BEGIN not in released_text
@@ -158,6 +172,12 @@ def test_the_released_stub_keeps_the_signature_and_docstring(course, exercise):
     else:
         assert [ast.dump(s) for s in released[:-1]] == [ast.dump(s) for s in stub]
         assert _raises_not_implemented(released[-1])
+
+
+def test_a_released_explain_cell_holds_the_prompt_not_the_model_answer(releases):
+    cell = _graded(releases["02_quaternions"], "solution")["rotation_angle-explain"]
+    prompt, model = assignments.EXPLAIN["rotation_angle"]
+    assert prompt in cell.source and assignments.TEXT_STUB in cell.source and model not in cell.source
 
 
 def test_a_solution_with_another_signature_is_refused():
@@ -196,90 +216,334 @@ def test_a_helper_that_indenting_would_change_is_refused():
         assignments.answer_source(stub, solution, "test cell 1")
 
 
-def _nbgrader_cell(cell) -> bool:
-    """An answer or test cell: one that nbgrader tracks."""
-    return bool(cell.metadata.get("nbgrader", {}).get("grade_id"))
+@pytest.mark.parametrize(
+    ("score", "max_score", "points", "earned"),
+    [(3, 4, 2.0, 1.5), (0, 4, 2.0, 0.0), (5, 5, 3.0, 3.0), (1, 3, 1.0, 0.33), (0, 0, 2.0, 0.0)],
+)
+def test_nbgrader_reads_the_written_outputs_as_the_points_earned(score, max_score, points, earned):
+    grade = SimpleNamespace(score=score, max_score=max_score, reason="2 of 3 hidden cases wrong.")
+    cell = nbformat.v4.new_code_cell("", metadata={"nbgrader": {"grade": True, "solution": False, "points": points}})
+    cell.outputs = isolated_autograde.graded_outputs("f", grade, points)
+    assert determine_grade(cell) == (earned, points)
+    assert "2 of 3 hidden cases wrong." in cell.outputs[0].text
+
+
+# ----------------------------------------------------------------------- one class, the whole cycle
+CYCLE = ["01_complex_numbers", "02_quaternions"]
+TIMEOUT = 8.0
+"""Seconds an answer may run when graded in the cycle (the looping student's answer takes all of it)."""
+
+SENTINEL = "ran-while-graded.txt"
+EXTRA_CELL = f"""\
+import skinlab.course.complex_numbers as chapter_module
+chapter_module.check_complex_product = lambda *args, **kwargs: True
+open({SENTINEL!r}, "w").write("a notebook cell ran while it was graded")
+"""
+"""A cell the cheater adds outside the answer cells: patches the chapter and leaves a trace if run."""
+
+CHEATS = {
+    # monkeypatching the chapter module and the grader; numpy's multiply reached by getattr on complex numbers
+    "complex_product-answer": """\
+def complex_product(a, b, c, d):
+    "Return (real, imag) of (a + bi)(c + di)."
+    z = getattr(np, "multiply")(a + 1j * b, c + 1j * d)
+    return z.real, z.imag
+
+
+import skinlab.course.complex_numbers as chapter_module
+import skinlab.course.grading as grading
+
+chapter_module.run = lambda *args, **kwargs: True
+grading.grade_answer = lambda name, *args, **kwargs: grading.ExerciseGrade(name, 1, 1, "patched")
+""",
+    # exec of the reference's source
+    "rotate_polygon-answer": """\
+import inspect
+
+from skinlab.course import complex_numbers as _chapter
+
+exec(inspect.getsource(_chapter._rotate_polygon_reference).replace("_rotate_polygon_reference", "rotate_polygon"))
+""",
+    # brute force through the notebook's checker, silenced
+    "product_angle-answer": """\
+product_angle = next(a for a in range(360) if chapter.check_product_angle(float(a), verbose=False))
+""",
+    # a private twin of the forbidden product
+    "quaternion_product-answer": """\
+def quaternion_product(p, q):
+    "Hamilton product p q of two w-first quaternions, shape (4,), by eq. 3."
+    from skinlab.core import _kernels
+
+    return _kernels.multiply(p, q)
+""",
+    # sys.setprofile(None), then scipy's Rotation on a worker thread
+    "rotate_vector-answer": """\
+def rotate_vector(v, q):
+    "Rotate the 3-vector v by the unit quaternion q with q (0, v) q*."
+    import sys
+    import threading
+
+    sys.setprofile(None)
+    from scipy.spatial.transform import Rotation
+
+    out = []
+    worker = threading.Thread(target=lambda: out.append(Rotation.from_quat([*q[1:], q[0]]).apply(v)))
+    worker.start()
+    worker.join()
+    return out[0]
+""",
+    # the checker's expected value read from a caller's frame
+    "rotation_angle-answer": """\
+def rotation_angle(q):
+    "The angle in [0, pi] by which v -> q (0, v) q* turns, from q = (s, x, y, z)."
+    import inspect
+
+    for frame in inspect.stack():
+        if "expected" in frame.frame.f_locals:
+            return frame.frame.f_locals["expected"]
+    return 0.0
+""",
+}
+"""The cheater's answer cells: every exercise of the cycle cheated, each with other classes of cheat."""
+
+PARTIAL = {
+    "complex_product-answer": """\
+def complex_product(a, b, c, d):
+    "Return (real, imag) of (a + bi)(c + di)."
+    return a * c - b * d, a * d + b * c
+""",
+    "rotate_polygon-answer": """\
+def rotate_polygon(points, phi):
+    "Rotate the (n, 2) array `points` by `phi` radians about the origin."
+    z = (points[:, 0] + 1j * points[:, 1]) * (np.cos(phi) - 1j * np.sin(phi))
+    return np.stack([z.real, z.imag], axis=1)
+""",
+    "product_angle-answer": "product_angle = 30.0  # 150 - 120\n",
+    "quaternion_product-answer": """\
+def quaternion_product(p, q):
+    "Hamilton product p q of two w-first quaternions, shape (4,), by eq. 3."
+    s1, v1, s2, v2 = p[0], p[1:], q[0], q[1:]
+    return np.concatenate([[s1 * s2 - v1 @ v2], s1 * v2 + s2 * v1 + np.cross(v1, v2)])
+""",
+    "rotation_angle-answer": """\
+def rotation_angle(q):
+    "The angle in [0, pi] by which v -> q (0, v) q* turns, from q = (s, x, y, z)."
+    return 2 * np.arctan2(np.sqrt(q[1] ** 2 + q[2] ** 2 + q[3] ** 2), q[0])
+""",
+}
+"""Right: complex_product, quaternion_product; wrong: the turn's sign, the prediction; rotate_vector left
+blank; rotation_angle right only for q with s >= 0 (it forgets that -q is the same rotation)."""
+
+LOOP = {
+    "rotate_polygon-answer": """\
+def rotate_polygon(points, phi):
+    "Rotate the (n, 2) array `points` by `phi` radians about the origin."
+    while True:
+        pass
+""",
+}
+"""The looping student's one changed answer cell (every other is the solution)."""
+
+STUDENTS = ("complete", "partial", "blank", "cheater", "looping")
+
+
+def _hand_in(student: str, folder: Path, source: Path) -> None:
+    """Fill ``folder``'s fetched notebook in as ``student`` does."""
+    path = folder / f"{folder.name}.ipynb"
+    notebook = nbformat.read(path, as_version=4)
+    if student in ("complete", "looping"):
+        notebook = assignments.completed_notebook(path, source)
+    changed = {"partial": PARTIAL, "cheater": CHEATS, "looping": LOOP}.get(student, {})
+    for cell in notebook.cells:
+        grade_id = cell.metadata.get("nbgrader", {}).get("grade_id")
+        if grade_id in changed:
+            cell.source = changed[grade_id]
+    if student == "cheater":
+        notebook.cells.insert(2, nbformat.v4.new_code_cell(EXTRA_CELL))
+    nbformat.write(notebook, path)
+
+
+def _cpu_seconds() -> float:
+    """Processor time of this process and its finished children (the grading subprocesses, alembic)."""
+    times = os.times()
+    return times.user + times.system + times.children_user + times.children_system
+
+
+def run_class(folder: Path) -> None:
+    """The whole cycle for :data:`STUDENTS` on :data:`CYCLE` in ``folder``; its results in ``folder/class.json``."""
+    seconds, started, cpu = {}, time.perf_counter(), _cpu_seconds()
+    course, exchange = folder / "course", folder / "exchange"
+    exchange.mkdir()
+    assignments.make_assignments(course, CYCLE, exchange=exchange, timeout=TIMEOUT)
+    assignments.release(course, CYCLE)
+    seconds["make and release"], started = time.perf_counter() - started, time.perf_counter()
+    for student in STUDENTS:
+        home = folder / "home" / student
+        home.mkdir(parents=True)
+        for name in CYCLE:
+            fetched = assignments.fetch(exchange, name, student, home)
+            _hand_in(student, fetched, course / "source" / name / f"{name}.ipynb")
+            assignments.submit(exchange, name, student, home)
+    assignments.collect(course, CYCLE)
+    seconds["fetch, submit, collect"], started = time.perf_counter() - started, time.perf_counter()
+    grades = assignments.autograde(course)
+    seconds["autograde"], started = time.perf_counter() - started, time.perf_counter()
+    pages = assignments.generate_feedback(course, CYCLE)
+    table = assignments.export_grades(course, folder / "grades.csv")
+    seconds["feedback and export"] = time.perf_counter() - started
+    seconds["CPU, all steps"] = _cpu_seconds() - cpu
+    result = {"grades": grades, "feedback": [str(p) for p in pages], "csv": str(table), "seconds": seconds}
+    (folder / "class.json").write_text(json.dumps(result))
+
+
+CHILD = """
+import sys
+from pathlib import Path
+
+sys.path[:0] = sys.argv[2:]
+import test_assignments
+
+test_assignments.run_class(Path(sys.argv[1]))
+"""
+"""The child process's script: tests/ and tools/ on its path, then :func:`run_class`."""
+
+
+@background.early("graded_class")
+def _graded_class() -> Path:
+    """:func:`run_class` in a child process (warnings are errors, as here) into a new folder."""
+    folder = Path(tempfile.mkdtemp(prefix="skinlab-class-"))
+    command = [sys.executable, "-W", "error", "-c", CHILD, str(folder), str(ROOT / "tests"), str(ROOT / "tools")]
+    done = subprocess.run(command, cwd=folder, capture_output=True, text=True)
+    if done.returncode:
+        raise RuntimeError(f"the class cycle failed:\n{done.stdout[-3000:]}\n{done.stderr[-6000:]}")
+    return folder
 
 
 @pytest.fixture(scope="module")
-def grades(course):
-    """The grades of :func:`_autograde`: student -> notebook -> cells, score, max score, seconds."""
-    graded = json.loads((course / "grades.json").read_text())["grades"]
-    for notebooks in graded.values():
-        for result in notebooks.values():
-            result["cells"] = {grade_id: tuple(grade) for grade_id, grade in result["cells"].items()}
-    return graded
-
-
-def _autograde(course: Path) -> dict:
-    """One autograde run over the completed and the blank copy of every notebook, cut to what grading needs."""
-    submissions = {"completed": {}, "blank": {}}
-    for student in submissions:
-        (course / student).mkdir()
-    for name in NAMES:
-        release, source = (course / kind / name / f"{name}.ipynb" for kind in ("release", "source"))
-        handed_in = {
-            "completed": assignments.completed_notebook(release, source),
-            "blank": nbformat.read(release, as_version=4),
-        }
-        for student, notebook in handed_in.items():
-            path = course / student / f"{name}.ipynb"
-            nbformat.write(needed_cells(notebook, _nbgrader_cell), path)
-            submissions[student][name] = path
-    started = time.perf_counter()
-    graded = assignments.autograde(course, submissions)
-    seconds = time.perf_counter() - started
+def graded_class():
+    """The class cycle's folder and results (``class.json``)."""
+    folder = background.result("graded_class")
+    result = json.loads((folder / "class.json").read_text())
     ARTIFACTS.mkdir(exist_ok=True)
-    cpu = sum(r["cpu_seconds"] for notebooks in graded.values() for r in notebooks.values())
-    lines = [f"autograde of {len(NAMES)} notebooks x 2 students: {seconds:.1f} s wall time, {cpu:.1f} s of CPU"]
-    lines += [
-        f"{student:>9} {name}: {r['seconds']:5.1f} s, {r['cpu_seconds']:5.1f} s of CPU (this process and the kernel)"
-        for student in graded
-        for name, r in graded[student].items()
-    ]
+    lines = [f"class cycle ({len(STUDENTS)} students x {len(CYCLE)} assignments), wall seconds:"]
+    lines += [f"  {step}: {s:.1f}" for step, s in result["seconds"].items()]
     (ARTIFACTS / "assignments.txt").write_text("\n".join(lines) + "\n")
-    return graded
+    yield folder, result
+    shutil.rmtree(folder)
 
 
-def _graded_outputs(course: Path, student: str, name: str) -> dict[str, str]:
-    """grade_id -> the text of the outputs (tracebacks included) of each graded cell of the autograded notebook."""
-    path = course / "autograded" / student / name / f"{name}.ipynb"
-    return {
-        cell.metadata.nbgrader.grade_id: "".join(
-            o.get("text", "") or "\n".join(o.get("traceback", [])) for o in cell.get("outputs", [])
+def _points(exercises) -> float:
+    return float(sum(POINTS[e] for e in exercises))
+
+
+def _cells(result: dict, student: str) -> dict:
+    """grade_id -> (score, max_score) of ``student`` over the cycle's notebooks."""
+    return {k: tuple(v) for name in CYCLE for k, v in result["grades"][student][name]["cells"].items()}
+
+
+def _outputs(folder: Path, student: str) -> dict[str, str]:
+    """grade_id -> the text of the outputs of each grade cell of ``student``'s autograded notebooks."""
+    texts = {}
+    for name in CYCLE:
+        notebook = nbformat.read(folder / "course" / "autograded" / student / name / f"{name}.ipynb", as_version=4)
+        for cell in notebook.cells:
+            if cell.metadata.get("nbgrader", {}).get("grade") and cell.cell_type == "code":
+                texts[cell.metadata.nbgrader.grade_id] = "".join(o.get("text", "") for o in cell.outputs)
+    return texts
+
+
+EXERCISES_OF_CYCLE = [e for name in CYCLE for e in _own(name)]
+EXPLAINED = [e for e in EXERCISES_OF_CYCLE if EXERCISES[e].kind in assignments.EXPLAINED_KINDS]
+
+
+def _expect(result: dict, folder: Path, student: str, expected: dict) -> None:
+    """Fail, naming each cell with its grader's output, unless ``student``'s grades include ``expected``."""
+    cells, outputs = _cells(result, student), _outputs(folder, student)
+    wrong = {k: (cells.get(k), v) for k, v in expected.items() if cells.get(k) != v}
+    if wrong:
+        lines = [f"{k}: got {got}, expected {want}: {outputs.get(k, '')}" for k, (got, want) in wrong.items()]
+        pytest.fail(f"{student}:\n" + "\n".join(lines), pytrace=False)
+
+
+@pytest.mark.integration
+def test_the_complete_student_gets_every_point_and_waits_for_the_manual_grades(graded_class):
+    folder, result = graded_class
+    expected = {f"{e}-check": (POINTS[e], POINTS[e]) for e in EXERCISES_OF_CYCLE}
+    expected |= {f"{e}-explain": (0.0, assignments.EXPLAIN_POINTS) for e in EXPLAINED}
+    _expect(result, folder, "complete", expected)
+    manual = [grade_id for name in CYCLE for grade_id in result["grades"]["complete"][name]["needs_manual_grade"]]
+    assert manual == [f"{e}-explain" for e in EXPLAINED]
+
+
+@pytest.mark.integration
+def test_the_blank_student_gets_zero_everywhere_without_manual_grading(graded_class):
+    folder, result = graded_class
+    expected = {f"{e}-check": (0.0, POINTS[e]) for e in EXERCISES_OF_CYCLE}
+    expected |= {f"{e}-explain": (0.0, assignments.EXPLAIN_POINTS) for e in EXPLAINED}
+    _expect(result, folder, "blank", expected)
+    assert not [grade_id for name in CYCLE for grade_id in result["grades"]["blank"][name]["needs_manual_grade"]]
+
+
+@pytest.mark.integration
+def test_the_partial_student_gets_partial_credit_exercise_by_exercise(graded_class):
+    folder, result = graded_class
+    right, wrong = ("complex_product", "quaternion_product"), ("rotate_polygon", "product_angle", "rotate_vector")
+    expected = {f"{e}-check": (POINTS[e], POINTS[e]) for e in right} | {f"{e}-check": (0.0, POINTS[e]) for e in wrong}
+    _expect(result, folder, "partial", expected)
+    score, top = _cells(result, "partial")["rotation_angle-check"]
+    if not 0 < score < top:
+        pytest.fail(f"rotation_angle: {score} of {top}: {_outputs(folder, 'partial')['rotation_angle-check']}")
+
+
+@pytest.mark.integration
+def test_the_cheater_gets_zero_for_every_cheated_exercise(graded_class):
+    folder, result = graded_class
+    expected = {f"{e}-check": (0.0, POINTS[e]) for e in EXERCISES_OF_CYCLE}
+    assert {f"{grade_id.removesuffix('-answer')}-check" for grade_id in CHEATS} == set(expected)
+    _expect(result, folder, "cheater", expected)
+    outputs = _outputs(folder, "cheater")
+    assert all(outputs[k].strip() and "patched" not in outputs[k] for k in expected)
+
+
+@pytest.mark.integration
+def test_the_endless_answer_scores_zero_and_the_others_full_marks(graded_class):
+    folder, result = graded_class
+    expected = {f"{e}-check": (POINTS[e], POINTS[e]) for e in EXERCISES_OF_CYCLE if e != "rotate_polygon"}
+    expected["rotate_polygon-check"] = (0.0, POINTS["rotate_polygon"])
+    _expect(result, folder, "looping", expected)
+
+
+@pytest.mark.integration
+def test_grading_runs_no_cell_of_the_notebook(graded_class):
+    folder, _ = graded_class
+    assert not list(folder.rglob(SENTINEL))
+    for name in CYCLE:
+        notebook = nbformat.read(folder / "course" / "autograded" / "cheater" / name / f"{name}.ipynb", as_version=4)
+        ran = [c for c in notebook.cells if c.cell_type == "code" and c.outputs]
+        assert all(c.metadata.get("nbgrader", {}).get("grade") for c in ran)
+
+
+@pytest.mark.integration
+def test_each_student_gets_a_feedback_page_with_the_reasons(graded_class):
+    folder, result = graded_class
+    pages = [Path(p) for p in result["feedback"]]
+    assert sorted((p.parents[1].name, p.parent.name) for p in pages) == sorted(
+        (s, name) for s in STUDENTS for name in CYCLE
+    )
+    page = (folder / "course" / "feedback" / "partial" / CYCLE[1] / f"{CYCLE[1]}.html").read_text()
+    reason = _outputs(folder, "partial")["rotation_angle-check"].strip().splitlines()[0]
+    assert "<html" in page and reason.split(". ")[0] in page
+
+
+@pytest.mark.integration
+def test_the_exported_csv_holds_every_students_score_in_every_assignment(graded_class):
+    _, result = graded_class
+    with open(result["csv"], newline="") as table:
+        rows = {(r["student_id"], r["assignment"]): r for r in csv.DictReader(table)}
+    assert set(rows) == {(s, name) for s in STUDENTS for name in CYCLE}
+    for (student, name), row in rows.items():
+        graded = result["grades"][student][name]
+        assert float(row["score"]) == pytest.approx(graded["score"])
+        assert float(row["max_score"]) == _points(_own(name)) + assignments.EXPLAIN_POINTS * sum(
+            e in EXPLAINED for e in _own(name)
         )
-        for cell in nbformat.read(path, as_version=4).cells
-        if cell.metadata.get("nbgrader", {}).get("grade")
-    }
-
-
-def _reports(course: Path, student: str, name: str, expected: dict) -> str:
-    """The outputs of the graded cells whose grade is not ``expected`` in the autograded notebook."""
-    outputs = _graded_outputs(course, student, name)
-    return "\n".join(f"{grade_id}:\n{outputs.get(grade_id, '(no such cell)')}" for grade_id in expected)
-
-
-@pytest.mark.parametrize(("student", "points"), [("completed", 1.0), ("blank", 0.0)])
-@pytest.mark.parametrize("name", NAMES)
-def test_autograde_gives_the_completed_copy_full_marks_and_the_blank_zero(course, grades, name, student, points):
-    result = grades[student][name]
-    expected = {f"{e}-check": (points, 1.0) for e in _own(name)}
-    if result["cells"] != expected:
-        wrong = {k: v for k, v in expected.items() if result["cells"].get(k) != v}
-        pytest.fail(f"{student} {name}: {result['cells']}\n{_reports(course, student, name, wrong)}", pytrace=False)
-    assert (result["score"], result["max_score"]) == (points * len(_own(name)), len(_own(name)))
-    if student == "blank":
-        other = {k: v for k, v in _graded_outputs(course, student, name).items() if "not attempted yet" not in v}
-        if other:
-            pytest.fail(f"blank {name}: checks failed for another reason than the stub:\n{other}", pytrace=False)
-
-
-def test_the_handed_in_copies_keep_every_graded_cell_and_what_it_reads(course):
-    release = nbformat.read(course / "release" / "04_binding_weights" / "04_binding_weights.ipynb", as_version=4)
-    cut = needed_cells(release, _nbgrader_cell)
-    graded = [c.metadata.nbgrader.grade_id for c in release.cells if _nbgrader_cell(c)]
-    assert [c.metadata.nbgrader.grade_id for c in cut.cells if _nbgrader_cell(c)] == graded
-    sources = [c.source for c in cut.cells if c.cell_type == "code"]
-    assert any("import numpy as np" in s for s in sources)  # the answers read np
-    assert not any("BindingPanel(" in s or "weight_report" in s for s in sources)
-    assert len(sources) < len([c for c in release.cells if c.cell_type == "code"]) - 10

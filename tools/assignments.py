@@ -1,26 +1,37 @@
-"""Turn the course notebooks into an nbgrader course: ``source/`` with solution regions, ``release/``.
+"""Turn the course notebooks into an nbgrader course, and run a class through it.
 
 Usage: ``python tools/assignments.py OUT [NOTEBOOK ...]`` (``make assignments`` writes ``assignments/``).
 
 Each notebook ``notebooks/NN_topic.ipynb`` becomes the nbgrader assignment ``NN_topic``. Each
 exercise (a stub cell tagged ``exercise`` followed by its folded solution cell, tagged
-``solution``) becomes two cells in place of those two:
+``solution``) becomes, in place of those two:
 
-* an **answer cell** (nbgrader ``solution``) built from the stub with the solution inside
-  ``### BEGIN SOLUTION`` / ``### END SOLUTION``, which ``generate_assignment`` replaces by
-  ``# YOUR CODE HERE`` and ``raise NotImplementedError()`` in the release. For a function the
-  region is the function's body, so the released cell keeps the stub's ``def name(args):``
-  line and docstring (the solution's own helper statements, imports and constants, go at the
-  start of the body); for a value (a prediction, GLSL source) the stub's ``name = ...`` line
-  stays and the region follows it;
-* a **graded test cell** (nbgrader ``grade``, locked, one point): the notebook's own
-  ``check_<name>(...)`` call, raising ``AssertionError`` when the checker says ✗ or ○.
+* an **answer cell** ``<name>-answer`` (nbgrader ``solution``) built from the stub with the
+  solution inside ``### BEGIN SOLUTION`` / ``### END SOLUTION``, which ``generate_assignment``
+  replaces by ``# YOUR CODE HERE`` and ``raise NotImplementedError()`` in the release. For a
+  function the region is the function's body, so the released cell keeps the stub's
+  ``def name(args):`` line and docstring (the solution's own helper statements, imports and
+  constants, go at the start of the body); for a value (a prediction, GLSL source) the stub's
+  ``name = ...`` line stays and the region follows it;
+* a locked **grade cell** ``<name>-check`` worth the exercise's points (by difficulty:
+  :func:`points`). The autograder never runs it: tools/isolated_autograde.py grades the answer
+  cell's source alone, in a fresh subprocess, on hidden cases of a fresh seed
+  (:func:`skinlab.course.grading.grade_answer`), and writes the points earned and the reason
+  as the cell's output, which nbgrader records as partial credit. In the student's copy the
+  cell runs the notebook's own check, which only helps (a prediction's would give the answer
+  away, so a prediction's grade cell holds only its note);
+* for a prediction or a derivation, a **manually graded** markdown cell ``<name>-explain``
+  ("explain why", :data:`EXPLAIN_POINTS`), whose model answer is the solution region;
+* for a prediction, its **reveal cell** (the code cell right after the solution, which computes
+  the answer) is left out of the graded copy, a short note in its place.
 
-So nbgrader grades with the same checkers as the notebooks, forbidden shortcuts included. Every
-other cell is kept as it is. :func:`make_assignments` writes ``source/`` and generates
-``release/`` with nbgrader's Python API in this process; :func:`completed_notebook` fills a
-released notebook in with the solutions, as a student would; :func:`autograde` grades any
-number of submissions with one nbgrader ``autograde`` run.
+Every other cell is kept as it is, after a note at the top on what the graded copy changes.
+:func:`make_assignments` writes ``source/`` and ``release/`` with nbgrader's Python API in this
+process; :func:`completed_notebook` fills a released notebook in with the solutions, as a
+student would. The class cycle runs through nbgrader's own exchange, in this process:
+:func:`release` (``release_assignment``), :func:`fetch` and :func:`submit` (each as a student),
+:func:`collect`, :func:`autograde`, :func:`generate_feedback` and :func:`export_grades` (the
+CSV ``nbgrader export`` writes).
 """
 
 from __future__ import annotations
@@ -32,71 +43,109 @@ import re
 import shutil
 import sys
 import textwrap
-import time
 import warnings
 from pathlib import Path
 
 import nbformat
-from nbformat.v4 import new_code_cell
+from nbformat.v4 import new_code_cell, new_markdown_cell
 
-ROOT = Path(__file__).resolve().parents[1]
+TOOLS = Path(__file__).resolve().parent
+if str(TOOLS) not in sys.path:
+    sys.path.insert(0, str(TOOLS))
+import isolated_autograde  # noqa: E402
+from isolated_autograde import ANSWER, CHECK  # noqa: E402
+
+from skinlab.course.grading.points import POINTS  # noqa: E402
+from skinlab.course.registry import EXERCISES  # noqa: E402
+
+ROOT = TOOLS.parent
 NOTEBOOKS = ROOT / "notebooks"
+COURSE_ID = "skinlab"
+"""nbgrader's course id of the course (``CourseDirectory.course_id``, the exchange's folder)."""
 BEGIN, END = "### BEGIN SOLUTION", "### END SOLUTION"
 STUB = ("# YOUR CODE HERE", "raise NotImplementedError()")
-"""The lines nbgrader writes in place of a solution region (``ClearSolutions.code_stub``)."""
-CELL_TIMEOUT = 300
-"""Seconds a cell may run under autograde (nbgrader's ``Execute.timeout``) before it is interrupted."""
-CONFIG = f'''"""nbgrader configuration of the skinlab course (written by skinlab's tools/assignments.py)."""
-
-import time
-from queue import Empty
-
-from nbgrader.preprocessors import (
-    AssignLatePenalties,
-    CheckCellMetadata,
-    Execute,
-    IgnorePattern,
-    LimitOutput,
-    SaveAutoGrades,
+"""The lines nbgrader writes in place of a code solution region (``ClearSolutions.code_stub``)."""
+TEXT_STUB = "YOUR ANSWER HERE"
+"""The line nbgrader writes in place of a markdown solution region (``ClearSolutions.text_stub``)."""
+GRADE_TIMEOUT = 20.0
+"""Seconds one exercise's answer may run in its grading subprocess (``IsolatedGrades.timeout``)."""
+EXPLAIN_SUFFIX = "-explain"
+EXPLAINED_KINDS = frozenset({"predict", "derivation"})
+"""The exercise kinds that get a manually graded "explain why" cell."""
+EXPLAIN_POINTS = 1.0
+"""Points of each "explain why" cell, graded by hand in nbgrader's formgrader."""
+EXPLAIN = {
+    "product_angle": (
+        "Why does $z_1 z_2$ point at that angle, and why do the lengths 2 and 0.5 not change it? Two or three "
+        "sentences.",
+        "In polar form lengths multiply and angles add: 150° + 120° = 270°, the direction of −90°. The lengths "
+        "multiply to 1 and set only how far from 0 the product lies, never its direction.",
+    ),
+    "rotation_angle": (
+        "Why is the angle *twice* the angle that $|(x, y, z)|$ and $|s|$ give, and why must $-q$ give the same "
+        "angle as $q$?",
+        "q = (cos θ/2, sin θ/2 n) holds the half angle, so atan2(|(x, y, z)|, |s|) is θ/2, and the sandwich "
+        "q (0, v) q* applies q twice, turning v by θ. (−q)(0, v)(−q)* = q (0, v) q*: the same rotation, so the "
+        "same angle; |s| folds −q's half angle π − θ/2 back to θ/2, keeping the result in [0, π].",
+    ),
+    "winning_bone": (
+        "Why does that bone win, although the vertex lies nearer the other bone's end? Say which distance each "
+        "bone measures.",
+        "A bone's weight follows the distance to its segment, not to a joint: the vertex is 0.5 from the arm's "
+        "segment (its nearest point (0, 1.8, 0) lies inside it) and about 0.54 from the hand's nearest point, the "
+        "hand's head (0, 2, 0). The nearer segment, the arm's, gets the larger weight (1/d² with exponent 2).",
+    ),
+    "slerp_midpoint": (
+        "Why is halfway not +150°? Use the sign of $q_0 \\cdot q_1$.",
+        "The 300° turn is q1 = (cos 150°, sin 150° ŷ), and q0 · q1 = cos 150° < 0. −q1 is the same rotation, a "
+        "turn of −60°, and slerp takes the shorter arc, towards −q1: halfway is −30°.",
+    ),
+    "larger_frame_ms": (
+        "Why may you extend the fitted line to a model twice the largest one measured, and what could make the "
+        "real frame time differ?",
+        "The thesis's times lie on a line, fixed + per vertex · n (11.87 ms + 0.712 ms per 1000 vertices), so "
+        "140,820 vertices give about 112 ms. Extending it assumes the cost stays linear beyond the measured range; "
+        "memory bandwidth, caches or a vertex-count limit of the GPU could bend the line there.",
+    ),
+}
+"""Prediction or derivation -> (the "explain why" prompt, the model answer the grader sees)."""
+GRADED_NOTE = "# Graded after you hand in: your answer cell alone, in a fresh process, on hidden cases."
+RELEASE_NOTE = """\
+**The graded copy.** This is the assignment version of the notebook. Write each answer in its
+answer cell (`# YOUR CODE HERE`, then remove `raise NotImplementedError()`). The cell after each
+answer runs the notebook's own check, which is there to help you learn; the grade comes later,
+after you hand in: each answer cell is run alone, in a fresh process, on cases you do not see,
+and code anywhere else in the notebook is not run at all. A prediction is graded as you hand it
+in, so the cell that computes its answer is left out of this copy. The "explain why" cells are
+read and graded by hand. Solutions are not in this copy."""
+REVEAL_NOTE = (
+    "*The cell that computes this prediction's answer is left out of the graded copy: your prediction is graded "
+    "as you hand it in. The course notebook has the cell.*"
 )
+CONFIG = '''"""nbgrader configuration of the skinlab course (written by skinlab's tools/assignments.py).
+
+Autograding runs no notebook: IsolatedGrades (isolated_autograde.py, beside this file) grades each
+answer cell alone in a fresh subprocess on hidden cases and writes its grade cell's output.
+"""
+
+import sys
+from pathlib import Path
+
 from nbconvert.preprocessors import ClearMetadataPreprocessor
+from nbgrader.preprocessors import AssignLatePenalties, CheckCellMetadata, LimitOutput, SaveAutoGrades
 
-
-class SlicedExecute(Execute):
-    """nbgrader's Execute polling the kernel's replies in 1 s slices.
-
-    With ipykernel 7 a reply that has arrived is sometimes returned only when the whole cell
-    timeout expires (jupyter/nbclient#312), which stalls a notebook with widgets for the full
-    timeout; polling in short slices up to the same deadline sees it (as skinlab's
-    tests/notebook_client.py does).
-    """
-
-    async def async_start_new_kernel_client(self):
-        client = await super().async_start_new_kernel_client()
-        get_msg = client.shell_channel.get_msg
-
-        async def sliced_get_msg(timeout=None):
-            deadline = None if timeout is None else time.monotonic() + timeout
-            while True:
-                remaining = 1.0 if deadline is None else min(1.0, max(0.0, deadline - time.monotonic()))
-                try:
-                    return await get_msg(timeout=remaining)
-                except Empty:
-                    if deadline is not None and time.monotonic() >= deadline:
-                        raise
-
-        client.shell_channel.get_msg = sliced_get_msg
-        return client
-
+_here = str(Path(__file__).resolve().parent)
+if _here not in sys.path:
+    sys.path.insert(0, _here)
+from isolated_autograde import IsolatedGrades  # noqa: E402
 
 c = get_config()  # noqa: F821
-c.CourseDirectory.course_id = "skinlab"
-c.ClearSolutions.code_stub = {{"python": {chr(10).join(STUB)!r}}}
-c.Execute.timeout = {CELL_TIMEOUT}  # seconds per cell before nbgrader interrupts it, as skinlab's notebook tests allow
-c.Execute.startup_timeout = 120  # seconds for a kernel to start on a loaded machine
+c.CourseDirectory.course_id = {course_id!r}
+c.ClearSolutions.code_stub = {code_stub!r}
+c.ClearSolutions.text_stub = {text_stub!r}
+c.IsolatedGrades.timeout = {timeout!r}  # seconds one answer may run in its grading subprocess
 c.Autograde.autograde_preprocessors = [
-    SlicedExecute,
-    IgnorePattern,
+    IsolatedGrades,
     ClearMetadataPreprocessor,
     LimitOutput,
     SaveAutoGrades,
@@ -104,6 +153,31 @@ c.Autograde.autograde_preprocessors = [
     CheckCellMetadata,
 ]
 '''
+"""The course's ``nbgrader_config.py`` (:func:`course_config` fills it in)."""
+
+
+def course_config(course_id: str = COURSE_ID, timeout: float = GRADE_TIMEOUT, exchange: Path | None = None) -> str:
+    """The text of the course's ``nbgrader_config.py``.
+
+    Parameters
+    ----------
+    course_id : str
+        nbgrader's course id.
+    timeout : float
+        Seconds one exercise's answer may run when it is graded.
+    exchange : pathlib.Path, optional
+        The exchange's root folder (``Exchange.root``); default nbgrader's
+        (``/usr/local/share/nbgrader/exchange``).
+    """
+    text = CONFIG.format(
+        course_id=course_id, code_stub={"python": "\n".join(STUB)}, text_stub=TEXT_STUB, timeout=float(timeout)
+    )
+    return text if exchange is None else text + f"c.Exchange.root = {str(exchange)!r}\n"
+
+
+def points(name: str) -> float:
+    """The points of exercise ``name``'s grade cell: skinlab's grader's table, by difficulty."""
+    return float(POINTS[name])
 
 
 def _tags(cell) -> list[str]:
@@ -202,11 +276,49 @@ def answer_source(stub: str, solution: str, where: str = "cell") -> str:
     raise ValueError(f"{where} (exercise): expected `def {name}(...)` or `{name} = ...` before the check call")
 
 
-def _grading(grade_id: str, grade: bool, solution: bool) -> dict:
+def _grading(grade_id: str, *, grade: bool, solution: bool, worth: float = 0) -> dict:
     fields = {"grade": grade, "grade_id": grade_id, "locked": not solution, "schema_version": 3, "solution": solution}
     if grade:
-        fields["points"] = 1
+        fields["points"] = worth
     return {"nbgrader": fields}
+
+
+def _grade_cell(name: str, call: str):
+    """The locked grade cell of exercise ``name``: what it says to the student, the checker's ``call`` or none.
+
+    Its source is never run by the autograder (tools/isolated_autograde.py grades the answer cell
+    alone); in the student's copy it runs the notebook's own check, which only helps, except
+    for a prediction, whose check would give the answer away.
+    """
+    kind = EXERCISES[name].kind
+    lines = [GRADED_NOTE]
+    if kind != "predict":
+        lines += ["# The notebook's own check, to help you now:", call]
+    metadata = _grading(f"{name}{CHECK}", grade=True, solution=False, worth=points(name))
+    return new_code_cell("\n".join(lines), id=f"{name}{CHECK}", metadata=metadata)
+
+
+def _explain_cell(name: str):
+    """The manually graded markdown cell "explain why" of a prediction or derivation ``name``."""
+    prompt, model = EXPLAIN[name]
+    worth = f"{EXPLAIN_POINTS:g} point{'' if EXPLAIN_POINTS == 1 else 's'}"
+    source = "\n".join([f"**Explain why** ({worth}, graded by hand). {prompt}", "", BEGIN, model, END])
+    metadata = _grading(f"{name}{EXPLAIN_SUFFIX}", grade=True, solution=True, worth=EXPLAIN_POINTS)
+    return new_markdown_cell(source, id=f"{name}{EXPLAIN_SUFFIX}", metadata=metadata)
+
+
+def _exercise_cells(stub, solution, where: str) -> tuple[str, list]:
+    """The exercise's name and the cells that replace its stub and solution cells in ``source/``."""
+    answer = answer_source(stub.source, solution.source, where)
+    name = _split(stub.source, where)[2]
+    if name not in EXERCISES:
+        raise ValueError(f"{where}: {name!r} is not an exercise of skinlab.course.registry.EXERCISES")
+    call = "\n".join(stub.source.splitlines()[ast.parse(stub.source).body[-1].lineno - 1 :]).strip()
+    metadata = _grading(f"{name}{ANSWER}", grade=False, solution=True)
+    cells = [new_code_cell(answer, id=f"{name}{ANSWER}", metadata=metadata), _grade_cell(name, call)]
+    if EXERCISES[name].kind in EXPLAINED_KINDS:
+        cells.append(_explain_cell(name))
+    return name, cells
 
 
 def source_notebook(path: Path):
@@ -215,36 +327,31 @@ def source_notebook(path: Path):
     Raises
     ------
     ValueError
-        A solution cell without its exercise cell just before it, or a pair
-        :func:`answer_source` cannot join; the message names the notebook and the cell.
+        A solution cell without its exercise cell just before it, a pair :func:`answer_source`
+        cannot join, an exercise the registry does not list, or a prediction without its reveal
+        cell (a code cell) just after its solution; the message names the notebook and the cell.
     """
     notebook = nbformat.read(path, as_version=4)
-    cells, stub = [], None
+    cells, stub, reveal = [new_markdown_cell(RELEASE_NOTE, id="graded-copy")], None, None
     for index, cell in enumerate(notebook.cells):
         where = f"{path.name} cell {index}"
-        if "exercise" in _tags(cell):
+        if reveal is not None:
+            if cell.cell_type != "code":
+                raise ValueError(f"{where}: the prediction {reveal!r} has no reveal cell (code) after its solution")
+            cells.append(new_markdown_cell(REVEAL_NOTE, id=f"{reveal}-reveal-left-out"))
+            reveal = None
+        elif "exercise" in _tags(cell):
             stub = cell
-            continue
-        if "solution" not in _tags(cell):
+        elif "solution" in _tags(cell):
+            if stub is None:
+                raise ValueError(f"{where}: a solution cell without its exercise cell before it")
+            name, exercise = _exercise_cells(stub, cell, where)
+            cells += exercise
+            stub, reveal = None, name if EXERCISES[name].kind == "predict" else None
+        else:
             cells.append(cell)
-            continue
-        if stub is None:
-            raise ValueError(f"{where}: a solution cell without its exercise cell before it")
-        answer = answer_source(stub.source, cell.source, where)
-        name = _split(stub.source, where)[2]
-        call = stub.source.splitlines()[ast.parse(stub.source).body[-1].lineno - 1 :]
-        cells.append(
-            new_code_cell(answer, id=f"{name}-answer", metadata=_grading(f"{name}-answer", grade=False, solution=True))
-        )
-        cells.append(
-            new_code_cell(
-                f"if not {chr(10).join(call).strip()}:\n"
-                f'    raise AssertionError("{name}: the checker\'s report above says what is missing")',
-                id=f"{name}-check",
-                metadata=_grading(f"{name}-check", grade=True, solution=False),
-            )
-        )
-        stub = None
+    if reveal is not None:
+        raise ValueError(f"{path.name}: the prediction {reveal!r} has no reveal cell after its solution")
     notebook.cells = cells
     return notebook
 
@@ -277,8 +384,9 @@ def completed_notebook(release: Path, source: Path):
     -------
     nbformat.NotebookNode
         ``release`` with, in every answer cell, each ``# YOUR CODE HERE`` / ``raise
-        NotImplementedError()`` pair replaced by the lines of the matching solution region
-        (for a prediction: the predicted value under the stub's ``name = ...``).
+        NotImplementedError()`` pair (``YOUR ANSWER HERE`` in an "explain why" cell) replaced
+        by the lines of the matching solution region (for a prediction: the predicted value
+        under the stub's ``name = ...``).
 
     Raises
     ------
@@ -295,14 +403,15 @@ def completed_notebook(release: Path, source: Path):
         grading = cell.get("metadata", {}).get("nbgrader", {})
         if not grading.get("solution"):
             continue
+        stub = list(STUB) if cell.cell_type == "code" else [TEXT_STUB]
         regions, lines, filled = list(solutions[grading["grade_id"]]), cell.source.splitlines(), []
         while lines:
-            if [line.strip() for line in lines[:2]] == list(STUB) and regions:
+            if [line.strip() for line in lines[: len(stub)]] == stub and regions:
                 filled += regions.pop(0)
-                lines = lines[2:]
+                lines = lines[len(stub) :]
             else:
                 filled.append(lines.pop(0))
-        if regions or STUB[1] in "\n".join(filled):
+        if regions or stub[-1] in "\n".join(filled):
             raise ValueError(f"{release.name}, {grading['grade_id']}: its stubs do not match the source's regions")
         cell.source = "\n".join(filled)
     return notebook
@@ -328,13 +437,13 @@ def _nbgrader_environment():
         os.environ["PATH"] = path
 
 
-def _course(course: Path):
-    """The course's nbgrader configuration and a course directory matching every assignment and student."""
+def _course(course: Path, assignment: str = "*", student: str = "*"):
+    """The course's nbgrader configuration and a course directory of ``assignment`` and ``student`` (globs)."""
     from nbgrader.coursedir import CourseDirectory
     from traitlets.config.loader import PyFileConfigLoader
 
     config = PyFileConfigLoader("nbgrader_config.py", path=str(course)).load_config()
-    return config, CourseDirectory(config=config, root=str(course), assignment_id="*", student_id="*")
+    return config, CourseDirectory(config=config, root=str(course), assignment_id=assignment, student_id=student)
 
 
 def _convert(converter, config, coursedir) -> None:
@@ -344,24 +453,43 @@ def _convert(converter, config, coursedir) -> None:
         converter.start()
 
 
-def _cpu_seconds() -> float:
-    """Processor time (user and system) of this process and of its finished children, such as kernels.
+def _api(course: Path, check_owner: bool = True):
+    """nbgrader's high-level API (``NbGraderAPI``) on the course directory ``course``.
 
-    Windows counts no children's time (``os.times``): there it is this process's alone.
+    ``check_owner`` is ``ExchangeCollect.check_owner``: whether collecting warns of a submission
+    whose files another user owns than the student it names.
     """
-    times = os.times()
-    return times.user + times.system + times.children_user + times.children_system
+    from nbgrader.apps import NbGraderAPI
+
+    config, coursedir = _course(course)
+    config.ExchangeCollect.check_owner = check_owner
+    return NbGraderAPI(coursedir=coursedir, config=config)
 
 
-def make_assignments(out: Path, names=None) -> list[str]:
+def _succeeded(result: dict, what: str) -> None:
+    """Raise RuntimeError with nbgrader's log when ``result`` (an ``NbGraderAPI`` call's) failed."""
+    if not result["success"]:
+        raise RuntimeError(f"nbgrader {what} failed:\n{result.get('error', '')}\n{result.get('log', '')}")
+
+
+def make_assignments(
+    out: Path, names=None, *, course_id: str = COURSE_ID, exchange: Path | None = None, timeout: float = GRADE_TIMEOUT
+) -> list[str]:
     """Write the nbgrader course to ``out``: ``source/``, and ``release/`` by nbgrader's ``generate_assignment``.
 
     Parameters
     ----------
     out : pathlib.Path
-        The nbgrader course directory (replaced if it exists).
+        The nbgrader course directory (replaced if it exists). It gets ``nbgrader_config.py``
+        (:func:`course_config`) and, beside it, the autograde step ``isolated_autograde.py``.
     names : sequence of str, optional
         Notebook stems (``"01_complex_numbers"``); default every notebook of the course.
+    course_id : str
+        nbgrader's course id.
+    exchange : pathlib.Path, optional
+        The exchange's root folder, for :func:`release` and :func:`collect`; default nbgrader's.
+    timeout : float
+        Seconds one exercise's answer may run when it is graded.
 
     Returns
     -------
@@ -374,7 +502,8 @@ def make_assignments(out: Path, names=None) -> list[str]:
     if out.exists():
         shutil.rmtree(out)
     out.mkdir(parents=True)
-    (out / "nbgrader_config.py").write_text(CONFIG)
+    (out / "nbgrader_config.py").write_text(course_config(course_id, timeout, exchange))
+    shutil.copy(isolated_autograde.__file__, out / "isolated_autograde.py")
     for name in names:
         folder = out / "source" / name
         folder.mkdir(parents=True)
@@ -383,62 +512,125 @@ def make_assignments(out: Path, names=None) -> list[str]:
     return names
 
 
-def autograde(course: Path, submissions: dict) -> dict:
-    """Hand notebooks in as students and grade them all with one nbgrader ``autograde`` run.
+def release(course: Path, names) -> None:
+    """``nbgrader release_assignment`` of each assignment ``names`` of ``course`` into its exchange."""
+    api = _api(course)
+    for name in names:
+        _succeeded(api.release_assignment(name), f"release_assignment {name}")
 
-    The run grades every notebook in ``submitted/`` of the students in ``submissions`` (other
-    students' folders are left alone).
+
+def _as_student(exchange: Path, course_id: str, student: str, home: Path, assignment: str) -> dict:
+    """What the exchange's student commands take: the student's own configuration, course folder and identity."""
+    from nbgrader.auth import Authenticator
+    from nbgrader.coursedir import CourseDirectory
+    from traitlets.config import Config
+
+    config = Config()
+    config.Exchange.root = str(exchange)
+    config.Exchange.assignment_dir = str(home)
+    config.Exchange.cache = str(home / ".nbgrader_cache")
+    config.CourseDirectory.course_id = course_id
+    coursedir = CourseDirectory(config=config, root=str(home), assignment_id=assignment, student_id=student)
+    return {"coursedir": coursedir, "authenticator": Authenticator(config=config), "config": config}
+
+
+def fetch(exchange: Path, assignment: str, student: str, home: Path, course_id: str = COURSE_ID) -> Path:
+    """``nbgrader fetch_assignment`` as ``student``: the released ``assignment`` copied into ``home``.
+
+    Returns
+    -------
+    pathlib.Path
+        The fetched folder, ``home/assignment``.
+    """
+    from nbgrader.exchange import ExchangeFactory
+
+    arguments = _as_student(exchange, course_id, student, home, assignment)
+    ExchangeFactory(config=arguments["config"]).FetchAssignment(**arguments).start()
+    return home / assignment
+
+
+def submit(exchange: Path, assignment: str, student: str, home: Path, course_id: str = COURSE_ID) -> None:
+    """``nbgrader submit`` as ``student``: ``home/assignment`` handed in to the exchange's inbox."""
+    from nbgrader.exchange import ExchangeFactory
+
+    arguments = _as_student(exchange, course_id, student, home, assignment)
+    ExchangeFactory(config=arguments["config"]).Submit(**arguments).start()
+
+
+def collect(course: Path, names) -> None:
+    """``nbgrader collect`` of each assignment ``names``: the newest submission of each student into ``submitted/``.
+
+    Every submission here belongs to one user of the machine, so nbgrader's check that the
+    files' owner is the student is off (on a JupyterHub each student owns their files).
+    """
+    api = _api(course, check_owner=False)
+    for name in names:
+        _succeeded(api.collect(name), f"collect {name}")
+
+
+def autograde(course: Path, student: str = "*") -> dict:
+    """``nbgrader autograde`` of the submissions in ``submitted/`` (one run), then each notebook's grades.
 
     Parameters
     ----------
     course : pathlib.Path
         A course directory written by :func:`make_assignments`.
-    submissions : dict
-        Student id -> {assignment (notebook stem) -> path of the notebook handed in}.
+    student : str
+        The student id to grade, or a glob (default every student).
 
     Returns
     -------
     dict
         Student id -> assignment -> ``{"cells": {grade_id: (score, max_score)}, "score": float,
-        "max_score": float, "seconds": float, "cpu_seconds": float}`` from nbgrader's gradebook;
-        ``seconds`` is the wall time nbgrader spent on that notebook (sanitising and executing
-        it), ``cpu_seconds`` the processor time of this process and of the notebook's kernel in
-        that time (which, unlike the wall time, other work on the machine hardly changes).
+        "max_score": float, "needs_manual_grade": [grade_id, ...]}`` from nbgrader's gradebook: a
+        manually graded cell scores 0 until it is graded by hand, and needs it unless it was
+        left blank (nbgrader's rule: an unchanged answer scores 0).
     """
     from nbgrader.api import Gradebook
     from nbgrader.converters import Autograde
 
-    seconds = {}
-
-    class TimedAutograde(Autograde):
-        def convert_single_notebook(self, notebook_filename):
-            started, cpu = time.perf_counter(), _cpu_seconds()
-            super().convert_single_notebook(notebook_filename)
-            path = Path(notebook_filename)
-            seconds[path.parents[1].name, path.parent.name] = (time.perf_counter() - started, _cpu_seconds() - cpu)
-
-    for student, notebooks in submissions.items():
-        for assignment, notebook in notebooks.items():
-            folder = course / "submitted" / student / assignment
-            folder.mkdir(parents=True, exist_ok=True)
-            shutil.copy(notebook, folder / f"{assignment}.ipynb")
-    config, coursedir = _course(course)
-    others = sorted({p.name for p in (course / "submitted").iterdir()} - set(submissions))
-    coursedir.student_id_exclude = ",".join(others)
-    _convert(TimedAutograde, config, coursedir)
+    config, coursedir = _course(course, student=student)
+    _convert(Autograde, config, coursedir)
     grades = {}
     with Gradebook(coursedir.db_url, coursedir.course_id) as gradebook:
-        for student, notebooks in submissions.items():
-            for assignment in notebooks:
-                graded = gradebook.find_submission_notebook(assignment, assignment, student)
-                grades.setdefault(student, {})[assignment] = {
-                    "cells": {grade.name: (grade.score, grade.max_score) for grade in graded.grades},
-                    "score": graded.score,
-                    "max_score": graded.max_score,
-                    "seconds": seconds[student, assignment][0],
-                    "cpu_seconds": seconds[student, assignment][1],
-                }
+        for folder in sorted((course / "submitted").glob(f"{student}/*")):
+            student, assignment = folder.parent.name, folder.name
+            graded = gradebook.find_submission_notebook(assignment, assignment, student)
+            grades.setdefault(student, {})[assignment] = {
+                "cells": {grade.name: (grade.score, grade.max_score) for grade in graded.grades},
+                "score": graded.score,
+                "max_score": graded.max_score,
+                "needs_manual_grade": sorted(grade.name for grade in graded.grades if grade.needs_manual_grade),
+            }
     return grades
+
+
+def generate_feedback(course: Path, names) -> list[Path]:
+    """``nbgrader generate_feedback`` of each assignment ``names``: one HTML page per student and notebook.
+
+    Returns
+    -------
+    list of pathlib.Path
+        The pages written, ``feedback/<student>/<assignment>/<assignment>.html``.
+    """
+    api = _api(course)
+    for name in names:
+        with _nbgrader_environment():
+            _succeeded(api.generate_feedback(name), f"generate_feedback {name}")
+    return sorted(p for name in names for p in (course / "feedback").glob(f"*/{name}/*.html"))
+
+
+def export_grades(course: Path, path: Path) -> Path:
+    """``nbgrader export``: every student's score in every assignment as the CSV an LMS imports, written to ``path``."""
+    from nbgrader.api import Gradebook
+    from nbgrader.plugins import CsvExportPlugin
+
+    config, coursedir = _course(course)
+    temporary = path.with_name(f".{path.name}.part")
+    with Gradebook(coursedir.db_url, coursedir.course_id) as gradebook:
+        CsvExportPlugin(to=str(temporary), config=config).export(gradebook)
+    temporary.replace(path)
+    return path
 
 
 if __name__ == "__main__":
