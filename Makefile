@@ -55,10 +55,13 @@ bench-blender:  ## FK + skin against Blender's armature modifier (creates .venv-
 figures: $(STAMP)  ## regenerate every figure into figures/ (PNG, SVG, PDF)
 	$(VENV)/bin/skinlab figures --out figures/
 
+# BOOK_FLAGS=--without-solutions leaves the solutions out while the exercises are graded (docs/teaching.md).
 book: $(STAMP)  ## execute the notebooks and build the static HTML book into build/book/html (Jupyter Book 2)
-	$(PY) book/build.py build/book
+	$(PY) book/build.py build/book $(BOOK_FLAGS)
 
-assignments: $(STAMP)  ## write an nbgrader course of every notebook to assignments/ (source/ with solution regions, release/)
+# The course autogrades each answer cell alone, in a fresh process on hidden cases (tools/isolated_autograde.py),
+# never the notebook; docs/teaching.md runs a class through it.
+assignments: $(STAMP)  ## write an nbgrader course of every notebook to assignments/ (source/, release/, nbgrader_config.py)
 	$(PY) tools/assignments.py assignments
 
 clean:

@@ -1,11 +1,17 @@
 """Build the static HTML book of the executed course with Jupyter Book 2 (``make book``).
 
-``python book/build.py OUT [--executed DIR]`` executes every ``notebooks/*.ipynb`` (or takes the
-executed copies from DIR), replaces each live widget by the outputs its saved state shows (the
-images of its Image and Output widgets, a line with its controls' values), stages those copies
-with an index, the glossary (from notebook 00), docs/conventions.md and docs/architecture.md,
-and runs ``jupyter-book build --html`` with the template in ``book/template`` (offline: no
-theme download). The site ends up in ``OUT/html`` (``index.html`` first), replaced whole.
+``python book/build.py OUT [--executed DIR] [--without-solutions]`` executes every
+``notebooks/*.ipynb`` (or takes the executed copies from DIR), replaces each live widget by the
+outputs its saved state shows (the images of its Image and Output widgets, a line with its
+controls' values), stages those copies with an index, the glossary (from notebook 00),
+docs/conventions.md and docs/architecture.md, and runs ``jupyter-book build --html`` with the
+template in ``book/template`` (offline: no theme download). The site ends up in ``OUT/html``
+(``index.html`` first), replaced whole.
+
+The book shows every exercise's solution cell, folded. While the exercises are graded
+(docs/teaching.md), ``--without-solutions`` leaves out the solution cells and each prediction's
+reveal cell, the code cell after its solution that computes the answer (:func:`withhold_solutions`);
+the notebooks still run with the solutions, so the later cells' outputs are the same.
 """
 
 from __future__ import annotations
@@ -132,6 +138,30 @@ def staticize(nb) -> int:
     return count
 
 
+def withhold_solutions(nb) -> int:
+    """Remove from ``nb`` its solution cells (tag ``solution``) and each prediction's reveal cell; return how many.
+
+    A prediction's reveal cell is the code cell right after its solution cell (notebooks whose
+    exercises of kind ``predict`` in :data:`skinlab.course.registry.EXERCISES` are checked there).
+    """
+    from skinlab.course.registry import EXERCISES
+
+    predictions = [f"check_{name}(" for name, e in EXERCISES.items() if e.kind == "predict"]
+    kept, reveal = [], False
+    for cell in nb.cells:
+        if reveal and cell.cell_type == "code":
+            reveal = False
+            continue
+        reveal = False
+        if "solution" in cell.get("metadata", {}).get("tags", []):
+            reveal = any(call in cell.source for call in predictions)
+            continue
+        kept.append(cell)
+    removed = len(nb.cells) - len(kept)
+    nb.cells = kept
+    return removed
+
+
 def _glossary(notebook: Path) -> str:
     """The "## Glossary" markdown cell of ``notebook`` as a page of its own."""
     for cell in nbformat.read(notebook, as_version=4).cells:
@@ -145,13 +175,18 @@ def _title(nb) -> str:
     return first.removeprefix("# ").strip()
 
 
-def stage(executed: dict[Path, Path], folder: Path) -> None:
-    """Lay out the book's sources in ``folder``: myst.yml, index.md, the notebooks and the pages."""
+def stage(executed: dict[Path, Path], folder: Path, solutions: bool = True) -> None:
+    """Lay out the book's sources in ``folder``: myst.yml, index.md, the notebooks and the pages.
+
+    ``solutions=False`` leaves the solutions out (:func:`withhold_solutions`).
+    """
     (folder / "notebooks").mkdir(parents=True)
     chapters = []
     for source, copy in executed.items():
         nb = nbformat.read(copy, as_version=4)
         staticize(nb)
+        if not solutions:
+            withhold_solutions(nb)
         for cell in nb.cells:  # cell ids are unique per notebook; MyST wants them unique per book
             cell.id = f"{source.stem[:2]}-{cell.id}"
         nbformat.write(nb, folder / "notebooks" / source.name)
@@ -196,8 +231,8 @@ def _jupyter_book_env() -> dict:
     return dict(os.environ, PATH=scripts + os.pathsep + os.environ.get("PATH", ""))
 
 
-def build(out: Path, executed_dir: Path | None = None) -> Path:
-    """Build the book into ``out/html`` (replaced whole) and return that folder."""
+def build(out: Path, executed_dir: Path | None = None, solutions: bool = True) -> Path:
+    """Build the book into ``out/html`` (replaced whole) and return that folder; ``solutions=False`` leaves them out."""
     if not (TEMPLATE / "node_modules").is_dir():
         raise FileNotFoundError(
             f"{TEMPLATE}/node_modules is missing: run `npm ci --prefix book/template` (make install)"
@@ -215,7 +250,7 @@ def build(out: Path, executed_dir: Path | None = None) -> Path:
                 print(f"executed {path.name} in {time.monotonic() - started:.1f} s", flush=True)
             executed[path] = copy
         source = temp / "book"
-        stage(executed, source)
+        stage(executed, source, solutions)
         subprocess.run(["jupyter-book", "build", "--html"], cwd=source, env=_jupyter_book_env(), check=True)
         target = out / "html"
         if target.exists():
@@ -229,9 +264,16 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("out", type=Path, help="the site goes to OUT/html")
     parser.add_argument("--executed", type=Path, help="take executed notebooks (same names) from this folder")
+    parser.add_argument(
+        "--without-solutions",
+        action="store_true",
+        help="leave out the solution cells and the predictions' reveal cells (while the exercises are graded)",
+    )
     args = parser.parse_args(argv)
     started = time.monotonic()
-    target = build(args.out.resolve(), args.executed.resolve() if args.executed else None)
+    target = build(
+        args.out.resolve(), args.executed.resolve() if args.executed else None, solutions=not args.without_solutions
+    )
     print(f"book: {target / 'index.html'} in {time.monotonic() - started:.0f} s")
 
 

@@ -41,7 +41,7 @@ from nbgrader.utils import determine_grade
 
 import background
 from notebook_client import cell_names
-from skinlab.course.grading.points import POINTS
+from skinlab.course.grading import POINTS
 from skinlab.course.registry import EXERCISES
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -230,7 +230,7 @@ def test_nbgrader_reads_the_written_outputs_as_the_points_earned(score, max_scor
 
 # ----------------------------------------------------------------------- one class, the whole cycle
 CYCLE = ["01_complex_numbers", "02_quaternions"]
-TIMEOUT = 8.0
+TIMEOUT = 5.0
 """Seconds an answer may run when graded in the cycle (the looping student's answer takes all of it)."""
 
 SENTINEL = "ran-while-graded.txt"
@@ -547,3 +547,20 @@ def test_the_exported_csv_holds_every_students_score_in_every_assignment(graded_
         assert float(row["max_score"]) == _points(_own(name)) + assignments.EXPLAIN_POINTS * sum(
             e in EXPLAINED for e in _own(name)
         )
+
+
+def test_the_book_can_leave_out_every_solution_and_reveal_cell():
+    spec = importlib.util.spec_from_file_location("book_build", ROOT / "book" / "build.py")
+    book = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(book)
+    books = {path: nbformat.read(path, as_version=4) for path in NOTEBOOKS}
+    removed = sum(book.withhold_solutions(nb) for nb in books.values())
+    assert removed == len(EXERCISES) + len(PREDICTIONS)
+    for nb in books.values():
+        assert not [c for c in nb.cells if "solution" in c.metadata.get("tags", [])]
+    for prediction in PREDICTIONS:
+        path, index = _reveal(prediction)
+        reveal = nbformat.read(path, as_version=4).cells[index].source
+        assert reveal not in [c.source for c in books[path].cells]
+    stubs = sum("exercise" in c.metadata.get("tags", []) for nb in books.values() for c in nb.cells)
+    assert stubs == len(EXERCISES)

@@ -55,7 +55,7 @@ if str(TOOLS) not in sys.path:
 import isolated_autograde  # noqa: E402
 from isolated_autograde import ANSWER, CHECK  # noqa: E402
 
-from skinlab.course.grading.points import POINTS  # noqa: E402
+from skinlab.course.grading import POINTS, TIMEOUT  # noqa: E402
 from skinlab.course.registry import EXERCISES  # noqa: E402
 
 ROOT = TOOLS.parent
@@ -67,8 +67,8 @@ STUB = ("# YOUR CODE HERE", "raise NotImplementedError()")
 """The lines nbgrader writes in place of a code solution region (``ClearSolutions.code_stub``)."""
 TEXT_STUB = "YOUR ANSWER HERE"
 """The line nbgrader writes in place of a markdown solution region (``ClearSolutions.text_stub``)."""
-GRADE_TIMEOUT = 20.0
-"""Seconds one exercise's answer may run in its grading subprocess (``IsolatedGrades.timeout``)."""
+GRADE_TIMEOUT = TIMEOUT
+"""Seconds one exercise's answer may run in its grading subprocess (``IsolatedGrades.timeout``): the grader's."""
 EXPLAIN_SUFFIX = "-explain"
 EXPLAINED_KINDS = frozenset({"predict", "derivation"})
 """The exercise kinds that get a manually graded "explain why" cell."""

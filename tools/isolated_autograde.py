@@ -5,9 +5,10 @@ student's answer cell does to the kernel (replace the chapter module's checker, 
 is still in force when the locked grade cells run. :class:`IsolatedGrades` takes its place in
 ``Autograde.autograde_preprocessors`` (tools/assignments.py writes that configuration): no
 kernel starts, no cell of the notebook runs. For each grade cell ``<name>-check`` it hands the
-source of the answer cell ``<name>-answer`` to :func:`skinlab.course.grading.grade_answer`,
-which runs that source alone in a fresh subprocess on hidden cases drawn from a seed of this
-grading run, compares in the grader's process, and returns a score with a one-line reason.
+source of the answer cell ``<name>-answer`` (with the earlier answers' definitions it uses:
+:func:`skinlab.course.grading.notebook_answers`) to :func:`skinlab.course.grading.grade_answer`,
+which runs it alone in a fresh subprocess on hidden cases drawn from a seed of this grading
+run, compares in the grader's process, and returns a score with a one-line reason.
 The grade cell's outputs become what nbgrader reads as partial credit
 (``nbgrader.utils.determine_grade``: a grade cell whose first ``execute_result`` holds a number
 scores that many points, 0 to the cell's ``points``): the reason as ``stdout`` text, then the
@@ -21,12 +22,15 @@ beside ``nbgrader_config.py``.
 from __future__ import annotations
 
 import secrets
+import tempfile
+from pathlib import Path
 
+import nbformat
 from nbformat.v4 import new_output
 from nbgrader.preprocessors import NbGraderPreprocessor
 from traitlets import Float, Integer
 
-from skinlab.course.grading import grade_answer
+from skinlab.course.grading import POINTS, TIMEOUT, ExerciseGrade, grade_answer, notebook_answers
 
 ANSWER, CHECK = "-answer", "-check"
 """The suffixes of an exercise's answer cell and grade cell ids (tools/assignments.py names them)."""
@@ -66,7 +70,7 @@ def graded_outputs(name: str, grade, points: float) -> list:
 class IsolatedGrades(NbGraderPreprocessor):
     """Write each grade cell's outputs from an isolated grading of its answer cell (see the module docstring)."""
 
-    timeout = Float(20.0, help="Seconds one exercise's answer may run in its subprocess before it scores 0.").tag(
+    timeout = Float(TIMEOUT, help="Seconds one exercise's answer may run in its subprocess before it scores 0.").tag(
         config=True
     )
     seed = Integer(
@@ -90,18 +94,21 @@ class IsolatedGrades(NbGraderPreprocessor):
         nb, resources
             ``nb`` with the grade cells' outputs written.
         """
-        answers = {
-            _grading(c)["grade_id"]: c.source for c in nb.cells if _grading(c).get("solution") and c.cell_type == "code"
-        }
-        seed = secrets.randbits(32) if self.seed is None else self.seed
+        with tempfile.TemporaryDirectory(prefix="skinlab-autograde-") as scratch:
+            copy = Path(scratch) / "submission.ipynb"
+            nbformat.write(nb, copy)
+            answers = notebook_answers(copy)
+        seed = secrets.randbelow(2**31) if self.seed is None else self.seed
         self.log.info("Grading the answer cells in isolation, hidden cases of seed %d", seed)
         for cell in nb.cells:
             grade_id = _grading(cell).get("grade_id", "")
             if not (_grading(cell).get("grade") and cell.cell_type == "code" and grade_id.endswith(CHECK)):
                 continue
             name = grade_id.removesuffix(CHECK)
-            source = answers.get(name + ANSWER, "")
-            grade = grade_answer(name, source, seed=seed, timeout=self.timeout)
+            if name in answers:
+                grade = grade_answer(name, answers[name], seed=seed, timeout=self.timeout)
+            else:
+                grade = ExerciseGrade(name, 0.0, float(POINTS[name]), "no answer cell for this exercise")
             cell.outputs = graded_outputs(name, grade, float(_grading(cell)["points"]))
             cell.execution_count = None
         return nb, resources
