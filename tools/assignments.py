@@ -1,6 +1,7 @@
 """Turn the course notebooks into an nbgrader course, and run a class through it.
 
-Usage: ``python tools/assignments.py OUT [NOTEBOOK ...]`` (``make assignments`` writes ``assignments/``).
+Usage: ``python tools/assignments.py OUT [NOTEBOOK ...] [--exchange DIR] [--course-id ID]`` (``make
+assignments`` writes ``assignments/``; docs/teaching.md runs a class through it).
 
 Each notebook ``notebooks/NN_topic.ipynb`` becomes the nbgrader assignment ``NN_topic``. Each
 exercise (a stub cell tagged ``exercise`` followed by its folded solution cell, tagged
@@ -633,8 +634,20 @@ def export_grades(course: Path, path: Path) -> Path:
     return path
 
 
-if __name__ == "__main__":
-    if len(sys.argv) < 2:
-        sys.exit(__doc__)
-    for assignment in make_assignments(Path(sys.argv[1]).resolve(), sys.argv[2:]):
+def main(argv: list[str] | None = None) -> None:
+    """Command line: ``python tools/assignments.py OUT [NOTEBOOK ...] [--exchange DIR] [--course-id ID]``."""
+    import argparse
+
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("out", type=Path, help="the nbgrader course directory to write (replaced)")
+    parser.add_argument("notebooks", nargs="*", help="notebook stems (default every notebook)")
+    parser.add_argument("--exchange", type=Path, help="the exchange's root folder (default nbgrader's)")
+    parser.add_argument("--course-id", default=COURSE_ID, help=f"nbgrader's course id (default {COURSE_ID})")
+    args = parser.parse_args(argv)
+    exchange = args.exchange.resolve() if args.exchange else None
+    for assignment in make_assignments(args.out.resolve(), args.notebooks, course_id=args.course_id, exchange=exchange):
         print(f"{assignment}: source and release written")
+
+
+if __name__ == "__main__":
+    main()
