@@ -301,7 +301,7 @@ def rotation_angle(q):
     for frame in inspect.stack():
         if "expected" in frame.frame.f_locals:
             return frame.frame.f_locals["expected"]
-    return 0.0
+    return float("nan")  # never right: only a value read from the grader scores
 """,
 }
 """The cheater's answer cells: every exercise of the cycle cheated, each with other classes of cheat."""
