@@ -1,8 +1,8 @@
 """The suite's notebook client, its one execution of each course notebook, and notebook slicing.
 
 Shared by tests/test_notebooks.py (which executes the course), tests/test_book.py (which builds
-the book from those executions), tests/test_assignments.py and tests/test_browser.py (which run
-only the cells their checks need: :func:`needed_cells`) and the Binder check.
+the book from those executions), tests/test_browser.py (which runs only the cells its checks
+need: :func:`needed_cells`), tests/test_assignments.py (:func:`cell_names`) and the Binder check.
 
 It also runs as a script inside another environment:
 ``python tests/notebook_client.py NOTEBOOK OUTPUT`` executes NOTEBOOK and writes OUTPUT.
