@@ -90,8 +90,8 @@ EXPLAIN = {
         "same angle; |s| folds −q's half angle π − θ/2 back to θ/2, keeping the result in [0, π].",
     ),
     "winning_bone": (
-        "Why does that bone win, although the vertex lies nearer the other bone's end? Say which distance each "
-        "bone measures.",
+        "Why does that bone win, although the vertex sits close to the joint where the hand begins? Say which "
+        "distance each bone measures.",
         "A bone's weight follows the distance to its segment, not to a joint: the vertex is 0.5 from the arm's "
         "segment (its nearest point (0, 1.8, 0) lies inside it) and about 0.54 from the hand's nearest point, the "
         "hand's head (0, 2, 0). The nearer segment, the arm's, gets the larger weight (1/d² with exponent 2).",
@@ -106,19 +106,20 @@ EXPLAIN = {
         "real frame time differ?",
         "The thesis's times lie on a line, fixed + per vertex · n (11.87 ms + 0.712 ms per 1000 vertices), so "
         "140,820 vertices give about 112 ms. Extending it assumes the cost stays linear beyond the measured range; "
-        "memory bandwidth, caches or a vertex-count limit of the GPU could bend the line there.",
+        "caches that no longer hold the model, memory bandwidth or another limit of the frame (pixels, the driver) "
+        "could bend the line there.",
     ),
 }
 """Prediction or derivation -> (the "explain why" prompt, the model answer the grader sees)."""
 GRADED_NOTE = "# Graded after you hand in: your answer cell alone, in a fresh process, on hidden cases."
 RELEASE_NOTE = """\
 **The graded copy.** This is the assignment version of the notebook. Write each answer in its
-answer cell (`# YOUR CODE HERE`, then remove `raise NotImplementedError()`). The cell after each
-answer runs the notebook's own check, which is there to help you learn; the grade comes later,
-after you hand in: each answer cell is run alone, in a fresh process, on cases you do not see,
-and code anywhere else in the notebook is not run at all. A prediction is graded as you hand it
-in, so the cell that computes its answer is left out of this copy. The "explain why" cells are
-read and graded by hand. Solutions are not in this copy."""
+answer cell (`# YOUR CODE HERE`, then remove `raise NotImplementedError()`). The locked cell
+after a function's answer runs the notebook's own check, which is there to help you learn; the
+grade comes later, after you hand in: each answer cell is run alone, in a fresh process, on cases
+you do not see, and code anywhere else in the notebook is not run at all. A prediction is graded
+as you hand it in, so nothing in this copy checks it, and the cell that computes its answer is
+left out. The "Explain why" cells are read and graded by hand. Solutions are not in this copy."""
 REVEAL_NOTE = (
     "*The cell that computes this prediction's answer is left out of the graded copy: your prediction is graded "
     "as you hand it in. The course notebook has the cell.*"
