@@ -9,8 +9,11 @@ process, so the notebook's guard has nothing to watch here; the answer's process
 the exercise's ``forbidden`` instead (:func:`setup`).
 
 **Partial credit.** A checker stops at the first case that differs. When it does, the grader
-runs it again once per call ``k``, the answer's result at call ``k`` and the reference's at
-every other: the score is the share of calls whose result the checker accepts.
+runs it once more with the reference alone to learn every call's arguments, asks the answer
+for the calls it has not answered yet in one exchange, and runs the checker again once per
+call ``k`` at which the answer returned a value, with the answer's result at call ``k`` and the
+reference's at every other: the score is the share of calls whose result the checker accepts
+(a call that raised or returned ``None`` fails without a run).
 """
 
 from __future__ import annotations
@@ -71,16 +74,17 @@ def _homes(target) -> list[list[str]]:
     return []
 
 
-def forbidden_by_prefix(name: str, exercise) -> bool:
-    """Whether the qualified ``name`` is forbidden by ``exercise``'s prefix rules (the longest prefix wins).
+def prefix_verdict(name: str, exercise) -> bool | None:
+    """``exercise``'s prefix rules on the qualified ``name``: True forbidden, False allowed, None no rule.
 
-    The rules are the exercise's ``forbidden_modules`` and ``allowed`` prefixes, where the
-    registry's :class:`~skinlab.course._checking.Exercise` has them; no rule forbids nothing.
+    The rules are the exercise's ``forbidden_modules`` and ``allowed`` prefixes (where the
+    registry's :class:`~skinlab.course._checking.Exercise` has them); the longest matching
+    prefix decides, so an allowed ``skinlab.core.quaternion.multiply`` wins over ``skinlab``.
     """
     rules = {p: True for p in getattr(exercise, "forbidden_modules", ())}
     rules.update({p: False for p in getattr(exercise, "allowed", ())})
     matches = [p for p in rules if name == p or name.startswith(p + ".")]
-    return bool(matches) and rules[max(matches, key=len)]
+    return rules[max(matches, key=len)] if matches else None
 
 
 def _module_rule(prefix: str) -> tuple[list[str], list[list[str]]]:
@@ -101,13 +105,20 @@ def _module_rule(prefix: str) -> tuple[list[str], list[list[str]]]:
     if module is None:
         owner, _, attribute = prefix.rpartition(".")
         try:
-            return [], _homes(getattr(importlib.import_module(owner), attribute))
-        except (ImportError, AttributeError, ValueError):
+            owner_module = importlib.import_module(owner)
+        except (ImportError, ValueError):
             return [head], []
+        return [], _homes(getattr(owner_module, attribute)) if hasattr(owner_module, attribute) else []
     if head != "numpy":
         return [prefix], []
     public = [n for n, v in vars(module).items() if callable(v) and not n.startswith("_")]
     return [], [[prefix, n] for n in public]
+
+
+def _offered(name: str, exercise) -> bool:
+    """Whether the answer's ``quat`` offers ``name``: allowed by a prefix, or neither forbidden by one nor listed."""
+    verdict = prefix_verdict(f"{quat.__name__}.{name}", exercise)
+    return verdict is False or (verdict is None and not any(getattr(quat, name) is t for t in exercise.forbidden))
 
 
 def setup(exercise) -> dict:
@@ -117,7 +128,7 @@ def setup(exercise) -> dict:
     -------
     dict
         ``name``; ``value`` (a value exercise); ``toolkit``, the :mod:`._toolkit` functions
-        whose skinlab twin the exercise neither lists in ``forbidden`` nor forbids by prefix;
+        whose skinlab twin the exercise allows (:func:`_offered`);
         ``forbidden``, ``[module, name]`` of each forbidden function outside skinlab
         (builtins, math, numpy), stubbed there; ``no_complex`` (``complex`` is forbidden:
         complex constants are too); ``blocked``, the packages not importable: :data:`BLOCKED`
@@ -136,11 +147,7 @@ def setup(exercise) -> dict:
         more_blocked, more_pairs = _module_rule(prefix)
         blocked += more_blocked
         pairs += [pair for pair in more_pairs if pair not in pairs]
-    toolkit = [
-        n
-        for n in _toolkit.NAMES
-        if not any(getattr(quat, n) is t for t in forbidden) and not forbidden_by_prefix(f"{quat.__name__}.{n}", exercise)
-    ]
+    toolkit = [n for n in _toolkit.NAMES if _offered(n, exercise)]
     return {
         "name": exercise.name,
         "value": exercise.kind in VALUE_KINDS,
@@ -152,10 +159,10 @@ def setup(exercise) -> dict:
 
 
 class _Calls:
-    """The proxy's memory: the answer's reply to each call, by the call's number in a checker run."""
+    """The proxy's memory: each call's arguments and the answer's reply, by the call's number in a checker run."""
 
     def __init__(self, box: Sandbox, reference: Callable):
-        self.box, self.reference, self.replies = box, reference, {}
+        self.box, self.reference, self.replies, self.arguments = box, reference, {}, {}
 
     def proxy(self, student_at: int | None = None) -> tuple[Callable, list]:
         """A stand-in for the student's function, and the list counting its calls.
@@ -168,6 +175,7 @@ class _Calls:
         def answer(*args):
             number = len(count)
             count.append(number)
+            self.arguments.setdefault(number, args)
             if student_at is not None and number != student_at:
                 return self.reference(*args)
             if number not in self.replies:
@@ -175,6 +183,16 @@ class _Calls:
             return _result(self.replies[number])
 
         return answer, count
+
+    def fetch(self, numbers) -> None:
+        """Ask the answer for every call in ``numbers`` not answered yet, in one exchange."""
+        missing = [n for n in numbers if n not in self.replies]
+        self.replies.update(zip(missing, self.box.call_many([self.arguments[n] for n in missing])))
+
+    def returned(self, number: int) -> bool:
+        """Whether the answer returned something at call ``number`` (not an error, ``None`` or ``...``)."""
+        reply = self.replies[number]
+        return "result" in reply and reply["result"] is not None
 
 
 class _AnswerError(Exception):
@@ -220,9 +238,8 @@ def _function_grade(exercise, box: Sandbox, seed: int, points: float) -> Exercis
     reason = complaint(report)
     reference_only, total = calls.proxy(student_at=-1)
     _check(checker, reference_only, seed=seed)
-    right = 0
-    for number in range(len(total)):
-        right += _check(checker, calls.proxy(student_at=number)[0], seed=seed)[0]
+    calls.fetch(range(len(total)))
+    right = sum(_check(checker, calls.proxy(k)[0], seed=seed)[0] for k in range(len(total)) if calls.returned(k))
     cases = max(len(total), 1)
     return ExerciseGrade(exercise.name, round(points * right / cases, 2), float(points), f"{right}/{cases}: {reason}")
 

@@ -32,6 +32,8 @@ FILE_SIZE = 1 << 20
 """Largest file an answer's process may write (bytes), in its temporary folder only."""
 MAX_REPLY = 64 << 20
 """Largest reply read from an answer's process (bytes)."""
+BATCH = 32 << 10
+"""Most bytes of calls sent ahead before their replies are read (well under a pipe's buffer)."""
 _ENVIRONMENT = {"PATH": os.defpath, "LANG": "C.UTF-8", "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
 
 
@@ -87,14 +89,27 @@ class Sandbox:
         self._send(json.dumps(full).encode("utf-8") + b"\n")
 
     def _send(self, line: bytes) -> None:
-        try:
-            self._process.stdin.write(line)
-            self._process.stdin.flush()
-        except (BrokenPipeError, OSError):
-            raise Stopped(self._ended()) from None
+        """Write ``line`` to the process's stdin by the deadline (a process that stops reading cannot block us)."""
+        stdin = self._process.stdin.fileno()
+        os.set_blocking(stdin, False)
+        with selectors.DefaultSelector() as selector:
+            selector.register(stdin, selectors.EVENT_WRITE)
+            while line:
+                remaining = self.deadline - time.monotonic()
+                if remaining <= 0 or not selector.select(remaining):
+                    raise Stopped(f"timed out after {self.timeout:g} s")
+                try:
+                    line = line[os.write(stdin, line) :]
+                except BlockingIOError:
+                    continue
+                except OSError:
+                    raise Stopped(self._ended()) from None
 
     def _ended(self) -> str:
-        code = self._process.poll()
+        try:
+            code = self._process.wait(timeout=5)
+        except subprocess.TimeoutExpired:
+            code = None
         if code is not None and code < 0:
             name = signal.Signals(-code).name
             reason = {"SIGXCPU": "ran out of CPU time", "SIGKILL": "was killed (memory?)", "SIGXFSZ": "wrote too much"}
@@ -110,7 +125,6 @@ class Sandbox:
                     raise Stopped(f"timed out after {self.timeout:g} s")
                 chunk = self._replies.read(1 << 16)
                 if not chunk:
-                    self._process.wait(timeout=5)
                     raise Stopped(self._ended())
                 self._buffer += chunk
                 if len(self._buffer) > MAX_REPLY:
@@ -128,21 +142,36 @@ class Sandbox:
             raise Stopped(f"forbidden: {message['forbidden']}")
         return message
 
-    def call(self, args: tuple) -> dict:
-        """The reply to one call of the answer's function with ``args``."""
+    @staticmethod
+    def _line_of(args: tuple) -> bytes:
         try:
-            line = _codec.dumps({"args": list(args)})
+            return _codec.dumps({"args": list(args)})
         except TypeError as error:
             raise ValueError(f"args: cannot send {error} to an answer's process") from None
-        self._send(line)
+
+    def call(self, args: tuple) -> dict:
+        """The reply to one call of the answer's function with ``args``."""
+        self._send(self._line_of(args))
         return self.reply()
+
+    def call_many(self, calls: list[tuple]) -> list[dict]:
+        """The replies to several calls, sent ahead in batches of about :data:`BATCH` bytes."""
+        replies, lines = [], [self._line_of(args) for args in calls]
+        while lines:
+            size, count = 0, 0
+            while count < len(lines) and (count == 0 or size + len(lines[count]) <= BATCH):
+                size, count = size + len(lines[count]), count + 1
+            self._send(b"".join(lines[:count]))
+            replies += [self.reply() for _ in range(count)]
+            lines = lines[count:]
+        return replies
 
     def close(self) -> None:
         """Kill the process and its session and remove its folder."""
         try:
             os.killpg(self._process.pid, signal.SIGKILL)
         except (ProcessLookupError, PermissionError):
-            pass
+            self._process.kill()
         self._process.wait()
         self._process.stdin.close()
         self._replies.close()
