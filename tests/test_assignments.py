@@ -564,3 +564,21 @@ def test_the_book_can_leave_out_every_solution_and_reveal_cell():
         assert reveal not in [c.source for c in books[path].cells]
     stubs = sum("exercise" in c.metadata.get("tags", []) for nb in books.values() for c in nb.cells)
     assert stubs == len(EXERCISES)
+
+
+def test_a_grade_cell_without_its_answer_cell_scores_zero_and_no_other_cell_is_touched():
+    def cell(kind, grade_id, source="", **fields):
+        metadata = {"nbgrader": {"grade_id": grade_id, "points": 2.0, **fields}}
+        return getattr(nbformat.v4, f"new_{kind}_cell")(source, metadata=metadata)
+
+    notebook = nbformat.v4.new_notebook()
+    notebook.cells = [
+        nbformat.v4.new_code_cell("open('ran.txt', 'w')"),
+        cell("code", "complex_product-check", "chapter.check_complex_product(complex_product)", grade=True),
+        cell("markdown", "product_angle-explain", "Because.", grade=True, solution=True),
+    ]
+    graded, _ = isolated_autograde.IsolatedGrades(seed=5).preprocess(notebook, {})
+    first, check, explain = graded.cells
+    assert first.outputs == [] and explain.source == "Because." and "outputs" not in explain
+    assert determine_grade(check) == (0.0, 2.0)
+    assert "no answer cell" in check.outputs[0].text
