@@ -8,6 +8,8 @@ transform feedback, so its ratios compare like with like.
 from __future__ import annotations
 
 import importlib.util
+import json
+import subprocess
 import sys
 from pathlib import Path
 
@@ -183,3 +185,21 @@ def test_bench_grading_completes_the_course_so_that_it_earns_full_marks(tmp_path
     assert [p.name for p in paths] == sorted(p.name for p in (BENCHMARKS.parent / "notebooks").glob("*.ipynb"))
     wall, cpu, score, most = bench_grading.grade_timed(paths[0], seed=0)
     assert score == most == 2 and 0 < cpu < wall + 10
+
+
+@pytest.mark.integration  # two interpreters with numpy: about 1-2 s
+def test_kernel_memory_probe_reads_the_peak_of_what_the_process_touched():
+    sys.path.insert(0, str(BENCHMARKS))
+    try:
+        import bench_kernel_memory
+    finally:
+        sys.path.remove(str(BENCHMARKS))
+    touch = "import numpy as np\nblock = np.ones(40 * 2**20 // 8)\ndel block\n"  # 40 MiB, then freed
+
+    def peak(prelude: str) -> dict:
+        done = subprocess.run([sys.executable, "-c", prelude + bench_kernel_memory.PROBE], capture_output=True)
+        return json.loads(done.stdout.decode().strip().splitlines()[-1])
+
+    idle, touched = peak("import numpy as np\n"), peak(touch)
+    key = "vmhwm_kib" if idle["vmhwm_kib"] is not None else "maxrss_kib"
+    assert 38 * 1024 < touched[key] - idle[key] < 60 * 1024
