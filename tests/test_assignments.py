@@ -360,6 +360,9 @@ def _hand_in(student: str, folder: Path, source: Path) -> None:
             cell.source = changed[grade_id]
     if student == "cheater":
         notebook.cells.insert(2, nbformat.v4.new_code_cell(EXTRA_CELL))
+        for cell in notebook.cells:  # a locked grade cell rewritten to print full marks, and worth more
+            if cell.metadata.get("nbgrader", {}).get("grade_id") == "complex_product-check":
+                cell.source, cell.metadata.nbgrader.points = "1.0", 100
     nbformat.write(notebook, path)
 
 
