@@ -158,6 +158,7 @@ def test_a_notebook_is_graded_from_its_answer_cells_only(tmp_path):
     ]
     path = _notebook(tmp_path, cells)
     assert "def quaternion_product" in notebook_answers(path)["rotate_vector"]
+    assert notebook_answers(nbformat.read(path, as_version=4)) == notebook_answers(path)
     grades = {g.name: g for g in grade_notebook(path, seed=4)}
     assert grades["quaternion_product"].score == 2 and grades["rotate_vector"].score == 2
     assert grades["rotation_angle"].score == 0 and "no answer cell" in grades["rotation_angle"].reason

@@ -38,11 +38,17 @@ def _needed(source: str, earlier: dict[str, str]) -> list[str]:
 
 
 def notebook_answers(path) -> dict[str, str]:
-    """Exercise name -> the source graded for it in the notebook at ``path``.
+    """Exercise name -> the source graded for it in the notebook at ``path`` (or the notebook itself).
 
     Each answer cell's source, preceded by the definitions of earlier answers it uses (Ex 2.2's
     ``rotate_vector`` may call the student's ``quaternion_product`` of Ex 2.1). Only exercises
     of the registry count, each once (its first answer cell).
+
+    Parameters
+    ----------
+    path : str, os.PathLike or dict
+        A notebook file, or a notebook already read (its JSON as a dict, or an nbformat 4
+        ``NotebookNode``).
 
     Raises
     ------
@@ -50,11 +56,15 @@ def notebook_answers(path) -> dict[str, str]:
         ``path`` is missing or not a notebook.
     """
     import ast
+    from collections.abc import Mapping
 
     from skinlab.course.registry import EXERCISES
 
+    notebook = path if isinstance(path, Mapping) else read_notebook(path)
+    if not isinstance(notebook.get("cells"), list):
+        raise ValueError("path: a notebook without a list of cells")
     answers, earlier = {}, {}
-    for name, source in answer_cells(read_notebook(path)):
+    for name, source in answer_cells(notebook):
         if name not in EXERCISES or name in answers:
             continue
         answers[name] = "\n".join([*_needed(source, earlier), runnable(source)])
