@@ -293,6 +293,11 @@ def grade_answer(name: str, source: str, *, seed: int | None = None, timeout: fl
         Never raises for a bad answer: a crash, a timeout or a forbidden use scores 0 with
         the reason.
 
+    Notes
+    -----
+    Not thread-safe: the checker's report, whose first complaint becomes the reason, is
+    captured by redirecting ``sys.stdout`` (grade several answers at once in processes).
+
     Raises
     ------
     ValueError
