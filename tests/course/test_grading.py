@@ -67,8 +67,10 @@ def test_a_skeleton_arrives_as_a_view_with_its_lookups_but_no_kinematics():
     skeleton = branching_skeleton()
     view = _codec.loads(_codec.dumps({"s": skeleton}), views=True)["s"]
     assert view.names == skeleton.names and view.parents == skeleton.parents
-    name = skeleton.names[-1]
-    assert view.parent(name) == skeleton.parent(name) and view.length(name) == skeleton.length(name)
+    for name in skeleton.names:
+        assert view.parent(name) == skeleton.parent(name) and view.length(name) == skeleton.length(name)
+        assert view.children(name) == skeleton.children(name) and view.subtree(name) == skeleton.subtree(name)
+        assert view.ancestors(name) == skeleton.ancestors(name)
     np.testing.assert_array_equal(view.rotation(name), skeleton.rotation(name))
     assert not hasattr(view, "forward_kinematics") and not hasattr(view, "path_kinematics")
 
@@ -126,6 +128,8 @@ def test_a_broken_answer_scores_zero_with_a_reason(source, reason):
 def test_a_prediction_is_graded_on_its_value():
     assert grade_answer("product_angle", "product_angle = -90.0").score == 1
     assert grade_answer("product_angle", "product_angle = 90").score == 0
+    stub = grade_answer("product_angle", "product_angle = ...  # your prediction")
+    assert stub.score == 0 and "not attempted" in stub.reason
 
 
 def test_grade_answer_names_an_unknown_exercise():
@@ -154,6 +158,7 @@ def test_a_notebook_is_graded_from_its_answer_cells_only(tmp_path):
     ]
     path = _notebook(tmp_path, cells)
     assert "def quaternion_product" in notebook_answers(path)["rotate_vector"]
+    assert notebook_answers(nbformat.read(path, as_version=4)) == notebook_answers(path)
     grades = {g.name: g for g in grade_notebook(path, seed=4)}
     assert grades["quaternion_product"].score == 2 and grades["rotate_vector"].score == 2
     assert grades["rotation_angle"].score == 0 and "no answer cell" in grades["rotation_angle"].reason
