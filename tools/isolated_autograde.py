@@ -22,10 +22,7 @@ beside ``nbgrader_config.py``.
 from __future__ import annotations
 
 import secrets
-import tempfile
-from pathlib import Path
 
-import nbformat
 from nbformat.v4 import new_output
 from nbgrader.preprocessors import NbGraderPreprocessor
 from traitlets import Float, Integer
@@ -94,10 +91,7 @@ class IsolatedGrades(NbGraderPreprocessor):
         nb, resources
             ``nb`` with the grade cells' outputs written.
         """
-        with tempfile.TemporaryDirectory(prefix="skinlab-autograde-") as scratch:
-            copy = Path(scratch) / "submission.ipynb"
-            nbformat.write(nb, copy)
-            answers = notebook_answers(copy)
+        answers = notebook_answers(nb)
         seed = secrets.randbelow(2**31) if self.seed is None else self.seed
         self.log.info("Grading the answer cells in isolation, hidden cases of seed %d", seed)
         for cell in nb.cells:
