@@ -585,3 +585,20 @@ def test_a_grade_cell_without_its_answer_cell_scores_zero_and_no_other_cell_is_t
     assert first.outputs == [] and explain.source == "Because." and "outputs" not in explain
     assert determine_grade(check) == (0.0, 2.0)
     assert "no answer cell" in check.outputs[0].text
+
+
+def test_a_prediction_without_its_reveal_cell_is_refused(tmp_path):
+    stub = nbformat.v4.new_code_cell(
+        "product_angle = ...\n\nchapter.check_product_angle(product_angle)", metadata={"tags": ["exercise"]}
+    )
+    solution = nbformat.v4.new_code_cell(
+        "product_angle = 270.0\n\nchapter.check_product_angle(product_angle)", metadata={"tags": ["solution"]}
+    )
+    notebook = nbformat.v4.new_notebook(cells=[stub, solution, nbformat.v4.new_markdown_cell("## Summary")])
+    nbformat.write(notebook, tmp_path / "01_x.ipynb")
+    with pytest.raises(ValueError, match=r"01_x.ipynb cell 2: the prediction 'product_angle' has no reveal cell"):
+        assignments.source_notebook(tmp_path / "01_x.ipynb")
+    notebook.cells[2:] = [nbformat.v4.new_code_cell("print(270)"), nbformat.v4.new_markdown_cell("## Summary")]
+    nbformat.write(notebook, tmp_path / "01_x.ipynb")
+    kept = [c.source for c in assignments.source_notebook(tmp_path / "01_x.ipynb").cells]
+    assert "print(270)" not in kept and assignments.REVEAL_NOTE in kept
