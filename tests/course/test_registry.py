@@ -32,7 +32,7 @@ def test_the_chapter_modules_are_the_course_package():
     public = sorted(
         info.name for info in pkgutil.iter_modules(skinlab.course.__path__) if not info.name.startswith("_")
     )
-    assert public == sorted((*CHAPTERS, "gallery", "registry"))
+    assert public == sorted((*CHAPTERS, "gallery", "grading", "registry"))
 
 
 def test_every_decorated_figure_is_listed_once():

@@ -6,7 +6,9 @@
 figures 13 to 22 (the posed humanoid and the helix), which notebook 06 draws.
 :mod:`skinlab.course.registry` lists every figure and exercise explicitly; the figure
 framework (style, palette, the ``figure`` decorator, ``export``, ``export_many``) is
-:mod:`skinlab.course._style`, the exercise engine :mod:`skinlab.course._checking`.
+:mod:`skinlab.course._style`, the exercise engine :mod:`skinlab.course._checking`, and
+:mod:`skinlab.course.grading` the summative grader behind ``skinlab grade`` (each answer alone
+in a fresh process, on hidden cases).
 
 Imports every layer below it (core, models, formats, render, ui).
 """
