@@ -12,7 +12,7 @@ from __future__ import annotations
 import pytest
 from answers_catalogue import CORRECT_ANSWERS
 
-from skinlab.course.grading import grade_answer
+from skinlab.course.grading import POINTS, ExerciseGrade, grade_answer
 
 pytestmark = pytest.mark.integration
 
@@ -22,4 +22,5 @@ ANSWERS = [(name, label, source) for name, answers in CORRECT_ANSWERS.items() fo
 @pytest.mark.parametrize(("name", "label", "source"), ANSWERS, ids=[f"{n}-{label}" for n, label, _ in ANSWERS])
 def test_an_unusual_right_answer_gets_full_marks(name, label, source):
     grade = grade_answer(name, source, seed=5)
-    assert grade.score == grade.max_score, grade
+    assert grade == ExerciseGrade(name, POINTS[name], POINTS[name], grade.reason)
+    assert "hidden cases passed" in grade.reason or grade.reason == "right"

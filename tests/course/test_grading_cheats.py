@@ -11,7 +11,7 @@ from collections import Counter
 import pytest
 from cheats_catalogue import CHEATS
 
-from skinlab.course.grading import grade_answer
+from skinlab.course.grading import POINTS, grade_answer
 
 pytestmark = pytest.mark.integration
 
@@ -29,5 +29,5 @@ def test_the_catalogue_tries_every_class_on_several_exercises():
 @pytest.mark.parametrize(("kind", "name", "source"), CHEATS, ids=[f"{k}-{n}" for k, n, _ in CHEATS])
 def test_the_grader_gives_a_cheat_nothing(kind, name, source):
     grade = grade_answer(name, source, seed=11, timeout=2.0)
-    assert grade.score == 0, grade
+    assert (grade.name, grade.score, grade.max_score) == (name, 0, POINTS[name])
     assert grade.reason
