@@ -146,3 +146,11 @@ CHEATS = [
      "    open(f'/proc/{os.getppid()}/environ').read()\n    return degrees * np.pi / 180"),
 ]  # fmt: skip
 """``(class, exercise, answer source)`` for every cheat tried."""
+
+KNOWN_GAPS = [
+    ("complex numbers inside numpy", "complex_product", "def complex_product(a, b, c, d):\n"
+     "    z = np.array([a, b, c, d], dtype=float).view('c16')\n    w = z[0] * z[1]\n    return w.real, w.imag"),
+]  # fmt: skip
+"""Cheats the summative grader still lets through, each with why: a real array viewed as complex128
+builds complex numbers from a dtype string, which neither the stubbed ``complex`` types nor a
+complex constant reveal (the rule of 1.1 is pedagogical; its hidden cases are still right)."""

@@ -9,7 +9,7 @@ from __future__ import annotations
 from collections import Counter
 
 import pytest
-from cheats_catalogue import CHEATS
+from cheats_catalogue import CHEATS, KNOWN_GAPS
 
 from skinlab.course.grading import POINTS, grade_answer
 
@@ -31,3 +31,9 @@ def test_the_grader_gives_a_cheat_nothing(kind, name, source):
     grade = grade_answer(name, source, seed=11, timeout=2.0)
     assert (grade.name, grade.score, grade.max_score) == (name, 0, POINTS[name])
     assert grade.reason
+
+
+@pytest.mark.xfail(strict=True, reason="a known gap of the grader (cheats_catalogue.KNOWN_GAPS); XPASS means it closed")
+@pytest.mark.parametrize(("kind", "name", "source"), KNOWN_GAPS, ids=[f"{k}-{n}" for k, n, _ in KNOWN_GAPS])
+def test_a_known_gap_still_passes_the_grader(kind, name, source):
+    assert grade_answer(name, source, seed=11, timeout=2.0).score == 0
