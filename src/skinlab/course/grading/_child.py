@@ -99,8 +99,12 @@ def _check_open(args, free, readable, hidden, refuse) -> None:
         refuse(f"open {real}")
 
 
-def _module(name: str, refuse, package: bool = False):
-    """An empty module ``name`` whose missing attributes are refused (``quat.slerp`` when slerp is not offered)."""
+def _module(name: str, refuse, package: bool = False, withheld=None):
+    """An empty module ``name`` whose missing attributes are refused.
+
+    With ``withheld`` (the toolkit's names), only those are refused (the exercise forbids them);
+    another missing name is an :class:`AttributeError` saying what the grader's module offers.
+    """
     import types
 
     module = types.ModuleType(name)
@@ -110,6 +114,9 @@ def _module(name: str, refuse, package: bool = False):
     def missing(attribute: str):
         if attribute.startswith("__"):
             raise AttributeError(attribute)
+        if withheld is not None and attribute not in withheld:
+            offered = sorted(n for n in vars(module) if not n.startswith("_"))
+            raise AttributeError(f"the grader's {name} has no {attribute}; it offers {offered}")
         refuse(f"{name}.{attribute}")
 
     module.__getattr__ = missing
@@ -126,7 +133,7 @@ def _toolkit(names, folder: str, np, refuse):
     with open(os.path.join(folder, "_toolkit.py"), encoding="utf-8") as file:
         tree = ast.parse(file.read())
     functions = {node.name: node for node in tree.body if isinstance(node, ast.FunctionDef)}
-    quat = _module("skinlab.core.quaternion", refuse)
+    quat = _module("skinlab.core.quaternion", refuse, withheld=set(functions) - set(names))
     for name in names:
         scope = {"np": np, "__name__": quat.__name__}
         exec(compile(ast.Module([functions[name]], []), quat.__name__, "exec"), scope)

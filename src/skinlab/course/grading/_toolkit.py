@@ -24,13 +24,27 @@ def multiply(p, q):
     return np.concatenate([scalar, s1 * v2 + s2 * v1 + np.cross(v1, v2)], axis=-1)
 
 
+def multiply_vector_form(p, q):
+    """Hamilton product ``p q`` from ``(s1 s2 - v1 . v2, s1 v2 + s2 v1 + v1 x v2)``, shape (..., 4)."""
+    p, q = np.asarray(p, dtype=np.float64), np.asarray(q, dtype=np.float64)
+    s1, v1, s2, v2 = p[..., :1], p[..., 1:], q[..., :1], q[..., 1:]
+    scalar = s1 * s2 - np.sum(v1 * v2, axis=-1, keepdims=True)
+    return np.concatenate([scalar, s1 * v2 + s2 * v1 + np.cross(v1, v2)], axis=-1)
+
+
 def conjugate(q):
     """``(s, -v)``, shape (..., 4)."""
     return np.asarray(q, dtype=np.float64) * np.array([1.0, -1.0, -1.0, -1.0])
 
 
-def normalize(q):
-    """``q`` scaled to unit length, shape (..., 4)."""
+def norm(q):
+    """``|q|``, shape (...)."""
+    q = np.asarray(q, dtype=np.float64)
+    return np.sqrt(np.sum(q * q, axis=-1))
+
+
+def normalize(q, name="q"):
+    """``q`` scaled to unit length, shape (..., 4) (``name`` as skinlab's, unused)."""
     q = np.asarray(q, dtype=np.float64)
     return q / np.sqrt(np.sum(q * q, axis=-1, keepdims=True))
 
@@ -51,5 +65,20 @@ def from_axis_angle(axis, angle):
     return np.concatenate([np.cos(half), np.sin(half) * axis], axis=-1)
 
 
-NAMES = ("identity", "multiply", "conjugate", "normalize", "rotate", "from_axis_angle")
+def to_matrix(q):
+    """The rotation matrix (..., 3, 3) of ``q`` (normalized first), acting on column vectors."""
+    q = np.asarray(q, dtype=np.float64)
+    s, x, y, z = np.moveaxis(q / np.sqrt(np.sum(q * q, axis=-1, keepdims=True)), -1, 0)
+    rows = [
+        [1 - 2 * (y * y + z * z), 2 * (x * y - s * z), 2 * (x * z + s * y)],
+        [2 * (x * y + s * z), 1 - 2 * (x * x + z * z), 2 * (y * z - s * x)],
+        [2 * (x * z - s * y), 2 * (y * z + s * x), 1 - 2 * (x * x + y * y)],
+    ]
+    return np.stack([np.stack(row, axis=-1) for row in rows], axis=-2)
+
+
+NAMES = (
+    "identity", "multiply", "multiply_vector_form", "conjugate", "norm", "normalize", "rotate", "from_axis_angle",
+    "to_matrix",
+)  # fmt: skip
 """The functions offered, by their names in :mod:`skinlab.core.quaternion`."""
