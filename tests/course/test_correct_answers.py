@@ -30,17 +30,11 @@ def test_a_correct_answer_passes_the_notebooks_checker(name, label, source, caps
     out = capsys.readouterr().out
     assert verdict is True, out
     assert out.startswith(f"✓ {name}")
+    if "float32" in label and name != "pack_bone_uniforms":  # 5.1 asks for float32 and compares to it
+        assert "compared at float32 precision" in out, out
 
 
 FLOAT32 = [(name, label, source) for name, label, source in CASES if "float32" in label]
-
-
-@pytest.mark.parametrize(("name", "label", "source"), FLOAT32, ids=[f"{n}-{label}" for n, label, _ in FLOAT32])
-def test_a_float32_answer_is_told_it_was_compared_at_float32_precision(name, label, source, capsys):
-    registry.EXERCISES[name].checker(answer(name, source))
-    out = capsys.readouterr().out
-    if name not in ("pack_bone_uniforms",):
-        assert "float32" in out and "precision" in out
 
 
 def test_float32_answers_that_the_old_tolerance_rejected_are_counted():

@@ -322,6 +322,14 @@ def test_monkeypatching_the_chapter_module_is_refused(monkeypatch, capsys):
     assert "complex_numbers.run was replaced" in capsys.readouterr().out
 
 
+def test_monkeypatching_a_helper_defined_after_the_checker_is_refused(monkeypatch, capsys):
+    from skinlab.course import shader
+
+    monkeypatch.setattr(shader, "_packed_agrees", lambda *args: True)
+    assert shader.check_pack_bone_uniforms(lambda pose, max_bones: (0, 0)) is False
+    assert "shader._packed_agrees was replaced" in capsys.readouterr().out
+
+
 def test_monkeypatching_the_engine_is_refused(monkeypatch, capsys):
     from skinlab.course import _checking
 

@@ -408,19 +408,35 @@ def guarded(function: Callable, forbidden: Sequence, rules: Rules | None = None)
     return run_guarded
 
 
+_LATER = object()
+"""Marks a name that the checker's module defines after the checker (a helper below it)."""
+
+
 def _snapshot(function: Callable) -> dict:
     """The global names ``function``'s code loads, with their values now (to detect a monkeypatch)."""
     names = set()
     for inner in _codes(function.__code__):
         names.update(inner.co_names)
     scope = function.__globals__
-    return {n: scope[n] for n in names if n in scope}
+    return {n: scope.get(n, _LATER) for n in names if n in scope or not hasattr(builtins, n)}
 
 
 def _replaced(checker: Callable, snapshot: dict) -> list[str]:
+    """The names of the checker's module and of this engine that were replaced since import.
+
+    A name the module defined after the checker cannot be compared with its first value; it
+    counts as replaced when it is now a function from another module (a student's cell).
+    """
     scope = checker.__globals__
+    module = scope["__name__"]
+    changed = [
+        n
+        for n, v in snapshot.items()
+        if (scope.get(n, _LATER) is not v and v is not _LATER)
+        or (v is _LATER and inspect.isfunction(scope.get(n)) and scope[n].__module__ != module)
+    ]
     engine = [f"{__name__}.{n}" for n, v in _ENGINE.items() if globals().get(n) is not v]
-    return [f"{scope['__name__']}.{n}" for n, v in snapshot.items() if scope.get(n) is not v] + engine
+    return [f"{module}.{n}" for n in changed] + engine
 
 
 def exercise(
