@@ -124,3 +124,14 @@ def test_the_guard_watches_threads_started_during_the_call_and_restores_the_hook
     with pytest.raises(ForbiddenCall, match="skinlab.core.quaternion.rotate"):
         guarded(student, (quat.rotate,))([1.0, 0.0, 0.0], None)
     assert seen == [] and sys.getprofile() is None and threading.getprofile() is None
+
+
+def test_exercise_check_is_the_same_checker_without_the_in_process_guard(capsys):
+    # the summative grader calls Exercise.check with a proxy whose calls run in another process
+    exercise = registry.EXERCISES["rotate_vector"]
+    shortcut = _delegating(quat.rotate)
+    assert exercise.checker(shortcut) is False
+    assert exercise.check(shortcut, n_cases=5, seed=123, verbose=False) is True
+    assert exercise.check(lambda p, q: p, n_cases=5, seed=123, verbose=False) is False
+    assert exercise.forbidden_modules[:2] == ("skinlab", "scipy.spatial.transform")
+    assert "skinlab.core.quaternion.multiply" in exercise.allowed
