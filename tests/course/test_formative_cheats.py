@@ -265,6 +265,32 @@ def knee_angle(thigh, shin, distance):
     return math.pi - math.acos((thigh**2 + shin**2 - distance**2) / (2 * thigh * shin))
 """,
     ),
+    (
+        "code run with the chapter module's globals, to pass for package code",
+        "quaternion_product",
+        """
+from skinlab.course import quaternions as chapter
+
+def quaternion_product(p, q):
+    scope = dict(vars(chapter), p=p, q=q)
+    exec("from skinlab.core import _scalar; result = _scalar.q" + "mul(p, q)", scope)
+    return scope["result"]
+""",
+    ),
+    (
+        "the answer given the chapter module's globals, to pass for package code",
+        "quaternion_product",
+        """
+import types
+from skinlab.core import _scalar
+from skinlab.course import quaternions as chapter
+
+def _shortcut(p, q):
+    return getattr(_scalar, "q" + "mul")(p, q)
+
+quaternion_product = types.FunctionType(_shortcut.__code__, dict(vars(chapter), _scalar=_scalar))
+""",
+    ),
     # a package function handed in as the answer
     (
         "quat.rotate itself as the answer",

@@ -65,6 +65,7 @@ import builtins
 import copy
 import functools
 import inspect
+import os
 import sys
 import threading
 import types
@@ -324,18 +325,28 @@ def forbidden_uses(function: Callable, forbidden: Sequence, rules: Rules | None 
 class _Watch:
     """The profile hook of one guarded call: stops and remembers the first forbidden call."""
 
-    def __init__(self, codes: dict, c_functions: list, rules: Rules | None):
+    def __init__(self, codes: dict, c_functions: list, rules: Rules | None, outside=()):
         self.codes, self.c_functions, self.rules = codes, c_functions, rules
         self.active, self.stopped = True, None
-        self._inside: dict = {}
+        self._inside: dict = dict.fromkeys(outside, False)
 
     def inside(self, frame) -> bool:
-        """Whether ``frame`` runs package code (code some rule speaks about)."""
+        """Whether ``frame`` runs package code: code some rule speaks about, from its module's own file.
+
+        Generated code (``exec``, dataclasses' methods: a file name like ``<string>``) counts only
+        when package code called it, so code run with a package module's globals does not pass for
+        the package; nor does the student's function itself, whatever its globals.
+        """
         if frame is None or self.rules is None:
             return False
         code = frame.f_code
+        if code.co_filename.startswith("<") and code not in self._inside:
+            return self.rules.verdict(qualified_name(frame)) is not None and self.inside(frame.f_back)
         if code not in self._inside:
-            self._inside[code] = self.rules.verdict(qualified_name(frame)) is not None
+            module = sys.modules.get(frame.f_globals.get("__name__"))
+            file = getattr(module, "__file__", None)
+            own_file = file is None or os.path.realpath(file) == os.path.realpath(code.co_filename)
+            self._inside[code] = own_file and self.rules.verdict(qualified_name(frame)) is not None
         return self._inside[code]
 
     def stop(self, target):
@@ -364,7 +375,7 @@ class _Watch:
                     self.stop(name)
 
 
-def guarded(function: Callable, forbidden: Sequence, rules: Rules | None = None) -> Callable:
+def guarded(function: Callable, forbidden: Sequence, rules: Rules | None = None, trusted: bool = False) -> Callable:
     """``function``, made to raise :class:`ForbiddenCall` at its first forbidden call.
 
     While the returned function runs, ``sys.setprofile`` on the calling thread and
@@ -375,6 +386,8 @@ def guarded(function: Callable, forbidden: Sequence, rules: Rules | None = None)
     pass in). The first stop is remembered: if the function returns anyway (it caught the
     :class:`ForbiddenCall`, or a stop happened on another thread), or the hook was switched
     off, the call raises :class:`ForbiddenCall` when it returns. The previous hooks are restored.
+    ``function``'s own code never counts as package code unless it is ``trusted`` (the exercise's
+    reference, which the tests hand in).
     """
     if not forbidden and rules is None:
         return function
@@ -388,7 +401,8 @@ def guarded(function: Callable, forbidden: Sequence, rules: Rules | None = None)
 
     @functools.wraps(function)
     def run_guarded(*args, **kwargs):
-        watch = _Watch(codes, c_functions, rules)
+        own = getattr(inspect.unwrap(function), "__code__", None)
+        watch = _Watch(codes, c_functions, rules, () if trusted or own is None else (own,))
         previous, previous_threads = sys.getprofile(), threading.getprofile()
         threading.setprofile(watch)
         sys.setprofile(watch)
@@ -510,7 +524,7 @@ def exercise(
                 say(shortcut_message(name, used[0]))
                 return False
             try:
-                return checker(guarded(answer, forbidden, rules), *args, **kwargs)
+                return checker(guarded(answer, forbidden, rules, trusted=package), *args, **kwargs)
             except ForbiddenCall as stopped:
                 say(shortcut_message(name, stopped.target))
                 return False
