@@ -84,3 +84,9 @@ def test_each_notebooks_own_solution_passes(notebook, name, source, capsys):
     }
     code = PRELUDE + helpers.get(name, "") + "\n" + source
     assert registry.EXERCISES[name].checker(answer(name, code)) is True, capsys.readouterr().out
+
+
+def test_a_float64_answer_right_only_to_float32_precision_passes_with_a_note(capsys):
+    near = answer("normalize", "import numpy as np\n\ndef normalize(v):\n    return v / np.sqrt(v @ v) * (1 + 3e-7)\n")
+    assert registry.EXERCISES["normalize"].checker(near) is True
+    assert "only to float32 precision" in capsys.readouterr().out
