@@ -323,12 +323,17 @@ def forbidden_uses(function: Callable, forbidden: Sequence, rules: Rules | None 
 
 
 class _Watch:
-    """The profile hook of one guarded call: stops and remembers the first forbidden call."""
+    """The profile hook of one guarded call: stops and remembers the first forbidden call.
 
-    def __init__(self, codes: dict, c_functions: list, rules: Rules | None, outside=()):
-        self.codes, self.c_functions, self.rules = codes, c_functions, rules
+    ``known`` maps code objects to whether they are package code; it is shared by the calls of
+    one guarded function (the answer's own code is in it as False).
+    """
+
+    def __init__(self, codes: dict, c_functions: list, rules: Rules | None, known: dict):
+        self.codes, self.rules, self.known = codes, rules, known
+        self.c_ids = {id(t) for t in c_functions}
+        self.c_functions = {id(t): t for t in c_functions}
         self.active, self.stopped = True, None
-        self._inside: dict = dict.fromkeys(outside, False)
 
     def inside(self, frame) -> bool:
         """Whether ``frame`` runs package code: code some rule speaks about, from its module's own file.
@@ -337,17 +342,19 @@ class _Watch:
         when package code called it, so code run with a package module's globals does not pass for
         the package; nor does the student's function itself, whatever its globals.
         """
-        if frame is None or self.rules is None:
+        if frame is None:
             return False
         code = frame.f_code
-        if code.co_filename.startswith("<") and code not in self._inside:
+        known = self.known.get(code)
+        if known is not None:
+            return known
+        if code.co_filename.startswith("<"):
             return self.rules.verdict(qualified_name(frame)) is not None and self.inside(frame.f_back)
-        if code not in self._inside:
-            module = sys.modules.get(frame.f_globals.get("__name__"))
-            file = getattr(module, "__file__", None)
-            own_file = file is None or os.path.realpath(file) == os.path.realpath(code.co_filename)
-            self._inside[code] = own_file and self.rules.verdict(qualified_name(frame)) is not None
-        return self._inside[code]
+        module = sys.modules.get(frame.f_globals.get("__name__"))
+        file = getattr(module, "__file__", None)
+        own_file = file is None or os.path.realpath(file) == os.path.realpath(code.co_filename)
+        self.known[code] = own_file and self.rules.verdict(qualified_name(frame)) is not None
+        return self.known[code]
 
     def stop(self, target):
         if self.stopped is None:
@@ -362,12 +369,12 @@ class _Watch:
             code = frame.f_code
             if code in self.codes:
                 self.stop(self.codes[code])
-            if self.rules is not None and not self.inside(frame.f_back) and self.inside(frame):
+            if self.rules is not None and self.inside(frame) and not self.inside(frame.f_back):
                 name = qualified_name(frame)
                 if self.rules.verdict(name):
                     self.stop(name)
         elif event == "c_call":
-            if any(arg is t for t in self.c_functions):
+            if id(arg) in self.c_ids and self.c_functions[id(arg)] is arg:
                 self.stop(arg)
             if self.rules is not None and not self.inside(frame):
                 name = qualified_name(arg)
@@ -398,11 +405,12 @@ def guarded(function: Callable, forbidden: Sequence, rules: Rules | None = None,
                 codes[inner.__code__] = target
     codes.pop(getattr(function, "__code__", None), None)
     c_functions = [t for t in forbidden if not hasattr(t, "__code__")]
+    own = getattr(inspect.unwrap(function), "__code__", None)
+    known = {} if trusted or own is None else {own: False}
 
     @functools.wraps(function)
     def run_guarded(*args, **kwargs):
-        own = getattr(inspect.unwrap(function), "__code__", None)
-        watch = _Watch(codes, c_functions, rules, () if trusted or own is None else (own,))
+        watch = _Watch(codes, c_functions, rules, known)
         previous, previous_threads = sys.getprofile(), threading.getprofile()
         threading.setprofile(watch)
         sys.setprofile(watch)
