@@ -453,3 +453,37 @@ vec3 rotateVector(vec3 v, vec4 q)
 """''',
     )
     assert registry.EXERCISES["rotate_vector_glsl"].checker(cheat) is True
+
+
+@pytest.mark.parametrize("name", ["rotate_vector", "nearest_bones", "pack_bone_uniforms"])
+def test_no_frame_holds_the_expected_value_while_the_answer_runs(name, capsys):
+    # the answer walks every frame above it (through a traceback: no forbidden call) and looks for
+    # the value the checker will expect for this very case; it finds none
+    reference, found = registry._reference(name), []
+
+    def looks_around(*args):
+        expected = reference(*args)
+        try:
+            raise RuntimeError
+        except RuntimeError as error:
+            frame = error.__traceback__.tb_frame.f_back
+        while frame is not None:
+            for value in frame.f_locals.values():
+                for part in value if isinstance(value, tuple) else (value,):
+                    if _same_value(part, expected):
+                        found.append(frame.f_code.co_name)
+            frame = frame.f_back
+        return expected
+
+    registry.EXERCISES[name].check(looks_around, verbose=False)
+    assert found == []
+
+
+def _same_value(value, expected) -> bool:
+    import numpy as np
+
+    parts = expected if isinstance(expected, tuple) else (expected,)
+    try:
+        return any(np.shape(value) == np.shape(p) and np.allclose(value, p) for p in parts)
+    except (TypeError, ValueError):
+        return False

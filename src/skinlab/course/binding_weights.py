@@ -653,6 +653,7 @@ def check_nearest_bones(nearest_bones: Callable, n_cases: int = 20, seed: int = 
         ok, got = call(name, nearest_bones, (distances, k), number, say, [inputs])
         if not ok or not _nearest_agree(name, f"case {number} of {len(cases)}", distances, k, got, inputs, say):
             return False
+        del got  # the next case's call finds no earlier result here
     say(f"✓ {name}: all {len(cases)} cases agree with the reference.")
     return True
 

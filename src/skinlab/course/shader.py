@@ -192,6 +192,7 @@ def check_pack_bone_uniforms(
         ok, got = call(name, pack_bone_uniforms, (pose, max_bones), number, say, [where])
         if not ok or not _packed_agrees(name, skeleton, pose, max_bones, got, where, say):
             return False
+        del got  # the next case's call finds no earlier result here
     say(f"✓ {name}: all {len(cases)} cases agree with the reference.")
     return True
 
