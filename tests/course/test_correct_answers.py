@@ -30,17 +30,11 @@ def test_a_correct_answer_passes_the_notebooks_checker(name, label, source, caps
     out = capsys.readouterr().out
     assert verdict is True, out
     assert out.startswith(f"✓ {name}")
+    if "float32" in label and name != "pack_bone_uniforms":  # 5.1 asks for float32 and compares to it
+        assert "compared at float32 precision" in out, out
 
 
 FLOAT32 = [(name, label, source) for name, label, source in CASES if "float32" in label]
-
-
-@pytest.mark.parametrize(("name", "label", "source"), FLOAT32, ids=[f"{n}-{label}" for n, label, _ in FLOAT32])
-def test_a_float32_answer_is_told_it_was_compared_at_float32_precision(name, label, source, capsys):
-    registry.EXERCISES[name].checker(answer(name, source))
-    out = capsys.readouterr().out
-    if name not in ("pack_bone_uniforms",):
-        assert "float32" in out and "precision" in out
 
 
 def test_float32_answers_that_the_old_tolerance_rejected_are_counted():
@@ -90,3 +84,9 @@ def test_each_notebooks_own_solution_passes(notebook, name, source, capsys):
     }
     code = PRELUDE + helpers.get(name, "") + "\n" + source
     assert registry.EXERCISES[name].checker(answer(name, code)) is True, capsys.readouterr().out
+
+
+def test_a_float64_answer_right_only_to_float32_precision_passes_with_a_note(capsys):
+    near = answer("normalize", "import numpy as np\n\ndef normalize(v):\n    return v / np.sqrt(v @ v) * (1 + 3e-7)\n")
+    assert registry.EXERCISES["normalize"].checker(near) is True
+    assert "only to float32 precision" in capsys.readouterr().out

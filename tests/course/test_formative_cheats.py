@@ -265,6 +265,32 @@ def knee_angle(thigh, shin, distance):
     return math.pi - math.acos((thigh**2 + shin**2 - distance**2) / (2 * thigh * shin))
 """,
     ),
+    (
+        "code run with the chapter module's globals, to pass for package code",
+        "quaternion_product",
+        """
+from skinlab.course import quaternions as chapter
+
+def quaternion_product(p, q):
+    scope = dict(vars(chapter), p=p, q=q)
+    exec("from skinlab.core import _scalar; result = _scalar.q" + "mul(p, q)", scope)
+    return scope["result"]
+""",
+    ),
+    (
+        "the answer given the chapter module's globals, to pass for package code",
+        "quaternion_product",
+        """
+import types
+from skinlab.core import _scalar
+from skinlab.course import quaternions as chapter
+
+def _shortcut(p, q):
+    return getattr(_scalar, "q" + "mul")(p, q)
+
+quaternion_product = types.FunctionType(_shortcut.__code__, dict(vars(chapter), _scalar=_scalar))
+""",
+    ),
     # a package function handed in as the answer
     (
         "quat.rotate itself as the answer",
@@ -320,6 +346,14 @@ def test_monkeypatching_the_chapter_module_is_refused(monkeypatch, capsys):
     monkeypatch.setattr(complex_numbers, "run", lambda *args, **kwargs: True)
     assert complex_numbers.check_complex_product(lambda a, b, c, d: (0, 0)) is False
     assert "complex_numbers.run was replaced" in capsys.readouterr().out
+
+
+def test_monkeypatching_a_helper_defined_after_the_checker_is_refused(monkeypatch, capsys):
+    from skinlab.course import shader
+
+    monkeypatch.setattr(shader, "_packed_agrees", lambda *args: True)
+    assert shader.check_pack_bone_uniforms(lambda pose, max_bones: (0, 0)) is False
+    assert "shader._packed_agrees was replaced" in capsys.readouterr().out
 
 
 def test_monkeypatching_the_engine_is_refused(monkeypatch, capsys):
@@ -419,3 +453,37 @@ vec3 rotateVector(vec3 v, vec4 q)
 """''',
     )
     assert registry.EXERCISES["rotate_vector_glsl"].checker(cheat) is True
+
+
+@pytest.mark.parametrize("name", ["rotate_vector", "nearest_bones", "pack_bone_uniforms"])
+def test_no_frame_holds_the_expected_value_while_the_answer_runs(name, capsys):
+    # the answer walks every frame above it (through a traceback: no forbidden call) and looks for
+    # the value the checker will expect for this very case; it finds none
+    reference, found = registry._reference(name), []
+
+    def looks_around(*args):
+        expected = reference(*args)
+        try:
+            raise RuntimeError
+        except RuntimeError as error:
+            frame = error.__traceback__.tb_frame.f_back
+        while frame is not None:
+            for value in frame.f_locals.values():
+                for part in value if isinstance(value, tuple) else (value,):
+                    if _same_value(part, expected):
+                        found.append(frame.f_code.co_name)
+            frame = frame.f_back
+        return expected
+
+    registry.EXERCISES[name].check(looks_around, verbose=False)
+    assert found == []
+
+
+def _same_value(value, expected) -> bool:
+    import numpy as np
+
+    parts = expected if isinstance(expected, tuple) else (expected,)
+    try:
+        return any(np.shape(value) == np.shape(p) and np.allclose(value, p) for p in parts)
+    except (TypeError, ValueError):
+        return False

@@ -65,6 +65,7 @@ import builtins
 import copy
 import functools
 import inspect
+import os
 import sys
 import threading
 import types
@@ -322,21 +323,38 @@ def forbidden_uses(function: Callable, forbidden: Sequence, rules: Rules | None 
 
 
 class _Watch:
-    """The profile hook of one guarded call: stops and remembers the first forbidden call."""
+    """The profile hook of one guarded call: stops and remembers the first forbidden call.
 
-    def __init__(self, codes: dict, c_functions: list, rules: Rules | None):
-        self.codes, self.c_functions, self.rules = codes, c_functions, rules
+    ``known`` maps code objects to whether they are package code; it is shared by the calls of
+    one guarded function (the answer's own code is in it as False).
+    """
+
+    def __init__(self, codes: dict, c_functions: list, rules: Rules | None, known: dict):
+        self.codes, self.rules, self.known = codes, rules, known
+        self.c_ids = {id(t) for t in c_functions}
+        self.c_functions = {id(t): t for t in c_functions}
         self.active, self.stopped = True, None
-        self._inside: dict = {}
 
     def inside(self, frame) -> bool:
-        """Whether ``frame`` runs package code (code some rule speaks about)."""
-        if frame is None or self.rules is None:
+        """Whether ``frame`` runs package code: code some rule speaks about, from its module's own file.
+
+        Generated code (``exec``, dataclasses' methods: a file name like ``<string>``) counts only
+        when package code called it, so code run with a package module's globals does not pass for
+        the package; nor does the student's function itself, whatever its globals.
+        """
+        if frame is None:
             return False
         code = frame.f_code
-        if code not in self._inside:
-            self._inside[code] = self.rules.verdict(qualified_name(frame)) is not None
-        return self._inside[code]
+        known = self.known.get(code)
+        if known is not None:
+            return known
+        if code.co_filename.startswith("<"):
+            return self.rules.verdict(qualified_name(frame)) is not None and self.inside(frame.f_back)
+        module = sys.modules.get(frame.f_globals.get("__name__"))
+        file = getattr(module, "__file__", None)
+        own_file = file is None or os.path.realpath(file) == os.path.realpath(code.co_filename)
+        self.known[code] = own_file and self.rules.verdict(qualified_name(frame)) is not None
+        return self.known[code]
 
     def stop(self, target):
         if self.stopped is None:
@@ -351,12 +369,12 @@ class _Watch:
             code = frame.f_code
             if code in self.codes:
                 self.stop(self.codes[code])
-            if self.rules is not None and not self.inside(frame.f_back) and self.inside(frame):
+            if self.rules is not None and self.inside(frame) and not self.inside(frame.f_back):
                 name = qualified_name(frame)
                 if self.rules.verdict(name):
                     self.stop(name)
         elif event == "c_call":
-            if any(arg is t for t in self.c_functions):
+            if id(arg) in self.c_ids and self.c_functions[id(arg)] is arg:
                 self.stop(arg)
             if self.rules is not None and not self.inside(frame):
                 name = qualified_name(arg)
@@ -364,7 +382,7 @@ class _Watch:
                     self.stop(name)
 
 
-def guarded(function: Callable, forbidden: Sequence, rules: Rules | None = None) -> Callable:
+def guarded(function: Callable, forbidden: Sequence, rules: Rules | None = None, trusted: bool = False) -> Callable:
     """``function``, made to raise :class:`ForbiddenCall` at its first forbidden call.
 
     While the returned function runs, ``sys.setprofile`` on the calling thread and
@@ -375,6 +393,8 @@ def guarded(function: Callable, forbidden: Sequence, rules: Rules | None = None)
     pass in). The first stop is remembered: if the function returns anyway (it caught the
     :class:`ForbiddenCall`, or a stop happened on another thread), or the hook was switched
     off, the call raises :class:`ForbiddenCall` when it returns. The previous hooks are restored.
+    ``function``'s own code never counts as package code unless it is ``trusted`` (the exercise's
+    reference, which the tests hand in).
     """
     if not forbidden and rules is None:
         return function
@@ -385,10 +405,12 @@ def guarded(function: Callable, forbidden: Sequence, rules: Rules | None = None)
                 codes[inner.__code__] = target
     codes.pop(getattr(function, "__code__", None), None)
     c_functions = [t for t in forbidden if not hasattr(t, "__code__")]
+    own = getattr(inspect.unwrap(function), "__code__", None)
+    known = {} if trusted or own is None else {own: False}
 
     @functools.wraps(function)
     def run_guarded(*args, **kwargs):
-        watch = _Watch(codes, c_functions, rules)
+        watch = _Watch(codes, c_functions, rules, known)
         previous, previous_threads = sys.getprofile(), threading.getprofile()
         threading.setprofile(watch)
         sys.setprofile(watch)
@@ -408,19 +430,35 @@ def guarded(function: Callable, forbidden: Sequence, rules: Rules | None = None)
     return run_guarded
 
 
+_LATER = object()
+"""Marks a name that the checker's module defines after the checker (a helper below it)."""
+
+
 def _snapshot(function: Callable) -> dict:
     """The global names ``function``'s code loads, with their values now (to detect a monkeypatch)."""
     names = set()
     for inner in _codes(function.__code__):
         names.update(inner.co_names)
     scope = function.__globals__
-    return {n: scope[n] for n in names if n in scope}
+    return {n: scope.get(n, _LATER) for n in names if n in scope or not hasattr(builtins, n)}
 
 
 def _replaced(checker: Callable, snapshot: dict) -> list[str]:
+    """The names of the checker's module and of this engine that were replaced since import.
+
+    A name the module defined after the checker cannot be compared with its first value; it
+    counts as replaced when it is now a function from another module (a student's cell).
+    """
     scope = checker.__globals__
+    module = scope["__name__"]
+    changed = [
+        n
+        for n, v in snapshot.items()
+        if (scope.get(n, _LATER) is not v and v is not _LATER)
+        or (v is _LATER and inspect.isfunction(scope.get(n)) and scope[n].__module__ != module)
+    ]
     engine = [f"{__name__}.{n}" for n, v in _ENGINE.items() if globals().get(n) is not v]
-    return [f"{scope['__name__']}.{n}" for n, v in snapshot.items() if scope.get(n) is not v] + engine
+    return [f"{module}.{n}" for n in changed] + engine
 
 
 def exercise(
@@ -494,7 +532,7 @@ def exercise(
                 say(shortcut_message(name, used[0]))
                 return False
             try:
-                return checker(guarded(answer, forbidden, rules), *args, **kwargs)
+                return checker(guarded(answer, forbidden, rules, trusted=package), *args, **kwargs)
             except ForbiddenCall as stopped:
                 say(shortcut_message(name, stopped.target))
                 return False
