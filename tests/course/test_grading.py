@@ -80,6 +80,9 @@ def test_toolkit_agrees_with_skinlab_quaternions():
     p, q = rng.normal(size=(7, 4)), quat.normalize(rng.normal(size=(7, 4)))
     v, axis, angle = rng.normal(size=(7, 3)), rng.normal(size=(7, 3)), rng.normal(size=7)
     np.testing.assert_allclose(_toolkit.multiply(p, q), quat.multiply(p, q), atol=1e-12)
+    np.testing.assert_allclose(_toolkit.multiply_vector_form(p, q), quat.multiply(p, q), atol=1e-12)
+    np.testing.assert_allclose(_toolkit.norm(p), quat.norm(p), atol=1e-15)
+    np.testing.assert_allclose(_toolkit.to_matrix(p), quat.to_matrix(p), atol=1e-12)
     np.testing.assert_allclose(_toolkit.rotate(v, q), quat.rotate(v, q), atol=1e-12)
     np.testing.assert_allclose(_toolkit.conjugate(p), quat.conjugate(p))
     np.testing.assert_allclose(_toolkit.normalize(p), quat.normalize(p), atol=1e-15)
@@ -158,6 +161,7 @@ def test_a_notebook_is_graded_from_its_answer_cells_only(tmp_path):
     ]
     path = _notebook(tmp_path, cells)
     assert "def quaternion_product" in notebook_answers(path)["rotate_vector"]
+    assert notebook_answers(nbformat.read(path, as_version=4)) == notebook_answers(path)
     grades = {g.name: g for g in grade_notebook(path, seed=4)}
     assert grades["quaternion_product"].score == 2 and grades["rotate_vector"].score == 2
     assert grades["rotation_angle"].score == 0 and "no answer cell" in grades["rotation_angle"].reason
