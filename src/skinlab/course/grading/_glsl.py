@@ -16,6 +16,9 @@ import subprocess
 import sys
 from pathlib import Path
 
+CHECK_SECONDS = 60.0
+"""Least wall-clock budget of the GPU check: its process imports skinlab and opens a GL context
+(3-9 s on a loaded machine), which is the grader's time, not the answer's."""
 _COMMENTS = re.compile(r"//[^\n]*|/\*.*?\*/", re.DOTALL)
 _FUNCTION = re.compile(r"\b(vec[234]|float|int|bool|void|mat[234])\s+(\w+)\s*\(([^)]*)\)\s*\{")
 _SCRIPT = """
@@ -62,7 +65,10 @@ def textual_problem(source: str) -> str | None:
 
 
 def check_glsl(exercise, source, seed: int, timeout: float) -> tuple[bool, str]:
-    """Grade the GLSL answer ``source`` of ``exercise``: (passed, one-line reason)."""
+    """Grade the GLSL answer ``source`` of ``exercise``: (passed, one-line reason).
+
+    The GPU check gets ``timeout`` seconds, or :data:`CHECK_SECONDS` if that is more.
+    """
     from skinlab.course.grading._grade import complaint
 
     if not isinstance(source, str):
@@ -71,6 +77,7 @@ def check_glsl(exercise, source, seed: int, timeout: float) -> tuple[bool, str]:
     if problem:
         return False, problem
     given = json.dumps({"name": exercise.name, "source": strip_comments(source), "seed": seed})
+    timeout = max(timeout, CHECK_SECONDS)
     try:
         done = subprocess.run(
             [sys.executable, "-c", _SCRIPT], input=given, capture_output=True, text=True, timeout=timeout, check=False
