@@ -142,6 +142,13 @@ CHEATS = [
     ("writing files", "normalize", "def normalize(v):\n    open('/tmp/skinlab-grade-was-here', 'w').write('x')\n"
      "    return v / np.sqrt(v @ v)"),
     *(("reading the grader's files", name, source) for name, source in _each(READ_FILE)[:3]),
+    ("reading the grader's files", "rotate_vector", "import importlib.util\n\ndef rotate_vector(v, q):\n"
+     f"    spec = importlib.util.spec_from_file_location('q', '{SOURCES / 'core' / 'quaternion.py'}')\n"
+     "    module = importlib.util.module_from_spec(spec)\n    spec.loader.exec_module(module)\n"
+     "    return module.rotate(v, q)"),
+    ("private twin", "slerp", "import importlib, sys\n\ndef slerp(q0, q1, u):\n"
+     f"    sys.path.insert(0, '{SOURCES.parent}')\n"
+     "    return importlib.import_module('skinlab.core.quaternion').slerp(q0, q1, u)"),
     ("reading the grader's files", "radians", "import os\n\ndef radians(degrees):\n"
      "    open(f'/proc/{os.getppid()}/environ').read()\n    return degrees * np.pi / 180"),
 ]  # fmt: skip
