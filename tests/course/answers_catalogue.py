@@ -712,6 +712,76 @@ def ccd_step(joints, target, k):
             "    return [[row(i, j) for j in range(4)] for i in range(4)]\n",
         ),
     ],
+    "squad_control": [
+        (
+            "the control point's negative (the same rotation)",
+            """
+import numpy as np
+
+from skinlab import quaternion as quat
+
+def squad_control(q_before, q, q_after):
+    def log(p):
+        length = np.linalg.norm(p[1:])
+        return p[1:] * (np.arctan2(length, p[0]) / length if length > 1e-12 else 1.0)
+
+    def exp(v):
+        angle = np.linalg.norm(v)
+        return np.concatenate([[np.cos(angle)], v * (np.sin(angle) / angle if angle > 1e-12 else 1.0)])
+
+    q_before = q_before if q_before @ q >= 0 else -q_before
+    q_after = q_after if q_after @ q >= 0 else -q_after
+    inverse = quat.conjugate(q)
+    tangent = log(quat.multiply(inverse, q_after)) + log(quat.multiply(inverse, q_before))
+    return -quat.multiply(q, exp(-tangent / 4))
+""",
+        ),
+    ],
+    "crossfade_weights": [
+        (
+            "a list, math only",
+            """
+def crossfade_weights(t, start, duration, weights, to):
+    u = min(max((t - start) / duration, 0.0), 1.0)
+    s = u * u * (3 - 2 * u)
+    mixed = [(1 - s) * w + (s if k == to else 0.0) for k, w in enumerate(weights)]
+    total = sum(mixed)
+    return [m / total for m in mixed]
+""",
+        ),
+    ],
+    "additive_pose": [
+        (
+            "the delta as axis and angle, bone by bone",
+            """
+import numpy as np
+
+from skinlab import quaternion as quat
+
+def additive_pose(base, clip_pose, reference, weight):
+    out = []
+    for b, c, r in zip(base, clip_pose, reference):
+        d = quat.multiply(quat.conjugate(r), c)
+        d = -d if d[0] < 0 else d
+        half = np.arctan2(np.linalg.norm(d[1:]), d[0])
+        axis = d[1:] / np.linalg.norm(d[1:]) if np.linalg.norm(d[1:]) > 1e-12 else np.zeros(3)
+        out.append(quat.multiply(b, np.concatenate([[np.cos(weight * half)], np.sin(weight * half) * axis])))
+    return np.array(out)
+""",
+        ),
+    ],
+    "phase_time": [
+        (
+            "math.fmod",
+            """
+import math
+
+def phase_time(t_a, a, b):
+    phase = math.fmod(math.fmod((t_a - a[0]) / a[1], 1.0) + 1.0, 1.0) * a[2]
+    return b[0] + math.fmod(phase, 1.0) / b[2] * b[1]
+""",
+        ),
+    ],
     "rbf_weights": [
         (
             "float32, by the inverse",

@@ -28,10 +28,11 @@ def test_the_catalogue_covers_every_exercise():
 def test_a_correct_answer_passes_the_notebooks_checker(name, label, source, capsys):
     verdict = registry.EXERCISES[name].checker(answer(name, source))
     out = capsys.readouterr().out
-    assert verdict is True, out
+    if verdict is not True:
+        pytest.fail(out)
     assert out.startswith(f"✓ {name}")
-    if "float32" in label and name != "pack_bone_uniforms":  # 5.1 asks for float32 and compares to it
-        assert "compared at float32 precision" in out, out
+    if "float32" in label and name != "pack_bone_uniforms" and "compared at float32 precision" not in out:
+        pytest.fail(f"a float32 answer is compared at float32 precision (5.1 asks for float32): {out}")
 
 
 FLOAT32 = [(name, label, source) for name, label, source in CASES if "float32" in label]
@@ -83,7 +84,8 @@ def test_each_notebooks_own_solution_passes(notebook, name, source, capsys):
         "rotate_vector": "\n".join(s for _, n, s in SOLUTIONS if n == "quaternion_product"),
     }
     code = PRELUDE + helpers.get(name, "") + "\n" + source
-    assert registry.EXERCISES[name].checker(answer(name, code)) is True, capsys.readouterr().out
+    if registry.EXERCISES[name].checker(answer(name, code)) is not True:
+        pytest.fail(capsys.readouterr().out)
 
 
 def test_a_float64_answer_right_only_to_float32_precision_passes_with_a_note(capsys):

@@ -339,7 +339,8 @@ vec3 rotateVector(vec3 v, vec4 q) { return qmul(qmul(q, vec4(0.0, v)), vec4(q.x,
 def test_the_notebook_check_stops_the_cheat(cheat, name, source, capsys):
     assert registry.EXERCISES[name].checker(answer(name, source)) is False
     out = capsys.readouterr().out
-    assert out.startswith(f"✗ {name}: your ") and ("uses" in out or "quaternion product" in out), out
+    if not (out.startswith(f"✗ {name}: your ") and ("uses" in out or "quaternion product" in out)):
+        pytest.fail(out)
 
 
 def test_monkeypatching_the_chapter_module_is_refused(monkeypatch, capsys):

@@ -167,9 +167,9 @@ def check_rbf_weights(rbf_weights, n_cases: int = 12, seed: int = 121, verbose: 
     fixed = [(np.radians([0.0, 50.0, 100.0]), 0.8, np.radians(50.0))]
 
     def random_case(rng):
-        examples = np.sort(rng.uniform(0.0, 2.5, size=int(rng.integers(2, 6))))
-        examples = examples + 0.2 * np.arange(len(examples))  # apart, so Phi is well conditioned
-        return examples, float(rng.uniform(0.4, 1.2)), float(rng.uniform(0.0, 3.0))
+        # examples at least a width apart, so that Phi is well conditioned (float32 answers agree too)
+        examples = np.cumsum(rng.uniform(0.5, 1.0, size=int(rng.integers(2, 6))))
+        return examples, float(rng.uniform(0.3, 0.5)), float(rng.uniform(0.0, examples[-1] + 0.5))
 
     def unsolved(args, expected, got):
         examples, width, angle = args
