@@ -12,6 +12,8 @@ vertex position and normal are then re-expressed in the frame of each of its bon
 from __future__ import annotations
 
 import functools
+import math
+import numbers
 from dataclasses import dataclass
 
 import numpy as np
@@ -21,6 +23,7 @@ from skinlab.core import quaternion as quat
 from skinlab.core.mesh import Mesh
 from skinlab.core.skeleton import Pose, Skeleton
 from skinlab.core.validation import (
+    as_float_array,
     check_choice,
     check_instance,
     check_int,
@@ -47,6 +50,7 @@ __all__ = [
     "strongest_weights",
     "MAX_BONES_PER_VERTEX",
     "WEIGHT_BLOCK_ROWS",
+    "WEIGHT_SUM_TOLERANCE",
     "BIND_METHODS",
 ]
 
@@ -69,6 +73,13 @@ class Binding:
     False``; writing raises ``ValueError``), so quantities derived from them, such as
     :attr:`weight_blocks`, are computed once and never go stale. Bind again for other weights.
 
+    Checked on construction: ``mesh`` a :class:`Mesh` and ``bind_pose`` a :class:`Pose`,
+    ``bone_indices`` integers of shape (n, k) for the mesh's n vertices, each in
+    ``0 .. n_bones - 1``, ``weights`` of the same shape, finite, non-negative, each row summing
+    to 1 within :data:`WEIGHT_SUM_TOLERANCE` (not renormalized: divide by the row sums first),
+    ``bones_per_vertex`` equal to k, ``exponent`` positive or NaN (a method without one). A
+    wrong type raises ``TypeError``, a wrong value ``ValueError`` naming the attribute.
+
     Attributes
     ----------
     mesh : Mesh
@@ -82,7 +93,8 @@ class Binding:
     bones_per_vertex : int
         ``k``: the requested count, capped at the number of bones.
     exponent : float
-        The falloff exponent used (by ``"distance"`` and ``"geodesic"``; ``"heat"`` has none).
+        The falloff exponent used (by ``"distance"`` and ``"geodesic"``; ``"heat"`` has none); NaN
+        for weights that were not computed (a binding loaded from a file).
     method : str
         The key of the :data:`skinlab.core.weights.WEIGHT_METHODS` entry that computed the weights.
     """
@@ -96,11 +108,27 @@ class Binding:
     method: str = "distance"
 
     def __post_init__(self):
-        for name, dtype in (
-            ("bone_indices", np.int32),
-            ("weights", np.float64),
-        ):
-            object.__setattr__(self, name, frozen_copy(getattr(self, name), dtype))
+        check_instance(self.mesh, "mesh", Mesh)
+        check_instance(self.bind_pose, "bind_pose", Pose, hint="from Skeleton.forward_kinematics()")
+        n, b = self.mesh.n_vertices, self.bind_pose.n_bones
+        indices, weights = _binding_arrays(self.bone_indices, self.weights, n, b)
+        object.__setattr__(self, "bone_indices", indices)
+        object.__setattr__(self, "weights", weights)
+        k = check_int(self.bones_per_vertex, "bones_per_vertex", 1, MAX_BONES_PER_VERTEX)
+        if k != indices.shape[1]:
+            raise ValueError(f"bones_per_vertex: {k}, but bone_indices has {indices.shape[1]} per vertex")
+        object.__setattr__(self, "bones_per_vertex", k)
+        exponent = self.exponent
+        if not (isinstance(exponent, numbers.Real) and math.isnan(exponent)):  # NaN: the method has none
+            exponent = check_real(exponent, "exponent", positive=True)
+        object.__setattr__(self, "exponent", float(exponent))
+        check_instance(self.method, "method", str)
+
+    def __repr__(self) -> str:
+        return (
+            f"Binding({self.n_vertices} vertices, {self.n_bones} bones, {self.bones_per_vertex} per vertex, "
+            f"method {self.method!r})"
+        )
 
     @functools.cached_property
     def local_positions(self) -> np.ndarray:
@@ -218,6 +246,39 @@ class Binding:
             np.concatenate([self.local_positions, np.zeros((n, extra, 3))], axis=1),
             np.concatenate([self.local_normals, np.tile([0.0, 1.0, 0.0], (n, extra, 1))], axis=1),
         )
+
+
+WEIGHT_SUM_TOLERANCE = 1e-6
+"""How far from 1 a :class:`Binding`'s weights may sum at a vertex."""
+
+
+def _binding_arrays(bone_indices, weights, n_vertices: int, n_bones: int) -> tuple[np.ndarray, np.ndarray]:
+    """A binding's ``bone_indices`` (int32) and ``weights`` (float64) as read-only copies of shape
+    (n, k), checked: integers in ``0..n_bones - 1``, finite non-negative weights summing to 1."""
+    indices = np.asarray(bone_indices)
+    if indices.dtype == bool or not np.issubdtype(indices.dtype, np.integer):
+        raise TypeError(f"bone_indices: expected an array of integers, got dtype {indices.dtype}")
+    weights = as_float_array(weights, "weights")
+    if indices.ndim != 2 or not 1 <= indices.shape[1] <= MAX_BONES_PER_VERTEX or len(indices) != n_vertices:
+        raise ValueError(
+            f"bone_indices: expected shape ({n_vertices}, k) with k in 1..{MAX_BONES_PER_VERTEX} (one row per "
+            f"vertex), got {indices.shape}"
+        )
+    if weights.shape != indices.shape:
+        raise ValueError(f"weights: expected shape {indices.shape} (like bone_indices), got {weights.shape}")
+    outside = (indices < 0) | (indices >= n_bones)
+    if np.any(outside):
+        v, i = (int(x) for x in np.argwhere(outside)[0])
+        raise ValueError(f"bone_indices: vertex {v} names bone {int(indices[v, i])}, outside 0..{n_bones - 1}")
+    if np.any(weights < 0.0):
+        v, i = (int(x) for x in np.argwhere(weights < 0.0)[0])
+        raise ValueError(f"weights: vertex {v}'s weight {weights[v, i]:.6g} is negative")
+    sums = weights.sum(axis=1)
+    off = np.abs(sums - 1.0) > WEIGHT_SUM_TOLERANCE
+    if np.any(off):
+        v = int(np.argmax(off))
+        raise ValueError(f"weights: vertex {v}'s weights sum to {sums[v]:.6g}, not 1 (divide each row by its sum)")
+    return frozen_copy(indices, np.int32), frozen_copy(weights, np.float64)
 
 
 def check_pose_matches(bind_pose, pose) -> None:

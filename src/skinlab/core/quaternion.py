@@ -5,10 +5,12 @@ A quaternion ``q = s + x i + y j + z k`` is stored as a float64 array ``(..., 4)
 (``ij = k``). Every function broadcasts over leading axes. Functions that interpret a quaternion
 as a rotation (:func:`rotate`, :func:`to_matrix`, :func:`to_axis_angle`, :func:`slerp`,
 :func:`nlerp`) normalize their input first, so a slightly drifted quaternion still rotates without
-scaling; zero, NaN or infinite quaternions raise :class:`ValueError`.
+scaling (any finite size, :func:`normalize`); zero, NaN or infinite quaternions raise
+:class:`ValueError`.
 
 three.js and pythreejs store ``(x, y, z, w)``: convert with :func:`to_xyzw` / :func:`from_xyzw`
-at that edge only. See ``docs/conventions.md``.
+at that edge only; scipy's ``Rotation`` is scalar last too: :func:`to_scipy` / :func:`from_scipy`.
+See ``docs/conventions.md``.
 
 The module reads in the course's order: the Hamilton product, the conjugate and the norm, the
 rotation ``q v q*``, axis and angle, the rotation matrix, interpolation (nlerp, slerp), then
@@ -40,6 +42,8 @@ __all__ = [
     "nlerp",
     "to_xyzw",
     "from_xyzw",
+    "to_scipy",
+    "from_scipy",
     "from_euler",
     "to_euler",
     "from_euler_angles",
@@ -47,6 +51,9 @@ __all__ = [
 ]
 
 _ZERO_NORM = 1e-12
+_SAFE_NORM = (1e-150, 1e150)
+"""Norms between these are computed exactly enough without scaling (their squares neither
+overflow nor become subnormal); :func:`normalize` scales others by their largest component first."""
 
 
 def _as_quaternion(q, name: str = "q") -> np.ndarray:
@@ -147,6 +154,12 @@ def norm(q) -> np.ndarray:
 def normalize(q, name: str = "q") -> np.ndarray:
     """Scale ``q`` to unit length.
 
+    Safe for any finite, non-zero input: a quaternion whose norm is above 1e150 or below 1e-150
+    is first divided by its largest absolute component, so neither the squares of huge
+    components (above about 1e154) overflow nor those of tiny ones (down to subnormals)
+    underflow; others are divided by their norm directly (unit input is returned unchanged, to
+    rounding of the norm).
+
     Parameters
     ----------
     q : array_like, shape (..., 4)
@@ -156,17 +169,23 @@ def normalize(q, name: str = "q") -> np.ndarray:
     Returns
     -------
     numpy.ndarray, shape (..., 4)
-        ``q / |q|``.
+        ``q / |q|``, of norm 1 to rounding.
 
     Raises
     ------
     ValueError
-        If any quaternion is zero (norm below 1e-12), NaN or infinite.
+        If any quaternion is zero (every component 0), or has a NaN or infinite component.
     """
     q = _as_quaternion(q, name)
-    n = np.linalg.norm(q, axis=-1, keepdims=True)
-    if np.any(n < _ZERO_NORM):
-        raise ValueError(f"{name}: zero quaternion has no rotation (norm {float(np.min(n)):.3g})")
+    with np.errstate(over="ignore", under="ignore"):
+        n = np.linalg.norm(q, axis=-1, keepdims=True)
+    plain = (n > _SAFE_NORM[0]) & (n < _SAFE_NORM[1])
+    if not np.all(plain):  # scaled first where the squares overflow or lose their digits
+        scale = np.max(np.abs(q), axis=-1, keepdims=True)
+        if np.any(scale == 0.0):
+            raise ValueError(f"{name}: zero quaternion has no rotation (norm 0)")
+        q = np.where(plain, q, q / scale)
+        n = np.linalg.norm(q, axis=-1, keepdims=True)
     return q / n
 
 
@@ -400,6 +419,51 @@ def from_xyzw(q) -> np.ndarray:
     numpy.ndarray, shape (..., 4)
     """
     return np.roll(_as_quaternion(q), 1, axis=-1)
+
+
+def to_scipy(q):
+    """The rotations of w-first quaternions as a :class:`scipy.spatial.transform.Rotation`.
+
+    scipy stores quaternions scalar last, ``(x, y, z, w)``; the order is converted here, and
+    scipy gets a fresh writeable array (scipy 1.17 refuses read-only ones, scipy#24751).
+
+    Parameters
+    ----------
+    q : array_like, shape (4,) or (n, 4)
+        Rotations ``(s, x, y, z)``, normalized first (:func:`normalize`).
+
+    Returns
+    -------
+    scipy.spatial.transform.Rotation
+        One rotation for ``q`` of shape (4,), a stack of ``n`` for (n, 4).
+    """
+    from scipy.spatial.transform import Rotation
+
+    q = normalize(q)
+    if q.ndim > 2:
+        raise ValueError(f"q: expected shape (4,) or (n, 4), got {q.shape}")
+    return Rotation.from_quat(np.array(np.roll(q, -1, axis=-1), copy=True))
+
+
+def from_scipy(rotation) -> np.ndarray:
+    """The w-first unit quaternions of a :class:`scipy.spatial.transform.Rotation`.
+
+    Parameters
+    ----------
+    rotation : scipy.spatial.transform.Rotation
+        One rotation or a stack.
+
+    Returns
+    -------
+    numpy.ndarray, shape (4,) or (n, 4)
+        ``(s, x, y, z)`` with ``s >= 0`` (scipy's canonical sign of each rotation).
+    """
+    from scipy.spatial.transform import Rotation
+
+    if not isinstance(rotation, Rotation):
+        raise TypeError(f"rotation: expected a scipy.spatial.transform.Rotation, got {type(rotation).__name__}")
+    q = np.roll(np.array(rotation.as_quat(), dtype=np.float64), 1, axis=-1)
+    return np.where(q[..., :1] < 0.0, -q, q)
 
 
 def from_euler(yaw, pitch, roll) -> np.ndarray:

@@ -13,9 +13,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from skinlab.core.animation import SkeletonAnimation
 from skinlab.core.binding import Binding
 from skinlab.core.mesh import Mesh
 from skinlab.core.skeleton import Skeleton
+from skinlab.core.validation import as_float_array, check_instance
 
 __all__ = ["Rig"]
 
@@ -49,6 +51,11 @@ class Rig:
 
     Notes
     -----
+    Checked on construction: each part of its type or ``None``, the animations a dict of names
+    to :class:`SkeletonAnimation`, the binding of the rig's mesh (as many vertices) and
+    skeleton (the same bone names), the inverse bind matrices finite, one per bone;
+    ``TypeError`` or ``ValueError`` names the part.
+
     For one release a rig without a mesh and with one animation (what :func:`skinlab.load_bvh`
     returns) also unpacks as the ``(skeleton, animation)`` pair ``load_bvh`` used to return, with
     a ``DeprecationWarning``; use :attr:`skeleton` and :attr:`animation` instead.
@@ -60,6 +67,13 @@ class Rig:
     animations: dict = field(default_factory=dict)
     inverse_bind_matrices: np.ndarray | None = None
     joint_nodes: tuple = ()
+
+    def __post_init__(self):
+        _check_parts(self)
+        object.__setattr__(self, "joint_nodes", tuple(self.joint_nodes))
+
+    def __repr__(self) -> str:
+        return f"Rig({', '.join(_part_summary(self, part) for part in self.parts) or 'empty'})"
 
     @property
     def parts(self) -> tuple:
@@ -94,3 +108,40 @@ class Rig:
             stacklevel=2,
         )
         return iter((self.skeleton, self.animation))
+
+
+def _check_parts(rig: Rig) -> None:
+    """Refuse a rig whose parts have the wrong types or do not fit together (the class's Notes)."""
+    for part, kind in (("mesh", Mesh), ("skeleton", Skeleton), ("binding", Binding)):
+        if getattr(rig, part) is not None:
+            check_instance(getattr(rig, part), part, kind)
+    check_instance(rig.animations, "animations", dict)
+    for name, animation in rig.animations.items():
+        check_instance(name, "animations' names", str)
+        check_instance(animation, f"animations[{name!r}]", SkeletonAnimation)
+    binding = rig.binding
+    if binding is not None and rig.mesh is not None and binding.n_vertices != rig.mesh.n_vertices:
+        raise ValueError(f"binding: binds {binding.n_vertices} vertices, the mesh has {rig.mesh.n_vertices}")
+    if binding is not None and rig.skeleton is not None and binding.names != rig.skeleton.names:
+        raise ValueError(
+            f"binding: its bones {list(binding.names)[:4]}... ({binding.n_bones}) differ from the skeleton's "
+            f"{list(rig.skeleton.names)[:4]}... ({rig.skeleton.n_bones})"
+        )
+    if rig.inverse_bind_matrices is not None:
+        matrices = as_float_array(rig.inverse_bind_matrices, "inverse_bind_matrices", ndim=3)
+        n = rig.skeleton.n_bones if rig.skeleton is not None else len(matrices)
+        if matrices.shape != (n, 4, 4):
+            raise ValueError(f"inverse_bind_matrices: expected shape ({n}, 4, 4) (one per bone), got {matrices.shape}")
+
+
+def _part_summary(rig: Rig, part: str) -> str:
+    """One part of a rig in a few words, for its repr."""
+    if part == "mesh":
+        return f"mesh of {rig.mesh.n_vertices} vertices"
+    if part == "skeleton":
+        return f"skeleton of {rig.skeleton.n_bones} bones"
+    if part == "binding":
+        return f"binding ({rig.binding.method})"
+    return f"animations {', '.join(repr(name) for name in list(rig.animations)[:4])}" + (
+        ", ..." if len(rig.animations) > 4 else ""
+    )

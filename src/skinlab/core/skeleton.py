@@ -76,8 +76,6 @@ BONE_DIRECTION = np.array([0.0, 1.0, 0.0])
 """A bone's rest direction in its own frame, ``(0, 1, 0)`` ("up")."""
 
 _IDENTITY = np.array([1.0, 0.0, 0.0, 0.0])
-_ZERO_NORM = 1e-12
-"""Below this norm a quaternion is zero (no rotation), as in :func:`quaternion.normalize`."""
 SKELETON_FORMAT = "skinlab-skeleton"
 SKELETON_VERSION = 3
 """The newest skeleton file version (:mod:`skinlab.formats.skinlab_json`): written when a bone
@@ -220,6 +218,11 @@ class Pose:
     writing into them raises ``ValueError``. For another pose, pose the skeleton and call
     :meth:`Skeleton.forward_kinematics` again, or build a new ``Pose``.
 
+    A ``Pose`` built by hand is checked: distinct string names, each parent ``-1`` or an
+    earlier bone, arrays of the shapes below with finite numbers, orientations of unit norm
+    (within 1e-6); a wrong type raises ``TypeError``, a wrong value ``ValueError`` naming the
+    attribute. Forward kinematics builds its poses without these checks.
+
     Attributes
     ----------
     names : tuple of str, length n
@@ -291,19 +294,23 @@ class Pose:
         return pose
 
     def __post_init__(self):
-        object.__setattr__(self, "names", tuple(self.names))
-        object.__setattr__(self, "parents", tuple(self.parents))
-        for name in ("heads", "tails", "orientations"):
-            object.__setattr__(self, name, frozen_copy(getattr(self, name), np.float64))
+        names, parents = _pose_bones(self.names, self.parents)
+        object.__setattr__(self, "names", names)
+        object.__setattr__(self, "parents", parents)
+        n = len(names)
+        for name, tail in (("heads", (3,)), ("tails", (3,)), ("orientations", (4,))):
+            object.__setattr__(self, name, _pose_array(getattr(self, name), name, n, tail))
         if self.joint_orientations is None:
             object.__setattr__(self, "joint_orientations", self.orientations)
         else:
-            object.__setattr__(self, "joint_orientations", frozen_copy(self.joint_orientations, np.float64))
+            joints = _pose_array(self.joint_orientations, "joint_orientations", n, (4,))
+            object.__setattr__(self, "joint_orientations", joints)
         if self.linear is not None:
-            linear = frozen_copy(self.linear, np.float64)
-            if linear.shape != (len(self.names), 3, 3):
-                raise ValueError(f"linear: expected shape ({len(self.names)}, 3, 3), got {linear.shape}")
-            object.__setattr__(self, "linear", linear)
+            object.__setattr__(self, "linear", _pose_array(self.linear, "linear", n, (3, 3)))
+
+    def __repr__(self) -> str:
+        shown = ", ".join(self.names[:6]) + (", ..." if self.n_bones > 6 else "")
+        return f"Pose({self.n_bones} bones: {shown}{'' if self.rigid else '; with linear parts'})"
 
     @property
     def rigid(self) -> bool:
@@ -326,6 +333,46 @@ class Pose:
             return self.names.index(name)
         except ValueError:
             raise KeyError(f"name: no bone called {name!r}; bones are {list(self.names)}") from None
+
+
+def _pose_bones(names, parents) -> tuple[tuple, tuple]:
+    """A pose's ``names`` (distinct strings) and ``parents`` (-1 for a root, else an earlier
+    bone's index: topological order), as tuples."""
+    names, parents = tuple(names), tuple(parents)
+    for i, name in enumerate(names):
+        if not isinstance(name, str):
+            raise TypeError(f"names: bone {i}'s name is a {type(name).__name__}, not a str")
+    if len(set(names)) != len(names):
+        raise ValueError(f"names: bone names repeat ({sorted(n for n in set(names) if names.count(n) > 1)[:5]})")
+    if len(parents) != len(names):
+        raise ValueError(f"parents: expected {len(names)} parents (one per bone), got {len(parents)}")
+    for i, parent in enumerate(parents):
+        if isinstance(parent, bool) or not isinstance(parent, (int, np.integer)):
+            raise TypeError(f"parents: bone {i}'s parent is a {type(parent).__name__}, not an int")
+        if not -1 <= parent < i:
+            raise ValueError(f"parents: bone {i}'s parent {parent} is not -1 or an earlier bone (0..{i - 1})")
+    return names, tuple(int(p) for p in parents)
+
+
+_UNIT_TOLERANCE = 1e-6
+"""How far from 1 the norm of a :class:`Pose`'s orientation may be."""
+
+
+def _pose_array(value, name: str, n: int, tail: tuple) -> np.ndarray:
+    """One of a pose's arrays as a read-only float64 copy of shape ``(n, *tail)``, finite, and for
+    orientations (``tail == (4,)``) of unit norm."""
+    array = as_float_array(value, name)
+    if array.shape != (n, *tail):
+        raise ValueError(f"{name}: expected shape {(n, *tail)}, got {array.shape}")
+    if tail == (4,) and n:
+        error = np.abs(np.linalg.norm(array, axis=1) - 1.0)
+        if not np.all(error <= _UNIT_TOLERANCE):
+            bone = int(np.argmax(~(error <= _UNIT_TOLERANCE)))
+            raise ValueError(
+                f"{name}: bone {bone}'s quaternion has norm {np.linalg.norm(array[bone]):.6g}, not 1 "
+                "(normalize it: skinlab.quaternion.normalize)"
+            )
+    return frozen_copy(array)
 
 
 class Skeleton:
@@ -551,9 +598,10 @@ class Skeleton:
         if rotation is None:
             return quat.identity()
         q = as_float_array(rotation, name, last_dim=4, ndim=1)
-        norm = math.sqrt(q @ q)
-        if norm < _ZERO_NORM:
-            raise ValueError(f"{name}: zero quaternion has no rotation (norm {norm:.3g})")
+        with np.errstate(over="ignore", under="ignore"):
+            norm = math.sqrt(q @ q)
+        if not 1e-150 < norm < 1e150:  # scaled first, as quaternion.normalize does
+            return quat.normalize(q, name)
         return q / norm
 
     def add_bone(

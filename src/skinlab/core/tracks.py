@@ -24,8 +24,10 @@ last. Between keys ``k`` and ``k + 1``, at the fraction ``u = (t - t_k) / (t_{k+
       p(u) = (2u^3 - 3u^2 + 1) v_k + (u^3 - 2u^2 + u) dt b_k
              + (-2u^3 + 3u^2) v_{k+1} + (u^3 - u^2) dt a_{k+1},      dt = t_{k+1} - t_k
 
-  normalized afterwards for rotations (the specification's rule). Quaternion tangents are
-  w-first like the values.
+  normalized afterwards for rotations (the specification's rule). Where a rotation spline
+  passes through zero (keys ``q`` and ``-q`` with zero tangents) or overflows, it has no
+  direction: there the segment gives the two keys' ``"nlerp"`` (:data:`SPLINE_ZERO`), so sampling
+  never returns NaN. Quaternion tangents are w-first like the values.
 * ``None``: the track follows the interpolation of the animation that holds it.
 """
 
@@ -36,7 +38,7 @@ import numpy as np
 from skinlab.core import quaternion as quat
 from skinlab.core.validation import as_float_array, check_choice
 
-__all__ = ["Track", "TRACK_INTERPOLATIONS", "TIME_TOLERANCE", "check_key_times"]
+__all__ = ["Track", "TRACK_INTERPOLATIONS", "TIME_TOLERANCE", "SPLINE_ZERO", "check_key_times"]
 
 TRACK_INTERPOLATIONS = ("slerp", "nlerp", "linear", "step", "cubic")
 """Interpolations a :class:`Track` may carry (``None``: its animation's)."""
@@ -45,6 +47,10 @@ TIME_TOLERANCE = 1e-9
 """Key times closer than this (seconds) are the same key."""
 
 _ZERO_NORM = 1e-12
+
+SPLINE_ZERO = 1e-9
+"""Where a cubic rotation spline's value is smaller than this times its keys' largest component
+it is rounding, not a direction: sampling gives the keys' nlerp there (never NaN)."""
 
 
 def check_key_times(times: np.ndarray) -> None:
@@ -128,13 +134,13 @@ class Track:
                 f"(one per key), got {values.shape}"
             )
         if values.shape[1] == 4:
-            norms = np.linalg.norm(values, axis=1)
-            if np.any(norms < _ZERO_NORM):
-                raise ValueError(f"values: the quaternion of key {int(np.argmax(norms < _ZERO_NORM))} is zero")
+            zero = ~np.any(values != 0.0, axis=1)
+            if np.any(zero):
+                raise ValueError(f"values: the quaternion of key {int(np.argmax(zero))} is zero")
         if interpolation is not None:
             interpolation = check_choice(interpolation, "interpolation", TRACK_INTERPOLATIONS)
         if values.shape[1] == 4 and interpolation != "cubic":
-            values = values / norms[:, None]
+            values = quat.normalize(values, "values")
         tangents = []
         for name, given in (("in_tangents", in_tangents), ("out_tangents", out_tangents)):
             if interpolation != "cubic":
@@ -172,7 +178,7 @@ class Track:
         track sampled without its spline."""
         if method == "cubic" or self._interpolation != "cubic" or self._values.shape[1] == 3:
             return self._values
-        return self._values / np.linalg.norm(self._values, axis=1, keepdims=True)
+        return quat.normalize(self._values, "values")
 
     @property
     def in_tangents(self):
@@ -274,8 +280,11 @@ def blend(v0, v1, u, method: str, b0=None, a1=None, dt=None) -> np.ndarray:
     if method == "cubic":
         u, dt = u[:, None, None], dt[:, None, None]
         u2, u3 = u * u, u * u * u
-        out = (2 * u3 - 3 * u2 + 1) * v0 + (u3 - 2 * u2 + u) * dt * b0 + (-2 * u3 + 3 * u2) * v1 + (u3 - u2) * dt * a1
-        return out / np.linalg.norm(out, axis=-1, keepdims=True) if rotation else out
+        with np.errstate(over="ignore", invalid="ignore"):
+            out = (
+                (2 * u3 - 3 * u2 + 1) * v0 + (u3 - 2 * u2 + u) * dt * b0 + (-2 * u3 + 3 * u2) * v1 + (u3 - u2) * dt * a1
+            )
+        return _spline_rotation(out, v0, v1, u[:, 0, 0]) if rotation else out
     if not rotation:
         return v0 + u[:, None, None] * (v1 - v0)
     fraction = np.broadcast_to(u[:, None], v0.shape[:-1])
@@ -286,6 +295,22 @@ def blend(v0, v1, u, method: str, b0=None, a1=None, dt=None) -> np.ndarray:
     mixed = (1.0 - fraction[..., None]) * v0 + fraction[..., None] * v1
     length = np.linalg.norm(mixed, axis=-1, keepdims=True)
     return np.where(length > _ZERO_NORM, mixed / np.where(length > _ZERO_NORM, length, 1.0), v0)
+
+
+def _spline_rotation(out, v0, v1, u) -> np.ndarray:
+    """A cubic rotation spline's points ``out`` normalized; where the spline passes through zero
+    (keys ``q`` and ``-q`` with zero tangents), comes within rounding of it (below
+    :data:`SPLINE_ZERO` of its keys' size) or overflows, the keys' :func:`~skinlab.core.quaternion.nlerp`
+    (which takes the nearer sign of the second key) instead of a NaN."""
+    scale = np.max(np.abs(out), axis=-1, keepdims=True)
+    size = np.maximum(np.max(np.abs(v0), axis=-1, keepdims=True), np.max(np.abs(v1), axis=-1, keepdims=True))
+    good = np.isfinite(scale) & (scale > SPLINE_ZERO * size)
+    unit = np.where(good, out, 1.0) / np.where(good, scale, 1.0)
+    unit = unit / np.linalg.norm(unit, axis=-1, keepdims=True)
+    if np.all(good):
+        return unit
+    fraction = np.broadcast_to(u[:, None], v0.shape[:-1])
+    return np.where(good, unit, quat.nlerp(v0, v1, fraction))
 
 
 def evaluate(times, values, in_tangents, out_tangents, method: str, t) -> np.ndarray:
@@ -309,7 +334,7 @@ def evaluate(times, values, in_tangents, out_tangents, method: str, t) -> np.nda
     if len(times) == 1:
         value = values[0]
         if method == "cubic" and value.shape[-1] == 4:  # a spline's rotation values are normalized after
-            value = value / np.linalg.norm(value, axis=-1, keepdims=True)
+            value = quat.normalize(value, "values")
         return np.broadcast_to(value, (len(t),) + values.shape[1:]).copy()
     k0 = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2)
     k1 = k0 + 1
