@@ -28,6 +28,42 @@ def _finite(value, name: str) -> float:
     return number
 
 
+def _positive(value, name: str) -> float:
+    number = _finite(value, name)
+    if number <= 0:
+        raise ValueError(f"{name}: must be > 0, got {number}")
+    return number
+
+
+def _optional_positive(value, name: str) -> float | None:
+    return None if value is None else _positive(value, name)
+
+
+def _fov(value, name: str) -> float:
+    number = _finite(value, name)
+    if not 0 < number < 180:
+        raise ValueError(f"{name}: must be between 0 and 180 degrees, got {number}")
+    return number
+
+
+def _target(value, name: str) -> np.ndarray:
+    target = as_float_array(value, name, last_dim=3, ndim=1).copy()
+    target.flags.writeable = False
+    return target
+
+
+_CHECKS = {
+    "azimuth": _finite,
+    "elevation": _finite,
+    "distance": _positive,
+    "target": _target,
+    "fov": _fov,
+    "near": _optional_positive,
+    "far": _optional_positive,
+}
+"""Each field's check, run whenever it is set (on construction and on every later assignment)."""
+
+
 @dataclass
 class Camera:
     """A perspective camera orbiting a target point.
@@ -48,6 +84,10 @@ class Camera:
         Clipping distances; None derives them from ``distance`` (``distance / 50`` and
         ``distance * 20``).
 
+    Every field is checked whenever it is set, on construction and on any later assignment
+    (``camera.distance = float("nan")`` raises ``ValueError`` and leaves the camera as it
+    was); ``target`` is a read-only copy, so it changes only by assignment.
+
     Examples
     --------
     >>> cam = Camera(azimuth=0, elevation=0, distance=2)
@@ -63,25 +103,16 @@ class Camera:
     near: float | None = None
     far: float | None = None
 
-    def __post_init__(self):
-        self.azimuth = _finite(self.azimuth, "azimuth")
-        self.elevation = _finite(self.elevation, "elevation")
-        self.distance = _finite(self.distance, "distance")
-        if self.distance <= 0:
-            raise ValueError(f"distance: must be > 0, got {self.distance}")
-        self.fov = _finite(self.fov, "fov")
-        if not 0 < self.fov < 180:
-            raise ValueError(f"fov: must be between 0 and 180 degrees, got {self.fov}")
-        self.target = as_float_array(self.target, "target", last_dim=3, ndim=1).copy()
-        for name in ("near", "far"):
-            value = getattr(self, name)
-            if value is not None:
-                value = _finite(value, name)
-                if value <= 0:
-                    raise ValueError(f"{name}: must be > 0, got {value}")
-                setattr(self, name, value)
-        if self.near is not None and self.far is not None and self.far <= self.near:
-            raise ValueError(f"far: must be larger than near ({self.near}), got {self.far}")
+    def __setattr__(self, name: str, value) -> None:
+        check = _CHECKS.get(name)
+        if check is not None:
+            value = check(value, name)
+            if name in ("near", "far"):
+                near = value if name == "near" else self.__dict__.get("near")
+                far = value if name == "far" else self.__dict__.get("far")
+                if near is not None and far is not None and far <= near:
+                    raise ValueError(f"{name}: far must be larger than near, got near {near} and far {far}")
+        object.__setattr__(self, name, value)
 
     # ------------------------------------------------------------------ geometry
     @property
