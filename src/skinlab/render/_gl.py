@@ -8,6 +8,8 @@ on other (subshell) threads, so everything here runs on one :class:`GLThread` pe
 
 from __future__ import annotations
 
+import ctypes
+import functools
 import queue
 import threading
 import weakref
@@ -34,6 +36,7 @@ __all__ = [
     "GLThread",
     "Surface",
     "overlay_vertex_array",
+    "unbind_context",
 ]
 
 COLOR_INFLUENCE, COLOR_WEIGHT, COLOR_UNIFORM = 0, 1, 2
@@ -47,14 +50,24 @@ _INSTANCE_BYTES = 4 * INSTANCE_FLOATS * 64  # initial instance buffer per unit m
 class GLThread:
     """One thread that runs submitted callables in order (it owns the OpenGL context).
 
+    A call is queued, and the thread told to stop, under one lock: once :meth:`stop` has
+    queued its last call and the end of the queue, no call can follow them, so every call
+    queued before runs (none waits forever) and every later one raises ``RuntimeError`` with
+    ``closed_message`` (none runs on a released context).
+
     Parameters
     ----------
     name : str
         The thread's name.
+    closed_message : str
+        The ``RuntimeError`` of a call after :meth:`stop`.
     """
 
-    def __init__(self, name: str):
+    def __init__(self, name: str, closed_message: str = "skinlab's OpenGL thread has stopped"):
         self._queue: queue.SimpleQueue = queue.SimpleQueue()
+        self._lock = threading.Lock()
+        self._stopping = False
+        self._closed_message = closed_message
         self._thread = threading.Thread(target=self._loop, name=name, daemon=True)
         self._thread.start()
 
@@ -86,17 +99,62 @@ class GLThread:
         """
         if threading.get_ident() == self._thread.ident:
             return fn(*args)
-        if not self._thread.is_alive():
-            raise RuntimeError("skinlab's OpenGL thread has stopped")
         future: Future = Future()
-        self._queue.put((future, fn, args))
+        with self._lock:
+            if self._stopping or not self._thread.is_alive():
+                raise RuntimeError(self._closed_message)
+            self._queue.put((future, fn, args))
         return future.result()
 
-    def stop(self) -> None:
-        """Let the thread finish after the calls already queued (waits up to 10 s for it)."""
-        self._queue.put(None)
+    def stop(self, last=None) -> None:
+        """Run the calls already queued, then ``last()`` if given, and end the thread.
+
+        Waits for the thread (up to 10 s) unless called on it, and raises what ``last`` raised.
+        Every later :meth:`call` raises ``RuntimeError``; a second ``stop`` only waits (its
+        ``last`` is not run).
+        """
+        final: Future | None = None
+        with self._lock:
+            if not self._stopping:
+                self._stopping = True
+                if last is not None:
+                    final = Future()
+                    self._queue.put((final, last, ()))
+                self._queue.put(None)
         if threading.get_ident() != self._thread.ident:
             self._thread.join(timeout=10)
+            if final is not None and final.done():
+                final.result()
+
+
+@functools.cache
+def _egl():
+    """libEGL through ctypes, or ``None`` where there is none (macOS, Windows, no Mesa)."""
+    try:
+        egl = ctypes.CDLL("libEGL.so.1")
+    except OSError:
+        return None
+    egl.eglGetCurrentContext.restype = ctypes.c_void_p
+    egl.eglGetCurrentDisplay.restype = ctypes.c_void_p
+    egl.eglMakeCurrent.argtypes = [ctypes.c_void_p] * 4
+    egl.eglMakeCurrent.restype = ctypes.c_uint
+    egl.eglReleaseThread.restype = ctypes.c_uint
+    return egl
+
+
+def unbind_context() -> None:
+    """Make no EGL context current on this thread and release the thread's EGL state.
+
+    moderngl's ``Context.release`` destroys an EGL context but leaves it current, and EGL frees
+    a destroyed context only once no thread has it current; a thread that ends with it current
+    keeps it (about 2-3 MB of Mesa state per renderer, 3 GB over 300 renderers). Does nothing
+    where no EGL context is current (other backends, no libEGL).
+    """
+    egl = _egl()
+    if egl is None or not egl.eglGetCurrentContext():
+        return
+    egl.eglMakeCurrent(egl.eglGetCurrentDisplay(), None, None, None)
+    egl.eglReleaseThread()
 
 
 # ------------------------------------------------------------------ scene requests
@@ -233,6 +291,11 @@ class _UnitMesh:
         self.instances = ctx.buffer(reserve=_INSTANCE_BYTES, dynamic=True)
         self.vao = overlay_vertex_array(ctx, program, self.vertices, self.instances)
 
+    def release(self) -> None:
+        """Release its vertex array and buffers."""
+        for obj in (self.vao, self.instances, self.vertices):
+            obj.release()
+
     def draw(self, instances: np.ndarray) -> None:
         """Upload ``instances`` (n, INSTANCE_FLOATS) float32 and draw them."""
         if instances.nbytes > self.instances.size:
@@ -349,6 +412,7 @@ class GLState:
             self._setup(width, height, samples)
         except BaseException:
             self.ctx.release()
+            unbind_context()
             raise
         self.check("creating the renderer")
 
@@ -398,9 +462,20 @@ class GLState:
         self.cache.clear()
 
     def release(self) -> None:
-        """Release the buffers and the context."""
+        """Release the buffers, the programs, the framebuffers and the context, and unbind it
+        from this thread (so that the driver frees it now, not never: see :func:`unbind_context`)."""
         self.clear_cache()
+        for first, second in self.method_programs.values():
+            first.release()
+            second.release()
+        self.method_programs.clear()
+        for unit in self.unit_meshes.values():
+            unit.release()
+        for obj in (self.mesh_program, self.overlay_program, self.single_fbo, self.resolve_fbo, self.msaa_fbo):
+            if obj is not None:
+                obj.release()
         self.ctx.release()
+        unbind_context()
 
     def run(self, fn):
         """``fn(ctx)``, then raise if it left a GL error behind."""

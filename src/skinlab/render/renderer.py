@@ -75,6 +75,7 @@ _MAX_SIZE = 16384
 # the top row first without another copy.
 _FLIP_Y = np.diag([1.0, -1.0, 1.0, 1.0])
 _WIREFRAMES = (False, True, "only")
+_CLOSED = "this Renderer is closed"
 _BONE_STYLES = (False, True, "octahedral", "lines")
 
 
@@ -167,10 +168,9 @@ def _framing_sphere(binding: Binding):
 
 
 def _shutdown(worker: GLThread, state: GLState) -> None:
-    try:
-        worker.call(state.release)
-    finally:
-        worker.stop()
+    """Release ``state`` after the calls already queued and stop its thread (one step: no call
+    can come between the release and the end)."""
+    worker.stop(state.release)
 
 
 # -------------------------------------------------------------------- the renderer
@@ -224,7 +224,7 @@ class Renderer:
         if backend is not None:
             check_instance(backend, "backend", str)
         self._width, self._height, self._samples = width, height, samples
-        self._worker = GLThread(f"skinlab-gl-{id(self):x}")
+        self._worker = GLThread(f"skinlab-gl-{id(self):x}", _CLOSED)
         try:
             self._state = self._worker.call(GLState, width, height, samples, backend)
         except BaseException:
@@ -236,7 +236,12 @@ class Renderer:
 
     # ----------------------------------------------------------------- lifecycle
     def close(self) -> None:
-        """Release the OpenGL context and stop the GL thread (idempotent)."""
+        """Release the OpenGL context and stop the GL thread (idempotent).
+
+        Safe while other threads render: the calls already handed to the GL thread finish
+        first, and every call after ``close`` (from any thread) raises ``RuntimeError("this
+        Renderer is closed")``.
+        """
         with self._lock:
             self._closed = True
         self._finalizer()
@@ -254,7 +259,7 @@ class Renderer:
 
     def _call(self, fn, *args):
         if self._closed:
-            raise RuntimeError("this Renderer is closed")
+            raise RuntimeError(_CLOSED)
         return self._worker.call(fn, *args)
 
     def __repr__(self) -> str:
