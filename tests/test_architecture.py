@@ -151,6 +151,6 @@ def test_the_optional_packages_on_the_architecture_page_are_the_ones_core_loads_
 
 
 def test_import_skinlab_leaves_the_weight_methods_solvers_for_their_first_use():
-    lazy = ("scipy.sparse.csgraph", "scipy.sparse.linalg", "embreex", "robust_laplacian")
+    lazy = ("scipy.sparse.csgraph", "scipy.sparse.linalg", "embreex", "robust_laplacian", "trimesh")
     code = f"import json, sys, skinlab; print(json.dumps([m for m in {lazy!r} if m in sys.modules]))"
     assert _fresh(code) == []

@@ -54,7 +54,7 @@ def test_a_call_racing_stop_runs_or_raises_and_never_waits_forever(monkeypatch):
     caller = threading.Thread(target=lambda: results.append(worker.call(lambda: not released)), daemon=True)
     caller.start()
     caller.join(timeout=5)
-    assert not caller.is_alive(), "the call was queued after the end of the queue and waits forever"
+    assert not caller.is_alive()  # else the call was queued after the end of the queue and waits forever
     assert results == [True]  # it ran, before the release
     worker.stop()
     assert released == [True]
@@ -147,11 +147,11 @@ needs_proc = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="re
 def test_renderers_made_and_closed_give_their_memory_back():
     # each cycle kept about 3.3 MB (6 MB with a render) before the context was unbound
     growth = _growth_mb(None, warmup=4, cycles=8)
-    assert growth < 10.0, f"8 renderers made and closed kept {growth:.1f} MB"
+    assert growth < 10.0  # MB kept by 8 renderers made and closed
 
 
 @needs_proc
 @pytest.mark.integration  # 320 renderers made, drawn and closed: about 20 s on a loaded 2-core machine
 def test_300_renderers_made_and_closed_keep_memory_flat(tube):
     growth = _growth_mb(tube[0], warmup=20, cycles=300)
-    assert growth < 40.0, f"300 renderers made, drawn and closed kept {growth:.1f} MB"
+    assert growth < 40.0  # MB kept by 300 renderers made, drawn and closed

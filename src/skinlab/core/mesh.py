@@ -142,6 +142,68 @@ class Mesh:
         """
         return self.positions.min(axis=0), self.positions.max(axis=0)
 
+    @classmethod
+    def from_trimesh(cls, mesh, normals: bool = False) -> Mesh:
+        """A mesh of a ``trimesh.Trimesh``'s vertices and faces, in their order (trimesh is not imported).
+
+        Parameters
+        ----------
+        mesh : trimesh.Trimesh
+            Or any object with ``vertices (n, 3)`` and ``faces (m, 3)`` (and, for ``normals``,
+            ``vertex_normals``), counter-clockwise from outside as trimesh keeps them.
+        normals : bool
+            ``True`` keeps trimesh's ``vertex_normals`` (a file's own, or trimesh's); ``False``
+            (default) computes skinlab's area-weighted normals (:func:`compute_normals`).
+
+        Returns
+        -------
+        Mesh
+            Vertex ``i`` is trimesh's vertex ``i``, so weights or a binding computed on one
+            apply to the other.
+
+        Raises
+        ------
+        TypeError
+            ``mesh`` has no ``vertices`` and ``faces`` (a ``trimesh.Scene``: take one geometry,
+            or ``scene.to_geometry()``).
+        ValueError
+            As :class:`Mesh` for its arrays (NaN, an index out of range, no vertices).
+        """
+        if not (hasattr(mesh, "vertices") and hasattr(mesh, "faces")):
+            raise TypeError(
+                f"mesh: expected a trimesh.Trimesh (vertices and faces), got {type(mesh).__name__}; "
+                "for a trimesh.Scene take one of scene.geometry.values() or scene.to_geometry()"
+            )
+        given = np.array(mesh.vertex_normals, dtype=np.float64) if normals else None
+        return cls(np.array(mesh.vertices, dtype=np.float64), np.array(mesh.faces), given)
+
+    def to_trimesh(self):
+        """This mesh as a ``trimesh.Trimesh`` with the same vertices, in the same order.
+
+        Needs trimesh (``pip install skinlab[trimesh]``), imported here on first use.
+
+        Returns
+        -------
+        trimesh.Trimesh
+            Writeable copies of :attr:`positions`, :attr:`triangles` and :attr:`normals`
+            (``vertices``, ``faces``, ``vertex_normals``), built with ``process=False`` so that
+            trimesh merges and reorders nothing.
+
+        Raises
+        ------
+        ImportError
+            trimesh is not installed (the message names the pip package).
+        """
+        from skinlab.core.weights._optional import optional_module
+
+        trimesh = optional_module("trimesh", "Mesh.to_trimesh()")
+        return trimesh.Trimesh(
+            vertices=self._positions.copy(),
+            faces=self._triangles.copy(),
+            vertex_normals=self._normals.copy(),
+            process=False,
+        )
+
     def copy(self) -> Mesh:
         """An equal mesh with arrays of its own."""
         return Mesh(self._positions, self._triangles, self._normals)

@@ -1,10 +1,11 @@
-"""The optional libraries of the weight methods that follow the body, loaded on first use."""
+"""The optional libraries core loads on first use: those of the weight methods that follow the
+body, and trimesh for :meth:`skinlab.Mesh.to_trimesh`."""
 
 from __future__ import annotations
 
 import importlib
 
-OPTIONAL_PACKAGES = {"embreex": "embreex", "robust_laplacian": "robust-laplacian"}
+OPTIONAL_PACKAGES = {"embreex": "embreex", "robust_laplacian": "robust-laplacian", "trimesh": "trimesh"}
 """Module name -> the pip package that installs it."""
 
 
