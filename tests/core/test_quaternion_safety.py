@@ -99,3 +99,17 @@ def test_to_scipy_accepts_read_only_arrays():
 def test_from_scipy_refuses_other_types():
     with pytest.raises(TypeError, match="rotation: expected a scipy.spatial.transform.Rotation"):
         Q.from_scipy([1.0, 0.0, 0.0, 0.0])
+
+
+def test_an_animation_keeps_a_huge_key_rotation_instead_of_zeroing_it():
+    import skinlab
+
+    skeleton = skinlab.Skeleton()
+    skeleton.add_bone("a")
+    animation = skinlab.SkeletonAnimation(skeleton.names)
+    animation.add_key_rotations(0.0, [[1e300, 1e300, 0.0, 0.0]])
+    np.testing.assert_allclose(animation.sample(0.0), [[2**-0.5, 2**-0.5, 0.0, 0.0]])
+    keyed = skinlab.SkeletonAnimation(
+        skeleton.names, times=[0.0, 1.0], rotations=[[[1e-310, 0, 0, 0]], [[0, 0, 0, 1e300]]]
+    )
+    np.testing.assert_allclose(keyed.rotations, [[[1.0, 0.0, 0.0, 0.0]], [[0.0, 0.0, 0.0, 1.0]]])

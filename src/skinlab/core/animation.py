@@ -78,18 +78,16 @@ ANIMATION_VERSIONS = (1, 2, 3)
 INTERPOLATIONS = ("slerp", "nlerp", "linear", "step")
 """Interpolation methods accepted by :meth:`SkeletonAnimation.sample`."""
 
-_ZERO_NORM = 1e-12
-
 
 # --------------------------------------------------------------------------- checks
 def _check_unit_rotations(rotations, n_bones: int, name: str = "rotations") -> np.ndarray:
     rotations = as_float_array(rotations, name, last_dim=4, ndim=2)
     if rotations.shape[0] != n_bones:
         raise ValueError(f"{name}: expected {n_bones} rotations (one per bone), got {rotations.shape[0]}")
-    norms = np.linalg.norm(rotations, axis=1)
-    if np.any(norms < _ZERO_NORM):
-        raise ValueError(f"{name}: the quaternion of bone {int(np.argmin(norms))} is zero and has no rotation")
-    return rotations / norms[:, None]
+    zero = ~np.any(rotations != 0.0, axis=1)
+    if np.any(zero):
+        raise ValueError(f"{name}: the quaternion of bone {int(np.argmax(zero))} is zero and has no rotation")
+    return quat.normalize(rotations, name)
 
 
 def _check_translations(translations, n_translated: int, name: str = "translations") -> np.ndarray:
@@ -830,11 +828,11 @@ def _check_keys(times, rotations, translations, n_bones: int, n_translated: int)
             f"got {rotations.shape}"
         )
     check_key_times(times)
-    norms = np.linalg.norm(rotations, axis=2)
-    if np.any(norms < _ZERO_NORM):
-        k, bone = (int(i) for i in np.argwhere(norms < _ZERO_NORM)[0])
+    zero = ~np.any(rotations != 0.0, axis=2)
+    if np.any(zero):
+        k, bone = (int(i) for i in np.argwhere(zero)[0])
         raise ValueError(f"rotations[{k}]: the quaternion of bone {bone} is zero and has no rotation")
-    rotations = rotations / norms[..., None]
+    rotations = quat.normalize(rotations, "rotations")
     translations = as_float_array(
         np.zeros((len(times), 0, 3)) if translations is None else translations, "translations", last_dim=3, ndim=3
     )
