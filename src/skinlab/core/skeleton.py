@@ -598,8 +598,8 @@ class Skeleton:
         if rotation is None:
             return quat.identity()
         q = as_float_array(rotation, name, last_dim=4, ndim=1)
-        with np.errstate(over="ignore", under="ignore"):
-            norm = math.sqrt(q @ q)
+        w, x, y, z = q.tolist()  # Python floats: an overflow is inf, without numpy's warning machinery
+        norm = math.sqrt(w * w + x * x + y * y + z * z)
         if not 1e-150 < norm < 1e150:  # scaled first, as quaternion.normalize does
             return quat.normalize(q, name)
         return q / norm
