@@ -42,11 +42,12 @@ def test_a_call_racing_stop_runs_or_raises_and_never_waits_forever(monkeypatch):
     with monkeypatch.context() as patch:
         patch.setattr(queue, "SimpleQueue", lambda: switching)
         worker = GLThread("race", CLOSED)
-    released = []
+    released, stoppers = [], []
 
     def start_stop():
         stopper = threading.Thread(target=worker.stop, args=(lambda: released.append(True),), daemon=True)
         stopper.start()
+        stoppers.append(stopper)
         return stopper
 
     switching.start_stop = start_stop
@@ -56,7 +57,7 @@ def test_a_call_racing_stop_runs_or_raises_and_never_waits_forever(monkeypatch):
     caller.join(timeout=5)
     assert not caller.is_alive()  # else the call was queued after the end of the queue and waits forever
     assert results == [True]  # it ran, before the release
-    worker.stop()
+    stoppers[0].join(timeout=5)
     assert released == [True]
     with pytest.raises(RuntimeError, match=CLOSED):
         worker.call(lambda: None)
@@ -85,8 +86,9 @@ def _render_while_closing(binding, threads: int, renders: int) -> list:
     for thread in workers:
         thread.join(timeout=20)
     outcomes.extend("BLOCKED" for thread in workers if thread.is_alive())
-    with pytest.raises(RuntimeError, match=CLOSED):
-        renderer.render(binding)
+    for after in (lambda: renderer.render(binding), lambda: renderer.skin_on_gpu(binding), renderer.cache_info):
+        with pytest.raises(RuntimeError, match=CLOSED):
+            after()
     return outcomes
 
 
