@@ -291,11 +291,6 @@ class _UnitMesh:
         self.instances = ctx.buffer(reserve=_INSTANCE_BYTES, dynamic=True)
         self.vao = overlay_vertex_array(ctx, program, self.vertices, self.instances)
 
-    def release(self) -> None:
-        """Release its vertex array and buffers."""
-        for obj in (self.vao, self.instances, self.vertices):
-            obj.release()
-
     def draw(self, instances: np.ndarray) -> None:
         """Upload ``instances`` (n, INSTANCE_FLOATS) float32 and draw them."""
         if instances.nbytes > self.instances.size:
@@ -462,20 +457,13 @@ class GLState:
         self.cache.clear()
 
     def release(self) -> None:
-        """Release the buffers, the programs, the framebuffers and the context, and unbind it
-        from this thread (so that the driver frees it now, not never: see :func:`unbind_context`)."""
-        self.clear_cache()
-        for first, second in self.method_programs.values():
-            first.release()
-            second.release()
-        self.method_programs.clear()
-        for unit in self.unit_meshes.values():
-            unit.release()
-        for obj in (self.mesh_program, self.overlay_program, self.single_fbo, self.resolve_fbo, self.msaa_fbo):
-            if obj is not None:
-                obj.release()
-        self.ctx.release()
-        unbind_context()
+        """Release the buffers and the context (with it everything made in it), and unbind the
+        context from this thread, so that the driver frees it now (:func:`unbind_context`)."""
+        try:
+            self.clear_cache()
+        finally:
+            self.ctx.release()
+            unbind_context()
 
     def run(self, fn):
         """``fn(ctx)``, then raise if it left a GL error behind."""
