@@ -278,13 +278,11 @@ def blend(v0, v1, u, method: str, b0=None, a1=None, dt=None) -> np.ndarray:
     if method == "step":
         return np.where((u >= 1.0)[:, None, None], v1, v0)
     if method == "cubic":
-        u, dt = u[:, None, None], dt[:, None, None]
-        u2, u3 = u * u, u * u * u
-        with np.errstate(over="ignore", invalid="ignore"):
-            out = (
-                (2 * u3 - 3 * u2 + 1) * v0 + (u3 - 2 * u2 + u) * dt * b0 + (-2 * u3 + 3 * u2) * v1 + (u3 - u2) * dt * a1
-            )
-        return _spline_rotation(out, v0, v1, u[:, 0, 0]) if rotation else out
+        if not rotation:
+            return _hermite(v0, b0, v1, a1, u, dt)
+        with np.errstate(over="ignore", invalid="ignore"):  # an overflowing rotation spline falls back
+            out = _hermite(v0, b0, v1, a1, u, dt)
+        return _spline_rotation(out, v0, v1, u)
     if not rotation:
         return v0 + u[:, None, None] * (v1 - v0)
     fraction = np.broadcast_to(u[:, None], v0.shape[:-1])
@@ -295,6 +293,13 @@ def blend(v0, v1, u, method: str, b0=None, a1=None, dt=None) -> np.ndarray:
     mixed = (1.0 - fraction[..., None]) * v0 + fraction[..., None] * v1
     length = np.linalg.norm(mixed, axis=-1, keepdims=True)
     return np.where(length > _ZERO_NORM, mixed / np.where(length > _ZERO_NORM, length, 1.0), v0)
+
+
+def _hermite(v0, b0, v1, a1, u, dt) -> np.ndarray:
+    """The cubic Hermite spline of the module's formula at fractions ``u`` (n,) of segments ``dt`` (n,)."""
+    u, dt = u[:, None, None], dt[:, None, None]
+    u2, u3 = u * u, u * u * u
+    return (2 * u3 - 3 * u2 + 1) * v0 + (u3 - 2 * u2 + u) * dt * b0 + (-2 * u3 + 3 * u2) * v1 + (u3 - u2) * dt * a1
 
 
 def _spline_rotation(out, v0, v1, u) -> np.ndarray:
