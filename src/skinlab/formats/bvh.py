@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from skinlab.core import quaternion as quat
-from skinlab.core._io import atomic_write_text
+from skinlab.core._io import atomic_write_text, read_regular_file
 from skinlab.core.animation import SkeletonAnimation
 from skinlab.core.rig import Rig
 from skinlab.core.skeleton import BONE_DIRECTION, Skeleton
@@ -322,9 +322,9 @@ def load_bvh(path, scale: float = 1.0) -> Rig:
     """
     scale = check_real(scale, "scale", positive=True)
     path = Path(path)
-    raw = path.read_bytes()
+    raw = read_regular_file(path)
     try:
-        text = raw.decode("utf-8")
+        text = raw.decode("utf-8-sig")
     except UnicodeDecodeError:
         text = raw.decode("latin-1")
     joints, frames, frame_time = _parse(text, str(path))

@@ -8,12 +8,13 @@
 
 from __future__ import annotations
 
+import io
 import warnings
 from pathlib import Path
 
 import numpy as np
 
-from skinlab.core._io import atomic_write_text
+from skinlab.core._io import atomic_write_text, read_regular_file
 from skinlab.core.mesh import Mesh, compute_normals
 from skinlab.core.rig import Rig
 from skinlab.core.validation import check_instance
@@ -68,13 +69,15 @@ def load_obj(path) -> Mesh:
 
     Reads ``v``, ``vn`` and ``f`` records (``v``, ``v/vt``, ``v//vn``, ``v/vt/vn``; negative
     indices count from the end); quads and n-gons are fan-triangulated; texture coordinates,
-    groups, materials and smoothing groups are ignored. Vertex normals given through ``vn``
-    are averaged per vertex; without any, normals are computed.
+    groups, materials, smoothing groups and vertex colours (``v x y z r g b``) are ignored.
+    Vertex normals given through ``vn`` are averaged per vertex; without any, normals are
+    computed. The file is UTF-8 (a byte order mark is skipped).
 
     Raises
     ------
     ValueError
-        A malformed line, naming the file and the line number.
+        A malformed line or bytes that are not UTF-8, naming the file and the line number; a
+        path that is not a regular file.
     """
     warnings.warn(
         "load_obj returning a Mesh is deprecated (the next release returns a Rig, as every loader does); "
@@ -122,8 +125,8 @@ class _Reader:
         return index - 1 if index > 0 else count + index
 
     def vector(self, key: str, values: list, number: int) -> None:
-        """A ``v`` (3 numbers, or 4 with a weight) or ``vn`` (3) record."""
-        if len(values) < 3 or (key == "vn" and len(values) != 3) or len(values) > 4:
+        """A ``v`` (3 numbers, 4 with a weight, 6 with a colour, which is not read) or ``vn`` (3) record."""
+        if len(values) not in ((3,) if key == "vn" else (3, 4, 6)):
             self.fail(number, f"'{key}' needs 3 numbers, got {len(values)}")
         try:
             xyz = [float(x) for x in values[:3]]
@@ -170,17 +173,21 @@ class _Reader:
 def _read_mesh(path) -> Mesh:
     """The mesh of an OBJ file, read as :func:`load_obj` describes."""
     reader = _Reader(Path(path))
-    with reader.path.open(encoding="utf-8") as handle:
-        for number, line in enumerate(handle, start=1):
-            fields = line.split("#", 1)[0].split()
-            if not fields or fields[0] in _IGNORED:
-                continue
-            if fields[0] in ("v", "vn"):
-                reader.vector(fields[0], fields[1:], number)
-            elif fields[0] == "f":
-                reader.face(fields[1:], number)
-            else:
-                reader.fail(number, f"unknown record {fields[0]!r}")
+    raw = read_regular_file(reader.path)
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        reader.fail(raw.count(b"\n", 0, exc.start) + 1, "the file is not UTF-8 text")
+    for number, line in enumerate(io.StringIO(text, newline=None), start=1):  # newlines as a text file's
+        fields = line.split("#", 1)[0].split()
+        if not fields or fields[0] in _IGNORED:
+            continue
+        if fields[0] in ("v", "vn"):
+            reader.vector(fields[0], fields[1:], number)
+        elif fields[0] == "f":
+            reader.face(fields[1:], number)
+        else:
+            reader.fail(number, f"unknown record {fields[0]!r}")
     return reader.mesh()
 
 

@@ -4,6 +4,12 @@
 index through one cache (:meth:`Document.get`), so that a buffer, a buffer view, an accessor or
 a sampler's key times is read and checked once however many channels share it. Every lookup that
 fails raises ``ValueError`` naming the file and the place in it (``accessors[3].count``).
+
+Two limits keep a small hostile file from taking the machine (``docs/file_formats.md``, "Limits"):
+file references stay inside the model's folder (:mod:`._sandbox`), and the accessors read from
+one document take at most :data:`ARRAY_BYTES_PER_FILE_BYTE` bytes of arrays per byte of the
+file and its buffers, plus :data:`ARRAY_BYTES_FLOOR` (an accessor without a ``bufferView`` is
+zeros of any ``count`` the file says, 4 bytes of JSON for gigabytes of array).
 """
 
 from __future__ import annotations
@@ -12,15 +18,25 @@ import binascii
 import math
 import struct
 from pathlib import Path
-from urllib.parse import unquote
 
 import numpy as np
 import orjson
 import pybase64
 
+from skinlab.core._io import read_regular_file
 from skinlab.core.tracks import TIME_TOLERANCE
 
-__all__ = ["Document", "GLB_MAGIC", "CHUNK_JSON", "CHUNK_BIN", "COMPONENTS"]
+from ._sandbox import resolve_uri
+
+__all__ = [
+    "Document",
+    "GLB_MAGIC",
+    "CHUNK_JSON",
+    "CHUNK_BIN",
+    "COMPONENTS",
+    "ARRAY_BYTES_FLOOR",
+    "ARRAY_BYTES_PER_FILE_BYTE",
+]
 
 GLB_MAGIC = b"glTF"
 CHUNK_JSON = 0x4E4F534A
@@ -31,6 +47,11 @@ COMPONENTS = {
 """The numpy dtype of each glTF ``componentType``."""
 _NORMALIZE = {5120: 127.0, 5121: 255.0, 5122: 32767.0, 5123: 65535.0}
 _WIDTH = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
+ARRAY_BYTES_FLOOR = 256 * 2**20
+"""Bytes of accessor arrays (float64 where read as floats) any document may take: 256 MiB."""
+ARRAY_BYTES_PER_FILE_BYTE = 16
+"""More bytes of accessor arrays per byte of the file and of the buffers it reads (a float32
+accessor read as float64 takes 2 per byte; a normalized byte 8)."""
 _NUMBER_TYPES = {int, float}
 """The Python types of JSON numbers (``bool`` is not one)."""
 
@@ -47,7 +68,9 @@ class Document:
     def __init__(self, path: Path):
         self.path = path
         self.source = str(path)
-        raw = path.read_bytes()
+        raw = read_regular_file(path)
+        self.budget = ARRAY_BYTES_FLOOR + ARRAY_BYTES_PER_FILE_BYTE * len(raw)
+        """Bytes of accessor arrays this document may still take (:meth:`charge`)."""
         self.binary = None
         if raw[:4] == GLB_MAGIC or path.suffix.lower() == ".glb":
             text, self.binary = self._glb(raw)
@@ -75,8 +98,10 @@ class Document:
         raise ValueError(f"{self.source}: {message}")
 
     def _glb(self, raw: bytes):
-        if len(raw) < 12 or raw[:4] != GLB_MAGIC:
+        if raw[:4] != GLB_MAGIC:
             self.fail(f"GLB header: magic is {raw[:4]!r}, expected {GLB_MAGIC!r}")
+        if len(raw) < 12:
+            self.fail(f"GLB header: the file has {len(raw)} bytes, a header 12")
         version, length = struct.unpack_from("<II", raw, 4)
         if version != 2:
             self.fail(f"GLB header: container version {version}, expected 2")
@@ -98,6 +123,15 @@ class Document:
             return chunks[0][1].decode("utf-8"), binary
         except UnicodeDecodeError:
             self.fail("GLB chunk 0: the JSON chunk is not UTF-8")
+
+    def charge(self, size: int, where: str) -> None:
+        """Take ``size`` bytes of arrays from :attr:`budget` before allocating them; fail naming ``where``."""
+        if size > self.budget:
+            self.fail(
+                f"{where}: its {size} bytes of arrays are more than this file may take ({self.budget} bytes left of "
+                f"{ARRAY_BYTES_FLOOR} plus {ARRAY_BYTES_PER_FILE_BYTE} per byte of the file and its buffers)"
+            )
+        self.budget -= size
 
     # ------------------------------------------------------------------ generic lookups
     def get(self, kind: str, index, where: str):
@@ -172,14 +206,20 @@ class Document:
         elif uri.startswith("data:"):
             data = self._data_uri(uri, name)
         else:
-            target = self.path.parent / unquote(uri)
-            try:
-                data = target.read_bytes()
-            except OSError as exc:
-                self.fail(f"{name}.uri: cannot read {uri!r} ({exc.strerror or exc})")
+            data = self._external(uri, length, name)
+            self.budget += ARRAY_BYTES_PER_FILE_BYTE * len(data)
         if len(data) < length:
             self.fail(f"{name}.byteLength: says {length} bytes, the data has {len(data)} (truncated)")
         return data if len(data) == length else data[:length]
+
+    def _external(self, uri: str, length: int, name: str) -> bytes:
+        """At most ``length`` bytes of the file ``uri`` names, inside the model's folder (:mod:`._sandbox`)."""
+        try:
+            return read_regular_file(resolve_uri(self.path.parent, uri), length, what=repr(uri))
+        except ValueError as exc:
+            self.fail(f"{name}.uri: {exc}")
+        except OSError as exc:
+            self.fail(f"{name}.uri: cannot read {uri!r} ({exc.strerror or exc})")
 
     def _data_uri(self, uri: str, name: str) -> bytes:
         head, _, payload = uri.partition(",")
@@ -234,6 +274,8 @@ class Document:
         width = _WIDTH[kind]
         count = self.integer(accessor, "count", name, low=1)
         dtype = COMPONENTS[component]
+        floats = component == 5126 or accessor.get("normalized", False) is True
+        self.charge(count * width * (8 if floats else dtype.itemsize), f"{name}.count")
         if "bufferView" in accessor:
             offset = self.integer(accessor, "byteOffset", name, default=0)
             values = self._read(accessor["bufferView"], offset, count, dtype, width, name)

@@ -7,6 +7,8 @@ import re
 from pathlib import Path
 from typing import NoReturn
 
+from skinlab.core._io import read_regular_file
+
 __all__ = ["read_json", "JsonSource"]
 
 
@@ -30,7 +32,12 @@ def read_json(path) -> tuple[object, str]:
         Malformed JSON: ``"<path>, line <n>: malformed JSON (<reason>)"``.
     """
     path = Path(path)
-    text = path.read_text(encoding="utf-8")
+    raw = read_regular_file(path)
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = raw.count(b"\n", 0, exc.start) + 1
+        raise ValueError(f"{path}, line {line}: the file is not UTF-8 text") from None
     try:
         return json.loads(text), text
     except json.JSONDecodeError as exc:
