@@ -24,7 +24,7 @@ SRC = Path(__file__).resolve().parents[1] / "src"
 ALLOWED_MODULES = {
     "skinlab._version": "the version string alone (the build reads it); the package, CLI and glTF writer import it",
     "skinlab.core._kernels": "the unchecked quaternion and matrix kernels, shared by core, formats and the course",
-    "skinlab.core._io": "atomic writes and the deprecation warning, shared by every layer that writes or deprecates",
+    "skinlab.core._io": "atomic writes, bounded reads and the deprecation warning, shared by every layer with files",
     "skinlab.core._scalar": "tuple-of-floats vector and quaternion helpers for the short sequential IK loops",
     "skinlab.core.weights._*": "the weight methods' parts behind core.weights' public bind (one file per method)",
     "skinlab.formats.gltf._*": "the glTF reader and writer's parts behind formats.gltf's load_gltf and save_gltf",

@@ -400,7 +400,7 @@ def test_bad_files_name_the_file(tmp_path, edit, message):
             "key 1 time: expected at least 0.0",
             ('"time"', 2),
         ),
-        (lambda t: t.replace('"time": 1.0', '"time": NaN'), "key 1 time: expected a finite number", ('"time"', 2)),
+        (lambda t: t.replace('"time": 1.0', '"time": NaN'), "NaN is not a JSON number", ('"time"', 2)),
         (
             lambda t: t.replace('"time": 1.0', '"time": "soon"'),
             "key 1 time: expected a number",
@@ -413,7 +413,7 @@ def test_bad_files_name_the_file(tmp_path, edit, message):
         ),
         (
             lambda t: t.replace('"knee": [1.0, 0.0, 0.0, 0.0]', '"knee": [NaN, 0.0, 0.0, 1.0]'),
-            "bone 'knee': rotation contains NaN",
+            "NaN is not a JSON number",
             ('"knee": [N', 1),
         ),
         (

@@ -304,7 +304,7 @@ def test_animated_scale_is_refused_naming_the_channel(tmp_path):
     [
         ('{"asset": {"version": "2.0"},\n "nodes": [,]}', "line 2: malformed JSON"),
         ('{"asset": {"version": "2.0"}, "nodes": [{"translation": [NaN, 0, 0]}]}', "line 1: malformed JSON"),
-        ("[" * 5000 + "]" * 5000, "the JSON is nested too deeply"),
+        ("[" * 5000 + "]" * 5000, "line 1: the JSON is nested deeper than 128 arrays and objects"),
         ("[1, 2]", "the top level must be a JSON object"),
     ],
 )

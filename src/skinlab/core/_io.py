@@ -2,7 +2,8 @@
 
 :func:`read_regular_file` is how every file reader opens a file: regular files only (never a
 device such as ``/dev/zero``, a FIFO that would block, or a folder), at most a given number of
-bytes.
+bytes. :func:`too_deep` finds JSON nested deeper than a limit without parsing it (a parser, or
+the ``repr`` in an error message, would recurse once per level).
 
 Also the one ``DeprecationWarning`` helper, for the file methods the core types keep for one
 release after their formats moved to :mod:`skinlab.formats` (whose JSON reading, naming the bad
@@ -12,10 +13,13 @@ line, is :mod:`skinlab.formats.skinlab_json.source`).
 from __future__ import annotations
 
 import os
+import re
 import stat
 import tempfile
 import warnings
 from pathlib import Path
+
+import numpy as np
 
 
 def warn_deprecated(old: str, new: str, stacklevel: int = 3) -> None:
@@ -75,6 +79,54 @@ def read_regular_file(path, limit: int | None = None, what: str | None = None) -
         return b"".join(chunks)
     finally:
         os.close(fd)
+
+
+_JSON_STRING = re.compile(r'"[^"\\]*(?:\\.[^"\\]*)*"')
+"""A JSON string literal (whose brackets are text, not nesting)."""
+
+
+def blank_strings(text: str) -> str:
+    """``text`` with each JSON string literal replaced by ``""``: what is left is JSON's structure
+    and numbers, on the same lines (a string literal holds no newline)."""
+    return _JSON_STRING.sub('""', text)
+
+
+_NOT_BRACKETS = bytes(sorted(set(range(256)) - set(b"[]{}")))
+
+
+def _deepest(data: bytes) -> int:
+    """The deepest nesting of the brackets in ``data``, counting those inside strings too."""
+    brackets = np.frombuffer(data.translate(None, _NOT_BRACKETS), np.uint8)
+    return int(np.cumsum(np.where((brackets == 91) | (brackets == 123), 1, -1)).max(initial=0))
+
+
+def too_deep(text: str, limit: int) -> int | None:
+    """Where the JSON ``text`` first nests deeper than ``limit`` arrays and objects, or ``None``.
+
+    A scan of the brackets outside string literals, without recursion and linear in the text,
+    for a reader to call before it parses: a document 100,000 levels deep makes ``json.loads``
+    raise ``RecursionError``, and any ``repr`` of a value a thousand levels deep does too.
+
+    Parameters
+    ----------
+    text : str
+        JSON text (malformed text is scanned too; its parser then names the fault).
+    limit : int
+        The deepest nesting allowed (the top-level object is depth 1).
+
+    Returns
+    -------
+    int or None
+        The 1-based line of the first bracket past ``limit``, or ``None`` within it.
+    """
+    if text.count("[") + text.count("{") <= limit or _deepest(text.encode("utf-8")) <= limit:
+        return None  # (brackets inside strings only ever add depth: the exact scan below is needed past the limit)
+    outside = np.frombuffer(blank_strings(text).encode("utf-8"), np.uint8)
+    at = np.flatnonzero((outside == 91) | (outside == 123) | (outside == 93) | (outside == 125))  # [ { ] }
+    depth = np.cumsum(np.where((outside[at] == 91) | (outside[at] == 123), 1, -1))
+    if not len(at) or depth.max() <= limit:
+        return None
+    return int(np.count_nonzero(outside[: at[int(np.argmax(depth > limit))]] == 10)) + 1
 
 
 def _default_mode() -> int:

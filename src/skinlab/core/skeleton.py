@@ -359,6 +359,8 @@ class Skeleton:
         self._linear: list[np.ndarray | None] = []
         self._pre: list[np.ndarray | None] = []
         self._kept: _Tables | None = None
+        self._lookup: tuple | None = None  # (the names list it indexes, name -> index): _index_of
+        self._rotation_rows: np.ndarray | None = None  # room add_bone appends rotations into
 
     # ----------------------------------------------------------------- properties
     @property
@@ -406,9 +408,15 @@ class Skeleton:
         if not isinstance(name, str):
             raise TypeError(f"name: bone names are strings, got {type(name).__name__}")
         try:
-            return self._names.index(name)
-        except ValueError:
+            return self._index_of()[name]
+        except KeyError:
             raise KeyError(f"name: no bone called {name!r}; bones are {self._names}") from None
+
+    def _index_of(self) -> dict:
+        """Name -> index, kept while ``_names`` is the same list (an edit replaces it; add_bone extends both)."""
+        if self._lookup is None or self._lookup[0] is not self._names or len(self._lookup[1]) != len(self._names):
+            self._lookup = (self._names, {name: i for i, name in enumerate(self._names)})
+        return self._lookup[1]
 
     def children(self, name: str) -> tuple:
         """Names of the direct children of bone ``name``."""
@@ -599,7 +607,8 @@ class Skeleton:
             Index of the new bone (bones are appended, so parents come first).
         """
         name = self._check_name(name)
-        if name in self._names:
+        index_of = self._index_of()
+        if name in index_of:
             raise ValueError(f"name: duplicate bone name {name!r}")
         length = check_real(length, "length", low=0.0)
         rotation = self._check_rotation(rotation)
@@ -608,16 +617,26 @@ class Skeleton:
         linear = self._check_linear(linear)
         pre_linear = self._check_linear(pre_linear, "pre_linear")
         parent_index = self._parent_index(name, parent, offset)
+        self._append_rotation(rotation)
+        index_of[name] = len(self._names)
         self._names.append(name)
         self._parents.append(parent_index)
         self._lengths.append(length)
-        self._rotations = np.vstack([self._rotations, rotation])
         self._offsets.append(offset)
         self._frames.append(frame)
         self._linear.append(linear)
         self._pre.append(pre_linear)
         self._kept = None
         return len(self._names) - 1
+
+    def _append_rotation(self, rotation: np.ndarray) -> None:
+        """Append a row to ``_rotations``, a view of room that doubles when full (so n adds copy O(n) rows)."""
+        n, room = len(self._rotations), self._rotation_rows
+        if room is None or self._rotations.base is not room or n == len(room):
+            room = self._rotation_rows = np.empty((max(8, 2 * n), 4))
+            room[:n] = self._rotations
+        room[n] = rotation
+        self._rotations = room[: n + 1]
 
     def _parent_index(self, name: str, parent, offset) -> int:
         """The index of the new bone ``name``'s ``parent`` (-1 for the root), checked."""
@@ -630,9 +649,10 @@ class Skeleton:
             return -1
         if not isinstance(parent, str):
             raise TypeError(f"parent: expected a bone name, got {type(parent).__name__}")
-        if parent not in self._names:
+        index = self._index_of().get(parent)
+        if index is None:
             raise ValueError(f"parent: no bone called {parent!r}; bones are {self._names}")
-        return self._names.index(parent)
+        return index
 
     @classmethod
     def from_arrays(
@@ -727,7 +747,8 @@ class Skeleton:
         if n == 0:
             raise ValueError("names: a skeleton needs at least one bone")
         if len(set(names)) != n:
-            duplicate = next(name for k, name in enumerate(names) if name in names[:k])
+            seen: set = set()
+            duplicate = next(name for name in names if name in seen or seen.add(name))
             raise ValueError(f"names: duplicate bone name {duplicate!r}")
         parents = list(parents)
         if len(parents) != n:

@@ -25,6 +25,7 @@ frame with too few numbers.
 
 from __future__ import annotations
 
+import itertools
 import math
 import re
 from dataclasses import dataclass, field
@@ -37,12 +38,28 @@ from skinlab.core._io import atomic_write_text, read_regular_file
 from skinlab.core.animation import SkeletonAnimation
 from skinlab.core.rig import Rig
 from skinlab.core.skeleton import BONE_DIRECTION, Skeleton
+from skinlab.core.tracks import TIME_TOLERANCE
 from skinlab.core.validation import check_real
 
 __all__ = ["load_bvh", "save_bvh", "euler_to_quaternion", "quaternion_to_euler", "CHANNELS", "LOADERS", "SAVERS"]
 
 CHANNELS = ("Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation")
 """The channel names a BVH file may list for a joint."""
+_CHANNEL_COUNTS = {str(k) for k in range(len(CHANNELS) + 1)}
+_PLAIN_CHANNELS = {
+    channels: channels
+    for channels in [()]
+    + [
+        tuple(positions + rotations)
+        for positions in ([], ["Xposition", "Yposition", "Zposition"])
+        for rotations in map(list, itertools.permutations(["Xrotation", "Yrotation", "Zrotation"]))
+    ]
+}
+"""The channel lists the fast reader takes (none; three rotations; three positions, then three
+rotations): what files write. Any other valid list is read by the careful reader."""
+MAX_FRAME_TIME = 3600.0
+"""The longest ``Frame Time:`` read, in seconds (an hour per frame); the shortest is
+:data:`~skinlab.core.tracks.TIME_TOLERANCE` (shorter frames would be one key)."""
 
 # ---------------------------------------------------------------------------- Euler angles
 euler_to_quaternion = quat.from_euler_angles
@@ -63,13 +80,14 @@ def _check_order(order) -> None:
 
 
 # ---------------------------------------------------------------------------------- parsing
-@dataclass
+@dataclass(slots=True)
 class _Joint:
     name: str
     parent: int
     offset: np.ndarray
     channels: list = field(default_factory=list)
     end_site: np.ndarray | None = None
+    line: int = 0
 
 
 class _Tokens:
@@ -114,18 +132,19 @@ class _Tokens:
         return np.array([self.number(f"{what} {axis}") for axis in "xyz"])
 
 
-def _parse_joint(tokens: _Tokens, joints: list, parent: int, name_line) -> None:
-    name, line = name_line
-    if name in (j.name for j in joints):
+def _open_joint(tokens: _Tokens, joints: list, names: set, parent: int) -> None:
+    """Read a joint's name, ``{``, ``OFFSET`` and ``CHANNELS`` (after its ``ROOT`` or ``JOINT``) into ``joints``."""
+    name, line = tokens.next("a joint name")
+    if name in names:
         tokens.fail(f"duplicate joint name {name!r}", line)
-    index = len(joints)
+    names.add(name)
     tokens.expect("{", f"'{{' to open joint {name!r}")
     tokens.expect("OFFSET", f"OFFSET of joint {name!r}")
-    joint = _Joint(name, parent, tokens.vector(f"OFFSET of {name!r}"))
+    joint = _Joint(name, parent, tokens.vector(f"OFFSET of {name!r}"), line=line)
     joints.append(joint)
     tokens.expect("CHANNELS", f"CHANNELS of joint {name!r}")
     word, count_line = tokens.next("the number of channels")
-    if not word.isdigit() or int(word) > len(CHANNELS):
+    if word not in _CHANNEL_COUNTS:
         tokens.fail(f"CHANNELS of {name!r} needs a count from 0 to {len(CHANNELS)}, found {word!r}", count_line)
     for _ in range(int(word)):
         channel, channel_line = tokens.next(f"a channel of {name!r}")
@@ -134,39 +153,120 @@ def _parse_joint(tokens: _Tokens, joints: list, parent: int, name_line) -> None:
         if channel in joint.channels:
             tokens.fail(f"channel {channel!r} listed twice for joint {name!r}", channel_line)
         joint.channels.append(channel)
-    while True:
-        word, line = tokens.next(f"'}}' to close joint {name!r}")
+
+
+def _parse_hierarchy(tokens: _Tokens) -> list:
+    """The joints from the root's name to its closing brace, in file order (parents first).
+
+    Iterative: the open joints are a stack, so a hierarchy nested 100,000 deep reads as any other.
+    """
+    joints: list[_Joint] = []
+    names: set = set()
+    _open_joint(tokens, joints, names, -1)
+    open_joints = [0]
+    while open_joints:
+        joint = joints[open_joints[-1]]
+        word, line = tokens.next(f"'}}' to close joint {joint.name!r}")
         if word == "}":
-            return
-        if word == "JOINT":
-            _parse_joint(tokens, joints, index, tokens.next("a joint name"))
+            open_joints.pop()
+        elif word == "JOINT":
+            _open_joint(tokens, joints, names, open_joints[-1])
+            open_joints.append(len(joints) - 1)
         elif word == "End":
             tokens.expect("Site", "'Site' after 'End'")
             if joint.end_site is not None:
-                tokens.fail(f"joint {name!r} has a second End Site", line)
+                tokens.fail(f"joint {joint.name!r} has a second End Site", line)
             tokens.expect("{", "'{' to open the End Site")
             tokens.expect("OFFSET", "OFFSET of the End Site")
-            joint.end_site = tokens.vector(f"End Site OFFSET of {name!r}")
+            joint.end_site = tokens.vector(f"End Site OFFSET of {joint.name!r}")
             tokens.expect("}", "'}' to close the End Site")
         else:
-            tokens.fail(f"expected JOINT, End Site or '}}' in joint {name!r}, found {word!r}", line)
+            tokens.fail(f"expected JOINT, End Site or '}}' in joint {joint.name!r}, found {word!r}", line)
+    return joints
+
+
+def _hierarchy(head: str, source: str) -> list:
+    """The joints of the text before ``MOTION``: read fast (:func:`_read_plain_hierarchy`), or,
+    where that gives up, word by word with line numbers, naming the line of the fault."""
+    joints = _read_plain_hierarchy(head.split())
+    if joints is not None:
+        return joints
+    tokens = _Tokens([(n, line) for n, line in enumerate(head.split("\n"), start=1) if line.strip()], source)
+    tokens.expect("HIERARCHY", "HIERARCHY at the start of the file")
+    tokens.expect("ROOT", "ROOT")
+    joints = _parse_hierarchy(tokens)
+    word, line = tokens.peek()
+    if word is not None:
+        tokens.fail(f"expected MOTION after the root's closing '}}', found {word!r}", line)
+    return joints
+
+
+def _read_plain_hierarchy(words: list) -> list | None:
+    """The joints of a well-formed hierarchy's ``words``, in about a tenth of :func:`_parse_hierarchy`'s
+    time (a joint's header is sliced out whole); ``None`` at anything else, for the careful reader to name."""
+    if words[:2] != ["HIERARCHY", "ROOT"]:
+        return None
+    joints, names, open_joints, i = [], set(), [], 1
+    try:
+        while True:
+            word = words[i]
+            if word == ("JOINT" if open_joints else "ROOT"):
+                name, count = words[i + 1], words[i + 8]
+                if name in names or words[i + 2] != "{" or words[i + 3] != "OFFSET" or words[i + 7] != "CHANNELS":
+                    return None
+                if count not in _CHANNEL_COUNTS:
+                    return None
+                channels = _PLAIN_CHANNELS.get(tuple(words[i + 9 : i + 9 + int(count)]))
+                if channels is None:
+                    return None
+                names.add(name)  # the offset is its words' index until _plain_numbers reads them
+                joints.append(_Joint(name, open_joints[-1] if open_joints else -1, i + 4, channels))
+                open_joints.append(len(joints) - 1)
+                i += 9 + int(count)
+            elif word == "End" and open_joints and joints[open_joints[-1]].end_site is None:
+                if words[i + 1 : i + 4] != ["Site", "{", "OFFSET"] or words[i + 7] != "}":
+                    return None
+                joints[open_joints[-1]].end_site = i + 4
+                i += 8
+            elif word == "}" and open_joints:
+                open_joints.pop()
+                i += 1
+                if not open_joints:
+                    break
+            else:
+                return None
+    except IndexError:
+        return None
+    return _plain_numbers(joints, words) if i == len(words) else None
+
+
+def _plain_numbers(joints: list, words: list) -> list | None:
+    """``joints`` with their offsets and End Sites (the index of their first word, as read) as
+    finite numbers; ``None`` if one is not. (Few objects per joint: the garbage collector's
+    passes over them cost more than the reading.)"""
+    ends = [j for j in joints if j.end_site is not None]
+    starts = [j.offset for j in joints] + [j.end_site for j in ends]
+    try:
+        values = np.array([words[k + axis] for k in starts for axis in (0, 1, 2)], dtype=np.float64).reshape(-1, 3)
+    except ValueError:
+        return None
+    if not np.isfinite(values).all():
+        return None
+    for joint, row in zip(joints, values[: len(joints)]):
+        joint.offset = row
+    for joint, row in zip(ends, values[len(joints) :]):
+        joint.end_site = row
+    return joints
 
 
 def _parse(text: str, source: str):
     """Joints, frames (f, channels) and the frame time of a BVH text."""
+    text = text.replace("\r\n", "\n").replace("\r", "\n")  # (old Mac files end lines with CR alone)
     motion = re.search(r"^[ \t]*MOTION\b", text, re.MULTILINE)
     head = text if motion is None else text[: motion.start()]
-    numbered = [(n, line) for n, line in enumerate(head.splitlines(), start=1) if line.strip()]
-    tokens = _Tokens(numbered, source)
-    tokens.expect("HIERARCHY", "HIERARCHY at the start of the file")
-    tokens.expect("ROOT", "ROOT")
-    joints: list[_Joint] = []
-    _parse_joint(tokens, joints, -1, tokens.next("the root's name"))
-    word, line = tokens.peek()
-    if word is not None:
-        tokens.fail(f"expected MOTION after the root's closing '}}', found {word!r}", line)
+    joints = _hierarchy(head, source)
     if motion is None:
-        tokens.fail("the file has no MOTION section")
+        raise ValueError(f"{source}, line {head.rstrip().count(chr(10)) + 1}: the file has no MOTION section")
     motion_line = head.count("\n") + 1
     lines = text[motion.end() :].splitlines()
     if lines and lines[0].strip():
@@ -236,37 +336,65 @@ def _locate_bad_frame(rows, width: int, source: str):
 
 
 def _motion_header(lines, source: str, motion_line: int):
+    """``Frames:`` (ASCII digits) and ``Frame Time:`` (seconds, from just above
+    :data:`~skinlab.core.tracks.TIME_TOLERANCE` to :data:`MAX_FRAME_TIME`), checked."""
+
     def field(k, label):
         if k >= len(lines):
             raise ValueError(f"{source}, line {motion_line}: MOTION needs '{label}' on the next lines")
         number, line = lines[k]
-        stripped = line.strip()
-        if not stripped.startswith(label):
-            raise ValueError(f"{source}, line {number}: expected '{label}', found {stripped!r}")
-        return number, stripped[len(label) :].strip()
+        found = re.fullmatch(r"\s*" + label.replace(" ", r"\s+") + r"(.*)", line)
+        if found is None:
+            raise ValueError(f"{source}, line {number}: expected '{label}', found {line.strip()!r}")
+        return number, found.group(1).strip()
 
     number, value = field(0, "Frames:")
-    if not value.isdigit():
-        raise ValueError(f"{source}, line {number}: 'Frames:' needs a whole number, found {value!r}")
+    if not re.fullmatch(r"[0-9]{1,12}", value):
+        raise ValueError(f"{source}, line {number}: 'Frames:' needs a whole number, found {value[:40]!r}")
     count = int(value)
     number, value = field(1, "Frame Time:")
     try:
         frame_time = float(value)
     except ValueError:
-        raise ValueError(f"{source}, line {number}: 'Frame Time:' needs a number, found {value!r}") from None
+        raise ValueError(f"{source}, line {number}: 'Frame Time:' needs a number, found {value[:40]!r}") from None
     if not math.isfinite(frame_time) or frame_time <= 0:
         raise ValueError(f"{source}, line {number}: 'Frame Time:' must be positive, found {value!r}")
+    if not TIME_TOLERANCE < frame_time <= MAX_FRAME_TIME:
+        raise ValueError(
+            f"{source}, line {number}: 'Frame Time:' {value!r} is outside {TIME_TOLERANCE:g}..{MAX_FRAME_TIME:g} s"
+        )
     return count, frame_time
 
 
 # ----------------------------------------------------------------------------------- loading
-def _tail_vector(joints, index: int) -> np.ndarray:
-    children = [j.offset for j in joints if j.parent == index]
-    if children:
-        return np.mean(children, axis=0)
-    if joints[index].end_site is not None:
-        return joints[index].end_site
-    return np.zeros(3)
+def _skeleton(joints: list, scale: float, source: str) -> Skeleton:
+    """The rest skeleton of the parsed joints (module documentation), in one pass over arrays."""
+    n = len(joints)
+    parents = np.array([j.parent for j in joints], dtype=np.int64)
+    offsets = np.array([j.offset for j in joints]) * scale
+    children = np.bincount(parents[1:], minlength=n)
+    slots = (parents[1:, None] * 3 + np.arange(3)).ravel()
+    tails = np.bincount(slots, offsets[1:].ravel(), minlength=3 * n).reshape(n, 3) / np.maximum(children, 1)[:, None]
+    for k in np.flatnonzero(children == 0):  # a leaf points at its End Site (none: a zero-length bone)
+        if joints[k].end_site is not None:
+            tails[k] = joints[k].end_site * scale
+    with np.errstate(over="ignore"):
+        lengths = np.sqrt(np.einsum("ij,ij->i", tails, tails))
+    bad = ~(np.isfinite(offsets).all(axis=1) & np.isfinite(lengths))
+    if bad.any():
+        joint = joints[int(np.argmax(bad))]
+        where = f"{source}, line {joint.line}" if joint.line else source
+        raise ValueError(f"{where}: joint {joint.name!r}: its offsets times scale {scale!r} overflow")
+    drawn = lengths > 0
+    frames = np.tile(quat.identity(), (n, 1))
+    frames[drawn] = quat.from_two_vectors(BONE_DIRECTION, tails[drawn])
+    names = [j.name for j in joints]
+    try:
+        return Skeleton.from_arrays(
+            names, parents.tolist(), lengths, np.tile(quat.identity(), (n, 1)), offsets, frames, offsets[0]
+        )
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{source}: {exc}") from None
 
 
 def _rotations(joints, frames: np.ndarray) -> np.ndarray:
@@ -278,19 +406,26 @@ def _rotations(joints, frames: np.ndarray) -> np.ndarray:
     """
     rotations = np.zeros((len(frames), len(joints), 4))
     by_order: dict = {}
+    layouts: dict = {}  # a joint's channels -> its rotation order and their columns among them (few distinct)
     column = 0
     for index, joint in enumerate(joints):
-        order = "".join(c[0] for c in joint.channels if c.endswith("rotation"))
-        columns = [column + k for k, c in enumerate(joint.channels) if c.endswith("rotation")]
-        column += len(joint.channels)
+        key = tuple(joint.channels)
+        if key not in layouts:
+            layouts[key] = (
+                "".join(c[0] for c in key if c.endswith("rotation")),
+                [k for k, c in enumerate(key) if c.endswith("rotation")],
+            )
+        order, columns = layouts[key]
         if order:
-            by_order.setdefault(order, []).append((index, columns))
+            by_order.setdefault(order, ([], []))
+            by_order[order][0].append(index)
+            by_order[order][1].extend(column + k for k in columns)
         else:
             rotations[:, index, 0] = 1.0
-    for order, members in by_order.items():
-        indices = [index for index, _ in members]
-        angles = np.radians(frames[:, [c for _, columns in members for c in columns]])
-        rotations[:, indices] = quat.from_euler_angles(angles.reshape(len(frames), len(members), len(order)), order)
+        column += len(key)
+    for order, (indices, columns) in by_order.items():
+        angles = np.radians(frames[:, columns])
+        rotations[:, indices] = quat.from_euler_angles(angles.reshape(len(frames), len(indices), len(order)), order)
     return rotations
 
 
@@ -328,16 +463,7 @@ def load_bvh(path, scale: float = 1.0) -> Rig:
     except UnicodeDecodeError:
         text = raw.decode("latin-1")
     joints, frames, frame_time = _parse(text, str(path))
-    skeleton = Skeleton(joints[0].offset * scale)
-    tails = np.array([_tail_vector(joints, index) for index in range(len(joints))]) * scale
-    lengths = np.linalg.norm(tails, axis=1)
-    # every bone's frame rotation in one call; a zero-length bone has none
-    frames_of = quat.from_two_vectors(BONE_DIRECTION, np.where(lengths[:, None] > 0, tails, BONE_DIRECTION))
-    for index, joint in enumerate(joints):
-        frame = frames_of[index] if lengths[index] > 0 else None
-        parent = None if joint.parent < 0 else joints[joint.parent].name
-        offset = None if parent is None else joint.offset * scale
-        skeleton.add_bone(joint.name, parent, float(lengths[index]), offset=offset, frame_rotation=frame)
+    skeleton = _skeleton(joints, scale, str(path))
     names = [j.name for j in joints]
     rotations = _rotations(joints, frames)
     translated, translations = [], []
@@ -351,15 +477,18 @@ def load_bvh(path, scale: float = 1.0) -> Rig:
             translated.append(joint.name)
             translations.append(moved * scale)
         column += len(joint.channels)
-    animation = SkeletonAnimation(
-        names,
-        loop_gap=frame_time,
-        times=np.arange(len(frames)) * frame_time,
-        rotations=rotations,
-        translated=translated,
-        translations=np.stack(translations, axis=1) if translations else None,
-        frame_time=frame_time,
-    )
+    try:
+        animation = SkeletonAnimation(
+            names,
+            loop_gap=frame_time,
+            times=np.arange(len(frames)) * frame_time,
+            rotations=rotations,
+            translated=translated,
+            translations=np.stack(translations, axis=1) if translations else None,
+            frame_time=frame_time,
+        )
+    except ValueError as exc:  # positions that overflow at this scale
+        raise ValueError(f"{path}: the motion: {exc}") from None
     return Rig(skeleton=skeleton, animations={path.stem: animation})
 
 
@@ -401,9 +530,7 @@ def save_bvh(path, skeleton: Skeleton, animation: SkeletonAnimation | None = Non
     _check_order(order)
     rotations, moving, translations, frame_time = _frames_to_write(skeleton, animation)
     positioned = {skeleton.names[0]}.union(moving)
-    lines = ["HIERARCHY"]
-    visited = []
-    _write_joint(lines, visited, skeleton, 0, 0, positioned, order)
+    lines, visited = _hierarchy_lines(skeleton, positioned, order)
     angles = np.degrees(quaternion_to_euler(rotations, order))
     columns = []
     for index in visited:
@@ -427,7 +554,8 @@ def _frames_to_write(skeleton: Skeleton, animation: SkeletonAnimation | None):
         return skeleton.rotations[None], {}, np.zeros((1, 0, 3)), 1.0 / 30.0
     if set(animation.names) != set(skeleton.names):
         raise ValueError("animation: its bones differ from the skeleton's")
-    order_of = [animation.names.index(n) for n in skeleton.names]
+    index_of = {name: k for k, name in enumerate(animation.names)}
+    order_of = [index_of[n] for n in skeleton.names]
     frame_time = animation.frame_time
     steps = np.diff(animation.times)
     if frame_time is None:
@@ -441,32 +569,50 @@ def _frames_to_write(skeleton: Skeleton, animation: SkeletonAnimation | None):
     return animation.rotations[:, order_of], moving, animation.translations, frame_time
 
 
-def _write_joint(lines: list, visited: list, skeleton: Skeleton, index: int, depth: int, positioned, order) -> None:
-    """Append joint ``index`` and its subtree to ``lines`` and their indices to ``visited``, depth first.
+MAX_INDENT = 32
+"""The deepest indentation :func:`save_bvh` writes (one tab per level): deeper joints are written
+at this indentation, so that a long chain's file grows linearly with its joints."""
+
+
+def _hierarchy_lines(skeleton: Skeleton, positioned, order: str) -> tuple:
+    """The ``HIERARCHY`` section's lines of ``skeleton`` and the joints in the order written
+    (depth first, children in bone order), without recursion.
 
     ``positioned`` names the joints with position channels; ``order`` is the rotation channels'.
     """
-    pad = "\t" * depth
-    name = skeleton.names[index]
-    kind = "ROOT" if skeleton.parents[index] < 0 else "JOINT"
-    channels = (["Xposition", "Yposition", "Zposition"] if name in positioned else []) + [
-        f"{axis}rotation" for axis in order
-    ]
-    visited.append(index)
-    lines.append(f"{pad}{kind} {name}")
-    lines.append(f"{pad}{{")
-    lines.append(f"{pad}\tOFFSET {' '.join(_number(x) for x in skeleton.translation(name))}")
-    lines.append(f"{pad}\tCHANNELS {len(channels)} {' '.join(channels)}")
-    children = [c for c, p in enumerate(skeleton.parents) if p == index]
-    for child in children:
-        _write_joint(lines, visited, skeleton, child, depth + 1, positioned, order)
-    if not children:
-        end = quat.rotate(BONE_DIRECTION * skeleton.length(name), skeleton.frame_rotation(name))
-        lines.append(f"{pad}\tEnd Site")
-        lines.append(f"{pad}\t{{")
-        lines.append(f"{pad}\t\tOFFSET {' '.join(_number(x) for x in end)}")
-        lines.append(f"{pad}\t}}")
-    lines.append(f"{pad}}}")
+    parents, names = skeleton.parents, skeleton.names
+    children: list = [[] for _ in names]
+    for child, parent in enumerate(parents[1:], start=1):
+        children[parent].append(child)
+    translations = [skeleton.translation(name) for name in names]
+    lines, visited = ["HIERARCHY"], []
+    stack = [(0, 0, True)]  # (joint, depth, opening: else closing)
+    while stack:
+        index, depth, opening = stack.pop()
+        pad = "\t" * min(depth, MAX_INDENT)
+        if not opening:
+            if not children[index]:
+                end = quat.rotate(BONE_DIRECTION * skeleton.length(names[index]), skeleton.frame_rotation(names[index]))
+                lines += [
+                    f"{pad}\tEnd Site",
+                    f"{pad}\t{{",
+                    f"{pad}\t\tOFFSET {' '.join(map(_number, end))}",
+                    f"{pad}\t}}",
+                ]
+            lines.append(f"{pad}}}")
+            continue
+        name = names[index]
+        channels = (["Xposition", "Yposition", "Zposition"] if name in positioned else []) + [
+            f"{axis}rotation" for axis in order
+        ]
+        visited.append(index)
+        lines.append(f"{pad}{'ROOT' if parents[index] < 0 else 'JOINT'} {name}")
+        lines.append(f"{pad}{{")
+        lines.append(f"{pad}\tOFFSET {' '.join(map(_number, translations[index]))}")
+        lines.append(f"{pad}\tCHANNELS {len(channels)} {' '.join(channels)}")
+        stack.append((index, depth, False))
+        stack += [(child, depth + 1, True) for child in reversed(children[index])]
+    return lines, visited
 
 
 def _save_rig(path, rig: Rig, order: str = "ZYX") -> Path:

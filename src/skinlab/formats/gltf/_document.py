@@ -5,8 +5,10 @@ index through one cache (:meth:`Document.get`), so that a buffer, a buffer view,
 a sampler's key times is read and checked once however many channels share it. Every lookup that
 fails raises ``ValueError`` naming the file and the place in it (``accessors[3].count``).
 
-Two limits keep a small hostile file from taking the machine (``docs/file_formats.md``, "Limits"):
-file references stay inside the model's folder (:mod:`._sandbox`), and the accessors read from
+Three limits keep a small hostile file from taking the machine (``docs/file_formats.md``, "Limits"):
+file references stay inside the model's folder (:mod:`._sandbox`), the JSON nests at most
+:data:`MAX_JSON_DEPTH` deep (orjson refuses ``NaN``, ``Infinity`` and numbers beyond float64 by
+itself), and the accessors read from
 one document take at most :data:`ARRAY_BYTES_PER_FILE_BYTE` bytes of arrays per byte of the
 file and its buffers, plus :data:`ARRAY_BYTES_FLOOR` (an accessor without a ``bufferView`` is
 zeros of any ``count`` the file says, 4 bytes of JSON for gigabytes of array).
@@ -23,7 +25,7 @@ import numpy as np
 import orjson
 import pybase64
 
-from skinlab.core._io import read_regular_file
+from skinlab.core._io import read_regular_file, too_deep
 from skinlab.core.tracks import TIME_TOLERANCE
 
 from ._sandbox import resolve_uri
@@ -36,6 +38,7 @@ __all__ = [
     "COMPONENTS",
     "ARRAY_BYTES_FLOOR",
     "ARRAY_BYTES_PER_FILE_BYTE",
+    "MAX_JSON_DEPTH",
 ]
 
 GLB_MAGIC = b"glTF"
@@ -52,6 +55,10 @@ ARRAY_BYTES_FLOOR = 256 * 2**20
 ARRAY_BYTES_PER_FILE_BYTE = 16
 """More bytes of accessor arrays per byte of the file and of the buffers it reads (a float32
 accessor read as float64 takes 2 per byte; a normalized byte 8)."""
+MAX_JSON_DEPTH = 128
+"""The deepest nesting of arrays and objects a glTF file's JSON may have (glTF's own needs 6;
+``extras`` take the rest). orjson stops at 1024 itself, but a ``repr`` of a value 1,000 deep
+in an error message would raise ``RecursionError``."""
 _NUMBER_TYPES = {int, float}
 """The Python types of JSON numbers (``bool`` is not one)."""
 
@@ -79,11 +86,12 @@ class Document:
                 text = raw.decode("utf-8-sig")
             except UnicodeDecodeError:
                 self.fail("the file is neither UTF-8 JSON nor a GLB container")
+        deep = too_deep(text, MAX_JSON_DEPTH)
+        if deep is not None:
+            self.fail(f"line {deep}: the JSON is nested deeper than {MAX_JSON_DEPTH} arrays and objects")
         try:
             self.doc = orjson.loads(text)
         except orjson.JSONDecodeError as exc:
-            if exc.msg.startswith("depth limit"):
-                self.fail("the JSON is nested too deeply")
             self.fail(f"line {exc.lineno}: malformed JSON ({exc.msg})")
         if not isinstance(self.doc, dict):
             self.fail("the top level must be a JSON object")

@@ -45,11 +45,11 @@ class Nodes:
         self.parent = self._parents()
         done: set = set()  # nodes whose ancestors are known to end at a scene root
         for i in range(len(self.nodes)):
-            path, j = [], i
+            path, j = {}, i  # (a dict: ordered, and its membership test is O(1))
             while j not in done:
                 if j in path:
                     file.fail(f"nodes[{i}]: its ancestors form a cycle through node {j}")
-                path.append(j)
+                path[j] = None
                 if j not in self.parent:
                     break
                 j = self.parent[j]
@@ -210,37 +210,52 @@ def read_skeleton(file: Document, nodes: Nodes, joints: list, where: str):
 
 def _joint_order(file: Document, nodes: Nodes, joints: list, where: str) -> _Joints:
     """The joints in bone order (skin order, each after its parent joint), refusing more than one root."""
-    joint_set = set(joints)
-
-    def joint_parent(node):
-        j = node
-        while j in nodes.parent:
-            j = nodes.parent[j]
-            if j in joint_set:
-                return j
-        return None
-
-    parent_node = {node: joint_parent(node) for node in joints}
+    parent_node = _joint_parents(nodes, joints)
     roots = [k for k, node in enumerate(joints) if parent_node[node] is None]
     if len(roots) != 1:
         names = [nodes.name(joints[k]) for k in roots]
         file.fail(f"{where}.joints: the joints form {len(roots)} trees (roots {names}); skinlab needs one root joint")
-    order: list[int] = []
-    placed: set = set()
-    pending = list(range(len(joints)))
-    while pending:
-        rest = []
-        for k in pending:
-            parent = parent_node[joints[k]]
-            if parent is None or parent in placed:
-                order.append(k)
-                placed.add(joints[k])
-            else:
-                rest.append(k)
-        pending = rest
+    order = _parents_first(joints, parent_node)
     bone_of = {joints[k]: b for b, k in enumerate(order)}
     parents = [-1 if parent_node[joints[k]] is None else bone_of[parent_node[joints[k]]] for k in order]
     return _Joints([joints[k] for k in order], order, parents, parent_node, where)
+
+
+def _joint_parents(nodes: Nodes, joints: list) -> dict:
+    """Each joint node's nearest joint ancestor (``None`` for none); every node above a joint is walked once."""
+    joint_set, above = set(joints), {}  # above[j]: the nearest joint strictly above node j
+    for node in joints:
+        path, j = [], node
+        while j in nodes.parent and j not in above:
+            path.append(j)
+            j = nodes.parent[j]
+            if j in joint_set:
+                break
+        if path:  # j is path[-1]'s parent: a joint, a node already walked, or a root
+            found = j if j in joint_set else above.get(j)
+            for walked in reversed(path):
+                above[walked] = found
+                found = walked if walked in joint_set else found
+    return {node: above.get(node) for node in joints}
+
+
+def _parents_first(joints: list, parent_node: dict) -> list:
+    """Indices into ``joints``, each after its parent joint's: repeated passes over the skin in its
+    order, each placing the joints whose parent is placed, computed in one walk down the tree.
+
+    A joint is placed in its parent's pass when it comes after its parent in the skin, else in the
+    next one; the order is by pass, then by skin order.
+    """
+    children: dict = {}
+    for k, node in enumerate(joints):
+        children.setdefault(parent_node[node], []).append(k)
+    walk = list(children.get(None, ()))
+    passes = dict.fromkeys(walk, 0)
+    for k in walk:  # (walk grows as it is read: breadth first)
+        for child in children.get(joints[k], ()):
+            passes[child] = passes[k] + (child < k)
+            walk.append(child)
+    return sorted(passes, key=lambda k: (passes[k], k))
 
 
 def _unique_names(names: list) -> list:

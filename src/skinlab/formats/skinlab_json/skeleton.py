@@ -119,9 +119,15 @@ def _skeleton_v3(data: dict, doc: JsonSource) -> Skeleton:
     for k, bone in enumerate(bones):
         if not isinstance(bone, dict) or "name" not in bone:
             doc.fail(f"bone {k} has no name", doc.find(_BONE_NAME, k))
+        if not isinstance(bone["name"], str):
+            doc.fail(f"bone {k}: 'name' must be a string, got {type(bone['name']).__name__}", doc.find(_BONE_NAME, k))
         missing = {"parent", "length", "rotation"} - set(bone)
         if missing:
             doc.fail(f"bone {bone['name']!r} lacks {sorted(missing)}", doc.find(_BONE_NAME, k))
+        if bone["parent"] is not None and not isinstance(bone["parent"], str):
+            kind = type(bone["parent"]).__name__
+            at = doc.find(_BONE_NAME, k)
+            doc.fail(f"bone {bone['name']!r}: 'parent' must be a bone name or null, got {kind}", at)
     for k in _parents_first(bones, doc):
         b = bones[k]
         try:
@@ -156,12 +162,13 @@ def _parents_first(bones: list, doc: JsonSource) -> list:
     for k, b in enumerate(bones):
         if b["parent"] is not None and b["parent"] not in by_name:
             doc.fail(f"bone {b['name']!r} has parent {b['parent']!r}, which does not exist", doc.find(_BONE_NAME, k))
-    order, placed, pending = [], set(), [roots[0]]
-    while pending:
-        k = pending.pop(0)
-        order.append(k)
-        placed.add(names[k])
-        pending.extend(c for c, b in enumerate(bones) if b["parent"] == names[k])
+    children: dict = {}
+    for k, b in enumerate(bones):
+        children.setdefault(b["parent"], []).append(k)
+    order = [roots[0]]  # breadth first: order[i]'s children join the end as it is reached
+    for k in order:
+        order.extend(children.get(names[k], ()))
+    placed = {names[k] for k in order}
     if len(order) != len(bones):
         stray = next(k for k in range(len(bones)) if names[k] not in placed)
         doc.fail(

@@ -7,9 +7,9 @@ import re
 from pathlib import Path
 from typing import NoReturn
 
-from skinlab.core._io import read_regular_file
+from skinlab.core._io import blank_strings, read_regular_file, too_deep
 
-__all__ = ["read_json", "JsonSource"]
+__all__ = ["read_json", "parse_json", "JsonSource", "MAX_DEPTH", "MAX_INTEGER_DIGITS"]
 
 
 def read_json(path) -> tuple[object, str]:
@@ -29,7 +29,10 @@ def read_json(path) -> tuple[object, str]:
     Raises
     ------
     ValueError
-        Malformed JSON: ``"<path>, line <n>: malformed JSON (<reason>)"``.
+        Malformed JSON: ``"<path>, line <n>: malformed JSON (<reason>)"``, or JSON beyond the
+        limits of :func:`parse_json`; bytes that are not UTF-8; a path that is not a regular file.
+    OSError
+        The file cannot be read.
     """
     path = Path(path)
     raw = read_regular_file(path)
@@ -38,10 +41,68 @@ def read_json(path) -> tuple[object, str]:
     except UnicodeDecodeError as exc:
         line = raw.count(b"\n", 0, exc.start) + 1
         raise ValueError(f"{path}, line {line}: the file is not UTF-8 text") from None
+    return parse_json(text, str(path)), text
+
+
+MAX_DEPTH = 64
+"""The deepest nesting of arrays and objects a skinlab JSON file may have (its formats need 5)."""
+MAX_INTEGER_DIGITS = 308
+"""The most digits an integer literal may have (so that it converts to a finite float)."""
+
+
+def _integer(literal: str) -> int:
+    if len(literal.lstrip("-")) > MAX_INTEGER_DIGITS:
+        raise _Refused(f"an integer of {len(literal.lstrip('-'))} digits (at most {MAX_INTEGER_DIGITS})", literal)
+    return int(literal)
+
+
+def _constant(literal: str):
+    raise _Refused(f"{literal} is not a JSON number", literal)
+
+
+class _Refused(Exception):
+    """A literal :func:`parse_json` refuses (json.loads's hooks raise it; it never leaves this module)."""
+
+    def __init__(self, message: str, literal: str):
+        super().__init__(message)
+        self.literal = literal
+
+
+def parse_json(text: str, source: str):
+    """Parse JSON ``text`` within skinlab's limits; errors name ``source`` and the line.
+
+    Refuses nesting deeper than :data:`MAX_DEPTH` (checked before parsing, without recursion),
+    integers of more than :data:`MAX_INTEGER_DIGITS` digits and the non-JSON literals ``NaN``,
+    ``Infinity`` and ``-Infinity`` that Python's :mod:`json` would accept.
+
+    Parameters
+    ----------
+    text : str
+    source : str
+        The file (or a description) every message starts with.
+
+    Returns
+    -------
+    object
+        The parsed document.
+
+    Raises
+    ------
+    ValueError
+        ``"<source>, line <n>: ..."``: malformed JSON or a refused literal.
+    """
+    deep = too_deep(text, MAX_DEPTH)
+    if deep is not None:
+        raise ValueError(f"{source}, line {deep}: nested deeper than {MAX_DEPTH} arrays and objects")
     try:
-        return json.loads(text), text
+        return json.loads(text, parse_int=_integer, parse_constant=_constant)
     except json.JSONDecodeError as exc:
-        raise ValueError(f"{path}, line {exc.lineno}: malformed JSON ({exc.msg})") from None
+        raise ValueError(f"{source}, line {exc.lineno}: malformed JSON ({exc.msg})") from None
+    except _Refused as exc:
+        structure = blank_strings(text)  # (on the same lines as the text)
+        found = re.search(rf"(?<![\w.]){re.escape(exc.literal)}(?![\w.])", structure)
+        line = structure.count("\n", 0, found.start()) + 1 if found else 1
+        raise ValueError(f"{source}, line {line}: {exc}") from None
 
 
 class JsonSource:
