@@ -371,14 +371,15 @@ def _skeleton(joints: list, scale: float, source: str) -> Skeleton:
     """The rest skeleton of the parsed joints (module documentation), in one pass over arrays."""
     n = len(joints)
     parents = np.array([j.parent for j in joints], dtype=np.int64)
-    offsets = np.array([j.offset for j in joints]) * scale
     children = np.bincount(parents[1:], minlength=n)
     slots = (parents[1:, None] * 3 + np.arange(3)).ravel()
-    tails = np.bincount(slots, offsets[1:].ravel(), minlength=3 * n).reshape(n, 3) / np.maximum(children, 1)[:, None]
-    for k in np.flatnonzero(children == 0):  # a leaf points at its End Site (none: a zero-length bone)
-        if joints[k].end_site is not None:
-            tails[k] = joints[k].end_site * scale
-    with np.errstate(over="ignore"):
+    with np.errstate(over="ignore", invalid="ignore"):  # (an overflow is refused below)
+        offsets = np.array([j.offset for j in joints]) * scale
+        tails = np.bincount(slots, offsets[1:].ravel(), minlength=3 * n).reshape(n, 3)
+        tails /= np.maximum(children, 1)[:, None]
+        for k in np.flatnonzero(children == 0):  # a leaf points at its End Site (none: a zero-length bone)
+            if joints[k].end_site is not None:
+                tails[k] = joints[k].end_site * scale
         lengths = np.sqrt(np.einsum("ij,ij->i", tails, tails))
     bad = ~(np.isfinite(offsets).all(axis=1) & np.isfinite(lengths))
     if bad.any():
