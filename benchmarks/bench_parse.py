@@ -3,7 +3,8 @@
 Issue 23's target: each of these loads in under :data:`TARGET_SECONDS` (issue 23 measured a
 40,000-node glTF chain at 7-14 s and 20,000 BVH siblings at 26 s, both quadratic). Every file
 is built here (:func:`build`), written once, then loaded in rounds; a row is the median wall
-time over :data:`ROUNDS` loads and the best, and the last line is the verdict.
+time over :data:`ROUNDS` loads, the best, and the median CPU time of the loading thread; the
+last line is the verdict on the slowest CPU time.
 ``tests/formats/test_hostile_sizes.py`` builds the same files smaller and checks that the
 time grows linearly (a ratio, not a bound).
 
@@ -17,12 +18,13 @@ import json
 import struct
 import sys
 import tempfile
+import time
 import warnings
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
 import skinlab  # noqa: E402
-from _timing import timed, verdict  # noqa: E402
+from _timing import rounds_ms, timed, verdict  # noqa: E402
 
 ROUNDS = 5
 TARGET_SECONDS = 1.0
@@ -158,16 +160,22 @@ def load_quietly(path: Path):
 
 
 def main(n: int = 100_000) -> None:
-    """Print the median and best load time of every case with ``n`` joints or nodes, then the verdict."""
+    """Print the median wall time, its best and the median CPU time of loading every case with ``n``
+    joints or nodes, then the verdict on the slowest median CPU time (this thread's: on a shared
+    machine the wall time also counts the other processes' turns)."""
     worst = 0.0
     with tempfile.TemporaryDirectory() as folder:
         for case in BUILDERS:
             path = build(case, n, Path(folder))
             median, best = timed(lambda: load_quietly(path), repeats=ROUNDS, warmup=1)
-            worst = max(worst, median / 1e3)
+            (cpu,), _ = rounds_ms([lambda: load_quietly(path)], clock=time.thread_time, repeats=ROUNDS, warmup=0)
+            worst = max(worst, cpu / 1e3)
             size = path.stat().st_size / 1e6
-            print(f"{case:24s} n={n:>7d} {size:6.1f} MB  median {median:8.1f} ms  best {best:8.1f} ms")
-    print(f"slowest median {worst:.2f} s, target {TARGET_SECONDS} s: {verdict(worst, TARGET_SECONDS)}")
+            print(
+                f"{case:24s} n={n:>7d} {size:6.1f} MB  wall median {median:8.1f} ms  best {best:8.1f} ms"
+                f"  CPU median {cpu:8.1f} ms"
+            )
+    print(f"slowest median CPU time {worst:.2f} s, target {TARGET_SECONDS} s: {verdict(worst, TARGET_SECONDS)}")
 
 
 if __name__ == "__main__":

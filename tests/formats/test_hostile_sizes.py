@@ -47,4 +47,5 @@ def test_four_times_the_file_takes_about_four_times_as_long(tmp_path, case, n):
     small, large = bench_parse.build(case, n, tmp_path), bench_parse.build(case, 4 * n, tmp_path)
     bench_parse.load_quietly(small)  # (first use: imports, caches)
     ratio = _cpu_seconds(large, 2) / _cpu_seconds(small, 3)
-    assert ratio < RATIO, f"{case}: {4 * n} take {ratio:.1f} times the CPU time of {n} (linear: 4)"
+    if ratio >= RATIO:
+        pytest.fail(f"{case}: {4 * n} take {ratio:.1f} times the CPU time of {n} (linear: 4)")
