@@ -37,3 +37,23 @@ def test_warn_deprecated_points_at_the_caller_of_the_old_function():
     ) as caught:
         old()
     assert caught[0].filename == __file__
+
+
+def test_a_failing_write_names_the_target_not_the_temporary_file(tmp_path, monkeypatch):
+    def full(fd):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(os, "fsync", full)
+    with pytest.raises(OSError, match="No space left on device") as info:
+        atomic_write_text(tmp_path / "model.obj", "v 0 0 0\n")
+    assert info.value.filename == str(tmp_path / "model.obj")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_writing_through_a_link_replaces_its_target_and_keeps_the_link(tmp_path):
+    target = tmp_path / "real.json"
+    target.write_text("old")
+    link = tmp_path / "link.json"
+    link.symlink_to(target)
+    atomic_write_text(link, "new")
+    assert link.is_symlink() and target.read_text() == "new"

@@ -144,7 +144,8 @@ def atomic_write_bytes(path, data: bytes) -> Path:
 
     The bytes go to a temporary file in the same folder, which is flushed, synced and then
     renamed over ``path`` with :func:`os.replace`. If anything fails before the rename, the
-    previous file (if any) is untouched and the temporary file is removed. The new file keeps
+    previous file (if any) is untouched and the temporary file is removed; an ``OSError`` then
+    names ``path``. A symbolic link stays a link: the file it points to is replaced. The new file keeps
     the permissions of the file it replaces; a new file gets the usual ``0o666`` less the umask.
 
     Parameters
@@ -160,6 +161,8 @@ def atomic_write_bytes(path, data: bytes) -> Path:
         The destination path.
     """
     path = Path(path)
+    if path.is_symlink():  # write where the link points, keeping the link
+        path = Path(os.path.realpath(path))
     folder = path.parent if str(path.parent) else Path(".")
     if not folder.is_dir():
         raise FileNotFoundError(f"path: folder {str(folder)!r} does not exist")
@@ -172,9 +175,11 @@ def atomic_write_bytes(path, data: bytes) -> Path:
             handle.flush()
             os.fsync(handle.fileno())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as exc:
         if os.path.exists(tmp):
             os.unlink(tmp)
+        if isinstance(exc, OSError) and exc.errno is not None:  # named by the target, not the temporary file
+            raise type(exc)(exc.errno, exc.strerror, str(path)) from exc
         raise
     return path
 
