@@ -240,3 +240,20 @@ def test_the_fast_and_the_careful_bvh_readers_read_the_same_joints(path):
         assert (a.end_site is None) == (b.end_site is None)
         if a.end_site is not None:
             np.testing.assert_array_equal(a.end_site, b.end_site)
+
+
+def test_an_external_buffer_adds_its_bytes_to_the_budget(tmp_path, monkeypatch):
+    """A large accessor in a .bin beside a small .gltf loads: the buffer's bytes justify it."""
+    monkeypatch.setattr(document, "ARRAY_BYTES_FLOOR", 0)
+    doc = json.loads((DATA / "SimpleSkin.gltf").read_text())
+    count = 20 * len(json.dumps(doc))  # float64 copies of 12 * count bytes: more than 16 per JSON byte
+    (tmp_path / "big.bin").write_bytes(np.zeros(3 * count, "<f4").tobytes())
+    doc["buffers"].append({"byteLength": 12 * count, "uri": "big.bin"})
+    doc["bufferViews"].append({"buffer": len(doc["buffers"]) - 1, "byteLength": 12 * count})
+    doc["accessors"].append(
+        {"bufferView": len(doc["bufferViews"]) - 1, "componentType": 5126, "count": count, "type": "VEC3"}
+    )
+    path = tmp_path / "small.gltf"
+    path.write_text(json.dumps(doc))
+    file = document.Document(path)
+    assert file.get("accessor", len(doc["accessors"]) - 1, "test").shape == (count, 3)

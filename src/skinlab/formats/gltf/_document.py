@@ -5,13 +5,14 @@ index through one cache (:meth:`Document.get`), so that a buffer, a buffer view,
 a sampler's key times is read and checked once however many channels share it. Every lookup that
 fails raises ``ValueError`` naming the file and the place in it (``accessors[3].count``).
 
-Three limits keep a small hostile file from taking the machine (``docs/file_formats.md``, "Limits"):
-file references stay inside the model's folder (:mod:`._sandbox`), the JSON nests at most
-:data:`MAX_JSON_DEPTH` deep (orjson refuses ``NaN``, ``Infinity`` and numbers beyond float64 by
-itself), and the accessors read from
-one document take at most :data:`ARRAY_BYTES_PER_FILE_BYTE` bytes of arrays per byte of the
-file and its buffers, plus :data:`ARRAY_BYTES_FLOOR` (an accessor without a ``bufferView`` is
-zeros of any ``count`` the file says, 4 bytes of JSON for gigabytes of array).
+Three limits keep a small hostile file from taking the machine (``docs/file_formats.md``,
+"Hostile files"): file references stay inside the model's folder (:mod:`._sandbox`), the JSON
+nests at most :data:`MAX_JSON_DEPTH` deep (orjson refuses ``NaN``, ``Infinity`` and numbers
+beyond float64 by itself), and the accessors read from one document take at most
+:data:`ARRAY_BYTES_FLOOR` bytes of arrays plus :data:`ARRAY_BYTES_PER_FILE_BYTE` per byte of
+the file and of the buffers it reads, charged (:meth:`Document.charge`) before anything is
+allocated: an accessor without a ``bufferView`` is zeros of any ``count`` the file says, a few
+bytes of JSON for gigabytes of array.
 """
 
 from __future__ import annotations
@@ -282,12 +283,13 @@ class Document:
         width = _WIDTH[kind]
         count = self.integer(accessor, "count", name, low=1)
         dtype = COMPONENTS[component]
-        floats = component == 5126 or accessor.get("normalized", False) is True
-        self.charge(count * width * (8 if floats else dtype.itemsize), f"{name}.count")
-        if "bufferView" in accessor:
+        size = count * width * (8 if component == 5126 or accessor.get("normalized", False) is True else dtype.itemsize)
+        if "bufferView" in accessor:  # a view of the buffer's bytes (read first: its bytes add to the budget)
             offset = self.integer(accessor, "byteOffset", name, default=0)
             values = self._read(accessor["bufferView"], offset, count, dtype, width, name)
+            self.charge(size, f"{name}.count")
         else:
+            self.charge(size, f"{name}.count")
             values = np.zeros((count, width), dtype=dtype)
         if accessor.get("sparse") is not None:
             values = self._sparse(accessor["sparse"], values, component, width, f"{name}.sparse")
