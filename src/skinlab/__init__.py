@@ -19,6 +19,7 @@ from skinlab.core import dual_quaternion as dqs
 from skinlab.core.animation import SkeletonAnimation, helix_twist
 from skinlab.core.binding import BIND_METHODS, Binding, bind, point_segment_distance
 from skinlab.core.mesh import Mesh, compute_normals
+from skinlab.core.morph import MorphTargets, WeightTrack, apply_morph
 from skinlab.core.posing import joint_rotation
 from skinlab.core.retarget import retarget
 from skinlab.core.rig import Rig
@@ -39,12 +40,19 @@ _LAZY_NAMES = {
     "save_figure_image": "skinlab.render.renderer",
     "bone_colors": "skinlab.render.renderer",
     "shared_renderer": "skinlab.render.pool",
+    "Clip": "skinlab.core.motion",
+    "Mixer": "skinlab.core.motion",
+    "DeltaMush": "skinlab.core.delta_mush",
+    "skin_delta_mush": "skinlab.core.delta_mush",
+    "PoseSpaceCorrectives": "skinlab.core.correctives",
+    "sculpted_corrective": "skinlab.core.correctives",
 }
 """Public names loaded on first access, with the module that defines each."""
 
 _LAZY_MODULES = {
     "artifacts": "skinlab.core.artifacts",
     "weight_quality": "skinlab.core.weights.quality",
+    "motion": "skinlab.core.motion",
     "core": "skinlab.core",
     "formats": "skinlab.formats",
     "render": "skinlab.render",
@@ -92,6 +100,9 @@ __all__ = [
     "SKINNING_METHODS",
     "SkeletonAnimation",
     "Track",
+    "MorphTargets",
+    "WeightTrack",
+    "apply_morph",
     "walk_cycle",
     "wave",
     "helix_twist",

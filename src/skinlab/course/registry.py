@@ -18,7 +18,9 @@ from pathlib import Path
 
 from skinlab.course import (
     artifacts,
+    beyond_lbs,
     binding_weights,
+    blending,
     bone_chains,
     complex_numbers,
     gallery,
@@ -78,6 +80,9 @@ FIGURE_FUNCTIONS = (
     inverse_kinematics.ik_fabrik_steps,
     inverse_kinematics.ik_knee_limits,
     real_rigs.rig_skeletons,
+    blending.velocity_jumps,
+    blending.foot_skate_sync,
+    beyond_lbs.deformer_measures,
 )
 """Every course figure, in the order ``skinlab figures`` lists and draws them (the order of the
 first edition's list: by notebook, with the thesis figures 8 and 11-22 where they were first
@@ -115,10 +120,20 @@ EXERCISE_CHECKERS = (
     speed.check_fit_line,
     speed.check_max_vertices,
     speed.check_larger_frame_ms,
+    speed.check_work_groups,
+    speed.check_crowd_row,
+    speed.check_morph_texel,
     inverse_kinematics.check_knee_angle,
     inverse_kinematics.check_ccd_step,
     real_rigs.check_joint_matrix,
     real_rigs.check_decode_accessor,
+    blending.check_squad_control,
+    blending.check_crossfade_weights,
+    blending.check_additive_pose,
+    blending.check_phase_time,
+    beyond_lbs.check_rbf_weights,
+    beyond_lbs.check_smooth_step,
+    beyond_lbs.check_skinned_normal,
 )
 """Every exercise checker, in notebook order (the order the notebooks pose them)."""
 

@@ -1,7 +1,9 @@
 """Small, freely licensed rigs and motion capture shipped in ``skinlab/models/data``.
 
 :func:`sample` loads one by name (``skinlab.models.sample``, also ``skinlab.sample``);
-:data:`SAMPLES` lists them with their files. Licences and attribution:
+:data:`SAMPLES` lists them with their files (``skinlab render --model fox`` takes
+these names too). The map of the CMU clips' joints onto the humanoid, :data:`CMU_TO_HUMANOID`,
+is :mod:`skinlab.models.bone_maps`'s. Licences and attribution:
 ``skinlab/models/data/LICENSES.md`` (CC0, CC-BY 4.0, MIT, the CMU database's free licence).
 They sit in the models layer, beside the procedural models, above the file readers of
 :mod:`skinlab.formats` that load them.
@@ -14,8 +16,9 @@ from pathlib import Path
 from skinlab.core.rig import Rig
 from skinlab.core.validation import check_choice
 from skinlab.formats import load
+from skinlab.models.bone_maps import CMU_TO_HUMANOID
 
-__all__ = ["SAMPLES", "DATA", "CMU_TO_HUMANOID", "sample", "sample_path"]
+__all__ = ["SAMPLES", "DATA", "CMU_TO_HUMANOID", "CMU_FEET", "FOX_FEET", "sample", "sample_path"]
 
 DATA = Path(__file__).parent / "data"
 """The folder holding the sample files."""
@@ -36,30 +39,11 @@ CMU subject 35 walking (trial 01: its T-pose frame, then every fourth captured f
 and the classic 18-joint Biovision sample."""
 
 
-CMU_TO_HUMANOID = {
-    "Hips": "hips",
-    "LowerBack": "spine",
-    "Spine1": "chest",
-    "Neck1": "neck",
-    "Head": "head",
-    "LeftShoulder": "clavicle_l",
-    "LeftArm": "upper_arm_l",
-    "LeftForeArm": "forearm_l",
-    "LeftHand": "hand_l",
-    "RightShoulder": "clavicle_r",
-    "RightArm": "upper_arm_r",
-    "RightForeArm": "forearm_r",
-    "RightHand": "hand_r",
-    "LeftUpLeg": "thigh_l",
-    "LeftLeg": "shin_l",
-    "LeftFoot": "foot_l",
-    "LeftToeBase": "toe_l",
-    "RightUpLeg": "thigh_r",
-    "RightLeg": "shin_r",
-    "RightFoot": "foot_r",
-    "RightToeBase": "toe_r",
-}
-"""CMU motion capture joint -> :func:`skinlab.models.humanoid` bone, for :func:`skinlab.retarget`."""
+CMU_FEET = ("LeftToeBase", "RightToeBase")
+"""The CMU skeleton's foot bones whose tails (the toes) touch the ground, left first (foot contacts, foot skate)."""
+
+FOX_FEET = ("b_LeftFoot02_018", "b_RightFoot02_022", "b_LeftHand_011", "b_RightHand_08")
+"""The Fox's four feet (hind left, hind right, fore left, fore right), whose tails touch the ground."""
 
 
 def sample_path(name: str) -> Path:

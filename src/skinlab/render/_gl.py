@@ -20,6 +20,7 @@ import numpy as np
 from skinlab.core.binding import Binding
 from skinlab.render.colors import WEIGHT_RAMP, bone_colors
 from skinlab.render.methods import GpuMethod
+from skinlab.render.morph import pack_morph_targets
 from skinlab.render.overlay import INSTANCE_FLOATS, UNIT_MESHES, Overlay
 from skinlab.render.probe import create_context
 from skinlab.render.shaders import ShaderError, compile_program
@@ -120,6 +121,9 @@ class Surface:
         The bone of :data:`COLOR_WEIGHT` (-1 otherwise).
     wire_color : tuple of float
         RGBA of the wireframe.
+    morph : tuple or None
+        ``(MorphTargets, weights (MAX_MORPH_TARGETS,) float32)`` moving the rest vertices first
+        (:mod:`skinlab.render.morph`), or None.
     """
 
     source: object
@@ -129,6 +133,7 @@ class Surface:
     color: tuple
     weight_bone: int
     wire_color: tuple
+    morph: tuple | None = None
 
 
 @dataclass
@@ -179,6 +184,8 @@ class _Entry:
     ``vertex_arrays[method]`` is the (drawing, transform feedback) pair of vertex arrays for
     one :class:`~skinlab.render.methods.GpuMethod`, ``vertex_arrays[None]`` a Mesh's (drawing,
     None); a Binding's vertex data for a method is uploaded when that method is first used.
+    ``extras`` holds the GL objects of other paths (:mod:`skinlab.render._engine`) by name,
+    released with the rest.
     """
 
     def __init__(self, ref, n_vertices, closed, index_buffer):
@@ -189,11 +196,29 @@ class _Entry:
         self.buffers: list = []
         self.vertex_arrays: dict = {}
         self.feedback_out: list = []
+        self.extras: dict = {}
 
     def release(self) -> None:
         vaos = [vao for pair in self.vertex_arrays.values() for vao in pair if vao is not None]
-        for obj in (*vaos, *self.feedback_out, *self.buffers, self.index_buffer):
+        for obj in (*self.extras.values(), *vaos, *self.feedback_out, *self.buffers, self.index_buffer):
             obj.release()
+
+
+_MORPH_UNIT = 7
+"""The texture unit of the morph offsets (the bone textures count up from 0)."""
+
+
+class _MorphTexture:
+    """The offsets texture of one MorphTargets object (kept with it, so a new object is uploaded afresh)."""
+
+    def __init__(self, ctx, targets):
+        self.source = targets
+        self.packed = pack_morph_targets(targets)
+        height, width = self.packed.data.shape[:2]
+        self.texture = ctx.texture((width, height), 4, self.packed.data.tobytes(), dtype="f4")
+
+    def release(self) -> None:
+        self.texture.release()
 
 
 def overlay_vertex_array(ctx, program, vertices, instances):
@@ -362,6 +387,8 @@ class GLState:
         self.dead: list = []
         self.uploads = 0
         self.method_programs: dict[GpuMethod, tuple] = {}
+        self.bone_textures: dict[str, object] = {}
+        self.programs_by_file: dict[str, object] = {}
         self.mesh_program = compile_program(ctx, "mesh.vert", "surface.frag")
         self.overlay_program = compile_program(ctx, "overlay.vert", "surface.frag")
         # Frames are read from `color`. `single_fbo` draws into it directly (no antialiasing);
@@ -400,6 +427,10 @@ class GLState:
     def release(self) -> None:
         """Release the buffers and the context."""
         self.clear_cache()
+        for obj in (*self.bone_textures.values(), *self.programs_by_file.values()):
+            obj.release()
+        self.bone_textures.clear()
+        self.programs_by_file.clear()
         self.ctx.release()
 
     def run(self, fn):
@@ -524,25 +555,75 @@ class GLState:
             else:
                 uniform.value = value
 
-    def _camera_uniforms(self, program, frame: Frame) -> None:
+    def camera_uniforms(self, program, frame: Frame) -> None:
         self._set(program, "m_view", frame.view.T.copy())
         self._set(program, "m_proj", frame.projection.T.copy())
         self._set(program, "eyePosition", frame.eye)
         self._set(program, "keyDirection", frame.key)
         self._set(program, "fillDirection", frame.fill)
 
-    @staticmethod
-    def _bones(program, method: GpuMethod, bones: tuple) -> None:
+    def _bones(self, program, method: GpuMethod, bones: tuple) -> None:
+        unit = 0
         for name, array in zip(method.uniforms, bones, strict=True):
-            program[name].write(np.ascontiguousarray(array, dtype=np.float32).tobytes())
+            data = np.ascontiguousarray(array, dtype=np.float32)
+            if name in method.texture_uniforms:
+                self.bone_texture(name, data).use(location=unit)
+                program[name].value = unit
+                unit += 1
+            else:
+                program[name].write(data.tobytes())
+
+    def morph_uniforms(self, program, entry: _Entry, morph: tuple | None) -> None:
+        """Point ``morph.glsl``'s uniforms at ``morph``'s offsets (uploaded once per targets object) and weights."""
+        if "morphCount" not in program:
+            if morph is not None:
+                raise ValueError('morph_targets: this skinning method\'s shader has no morph targets; use "palette"')
+            return
+        if morph is None:
+            program["morphCount"].value = 0
+            return
+        targets, weights = morph
+        held = entry.extras.get("morph")
+        if held is None or held.source is not targets:
+            if held is not None:
+                held.release()
+            held = entry.extras["morph"] = _MorphTexture(self.ctx, targets)
+        held.texture.use(location=_MORPH_UNIT)
+        program["morphOffsets"].value = _MORPH_UNIT
+        program["morphCount"].value = targets.n_targets
+        program["morphWidth"].value = held.packed.width
+        program["morphRows"].value = held.packed.rows
+        program["morphNormals"].value = int(held.packed.normals)
+        program["morphWeights"].write(weights.tobytes())
+
+    def bone_texture(self, name: str, data: np.ndarray):
+        """The RGBA float texture ``name``, four texels per row, one row per bone, holding ``data`` (rows, 4, 4)."""
+        rows = len(data)
+        if data.shape[1:] != (4, 4) or not 0 < rows <= self.ctx.info["GL_MAX_TEXTURE_SIZE"]:
+            raise ValueError(
+                f"{name}: a bone texture takes (rows, 4, 4) float32 with 1 to "
+                f"{self.ctx.info['GL_MAX_TEXTURE_SIZE']} rows, got {data.shape}"
+            )
+        texture = self.bone_textures.get(name)
+        if texture is None or texture.size != (4, rows):
+            if texture is not None:
+                texture.release()
+            texture = self.ctx.texture((4, rows), 4, dtype="f4")
+            texture.filter = (self.moderngl.NEAREST, self.moderngl.NEAREST)
+            self.bone_textures[name] = texture
+        texture.write(data.tobytes())
+        return texture
 
     # ------------------------------------------------------------------- frames
-    def render(self, frame: Frame) -> np.ndarray:
+    def render(self, frame: Frame, draw=None) -> np.ndarray:
         """Draw ``frame`` and read it back.
 
         Parameters
         ----------
         frame : Frame
+        draw : callable, optional
+            ``draw(frame)`` in place of drawing ``frame.surface`` (another path's mesh:
+            :mod:`skinlab.render._engine`); the overlay is drawn after it either way.
 
         Returns
         -------
@@ -553,18 +634,21 @@ class GLState:
         fbo.use()
         fbo.clear(*frame.clear, depth=1.0)
         self.switches.reset()
-        if frame.surface is not None:
+        if draw is not None:
+            draw(frame)
+        elif frame.surface is not None:
             self._draw_mesh(frame)
         self._draw_overlay(frame)
-        return self._read(fbo, frame)
+        return self.read(fbo, frame)
 
     def _draw_mesh(self, frame: Frame) -> None:
         surface = frame.surface
         entry, (vao, _) = self.vertex_arrays(surface.source, surface.method)
         program = self.mesh_program if surface.method is None else self.programs(surface.method)[0]
-        self._camera_uniforms(program, frame)
+        self.camera_uniforms(program, frame)
         if surface.method is not None:
             self._bones(program, surface.method, surface.bones)
+            self.morph_uniforms(program, entry, surface.morph)
             program["colorMode"].value = surface.color_mode
             program["weightBone"].value = surface.weight_bone
         if frame.draw_surface:
@@ -598,7 +682,7 @@ class GLState:
         if not (overlay.triangles or overlay.lines):
             return
         program = self.overlay_program
-        self._camera_uniforms(program, frame)
+        self.camera_uniforms(program, frame)
         program["overlayDepth"].value = frame.overlay_depth
         if overlay.triangles:
             program["lit"].value = 1
@@ -612,7 +696,7 @@ class GLState:
                 for name, instances in overlay.lines:
                     self.unit_meshes[name].draw(instances)
 
-    def _read(self, fbo, frame: Frame) -> np.ndarray:
+    def read(self, fbo, frame: Frame) -> np.ndarray:
         """Resolve the multisampled framebuffer, read the pixels, undo premultiplied alpha."""
         if fbo is self.msaa_fbo:
             self.ctx.copy_framebuffer(self.resolve_fbo, fbo)
@@ -625,7 +709,7 @@ class GLState:
             image[..., :3] = np.clip(np.rint(rgb), 0, 255).astype(np.uint8)
         return image
 
-    def skin(self, binding: Binding, method: str, bones: tuple):
+    def skin(self, binding: Binding, method: str, bones: tuple, morph: tuple | None = None):
         """Skin ``binding`` with the feedback program of ``method`` and read the result back.
 
         Parameters
@@ -634,6 +718,8 @@ class GLState:
         method : GpuMethod
         bones : tuple of numpy.ndarray
             The method's packed bone uniforms (:mod:`skinlab.render.uniforms`).
+        morph : tuple, optional
+            As :attr:`Surface.morph`.
 
         Returns
         -------
@@ -644,6 +730,7 @@ class GLState:
         if not entry.feedback_out:
             entry.feedback_out = [self.ctx.buffer(reserve=n * 12), self.ctx.buffer(reserve=n * 12)]
         self._bones(self.programs(method)[1], method, bones)
+        self.morph_uniforms(self.programs(method)[1], entry, morph)
         # On a surfaceless EGL context transform feedback writes zeros unless a framebuffer
         # is bound, so bind one although nothing is drawn.
         self.resolve_fbo.use()

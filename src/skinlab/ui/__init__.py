@@ -17,7 +17,13 @@ Panels (each displays itself when it is the last expression of a cell):
   kept in step (gimbal lock);
 - :class:`EchoPanel`: a slider that swaps two cached images, the floor of a panel's slider step;
 - :class:`IKPanel`: the mesh posed by inverse kinematics, a hand or foot following target
-  sliders (:class:`IKControls`: solver, joint limits, iterations and error).
+  sliders (:class:`IKControls`: solver, joint limits, iterations and error);
+- :class:`MixerPanel`: a :class:`~skinlab.core.motion.mixer.Mixer` played on the mesh, with
+  clip weights, a cross-fade button, layers, masks, phase sync and root motion on a timeline.
+- :class:`MorphPanel`: a weight slider per morph target beside the pose sliders, morphed and
+  skinned on the GPU;
+- :class:`WeightPaintPanel`: brush strokes on one bone's weights (add, subtract, smooth) around a
+  typed or double-clicked vertex, the weight heat map in a chosen pose and notebook 04's measures.
 
 Every panel has an "export" button that saves what it shows and says where. Rendering runs
 on one worker thread per panel where the newest slider values win
@@ -37,6 +43,8 @@ from skinlab.ui.controls import (
     progress_bar,
 )
 from skinlab.ui.ik_panel import IKControls, IKPanel
+from skinlab.ui.mixer import MixerPanel
+from skinlab.ui.morph_panel import MorphPanel
 from skinlab.ui.panels import (
     BindingPanel,
     ComparisonPanel,
@@ -47,6 +55,7 @@ from skinlab.ui.panels import (
 )
 from skinlab.ui.threeview import ThreeView
 from skinlab.ui.timeline import FramePlayer, TimelinePanel
+from skinlab.ui.weight_paint import WeightPaintPanel
 
 __all__ = [
     "LatestValueWorker",
@@ -66,10 +75,13 @@ __all__ = [
     "EchoPanel",
     "IKControls",
     "IKPanel",
+    "MixerPanel",
     "Panel",
     "TimelinePanel",
     "FramePlayer",
     "ThreeView",
+    "MorphPanel",
+    "WeightPaintPanel",
     "export_path",
     "next_free_path",
 ]
