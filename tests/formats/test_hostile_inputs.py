@@ -257,3 +257,15 @@ def test_an_external_buffer_adds_its_bytes_to_the_budget(tmp_path, monkeypatch):
     path.write_text(json.dumps(doc))
     file = document.Document(path)
     assert file.get("accessor", len(doc["accessors"]) - 1, "test").shape == (count, 3)
+
+
+@pytest.mark.parametrize("mesh", [{"k": 0}, [0]])
+def test_a_mesh_node_whose_mesh_is_not_an_index_names_it(tmp_path, mesh):
+    """Found by test_fuzz_hostile (seed 907 of 1,000): an object as a node's mesh raised TypeError: unhashable."""
+
+    def edit(doc):
+        node = next(k for k, node in enumerate(doc["nodes"]) if "mesh" in node)
+        doc["nodes"][node]["mesh"] = mesh
+
+    with pytest.raises(ValueError, match=r"bomb\.gltf: nodes\[\d+\]\.mesh: .* is not an index into meshes"):
+        load_gltf(_gltf(tmp_path, edit))

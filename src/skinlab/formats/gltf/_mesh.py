@@ -117,6 +117,8 @@ def _pieces(file: Document, nodes: Nodes, users: list, n_joints) -> list:
     merged size checked against :data:`MAX_MERGED_ELEMENTS` before anything is merged."""
     meshes: dict = {}
     for i in users:
+        if type(nodes.nodes[i]["mesh"]) is not int:  # (a list or an object cannot key the dict)
+            file.item("meshes", nodes.nodes[i]["mesh"], f"nodes[{i}].mesh")  # fails naming the place
         if nodes.nodes[i]["mesh"] not in meshes:
             meshes[nodes.nodes[i]["mesh"]] = _node_mesh(file, nodes, i, n_joints)
     pieces = [meshes[nodes.nodes[i]["mesh"]] for i in users]
