@@ -13,6 +13,7 @@ from skinlab import models
 from skinlab.ui import IKControls, IKPanel, ThreeView
 from skinlab.ui.threeview import bone_transform
 from strategies import sheared_fox
+from threejs import shown_positions
 
 RAISED_HAND = (0.5, 1.3, 0.3)
 """In front of the left shoulder, within the arm's reach and its limits."""
@@ -133,7 +134,7 @@ def test_the_three_view_follows_the_ik_panel(panel, tmp_path):
         assert view.wait(20) and panel.wait(20)
         pose = panel.controls.pose()
         positions, _ = skinlab.skin(panel.current_binding(), pose)
-        np.testing.assert_allclose(view.mesh.geometry.attributes["position"].array, positions, atol=1e-6)
+        np.testing.assert_allclose(shown_positions(view), positions, atol=1e-5)
         i = pose.index("forearm_l")
         assert view.bone_objects[i].quaternion == bone_transform(pose, i)[1]
     finally:

@@ -10,6 +10,7 @@ from pixels import decode
 from skinlab.core.weights.parts import BodyParts
 from skinlab.core.weights.quality import largest_weight_jump
 from skinlab.ui import ThreeView, WeightPaintPanel
+from threejs import shown_positions
 
 
 @pytest.fixture
@@ -64,14 +65,13 @@ def test_a_double_click_on_the_three_view_paints_at_the_nearest_vertex(paint, tu
     try:
         paint.attach(view)
         target = middle_vertex(tube_binding)
-        paint.picker.point = tuple(
-            float(v) for v in tube_binding.mesh.positions[target] + 1e-4
-        )  # as the browser sends it
+        shown = skinlab.skin(tube_binding, view.controls.pose(), normals=False)[target]
+        paint.picker.point = tuple(float(v) for v in shown - view._centre + 1e-4)  # the scene's coordinates
         assert paint.vertex.value == target and len(paint.history) == 1
         assert view.wait(10)
         painted = paint.current_binding()
         positions, _ = skinlab.skin(painted, view.controls.pose())
-        np.testing.assert_allclose(view.mesh.geometry.attributes["position"].array, positions, atol=1e-6)
+        np.testing.assert_allclose(shown_positions(view), positions, atol=1e-5)
     finally:
         view.close()
 

@@ -1,7 +1,10 @@
 """A pythreejs (three.js) view of the skinned mesh and its skeleton, orbitable with the mouse.
 
-The mesh is skinned in numpy (:func:`skinlab.skin`) and its vertex positions and normals are
-sent to a ``BufferGeometry``; every bone is a small octahedron placed at its head and turned
+The mesh is a pythreejs ``SkinnedMesh`` that three.js skins on the GPU, so a slider step sends
+one position and quaternion per moved bone (:mod:`skinlab.ui._skinned_mesh`; 5.7 KiB a step for
+the 12,000-vertex humanoid); a rig whose bind pose has a linear part is skinned in numpy
+(:func:`skinlab.skin`) and its vertex positions and normals sent (179 KiB a step). Every bone is a
+small octahedron placed at its head and turned
 by its world orientation. Orientations go to three.js through ``Object3D.quaternion``,
 converted to three.js's ``(x, y, z, w)`` order with :func:`skinlab.quaternion.to_xyzw` at this
 edge only. (pythreejs also has an Euler ``rotation`` property, but three.js r97 in the
@@ -28,6 +31,7 @@ from skinlab.render.camera import Camera
 from skinlab.render.colors import bone_colors
 from skinlab.render.images import save_png
 from skinlab.render.pool import shared_renderer
+from skinlab.ui import _skinned_mesh
 from skinlab.ui._base import Panel, export_path
 from skinlab.ui._worker import busy_factor
 from skinlab.ui.controls import PoseControls
@@ -200,11 +204,17 @@ class ThreeView(Panel):
     follow_delay : float
         Seconds the followed panel's slider values must rest, after the panel has sent its
         image, before this view skins and sends its own update, so the browser shows the
-        image first: the three.js update (0.3 MB of vertex data and a WebGL frame, drawn in
+        image first: the three.js update (bone transforms or 0.2 MB of vertex data, and a WebGL frame, drawn in
         software in a headless browser) would otherwise hold the image up, by about 70 ms a
         slider step in the browser test. While a slider is dragged the view waits for a pause.
         On a machine with more runnable threads than cores the wait is longer, times
         :func:`~skinlab.ui._worker.busy_factor`.
+    skinning : {"auto", "bones", "vertices"}
+        How a slider step reaches the browser. ``"bones"``: a pythreejs ``SkinnedMesh`` that three.js
+        skins on the GPU, sent one position and quaternion per moved bone
+        (:mod:`skinlab.ui._skinned_mesh`); ``"vertices"``: the mesh skinned here and every vertex
+        position and normal sent. ``"auto"`` (the default): bones, unless the bind pose has a linear
+        part (an affine glTF rig, whose maps three.js's bones cannot hold).
     export_dir, name, idle_delay
         As for the other panels. Export renders the current three.js viewpoint offscreen.
 
@@ -218,9 +228,12 @@ class ThreeView(Panel):
     model : pythreejs.Group
         The mesh and the bones, shifted so that the model's centre is the origin; positions
         inside it are skinlab's world coordinates.
-    mesh : pythreejs.Mesh
-        The skinned mesh; its geometry's ``position`` (float32) and ``normal`` (int8, normalized:
-        ``normal / 127``) attributes follow the pose.
+    mesh : pythreejs.Mesh or pythreejs.SkinnedMesh
+        With ``skinning="vertices"`` its geometry's ``position`` (float32) and ``normal`` (int8,
+        normalized: ``normal / 127``) attributes follow the pose; with ``"bones"`` they hold the
+        centred rest mesh and :attr:`skin_bones` move it.
+    skin_bones : list of pythreejs.Bone
+        The SkinnedMesh's bones (empty with ``skinning="vertices"``).
     bone_objects : list of pythreejs.Mesh
         One per bone, in skeleton order; ``quaternion`` is the bone's world orientation
         ``(x, y, z, w)``.
@@ -239,6 +252,7 @@ class ThreeView(Panel):
         show_bones: bool = True,
         fov: float = 35.0,
         follow_delay: float = 0.1,
+        skinning: str = "auto",
         export_dir="figures",
         name: str = "three",
         idle_delay: float = 0.25,
@@ -266,6 +280,11 @@ class ThreeView(Panel):
         self._sent_binding = None
         self._sent_bones: dict = {}
         self._lock = threading.Lock()
+        if skinning not in ("auto", "bones", "vertices"):
+            raise ValueError(f"skinning: expected 'auto', 'bones' or 'vertices', got {skinning!r}")
+        if skinning == "bones" and not binding.bind_pose.rigid:
+            raise ValueError("skinning: 'bones' needs a rigid bind pose; this rig's has a linear part")
+        self.skinning = skinning if skinning != "auto" else ("bones" if binding.bind_pose.rigid else "vertices")
         self._build(binding, controls.pose(), show_bones)
         self.show_bones = w.Checkbox(value=bool(show_bones), description="skeleton", indent=False)
         self.show_bones.observe(self._toggle_bones, names="value")
@@ -277,26 +296,32 @@ class ThreeView(Panel):
 
     # ------------------------------------------------------------------ scene
     def _build(self, binding: Binding, pose: Pose, show_bones: bool) -> None:
-        positions, normals = skin(binding, pose)
-        triangles = binding.mesh.triangles.astype(np.uint32).ravel()
-        self._position = p3.BufferAttribute(positions.astype(np.float32), normalized=False)
-        self._normal = p3.BufferAttribute(_packed_normals(normals), normalized=True)
-        self._color = p3.BufferAttribute(influence_colors(binding), normalized=False)
-        geometry = p3.BufferGeometry(
-            index=p3.BufferAttribute(triangles, normalized=False),
-            attributes={"position": self._position, "normal": self._normal, "color": self._color},
-        )
-        material = p3.MeshLambertMaterial(vertexColors="VertexColors", side="DoubleSide")
-        self.mesh = p3.Mesh(geometry, material)
-        self._sent_binding = binding
-        self._build_bones(pose, show_bones)
         lower, upper = binding.mesh.bounds()
         centre = 0.5 * (lower + upper)
+        self._centre = centre
+        self.skin_bones = []
+        if self.skinning == "bones":
+            self.mesh, self.skin_bones = _skinned_mesh.skinned_mesh(binding, centre, influence_colors(binding))
+            self._send_bone_transforms(binding, pose)
+        else:
+            positions, normals = skin(binding, pose)
+            triangles = binding.mesh.triangles.astype(np.uint32).ravel()
+            self._position = p3.BufferAttribute(positions.astype(np.float32), normalized=False)
+            self._normal = p3.BufferAttribute(_packed_normals(normals), normalized=True)
+            self._color = p3.BufferAttribute(influence_colors(binding), normalized=False)
+            geometry = p3.BufferGeometry(
+                index=p3.BufferAttribute(triangles, normalized=False),
+                attributes={"position": self._position, "normal": self._normal, "color": self._color},
+            )
+            material = p3.MeshLambertMaterial(vertexColors="VertexColors", side="DoubleSide")
+            self.mesh = p3.Mesh(geometry, material)
+        self._sent_binding = binding
+        self._build_bones(pose, show_bones)
         radius = 0.5 * float(np.linalg.norm(upper - lower))
         distance = radius / math.sin(math.radians(self._fov) / 2.0) * 1.05
         # OrbitControls in the browser orbit the origin whatever their target says, so the model
-        # sits in a group shifted by -centre: the origin of the scene is the model's centre.
-        self._centre = centre
+        # sits in a group shifted by -centre: the origin of the scene is the model's centre (a
+        # SkinnedMesh holds centred positions itself and stays at the root, bound at the identity).
         start = Camera(azimuth=20.0, elevation=10.0, distance=distance, target=np.zeros(3), fov=self._fov)
         width, height = self._size
         # The camera looks along its local -Z: its orientation is the basis (right, up, back),
@@ -312,12 +337,14 @@ class ThreeView(Panel):
             far=distance * 20.0,
         )
         self.orbit = p3.OrbitControls(controlling=self.camera)
-        self.model = p3.Group(children=[self.mesh, *self.bone_objects], position=tuple(float(-v) for v in centre))
+        in_group = [] if self.skinning == "bones" else [self.mesh]
+        self.model = p3.Group(children=[*in_group, *self.bone_objects], position=tuple(float(-v) for v in centre))
         # Hemisphere and ambient light only: pythreejs's directional and point lights carry a
         # shadow camera whose first state message fails in the browser ("Error setting state").
         self.scene = p3.Scene(
             children=[
                 self.model,
+                *([self.mesh] if self.skinning == "bones" else []),
                 self.camera,
                 p3.HemisphereLight(color="#ffffff", groundColor="#343442", intensity=1.0),
                 p3.AmbientLight(color="white", intensity=0.15),
@@ -377,13 +404,11 @@ class ThreeView(Panel):
                 time.sleep(self._follow_delay * busy_factor())
         binding = self._binding_for(state)
         pose = self.controls.pose_for(state["rotations"])
-        positions, normals = skin(binding, pose)
         with self._lock:
-            self._position.array = positions.astype(np.float32)
-            self._normal.array = _packed_normals(normals)
-            if binding is not self._sent_binding:
-                self._color.array = influence_colors(binding)
-                self._sent_binding = binding
+            if self.skinning == "bones":
+                self._send_skinned(binding, pose)
+            else:
+                self._send_vertices(binding, pose)
             for i, bone in enumerate(self.bone_objects):
                 position, quaternion, _ = bone_transform(pose, i)
                 if self._sent_bones.get(i) != (position, quaternion):
@@ -391,6 +416,38 @@ class ThreeView(Panel):
                         bone.position = position
                         bone.quaternion = quaternion
                     self._sent_bones[i] = (position, quaternion)
+
+    def _send_vertices(self, binding: Binding, pose: Pose) -> None:
+        positions, normals = skin(binding, pose)
+        self._position.array = positions.astype(np.float32)
+        self._normal.array = _packed_normals(normals)
+        if binding is not self._sent_binding:
+            self._color.array = influence_colors(binding)
+            self._sent_binding = binding
+
+    def _send_skinned(self, binding: Binding, pose: Pose) -> None:
+        if binding is not self._sent_binding:
+            attributes = self.mesh.geometry.attributes
+            index, weight = _skinned_mesh.skin_attributes(binding)
+            attributes["skinIndex"].array, attributes["skinWeight"].array = index, weight
+            attributes["color"].array = influence_colors(binding)
+            self._sent_binding = binding
+        self._send_bone_transforms(binding, pose)
+
+    def _send_bone_transforms(self, binding: Binding, pose: Pose) -> None:
+        for i, (position, quaternion) in enumerate(_skinned_mesh.bone_transforms(binding, pose, self._centre)):
+            bone = self.skin_bones[i]
+            if (tuple(bone.position), tuple(bone.quaternion)) != (position, quaternion):
+                with bone.hold_sync():
+                    bone.position, bone.quaternion = position, quaternion
+
+    def vertex_at(self, point) -> int:
+        """The vertex of the shown mesh, in the current pose, nearest ``point`` in the scene's coordinates.
+
+        The scene's origin is the model's centre (a pythreejs ``Picker`` reports points so).
+        """
+        positions = skin(self.current_binding(), self.controls.pose(), normals=False) - self._centre
+        return int(np.argmin(np.linalg.norm(positions - np.asarray(point, dtype=np.float64), axis=1)))
 
     def view_camera(self) -> Camera:
         """The three.js view point (as last synced from the browser) as a skinlab Camera."""

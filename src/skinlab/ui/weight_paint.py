@@ -160,8 +160,7 @@ class WeightPaintPanel(PosePanel):
         view.renderer.controls = [*view.renderer.controls, self.picker]
 
         def picked(change):
-            positions = np.asarray(view.mesh.geometry.attributes["position"].array, dtype=np.float64)
-            nearest = int(np.argmin(np.linalg.norm(positions - np.asarray(change["new"]), axis=1)))
+            nearest = view.vertex_at(change["new"])
             self.vertex.value = nearest
             self.stroke(nearest)
 
