@@ -712,6 +712,79 @@ def ccd_step(joints, target, k):
             "    return [[row(i, j) for j in range(4)] for i in range(4)]\n",
         ),
     ],
+    "squad_control": [
+        (
+            "float32, -q, the conjugate by hand",
+            """
+import numpy as np
+from skinlab import quaternion as quat
+
+def squad_control(q_before, q, q_after):
+    def log(p):
+        length = np.linalg.norm(p[1:])
+        return p[1:] * (np.arctan2(length, p[0]) / length if length > 1e-12 else 1.0)
+
+    def exp(v):
+        angle = np.linalg.norm(v)
+        return np.concatenate([[np.cos(angle)], v * (np.sin(angle) / angle if angle > 1e-12 else 1.0)])
+
+    q_before = q_before if q_before @ q >= 0 else -q_before
+    q_after = q_after if q_after @ q >= 0 else -q_after
+    inverse = q * np.array([1.0, -1.0, -1.0, -1.0])
+    tangent = log(quat.multiply(inverse, q_after)) + log(quat.multiply(inverse, q_before))
+    return -quat.multiply(q, exp(-tangent / 4)).astype(np.float32)
+""",
+        ),
+    ],
+    "crossfade_weights": [
+        (
+            "a list, float32",
+            """
+import numpy as np
+
+def crossfade_weights(t, start, duration, weights, to):
+    u = min(max((t - start) / duration, 0.0), 1.0)
+    s = np.float32(u * u * (3 - 2 * u))
+    mixed = [(1 - s) * np.float32(w) + (s if i == to else 0) for i, w in enumerate(weights)]
+    return [m / sum(mixed) for m in mixed]
+""",
+        ),
+    ],
+    "additive_pose": [
+        (
+            "-q rows, a loop with quat.multiply and quat.conjugate as the text allows",
+            """
+import math
+import numpy as np
+from skinlab import quaternion as quat
+
+def additive_pose(base, clip_pose, reference, weight):
+    out = []
+    for b, c, r in zip(base, clip_pose, reference):
+        delta = quat.multiply(quat.conjugate(r), c)
+        delta = delta if delta[0] >= 0 else -delta
+        length = float(np.linalg.norm(delta[1:]))
+        half = math.atan2(length, float(delta[0]))
+        axis = delta[1:] / length if length > 1e-12 else np.zeros(3)
+        out.append(-quat.multiply(b, np.concatenate([[math.cos(weight * half)], math.sin(weight * half) * axis])))
+    return out
+""",
+        ),
+    ],
+    "phase_time": [
+        (
+            "math.fmod, float32",
+            """
+import math
+import numpy as np
+
+def phase_time(t_a, a, b):
+    (start_a, length_a, cycles_a), (start_b, length_b, cycles_b) = a, b
+    phase = (((t_a - start_a) / length_a) % 1.0) * cycles_a
+    return np.float32(start_b + math.fmod(phase, 1.0) / cycles_b * length_b)
+""",
+        ),
+    ],
     "rbf_weights": [
         (
             "float32, by the inverse",

@@ -63,6 +63,7 @@ from __future__ import annotations
 
 import builtins
 import copy
+import dis
 import functools
 import inspect
 import os
@@ -278,10 +279,41 @@ def _loaded(function: Callable) -> tuple[set, list, list]:
         names.update(inner.co_names)
         names.update(inner.co_freevars)
         constants.extend(c for c in inner.co_consts if not isinstance(c, types.CodeType))
-    values = [scope[n] for n in names if n in scope]
-    for _ in range(2):  # module.function and package.module.function
-        values += [getattr(v, n, None) for v in values if isinstance(v, (types.ModuleType, type)) for n in names]
+    values = []
+    for inner in _codes(code):
+        for chain in _chains(inner):
+            value = scope.get(chain[0], _MISSING)
+            for attribute in chain[1:]:
+                if value is _MISSING:
+                    break
+                values.append(value)
+                value = getattr(value, attribute, _MISSING) if isinstance(value, (types.ModuleType, type)) else _MISSING
+            if value is not _MISSING:
+                values.append(value)
     return names, constants, values
+
+
+_MISSING = object()
+_LOADS = frozenset({"LOAD_GLOBAL", "LOAD_NAME", "LOAD_DEREF", "LOAD_CLASSDEREF"})
+_ATTRIBUTES = frozenset({"LOAD_ATTR", "LOAD_METHOD"})
+
+
+def _chains(code: types.CodeType):
+    """The dotted names ``code`` loads, e.g. ``["quat", "rotate"]`` for ``quat.rotate(...)``."""
+    chain = None
+    for instruction in dis.get_instructions(code):
+        if instruction.opname in _LOADS:
+            if chain:
+                yield chain
+            chain = [instruction.argval]
+        elif instruction.opname in _ATTRIBUTES and chain is not None:
+            chain.append(instruction.argval)
+        elif instruction.opname not in ("CACHE", "PRECALL", "EXTENDED_ARG"):
+            if chain:
+                yield chain
+            chain = None
+    if chain:
+        yield chain
 
 
 def forbidden_uses(function: Callable, forbidden: Sequence, rules: Rules | None = None) -> list:

@@ -282,6 +282,7 @@ def _near(rng, q, spread=0.8):
     "Shoemake's squad control point at a key from its two neighbours",
     _squad_control_reference,
     forbidden=(curves.squad_controls, curves.sample_squad, curves.log, curves.exp),
+    allowed=("skinlab.core.quaternion.multiply", "skinlab.core.quaternion.conjugate"),  # as the text says
 )
 def check_squad_control(squad_control, n_cases: int = 20, seed: int = 111, verbose: bool = True) -> bool:
     """Check ``squad_control(q_before, q, q_after) -> s`` (w-first unit quaternions, shape (4,)).
@@ -437,6 +438,7 @@ def _additive_pose_reference(base, clip_pose, reference, weight):
     "an additive layer: a clip's delta from its reference pose, applied to a pose with a weight",
     _additive_pose_reference,
     forbidden=(quat.slerp, quat.nlerp, curves.log, curves.exp, Clip.additive, Mixer.sample),
+    allowed=("skinlab.core.quaternion.multiply", "skinlab.core.quaternion.conjugate"),  # as the text says
 )
 def check_additive_pose(additive_pose, n_cases: int = 15, seed: int = 113, verbose: bool = True) -> bool:
     """Check ``additive_pose(base, clip_pose, reference, weight) -> (n, 4)``.
