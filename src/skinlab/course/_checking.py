@@ -31,9 +31,10 @@ A prefix rule judges the calls the student's code makes: a call made from inside
 (an allowed function and what it calls) is the package's business. The checker rejects a
 solution that breaks a rule, with a message naming what it used, in two ways:
 
-1. *Before running*, it reads the function's code (:func:`forbidden_uses`): every name and
-   attribute its byte code loads, in nested functions, lambdas and comprehensions too, looked
-   up in the function's globals, closure and the builtins; and constants of a forbidden type
+1. *Before running*, it reads the function's code (:func:`forbidden_uses`): every dotted name
+   its byte code loads (``quat.rotate``, ``np.linalg.norm``), in nested functions, lambdas and
+   comprehensions too, looked up in the function's globals, closure and the builtins; a method
+   forbidden by name (``.forward_kinematics`` on any object); and constants of a forbidden type
    (``1j`` when ``complex`` is forbidden). This catches a shortcut on a branch no case reaches.
 2. *While running*, every call of the student's function runs under a profile hook
    (:func:`guarded`: ``sys.setprofile`` on the checking thread and ``threading.setprofile`` for
