@@ -714,10 +714,9 @@ def ccd_step(joints, target, k):
     ],
     "squad_control": [
         (
-            "the control point's negative (the same rotation)",
+            "float32, -q, the conjugate by hand",
             """
 import numpy as np
-
 from skinlab import quaternion as quat
 
 def squad_control(q_before, q, q_after):
@@ -731,54 +730,58 @@ def squad_control(q_before, q, q_after):
 
     q_before = q_before if q_before @ q >= 0 else -q_before
     q_after = q_after if q_after @ q >= 0 else -q_after
-    inverse = quat.conjugate(q)
+    inverse = q * np.array([1.0, -1.0, -1.0, -1.0])
     tangent = log(quat.multiply(inverse, q_after)) + log(quat.multiply(inverse, q_before))
-    return -quat.multiply(q, exp(-tangent / 4))
+    return -quat.multiply(q, exp(-tangent / 4)).astype(np.float32)
 """,
         ),
     ],
     "crossfade_weights": [
         (
-            "a list, math only",
+            "a list, float32",
             """
+import numpy as np
+
 def crossfade_weights(t, start, duration, weights, to):
     u = min(max((t - start) / duration, 0.0), 1.0)
-    s = u * u * (3 - 2 * u)
-    mixed = [(1 - s) * w + (s if k == to else 0.0) for k, w in enumerate(weights)]
-    total = sum(mixed)
-    return [m / total for m in mixed]
+    s = np.float32(u * u * (3 - 2 * u))
+    mixed = [(1 - s) * np.float32(w) + (s if i == to else 0) for i, w in enumerate(weights)]
+    return [m / sum(mixed) for m in mixed]
 """,
         ),
     ],
     "additive_pose": [
         (
-            "the delta as axis and angle, bone by bone",
+            "-q rows, a loop with quat.multiply and quat.conjugate as the text allows",
             """
+import math
 import numpy as np
-
 from skinlab import quaternion as quat
 
 def additive_pose(base, clip_pose, reference, weight):
     out = []
     for b, c, r in zip(base, clip_pose, reference):
-        d = quat.multiply(quat.conjugate(r), c)
-        d = -d if d[0] < 0 else d
-        half = np.arctan2(np.linalg.norm(d[1:]), d[0])
-        axis = d[1:] / np.linalg.norm(d[1:]) if np.linalg.norm(d[1:]) > 1e-12 else np.zeros(3)
-        out.append(quat.multiply(b, np.concatenate([[np.cos(weight * half)], np.sin(weight * half) * axis])))
-    return np.array(out)
+        delta = quat.multiply(quat.conjugate(r), c)
+        delta = delta if delta[0] >= 0 else -delta
+        length = float(np.linalg.norm(delta[1:]))
+        half = math.atan2(length, float(delta[0]))
+        axis = delta[1:] / length if length > 1e-12 else np.zeros(3)
+        out.append(-quat.multiply(b, np.concatenate([[math.cos(weight * half)], math.sin(weight * half) * axis])))
+    return out
 """,
         ),
     ],
     "phase_time": [
         (
-            "math.fmod",
+            "math.fmod, float32",
             """
 import math
+import numpy as np
 
 def phase_time(t_a, a, b):
-    phase = math.fmod(math.fmod((t_a - a[0]) / a[1], 1.0) + 1.0, 1.0) * a[2]
-    return b[0] + math.fmod(phase, 1.0) / b[2] * b[1]
+    (start_a, length_a, cycles_a), (start_b, length_b, cycles_b) = a, b
+    phase = (((t_a - start_a) / length_a) % 1.0) * cycles_a
+    return np.float32(start_b + math.fmod(phase, 1.0) / cycles_b * length_b)
 """,
         ),
     ],
