@@ -25,6 +25,8 @@ from skinlab.models.shapes import tube
 
 __all__ = [
     "measure_deformers",
+    "measure_humanoid_correctives",
+    "joint_correctives",
     "tube_correctives",
     "tube_morph_targets",
     "deformer_measures",
@@ -39,23 +41,57 @@ EXAMPLE_BENDS = (50.0, 100.0, 140.0)
 """Degrees of the correctives' example poses."""
 
 
-def _bent(skeleton, degrees: float):
+HUMANOID_JOINTS = {"elbow": ("forearm_l", (1.0, 0.0, 0.0)), "knee": ("shin_l", (-1.0, 0.0, 0.0))}
+"""The humanoid's joints notebook 07 and the weight report bend: bone and hinge axis (the knee backwards)."""
+
+
+def _bent(skeleton, degrees: float, bone: str = "bone1", axis=HINGE):
     posed = skeleton.copy()
-    turn = quat.from_axis_angle(HINGE, np.radians(degrees))
-    posed.set_rotation("bone1", quat.multiply(skeleton.rotations[1], turn))
+    turn = quat.from_axis_angle(axis, np.radians(degrees))
+    posed.set_rotation(bone, quat.multiply(skeleton.rotation(bone), turn))
     return posed.forward_kinematics()
 
 
-def tube_correctives(binding, skeleton, bends=EXAMPLE_BENDS) -> PoseSpaceCorrectives:
-    """Correctives for the tube's elbow: at each example bend the sculpt is the dual quaternion result.
+def joint_correctives(binding, skeleton, bone: str = "bone1", axis=HINGE, bends=EXAMPLE_BENDS) -> PoseSpaceCorrectives:
+    """Correctives for one joint: at each example bend of ``bone`` the sculpt is the dual quaternion result.
 
-    The sculptor's target keeps the elbow round (what DQS does at a bend); between the examples
+    The sculptor's target keeps the joint round (what DQS does at a bend); between the examples
     the radial basis functions blend the correctives, and linear blend skinning of the corrected
-    rest mesh does the rest.
+    rest mesh does the rest. The default is the tube's elbow.
     """
-    poses = [_bent(skeleton, d) for d in bends]
+    poses = [_bent(skeleton, d, bone, axis) for d in bends]
     shapes = [sculpted_corrective(binding, p, skin(binding, p, "dqs", normals=False)) for p in poses]
-    return PoseSpaceCorrectives(binding, ["bone1"], poses, shapes)
+    return PoseSpaceCorrectives(binding, [bone], poses, shapes)
+
+
+def tube_correctives(binding, skeleton, bends=EXAMPLE_BENDS) -> PoseSpaceCorrectives:
+    """:func:`joint_correctives` of the tube's elbow (``bone1`` about its Z axis)."""
+    return joint_correctives(binding, skeleton, "bone1", HINGE, bends)
+
+
+def measure_humanoid_correctives(n_vertices: int = 6000, between=(75.0, 120.0)) -> dict:
+    """Notebook 07's measures at the humanoid's elbow and knee, LBS against correctives, between the examples.
+
+    Returns
+    -------
+    dict
+        ``{joint: {"lbs": SweepResult, "correctives": SweepResult}}`` for ``"elbow"`` and
+        ``"knee"``: bends of :data:`HUMANOID_JOINTS` through ``between`` degrees, the correctives
+        sculpted from DQS at :data:`EXAMPLE_BENDS`.
+    """
+    from skinlab.models.shapes import humanoid
+
+    mesh, skeleton = humanoid(n_vertices)
+    binding = bind(mesh, skeleton)
+    table = {}
+    for joint, (bone, axis) in HUMANOID_JOINTS.items():
+        corrected = joint_correctives(binding, skeleton, bone, axis)
+        angles = np.radians(list(between))
+        table[joint] = {
+            name: artifacts.bend_sweep(binding, skeleton, bone, angles, method=deform, axis=axis)
+            for name, deform in (("lbs", "lbs"), ("correctives", lambda b, p, c=corrected: c.skin(p)))
+        }
+    return table
 
 
 def measure_deformers(twist: float = 180.0, bends=(75.0, 120.0)) -> dict:
