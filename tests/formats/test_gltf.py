@@ -445,10 +445,15 @@ def _load_or_value_error(path):
     posed = rig.skeleton.copy()
     for animation in rig.animations.values():
         animation.apply(posed, 0.5 * animation.duration, loop=False)
+    morph = rig.morph_targets
+    weights = [None] if morph is None else [morph.weights(name, 0.5) for name in morph.animations] + [None]
     for pose in (rig.skeleton.forward_kinematics(), posed.forward_kinematics()):
         for method in ("lbs", "palette"):
-            positions, normals = skinlab.skin(rig.binding, pose, method=method)
-            assert np.isfinite(positions).all() and np.isfinite(normals).all()
+            for w in weights:
+                positions, normals = skinlab.skin(
+                    rig.binding, pose, method=method, morph_targets=morph, morph_weights=w
+                )
+                assert np.isfinite(positions).all() and np.isfinite(normals).all()
     assert np.isfinite(rig.binding.local_positions).all() and np.isfinite(rig.binding.local_normals).all()
 
 

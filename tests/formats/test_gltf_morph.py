@@ -6,10 +6,16 @@ component, clamped), the vertex ``v = Σ_k w_k jointMatrix_k (p + Σ_t W_t dp_t)
 skin: section 3.7.2.2) and the normal ``normalize(Σ_k w_k jointMatrix_k[:3, :3] (n + Σ_t W_t dn_t))``.
 """
 
+import copy
+import json
+
 import gltf_build as build
 import gltf_reference as reference
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from test_gltf import _VALUES, _load_or_value_error, _paths
 from test_gltf_export import validate
 
 import skinlab
@@ -183,3 +189,33 @@ def test_weight_tracks_of_several_parts_are_written_as_one_channel(tmp_path):
     mixed = skinlab.MorphTargets(rig.morph_targets.positions, animations={"bend": tracks[:1] + step})
     with pytest.raises(ValueError, match=r"animations\['bend'\]: weight tracks with different key times"):
         save_gltf(tmp_path / "mixed.gltf", rig.mesh, rig.skeleton, rig.binding, morph_targets=mixed)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(data=st.data())
+def test_mutated_morph_files_raise_value_error_or_load(tmp_path, data):
+    """The morph model with eyes, mutated as test_gltf mutates the samples: a ValueError naming
+    the file, or a rig that morphs and skins to finite numbers at every animation's weights."""
+    g, _ = build.two_joint_model(eyes=True, targets=[{"POSITION": RAISE, "NORMAL": NORMAL}, {"POSITION": WIDEN}])
+    g.doc["meshes"][0].update(weights=[0.25, 0.5], extras={"targetNames": ["raise", "widen"]})
+    sampler = {"input": g.accessor([[0.0], [1.0]], bounds=True), "output": g.accessor([[0.0], [1.0], [1.0], [0.0]])}
+    g.doc["animations"] = [
+        {"samplers": [sampler], "channels": [{"sampler": 0, "target": {"node": 2, "path": "weights"}}]}
+    ]
+    doc = json.loads(g.write(tmp_path / "morph.gltf").read_text())
+    paths = [p for p in _paths(doc) if p[:1] != ("buffers",)]
+    for _ in range(data.draw(st.integers(1, 3))):
+        path = data.draw(st.sampled_from(paths))
+        target = doc
+        try:
+            for key in path[:-1]:
+                target = target[key]
+            if data.draw(st.booleans()) and isinstance(target, dict):
+                target.pop(path[-1], None)
+            else:
+                target[path[-1]] = copy.deepcopy(data.draw(_VALUES))
+        except (KeyError, IndexError, TypeError):
+            continue
+    path = tmp_path / "fuzz.gltf"
+    path.write_text(json.dumps(doc))
+    _load_or_value_error(path)
