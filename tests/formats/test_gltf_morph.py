@@ -219,3 +219,23 @@ def test_mutated_morph_files_raise_value_error_or_load(tmp_path, data):
     path = tmp_path / "fuzz.gltf"
     path.write_text(json.dumps(doc))
     _load_or_value_error(path)
+
+
+def test_a_sparse_target_is_zero_but_at_its_indices(tmp_path):
+    """A sparse accessor without a buffer view (what exporters write for a blink that moves a
+    few vertices): zeros, and the sparse values at the listed vertices (spec section 3.6.2.3)."""
+    g, _ = build.two_joint_model()
+    moved = np.array([[0.0, 0.1, 0.0], [0.5, 0.0, -0.2]])
+    sparse = {
+        "count": 2,
+        "indices": {"bufferView": g.view(np.array([1, 6], "<u2").tobytes()), "componentType": 5123},
+        "values": {"bufferView": g.view(moved.astype("<f4").tobytes())},
+    }
+    g.doc["accessors"].append(
+        {"componentType": 5126, "count": N, "type": "VEC3", "sparse": sparse, "min": [0, 0, -0.2], "max": [0.5, 0.1, 0]}
+    )
+    g.doc["meshes"][0]["primitives"][0]["targets"] = [{"POSITION": len(g.doc["accessors"]) - 1}]
+    offsets = load_gltf(g.write(tmp_path / "sparse.gltf")).morph_targets.positions[0]
+    expected = np.zeros((N, 3))
+    expected[[1, 6]] = moved
+    np.testing.assert_allclose(offsets, expected, rtol=1e-7)
