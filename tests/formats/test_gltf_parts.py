@@ -59,12 +59,14 @@ def test_every_mesh_node_of_the_skin_is_merged_with_its_part_ids(tmp_path):
         np.testing.assert_allclose(skinned, _spec_skinned(path, 0, t), atol=1e-12)
 
 
-def test_mesh_nodes_with_other_skins_are_named_in_a_warning(tmp_path):
+def test_mesh_nodes_with_other_skins_or_none_are_named_in_a_warning(tmp_path):
     g, info = build.two_joint_model(eyes=True)
     g.doc["skins"].append(dict(g.doc["skins"][0]))
     g.doc["nodes"][3]["skin"] = 1
+    g.node(name="sword", mesh=1)  # a prop without a skin
     path = g.write(tmp_path / "two_skins.gltf")
-    with pytest.warns(UserWarning, match=re.escape("other skins: nodes[3] 'eyes' (skin 1); load_gltf(skin=...)")):
+    expected = "other skins or none: nodes[3] 'eyes' (skin 1), nodes[4] 'sword' (no skin); load_gltf(skin=...)"
+    with pytest.warns(UserWarning, match=re.escape(expected)):
         rig = load_gltf(path)
     assert rig.part_names == ("body",) and rig.mesh.n_vertices == len(info["positions"][0])
     with pytest.warns(UserWarning, match=re.escape("nodes[2] 'body' (skin 0)")):

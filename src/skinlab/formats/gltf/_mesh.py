@@ -3,9 +3,9 @@
 Skinned: every node with a mesh that uses the skin is read (its triangle primitives merged, with
 ``JOINTS_n``/``WEIGHTS_n``) and the nodes are merged in node order, each a *part* (its vertices
 carry its part id; the part's name is the node's), in the skin's space: a skinned mesh node's own
-transform is ignored, as the specification says. Mesh nodes with another skin are left out and
-named in a warning. Weights are renormalized; more than four influences keep the four largest
-(with a warning).
+transform is ignored, as the specification says. Mesh nodes with another skin or none (a prop
+under a joint) are left out and named in a warning. Weights are renormalized; more than four
+influences keep the four largest (with a warning).
 
 Without skins (a static model): every node with a mesh is read, moved by its world matrix (its
 normals and normal offsets by the inverse transpose), and merged the same way.
@@ -89,11 +89,13 @@ def read_mesh(file: Document, nodes: Nodes, skin: int, n_joints: int) -> MeshRea
     users = [i for i, node in enumerate(nodes.nodes) if "mesh" in node and node.get("skin") == skin]
     if not users:
         file.fail(f"skins[{skin}]: no node with a mesh uses this skin")
-    others = [i for i, node in enumerate(nodes.nodes) if "mesh" in node and node.get("skin", skin) != skin]
+    others = [i for i, node in enumerate(nodes.nodes) if "mesh" in node and node.get("skin") != skin]
     if others:
-        listed = ", ".join(f"nodes[{i}] {nodes.name(i)!r} (skin {nodes.nodes[i]['skin']!r})" for i in others)
+        skins = {i: f"skin {nodes.nodes[i]['skin']!r}" if "skin" in nodes.nodes[i] else "no skin" for i in others}
+        listed = ", ".join(f"nodes[{i}] {nodes.name(i)!r} ({skins[i]})" for i in others)
         warnings.warn(
-            f"{file.source}: left out the mesh nodes that use other skins: {listed}; load_gltf(skin=...) reads them",
+            f"{file.source}: left out the mesh nodes that use other skins or none: {listed}; "
+            "load_gltf(skin=...) reads another skin's",
             UserWarning,
             stacklevel=3,
         )
