@@ -28,9 +28,10 @@ class Rig:
     Attributes
     ----------
     mesh : Mesh or None
-        The skinned mesh in its bind pose; for glTF all triangle primitives merged: the file's
-        positions (times the stretch the inverse bind matrices leave on every joint alike, if
-        they leave one). ``None`` for a file without a mesh (BVH, a skeleton or animation file).
+        The skinned mesh in its bind pose; for glTF the triangle primitives of every mesh node
+        using the skin merged: the file's positions (times the stretch the inverse bind matrices
+        leave on every joint alike, if they leave one); a file without skins: every mesh node at
+        its world transform. ``None`` for a file without a mesh (BVH, a skeleton or animation file).
     skeleton : Skeleton or None
         The bones in their rest pose; for glTF one bone per joint, named by node name, in
         ``skin.joints`` order (parents first), with linear and pre-linear maps when an uneven

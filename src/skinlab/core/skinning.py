@@ -31,6 +31,9 @@ the palette shader (and most engines) move them, not by its inverse transpose. T
 (:func:`skin_reference`) and dual quaternions (``"dqs"``) hold rigid motions only: they raise
 ``ValueError`` for such a pose (:func:`require_rigid`).
 
+Morph targets (:mod:`skinlab.core.morph`) move the rest mesh before any of these:
+``skin(binding, pose, morph_targets=..., morph_weights=...)`` skins the morphed mesh, glTF's order.
+
 :data:`METHODS` is the one table of methods: ``skin(binding, pose, method=name)`` calls the
 :class:`SkinningMethod` of that name, so a new method is one function and one entry.
 """
