@@ -32,7 +32,7 @@ from skinlab.core.mesh import Mesh, compute_normals
 
 from . import _draco as draco
 from ._document import Document
-from ._nodes import Nodes, unique_names
+from ._nodes import Nodes
 
 __all__ = ["read_mesh", "read_static_mesh", "MeshRead", "Morph", "MAX_MERGED_ELEMENTS"]
 
@@ -149,7 +149,7 @@ def _merged(file: Document, nodes: Nodes, users: list, pieces: list) -> MeshRead
             file.fail(f"nodes[{users[0]}].mesh: {exc}")
     part_ids = np.repeat(np.arange(len(users), dtype=np.int32), counts)
     part_ids.flags.writeable = False
-    names = tuple(unique_names([nodes.name(i) for i in users]))
+    names = tuple(nodes.name(i) for i in users)
     weights = None if pieces[0].weights is None else _side_by_side([p.weights for p in pieces])
     return MeshRead(mesh, None, weights, part_ids, names, _morph(file, nodes, users, pieces, starts))
 
@@ -346,7 +346,7 @@ def _morph(file: Document, nodes: Nodes, users: list, pieces: list, starts: np.n
         defaults.append(part_defaults)
         slices[node] = (first, count)
         first += count
-    return Morph(positions, normals, unique_names(names), np.concatenate(defaults), slices)
+    return Morph(positions, normals, names, np.concatenate(defaults), slices)
 
 
 def _target_names_and_weights(file: Document, nodes: Nodes, node: int, count: int):

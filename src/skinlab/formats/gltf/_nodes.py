@@ -29,7 +29,7 @@ from skinlab.core.skeleton import Skeleton
 
 from ._document import Document
 
-__all__ = ["Nodes", "Statics", "read_skeleton", "unique_names", "SCALE_TOLERANCE"]
+__all__ = ["Nodes", "Statics", "read_skeleton", "SCALE_TOLERANCE"]
 
 SCALE_TOLERANCE = 1e-5
 """Relative spread of a scale's components (or an animated scale's values) still read as uniform/static."""
@@ -198,7 +198,7 @@ def read_skeleton(file: Document, nodes: Nodes, joints: list, where: str, affine
     the skin (``skins[0]``).
     """
     bones = _joint_order(file, nodes, joints, where)
-    names = unique_names([nodes.name(node) for node in bones.nodes])
+    names = _unique_names([nodes.name(node) for node in bones.nodes])
     rotations, offsets, statics = _affine(file, nodes, bones) if affine else _fold_static_scale(file, nodes, bones)
     bad = ~(np.isfinite(rotations).all(axis=1) & np.isfinite(offsets).all(axis=1))
     if bad.any():
@@ -254,7 +254,7 @@ def _joint_order(file: Document, nodes: Nodes, joints: list, where: str) -> _Joi
     return _Joints([joints[k] for k in order], order, parents, parent_node, where)
 
 
-def unique_names(names: list) -> list:
+def _unique_names(names: list) -> list:
     """``names`` with repeats made unique: the second ``"a"`` becomes ``"a.2"``, the third ``"a.3"``."""
     unique, seen = [], set()
     for name in names:
