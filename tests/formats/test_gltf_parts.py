@@ -129,3 +129,11 @@ def test_many_nodes_sharing_one_morphed_mesh_are_refused_before_allocating(tmp_p
     moved = rig.morph_targets.apply(rig.mesh, np.eye(10)[3]).positions - rig.mesh.positions
     np.testing.assert_array_equal(moved[rig.part_ids == 3], 1.0)
     np.testing.assert_array_equal(moved[rig.part_ids != 3], 0.0)
+
+
+@pytest.mark.parametrize("value", [[], {}, "0", 1.0, 7])
+def test_a_mesh_node_whose_mesh_is_no_index_names_it(tmp_path, value):
+    g, _ = build.two_joint_model(eyes=True)
+    g.doc["nodes"][3]["mesh"] = value
+    with pytest.raises(ValueError, match=re.escape("nodes[3].mesh: ")):
+        load_gltf(g.write(tmp_path / "bad.gltf"))

@@ -112,8 +112,9 @@ def read_weight_animations(file: Document, slices: dict) -> dict:
         tracks = []
         for c, channel in enumerate(animation["channels"]):
             target = channel.get("target") if isinstance(channel, dict) else None
-            if isinstance(target, dict) and target.get("path") == "weights" and target.get("node") in slices:
-                first, count = slices[target["node"]]
+            node = target.get("node") if isinstance(target, dict) else None
+            if type(node) is int and node in slices and target.get("path") == "weights":
+                first, count = slices[node]
                 tracks.append(_weight_track(file, animation, channel, first, count, f"{where}.channels[{c}]"))
         if tracks:
             result[name] = tuple(tracks)
@@ -129,7 +130,11 @@ def _weight_track(file: Document, animation: dict, channel: dict, first: int, co
     if not isinstance(sampler, dict):
         file.fail(f"{place}: must be an object")
     interpolation = sampler.get("interpolation", "LINEAR")
-    method = {"LINEAR": "linear", "STEP": "step", "CUBICSPLINE": "cubic"}.get(interpolation)
+    method = (
+        {"LINEAR": "linear", "STEP": "step", "CUBICSPLINE": "cubic"}.get(interpolation)
+        if type(interpolation) is str
+        else None
+    )
     if method is None:
         file.fail(f"{place}.interpolation: {interpolation!r} is not LINEAR, STEP or CUBICSPLINE")
     times = file.get("times", sampler.get("input"), place)

@@ -88,7 +88,7 @@ def _attribute(file: Document, mesh, unique_id, accessor_index, where: str) -> n
     values = np.asarray(attribute["data"])
     values = values.reshape(len(values), -1)
     component, kind = accessor.get("componentType"), accessor.get("type")
-    if component not in COMPONENTS or kind not in _WIDTH:
+    if type(component) is not int or component not in COMPONENTS or type(kind) is not str or kind not in _WIDTH:
         file.fail(f"{where}: its accessor's componentType {component!r} / type {kind!r} is not read from Draco")
     if values.shape != (accessor.get("count"), _WIDTH[kind]):
         file.fail(

@@ -119,6 +119,7 @@ def _pieces(file: Document, nodes: Nodes, users: list, n_joints) -> list:
     merged size checked against :data:`MAX_MERGED_ELEMENTS` before anything is merged."""
     meshes: dict = {}
     for i in users:
+        file.item("meshes", nodes.nodes[i]["mesh"], f"nodes[{i}].mesh")  # an index (a key below), or it fails
         if nodes.nodes[i]["mesh"] not in meshes:
             meshes[nodes.nodes[i]["mesh"]] = _node_mesh(file, nodes, i, n_joints)
     pieces = [meshes[nodes.nodes[i]["mesh"]] for i in users]
