@@ -137,3 +137,17 @@ def test_a_mesh_node_whose_mesh_is_no_index_names_it(tmp_path, value):
     g.doc["nodes"][3]["mesh"] = value
     with pytest.raises(ValueError, match=re.escape("nodes[3].mesh: ")):
         load_gltf(g.write(tmp_path / "bad.gltf"))
+
+
+def test_a_static_node_that_mirrors_space_is_refused_naming_it(tmp_path):
+    g = build.Gltf()
+    positions, triangles = build.strip()
+    primitive = {
+        "attributes": {"POSITION": g.accessor(positions, bounds=True)},
+        "indices": g.accessor(triangles.reshape(-1, 1), 5123),
+    }
+    g.mesh([primitive])
+    g.node(name="shoe", mesh=0, scale=[-1.0, 1.0, 1.0])
+    g.doc["scenes"][0]["nodes"] = [0]
+    with pytest.raises(ValueError, match=re.escape("nodes[0].scale: [-1.0, 1.0, 1.0] mirrors or collapses space")):
+        load_gltf(g.write(tmp_path / "mirrored.gltf"))
