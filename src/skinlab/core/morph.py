@@ -116,7 +116,12 @@ class WeightTrack:
             object.__setattr__(self, name, frozen_copy(array))
 
     def sample(self, time) -> np.ndarray:
-        """The weights at ``time`` (seconds), clamped before the first key and after the last.
+        """The weights at ``time``, clamped before the first key and after the last.
+
+        Parameters
+        ----------
+        time : float
+            Seconds.
 
         Returns
         -------
@@ -193,7 +198,18 @@ class MorphTargets:
         return self.positions.shape[1]
 
     def weights(self, animation: str | None = None, time: float = 0.0) -> np.ndarray:
-        """The targets' weights (T,): the defaults, with ``animation``'s tracks sampled at ``time``.
+        """The targets' weights: the defaults, with ``animation``'s tracks sampled at ``time``.
+
+        Parameters
+        ----------
+        animation : str, optional
+            A key of :attr:`animations`; ``None``: the defaults alone.
+        time : float
+            Seconds; each track is clamped outside its keys.
+
+        Returns
+        -------
+        numpy.ndarray, shape (T,)
 
         Raises
         ------
@@ -210,7 +226,25 @@ class MorphTargets:
         return weights
 
     def apply(self, mesh: Mesh, weights=None) -> Mesh:
-        """``mesh`` moved by the targets at ``weights`` (default :attr:`default_weights`), normals renormalized."""
+        """``mesh`` moved by the targets (:func:`apply_morph`), its normals renormalized.
+
+        Parameters
+        ----------
+        mesh : Mesh
+            The rest mesh the targets move (V vertices).
+        weights : array_like, shape (T,), optional
+            Default :attr:`default_weights`.
+
+        Returns
+        -------
+        Mesh
+            The same triangles; the normals are the rest normals where :attr:`normals` is ``None``.
+
+        Raises
+        ------
+        ValueError
+            ``mesh`` has another number of vertices, or the weights make a position overflow.
+        """
         weights = self.default_weights if weights is None else weights
         if mesh.n_vertices != self.n_vertices:
             raise ValueError(f"mesh: has {mesh.n_vertices} vertices, the morph targets {self.n_vertices}")
