@@ -151,3 +151,14 @@ def test_a_static_node_that_mirrors_space_is_refused_naming_it(tmp_path):
     g.doc["scenes"][0]["nodes"] = [0]
     with pytest.raises(ValueError, match=re.escape("nodes[0].scale: [-1.0, 1.0, 1.0] mirrors or collapses space")):
         load_gltf(g.write(tmp_path / "mirrored.gltf"))
+
+
+def test_a_numpy_integer_picks_the_skin_and_a_float_mode_is_refused(tmp_path):
+    g, info = build.two_joint_model()
+    path = g.write(tmp_path / "model.gltf")
+    assert load_gltf(path, skin=np.int64(0)).mesh.n_vertices == len(info["positions"][0])
+    with pytest.raises(TypeError, match="skin: expected an integer index, got bool"):
+        load_gltf(path, skin=np.bool_(False))
+    g.doc["meshes"][0]["primitives"][0]["mode"] = 4.0  # the specification's mode is an integer
+    with pytest.raises(ValueError, match=re.escape("meshes[0].primitives[0].mode: 4.0; only triangles (4)")):
+        load_gltf(g.write(tmp_path / "float_mode.gltf"))

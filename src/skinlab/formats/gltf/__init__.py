@@ -137,8 +137,9 @@ def load_gltf(path, skin: int = 0) -> Rig:
         When vertices have more than four influences: how many vertices changed and by how
         much (the largest total weight dropped); when mesh nodes use other skins: which.
     """
-    if isinstance(skin, bool) or not isinstance(skin, int):
+    if isinstance(skin, (bool, np.bool_)) or not isinstance(skin, (int, np.integer)):
         raise TypeError(f"skin: expected an integer index, got {type(skin).__name__}")
+    skin = int(skin)  # (a numpy integer, as check_int takes)
     file = Document(Path(path))
     check_required(file)
     skins = file.items("skins")

@@ -242,7 +242,7 @@ def _primitive(file: Document, primitive, where: str, n_joints) -> _Piece:
     """One triangle primitive (``where``), with its morph targets."""
     if not isinstance(primitive, dict):
         file.fail(f"{where}: must be an object")
-    if primitive.get("mode", 4) != 4:
+    if type(primitive.get("mode", 4)) is not int or primitive.get("mode", 4) != 4:
         file.fail(f"{where}.mode: {primitive.get('mode')!r}; only triangles (4) are read")
     attributes, get, indices = _attributes(file, primitive, where)
     position = get("POSITION", f"{where}.attributes.POSITION")
