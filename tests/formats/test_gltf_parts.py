@@ -109,7 +109,7 @@ def test_a_file_with_neither_skin_nor_mesh_names_what_is_missing(tmp_path):
 
 def test_many_nodes_sharing_one_morphed_mesh_are_refused_before_allocating(tmp_path):
     """2,400 nodes of one 8-vertex mesh with one target: merged, 19,200 vertices, but 2,400 targets
-    on all of them would be 46 million offsets (550 MB of float32) from a 200 KB file."""
+    on all of them would be 46 million offsets (550 MB of float32) from a 130 KB file."""
     g = build.Gltf()
     positions, triangles = build.strip()
     primitive = {
