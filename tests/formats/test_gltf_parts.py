@@ -5,12 +5,17 @@ The expected positions are the specification's, computed here with the independe
 node's own transform ignored), a static vertex ``global(node) v``.
 """
 
+import copy
+import json
 import re
 
 import gltf_build as build
 import gltf_reference as reference
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from test_gltf import _VALUES, _load_or_value_error, _paths
 
 import skinlab
 from skinlab.formats.gltf import load_gltf
@@ -139,18 +144,32 @@ def test_a_mesh_node_whose_mesh_is_no_index_names_it(tmp_path, value):
         load_gltf(g.write(tmp_path / "bad.gltf"))
 
 
-def test_a_static_node_that_mirrors_space_is_refused_naming_it(tmp_path):
+def test_a_static_node_that_mirrors_space_keeps_its_surface_facing_out(tmp_path):
+    """Specification 3.7.2.1: under a transform of negative determinant a primitive's triangles are
+    clockwise; read into skinlab's counter-clockwise triangles, each face's normal (the cross product
+    of its edges) agrees with the vertex normals, which move by the inverse transpose."""
     g = build.Gltf()
     positions, triangles = build.strip()
-    primitive = {
-        "attributes": {"POSITION": g.accessor(positions, bounds=True)},
-        "indices": g.accessor(triangles.reshape(-1, 1), 5123),
-    }
-    g.mesh([primitive])
-    g.node(name="shoe", mesh=0, scale=[-1.0, 1.0, 1.0])
-    g.doc["scenes"][0]["nodes"] = [0]
-    with pytest.raises(ValueError, match=re.escape("nodes[0].scale: [-1.0, 1.0, 1.0] mirrors or collapses space")):
-        load_gltf(g.write(tmp_path / "mirrored.gltf"))
+    normals = np.tile([0.0, 0.0, 1.0], (len(positions), 1))  # the strip faces +z, counter-clockwise
+    attributes = {"POSITION": g.accessor(positions, bounds=True), "NORMAL": g.accessor(normals)}
+    g.mesh([{"attributes": attributes, "indices": g.accessor(triangles.reshape(-1, 1), 5123)}])
+    g.node(name="right", mesh=0, translation=[1.0, 0.0, 0.0])
+    g.node(name="left", mesh=0, translation=[-1.0, 0.0, 0.0], scale=[1.0, 1.0, -1.0])  # mirrored through z
+    g.node(name="turned", mesh=0, matrix=[-1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 2, 1])  # mirrored through x
+    g.doc["scenes"][0]["nodes"] = [0, 1, 2]
+    path = g.write(tmp_path / "mirrored.gltf")
+    rig = load_gltf(path)
+    doc, buffers = reference.read(path)
+    world = reference.world_matrices(doc, buffers)
+    expected = [(world[k] @ np.c_[positions, np.ones(len(positions))].T).T[:, :3] for k in range(3)]
+    np.testing.assert_allclose(rig.mesh.positions, np.concatenate(expected), atol=1e-12)
+    corners = rig.mesh.positions[rig.mesh.triangles]
+    faces = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    assert (np.einsum("ij,ij->i", faces, rig.mesh.normals[rig.mesh.triangles[:, 0]]) > 0).all()
+    np.testing.assert_allclose(rig.mesh.normals[rig.part_ids == 1], np.tile([0.0, 0.0, -1.0], (len(positions), 1)))
+    g.doc["nodes"][1]["scale"] = [1.0, 0.0, 1.0]
+    with pytest.raises(ValueError, match=re.escape("nodes[1].scale: [1.0, 0.0, 1.0] collapses space")):
+        load_gltf(g.write(tmp_path / "flat.gltf"))
 
 
 def test_a_numpy_integer_picks_the_skin_and_a_float_mode_is_refused(tmp_path):
@@ -162,3 +181,38 @@ def test_a_numpy_integer_picks_the_skin_and_a_float_mode_is_refused(tmp_path):
     g.doc["meshes"][0]["primitives"][0]["mode"] = 4.0  # the specification's mode is an integer
     with pytest.raises(ValueError, match=re.escape("meshes[0].primitives[0].mode: 4.0; only triangles (4)")):
         load_gltf(g.write(tmp_path / "float_mode.gltf"))
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(data=st.data())
+def test_mutated_static_files_raise_value_error_or_load(tmp_path, data):
+    """A static file of two morphed, mirrored and scaled nodes, its nodes and meshes mutated (huge
+    scales too): a ValueError naming the file, or a mesh of finite numbers."""
+    g = build.Gltf()
+    positions, triangles = build.strip()
+    normals = np.tile([0.0, 0.0, 1.0], (len(positions), 1))
+    attributes = {"POSITION": g.accessor(positions, bounds=True), "NORMAL": g.accessor(normals)}
+    primitive = {"attributes": attributes, "indices": g.accessor(triangles.reshape(-1, 1), 5123)}
+    primitive["targets"] = [{"POSITION": g.accessor(positions, bounds=True)}]
+    g.mesh([primitive], weights=[0.5])
+    g.node(name="p", children=[1, 2], scale=[1.0, -2.0, 1.0], translation=[0.0, 1.0, 0.0])
+    g.node(name="a", mesh=0, rotation=[0.0, 0.6, 0.0, 0.8])
+    g.node(name="b", mesh=0, matrix=[-1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 2, 1])
+    g.doc["scenes"][0]["nodes"] = [0]
+    doc = json.loads(g.write(tmp_path / "static.gltf").read_text())
+    paths = [p for p in _paths(doc) if p[:1] in (("nodes",), ("meshes",))]
+    for _ in range(data.draw(st.integers(1, 2))):
+        path = data.draw(st.sampled_from(paths))
+        target = doc
+        try:
+            for key in path[:-1]:
+                target = target[key]
+            if data.draw(st.booleans()) and isinstance(target, dict):
+                target.pop(path[-1], None)
+            else:
+                target[path[-1]] = copy.deepcopy(data.draw(st.one_of(_VALUES, st.floats(-1e300, 1e300))))
+        except (KeyError, IndexError, TypeError):
+            continue
+    path = tmp_path / "fuzz.gltf"
+    path.write_text(json.dumps(doc))
+    _load_or_value_error(path)

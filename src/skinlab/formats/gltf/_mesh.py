@@ -8,7 +8,8 @@ under a joint) are left out and named in a warning. Weights are renormalized; mo
 influences keep the four largest (with a warning).
 
 Without skins (a static model): every node with a mesh is read, moved by its world matrix (its
-normals and normal offsets by the inverse transpose), and merged the same way.
+normals and normal offsets by the inverse transpose; a mirroring one's triangles turned round),
+and merged the same way.
 
 Morph targets (``primitives[i].targets``: ``POSITION`` and ``NORMAL`` offsets) of every part are
 stacked: a part's targets move its own vertices and are zero on the others'. Their default
@@ -110,7 +111,7 @@ def read_static_mesh(file: Document, nodes: Nodes) -> MeshRead:
     users = [i for i, node in enumerate(nodes.nodes) if "mesh" in node]
     if not users:
         file.fail("nodes: no node has a mesh (the file has neither a skin nor a mesh to load)")
-    pieces = [_moved(piece, nodes.world(i)) for i, piece in zip(users, _pieces(file, nodes, users, None))]
+    pieces = [_moved(file, i, piece, nodes.world(i)) for i, piece in zip(users, _pieces(file, nodes, users, None))]
     return _merged(file, nodes, users, pieces)._replace(weights=None)
 
 
@@ -192,16 +193,30 @@ def _node_mesh(file: Document, nodes: Nodes, node: int, n_joints) -> _Piece:
     )
 
 
-def _moved(piece: _Piece, world: np.ndarray) -> _Piece:
-    """A static node's ``piece`` moved by its world matrix ``world`` (4, 4): positions and offsets
-    by it, normals and normal offsets by its inverse transpose."""
+def _moved(file: Document, node: int, piece: _Piece, world: np.ndarray) -> _Piece:
+    """Static node ``node``'s ``piece`` moved by its world matrix ``world`` (4, 4): positions and
+    offsets by it, normals and normal offsets by its inverse transpose; where it mirrors space (a
+    negative determinant, whose triangles the specification reads clockwise) the triangles are
+    turned round, counter-clockwise again. Fails where the moved numbers overflow (the offsets:
+    float32)."""
     linear, normal_map = world[:3, :3], np.linalg.inv(world[:3, :3]).T
-    normals = None if piece.normals is None else piece.normals @ normal_map.T
+    with np.errstate(over="ignore", invalid="ignore"):
+        moved = [piece.positions @ linear.T + world[:3, 3], piece.targets.astype(np.float64) @ linear.T]
+        normals = None if piece.normals is None else piece.normals @ normal_map.T
+        target_normals = (
+            None if piece.target_normals is None else piece.target_normals.astype(np.float64) @ normal_map.T
+        )
+    limit = float(np.finfo(np.float32).max)
+    for array, largest in ((moved[0], np.inf), (normals, np.inf), (moved[1], limit), (target_normals, limit)):
+        if array is not None and not np.abs(array).max(initial=0.0) < largest:
+            file.fail(f"nodes[{node}]: its world transform carries the mesh or its morph offsets past float's range")
+    triangles = piece.triangles if np.linalg.det(linear) > 0 else piece.triangles[:, ::-1]
     return piece._replace(
-        positions=piece.positions @ linear.T + world[:3, 3],
+        positions=moved[0],
         normals=normals,
-        targets=piece.targets @ linear.T,
-        target_normals=None if piece.target_normals is None else piece.target_normals @ normal_map.T,
+        triangles=triangles,
+        targets=moved[1].astype(np.float32),
+        target_normals=None if target_normals is None else target_normals.astype(np.float32),
     )
 
 

@@ -128,12 +128,36 @@ class Nodes:
         m[:3, 3] = t
         return m
 
+    def placed(self, i: int) -> np.ndarray:
+        """Node ``i``'s rest transform (4, 4) as the file writes it, for column vectors, where one
+        that mirrors space is allowed too (a static mesh's nodes; joints refuse it, :meth:`parts`)."""
+        node, where = self.nodes[i], f"nodes[{i}]"
+        if "matrix" in node:
+            m = np.array(self.file.floats(node, "matrix", where, 16, ())).reshape(4, 4).T
+            if m[3, 0] != 0 or m[3, 1] != 0 or m[3, 2] != 0 or m[3, 3] != 1:
+                self.file.fail(f"{where}.matrix: the last row must be (0, 0, 0, 1)")
+        else:
+            s = self.file.floats(node, "scale", where, 3, (1.0, 1.0, 1.0))
+            if not s[0] * s[1] * s[2] != 0:
+                self.file.fail(f"{where}.scale: {list(s)} collapses space")
+            t, q, _ = self._trs_parts({**node, "scale": [abs(x) for x in s]}, where)  # (checked, signs apart)
+            m = np.eye(4)
+            m[:3, :3] = quat.to_matrix(np.array(q)) * np.array(s)
+            m[:3, 3] = t
+        determinant = np.linalg.det(m[:3, :3])
+        if not (math.isfinite(determinant) and determinant != 0):
+            self.file.fail(f"{where}: its transform collapses or overflows space (determinant {determinant:.3g})")
+        return m
+
     def world(self, i: int) -> np.ndarray:
-        """Node ``i``'s world matrix at rest (4, 4), for column vectors: its ancestors' local matrices times its own."""
-        world = self.local(i)
+        """Node ``i``'s world matrix at rest (4, 4), for column vectors: its ancestors' transforms
+        times its own (:meth:`placed`: mirrors allowed)."""
+        world = self.placed(i)
         while i in self.parent:
             i = self.parent[i]
-            world = self.local(i) @ world
+            world = self.placed(i) @ world
+        if not np.isfinite(world).all():
+            self.file.fail(f"nodes[{i}]: the world transform of a node below it overflows")
         return world
 
     def moves(self, i: int) -> bool:
