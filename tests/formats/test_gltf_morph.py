@@ -239,3 +239,41 @@ def test_a_sparse_target_is_zero_but_at_its_indices(tmp_path):
     expected = np.zeros((N, 3))
     expected[[1, 6]] = moved
     np.testing.assert_allclose(offsets, expected, rtol=1e-7)
+
+
+def test_morph_offsets_follow_a_scaled_armature_the_binding_bakes_in(tmp_path):
+    """The armature scaled 0.01 above the root joint with the unscaled inverse binds: skinlab binds
+    the mesh at that scale, and the offsets with it, so that morph then skin is still the spec's."""
+    doc = json.loads(_model(tmp_path).read_text())
+    doc["nodes"].append({"name": "armature", "scale": [0.01, 0.01, 0.01], "children": [0]})
+    doc["scenes"][0]["nodes"] = [len(doc["nodes"]) - 1, 2]
+    path = tmp_path / "armature.gltf"
+    path.write_text(json.dumps(doc))
+    rig = load_gltf(path)
+    for t in (0.0, 0.7, 1.5):
+        _, spec_positions, spec_normals = _spec(path, t)
+        _, positions, normals = _skinlab(rig, t)
+        np.testing.assert_allclose(positions, spec_positions, atol=1e-8)
+        np.testing.assert_allclose(normals, spec_normals, atol=1e-6)
+
+
+def test_a_static_mesh_morphs_its_normals_as_the_file_does_under_an_uneven_scale(tmp_path):
+    """Static node scaled (2, 0.5, 1): the spec's normal is normalize(M^-T (n + Σ W dn)), M the world matrix."""
+    g = build.Gltf()
+    positions, triangles = build.strip()
+    normals = np.tile([0.0, 0.6, 0.8], (N, 1))
+    attributes = {"POSITION": g.accessor(positions, bounds=True), "NORMAL": g.accessor(normals)}
+    targets = [{"POSITION": g.accessor(RAISE, bounds=True), "NORMAL": g.accessor(NORMAL)}]
+    g.mesh([{"attributes": attributes, "indices": g.accessor(triangles.reshape(-1, 1), 5123), "targets": targets}])
+    g.node(name="plank", mesh=0, scale=[2.0, 0.5, 1.0], rotation=[0.0, 0.0, np.sin(0.3), np.cos(0.3)])
+    path = g.write(tmp_path / "static_morph.gltf")
+    rig = load_gltf(path)
+    doc, buffers = reference.read(path)
+    world = reference.world_matrices(doc, buffers)[0]
+    for w in (0.0, 0.4, 1.0):
+        morphed = rig.morph_targets.apply(rig.mesh, [w])
+        expected = (normals + w * NORMAL) @ np.linalg.inv(world[:3, :3])  # rows: (M^-T n)^T = n^T M^-1
+        expected /= np.linalg.norm(expected, axis=1, keepdims=True)
+        np.testing.assert_allclose(morphed.normals, expected, atol=1e-6)
+        moved = (positions + w * RAISE) @ world[:3, :3].T + world[:3, 3]
+        np.testing.assert_allclose(morphed.positions, moved, atol=1e-6)

@@ -146,7 +146,7 @@ def load_gltf(path, skin: int = 0) -> Rig:
     nodes = Nodes(file)
     if not skins and skin == 0:
         read = read_static_mesh(file, nodes)
-        morph = _morph_targets(file, read.morph, None)
+        morph = _morph_targets(file, read.morph, None, None)
         return Rig(read.mesh, morph_targets=morph, part_ids=read.part_ids, part_names=read.part_names)
     if not 0 <= skin < len(skins):
         file.fail(f"skins: the file has {len(skins)} skins, skin {skin} was asked for")
@@ -162,23 +162,32 @@ def load_gltf(path, skin: int = 0) -> Rig:
     binding, stretch = read_binding(file, read.mesh, skeleton, frames, ibm, statics, bone_indices, read.weights, where)
     joint_nodes = [joints[k] for k in order]
     animations = read_animations(file, nodes, skeleton, joint_nodes, statics)
-    morph = _morph_targets(file, read.morph, stretch)
+    morph = _morph_targets(file, read.morph, stretch, read.mesh.normals)
     return Rig(
         binding.mesh, skeleton, binding, animations, ibm, tuple(joint_nodes), morph, read.part_ids, read.part_names
     )
 
 
-def _morph_targets(file: Document, morph, stretch):
+def _morph_targets(file: Document, morph, stretch, normals):
     """The rig's :class:`~skinlab.MorphTargets` of the :class:`._mesh.Morph` read (``None``: none),
-    its offsets at the scale the mesh is bound at (``stretch`` (3, 3), ``None``: as in the file)."""
+    its offsets at the scale the mesh is bound at (``stretch`` (3, 3), ``None``: as in the file):
+    position offsets times it, normal offsets as the mesh's unit ``normals`` (n, 3) move (by its
+    inverse, divided by each moved normal's length)."""
     if morph is None:
         return None
-    positions, normals = morph.positions, morph.normals
+    positions, normal_offsets = morph.positions, morph.normals
     if stretch is not None:
-        positions = positions @ stretch.T.astype(np.float32)
-        normals = None if normals is None else normals @ np.linalg.inv(stretch).astype(np.float32)
+        positions = positions.astype(np.float64) @ stretch.T
+        if normal_offsets is not None:
+            inverse = np.linalg.inv(stretch)  # (symmetric: the row form of its inverse transpose)
+            normal_offsets = (normal_offsets.astype(np.float64) @ inverse) / np.linalg.norm(normals @ inverse, axis=1)[
+                :, None
+            ]
+        limit = float(np.finfo(np.float32).max)
+        if not all(a is None or np.abs(a).max() < limit for a in (positions, normal_offsets)):
+            file.fail("inverseBindMatrices: at the scale they bind at, the morph offsets overflow float32")
     animations = read_weight_animations(file, morph.slices)
-    return MorphTargets(positions, normals, tuple(morph.names), morph.defaults, animations)
+    return MorphTargets(positions, normal_offsets, tuple(morph.names), morph.defaults, animations)
 
 
 def _joints(file: Document, nodes: Nodes, skin_info: dict, where: str) -> list:

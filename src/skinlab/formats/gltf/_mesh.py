@@ -200,12 +200,12 @@ def _moved(file: Document, node: int, piece: _Piece, world: np.ndarray) -> _Piec
     turned round, counter-clockwise again. Fails where the moved numbers overflow (the offsets:
     float32)."""
     linear, normal_map = world[:3, :3], np.linalg.inv(world[:3, :3]).T
-    with np.errstate(over="ignore", invalid="ignore"):
+    normals = piece.normals
+    if normals is None and piece.target_normals is not None:  # the offsets are relative to these
+        normals = compute_normals(piece.positions, piece.triangles)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
         moved = [piece.positions @ linear.T + world[:3, 3], piece.targets.astype(np.float64) @ linear.T]
-        normals = None if piece.normals is None else piece.normals @ normal_map.T
-        target_normals = (
-            None if piece.target_normals is None else piece.target_normals.astype(np.float64) @ normal_map.T
-        )
+        normals, target_normals = _normal_offsets(normals, piece.target_normals, normal_map)
     limit = float(np.finfo(np.float32).max)
     for array, largest in ((moved[0], np.inf), (normals, np.inf), (moved[1], limit), (target_normals, limit)):
         if array is not None and not np.abs(array).max(initial=0.0) < largest:
@@ -218,6 +218,19 @@ def _moved(file: Document, node: int, piece: _Piece, world: np.ndarray) -> _Piec
         targets=moved[1].astype(np.float32),
         target_normals=None if target_normals is None else target_normals.astype(np.float32),
     )
+
+
+def _normal_offsets(normals, offsets, normal_map: np.ndarray):
+    """Unit ``normals`` (n, 3) (or ``None``) and their morph ``offsets`` (T, n, 3) (or ``None``)
+    moved by ``normal_map`` (3, 3, for column vectors) and divided by each moved normal's length:
+    the base normal stays unit and ``normalize(n + Σ w dn)`` turns as the file's does."""
+    if normals is None:
+        return None, None
+    moved = normals @ normal_map.T
+    length = np.sqrt(np.einsum("ij,ij->i", moved, moved))[:, None]
+    if offsets is None:
+        return moved / length, None
+    return moved / length, (offsets.astype(np.float64) @ normal_map.T) / length
 
 
 def _attributes(file: Document, primitive: dict, where: str):
