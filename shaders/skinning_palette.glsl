@@ -1,25 +1,11 @@
 // skinning_palette.glsl -- linear blend skinning in the matrix palette form every engine and
 // file format uses (glTF: jointMatrix = global(joint) * inverseBind). Include file: no #version.
 // The same blend as the numpy skinlab.core.skinning.skin_palette; shared by skin.vert (drawing)
-// and skin_feedback.vert (transform feedback), in the place of skinning.glsl.
-// MAX_BONES is defined by the loader from skinlab.render.uniforms.MAX_BONES.
+// and skin_feedback.vert (transform feedback), in the place of skinning.glsl. The bone texture and
+// the blend itself are palette.glsl's; morph targets (morph.glsl) move the rest vertex first.
 
-// Every bone's bind-to-pose matrix M_i = G_i(pose) G_i(bind)^-1 (skinlab.render.uniforms.pack_palette).
-uniform mat4 bonePalette[MAX_BONES];
-
-// One vertex: `position` / `normal` in the rest (bind) pose, world space; `weights` sum to 1.
-// Instead of the thesis's four bone-local copies, one rest position and the blended matrix:
-//   M = sum_i w_i M_i        p = (M (p_rest, 1)).xyz        n = normalize(mat3(M) n_rest)
-void skinVertexPalette(vec3 position, vec3 normal, ivec4 bones, vec4 weights,
-                       out vec3 skinnedPosition, out vec3 skinnedNormal)
-{
-    mat4 blended = mat4(0.0);
-    for (int i = 0; i < 4; ++i) {
-        blended += bonePalette[bones[i]] * weights[i];
-    }
-    skinnedPosition = (blended * vec4(position, 1.0)).xyz;
-    skinnedNormal = normalize(mat3(blended) * normal);
-}
+#include "palette.glsl"
+#include "morph.glsl"
 
 // The vertex inputs of this method and its entry point for skin.vert and skin_feedback.vert
 // (skinlab.render.methods).
@@ -28,5 +14,7 @@ in vec3 in_normal;    // rest normal
 
 void skinAttributes(ivec4 bones, vec4 weights, out vec3 position, out vec3 normal)
 {
-    skinVertexPalette(in_position, in_normal, bones, weights, position, normal);
+    vec3 restPosition = in_position, restNormal = in_normal;
+    morphVertex(gl_VertexID, restPosition, restNormal);  // morph targets first, then the bones
+    skinVertexPalette(restPosition, restNormal, bones, weights, position, normal);
 }

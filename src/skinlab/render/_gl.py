@@ -8,6 +8,8 @@ on other (subshell) threads, so everything here runs on one :class:`GLThread` pe
 
 from __future__ import annotations
 
+import ctypes
+import functools
 import queue
 import threading
 import weakref
@@ -20,6 +22,7 @@ import numpy as np
 from skinlab.core.binding import Binding
 from skinlab.render.colors import WEIGHT_RAMP, bone_colors
 from skinlab.render.methods import GpuMethod
+from skinlab.render.morph import pack_morph_targets
 from skinlab.render.overlay import INSTANCE_FLOATS, UNIT_MESHES, Overlay
 from skinlab.render.probe import create_context
 from skinlab.render.shaders import ShaderError, compile_program
@@ -34,6 +37,7 @@ __all__ = [
     "GLThread",
     "Surface",
     "overlay_vertex_array",
+    "unbind_context",
 ]
 
 COLOR_INFLUENCE, COLOR_WEIGHT, COLOR_UNIFORM = 0, 1, 2
@@ -47,14 +51,24 @@ _INSTANCE_BYTES = 4 * INSTANCE_FLOATS * 64  # initial instance buffer per unit m
 class GLThread:
     """One thread that runs submitted callables in order (it owns the OpenGL context).
 
+    A call is queued, and the thread told to stop, under one lock: once :meth:`stop` has
+    queued its last call and the end of the queue, no call can follow them, so every call
+    queued before runs (none waits forever) and every later one raises ``RuntimeError`` with
+    ``closed_message`` (none runs on a released context).
+
     Parameters
     ----------
     name : str
         The thread's name.
+    closed_message : str
+        The ``RuntimeError`` of a call after :meth:`stop`.
     """
 
-    def __init__(self, name: str):
+    def __init__(self, name: str, closed_message: str = "skinlab's OpenGL thread has stopped"):
         self._queue: queue.SimpleQueue = queue.SimpleQueue()
+        self._lock = threading.Lock()
+        self._stopping = False
+        self._closed_message = closed_message
         self._thread = threading.Thread(target=self._loop, name=name, daemon=True)
         self._thread.start()
 
@@ -86,17 +100,62 @@ class GLThread:
         """
         if threading.get_ident() == self._thread.ident:
             return fn(*args)
-        if not self._thread.is_alive():
-            raise RuntimeError("skinlab's OpenGL thread has stopped")
         future: Future = Future()
-        self._queue.put((future, fn, args))
+        with self._lock:
+            if self._stopping or not self._thread.is_alive():
+                raise RuntimeError(self._closed_message)
+            self._queue.put((future, fn, args))
         return future.result()
 
-    def stop(self) -> None:
-        """Let the thread finish after the calls already queued (waits up to 10 s for it)."""
-        self._queue.put(None)
+    def stop(self, last=None) -> None:
+        """Run the calls already queued, then ``last()`` if given, and end the thread.
+
+        Waits for the thread (up to 10 s) unless called on it, and raises what ``last`` raised.
+        Every later :meth:`call` raises ``RuntimeError``; a second ``stop`` only waits (its
+        ``last`` is not run).
+        """
+        final: Future | None = None
+        with self._lock:
+            if not self._stopping:
+                self._stopping = True
+                if last is not None:
+                    final = Future()
+                    self._queue.put((final, last, ()))
+                self._queue.put(None)
         if threading.get_ident() != self._thread.ident:
             self._thread.join(timeout=10)
+            if final is not None and final.done():
+                final.result()
+
+
+@functools.cache
+def _egl():
+    """libEGL through ctypes, or ``None`` where there is none (macOS, Windows, no Mesa)."""
+    try:
+        egl = ctypes.CDLL("libEGL.so.1")
+    except OSError:
+        return None
+    egl.eglGetCurrentContext.restype = ctypes.c_void_p
+    egl.eglGetCurrentDisplay.restype = ctypes.c_void_p
+    egl.eglMakeCurrent.argtypes = [ctypes.c_void_p] * 4
+    egl.eglMakeCurrent.restype = ctypes.c_uint
+    egl.eglReleaseThread.restype = ctypes.c_uint
+    return egl
+
+
+def unbind_context() -> None:
+    """Make no EGL context current on this thread and release the thread's EGL state.
+
+    moderngl's ``Context.release`` destroys an EGL context but leaves it current, and EGL frees
+    a destroyed context only once no thread has it current; a thread that ends with it current
+    keeps it (about 2-3 MB of Mesa state per renderer, 3 GB over 300 renderers). Does nothing
+    where no EGL context is current (other backends, no libEGL).
+    """
+    egl = _egl()
+    if egl is None or not egl.eglGetCurrentContext():
+        return
+    egl.eglMakeCurrent(egl.eglGetCurrentDisplay(), None, None, None)
+    egl.eglReleaseThread()
 
 
 # ------------------------------------------------------------------ scene requests
@@ -120,6 +179,9 @@ class Surface:
         The bone of :data:`COLOR_WEIGHT` (-1 otherwise).
     wire_color : tuple of float
         RGBA of the wireframe.
+    morph : tuple or None
+        ``(MorphTargets, weights (MAX_MORPH_TARGETS,) float32)`` moving the rest vertices first
+        (:mod:`skinlab.render.morph`), or None.
     """
 
     source: object
@@ -129,6 +191,7 @@ class Surface:
     color: tuple
     weight_bone: int
     wire_color: tuple
+    morph: tuple | None = None
 
 
 @dataclass
@@ -179,6 +242,8 @@ class _Entry:
     ``vertex_arrays[method]`` is the (drawing, transform feedback) pair of vertex arrays for
     one :class:`~skinlab.render.methods.GpuMethod`, ``vertex_arrays[None]`` a Mesh's (drawing,
     None); a Binding's vertex data for a method is uploaded when that method is first used.
+    ``extras`` holds the GL objects of other paths (:mod:`skinlab.render._engine`) by name,
+    released with the rest.
     """
 
     def __init__(self, ref, n_vertices, closed, index_buffer):
@@ -189,11 +254,29 @@ class _Entry:
         self.buffers: list = []
         self.vertex_arrays: dict = {}
         self.feedback_out: list = []
+        self.extras: dict = {}
 
     def release(self) -> None:
         vaos = [vao for pair in self.vertex_arrays.values() for vao in pair if vao is not None]
-        for obj in (*vaos, *self.feedback_out, *self.buffers, self.index_buffer):
+        for obj in (*self.extras.values(), *vaos, *self.feedback_out, *self.buffers, self.index_buffer):
             obj.release()
+
+
+_MORPH_UNIT = 7
+"""The texture unit of the morph offsets (the bone textures count up from 0)."""
+
+
+class _MorphTexture:
+    """The offsets texture of one MorphTargets object (kept with it, so a new object is uploaded afresh)."""
+
+    def __init__(self, ctx, targets):
+        self.source = targets
+        self.packed = pack_morph_targets(targets)
+        height, width = self.packed.data.shape[:2]
+        self.texture = ctx.texture((width, height), 4, self.packed.data.tobytes(), dtype="f4")
+
+    def release(self) -> None:
+        self.texture.release()
 
 
 def overlay_vertex_array(ctx, program, vertices, instances):
@@ -349,6 +432,7 @@ class GLState:
             self._setup(width, height, samples)
         except BaseException:
             self.ctx.release()
+            unbind_context()
             raise
         self.check("creating the renderer")
 
@@ -362,6 +446,8 @@ class GLState:
         self.dead: list = []
         self.uploads = 0
         self.method_programs: dict[GpuMethod, tuple] = {}
+        self.bone_textures: dict[str, object] = {}
+        self.programs_by_file: dict[str, object] = {}
         self.mesh_program = compile_program(ctx, "mesh.vert", "surface.frag")
         self.overlay_program = compile_program(ctx, "overlay.vert", "surface.frag")
         # Frames are read from `color`. `single_fbo` draws into it directly (no antialiasing);
@@ -398,9 +484,18 @@ class GLState:
         self.cache.clear()
 
     def release(self) -> None:
-        """Release the buffers and the context."""
-        self.clear_cache()
-        self.ctx.release()
+        """Release the buffers, the bone textures and programs, and the context (with it everything
+        made in it), and unbind the context from this thread, so that the driver frees it now
+        (:func:`unbind_context`)."""
+        try:
+            self.clear_cache()
+            for obj in (*self.bone_textures.values(), *self.programs_by_file.values()):
+                obj.release()
+            self.bone_textures.clear()
+            self.programs_by_file.clear()
+        finally:
+            self.ctx.release()
+            unbind_context()
 
     def run(self, fn):
         """``fn(ctx)``, then raise if it left a GL error behind."""
@@ -524,25 +619,75 @@ class GLState:
             else:
                 uniform.value = value
 
-    def _camera_uniforms(self, program, frame: Frame) -> None:
+    def camera_uniforms(self, program, frame: Frame) -> None:
         self._set(program, "m_view", frame.view.T.copy())
         self._set(program, "m_proj", frame.projection.T.copy())
         self._set(program, "eyePosition", frame.eye)
         self._set(program, "keyDirection", frame.key)
         self._set(program, "fillDirection", frame.fill)
 
-    @staticmethod
-    def _bones(program, method: GpuMethod, bones: tuple) -> None:
+    def _bones(self, program, method: GpuMethod, bones: tuple) -> None:
+        unit = 0
         for name, array in zip(method.uniforms, bones, strict=True):
-            program[name].write(np.ascontiguousarray(array, dtype=np.float32).tobytes())
+            data = np.ascontiguousarray(array, dtype=np.float32)
+            if name in method.texture_uniforms:
+                self.bone_texture(name, data).use(location=unit)
+                program[name].value = unit
+                unit += 1
+            else:
+                program[name].write(data.tobytes())
+
+    def morph_uniforms(self, program, entry: _Entry, morph: tuple | None) -> None:
+        """Point ``morph.glsl``'s uniforms at ``morph``'s offsets (uploaded once per targets object) and weights."""
+        if "morphCount" not in program:
+            if morph is not None:
+                raise ValueError('morph_targets: this skinning method\'s shader has no morph targets; use "palette"')
+            return
+        if morph is None:
+            program["morphCount"].value = 0
+            return
+        targets, weights = morph
+        held = entry.extras.get("morph")
+        if held is None or held.source is not targets:
+            if held is not None:
+                held.release()
+            held = entry.extras["morph"] = _MorphTexture(self.ctx, targets)
+        held.texture.use(location=_MORPH_UNIT)
+        program["morphOffsets"].value = _MORPH_UNIT
+        program["morphCount"].value = targets.n_targets
+        program["morphWidth"].value = held.packed.width
+        program["morphRows"].value = held.packed.rows
+        program["morphNormals"].value = int(held.packed.normals)
+        program["morphWeights"].write(weights.tobytes())
+
+    def bone_texture(self, name: str, data: np.ndarray):
+        """The RGBA float texture ``name``, four texels per row, one row per bone, holding ``data`` (rows, 4, 4)."""
+        rows = len(data)
+        if data.shape[1:] != (4, 4) or not 0 < rows <= self.ctx.info["GL_MAX_TEXTURE_SIZE"]:
+            raise ValueError(
+                f"{name}: a bone texture takes (rows, 4, 4) float32 with 1 to "
+                f"{self.ctx.info['GL_MAX_TEXTURE_SIZE']} rows, got {data.shape}"
+            )
+        texture = self.bone_textures.get(name)
+        if texture is None or texture.size != (4, rows):
+            if texture is not None:
+                texture.release()
+            texture = self.ctx.texture((4, rows), 4, dtype="f4")
+            texture.filter = (self.moderngl.NEAREST, self.moderngl.NEAREST)
+            self.bone_textures[name] = texture
+        texture.write(data.tobytes())
+        return texture
 
     # ------------------------------------------------------------------- frames
-    def render(self, frame: Frame) -> np.ndarray:
+    def render(self, frame: Frame, draw=None) -> np.ndarray:
         """Draw ``frame`` and read it back.
 
         Parameters
         ----------
         frame : Frame
+        draw : callable, optional
+            ``draw(frame)`` in place of drawing ``frame.surface`` (another path's mesh:
+            :mod:`skinlab.render._engine`); the overlay is drawn after it either way.
 
         Returns
         -------
@@ -553,18 +698,21 @@ class GLState:
         fbo.use()
         fbo.clear(*frame.clear, depth=1.0)
         self.switches.reset()
-        if frame.surface is not None:
+        if draw is not None:
+            draw(frame)
+        elif frame.surface is not None:
             self._draw_mesh(frame)
         self._draw_overlay(frame)
-        return self._read(fbo, frame)
+        return self.read(fbo, frame)
 
     def _draw_mesh(self, frame: Frame) -> None:
         surface = frame.surface
         entry, (vao, _) = self.vertex_arrays(surface.source, surface.method)
         program = self.mesh_program if surface.method is None else self.programs(surface.method)[0]
-        self._camera_uniforms(program, frame)
+        self.camera_uniforms(program, frame)
         if surface.method is not None:
             self._bones(program, surface.method, surface.bones)
+            self.morph_uniforms(program, entry, surface.morph)
             program["colorMode"].value = surface.color_mode
             program["weightBone"].value = surface.weight_bone
         if frame.draw_surface:
@@ -598,7 +746,7 @@ class GLState:
         if not (overlay.triangles or overlay.lines):
             return
         program = self.overlay_program
-        self._camera_uniforms(program, frame)
+        self.camera_uniforms(program, frame)
         program["overlayDepth"].value = frame.overlay_depth
         if overlay.triangles:
             program["lit"].value = 1
@@ -612,7 +760,7 @@ class GLState:
                 for name, instances in overlay.lines:
                     self.unit_meshes[name].draw(instances)
 
-    def _read(self, fbo, frame: Frame) -> np.ndarray:
+    def read(self, fbo, frame: Frame) -> np.ndarray:
         """Resolve the multisampled framebuffer, read the pixels, undo premultiplied alpha."""
         if fbo is self.msaa_fbo:
             self.ctx.copy_framebuffer(self.resolve_fbo, fbo)
@@ -625,7 +773,7 @@ class GLState:
             image[..., :3] = np.clip(np.rint(rgb), 0, 255).astype(np.uint8)
         return image
 
-    def skin(self, binding: Binding, method: str, bones: tuple):
+    def skin(self, binding: Binding, method: str, bones: tuple, morph: tuple | None = None):
         """Skin ``binding`` with the feedback program of ``method`` and read the result back.
 
         Parameters
@@ -634,6 +782,8 @@ class GLState:
         method : GpuMethod
         bones : tuple of numpy.ndarray
             The method's packed bone uniforms (:mod:`skinlab.render.uniforms`).
+        morph : tuple, optional
+            As :attr:`Surface.morph`.
 
         Returns
         -------
@@ -644,6 +794,7 @@ class GLState:
         if not entry.feedback_out:
             entry.feedback_out = [self.ctx.buffer(reserve=n * 12), self.ctx.buffer(reserve=n * 12)]
         self._bones(self.programs(method)[1], method, bones)
+        self.morph_uniforms(self.programs(method)[1], entry, morph)
         # On a surfaceless EGL context transform feedback writes zeros unless a framebuffer
         # is bound, so bind one although nothing is drawn.
         self.resolve_fbo.use()
