@@ -6,10 +6,16 @@ component, clamped), the vertex ``v = Σ_k w_k jointMatrix_k (p + Σ_t W_t dp_t)
 skin: section 3.7.2.2) and the normal ``normalize(Σ_k w_k jointMatrix_k[:3, :3] (n + Σ_t W_t dn_t))``.
 """
 
+import copy
+import json
+
 import gltf_build as build
 import gltf_reference as reference
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from test_gltf import _VALUES, _load_or_value_error, _paths
 from test_gltf_export import validate
 
 import skinlab
@@ -183,3 +189,91 @@ def test_weight_tracks_of_several_parts_are_written_as_one_channel(tmp_path):
     mixed = skinlab.MorphTargets(rig.morph_targets.positions, animations={"bend": tracks[:1] + step})
     with pytest.raises(ValueError, match=r"animations\['bend'\]: weight tracks with different key times"):
         save_gltf(tmp_path / "mixed.gltf", rig.mesh, rig.skeleton, rig.binding, morph_targets=mixed)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(data=st.data())
+def test_mutated_morph_files_raise_value_error_or_load(tmp_path, data):
+    """The morph model with eyes, mutated as test_gltf mutates the samples: a ValueError naming
+    the file, or a rig that morphs and skins to finite numbers at every animation's weights."""
+    g, _ = build.two_joint_model(eyes=True, targets=[{"POSITION": RAISE, "NORMAL": NORMAL}, {"POSITION": WIDEN}])
+    g.doc["meshes"][0].update(weights=[0.25, 0.5], extras={"targetNames": ["raise", "widen"]})
+    sampler = {"input": g.accessor([[0.0], [1.0]], bounds=True), "output": g.accessor([[0.0], [1.0], [1.0], [0.0]])}
+    g.doc["animations"] = [
+        {"samplers": [sampler], "channels": [{"sampler": 0, "target": {"node": 2, "path": "weights"}}]}
+    ]
+    doc = json.loads(g.write(tmp_path / "morph.gltf").read_text())
+    paths = [p for p in _paths(doc) if p[:1] != ("buffers",)]
+    for _ in range(data.draw(st.integers(1, 3))):
+        path = data.draw(st.sampled_from(paths))
+        target = doc
+        try:
+            for key in path[:-1]:
+                target = target[key]
+            if data.draw(st.booleans()) and isinstance(target, dict):
+                target.pop(path[-1], None)
+            else:
+                target[path[-1]] = copy.deepcopy(data.draw(_VALUES))
+        except (KeyError, IndexError, TypeError):
+            continue
+    path = tmp_path / "fuzz.gltf"
+    path.write_text(json.dumps(doc))
+    _load_or_value_error(path)
+
+
+def test_a_sparse_target_is_zero_but_at_its_indices(tmp_path):
+    """A sparse accessor without a buffer view (what exporters write for a blink that moves a
+    few vertices): zeros, and the sparse values at the listed vertices (spec section 3.6.2.3)."""
+    g, _ = build.two_joint_model()
+    moved = np.array([[0.0, 0.1, 0.0], [0.5, 0.0, -0.2]])
+    sparse = {
+        "count": 2,
+        "indices": {"bufferView": g.view(np.array([1, 6], "<u2").tobytes()), "componentType": 5123},
+        "values": {"bufferView": g.view(moved.astype("<f4").tobytes())},
+    }
+    g.doc["accessors"].append(
+        {"componentType": 5126, "count": N, "type": "VEC3", "sparse": sparse, "min": [0, 0, -0.2], "max": [0.5, 0.1, 0]}
+    )
+    g.doc["meshes"][0]["primitives"][0]["targets"] = [{"POSITION": len(g.doc["accessors"]) - 1}]
+    offsets = load_gltf(g.write(tmp_path / "sparse.gltf")).morph_targets.positions[0]
+    expected = np.zeros((N, 3))
+    expected[[1, 6]] = moved
+    np.testing.assert_allclose(offsets, expected, rtol=1e-7)
+
+
+def test_morph_offsets_follow_a_scaled_armature_the_binding_bakes_in(tmp_path):
+    """The armature scaled 0.01 above the root joint with the unscaled inverse binds: skinlab binds
+    the mesh at that scale, and the offsets with it, so that morph then skin is still the spec's."""
+    doc = json.loads(_model(tmp_path).read_text())
+    doc["nodes"].append({"name": "armature", "scale": [0.01, 0.01, 0.01], "children": [0]})
+    doc["scenes"][0]["nodes"] = [len(doc["nodes"]) - 1, 2]
+    path = tmp_path / "armature.gltf"
+    path.write_text(json.dumps(doc))
+    rig = load_gltf(path)
+    for t in (0.0, 0.7, 1.5):
+        _, spec_positions, spec_normals = _spec(path, t)
+        _, positions, normals = _skinlab(rig, t)
+        np.testing.assert_allclose(positions, spec_positions, atol=1e-8)
+        np.testing.assert_allclose(normals, spec_normals, atol=1e-6)
+
+
+def test_a_static_mesh_morphs_its_normals_as_the_file_does_under_an_uneven_scale(tmp_path):
+    """Static node scaled (2, 0.5, 1): the spec's normal is normalize(M^-T (n + Σ W dn)), M the world matrix."""
+    g = build.Gltf()
+    positions, triangles = build.strip()
+    normals = np.tile([0.0, 0.6, 0.8], (N, 1))
+    attributes = {"POSITION": g.accessor(positions, bounds=True), "NORMAL": g.accessor(normals)}
+    targets = [{"POSITION": g.accessor(RAISE, bounds=True), "NORMAL": g.accessor(NORMAL)}]
+    g.mesh([{"attributes": attributes, "indices": g.accessor(triangles.reshape(-1, 1), 5123), "targets": targets}])
+    g.node(name="plank", mesh=0, scale=[2.0, 0.5, 1.0], rotation=[0.0, 0.0, np.sin(0.3), np.cos(0.3)])
+    path = g.write(tmp_path / "static_morph.gltf")
+    rig = load_gltf(path)
+    doc, buffers = reference.read(path)
+    world = reference.world_matrices(doc, buffers)[0]
+    for w in (0.0, 0.4, 1.0):
+        morphed = rig.morph_targets.apply(rig.mesh, [w])
+        expected = (normals + w * NORMAL) @ np.linalg.inv(world[:3, :3])  # rows: (M^-T n)^T = n^T M^-1
+        expected /= np.linalg.norm(expected, axis=1, keepdims=True)
+        np.testing.assert_allclose(morphed.normals, expected, atol=1e-6)
+        moved = (positions + w * RAISE) @ world[:3, :3].T + world[:3, 3]
+        np.testing.assert_allclose(morphed.positions, moved, atol=1e-6)

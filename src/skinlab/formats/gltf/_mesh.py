@@ -3,12 +3,13 @@
 Skinned: every node with a mesh that uses the skin is read (its triangle primitives merged, with
 ``JOINTS_n``/``WEIGHTS_n``) and the nodes are merged in node order, each a *part* (its vertices
 carry its part id; the part's name is the node's), in the skin's space: a skinned mesh node's own
-transform is ignored, as the specification says. Mesh nodes with another skin are left out and
-named in a warning. Weights are renormalized; more than four influences keep the four largest
-(with a warning).
+transform is ignored, as the specification says. Mesh nodes with another skin or none (a prop
+under a joint) are left out and named in a warning. Weights are renormalized; more than four
+influences keep the four largest (with a warning).
 
 Without skins (a static model): every node with a mesh is read, moved by its world matrix (its
-normals and normal offsets by the inverse transpose), and merged the same way.
+normals and normal offsets by the inverse transpose; a mirroring one's triangles turned round),
+and merged the same way.
 
 Morph targets (``primitives[i].targets``: ``POSITION`` and ``NORMAL`` offsets) of every part are
 stacked: a part's targets move its own vertices and are zero on the others'. Their default
@@ -89,11 +90,13 @@ def read_mesh(file: Document, nodes: Nodes, skin: int, n_joints: int) -> MeshRea
     users = [i for i, node in enumerate(nodes.nodes) if "mesh" in node and node.get("skin") == skin]
     if not users:
         file.fail(f"skins[{skin}]: no node with a mesh uses this skin")
-    others = [i for i, node in enumerate(nodes.nodes) if "mesh" in node and node.get("skin", skin) != skin]
+    others = [i for i, node in enumerate(nodes.nodes) if "mesh" in node and node.get("skin") != skin]
     if others:
-        listed = ", ".join(f"nodes[{i}] {nodes.name(i)!r} (skin {nodes.nodes[i]['skin']!r})" for i in others)
+        skins = {i: f"skin {nodes.nodes[i]['skin']!r}" if "skin" in nodes.nodes[i] else "no skin" for i in others}
+        listed = ", ".join(f"nodes[{i}] {nodes.name(i)!r} ({skins[i]})" for i in others)
         warnings.warn(
-            f"{file.source}: left out the mesh nodes that use other skins: {listed}; load_gltf(skin=...) reads them",
+            f"{file.source}: left out the mesh nodes that use other skins or none: {listed}; "
+            "load_gltf(skin=...) reads another skin's",
             UserWarning,
             stacklevel=3,
         )
@@ -108,7 +111,7 @@ def read_static_mesh(file: Document, nodes: Nodes) -> MeshRead:
     users = [i for i, node in enumerate(nodes.nodes) if "mesh" in node]
     if not users:
         file.fail("nodes: no node has a mesh (the file has neither a skin nor a mesh to load)")
-    pieces = [_moved(piece, nodes.world(i)) for i, piece in zip(users, _pieces(file, nodes, users, None))]
+    pieces = [_moved(file, i, piece, nodes.world(i)) for i, piece in zip(users, _pieces(file, nodes, users, None))]
     return _merged(file, nodes, users, pieces)._replace(weights=None)
 
 
@@ -117,8 +120,7 @@ def _pieces(file: Document, nodes: Nodes, users: list, n_joints) -> list:
     merged size checked against :data:`MAX_MERGED_ELEMENTS` before anything is merged."""
     meshes: dict = {}
     for i in users:
-        if type(nodes.nodes[i]["mesh"]) is not int:  # (a list or an object cannot key the dict)
-            file.item("meshes", nodes.nodes[i]["mesh"], f"nodes[{i}].mesh")  # fails naming the place
+        file.item("meshes", nodes.nodes[i]["mesh"], f"nodes[{i}].mesh")  # an index (a key below), or it fails
         if nodes.nodes[i]["mesh"] not in meshes:
             meshes[nodes.nodes[i]["mesh"]] = _node_mesh(file, nodes, i, n_joints)
     pieces = [meshes[nodes.nodes[i]["mesh"]] for i in users]
@@ -191,17 +193,44 @@ def _node_mesh(file: Document, nodes: Nodes, node: int, n_joints) -> _Piece:
     )
 
 
-def _moved(piece: _Piece, world: np.ndarray) -> _Piece:
-    """A static node's ``piece`` moved by its world matrix ``world`` (4, 4): positions and offsets
-    by it, normals and normal offsets by its inverse transpose."""
+def _moved(file: Document, node: int, piece: _Piece, world: np.ndarray) -> _Piece:
+    """Static node ``node``'s ``piece`` moved by its world matrix ``world`` (4, 4): positions and
+    offsets by it, normals and normal offsets by its inverse transpose; where it mirrors space (a
+    negative determinant, whose triangles the specification reads clockwise) the triangles are
+    turned round, counter-clockwise again. Fails where the moved numbers overflow (the offsets:
+    float32)."""
     linear, normal_map = world[:3, :3], np.linalg.inv(world[:3, :3]).T
-    normals = None if piece.normals is None else piece.normals @ normal_map.T
+    normals = piece.normals
+    if normals is None and piece.target_normals is not None:  # the offsets are relative to these
+        normals = compute_normals(piece.positions, piece.triangles)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        moved = [piece.positions @ linear.T + world[:3, 3], piece.targets.astype(np.float64) @ linear.T]
+        normals, target_normals = _normal_offsets(normals, piece.target_normals, normal_map)
+    limit = float(np.finfo(np.float32).max)
+    for array, largest in ((moved[0], np.inf), (normals, np.inf), (moved[1], limit), (target_normals, limit)):
+        if array is not None and not np.abs(array).max(initial=0.0) < largest:
+            file.fail(f"nodes[{node}]: its world transform carries the mesh or its morph offsets past float's range")
+    triangles = piece.triangles if np.linalg.det(linear) > 0 else piece.triangles[:, ::-1]
     return piece._replace(
-        positions=piece.positions @ linear.T + world[:3, 3],
+        positions=moved[0],
         normals=normals,
-        targets=piece.targets @ linear.T,
-        target_normals=None if piece.target_normals is None else piece.target_normals @ normal_map.T,
+        triangles=triangles,
+        targets=moved[1].astype(np.float32),
+        target_normals=None if target_normals is None else target_normals.astype(np.float32),
     )
+
+
+def _normal_offsets(normals, offsets, normal_map: np.ndarray):
+    """Unit ``normals`` (n, 3) (or ``None``) and their morph ``offsets`` (T, n, 3) (or ``None``)
+    moved by ``normal_map`` (3, 3, for column vectors) and divided by each moved normal's length:
+    the base normal stays unit and ``normalize(n + Σ w dn)`` turns as the file's does."""
+    if normals is None:
+        return None, None
+    moved = normals @ normal_map.T
+    length = np.sqrt(np.einsum("ij,ij->i", moved, moved))[:, None]
+    if offsets is None:
+        return moved / length, None
+    return moved / length, (offsets.astype(np.float64) @ normal_map.T) / length
 
 
 def _attributes(file: Document, primitive: dict, where: str):
@@ -241,7 +270,7 @@ def _primitive(file: Document, primitive, where: str, n_joints) -> _Piece:
     """One triangle primitive (``where``), with its morph targets."""
     if not isinstance(primitive, dict):
         file.fail(f"{where}: must be an object")
-    if primitive.get("mode", 4) != 4:
+    if type(primitive.get("mode", 4)) is not int or primitive.get("mode", 4) != 4:
         file.fail(f"{where}.mode: {primitive.get('mode')!r}; only triangles (4) are read")
     attributes, get, indices = _attributes(file, primitive, where)
     position = get("POSITION", f"{where}.attributes.POSITION")
