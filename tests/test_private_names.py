@@ -33,6 +33,7 @@ ALLOWED_MODULES = {
     "skinlab.render._engine": "the compute-shader and instanced-crowd paths the Renderer runs on its GL thread",
     "skinlab.ui._base": "the panels' shared base classes and export helpers",
     "skinlab.ui._worker": "the latest-value worker thread the panels render on",
+    "skinlab.ui._skinned_mesh": "the three.js view's SkinnedMesh bound at the identity, and its bones' transforms",
     "skinlab.course._checking": "the exercise checkers' machinery behind every chapter module",
     "skinlab.course._style": "the figures' shared style (palette, axes, export)",
     "skinlab.course._rendered": "the shared renderer and camera helpers of the course's rendered figures",
