@@ -145,6 +145,7 @@ def run(args) -> int:
         if args.model is not None or args.skeleton is not None or args.vertices is not None:
             parser.error("--model, --skeleton and --vertices apply to a BVH input; a glTF input is its own model")
         mesh, skeleton, animations = loaded.mesh, loaded.skeleton, dict(loaded.animations)
+        morph_targets = loaded.morph_targets
         binding = model_binding(args, parser, loaded)
         mesh = binding.mesh
         motions = []
@@ -152,7 +153,7 @@ def run(args) -> int:
             motion = rig_file(args.motion, parser, "--motion")
             motions.append(motion if motion.mesh is not None else _at_first_frame(motion))
     else:  # a clip, retargeted onto --model
-        (mesh, skeleton, binding), animations = _convert_target(args, parser), {}
+        (mesh, skeleton, binding), animations, morph_targets = _convert_target(args, parser), {}, None
         motions = [_at_first_frame(loaded)]
     for motion in motions:
         names = _names_map(args, parser, motion.skeleton, skeleton)
@@ -162,7 +163,7 @@ def run(args) -> int:
             except (KeyError, ValueError) as exc:
                 parser.error(f"--names: {exc}")
     try:
-        print(save(args.output, Rig(mesh, skeleton, binding, animations)))
+        print(save(args.output, Rig(mesh, skeleton, binding, animations, morph_targets=morph_targets)))
     except ValueError as exc:
         parser.error(f"OUT: {exc}")
     return 0

@@ -91,9 +91,15 @@ class Rig:
 
     @property
     def parts(self) -> tuple:
-        """The names of the parts the rig has, of ``("mesh", "skeleton", "binding", "animations")``."""
-        return tuple(part for part in ("mesh", "skeleton", "binding") if getattr(self, part) is not None) + (
-            ("animations",) if self.animations else ()
+        """The names of the parts the rig has, of ``("mesh", "skeleton", "binding", "animations", "morph_targets")``.
+
+        A saver refuses a rig with a part its format cannot hold (OBJ and BVH hold no morph targets).
+        """
+        present = tuple(part for part in ("mesh", "skeleton", "binding") if getattr(self, part) is not None)
+        return (
+            present
+            + (("animations",) if self.animations else ())
+            + (("morph_targets",) if self.morph_targets is not None else ())
         )
 
     @property
