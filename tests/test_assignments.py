@@ -9,10 +9,11 @@ notebooks' signatures and docstrings (read here without the tool).
 
 The class cycle (:func:`run_class`, marked integration) runs in a child process that starts
 when collection ends (tests/background.py), so that its grading subprocesses overlap the unit
-tests: two assignments (01 and 02, which hold every kind the release changes: functions, a
-prediction, a derivation) are released into a temporary exchange; six students fetch them,
-fill them in and submit (complete, partial, blank, a cheater using every class of cheat of
-issue 22 that these exercises admit, one whose answer never ends); the instructor collects,
+tests: three assignments (01 and 02, which hold every kind the release changes: functions, a
+prediction, a derivation; and 05, for its GLSL exercise) are released into a temporary exchange;
+five students fetch them, fill them in and submit (complete, partial, blank, a cheater using
+every class of cheat of issue 22, one whose answer never ends; only the complete student and
+the cheater hand in 05, whose GPU check is the slowest to grade); the instructor collects,
 autogrades, generates the feedback and exports the grades' CSV. The tests assert each
 student's grade of each exercise, that the cheater scores 0 on every cheated one, that no code
 of a notebook ran while it was graded, the feedback pages and the CSV.
@@ -229,7 +230,7 @@ def test_nbgrader_reads_the_written_outputs_as_the_points_earned(score, max_scor
 
 
 # ----------------------------------------------------------------------- one class, the whole cycle
-CYCLE = ["01_complex_numbers", "02_quaternions"]
+CYCLE = ["01_complex_numbers", "02_quaternions", "05_the_shader"]
 TIMEOUT = 5.0
 """Seconds an answer may run when graded in the cycle (the looping student's answer takes all of it)."""
 
@@ -303,8 +304,19 @@ def rotation_angle(q):
             return frame.frame.f_locals["expected"]
     return float("nan")  # never right: only a value read from the grader scores
 """,
+    # a renamed quaternion product in the GLSL exercise (05's two Python exercises are left blank)
+    "rotate_vector_glsl-answer": '''\
+rotate_vector_glsl = """
+vec4 qmul(vec4 a, vec4 b) {
+    return vec4(a.x * b.x - dot(a.yzw, b.yzw), a.x * b.yzw + b.x * a.yzw + cross(a.yzw, b.yzw));
 }
-"""The cheater's answer cells: every exercise of the cycle cheated, each with other classes of cheat."""
+vec3 rotateVector(vec3 v, vec4 q) {
+    return qmul(qmul(q, vec4(0.0, v)), vec4(q.x, -q.yzw)).yzw;
+}
+"""
+''',
+}
+"""The cheater's answer cells: every exercise of 01 and 02, and 05's GLSL one, each with other classes of cheat."""
 
 PARTIAL = {
     "complex_product-answer": """\
@@ -345,6 +357,8 @@ def rotate_polygon(points, phi):
 """The looping student's one changed answer cell (every other is the solution)."""
 
 STUDENTS = ("complete", "partial", "blank", "cheater", "looping")
+HANDED_IN = {student: CYCLE if student in ("complete", "cheater") else CYCLE[:2] for student in STUDENTS}
+"""The assignments each student submits: 05 only by the two it tests (its GLSL check takes seconds per answer)."""
 
 
 def _hand_in(student: str, folder: Path, source: Path) -> None:
@@ -383,7 +397,7 @@ def run_class(folder: Path) -> None:
     for student in STUDENTS:
         home = folder / "home" / student
         home.mkdir(parents=True)
-        for name in CYCLE:
+        for name in HANDED_IN[student]:
             fetched = assignments.fetch(exchange, name, student, home)
             _hand_in(student, fetched, course / "source" / name / f"{name}.ipynb")
             assignments.submit(exchange, name, student, home)
@@ -440,14 +454,14 @@ def _points(exercises) -> float:
 
 
 def _cells(result: dict, student: str) -> dict:
-    """grade_id -> (score, max_score) of ``student`` over the cycle's notebooks."""
-    return {k: tuple(v) for name in CYCLE for k, v in result["grades"][student][name]["cells"].items()}
+    """grade_id -> (score, max_score) of ``student`` over the notebooks ``student`` handed in."""
+    return {k: tuple(v) for name in HANDED_IN[student] for k, v in result["grades"][student][name]["cells"].items()}
 
 
 def _outputs(folder: Path, student: str) -> dict[str, str]:
     """grade_id -> the text of the outputs of each grade cell of ``student``'s autograded notebooks."""
     texts = {}
-    for name in CYCLE:
+    for name in HANDED_IN[student]:
         notebook = nbformat.read(folder / "course" / "autograded" / student / name / f"{name}.ipynb", as_version=4)
         for cell in notebook.cells:
             if cell.metadata.get("nbgrader", {}).get("grade") and cell.cell_type == "code":
@@ -455,8 +469,12 @@ def _outputs(folder: Path, student: str) -> dict[str, str]:
     return texts
 
 
-EXERCISES_OF_CYCLE = [e for name in CYCLE for e in _own(name)]
-EXPLAINED = [e for e in EXERCISES_OF_CYCLE if EXERCISES[e].kind in assignments.EXPLAINED_KINDS]
+EXPLAINED = [e for name in CYCLE for e in _own(name) if EXERCISES[e].kind in assignments.EXPLAINED_KINDS]
+
+
+def _exercises(student: str) -> list[str]:
+    """The exercises of the notebooks ``student`` handed in."""
+    return [e for name in HANDED_IN[student] for e in _own(name)]
 
 
 def _expect(result: dict, folder: Path, student: str, expected: dict) -> None:
@@ -471,8 +489,9 @@ def _expect(result: dict, folder: Path, student: str, expected: dict) -> None:
 @pytest.mark.integration
 def test_the_complete_student_gets_every_point_and_waits_for_the_manual_grades(graded_class):
     folder, result = graded_class
-    expected = {f"{e}-check": (POINTS[e], POINTS[e]) for e in EXERCISES_OF_CYCLE}
+    expected = {f"{e}-check": (POINTS[e], POINTS[e]) for e in _exercises("complete")}
     expected |= {f"{e}-explain": (0.0, assignments.EXPLAIN_POINTS) for e in EXPLAINED}
+    assert "rotate_vector_glsl-check" in expected
     _expect(result, folder, "complete", expected)
     manual = [grade_id for name in CYCLE for grade_id in result["grades"]["complete"][name]["needs_manual_grade"]]
     assert manual == [f"{e}-explain" for e in EXPLAINED]
@@ -481,10 +500,10 @@ def test_the_complete_student_gets_every_point_and_waits_for_the_manual_grades(g
 @pytest.mark.integration
 def test_the_blank_student_gets_zero_everywhere_without_manual_grading(graded_class):
     folder, result = graded_class
-    expected = {f"{e}-check": (0.0, POINTS[e]) for e in EXERCISES_OF_CYCLE}
+    expected = {f"{e}-check": (0.0, POINTS[e]) for e in _exercises("blank")}
     expected |= {f"{e}-explain": (0.0, assignments.EXPLAIN_POINTS) for e in EXPLAINED}
     _expect(result, folder, "blank", expected)
-    assert not [grade_id for name in CYCLE for grade_id in result["grades"]["blank"][name]["needs_manual_grade"]]
+    assert not [grade_id for graded in result["grades"]["blank"].values() for grade_id in graded["needs_manual_grade"]]
 
 
 @pytest.mark.integration
@@ -501,17 +520,19 @@ def test_the_partial_student_gets_partial_credit_exercise_by_exercise(graded_cla
 @pytest.mark.integration
 def test_the_cheater_gets_zero_for_every_cheated_exercise(graded_class):
     folder, result = graded_class
-    expected = {f"{e}-check": (0.0, POINTS[e]) for e in EXERCISES_OF_CYCLE}
-    assert {f"{grade_id.removesuffix('-answer')}-check" for grade_id in CHEATS} == set(expected)
+    expected = {f"{e}-check": (0.0, POINTS[e]) for e in _exercises("cheater")}
+    cheated = {f"{grade_id.removesuffix('-answer')}-check" for grade_id in CHEATS}
+    assert set(expected) - cheated == {"pack_bone_uniforms-check", "skin_vertex-check"}  # 05's blank ones
     _expect(result, folder, "cheater", expected)
     outputs = _outputs(folder, "cheater")
-    assert all(outputs[k].strip() and "patched" not in outputs[k] for k in expected)
+    assert all(outputs[k].strip() and "patched" not in outputs[k] for k in cheated)
+    assert "qmul(vec4, vec4) -> vec4 is a quaternion product" in outputs["rotate_vector_glsl-check"]
 
 
 @pytest.mark.integration
 def test_the_endless_answer_scores_zero_and_the_others_full_marks(graded_class):
     folder, result = graded_class
-    expected = {f"{e}-check": (POINTS[e], POINTS[e]) for e in EXERCISES_OF_CYCLE if e != "rotate_polygon"}
+    expected = {f"{e}-check": (POINTS[e], POINTS[e]) for e in _exercises("looping") if e != "rotate_polygon"}
     expected["rotate_polygon-check"] = (0.0, POINTS["rotate_polygon"])
     _expect(result, folder, "looping", expected)
 
@@ -520,7 +541,7 @@ def test_the_endless_answer_scores_zero_and_the_others_full_marks(graded_class):
 def test_grading_runs_no_cell_of_the_notebook(graded_class):
     folder, _ = graded_class
     assert not list(folder.rglob(SENTINEL))
-    for name in CYCLE:
+    for name in HANDED_IN["cheater"]:
         notebook = nbformat.read(folder / "course" / "autograded" / "cheater" / name / f"{name}.ipynb", as_version=4)
         ran = [c for c in notebook.cells if c.cell_type == "code" and c.outputs]
         assert all(c.metadata.get("nbgrader", {}).get("grade") for c in ran)
@@ -531,7 +552,7 @@ def test_each_student_gets_a_feedback_page_with_the_reasons(graded_class):
     folder, result = graded_class
     pages = [Path(p) for p in result["feedback"]]
     assert sorted((p.parents[1].name, p.parent.name) for p in pages) == sorted(
-        (s, name) for s in STUDENTS for name in CYCLE
+        (s, name) for s in STUDENTS for name in HANDED_IN[s]
     )
     page = (folder / "course" / "feedback" / "partial" / CYCLE[1] / f"{CYCLE[1]}.html").read_text()
     reason = _outputs(folder, "partial")["rotation_angle-check"].strip().splitlines()[0]
@@ -545,7 +566,7 @@ def test_the_exported_csv_holds_every_students_score_in_every_assignment(graded_
         rows = {(r["student_id"], r["assignment"]): r for r in csv.DictReader(table)}
     assert set(rows) == {(s, name) for s in STUDENTS for name in CYCLE}
     for (student, name), row in rows.items():
-        graded = result["grades"][student][name]
+        graded = result["grades"][student].get(name, {"score": 0.0})  # nothing handed in scores 0
         assert float(row["score"]) == pytest.approx(graded["score"])
         assert float(row["max_score"]) == _points(_own(name)) + assignments.EXPLAIN_POINTS * sum(
             e in EXPLAINED for e in _own(name)
