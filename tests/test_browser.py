@@ -12,6 +12,9 @@ beside the floor of that path: an :class:`~skinlab.ui.EchoPanel` added in a new 
 slider swaps two cached images (steps on the two sliders alternate, so both see the same load;
 each floor step waits until the panel's previous step has sent its sharp PNG and its 3D view
 update, so that it never competes with them).
+It counts the bytes the browser receives over the kernel websocket per slider step of two
+standalone 3D views of the humanoid added in another cell, one sending vertices and one bone
+transforms (issue 25).
 Then it runs notebook 09 and slides the inverse-kinematics target of the left hand: the arm
 follows in the rendered image and in the three.js view.
 
@@ -76,6 +79,17 @@ LATENCY_TARGET_MS = 80.0
 OVER_FLOOR_TARGET_MS = 20.0
 """The goal for the median single step beyond the floor's median (issue 13); printed and saved."""
 ECHO_CELL = "from skinlab.ui import EchoPanel; echo = EchoPanel(panel, 'thigh_l'); echo"
+BYTES_STEPS = 5
+"""Slider steps on each of the two 3D views whose received bytes are counted."""
+BYTES_CELL = (
+    "def bytes_view(mode):\n"
+    "    view = ThreeView(binding, skeleton, controls=skinlab.ui.PoseControls(skeleton, ['thigh_l'], step=8.0),\n"
+    "                     skinning=mode, width=320, height=260, name=f'bytes-{mode}')\n"
+    "    return widgets.VBox([view.controls.widget, view.widget]).add_class(f'skinlab-bytes-{mode}')\n"
+    "widgets.HBox([bytes_view('vertices'), bytes_view('bones')])"
+)
+"""A cell showing the humanoid's 3D view twice, ``skinning="vertices"`` and ``"bones"``, each
+with its own slider bending ``thigh_l`` by 8 degrees a step."""
 LATENCY_LIMIT_MS = float(os.environ.get("SKINLAB_LATENCY_LIMIT_MS", "1000"))
 """The median that fails the test: frames queueing up or stalling take seconds, while a busy
 shared machine can slow an honest step well past the 80 ms goal (speed is measured, not
@@ -133,6 +147,24 @@ def _write_cut_copy(source: Path, target: Path, shown: tuple[str, ...]) -> None:
     notebook = needed_cells(nbformat.read(source, as_version=4), lambda cell: any(s in cell.source for s in shown))
     notebook.cells.append(nbformat.v4.new_code_cell(f"print({FINISHED!r})"))
     nbformat.write(notebook, target)
+
+
+class _KernelBytes:
+    """Payload bytes a page has received over its kernel websockets (``/api/kernels/<id>/channels``),
+    and the :func:`time.monotonic` time the last frame came (as Playwright hands it over)."""
+
+    def __init__(self):
+        self.total = 0
+        self.last = time.monotonic()
+
+    def watch(self, websocket) -> None:
+        """Count ``websocket``'s received frames if it is a kernel's (a ``page.on("websocket")`` handler)."""
+        if "/api/kernels/" in websocket.url:
+            websocket.on("framereceived", self._received)
+
+    def _received(self, payload) -> None:
+        self.total += len(payload.encode() if isinstance(payload, str) else payload)
+        self.last = time.monotonic()
 
 
 @pytest.fixture(scope="module")
@@ -207,7 +239,7 @@ def playwright_driver(lab):
 def _notebook_page(playwright, lab, profile: Path, notebook: str):
     """A fresh headless Chromium (own user data dir) with ``notebook`` open and all its cells run
     (the page is handed over once the last cell has printed :data:`FINISHED`)."""
-    problems = []
+    problems, received = [], _KernelBytes()
     context = playwright.chromium.launch_persistent_context(
         str(profile),
         executable_path=str(CHROMIUM),
@@ -219,13 +251,14 @@ def _notebook_page(playwright, lab, profile: Path, notebook: str):
         page = context.pages[0] if context.pages else context.new_page()
         page.on("console", lambda m: problems.append(f"console {m.type}: {m.text}") if m.type == "error" else None)
         page.on("pageerror", lambda e: problems.append(f"page error: {e}"))
+        page.on("websocket", received.watch)
         page.goto(f"{lab['url']}/lab/tree/{notebook}?token={lab['token']}&reset")
         page.get_by_text("Python 3 (ipykernel) | Idle").first.wait_for(timeout=120_000)
         _run_all_cells(page)
         page.locator(".jp-OutputArea-output", has_text=FINISHED).first.wait_for(timeout=240_000)
         page.get_by_text("Python 3 (ipykernel) | Idle").first.wait_for(timeout=120_000)
         page.screenshot(path=ARTIFACTS / f"{notebook[:2]}_after_run_all.png")
-        yield SimpleNamespace(page=page, problems=problems)
+        yield SimpleNamespace(page=page, problems=problems, received=received)
     finally:
         context.close()
 
@@ -376,15 +409,20 @@ def test_sliders_in_jupyterlab_update_the_image_and_the_3d_view(lab_page):
     assert lab_page.problems == []
 
 
-def _add_echo_panel(page, after):
-    """A new cell below the cell of ``after`` showing :data:`ECHO_CELL`; returns the echo panel."""
+def _add_cell(page, after, source: str) -> None:
+    """Type ``source`` into a new cell below the cell of ``after`` and run it."""
     cell = page.locator(".jp-Notebook .jp-CodeCell", has=after).first
     cell.locator(".jp-InputPrompt").first.click()
     page.keyboard.press("Escape")
     page.keyboard.press("b")
     page.keyboard.press("Enter")
-    page.keyboard.insert_text(ECHO_CELL)
+    page.keyboard.insert_text(source)
     page.keyboard.press("Shift+Enter")
+
+
+def _add_echo_panel(page, after):
+    """A new cell below the cell of ``after`` showing :data:`ECHO_CELL`; returns the echo panel."""
+    _add_cell(page, after, ECHO_CELL)
     echo = page.locator(".skinlab-echo-panel").first
     echo.wait_for(timeout=60_000)
     image = echo.locator("img.skinlab-echo-image").first
@@ -442,6 +480,61 @@ def test_slider_step_latency_at_12000_vertices(lab_page):
     (ARTIFACTS / "latency.txt").write_text(report + "\n")
     if max(single_ms, dragged_ms) > LATENCY_LIMIT_MS or single_ms - floor_ms > OVER_FLOOR_LIMIT_MS:
         pytest.fail(report)
+    assert lab_page.problems == []
+
+
+def _websocket_quiet(page, received: _KernelBytes, quiet_s: float = 0.6, timeout: float = 30.0) -> None:
+    """Wait until the kernel websocket has been silent for ``quiet_s`` (counted from the call at the earliest)."""
+    start = time.monotonic()
+    while time.monotonic() - max(received.last, start) < quiet_s:
+        if time.monotonic() - start > timeout:
+            raise AssertionError(f"the kernel websocket was not quiet for {quiet_s} s within {timeout:.0f} s")
+        page.wait_for_timeout(100)
+
+
+def _bytes_per_step(page, handle, received: _KernelBytes, steps: int) -> list:
+    """Bytes received over the kernel websocket from each of ``steps`` key presses on ``handle`` until it is quiet."""
+    sizes = []
+    for _ in range(steps):
+        before = received.total
+        handle.press("ArrowRight")
+        _websocket_quiet(page, received)
+        sizes.append(received.total - before)
+    return sizes
+
+
+def test_bytes_per_slider_step_of_the_3d_view(lab_page):
+    """Bytes the browser receives per slider step of the humanoid's 3D view: every vertex
+    (``skinning="vertices"``, before issue 25) against bone transforms (``"bones"``, after)."""
+    page, received = lab_page.page, lab_page.received
+    _add_cell(page, page.locator(PANEL).first, BYTES_CELL)
+    sizes, canvases = {}, {}
+    for mode in ("vertices", "bones"):
+        view = page.locator(f".skinlab-bytes-{mode}").first
+        view.wait_for(timeout=60_000)
+        handle = view.locator(".skinlab-joint-thigh_l-bend_x .noUi-handle").first
+        canvas = view.locator(".skinlab-three-canvas canvas").first
+        canvas.scroll_into_view_if_needed()
+        _websocket_quiet(page, received)
+        before = _screenshot(canvas, f"04_bytes_{mode}_initial.png")
+        sizes[mode] = _bytes_per_step(page, handle, received, BYTES_STEPS)
+        canvases[mode] = (before, _canvas_after_update(page, canvas, before, f"04_bytes_{mode}_moved.png"))
+    vertices, bones = (statistics.median(sizes[m]) for m in ("vertices", "bones"))
+    report = (
+        f"bytes received over the kernel websocket per slider step of the 12,000-vertex humanoid's 3D view, "
+        f"median of {BYTES_STEPS} steps: skinning='vertices' {vertices / 1024:.1f} KiB, "
+        f"skinning='bones' {bones / 1024:.1f} KiB ({vertices / bones:.0f} times fewer)\n"
+        f"vertices (bytes): {sizes['vertices']}\nbones (bytes): {sizes['bones']}"
+    )
+    print(report)
+    (ARTIFACTS / "bytes_per_step.txt").write_text(report + "\n")
+    if not bones < vertices / 5:
+        pytest.fail(report)
+    before, moved = canvases["bones"]
+    if _drawn_fraction(moved) <= 0.03:
+        pytest.fail("the canvas of the bones view shows nothing")
+    if _changed_fraction(before, moved) <= 0.002:
+        pytest.fail("the canvas of the bones view did not follow its slider")
     assert lab_page.problems == []
 
 
