@@ -150,11 +150,13 @@ def _write_cut_copy(source: Path, target: Path, shown: tuple[str, ...]) -> None:
 
 
 class _KernelBytes:
-    """Payload bytes a page has received over its kernel websockets (``/api/kernels/<id>/channels``),
-    and the :func:`time.monotonic` time the last frame came (as Playwright hands it over)."""
+    """Payload bytes and frames a page has received over its kernel websockets
+    (``/api/kernels/<id>/channels``), and the :func:`time.monotonic` time the last frame came
+    (as Playwright hands it over)."""
 
     def __init__(self):
         self.total = 0
+        self.frames = 0
         self.last = time.monotonic()
 
     def watch(self, websocket) -> None:
@@ -164,6 +166,7 @@ class _KernelBytes:
 
     def _received(self, payload) -> None:
         self.total += len(payload.encode() if isinstance(payload, str) else payload)
+        self.frames += 1
         self.last = time.monotonic()
 
 
@@ -483,7 +486,7 @@ def test_slider_step_latency_at_12000_vertices(lab_page):
     assert lab_page.problems == []
 
 
-def _websocket_quiet(page, received: _KernelBytes, quiet_s: float = 0.6, timeout: float = 30.0) -> None:
+def _websocket_quiet(page, received: _KernelBytes, quiet_s: float = 0.5, timeout: float = 60.0) -> None:
     """Wait until the kernel websocket has been silent for ``quiet_s`` (counted from the call at the earliest)."""
     start = time.monotonic()
     while time.monotonic() - max(received.last, start) < quiet_s:
@@ -492,15 +495,17 @@ def _websocket_quiet(page, received: _KernelBytes, quiet_s: float = 0.6, timeout
         page.wait_for_timeout(100)
 
 
-def _bytes_per_step(page, handle, received: _KernelBytes, steps: int) -> list:
-    """Bytes received over the kernel websocket from each of ``steps`` key presses on ``handle`` until it is quiet."""
-    sizes = []
+def _bytes_per_step(page, handle, received: _KernelBytes, steps: int) -> tuple[list, list]:
+    """Bytes and frames received over the kernel websocket from each of ``steps`` key presses on
+    ``handle`` until the websocket is quiet (a late reply counts for the next step; the sums are exact)."""
+    sizes, frames = [], []
     for _ in range(steps):
-        before = received.total
+        before, frames_before = received.total, received.frames
         handle.press("ArrowRight")
         _websocket_quiet(page, received)
         sizes.append(received.total - before)
-    return sizes
+        frames.append(received.frames - frames_before)
+    return sizes, frames
 
 
 def test_bytes_per_slider_step_of_the_3d_view(lab_page):
@@ -508,7 +513,7 @@ def test_bytes_per_slider_step_of_the_3d_view(lab_page):
     (``skinning="vertices"``, before issue 25) against bone transforms (``"bones"``, after)."""
     page, received = lab_page.page, lab_page.received
     _add_cell(page, page.locator(PANEL).first, BYTES_CELL)
-    sizes, canvases = {}, {}
+    sizes, frames, canvases = {}, {}, {}
     for mode in ("vertices", "bones"):
         view = page.locator(f".skinlab-bytes-{mode}").first
         view.wait_for(timeout=60_000)
@@ -517,17 +522,18 @@ def test_bytes_per_slider_step_of_the_3d_view(lab_page):
         canvas.scroll_into_view_if_needed()
         _websocket_quiet(page, received)
         before = _screenshot(canvas, f"04_bytes_{mode}_initial.png")
-        sizes[mode] = _bytes_per_step(page, handle, received, BYTES_STEPS)
+        sizes[mode], frames[mode] = _bytes_per_step(page, handle, received, BYTES_STEPS)
         canvases[mode] = (before, _canvas_after_update(page, canvas, before, f"04_bytes_{mode}_moved.png"))
     vertices, bones = (statistics.median(sizes[m]) for m in ("vertices", "bones"))
     report = (
         f"bytes received over the kernel websocket per slider step of the 12,000-vertex humanoid's 3D view, "
         f"median of {BYTES_STEPS} steps: skinning='vertices' {vertices / 1024:.1f} KiB, "
-        f"skinning='bones' {bones / 1024:.1f} KiB ({vertices / bones:.0f} times fewer)\n"
-        f"vertices (bytes): {sizes['vertices']}\nbones (bytes): {sizes['bones']}"
+        f"skinning='bones' {bones / 1024:.1f} KiB ({vertices / bones:.0f} times fewer); means "
+        f"{statistics.mean(sizes['vertices']) / 1024:.1f} and {statistics.mean(sizes['bones']) / 1024:.1f} KiB\n"
+        + "".join(f"{m} (bytes): {sizes[m]}, frames: {frames[m]}\n" for m in sizes)
     )
     print(report)
-    (ARTIFACTS / "bytes_per_step.txt").write_text(report + "\n")
+    (ARTIFACTS / "bytes_per_step.txt").write_text(report)
     if not bones < vertices / 5:
         pytest.fail(report)
     before, moved = canvases["bones"]
