@@ -394,8 +394,8 @@ FUZZED = {name: _document(name) for name in ("SimpleSkin.gltf", "RiggedSimple.gl
 FUZZED_PATHS = {name: list(_paths(doc)) for name, doc in FUZZED.items()}
 
 
-@pytest.mark.parametrize("name", FUZZED)
-@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@pytest.mark.parametrize("name", FUZZED)  # 150 each here; tests/formats/test_fuzz_hostile.py mutates further
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(data=st.data())
 def test_mutated_files_raise_value_error_or_load(tmp_path, name, data):
     doc = copy.deepcopy(FUZZED[name])
