@@ -1,8 +1,10 @@
 """skinlab skeleton files (``"skinlab-skeleton"``, versions 1 to 3): upgraded on reading, written as the oldest.
 
 Reading runs the upgrade steps from the file's version to the newest, ``1 -> 2 -> 3``, then
-one validator of version 3 builds the :class:`~skinlab.Skeleton` through its public
-constructor (``Skeleton(root_position)`` and :meth:`~skinlab.Skeleton.add_bone`). A step only
+one validator of version 3 builds the :class:`~skinlab.Skeleton`: its values checked for all
+bones at once with numpy, then :meth:`~skinlab.Skeleton.from_arrays` without its own checks
+(a 100,000-bone file in a few numpy calls); a file that fails a check is read again bone by bone
+through :meth:`~skinlab.Skeleton.add_bone`, whose error the message gives with the bone's line. A step only
 refuses what the older version cannot hold: a version 1 bone has no ``offset`` or
 ``frame_rotation``, a version 2 bone no ``linear`` or ``pre_linear``; the three versions are
 otherwise one shape. Writing picks the oldest version that holds the skeleton, so a file is
@@ -14,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from skinlab.core import quaternion as quat
 from skinlab.core.skeleton import SKELETON_FORMAT, SKELETON_VERSION, SKELETON_VERSIONS, Skeleton
 from skinlab.formats.skinlab_json.source import JsonSource
 
@@ -21,6 +24,9 @@ __all__ = ["skeleton_to_dict", "skeleton_from_dict"]
 
 _BONE_NAME = r'[{,]\s*("name")\s*:'
 """Where a bone's entry names it in a skeleton file (its k-th match is bone k)."""
+
+_IDENTITY = (1.0, 0.0, 0.0, 0.0)
+"""A bone's frame rotation when its entry has none (w-first)."""
 
 
 def _floats(values) -> list:
@@ -87,8 +93,8 @@ def _refuse_newer(data: dict, fields: set, version: int, doc: JsonSource) -> dic
     """``data`` one version on, unless a bone has one of ``fields``, which need ``version``."""
     bones = data.get("bones")
     for k, bone in enumerate(bones if isinstance(bones, list) else ()):
-        newer = sorted(fields & set(bone)) if isinstance(bone, dict) and "name" in bone else []
-        if newer:
+        if isinstance(bone, dict) and not fields.isdisjoint(bone) and "name" in bone:
+            newer = sorted(fields.intersection(bone))
             doc.fail(f"bone {bone['name']!r} has {newer}, which need version {version}", doc.find(_BONE_NAME, k))
     return {**data, "version": version}
 
@@ -128,7 +134,15 @@ def _skeleton_v3(data: dict, doc: JsonSource) -> Skeleton:
             kind = type(bone["parent"]).__name__
             at = doc.find(_BONE_NAME, k)
             doc.fail(f"bone {bone['name']!r}: 'parent' must be a bone name or null, got {kind}", at)
-    for k in _parents_first(bones, doc):
+    order = _parents_first(bones, doc)
+    bulk = _bulk_skeleton(bones, order, skeleton.root_position)
+    return bulk if bulk is not None else _bone_by_bone(skeleton, bones, order, doc)
+
+
+def _bone_by_bone(skeleton: Skeleton, bones: list, order: list, doc: JsonSource) -> Skeleton:
+    """``skeleton`` with ``bones`` added through :meth:`~skinlab.Skeleton.add_bone` in ``order``:
+    every bone's values checked on their own, the first bad one named with its line."""
+    for k in order:
         b = bones[k]
         try:
             skeleton.add_bone(
@@ -144,6 +158,44 @@ def _skeleton_v3(data: dict, doc: JsonSource) -> Skeleton:
         except (TypeError, ValueError) as exc:
             doc.fail(f"bone {b['name']!r}: {exc}", doc.find(_BONE_NAME, k))
     return skeleton
+
+
+def _bulk_skeleton(bones: list, order: list, root_position) -> Skeleton | None:
+    """The skeleton of ``bones`` in ``order`` (names unique, one root, parents known: checked),
+    its values checked for all bones at once with numpy and built by
+    :meth:`~skinlab.Skeleton.from_arrays` without its per-bone checks; ``None`` when a value
+    fails a check (or a bone has a (pre-)linear map or only some bones an offset), for
+    :func:`_bone_by_bone` to name the bone and the reason.
+    """
+    bones = [bones[k] for k in order]
+    if any("linear" in b or "pre_linear" in b for b in bones):
+        return None
+    names = [b["name"] for b in bones]
+    if not all(name and name == name.strip() for name in names):
+        return None
+    lengths = [b["length"] for b in bones]
+    if not all(type(x) is float or type(x) is int for x in lengths):  # JSON numbers, not true/false
+        return None
+    offsets = [b.get("offset") for b in bones[1:]]
+    has_offsets = offsets.count(None) == 0
+    if "offset" in bones[0] or not (has_offsets or offsets.count(None) == len(offsets)):
+        return None
+    try:
+        lengths = np.array(lengths, dtype=np.float64)
+        rotations = quat.normalize(np.array([b["rotation"] for b in bones], dtype=np.float64))
+        frames = quat.normalize(np.array([b.get("frame_rotation", _IDENTITY) for b in bones], dtype=np.float64))
+        offsets = np.array([(0.0, 0.0, 0.0), *offsets], dtype=np.float64) if has_offsets else None
+    except (TypeError, ValueError):  # wrong shapes, not numbers, zero or not finite quaternions
+        return None
+    if rotations.shape != (len(bones), 4) or frames.shape != rotations.shape:
+        return None
+    if not (
+        np.all(np.isfinite(lengths)) and np.all(lengths >= 0) and (offsets is None or np.all(np.isfinite(offsets)))
+    ):
+        return None
+    index = {name: i for i, name in enumerate(names)}
+    parents = [-1] + [index[b["parent"]] for b in bones[1:]]
+    return Skeleton.from_arrays(names, parents, lengths, rotations, offsets, frames, root_position, validate=False)
 
 
 def _parents_first(bones: list, doc: JsonSource) -> list:

@@ -50,6 +50,10 @@ MAX_INTEGER_DIGITS = 308
 """The most digits an integer literal may have (so that it converts to a finite float)."""
 
 
+_LONG_DIGITS = re.compile(rf"[0-9]{{{MAX_INTEGER_DIGITS + 1}}}")
+"""A run of more digits than an integer may have (inside a string too: then :func:`_integer` decides)."""
+
+
 def _integer(literal: str) -> int:
     if len(literal.lstrip("-")) > MAX_INTEGER_DIGITS:
         raise _Refused(f"an integer of {len(literal.lstrip('-'))} digits (at most {MAX_INTEGER_DIGITS})", literal)
@@ -95,6 +99,8 @@ def parse_json(text: str, source: str):
     if deep is not None:
         raise ValueError(f"{source}, line {deep}: nested deeper than {MAX_DEPTH} arrays and objects")
     try:
+        if _LONG_DIGITS.search(text) is None:  # no integer to refuse: json's own, faster, conversion
+            return json.loads(text, parse_constant=_constant)
         return json.loads(text, parse_int=_integer, parse_constant=_constant)
     except json.JSONDecodeError as exc:
         raise ValueError(f"{source}, line {exc.lineno}: malformed JSON ({exc.msg})") from None
