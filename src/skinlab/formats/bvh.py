@@ -390,12 +390,11 @@ def _skeleton(joints: list, scale: float, source: str) -> Skeleton:
     frames = np.tile(quat.identity(), (n, 1))
     frames[drawn] = quat.from_two_vectors(BONE_DIRECTION, tails[drawn])
     names = [j.name for j in joints]
-    try:
-        return Skeleton.from_arrays(
-            names, parents.tolist(), lengths, np.tile(quat.identity(), (n, 1)), offsets, frames, offsets[0]
-        )
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{source}: {exc}") from None
+    # Checked here and by the parser: names unique (refused with their line) whitespace-free
+    # words, parents earlier joints (the root first), offsets and lengths finite, unit frames.
+    return Skeleton.from_arrays(
+        names, parents.tolist(), lengths, np.tile(quat.identity(), (n, 1)), offsets, frames, offsets[0], validate=False
+    )
 
 
 def _rotations(joints, frames: np.ndarray) -> np.ndarray:
