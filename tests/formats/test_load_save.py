@@ -1,5 +1,7 @@
 """skinlab.load and skinlab.save: one suffix table over every format (skinlab.formats)."""
 
+import gc
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -124,3 +126,51 @@ def test_a_rig_knows_its_one_animation_and_unpacks_only_as_a_clip():
         mesh, skeleton = fox
     with pytest.raises(ValueError, match=r"0 animations \(none\)"):
         _ = skinlab.Rig(mesh=_mesh()).animation
+
+
+def test_load_pauses_the_garbage_collector_and_restores_it_also_on_errors(monkeypatch):
+    seen = []
+
+    def loader(path, fail=False):
+        seen.append(gc.isenabled())
+        if fail:
+            raise ValueError(f"{path}: refused")
+        return skinlab.Rig()
+
+    monkeypatch.setitem(formats.LOADERS, ".bvh", loader)
+    assert gc.isenabled()
+    formats.load("a.bvh")
+    with pytest.raises(ValueError, match="refused"):
+        formats.load("b.bvh", fail=True)
+    assert seen == [False, False]
+    assert gc.isenabled()
+    gc.disable()
+    try:
+        formats.load("c.bvh")
+        assert not gc.isenabled()  # a caller's own choice is kept
+    finally:
+        gc.enable()
+
+
+def test_overlapping_loads_in_two_threads_leave_the_collector_on(monkeypatch):
+    inside, release = threading.Event(), threading.Event()
+
+    def first_loader(path):
+        inside.set()
+        assert release.wait(5)
+        return skinlab.Rig()
+
+    def second_loader(path):  # lets the first load end while this one is still inside
+        release.set()
+        first.join(5)
+        assert not gc.isenabled()
+        return skinlab.Rig()
+
+    monkeypatch.setitem(formats.LOADERS, ".bvh", first_loader)
+    first = threading.Thread(target=formats.load, args=("a.bvh",))
+    first.start()
+    assert inside.wait(5)
+    monkeypatch.setitem(formats.LOADERS, ".bvh", second_loader)
+    formats.load("b.bvh")  # began with the collector paused by the first load, ends after it
+    assert not first.is_alive()
+    assert gc.isenabled()

@@ -17,6 +17,9 @@ layer only; the sample files shipped with skinlab belong to the models layer abo
 
 from __future__ import annotations
 
+import contextlib
+import gc
+import threading
 from pathlib import Path
 
 from skinlab.core.animation import SkeletonAnimation
@@ -63,6 +66,39 @@ def suffix(path, table: dict = LOADERS) -> str:
     return found
 
 
+class _CollectorPause:
+    """The cyclic garbage collector off while any thread is inside :func:`load`, then as it was.
+
+    A parse allocates many small objects and frees them by reference counting; the collector's
+    passes over them were a quarter of the CPU time of a 100,000-joint BVH, glTF or skinlab JSON
+    file (``benchmarks/bench_parse.py``). A count, not a flag, so that overlapping loads in two
+    threads restore the state from before the first one.
+    """
+
+    def __init__(self):
+        self._lock = threading.Lock()
+        self._inside = 0
+        self._was_enabled = False
+
+    @contextlib.contextmanager
+    def __call__(self):
+        with self._lock:
+            if self._inside == 0:
+                self._was_enabled = gc.isenabled()
+                gc.disable()
+            self._inside += 1
+        try:
+            yield
+        finally:
+            with self._lock:
+                self._inside -= 1
+                if self._inside == 0 and self._was_enabled:
+                    gc.enable()
+
+
+_collector_paused = _CollectorPause()
+
+
 def load(path, **options) -> Rig:
     """Read any file skinlab knows into a :class:`~skinlab.Rig`, by its suffix.
 
@@ -84,8 +120,15 @@ def load(path, **options) -> Rig:
     ValueError
         An unknown suffix (the message lists the known ones), or a malformed file (naming the
         file and the place).
+
+    Notes
+    -----
+    The cyclic garbage collector is paused while the file is read (``gc.disable``, restored
+    after, also on errors): its passes were a quarter of the time of large files.
     """
-    return LOADERS[suffix(path)](path, **options)
+    loader = LOADERS[suffix(path)]
+    with _collector_paused():
+        return loader(path, **options)
 
 
 def save(path, rig_or_parts, **options) -> Path:
