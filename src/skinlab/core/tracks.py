@@ -157,7 +157,7 @@ class Track:
 
     def _set(self, times, values, interpolation, in_tangents, out_tangents) -> None:
         for array in (times, values, in_tangents, out_tangents):
-            if array is not None:
+            if array is not None and array.flags.writeable:
                 array.flags.writeable = False
         self._times, self._values, self._interpolation = times, values, interpolation
         self._in, self._out = in_tangents, out_tangents
