@@ -377,9 +377,9 @@ def _skeleton(joints: list, scale: float, source: str) -> Skeleton:
         offsets = np.array([j.offset for j in joints]) * scale
         tails = np.bincount(slots, offsets[1:].ravel(), minlength=3 * n).reshape(n, 3)
         tails /= np.maximum(children, 1)[:, None]
-        for k in np.flatnonzero(children == 0):  # a leaf points at its End Site (none: a zero-length bone)
-            if joints[k].end_site is not None:
-                tails[k] = joints[k].end_site * scale
+        ends = [k for k in np.flatnonzero(children == 0).tolist() if joints[k].end_site is not None]
+        if ends:  # a leaf points at its End Site (none: a zero-length bone)
+            tails[ends] = np.array([joints[k].end_site for k in ends]) * scale
         lengths = np.sqrt(np.einsum("ij,ij->i", tails, tails))
     bad = ~(np.isfinite(offsets).all(axis=1) & np.isfinite(lengths))
     if bad.any():
