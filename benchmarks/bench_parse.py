@@ -1,7 +1,10 @@
 """Parse times of deep and wide files: 100,000 joints or nodes in a chain or as siblings.
 
 Issue 23's target: each of these loads in under :data:`TARGET_SECONDS` (issue 23 measured a
-40,000-node glTF chain at 7-14 s and 20,000 BVH siblings at 26 s, both quadratic). Every file
+40,000-node glTF chain at 7-14 s and 20,000 BVH siblings at 26 s, both quadratic). Met on
+2026-12-25 on the shared 2-core machine when quiet (medians of 3, CPU = wall): slowest the glTF
+joint chain at 0.84 s, the BVH chain 0.76 s, the skeleton JSON siblings 0.66 s
+(``docs/file_formats.md``, "Time", lists every case). Every file
 is built here (:func:`build`), written once, then loaded in rounds; a row is the median wall
 time over :data:`ROUNDS` loads, the best, and the median CPU time of the loading thread; the
 last line is the verdict on the slowest CPU time.
