@@ -133,3 +133,33 @@ def test_load_names_what_the_file_holds_not_a_guess(tmp_path):
         skinlab_json.load_skeleton(path)
     with pytest.raises(TypeError, match="part: expected a Skeleton or a SkeletonAnimation, got Mesh"):
         skinlab_json.save_skinlab_json(tmp_path / "x.json", skinlab.Mesh(np.eye(3), [[0, 1, 2]]))
+
+
+@pytest.mark.parametrize("with_offsets", [False, True])
+def test_a_skeleton_read_in_bulk_is_the_one_add_bone_builds_from_the_same_values(with_offsets):
+    rng = np.random.default_rng(23)
+    n = 40
+    parents = [None] + [f"b{int(rng.integers(0, k))}" for k in range(1, n)]
+    bones = []
+    for k in range(n):
+        bone = {"name": f"b{k}", "parent": parents[k], "length": float(rng.uniform(0, 2))}
+        bone["rotation"] = rng.normal(size=4).tolist()  # not unit: the reader normalizes
+        if k % 3:
+            bone["frame_rotation"] = rng.normal(size=4).tolist()
+        if with_offsets and k:
+            bone["offset"] = rng.normal(size=3).tolist()
+        bones.append(bone)
+    data = {"format": "skinlab-skeleton", "version": 2, "root_position": [1.0, 2.0, 3.0], "bones": bones[::-1]}
+    read = skeleton_format.skeleton_from_dict(data)
+    one_by_one = skinlab.Skeleton((1.0, 2.0, 3.0))
+    for b in bones:
+        one_by_one.add_bone(
+            b["name"], b["parent"], b["length"], b["rotation"], b.get("offset"), b.get("frame_rotation")
+        )
+    assert sorted(read.names) == sorted(one_by_one.names)
+    for name in one_by_one.names:
+        assert read.parent(name) == one_by_one.parent(name)
+        assert read.length(name) == one_by_one.length(name)
+        np.testing.assert_allclose(read.rotation(name), one_by_one.rotation(name), rtol=0, atol=1e-15)
+        np.testing.assert_allclose(read.frame_rotation(name), one_by_one.frame_rotation(name), rtol=0, atol=1e-15)
+        np.testing.assert_array_equal(read.translation(name), one_by_one.translation(name))
