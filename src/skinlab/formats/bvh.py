@@ -377,9 +377,9 @@ def _skeleton(joints: list, scale: float, source: str) -> Skeleton:
         offsets = np.array([j.offset for j in joints]) * scale
         tails = np.bincount(slots, offsets[1:].ravel(), minlength=3 * n).reshape(n, 3)
         tails /= np.maximum(children, 1)[:, None]
-        for k in np.flatnonzero(children == 0):  # a leaf points at its End Site (none: a zero-length bone)
-            if joints[k].end_site is not None:
-                tails[k] = joints[k].end_site * scale
+        ends = [k for k in np.flatnonzero(children == 0).tolist() if joints[k].end_site is not None]
+        if ends:  # a leaf points at its End Site (none: a zero-length bone)
+            tails[ends] = np.array([joints[k].end_site for k in ends]) * scale
         lengths = np.sqrt(np.einsum("ij,ij->i", tails, tails))
     bad = ~(np.isfinite(offsets).all(axis=1) & np.isfinite(lengths))
     if bad.any():
@@ -390,12 +390,11 @@ def _skeleton(joints: list, scale: float, source: str) -> Skeleton:
     frames = np.tile(quat.identity(), (n, 1))
     frames[drawn] = quat.from_two_vectors(BONE_DIRECTION, tails[drawn])
     names = [j.name for j in joints]
-    try:
-        return Skeleton.from_arrays(
-            names, parents.tolist(), lengths, np.tile(quat.identity(), (n, 1)), offsets, frames, offsets[0]
-        )
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{source}: {exc}") from None
+    # Checked here and by the parser: names unique (refused with their line) whitespace-free
+    # words, parents earlier joints (the root first), offsets and lengths finite, unit frames.
+    return Skeleton.from_arrays(
+        names, parents.tolist(), lengths, np.tile(quat.identity(), (n, 1)), offsets, frames, offsets[0], validate=False
+    )
 
 
 def _rotations(joints, frames: np.ndarray) -> np.ndarray:
