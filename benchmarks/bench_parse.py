@@ -162,23 +162,39 @@ def load_quietly(path: Path):
         return skinlab.load(path)
 
 
+LINEAR_BOUND = 9.0
+"""The largest CPU ratio of loading n against n/4 joints taken as linear (linear: 4, quadratic: 16). Measured
+here, not in a test: timing is a benchmark's business (a timed unit test failed on a loaded machine)."""
+
+
 def main(n: int = 100_000) -> None:
     """Print the median wall time, its best and the median CPU time of loading every case with ``n``
-    joints or nodes, then the verdict on the slowest median CPU time (this thread's: on a shared
-    machine the wall time also counts the other processes' turns)."""
-    worst = 0.0
+    joints or nodes and with ``n / 4`` (the growth), then the verdicts on the slowest median wall time
+    (the issue's "load in under 1 s", on a quiet machine) and on the steepest growth (CPU time, this
+    thread's: on a shared machine the wall time also counts the other processes' turns)."""
+    worst, slowest_wall, steepest = 0.0, 0.0, 0.0
     with tempfile.TemporaryDirectory() as folder:
         for case in BUILDERS:
-            path = build(case, n, Path(folder))
+            path, quarter = build(case, n, Path(folder)), build(case, n // 4, Path(folder))
             median, best = timed(lambda: load_quietly(path), repeats=ROUNDS, warmup=1)
-            (cpu,), _ = rounds_ms([lambda: load_quietly(path)], clock=time.thread_time, repeats=ROUNDS, warmup=0)
-            worst = max(worst, cpu / 1e3)
+            (cpu, cpu_quarter), _ = rounds_ms(
+                [lambda: load_quietly(path), lambda: load_quietly(quarter)], clock=time.thread_time, repeats=ROUNDS
+            )
+            worst, steepest = max(worst, cpu / 1e3), max(steepest, cpu / cpu_quarter)
+            slowest_wall = max(slowest_wall, median / 1e3)
             size = path.stat().st_size / 1e6
             print(
                 f"{case:24s} n={n:>7d} {size:6.1f} MB  wall median {median:8.1f} ms  best {best:8.1f} ms"
-                f"  CPU median {cpu:8.1f} ms"
+                f"  CPU median {cpu:8.1f} ms  ({cpu / cpu_quarter:4.1f}x the CPU of n/4; linear: 4)"
             )
-    print(f"slowest median CPU time {worst:.2f} s, target {TARGET_SECONDS} s: {verdict(worst, TARGET_SECONDS)}")
+    print(
+        f"slowest median wall time {slowest_wall:.2f} s (CPU {worst:.2f} s), target {TARGET_SECONDS} s on a quiet "
+        f"machine: {verdict(slowest_wall, TARGET_SECONDS)}"
+    )
+    print(
+        f"steepest growth, n against n/4: {steepest:.1f}x (linear 4, quadratic 16; target < {LINEAR_BOUND}): "
+        f"{verdict(steepest, LINEAR_BOUND)}"
+    )
 
 
 if __name__ == "__main__":
