@@ -155,5 +155,7 @@ def test_renderers_made_and_closed_give_their_memory_back():
 @needs_proc
 @pytest.mark.integration  # 320 renderers made, drawn and closed: about 20 s on a loaded 2-core machine
 def test_300_renderers_made_and_closed_keep_memory_flat(tube):
-    growth = _growth_mb(tube[0], warmup=20, cycles=300)
-    assert growth < 40.0  # MB kept by 300 renderers made, drawn and closed
+    # The allocator settles over the first ~70 cycles (RSS +17 MB by cycle 70, measured); after that
+    # each renderer kept about 0.05 MB (2.7 MB per 50), where before the context was unbound it kept 6 MB.
+    growth = _growth_mb(tube[0], warmup=70, cycles=250)
+    assert growth < 40.0  # MB kept by the last 250 of 320 renderers made, drawn and closed
