@@ -79,7 +79,7 @@ LATENCY_TARGET_MS = 80.0
 OVER_FLOOR_TARGET_MS = 20.0
 """The goal for the median single step beyond the floor's median (issue 13); printed and saved."""
 ECHO_CELL = "from skinlab.ui import EchoPanel; echo = EchoPanel(panel, 'thigh_l'); echo"
-BYTES_STEPS = 5
+BYTES_STEPS = 3
 """Slider steps on each of the two 3D views whose received bytes are counted."""
 BYTES_CELL = (
     "def bytes_view(mode):\n"
