@@ -65,18 +65,5 @@ class MorphPanel(PosePanel):
     def _state(self) -> dict:
         return {**super()._state(), "morph_weights": self.morph_weights()}
 
-    def _render_frames(self, state: dict, renderer) -> list:
-        return [
-            renderer.render(
-                self.binding_for(state),
-                self.controls.pose_for(state["rotations"]),
-                state["camera"],
-                color=state["color"],
-                wireframe=state["wireframe"],
-                show_bones=state["show_bones"],
-                show_axes=self._show_axes,
-                background=self._background,
-                morph_targets=self.morph_targets,
-                morph_weights=state["morph_weights"],
-            )
-        ]
+    def _render_options(self, state: dict) -> dict:
+        return {"morph_targets": self.morph_targets, "morph_weights": state["morph_weights"]}

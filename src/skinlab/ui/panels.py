@@ -180,8 +180,13 @@ class PosePanel(ImagePanel):
                 show_bones=state["show_bones"],
                 show_axes=self._show_axes,
                 background=self._background,
+                **self._render_options(state),
             )
         ]
+
+    def _render_options(self, state: dict) -> dict:
+        """More keyword arguments of :meth:`Renderer.render` for ``state`` (a subclass's; none here)."""
+        return {}
 
 
 class BindingPanel(PosePanel):
