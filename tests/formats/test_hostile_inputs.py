@@ -116,7 +116,24 @@ def test_brackets_inside_strings_are_not_nesting(tmp_path):
     assert skinlab.load(path).skeleton.names == ("[" * 200 + "{" * 200,)
 
 
-def test_a_gltf_100k_deep_is_refused_before_parsing(tmp_path):
+@pytest.mark.parametrize("suffix", [".gltf", ".json"])
+def test_closing_brackets_in_a_string_do_not_hide_the_depth_after_them(tmp_path, suffix):
+    """A string of 1,000 ']' before a value 1,000 deep: the bracket count of the text said it was
+    shallow, and a repr of the value (glTF) or the parser (skinlab JSON) raised RecursionError."""
+    deep = "[" * 1000 + "]" * 1000
+    if suffix == ".gltf":
+        path = _gltf(tmp_path, lambda doc: doc["nodes"][0].update(extras="]" * 1000), "deep.gltf")
+        path.write_text(path.read_text().replace('"translation": [', f'"translation": [{deep}, ', 1))
+        message = r"deep\.gltf: line 1: the JSON is nested deeper than 128"
+    else:
+        path = tmp_path / "deep.json"
+        path.write_text(_skeleton_text(name="]" * 1000, extra="DEEP").replace('"DEEP"', deep))
+        message = r"deep\.json, line 1: nested deeper than 64"
+    with pytest.raises(ValueError, match=message):
+        skinlab.load(path)
+
+
+def test_a_gltf_100k_deep_is_refused_naming_the_line(tmp_path):
     path = _gltf(tmp_path, lambda doc: doc["nodes"][0].update(extras="DEEP"), "deep.gltf")
     path.write_text(path.read_text().replace('"DEEP"', "[" * 100_000 + "]" * 100_000))
     with pytest.raises(ValueError, match=r"deep\.gltf: line 1: the JSON is nested deeper than 128"):

@@ -91,15 +91,6 @@ def blank_strings(text: str) -> str:
     return _JSON_STRING.sub('""', text)
 
 
-_NOT_BRACKETS = bytes(sorted(set(range(256)) - set(b"[]{}")))
-
-
-def _deepest(data: bytes) -> int:
-    """The deepest nesting of the brackets in ``data``, counting those inside strings too."""
-    brackets = np.frombuffer(data.translate(None, _NOT_BRACKETS), np.uint8)
-    return int(np.cumsum(np.where((brackets == 91) | (brackets == 123), 1, -1)).max(initial=0))
-
-
 def too_deep(text: str, limit: int) -> int | None:
     """Where the JSON ``text`` first nests deeper than ``limit`` arrays and objects, or ``None``.
 
@@ -119,14 +110,42 @@ def too_deep(text: str, limit: int) -> int | None:
     int or None
         The 1-based line of the first bracket past ``limit``, or ``None`` within it.
     """
-    if text.count("[") + text.count("{") <= limit or _deepest(text.encode("utf-8")) <= limit:
-        return None  # (brackets inside strings only ever add depth: the exact scan below is needed past the limit)
+    # No more opening brackets than the limit, wherever they are, is within it; past that only the
+    # scan outside strings tells (a closing bracket inside a string hides the depth after it).
+    if text.count("[") + text.count("{") <= limit:
+        return None
     outside = np.frombuffer(blank_strings(text).encode("utf-8"), np.uint8)
     at = np.flatnonzero((outside == 91) | (outside == 123) | (outside == 93) | (outside == 125))  # [ { ] }
     depth = np.cumsum(np.where((outside[at] == 91) | (outside[at] == 123), 1, -1))
     if not len(at) or depth.max() <= limit:
         return None
     return int(np.count_nonzero(outside[: at[int(np.argmax(depth > limit))]] == 10)) + 1
+
+
+def nests_deeper(value, limit: int) -> bool:
+    """Whether the parsed JSON ``value`` nests deeper than ``limit`` arrays and objects.
+
+    The check after parsing of what :func:`too_deep` checks in the text, a walk level by level
+    (no recursion) over the ``dict`` and ``list`` values, for a parser that stops at a depth of
+    its own (orjson at 1024); ``too_deep`` then names the line.
+
+    Parameters
+    ----------
+    value : object
+        What ``json.loads`` or ``orjson.loads`` returned.
+    limit : int
+        The deepest nesting allowed (the top-level object is depth 1).
+
+    Returns
+    -------
+    bool
+    """
+    level = [value] if type(value) is dict or type(value) is list else []
+    for _ in range(limit):
+        level = [v for c in level for v in (c.values() if type(c) is dict else c) if type(v) is dict or type(v) is list]
+        if not level:
+            return False
+    return True
 
 
 def _default_mode() -> int:

@@ -26,7 +26,7 @@ import numpy as np
 import orjson
 import pybase64
 
-from skinlab.core._io import read_regular_file, too_deep
+from skinlab.core._io import nests_deeper, read_regular_file, too_deep
 from skinlab.core.tracks import TIME_TOLERANCE
 
 from ._sandbox import resolve_uri
@@ -87,13 +87,13 @@ class Document:
                 text = raw.decode("utf-8-sig")
             except UnicodeDecodeError:
                 self.fail("the file is neither UTF-8 JSON nor a GLB container")
-        deep = too_deep(text, MAX_JSON_DEPTH)
-        if deep is not None:
-            self.fail(f"line {deep}: the JSON is nested deeper than {MAX_JSON_DEPTH} arrays and objects")
         try:
-            self.doc = orjson.loads(text)
+            self.doc = orjson.loads(text)  # (it stops at 1024 levels itself, without recursion)
         except orjson.JSONDecodeError as exc:
+            self._refuse_deep(text)
             self.fail(f"line {exc.lineno}: malformed JSON ({exc.msg})")
+        if nests_deeper(self.doc, MAX_JSON_DEPTH):  # checked on the parsed values: a quarter of the text scan's time
+            self._refuse_deep(text)
         if not isinstance(self.doc, dict):
             self.fail("the top level must be a JSON object")
         asset = self.doc.get("asset")
@@ -105,6 +105,12 @@ class Document:
     def fail(self, message: str):
         """Raise ``ValueError`` naming the file, then ``message`` (which names the place in it)."""
         raise ValueError(f"{self.source}: {message}")
+
+    def _refuse_deep(self, text: str) -> None:
+        """Fail naming the line where ``text`` nests deeper than :data:`MAX_JSON_DEPTH`, if it does."""
+        deep = too_deep(text, MAX_JSON_DEPTH)
+        if deep is not None:
+            self.fail(f"line {deep}: the JSON is nested deeper than {MAX_JSON_DEPTH} arrays and objects")
 
     def _glb(self, raw: bytes):
         if raw[:4] != GLB_MAGIC:
