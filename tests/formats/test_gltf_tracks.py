@@ -260,3 +260,21 @@ def test_any_channel_samples_as_the_specification_says(seed, n_keys, mode, path)
         _assert_same_rotations(track.sample(t), expected, atol=1e-9)
     else:
         np.testing.assert_allclose(track.sample(t), expected, atol=1e-9)
+
+
+@pytest.mark.parametrize(("animation", "channel", "key"), [(0, 0, 0), (1, 5, 3), (2, -1, -1)])
+def test_a_zero_rotation_key_names_its_sampler_and_key(tmp_path, animation, channel, key):
+    """Among the 20 rotation channels of a Fox animation, normalized together: a key of the first,
+    of one inside and the last key of the last are found where they are."""
+    doc = _document("Fox.gltf")
+    channels = doc["animations"][animation]["channels"]
+    sampler = [c["sampler"] for c in channels if c["target"]["path"] == "rotation"][channel]
+    place = doc["animations"][animation]["samplers"][sampler]
+    values = np.zeros((doc["accessors"][place["output"]]["count"], 4))
+    values[:, 3] = 1.0
+    values[key] = 0.0
+    place["output"] = _add_accessor(doc, values, 5126, "VEC4")
+    number = key % len(values)
+    where = rf"animations\[{animation}\]\.samplers\[{sampler}\]\.output: rotation key {number} is the zero quaternion"
+    with pytest.raises(ValueError, match=where):
+        load_gltf(_write(tmp_path, doc))

@@ -12,6 +12,8 @@ place. An animation without a joint's rotation or translation is left out.
 
 from __future__ import annotations
 
+from bisect import bisect_right
+from itertools import accumulate
 from typing import NamedTuple
 
 import numpy as np
@@ -255,20 +257,21 @@ def _unit_rotations(file: Document, channels: list) -> list:
     unit quaternions (k, 4), one array each.
 
     They are normalized together, a few numpy calls for the whole animation instead of a few
-    per channel (a third of the Fox's load time when done channel by channel).
+    per channel (a third of the Fox's load time when done channel by channel), and cut apart by
+    slicing (``np.split`` took 40 of the 65 us of 20 channels).
     """
     if not channels:
         return []
     quaternions = np.concatenate([keys.values for keys in channels])[:, [3, 0, 1, 2]]
     norms = np.sqrt(np.einsum("ij,ij->i", quaternions, quaternions))
-    ends = np.cumsum([len(keys.values) for keys in channels])
+    ends = list(accumulate(len(keys.values) for keys in channels))
     if norms.min() < _ZERO_QUATERNION:
         row = int(np.argmax(norms < _ZERO_QUATERNION))
-        c = int(np.searchsorted(ends, row, side="right"))
-        key = row - int(ends[c]) + len(channels[c].values)
+        c = bisect_right(ends, row)
+        key = row - ends[c] + len(channels[c].values)
         file.fail(f"{channels[c].where}.output: rotation key {key} is the zero quaternion")
     quaternions /= norms[:, None]
-    return np.split(quaternions, ends[:-1])
+    return [quaternions[start:end] for start, end in zip([0, *ends], ends)]
 
 
 def _static_scale(skin: _Skin, node: int, values: np.ndarray, where: str) -> None:
