@@ -91,7 +91,7 @@ from skinlab.core.morph import MorphTargets
 from skinlab.core.rig import Rig
 
 from ._animation import read_animations, read_weight_animations
-from ._binding import binds_at_one_scale, read_binding
+from ._binding import binds_at_one_scale, combined_matrices, read_binding
 from ._document import GLB_MAGIC, Document
 from ._extensions import check_required
 from ._mesh import read_mesh, read_static_mesh
@@ -155,11 +155,15 @@ def load_gltf(path, skin: int = 0) -> Rig:
     joints = _joints(file, nodes, skin_info, where)
     skeleton, order, statics, frames = read_skeleton(file, nodes, joints, where)
     ibm = _inverse_binds(file, skin_info, len(joints), where)[order]
-    if not statics.affine and not binds_at_one_scale(file, ibm, statics, where):
+    combined = combined_matrices(file, ibm, statics, where)
+    if not statics.affine and not binds_at_one_scale(combined):
         skeleton, order, statics, frames = read_skeleton(file, nodes, joints, where, affine=True)
+        combined = combined_matrices(file, ibm, statics, where)
     read = read_mesh(file, nodes, skin, len(joints))
     bone_indices = np.argsort(order)[read.joints].astype(np.int32)
-    binding, stretch = read_binding(file, read.mesh, skeleton, frames, ibm, statics, bone_indices, read.weights, where)
+    binding, stretch = read_binding(
+        file, read.mesh, skeleton, frames, combined, statics, bone_indices, read.weights, where
+    )
     joint_nodes = [joints[k] for k in order]
     animations = read_animations(file, nodes, skeleton, joint_nodes, statics)
     morph = _morph_targets(file, read.morph, stretch, read.mesh.normals)

@@ -28,7 +28,7 @@ from skinlab.core.skeleton import Pose
 from ._document import Document
 from ._nodes import SCALE_TOLERANCE, Statics
 
-__all__ = ["read_binding", "binds_at_one_scale"]
+__all__ = ["read_binding", "binds_at_one_scale", "combined_matrices"]
 
 _BIND_SCALE_TOLERANCE = 1e-6
 """How far from the identity the stretch the inverse bind matrices leave may be before the mesh is scaled by it."""
@@ -38,16 +38,15 @@ _REACH = 1e300
 """Largest bind-pose joint coordinate read: the bone-local copies ``rotate(p - B, q*)`` stay finite."""
 
 
-def read_binding(file: Document, mesh, skeleton, frames, ibm, statics: Statics, bone_indices, weights, where):
+def read_binding(file: Document, mesh, skeleton, frames, combined, statics: Statics, bone_indices, weights, where):
     """The :class:`~skinlab.Binding` of ``mesh`` to ``skeleton`` (module documentation), and the stretch.
 
-    ``frames`` (n, 4) are the bones' frame rotations, ``ibm`` (n, 4, 4) the inverse bind
-    matrices in bone order, ``bone_indices`` and ``weights`` (v, 4) each vertex's bones and
-    weights; ``where`` names the skin. Returns ``(binding, stretch)``: if the file binds a rigid
-    skeleton at a static scale, the binding's mesh is ``mesh`` scaled by ``stretch`` (3, 3),
-    else ``stretch`` is ``None``.
+    ``frames`` (n, 4) are the bones' frame rotations, ``combined`` (n, 4, 4) the matrices
+    :func:`combined_matrices` made of the inverse bind matrices in bone order, ``bone_indices`` and
+    ``weights`` (v, 4) each vertex's bones and weights; ``where`` names the skin. Returns
+    ``(binding, stretch)``: if the file binds a rigid skeleton at a static scale, the binding's mesh
+    is ``mesh`` scaled by ``stretch`` (3, 3), else ``stretch`` is ``None``.
     """
-    combined = _combined(file, ibm, statics, where)
     stretch = None
     if statics.affine:
         _affine_reach(file, mesh, skeleton, combined, where)
@@ -62,23 +61,25 @@ def read_binding(file: Document, mesh, skeleton, frames, ibm, statics: Statics, 
     return _bound(file, mesh, bind_pose, bone_indices, weights, where), stretch
 
 
-def binds_at_one_scale(file: Document, ibm: np.ndarray, statics: Statics, where: str) -> bool:
-    """Whether a rigid skeleton's ``C_j = A_j IBM_j`` leave one stretch ``K`` for every joint.
+def binds_at_one_scale(combined: np.ndarray) -> bool:
+    """Whether a rigid skeleton's ``C_j = A_j IBM_j`` (``combined`` (n, 4, 4), :func:`combined_matrices`)
+    leave one stretch ``K`` for every joint.
 
     They do not where the file binds joints at different scales, as when a joint (a leaf, say)
     has a non-uniform static scale its inverse bind matrix does not undo: the rigid skeleton
     cannot hold that, the affine one can (its bind pose is the inverse bind matrices' inverses).
     """
-    linear = _combined(file, ibm, statics, where)[:, :3, :3]
+    linear = combined[:, :3, :3]
     if np.abs(np.swapaxes(linear, 1, 2) @ linear - np.eye(3)).max() <= 2 * _BIND_SCALE_TOLERANCE:
         return True
     _, stretch, sigma = kernels.polar(linear)
     return bool(np.abs(stretch - stretch[0]).max() <= SCALE_TOLERANCE * sigma[0].max())
 
 
-def _combined(file: Document, ibm: np.ndarray, statics: Statics, where: str) -> np.ndarray:
+def combined_matrices(file: Document, ibm: np.ndarray, statics: Statics, where: str) -> np.ndarray:
     """The matrices ``C_j = A_j IBM_j`` (n, 4, 4) of a rigid skeleton (``IBM_j`` of an affine
-    one), checked finite, orientation-keeping and affine."""
+    one), checked finite, orientation-keeping and affine; made once for :func:`binds_at_one_scale`
+    and :func:`read_binding` (twice, they were 20-40 us of the Fox's load)."""
     combined = ibm.copy()
     for b, a in enumerate([None] * len(ibm) if statics.affine else statics.linear):
         if a is not None:
