@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -137,3 +138,23 @@ def test_reprs_are_one_short_line_with_the_counts():
         "Rig(mesh of 1728 vertices, skeleton of 24 bones, binding (distance), animations 'Survey', 'Walk', 'Run')"
     )
     assert repr(skinlab.Rig()) == "Rig(empty)"
+
+
+def test_an_unchecked_binding_keeps_the_arrays_it_is_given_read_only(tube):
+    """validate=False: the caller's very arrays, made read-only, skinning as the checked binding does."""
+    binding, _, pose = tube
+    indices, weights = binding.bone_indices.copy(), binding.weights.copy()
+    fields = (binding.mesh, binding.bind_pose, indices, weights, binding.bones_per_vertex, binding.exponent)
+    unchecked = skinlab.Binding(*fields, binding.method, validate=False)
+    assert unchecked.bone_indices is indices and unchecked.weights is weights
+    assert not indices.flags.writeable and not weights.flags.writeable
+    np.testing.assert_array_equal(skinlab.skin(unchecked, pose)[0], skinlab.skin(binding, pose)[0])
+
+
+@pytest.mark.parametrize("name", ["Fox.gltf", "Fox.glb", "RiggedSimple.gltf", "SimpleSkin.gltf"])
+def test_the_gltf_reader_keeps_the_promises_of_its_unchecked_binding(name):
+    """load_gltf builds its Binding with validate=False: the checked constructor accepts the same arrays."""
+    binding = skinlab.load_gltf(Path(skinlab.__file__).parent / "models" / "data" / name).binding
+    checked = dataclasses.replace(binding, bone_indices=np.array(binding.bone_indices), weights=binding.weights + 0.0)
+    assert checked.bone_indices.dtype == binding.bone_indices.dtype == np.int32
+    np.testing.assert_array_equal(checked.weights, binding.weights)

@@ -14,7 +14,7 @@ from __future__ import annotations
 import functools
 import math
 import numbers
-from dataclasses import dataclass
+from dataclasses import KW_ONLY, InitVar, dataclass
 
 import numpy as np
 import scipy.sparse
@@ -97,6 +97,18 @@ class Binding:
         for weights that were not computed (a binding loaded from a file).
     method : str
         The key of the :data:`skinlab.core.weights.WEIGHT_METHODS` entry that computed the weights.
+
+    Parameters
+    ----------
+    validate : bool, keyword-only
+        ``False`` skips the checks and the copies, for arrays a file reader has checked itself
+        (as :class:`~skinlab.core.tracks.Track`'s). The caller then promises: ``mesh`` a
+        :class:`Mesh` and ``bind_pose`` a :class:`Pose`, ``bone_indices`` an int32 array
+        (n, k) for the mesh's n vertices with k in 1..4, each in ``0 .. n_bones - 1``,
+        ``weights`` a float64 array (n, k), finite, non-negative, rows summing to 1 within
+        :data:`WEIGHT_SUM_TOLERANCE`, ``bones_per_vertex`` the int k, ``exponent`` a float,
+        positive or NaN, and ``method`` a str. The binding keeps those very arrays and makes
+        them read-only.
     """
 
     mesh: Mesh
@@ -106,8 +118,14 @@ class Binding:
     bones_per_vertex: int
     exponent: float
     method: str = "distance"
+    _: KW_ONLY
+    validate: InitVar[bool] = True
 
-    def __post_init__(self):
+    def __post_init__(self, validate: bool):
+        if not validate:  # checked by the caller (the class documentation says what it promises)
+            self.bone_indices.flags.writeable = False
+            self.weights.flags.writeable = False
+            return
         check_instance(self.mesh, "mesh", Mesh)
         check_instance(self.bind_pose, "bind_pose", Pose, hint="from Skeleton.forward_kinematics()")
         n, b = self.mesh.n_vertices, self.bind_pose.n_bones

@@ -199,4 +199,6 @@ def _bound(file: Document, mesh: Mesh, bind_pose: Pose, bone_indices, weights, w
         file.fail(
             f"{where}.inverseBindMatrices: the mesh at the scale they bind at reaches {reach:.3g}, beyond {_REACH:g}"
         )
-    return Binding(mesh, bind_pose, bone_indices, weights, MAX_BONES_PER_VERTEX, math.nan)
+    # indices int32 in range (_mesh checks them against the skin's joints), weights float64, finite,
+    # non-negative and renormalized (_mesh._four_largest): the binding need not check them again
+    return Binding(mesh, bind_pose, bone_indices, weights, MAX_BONES_PER_VERTEX, math.nan, validate=False)
