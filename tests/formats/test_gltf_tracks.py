@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from test_gltf import _add_accessor, _document, _write
+from test_gltf import _add_accessor, _add_buffer, _document, _write
 from test_gltf_export import validate
 
 import skinlab
@@ -277,4 +277,55 @@ def test_a_zero_rotation_key_names_its_sampler_and_key(tmp_path, animation, chan
     number = key % len(values)
     where = rf"animations\[{animation}\]\.samplers\[{sampler}\]\.output: rotation key {number} is the zero quaternion"
     with pytest.raises(ValueError, match=where):
+        load_gltf(_write(tmp_path, doc))
+
+
+def _rotation_output(doc, keys, layout):
+    """An accessor of rotation ``keys`` (k, 4), x, y, z, w, stored as ``layout`` says, and what
+    the file then holds (float32-rounded or int16-quantized, as the specification decodes it)."""
+    if layout == "normalized":  # KHR_mesh_quantization's signed shorts, c / 32767 per component
+        shorts = np.round(keys * 32767).astype("<i2")
+        view = _add_buffer(doc, shorts.tobytes())
+        accessor = {"bufferView": view, "componentType": 5122, "normalized": True}
+        stored = np.maximum(shorts / 32767.0, -1.0)
+    else:
+        stored = keys.astype("<f4")
+        rows = np.full((len(keys), 8), np.nan, "<f4")  # the unread half of a 32-byte stride: NaN
+        rows[:, :4] = stored
+        data = {
+            "packed": stored.tobytes() + np.full(4, np.nan, "<f4").tobytes(),  # a NaN key after the last read
+            "strided": rows.tobytes(),
+            "unaligned": np.zeros(2, "<f4").tobytes() + stored.tobytes(),
+        }[layout]
+        view = _add_buffer(doc, data, stride=32 if layout == "strided" else None)
+        accessor = {"bufferView": view, "componentType": 5126, "byteOffset": 8 if layout == "unaligned" else 0}
+    doc["accessors"].append({**accessor, "count": len(keys), "type": "VEC4"})
+    return len(doc["accessors"]) - 1, stored.astype(np.float64)
+
+
+@pytest.mark.parametrize("layout", ["packed", "strided", "unaligned", "normalized"])
+def test_rotation_keys_in_any_layout_are_the_files_keys_w_first_and_unit(tmp_path, layout):
+    """The reader normalizes the keys of a packed view once for all its accessors, any other
+    layout accessor by accessor: either way each key is the stored one, w-first, over its length."""
+    doc = _document("Fox.gltf")
+    animation, rng, expected = doc["animations"][0], np.random.default_rng(5), {}
+    for channel in animation["channels"]:
+        if channel["target"]["path"] == "rotation":
+            sampler = animation["samplers"][channel["sampler"]]
+            keys = rng.uniform(-1.0, 1.0, size=(doc["accessors"][sampler["output"]]["count"], 4))
+            sampler["output"], stored = _rotation_output(doc, keys, layout)
+            name = doc["nodes"][channel["target"]["node"]]["name"]
+            expected[name] = stored[:, [3, 0, 1, 2]] / np.linalg.norm(stored, axis=1, keepdims=True)
+    read = load_gltf(_write(tmp_path, doc)).animations[animation["name"]]
+    for name, keys in expected.items():
+        np.testing.assert_allclose(read.rotation_track(name).values, keys, rtol=0, atol=1e-15)
+
+
+def test_a_nan_rotation_key_names_its_accessor_and_element(tmp_path):
+    doc = _document("Fox.gltf")
+    sampler = doc["animations"][2]["samplers"][4]
+    values = np.tile([0.0, 0.0, 0.0, 1.0], (doc["accessors"][sampler["output"]]["count"], 1))
+    values[7, 2] = np.nan
+    sampler["output"] = _add_accessor(doc, values, 5126, "VEC4")
+    with pytest.raises(ValueError, match=rf"accessors\[{sampler['output']}\]: element 7 is NaN or infinite"):
         load_gltf(_write(tmp_path, doc))

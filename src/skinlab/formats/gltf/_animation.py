@@ -12,8 +12,6 @@ place. An animation without a joint's rotation or translation is left out.
 
 from __future__ import annotations
 
-from bisect import bisect_right
-from itertools import accumulate
 from typing import NamedTuple
 
 import numpy as np
@@ -25,7 +23,7 @@ from skinlab.core.morph import WeightTrack
 from skinlab.core.skeleton import Skeleton
 from skinlab.core.tracks import Track
 
-from ._document import Document
+from ._document import ZERO_QUATERNION, Document
 from ._nodes import SCALE_TOLERANCE, Nodes, Statics
 
 __all__ = ["read_animations", "read_weight_animations"]
@@ -38,8 +36,6 @@ _METHODS = {
 """The Track interpolation of each glTF sampler interpolation, by the channel's path."""
 _PATHS = ("translation", "rotation", "scale", "weights")
 """The glTF animation channel paths."""
-_ZERO_QUATERNION = 1e-6
-"""A rotation key shorter than this is the zero quaternion (no rotation to normalize to)."""
 
 
 class _Skin(NamedTuple):
@@ -216,7 +212,9 @@ def _keys(skin: _Skin, sampler: dict, path: str, node: int, bone: int, where: st
     if method is None:
         file.fail(f"{where}.interpolation: {interpolation!r} is not LINEAR, STEP or CUBICSPLINE")
     times = file.get("times", sampler.get("input"), where)
-    values = file.get("accessor", sampler.get("output"), f"{where}.output")
+    # LINEAR and STEP rotation keys are read w-first and unit (a cubic spline's are its control points, as they are)
+    kind = "rotations" if path == "rotation" and method != "cubic" else "accessor"
+    values = file.get(kind, sampler.get("output"), f"{where}.output")
     width = 4 if path == "rotation" else 3
     per_key = 3 if method == "cubic" else 1
     if values.dtype != np.float64:
@@ -234,7 +232,6 @@ def _keys(skin: _Skin, sampler: dict, path: str, node: int, bone: int, where: st
 
 def _tracks(skin: _Skin, channels: list) -> list:
     """The :class:`Track` of each channel's :class:`_Keys`, its values passed through the joint's folds."""
-    rotations = iter(_unit_rotations(skin.file, [k for k in channels if k.path == "rotation" and k.method != "cubic"]))
     tracks = []
     for keys in channels:
         fixed, turn = skin.folds[keys.bone]
@@ -242,36 +239,13 @@ def _tracks(skin: _Skin, channels: list) -> list:
         if keys.method == "cubic":
             tracks.append(_cubic(skin.file, values, keys.times, keys.path, (fixed, turn), keys.where))
             continue
-        if keys.path == "rotation":
-            values = next(rotations)
+        if keys.path == "rotation":  # (unit and w-first: Document's "rotations")
             if turn is not None:
                 values = kernels.normalize(quat.multiply(turn, values))
         elif fixed is not None:  # the fixed nodes above the joint move its translation
             values = values @ fixed[:3, :3].T + fixed[:3, 3]
         tracks.append(Track(keys.times, values, keys.method, validate=False))
     return tracks
-
-
-def _unit_rotations(file: Document, channels: list) -> list:
-    """The rotation values (k, 4), glTF x, y, z, w, of the :class:`_Keys` ``channels`` as w-first
-    unit quaternions (k, 4), one array each.
-
-    They are normalized together, a few numpy calls for the whole animation instead of a few
-    per channel (a third of the Fox's load time when done channel by channel), and cut apart by
-    slicing (``np.split`` took 40 of the 65 us of 20 channels).
-    """
-    if not channels:
-        return []
-    quaternions = np.concatenate([keys.values for keys in channels])[:, [3, 0, 1, 2]]
-    norms = np.sqrt(np.einsum("ij,ij->i", quaternions, quaternions))
-    ends = list(accumulate(len(keys.values) for keys in channels))
-    if norms.min() < _ZERO_QUATERNION:
-        row = int(np.argmax(norms < _ZERO_QUATERNION))
-        c = bisect_right(ends, row)
-        key = row - ends[c] + len(channels[c].values)
-        file.fail(f"{channels[c].where}.output: rotation key {key} is the zero quaternion")
-    quaternions /= norms[:, None]
-    return [quaternions[start:end] for start, end in zip([0, *ends], ends)]
 
 
 def _static_scale(skin: _Skin, node: int, values: np.ndarray, where: str) -> None:
@@ -292,7 +266,7 @@ def _cubic(file: Document, values: np.ndarray, times: np.ndarray, path: str, fol
     fixed, turn = fold
     if path == "rotation":
         keys = parts[1]
-        if np.einsum("ij,ij->i", keys, keys).min() < _ZERO_QUATERNION**2:
+        if np.einsum("ij,ij->i", keys, keys).min() < ZERO_QUATERNION**2:
             file.fail(f"{where}.output: a rotation key is the zero quaternion")
         parts = [p[:, [3, 0, 1, 2]] for p in parts]
         if turn is not None:

@@ -40,6 +40,7 @@ __all__ = [
     "ARRAY_BYTES_FLOOR",
     "ARRAY_BYTES_PER_FILE_BYTE",
     "MAX_JSON_DEPTH",
+    "ZERO_QUATERNION",
 ]
 
 GLB_MAGIC = b"glTF"
@@ -60,6 +61,8 @@ MAX_JSON_DEPTH = 128
 """The deepest nesting of arrays and objects a glTF file's JSON may have (glTF's own needs 6;
 ``extras`` take the rest). orjson stops at 1024 itself, but a ``repr`` of a value 1,000 deep
 in an error message would raise ``RecursionError``."""
+ZERO_QUATERNION = 1e-6
+"""A rotation key shorter than this is the zero quaternion (no rotation to normalize to)."""
 _NUMBER_TYPES = {int, float}
 """The Python types of JSON numbers (``bool`` is not one)."""
 
@@ -154,9 +157,11 @@ class Document:
 
         ``kind`` is ``"buffer"`` (bytes), ``"view"`` (``(bytes, offset, length, stride)``),
         ``"accessor"`` (its values: an array (count, width), read-only, float64 for float or
-        normalized components, else the file's integers) or ``"times"`` (accessor ``index``
-        read as a sampler's key times: float, >= 0, strictly increasing, shape (count,)), each
-        read by the method of that name (``_view`` for ``"view"``).
+        normalized components, else the file's integers), ``"times"`` (accessor ``index``
+        read as a sampler's key times: float, >= 0, strictly increasing, shape (count,)),
+        ``"rotations"`` (accessor ``index`` read as rotation keys: w-first unit quaternions
+        (count, 4)) or ``"quaternions"`` (a view's keys for ``"rotations"``), each read by the
+        method of that name (``_view`` for ``"view"``).
         ``where`` names the place that refers to it, for the message when ``index`` is not one.
         """
         key = (kind, index) if type(index) is int else None
@@ -276,6 +281,13 @@ class Document:
         return np.ndarray((count, width), dtype=dtype, buffer=data, offset=offset + byte_offset, strides=(step, item))
 
     def _accessor(self, index, where: str) -> np.ndarray:
+        accessor, name, values = self._stored(index, where)
+        return self._converted(accessor, name, values)
+
+    def _stored(self, index, where: str):
+        """Accessor ``index`` checked (types, count, its view's bounds) and charged to the budget:
+        ``(accessor, name, values)``, the values as the file stores them (count, width), a view of
+        the buffer's bytes or zeros."""
         accessor = self.item("accessors", index, where)
         name = f"accessors[{index}]"
         component = accessor.get("componentType")
@@ -297,8 +309,14 @@ class Document:
         else:
             self.charge(size, f"{name}.count")
             values = np.zeros((count, width), dtype=dtype)
+        return accessor, name, values
+
+    def _converted(self, accessor: dict, name: str, values: np.ndarray) -> np.ndarray:
+        """An accessor's stored ``values`` with its sparse substitution, as float64 for float or
+        normalized components (checked finite), read-only."""
+        component = accessor["componentType"]
         if accessor.get("sparse") is not None:
-            values = self._sparse(accessor["sparse"], values, component, width, f"{name}.sparse")
+            values = self._sparse(accessor["sparse"], values, component, values.shape[1], f"{name}.sparse")
         if accessor.get("normalized", False) is True:
             if component not in _NORMALIZE:
                 self.fail(f"{name}.normalized: only integer components can be normalized")
@@ -309,6 +327,62 @@ class Document:
                 self.fail(f"{name}: element {int(np.argwhere(~np.isfinite(values))[0, 0])} is NaN or infinite")
         values.flags.writeable = False
         return values
+
+    def _rotations(self, index, where: str) -> np.ndarray:
+        """Accessor ``index`` as rotation keys (count, 4): w-first unit quaternions, float64, read-only.
+
+        Float keys packed in their view (16 bytes each, every exporter's layout) are rows of the
+        view's keys reordered and normalized once (:meth:`_quaternions`: the Fox's 60 rotation
+        outputs share one view), others are read as an accessor and normalized alone. ``where``
+        names the place that refers to it; a key of length below :data:`ZERO_QUATERNION` fails.
+        """
+        accessor, name, stored = self._stored(index, where)
+        packed = stored.dtype == np.float32 and stored.shape[1] == 4 and stored.strides[0] == 16
+        if packed and "bufferView" in accessor and "sparse" not in accessor and accessor.get("byteOffset", 0) % 16 == 0:
+            block = self.get("quaternions", accessor["bufferView"], name)
+            if block is not None:
+                keys, norms, flawed = block
+                rows = slice(accessor.get("byteOffset", 0) // 16, accessor.get("byteOffset", 0) // 16 + len(stored))
+                if flawed[rows.stop] == flawed[rows.start]:  # no key of these is zero, NaN or infinite
+                    return keys[rows]
+                if not np.isfinite(norms[rows]).all():
+                    self.fail(f"{name}: element {int(np.argmax(~np.isfinite(norms[rows])))} is NaN or infinite")
+                return self._unit(keys[rows], norms[rows], where)
+        values = self._converted(accessor, name, stored)
+        if values.dtype != np.float64 or values.shape[1] != 4:
+            return values  # (not rotation keys: the reader names the fault)
+        keys = values[:, [3, 0, 1, 2]]
+        return self._unit(keys, np.sqrt(np.einsum("ij,ij->i", keys, keys)), where, normalize=True)
+
+    def _unit(self, keys: np.ndarray, norms: np.ndarray, where: str, normalize: bool = False) -> np.ndarray:
+        """Rotation ``keys`` (k, 4) of lengths ``norms`` (k,), refused where one is shorter than
+        :data:`ZERO_QUATERNION`; divided by them when ``normalize`` (else they are already), read-only."""
+        if norms.min() < ZERO_QUATERNION:
+            self.fail(f"{where}: rotation key {int(np.argmax(norms < ZERO_QUATERNION))} is the zero quaternion")
+        if normalize:
+            keys = keys / norms[:, None]
+        keys.flags.writeable = False
+        return keys
+
+    def _quaternions(self, index, where: str):
+        """Buffer view ``index``'s float32 words as rotation keys ``(x, y, z, w)`` of 16 bytes each:
+        ``(keys, norms, flawed)``, the keys w-first (k, 4) float64 divided by their lengths ``norms``
+        (k,) (NaN or infinite where a word is), read-only, and ``flawed[i]`` (a list of k + 1) the
+        number of keys before key ``i`` that are NaN, infinite or shorter than :data:`ZERO_QUATERNION`;
+        ``None`` when the budget cannot take them besides the accessors (each key is then read alone)."""
+        data, offset, length, _ = self.get("view", index, f"{where}.bufferView")
+        rows = length // 16
+        if 40 * rows > self.budget:
+            return None
+        self.charge(40 * rows, f"bufferViews[{index}]")
+        keys = np.frombuffer(data, "<f4", 4 * rows, offset).reshape(rows, 4)[:, [3, 0, 1, 2]].astype(np.float64)
+        with np.errstate(invalid="ignore", over="ignore"):
+            norms = np.sqrt(np.einsum("ij,ij->i", keys, keys))
+            keys /= np.where(norms > 0, norms, 1.0)[:, None]  # (a zero key stays zero: refused where it is read)
+        keys.flags.writeable = False
+        norms.flags.writeable = False
+        flawed = np.cumsum(~(np.isfinite(norms) & (norms >= ZERO_QUATERNION)))
+        return keys, norms, [0, *flawed.tolist()]
 
     def _times(self, index, where: str) -> np.ndarray:
         times = self.get("accessor", index, f"{where}.input")
