@@ -2,8 +2,10 @@
 
 :class:`Document` reads a ``.gltf`` or ``.glb`` file and hands out the file's parts by kind and
 index through one cache (:meth:`Document.get`), so that a buffer, a buffer view, an accessor or
-a sampler's key times is read and checked once however many channels share it. Every lookup that
-fails raises ``ValueError`` naming the file and the place in it (``accessors[3].count``).
+a sampler's key times is read and checked once however many channels share it, and the rotation
+keys packed in one view are reordered w-first and normalized once for all the accessors that read
+them. Every lookup that fails raises ``ValueError`` naming the file and the place in it
+(``accessors[3].count``).
 
 Three limits keep a small hostile file from taking the machine (``docs/file_formats.md``,
 "Hostile files"): file references stay inside the model's folder (:mod:`._sandbox`), the JSON
