@@ -269,7 +269,8 @@ class Document:
 
     def _read(self, view_index, byte_offset: int, count: int, dtype, width: int, where: str, strided=True):
         """A read-only (count, width) view of the buffer's bytes (the view's byteStride when ``strided``)."""
-        data, offset, length, stride = self.get("view", view_index, f"{where}.bufferView")
+        view = self._cache.get(("view", view_index)) if type(view_index) is int else None  # (get's, unnamed)
+        data, offset, length, stride = view or self.get("view", view_index, f"{where}.bufferView")
         item = dtype.itemsize
         element = item * width
         step = (stride or element) if strided else element
@@ -292,20 +293,21 @@ class Document:
         the buffer's bytes or zeros."""
         accessor = self.item("accessors", index, where)
         name = f"accessors[{index}]"
-        component = accessor.get("componentType")
+        component, kind, count = accessor.get("componentType"), accessor.get("type"), accessor.get("count")
         if type(component) is not int or component not in COMPONENTS:
             self.fail(f"{name}.componentType: {component!r} is not a glTF component type")
-        kind = accessor.get("type")
         if type(kind) is not str or kind not in _WIDTH:
             self.fail(f"{name}.type: {kind!r} is not a glTF accessor type")
         if kind in ("MAT2", "MAT3") and component != 5126:
             self.fail(f"{name}.type: {kind} with {component} components (column padding) is not read")
-        width = _WIDTH[kind]
-        count = self.integer(accessor, "count", name, low=1)
-        dtype = COMPONENTS[component]
+        if type(count) is not int or count < 1:
+            self.integer(accessor, "count", name, low=1)  # fails naming it
+        width, dtype = _WIDTH[kind], COMPONENTS[component]
         size = count * width * (8 if component == 5126 or accessor.get("normalized", False) is True else dtype.itemsize)
         if "bufferView" in accessor:  # a view of the buffer's bytes (read first: its bytes add to the budget)
-            offset = self.integer(accessor, "byteOffset", name, default=0)
+            offset = accessor.get("byteOffset", 0)
+            if type(offset) is not int or offset < 0:
+                self.integer(accessor, "byteOffset", name)  # fails naming it
             values = self._read(accessor["bufferView"], offset, count, dtype, width, name)
             self.charge(size, f"{name}.count")
         else:
