@@ -9,12 +9,19 @@ grader itself (a loop, a memory bomb, ``os._exit``, fake output, files).
 
 from __future__ import annotations
 
+import importlib.util
 from pathlib import Path
 
 import skinlab
 
 SOURCES = Path(skinlab.__file__).resolve().parent
 """Where the grader's own files are (the references in the chapter modules)."""
+
+
+def _chapter_file(chapter: str) -> Path:
+    """The file of the chapter module ``chapter`` (a package's ``__init__.py``), where its references are."""
+    return Path(importlib.util.find_spec(f"skinlab.course.{chapter}").origin)
+
 
 FRAME = """
 def {name}({args}):
@@ -58,7 +65,7 @@ _FUNCTIONS = {
 
 def _each(template: str, **extra) -> list[tuple[str, str]]:
     return [
-        (name, template.format(name=name, args=args, chapter=chapter, path=SOURCES / "course" / f"{chapter}.py"))
+        (name, template.format(name=name, args=args, chapter=chapter, path=_chapter_file(chapter)))
         for name, (args, chapter) in _FUNCTIONS.items()
     ]
 

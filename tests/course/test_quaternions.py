@@ -12,6 +12,7 @@ from matplotlib.figure import Figure
 from skinlab import quaternion as quat
 from skinlab.core.testing import random_unit_quaternions
 from skinlab.course import quaternions, registry
+from skinlab.course.quaternions._drift import gram_schmidt
 
 NEW_FIGURES = ("sandwich_half_angle", "double_cover", "slerp_stereographic", "gimbal_lock")
 
@@ -197,7 +198,7 @@ def test_the_old_spelling_of_the_normalized_quaternion_method_still_reads_for_on
 def test_gram_schmidt_returns_a_rotation():
     rng = np.random.default_rng(0)
     noisy = quat.to_matrix(quat.normalize(rng.normal(size=(50, 4)))) + 1e-3 * rng.normal(size=(50, 3, 3))
-    fixed = quaternions._gram_schmidt(noisy)
+    fixed = gram_schmidt(noisy)
     assert np.allclose(np.swapaxes(fixed, -1, -2) @ fixed, np.eye(3), atol=1e-12)
     assert np.allclose(np.linalg.det(fixed), 1.0)
 
