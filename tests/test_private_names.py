@@ -35,6 +35,7 @@ ALLOWED_MODULES = {
     "skinlab.ui._worker": "the latest-value worker thread the panels render on",
     "skinlab.ui._skinned_mesh": "the three.js view's SkinnedMesh bound at the identity, and its bones' transforms",
     "skinlab.course._checking": "the exercise checkers' machinery behind every chapter module",
+    "skinlab.course._guard": "the checkers' guard against forbidden shortcuts, behind the exercise decorator",
     "skinlab.course.quaternions._*": "notebook 02's figures and drift experiment behind the chapter module's exercises",
     "skinlab.course.binding_weights._*": "notebook 04's figures and experiments behind the chapter module's exercises",
     "skinlab.course._style": "the figures' shared style (palette, axes, export)",

@@ -365,6 +365,15 @@ def test_monkeypatching_the_engine_is_refused(monkeypatch, capsys):
     assert "_checking.judge was replaced" in capsys.readouterr().out
 
 
+def test_monkeypatching_the_guard_is_refused(monkeypatch, capsys):
+    # the guard lives in its own module: replacing a name there (not in _checking) switches no check off
+    from skinlab.course import _guard
+
+    monkeypatch.setattr(_guard, "qualified_name", lambda target: None)
+    assert quaternions.check_rotate_vector(lambda p, q: p) is False
+    assert "skinlab.course._guard.qualified_name was replaced" in capsys.readouterr().out
+
+
 # Cheats the notebook's checks still let through. Every one runs in the student's own process,
 # where code can always defeat a check: these tests are here so that the claim stays exact, and
 # each is expected to pass the formative check (the summative grader must reject it).
