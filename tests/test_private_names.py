@@ -36,6 +36,7 @@ ALLOWED_MODULES = {
     "skinlab.ui._skinned_mesh": "the three.js view's SkinnedMesh bound at the identity, and its bones' transforms",
     "skinlab.course._checking": "the exercise checkers' machinery behind every chapter module",
     "skinlab.course._guard": "the checkers' guard against forbidden shortcuts, behind the exercise decorator",
+    "skinlab.course._predictions": "the prediction exercises' verdicts, shared by the chapters that pose one",
     "skinlab.course.quaternions._*": "notebook 02's figures and drift experiment behind the chapter module's exercises",
     "skinlab.course.binding_weights._*": "notebook 04's figures and experiments behind the chapter module's exercises",
     "skinlab.course._style": "the figures' shared style (palette, axes, export)",

@@ -374,6 +374,14 @@ def test_monkeypatching_the_guard_is_refused(monkeypatch, capsys):
     assert "skinlab.course._guard.qualified_name was replaced" in capsys.readouterr().out
 
 
+def test_monkeypatching_the_prediction_verdicts_is_refused(monkeypatch, capsys):
+    from skinlab.course import _predictions
+
+    monkeypatch.setattr(_predictions, "check_prediction", lambda *args, **kwargs: True)
+    assert complex_numbers.check_product_angle(0.0) is False
+    assert "skinlab.course._predictions.check_prediction was replaced" in capsys.readouterr().out
+
+
 # Cheats the notebook's checks still let through. Every one runs in the student's own process,
 # where code can always defeat a check: these tests are here so that the claim stays exact, and
 # each is expected to pass the formative check (the summative grader must reject it).

@@ -27,7 +27,7 @@ refuses to run.
 The references live in the chapter modules as private functions (``_<name>_reference``);
 the notebooks never see them, and :mod:`skinlab.course.registry` gives them out only to the
 tests. Prediction exercises (``kind="predict"``) are checked values, not functions: a number
-calls nothing, so they declare no forbidden functions; :func:`check_prediction` prints the verdict.
+calls nothing, so they declare no forbidden functions; :mod:`skinlab.course._predictions` judges them.
 
 **Every correct answer passes.** Lists and tuples are accepted where arrays are. A float32
 answer is compared at float32 precision (:data:`FLOAT32_RTOL`), and the verdict says so; a
@@ -283,12 +283,6 @@ FLOAT32_NOTE = f"your result is float32, so it was compared at float32 precision
 """The note printed under a verdict on a float32 answer."""
 
 
-def same_angle(a_degrees: float, b_degrees: float, tolerance: float = 0.5) -> bool:
-    """Whether two angles in degrees are equal modulo 360° (within ``tolerance`` degrees)."""
-    difference = (float(a_degrees) - float(b_degrees) + 180.0) % 360.0 - 180.0
-    return abs(difference) <= tolerance
-
-
 def show(value) -> str:
     """``value`` as a student reads it in a report: arrays rounded to 4 decimals, skeletons by bone."""
     if isinstance(value, Skeleton):
@@ -537,91 +531,25 @@ FLOAT64_NOTE = (
 """The note printed when a float64 answer passes only at float32 precision."""
 
 
-def prediction_number(answer, name: str) -> float:
-    """A predicted number (``answer`` given to ``check_<name>``) as a float; :class:`TypeError` otherwise."""
-    if isinstance(answer, bool) or not isinstance(answer, (int, float, np.integer, np.floating)):
-        raise TypeError(
-            f"check_{name}: expected your prediction as a number, got {type(answer).__name__}; "
-            f"write it in place of the `...`, e.g. {name} = 42"
-        )
-    return float(answer)
+_ENGINE: dict = {}
+"""The engine's functions by ``(module, name)`` as :func:`protect` found them at import: a checker
+refuses to run if one has been replaced since."""
 
 
-def prediction_choice(answer, name: str, choices: Sequence[str]) -> str:
-    """A picked answer (``answer`` given to ``check_<name>``): one of ``choices``, case and spaces ignored.
+def protect(module) -> None:
+    """Remember the course functions ``module`` (a module of the exercise engine) holds now.
 
-    Raises
-    ------
-    TypeError
-        ``answer`` is not a str.
-    ValueError
-        It is none of ``choices``.
+    Its own functions and those it imported from another part of the engine: once one of them is
+    replaced (``module.name = ...``), every checker refuses to run (:func:`exercise`).
     """
-    if not isinstance(answer, str):
-        raise TypeError(
-            f"check_{name}: expected your pick as a str, one of {list(choices)}, got {type(answer).__name__}"
-        )
-    picked = {c.lower(): c for c in choices}.get(answer.strip().lower())
-    if picked is None:
-        raise ValueError(f"check_{name}: pick one of {list(choices)}, got {answer!r}")
-    return picked
-
-
-def not_predicted(answer) -> bool:
-    """Whether a prediction is still the stub's ``...`` (or ``None``)."""
-    return answer is None or answer is Ellipsis
-
-
-def check_prediction(name: str, answer, right: bool, hints: Sequence[str | None] = (), verbose: bool = True) -> bool:
-    """Print the verdict on a prediction the checker has already compared (``right``).
-
-    The answer is not shown when the prediction is wrong (the next cell reveals it): the
-    first hint that applies is.
-
-    Parameters
-    ----------
-    name : str
-        The exercise.
-    answer : object
-        The student's prediction, as it is printed.
-    right : bool
-        Whether it is right.
-    hints : sequence of str or None
-        Hints, each ``None`` unless it recognises the mistake; the first one that does is printed.
-    verbose : bool
-        Print the verdict.
-
-    Returns
-    -------
-    bool
-        ``right``.
-    """
-    say = printer(verbose)
-    if right:
-        say(f"✓ {name}: your prediction {show(answer)} is right. Run the next cell to see it happen.")
-        return True
-    say(f"✗ {name}: your prediction {show(answer)} is not it. Think again, change it and run the cell again.")
-    for hint in hints:
-        if hint:
-            say(f"   hint: {hint}")
-            break
-    return False
-
-
-def unpredicted(name: str, verbose: bool) -> bool:
-    """Print that the prediction of ``name`` is still ``...``; returns False."""
-    printer(verbose)(
-        f"○ {name}: not attempted yet (your prediction is still `...`). Write it in place of the `...` "
-        "before you run the cell that shows the answer."
+    _ENGINE.update(
+        {
+            (module.__name__, n): v
+            for n, v in list(vars(module).items())
+            if inspect.isfunction(v) and v.__module__.startswith("skinlab.course.")
+        }
     )
-    return False
 
 
-_ENGINE = {
-    (module.__name__, n): v
-    for module in (sys.modules[__name__], _guard)
-    for n, v in list(vars(module).items())
-    if inspect.isfunction(v) and v.__module__ in (__name__, _guard.__name__)
-}
-"""The functions of this engine and of its guard, by ``(module, name)`` as they were imported: a
-checker refuses to run if one is replaced in either module."""
+protect(sys.modules[__name__])
+protect(_guard)

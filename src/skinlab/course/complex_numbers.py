@@ -14,17 +14,8 @@ from matplotlib.patches import Polygon
 
 from skinlab.core import complex2d
 from skinlab.core.validation import check_real
-from skinlab.course._checking import (
-    agree,
-    check_prediction,
-    exercise,
-    make_cases,
-    not_predicted,
-    prediction_number,
-    run,
-    same_angle,
-    unpredicted,
-)
+from skinlab.course._checking import agree, exercise, make_cases, run
+from skinlab.course._predictions import check_predicted, same_angle
 from skinlab.course._style import PALETTE, angle_arc, figure, new_figure
 
 
@@ -432,17 +423,16 @@ def check_product_angle(product_angle, verbose: bool = True) -> bool:
     TypeError
         ``product_angle`` is not a number.
     """
-    if not_predicted(product_angle):
-        return unpredicted("product_angle", verbose)
-    degrees = prediction_number(product_angle, "product_angle")
     (r1, a1), (r2, a2) = PRODUCT_FACTORS
-    hints = (
-        "multiplying complex numbers adds their angles (and multiplies their lengths)"
-        if same_angle(degrees, a1 - a2) or same_angle(degrees, a1 * a2)
-        else None,
-        "that is the length |z1 z2| = |z1| |z2|; the question asks for the angle" if degrees == r1 * r2 else None,
-        "the angles add up to more than 360° here; an angle and that angle ± 360° are the same direction",
-    )
-    return check_prediction(
-        "product_angle", product_angle, same_angle(degrees, _product_angle_reference()), hints, verbose
-    )
+
+    def verdict(degrees):
+        hints = (
+            "multiplying complex numbers adds their angles (and multiplies their lengths)"
+            if same_angle(degrees, a1 - a2) or same_angle(degrees, a1 * a2)
+            else None,
+            "that is the length |z1 z2| = |z1| |z2|; the question asks for the angle" if degrees == r1 * r2 else None,
+            "the angles add up to more than 360° here; an angle and that angle ± 360° are the same direction",
+        )
+        return same_angle(degrees, _product_angle_reference()), hints
+
+    return check_predicted("product_angle", product_angle, verdict, verbose)

@@ -14,19 +14,8 @@ from matplotlib.ticker import MultipleLocator
 
 from skinlab.core import quaternion as quat
 from skinlab.core.animation import SkeletonAnimation
-from skinlab.course._checking import (
-    agree,
-    check_prediction,
-    exercise,
-    make_cases,
-    not_predicted,
-    prediction_number,
-    random_unit_quaternion,
-    run,
-    same_angle,
-    same_rotations,
-    unpredicted,
-)
+from skinlab.course._checking import agree, exercise, make_cases, random_unit_quaternion, run, same_rotations
+from skinlab.course._predictions import check_predicted, same_angle
 from skinlab.course._style import PALETTE, figure, new_figure
 
 
@@ -314,16 +303,18 @@ def check_slerp_midpoint(slerp_midpoint, verbose: bool = True) -> bool:
     TypeError
         ``slerp_midpoint`` is not a number.
     """
-    if not_predicted(slerp_midpoint):
-        return unpredicted("slerp_midpoint", verbose)
-    degrees = prediction_number(slerp_midpoint, "slerp_midpoint")
-    hints = (
-        "that is halfway along the long way round; slerp first negates q1 when q0 · q1 < 0: which turn is "
-        "the same rotation as 300°, and shorter?"
-        if same_angle(degrees, SLERP_MIDPOINT_TURN / 2)
-        else None,
-        "right size, wrong direction: the shorter way to 300° turns clockwise" if same_angle(degrees, 30.0) else None,
-        "a turn of 300° and a turn of 300° - 360° are the same rotation; slerp takes the shorter arc",
-    )
-    right = same_angle(degrees, _slerp_midpoint_reference())
-    return check_prediction("slerp_midpoint", slerp_midpoint, right, hints, verbose)
+
+    def verdict(degrees):
+        hints = (
+            "that is halfway along the long way round; slerp first negates q1 when q0 · q1 < 0: which turn is "
+            "the same rotation as 300°, and shorter?"
+            if same_angle(degrees, SLERP_MIDPOINT_TURN / 2)
+            else None,
+            "right size, wrong direction: the shorter way to 300° turns clockwise"
+            if same_angle(degrees, 30.0)
+            else None,
+            "a turn of 300° and a turn of 300° - 360° are the same rotation; slerp takes the shorter arc",
+        )
+        return same_angle(degrees, _slerp_midpoint_reference()), hints
+
+    return check_predicted("slerp_midpoint", slerp_midpoint, verdict, verbose)

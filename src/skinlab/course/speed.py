@@ -39,16 +39,8 @@ import numpy as np
 from skinlab.core.binding import Binding, bind
 from skinlab.core.skinning import skin
 from skinlab.core.validation import check_int
-from skinlab.course._checking import (
-    agree,
-    check_prediction,
-    exercise,
-    make_cases,
-    not_predicted,
-    prediction_number,
-    run,
-    unpredicted,
-)
+from skinlab.course._checking import agree, exercise, make_cases, run
+from skinlab.course._predictions import check_predicted
 from skinlab.course._style import PALETTE, figure, new_figure
 from skinlab.models.clips import walk_cycle
 
@@ -694,22 +686,23 @@ def check_larger_frame_ms(larger_frame_ms, verbose: bool = True) -> bool:
     TypeError
         ``larger_frame_ms`` is not a number.
     """
-    if not_predicted(larger_frame_ms):
-        return unpredicted("larger_frame_ms", verbose)
-    ms = prediction_number(larger_frame_ms, "larger_frame_ms")
-    expected = _larger_frame_ms_reference()
-    fixed, _ = _fit_line_reference([r.vertices for r in THESIS_TABLE], [r.ms for r in THESIS_TABLE])
-    largest = max(THESIS_TABLE, key=lambda r: r.vertices)
 
-    def near(value):
-        return abs(ms - value) <= 0.03 * abs(value)
+    def verdict(ms):
+        expected = _larger_frame_ms_reference()
+        fixed, _ = _fit_line_reference([r.vertices for r in THESIS_TABLE], [r.ms for r in THESIS_TABLE])
+        largest = max(THESIS_TABLE, key=lambda r: r.vertices)
 
-    hints = (
-        "add the fixed cost: a frame costs fixed + per_vertex * n" if near(expected - fixed) else None,
-        "twice the vertices doubles only the per-vertex part, not the fixed part" if near(2 * largest.ms) else None,
-        "use the line fitted to the thesis's table (the first line printed above), in milliseconds",
-    )
-    return check_prediction("larger_frame_ms", larger_frame_ms, near(expected), hints, verbose)
+        def near(value):
+            return abs(ms - value) <= 0.03 * abs(value)
+
+        hints = (
+            "add the fixed cost: a frame costs fixed + per_vertex * n" if near(expected - fixed) else None,
+            "twice the vertices doubles only the per-vertex part, not the fixed part" if near(2 * largest.ms) else None,
+            "use the line fitted to the thesis's table (the first line printed above), in milliseconds",
+        )
+        return near(expected), hints
+
+    return check_predicted("larger_frame_ms", larger_frame_ms, verdict, verbose)
 
 
 # ------------------------------------------------------- the GPU as engines use it

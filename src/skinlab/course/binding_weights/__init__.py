@@ -27,15 +27,12 @@ from skinlab.course._checking import (
     agree,
     call,
     check_callable,
-    check_prediction,
     exercise,
     make_cases,
-    not_predicted,
-    prediction_choice,
     printer,
     run,
-    unpredicted,
 )
+from skinlab.course._predictions import check_predicted
 from skinlab.course.binding_weights._leaks import (
     LEG_BONES,
     METHOD_TITLES,
@@ -501,11 +498,12 @@ def check_winning_bone(winning_bone, verbose: bool = True) -> bool:
     ValueError
         It names neither bone.
     """
-    if not_predicted(winning_bone):
-        return unpredicted("winning_bone", verbose)
-    picked = prediction_choice(winning_bone, "winning_bone", tuple(WINNING_BONE_SETUP["bones"]))
     hint = (
         "the weight falls with the distance to the bone's segment (its nearest point), not to its head or its "
         "middle: measure both with your point_segment_distance"
     )
-    return check_prediction("winning_bone", winning_bone, picked == _winning_bone_reference(), (hint,), verbose)
+
+    def verdict(picked):
+        return picked == _winning_bone_reference(), (hint,)
+
+    return check_predicted("winning_bone", winning_bone, verdict, verbose, tuple(WINNING_BONE_SETUP["bones"]))

@@ -62,8 +62,6 @@ def quaternion_rotation_3d(axis=(1.0, -0.5, 1.0), angle=math.radians(80)) -> Fig
     q = quat.from_axis_angle(axis, angle)
     unit_axis = quat.normalize(np.concatenate([[0.0], np.asarray(axis, dtype=np.float64)]))[1:]
     corners, faces = _bone_solid()
-    rotated = quat.rotate(corners, q)
-    side_colours = [PALETTE["c2"], PALETTE["c1"], PALETTE["c1"], PALETTE["c2"]] * 2
     fig, ax = new_figure(width=5.6, height=5.4, projection="3d")
     axes_3d(ax, 1.1)
     for name, direction in zip("xyz", np.eye(3)):
@@ -78,15 +76,7 @@ def quaternion_rotation_3d(axis=(1.0, -0.5, 1.0), angle=math.radians(80)) -> Fig
             linewidths=0.6,
         )
     )
-    ax.add_collection3d(
-        Poly3DCollection(
-            [rotated[list(f)] for f in faces],
-            facecolors=side_colours,
-            edgecolors=PALETTE["joint"],
-            alpha=0.9,
-            linewidths=0.6,
-        )
-    )
+    draw_bone(ax, q)
     ax.plot(*np.stack([-1.05 * unit_axis, 1.05 * unit_axis]).T, ls="--", color=PALETTE["axis"], lw=1.8)
     ax.text(*(1.08 * unit_axis), "axis", color=PALETTE["axis"])
     s, x, y, z = q
