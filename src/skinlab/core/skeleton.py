@@ -51,16 +51,16 @@ its own joint.
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from skinlab.core import _kernels as kernels
+from skinlab.core import _bone_checks as checks
 from skinlab.core import quaternion as quat
 from skinlab.core._io import warn_deprecated
-from skinlab.core.validation import as_float_array, check_real, frozen_copy
+from skinlab.core._kinematics import IDENTITY, Tables, walk
+from skinlab.core._pose import Pose, kinematics_pose
+from skinlab.core.validation import as_float_array, check_real
 
 __all__ = [
     "Skeleton",
@@ -75,7 +75,6 @@ __all__ = [
 BONE_DIRECTION = np.array([0.0, 1.0, 0.0])
 """A bone's rest direction in its own frame, ``(0, 1, 0)`` ("up")."""
 
-_IDENTITY = np.array([1.0, 0.0, 0.0, 0.0])
 SKELETON_FORMAT = "skinlab-skeleton"
 SKELETON_VERSION = 3
 """The newest skeleton file version (:mod:`skinlab.formats.skinlab_json`): written when a bone
@@ -108,273 +107,6 @@ def check_rigid_skeleton(skeleton: Skeleton, why: str) -> None:
         )
 
 
-def _per_bone(values, name: str, n: int, width: int) -> np.ndarray:
-    """``values`` as a finite float array of shape (n, width), else a ``ValueError`` naming ``name``."""
-    array = as_float_array(values, name, last_dim=width, ndim=2)
-    if array.shape[0] != n:
-        raise ValueError(f"{name}: expected {n} rows (one per bone), got {array.shape[0]}")
-    return array
-
-
-def _maps_or_none(maps, n: int) -> list:
-    """n static maps as float (3, 3) arrays, ``None`` for absent and identity ones (none: ``maps`` is ``None``)."""
-    if maps is None:
-        return [None] * n
-    eye = np.eye(3)
-    return [None if a is None or np.array_equal(a, eye) else np.array(a, dtype=np.float64) for a in maps]
-
-
-def _down_the_tree(values: np.ndarray, jumps: list, compose) -> np.ndarray:
-    """Every bone's row composed with its ancestors' rows, root first: the one tree walk.
-
-    ``values`` holds one row per bone and, last, a sentinel row that ``compose`` keeps as it is
-    (the identity, or zero for a sum). ``jumps[k]`` maps each row to its ``2**k``-th ancestor
-    (the sentinel past the root), so after round ``k`` each row is ``compose`` of the ``2**k``
-    rows from its ancestor down to itself, and after the last round of its whole path from the
-    root. ``compose(above, rows)``: the quaternion product, the matrix product or the sum.
-    """
-    for ancestor in jumps:
-        values = compose(values[ancestor], values)
-    return values
-
-
-@dataclass(frozen=True, eq=False)
-class _Tables:
-    """What :meth:`Skeleton.forward_kinematics` reads besides the rotations (kept until an edit).
-
-    Rows run over the n bones and a sentinel row n (the root's parent).
-    """
-
-    names: tuple
-    parents: tuple
-    jumps: list
-    """(n + 1,) ancestor tables for :func:`_down_the_tree`, ``ceil(log2(depth + 1))`` of them."""
-    vectors: np.ndarray
-    """(2n, 3) each head's step from its parent's head in the parent's joint frame (zero for the
-    root), then each tail's from its head in the bone's joint frame, ``rotate((0, length, 0), f)``."""
-    turned: np.ndarray
-    """(2n,) the joint whose world matrix turns each of ``vectors``: each step's parent (n, the
-    identity sentinel, for the root), each bone's own."""
-    paths: np.ndarray
-    """The rows of ``vectors`` summed into each head (its path's steps from the root) and then
-    each tail (those and its bone), one after another, ``starts (2n,)`` where each begins: twice
-    the sum of the bones' depths plus 3n entries (about 600 for the humanoid)."""
-    starts: np.ndarray
-    frames: np.ndarray | None
-    """(n, 4) the frame rotations, ``None`` when all are the identity."""
-    pre: np.ndarray | None
-    """(n + 1, 3, 3) the pre-linear maps (identities where absent), ``None`` for a rigid skeleton."""
-    linear: np.ndarray | None
-    """(n + 1, 3, 3) the linear maps, likewise."""
-
-    @classmethod
-    def of(cls, skeleton: Skeleton) -> _Tables:
-        """The tables of ``skeleton``'s bones as they are now."""
-        parents, n = skeleton._parents, len(skeleton._parents)
-        depth = []
-        for p in parents:
-            depth.append(0 if p < 0 else depth[p] + 1)
-        above = np.array([n if p < 0 else p for p in parents] + [n])
-        jumps, ancestor = [], above
-        for _ in range(max(depth).bit_length()):  # 2**k ancestors up reach past the root: 2**k > depth
-            jumps.append(ancestor)
-            ancestor = ancestor[ancestor]
-        frames = None
-        along = np.zeros((n, 3))
-        along[:, 1] = skeleton._lengths  # BONE_DIRECTION * length
-        if any(f is not None for f in skeleton._frames):
-            frames = np.array([_IDENTITY if f is None else f for f in skeleton._frames])
-            along = kernels.rotate(along, frames)
-        steps = np.zeros((n, 3))
-        for i, (p, offset) in enumerate(zip(parents, skeleton._offsets)):
-            if p >= 0:
-                steps[i] = along[p] if offset is None else offset
-        paths: list = []  # each bone's path from the root, root first
-        for i, p in enumerate(parents):
-            paths.append([*(paths[p] if p >= 0 else []), i])
-        rows = [*paths, *([*path, n + path[-1]] for path in paths)]
-        starts = np.cumsum([0] + [len(r) for r in rows[:-1]])
-        turned = np.concatenate([above[:n], np.arange(n)])
-        paths = np.concatenate(rows)
-        pre = linear = None
-        if skeleton.has_linear:
-            pre, linear = (
-                np.array([np.eye(3) if a is None else a for a in [*maps, None]])
-                for maps in (skeleton._pre, skeleton._linear)
-            )
-        vectors = np.vstack([steps, along])
-        tables = cls(tuple(skeleton._names), tuple(parents), jumps, vectors, turned, paths, starts, frames, pre, linear)
-        for array in (*jumps, vectors, turned, paths, starts, frames, pre, linear):
-            if array is not None:
-                array.flags.writeable = False
-        return tables
-
-
-@dataclass(frozen=True, eq=False)
-class Pose:
-    """World-space result of forward kinematics, immutable.
-
-    The arrays are copied in on construction and read-only (``flags.writeable = False``):
-    writing into them raises ``ValueError``. For another pose, pose the skeleton and call
-    :meth:`Skeleton.forward_kinematics` again, or build a new ``Pose``.
-
-    A ``Pose`` built by hand is checked: distinct string names, each parent ``-1`` or an
-    earlier bone, arrays of the shapes below with finite numbers, orientations of unit norm
-    (within 1e-6); a wrong type raises ``TypeError``, a wrong value ``ValueError`` naming the
-    attribute. Forward kinematics builds its poses without these checks.
-
-    Attributes
-    ----------
-    names : tuple of str, length n
-        Bone names, in the skeleton's (topological) order.
-    parents : tuple of int, length n
-        Parent index of each bone, -1 for the root.
-    heads : numpy.ndarray, shape (n, 3)
-        Begin point B of each bone.
-    tails : numpy.ndarray, shape (n, 3)
-        End point E of each bone.
-    orientations : numpy.ndarray, shape (n, 4)
-        World orientation of each bone, w-first ``(s, x, y, z)``: it turns ``(0, 1, 0)`` into
-        the bone's direction.
-    joint_orientations : numpy.ndarray, shape (n, 4), optional
-        World orientation of each bone's joint frame (``orientations`` times the inverse of the
-        bone's frame rotation); by default equal to ``orientations``. A joint's world matrix,
-        as glTF and BVH define it, is this rotation with the translation ``heads``.
-    linear : numpy.ndarray, shape (n, 3, 3), optional
-        The part of each joint's world matrix that is not rigid: the matrix's 3x3 part is
-        ``to_matrix(joint_orientations) @ linear`` (for column vectors). ``None`` (the default)
-        means the identity for every bone, a rigid pose; forward kinematics of a skeleton with
-        linear maps gives each joint's symmetric stretch (see the module documentation).
-    """
-
-    names: tuple
-    parents: tuple
-    heads: np.ndarray
-    tails: np.ndarray
-    orientations: np.ndarray
-    joint_orientations: np.ndarray | None = None
-    linear: np.ndarray | None = None
-
-    def joint_matrices(self) -> np.ndarray:
-        """World 4x4 matrices of the joint frames, shape (n, 4, 4), for column vectors.
-
-        ``M[:3, :3]`` is the rotation of :attr:`joint_orientations` (times :attr:`linear` when
-        the pose has it), ``M[:3, 3]`` the head.
-        """
-        matrices = np.zeros((self.n_bones, 4, 4))
-        matrices[:, :3, :3] = quat.to_matrix(self.joint_orientations)
-        if self.linear is not None:
-            matrices[:, :3, :3] = matrices[:, :3, :3] @ self.linear
-        matrices[:, :3, 3] = self.heads
-        matrices[:, 3, 3] = 1.0
-        return matrices
-
-    @classmethod
-    def _from_kinematics(cls, names, parents, heads, tails, orientations, joint_orientations, linear) -> Pose:
-        """A pose of arrays forward kinematics has just computed and nothing else holds.
-
-        What the caller promises, so that nothing is copied or checked: ``names`` and ``parents``
-        tuples of n, ``heads`` and ``tails`` float64 (n, 3), ``orientations`` and
-        ``joint_orientations`` unit float64 (n, 4) (``joint_orientations`` may be ``orientations``
-        itself), ``linear`` float64 (n, 3, 3) or ``None``. The arrays are made read-only here.
-        """
-        for array in (heads, tails, orientations, joint_orientations, linear):
-            if array is not None:
-                array.setflags(write=False)
-        pose = object.__new__(cls)
-        pose.__dict__.update(  # the frozen dataclass's fields, without a __setattr__ call each
-            names=names,
-            parents=parents,
-            heads=heads,
-            tails=tails,
-            orientations=orientations,
-            joint_orientations=joint_orientations,
-            linear=linear,
-        )
-        return pose
-
-    def __post_init__(self):
-        names, parents = _pose_bones(self.names, self.parents)
-        object.__setattr__(self, "names", names)
-        object.__setattr__(self, "parents", parents)
-        n = len(names)
-        for name, tail in (("heads", (3,)), ("tails", (3,)), ("orientations", (4,))):
-            object.__setattr__(self, name, _pose_array(getattr(self, name), name, n, tail))
-        if self.joint_orientations is None:
-            object.__setattr__(self, "joint_orientations", self.orientations)
-        else:
-            joints = _pose_array(self.joint_orientations, "joint_orientations", n, (4,))
-            object.__setattr__(self, "joint_orientations", joints)
-        if self.linear is not None:
-            object.__setattr__(self, "linear", _pose_array(self.linear, "linear", n, (3, 3)))
-
-    def __repr__(self) -> str:
-        shown = ", ".join(self.names[:6]) + (", ..." if self.n_bones > 6 else "")
-        return f"Pose({self.n_bones} bones: {shown}{'' if self.rigid else '; with linear parts'})"
-
-    @property
-    def rigid(self) -> bool:
-        """Whether every joint's world matrix is a rotation and a translation (no :attr:`linear`)."""
-        return self.linear is None
-
-    @property
-    def n_bones(self) -> int:
-        """Number of bones."""
-        return len(self.names)
-
-    @property
-    def lengths(self) -> np.ndarray:
-        """Bone lengths, shape (n,)."""
-        return np.linalg.norm(self.tails - self.heads, axis=-1)
-
-    def index(self, name: str) -> int:
-        """Index of the bone called ``name``."""
-        try:
-            return self.names.index(name)
-        except ValueError:
-            raise KeyError(f"name: no bone called {name!r}; bones are {list(self.names)}") from None
-
-
-def _pose_bones(names, parents) -> tuple[tuple, tuple]:
-    """A pose's ``names`` (distinct strings) and ``parents`` (-1 for a root, else an earlier
-    bone's index: topological order), as tuples."""
-    names, parents = tuple(names), tuple(parents)
-    for i, name in enumerate(names):
-        if not isinstance(name, str):
-            raise TypeError(f"names: bone {i}'s name is a {type(name).__name__}, not a str")
-    if len(set(names)) != len(names):
-        raise ValueError(f"names: bone names repeat ({sorted(n for n in set(names) if names.count(n) > 1)[:5]})")
-    if len(parents) != len(names):
-        raise ValueError(f"parents: expected {len(names)} parents (one per bone), got {len(parents)}")
-    for i, parent in enumerate(parents):
-        if isinstance(parent, bool) or not isinstance(parent, (int, np.integer)):
-            raise TypeError(f"parents: bone {i}'s parent is a {type(parent).__name__}, not an int")
-        if not -1 <= parent < i:
-            raise ValueError(f"parents: bone {i}'s parent {parent} is not -1 or an earlier bone (0..{i - 1})")
-    return names, tuple(int(p) for p in parents)
-
-
-_UNIT_TOLERANCE = 1e-6
-"""How far from 1 the norm of a :class:`Pose`'s orientation may be."""
-
-
-def _pose_array(value, name: str, n: int, tail: tuple) -> np.ndarray:
-    """One of a pose's arrays as a read-only float64 copy of shape ``(n, *tail)``, finite, and for
-    orientations (``tail == (4,)``) of unit norm."""
-    array = as_float_array(value, name)
-    if array.shape != (n, *tail):
-        raise ValueError(f"{name}: expected shape {(n, *tail)}, got {array.shape}")
-    if tail == (4,) and n:
-        error = np.abs(np.linalg.norm(array, axis=1) - 1.0)
-        if not np.all(error <= _UNIT_TOLERANCE):
-            bone = int(np.argmax(~(error <= _UNIT_TOLERANCE)))
-            raise ValueError(
-                f"{name}: bone {bone}'s quaternion has norm {np.linalg.norm(array[bone]):.6g}, not 1 "
-                "(normalize it: skinlab.quaternion.normalize)"
-            )
-    return frozen_copy(array)
-
-
 class Skeleton:
     """A tree of named bones with lengths and rotations relative to their parents.
 
@@ -405,7 +137,7 @@ class Skeleton:
         self._frames: list[np.ndarray | None] = []
         self._linear: list[np.ndarray | None] = []
         self._pre: list[np.ndarray | None] = []
-        self._kept: _Tables | None = None
+        self._kept: Tables | None = None
         self._lookup: tuple | None = None  # (the names list it indexes, name -> index): _index_of
         self._rotation_rows: np.ndarray | None = None  # room add_bone appends rotations into
 
@@ -562,56 +294,10 @@ class Skeleton:
         if self._parents[i] < 0:
             self.root_position = translation
         else:
-            self._offsets[i] = self._check_offset(translation)
+            self._offsets[i] = checks.check_offset(translation)
             self._kept = None
 
     # ------------------------------------------------------------------- editing
-    @staticmethod
-    def _check_name(name) -> str:
-        if not isinstance(name, str):
-            raise TypeError(f"name: bone names are strings, got {type(name).__name__}")
-        if not name.strip() or name != name.strip():
-            raise ValueError(f"name: bone names must be non-empty without surrounding spaces, got {name!r}")
-        return name
-
-    @staticmethod
-    def _check_offset(offset):
-        if offset is None:
-            return None
-        return as_float_array(offset, "offset", last_dim=3, ndim=1).copy()
-
-    @staticmethod
-    def _check_frame_rotation(frame_rotation):
-        if frame_rotation is None:
-            return None
-        frame = quat.normalize(as_float_array(frame_rotation, "frame_rotation", last_dim=4, ndim=1), "frame_rotation")
-        return None if np.array_equal(frame, quat.identity()) else frame
-
-    @staticmethod
-    def _check_linear(linear, name: str = "linear"):
-        if linear is None:
-            return None
-        matrix = as_float_array(linear, name, ndim=2)
-        if matrix.shape != (3, 3):
-            raise ValueError(f"{name}: expected a 3x3 matrix, got shape {matrix.shape}")
-        with np.errstate(over="ignore"):  # a huge map's determinant is +inf: it keeps orientation
-            determinant = np.linalg.det(matrix)
-        if not determinant > 0:
-            raise ValueError(f"{name}: must keep orientation and volume (determinant > 0), got {determinant:.3g}")
-        return None if np.array_equal(matrix, np.eye(3)) else matrix.copy()
-
-    @staticmethod
-    def _check_rotation(rotation, name: str = "rotation") -> np.ndarray:
-        """One quaternion, finite and normalized, as :func:`quaternion.normalize` does (in under half its time)."""
-        if rotation is None:
-            return quat.identity()
-        q = as_float_array(rotation, name, last_dim=4, ndim=1)
-        w, x, y, z = q.tolist()  # Python floats: an overflow is inf, without numpy's warning machinery
-        norm = math.sqrt(w * w + x * x + y * y + z * z)
-        if not 1e-150 < norm < 1e150:  # scaled first, as quaternion.normalize does
-            return quat.normalize(q, name)
-        return q / norm
-
     def add_bone(
         self,
         name: str,
@@ -654,16 +340,16 @@ class Skeleton:
         int
             Index of the new bone (bones are appended, so parents come first).
         """
-        name = self._check_name(name)
+        name = checks.check_name(name)
         index_of = self._index_of()
         if name in index_of:
             raise ValueError(f"name: duplicate bone name {name!r}")
         length = check_real(length, "length", low=0.0)
-        rotation = self._check_rotation(rotation)
-        offset = self._check_offset(offset)
-        frame = self._check_frame_rotation(frame_rotation)
-        linear = self._check_linear(linear)
-        pre_linear = self._check_linear(pre_linear, "pre_linear")
+        rotation = checks.check_rotation(rotation)
+        offset = checks.check_offset(offset)
+        frame = checks.check_frame_rotation(frame_rotation)
+        linear = checks.check_linear(linear)
+        pre_linear = checks.check_linear(pre_linear, "pre_linear")
         parent_index = self._parent_index(name, parent, offset)
         self._append_rotation(rotation)
         index_of[name] = len(self._names)
@@ -766,11 +452,11 @@ class Skeleton:
             where it is one bone's, the bone.
         """
         if validate:
-            names, parents, lengths, rotations, offsets, frame_rotations = cls._checked_arrays(
+            names, parents, lengths, rotations, offsets, frame_rotations = checks.checked_arrays(
                 names, parents, lengths, rotations, offsets, frame_rotations
             )
-            linear = cls._check_linear_list(linear, "linear", len(names))
-            pre_linear = cls._check_linear_list(pre_linear, "pre_linear", len(names))
+            linear = checks.check_linear_list(linear, "linear", len(names))
+            pre_linear = checks.check_linear_list(pre_linear, "pre_linear", len(names))
         skeleton = cls(root_position)
         n = len(names)
         skeleton._names = list(names)
@@ -781,52 +467,11 @@ class Skeleton:
         skeleton._frames = [None] * n
         if frame_rotations is not None:
             frames = np.array(frame_rotations, dtype=np.float64)
-            plain = np.all(frames == _IDENTITY, axis=1).tolist()
+            plain = np.all(frames == IDENTITY, axis=1).tolist()
             skeleton._frames = [None if identity else f for identity, f in zip(plain, frames)]
-        skeleton._linear = _maps_or_none(linear, n)
-        skeleton._pre = _maps_or_none(pre_linear, n)
+        skeleton._linear = checks.maps_or_none(linear, n)
+        skeleton._pre = checks.maps_or_none(pre_linear, n)
         return skeleton
-
-    @classmethod
-    def _checked_arrays(cls, names, parents, lengths, rotations, offsets, frame_rotations) -> tuple:
-        """:meth:`from_arrays`' arguments checked, rotations normalized (the maps are checked apart)."""
-        names = [cls._check_name(name) for name in names]
-        n = len(names)
-        if n == 0:
-            raise ValueError("names: a skeleton needs at least one bone")
-        if len(set(names)) != n:
-            seen: set = set()
-            duplicate = next(name for name in names if name in seen or seen.add(name))
-            raise ValueError(f"names: duplicate bone name {duplicate!r}")
-        parents = list(parents)
-        if len(parents) != n:
-            raise ValueError(f"parents: expected {n} parent indices (one per name), got {len(parents)}")
-        for i, p in enumerate(parents):
-            if type(p) is not int and not isinstance(p, np.integer):
-                raise TypeError(f"parents: bone {names[i]!r} has parent {p!r}, expected an integer index")
-            if (i == 0 and p != -1) or (i > 0 and not 0 <= p < i):
-                rule = "-1 (bone 0 is the root)" if i == 0 else f"an index from 0 to {i - 1} (parents come first)"
-                raise ValueError(f"parents: bone {names[i]!r} has parent {p!r}, expected {rule}")
-        lengths = as_float_array(lengths, "lengths", ndim=1)
-        if lengths.shape != (n,):
-            raise ValueError(f"lengths: expected shape ({n},), got {lengths.shape}")
-        if np.any(lengths < 0):
-            raise ValueError(f"lengths: bone {names[int(np.argmax(lengths < 0))]!r} has a negative length")
-        rotations = quat.normalize(_per_bone(rotations, "rotations", n, 4), "rotations")
-        if offsets is not None:
-            offsets = _per_bone(offsets, "offsets", n, 3)
-        if frame_rotations is not None:
-            frame_rotations = quat.normalize(_per_bone(frame_rotations, "frame_rotations", n, 4), "frame_rotations")
-        return names, parents, lengths, rotations, offsets, frame_rotations
-
-    @classmethod
-    def _check_linear_list(cls, maps, name: str, n: int) -> list:
-        if maps is None:
-            return [None] * n
-        maps = list(maps)
-        if len(maps) != n:
-            raise ValueError(f"{name}: expected {n} entries (one per bone), got {len(maps)}")
-        return [cls._check_linear(a, f"{name}[{b}]") for b, a in enumerate(maps)]
 
     def _keep_only(self, order: list, parents: list) -> None:
         """Keep the bones ``order`` (old indices), in that order, with the new ``parents``."""
@@ -891,7 +536,7 @@ class Skeleton:
         q : array_like, shape (4,)
             w-first quaternion; normalized here (zero or NaN raise ``ValueError``).
         """
-        self._rotations[self.index(name)] = self._check_rotation(q, "q")
+        self._rotations[self.index(name)] = checks.check_rotation(q, "q")
 
     def set_rotations(self, rotations) -> None:
         """Set every bone's relative rotation at once (used by animations).
@@ -926,10 +571,12 @@ class Skeleton:
         return other
 
     # -------------------------------------------------------------- kinematics
-    def _tables(self) -> _Tables:
+    def _tables(self) -> Tables:
         """What forward kinematics reads besides the rotations, kept until an edit changes it."""
         if self._kept is None:
-            self._kept = _Tables.of(self)
+            self._kept = Tables.of(
+                self._names, self._parents, self._lengths, self._offsets, self._frames, self._pre, self._linear
+            )
         return self._kept
 
     def forward_kinematics(self, root_position=None) -> Pose:
@@ -961,28 +608,7 @@ class Skeleton:
             if root_position is None
             else as_float_array(root_position, "root_position", last_dim=3, ndim=1)
         )
-        tables = self._tables()
-        n = len(tables.names)
-        if tables.linear is None:  # rigid joints: their quaternions compose, as 4x4 left-multiplication matrices
-            left = np.empty((n + 1, 16))  # L(q) for each bone's rotation, then the sentinel row's identity
-            np.matmul(self._rotations, kernels.LEFT, out=left[:n])
-            left[n] = kernels.LEFT[0]
-            joints = _down_the_tree(left.reshape(n + 1, 4, 4), tables.jumps, np.matmul)[:, :, 0]  # unit to rounding
-            world, joints, stretch = kernels.to_matrix(joints), joints[:n], None
-        else:  # affine joints: their 3x3 matrices compose
-            rotations = np.vstack([self._rotations, _IDENTITY])  # the sentinel row: the root's parent
-            local = tables.pre @ kernels.to_matrix(rotations) @ tables.linear
-            world = _down_the_tree(local, tables.jumps, np.matmul)
-            rotation, stretch, _ = kernels.polar(world[:n])
-            joints = quat.from_matrix(rotation)
-        vectors = np.einsum("nij,nj->ni", world[tables.turned], tables.vectors)  # steps, then bones: world frame
-        vectors[0] = root  # the root's step (zero) from the origin
-        points = np.add.reduceat(vectors[tables.paths], tables.starts)  # each point: its path's vectors summed
-        heads, tails = points[:n], points[n:]
-        orientations = joints
-        if tables.frames is not None:
-            orientations = kernels.normalize(kernels.multiply(joints, tables.frames))
-        return Pose._from_kinematics(tables.names, tables.parents, heads, tails, orientations, joints, stretch)
+        return walk(self._tables(), self._rotations, root)
 
     def ancestors(self, name: str) -> tuple:
         """Indices of the bones from the skeleton's root down to ``name`` (root first, ``name`` last)."""
@@ -1016,7 +642,7 @@ class Skeleton:
         full = self.forward_kinematics(root_position)
         orientations = full.orientations[rows]
         joints = orientations if full.joint_orientations is full.orientations else full.joint_orientations[rows]
-        return Pose._from_kinematics(
+        return kinematics_pose(
             tuple(self._names[i] for i in rows),
             tuple(range(-1, len(rows) - 1)),
             full.heads[rows],

@@ -155,7 +155,7 @@ def _rows(array) -> str:
     "the float32 arrays uploaded to boneRotation[] and bonePosition[]",
     _pack_bone_uniforms_reference,
     forbidden=(pack_lbs, pack_dqs),
-    allowed=("skinlab.core.skeleton.Pose",),
+    allowed=("skinlab.core._pose.Pose",),
 )
 def check_pack_bone_uniforms(
     pack_bone_uniforms: Callable, n_cases: int = 10, seed: int = 22, verbose: bool = True
