@@ -28,6 +28,7 @@ ALLOWED_MODULES = {
     "skinlab.core._pose": "the Pose, forward kinematics' result, re-exported by core.skeleton, built there unchecked",
     "skinlab.core._kinematics": "the one forward-kinematics walk and its tables behind Skeleton.forward_kinematics",
     "skinlab.core._bone_checks": "the checks of a skeleton's per-bone values behind add_bone and from_arrays",
+    "skinlab.core._skeleton_files": "Skeleton's deprecated file methods (one release), its base class there",
     "skinlab.core._scalar": "tuple-of-floats vector and quaternion helpers for the short sequential IK loops",
     "skinlab.core.weights._*": "the weight methods' parts behind core.weights' public bind (one file per method)",
     "skinlab.formats.gltf._*": "the glTF reader and writer's parts behind formats.gltf's load_gltf and save_gltf",

@@ -23,6 +23,7 @@ __all__ = [
     "check_linear",
     "check_rotation",
     "check_linear_list",
+    "parent_index",
     "checked_arrays",
     "maps_or_none",
 ]
@@ -92,6 +93,27 @@ def check_rotation(rotation, name: str = "rotation") -> np.ndarray:
     if not 1e-150 < norm < 1e150:  # scaled first, as quaternion.normalize does
         return quat.normalize(q, name)
     return q / norm
+
+
+def parent_index(name: str, parent, offset, names: list, parents: list, index_of: dict) -> int:
+    """The index of a new bone ``name``'s ``parent`` (-1 for the root) in a skeleton of ``names``.
+
+    ``parents`` are the skeleton's parent indices and ``index_of`` its name -> index map;
+    ``offset`` is the new bone's (the root takes none).
+    """
+    if parent is None and offset is not None:
+        raise ValueError(f"offset: the root {name!r} takes no offset; set root_position instead")
+    if parent is None:
+        if -1 in parents:
+            root = names[parents.index(-1)]
+            raise ValueError(f"parent: the skeleton already has a root bone {root!r}; give {name!r} a parent")
+        return -1
+    if not isinstance(parent, str):
+        raise TypeError(f"parent: expected a bone name, got {type(parent).__name__}")
+    index = index_of.get(parent)
+    if index is None:
+        raise ValueError(f"parent: no bone called {parent!r}; bones are {names}")
+    return index
 
 
 def checked_arrays(names, parents, lengths, rotations, offsets, frame_rotations) -> tuple:

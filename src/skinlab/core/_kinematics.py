@@ -1,10 +1,13 @@
 """The one forward-kinematics walk behind :meth:`skinlab.core.skeleton.Skeleton.forward_kinematics`.
 
 A private module with public names inside. The rules it follows are the skeleton module's
-(offsets, frame rotations, linear maps); here is how they run fast: :class:`Tables` holds what
-the walk reads besides the rotations (built once per edit of the skeleton's bones), and
-:func:`walk` composes every joint's world transform down the tree by doubling
-(:func:`down_the_tree`), then sums each head and tail along its cached path.
+(offsets, frame rotations, linear maps). Each joint's world transform is its parent's times its
+own, composed down the tree for all bones at once by doubling (:func:`down_the_tree`), its 3x3
+part as a quaternion (rigid joints) or as a matrix (where a bone has a linear map); every head
+is then the sum of the steps on its path from the root (each the bone's offset, else its
+parent's bone, turned by the parent's joint), and every tail its head plus its bone turned by
+its own joint. :class:`Tables` holds what :func:`walk` reads besides the rotations (built once
+per edit of the skeleton's bones).
 """
 
 from __future__ import annotations

@@ -14,7 +14,7 @@ import numpy as np
 from skinlab.core import quaternion as quat
 from skinlab.core.validation import as_float_array, frozen_copy
 
-__all__ = ["Pose", "kinematics_pose"]
+__all__ = ["Pose", "kinematics_pose", "chain_pose"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -140,6 +140,19 @@ def kinematics_pose(names, parents, heads, tails, orientations, joint_orientatio
         linear=linear,
     )
     return pose
+
+
+def chain_pose(pose: Pose, rows: list, names: tuple) -> Pose:
+    """The rows ``rows`` of ``pose`` (a path from the root, root first) as a pose of a chain.
+
+    ``names`` are those bones' names; the chain's parents are ``(-1, 0, 1, ...)``. Built with
+    :func:`kinematics_pose`, so ``pose`` must be forward kinematics' own.
+    """
+    orientations = pose.orientations[rows]
+    joints = orientations if pose.joint_orientations is pose.orientations else pose.joint_orientations[rows]
+    linear = None if pose.linear is None else pose.linear[rows]
+    parents = tuple(range(-1, len(rows) - 1))
+    return kinematics_pose(names, parents, pose.heads[rows], pose.tails[rows], orientations, joints, linear)
 
 
 def _pose_bones(names, parents) -> tuple[tuple, tuple]:

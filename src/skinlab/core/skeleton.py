@@ -41,25 +41,19 @@ When any bone has one, forward kinematics composes the world matrices as glTF do
 and the :class:`Pose` carries each joint's stretch ``U`` as :attr:`Pose.linear`. Without linear
 maps ``G`` is rigid and this is the rule above.
 
-All of these are one walk (:meth:`Skeleton.forward_kinematics`): each joint's world transform
-is its parent's times its own, composed down the tree for all bones at once by doubling, its
-3x3 part as a quaternion (rigid joints) or as a matrix (where a bone has a linear map); every
-head is then the sum of the steps on its path from the root (each the bone's offset, else its
-parent's bone, turned by the parent's joint), and every tail its head plus its bone turned by
-its own joint.
+All of these are one walk, :meth:`Skeleton.forward_kinematics` (how it runs: the private
+module ``skinlab.core._kinematics``).
 """
 
 from __future__ import annotations
-
-from pathlib import Path
 
 import numpy as np
 
 from skinlab.core import _bone_checks as checks
 from skinlab.core import quaternion as quat
-from skinlab.core._io import warn_deprecated
 from skinlab.core._kinematics import IDENTITY, Tables, walk
-from skinlab.core._pose import Pose, kinematics_pose
+from skinlab.core._pose import Pose, chain_pose
+from skinlab.core._skeleton_files import DeprecatedSkeletonFiles
 from skinlab.core.validation import as_float_array, check_real
 
 __all__ = [
@@ -107,7 +101,7 @@ def check_rigid_skeleton(skeleton: Skeleton, why: str) -> None:
         )
 
 
-class Skeleton:
+class Skeleton(DeprecatedSkeletonFiles):
     """A tree of named bones with lengths and rotations relative to their parents.
 
     Parameters
@@ -350,7 +344,7 @@ class Skeleton:
         frame = checks.check_frame_rotation(frame_rotation)
         linear = checks.check_linear(linear)
         pre_linear = checks.check_linear(pre_linear, "pre_linear")
-        parent_index = self._parent_index(name, parent, offset)
+        parent_index = checks.parent_index(name, parent, offset, self._names, self._parents, index_of)
         self._append_rotation(rotation)
         index_of[name] = len(self._names)
         self._names.append(name)
@@ -371,22 +365,6 @@ class Skeleton:
             room[:n] = self._rotations
         room[n] = rotation
         self._rotations = room[: n + 1]
-
-    def _parent_index(self, name: str, parent, offset) -> int:
-        """The index of the new bone ``name``'s ``parent`` (-1 for the root), checked."""
-        if parent is None and offset is not None:
-            raise ValueError(f"offset: the root {name!r} takes no offset; set root_position instead")
-        if parent is None:
-            if -1 in self._parents:
-                root = self._names[self._parents.index(-1)]
-                raise ValueError(f"parent: the skeleton already has a root bone {root!r}; give {name!r} a parent")
-            return -1
-        if not isinstance(parent, str):
-            raise TypeError(f"parent: expected a bone name, got {type(parent).__name__}")
-        index = self._index_of().get(parent)
-        if index is None:
-            raise ValueError(f"parent: no bone called {parent!r}; bones are {self._names}")
-        return index
 
     @classmethod
     def from_arrays(
@@ -476,13 +454,10 @@ class Skeleton:
     def _keep_only(self, order: list, parents: list) -> None:
         """Keep the bones ``order`` (old indices), in that order, with the new ``parents``."""
         self._parents = parents
-        self._names = [self._names[i] for i in order]
-        self._lengths = [self._lengths[i] for i in order]
         self._rotations = self._rotations[order].reshape(len(order), 4)
-        self._offsets = [self._offsets[i] for i in order]
-        self._frames = [self._frames[i] for i in order]
-        self._linear = [self._linear[i] for i in order]
-        self._pre = [self._pre[i] for i in order]
+        for field in ("_names", "_lengths", "_offsets", "_frames", "_linear", "_pre"):  # the other per-bone lists
+            values = getattr(self, field)
+            setattr(self, field, [values[i] for i in order])
         self._kept = None
 
     def remove_bone(self, name: str) -> tuple:
@@ -639,49 +614,4 @@ class Skeleton:
             :meth:`forward_kinematics` for those bones.
         """
         rows = list(self.ancestors(name))
-        full = self.forward_kinematics(root_position)
-        orientations = full.orientations[rows]
-        joints = orientations if full.joint_orientations is full.orientations else full.joint_orientations[rows]
-        return kinematics_pose(
-            tuple(self._names[i] for i in rows),
-            tuple(range(-1, len(rows) - 1)),
-            full.heads[rows],
-            full.tails[rows],
-            orientations,
-            joints,
-            None if full.linear is None else full.linear[rows],
-        )
-
-    # -------------------------------------------------------------------- files
-    # Deprecated for one release: skeleton files are a format (skinlab.formats.skinlab_json),
-    # read and written by skinlab.load/skinlab.save. These shims import that module when called,
-    # the one upward import the layers contract allows (its ignored_imports), until they go.
-    def to_dict(self) -> dict:
-        """Deprecated: ``skinlab.formats.skinlab_json.skeleton_to_dict(skeleton)``, the same dict."""
-        from skinlab.formats.skinlab_json import skeleton_to_dict
-
-        warn_deprecated("Skeleton.to_dict()", "skinlab.formats.skinlab_json.skeleton_to_dict(skeleton)")
-        return skeleton_to_dict(self)
-
-    def save(self, path) -> Path:
-        """Deprecated: ``skinlab.save(path, skeleton)`` writes the same file (``docs/file_formats.md``)."""
-        from skinlab.formats.skinlab_json import save_skinlab_json
-
-        warn_deprecated("Skeleton.save(path)", "skinlab.save(path, skeleton)")
-        return save_skinlab_json(path, self)
-
-    @classmethod
-    def from_dict(cls, data: dict, source: str = "skeleton data", text: str | None = None) -> Skeleton:
-        """Deprecated: ``skinlab.formats.skinlab_json.skeleton_from_dict(data, source, text)``."""
-        from skinlab.formats.skinlab_json import skeleton_from_dict
-
-        warn_deprecated("Skeleton.from_dict(data)", "skinlab.formats.skinlab_json.skeleton_from_dict(data)")
-        return skeleton_from_dict(data, source, text)
-
-    @classmethod
-    def load(cls, path) -> Skeleton:
-        """Deprecated: ``skinlab.load(path).skeleton`` reads the same skeleton, errors naming the file and line."""
-        from skinlab.formats.skinlab_json import load_skeleton
-
-        warn_deprecated("Skeleton.load(path)", "skinlab.load(path).skeleton")
-        return load_skeleton(path)
+        return chain_pose(self.forward_kinematics(root_position), rows, tuple(self._names[i] for i in rows))
