@@ -108,20 +108,7 @@ def require_rigid(method: str, bind_pose: Pose, pose: Pose, instead: str = '"pal
 def skin_reference(binding: Binding, pose: Pose, normals: bool = True):
     """Linear blend skinning written plainly, one influence at a time (what the notebooks show).
 
-    Parameters
-    ----------
-    binding : Binding
-    pose : Pose
-        Forward kinematics of the bound skeleton in the wanted pose.
-    normals : bool
-        ``False``: return the positions alone and skip the normals' work.
-
-    Returns
-    -------
-    positions : numpy.ndarray, shape (n, 3)
-        Alone when ``normals`` is ``False``.
-    normals : numpy.ndarray, shape (n, 3)
-        Unit length; only when ``normals`` is ``True``.
+    Arguments and returns as every method's (:attr:`SkinningMethod.skin`, :func:`skin`).
 
     Raises
     ------
@@ -311,22 +298,8 @@ def _morphed(binding: Binding, targets: MorphTargets, weights) -> Binding:
 def skin_lbs(binding: Binding, pose: Pose, normals: bool = True):
     """Linear blend skinning, fast: the bones' rest-to-pose maps blended per vertex.
 
-    Parameters
-    ----------
-    binding : Binding
-        From :func:`skinlab.bind`.
-    pose : Pose
-        Forward kinematics of the bound skeleton; a linear part (:attr:`Pose.linear`) is
-        blended as the affine joint matrices.
-    normals : bool
-        ``False``: return the positions alone and skip the normals' work.
-
-    Returns
-    -------
-    positions : numpy.ndarray, shape (n, 3)
-        Alone when ``normals`` is ``False``.
-    normals : numpy.ndarray, shape (n, 3)
-        Unit length; only when ``normals`` is ``True``.
+    Arguments and returns as every method's (:attr:`SkinningMethod.skin`, :func:`skin`); a pose's linear
+    part (:attr:`Pose.linear`) is blended as the affine joint matrices.
 
     Notes
     -----
@@ -344,12 +317,8 @@ def skin_lbs(binding: Binding, pose: Pose, normals: bool = True):
 def bone_palette(bind_pose: Pose, pose: Pose) -> np.ndarray:
     """The matrix palette: every bone's bind-to-pose 4x4 matrix ``M_i = G_i(pose) G_i(bind)^-1``.
 
-    Parameters
-    ----------
-    bind_pose : Pose
-        The pose the mesh was bound in (:attr:`Binding.bind_pose`).
-    pose : Pose
-        The same bones in the wanted pose.
+    The matrix form of :func:`~skinlab.core.dual_quaternion.bone_dual_quaternions`, with its
+    arguments: ``bind_pose``, the pose the mesh was bound in, and ``pose``, the same bones posed.
 
     Returns
     -------
@@ -365,22 +334,9 @@ def bone_palette(bind_pose: Pose, pose: Pose) -> np.ndarray:
 def skin_palette(binding: Binding, pose: Pose, normals: bool = True):
     """Linear blend skinning with a matrix palette: ``p = (Σ_i w_i M_{b_i}) (p_rest, 1)``.
 
-    Parameters
-    ----------
-    binding : Binding
-    pose : Pose
-        Forward kinematics of the bound skeleton.
-    normals : bool
-        ``False``: return the positions alone and skip the normals' work.
-
-    Returns
-    -------
-    positions : numpy.ndarray, shape (n, 3)
-        Alone when ``normals`` is ``False``.
-    normals : numpy.ndarray, shape (n, 3)
-        ``normalize(A^-T n_rest)`` with ``A = Σ_i w_i R_{b_i}``, ``R`` the palette's 3x3 part
-        (:func:`normal_matrices`: right under scaled joints too); unit length; only when
-        ``normals`` is ``True``.
+    Arguments and returns as every method's (:attr:`SkinningMethod.skin`, :func:`skin`); the normals are
+    ``normalize(A^-T n_rest)`` with ``A = Σ_i w_i R_{b_i}``, ``R`` the palette's 3x3 part
+    (:func:`normal_matrices`: right under scaled joints too).
 
     Notes
     -----
@@ -418,20 +374,7 @@ def skin_dqs_reference(binding: Binding, pose: Pose, normals: bool = True):
     (:func:`~skinlab.core.dual_quaternion.dual_quaternion_apply`); the normal is rotated by the
     blend's real part.
 
-    Parameters
-    ----------
-    binding : Binding
-    pose : Pose
-        Forward kinematics of the bound skeleton in the wanted pose.
-    normals : bool
-        ``False``: return the positions alone and skip the normals' work.
-
-    Returns
-    -------
-    positions : numpy.ndarray, shape (n, 3)
-        Alone when ``normals`` is ``False``.
-    normals : numpy.ndarray, shape (n, 3)
-        Unit length; only when ``normals`` is ``True``.
+    Arguments and returns as every method's (:attr:`SkinningMethod.skin`, :func:`skin`).
 
     Raises
     ------
@@ -451,22 +394,8 @@ def skin_dqs_reference(binding: Binding, pose: Pose, normals: bool = True):
 def skin_dqs(binding: Binding, pose: Pose, normals: bool = True):
     """Deform the bound mesh into ``pose`` with dual quaternion skinning.
 
-    Parameters
-    ----------
-    binding : Binding
-        From :func:`skinlab.bind`; uses its weights, bone indices, ``bind_pose`` and the rest
-        mesh's positions and normals.
-    pose : Pose
-        Forward kinematics of the bound skeleton (same bones, any rotations).
-    normals : bool
-        ``False``: return the positions alone and skip the normals' work.
-
-    Returns
-    -------
-    positions : numpy.ndarray, shape (n, 3)
-        Alone when ``normals`` is ``False``.
-    normals : numpy.ndarray, shape (n, 3)
-        Unit length (rotated by the blended rotation only); only when ``normals`` is ``True``.
+    Arguments and returns as every method's (:attr:`SkinningMethod.skin`, :func:`skin`); the normals are
+    rotated by the blended rotation only.
 
     Notes
     -----
@@ -505,7 +434,8 @@ class SkinningMethod:
         (:data:`skinlab.render.methods.GPU_METHODS`) is its shader twin.
     skin : callable
         ``skin(binding, pose, normals=True) -> (positions (n, 3), normals (n, 3))``, checking its
-        arguments; with ``normals=False`` it returns the positions alone, skipping the normals' work.
+        arguments: ``pose`` is forward kinematics of the bound skeleton, the normals are of unit
+        length; with ``normals=False`` it returns the positions alone, skipping the normals' work.
     reference : callable
         The same numbers written plainly, ``reference(binding, pose, normals=True)`` as :attr:`skin`,
         for rigid poses (what the tests compare :attr:`skin` with).
