@@ -2,11 +2,13 @@
 
 A quaternion ``q = s + x i + y j + z k`` is stored as a float64 array ``(..., 4)`` in the order
 ``(s, x, y, z)``: scalar first, then the vector part. Products are Hamilton products
-(``ij = k``). Every function broadcasts over leading axes. Functions that interpret a quaternion
-as a rotation (:func:`rotate`, :func:`to_matrix`, :func:`to_axis_angle`, :func:`slerp`,
-:func:`nlerp`) normalize their input first, so a slightly drifted quaternion still rotates without
-scaling (any finite size, :func:`normalize`); zero, NaN or infinite quaternions raise
-:class:`ValueError`.
+(``ij = k``). Every function broadcasts over leading axes: a quaternion argument (``q``, ``p``, ``q0``,
+``q1``) is array_like of shape ``(..., 4)`` and a quaternion result a ``numpy.ndarray`` of shape
+``(..., 4)``; a docstring without a Parameters or Returns section takes and gives just that.
+Functions that interpret a quaternion as a rotation (:func:`rotate`, :func:`to_matrix`,
+:func:`to_axis_angle`, :func:`slerp`, :func:`nlerp`) normalize their input first, so a slightly
+drifted quaternion still rotates without scaling (any finite size, :func:`normalize`); zero, NaN
+or infinite quaternions raise :class:`ValueError`.
 
 three.js and pythreejs store ``(x, y, z, w)``: convert with :func:`to_xyzw` / :func:`from_xyzw`
 at that edge only; scipy's ``Rotation`` is scalar last too: :func:`to_scipy` / :func:`from_scipy`.
@@ -124,30 +126,12 @@ def multiply_vector_form(p, q) -> np.ndarray:
 
 
 def conjugate(q) -> np.ndarray:
-    """Conjugate ``q* = (s, -v)``; for a unit quaternion, the inverse rotation.
-
-    Parameters
-    ----------
-    q : array_like, shape (..., 4)
-
-    Returns
-    -------
-    numpy.ndarray, shape (..., 4)
-    """
+    """Conjugate ``q* = (s, -v)``; for a unit quaternion, the inverse rotation."""
     return kernels.conjugate(_as_quaternion(q))
 
 
 def norm(q) -> np.ndarray:
-    """Euclidean norm ``|q| = sqrt(s² + x² + y² + z²)``.
-
-    Parameters
-    ----------
-    q : array_like, shape (..., 4)
-
-    Returns
-    -------
-    numpy.ndarray, shape (...)
-    """
+    """Euclidean norm ``|q| = sqrt(s² + x² + y² + z²)``, a ``numpy.ndarray`` of shape ``(...)``."""
     return np.linalg.norm(_as_quaternion(q), axis=-1)
 
 
@@ -394,30 +378,12 @@ def slerp(q0, q1, t) -> np.ndarray:
 
 
 def to_xyzw(q) -> np.ndarray:
-    """Reorder w-first ``(s, x, y, z)`` to three.js's ``(x, y, z, w)``.
-
-    Parameters
-    ----------
-    q : array_like, shape (..., 4)
-
-    Returns
-    -------
-    numpy.ndarray, shape (..., 4)
-    """
+    """Reorder w-first ``(s, x, y, z)`` to three.js's ``(x, y, z, w)``."""
     return np.roll(_as_quaternion(q), -1, axis=-1)
 
 
 def from_xyzw(q) -> np.ndarray:
-    """Reorder three.js's ``(x, y, z, w)`` to skinlab's w-first ``(s, x, y, z)``.
-
-    Parameters
-    ----------
-    q : array_like, shape (..., 4)
-
-    Returns
-    -------
-    numpy.ndarray, shape (..., 4)
-    """
+    """Reorder three.js's ``(x, y, z, w)`` to skinlab's w-first ``(s, x, y, z)``."""
     return np.roll(_as_quaternion(q), 1, axis=-1)
 
 
