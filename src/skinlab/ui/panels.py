@@ -396,11 +396,16 @@ class ComparisonPanel(ImagePanel):
 class _FigureImagePanel(Panel):
     """A panel showing a matplotlib figure as a PNG image and exporting the figure on show.
 
-    Subclasses call :meth:`_init_figure` in ``__init__``, draw with :meth:`_show` on the
-    worker and export with :meth:`_export_shown`.
+    ``function`` draws the figure (the subclass decides its arguments; ``what`` names it in the
+    ``TypeError`` of one that is not callable); subclasses draw with :meth:`_show` on the worker.
     """
 
-    def _init_figure(self, dpi: int) -> None:
+    def __init__(self, function, what: str, *, formats, dpi: int, export_dir, name: str, idle_delay: float):
+        if not callable(function):
+            raise TypeError(f"{what}: expected a callable, got {type(function).__name__}")
+        super().__init__(name=name, export_dir=export_dir, idle_delay=idle_delay)
+        self._function = function
+        self.formats = tuple(formats)
         self.dpi = int(dpi)
         self.figure = None
         self._figure_lock = threading.Lock()
@@ -414,14 +419,26 @@ class _FigureImagePanel(Panel):
             self.figure = figure
         self.image.value = buffer.getvalue()
 
-    def _export_shown(self, path_stem, formats: tuple) -> list:
+    def export(self, path_stem=None) -> list:
+        """Save the figure on show in every format of :attr:`formats`.
+
+        Parameters
+        ----------
+        path_stem : str or os.PathLike, optional
+            Path without suffix; default the next free ``<export_dir>/<name>-NNN``.
+
+        Returns
+        -------
+        list of pathlib.Path
+            Absolute paths written (also shown in the status line).
+        """
         with self._figure_lock:
             figure = self.figure
         if figure is None:
             raise RuntimeError("nothing has been drawn yet")
         if path_stem is None:
-            path_stem = next_free_path(self.export_dir, self.name, f".{formats[0]}").with_suffix("")
-        paths = [Path(p).resolve() for p in export_figure(figure, path_stem, formats, dpi=self.dpi)]
+            path_stem = next_free_path(self.export_dir, self.name, f".{self.formats[0]}").with_suffix("")
+        paths = [Path(p).resolve() for p in export_figure(figure, path_stem, self.formats, dpi=self.dpi)]
         self._announce(paths)
         return paths
 
@@ -460,13 +477,9 @@ class FigurePanel(_FigureImagePanel):
         name: str = "figure",
         idle_delay: float = 0.25,
     ):
-        if not callable(function):
-            raise TypeError(f"function: expected a callable, got {type(function).__name__}")
-        super().__init__(name=name, export_dir=export_dir, idle_delay=idle_delay)
-        self._function = function
+        kept = dict(formats=formats, dpi=dpi, export_dir=export_dir, name=name, idle_delay=idle_delay)
+        super().__init__(function, "function", **kept)
         self.arguments = dict(arguments)
-        self.formats = tuple(formats)
-        self._init_figure(dpi)
         self.export_button.tooltip = f"save the figure as {', '.join(self.formats).upper()}"
         self.widget = w.VBox(
             [w.HBox(list(self.arguments.values())), self.image, w.HBox([self.export_button, self.status])]
@@ -480,21 +493,6 @@ class FigurePanel(_FigureImagePanel):
 
     def _draw(self, state: dict) -> None:
         self._show(self._function(**state))
-
-    def export(self, path_stem=None) -> list:
-        """Save the figure on show in every format of :attr:`formats`.
-
-        Parameters
-        ----------
-        path_stem : str or os.PathLike, optional
-            Path without suffix; default the next free ``<export_dir>/<name>-NNN``.
-
-        Returns
-        -------
-        list of pathlib.Path
-            Absolute paths written (also shown in the status line).
-        """
-        return self._export_shown(path_stem, self.formats)
 
 
 class EulerQuaternionPanel(_FigureImagePanel):
@@ -543,11 +541,9 @@ class EulerQuaternionPanel(_FigureImagePanel):
         name: str = "euler_quaternion",
         idle_delay: float = 0.25,
     ):
-        if not callable(draw):
-            raise TypeError(f"draw: expected a callable, got {type(draw).__name__}")
-        super().__init__(name=name, export_dir=export_dir, idle_delay=idle_delay)
-        self._function = draw
-        self._init_figure(dpi)
+        super().__init__(
+            draw, "draw", formats=("png",), dpi=dpi, export_dir=export_dir, name=name, idle_delay=idle_delay
+        )
         self._syncing = False
         turn = dict(min=-180.0, max=180.0, step=1.0)
         self.euler_sliders = {
@@ -631,21 +627,6 @@ class EulerQuaternionPanel(_FigureImagePanel):
 
     def _draw(self, state: dict) -> None:
         self._show(self._function(state["rotation"], state["euler"]))
-
-    def export(self, path_stem=None) -> list:
-        """Save the figure on show as PNG.
-
-        Parameters
-        ----------
-        path_stem : str or os.PathLike, optional
-            Path without suffix; default the next free ``<export_dir>/<name>-NNN``.
-
-        Returns
-        -------
-        list of pathlib.Path
-            Absolute paths written (also shown in the status line).
-        """
-        return self._export_shown(path_stem, ("png",))
 
 
 class EchoPanel:
