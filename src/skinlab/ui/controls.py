@@ -264,40 +264,12 @@ class CameraControls(Observable):
 
     def __init__(self, azimuth: float = 20.0, elevation: float = 10.0, zoom: float = 1.0):
         super().__init__()
-        style = {"description_width": "70px"}
-        layout = w.Layout(width="330px")
-        self.azimuth = w.FloatSlider(
-            value=azimuth,
-            min=-180,
-            max=180,
-            step=1,
-            description="azimuth",
-            continuous_update=True,
-            readout_format=".0f",
-            style=style,
-            layout=layout,
-        )
-        self.elevation = w.FloatSlider(
-            value=elevation,
-            min=-89,
-            max=89,
-            step=1,
-            description="elevation",
-            continuous_update=True,
-            readout_format=".0f",
-            style=style,
-            layout=layout,
-        )
+        common = dict(continuous_update=True, style={"description_width": "70px"}, layout=w.Layout(width="330px"))
+        degrees = dict(common, step=1, readout_format=".0f")
+        self.azimuth = w.FloatSlider(value=azimuth, min=-180, max=180, description="azimuth", **degrees)
+        self.elevation = w.FloatSlider(value=elevation, min=-89, max=89, description="elevation", **degrees)
         self.zoom = w.FloatSlider(
-            value=zoom,
-            min=0.5,
-            max=4.0,
-            step=0.05,
-            description="zoom",
-            continuous_update=True,
-            readout_format=".2f",
-            style=style,
-            layout=layout,
+            value=zoom, min=0.5, max=4.0, step=0.05, readout_format=".2f", description="zoom", **common
         )
         for slider in (self.azimuth, self.elevation, self.zoom):
             slider.observe(self._notify, names="value")
