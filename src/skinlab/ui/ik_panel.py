@@ -24,8 +24,7 @@ from skinlab.core import ik
 from skinlab.core.binding import Binding
 from skinlab.core.skeleton import Pose, Skeleton, check_rigid_skeleton
 from skinlab.core.validation import check_choice, check_instance
-from skinlab.ui._base import ImagePanel, PoseSource, focused_camera
-from skinlab.ui.controls import CameraControls
+from skinlab.ui._base import PoseSource
 from skinlab.ui.panels import PosePanel
 
 __all__ = ["IKControls", "IKPanel", "HUMANOID_EFFECTORS"]
@@ -323,13 +322,20 @@ class IKPanel(PosePanel):
         controls = IKControls(
             skeleton, effectors, limits=limits, method=method, use_limits=use_limits, effector=effector
         )
-        if controls.skeleton.names != binding.names:
-            raise ValueError("skeleton: its bones differ from the binding's; bind this skeleton")
         self._binding = binding
-        self.controls = controls
-        self.camera_controls = CameraControls() if camera is None else camera
-        ImagePanel.__init__(self, 1, renderer, width, height, name=name, export_dir=export_dir, idle_delay=idle_delay)
-        self._base_camera = focused_camera(self.renderer.camera_for(binding), binding, focus)
+        self._setup(
+            binding,
+            controls,
+            camera,
+            focus,
+            renderer,
+            width,
+            height,
+            export_dir,
+            name,
+            idle_delay,
+            whose="skeleton: its bones",
+        )
         self._display = {"color": color, "wireframe": wireframe, "show_bones": show_bones}
         self._show_axes = bool(show_axes)
         self._background = background

@@ -112,24 +112,32 @@ class PosePanel(ImagePanel):
     ):
         check_instance(binding, "binding", Binding)
         self._binding = binding
-        self._setup(
-            binding, skeleton, bones, controls, camera, focus, renderer, width, height, export_dir, name, idle_delay
-        )
+        controls = self._pose_controls(skeleton, bones, controls)
+        self._setup(binding, controls, camera, focus, renderer, width, height, export_dir, name, idle_delay)
         self._display = {"color": color, "wireframe": wireframe, "show_bones": show_bones}
         self._show_axes = bool(show_axes)
         self._background = background
         self._finish([])
 
-    def _setup(
-        self, binding, skeleton, bones, controls, camera, focus, renderer, width, height, export_dir, name, idle_delay
-    ) -> None:
+    @staticmethod
+    def _pose_controls(skeleton, bones, controls) -> PoseControls:
+        """``controls`` checked, or new pose controls of ``skeleton``'s ``bones`` where it is ``None``."""
         if controls is None:
             if skeleton is None:
                 raise ValueError("skeleton: pass the bound skeleton (or shared pose controls)")
             controls = PoseControls(skeleton, bones)
-        check_instance(controls, "controls", PoseControls)
+        return check_instance(controls, "controls", PoseControls)
+
+    def _setup(
+        self, binding, controls, camera, focus, renderer, width, height, export_dir, name, idle_delay, *, whose=None
+    ) -> None:
+        """Follow the pose source ``controls`` (of ``binding``'s bones) and set up the image panel.
+
+        ``whose`` names the skeleton in the error for other bones (default: the controls').
+        """
         if controls.skeleton.names != binding.names:
-            raise ValueError("controls: their skeleton's bones differ from the binding's; bind this skeleton")
+            whose = whose or "controls: their skeleton's bones"
+            raise ValueError(f"{whose} differ from the binding's; bind this skeleton")
         self.controls = controls
         self.camera_controls = CameraControls() if camera is None else camera
         super().__init__(1, renderer, width, height, name=name, export_dir=export_dir, idle_delay=idle_delay)
@@ -253,9 +261,8 @@ class BindingPanel(PosePanel):
             show_bones=show_bones,
         )
         first = self.cache.get(bones_per_vertex, exponent, method)
-        self._setup(
-            first, skeleton, bones, controls, camera, focus, renderer, width, height, export_dir, name, idle_delay
-        )
+        controls = self._pose_controls(skeleton, bones, controls)
+        self._setup(first, controls, camera, focus, renderer, width, height, export_dir, name, idle_delay)
         self._show_axes = bool(show_axes)
         self._background = background
         self._finish([self.binding_controls.widget])
