@@ -199,6 +199,11 @@ def error_html(text: str) -> str:
     return f"<span style='color:#b00020'>{html.escape(text)}</span>"
 
 
+def saved_html(paths) -> str:
+    """The status line of files written: ``saved`` and each path escaped, as code (an HTML snippet)."""
+    return "saved " + ", ".join(f"<code>{html.escape(str(p))}</code>" for p in paths)
+
+
 class Panel:
     """Worker thread, status line and export button shared by every panel.
 
@@ -284,8 +289,7 @@ class Panel:
             self.status.value = error_html(f"export failed: {type(exc).__name__}: {exc}")
 
     def _announce(self, paths) -> None:
-        listing = ", ".join(f"<code>{html.escape(str(p))}</code>" for p in paths)
-        self.status.value = f"saved {listing}"
+        self.status.value = saved_html(paths)
 
     def close(self) -> None:
         """Stop the worker thread and close the panel's top-level widget."""

@@ -27,7 +27,7 @@ from skinlab.core.validation import check_choice, check_fps, check_instance, che
 from skinlab.formats.skinlab_json import save_skinlab_json
 from skinlab.render.images import encode_image, save_figure_image
 from skinlab.render.pool import shared_renderer
-from skinlab.ui._base import JPEG_QUALITY, export_path
+from skinlab.ui._base import JPEG_QUALITY, error_html, export_path, saved_html
 from skinlab.ui._worker import LatestValueWorker
 from skinlab.ui.controls import CameraControls, PoseControls
 
@@ -215,7 +215,7 @@ class TimelinePanel:
         try:
             action()
         except Exception as exc:  # shown in the panel instead of lost in the log
-            self.status.value = f"<span style='color:#b00020'>{html.escape(f'{type(exc).__name__}: {exc}')}</span>"
+            self.status.value = error_html(f"{type(exc).__name__}: {exc}")
 
     def _keys_html(self) -> str:
         times = self.animation.times
@@ -329,10 +329,7 @@ class TimelinePanel:
         -------
         pathlib.Path
         """
-        path = export_path(path, self.export_dir, self.name, ".json")
-        save_skinlab_json(path, self.animation)
-        self.status.value = f"saved <code>{html.escape(str(path))}</code>"
-        return path
+        return self._write(path, ".json", lambda path: save_skinlab_json(path, self.animation))
 
     def export(self, path=None) -> Path:
         """Save the image on show (PNG by default, or ``.jpg``, ``.pdf``, ``.svg``).
@@ -346,9 +343,13 @@ class TimelinePanel:
         -------
         pathlib.Path
         """
-        path = export_path(path, self.export_dir, self.name, ".png")
-        save_figure_image(self.frame(), path, dpi=100)
-        self.status.value = f"saved <code>{html.escape(str(path))}</code>"
+        return self._write(path, ".png", lambda path: save_figure_image(self.frame(), path, dpi=100))
+
+    def _write(self, path, suffix: str, write) -> Path:
+        """``write(path)`` at ``path`` (default the next free ``<export_dir>/<name>-NNN<suffix>``), announced."""
+        path = export_path(path, self.export_dir, self.name, suffix)
+        write(path)
+        self.status.value = saved_html([path])
         return path
 
     # ---------------------------------------------------------------- drawing
@@ -442,7 +443,7 @@ class TimelinePanel:
             self._send(frame, "png")
 
     def _report_error(self, exc: BaseException, text: str) -> None:
-        self.status.value = f"<span style='color:#b00020'>{html.escape(f'{type(exc).__name__}: {exc}')}</span>"
+        self.status.value = error_html(f"{type(exc).__name__}: {exc}")
 
     def frame(self) -> np.ndarray:
         """The image on show, shape (height, width, 4), uint8."""
