@@ -193,18 +193,7 @@ class LatestValueWorker:
             return self._cond.wait_for(lambda: self._closed or self._nothing_left(), timeout)
 
     def wait_drawn(self, timeout: float = 30.0) -> bool:
-        """Block until the latest request has run (without waiting for ``on_idle``).
-
-        Parameters
-        ----------
-        timeout : float
-            Seconds.
-
-        Returns
-        -------
-        bool
-            False on timeout.
-        """
+        """Block until the latest request has run: :meth:`wait` (its ``timeout``, its result) without ``on_idle``."""
         with self._cond:
             return self._cond.wait_for(
                 lambda: self._closed or (self._pending is _NOTHING and self._busy != "run"), timeout
