@@ -5,9 +5,9 @@ import copy
 import json
 import re
 import struct
-import warnings
 from pathlib import Path
 
+import gltf_fuzz as fuzz
 import gltf_reference as reference
 import numpy as np
 import pytest
@@ -372,26 +372,8 @@ def test_wrong_argument_types():
 
 
 # ------------------------------------------------------------------------------------ fuzz
-_VALUES = st.one_of(
-    st.integers(-3, 300),
-    st.sampled_from([None, "", "x", 1e308, -1.5, True, [], {}, [0, 0, 0], "data:;base64,AAAA", "LINEAR", "STEP"]),
-)
-
-
-def _paths(value, prefix=()):
-    if isinstance(value, dict):
-        for key, item in value.items():
-            if key != "uri":
-                yield prefix + (key,)
-            yield from _paths(item, prefix + (key,))
-    elif isinstance(value, list):
-        for k, item in enumerate(value):
-            yield prefix + (k,)
-            yield from _paths(item, prefix + (k,))
-
-
 FUZZED = {name: _document(name) for name in ("SimpleSkin.gltf", "RiggedSimple.gltf", "Fox.gltf")}
-FUZZED_PATHS = {name: list(_paths(doc)) for name, doc in FUZZED.items()}
+FUZZED_PATHS = {name: list(fuzz.paths(doc)) for name, doc in FUZZED.items()}
 
 
 @pytest.mark.parametrize("name", FUZZED)  # 150 each here; tests/formats/test_fuzz_hostile.py mutates further
@@ -399,19 +381,8 @@ FUZZED_PATHS = {name: list(_paths(doc)) for name, doc in FUZZED.items()}
 @given(data=st.data())
 def test_mutated_files_raise_value_error_or_load(tmp_path, name, data):
     doc = copy.deepcopy(FUZZED[name])
-    for _ in range(data.draw(st.integers(1, 3))):
-        path = data.draw(st.sampled_from(FUZZED_PATHS[name]))
-        target = doc
-        try:
-            for key in path[:-1]:
-                target = target[key]
-            if data.draw(st.booleans()) and isinstance(target, dict):
-                target.pop(path[-1], None)
-            else:
-                target[path[-1]] = copy.deepcopy(data.draw(_VALUES))  # sampled_from hands out one [] and one {}
-        except (KeyError, IndexError, TypeError):
-            continue
-    _load_or_value_error(_write(tmp_path, doc, "fuzz.gltf"))
+    fuzz.mutate(doc, data, FUZZED_PATHS[name])
+    fuzz.load_or_value_error(_write(tmp_path, doc, "fuzz.gltf"))
 
 
 @settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
@@ -426,35 +397,7 @@ def test_mutated_glb_bytes_raise_value_error_or_load(tmp_path, flips):
         raw[position % len(raw)] = value
     path = tmp_path / "fuzz.glb"
     path.write_bytes(bytes(raw))
-    _load_or_value_error(path)
-
-
-def _load_or_value_error(path):
-    """A mutated file raises a ValueError naming it, or loads into a rig that skins and animates
-    to finite numbers (its bone-local copies, derived on first use, finite too)."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        try:
-            rig = load_gltf(path)
-        except ValueError as exc:
-            assert path.name in str(exc)
-            return
-    if rig.skeleton is None:  # a file without skins: a static mesh
-        assert np.isfinite(rig.mesh.positions).all() and np.isfinite(rig.mesh.normals).all()
-        return
-    posed = rig.skeleton.copy()
-    for animation in rig.animations.values():
-        animation.apply(posed, 0.5 * animation.duration, loop=False)
-    morph = rig.morph_targets
-    weights = [None] if morph is None else [morph.weights(name, 0.5) for name in morph.animations] + [None]
-    for pose in (rig.skeleton.forward_kinematics(), posed.forward_kinematics()):
-        for method in ("lbs", "palette"):
-            for w in weights:
-                positions, normals = skinlab.skin(
-                    rig.binding, pose, method=method, morph_targets=morph, morph_weights=w
-                )
-                assert np.isfinite(positions).all() and np.isfinite(normals).all()
-    assert np.isfinite(rig.binding.local_positions).all() and np.isfinite(rig.binding.local_normals).all()
+    fuzz.load_or_value_error(path)
 
 
 def test_every_shipped_sample_loads_and_the_package_data_stays_small():
@@ -706,7 +649,7 @@ def test_an_uneven_scale_float64_cannot_skin_through_is_refused(tmp_path, scale,
     with pytest.raises(ValueError, match=re.escape(f"skins[0].joints: {message}")):
         load_gltf(_write(tmp_path, doc))
     doc["nodes"][1]["scale"] = [1.0, 1e7, 1.0]  # within both limits: loads and skins to finite numbers
-    _load_or_value_error(_write(tmp_path, doc, "within.gltf"))
+    fuzz.load_or_value_error(_write(tmp_path, doc, "within.gltf"))
     assert load_gltf(tmp_path / "within.gltf").skeleton.has_linear
 
 
@@ -768,4 +711,4 @@ def test_files_with_random_static_scale_raise_value_error_or_load(tmp_path, data
             if data.draw(st.booleans()):  # an affine matrix: its last row (column-major 3, 7, 11, 15) is 0 0 0 1
                 entries[3], entries[7], entries[11], entries[15] = 0.0, 0.0, 0.0, 1.0
             node["matrix"] = entries
-    _load_or_value_error(_write(tmp_path, doc, "scaled.gltf"))
+    fuzz.load_or_value_error(_write(tmp_path, doc, "scaled.gltf"))

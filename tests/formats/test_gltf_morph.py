@@ -6,16 +6,15 @@ component, clamped), the vertex ``v = Σ_k w_k jointMatrix_k (p + Σ_t W_t dp_t)
 skin: section 3.7.2.2) and the normal ``normalize(Σ_k w_k jointMatrix_k[:3, :3] (n + Σ_t W_t dn_t))``.
 """
 
-import copy
 import json
 
 import gltf_build as build
+import gltf_fuzz as fuzz
 import gltf_reference as reference
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from test_gltf import _VALUES, _load_or_value_error, _paths
 from test_gltf_export import validate
 
 import skinlab
@@ -203,22 +202,11 @@ def test_mutated_morph_files_raise_value_error_or_load(tmp_path, data):
         {"samplers": [sampler], "channels": [{"sampler": 0, "target": {"node": 2, "path": "weights"}}]}
     ]
     doc = json.loads(g.write(tmp_path / "morph.gltf").read_text())
-    paths = [p for p in _paths(doc) if p[:1] != ("buffers",)]
-    for _ in range(data.draw(st.integers(1, 3))):
-        path = data.draw(st.sampled_from(paths))
-        target = doc
-        try:
-            for key in path[:-1]:
-                target = target[key]
-            if data.draw(st.booleans()) and isinstance(target, dict):
-                target.pop(path[-1], None)
-            else:
-                target[path[-1]] = copy.deepcopy(data.draw(_VALUES))
-        except (KeyError, IndexError, TypeError):
-            continue
+    places = [p for p in fuzz.paths(doc) if p[:1] != ("buffers",)]
+    fuzz.mutate(doc, data, places)
     path = tmp_path / "fuzz.gltf"
     path.write_text(json.dumps(doc))
-    _load_or_value_error(path)
+    fuzz.load_or_value_error(path)
 
 
 def test_a_sparse_target_is_zero_but_at_its_indices(tmp_path):

@@ -5,17 +5,16 @@ The expected positions are the specification's, computed here with the independe
 node's own transform ignored), a static vertex ``global(node) v``.
 """
 
-import copy
 import json
 import re
 
 import gltf_build as build
+import gltf_fuzz as fuzz
 import gltf_reference as reference
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-from test_gltf import _VALUES, _load_or_value_error, _paths
 
 import skinlab
 from skinlab.formats.gltf import load_gltf
@@ -200,19 +199,8 @@ def test_mutated_static_files_raise_value_error_or_load(tmp_path, data):
     g.node(name="b", mesh=0, matrix=[-1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 2, 1])
     g.doc["scenes"][0]["nodes"] = [0]
     doc = json.loads(g.write(tmp_path / "static.gltf").read_text())
-    paths = [p for p in _paths(doc) if p[:1] in (("nodes",), ("meshes",))]
-    for _ in range(data.draw(st.integers(1, 2))):
-        path = data.draw(st.sampled_from(paths))
-        target = doc
-        try:
-            for key in path[:-1]:
-                target = target[key]
-            if data.draw(st.booleans()) and isinstance(target, dict):
-                target.pop(path[-1], None)
-            else:
-                target[path[-1]] = copy.deepcopy(data.draw(st.one_of(_VALUES, st.floats(-1e300, 1e300))))
-        except (KeyError, IndexError, TypeError):
-            continue
+    places = [p for p in fuzz.paths(doc) if p[:1] in (("nodes",), ("meshes",))]
+    fuzz.mutate(doc, data, places, st.one_of(fuzz.VALUES, st.floats(-1e300, 1e300)), most=2)
     path = tmp_path / "fuzz.gltf"
     path.write_text(json.dumps(doc))
-    _load_or_value_error(path)
+    fuzz.load_or_value_error(path)
