@@ -21,7 +21,7 @@ import math
 import numbers
 import re
 
-from skinlab.core.animation import ANIMATION_FORMAT, ANIMATION_VERSION, ANIMATION_VERSIONS, SkeletonAnimation
+from skinlab.core.animation import ANIMATION_FORMAT, ANIMATION_VERSIONS, SkeletonAnimation
 from skinlab.core.tracks import TIME_TOLERANCE, Track
 from skinlab.core.validation import check_real
 from skinlab.formats.skinlab_json.source import JsonSource
@@ -155,10 +155,7 @@ def animation_from_dict(data, source: str = "animation data", text: str | None =
         unknown or missing bones, bad quaternions or tracks.
     """
     doc = JsonSource(source, text)
-    doc.check_header(data, ANIMATION_FORMAT, ANIMATION_VERSIONS, "animation")
-    for version in range(data["version"], ANIMATION_VERSION):
-        data = _UPGRADES[version](data, doc)
-    return _animation_v3(data, doc)
+    return _animation_v3(doc.upgraded(data, ANIMATION_FORMAT, ANIMATION_VERSIONS, "animation", _UPGRADES), doc)
 
 
 def _require(data: dict, body: str, doc: JsonSource) -> None:

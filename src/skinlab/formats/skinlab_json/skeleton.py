@@ -83,10 +83,7 @@ def skeleton_from_dict(data, source: str = "skeleton data", text: str | None = N
         Another format, an unknown version, bad bones, cycles or several roots.
     """
     doc = JsonSource(source, text)
-    doc.check_header(data, SKELETON_FORMAT, SKELETON_VERSIONS, "skeleton")
-    for version in range(data["version"], SKELETON_VERSION):
-        data = _UPGRADES[version](data, doc)
-    return _skeleton_v3(data, doc)
+    return _skeleton_v3(doc.upgraded(data, SKELETON_FORMAT, SKELETON_VERSIONS, "skeleton", _UPGRADES), doc)
 
 
 def _refuse_newer(data: dict, fields: set, version: int, doc: JsonSource) -> dict:

@@ -202,3 +202,14 @@ class JsonSource:
             readable = f"version {versions[0]}" if len(versions) == 1 else f"versions {versions[0]} to {versions[-1]}"
             self.fail(f"unknown {kind} format version {found!r}; this skinlab reads {readable}")
         return data
+
+    def upgraded(self, data, format_name: str, versions: tuple, kind: str, upgrades: dict) -> dict:
+        """``data`` checked (:meth:`check_header`) and upgraded step by step to the newest of ``versions``.
+
+        ``upgrades[v](data, self)`` turns a version ``v`` document into a version ``v + 1`` one, so
+        only the newest version needs a reader.
+        """
+        self.check_header(data, format_name, versions, kind)
+        for version in range(data["version"], max(versions)):
+            data = upgrades[version](data, self)
+        return data
