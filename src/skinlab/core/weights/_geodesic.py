@@ -35,11 +35,8 @@ def body_distances(positions, triangles, heads, tails, distances, progress=None)
 
     Parameters
     ----------
-    positions : numpy.ndarray, shape (n, 3)
-    triangles : numpy.ndarray of int, shape (m, 3)
-    heads, tails : numpy.ndarray, shape (b, 3)
-    distances : numpy.ndarray, shape (n, b)
-        Straight-line vertex-to-bone distances.
+    positions, triangles, heads, tails, distances : numpy.ndarray
+        The :class:`~skinlab.core.weights.BindInput` fields of these names (and shapes).
     progress : tqdm-like, optional
         Called as ``progress.update(steps)``; :func:`body_distance_steps` steps in all.
 

@@ -40,13 +40,8 @@ def heat_weights(positions, triangles, heads, tails, distances, progress=None) -
 
     Parameters
     ----------
-    positions : numpy.ndarray, shape (n, 3)
-    triangles : numpy.ndarray of int, shape (m, 3)
-        Non-degenerate triangles.
-    heads, tails : numpy.ndarray, shape (b, 3)
-        The bones in the bind pose.
-    distances : numpy.ndarray, shape (n, b)
-        Straight-line vertex-to-bone distances (:func:`skinlab.point_segment_distance`).
+    positions, triangles, heads, tails, distances : numpy.ndarray
+        The :class:`~skinlab.core.weights.BindInput` fields of these names (and shapes).
     progress : tqdm-like, optional
         Called as ``progress.update(steps)`` while working; :func:`heat_steps` steps in all.
 

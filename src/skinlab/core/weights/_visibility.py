@@ -48,10 +48,8 @@ def bone_visibility(positions, triangles, heads, tails, progress=None) -> np.nda
 
     Parameters
     ----------
-    positions : numpy.ndarray, shape (n, 3)
-    triangles : numpy.ndarray of int, shape (m, 3)
-    heads, tails : numpy.ndarray, shape (b, 3)
-        The bones' segments in the bind pose.
+    positions, triangles, heads, tails : numpy.ndarray
+        The :class:`~skinlab.core.weights.BindInput` fields of these names (and shapes).
     progress : tqdm-like, optional
         ``progress.update(1)`` is called after each bone.
 
@@ -84,11 +82,8 @@ def nearest_visible_distance(positions, triangles, heads, tails, distances, scen
 
     Parameters
     ----------
-    positions : numpy.ndarray, shape (n, 3)
-    triangles : numpy.ndarray of int, shape (m, 3)
-    heads, tails : numpy.ndarray, shape (b, 3)
-    distances : numpy.ndarray, shape (n, b)
-        Straight-line vertex-to-bone distances.
+    positions, triangles, heads, tails, distances : numpy.ndarray
+        The :class:`~skinlab.core.weights.BindInput` fields of these names (and shapes).
     scene : optional
         The mesh's Embree scene (:func:`ray_scene`), when the caller has one already.
 
