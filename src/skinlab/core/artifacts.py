@@ -503,23 +503,16 @@ def bend_sweep(
 
     Parameters
     ----------
-    mesh : Mesh or Binding
-        A rest-pose mesh (bound here) or an existing binding to ``skeleton``; see
-        :func:`twist_sweep`.
-    skeleton : Skeleton
-        Its current rotations are the rest of the sweep; it is not modified.
+    mesh, skeleton, method, bones_per_vertex, exponent
+        As in :func:`twist_sweep`: a rest-pose mesh (bound here) or a binding to ``skeleton``, whose
+        current rotations are the rest of the sweep, the deformer, the binding parameters.
     bone : str
         A bone with a parent.
     angles : array_like, shape (m,)
         Bend angles in radians, ``|angle| < pi``.
-    method : str or callable
-        As in :func:`twist_sweep`.
     axis : array_like, shape (3,)
         Hinge axis in the bone's frame; its component along the bone ``(0, 1, 0)`` is
         removed. Default ``(0, 0, 1)``: for the tube, a bend in the XY plane.
-    bones_per_vertex : int
-    exponent : float
-        Binding parameters, see :func:`skinlab.bind`.
 
     Returns
     -------
