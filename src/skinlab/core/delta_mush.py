@@ -204,20 +204,7 @@ def skin_delta_mush(binding: Binding, pose: Pose, normals: bool = True):
     """Delta mush with the default parameters (:data:`DEFAULT_ITERATIONS`, :data:`DEFAULT_STEP`, over ``"lbs"``).
 
     The :class:`DeltaMush` of ``binding`` is built on the first call and kept while the binding lives.
-
-    Parameters
-    ----------
-    binding : Binding
-    pose : Pose
-        Forward kinematics of the bound skeleton.
-    normals : bool
-        ``False``: the positions alone.
-
-    Returns
-    -------
-    positions : numpy.ndarray, shape (n, 3)
-    normals : numpy.ndarray, shape (n, 3)
-        Only when ``normals`` is ``True``.
+    Arguments and returns as every skinning method's (:attr:`skinlab.core.skinning.SkinningMethod.skin`).
     """
     check_instance(binding, "binding", Binding)
     prepared = _PREPARED.get(binding)
