@@ -185,18 +185,12 @@ def load_source(
 
 
 def load_shader(name: str, defines: dict | None = None, folder=None, includes: dict | None = None) -> str:
-    """GLSL source of one shader file, ready to compile (see :func:`load_source`).
+    """GLSL source of one shader file, ready to compile: :func:`load_source`'s text.
 
     Parameters
     ----------
-    name : str
-        File name in ``folder``, e.g. ``"skin.vert"``.
-    defines : dict, optional
-        Extra preprocessor definitions ``{name: value}``.
-    folder : str or os.PathLike, optional
-        Default :func:`shader_dir`.
-    includes : dict, optional
-        Included files replaced by others (:func:`load_source`), e.g. a skinning method's
+    name, defines, folder, includes
+        As for :func:`load_source`; ``includes`` is e.g. a skinning method's
         :attr:`skinlab.render.methods.GpuMethod.includes`.
 
     Returns

@@ -162,10 +162,8 @@ def pack_palette(pose: Pose, bind_pose: Pose, max_bones: int | None = None) -> t
 
     Raises
     ------
-    TypeError
-        ``pose`` or ``bind_pose`` is not a :class:`~skinlab.Pose`.
-    ValueError
-        The poses' bones differ, or there are more than ``max_bones``.
+    TypeError, ValueError
+        As :func:`pack_dqs`.
     """
     rows = pose.n_bones if isinstance(pose, Pose) and max_bones is None else max_bones
     rows = _check(pose, "pose", rows, ("bonePalette",))
