@@ -366,17 +366,24 @@ def _settle_sharp(page, image, timeout: float = 30.0) -> None:
     _settle(page, quiet_ms=350)
 
 
-def test_sliders_in_jupyterlab_update_the_image_and_the_3d_view(lab_page):
-    page = lab_page.page
-    panel = page.locator(PANEL).first
+def _first_frames(page, panel, notebook: str, what: str) -> tuple:
+    """A pose panel's image and the three.js canvas once the image has loaded, and their first
+    screenshots (``<notebook>_image_initial.png``, ``<notebook>_threejs_initial.png``), the image's
+    checked as a real frame (``what`` names it); the frame clock installed on the image."""
     image = panel.locator("img.skinlab-pose-image").first
     canvas = page.locator(".skinlab-three-canvas canvas").first
     image.scroll_into_view_if_needed()
     page.wait_for_function("img => img.complete && img.naturalWidth > 0", arg=image.element_handle(), timeout=30_000)
     _install_frame_clock(page, image)
-    first = _screenshot(image, "04_image_initial.png")
-    _assert_a_real_frame(first, "initial image")
-    canvas_first = _screenshot(canvas, "04_threejs_initial.png")
+    first = _screenshot(image, f"{notebook}_image_initial.png")
+    _assert_a_real_frame(first, what)
+    return image, canvas, first, _screenshot(canvas, f"{notebook}_threejs_initial.png")
+
+
+def test_sliders_in_jupyterlab_update_the_image_and_the_3d_view(lab_page):
+    page = lab_page.page
+    panel = page.locator(PANEL).first
+    image, canvas, first, canvas_first = _first_frames(page, panel, "04", "initial image")
     if _drawn_fraction(canvas_first) <= 0.03:
         pytest.fail("the pythreejs canvas shows nothing")
 
@@ -555,15 +562,8 @@ def test_the_arm_follows_an_ik_target_slider(ik_page):
     """Slide the left hand's target inwards: the left arm (the image's right half) moves, the rest stays."""
     page = ik_page.page
     panel = page.locator(IK_PANEL).first
-    image = panel.locator("img.skinlab-pose-image").first
-    canvas = page.locator(".skinlab-three-canvas canvas").first
     readout = panel.locator(".skinlab-ik-readout").first
-    image.scroll_into_view_if_needed()
-    page.wait_for_function("img => img.complete && img.naturalWidth > 0", arg=image.element_handle(), timeout=30_000)
-    _install_frame_clock(page, image)
-    first = _screenshot(image, "09_image_initial.png")
-    _assert_a_real_frame(first, "initial IK image")
-    canvas_first = _screenshot(canvas, "09_threejs_initial.png")
+    image, canvas, first, canvas_first = _first_frames(page, panel, "09", "initial IK image")
     before_text = readout.inner_text()
     target_x = panel.locator(".skinlab-ik-target-x .noUi-handle").first
     target_x.scroll_into_view_if_needed()
