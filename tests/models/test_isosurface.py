@@ -4,37 +4,13 @@ from __future__ import annotations
 
 import math
 
+import mesh_checks
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from skinlab.models._isosurface import decimate, marching_tetrahedra, neighbour_mean, vertex_adjacency
-
-
-def check_closed_oriented_manifold(positions, triangles):
-    """Each directed edge once and its reverse once; returns (Euler characteristic, components)."""
-    n = len(positions)
-    edges = np.concatenate([triangles[:, [0, 1]], triangles[:, [1, 2]], triangles[:, [2, 0]]])
-    keys = edges[:, 0] * n + edges[:, 1]
-    assert len(np.unique(keys)) == len(keys)
-    assert np.all(np.isin(edges[:, 1] * n + edges[:, 0], keys))
-    assert len(np.unique(triangles)) == n
-    labels = np.arange(n)
-    while True:
-        lowest = np.minimum(labels[edges[:, 0]], labels[edges[:, 1]])
-        new = labels.copy()
-        np.minimum.at(new, edges[:, 0], lowest)
-        new = new[new]
-        if np.array_equal(new, labels):
-            break
-        labels = new
-    return n - len(edges) // 2 + len(triangles), len(np.unique(labels))
-
-
-def volume(positions, triangles):
-    a, b, c = (positions[triangles[:, k]] for k in range(3))
-    return float(np.einsum("ij,ij->", a, np.cross(b, c)) / 6.0)
 
 
 def grid(spacing, low=-1.5, high=1.5):
@@ -47,20 +23,20 @@ def grid(spacing, low=-1.5, high=1.5):
 def test_sphere_is_a_closed_outward_sphere(spacing):
     axis, x, y, z = grid(spacing)
     positions, triangles = marching_tetrahedra(np.sqrt(x**2 + y**2 + z**2) - 1.0, axis, axis, axis)
-    assert check_closed_oriented_manifold(positions, triangles) == (2, 1)
+    assert mesh_checks.closed_manifold_topology(positions, triangles) == (2, 1)
     np.testing.assert_allclose(np.linalg.norm(positions, axis=1), 1.0, atol=spacing**2)
-    assert volume(positions, triangles) == pytest.approx(4.0 / 3.0 * math.pi, rel=3 * spacing**2)
+    assert mesh_checks.signed_volume(positions, triangles) == pytest.approx(4.0 / 3.0 * math.pi, rel=3 * spacing**2)
 
 
 def test_torus_has_genus_one_and_separate_blobs_stay_separate():
     axis, x, y, z = grid(0.05)
     torus = np.sqrt((np.sqrt(x**2 + y**2) - 0.9) ** 2 + z**2) - 0.3
     positions, triangles = marching_tetrahedra(torus, axis, axis, axis)
-    assert check_closed_oriented_manifold(positions, triangles) == (0, 1)
+    assert mesh_checks.closed_manifold_topology(positions, triangles) == (0, 1)
     two = np.minimum(np.sqrt((x - 0.7) ** 2 + y**2 + z**2), np.sqrt((x + 0.7) ** 2 + y**2 + z**2)) - 0.5
     positions, triangles = marching_tetrahedra(two, axis, axis, axis)
-    assert check_closed_oriented_manifold(positions, triangles) == (4, 2)
-    assert volume(positions, triangles) > 0
+    assert mesh_checks.closed_manifold_topology(positions, triangles) == (4, 2)
+    assert mesh_checks.signed_volume(positions, triangles) > 0
 
 
 def test_exact_zeros_and_uneven_spacing_still_give_a_manifold():
@@ -69,8 +45,8 @@ def test_exact_zeros_and_uneven_spacing_still_give_a_manifold():
     box = np.maximum(np.maximum(np.abs(x), np.abs(y)), np.abs(z)) - 0.5
     assert np.count_nonzero(box == 0.0) > 0
     positions, triangles = marching_tetrahedra(box, axis, axis, axis)
-    assert check_closed_oriented_manifold(positions, triangles) == (2, 1)
-    assert volume(positions, triangles) > 0
+    assert mesh_checks.closed_manifold_topology(positions, triangles) == (2, 1)
+    assert mesh_checks.signed_volume(positions, triangles) > 0
 
 
 @settings(max_examples=25, deadline=None, derandomize=True)
@@ -85,9 +61,9 @@ def test_any_union_of_balls_polygonises_to_closed_manifolds(centres, radii):
         field = np.minimum(field, np.sqrt((x - cx) ** 2 + (y - cy) ** 2 + (z - cz) ** 2) - r)
     positions, triangles = marching_tetrahedra(field, axis, axis, axis)
     if len(triangles):
-        euler, components = check_closed_oriented_manifold(positions, triangles)
+        euler, components = mesh_checks.closed_manifold_topology(positions, triangles)
         assert euler % 2 == 0 and components >= 1
-        assert volume(positions, triangles) > 0
+        assert mesh_checks.signed_volume(positions, triangles) > 0
 
 
 @pytest.mark.parametrize("target", [60, 400, 1500])
@@ -95,12 +71,12 @@ def test_decimation_keeps_topology_orientation_and_hits_the_target(target):
     axis, x, y, z = grid(0.12)
     torus = np.sqrt((np.sqrt(x**2 + y**2) - 0.9) ** 2 + z**2) - 0.35
     positions, triangles = marching_tetrahedra(torus, axis, axis, axis)
-    before = volume(positions, triangles)
+    before = mesh_checks.signed_volume(positions, triangles)
     small, faces = decimate(positions, triangles, target)
     assert len(small) == target
     assert len(faces) == 2 * target
-    assert check_closed_oriented_manifold(small, faces) == (0, 1)
-    assert volume(small, faces) == pytest.approx(before, rel=0.2 if target == 60 else 0.03)
+    assert mesh_checks.closed_manifold_topology(small, faces) == (0, 1)
+    assert mesh_checks.signed_volume(small, faces) == pytest.approx(before, rel=0.2 if target == 60 else 0.03)
 
 
 def test_weights_keep_more_vertices_where_they_are_heavy():
@@ -108,7 +84,7 @@ def test_weights_keep_more_vertices_where_they_are_heavy():
     positions, triangles = marching_tetrahedra(np.sqrt(x**2 + y**2 + z**2) - 1.0, axis, axis, axis)
     weights = np.where(positions[:, 0] > 0, 100.0, 1.0)
     small, faces = decimate(positions, triangles, 300, weights)
-    assert check_closed_oriented_manifold(small, faces) == (2, 1)
+    assert mesh_checks.closed_manifold_topology(small, faces) == (2, 1)
     assert np.count_nonzero(small[:, 0] > 0) > 2 * np.count_nonzero(small[:, 0] < 0)
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 
+import mesh_checks
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -32,46 +33,6 @@ CENTRE_BONES = ("hips", "spine", "chest", "neck", "head")
 
 
 # ----------------------------------------------------------------------- mesh checks
-def directed_edges(mesh):
-    t = mesh.triangles
-    return np.concatenate([t[:, [0, 1]], t[:, [1, 2]], t[:, [2, 0]]])
-
-
-def assert_closed_oriented_manifold(mesh):
-    """Every directed edge once, with its reverse once: each edge in exactly two triangles,
-    consistently oriented, no boundary."""
-    edges = directed_edges(mesh)
-    n = mesh.n_vertices
-    keys = edges[:, 0] * n + edges[:, 1]
-    assert len(np.unique(keys)) == len(keys)
-    assert np.all(np.isin(edges[:, 1] * n + edges[:, 0], keys))
-    assert np.all(edges[:, 0] != edges[:, 1])
-    assert len(np.unique(mesh.triangles.ravel())) == n
-
-
-def euler_characteristic(mesh):
-    return mesh.n_vertices - len(directed_edges(mesh)) // 2 + mesh.n_triangles
-
-
-def component_labels(mesh):
-    """Connected component of each vertex (label propagation along edges)."""
-    edges = directed_edges(mesh)
-    labels = np.arange(mesh.n_vertices)
-    while True:
-        lowest = np.minimum(labels[edges[:, 0]], labels[edges[:, 1]])
-        new = labels.copy()
-        np.minimum.at(new, edges[:, 0], lowest)
-        new = new[new]
-        if np.array_equal(new, labels):
-            return labels
-        labels = new
-
-
-def signed_volume(positions, triangles):
-    a, b, c = (positions[triangles[:, k]] for k in range(3))
-    return float(np.einsum("ij,ij->", a, np.cross(b, c)) / 6.0)
-
-
 def winding_numbers(points, mesh):
     """Generalised winding number of each point (1 inside a closed outward mesh, 0 outside)."""
     a, b, c = (mesh.positions[mesh.triangles[:, k]] for k in range(3))
@@ -95,7 +56,7 @@ def assert_mesh_valid(mesh):
     assert mesh.triangles.dtype == np.int64 and mesh.triangles.shape == (mesh.n_triangles, 3)
     assert np.all(np.isfinite(mesh.positions))
     np.testing.assert_allclose(np.linalg.norm(mesh.normals, axis=1), 1.0, atol=1e-12)
-    assert_closed_oriented_manifold(mesh)
+    mesh_checks.assert_closed_oriented_manifold(mesh.positions, mesh.triangles)
 
 
 def segment_distance(point, heads, tails):
@@ -109,8 +70,8 @@ def segment_distance(point, heads, tails):
 def test_tube_is_a_closed_cylinder_over_a_chain(n_bones):
     mesh, skeleton = models.tube(n_bones=n_bones)
     assert_mesh_valid(mesh)
-    assert euler_characteristic(mesh) == 2
-    assert len(np.unique(component_labels(mesh))) == 1
+    assert mesh_checks.euler_characteristic(mesh.positions, mesh.triangles) == 2
+    assert len(np.unique(mesh_checks.component_labels(mesh.positions, mesh.triangles))) == 1
     rings = n_bones * 16 + 1
     assert mesh.n_vertices == 24 * rings + 2
     assert mesh.n_triangles == 2 * (mesh.n_vertices - 2)
@@ -118,7 +79,7 @@ def test_tube_is_a_closed_cylinder_over_a_chain(n_bones):
     np.testing.assert_allclose(lower, [-0.25, 0.0, -0.25], atol=1e-12)
     np.testing.assert_allclose(upper, [0.25, 2.0, 0.25], atol=1e-12)
     polygon_area = 0.5 * 24 * 0.25**2 * math.sin(2 * math.pi / 24)
-    assert signed_volume(mesh.positions, mesh.triangles) == pytest.approx(polygon_area * 2.0, rel=1e-9)
+    assert mesh_checks.signed_volume(mesh.positions, mesh.triangles) == pytest.approx(polygon_area * 2.0, rel=1e-9)
 
     assert skeleton.names == tuple(f"bone{i}" for i in range(n_bones))
     assert skeleton.parents == tuple(range(-1, n_bones - 1))
@@ -142,10 +103,10 @@ def test_tube_is_a_closed_cylinder_over_a_chain(n_bones):
 )
 def test_tube_any_valid_arguments_give_a_closed_manifold(n_bones, length, radius, rings_per_bone, segments):
     mesh, skeleton = models.tube(n_bones, length, radius, rings_per_bone, segments)
-    assert_closed_oriented_manifold(mesh)
-    assert euler_characteristic(mesh) == 2
+    mesh_checks.assert_closed_oriented_manifold(mesh.positions, mesh.triangles)
+    assert mesh_checks.euler_characteristic(mesh.positions, mesh.triangles) == 2
     assert mesh.n_vertices == segments * (n_bones * rings_per_bone + 1) + 2
-    assert signed_volume(mesh.positions, mesh.triangles) > 0
+    assert mesh_checks.signed_volume(mesh.positions, mesh.triangles) > 0
     radial = np.hypot(mesh.positions[:, 0], mesh.positions[:, 2])
     assert radial.max() == pytest.approx(radius)
     np.testing.assert_allclose(skeleton.lengths, length / n_bones)
@@ -190,13 +151,13 @@ def test_tube_bends_at_the_joint():
 def test_helix_strands_and_rungs_are_closed_components():
     mesh, skeleton = models.helix()
     assert_mesh_valid(mesh)
-    labels = component_labels(mesh)
+    labels = mesh_checks.component_labels(mesh.positions, mesh.triangles)
     components = np.unique(labels)
     assert len(components) == 2 + 30
-    assert euler_characteristic(mesh) == 2 * len(components)
+    assert mesh_checks.euler_characteristic(mesh.positions, mesh.triangles) == 2 * len(components)
     for label in components:
         faces = mesh.triangles[labels[mesh.triangles[:, 0]] == label]
-        assert signed_volume(mesh.positions, faces) > 0
+        assert mesh_checks.signed_volume(mesh.positions, faces) > 0
     strand = np.hypot(mesh.positions[:, 0], mesh.positions[:, 2])
     assert strand.max() == pytest.approx(0.58, abs=1e-9)
     assert skeleton.names == tuple(f"bone{i}" for i in range(12))
@@ -259,10 +220,10 @@ def test_humanoid_is_one_closed_genus_zero_surface_at_any_size(target):
     assert abs(mesh.n_vertices - target) <= 0.1 * target
     assert mesh.n_vertices == target
     assert_mesh_valid(mesh)
-    assert euler_characteristic(mesh) == 2
+    assert mesh_checks.euler_characteristic(mesh.positions, mesh.triangles) == 2
     assert mesh.n_triangles == 2 * mesh.n_vertices - 4
-    assert len(np.unique(component_labels(mesh))) == 1
-    assert 0.03 < signed_volume(mesh.positions, mesh.triangles) < 0.1
+    assert len(np.unique(mesh_checks.component_labels(mesh.positions, mesh.triangles))) == 1
+    assert 0.03 < mesh_checks.signed_volume(mesh.positions, mesh.triangles) < 0.1
 
 
 @pytest.fixture(scope="module")
@@ -377,7 +338,7 @@ def test_humanoid_surface_is_smooth(body):
     a, b, c = (mesh.positions[mesh.triangles[:, k]] for k in range(3))
     face = np.cross(b - a, c - a)
     face /= np.linalg.norm(face, axis=1, keepdims=True)
-    edges = directed_edges(mesh)
+    edges = mesh_checks.directed_edges(mesh.triangles)
     n = mesh.n_vertices
     owner = np.tile(np.arange(mesh.n_triangles), 3)
     order = np.argsort(edges[:, 0] * n + edges[:, 1])
