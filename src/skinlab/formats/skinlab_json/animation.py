@@ -141,12 +141,9 @@ def animation_from_dict(data, source: str = "animation data", text: str | None =
 
     Parameters
     ----------
-    data : object
-        The parsed document.
-    source : str
-        The file (or a description) that every error names.
-    text : str, optional
-        The JSON text, for errors that name the line of the offending key or bone.
+    data, source, text
+        As for :func:`~skinlab.formats.skinlab_json.skeleton.skeleton_from_dict`: the parsed
+        document, the file every error names, the JSON text for the line of a bad key or bone.
 
     Raises
     ------
