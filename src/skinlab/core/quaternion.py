@@ -2,9 +2,10 @@
 
 A quaternion ``q = s + x i + y j + z k`` is stored as a float64 array ``(..., 4)`` in the order
 ``(s, x, y, z)``: scalar first, then the vector part. Products are Hamilton products
-(``ij = k``). Every function broadcasts over leading axes: a quaternion argument (``q``, ``p``, ``q0``,
-``q1``) is array_like of shape ``(..., 4)`` and a quaternion result a ``numpy.ndarray`` of shape
-``(..., 4)``; a docstring without a Parameters or Returns section takes and gives just that.
+(``ij = k``). Every function broadcasts over leading axes: a quaternion argument (``q``, ``p``,
+``q0``, ``q1``) is array_like of shape ``(..., 4)`` and a quaternion result a ``numpy.ndarray``
+of shape ``(..., 4)``; a docstring without a Parameters or Returns section takes and gives just
+that.
 Functions that interpret a quaternion as a rotation (:func:`rotate`, :func:`to_matrix`,
 :func:`to_axis_angle`, :func:`slerp`, :func:`nlerp`) normalize their input first, so a slightly
 drifted quaternion still rotates without scaling (any finite size, :func:`normalize`); zero, NaN
