@@ -25,7 +25,7 @@ ALLOWED_MODULES = {
     "skinlab._version": "the version string alone (the build reads it); the package, CLI and glTF writer import it",
     "skinlab.core._kernels": "the unchecked quaternion and matrix kernels, shared by core, formats and the course",
     "skinlab.core._io": "atomic writes, bounded reads and the deprecation warning, shared by every layer with files",
-    "skinlab.core._pose": "the Pose, forward kinematics' result, re-exported by core.skeleton, built there unchecked",
+    "skinlab.core._pose": "the Pose, re-exported by core.skeleton, built unchecked by forward kinematics and gltf",
     "skinlab.core._kinematics": "the one forward-kinematics walk and its tables behind Skeleton.forward_kinematics",
     "skinlab.core._bone_checks": "the checks of a skeleton's per-bone values behind add_bone and from_arrays",
     "skinlab.core._skeleton_files": "Skeleton's deprecated file methods (one release), its base class there",

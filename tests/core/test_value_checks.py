@@ -153,8 +153,12 @@ def test_an_unchecked_binding_keeps_the_arrays_it_is_given_read_only(tube):
 
 @pytest.mark.parametrize("name", ["Fox.gltf", "Fox.glb", "RiggedSimple.gltf", "SimpleSkin.gltf"])
 def test_the_gltf_reader_keeps_the_promises_of_its_unchecked_binding(name):
-    """load_gltf builds its Binding with validate=False: the checked constructor accepts the same arrays."""
+    """load_gltf builds its Binding and bind pose unchecked: the checked constructors accept the same arrays."""
     binding = skinlab.load_gltf(Path(skinlab.__file__).parent / "models" / "data" / name).binding
+    pose = binding.bind_pose
+    checked = Pose(**_pose_fields(pose), joint_orientations=pose.joint_orientations, linear=pose.linear)
+    for field in ("heads", "tails", "orientations", "joint_orientations"):
+        np.testing.assert_array_equal(getattr(checked, field), getattr(pose, field))
     checked = dataclasses.replace(binding, bone_indices=np.array(binding.bone_indices), weights=binding.weights + 0.0)
     assert checked.bone_indices.dtype == binding.bone_indices.dtype == np.int32
     np.testing.assert_array_equal(checked.weights, binding.weights)

@@ -119,7 +119,8 @@ class Pose:
 
 
 def kinematics_pose(names, parents, heads, tails, orientations, joint_orientations, linear) -> Pose:
-    """A :class:`Pose` of arrays forward kinematics has just computed and nothing else holds.
+    """A :class:`Pose` of arrays forward kinematics (or a reader's bind pose) has just computed and
+    checked, and nothing else holds.
 
     What the caller promises, so that nothing is copied or checked: ``names`` and ``parents``
     tuples of n, ``heads`` and ``tails`` float64 (n, 3), ``orientations`` and

@@ -21,6 +21,7 @@ import numpy as np
 
 from skinlab.core import _kernels as kernels
 from skinlab.core import quaternion as quat
+from skinlab.core._pose import kinematics_pose
 from skinlab.core.binding import MAX_BONES_PER_VERTEX, Binding
 from skinlab.core.mesh import Mesh
 from skinlab.core.skeleton import Pose
@@ -112,7 +113,7 @@ def _rigid_bind_pose(file: Document, skeleton, frames, combined, where: str):
     heads = -(bind_rotation @ combined[:, :3, 3:])[:, :, 0]
     orientations = kernels.normalize(kernels.multiply(joint_rotations, frames))  # unit, finite
     tails = heads + kernels.rotate_y(orientations) * skeleton.lengths[:, None]  # along skeleton.BONE_DIRECTION, y
-    return Pose(skeleton.names, skeleton.parents, heads, tails, orientations, joint_rotations), stretch
+    return _bind_pose(file, skeleton, (heads, tails, orientations, joint_rotations, None), where), stretch
 
 
 def _scaled_bind(file: Document, linear: np.ndarray, where: str):
@@ -144,7 +145,7 @@ def _affine_bind_pose(file: Document, skeleton, frames, ibm, where: str) -> Pose
     orientations = kernels.normalize(kernels.multiply(joint_rotations, frames))  # unit, finite
     along = kernels.rotate_y(frames) * skeleton.lengths[:, None]  # tails in the joint frames (y: BONE_DIRECTION)
     tails = heads + np.einsum("bij,bj->bi", bind[:, :3, :3], along)
-    return Pose(skeleton.names, skeleton.parents, heads, tails, orientations, joint_rotations, stretch)
+    return _bind_pose(file, skeleton, (heads, tails, orientations, joint_rotations, stretch), where)
 
 
 def _spread(a) -> tuple:
@@ -187,13 +188,26 @@ def _affine_reach(file: Document, mesh: Mesh, skeleton, ibm, where: str) -> None
         )
 
 
+def _bind_pose(file: Document, skeleton, arrays: tuple, where: str) -> Pose:
+    """The bind pose of ``arrays``, ``(heads, tails, orientations, joint orientations, linear)`` as
+    :class:`~skinlab.Pose` holds them, computed here and held by nothing else (the orientations
+    unit by construction), built without Pose's checks once those left are made here: heads and
+    tails within :data:`_REACH`, the linear parts finite (Pose's own checks took 32 us of the Fox's
+    load; they would refuse without naming the file)."""
+    heads, tails, orientations, joints, linear = arrays
+    for what, points in (("joints' bind positions", heads), ("bones' tails at their bind positions", tails)):
+        reach = np.abs(points).max()
+        if not reach < _REACH:
+            file.fail(f"{where}.inverseBindMatrices: the {what} reach {reach:.3g}, beyond {_REACH:g}")
+    if linear is not None and not np.isfinite(linear).all():
+        file.fail(f"{where}.inverseBindMatrices: the stretch of their inverses overflows")
+    return kinematics_pose(skeleton.names, skeleton.parents, heads, tails, orientations, joints, linear)
+
+
 def _bound(file: Document, mesh: Mesh, bind_pose: Pose, bone_indices, weights, where: str) -> Binding:
     """The binding of ``mesh`` in ``bind_pose``; its bone-local copies (of the pose's rigid part)
     follow on first use. Joints and vertices within :data:`_REACH` keep them and every skinned
     position finite."""
-    reach = np.abs(bind_pose.heads).max()
-    if not reach < _REACH:
-        file.fail(f"{where}.inverseBindMatrices: the joints' bind positions reach {reach:.3g}, beyond {_REACH:g}")
     reach = np.abs(mesh.positions).max()
     if not reach < _REACH:
         file.fail(
