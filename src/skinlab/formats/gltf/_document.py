@@ -347,8 +347,8 @@ class Document:
             if block is not None:
                 keys, norms, flawed = block
                 rows = slice(accessor.get("byteOffset", 0) // 16, accessor.get("byteOffset", 0) // 16 + len(stored))
-                if flawed[rows.stop] == flawed[rows.start]:  # no key of these is zero, NaN or infinite
-                    return keys[rows]
+                if not len(flawed) or not ((rows.start <= flawed) & (flawed < rows.stop)).any():
+                    return keys[rows]  # (no key of these is zero, NaN or infinite)
                 if not np.isfinite(norms[rows]).all():
                     self.fail(f"{name}: element {int(np.argmax(~np.isfinite(norms[rows])))} is NaN or infinite")
                 return self._unit(keys[rows], norms[rows], where)
@@ -371,8 +371,8 @@ class Document:
     def _quaternions(self, index, where: str):
         """Buffer view ``index``'s float32 words as rotation keys ``(x, y, z, w)`` of 16 bytes each:
         ``(keys, norms, flawed)``, the keys w-first (k, 4) float64 divided by their lengths ``norms``
-        (k,) (NaN or infinite where a word is), read-only, and ``flawed[i]`` (a list of k + 1) the
-        number of keys before key ``i`` that are NaN, infinite or shorter than :data:`ZERO_QUATERNION`;
+        (k,) (NaN or infinite where a word is), read-only, and ``flawed``, the indices of the keys
+        that are NaN, infinite or shorter than :data:`ZERO_QUATERNION` (in a good file, none);
         ``None`` when the budget cannot take them besides the accessors (each key is then read alone)."""
         data, offset, length, _ = self.get("view", index, f"{where}.bufferView")
         rows = length // 16
@@ -385,8 +385,7 @@ class Document:
             keys /= np.where(norms > 0, norms, 1.0)[:, None]  # (a zero key stays zero: refused where it is read)
         keys.flags.writeable = False
         norms.flags.writeable = False
-        flawed = np.cumsum(~(np.isfinite(norms) & (norms >= ZERO_QUATERNION)))
-        return keys, norms, [0, *flawed.tolist()]
+        return keys, norms, np.flatnonzero(~(np.isfinite(norms) & (norms >= ZERO_QUATERNION)))
 
     def _times(self, index, where: str) -> np.ndarray:
         times = self.get("accessor", index, f"{where}.input")
