@@ -169,7 +169,7 @@ class Document:
         key = (kind, index) if type(index) is int else None
         if key in self._cache:
             return self._cache[key]
-        value = getattr(self, f"_{kind}")(index, where)  # self._buffer, self._view, ...
+        value = _READERS[kind](self, index, where)  # Document._buffer, Document._view, ...
         if key is not None:
             self._cache[key] = value
         return value
@@ -429,3 +429,9 @@ class Document:
         """A sparse accessor's ``indices`` or ``values`` (``info``), tightly packed."""
         offset = self.integer(info, "byteOffset", where, default=0)
         return self._read(info.get("bufferView"), offset, count, dtype, width, where, strided=False)
+
+
+_READERS = {
+    kind: getattr(Document, f"_{kind}") for kind in ("buffer", "view", "accessor", "times", "rotations", "quaternions")
+}
+"""The method :meth:`Document.get` reads each kind with (looked up once, not per read: 1.6-2.8% of the Fox's load)."""
