@@ -150,7 +150,7 @@ def test_the_optional_packages_on_the_architecture_page_are_the_ones_core_loads_
     assert set(re.findall(r"`(\w+)`", row.split("|")[3])) == set(OPTIONAL_PACKAGES)
 
 
-def test_import_skinlab_leaves_the_weight_methods_solvers_for_their_first_use():
-    lazy = ("scipy.sparse.csgraph", "scipy.sparse.linalg", "embreex", "robust_laplacian", "trimesh")
+def test_import_skinlab_leaves_the_weight_solvers_and_numba_for_their_first_use():
+    lazy = ("scipy.sparse.csgraph", "scipy.sparse.linalg", "embreex", "robust_laplacian", "trimesh", "numba")
     code = f"import json, sys, skinlab; print(json.dumps([m for m in {lazy!r} if m in sys.modules]))"
     assert _fresh(code) == []

@@ -24,6 +24,8 @@ SRC = Path(__file__).resolve().parents[1] / "src"
 ALLOWED_MODULES = {
     "skinlab._version": "the version string alone (the build reads it); the package, CLI and glTF writer import it",
     "skinlab.core._kernels": "the unchecked quaternion and matrix kernels, shared by core, formats and the course",
+    "skinlab.core._compiled": "the switch to the numba-compiled kernels of a frame loop, for core's skinning and FK",
+    "skinlab.core._jit": "the numba-compiled kernels, imported by core._compiled only (numba is slow to import)",
     "skinlab.core._io": "atomic writes, bounded reads and the deprecation warning, shared by every layer with files",
     "skinlab.core._pose": "the Pose, re-exported by core.skeleton, built unchecked by forward kinematics and gltf",
     "skinlab.core._kinematics": "the one forward-kinematics walk and its tables behind Skeleton.forward_kinematics",

@@ -70,7 +70,7 @@ PLATFORMS = {
 """Platform -> (pip ``--platform`` tags: glibc 2.17 to 2.28 for Linux, macOS 14 and older, 64-bit
 Windows; the marker environment of such a machine)."""
 
-ALSO = {"glcontext": "moderngl"}
+ALSO = {"glcontext": "moderngl", "llvmlite": "numba"}
 """Compiled libraries a requirement pulls in, checked as if required: name -> the requirement."""
 
 

@@ -26,9 +26,12 @@ _PACKAGES = (
 )
 _REQUIRED = ("numpy", "scipy", "matplotlib", "moderngl", "pillow", "ipywidgets", "pythreejs")
 """The packages of :data:`_PACKAGES` without which skinlab cannot work: a missing one is a failure."""
-_OPTIONAL = {"embreex": "embreex", "robust_laplacian": "robust-laplacian", "DracoPy": "DracoPy"}
+_OPTIONAL = {"embreex": "embreex", "robust_laplacian": "robust-laplacian", "DracoPy": "DracoPy", "numba": "numba"}
 """Optional module -> its pip package, for :func:`optional_parts`."""
-_OPTIONAL_USERS = {"DracoPy": "Draco-compressed glTF files (pip install skinlab[draco])"}
+_OPTIONAL_USERS = {
+    "DracoPy": "Draco-compressed glTF files (pip install skinlab[draco])",
+    "numba": "compiled forward kinematics and skinning (without it numpy's, about a third as fast)",
+}
 _EXTENSIONS = {"@jupyter-widgets/jupyterlab-manager": "ipywidgets", "jupyter-threejs": "pythreejs"}
 
 
@@ -95,7 +98,7 @@ def optional_parts() -> dict:
     dict
         Part -> ``(present, text)``: embreex, robust-laplacian (the weight methods whose
         ``requires`` name them, :data:`skinlab.core.weights.WEIGHT_METHODS`), DracoPy (Draco
-        glTF files) with their versions, and ``MP4 encoder``
+        glTF files), numba (the compiled frame loop) with their versions, and ``MP4 encoder``
         (:func:`skinlab.render.media.encoder_status`).
     """
     import importlib.util

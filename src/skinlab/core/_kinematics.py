@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from skinlab.core import _compiled as compiled
 from skinlab.core import _kernels as kernels
 from skinlab.core import quaternion as quat
 from skinlab.core._pose import Pose, kinematics_pose
@@ -150,6 +151,9 @@ def walk(tables: Tables, rotations: np.ndarray, root: np.ndarray) -> Pose:
         ``linear (n, 3, 3)``, each joint's stretch.
     """
     n = len(tables.names)
+    kernel = compiled.walk_kernel() if tables.linear is None else None
+    if kernel is not None:  # rigid joints, compiled: bone after bone
+        return _compiled_walk(kernel, tables, rotations, root)
     if tables.linear is None:  # rigid joints: their quaternions compose, as 4x4 left-multiplication matrices
         left = np.empty((n + 1, 16))  # L(q) for each bone's rotation, then the sentinel row's identity
         np.matmul(rotations, kernels.LEFT, out=left[:n])
@@ -169,3 +173,16 @@ def walk(tables: Tables, rotations: np.ndarray, root: np.ndarray) -> Pose:
     if tables.frames is not None:
         orientations = kernels.normalize(kernels.multiply(joints, tables.frames))
     return kinematics_pose(tables.names, tables.parents, heads, tails, orientations, joints, stretch)
+
+
+_NO_FRAMES = np.empty((0, 4))
+
+
+def _compiled_walk(kernel, tables: Tables, rotations: np.ndarray, root: np.ndarray) -> Pose:
+    """:func:`walk` of rigid joints by :func:`skinlab.core._jit.rigid_walk` (the same numbers, to rounding)."""
+    n = len(tables.names)
+    joints, heads, tails = np.empty((n, 4)), np.empty((n, 3)), np.empty((n, 3))
+    frames = _NO_FRAMES if tables.frames is None else tables.frames
+    orientations = joints if tables.frames is None else np.empty((n, 4))
+    kernel(rotations, tables.turned[:n], tables.vectors, frames, root, joints, orientations, heads, tails)
+    return kinematics_pose(tables.names, tables.parents, heads, tails, orientations, joints, None)

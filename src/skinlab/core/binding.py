@@ -178,6 +178,30 @@ class Binding:
         return local
 
     @functools.cached_property
+    def homogeneous_positions(self) -> np.ndarray:
+        """The rest positions with a fourth coordinate 1, ``(x, y, z, 1)``, shape (n, 4), read-only.
+
+        What a vertex's blended 3x4 matrix ``[A | t]`` multiplies: ``[A | t] (p, 1) = A p + t``.
+        Computed on first use and kept.
+        """
+        positions = np.ones((self.n_vertices, 4))
+        positions[:, :3] = self.mesh.positions
+        positions.flags.writeable = False
+        return positions
+
+    @functools.cached_property
+    def bind_rotations_inverse(self) -> np.ndarray:
+        """Each bone's bind rotation matrix transposed, ``R_bind^T``, shape (b, 3, 3), read-only.
+
+        The rotation matrices of the bind pose's :attr:`~Pose.orientations` (for column vectors),
+        inverted: the rest-to-pose rotation of a bone is ``R_pose R_bind^T``. Computed on first use
+        and kept.
+        """
+        inverse = np.ascontiguousarray(quat.to_matrix(self.bind_pose.orientations).transpose(0, 2, 1))
+        inverse.flags.writeable = False
+        return inverse
+
+    @functools.cached_property
     def weight_blocks(self) -> tuple:
         """Row blocks of the sparse ``(n, b)`` weight matrix ``W`` (``W[v, bone]`` = that bone's weight at ``v``).
 

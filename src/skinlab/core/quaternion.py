@@ -163,14 +163,14 @@ def normalize(q, name: str = "q") -> np.ndarray:
     """
     q = _as_quaternion(q, name)
     with np.errstate(over="ignore", under="ignore"):
-        n = np.linalg.norm(q, axis=-1, keepdims=True)
+        n = np.sqrt(np.add.reduce(q * q, axis=-1, keepdims=True))
     plain = (n > _SAFE_NORM[0]) & (n < _SAFE_NORM[1])
-    if not np.all(plain):  # scaled first where the squares overflow or lose their digits
+    if not plain.all():  # scaled first where the squares overflow or lose their digits
         scale = np.max(np.abs(q), axis=-1, keepdims=True)
         if np.any(scale == 0.0):
             raise ValueError(f"{name}: zero quaternion has no rotation (norm 0)")
         q = np.where(plain, q, q / scale)
-        n = np.linalg.norm(q, axis=-1, keepdims=True)
+        n = np.sqrt(np.add.reduce(q * q, axis=-1, keepdims=True))
     return q / n
 
 

@@ -50,6 +50,7 @@ from __future__ import annotations
 import numpy as np
 
 from skinlab.core import _bone_checks as checks
+from skinlab.core import _compiled as compiled
 from skinlab.core import quaternion as quat
 from skinlab.core._kinematics import IDENTITY, Tables, walk
 from skinlab.core._pose import Pose, chain_pose
@@ -521,10 +522,13 @@ class Skeleton(DeprecatedSkeletonFiles):
         rotations : array_like, shape (n_bones, 4)
             w-first quaternions in bone order; normalized here.
         """
-        rotations = as_float_array(rotations, "rotations", last_dim=4, ndim=2)
-        if rotations.shape[0] != self.n_bones:
-            raise ValueError(f"rotations: expected {self.n_bones} rotations (one per bone), got {rotations.shape[0]}")
-        self._rotations = quat.normalize(rotations, "rotations")
+        unit = compiled.unit_quaternions(rotations, self.n_bones)  # the same numbers, compiled, for a frame loop
+        if unit is None:
+            unit = quat.normalize(rotations, "rotations")
+            if unit.shape != (self.n_bones, 4):
+                got = unit.shape[0] if unit.ndim == 2 else f"shape {unit.shape}"
+                raise ValueError(f"rotations: expected {self.n_bones} rotations (one per bone), got {got}")
+        self._rotations = unit
 
     def set_length(self, name: str, length: float) -> None:
         """Set the (zero or positive) length of bone ``name``."""

@@ -8,8 +8,10 @@ For each vertex with influences ``i`` (bone ``b_i``, weight ``w_i``, bone-local 
 
 :func:`skin_reference` is that formula written out. :func:`skin` computes the same numbers
 fast: since ``rotate(p_i, q) + t`` is an affine map of the rest position, it first blends each
-vertex's bone matrices (one sparse product of the weights with the bones' rest-to-pose affine
-maps), then applies the blended 3x4 matrix to the rest position and its rotation to the normal.
+vertex's bone matrices (the bones' rest-to-pose affine maps, weighted), then applies the blended
+3x4 matrix to the rest position and its rotation to the normal: one compiled pass over the
+vertices where numba is installed (:mod:`skinlab.core._compiled`), else a sparse product of the
+weights with the maps and numpy's passes over its result.
 ``skin(binding, pose, normals=False)`` returns the positions alone, without the normals' work
 (what Blender's armature modifier computes: it deforms positions, normals come on demand).
 
@@ -52,6 +54,7 @@ import numpy as np
 
 from skinlab.core import _kernels as kernels
 from skinlab.core import quaternion as quat
+from skinlab.core._compiled import blend_kernel
 from skinlab.core.binding import Binding, check_pose, check_pose_matches
 from skinlab.core.dual_quaternion import (
     blend_dual_quaternions,
@@ -133,39 +136,56 @@ def skin_reference(binding: Binding, pose: Pose, normals: bool = True):
 def _rest_to_pose(binding: Binding, pose: Pose) -> np.ndarray:
     """Each bone's rest-to-pose affine map ``[R | t]``, shape (b, 3, 4) (for column vectors).
 
-    ``R = R_pose R_bind^T`` (the matrix of the one quaternion ``q_pose conj(q_bind)``) and
+    ``R = R_pose R_bind^T`` (the matrix of ``q_pose conj(q_bind)``; ``R_bind^T`` is kept by the
+    binding, :attr:`Binding.bind_rotations_inverse`) and
     ``t = head_pose - R head_bind``, so that
     ``R p + t == rotate(rotate(p - head_bind, conj(q_bind)), q_pose) + head_pose``. With a linear
     part in either pose ``R`` is the joint matrices' ``L_pose L_bind^-1`` (:meth:`Pose.joint_matrices`):
     the map is then the palette's 3x4 part.
     """
     bind_pose = binding.bind_pose
-    if pose.rigid and bind_pose.rigid:
-        # both poses' orientations are unit float (n, 4) arrays: their product needs no checks
-        relative = kernels.multiply(pose.orientations, kernels.conjugate(bind_pose.orientations))
-        rotation = kernels.to_matrix(kernels.normalize(relative))
+    affine = np.empty((pose.n_bones, 3, 4))
+    rotation = affine[:, :, :3]
+    if pose.rigid and bind_pose.rigid:  # the pose's orientations are unit float (n, 4) arrays: no checks
+        np.matmul(kernels.to_matrix(pose.orientations), binding.bind_rotations_inverse, out=rotation)
     else:
-        rotation = pose.joint_matrices()[:, :3, :3] @ np.linalg.inv(bind_pose.joint_matrices()[:, :3, :3])
-    translation = pose.heads - np.einsum("bij,bj->bi", rotation, bind_pose.heads)
-    return np.concatenate([rotation, translation[:, :, None]], axis=2)
+        rotation[:] = pose.joint_matrices()[:, :3, :3] @ np.linalg.inv(bind_pose.joint_matrices()[:, :3, :3])
+    np.subtract(pose.heads, np.einsum("bij,bj->bi", rotation, bind_pose.heads), out=affine[:, :, 3])
+    return affine
 
 
 def _blend_affine(binding: Binding, affine: np.ndarray, normals: bool, inverse_transpose: bool = False):
     """Linear blend skinning with every bone's affine map ``affine (b, 3, 4)``: the maps blended per
-    vertex (a sparse product with :attr:`Binding.weight_blocks`), applied to the rest positions
-    and, with ``normals``, to the rest normals: by the blend's 3x3 part ``A``, or with
-    ``inverse_transpose`` by its cofactor matrix ``det(A) A^-T`` (then normalized; see
-    :func:`normal_matrices`). Returns the positions, or ``(positions, normals)``."""
+    vertex, ``[A | t] = Σ_i w_i [R_i | t_i]``, applied to the rest positions and, with ``normals``,
+    to the rest normals: by the blend's 3x3 part ``A``, or with ``inverse_transpose`` by its
+    cofactor matrix ``det(A) A^-T`` (then normalized; see :func:`normal_matrices`). Returns the
+    positions, or ``(positions, normals)``.
+
+    Compiled where numba is installed (:mod:`skinlab.core._compiled`: one pass over the vertices);
+    else a sparse product with :attr:`Binding.weight_blocks` and numpy's passes over its result."""
+    kernel = blend_kernel()
+    if kernel is None:
+        return _blend_affine_numpy(binding, affine, normals, inverse_transpose)
+    positions = np.empty((binding.n_vertices, 3))
+    moved_normals = np.empty((binding.n_vertices, 3)) if normals else positions
+    mode = (2 if inverse_transpose else 1) if normals else 0
+    mesh = binding.mesh
+    kernel(affine, binding.bone_indices, binding.weights, mesh.positions, mesh.normals, mode, positions, moved_normals)
+    return (positions, moved_normals) if normals else positions
+
+
+def _blend_affine_numpy(binding: Binding, affine: np.ndarray, normals: bool, inverse_transpose: bool):
+    """:func:`_blend_affine` in numpy: the blend a sparse product, then one einsum for the positions."""
     bones = affine.reshape(-1, 12)
-    rest_positions = binding.mesh.positions
+    rest_positions = binding.homogeneous_positions
     rest_normals = binding.mesh.normals
-    positions = np.empty_like(rest_positions)
+    positions = np.empty((binding.n_vertices, 3))
     moved_normals = np.empty_like(rest_normals) if normals else None
     for start, stop, weights in binding.weight_blocks:
         blended = (weights @ bones).reshape(-1, 3, 4)
-        linear = blended[:, :, :3]
-        np.add(np.einsum("nij,nj->ni", linear, rest_positions[start:stop]), blended[:, :, 3], out=positions[start:stop])
+        np.einsum("nij,nj->ni", blended, rest_positions[start:stop], out=positions[start:stop])  # [A | t] (p, 1)
         if normals:
+            linear = blended[:, :, :3]
             moving = normal_matrices(linear) if inverse_transpose else linear
             moved_normals[start:stop] = np.einsum("nij,nj->ni", moving, rest_normals[start:stop])
     return (positions, kernels.unit_rows(moved_normals)) if normals else positions
@@ -303,11 +323,11 @@ def skin_lbs(binding: Binding, pose: Pose, normals: bool = True):
 
     Notes
     -----
-    Equal to :func:`skin_reference` (to rounding) and 10-30x faster: the per-vertex blend of
-    bone matrices is a sparse product with :attr:`Binding.weight_blocks`, built on the first
-    call and kept by the (immutable) binding. Of its time at 12,000 vertices about 30 % is that
-    product, 25 % applying the blend to the positions and 40 % moving and normalizing the normals,
-    which ``normals=False`` skips.
+    Equal to :func:`skin_reference` (to rounding) and far faster: each vertex's blend of bone
+    matrices is summed and applied in one compiled pass over the vertices
+    (:mod:`skinlab.core._compiled`), or, without numba, by a sparse product with
+    :attr:`Binding.weight_blocks` (built on the first call and kept by the immutable binding)
+    and numpy's passes over its result, about a third as fast at 12,000 vertices.
     """
     check_pose(binding, pose)
     rigid = pose.rigid and binding.bind_pose.rigid
@@ -341,8 +361,8 @@ def skin_palette(binding: Binding, pose: Pose, normals: bool = True):
     Notes
     -----
     One rest position per vertex instead of four bone-local copies; equal to
-    :func:`skin_reference` to 1e-12. The per-vertex sum of palette matrices is a sparse
-    product with :attr:`Binding.weight_blocks` (as :func:`skin_lbs`, with the palette's 3x4 parts).
+    :func:`skin_reference` to 1e-12. The per-vertex sum of palette matrices is computed as
+    :func:`skin_lbs` computes its blend, with the palette's 3x4 parts.
     """
     check_pose(binding, pose)
     return _blend_affine(binding, bone_palette(binding.bind_pose, pose)[:, :3, :], normals, inverse_transpose=True)

@@ -63,7 +63,7 @@ def as_float_array(value, name: str, last_dim: int | None = None, ndim: int | No
         raise ValueError(f"{name}: expected {ndim} axes, got shape {array.shape}")
     if last_dim is not None and (array.ndim == 0 or array.shape[-1] != last_dim):
         raise ValueError(f"{name}: expected shape (..., {last_dim}), got shape {array.shape}")
-    if not np.all(np.isfinite(array)):
+    if not np.isfinite(array).all():
         bad = np.argwhere(~np.isfinite(array))[0]
         raise ValueError(f"{name}: contains NaN or infinite values (first at index {tuple(int(i) for i in bad)})")
     return array
