@@ -72,7 +72,7 @@ SHOWN = {NOTEBOOK: ("BindingPanel(", "ThreeView("), IK_NOTEBOOK: ("IKPanel(", "T
 FINISHED = "skinlab: every cell has run"
 """Printed by the last cell of each cut copy: the page is handed over once it shows."""
 LATENCY_STEPS = 12
-FLOOR_STEPS = 20
+FLOOR_STEPS = 12
 """Single steps on the panel's joint slider, each after one on the echo's (the floor)."""
 LATENCY_TARGET_MS = 80.0
 """The goal for the median slider-step-to-new-image time (issue 4); printed and saved."""

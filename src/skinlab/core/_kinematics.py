@@ -176,6 +176,7 @@ def walk(tables: Tables, rotations: np.ndarray, root: np.ndarray) -> Pose:
 
 
 _NO_FRAMES = np.empty((0, 4))
+_NO_FRAMES.flags.writeable = False  # read-only as the tables' frames: one compiled version serves both
 
 
 def _compiled_walk(kernel, tables: Tables, rotations: np.ndarray, root: np.ndarray) -> Pose:
