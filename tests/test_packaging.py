@@ -8,6 +8,7 @@ import subprocess
 import sys
 import tarfile
 import tempfile
+import threading
 import venv
 import zipfile
 from pathlib import Path
@@ -267,7 +268,8 @@ def binder():
     """The folder of :func:`binder_environment` (started in the background when collection ends)."""
     folder = background.result("binder")
     yield folder
-    shutil.rmtree(folder)
+    # deleting the venv takes 10 s or more: a thread does it while the next tests run (joined at exit)
+    threading.Thread(target=shutil.rmtree, args=(folder,), name="rm-binder-venv").start()
 
 
 @pytest.mark.slow
