@@ -13,10 +13,12 @@ LAB_FLAGS := $(if $(filter 0,$(shell id -u)),--allow-root,)
 # The Khronos glTF validator (npm package gltf-validator, pinned by tools/gltf-validator's lock),
 # which tests/formats/test_gltf_export.py runs on what save_gltf writes, installs the same way
 # (the two npm installs at once).
+# --no-compile: pip would compile every installed module to bytecode (about 20 s of the install);
+# Python compiles the ones that are imported, once, on first use.
 $(STAMP): pyproject.toml book/template/package-lock.json tools/gltf-validator/package-lock.json
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e ".[test]"
+	$(PY) -m pip install --quiet --no-compile -e ".[test]"
 	export PATH="$(abspath $(VENV))/bin:$$PATH"; \
 	npm ci --prefix book/template --no-audit --no-fund --loglevel=error & book=$$!; \
 	npm ci --prefix tools/gltf-validator --no-audit --no-fund --loglevel=error & validator=$$!; \
@@ -29,14 +31,14 @@ lab: $(STAMP)  ## open JupyterLab on notebooks/
 	$(VENV)/bin/jupyter lab --notebook-dir=notebooks $(LAB_FLAGS)
 
 # Two tiers. `make check` is the edit loop (under 2 minutes): lint, formatting and the unit and
-# property tests, without the tests marked `integration` (notebooks, book, assignments, browser,
-# packaging, every figure, the largest models). `make test` is what CI runs (.ci/run): lint,
-# formatting and everything, each notebook executed once (tests/notebook_client.py), under 8
-# minutes on a 2-core machine.
+# property tests on every core (pytest-xdist), without the tests marked `integration` (notebooks,
+# book, assignments, browser, packaging, every figure, the largest models). `make test` is what CI
+# runs (.ci/run): lint, formatting and everything in one process, each notebook executed once
+# (tests/notebook_client.py), under 8 minutes on a 2-core machine.
 check: $(STAMP)  ## lint, check formatting, then the unit and property tests (no notebooks, book, browser, packages)
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
-	$(PY) -m pytest -m "not integration" $(PYTEST_ARGS)
+	$(PY) -m pytest -m "not integration" -n auto $(PYTEST_ARGS)
 
 test: $(STAMP)  ## lint, check formatting, then the whole suite (unit, property, notebooks, assignments, book, browser, packaging)
 	$(VENV)/bin/ruff check .
