@@ -13,12 +13,10 @@ LAB_FLAGS := $(if $(filter 0,$(shell id -u)),--allow-root,)
 # The Khronos glTF validator (npm package gltf-validator, pinned by tools/gltf-validator's lock),
 # which tests/formats/test_gltf_export.py runs on what save_gltf writes, installs the same way
 # (the two npm installs at once).
-# --no-compile: pip would compile every installed module to bytecode (about 20 s of the install);
-# Python compiles the ones that are imported, once, on first use.
 $(STAMP): pyproject.toml book/template/package-lock.json tools/gltf-validator/package-lock.json
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet --no-compile -e ".[test]"
+	$(PY) -m pip install --quiet -e ".[test]"
 	export PATH="$(abspath $(VENV))/bin:$$PATH"; \
 	npm ci --prefix book/template --no-audit --no-fund --loglevel=error & book=$$!; \
 	npm ci --prefix tools/gltf-validator --no-audit --no-fund --loglevel=error & validator=$$!; \
