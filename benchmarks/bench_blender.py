@@ -45,10 +45,11 @@ on the shared cores move less than the wall clock. The speed-up is the median ov
 Blender's time over skinlab's, its quartiles beside it, and the verdict says whether each
 median reaches :data:`TARGET_SPEEDUP`.
 
-On the loaded shared machine the sleep also lets other processes take the caches, so both sides
-run cold frames, as in an application that does other work between frames: skinlab's 12k
-positions frame takes about 0.5 ms back to back and 1.0-1.3 ms after the sleep (forward
-kinematics and ``set_rotations`` about 0.45 ms of it), Blender's 2.1-2.3 ms either way.
+The sleep and Blender's frame also evict the caches, so both sides run cold frames, as in an
+application that does other work between frames; a cold numpy call costs 10-20 us against 1-2
+warm. skinlab's 12k positions frame, compiled (:mod:`skinlab.core._compiled`), takes 0.6-0.7 ms
+after the sleep (``set_rotations`` and forward kinematics about 0.2 ms of it); numpy's path
+(``SKINLAB_COMPILED=0``, about 45 numpy calls) 1.0-1.4 ms; Blender's 1.7-2.4 ms.
 """
 
 from __future__ import annotations
